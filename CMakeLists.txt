@@ -1,0 +1,107 @@
+cmake_minimum_required(VERSION 3.25)
+project(shlight VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Spherical-harmonic lighting for RenderMan-style pipelines")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+# Every library is linked into the shadeop DSO, so all code is position independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHL_FUZZ "Build only the libraries and the libFuzzer targets (needs clang)" OFF)
+option(SHL_BUILD_TESTS "Build unit tests and benchmarks" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/shlight.cmake)
+
+# Third-party dependencies: all are Debian 12 packages (scripts/install-deps).
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(fmt REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV's
+# headers are not installed; drop include directories that do not exist.
+get_target_property(shl_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+if(shl_oiio_inc)
+  set(shl_oiio_kept)
+  foreach(d IN LISTS shl_oiio_inc)
+    if(EXISTS "${d}")
+      list(APPEND shl_oiio_kept "${d}")
+    endif()
+  endforeach()
+  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${shl_oiio_kept}")
+endif()
+find_package(OpenEXR REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+if(SHL_BUILD_TESTS AND NOT SHL_FUZZ)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+endif()
+if(SHL_FUZZ)
+  enable_testing()
+endif()
+
+# Modules in the order of the DAG in DESIGN.md. A module directory that does
+# not exist yet is skipped, so modules can land independently.
+set(SHL_LIBRARY_MODULES
+  util
+  shadeops/sh
+  ptc
+  brickmap
+  raytrace
+  renderer/ri
+  renderer/sl
+  renderer/reyes
+  shadeops/dso)
+foreach(dir IN LISTS SHL_LIBRARY_MODULES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    if(SHL_FUZZ)
+      # The fuzz build compiles only what its targets link.
+      add_subdirectory(${dir} EXCLUDE_FROM_ALL)
+    else()
+      add_subdirectory(${dir})
+    endif()
+  endif()
+endforeach()
+
+if(NOT SHL_FUZZ)
+  # Tools: every tools/<exe>/ with a CMakeLists.txt (tools/common first).
+  add_subdirectory(tools/common)
+  file(GLOB shl_tool_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/tools/*)
+  foreach(dir IN LISTS shl_tool_dirs)
+    if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT dir MATCHES "/common$")
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/CMakeLists.txt)
+    add_subdirectory(shaders)
+  endif()
+  if(SHL_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
+else()
+  add_subdirectory(tests/fuzz)
+endif()
+
+# Package config so another renderer can find_package(shlight).
+configure_package_config_file(cmake/shlightConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/shlightConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shlight)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/shlightConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT shlightTargets NAMESPACE shlight::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shlight)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shlightConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/shlightConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shlight)

@@ -1,0 +1,1 @@
+shl_add_tool(shfacts SOURCES shfacts.cpp)

@@ -1,0 +1,9 @@
+shl_add_library(util
+  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp
+  PUBLIC_DEPS TBB::tbb glm::glm)
+
+# The one image I/O boundary: OpenImageIO / OpenEXR appear only here.
+shl_add_library(imageio
+  SOURCES imageio.cpp
+  PUBLIC_DEPS shl_util
+  PRIVATE_DEPS OpenImageIO::OpenImageIO)

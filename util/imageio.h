@@ -1,0 +1,43 @@
+// The image I/O boundary: the only code that includes OpenImageIO. Images are
+// linear float RGB(A)/any-channel rasters, row 0 at the top.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "util/error.h"
+#include "util/math.h"
+
+namespace shl {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<float> pixels;  // width*height*channels, row-major, top row first
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.f)
+      : width(w), height(h), channels(c), pixels(size_t(w) * h * c, fill) {}
+  float* At(int x, int y) { return &pixels[(size_t(y) * width + x) * channels]; }
+  const float* At(int x, int y) const { return &pixels[(size_t(y) * width + x) * channels]; }
+};
+
+// Reads any format OpenImageIO knows (EXR, HDR, PNG, TIFF, ...) as float.
+// 8/16-bit files are returned as stored (sRGB-encoded values are not
+// linearised here; callers that need radiance should use float formats).
+Expected<Image> ReadImage(const std::string& path);
+
+struct WriteOptions {
+  // For 8-bit formats (PNG, JPEG): apply the sRGB transfer curve to linear
+  // values. Data images (normals, colormapped scalars) turn it off.
+  bool srgbEncode = true;
+};
+// Writes by extension: .exr (half float), .hdr/.tif (float), .png/.jpg (8 bit).
+// Atomic: written to a temporary beside path, then renamed.
+Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options = {});
+
+// A perceptually uniform colormap (viridis-like) for scalars in [0, 1].
+Vec3 Colormap(float t);
+
+}  // namespace shl
