@@ -60,6 +60,8 @@ set(SHL_LIBRARY_MODULES
   ptc
   brickmap
   raytrace
+  shadeops/api
+  shadeops/host
   renderer/ri
   renderer/sl
   renderer/reyes
