@@ -11,7 +11,7 @@
 #
 #   shl_add_unit_test(<module> SOURCES ... [DEPS ...])
 #     One GoogleTest executable per module, `<module>_test`, registered with
-#     CTest (one CTest test per gtest case).
+#     CTest as one test.
 #
 #   shl_add_benchmark(<name> SOURCES ... [DEPS ...])
 #     A Google Benchmark program under tests/bench (built, not run by ctest).
@@ -60,9 +60,12 @@ function(shl_add_unit_test module)
   target_compile_definitions(${tname}_test PRIVATE
     SHL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${tname}_test DISCOVERY_MODE PRE_TEST
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    PROPERTIES LABELS ${tname})
+  # One CTest test per executable, not per case: every test process loads
+  # OpenImageIO's ~270 shared libraries, which costs more than most cases.
+  # Run a single case with `<module>_test --gtest_filter=Suite.Case`.
+  add_test(NAME ${tname} COMMAND ${tname}_test --gtest_brief=1
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${tname} PROPERTIES LABELS unit TIMEOUT 600)
 endfunction()
 
 function(shl_add_benchmark name)
