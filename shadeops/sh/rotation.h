@@ -1,0 +1,54 @@
+// Rotation of SH coefficient vectors (real basis of basis.h, any band count).
+//
+// ShRotation holds one (2l+1)x(2l+1) matrix per band, built from a 3x3
+// rotation matrix by the Ivanic-Ruedenberg recurrence (J. Phys. Chem. 1996,
+// with the 1998 erratum), adapted to the Condon-Shortley signs of our basis.
+// It works on the matrix directly, never through Euler angles, so it is exact
+// to rounding for every rotation including those near the poles. Meaning: if
+// c are the coefficients of f, Apply gives those of g(w) = f(R^T w), i.e. f
+// rotated by R (R maps vectors: w' = R w, glm column-vector convention).
+// ShRotateZ is the fast path for rotations about +z by an angle (same
+// meaning, R = Rz(angle)): 2x2 mixes per m, O(bands^2).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "shadeops/sh/basis.h"
+#include "util/error.h"
+#include "util/math.h"
+
+namespace shl {
+
+class ShRotation {
+ public:
+  ShRotation() = default;
+  // Unchecked build: 1 <= bands <= kShMaxBands, r orthonormal with det +1.
+  ShRotation(int bands, const DMat3& r) { Build(bands, r); }
+  void Build(int bands, const DMat3& r);
+  // Checked: rejects bad band counts and matrices that are not rotations
+  // (non-finite, not orthonormal to 1e-6, or reflections).
+  static Expected<ShRotation> Make(int bands, const DMat3& r);
+
+  int bands() const { return bands_; }
+  // in and out hold ShCoefficientCount(bands()) values (channels interleaved
+  // if channels > 1); in may equal out.
+  void Apply(const float* in, float* out, int channels = 1) const;
+  void Apply(const double* in, double* out, int channels = 1) const;
+  // Band l's matrix, row-major (2l+1)^2, rows/cols indexed by m + l.
+  const double* Band(int l) const { return &m_[BandOffset(l)]; }
+
+ private:
+  static size_t BandOffset(int l) { return size_t(l) * (4 * size_t(l) * l - 1) / 3; }
+  int bands_ = 0;
+  std::vector<double> m_;  // all band matrices, band l at BandOffset(l)
+};
+
+// Rotation about +z by `angle` radians (counter-clockwise seen from +z).
+void ShRotateZ(int bands, double angle, const float* in, float* out);
+void ShRotateZ(int bands, double angle, const double* in, double* out);
+
+// Checked convenience: validates r and sizes, rotates in into out.
+Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out);
+
+}  // namespace shl
