@@ -15,12 +15,10 @@ namespace {
 //   Q_m^m     = -sqrt((2m+1)/(2m)) Q_{m-1}^{m-1}   (Condon-Shortley sign)
 //   Q_l^m     = a_lm z Q_{l-1}^m - b_lm Q_{l-2}^m
 // with a_lm = sqrt((4l^2-1)/(l^2-m^2)), b_lm = sqrt(((l-1)^2-m^2)(2l+1)/((2l-3)(l^2-m^2))).
-// They stay O(1) for every band, unlike factorials, so float works at 32 bands.
+// They stay O(1) for every band, unlike factorials, so nothing overflows.
 struct RecurrenceTables {
   std::array<double, kShMaxBands> diag{};                 // Q_m^m (sqrt2 folded in for m>0)
   std::array<double, kShMaxBands * kShMaxBands> a{}, b{};  // [l * kShMaxBands + m]
-  std::array<float, kShMaxBands> diagF{};
-  std::array<float, kShMaxBands * kShMaxBands> aF{}, bF{};
 
   RecurrenceTables() {
     double q = std::sqrt(1.0 / (4 * kPi));
@@ -35,11 +33,6 @@ struct RecurrenceTables {
                        : std::sqrt(((l - 1.0) * (l - 1.0) - m2) * (2.0 * l + 1) /
                                    ((2.0 * l - 3) * (l2 - m2)));
       }
-    }
-    for (size_t i = 0; i < diag.size(); ++i) diagF[i] = float(diag[i]);
-    for (size_t i = 0; i < a.size(); ++i) {
-      aF[i] = float(a[i]);
-      bF[i] = float(b[i]);
     }
   }
 };
@@ -104,10 +97,16 @@ int ShBandOf(int index) {
   return l;
 }
 
+// The scalar float entry points compute in double and round once at the
+// end: on x86-64 scalar double arithmetic costs the same as float, and the
+// result is then correctly rounded to within an ulp (a float recurrence
+// accumulates ~l ulp by band l).
 void ShEvalGeneric(int bands, const Vec3& d, float* out) {
   DCHECK(bands >= 1 && bands <= kShMaxBands);
   const RecurrenceTables& t = Tables();
-  EvalGeneric<float>(bands, d.x, d.y, d.z, t.diagF.data(), t.aF.data(), t.bF.data(), out);
+  double tmp[kShMaxBands * kShMaxBands];
+  EvalGeneric<double>(bands, d.x, d.y, d.z, t.diag.data(), t.a.data(), t.b.data(), tmp);
+  for (int i = 0; i < bands * bands; ++i) out[i] = float(tmp[i]);
 }
 
 void ShEvalGeneric(int bands, const DVec3& d, double* out) {
@@ -116,7 +115,11 @@ void ShEvalGeneric(int bands, const DVec3& d, double* out) {
   EvalGeneric<double>(bands, d.x, d.y, d.z, t.diag.data(), t.a.data(), t.b.data(), out);
 }
 
-void ShEvalFast(int bands, const Vec3& d, float* out) { EvalFast<float>(bands, d.x, d.y, d.z, out); }
+void ShEvalFast(int bands, const Vec3& d, float* out) {
+  double tmp[kShMaxFastBands * kShMaxFastBands];
+  EvalFast<double>(bands, d.x, d.y, d.z, tmp);
+  for (int i = 0; i < bands * bands; ++i) out[i] = float(tmp[i]);
+}
 void ShEvalFast(int bands, const DVec3& d, double* out) {
   EvalFast<double>(bands, d.x, d.y, d.z, out);
 }

@@ -4,8 +4,8 @@ polynomials for 1..8 bands, in the sign convention of the thesis (listing 4.1,
 Condon-Shortley phase).
 
 For m >= 0, Y_l^{+-m} = N_lm * Q_l^m(z) * {Re, Im}((x + i y)^m) where
-Q_l^m(z) = P_l^m(z) / sin^m(theta) is a polynomial in z (computed exactly with
-rationals from the Legendre recurrence, Condon-Shortley sign included) and
+Q_l^m(z) = P_l^m(z) / sin^m(theta) is a polynomial in z (Condon-Shortley sign
+included), emitted as its three-term recurrence with folded constants, and
 N_lm = sqrt(2) K(l, m) for m > 0, K(l, 0) for m = 0 (listing 4.2). The
 constants are computed with 60-digit decimals and printed with repr(float),
 so the output is reproducible bit for bit.
@@ -19,6 +19,7 @@ import sys
 
 getcontext().prec = 60
 MAX_BANDS = 8
+HORNER_MAX = 3  # highest polynomial degree l-m evaluated by Horner
 
 
 def legendre_q(l, m):
@@ -59,14 +60,6 @@ def lit(v):
     return r if ("e" in r or "." in r) else r + ".0"
 
 
-def horner(coeffs, var):
-    """Horner form of sum coeffs[i] var^i (coeffs as floats)."""
-    expr = "T(%s)" % lit(coeffs[-1])
-    for c in reversed(coeffs[:-1]):
-        expr = "(%s * %s + T(%s))" % (expr, var, lit(c))
-    return expr
-
-
 def emit_function(bands):
     lines = []
     lines.append("template <typename T, int S = 1>")
@@ -79,18 +72,41 @@ def emit_function(bands):
         if m >= 2:
             lines.append("  const T c%d = x * c%d - y * s%d;" % (m, m - 1, m - 1))
             lines.append("  const T s%d = x * s%d + y * c%d;" % (m, m - 1, m - 1))
+        # Q_m^m is a constant; Q_{m+1}^m = z (2m+1) Q_m^m. Low degrees are
+        # expanded polynomials in z^2 (Horner); from degree HORNER_MAX+1 on the
+        # three-term recurrence Q_l^m = a_lm z Q_{l-1}^m - b_lm Q_{l-2}^m with
+        # folded constants takes over, because expanded Legendre polynomials
+        # of high degree cancel badly in float near the poles.
         for l in range(m, bands):
-            q = legendre_q(l, m)
-            n = norm(l, m)
-            # keep only the coefficients of the right parity: powers l-m, l-m-2, ...
-            odd = (l - m) % 2
-            even_coeffs = [float(Decimal(q[i].numerator) / Decimal(q[i].denominator) * n)
-                           for i in range(odd, len(q), 2)]
-            poly = horner(even_coeffs, "z2") if len(even_coeffs) > 1 else "T(%s)" % lit(even_coeffs[0])
-            if odd:
-                poly = "z * %s" % poly if len(even_coeffs) > 1 else "T(%s) * z" % lit(even_coeffs[0])
             name = "q%d_%d" % (l, m)
-            lines.append("  const T %s = %s;" % (name, poly))
+            if 2 <= l - m <= HORNER_MAX:
+                q = legendre_q(l, m)
+                n = norm(l, m)
+                odd = (l - m) % 2
+                cs = [Decimal(q[i].numerator) / Decimal(q[i].denominator) * n
+                      for i in range(odd, len(q), 2)]
+                poly = "T(%s)" % lit(cs[-1])
+                for c in reversed(cs[:-1]):
+                    poly = "(%s * z2 + T(%s))" % (poly, lit(c))
+                if odd:
+                    poly = "z * " + poly
+                lines.append("  const T %s = %s;" % (name, poly))
+            elif l == m:
+                q = legendre_q(l, m)
+                lines.append("  const T %s = T(%s);" % (name, lit(Decimal(q[0].numerator) * norm(l, m))))
+            elif l == m + 1:
+                ratio = Decimal(2 * m + 1) * norm(l, m)
+                lines.append("  const T %s = T(%s) * z;" % (name, lit(ratio * Decimal(legendre_q(m, m)[0].numerator))))
+            else:
+                # P_l = ((2l-1) z P_{l-1} - (l+m-1) P_{l-2}) / (l-m), rescaled by N_lm.
+                a = Decimal(2 * l - 1) / (l - m) * norm(l, m) / norm(l - 1, m)
+                b = Decimal(l + m - 1) / (l - m) * norm(l, m) / norm(l - 2, m)
+                if l == m + 2:
+                    # Q_{l-2} is the constant Q_m^m: fold it.
+                    c = b * Decimal(legendre_q(m, m)[0].numerator) * norm(m, m)
+                    lines.append("  const T %s = T(%s) * z * q%d_%d - T(%s);" % (name, lit(a), l - 1, m, lit(c)))
+                else:
+                    lines.append("  const T %s = T(%s) * z * q%d_%d - T(%s) * q%d_%d;" % (name, lit(a), l - 1, m, lit(b), l - 2, m))
             if m == 0:
                 lines.append("  out[%d * S] = %s;" % (l * (l + 1), name))
             else:

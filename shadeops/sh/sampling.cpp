@@ -27,7 +27,7 @@ bool IsPrime(int p) {
   return true;
 }
 
-double Wrap(double v) { return v >= 1.0 ? v - 1.0 : v; }
+double Wrap(double v) { return v - std::floor(v); }
 
 }  // namespace
 
@@ -71,11 +71,14 @@ void GenerateSamplesInto(int rows, int cols, const SampleOptions& o, std::vector
       break;
     }
     case SampleDistribution::Hammersley: {
-      // Eq. 4.5/4.6: phi from (k + 1/2)/n, z from Phi_2(k).
+      // Eq. 4.5/4.6: phi from k/n, z from Phi_2(k), both shifted by half a
+      // step (1/2n) so the point set is the midpoint rule in each coordinate:
+      // the unshifted set always includes the pole z = -1 and integrates
+      // with an O(1/n) bias.
       const double du = o.seed ? rng.Uniform() : 0.0, dv = o.seed ? rng.Uniform() : 0.0;
       for (size_t k = 0; k < n; ++k)
         out[k] = SquareToSphere(Wrap((k + 0.5) / double(n) + du),
-                                Wrap(RadicalInverse(k, 2) + dv), o.domain);
+                                Wrap(RadicalInverse(k, 2) + 0.5 / double(n) + dv), o.domain);
       break;
     }
     case SampleDistribution::Halton: {

@@ -1,6 +1,7 @@
 // Sample sets on the unit sphere and the +z hemisphere (thesis 4.1.2.1):
 // stratified-jittered (eq. 4.1: theta = acos(2u-1), phi = 2pi v, jittered per
-// grid cell), Hammersley (eq. 4.5/4.6: (k/n, Phi_2(k)) -> (phi, z)) and
+// grid cell), Hammersley (eq. 4.5/4.6: (k/n, Phi_2(k)) -> (phi, z), both shifted by
+// 1/2n to the cell midpoints) and
 // Halton (eq. 4.7/4.8: (Phi_p1(k), Phi_p2(k)), default bases 2 and 7 as in
 // the thesis' table 4.1). All map the unit square to (phi, z) by the
 // area-preserving cylindrical projection, so each sample stands for the same

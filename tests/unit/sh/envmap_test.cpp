@@ -1,0 +1,93 @@
+#include "shadeops/sh/envmap.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "shadeops/sh/irradiance.h"
+
+namespace shl {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("shl_sh_test_" + name)).string();
+}
+
+TEST(ShEnvmap, TexelSolidAnglesSumToFourPi) {
+  double sum = 0;
+  for (int y = 0; y < 50; ++y) sum += 100 * LatLongTexelSolidAngle(y, 100, 50);
+  EXPECT_NEAR(sum, 4 * kPi, 1e-12);
+  // Row 0 touches +z, column 0 starts at phi = 0 (+x).
+  EXPECT_NEAR(LatLongDirection(0, 0, 100, 50).z, 1.0, 1e-15);
+  const DVec3 eq = LatLongDirection(0, 25, 100, 50);
+  EXPECT_NEAR(eq.x, 1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(25, 25, 100, 50).y, 1.0, 1e-15);
+}
+
+// A band-limited RGB map written as EXR via WriteImage, read back and
+// projected: the coefficients come back (EXR stores half floats).
+TEST(ShEnvmap, ProjectsSyntheticExr) {
+  std::vector<Vec3> c(9, Vec3(0.f));
+  c[0] = Vec3(2.0f, 1.5f, 1.0f);
+  c[2] = Vec3(0.5f, 0.2f, -0.3f);
+  c[3] = Vec3(-0.2f, 0.1f, 0.0f);
+  c[4] = Vec3(0.1f, 0.0f, 0.2f);
+  c[8] = Vec3(0.0f, -0.15f, 0.05f);
+  const ShRgb truth{3, c};
+  auto image = RenderLatLong(truth, 256);
+  ASSERT_TRUE(image.has_value());
+  const std::string path = TempPath("env.exr");
+  ASSERT_TRUE(WriteImage(path, *image).ok());
+  auto sh = ProjectLatLongFile(path, 4);
+  ASSERT_TRUE(sh.has_value()) << sh.message();
+  ASSERT_EQ(sh->coefficients.size(), 16u);
+  for (int i = 0; i < 16; ++i) {
+    const Vec3 want = i < 9 ? c[i] : Vec3(0.f);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(sh->coefficients[i][ch], want[ch], 3e-3) << i;
+  }
+  // Irradiance image of a constant environment is pi * L everywhere.
+  ShRgb constant{1, {Vec3(2 * std::sqrt(float(kPi)))}};  // L = 1 radiance
+  ShConvolveIrradiance(1, &constant.coefficients[0].x, &constant.coefficients[0].x, 3);
+  auto irr = RenderLatLong(constant, 16);
+  ASSERT_TRUE(irr.has_value());
+  for (float v : irr->pixels) EXPECT_NEAR(v, kPi, 1e-5);
+  std::filesystem::remove(path);
+}
+
+TEST(ShEnvmap, RejectsBadMaps) {
+  Image square(64, 64, 3, 1.f);
+  auto r = ProjectLatLong(square, 3, ShWindow::None, "sq.exr");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.message().find("sq.exr"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("not a lat-long"), std::string::npos) << r.message();
+
+  Image nan(8, 4, 3, 1.f);
+  nan.At(5, 2)[1] = std::nanf("");
+  auto n = ProjectLatLong(nan, 3);
+  ASSERT_FALSE(n.has_value());
+  EXPECT_NE(n.message().find("(5, 2)"), std::string::npos) << n.message();
+
+  EXPECT_FALSE(ProjectLatLong(Image(8, 4, 3, 1.f), 0).has_value());
+  auto missing = ProjectLatLongFile(TempPath("does-not-exist.exr"), 3);
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_NE(missing.message().find("does-not-exist.exr"), std::string::npos);
+
+  const std::string junk = TempPath("junk.exr");
+  std::ofstream(junk) << "this is not an image";
+  EXPECT_FALSE(ProjectLatLongFile(junk, 3).has_value());
+  std::filesystem::remove(junk);
+
+  EXPECT_FALSE(RenderLatLong(ShRgb{2, std::vector<Vec3>(3)}, 16).has_value());
+  EXPECT_FALSE(RenderLatLong(ShRgb{1, std::vector<Vec3>(1)}, 15).has_value());
+  // A grey (one channel) map is accepted and projects to equal RGB.
+  auto grey = ProjectLatLong(Image(16, 8, 1, 1.f), 2);
+  ASSERT_TRUE(grey.has_value());
+  EXPECT_NEAR(grey->coefficients[0].x, 2 * std::sqrt(kPi), 1e-5);
+  EXPECT_EQ(grey->coefficients[0].x, grey->coefficients[0].z);
+}
+
+}  // namespace
+}  // namespace shl
