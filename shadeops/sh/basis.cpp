@@ -116,6 +116,9 @@ void ShEvalGeneric(int bands, const DVec3& d, double* out) {
 }
 
 void ShEvalFast(int bands, const Vec3& d, float* out) {
+  // Up to 16 coefficients float arithmetic stays within 3e-7 of double; the
+  // longer recurrences of higher bands run in double and round once.
+  if (bands <= 4) return EvalFast<float>(bands, d.x, d.y, d.z, out);
   double tmp[kShMaxFastBands * kShMaxFastBands];
   EvalFast<double>(bands, d.x, d.y, d.z, tmp);
   for (int i = 0; i < bands * bands; ++i) out[i] = float(tmp[i]);

@@ -1,6 +1,7 @@
 #include "shadeops/sh/rotation.h"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 namespace shl {
@@ -134,13 +135,13 @@ void ShRotation::Apply(const double* in, double* out, int channels) const {
   ApplyBands(m_, bands_, in, out, channels);
 }
 
+// Rotation about z given cos and sin of the angle.
 template <typename T>
-static void RotateZ(int bands, double angle, const T* in, T* out) {
+static void RotateZCs(int bands, double c1, double s1, const T* in, T* out) {
   // g(phi) = f(phi - angle): for each m > 0 the (cos m phi, sin m phi) pair
   // turns by m * angle. The Condon-Shortley sign is shared by +m and -m.
   out[0] = in[0];
   for (int l = 1; l < bands; ++l) out[l * (l + 1)] = in[l * (l + 1)];
-  double c1 = std::cos(angle), s1 = std::sin(angle);
   double c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
   for (int m = 1; m < bands; ++m) {
     for (int l = m; l < bands; ++l) {
@@ -156,10 +157,107 @@ static void RotateZ(int bands, double angle, const T* in, T* out) {
 }
 
 void ShRotateZ(int bands, double angle, const float* in, float* out) {
-  RotateZ(bands, angle, in, out);
+  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
 }
 void ShRotateZ(int bands, double angle, const double* in, double* out) {
-  RotateZ(bands, angle, in, out);
+  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
+}
+
+namespace {
+
+// Band matrices of K = Rx(-90 deg), which maps +z to +y, for every band,
+// stored sparsely: about half their entries are exactly zero.
+struct QuarterTurnTables {
+  struct Entry {
+    int16_t row, col;
+    float valueF;
+    double value;
+  };
+  std::vector<std::vector<Entry>> bands;  // nonzeros per band, row-major order
+  QuarterTurnTables() {
+    const ShRotation k(kShMaxBands, DMat3(1, 0, 0, 0, 0, -1, 0, 1, 0));
+    bands.resize(kShMaxBands);
+    for (int l = 0; l < kShMaxBands; ++l) {
+      const int s = 2 * l + 1;
+      for (int i = 0; i < s; ++i)
+        for (int j = 0; j < s; ++j) {
+          const double v = k.Band(l)[i * s + j];
+          if (std::abs(v) > 1e-14) bands[l].push_back({int16_t(i), int16_t(j), float(v), v});
+        }
+    }
+  }
+};
+
+const QuarterTurnTables& QuarterTurn() {
+  static const QuarterTurnTables k;
+  return k;
+}
+
+template <typename T>
+inline T EntryValue(const QuarterTurnTables::Entry& e) {
+  if constexpr (sizeof(T) == sizeof(float))
+    return e.valueF;
+  else
+    return e.value;
+}
+
+// out = K in (transpose = false) or K^T in, band by band; in != out.
+template <typename T>
+void ApplyFixed(const QuarterTurnTables& k, int bands, const T* in, T* out, bool transpose) {
+  out[0] = in[0];
+  for (int l = 1; l < bands; ++l) {
+    const int base = l * l;
+    const T* x = in + base;
+    T* y = out + base;
+    for (int i = 0; i < 2 * l + 1; ++i) y[i] = 0;
+    if (!transpose)
+      for (const auto& e : k.bands[l]) y[e.row] += EntryValue<T>(e) * x[e.col];
+    else
+      for (const auto& e : k.bands[l]) y[e.col] += EntryValue<T>(e) * x[e.row];
+  }
+}
+
+template <typename T>
+void RotateDirect(int bands, const DMat3& r, const T* in, T* out) {
+  // R = Rz(a) Ry(b) Rz(c): R13 = ca sb, R23 = sa sb, R31 = -sb cc,
+  // R32 = sb sc, R33 = cb (row, col; glm indexes r[col][row]).
+  const double r13 = r[2][0], r23 = r[2][1], r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
+  const double sb = std::sqrt(r13 * r13 + r23 * r23);
+  double ca, sa, cc, sc, cb = r33;
+  if (sb > 1e-8) {
+    ca = r13 / sb;
+    sa = r23 / sb;
+    cc = -r31 / sb;
+    sc = r32 / sb;
+  } else {
+    // b = 0: R = Rz(a + c); b = pi: R = Rz(a) Ry(pi) Rz(c) with R11 = -cos(a - c).
+    // Put everything in a (c = 0).
+    cc = 1;
+    sc = 0;
+    const double sign = r33 > 0 ? 1.0 : -1.0;
+    ca = sign * r[0][0];
+    sa = sign * r[0][1];
+    const double n = std::sqrt(ca * ca + sa * sa);
+    ca /= n;
+    sa /= n;
+    cb = sign;
+  }
+  const QuarterTurnTables& k = QuarterTurn();
+  T a[kShMaxBands * kShMaxBands], b[kShMaxBands * kShMaxBands];
+  RotateZCs(bands, cc, sc, in, a);
+  ApplyFixed(k, bands, a, b, true);
+  RotateZCs(bands, cb, sb > 1e-8 ? sb : 0.0, b, a);
+  ApplyFixed(k, bands, a, out, false);
+  RotateZCs(bands, ca, sa, out, out);
+}
+
+}  // namespace
+
+void ShRotateDirect(int bands, const DMat3& r, const float* in, float* out) {
+  RotateDirect(bands, r, in, out);
+}
+void ShRotateDirect(int bands, const DMat3& r, const double* in, double* out) {
+  RotateDirect(bands, r, in, out);
 }
 
 Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out) {

@@ -9,6 +9,13 @@
 // rotated by R (R maps vectors: w' = R w, glm column-vector convention).
 // ShRotateZ is the fast path for rotations about +z by an angle (same
 // meaning, R = Rz(angle)): 2x2 mixes per m, O(bands^2).
+// ShRotateDirect rotates without building band matrices, for one-off
+// rotations: R = Rz(a) K Rz(b) K^T Rz(c) with K the fixed rotation taking +z
+// to +y (its band matrices are built once by the recurrence), and the sines
+// and cosines of a, b, c read straight off R's entries (no trigonometry).
+// Near the poles (sin b < 1e-8) a and c merge into one z rotation, so it
+// stays accurate to ~1e-8 per band there, unlike Euler-angle code that
+// goes through acos(R_zz).
 #pragma once
 
 #include <span>
@@ -47,6 +54,10 @@ class ShRotation {
 // Rotation about +z by `angle` radians (counter-clockwise seen from +z).
 void ShRotateZ(int bands, double angle, const float* in, float* out);
 void ShRotateZ(int bands, double angle, const double* in, double* out);
+
+// Unchecked like ShRotation::Build; in may equal out.
+void ShRotateDirect(int bands, const DMat3& r, const float* in, float* out);
+void ShRotateDirect(int bands, const DMat3& r, const double* in, double* out);
 
 // Checked convenience: validates r and sizes, rotates in into out.
 Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out);

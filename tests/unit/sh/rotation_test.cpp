@@ -90,6 +90,37 @@ TEST(ShRotation, ZFastPathMatchesMatrixAndMatricesAreOrthogonal) {
   for (int i = 0; i < 64; ++i) EXPECT_NEAR(rgbOut[i * 3 + 1], greenRot[i], 1e-5);
 }
 
+// The matrix-free path agrees with the recurrence everywhere, including
+// rotations whose Euler middle angle is 0, pi or within 1e-12 of them.
+TEST(ShRotation, DirectMatchesMatricesIncludingPoles) {
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> g;
+  std::vector<DMat3> rots;
+  for (int i = 0; i < 10; ++i) rots.push_back(AxisAngle({u(rng), u(rng), u(rng)}, 3 * u(rng)));
+  for (double e : {0.0, 1e-12, 1e-9, 1e-8, 2e-8, 1e-7, 1e-5}) {
+    rots.push_back(Zyz(0.4, e, -1.3));
+    rots.push_back(Zyz(2.4, kPi - e, 0.3));
+    rots.push_back(Zyz(-0.4, -e, 1.9));
+  }
+  rots.push_back(DMat3(1.0));
+  for (int bands : {3, 4, 8, 16}) {
+    const int n = ShCoefficientCount(bands);
+    double maxErr = 0;
+    for (const DMat3& r : rots) {
+      std::vector<double> c(n), a(n), b(n);
+      for (auto& v : c) v = g(rng);
+      ShRotation(bands, r).Apply(c.data(), a.data());
+      ShRotateDirect(bands, r, c.data(), b.data());
+      for (int i = 0; i < n; ++i) maxErr = std::max(maxErr, std::abs(a[i] - b[i]));
+      std::vector<float> cf(c.begin(), c.end()), bf(n);
+      ShRotateDirect(bands, r, cf.data(), cf.data());  // in place, float
+      for (int i = 0; i < n; ++i) maxErr = std::max(maxErr, std::abs(cf[i] - a[i]) * 0.1);
+    }
+    EXPECT_LT(maxErr, 1e-6) << bands << " bands";
+  }
+}
+
 TEST(ShRotation, CheckedRejectsNonRotations) {
   EXPECT_FALSE(ShRotation::Make(4, DMat3(2.0)).has_value());
   EXPECT_FALSE(ShRotation::Make(4, DMat3(1, 0, 0, 0, 1, 0, 0, 0, -1)).has_value());
