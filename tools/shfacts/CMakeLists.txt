@@ -1,1 +1,1 @@
-shl_add_tool(shfacts SOURCES shfacts.cpp)
+shl_add_tool(shfacts SOURCES shfacts.cpp DEPS shl_sh)
