@@ -1,0 +1,76 @@
+// shenv: projects a lat-long HDR environment map onto RGB spherical harmonics
+// and writes the coefficients as JSON ({"bands":B,"coefficients":[[r,g,b],...]}),
+// optionally the irradiance environment map (Ramamoorthi 0.4.4: the map
+// convolved with the clamped cosine) and the band-limited reconstruction, so
+// the ringing of a given band count and window can be seen.
+#include <cstdio>
+#include <string>
+
+#include "shadeops/sh/envmap.h"
+#include "shadeops/sh/irradiance.h"
+#include "tools/common/toolmain.h"
+#include "util/atomicfile.h"
+
+namespace {
+
+using namespace shl;
+
+std::string CoefficientsJson(const ShRgb& sh) {
+  std::string s = "{\"bands\":" + std::to_string(sh.bands) + ",\"coefficients\":[";
+  char buf[128];
+  for (size_t i = 0; i < sh.coefficients.size(); ++i) {
+    const Vec3& c = sh.coefficients[i];
+    std::snprintf(buf, sizeof buf, "%s\n[%.9g,%.9g,%.9g]", i ? "," : "", c.x, c.y, c.z);
+    s += buf;
+  }
+  return s + "\n]}\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  shl::Tool tool("shenv", "Project a lat-long environment map onto RGB spherical harmonics");
+  std::string input, jsonPath, irradiancePath, reconstructionPath, windowName = "none";
+  int bands = 3, width = 0;
+  auto& app = tool.app();
+  app.add_option("map", input, "lat-long (equirectangular, 2:1) HDR map: .exr, .hdr, ...")->required();
+  app.add_option("-b,--bands", bands, "number of SH bands (coefficients = bands^2)")
+      ->check(CLI::Range(1, kShMaxBands));
+  app.add_option("-w,--window", windowName, "ringing window: none, hanning, lanczos");
+  app.add_option("-o,--json", jsonPath, "write coefficients as JSON here (default: stdout)");
+  app.add_option("--irradiance", irradiancePath, "write the irradiance environment map image");
+  app.add_option("--reconstruction", reconstructionPath, "write the SH reconstruction image");
+  app.add_option("--width", width, "width of written images (default: the input's width)")
+      ->check(CLI::Range(2, 16384));
+  app.footer(
+      "Map convention: z up, row 0 at +z, column 0 at phi = 0 (+x), phi growing with x\n"
+      "(the thesis' spherical coordinates). Coefficients use the thesis' real SH basis.");
+  return tool.Run(argc, argv, [&] {
+    const ShWindow window = Require(ParseShWindow(windowName));
+    const Image map = Require(ReadImage(input));
+    const ShRgb sh = Require(ProjectLatLong(map, bands, window, input));
+    if (width == 0) width = map.width;
+    if (width % 2) throw ToolError("--width must be even");
+    const std::string json = CoefficientsJson(sh);
+    if (jsonPath.empty()) {
+      std::fwrite(json.data(), 1, json.size(), stdout);
+    } else {
+      AtomicFile out;
+      Require(out.Open(jsonPath));
+      Require(out.Write(json.data(), json.size()));
+      Require(out.Commit());
+    }
+    if (!reconstructionPath.empty())
+      Require(WriteImage(reconstructionPath, Require(RenderLatLong(sh, width))));
+    if (!irradiancePath.empty()) {
+      ShRgb irr = sh;
+      ShConvolveIrradiance(irr.bands, &irr.coefficients[0].x, &irr.coefficients[0].x, 3);
+      Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width))));
+    }
+    if (!tool.quiet() && !jsonPath.empty())
+      std::fprintf(stderr, "shenv: %s: %dx%d -> %d bands (%d coefficients), window %s\n",
+                   input.c_str(), map.width, map.height, bands, ShCoefficientCount(bands),
+                   windowName.c_str());
+    return 0;
+  });
+}
