@@ -145,9 +145,10 @@ Status ShCheckDirection(const DVec3& d, double tol) {
   return Status::Ok();
 }
 
-Status ShEvalChecked(int bands, const DVec3& dir, std::span<double> out) {
+template <typename V, typename T>
+static Status EvalChecked(int bands, const V& dir, std::span<T> out, double tol) {
   if (Status s = ShCheckBands(bands); !s) return s;
-  if (Status s = ShCheckDirection(dir); !s) return s;
+  if (Status s = ShCheckDirection(DVec3(dir), tol); !s) return s;
   if (out.size() < size_t(ShCoefficientCount(bands)))
     return MakeError("SH output holds " + std::to_string(out.size()) + " values, " +
                      std::to_string(bands) + " bands need " +
@@ -159,18 +160,11 @@ Status ShEvalChecked(int bands, const DVec3& dir, std::span<double> out) {
   return Status::Ok();
 }
 
+Status ShEvalChecked(int bands, const DVec3& dir, std::span<double> out) {
+  return EvalChecked(bands, dir, out, 1e-4);
+}
 Status ShEvalChecked(int bands, const Vec3& dir, std::span<float> out) {
-  if (Status s = ShCheckBands(bands); !s) return s;
-  if (Status s = ShCheckDirection(DVec3(dir), 1e-3); !s) return s;
-  if (out.size() < size_t(ShCoefficientCount(bands)))
-    return MakeError("SH output holds " + std::to_string(out.size()) + " values, " +
-                     std::to_string(bands) + " bands need " +
-                     std::to_string(ShCoefficientCount(bands)));
-  if (bands <= kShMaxFastBands)
-    ShEvalFast(bands, dir, out.data());
-  else
-    ShEvalGeneric(bands, dir, out.data());
-  return Status::Ok();
+  return EvalChecked(bands, dir, out, 1e-3);  // float inputs carry ~1e-7 rounding
 }
 
 void ShEvalSpherical(int bands, double theta, double phi, double* out) {

@@ -172,37 +172,30 @@ Status ShProjectSamples(int bands, std::span<const Vec3> dirs, std::span<const f
 void GaussLegendre(int n, std::vector<double>& nodes, std::vector<double>& weights) {
   nodes.assign(size_t(n), 0.0);
   weights.assign(size_t(n), 0.0);
-  // Newton iteration on P_n from the Chebyshev-like initial guesses.
+  // P_n(x) and P_n'(x) by the three-term recurrence.
+  auto legendre = [n](double x, double& p, double& dp) {
+    double p0 = 1, p1 = x;
+    for (int k = 2; k <= n; ++k) {
+      const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
+      p0 = p1;
+      p1 = p2;
+    }
+    p = p1;
+    dp = n * (x * p1 - p0) / (x * x - 1);
+  };
+  // Newton iteration from the usual cosine initial guesses; roots are symmetric.
   for (int i = 0; i < (n + 1) / 2; ++i) {
-    double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
-    double dp = 1;
+    double x = std::cos(kPi * (i + 0.75) / (n + 0.5)), p, dp;
     for (int iter = 0; iter < 100; ++iter) {
-      double p0 = 1, p1 = x;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      if (n == 1) p0 = 1;
-      dp = n * (x * p1 - p0) / (x * x - 1);
-      const double dx = p1 / dp;
+      legendre(x, p, dp);
+      const double dx = p / dp;
       x -= dx;
       if (std::abs(dx) < 1e-16) break;
     }
-    {
-      double p0 = 1, p1 = x;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      if (n == 1) p0 = 1;
-      dp = n * (x * p1 - p0) / (x * x - 1);
-    }
-    const double w = 2 / ((1 - x * x) * dp * dp);
+    legendre(x, p, dp);
     nodes[i] = x;
     nodes[n - 1 - i] = -x;
-    weights[i] = weights[n - 1 - i] = w;
+    weights[i] = weights[n - 1 - i] = 2 / ((1 - x * x) * dp * dp);
   }
   if (n % 2 == 1) nodes[n / 2] = 0;
 }
