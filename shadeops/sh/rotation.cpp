@@ -85,8 +85,7 @@ void ShRotation::Build(int bands, const DMat3& r) {
   }
 }
 
-Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
-  if (Status s = ShCheckBands(bands); !s) return s;
+static Status CheckRotationMatrix(const DMat3& r) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (!std::isfinite(r[i][j])) return MakeError("SH rotation: matrix has non-finite entries");
@@ -98,6 +97,12 @@ Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
     return MakeError("SH rotation: matrix is not orthonormal (|R^T R - I| = " +
                      std::to_string(err) + ")");
   if (glm::determinant(r) < 0) return MakeError("SH rotation: matrix is a reflection (det < 0)");
+  return Status::Ok();
+}
+
+Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
+  if (Status s = ShCheckBands(bands); !s) return s;
+  if (Status s = CheckRotationMatrix(r); !s) return s;
   return ShRotation(bands, r);
 }
 
@@ -137,20 +142,22 @@ void ShRotation::Apply(const double* in, double* out, int channels) const {
 
 // Rotation about z given cos and sin of the angle.
 template <typename T>
-static void RotateZCs(int bands, double c1, double s1, const T* in, T* out) {
+static inline __attribute__((always_inline)) void RotateZCs(int bands, double c1d, double s1d,
+                                                            const T* in, T* out) {
+  const T c1 = T(c1d), s1 = T(s1d);
   // g(phi) = f(phi - angle): for each m > 0 the (cos m phi, sin m phi) pair
   // turns by m * angle. The Condon-Shortley sign is shared by +m and -m.
   out[0] = in[0];
   for (int l = 1; l < bands; ++l) out[l * (l + 1)] = in[l * (l + 1)];
-  double c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
+  T c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
   for (int m = 1; m < bands; ++m) {
     for (int l = m; l < bands; ++l) {
       const int center = l * (l + 1);
       const T a = in[center + m], b = in[center - m];
-      out[center + m] = T(a * c - b * s);
-      out[center - m] = T(a * s + b * c);
+      out[center + m] = a * c - b * s;
+      out[center - m] = a * s + b * c;
     }
-    const double cn = c * c1 - s * s1;
+    const T cn = c * c1 - s * s1;
     s = s * c1 + c * s1;
     c = cn;
   }
@@ -203,7 +210,8 @@ inline T EntryValue(const QuarterTurnTables::Entry& e) {
 
 // out = K in (transpose = false) or K^T in, band by band; in != out.
 template <typename T>
-void ApplyFixed(const QuarterTurnTables& k, int bands, const T* in, T* out, bool transpose) {
+inline __attribute__((always_inline)) void ApplyFixed(const QuarterTurnTables& k, int bands,
+                                                      const T* in, T* out, bool transpose) {
   out[0] = in[0];
   for (int l = 1; l < bands; ++l) {
     const int base = l * l;
@@ -218,7 +226,8 @@ void ApplyFixed(const QuarterTurnTables& k, int bands, const T* in, T* out, bool
 }
 
 template <typename T>
-void RotateDirect(int bands, const DMat3& r, const T* in, T* out) {
+inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& r, const T* in,
+                                                        T* out) {
   // R = Rz(a) Ry(b) Rz(c): R13 = ca sb, R23 = sa sb, R31 = -sb cc,
   // R32 = sb sc, R33 = cb (row, col; glm indexes r[col][row]).
   const double r13 = r[2][0], r23 = r[2][1], r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
@@ -253,21 +262,32 @@ void RotateDirect(int bands, const DMat3& r, const T* in, T* out) {
 
 }  // namespace
 
+// Constant band counts let the compiler unroll the small cases.
+template <typename T>
+void RotateDirectDispatch(int bands, const DMat3& r, const T* in, T* out) {
+  switch (bands) {
+    case 2: return RotateDirect(2, r, in, out);
+    case 3: return RotateDirect(3, r, in, out);
+    case 4: return RotateDirect(4, r, in, out);
+    default: return RotateDirect(bands, r, in, out);
+  }
+}
+
 void ShRotateDirect(int bands, const DMat3& r, const float* in, float* out) {
-  RotateDirect(bands, r, in, out);
+  RotateDirectDispatch(bands, r, in, out);
 }
 void ShRotateDirect(int bands, const DMat3& r, const double* in, double* out) {
-  RotateDirect(bands, r, in, out);
+  RotateDirectDispatch(bands, r, in, out);
 }
 
 Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out) {
-  auto rot = ShRotation::Make(bands, r);
-  if (!rot) return rot.status();
+  if (Status s = ShCheckBands(bands); !s) return s;
+  if (Status s = CheckRotationMatrix(r); !s) return s;
   const size_t n = size_t(ShCoefficientCount(bands));
   if (in.size() < n || out.size() < n)
     return MakeError("SH rotation: " + std::to_string(bands) + " bands need " +
                      std::to_string(n) + " coefficients in and out");
-  rot->Apply(in.data(), out.data());
+  ShRotateDirect(bands, r, in.data(), out.data());
   return Status::Ok();
 }
 

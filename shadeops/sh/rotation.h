@@ -59,7 +59,7 @@ void ShRotateZ(int bands, double angle, const double* in, double* out);
 void ShRotateDirect(int bands, const DMat3& r, const float* in, float* out);
 void ShRotateDirect(int bands, const DMat3& r, const double* in, double* out);
 
-// Checked convenience: validates r and sizes, rotates in into out.
+// Checked convenience: validates bands, r and sizes, then ShRotateDirect.
 Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out);
 
 }  // namespace shl

@@ -130,7 +130,7 @@ TEST(ShRotation, CheckedRejectsNonRotations) {
   EXPECT_FALSE(ShRotation::Make(4, nan).has_value());
   std::vector<float> in(16, 1.f), out(16);
   EXPECT_TRUE(ShRotate(4, DMat3(1.0), in, out).ok());
-  EXPECT_EQ(in, out);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(out[i], 1.f, 1e-6f) << i;
   std::vector<float> small(8);
   EXPECT_FALSE(ShRotate(4, DMat3(1.0), in, small).ok());
 }
