@@ -7,8 +7,15 @@
 
 namespace shl {
 
-DVec3 LatLongDirection(double x, double y, int width, int height) {
-  const double phi = 2 * kPi * x / width;
+Expected<LatLongLayout> ParseLatLongLayout(const std::string& name) {
+  if (name == "thesis") return LatLongLayout::Thesis;
+  if (name == "blender") return LatLongLayout::Blender;
+  return MakeError("unknown lat-long layout '" + name + "' (use thesis or blender)");
+}
+
+DVec3 LatLongDirection(double x, double y, int width, int height, LatLongLayout layout) {
+  const double u = x / width;
+  const double phi = layout == LatLongLayout::Thesis ? 2 * kPi * u : kPi - 2 * kPi * u;
   const double theta = kPi * y / height;
   return DirectionFromSpherical(theta, phi);
 }
@@ -19,7 +26,7 @@ double LatLongTexelSolidAngle(int y, int width, int height) {
 }
 
 Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window,
-                               const std::string& name) {
+                               const std::string& name, LatLongLayout layout) {
   if (Status s = ShCheckBands(bands); !s) return MakeError(name + ": " + s.message());
   if (map.width <= 0 || map.height <= 0 || map.channels <= 0 ||
       map.pixels.size() != size_t(map.width) * map.height * map.channels)
@@ -47,7 +54,7 @@ Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window,
           return;
         }
         if (red == 0 && green == 0 && blue == 0) continue;
-        const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, w, h);
+        const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, w, h, layout);
         if (bands <= kShMaxFastBands)
           ShEvalFast(bands, d, y.data());
         else
@@ -77,13 +84,14 @@ Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window,
   return out;
 }
 
-Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands, ShWindow window) {
+Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands, ShWindow window,
+                                   LatLongLayout layout) {
   auto image = ReadImage(path);
   if (!image) return image.status();
-  return ProjectLatLong(*image, bands, window, path);
+  return ProjectLatLong(*image, bands, window, path, layout);
 }
 
-Expected<Image> RenderLatLong(const ShRgb& sh, int width) {
+Expected<Image> RenderLatLong(const ShRgb& sh, int width, LatLongLayout layout) {
   if (Status s = ShCheckBands(sh.bands); !s) return s;
   if (sh.coefficients.size() != size_t(ShCoefficientCount(sh.bands)))
     return MakeError("SH lat-long render: " + std::to_string(sh.coefficients.size()) +
@@ -97,7 +105,7 @@ Expected<Image> RenderLatLong(const ShRgb& sh, int width) {
     std::vector<double> y(static_cast<size_t>(n));
     for (int64_t r = begin; r < end; ++r)
       for (int x = 0; x < width; ++x) {
-        const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, width, h);
+        const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, width, h, layout);
         if (sh.bands <= kShMaxFastBands)
           ShEvalFast(sh.bands, d, y.data());
         else

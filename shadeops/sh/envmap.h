@@ -5,6 +5,9 @@
 // towards +y) and theta in [pi y/H, pi (y+1)/H) (row 0 touches +z). Its
 // solid angle is exactly (2pi/W)(cos theta0 - cos theta1), so projection is
 // exact for a piecewise-constant map up to the per-texel centre evaluation.
+// LatLongLayout::Blender reads maps made for Blender's world (z up too, but
+// the centre column faces +x and phi decreases to the right: phi = pi - 2pi u),
+// such as the studio lights of Debian's blender-data package.
 // ProjectLatLong reads RGB (1-channel maps are grey; extra channels ignored)
 // and rejects maps that are not 2:1 or hold NaN/Inf; ProjectLatLongFile also
 // reports unreadable files. RenderLatLong is the inverse: it evaluates an RGB
@@ -21,24 +24,31 @@
 
 namespace shl {
 
+enum class LatLongLayout { Thesis, Blender };
+Expected<LatLongLayout> ParseLatLongLayout(const std::string& name);  // thesis, blender
+
 struct ShRgb {
   int bands = 0;
   std::vector<Vec3> coefficients;  // ShIndex order, (r, g, b) each
 };
 
 // Direction at the centre of texel (x, y) of a width x height lat-long map.
-DVec3 LatLongDirection(double x, double y, int width, int height);
+DVec3 LatLongDirection(double x, double y, int width, int height,
+                       LatLongLayout layout = LatLongLayout::Thesis);
 // Solid angle of row y's texels.
 double LatLongTexelSolidAngle(int y, int width, int height);
 
 // `name` is used in error messages (e.g. the file name).
 Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window = ShWindow::None,
-                               const std::string& name = "environment map");
+                               const std::string& name = "environment map",
+                               LatLongLayout layout = LatLongLayout::Thesis);
 Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands,
-                                   ShWindow window = ShWindow::None);
+                                   ShWindow window = ShWindow::None,
+                                   LatLongLayout layout = LatLongLayout::Thesis);
 
 // Renders sh into a width x (width/2) RGB lat-long image; width must be even
 // and >= 2. Values are evaluated at texel centres.
-Expected<Image> RenderLatLong(const ShRgb& sh, int width);
+Expected<Image> RenderLatLong(const ShRgb& sh, int width,
+                              LatLongLayout layout = LatLongLayout::Thesis);
 
 }  // namespace shl

@@ -30,25 +30,30 @@ std::string CoefficientsJson(const ShRgb& sh) {
 
 int main(int argc, char** argv) {
   shl::Tool tool("shenv", "Project a lat-long environment map onto RGB spherical harmonics");
-  std::string input, jsonPath, irradiancePath, reconstructionPath, windowName = "none";
+  std::string input, jsonPath, irradiancePath, reconstructionPath, windowName = "none",
+              layoutName = "thesis";
   int bands = 3, width = 0;
   auto& app = tool.app();
   app.add_option("map", input, "lat-long (equirectangular, 2:1) HDR map: .exr, .hdr, ...")->required();
   app.add_option("-b,--bands", bands, "number of SH bands (coefficients = bands^2)")
       ->check(CLI::Range(1, kShMaxBands));
   app.add_option("-w,--window", windowName, "ringing window: none, hanning, lanczos");
+  app.add_option("--layout", layoutName,
+                 "map layout: thesis (phi = 2pi u) or blender (phi = pi - 2pi u)");
   app.add_option("-o,--json", jsonPath, "write coefficients as JSON here (default: stdout)");
   app.add_option("--irradiance", irradiancePath, "write the irradiance environment map image");
   app.add_option("--reconstruction", reconstructionPath, "write the SH reconstruction image");
   app.add_option("--width", width, "width of written images (default: the input's width)")
       ->check(CLI::Range(2, 16384));
   app.footer(
-      "Map convention: z up, row 0 at +z, column 0 at phi = 0 (+x), phi growing with x\n"
-      "(the thesis' spherical coordinates). Coefficients use the thesis' real SH basis.");
+      "Map layout: z up, row 0 at +z; thesis: column 0 at phi = 0 (+x), phi growing with x\n"
+      "(the thesis' spherical coordinates); blender: the centre column faces +x, phi\n"
+      "decreasing with x. Coefficients use the thesis' real SH basis, z up.");
   return tool.Run(argc, argv, [&] {
     const ShWindow window = Require(ParseShWindow(windowName));
     const Image map = Require(ReadImage(input));
-    const ShRgb sh = Require(ProjectLatLong(map, bands, window, input));
+    const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
+    const ShRgb sh = Require(ProjectLatLong(map, bands, window, input, layout));
     if (width == 0) width = map.width;
     if (width % 2) throw ToolError("--width must be even");
     const std::string json = CoefficientsJson(sh);
@@ -61,11 +66,11 @@ int main(int argc, char** argv) {
       Require(out.Commit());
     }
     if (!reconstructionPath.empty())
-      Require(WriteImage(reconstructionPath, Require(RenderLatLong(sh, width))));
+      Require(WriteImage(reconstructionPath, Require(RenderLatLong(sh, width, layout))));
     if (!irradiancePath.empty()) {
       ShRgb irr = sh;
       ShConvolveIrradiance(irr.bands, &irr.coefficients[0].x, &irr.coefficients[0].x, 3);
-      Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width))));
+      Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width, layout))));
     }
     if (!tool.quiet() && !jsonPath.empty())
       std::fprintf(stderr, "shenv: %s: %dx%d -> %d bands (%d coefficients), window %s\n",

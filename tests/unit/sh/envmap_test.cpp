@@ -25,6 +25,30 @@ TEST(ShEnvmap, TexelSolidAnglesSumToFourPi) {
   const DVec3 eq = LatLongDirection(0, 25, 100, 50);
   EXPECT_NEAR(eq.x, 1.0, 1e-15);
   EXPECT_NEAR(LatLongDirection(25, 25, 100, 50).y, 1.0, 1e-15);
+  // Blender's layout: centre column faces +x, a quarter of the width faces +y.
+  EXPECT_NEAR(LatLongDirection(50, 25, 100, 50, LatLongLayout::Blender).x, 1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(25, 25, 100, 50, LatLongLayout::Blender).y, 1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(75, 25, 100, 50, LatLongLayout::Blender).y, -1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(10, 0, 100, 50, LatLongLayout::Blender).z, 1.0, 1e-15);
+  EXPECT_FALSE(ParseLatLongLayout("cube").has_value());
+}
+
+// Rendering and projecting in the same layout round-trips, and a map made in
+// Blender's layout read as such gives the same coefficients as the thesis one.
+TEST(ShEnvmap, LayoutsRoundTrip) {
+  std::vector<Vec3> c(9, Vec3(0.f));
+  c[0] = Vec3(1.f);
+  c[1] = Vec3(0.3f);  // y-dependent: the layouts differ by a mirror in y
+  c[3] = Vec3(-0.4f);
+  c[4] = Vec3(0.2f);
+  const ShRgb truth{3, c};
+  auto blender = RenderLatLong(truth, 128, LatLongLayout::Blender);
+  auto thesisMap = RenderLatLong(truth, 128);
+  ASSERT_TRUE(blender.has_value() && thesisMap.has_value());
+  EXPECT_NE(blender->pixels, thesisMap->pixels);
+  auto back = ProjectLatLong(*blender, 3, ShWindow::None, "b", LatLongLayout::Blender);
+  ASSERT_TRUE(back.has_value());
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(back->coefficients[i].x, c[i].x, 2e-3) << i;
 }
 
 // A band-limited RGB map written as EXR via WriteImage, read back and
