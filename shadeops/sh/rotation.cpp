@@ -42,15 +42,21 @@ void ShRotation::Build(int bands, const DMat3& r) {
       if (b == -l) return r1(i, 1) * prev(a, -l + 1) + r1(i, -1) * prev(a, l - 1);
       return r1(i, 0) * prev(a, b);
     };
+    // u, v, w of the paper factor into a part depending on m and 1/sqrt(den(n)),
+    // so a band needs O(l) square roots instead of O(l^2).
+    double invDen[2 * kShMaxBands + 1];
+    for (int n = -l; n <= l; ++n)
+      invDen[n + l] = 1 / std::sqrt((n == l || n == -l) ? 2.0 * l * (2.0 * l - 1)
+                                                        : double(l + n) * (l - n));
     for (int m = -l; m <= l; ++m) {
       const int am = m < 0 ? -m : m;
+      const double uNum = std::sqrt(double(l + m) * (l - m));
+      // v = 0.5 sqrt((1+d_m0)(l+|m|-1)(l+|m|)/den) (1-2 d_m0)
+      const double vNum = m == 0 ? -0.5 * std::sqrt(2.0 * (l - 1) * l)
+                                 : 0.5 * std::sqrt(double(l + am - 1) * (l + am));
+      const double wNum = m == 0 ? 0.0 : -0.5 * std::sqrt(double(l - am - 1) * (l - am));
       for (int n = -l; n <= l; ++n) {
-        const double den = (n == l || n == -l) ? 2.0 * l * (2.0 * l - 1) : double(l + n) * (l - n);
-        const double u = std::sqrt(double(l + m) * (l - m) / den);
-        // v = 0.5 sqrt((1+d_m0)(l+|m|-1)(l+|m|)/den) (1-2 d_m0)
-        const double v = m == 0 ? -0.5 * std::sqrt(2.0 * (l - 1) * l / den)
-                                : 0.5 * std::sqrt(double(l + am - 1) * (l + am) / den);
-        const double w = m == 0 ? 0.0 : -0.5 * std::sqrt(double(l - am - 1) * (l - am) / den);
+        const double u = uNum * invDen[n + l], v = vNum * invDen[n + l], w = wNum * invDen[n + l];
         double sum = 0;
         if (u != 0) sum += u * P(0, m, n);
         if (v != 0) {
