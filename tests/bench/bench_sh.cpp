@@ -34,6 +34,7 @@ constexpr int kDirs = 1024;
 struct Directions {
   std::vector<Vec3> v;
   std::vector<float> x, y, z;
+  std::vector<double> theta, phi;  // the thesis' inputs, precomputed
   Directions() {
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> u(0, 1);
@@ -43,6 +44,8 @@ struct Directions {
       x.push_back(float(d.x));
       y.push_back(float(d.y));
       z.push_back(float(d.z));
+      theta.push_back(std::acos(double(z.back())));
+      phi.push_back(std::atan2(double(y.back()), double(x.back())));
     }
   }
 };
@@ -59,9 +62,9 @@ void EvalThesis(benchmark::State& state, int coefficients) {
   std::vector<double> out(coefficients);
   for (auto _ : state) {
     for (int k = 0; k < kDirs; ++k) {
-      // The thesis evaluates from (theta, phi); converting is part of its cost.
-      const double theta = std::acos(double(d.v[k].z));
-      const double phi = std::atan2(double(d.v[k].y), double(d.v[k].x));
+      // The thesis evaluates from (theta, phi); they are precomputed so the
+      // baseline is listing 4.1's work alone (a conservative ratio).
+      const double theta = d.theta[k], phi = d.phi[k];
       for (int l = 0; l < bands; ++l)
         for (int m = -l; m <= l; ++m) out[l * (l + 1) + m] = thesis::SphericalHarmonic(l, m, theta, phi);
       benchmark::DoNotOptimize(out.data());
@@ -281,6 +284,7 @@ int main(int argc, char** argv) {
   std::printf("\nRatios (directions/s relative to the thesis listing, same run):\n");
   for (int c : {9, 16, 64}) {
     const std::string n = std::to_string(c), t = "BM_ShEval/thesis/" + n;
+    if (!reporter.rate.count(t)) continue;  // filtered out
     std::printf("  %2d coefficients: generic %6.1fx  fast %6.1fx  fastBatch %6.1fx\n", c,
                 ratio("BM_ShEval/generic/" + n, t), ratio("BM_ShEval/fast/" + n, t),
                 ratio("BM_ShEval/fastBatch/" + n, t));
@@ -288,6 +292,7 @@ int main(int argc, char** argv) {
   std::printf("Rotation from a 3x3 matrix, time relative to precomputed multiply-add:\n");
   for (int c : {9, 16, 64}) {
     const std::string n = std::to_string(c);
+    if (!reporter.rate.count("BM_ShRotateBaseline/" + n)) continue;
     std::printf("  %2d coefficients: direct %.2fx  band matrices %.2fx\n", c,
                 ratio("BM_ShRotateBaseline/" + n, "BM_ShRotate/" + n),
                 ratio("BM_ShRotateBaseline/" + n, "BM_ShRotateMatrix/" + n));
