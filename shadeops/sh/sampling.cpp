@@ -32,6 +32,16 @@ double Wrap(double v) { return v - std::floor(v); }
 }  // namespace
 
 double RadicalInverse(uint64_t k, int base) {
+  if (base == 2) {
+    // Base 2 is a bit reversal: exact and branch free.
+    k = (k << 32) | (k >> 32);
+    k = ((k & 0x0000ffff0000ffffull) << 16) | ((k >> 16) & 0x0000ffff0000ffffull);
+    k = ((k & 0x00ff00ff00ff00ffull) << 8) | ((k >> 8) & 0x00ff00ff00ff00ffull);
+    k = ((k & 0x0f0f0f0f0f0f0f0full) << 4) | ((k >> 4) & 0x0f0f0f0f0f0f0f0full);
+    k = ((k & 0x3333333333333333ull) << 2) | ((k >> 2) & 0x3333333333333333ull);
+    k = ((k & 0x5555555555555555ull) << 1) | ((k >> 1) & 0x5555555555555555ull);
+    return double(k >> 11) * 0x1.0p-53;
+  }
   const double inv = 1.0 / base;
   double scale = inv, result = 0;
   while (k) {
