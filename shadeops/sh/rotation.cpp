@@ -178,25 +178,41 @@ void ShRotateZ(int bands, double angle, const double* in, double* out) {
 
 namespace {
 
-// Band matrices of K = Rx(-90 deg), which maps +z to +y, for every band,
-// stored sparsely: about half their entries are exactly zero.
-struct QuarterTurnTables {
-  struct Entry {
-    int16_t row, col;
-    float valueF;
-    double value;
+// Band matrices of K = Rx(-90 deg), which maps +z to +y, and of K^T, for
+// every band, in compressed rows: about half their entries are exactly zero,
+// and row-wise storage lets each output accumulate in a register.
+struct SparseBands {
+  struct Band {
+    std::vector<int> rowStart;  // 2l+2 entries
+    std::vector<int> cols;
+    std::vector<float> valuesF;
+    std::vector<double> values;
   };
-  std::vector<std::vector<Entry>> bands;  // nonzeros per band, row-major order
+  std::vector<Band> bands;
+};
+
+struct QuarterTurnTables {
+  SparseBands k, kt;
   QuarterTurnTables() {
-    const ShRotation k(kShMaxBands, DMat3(1, 0, 0, 0, 0, -1, 0, 1, 0));
-    bands.resize(kShMaxBands);
+    const ShRotation rot(kShMaxBands, DMat3(1, 0, 0, 0, 0, -1, 0, 1, 0));
+    k.bands.resize(kShMaxBands);
+    kt.bands.resize(kShMaxBands);
     for (int l = 0; l < kShMaxBands; ++l) {
       const int s = 2 * l + 1;
-      for (int i = 0; i < s; ++i)
-        for (int j = 0; j < s; ++j) {
-          const double v = k.Band(l)[i * s + j];
-          if (std::abs(v) > 1e-14) bands[l].push_back({int16_t(i), int16_t(j), float(v), v});
+      for (int t = 0; t < 2; ++t) {
+        SparseBands::Band& band = (t == 0 ? k : kt).bands[l];
+        for (int i = 0; i < s; ++i) {
+          band.rowStart.push_back(int(band.cols.size()));
+          for (int j = 0; j < s; ++j) {
+            const double v = t == 0 ? rot.Band(l)[i * s + j] : rot.Band(l)[j * s + i];
+            if (std::abs(v) <= 1e-14) continue;
+            band.cols.push_back(j);
+            band.values.push_back(v);
+            band.valuesF.push_back(float(v));
+          }
         }
+        band.rowStart.push_back(int(band.cols.size()));
+      }
     }
   }
 };
@@ -206,28 +222,26 @@ const QuarterTurnTables& QuarterTurn() {
   return k;
 }
 
+// out = M in, band by band, for a sparse band set M; in != out.
 template <typename T>
-inline T EntryValue(const QuarterTurnTables::Entry& e) {
-  if constexpr (sizeof(T) == sizeof(float))
-    return e.valueF;
-  else
-    return e.value;
-}
-
-// out = K in (transpose = false) or K^T in, band by band; in != out.
-template <typename T>
-inline __attribute__((always_inline)) void ApplyFixed(const QuarterTurnTables& k, int bands,
-                                                      const T* in, T* out, bool transpose) {
+inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int bands,
+                                                       const T* in, T* out) {
   out[0] = in[0];
   for (int l = 1; l < bands; ++l) {
-    const int base = l * l;
-    const T* x = in + base;
-    T* y = out + base;
-    for (int i = 0; i < 2 * l + 1; ++i) y[i] = 0;
-    if (!transpose)
-      for (const auto& e : k.bands[l]) y[e.row] += EntryValue<T>(e) * x[e.col];
+    const SparseBands::Band& band = m.bands[l];
+    const T* x = in + l * l;
+    T* y = out + l * l;
+    const int* cols = band.cols.data();
+    const T* vals;
+    if constexpr (sizeof(T) == sizeof(float))
+      vals = band.valuesF.data();
     else
-      for (const auto& e : k.bands[l]) y[e.col] += EntryValue<T>(e) * x[e.row];
+      vals = band.values.data();
+    for (int i = 0; i < 2 * l + 1; ++i) {
+      T sum = 0;
+      for (int e = band.rowStart[i]; e < band.rowStart[i + 1]; ++e) sum += vals[e] * x[cols[e]];
+      y[i] = sum;
+    }
   }
 }
 
@@ -240,10 +254,11 @@ inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& 
   const double sb = std::sqrt(r13 * r13 + r23 * r23);
   double ca, sa, cc, sc, cb = r33;
   if (sb > 1e-8) {
-    ca = r13 / sb;
-    sa = r23 / sb;
-    cc = -r31 / sb;
-    sc = r32 / sb;
+    const double inv = 1 / sb;
+    ca = r13 * inv;
+    sa = r23 * inv;
+    cc = -r31 * inv;
+    sc = r32 * inv;
   } else {
     // b = 0: R = Rz(a + c); b = pi: R = Rz(a) Ry(pi) Rz(c) with R11 = -cos(a - c).
     // Put everything in a (c = 0).
@@ -260,9 +275,9 @@ inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& 
   const QuarterTurnTables& k = QuarterTurn();
   T a[kShMaxBands * kShMaxBands], b[kShMaxBands * kShMaxBands];
   RotateZCs(bands, cc, sc, in, a);
-  ApplyFixed(k, bands, a, b, true);
+  ApplySparse(k.kt, bands, a, b);
   RotateZCs(bands, cb, sb > 1e-8 ? sb : 0.0, b, a);
-  ApplyFixed(k, bands, a, out, false);
+  ApplySparse(k.k, bands, a, out);
   RotateZCs(bands, ca, sa, out, out);
 }
 
