@@ -1,5 +1,6 @@
 #include "shadeops/sh/envmap.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -35,46 +36,52 @@ Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window,
     return MakeError(name + ": " + std::to_string(map.width) + "x" + std::to_string(map.height) +
                      " is not a lat-long map (width must be twice the height)");
   const int w = map.width, h = map.height, n = ShCoefficientCount(bands);
-  // Each row accumulates in double into its own slot, then rows are summed
-  // in order: the result does not depend on the thread count.
-  std::vector<double> rows(size_t(h) * n * 3, 0.0);
-  std::vector<int> badRow(size_t(h), -1);
-  ParallelFor(0, h, 4, [&](int64_t begin, int64_t end) {
+  // Fixed blocks of rows accumulate in double into their own slot, then the
+  // blocks are summed in order: the result does not depend on the thread
+  // count, and memory is (rows / kRowsPerBlock) partial sums, not one per row.
+  constexpr int kRowsPerBlock = 16;
+  const int blocks = (h + kRowsPerBlock - 1) / kRowsPerBlock;
+  std::vector<double> partial(size_t(blocks) * n * 3, 0.0);
+  std::vector<int64_t> badPixel(size_t(blocks), -1);
+  ParallelFor(0, blocks, 1, [&](int64_t begin, int64_t end) {
     std::vector<double> y(static_cast<size_t>(n));
-    for (int64_t r = begin; r < end; ++r) {
-      const double dOmega = LatLongTexelSolidAngle(int(r), w, h);
-      double* acc = &rows[size_t(r) * n * 3];
-      for (int x = 0; x < w; ++x) {
-        const float* p = map.At(x, int(r));
-        const double red = p[0];
-        const double green = map.channels >= 3 ? p[1] : p[0];
-        const double blue = map.channels >= 3 ? p[2] : p[0];
-        if (!std::isfinite(red) || !std::isfinite(green) || !std::isfinite(blue)) {
-          badRow[r] = x;
-          return;
-        }
-        if (red == 0 && green == 0 && blue == 0) continue;
-        const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, w, h, layout);
-        if (bands <= kShMaxFastBands)
-          ShEvalFast(bands, d, y.data());
-        else
-          ShEvalGeneric(bands, d, y.data());
-        for (int i = 0; i < n; ++i) {
-          const double yw = y[i] * dOmega;
-          acc[i * 3 + 0] += red * yw;
-          acc[i * 3 + 1] += green * yw;
-          acc[i * 3 + 2] += blue * yw;
+    for (int64_t blk = begin; blk < end; ++blk) {
+      double* acc = &partial[size_t(blk) * n * 3];
+      const int r0 = int(blk) * kRowsPerBlock, r1 = std::min(h, r0 + kRowsPerBlock);
+      for (int r = r0; r < r1 && badPixel[blk] < 0; ++r) {
+        const double dOmega = LatLongTexelSolidAngle(r, w, h);
+        for (int x = 0; x < w; ++x) {
+          const float* p = map.At(x, r);
+          const double red = p[0];
+          const double green = map.channels >= 3 ? p[1] : p[0];
+          const double blue = map.channels >= 3 ? p[2] : p[0];
+          if (!std::isfinite(red) || !std::isfinite(green) || !std::isfinite(blue)) {
+            badPixel[blk] = int64_t(r) * w + x;
+            break;
+          }
+          if (red == 0 && green == 0 && blue == 0) continue;
+          const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, w, h, layout);
+          if (bands <= kShMaxFastBands)
+            ShEvalFast(bands, d, y.data());
+          else
+            ShEvalGeneric(bands, d, y.data());
+          for (int i = 0; i < n; ++i) {
+            const double yw = y[i] * dOmega;
+            acc[i * 3 + 0] += red * yw;
+            acc[i * 3 + 1] += green * yw;
+            acc[i * 3 + 2] += blue * yw;
+          }
         }
       }
     }
   });
-  for (int r = 0; r < h; ++r)
-    if (badRow[r] >= 0)
-      return MakeError(name + ": pixel (" + std::to_string(badRow[r]) + ", " + std::to_string(r) +
-                       ") is not finite");
+  for (int blk = 0; blk < blocks; ++blk)
+    if (badPixel[blk] >= 0)
+      return MakeError(name + ": pixel (" + std::to_string(badPixel[blk] % w) + ", " +
+                       std::to_string(badPixel[blk] / w) + ") is not finite");
   std::vector<double> sum(size_t(n) * 3, 0.0);
-  for (int r = 0; r < h; ++r)
-    for (int i = 0; i < n * 3; ++i) sum[i] += rows[size_t(r) * n * 3 + i];
+  for (int blk = 0; blk < blocks; ++blk)
+    for (int i = 0; i < n * 3; ++i) sum[i] += partial[size_t(blk) * n * 3 + i];
   ShApplyWindow(window, bands, sum.data(), 3);
   ShRgb out;
   out.bands = bands;

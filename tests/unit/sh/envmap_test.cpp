@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "shadeops/sh/irradiance.h"
+#include "util/parallel.h"
 
 namespace shl {
 namespace {
@@ -79,6 +80,21 @@ TEST(ShEnvmap, ProjectsSyntheticExr) {
   ASSERT_TRUE(irr.has_value());
   for (float v : irr->pixels) EXPECT_NEAR(v, kPi, 1e-5);
   std::filesystem::remove(path);
+}
+
+// Partial sums are per fixed block of rows, so the thread count cannot
+// change a single bit of the result.
+TEST(ShEnvmap, ProjectionIndependentOfThreadCount) {
+  Image map(200, 100, 3);
+  for (size_t i = 0; i < map.pixels.size(); ++i) map.pixels[i] = float((i * 7919) % 101) / 17.f;
+  Expected<ShRgb> one = Error{""}, all = Error{""};
+  {
+    ThreadLimit limit(1);
+    one = ProjectLatLong(map, 5);
+  }
+  all = ProjectLatLong(map, 5);
+  ASSERT_TRUE(one.has_value() && all.has_value());
+  EXPECT_EQ(one->coefficients, all->coefficients);
 }
 
 TEST(ShEnvmap, RejectsBadMaps) {
