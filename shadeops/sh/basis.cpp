@@ -70,14 +70,14 @@ void EvalGeneric(int bands, T x, T y, T z, const T* diag, const T* a, const T* b
 template <typename T>
 void EvalFast(int bands, T x, T y, T z, T* out) {
   switch (bands) {
-    case 1: detail::ShPoly1<T>(x, y, z, out); break;
-    case 2: detail::ShPoly2<T>(x, y, z, out); break;
-    case 3: detail::ShPoly3<T>(x, y, z, out); break;
-    case 4: detail::ShPoly4<T>(x, y, z, out); break;
-    case 5: detail::ShPoly5<T>(x, y, z, out); break;
-    case 6: detail::ShPoly6<T>(x, y, z, out); break;
-    case 7: detail::ShPoly7<T>(x, y, z, out); break;
-    case 8: detail::ShPoly8<T>(x, y, z, out); break;
+    case 1: detail::ShPoly<1, T>(x, y, z, out); break;
+    case 2: detail::ShPoly<2, T>(x, y, z, out); break;
+    case 3: detail::ShPoly<3, T>(x, y, z, out); break;
+    case 4: detail::ShPoly<4, T>(x, y, z, out); break;
+    case 5: detail::ShPoly<5, T>(x, y, z, out); break;
+    case 6: detail::ShPoly<6, T>(x, y, z, out); break;
+    case 7: detail::ShPoly<7, T>(x, y, z, out); break;
+    case 8: detail::ShPoly<8, T>(x, y, z, out); break;
     default: DCHECK(false);
   }
 }

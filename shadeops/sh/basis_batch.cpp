@@ -24,16 +24,7 @@ constexpr int kBlock = 16;
 template <int B>
 SHL_SH_INLINE void Block(const float* SHL_SH_RESTRICT x, const float* SHL_SH_RESTRICT y,
            const float* SHL_SH_RESTRICT z, float* SHL_SH_RESTRICT out) {
-  for (int k = 0; k < kBlock; ++k) {
-    if constexpr (B == 1) detail::ShPoly1<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 2) detail::ShPoly2<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 3) detail::ShPoly3<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 4) detail::ShPoly4<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 5) detail::ShPoly5<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 6) detail::ShPoly6<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 7) detail::ShPoly7<float, kBlock>(x[k], y[k], z[k], out + k);
-    if constexpr (B == 8) detail::ShPoly8<float, kBlock>(x[k], y[k], z[k], out + k);
-  }
+  for (int k = 0; k < kBlock; ++k) detail::ShPoly<B, float, kBlock>(x[k], y[k], z[k], out + k);
 }
 
 template <int B>

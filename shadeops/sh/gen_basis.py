@@ -60,62 +60,82 @@ def lit(v):
     return r if ("e" in r or "." in r) else r + ".0"
 
 
-def emit_function(bands):
+def statements(l, m):
+    """The lines computing Q_l^m and storing Y_l^{+-m}."""
+    # Q_m^m is a constant; Q_{m+1}^m = z (2m+1) Q_m^m. Low degrees are
+    # expanded polynomials in z^2 (Horner); from degree HORNER_MAX+1 on the
+    # three-term recurrence Q_l^m = a_lm z Q_{l-1}^m - b_lm Q_{l-2}^m with
+    # folded constants takes over, because expanded Legendre polynomials
+    # of high degree cancel badly in float near the poles.
     lines = []
-    lines.append("template <typename T, int S = 1>")
-    lines.append("SHL_SH_INLINE void ShPoly%d(T x, T y, T z, T* SHL_SH_RESTRICT out) {" % bands)
-    if bands > 2:
-        lines.append("  const T z2 = z * z;")
-    if bands > 1:
-        lines.append("  T c1 = x, s1 = y;")
-    for m in range(bands):
-        if m >= 2:
-            lines.append("  const T c%d = x * c%d - y * s%d;" % (m, m - 1, m - 1))
-            lines.append("  const T s%d = x * s%d + y * c%d;" % (m, m - 1, m - 1))
-        # Q_m^m is a constant; Q_{m+1}^m = z (2m+1) Q_m^m. Low degrees are
-        # expanded polynomials in z^2 (Horner); from degree HORNER_MAX+1 on the
-        # three-term recurrence Q_l^m = a_lm z Q_{l-1}^m - b_lm Q_{l-2}^m with
-        # folded constants takes over, because expanded Legendre polynomials
-        # of high degree cancel badly in float near the poles.
-        for l in range(m, bands):
-            name = "q%d_%d" % (l, m)
-            if 2 <= l - m <= HORNER_MAX:
-                q = legendre_q(l, m)
-                n = norm(l, m)
-                odd = (l - m) % 2
-                cs = [Decimal(q[i].numerator) / Decimal(q[i].denominator) * n
-                      for i in range(odd, len(q), 2)]
-                poly = "T(%s)" % lit(cs[-1])
-                for c in reversed(cs[:-1]):
-                    poly = "(%s * z2 + T(%s))" % (poly, lit(c))
-                if odd:
-                    poly = "z * " + poly
-                lines.append("  const T %s = %s;" % (name, poly))
-            elif l == m:
-                q = legendre_q(l, m)
-                lines.append("  const T %s = T(%s);" % (name, lit(Decimal(q[0].numerator) * norm(l, m))))
-            elif l == m + 1:
-                ratio = Decimal(2 * m + 1) * norm(l, m)
-                lines.append("  const T %s = T(%s) * z;" % (name, lit(ratio * Decimal(legendre_q(m, m)[0].numerator))))
-            else:
-                # P_l = ((2l-1) z P_{l-1} - (l+m-1) P_{l-2}) / (l-m), rescaled by N_lm.
-                a = Decimal(2 * l - 1) / (l - m) * norm(l, m) / norm(l - 1, m)
-                b = Decimal(l + m - 1) / (l - m) * norm(l, m) / norm(l - 2, m)
-                if l == m + 2:
-                    # Q_{l-2} is the constant Q_m^m: fold it.
-                    c = b * Decimal(legendre_q(m, m)[0].numerator) * norm(m, m)
-                    lines.append("  const T %s = T(%s) * z * q%d_%d - T(%s);" % (name, lit(a), l - 1, m, lit(c)))
-                else:
-                    lines.append("  const T %s = T(%s) * z * q%d_%d - T(%s) * q%d_%d;" % (name, lit(a), l - 1, m, lit(b), l - 2, m))
-            if m == 0:
-                lines.append("  out[%d * S] = %s;" % (l * (l + 1), name))
-            else:
-                lines.append("  out[%d * S] = %s * c%d;" % (l * (l + 1) + m, name, m))
-                lines.append("  out[%d * S] = %s * s%d;" % (l * (l + 1) - m, name, m))
-    if bands == 1:
-        lines.append("  (void)x; (void)y; (void)z;")
-    elif bands == 2:
-        lines.append("  (void)c1; (void)s1;")
+    name = "q%d_%d" % (l, m)
+    if 2 <= l - m <= HORNER_MAX:
+        q = legendre_q(l, m)
+        n = norm(l, m)
+        odd = (l - m) % 2
+        cs = [Decimal(q[i].numerator) / Decimal(q[i].denominator) * n
+              for i in range(odd, len(q), 2)]
+        poly = "T(%s)" % lit(cs[-1])
+        for c in reversed(cs[:-1]):
+            poly = "(%s * z2 + T(%s))" % (poly, lit(c))
+        if odd:
+            poly = "z * " + poly
+        lines.append("const T %s = %s;" % (name, poly))
+    elif l == m:
+        q = legendre_q(l, m)
+        lines.append("const T %s = T(%s);" % (name, lit(Decimal(q[0].numerator) * norm(l, m))))
+    elif l == m + 1:
+        c = Decimal(2 * m + 1) * norm(l, m) * Decimal(legendre_q(m, m)[0].numerator)
+        lines.append("const T %s = T(%s) * z;" % (name, lit(c)))
+    else:
+        # P_l = ((2l-1) z P_{l-1} - (l+m-1) P_{l-2}) / (l-m), rescaled by N_lm.
+        a = Decimal(2 * l - 1) / (l - m) * norm(l, m) / norm(l - 1, m)
+        b = Decimal(l + m - 1) / (l - m) * norm(l, m) / norm(l - 2, m)
+        lines.append("const T %s = T(%s) * z * q%d_%d - T(%s) * q%d_%d;"
+                     % (name, lit(a), l - 1, m, lit(b), l - 2, m))
+    if m == 0:
+        lines.append("out[%d * S] = %s;" % (l * (l + 1), name))
+    else:
+        lines.append("out[%d * S] = %s * c%d;" % (l * (l + 1) + m, name, m))
+        lines.append("out[%d * S] = %s * s%d;" % (l * (l + 1) - m, name, m))
+    return lines
+
+
+def emit_m(m, indent):
+    """Block for one m (the caller guarantees B > m): Re/Im (x+iy)^m, then
+    bands l = m, m+1, ... each under `if constexpr (B > l)` so later bands see
+    earlier Q values, then the block for m + 1 nested inside (it needs c_m)."""
+    pad = "  " * indent
+    lines = []
+    if m == 1:
+        lines.append(pad + "const T c1 = x, s1 = y;")
+    elif m >= 2:
+        lines.append(pad + "const T c%d = x * c%d - y * s%d;" % (m, m - 1, m - 1))
+        lines.append(pad + "const T s%d = x * s%d + y * c%d;" % (m, m - 1, m - 1))
+    depth = indent
+    for l in range(m, MAX_BANDS):
+        if l > m:
+            lines.append("  " * depth + "if constexpr (B > %d) {" % l)
+            depth += 1
+        lines += ["  " * depth + st for st in statements(l, m)]
+    while depth > indent:
+        depth -= 1
+        lines.append("  " * depth + "}")
+    if m + 1 < MAX_BANDS:
+        lines.append(pad + "if constexpr (B > %d) {" % (m + 1))
+        lines += emit_m(m + 1, indent + 1)
+        lines.append(pad + "}")
+    return lines
+
+
+def emit_function():
+    lines = []
+    lines.append("template <int B, typename T, int S = 1>")
+    lines.append("SHL_SH_INLINE void ShPoly([[maybe_unused]] T x, [[maybe_unused]] T y,")
+    lines.append("                          [[maybe_unused]] T z, T* SHL_SH_RESTRICT out) {")
+    lines.append("  static_assert(B >= 1 && B <= %d, \"1..%d bands\");" % (MAX_BANDS, MAX_BANDS))
+    lines.append("  [[maybe_unused]] const T z2 = z * z;")
+    lines += emit_m(0, 1)
     lines.append("}")
     return "\n".join(lines)
 
@@ -124,7 +144,7 @@ def main():
     out = []
     out.append("// GENERATED by shadeops/sh/gen_basis.py -- do not edit; regenerate with")
     out.append("//   python3 shadeops/sh/gen_basis.py > shadeops/sh/basis_poly.h")
-    out.append("// ShPolyB<T, S>(x, y, z, out) writes the B*B real SH values of unit")
+    out.append("// ShPoly<B, T, S>(x, y, z, out) writes the B*B real SH values of unit")
     out.append("// direction (x, y, z) to out[i * S] in ShIndex order, thesis convention")
     out.append("// (Condon-Shortley phase). Internal to shl_sh; use basis.h.")
     out.append("#pragma once")
@@ -139,9 +159,8 @@ def main():
     out.append("")
     out.append("namespace shl::detail {")
     out.append("")
-    for b in range(1, MAX_BANDS + 1):
-        out.append(emit_function(b))
-        out.append("")
+    out.append(emit_function())
+    out.append("")
     out.append("}  // namespace shl::detail")
     sys.stdout.write("\n".join(out) + "\n")
 
