@@ -18,7 +18,7 @@ namespace {
 // They stay O(1) for every band, unlike factorials, so nothing overflows.
 struct RecurrenceTables {
   std::array<double, kShMaxBands> diag{};                 // Q_m^m (sqrt2 folded in for m>0)
-  std::array<double, kShMaxBands * kShMaxBands> a{}, b{};  // [l * kShMaxBands + m]
+  std::array<double, kShMaxBands * kShMaxBands> a{}, b{};  // [m * kShMaxBands + l]
 
   RecurrenceTables() {
     double q = std::sqrt(1.0 / (4 * kPi));
@@ -27,8 +27,8 @@ struct RecurrenceTables {
       diag[m] = m > 0 ? q * std::sqrt(2.0) : q;
       for (int l = m + 1; l < kShMaxBands; ++l) {
         const double l2 = double(l) * l, m2 = double(m) * m;
-        a[l * kShMaxBands + m] = std::sqrt((4 * l2 - 1) / (l2 - m2));
-        b[l * kShMaxBands + m] =
+        a[m * kShMaxBands + l] = std::sqrt((4 * l2 - 1) / (l2 - m2));
+        b[m * kShMaxBands + l] =
             l == m + 1 ? 0.0
                        : std::sqrt(((l - 1.0) * (l - 1.0) - m2) * (2.0 * l + 1) /
                                    ((2.0 * l - 3) * (l2 - m2)));
@@ -44,22 +44,30 @@ const RecurrenceTables& Tables() {
 
 template <typename T>
 void EvalGeneric(int bands, T x, T y, T z, const T* diag, const T* a, const T* b, T* out) {
-  T c = 1, s = 0;  // Re, Im of (x + i y)^m
-  for (int m = 0; m < bands; ++m) {
+  // m = 0: zonal functions, Q_l^0 alone.
+  {
+    T qPrev = 0, q = diag[0];
+    out[0] = q;
+    for (int l = 1; l < bands; ++l) {
+      const T next = a[l] * z * q - b[l] * qPrev;
+      qPrev = q;
+      q = next;
+      out[l * (l + 1)] = q;
+    }
+  }
+  T c = x, s = y;  // Re, Im of (x + i y)^m
+  for (int m = 1; m < bands; ++m) {
+    const T* am = a + m * kShMaxBands;
+    const T* bm = b + m * kShMaxBands;
     T qPrev = 0, q = diag[m];
-    for (int l = m; l < bands; ++l) {
-      if (l > m) {
-        const T next = a[l * kShMaxBands + m] * z * q - b[l * kShMaxBands + m] * qPrev;
-        qPrev = q;
-        q = next;
-      }
-      const int center = l * (l + 1);
-      if (m == 0) {
-        out[center] = q;
-      } else {
-        out[center + m] = q * c;
-        out[center - m] = q * s;
-      }
+    out[m * (m + 1) + m] = q * c;
+    out[m * (m + 1) - m] = q * s;
+    for (int l = m + 1; l < bands; ++l) {
+      const T next = am[l] * z * q - bm[l] * qPrev;
+      qPrev = q;
+      q = next;
+      out[l * (l + 1) + m] = q * c;
+      out[l * (l + 1) - m] = q * s;
     }
     const T cNext = x * c - y * s;
     s = x * s + y * c;
@@ -179,7 +187,7 @@ double ShBasis(int l, int m, double theta, double phi) {
   const double z = std::cos(theta), st = std::sin(theta);
   double qPrev = 0, q = t.diag[am];
   for (int ll = am + 1; ll <= l; ++ll) {
-    const double next = t.a[ll * kShMaxBands + am] * z * q - t.b[ll * kShMaxBands + am] * qPrev;
+    const double next = t.a[am * kShMaxBands + ll] * z * q - t.b[am * kShMaxBands + ll] * qPrev;
     qPrev = q;
     q = next;
   }
