@@ -281,21 +281,25 @@ int main(int argc, char** argv) {
                ? ia->second / ib->second
                : 0.0;
   };
-  std::printf("\nRatios (directions/s relative to the thesis listing, same run):\n");
+  std::printf("\nBasis evaluation, directions/s relative to the thesis listing (same run):\n");
   for (int c : {9, 16, 64}) {
     const std::string n = std::to_string(c), t = "BM_ShEval/thesis/" + n;
     if (!reporter.rate.count(t)) continue;  // filtered out
-    std::printf("  %2d coefficients: generic %6.1fx  fast %6.1fx  fastBatch %6.1fx\n", c,
-                ratio("BM_ShEval/generic/" + n, t), ratio("BM_ShEval/fast/" + n, t),
-                ratio("BM_ShEval/fastBatch/" + n, t));
+    std::printf("  %2d coefficients:", c);
+    for (const char* impl : {"generic", "fast", "fastBatch"})
+      if (reporter.rate.count("BM_ShEval/" + std::string(impl) + "/" + n))
+        std::printf("  %s %6.1fx", impl, ratio("BM_ShEval/" + std::string(impl) + "/" + n, t));
+    std::printf("\n");
   }
   std::printf("Rotation from a 3x3 matrix, time relative to precomputed multiply-add:\n");
   for (int c : {9, 16, 64}) {
     const std::string n = std::to_string(c);
     if (!reporter.rate.count("BM_ShRotateBaseline/" + n)) continue;
-    std::printf("  %2d coefficients: direct %.2fx  band matrices %.2fx\n", c,
-                ratio("BM_ShRotateBaseline/" + n, "BM_ShRotate/" + n),
-                ratio("BM_ShRotateBaseline/" + n, "BM_ShRotateMatrix/" + n));
+    std::printf("  %2d coefficients: direct %.2fx", c,
+                ratio("BM_ShRotateBaseline/" + n, "BM_ShRotate/" + n));
+    if (reporter.rate.count("BM_ShRotateMatrix/" + n))
+      std::printf("  band matrices %.2fx", ratio("BM_ShRotateBaseline/" + n, "BM_ShRotateMatrix/" + n));
+    std::printf("\n");
   }
   if (auto it = reporter.rate.find("BM_ShIrradiance"); it != reporter.rate.end())
     std::printf("Irradiance E(n) = n^T M n: %.2f ns per normal\n", 1e9 / it->second);
