@@ -3,6 +3,10 @@
 #include "ptc/pointcloud.h"
 
 #include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
 #include <new>
 #include <string>
 #include <vector>
@@ -23,9 +27,10 @@ struct Handle {
 struct ReadHandle : Handle {
   ReadHandle() : Handle(kReaderTag) {}
   PtcReader reader;
-  // C strings handed out by "vartypes"/"varnames"; owned here.
-  std::vector<std::string> types, names;
-  std::vector<char*> typePtrs, namePtrs;
+  // Arrays handed out by "vartypes"/"varnames" (interned, see below).
+  char** typePtrs = nullptr;
+  char** namePtrs = nullptr;
+  int nvars = 0;
   bool reported = false;  // one diagnostic per damaged file, not one per call
 };
 
@@ -43,6 +48,25 @@ WriteHandle* AsWriter(PtcPointCloud p) {
   return h && h->tag == kWriterTag ? static_cast<WriteHandle*>(h) : nullptr;
 }
 
+// Code written for PRMan's API (the thesis' tool among it) closes the input
+// cloud and then passes its vartypes/varnames to PtcCreatePointCloudFile, so
+// the arrays must outlive the handle. They are interned for the life of the
+// process: one copy per distinct list of strings, so memory is bounded by the
+// distinct variable lists a program sees, not by the files it opens.
+char** Intern(const std::vector<std::string>& strings) {
+  static std::mutex mutex;
+  static std::map<std::vector<std::string>, std::unique_ptr<std::vector<char*>>> pool;
+  static std::set<std::string> texts;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = pool[strings];
+  if (!slot) {
+    slot = std::make_unique<std::vector<char*>>();
+    for (const std::string& s : strings) slot->push_back(const_cast<char*>(texts.insert(s).first->c_str()));
+    slot->push_back(nullptr);  // NULL-terminated as a courtesy
+  }
+  return slot->data();
+}
+
 void ReportError(const std::string& message) { Report(Severity::Error, {}, message); }
 
 ReadHandle* OpenForReading(const char* filename) {
@@ -57,14 +81,14 @@ ReadHandle* OpenForReading(const char* filename) {
   }
   auto* h = new ReadHandle;
   h->reader = std::move(*r);
+  std::vector<std::string> types, names;
   for (const PtcVariable& v : h->reader.header().variables) {
-    h->types.emplace_back(PtcTypeName(v.type));
-    h->names.push_back(v.name);
+    types.emplace_back(PtcTypeName(v.type));
+    names.push_back(v.name);
   }
-  for (size_t i = 0; i < h->types.size(); ++i) {
-    h->typePtrs.push_back(h->types[i].data());
-    h->namePtrs.push_back(h->names[i].data());
-  }
+  h->typePtrs = Intern(types);
+  h->namePtrs = Intern(names);
+  h->nvars = int(types.size());
   return h;
 }
 
@@ -155,7 +179,7 @@ PtcPointCloud PtcOpenPointCloudFile(char* filename, int* nvars, char** vartypes,
   try {
     ReadHandle* h = OpenForReading(filename);
     if (!h) return nullptr;
-    const int n = int(h->types.size());
+    const int n = h->nvars;
     if (nvars) *nvars = n;
     for (int i = 0; i < n; ++i) {
       if (vartypes) vartypes[i] = h->typePtrs[i];
@@ -198,9 +222,9 @@ int PtcGetPointCloudInfo(PtcPointCloud pointcloud, char* request, void* result) 
   } else if (r == "nvars") {
     *static_cast<int*>(result) = int(hd.variables.size());
   } else if (r == "vartypes") {
-    *static_cast<char***>(result) = h->typePtrs.empty() ? nullptr : h->typePtrs.data();
+    *static_cast<char***>(result) = h->typePtrs;
   } else if (r == "varnames") {
-    *static_cast<char***>(result) = h->namePtrs.empty() ? nullptr : h->namePtrs.data();
+    *static_cast<char***>(result) = h->namePtrs;
   } else {
     return 0;
   }

@@ -6,8 +6,11 @@
  * reported through shlight's error handler (util/error.h; stderr by default)
  * with the file name and byte offset.
  *
- * Strings returned for "vartypes"/"varnames" and by PtcOpenPointCloudFile are
- * owned by the handle and stay valid until PtcClosePointCloudFile.
+ * The arrays and strings returned for "vartypes"/"varnames" and by
+ * PtcOpenPointCloudFile are owned by the library and stay valid for the life
+ * of the process (code written for PRMan closes the input and then passes
+ * them to PtcCreatePointCloudFile); they are shared between files with the
+ * same variables and must not be modified or freed.
  */
 #ifndef SHLIGHT_POINTCLOUD_H
 #define SHLIGHT_POINTCLOUD_H
@@ -30,7 +33,7 @@ void PtcFinishPointCloudFile(PtcPointCloud pointcloud);
 
 /* Reading. The older form fills *nvars and the caller's arrays vartypes[] and
  * varnames[] (which must have room for every variable) with pointers to
- * strings owned by the handle. NULL on failure. */
+ * strings owned by the library. NULL on failure. */
 PtcPointCloud PtcOpenPointCloudFile(char *filename, int *nvars, char **vartypes, char **varnames);
 PtcPointCloud PtcSafeOpenPointCloudFile(char *filename);
 /* Requests: "npoints" (int), "bbox" (6 floats), "datasize" (int), "world2eye"

@@ -429,7 +429,10 @@ struct PtcWriter::Impl {
   PtcHeader header;
   PtcWriteOptions options;
   AtomicFile out;
-  AtomicFile spool;  // gzip only: uncompressed records, never committed
+  FILE* spool = nullptr;  // gzip only: uncompressed records in an unlinked temporary
+  ~Impl() {
+    if (spool) std::fclose(spool);
+  }
   std::vector<uint8_t> buffer;
   size_t headerBytes = 0;
   uint64_t count = 0;
@@ -437,11 +440,17 @@ struct PtcWriter::Impl {
   float maxRadius = 0;
   bool finished = false;
 
-  AtomicFile& RecordFile() { return options.gzip ? spool : out; }
   Status Flush() {
-    Status s = RecordFile().Write(buffer.data(), buffer.size());
+    if (!options.gzip) {
+      Status s = out.Write(buffer.data(), buffer.size());
+      buffer.clear();
+      return s;
+    }
+    const size_t n = buffer.size();
+    const bool ok = n == 0 || std::fwrite(buffer.data(), 1, n, spool) == n;
     buffer.clear();
-    return s;
+    if (!ok) return MakeError(path + ": cannot write the temporary spool file: " + std::strerror(errno));
+    return {};
   }
 };
 
@@ -473,7 +482,12 @@ Expected<PtcWriter> PtcWriter::Create(const std::string& path, const PtcHeader& 
   im.options = options;
   if (Status s = im.out.Open(path); !s) return Error{s.message()};
   if (options.gzip) {
-    if (Status s = im.spool.Open(path + ".spool"); !s) return Error{s.message()};
+    // Beside the output (same file system, same space budget), unlinked at
+    // once so that nothing is left behind whatever happens.
+    const std::string spoolPath = im.out.TempPath() + ".spool";
+    im.spool = std::fopen(spoolPath.c_str(), "w+b");
+    if (!im.spool) return MakeError(path + ": cannot create a spool file: " + std::strerror(errno));
+    std::remove(spoolPath.c_str());
   } else {
     // A placeholder header of the final size; Finish rewrites it.
     std::vector<uint8_t> bytes = ptcdetail::SerializeHeader(h, h.version);
@@ -540,20 +554,21 @@ Status PtcWriter::Finish() {
   ptcdetail::GzipSink sink;
   if (Status s = sink.Begin(&im.out, im.options.gzipLevel); !s) return s;
   if (Status s = sink.Write(head.data(), head.size(), false); !s) return s;
-  FILE* spool = im.spool.Stream();
+  FILE* spool = im.spool;
   if (std::fflush(spool) != 0 || std::fseek(spool, 0, SEEK_SET) != 0)
-    return MakeError(im.path + ": cannot rewind the spool file " + im.spool.TempPath());
+    return MakeError(im.path + ": cannot rewind the spool file");
   std::vector<uint8_t> chunk(1 << 20);
   for (;;) {
     size_t got = std::fread(chunk.data(), 1, chunk.size(), spool);
     if (got == 0) {
-      if (std::ferror(spool)) return MakeError(im.path + ": cannot read the spool file " + im.spool.TempPath());
+      if (std::ferror(spool)) return MakeError(im.path + ": cannot read the spool file");
       break;
     }
     if (Status s = sink.Write(chunk.data(), got, false); !s) return s;
   }
   if (Status s = sink.Write(nullptr, 0, true); !s) return s;
-  im.spool.Abandon();
+  std::fclose(im.spool);
+  im.spool = nullptr;
   return im.out.Commit();
 }
 
