@@ -1,5 +1,5 @@
 shl_add_library(ptc
-  SOURCES ptcfile.cpp ptcio.cpp pointcloud.cpp ptclookup.cpp
+  SOURCES ptcfile.cpp ptcio.cpp pointcloud.cpp ptclookup.cpp ptccamera.cpp
   PUBLIC_DEPS shl_util
   PRIVATE_DEPS ZLIB::ZLIB nanoflann::nanoflann)
 # Third-party code includes <pointcloud.h> directly, as with PRMan.

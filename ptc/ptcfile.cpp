@@ -361,7 +361,9 @@ bool PtcReader::compressed() const { return impl_->gzip; }
 uint64_t PtcReader::pointsRead() const { return impl_->pointsRead; }
 uint64_t PtcReader::byteOffset() const { return impl_->offset; }
 
-Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radius, float* data) {
+// Validates and consumes the next record; rec points into the buffer until
+// the next call.
+Expected<bool> PtcReader::NextRecord(const uint8_t*& rec) {
   Impl& im = *impl_;
   if (im.failed) return Error{im.failure};
   auto fail = [&](Error e) -> Expected<bool> {
@@ -385,21 +387,21 @@ Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radiu
       }
       if (auto e = im.SourceError(); e && extra == 0) return fail(*e);
       if (extra)
-        return fail(im.Fail(im.offset, (more ? "more than " : "") + std::to_string(extra) + " bytes of trailing data after the last of " +
+        return fail(im.Fail(im.offset, (more ? "more than " : "") + std::to_string(extra) +
+                                           " bytes of trailing data after the last of " +
                                            std::to_string(im.header.numPoints) + " points"));
     }
     return false;
   }
-  const size_t rec = im.recordBytes;
-  const size_t got = im.Want(rec);
-  if (got < rec) {
+  const size_t size = im.recordBytes;
+  if (im.Want(size) < size) {
     if (auto e = im.SourceError()) return fail(*e);
     return fail(im.Fail(im.offset, "truncated point data: the header claims " +
                                        std::to_string(im.header.numPoints) + " points but only " +
                                        std::to_string(im.pointsRead) + " are readable"));
   }
   const uint64_t at = im.offset;
-  const uint8_t* p = im.Take(rec);
+  const uint8_t* p = im.Take(size);
   float pos[3], r;
   std::memcpy(pos, p, 12);
   std::memcpy(&r, p + 16, 4);
@@ -408,17 +410,32 @@ Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radiu
                                 Num(pos[0]) + " " + Num(pos[1]) + " " + Num(pos[2]) + ")"));
   if (!std::isfinite(r))
     return fail(im.Fail(at + 16, "point " + std::to_string(im.pointsRead) + " has a non-finite radius"));
-  if (position) std::memcpy(position, pos, 12);
+  ++im.pointsRead;
+  rec = p;
+  return true;
+}
+
+Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radius, float* data) {
+  const uint8_t* p = nullptr;
+  Expected<bool> more = NextRecord(p);
+  if (!more || !*more) return more;
+  if (position) std::memcpy(position, p, 12);
   if (normal) {
     PackedNormal pn;
     std::memcpy(&pn.phi, p + 12, 2);
     std::memcpy(&pn.z, p + 14, 2);
     UnpackNormal(pn, normal);
   }
-  if (radius) *radius = r;
-  if (data && im.header.datasize) std::memcpy(data, p + 20, 4 * size_t(im.header.datasize));
-  ++im.pointsRead;
+  if (radius) std::memcpy(radius, p + 16, 4);
+  if (data && impl_->header.datasize) std::memcpy(data, p + 20, 4 * size_t(impl_->header.datasize));
   return true;
+}
+
+Expected<bool> PtcReader::ReadRecord(void* record) {
+  const uint8_t* p = nullptr;
+  Expected<bool> more = NextRecord(p);
+  if (more && *more) std::memcpy(record, p, impl_->recordBytes);
+  return more;
 }
 
 // ---------------------------------------------------------------- writer
@@ -440,6 +457,7 @@ struct PtcWriter::Impl {
   float maxRadius = 0;
   bool finished = false;
 
+  Status Append(const float* position, PackedNormal pn, float radius, const void* data);
   Status Flush() {
     if (!options.gzip) {
       Status s = out.Write(buffer.data(), buffer.size());
@@ -501,38 +519,52 @@ Expected<PtcWriter> PtcWriter::Create(const std::string& path, const PtcHeader& 
 const PtcHeader& PtcWriter::header() const { return impl_->header; }
 uint64_t PtcWriter::pointsWritten() const { return impl_->count; }
 
-Status PtcWriter::WritePoint(const float* position, const float* normal, float radius, const float* data) {
-  Impl& im = *impl_;
-  if (im.finished) return MakeError(im.path + ": write after Finish");
-  if (!position) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no position");
+Status PtcWriter::Impl::Append(const float* position, PackedNormal pn, float radius, const void* data) {
+  if (finished) return MakeError(path + ": write after Finish");
   const Vec3 p(position[0], position[1], position[2]);
-  if (!IsFinite(p))
-    return MakeError(im.path + ": point " + std::to_string(im.count) + " has a non-finite position");
-  if (!std::isfinite(radius))
-    return MakeError(im.path + ": point " + std::to_string(im.count) + " has a non-finite radius");
-  const int ds = im.header.datasize;
-  if (ds > 0 && !data) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no data");
-  const float zero[3] = {0, 0, 0};
-  const PackedNormal pn = PackNormal(normal ? normal : zero);
+  if (!IsFinite(p)) return MakeError(path + ": point " + std::to_string(count) + " has a non-finite position");
+  if (!std::isfinite(radius)) return MakeError(path + ": point " + std::to_string(count) + " has a non-finite radius");
+  const int ds = header.datasize;
   const size_t rec = PtcRecordBytes(ds);
-  const size_t at = im.buffer.size();
-  im.buffer.resize(at + rec);
-  uint8_t* b = im.buffer.data() + at;
+  const size_t at = buffer.size();
+  buffer.resize(at + rec);
+  uint8_t* b = buffer.data() + at;
   std::memcpy(b, position, 12);
   std::memcpy(b + 12, &pn.phi, 2);
   std::memcpy(b + 14, &pn.z, 2);
   std::memcpy(b + 16, &radius, 4);
   if (ds) std::memcpy(b + 20, data, 4 * size_t(ds));
-  if (im.count == 0) {
-    im.lo = im.hi = p;
+  if (count == 0) {
+    lo = hi = p;
   } else {
-    im.lo = glm::min(im.lo, p);
-    im.hi = glm::max(im.hi, p);
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
   }
-  im.maxRadius = std::max(im.maxRadius, radius);
-  ++im.count;
-  if (im.buffer.size() >= (1 << 20)) return im.Flush();
+  maxRadius = std::max(maxRadius, radius);
+  ++count;
+  if (buffer.size() >= (1 << 20)) return Flush();
   return {};
+}
+
+Status PtcWriter::WritePoint(const float* position, const float* normal, float radius, const float* data) {
+  Impl& im = *impl_;
+  if (!position) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no position");
+  if (im.header.datasize > 0 && !data)
+    return MakeError(im.path + ": point " + std::to_string(im.count) + ": no data");
+  const float zero[3] = {0, 0, 0};
+  return im.Append(position, PackNormal(normal ? normal : zero), radius, data);
+}
+
+Status PtcWriter::WriteRecord(const void* record) {
+  Impl& im = *impl_;
+  float p[3], r;
+  const auto* b = static_cast<const uint8_t*>(record);
+  std::memcpy(p, b, 12);
+  std::memcpy(&r, b + 16, 4);
+  PackedNormal pn;
+  std::memcpy(&pn.phi, b + 12, 2);
+  std::memcpy(&pn.z, b + 14, 2);
+  return im.Append(p, pn, r, b + 20);
 }
 
 Status PtcWriter::Finish() {

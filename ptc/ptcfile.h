@@ -113,11 +113,17 @@ class PtcReader {
   // point, or a non-finite position/radius (with the point's byte offset).
   Expected<bool> ReadPoint(float* position, float* normal, float* radius, float* data);
 
+  // Copies the next record verbatim (PtcRecordBytes(datasize) bytes: the
+  // packed normal stays packed), after the same checks as ReadPoint. For
+  // tools that copy points (ptcmerge) bit-exactly.
+  Expected<bool> ReadRecord(void* record);
+
   uint64_t pointsRead() const;
   // Offset of the next unread byte (in the decompressed stream).
   uint64_t byteOffset() const;
 
  private:
+  Expected<bool> NextRecord(const uint8_t*& record);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -149,6 +155,8 @@ class PtcWriter {
   // position and radius must be finite; normal may be null (zero normal);
   // data holds datasize floats (may be null only when datasize is 0).
   Status WritePoint(const float* position, const float* normal, float radius, const float* data);
+  // Appends a record as read by PtcReader::ReadRecord (same datasize).
+  Status WriteRecord(const void* record);
   Status Finish();
 
   const PtcHeader& header() const;

@@ -1,0 +1,1 @@
+shl_add_tool(ptcinfo SOURCES ptcinfo.cpp DEPS shl_ptc)

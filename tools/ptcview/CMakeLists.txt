@@ -1,0 +1,1 @@
+shl_add_tool(ptcview SOURCES ptcview.cpp DEPS shl_ptc shl_imageio)
