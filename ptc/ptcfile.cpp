@@ -204,7 +204,7 @@ struct PtcReader::Impl {
 };
 
 Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
-  buffer.resize(1 << 20);
+  buffer.resize(1 << 16);
   size_t got = Want(8);
   if (auto e = SourceError()) return *e;
   if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0)
@@ -287,7 +287,7 @@ Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
   headerBytes = offset;
   recordBytes = PtcRecordBytes(header.datasize);
   // Read in chunks of whole records where possible.
-  buffer.resize(std::max<size_t>(1 << 20, 4 * recordBytes));
+  buffer.resize(std::max<size_t>(1 << 18, 4 * recordBytes));
 
   if (totalSize) {
     sizeKnown = true;
@@ -360,6 +360,7 @@ const std::string& PtcReader::path() const { return impl_->path; }
 bool PtcReader::compressed() const { return impl_->gzip; }
 uint64_t PtcReader::pointsRead() const { return impl_->pointsRead; }
 uint64_t PtcReader::byteOffset() const { return impl_->offset; }
+bool PtcReader::countVerified() const { return impl_->sizeKnown; }
 
 // Validates and consumes the next record; rec points into the buffer until
 // the next call.
@@ -623,9 +624,9 @@ Expected<PtcCloud> LoadPtc(PtcReader& reader) {
   c.header = reader.header();
   const size_t nv = c.header.variables.size();
   c.channels.resize(nv);
-  // Reserve by the claim only up to a bound: the claim is unchecked for gzip.
-  const uint64_t cap = std::max<uint64_t>(1, (uint64_t(256) << 20) / PtcRecordBytes(c.header.datasize));
-  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, cap));
+  // Reserve for the claim only when Open checked it against the file size;
+  // a gzip stream's claim is unchecked, so the arrays grow as points arrive.
+  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, reader.countVerified() ? UINT64_MAX : 65536));
   c.positions.reserve(reserve);
   c.normals.reserve(reserve);
   c.radii.reserve(reserve);

@@ -119,6 +119,9 @@ class PtcReader {
   Expected<bool> ReadRecord(void* record);
 
   uint64_t pointsRead() const;
+  // True when Open checked numPoints against the file size (uncompressed
+  // files); a gzip stream's count is only confirmed by reading to the end.
+  bool countVerified() const;
   // Offset of the next unread byte (in the decompressed stream).
   uint64_t byteOffset() const;
 
