@@ -204,7 +204,7 @@ struct PtcReader::Impl {
 };
 
 Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
-  buffer.resize(1 << 16);
+  buffer.resize(4096);
   size_t got = Want(8);
   if (auto e = SourceError()) return *e;
   if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0)
@@ -286,8 +286,10 @@ Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
   }
   headerBytes = offset;
   recordBytes = PtcRecordBytes(header.datasize);
-  // Read in chunks of whole records where possible.
-  buffer.resize(std::max<size_t>(1 << 18, 4 * recordBytes));
+  // Read in chunks of several records (but no more than a small file holds).
+  size_t chunk = size_t(1) << 18;
+  if (totalSize) chunk = size_t(std::min<uint64_t>(chunk, *totalSize - headerBytes + 1));
+  buffer.resize(std::max(chunk, 2 * recordBytes));
 
   if (totalSize) {
     sizeKnown = true;

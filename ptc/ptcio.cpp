@@ -48,7 +48,7 @@ class MemoryByteSource final : public ByteSource {
 
 class GzipByteSource final : public ByteSource {
  public:
-  explicit GzipByteSource(std::unique_ptr<ByteSource> raw) : raw_(std::move(raw)), in_(1 << 18) {
+  explicit GzipByteSource(std::unique_ptr<ByteSource> raw) : raw_(std::move(raw)), in_(1 << 16) {
     std::memset(&z_, 0, sizeof z_);
     // 16 + MAX_WBITS: gzip wrapper only (the caller saw the 1f 8b magic).
     if (inflateInit2(&z_, 16 + MAX_WBITS) != Z_OK) error_ = "cannot initialise zlib";
