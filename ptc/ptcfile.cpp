@@ -626,26 +626,37 @@ Expected<PtcCloud> LoadPtc(PtcReader& reader) {
   c.header = reader.header();
   const size_t nv = c.header.variables.size();
   c.channels.resize(nv);
-  // Reserve for the claim only when Open checked it against the file size;
-  // a gzip stream's claim is unchecked, so the arrays grow as points arrive.
-  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, reader.countVerified() ? UINT64_MAX : 65536));
+  // Reserve for the claim only when Open checked it against the file size; a
+  // gzip stream's claim is unchecked, so the arrays grow as points arrive.
+  // (reserve + push_back touches each page once; resize would zero it first.)
+  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, reader.countVerified() ? UINT64_MAX : 4096));
   c.positions.reserve(reserve);
   c.normals.reserve(reserve);
   c.radii.reserve(reserve);
-  for (size_t v = 0; v < nv; ++v) c.channels[v].reserve(reserve * c.header.variables[v].size());
-  std::vector<float> data(size_t(c.header.datasize));
+  for (size_t v = 0; v < nv; ++v) c.channels[v].reserve(reserve * size_t(c.header.variables[v].size()));
+  std::vector<uint8_t> rec(PtcRecordBytes(c.header.datasize));
+  std::vector<float> dataBuf(size_t(c.header.datasize));
   for (;;) {
-    Vec3 p, n;
-    float r;
-    Expected<bool> more = reader.ReadPoint(&p.x, &n.x, &r, data.data());
+    Expected<bool> more = reader.ReadRecord(rec.data());
     if (!more) return Error{more.message()};
     if (!*more) break;
+    Vec3 p, n;
+    float r;
+    std::memcpy(&p.x, rec.data(), 12);
+    PackedNormal pn;
+    std::memcpy(&pn.phi, rec.data() + 12, 2);
+    std::memcpy(&pn.z, rec.data() + 14, 2);
+    UnpackNormal(pn, &n.x);
+    std::memcpy(&r, rec.data() + 16, 4);
     c.positions.push_back(p);
     c.normals.push_back(n);
     c.radii.push_back(r);
+    const float* data = dataBuf.data();
+    if (!dataBuf.empty()) std::memcpy(dataBuf.data(), rec.data() + 20, 4 * dataBuf.size());
     for (size_t v = 0; v < nv; ++v) {
       const PtcVariable& var = c.header.variables[v];
-      c.channels[v].insert(c.channels[v].end(), data.begin() + var.offset, data.begin() + var.offset + var.size());
+      if (var.type == PtcType::Float) c.channels[v].push_back(data[var.offset]);
+      else c.channels[v].insert(c.channels[v].end(), data + var.offset, data + var.offset + var.size());
     }
   }
   return c;

@@ -1,5 +1,5 @@
 shl_add_unit_test(ptc
-  SOURCES ptcfile_test.cpp pointcloud_test.cpp capi_c.c ptclookup_test.cpp
+  SOURCES ptcfile_test.cpp pointcloud_test.cpp capi_c.c ptclookup_test.cpp ptccamera_test.cpp
   DEPS shl_ptc ZLIB::ZLIB)
 
 # Tool tests: a sample cloud (and shards of it) made by ptc_sample, then

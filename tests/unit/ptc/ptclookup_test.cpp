@@ -139,3 +139,4 @@ TEST(PtcLookup, EmptyCloudAndPointsWithin) {
 
 }  // namespace
 }  // namespace shl
+
