@@ -367,6 +367,7 @@ bool PtcReader::countVerified() const { return impl_->sizeKnown; }
 // Validates and consumes the next record; rec points into the buffer until
 // the next call.
 Expected<bool> PtcReader::NextRecord(const uint8_t*& rec) {
+  if (!impl_) return MakeError("read from a point cloud reader that is not open");
   Impl& im = *impl_;
   if (im.failed) return Error{im.failure};
   auto fail = [&](Error e) -> Expected<bool> {
@@ -550,6 +551,7 @@ Status PtcWriter::Impl::Append(const float* position, PackedNormal pn, float rad
 }
 
 Status PtcWriter::WritePoint(const float* position, const float* normal, float radius, const float* data) {
+  if (!impl_) return MakeError("write to a point cloud writer that is not open");
   Impl& im = *impl_;
   if (!position) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no position");
   if (im.header.datasize > 0 && !data)
@@ -559,6 +561,7 @@ Status PtcWriter::WritePoint(const float* position, const float* normal, float r
 }
 
 Status PtcWriter::WriteRecord(const void* record) {
+  if (!impl_) return MakeError("write to a point cloud writer that is not open");
   Impl& im = *impl_;
   float p[3], r;
   const auto* b = static_cast<const uint8_t*>(record);
@@ -571,6 +574,7 @@ Status PtcWriter::WriteRecord(const void* record) {
 }
 
 Status PtcWriter::Finish() {
+  if (!impl_) return MakeError("Finish of a point cloud writer that is not open");
   Impl& im = *impl_;
   if (im.finished) return MakeError(im.path + ": Finish called twice");
   im.finished = true;

@@ -77,7 +77,12 @@ class GzipByteSource final : public ByteSource {
         z_.avail_in = unsigned(got);
       }
       if (streamEnded_) {
-        // Another member follows (concatenated gzip members form one stream).
+        // Another member may follow (concatenated members form one stream);
+        // anything else after the gzip trailer is garbage.
+        if (z_.next_in[0] != 0x1f) {
+          error_ = "trailing bytes after the end of the gzip stream";
+          break;
+        }
         if (inflateReset(&z_) != Z_OK) {
           error_ = "cannot reset zlib";
           break;

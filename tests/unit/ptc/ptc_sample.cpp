@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double golden = kPi * (3 - std::sqrt(5.0));
-  const float radius = float(std::sqrt(4.0 / total) * 1.2);
+  const float radius = float(std::sqrt(4.0 / total) * 1.6);
   std::vector<float> d(23);
   for (int i = first; i < first + count && i < total; ++i) {
     const double z = 1 - 2 * (i + 0.5) / total, s = std::sqrt(1 - z * z), a = golden * i;

@@ -461,6 +461,16 @@ TEST(PtcBadInput, CorruptGzip) {
   gz[gz.size() / 2 + 1] ^= 0x55;
   const std::string m = OpenError(gz);
   EXPECT_EQ(m.rfind("bad.ptc: byte ", 0), 0u) << m;
+  // Bytes after the gzip stream that are not another gzip member.
+  auto tail = Gzip(GoldenFile(0));
+  tail.insert(tail.end(), {'x', 'y', 'z'});
+  EXPECT_EQ(OpenError(tail), "bad.ptc: byte 280: trailing bytes after the end of the gzip stream");
+  // Two concatenated members are one stream (gzip(1) semantics).
+  const auto whole = GoldenFile(0);
+  auto two = Gzip(std::vector<uint8_t>(whole.begin(), whole.begin() + 100));
+  const auto rest = Gzip(std::vector<uint8_t>(whole.begin() + 100, whole.end()));
+  two.insert(two.end(), rest.begin(), rest.end());
+  EXPECT_EQ(OpenError(two), "ok");
   auto cut = Gzip(GoldenFile(0));
   cut.resize(cut.size() - 12);
   EXPECT_NE(OpenError(cut), "ok");
@@ -508,6 +518,15 @@ TEST(PtcWriter, RejectsBadPoints) {
   auto cloud = LoadPtc(Scratch("reject.ptc"));
   ASSERT_TRUE(cloud);
   EXPECT_EQ(cloud->size(), 1u);
+}
+
+TEST(PtcWriter, UnopenedObjectsFailCleanly) {
+  PtcWriter w;
+  const float p[3] = {0, 0, 0};
+  EXPECT_FALSE(w.WritePoint(p, nullptr, 1, nullptr).ok());
+  EXPECT_FALSE(w.Finish().ok());
+  PtcReader r;
+  EXPECT_FALSE(r.ReadPoint(nullptr, nullptr, nullptr, nullptr));
 }
 
 TEST(PtcWriter, EmptyCloud) {
