@@ -79,7 +79,12 @@ Summary Summarise(const std::string& path, int dumpCount, bool quiet) {
   ProgressBar bar(path, s.header.numPoints, quiet ? ProgressBar::Mode::Never : ProgressBar::Mode::Auto);
   for (;;) {
     Expected<bool> more = reader.ReadPoint(&rec[0], &rec[3], &rec[6], rec.data() + 7);
-    if (!more) throw ToolError(more.message());
+    if (!more) {
+      std::string m = more.message();
+      if (m.find("readable") == std::string::npos)
+        m += " (" + std::to_string(s.points) + " of " + std::to_string(s.header.numPoints) + " points readable)";
+      throw ToolError(m);
+    }
     if (!*more) break;
     s.radius.Add(rec[6]);
     for (int k = 0; k < ds; ++k) s.data[size_t(k)].Add(rec[size_t(7 + k)]);

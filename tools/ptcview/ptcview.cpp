@@ -117,11 +117,20 @@ int main(int argc, char** argv) {
       ->expected(3)->delimiter(',');
   app.add_option("--look-at", at, "point looked at x,y,z (default: the cloud's bbox centre)")
       ->expected(3)->delimiter(',');
+  std::vector<double> view;
+  app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")->expected(6, 7)->delimiter(',');
   app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',');
   app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(CLI::Range(0.1, 179.0));
   app.add_option("--range", range, "value range lo,hi for scalars (default: per image min..max)")
       ->expected(2)->delimiter(',');
   return tool.Run(argc, argv, [&] {
+    if (!view.empty()) {
+      if (view.size() < 6) throw ToolError("--view: expected fx,fy,fz,ax,ay,az[,fov]");
+      from.assign(view.begin(), view.begin() + 3);
+      at.assign(view.begin() + 3, view.begin() + 6);
+      if (view.size() == 7) fov = view[6];
+      if (!(fov > 0.1 && fov < 179)) throw ToolError("--view: fov must be between 0.1 and 179 degrees");
+    }
     PtcReader reader = Require(PtcReader::Open(file));
     const PtcHeader& h = reader.header();
 

@@ -52,5 +52,9 @@ shl_ptc_tool_test(view_coeffs 0 "640 x 480 \\(4 x 4 grid\\)"
   ${view} ${work}/sample.ptc -c coeffs -o ${work}/coeffs.png)
 shl_ptc_tool_test(view_given 0 "100 x 100"
   ${view} ${work}/sample_v1.ptc.gz -c dir --look-from 3,3,3 --look-at 0,0,0 --fov 30 --size 100x100 -o ${work}/dir.png)
+shl_ptc_tool_test(view_shorthand 0 "32 x 32"
+  ${view} ${work}/sample_v2.ptc -c Cs --view 0,4,0,0,0,0,50 --up 0,0,1 --size 32x32 -o ${work}/top.png)
+shl_ptc_tool_test(view_damaged 1 "ptcview: .*truncated.ptc: byte [0-9]+: truncated point data"
+  ${view} ${work}/truncated.ptc -c occ -o ${work}/never.png)
 shl_ptc_tool_test(view_no_channel 1 "no channel 'nope' \\(channels: occ, Cs, dir, coeff_00"
   ${view} ${work}/sample.ptc -c nope -o ${work}/nope.png)
