@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -34,11 +35,17 @@ PtcHeader CoeffHeader() {
   return h;
 }
 
-// Best seconds per run of each benchmark, for the summary.
-std::map<std::string, double> best;
-void Record(const std::string& name, double seconds) {
+// Best wall and CPU seconds per run of each benchmark, for the summary. The
+// CPU time matters on shared machines: it is what one core spends.
+std::map<std::string, std::pair<double, double>> best;
+void Record(const std::string& name, double seconds, double cpu) {
   auto it = best.find(name);
-  if (it == best.end() || seconds < it->second) best[name] = seconds;
+  if (it == best.end() || seconds < it->second.first) best[name] = {seconds, cpu};
+}
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 void WriteCloud(const std::string& path, bool gzip) {
@@ -58,8 +65,9 @@ template <typename F>
 void Timed(benchmark::State& state, const std::string& name, uint64_t bytes, F&& body) {
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = CpuSeconds();
     body();
-    Record(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    Record(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), CpuSeconds() - c0);
   }
   state.SetItemsProcessed(int64_t(state.iterations()) * kPoints);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
@@ -141,11 +149,15 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   const double mb = double(FileBytes()) / 1e6;
-  std::printf("\n%d points, %d coefficients, %.1f MB per file (best run of each)\n", kPoints, kCoeffs, mb);
+  std::printf("\n%d points, %d coefficients, %.1f MB per file (best run of each; wall clock, and CPU time of the one core used)\n",
+              kPoints, kCoeffs, mb);
   const auto copy = best.find("plain copy");
-  for (const auto& [name, s] : best) {
-    std::printf("  %-26s %8.1f MB/s %8.2f M points/s", name.c_str(), mb / s, kPoints / s / 1e6);
-    if (copy != best.end()) std::printf("   %.2fx the plain copy's time", s / copy->second);
+  for (const auto& [name, t] : best) {
+    const auto [wall, cpu] = t;
+    std::printf("  %-24s %7.1f MB/s %6.2f M points/s | CPU: %7.1f MB/s %6.2f M points/s/core", name.c_str(), mb / wall,
+                kPoints / wall / 1e6, mb / cpu, kPoints / cpu / 1e6);
+    if (copy != best.end())
+      std::printf(" | %.2fx the copy's wall time, %.2fx its CPU time", wall / copy->second.first, cpu / copy->second.second);
     std::printf("\n");
   }
   for (const char* f : {"src.ptc", "src.ptc.gz"}) std::filesystem::remove(Temp(f));
