@@ -44,7 +44,7 @@ struct Summary {
 std::string Json(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
+  std::snprintf(buf, sizeof buf, "%.9g", v + 0.0);  // no "-0"
   return buf;
 }
 std::string JsonString(const std::string& s) {
@@ -98,8 +98,9 @@ Summary Summarise(const std::string& path, int dumpCount, bool quiet) {
 
 void PrintMatrix(const char* label, const std::array<float, 16>& m) {
   for (int r = 0; r < 4; ++r)
-    std::printf("  %-11s %12.6g %12.6g %12.6g %12.6g\n", r == 0 ? label : "", m[4 * r], m[4 * r + 1], m[4 * r + 2],
-                m[4 * r + 3]);
+    // + 0.0f turns -0 into 0 for display.
+    std::printf("  %-11s %12.6g %12.6g %12.6g %12.6g\n", r == 0 ? label : "", m[4 * r] + 0.0f, m[4 * r + 1] + 0.0f,
+                m[4 * r + 2] + 0.0f, m[4 * r + 3] + 0.0f);
 }
 
 void PrintText(const std::string& path, const Summary& s) {
