@@ -4,3 +4,10 @@ shl_add_library(sh
   PUBLIC_DEPS shl_util shl_imageio)
 # The batched kernel relies on -O3 loop vectorisation (see basis_batch.cpp).
 set_source_files_properties(basis_batch.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=fast")
+
+# Inverse lighting (Ceres) is its own library so that code linking only the
+# SH math (the shadeop DSO) does not pull in Ceres.
+shl_add_library(shfit
+  SOURCES fit.cpp
+  PUBLIC_DEPS shl_sh shl_imageio
+  PRIVATE_DEPS Ceres::ceres)

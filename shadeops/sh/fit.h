@@ -1,0 +1,81 @@
+// Inverse lighting (Ramamoorthi, section 0.4.3): estimate the SH lighting
+// that produced an image of a diffuse object with known normals.
+//
+// Model: a Lambertian surface of albedo rho seen under distant lighting with
+// SH radiance coefficients L_lm shows the radiance
+//     B(n) = rho/pi * E(n),   E(n) = sum_lm Ahat_l L_lm Y_lm(n)      (eq. 24)
+// Inverse lighting is the deconvolution L_lm = E_lm / Ahat_l. It is well
+// conditioned for bands 0..2 only: Ahat_l decays as l^-5/2 and vanishes for
+// odd l > 1, so higher bands need a prior. ShFitLighting solves the
+// nonlinear problem with Ceres:
+//   - one residual per observation and colour channel, under a robust
+//     (Cauchy) loss so specular highlights and mislabelled pixels barely pull;
+//   - a Tikhonov prior on bands l > 2 (weight priorWeight * l^2(l+1)^2);
+//   - a penalty on negative reconstructed radiance at a set of directions
+//     over the sphere (light cannot be negative).
+// The result is the radiance (lighting) L_lm in the frame of the normals, in
+// the basis of basis.h, ready for `shrelight --light sh:FILE`.
+//
+// The library reads no files itself; ObservationsFromBall and
+// ObservationsFromNormalMap turn images (util/imageio.h) into observations.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "util/error.h"
+#include "util/imageio.h"
+#include "util/math.h"
+
+namespace shl {
+
+struct ShFitObservation {
+  Vec3 normal;    // unit surface normal
+  Vec3 radiance;  // observed RGB radiance
+  float weight = 1.f;
+};
+
+struct ShFitOptions {
+  int bands = 3;                 // 3 bands = 9 coefficients per colour
+  double albedo = 1.0;           // rho in B = rho/pi * E
+  // Scale of the Cauchy loss, relative to the median observed radiance;
+  // <= 0 selects plain least squares.
+  double robustScale = 0.1;
+  double priorWeight = 1e-3;     // Tikhonov weight on bands > 2
+  double nonNegativeWeight = 1.0;
+  int nonNegativeDirections = 400;
+  int maxObservations = 50000;   // deterministic subsampling above this
+  int maxIterations = 100;
+};
+
+struct ShFitResult {
+  int bands = 0;
+  std::vector<Vec3> lighting;  // L_lm, ShCoefficientCount(bands) RGB values
+  int observations = 0;        // observations actually used
+  double rmsResidual = 0;      // RMS of (model - observed) over used observations
+  int iterations = 0;
+  std::string summary;         // Ceres' one-line report
+};
+
+Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observations,
+                                    const ShFitOptions& options = {});
+
+// The radiance the model predicts at normal n for lighting L (RGB, `bands`).
+Vec3 ShFitPredict(int bands, std::span<const Vec3> lighting, double albedo, const Vec3& n);
+
+// A photographed (or rendered) ball under orthographic view: centre (cx, cy)
+// and radius r in pixels, image x to the right and y down. Normals are in
+// camera space: +x right, +y up, +z towards the viewer. Pixels whose centre
+// lies outside 0.98 r (the silhouette is unreliable) are skipped.
+Expected<std::vector<ShFitObservation>> ObservationsFromBall(const Image& image, double cx,
+                                                             double cy, double radius);
+
+// A beauty image plus a normal image of the same size. Normals are signed
+// ([-1,1], float images) or, with unsignedEncoding, stored as (n+1)/2 (8-bit
+// normal maps). Pixels whose normal is shorter than 0.5 are background.
+Expected<std::vector<ShFitObservation>> ObservationsFromNormalMap(const Image& beauty,
+                                                                  const Image& normals,
+                                                                  bool unsignedEncoding);
+
+}  // namespace shl

@@ -1,0 +1,196 @@
+// Inverse lighting: recover known SH lighting from synthetic images.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "shadeops/sh/basis.h"
+#include "shadeops/sh/fit.h"
+#include "shadeops/sh/irradiance.h"
+#include "util/imageio.h"
+
+namespace shl {
+namespace {
+
+// Known lighting, positive everywhere on the sphere.
+std::vector<Vec3> TrueLighting() {
+  return {{3.0f, 2.5f, 2.0f},    {0.30f, -0.2f, 0.1f},  {0.50f, 0.4f, 0.6f},
+          {-0.20f, 0.1f, -0.3f}, {0.10f, -0.05f, 0.08f}, {-0.08f, 0.06f, 0.1f},
+          {0.12f, 0.1f, -0.1f},  {0.05f, -0.1f, 0.07f},  {-0.1f, 0.08f, 0.05f}};
+}
+
+// A rendered grey ball, using the 4x4 quadratic form of eq. 31 (a code path
+// independent of the fitter's per-coefficient model).
+Image RenderBall(int size, double albedo, const std::vector<Vec3>& lighting) {
+  Image img(size, size, 3, 0.f);
+  ShIrradianceMatricesRgb m = ShIrradianceMatrices(lighting.data());
+  const double c = size / 2.0, r = size / 2.0 - 2;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double nx = (x + 0.5 - c) / r, ny = -(y + 0.5 - c) / r;
+      if (nx * nx + ny * ny >= 1) continue;
+      Vec3 n(float(nx), float(ny), float(std::sqrt(1 - nx * nx - ny * ny)));
+      Vec3 e = ShIrradiance(m, n);
+      float* p = img.At(x, y);
+      for (int k = 0; k < 3; ++k) p[k] = float(albedo / kPi * e[k]);
+    }
+  return img;
+}
+
+TEST(ShFit, PredictMatchesBruteForceIrradiance) {
+  // B(n) = rho/pi * integral of L(w) max(n.w, 0) dw, by midpoint quadrature.
+  auto L = TrueLighting();
+  const int nt = 200, np = 400;
+  for (Vec3 n : {Vec3(0, 0, 1), glm::normalize(Vec3(0.3f, -0.5f, 0.8f)), Vec3(-1, 0, 0)}) {
+    DVec3 sum(0);
+    std::vector<double> y(9);
+    for (int i = 0; i < nt; ++i) {
+      const double theta = (i + 0.5) * kPi / nt;
+      for (int j = 0; j < np; ++j) {
+        const double phi = (j + 0.5) * 2 * kPi / np;
+        DVec3 w = DirectionFromSpherical(theta, phi);
+        const double cosine = glm::dot(w, DVec3(n));
+        if (cosine <= 0) continue;
+        ShEvalGeneric(3, w, y.data());
+        DVec3 radiance(0);
+        for (int k = 0; k < 9; ++k) radiance += y[k] * DVec3(L[k]);
+        sum += radiance * cosine * std::sin(theta) * (kPi / nt) * (2 * kPi / np);
+      }
+    }
+    // Bands above 2 of max(cos,0) are dropped by the model; the lighting has
+    // none, so prediction and quadrature agree up to quadrature error.
+    Vec3 predicted = ShFitPredict(3, L, 0.8, n);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(predicted[k], 0.8 / kPi * sum[k], 2e-4) << k;
+  }
+}
+
+TEST(ShFit, BallGeometry) {
+  Image img(11, 11, 3, 1.f);
+  auto obs = ObservationsFromBall(img, 5.5, 5.5, 5.0);
+  ASSERT_TRUE(obs) << obs.message();
+  bool sawCentre = false;
+  for (const auto& o : *obs) {
+    EXPECT_NEAR(glm::length(o.normal), 1.f, 1e-5);
+    EXPECT_GE(o.normal.z, 0.f);
+    if (glm::length(Vec2(o.normal)) < 1e-6) sawCentre = true;
+  }
+  EXPECT_TRUE(sawCentre);
+  EXPECT_FALSE(ObservationsFromBall(img, 5.5, 5.5, 9.0));
+  Image grey(11, 11, 1, 1.f);
+  EXPECT_FALSE(ObservationsFromBall(grey, 5.5, 5.5, 5.0));
+}
+
+TEST(ShFit, RecoversNineCoefficientsWithin2Percent) {
+  auto truth = TrueLighting();
+  const double albedo = 0.7;
+  Image img = RenderBall(160, albedo, truth);
+  // Noise and specular highlights the robust loss must ignore.
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.f, 0.005f);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      float* p = img.At(x, y);
+      if (p[0] == 0) continue;
+      for (int k = 0; k < 3; ++k) p[k] *= 1 + noise(rng);
+      const int dx = x - 100, dy = y - 55;
+      if (dx * dx + dy * dy < 36)
+        for (int k = 0; k < 3; ++k) p[k] += 5.f;  // a highlight blob
+    }
+  auto obs = ObservationsFromBall(img, 80, 80, 78);
+  ASSERT_TRUE(obs) << obs.message();
+  ShFitOptions options;
+  options.albedo = albedo;
+  auto fit = ShFitLighting(*obs, options);
+  ASSERT_TRUE(fit) << fit.message();
+  ASSERT_EQ(fit->lighting.size(), 9u);
+  for (int i = 0; i < 9; ++i)
+    for (int c = 0; c < 3; ++c) {
+      // 2% of the coefficient, with a floor at 2% of the dominant (DC) term
+      // for the small ones.
+      const double tol = 0.02 * std::max(std::abs(truth[i][c]), 0.2f * truth[0][c]);
+      EXPECT_NEAR(fit->lighting[i][c], truth[i][c], tol) << "coefficient " << i << " channel " << c;
+    }
+
+  // Without the robust loss the highlight pulls the solution far off.
+  options.robustScale = 0;
+  auto plain = ShFitLighting(*obs, options);
+  ASSERT_TRUE(plain);
+  double worst = 0;
+  for (int i = 0; i < 9; ++i)
+    worst = std::max(worst, double(std::abs(plain->lighting[i].r - truth[i].r)));
+  EXPECT_GT(worst, 0.02 * truth[0].r);
+}
+
+TEST(ShFit, NormalMapInput) {
+  auto truth = TrueLighting();
+  Image beauty = RenderBall(64, 1.0, truth);
+  Image normals(64, 64, 3, 0.f);
+  const double c = 32, r = 30;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const double nx = (x + 0.5 - c) / r, ny = -(y + 0.5 - c) / r;
+      if (nx * nx + ny * ny >= 1) continue;
+      float* p = normals.At(x, y);
+      p[0] = float(nx), p[1] = float(ny), p[2] = float(std::sqrt(1 - nx * nx - ny * ny));
+    }
+  auto obs = ObservationsFromNormalMap(beauty, normals, false);
+  ASSERT_TRUE(obs) << obs.message();
+  auto fit = ShFitLighting(*obs);
+  ASSERT_TRUE(fit) << fit.message();
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(fit->lighting[i].g, truth[i].g, 0.01 * truth[0].g) << i;
+  Image small(8, 8, 3);
+  EXPECT_FALSE(ObservationsFromNormalMap(beauty, small, false));
+}
+
+TEST(ShFit, RejectsBadInput) {
+  std::vector<ShFitObservation> few(5, {Vec3(0, 0, 1), Vec3(1), 1.f});
+  auto r = ShFitLighting(few);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("need at least 9"), std::string::npos) << r.message();
+  ShFitOptions bad;
+  bad.albedo = 0;
+  EXPECT_FALSE(ShFitLighting(few, bad));
+  bad = {};
+  bad.bands = 0;
+  EXPECT_FALSE(ShFitLighting(few, bad));
+}
+
+TEST(ShFitTool, BallToJson) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("shfit_tool_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  auto truth = TrueLighting();
+  ASSERT_TRUE(WriteImage((dir / "ball.exr").string(), RenderBall(96, 1.0, truth)).ok());
+  const std::string exe = std::string(SHL_BINARY_DIR) + "/tools/shfit/shfit";
+  const std::string json = (dir / "light.json").string();
+  std::string cmd = exe + " -q --ball " + (dir / "ball.exr").string() + " --center 48,48 --radius 46 -o " +
+                    json + " --render " + (dir / "light.exr").string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(json);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("\"bands\": 3"), std::string::npos) << text.str();
+  // The first coefficient's red value is printed first after "coefficients".
+  const size_t at = text.str().find('[', text.str().find("coefficients"));
+  const size_t open = text.str().find('[', at + 1);
+  const double l00r = std::stod(text.str().substr(open + 1));
+  EXPECT_NEAR(l00r, truth[0].r, 0.02 * truth[0].r);
+  auto rendered = ReadImage((dir / "light.exr").string());
+  ASSERT_TRUE(rendered) << rendered.message();
+  EXPECT_EQ(rendered->width, 256);
+  // Bad input: a missing file gives exit code 1 and no output file.
+  const std::string missing = (dir / "none.json").string();
+  cmd = exe + " --ball " + (dir / "nope.exr").string() + " --center 1,1 --radius 3 -o " + missing +
+        " 2>/dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1);
+  EXPECT_FALSE(fs::exists(missing));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace shl
