@@ -24,18 +24,7 @@ find_package(glm REQUIRED)
 find_package(fmt REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenImageIO REQUIRED)
-# Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV's
-# headers are not installed; drop include directories that do not exist.
-get_target_property(shl_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
-if(shl_oiio_inc)
-  set(shl_oiio_kept)
-  foreach(d IN LISTS shl_oiio_inc)
-    if(EXISTS "${d}")
-      list(APPEND shl_oiio_kept "${d}")
-    endif()
-  endforeach()
-  set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${shl_oiio_kept}")
-endif()
+include(cmake/shlightFixOpenImageIO.cmake)
 find_package(OpenEXR REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Ceres REQUIRED)
@@ -105,4 +94,5 @@ install(EXPORT shlightTargets NAMESPACE shlight::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shlight)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shlightConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/shlightConfigVersion.cmake
+              cmake/shlightFixOpenImageIO.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shlight)
