@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "shadeops/sh/irradiance.h"
+#include "util/parallel.h"
 
 namespace shl {
 namespace {
@@ -25,6 +26,30 @@ TEST(ShEnvmap, TexelSolidAnglesSumToFourPi) {
   const DVec3 eq = LatLongDirection(0, 25, 100, 50);
   EXPECT_NEAR(eq.x, 1.0, 1e-15);
   EXPECT_NEAR(LatLongDirection(25, 25, 100, 50).y, 1.0, 1e-15);
+  // Blender's layout: centre column faces +x, a quarter of the width faces +y.
+  EXPECT_NEAR(LatLongDirection(50, 25, 100, 50, LatLongLayout::Blender).x, 1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(25, 25, 100, 50, LatLongLayout::Blender).y, 1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(75, 25, 100, 50, LatLongLayout::Blender).y, -1.0, 1e-15);
+  EXPECT_NEAR(LatLongDirection(10, 0, 100, 50, LatLongLayout::Blender).z, 1.0, 1e-15);
+  EXPECT_FALSE(ParseLatLongLayout("cube").has_value());
+}
+
+// Rendering and projecting in the same layout round-trips, and a map made in
+// Blender's layout read as such gives the same coefficients as the thesis one.
+TEST(ShEnvmap, LayoutsRoundTrip) {
+  std::vector<Vec3> c(9, Vec3(0.f));
+  c[0] = Vec3(1.f);
+  c[1] = Vec3(0.3f);  // y-dependent: the layouts differ by a mirror in y
+  c[3] = Vec3(-0.4f);
+  c[4] = Vec3(0.2f);
+  const ShRgb truth{3, c};
+  auto blender = RenderLatLong(truth, 128, LatLongLayout::Blender);
+  auto thesisMap = RenderLatLong(truth, 128);
+  ASSERT_TRUE(blender.has_value() && thesisMap.has_value());
+  EXPECT_NE(blender->pixels, thesisMap->pixels);
+  auto back = ProjectLatLong(*blender, 3, ShWindow::None, "b", LatLongLayout::Blender);
+  ASSERT_TRUE(back.has_value());
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(back->coefficients[i].x, c[i].x, 2e-3) << i;
 }
 
 // A band-limited RGB map written as EXR via WriteImage, read back and
@@ -55,6 +80,21 @@ TEST(ShEnvmap, ProjectsSyntheticExr) {
   ASSERT_TRUE(irr.has_value());
   for (float v : irr->pixels) EXPECT_NEAR(v, kPi, 1e-5);
   std::filesystem::remove(path);
+}
+
+// Partial sums are per fixed block of rows, so the thread count cannot
+// change a single bit of the result.
+TEST(ShEnvmap, ProjectionIndependentOfThreadCount) {
+  Image map(200, 100, 3);
+  for (size_t i = 0; i < map.pixels.size(); ++i) map.pixels[i] = float((i * 7919) % 101) / 17.f;
+  Expected<ShRgb> one = Error{""}, all = Error{""};
+  {
+    ThreadLimit limit(1);
+    one = ProjectLatLong(map, 5);
+  }
+  all = ProjectLatLong(map, 5);
+  ASSERT_TRUE(one.has_value() && all.has_value());
+  EXPECT_EQ(one->coefficients, all->coefficients);
 }
 
 TEST(ShEnvmap, RejectsBadMaps) {
