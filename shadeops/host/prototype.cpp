@@ -65,9 +65,13 @@ class Scanner {
   size_t pos_ = 0;
 };
 
-Error Fail(std::string_view text, const Scanner& sc, std::string what) {
-  return Error{"prototype \"" + std::string(text) + "\": column " + std::to_string(sc.Column()) +
-               ": " + what};
+Error FailAt(std::string_view text, int column, std::string what) {
+  return Error{"prototype \"" + std::string(text) + "\": column " + std::to_string(column) + ": " +
+               what};
+}
+Error Fail(std::string_view text, Scanner& sc, std::string what) {
+  sc.SkipSpace();
+  return FailAt(text, sc.Column(), std::move(what));
 }
 
 }  // namespace
@@ -129,12 +133,14 @@ Expected<Prototype> ParsePrototype(std::string_view text, Interface iface) {
         break;
       }
     }
+    sc.SkipSpace();
+    const int column = sc.Column();
     std::string_view word = sc.Identifier();
-    if (word.empty()) return Fail(text, sc, "expected a type name");
+    if (word.empty()) return FailAt(text, column, "expected a type name");
     if (!ParseValueType(word, &p->type))
-      return Fail(text, sc, "unknown type '" + std::string(word) + "'");
+      return FailAt(text, column, "unknown type '" + std::string(word) + "'");
     if (p->type == ValueType::Void && !isResult)
-      return Fail(text, sc, "a parameter cannot be void");
+      return FailAt(text, column, "a parameter cannot be void");
     return Status::Ok();
   };
   auto parseArray = [&](ParamType* p) -> Status {

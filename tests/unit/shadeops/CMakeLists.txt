@@ -1,0 +1,19 @@
+# Test plugins: built only against the public plugin headers (shl_shadeopapi),
+# as loadable modules in their own directory, which the tests use as the
+# shader search path.
+set(shl_test_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+foreach(p testclassic testiter)
+  file(GLOB src ${CMAKE_CURRENT_SOURCE_DIR}/plugins/${p}.*)
+  add_library(${p} MODULE ${src})
+  target_link_libraries(${p} PRIVATE shl_shadeopapi)
+  set_target_properties(${p} PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
+    CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${shl_test_plugin_dir})
+  target_compile_options(${p} PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+endforeach()
+set_target_properties(testclassic PROPERTIES C_STANDARD 11)
+
+set(shl_shadeops_test_sources host_test.cpp prototype_test.cpp)
+set(shl_shadeops_test_deps shl_shadeophost shl_shadeopapi ${CMAKE_DL_LIBS})
+shl_add_unit_test(shadeops SOURCES ${shl_shadeops_test_sources} DEPS ${shl_shadeops_test_deps})
+add_dependencies(shadeops_test testclassic testiter)
+target_compile_definitions(shadeops_test PRIVATE SHL_TEST_PLUGIN_DIR="${shl_test_plugin_dir}")
