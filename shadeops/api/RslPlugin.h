@@ -248,12 +248,12 @@ typedef RslArrayIter<RtString> RslStringArrayIter;
 // unloads the plugin; renderbegin / renderend around each render. An array
 // of RslFunction ends with an entry whose prototype is NULL.
 struct RslFunction {
-  const char* prototype;
-  RslEntryFunc entry;
-  RslVoidFunc init;
-  RslVoidFunc cleanup;
-  RslVoidFunc renderbegin;
-  RslVoidFunc renderend;
+  const char* prototype = 0;
+  RslEntryFunc entry = 0;
+  RslVoidFunc init = 0;
+  RslVoidFunc cleanup = 0;
+  RslVoidFunc renderbegin = 0;  // optional: older plugins list four fields
+  RslVoidFunc renderend = 0;
 };
 
 // What a plugin exports as RslPublicFunctions. init / cleanup are table-wide

@@ -60,7 +60,15 @@ typedef struct {
 } STRING_DESC;
 
 #define SHADEOP_LINKAGE SHADEOP_EXTERN_C SHADEOP_EXPORT
-#define SHADEOP_TABLE(name) SHADEOP_LINKAGE SHADEOP_SPEC name##_shadeops[]
+/* In C++ the table is first declared with C linkage and then defined, so the
+ * initialiser that follows the macro does not meet an extern "C" declarator. */
+#ifdef __cplusplus
+#define SHADEOP_TABLE(name)                          \
+  SHADEOP_LINKAGE SHADEOP_SPEC name##_shadeops[];    \
+  SHADEOP_EXPORT SHADEOP_SPEC name##_shadeops[]
+#else
+#define SHADEOP_TABLE(name) SHADEOP_EXPORT SHADEOP_SPEC name##_shadeops[]
+#endif
 #define SHADEOP(method) SHADEOP_LINKAGE int method(void* initdata, int argc, void** argv)
 /* 3Delight-style code declares its init function without parameters; the
  * host always passes (ctx, texturectx), which such a function ignores. */
