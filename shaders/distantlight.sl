@@ -1,0 +1,10 @@
+/* distantlight: RISpec 3.2 standard light. Parallel light travelling from
+ * `from` towards `to` (both in shader space). */
+light distantlight(float intensity = 1;
+                   color lightcolor = 1;
+                   point from = point "shader" (0, 0, 0);
+                   point to = point "shader" (0, 0, 1);)
+{
+    solar(to - from, 0.0)
+        Cl = intensity * lightcolor;
+}

@@ -1,0 +1,14 @@
+/* plastic: RISpec 3.2 standard surface. Diffuse in the surface colour plus a
+ * highlight in specularcolor. */
+surface plastic(float Ks = .5;
+                float Kd = .5;
+                float Ka = 1;
+                float roughness = .1;
+                color specularcolor = 1;)
+{
+    normal Nf = faceforward(normalize(N), I);
+    vector V = -normalize(I);
+    Oi = Os;
+    Ci = Os * (Cs * (Ka * ambient() + Kd * diffuse(Nf)) +
+               specularcolor * Ks * specular(Nf, V, roughness));
+}
