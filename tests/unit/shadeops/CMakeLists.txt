@@ -12,6 +12,13 @@ foreach(p testclassic testiter)
 endforeach()
 set_target_properties(testclassic PROPERTIES C_STANDARD 11)
 
+# Appendix C.4-shaped source: also uses the Ptc API (pointcloud.h), linked in.
+add_library(thesisstyle MODULE plugins/thesisstyle.cpp)
+target_link_libraries(thesisstyle PRIVATE shl_shadeopapi shl_ptc)
+set_target_properties(thesisstyle PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${shl_test_plugin_dir})
+target_link_options(thesisstyle PRIVATE -Wl,--exclude-libs,ALL)
+
 set(shl_shadeops_test_sources host_test.cpp prototype_test.cpp)
 set(shl_shadeops_test_deps shl_shadeophost shl_shadeopapi ${CMAKE_DL_LIBS})
 # shadeop_sh.so against shadeops/sh, once the DSO is part of the build.
@@ -20,7 +27,7 @@ if(TARGET shadeop_sh)
   list(APPEND shl_shadeops_test_deps shl_sh shl_ptc)
 endif()
 shl_add_unit_test(shadeops SOURCES ${shl_shadeops_test_sources} DEPS ${shl_shadeops_test_deps})
-add_dependencies(shadeops_test testclassic testiter)
+add_dependencies(shadeops_test testclassic testiter thesisstyle)
 target_compile_definitions(shadeops_test PRIVATE SHL_TEST_PLUGIN_DIR="${shl_test_plugin_dir}")
 if(TARGET shadeop_sh)
   add_dependencies(shadeops_test shadeop_sh)

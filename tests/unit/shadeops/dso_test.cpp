@@ -349,3 +349,43 @@ TEST(DsoClassicOnly, ShadeopSHAndGetWorld2Eye) {
 
 }  // namespace
 }  // namespace shl::shadeop
+
+namespace shl::shadeop {
+namespace {
+
+TEST(ThesisStyle, AppendixC4ShapedPluginCompilesAndRuns) {
+  test::RecordingHandler handler;
+  ScopedErrorHandler scoped(&handler);
+  PluginHost host({test::PluginDir()});
+  Expected<Plugin*> p = host.LoadPlugin("/CINE/_GlobalScripts/RenderMan/thesisstyle");
+  ASSERT_TRUE(p) << p.message();
+  std::vector<Plugin*> ps{*p};
+  Expected<Resolved> radial = host.Resolve(
+      "radial", std::vector<ArgType>{test::Type(ValueType::Float), test::Type(ValueType::Float, false)}, ps);
+  ASSERT_TRUE(radial) << radial.message();
+  std::vector<float> r(8, kUntouched), x = {3, 1, 6, 1, 0, 1, 5, 1};
+  float y = 4;
+  ASSERT_TRUE(host.Call(*radial, {8, kMask.data()},
+                        std::vector<GridArg>{test::Arg(ValueType::Float, r.data(), true, true),
+                                             test::Arg(ValueType::Float, x.data(), true),
+                                             test::Arg(ValueType::Float, &y, false)}));
+  for (int k = 0; k < 8; ++k)
+    EXPECT_EQ(r[k], kMask[k] ? std::sqrt(x[k] * x[k] + 16) : kUntouched) << k;
+
+  float w2e[16];
+  for (int i = 0; i < 16; ++i) w2e[i] = 0.25f * i;
+  const std::string path = WritePointCloud("thesis.ptc", w2e);
+  Expected<Resolved> cam =
+      host.Resolve("cloudCamera", std::vector<ArgType>{test::Type(ValueType::String, false)}, ps);
+  ASSERT_TRUE(cam) << cam.message();
+  const char* name = path.c_str();
+  float m[16] = {};
+  ASSERT_TRUE(host.Call(*cam, {4, nullptr},
+                        std::vector<GridArg>{test::Arg(ValueType::Matrix, m, false, true),
+                                             test::Arg(ValueType::String, &name, false)}));
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(m[i], w2e[i]);
+  std::filesystem::remove_all(std::filesystem::path(path).parent_path());
+}
+
+}  // namespace
+}  // namespace shl::shadeop
