@@ -138,37 +138,27 @@ class RslArg {
   bool m_writeable = false;
 };
 
-// Walks the active points of one argument; *it is the value (T& for
-// RtFloat, RtPoint, RtColor, RtMatrix, RtString ...).
-template <typename T>
-class RslIter {
+// Position shared by the iterators: a byte pointer to grid point 0, the
+// byte stride between points (0 for uniform: never moves) and the run flags.
+class RslIterBase {
  public:
-  explicit RslIter(const RslArg* arg)
-      : m_ptr(static_cast<unsigned char*>(arg->m_data)),
-        m_stride(arg->m_varying ? arg->m_byteStride : 0),
-        m_flags(arg->m_context->m_runFlags),
-        m_n(arg->m_context->m_gridSize) {
+  bool IsVarying() const { return m_stride != 0; }
+
+ protected:
+  RslIterBase(void* data, int stride, const RslContext* context)
+      : m_ptr(static_cast<unsigned char*>(data)), m_stride(stride),
+        m_flags(context->m_runFlags), m_n(context->m_gridSize) {
     if (m_stride) SkipInactive();
   }
-  // A uniform iterator over a value the plugin owns.
-  RslIter(const T* data, const RslContext* context)
-      : m_ptr(reinterpret_cast<unsigned char*>(const_cast<T*>(data))),
-        m_stride(0), m_flags(context->m_runFlags), m_n(context->m_gridSize) {}
-
-  T& operator*() const { return *reinterpret_cast<T*>(m_ptr + static_cast<long>(m_i) * m_stride); }
-  RslIter& operator++() {
+  explicit RslIterBase(const RslArg* arg)
+      : RslIterBase(arg->m_data, arg->m_varying ? arg->m_byteStride : 0, arg->m_context) {}
+  unsigned char* Current() const { return m_ptr + static_cast<long>(m_i) * m_stride; }
+  void Advance() {
     if (m_stride) {
       ++m_i;
       SkipInactive();
     }
-    return *this;
   }
-  RslIter operator++(int) {
-    RslIter old = *this;
-    ++*this;
-    return old;
-  }
-  bool IsVarying() const { return m_stride != 0; }
 
  private:
   void SkipInactive() {
@@ -181,50 +171,52 @@ class RslIter {
   int m_i = 0;
 };
 
+// Walks the active points of one argument; *it is the value (T& for
+// RtFloat, RtPoint, RtColor, RtMatrix, RtString ...).
+template <typename T>
+class RslIter : public RslIterBase {
+ public:
+  explicit RslIter(const RslArg* arg) : RslIterBase(arg) {}
+  // A uniform iterator over a value the plugin owns.
+  RslIter(const T* data, const RslContext* context)
+      : RslIterBase(const_cast<T*>(data), 0, context) {}
+
+  T& operator*() const { return *reinterpret_cast<T*>(Current()); }
+  RslIter& operator++() {
+    Advance();
+    return *this;
+  }
+  RslIter operator++(int) {
+    RslIter old = *this;
+    Advance();
+    return old;
+  }
+};
+
 // Walks the active points of an array argument; *it is a pointer to the
 // current point's first element, it[k] / (*it)[k] its element k.
 template <typename T>
-class RslArrayIter {
+class RslArrayIter : public RslIterBase {
  public:
-  explicit RslArrayIter(const RslArg* arg)
-      : m_ptr(static_cast<unsigned char*>(arg->m_data)),
-        m_stride(arg->m_varying ? arg->m_byteStride : 0),
-        m_length(arg->m_arrayLength),
-        m_flags(arg->m_context->m_runFlags),
-        m_n(arg->m_context->m_gridSize) {
-    if (m_stride) SkipInactive();
-  }
+  explicit RslArrayIter(const RslArg* arg) : RslIterBase(arg), m_length(arg->m_arrayLength) {}
   RslArrayIter(const T* data, int length, const RslContext* context)
-      : m_ptr(reinterpret_cast<unsigned char*>(const_cast<T*>(data))),
-        m_stride(0), m_length(length), m_flags(context->m_runFlags), m_n(context->m_gridSize) {}
+      : RslIterBase(const_cast<T*>(data), 0, context), m_length(length) {}
 
-  T* operator*() const { return reinterpret_cast<T*>(m_ptr + static_cast<long>(m_i) * m_stride); }
+  T* operator*() const { return reinterpret_cast<T*>(Current()); }
   T& operator[](int k) const { return (**this)[k]; }
   int GetLength() const { return m_length; }
   RslArrayIter& operator++() {
-    if (m_stride) {
-      ++m_i;
-      SkipInactive();
-    }
+    Advance();
     return *this;
   }
   RslArrayIter operator++(int) {
     RslArrayIter old = *this;
-    ++*this;
+    Advance();
     return old;
   }
-  bool IsVarying() const { return m_stride != 0; }
 
  private:
-  void SkipInactive() {
-    while (m_i < m_n && !m_flags[m_i]) ++m_i;
-  }
-  unsigned char* m_ptr;
-  int m_stride;
   int m_length;
-  const unsigned int* m_flags;
-  int m_n;
-  int m_i = 0;
 };
 
 typedef RslIter<RtFloat> RslFloatIter;

@@ -30,6 +30,16 @@ void Eval(int bands, const Vec3& dir, float* y) {
     ShEvalGeneric(bands, dir, y);
 }
 
+// Y_i(dir) for the complete bands of an array of `length`; returns the band
+// count, 0 (y untouched) for an empty array or a zero direction.
+int EvalForLength(int length, const float dir[3], float* y) {
+  const int bands = BandsForLength(length);
+  Vec3 d;
+  if (bands == 0 || !UnitDirection(dir, &d)) return 0;
+  Eval(bands, d, y);
+  return bands;
+}
+
 bool ValidLm(float lf, float mf, int* l, int* m) {
   if (!std::isfinite(lf) || !std::isfinite(mf)) return false;
   *l = int(std::lround(lf));
@@ -63,43 +73,28 @@ float BasisLmDir(float lf, float mf, const float dir[3]) {
 }
 
 float Reconstruct(const float* c, int length, const float dir[3]) {
-  const int bands = BandsForLength(length);
-  Vec3 d;
-  if (bands == 0 || !UnitDirection(dir, &d)) return 0.0f;
   float y[kShMaxBands * kShMaxBands];
-  Eval(bands, d, y);
+  const int bands = EvalForLength(length, dir, y);
   float sum = 0;
   for (int i = 0; i < bands * bands; ++i) sum += c[i] * y[i];
   return sum;
 }
 
 void EvalBasis(const float dir[3], float* out, int length) {
-  const int bands = BandsForLength(length);
-  Vec3 d;
-  int done = 0;
-  if (bands > 0 && UnitDirection(dir, &d)) {
-    Eval(bands, d, out);
-    done = bands * bands;
-  }
-  for (int i = done; i < length; ++i) out[i] = 0.0f;
+  const int bands = EvalForLength(length, dir, out);
+  for (int i = bands * bands; i < length; ++i) out[i] = 0.0f;
 }
 
 void Project(float* c, int length, const float dir[3], float value, float weight) {
-  const int bands = BandsForLength(length);
-  Vec3 d;
-  if (bands == 0 || !UnitDirection(dir, &d)) return;
   float y[kShMaxBands * kShMaxBands];
-  Eval(bands, d, y);
+  const int bands = EvalForLength(length, dir, y);
   const float w = value * weight;
   for (int i = 0; i < bands * bands; ++i) c[i] += w * y[i];
 }
 
 float Irradiance(const float* lighting, int length, const float n[3]) {
-  const int bands = BandsForLength(length);
-  Vec3 d;
-  if (bands == 0 || !UnitDirection(n, &d)) return 0.0f;
   float y[kShMaxBands * kShMaxBands];
-  Eval(bands, d, y);
+  const int bands = EvalForLength(length, n, y);
   double sum = 0;
   for (int l = 0; l < bands; ++l) {
     const double a = ShIrradianceFactor(l);
