@@ -4,7 +4,7 @@ displacement bumpy(float Km = 1; string texturename = "";)
 {
     float amp = 0;
     if (texturename != "")
-        amp = Km * float texture(texturename, s, t);
+        amp = Km * float texture(texturename);
     P += amp * normalize(N);
     N = calculatenormal(P);
 }

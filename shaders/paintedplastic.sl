@@ -1,5 +1,5 @@
 /* paintedplastic: RISpec 3.2 standard surface. plastic whose diffuse colour
- * is multiplied by a texture map indexed by (s, t). */
+ * is multiplied by a texture map indexed by the default (s, t). */
 surface paintedplastic(float Ks = .5;
                        float Kd = .5;
                        float Ka = 1;
@@ -11,7 +11,7 @@ surface paintedplastic(float Ks = .5;
     vector V = -normalize(I);
     color Ct = Cs;
     if (texturename != "")
-        Ct *= color texture(texturename, s, t);
+        Ct *= color texture(texturename);
     Oi = Os;
     Ci = Os * (Ct * (Ka * ambient() + Kd * diffuse(Nf)) +
                specularcolor * Ks * specular(Nf, V, roughness));
