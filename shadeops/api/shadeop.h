@@ -74,5 +74,6 @@ typedef struct {
  * host always passes (ctx, texturectx), which such a function ignores. */
 #define SHADEOP_INIT(initfunc) SHADEOP_LINKAGE void* initfunc(int ctx, void* texturectx)
 #define SHADEOP_CLEANUP(cleanfunc) SHADEOP_LINKAGE void cleanfunc(void* initdata)
+#define SHADEOP_SHUTDOWN(cleanfunc) SHADEOP_CLEANUP(cleanfunc)
 
 #endif /* SHL_SHADEOP_H */

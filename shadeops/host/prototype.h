@@ -51,9 +51,10 @@ struct Prototype {
   std::string ToString() const;    // canonical SL spelling
 };
 
-// Parses a prototype string. Classic prototypes reject arrays and the
-// output/varying qualifiers the classic interface cannot express (every
-// classic argument is copied back anyway). Errors name the column.
+// Parses a prototype string. Classic prototypes reject arrays (that
+// interface cannot pass them); qualifiers are accepted in both (for classic
+// functions they change nothing: every writeable argument is copied back).
+// Errors are one line naming the prototype and the column.
 Expected<Prototype> ParsePrototype(std::string_view text, Interface iface);
 
 }  // namespace shl::shadeop

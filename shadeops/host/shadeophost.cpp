@@ -183,8 +183,10 @@ Expected<Plugin*> PluginHost::Impl::Open(const std::string& file) {
   dlerror();
   void* handle = dlopen(key.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
-    const char* why = dlerror();
-    return Error{key + ": cannot load plugin: " + (why ? why : "dlopen failed")};
+    const char* raw = dlerror();
+    std::string why = raw ? raw : "";
+    if (why.rfind(key + ": ", 0) == 0) why.erase(0, key.size() + 2);  // dlerror repeats the path
+    return Error{key + ": cannot load plugin: " + (why.empty() ? "dlopen failed" : why)};
   }
   auto plugin = std::make_unique<Plugin>();
   plugin->path = key;

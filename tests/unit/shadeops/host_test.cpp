@@ -4,7 +4,11 @@
 
 #include <array>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "tests/unit/shadeops/testutil.h"
 
@@ -345,6 +349,42 @@ TEST_F(Classic, MatrixValues) {
                                              Arg(ValueType::Matrix, m.data(), false)}));
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) EXPECT_EQ(r[4 * i + j], float(4 * j + i));
+}
+
+}  // namespace
+}  // namespace shl::shadeop
+
+namespace shl::shadeop {
+namespace {
+
+// A file named like a plugin that is not a shared object, next to a good one.
+TEST(HostBadFiles, UnloadableFilesAreReportedNotFatal) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("shl_host_bad_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  { std::ofstream(dir / "broken.so") << "this is not an ELF file"; }
+  fs::copy_file(fs::path(PluginDir()) / "testclassic.so", dir / "testclassic.so",
+                fs::copy_options::overwrite_existing);
+  test::RecordingHandler handler;
+  ScopedErrorHandler scoped(&handler);
+  PluginHost host({dir.string()});
+  Expected<Plugin*> p = host.LoadPlugin("broken", {"s.sl", 2, 8});
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.message().rfind("s.sl:2:8: " + (dir / "broken.so").string() + ": cannot load plugin: ", 0), 0u)
+      << p.message();
+  EXPECT_EQ(p.message().find((dir / "broken.so").string(), 12), std::string::npos) << "path repeated";
+  // The scan warns about broken.so and still finds the classic table.
+  Expected<Resolved> r = host.Resolve("sqr", std::vector<ArgType>{Type(ValueType::Float)}, {});
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_EQ(r->prototype->name, "sqr_f");
+  bool warned = false;
+  for (const std::string& m : handler.messages) warned |= m.find("broken.so: cannot load plugin") != std::string::npos;
+  EXPECT_TRUE(warned);
+  Expected<Resolved> none = host.Resolve("nosuch", std::vector<ArgType>{}, {}, {"s.sl", 5, 3});
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.message(),
+            "s.sl:5:3: no shadeop named 'nosuch' in the loaded plugins or on the shader search path");
+  fs::remove_all(dir);
 }
 
 }  // namespace
