@@ -39,9 +39,16 @@ struct Function {
   mutable bool initialized = false;  // written inside initOnce, read at cleanup
 };
 
+class HostMessages;
+
 class Plugin {
  public:
+  Plugin();
+  ~Plugin();
   std::string path;
+  // Messages without a shader position (init / cleanup), valid as long as
+  // the plugin is loaded, so a plugin may keep the pointer.
+  std::unique_ptr<HostMessages> messages;
   void* handle = nullptr;
   const RslFunctionTable* table = nullptr;
   std::vector<std::unique_ptr<Function>> iteratorFunctions;
@@ -84,13 +91,12 @@ class HostStorage final : public RixStorage {
 // Context handed to init / cleanup functions (no grid).
 class HostRixContext : public RixContext {
  public:
-  HostRixContext(PluginHost::Impl* host, const Plugin* plugin) : host_(host), messages_(plugin, &none_) {}
+  HostRixContext(PluginHost::Impl* host, const Plugin* plugin) : host_(host), plugin_(plugin) {}
   RixInterface* GetRixInterface(RixInterfaceId id) const override;
 
  private:
   PluginHost::Impl* host_;
-  SourceLocation none_;
-  mutable HostMessages messages_;
+  const Plugin* plugin_;
 };
 
 struct PluginHost::Impl {

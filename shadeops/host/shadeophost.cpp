@@ -97,8 +97,14 @@ void HostStorage::ClearAll(RixContext* ctx) {
     if (item.second) item.second(ctx, item.first);
 }
 
+namespace {
+const SourceLocation kNowhere;
+}
+Plugin::Plugin() : messages(std::make_unique<HostMessages>(this, &kNowhere)) {}
+Plugin::~Plugin() = default;
+
 RixInterface* HostRixContext::GetRixInterface(RixInterfaceId id) const {
-  if (id == k_RixMessages) return &messages_;
+  if (id == k_RixMessages) return plugin_ ? plugin_->messages.get() : nullptr;
   if (id == k_RixStorage) return &host_->storage;
   return nullptr;
 }

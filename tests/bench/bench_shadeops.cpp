@@ -106,6 +106,22 @@ void BM_ShadeopSHHost(benchmark::State& state) {
   PerPoint(state, kGrid);
 }
 
+// The fixed cost of one Call: a one-point grid.
+void BM_CallOverhead(benchmark::State& state) {
+  Data d;
+  auto f = Host().Resolve("shOcclusion", std::vector<ArgType>{{ValueType::Float, true, 16}, {ValueType::Vector}},
+                          Plugins());
+  std::vector<GridArg> args(3);
+  args[0] = {ValueType::Float, false, 0, true, true, d.result.data()};
+  args[1] = {ValueType::Float, true, 16, true, false, d.coeffs.data()};
+  args[2] = {ValueType::Vector, false, 0, true, false, d.dirs.data()};
+  for (auto _ : state) {
+    Status s = Host().Call(*f, {1, nullptr}, args);
+    benchmark::DoNotOptimize(s);
+  }
+}
+
+BENCHMARK(BM_CallOverhead);
 BENCHMARK(BM_ShOcclusionDirect);
 BENCHMARK(BM_ShOcclusionHost)->Arg(0)->Arg(1);
 BENCHMARK(BM_ShadeopSHDirect);
