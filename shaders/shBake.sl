@@ -31,7 +31,7 @@ surface shBake(string Filename = ""; float Samples = 16; float Bias = 0.1;)
     }
 
     Ci = 1 - hits / nrays;
-    Oi = 1;
+    Oi = Os;
 
     if (Filename != "")
         bake3d(Filename, "coeff_00,coeff_01,coeff_02,coeff_03,coeff_04,coeff_05,coeff_06,coeff_07,coeff_08,coeff_09,coeff_10,coeff_11,coeff_12,coeff_13,coeff_14,coeff_15",

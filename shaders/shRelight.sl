@@ -39,7 +39,7 @@ surface shRelight(string InPointCloud = ""; string OutPointCloud = "";)
 
     float unoccluded = getSHOcclusion(InPointCloud, __Ln);
     Ci = unoccluded;
-    Oi = 1;
+    Oi = Os;
 
     if (OutPointCloud != "")
         bake3d(OutPointCloud, "unoccluded", P, Nn, "unoccluded", unoccluded, "interpolate", 1);
