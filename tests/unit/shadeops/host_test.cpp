@@ -181,6 +181,18 @@ TEST_F(Iterator, RawDataAndRunFlags) {
   EXPECT_EQ(r, (std::vector<float>{16, kUntouched, 16, kUntouched, 16, kUntouched, 16, kUntouched}));
 }
 
+TEST_F(Iterator, UniformArgumentToVaryingParameterIsBroadcast) {
+  Plugin* p = Load("testiter");
+  Resolved f = Get("rawsumv", {Type(ValueType::Float, false)}, {p});
+  std::vector<float> r(8, kUntouched);
+  float a = 2.5f;
+  ASSERT_TRUE(host.Call(f, {8, kMask.data()},
+                        std::vector<GridArg>{Arg(ValueType::Float, r.data(), true, true),
+                                             Arg(ValueType::Float, &a, false)}));
+  // rawsum reads the argument with GetData and a non-zero stride.
+  EXPECT_EQ(r, (std::vector<float>{10, kUntouched, 10, kUntouched, 10, kUntouched, 10, kUntouched}));
+}
+
 TEST_F(Iterator, FailuresBecomeStatusWithPosition) {
   Plugin* p = Load("testiter");
   float r = 0, a = 1;

@@ -134,6 +134,7 @@ static RslFunction functions[] = {
     {"string upper(string)", upper, NULL, NULL},
     {"uniform matrix ident(uniform string)", ident, NULL, NULL, NULL, NULL},
     {"float rawsum(float)", rawsum, NULL, NULL},
+    {"float rawsumv(varying float)", rawsum, NULL, NULL},  // host broadcasts uniform args
     {"float fails(float)", fails, NULL, NULL},
     {"float throws(float)", throws, NULL, NULL},
     {"float broken(float", scale, NULL, NULL},  // bad prototype: skipped with a warning
