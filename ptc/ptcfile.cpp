@@ -204,7 +204,7 @@ struct PtcReader::Impl {
 };
 
 Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
-  buffer.resize(1 << 20);
+  buffer.resize(4096);
   size_t got = Want(8);
   if (auto e = SourceError()) return *e;
   if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0)
@@ -286,8 +286,10 @@ Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
   }
   headerBytes = offset;
   recordBytes = PtcRecordBytes(header.datasize);
-  // Read in chunks of whole records where possible.
-  buffer.resize(std::max<size_t>(1 << 20, 4 * recordBytes));
+  // Read in chunks of several records (but no more than a small file holds).
+  size_t chunk = size_t(1) << 18;
+  if (totalSize) chunk = size_t(std::min<uint64_t>(chunk, *totalSize - headerBytes + 1));
+  buffer.resize(std::max(chunk, 2 * recordBytes));
 
   if (totalSize) {
     sizeKnown = true;
@@ -360,8 +362,11 @@ const std::string& PtcReader::path() const { return impl_->path; }
 bool PtcReader::compressed() const { return impl_->gzip; }
 uint64_t PtcReader::pointsRead() const { return impl_->pointsRead; }
 uint64_t PtcReader::byteOffset() const { return impl_->offset; }
+bool PtcReader::countVerified() const { return impl_->sizeKnown; }
 
-Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radius, float* data) {
+// Validates and consumes the next record; rec points into the buffer until
+// the next call.
+Expected<bool> PtcReader::NextRecord(const uint8_t*& rec) {
   Impl& im = *impl_;
   if (im.failed) return Error{im.failure};
   auto fail = [&](Error e) -> Expected<bool> {
@@ -385,21 +390,21 @@ Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radiu
       }
       if (auto e = im.SourceError(); e && extra == 0) return fail(*e);
       if (extra)
-        return fail(im.Fail(im.offset, (more ? "more than " : "") + std::to_string(extra) + " bytes of trailing data after the last of " +
+        return fail(im.Fail(im.offset, (more ? "more than " : "") + std::to_string(extra) +
+                                           " bytes of trailing data after the last of " +
                                            std::to_string(im.header.numPoints) + " points"));
     }
     return false;
   }
-  const size_t rec = im.recordBytes;
-  const size_t got = im.Want(rec);
-  if (got < rec) {
+  const size_t size = im.recordBytes;
+  if (im.Want(size) < size) {
     if (auto e = im.SourceError()) return fail(*e);
     return fail(im.Fail(im.offset, "truncated point data: the header claims " +
                                        std::to_string(im.header.numPoints) + " points but only " +
                                        std::to_string(im.pointsRead) + " are readable"));
   }
   const uint64_t at = im.offset;
-  const uint8_t* p = im.Take(rec);
+  const uint8_t* p = im.Take(size);
   float pos[3], r;
   std::memcpy(pos, p, 12);
   std::memcpy(&r, p + 16, 4);
@@ -408,17 +413,32 @@ Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radiu
                                 Num(pos[0]) + " " + Num(pos[1]) + " " + Num(pos[2]) + ")"));
   if (!std::isfinite(r))
     return fail(im.Fail(at + 16, "point " + std::to_string(im.pointsRead) + " has a non-finite radius"));
-  if (position) std::memcpy(position, pos, 12);
+  ++im.pointsRead;
+  rec = p;
+  return true;
+}
+
+Expected<bool> PtcReader::ReadPoint(float* position, float* normal, float* radius, float* data) {
+  const uint8_t* p = nullptr;
+  Expected<bool> more = NextRecord(p);
+  if (!more || !*more) return more;
+  if (position) std::memcpy(position, p, 12);
   if (normal) {
     PackedNormal pn;
     std::memcpy(&pn.phi, p + 12, 2);
     std::memcpy(&pn.z, p + 14, 2);
     UnpackNormal(pn, normal);
   }
-  if (radius) *radius = r;
-  if (data && im.header.datasize) std::memcpy(data, p + 20, 4 * size_t(im.header.datasize));
-  ++im.pointsRead;
+  if (radius) std::memcpy(radius, p + 16, 4);
+  if (data && impl_->header.datasize) std::memcpy(data, p + 20, 4 * size_t(impl_->header.datasize));
   return true;
+}
+
+Expected<bool> PtcReader::ReadRecord(void* record) {
+  const uint8_t* p = nullptr;
+  Expected<bool> more = NextRecord(p);
+  if (more && *more) std::memcpy(record, p, impl_->recordBytes);
+  return more;
 }
 
 // ---------------------------------------------------------------- writer
@@ -440,6 +460,7 @@ struct PtcWriter::Impl {
   float maxRadius = 0;
   bool finished = false;
 
+  Status Append(const float* position, PackedNormal pn, float radius, const void* data);
   Status Flush() {
     if (!options.gzip) {
       Status s = out.Write(buffer.data(), buffer.size());
@@ -501,38 +522,52 @@ Expected<PtcWriter> PtcWriter::Create(const std::string& path, const PtcHeader& 
 const PtcHeader& PtcWriter::header() const { return impl_->header; }
 uint64_t PtcWriter::pointsWritten() const { return impl_->count; }
 
-Status PtcWriter::WritePoint(const float* position, const float* normal, float radius, const float* data) {
-  Impl& im = *impl_;
-  if (im.finished) return MakeError(im.path + ": write after Finish");
-  if (!position) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no position");
+Status PtcWriter::Impl::Append(const float* position, PackedNormal pn, float radius, const void* data) {
+  if (finished) return MakeError(path + ": write after Finish");
   const Vec3 p(position[0], position[1], position[2]);
-  if (!IsFinite(p))
-    return MakeError(im.path + ": point " + std::to_string(im.count) + " has a non-finite position");
-  if (!std::isfinite(radius))
-    return MakeError(im.path + ": point " + std::to_string(im.count) + " has a non-finite radius");
-  const int ds = im.header.datasize;
-  if (ds > 0 && !data) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no data");
-  const float zero[3] = {0, 0, 0};
-  const PackedNormal pn = PackNormal(normal ? normal : zero);
+  if (!IsFinite(p)) return MakeError(path + ": point " + std::to_string(count) + " has a non-finite position");
+  if (!std::isfinite(radius)) return MakeError(path + ": point " + std::to_string(count) + " has a non-finite radius");
+  const int ds = header.datasize;
   const size_t rec = PtcRecordBytes(ds);
-  const size_t at = im.buffer.size();
-  im.buffer.resize(at + rec);
-  uint8_t* b = im.buffer.data() + at;
+  const size_t at = buffer.size();
+  buffer.resize(at + rec);
+  uint8_t* b = buffer.data() + at;
   std::memcpy(b, position, 12);
   std::memcpy(b + 12, &pn.phi, 2);
   std::memcpy(b + 14, &pn.z, 2);
   std::memcpy(b + 16, &radius, 4);
   if (ds) std::memcpy(b + 20, data, 4 * size_t(ds));
-  if (im.count == 0) {
-    im.lo = im.hi = p;
+  if (count == 0) {
+    lo = hi = p;
   } else {
-    im.lo = glm::min(im.lo, p);
-    im.hi = glm::max(im.hi, p);
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
   }
-  im.maxRadius = std::max(im.maxRadius, radius);
-  ++im.count;
-  if (im.buffer.size() >= (1 << 20)) return im.Flush();
+  maxRadius = std::max(maxRadius, radius);
+  ++count;
+  if (buffer.size() >= (1 << 20)) return Flush();
   return {};
+}
+
+Status PtcWriter::WritePoint(const float* position, const float* normal, float radius, const float* data) {
+  Impl& im = *impl_;
+  if (!position) return MakeError(im.path + ": point " + std::to_string(im.count) + ": no position");
+  if (im.header.datasize > 0 && !data)
+    return MakeError(im.path + ": point " + std::to_string(im.count) + ": no data");
+  const float zero[3] = {0, 0, 0};
+  return im.Append(position, PackNormal(normal ? normal : zero), radius, data);
+}
+
+Status PtcWriter::WriteRecord(const void* record) {
+  Impl& im = *impl_;
+  float p[3], r;
+  const auto* b = static_cast<const uint8_t*>(record);
+  std::memcpy(p, b, 12);
+  std::memcpy(&r, b + 16, 4);
+  PackedNormal pn;
+  std::memcpy(&pn.phi, b + 12, 2);
+  std::memcpy(&pn.z, b + 14, 2);
+  return im.Append(p, pn, r, b + 20);
 }
 
 Status PtcWriter::Finish() {
@@ -591,26 +626,37 @@ Expected<PtcCloud> LoadPtc(PtcReader& reader) {
   c.header = reader.header();
   const size_t nv = c.header.variables.size();
   c.channels.resize(nv);
-  // Reserve by the claim only up to a bound: the claim is unchecked for gzip.
-  const uint64_t cap = std::max<uint64_t>(1, (uint64_t(256) << 20) / PtcRecordBytes(c.header.datasize));
-  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, cap));
+  // Reserve for the claim only when Open checked it against the file size; a
+  // gzip stream's claim is unchecked, so the arrays grow as points arrive.
+  // (reserve + push_back touches each page once; resize would zero it first.)
+  const size_t reserve = size_t(std::min<uint64_t>(c.header.numPoints, reader.countVerified() ? UINT64_MAX : 4096));
   c.positions.reserve(reserve);
   c.normals.reserve(reserve);
   c.radii.reserve(reserve);
-  for (size_t v = 0; v < nv; ++v) c.channels[v].reserve(reserve * c.header.variables[v].size());
-  std::vector<float> data(size_t(c.header.datasize));
+  for (size_t v = 0; v < nv; ++v) c.channels[v].reserve(reserve * size_t(c.header.variables[v].size()));
+  std::vector<uint8_t> rec(PtcRecordBytes(c.header.datasize));
+  std::vector<float> dataBuf(size_t(c.header.datasize));
   for (;;) {
-    Vec3 p, n;
-    float r;
-    Expected<bool> more = reader.ReadPoint(&p.x, &n.x, &r, data.data());
+    Expected<bool> more = reader.ReadRecord(rec.data());
     if (!more) return Error{more.message()};
     if (!*more) break;
+    Vec3 p, n;
+    float r;
+    std::memcpy(&p.x, rec.data(), 12);
+    PackedNormal pn;
+    std::memcpy(&pn.phi, rec.data() + 12, 2);
+    std::memcpy(&pn.z, rec.data() + 14, 2);
+    UnpackNormal(pn, &n.x);
+    std::memcpy(&r, rec.data() + 16, 4);
     c.positions.push_back(p);
     c.normals.push_back(n);
     c.radii.push_back(r);
+    const float* data = dataBuf.data();
+    if (!dataBuf.empty()) std::memcpy(dataBuf.data(), rec.data() + 20, 4 * dataBuf.size());
     for (size_t v = 0; v < nv; ++v) {
       const PtcVariable& var = c.header.variables[v];
-      c.channels[v].insert(c.channels[v].end(), data.begin() + var.offset, data.begin() + var.offset + var.size());
+      if (var.type == PtcType::Float) c.channels[v].push_back(data[var.offset]);
+      else c.channels[v].insert(c.channels[v].end(), data + var.offset, data + var.offset + var.size());
     }
   }
   return c;
