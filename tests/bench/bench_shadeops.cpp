@@ -49,6 +49,17 @@ void PerPoint(benchmark::State& state, int points) {
                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// shOcclusion resolved through the host, with its arguments over d.
+std::pair<Resolved, std::vector<GridArg>> OcclusionCall(Data& d) {
+  auto f = Host().Resolve("shOcclusion", std::vector<ArgType>{{ValueType::Float, true, 16}, {ValueType::Vector}},
+                          Plugins());
+  std::vector<GridArg> args(3);
+  args[0] = {ValueType::Float, false, 0, true, true, d.result.data()};
+  args[1] = {ValueType::Float, true, 16, true, false, d.coeffs.data()};
+  args[2] = {ValueType::Vector, false, 0, true, false, d.dirs.data()};
+  return {*f, args};
+}
+
 void BM_ShOcclusionDirect(benchmark::State& state) {
   Data d;
   for (auto _ : state) {
@@ -63,15 +74,10 @@ void BM_ShOcclusionDirect(benchmark::State& state) {
 
 void BM_ShOcclusionHost(benchmark::State& state) {
   Data d;
-  auto f = Host().Resolve("shOcclusion", std::vector<ArgType>{{ValueType::Float, true, 16}, {ValueType::Vector}},
-                          Plugins());
-  std::vector<GridArg> args(3);
-  args[0] = {ValueType::Float, false, 0, true, true, d.result.data()};
-  args[1] = {ValueType::Float, true, 16, true, false, d.coeffs.data()};
-  args[2] = {ValueType::Vector, false, 0, true, false, d.dirs.data()};
+  auto [f, args] = OcclusionCall(d);
   const bool masked = state.range(0);
   for (auto _ : state) {
-    Status s = Host().Call(*f, {kGrid, masked ? d.halfMask.data() : nullptr}, args);
+    Status s = Host().Call(f, {kGrid, masked ? d.halfMask.data() : nullptr}, args);
     benchmark::DoNotOptimize(s);
   }
   PerPoint(state, masked ? kGrid / 2 : kGrid);
@@ -109,14 +115,9 @@ void BM_ShadeopSHHost(benchmark::State& state) {
 // The fixed cost of one Call: a one-point grid.
 void BM_CallOverhead(benchmark::State& state) {
   Data d;
-  auto f = Host().Resolve("shOcclusion", std::vector<ArgType>{{ValueType::Float, true, 16}, {ValueType::Vector}},
-                          Plugins());
-  std::vector<GridArg> args(3);
-  args[0] = {ValueType::Float, false, 0, true, true, d.result.data()};
-  args[1] = {ValueType::Float, true, 16, true, false, d.coeffs.data()};
-  args[2] = {ValueType::Vector, false, 0, true, false, d.dirs.data()};
+  auto [f, args] = OcclusionCall(d);
   for (auto _ : state) {
-    Status s = Host().Call(*f, {1, nullptr}, args);
+    Status s = Host().Call(f, {1, nullptr}, args);
     benchmark::DoNotOptimize(s);
   }
 }
