@@ -1,0 +1,1 @@
+shl_add_tool(catrib SOURCES catrib.cpp DEPS shl_ri)
