@@ -99,6 +99,20 @@ static_assert(std::size(kRequests) == size_t(RequestId::Count));
 
 }  // namespace
 
+bool RiArg::operator==(const RiArg& o) const {
+  if (kind != o.kind) return false;
+  switch (kind) {
+    case ArgKind::Float: return f == o.f;
+    case ArgKind::Int: return i == o.i;
+    case ArgKind::String: return s == o.s;
+    case ArgKind::Handle: return s == o.s && (i != 0) == (o.i != 0);
+    case ArgKind::IntArray: return ints == o.ints;
+    case ArgKind::StringArray: return strings == o.strings;
+    case ArgKind::Basis: return s == o.s && floats == o.floats;
+    default: return floats == o.floats;
+  }
+}
+
 const RequestInfo& GetRequestInfo(RequestId id) { return kRequests[size_t(id)]; }
 
 const RequestInfo* FindRequest(std::string_view name) {

@@ -103,7 +103,8 @@ struct RiArg {
   std::vector<float> floats;  // FloatArray, Matrix (16), Bound (6), Basis matrix (16)
   std::vector<int> ints;
   std::vector<std::string> strings;
-  bool operator==(const RiArg&) const = default;
+  // Compares what the kind uses (sources may leave other fields stale).
+  bool operator==(const RiArg& o) const;
 };
 
 struct RiRequest {

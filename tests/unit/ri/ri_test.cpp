@@ -290,9 +290,10 @@ TEST(RiParser, EveryRequest) {
   // Every request of the table except ArchiveRecord appears.
   std::vector<RequestId> ids = rec.Ids();
   std::set<RequestId> seen(ids.begin(), ids.end());
-  for (int i = 0; i < int(RequestId::Count); ++i)
-    if (RequestId(i) != RequestId::ArchiveRecord)
-      EXPECT_TRUE(seen.count(RequestId(i))) << "missing " << RequestName(RequestId(i));
+  for (int i = 0; i < int(RequestId::Count); ++i) {
+    if (RequestId(i) == RequestId::ArchiveRecord) continue;
+    EXPECT_TRUE(seen.count(RequestId(i))) << "missing " << RequestName(RequestId(i));
+  }
 
   auto find = [&](RequestId id, int nth = 0) -> const RiRequest& {
     for (auto& r : rec.requests)

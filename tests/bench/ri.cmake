@@ -1,0 +1,1 @@
+shl_add_benchmark(bench_ri SOURCES bench_ri.cpp DEPS shl_ri)

@@ -1,0 +1,44 @@
+// Fuzz target for the RIB lexer, parser and frontend: any bytes (ASCII,
+// binary, gzip) must parse or fail cleanly, and what parses must write and
+// re-parse. File access is disabled and the limits are small so no input
+// can make the parser allocate or loop without bound.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "renderer/ri/parser.h"
+#include "renderer/ri/writer.h"
+
+namespace {
+
+class Quiet : public shl::ErrorHandler {
+ public:
+  void Report(const shl::Diagnostic&) override {}
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static Quiet quiet;
+  shl::ScopedErrorHandler scope(&quiet);
+  shl::ri::FrontendOptions o;
+  o.allowFiles = false;
+  o.maxFileBytes = 64 << 20;
+  o.maxReplayedRequests = 100000;
+  o.maxArchiveDepth = 16;
+  o.maxBlockDepth = 1000;
+  std::string_view bytes(reinterpret_cast<const char*>(data), size);
+  std::string out;
+  shl::ri::RibWriter writer(&out);
+  shl::Status s = shl::ri::ParseRibString(bytes, writer, o, "fuzz.rib");
+  (void)writer.Close();
+  if (s.ok()) {
+    // Canonical output must parse again without errors.
+    std::string again;
+    shl::ri::RibWriter w2(&again);
+    o.expandArchives = false;
+    if (!shl::ri::ParseRibString(out, w2, o, "again.rib").ok()) __builtin_trap();
+  }
+  return 0;
+}
