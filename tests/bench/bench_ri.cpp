@@ -105,6 +105,7 @@ void BM_ParseAsciiFile(benchmark::State& state) {
   double per = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / state.iterations();
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(Data().ascii.size()));
   state.counters["x_plain_read"] = per / read;  // parse time / plain read time
+  state.counters["input_MB"] = double(Data().ascii.size()) / 1e6;
 }
 
 void BM_ParseBinary(benchmark::State& state) {

@@ -676,6 +676,36 @@ TEST(RiWriter, FileOutputIsAtomic) {
   fs::remove_all(dir);
 }
 
+// Runs catrib, returning its exit status and stderr.
+int RunCatrib(const std::string& args, std::string* err) {
+  fs::path log = TempDir("catrib") / "stderr.txt";
+  std::string cmd = std::string(SHL_BINARY_DIR) + "/tools/catrib/catrib " + args + " 2> " + log.string();
+  int rc = std::system(cmd.c_str());
+  *err = ReadFile(log.string());
+  fs::remove_all(log.parent_path());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+TEST(RiCatrib, RewritesAndFailsWithFirstErrorPosition) {
+  fs::path dir = TempDir("cat");
+  std::string err;
+  fs::path out = dir / "out.rib.gz";
+  WriteText(dir / "inc.rib", "Translate 1 2 3\n");
+  WriteText(dir / "main.rib", "WorldBegin\nReadArchive \"inc.rib\"\nWorldEnd\n");
+  ASSERT_EQ(RunCatrib((dir / "main.rib").string() + " --gzip --expand-archives -o " + out.string(), &err), 0) << err;
+  Recorder rec;
+  ASSERT_TRUE(ParseRibFile(out.string(), rec).ok());
+  EXPECT_EQ(rec.Ids(), (std::vector<RequestId>{RequestId::WorldBegin, RequestId::Translate, RequestId::WorldEnd}));
+
+  WriteText(dir / "bad.rib", "WorldBegin\n  Sphere 1 -1 \"x\" 360\nWorldEnd\n");
+  fs::path badOut = dir / "bad_out.rib";
+  EXPECT_EQ(RunCatrib((dir / "bad.rib").string() + " -o " + badOut.string(), &err), 1);
+  EXPECT_NE(err.find("the first: " + (dir / "bad.rib").string() + ":2:15: Sphere: expected a number"), std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(badOut));  // no half-written output
+  fs::remove_all(dir);
+}
+
 TEST(RiParams, DeclarationParsing) {
   std::string name, why;
   auto d = ParseDeclaration("facevarying normal[2] nn", true, &name, &why);
