@@ -67,6 +67,21 @@ size_t VertexCount(Ints vertices, bool* negative) {
   return size_t(m + 1);
 }
 
+// vertex / varying / facevarying counts of an indexed polygon mesh.
+bool MeshCounts(Ints nverts, Ints verts, ClassCounts* c, std::string* why) {
+  bool negative = false;
+  size_t total = Sum(nverts, &negative);
+  if (negative) return *why = "negative vertex count", false;
+  if (total != verts.size())
+    return *why = "the vertex counts sum to " + std::to_string(total) + " but " + std::to_string(verts.size()) +
+                  " vertex indices are given",
+           false;
+  c->vertex = c->varying = VertexCount(verts, &negative);
+  if (negative) return *why = "negative vertex index", false;
+  c->faceVarying = total;
+  return true;
+}
+
 // Vertices given by "P" (3 per point), "Pw" (4) or, for patches, "Pz" (1).
 bool PositionCount(const ParamList& params, bool allowPz, size_t* n, std::string* why) {
   if (const Param* p = params.Find("P")) return *n = p->floats.size() / 3, true;
@@ -178,16 +193,8 @@ bool Frontend::Counts(const RiRequest& r, ClassCounts* c, std::string* why) cons
     case RequestId::SubdivisionMesh: {
       size_t at = r.id == RequestId::SubdivisionMesh ? 1 : 0;
       Ints nverts = a[at].ints, verts = a[at + 1].ints;
-      size_t total = Sum(nverts, &negative);
-      if (negative) return *why = "negative vertex count", false;
-      if (total != verts.size())
-        return *why = "the vertex counts sum to " + std::to_string(total) + " but " +
-                      std::to_string(verts.size()) + " vertex indices are given",
-               false;
-      c->vertex = c->varying = VertexCount(verts, &negative);
-      if (negative) return *why = "negative vertex index", false;
+      if (!MeshCounts(nverts, verts, c, why)) return false;
       c->uniform = nverts.size();
-      c->faceVarying = total;
       if (r.id == RequestId::SubdivisionMesh) {
         // tags, nargs (2 per tag: integer and float argument counts), intargs, floatargs
         size_t ntags = a[3].strings.size();
@@ -211,20 +218,14 @@ bool Frontend::Counts(const RiRequest& r, ClassCounts* c, std::string* why) cons
     }
     case RequestId::PointsGeneralPolygons: {
       Ints nloops = a[0].ints, nverts = a[1].ints, verts = a[2].ints;
-      size_t loops = Sum(nloops, &negative), total = Sum(nverts, &negative);
-      if (negative) return *why = "negative loop or vertex count", false;
+      size_t loops = Sum(nloops, &negative);
+      if (negative) return *why = "negative loop count", false;
       if (loops != nverts.size())
         return *why = "the loop counts sum to " + std::to_string(loops) + " but " + std::to_string(nverts.size()) +
                       " loop vertex counts are given",
                false;
-      if (total != verts.size())
-        return *why = "the vertex counts sum to " + std::to_string(total) + " but " +
-                      std::to_string(verts.size()) + " vertex indices are given",
-               false;
-      c->vertex = c->varying = VertexCount(verts, &negative);
-      if (negative) return *why = "negative vertex index", false;
+      if (!MeshCounts(nverts, verts, c, why)) return false;
       c->uniform = nloops.size();
-      c->faceVarying = total;
       return true;
     }
     case RequestId::Patch: {

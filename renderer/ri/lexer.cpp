@@ -375,7 +375,10 @@ Token Lexer::LexBinary() {
   return binaryError(buf);
 }
 
-bool Lexer::ReadFloats(std::vector<float>& out) {
+// The fast loop shared by ReadFloats and ReadInts: convert(b, e, out) parses
+// one number token [b, e) and returns false to stop before it.
+template <typename Convert>
+bool Lexer::ReadNumbers(Convert&& convert) {
   for (;;) {
     // Inline whitespace skip for the common case; comments and newlines via SkipSpace.
     while (p_ < end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
@@ -392,44 +395,31 @@ bool Lexer::ReadFloats(std::vector<float>& out) {
       }
       return false;
     }
-    const unsigned char* b = p_;
     const unsigned char* e = ScanNumber(p_, end_);
-    float v;
-    if (!IsDelimiter(e, end_) || !ParseFloat(b, e, &v)) return false;  // Next() reports it
-    out.push_back(v);
+    if (!IsDelimiter(e, end_) || !convert(p_, e)) return false;  // Next() reports it
     p_ = e;
   }
 }
 
+bool Lexer::ReadFloats(std::vector<float>& out) {
+  return ReadNumbers([&](const unsigned char* b, const unsigned char* e) {
+    float v;
+    if (!ParseFloat(b, e, &v)) return false;
+    out.push_back(v);
+    return true;
+  });
+}
+
 bool Lexer::ReadInts(std::vector<int>& out, bool* badNumber) {
   *badNumber = false;
-  for (;;) {
-    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
-    if (p_ >= end_) return false;
-    unsigned char c = *p_;
-    if (c == ']') {
-      ++p_;
-      return true;
-    }
-    if (!(kChars.c[c] & kNumStart)) {
-      if (kChars.c[c] & kSpace || c == '#') {
-        SkipSpace();
-        continue;
-      }
-      return false;
-    }
-    const unsigned char* b = p_;
-    const unsigned char* e = ScanNumber(p_, end_);
+  return ReadNumbers([&](const unsigned char* b, const unsigned char* e) {
     double v;
     bool isInt;
-    if (!IsDelimiter(e, end_) || !ParseNumber(b, e, &v, &isInt)) return false;
-    if (!isInt) {
-      *badNumber = true;
-      return false;
-    }
+    if (!ParseNumber(b, e, &v, &isInt)) return false;
+    if (!isInt) return *badNumber = true, false;
     out.push_back(int(v));
-    p_ = e;
-  }
+    return true;
+  });
 }
 
 }  // namespace shl::ri

@@ -67,6 +67,8 @@ class Lexer {
   Token LexBinary();
   bool ReadUnsigned(int bytes, uint64_t* v);
   Token Start(TokenKind k, size_t at);
+  template <typename Convert>
+  bool ReadNumbers(Convert&& convert);
 
   const unsigned char* p_;
   const unsigned char* begin_;

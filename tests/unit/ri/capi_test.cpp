@@ -9,25 +9,13 @@
 #include "renderer/ri/capi.h"
 #include "renderer/ri/parser.h"
 #include "renderer/ri/ri.h"
+#include "tests/unit/ri/testutil.h"
 
 namespace shl::ri {
 namespace {
 
-class Recorder : public GenericTarget {
- public:
-  void Request(const RiRequest& r) override { requests.push_back(r); }
-  std::vector<RiRequest> requests;
-};
-
-class Diagnostics : public ErrorHandler {
- public:
-  Diagnostics() : scope_(this) {}
-  void Report(const Diagnostic& d) override { messages.push_back(d.ToString()); }
-  std::vector<std::string> messages;
-
- private:
-  ScopedErrorHandler scope_;
-};
+using test::Diagnostics;
+using test::Recorder;
 
 // The scene of thesis listing 2.1 through the C API.
 void Listing21() {

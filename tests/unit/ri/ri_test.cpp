@@ -9,38 +9,15 @@
 #include "renderer/ri/parser.h"
 #include "renderer/ri/requests.h"
 #include "renderer/ri/writer.h"
+#include "tests/unit/ri/testutil.h"
 
 namespace shl::ri {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Records every request with where it came from.
-class Recorder : public GenericTarget {
- public:
-  void Request(const RiRequest& r) override {
-    requests.push_back(r);
-    where.push_back(Where());
-  }
-  std::vector<RiRequest> requests;
-  std::vector<SourceLocation> where;
-  std::vector<RequestId> Ids() const {
-    std::vector<RequestId> ids;
-    for (auto& r : requests) ids.push_back(r.id);
-    return ids;
-  }
-};
-
-// Collects diagnostics instead of printing them.
-class Diagnostics : public ErrorHandler {
- public:
-  Diagnostics() : scope_(this) {}
-  void Report(const Diagnostic& d) override { messages.push_back(d.ToString()); }
-  std::vector<std::string> messages;
-
- private:
-  ScopedErrorHandler scope_;
-};
+using test::Diagnostics;
+using test::Recorder;
 
 FrontendOptions NoComments() {
   FrontendOptions o;
