@@ -231,6 +231,13 @@ struct VarParams {
   RtPointer* v() { return values.data(); }
 };
 
+// RISpec's prototypes end several requests with a float before the "...";
+// va_start on such a parameter is formally undefined (default promotion),
+// but GCC and Clang locate the variable arguments from the call frame and
+// ignore the named parameter, which is what every Ri binding relies on.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wvarargs"
+#endif
 #define SHL_VARARGS(last) \
   VarParams vp_;          \
   {                       \
