@@ -89,6 +89,7 @@ double PlainReadSeconds() {
 }
 
 void BM_PlainRead(benchmark::State& state) {
+  Data();  // generate the input outside the timed loop
   for (auto _ : state) {
     auto bytes = ReadRibBytes(Data().path);
     benchmark::DoNotOptimize(bytes);
