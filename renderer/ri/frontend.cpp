@@ -180,6 +180,11 @@ bool Frontend::Counts(const RiRequest& r, ClassCounts* c, std::string* why) cons
     case RequestId::Points: {
       size_t n;
       if (!PositionCount(params, false, &n, why)) return false;
+      for (const char* pos : {"P", "Pw"})
+        if (const Param* p = params.Find(pos); p && p->floats.size() % size_t(Components(p->decl.type)) != 0)
+          return *why = "parameter \"" + p->name + "\" has " + std::to_string(p->floats.size()) +
+                        " values, not whole " + std::string(ParamTypeName(p->decl.type)) + "s",
+                 false;
       c->uniform = 1, c->varying = c->vertex = c->faceVarying = n;
       return true;
     }
@@ -365,6 +370,34 @@ bool Frontend::CheckBlocks(const RiRequest& r, const SourceLocation& where) {
   return true;
 }
 
+// RISpec: a motion block holds one request per time, all of the same kind.
+bool Frontend::CheckMotion(const RiRequest& r, const SourceLocation& where) {
+  std::string_view name = RequestName(r.id);
+  bool inMotion = !blocks_.empty() && blocks_.back().opener == RequestId::MotionBegin;
+  if (r.id == RequestId::MotionBegin) {
+    if (inMotion) return Error(where, name, "nested motion block"), false;
+    if (r.args[0].floats.empty()) return Error(where, name, "needs at least one time"), false;
+    motionTimes_ = r.args[0].floats.size(), motionCount_ = 0, motionRequest_ = RequestId::Count;
+    return true;
+  }
+  if (!inMotion || r.id == RequestId::ArchiveRecord) return true;
+  if (r.id == RequestId::MotionEnd) {
+    // Reported, but still delivered so the target's blocks stay balanced.
+    if (motionCount_ != motionTimes_)
+      Error(where, name, std::to_string(motionTimes_) + " times but " + std::to_string(motionCount_) + " requests");
+    return true;
+  }
+  if (motionRequest_ != RequestId::Count && r.id != motionRequest_)
+    return Error(where, name, "differs from the " + std::string(RequestName(motionRequest_)) +
+                                  " earlier in this motion block"),
+           false;
+  if (motionCount_ == motionTimes_)
+    return Error(where, name, "more requests than the " + std::to_string(motionTimes_) + " motion times"), false;
+  motionRequest_ = r.id;
+  ++motionCount_;
+  return true;
+}
+
 void Frontend::ApplyState(const RiRequest& r) {
   switch (r.id) {
     case RequestId::Declare:
@@ -433,7 +466,7 @@ void Frontend::Submit(RiRequest& r, const SourceLocation& where) {
   }
   if (options_.expandDelayedReadArchive && r.id == RequestId::Procedural && r.args[0].s == "DelayedReadArchive")
     return ReadArchive(r.args[1].strings[0], where);
-  if (!CheckBlocks(r, where)) return;
+  if (!CheckMotion(r, where) || !CheckBlocks(r, where)) return;
   ApplyState(r);
   DeliverNow(r, where);
 }

@@ -87,6 +87,7 @@ class Frontend {
     SourceLocation where;
   };
   bool CheckBlocks(const RiRequest& r, const SourceLocation& where);
+  bool CheckMotion(const RiRequest& r, const SourceLocation& where);
   bool Validate(RiRequest& r, std::string* why);
   void ApplyState(const RiRequest& r);
   void ReadArchive(const std::string& name, const SourceLocation& where);
@@ -107,6 +108,9 @@ class Frontend {
   std::vector<Recorded>* recording_ = nullptr;  // inside ArchiveBegin while expanding
   int recordDepth_ = 0;
   size_t replayed_ = 0;
+  // Inside MotionBegin: the times given, the request being moved, how many.
+  size_t motionTimes_ = 0, motionCount_ = 0;
+  RequestId motionRequest_ = RequestId::Count;
   int errors_ = 0;
   bool aborted_ = false;
   Status first_;
