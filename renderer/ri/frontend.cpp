@@ -476,8 +476,13 @@ void Frontend::Finish() {
     recording_ = nullptr;
     Error(SourceLocation{}, "ArchiveBegin", "inline archive not closed by ArchiveEnd");
   }
-  for (auto it = blocks_.rbegin(); it != blocks_.rend(); ++it)
+  // The innermost few are what a user needs to see.
+  int shown = 0;
+  for (auto it = blocks_.rbegin(); it != blocks_.rend() && shown < 8; ++it, ++shown)
     Error(it->where, RequestName(it->opener), "block not closed at the end of the input");
+  if (blocks_.size() > size_t(shown))
+    Error(blocks_.front().where, RequestName(blocks_.front().opener),
+          "and " + std::to_string(blocks_.size() - size_t(shown)) + " more blocks not closed");
   blocks_.clear();
 }
 

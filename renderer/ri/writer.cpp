@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
@@ -96,6 +97,11 @@ void RibWriter::MaybeFlush() {
   }
 }
 
+void RibWriter::Indent() {
+  // Capped so absurd nesting cannot blow up the output.
+  buf_.append(size_t(2 * std::min(depth_, 32)), ' ');
+}
+
 void RibWriter::Sep() {
   if (!options_.binary && !lineStart_) buf_ += ' ';
   lineStart_ = false;
@@ -144,7 +150,7 @@ void RibWriter::Word(std::string_view request) {
     }
     return;
   }
-  if (options_.indent && lineStart_) buf_.append(size_t(2 * depth_), ' ');
+  if (options_.indent && lineStart_) Indent();
   Sep();
   buf_.append(request);
 }
@@ -273,7 +279,7 @@ void RibWriter::Request(const RiRequest& r) {
       else buf_ += (type == "structure" ? "##" : "#") + text + "\n";
       return;
     }
-    if (options_.indent) buf_.append(size_t(2 * depth_), ' ');
+    if (options_.indent) Indent();
     if (type == "verbatim") {
       buf_ += text;
       lineStart_ = text.empty() || text.back() == '\n';

@@ -43,6 +43,7 @@ class RibWriter : public GenericTarget {
   void Ints(const std::vector<int>& v);
   void Strings(const std::vector<std::string>& v);
   void Sep();
+  void Indent();
   void EndLine();
   void MaybeFlush();
 
