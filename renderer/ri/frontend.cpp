@@ -281,7 +281,7 @@ bool Frontend::Counts(const RiRequest& r, ClassCounts* c, std::string* why) cons
   }
 }
 
-bool Frontend::Validate(RiRequest& r, std::string* why) {
+bool Frontend::Validate(const RiRequest& r, std::string* why) {
   switch (r.id) {
     case RequestId::Color:
     case RequestId::Opacity:
@@ -432,7 +432,7 @@ void Frontend::DeliverNow(const RiRequest& r, const SourceLocation& where) {
   target_.SetWhere(nullptr);
 }
 
-void Frontend::Submit(RiRequest& r, const SourceLocation& where) {
+void Frontend::Submit(const RiRequest& r, const SourceLocation& where) {
   if (aborted_) return;
   std::string_view name = RequestName(r.id);
   if (recording_) {
@@ -440,6 +440,7 @@ void Frontend::Submit(RiRequest& r, const SourceLocation& where) {
     // request (declarations take effect now, so later lines parse).
     if (r.id == RequestId::ArchiveBegin) ++recordDepth_;
     if (r.id == RequestId::ArchiveEnd && --recordDepth_ == 0) {
+      inlineArchives_[recordingName_] = std::move(recording_);
       recording_ = nullptr;
       return;
     }
@@ -448,7 +449,11 @@ void Frontend::Submit(RiRequest& r, const SourceLocation& where) {
       if (!Validate(r, &why)) return Error(where, name, why);
       ApplyState(r);
     }
-    recording_->push_back({r, where});
+    recording_->requests.push_back({r, where});
+    size_t values = r.params.size();
+    for (const RiArg& a : r.args) values += a.floats.size() + a.ints.size() + a.strings.size();
+    for (const Param& p : r.params) values += p.Size();
+    recording_->cost += 1 + values;
     return;
   }
   std::string why;
@@ -456,9 +461,8 @@ void Frontend::Submit(RiRequest& r, const SourceLocation& where) {
 
   if (options_.expandArchives) {
     if (r.id == RequestId::ArchiveBegin) {
-      auto& body = inlineArchives_[r.args[0].s];
-      body.clear();
-      recording_ = &body;
+      recording_ = std::make_shared<ArchiveBody>();
+      recordingName_ = r.args[0].s;
       recordDepth_ = 1;
       return;
     }
@@ -515,14 +519,13 @@ void Frontend::ReadArchive(const std::string& name, const SourceLocation& where)
     std::string key = "inline:" + name;
     if (std::find(archiveStack_.begin(), archiveStack_.end(), key) != archiveStack_.end())
       return Error(where, "ReadArchive", "archive \"" + name + "\" reads itself");
-    if (replayed_ + it->second.size() > options_.maxReplayedRequests)
-      return Error(where, "ReadArchive", "inline archives replayed more than " +
-                                             std::to_string(options_.maxReplayedRequests) + " requests");
-    replayed_ += it->second.size();
+    std::shared_ptr<const ArchiveBody> body = it->second;  // survives a redefinition during the replay
+    if (replayed_ + body->cost > options_.maxReplayedValues)
+      return Error(where, "ReadArchive", "inline archive replays exceed " +
+                                             std::to_string(options_.maxReplayedValues) + " requests plus values");
+    replayed_ += body->cost;
     archiveStack_.push_back(key);
-    // Copy: the replay may (re)define archives.
-    std::vector<Recorded> body = it->second;
-    for (Recorded& rec : body) {
+    for (const Recorded& rec : body->requests) {
       if (aborted_) break;
       Submit(rec.request, rec.where);
     }

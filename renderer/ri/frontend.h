@@ -35,7 +35,8 @@ struct FrontendOptions {
   int maxArchiveDepth = 32;
   int maxBlockDepth = 10000;
   size_t maxFileBytes = size_t(1) << 34;            // per file, after gunzip
-  size_t maxReplayedRequests = size_t(100) << 20;  // inline archive replays in total
+  // Inline archive replays in total, counted as requests plus values.
+  size_t maxReplayedValues = size_t(1) << 32;
 };
 
 class Frontend {
@@ -45,7 +46,7 @@ class Frontend {
 
   // Checks r, applies it to the state and delivers it (or expands it).
   // Problems are reported through Error(); a bad request is not delivered.
-  void Submit(RiRequest& r, const SourceLocation& where);
+  void Submit(const RiRequest& r, const SourceLocation& where);
   // Reports a problem with request name (may be empty) at where.
   void Error(const SourceLocation& where, std::string_view request, std::string_view message);
   // Comments gathered by a lexer: delivered as ArchiveRecord if kept.
@@ -88,7 +89,7 @@ class Frontend {
   };
   bool CheckBlocks(const RiRequest& r, const SourceLocation& where);
   bool CheckMotion(const RiRequest& r, const SourceLocation& where);
-  bool Validate(RiRequest& r, std::string* why);
+  bool Validate(const RiRequest& r, std::string* why);
   void ApplyState(const RiRequest& r);
   void ReadArchive(const std::string& name, const SourceLocation& where);
   void DeliverNow(const RiRequest& r, const SourceLocation& where);
@@ -104,8 +105,14 @@ class Frontend {
   std::vector<Block> blocks_;
   std::string archiveSearchPath_;
   std::vector<std::string> archiveStack_;  // files and inline archives being read
-  std::map<std::string, std::vector<Recorded>> inlineArchives_;
-  std::vector<Recorded>* recording_ = nullptr;  // inside ArchiveBegin while expanding
+  struct ArchiveBody {
+    std::vector<Recorded> requests;
+    size_t cost = 0;  // requests plus values: what one replay delivers
+  };
+  // Shared so a replay keeps its body alive while the archive is redefined.
+  std::map<std::string, std::shared_ptr<const ArchiveBody>> inlineArchives_;
+  std::shared_ptr<ArchiveBody> recording_;  // inside ArchiveBegin while expanding
+  std::string recordingName_;
   int recordDepth_ = 0;
   size_t replayed_ = 0;
   // Inside MotionBegin: the times given, the request being moved, how many.
