@@ -626,6 +626,19 @@ TEST(RiArchives, RelativeSearchPathInlineAndRecursion) {
   Recorder self;
   EXPECT_FALSE(Parse("ArchiveBegin \"a\"\nReadArchive \"a\"\nArchiveEnd\nReadArchive \"a\"\n", self).ok());
 
+  // Replays are budgeted: an archive costing 11 (1 request + 1 parameter + 9
+  // values) fits 9 times in 100; the 10th ReadArchive (line 13) is refused.
+  Recorder budget;
+  FrontendOptions small = NoComments();
+  small.maxReplayedValues = 100;
+  std::string many = "ArchiveBegin \"m\"\nPolygon \"P\" [0 0 0 1 0 0 1 1 0]\nArchiveEnd\n";
+  for (int k = 0; k < 10; ++k) many += "ReadArchive \"m\"\n";
+  Status b = Parse(many, budget, small);
+  EXPECT_FALSE(b.ok());
+  EXPECT_EQ(budget.requests.size(), 9u);
+  EXPECT_NE(b.message().find("test.rib:13:1: ReadArchive: inline archive replays exceed 100"), std::string::npos)
+      << b.message();
+
   // DelayedReadArchive expands on request.
   WriteText(dir / "d.rib", "Disk 0 1 360\n");
   WriteText(dir / "p.rib", "Procedural \"DelayedReadArchive\" [\"d.rib\"] [-1 1 -1 1 -1 1]\n");
