@@ -1,0 +1,289 @@
+// Brick map lookups.
+//
+// Coordinates: local = (P - origin) / size is in [0, 1)^3 inside the root
+// cube; at level d there are R = 8 * 2^d voxels per axis, voxel i covering
+// [i, i+1) / R with its sample at the centre (i + 0.5) / R.
+#include <cmath>
+#include <cstring>
+
+#include "brickmap/morton.h"
+#include "brickmap/store.h"
+
+namespace shl {
+
+std::unique_ptr<BrickMap> MakeBrickMap(BrickMapInfo info, std::vector<Node> nodes, std::unique_ptr<BrickStore> store) {
+  std::unique_ptr<BrickMap> map(new BrickMap());
+  map->info_ = std::move(info);
+  map->nodes_ = std::move(nodes);
+  map->store_ = std::move(store);
+  return map;
+}
+
+BrickMap::BrickMap() = default;
+BrickMap::~BrickMap() = default;
+
+size_t BrickMap::CachedBytes() const { return store_->Bytes(); }
+
+Status BrickMap::Verify() const {
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    auto b = store_->Source().Load(uint32_t(i));
+    if (!b) return Error{b.message()};
+  }
+  return {};
+}
+
+uint32_t BrickMap::Descend(int level, const glm::ivec3& b, int& reached) const {
+  uint32_t n = 0;
+  for (int k = 0; k < level; ++k) {
+    const int shift = level - 1 - k;
+    const int octant = ((b.x >> shift) & 1) | ((b.y >> shift) & 1) << 1 | ((b.z >> shift) & 1) << 2;
+    const int c = nodes_[n].Child(octant);
+    if (c < 0) {
+      reached = k;
+      return n;
+    }
+    n = uint32_t(c);
+  }
+  reached = level;
+  return n;
+}
+
+namespace {
+
+// Bricks touched by one lookup (at most 8), so each is found and pinned once.
+struct BrickCacheLocal {
+  struct Slot {
+    glm::ivec3 coords;
+    const Brick* brick;
+    int reached;
+  };
+  Slot slots[8];
+  std::shared_ptr<const Brick> pins[8];
+  int used = 0;
+};
+
+inline glm::ivec3 FloorClamp(const DVec3& u, int64_t res) {
+  glm::ivec3 v;
+  for (int a = 0; a < 3; ++a) v[a] = int(std::clamp(std::floor(u[a]), 0.0, double(res - 1)));
+  return v;
+}
+
+}  // namespace
+
+bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
+  const int stride = info_.stride;
+  int d = level;
+  int64_t res = int64_t(kBrickRes) << d;
+  BrickCacheLocal cache;
+  {
+    // Snap to the deepest stored level around P: below it the lookup would
+    // only see coarser stand-ins for every corner.
+    const glm::ivec3 bp = FloorClamp(local * double(res), res) >> 3;
+    int reached;
+    const uint32_t node = Descend(d, bp, reached);
+    if (reached < d) {
+      d = reached;
+      res = int64_t(kBrickRes) << d;
+    } else {
+      BrickCacheLocal::Slot& s = cache.slots[cache.used];
+      s = {bp, store_->Get(node, cache.pins[cache.used]), reached};
+      ++cache.used;
+    }
+  }
+  used = d;
+  const DVec3 u = local * double(res) - 0.5;
+  const DVec3 fl = glm::floor(u);
+  const glm::ivec3 base(fl);
+  const DVec3 f = u - fl;
+
+  // Stand-in values for corners in pruned bricks (rare: only at the edges
+  // of pruned regions).
+  constexpr int kStackFloats = 8 * 32;
+  float scratchStack[kStackFloats];
+  std::vector<float> scratchHeap;
+  float* scratch = scratchStack;
+  if (8 * stride > kStackFloats) {
+    scratchHeap.resize(size_t(8) * stride);
+    scratch = scratchHeap.data();
+  }
+  const float* values[8];
+  float weights[8];
+  float normalWeights[8];
+  int present = 0;
+  const bool useNormals = info_.hasNormals && (N.x != 0.f || N.y != 0.f || N.z != 0.f);
+  const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::ivec3 off(corner & 1, (corner >> 1) & 1, corner >> 2);
+    const glm::ivec3 c = base + off;
+    if (c.x < 0 || c.y < 0 || c.z < 0 || c.x >= res || c.y >= res || c.z >= res) continue;
+    const double w = (off.x ? f.x : 1 - f.x) * (off.y ? f.y : 1 - f.y) * (off.z ? f.z : 1 - f.z);
+    const glm::ivec3 bc = c >> 3;
+    const BrickCacheLocal::Slot* slot = nullptr;
+    for (int i = 0; i < cache.used; ++i)
+      if (cache.slots[i].coords == bc) {
+        slot = &cache.slots[i];
+        break;
+      }
+    if (!slot) {
+      int reached;
+      const uint32_t node = Descend(d, bc, reached);
+      BrickCacheLocal::Slot& s = cache.slots[cache.used];
+      s = {bc, store_->Get(node, cache.pins[cache.used]), reached};
+      slot = &s;
+      ++cache.used;
+    }
+    if (!slot->brick) continue;
+    if (slot->reached < d) {
+      // The brick holding this corner was pruned because the level above
+      // reproduces it (trilinearly, within maxerror): stand in that value.
+      float* sub = scratch + size_t(present) * stride;
+      int usedSub;
+      if (!SampleLevel((DVec3(c) + 0.5) / double(res), N, slot->reached, sub, usedSub)) continue;
+      values[present] = sub;
+      weights[present] = float(w);
+      normalWeights[present] = float(w);
+      ++present;
+      continue;
+    }
+    const int rank = slot->brick->Rank(morton::Local(c.x & 7, c.y & 7, c.z & 7));
+    if (rank < 0) continue;
+    values[present] = &slot->brick->values[size_t(rank) * stride];
+    weights[present] = float(w);
+    if (useNormals) {
+      const int16_t* n = &slot->brick->normals[size_t(rank) * 3];
+      const float agree = (nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 32767.f);
+      normalWeights[present] = float(w) * std::max(agree, 0.f);
+    }
+    ++present;
+  }
+  float total = 0.f;
+  for (int i = 0; i < present; ++i) total += weights[i];
+  if (!(total > 0.f)) return false;
+  if (useNormals) {
+    // Normal agreement only reweights; if no voxel faces N, ignore it.
+    float nTotal = 0.f;
+    for (int i = 0; i < present; ++i) nTotal += normalWeights[i];
+    if (nTotal > 1e-3f * total) {
+      std::memcpy(weights, normalWeights, sizeof(float) * present);
+      total = nTotal;
+    }
+  }
+  const float inv = 1.f / total;
+  for (int c = 0; c < stride; ++c) {
+    float s = 0.f;
+    for (int i = 0; i < present; ++i) s += weights[i] * values[i][c];
+    out[c] = s * inv;
+  }
+  return true;
+}
+
+bool BrickMap::SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const {
+  int d = std::clamp(level, 0, info_.levels - 1);
+  while (d >= 0) {
+    int used;
+    if (SampleLevel(local, N, d, out, used)) return true;
+    d = used - 1;
+  }
+  std::fill(out, out + info_.stride, 0.f);
+  return false;
+}
+
+bool BrickMap::Finest(const DVec3& local, float* out) const {
+  const int stride = info_.stride;
+  std::fill(out, out + stride, 0.f);
+  for (int a = 0; a < 3; ++a)
+    if (!(local[a] >= 0.0 && local[a] <= 1.0)) return false;
+  bool found = false;
+  uint32_t n = 0;
+  std::shared_ptr<const Brick> pin;
+  for (int k = 0; k < info_.levels; ++k) {
+    const int64_t res = int64_t(kBrickRes) << k;
+    const glm::ivec3 v = FloorClamp(local * double(res), res);
+    const Brick* b = store_->Get(n, pin);
+    if (!b) break;
+    const int rank = b->Rank(morton::Local(v.x & 7, v.y & 7, v.z & 7));
+    if (rank < 0) break;  // empty here means empty at every finer level
+    std::memcpy(out, &b->values[size_t(rank) * stride], sizeof(float) * stride);
+    found = true;
+    if (k + 1 == info_.levels) break;
+    const glm::ivec3 bc = FloorClamp(local * double(res * 2), res * 2) >> 3;
+    const int child = nodes_[n].Child((bc.x & 1) | (bc.y & 1) << 1 | (bc.z & 1) << 2);
+    if (child < 0) break;
+    n = uint32_t(child);
+  }
+  return found;
+}
+
+bool BrickMap::LookupLevel(const Vec3& P, const Vec3& N, int level, float* out) const {
+  const DVec3 local = Local(P);
+  if (!IsFinite(local)) {
+    std::fill(out, out + info_.stride, 0.f);
+    return false;
+  }
+  return SampleWithFallback(local, N, level, out);
+}
+
+bool BrickMap::Lookup(const Vec3& P, const Vec3& N, float filterRadius, bool lerp, float* out) const {
+  const int stride = info_.stride;
+  const DVec3 local = Local(P);
+  if (!IsFinite(local) || !std::isfinite(filterRadius)) {
+    std::fill(out, out + stride, 0.f);
+    return false;
+  }
+  if (filterRadius <= 0.f) return Finest(local, out);
+  // The level whose voxel edge equals the filter's diameter.
+  const double level = std::log2(info_.VoxelSize(0) / (2.0 * double(filterRadius)));
+  const int maxLevel = info_.levels - 1;
+  if (!lerp || level <= 0.0 || level >= maxLevel) {
+    const int d = int(std::clamp(std::floor(level + 0.5), 0.0, double(maxLevel)));
+    return SampleWithFallback(local, N, d, out);
+  }
+  const int d0 = int(std::floor(level));
+  const float t = float(level - d0);
+  if (!SampleWithFallback(local, N, d0 + 1, out)) return false;
+  constexpr int kStack = 64;
+  float coarseStack[kStack];
+  std::vector<float> coarseHeap;
+  float* coarse = coarseStack;
+  if (stride > kStack) {
+    coarseHeap.resize(stride);
+    coarse = coarseHeap.data();
+  }
+  if (!SampleWithFallback(local, N, d0, coarse)) return true;
+  for (int c = 0; c < stride; ++c) out[c] = (1.f - t) * coarse[c] + t * out[c];
+  return true;
+}
+
+bool BrickMap::FindVoxel(const DVec3& P, int level, VoxelHit& hit, float* values) const {
+  const DVec3 local = (P - info_.origin) / info_.size;
+  for (int a = 0; a < 3; ++a)
+    if (!(local[a] >= 0.0 && local[a] <= 1.0)) return false;
+  level = std::clamp(level, 0, info_.levels - 1);
+  uint32_t n = 0;
+  std::shared_ptr<const Brick> pin;
+  for (int k = 0;; ++k) {
+    const int64_t res = int64_t(kBrickRes) << k;
+    const glm::ivec3 v = FloorClamp(local * double(res), res);
+    hit.voxelLevel = k;
+    hit.voxel = v;
+    const Brick* b = store_->Get(n, pin);
+    const int rank = b ? b->Rank(morton::Local(v.x & 7, v.y & 7, v.z & 7)) : -1;
+    if (rank < 0) {
+      hit.occupied = false;
+      return true;
+    }
+    int child = -1;
+    if (k < level) {
+      const glm::ivec3 bc = FloorClamp(local * double(res * 2), res * 2) >> 3;
+      child = nodes_[n].Child((bc.x & 1) | (bc.y & 1) << 1 | (bc.z & 1) << 2);
+    }
+    if (child < 0) {
+      hit.occupied = true;
+      if (values) std::memcpy(values, &b->values[size_t(rank) * info_.stride], sizeof(float) * info_.stride);
+      return true;
+    }
+    n = uint32_t(child);
+  }
+}
+
+}  // namespace shl

@@ -1,0 +1,1 @@
+shl_add_unit_test(brickmap SOURCES brickmap_test.cpp DEPS shl_brickmap)
