@@ -1,4 +1,4 @@
 shl_add_library(brickmap
-  SOURCES channel.cpp build.cpp bkmfile.cpp store.cpp brickmap.cpp
-  PUBLIC_DEPS shl_util
+  SOURCES channel.cpp build.cpp bkmfile.cpp store.cpp brickmap.cpp ptcinput.cpp
+  PUBLIC_DEPS shl_util shl_ptc
   PRIVATE_DEPS ZLIB::ZLIB)

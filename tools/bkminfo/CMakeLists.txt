@@ -1,0 +1,1 @@
+shl_add_tool(bkminfo SOURCES bkminfo.cpp DEPS shl_brickmap)

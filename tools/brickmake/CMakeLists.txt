@@ -1,0 +1,1 @@
+shl_add_tool(brickmake SOURCES brickmake.cpp DEPS shl_brickmap)
