@@ -474,7 +474,9 @@ TEST_F(BadFiles, Truncated) {
     std::vector<uint8_t> b(bytes_.begin(), bytes_.begin() + keep);
     const std::string e = OpenError(b);
     EXPECT_NE(e.find("x.bkm: "), std::string::npos) << e;
-    if (keep >= 128) EXPECT_NE(e.find("truncated"), std::string::npos) << e;
+    if (keep >= 128) {
+      EXPECT_NE(e.find("truncated"), std::string::npos) << e;
+    }
   }
 }
 
