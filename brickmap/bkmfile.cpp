@@ -34,11 +34,14 @@ void EncodeBrick(const Brick& brick, int stride, bool normals, std::vector<uint8
   out.clear();
   out.reserve(BrickBytes(brick.count, stride, normals));
   for (uint64_t w : brick.mask) Put(out, w);
-  if (normals) {
-    for (size_t i = 0; i < size_t(brick.count) * 3; ++i) Put(out, brick.normals[i]);
-    while (out.size() % 4) out.push_back(0);
+  for (uint32_t v = 0; v < brick.count; ++v) {
+    const float* values = brick.Values(int(v));
+    for (int c = 0; c < stride; ++c) Put(out, values[c]);
+    if (normals) {
+      const auto n = brick.Normal(int(v));
+      out.insert(out.end(), {uint8_t(n[0]), uint8_t(n[1]), uint8_t(n[2]), uint8_t(0)});
+    }
   }
-  for (size_t i = 0; i < size_t(brick.count) * stride; ++i) Put(out, brick.values[i]);
 }
 
 Expected<std::shared_ptr<const Brick>> DecodeBrick(const uint8_t* bytes, const TocEntry& e, int stride,
@@ -50,20 +53,23 @@ Expected<std::shared_ptr<const Brick>> DecodeBrick(const uint8_t* bytes, const T
   if (brick->count != e.voxels)
     return MakeError(where + ": occupancy mask has " + std::to_string(brick->count) + " voxels, table says " +
                      std::to_string(e.voxels));
+  brick->record = uint32_t(stride + (normals ? 1 : 0));
+  brick->records.resize(size_t(e.voxels) * brick->record);
   const uint8_t* p = bytes + 64;
-  if (normals) {
-    brick->normals.resize(size_t(e.voxels) * 3);
-    for (auto& n : brick->normals) {
-      n = Get<int16_t>(p);
-      p += 2;
+  for (uint32_t v = 0; v < e.voxels; ++v) {
+    float* values = brick->Values(int(v));
+    for (int c = 0; c < stride; ++c, p += 4) {
+      values[c] = Get<float>(p);
+      if (!std::isfinite(values[c])) return MakeError(where + ": holds a value that is not finite");
     }
-    p = bytes + 64 + (size_t(e.voxels) * 6 + 3) / 4 * 4;
-  }
-  brick->values.resize(size_t(e.voxels) * stride);
-  for (auto& v : brick->values) {
-    v = Get<float>(p);
-    p += 4;
-    if (!std::isfinite(v)) return MakeError(where + ": holds a value that is not finite");
+    if (normals) {
+      std::array<int8_t, 4> n;
+      for (int c = 0; c < 4; ++c) n[c] = int8_t(p[c]);
+      if (n[0] == -128 || n[1] == -128 || n[2] == -128 || n[3] != 0)
+        return MakeError(where + ": holds a malformed normal");
+      brick->SetNormal(int(v), n);
+      p += 4;
+    }
   }
   return std::shared_ptr<const Brick>(std::move(brick));
 }
@@ -212,7 +218,7 @@ class FileBrickSource final : public BrickSource {
   }
   size_t DecodedBytes(uint32_t node) const override {
     const size_t v = toc_[node].voxels;
-    return sizeof(Brick) + v * stride_ * 4 + (normals_ ? v * 6 : 0);
+    return sizeof(Brick) + v * (stride_ + (normals_ ? 1 : 0)) * 4;
   }
 
  private:

@@ -147,11 +147,11 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
     }
     const int rank = slot->brick->Rank(morton::Local(c.x & 7, c.y & 7, c.z & 7));
     if (rank < 0) continue;
-    values[present] = &slot->brick->values[size_t(rank) * stride];
+    values[present] = slot->brick->Values(rank);
     weights[present] = float(w);
     if (useNormals) {
-      const int16_t* n = &slot->brick->normals[size_t(rank) * 3];
-      const float agree = (nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 32767.f);
+      const auto n = slot->brick->Normal(rank);
+      const float agree = (nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 127.f);
       normalWeights[present] = float(w) * std::max(agree, 0.f);
     }
     ++present;
@@ -203,7 +203,7 @@ bool BrickMap::Finest(const DVec3& local, float* out) const {
     if (!b) break;
     const int rank = b->Rank(morton::Local(v.x & 7, v.y & 7, v.z & 7));
     if (rank < 0) break;  // empty here means empty at every finer level
-    std::memcpy(out, &b->values[size_t(rank) * stride], sizeof(float) * stride);
+    std::memcpy(out, b->Values(rank), sizeof(float) * stride);
     found = true;
     if (k + 1 == info_.levels) break;
     const glm::ivec3 bc = FloorClamp(local * double(res * 2), res * 2) >> 3;
@@ -279,7 +279,7 @@ bool BrickMap::FindVoxel(const DVec3& P, int level, VoxelHit& hit, float* values
     }
     if (child < 0) {
       hit.occupied = true;
-      if (values) std::memcpy(values, &b->values[size_t(rank) * info_.stride], sizeof(float) * info_.stride);
+      if (values) std::memcpy(values, b->Values(rank), sizeof(float) * info_.stride);
       return true;
     }
     n = uint32_t(child);

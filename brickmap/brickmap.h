@@ -14,7 +14,9 @@
 // whatever the cache size.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -78,24 +80,46 @@ inline constexpr int kBrickRes = 8;
 inline constexpr int kBrickVoxels = kBrickRes * kBrickRes * kBrickRes;
 
 // One brick: a 512-bit occupancy mask over its voxels (bit = local Morton
-// index, x in the lowest bit) and, for the occupied voxels in mask order,
-// stride floats each and (unless geometry is omitted) a mean normal.
+// index, x in the lowest bit) and one record per occupied voxel, in mask
+// order: the stride channel floats, then (unless geometry is omitted) one
+// 4-byte slot with the voxel's mean normal as 3 x int8 (snorm, /127) + 0.
+// Keeping a voxel's values and normal together costs one cache miss, not two.
 struct Brick {
   uint64_t mask[8] = {};
   uint16_t prefix[8] = {};  // occupied voxels in the words before word i
   uint32_t count = 0;
-  std::vector<float> values;     // count * stride
-  std::vector<int16_t> normals;  // count * 3 (snorm16), empty if omitted
+  uint32_t record = 0;  // floats per voxel record (stride, +1 with normals)
+  std::vector<float> records;
 
   // Index of local voxel v (0..511) among the occupied ones, -1 if empty.
   int Rank(int v) const {
     const uint64_t w = mask[v >> 6];
     const int b = v & 63;
     if (!((w >> b) & 1)) return -1;
-    return prefix[v >> 6] + __builtin_popcountll(w & ((uint64_t(1) << b) - 1));
+    return prefix[v >> 6] + PopCount(w & ((uint64_t(1) << b) - 1));
+  }
+  // Inline bit count: without -mpopcnt the builtin is a libgcc call, which
+  // showed up in lookup profiles.
+  static int PopCount(uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ULL);
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    return int((x * 0x0101010101010101ULL) >> 56);
+  }
+  const float* Values(int rank) const { return &records[size_t(rank) * record]; }
+  float* Values(int rank) { return &records[size_t(rank) * record]; }
+  // The normal slot (valid only for maps with geometry), copied in and out
+  // with memcpy (no aliasing of the float storage).
+  std::array<int8_t, 4> Normal(int rank) const {
+    std::array<int8_t, 4> n;
+    std::memcpy(n.data(), &records[size_t(rank) * record + record - 1], 4);
+    return n;
+  }
+  void SetNormal(int rank, const std::array<int8_t, 4>& n) {
+    std::memcpy(&records[size_t(rank) * record + record - 1], n.data(), 4);
   }
   void FinishMask();  // computes prefix and count from mask
-  size_t MemoryBytes() const { return sizeof(Brick) + values.size() * 4 + normals.size() * 2; }
+  size_t MemoryBytes() const { return sizeof(Brick) + records.size() * 4; }
 };
 
 // An octree node in breadth-first order: the children of a node are
@@ -106,7 +130,9 @@ struct Node {
   uint8_t level = 0;
   int Child(int octant) const {
     if (!((childMask >> octant) & 1)) return -1;
-    return int(firstChild) + __builtin_popcount(childMask & ((1u << octant) - 1));
+    static constexpr uint8_t kBits[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+    const unsigned below = childMask & ((1u << octant) - 1);
+    return int(firstChild) + kBits[below & 15] + kBits[below >> 4];
   }
 };
 

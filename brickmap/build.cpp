@@ -338,18 +338,21 @@ Expected<BrickMapData> BuildBrickMap(std::span<const PointSet> clouds, const Bui
       if (!keep[b]) continue;
       auto brick = std::make_shared<Brick>();
       const uint32_t v0 = L.brickBegin[b], v1 = L.brickBegin[b + 1];
-      brick->values.resize(size_t(v1 - v0) * stride);
-      if (normals) brick->normals.resize(size_t(v1 - v0) * 3);
+      brick->record = uint32_t(stride + (normals ? 1 : 0));
+      brick->records.assign(size_t(v1 - v0) * brick->record, 0.f);
       for (uint32_t v = v0; v < v1; ++v) {
         const int local = int(L.keys[v] & 511);
         brick->mask[local >> 6] |= uint64_t(1) << (local & 63);
         const double inv = 1.0 / L.weight[v];
-        for (int c = 0; c < stride; ++c)
-          brick->values[size_t(v - v0) * stride + c] = float(L.sums[size_t(v) * stride + c] * inv);
-        if (normals)
+        float* values = brick->Values(int(v - v0));
+        for (int c = 0; c < stride; ++c) values[c] = float(L.sums[size_t(v) * stride + c] * inv);
+        if (normals) {
+          // The mean normal (shorter than 1 where normals disagree), snorm8.
+          std::array<int8_t, 4> n{0, 0, 0, 0};
           for (int c = 0; c < 3; ++c)
-            brick->normals[size_t(v - v0) * 3 + c] =
-                int16_t(std::lround(std::clamp(L.nsum[size_t(v) * 3 + c] * inv, -1.0, 1.0) * 32767.0));
+            n[c] = int8_t(std::lround(std::clamp(L.nsum[size_t(v) * 3 + c] * inv, -1.0, 1.0) * 127.0));
+          brick->SetNormal(int(v - v0), n);
+        }
       }
       brick->FinishMask();
       kept[d].push_back({L.brickKeys[b], std::move(brick)});

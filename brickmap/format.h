@@ -34,9 +34,10 @@ struct TocEntry {
 };
 
 // Bytes of an encoded brick with `voxels` occupied voxels.
+// Layout: 8 x uint64 mask, then one record per occupied voxel: stride x f32
+// and, with normals, 3 x int8 + one zero byte.
 inline uint64_t BrickBytes(uint64_t voxels, int stride, bool normals) {
-  const uint64_t normalBytes = normals ? (voxels * 6 + 3) / 4 * 4 : 0;
-  return 64 + normalBytes + voxels * uint64_t(stride) * 4;
+  return 64 + voxels * (uint64_t(stride) + (normals ? 1 : 0)) * 4;
 }
 
 void EncodeBrick(const Brick& brick, int stride, bool normals, std::vector<uint8_t>& out);
