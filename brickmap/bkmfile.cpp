@@ -19,6 +19,14 @@ namespace shl {
 
 namespace bkm {
 
+// The fuzz target builds this file with SHL_BKM_FUZZING so that mutated
+// inputs get past the checksums and exercise the structural checks.
+#ifdef SHL_BKM_FUZZING
+constexpr bool kCheckCrc = false;
+#else
+constexpr bool kCheckCrc = true;
+#endif
+
 uint32_t Crc32(const void* data, size_t bytes, uint32_t crc) {
   const auto* p = static_cast<const Bytef*>(data);
   while (bytes > 0) {
@@ -46,7 +54,7 @@ void EncodeBrick(const Brick& brick, int stride, bool normals, std::vector<uint8
 
 Expected<std::shared_ptr<const Brick>> DecodeBrick(const uint8_t* bytes, const TocEntry& e, int stride,
                                                    bool normals, const std::string& where) {
-  if (Crc32(bytes, e.size) != e.crc) return MakeError(where + " is damaged (checksum mismatch)");
+  if (kCheckCrc && Crc32(bytes, e.size) != e.crc) return MakeError(where + " is damaged (checksum mismatch)");
   auto brick = std::make_shared<Brick>();
   for (int i = 0; i < 8; ++i) brick->mask[i] = Get<uint64_t>(bytes + 8 * i);
   brick->FinishMask();
@@ -259,7 +267,7 @@ Expected<Parsed> Parse(const ByteReader& r, const std::string& name) {
   if (version != kVersion)
     return at(8, "unsupported brick map version " + std::to_string(version) + " (this reader knows " +
                      std::to_string(kVersion) + ")");
-  if (Crc32(h, 124) != Get<uint32_t>(h + 124)) return at(124, "header is damaged (checksum mismatch)");
+  if (kCheckCrc && Crc32(h, 124) != Get<uint32_t>(h + 124)) return at(124, "header is damaged (checksum mismatch)");
   Parsed out;
   BrickMapInfo& info = out.info;
   const uint32_t headerSize = Get<uint32_t>(h + 12), flags = Get<uint32_t>(h + 16), res = Get<uint32_t>(h + 20);
@@ -295,7 +303,7 @@ Expected<Parsed> Parse(const ByteReader& r, const std::string& name) {
   // Channel table and TOC are checked as one block.
   std::vector<uint8_t> meta(dataOffset - channelOffset);
   if (!r.ReadAt(channelOffset, meta.size(), meta.data())) return MakeError(name + ": read failed");
-  if (Crc32(meta.data(), meta.size()) != Get<uint32_t>(h + 120))
+  if (kCheckCrc && Crc32(meta.data(), meta.size()) != Get<uint32_t>(h + 120))
     return at(channelOffset, "channel table or table of contents is damaged (checksum mismatch)");
   const size_t channelBytes = tocOffset - channelOffset;
   size_t p = 0;

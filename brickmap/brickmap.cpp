@@ -72,6 +72,11 @@ inline glm::ivec3 FloorClamp(const DVec3& u, int64_t res) {
 
 bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
   const int stride = info_.stride;
+  // Far outside the cube no corner can hold data (and voxel coordinates
+  // would overflow an int).
+  used = 0;
+  for (int a = 0; a < 3; ++a)
+    if (!(local[a] > -0.5 && local[a] < 1.5)) return false;
   int d = level;
   int64_t res = int64_t(kBrickRes) << d;
   BrickCacheLocal cache;

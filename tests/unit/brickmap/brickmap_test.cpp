@@ -266,6 +266,11 @@ TEST(BrickMapLookup, FallsBackToCoarserLevels) {
   // Nothing at all far outside the cube.
   EXPECT_FALSE(map->Lookup(Vec3(5.f), Vec3(0), 0.01f, true, &v));
   EXPECT_EQ(v, 0.f);
+  for (float far : {1e30f, -1e30f, std::numeric_limits<float>::infinity()})
+    for (float radius : {0.f, 1e-6f, 0.01f, 1e30f}) {
+      EXPECT_FALSE(map->Lookup(Vec3(far, 0.5f, 0.5f), Vec3(0), radius, true, &v));
+      EXPECT_FALSE(map->LookupLevel(Vec3(0.5f, far, 0.5f), Vec3(0), 3, &v));
+    }
 }
 
 TEST(BrickMapLookup, NormalAgreementWeighting) {
