@@ -101,10 +101,14 @@ struct Brick {
   // Inline bit count: without -mpopcnt the builtin is a libgcc call, which
   // showed up in lookup profiles.
   static int PopCount(uint64_t x) {
+#ifdef __POPCNT__
+    return __builtin_popcountll(x);
+#else
     x = x - ((x >> 1) & 0x5555555555555555ULL);
     x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
     x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
     return int((x * 0x0101010101010101ULL) >> 56);
+#endif
   }
   const float* Values(int rank) const { return &records[size_t(rank) * record]; }
   float* Values(int rank) { return &records[size_t(rank) * record]; }
