@@ -83,7 +83,9 @@ function(shl_add_fuzz_target name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS})
   if(SHL_FUZZ)
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    # -fno-sanitize-recover: an undefined-behaviour finding fails the run
+    # instead of only appearing in the log.
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     set(workdir ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
     add_test(NAME fuzz_${name}
