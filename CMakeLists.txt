@@ -38,6 +38,10 @@ if(SHL_BUILD_TESTS AND NOT SHL_FUZZ)
 endif()
 if(SHL_FUZZ)
   enable_testing()
+  # Instrument every library for coverage and sanitizers, not only the fuzz
+  # harnesses, so libFuzzer sees the branches of the readers it exercises.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Modules in the order of the DAG in DESIGN.md. A module directory that does

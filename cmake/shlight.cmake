@@ -83,10 +83,10 @@ function(shl_add_fuzz_target name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS})
   if(SHL_FUZZ)
-    # -fno-sanitize-recover: an undefined-behaviour finding fails the run
-    # instead of only appearing in the log.
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    # The libraries are instrumented by the top-level SHL_FUZZ options
+    # (fuzzer-no-link, address, undefined; undefined behaviour is fatal).
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     set(workdir ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
     add_test(NAME fuzz_${name}
       COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
