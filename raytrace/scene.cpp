@@ -1,0 +1,230 @@
+#include "raytrace/scene.h"
+
+#include <embree3/rtcore.h>
+
+#include <atomic>
+#include <cstddef>
+#include <cstring>
+#include <mutex>
+#include <string>
+
+namespace shl {
+
+// Ray must be bit-compatible with RTCRay for the zero-copy stream path.
+static_assert(sizeof(Ray) == sizeof(RTCRay));
+static_assert(alignof(Ray) == alignof(RTCRay));
+static_assert(offsetof(Ray, tnear) == offsetof(RTCRay, tnear));
+static_assert(offsetof(Ray, dirX) == offsetof(RTCRay, dir_x));
+static_assert(offsetof(Ray, tfar) == offsetof(RTCRay, tfar));
+static_assert(offsetof(Ray, mask) == offsetof(RTCRay, mask));
+static_assert(offsetof(Ray, flags) == offsetof(RTCRay, flags));
+
+namespace {
+
+// Embree reports errors through a device callback; keep the first one so the
+// failing call can return it as a one-line message.
+struct DeviceErrors {
+  std::mutex mutex;
+  std::string first;
+};
+
+void OnEmbreeError(void* user, RTCError code, const char* str) {
+  auto* errors = static_cast<DeviceErrors*>(user);
+  std::lock_guard<std::mutex> lock(errors->mutex);
+  if (errors->first.empty())
+    errors->first = "embree error " + std::to_string(int(code)) + ": " + (str ? str : "");
+}
+
+bool OnMemory(void* user, ssize_t bytes, bool /*post*/) {
+  static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
+  return true;
+}
+
+}  // namespace
+
+struct Scene::Impl {
+  DeviceErrors errors;
+  std::atomic<int64_t> memory{0};
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  bool committed = false;
+  size_t triangles = 0;
+  size_t disks = 0;
+  Vec3 lo{0.0f}, hi{0.0f};
+
+  Impl() {
+    // Incoherent rays dominate (hemisphere gathers); the default BVH quality
+    // and no compact flag were the fastest on the measured machines.
+    device = rtcNewDevice("verbose=0");
+    if (device) {
+      rtcSetDeviceErrorFunction(device, OnEmbreeError, &errors);
+      rtcSetDeviceMemoryMonitorFunction(device, OnMemory, &memory);
+      scene = rtcNewScene(device);
+      rtcSetSceneFlags(scene, RTC_SCENE_FLAG_NONE);
+      rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+    }
+  }
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+  Status TakeError(const std::string& what) {
+    std::lock_guard<std::mutex> lock(errors.mutex);
+    if (errors.first.empty()) return {};
+    std::string msg = what + ": " + errors.first;
+    errors.first.clear();
+    return MakeError(msg);
+  }
+};
+
+Scene::Scene() : impl_(std::make_unique<Impl>()) {}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& name) {
+  if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
+  if (impl_->committed) return MakeError(name + ": scene already committed");
+  if (Status s = mesh.Validate(name); !s) return s;
+  if (mesh.TriangleCount() == 0) return MakeError(name + ": mesh has no triangles");
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), mesh.positions.size()));
+  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(uint32_t), mesh.TriangleCount()));
+  if (!v || !idx) {
+    rtcReleaseGeometry(geom);
+    return MakeError(name + ": out of memory");
+  }
+  std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
+  std::memcpy(idx, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t));
+  rtcCommitGeometry(geom);
+  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  if (Status s = impl_->TakeError(name); !s) return s;
+  impl_->triangles += mesh.TriangleCount();
+  return id;
+}
+
+Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                                   std::span<const float> radii, const std::string& name) {
+  if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
+  if (impl_->committed) return MakeError(name + ": scene already committed");
+  if (positions.size() != normals.size() || positions.size() != radii.size())
+    return MakeError(name + ": positions, normals and radii differ in count");
+  if (positions.empty()) return MakeError(name + ": no disks");
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const std::string where = name + ": point " + std::to_string(i);
+    if (!IsFinite(positions[i])) return MakeError(where + ": position is not finite");
+    const float n2 = glm::dot(normals[i], normals[i]);
+    if (!std::isfinite(n2)) return MakeError(where + ": normal is not finite");
+    if (n2 < 1e-12f) return MakeError(where + ": normal is zero (disks need an orientation)");
+    if (!(radii[i] > 0) || !std::isfinite(radii[i]))
+      return MakeError(where + ": radius " + std::to_string(radii[i]) + " is not positive and finite");
+  }
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                        4 * sizeof(float), positions.size()));
+  auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), positions.size()));
+  if (!v || !n) {
+    rtcReleaseGeometry(geom);
+    return MakeError(name + ": out of memory");
+  }
+  for (size_t i = 0; i < positions.size(); ++i) {
+    v[4 * i + 0] = positions[i].x;
+    v[4 * i + 1] = positions[i].y;
+    v[4 * i + 2] = positions[i].z;
+    v[4 * i + 3] = radii[i];
+    const Vec3 nn = glm::normalize(normals[i]);
+    n[3 * i + 0] = nn.x;
+    n[3 * i + 1] = nn.y;
+    n[3 * i + 2] = nn.z;
+  }
+  rtcCommitGeometry(geom);
+  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  if (Status s = impl_->TakeError(name); !s) return s;
+  impl_->disks += positions.size();
+  return id;
+}
+
+Status Scene::Commit() {
+  if (!impl_->scene) return MakeError("cannot create an Embree device");
+  if (impl_->committed) return {};
+  rtcCommitScene(impl_->scene);
+  if (Status s = impl_->TakeError("building the BVH"); !s) return s;
+  RTCBounds b;
+  rtcGetSceneBounds(impl_->scene, &b);
+  impl_->lo = {b.lower_x, b.lower_y, b.lower_z};
+  impl_->hi = {b.upper_x, b.upper_y, b.upper_z};
+  impl_->committed = true;
+  return {};
+}
+
+bool Scene::Committed() const { return impl_->committed; }
+
+bool Scene::Occluded(Ray& ray) const {
+  DCHECK(impl_->committed);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcOccluded1(impl_->scene, &ctx, reinterpret_cast<RTCRay*>(&ray));
+  return ray.Blocked();
+}
+
+void Scene::Occluded(std::span<Ray> rays) const {
+  DCHECK(impl_->committed);
+  if (rays.empty()) return;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  rtcOccluded1M(impl_->scene, &ctx, reinterpret_cast<RTCRay*>(rays.data()), unsigned(rays.size()),
+                sizeof(Ray));
+}
+
+void Scene::OccludedPackets(std::span<Ray> rays) const {
+  DCHECK(impl_->committed);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  for (size_t base = 0; base < rays.size(); base += 16) {
+    const size_t n = std::min<size_t>(16, rays.size() - base);
+    alignas(64) RTCRay16 p;
+    alignas(64) int valid[16];
+    for (size_t k = 0; k < 16; ++k) {
+      const Ray& r = rays[base + std::min(k, n - 1)];
+      valid[k] = k < n ? -1 : 0;
+      p.org_x[k] = r.orgX, p.org_y[k] = r.orgY, p.org_z[k] = r.orgZ, p.tnear[k] = r.tnear;
+      p.dir_x[k] = r.dirX, p.dir_y[k] = r.dirY, p.dir_z[k] = r.dirZ, p.time[k] = r.time;
+      p.tfar[k] = r.tfar, p.mask[k] = r.mask, p.id[k] = r.id, p.flags[k] = r.flags;
+    }
+    rtcOccluded16(valid, impl_->scene, &ctx, &p);
+    for (size_t k = 0; k < n; ++k) rays[base + k].tfar = p.tfar[k];
+  }
+}
+
+Hit Scene::Intersect(const Ray& ray) const {
+  DCHECK(impl_->committed);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  std::memcpy(&rh.ray, &ray, sizeof(RTCRay));
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  Hit h;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+  h.t = rh.ray.tfar;
+  h.geometry = rh.hit.geomID;
+  h.primitive = rh.hit.primID;
+  h.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+  return h;
+}
+
+int64_t Scene::MemoryBytes() const { return impl_->memory.load(std::memory_order_relaxed); }
+size_t Scene::TriangleCount() const { return impl_->triangles; }
+size_t Scene::DiskCount() const { return impl_->disks; }
+Vec3 Scene::BoundsMin() const { return impl_->lo; }
+Vec3 Scene::BoundsMax() const { return impl_->hi; }
+
+}  // namespace shl

@@ -1,0 +1,107 @@
+// A ray-tracing scene of triangle meshes and oriented disks, built once and
+// then queried read-only from any number of threads.
+//
+// Disks are the surfels of a point cloud: a position, a normal and a radius
+// per point. They are Embree's oriented disc points.
+//
+// Self-intersection rule for a point's own disk: a ray that starts exactly at
+// a disk's centre (the point's position, bit for bit) meets the disk's plane
+// at t = 0, and every query requires t >= tnear with tnear = bias > 0, so a
+// point's own disk never occludes the point's rays, in any direction, with no
+// per-primitive filtering (which would slow the ray streams down). Coplanar
+// neighbours are skipped the same way; neighbours on a curved surface are
+// kept out by the bias (use a bias of the order of the disk radius there).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+
+#include "raytrace/mesh.h"
+#include "util/error.h"
+#include "util/math.h"
+
+namespace shl {
+
+// One ray, laid out exactly like Embree's RTCRay so that arrays of rays go
+// to Embree's stream queries without a copy. After an occlusion query tfar is
+// negative if the ray was blocked.
+struct alignas(16) Ray {
+  float orgX = 0, orgY = 0, orgZ = 0, tnear = 0;
+  float dirX = 0, dirY = 0, dirZ = 1, time = 0;
+  float tfar = std::numeric_limits<float>::infinity();
+  uint32_t mask = 0xFFFFFFFFu, id = 0, flags = 0;
+
+  Ray() = default;
+  Ray(const Vec3& o, const Vec3& d, float near, float far) { Set(o, d, near, far); }
+  void Set(const Vec3& o, const Vec3& d, float near, float far) {
+    orgX = o.x, orgY = o.y, orgZ = o.z, tnear = near;
+    dirX = d.x, dirY = d.y, dirZ = d.z, time = 0;
+    tfar = far, mask = 0xFFFFFFFFu, id = 0, flags = 0;
+  }
+  Vec3 Origin() const { return {orgX, orgY, orgZ}; }
+  Vec3 Direction() const { return {dirX, dirY, dirZ}; }
+  // Meaningful after an occlusion query.
+  bool Blocked() const { return tfar < 0; }
+};
+
+inline constexpr uint32_t kInvalidId = 0xFFFFFFFFu;
+
+// The closest hit along a ray; geometry == kInvalidId when nothing was hit.
+struct Hit {
+  float t = std::numeric_limits<float>::infinity();
+  uint32_t geometry = kInvalidId;  // as returned by AddMesh / AddDisks
+  uint32_t primitive = kInvalidId; // triangle or disk index in that geometry
+  Vec3 ng{0.0f};                   // geometric normal, not normalized
+  bool Valid() const { return geometry != kInvalidId; }
+};
+
+class Scene {
+ public:
+  Scene();
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  // Geometry is copied into Embree's buffers; the inputs may be freed after.
+  // Each call returns the geometry id hits report. name is used in errors.
+  Expected<uint32_t> AddMesh(const TriangleMesh& mesh, const std::string& name = "mesh");
+  // One disk per point. Normals need not be unit length but must not be zero;
+  // radii must be positive and finite.
+  Expected<uint32_t> AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                              std::span<const float> radii, const std::string& name = "disks");
+  // Builds the BVH. After this the scene is read-only and thread safe.
+  Status Commit();
+  bool Committed() const;
+
+  // Occlusion, single ray.
+  bool Occluded(Ray& ray) const;
+  // Occlusion, a stream of incoherent rays (rtcOccluded1M; the fastest path on
+  // the measured machines with several points' rays per call). Sets each
+  // blocked ray's tfar negative.
+  void Occluded(std::span<Ray> rays) const;
+  // Occlusion, 16-wide packets (rtcOccluded16), for comparison and for
+  // callers that already work in packets.
+  void OccludedPackets(std::span<Ray> rays) const;
+
+  // Closest hit (rtcIntersect1).
+  Hit Intersect(const Ray& ray) const;
+
+  // Bytes Embree currently holds for this scene (BVH plus geometry buffers).
+  int64_t MemoryBytes() const;
+  size_t TriangleCount() const;
+  size_t DiskCount() const;
+  // World-space bounds of all geometry (valid after Commit).
+  Vec3 BoundsMin() const;
+  Vec3 BoundsMax() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shl

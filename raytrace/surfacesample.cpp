@@ -1,0 +1,124 @@
+#include "raytrace/surfacesample.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "util/parallel.h"
+
+namespace shl {
+
+namespace {
+
+// SplitMix64: a small, well-mixed generator; one independent stream per
+// triangle keeps sampling deterministic under any thread count.
+struct SplitMix {
+  uint64_t state;
+  uint64_t Next() {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  float Uniform() { return float(Next() >> 40) * (1.0f / 16777216.0f); }
+};
+
+double TriangleArea(const TriangleMesh& m, size_t t) {
+  const DVec3 a(m.positions[m.indices[3 * t]]), b(m.positions[m.indices[3 * t + 1]]),
+      c(m.positions[m.indices[3 * t + 2]]);
+  return 0.5 * glm::length(glm::cross(b - a, c - a));
+}
+
+uint64_t Spread21(uint64_t x) {
+  x &= 0x1FFFFF;
+  x = (x | x << 32) & 0x1F00000000FFFFull;
+  x = (x | x << 16) & 0x1F0000FF0000FFull;
+  x = (x | x << 8) & 0x100F00F00F00F00Full;
+  x = (x | x << 4) & 0x10C30C30C30C30C3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+}  // namespace
+
+double SurfaceArea(const TriangleMesh& mesh) {
+  double a = 0;
+  for (size_t t = 0; t < mesh.TriangleCount(); ++t) a += TriangleArea(mesh, t);
+  return a;
+}
+
+Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uint64_t count, uint64_t seed,
+                                                   float overlap) {
+  if (Status s = mesh.Validate("mesh"); !s) return s;
+  if (count == 0) return MakeError("no samples requested");
+  const size_t nt = mesh.TriangleCount();
+  std::vector<double> area(nt);
+  for (size_t t = 0; t < nt; ++t) area[t] = TriangleArea(mesh, t);
+  const double total = std::accumulate(area.begin(), area.end(), 0.0);
+  if (!(total > 0) || !std::isfinite(total)) return MakeError("mesh has no surface area");
+  // Samples per triangle: floor of the running expected count, so the total
+  // is exactly `count` and every triangle gets its share within one sample.
+  std::vector<uint64_t> first(nt + 1, 0);
+  double running = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    running += area[t] / total * double(count);
+    first[t + 1] = std::min<uint64_t>(count, uint64_t(running + 0.5));
+  }
+  first[nt] = count;
+  const float radius = float(std::sqrt(total / (kPi * double(count)))) * overlap;
+  const bool normals = mesh.normals.size() == mesh.positions.size();
+  std::vector<SurfaceSample> out(count);
+  ParallelFor(0, int64_t(nt), 1024, [&](int64_t tb, int64_t te) {
+    for (int64_t t = tb; t < te; ++t) {
+      if (first[t + 1] == first[t]) continue;
+      const uint32_t ia = mesh.indices[3 * t], ib = mesh.indices[3 * t + 1], ic = mesh.indices[3 * t + 2];
+      const Vec3 a = mesh.positions[ia], b = mesh.positions[ib], c = mesh.positions[ic];
+      Vec3 fn = glm::cross(b - a, c - a);
+      const float fl = glm::length(fn);
+      fn = fl > 0 ? fn / fl : Vec3(0, 0, 1);
+      SplitMix rng{seed * 0x9E3779B97F4A7C15ull ^ (uint64_t(t) * 0xD1B54A32D192ED03ull + 1)};
+      for (uint64_t k = first[t]; k < first[t + 1]; ++k) {
+        // Uniform barycentrics: fold the unit square onto the triangle.
+        float u = rng.Uniform(), v = rng.Uniform();
+        if (u + v > 1) u = 1 - u, v = 1 - v;
+        const float w = 1 - u - v;
+        SurfaceSample& s = out[k];
+        s.position = w * a + u * b + v * c;
+        Vec3 n = fn;
+        if (normals) {
+          const Vec3 in = w * mesh.normals[ia] + u * mesh.normals[ib] + v * mesh.normals[ic];
+          const float len = glm::length(in);
+          if (len > 1e-6f && std::isfinite(len)) n = in / len;
+        }
+        s.normal = n;
+        s.radius = radius;
+        s.triangle = uint32_t(t);
+      }
+    }
+  });
+  return out;
+}
+
+uint64_t MortonCode(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  uint64_t code = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const float extent = hi[axis] - lo[axis];
+    const float f = extent > 0 ? (p[axis] - lo[axis]) / extent : 0.0f;
+    const uint64_t q = uint64_t(std::clamp(f, 0.0f, 1.0f) * 2097151.0f);
+    code |= Spread21(q) << axis;
+  }
+  return code;
+}
+
+void MortonSort(std::vector<SurfaceSample>& samples) {
+  if (samples.empty()) return;
+  Vec3 lo = samples[0].position, hi = lo;
+  for (const SurfaceSample& s : samples) lo = glm::min(lo, s.position), hi = glm::max(hi, s.position);
+  std::vector<std::pair<uint64_t, uint32_t>> keys(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) keys[i] = {MortonCode(samples[i].position, lo, hi), uint32_t(i)};
+  std::sort(keys.begin(), keys.end());
+  std::vector<SurfaceSample> sorted(samples.size());
+  for (size_t i = 0; i < keys.size(); ++i) sorted[i] = samples[keys[i].second];
+  samples = std::move(sorted);
+}
+
+}  // namespace shl

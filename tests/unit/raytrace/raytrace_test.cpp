@@ -1,0 +1,304 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "raytrace/mesh.h"
+#include "raytrace/scene.h"
+#include "raytrace/surfacesample.h"
+
+namespace shl {
+namespace {
+
+// Fibonacci-sphere directions: nearly uniform and deterministic, so solid
+// angle fractions converge like 1/N instead of 1/sqrt(N).
+std::vector<Vec3> SphereDirections(int n) {
+  std::vector<Vec3> d(n);
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    d[i] = Vec3(float(r * std::cos(golden * i)), float(r * std::sin(golden * i)), float(z));
+  }
+  return d;
+}
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Scene, RayHitsTriangleAtKnownDistance) {
+  TriangleMesh m;
+  m.positions = {{-1, -1, 5}, {1, -1, 5}, {0, 1, 5}};
+  m.indices = {0, 1, 2};
+  Scene scene;
+  auto id = scene.AddMesh(m);
+  ASSERT_TRUE(id) << id.message();
+  ASSERT_TRUE(scene.Commit().ok());
+  Hit h = scene.Intersect(Ray({0, 0, 0}, {0, 0, 1}, 0, 100));
+  ASSERT_TRUE(h.Valid());
+  EXPECT_NEAR(h.t, 5.0f, 1e-5f);
+  EXPECT_EQ(h.geometry, *id);
+  EXPECT_EQ(h.primitive, 0u);
+  // Oblique ray: distance 5/cos.
+  const Vec3 d = glm::normalize(Vec3(0.05f, 0.02f, 1.0f));
+  h = scene.Intersect(Ray({0, 0, 0}, d, 0, 100));
+  ASSERT_TRUE(h.Valid());
+  EXPECT_NEAR(h.t, 5.0f / d.z, 1e-4f);
+  // Max distance shorter than the hit: no occlusion; longer: occluded.
+  Ray shortRay({0, 0, 0}, {0, 0, 1}, 0, 4.9f);
+  EXPECT_FALSE(scene.Occluded(shortRay));
+  Ray longRay({0, 0, 0}, {0, 0, 1}, 0, 5.1f);
+  EXPECT_TRUE(scene.Occluded(longRay));
+  // tnear beyond the triangle skips it.
+  Ray pastRay({0, 0, 0}, {0, 0, 1}, 5.1f, 100);
+  EXPECT_FALSE(scene.Occluded(pastRay));
+  // Missing the triangle.
+  EXPECT_FALSE(scene.Intersect(Ray({5, 5, 0}, {0, 0, 1}, 0, 100)).Valid());
+  EXPECT_EQ(scene.TriangleCount(), 1u);
+  EXPECT_GT(scene.MemoryBytes(), 0);
+}
+
+TEST(Scene, RayHitsDiskAtKnownDistanceAndRadius) {
+  Scene scene;
+  std::vector<Vec3> p = {{0, 0, 3}, {10, 0, 0}};
+  std::vector<Vec3> n = {{0, 0, -2}, {1, 0, 0}};  // normals need not be unit
+  std::vector<float> r = {0.5f, 1.0f};
+  auto id = scene.AddDisks(p, n, r);
+  ASSERT_TRUE(id) << id.message();
+  ASSERT_TRUE(scene.Commit().ok());
+  Hit h = scene.Intersect(Ray({0.3f, 0.3f, 0}, {0, 0, 1}, 0, 100));
+  ASSERT_TRUE(h.Valid());
+  EXPECT_NEAR(h.t, 3.0f, 1e-5f);
+  EXPECT_EQ(h.primitive, 0u);
+  // Just inside / outside the radius (0.5).
+  EXPECT_TRUE(scene.Intersect(Ray({0.49f, 0, 0}, {0, 0, 1}, 0, 100)).Valid());
+  EXPECT_FALSE(scene.Intersect(Ray({0.51f, 0, 0}, {0, 0, 1}, 0, 100)).Valid());
+  // Disks are two-sided: from behind too.
+  h = scene.Intersect(Ray({0, 0, 6}, {0, 0, -1}, 0, 100));
+  ASSERT_TRUE(h.Valid());
+  EXPECT_NEAR(h.t, 3.0f, 1e-5f);
+  h = scene.Intersect(Ray({0, 0.5f, 0}, {1, 0, 0}, 0, 100));
+  ASSERT_TRUE(h.Valid());
+  EXPECT_EQ(h.primitive, 1u);
+  EXPECT_NEAR(h.t, 10.0f, 1e-4f);
+  EXPECT_EQ(scene.DiskCount(), 2u);
+}
+
+TEST(Scene, HalfSpaceBlocksHalfOfUniformDirections) {
+  // A plane far larger than the distance to it: the blocked solid angle is
+  // 2pi minus the sliver beyond the plane's edges.
+  Scene scene;
+  ASSERT_TRUE(scene.AddMesh(GroundPlane({0, 0, 0}, 1e5f)));
+  ASSERT_TRUE(scene.Commit().ok());
+  const std::vector<Vec3> dirs = SphereDirections(20000);
+  std::vector<Ray> rays;
+  for (const Vec3& d : dirs) rays.emplace_back(Vec3(0, 1e-2f, 0), d, 0.0f, 1e30f);
+  scene.Occluded(std::span<Ray>(rays));
+  int blocked = 0;
+  for (const Ray& r : rays) blocked += r.Blocked();
+  EXPECT_NEAR(double(blocked) / double(rays.size()), 0.5, 1e-3);
+}
+
+TEST(Scene, DiskOfKnownAngularSize) {
+  // A disk of radius R at distance d subtends the cap 1 - cos(alpha) with
+  // cos(alpha) = d / sqrt(d^2 + R^2): fraction (1 - cos alpha) / 2.
+  for (float radius : {0.5f, 1.0f, 3.0f}) {
+    const float dist = 2.0f;
+    Scene scene;
+    std::vector<Vec3> p = {{0, 0, dist}}, n = {{0, 0, 1}};
+    std::vector<float> r = {radius};
+    ASSERT_TRUE(scene.AddDisks(p, n, r));
+    ASSERT_TRUE(scene.Commit().ok());
+    const std::vector<Vec3> dirs = SphereDirections(40000);
+    std::vector<Ray> rays;
+    for (const Vec3& d : dirs) rays.emplace_back(Vec3(0), d, 0.0f, 1e30f);
+    scene.Occluded(std::span<Ray>(rays));
+    int blocked = 0;
+    for (const Ray& ray : rays) blocked += ray.Blocked();
+    const double expected = 0.5 * (1.0 - dist / std::sqrt(dist * dist + radius * radius));
+    EXPECT_NEAR(double(blocked) / double(rays.size()), expected, 2e-3) << "radius " << radius;
+  }
+}
+
+TEST(Scene, OwnDiskNeverOccludesItsPointsRays) {
+  // A point's rays start at its disk's centre; with tnear = bias the disk
+  // (and coplanar neighbours) never block them, in any direction. Another
+  // point above the disks is blocked below.
+  Scene scene;
+  std::vector<Vec3> p = {{0, 0, 0}, {0.3f, 0.1f, 0}}, n = {{0, 0, 1}, {0, 0, 1}};
+  std::vector<float> r = {1.0f, 1.0f};
+  ASSERT_TRUE(scene.AddDisks(p, n, r));
+  ASSERT_TRUE(scene.Commit().ok());
+  const std::vector<Vec3> dirs = SphereDirections(4096);
+  std::vector<Ray> rays;
+  for (const Vec3& d : dirs) rays.emplace_back(p[0], d, 1e-4f, 1e30f);
+  scene.Occluded(std::span<Ray>(rays));
+  for (const Ray& ray : rays) ASSERT_FALSE(ray.Blocked()) << ray.dirX << " " << ray.dirY << " " << ray.dirZ;
+  Ray down(Vec3(0, 0, 0.5f), Vec3(0, 0, -1), 1e-4f, 1e30f);
+  EXPECT_TRUE(scene.Occluded(down));
+}
+
+TEST(Scene, StreamPacketAndSingleQueriesAgree) {
+  // Random disks and triangles; every query path must give the same answer.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<Vec3> p, n;
+  std::vector<float> r;
+  for (int i = 0; i < 500; ++i) {
+    p.emplace_back(u(rng), u(rng), u(rng));
+    n.emplace_back(u(rng), u(rng), u(rng) + 2.0f);
+    r.push_back(0.02f + 0.05f * (u(rng) + 1));
+  }
+  TriangleMesh m;
+  for (int t = 0; t < 200; ++t) {
+    const Vec3 c(u(rng), u(rng), u(rng));
+    for (int k = 0; k < 3; ++k) {
+      m.positions.push_back(c + 0.1f * Vec3(u(rng), u(rng), u(rng)));
+      m.indices.push_back(uint32_t(m.positions.size() - 1));
+    }
+  }
+  Scene scene;
+  ASSERT_TRUE(scene.AddDisks(p, n, r));
+  ASSERT_TRUE(scene.AddMesh(m));
+  ASSERT_TRUE(scene.Commit().ok());
+  std::vector<Ray> rays;
+  for (int i = 0; i < 3001; ++i) {
+    const Vec3 d = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
+    rays.emplace_back(Vec3(u(rng), u(rng), u(rng)), d, 1e-3f, 0.2f + 2.0f * (u(rng) + 1));
+  }
+  std::vector<Ray> stream = rays, packets = rays;
+  scene.Occluded(std::span<Ray>(stream));
+  scene.OccludedPackets(std::span<Ray>(packets));
+  int blocked = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    Ray single = rays[i];
+    const bool s = scene.Occluded(single);
+    // Brute force through the closest hit: blocked iff a hit lies in range.
+    const Hit h = scene.Intersect(rays[i]);
+    const bool brute = h.Valid() && h.t <= rays[i].tfar;
+    ASSERT_EQ(stream[i].Blocked(), s) << i;
+    ASSERT_EQ(packets[i].Blocked(), s) << i;
+    ASSERT_EQ(brute, s) << i;
+    blocked += s;
+  }
+  // The configuration must exercise both outcomes.
+  EXPECT_GT(blocked, 100);
+  EXPECT_LT(blocked, int(rays.size()) - 100);
+}
+
+TEST(Scene, RejectsBadDisksAndMeshes) {
+  Scene scene;
+  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}}, n = {{0, 0, 1}, {0, 0, 0}};
+  std::vector<float> r = {1, 1};
+  auto a = scene.AddDisks(p, n, r, "cloud.ptc");
+  ASSERT_FALSE(a);
+  EXPECT_EQ(a.message(), "cloud.ptc: point 1: normal is zero (disks need an orientation)");
+  n[1] = {0, 0, 1};
+  p[0].x = std::nanf("");
+  a = scene.AddDisks(p, n, r, "cloud.ptc");
+  ASSERT_FALSE(a);
+  EXPECT_EQ(a.message(), "cloud.ptc: point 0: position is not finite");
+  p[0].x = 0;
+  r[1] = 0;
+  EXPECT_FALSE(scene.AddDisks(p, n, r, "cloud.ptc"));
+  TriangleMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}};
+  m.indices = {0, 1, 2};
+  auto b = scene.AddMesh(m, "m.obj");
+  ASSERT_FALSE(b);
+  EXPECT_EQ(b.message(), "m.obj: triangle 1 refers to vertex 3 of 2");
+}
+
+TEST(Mesh, LoadsObjWithAndWithoutNormals) {
+  const std::string path = WriteTemp("quad.obj",
+                                     "# a unit quad in z=0\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  auto mesh = LoadMesh(path);
+  ASSERT_TRUE(mesh) << mesh.message();
+  EXPECT_EQ(mesh->TriangleCount(), 2u);
+  ASSERT_EQ(mesh->normals.size(), 4u);
+  for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
+  EXPECT_NEAR(SurfaceArea(*mesh), 1.0, 1e-6);
+  // Round trip through WriteObj, with normals.
+  const std::string out = testing::TempDir() + "quad_out.obj";
+  ASSERT_TRUE(WriteObj(*mesh, out).ok());
+  auto again = LoadMesh(out);
+  ASSERT_TRUE(again) << again.message();
+  EXPECT_EQ(again->positions, mesh->positions);
+  EXPECT_EQ(again->indices, mesh->indices);
+  EXPECT_EQ(again->normals, mesh->normals);
+}
+
+TEST(Mesh, BadFilesGiveOneLineErrors) {
+  auto missing = LoadMesh("/nonexistent/bunny.obj");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.message().find("/nonexistent/bunny.obj: cannot open"), std::string::npos);
+  const std::string range = WriteTemp("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  auto r = LoadMesh(range);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.message().find('\n'), std::string::npos);
+  EXPECT_NE(r.message().find(range), std::string::npos);
+  const std::string empty = WriteTemp("empty.obj", "# nothing\n");
+  auto e = LoadMesh(empty);
+  ASSERT_FALSE(e);
+  EXPECT_EQ(e.message(), empty + ": no triangles");
+  const std::string nan = WriteTemp("nan.obj", "v 0 0 0\nv 1e400 0 0\nv 0 1 0\nf 1 2 3\n");
+  auto n = LoadMesh(nan);
+  ASSERT_FALSE(n);
+  EXPECT_EQ(n.message(), nan + ": vertex 2 is not finite");
+  auto ply = LoadMesh(WriteTemp("a.ply", "ply\n"));
+  ASSERT_FALSE(ply);
+  EXPECT_NE(ply.message().find("PLY"), std::string::npos);
+}
+
+TEST(Mesh, SubdivisionQuadruplesTrianglesAndKeepsArea) {
+  TriangleMesh m = GroundPlane({0, 0, 0}, 1.0f);
+  TriangleMesh s = Subdivide(m, 3);
+  EXPECT_EQ(s.TriangleCount(), 2u * 64u);
+  // (2^3 + 1)^2 grid vertices: shared edges get one vertex.
+  EXPECT_EQ(s.positions.size(), 81u);
+  EXPECT_NEAR(SurfaceArea(s), 4.0, 1e-5);
+  ASSERT_TRUE(s.Validate("s").ok());
+  ASSERT_EQ(s.normals.size(), s.positions.size());
+}
+
+TEST(SurfaceSample, AreaUniformOnSurfaceAndMortonSorted) {
+  // Two triangles of areas 1 and 3: counts 1:3 exactly, points on their plane.
+  TriangleMesh m;
+  m.positions = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 1}, {0, 3, 1}};
+  m.indices = {0, 1, 2, 3, 4, 5};
+  ComputeVertexNormals(m);
+  auto samples = SampleSurface(m, 4000, 1);
+  ASSERT_TRUE(samples) << samples.message();
+  ASSERT_EQ(samples->size(), 4000u);
+  int onFirst = 0;
+  for (const SurfaceSample& s : *samples) {
+    if (s.triangle == 0) {
+      ++onFirst;
+      EXPECT_NEAR(s.position.z, 0.0f, 1e-6f);
+      EXPECT_LE(s.position.x / 2 + s.position.y, 1.0f + 1e-5f);
+    } else {
+      EXPECT_NEAR(s.position.z, 1.0f, 1e-6f);
+    }
+    EXPECT_NEAR(glm::length(s.normal), 1.0f, 1e-5f);
+    EXPECT_NEAR(s.normal.z, 1.0f, 1e-5f);
+  }
+  EXPECT_EQ(onFirst, 1000);
+  EXPECT_NEAR((*samples)[0].radius, 1.5 * std::sqrt(4.0 / (kPi * 4000)), 1e-6);
+  MortonSort(*samples);
+  Vec3 lo(1e30f), hi(-1e30f);
+  for (const auto& s : *samples) lo = glm::min(lo, s.position), hi = glm::max(hi, s.position);
+  for (size_t i = 1; i < samples->size(); ++i)
+    ASSERT_LE(MortonCode((*samples)[i - 1].position, lo, hi), MortonCode((*samples)[i].position, lo, hi));
+  // Deterministic.
+  auto again = SampleSurface(m, 4000, 1);
+  EXPECT_EQ((*again)[17].position, (*SampleSurface(m, 4000, 1))[17].position);
+}
+
+}  // namespace
+}  // namespace shl
