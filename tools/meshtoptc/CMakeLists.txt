@@ -1,0 +1,1 @@
+shl_add_tool(meshtoptc SOURCES meshtoptc.cpp DEPS shl_shpipeline)

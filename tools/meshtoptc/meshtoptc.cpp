@@ -1,0 +1,94 @@
+// meshtoptc MESH... -o OUT.ptc: a point cloud from meshes for users without
+// a bake pass: area-uniform samples with interpolated normals, a radius from
+// the spacing, Morton-sorted, with an optional bake camera (thesis fig. 4.2).
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "ptc/ptcfile.h"
+#include "raytrace/mesh.h"
+#include "raytrace/surfacesample.h"
+#include "tools/common/toolmain.h"
+#include "tools/shpipeline/camera.h"
+
+using namespace shl;
+
+int main(int argc, char** argv) {
+  Tool tool("meshtoptc", "Sample meshes into a point cloud (.ptc) with normals and radii");
+  std::vector<std::string> meshes;
+  std::string output, from, at, up = "0,1,0", resolution = "640x480";
+  uint64_t points = 0;
+  double spacing = 0;
+  uint64_t seed = 1;
+  float overlap = 1.5f, fov = 45, margin = 0;
+  int subdivide = 0;
+  bool cull = false;
+  auto& app = tool.app();
+  app.add_option("meshes", meshes, "OBJ meshes (merged)")->required();
+  app.add_option("-o,--output", output, "output point cloud")->required();
+  auto* pointsOpt = app.add_option("--points,-n", points, "number of points");
+  auto* spacingOpt = app.add_option("--spacing", spacing, "mean distance between points (points = area / spacing^2)");
+  pointsOpt->excludes(spacingOpt);
+  app.add_option("--seed", seed, "sampling seed")->capture_default_str();
+  app.add_option("--overlap", overlap, "disk radius as a multiple of the spacing radius sqrt(A/(pi n))")
+      ->capture_default_str();
+  app.add_option("--subdivide", subdivide, "split every triangle into 4, this many times, before sampling");
+  auto* fromOpt = app.add_option("--lookfrom", from, "bake camera position x,y,z");
+  auto* atOpt = app.add_option("--lookat", at, "bake camera target x,y,z");
+  fromOpt->needs(atOpt);
+  atOpt->needs(fromOpt);
+  app.add_option("--up", up, "bake camera up vector")->capture_default_str();
+  app.add_option("--fov", fov, "bake camera field of view in degrees (shorter image side)")->capture_default_str();
+  app.add_option("--resolution", resolution, "bake camera image size WxH")->capture_default_str();
+  app.add_flag("--cull", cull, "keep only points inside the bake camera's frustum");
+  app.add_option("--cull-margin", margin, "widen the culling frustum by this much NDC on each side")
+      ->capture_default_str();
+  return tool.Run(argc, argv, [&] {
+    if (!points && !(spacing > 0)) throw ToolError("give --points N or --spacing S (> 0)");
+    if (subdivide < 0 || subdivide > 8) throw ToolError("--subdivide must be in 0..8");
+    if (!(overlap > 0)) throw ToolError("--overlap must be positive");
+    const bool camera = !from.empty();
+    if (cull && !camera) throw ToolError("--cull needs a bake camera (--lookfrom and --lookat)");
+    BakeCamera cam;
+    if (camera) {
+      cam.from = Require(ParseVec3(from, "--lookfrom"));
+      cam.at = Require(ParseVec3(at, "--lookat"));
+      cam.up = Require(ParseVec3(up, "--up"));
+      cam.fovDegrees = fov;
+      const auto res = Require(ParseResolution(resolution, "--resolution"));
+      cam.width = res[0], cam.height = res[1];
+      Require(cam.Validate());
+    }
+    TriangleMesh mesh;
+    for (const std::string& m : meshes) mesh.Append(Require(LoadMesh(m)));
+    if (subdivide) mesh = Subdivide(mesh, subdivide);
+    const double area = SurfaceArea(mesh);
+    if (!points) {
+      const double n = area / (spacing * spacing);
+      if (!(n >= 1) || n > 4e9) throw ToolError("--spacing gives " + std::to_string(n) + " points");
+      points = uint64_t(n + 0.5);
+    }
+    if (points > 4000000000ull) throw ToolError("--points: too many");
+    std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, points, seed, overlap));
+    if (cull) {
+      std::erase_if(samples, [&](const SurfaceSample& s) { return !cam.Sees(s.position, margin); });
+      if (samples.empty()) throw ToolError("no point is inside the bake camera's frustum");
+    }
+    MortonSort(samples);
+    PtcHeader header;
+    if (camera) {
+      header.world2eye = ToPtcMatrix(cam.WorldToEye());
+      header.world2ndc = ToPtcMatrix(cam.WorldToNdc());
+      header.format = {float(cam.width), float(cam.height), cam.pixelAspect};
+    }
+    auto writer = PtcWriter::Create(output, header);
+    if (!writer) throw ToolError(writer.message());
+    for (const SurfaceSample& s : samples) Require(writer->WritePoint(&s.position.x, &s.normal.x, s.radius, nullptr));
+    Require(writer->Finish());
+    if (!tool.quiet())
+      std::printf("meshtoptc: %zu triangles, area %.6g, %zu points (radius %.4g)%s -> %s\n", mesh.TriangleCount(),
+                  area, samples.size(), samples.empty() ? 0.0 : double(samples[0].radius),
+                  cull ? " after frustum culling" : "", output.c_str());
+    return 0;
+  });
+}

@@ -1,0 +1,1 @@
+shl_add_tool(shbake SOURCES shbake.cpp DEPS shl_shpipeline)

@@ -1,0 +1,123 @@
+// shbake IN.ptc OUT.ptc: bakes SH visibility (or shadowed diffuse transfer)
+// coefficients coeff_00.. and occlusion into a point cloud (see
+// tools/shpipeline/bake.h for the method and the frame of the coefficients).
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "raytrace/mesh.h"
+#include "raytrace/scene.h"
+#include "tools/common/toolmain.h"
+#include "tools/shpipeline/bake.h"
+#include "tools/shpipeline/camera.h"
+#include "tools/shpipeline/cloudio.h"
+#include "util/parallel.h"
+#include "util/progress.h"
+
+using namespace shl;
+
+int main(int argc, char** argv) {
+  Tool tool("shbake", "Bake spherical-harmonic visibility / diffuse transfer into a point cloud");
+  std::string input, output, distribution = "hammersley", transfer = "visibility", frame = "eye", shard;
+  std::vector<std::string> occluders;
+  BakeOptions o;
+  bool reference = false;
+  auto& app = tool.app();
+  app.add_option("input", input, "point cloud with normals (.ptc)")->required();
+  app.add_option("output", output, "output point cloud (.ptc)")->required();
+  app.add_option("--samples,-n", o.samples, "rays per point")->capture_default_str();
+  app.add_option("--bands,-b", o.bands, "SH bands (bands^2 coefficients coeff_00..)")->capture_default_str();
+  app.add_option("--distribution", distribution, "hammersley | halton | jittered")->capture_default_str();
+  app.add_flag("--hemisphere", o.hemisphere, "sample only the hemisphere the normal faces (default: full sphere)");
+  app.add_option("--transfer", transfer, "visibility (shOcclusion) | diffuse (V max(n.w,0), Sloan PRT)")
+      ->capture_default_str();
+  app.add_option("--occluders", occluders,
+                 "OBJ meshes that occlude (several allowed; default: the cloud's own points as disks)");
+  app.add_option("--bias", o.bias, "ray start offset in world units (default: each point's radius)");
+  app.add_option("--maxdist", o.maxDistance, "ignore occluders further than this");
+  app.add_option("--seed", o.seed, "sample pattern seed")->capture_default_str();
+  app.add_option("--frame", frame, "coefficient frame: eye (the cloud's world2eye, as shRelight.sl) | world")
+      ->capture_default_str();
+  app.add_option("--shard", shard, "bake only shard i of N (i/N, contiguous ranges; merge with ptcmerge)");
+  app.add_flag("--reference", reference,
+               "brute-force Monte Carlo (independent random rays, single queries, double precision) for checks");
+  return tool.Run(argc, argv, [&] {
+    auto dist = ParseSampleDistribution(distribution);
+    if (!dist) throw ToolError("--distribution: " + dist.message());
+    o.distribution = *dist;
+    o.transfer = Require(ParseTransfer(transfer));
+    o.frame = Require(ParseBakeFrame(frame));
+    Require(o.Validate());
+    int shardIndex = 0, shards = 1;
+    if (!shard.empty()) Require(ParseShard(shard, shardIndex, shards));
+    if (input == output) throw ToolError("input and output are the same file");
+
+    const auto t0 = std::chrono::steady_clock::now();
+    PtcCloud cloud = Require(LoadPtc(input));
+    if (cloud.size() == 0) throw ToolError(input + ": no points");
+    BakePoints points{cloud.positions, cloud.normals, cloud.radii, FromPtcMatrix(cloud.header.world2eye)};
+    Require(CheckBakeInput(points, input));
+    Scene scene;
+    if (occluders.empty()) {
+      Require(AddCloudDisks(scene, cloud, input));
+    } else {
+      for (const std::string& f : occluders) {
+        TriangleMesh mesh = Require(LoadMesh(f));
+        auto id = scene.AddMesh(mesh, f);
+        if (!id) throw ToolError(id.message());
+      }
+    }
+    Require(scene.Commit());
+    const auto t1 = std::chrono::steady_clock::now();
+
+    const PointRange range = Require(ShardRange(cloud.size(), shardIndex, shards));
+    const size_t count = range.end - range.begin;
+    const int nc = o.Coefficients();
+    std::vector<float> coeffs(count * size_t(nc)), occlusion(count);
+    {
+      ProgressBar bar("shbake", count);
+      if (reference) {
+        ParallelFor(int64_t(range.begin), int64_t(range.end), 1, [&](int64_t b, int64_t e) {
+          std::vector<double> c(size_t(nc));
+          for (int64_t p = b; p < e; ++p) {
+            double occ = 0;
+            Require(BakeReference(scene, cloud.positions[p], cloud.normals[p], cloud.radii[p], points.worldToEye,
+                                  o, uint64_t(o.samples), o.seed * 0x9E3779B97F4A7C15ull + uint64_t(p), c, occ));
+            for (int i = 0; i < nc; ++i) coeffs[(p - range.begin) * nc + i] = float(c[i]);
+            occlusion[p - range.begin] = float(occ);
+            bar.Update(1);
+          }
+        });
+      } else {
+        Require(Bake(scene, points, range, o, coeffs, occlusion, &bar));
+      }
+    }
+    const auto t2 = std::chrono::steady_clock::now();
+
+    std::vector<OutputChannel> outs;
+    for (int i = 0; i < nc; ++i) outs.push_back({PtcType::Float, CoefficientChannelName(i)});
+    outs.push_back({PtcType::Float, "occlusion"});
+    std::vector<int> kept;
+    PtcHeader header = Require(MakeOutputHeader(cloud.header, outs, true, kept));
+    std::vector<float> results(count * size_t(nc + 1));
+    for (size_t p = 0; p < count; ++p) {
+      std::copy(&coeffs[p * nc], &coeffs[p * nc] + nc, &results[p * (nc + 1)]);
+      results[p * (nc + 1) + nc] = occlusion[p];
+    }
+    Require(WriteCloud(output, cloud, header, kept, range.begin, range.end, results, nc + 1));
+    const auto t3 = std::chrono::steady_clock::now();
+    if (!tool.quiet()) {
+      auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+      const double bake = s(t1, t2);
+      std::printf("shbake: %zu points (shard %d/%d of %zu), %d rays each, %d coefficients, %s occluders "
+                  "(%zu triangles, %zu disks, BVH %.1f MiB)\n",
+                  count, shardIndex, shards, cloud.size(), o.samples, nc, occluders.empty() ? "disk" : "mesh",
+                  scene.TriangleCount(), scene.DiskCount(), double(scene.MemoryBytes()) / (1 << 20));
+      std::printf("shbake: load+BVH %.2f s, bake %.2f s (%s points/s, %s rays/s, %d threads), write %.2f s\n",
+                  s(t0, t1), bake, HumanCount(double(count) / bake).c_str(),
+                  HumanCount(double(count) * o.samples / bake).c_str(), MaxThreads(), s(t2, t3));
+    }
+    return 0;
+  });
+}

@@ -1,0 +1,244 @@
+#include "tools/shpipeline/bake.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <random>
+
+#include "shadeops/sh/basis.h"
+#include "util/parallel.h"
+
+namespace shl {
+
+Expected<Transfer> ParseTransfer(const std::string& name) {
+  if (name == "visibility") return Transfer::Visibility;
+  if (name == "diffuse") return Transfer::Diffuse;
+  return MakeError("--transfer: '" + name + "' is not one of visibility, diffuse");
+}
+
+Expected<BakeFrame> ParseBakeFrame(const std::string& name) {
+  if (name == "eye" || name == "camera") return BakeFrame::Eye;
+  if (name == "world") return BakeFrame::World;
+  return MakeError("--frame: '" + name + "' is not one of eye, world");
+}
+
+Status BakeOptions::Validate() const {
+  if (bands < 1 || bands > kShMaxBands)
+    return MakeError("--bands " + std::to_string(bands) + " is outside 1.." + std::to_string(kShMaxBands));
+  if (bands * bands > 100)
+    return MakeError("--bands " + std::to_string(bands) + ": channel names coeff_NN hold at most 100 coefficients");
+  if (samples < 1 || samples > (1 << 20))
+    return MakeError("--samples " + std::to_string(samples) + " is outside 1..1048576");
+  if (!std::isfinite(bias)) return MakeError("--bias must be a finite number");
+  if (!(maxDistance > 0)) return MakeError("--maxdist must be positive");
+  return {};
+}
+
+Status CheckBakeInput(const BakePoints& points, const std::string& name) {
+  const size_t n = points.positions.size();
+  if (points.normals.size() != n || points.radii.size() != n)
+    return MakeError(name + ": positions, normals and radii differ in count");
+  for (size_t i = 0; i < n; ++i) {
+    const std::string where = name + ": point " + std::to_string(i);
+    if (!IsFinite(points.positions[i])) return MakeError(where + ": position is not finite");
+    if (!IsFinite(points.normals[i])) return MakeError(where + ": normal is not finite");
+    if (glm::dot(points.normals[i], points.normals[i]) < 1e-12f)
+      return MakeError(where + ": zero normal (the bake needs oriented points; was the cloud written without normals?)");
+    if (!std::isfinite(points.radii[i]) || points.radii[i] < 0)
+      return MakeError(where + ": radius is negative or not finite");
+  }
+  if (!IsFinite(points.worldToEye[0]) || !IsFinite(points.worldToEye[1]) || !IsFinite(points.worldToEye[2]) ||
+      !IsFinite(points.worldToEye[3]))
+    return MakeError(name + ": world2eye is not finite");
+  if (std::abs(glm::determinant(Mat3(points.worldToEye))) < 1e-12f)
+    return MakeError(name + ": world2eye is singular");
+  return {};
+}
+
+Status ParseShard(const std::string& text, int& shard, int& shards) {
+  const size_t slash = text.find('/');
+  if (slash != std::string::npos) {
+    auto a = std::from_chars(text.data(), text.data() + slash, shard);
+    auto b = std::from_chars(text.data() + slash + 1, text.data() + text.size(), shards);
+    if (a.ec == std::errc() && a.ptr == text.data() + slash && b.ec == std::errc() &&
+        b.ptr == text.data() + text.size()) {
+      if (shards < 1) return MakeError("--shard " + text + ": the shard count must be at least 1");
+      if (shard < 0 || shard >= shards)
+        return MakeError("--shard " + text + ": shard index must be in 0.." + std::to_string(shards - 1));
+      return {};
+    }
+  }
+  return MakeError("--shard: expected i/N (e.g. 0/4), got '" + text + "'");
+}
+
+Expected<PointRange> ShardRange(size_t count, int shard, int shards) {
+  if (shards < 1 || shard < 0 || shard >= shards) return MakeError("shard out of range");
+  const size_t batches = (count + kBakeBatch - 1) / kBakeBatch;
+  const size_t b0 = batches * size_t(shard) / size_t(shards);
+  const size_t b1 = batches * size_t(shard + 1) / size_t(shards);
+  return PointRange{std::min(count, b0 * kBakeBatch), std::min(count, b1 * kBakeBatch)};
+}
+
+namespace {
+
+uint64_t Mix(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Orthonormal tangents of a unit normal (Duff et al. 2017, branchless).
+void Tangents(const Vec3& n, Vec3& t, Vec3& b) {
+  const float s = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (s + n.z);
+  const float c = n.x * n.y * a;
+  t = Vec3(1 + s * n.x * n.x * a, s * c, -s * n.x);
+  b = Vec3(c, s + n.y * n.y * a, -n.y);
+}
+
+// The per-point frame: z = normal, turned about it by a hashed angle.
+void PointFrame(const Vec3& normal, uint64_t seed, size_t index, Vec3& t, Vec3& b, Vec3& n) {
+  n = glm::normalize(normal);
+  Vec3 t0, b0;
+  Tangents(n, t0, b0);
+  const uint64_t h = Mix(seed * 0x9E3779B97F4A7C15ull + Mix(uint64_t(index) + 0x632BE59BD9B4E019ull));
+  const float angle = float(double(h >> 11) * (2.0 * kPi / 9007199254740992.0));
+  const float c = std::cos(angle), s = std::sin(angle);
+  t = c * t0 + s * b0;
+  b = -s * t0 + c * b0;
+}
+
+float PointBias(const BakeOptions& o, float radius) { return o.bias >= 0 ? o.bias : radius; }
+
+void RowsCols(int n, int& rows, int& cols) {
+  rows = 1;
+  for (int r = int(std::sqrt(double(n))); r >= 1; --r)
+    if (n % r == 0) {
+      rows = r;
+      break;
+    }
+  cols = n / rows;
+}
+
+}  // namespace
+
+std::vector<Vec3> BakeLocalSamples(const BakeOptions& options) {
+  SampleOptions so;
+  so.distribution = options.distribution;
+  so.domain = options.hemisphere ? SampleDomain::Hemisphere : SampleDomain::Sphere;
+  so.seed = options.seed;
+  int rows, cols;
+  RowsCols(options.samples, rows, cols);
+  std::vector<Vec3> out;
+  GenerateSamplesInto(rows, cols, so, out);
+  return out;
+}
+
+void BakeRays(const BakePoints& points, size_t index, const BakeOptions& options,
+              const std::vector<Vec3>& local, Ray* rays) {
+  Vec3 t, b, n;
+  PointFrame(points.normals[index], options.seed, index, t, b, n);
+  const Vec3 o = points.positions[index];
+  const float tnear = PointBias(options, points.radii[index]);
+  for (size_t k = 0; k < local.size(); ++k) {
+    const Vec3& l = local[k];
+    rays[k].Set(o, l.x * t + l.y * b + l.z * n, tnear, options.maxDistance);
+  }
+}
+
+Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
+            std::span<float> coefficients, std::span<float> occlusion, ProgressBar* progress) {
+  if (Status s = options.Validate(); !s) return s;
+  if (range.end > points.positions.size() || range.begin > range.end) return MakeError("bake: bad point range");
+  const size_t count = range.end - range.begin;
+  const int nc = options.Coefficients();
+  if (coefficients.size() != count * size_t(nc) || occlusion.size() != count)
+    return MakeError("bake: output arrays have the wrong size");
+  const std::vector<Vec3> local = BakeLocalSamples(options);
+  const size_t ns = local.size();
+  const double weight = SampleWeight(options.hemisphere ? SampleDomain::Hemisphere : SampleDomain::Sphere, ns);
+  const Mat3 toFrame = options.frame == BakeFrame::Eye ? Mat3(points.worldToEye) : Mat3(1.0f);
+  const bool fast = options.bands <= kShMaxFastBands;
+
+  // Batches aligned to global point indices (multiples of kBakeBatch), so a
+  // point's ray stream is the same whatever the shard or thread split.
+  const size_t firstBatch = range.begin / kBakeBatch;
+  const size_t lastBatch = (range.end + kBakeBatch - 1) / kBakeBatch;
+  ParallelFor(int64_t(firstBatch), int64_t(lastBatch), 1, [&](int64_t bb, int64_t be) {
+    std::vector<Ray> rays(kBakeBatch * ns);
+    std::vector<float> x(ns), y(ns), z(ns), f(ns), basis(ns * size_t(nc)), generic(size_t(nc));
+    for (int64_t batch = bb; batch < be; ++batch) {
+      const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
+      const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);
+      for (size_t p = p0; p < p1; ++p) BakeRays(points, p, options, local, &rays[(p - p0) * ns]);
+      scene.Occluded(std::span<Ray>(rays.data(), (p1 - p0) * ns));
+      for (size_t p = p0; p < p1; ++p) {
+        const Ray* r = &rays[(p - p0) * ns];
+        size_t blocked = 0;
+        for (size_t k = 0; k < ns; ++k) {
+          const bool visible = !r[k].Blocked();
+          blocked += !visible;
+          // In the point frame the cosine with the normal is local z.
+          const float v = visible ? 1.0f : 0.0f;
+          f[k] = options.transfer == Transfer::Diffuse ? v * std::max(local[k].z, 0.0f) : v;
+          const Vec3 d = glm::normalize(toFrame * r[k].Direction());
+          x[k] = d.x, y[k] = d.y, z[k] = d.z;
+        }
+        float* out = &coefficients[(p - range.begin) * size_t(nc)];
+        if (fast) {
+          ShEvalFastBatch(options.bands, ns, x.data(), y.data(), z.data(), basis.data());
+          for (int i = 0; i < nc; ++i) {
+            const float* yi = &basis[size_t(i) * ns];
+            double sum = 0;
+            for (size_t k = 0; k < ns; ++k) sum += double(f[k] * yi[k]);
+            out[i] = float(sum * weight);
+          }
+        } else {
+          std::vector<double> acc(size_t(nc), 0.0);
+          for (size_t k = 0; k < ns; ++k) {
+            if (f[k] == 0) continue;
+            ShEvalGeneric(options.bands, Vec3(x[k], y[k], z[k]), generic.data());
+            for (int i = 0; i < nc; ++i) acc[i] += double(f[k]) * generic[i];
+          }
+          for (int i = 0; i < nc; ++i) out[i] = float(acc[i] * weight);
+        }
+        occlusion[p - range.begin] = float(double(blocked) / double(ns));
+      }
+      if (progress) progress->Update(p1 - p0);
+    }
+  });
+  return {};
+}
+
+Status BakeReference(const Scene& scene, const Vec3& position, const Vec3& normal, float radius,
+                     const Mat4& worldToEye, const BakeOptions& options, uint64_t samples, uint64_t rngSeed,
+                     std::span<double> coefficients, double& occlusion) {
+  if (Status s = options.Validate(); !s) return s;
+  const int nc = options.Coefficients();
+  if (coefficients.size() != size_t(nc) || samples == 0) return MakeError("reference: bad arguments");
+  std::mt19937_64 rng(rngSeed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const DVec3 n = glm::normalize(DVec3(normal));
+  const DMat3 toFrame = options.frame == BakeFrame::Eye ? DMat3(Mat3(worldToEye)) : DMat3(1.0);
+  std::vector<double> y(size_t(nc)), acc(size_t(nc), 0.0);
+  uint64_t blocked = 0;
+  for (uint64_t s = 0; s < samples; ++s) {
+    // Uniform on the sphere; for the hemisphere mirror into the normal's side.
+    const double zz = 1 - 2 * u(rng), phi = 2 * kPi * u(rng), rr = std::sqrt(std::max(0.0, 1 - zz * zz));
+    DVec3 d(rr * std::cos(phi), rr * std::sin(phi), zz);
+    if (options.hemisphere && glm::dot(d, n) < 0) d = -d;
+    Ray ray(position, Vec3(d), PointBias(options, radius), options.maxDistance);
+    const bool visible = !scene.Occluded(ray);
+    blocked += !visible;
+    if (!visible) continue;
+    const double f = options.transfer == Transfer::Diffuse ? std::max(glm::dot(d, n), 0.0) : 1.0;
+    ShEvalGeneric(options.bands, glm::normalize(toFrame * d), y.data());
+    for (int i = 0; i < nc; ++i) acc[i] += f * y[i];
+  }
+  const double weight = (options.hemisphere ? 2 * kPi : 4 * kPi) / double(samples);
+  for (int i = 0; i < nc; ++i) coefficients[i] = acc[i] * weight;
+  occlusion = double(blocked) / double(samples);
+  return {};
+}
+
+}  // namespace shl

@@ -1,0 +1,67 @@
+// Relighting of baked SH coefficients (thesis shRelight.sl and shOcclusion,
+// eq. 3.20): per point a dot product of its coefficients with the light's.
+//
+// Lights (several are summed):
+//   dir:x,y,z[:intensity]   a distant light; (x,y,z) points from the surface
+//                           towards the light (RSL's L). Gives the float
+//                           channel `unoccluded` = intensity * sum_i c_i Y_i(l)
+//                           (with visibility transfer: the visibility at l;
+//                           with diffuse transfer: V(l) max(n.l, 0)).
+//   env:map.exr[:degrees]   a lat-long HDR map (shadeops/sh/envmap.h, z-up),
+//                           turned about its up axis by `degrees`. Gives the
+//                           colour channel `irradiance` = sum_i c_i L_i (with
+//                           diffuse transfer: the shadowed irradiance E; with
+//                           visibility transfer: the unweighted visible light).
+// The light is first taken from world space into the frame of the baked
+// coefficients (bake.h): the cloud's world2eye (as shRelight.sl's
+// vtransform(bakeCam, L)) or world. Maps are z-up; `mapUp` = y rotates them
+// for y-up scenes (map +z -> world +y).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "shadeops/sh/envmap.h"
+#include "tools/shpipeline/bake.h"
+#include "util/error.h"
+#include "util/math.h"
+
+namespace shl {
+
+struct LightSpec {
+  enum class Kind { Directional, Environment } kind = Kind::Directional;
+  Vec3 direction{0, 0, 1};  // Directional: towards the light, world space
+  float intensity = 1;
+  std::string path;         // Environment
+  float rotationDegrees = 0;
+};
+
+// Parses one --light argument; errors are one line naming the argument.
+Expected<LightSpec> ParseLight(const std::string& text);
+
+enum class MapUp { Z, Y };
+
+// The summed lights, ready to be dotted with a point's coefficients.
+struct RelightBasis {
+  int bands = 0;
+  bool hasDirectional = false;
+  bool hasEnvironment = false;
+  std::vector<float> directional;  // sum_j I_j Y_i(l_j) in the bake frame
+  std::vector<Vec3> environment;   // sum of maps' RGB coefficients in the bake frame
+};
+
+// worldToFrame: the 3x3 part of world2eye (Eye frame) or identity.
+Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
+                                        MapUp mapUp);
+
+// Re-expresses RGB SH coefficients given in world space in another frame:
+// g(w) = f(normalize(frameToWorld w)) projected by exact quadrature (exact
+// for rotations and reflections, such as RenderMan's left-handed cameras).
+Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& world, const Mat3& frameToWorld);
+
+// Relights n points: coefficients point-major (bands^2 per point);
+// unoccluded[n] and irradiance[n] are written when the basis has that kind.
+void Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded,
+             Vec3* irradiance);
+
+}  // namespace shl
