@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       ProgressBar bar("shbake", count);
       if (reference) {
         ParallelFor(int64_t(range.begin), int64_t(range.end), 1, [&](int64_t b, int64_t e) {
-          std::vector<double> c(size_t(nc));
+          std::vector<double> c(static_cast<size_t>(nc));
           for (int64_t p = b; p < e; ++p) {
             double occ = 0;
             Require(BakeReference(scene, cloud.positions[p], cloud.normals[p], cloud.radii[p], points.worldToEye,

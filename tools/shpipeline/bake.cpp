@@ -166,7 +166,7 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
   const size_t lastBatch = (range.end + kBakeBatch - 1) / kBakeBatch;
   ParallelFor(int64_t(firstBatch), int64_t(lastBatch), 1, [&](int64_t bb, int64_t be) {
     std::vector<Ray> rays(kBakeBatch * ns);
-    std::vector<float> x(ns), y(ns), z(ns), f(ns), basis(ns * size_t(nc)), generic(size_t(nc));
+    std::vector<float> x(ns), y(ns), z(ns), f(ns), basis(ns * size_t(nc)), generic(static_cast<size_t>(nc));
     for (int64_t batch = bb; batch < be; ++batch) {
       const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
       const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);
@@ -194,7 +194,7 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
             out[i] = float(sum * weight);
           }
         } else {
-          std::vector<double> acc(size_t(nc), 0.0);
+          std::vector<double> acc(static_cast<size_t>(nc), 0.0);
           for (size_t k = 0; k < ns; ++k) {
             if (f[k] == 0) continue;
             ShEvalGeneric(options.bands, Vec3(x[k], y[k], z[k]), generic.data());
@@ -220,7 +220,7 @@ Status BakeReference(const Scene& scene, const Vec3& position, const Vec3& norma
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const DVec3 n = glm::normalize(DVec3(normal));
   const DMat3 toFrame = options.frame == BakeFrame::Eye ? DMat3(Mat3(worldToEye)) : DMat3(1.0);
-  std::vector<double> y(size_t(nc)), acc(size_t(nc), 0.0);
+  std::vector<double> y(static_cast<size_t>(nc)), acc(static_cast<size_t>(nc), 0.0);
   uint64_t blocked = 0;
   for (uint64_t s = 0; s < samples; ++s) {
     // Uniform on the sphere; for the hemisphere mirror into the normal's side.

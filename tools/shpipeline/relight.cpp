@@ -76,14 +76,14 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
   const int nc = bands * bands;
   RelightBasis b;
   b.bands = bands;
-  b.directional.assign(size_t(nc), 0.0f);
-  b.environment.assign(size_t(nc), Vec3(0.0f));
+  b.directional.assign(static_cast<size_t>(nc), 0.0f);
+  b.environment.assign(static_cast<size_t>(nc), Vec3(0.0f));
   const Mat3 frameToWorld = glm::inverse(worldToFrame);
   // Map space -> world: identity for z-up worlds; for y-up worlds map +z goes
   // to +y, map +x to +x, map +y to -z (a rotation).
   Mat3 worldFromMap(1.0f);
   if (mapUp == MapUp::Y) worldFromMap = Mat3(Vec3(1, 0, 0), Vec3(0, 0, -1), Vec3(0, 1, 0));
-  std::vector<float> y(size_t(nc));
+  std::vector<float> y(static_cast<size_t>(nc));
   for (const LightSpec& l : lights) {
     if (l.kind == LightSpec::Kind::Directional) {
       const Vec3 d = glm::normalize(worldToFrame * l.direction);
@@ -95,7 +95,7 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       if (!sh) return sh.status();
       std::vector<Vec3> c = sh->coefficients;
       if (l.rotationDegrees != 0) {
-        std::vector<float> in(size_t(nc)), out(size_t(nc));
+        std::vector<float> in(static_cast<size_t>(nc)), out(static_cast<size_t>(nc));
         for (int ch = 0; ch < 3; ++ch) {
           for (int i = 0; i < nc; ++i) in[i] = c[i][ch];
           ShRotateZ(bands, glm::radians(double(l.rotationDegrees)), in.data(), out.data());

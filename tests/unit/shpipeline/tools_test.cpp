@@ -1,0 +1,224 @@
+// The tools as a user runs them: exit codes, one-line errors, no partial
+// output, shards that merge into the one-machine file byte for byte.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "ptc/ptcfile.h"
+#include "util/imageio.h"
+
+namespace shl {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBin = SHL_BINARY_DIR "/tools/";
+
+struct RunResult {
+  int code;
+  std::string err;
+};
+
+RunResult Exec(const std::string& args) {
+  const std::string errFile = testing::TempDir() + "stderr.txt";
+  const int status = std::system((args + " >/dev/null 2>" + errFile).c_str());
+  std::ifstream in(errFile);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+std::string Dir() {
+  const std::string d = testing::TempDir() + "shpipeline/";
+  fs::create_directories(d);
+  return d;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A small scene: a box-ish open mesh (ground and a wall) as OBJ.
+std::string SceneObj() {
+  const std::string path = Dir() + "scene.obj";
+  std::ofstream(path) << "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\n"
+                         "v -2 0 0\nv 2 0 0\nv 2 2 0\nv -2 2 0\n"
+                         "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\n";
+  return path;
+}
+
+std::string MakeCloud(int points = 700) {
+  const std::string out = Dir() + "cloud.ptc";
+  const RunResult r = Exec(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " -o " + out + " --points " +
+                     std::to_string(points) + " --lookfrom 0,3,6 --lookat 0,0.5,0 --resolution 320x240");
+  EXPECT_EQ(r.code, 0) << r.err;
+  return out;
+}
+
+TEST(Tools, MeshToPtcWritesCameraMortonSortedPointsAndCulls) {
+  const std::string cloud = MakeCloud();
+  auto c = LoadPtc(cloud);
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_EQ(c->size(), 700u);
+  EXPECT_EQ(c->header.format[0], 320.0f);
+  EXPECT_EQ(c->header.format[1], 240.0f);
+  EXPECT_NE(c->header.world2eye, PtcHeader::Identity());
+  for (size_t i = 0; i < c->size(); ++i) ASSERT_NEAR(glm::length(c->normals[i]), 1.0f, 1e-3f);
+  // Culling to a camera that sees only part of the scene keeps fewer points.
+  const std::string culled = Dir() + "culled.ptc";
+  RunResult r = Exec(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " -o " + culled +
+               " --points 700 --lookfrom 1.5,4,0.01 --lookat 1.5,0,0 --up 0,0,-1 --fov 30 --cull");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto k = LoadPtc(culled);
+  ASSERT_TRUE(k);
+  EXPECT_GT(k->size(), 10u);
+  EXPECT_LT(k->size(), 350u);
+  for (const Vec3& p : k->positions) EXPECT_GT(p.x, 0.0f);
+  r = Exec(kBin + "meshtoptc/meshtoptc " + SceneObj() + " -o " + culled + " --points 10 --cull");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--cull needs a bake camera"), std::string::npos) << r.err;
+}
+
+TEST(Tools, ShardsMergeIntoTheOneMachineFileByteForByte) {
+  const std::string cloud = MakeCloud();
+  const std::string whole = Dir() + "whole.ptc";
+  RunResult r = Exec(kBin + "shbake/shbake -q " + cloud + " " + whole + " --samples 64 --threads 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Merge three shards with the ptc library (what ptcmerge does).
+  PtcHeader header;
+  std::vector<std::string> parts;
+  for (int s = 0; s < 3; ++s) {
+    parts.push_back(Dir() + "part" + std::to_string(s) + ".ptc");
+    r = Exec(kBin + "shbake/shbake -q " + cloud + " " + parts.back() + " --samples 64 --threads 1 --shard " +
+             std::to_string(s) + "/3");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  auto first = PtcReader::Open(parts[0]);
+  ASSERT_TRUE(first);
+  const std::string merged = Dir() + "merged.ptc";
+  auto writer = PtcWriter::Create(merged, first->header());
+  ASSERT_TRUE(writer);
+  size_t total = 0;
+  for (const std::string& part : parts) {
+    auto reader = PtcReader::Open(part);
+    ASSERT_TRUE(reader) << reader.message();
+    std::vector<float> data(size_t(reader->header().datasize));
+    float p[3], n[3], radius;
+    for (;;) {
+      auto more = reader->ReadPoint(p, n, &radius, data.data());
+      ASSERT_TRUE(more) << more.message();
+      if (!*more) break;
+      ASSERT_TRUE(writer->WritePoint(p, n, radius, data.data()).ok());
+      ++total;
+    }
+  }
+  ASSERT_TRUE(writer->Finish().ok());
+  EXPECT_EQ(total, 700u);
+  EXPECT_EQ(Slurp(merged), Slurp(whole));
+  // The whole bake has the channels the thesis' shaders read.
+  auto c = LoadPtc(whole);
+  ASSERT_TRUE(c);
+  EXPECT_GE(c->ChannelIndex("coeff_00"), 0);
+  EXPECT_GE(c->ChannelIndex("coeff_15"), 0);
+  EXPECT_LT(c->ChannelIndex("coeff_16"), 0);
+  EXPECT_GE(c->ChannelIndex("occlusion"), 0);
+}
+
+TEST(Tools, RelightWritesUnoccludedAndIrradiance) {
+  const std::string cloud = MakeCloud(300);
+  const std::string baked = Dir() + "diffuse.ptc";
+  // An occluder out of reach (maxdist): shadowed diffuse transfer = the
+  // clamped cosine lobe.
+  const std::string far = Dir() + "far.obj";
+  std::ofstream(far) << "v 0 100 0\nv 1 100 0\nv 0 100 1\nf 1 2 3\n";
+  RunResult r = Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --occluders " + far +
+                     " --samples 1024 --transfer diffuse --maxdist 10");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // A constant white environment gives irradiance pi on every point.
+  Image white;
+  white.width = 64, white.height = 32, white.channels = 3;
+  white.pixels.assign(64 * 32 * 3, 1.0f);
+  const std::string map = Dir() + "white.exr";
+  ASSERT_TRUE(WriteImage(map, white).ok());
+  const std::string lit = Dir() + "lit.ptc";
+  r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + lit + " --light env:" + map + ":30 --light dir:0,1,0:2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto c = LoadPtc(lit);
+  ASSERT_TRUE(c) << c.message();
+  const int irr = c->ChannelIndex("irradiance"), un = c->ChannelIndex("unoccluded");
+  ASSERT_GE(irr, 0);
+  ASSERT_GE(un, 0);
+  for (size_t i = 0; i < c->size(); ++i) {
+    ASSERT_NEAR(c->channels[irr][3 * i], kPi, 0.03) << i;
+    // The distant light from +y: 2 max(n.y, 0), n = +y (ground) or +z (wall);
+    // 4 bands of the clamped cosine ring a little.
+    const float expect = c->normals[i].y > 0.5f ? 2.0f : 0.0f;
+    ASSERT_NEAR(c->channels[un][i], expect, 0.25) << i;
+  }
+}
+
+TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
+  const std::string cloud = MakeCloud(100);
+  const std::string out = Dir() + "never.ptc";
+  fs::remove(out);
+  auto expectFailure = [&](const std::string& cmd, const std::string& needle) {
+    const RunResult r = Exec(cmd);
+    EXPECT_NE(r.code, 0) << cmd;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << cmd << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << cmd;
+  };
+  const std::string shbake = kBin + "shbake/shbake -q ";
+  expectFailure(shbake + cloud + " " + out + " --shard 3/3", "shard index must be in 0..2");
+  expectFailure(shbake + cloud + " " + out + " --shard x", "expected i/N");
+  expectFailure(shbake + cloud + " " + out + " --occluders /nonexistent.obj", "/nonexistent.obj: cannot open");
+  expectFailure(shbake + cloud + " " + out + " --distribution sobol", "sobol");
+  expectFailure(shbake + cloud + " " + out + " --bands 11", "--bands 11");
+  expectFailure(shbake + "/nonexistent.ptc " + out, "/nonexistent.ptc");
+  // A cloud without normals.
+  const std::string flat = Dir() + "nonormals.ptc";
+  {
+    auto w = PtcWriter::Create(flat, PtcHeader());
+    ASSERT_TRUE(w);
+    const float p[3] = {0, 0, 0}, q[3] = {1, 0, 0}, n[3] = {0, 0, 1};
+    ASSERT_TRUE(w->WritePoint(p, n, 0.1f, nullptr).ok());
+    ASSERT_TRUE(w->WritePoint(q, nullptr, 0.1f, nullptr).ok());
+    ASSERT_TRUE(w->Finish().ok());
+  }
+  expectFailure(shbake + flat + " " + out, "point 1: zero normal");
+  // shrelight: bad light syntax, a cloud without coefficients, a missing map.
+  const std::string shrelight = kBin + "shrelight/shrelight -q ";
+  expectFailure(shrelight + cloud + " " + out + " --light dir:1,2", "--light 'dir:1,2'");
+  expectFailure(shrelight + cloud + " " + out + " --light spot:1,2,3", "unknown light kind 'spot'");
+  expectFailure(shrelight + cloud + " " + out + " --light dir:0,1,0", "no coeff_00 channel");
+  const std::string baked = Dir() + "b.ptc";
+  ASSERT_EQ(Exec(shbake + cloud + " " + baked + " --samples 16").code, 0);
+  expectFailure(shrelight + baked + " " + out + " --light env:/nonexistent.exr", "/nonexistent.exr");
+  expectFailure(shrelight + baked + " " + out + " --light dir:0,1,0 --bands 5", "--bands 5");
+  // A truncated cloud.
+  const std::string cut = Dir() + "cut.ptc";
+  {
+    std::string bytes = Slurp(baked);
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 7);
+  }
+  expectFailure(shrelight + cut + " " + out + " --light dir:0,1,0", cut);
+  // meshtoptc: a bad mesh.
+  const std::string bad = Dir() + "bad.obj";
+  std::ofstream(bad) << "v 0 0 0\nv 1 0 0\nf 1 2 3\n";
+  expectFailure(kBin + "meshtoptc/meshtoptc -q " + bad + " -o " + out + " --points 10", bad);
+  expectFailure(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " -o " + out + " --points 10 --lookfrom 0,0,0 --lookat 0,0,0",
+                "look-from and look-at coincide");
+}
+
+}  // namespace
+}  // namespace shl
