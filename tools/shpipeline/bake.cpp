@@ -6,6 +6,7 @@
 #include <random>
 
 #include "shadeops/sh/basis.h"
+#include "shadeops/sh/rotation.h"
 #include "util/parallel.h"
 
 namespace shl {
@@ -108,6 +109,19 @@ void PointFrame(const Vec3& normal, uint64_t seed, size_t index, Vec3& t, Vec3& 
   b = -s * t0 + c * b0;
 }
 
+// sum_k a[k] b[k] with 16 independent partial sums: no latency chain, and
+// the compiler vectorises it; the fixed order keeps results deterministic.
+float Dot(const float* a, const float* b, size_t n) {
+  float acc[16] = {0};
+  size_t k = 0;
+  for (; k + 16 <= n; k += 16)
+    for (int j = 0; j < 16; ++j) acc[j] += a[k + j] * b[k + j];
+  for (; k < n; ++k) acc[k % 16] += a[k] * b[k];
+  float s = 0;
+  for (int j = 0; j < 16; ++j) s += acc[j];
+  return s;
+}
+
 float PointBias(const BakeOptions& o, float radius) { return o.bias >= 0 ? o.bias : radius; }
 
 void RowsCols(int n, int& rows, int& cols) {
@@ -158,7 +172,25 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
   const size_t ns = local.size();
   const double weight = SampleWeight(options.hemisphere ? SampleDomain::Hemisphere : SampleDomain::Sphere, ns);
   const Mat3 toFrame = options.frame == BakeFrame::Eye ? Mat3(points.worldToEye) : Mat3(1.0f);
-  const bool fast = options.bands <= kShMaxFastBands;
+  const Mat3 gram = glm::transpose(toFrame) * toFrame;
+  bool orthonormal = true;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) orthonormal &= std::abs(gram[a][b] - (a == b ? 1.0f : 0.0f)) < 1e-5f;
+  const bool reflection = glm::determinant(toFrame) < 0;
+
+  // Fast path (orthonormal frames, the usual case): project in the point's
+  // local frame against a table of Y_i(local samples) computed once, then
+  // rotate the coefficients into the output frame (ShRotation; a reflection,
+  // such as RenderMan's left-handed camera, is the rotation -R after the
+  // parity (-1)^l). Much cheaper than evaluating the basis per ray.
+  std::vector<float> table(static_cast<size_t>(nc) * ns);
+  {
+    std::vector<double> y(static_cast<size_t>(nc));
+    for (size_t k = 0; k < ns; ++k) {
+      ShEvalGeneric(options.bands, DVec3(local[k]), y.data());
+      for (int i = 0; i < nc; ++i) table[size_t(i) * ns + k] = float(y[i]);
+    }
+  }
 
   // Batches aligned to global point indices (multiples of kBakeBatch), so a
   // point's ray stream is the same whatever the shard or thread split.
@@ -166,7 +198,9 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
   const size_t lastBatch = (range.end + kBakeBatch - 1) / kBakeBatch;
   ParallelFor(int64_t(firstBatch), int64_t(lastBatch), 1, [&](int64_t bb, int64_t be) {
     std::vector<Ray> rays(kBakeBatch * ns);
-    std::vector<float> x(ns), y(ns), z(ns), f(ns), basis(ns * size_t(nc)), generic(static_cast<size_t>(nc));
+    std::vector<float> f(ns), cl(static_cast<size_t>(nc)), generic(static_cast<size_t>(nc));
+    std::vector<double> acc(static_cast<size_t>(nc));
+    ShRotation rotation;
     for (int64_t batch = bb; batch < be; ++batch) {
       const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
       const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);
@@ -181,28 +215,32 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
           // In the point frame the cosine with the normal is local z.
           const float v = visible ? 1.0f : 0.0f;
           f[k] = options.transfer == Transfer::Diffuse ? v * std::max(local[k].z, 0.0f) : v;
-          const Vec3 d = glm::normalize(toFrame * r[k].Direction());
-          x[k] = d.x, y[k] = d.y, z[k] = d.z;
         }
+        occlusion[p - range.begin] = float(double(blocked) / double(ns));
         float* out = &coefficients[(p - range.begin) * size_t(nc)];
-        if (fast) {
-          ShEvalFastBatch(options.bands, ns, x.data(), y.data(), z.data(), basis.data());
-          for (int i = 0; i < nc; ++i) {
-            const float* yi = &basis[size_t(i) * ns];
-            double sum = 0;
-            for (size_t k = 0; k < ns; ++k) sum += double(f[k] * yi[k]);
-            out[i] = float(sum * weight);
+        if (orthonormal) {
+          for (int i = 0; i < nc; ++i) cl[i] = float(double(Dot(f.data(), &table[size_t(i) * ns], ns)) * weight);
+          Vec3 t, b, n;
+          PointFrame(points.normals[p], options.seed, p, t, b, n);
+          // local -> output frame; columns are the images of the local axes.
+          Mat3 m = toFrame * Mat3(t, b, n);
+          if (reflection) {
+            m = -m;
+            for (int l = 1; l < options.bands; l += 2)
+              for (int i = l * l; i < (l + 1) * (l + 1); ++i) cl[i] = -cl[i];
           }
+          rotation.Build(options.bands, DMat3(m));
+          rotation.Apply(cl.data(), out);
         } else {
-          std::vector<double> acc(static_cast<size_t>(nc), 0.0);
+          // General linear frames: evaluate the basis at each direction.
+          std::fill(acc.begin(), acc.end(), 0.0);
           for (size_t k = 0; k < ns; ++k) {
             if (f[k] == 0) continue;
-            ShEvalGeneric(options.bands, Vec3(x[k], y[k], z[k]), generic.data());
+            ShEvalGeneric(options.bands, glm::normalize(toFrame * r[k].Direction()), generic.data());
             for (int i = 0; i < nc; ++i) acc[i] += double(f[k]) * generic[i];
           }
           for (int i = 0; i < nc; ++i) out[i] = float(acc[i] * weight);
         }
-        occlusion[p - range.begin] = float(double(blocked) / double(ns));
       }
       if (progress) progress->Update(p1 - p0);
     }
