@@ -16,6 +16,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -78,77 +79,87 @@ World* TheWorld() {
   return w;
 }
 
-BakeOptions Options() {
-  BakeOptions o;
-  o.samples = 256;
-  o.bands = 4;
-  return o;
+
+struct Ratio {
+  double rawWall = 0, bakeWall = 0, rawCpu = 0, bakeCpu = 0, genWall = 0, genCpu = 0;
+  size_t points = 0;
+};
+std::map<std::string, Ratio> results;
+
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-std::map<std::string, double> secondsPerPoint;
-
-// Raw Embree: the bake's rays, generated untimed in blocks, cast in streams of
-// 16 points' rays over 2 threads; only the casting is timed.
-void RawRays(benchmark::State& state, bool disks) {
+// For each block of 2048 points: (1) raw Embree: the bake's own rays,
+// generated untimed, cast in streams of 16 points' rays on 2 threads;
+// (2) the whole bake of the same block. Alternating block by block keeps
+// the comparison fair on a machine whose load changes (wall and process CPU
+// time are both reported).
+void BakeVersusRaw(benchmark::State& state, bool disks) {
   World& w = *TheWorld();
   const Scene& scene = disks ? w.diskScene : w.meshScene;
   ThreadLimit limit(2);
-  const BakeOptions o = Options();
+  BakeOptions o;
+  o.samples = 256;
+  o.bands = 4;
   const std::vector<Vec3> local = BakeLocalSamples(o);
   const BakePoints pts{w.p, w.n, w.r, Mat4(1.0f)};
   const size_t block = 2048, ns = local.size();
-  std::vector<Ray> pristine(block * ns), rays(block * ns);
-  double total = 0;
+  std::vector<Ray> rays(block * ns);
+  std::vector<float> c(block * 16), occ(block);
+  Ratio& r = results[disks ? "disks" : "mesh"];
   for (auto _ : state) {
-    double elapsed = 0;
+    double bakeWall = 0;
     for (size_t b0 = 0; b0 < w.bakePoints; b0 += block) {
       const size_t b1 = std::min(w.bakePoints, b0 + block);
-      for (size_t p = b0; p < b1; ++p) BakeRays(pts, p, o, local, &pristine[(p - b0) * ns]);
-      std::copy(pristine.begin(), pristine.begin() + (b1 - b0) * ns, rays.begin());
-      const auto t0 = std::chrono::steady_clock::now();
+      for (size_t p = b0; p < b1; ++p) BakeRays(pts, p, o, local, &rays[(p - b0) * ns]);
+      double t0 = WallSeconds(), c0 = CpuSeconds();
       ParallelFor(0, int64_t((b1 - b0 + kBakeBatch - 1) / kBakeBatch), 1, [&](int64_t s, int64_t e) {
         for (int64_t k = s; k < e; ++k) {
           const size_t q0 = size_t(k) * kBakeBatch, q1 = std::min(b1 - b0, q0 + kBakeBatch);
           scene.Occluded(std::span<Ray>(&rays[q0 * ns], (q1 - q0) * ns));
         }
       });
-      elapsed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.rawWall += WallSeconds() - t0, r.rawCpu += CpuSeconds() - c0;
+      if (std::getenv("SHL_BENCH_GENCAST")) {
+        // Diagnostic: generation + cast per 16-point batch, no projection.
+        t0 = WallSeconds(), c0 = CpuSeconds();
+        ParallelFor(int64_t(b0 / kBakeBatch), int64_t((b1 + kBakeBatch - 1) / kBakeBatch), 1, [&](int64_t s, int64_t e) {
+          thread_local std::vector<Ray> batch;
+          batch.resize(kBakeBatch * ns);
+          for (int64_t k = s; k < e; ++k) {
+            const size_t q0 = size_t(k) * kBakeBatch, q1 = std::min(b1, q0 + kBakeBatch);
+            for (size_t q = q0; q < q1; ++q) BakeRays(pts, q, o, local, &batch[(q - q0) * ns]);
+            scene.Occluded(std::span<Ray>(batch.data(), (q1 - q0) * ns));
+          }
+        });
+        r.genWall += WallSeconds() - t0, r.genCpu += CpuSeconds() - c0;
+      }
+      t0 = WallSeconds(), c0 = CpuSeconds();
+      CHECK(Bake(scene, pts, {b0, b1}, o, std::span<float>(c.data(), (b1 - b0) * 16),
+                 std::span<float>(occ.data(), b1 - b0))
+                .ok());
+      const double dt = WallSeconds() - t0;
+      r.bakeWall += dt, r.bakeCpu += CpuSeconds() - c0, bakeWall += dt;
+      benchmark::DoNotOptimize(c.data());
     }
-    state.SetIterationTime(elapsed);
-    total += elapsed;
+    state.SetIterationTime(bakeWall);
+    r.points += w.bakePoints;
   }
-  const double perPoint = total / double(state.iterations()) / double(w.bakePoints);
-  secondsPerPoint[disks ? "raw_disks" : "raw_mesh"] = perPoint;
-  state.counters["points/s"] = 1.0 / perPoint;
-  state.counters["Mrays/s"] = double(ns) / perPoint * 1e-6;
+  state.counters["bake points/s"] = double(r.points) / r.bakeWall;
+  state.counters["raw Mrays/s"] = double(r.points) * double(ns) / r.rawWall * 1e-6;
+  state.counters["ratio wall"] = r.bakeWall / r.rawWall;
+  state.counters["ratio cpu"] = r.bakeCpu / r.rawCpu;
+  if (r.genWall > 0) state.counters["gen+cast/raw wall"] = r.genWall / r.rawWall;
 }
 
-void FullBake(benchmark::State& state, bool disks) {
-  World& w = *TheWorld();
-  const Scene& scene = disks ? w.diskScene : w.meshScene;
-  ThreadLimit limit(2);
-  const BakeOptions o = Options();
-  const BakePoints pts{w.p, w.n, w.r, Mat4(1.0f)};
-  std::vector<float> c(w.bakePoints * 16), occ(w.bakePoints);
-  double total = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    CHECK(Bake(scene, pts, {0, w.bakePoints}, o, c, occ).ok());
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    state.SetIterationTime(elapsed);
-    total += elapsed;
-    benchmark::DoNotOptimize(c.data());
-  }
-  const double perPoint = total / double(state.iterations()) / double(w.bakePoints);
-  secondsPerPoint[disks ? "bake_disks" : "bake_mesh"] = perPoint;
-  state.counters["points/s"] = 1.0 / perPoint;
-  state.counters["Mrays/s"] = 256.0 / perPoint * 1e-6;
-}
-
-BENCHMARK_CAPTURE(RawRays, Mesh, false)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(FullBake, Mesh, false)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(RawRays, Disks, true)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(FullBake, Disks, true)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BakeVersusRaw, Mesh, false)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BakeVersusRaw, Disks, true)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace shl
@@ -156,21 +167,21 @@ BENCHMARK_CAPTURE(FullBake, Disks, true)->UseManualTime()->Unit(benchmark::kMill
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
-  auto& s = shl::secondsPerPoint;
-  for (const char* kind : {"mesh", "disks"}) {
-    const std::string raw = std::string("raw_") + kind, bake = std::string("bake_") + kind;
-    if (s.count(raw) && s.count(bake))
-      std::printf("bake / raw Embree time for the same rays (%s occluders): %.3fx  (bake %.0f points/s; "
-                  "1,098,090 points would take %.1f s)\n",
-                  kind, s[bake] / s[raw], 1.0 / s[bake], s[bake] * 1098090.0);
+  for (const auto& [kind, r] : shl::results) {
+    if (r.points == 0) continue;
+    std::printf("%s occluders: bake %.0f points/s (%.2f M rays/s), raw Embree %.2f M rays/s for the same rays; "
+                "bake / raw = %.3fx wall, %.3fx cpu; 1,098,090 points would take %.1f s\n",
+                kind.c_str(), double(r.points) / r.bakeWall, double(r.points) * 256 / r.bakeWall * 1e-6,
+                double(r.points) * 256 / r.rawWall * 1e-6, r.bakeWall / r.rawWall, r.bakeCpu / r.rawCpu,
+                r.bakeWall / double(r.points) * 1098090.0);
   }
-  if (shl::TheWorld()) {
+  if (!shl::results.empty()) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     const shl::World& w = *shl::TheWorld();
     const double points = double(w.p.size()) * (2 * sizeof(shl::Vec3) + sizeof(float));
     std::printf("peak RSS %.0f MiB; points %.0f MiB + mesh BVH %.0f MiB + disk BVH %.0f MiB "
-                "(the process also holds the subdivided mesh and bake outputs)\n",
+                "(the process also holds the subdivided mesh, its samples and per-block buffers)\n",
                 double(ru.ru_maxrss) / 1024.0, points / (1 << 20), double(w.meshScene.MemoryBytes()) / (1 << 20),
                 double(w.diskScene.MemoryBytes()) / (1 << 20));
   }

@@ -109,6 +109,13 @@ void PointFrame(const Vec3& normal, uint64_t seed, size_t index, Vec3& t, Vec3& 
   b = -s * t0 + c * b0;
 }
 
+struct BakeScratch {
+  std::vector<Ray> rays;
+  std::vector<float> f, cl, generic;
+  std::vector<double> acc;
+  ShRotation rotation;
+};
+
 // sum_k a[k] b[k] with 16 independent partial sums: no latency chain, and
 // the compiler vectorises it; the fixed order keeps results deterministic.
 float Dot(const float* a, const float* b, size_t n) {
@@ -197,10 +204,21 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
   const size_t firstBatch = range.begin / kBakeBatch;
   const size_t lastBatch = (range.end + kBakeBatch - 1) / kBakeBatch;
   ParallelFor(int64_t(firstBatch), int64_t(lastBatch), 1, [&](int64_t bb, int64_t be) {
-    std::vector<Ray> rays(kBakeBatch * ns);
-    std::vector<float> f(ns), cl(static_cast<size_t>(nc)), generic(static_cast<size_t>(nc));
-    std::vector<double> acc(static_cast<size_t>(nc));
-    ShRotation rotation;
+    // Per-thread scratch kept across tasks and calls: a fresh 200 KB ray
+    // buffer per task costs an mmap plus page faults (measured 10-30% of the
+    // bake on these VMs).
+    thread_local BakeScratch scratch;
+    scratch.rays.resize(kBakeBatch * ns);
+    scratch.f.resize(ns);
+    scratch.cl.resize(static_cast<size_t>(nc));
+    scratch.generic.resize(static_cast<size_t>(nc));
+    scratch.acc.resize(static_cast<size_t>(nc));
+    std::vector<Ray>& rays = scratch.rays;
+    std::vector<float>& f = scratch.f;
+    std::vector<float>& cl = scratch.cl;
+    std::vector<float>& generic = scratch.generic;
+    std::vector<double>& acc = scratch.acc;
+    ShRotation& rotation = scratch.rotation;
     for (int64_t batch = bb; batch < be; ++batch) {
       const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
       const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);

@@ -1,6 +1,11 @@
 #include "tools/shpipeline/relight.h"
 
+#include <cctype>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "shadeops/sh/basis.h"
 #include "shadeops/sh/projection.h"
@@ -35,8 +40,8 @@ Expected<LightSpec> ParseLight(const std::string& text) {
       return MakeError(what + ": intensity '" + rest.substr(c2 + 1) + "' is not a finite number");
     return l;
   }
-  if (kind == "env") {
-    l.kind = LightSpec::Kind::Environment;
+  if (kind == "env" || kind == "sh") {
+    l.kind = kind == "env" ? LightSpec::Kind::Environment : LightSpec::Kind::Coefficients;
     // The rotation is whatever follows the last ':' if it is a number, so
     // paths with colons still work without one.
     const size_t c2 = rest.rfind(':');
@@ -50,7 +55,111 @@ Expected<LightSpec> ParseLight(const std::string& text) {
     if (l.path.empty()) return MakeError(what + ": missing map file");
     return l;
   }
-  return MakeError(what + ": unknown light kind '" + kind + "' (dir, env)");
+  return MakeError(what + ": unknown light kind '" + kind + "' (dir, env, sh)");
+}
+
+namespace {
+
+// A strict reader for the one JSON shape shenv writes. Whitespace anywhere,
+// keys in any order, unknown keys with number or string values skipped.
+class JsonCursor {
+ public:
+  JsonCursor(const std::string& text, const std::string& name) : s_(text), name_(name) {}
+  void Skip() {
+    while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+  }
+  bool Peek(char c) {
+    Skip();
+    return pos_ < s_.size() && s_[pos_] == c;
+  }
+  Status Expect(char c) {
+    if (!Peek(c)) return Fail(std::string("expected '") + c + "'");
+    ++pos_;
+    return {};
+  }
+  Expected<std::string> String() {
+    if (Status st = Expect('"'); !st) return st;
+    const size_t end = s_.find('"', pos_);
+    if (end == std::string::npos) return Fail("unterminated string");
+    std::string out = s_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    return out;
+  }
+  Expected<double> Number() {
+    Skip();
+    double v = 0;
+    auto [ptr, ec] = std::from_chars(s_.data() + pos_, s_.data() + s_.size(), v);
+    if (ec != std::errc() || !std::isfinite(v)) return Fail("expected a finite number");
+    pos_ = size_t(ptr - s_.data());
+    return v;
+  }
+  Error Fail(const std::string& what) const {
+    return MakeError(name_ + ": byte " + std::to_string(pos_) + ": " + what);
+  }
+  bool AtEnd() {
+    Skip();
+    return pos_ == s_.size();
+  }
+
+ private:
+  const std::string& s_;
+  const std::string& name_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+Expected<ShRgb> ReadShJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(path + ": cannot open: " + std::strerror(errno));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  JsonCursor j(text, path);
+  ShRgb sh;
+  bool haveCoefficients = false;
+  if (Status st = j.Expect('{'); !st) return st;
+  while (!j.Peek('}')) {
+    auto key = j.String();
+    if (!key) return key.status();
+    if (Status st = j.Expect(':'); !st) return st;
+    if (*key == "bands") {
+      auto b = j.Number();
+      if (!b) return b.status();
+      if (*b < 1 || *b > kShMaxBands || *b != std::floor(*b)) return j.Fail("bands must be an integer in 1..32");
+      sh.bands = int(*b);
+    } else if (*key == "coefficients") {
+      if (Status st = j.Expect('['); !st) return st;
+      while (!j.Peek(']')) {
+        if (Status st = j.Expect('['); !st) return st;
+        Vec3 c;
+        for (int k = 0; k < 3; ++k) {
+          if (k && !j.Expect(',').ok()) return j.Fail("expected ',' between r, g, b");
+          auto v = j.Number();
+          if (!v) return v.status();
+          c[k] = float(*v);
+        }
+        if (Status st = j.Expect(']'); !st) return st;
+        sh.coefficients.push_back(c);
+        if (sh.coefficients.size() > size_t(kShMaxBands * kShMaxBands)) return j.Fail("too many coefficients");
+        if (!j.Peek(']') && !j.Expect(',').ok()) return j.Fail("expected ',' or ']'");
+      }
+      if (Status st = j.Expect(']'); !st) return st;
+      haveCoefficients = true;
+    } else if (j.Peek('"')) {
+      if (auto v = j.String(); !v) return v.status();
+    } else if (auto v = j.Number(); !v) {
+      return v.status();
+    }
+    if (!j.Peek('}') && !j.Expect(',').ok()) return j.Fail("expected ',' or '}'");
+  }
+  if (Status st = j.Expect('}'); !st) return st;
+  if (!j.AtEnd()) return j.Fail("trailing characters after the object");
+  if (!haveCoefficients || sh.bands == 0) return MakeError(path + ": needs \"bands\" and \"coefficients\"");
+  if (sh.coefficients.size() != size_t(sh.bands * sh.bands))
+    return MakeError(path + ": " + std::to_string(sh.coefficients.size()) + " coefficients for " +
+                     std::to_string(sh.bands) + " bands (need " + std::to_string(sh.bands * sh.bands) + ")");
+  return sh;
 }
 
 Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& world, const Mat3& frameToWorld) {
@@ -91,9 +200,11 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       for (int i = 0; i < nc; ++i) b.directional[i] += l.intensity * y[i];
       b.hasDirectional = true;
     } else {
-      auto sh = ProjectLatLongFile(l.path, bands);
+      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands) : ReadShJson(l.path);
       if (!sh) return sh.status();
-      std::vector<Vec3> c = sh->coefficients;
+      // Fewer bands than the bake: the missing ones are zero; more: truncated.
+      std::vector<Vec3> c(static_cast<size_t>(nc), Vec3(0.0f));
+      for (int i = 0; i < nc && i < int(sh->coefficients.size()); ++i) c[i] = sh->coefficients[i];
       if (l.rotationDegrees != 0) {
         std::vector<float> in(static_cast<size_t>(nc)), out(static_cast<size_t>(nc));
         for (int ch = 0; ch < 3; ++ch) {

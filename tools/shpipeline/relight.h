@@ -7,6 +7,9 @@
 //                           channel `unoccluded` = intensity * sum_i c_i Y_i(l)
 //                           (with visibility transfer: the visibility at l;
 //                           with diffuse transfer: V(l) max(n.l, 0)).
+//   sh:coeffs.json[:degrees] RGB SH coefficients of a light in the map frame,
+//                           as shenv writes them ({"bands":B,"coefficients":
+//                           [[r,g,b],...]}); same channel and meaning as env.
 //   env:map.exr[:degrees]   a lat-long HDR map (shadeops/sh/envmap.h, z-up),
 //                           turned about its up axis by `degrees`. Gives the
 //                           colour channel `irradiance` = sum_i c_i L_i (with
@@ -29,10 +32,10 @@
 namespace shl {
 
 struct LightSpec {
-  enum class Kind { Directional, Environment } kind = Kind::Directional;
+  enum class Kind { Directional, Environment, Coefficients } kind = Kind::Directional;
   Vec3 direction{0, 0, 1};  // Directional: towards the light, world space
   float intensity = 1;
-  std::string path;         // Environment
+  std::string path;         // Environment, Coefficients
   float rotationDegrees = 0;
 };
 
@@ -53,6 +56,10 @@ struct RelightBasis {
 // worldToFrame: the 3x3 part of world2eye (Eye frame) or identity.
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
                                         MapUp mapUp);
+
+// Reads shenv's JSON ({"bands":B,"coefficients":[[r,g,b],...]}); errors name
+// the file and byte offset.
+Expected<ShRgb> ReadShJson(const std::string& path);
 
 // Re-expresses RGB SH coefficients given in world space in another frame:
 // g(w) = f(normalize(frameToWorld w)) projected by exact quadrature (exact

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   auto& app = tool.app();
   app.add_option("input", input, "point cloud baked by shbake (coeff_00..)")->required();
   app.add_option("output", output, "output point cloud (.ptc)")->required();
-  app.add_option("--light,-l", lightArgs, "dir:x,y,z[:intensity] | env:map.exr[:degrees] (several are summed)")
+  app.add_option("--light,-l", lightArgs, "dir:x,y,z[:intensity] | env:map.exr[:degrees] | sh:coeffs.json[:degrees] (several are summed)")
       ->required();
   app.add_option("--frame", frame, "frame of the baked coefficients: eye (world2eye, shRelight.sl) | world")
       ->capture_default_str();

@@ -153,6 +153,16 @@ TEST(Tools, RelightWritesUnoccludedAndIrradiance) {
   const std::string lit = Dir() + "lit.ptc";
   r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + lit + " --light env:" + map + ":30 --light dir:0,1,0:2");
   ASSERT_EQ(r.code, 0) << r.err;
+  // The same white light as shenv's JSON (1 band: L_00 = 2 sqrt(pi)).
+  const std::string json = Dir() + "white.json";
+  std::ofstream(json) << "{\"bands\":1,\"coefficients\":[\n[3.5449077,3.5449077,3.5449077]\n]}\n";
+  const std::string litJson = Dir() + "litjson.ptc";
+  r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + litJson + " --light sh:" + json);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto cj = LoadPtc(litJson);
+  ASSERT_TRUE(cj) << cj.message();
+  ASSERT_EQ(cj->header.variables.size(), 1u);
+  for (size_t i = 0; i < cj->size(); ++i) ASSERT_NEAR(cj->channels[0][3 * i + 1], kPi, 0.03) << i;
   auto c = LoadPtc(lit);
   ASSERT_TRUE(c) << c.message();
   const int irr = c->ChannelIndex("irradiance"), un = c->ChannelIndex("unoccluded");
@@ -204,6 +214,11 @@ TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
   const std::string baked = Dir() + "b.ptc";
   ASSERT_EQ(Exec(shbake + cloud + " " + baked + " --samples 16").code, 0);
   expectFailure(shrelight + baked + " " + out + " --light env:/nonexistent.exr", "/nonexistent.exr");
+  const std::string badJson = Dir() + "bad.json";
+  std::ofstream(badJson) << "{\"bands\":2,\"coefficients\":[[1,2,3],[4,5]]}";
+  expectFailure(shrelight + baked + " " + out + " --light sh:" + badJson, badJson + ": byte ");
+  std::ofstream(badJson) << "{\"bands\":2,\"coefficients\":[[1,2,3]]}";
+  expectFailure(shrelight + baked + " " + out + " --light sh:" + badJson, "1 coefficients for 2 bands");
   expectFailure(shrelight + baked + " " + out + " --light dir:0,1,0 --bands 5", "--bands 5");
   // A truncated cloud.
   const std::string cut = Dir() + "cut.ptc";
