@@ -1,6 +1,7 @@
 #include "shadeops/sh/rotation.h"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 namespace shl {
@@ -41,15 +42,21 @@ void ShRotation::Build(int bands, const DMat3& r) {
       if (b == -l) return r1(i, 1) * prev(a, -l + 1) + r1(i, -1) * prev(a, l - 1);
       return r1(i, 0) * prev(a, b);
     };
+    // u, v, w of the paper factor into a part depending on m and 1/sqrt(den(n)),
+    // so a band needs O(l) square roots instead of O(l^2).
+    double invDen[2 * kShMaxBands + 1];
+    for (int n = -l; n <= l; ++n)
+      invDen[n + l] = 1 / std::sqrt((n == l || n == -l) ? 2.0 * l * (2.0 * l - 1)
+                                                        : double(l + n) * (l - n));
     for (int m = -l; m <= l; ++m) {
       const int am = m < 0 ? -m : m;
+      const double uNum = std::sqrt(double(l + m) * (l - m));
+      // v = 0.5 sqrt((1+d_m0)(l+|m|-1)(l+|m|)/den) (1-2 d_m0)
+      const double vNum = m == 0 ? -0.5 * std::sqrt(2.0 * (l - 1) * l)
+                                 : 0.5 * std::sqrt(double(l + am - 1) * (l + am));
+      const double wNum = m == 0 ? 0.0 : -0.5 * std::sqrt(double(l - am - 1) * (l - am));
       for (int n = -l; n <= l; ++n) {
-        const double den = (n == l || n == -l) ? 2.0 * l * (2.0 * l - 1) : double(l + n) * (l - n);
-        const double u = std::sqrt(double(l + m) * (l - m) / den);
-        // v = 0.5 sqrt((1+d_m0)(l+|m|-1)(l+|m|)/den) (1-2 d_m0)
-        const double v = m == 0 ? -0.5 * std::sqrt(2.0 * (l - 1) * l / den)
-                                : 0.5 * std::sqrt(double(l + am - 1) * (l + am) / den);
-        const double w = m == 0 ? 0.0 : -0.5 * std::sqrt(double(l - am - 1) * (l - am) / den);
+        const double u = uNum * invDen[n + l], v = vNum * invDen[n + l], w = wNum * invDen[n + l];
         double sum = 0;
         if (u != 0) sum += u * P(0, m, n);
         if (v != 0) {
@@ -84,8 +91,7 @@ void ShRotation::Build(int bands, const DMat3& r) {
   }
 }
 
-Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
-  if (Status s = ShCheckBands(bands); !s) return s;
+static Status CheckRotationMatrix(const DMat3& r) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (!std::isfinite(r[i][j])) return MakeError("SH rotation: matrix has non-finite entries");
@@ -97,6 +103,12 @@ Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
     return MakeError("SH rotation: matrix is not orthonormal (|R^T R - I| = " +
                      std::to_string(err) + ")");
   if (glm::determinant(r) < 0) return MakeError("SH rotation: matrix is a reflection (det < 0)");
+  return Status::Ok();
+}
+
+Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
+  if (Status s = ShCheckBands(bands); !s) return s;
+  if (Status s = CheckRotationMatrix(r); !s) return s;
   return ShRotation(bands, r);
 }
 
@@ -134,42 +146,169 @@ void ShRotation::Apply(const double* in, double* out, int channels) const {
   ApplyBands(m_, bands_, in, out, channels);
 }
 
+// Rotation about z given cos and sin of the angle.
 template <typename T>
-static void RotateZ(int bands, double angle, const T* in, T* out) {
+static inline __attribute__((always_inline)) void RotateZCs(int bands, double c1d, double s1d,
+                                                            const T* in, T* out) {
+  const T c1 = T(c1d), s1 = T(s1d);
   // g(phi) = f(phi - angle): for each m > 0 the (cos m phi, sin m phi) pair
   // turns by m * angle. The Condon-Shortley sign is shared by +m and -m.
   out[0] = in[0];
   for (int l = 1; l < bands; ++l) out[l * (l + 1)] = in[l * (l + 1)];
-  double c1 = std::cos(angle), s1 = std::sin(angle);
-  double c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
+  T c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
   for (int m = 1; m < bands; ++m) {
     for (int l = m; l < bands; ++l) {
       const int center = l * (l + 1);
       const T a = in[center + m], b = in[center - m];
-      out[center + m] = T(a * c - b * s);
-      out[center - m] = T(a * s + b * c);
+      out[center + m] = a * c - b * s;
+      out[center - m] = a * s + b * c;
     }
-    const double cn = c * c1 - s * s1;
+    const T cn = c * c1 - s * s1;
     s = s * c1 + c * s1;
     c = cn;
   }
 }
 
 void ShRotateZ(int bands, double angle, const float* in, float* out) {
-  RotateZ(bands, angle, in, out);
+  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
 }
 void ShRotateZ(int bands, double angle, const double* in, double* out) {
-  RotateZ(bands, angle, in, out);
+  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
+}
+
+namespace {
+
+// Band matrices of K = Rx(-90 deg), which maps +z to +y, and of K^T, for
+// every band, in compressed rows: about half their entries are exactly zero,
+// and row-wise storage lets each output accumulate in a register.
+struct SparseBands {
+  struct Band {
+    std::vector<int> rowStart;  // 2l+2 entries
+    std::vector<int> cols;
+    std::vector<float> valuesF;
+    std::vector<double> values;
+  };
+  std::vector<Band> bands;
+};
+
+struct QuarterTurnTables {
+  SparseBands k, kt;
+  QuarterTurnTables() {
+    const ShRotation rot(kShMaxBands, DMat3(1, 0, 0, 0, 0, -1, 0, 1, 0));
+    k.bands.resize(kShMaxBands);
+    kt.bands.resize(kShMaxBands);
+    for (int l = 0; l < kShMaxBands; ++l) {
+      const int s = 2 * l + 1;
+      for (int t = 0; t < 2; ++t) {
+        SparseBands::Band& band = (t == 0 ? k : kt).bands[l];
+        for (int i = 0; i < s; ++i) {
+          band.rowStart.push_back(int(band.cols.size()));
+          for (int j = 0; j < s; ++j) {
+            const double v = t == 0 ? rot.Band(l)[i * s + j] : rot.Band(l)[j * s + i];
+            if (std::abs(v) <= 1e-14) continue;
+            band.cols.push_back(j);
+            band.values.push_back(v);
+            band.valuesF.push_back(float(v));
+          }
+        }
+        band.rowStart.push_back(int(band.cols.size()));
+      }
+    }
+  }
+};
+
+const QuarterTurnTables& QuarterTurn() {
+  static const QuarterTurnTables k;
+  return k;
+}
+
+// out = M in, band by band, for a sparse band set M; in != out.
+template <typename T>
+inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int bands,
+                                                       const T* in, T* out) {
+  out[0] = in[0];
+  for (int l = 1; l < bands; ++l) {
+    const SparseBands::Band& band = m.bands[l];
+    const T* x = in + l * l;
+    T* y = out + l * l;
+    const int* cols = band.cols.data();
+    const T* vals;
+    if constexpr (sizeof(T) == sizeof(float))
+      vals = band.valuesF.data();
+    else
+      vals = band.values.data();
+    for (int i = 0; i < 2 * l + 1; ++i) {
+      T sum = 0;
+      for (int e = band.rowStart[i]; e < band.rowStart[i + 1]; ++e) sum += vals[e] * x[cols[e]];
+      y[i] = sum;
+    }
+  }
+}
+
+template <typename T>
+inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& r, const T* in,
+                                                        T* out) {
+  // R = Rz(a) Ry(b) Rz(c): R13 = ca sb, R23 = sa sb, R31 = -sb cc,
+  // R32 = sb sc, R33 = cb (row, col; glm indexes r[col][row]).
+  const double r13 = r[2][0], r23 = r[2][1], r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
+  const double sb = std::sqrt(r13 * r13 + r23 * r23);
+  double ca, sa, cc, sc, cb = r33;
+  if (sb > 1e-8) {
+    const double inv = 1 / sb;
+    ca = r13 * inv;
+    sa = r23 * inv;
+    cc = -r31 * inv;
+    sc = r32 * inv;
+  } else {
+    // b = 0: R = Rz(a + c); b = pi: R = Rz(a) Ry(pi) Rz(c) with R11 = -cos(a - c).
+    // Put everything in a (c = 0).
+    cc = 1;
+    sc = 0;
+    const double sign = r33 > 0 ? 1.0 : -1.0;
+    ca = sign * r[0][0];
+    sa = sign * r[0][1];
+    const double n = std::sqrt(ca * ca + sa * sa);
+    ca /= n;
+    sa /= n;
+    cb = sign;
+  }
+  const QuarterTurnTables& k = QuarterTurn();
+  T a[kShMaxBands * kShMaxBands], b[kShMaxBands * kShMaxBands];
+  RotateZCs(bands, cc, sc, in, a);
+  ApplySparse(k.kt, bands, a, b);
+  RotateZCs(bands, cb, sb > 1e-8 ? sb : 0.0, b, a);
+  ApplySparse(k.k, bands, a, out);
+  RotateZCs(bands, ca, sa, out, out);
+}
+
+}  // namespace
+
+// Constant band counts let the compiler unroll the small cases.
+template <typename T>
+void RotateDirectDispatch(int bands, const DMat3& r, const T* in, T* out) {
+  switch (bands) {
+    case 2: return RotateDirect(2, r, in, out);
+    case 3: return RotateDirect(3, r, in, out);
+    case 4: return RotateDirect(4, r, in, out);
+    default: return RotateDirect(bands, r, in, out);
+  }
+}
+
+void ShRotateDirect(int bands, const DMat3& r, const float* in, float* out) {
+  RotateDirectDispatch(bands, r, in, out);
+}
+void ShRotateDirect(int bands, const DMat3& r, const double* in, double* out) {
+  RotateDirectDispatch(bands, r, in, out);
 }
 
 Status ShRotate(int bands, const DMat3& r, std::span<const float> in, std::span<float> out) {
-  auto rot = ShRotation::Make(bands, r);
-  if (!rot) return rot.status();
+  if (Status s = ShCheckBands(bands); !s) return s;
+  if (Status s = CheckRotationMatrix(r); !s) return s;
   const size_t n = size_t(ShCoefficientCount(bands));
   if (in.size() < n || out.size() < n)
     return MakeError("SH rotation: " + std::to_string(bands) + " bands need " +
                      std::to_string(n) + " coefficients in and out");
-  rot->Apply(in.data(), out.data());
+  ShRotateDirect(bands, r, in.data(), out.data());
   return Status::Ok();
 }
 

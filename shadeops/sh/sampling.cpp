@@ -27,11 +27,21 @@ bool IsPrime(int p) {
   return true;
 }
 
-double Wrap(double v) { return v >= 1.0 ? v - 1.0 : v; }
+double Wrap(double v) { return v - std::floor(v); }
 
 }  // namespace
 
 double RadicalInverse(uint64_t k, int base) {
+  if (base == 2) {
+    // Base 2 is a bit reversal: exact and branch free.
+    k = (k << 32) | (k >> 32);
+    k = ((k & 0x0000ffff0000ffffull) << 16) | ((k >> 16) & 0x0000ffff0000ffffull);
+    k = ((k & 0x00ff00ff00ff00ffull) << 8) | ((k >> 8) & 0x00ff00ff00ff00ffull);
+    k = ((k & 0x0f0f0f0f0f0f0f0full) << 4) | ((k >> 4) & 0x0f0f0f0f0f0f0f0full);
+    k = ((k & 0x3333333333333333ull) << 2) | ((k >> 2) & 0x3333333333333333ull);
+    k = ((k & 0x5555555555555555ull) << 1) | ((k >> 1) & 0x5555555555555555ull);
+    return double(k >> 11) * 0x1.0p-53;
+  }
   const double inv = 1.0 / base;
   double scale = inv, result = 0;
   while (k) {
@@ -71,11 +81,14 @@ void GenerateSamplesInto(int rows, int cols, const SampleOptions& o, std::vector
       break;
     }
     case SampleDistribution::Hammersley: {
-      // Eq. 4.5/4.6: phi from (k + 1/2)/n, z from Phi_2(k).
+      // Eq. 4.5/4.6: phi from k/n, z from Phi_2(k), both shifted by half a
+      // step (1/2n) so the point set is the midpoint rule in each coordinate:
+      // the unshifted set always includes the pole z = -1 and integrates
+      // with an O(1/n) bias.
       const double du = o.seed ? rng.Uniform() : 0.0, dv = o.seed ? rng.Uniform() : 0.0;
       for (size_t k = 0; k < n; ++k)
         out[k] = SquareToSphere(Wrap((k + 0.5) / double(n) + du),
-                                Wrap(RadicalInverse(k, 2) + dv), o.domain);
+                                Wrap(RadicalInverse(k, 2) + 0.5 / double(n) + dv), o.domain);
       break;
     }
     case SampleDistribution::Halton: {
