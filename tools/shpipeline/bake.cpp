@@ -113,7 +113,6 @@ struct BakeScratch {
   std::vector<Ray> rays;
   std::vector<float> f, cl, generic;
   std::vector<double> acc;
-  ShRotation rotation;
 };
 
 // sum_k a[k] b[k] with 16 independent partial sums: no latency chain, and
@@ -218,7 +217,6 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
     std::vector<float>& cl = scratch.cl;
     std::vector<float>& generic = scratch.generic;
     std::vector<double>& acc = scratch.acc;
-    ShRotation& rotation = scratch.rotation;
     for (int64_t batch = bb; batch < be; ++batch) {
       const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
       const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);
@@ -247,8 +245,7 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
             for (int l = 1; l < options.bands; l += 2)
               for (int i = l * l; i < (l + 1) * (l + 1); ++i) cl[i] = -cl[i];
           }
-          rotation.Build(options.bands, DMat3(m));
-          rotation.Apply(cl.data(), out);
+          ShRotateDirect(options.bands, DMat3(m), cl.data(), out);
         } else {
           // General linear frames: evaluate the basis at each direction.
           std::fill(acc.begin(), acc.end(), 0.0);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -27,7 +29,7 @@ std::vector<Vec3> SphereDirections(int n) {
 }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + name;
+  const std::string path = testing::TempDir() + std::to_string(getpid()) + "-" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -225,7 +227,7 @@ TEST(Mesh, LoadsObjWithAndWithoutNormals) {
   for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
   EXPECT_NEAR(SurfaceArea(*mesh), 1.0, 1e-6);
   // Round trip through WriteObj, with normals.
-  const std::string out = testing::TempDir() + "quad_out.obj";
+  const std::string out = testing::TempDir() + std::to_string(getpid()) + "-quad_out.obj";
   ASSERT_TRUE(WriteObj(*mesh, out).ok());
   auto again = LoadMesh(out);
   ASSERT_TRUE(again) << again.message();

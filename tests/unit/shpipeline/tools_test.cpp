@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -21,24 +22,25 @@ namespace fs = std::filesystem;
 
 const std::string kBin = SHL_BINARY_DIR "/tools/";
 
+// One folder per process: several builds may run these tests at once.
+std::string Dir() {
+  const std::string d = testing::TempDir() + "shpipeline-" + std::to_string(getpid()) + "/";
+  fs::create_directories(d);
+  return d;
+}
+
 struct RunResult {
   int code;
   std::string err;
 };
 
 RunResult Exec(const std::string& args) {
-  const std::string errFile = testing::TempDir() + "stderr.txt";
+  const std::string errFile = Dir() + "stderr.txt";
   const int status = std::system((args + " >/dev/null 2>" + errFile).c_str());
   std::ifstream in(errFile);
   std::stringstream ss;
   ss << in.rdbuf();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-std::string Dir() {
-  const std::string d = testing::TempDir() + "shpipeline/";
-  fs::create_directories(d);
-  return d;
 }
 
 std::string Slurp(const std::string& path) {
