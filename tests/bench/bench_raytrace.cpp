@@ -27,6 +27,7 @@
 #include "raytrace/scene.h"
 #include "raytrace/surfacesample.h"
 #include "tools/shpipeline/bake.h"
+#include "tools/shpipeline/relight.h"
 #include "util/parallel.h"
 
 namespace shl {
@@ -157,6 +158,29 @@ void BakeVersusRaw(benchmark::State& state, bool disks) {
   state.counters["ratio cpu"] = r.bakeCpu / r.rawCpu;
   if (r.genWall > 0) state.counters["gen+cast/raw wall"] = r.genWall / r.rawWall;
 }
+
+// shrelight's arithmetic on 1M points (16 coefficients, a distant light and
+// an environment): the dot products only, without file I/O.
+void Relight1M(benchmark::State& state) {
+  ThreadLimit limit(2);
+  const size_t n = 1000000;
+  std::vector<float> c(n * 16);
+  for (size_t i = 0; i < c.size(); ++i) c[i] = float((i * 2654435761u) % 1000) * 1e-3f;
+  RelightBasis basis;
+  basis.bands = 4;
+  basis.hasDirectional = basis.hasEnvironment = true;
+  basis.directional.assign(16, 0.1f);
+  basis.environment.assign(16, Vec3(0.1f, 0.2f, 0.3f));
+  std::vector<float> un(n);
+  std::vector<Vec3> irr(n);
+  for (auto _ : state) {
+    Relight(basis, c.data(), n, un.data(), irr.data());
+    benchmark::DoNotOptimize(un.data());
+    benchmark::DoNotOptimize(irr.data());
+  }
+  state.counters["points/s"] = benchmark::Counter(double(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(Relight1M)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_CAPTURE(BakeVersusRaw, Mesh, false)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(BakeVersusRaw, Disks, true)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
