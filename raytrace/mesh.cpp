@@ -64,7 +64,7 @@ Status TriangleMesh::Validate(const std::string& name) const {
 
 Expected<TriangleMesh> LoadMesh(const std::string& path) {
   if (EndsWith(path, ".ply"))
-    return MakeError(path + ": PLY meshes are not supported (no PLY library in Debian 12); convert to OBJ");
+    return MakeError(path + ": PLY meshes are not supported yet; convert to OBJ");
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) return MakeError(path + ": cannot open: " + std::strerror(errno));
