@@ -22,6 +22,7 @@ build: deps configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
+	@scripts/install-deps --demo
 	scripts/demo $(BUILD)
 
 unit-test: build
