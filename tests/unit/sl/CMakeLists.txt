@@ -1,0 +1,1 @@
+shl_add_unit_test(sl SOURCES parser_test.cpp DEPS shl_sl)
