@@ -1,3 +1,3 @@
 shl_add_library(sl
-  SOURCES lexer.cpp parser.cpp
+  SOURCES lexer.cpp parser.cpp compiler.cpp slx.cpp vm.cpp builtins.cpp builtins_math.cpp
   PUBLIC_DEPS shl_util)

@@ -1,0 +1,929 @@
+// The grid VM. Every instruction runs over the whole grid under the current
+// run mask; uniform destinations are computed once. Varying control flow
+// keeps a stack of mask levels: if/else push one, loops push one and record
+// which points broke or continued, functions push one for `return`.
+#include "renderer/sl/vm.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "renderer/sl/builtins.h"
+#include "renderer/sl/vmstate.h"
+
+namespace shl::sl {
+
+const char* OpName(Op op) {
+  static const char* const kNames[] = {
+#define SHL_SL_NAME(name) #name,
+      SHL_SL_OPS(SHL_SL_NAME)
+#undef SHL_SL_NAME
+  };
+  return kNames[int(op)];
+}
+
+bool OpFromName(const std::string& s, Op& op) {
+  for (int i = 0; i <= int(Op::PluginCall); ++i)
+    if (s == OpName(Op(i))) {
+      op = Op(i);
+      return true;
+    }
+  return false;
+}
+
+namespace {
+
+using Mask = std::vector<uint8_t>;
+
+struct Level {
+  Mask m, elseM;
+  bool full = false;  // every grid point active (mask checks can be skipped)
+};
+
+struct LoopRec {
+  enum Kind { Loop, Illum, Gather } kind = Loop;
+  size_t level = 0;
+  Mask continued;
+  Mask entry;  // Illum/Gather: points that entered the loop (minus broken ones)
+  std::vector<LightSample> lights;
+  int index = -1, count = 0;
+  int32_t args = 0, argc = 0;
+};
+
+bool Any(const Mask& m) {
+  for (uint8_t b : m)
+    if (b) return true;
+  return false;
+}
+bool All(const Mask& m) {
+  for (uint8_t b : m)
+    if (!b) return false;
+  return true;
+}
+
+}  // namespace
+
+Shader::Shader(std::shared_ptr<const Program> program) : st_(std::make_unique<State>()) {
+  st_->prog = std::move(program);
+  for (const std::string& key : st_->prog->calls) st_->calls.push_back(FindBuiltin(key));
+  SetGrid(1);
+}
+Shader::~Shader() = default;
+Shader::Shader(Shader&&) noexcept = default;
+Shader& Shader::operator=(Shader&&) noexcept = default;
+
+const Program& Shader::program() const { return *st_->prog; }
+void Shader::SetHost(ShadingHost* host) { st_->host = host ? host : &st_->defaultHost; }
+const std::vector<uint8_t>& Shader::LitMask() const { return st_->lit; }
+
+void Shader::SetGrid(int n, int uSize, int vSize) {
+  State& s = *st_;
+  n = std::max(n, 1);
+  if (uSize * vSize != n) uSize = vSize = 0;
+  bool same = !s.regs.empty() && s.n == n;
+  s.uSize = uSize, s.vSize = vSize;
+  if (same) return;
+  std::vector<RegData> old = std::move(s.regs);
+  s.n = n;
+  s.regs.assign(s.prog->regs.size(), RegData{});
+  if (s.bound.size() != s.regs.size()) s.bound.assign(s.regs.size(), 0);
+  for (size_t r = 0; r < s.regs.size(); ++r) {
+    const Reg& info = s.prog->regs[r];
+    RegData& d = s.regs[r];
+    d.type = info.type;
+    d.comps = std::max(Components(info.type), 1);
+    d.varying = info.varying;
+    // Uniform parameters bound by the host survive a change of grid size.
+    if (s.bound[r] && !info.varying && r < old.size()) {
+      d = std::move(old[r]);
+      continue;
+    }
+    s.bound[r] = 0;
+    d.Resize(n, info.arrayLen < 0 ? -1 : info.arrayLen);
+    if (!info.init.empty() && d.type != BaseType::String) {
+      // Constant data is stored for one point; varying registers replicate it.
+      size_t per = size_t(d.comps), elems = size_t(std::max(d.len, 1));
+      for (size_t e = 0; e < elems; ++e)
+        for (int p = 0; p < d.Points(n); ++p)
+          for (size_t k = 0; k < per; ++k) {
+            size_t src = e * per + k;
+            if (src < info.init.size()) d.f[e * d.ElemStride(n) + size_t(p) * per + k] = info.init[src];
+          }
+    }
+    if (!info.sinit.empty() && d.type == BaseType::String)
+      for (size_t e = 0; e < d.s.size() && e < info.sinit.size(); ++e) d.s[e] = info.sinit[e];
+  }
+}
+
+Status Shader::SetParameter(const std::string& name, const float* values, int count) {
+  State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Param);
+  if (r < 0) return MakeError("shader '" + s.prog->name + "' has no parameter '" + name + "'");
+  const Reg& info = s.prog->regs[size_t(r)];
+  RegData& d = s.regs[size_t(r)];
+  if (info.type == BaseType::String)
+    return MakeError("parameter '" + name + "' is a string");
+  int comps = d.comps;
+  if (info.arrayLen >= 0) {
+    if (info.arrayLen > 0 && count != info.arrayLen)
+      return MakeError("parameter '" + name + "' is an array of " + std::to_string(info.arrayLen) +
+                       " values, got " + std::to_string(count));
+    if (d.varying) return MakeError("varying array parameters are not supported ('" + name + "')");
+    d.Resize(s.n, count);
+    std::copy(values, values + size_t(count) * comps, d.f.begin());
+  } else if (d.varying) {
+    if (count != s.n && count != 1)
+      return MakeError("varying parameter '" + name + "' needs " + std::to_string(s.n) +
+                       " values, got " + std::to_string(count));
+    for (int i = 0; i < s.n; ++i)
+      std::copy(values + size_t(count == 1 ? 0 : i) * comps,
+                values + size_t(count == 1 ? 0 : i) * comps + comps, d.f.begin() + size_t(i) * comps);
+  } else {
+    if (count != 1)
+      return MakeError("uniform parameter '" + name + "' takes one value, got " +
+                       std::to_string(count));
+    std::copy(values, values + comps, d.f.begin());
+  }
+  s.bound[size_t(r)] = 1;
+  return {};
+}
+
+Status Shader::SetParameter(const std::string& name, const std::string& value) {
+  State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Param);
+  if (r < 0) return MakeError("shader '" + s.prog->name + "' has no parameter '" + name + "'");
+  if (s.prog->regs[size_t(r)].type != BaseType::String)
+    return MakeError("parameter '" + name + "' is not a string");
+  s.regs[size_t(r)].s.assign(1, value);
+  s.bound[size_t(r)] = 1;
+  return {};
+}
+
+void Shader::ResetParameters() {
+  for (size_t r = 0; r < st_->bound.size(); ++r)
+    if (st_->prog->regs[r].kind == RegKind::Param) st_->bound[r] = 0;
+}
+
+Status Shader::SetGlobal(const std::string& name, const float* values, bool varying) {
+  State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Global);
+  if (r < 0) return {};  // the shader does not use it
+  RegData& d = s.regs[size_t(r)];
+  int comps = d.comps;
+  if (!d.varying) {
+    std::copy(values, values + comps, d.f.begin());
+    return {};
+  }
+  for (int i = 0; i < s.n; ++i)
+    std::copy(values + size_t(varying ? i : 0) * comps, values + size_t(varying ? i : 0) * comps + comps,
+              d.f.begin() + size_t(i) * comps);
+  return {};
+}
+
+const float* Shader::Value(const std::string& name, int* comps, bool* varying) const {
+  const State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Global);
+  if (r < 0) r = s.prog->FindReg(name, RegKind::Param);
+  if (r < 0 || s.regs[size_t(r)].type == BaseType::String) return nullptr;
+  if (comps) *comps = s.regs[size_t(r)].comps;
+  if (varying) *varying = s.regs[size_t(r)].varying;
+  return s.regs[size_t(r)].f.data();
+}
+
+namespace {
+
+// The interpreter proper.
+class Exec {
+ public:
+  explicit Exec(Shader::State& s) : s_(s), n_(s.n), prog_(*s.prog) {}
+
+  Status Run(const uint8_t* runMask) {
+    Level top;
+    top.m.assign(size_t(n_), 1);
+    if (runMask)
+      for (int i = 0; i < n_; ++i) top.m[size_t(i)] = runMask[i] ? 1 : 0;
+    top.full = All(top.m);
+    levels_.push_back(std::move(top));
+    s_.lit.assign(size_t(n_), 0);
+    const auto& code = prog_.code;
+    size_t pc = 0;
+    size_t steps = 0;
+    while (pc < code.size()) {
+      const Instr& in = code[pc];
+      if (++steps > kMaxSteps) return Fail(in, "shader ran too long (endless loop?)");
+      size_t next = pc + 1;
+      if (!Step(in, next)) return Fail(in, error_);
+      pc = next;
+    }
+    return {};
+  }
+
+ private:
+  static constexpr size_t kMaxSteps = 200'000'000;
+
+  Status Fail(const Instr& in, const std::string& what) {
+    SourceLocation loc{prog_.sourceFile, in.line, in.column};
+    return MakeError(loc, what);
+  }
+  bool Error(std::string msg) {
+    error_ = std::move(msg);
+    return false;
+  }
+  RegData& R(int32_t r) { return s_.regs[size_t(r)]; }
+  Level& Top() { return levels_.back(); }
+  const uint8_t* MaskPtr() { return Top().full ? nullptr : Top().m.data(); }
+  void PushLevel(Mask m) {
+    Level l;
+    l.full = All(m);
+    l.m = std::move(m);
+    levels_.push_back(std::move(l));
+  }
+  void PopLevel() {
+    if (levels_.size() > 1) levels_.pop_back();
+  }
+  // Clears the currently active points from levels [from, top].
+  void ClearActive(size_t from, Mask* extra, bool leave = true) {
+    Mask cur = Top().m;
+    for (size_t l = from; l < levels_.size(); ++l) {
+      Level& lv = levels_[l];
+      for (int i = 0; i < n_; ++i)
+        if (cur[size_t(i)]) {
+          lv.m[size_t(i)] = 0;
+          if (!lv.elseM.empty()) lv.elseM[size_t(i)] = 0;
+        }
+      lv.full = false;
+    }
+    for (LoopRec& rec : loops_)
+      if (leave && rec.level >= from && !rec.entry.empty())
+        for (int i = 0; i < n_; ++i)
+          if (cur[size_t(i)]) rec.entry[size_t(i)] = 0;
+    if (extra)
+      for (int i = 0; i < n_; ++i)
+        if (cur[size_t(i)]) (*extra)[size_t(i)] = 1;
+  }
+
+  // Element-wise kernels: f(dst, x, y) over comps floats of each point.
+  template <typename F>
+  void Map2(const Instr& in, int comps, F f) {
+    RegData& d = R(in.a);
+    const RegData& x = R(in.b);
+    const RegData& y = R(in.c);
+    float* D = d.f.data();
+    const float* X = x.f.data();
+    const float* Y = y.f.data();
+    if (!d.varying) {
+      f(D, X, Y);
+      return;
+    }
+    const size_t xs = x.varying ? size_t(x.comps) : 0, ys = y.varying ? size_t(y.comps) : 0;
+    const size_t ds = size_t(comps);
+    const uint8_t* m = MaskPtr();
+    if (!m) {
+      for (int i = 0; i < n_; ++i) f(D + i * ds, X + i * xs, Y + i * ys);
+    } else {
+      for (int i = 0; i < n_; ++i)
+        if (m[i]) f(D + i * ds, X + i * xs, Y + i * ys);
+    }
+  }
+  template <typename F>
+  void Map1(const Instr& in, int comps, F f) {
+    RegData& d = R(in.a);
+    const RegData& x = R(in.b);
+    float* D = d.f.data();
+    const float* X = x.f.data();
+    if (!d.varying) {
+      f(D, X);
+      return;
+    }
+    const size_t xs = x.varying ? size_t(x.comps) : 0, ds = size_t(comps);
+    const uint8_t* m = MaskPtr();
+    for (int i = 0; i < n_; ++i)
+      if (!m || m[i]) f(D + i * ds, X + i * xs);
+  }
+
+  bool Move(const Instr& in) {
+    RegData& d = R(in.a);
+    const RegData& x = R(in.b);
+    if (d.type == BaseType::String) {
+      if (x.len != d.len && d.len >= 0) {
+        if (x.len < 0 || prog_.regs[size_t(in.a)].arrayLen > 0)
+          return Error("array length mismatch in assignment");
+      }
+      d.s = x.s;
+      d.len = x.len;
+      return true;
+    }
+    if (d.len != x.len) {
+      if (prog_.regs[size_t(in.a)].arrayLen != 0 || x.len < 0)
+        return Error("cannot assign an array of " + std::to_string(std::max(x.len, 0)) +
+                     " values to an array of " + std::to_string(std::max(d.len, 0)));
+      d.Resize(n_, x.len);  // a run-time sized array takes the source's length
+    }
+    const int comps = d.comps;
+    const int elems = std::max(d.len, 1);
+    const uint8_t* m = MaskPtr();
+    for (int e = 0; e < elems; ++e) {
+      float* D = d.f.data() + size_t(e) * d.ElemStride(n_);
+      const float* X = x.f.data() + size_t(e) * x.ElemStride(n_);
+      if (!d.varying) {
+        std::copy(X, X + comps, D);
+        continue;
+      }
+      const size_t xs = x.varying ? size_t(comps) : 0;
+      if (!m && x.varying) {
+        std::copy(X, X + size_t(n_) * comps, D);
+        continue;
+      }
+      for (int i = 0; i < n_; ++i)
+        if (!m || m[i])
+          for (int k = 0; k < comps; ++k) D[size_t(i) * comps + k] = X[i * xs + k];
+    }
+    return true;
+  }
+
+  // Index value of point i (uniform or varying register).
+  int IndexAt(const RegData& idx, int i) const {
+    float v = idx.f[idx.varying ? size_t(i) : 0];
+    return std::isfinite(v) ? int(std::floor(v + 1e-4f)) : -1;
+  }
+
+  bool ArrayGet(const Instr& in) {
+    RegData& d = R(in.a);
+    const RegData& arr = R(in.b);
+    const RegData& idx = R(in.c);
+    const int comps = d.comps;
+    const uint8_t* m = d.varying ? MaskPtr() : nullptr;
+    int count = d.varying ? n_ : 1;
+    for (int i = 0; i < count; ++i) {
+      if (m && !m[i]) continue;
+      int e = IndexAt(idx, i);
+      if (e < 0 || e >= arr.len)
+        return Error("array index " + std::to_string(e) + " out of range [0, " +
+                     std::to_string(std::max(arr.len, 0)) + ")");
+      if (d.type == BaseType::String) {
+        d.s[0] = arr.s[size_t(e)];
+        continue;
+      }
+      const float* src = arr.f.data() + size_t(e) * arr.ElemStride(n_) +
+                         (arr.varying ? size_t(i) * comps : 0);
+      std::copy(src, src + comps, d.f.data() + size_t(i) * comps);
+    }
+    return true;
+  }
+
+  bool ArraySet(const Instr& in) {
+    RegData& arr = R(in.a);
+    const RegData& idx = R(in.b);
+    const RegData& v = R(in.c);
+    const int comps = arr.comps;
+    const uint8_t* m = MaskPtr();
+    int count = arr.varying ? n_ : 1;
+    for (int i = 0; i < count; ++i) {
+      if (arr.varying && m && !m[i]) continue;
+      int e = IndexAt(idx, i);
+      if (e < 0 || e >= arr.len)
+        return Error("array index " + std::to_string(e) + " out of range [0, " +
+                     std::to_string(std::max(arr.len, 0)) + ")");
+      if (arr.type == BaseType::String) {
+        arr.s[size_t(e)] = v.s[0];
+        continue;
+      }
+      const float* src = v.f.data() + (v.varying ? size_t(i) * comps : 0);
+      std::copy(src, src + comps,
+                arr.f.data() + size_t(e) * arr.ElemStride(n_) + (arr.varying ? size_t(i) * comps : 0));
+    }
+    return true;
+  }
+
+  bool CompGet(const Instr& in, bool set) {
+    // get: a = b[c]; set: a[b] = c
+    RegData& t = set ? R(in.a) : R(in.b);
+    const RegData& idx = set ? R(in.b) : R(in.c);
+    RegData& f = set ? R(in.c) : R(in.a);
+    const uint8_t* m = MaskPtr();
+    int count = (set ? t.varying : f.varying) ? n_ : 1;
+    for (int i = 0; i < count; ++i) {
+      if (count > 1 && m && !m[i]) continue;
+      int k = IndexAt(idx, i);
+      if (k < 0 || k > 2) return Error("component index " + std::to_string(k) + " out of range [0, 3)");
+      float* tp = t.f.data() + (t.varying ? size_t(i) * 3 : 0) + k;
+      float* fp = f.f.data() + (f.varying ? size_t(i) : 0);
+      if (set) *tp = *fp;
+      else *fp = *tp;
+    }
+    return true;
+  }
+
+  bool Call(const Instr& in) {
+    const Builtin* b = s_.calls[size_t(in.b)];
+    if (!b) return Error("unknown built-in '" + prog_.calls[size_t(in.b)] + "'");
+    args_.clear();
+    bool anyVarying = false;
+    for (int k = 0; k < in.d; ++k) {
+      int32_t r = prog_.args[size_t(in.c + k)];
+      ArgRef a;
+      if (r >= 0) {
+        RegData& d = R(r);
+        a.type = d.type;
+        a.varying = d.varying;
+        a.len = d.len;
+        a.elemStride = d.ElemStride(n_);
+        if (d.type == BaseType::String) a.s = d.s.data();
+        else a.f = d.f.data(), a.stride = d.varying ? d.comps : 0;
+        if (k > 0) anyVarying = anyVarying || d.varying;
+      }
+      args_.push_back(a);
+    }
+    if (args_[0].f == nullptr && args_[0].s == nullptr) {
+      args_[0].varying = anyVarying;  // void function: run per point if any input varies
+      args_[0].type = BaseType::Void;
+    }
+    CallContext c;
+    c.n = n_;
+    c.mask = MaskPtr();
+    c.uSize = s_.uSize, c.vSize = s_.vSize;
+    c.state = &s_;
+    c.host = s_.host;
+    b->fn(c, args_.data(), int(args_.size()));
+    if (!c.error.empty()) return Error(b->name + ": " + c.error);
+    return true;
+  }
+
+  bool Cone(const Vec3& L, const RegData* axis, const RegData* angle, int i) {
+    if (!axis) return true;
+    const float* a = axis->f.data() + (axis->varying ? size_t(i) * 3 : 0);
+    Vec3 A(a[0], a[1], a[2]);
+    float ang = angle ? angle->f[angle->varying ? size_t(i) : 0] : float(kPi);
+    float ll = glm::length(L), al = glm::length(A);
+    if (ll <= 0 || al <= 0) return true;
+    return glm::dot(L, A) / (ll * al) >= std::cos(std::min(ang, float(kPi))) - 1e-6f;
+  }
+  const RegData* OptReg(int32_t r) { return r >= 0 ? &R(r) : nullptr; }
+
+  bool IllumNext(const Instr& in, size_t& next) {
+    LoopRec& rec = loops_.back();
+    RegData* L = s_.Global("L");
+    RegData* Cl = s_.Global("Cl");
+    RegData* Ol = s_.Global("Ol");
+    const RegData* axis = OptReg(prog_.args[size_t(rec.args + 2)]);
+    const RegData* angle = OptReg(prog_.args[size_t(rec.args + 3)]);
+    const std::string* cat = prog_.args[size_t(rec.args)] >= 0
+                                 ? &R(prog_.args[size_t(rec.args)]).s[0] : nullptr;
+    for (;;) {
+      if (++rec.index >= int(rec.lights.size())) {
+        next = size_t(in.a);
+        return true;
+      }
+      const LightSample& ls = rec.lights[size_t(rec.index)];
+      if (ls.L.empty()) continue;  // ambient lights do not take part
+      if (cat && !cat->empty() && !CategoryMatches(*cat, ls.category)) continue;
+      Mask m(size_t(n_), 0);
+      bool any = false;
+      for (int i = 0; i < n_; ++i) {
+        if (!rec.entry[size_t(i)] || (!ls.valid.empty() && !ls.valid[size_t(i)])) continue;
+        Vec3 l(ls.L[size_t(i) * 3], ls.L[size_t(i) * 3 + 1], ls.L[size_t(i) * 3 + 2]);
+        if (!Cone(l, axis, angle, i)) continue;
+        m[size_t(i)] = 1;
+        any = true;
+        for (int k = 0; k < 3; ++k) {
+          if (L) L->f[(L->varying ? size_t(i) * 3 : 0) + k] = ls.L[size_t(i) * 3 + k];
+          if (Cl) Cl->f[(Cl->varying ? size_t(i) * 3 : 0) + k] = ls.Cl[size_t(i) * 3 + k];
+          if (Ol && !ls.Ol.empty()) Ol->f[(Ol->varying ? size_t(i) * 3 : 0) + k] = ls.Ol[size_t(i) * 3 + k];
+        }
+      }
+      if (!any) continue;
+      Level& lv = Top();
+      lv.m = std::move(m);
+      lv.full = All(lv.m);
+      return true;
+    }
+  }
+  static bool CategoryMatches(const std::string& want, const std::string& have) {
+    // "name" matches lights whose comma-separated __category lists it;
+    // "-name" matches lights that do not.
+    bool negate = !want.empty() && want[0] == '-';
+    std::string w = negate ? want.substr(1) : want;
+    bool found = false;
+    size_t p = 0;
+    while (p <= have.size()) {
+      size_t q = have.find(',', p);
+      if (q == std::string::npos) q = have.size();
+      if (have.substr(p, q - p) == w) found = true;
+      p = q + 1;
+    }
+    return negate ? !found : found;
+  }
+
+  bool LightStatement(const Instr& in, size_t& next, bool solar) {
+    // illuminate(from [, axis, angle]) / solar([axis, angle]) in a light shader.
+    RegData* L = s_.Global("L");
+    const RegData* Ps = s_.Global("Ps");
+    const RegData* N = s_.Global("N");
+    int32_t base = in.a;
+    const RegData* from = solar ? nullptr : OptReg(prog_.args[size_t(base)]);
+    const RegData* axis = OptReg(prog_.args[size_t(base + 1)]);
+    const RegData* angle = OptReg(prog_.args[size_t(base + 2)]);
+    Mask m = Top().m;
+    for (int i = 0; i < n_; ++i) {
+      if (!m[size_t(i)]) continue;
+      Vec3 l(0);
+      if (solar) {
+        if (axis) {
+          const float* a = axis->f.data() + (axis->varying ? size_t(i) * 3 : 0);
+          l = Vec3(a[0], a[1], a[2]);
+        } else if (N) {
+          const float* a = N->f.data() + (N->varying ? size_t(i) * 3 : 0);
+          l = -Vec3(a[0], a[1], a[2]);
+        }
+      } else {
+        const float* p = Ps ? Ps->f.data() + (Ps->varying ? size_t(i) * 3 : 0) : nullptr;
+        const float* f = from->f.data() + (from->varying ? size_t(i) * 3 : 0);
+        if (p) l = Vec3(p[0] - f[0], p[1] - f[1], p[2] - f[2]);
+        if (!Cone(l, axis, angle, i)) {
+          m[size_t(i)] = 0;
+          continue;
+        }
+      }
+      if (L) for (int k = 0; k < 3; ++k) L->f[(L->varying ? size_t(i) * 3 : 0) + k] = l[k];
+      s_.lit[size_t(i)] = 1;
+    }
+    bool any = Any(m);
+    PushLevel(std::move(m));
+    if (!any) next = size_t(in.b);
+    return true;
+  }
+
+  bool GatherNext(const Instr& in, size_t& next) {
+    LoopRec& rec = loops_.back();
+    if (++rec.index >= rec.count) {
+      next = size_t(in.a);
+      return true;
+    }
+    Level& lv = Top();
+    lv.m = rec.entry;
+    lv.full = All(lv.m);
+    if (!Any(lv.m)) {
+      next = size_t(in.a);
+      return true;
+    }
+    GatherQuery q;
+    const auto& A = prog_.args;
+    q.category = R(A[size_t(rec.args)]).s[0];
+    q.n = n_;
+    const RegData& P = R(A[size_t(rec.args + 1)]);
+    const RegData& D = R(A[size_t(rec.args + 2)]);
+    q.P = P.f.data(), q.pStride = P.varying ? 3 : 0;
+    q.dir = D.f.data(), q.dirStride = D.varying ? 3 : 0;
+    q.angle = R(A[size_t(rec.args + 3)]).f[0];
+    q.samples = rec.count;
+    q.sample = rec.index;
+    q.mask = lv.m.data();
+    for (int k = 5; k + 1 < rec.argc; k += 2) {
+      RegData& v = R(A[size_t(rec.args + k + 1)]);
+      NamedArg o;
+      o.name = R(A[size_t(rec.args + k)]).s[0];
+      o.type = v.type;
+      o.varying = v.varying;
+      o.comps = v.comps;
+      if (v.type == BaseType::String) o.s = v.s.data();
+      else o.f = v.f.data(), o.out = v.f.data();
+      o.isOutput = o.name.find(':') != std::string::npos;
+      q.options.push_back(o);
+    }
+    RegData& hit = R(in.b);
+    std::vector<uint8_t> h(size_t(n_), 0);
+    Status s = s_.host->Gather(q, h.data());
+    if (!s.ok()) return Error(s.message());
+    for (int i = 0; i < n_; ++i) hit.f[size_t(i)] = h[size_t(i)] ? 1.f : 0.f;
+    return true;
+  }
+
+  bool Step(const Instr& in, size_t& next) {
+    switch (in.op) {
+      case Op::Nop: return true;
+      case Op::Move: return Move(in);
+      case Op::FloatToTriple:
+        Map1(in, 3, [](float* d, const float* x) { d[0] = d[1] = d[2] = x[0]; });
+        return true;
+      case Op::FloatToMatrix:
+        Map1(in, 16, [](float* d, const float* x) {
+          for (int k = 0; k < 16; ++k) d[k] = k % 5 == 0 ? x[0] : 0.f;
+        });
+        return true;
+#define SHL_F2(OP, EXPR) \
+  case Op::OP: Map2(in, 1, [](float* d, const float* x, const float* y) { d[0] = (EXPR); }); return true;
+      SHL_F2(AddF, x[0] + y[0])
+      SHL_F2(SubF, x[0] - y[0])
+      SHL_F2(MulF, x[0] * y[0])
+      SHL_F2(DivF, y[0] != 0 ? x[0] / y[0] : 0.f)
+      SHL_F2(LtF, x[0] < y[0] ? 1.f : 0.f)
+      SHL_F2(LeF, x[0] <= y[0] ? 1.f : 0.f)
+      SHL_F2(GtF, x[0] > y[0] ? 1.f : 0.f)
+      SHL_F2(GeF, x[0] >= y[0] ? 1.f : 0.f)
+      SHL_F2(EqF, x[0] == y[0] ? 1.f : 0.f)
+      SHL_F2(NeF, x[0] != y[0] ? 1.f : 0.f)
+      SHL_F2(And, x[0] != 0 && y[0] != 0 ? 1.f : 0.f)
+      SHL_F2(Or, x[0] != 0 || y[0] != 0 ? 1.f : 0.f)
+      SHL_F2(EqT, x[0] == y[0] && x[1] == y[1] && x[2] == y[2] ? 1.f : 0.f)
+      SHL_F2(NeT, x[0] != y[0] || x[1] != y[1] || x[2] != y[2] ? 1.f : 0.f)
+      SHL_F2(Dot, x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
+#undef SHL_F2
+#define SHL_T2(OP, E0, E1, E2)                                                  \
+  case Op::OP:                                                                  \
+    Map2(in, 3, [](float* d, const float* x, const float* y) {                  \
+      float r0 = (E0), r1 = (E1), r2 = (E2); d[0] = r0, d[1] = r1, d[2] = r2;   \
+    });                                                                         \
+    return true;
+      SHL_T2(AddT, x[0] + y[0], x[1] + y[1], x[2] + y[2])
+      SHL_T2(SubT, x[0] - y[0], x[1] - y[1], x[2] - y[2])
+      SHL_T2(MulT, x[0] * y[0], x[1] * y[1], x[2] * y[2])
+      SHL_T2(DivT, y[0] != 0 ? x[0] / y[0] : 0.f, y[1] != 0 ? x[1] / y[1] : 0.f,
+             y[2] != 0 ? x[2] / y[2] : 0.f)
+      SHL_T2(MulFT, x[0] * y[0], x[0] * y[1], x[0] * y[2])
+      SHL_T2(DivTF, y[0] != 0 ? x[0] / y[0] : 0.f, y[0] != 0 ? x[1] / y[0] : 0.f,
+             y[0] != 0 ? x[2] / y[0] : 0.f)
+      SHL_T2(Cross, x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+#undef SHL_T2
+      case Op::NegF: Map1(in, 1, [](float* d, const float* x) { d[0] = -x[0]; }); return true;
+      case Op::Not: Map1(in, 1, [](float* d, const float* x) { d[0] = x[0] == 0 ? 1.f : 0.f; }); return true;
+      case Op::NegT:
+        Map1(in, 3, [](float* d, const float* x) { d[0] = -x[0], d[1] = -x[1], d[2] = -x[2]; });
+        return true;
+      case Op::NegM:
+        Map1(in, 16, [](float* d, const float* x) { for (int k = 0; k < 16; ++k) d[k] = -x[k]; });
+        return true;
+      case Op::AddM:
+        Map2(in, 16, [](float* d, const float* x, const float* y) { for (int k = 0; k < 16; ++k) d[k] = x[k] + y[k]; });
+        return true;
+      case Op::SubM:
+        Map2(in, 16, [](float* d, const float* x, const float* y) { for (int k = 0; k < 16; ++k) d[k] = x[k] - y[k]; });
+        return true;
+      case Op::MulFM:
+        Map2(in, 16, [](float* d, const float* x, const float* y) { for (int k = 0; k < 16; ++k) d[k] = x[0] * y[k]; });
+        return true;
+      case Op::MulM:
+      case Op::DivM: {
+        bool div = in.op == Op::DivM;
+        bool singular = false;
+        Map2(in, 16, [&](float* d, const float* x, const float* y) {
+          Matrix16 a, b, r;
+          std::copy(x, x + 16, a.m);
+          std::copy(y, y + 16, b.m);
+          if (div && !MatInverse(b, b)) singular = true;
+          r = MatMul(a, b);
+          std::copy(r.m, r.m + 16, d);
+        });
+        if (singular) return Error("division by a singular matrix");
+        return true;
+      }
+      case Op::EqM:
+      case Op::NeM: {
+        bool eq = in.op == Op::EqM;
+        Map2(in, 1, [eq](float* d, const float* x, const float* y) {
+          d[0] = std::equal(x, x + 16, y) == eq ? 1.f : 0.f;
+        });
+        return true;
+      }
+      case Op::EqS:
+      case Op::NeS: {
+        bool same = R(in.b).s == R(in.c).s;
+        R(in.a).f[0] = same == (in.op == Op::EqS) ? 1.f : 0.f;
+        if (R(in.a).varying) std::fill(R(in.a).f.begin(), R(in.a).f.end(), R(in.a).f[0]);
+        return true;
+      }
+      case Op::Select: {
+        // a = b ? c : d
+        RegData& d = R(in.a);
+        const RegData& c = R(in.b);
+        const RegData& x = R(in.c);
+        const RegData& y = R(in.d);
+        if (d.type == BaseType::String) {
+          d.s = c.f[0] != 0 ? x.s : y.s;
+          return true;
+        }
+        const int comps = d.comps;
+        const uint8_t* m = d.varying ? MaskPtr() : nullptr;
+        int count = d.varying ? n_ : 1;
+        for (int i = 0; i < count; ++i) {
+          if (m && !m[i]) continue;
+          bool t = c.f[c.varying ? size_t(i) : 0] != 0;
+          const RegData& src = t ? x : y;
+          const float* p = src.f.data() + (src.varying ? size_t(i) * comps : 0);
+          std::copy(p, p + comps, d.f.data() + size_t(i) * comps);
+        }
+        return true;
+      }
+      case Op::CompGet: return CompGet(in, false);
+      case Op::CompSet: return CompGet(in, true);
+      case Op::ArrayGet: return ArrayGet(in);
+      case Op::ArraySet: return ArraySet(in);
+      case Op::ArrayAlloc: {
+        float len = R(in.b).f[0];
+        if (!(len >= 0) || len > float(1 << 22))
+          return Error("array length " + std::to_string(len) + " is negative or too large");
+        size_t bytes = size_t(len) * R(in.a).ElemStride(n_) * sizeof(float);
+        if (bytes > (size_t(1) << 31)) return Error("array of " + std::to_string(int(len)) +
+                                                    " elements is too large for this grid");
+        R(in.a).Resize(n_, int(len));
+        return true;
+      }
+      case Op::Jmp: next = size_t(in.a); return true;
+      case Op::IfBegin: {
+        const RegData& c = R(in.b);
+        Mask t(static_cast<size_t>(n_)), e(static_cast<size_t>(n_));
+        const Mask& cur = Top().m;
+        for (int i = 0; i < n_; ++i) {
+          bool v = c.f[c.varying ? size_t(i) : 0] != 0;
+          t[size_t(i)] = cur[size_t(i)] && v;
+          e[size_t(i)] = cur[size_t(i)] && !v;
+        }
+        bool any = Any(t);
+        PushLevel(std::move(t));
+        Top().elseM = std::move(e);
+        if (!any) next = size_t(in.a);
+        return true;
+      }
+      case Op::Else: {
+        Level& l = Top();
+        if (l.elseM.size() != size_t(n_)) return Error("bad if/else nesting");
+        l.m = std::move(l.elseM);
+        l.elseM.clear();
+        l.full = All(l.m);
+        if (!Any(l.m)) next = size_t(in.a);
+        return true;
+      }
+      case Op::IfEnd: PopLevel(); return true;
+      case Op::LoopBegin: {
+        PushLevel(Top().m);
+        LoopRec rec;
+        rec.level = levels_.size() - 1;
+        rec.continued.assign(size_t(n_), 0);
+        loops_.push_back(std::move(rec));
+        return true;
+      }
+      case Op::LoopTest: {
+        const RegData& c = R(in.b);
+        Level& l = Top();
+        bool any = false;
+        for (int i = 0; i < n_; ++i) {
+          if (!l.m[size_t(i)]) continue;
+          if (c.f[c.varying ? size_t(i) : 0] == 0) l.m[size_t(i)] = 0;
+          else any = true;
+        }
+        l.full = l.full && any && All(l.m);
+        if (!any) next = size_t(in.a);
+        return true;
+      }
+      case Op::LoopNext: {
+        if (loops_.empty() || loops_.back().kind != LoopRec::Loop) return Error("bad loop nesting");
+        LoopRec& rec = loops_.back();
+        Level& l = levels_[rec.level];
+        for (int i = 0; i < n_; ++i)
+          if (rec.continued[size_t(i)]) l.m[size_t(i)] = 1, rec.continued[size_t(i)] = 0;
+        l.full = All(l.m);
+        return true;
+      }
+      case Op::LoopEnd:
+      case Op::IllumEnd:
+      case Op::GatherEnd:
+        if (!loops_.empty()) loops_.pop_back();
+        PopLevel();
+        return true;
+      case Op::Break:
+      case Op::Continue: {
+        if (int(loops_.size()) < in.a || in.a < 1) return Error("break/continue outside a loop");
+        LoopRec& rec = loops_[loops_.size() - size_t(in.a)];
+        if (in.op == Op::Continue && rec.kind != LoopRec::Loop) {
+          ClearActive(rec.level, nullptr, false);  // the next light/sample starts from entry
+          return true;
+        }
+        if (in.op == Op::Break) {
+          ClearActive(rec.level, nullptr);
+        } else {
+          ClearActive(rec.level, &rec.continued);
+        }
+        return true;
+      }
+      case Op::FuncBegin:
+        PushLevel(Top().m);
+        funcs_.push_back(levels_.size() - 1);
+        return true;
+      case Op::Return:
+        if (funcs_.empty()) {
+          ClearActive(0, nullptr);  // return from the shader body
+        } else {
+          ClearActive(funcs_.back(), nullptr);
+        }
+        return true;
+      case Op::FuncEnd:
+        if (!funcs_.empty()) funcs_.pop_back();
+        PopLevel();
+        return true;
+      case Op::IllumBegin: {
+        LoopRec rec;
+        rec.kind = LoopRec::Illum;
+        rec.args = in.a;
+        rec.entry = Top().m;
+        const RegData& P = R(prog_.args[size_t(in.a + 1)]);
+        IlluminanceQuery q;
+        if (prog_.args[size_t(in.a)] >= 0) q.category = R(prog_.args[size_t(in.a)]).s[0];
+        q.n = n_;
+        q.P = P.f.data();
+        q.pointStride = P.varying ? 3 : 0;
+        q.mask = rec.entry.data();
+        Status s = s_.host->Illuminance(q, rec.lights);
+        if (!s.ok()) return Error(s.message());
+        PushLevel(Top().m);
+        rec.level = levels_.size() - 1;
+        loops_.push_back(std::move(rec));
+        return true;
+      }
+      case Op::IllumNext:
+        if (loops_.empty() || loops_.back().kind != LoopRec::Illum) return Error("bad loop nesting");
+        return IllumNext(in, next);
+      case Op::Illuminate: return LightStatement(in, next, false);
+      case Op::Solar: return LightStatement(in, next, true);
+      case Op::GatherBegin: {
+        LoopRec rec;
+        rec.kind = LoopRec::Gather;
+        rec.args = in.a;
+        rec.argc = in.b;
+        rec.entry = Top().m;
+        float samples = R(prog_.args[size_t(in.a + 4)]).f[0];
+        rec.count = std::isfinite(samples) ? int(std::clamp(samples, 0.f, 1e6f)) : 0;
+        PushLevel(Top().m);
+        rec.level = levels_.size() - 1;
+        loops_.push_back(std::move(rec));
+        return true;
+      }
+      case Op::GatherNext:
+        if (loops_.empty() || loops_.back().kind != LoopRec::Gather) return Error("bad loop nesting");
+        return GatherNext(in, next);
+      case Op::ParamInit:
+        if (s_.bound[size_t(in.a)]) next = size_t(in.b);
+        return true;
+      case Op::Call: return Call(in);
+      case Op::PluginCall:
+        return Error("no plugin host: cannot call shadeop '" + prog_.calls[size_t(in.b)] + "'");
+    }
+    return Error("bad instruction");
+  }
+
+  Shader::State& s_;
+  const int n_;
+  const Program& prog_;
+  std::vector<Level> levels_;
+  std::vector<LoopRec> loops_;
+  std::vector<size_t> funcs_;
+  std::vector<ArgRef> args_;
+  std::string error_;
+};
+
+}  // namespace
+
+Status Shader::Run(const uint8_t* runMask) {
+  Exec e(*st_);
+  return e.Run(runMask);
+}
+
+Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out) {
+  out.clear();
+  for (Shader* light : lights_) {
+    const Program& p = light->program();
+    bool ambient = true;
+    for (const Instr& in : p.code)
+      if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
+    if (light->program().regs.empty()) continue;
+    light->SetGrid(q.n);
+    // Ps is the surface point being lit.
+    std::vector<float> ps(size_t(q.n) * 3);
+    for (int i = 0; i < q.n; ++i)
+      for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
+    Status s = light->SetGlobal("Ps", ps.data(), true);
+    if (!s.ok()) return s;
+    s = light->SetGlobal("P", ps.data(), true);
+    if (!s.ok()) return s;
+    s = light->Run(q.mask);
+    if (!s.ok()) return s;
+    LightSample ls;
+    auto fetch = [&](const char* name, std::vector<float>& dst) {
+      int comps = 0;
+      bool varying = false;
+      const float* v = light->Value(name, &comps, &varying);
+      dst.assign(size_t(q.n) * 3, 0.f);
+      if (!v) return;
+      for (int i = 0; i < q.n; ++i)
+        for (int k = 0; k < 3; ++k) dst[size_t(i) * 3 + k] = v[(varying ? size_t(i) * 3 : 0) + k];
+    };
+    fetch("Cl", ls.Cl);
+    fetch("Ol", ls.Ol);
+    if (!ambient) {
+      fetch("L", ls.L);
+      for (float& x : ls.L) x = -x;  // the light's L points at the surface
+      ls.valid = light->LitMask();
+    }
+    out.push_back(std::move(ls));
+  }
+  return {};
+}
+
+}  // namespace shl::sl

@@ -1,0 +1,151 @@
+// The grid VM: runs a compiled shader on a grid of n shading points, one
+// instruction at a time over the whole grid. Uniform registers hold one value,
+// varying ones n; varying control flow runs under a stack of run masks.
+//
+//   auto prog = sl::LoadSlx("plastic.slx");            // or sl::Compile...
+//   sl::Shader sh(std::make_shared<sl::Program>(*prog));
+//   sh.SetGrid(n, uSize, vSize);                        // n = uSize * vSize
+//   sh.SetGlobal("P", pts, /*varying=*/true); ...       // n*3 floats
+//   sh.SetParameter("Kd", &kd, 1);
+//   sh.SetHost(&myRenderer);                            // lights, rays, spaces
+//   Status s = sh.Run(runMask);                         // nullptr: all points
+//   const float* ci = sh.Value("Ci");                   // n*3 floats
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/sl/program.h"
+#include "util/error.h"
+
+namespace shl::sl {
+
+// Row-major 4x4 matrix with RenderMan's row-vector convention: p' = p * M.
+struct Matrix16 {
+  float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+};
+
+// One light's contribution to an illuminance loop, for every grid point:
+// L points from the surface towards the light; valid says whether the light
+// reaches the point at all (inside its illuminate cone).
+struct LightSample {
+  std::vector<float> L, Cl, Ol;  // n*3 each
+  std::vector<uint8_t> valid;    // n
+  std::string category;          // the light's __category (for filtering)
+};
+
+struct IlluminanceQuery {
+  std::string category;  // "" when not given
+  int n = 0;
+  const float* P = nullptr;     // n*3 (stride 0 if uniform: then pointStride == 0)
+  int pointStride = 3;
+  const uint8_t* mask = nullptr;  // active points
+};
+
+// Optional parameter of gather/occlusion/bake3d/texture3d/...: a name and a value.
+struct NamedArg {
+  std::string name;
+  BaseType type = BaseType::Float;
+  bool varying = false;
+  const float* f = nullptr;  // values (stride Components(type) when varying, else 0)
+  const std::string* s = nullptr;
+  float* out = nullptr;      // for outputs (gather "ray:direction", texture3d channels)
+  int comps = 1;
+  bool isOutput = false;
+};
+
+struct GatherQuery {
+  std::string category;
+  int n = 0;
+  const float* P = nullptr;
+  const float* dir = nullptr;
+  int pStride = 3, dirStride = 3;
+  float angle = 0;
+  int samples = 1, sample = 0;  // which of `samples` rays this call traces
+  const uint8_t* mask = nullptr;
+  std::vector<NamedArg> options;  // inputs ("bias", "maxdist", ...) and outputs
+};
+
+// What the renderer implements for the VM. Every default says "not available".
+class ShadingHost {
+ public:
+  virtual ~ShadingHost() = default;
+  // Matrix taking points in `space` to "current" (camera) space.
+  virtual bool SpaceToCurrent(const std::string& space, Matrix16& m) {
+    if (space == "current" || space == "camera") {
+      m = Matrix16{};
+      return true;
+    }
+    return false;
+  }
+  virtual Status Illuminance(const IlluminanceQuery& q, std::vector<LightSample>& lights) {
+    lights.clear();
+    return {};
+  }
+  // Traces sample q.sample of q.samples for every active point; sets hit[i].
+  virtual Status Gather(const GatherQuery& q, uint8_t* hit) {
+    return MakeError("gather: ray tracing not available in this renderer");
+  }
+  // Generic entry for occlusion, trace, transmission, bake3d, texture3d,
+  // texture, environment, shadow: `args` are the call's positional values,
+  // `options` its named ones; outputs go to out (n*comps) and option outs.
+  virtual Status Service(const std::string& function, int n, const uint8_t* mask,
+                         const std::vector<NamedArg>& args, std::vector<NamedArg>& options,
+                         float* out) {
+    return MakeError(function + ": not available in this renderer");
+  }
+};
+
+class Shader {
+ public:
+  explicit Shader(std::shared_ptr<const Program> program);
+  ~Shader();
+  Shader(Shader&&) noexcept;
+  Shader& operator=(Shader&&) noexcept;
+
+  const Program& program() const;
+
+  // Grid size and topology (uSize*vSize == n, or 0,0 when the points are not
+  // a grid: then Du/Dv/area/calculatenormal return 0).
+  void SetGrid(int n, int uSize = 0, int vSize = 0);
+  void SetHost(ShadingHost* host);
+
+  // Binds a parameter by name: count values of Components(type) floats
+  // (count == n for a varying parameter, array length for arrays).
+  Status SetParameter(const std::string& name, const float* values, int count);
+  Status SetParameter(const std::string& name, const std::string& value);
+  // Binds a global (P, N, Ng, I, E, s, t, u, v, du, dv, dPdu, dPdv, Cs, Os, L,
+  // Cl, Ol, Ci, Oi, Ps, ...): n values, or one when varying is false.
+  Status SetGlobal(const std::string& name, const float* values, bool varying = true);
+  // Clears bound parameters (globals stay).
+  void ResetParameters();
+
+  // Runs the shader on the grid. runMask (n bytes) selects points; null = all.
+  Status Run(const uint8_t* runMask = nullptr);
+
+  // After Run: a global, parameter or output parameter by name (nullptr if
+  // unknown). comps/varying describe the layout (n*comps floats if varying).
+  const float* Value(const std::string& name, int* comps = nullptr,
+                     bool* varying = nullptr) const;
+  // For light shaders: the points an illuminate/solar statement reached.
+  const std::vector<uint8_t>& LitMask() const;
+
+  struct State;
+
+ private:
+  std::unique_ptr<State> st_;
+};
+
+// A ShadingHost helper for tests and simple renderers: runs the given light
+// shaders (with Ps = the surface points) to answer illuminance queries.
+class LightList {
+ public:
+  void Add(Shader* light) { lights_.push_back(light); }
+  Status Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out);
+
+ private:
+  std::vector<Shader*> lights_;
+};
+
+}  // namespace shl::sl

@@ -1,0 +1,53 @@
+// Internal: the VM's run-time state, shared by vm.cpp and builtins.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "renderer/sl/builtins.h"
+#include "renderer/sl/vm.h"
+
+namespace shl::sl {
+
+struct RegData {
+  BaseType type = BaseType::Float;
+  int comps = 1;
+  bool varying = false;
+  int len = -1;                    // current array length (-1: not an array)
+  std::vector<float> f;            // element-major: (elem * points + point) * comps
+  std::vector<std::string> s;      // strings: one per element (uniform)
+  int Points(int n) const { return varying ? n : 1; }
+  size_t ElemStride(int n) const { return size_t(Points(n)) * comps; }
+  void Resize(int n, int newLen) {
+    len = newLen;
+    int elems = newLen < 0 ? 1 : newLen;
+    if (type == BaseType::String) s.assign(size_t(elems), std::string());
+    else f.assign(size_t(elems) * Points(n) * comps, 0.f);
+  }
+};
+
+struct Shader::State {
+  std::shared_ptr<const Program> prog;
+  int n = 1, uSize = 0, vSize = 0;
+  ShadingHost defaultHost;
+  ShadingHost* host = &defaultHost;
+  std::vector<RegData> regs;
+  std::vector<uint8_t> bound;            // per register: parameter bound by the host
+  std::vector<const Builtin*> calls;     // resolved Program::calls (null for plugins)
+  std::vector<uint8_t> lit;              // light shaders: points reached by illuminate/solar
+
+  // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
+  bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {
+    if (space == "current" || space.empty()) {
+      toCurrent = Matrix16{};
+      return true;
+    }
+    return host->SpaceToCurrent(space, toCurrent);
+  }
+  RegData* Global(const char* name) {
+    int r = prog->FindReg(name, RegKind::Global);
+    return r < 0 ? nullptr : &regs[size_t(r)];
+  }
+};
+
+}  // namespace shl::sl
