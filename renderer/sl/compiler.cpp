@@ -435,6 +435,8 @@ class Lowerer {
     if (a == BaseType::Matrix || b == BaseType::Matrix) {
       if (op == "*" && a == BaseType::Float) return Arith(Op::MulFM, loc, BaseType::Matrix, x, y);
       if (op == "*" && b == BaseType::Float) return Arith(Op::MulFM, loc, BaseType::Matrix, y, x);
+      if (a == BaseType::Float) x = Convert(x, BaseType::Matrix, loc), a = BaseType::Matrix;
+      if (b == BaseType::Float) y = Convert(y, BaseType::Matrix, loc), b = BaseType::Matrix;
       if (a != BaseType::Matrix || b != BaseType::Matrix) return bad();
       Op o = op == "+" ? Op::AddM : op == "-" ? Op::SubM : op == "*" ? Op::MulM : Op::DivM;
       return Arith(o, loc, BaseType::Matrix, x, y);
