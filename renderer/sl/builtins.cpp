@@ -336,23 +336,41 @@ void Area(CallContext& c, ArgRef* a, int) {
 
 // Light loops of diffuse/specular/phong/ambient: asks the host for the lights
 // at P once, then sums per point in C++.
-template <typename F>
-void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f) {
-  ForPoints(c, a[0], [&](int i) { SetT(a[0], i, Vec3(0)); });
-  if (!c.state) return;
+// The lights at P for the current mask, from the host or the per-run cache.
+const std::vector<LightSample>* LightsAt(CallContext& c) {
   RegData* P = c.state->Global("P");
+  auto& cache = c.state->lightCache;
+  const size_t n = size_t(c.n);
+  bool sameMask = c.mask ? (cache.mask.size() == n && std::equal(cache.mask.begin(), cache.mask.end(), c.mask))
+                         : cache.mask.empty();
+  if (cache.valid && sameMask && P && cache.P == P->f) return &cache.lights;
   IlluminanceQuery q;
   q.n = c.n;
   q.P = P ? P->f.data() : nullptr;
   q.pointStride = P && P->varying ? 3 : 0;
   q.mask = c.mask;
-  std::vector<LightSample> lights;
-  Status s = c.host->Illuminance(q, lights);
+  Status s = c.host->Illuminance(q, cache.lights);
   if (!s.ok()) {
+    cache.valid = false;
     c.error = s.message();
-    return;
+    return nullptr;
   }
-  for (const LightSample& l : lights) {
+  cache.valid = P != nullptr;
+  if (P) cache.P = P->f;
+  if (c.mask) cache.mask.assign(c.mask, c.mask + n);
+  else cache.mask.clear();
+  return &cache.lights;
+}
+
+// Light loops of diffuse/specular/phong/ambient: sums per point in C++ over
+// the lights the host returns for P.
+template <typename F>
+void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f) {
+  ForPoints(c, a[0], [&](int i) { SetT(a[0], i, Vec3(0)); });
+  if (!c.state) return;
+  const std::vector<LightSample>* lights = LightsAt(c);
+  if (!lights) return;
+  for (const LightSample& l : *lights) {
     bool isAmbient = l.L.empty();
     if (isAmbient != ambient) continue;
     ForPoints(c, a[0], [&](int i) {

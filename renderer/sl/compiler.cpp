@@ -251,7 +251,7 @@ class Lowerer {
         if (size.varying) Fail(d.arraySize->loc, "array size must be uniform");
         if (size.isConst) {
           float f = CData(size)[0];
-          if (!(f >= 0) || f > float(1 << 22) || f != std::floor(f))
+          if (!(f >= 0) || f > float(1 << 20) || f != std::floor(f))
             Fail(d.arraySize->loc, "bad array size " + std::to_string(f));
           len = int(f);
         } else {
@@ -822,7 +822,6 @@ class Lowerer {
     ctx.type = def.returnType;
     ctx.name = def.name;
     ctx.baseDepth = varyingDepth_;
-    Value result;
     bool failed = false;
     std::vector<std::pair<const Expr*, Var>> copyOut;
     try {
@@ -1307,6 +1306,7 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
   PreprocessOptions pp;
   pp.includeDirs = options.includeDirs;
   pp.defines = options.defines;
+  pp.maxIncludeDepth = options.maxIncludeDepth;
   std::vector<Token> toks = Preprocess(fileName, text, pp, out.files, out.diagnostics);
   if (!out.ok()) return out;
   SourceFile file = Parse(toks, out.diagnostics);

@@ -19,6 +19,7 @@ namespace shl::sl {
 struct CompileOptions {
   std::vector<std::string> includeDirs;
   std::vector<std::pair<std::string, std::string>> defines;
+  int maxIncludeDepth = 32;  // 0 disables #include (used by the fuzz target)
 };
 
 struct CompileOutput {

@@ -82,6 +82,17 @@ void Shader::SetGrid(int n, int uSize, int vSize) {
   bool same = !s.regs.empty() && s.n == n;
   s.uSize = uSize, s.vSize = vSize;
   if (same) return;
+  // Refuse grids whose registers would not fit a sane budget (1 GiB).
+  size_t total = 0;
+  for (const Reg& info : s.prog->regs)
+    total += size_t(std::max(info.arrayLen, 1)) * size_t(std::max(Components(info.type), 1)) *
+             (info.varying ? size_t(n) : 1);
+  s.sizeError.clear();
+  if (total > (size_t(1) << 28)) {
+    s.sizeError = "shader '" + s.prog->name + "' needs " + std::to_string(total / (1 << 18)) +
+                  " MiB of registers for a grid of " + std::to_string(n) + " points";
+    n = 1;
+  }
   std::vector<RegData> old = std::move(s.regs);
   s.n = n;
   s.regs.assign(s.prog->regs.size(), RegData{});
@@ -101,7 +112,7 @@ void Shader::SetGrid(int n, int uSize, int vSize) {
     d.Resize(n, info.arrayLen < 0 ? -1 : info.arrayLen);
     if (!info.init.empty() && d.type != BaseType::String) {
       // Constant data is stored for one point; varying registers replicate it.
-      size_t per = size_t(d.comps), elems = size_t(std::max(d.len, 1));
+      size_t per = size_t(d.comps), elems = d.len < 0 ? 1 : size_t(d.len);
       for (size_t e = 0; e < elems; ++e)
         for (int p = 0; p < d.Points(n); ++p)
           for (size_t k = 0; k < per; ++k) {
@@ -209,7 +220,7 @@ class Exec {
     size_t steps = 0;
     while (pc < code.size()) {
       const Instr& in = code[pc];
-      if (++steps > kMaxSteps) return Fail(in, "shader ran too long (endless loop?)");
+      if (++steps > s_.stepLimit) return Fail(in, "shader ran too long (endless loop?)");
       size_t next = pc + 1;
       if (!Step(in, next)) return Fail(in, error_);
       pc = next;
@@ -218,8 +229,6 @@ class Exec {
   }
 
  private:
-  static constexpr size_t kMaxSteps = 200'000'000;
-
   Status Fail(const Instr& in, const std::string& what) {
     SourceLocation loc{prog_.sourceFile, in.line, in.column};
     return MakeError(loc, what);
@@ -319,7 +328,7 @@ class Exec {
       d.Resize(n_, x.len);  // a run-time sized array takes the source's length
     }
     const int comps = d.comps;
-    const int elems = std::max(d.len, 1);
+    const int elems = d.len < 0 ? 1 : d.len;
     const uint8_t* m = MaskPtr();
     for (int e = 0; e < elems; ++e) {
       float* D = d.f.data() + size_t(e) * d.ElemStride(n_);
@@ -721,7 +730,7 @@ class Exec {
         if (!(len >= 0) || len > float(1 << 22))
           return Error("array length " + std::to_string(len) + " is negative or too large");
         size_t bytes = size_t(len) * R(in.a).ElemStride(n_) * sizeof(float);
-        if (bytes > (size_t(1) << 31)) return Error("array of " + std::to_string(int(len)) +
+        if (bytes > (size_t(1) << 30)) return Error("array of " + std::to_string(int(len)) +
                                                     " elements is too large for this grid");
         R(in.a).Resize(n_, int(len));
         return true;
@@ -880,7 +889,11 @@ class Exec {
 
 }  // namespace
 
+void Shader::SetStepLimit(size_t steps) { st_->stepLimit = steps; }
+
 Status Shader::Run(const uint8_t* runMask) {
+  if (!st_->sizeError.empty()) return MakeError(st_->sizeError);
+  st_->lightCache.valid = false;
   Exec e(*st_);
   return e.Run(runMask);
 }

@@ -121,6 +121,10 @@ class Shader {
   // Clears bound parameters (globals stay).
   void ResetParameters();
 
+  // Bounds the instructions one Run may execute (a guard against endless
+  // loops; the default allows 200 million).
+  void SetStepLimit(size_t steps);
+
   // Runs the shader on the grid. runMask (n bytes) selects points; null = all.
   Status Run(const uint8_t* runMask = nullptr);
 

@@ -35,6 +35,16 @@ struct Shader::State {
   std::vector<uint8_t> bound;            // per register: parameter bound by the host
   std::vector<const Builtin*> calls;     // resolved Program::calls (null for plugins)
   std::vector<uint8_t> lit;              // light shaders: points reached by illuminate/solar
+  size_t stepLimit = 200'000'000;
+  // Lights fetched by ambient()/diffuse()/specular()/phong() during one Run,
+  // reused while P and the run mask are unchanged.
+  struct LightCache {
+    bool valid = false;
+    std::vector<float> P;
+    std::vector<uint8_t> mask;
+    std::vector<LightSample> lights;
+  } lightCache;
+  std::string sizeError;                 // set by SetGrid when the registers would be too large
 
   // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
   bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {

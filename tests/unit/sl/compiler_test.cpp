@@ -98,13 +98,6 @@ TEST(Checker, OverloadsByArgumentAndResultType) {
   EXPECT_TRUE(has("normalize(v)v"));
 }
 
-std::string ReadData(const std::string& name) {
-  std::ifstream in(std::string(SHL_SOURCE_DIR) + "/tests/unit/sl/data/" + name);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(Compiler, AppendixStyleShadersCompile) {
   CompileOptions opt;
   opt.defines = {{"SAMPLES", "4"}};
