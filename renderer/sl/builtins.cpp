@@ -117,19 +117,9 @@ float Mod(float a, float b) {
   float r = std::fmod(a, b);
   return r < 0 ? r + b : r;
 }
-uint32_t Mix32(uint32_t h) {
-  h ^= h >> 16;
-  h *= 0x7feb352du;
-  h ^= h >> 15;
-  h *= 0x846ca68bu;
-  h ^= h >> 16;
-  return h;
-}
 float CellNoise3(const Vec3& p, uint32_t salt) {
-  uint32_t h = Mix32(uint32_t(int(std::floor(p.x))) * 0x9e3779b1u ^
-                     Mix32(uint32_t(int(std::floor(p.y))) + 0x632be5abu) ^
-                     Mix32(uint32_t(int(std::floor(p.z))) * 0x85ebca77u + salt));
-  return float(Mix32(h) >> 8) / float(1 << 24);
+  uint32_t h = HashInts(int(std::floor(p.x)), int(std::floor(p.y)), int(std::floor(p.z)), int32_t(salt));
+  return float(h >> 8) / float(1 << 24);
 }
 float PeriodicNoise(const Vec3& p, const Vec3& period) {
   // Tiles the noise by blending the period-shifted copies (exact periodicity
@@ -491,7 +481,7 @@ void Random(CallContext& c, ArgRef* a, int) {
   int comps = Components(a[0].type);
   ForPoints(c, a[0], [&](int i) {
     for (int k = 0; k < comps; ++k) {
-      seed = Mix32(seed + 0x9e3779b9u);
+      seed = HashInts(int32_t(seed), 0x632be5ab, k, 0x165667b1);
       a[0].f[size_t(i) * a[0].stride + k] = float(seed >> 8) / float(1 << 24);
     }
   });

@@ -101,6 +101,8 @@ Vec3 TransformNormal(const Matrix16& inverse, const Vec3& n);  // uses the inver
 // Colour-space conversions used by ctransform and `color "space" (...)`.
 bool ColorToRgb(const std::string& space, const Vec3& c, Vec3& rgb);
 bool ColorFromRgb(const std::string& space, const Vec3& rgb, Vec3& c);
+// Integer lattice hash shared by the noise functions and random().
+uint32_t HashInts(int32_t x, int32_t y, int32_t z, int32_t w);
 // Perlin-style gradient noise in [0,1] and its periodic form.
 float Noise1(float x);
 float Noise3(const Vec3& p);

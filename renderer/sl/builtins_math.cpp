@@ -171,9 +171,7 @@ bool ColorFromRgb(const std::string& space, const Vec3& rgb, Vec3& c) {
 
 // Gradient noise: a hashed unit gradient at every lattice point, blended with
 // the quintic fade. Returns values in [0,1] centred on 0.5, as RSL's noise().
-namespace {
-
-uint32_t Hash(int32_t x, int32_t y, int32_t z, int32_t w) {
+uint32_t HashInts(int32_t x, int32_t y, int32_t z, int32_t w) {
   uint32_t h = uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u ^
                uint32_t(z) * 0xcb1ab31fu ^ uint32_t(w) * 0x165667b1u;
   h ^= h >> 15;
@@ -183,6 +181,10 @@ uint32_t Hash(int32_t x, int32_t y, int32_t z, int32_t w) {
   h ^= h >> 15;
   return h;
 }
+
+namespace {
+
+uint32_t Hash(int32_t x, int32_t y, int32_t z, int32_t w) { return HashInts(x, y, z, w); }
 float Fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 // Gradient from the hash: one of 32 directions spread over the 4-cube edges.
 float Grad(uint32_t h, float x, float y, float z, float w) {

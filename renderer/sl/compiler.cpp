@@ -777,6 +777,13 @@ class Lowerer {
       key += Describe(a) + (&a == &args.back() ? "" : ",");
     }
     key += std::string(")") + BaseTypeName(rt);
+    // The prototype (and so which arguments are outputs) is only known at run
+    // time: variables passed to a varying call, or under varying control,
+    // get varying storage so per-point outputs have somewhere to go.
+    if (varying || varyingDepth_ > 0)
+      for (const auto& k : e.kids)
+        if (k->kind == Expr::Ident)
+          if (const Var* v = Lookup(k->text); v && v->ordinal >= 0 && !Varying(v->reg)) NeedVarying(*v, k->loc, true);
     Value result{Temp(rt, varying), rt, varying};
     int start = int(prog_.args.size());
     prog_.args.push_back(result.reg);

@@ -34,6 +34,25 @@ namespace {
 
 using Mask = std::vector<uint8_t>;
 
+// "plugin:name(types)result" -> "name"
+std::string PluginName(const std::string& key) {
+  size_t a = key.find(':'), b = key.find('(');
+  return key.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+}
+
+bool ToValueType(BaseType t, shadeop::ValueType& v) {
+  switch (t) {
+    case BaseType::Float: v = shadeop::ValueType::Float; return true;
+    case BaseType::String: v = shadeop::ValueType::String; return true;
+    case BaseType::Color: v = shadeop::ValueType::Color; return true;
+    case BaseType::Point: v = shadeop::ValueType::Point; return true;
+    case BaseType::Vector: v = shadeop::ValueType::Vector; return true;
+    case BaseType::Normal: v = shadeop::ValueType::Normal; return true;
+    case BaseType::Matrix: v = shadeop::ValueType::Matrix; return true;
+    default: return false;
+  }
+}
+
 struct Level {
   Mask m, elseM;
   bool full = false;  // every grid point active (mask checks can be skipped)
@@ -72,6 +91,43 @@ Shader::Shader(Shader&&) noexcept = default;
 Shader& Shader::operator=(Shader&&) noexcept = default;
 
 const Program& Shader::program() const { return *st_->prog; }
+Status Shader::SetPluginHost(shadeop::PluginHost* plugins) {
+  State& s = *st_;
+  s.plugins = plugins;
+  s.pluginCalls.clear();
+  if (!plugins) return {};
+  const Program& p = *s.prog;
+  std::vector<shadeop::Plugin*> loaded;
+  for (const std::string& name : p.plugins) {
+    auto pl = plugins->LoadPlugin(name, SourceLocation{p.sourceFile, 0, 0});
+    if (!pl) return Status(Error{pl.message()});
+    loaded.push_back(*pl);
+  }
+  for (size_t pc = 0; pc < p.code.size(); ++pc) {
+    const Instr& in = p.code[pc];
+    if (in.op != Op::PluginCall) continue;
+    std::vector<shadeop::ArgType> types;
+    for (int k = 1; k < in.d; ++k) {
+      const Reg& r = p.regs[size_t(p.args[size_t(in.c + k)])];
+      shadeop::ArgType t;
+      ToValueType(r.type, t.type);
+      t.isArray = r.arrayLen >= 0;
+      t.arrayLength = std::max(r.arrayLen, 0);
+      t.varying = r.varying;
+      t.writeable = r.kind != RegKind::Temp && r.kind != RegKind::Const;
+      types.push_back(t);
+    }
+    shadeop::ValueType rt = shadeop::ValueType::Void;
+    int32_t res = p.args[size_t(in.c)];
+    if (res >= 0) ToValueType(p.regs[size_t(res)].type, rt);
+    SourceLocation where{p.sourceFile, in.line, in.column};
+    auto f = plugins->Resolve(PluginName(p.calls[size_t(in.b)]), types, loaded, where, rt);
+    if (!f) return Status(Error{f.message()});
+    s.pluginCalls[pc] = *f;
+  }
+  return {};
+}
+
 void Shader::SetHost(ShadingHost* host) { st_->host = host ? host : &st_->defaultHost; }
 const std::vector<uint8_t>& Shader::LitMask() const { return st_->lit; }
 
@@ -222,7 +278,8 @@ class Exec {
       const Instr& in = code[pc];
       if (++steps > s_.stepLimit) return Fail(in, "shader ran too long (endless loop?)");
       size_t next = pc + 1;
-      if (!Step(in, next)) return Fail(in, error_);
+      pc_ = pc;
+      if (!Step(in, next)) return in.op == Op::PluginCall ? Status(MakeError(error_)) : Fail(in, error_);
       pc = next;
     }
     return {};
@@ -606,6 +663,82 @@ class Exec {
     return true;
   }
 
+  bool PluginCall(const Instr& in, size_t pc) {
+    auto it = s_.pluginCalls.find(pc);
+    if (!s_.plugins || it == s_.pluginCalls.end())
+      return Error("no plugin host: cannot call shadeop '" + PluginName(prog_.calls[size_t(in.b)]) + "'");
+    const shadeop::Resolved& f = it->second;
+    const shadeop::Prototype& proto = *f.prototype;
+    std::vector<shadeop::GridArg> args;
+    std::vector<std::vector<float>> scratch(size_t(in.d));
+    std::vector<std::vector<const char*>> strs(size_t(in.d));
+    std::vector<std::pair<int, int>> broadcast;  // (arg, reg): float result widened to a triple
+    for (int k = 0; k < in.d; ++k) {
+      int32_t r = prog_.args[size_t(in.c + k)];
+      const shadeop::ParamType& pt = k == 0 ? proto.result : proto.params[size_t(k - 1)];
+      shadeop::GridArg g;
+      g.type = pt.type;
+      if (r < 0 || pt.type == shadeop::ValueType::Void) {
+        g.type = shadeop::ValueType::Void;
+        args.push_back(g);
+        continue;
+      }
+      RegData& d = R(r);
+      g.varying = d.varying;
+      g.isArray = d.len >= 0;
+      g.arrayLength = std::max(d.len, 0);
+      g.writeable = k == 0 || prog_.regs[size_t(r)].kind != RegKind::Temp;
+      if (d.type == BaseType::String) {
+        for (const std::string& x : d.s) strs[size_t(k)].push_back(x.c_str());
+        g.data = strs[size_t(k)].data();
+        g.writeable = false;
+        g.pointStride = 1, g.elementStride = 1, g.componentStride = 1;
+        args.push_back(g);
+        continue;
+      }
+      int want = shadeop::ComponentCount(pt.type);
+      if (want == d.comps) {
+        g.data = d.f.data();
+      } else if (d.comps == 1 && want == 3 && !g.isArray) {
+        // float argument for a triple parameter (or a float result read into a triple)
+        auto& buf = scratch[size_t(k)];
+        int pts = d.Points(n_);
+        buf.resize(size_t(pts) * 3);
+        for (int p = 0; p < pts; ++p) buf[size_t(p) * 3] = buf[size_t(p) * 3 + 1] = buf[size_t(p) * 3 + 2] = d.f[size_t(p)];
+        g.data = buf.data();
+        g.writeable = false;
+      } else if (d.comps == 3 && want == 1 && k == 0) {
+        auto& buf = scratch[size_t(k)];
+        buf.resize(size_t(d.Points(n_)));
+        g.data = buf.data();
+        broadcast.emplace_back(k, r);
+      } else {
+        return Error("shadeop '" + proto.name + "': argument " + std::to_string(k) + " is a " +
+                     BaseTypeName(d.type) + ", the plugin expects " + std::string(shadeop::ValueTypeName(pt.type)));
+      }
+      int comps = want;
+      g.componentStride = 1;
+      g.pointStride = comps;
+      g.elementStride = int(size_t(g.isArray ? (g.varying ? n_ : 1) : 1) * comps);
+      args.push_back(g);
+    }
+    shadeop::GridContext grid;
+    grid.gridSize = n_;
+    grid.runFlags = MaskPtr();
+    SourceLocation where{prog_.sourceFile, in.line, in.column};
+    Status s = s_.plugins->Call(f, grid, args, where);
+    if (!s.ok()) {
+      error_ = s.message();
+      return false;
+    }
+    for (auto [k, r] : broadcast) {
+      RegData& d = R(r);
+      for (int p = 0; p < d.Points(n_); ++p)
+        for (int c = 0; c < 3; ++c) d.f[size_t(p) * 3 + c] = scratch[size_t(k)][size_t(p)];
+    }
+    return true;
+  }
+
   bool Step(const Instr& in, size_t& next) {
     switch (in.op) {
       case Op::Nop: return true;
@@ -871,8 +1004,7 @@ class Exec {
         if (s_.bound[size_t(in.a)]) next = size_t(in.b);
         return true;
       case Op::Call: return Call(in);
-      case Op::PluginCall:
-        return Error("no plugin host: cannot call shadeop '" + prog_.calls[size_t(in.b)] + "'");
+      case Op::PluginCall: return PluginCall(in, pc_);
     }
     return Error("bad instruction");
   }
@@ -885,6 +1017,7 @@ class Exec {
   std::vector<size_t> funcs_;
   std::vector<ArgRef> args_;
   std::string error_;
+  size_t pc_ = 0;
 };
 
 }  // namespace

@@ -19,6 +19,10 @@
 #include "renderer/sl/program.h"
 #include "util/error.h"
 
+namespace shl::shadeop {
+class PluginHost;
+}
+
 namespace shl::sl {
 
 // Row-major 4x4 matrix with RenderMan's row-vector convention: p' = p * M.
@@ -110,6 +114,11 @@ class Shader {
   // a grid: then Du/Dv/area/calculatenormal return 0).
   void SetGrid(int n, int uSize = 0, int vSize = 0);
   void SetHost(ShadingHost* host);
+  // Loads the shader's `plugin` directives and resolves every plugin call
+  // against the host's plugins (the host must outlive the Shader). Fails
+  // with the first plugin or prototype that cannot be found; without a
+  // plugin host, plugin calls fail at run time with "no plugin host".
+  Status SetPluginHost(shadeop::PluginHost* plugins);
 
   // Binds a parameter by name: count values of Components(type) floats
   // (count == n for a varying parameter, array length for arrays).

@@ -4,8 +4,11 @@
 #include <string>
 #include <vector>
 
+#include <map>
+
 #include "renderer/sl/builtins.h"
 #include "renderer/sl/vm.h"
+#include "shadeops/host/shadeophost.h"
 
 namespace shl::sl {
 
@@ -36,6 +39,8 @@ struct Shader::State {
   std::vector<const Builtin*> calls;     // resolved Program::calls (null for plugins)
   std::vector<uint8_t> lit;              // light shaders: points reached by illuminate/solar
   size_t stepLimit = 200'000'000;
+  shadeop::PluginHost* plugins = nullptr;
+  std::map<size_t, shadeop::Resolved> pluginCalls;  // by instruction index
   // Lights fetched by ambient()/diffuse()/specular()/phong() during one Run,
   // reused while P and the run mask are unchanged.
   struct LightCache {

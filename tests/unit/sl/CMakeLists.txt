@@ -1,1 +1,10 @@
-shl_add_unit_test(sl SOURCES parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp DEPS shl_sl)
+set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp)
+# Plugin calls through the shadeop host with shadeop_sh.so, when it is built.
+if(TARGET shadeop_sh)
+  list(APPEND shl_sl_test_sources plugin_test.cpp)
+endif()
+shl_add_unit_test(sl SOURCES ${shl_sl_test_sources} DEPS shl_sl shl_shadeophost)
+if(TARGET shadeop_sh)
+  add_dependencies(sl_test shadeop_sh)
+  target_compile_definitions(sl_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
+endif()
