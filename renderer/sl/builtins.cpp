@@ -378,25 +378,42 @@ void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f) {
 void Ambient(CallContext& c, ArgRef* a, int) {
   ForLights(c, a, true, [](int, const Vec3&, const Vec3& cl) { return cl; });
 }
+// Unit vectors of a triple argument for the points the result needs (so the
+// per-light loops below do not normalise again for every light).
+const std::vector<Vec3>& Normalized(const CallContext& c, const ArgRef& result, const ArgRef& v,
+                                    std::vector<Vec3>& out) {
+  out.resize(size_t(c.n));
+  ForPoints(c, result, [&](int i) { out[size_t(i)] = Normalize(GetT(v, v.varying ? i : 0)); });
+  return out;
+}
 void Diffuse(CallContext& c, ArgRef* a, int) {
+  std::vector<Vec3> nb;
+  const auto& N = Normalized(c, a[0], a[1], nb);
   ForLights(c, a, false, [&](int i, const Vec3& L, const Vec3& cl) {
-    Vec3 N = Normalize(GetT(a[1], i));
-    float d = glm::dot(N, L);
+    float d = glm::dot(N[size_t(i)], L);
     return d > 0 ? cl * d : Vec3(0);
   });
 }
 void Specular(CallContext& c, ArgRef* a, int) {
+  std::vector<Vec3> nb, vb;
+  const auto& N = Normalized(c, a[0], a[1], nb);
+  const auto& V = Normalized(c, a[0], a[2], vb);
   ForLights(c, a, false, [&](int i, const Vec3& L, const Vec3& cl) {
-    Vec3 N = Normalize(GetT(a[1], i));
-    if (glm::dot(N, L) <= 0) return Vec3(0);
-    return cl * SpecularBrdf(L, N, Normalize(GetT(a[2], i)), GetF(a[3], i));
+    const Vec3& n = N[size_t(i)];
+    if (glm::dot(n, L) <= 0) return Vec3(0);
+    Vec3 H = Normalize(L + V[size_t(i)]);
+    float r = std::max(GetF(a[3], i), 1e-6f);
+    return cl * std::pow(std::max(0.f, glm::dot(n, H)), 1.f / r);
   });
 }
 void Phong(CallContext& c, ArgRef* a, int) {
+  std::vector<Vec3> nb, vb;
+  const auto& N = Normalized(c, a[0], a[1], nb);
+  const auto& V = Normalized(c, a[0], a[2], vb);
   ForLights(c, a, false, [&](int i, const Vec3& L, const Vec3& cl) {
-    Vec3 N = Normalize(GetT(a[1], i)), V = Normalize(GetT(a[2], i));
-    if (glm::dot(N, L) <= 0) return Vec3(0);
-    Vec3 R = Reflect(-V, N);
+    const Vec3& n = N[size_t(i)];
+    if (glm::dot(n, L) <= 0) return Vec3(0);
+    Vec3 R = Reflect(-V[size_t(i)], n);
     return cl * std::pow(std::max(0.f, glm::dot(R, L)), GetF(a[3], i));
   });
 }
