@@ -72,9 +72,12 @@ endforeach()
 if(NOT SHL_FUZZ)
   # Tools: every tools/<exe>/ with a CMakeLists.txt (tools/common first).
   add_subdirectory(tools/common)
-  file(GLOB shl_tool_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/tools/*)
-  foreach(dir IN LISTS shl_tool_dirs)
-    if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt AND NOT dir MATCHES "/common$")
+  # CONFIGURE_DEPENDS: a module, tool or test added by a merge is picked up
+  # by the next build of an existing build tree, not only by a fresh one.
+  file(GLOB shl_tool_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*/CMakeLists.txt)
+  foreach(list IN LISTS shl_tool_lists)
+    get_filename_component(dir ${list} DIRECTORY)
+    if(NOT dir MATCHES "/common$")
       add_subdirectory(${dir})
     endif()
   endforeach()
