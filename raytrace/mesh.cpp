@@ -1,5 +1,8 @@
 #include "raytrace/mesh.h"
 
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <tiny_obj_loader.h>
 
 #include <cctype>
@@ -62,13 +65,69 @@ Status TriangleMesh::Validate(const std::string& name) const {
   return {};
 }
 
+namespace {
+
+// PLY (ASCII and binary) through Assimp, the kept library Debian packages
+// for it. Every mesh of the file is merged; node transforms are applied.
+Expected<TriangleMesh> LoadPly(const std::string& path) {
+  Assimp::Importer importer;
+  // Keep only what a scene of occluders needs.
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_COLORS | aiComponent_TEXCOORDS |
+                                                          aiComponent_MATERIALS | aiComponent_TEXTURES);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent |
+                aiProcess_SortByPType | aiProcess_FindDegenerates);
+  if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode) {
+    std::string err = OneLine(importer.GetErrorString());
+    if (err.empty()) err = "cannot parse";
+    return MakeError(path + ": " + err);
+  }
+  TriangleMesh mesh;
+  bool allHaveNormals = true;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* src = scene->mMeshes[m];
+    if (!(src->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;  // points, lines
+    const uint32_t base = uint32_t(mesh.positions.size());
+    for (unsigned v = 0; v < src->mNumVertices; ++v) {
+      const aiVector3D& p = src->mVertices[v];
+      mesh.positions.push_back({p.x, p.y, p.z});
+      if (src->HasNormals()) {
+        const aiVector3D& n = src->mNormals[v];
+        mesh.normals.push_back({n.x, n.y, n.z});
+      }
+    }
+    allHaveNormals = allHaveNormals && src->HasNormals();
+    for (unsigned f = 0; f < src->mNumFaces; ++f) {
+      const aiFace& face = src->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k) mesh.indices.push_back(base + face.mIndices[k]);
+    }
+  }
+  if (mesh.indices.empty()) return MakeError(path + ": no triangles");
+  if (!allHaveNormals) mesh.normals.clear();
+  if (Status s = mesh.Validate(path); !s) return s;
+  // Normals from the file are used only if all are usable unit vectors.
+  bool usable = !mesh.normals.empty();
+  for (Vec3& n : mesh.normals) {
+    const float len = glm::length(n);
+    if (!(len > 1e-20f) || !std::isfinite(len)) {
+      usable = false;
+      break;
+    }
+    n /= len;
+  }
+  if (!usable) ComputeVertexNormals(mesh);
+  return mesh;
+}
+
+}  // namespace
+
 Expected<TriangleMesh> LoadMesh(const std::string& path) {
-  if (EndsWith(path, ".ply"))
-    return MakeError(path + ": PLY meshes are not supported yet; convert to OBJ");
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) return MakeError(path + ": cannot open: " + std::strerror(errno));
   }
+  if (EndsWith(path, ".ply")) return LoadPly(path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;

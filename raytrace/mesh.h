@@ -28,8 +28,8 @@ struct TriangleMesh {
 // Reads a Wavefront OBJ (polygons are triangulated; several objects/groups
 // are merged). Per-vertex normals are taken from the file when every
 // face corner refers to one, else computed from the faces (area weighted).
-// PLY is not supported yet: Debian 12 packages no small PLY reader (no
-// tinyply/happly); libassimp-dev reads PLY but is a heavy dependency.
+// Files ending in .ply (ASCII or binary PLY) are read through Assimp, with
+// the normals of the file when every vertex has one.
 Expected<TriangleMesh> LoadMesh(const std::string& path);
 
 // Writes an OBJ (positions, normals if present, faces), atomically.

@@ -253,9 +253,49 @@ TEST(Mesh, BadFilesGiveOneLineErrors) {
   auto n = LoadMesh(nan);
   ASSERT_FALSE(n);
   EXPECT_EQ(n.message(), nan + ": vertex 2 is not finite");
-  auto ply = LoadMesh(WriteTemp("a.ply", "ply\n"));
+  const std::string badPly = WriteTemp("a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2\n");
+  auto ply = LoadMesh(badPly);
   ASSERT_FALSE(ply);
-  EXPECT_NE(ply.message().find("PLY"), std::string::npos);
+  EXPECT_EQ(ply.message().find('\n'), std::string::npos);
+  EXPECT_EQ(ply.message().rfind(badPly, 0), 0u) << ply.message();
+}
+
+TEST(Mesh, LoadsAsciiPlyQuad) {
+  const std::string path = WriteTemp("quad.ply",
+                                     "ply\nformat ascii 1.0\nelement vertex 4\n"
+                                     "property float x\nproperty float y\nproperty float z\n"
+                                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                     "0 0 0\n2 0 0\n2 1 0\n0 1 0\n4 0 1 2 3\n");
+  auto mesh = LoadMesh(path);
+  ASSERT_TRUE(mesh) << mesh.message();
+  EXPECT_EQ(mesh->TriangleCount(), 2u);
+  EXPECT_NEAR(SurfaceArea(*mesh), 2.0, 1e-6);
+  ASSERT_EQ(mesh->normals.size(), mesh->positions.size());
+  for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);  // counter-clockwise: +z
+}
+
+TEST(Mesh, LoadsBinaryPlyWithNormals) {
+  // A binary little-endian PLY written byte by byte: one triangle in the
+  // y = 0 plane whose file normals point along -y (not what its winding says).
+  std::string bytes =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  auto putFloat = [&](float f) { bytes.append(reinterpret_cast<const char*>(&f), 4); };
+  const float verts[3][3] = {{0, 0, 0}, {0, 0, 3}, {3, 0, 0}};
+  for (const auto& v : verts) {
+    for (float c : v) putFloat(c);
+    putFloat(0), putFloat(-1), putFloat(0);
+  }
+  bytes.push_back(char(3));
+  for (int32_t i : {0, 1, 2}) bytes.append(reinterpret_cast<const char*>(&i), 4);
+  auto mesh = LoadMesh(WriteTemp("tri.ply", bytes));
+  ASSERT_TRUE(mesh) << mesh.message();
+  ASSERT_EQ(mesh->TriangleCount(), 1u);
+  EXPECT_NEAR(SurfaceArea(*mesh), 4.5, 1e-6);
+  ASSERT_EQ(mesh->normals.size(), 3u);
+  for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.y, -1.0f, 1e-6f);
 }
 
 TEST(Mesh, SubdivisionQuadruplesTrianglesAndKeepsArea) {
