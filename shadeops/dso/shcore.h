@@ -35,7 +35,8 @@ float Irradiance(const float* lighting, int length, const float n[3]);
 // Rotates the complete bands of c in place so that a function given in
 // space A is expressed in space B, where the RSL matrix m (row-major,
 // row-vector convention: vtransform(m, v) = v * m) maps A to B. Scale in m
-// is removed; returns false (c untouched) when m has no rotation part.
+// is removed and reflections (left-handed cameras) are handled; returns
+// false (c untouched) when the rest of m is not orthogonal.
 bool RotateInPlace(float* c, int length, const float m[16]);
 
 // The world2eye matrix of a point cloud (thesis appendix C.4: the camera of

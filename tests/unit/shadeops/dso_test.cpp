@@ -191,6 +191,35 @@ TEST_F(Dso, ShRotateMatchesShRotation) {
   EXPECT_NEAR(ShReconstruct(4, c.data(), wB), ShReconstruct(4, orig.data(), w), 1e-5);
 }
 
+// RenderMan's left-handed camera seen from a right-handed world (meshtoptc's
+// and RenderMan for Maya's world2eye) is a reflection: shRotate must still
+// re-express the function in that space, not leave it unchanged.
+TEST_F(Dso, ShRotateHandlesLeftHandedCameras) {
+  Resolved r = Get("shRotate", {Type(ValueType::Float, true, 16, true), Type(ValueType::Matrix, false)});
+  ASSERT_TRUE(r.function);
+  // Column-vector form: a rotation followed by the mirror x -> -x, scaled by 2.
+  const DMat3 rot = DMat3(glm::rotate(DMat4(1.0), 0.4, DVec3(1, 0, 0)) *
+                          glm::rotate(DMat4(1.0), 0.7, DVec3(0, 0, 1)));
+  const DMat3 mirror(DVec3(-1, 0, 0), DVec3(0, 1, 0), DVec3(0, 0, 1));
+  const DMat3 a = mirror * rot;
+  float m[16] = {};
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) m[4 * row + col] = 2.0f * float(a[row][col]);  // M = 2 A^T
+  m[12] = 5, m[13] = -1, m[15] = 1;  // a translation, ignored for directions
+  std::vector<float> c(16), orig(16);
+  for (int i = 0; i < 16; ++i) orig[i] = c[i] = std::cos(0.9f * i);
+  handler.messages.clear();
+  ASSERT_TRUE(host.Call(r, {1, nullptr},
+                        std::vector<GridArg>{Arg(ValueType::Void, nullptr, false),
+                                             Arg(ValueType::Float, c.data(), false, true, 16),
+                                             Arg(ValueType::Matrix, m, false)}));
+  EXPECT_TRUE(handler.messages.empty()) << handler.messages[0];
+  for (const Vec3& w : Directions(6)) {
+    const Vec3 wB = Vec3(a * DVec3(w));
+    EXPECT_NEAR(ShReconstruct(4, c.data(), wB), ShReconstruct(4, orig.data(), w), 1e-5);
+  }
+}
+
 TEST_F(Dso, ShIrradianceMatchesConvolution) {
   Resolved f = Get("shIrradiance", {Type(ValueType::Float, false, 9), Type(ValueType::Normal)});
   ASSERT_TRUE(f.function);
