@@ -31,11 +31,14 @@ Expected<PtcCamera> PtcCamera::FromHeader(const PtcHeader& header, int width, in
 
 PtcCamera PtcCamera::LookAt(const DVec3& from, const DVec3& to, const DVec3& up, double fovDegrees, int width,
                             int height, double nearClip, double farClip) {
+  // World space is right-handed (OBJ, Maya, meshtoptc's BakeCamera, bkmview):
+  // right = forward x up keeps the image unmirrored in the left-handed eye
+  // space, so world2eye is a reflection (det -1), as RenderMan for Maya's.
   const DVec3 f = glm::normalize(to - from);
-  DVec3 r = glm::cross(up, f);
-  if (glm::dot(r, r) < 1e-20) r = glm::cross(std::abs(f.y) < 0.9 ? DVec3(0, 1, 0) : DVec3(1, 0, 0), f);
+  DVec3 r = glm::cross(f, up);
+  if (glm::dot(r, r) < 1e-20) r = glm::cross(f, std::abs(f.y) < 0.9 ? DVec3(0, 1, 0) : DVec3(1, 0, 0));
   r = glm::normalize(r);
-  const DVec3 u = glm::cross(f, r);
+  const DVec3 u = glm::cross(r, f);
   DMat4 w(1.0);
   for (int i = 0; i < 3; ++i) {
     w[i][0] = r[i];

@@ -15,9 +15,11 @@ TEST(PtcCamera, LookAtFollowsRenderManConventions) {
   // fov 90 on the shorter (vertical) side: y = +5 at depth 5 is the top edge.
   ASSERT_TRUE(cam.Project({0, 5, 0}, r));
   EXPECT_NEAR(r.y, 0, 1e-9);
-  // +x is to the right (left-handed eye space), and the screen window is 2:1.
-  ASSERT_TRUE(cam.Project({5, 0, 0}, r));
+  // Right-handed world seen by the left-handed eye: looking down +z with +y
+  // up, world -x is to the right; the screen window is 2:1.
+  ASSERT_TRUE(cam.Project({-5, 0, 0}, r));
   EXPECT_NEAR(r.x, 150, 1e-9);
+  EXPECT_LT(glm::determinant(DMat3(cam.worldToEye)), 0);
   EXPECT_FALSE(cam.Project({0, 0, -6}, r));  // behind the eye
 
   // Rays go back through what Project maps.
@@ -25,7 +27,7 @@ TEST(PtcCamera, LookAtFollowsRenderManConventions) {
   ASSERT_TRUE(cam.Ray(150, 0, o, d));
   EXPECT_NEAR(glm::length(o - DVec3(0, 0, -5)), 0, 1e-9);
   const DVec3 hit = o + d * (5 / d.z);
-  EXPECT_NEAR(hit.x, 5, 1e-9);
+  EXPECT_NEAR(hit.x, -5, 1e-9);
   EXPECT_NEAR(hit.y, 5, 1e-9);
 
   // Through a header and back: the same projection, in float precision.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "ptc/ptccamera.h"
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
 #include "shadeops/sh/basis.h"
@@ -329,6 +330,28 @@ TEST(Camera, ProjectsLikeRenderMan) {
   EXPECT_NEAR(ToPtcMatrix(w2e)[14], 10.0f, 1e-5f);
   cam.at = cam.from;
   EXPECT_FALSE(cam.Validate().ok());
+}
+
+// meshtoptc writes the bake camera with BakeCamera; ptcview --look-from builds
+// its view with PtcCamera::LookAt. The same from/at/up/fov must give the same
+// matrices, or viewing a cloud from its own camera position mirrors it.
+TEST(Camera, BakeCameraAndPtcCameraLookAtAgree) {
+  BakeCamera cam;
+  cam.from = {3, 2, 7};
+  cam.at = {0, 1, 0};
+  cam.up = {0, 1, 0};
+  cam.fovDegrees = 40;
+  cam.width = 320;
+  cam.height = 240;
+  ASSERT_TRUE(cam.Validate().ok());
+  const PtcCamera view = PtcCamera::LookAt(DVec3(cam.from), DVec3(cam.at), DVec3(cam.up), cam.fovDegrees,
+                                           cam.width, cam.height, cam.nearClip, cam.farClip);
+  const Mat4 w2e = cam.WorldToEye(), w2n = cam.WorldToNdc();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      EXPECT_NEAR(view.worldToEye[c][r], w2e[c][r], 1e-5) << c << " " << r;
+      EXPECT_NEAR(view.worldToNdc[c][r] / view.worldToNdc[2][3], w2n[c][r] / w2n[2][3], 1e-5) << c << " " << r;
+    }
 }
 
 }  // namespace
