@@ -180,7 +180,7 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
 }
 
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
-                                        MapUp mapUp) {
+                                        MapUp mapUp, LatLongLayout layout) {
   if (lights.empty()) return MakeError("no --light given");
   const int nc = bands * bands;
   RelightBasis b;
@@ -200,7 +200,7 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       for (int i = 0; i < nc; ++i) b.directional[i] += l.intensity * y[i];
       b.hasDirectional = true;
     } else {
-      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands) : ReadShJson(l.path);
+      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands, ShWindow::None, layout) : ReadShJson(l.path);
       if (!sh) return sh.status();
       // Fewer bands than the bake: the missing ones are zero; more: truncated.
       std::vector<Vec3> c(static_cast<size_t>(nc), Vec3(0.0f));

@@ -10,7 +10,8 @@
 //   sh:coeffs.json[:degrees] RGB SH coefficients of a light in the map frame,
 //                           as shenv writes them ({"bands":B,"coefficients":
 //                           [[r,g,b],...]}); same channel and meaning as env.
-//   env:map.exr[:degrees]   a lat-long HDR map (shadeops/sh/envmap.h, z-up),
+//   env:map.exr[:degrees]   a lat-long HDR map (shadeops/sh/envmap.h, z-up,
+//                           thesis or blender layout as shenv --layout),
 //                           turned about its up axis by `degrees`. Gives the
 //                           colour channel `irradiance` = sum_i c_i L_i (with
 //                           diffuse transfer: the shadowed irradiance E; with
@@ -53,9 +54,10 @@ struct RelightBasis {
   std::vector<Vec3> environment;   // sum of maps' RGB coefficients in the bake frame
 };
 
-// worldToFrame: the 3x3 part of world2eye (Eye frame) or identity.
+// worldToFrame: the 3x3 part of world2eye (Eye frame) or identity. layout
+// says how env: maps' texels map to directions (as shenv --layout).
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
-                                        MapUp mapUp);
+                                        MapUp mapUp, LatLongLayout layout = LatLongLayout::Thesis);
 
 // Reads shenv's JSON ({"bands":B,"coefficients":[[r,g,b],...]}); errors name
 // the file and byte offset.

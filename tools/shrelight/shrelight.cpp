@@ -14,7 +14,7 @@ using namespace shl;
 
 int main(int argc, char** argv) {
   Tool tool("shrelight", "Relight a baked SH point cloud with distant lights and environment maps");
-  std::string input, output, frame = "eye", up = "z";
+  std::string input, output, frame = "eye", up = "z", layoutName = "thesis";
   std::vector<std::string> lightArgs;
   bool keep = false;
   int bands = 0;
@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--frame", frame, "frame of the baked coefficients: eye (world2eye, shRelight.sl) | world")
       ->capture_default_str();
   app.add_option("--map-up", up, "up axis of the world for environment maps: z (thesis) | y")->capture_default_str();
+  app.add_option("--layout", layoutName, "lat-long layout of env: maps, as shenv: thesis (phi = 2pi u) | blender")
+      ->capture_default_str();
   app.add_option("--bands", bands, "use only the first bands of the bake (default: all)");
   app.add_flag("--keep", keep, "keep the input's channels (default: write only the relit ones)");
   return tool.Run(argc, argv, [&] {
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
     for (const std::string& a : lightArgs) lights.push_back(Require(ParseLight(a)));
     const BakeFrame f = Require(ParseBakeFrame(frame));
     if (up != "z" && up != "y") throw ToolError("--map-up: '" + up + "' is not one of z, y");
+    const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
     if (input == output) throw ToolError("input and output are the same file");
     const auto t0 = std::chrono::steady_clock::now();
     PtcCloud cloud = Require(LoadPtc(input));
@@ -58,7 +61,7 @@ int main(int argc, char** argv) {
     const int nc = bands * bands;
     const Mat3 toFrame = f == BakeFrame::Eye ? Mat3(FromPtcMatrix(cloud.header.world2eye)) : Mat3(1.0f);
     if (std::abs(glm::determinant(toFrame)) < 1e-12f) throw ToolError(input + ": world2eye is singular");
-    RelightBasis basis = Require(MakeRelightBasis(lights, bands, toFrame, up == "y" ? MapUp::Y : MapUp::Z));
+    RelightBasis basis = Require(MakeRelightBasis(lights, bands, toFrame, up == "y" ? MapUp::Y : MapUp::Z, layout));
 
     const size_t n = cloud.size();
     std::vector<float> coeffs(n * size_t(nc));

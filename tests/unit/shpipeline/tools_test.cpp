@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -177,6 +179,55 @@ TEST(Tools, RelightWritesUnoccludedAndIrradiance) {
     const float expect = c->normals[i].y > 0.5f ? 2.0f : 0.0f;
     ASSERT_NEAR(c->channels[un][i], expect, 0.25) << i;
   }
+}
+
+// The same lat-long map must light the cloud from the same directions whether
+// shrelight projects it (env:) or reads shenv's projection (sh:), for both
+// layouts and both up axes.
+TEST(Tools, RelightEnvMatchesShenvJsonForEveryLayoutAndUp) {
+  const std::string cloud = MakeCloud(200);
+  const std::string baked = Dir() + "envdiffuse.ptc";
+  RunResult r = Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --samples 256 --transfer diffuse --bands 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // An asymmetric map: one bright patch off every axis, a dim rest.
+  Image map;
+  map.width = 64, map.height = 32, map.channels = 3;
+  map.pixels.assign(64 * 32 * 3, 0.05f);
+  for (int y = 8; y < 12; ++y)
+    for (int x = 10; x < 16; ++x) map.At(x, y)[0] = map.At(x, y)[1] = map.At(x, y)[2] = 20.0f;
+  const std::string mapPath = Dir() + "patch.exr";
+  ASSERT_TRUE(WriteImage(mapPath, map).ok());
+  for (const std::string layout : {"thesis", "blender"}) {
+    const std::string json = Dir() + "patch_" + layout + ".json";
+    r = Exec(kBin + "shenv/shenv -q " + mapPath + " -b 3 --layout " + layout + " -o " + json);
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const std::string up : {"z", "y"}) {
+      const std::string a = Dir() + "env_a.ptc", b = Dir() + "env_b.ptc";
+      r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + a + " --light env:" + mapPath + " --layout " + layout +
+               " --map-up " + up);
+      ASSERT_EQ(r.code, 0) << r.err;
+      r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + b + " --light sh:" + json + " --map-up " + up);
+      ASSERT_EQ(r.code, 0) << r.err;
+      auto ca = LoadPtc(a), cb = LoadPtc(b);
+      ASSERT_TRUE(ca && cb);
+      ASSERT_EQ(ca->size(), cb->size());
+      for (size_t i = 0; i < ca->size(); ++i)
+        for (int k = 0; k < 3; ++k)
+          ASSERT_NEAR(ca->channels[0][3 * i + k], cb->channels[0][3 * i + k], 1e-3f)
+              << layout << " " << up << " point " << i;
+    }
+  }
+  // The two layouts are not the same lighting (mirror images; turned by 90
+  // degrees the mirror flips y, which the ground's normals see).
+  const std::string t = Dir() + "env_t.ptc", bl = Dir() + "env_bl.ptc";
+  ASSERT_EQ(Exec(kBin + "shrelight/shrelight -q " + baked + " " + t + " --light env:" + mapPath + ":90").code, 0);
+  ASSERT_EQ(Exec(kBin + "shrelight/shrelight -q " + baked + " " + bl + " --light env:" + mapPath + ":90 --layout blender").code,
+            0);
+  auto ct = LoadPtc(t), cbl = LoadPtc(bl);
+  ASSERT_TRUE(ct && cbl);
+  double diff = 0;
+  for (size_t i = 0; i < ct->size(); ++i) diff = std::max(diff, double(std::abs(ct->channels[0][3 * i] - cbl->channels[0][3 * i])));
+  EXPECT_GT(diff, 0.1);
 }
 
 TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
