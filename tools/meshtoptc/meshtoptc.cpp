@@ -1,6 +1,7 @@
 // meshtoptc MESH... -o OUT.ptc: a point cloud from meshes for users without
 // a bake pass: area-uniform samples with interpolated normals, a radius from
 // the spacing, Morton-sorted, with an optional bake camera (thesis fig. 4.2).
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
   Tool tool("meshtoptc", "Sample meshes into a point cloud (.ptc) with normals and radii");
   std::vector<std::string> meshes;
   std::string output, from, at, up = "0,1,0", resolution = "640x480";
-  uint64_t points = 0;
+  int64_t points = 0;  // signed: CLI11 would wrap "-5" into a huge unsigned count
   double spacing = 0;
   uint64_t seed = 1;
   float overlap = 1.5f, fov = 45, margin = 0;
@@ -44,6 +45,8 @@ int main(int argc, char** argv) {
   app.add_option("--cull-margin", margin, "widen the culling frustum by this much NDC on each side")
       ->capture_default_str();
   return tool.Run(argc, argv, [&] {
+    if (points < 0 || points > 4000000000ll)
+      throw ToolError("--points " + std::to_string(points) + " is outside 1..4000000000");
     if (!points && !(spacing > 0)) throw ToolError("give --points N or --spacing S (> 0)");
     if (subdivide < 0 || subdivide > 8) throw ToolError("--subdivide must be in 0..8");
     if (!(overlap > 0)) throw ToolError("--overlap must be positive");
@@ -66,10 +69,9 @@ int main(int argc, char** argv) {
     if (!points) {
       const double n = area / (spacing * spacing);
       if (!(n >= 1) || n > 4e9) throw ToolError("--spacing gives " + std::to_string(n) + " points");
-      points = uint64_t(n + 0.5);
+      points = int64_t(n + 0.5);
     }
-    if (points > 4000000000ull) throw ToolError("--points: too many");
-    std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, points, seed, overlap));
+    std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, uint64_t(points), seed, overlap));
     if (cull) {
       std::erase_if(samples, [&](const SurfaceSample& s) { return !cam.Sees(s.position, margin); });
       if (samples.empty()) throw ToolError("no point is inside the bake camera's frustum");

@@ -284,6 +284,8 @@ TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
   const std::string bad = Dir() + "bad.obj";
   std::ofstream(bad) << "v 0 0 0\nv 1 0 0\nf 1 2 3\n";
   expectFailure(kBin + "meshtoptc/meshtoptc -q " + bad + " -o " + out + " --points 10", bad);
+  expectFailure(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " -o " + out + " --points -5",
+                "--points -5 is outside 1..4000000000");
   expectFailure(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " -o " + out + " --points 10 --lookfrom 0,0,0 --lookat 0,0,0",
                 "look-from and look-at coincide");
 }
