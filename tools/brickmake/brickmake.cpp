@@ -2,6 +2,8 @@
 // with the options of the thesis' MakeSH pass (appendix E.1):
 //   brickmake -maxerror 0.004 -progress 2 -omitgeometry 1 in.ptc out.bkm
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -24,7 +26,17 @@ int main(int argc, char** argv) {
   CLI::App& app = tool.app();
   app.add_option("files", files, "IN.ptc... OUT.bkm")->required()->expected(2, -1);
   app.add_option("--maxerror", options.maxError, "largest error a pruned brick may leave, relative to each channel's largest magnitude")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            // CLI::NonNegativeNumber would print its range, 0 to 1.8e308 in full.
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            return !text.empty() && *end == '\0' && v >= 0 && std::isfinite(v)
+                       ? std::string()
+                       : "expected a non-negative number, got '" + text + "'";
+          },
+          "NONNEGATIVE"));
   app.add_option("--maxdepth", options.maxDepth, "deepest octree level (root = 0)")
       ->capture_default_str()->check(CLI::Range(0, kMaxDepth));
   app.add_option("--radiusscale", options.radiusScale, "scale point radii before choosing their level")

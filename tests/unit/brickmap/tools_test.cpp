@@ -103,6 +103,10 @@ TEST_F(Tools, BadInputFailsWithOneLineAndNoOutput) {
 
   const Result usage = Shell(Tool("brickmake") + " -maxerror -1 " + Path("plane.ptc") + " " + Path("out.bkm"));
   EXPECT_EQ(usage.code, 2) << usage.out;
+  const Result word = Shell(Tool("brickmake") + " -maxerror abc " + Path("plane.ptc") + " " + Path("out.bkm"));
+  EXPECT_EQ(word.code, 2) << word.out;
+  EXPECT_NE(word.out.find("expected a non-negative number, got 'abc'"), std::string::npos) << word.out;
+  EXPECT_LT(word.out.size(), 200u) << word.out;
 
   {
     std::ofstream bad(Path("bad.bkm"), std::ios::binary);
