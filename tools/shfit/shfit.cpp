@@ -32,10 +32,29 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
   return v;
 }
 
+// A JSON string literal's contents: quotes, backslashes and control
+// characters escaped (the source names a file, which may hold any of them).
+std::string JsonEscape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string LightingJson(const shl::ShFitResult& r, const std::string& source) {
   std::string s = "{\n  \"bands\": " + std::to_string(r.bands) + ",\n";
   s += "  \"frame\": \"the normals' frame (camera space for --ball: +x right, +y up, +z to the viewer)\",\n";
-  s += "  \"source\": \"shfit " + source + "\",\n";
+  s += "  \"source\": \"shfit " + JsonEscape(source) + "\",\n";
   s += "  \"coefficients\": [\n";
   char buf[128];
   for (size_t i = 0; i < r.lighting.size(); ++i) {

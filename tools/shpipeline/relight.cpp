@@ -77,12 +77,23 @@ class JsonCursor {
     ++pos_;
     return {};
   }
+  // JSON escapes are honoured so a quoted path in another key (shfit's
+  // "source") does not end the string early; \uXXXX is kept verbatim.
   Expected<std::string> String() {
     if (Status st = Expect('"'); !st) return st;
-    const size_t end = s_.find('"', pos_);
-    if (end == std::string::npos) return Fail("unterminated string");
-    std::string out = s_.substr(pos_, end - pos_);
-    pos_ = end + 1;
+    std::string out;
+    while (pos_ < s_.size() && s_[pos_] != '"') {
+      char c = s_[pos_++];
+      if (c == '\\') {
+        if (pos_ == s_.size()) break;
+        const char e = s_[pos_++];
+        c = e == 'n' ? '\n' : e == 't' ? '\t' : e == 'r' ? '\r' : e == 'b' ? '\b' : e == 'f' ? '\f' : e;
+        if (e == 'u') out += '\\';
+      }
+      out += c;
+    }
+    if (pos_ >= s_.size()) return Fail("unterminated string");
+    ++pos_;
     return out;
   }
   Expected<double> Number() {

@@ -183,6 +183,16 @@ TEST(ShFitTool, BallToJson) {
   auto rendered = ReadImage((dir / "light.exr").string());
   ASSERT_TRUE(rendered) << rendered.message();
   EXPECT_EQ(rendered->width, 256);
+  // A file name with a quote and a backslash stays valid JSON in "source".
+  fs::copy_file(dir / "ball.exr", dir / "q\"b\\.exr");
+  const std::string quoted = (dir / "quoted.json").string();
+  cmd = exe + " -q --ball '" + (dir / "q\"b\\.exr").string() + "' --center 48,48 --radius 46 -o " + quoted +
+        " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream qin(quoted);
+  std::stringstream qtext;
+  qtext << qin.rdbuf();
+  EXPECT_NE(qtext.str().find("q\\\"b\\\\.exr\","), std::string::npos) << qtext.str();
   // Bad input: a missing file gives exit code 1 and no output file.
   const std::string missing = (dir / "none.json").string();
   cmd = exe + " --ball " + (dir / "nope.exr").string() + " --center 1,1 --radius 3 -o " + missing +

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
 #include <vector>
 
 #include "ptc/ptccamera.h"
@@ -291,6 +294,24 @@ TEST(Relight, ParsesLightsAndRejectsBadSyntax) {
     EXPECT_EQ(r.message().find('\n'), std::string::npos);
     EXPECT_NE(r.message().find(bad), std::string::npos) << r.message();
   }
+}
+
+// shfit's JSON carries string keys ("frame", "source") that may hold escaped
+// quotes (file names); shrelight's sh: reader must skip them correctly.
+TEST(Relight, ReadsShJsonWithEscapedStrings) {
+  const std::string path = testing::TempDir() + "escaped_" + std::to_string(getpid()) + ".json";
+  std::ofstream(path) << "{\n  \"bands\": 1,\n  \"frame\": \"camera \\\\ space\",\n"
+                         "  \"source\": \"shfit --ball a \\\"b\\\".exr\",\n"
+                         "  \"coefficients\": [\n    [1.5, 2, -3e-1]\n  ]\n}\n";
+  auto sh = ReadShJson(path);
+  ASSERT_TRUE(sh) << sh.message();
+  ASSERT_EQ(sh->coefficients.size(), 1u);
+  EXPECT_EQ(sh->coefficients[0], Vec3(1.5f, 2.0f, -0.3f));
+  std::ofstream(path) << "{\"bands\": 1, \"source\": \"never closed\\\"}";
+  auto bad = ReadShJson(path);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find("unterminated string"), std::string::npos) << bad.message();
+  std::remove(path.c_str());
 }
 
 TEST(Camera, ProjectsLikeRenderMan) {
