@@ -57,20 +57,21 @@ int main(int argc, char** argv) {
     if (width == 0) width = map.width;
     if (width % 2) throw ToolError("--width must be even");
     const std::string json = CoefficientsJson(sh);
-    if (jsonPath.empty()) {
-      std::fwrite(json.data(), 1, json.size(), stdout);
-    } else {
-      AtomicFile out;
-      Require(out.Open(jsonPath));
-      Require(out.Write(json.data(), json.size()));
-      Require(out.Commit());
-    }
+    // The JSON is committed last: a failing image write leaves no JSON behind.
+    AtomicFile out;
+    if (!jsonPath.empty()) Require(out.Open(jsonPath));
     if (!reconstructionPath.empty())
       Require(WriteImage(reconstructionPath, Require(RenderLatLong(sh, width, layout))));
     if (!irradiancePath.empty()) {
       ShRgb irr = sh;
       ShConvolveIrradiance(irr.bands, &irr.coefficients[0].x, &irr.coefficients[0].x, 3);
       Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width, layout))));
+    }
+    if (jsonPath.empty()) {
+      std::fwrite(json.data(), 1, json.size(), stdout);
+    } else {
+      Require(out.Write(json.data(), json.size()));
+      Require(out.Commit());
     }
     if (!tool.quiet() && !jsonPath.empty())
       std::fprintf(stderr, "shenv: %s: %dx%d -> %d bands (%d coefficients), window %s\n",

@@ -125,17 +125,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "shfit: %d observations, %d iterations, rms residual %.4g\n", r.observations,
                  r.iterations, r.rmsResidual);
     const std::string json = LightingJson(r, source);
-    if (output == "-") {
-      std::fputs(json.c_str(), stdout);
-    } else {
-      shl::AtomicFile f;
-      shl::Require(f.Open(output));
-      shl::Require(f.Write(json.data(), json.size()));
-      shl::Require(f.Commit());
-    }
+    // The JSON is committed last: a failing --render leaves no JSON behind.
+    shl::AtomicFile f;
+    if (output != "-") shl::Require(f.Open(output));
     if (!render.empty()) {
       shl::ShRgb sh{r.bands, r.lighting};
       shl::Require(shl::WriteImage(render, shl::Require(shl::RenderLatLong(sh, 256))));
+    }
+    if (output == "-") {
+      std::fputs(json.c_str(), stdout);
+    } else {
+      shl::Require(f.Write(json.data(), json.size()));
+      shl::Require(f.Commit());
     }
     return 0;
   });

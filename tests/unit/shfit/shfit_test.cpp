@@ -199,6 +199,11 @@ TEST(ShFitTool, BallToJson) {
         " 2>/dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1);
   EXPECT_FALSE(fs::exists(missing));
+  // A --render that cannot be written leaves no JSON either.
+  cmd = exe + " -q --ball " + (dir / "ball.exr").string() + " --center 48,48 --radius 46 -o " + missing +
+        " --render /nonexistent/dir/light.exr 2>/dev/null";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1);
+  EXPECT_FALSE(fs::exists(missing));
   fs::remove_all(dir);
 }
 

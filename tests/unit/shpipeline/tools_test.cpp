@@ -217,6 +217,13 @@ TEST(Tools, RelightEnvMatchesShenvJsonForEveryLayoutAndUp) {
               << layout << " " << up << " point " << i;
     }
   }
+  // shenv: an image output that cannot be written leaves no JSON behind.
+  const std::string never = Dir() + "never.json";
+  fs::remove(never);
+  r = Exec(kBin + "shenv/shenv -q " + mapPath + " -o " + never + " --irradiance /nonexistent/dir/irr.exr");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/dir/irr.exr"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(never));
   // The two layouts are not the same lighting (mirror images; turned by 90
   // degrees the mirror flips y, which the ground's normals see).
   const std::string t = Dir() + "env_t.ptc", bl = Dir() + "env_bl.ptc";
