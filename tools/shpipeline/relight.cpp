@@ -77,12 +77,23 @@ class JsonCursor {
     ++pos_;
     return {};
   }
+  // JSON escapes are honoured so a quoted path in another key (shfit's
+  // "source") does not end the string early; \uXXXX is kept verbatim.
   Expected<std::string> String() {
     if (Status st = Expect('"'); !st) return st;
-    const size_t end = s_.find('"', pos_);
-    if (end == std::string::npos) return Fail("unterminated string");
-    std::string out = s_.substr(pos_, end - pos_);
-    pos_ = end + 1;
+    std::string out;
+    while (pos_ < s_.size() && s_[pos_] != '"') {
+      char c = s_[pos_++];
+      if (c == '\\') {
+        if (pos_ == s_.size()) break;
+        const char e = s_[pos_++];
+        c = e == 'n' ? '\n' : e == 't' ? '\t' : e == 'r' ? '\r' : e == 'b' ? '\b' : e == 'f' ? '\f' : e;
+        if (e == 'u') out += '\\';
+      }
+      out += c;
+    }
+    if (pos_ >= s_.size()) return Fail("unterminated string");
+    ++pos_;
     return out;
   }
   Expected<double> Number() {
@@ -180,7 +191,7 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
 }
 
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
-                                        MapUp mapUp) {
+                                        MapUp mapUp, LatLongLayout layout) {
   if (lights.empty()) return MakeError("no --light given");
   const int nc = bands * bands;
   RelightBasis b;
@@ -200,7 +211,7 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       for (int i = 0; i < nc; ++i) b.directional[i] += l.intensity * y[i];
       b.hasDirectional = true;
     } else {
-      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands) : ReadShJson(l.path);
+      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands, ShWindow::None, layout) : ReadShJson(l.path);
       if (!sh) return sh.status();
       // Fewer bands than the bake: the missing ones are zero; more: truncated.
       std::vector<Vec3> c(static_cast<size_t>(nc), Vec3(0.0f));
