@@ -121,6 +121,9 @@ int main(int argc, char** argv) {
   app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")->expected(6, 7)->delimiter(',');
   app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',');
   app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(CLI::Range(0.1, 179.0));
+  double exposure = 0;
+  app.add_option("--exposure", exposure, "for colour channels: scale by 2^EXPOSURE before display (stops)")
+      ->capture_default_str();
   app.add_option("--range", range, "value range lo,hi for scalars (default: per image min..max)")
       ->expected(2)->delimiter(',');
   return tool.Run(argc, argv, [&] {
@@ -224,7 +227,7 @@ int main(int argc, char** argv) {
               c = Colormap(std::clamp((v[t] - lo[0]) / span, 0.f, 1.f));
               break;
             }
-            case Show::Colour: c = Vec3(v[0], v[1], v[2]); break;
+            case Show::Colour: c = float(std::exp2(exposure)) * Vec3(v[0], v[1], v[2]); break;
             case Show::Direction: c = 0.5f + 0.5f * Vec3(v[0], v[1], v[2]); break;
             case Show::Point:
               for (int k = 0; k < 3; ++k) c[k] = hi[k] > lo[k] ? (v[k] - lo[k]) / (hi[k] - lo[k]) : 0.5f;
