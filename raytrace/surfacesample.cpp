@@ -3,39 +3,18 @@
 #include <algorithm>
 #include <numeric>
 
+#include "util/morton.h"
 #include "util/parallel.h"
+#include "util/random.h"
 
 namespace shl {
 
 namespace {
 
-// SplitMix64: a small, well-mixed generator; one independent stream per
-// triangle keeps sampling deterministic under any thread count.
-struct SplitMix {
-  uint64_t state;
-  uint64_t Next() {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float Uniform() { return float(Next() >> 40) * (1.0f / 16777216.0f); }
-};
-
 double TriangleArea(const TriangleMesh& m, size_t t) {
   const DVec3 a(m.positions[m.indices[3 * t]]), b(m.positions[m.indices[3 * t + 1]]),
       c(m.positions[m.indices[3 * t + 2]]);
   return 0.5 * glm::length(glm::cross(b - a, c - a));
-}
-
-uint64_t Spread21(uint64_t x) {
-  x &= 0x1FFFFF;
-  x = (x | x << 32) & 0x1F00000000FFFFull;
-  x = (x | x << 16) & 0x1F0000FF0000FFull;
-  x = (x | x << 8) & 0x100F00F00F00F00Full;
-  x = (x | x << 4) & 0x10C30C30C30C30C3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
 }
 
 }  // namespace
@@ -75,10 +54,10 @@ Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uin
       Vec3 fn = glm::cross(b - a, c - a);
       const float fl = glm::length(fn);
       fn = fl > 0 ? fn / fl : Vec3(0, 0, 1);
-      SplitMix rng{seed * 0x9E3779B97F4A7C15ull ^ (uint64_t(t) * 0xD1B54A32D192ED03ull + 1)};
+      SplitMix64 rng{seed * 0x9E3779B97F4A7C15ull ^ (uint64_t(t) * 0xD1B54A32D192ED03ull + 1)};
       for (uint64_t k = first[t]; k < first[t + 1]; ++k) {
         // Uniform barycentrics: fold the unit square onto the triangle.
-        float u = rng.Uniform(), v = rng.Uniform();
+        float u = rng.UniformFloat(), v = rng.UniformFloat();
         if (u + v > 1) u = 1 - u, v = 1 - v;
         const float w = 1 - u - v;
         SurfaceSample& s = out[k];
@@ -104,7 +83,7 @@ uint64_t MortonCode(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     const float extent = hi[axis] - lo[axis];
     const float f = extent > 0 ? (p[axis] - lo[axis]) / extent : 0.0f;
     const uint64_t q = uint64_t(std::clamp(f, 0.0f, 1.0f) * 2097151.0f);
-    code |= Spread21(q) << axis;
+    code |= morton::Spread(uint32_t(q)) << axis;
   }
   return code;
 }

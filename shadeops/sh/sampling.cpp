@@ -3,22 +3,11 @@
 #include <cmath>
 #include <string>
 
+#include "util/random.h"
+
 namespace shl {
 
 namespace {
-
-// SplitMix64: tiny, fast and identical on every platform (std::
-// distributions are not), so a seed gives the same samples everywhere.
-struct SplitMix64 {
-  uint64_t state;
-  uint64_t Next() {
-    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double Uniform() { return double(Next() >> 11) * 0x1.0p-53; }  // [0, 1)
-};
 
 bool IsPrime(int p) {
   if (p < 2) return false;

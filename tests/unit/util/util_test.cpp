@@ -11,8 +11,10 @@
 #include "util/error.h"
 #include "util/imageio.h"
 #include "util/math.h"
+#include "util/morton.h"
 #include "util/parallel.h"
 #include "util/progress.h"
+#include "util/random.h"
 
 namespace shl {
 namespace {
@@ -139,6 +141,32 @@ TEST(ImageIO, ExrRoundTripAndErrors) {
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.message().find("/nonexistent/x.exr"), std::string::npos);
   EXPECT_FALSE(WriteImage("/tmp/x.unknownext", img).ok());
+}
+
+TEST(Morton, InterleavesAndRoundTrips) {
+  EXPECT_EQ(morton::Encode(1, 0, 0), 1u);
+  EXPECT_EQ(morton::Encode(0, 1, 0), 2u);
+  EXPECT_EQ(morton::Encode(0, 0, 1), 4u);
+  EXPECT_EQ(morton::Encode(3, 0, 0), 9u);
+  uint32_t x, y, z;
+  morton::Decode(morton::Encode(0x1fffff, 12345, 777), x, y, z);
+  EXPECT_EQ(x, 0x1fffffu);
+  EXPECT_EQ(y, 12345u);
+  EXPECT_EQ(z, 777u);
+}
+
+TEST(Random, SplitMix64KnownSequence) {
+  SplitMix64 rng{0};
+  EXPECT_EQ(rng.Next(), 0xe220a8397b1dcdafull);  // the reference first output for seed 0
+  SplitMix64 a{42}, b{42};
+  for (int i = 0; i < 100; ++i) {
+    const double u = a.Uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    const float f = b.UniformFloat();
+    ASSERT_GE(f, 0.f);
+    ASSERT_LT(f, 1.f);
+  }
 }
 
 TEST(ImageIO, ColormapEnds) {
