@@ -6,7 +6,7 @@ JOBS       ?= $(shell nproc)
 GENERATOR  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 CMAKE_ARGS ?=
 
-.PHONY: all deps configure build demo test unit-test fuzz-test bench install clean
+.PHONY: all deps configure build demo test unit-test fuzz-test fuzz bench install clean
 
 all: build
 
@@ -34,6 +34,20 @@ $(FUZZ_BUILD)/CMakeCache.txt: | deps
 fuzz-test: deps $(FUZZ_BUILD)/CMakeCache.txt
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	cd $(FUZZ_BUILD) && ctest --output-on-failure -j $(JOBS) --no-tests=ignore
+
+# Exploratory fuzzing: a fresh random seed and FUZZ_SECONDS (default 300) per
+# target; crashing inputs are left in build-fuzz/tests/fuzz/*/*_corpus/.
+FUZZ_SECONDS ?= 300
+fuzz: deps $(FUZZ_BUILD)/CMakeCache.txt
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	@for exe in $(FUZZ_BUILD)/tests/fuzz/*/fuzz_*; do \
+	  [ -x "$$exe" ] && [ -f "$$exe" ] || continue; \
+	  name=$$(basename $$exe); dir=$$(basename $$(dirname $$exe)); \
+	  echo "== $$name: $(FUZZ_SECONDS) s, random seed"; \
+	  SHL_FUZZ_SEED=0 SHL_FUZZ_RUNS=-1 SHL_FUZZ_SECONDS=$(FUZZ_SECONDS) \
+	    cmake -DEXE=$$exe -DWORK=$${exe}_corpus -DSEED=tests/fuzz/$$dir/corpus \
+	          -DSECONDS=$(FUZZ_SECONDS) -DRUNS=-1 -P cmake/run-fuzzer.cmake || exit 1; \
+	done
 
 # The whole suite: unit tests, regressions and fuzz-harness replays in the
 # normal build, then every libFuzzer target for a bounded time.

@@ -16,9 +16,11 @@
 #   shl_add_benchmark(<name> SOURCES ... [DEPS ...])
 #     A Google Benchmark program under tests/bench (built, not run by ctest).
 #
-#   shl_add_fuzz_target(<name> SOURCES ... [DEPS ...] [CORPUS dir] [SECONDS n])
+#   shl_add_fuzz_target(<name> SOURCES ... [DEPS ...] [CORPUS dir] [SECONDS n]
+#                       [RUNS n])
 #     With SHL_FUZZ=ON (clang): a libFuzzer+ASan/UBSan executable whose CTest
-#     test fuzzes for a bounded time starting from CORPUS. Otherwise: the
+#     test fuzzes RUNS inputs (default 1000 per second of SECONDS) with a fixed
+#     seed starting from CORPUS, so every machine reaches the same verdict. Otherwise: the
 #     same entry point linked with a replay driver that runs every file of
 #     CORPUS once, so the harness is compiled and exercised by the normal build.
 
@@ -76,10 +78,17 @@ function(shl_add_benchmark name)
 endfunction()
 
 function(shl_add_fuzz_target name)
-  cmake_parse_arguments(A "" "CORPUS;SECONDS" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(A "" "CORPUS;SECONDS;RUNS" "SOURCES;DEPS" ${ARGN})
   if(NOT A_SECONDS)
     set(A_SECONDS 20)
   endif()
+  if(NOT A_RUNS)
+    # About SECONDS of work on the CI machine for a target of ~1000 exec/s;
+    # the wall-time cap is doubled so only a pathologically slow machine
+    # stops early.
+    math(EXPR A_RUNS "${A_SECONDS} * 1000")
+  endif()
+  math(EXPR fuzz_cap "${A_SECONDS} * 2")
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS})
   if(SHL_FUZZ)
@@ -91,7 +100,7 @@ function(shl_add_fuzz_target name)
     add_test(NAME fuzz_${name}
       COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
               ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${name}> -DWORK=${workdir}
-              -DSEED=${A_CORPUS} -DSECONDS=${A_SECONDS}
+              -DSEED=${A_CORPUS} -DSECONDS=${fuzz_cap} -DRUNS=${A_RUNS}
               -P ${PROJECT_SOURCE_DIR}/cmake/run-fuzzer.cmake)
     set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT 300 LABELS fuzz)
   else()

@@ -1,6 +1,7 @@
 #include "renderer/sl/compiler.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -19,6 +20,13 @@ std::string CompileOutput::FirstError() const {
 }
 
 namespace {
+
+// %g keeps huge, infinite and NaN constants printable in messages.
+std::string FormatFloat(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", double(v));
+  return buf;
+}
 
 struct GlobalDef {
   const char* name;
@@ -517,14 +525,15 @@ class Lowerer {
         if (base.arrayLen >= 0) {
           if (idx.isConst && base.arrayLen > 0) {
             float k = CData(idx)[0];
-            if (k < 0 || k >= float(base.arrayLen))
-              Fail(e.kids[1]->loc, "array index " + std::to_string(int(std::floor(k))) + " out of range [0, " +
-                                       std::to_string(base.arrayLen) + ")");
+            // Written so that NaN fails too; the index is printed as a float
+            // because a huge or infinite constant has no int value.
+            if (!(k >= 0 && k < float(base.arrayLen)))
+              Fail(e.kids[1]->loc, "array index " + FormatFloat(k) + " out of range [0, " + std::to_string(base.arrayLen) + ")");
           }
           return EmitOp(Op::ArrayGet, e.loc, base.type, base.varying || idx.varying, base.reg, idx.reg);
         }
         if (IsTriple(base.type)) {
-          if (idx.isConst && (CData(idx)[0] < 0 || CData(idx)[0] >= 3))
+          if (idx.isConst && !(CData(idx)[0] >= 0 && CData(idx)[0] < 3))
             Fail(e.kids[1]->loc, "component index must be 0, 1 or 2");
           if (base.isConst && idx.isConst) return ConstF(CData(base)[size_t(CData(idx)[0])]);
           return EmitOp(Op::CompGet, e.loc, BaseType::Float, base.varying || idx.varying, base.reg, idx.reg);
