@@ -228,10 +228,14 @@ class RequestParser {
     Token t = lex_.Next();
     if (t.kind == TokenKind::String) return std::string(t.text);
     if (t.kind == TokenKind::ArrayBegin) {  // ["name"]
+      // A token's text lives in the lexer's buffers only until the next
+      // token is read, so the name is copied (or the error raised) first.
       Token s = lex_.Next();
+      if (s.kind != TokenKind::String) Fail(s, "expected " + std::string(what) + ", found " + Describe(s));
+      std::string name(s.text);
       Token e = lex_.Next();
-      if (s.kind == TokenKind::String && e.kind == TokenKind::ArrayEnd) return std::string(s.text);
-      Fail(s, "expected " + std::string(what));
+      if (e.kind != TokenKind::ArrayEnd) Fail(e, "expected ']' after " + std::string(what) + ", found " + Describe(e));
+      return name;
     }
     Fail(t, "expected " + std::string(what) + ", found " + Describe(t));
   }

@@ -372,6 +372,12 @@ TEST(RiParser, ErrorsCarryFileLineColumnAndRequest) {
       {"Sphere 1 \"a\" 1 360\n", "test.rib:1:10: Sphere: expected a number, found string \"a\""},
       {"Format 1.5 2 1\n", "test.rib:1:1: Format: expected an integer, found 1.500000"},
       {"Surface \"s\" \"bogus\" [1]\n", "test.rib:1:13: Surface: undeclared parameter \"bogus\""},
+      // A bracketed name whose closing bracket is missing or broken (the
+      // lexer's error text must outlive the next token: fuzz_ri found a
+      // use-after-free here).
+      {"Surface [\"s\" 1]\n", "test.rib:1:14: Surface: expected ']' after a string, found number 1"},
+      {"Surface [\"unterminated 1]\n", "test.rib:1:10: Surface: unterminated string"},
+      {"Surface [\"s\" \"unterminated]\n", "test.rib:1:14: Surface: unterminated string"},
       {"Surface \"s\" \"Kd\" [\"x\"]\n", "test.rib:1:19: Surface: expected a number or ']' in array, found string \"x\""},
       {"Polygon \"P\" [0 0 0 1 0 0 1 1 0] \"Cs\" [1 0 0]\n",
        "test.rib:1:1: Polygon: parameter \"Cs\" (varying color) has 3 values, expected 9"},
