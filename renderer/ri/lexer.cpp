@@ -282,12 +282,15 @@ Token Lexer::LexBinary() {
     return true;
   };
   if (code <= 0x8f) {
-    // 0200 + 4d + w: (w+1)-byte signed fixed point with d bytes of fraction.
+    // 0200 + 4d + w: (w+1)-byte fixed point with d bytes of fraction.
+    // Only the 4-byte form is two's complement; shorter forms are unsigned.
+    // That is how the one open implementation reads and writes them (Aqsis
+    // emits 200 as 0200 0310 and -1 as four bytes), and our writer emits only
+    // values both readings agree on (see RibWriter::Integer).
     int w = code & 3, d = (code >> 2) & 3;
     uint64_t u;
     if (!ReadUnsigned(w + 1, &u)) return truncated();
-    int bits = 8 * (w + 1);
-    int64_t s = (u & (uint64_t(1) << (bits - 1))) ? int64_t(u) - (int64_t(1) << bits) : int64_t(u);
+    int64_t s = w == 3 ? int64_t(int32_t(uint32_t(u))) : int64_t(u);
     t.number = std::ldexp(double(s), -8 * d);
     t.kind = d == 0 ? TokenKind::Int : TokenKind::Float;
     return t;

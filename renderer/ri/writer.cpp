@@ -169,9 +169,11 @@ void RibWriter::Number(float f) {
 
 void RibWriter::Integer(int i) {
   if (options_.binary) {
-    // 0200 + w: (w+1)-byte signed integer.
+    // 0200 + w: (w+1)-byte integer.  Readers differ on whether the 1-3
+    // byte forms are signed, so those carry only values below 2^(8w+7),
+    // which read the same either way; negative values take four bytes.
     int64_t v = i;
-    int bytes = (v >= -128 && v < 128) ? 1 : (v >= -32768 && v < 32768) ? 2 : (v >= -8388608 && v < 8388608) ? 3 : 4;
+    int bytes = (v >= 0 && v < 128) ? 1 : (v >= 0 && v < 32768) ? 2 : (v >= 0 && v < 8388608) ? 3 : 4;
     buf_ += char(0x80 + bytes - 1);
     PutBigEndian(buf_, uint64_t(v), bytes);
     return;

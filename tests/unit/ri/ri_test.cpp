@@ -534,8 +534,9 @@ TEST(RiBinary, EqualsAsciiTwin) {
 
 TEST(RiBinary, HandEncodedTokens) {
   // Per RISpec 3.2 appendix C: 0314 defines request 0 as "Translate",
-  // 0246 0 calls it; 0x81 is a 2-byte integer, 0x85 a 2-byte fixed point
-  // with one fraction byte, 0xA4 an IEEE float. Then "Surface" with a
+  // 0246 0 calls it; 0x83 is a 4-byte (two's complement) integer, 0x85 a
+  // 2-byte fixed point with one fraction byte, 0xA4 an IEEE float; a
+  // 1-3 byte integer is unsigned (0x80 0xC8 is 200, as Aqsis writes it). Then "Surface" with a
   // string defined as token 3 (0315) and interpolated (0317), a float
   // array parameter (0310), and ASCII mixed in.
   std::string b;
@@ -544,7 +545,7 @@ TEST(RiBinary, HandEncodedTokens) {
   };
   add({0xcc, 0, 0x99});
   b += "Translate";
-  add({0xa6, 0, 0x81, 0xff, 0xfe, 0x85, 0x01, 0x80, 0xa4, 0x40, 0x49, 0x0f, 0xdb});
+  add({0xa6, 0, 0x83, 0xff, 0xff, 0xff, 0xfe, 0x85, 0x01, 0x80, 0xa4, 0x40, 0x49, 0x0f, 0xdb});
   add({0xcd, 3, 0x95});
   b += "metal";
   b += "\nSurface ";
@@ -553,7 +554,8 @@ TEST(RiBinary, HandEncodedTokens) {
   add({0xc8, 1, 0x3f, 0x00, 0x00, 0x00});
   b += "\nColor ";
   add({0xc8, 3, 0x3f, 0x80, 0, 0, 0, 0, 0, 0, 0x40, 0, 0, 0});
-  b += " Sphere [1 -1 1] 360";
+  b += " Sphere [1 -1 1] ";
+  add({0x80, 0xc8});
   Recorder rec;
   Status s = Parse(b, rec);
   ASSERT_TRUE(s.ok()) << s.message();
@@ -565,7 +567,29 @@ TEST(RiBinary, HandEncodedTokens) {
   EXPECT_EQ(rec.requests[1].args[0].s, "metal");
   EXPECT_FLOAT_EQ(rec.requests[1].params.GetFloat("Kd", 0), 0.5f);
   EXPECT_EQ(rec.requests[2].args[0].floats, (std::vector<float>{1, 0, 2}));
-  EXPECT_FLOAT_EQ(rec.requests[3].args[3].f, 360);
+  EXPECT_FLOAT_EQ(rec.requests[3].args[3].f, 200);
+}
+
+TEST(RiBinary, WriterEmitsIntegersEverySignednessReadingAgreesOn) {
+  // Negative integers take four bytes; 1-3 byte forms keep the top bit clear.
+  for (int v : {0, 127, 128, 200, 32767, 32768, 8388607, 8388608, -1, -128, -129, -2147483647}) {
+    std::string rib = "Format " + std::to_string(v) + " 1 1\n";
+    Recorder ascii;
+    ASSERT_TRUE(Parse(rib, ascii).ok()) << rib;
+    WriterOptions wo;
+    wo.binary = true;
+    std::string bin = Write(ascii.requests, wo);
+    size_t at = bin.find('\xa6');
+    ASSERT_NE(at, std::string::npos);
+    unsigned char code = static_cast<unsigned char>(bin[at + 2]);
+    int bytes = code - 0x80 + 1;
+    if (v < 0) EXPECT_EQ(bytes, 4) << v;
+    else EXPECT_EQ(static_cast<unsigned char>(bin[at + 3]) & 0x80, 0) << v;
+    Recorder back;
+    ASSERT_TRUE(Parse(bin, back).ok()) << v;
+    ASSERT_EQ(back.requests.size(), 1u);
+    EXPECT_EQ(back.requests[0].args[0].i, v);
+  }
 }
 
 TEST(RiBinary, TruncatedAndReservedCodesAreErrors) {
