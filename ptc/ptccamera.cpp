@@ -31,7 +31,7 @@ Expected<PtcCamera> PtcCamera::FromHeader(const PtcHeader& header, int width, in
 
 PtcCamera PtcCamera::LookAt(const DVec3& from, const DVec3& to, const DVec3& up, double fovDegrees, int width,
                             int height, double nearClip, double farClip) {
-  // World space is right-handed (OBJ, Maya, meshtoptc's BakeCamera, bkmview):
+  // World space is right-handed (OBJ, Maya, meshtoptc, bkmview):
   // right = forward x up keeps the image unmirrored in the left-handed eye
   // space, so world2eye is a reflection (det -1), as RenderMan for Maya's.
   const DVec3 f = glm::normalize(to - from);
@@ -76,6 +76,13 @@ void PtcCamera::ToHeader(PtcHeader& header) const {
   ToArray(worldToEye, header.world2eye);
   ToArray(worldToNdc, header.world2ndc);
   header.format = {float(width), float(height), 1};
+}
+
+bool PtcCamera::Sees(const DVec3& world, double margin) const {
+  const glm::dvec4 n = worldToNdc * glm::dvec4(world, 1.0);
+  if (!(n.w > 0)) return false;
+  const double x = n.x / n.w, y = n.y / n.w, z = n.z / n.w;
+  return x >= -margin && x <= 1 + margin && y >= -margin && y <= 1 + margin && z >= 0 && z <= 1;
 }
 
 bool PtcCamera::Project(const DVec3& world, DVec3& raster) const {

@@ -27,6 +27,10 @@ struct PtcCamera {
   // Writes world2eye, world2ndc and format into a header.
   void ToHeader(PtcHeader& header) const;
 
+  // True when a world point projects inside the image widened by margin
+  // (NDC units) on every side and lies between the clipping planes (NDC z in
+  // [0, 1]); the frustum culling of a bake camera (thesis fig. 4.2).
+  bool Sees(const DVec3& world, double margin = 0) const;
   // Raster position (x, y in pixels) and eye-space depth z of a world point;
   // false when it is not in front of the camera.
   bool Project(const DVec3& world, DVec3& raster) const;

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <unordered_map>
 
@@ -69,14 +70,20 @@ namespace {
 
 // PLY (ASCII and binary) through Assimp, the kept library Debian packages
 // for it. Every mesh of the file is merged; node transforms are applied.
-Expected<TriangleMesh> LoadPly(const std::string& path) {
+Expected<TriangleMesh> ParsePly(std::string_view bytes, const std::string& path) {
   Assimp::Importer importer;
   // Keep only what a scene of occluders needs.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_COLORS | aiComponent_TEXCOORDS |
                                                           aiComponent_MATERIALS | aiComponent_TEXTURES);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent |
-                aiProcess_SortByPType | aiProcess_FindDegenerates);
+  // Assimp sniffs the format from the content as well as the hint; only PLY
+  // may be read here (its other importers are not part of our contract).
+  if (bytes.size() < 4 || bytes.substr(0, 3) != "ply" || (bytes[3] != '\n' && bytes[3] != '\r'))
+    return MakeError(path + ": not a PLY file (no 'ply' magic line)");
+  const aiScene* scene = importer.ReadFileFromMemory(
+      bytes.data(), bytes.size(),
+      aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent | aiProcess_SortByPType |
+          aiProcess_FindDegenerates,
+      "ply");
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode) {
     std::string err = OneLine(importer.GetErrorString());
     if (err.empty()) err = "cannot parse";
@@ -123,16 +130,21 @@ Expected<TriangleMesh> LoadPly(const std::string& path) {
 }  // namespace
 
 Expected<TriangleMesh> LoadMesh(const std::string& path) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return MakeError(path + ": cannot open: " + std::strerror(errno));
-  }
-  if (EndsWith(path, ".ply")) return LoadPly(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(path + ": cannot open: " + std::strerror(errno));
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return MakeError(path + ": read failed");
+  return ParseMesh(bytes, EndsWith(path, ".ply") ? MeshFormat::Ply : MeshFormat::Obj, path);
+}
+
+Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, const std::string& path) {
+  if (format == MeshFormat::Ply) return ParsePly(bytes, path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config) || !reader.Error().empty()) {
+  // Materials are not needed (no mtl text is given; a mtllib line only warns).
+  if (!reader.ParseFromString(std::string(bytes), std::string(), config) || !reader.Error().empty()) {
     std::string err = OneLine(reader.Error());
     if (err.empty()) err = "cannot parse";
     return MakeError(path + ": " + err);

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "util/error.h"
@@ -30,7 +31,14 @@ struct TriangleMesh {
 // face corner refers to one, else computed from the faces (area weighted).
 // Files ending in .ply (ASCII or binary PLY) are read through Assimp, with
 // the normals of the file when every vertex has one.
+// Errors are one line naming the file: unreadable, unparsable, no
+// triangles, non-finite vertices, out-of-range indices.
 Expected<TriangleMesh> LoadMesh(const std::string& path);
+
+enum class MeshFormat { Obj, Ply };
+// The same from bytes in memory (name is used in errors); LoadMesh reads the
+// file and calls this. The fuzz target's entry point.
+Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, const std::string& name);
 
 // Writes an OBJ (positions, normals if present, faces), atomically.
 Status WriteObj(const TriangleMesh& mesh, const std::string& path);

@@ -7,6 +7,9 @@
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <vector>
+
+#include "util/parallel.h"
 
 namespace shl {
 
@@ -35,6 +38,36 @@ void OnEmbreeError(void* user, RTCError code, const char* str) {
     errors->first = "embree error " + std::to_string(int(code)) + ": " + (str ? str : "");
 }
 
+// A disk as the filter function sees it: centre, squared radius, unit normal.
+struct alignas(32) DiskRecord {
+  float cx, cy, cz, r2;
+  float nx, ny, nz, pad;
+};
+
+// Filter for the quad that stands in for disk primID: recomputes the hit
+// against the exact disk (the plane through the centre, not the quad's
+// rounded vertices, so a ray starting at a disk's centre meets it at t = 0
+// exactly and never counts) and keeps it only if t >= tnear and the hit
+// point lies within the radius. Runs for occlusion and intersection queries.
+void DiskFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* disks = static_cast<const DiskRecord*>(args->geometryUserPtr);
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] == 0) continue;
+    const DiskRecord& d = disks[RTCHitN_primID(args->hit, n, i)];
+    const float ox = RTCRayN_org_x(args->ray, n, i) - d.cx;
+    const float oy = RTCRayN_org_y(args->ray, n, i) - d.cy;
+    const float oz = RTCRayN_org_z(args->ray, n, i) - d.cz;
+    const float dx = RTCRayN_dir_x(args->ray, n, i), dy = RTCRayN_dir_y(args->ray, n, i),
+                dz = RTCRayN_dir_z(args->ray, n, i);
+    const float t = -(ox * d.nx + oy * d.ny + oz * d.nz) / (dx * d.nx + dy * d.ny + dz * d.nz);
+    const float hx = ox + t * dx, hy = oy + t * dy, hz = oz + t * dz;
+    // NaN (a ray in the disk's plane) fails both comparisons: rejected.
+    const bool inside = t >= RTCRayN_tnear(args->ray, n, i) && hx * hx + hy * hy + hz * hz <= d.r2;
+    if (!inside) args->valid[i] = 0;
+  }
+}
+
 bool OnMemory(void* user, ssize_t bytes, bool /*post*/) {
   static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
   return true;
@@ -50,6 +83,8 @@ struct Scene::Impl {
   bool committed = false;
   size_t triangles = 0;
   size_t disks = 0;
+  // Filter data of each quad-disk geometry; Embree holds raw pointers.
+  std::vector<std::unique_ptr<std::vector<DiskRecord>>> diskRecords;
   Vec3 lo{0.0f}, hi{0.0f};
 
   Impl() {
@@ -68,6 +103,11 @@ struct Scene::Impl {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
+  // New, uncommitted disk geometries (nullptr when Embree is out of memory).
+  RTCGeometry NewEmbreeDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                             std::span<const float> radii, const DiskOptions& options);
+  RTCGeometry NewQuadDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                           std::span<const float> radii, const DiskOptions& options);
   Status TakeError(const std::string& what) {
     std::lock_guard<std::mutex> lock(errors.mutex);
     if (errors.first.empty()) return {};
@@ -107,12 +147,16 @@ Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& n
 }
 
 Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
-                                   std::span<const float> radii, const std::string& name) {
+                                   std::span<const float> radii, const std::string& name,
+                                   const DiskOptions& options) {
   if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
   if (impl_->committed) return MakeError(name + ": scene already committed");
   if (positions.size() != normals.size() || positions.size() != radii.size())
     return MakeError(name + ": positions, normals and radii differ in count");
   if (positions.empty()) return MakeError(name + ": no disks");
+  if (!(options.radiusScale > 0) || !std::isfinite(options.radiusScale))
+    return MakeError(name + ": occluder radius scale " + std::to_string(options.radiusScale) +
+                     " is not positive and finite");
   for (size_t i = 0; i < positions.size(); ++i) {
     const std::string where = name + ": point " + std::to_string(i);
     if (!IsFinite(positions[i])) return MakeError(where + ": position is not finite");
@@ -122,31 +166,82 @@ Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<co
     if (!(radii[i] > 0) || !std::isfinite(radii[i]))
       return MakeError(where + ": radius " + std::to_string(radii[i]) + " is not positive and finite");
   }
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                        4 * sizeof(float), positions.size()));
-  auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), positions.size()));
-  if (!v || !n) {
-    rtcReleaseGeometry(geom);
-    return MakeError(name + ": out of memory");
-  }
-  for (size_t i = 0; i < positions.size(); ++i) {
-    v[4 * i + 0] = positions[i].x;
-    v[4 * i + 1] = positions[i].y;
-    v[4 * i + 2] = positions[i].z;
-    v[4 * i + 3] = radii[i];
-    const Vec3 nn = glm::normalize(normals[i]);
-    n[3 * i + 0] = nn.x;
-    n[3 * i + 1] = nn.y;
-    n[3 * i + 2] = nn.z;
-  }
+  if (positions.size() > (size_t(1) << 30)) return MakeError(name + ": too many disks");
+  const RTCGeometry geom = options.primitive == DiskPrimitive::Quad ? impl_->NewQuadDisks(positions, normals, radii, options)
+                                                                    : impl_->NewEmbreeDisks(positions, normals, radii, options);
+  if (!geom) return MakeError(name + ": out of memory");
   rtcCommitGeometry(geom);
   const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
   if (Status s = impl_->TakeError(name); !s) return s;
   impl_->disks += positions.size();
   return id;
+}
+
+RTCGeometry Scene::Impl::NewEmbreeDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                                  std::span<const float> radii, const DiskOptions& options) {
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                        4 * sizeof(float), positions.size()));
+  auto* n = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_NORMAL, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), positions.size()));
+  if (!v || !n) {
+    rtcReleaseGeometry(geom);
+    return nullptr;
+  }
+  for (size_t i = 0; i < positions.size(); ++i) {
+    v[4 * i + 0] = positions[i].x;
+    v[4 * i + 1] = positions[i].y;
+    v[4 * i + 2] = positions[i].z;
+    v[4 * i + 3] = radii[i] * options.radiusScale;
+    const Vec3 nn = glm::normalize(normals[i]);
+    n[3 * i + 0] = nn.x;
+    n[3 * i + 1] = nn.y;
+    n[3 * i + 2] = nn.z;
+  }
+  return geom;
+}
+
+RTCGeometry Scene::Impl::NewQuadDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                                std::span<const float> radii, const DiskOptions& options) {
+  const size_t count = positions.size();
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_QUAD);
+  auto* v = static_cast<float*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * count));
+  auto* idx = static_cast<uint32_t*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(uint32_t), count));
+  auto records = std::make_unique<std::vector<DiskRecord>>();
+  if (!v || !idx) {
+    rtcReleaseGeometry(geom);
+    return nullptr;
+  }
+  records->resize(count);
+  // The square's half side is the radius grown by a few ulps so that float
+  // rounding of its corners never trims the disk's rim.
+  ParallelFor(0, int64_t(count), 4096, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const Vec3 c = positions[i];
+      const Vec3 nn = glm::normalize(normals[i]);
+      const float r = radii[i] * options.radiusScale;
+      Vec3 t, bt;
+      OrthonormalTangents(nn, t, bt);
+      const float h = r * (1.0f + 1e-5f);
+      const Vec3 corners[4] = {c - h * t - h * bt, c + h * t - h * bt, c + h * t + h * bt, c - h * t + h * bt};
+      for (int k = 0; k < 4; ++k) {
+        v[12 * i + 3 * k + 0] = corners[k].x;
+        v[12 * i + 3 * k + 1] = corners[k].y;
+        v[12 * i + 3 * k + 2] = corners[k].z;
+        idx[4 * i + k] = uint32_t(4 * i + k);
+      }
+      (*records)[i] = DiskRecord{c.x, c.y, c.z, r * r, nn.x, nn.y, nn.z, 0.0f};
+    }
+  });
+  rtcSetGeometryUserData(geom, records->data());
+  rtcSetGeometryOccludedFilterFunction(geom, DiskFilter);
+  rtcSetGeometryIntersectFilterFunction(geom, DiskFilter);
+  memory.fetch_add(int64_t(count * sizeof(DiskRecord)), std::memory_order_relaxed);
+  diskRecords.push_back(std::move(records));
+  return geom;
 }
 
 Status Scene::Commit() {

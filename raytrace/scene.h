@@ -2,7 +2,13 @@
 // then queried read-only from any number of threads.
 //
 // Disks are the surfels of a point cloud: a position, a normal and a radius
-// per point. They are Embree's oriented disc points.
+// per point. A ray is blocked by disk i iff it meets the plane through P_i
+// with normal N_i at a t in [tnear, tfar] at a point within r_i of P_i.
+// By default each disk is an Embree quad (the square circumscribing the
+// disk, in its plane) with a filter function that recomputes the hit against
+// the exact disk and rejects it outside the circle; Embree's own oriented
+// disc points give the same answers but ran about 14x slower than triangles
+// in Embree 3.13 (see DiskPrimitive and docs/bake.md for the measurements).
 //
 // Self-intersection rule for a point's own disk: a ray that starts exactly at
 // a disk's centre (the point's position, bit for bit) meets the disk's plane
@@ -13,6 +19,7 @@
 // kept out by the bias (use a bias of the order of the disk radius there).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -47,6 +54,16 @@ struct alignas(16) Ray {
   bool Blocked() const { return tfar < 0; }
 };
 
+// Orthonormal tangents t, b of a unit normal n (Duff et al. 2017,
+// branchless; (t, b, n) is right-handed).
+inline void OrthonormalTangents(const Vec3& n, Vec3& t, Vec3& b) {
+  const float s = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (s + n.z);
+  const float c = n.x * n.y * a;
+  t = Vec3(1 + s * n.x * n.x * a, s * c, -s * n.x);
+  b = Vec3(c, s + n.y * n.y * a, -n.y);
+}
+
 inline constexpr uint32_t kInvalidId = 0xFFFFFFFFu;
 
 // The closest hit along a ray; geometry == kInvalidId when nothing was hit.
@@ -56,6 +73,20 @@ struct Hit {
   uint32_t primitive = kInvalidId; // triangle or disk index in that geometry
   Vec3 ng{0.0f};                   // geometric normal, not normalized
   bool Valid() const { return geometry != kInvalidId; }
+};
+
+// How AddDisks represents its disks; both follow the rule above.
+enum class DiskPrimitive {
+  Quad,        // square + exact-disk filter function (the fast default)
+  EmbreeDisc,  // RTC_GEOMETRY_TYPE_ORIENTED_DISC_POINT (for comparison)
+};
+
+struct DiskOptions {
+  DiskPrimitive primitive = DiskPrimitive::Quad;
+  // Occluder radius = radius * radiusScale (> 0). Point clouds are usually
+  // written with overlapping radii so splats cover the surface; a smaller
+  // scale makes thinner, gappier occluders.
+  float radiusScale = 1.0f;
 };
 
 class Scene {
@@ -73,7 +104,8 @@ class Scene {
   // One disk per point. Normals need not be unit length but must not be zero;
   // radii must be positive and finite.
   Expected<uint32_t> AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
-                              std::span<const float> radii, const std::string& name = "disks");
+                              std::span<const float> radii, const std::string& name = "disks",
+                              const DiskOptions& options = {});
   // Builds the BVH. After this the scene is read-only and thread safe.
   Status Commit();
   bool Committed() const;

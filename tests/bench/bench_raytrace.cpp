@@ -8,7 +8,11 @@
 // full-sphere Hammersley rays per point, 16 coefficients, 2 threads. The
 // points baked per iteration are a prefix of SHL_BENCH_POINTS (default
 // 32768; set it to 1098090 for the whole cloud). Occluders: the mesh
-// (BM_*Mesh) or the cloud's points as disks (BM_*Disks).
+// (BM_*Mesh) or the cloud's points as disks: the default quads with the
+// exact-disk filter (BM_*Disks) or Embree's oriented disc points
+// (BM_*DisksEmbree, what the bake used before). SHL_BENCH_RADIUS_SCALE
+// scales the disk occluders' radii (default 1: the cloud's 1.5x-spacing
+// radii, as meshtoptc writes them).
 //
 //   build/tests/bench/bench_raytrace [--benchmark_min_time=...]
 #include <benchmark/benchmark.h>
@@ -38,7 +42,7 @@ constexpr uint64_t kPoints = 1098090;
 struct World {
   std::vector<Vec3> p, n;
   std::vector<float> r;
-  Scene meshScene, diskScene;
+  Scene meshScene, diskScene, embreeDiskScene;
   size_t bakePoints = 0;
   size_t triangles = 0;
 };
@@ -68,8 +72,21 @@ World* TheWorld() {
     CHECK(w->meshScene.AddMesh(mesh).has_value());
     CHECK(w->meshScene.Commit().ok());
     const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    CHECK(w->diskScene.AddDisks(w->p, w->n, w->r).has_value());
+    DiskOptions disks;
+    if (const char* scale = std::getenv("SHL_BENCH_RADIUS_SCALE")) disks.radiusScale = std::strtof(scale, nullptr);
+    const auto t1 = std::chrono::steady_clock::now();
+    CHECK(w->diskScene.AddDisks(w->p, w->n, w->r, "disks", disks).has_value());
     CHECK(w->diskScene.Commit().ok());
+    const double quadBuild = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    disks.primitive = DiskPrimitive::EmbreeDisc;
+    const auto t2 = std::chrono::steady_clock::now();
+    CHECK(w->embreeDiskScene.AddDisks(w->p, w->n, w->r, "disks", disks).has_value());
+    CHECK(w->embreeDiskScene.Commit().ok());
+    const double discBuild = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+    std::fprintf(stderr, "bench_raytrace: disk occluders (radius scale %g): quads %.1f MiB built in %.2f s, "
+                 "Embree discs %.1f MiB built in %.2f s\n", double(disks.radiusScale),
+                 double(w->diskScene.MemoryBytes()) / (1 << 20), quadBuild,
+                 double(w->embreeDiskScene.MemoryBytes()) / (1 << 20), discBuild);
     const char* env = std::getenv("SHL_BENCH_POINTS");
     w->bakePoints = std::min<size_t>(kPoints, env ? std::strtoull(env, nullptr, 10) : 32768);
     std::fprintf(stderr, "bench_raytrace: %zu triangles (BVH %.1f MiB, built in %.2f s), %zu points (disk BVH %.1f MiB), baking %zu per iteration\n",
@@ -101,9 +118,12 @@ double WallSeconds() {
 // (2) the whole bake of the same block. Alternating block by block keeps
 // the comparison fair on a machine whose load changes (wall and process CPU
 // time are both reported).
-void BakeVersusRaw(benchmark::State& state, bool disks) {
+enum class Occluders { Mesh, Disks, DisksEmbree };
+
+void BakeVersusRaw(benchmark::State& state, Occluders kind) {
   World& w = *TheWorld();
-  const Scene& scene = disks ? w.diskScene : w.meshScene;
+  const Scene& scene = kind == Occluders::Mesh ? w.meshScene
+                       : kind == Occluders::Disks ? w.diskScene : w.embreeDiskScene;
   ThreadLimit limit(2);
   BakeOptions o;
   o.samples = 256;
@@ -113,7 +133,7 @@ void BakeVersusRaw(benchmark::State& state, bool disks) {
   const size_t block = 2048, ns = local.size();
   std::vector<Ray> rays(block * ns);
   std::vector<float> c(block * 16), occ(block);
-  Ratio& r = results[disks ? "disks" : "mesh"];
+  Ratio& r = results[kind == Occluders::Mesh ? "mesh" : kind == Occluders::Disks ? "disk (quad)" : "disk (Embree disc)"];
   for (auto _ : state) {
     double bakeWall = 0;
     for (size_t b0 = 0; b0 < w.bakePoints; b0 += block) {
@@ -182,8 +202,12 @@ void Relight1M(benchmark::State& state) {
 }
 BENCHMARK(Relight1M)->Unit(benchmark::kMillisecond);
 
-BENCHMARK_CAPTURE(BakeVersusRaw, Mesh, false)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK_CAPTURE(BakeVersusRaw, Disks, true)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BakeVersusRaw, Mesh, Occluders::Mesh)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BakeVersusRaw, Disks, Occluders::Disks)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BakeVersusRaw, DisksEmbree, Occluders::DisksEmbree)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace shl
@@ -204,10 +228,10 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &ru);
     const shl::World& w = *shl::TheWorld();
     const double points = double(w.p.size()) * (2 * sizeof(shl::Vec3) + sizeof(float));
-    std::printf("peak RSS %.0f MiB; points %.0f MiB + mesh BVH %.0f MiB + disk BVH %.0f MiB "
+    std::printf("peak RSS %.0f MiB; points %.0f MiB + mesh BVH %.0f MiB + disk BVH %.0f MiB (Embree discs %.0f MiB) "
                 "(the process also holds the subdivided mesh, its samples and per-block buffers)\n",
                 double(ru.ru_maxrss) / 1024.0, points / (1 << 20), double(w.meshScene.MemoryBytes()) / (1 << 20),
-                double(w.diskScene.MemoryBytes()) / (1 << 20));
+                double(w.diskScene.MemoryBytes()) / (1 << 20), double(w.embreeDiskScene.MemoryBytes()) / (1 << 20));
   }
   benchmark::Shutdown();
   return 0;

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
     const bool camera = !from.empty();
     if (cull && !camera) throw ToolError("--cull needs a bake camera (--lookfrom and --lookat)");
     BakeCamera cam;
+    PtcCamera view;
     if (camera) {
       cam.from = Require(ParseVec3(from, "--lookfrom"));
       cam.at = Require(ParseVec3(at, "--lookat"));
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
       const auto res = Require(ParseResolution(resolution, "--resolution"));
       cam.width = res[0], cam.height = res[1];
       Require(cam.Validate());
+      view = cam.Camera();
     }
     TriangleMesh mesh;
     for (const std::string& m : meshes) mesh.Append(Require(LoadMesh(m)));
@@ -73,16 +75,12 @@ int main(int argc, char** argv) {
     }
     std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, uint64_t(points), seed, overlap));
     if (cull) {
-      std::erase_if(samples, [&](const SurfaceSample& s) { return !cam.Sees(s.position, margin); });
+      std::erase_if(samples, [&](const SurfaceSample& s) { return !view.Sees(DVec3(s.position), margin); });
       if (samples.empty()) throw ToolError("no point is inside the bake camera's frustum");
     }
     MortonSort(samples);
     PtcHeader header;
-    if (camera) {
-      header.world2eye = ToPtcMatrix(cam.WorldToEye());
-      header.world2ndc = ToPtcMatrix(cam.WorldToNdc());
-      header.format = {float(cam.width), float(cam.height), cam.pixelAspect};
-    }
+    if (camera) view.ToHeader(header);
     auto writer = PtcWriter::Create(output, header);
     if (!writer) throw ToolError(writer.message());
     for (const SurfaceSample& s : samples) Require(writer->WritePoint(&s.position.x, &s.normal.x, s.radius, nullptr));

@@ -2,6 +2,7 @@
 // coefficients coeff_00.. and occlusion into a point cloud (see
 // tools/shpipeline/bake.h for the method and the frame of the coefficients).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   std::string input, output, distribution = "hammersley", transfer = "visibility", frame = "eye", shard;
   std::vector<std::string> occluders;
   BakeOptions o;
+  DiskOptions disks;
   bool reference = false;
   auto& app = tool.app();
   app.add_option("input", input, "point cloud with normals (.ptc)")->required();
@@ -34,6 +36,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--occluders", occluders,
                  "OBJ meshes that occlude (several allowed; default: the cloud's own points as disks)");
+  app.add_option("--occluder-radius-scale", disks.radiusScale,
+                 "disk occluders' radius as a multiple of each point's radius (default 1; clouds are usually "
+                 "written with overlapping radii)")
+      ->capture_default_str();
   app.add_option("--bias", o.bias, "ray start offset in world units (default: each point's radius)");
   app.add_option("--maxdist", o.maxDistance, "ignore occluders further than this");
   app.add_option("--seed", o.seed, "sample pattern seed")->capture_default_str();
@@ -49,6 +55,10 @@ int main(int argc, char** argv) {
     o.transfer = Require(ParseTransfer(transfer));
     o.frame = Require(ParseBakeFrame(frame));
     Require(o.Validate());
+    if (!(disks.radiusScale > 0) || !std::isfinite(disks.radiusScale))
+      throw ToolError("--occluder-radius-scale must be positive and finite");
+    if (!occluders.empty() && disks.radiusScale != 1.0f)
+      throw ToolError("--occluder-radius-scale applies to the cloud's disks, not to --occluders meshes");
     int shardIndex = 0, shards = 1;
     if (!shard.empty()) Require(ParseShard(shard, shardIndex, shards));
     if (input == output) throw ToolError("input and output are the same file");
@@ -60,7 +70,7 @@ int main(int argc, char** argv) {
     Require(CheckBakeInput(points, input));
     Scene scene;
     if (occluders.empty()) {
-      Require(AddCloudDisks(scene, cloud, input));
+      Require(AddCloudDisks(scene, cloud, input, disks));
     } else {
       for (const std::string& f : occluders) {
         TriangleMesh mesh = Require(LoadMesh(f));
@@ -74,49 +84,60 @@ int main(int argc, char** argv) {
     const PointRange range = Require(ShardRange(cloud.size(), shardIndex, shards));
     const size_t count = range.end - range.begin;
     const int nc = o.Coefficients();
-    std::vector<float> coeffs(count * size_t(nc)), occlusion(count);
-    {
-      ProgressBar bar("shbake", count);
-      if (reference) {
-        ParallelFor(int64_t(range.begin), int64_t(range.end), 1, [&](int64_t b, int64_t e) {
-          std::vector<double> c(static_cast<size_t>(nc));
-          for (int64_t p = b; p < e; ++p) {
-            double occ = 0;
-            Require(BakeReference(scene, cloud.positions[p], cloud.normals[p], cloud.radii[p], points.worldToEye,
-                                  o, uint64_t(o.samples), o.seed * 0x9E3779B97F4A7C15ull + uint64_t(p), c, occ));
-            for (int i = 0; i < nc; ++i) coeffs[(p - range.begin) * nc + i] = float(c[i]);
-            occlusion[p - range.begin] = float(occ);
-            bar.Update(1);
-          }
-        });
-      } else {
-        Require(Bake(scene, points, range, o, coeffs, occlusion, &bar));
-      }
-    }
-    const auto t2 = std::chrono::steady_clock::now();
+    const int stride = nc + 1;  // coefficients then occlusion: the record the writer takes
 
     std::vector<OutputChannel> outs;
     for (int i = 0; i < nc; ++i) outs.push_back({PtcType::Float, CoefficientChannelName(i)});
     outs.push_back({PtcType::Float, "occlusion"});
     std::vector<int> kept;
     PtcHeader header = Require(MakeOutputHeader(cloud.header, outs, true, kept));
-    std::vector<float> results(count * size_t(nc + 1));
-    for (size_t p = 0; p < count; ++p) {
-      std::copy(&coeffs[p * nc], &coeffs[p * nc] + nc, &results[p * (nc + 1)]);
-      results[p * (nc + 1) + nc] = occlusion[p];
+    CloudWriter writer = Require(CloudWriter::Create(output, cloud, header, kept));
+
+    // Bake and write block by block: only one block of results is held
+    // (blocks are multiples of the bake batch, so results do not change).
+    constexpr size_t kBlock = 4096 * kBakeBatch;
+    std::vector<float> results(std::min(count, kBlock) * size_t(stride));
+    double writeSeconds = 0;
+    {
+      ProgressBar bar("shbake", count);
+      for (size_t b0 = range.begin; b0 < range.end; b0 += kBlock) {
+        const size_t b1 = std::min(range.end, b0 + kBlock);
+        if (reference) {
+          ParallelFor(int64_t(b0), int64_t(b1), 1, [&](int64_t b, int64_t e) {
+            std::vector<double> c(static_cast<size_t>(nc));
+            for (int64_t p = b; p < e; ++p) {
+              double occ = 0;
+              Require(BakeReference(scene, cloud.positions[p], cloud.normals[p], cloud.radii[p], points.worldToEye,
+                                    o, uint64_t(o.samples), o.seed * 0x9E3779B97F4A7C15ull + uint64_t(p), c, occ));
+              float* rec = &results[size_t(p - int64_t(b0)) * size_t(stride)];
+              for (int i = 0; i < nc; ++i) rec[i] = float(c[i]);
+              rec[nc] = float(occ);
+              bar.Update(1);
+            }
+          });
+        } else {
+          Require(Bake(scene, points, {b0, b1}, o, BakeOutput{results.data(), results.data() + nc, size_t(stride)},
+                       &bar));
+        }
+        const auto w0 = std::chrono::steady_clock::now();
+        Require(writer.Write(b0, b1, results, stride));
+        writeSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      }
     }
-    Require(WriteCloud(output, cloud, header, kept, range.begin, range.end, results, nc + 1));
+    const auto t2 = std::chrono::steady_clock::now();
+    Require(writer.Finish());
     const auto t3 = std::chrono::steady_clock::now();
     if (!tool.quiet()) {
       auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-      const double bake = s(t1, t2);
+      const double write = writeSeconds + s(t2, t3);
+      const double bake = s(t1, t2) - writeSeconds;
       std::printf("shbake: %zu points (shard %d/%d of %zu), %d rays each, %d coefficients, %s occluders "
                   "(%zu triangles, %zu disks, BVH %.1f MiB)\n",
                   count, shardIndex, shards, cloud.size(), o.samples, nc, occluders.empty() ? "disk" : "mesh",
                   scene.TriangleCount(), scene.DiskCount(), double(scene.MemoryBytes()) / (1 << 20));
       std::printf("shbake: load+BVH %.2f s, bake %.2f s (%s points/s, %s rays/s, %d threads), write %.2f s\n",
                   s(t0, t1), bake, HumanCount(double(count) / bake).c_str(),
-                  HumanCount(double(count) * o.samples / bake).c_str(), MaxThreads(), s(t2, t3));
+                  HumanCount(double(count) * o.samples / bake).c_str(), MaxThreads(), write);
     }
     return 0;
   });

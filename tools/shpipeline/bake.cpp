@@ -88,20 +88,11 @@ uint64_t Mix(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-// Orthonormal tangents of a unit normal (Duff et al. 2017, branchless).
-void Tangents(const Vec3& n, Vec3& t, Vec3& b) {
-  const float s = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (s + n.z);
-  const float c = n.x * n.y * a;
-  t = Vec3(1 + s * n.x * n.x * a, s * c, -s * n.x);
-  b = Vec3(c, s + n.y * n.y * a, -n.y);
-}
-
 // The per-point frame: z = normal, turned about it by a hashed angle.
 void PointFrame(const Vec3& normal, uint64_t seed, size_t index, Vec3& t, Vec3& b, Vec3& n) {
   n = glm::normalize(normal);
   Vec3 t0, b0;
-  Tangents(n, t0, b0);
+  OrthonormalTangents(n, t0, b0);
   const uint64_t h = Mix(seed * 0x9E3779B97F4A7C15ull + Mix(uint64_t(index) + 0x632BE59BD9B4E019ull));
   const float angle = float(double(h >> 11) * (2.0 * kPi / 9007199254740992.0));
   const float c = std::cos(angle), s = std::sin(angle);
@@ -166,14 +157,15 @@ void BakeRays(const BakePoints& points, size_t index, const BakeOptions& options
   }
 }
 
-Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
-            std::span<float> coefficients, std::span<float> occlusion, ProgressBar* progress) {
+namespace {
+
+// The bake into outputs of any stride (the public overloads check sizes).
+Status BakeStrided(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
+                   float* coefficients, size_t coefficientStride, float* occlusion, size_t occlusionStride,
+                   ProgressBar* progress) {
   if (Status s = options.Validate(); !s) return s;
   if (range.end > points.positions.size() || range.begin > range.end) return MakeError("bake: bad point range");
-  const size_t count = range.end - range.begin;
   const int nc = options.Coefficients();
-  if (coefficients.size() != count * size_t(nc) || occlusion.size() != count)
-    return MakeError("bake: output arrays have the wrong size");
   const std::vector<Vec3> local = BakeLocalSamples(options);
   const size_t ns = local.size();
   const double weight = SampleWeight(options.hemisphere ? SampleDomain::Hemisphere : SampleDomain::Sphere, ns);
@@ -232,8 +224,8 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
           const float v = visible ? 1.0f : 0.0f;
           f[k] = options.transfer == Transfer::Diffuse ? v * std::max(local[k].z, 0.0f) : v;
         }
-        occlusion[p - range.begin] = float(double(blocked) / double(ns));
-        float* out = &coefficients[(p - range.begin) * size_t(nc)];
+        occlusion[(p - range.begin) * occlusionStride] = float(double(blocked) / double(ns));
+        float* out = &coefficients[(p - range.begin) * coefficientStride];
         if (orthonormal) {
           for (int i = 0; i < nc; ++i) cl[i] = float(double(Dot(f.data(), &table[size_t(i) * ns], ns)) * weight);
           Vec3 t, b, n;
@@ -261,6 +253,28 @@ Status Bake(const Scene& scene, const BakePoints& points, PointRange range, cons
     }
   });
   return {};
+}
+
+}  // namespace
+
+Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
+            std::span<float> coefficients, std::span<float> occlusion, ProgressBar* progress) {
+  if (range.end < range.begin) return MakeError("bake: bad point range");
+  const size_t count = range.end - range.begin;
+  if (Status s = options.Validate(); !s) return s;
+  if (coefficients.size() != count * size_t(options.Coefficients()) || occlusion.size() != count)
+    return MakeError("bake: output arrays have the wrong size");
+  return BakeStrided(scene, points, range, options, coefficients.data(), size_t(options.Coefficients()),
+                     occlusion.data(), 1, progress);
+}
+
+Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
+            const BakeOutput& output, ProgressBar* progress) {
+  if (Status s = options.Validate(); !s) return s;
+  if (!output.coefficients || !output.occlusion || output.stride < size_t(options.Coefficients()))
+    return MakeError("bake: bad output layout");
+  return BakeStrided(scene, points, range, options, output.coefficients, output.stride, output.occlusion,
+                     output.stride, progress);
 }
 
 Status BakeReference(const Scene& scene, const Vec3& position, const Vec3& normal, float radius,

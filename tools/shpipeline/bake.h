@@ -90,6 +90,18 @@ Status ParseShard(const std::string& text, int& shard, int& shards);
 Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
             std::span<float> coefficients, std::span<float> occlusion, ProgressBar* progress = nullptr);
 
+// The same into strided outputs: point p's coefficients start at
+// coefficients + (p - begin) * stride and its occlusion is at
+// occlusion[(p - begin) * stride], e.g. both interleaved in the point-major
+// record a writer takes (stride = coefficients + 1), with no extra copy.
+struct BakeOutput {
+  float* coefficients = nullptr;
+  float* occlusion = nullptr;
+  size_t stride = 0;  // floats from one point's record to the next
+};
+Status Bake(const Scene& scene, const BakePoints& points, PointRange range, const BakeOptions& options,
+            const BakeOutput& output, ProgressBar* progress = nullptr);
+
 // Brute-force reference for one point: `samples` independent uniformly
 // random directions (sphere or hemisphere as options say), one rtcOccluded1
 // query each, the generic SH recurrence in double precision. Shares nothing

@@ -15,52 +15,12 @@ Status BakeCamera::Validate() const {
     return MakeError("camera: up vector is parallel to the viewing direction");
   if (!(fovDegrees > 0 && fovDegrees < 180)) return MakeError("camera: fov must be in (0, 180) degrees");
   if (width <= 0 || height <= 0) return MakeError("camera: resolution must be positive");
-  if (!(pixelAspect > 0)) return MakeError("camera: pixel aspect must be positive");
   if (!(nearClip > 0 && farClip > nearClip)) return MakeError("camera: need 0 < near < far");
   return {};
 }
 
-Mat4 BakeCamera::WorldToEye() const {
-  const Vec3 f = glm::normalize(at - from);
-  // Left-handed camera: right = f x up (so +x is to the right on screen).
-  const Vec3 r = glm::normalize(glm::cross(f, up));
-  const Vec3 u = glm::cross(r, f);
-  Mat4 m(1.0f);
-  for (int c = 0; c < 3; ++c) {
-    m[c][0] = r[c];
-    m[c][1] = u[c];
-    m[c][2] = f[c];
-  }
-  m[3][0] = -glm::dot(r, from);
-  m[3][1] = -glm::dot(u, from);
-  m[3][2] = -glm::dot(f, from);
-  return m;
-}
-
-Mat4 BakeCamera::EyeToNdc() const {
-  const float t = std::tan(glm::radians(fovDegrees) * 0.5f);
-  const float aspect = float(width) * pixelAspect / float(height);
-  // Screen window [-sx, sx] x [-sy, sy], the shorter side spanning [-1, 1].
-  const float sx = aspect >= 1 ? aspect : 1.0f;
-  const float sy = aspect >= 1 ? 1.0f : 1.0f / aspect;
-  Mat4 m(0.0f);  // m[column][row]
-  // ndc.x = (x / (z t) + sx) / (2 sx), ndc.y = (sy - y / (z t)) / (2 sy), w = z.
-  m[0][0] = 1.0f / (2 * sx * t);
-  m[2][0] = 0.5f;
-  m[1][1] = -1.0f / (2 * sy * t);
-  m[2][1] = 0.5f;
-  m[2][2] = farClip / (farClip - nearClip);
-  m[3][2] = -nearClip * farClip / (farClip - nearClip);
-  m[2][3] = 1.0f;
-  return m;
-}
-
-bool BakeCamera::Sees(const Vec3& p, float margin) const {
-  const Vec4 e = WorldToEye() * Vec4(p, 1.0f);
-  if (e.z < nearClip || e.z > farClip) return false;
-  const Vec4 n = EyeToNdc() * e;
-  const float x = n.x / n.w, y = n.y / n.w;
-  return x >= -margin && x <= 1 + margin && y >= -margin && y <= 1 + margin;
+PtcCamera BakeCamera::Camera() const {
+  return PtcCamera::LookAt(DVec3(from), DVec3(at), DVec3(up), fovDegrees, width, height, nearClip, farClip);
 }
 
 std::array<float, 16> ToPtcMatrix(const Mat4& m) {

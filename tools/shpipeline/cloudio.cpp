@@ -33,30 +33,48 @@ Expected<PtcHeader> MakeOutputHeader(const PtcHeader& input, const std::vector<O
   return h;
 }
 
-Status WriteCloud(const std::string& path, const PtcCloud& cloud, const PtcHeader& header,
-                  const std::vector<int>& kept, size_t begin, size_t end, const std::vector<float>& results,
-                  int resultFloats) {
+Expected<CloudWriter> CloudWriter::Create(const std::string& path, const PtcCloud& cloud, const PtcHeader& header,
+                                          const std::vector<int>& kept) {
   auto writer = PtcWriter::Create(path, header);
   if (!writer) return writer.status();
-  std::vector<float> data(size_t(header.datasize));
+  CloudWriter w;
+  w.writer_ = std::move(*writer);
+  w.cloud_ = &cloud;
+  w.kept_ = kept;
+  w.record_.resize(size_t(header.datasize));
+  return w;
+}
+
+Status CloudWriter::Write(size_t begin, size_t end, std::span<const float> results, int resultFloats) {
+  if (end < begin || end > cloud_->size() || results.size() < (end - begin) * size_t(resultFloats))
+    return MakeError("cloud writer: bad point range");
   for (size_t p = begin; p < end; ++p) {
-    float* d = data.data();
-    for (int v : kept) {
-      const int size = cloud.header.variables[v].size();
-      const float* src = &cloud.channels[v][(p)*size_t(size)];
+    float* d = record_.data();
+    for (int v : kept_) {
+      const int size = cloud_->header.variables[v].size();
+      const float* src = &cloud_->channels[v][p * size_t(size)];
       d = std::copy(src, src + size, d);
     }
     const float* r = &results[(p - begin) * size_t(resultFloats)];
     std::copy(r, r + resultFloats, d);
-    const Vec3& pos = cloud.positions[p];
-    const Vec3& nrm = cloud.normals[p];
-    if (Status s = writer->WritePoint(&pos.x, &nrm.x, cloud.radii[p], data.data()); !s) return s;
+    const Vec3& pos = cloud_->positions[p];
+    const Vec3& nrm = cloud_->normals[p];
+    if (Status s = writer_.WritePoint(&pos.x, &nrm.x, cloud_->radii[p], record_.data()); !s) return s;
   }
+  return {};
+}
+
+Status WriteCloud(const std::string& path, const PtcCloud& cloud, const PtcHeader& header,
+                  const std::vector<int>& kept, size_t begin, size_t end, const std::vector<float>& results,
+                  int resultFloats) {
+  auto writer = CloudWriter::Create(path, cloud, header, kept);
+  if (!writer) return writer.status();
+  if (Status s = writer->Write(begin, end, results, resultFloats); !s) return s;
   return writer->Finish();
 }
 
-Status AddCloudDisks(Scene& scene, const PtcCloud& cloud, const std::string& name) {
-  auto id = scene.AddDisks(cloud.positions, cloud.normals, cloud.radii, name);
+Status AddCloudDisks(Scene& scene, const PtcCloud& cloud, const std::string& name, const DiskOptions& options) {
+  auto id = scene.AddDisks(cloud.positions, cloud.normals, cloud.radii, name, options);
   return id ? Status() : id.status();
 }
 

@@ -2,6 +2,7 @@
 // headers that replace channels of the same name, loading occluders.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,25 @@ struct OutputChannel {
 Expected<PtcHeader> MakeOutputHeader(const PtcHeader& input, const std::vector<OutputChannel>& outputs,
                                      bool keepInput, std::vector<int>& keptVariables);
 
+// Streams a cloud's points with the kept input channels followed by result
+// floats into a new file, block by block, so a tool needs only one block of
+// results in memory. Nothing appears under path unless Finish succeeds.
+class CloudWriter {
+ public:
+  static Expected<CloudWriter> Create(const std::string& path, const PtcCloud& cloud, const PtcHeader& header,
+                                      const std::vector<int>& keptVariables);
+  // The cloud's points [begin, end) in order after those written before;
+  // results holds resultFloats floats per point, point-major.
+  Status Write(size_t begin, size_t end, std::span<const float> results, int resultFloats);
+  Status Finish() { return writer_.Finish(); }
+
+ private:
+  PtcWriter writer_;
+  const PtcCloud* cloud_ = nullptr;
+  std::vector<int> kept_;
+  std::vector<float> record_;
+};
+
 // Writes the cloud's points [begin, end) with the kept input channels
 // followed by `results` (resultFloats floats per point, point-major) to path
 // (atomically: nothing appears under path on failure).
@@ -36,6 +56,7 @@ Status WriteCloud(const std::string& path, const PtcCloud& cloud, const PtcHeade
 
 // Adds the cloud's points as oriented disks (error naming the first point
 // with a zero normal or a non-positive radius).
-Status AddCloudDisks(Scene& scene, const PtcCloud& cloud, const std::string& name);
+Status AddCloudDisks(Scene& scene, const PtcCloud& cloud, const std::string& name,
+                     const DiskOptions& options = {});
 
 }  // namespace shl

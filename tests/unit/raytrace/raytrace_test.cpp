@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -194,6 +195,112 @@ TEST(Scene, StreamPacketAndSingleQueriesAgree) {
   EXPECT_LT(blocked, int(rays.size()) - 100);
 }
 
+// Brute force for disk occluders: the exact rule of raytrace/scene.h in
+// double precision. Returns -1 when the ray grazes some disk (rim, plane or
+// a range end within a tolerance), where float results may differ.
+int BruteForceDiskOcclusion(const Ray& ray, const std::vector<Vec3>& p, const std::vector<Vec3>& n,
+                            const std::vector<float>& r, float scale, double* closest = nullptr,
+                            size_t* closestDisk = nullptr) {
+  const DVec3 o(ray.Origin()), d(ray.Direction());
+  bool blocked = false;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < p.size(); ++i) {
+    const DVec3 nn = glm::normalize(DVec3(n[i])), c(p[i]);
+    const double radius = double(r[i]) * scale;
+    const double cosine = glm::dot(d, nn);
+    const double height = glm::dot(c - o, nn);
+    if (std::abs(height) < 1e-9) continue;  // the ray starts in the disk's plane: t = 0
+    if (std::abs(cosine) < 1e-3) {
+      if (std::abs(height) < 2 * radius) return -1;
+      continue;
+    }
+    const double t = height / cosine;
+    const double dist = glm::length(o + t * d - c);
+    const double tol = 1e-4 * (1 + t);
+    if (std::abs(dist - radius) < 1e-4 * radius + tol) return -1;
+    if (std::abs(t - ray.tnear) < tol || std::abs(t - ray.tfar) < tol) return -1;
+    if (t >= ray.tnear && t <= ray.tfar && dist <= radius) {
+      blocked = true;
+      if (t < best) {
+        best = t;
+        if (closestDisk) *closestDisk = i;
+      }
+    }
+  }
+  if (closest) *closest = best;
+  return blocked ? 1 : 0;
+}
+
+TEST(Scene, DiskOccludersAgreeWithBruteForce) {
+  // A small cloud of overlapping disks on a bumpy sheet plus random ones;
+  // rays from the disks' centres (as the bake casts them, tnear = radius)
+  // and from random points. Every query path of both disk primitives must
+  // give exactly the brute-force answer for rays that do not graze a rim.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<Vec3> p, n;
+  std::vector<float> r;
+  for (int i = 0; i < 400; ++i) {
+    const float x = u(rng), y = u(rng);
+    p.emplace_back(x, y, 0.2f * std::sin(3 * x) * std::cos(2 * y));
+    n.emplace_back(-0.6f * std::cos(3 * x) * std::cos(2 * y) + 0.1f * u(rng), 0.4f * std::sin(3 * x) * std::sin(2 * y), 1);
+    r.push_back(0.06f + 0.03f * (u(rng) + 1));
+  }
+  for (int i = 0; i < 100; ++i) {
+    p.emplace_back(u(rng), u(rng), 0.5f + 0.5f * u(rng));
+    n.emplace_back(u(rng), u(rng), u(rng) + 1e-3f);
+    r.push_back(0.05f + 0.05f * (u(rng) + 1));
+  }
+  std::vector<Ray> rays;
+  for (size_t i = 0; i < p.size(); i += 3)
+    for (int k = 0; k < 12; ++k) {
+      const Vec3 d = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-4f));
+      rays.emplace_back(p[i], d, r[i], 0.3f + 3 * (u(rng) + 1));
+    }
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 d = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-4f));
+    rays.emplace_back(Vec3(u(rng), u(rng), u(rng)), d, 1e-3f, 0.2f + 2 * (u(rng) + 1));
+  }
+  for (DiskPrimitive primitive : {DiskPrimitive::Quad, DiskPrimitive::EmbreeDisc})
+    for (float scale : {1.0f, 0.5f}) {
+      SCOPED_TRACE(testing::Message() << (primitive == DiskPrimitive::Quad ? "quads" : "Embree discs")
+                                      << ", radius scale " << scale);
+      Scene scene;
+      DiskOptions options;
+      options.primitive = primitive;
+      options.radiusScale = scale;
+      ASSERT_TRUE(scene.AddDisks(p, n, r, "disks", options));
+      ASSERT_TRUE(scene.Commit().ok());
+      std::vector<Ray> stream = rays, packets = rays;
+      scene.Occluded(std::span<Ray>(stream));
+      scene.OccludedPackets(std::span<Ray>(packets));
+      int compared = 0, blocked = 0;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        double closest = 0;
+        size_t disk = 0;
+        const int brute = BruteForceDiskOcclusion(rays[i], p, n, r, scale, &closest, &disk);
+        if (brute < 0) continue;
+        ++compared;
+        blocked += brute;
+        Ray single = rays[i];
+        ASSERT_EQ(scene.Occluded(single), brute == 1) << "ray " << i;
+        ASSERT_EQ(stream[i].Blocked(), brute == 1) << "ray " << i;
+        ASSERT_EQ(packets[i].Blocked(), brute == 1) << "ray " << i;
+        const Hit h = scene.Intersect(rays[i]);
+        if (brute == 1) {
+          ASSERT_TRUE(h.Valid()) << "ray " << i;
+          EXPECT_EQ(h.primitive, disk) << "ray " << i;
+          EXPECT_NEAR(h.t, closest, 1e-4 * (1 + closest)) << "ray " << i;
+        } else if (h.Valid()) {
+          EXPECT_GT(h.t, rays[i].tfar) << "ray " << i;
+        }
+      }
+      EXPECT_GT(compared, int(rays.size()) * 8 / 10);
+      EXPECT_GT(blocked, compared / 10);
+      EXPECT_LT(blocked, compared * 9 / 10);
+    }
+}
+
 TEST(Scene, RejectsBadDisksAndMeshes) {
   Scene scene;
   std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}}, n = {{0, 0, 1}, {0, 0, 0}};
@@ -209,6 +316,12 @@ TEST(Scene, RejectsBadDisksAndMeshes) {
   p[0].x = 0;
   r[1] = 0;
   EXPECT_FALSE(scene.AddDisks(p, n, r, "cloud.ptc"));
+  r[1] = 1;
+  DiskOptions bad;
+  bad.radiusScale = 0;
+  a = scene.AddDisks(p, n, r, "cloud.ptc", bad);
+  ASSERT_FALSE(a);
+  EXPECT_EQ(a.message(), "cloud.ptc: occluder radius scale 0.000000 is not positive and finite");
   TriangleMesh m;
   m.positions = {{0, 0, 0}, {1, 0, 0}};
   m.indices = {0, 1, 2};

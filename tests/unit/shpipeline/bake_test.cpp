@@ -238,7 +238,7 @@ TEST(Relight, EyeFrameBakeAndRelightAgreeWithWorldFrame) {
   cam.at = {0, 0, 0};
   cam.up = {0, 0, 1};
   ASSERT_TRUE(cam.Validate().ok());
-  const Mat4 w2e = cam.WorldToEye();
+  const Mat4 w2e(cam.Camera().worldToEye);
   EXPECT_LT(glm::determinant(Mat3(w2e)), 0);  // left-handed
   std::vector<Vec3> p = {{0, 0, 0}}, n = {{0, 0, 1}};
   std::vector<float> r = {0.01f};
@@ -323,7 +323,8 @@ TEST(Camera, ProjectsLikeRenderMan) {
   cam.width = 400;
   cam.height = 200;
   ASSERT_TRUE(cam.Validate().ok());
-  const Mat4 w2e = cam.WorldToEye();
+  const PtcCamera view = cam.Camera();
+  const Mat4 w2e(view.worldToEye);
   const Vec4 e = w2e * Vec4(0, 1, 0, 1);
   EXPECT_NEAR(e.x, 0, 1e-6f);
   EXPECT_NEAR(e.y, 0, 1e-6f);
@@ -333,8 +334,8 @@ TEST(Camera, ProjectsLikeRenderMan) {
   EXPECT_GT(right.x, 0);
   EXPECT_GT(up.y, 0);
   auto ndc = [&](const Vec3& p) {
-    const Vec4 h = cam.WorldToNdc() * Vec4(p, 1);
-    return Vec2(h.x / h.w, h.y / h.w);
+    const glm::dvec4 h = view.worldToNdc * glm::dvec4(DVec3(p), 1);
+    return Vec2(float(h.x / h.w), float(h.y / h.w));
   };
   EXPECT_NEAR(ndc({0, 1, 0}).x, 0.5f, 1e-6f);
   EXPECT_NEAR(ndc({0, 1, 0}).y, 0.5f, 1e-6f);
@@ -342,37 +343,23 @@ TEST(Camera, ProjectsLikeRenderMan) {
   // the horizontal half-extent is 2 * 10 at aspect 2 (ndc x 1).
   EXPECT_NEAR(ndc({0, 11, 0}).y, 0.0f, 1e-5f);
   EXPECT_NEAR(ndc({20, 1, 0}).x, 1.0f, 1e-5f);
-  EXPECT_TRUE(cam.Sees({19, 1, 0}));
-  EXPECT_FALSE(cam.Sees({21, 1, 0}));
-  EXPECT_FALSE(cam.Sees({0, 1, 20}));  // behind the camera
-  // Round trip through the .ptc storage.
-  EXPECT_EQ(FromPtcMatrix(ToPtcMatrix(w2e)), w2e);
-  // Row-vector convention: translation in elements 12..14.
-  EXPECT_NEAR(ToPtcMatrix(w2e)[14], 10.0f, 1e-5f);
+  EXPECT_TRUE(view.Sees({19, 1, 0}));
+  EXPECT_FALSE(view.Sees({21, 1, 0}));
+  EXPECT_TRUE(view.Sees({21, 1, 0}, 0.1));   // inside the widened frustum
+  EXPECT_FALSE(view.Sees({0, 1, 20}));       // behind the camera
+  EXPECT_FALSE(view.Sees({0, 1, 10 - 0.001})); // before the near plane
+  // The header meshtoptc writes, exactly: world z mirrored (left-handed eye
+  // space looking down world -z), row-major for row vectors (translation in
+  // elements 12..14).
+  PtcHeader h;
+  view.ToHeader(h);
+  const std::array<float, 16> expected = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -1, 0, 0, -1, 10, 1};
+  EXPECT_EQ(h.world2eye, expected);
+  EXPECT_EQ(h.format, (std::array<float, 3>{400, 200, 1}));
+  EXPECT_EQ(FromPtcMatrix(h.world2eye), w2e);
+  EXPECT_EQ(ToPtcMatrix(w2e), h.world2eye);
   cam.at = cam.from;
   EXPECT_FALSE(cam.Validate().ok());
-}
-
-// meshtoptc writes the bake camera with BakeCamera; ptcview --look-from builds
-// its view with PtcCamera::LookAt. The same from/at/up/fov must give the same
-// matrices, or viewing a cloud from its own camera position mirrors it.
-TEST(Camera, BakeCameraAndPtcCameraLookAtAgree) {
-  BakeCamera cam;
-  cam.from = {3, 2, 7};
-  cam.at = {0, 1, 0};
-  cam.up = {0, 1, 0};
-  cam.fovDegrees = 40;
-  cam.width = 320;
-  cam.height = 240;
-  ASSERT_TRUE(cam.Validate().ok());
-  const PtcCamera view = PtcCamera::LookAt(DVec3(cam.from), DVec3(cam.at), DVec3(cam.up), cam.fovDegrees,
-                                           cam.width, cam.height, cam.nearClip, cam.farClip);
-  const Mat4 w2e = cam.WorldToEye(), w2n = cam.WorldToNdc();
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) {
-      EXPECT_NEAR(view.worldToEye[c][r], w2e[c][r], 1e-5) << c << " " << r;
-      EXPECT_NEAR(view.worldToNdc[c][r] / view.worldToNdc[2][3], w2n[c][r] / w2n[2][3], 1e-5) << c << " " << r;
-    }
 }
 
 }  // namespace
