@@ -373,6 +373,30 @@ TEST(Mesh, BadFilesGiveOneLineErrors) {
   EXPECT_EQ(ply.message().rfind(badPly, 0), 0u) << ply.message();
 }
 
+TEST(Mesh, ParsesFromMemoryAndRejectsBadContentWithTheName) {
+  auto tri = ParseMesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", MeshFormat::Obj, "mem.obj");
+  ASSERT_TRUE(tri) << tri.message();
+  EXPECT_EQ(tri->TriangleCount(), 1u);
+  ASSERT_EQ(tri->normals.size(), 3u);
+  EXPECT_EQ(tri->normals[0], Vec3(0, 0, 1));
+  auto notPly = ParseMesh("v 0 0 0\n", MeshFormat::Ply, "x.ply");
+  ASSERT_FALSE(notPly);
+  EXPECT_EQ(notPly.message(), "x.ply: not a PLY file (no 'ply' magic line)");
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  auto range = ParseMesh(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", MeshFormat::Ply, "r.ply");
+  ASSERT_FALSE(range);
+  EXPECT_EQ(range.message().rfind("r.ply: ", 0), 0u) << range.message();
+  EXPECT_EQ(range.message().find('\n'), std::string::npos);
+  auto nan = ParseMesh(header + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::Ply, "n.ply");
+  ASSERT_FALSE(nan);
+  EXPECT_EQ(nan.message().rfind("n.ply: ", 0), 0u) << nan.message();
+  auto empty = ParseMesh("", MeshFormat::Obj, "e.obj");
+  ASSERT_FALSE(empty);
+  EXPECT_EQ(empty.message(), "e.obj: no triangles");
+}
+
 TEST(Mesh, LoadsAsciiPlyQuad) {
   const std::string path = WriteTemp("quad.ply",
                                      "ply\nformat ascii 1.0\nelement vertex 4\n"

@@ -167,6 +167,16 @@ TEST(Bake, OwnDiskDoesNotOccludeAndResultsAreThreadAndShardIndependent) {
   std::vector<float> cs(16 * (range->end - range->begin)), os(range->end - range->begin);
   ASSERT_TRUE(Bake(scene, pts, *range, o, cs, os).ok());
   for (size_t i = 0; i < cs.size(); ++i) ASSERT_EQ(cs[i], c[16 * range->begin + i]);
+  // Interleaved output (coefficients then occlusion per point, as shbake
+  // hands records to its writer) holds the same bits; a stride shorter than
+  // the coefficients is refused.
+  std::vector<float> rec(17 * p.size(), -1.0f);
+  ASSERT_TRUE(Bake(scene, pts, {0, p.size()}, o, BakeOutput{rec.data(), rec.data() + 16, 17}).ok());
+  for (size_t i = 0; i < p.size(); ++i) {
+    for (int k = 0; k < 16; ++k) ASSERT_EQ(rec[17 * i + k], c[16 * i + k]) << i;
+    ASSERT_EQ(rec[17 * i + 16], occ[i]) << i;
+  }
+  EXPECT_FALSE(Bake(scene, pts, {0, p.size()}, o, BakeOutput{rec.data(), rec.data() + 16, 15}).ok());
   // Shard ranges tile [0, n).
   size_t end = 0;
   for (int s = 0; s < 7; ++s) {

@@ -255,6 +255,9 @@ TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
   expectFailure(shbake + cloud + " " + out + " --distribution sobol", "sobol");
   expectFailure(shbake + cloud + " " + out + " --bands 11", "--bands 11");
   expectFailure(shbake + "/nonexistent.ptc " + out, "/nonexistent.ptc");
+  expectFailure(shbake + cloud + " " + out + " --occluder-radius-scale 0", "--occluder-radius-scale must be positive");
+  expectFailure(shbake + cloud + " " + out + " --occluder-radius-scale 0.5 --occluders " + Dir() + "scene.obj",
+                "applies to the cloud's disks");
   // A cloud without normals.
   const std::string flat = Dir() + "nonormals.ptc";
   {
