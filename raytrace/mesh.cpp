@@ -14,6 +14,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "raytrace/plycheck.h"
 #include "util/atomicfile.h"
 
 namespace shl {
@@ -75,10 +76,10 @@ Expected<TriangleMesh> ParsePly(std::string_view bytes, const std::string& path)
   // Keep only what a scene of occluders needs.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_COLORS | aiComponent_TEXCOORDS |
                                                           aiComponent_MATERIALS | aiComponent_TEXTURES);
-  // Assimp sniffs the format from the content as well as the hint; only PLY
-  // may be read here (its other importers are not part of our contract).
-  if (bytes.size() < 4 || bytes.substr(0, 3) != "ply" || (bytes[3] != '\n' && bytes[3] != '\r'))
-    return MakeError(path + ": not a PLY file (no 'ply' magic line)");
+  // Assimp's PLY importer crashes on malformed files; only bytes whose
+  // header and item sizes are consistent and whose face indices are in
+  // range reach it (this also keeps Assimp's other importers out).
+  if (Status s = CheckPly(bytes, path); !s) return s;
   const aiScene* scene = importer.ReadFileFromMemory(
       bytes.data(), bytes.size(),
       aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent | aiProcess_SortByPType |
@@ -122,6 +123,10 @@ Expected<TriangleMesh> ParsePly(std::string_view bytes, const std::string& path)
       break;
     }
     n /= len;
+    if (std::abs(glm::dot(n, n) - 1) > 1e-4f) {  // denormal input: imprecise
+      usable = false;
+      break;
+    }
   }
   if (!usable) ComputeVertexNormals(mesh);
   return mesh;
@@ -196,6 +201,10 @@ Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, cons
         break;
       }
       n /= len;
+      if (std::abs(glm::dot(n, n) - 1) > 1e-4f) {
+        usable = false;
+        break;
+      }
     }
   }
   if (usable)
@@ -234,9 +243,28 @@ void ComputeVertexNormals(TriangleMesh& mesh) {
     const Vec3 fn = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
     n[a] += fn, n[b] += fn, n[c] += fn;
   }
+  bool ok = true;
   for (Vec3& v : n) {
     const float len = glm::length(v);
     v = len > 0 ? v / len : Vec3(0.0f);  // unreferenced or degenerate-only vertices
+    const float len2 = glm::dot(v, v);
+    ok = ok && (len2 == 0 || std::abs(len2 - 1) < 1e-4f);
+  }
+  if (!ok) {
+    // Coordinates near the float range overflow the products, tiny ones
+    // underflow: redo in double (rare, so ordinary meshes keep the float
+    // results bit for bit).
+    std::vector<DVec3> d(mesh.positions.size(), DVec3(0.0));
+    for (size_t t = 0; t < mesh.TriangleCount(); ++t) {
+      const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
+      const DVec3 pa(mesh.positions[a]);
+      const DVec3 fn = glm::cross(DVec3(mesh.positions[b]) - pa, DVec3(mesh.positions[c]) - pa);
+      d[a] += fn, d[b] += fn, d[c] += fn;
+    }
+    for (size_t i = 0; i < n.size(); ++i) {
+      const double len = glm::length(d[i]);
+      n[i] = len > 0 && std::isfinite(len) ? Vec3(d[i] / len) : Vec3(0.0f);
+    }
   }
   mesh.normals = std::move(n);
 }
