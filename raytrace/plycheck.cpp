@@ -224,8 +224,8 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
     for (uint64_t i = 0; i < e.count; ++i)
       for (size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
-        auto byteErr = [&](const std::string& what) {
-          return MakeError(path + ": byte " + std::to_string(pos + q) + ": element '" + e.name + "' item " +
+        auto byteErr = [&](const std::string& what, uint64_t extra = 0) {
+          return MakeError(path + ": byte " + std::to_string(pos + q + extra) + ": element '" + e.name + "' item " +
                            std::to_string(i) + ": " + what);
         };
         uint64_t n = 1;
@@ -243,7 +243,8 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
             const int64_t v = ReadInt(data + q + j * uint64_t(p.valueSize), p.valueSize, Signed(p.valueType), big);
             if (v < 0 || uint64_t(v) >= nv)
               return byteErr("vertex index " + std::to_string(v) + " is out of range (" + std::to_string(nv) +
-                             " vertices)");
+                                 " vertices)",
+                             j * uint64_t(p.valueSize));
           }
         q += n * uint64_t(p.valueSize);
       }

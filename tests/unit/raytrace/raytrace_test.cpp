@@ -392,6 +392,28 @@ TEST(Mesh, ParsesFromMemoryAndRejectsBadContentWithTheName) {
   auto nan = ParseMesh(header + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::Ply, "n.ply");
   ASSERT_FALSE(nan);
   EXPECT_EQ(nan.message().rfind("n.ply: ", 0), 0u) << nan.message();
+  // Binary bodies: a truncated face list and an index past the vertices
+  // are caught before Assimp sees them, with the byte offset.
+  std::string bin =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const size_t body = bin.size();
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  bin.append(reinterpret_cast<const char*>(v), sizeof v);
+  const unsigned char count = 3;
+  const int32_t idx[3] = {0, 1, 5};
+  bin.append(reinterpret_cast<const char*>(&count), 1);
+  bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  auto badIndex = ParseMesh(bin, MeshFormat::Ply, "b.ply");
+  ASSERT_FALSE(badIndex);
+  EXPECT_EQ(badIndex.message(), "b.ply: byte " + std::to_string(body + 45) +
+                                    ": element 'face' item 0: vertex index 5 is out of range (3 vertices)");
+  auto cut = ParseMesh(std::string_view(bin).substr(0, bin.size() - 2), MeshFormat::Ply, "c.ply");
+  ASSERT_FALSE(cut);
+  EXPECT_EQ(cut.message(), "c.ply: byte " + std::to_string(body + 37) + ": element 'face' item 0: file ends early");
+  auto liar = ParseMesh("ply\nformat ascii 1.0\nelement vertex 99999999999\nend_header\n", MeshFormat::Ply, "l.ply");
+  ASSERT_FALSE(liar);
+  EXPECT_EQ(liar.message(), "l.ply: line 3: element 'vertex' claims more items than the file has bytes");
   auto empty = ParseMesh("", MeshFormat::Obj, "e.obj");
   ASSERT_FALSE(empty);
   EXPECT_EQ(empty.message(), "e.obj: no triangles");
