@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <unordered_map>
 
+#include "raytrace/plycheck.h"
 #include "util/atomicfile.h"
 
 namespace shl {
@@ -69,14 +71,20 @@ namespace {
 
 // PLY (ASCII and binary) through Assimp, the kept library Debian packages
 // for it. Every mesh of the file is merged; node transforms are applied.
-Expected<TriangleMesh> LoadPly(const std::string& path) {
+Expected<TriangleMesh> ParsePly(std::string_view bytes, const std::string& path) {
   Assimp::Importer importer;
   // Keep only what a scene of occluders needs.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_COLORS | aiComponent_TEXCOORDS |
                                                           aiComponent_MATERIALS | aiComponent_TEXTURES);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent |
-                aiProcess_SortByPType | aiProcess_FindDegenerates);
+  // Assimp's PLY importer crashes on malformed files; only bytes whose
+  // header and item sizes are consistent and whose face indices are in
+  // range reach it (this also keeps Assimp's other importers out).
+  if (Status s = CheckPly(bytes, path); !s) return s;
+  const aiScene* scene = importer.ReadFileFromMemory(
+      bytes.data(), bytes.size(),
+      aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_RemoveComponent | aiProcess_SortByPType |
+          aiProcess_FindDegenerates,
+      "ply");
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode) {
     std::string err = OneLine(importer.GetErrorString());
     if (err.empty()) err = "cannot parse";
@@ -115,6 +123,10 @@ Expected<TriangleMesh> LoadPly(const std::string& path) {
       break;
     }
     n /= len;
+    if (std::abs(glm::dot(n, n) - 1) > 1e-4f) {  // denormal input: imprecise
+      usable = false;
+      break;
+    }
   }
   if (!usable) ComputeVertexNormals(mesh);
   return mesh;
@@ -123,16 +135,21 @@ Expected<TriangleMesh> LoadPly(const std::string& path) {
 }  // namespace
 
 Expected<TriangleMesh> LoadMesh(const std::string& path) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return MakeError(path + ": cannot open: " + std::strerror(errno));
-  }
-  if (EndsWith(path, ".ply")) return LoadPly(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return MakeError(path + ": cannot open: " + std::strerror(errno));
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return MakeError(path + ": read failed");
+  return ParseMesh(bytes, EndsWith(path, ".ply") ? MeshFormat::Ply : MeshFormat::Obj, path);
+}
+
+Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, const std::string& path) {
+  if (format == MeshFormat::Ply) return ParsePly(bytes, path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, config) || !reader.Error().empty()) {
+  // Materials are not needed (no mtl text is given; a mtllib line only warns).
+  if (!reader.ParseFromString(std::string(bytes), std::string(), config) || !reader.Error().empty()) {
     std::string err = OneLine(reader.Error());
     if (err.empty()) err = "cannot parse";
     return MakeError(path + ": " + err);
@@ -184,6 +201,10 @@ Expected<TriangleMesh> LoadMesh(const std::string& path) {
         break;
       }
       n /= len;
+      if (std::abs(glm::dot(n, n) - 1) > 1e-4f) {
+        usable = false;
+        break;
+      }
     }
   }
   if (usable)
@@ -222,9 +243,28 @@ void ComputeVertexNormals(TriangleMesh& mesh) {
     const Vec3 fn = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
     n[a] += fn, n[b] += fn, n[c] += fn;
   }
+  bool ok = true;
   for (Vec3& v : n) {
     const float len = glm::length(v);
     v = len > 0 ? v / len : Vec3(0.0f);  // unreferenced or degenerate-only vertices
+    const float len2 = glm::dot(v, v);
+    ok = ok && (len2 == 0 || std::abs(len2 - 1) < 1e-4f);
+  }
+  if (!ok) {
+    // Coordinates near the float range overflow the products, tiny ones
+    // underflow: redo in double (rare, so ordinary meshes keep the float
+    // results bit for bit).
+    std::vector<DVec3> d(mesh.positions.size(), DVec3(0.0));
+    for (size_t t = 0; t < mesh.TriangleCount(); ++t) {
+      const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
+      const DVec3 pa(mesh.positions[a]);
+      const DVec3 fn = glm::cross(DVec3(mesh.positions[b]) - pa, DVec3(mesh.positions[c]) - pa);
+      d[a] += fn, d[b] += fn, d[c] += fn;
+    }
+    for (size_t i = 0; i < n.size(); ++i) {
+      const double len = glm::length(d[i]);
+      n[i] = len > 0 && std::isfinite(len) ? Vec3(d[i] / len) : Vec3(0.0f);
+    }
   }
   mesh.normals = std::move(n);
 }
