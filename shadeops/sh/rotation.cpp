@@ -15,25 +15,103 @@ struct BandRef {
   double& operator()(int m, int n) const { return p[(m + l) * (2 * l + 1) + (n + l)]; }
 };
 
+// R's entries row-major in the working precision: a[row][col].
+template <typename T>
+struct Rows3 {
+  T a[3][3];
+  explicit Rows3(const DMat3& r) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) a[i][j] = T(r[j][i]);  // glm: r[col][row]
+  }
+};
+
+// Band 1 in closed form. Our band-1 functions are k (-y, z, -x) for
+// m = -1, 0, 1, so sum_m c_m Y_1^m(w) = k v.w with v = (-c_1, -c_-1, c_0);
+// f(R^T w) = k (R v).w, so the rotated v is R v. in may equal out.
+template <typename T>
+inline __attribute__((always_inline)) void RotateBand1(const Rows3<T>& r, const T* in, T* out) {
+  const T v[3] = {-in[3], -in[1], in[2]};
+  T w[3];
+  for (int i = 0; i < 3; ++i) w[i] = r.a[i][0] * v[0] + r.a[i][1] * v[1] + r.a[i][2] * v[2];
+  out[1] = -w[1];
+  out[2] = w[2];
+  out[3] = -w[0];
+}
+
+// Band 2 in closed form. Each band-2 function is a traceless quadratic form,
+// Y_2^m(w) = k w^T Q_m w with k = sqrt(15 / (16 pi)) and, for m = -2..2,
+// Q = E_xy, -E_yz, diag(-1, -1, 2) / sqrt(3), -E_xz, diag(1, -1, 0)
+// (E_ij: ones at (i, j) and (j, i)). The coefficients c describe the form
+// C = sum_m c_m Q_m; f(R^T w) is the form R C R^T; and because
+// integral (w^T A w)(w^T B w) dw = 8 pi / 15 tr(A B) for traceless A, B, the
+// rotated coefficients are c'_m = tr(Q_m R C R^T) / 2. in may equal out.
+template <typename T>
+inline __attribute__((always_inline)) void RotateBand2(const Rows3<T>& r, const T* in, T* out) {
+  constexpr T kInvSqrt3 = T(0.57735026918962576451);
+  constexpr T kHalfSqrt3 = T(0.86602540378443864676);
+  const T* c = in + 6;  // c[m], m = -2..2
+  const T d = c[0] * kInvSqrt3;
+  const T cm[3][3] = {{c[2] - d, c[-2], -c[1]},
+                      {c[-2], -c[2] - d, -c[-1]},
+                      {-c[1], -c[-1], 2 * d}};
+  // A = R C, then the upper half of A R^T.
+  T a[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      a[i][j] = r.a[i][0] * cm[0][j] + r.a[i][1] * cm[1][j] + r.a[i][2] * cm[2][j];
+  auto rc = [&](int i, int j) {
+    return a[i][0] * r.a[j][0] + a[i][1] * r.a[j][1] + a[i][2] * r.a[j][2];
+  };
+  const T xx = rc(0, 0), yy = rc(1, 1), zz = rc(2, 2), xy = rc(0, 1), yz = rc(1, 2),
+          xz = rc(0, 2);
+  T* o = out + 6;
+  o[-2] = xy;
+  o[-1] = -yz;
+  o[0] = kHalfSqrt3 * zz;  // (2 zz - xx - yy) / (2 sqrt 3), trace 0
+  o[1] = -xz;
+  o[2] = T(0.5) * (xx - yy);
+}
+
 }  // namespace
 
-void ShRotation::Build(int bands, const DMat3& r) {
+void ShRotation::Build(int bands, const DMat3& r) { BuildFrom(bands, r, 3); }
+
+ShRotation ShRotation::ByRecurrence(int bands, const DMat3& r) {
+  ShRotation rot;
+  rot.BuildFrom(bands, r, 2);
+  return rot;
+}
+
+// Bands below firstRecurrence (at most 3) come from the closed forms: band
+// l's column n is the closed-form rotation of the unit coefficient vector
+// e_n. The rest come from the Ivanic-Ruedenberg recurrence.
+void ShRotation::BuildFrom(int bands, const DMat3& r, int firstRecurrence) {
   DCHECK(bands >= 1 && bands <= kShMaxBands);
+  DCHECK(firstRecurrence == 2 || firstRecurrence == 3);
   bands_ = bands;
   m_.assign(BandOffset(bands), 0.0);
   m_[0] = 1.0;
   if (bands == 1) return;
 
-  // Band 1 in the basis without the Condon-Shortley phase, whose band-1
-  // functions are proportional to (y, z, x): it is R itself, permuted.
-  // glm stores columns: r[col][row]; the coefficient map is c' = R c.
-  BandRef r1{&m_[BandOffset(1)], 1};
-  const int axis[3] = {1, 2, 0};  // m = -1, 0, 1 -> y, z, x
-  for (int m = -1; m <= 1; ++m)
-    for (int n = -1; n <= 1; ++n) r1(m, n) = r[axis[n + 1]][axis[m + 1]];
+  const Rows3<double> rows(r);
+  const int closed = std::min(bands, firstRecurrence);
+  for (int n = 1; n < closed * closed; ++n) {
+    double e[9] = {}, col[9];
+    e[n] = 1;
+    RotateBand1(rows, e, col);
+    if (closed > 2) RotateBand2(rows, e, col);
+    const int l = ShBandOf(n), i = n - l * l, s = 2 * l + 1;
+    for (int k = 0; k < s; ++k) m_[BandOffset(l) + k * s + i] = col[l * l + k];
+  }
+  // The recurrence works in the basis without the Condon-Shortley phase
+  // (band 1 is then R itself, permuted); Y_l^m(ours) = (-1)^m Y_l^m(without),
+  // so each matrix changes by the similarity diag((-1)^m). Undo it on the
+  // closed-form bands here, redo it on every band at the end.
+  FlipCondonShortley(1, closed);
+  const BandRef r1{&m_[BandOffset(1)], 1};
 
-  // Ivanic-Ruedenberg recurrence (1996, erratum 1998) for bands 2..bands-1.
-  for (int l = 2; l < bands; ++l) {
+  // Ivanic-Ruedenberg recurrence (1996, erratum 1998) for the higher bands.
+  for (int l = closed; l < bands; ++l) {
     const BandRef prev{&m_[BandOffset(l - 1)], l - 1};
     const BandRef cur{&m_[BandOffset(l)], l};
     // P(i, a, b) of the paper: combines band 1 row i with band l-1.
@@ -81,9 +159,11 @@ void ShRotation::Build(int bands, const DMat3& r) {
     }
   }
 
-  // Our basis carries the Condon-Shortley phase: Y_l^m(ours) = (-1)^m Y_l^m
-  // (without), so each matrix changes by the similarity diag((-1)^m).
-  for (int l = 1; l < bands; ++l) {
+  FlipCondonShortley(1, bands);
+}
+
+void ShRotation::FlipCondonShortley(int firstBand, int endBand) {
+  for (int l = firstBand; l < endBand; ++l) {
     const BandRef cur{&m_[BandOffset(l)], l};
     for (int m = -l; m <= l; ++m)
       for (int n = -l; n <= l; ++n)
@@ -146,18 +226,19 @@ void ShRotation::Apply(const double* in, double* out, int channels) const {
   ApplyBands(m_, bands_, in, out, channels);
 }
 
-// Rotation about z given cos and sin of the angle.
+// Rotation about z given cos and sin of the angle, of bands firstBand and up
+// (the others are left alone).
 template <typename T>
-static inline __attribute__((always_inline)) void RotateZCs(int bands, double c1d, double s1d,
+static inline __attribute__((always_inline)) void RotateZCs(int firstBand, int bands,
+                                                            double c1d, double s1d,
                                                             const T* in, T* out) {
   const T c1 = T(c1d), s1 = T(s1d);
   // g(phi) = f(phi - angle): for each m > 0 the (cos m phi, sin m phi) pair
   // turns by m * angle. The Condon-Shortley sign is shared by +m and -m.
-  out[0] = in[0];
-  for (int l = 1; l < bands; ++l) out[l * (l + 1)] = in[l * (l + 1)];
+  for (int l = firstBand; l < bands; ++l) out[l * (l + 1)] = in[l * (l + 1)];
   T c = c1, s = s1;  // cos(m angle), sin(m angle) by recurrence
   for (int m = 1; m < bands; ++m) {
-    for (int l = m; l < bands; ++l) {
+    for (int l = std::max(m, firstBand); l < bands; ++l) {
       const int center = l * (l + 1);
       const T a = in[center + m], b = in[center - m];
       out[center + m] = a * c - b * s;
@@ -170,10 +251,10 @@ static inline __attribute__((always_inline)) void RotateZCs(int bands, double c1
 }
 
 void ShRotateZ(int bands, double angle, const float* in, float* out) {
-  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
+  RotateZCs(0, bands, std::cos(angle), std::sin(angle), in, out);
 }
 void ShRotateZ(int bands, double angle, const double* in, double* out) {
-  RotateZCs(bands, std::cos(angle), std::sin(angle), in, out);
+  RotateZCs(0, bands, std::cos(angle), std::sin(angle), in, out);
 }
 
 namespace {
@@ -222,12 +303,11 @@ const QuarterTurnTables& QuarterTurn() {
   return k;
 }
 
-// out = M in, band by band, for a sparse band set M; in != out.
+// out = M in for bands firstBand >= 1 and up of a sparse band set M; in != out.
 template <typename T>
-inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int bands,
-                                                       const T* in, T* out) {
-  out[0] = in[0];
-  for (int l = 1; l < bands; ++l) {
+inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int firstBand,
+                                                       int bands, const T* in, T* out) {
+  for (int l = firstBand; l < bands; ++l) {
     const SparseBands::Band& band = m.bands[l];
     const T* x = in + l * l;
     T* y = out + l * l;
@@ -245,9 +325,11 @@ inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int
   }
 }
 
+// Bands 3 and up of a rotation: R = Rz(a) K Rz(b) K^T Rz(c).
 template <typename T>
-inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& r, const T* in,
-                                                        T* out) {
+inline __attribute__((always_inline)) void RotateHighBands(int bands, const DMat3& r,
+                                                           const T* in, T* out) {
+  constexpr int kFirst = 3;
   // R = Rz(a) Ry(b) Rz(c): R13 = ca sb, R23 = sa sb, R31 = -sb cc,
   // R32 = sb sc, R33 = cb (row, col; glm indexes r[col][row]).
   const double r13 = r[2][0], r23 = r[2][1], r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
@@ -274,11 +356,26 @@ inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& 
   }
   const QuarterTurnTables& k = QuarterTurn();
   T a[kShMaxBands * kShMaxBands], b[kShMaxBands * kShMaxBands];
-  RotateZCs(bands, cc, sc, in, a);
-  ApplySparse(k.kt, bands, a, b);
-  RotateZCs(bands, cb, sb > 1e-8 ? sb : 0.0, b, a);
-  ApplySparse(k.k, bands, a, out);
-  RotateZCs(bands, ca, sa, out, out);
+  RotateZCs(kFirst, bands, cc, sc, in, a);
+  ApplySparse(k.kt, kFirst, bands, a, b);
+  RotateZCs(kFirst, bands, cb, sb > 1e-8 ? sb : 0.0, b, a);
+  ApplySparse(k.k, kFirst, bands, a, out);
+  RotateZCs(kFirst, bands, ca, sa, out, out);
+}
+
+// Bands 1 and 2 in closed form straight from R's entries, the rest through
+// Euler angles read off R. Band 0 and the closed forms only touch indices
+// below 9, which the high bands never read, so in may equal out.
+template <typename T>
+inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& r, const T* in,
+                                                        T* out) {
+  out[0] = in[0];
+  if (bands < 2) return;
+  const Rows3<T> rows(r);
+  RotateBand1(rows, in, out);
+  if (bands < 3) return;
+  RotateBand2(rows, in, out);
+  if (bands > 3) RotateHighBands(bands, r, in, out);
 }
 
 }  // namespace

@@ -7,15 +7,19 @@
 // to rounding for every rotation including those near the poles. Meaning: if
 // c are the coefficients of f, Apply gives those of g(w) = f(R^T w), i.e. f
 // rotated by R (R maps vectors: w' = R w, glm column-vector convention).
+// Bands 1 and 2 come in closed form straight from R's entries (band 1 is a
+// signed permutation of R; a band-2 function is a traceless quadratic form
+// w^T C w, and rotating it is C -> R C R^T); higher bands by the recurrence.
 // ShRotateZ is the fast path for rotations about +z by an angle (same
 // meaning, R = Rz(angle)): 2x2 mixes per m, O(bands^2).
 // ShRotateDirect rotates without building band matrices, for one-off
-// rotations: R = Rz(a) K Rz(b) K^T Rz(c) with K the fixed rotation taking +z
-// to +y (its band matrices are built once by the recurrence), and the sines
-// and cosines of a, b, c read straight off R's entries (no trigonometry).
-// Near the poles (sin b < 1e-8) a and c merge into one z rotation, so it
-// stays accurate to ~1e-8 per band there, unlike Euler-angle code that
-// goes through acos(R_zz).
+// rotations: bands 1 and 2 by the same closed forms (so 4 and 9 coefficients
+// are exact to rounding for every rotation); bands 3 and up through
+// R = Rz(a) K Rz(b) K^T Rz(c) with K the fixed rotation taking +z to +y (its
+// band matrices are built once by the recurrence), and the sines and cosines
+// of a, b, c read straight off R's entries (no trigonometry). Near the poles
+// (sin b < 1e-8) a and c merge into one z rotation, so those bands stay
+// accurate to ~1e-8 there, unlike Euler-angle code that goes through acos(R_zz).
 #pragma once
 
 #include <span>
@@ -36,6 +40,9 @@ class ShRotation {
   // Checked: rejects bad band counts and matrices that are not rotations
   // (non-finite, not orthonormal to 1e-6, or reflections).
   static Expected<ShRotation> Make(int bands, const DMat3& r);
+  // Reference build: every band from 2 up by the recurrence (Build uses the
+  // closed forms for bands 1 and 2). Same matrices to rounding; for tests.
+  static ShRotation ByRecurrence(int bands, const DMat3& r);
 
   int bands() const { return bands_; }
   // in and out hold ShCoefficientCount(bands()) values (channels interleaved
@@ -47,6 +54,8 @@ class ShRotation {
 
  private:
   static size_t BandOffset(int l) { return size_t(l) * (4 * size_t(l) * l - 1) / 3; }
+  void BuildFrom(int bands, const DMat3& r, int firstRecurrence);
+  void FlipCondonShortley(int firstBand, int endBand);
   int bands_ = 0;
   std::vector<double> m_;  // all band matrices, band l at BandOffset(l)
 };

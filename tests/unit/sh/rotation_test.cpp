@@ -121,6 +121,103 @@ TEST(ShRotation, DirectMatchesMatricesIncludingPoles) {
   }
 }
 
+// Rotations that stress Euler-angle code: identity, quarter and half turns
+// about each axis, middle angle at or within 1e-12..1e-5 of 0 and pi.
+std::vector<DMat3> HardRotations() {
+  std::vector<DMat3> rots{DMat3(1.0)};
+  for (const DVec3 axis : {DVec3(1, 0, 0), DVec3(0, 1, 0), DVec3(0, 0, 1), DVec3(1, 1, 1)})
+    for (double angle : {0.5 * kPi, kPi, -0.5 * kPi, 1e-13})
+      rots.push_back(AxisAngle(axis, angle));
+  for (double e : {0.0, 1e-12, 1e-9, 1e-8, 2e-8, 1e-7, 1e-5}) {
+    rots.push_back(Zyz(0.4, e, -1.3));
+    rots.push_back(Zyz(2.4, kPi - e, 0.3));
+    rots.push_back(Zyz(-0.4, -e, 1.9));
+  }
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 40; ++i) rots.push_back(AxisAngle({u(rng), u(rng), u(rng)}, 3.2 * u(rng)));
+  return rots;
+}
+
+// Build takes bands 1 and 2 from the closed forms; the recurrence-only build
+// is the reference. Higher bands grow from band 2, so they must agree too.
+TEST(ShRotation, ClosedFormBandsEqualRecurrence) {
+  for (const DMat3& r : HardRotations()) {
+    const ShRotation closed(6, r), reference = ShRotation::ByRecurrence(6, r);
+    for (int l = 0; l < 6; ++l)
+      for (int k = 0; k < (2 * l + 1) * (2 * l + 1); ++k)
+        ASSERT_NEAR(closed.Band(l)[k], reference.Band(l)[k], 1e-12) << "band " << l << " entry " << k;
+  }
+}
+
+// Hand-derived cases for our signs (Y_1^-1 = -k y, Y_1^0 = k z, Y_1^1 = -k x,
+// Y_2^-2 = k' 2xy, Y_2^2 = k' (x^2 - y^2)), with g(w) = f(R^T w):
+// Rz(90 deg): R^T w = (y, -x, z), so -x becomes -y: Y_1^1 -> Y_1^-1.
+// Rz(45 deg): x^2 - y^2 becomes 2xy: Y_2^2 -> Y_2^-2.
+// Rx(90 deg): R^T w = (x, z, -y), so z becomes -y: Y_1^0 -> Y_1^-1.
+TEST(ShRotation, ClosedFormsMatchHandDerivedCases) {
+  double e3[9] = {0, 0, 0, 1, 0, 0, 0, 0, 0}, out[9];
+  ShRotateDirect(2, AxisAngle({0, 0, 1}, 0.5 * kPi), e3, out);
+  EXPECT_NEAR(out[1], 1.0, 1e-15);
+  EXPECT_NEAR(out[2], 0.0, 1e-15);
+  EXPECT_NEAR(out[3], 0.0, 1e-15);
+  double e8[9] = {0, 0, 0, 0, 0, 0, 0, 0, 1};
+  ShRotateDirect(3, AxisAngle({0, 0, 1}, 0.25 * kPi), e8, out);
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(out[i], i == 4 ? 1.0 : 0.0, 1e-15) << i;
+  double e2[9] = {0, 0, 1, 0, 0, 0, 0, 0, 0};
+  ShRotateDirect(2, AxisAngle({1, 0, 0}, 0.5 * kPi), e2, out);
+  EXPECT_NEAR(out[1], 1.0, 1e-15);
+  EXPECT_NEAR(out[2], 0.0, 1e-15);
+  // A constant stays; band 0 is untouched.
+  double c0[9] = {2.5, 0, 0, 0, 0, 0, 0, 0, 0};
+  ShRotateDirect(3, AxisAngle({1, 2, 3}, 1.0), c0, out);
+  EXPECT_EQ(out[0], 2.5);
+  for (int i = 1; i < 9; ++i) EXPECT_NEAR(out[i], 0.0, 1e-15) << i;
+}
+
+// The matrix-free path at 4 and 9 coefficients is purely the closed forms:
+// equal to the recurrence's matrices to 1e-12 in double and 1e-6 in float,
+// in place or not, for every hard rotation.
+TEST(ShRotation, DirectClosedFormsEqualRecurrence) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  for (int bands : {2, 3}) {
+    const int n = ShCoefficientCount(bands);
+    double maxErr = 0, maxErrF = 0;
+    for (const DMat3& r : HardRotations()) {
+      std::vector<double> c(n), a(n), b(n);
+      for (auto& v : c) v = g(rng);
+      ShRotation::ByRecurrence(bands, r).Apply(c.data(), a.data());
+      ShRotateDirect(bands, r, c.data(), b.data());
+      for (int i = 0; i < n; ++i) maxErr = std::max(maxErr, std::abs(a[i] - b[i]));
+      b = c;
+      ShRotateDirect(bands, r, b.data(), b.data());
+      for (int i = 0; i < n; ++i) maxErr = std::max(maxErr, std::abs(a[i] - b[i]));
+      std::vector<float> cf(c.begin(), c.end()), bf(n);
+      ShRotateDirect(bands, r, cf.data(), bf.data());
+      for (int i = 0; i < n; ++i) maxErrF = std::max(maxErrF, std::abs(bf[i] - a[i]));
+    }
+    EXPECT_LT(maxErr, 1e-12) << bands;
+    EXPECT_LT(maxErrF, 1e-6) << bands;
+  }
+}
+
+// Rotating by the closed forms then projecting equals projecting the
+// rotated function, for 9 coefficients.
+TEST(ShRotation, DirectRotateThenProjectEqualsProjectRotated) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> g;
+  for (const DMat3& r : {AxisAngle({0.2, -0.7, 0.4}, 2.1), Zyz(0.3, 1e-10, 1.2), DMat3(1.0)}) {
+    std::vector<double> c(9), rotated(9);
+    for (auto& v : c) v = g(rng);
+    ShRotateDirect(3, r, c.data(), rotated.data());
+    const DMat3 rt = glm::transpose(r);
+    auto p = ShProjectFunction(3, [&](const DVec3& d) { return ShReconstruct(3, c.data(), rt * d); });
+    ASSERT_TRUE(p.has_value());
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(rotated[i], (*p)[i], 1e-11) << i;
+  }
+}
+
 TEST(ShRotation, CheckedRejectsNonRotations) {
   EXPECT_FALSE(ShRotation::Make(4, DMat3(2.0)).has_value());
   EXPECT_FALSE(ShRotation::Make(4, DMat3(1, 0, 0, 0, 1, 0, 0, 0, -1)).has_value());
@@ -133,6 +230,14 @@ TEST(ShRotation, CheckedRejectsNonRotations) {
   for (int i = 0; i < 16; ++i) EXPECT_NEAR(out[i], 1.f, 1e-6f) << i;
   std::vector<float> small(8);
   EXPECT_FALSE(ShRotate(4, DMat3(1.0), in, small).ok());
+  // The checked entry point rejects what Make rejects, for the closed-form
+  // band counts too, and names the problem.
+  const Status reflection = ShRotate(3, DMat3(1, 0, 0, 0, -1, 0, 0, 0, 1), in, out);
+  ASSERT_FALSE(reflection.ok());
+  EXPECT_NE(reflection.message().find("reflection"), std::string::npos);
+  EXPECT_FALSE(ShRotate(3, DMat3(1.0) * 1.01, in, out).ok());
+  EXPECT_FALSE(ShRotate(2, nan, in, out).ok());
+  EXPECT_FALSE(ShRotate(0, DMat3(1.0), in, out).ok());
 }
 
 }  // namespace
