@@ -7,6 +7,7 @@
 
 #include "shadeops/sh/basis.h"
 #include "shadeops/sh/irradiance.h"
+#include "shadeops/sh/rotation.h"
 #include "shadeops/sh/sampling.h"
 
 namespace shl {
@@ -250,6 +251,26 @@ Expected<std::vector<ShFitObservation>> ObservationsFromNormalMap(const Image& b
     }
   }
   return out;
+}
+
+DMat3 ShFitFrameToMap(ShUpAxis up, double rotateDegrees) {
+  // glm matrices are built from columns: the images of +x, +y, +z.
+  const DMat3 upToMap = up == ShUpAxis::Y ? DMat3(1, 0, 0, 0, 0, 1, 0, -1, 0) : DMat3(1.0);
+  const double a = rotateDegrees * kPi / 180, c = std::cos(a), s = std::sin(a);
+  const DMat3 turn(c, s, 0, -s, c, 0, 0, 0, 1);
+  return turn * upToMap;
+}
+
+static_assert(sizeof(Vec3) == 3 * sizeof(float), "RGB lighting is applied as 3 interleaved channels");
+
+Status ShFitRotateLighting(ShFitResult& result, const DMat3& frameToTarget) {
+  auto rot = ShRotation::Make(result.bands, frameToTarget);
+  if (!rot) return rot.status();
+  if (result.lighting.size() != size_t(ShCoefficientCount(result.bands)))
+    return MakeError("SH fit: lighting has " + std::to_string(result.lighting.size()) +
+                     " coefficients for " + std::to_string(result.bands) + " bands");
+  rot->Apply(&result.lighting[0].x, &result.lighting[0].x, 3);  // Vec3 is 3 packed floats
+  return Status::Ok();
 }
 
 }  // namespace shl

@@ -61,6 +61,27 @@ struct ShFitResult {
 Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observations,
                                     const ShFitOptions& options = {});
 
+// Frames. The fit comes out in the frame of the normals (for a ball: its
+// camera frame, +x right, +y up, +z towards the viewer). shenv and
+// shrelight's sh: lights use the z-up lat-long map frame of the thesis
+// (DirectionFromSpherical; shrelight --map-up places it in the world).
+// ShFitFrameToMap is the rotation taking directions of the normals' frame to
+// the map frame, with shrelight's conventions:
+//   up = Y: the normals' +y is the map's zenith, as `shrelight --map-up y`
+//           reads a world: (x, y, z) -> (x, -z, y). For a level photo of a
+//           ball the camera then faces map +y (phi = 90 degrees).
+//   up = Z: the normals' frame is already z-up (a ball photographed from
+//           straight above, or world-space normals of a z-up world).
+// followed by a turn of rotateDegrees about map +z, counter-clockwise seen
+// from above, the same sense as shrelight's `env:MAP:DEGREES`.
+enum class ShUpAxis { Y, Z };
+DMat3 ShFitFrameToMap(ShUpAxis up, double rotateDegrees);
+
+// Re-expresses fitted lighting in another frame: with R = frameToTarget the
+// new lighting is L'(w) = L(R^T w) (ShRotation). Fails on a matrix that is
+// not a rotation.
+Status ShFitRotateLighting(ShFitResult& result, const DMat3& frameToTarget);
+
 // The radiance the model predicts at normal n for lighting L (RGB, `bands`).
 Vec3 ShFitPredict(int bands, std::span<const Vec3> lighting, double albedo, const Vec3& n);
 

@@ -1,5 +1,7 @@
 // shenv: projects a lat-long HDR environment map onto RGB spherical harmonics
-// and writes the coefficients as JSON ({"bands":B,"coefficients":[[r,g,b],...]}),
+// and writes the coefficients as JSON
+// ({"bands":B,"frame":"map","coefficients":[[r,g,b],...]}; the frame is the
+// z-up map frame whatever --layout says, as shfit --frame map writes it),
 // optionally the irradiance environment map (Ramamoorthi 0.4.4: the map
 // convolved with the clamped cosine) and the band-limited reconstruction, so
 // the ringing of a given band count and window can be seen.
@@ -16,7 +18,7 @@ namespace {
 using namespace shl;
 
 std::string CoefficientsJson(const ShRgb& sh) {
-  std::string s = "{\"bands\":" + std::to_string(sh.bands) + ",\"coefficients\":[";
+  std::string s = "{\"bands\":" + std::to_string(sh.bands) + ",\"frame\":\"map\",\"coefficients\":[";
   char buf[128];
   for (size_t i = 0; i < sh.coefficients.size(); ++i) {
     const Vec3& c = sh.coefficients[i];

@@ -1,6 +1,7 @@
 // shfit: inverse lighting. Estimates SH lighting from an image of a diffuse
 // object with known normals (Ramamoorthi 0.4.3), either a grey ball given its
 // centre and radius in pixels, or a beauty image plus a normal image.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -51,12 +52,31 @@ std::string JsonEscape(const std::string& text) {
   return out;
 }
 
-std::string LightingJson(const shl::ShFitResult& r, const std::string& source) {
+// How the lighting's frame relates to the ball / normal image, recorded in
+// the JSON so readers can tell camera-frame from map-frame lighting.
+struct FrameChoice {
+  bool map = false;
+  std::string up = "y";
+  double rotateDegrees = 0;
+};
+
+std::string LightingJson(const shl::ShFitResult& r, const std::string& source,
+                         const FrameChoice& frame) {
   std::string s = "{\n  \"bands\": " + std::to_string(r.bands) + ",\n";
-  s += "  \"frame\": \"the normals' frame (camera space for --ball: +x right, +y up, +z to the viewer)\",\n";
+  char buf[160];
+  if (frame.map) {
+    std::snprintf(buf, sizeof buf, "%.9g", frame.rotateDegrees);
+    s += "  \"frame\": \"map\",\n  \"map_up\": \"" + frame.up + "\",\n  \"rotate_degrees\": " +
+         buf + ",\n";
+    s += "  \"frame_note\": \"z-up lat-long map frame of shenv and shrelight sh: (normals' +" +
+         frame.up + " is map +z, then turned about +z)\",\n";
+  } else {
+    s += "  \"frame\": \"camera\",\n";
+    s += "  \"frame_note\": \"the normals' frame (for --ball the camera: +x right, +y up, +z to the "
+         "viewer); refit with --frame map for shrelight\",\n";
+  }
   s += "  \"source\": \"shfit " + JsonEscape(source) + "\",\n";
   s += "  \"coefficients\": [\n";
-  char buf[128];
   for (size_t i = 0; i < r.lighting.size(); ++i) {
     std::snprintf(buf, sizeof buf, "    [%.9g, %.9g, %.9g]%s\n", r.lighting[i].r, r.lighting[i].g,
                   r.lighting[i].b, i + 1 < r.lighting.size() ? "," : "");
@@ -97,7 +117,36 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "JSON file of lighting coefficients ('-' = stdout)")
       ->capture_default_str();
   app.add_option("--render", render, "also write the fitted lighting as a lat-long image (EXR)");
+  std::string frameName = "camera", layoutName = "thesis";
+  FrameChoice frame;
+  app.add_option("--frame", frameName,
+                 "frame of the written lighting: camera (the normals' frame) or map (z-up "
+                 "lat-long frame of shenv / shrelight sh:)")
+      ->capture_default_str();
+  CLI::Option* upOption =
+      app.add_option("--map-up", frame.up,
+                     "with --frame map: the normals' axis that is the map's zenith, as shrelight "
+                     "--map-up (y: level photo of a ball, the camera faces map +y; z: photo from "
+                     "straight above, or z-up world normals)")
+          ->capture_default_str();
+  CLI::Option* rotateOption =
+      app.add_option("--rotate", frame.rotateDegrees,
+                     "with --frame map: then turn the lighting by this many degrees about map +z "
+                     "(same sense as shrelight env:MAP:DEGREES)")
+          ->capture_default_str();
+  app.add_option("--layout", layoutName, "lat-long layout of --render: thesis or blender (as shenv)")
+      ->capture_default_str();
   return tool.Run(argc, argv, [&] {
+    if (frameName != "camera" && frameName != "map")
+      throw shl::ToolError("--frame: '" + frameName + "' is not one of camera, map");
+    frame.map = frameName == "map";
+    if (!frame.map && (upOption->count() || rotateOption->count()))
+      throw shl::ToolError("--map-up and --rotate need --frame map");
+    if (frame.up != "y" && frame.up != "z")
+      throw shl::ToolError("--map-up: '" + frame.up + "' is not one of y, z");
+    if (!std::isfinite(frame.rotateDegrees))
+      throw shl::ToolError("--rotate: not a finite number of degrees");
+    const shl::LatLongLayout layout = shl::Require(shl::ParseLatLongLayout(layoutName));
     std::vector<shl::ShFitObservation> obs;
     std::string source;
     if (!ball.empty()) {
@@ -124,13 +173,17 @@ int main(int argc, char** argv) {
     shl::ShFitResult r = shl::Require(shl::ShFitLighting(obs, options));
     std::fprintf(stderr, "shfit: %d observations, %d iterations, rms residual %.4g\n", r.observations,
                  r.iterations, r.rmsResidual);
-    const std::string json = LightingJson(r, source);
+    if (frame.map)
+      shl::Require(shl::ShFitRotateLighting(
+          r, shl::ShFitFrameToMap(frame.up == "y" ? shl::ShUpAxis::Y : shl::ShUpAxis::Z,
+                                  frame.rotateDegrees)));
+    const std::string json = LightingJson(r, source, frame);
     // The JSON is committed last: a failing --render leaves no JSON behind.
     shl::AtomicFile f;
     if (output != "-") shl::Require(f.Open(output));
     if (!render.empty()) {
       shl::ShRgb sh{r.bands, r.lighting};
-      shl::Require(shl::WriteImage(render, shl::Require(shl::RenderLatLong(sh, 256))));
+      shl::Require(shl::WriteImage(render, shl::Require(shl::RenderLatLong(sh, 256, layout))));
     }
     if (output == "-") {
       std::fputs(json.c_str(), stdout);

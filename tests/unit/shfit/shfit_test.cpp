@@ -42,6 +42,84 @@ Image RenderBall(int size, double albedo, const std::vector<Vec3>& lighting) {
   return img;
 }
 
+// A ball photographed in its camera frame but lit by lighting given in the
+// z-up map frame: the normal n (camera frame) sees the map direction
+// cameraToMap * n.
+Image RenderBallUnderMapLight(int size, double albedo, const std::vector<Vec3>& mapLighting,
+                              const DMat3& cameraToMap) {
+  Image img(size, size, 3, 0.f);
+  ShIrradianceMatricesRgb m = ShIrradianceMatrices(mapLighting.data());
+  const double c = size / 2.0, r = size / 2.0 - 2;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double nx = (x + 0.5 - c) / r, ny = -(y + 0.5 - c) / r;
+      if (nx * nx + ny * ny >= 1) continue;
+      const DVec3 n = cameraToMap * DVec3(nx, ny, std::sqrt(1 - nx * nx - ny * ny));
+      Vec3 e = ShIrradiance(m, Vec3(n));
+      float* p = img.At(x, y);
+      for (int k = 0; k < 3; ++k) p[k] = float(albedo / kPi * e[k]);
+    }
+  return img;
+}
+
+// The tolerance of the recovery tests: 2% of the coefficient, with a floor
+// at 2% of 0.2 times the dominant (DC) term for the small ones.
+double Tolerance(const std::vector<Vec3>& truth, int i, int c) {
+  return 0.02 * std::max(std::abs(truth[i][c]), 0.2f * truth[0][c]);
+}
+
+TEST(ShFit, FrameToMapFollowsShrelightConventions) {
+  // --map-up y: +y is the zenith, +x stays, +z (to the viewer) is map -y.
+  const DMat3 y0 = ShFitFrameToMap(ShUpAxis::Y, 0);
+  const DVec3 up = y0 * DVec3(0, 1, 0), right = y0 * DVec3(1, 0, 0), toViewer = y0 * DVec3(0, 0, 1);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(up[k], k == 2 ? 1 : 0, 1e-15);
+    EXPECT_NEAR(right[k], k == 0 ? 1 : 0, 1e-15);
+    EXPECT_NEAR(toViewer[k], k == 1 ? -1 : 0, 1e-15);
+  }
+  // Turning by 90 degrees counter-clockwise: the camera then faces map -x.
+  const DVec3 facing = ShFitFrameToMap(ShUpAxis::Y, 90) * DVec3(0, 0, -1);
+  EXPECT_NEAR(facing.x, -1, 1e-15);
+  EXPECT_NEAR(facing.y, 0, 1e-15);
+  // --map-up z: only the turn.
+  const DVec3 x = ShFitFrameToMap(ShUpAxis::Z, 90) * DVec3(1, 0, 0);
+  EXPECT_NEAR(x.x, 0, 1e-15);
+  EXPECT_NEAR(x.y, 1, 1e-15);
+  // The same as shrelight's map -> world matrix for --map-up y, transposed.
+  const DMat3 worldFromMap(DVec3(1, 0, 0), DVec3(0, 0, -1), DVec3(0, 1, 0));
+  const DMat3 diff = y0 - glm::transpose(worldFromMap);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(diff[i][j], 0.0);
+}
+
+// A ball rendered under known map-frame lighting and fitted, then rotated
+// into the map frame, gives back the map-frame coefficients within 2%.
+TEST(ShFit, MapFrameRecoversMapLightingWithin2Percent) {
+  const auto truth = TrueLighting();
+  struct Case { ShUpAxis up; double degrees; };
+  for (const Case k : {Case{ShUpAxis::Y, 0}, Case{ShUpAxis::Y, 30}, Case{ShUpAxis::Z, -75}}) {
+    const DMat3 toMap = ShFitFrameToMap(k.up, k.degrees);
+    const Image img = RenderBallUnderMapLight(128, 0.8, truth, toMap);
+    auto obs = ObservationsFromBall(img, 64, 64, 62);
+    ASSERT_TRUE(obs) << obs.message();
+    ShFitOptions options;
+    options.albedo = 0.8;
+    auto fit = ShFitLighting(*obs, options);
+    ASSERT_TRUE(fit) << fit.message();
+    ASSERT_TRUE(ShFitRotateLighting(*fit, toMap).ok());
+    for (int i = 0; i < 9; ++i)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(fit->lighting[i][c], truth[i][c], Tolerance(truth, i, c))
+            << "coefficient " << i << " channel " << c << " rotate " << k.degrees;
+  }
+  ShFitResult bad;
+  bad.bands = 3;
+  bad.lighting.assign(9, Vec3(1.f));
+  EXPECT_FALSE(ShFitRotateLighting(bad, DMat3(2.0)).ok());
+  bad.lighting.resize(4);
+  EXPECT_FALSE(ShFitRotateLighting(bad, DMat3(1.0)).ok());
+}
+
 TEST(ShFit, PredictMatchesBruteForceIrradiance) {
   // B(n) = rho/pi * integral of L(w) max(n.w, 0) dw, by midpoint quadrature.
   auto L = TrueLighting();
@@ -204,6 +282,66 @@ TEST(ShFitTool, BallToJson) {
         " --render /nonexistent/dir/light.exr 2>/dev/null";
   EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1);
   EXPECT_FALSE(fs::exists(missing));
+  fs::remove_all(dir);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The numbers of the "coefficients" array, in order.
+std::vector<double> JsonCoefficients(const std::string& text) {
+  std::vector<double> v;
+  const char* p = text.c_str() + text.find("coefficients");
+  while (*p) {
+    if ((*p >= '0' && *p <= '9') || *p == '-') {
+      char* end;
+      v.push_back(std::strtod(p, &end));
+      p = end;
+    } else {
+      ++p;
+    }
+  }
+  return v;
+}
+
+TEST(ShFitTool, MapFrameJsonHasTheMapFrameCoefficients) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("shfit_frame_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const auto truth = TrueLighting();
+  const DMat3 toMap = ShFitFrameToMap(ShUpAxis::Y, 30);
+  const std::string ball = (dir / "ball.exr").string();
+  ASSERT_TRUE(WriteImage(ball, RenderBallUnderMapLight(128, 1.0, truth, toMap)).ok());
+  const std::string exe = std::string(SHL_BINARY_DIR) + "/tools/shfit/shfit";
+  const std::string json = (dir / "light.json").string();
+  std::string cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 --frame map --rotate 30 -o " +
+                    json + " --render " + (dir / "light.exr").string() + " --layout blender 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string text = ReadText(json);
+  EXPECT_NE(text.find("\"frame\": \"map\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"map_up\": \"y\""), std::string::npos) << text;
+  const std::vector<double> c = JsonCoefficients(text);
+  ASSERT_EQ(c.size(), 27u) << text;
+  for (int i = 0; i < 9; ++i)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(c[i * 3 + k], truth[i][k], Tolerance(truth, i, k)) << "coefficient " << i << " channel " << k;
+
+  // The default stays the camera frame, and says so.
+  cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 -o " + json + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_NE(ReadText(json).find("\"frame\": \"camera\""), std::string::npos);
+  // Bad frame options: exit 1, nothing written.
+  const std::string none = (dir / "none.json").string();
+  // (Each run costs a process start with Ceres and OpenImageIO: keep few.)
+  for (const char* bad : {"--frame world", "--frame map --map-up x", "--rotate 10"}) {
+    cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 -o " + none + " " + bad + " 2>/dev/null";
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1) << bad;
+    EXPECT_FALSE(fs::exists(none)) << bad;
+  }
   fs::remove_all(dir);
 }
 
