@@ -72,46 +72,119 @@ inline __attribute__((always_inline)) void RotateBand2(const Rows3<T>& r, const 
   o[2] = T(0.5) * (xx - yy);
 }
 
+// Band 3 in closed form, the same idea one degree up. On the unit sphere
+// each band-3 function is a homogeneous cubic (multiply the lower-degree
+// terms by x^2 + y^2 + z^2 = 1), i.e. a symmetric 3-tensor T contracted with
+// w three times; f(R^T w) is the tensor with every index turned by R,
+// T'_ijk = R_ia R_jb R_kc T_abc, and stays harmonic (traceless), so it is
+// again a band-3 function whose coefficients can be read off 8 of its 10
+// monomials. Our band 3 (Condon-Shortley phase), homogenised:
+//   Y_3^0  = a0 (2z^3 - 3x^2 z - 3y^2 z)   Y_3^+-1 = -a1 (4z^2 - x^2 - y^2) {x, y}
+//   Y_3^2  = a2 (x^2 - y^2) z              Y_3^-2  = 2 a2 xyz
+//   Y_3^3  = -a3 (x^3 - 3xy^2)             Y_3^-3  = -a3 (3x^2 y - y^3)
+// with a0 = sqrt(7/16pi), a1 = sqrt(21/32pi), a2 = sqrt(105/16pi),
+// a3 = sqrt(35/32pi). About 130 multiplications against ~200 for the Euler
+// path, and no square root or division. in may equal out.
+template <typename T>
+inline __attribute__((always_inline)) void RotateBand3(const Rows3<T>& r, const T* in, T* out) {
+  constexpr T a0 = T(0.3731763325901154), a1 = T(0.4570457994644658),
+              a2 = T(1.445305721320277), a3 = T(0.5900435899266435);
+  constexpr T third = T(1.0 / 3.0), sixth = T(1.0 / 6.0);
+  const T* c = in + 12;  // c[m], m = -3..3
+  // The monomial coefficients of f, divided by their multiplicities (3 for
+  // x^2 y and the like, 6 for xyz), are the tensor entries. Index 0, 1, 2 =
+  // x, y, z; t[i][j][k] is filled for every permutation.
+  const T xxx = a1 * c[1] - a3 * c[3], yyy = a1 * c[-1] + a3 * c[-3], zzz = 2 * a0 * c[0];
+  const T xxy = third * (a1 * c[-1] - 3 * a3 * c[-3]), xyy = third * (a1 * c[1] + 3 * a3 * c[3]);
+  const T xxz = third * (a2 * c[2] - 3 * a0 * c[0]), yyz = third * (-a2 * c[2] - 3 * a0 * c[0]);
+  const T xzz = third * (-4 * a1 * c[1]), yzz = third * (-4 * a1 * c[-1]);
+  const T xyz = sixth * (2 * a2 * c[-2]);
+  // Symmetric pairs (bc) in the order xx, xy, xz, yy, yz, zz.
+  const T t[3][6] = {{xxx, xxy, xxz, xyy, xyz, xzz},
+                     {xxy, xyy, xyz, yyy, yyz, yzz},
+                     {xxz, xyz, xzz, yyz, yzz, zzz}};
+  // Turn the first index: A[i][(bc)] = R_ia T_a(bc).
+  T A[3][6];
+  for (int i = 0; i < 3; ++i)
+    for (int p = 0; p < 6; ++p) A[i][p] = r.a[i][0] * t[0][p] + r.a[i][1] * t[1][p] + r.a[i][2] * t[2][p];
+  // Turn the second: B[(ij)][c] = R_jb A[i][(bc)]; B is symmetric in (ij).
+  constexpr int kPair[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  constexpr int kFirst[6] = {0, 0, 0, 1, 1, 2}, kSecond[6] = {0, 1, 2, 1, 2, 2};
+  T B[6][3];
+  for (int q = 0; q < 6; ++q) {
+    const int i = kFirst[q], j = kSecond[q];
+    for (int k = 0; k < 3; ++k)
+      B[q][k] = r.a[j][0] * A[i][kPair[0][k]] + r.a[j][1] * A[i][kPair[1][k]] +
+                r.a[j][2] * A[i][kPair[2][k]];
+  }
+  // Turn the third index only where the read-off needs it: T'_(ij)k.
+  auto turned = [&](int q, int k) {
+    return r.a[k][0] * B[q][0] + r.a[k][1] * B[q][1] + r.a[k][2] * B[q][2];
+  };
+  // Monomial coefficients of f' = tensor entries times multiplicities.
+  const T pXyz = 6 * turned(1, 2), pZzz = turned(5, 2), pXxz = 3 * turned(0, 2),
+          pYyz = 3 * turned(3, 2), pXzz = 3 * turned(2, 2), pYzz = 3 * turned(4, 2),
+          pXxx = turned(0, 0), pYyy = turned(3, 1);
+  constexpr T inv4a1 = T(-0.25) / a1, inv2a2 = T(0.5) / a2, inv2a0 = T(0.5) / a0,
+              inva3 = T(1) / a3;
+  T* o = out + 12;
+  const T c1 = pXzz * inv4a1, cm1 = pYzz * inv4a1;
+  o[-3] = (pYyy - a1 * cm1) * inva3;
+  o[-2] = pXyz * inv2a2;
+  o[-1] = cm1;
+  o[0] = pZzz * inv2a0;
+  o[1] = c1;
+  o[2] = (pXxz - pYyz) * inv2a2;
+  o[3] = (a1 * c1 - pXxx) * inva3;
+}
+
 }  // namespace
 
-void ShRotation::Build(int bands, const DMat3& r) { BuildFrom(bands, r, 3); }
+void ShRotation::Build(int bands, const DMat3& r) { BuildFrom(bands, r, true); }
 
 ShRotation ShRotation::ByRecurrence(int bands, const DMat3& r) {
   ShRotation rot;
-  rot.BuildFrom(bands, r, 2);
+  rot.BuildFrom(bands, r, false);
   return rot;
 }
 
-// Bands below firstRecurrence (at most 3) come from the closed forms: band
-// l's column n is the closed-form rotation of the unit coefficient vector
-// e_n. The rest come from the Ivanic-Ruedenberg recurrence.
-void ShRotation::BuildFrom(int bands, const DMat3& r, int firstRecurrence) {
+// Band 1 is R permuted; band 2 comes from the closed form when closedBand2
+// (column n = the rotation of the unit coefficient vector e_n), else from
+// the recurrence like every higher band. (The band-3 closed form costs more
+// than the recurrence when all 49 entries are wanted, so Build does not use
+// it; ShRotateDirect does.)
+void ShRotation::BuildFrom(int bands, const DMat3& r, bool closedBand2) {
   DCHECK(bands >= 1 && bands <= kShMaxBands);
-  DCHECK(firstRecurrence == 2 || firstRecurrence == 3);
   bands_ = bands;
   m_.assign(BandOffset(bands), 0.0);
   m_[0] = 1.0;
   if (bands == 1) return;
 
-  const Rows3<double> rows(r);
-  const int closed = std::min(bands, firstRecurrence);
-  for (int n = 1; n < closed * closed; ++n) {
-    double e[9] = {}, col[9];
-    e[n] = 1;
-    RotateBand1(rows, e, col);
-    if (closed > 2) RotateBand2(rows, e, col);
-    const int l = ShBandOf(n), i = n - l * l, s = 2 * l + 1;
-    for (int k = 0; k < s; ++k) m_[BandOffset(l) + k * s + i] = col[l * l + k];
-  }
-  // The recurrence works in the basis without the Condon-Shortley phase
-  // (band 1 is then R itself, permuted); Y_l^m(ours) = (-1)^m Y_l^m(without),
-  // so each matrix changes by the similarity diag((-1)^m). Undo it on the
-  // closed-form bands here, redo it on every band at the end.
-  FlipCondonShortley(1, closed);
+  // The recurrence works in the basis without the Condon-Shortley phase,
+  // whose band-1 functions are proportional to (y, z, x): there band 1 is R
+  // itself, permuted. Our basis has Y_l^m(ours) = (-1)^m Y_l^m(without), so
+  // each matrix changes by the similarity diag((-1)^m), applied at the end.
+  // glm stores columns: r[col][row]; the coefficient map is c' = R c.
   const BandRef r1{&m_[BandOffset(1)], 1};
+  const int axis[3] = {1, 2, 0};  // m = -1, 0, 1 -> y, z, x
+  for (int m = -1; m <= 1; ++m)
+    for (int n = -1; n <= 1; ++n) r1(m, n) = r[axis[n + 1]][axis[m + 1]];
+  int firstRecurrence = 2;
+  if (closedBand2 && bands > 2) {
+    const Rows3<double> rows(r);
+    const BandRef r2{&m_[BandOffset(2)], 2};
+    for (int n = -2; n <= 2; ++n) {
+      double e[9] = {}, col[9];
+      e[6 + n] = 1;
+      RotateBand2(rows, e, col);
+      // Stored without the phase, like the recurrence's bands.
+      for (int m = -2; m <= 2; ++m) r2(m, n) = (m + n) & 1 ? -col[6 + m] : col[6 + m];
+    }
+    firstRecurrence = 3;
+  }
 
   // Ivanic-Ruedenberg recurrence (1996, erratum 1998) for the higher bands.
-  for (int l = closed; l < bands; ++l) {
+  for (int l = firstRecurrence; l < bands; ++l) {
     const BandRef prev{&m_[BandOffset(l - 1)], l - 1};
     const BandRef cur{&m_[BandOffset(l)], l};
     // P(i, a, b) of the paper: combines band 1 row i with band l-1.
@@ -159,11 +232,7 @@ void ShRotation::BuildFrom(int bands, const DMat3& r, int firstRecurrence) {
     }
   }
 
-  FlipCondonShortley(1, bands);
-}
-
-void ShRotation::FlipCondonShortley(int firstBand, int endBand) {
-  for (int l = firstBand; l < endBand; ++l) {
+  for (int l = 1; l < bands; ++l) {
     const BandRef cur{&m_[BandOffset(l)], l};
     for (int m = -l; m <= l; ++m)
       for (int n = -l; n <= l; ++n)
@@ -325,11 +394,11 @@ inline __attribute__((always_inline)) void ApplySparse(const SparseBands& m, int
   }
 }
 
-// Bands 3 and up of a rotation: R = Rz(a) K Rz(b) K^T Rz(c).
+// Bands 4 and up of a rotation: R = Rz(a) K Rz(b) K^T Rz(c).
 template <typename T>
 inline __attribute__((always_inline)) void RotateHighBands(int bands, const DMat3& r,
                                                            const T* in, T* out) {
-  constexpr int kFirst = 3;
+  constexpr int kFirst = 4;
   // R = Rz(a) Ry(b) Rz(c): R13 = ca sb, R23 = sa sb, R31 = -sb cc,
   // R32 = sb sc, R33 = cb (row, col; glm indexes r[col][row]).
   const double r13 = r[2][0], r23 = r[2][1], r31 = r[0][2], r32 = r[1][2], r33 = r[2][2];
@@ -363,9 +432,9 @@ inline __attribute__((always_inline)) void RotateHighBands(int bands, const DMat
   RotateZCs(kFirst, bands, ca, sa, out, out);
 }
 
-// Bands 1 and 2 in closed form straight from R's entries, the rest through
+// Bands 1 to 3 in closed form straight from R's entries, the rest through
 // Euler angles read off R. Band 0 and the closed forms only touch indices
-// below 9, which the high bands never read, so in may equal out.
+// below 16, which the high bands never read, so in may equal out.
 template <typename T>
 inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& r, const T* in,
                                                         T* out) {
@@ -375,7 +444,9 @@ inline __attribute__((always_inline)) void RotateDirect(int bands, const DMat3& 
   RotateBand1(rows, in, out);
   if (bands < 3) return;
   RotateBand2(rows, in, out);
-  if (bands > 3) RotateHighBands(bands, r, in, out);
+  if (bands < 4) return;
+  RotateBand3(rows, in, out);
+  if (bands > 4) RotateHighBands(bands, r, in, out);
 }
 
 }  // namespace

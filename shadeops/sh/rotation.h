@@ -13,8 +13,9 @@
 // ShRotateZ is the fast path for rotations about +z by an angle (same
 // meaning, R = Rz(angle)): 2x2 mixes per m, O(bands^2).
 // ShRotateDirect rotates without building band matrices, for one-off
-// rotations: bands 1 and 2 by the same closed forms (so 4 and 9 coefficients
-// are exact to rounding for every rotation); bands 3 and up through
+// rotations: bands 1 to 3 in closed form (band 3 turns a symmetric traceless
+// 3-tensor the way band 2 turns C), so 4, 9 and 16 coefficients are exact to
+// rounding for every rotation; bands 4 and up through
 // R = Rz(a) K Rz(b) K^T Rz(c) with K the fixed rotation taking +z to +y (its
 // band matrices are built once by the recurrence), and the sines and cosines
 // of a, b, c read straight off R's entries (no trigonometry). Near the poles
@@ -41,7 +42,7 @@ class ShRotation {
   // (non-finite, not orthonormal to 1e-6, or reflections).
   static Expected<ShRotation> Make(int bands, const DMat3& r);
   // Reference build: every band from 2 up by the recurrence (Build uses the
-  // closed forms for bands 1 and 2). Same matrices to rounding; for tests.
+  // closed form for band 2). Same matrices to rounding; for tests.
   static ShRotation ByRecurrence(int bands, const DMat3& r);
 
   int bands() const { return bands_; }
@@ -54,8 +55,7 @@ class ShRotation {
 
  private:
   static size_t BandOffset(int l) { return size_t(l) * (4 * size_t(l) * l - 1) / 3; }
-  void BuildFrom(int bands, const DMat3& r, int firstRecurrence);
-  void FlipCondonShortley(int firstBand, int endBand);
+  void BuildFrom(int bands, const DMat3& r, bool closedBand2);
   int bands_ = 0;
   std::vector<double> m_;  // all band matrices, band l at BandOffset(l)
 };

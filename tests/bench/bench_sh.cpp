@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -206,18 +207,28 @@ void SamplesBench(benchmark::State& state, SampleDistribution dist, int n) {
   state.SetItemsProcessed(state.iterations() * int64_t(n) * n);
 }
 
-// Records items_per_second per benchmark name for the ratio table.
+// Records items_per_second per benchmark name for the ratio table: the
+// median when there are repetitions (--benchmark_repetitions), else the run.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   std::map<std::string, double> rate;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       auto it = r.counters.find("items_per_second");
-      if (it != r.counters.end() && r.run_type == Run::RT_Iteration)
-        rate[r.benchmark_name()] = it->second.value;
+      if (it == r.counters.end()) continue;
+      const std::string name = r.run_name.str();
+      if (r.run_type == Run::RT_Iteration && !medians_.count(name)) {
+        rate[name] = it->second.value;
+      } else if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        rate[name] = it->second.value;
+        medians_.insert(name);
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
+
+ private:
+  std::set<std::string> medians_;
 };
 
 void PrintAccuracy() {

@@ -139,7 +139,7 @@ std::vector<DMat3> HardRotations() {
   return rots;
 }
 
-// Build takes bands 1 and 2 from the closed forms; the recurrence-only build
+// Build takes band 2 from the closed form; the recurrence-only build
 // is the reference. Higher bands grow from band 2, so they must agree too.
 TEST(ShRotation, ClosedFormBandsEqualRecurrence) {
   for (const DMat3& r : HardRotations()) {
@@ -168,6 +168,17 @@ TEST(ShRotation, ClosedFormsMatchHandDerivedCases) {
   ShRotateDirect(2, AxisAngle({1, 0, 0}, 0.5 * kPi), e2, out);
   EXPECT_NEAR(out[1], 1.0, 1e-15);
   EXPECT_NEAR(out[2], 0.0, 1e-15);
+  // Band 3: Y_3^3 ~ cos(3 phi) turned by 30 degrees about z is
+  // cos(3 phi - 90 deg) = sin(3 phi) ~ Y_3^-3 (both carry -a3).
+  double e15[16] = {}, out16[16];
+  e15[15] = 1;
+  ShRotateDirect(4, AxisAngle({0, 0, 1}, kPi / 6), e15, out16);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(out16[i], i == 9 ? 1.0 : 0.0, 1e-15) << i;
+  // Y_3^0 ~ 2z^3 - 3(x^2 + y^2) z is odd: a half turn about x flips it.
+  double e12[16] = {};
+  e12[12] = 1;
+  ShRotateDirect(4, AxisAngle({1, 0, 0}, kPi), e12, out16);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(out16[i], i == 12 ? -1.0 : 0.0, 1e-15) << i;
   // A constant stays; band 0 is untouched.
   double c0[9] = {2.5, 0, 0, 0, 0, 0, 0, 0, 0};
   ShRotateDirect(3, AxisAngle({1, 2, 3}, 1.0), c0, out);
@@ -175,13 +186,13 @@ TEST(ShRotation, ClosedFormsMatchHandDerivedCases) {
   for (int i = 1; i < 9; ++i) EXPECT_NEAR(out[i], 0.0, 1e-15) << i;
 }
 
-// The matrix-free path at 4 and 9 coefficients is purely the closed forms:
+// The matrix-free path at 4, 9 and 16 coefficients is purely the closed forms:
 // equal to the recurrence's matrices to 1e-12 in double and 1e-6 in float,
 // in place or not, for every hard rotation.
 TEST(ShRotation, DirectClosedFormsEqualRecurrence) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g;
-  for (int bands : {2, 3}) {
+  for (int bands : {2, 3, 4}) {
     const int n = ShCoefficientCount(bands);
     double maxErr = 0, maxErrF = 0;
     for (const DMat3& r : HardRotations()) {
@@ -203,18 +214,18 @@ TEST(ShRotation, DirectClosedFormsEqualRecurrence) {
 }
 
 // Rotating by the closed forms then projecting equals projecting the
-// rotated function, for 9 coefficients.
+// rotated function, for 16 coefficients.
 TEST(ShRotation, DirectRotateThenProjectEqualsProjectRotated) {
   std::mt19937_64 rng(31);
   std::normal_distribution<double> g;
   for (const DMat3& r : {AxisAngle({0.2, -0.7, 0.4}, 2.1), Zyz(0.3, 1e-10, 1.2), DMat3(1.0)}) {
-    std::vector<double> c(9), rotated(9);
+    std::vector<double> c(16), rotated(16);
     for (auto& v : c) v = g(rng);
-    ShRotateDirect(3, r, c.data(), rotated.data());
+    ShRotateDirect(4, r, c.data(), rotated.data());
     const DMat3 rt = glm::transpose(r);
-    auto p = ShProjectFunction(3, [&](const DVec3& d) { return ShReconstruct(3, c.data(), rt * d); });
+    auto p = ShProjectFunction(4, [&](const DVec3& d) { return ShReconstruct(4, c.data(), rt * d); });
     ASSERT_TRUE(p.has_value());
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(rotated[i], (*p)[i], 1e-11) << i;
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR(rotated[i], (*p)[i], 1e-11) << i;
   }
 }
 
