@@ -240,7 +240,7 @@ void ShRotation::BuildFrom(int bands, const DMat3& r, bool closedBand2) {
   }
 }
 
-static Status CheckRotationMatrix(const DMat3& r) {
+static Status CheckOrthonormal(const DMat3& r) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (!std::isfinite(r[i][j])) return MakeError("SH rotation: matrix has non-finite entries");
@@ -251,7 +251,13 @@ static Status CheckRotationMatrix(const DMat3& r) {
   if (err > 1e-6)
     return MakeError("SH rotation: matrix is not orthonormal (|R^T R - I| = " +
                      std::to_string(err) + ")");
-  if (glm::determinant(r) < 0) return MakeError("SH rotation: matrix is a reflection (det < 0)");
+  return Status::Ok();
+}
+
+static Status CheckRotationMatrix(const DMat3& r) {
+  if (Status s = CheckOrthonormal(r); !s) return s;
+  if (glm::determinant(r) < 0)
+    return MakeError("SH rotation: matrix is a reflection (det < 0; use ShRotation::MakeOrthogonal)");
   return Status::Ok();
 }
 
@@ -259,6 +265,18 @@ Expected<ShRotation> ShRotation::Make(int bands, const DMat3& r) {
   if (Status s = ShCheckBands(bands); !s) return s;
   if (Status s = CheckRotationMatrix(r); !s) return s;
   return ShRotation(bands, r);
+}
+
+Expected<ShRotation> ShRotation::MakeOrthogonal(int bands, const DMat3& q) {
+  if (Status s = ShCheckBands(bands); !s) return s;
+  if (Status s = CheckOrthonormal(q); !s) return s;
+  if (glm::determinant(q) > 0) return ShRotation(bands, q);
+  ShRotation rot(bands, -q);
+  for (int l = 1; l < bands; l += 2) {
+    double* m = &rot.m_[BandOffset(l)];
+    for (int k = 0; k < (2 * l + 1) * (2 * l + 1); ++k) m[k] = -m[k];
+  }
+  return rot;
 }
 
 template <typename T>
@@ -286,6 +304,46 @@ static void ApplyBands(const std::vector<double>& mats, int bands, const T* in, 
     }
     offset += size_t(size) * size;
   }
+}
+
+// Eight vectors at a time: each band's input slices are gathered into
+// lanes so the inner loop is one matrix entry times eight lanes.
+template <typename T>
+static void ApplyManyBands(const std::vector<double>& mats, int bands, size_t count, const T* in,
+                           T* out, size_t stride) {
+  constexpr size_t kLanes = 8;
+  if (stride == 0) stride = size_t(ShCoefficientCount(bands));
+  double x[(2 * kShMaxBands - 1) * kLanes];
+  for (size_t k0 = 0; k0 < count; k0 += kLanes) {
+    const size_t lanes = std::min(kLanes, count - k0);
+    const T* src = in + k0 * stride;
+    T* dst = out + k0 * stride;
+    for (size_t v = 0; v < lanes; ++v) dst[v * stride] = src[v * stride];
+    size_t offset = 1;
+    for (int l = 1; l < bands; ++l) {
+      const int size = 2 * l + 1, base = l * l;
+      for (int j = 0; j < size; ++j)
+        for (size_t v = 0; v < kLanes; ++v)
+          x[j * kLanes + v] = v < lanes ? double(src[v * stride + base + j]) : 0.0;
+      const double* m = &mats[offset];
+      for (int i = 0; i < size; ++i) {
+        double acc[kLanes] = {};
+        for (int j = 0; j < size; ++j) {
+          const double mij = m[i * size + j];
+          for (size_t v = 0; v < kLanes; ++v) acc[v] += mij * x[j * kLanes + v];
+        }
+        for (size_t v = 0; v < lanes; ++v) dst[v * stride + base + i] = T(acc[v]);
+      }
+      offset += size_t(size) * size;
+    }
+  }
+}
+
+void ShRotation::ApplyMany(size_t count, const float* in, float* out, size_t stride) const {
+  ApplyManyBands(m_, bands_, count, in, out, stride);
+}
+void ShRotation::ApplyMany(size_t count, const double* in, double* out, size_t stride) const {
+  ApplyManyBands(m_, bands_, count, in, out, stride);
 }
 
 void ShRotation::Apply(const float* in, float* out, int channels) const {

@@ -41,6 +41,12 @@ class ShRotation {
   // Checked: rejects bad band counts and matrices that are not rotations
   // (non-finite, not orthonormal to 1e-6, or reflections).
   static Expected<ShRotation> Make(int bands, const DMat3& r);
+  // Checked, for orthogonal matrices of either handedness. A reflection Q
+  // (det -1, e.g. RenderMan's left-handed camera seen from a right-handed
+  // world) is the rotation -Q followed by the parity Y_lm(-w) =
+  // (-1)^l Y_lm(w), folded into the odd bands' matrices. Same meaning:
+  // the coefficients of g(w) = f(Q^T w).
+  static Expected<ShRotation> MakeOrthogonal(int bands, const DMat3& q);
   // Reference build: every band from 2 up by the recurrence (Build uses the
   // closed form for band 2). Same matrices to rounding; for tests.
   static ShRotation ByRecurrence(int bands, const DMat3& r);
@@ -50,6 +56,13 @@ class ShRotation {
   // if channels > 1); in may equal out.
   void Apply(const float* in, float* out, int channels = 1) const;
   void Apply(const double* in, double* out, int channels = 1) const;
+  // Rotates count coefficient vectors with this one rotation (e.g. every
+  // point of a cloud into another frame). Vector k starts at in + k * stride
+  // (stride 0 = packed, ShCoefficientCount(bands())); values between vectors
+  // are not touched. Eight vectors go through each band matrix together, so
+  // it vectorises; in may equal out.
+  void ApplyMany(size_t count, const float* in, float* out, size_t stride = 0) const;
+  void ApplyMany(size_t count, const double* in, double* out, size_t stride = 0) const;
   // Band l's matrix, row-major (2l+1)^2, rows/cols indexed by m + l.
   const double* Band(int l) const { return &m_[BandOffset(l)]; }
 

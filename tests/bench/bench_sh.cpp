@@ -5,7 +5,8 @@
 //   fast, fastBatch; items_per_second counts directions.
 //   BM_ShRotate/<c> (ShRotateDirect from a 3x3 matrix), BM_ShRotateMatrix/<c>
 //   (recurrence-built band matrices + apply), both vs
-//   BM_ShRotateBaseline/<c> (multiply-add with precomputed band matrices).
+//   BM_ShRotateBaseline/<c> (multiply-add with precomputed band matrices);
+//   BM_ShRotateMany/<c> vs BM_ShRotateApplyLoop/<c> (one rotation, 1024 vectors).
 //   BM_ShIrradiance (9-coefficient E(n) = n^T M n), BM_ShSamples/<dist>/<r>x<c>.
 // Before the timings it prints the float accuracy against double.
 #include <benchmark/benchmark.h>
@@ -184,6 +185,24 @@ void RotateBaselineBench(benchmark::State& state, int coefficients) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// One rotation applied to 1024 float vectors: ShRotation::ApplyMany (8 at
+// a time) against a loop of Apply; items count vectors.
+constexpr size_t kManyVectors = 1024;
+void RotateManyBench(benchmark::State& state, int coefficients, bool batched) {
+  const ShRotation rot(BandsOf(coefficients), RandomRotations()[0]);
+  std::vector<float> in(kManyVectors * coefficients, 0.5f), out(in.size());
+  for (auto _ : state) {
+    if (batched) {
+      rot.ApplyMany(kManyVectors, in.data(), out.data());
+    } else {
+      for (size_t k = 0; k < kManyVectors; ++k)
+        rot.Apply(&in[k * coefficients], &out[k * coefficients]);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * int64_t(kManyVectors));
+}
+
 void IrradianceBench(benchmark::State& state) {
   float L[9] = {1.f, 0.2f, 0.3f, -0.1f, 0.05f, 0.02f, -0.04f, 0.03f, 0.01f};
   const Mat4 m = ShIrradianceMatrix(L);
@@ -272,6 +291,10 @@ int main(int argc, char** argv) {
                                  RotateBaselineBench, c);
     benchmark::RegisterBenchmark(("BM_ShRotateMatrix/" + std::to_string(c)).c_str(),
                                  RotateMatrixBench, c);
+    benchmark::RegisterBenchmark(("BM_ShRotateMany/" + std::to_string(c)).c_str(),
+                                 RotateManyBench, c, true);
+    benchmark::RegisterBenchmark(("BM_ShRotateApplyLoop/" + std::to_string(c)).c_str(),
+                                 RotateManyBench, c, false);
   }
   benchmark::RegisterBenchmark("BM_ShIrradiance", IrradianceBench);
   for (SampleDistribution dist :
@@ -311,6 +334,12 @@ int main(int argc, char** argv) {
     if (reporter.rate.count("BM_ShRotateMatrix/" + n))
       std::printf("  band matrices %.2fx", ratio("BM_ShRotateBaseline/" + n, "BM_ShRotateMatrix/" + n));
     std::printf("\n");
+  }
+  for (int c : {9, 16, 64}) {
+    const std::string n = std::to_string(c);
+    if (!reporter.rate.count("BM_ShRotateMany/" + n)) continue;
+    std::printf("  %2d coefficients: ApplyMany %.2fx the vectors/s of an Apply loop\n", c,
+                ratio("BM_ShRotateMany/" + n, "BM_ShRotateApplyLoop/" + n));
   }
   if (auto it = reporter.rate.find("BM_ShIrradiance"); it != reporter.rate.end())
     std::printf("Irradiance E(n) = n^T M n: %.2f ns per normal\n", 1e9 / it->second);

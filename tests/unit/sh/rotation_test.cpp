@@ -229,6 +229,64 @@ TEST(ShRotation, DirectRotateThenProjectEqualsProjectRotated) {
   }
 }
 
+// Many vectors with one rotation: the same as Apply on each, packed or
+// strided (values between vectors untouched), in place, float and double,
+// with a count that is not a multiple of the 8-vector block.
+TEST(ShRotation, ApplyManyEqualsApplyPerVector) {
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> g;
+  const int bands = 5, n = 25;
+  const ShRotation rot(bands, AxisAngle({0.5, 0.1, -0.8}, 1.7));
+  for (size_t stride : {size_t(0), size_t(n + 3)}) {
+    const size_t count = 19, step = stride ? stride : n;
+    std::vector<double> in(count * step), out(count * step, -7.0);
+    for (auto& v : in) v = g(rng);
+    rot.ApplyMany(count, in.data(), out.data(), stride);
+    std::vector<float> inF(in.begin(), in.end()), inPlace = inF;
+    rot.ApplyMany(count, inPlace.data(), inPlace.data(), stride);
+    for (size_t k = 0; k < count; ++k) {
+      std::vector<double> one(n);
+      rot.Apply(&in[k * step], one.data());
+      for (int i = 0; i < n; ++i) {
+        ASSERT_NEAR(out[k * step + i], one[i], 1e-14) << k << " " << i;
+        ASSERT_NEAR(inPlace[k * step + i], one[i], 1e-5) << k << " " << i;
+      }
+      for (size_t i = n; i < step; ++i) {
+        EXPECT_EQ(out[k * step + i], -7.0);
+        EXPECT_EQ(inPlace[k * step + i], inF[k * step + i]);
+      }
+    }
+  }
+}
+
+// A reflection Q (det -1) through MakeOrthogonal gives the coefficients of
+// f(Q^T w), checked against projecting that function directly.
+TEST(ShRotation, MakeOrthogonalHandlesReflections) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> g;
+  const DMat3 mirrorZ(1, 0, 0, 0, 1, 0, 0, 0, -1);
+  for (const DMat3& q : {mirrorZ, AxisAngle({1, -2, 0.5}, 0.9) * mirrorZ,
+                         DMat3(-1.0) * AxisAngle({0.3, 0.3, 1}, 2.0)}) {
+    const int bands = 6, n = 36;
+    auto rot = ShRotation::MakeOrthogonal(bands, q);
+    ASSERT_TRUE(rot.has_value()) << rot.message();
+    std::vector<double> c(n), mapped(n);
+    for (auto& v : c) v = g(rng);
+    rot->Apply(c.data(), mapped.data());
+    const DMat3 qt = glm::transpose(q);
+    auto p = ShProjectFunction(bands, [&](const DVec3& d) { return ShReconstruct(bands, c.data(), qt * d); });
+    ASSERT_TRUE(p.has_value());
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(mapped[i], (*p)[i], 1e-10) << i;
+  }
+  // Proper rotations give the same matrices as Make; junk is still refused.
+  const DMat3 r = AxisAngle({1, 1, 0}, 0.4);
+  auto a = ShRotation::MakeOrthogonal(4, r), b = ShRotation::Make(4, r);
+  ASSERT_TRUE(a && b);
+  for (int k = 0; k < 49; ++k) EXPECT_EQ(a->Band(3)[k], b->Band(3)[k]);
+  EXPECT_FALSE(ShRotation::MakeOrthogonal(4, DMat3(2.0)).has_value());
+  EXPECT_FALSE(ShRotation::MakeOrthogonal(40, mirrorZ).has_value());
+}
+
 TEST(ShRotation, CheckedRejectsNonRotations) {
   EXPECT_FALSE(ShRotation::Make(4, DMat3(2.0)).has_value());
   EXPECT_FALSE(ShRotation::Make(4, DMat3(1, 0, 0, 0, 1, 0, 0, 0, -1)).has_value());

@@ -24,27 +24,10 @@ std::vector<Vec3> TrueLighting() {
           {0.12f, 0.1f, -0.1f},  {0.05f, -0.1f, 0.07f},  {-0.1f, 0.08f, 0.05f}};
 }
 
-// A rendered grey ball, using the 4x4 quadratic form of eq. 31 (a code path
+// A grey ball photographed in its camera frame but lit by lighting given in
+// the z-up map frame: the normal n (camera frame) sees the map direction
+// cameraToMap * n. Shaded with the 4x4 quadratic form of eq. 31 (a code path
 // independent of the fitter's per-coefficient model).
-Image RenderBall(int size, double albedo, const std::vector<Vec3>& lighting) {
-  Image img(size, size, 3, 0.f);
-  ShIrradianceMatricesRgb m = ShIrradianceMatrices(lighting.data());
-  const double c = size / 2.0, r = size / 2.0 - 2;
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) {
-      const double nx = (x + 0.5 - c) / r, ny = -(y + 0.5 - c) / r;
-      if (nx * nx + ny * ny >= 1) continue;
-      Vec3 n(float(nx), float(ny), float(std::sqrt(1 - nx * nx - ny * ny)));
-      Vec3 e = ShIrradiance(m, n);
-      float* p = img.At(x, y);
-      for (int k = 0; k < 3; ++k) p[k] = float(albedo / kPi * e[k]);
-    }
-  return img;
-}
-
-// A ball photographed in its camera frame but lit by lighting given in the
-// z-up map frame: the normal n (camera frame) sees the map direction
-// cameraToMap * n.
 Image RenderBallUnderMapLight(int size, double albedo, const std::vector<Vec3>& mapLighting,
                               const DMat3& cameraToMap) {
   Image img(size, size, 3, 0.f);
@@ -60,6 +43,11 @@ Image RenderBallUnderMapLight(int size, double albedo, const std::vector<Vec3>& 
       for (int k = 0; k < 3; ++k) p[k] = float(albedo / kPi * e[k]);
     }
   return img;
+}
+
+// A ball lit by lighting given in its own camera frame.
+Image RenderBall(int size, double albedo, const std::vector<Vec3>& lighting) {
+  return RenderBallUnderMapLight(size, albedo, lighting, DMat3(1.0));
 }
 
 // The tolerance of the recovery tests: 2% of the coefficient, with a floor
