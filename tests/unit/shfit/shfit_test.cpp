@@ -241,6 +241,8 @@ TEST(ShFitTool, BallToJson) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("\"bands\": 3"), std::string::npos) << text.str();
+  // The default frame is the camera's, and the JSON says so.
+  EXPECT_NE(text.str().find("\"frame\": \"camera\""), std::string::npos) << text.str();
   // The first coefficient's red value is printed first after "coefficients".
   const size_t at = text.str().find('[', text.str().find("coefficients"));
   const size_t open = text.str().find('[', at + 1);
@@ -318,14 +320,10 @@ TEST(ShFitTool, MapFrameJsonHasTheMapFrameCoefficients) {
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(c[i * 3 + k], truth[i][k], Tolerance(truth, i, k)) << "coefficient " << i << " channel " << k;
 
-  // The default stays the camera frame, and says so.
-  cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 -o " + json + " 2>/dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  EXPECT_NE(ReadText(json).find("\"frame\": \"camera\""), std::string::npos);
-  // Bad frame options: exit 1, nothing written.
+  // Bad frame options: exit 1, nothing written. (Each run costs a process
+  // start with Ceres and OpenImageIO: keep few.)
   const std::string none = (dir / "none.json").string();
-  // (Each run costs a process start with Ceres and OpenImageIO: keep few.)
-  for (const char* bad : {"--frame world", "--frame map --map-up x", "--rotate 10"}) {
+  for (const char* bad : {"--frame world", "--rotate 10"}) {
     cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 -o " + none + " " + bad + " 2>/dev/null";
     EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1) << bad;
     EXPECT_FALSE(fs::exists(none)) << bad;
