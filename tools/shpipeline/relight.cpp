@@ -157,6 +157,14 @@ Expected<ShRgb> ReadShJson(const std::string& path) {
       }
       if (Status st = j.Expect(']'); !st) return st;
       haveCoefficients = true;
+    } else if (*key == "frame") {
+      // shenv and `shfit --frame map` write "map"; a missing key is the map
+      // frame too.  Lighting left in a photographed ball's camera frame
+      // would silently light the cloud from the wrong side.
+      auto frame = j.String();
+      if (!frame) return frame.status();
+      if (*frame == "camera") return j.Fail("the lighting is in the ball's camera frame; refit with shfit --frame map");
+      if (*frame != "map") return j.Fail("unknown frame \"" + *frame + "\" (expected \"map\")");
     } else if (j.Peek('"')) {
       if (auto v = j.String(); !v) return v.status();
     } else if (auto v = j.Number(); !v) {

@@ -310,13 +310,23 @@ TEST(Relight, ParsesLightsAndRejectsBadSyntax) {
 // quotes (file names); shrelight's sh: reader must skip them correctly.
 TEST(Relight, ReadsShJsonWithEscapedStrings) {
   const std::string path = testing::TempDir() + "escaped_" + std::to_string(getpid()) + ".json";
-  std::ofstream(path) << "{\n  \"bands\": 1,\n  \"frame\": \"camera \\\\ space\",\n"
+  std::ofstream(path) << "{\n  \"bands\": 1,\n  \"frame_note\": \"camera \\\\ space\",\n"
                          "  \"source\": \"shfit --ball a \\\"b\\\".exr\",\n"
                          "  \"coefficients\": [\n    [1.5, 2, -3e-1]\n  ]\n}\n";
   auto sh = ReadShJson(path);
   ASSERT_TRUE(sh) << sh.message();
   ASSERT_EQ(sh->coefficients.size(), 1u);
   EXPECT_EQ(sh->coefficients[0], Vec3(1.5f, 2.0f, -0.3f));
+  for (const char* frame : {"camera", "eye"}) {
+    std::ofstream(path) << "{\"bands\": 1, \"frame\": \"" << frame << "\", \"coefficients\": [[1, 1, 1]]}";
+    auto wrong = ReadShJson(path);
+    ASSERT_FALSE(wrong) << frame;
+    EXPECT_NE(wrong.message().find(std::string(frame) == "camera" ? "refit with shfit --frame map" : "unknown frame"),
+              std::string::npos)
+        << wrong.message();
+  }
+  std::ofstream(path) << "{\"bands\": 1, \"frame\": \"map\", \"coefficients\": [[1, 1, 1]]}";
+  EXPECT_TRUE(ReadShJson(path));
   std::ofstream(path) << "{\"bands\": 1, \"source\": \"never closed\\\"}";
   auto bad = ReadShJson(path);
   ASSERT_FALSE(bad);
