@@ -118,7 +118,7 @@ float Mod(float a, float b) {
   return r < 0 ? r + b : r;
 }
 float CellNoise3(const Vec3& p, uint32_t salt) {
-  uint32_t h = HashInts(int(std::floor(p.x)), int(std::floor(p.y)), int(std::floor(p.z)), int32_t(salt));
+  uint32_t h = HashInts(FloorToInt(p.x), FloorToInt(p.y), FloorToInt(p.z), int32_t(salt));
   return float(h >> 8) / float(1 << 24);
 }
 float PeriodicNoise(const Vec3& p, const Vec3& period) {
@@ -449,7 +449,7 @@ std::string FormatAt(const ArgRef* a, int count, int first, int i) {
       out += v.s[0];
     } else if (v.type == BaseType::Float) {
       std::snprintf(buf, sizeof buf, (spec + (conv == 'd' ? "g" : "f")).c_str(), GetF(v, p));
-      if (conv == 'd') std::snprintf(buf, sizeof buf, "%d", int(GetF(v, p)));
+      if (conv == 'd') std::snprintf(buf, sizeof buf, "%d", FloorToInt(std::trunc(GetF(v, p))));
       out += buf;
     } else {
       int comps = Components(v.type);
@@ -627,9 +627,9 @@ Table MakeTable() {
   t.Add("x", "setycomp", "&Tf", P, PerPoint<[](ArgRef* a, int i) { a[1].f[size_t(i) * a[1].stride + 1] = GetF(a[2], i); }>);
   t.Add("x", "setzcomp", "&Tf", P, PerPoint<[](ArgRef* a, int i) { a[1].f[size_t(i) * a[1].stride + 2] = GetF(a[2], i); }>);
   t.Add("f", "comp", "Tf", P, PerPoint<[](ArgRef* a, int i) {
-    int k = std::clamp(int(GetF(a[2], i)), 0, 2); SetF(a[0], i, a[1].f[size_t(i) * a[1].stride + k]); }>);
+    int k = std::clamp(FloorToInt(GetF(a[2], i)), 0, 2); SetF(a[0], i, a[1].f[size_t(i) * a[1].stride + k]); }>);
   t.Add("x", "setcomp", "&Tff", P, PerPoint<[](ArgRef* a, int i) {
-    int k = std::clamp(int(GetF(a[2], i)), 0, 2); a[1].f[size_t(i) * a[1].stride + k] = GetF(a[3], i); }>);
+    int k = std::clamp(FloorToInt(GetF(a[2], i)), 0, 2); a[1].f[size_t(i) * a[1].stride + k] = GetF(a[3], i); }>);
   T1("f", "length", "T", SetF(a[0], i, glm::length(x)));
   T1("v", "normalize", "v", SetT(a[0], i, Normalize(x)));
   T1("n", "normalize", "n", SetT(a[0], i, Normalize(x)));
@@ -684,10 +684,10 @@ Table MakeTable() {
   t.Add("f", "area", "p", kVarying | S, Area);
   // colour and matrix components
   t.Add("f", "comp", "mff", P, PerPoint<[](ArgRef* a, int i) {
-    int r = std::clamp(int(GetF(a[2], i)), 0, 3), c = std::clamp(int(GetF(a[3], i)), 0, 3);
+    int r = std::clamp(FloorToInt(GetF(a[2], i)), 0, 3), c = std::clamp(FloorToInt(GetF(a[3], i)), 0, 3);
     SetF(a[0], i, a[1].f[size_t(i) * a[1].stride + r * 4 + c]); }>);
   t.Add("x", "setcomp", "&mfff", P, PerPoint<[](ArgRef* a, int i) {
-    int r = std::clamp(int(GetF(a[2], i)), 0, 3), c = std::clamp(int(GetF(a[3], i)), 0, 3);
+    int r = std::clamp(FloorToInt(GetF(a[2], i)), 0, 3), c = std::clamp(FloorToInt(GetF(a[3], i)), 0, 3);
     a[1].f[size_t(i) * a[1].stride + r * 4 + c] = GetF(a[4], i); }>);
   t.Add("f", "determinant", "m", P, PerPoint<[](ArgRef* a, int i) {
     Matrix16 m = GetM(a[1], i); glm::mat4 g;

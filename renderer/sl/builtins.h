@@ -57,6 +57,14 @@ struct Builtin {
 const std::vector<Builtin>& Builtins();
 const Builtin* FindBuiltin(const std::string& key);
 
+// floor(x) as an int without undefined behaviour: NaN gives 0, values past
+// +-2^30 saturate (shader values may be anything, including inf).
+inline int FloorToInt(float x) {
+  if (!(x == x)) return 0;
+  float f = std::floor(x);
+  return f >= 1073741824.f ? (1 << 30) : f <= -1073741824.f ? -(1 << 30) : int(f);
+}
+
 // Per-point helpers for implementations.
 inline float GetF(const ArgRef& a, int i) { return a.f[size_t(i) * a.stride]; }
 inline Vec3 GetT(const ArgRef& a, int i) {

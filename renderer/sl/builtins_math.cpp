@@ -75,7 +75,7 @@ Vec3 HsvToRgb(const Vec3& c) {
   float h = c.x, s = c.y, v = c.z;
   if (s <= 0) return {v, v, v};
   h = (h - std::floor(h)) * 6.f;
-  int i = int(h);
+  int i = std::clamp(FloorToInt(h), 0, 5);  // NaN/inf hue: red sector, not UB
   float f = h - float(i), p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   switch (i) {
     case 0: return {v, t, p};
@@ -199,8 +199,7 @@ float Grad(uint32_t h, float x, float y, float z, float w) {
 }
 
 float Noise4Raw(float x, float y, float z, float w) {
-  int xi = int(std::floor(x)), yi = int(std::floor(y)), zi = int(std::floor(z)),
-      wi = int(std::floor(w));
+  int xi = FloorToInt(x), yi = FloorToInt(y), zi = FloorToInt(z), wi = FloorToInt(w);
   float xf = x - float(xi), yf = y - float(yi), zf = z - float(zi), wf = w - float(wi);
   float u = Fade(xf), v = Fade(yf), s = Fade(zf), t = Fade(wf);
   float acc[2];

@@ -260,7 +260,7 @@ class Lowerer {
         if (size.isConst) {
           float f = CData(size)[0];
           if (!(f >= 0) || f > float(1 << 20) || f != std::floor(f))
-            Fail(d.arraySize->loc, "bad array size " + std::to_string(f));
+            Fail(d.arraySize->loc, "bad array size " + FormatFloat(f));
           len = int(f);
         } else {
           len = 0;
@@ -499,25 +499,14 @@ class Lowerer {
         return r;
       }
       case Expr::Binary: {
+        if (e.text == "&&" || e.text == "||") return Logical(e);
         BaseType h = (e.text == "+" || e.text == "-" || e.text == "*" || e.text == "/") ? hint : BaseType::Void;
         Value x = Expression(*e.kids[0], h);
         Value y = Expression(*e.kids[1], h);
         return Binary(e.text, x, y, e.loc);
       }
       case Expr::Assign: return Assign(e);
-      case Expr::Ternary: {
-        Value c = ToFloat(Expression(*e.kids[0]), e.kids[0]->loc);
-        Value x = Expression(*e.kids[1], hint);
-        Value y = Expression(*e.kids[2], hint);
-        if (x.arrayLen >= 0 || y.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
-        if (x.type != y.type) {
-          if (x.type == BaseType::Float) x = Convert(x, y.type, e.loc);
-          else y = Convert(y, x.type, e.loc);
-        }
-        if (c.isConst) return CData(c)[0] != 0 ? x : y;
-        bool varying = c.varying || x.varying || y.varying;
-        return EmitOp(Op::Select, e.loc, x.type, varying, c.reg, x.reg, y.reg);
-      }
+      case Expr::Ternary: return Ternary(e, hint);
       case Expr::Cast: return Cast(e);
       case Expr::Index: {
         Value base = Expression(*e.kids[0]);
@@ -543,6 +532,138 @@ class Lowerer {
       case Expr::Call: return Call(e, hint);
     }
     Fail(e.loc, "unsupported expression");
+  }
+
+  // ---- short-circuit operators ---------------------------------------------------
+  // `a && b`, `a || b` and `c ? x : y` evaluate their right side / branches only
+  // on the points that need them: the code runs inside an IfBegin/Else/IfEnd
+  // mask like an if statement, so side effects, errors and plugin calls never
+  // happen on excluded points. When the right side compiles to no
+  // instructions (a variable or constant) the single-instruction forms
+  // (And/Or/Select) are used instead, as nothing can be skipped.
+
+  // Compiles e as the body of a branch (under a varying mask when `varying`).
+  Value BranchValue(const Expr& e, BaseType hint, bool varying) {
+    if (varying) ++varyingDepth_;
+    struct Restore {
+      int& d;
+      bool on;
+      ~Restore() { if (on) --d; }
+    } restore{varyingDepth_, varying};
+    return Expression(e, hint);
+  }
+
+  Value Logical(const Expr& e) {
+    bool isAnd = e.text == "&&";
+    Value x = Expression(*e.kids[0]);
+    if (x.arrayLen >= 0 || x.type != BaseType::Float)
+      Fail(e.loc, "operator '" + e.text + "' needs float operands, not " + Describe(x));
+    if (x.isConst) {
+      bool decided = isAnd ? CData(x)[0] == 0 : CData(x)[0] != 0;
+      if (decided) {
+        // The right side is never evaluated, but it is still checked.
+        size_t code = prog_.code.size(), args = prog_.args.size();
+        Expression(*e.kids[1]);
+        prog_.code.resize(code), prog_.args.resize(args);
+        lastResult_ = -1;
+        return ConstF(isAnd ? 0.f : 1.f);
+      }
+      Value y = ToFloat(Expression(*e.kids[1]), e.kids[1]->loc);
+      return Binary("!=", y, ConstF(0), e.loc);
+    }
+    // r = (x != 0); where r is 1 (&&) or 0 (||) the right side decides.
+    int r = NewReg(BaseType::Float, x.varying, -1, RegKind::Temp, "");
+    Emit(Op::NeF, e.loc, r, x.reg, ConstF(0).reg);
+    int cond = r;
+    if (!isAnd) {
+      cond = Temp(BaseType::Float, x.varying);
+      Emit(Op::Not, e.loc, cond, r);
+    }
+    size_t begin = Emit(Op::IfBegin, e.loc, -1, cond);
+    size_t bodyStart = prog_.code.size();
+    Value y = BranchValue(*e.kids[1], BaseType::Void, x.varying);
+    if (y.arrayLen >= 0 || y.type != BaseType::Float)
+      Fail(e.kids[1]->loc, "operator '" + e.text + "' needs float operands, not " + Describe(y));
+    bool varying = x.varying || y.varying;
+    prog_.regs[size_t(r)].varying = varying;
+    if (prog_.code.size() == bodyStart) {  // nothing to skip: no branch
+      prog_.code.resize(isAnd ? begin : begin - 1);
+      Value rv{r, BaseType::Float, varying};
+      if (y.isConst) {
+        bool yTrue = CData(y)[0] != 0;
+        return isAnd ? (yTrue ? rv : ConstF(0)) : (yTrue ? ConstF(1) : rv);
+      }
+      Emit(isAnd ? Op::And : Op::Or, e.loc, r, r, y.reg);
+      return rv;
+    }
+    Emit(Op::NeF, e.loc, r, y.reg, ConstF(0).reg);
+    size_t els = Emit(Op::Else, e.loc);
+    size_t end = Emit(Op::IfEnd, e.loc);
+    prog_.code[begin].a = int32_t(els);
+    prog_.code[els].a = int32_t(end);
+    return Value{r, BaseType::Float, varying};
+  }
+
+  Value Ternary(const Expr& e, BaseType hint) {
+    Value c = ToFloat(Expression(*e.kids[0]), e.kids[0]->loc);
+    if (c.isConst) {  // only the taken branch is compiled (the other is still checked)
+      bool first = CData(c)[0] != 0;
+      size_t code = prog_.code.size(), args = prog_.args.size();
+      Expression(*e.kids[first ? 2 : 1], hint);
+      prog_.code.resize(code), prog_.args.resize(args);
+      lastResult_ = -1;
+      Value v = Expression(*e.kids[first ? 1 : 2], hint);
+      if (v.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
+      return v;
+    }
+    // The condition is copied: a branch may assign to its variables.
+    int cond = c.reg;
+    if (prog_.regs[size_t(c.reg)].kind != RegKind::Temp && prog_.regs[size_t(c.reg)].kind != RegKind::Const) {
+      cond = Temp(BaseType::Float, c.varying);
+      Emit(Op::Move, e.loc, cond, c.reg);
+    }
+    size_t begin = Emit(Op::IfBegin, e.loc, -1, cond);
+    size_t xStart = prog_.code.size();
+    Value x = BranchValue(*e.kids[1], hint, c.varying);
+    size_t xMove = Emit(Op::Move, e.loc, -1, x.reg);
+    size_t els = Emit(Op::Else, e.loc);
+    size_t yStart = prog_.code.size();
+    Value y = BranchValue(*e.kids[2], hint, c.varying);
+    size_t yMove = Emit(Op::Move, e.loc, -1, y.reg);
+    size_t end = Emit(Op::IfEnd, e.loc);
+    if (x.type == BaseType::Void || y.type == BaseType::Void) Fail(e.loc, "a '?:' branch has no value");
+    if (x.arrayLen >= 0 || y.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
+    BaseType t = x.type;
+    if (x.type != y.type) {
+      if (x.type == BaseType::Float || y.type == BaseType::Float) {
+        t = x.type == BaseType::Float ? y.type : x.type;
+        if (!IsTriple(t) && t != BaseType::Matrix)
+          Fail(e.loc, std::string("'?:' branches have types ") + BaseTypeName(x.type) + " and " + BaseTypeName(y.type));
+      } else {
+        Convert(y, x.type, e.loc);  // triples: warns on colour/point mixes, fails otherwise
+      }
+    }
+    if (t == BaseType::String && c.varying)
+      Fail(e.loc, "'?:' with a varying condition cannot select strings (strings are uniform)");
+    bool varying = c.varying || x.varying || y.varying;
+    if (xMove == xStart && yMove == yStart) {
+      // Both branches are plain values: one Select, nothing to skip.
+      prog_.code.resize(begin);
+      x = Convert(x, t, e.loc), y = Convert(y, t, e.loc);
+      return EmitOp(Op::Select, e.loc, t, varying, cond, x.reg, y.reg);
+    }
+    // A float branch widens to the other branch's type: its Move becomes the
+    // widening instruction (same operands).
+    Op widen = t == BaseType::Matrix ? Op::FloatToMatrix : Op::FloatToTriple;
+    if (x.type == BaseType::Float && t != BaseType::Float) prog_.code[xMove].op = widen;
+    if (y.type == BaseType::Float && t != BaseType::Float) prog_.code[yMove].op = widen;
+    int r = NewReg(t, varying, -1, RegKind::Temp, "");
+    prog_.code[xMove].a = r;
+    prog_.code[yMove].a = r;
+    prog_.code[begin].a = int32_t(els);
+    prog_.code[els].a = int32_t(end);
+    lastResult_ = -1;
+    return Value{r, t, varying};
   }
 
   Value Tuple(const Expr& e, BaseType hint) {
@@ -969,8 +1090,8 @@ class Lowerer {
       Var v = *vp;
       Value idx = ToFloat(Expression(*lhs.kids[1]), lhs.kids[1]->loc);
       if (v.arrayLen >= 0) {
-        if (idx.isConst && v.arrayLen > 0 && (CData(idx)[0] < 0 || CData(idx)[0] >= float(v.arrayLen)))
-          Fail(lhs.kids[1]->loc, "array index " + std::to_string(int(std::floor(CData(idx)[0]))) + " out of range [0, " +
+        if (idx.isConst && v.arrayLen > 0 && !(CData(idx)[0] >= 0 && CData(idx)[0] < float(v.arrayLen)))
+          Fail(lhs.kids[1]->loc, "array index " + FormatFloat(CData(idx)[0]) + " out of range [0, " +
                                      std::to_string(v.arrayLen) + ")");
         rhs = Convert(rhs, v.type, loc);
         if ((rhs.varying || idx.varying || varyingDepth_ > 0) && !Varying(v.reg))
@@ -980,7 +1101,7 @@ class Lowerer {
       }
       if (IsTriple(v.type)) {
         rhs = Convert(rhs, BaseType::Float, loc);
-        if (idx.isConst && (CData(idx)[0] < 0 || CData(idx)[0] >= 3)) Fail(lhs.kids[1]->loc, "component index must be 0, 1 or 2");
+        if (idx.isConst && !(CData(idx)[0] >= 0 && CData(idx)[0] < 3)) Fail(lhs.kids[1]->loc, "component index must be 0, 1 or 2");
         if ((rhs.varying || idx.varying || varyingDepth_ > 0) && !Varying(v.reg))
           NeedVarying(v, loc, !rhs.varying && !idx.varying);
         Emit(Op::CompSet, loc, v.reg, idx.reg, rhs.reg);

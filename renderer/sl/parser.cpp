@@ -1,5 +1,6 @@
 #include "renderer/sl/parser.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace shl::sl {
@@ -342,8 +343,9 @@ class Parser {
         Next();
         auto s = Make(w == "break" ? Stmt::Break : Stmt::Continue, loc);
         if (Peek().kind == Tok::Number) {
-          s->count = int(Next().number);
-          if (s->count < 1) Fail(loc, w + " count must be at least 1");
+          double c = Next().number;  // compared as a double: a huge count has no int value
+          if (!(c >= 1 && c <= 1000) || c != std::floor(c)) Fail(loc, w + " count must be a whole number from 1 to 1000");
+          s->count = int(c);
         }
         Expect(";");
         return s;
