@@ -7,6 +7,7 @@
 #include <map>
 #include <regex>
 
+#include "renderer/sl/message.h"
 #include "renderer/sl/vmstate.h"
 
 namespace shl::sl {
@@ -339,6 +340,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c) {
   q.P = P ? P->f.data() : nullptr;
   q.pointStride = P && P->varying ? 3 : 0;
   q.mask = c.mask;
+  q.shader = c.state->self;
   Status s = c.host->Illuminance(q, cache.lights);
   if (!s.ok()) {
     cache.valid = false;
@@ -722,6 +724,16 @@ Table MakeTable() {
   t.Add("c", "diffuse", "n", kVarying | S, Diffuse);
   t.Add("c", "specular", "nvf", kVarying | S, Specular);
   t.Add("c", "phong", "nvf", kVarying | S, Phong);
+  // message passing and renderer queries (message.cpp): (name, output variable)
+  for (const char* out : {"s&f", "s&s", "s&T", "s&m"}) {
+    t.Add("f", "lightsource", out, kVarying | S, LightsourceFn);
+    t.Add("f", "surface", out, kVarying | S, SurfaceMessageFn);
+    t.Add("f", "displacement", out, kVarying | S, DisplacementMessageFn);
+    t.Add("f", "atmosphere", out, kVarying | S, AtmosphereMessageFn);
+    t.Add("f", "attribute", out, S, AttributeFn);
+    t.Add("f", "option", out, S, OptionFn);
+    t.Add("f", "rendererinfo", out, S, RendererInfoFn);
+  }
   // renderer services (variadic options)
   constexpr unsigned V = kVarying | kVariadic | S;
   t.Add("f", "occlusion", "pnf", V, Service_occlusion);

@@ -130,6 +130,15 @@ class Lowerer {
           Initialise(v, *p.decl.init, p.decl.loc);
           FreeTemps(mark);
           prog_.code[at].b = int32_t(prog_.code.size());
+          // A constant default is also the register's initial value, so the
+          // parameter reads right before the shader first runs (surface() from
+          // a displacement shader, Shader::Parameter).
+          if (prog_.code.size() == at + 2 && prog_.code[at + 1].op == Op::Move) {
+            const Reg& src = prog_.regs[size_t(prog_.code[at + 1].b)];
+            Reg& dst = prog_.regs[size_t(v.reg)];
+            if (src.kind == RegKind::Const && Components(src.type) == Components(dst.type) && src.arrayLen == dst.arrayLen)
+              dst.init = src.init, dst.sinit = src.sinit;
+          }
         }
       } catch (const Failure&) {
       }
@@ -763,7 +772,8 @@ class Lowerer {
     for (size_t k = 0; k < args.size(); ++k) {
       bool isOut = k < b.outputs.size() ? bool(b.outputs[k]) : (outLvalues.size() > k && outLvalues[k]);
       if (!isOut) continue;
-      Value t{Temp(args[k].type, varying || args[k].varying), args[k].type, varying || args[k].varying};
+      bool outVarying = (varying || args[k].varying) && args[k].type != BaseType::String;  // strings are uniform
+      Value t{Temp(args[k].type, outVarying), args[k].type, outVarying};
       if (k < b.outputs.size()) Emit(Op::Move, loc, t.reg, args[k].reg);  // setcomp reads it too
       outs.emplace_back(k, args[k]);
       args[k] = t;

@@ -253,7 +253,8 @@ Status ValidateProgram(const Program& p, const std::string& where) {
             return fail(at + ": argument " + std::to_string(k + 1) + " of " + b->name + " has the wrong type");
         } else if (g->arrayLen >= 0) {
           return fail(at + ": array passed as an option value");
-        } else if ((k - fixed) % 2 == 0 && g->type != BaseType::String) {
+        } else if ((k - fixed) % 2 == 0 && g->type != BaseType::String && b->name != "printf" &&
+                   b->name != "format" && b->name != "concat") {  // these take plain values
           return fail(at + ": option name is not a string");
         }
       }

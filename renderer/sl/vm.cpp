@@ -66,6 +66,7 @@ struct LoopRec {
   std::vector<LightSample> lights;
   int index = -1, count = 0;
   int32_t args = 0, argc = 0;
+  const LightSample* outerLight = nullptr;  // Illum: lightsource() target outside this loop
 };
 
 bool Any(const Mask& m) {
@@ -223,6 +224,47 @@ Status Shader::SetParameter(const std::string& name, const std::string& value) {
   s.regs[size_t(r)].s.assign(1, value);
   s.bound[size_t(r)] = 1;
   return {};
+}
+
+void Shader::SetMessageShader(const std::string& kind, const Shader* other) {
+  if (other) st_->messageShaders[kind] = other;
+  else st_->messageShaders.erase(kind);
+}
+
+int Shader::GridSize() const { return st_->n; }
+
+bool Shader::Parameter(const std::string& name, ParamValue& out) const {
+  const State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Param);
+  if (r < 0) return false;
+  const RegData& d = s.regs[size_t(r)];
+  out.name = name;
+  out.type = d.type;
+  out.varying = d.varying;
+  out.arrayLen = d.len;
+  out.f = d.f;
+  out.s = d.s;
+  return true;
+}
+
+std::vector<ParamValue> Shader::Parameters() const {
+  std::vector<ParamValue> all;
+  for (int32_t r : st_->prog->params) {
+    ParamValue v;
+    if (Parameter(st_->prog->regs[size_t(r)].name, v)) all.push_back(std::move(v));
+  }
+  return all;
+}
+
+bool ShadingHost::Query(const std::string& function, const std::string& name, std::vector<float>& f,
+                        std::vector<std::string>& s) {
+  f.clear(), s.clear();
+  if (function != "rendererinfo") return false;
+  if (name == "renderer") s = {"shlight"};
+  else if (name == "version") f = {0, 1, 0, 0};
+  else if (name == "versionstring") s = {"0.1.0"};
+  else return false;
+  return true;
 }
 
 void Shader::ResetParameters() {
@@ -536,6 +578,7 @@ class Exec {
                                  ? &R(prog_.args[size_t(rec.args)]).s[0] : nullptr;
     for (;;) {
       if (++rec.index >= int(rec.lights.size())) {
+        s_.currentLight = rec.outerLight;
         next = size_t(in.a);
         return true;
       }
@@ -557,6 +600,7 @@ class Exec {
         }
       }
       if (!any) continue;
+      s_.currentLight = &ls;
       Level& lv = Top();
       lv.m = std::move(m);
       lv.full = All(lv.m);
@@ -972,6 +1016,8 @@ class Exec {
         q.P = P.f.data();
         q.pointStride = P.varying ? 3 : 0;
         q.mask = rec.entry.data();
+        q.shader = s_.self;
+        rec.outerLight = s_.currentLight;
         Status s = s_.host->Illuminance(q, rec.lights);
         if (!s.ok()) return Error(s.message());
         PushLevel(Top().m);
@@ -1027,6 +1073,8 @@ void Shader::SetStepLimit(size_t steps) { st_->stepLimit = steps; }
 Status Shader::Run(const uint8_t* runMask) {
   if (!st_->sizeError.empty()) return MakeError(st_->sizeError);
   st_->lightCache.valid = false;
+  st_->self = this;
+  st_->currentLight = nullptr;
   Exec e(*st_);
   return e.Run(runMask);
 }
@@ -1040,6 +1088,7 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
       if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
     if (light->program().regs.empty()) continue;
     light->SetGrid(q.n);
+    light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
     // Ps is the surface point being lit.
     std::vector<float> ps(size_t(q.n) * 3);
     for (int i = 0; i < q.n; ++i)
@@ -1062,6 +1111,9 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
     };
     fetch("Cl", ls.Cl);
     fetch("Ol", ls.Ol);
+    ls.params = light->Parameters();  // for lightsource() in the surface
+    for (const ParamValue& v : ls.params)
+      if (v.name == "__category" && v.type == BaseType::String && !v.s.empty()) ls.category = v.s[0];
     if (!ambient) {
       fetch("L", ls.L);
       for (float& x : ls.L) x = -x;  // the light's L points at the surface

@@ -30,6 +30,20 @@ struct Matrix16 {
   float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 };
 
+class Shader;
+
+// A shader parameter's value for message passing (lightsource(), surface()):
+// n*Components(type) floats when varying, Components(type) when uniform;
+// strings are uniform (one per array element).
+struct ParamValue {
+  std::string name;
+  BaseType type = BaseType::Float;
+  bool varying = false;
+  int arrayLen = -1;  // -1: not an array
+  std::vector<float> f;
+  std::vector<std::string> s;
+};
+
 // One light's contribution to an illuminance loop, for every grid point:
 // L points from the surface towards the light; valid says whether the light
 // reaches the point at all (inside its illuminate cone).
@@ -37,6 +51,9 @@ struct LightSample {
   std::vector<float> L, Cl, Ol;  // n*3 each
   std::vector<uint8_t> valid;    // n
   std::string category;          // the light's __category (for filtering)
+  // The light's parameters after it ran (inputs and outputs), read by
+  // lightsource("name", var) inside illuminance.
+  std::vector<ParamValue> params;
 };
 
 struct IlluminanceQuery {
@@ -45,6 +62,9 @@ struct IlluminanceQuery {
   const float* P = nullptr;     // n*3 (stride 0 if uniform: then pointStride == 0)
   int pointStride = 3;
   const uint8_t* mask = nullptr;  // active points
+  // The shader asking (the surface); lights read its parameters with
+  // surface("name", var). May be null.
+  const Shader* shader = nullptr;
 };
 
 // Optional parameter of gather/occlusion/bake3d/texture3d/...: a name and a value.
@@ -99,6 +119,12 @@ class ShadingHost {
                          float* out) {
     return MakeError(function + ": not available in this renderer");
   }
+  // attribute(), option() and rendererinfo() ("attribute", "option",
+  // "rendererinfo" in `function`): the named value as floats (1, 3, 16 or an
+  // array's worth) or as strings. false when the name is unknown. The
+  // default knows rendererinfo "renderer", "version" and "versionstring".
+  virtual bool Query(const std::string& function, const std::string& name, std::vector<float>& f,
+                     std::vector<std::string>& s);
 };
 
 class Shader {
@@ -129,6 +155,19 @@ class Shader {
   Status SetGlobal(const std::string& name, const float* values, bool varying = true);
   // Clears bound parameters (globals stay).
   void ResetParameters();
+
+  // Message passing: surface("name", v), displacement(...), atmosphere(...)
+  // in this shader read the parameters of `other` (kind "surface",
+  // "displacement" or "atmosphere"; null clears). LightList sets "surface"
+  // for the lights it runs. `other` must outlive the calls.
+  void SetMessageShader(const std::string& kind, const Shader* other);
+  // A parameter's current value (bound, default or as the last Run left it).
+  // false when there is no such parameter.
+  bool Parameter(const std::string& name, ParamValue& out) const;
+  // Every parameter (declaration order), as Parameter() gives them.
+  std::vector<ParamValue> Parameters() const;
+  // Grid size set by SetGrid.
+  int GridSize() const;
 
   // Bounds the instructions one Run may execute (a guard against endless
   // loops; the default allows 200 million).

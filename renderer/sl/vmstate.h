@@ -50,6 +50,11 @@ struct Shader::State {
     std::vector<LightSample> lights;
   } lightCache;
   std::string sizeError;                 // set by SetGrid when the registers would be too large
+  const Shader* self = nullptr;          // the Shader running (set by Run)
+  // Message passing: the light of the innermost illuminance iteration
+  // (lightsource()), and the shaders surface()/displacement()/atmosphere() read.
+  const LightSample* currentLight = nullptr;
+  std::map<std::string, const Shader*> messageShaders;
 
   // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
   bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {
