@@ -14,5 +14,5 @@ surface regress(float big = 1e30; float inf = 1e39)
     x += noise(big) + noise(p) + noise(p, inf) + cellnoise(p) + cellnoise(-big) + pnoise(p, p);
     color c = color "hsv" (inf, 1, 1) + color "hsv" (nan, 1, 1) + color "hsl" (inf, 1, 0.5);
     printf("%d %d %d\n", big, -inf, nan);
-    Ci = c * x + format("%d", inf) == "" ? 1 : 0;
+    Ci = c * x + (format("%d", inf) == "" ? 1 : 0);
 }
