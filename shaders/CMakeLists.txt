@@ -11,9 +11,14 @@ if(TARGET shsl)
   foreach(src IN LISTS shl_shader_sources)
     get_filename_component(name ${src} NAME_WE)
     set(out ${PROJECT_BINARY_DIR}/shaders/${name}.slx)
+    # -P: plugin prototypes (shadeop_sh) are read at compile time.
+    set(plugin_deps)
+    if(TARGET shadeop_sh)
+      set(plugin_deps shadeop_sh)
+    endif()
     add_custom_command(OUTPUT ${out}
-      COMMAND shsl ${src} -o ${out} -I ${CMAKE_CURRENT_SOURCE_DIR}
-      DEPENDS shsl ${src}
+      COMMAND shsl ${src} -o ${out} -I ${CMAKE_CURRENT_SOURCE_DIR} -P ${PROJECT_BINARY_DIR}/shaders
+      DEPENDS shsl ${src} ${plugin_deps}
       COMMENT "shsl ${name}.sl"
       VERBATIM)
     list(APPEND shl_shader_outputs ${out})

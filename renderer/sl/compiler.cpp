@@ -1,15 +1,18 @@
 #include "renderer/sl/compiler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include "renderer/sl/builtins.h"
 #include "renderer/sl/parser.h"
+#include "shadeops/host/shadeophost.h"
 
 namespace shl::sl {
 
@@ -90,6 +93,38 @@ struct FnCtx {
 
 struct Failure {};  // unwinds a statement after an error has been recorded
 
+// The shader's plugins opened at compile time (all of them, or `found` is false).
+struct CompilePlugins {
+  std::unique_ptr<shadeop::PluginHost> host;
+  std::vector<shadeop::Plugin*> loaded;
+  bool found = false;
+};
+
+bool ToValueType(BaseType t, shadeop::ValueType& v) {
+  switch (t) {
+    case BaseType::Float: v = shadeop::ValueType::Float; return true;
+    case BaseType::String: v = shadeop::ValueType::String; return true;
+    case BaseType::Color: v = shadeop::ValueType::Color; return true;
+    case BaseType::Point: v = shadeop::ValueType::Point; return true;
+    case BaseType::Vector: v = shadeop::ValueType::Vector; return true;
+    case BaseType::Normal: v = shadeop::ValueType::Normal; return true;
+    case BaseType::Matrix: v = shadeop::ValueType::Matrix; return true;
+    default: return false;
+  }
+}
+BaseType FromValueType(shadeop::ValueType v) {
+  switch (v) {
+    case shadeop::ValueType::Float: return BaseType::Float;
+    case shadeop::ValueType::String: return BaseType::String;
+    case shadeop::ValueType::Color: return BaseType::Color;
+    case shadeop::ValueType::Point: return BaseType::Point;
+    case shadeop::ValueType::Vector: return BaseType::Vector;
+    case shadeop::ValueType::Normal: return BaseType::Normal;
+    case shadeop::ValueType::Matrix: return BaseType::Matrix;
+    default: return BaseType::Void;
+  }
+}
+
 class Lowerer {
  public:
   Lowerer(const SourceFile& file, const FunctionDef& shader, std::vector<Diagnostic>& diags,
@@ -98,6 +133,7 @@ class Lowerer {
         varyingLoops_(varyingLoops) {}
 
   bool restart = false;
+  const CompilePlugins* plugins = nullptr;  // null or !found: result types from the context
 
   Program Run() {
     prog_.shaderType = shader_.shaderType;
@@ -878,7 +914,10 @@ class Lowerer {
       if (cost < bestCost) bestCost = cost, best = &b;
     }
     if (!best) {
-      if (!named && !file_.plugins.empty()) return PluginCall(e, args, hint);
+      if (!named && !file_.plugins.empty()) {
+        if (plugins && plugins->found) return TypedPluginCall(e, args, lvalues, hint);
+        return PluginCall(e, args, hint);
+      }
       std::string types;
       for (auto& a : args) types += (types.empty() ? "" : ", ") + Describe(a);
       if (!named) Fail(e.loc, "unknown function '" + e.text + "'");
@@ -904,6 +943,73 @@ class Lowerer {
         }
     }
     return EmitBuiltin(*best, args, outLv, e.loc);
+  }
+
+  // A plugin call typed by the prototype the plugin declares (read at compile
+  // time): the overload, the result type and which arguments are outputs.
+  Value TypedPluginCall(const Expr& e, std::vector<Value> args, const std::vector<const Expr*>& lvalues, BaseType hint) {
+    std::vector<shadeop::ArgType> types;
+    bool anyVarying = false;
+    for (size_t k = 0; k < args.size(); ++k) {
+      const Value& a = args[k];
+      shadeop::ArgType t;
+      if (a.type == BaseType::Void || !ToValueType(a.type, t.type)) Fail(e.kids[k]->loc, "argument has no value");
+      t.isArray = a.arrayLen >= 0;
+      t.arrayLength = std::max(a.arrayLen, 0);
+      t.varying = a.varying;
+      t.writeable = lvalues[k] != nullptr;
+      anyVarying = anyVarying || a.varying;
+      types.push_back(t);
+    }
+    shadeop::ValueType want = shadeop::ValueType::Void;
+    if (hint != BaseType::Void) ToValueType(hint, want);
+    auto r = plugins->host->Resolve(e.text, types, plugins->loaded, {}, want);
+    if (!r) Fail(e.loc, r.message());
+    const shadeop::Prototype& proto = *r->prototype;
+    BaseType rt = FromValueType(proto.result.type);
+    bool varying = proto.result.detail == shadeop::Detail::Varying ||
+                   (proto.result.detail == shadeop::Detail::Unspecified && (anyVarying || varyingDepth_ > 0));
+    if (rt == BaseType::String) varying = false;
+    // Outputs that are not plain variables go through a writeable register
+    // and are stored back after the call.
+    std::vector<std::pair<const Expr*, Value>> stores;
+    for (size_t k = 0; k < args.size(); ++k) {
+      const shadeop::ParamType& pt = proto.params[k];
+      BaseType want = FromValueType(pt.type);
+      if (!pt.isOutput) {
+        if (!pt.isArray && args[k].type != want) args[k] = Convert(args[k], want, e.kids[k]->loc);
+        continue;
+      }
+      const Expr& lv = *lvalues[k];  // Resolve accepted it, so it is an lvalue
+      bool outVarying = pt.detail == shadeop::Detail::Varying ||
+                        (pt.detail == shadeop::Detail::Unspecified && (anyVarying || varyingDepth_ > 0));
+      if (want == BaseType::String) outVarying = false;
+      if (lv.kind == Expr::Ident) {
+        const Var* v = Lookup(lv.text);
+        if (!v) Fail(lv.loc, "unknown variable '" + lv.text + "'");
+        if (outVarying && !Varying(v->reg)) NeedVarying(*v, lv.loc, true);
+        args[k] = VarValue(*v);
+        continue;
+      }
+      if (pt.isArray) Fail(lv.loc, "array output of '" + e.text + "' must be an array variable");
+      int t = NewReg(args[k].type, outVarying, -1, RegKind::Local, "");  // Local: writeable for the plugin
+      Emit(Op::Move, e.loc, t, args[k].reg);  // in/out: the plugin sees the current value
+      Value tv{t, args[k].type, outVarying};
+      stores.emplace_back(&lv, tv);
+      args[k] = tv;
+    }
+    std::string key = "plugin:" + e.text + "(";
+    for (size_t k = 0; k < args.size(); ++k) key += (k ? "," : "") + Describe(args[k]);
+    key += std::string(")") + BaseTypeName(rt);
+    Value result;
+    if (rt != BaseType::Void) result = Value{Temp(rt, varying), rt, varying};
+    int start = int(prog_.args.size());
+    prog_.args.push_back(result.reg);
+    for (const Value& a : args) prog_.args.push_back(a.reg);
+    Emit(Op::PluginCall, e.loc, -1, CallIndex(key), start, int(args.size() + 1));
+    for (auto& [lv, v] : stores) Store(*lv, v, e.loc);
+    if (result.reg >= 0) lastResult_ = -1;
+    return result;
   }
 
   Value PluginCall(const Expr& e, const std::vector<Value>& args, BaseType hint) {
@@ -1448,6 +1554,36 @@ class Lowerer {
 
 }  // namespace
 
+namespace {
+// Opens the file's plugin directives for their prototypes. Any plugin that
+// cannot be opened turns compile-time typing off (with a warning each).
+CompilePlugins OpenPlugins(const std::string& fileName, const SourceFile& file, const CompileOptions& options,
+                           std::vector<Diagnostic>& diags) {
+  CompilePlugins cp;
+  if (file.plugins.empty() || !options.readPlugins) return cp;
+  std::vector<std::string> path;
+  std::string dir = fileName.find('/') == std::string::npos ? "." : fileName.substr(0, fileName.rfind('/'));
+  path.push_back(dir.empty() ? "/" : dir);
+  path.insert(path.end(), options.pluginPath.begin(), options.pluginPath.end());
+  path.insert(path.end(), options.includeDirs.begin(), options.includeDirs.end());
+  cp.host = std::make_unique<shadeop::PluginHost>(path);
+  cp.found = true;
+  for (size_t i = 0; i < file.plugins.size(); ++i) {
+    auto p = cp.host->LoadPlugin(file.plugins[i], {});
+    if (p) {
+      cp.loaded.push_back(*p);
+      continue;
+    }
+    cp.found = false;
+    SourceLocation at = i < file.pluginLocs.size() ? file.pluginLocs[i] : SourceLocation{fileName, 0, 0};
+    diags.push_back({Severity::Warning, at,
+                     "cannot read plugin prototypes at compile time: " + p.message() +
+                         "; result types of plugin calls come from the context"});
+  }
+  return cp;
+}
+}  // namespace
+
 CompileOutput CompileString(const std::string& fileName, const std::string& text, const CompileOptions& options) {
   CompileOutput out;
   PreprocessOptions pp;
@@ -1462,6 +1598,7 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
     out.diagnostics.push_back({Severity::Error, {fileName, 0, 0}, "no shader definition in the file"});
     return out;
   }
+  CompilePlugins plugins = OpenPlugins(fileName, file, options, out.diagnostics);
   for (const auto& sh : file.shaders) {
     std::set<int> varyingVars, varyingLoops;
     std::vector<Diagnostic> diags;
@@ -1471,6 +1608,7 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
     for (int pass = 0; pass < 10000; ++pass) {
       diags.clear();
       Lowerer l(file, *sh, diags, varyingVars, varyingLoops);
+      l.plugins = &plugins;
       prog = l.Run();
       if (!l.restart) break;
     }

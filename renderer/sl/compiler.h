@@ -20,6 +20,14 @@ struct CompileOptions {
   std::vector<std::string> includeDirs;
   std::vector<std::pair<std::string, std::string>> defines;
   int maxIncludeDepth = 32;  // 0 disables #include (used by the fuzz target)
+  // `plugin "name";` directives are opened at compile time (as PRMan's
+  // shader compiler does) so plugin calls take their overload, result type
+  // and output arguments from the plugin's prototypes. Plugins are looked
+  // for in the source file's directory, then pluginPath, then includeDirs
+  // (the shadeop host's rules). A plugin that cannot be found gives a
+  // warning and its calls take the result type from the context.
+  std::vector<std::string> pluginPath;
+  bool readPlugins = true;  // false: never open plugins (the fuzz target)
 };
 
 struct CompileOutput {

@@ -717,6 +717,7 @@ class Exec {
     std::vector<std::vector<float>> scratch(size_t(in.d));
     std::vector<std::vector<const char*>> strs(size_t(in.d));
     std::vector<std::pair<int, int>> broadcast;  // (arg, reg): float result widened to a triple
+    std::vector<int> stringOuts;                 // writeable string arguments (and a string result)
     for (int k = 0; k < in.d; ++k) {
       int32_t r = prog_.args[size_t(in.c + k)];
       const shadeop::ParamType& pt = k == 0 ? proto.result : proto.params[size_t(k - 1)];
@@ -731,17 +732,23 @@ class Exec {
       g.varying = d.varying;
       g.isArray = d.len >= 0;
       g.arrayLength = std::max(d.len, 0);
-      g.writeable = k == 0 || prog_.regs[size_t(r)].kind != RegKind::Temp;
+      // Constants are never handed out writeable (a plugin writing to one would
+      // change the literal for the rest of the shader): they go as copies.
+      const RegKind kind = prog_.regs[size_t(r)].kind;
+      g.writeable = k == 0 || (kind != RegKind::Temp && kind != RegKind::Const);
       if (d.type == BaseType::String) {
         for (const std::string& x : d.s) strs[size_t(k)].push_back(x.c_str());
         g.data = strs[size_t(k)].data();
-        g.writeable = false;
+        if (g.writeable) stringOuts.push_back(k);
         g.pointStride = 1, g.elementStride = 1, g.componentStride = 1;
         args.push_back(g);
         continue;
       }
       int want = shadeop::ComponentCount(pt.type);
-      if (want == d.comps) {
+      if (want == d.comps && kind == RegKind::Const) {
+        scratch[size_t(k)] = d.f;
+        g.data = scratch[size_t(k)].data();
+      } else if (want == d.comps) {
         g.data = d.f.data();
       } else if (d.comps == 1 && want == 3 && !g.isArray) {
         // float argument for a triple parameter (or a float result read into a triple)
@@ -774,6 +781,12 @@ class Exec {
     if (!s.ok()) {
       error_ = s.message();
       return false;
+    }
+    // String results and outputs point at the host's storage: copy them.
+    for (int k : stringOuts) {
+      RegData& d = R(prog_.args[size_t(in.c + k)]);
+      for (size_t e = 0; e < d.s.size() && e < strs[size_t(k)].size(); ++e)
+        d.s[e] = strs[size_t(k)][e] ? strs[size_t(k)][e] : "";
     }
     for (auto [k, r] : broadcast) {
       RegData& d = R(r);

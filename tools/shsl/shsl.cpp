@@ -8,17 +8,21 @@
 int main(int argc, char** argv) {
   shl::Tool tool("shsl", "Compile RenderMan Shading Language shaders (.sl) to .slx");
   std::string input, output;
-  std::vector<std::string> includes, defines;
+  std::vector<std::string> includes, defines, pluginPath;
   bool warningsAsErrors = false;
   tool.app().add_option("file", input, "shader source (.sl)")->required();
   tool.app().add_option("-o,--output", output,
                         "output file (default: <shader name>.slx in the current directory)");
   tool.app().add_option("-I,--include", includes, "directory searched by #include")->take_all();
   tool.app().add_option("-D,--define", defines, "preprocessor macro: name or name=value")->take_all();
+  tool.app().add_option("-P,--plugin-path", pluginPath,
+                        "directory searched for `plugin` shadeops (after the source's directory; then -I)")
+      ->take_all();
   tool.app().add_flag("--Werror", warningsAsErrors, "treat warnings as errors");
   return tool.Run(argc, argv, [&] {
     shl::sl::CompileOptions opt;
     opt.includeDirs = includes;
+    opt.pluginPath = pluginPath;
     for (const std::string& d : defines) {
       size_t eq = d.find('=');
       opt.defines.emplace_back(d.substr(0, eq), eq == std::string::npos ? "1" : d.substr(eq + 1));

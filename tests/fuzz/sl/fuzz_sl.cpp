@@ -23,6 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
   shl::sl::CompileOptions opt;
   opt.maxIncludeDepth = 0;  // never read files named by the input
+  opt.readPlugins = false;  // nor open plugins they name
   shl::sl::CompileOutput out = shl::sl::CompileString("fuzz.sl", text, opt);
   for (const shl::sl::Program& p : out.shaders) {
     std::string slx = shl::sl::WriteSlx(p);

@@ -1,4 +1,4 @@
-set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp shortcircuit_test.cpp message_test.cpp)
+set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp shortcircuit_test.cpp message_test.cpp typedplugin_test.cpp)
 # Plugin calls through the shadeop host with shadeop_sh.so, when it is built.
 if(TARGET shadeop_sh)
   list(APPEND shl_sl_test_sources plugin_test.cpp)
@@ -8,3 +8,14 @@ if(TARGET shadeop_sh)
   add_dependencies(sl_test shadeop_sh)
   target_compile_definitions(sl_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
 endif()
+
+# A test plugin for compile-time prototypes, built against the public plugin
+# headers only, in its own directory (the compiler's plugin path in the test).
+set(shl_sl_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+add_library(sltyped MODULE plugins/sltyped.cpp)
+target_link_libraries(sltyped PRIVATE shl_shadeopapi)
+set_target_properties(sltyped PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${shl_sl_plugin_dir})
+target_compile_options(sltyped PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+add_dependencies(sl_test sltyped)
+target_compile_definitions(sl_test PRIVATE SHL_SL_PLUGIN_DIR="${shl_sl_plugin_dir}")

@@ -101,6 +101,11 @@ TEST(Checker, OverloadsByArgumentAndResultType) {
 TEST(Compiler, AppendixStyleShadersCompile) {
   CompileOptions opt;
   opt.defines = {{"SAMPLES", "4"}};
+#ifdef SHL_DSO_DIR
+  opt.pluginPath = {SHL_DSO_DIR};  // plugin calls typed by shadeop_sh's prototypes
+#else
+  opt.readPlugins = false;
+#endif
   for (const char* f : {"bake_style.sl", "relight_style.sl", "light_style.sl", "plastic.sl"}) {
     std::string path = std::string(SHL_SOURCE_DIR) + "/tests/unit/sl/data/" + f;
     CompileOutput out = CompileFile(path, opt);
