@@ -1489,15 +1489,30 @@ class Lowerer {
     arg(3, BaseType::Float);
     arg(4, BaseType::Float);
     if ((s.args.size() - 5) % 2 != 0) Fail(s.loc, "gather options come in (\"name\", value) pairs");
+    std::vector<std::pair<const Expr*, Value>> outStores;
+    auto storeOutputs = [&]() {
+      ++varyingDepth_;
+      for (auto& [lv, v] : outStores) Store(*lv, v, lv->loc);
+      --varyingDepth_;
+    };
     for (size_t k = 5; k + 1 < s.args.size(); k += 2) {
       Value name = Expression(*s.args[k]);
       if (name.type != BaseType::String || !name.isConst) Fail(s.args[k]->loc, "gather option names must be string constants");
       const std::string& n = CString(name);
       regs.push_back(name.reg);
-      if (n.find(':') != std::string::npos) {
-        // An output ("ray:direction", "surface:Ci", ...): written directly.
+      if (n.find(':') != std::string::npos && s.args[k + 1]->kind != Expr::Ident) {
+        // An output into an element or component: the host writes a varying
+        // register that is stored to the lvalue where the hit/miss code starts.
         const Expr& lv = *s.args[k + 1];
-        if (lv.kind != Expr::Ident) Fail(lv.loc, "gather output '" + n + "' must be a plain variable");
+        if (!IsLvalue(lv)) Fail(lv.loc, "gather output '" + n + "' must be a variable, array element or component");
+        Value cur = Expression(lv);
+        if (cur.arrayLen >= 0) Fail(lv.loc, "gather output '" + n + "' cannot be an array");
+        int t = NewReg(cur.type, true, -1, RegKind::Local, "");
+        regs.push_back(t);
+        outStores.emplace_back(&lv, Value{t, cur.type, true});
+      } else if (n.find(':') != std::string::npos) {
+        // An output ("ray:direction", "surface:Ci", ...) into a variable: written directly.
+        const Expr& lv = *s.args[k + 1];
         const Var* v = Lookup(lv.text);
         if (!v) Fail(lv.loc, "unknown variable '" + lv.text + "'");
         if (v->arrayLen >= 0) Fail(lv.loc, "gather output '" + n + "' cannot be an array");
@@ -1516,9 +1531,11 @@ class Lowerer {
     size_t next = Emit(Op::GatherNext, s.loc, -1, hit);
     loops_.push_back(LoopCtx{-1, varyingDepth_});
     size_t ifb = Emit(Op::IfBegin, s.loc, -1, hit);
+    storeOutputs();
     Body(*s.body[0], true);
     size_t els = Emit(Op::Else, s.loc);
     prog_.code[ifb].a = int32_t(els);
+    storeOutputs();
     if (s.body.size() > 1) Body(*s.body[1], true);
     size_t ife = Emit(Op::IfEnd, s.loc);
     prog_.code[els].a = int32_t(ife);
