@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/rxhost.h"
 #include "renderer/sl/vmstate.h"
 
 namespace shl::sl {
@@ -777,6 +778,7 @@ class Exec {
     grid.gridSize = n_;
     grid.runFlags = MaskPtr();
     SourceLocation where{prog_.sourceFile, in.line, in.column};
+    RxCallScope rx(s_);  // RxAttribute, RxTransform ... answer for this shader
     Status s = s_.plugins->Call(f, grid, args, where);
     if (!s.ok()) {
       error_ = s.message();

@@ -5,6 +5,7 @@
 
 #include "renderer/sl/compiler.h"
 #include "renderer/sl/vm.h"
+#include "shadeops/api/rx.h"
 #include "shadeops/host/shadeophost.h"
 
 namespace shl::sl {
@@ -128,6 +129,54 @@ TEST(TypedPlugins, ConstantsSurvivePluginsThatWriteTheirArguments) {
     EXPECT_EQ(r.F("c", i), 3) << i;
     EXPECT_EQ(r.F("d", i), 1 + i) << i;
   }
+}
+
+// Answers attribute "user:k" = 5 and a "shader" space scaled by 2.
+class RxHost : public ShadingHost {
+ public:
+  bool SpaceToCurrent(const std::string& space, Matrix16& m) override {
+    if (space != "shader") return ShadingHost::SpaceToCurrent(space, m);
+    m = Matrix16{};
+    m.m[0] = m.m[5] = m.m[10] = 2;
+    return true;
+  }
+  bool Query(const std::string& function, const std::string& name, std::vector<float>& f,
+             std::vector<std::string>& s) override {
+    if (function == "attribute" && name == "user:k") return f = {5}, true;
+    return ShadingHost::Query(function, name, f, s);
+  }
+};
+
+TEST(TypedPlugins, RxServicesAnswerForTheCallingShader) {
+  auto out = CompileWithPlugins("plugin \"sltyped\";\n"
+                                "surface t(output varying float dn = 1, k = 0, none = 0, x = 0) {\n"
+                                "  point p = point(s * 0.37, 0.5, 1.25);\n"
+                                "  dn = rxnoise(p) - float noise(p); k = rxattr(\"user:k\"); none = rxattr(\"nosuch\");\n"
+                                "  x = xcomp(rxshader(point(s, 0, 0))); }");
+  ASSERT_TRUE(out.ok()) << out.FirstError();
+  RxHost rx;
+  shadeop::PluginHost host({SHL_SL_PLUGIN_DIR});
+  Shader sh(std::make_shared<Program>(out.shaders[0]));
+  sh.SetGrid(4);
+  sh.SetHost(&rx);
+  float s[4] = {0, 1, 2, 3};
+  ASSERT_TRUE(sh.SetGlobal("s", s).ok());
+  Status st = sh.SetPluginHost(&host);
+  ASSERT_TRUE(st.ok()) << st.message();
+  st = sh.Run();
+  ASSERT_TRUE(st.ok()) << st.message();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(sh.Value("dn")[i], 0) << i;  // the same noise as the language's
+    EXPECT_EQ(sh.Value("x")[i], 2.f * i) << i;
+  }
+  EXPECT_EQ(sh.Value("k")[0], 5);
+  EXPECT_EQ(sh.Value("none")[0], -1);
+  // Outside a plugin call the shader-dependent services fail cleanly.
+  RtMatrix m;
+  EXPECT_NE(RxTransform(const_cast<char*>("shader"), const_cast<char*>("current"), 0, m), 0);
+  float in[1] = {0.5f}, o[3];
+  EXPECT_EQ(RxNoise(1, in, 3, o), 0);
+  EXPECT_EQ(RxNoise(5, in, 1, o), 1);
 }
 
 }  // namespace

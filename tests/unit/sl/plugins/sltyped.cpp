@@ -50,7 +50,39 @@ RSLEXPORT int clobber(RslContext*, int, const RslArg** argv) {
   return 0;
 }
 
+// Renderer services from rx.h, answered by the VM for the calling shader:
+// float rxnoise(point) = RxNoise 3 -> 1; float rxattr(string) = a float
+// attribute (-1 if unknown); point rxshader(point) = shader -> current.
+RSLEXPORT int rxnoise(RslContext*, int, const RslArg** argv) {
+  RslFloatIter r(argv[0]);
+  RslPointIter p(argv[1]);
+  for (int i = 0, n = argv[0]->NumValues(); i < n; ++i, ++r, ++p)
+    if (RxNoise(3, *p, 1, &*r) != 0) return 1;
+  return 0;
+}
+RSLEXPORT int rxattr(RslContext*, int, const RslArg** argv) {
+  RslFloatIter r(argv[0]);
+  RslStringIter s(argv[1]);
+  float v[4];
+  RxInfoType_t type;
+  RtInt count = 0;
+  *r = RxAttribute(*s, v, sizeof v, &type, &count) == 0 && type == RxInfoFloat && count == 1 ? v[0] : -1.f;
+  return 0;
+}
+RSLEXPORT int rxshader(RslContext*, int, const RslArg** argv) {
+  RslPointIter r(argv[0]), p(argv[1]);
+  for (int i = 0, n = argv[0]->NumValues(); i < n; ++i, ++r, ++p) {
+    RtPoint q = {(*p)[0], (*p)[1], (*p)[2]};
+    if (RxTransformPoints(const_cast<char*>("shader"), const_cast<char*>("current"), 1, &q, 0) != 0) return 2;
+    (*r)[0] = q[0], (*r)[1] = q[1], (*r)[2] = q[2];
+  }
+  return 0;
+}
+
 static RslFunction functions[] = {
+    {"float rxnoise(point)", rxnoise, NULL, NULL},
+    {"uniform float rxattr(uniform string)", rxattr, NULL, NULL},
+    {"point rxshader(point)", rxshader, NULL, NULL},
     {"void split(color, output float, output float)", split, NULL, NULL},
     {"color tint(float)", tint, NULL, NULL},
     {"string greet(string)", greet, NULL, NULL},
