@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/plugintypes.h"
 #include "renderer/sl/rxhost.h"
 #include "renderer/sl/vmstate.h"
 
@@ -41,18 +42,6 @@ std::string PluginName(const std::string& key) {
   return key.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
 }
 
-bool ToValueType(BaseType t, shadeop::ValueType& v) {
-  switch (t) {
-    case BaseType::Float: v = shadeop::ValueType::Float; return true;
-    case BaseType::String: v = shadeop::ValueType::String; return true;
-    case BaseType::Color: v = shadeop::ValueType::Color; return true;
-    case BaseType::Point: v = shadeop::ValueType::Point; return true;
-    case BaseType::Vector: v = shadeop::ValueType::Vector; return true;
-    case BaseType::Normal: v = shadeop::ValueType::Normal; return true;
-    case BaseType::Matrix: v = shadeop::ValueType::Matrix; return true;
-    default: return false;
-  }
-}
 
 struct Level {
   Mask m, elseM;
