@@ -1,15 +1,19 @@
 #include "renderer/sl/compiler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include "renderer/sl/builtins.h"
 #include "renderer/sl/parser.h"
+#include "renderer/sl/plugintypes.h"
+#include "shadeops/host/shadeophost.h"
 
 namespace shl::sl {
 
@@ -90,6 +94,14 @@ struct FnCtx {
 
 struct Failure {};  // unwinds a statement after an error has been recorded
 
+// The shader's plugins opened at compile time (all of them, or `found` is false).
+struct CompilePlugins {
+  std::unique_ptr<shadeop::PluginHost> host;
+  std::vector<shadeop::Plugin*> loaded;
+  bool found = false;
+};
+
+
 class Lowerer {
  public:
   Lowerer(const SourceFile& file, const FunctionDef& shader, std::vector<Diagnostic>& diags,
@@ -98,6 +110,7 @@ class Lowerer {
         varyingLoops_(varyingLoops) {}
 
   bool restart = false;
+  const CompilePlugins* plugins = nullptr;  // null or !found: result types from the context
 
   Program Run() {
     prog_.shaderType = shader_.shaderType;
@@ -130,6 +143,15 @@ class Lowerer {
           Initialise(v, *p.decl.init, p.decl.loc);
           FreeTemps(mark);
           prog_.code[at].b = int32_t(prog_.code.size());
+          // A constant default is also the register's initial value, so the
+          // parameter reads right before the shader first runs (surface() from
+          // a displacement shader, Shader::Parameter).
+          if (prog_.code.size() == at + 2 && prog_.code[at + 1].op == Op::Move) {
+            const Reg& src = prog_.regs[size_t(prog_.code[at + 1].b)];
+            Reg& dst = prog_.regs[size_t(v.reg)];
+            if (src.kind == RegKind::Const && Components(src.type) == Components(dst.type) && src.arrayLen == dst.arrayLen)
+              dst.init = src.init, dst.sinit = src.sinit;
+          }
         }
       } catch (const Failure&) {
       }
@@ -260,7 +282,7 @@ class Lowerer {
         if (size.isConst) {
           float f = CData(size)[0];
           if (!(f >= 0) || f > float(1 << 20) || f != std::floor(f))
-            Fail(d.arraySize->loc, "bad array size " + std::to_string(f));
+            Fail(d.arraySize->loc, "bad array size " + FormatFloat(f));
           len = int(f);
         } else {
           len = 0;
@@ -499,25 +521,14 @@ class Lowerer {
         return r;
       }
       case Expr::Binary: {
+        if (e.text == "&&" || e.text == "||") return Logical(e);
         BaseType h = (e.text == "+" || e.text == "-" || e.text == "*" || e.text == "/") ? hint : BaseType::Void;
         Value x = Expression(*e.kids[0], h);
         Value y = Expression(*e.kids[1], h);
         return Binary(e.text, x, y, e.loc);
       }
       case Expr::Assign: return Assign(e);
-      case Expr::Ternary: {
-        Value c = ToFloat(Expression(*e.kids[0]), e.kids[0]->loc);
-        Value x = Expression(*e.kids[1], hint);
-        Value y = Expression(*e.kids[2], hint);
-        if (x.arrayLen >= 0 || y.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
-        if (x.type != y.type) {
-          if (x.type == BaseType::Float) x = Convert(x, y.type, e.loc);
-          else y = Convert(y, x.type, e.loc);
-        }
-        if (c.isConst) return CData(c)[0] != 0 ? x : y;
-        bool varying = c.varying || x.varying || y.varying;
-        return EmitOp(Op::Select, e.loc, x.type, varying, c.reg, x.reg, y.reg);
-      }
+      case Expr::Ternary: return Ternary(e, hint);
       case Expr::Cast: return Cast(e);
       case Expr::Index: {
         Value base = Expression(*e.kids[0]);
@@ -543,6 +554,138 @@ class Lowerer {
       case Expr::Call: return Call(e, hint);
     }
     Fail(e.loc, "unsupported expression");
+  }
+
+  // ---- short-circuit operators ---------------------------------------------------
+  // `a && b`, `a || b` and `c ? x : y` evaluate their right side / branches only
+  // on the points that need them: the code runs inside an IfBegin/Else/IfEnd
+  // mask like an if statement, so side effects, errors and plugin calls never
+  // happen on excluded points. When the right side compiles to no
+  // instructions (a variable or constant) the single-instruction forms
+  // (And/Or/Select) are used instead, as nothing can be skipped.
+
+  // Compiles e as the body of a branch (under a varying mask when `varying`).
+  Value BranchValue(const Expr& e, BaseType hint, bool varying) {
+    if (varying) ++varyingDepth_;
+    struct Restore {
+      int& d;
+      bool on;
+      ~Restore() { if (on) --d; }
+    } restore{varyingDepth_, varying};
+    return Expression(e, hint);
+  }
+
+  Value Logical(const Expr& e) {
+    bool isAnd = e.text == "&&";
+    Value x = Expression(*e.kids[0]);
+    if (x.arrayLen >= 0 || x.type != BaseType::Float)
+      Fail(e.loc, "operator '" + e.text + "' needs float operands, not " + Describe(x));
+    if (x.isConst) {
+      bool decided = isAnd ? CData(x)[0] == 0 : CData(x)[0] != 0;
+      if (decided) {
+        // The right side is never evaluated, but it is still checked.
+        size_t code = prog_.code.size(), args = prog_.args.size();
+        Expression(*e.kids[1]);
+        prog_.code.resize(code), prog_.args.resize(args);
+        lastResult_ = -1;
+        return ConstF(isAnd ? 0.f : 1.f);
+      }
+      Value y = ToFloat(Expression(*e.kids[1]), e.kids[1]->loc);
+      return Binary("!=", y, ConstF(0), e.loc);
+    }
+    // r = (x != 0); where r is 1 (&&) or 0 (||) the right side decides.
+    int r = NewReg(BaseType::Float, x.varying, -1, RegKind::Temp, "");
+    Emit(Op::NeF, e.loc, r, x.reg, ConstF(0).reg);
+    int cond = r;
+    if (!isAnd) {
+      cond = Temp(BaseType::Float, x.varying);
+      Emit(Op::Not, e.loc, cond, r);
+    }
+    size_t begin = Emit(Op::IfBegin, e.loc, -1, cond);
+    size_t bodyStart = prog_.code.size();
+    Value y = BranchValue(*e.kids[1], BaseType::Void, x.varying);
+    if (y.arrayLen >= 0 || y.type != BaseType::Float)
+      Fail(e.kids[1]->loc, "operator '" + e.text + "' needs float operands, not " + Describe(y));
+    bool varying = x.varying || y.varying;
+    prog_.regs[size_t(r)].varying = varying;
+    if (prog_.code.size() == bodyStart) {  // nothing to skip: no branch
+      prog_.code.resize(isAnd ? begin : begin - 1);
+      Value rv{r, BaseType::Float, varying};
+      if (y.isConst) {
+        bool yTrue = CData(y)[0] != 0;
+        return isAnd ? (yTrue ? rv : ConstF(0)) : (yTrue ? ConstF(1) : rv);
+      }
+      Emit(isAnd ? Op::And : Op::Or, e.loc, r, r, y.reg);
+      return rv;
+    }
+    Emit(Op::NeF, e.loc, r, y.reg, ConstF(0).reg);
+    size_t els = Emit(Op::Else, e.loc);
+    size_t end = Emit(Op::IfEnd, e.loc);
+    prog_.code[begin].a = int32_t(els);
+    prog_.code[els].a = int32_t(end);
+    return Value{r, BaseType::Float, varying};
+  }
+
+  Value Ternary(const Expr& e, BaseType hint) {
+    Value c = ToFloat(Expression(*e.kids[0]), e.kids[0]->loc);
+    if (c.isConst) {  // only the taken branch is compiled (the other is still checked)
+      bool first = CData(c)[0] != 0;
+      size_t code = prog_.code.size(), args = prog_.args.size();
+      Expression(*e.kids[first ? 2 : 1], hint);
+      prog_.code.resize(code), prog_.args.resize(args);
+      lastResult_ = -1;
+      Value v = Expression(*e.kids[first ? 1 : 2], hint);
+      if (v.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
+      return v;
+    }
+    // The condition is copied: a branch may assign to its variables.
+    int cond = c.reg;
+    if (prog_.regs[size_t(c.reg)].kind != RegKind::Temp && prog_.regs[size_t(c.reg)].kind != RegKind::Const) {
+      cond = Temp(BaseType::Float, c.varying);
+      Emit(Op::Move, e.loc, cond, c.reg);
+    }
+    size_t begin = Emit(Op::IfBegin, e.loc, -1, cond);
+    size_t xStart = prog_.code.size();
+    Value x = BranchValue(*e.kids[1], hint, c.varying);
+    size_t xMove = Emit(Op::Move, e.loc, -1, x.reg);
+    size_t els = Emit(Op::Else, e.loc);
+    size_t yStart = prog_.code.size();
+    Value y = BranchValue(*e.kids[2], hint, c.varying);
+    size_t yMove = Emit(Op::Move, e.loc, -1, y.reg);
+    size_t end = Emit(Op::IfEnd, e.loc);
+    if (x.type == BaseType::Void || y.type == BaseType::Void) Fail(e.loc, "a '?:' branch has no value");
+    if (x.arrayLen >= 0 || y.arrayLen >= 0) Fail(e.loc, "'?:' cannot select arrays");
+    BaseType t = x.type;
+    if (x.type != y.type) {
+      if (x.type == BaseType::Float || y.type == BaseType::Float) {
+        t = x.type == BaseType::Float ? y.type : x.type;
+        if (!IsTriple(t) && t != BaseType::Matrix)
+          Fail(e.loc, std::string("'?:' branches have types ") + BaseTypeName(x.type) + " and " + BaseTypeName(y.type));
+      } else {
+        Convert(y, x.type, e.loc);  // triples: warns on colour/point mixes, fails otherwise
+      }
+    }
+    if (t == BaseType::String && c.varying)
+      Fail(e.loc, "'?:' with a varying condition cannot select strings (strings are uniform)");
+    bool varying = c.varying || x.varying || y.varying;
+    if (xMove == xStart && yMove == yStart) {
+      // Both branches are plain values: one Select, nothing to skip.
+      prog_.code.resize(begin);
+      x = Convert(x, t, e.loc), y = Convert(y, t, e.loc);
+      return EmitOp(Op::Select, e.loc, t, varying, cond, x.reg, y.reg);
+    }
+    // A float branch widens to the other branch's type: its Move becomes the
+    // widening instruction (same operands).
+    Op widen = t == BaseType::Matrix ? Op::FloatToMatrix : Op::FloatToTriple;
+    if (x.type == BaseType::Float && t != BaseType::Float) prog_.code[xMove].op = widen;
+    if (y.type == BaseType::Float && t != BaseType::Float) prog_.code[yMove].op = widen;
+    int r = NewReg(t, varying, -1, RegKind::Temp, "");
+    prog_.code[xMove].a = r;
+    prog_.code[yMove].a = r;
+    prog_.code[begin].a = int32_t(els);
+    prog_.code[els].a = int32_t(end);
+    lastResult_ = -1;
+    return Value{r, t, varying};
   }
 
   Value Tuple(const Expr& e, BaseType hint) {
@@ -642,7 +785,8 @@ class Lowerer {
     for (size_t k = 0; k < args.size(); ++k) {
       bool isOut = k < b.outputs.size() ? bool(b.outputs[k]) : (outLvalues.size() > k && outLvalues[k]);
       if (!isOut) continue;
-      Value t{Temp(args[k].type, varying || args[k].varying), args[k].type, varying || args[k].varying};
+      bool outVarying = (varying || args[k].varying) && args[k].type != BaseType::String;  // strings are uniform
+      Value t{Temp(args[k].type, outVarying), args[k].type, outVarying};
       if (k < b.outputs.size()) Emit(Op::Move, loc, t.reg, args[k].reg);  // setcomp reads it too
       outs.emplace_back(k, args[k]);
       args[k] = t;
@@ -747,7 +891,10 @@ class Lowerer {
       if (cost < bestCost) bestCost = cost, best = &b;
     }
     if (!best) {
-      if (!named && !file_.plugins.empty()) return PluginCall(e, args, hint);
+      if (!named && !file_.plugins.empty()) {
+        if (plugins && plugins->found) return TypedPluginCall(e, args, lvalues, hint);
+        return PluginCall(e, args, hint);
+      }
       std::string types;
       for (auto& a : args) types += (types.empty() ? "" : ", ") + Describe(a);
       if (!named) Fail(e.loc, "unknown function '" + e.text + "'");
@@ -773,6 +920,73 @@ class Lowerer {
         }
     }
     return EmitBuiltin(*best, args, outLv, e.loc);
+  }
+
+  // A plugin call typed by the prototype the plugin declares (read at compile
+  // time): the overload, the result type and which arguments are outputs.
+  Value TypedPluginCall(const Expr& e, std::vector<Value> args, const std::vector<const Expr*>& lvalues, BaseType hint) {
+    std::vector<shadeop::ArgType> types;
+    bool anyVarying = false;
+    for (size_t k = 0; k < args.size(); ++k) {
+      const Value& a = args[k];
+      shadeop::ArgType t;
+      if (a.type == BaseType::Void || !ToValueType(a.type, t.type)) Fail(e.kids[k]->loc, "argument has no value");
+      t.isArray = a.arrayLen >= 0;
+      t.arrayLength = std::max(a.arrayLen, 0);
+      t.varying = a.varying;
+      t.writeable = lvalues[k] != nullptr;
+      anyVarying = anyVarying || a.varying;
+      types.push_back(t);
+    }
+    shadeop::ValueType want = shadeop::ValueType::Void;
+    if (hint != BaseType::Void) ToValueType(hint, want);
+    auto r = plugins->host->Resolve(e.text, types, plugins->loaded, {}, want);
+    if (!r) Fail(e.loc, r.message());
+    const shadeop::Prototype& proto = *r->prototype;
+    BaseType rt = FromValueType(proto.result.type);
+    bool varying = proto.result.detail == shadeop::Detail::Varying ||
+                   (proto.result.detail == shadeop::Detail::Unspecified && (anyVarying || varyingDepth_ > 0));
+    if (rt == BaseType::String) varying = false;
+    // Outputs that are not plain variables go through a writeable register
+    // and are stored back after the call.
+    std::vector<std::pair<const Expr*, Value>> stores;
+    for (size_t k = 0; k < args.size(); ++k) {
+      const shadeop::ParamType& pt = proto.params[k];
+      BaseType want = FromValueType(pt.type);
+      if (!pt.isOutput) {
+        if (!pt.isArray && args[k].type != want) args[k] = Convert(args[k], want, e.kids[k]->loc);
+        continue;
+      }
+      const Expr& lv = *lvalues[k];  // Resolve accepted it, so it is an lvalue
+      bool outVarying = pt.detail == shadeop::Detail::Varying ||
+                        (pt.detail == shadeop::Detail::Unspecified && (anyVarying || varyingDepth_ > 0));
+      if (want == BaseType::String) outVarying = false;
+      if (lv.kind == Expr::Ident) {
+        const Var* v = Lookup(lv.text);
+        if (!v) Fail(lv.loc, "unknown variable '" + lv.text + "'");
+        if (outVarying && !Varying(v->reg)) NeedVarying(*v, lv.loc, true);
+        args[k] = VarValue(*v);
+        continue;
+      }
+      if (pt.isArray) Fail(lv.loc, "array output of '" + e.text + "' must be an array variable");
+      int t = NewReg(args[k].type, outVarying, -1, RegKind::Local, "");  // Local: writeable for the plugin
+      Emit(Op::Move, e.loc, t, args[k].reg);  // in/out: the plugin sees the current value
+      Value tv{t, args[k].type, outVarying};
+      stores.emplace_back(&lv, tv);
+      args[k] = tv;
+    }
+    std::string key = "plugin:" + e.text + "(";
+    for (size_t k = 0; k < args.size(); ++k) key += (k ? "," : "") + Describe(args[k]);
+    key += std::string(")") + BaseTypeName(rt);
+    Value result;
+    if (rt != BaseType::Void) result = Value{Temp(rt, varying), rt, varying};
+    int start = int(prog_.args.size());
+    prog_.args.push_back(result.reg);
+    for (const Value& a : args) prog_.args.push_back(a.reg);
+    Emit(Op::PluginCall, e.loc, -1, CallIndex(key), start, int(args.size() + 1));
+    for (auto& [lv, v] : stores) Store(*lv, v, e.loc);
+    if (result.reg >= 0) lastResult_ = -1;
+    return result;
   }
 
   Value PluginCall(const Expr& e, const std::vector<Value>& args, BaseType hint) {
@@ -969,8 +1183,8 @@ class Lowerer {
       Var v = *vp;
       Value idx = ToFloat(Expression(*lhs.kids[1]), lhs.kids[1]->loc);
       if (v.arrayLen >= 0) {
-        if (idx.isConst && v.arrayLen > 0 && (CData(idx)[0] < 0 || CData(idx)[0] >= float(v.arrayLen)))
-          Fail(lhs.kids[1]->loc, "array index " + std::to_string(int(std::floor(CData(idx)[0]))) + " out of range [0, " +
+        if (idx.isConst && v.arrayLen > 0 && !(CData(idx)[0] >= 0 && CData(idx)[0] < float(v.arrayLen)))
+          Fail(lhs.kids[1]->loc, "array index " + FormatFloat(CData(idx)[0]) + " out of range [0, " +
                                      std::to_string(v.arrayLen) + ")");
         rhs = Convert(rhs, v.type, loc);
         if ((rhs.varying || idx.varying || varyingDepth_ > 0) && !Varying(v.reg))
@@ -980,7 +1194,7 @@ class Lowerer {
       }
       if (IsTriple(v.type)) {
         rhs = Convert(rhs, BaseType::Float, loc);
-        if (idx.isConst && (CData(idx)[0] < 0 || CData(idx)[0] >= 3)) Fail(lhs.kids[1]->loc, "component index must be 0, 1 or 2");
+        if (idx.isConst && !(CData(idx)[0] >= 0 && CData(idx)[0] < 3)) Fail(lhs.kids[1]->loc, "component index must be 0, 1 or 2");
         if ((rhs.varying || idx.varying || varyingDepth_ > 0) && !Varying(v.reg))
           NeedVarying(v, loc, !rhs.varying && !idx.varying);
         Emit(Op::CompSet, loc, v.reg, idx.reg, rhs.reg);
@@ -1252,15 +1466,30 @@ class Lowerer {
     arg(3, BaseType::Float);
     arg(4, BaseType::Float);
     if ((s.args.size() - 5) % 2 != 0) Fail(s.loc, "gather options come in (\"name\", value) pairs");
+    std::vector<std::pair<const Expr*, Value>> outStores;
+    auto storeOutputs = [&]() {
+      ++varyingDepth_;
+      for (auto& [lv, v] : outStores) Store(*lv, v, lv->loc);
+      --varyingDepth_;
+    };
     for (size_t k = 5; k + 1 < s.args.size(); k += 2) {
       Value name = Expression(*s.args[k]);
       if (name.type != BaseType::String || !name.isConst) Fail(s.args[k]->loc, "gather option names must be string constants");
       const std::string& n = CString(name);
       regs.push_back(name.reg);
-      if (n.find(':') != std::string::npos) {
-        // An output ("ray:direction", "surface:Ci", ...): written directly.
+      if (n.find(':') != std::string::npos && s.args[k + 1]->kind != Expr::Ident) {
+        // An output into an element or component: the host writes a varying
+        // register that is stored to the lvalue where the hit/miss code starts.
         const Expr& lv = *s.args[k + 1];
-        if (lv.kind != Expr::Ident) Fail(lv.loc, "gather output '" + n + "' must be a plain variable");
+        if (!IsLvalue(lv)) Fail(lv.loc, "gather output '" + n + "' must be a variable, array element or component");
+        Value cur = Expression(lv);
+        if (cur.arrayLen >= 0) Fail(lv.loc, "gather output '" + n + "' cannot be an array");
+        int t = NewReg(cur.type, true, -1, RegKind::Local, "");
+        regs.push_back(t);
+        outStores.emplace_back(&lv, Value{t, cur.type, true});
+      } else if (n.find(':') != std::string::npos) {
+        // An output ("ray:direction", "surface:Ci", ...) into a variable: written directly.
+        const Expr& lv = *s.args[k + 1];
         const Var* v = Lookup(lv.text);
         if (!v) Fail(lv.loc, "unknown variable '" + lv.text + "'");
         if (v->arrayLen >= 0) Fail(lv.loc, "gather output '" + n + "' cannot be an array");
@@ -1279,9 +1508,11 @@ class Lowerer {
     size_t next = Emit(Op::GatherNext, s.loc, -1, hit);
     loops_.push_back(LoopCtx{-1, varyingDepth_});
     size_t ifb = Emit(Op::IfBegin, s.loc, -1, hit);
+    storeOutputs();
     Body(*s.body[0], true);
     size_t els = Emit(Op::Else, s.loc);
     prog_.code[ifb].a = int32_t(els);
+    storeOutputs();
     if (s.body.size() > 1) Body(*s.body[1], true);
     size_t ife = Emit(Op::IfEnd, s.loc);
     prog_.code[els].a = int32_t(ife);
@@ -1317,6 +1548,36 @@ class Lowerer {
 
 }  // namespace
 
+namespace {
+// Opens the file's plugin directives for their prototypes. Any plugin that
+// cannot be opened turns compile-time typing off (with a warning each).
+CompilePlugins OpenPlugins(const std::string& fileName, const SourceFile& file, const CompileOptions& options,
+                           std::vector<Diagnostic>& diags) {
+  CompilePlugins cp;
+  if (file.plugins.empty() || !options.readPlugins) return cp;
+  std::vector<std::string> path;
+  std::string dir = fileName.find('/') == std::string::npos ? "." : fileName.substr(0, fileName.rfind('/'));
+  path.push_back(dir.empty() ? "/" : dir);
+  path.insert(path.end(), options.pluginPath.begin(), options.pluginPath.end());
+  path.insert(path.end(), options.includeDirs.begin(), options.includeDirs.end());
+  cp.host = std::make_unique<shadeop::PluginHost>(path);
+  cp.found = true;
+  for (size_t i = 0; i < file.plugins.size(); ++i) {
+    auto p = cp.host->LoadPlugin(file.plugins[i], {});
+    if (p) {
+      cp.loaded.push_back(*p);
+      continue;
+    }
+    cp.found = false;
+    SourceLocation at = i < file.pluginLocs.size() ? file.pluginLocs[i] : SourceLocation{fileName, 0, 0};
+    diags.push_back({Severity::Warning, at,
+                     "cannot read plugin prototypes at compile time: " + p.message() +
+                         "; result types of plugin calls come from the context"});
+  }
+  return cp;
+}
+}  // namespace
+
 CompileOutput CompileString(const std::string& fileName, const std::string& text, const CompileOptions& options) {
   CompileOutput out;
   PreprocessOptions pp;
@@ -1331,6 +1592,7 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
     out.diagnostics.push_back({Severity::Error, {fileName, 0, 0}, "no shader definition in the file"});
     return out;
   }
+  CompilePlugins plugins = OpenPlugins(fileName, file, options, out.diagnostics);
   for (const auto& sh : file.shaders) {
     std::set<int> varyingVars, varyingLoops;
     std::vector<Diagnostic> diags;
@@ -1340,6 +1602,7 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
     for (int pass = 0; pass < 10000; ++pass) {
       diags.clear();
       Lowerer l(file, *sh, diags, varyingVars, varyingLoops);
+      l.plugins = &plugins;
       prog = l.Run();
       if (!l.restart) break;
     }

@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/plugintypes.h"
+#include "renderer/sl/rxhost.h"
 #include "renderer/sl/vmstate.h"
 
 namespace shl::sl {
@@ -40,18 +42,6 @@ std::string PluginName(const std::string& key) {
   return key.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
 }
 
-bool ToValueType(BaseType t, shadeop::ValueType& v) {
-  switch (t) {
-    case BaseType::Float: v = shadeop::ValueType::Float; return true;
-    case BaseType::String: v = shadeop::ValueType::String; return true;
-    case BaseType::Color: v = shadeop::ValueType::Color; return true;
-    case BaseType::Point: v = shadeop::ValueType::Point; return true;
-    case BaseType::Vector: v = shadeop::ValueType::Vector; return true;
-    case BaseType::Normal: v = shadeop::ValueType::Normal; return true;
-    case BaseType::Matrix: v = shadeop::ValueType::Matrix; return true;
-    default: return false;
-  }
-}
 
 struct Level {
   Mask m, elseM;
@@ -66,6 +56,7 @@ struct LoopRec {
   std::vector<LightSample> lights;
   int index = -1, count = 0;
   int32_t args = 0, argc = 0;
+  const LightSample* outerLight = nullptr;  // Illum: lightsource() target outside this loop
 };
 
 bool Any(const Mask& m) {
@@ -223,6 +214,47 @@ Status Shader::SetParameter(const std::string& name, const std::string& value) {
   s.regs[size_t(r)].s.assign(1, value);
   s.bound[size_t(r)] = 1;
   return {};
+}
+
+void Shader::SetMessageShader(const std::string& kind, const Shader* other) {
+  if (other) st_->messageShaders[kind] = other;
+  else st_->messageShaders.erase(kind);
+}
+
+int Shader::GridSize() const { return st_->n; }
+
+bool Shader::Parameter(const std::string& name, ParamValue& out) const {
+  const State& s = *st_;
+  int r = s.prog->FindReg(name, RegKind::Param);
+  if (r < 0) return false;
+  const RegData& d = s.regs[size_t(r)];
+  out.name = name;
+  out.type = d.type;
+  out.varying = d.varying;
+  out.arrayLen = d.len;
+  out.f = d.f;
+  out.s = d.s;
+  return true;
+}
+
+std::vector<ParamValue> Shader::Parameters() const {
+  std::vector<ParamValue> all;
+  for (int32_t r : st_->prog->params) {
+    ParamValue v;
+    if (Parameter(st_->prog->regs[size_t(r)].name, v)) all.push_back(std::move(v));
+  }
+  return all;
+}
+
+bool ShadingHost::Query(const std::string& function, const std::string& name, std::vector<float>& f,
+                        std::vector<std::string>& s) {
+  f.clear(), s.clear();
+  if (function != "rendererinfo") return false;
+  if (name == "renderer") s = {"shlight"};
+  else if (name == "version") f = {0, 1, 0, 0};
+  else if (name == "versionstring") s = {"0.1.0"};
+  else return false;
+  return true;
 }
 
 void Shader::ResetParameters() {
@@ -536,6 +568,7 @@ class Exec {
                                  ? &R(prog_.args[size_t(rec.args)]).s[0] : nullptr;
     for (;;) {
       if (++rec.index >= int(rec.lights.size())) {
+        s_.currentLight = rec.outerLight;
         next = size_t(in.a);
         return true;
       }
@@ -557,6 +590,7 @@ class Exec {
         }
       }
       if (!any) continue;
+      s_.currentLight = &ls;
       Level& lv = Top();
       lv.m = std::move(m);
       lv.full = All(lv.m);
@@ -673,6 +707,7 @@ class Exec {
     std::vector<std::vector<float>> scratch(size_t(in.d));
     std::vector<std::vector<const char*>> strs(size_t(in.d));
     std::vector<std::pair<int, int>> broadcast;  // (arg, reg): float result widened to a triple
+    std::vector<int> stringOuts;                 // writeable string arguments (and a string result)
     for (int k = 0; k < in.d; ++k) {
       int32_t r = prog_.args[size_t(in.c + k)];
       const shadeop::ParamType& pt = k == 0 ? proto.result : proto.params[size_t(k - 1)];
@@ -687,17 +722,23 @@ class Exec {
       g.varying = d.varying;
       g.isArray = d.len >= 0;
       g.arrayLength = std::max(d.len, 0);
-      g.writeable = k == 0 || prog_.regs[size_t(r)].kind != RegKind::Temp;
+      // Constants are never handed out writeable (a plugin writing to one would
+      // change the literal for the rest of the shader): they go as copies.
+      const RegKind kind = prog_.regs[size_t(r)].kind;
+      g.writeable = k == 0 || (kind != RegKind::Temp && kind != RegKind::Const);
       if (d.type == BaseType::String) {
         for (const std::string& x : d.s) strs[size_t(k)].push_back(x.c_str());
         g.data = strs[size_t(k)].data();
-        g.writeable = false;
+        if (g.writeable) stringOuts.push_back(k);
         g.pointStride = 1, g.elementStride = 1, g.componentStride = 1;
         args.push_back(g);
         continue;
       }
       int want = shadeop::ComponentCount(pt.type);
-      if (want == d.comps) {
+      if (want == d.comps && kind == RegKind::Const) {
+        scratch[size_t(k)] = d.f;
+        g.data = scratch[size_t(k)].data();
+      } else if (want == d.comps) {
         g.data = d.f.data();
       } else if (d.comps == 1 && want == 3 && !g.isArray) {
         // float argument for a triple parameter (or a float result read into a triple)
@@ -726,10 +767,17 @@ class Exec {
     grid.gridSize = n_;
     grid.runFlags = MaskPtr();
     SourceLocation where{prog_.sourceFile, in.line, in.column};
+    RxCallScope rx(s_);  // RxAttribute, RxTransform ... answer for this shader
     Status s = s_.plugins->Call(f, grid, args, where);
     if (!s.ok()) {
       error_ = s.message();
       return false;
+    }
+    // String results and outputs point at the host's storage: copy them.
+    for (int k : stringOuts) {
+      RegData& d = R(prog_.args[size_t(in.c + k)]);
+      for (size_t e = 0; e < d.s.size() && e < strs[size_t(k)].size(); ++e)
+        d.s[e] = strs[size_t(k)][e] ? strs[size_t(k)][e] : "";
     }
     for (auto [k, r] : broadcast) {
       RegData& d = R(r);
@@ -972,6 +1020,8 @@ class Exec {
         q.P = P.f.data();
         q.pointStride = P.varying ? 3 : 0;
         q.mask = rec.entry.data();
+        q.shader = s_.self;
+        rec.outerLight = s_.currentLight;
         Status s = s_.host->Illuminance(q, rec.lights);
         if (!s.ok()) return Error(s.message());
         PushLevel(Top().m);
@@ -1027,6 +1077,8 @@ void Shader::SetStepLimit(size_t steps) { st_->stepLimit = steps; }
 Status Shader::Run(const uint8_t* runMask) {
   if (!st_->sizeError.empty()) return MakeError(st_->sizeError);
   st_->lightCache.valid = false;
+  st_->self = this;
+  st_->currentLight = nullptr;
   Exec e(*st_);
   return e.Run(runMask);
 }
@@ -1040,6 +1092,7 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
       if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
     if (light->program().regs.empty()) continue;
     light->SetGrid(q.n);
+    light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
     // Ps is the surface point being lit.
     std::vector<float> ps(size_t(q.n) * 3);
     for (int i = 0; i < q.n; ++i)
@@ -1062,6 +1115,9 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
     };
     fetch("Cl", ls.Cl);
     fetch("Ol", ls.Ol);
+    ls.params = light->Parameters();  // for lightsource() in the surface
+    for (const ParamValue& v : ls.params)
+      if (v.name == "__category" && v.type == BaseType::String && !v.s.empty()) ls.category = v.s[0];
     if (!ambient) {
       fetch("L", ls.L);
       for (float& x : ls.L) x = -x;  // the light's L points at the surface
