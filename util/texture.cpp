@@ -1,0 +1,218 @@
+#include "util/texture.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/texture.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "util/atomicfile.h"
+
+namespace shl {
+namespace {
+
+// The process-wide texture system. It is created on first use and never
+// destroyed: OpenImageIO's own statics may already be gone when ours would
+// run at exit, and the OS reclaims the cache anyway.
+OIIO::TextureSystem* System() {
+  static OIIO::TextureSystem* ts = [] {
+    OIIO::TextureSystem* t = OIIO::TextureSystem::create(/*shared=*/false);
+    t->attribute("max_memory_MB", 256.0f);
+    // Plain (untiled, unmipped) images are looked up at their one level.
+    t->attribute("automip", 0);
+    return t;
+  }();
+  return ts;
+}
+
+OIIO::TextureOpt::Wrap ToOiio(TextureWrap w) {
+  switch (w) {
+    case TextureWrap::Black: return OIIO::TextureOpt::WrapBlack;
+    case TextureWrap::Clamp: return OIIO::TextureOpt::WrapClamp;
+    case TextureWrap::Periodic: return OIIO::TextureOpt::WrapPeriodic;
+    case TextureWrap::Mirror: return OIIO::TextureOpt::WrapMirror;
+    case TextureWrap::Default: break;
+  }
+  return OIIO::TextureOpt::WrapDefault;
+}
+
+OIIO::TextureOpt::InterpMode ToOiio(TextureInterp i) {
+  switch (i) {
+    case TextureInterp::Closest: return OIIO::TextureOpt::InterpClosest;
+    case TextureInterp::Bilinear: return OIIO::TextureOpt::InterpBilinear;
+    case TextureInterp::Bicubic: return OIIO::TextureOpt::InterpBicubic;
+    case TextureInterp::Smart: break;
+  }
+  return OIIO::TextureOpt::InterpSmartBicubic;
+}
+
+std::string Extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// Writes through a temporary with the target's extension (so OpenImageIO
+// picks the format), then renames it into place.
+template <typename WriteFn>
+Status WriteAtomically(const std::string& path, WriteFn&& write) {
+  AtomicFile target;
+  if (Status s = target.Open(path); !s) return s;
+  std::string ext = Extension(path);
+  if (ext == ".tx" || ext == ".tex") ext = ".tif";  // TIFF under a texture name
+  const std::string temp = target.TempPath() + ext;
+  target.Abandon();
+  if (Status s = write(temp); !s) {
+    std::remove(temp.c_str());
+    return s;
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    return Error{path + ": cannot rename temporary file into place"};
+  }
+  InvalidateTexture(path);
+  return {};
+}
+
+}  // namespace
+
+Expected<TextureFile> TextureFile::Open(const std::string& path) {
+  OIIO::TextureSystem* ts = System();
+  OIIO::ustring name(path);
+  OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(name);
+  if (!h || !ts->good(h)) {
+    std::string why = ts->geterror();
+    if (why.empty()) why = "cannot open texture";
+    // OIIO's message often repeats the file name; keep it on one line.
+    for (char& c : why)
+      if (c == '\n') c = ' ';
+    return Error{path + ": " + why};
+  }
+  TextureFile f;
+  f.path_ = path;
+  f.handle_ = h;
+  int res[2] = {0, 0};
+  if (!ts->get_texture_info(h, nullptr, 0, OIIO::ustring("channels"), OIIO::TypeInt, &f.channels_) ||
+      !ts->get_texture_info(h, nullptr, 0, OIIO::ustring("resolution"), OIIO::TypeDesc(OIIO::TypeDesc::INT, 2), res)) {
+    std::string why = ts->geterror();
+    return Error{path + ": " + (why.empty() ? std::string("cannot read texture header") : why)};
+  }
+  f.width_ = res[0];
+  f.height_ = res[1];
+  return f;
+}
+
+bool TextureFile::Lookup(const TextureLookupOptions& o, float s, float t, float dsdx, float dtdx, float dsdy,
+                         float dtdy, int nchannels, float* result) const {
+  OIIO::TextureOpt opt;
+  opt.firstchannel = o.firstChannel;
+  opt.sblur = o.sblur;
+  opt.tblur = o.tblur;
+  opt.swidth = o.swidth;
+  opt.twidth = o.twidth;
+  opt.fill = o.fill;
+  opt.swrap = ToOiio(o.swrap);
+  opt.twrap = ToOiio(o.twrap);
+  opt.interpmode = ToOiio(o.interp);
+  opt.mipmode = o.mip ? OIIO::TextureOpt::MipModeDefault : OIIO::TextureOpt::MipModeNoMIP;
+  OIIO::TextureSystem* ts = System();
+  auto* h = static_cast<OIIO::TextureSystem::TextureHandle*>(handle_);
+  // Channels past the file's last get the fill value (OpenImageIO does not
+  // promise that for a first channel beyond the file); a one-channel map
+  // looked up for several channels replicates its grey.
+  const bool grey = channels_ == 1 && o.firstChannel == 0;
+  const int have = grey ? 1 : std::clamp(channels_ - o.firstChannel, 0, nchannels);
+  for (int k = have; k < nchannels; ++k) result[k] = o.fill;
+  if (have == 0) return true;
+  if (ts->texture(h, ts->get_perthread_info(), opt, s, t, dsdx, dtdx, dsdy, dtdy, have, result)) {
+    if (grey)
+      for (int k = 1; k < nchannels; ++k) result[k] = result[0];
+    return true;
+  }
+  (void)ts->geterror();  // clear the per-thread message
+  for (int k = 0; k < nchannels; ++k) result[k] = o.fill;
+  return false;
+}
+
+void SetTextureCacheMB(float megabytes) { System()->attribute("max_memory_MB", megabytes); }
+
+void InvalidateTexture(const std::string& path) { System()->invalidate(OIIO::ustring(path), true); }
+
+void InvalidateAllTextures() { System()->invalidate_all(true); }
+
+Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap) {
+  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
+      image.pixels.size() != size_t(image.width) * image.height * image.channels)
+    return Error{path + ": refusing to make a texture from an empty or inconsistent image"};
+  if (wrap != "black" && wrap != "clamp" && wrap != "periodic" && wrap != "mirror")
+    return Error{path + ": unknown wrap mode '" + wrap + "' (black, clamp, periodic, mirror)"};
+  return WriteAtomically(path, [&](const std::string& temp) -> Status {
+    OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf buf(spec, const_cast<float*>(image.pixels.data()));
+    OIIO::ImageSpec config;
+    config.format = OIIO::TypeDesc::FLOAT;
+    config.tile_width = config.tile_height = 64;
+    config.attribute("wrapmodes", wrap + "," + wrap);
+    std::ostringstream log;
+    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, temp, config, &log)) {
+      std::string why = OIIO::geterror();
+      if (why.empty()) why = log.str();
+      for (char& c : why)
+        if (c == '\n') c = ' ';
+      return Error{path + ": cannot make texture: " + why};
+    }
+    return {};
+  });
+}
+
+Status WriteDepthMap(const std::string& path, const DepthMap& map) {
+  const Image& d = map.depth;
+  if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
+    return Error{path + ": a depth map needs a non-empty one-channel image"};
+  std::string ext = Extension(path);
+  if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".tx" && ext != ".tex")
+    return Error{path + ": depth maps are written as .exr or .tif/.tx/.tex"};
+  return WriteAtomically(path, [&](const std::string& temp) -> Status {
+    auto out = OIIO::ImageOutput::create(temp);
+    if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
+    OIIO::ImageSpec spec(d.width, d.height, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"z"};
+    spec.attribute("worldtocamera", OIIO::TypeMatrix, map.worldToCamera.data());
+    spec.attribute("worldtoscreen", OIIO::TypeMatrix, map.worldToScreen.data());
+    if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, d.pixels.data()) || !out->close())
+      return Error{path + ": cannot write depth map: " + out->geterror()};
+    return {};
+  });
+}
+
+Expected<DepthMap> ReadDepthMap(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    std::string why = OIIO::geterror();
+    for (char& c : why)
+      if (c == '\n') c = ' ';
+    return Error{path + ": " + (why.empty() ? std::string("cannot open depth map") : why)};
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1)
+    return Error{path + ": unsupported depth map dimensions"};
+  if (spec.nchannels != 1)
+    return Error{path + ": a depth map has one channel, this file has " + std::to_string(spec.nchannels)};
+  DepthMap map;
+  const OIIO::ParamValue* w2c = spec.find_attribute("worldtocamera", OIIO::TypeMatrix);
+  const OIIO::ParamValue* w2s = spec.find_attribute("worldtoscreen", OIIO::TypeMatrix);
+  if (!w2c || !w2s) return Error{path + ": not a depth map (no worldtocamera/worldtoscreen matrices)"};
+  std::memcpy(map.worldToCamera.data(), w2c->data(), 16 * sizeof(float));
+  std::memcpy(map.worldToScreen.data(), w2s->data(), 16 * sizeof(float));
+  map.depth = Image(spec.width, spec.height, 1);
+  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, map.depth.pixels.data()))
+    return Error{path + ": cannot read depth map pixels: " + in->geterror()};
+  return map;
+}
+
+}  // namespace shl
