@@ -7,6 +7,9 @@
 #include <map>
 #include <regex>
 
+#include "renderer/sl/services.h"
+#include "renderer/sl/texturing.h"
+#include "renderer/sl/bake3d.h"
 #include "renderer/sl/vmstate.h"
 
 namespace shl::sl {
@@ -257,22 +260,7 @@ void MatrixFromTo(CallContext& c, ArgRef* a, int) {
   if (SpaceToSpace(c, a[1].s[0], a[2].s[0], m)) SetM(a[0], 0, m);
 }
 
-// Derivatives over the grid: forward differences along u (within a row) and
-// v (between rows), backward on the last column/row.
-float DiffU(const CallContext& c, const ArgRef& x, int i, int comp) {
-  if (c.uSize < 2 || !x.varying) return 0;
-  int col = i % c.uSize;
-  int j = col + 1 < c.uSize ? i + 1 : i - 1;
-  float d = x.f[size_t(j) * x.stride + comp] - x.f[size_t(i) * x.stride + comp];
-  return col + 1 < c.uSize ? d : -d;
-}
-float DiffV(const CallContext& c, const ArgRef& x, int i, int comp) {
-  if (c.vSize < 2 || !x.varying) return 0;
-  int row = i / c.uSize;
-  int j = row + 1 < c.vSize ? i + c.uSize : i - c.uSize;
-  float d = x.f[size_t(j) * x.stride + comp] - x.f[size_t(i) * x.stride + comp];
-  return row + 1 < c.vSize ? d : -d;
-}
+// Grid differences (DiffU/DiffV) are in services.cpp.
 float GlobalF(CallContext& c, const char* name, int i) {
   if (!c.state) return 0;
   RegData* r = c.state->Global(name);
@@ -302,12 +290,6 @@ void DerivGeneral(CallContext& c, ArgRef* a, int) {
       a[0].f[size_t(i) * a[0].stride + k] = r;
     }
   });
-}
-Vec3 DiffUT(const CallContext& c, const ArgRef& x, int i) {
-  return {DiffU(c, x, i, 0), DiffU(c, x, i, 1), DiffU(c, x, i, 2)};
-}
-Vec3 DiffVT(const CallContext& c, const ArgRef& x, int i) {
-  return {DiffV(c, x, i, 0), DiffV(c, x, i, 1), DiffV(c, x, i, 2)};
 }
 void CalculateNormal(CallContext& c, ArgRef* a, int) {
   ForPoints(c, a[0], [&](int i) {
@@ -539,11 +521,6 @@ void Service(CallContext& c, ArgRef* a, int count, const std::string& name, int 
 SHL_SERVICE(occlusion, 3)
 SHL_SERVICE(trace, 2)
 SHL_SERVICE(transmission, 2)
-SHL_SERVICE(bake3d, 4)
-SHL_SERVICE(texture3d, 3)
-SHL_SERVICE(texture, 1)
-SHL_SERVICE(environment, 2)
-SHL_SERVICE(shadow, 2)
 SHL_SERVICE(indirectdiffuse, 3)
 #undef SHL_SERVICE
 
@@ -728,14 +705,19 @@ Table MakeTable() {
   t.Add("c", "indirectdiffuse", "pnf", V, Service_indirectdiffuse);
   t.Add("c", "trace", "pv", V, Service_trace);
   t.Add("c", "transmission", "pp", V, Service_transmission);
-  t.Add("f", "bake3d", "ssTn", V, Service_bake3d);
-  t.Add("f", "texture3d", "sTn", V, Service_texture3d);
-  t.Add("f", "texture", "s", V, Service_texture);
-  t.Add("c", "texture", "s", V, Service_texture);
-  t.Add("f", "environment", "sv", V, Service_environment);
-  t.Add("c", "environment", "sv", V, Service_environment);
-  t.Add("f", "shadow", "sp", V, Service_shadow);
-  t.Add("c", "shadow", "sp", V, Service_shadow);
+  // Point clouds, brick maps and image lookups (bake3d.cpp, texturing.cpp).
+  t.Add("f", "bake3d", "ssTn", V, Bake3dBuiltin);
+  t.Add("f", "texture3d", "sTn", V, Texture3dBuiltin);
+  for (const char* r : {"f", "c"}) {
+    t.Add(r, "texture", "s", V, TextureBuiltin<0>);
+    t.Add(r, "texture", "sff", V, TextureBuiltin<2>);
+    t.Add(r, "texture", "sffffffff", V, TextureBuiltin<8>);
+    t.Add(r, "environment", "sv", V, EnvironmentBuiltin<1>);
+    t.Add(r, "environment", "svvvv", V, EnvironmentBuiltin<4>);
+    t.Add(r, "shadow", "sp", V, ShadowBuiltin<1>);
+    t.Add(r, "shadow", "spppp", V, ShadowBuiltin<4>);
+  }
+  t.Add("s", "texturechannel", "sf", kPure, TextureChannelBuiltin);  // "name"[k]
 #undef F1
 #undef F2
 #undef F3

@@ -532,6 +532,11 @@ class Lowerer {
           }
           return EmitOp(Op::ArrayGet, e.loc, base.type, base.varying || idx.varying, base.reg, idx.reg);
         }
+        if (base.type == BaseType::String) {
+          // Channel selection of a texture name, "file.tx"[1] (texturing.h).
+          if (idx.varying) Fail(e.kids[1]->loc, "texture channel must be uniform");
+          return CallBuiltin("texturechannel(sf)s", {base, idx}, e.loc);
+        }
         if (IsTriple(base.type)) {
           if (idx.isConst && !(CData(idx)[0] >= 0 && CData(idx)[0] < 3))
             Fail(e.kids[1]->loc, "component index must be 0, 1 or 2");

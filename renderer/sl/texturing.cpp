@@ -1,0 +1,424 @@
+#include "renderer/sl/texturing.h"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "renderer/sl/services.h"
+#include "renderer/sl/vmstate.h"
+#include "util/texture.h"
+
+namespace shl::sl {
+namespace {
+
+// The float options shared by the three lookups, fetched once per call
+// (values may be varying: read per point).
+struct FilterOptions {
+  const ArgRef *blur = nullptr, *sblur = nullptr, *tblur = nullptr;
+  const ArgRef *width = nullptr, *swidth = nullptr, *twidth = nullptr;
+  const ArgRef *fill = nullptr, *samples = nullptr, *bias = nullptr;
+  std::string filter;
+  TextureWrap swrap = TextureWrap::Default, twrap = TextureWrap::Default;
+
+  bool Parse(CallContext& c, const std::string& fn, CallOptions& o) {
+    auto fl = [&](const char* name, const ArgRef*& out) {
+      out = o.Find(name);
+      if (out && (out->type != BaseType::Float || out->len >= 0)) {
+        c.error = std::string("option \"") + name + "\" takes a float";
+        return false;
+      }
+      return true;
+    };
+    if (!fl("blur", blur) || !fl("sblur", sblur) || !fl("tblur", tblur) || !fl("width", width) ||
+        !fl("swidth", swidth) || !fl("twidth", twidth) || !fl("fill", fill) || !fl("samples", samples) ||
+        !fl("bias", bias))
+      return false;
+    filter = o.String(c, fn, "filter", "gaussian");
+    if (!c.error.empty()) return false;
+    if (filter != "gaussian" && filter != "box" && filter != "triangle" && filter != "disk" && filter != "radial-bspline" &&
+        filter != "closest" && filter != "bilinear" && filter != "bicubic") {
+      c.error = "unknown filter \"" + filter + "\"";
+      return false;
+    }
+    auto wrap = [&](const char* name, TextureWrap& w) {
+      std::string s = o.String(c, fn, name, "");
+      if (!c.error.empty()) return false;
+      if (s.empty()) return true;
+      if (s == "black") w = TextureWrap::Black;
+      else if (s == "clamp") w = TextureWrap::Clamp;
+      else if (s == "periodic") w = TextureWrap::Periodic;
+      else if (s == "mirror") w = TextureWrap::Mirror;
+      else {
+        c.error = "unknown wrap mode \"" + s + "\" (black, clamp, periodic, mirror)";
+        return false;
+      }
+      return true;
+    };
+    if (!wrap("wrap", swrap) || !wrap("swrap", swrap) || !wrap("twrap", twrap)) return false;
+    if (o.Find("wrap") && !o.Find("twrap")) twrap = swrap;
+    return true;
+  }
+  static float At(const ArgRef* r, int i, float def) { return r ? GetF(*r, i) : def; }
+  TextureLookupOptions At(int i) const {
+    TextureLookupOptions t;
+    float b = At(blur, i, 0), w = At(width, i, 1);
+    t.sblur = At(sblur, i, b);
+    t.tblur = At(tblur, i, b);
+    t.swidth = At(swidth, i, w);
+    t.twidth = At(twidth, i, w);
+    t.fill = At(fill, i, 0);
+    t.swrap = swrap;
+    t.twrap = twrap;
+    if (filter == "closest") t.interp = TextureInterp::Closest;
+    else if (filter == "bilinear") t.interp = TextureInterp::Bilinear;
+    else if (filter == "bicubic") t.interp = TextureInterp::Bicubic;
+    return t;
+  }
+};
+
+// Options accepted for compatibility and ignored (OpenImageIO always blends
+// MIP levels and picks its own sample count for texture lookups).
+const std::vector<std::string> kIgnoredTextureOptions = {"lerp", "samples", "interpolate"};
+
+// Opens the file named by a[1] (with an optional "[channel]" suffix). A
+// missing or unreadable file is warned about once and gives fill values.
+bool OpenTexture(CallContext& c, const std::string& fn, const ArgRef& name, TextureFile& file, int& channel) {
+  if (!name.s) {
+    c.error = "texture name is not a string";
+    return false;
+  }
+  std::string path;
+  SplitTextureChannel(name.s[0], path, channel);
+  if (path.empty()) return false;
+  auto f = TextureFile::Open(path);
+  if (!f) {
+    WarnOnce(fn + ":" + path, fn + ": " + f.message() + " (lookups return the fill value)");
+    return false;
+  }
+  file = *f;
+  return true;
+}
+
+void FillResult(const CallContext& c, ArgRef* a, float value) {
+  int comps = Components(a[0].type);
+  ForPoints(c, a[0], [&](int i) {
+    for (int k = 0; k < comps; ++k) a[0].f[size_t(i) * a[0].stride + k] = value;
+  });
+}
+
+}  // namespace
+
+void SplitTextureChannel(const std::string& name, std::string& file, int& channel) {
+  file = name;
+  channel = 0;
+  if (name.size() < 3 || name.back() != ']') return;
+  size_t open = name.rfind('[');
+  if (open == std::string::npos || open == 0 || open + 2 >= name.size()) return;  // needs a digit
+  std::string digits = name.substr(open + 1, name.size() - open - 2);
+  if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) return;
+  file = name.substr(0, open);
+  channel = std::stoi(digits);
+}
+
+void TextureChannelBuiltin(CallContext& c, ArgRef* a, int) {
+  float k = GetF(a[2], 0);
+  if (!(k >= 0 && k < 1e6f)) {
+    c.error = "texture channel " + std::to_string(k) + " is not a channel number";
+    return;
+  }
+  a[0].s[0] = a[1].s[0] + "[" + std::to_string(int(k)) + "]";
+}
+
+template <int Coords>
+void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
+  static_assert(Coords == 0 || Coords == 2 || Coords == 8);
+  const std::string fn = "texture";
+  CallOptions opts(a, count, 1 + Coords);
+  FilterOptions fo;
+  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, kIgnoredTextureOptions)) return;
+  TextureFile file;
+  int channel = 0;
+  if (!OpenTexture(c, fn, a[1], file, channel)) return FillResult(c, a, fo.At(0).fill);
+  ArgRef sArg, tArg;
+  if (Coords == 0) {
+    sArg = GlobalArg(c, "s");
+    tArg = GlobalArg(c, "t");
+  } else if (Coords == 2) {
+    sArg = a[2];
+    tArg = a[3];
+  }
+  const int comps = Components(a[0].type);
+  ForPoints(c, a[0], [&](int i) {
+    float s, t, dsdx, dtdx, dsdy, dtdy;
+    if (Coords == 8) {
+      float ss[4], tt[4];
+      for (int k = 0; k < 4; ++k) ss[k] = GetF(a[2 + 2 * k], i), tt[k] = GetF(a[3 + 2 * k], i);
+      // Corners in RenderMan order: (s1,t1) (s2,t2) along u, (s3,t3) (s4,t4)
+      // the next row.
+      s = 0.25f * (ss[0] + ss[1] + ss[2] + ss[3]);
+      t = 0.25f * (tt[0] + tt[1] + tt[2] + tt[3]);
+      dsdx = 0.5f * ((ss[1] - ss[0]) + (ss[3] - ss[2]));
+      dtdx = 0.5f * ((tt[1] - tt[0]) + (tt[3] - tt[2]));
+      dsdy = 0.5f * ((ss[2] - ss[0]) + (ss[3] - ss[1]));
+      dtdy = 0.5f * ((tt[2] - tt[0]) + (tt[3] - tt[1]));
+    } else {
+      s = GetF(sArg, i);
+      t = GetF(tArg, i);
+      dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);
+      dsdy = DiffV(c, sArg, i, 0), dtdy = DiffV(c, tArg, i, 0);
+    }
+    TextureLookupOptions o = fo.At(i);
+    o.firstChannel = channel;
+    file.Lookup(o, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
+  });
+}
+
+void LatLongFromDirection(const Vec3& d, float& s, float& t) {
+  float len = glm::length(d);
+  if (!(len > 0)) {
+    s = t = 0.5f;
+    return;
+  }
+  Vec3 n = d / len;
+  float lon = std::atan2(n.y, n.x);
+  if (lon < 0) lon += float(2 * kPi);
+  s = lon / float(2 * kPi);
+  t = std::acos(std::clamp(n.z, -1.f, 1.f)) / float(kPi);
+}
+
+template <int Dirs>
+void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
+  static_assert(Dirs == 1 || Dirs == 4);
+  const std::string fn = "environment";
+  CallOptions opts(a, count, 1 + Dirs);
+  FilterOptions fo;
+  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, kIgnoredTextureOptions)) return;
+  TextureFile file;
+  int channel = 0;
+  if (!OpenTexture(c, fn, a[1], file, channel)) return FillResult(c, a, fo.At(0).fill);
+  const int comps = Components(a[0].type);
+  // s wraps around (longitude), t clamps at the poles, unless told otherwise.
+  if (fo.swrap == TextureWrap::Default) fo.swrap = TextureWrap::Periodic;
+  if (fo.twrap == TextureWrap::Default) fo.twrap = TextureWrap::Clamp;
+  auto delta = [](float a0, float a1) {  // periodic difference in s
+    float d = a1 - a0;
+    return d - std::round(d);
+  };
+  ForPoints(c, a[0], [&](int i) {
+    Vec3 D, Du, Dv;
+    if (Dirs == 4) {
+      Vec3 d[4];
+      for (int k = 0; k < 4; ++k) d[k] = glm::normalize(GetT(a[2 + k], i));
+      D = d[0] + d[1] + d[2] + d[3];
+      Du = 0.5f * ((d[1] - d[0]) + (d[3] - d[2]));
+      Dv = 0.5f * ((d[2] - d[0]) + (d[3] - d[1]));
+    } else {
+      D = GetT(a[2], i);
+      float len = glm::length(D);
+      if (len > 0) D /= len;
+      // Differences of the unit direction over the grid.
+      Du = DiffUT(c, a[2], i) / std::max(len, 1e-20f);
+      Dv = DiffVT(c, a[2], i) / std::max(len, 1e-20f);
+    }
+    float s, t, su, tu, sv, tv;
+    LatLongFromDirection(D, s, t);
+    Vec3 Dn = glm::length(D) > 0 ? glm::normalize(D) : D;
+    LatLongFromDirection(Dn + Du, su, tu);
+    LatLongFromDirection(Dn + Dv, sv, tv);
+    TextureLookupOptions o = fo.At(i);
+    o.firstChannel = channel;
+    file.Lookup(o, s, t, delta(s, su), tu - t, delta(s, sv), tv - t, comps, a[0].f + size_t(i) * a[0].stride);
+  });
+}
+
+// ---- shadow maps -----------------------------------------------------------
+
+namespace {
+
+struct CachedDepthMap {
+  DepthMap map;
+  int64_t mtime = 0;
+  int64_t size = 0;
+};
+std::mutex gShadowMutex;
+std::map<std::string, std::shared_ptr<const CachedDepthMap>> gShadowMaps;
+
+bool FileStamp(const std::string& path, int64_t& mtime, int64_t& size) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return false;
+  mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+  size = int64_t(st.st_size);
+  return true;
+}
+
+// The depth map at path, reloaded when the file changed; null (and warned
+// about once) when it cannot be read.
+std::shared_ptr<const CachedDepthMap> DepthMapAt(const std::string& path) {
+  int64_t mtime = 0, size = 0;
+  bool exists = FileStamp(path, mtime, size);
+  {
+    std::lock_guard<std::mutex> lock(gShadowMutex);
+    auto it = gShadowMaps.find(path);
+    if (it != gShadowMaps.end() && it->second->mtime == mtime && it->second->size == size) return it->second;
+  }
+  if (!exists) {
+    WarnOnce("shadow:" + path, "shadow: " + path + ": no such file (points are taken to be lit)");
+    return nullptr;
+  }
+  auto m = ReadDepthMap(path);
+  if (!m) {
+    WarnOnce("shadow:" + path, "shadow: " + m.message() + " (points are taken to be lit)");
+    return nullptr;
+  }
+  auto entry = std::make_shared<CachedDepthMap>();
+  entry->map = std::move(*m);
+  entry->mtime = mtime;
+  entry->size = size;
+  std::lock_guard<std::mutex> lock(gShadowMutex);
+  gShadowMaps[path] = entry;
+  return entry;
+}
+
+Vec3 Mul(const std::array<float, 16>& m, const Vec3& p, float& w) {
+  // Row vector times matrix (RenderMan convention).
+  Vec3 r(p.x * m[0] + p.y * m[4] + p.z * m[8] + m[12], p.x * m[1] + p.y * m[5] + p.z * m[9] + m[13],
+         p.x * m[2] + p.y * m[6] + p.z * m[10] + m[14]);
+  w = p.x * m[3] + p.y * m[7] + p.z * m[11] + m[15];
+  return r;
+}
+
+// Projects a world-space point into the map: (s, t) in [0,1]^2 when in
+// front of the light, depth = camera-space z.
+bool Project(const DepthMap& m, const Vec3& Pw, float& s, float& t, float& depth) {
+  float w1, w2;
+  Vec3 cam = Mul(m.worldToCamera, Pw, w1);
+  Vec3 scr = Mul(m.worldToScreen, Pw, w2);
+  if (!(w2 > 0) || !(w1 != 0)) return false;
+  depth = cam.z / w1;
+  s = 0.5f * (scr.x / w2 + 1);
+  t = 0.5f * (1 - scr.y / w2);
+  return std::isfinite(s) && std::isfinite(t) && std::isfinite(depth);
+}
+
+// 1 when the texel at (x, y) is nearer the light than depth - bias.
+float Occluded(const Image& d, int x, int y, float depth, float bias) {
+  if (x < 0 || y < 0 || x >= d.width || y >= d.height) return 0;
+  float z = d.pixels[size_t(y) * d.width + x];
+  return depth - bias > z ? 1.f : 0.f;
+}
+
+// Percentage-closer filtering: the bilinearly weighted fraction of the 2x2
+// texels around (s, t) that occlude the point.
+float Pcf2x2(const Image& d, float s, float t, float depth, float bias) {
+  float x = s * d.width - 0.5f, y = t * d.height - 0.5f;
+  int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  float fx = x - x0, fy = y - y0;
+  return (1 - fx) * (1 - fy) * Occluded(d, x0, y0, depth, bias) + fx * (1 - fy) * Occluded(d, x0 + 1, y0, depth, bias) +
+         (1 - fx) * fy * Occluded(d, x0, y0 + 1, depth, bias) + fx * fy * Occluded(d, x0 + 1, y0 + 1, depth, bias);
+}
+
+}  // namespace
+
+void ForgetShadowMaps() {
+  std::lock_guard<std::mutex> lock(gShadowMutex);
+  gShadowMaps.clear();
+}
+
+template <int Points>
+void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
+  static_assert(Points == 1 || Points == 4);
+  const std::string fn = "shadow";
+  CallOptions opts(a, count, 1 + Points);
+  FilterOptions fo;
+  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, {"lerp", "interpolate"})) return;
+  FillResult(c, a, 0);
+  if (!a[1].s) return;
+  std::string path;
+  int channel = 0;
+  SplitTextureChannel(a[1].s[0], path, channel);
+  if (path.empty()) return;
+  auto entry = DepthMapAt(path);
+  if (!entry) return;
+  const DepthMap& m = entry->map;
+  Matrix16 toWorld;
+  if (!CurrentToSpace(c, fn, "world", false, toWorld)) return;
+
+  // Map coordinates of every point first, so the footprint can come from
+  // their differences over the grid.
+  const int n = a[0].varying ? c.n : 1;
+  std::vector<float> st(size_t(n) * 2 * Points, 0.f), depth(size_t(n), 0.f);
+  std::vector<uint8_t> valid(size_t(n), 0);
+  ForPoints(c, a[0], [&](int i) {
+    bool ok = true;
+    float dsum = 0;
+    for (int k = 0; k < Points; ++k) {
+      float s = 0, t = 0, d = 0;
+      ok = ok && Project(m, TransformPoint(toWorld, GetT(a[2 + k], i)), s, t, d);
+      st[(size_t(i) * Points + k) * 2] = s, st[(size_t(i) * Points + k) * 2 + 1] = t;
+      dsum += d;
+    }
+    valid[size_t(i)] = ok;
+    depth[size_t(i)] = dsum / Points;
+  });
+  ArgRef sArg, tArg;
+  sArg.f = st.data(), tArg.f = st.data() + 1;
+  sArg.stride = tArg.stride = 2;
+  sArg.varying = tArg.varying = a[0].varying;
+  ForPoints(c, a[0], [&](int i) {
+    if (!valid[size_t(i)]) return;
+    float s, t, dsdx, dtdx, dsdy, dtdy;
+    const float* q = &st[size_t(i) * Points * 2];
+    if (Points == 4) {
+      s = 0.25f * (q[0] + q[2] + q[4] + q[6]);
+      t = 0.25f * (q[1] + q[3] + q[5] + q[7]);
+      dsdx = 0.5f * ((q[2] - q[0]) + (q[6] - q[4]));
+      dtdx = 0.5f * ((q[3] - q[1]) + (q[7] - q[5]));
+      dsdy = 0.5f * ((q[4] - q[0]) + (q[6] - q[2]));
+      dtdy = 0.5f * ((q[5] - q[1]) + (q[7] - q[3]));
+    } else {
+      s = q[0], t = q[1];
+      dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);
+      dsdy = DiffV(c, sArg, i, 0), dtdy = DiffV(c, tArg, i, 0);
+    }
+    TextureLookupOptions o = fo.At(i);
+    float bias = FilterOptions::At(fo.bias, i, 0.01f);
+    // Half-extent of the filter box in s and t: the footprint scaled by
+    // width, plus blur.
+    float hs = 0.5f * (o.swidth * std::max(std::abs(dsdx), std::abs(dsdy)) + o.sblur);
+    float ht = 0.5f * (o.twidth * std::max(std::abs(dtdx), std::abs(dtdy)) + o.tblur);
+    const Image& d = m.depth;
+    float result;
+    if (hs * d.width <= 0.5f && ht * d.height <= 0.5f) {
+      result = Pcf2x2(d, s, t, depth[size_t(i)], bias);
+    } else {
+      // Stratified samples over the box (jitter from a hash of the point, so
+      // results are repeatable).
+      int samples = std::clamp(int(FilterOptions::At(fo.samples, i, 16)), 1, 1024);
+      int side = std::max(1, int(std::lround(std::sqrt(float(samples)))));
+      float acc = 0;
+      for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+          uint32_t h = HashInts(i, x, y, 0x5eed);
+          float jx = float(h & 0xffff) / 65536.f, jy = float(h >> 16) / 65536.f;
+          float ss = s + hs * (2 * (x + jx) / side - 1), tt = t + ht * (2 * (y + jy) / side - 1);
+          acc += Occluded(d, int(std::floor(ss * d.width)), int(std::floor(tt * d.height)), depth[size_t(i)], bias);
+        }
+      result = acc / float(side * side);
+    }
+    int comps = Components(a[0].type);
+    for (int k = 0; k < comps; ++k) a[0].f[size_t(i) * a[0].stride + k] = result;
+  });
+}
+
+template void TextureBuiltin<0>(CallContext&, ArgRef*, int);
+template void TextureBuiltin<2>(CallContext&, ArgRef*, int);
+template void TextureBuiltin<8>(CallContext&, ArgRef*, int);
+template void EnvironmentBuiltin<1>(CallContext&, ArgRef*, int);
+template void EnvironmentBuiltin<4>(CallContext&, ArgRef*, int);
+template void ShadowBuiltin<1>(CallContext&, ArgRef*, int);
+template void ShadowBuiltin<4>(CallContext&, ArgRef*, int);
+
+}  // namespace shl::sl

@@ -1,0 +1,43 @@
+// texture(), environment() and shadow(): the shading language's image
+// lookups, implemented in the VM over OpenImageIO's shared TextureSystem
+// (util/texture.h). docs/sl-services.md describes the forms and options.
+//
+// Filter footprints come from the grid: for texture(name, s, t) the lookup
+// spans (du*Du(s), du*Du(t)) and (dv*Dv(s), dv*Dv(t)) as in PRMan; the
+// 4-corner forms give the footprint explicitly. Without a grid topology
+// (SetGrid(n) alone) lookups are point samples.
+#pragma once
+
+#include <string>
+
+#include "renderer/sl/builtins.h"
+#include "util/error.h"
+
+namespace shl::sl {
+
+// Built-in entry points, registered in builtins.cpp. Coords is the number of
+// fixed arguments after the file name: texture 0 (global s, t), 2 or 8;
+// environment 1 or 4 directions; shadow 1 or 4 points.
+template <int Coords>
+void TextureBuiltin(CallContext& c, ArgRef* a, int count);
+template <int Dirs>
+void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count);
+template <int Points>
+void ShadowBuiltin(CallContext& c, ArgRef* a, int count);
+// name[k] on a string: channel selection, "name" -> "name[k]".
+void TextureChannelBuiltin(CallContext& c, ArgRef* a, int count);
+
+// Splits "file.tx[2]" into ("file.tx", 2); a name without a channel suffix
+// gives channel 0.
+void SplitTextureChannel(const std::string& name, std::string& file, int& channel);
+
+// Direction -> lat-long coordinates in the RenderMan convention (RISpec
+// MakeLatLongEnvironment): s = longitude / 2pi with longitude 0 along +x and
+// 90 degrees along +y, t = 0 at +z (north pole, top row) and 1 at -z. This is
+// the thesis layout of shadeops/sh/envmap.h.
+void LatLongFromDirection(const Vec3& d, float& s, float& t);
+
+// Forgets the depth maps shadow() has loaded (call after rewriting one).
+void ForgetShadowMaps();
+
+}  // namespace shl::sl
