@@ -102,6 +102,17 @@ bool OpenTexture(CallContext& c, const std::string& fn, const ArgRef& name, Text
   return true;
 }
 
+// Centre and axes of a quadrilateral given as (s,t) pairs in RenderMan
+// corner order: corners 1, 2 along u, corners 3, 4 the next row.
+void QuadFootprint(const float* st, float& s, float& t, float& dsdx, float& dtdx, float& dsdy, float& dtdy) {
+  s = 0.25f * (st[0] + st[2] + st[4] + st[6]);
+  t = 0.25f * (st[1] + st[3] + st[5] + st[7]);
+  dsdx = 0.5f * ((st[2] - st[0]) + (st[6] - st[4]));
+  dtdx = 0.5f * ((st[3] - st[1]) + (st[7] - st[5]));
+  dsdy = 0.5f * ((st[4] - st[0]) + (st[6] - st[2]));
+  dtdy = 0.5f * ((st[5] - st[1]) + (st[7] - st[3]));
+}
+
 void FillResult(const CallContext& c, ArgRef* a, float value) {
   int comps = Components(a[0].type);
   ForPoints(c, a[0], [&](int i) {
@@ -154,16 +165,9 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
   ForPoints(c, a[0], [&](int i) {
     float s, t, dsdx, dtdx, dsdy, dtdy;
     if (Coords == 8) {
-      float ss[4], tt[4];
-      for (int k = 0; k < 4; ++k) ss[k] = GetF(a[2 + 2 * k], i), tt[k] = GetF(a[3 + 2 * k], i);
-      // Corners in RenderMan order: (s1,t1) (s2,t2) along u, (s3,t3) (s4,t4)
-      // the next row.
-      s = 0.25f * (ss[0] + ss[1] + ss[2] + ss[3]);
-      t = 0.25f * (tt[0] + tt[1] + tt[2] + tt[3]);
-      dsdx = 0.5f * ((ss[1] - ss[0]) + (ss[3] - ss[2]));
-      dtdx = 0.5f * ((tt[1] - tt[0]) + (tt[3] - tt[2]));
-      dsdy = 0.5f * ((ss[2] - ss[0]) + (ss[3] - ss[1]));
-      dtdy = 0.5f * ((tt[2] - tt[0]) + (tt[3] - tt[1]));
+      float st[8];
+      for (int k = 0; k < 4; ++k) st[2 * k] = GetF(a[2 + 2 * k], i), st[2 * k + 1] = GetF(a[3 + 2 * k], i);
+      QuadFootprint(st, s, t, dsdx, dtdx, dsdy, dtdy);
     } else {
       s = GetF(sArg, i);
       t = GetF(tArg, i);
@@ -211,7 +215,11 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
     Vec3 D, Du, Dv;
     if (Dirs == 4) {
       Vec3 d[4];
-      for (int k = 0; k < 4; ++k) d[k] = glm::normalize(GetT(a[2 + k], i));
+      for (int k = 0; k < 4; ++k) {
+        d[k] = GetT(a[2 + k], i);
+        float len = glm::length(d[k]);
+        d[k] = len > 0 ? d[k] / len : Vec3(0);
+      }
       D = d[0] + d[1] + d[2] + d[3];
       Du = 0.5f * ((d[1] - d[0]) + (d[3] - d[2]));
       Dv = 0.5f * ((d[2] - d[0]) + (d[3] - d[1]));
@@ -372,12 +380,7 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
     float s, t, dsdx, dtdx, dsdy, dtdy;
     const float* q = &st[size_t(i) * Points * 2];
     if (Points == 4) {
-      s = 0.25f * (q[0] + q[2] + q[4] + q[6]);
-      t = 0.25f * (q[1] + q[3] + q[5] + q[7]);
-      dsdx = 0.5f * ((q[2] - q[0]) + (q[6] - q[4]));
-      dtdx = 0.5f * ((q[3] - q[1]) + (q[7] - q[5]));
-      dsdy = 0.5f * ((q[4] - q[0]) + (q[6] - q[2]));
-      dtdy = 0.5f * ((q[5] - q[1]) + (q[7] - q[3]));
+      QuadFootprint(q, s, t, dsdx, dtdx, dsdy, dtdy);
     } else {
       s = q[0], t = q[1];
       dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);

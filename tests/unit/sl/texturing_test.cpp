@@ -179,6 +179,14 @@ TEST(Texturing, ChannelSuffix) {
   EXPECT_EQ(file, "a[x]");
   SplitTextureChannel("[]", file, ch);
   EXPECT_EQ(file, "[]");
+  // A literal name with a constant channel folds to the suffixed name.
+  auto p = CompileShader("c.sl", "surface c() { float f = texture(\"x.tx\"[2], s, t); }");
+  ASSERT_TRUE(p) << p.message();
+  bool found = false;
+  for (const Reg& r : p->regs)
+    for (const std::string& v : r.sinit) found = found || v == "x.tx[2]";
+  EXPECT_TRUE(found);
+  EXPECT_FALSE(CompileShader("c.sl", "surface c() { float f = texture(\"x.tx\"[s], s, t); }"));
 }
 
 // ---- environment -----------------------------------------------------------
@@ -310,6 +318,50 @@ TEST(Texturing, ShadowBlurSoftensTheEdge) {
     float sp = 0.375f + 0.0625f * k;
     EXPECT_NEAR(sh->Value("f")[k], (0.5f - sp + hs) / (2 * hs), 0.05f) << k;
   }
+}
+
+}  // namespace
+}  // namespace shl::sl
+
+namespace shl::sl {
+namespace {
+
+// A renderer whose every named space is the camera space.
+class FlatHost : public ShadingHost {
+ public:
+  bool SpaceToCurrent(const std::string&, Matrix16& m) override {
+    m = Matrix16{};
+    return true;
+  }
+};
+
+// shaders/shadowspot.sl: the spotlight's light is cut where the depth map
+// has an occluder between the light and the point.
+TEST(Texturing, ShadowspotLightIsShadowed) {
+  ScratchDir dir;
+  const std::string map = HalfOccludedDepthMap(dir);
+  auto p = CompileFile(std::string(SHL_SOURCE_DIR) + "/shaders/shadowspot.sl");
+  ASSERT_TRUE(p.ok()) << p.FirstError();
+  Shader light(std::make_shared<Program>(p.shaders[0]));
+  FlatHost host;
+  light.SetHost(&host);
+  light.SetGrid(2);
+  ASSERT_TRUE(light.SetParameter("shadowname", map).ok());
+  LightList lights;
+  lights.Add(&light);
+  // Two surface points at depth 10 inside the 30 degree cone: x < 0 is behind
+  // the occluder at depth 5.
+  const float P[6] = {-1, 0, 10, 1, 0, 10};
+  IlluminanceQuery q;
+  q.n = 2;
+  q.P = P;
+  std::vector<LightSample> out;
+  ASSERT_TRUE(lights.Illuminate(q, out).ok());
+  ASSERT_EQ(out.size(), 1u);
+  // Unshadowed: cos^2 / d^2 with d^2 = 101, cos = 10 / sqrt(101).
+  const float lit = (100.f / 101.f) / 101.f;
+  EXPECT_NEAR(out[0].Cl[0], 0.f, 1e-6f);
+  EXPECT_NEAR(out[0].Cl[3], lit, 1e-6f);
 }
 
 }  // namespace
