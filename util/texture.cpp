@@ -4,6 +4,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -82,6 +83,11 @@ Status WriteAtomically(const std::string& path, WriteFn&& write) {
 }  // namespace
 
 Expected<TextureFile> TextureFile::Open(const std::string& path) {
+  // Only regular files: a FIFO or device named as a texture would block or
+  // stream forever.
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return Error{path + ": no such file"};
+  if (!S_ISREG(st.st_mode)) return Error{path + ": not a regular file"};
   OIIO::TextureSystem* ts = System();
   OIIO::ustring name(path);
   OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(name);

@@ -265,6 +265,10 @@ std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
     WarnOnce("texture3d:" + path, "texture3d: " + path + ": no such file (lookups return 0)");
     return nullptr;
   }
+  if (!S_ISREG(st.st_mode)) {  // a FIFO or device would block or never end
+    WarnOnce("texture3d:" + path, "texture3d: " + path + ": not a regular file (lookups return 0)");
+    return nullptr;
+  }
   int64_t mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec, size = int64_t(st.st_size);
   {
     std::lock_guard<std::mutex> lock(gFilesMutex);

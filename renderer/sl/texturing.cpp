@@ -256,7 +256,7 @@ std::map<std::string, std::shared_ptr<const CachedDepthMap>> gShadowMaps;
 
 bool FileStamp(const std::string& path, int64_t& mtime, int64_t& size) {
   struct stat st;
-  if (::stat(path.c_str(), &st) != 0) return false;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
   mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
   size = int64_t(st.st_size);
   return true;
@@ -273,7 +273,7 @@ std::shared_ptr<const CachedDepthMap> DepthMapAt(const std::string& path) {
     if (it != gShadowMaps.end() && it->second->mtime == mtime && it->second->size == size) return it->second;
   }
   if (!exists) {
-    WarnOnce("shadow:" + path, "shadow: " + path + ": no such file (points are taken to be lit)");
+    WarnOnce("shadow:" + path, "shadow: " + path + ": no such regular file (points are taken to be lit)");
     return nullptr;
   }
   auto m = ReadDepthMap(path);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
@@ -32,6 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     sh.SetStepLimit(20000);
     sh.SetGrid(4, 2, 2);
     (void)sh.Run();
+    shl::sl::BakeRegistry::Global().Discard();  // bake3d() points are never flushed here
   }
   return 0;
 }

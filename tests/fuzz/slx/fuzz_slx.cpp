@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "renderer/sl/bake3d.h"
 #include "renderer/sl/program.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
@@ -25,5 +26,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sh.SetStepLimit(20000);
   sh.SetGrid(3);
   (void)sh.Run();
+  shl::sl::BakeRegistry::Global().Discard();  // bake3d() points are never flushed here
   return 0;
 }
