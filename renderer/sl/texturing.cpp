@@ -120,6 +120,19 @@ void FillResult(const CallContext& c, ArgRef* a, float value) {
   });
 }
 
+// Parses the options and opens the file. False when the call is over: an
+// error (c.error) or an unreadable file (result = the fill value).
+bool BeginLookup(CallContext& c, ArgRef* a, int count, int fixed, const std::string& fn, FilterOptions& fo,
+                 TextureFile& file, int& channel) {
+  CallOptions opts(a, count, fixed);
+  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, kIgnoredTextureOptions)) return false;
+  if (!OpenTexture(c, fn, a[1], file, channel)) {
+    FillResult(c, a, fo.At(0).fill);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 void SplitTextureChannel(const std::string& name, std::string& file, int& channel) {
@@ -146,13 +159,10 @@ void TextureChannelBuiltin(CallContext& c, ArgRef* a, int) {
 template <int Coords>
 void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
   static_assert(Coords == 0 || Coords == 2 || Coords == 8);
-  const std::string fn = "texture";
-  CallOptions opts(a, count, 1 + Coords);
   FilterOptions fo;
-  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, kIgnoredTextureOptions)) return;
   TextureFile file;
   int channel = 0;
-  if (!OpenTexture(c, fn, a[1], file, channel)) return FillResult(c, a, fo.At(0).fill);
+  if (!BeginLookup(c, a, count, 1 + Coords, "texture", fo, file, channel)) return;
   ArgRef sArg, tArg;
   if (Coords == 0) {
     sArg = GlobalArg(c, "s");
@@ -196,13 +206,10 @@ void LatLongFromDirection(const Vec3& d, float& s, float& t) {
 template <int Dirs>
 void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
   static_assert(Dirs == 1 || Dirs == 4);
-  const std::string fn = "environment";
-  CallOptions opts(a, count, 1 + Dirs);
   FilterOptions fo;
-  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, kIgnoredTextureOptions)) return;
   TextureFile file;
   int channel = 0;
-  if (!OpenTexture(c, fn, a[1], file, channel)) return FillResult(c, a, fo.At(0).fill);
+  if (!BeginLookup(c, a, count, 1 + Dirs, "environment", fo, file, channel)) return;
   const int comps = Components(a[0].type);
   // s wraps around (longitude), t clamps at the poles, unless told otherwise.
   if (fo.swrap == TextureWrap::Default) fo.swrap = TextureWrap::Periodic;
