@@ -1,7 +1,8 @@
 shl_add_library(sl
   SOURCES lexer.cpp parser.cpp compiler.cpp slx.cpp vm.cpp builtins.cpp builtins_math.cpp message.cpp rx.cpp
-  PUBLIC_DEPS shl_util
-  PRIVATE_DEPS shl_shadeophost)
+          services.cpp texturing.cpp bake3d.cpp shaderlibrary.cpp
+  PUBLIC_DEPS shl_util shl_ptc
+  PRIVATE_DEPS shl_shadeophost shl_imageio shl_brickmap)
 # rx.h's services (rx.cpp) must be visible to dlopened plugins: executables
 # linking the VM export exactly these symbols.
 target_link_options(shl_sl INTERFACE
