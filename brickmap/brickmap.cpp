@@ -3,6 +3,7 @@
 // Coordinates: local = (P - origin) / size is in [0, 1)^3 inside the root
 // cube; at level d there are R = 8 * 2^d voxels per axis, voxel i covering
 // [i, i+1) / R with its sample at the centre (i + 0.5) / R.
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -16,6 +17,8 @@ std::unique_ptr<BrickMap> MakeBrickMap(BrickMapInfo info, std::vector<Node> node
   map->info_ = std::move(info);
   map->nodes_ = std::move(nodes);
   map->store_ = std::move(store);
+  static std::atomic<uint64_t> nextId{1};
+  map->id_ = nextId.fetch_add(1, std::memory_order_relaxed);
   return map;
 }
 
@@ -68,7 +71,234 @@ inline glm::ivec3 FloorClamp(const DVec3& u, int64_t res) {
   return v;
 }
 
+// Both lookup paths share these, so they give bit-identical answers.
+
+// Trilinear weight of corner `off` (0/1 per axis) at fraction f.
+[[gnu::always_inline]] inline float CornerWeight(const glm::ivec3& off, const DVec3& f) {
+  return float((off.x ? f.x : 1 - f.x) * (off.y ? f.y : 1 - f.y) * (off.z ? f.z : 1 - f.z));
+}
+
+// How much a voxel with stored normal n (snorm int8) faces the unit vector nUnit.
+[[gnu::always_inline]] inline float Agreement(const Vec3& nUnit, const std::array<int8_t, 4>& n) {
+  return std::max((nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 127.f), 0.f);
+}
+
+// Weighted mean of the present corners. Normal agreement only reweights; if
+// no voxel faces N, it is ignored.
+[[gnu::always_inline]] inline bool Blend(int present, const float* const* values, const float* weights,
+                                         const float* normalWeights, bool useNormals, int stride, float* out) {
+  float total = 0.f;
+  for (int i = 0; i < present; ++i) total += weights[i];
+  if (!(total > 0.f)) return false;
+  if (useNormals) {
+    float nTotal = 0.f;
+    for (int i = 0; i < present; ++i) nTotal += normalWeights[i];
+    if (nTotal > 1e-3f * total) {
+      weights = normalWeights;
+      total = nTotal;
+    }
+  }
+  const float inv = 1.f / total;
+  for (int c = 0; c < stride; ++c) {
+    float s = 0.f;
+    for (int i = 0; i < present; ++i) s += weights[i] * values[i][c];
+    out[c] = s * inv;
+  }
+  return true;
+}
+
+// Brick::Rank with the bit count chosen at compile time: the hardware
+// instruction inside functions built for it, the portable one elsewhere.
+template <bool kHwPopcnt>
+[[gnu::always_inline]] inline int RankOf(const Brick& b, int v) {
+  const uint64_t w = b.mask[v >> 6];
+  const int bit = v & 63;
+  if (!((w >> bit) & 1)) return -1;
+  const uint64_t below = w & ((uint64_t(1) << bit) - 1);
+  if constexpr (kHwPopcnt)
+    return b.prefix[v >> 6] + __builtin_popcountll(below);
+  else
+    return b.prefix[v >> 6] + Brick::PopCount(below);
+}
+
+// BrickMap::Descend with Node::Child's bit count chosen as in RankOf.
+template <bool kHwPopcnt>
+[[gnu::always_inline]] inline uint32_t DescendTo(const Node* nodes, int level, const glm::ivec3& b, int& reached) {
+  uint32_t n = 0;
+  for (int k = 0; k < level; ++k) {
+    const int shift = level - 1 - k;
+    const int octant = ((b.x >> shift) & 1) | ((b.y >> shift) & 1) << 1 | ((b.z >> shift) & 1) << 2;
+    const Node& node = nodes[n];
+    if (!((node.childMask >> octant) & 1)) {
+      reached = k;
+      return n;
+    }
+    const unsigned below = node.childMask & ((1u << octant) - 1);
+    if constexpr (kHwPopcnt)
+      n = node.firstChild + uint32_t(__builtin_popcount(below));
+    else
+      n = uint32_t(node.Child(octant));
+  }
+  reached = level;
+  return n;
+}
+
+// The brick holding the last lookup point of this thread, per level parity
+// (lerp alternates two levels): coherent lookups (a renderer's grids) mostly
+// stay in one brick and skip the descent. The octree of a map never changes
+// and map ids are never reused, so an entry can only be stale by not matching.
+struct BrickMemo {
+  uint64_t map = 0;
+  int level = -1;
+  glm::ivec3 brick{0};
+  uint32_t node = 0;
+  int reached = 0;
+  const Brick* resident = nullptr;  // set only for maps whose bricks stay resident
+};
+thread_local BrickMemo tMemo[2];
+
+bool CpuHasPopcnt() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("popcnt") && __builtin_cpu_supports("sse4.1");
+#else
+  return false;
+#endif
+}
+const bool kCpuHasPopcnt = CpuHasPopcnt();
+
 }  // namespace
+
+// A trilinear lookup that finds the (1, 2, 4 or 8) bricks holding the
+// corners once, then ranks each corner directly. The rare cases (P outside
+// every brick, stand-ins for maps wider than 32 floats) go to the reference
+// path.
+template <bool kHwPopcnt>
+[[gnu::always_inline]] inline int BrickMap::SampleLevelFast(const DVec3& local, const Vec3& N, int d, float* out,
+                                                            int& used) const {
+  int64_t res = int64_t(kBrickRes) << d;
+  // Snap to the deepest stored level at P, as the reference path does; P's
+  // brick there is one of the corner bricks, so its node is kept.
+  glm::ivec3 bp = FloorClamp(local * double(res), res) >> 3;
+  BrickMemo& memo = tMemo[d & 1];
+  if (memo.map != id_ || memo.level != d || memo.brick != bp) {
+    memo.map = id_;
+    memo.level = d;
+    memo.brick = bp;
+    memo.node = DescendTo<kHwPopcnt>(nodes_.data(), d, bp, memo.reached);
+    memo.resident = nullptr;
+  }
+  const int reached = memo.reached;
+  const uint32_t nodeP = memo.node;
+  if (reached < d) {
+    bp >>= (d - reached);
+    d = reached;
+    res = int64_t(kBrickRes) << d;
+  }
+  used = d;
+  const DVec3 u = local * double(res) - 0.5;
+  const DVec3 fl = glm::floor(u);
+  const glm::ivec3 base(fl);
+  const DVec3 f = u - fl;
+  const glm::ivec3 b0 = base >> 3;
+  const int bricksPerAxis = int(res >> 3);
+  // Axes along which the two corners lie in different bricks.
+  const int cross = int((base.x & 7) == 7) | int((base.y & 7) == 7) << 1 | int((base.z & 7) == 7) << 2;
+  const Brick* bricks[8];
+  int reachedK[8];
+  std::shared_ptr<const Brick> pins[8];
+  bool any = false, standIns = false;
+  for (int k = 0; k < 8; ++k) {
+    if (k & ~cross) continue;
+    const glm::ivec3 bc = b0 + glm::ivec3(k & 1, (k >> 1) & 1, k >> 2);
+    if (bc.x < 0 || bc.y < 0 || bc.z < 0 || bc.x >= bricksPerAxis || bc.y >= bricksPerAxis || bc.z >= bricksPerAxis) {
+      bricks[k] = nullptr;
+      continue;
+    }
+    uint32_t node = nodeP;
+    reachedK[k] = d;
+    if (bc != bp) {
+      node = DescendTo<kHwPopcnt>(nodes_.data(), d, bc, reachedK[k]);
+      standIns |= reachedK[k] < d;
+    }
+    if (node == nodeP && memo.resident) {
+      bricks[k] = memo.resident;
+    } else {
+      bricks[k] = store_->Get(node, pins[k]);
+      if (node == nodeP && store_->Resident()) memo.resident = bricks[k];
+    }
+    any = true;
+  }
+  // Stand-ins go to a scratch buffer on the stack; very wide maps take the
+  // reference path there.
+  constexpr int kStackFloats = 8 * 32;
+  if (!any || (standIns && 8 * info_.stride > kStackFloats)) return -1;
+  float scratch[kStackFloats];
+
+  const bool useNormals = info_.hasNormals && (N.x != 0.f || N.y != 0.f || N.z != 0.f);
+  const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
+  // Per axis a and corner offset o: inside the level, which brick (0/1
+  // along a), the axis' bits of the local Morton index, the linear weight.
+  bool inside[3][2];
+  int brickBit[3][2], spread[3][2];
+  double axisWeight[3][2];
+  for (int a = 0; a < 3; ++a)
+    for (int o = 0; o < 2; ++o) {
+      const int c = base[a] + o;
+      inside[a][o] = c >= 0 && c < res;
+      brickBit[a][o] = ((c >> 3) - b0[a]) << a;
+      spread[a][o] = morton::Local(c & 7, 0, 0) << a;
+      axisWeight[a][o] = o ? f[a] : 1 - f[a];
+    }
+  const float* values[8];
+  float weights[8];
+  float normalWeights[8];
+  int present = 0;
+  // Corners in the reference path's order (x fastest), so sums round alike.
+  for (int oz = 0; oz < 2; ++oz) {
+    if (!inside[2][oz]) continue;
+    for (int oy = 0; oy < 2; ++oy) {
+      if (!inside[1][oy]) continue;
+      for (int ox = 0; ox < 2; ++ox) {
+        if (!inside[0][ox]) continue;
+        const int k = brickBit[0][ox] | brickBit[1][oy] | brickBit[2][oz];
+        const Brick* brick = bricks[k];
+        if (!brick) continue;
+        const float w = float(axisWeight[0][ox] * axisWeight[1][oy] * axisWeight[2][oz]);
+        if (reachedK[k] < d) {
+          // The brick holding this corner was pruned because the level above
+          // reproduces it: stand in that level's value at the corner.
+          float* sub = scratch + size_t(present) * info_.stride;
+          const DVec3 c = DVec3(base + glm::ivec3(ox, oy, oz)) + 0.5;
+          int usedSub;
+          if (!SampleLevel(c / double(res), N, reachedK[k], sub, usedSub)) continue;
+          values[present] = sub;
+          weights[present] = normalWeights[present] = w;
+          ++present;
+          continue;
+        }
+        const int rank = RankOf<kHwPopcnt>(*brick, spread[0][ox] | spread[1][oy] | spread[2][oz]);
+        if (rank < 0) continue;
+        values[present] = brick->Values(rank);
+        weights[present] = w;
+        if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick->Normal(rank));
+        ++present;
+      }
+    }
+  }
+  return Blend(present, values, weights, normalWeights, useNormals, info_.stride, out) ? 1 : 0;
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("popcnt,sse4.1")))
+#endif
+int BrickMap::SampleLevelFastHw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
+  return SampleLevelFast<true>(local, N, level, out, used);
+}
+
+int BrickMap::SampleLevelFastSw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
+  return SampleLevelFast<false>(local, N, level, out, used);
+}
 
 bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
   const int stride = info_.stride;
@@ -77,6 +307,11 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
   used = 0;
   for (int a = 0; a < 3; ++a)
     if (!(local[a] > -0.5 && local[a] < 1.5)) return false;
+  if (path_ != LookupPath::Reference) {
+    const int fast = kCpuHasPopcnt && path_ == LookupPath::Fast ? SampleLevelFastHw(local, N, level, out, used)
+                                                                : SampleLevelFastSw(local, N, level, out, used);
+    if (fast >= 0) return fast == 1;
+  }
   int d = level;
   int64_t res = int64_t(kBrickRes) << d;
   BrickCacheLocal cache;
@@ -121,7 +356,7 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
     const glm::ivec3 off(corner & 1, (corner >> 1) & 1, corner >> 2);
     const glm::ivec3 c = base + off;
     if (c.x < 0 || c.y < 0 || c.z < 0 || c.x >= res || c.y >= res || c.z >= res) continue;
-    const double w = (off.x ? f.x : 1 - f.x) * (off.y ? f.y : 1 - f.y) * (off.z ? f.z : 1 - f.z);
+    const float w = CornerWeight(off, f);
     const glm::ivec3 bc = c >> 3;
     const BrickCacheLocal::Slot* slot = nullptr;
     for (int i = 0; i < cache.used; ++i)
@@ -145,41 +380,19 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
       int usedSub;
       if (!SampleLevel((DVec3(c) + 0.5) / double(res), N, slot->reached, sub, usedSub)) continue;
       values[present] = sub;
-      weights[present] = float(w);
-      normalWeights[present] = float(w);
+      weights[present] = w;
+      normalWeights[present] = w;
       ++present;
       continue;
     }
     const int rank = slot->brick->Rank(morton::Local(c.x & 7, c.y & 7, c.z & 7));
     if (rank < 0) continue;
     values[present] = slot->brick->Values(rank);
-    weights[present] = float(w);
-    if (useNormals) {
-      const auto n = slot->brick->Normal(rank);
-      const float agree = (nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 127.f);
-      normalWeights[present] = float(w) * std::max(agree, 0.f);
-    }
+    weights[present] = w;
+    if (useNormals) normalWeights[present] = w * Agreement(nUnit, slot->brick->Normal(rank));
     ++present;
   }
-  float total = 0.f;
-  for (int i = 0; i < present; ++i) total += weights[i];
-  if (!(total > 0.f)) return false;
-  if (useNormals) {
-    // Normal agreement only reweights; if no voxel faces N, ignore it.
-    float nTotal = 0.f;
-    for (int i = 0; i < present; ++i) nTotal += normalWeights[i];
-    if (nTotal > 1e-3f * total) {
-      std::memcpy(weights, normalWeights, sizeof(float) * present);
-      total = nTotal;
-    }
-  }
-  const float inv = 1.f / total;
-  for (int c = 0; c < stride; ++c) {
-    float s = 0.f;
-    for (int i = 0; i < present; ++i) s += weights[i] * values[i][c];
-    out[c] = s * inv;
-  }
-  return true;
+  return Blend(present, values, weights, normalWeights, useNormals, stride, out);
 }
 
 bool BrickMap::SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const {

@@ -218,6 +218,14 @@ class BrickMap {
   };
   bool FindVoxel(const DVec3& P, int level, VoxelHit& hit, float* values) const;
 
+  // Lookups normally take a fast path (the bricks around P found once, a
+  // per-thread memo of the last brick, hardware popcount where the CPU has
+  // it) whose answers are bit-identical to the reference path; tests and
+  // benchmarks switch paths to compare. Not thread safe: set it before
+  // lookups start.
+  enum class LookupPath : uint8_t { Fast, FastPortable /* no popcount instruction */, Reference };
+  void SetLookupPath(LookupPath path) { path_ = path; }
+
   // Reads every brick and checks it (CRC, sizes, finite values).
   Status Verify() const;
   // Bytes of decoded bricks held right now.
@@ -231,6 +239,12 @@ class BrickMap {
   // Trilinear at one level (snapped to the deepest stored level at P);
   // false if no voxel around P has data. used = the level sampled.
   bool SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
+  // The fast path of SampleLevel: 1/0 = found/nothing there, -1 = not
+  // handled (then the reference path answers); used = the level sampled.
+  template <bool kHwPopcnt>
+  int SampleLevelFast(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
+  int SampleLevelFastHw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
+  int SampleLevelFastSw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
   bool SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const;
   bool Finest(const DVec3& local, float* out) const;
   DVec3 Local(const Vec3& P) const { return (DVec3(P) - info_.origin) / info_.size; }
@@ -238,6 +252,8 @@ class BrickMap {
   BrickMapInfo info_;
   std::vector<Node> nodes_;
   std::unique_ptr<BrickStore> store_;
+  LookupPath path_ = LookupPath::Fast;
+  uint64_t id_ = 0;  // unique per map opened in this process (keys per-thread memos)
 };
 
 }  // namespace shl

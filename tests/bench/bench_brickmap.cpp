@@ -146,27 +146,37 @@ void BM_LookupVsDense(benchmark::State& state) {
   const float radius = state.range(1) ? f.radius : 0.f;
   const std::vector<Vec3>& P = state.range(2) ? f.pc : f.p;
   const std::vector<Vec3>& N = state.range(2) ? f.nc : f.n;
-  double bkmSeconds = 0, denseSeconds = 0;
+  double bkmSeconds = 0, refSeconds = 0, denseSeconds = 0;
   uint64_t lookups = 0;
   float sink = 0;
-  for (auto _ : state) {
-    const double t0 = ThreadSeconds();
+  auto lookupAll = [&] {
     for (size_t i = 0; i < P.size(); ++i) {
       float v;
       f.map->Lookup(P[i], N[i], radius, lerp, &v);
       sink += v;
     }
+  };
+  for (auto _ : state) {
+    const double t0 = ThreadSeconds();
+    lookupAll();
     const double t1 = ThreadSeconds();
     for (size_t i = 0; i < P.size(); ++i) sink += DenseTrilinear(f, info, P[i]);
     const double t2 = ThreadSeconds();
+    f.map->SetLookupPath(BrickMap::LookupPath::Reference);  // the reference path, for the speed-up of the fast one
+    lookupAll();
+    f.map->SetLookupPath(BrickMap::LookupPath::Fast);
+    const double t3 = ThreadSeconds();
     bkmSeconds += t1 - t0;
     denseSeconds += t2 - t1;
+    refSeconds += t3 - t2;
     lookups += f.p.size();
   }
   benchmark::DoNotOptimize(sink);
   state.counters["bkm_Mlookups_per_s"] = double(lookups) / bkmSeconds * 1e-6;
+  state.counters["ref_Mlookups_per_s"] = double(lookups) / refSeconds * 1e-6;
   state.counters["dense_Mlookups_per_s"] = double(lookups) / denseSeconds * 1e-6;
   state.counters["bkm_time_over_dense"] = bkmSeconds / denseSeconds;
+  state.counters["ref_time_over_fast"] = refSeconds / bkmSeconds;
   state.counters["level"] = f.level;
 }
 BENCHMARK(BM_LookupVsDense)

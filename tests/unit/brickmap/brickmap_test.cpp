@@ -404,6 +404,61 @@ TEST(BrickMapCache, TinyCacheMatchesFullLoad) {
   std::filesystem::remove(path);
 }
 
+// The fast lookup path must give exactly the reference path's answers:
+// with and without normals, pruned regions (snapping and stand-ins), brick
+// borders, points outside the cube, zero and random N, every filter size.
+TEST(BrickMapLookup, FastPathEqualsReferenceBitForBit) {
+  const PointSet s = Sphere(40000, 0.004f, {{"value", ChannelType::Float}, {"Cs", ChannelType::Color}},
+                            [](const Vec3& p, float* v) {
+                              v[0] = std::sin(20 * p.x) * std::cos(9 * p.z);
+                              v[1] = p.y, v[2] = p.z * p.z, v[3] = std::cos(7 * p.x * p.y);
+                            });
+  std::mt19937 rng(77);
+  std::uniform_int_distribution<size_t> pick(0, s.Size() - 1);
+  std::uniform_real_distribution<float> jitter(-0.02f, 0.02f), unit(-1.f, 1.f), radius(0.f, 0.03f);
+  int compared = 0;
+  for (float maxError : {0.004f, 0.05f})
+    for (bool omit : {false, true}) {
+      BuildOptions o;
+      o.maxError = maxError;
+      o.omitGeometry = omit;
+      const std::string path = TempPath("fast.bkm");
+      ASSERT_TRUE(WriteBrickMap(path, Build(s, o)).ok());
+      for (double cacheMB : {1024.0, 0.01}) {
+        auto map = BrickMap::Open(path, {.cacheMB = cacheMB});
+        ASSERT_TRUE(map) << map.message();
+        for (int i = 0; i < 10000; ++i) {
+          const size_t k = pick(rng);
+          Vec3 p = s.positions[k];
+          if (i % 3 == 0) p += Vec3(jitter(rng), jitter(rng), jitter(rng));
+          if (i % 97 == 0) p = Vec3(unit(rng), unit(rng), unit(rng)) * 1.2f + 0.5f;  // partly outside the cube
+          const Vec3 n = i % 4 == 0 ? Vec3(0.f) : (i % 4 == 1 ? Vec3(unit(rng), unit(rng), unit(rng)) : s.normals[k]);
+          const float r = i % 7 == 0 ? 0.f : radius(rng);
+          const bool lerp = i % 2 == 0;
+          float fast[4], ref[4];
+          // Alternate the two fast variants (with and without the popcount instruction).
+          (*map)->SetLookupPath(i % 5 == 0 ? BrickMap::LookupPath::FastPortable : BrickMap::LookupPath::Fast);
+          const bool a = (*map)->Lookup(p, n, r, lerp, fast);
+          const int level = i % 6;
+          float fastLevel[4], refLevel[4];
+          const bool c = (*map)->LookupLevel(p, n, level, fastLevel);
+          (*map)->SetLookupPath(BrickMap::LookupPath::Reference);
+          const bool b = (*map)->Lookup(p, n, r, lerp, ref);
+          const bool d = (*map)->LookupLevel(p, n, level, refLevel);
+          ASSERT_EQ(a, b) << i;
+          ASSERT_EQ(c, d) << i;
+          ASSERT_EQ(std::memcmp(fast, ref, sizeof fast), 0)
+              << "query " << i << " maxerror " << maxError << " omit " << omit << " cache " << cacheMB << ": "
+              << fast[0] << " vs " << ref[0];
+          ASSERT_EQ(std::memcmp(fastLevel, refLevel, sizeof fastLevel), 0) << "query " << i << " level " << level;
+          ++compared;
+        }
+      }
+      std::filesystem::remove(path);
+    }
+  EXPECT_EQ(compared, 8 * 10000);
+}
+
 // ---- bad input ----
 
 class Recorder : public ErrorHandler {
