@@ -157,6 +157,15 @@ struct BrickMemo {
 };
 thread_local BrickMemo tMemo[2];
 
+// The level of the last filter radius of this thread (a renderer's lookups
+// mostly share one): saves a log2 per lookup.
+struct LevelMemo {
+  uint64_t map = 0;
+  float radius = 0.f;
+  double level = 0.0;
+};
+thread_local LevelMemo tLevel;
+
 bool CpuHasPopcnt() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_cpu_init();
@@ -450,7 +459,13 @@ bool BrickMap::Lookup(const Vec3& P, const Vec3& N, float filterRadius, bool ler
   }
   if (filterRadius <= 0.f) return Finest(local, out);
   // The level whose voxel edge equals the filter's diameter.
-  const double level = std::log2(info_.VoxelSize(0) / (2.0 * double(filterRadius)));
+  LevelMemo& memo = tLevel;
+  if (memo.map != id_ || memo.radius != filterRadius) {
+    memo.map = id_;
+    memo.radius = filterRadius;
+    memo.level = std::log2(info_.VoxelSize(0) / (2.0 * double(filterRadius)));
+  }
+  const double level = memo.level;
   const int maxLevel = info_.levels - 1;
   if (!lerp || level <= 0.0 || level >= maxLevel) {
     const int d = int(std::clamp(std::floor(level + 0.5), 0.0, double(maxLevel)));

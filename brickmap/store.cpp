@@ -34,9 +34,8 @@ void BrickStore::Preload(uint32_t node, std::shared_ptr<const Brick> brick) {
   }
 }
 
-const Brick* BrickStore::Get(uint32_t node, std::shared_ptr<const Brick>& pin) const {
+const Brick* BrickStore::GetSlow(uint32_t node, std::shared_ptr<const Brick>& pin) const {
   if (resident_) {
-    if (const Brick* b = slots_[node].load(std::memory_order_acquire)) return b;
     if (failed_[node].load(std::memory_order_relaxed)) return nullptr;
     Shard& shard = shards_[node % kShards];
     std::lock_guard<std::mutex> lock(shard.mutex);

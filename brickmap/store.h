@@ -31,7 +31,11 @@ class BrickStore {
 
   // The decoded brick of a node, or nullptr if it cannot be read (reported
   // once through the error handler). pin keeps it alive while it is used.
-  const Brick* Get(uint32_t node, std::shared_ptr<const Brick>& pin) const;
+  const Brick* Get(uint32_t node, std::shared_ptr<const Brick>& pin) const {
+    if (resident_)  // the hot path of lookups: inline, one acquire load
+      if (const Brick* b = slots_[node].load(std::memory_order_acquire)) return b;
+    return GetSlow(node, pin);
+  }
   // Installs a brick that is already decoded (maps built in memory).
   void Preload(uint32_t node, std::shared_ptr<const Brick> brick);
   const BrickSource& Source() const { return *source_; }
@@ -51,6 +55,7 @@ class BrickStore {
     std::unordered_map<uint32_t, std::list<Entry>::iterator> index;
     size_t bytes = 0;
   };
+  const Brick* GetSlow(uint32_t node, std::shared_ptr<const Brick>& pin) const;
   const Brick* Fail(uint32_t node, const std::string& message) const;
 
   std::unique_ptr<BrickSource> source_;
