@@ -3,9 +3,11 @@
 // Coordinates: local = (P - origin) / size is in [0, 1)^3 inside the root
 // cube; at level d there are R = 8 * 2^d voxels per axis, voxel i covering
 // [i, i+1) / R with its sample at the centre (i + 0.5) / R.
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "brickmap/morton.h"
 #include "brickmap/store.h"
@@ -215,7 +217,10 @@ template <bool kHwPopcnt>
   const int cross = int((base.x & 7) == 7) | int((base.y & 7) == 7) << 1 | int((base.z & 7) == 7) << 2;
   const Brick* bricks[8];
   int reachedK[8];
-  std::shared_ptr<const Brick> pins[8];
+  // Bricks of a resident store need no pin; LRU bricks do, one per brick.
+  std::shared_ptr<const Brick> noPin;
+  std::optional<std::array<std::shared_ptr<const Brick>, 8>> pins;
+  if (!store_->Resident()) pins.emplace();
   bool any = false, standIns = false;
   for (int k = 0; k < 8; ++k) {
     if (k & ~cross) continue;
@@ -233,8 +238,8 @@ template <bool kHwPopcnt>
     if (node == nodeP && memo.resident) {
       bricks[k] = memo.resident;
     } else {
-      bricks[k] = store_->Get(node, pins[k]);
-      if (node == nodeP && store_->Resident()) memo.resident = bricks[k];
+      bricks[k] = store_->Get(node, pins ? (*pins)[k] : noPin);
+      if (node == nodeP && !pins) memo.resident = bricks[k];
     }
     any = true;
   }
