@@ -6,10 +6,12 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <random>
+#include <thread>
 #include <time.h>
 #include <unistd.h>
 
@@ -188,6 +190,46 @@ BENCHMARK(BM_LookupVsDense)
     ->Args({1, 1, 1})
     ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond);
+
+// Scaling of trilinear coherent lookups on the resident map: the same work
+// (every query 4 times) on one thread, then split over two threads (each
+// takes every other block of 256 queries), wall time, same iteration.
+void BM_LookupTwoThreads(benchmark::State& state) {
+  Fixture& f = Cached();
+  const std::vector<Vec3>& P = f.pc;
+  const std::vector<Vec3>& N = f.nc;
+  constexpr int kRepeat = 4;
+  auto work = [&](int part, int parts, float* sink) {
+    float s = 0;
+    for (int r = 0; r < kRepeat; ++r)
+      for (size_t b = size_t(part) * 256; b < P.size(); b += size_t(parts) * 256)
+        for (size_t i = b; i < std::min(P.size(), b + 256); ++i) {
+          float v;
+          f.map->Lookup(P[i], N[i], f.radius, false, &v);
+          s += v;
+        }
+    *sink = s;
+  };
+  double one = 0, two = 0;
+  float sinks[3];
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    work(0, 1, &sinks[0]);
+    const auto t1 = std::chrono::steady_clock::now();
+    std::thread a(work, 0, 2, &sinks[1]), b(work, 1, 2, &sinks[2]);
+    a.join();
+    b.join();
+    const auto t2 = std::chrono::steady_clock::now();
+    one += std::chrono::duration<double>(t1 - t0).count();
+    two += std::chrono::duration<double>(t2 - t1).count();
+  }
+  benchmark::DoNotOptimize(sinks);
+  const double lookups = double(state.iterations()) * kRepeat * double(P.size());
+  state.counters["one_thread_Mlookups_per_s"] = lookups / one * 1e-6;
+  state.counters["two_threads_Mlookups_per_s"] = lookups / two * 1e-6;
+  state.counters["speedup"] = one / two;
+}
+BENCHMARK(BM_LookupTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
