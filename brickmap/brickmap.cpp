@@ -37,22 +37,6 @@ Status BrickMap::Verify() const {
   return {};
 }
 
-uint32_t BrickMap::Descend(int level, const glm::ivec3& b, int& reached) const {
-  uint32_t n = 0;
-  for (int k = 0; k < level; ++k) {
-    const int shift = level - 1 - k;
-    const int octant = ((b.x >> shift) & 1) | ((b.y >> shift) & 1) << 1 | ((b.z >> shift) & 1) << 2;
-    const int c = nodes_[n].Child(octant);
-    if (c < 0) {
-      reached = k;
-      return n;
-    }
-    n = uint32_t(c);
-  }
-  reached = level;
-  return n;
-}
-
 namespace {
 
 // Bricks touched by one lookup (at most 8), so each is found and pinned once.
@@ -123,7 +107,8 @@ template <bool kHwPopcnt>
     return b.prefix[v >> 6] + Brick::PopCount(below);
 }
 
-// BrickMap::Descend with Node::Child's bit count chosen as in RankOf.
+// The deepest node on the path to brick b of a level (reached = its level),
+// with the bit count of a child's index chosen as in RankOf.
 template <bool kHwPopcnt>
 [[gnu::always_inline]] inline uint32_t DescendTo(const Node* nodes, int level, const glm::ivec3& b, int& reached) {
   uint32_t n = 0;
@@ -179,6 +164,10 @@ bool CpuHasPopcnt() {
 const bool kCpuHasPopcnt = CpuHasPopcnt();
 
 }  // namespace
+
+uint32_t BrickMap::Descend(int level, const glm::ivec3& b, int& reached) const {
+  return DescendTo<false>(nodes_.data(), level, b, reached);
+}
 
 // A trilinear lookup that finds the (1, 2, 4 or 8) bricks holding the
 // corners once, then ranks each corner directly. The rare cases (P outside
