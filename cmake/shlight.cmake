@@ -83,7 +83,8 @@ function(shl_add_fuzz_target name)
     set(A_SECONDS 20)
   endif()
   if(NOT A_RUNS)
-    # About SECONDS of work on the CI machine for a target of ~1000 exec/s;
+    # About SECONDS of work on the CI machine for a target of ~1000 exec/s
+    # (fast targets give RUNS themselves);
     # the wall-time cap is doubled so only a pathologically slow machine
     # stops early.
     math(EXPR A_RUNS "${A_SECONDS} * 1000")
