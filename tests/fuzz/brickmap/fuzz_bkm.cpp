@@ -5,17 +5,11 @@
 #include <vector>
 
 #include "brickmap/brickmap.h"
-
-namespace {
-class Quiet final : public shl::ErrorHandler {
- public:
-  void Report(const shl::Diagnostic&) override {}
-};
-}  // namespace
+#include "tests/fuzz/quiet.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace shl;
-  static Quiet quiet;
+  static shl::fuzz::QuietErrorHandler quiet;
   ScopedErrorHandler scope(&quiet);
   std::vector<uint8_t> bytes(data, data + size);
   auto map = BrickMap::OpenMemory(bytes, "fuzz.bkm", {.cacheMB = 0.001});

@@ -9,18 +9,10 @@
 
 #include "renderer/ri/parser.h"
 #include "renderer/ri/writer.h"
-
-namespace {
-
-class Quiet : public shl::ErrorHandler {
- public:
-  void Report(const shl::Diagnostic&) override {}
-};
-
-}  // namespace
+#include "tests/fuzz/quiet.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static Quiet quiet;
+  static shl::fuzz::QuietErrorHandler quiet;
   shl::ScopedErrorHandler scope(&quiet);
   shl::ri::FrontendOptions o;
   o.allowFiles = false;

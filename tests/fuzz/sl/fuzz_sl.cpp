@@ -8,18 +8,12 @@
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
 #include "renderer/sl/vm.h"
+#include "tests/fuzz/quiet.h"
 #include "util/error.h"
-
-namespace {
-class Quiet : public shl::ErrorHandler {
- public:
-  void Report(const shl::Diagnostic&) override {}
-};
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 64 * 1024) return 0;
-  static Quiet quiet;
+  static shl::fuzz::QuietErrorHandler quiet;
   shl::ScopedErrorHandler scoped(&quiet);  // printf() in shaders reports through the handler
   std::string text(reinterpret_cast<const char*>(data), size);
   shl::sl::CompileOptions opt;

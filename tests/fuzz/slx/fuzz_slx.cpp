@@ -7,18 +7,12 @@
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/program.h"
 #include "renderer/sl/vm.h"
+#include "tests/fuzz/quiet.h"
 #include "util/error.h"
-
-namespace {
-class Quiet : public shl::ErrorHandler {
- public:
-  void Report(const shl::Diagnostic&) override {}
-};
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 256 * 1024) return 0;
-  static Quiet quiet;
+  static shl::fuzz::QuietErrorHandler quiet;
   shl::ScopedErrorHandler scoped(&quiet);
   auto p = shl::sl::ReadSlx(std::string(reinterpret_cast<const char*>(data), size), "fuzz.slx");
   if (!p) return 0;
