@@ -172,6 +172,15 @@ class Lowerer {
   void Warn(const SourceLocation& loc, std::string msg) {
     diags_.push_back({Severity::Warning, loc, std::move(msg)});
   }
+  // A constant index into an array of known length must lie inside it; the
+  // test is written so that NaN fails too, and the index is printed as a
+  // float because a huge or infinite constant has no int value.
+  void CheckConstIndex(const Value& idx, int arrayLen, const SourceLocation& loc) {
+    if (!idx.isConst || arrayLen <= 0) return;
+    const float k = CData(idx)[0];
+    if (!(k >= 0 && k < float(arrayLen)))
+      Fail(loc, "array index " + FormatFloat(k) + " out of range [0, " + std::to_string(arrayLen) + ")");
+  }
 
   // ---- registers and code ----------------------------------------------------
   int NewReg(BaseType t, bool varying, int arrayLen, RegKind kind, const std::string& name) {
@@ -534,13 +543,7 @@ class Lowerer {
         Value base = Expression(*e.kids[0]);
         Value idx = ToFloat(Expression(*e.kids[1]), e.kids[1]->loc);
         if (base.arrayLen >= 0) {
-          if (idx.isConst && base.arrayLen > 0) {
-            float k = CData(idx)[0];
-            // Written so that NaN fails too; the index is printed as a float
-            // because a huge or infinite constant has no int value.
-            if (!(k >= 0 && k < float(base.arrayLen)))
-              Fail(e.kids[1]->loc, "array index " + FormatFloat(k) + " out of range [0, " + std::to_string(base.arrayLen) + ")");
-          }
+          CheckConstIndex(idx, base.arrayLen, e.kids[1]->loc);
           return EmitOp(Op::ArrayGet, e.loc, base.type, base.varying || idx.varying, base.reg, idx.reg);
         }
         if (base.type == BaseType::String) {
@@ -1188,9 +1191,7 @@ class Lowerer {
       Var v = *vp;
       Value idx = ToFloat(Expression(*lhs.kids[1]), lhs.kids[1]->loc);
       if (v.arrayLen >= 0) {
-        if (idx.isConst && v.arrayLen > 0 && !(CData(idx)[0] >= 0 && CData(idx)[0] < float(v.arrayLen)))
-          Fail(lhs.kids[1]->loc, "array index " + FormatFloat(CData(idx)[0]) + " out of range [0, " +
-                                     std::to_string(v.arrayLen) + ")");
+        CheckConstIndex(idx, v.arrayLen, lhs.kids[1]->loc);
         rhs = Convert(rhs, v.type, loc);
         if ((rhs.varying || idx.varying || varyingDepth_ > 0) && !Varying(v.reg))
           NeedVarying(v, loc, !rhs.varying && !idx.varying);

@@ -23,6 +23,11 @@ TEST(Checker, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(FirstError("surface s() { break; }"), "e.sl:1:15: error: break outside a loop");
   EXPECT_EQ(FirstError("surface s() { float a[3]; a[3] = 1; }"),
             "e.sl:1:29: error: array index 3 out of range [0, 3)");
+  // Huge and infinite constant indices, on loads and on stores.
+  EXPECT_EQ(FirstError("surface s() { float a[3]; float x = a[1e39]; }"),
+            "e.sl:1:39: error: array index inf out of range [0, 3)");
+  EXPECT_EQ(FirstError("surface s() { float a[3]; a[-1e30] = 1; }"),
+            "e.sl:1:29: error: array index -1e+30 out of range [0, 3)");
   EXPECT_EQ(FirstError("surface s() { float x = normalize(1, 2); }"),
             "e.sl:1:25: error: no version of 'normalize' takes (float, float)");
   EXPECT_EQ(FirstError("surface s() { float x = nosuch(1); }"), "e.sl:1:25: error: unknown function 'nosuch'");
