@@ -118,15 +118,10 @@ bool RotateInPlace(float* c, int length, const float m[16]) {
     r[col] /= len;
   }
   // A reflection (RenderMan's left-handed camera seen from a right-handed
-  // world, as meshtoptc and RenderMan for Maya write world2eye) is the
-  // rotation -R after the parity Y_lm(-w) = (-1)^l Y_lm(w).
-  const bool reflection = glm::determinant(r) < 0;
-  if (reflection) r = -r;
-  Expected<ShRotation> rot = ShRotation::Make(bands, r);
+  // world, as meshtoptc and RenderMan for Maya write world2eye) is accepted:
+  // MakeOrthogonal folds in the parity Y_lm(-w) = (-1)^l Y_lm(w).
+  Expected<ShRotation> rot = ShRotation::MakeOrthogonal(bands, r);
   if (!rot) return false;
-  if (reflection)
-    for (int l = 1; l < bands; l += 2)
-      for (int i = l * l; i < (l + 1) * (l + 1); ++i) c[i] = -c[i];
   rot->Apply(c, c);
   return true;
 }
