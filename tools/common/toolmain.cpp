@@ -12,14 +12,16 @@ namespace {
 
 class ToolErrorHandler final : public ErrorHandler {
  public:
-  explicit ToolErrorHandler(std::string tool) : tool_(std::move(tool)) {}
+  ToolErrorHandler(std::string tool, std::atomic<int>& errors) : tool_(std::move(tool)), errors_(errors) {}
   void Report(const Diagnostic& d) override {
+    if (d.severity >= Severity::Error) ++errors_;
     std::lock_guard<std::mutex> lock(mutex_);
     std::fprintf(stderr, "%s: %s\n", tool_.c_str(), d.ToString().c_str());
   }
 
  private:
   std::string tool_;
+  std::atomic<int>& errors_;
   std::mutex mutex_;
 };
 
@@ -47,7 +49,7 @@ int Tool::Run(int argc, char** argv, const std::function<int()>& body) {
     std::fprintf(stderr, "%s: %s (see %s --help)\n", name_.c_str(), e.what(), name_.c_str());
     return 2;
   }
-  ToolErrorHandler handler(name_);
+  ToolErrorHandler handler(name_, errors_);
   ScopedErrorHandler scoped(&handler);
   ThreadLimit limit(threads_);
   ProgressBar::SetGloballyDisabled(quiet_);

@@ -13,6 +13,7 @@
 //   }
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,10 @@ class Tool {
   const std::string& name() const { return name_; }
   int threads() const { return threads_; }
   bool quiet() const { return quiet_; }
+  // Diagnostics of severity Error or worse that libraries reported through
+  // the error handler while body ran (e.g. a damaged brick read on demand):
+  // a tool that carried on past them should still exit non-zero.
+  int errorsReported() const { return errors_.load(); }
 
   // Parses the command line, applies --threads/--quiet, installs an error
   // handler that prefixes diagnostics with the tool name, runs body and turns
@@ -55,6 +60,7 @@ class Tool {
   CLI::App app_;
   int threads_ = 0;
   bool quiet_ = false;
+  std::atomic<int> errors_{0};
 };
 
 }  // namespace shl
