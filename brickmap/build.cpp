@@ -14,6 +14,7 @@
 //    maxError along a chain of dropped bricks.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -21,6 +22,7 @@
 #include <tbb/parallel_sort.h>
 
 #include "brickmap/brickmap.h"
+#include "brickmap/format.h"
 #include "brickmap/morton.h"
 #include "util/parallel.h"
 
@@ -75,6 +77,23 @@ struct Level {
   void Free() { *this = Level{}; }
 };
 
+// "%g": 0, 1e-09, -inf, nan (std::to_string prints 0.000000 for tiny radii).
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// "channel 'Cs' component 2" for float j of a point's data.
+std::string ComponentName(const std::vector<Channel>& channels, int j) {
+  for (const Channel& c : channels) {
+    const int k = ChannelTypeSize(c.type);
+    if (j < k) return "channel '" + c.name + "'" + (k > 1 ? " component " + std::to_string(j) : std::string());
+    j -= k;
+  }
+  return "channel value " + std::to_string(j);
+}
+
 struct Input {
   const PointSet* cloud;
   uint32_t index;
@@ -83,6 +102,12 @@ struct Input {
 Status Validate(std::span<const PointSet> clouds, uint64_t& total) {
   if (clouds.empty()) return MakeError("brick map: no point clouds given");
   total = 0;
+  // What the .bkm format (and so every reader) accepts.
+  if (clouds[0].channels.size() > bkm::kMaxChannels || clouds[0].Stride() > int(bkm::kMaxStride))
+    return MakeError((clouds[0].name.empty() ? "point cloud" : clouds[0].name) + ": " +
+                     std::to_string(clouds[0].channels.size()) + " channels of " + std::to_string(clouds[0].Stride()) +
+                     " floats are more than a brick map holds (" + std::to_string(bkm::kMaxChannels) + " channels, " +
+                     std::to_string(bkm::kMaxStride) + " floats)");
   for (const PointSet& c : clouds) {
     const std::string name = c.name.empty() ? "point cloud" : c.name;
     if (c.channels != clouds[0].channels)
@@ -97,10 +122,11 @@ Status Validate(std::span<const PointSet> clouds, uint64_t& total) {
       if (!IsFinite(c.normals[i])) return MakeError(PointWhere(c, i) + ": normal is not finite");
       const float r = c.radii[i];
       if (!(r > 0.f) || !std::isfinite(r))
-        return MakeError(PointWhere(c, i) + ": radius " + std::to_string(r) + " is not positive and finite");
+        return MakeError(PointWhere(c, i) + ": radius " + Number(r) + " is not positive and finite");
       for (int j = 0; j < stride; ++j)
         if (!std::isfinite(c.data[i * stride + j]))
-          return MakeError(PointWhere(c, i) + ": channel value " + std::to_string(j) + " is not finite");
+          return MakeError(PointWhere(c, i) + ": " + ComponentName(c.channels, j) + " is " +
+                           Number(c.data[i * stride + j]));
     }
     total += n;
   }

@@ -3,10 +3,15 @@
 //   bkminfo map.bkm --lookup 0.1,0.2,0.3,0,0,1,0.01 [--lookup ...] [--lookup-file queries.txt]
 // Each query is x,y,z,nx,ny,nz,radius (commas or white space); the answer is
 // one line per query with every channel value (or "none" without data).
+// Exits 1 if a brick needed by a lookup turned out to be damaged.
+#include <cerrno>
 #include <cinttypes>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,17 +27,34 @@ struct Query {
   float radius;
 };
 
-bool ParseQuery(std::string text, Query& q) {
-  for (char& c : text)
-    if (c == ',') c = ' ';
-  std::istringstream in(text);
+// Parses "x,y,z,nx,ny,nz,radius" (commas and/or white space); returns what
+// is wrong with it, empty if it is a good query.
+// Parses "x,y,z,nx,ny,nz,radius" (numbers separated by one comma and/or
+// white space); returns what is wrong with it, empty for a good query.
+std::string ParseQuery(const std::string& text, Query& q) {
+  static constexpr const char* kNames[7] = {"x", "y", "z", "nx", "ny", "nz", "radius"};
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   float v[7];
-  for (float& x : v)
-    if (!(in >> x)) return false;
-  std::string rest;
-  if (in >> rest) return false;
+  const char* p = text.c_str();
+  for (int i = 0; i < 7; ++i) {
+    while (blank(*p)) ++p;
+    if (i > 0 && *p == ',')
+      for (++p; blank(*p);) ++p;
+    if (*p == '\0') return "expected 7 numbers x,y,z,nx,ny,nz,radius, got " + std::to_string(i);
+    const std::string word(p, std::strcspn(p, ", \t\r"));
+    if (word.empty()) return std::string(kNames[i]) + " is missing";
+    char* end = nullptr;
+    errno = 0;
+    v[i] = std::strtof(p, &end);
+    if (end != p + word.size()) return std::string(kNames[i]) + " '" + word + "' is not a number";
+    if (!std::isfinite(v[i]) || errno == ERANGE) return std::string(kNames[i]) + " '" + word + "' is not a finite float";
+    p = end;
+  }
+  while (blank(*p)) ++p;
+  if (*p != '\0') return "more than 7 numbers (x,y,z,nx,ny,nz,radius)";
+  if (v[6] < 0) return "radius must not be negative";
   q = {Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]), v[6]};
-  return IsFinite(q.p) && IsFinite(q.n) && std::isfinite(q.radius) && q.radius >= 0;
+  return {};
 }
 
 std::string JsonString(const std::string& s) {
@@ -70,27 +92,34 @@ int main(int argc, char** argv) {
     std::vector<Query> queries;
     for (const std::string& l : lookups) {
       Query q;
-      if (!ParseQuery(l, q)) throw ToolError("--lookup " + l + ": expected x,y,z,nx,ny,nz,radius (radius >= 0)");
+      if (const std::string why = ParseQuery(l, q); !why.empty()) throw ToolError("--lookup " + l + ": " + why);
       queries.push_back(q);
     }
     if (!lookupFile.empty()) {
+      std::error_code ec;
+      if (std::filesystem::is_directory(lookupFile, ec)) throw ToolError(lookupFile + ": is a directory");
       std::ifstream in(lookupFile);
-      if (!in) throw ToolError(lookupFile + ": cannot open");
+      if (!in) throw ToolError(lookupFile + ": cannot open: " + std::strerror(errno));
       std::string line;
       for (int lineNo = 1; std::getline(in, line); ++lineNo) {
-        if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+        const size_t first = line.find_first_not_of(" \t\r");
+        if (first == std::string::npos || line[first] == '#') continue;
         Query q;
-        if (!ParseQuery(line, q))
-          throw ToolError(lookupFile + ":" + std::to_string(lineNo) + ": expected x,y,z,nx,ny,nz,radius");
+        if (const std::string why = ParseQuery(line, q); !why.empty())
+          throw ToolError(lookupFile + ":" + std::to_string(lineNo) + ": " + why);
         queries.push_back(q);
       }
+      if (in.bad()) throw ToolError(lookupFile + ": read failed");
     }
+    // With --lookup or --lookup-file the output is the answers only (no lines
+    // at all for a query file without queries), so scripts can rely on it.
+    const bool lookupMode = !lookups.empty() || !lookupFile.empty();
     auto map = Require(BrickMap::Open(file, {.cacheMB = cacheMB}));
     if (verify) Require(map->Verify());
     const BrickMapInfo& info = map->Info();
     std::vector<float> values(info.stride);
 
-    if (!queries.empty() && !json) {
+    if (lookupMode && !json) {
       for (const Query& q : queries) {
         if (!map->Lookup(q.p, q.n, q.radius, !noLerp, values.data())) {
           std::printf("none\n");
@@ -99,7 +128,8 @@ int main(int argc, char** argv) {
         for (int c = 0; c < info.stride; ++c) std::printf(c ? " %.9g" : "%.9g", values[c]);
         std::printf("\n");
       }
-      return 0;
+      // A damaged brick read on demand was reported and read as empty.
+      return tool.errorsReported() ? 1 : 0;
     }
     uint64_t bricks = 0, voxels = 0;
     for (int d = 0; d < info.levels; ++d) bricks += info.bricksPerLevel[d], voxels += info.voxelsPerLevel[d];
@@ -111,16 +141,15 @@ int main(int argc, char** argv) {
       std::printf("  \"geometry\": %s,\n  \"maxError\": %.9g,\n  \"radiusScale\": %.9g,\n",
                   info.hasNormals ? "true" : "false", info.maxError, info.radiusScale);
       std::printf("  \"channels\": [");
-      for (size_t c = 0; c < info.channels.size(); ++c)
-        std::printf("%s{\"name\": %s, \"type\": \"%s\", \"offset\": %d}", c ? ", " : "",
-                    JsonString(info.channels[c].name).c_str(), ChannelTypeName(info.channels[c].type),
-                    info.ChannelOffset(info.channels[c].name));
+      for (size_t c = 0, offset = 0; c < info.channels.size(); offset += ChannelTypeSize(info.channels[c].type), ++c)
+        std::printf("%s{\"name\": %s, \"type\": \"%s\", \"offset\": %zu}", c ? ", " : "",
+                    JsonString(info.channels[c].name).c_str(), ChannelTypeName(info.channels[c].type), offset);
       std::printf("],\n  \"levels\": [");
       for (int d = 0; d < info.levels; ++d)
         std::printf("%s{\"level\": %d, \"bricks\": %" PRIu64 ", \"voxels\": %" PRIu64 ", \"voxelSize\": %.9g}",
                     d ? ", " : "", d, info.bricksPerLevel[d], info.voxelsPerLevel[d], info.VoxelSize(d));
       std::printf("],\n  \"bricks\": %" PRIu64 ",\n  \"voxels\": %" PRIu64, bricks, voxels);
-      if (!queries.empty()) {
+      if (lookupMode) {
         std::printf(",\n  \"lookups\": [");
         for (size_t i = 0; i < queries.size(); ++i) {
           const Query& q = queries[i];
@@ -133,7 +162,7 @@ int main(int argc, char** argv) {
         std::printf("\n  ]");
       }
       std::printf("\n}\n");
-      return 0;
+      return tool.errorsReported() ? 1 : 0;
     }
     std::printf("%s: brick map, %" PRIu64 " bytes\n", file.c_str(), info.fileSize);
     std::printf("bounds      %.6g %.6g %.6g  to  %.6g %.6g %.6g\n", info.origin.x, info.origin.y, info.origin.z,

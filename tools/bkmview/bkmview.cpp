@@ -145,6 +145,12 @@ int main(int argc, char** argv) {
         if (shade[px] >= 0) lo = std::min(lo, double(hitValue[px * stride + offset])), hi = std::max(hi, double(hitValue[px * stride + offset]));
       if (!(hi > lo)) hi = lo + 1;
     }
+    // A damaged brick met on the way was reported (one line naming the file,
+    // byte and brick) and read as empty: the picture would silently miss it,
+    // so write none and fail.
+    if (tool.errorsReported()) return 1;
+    bool visible = false;
+    for (float s : shade) visible = visible || s >= 0;
     Image image(width, height, 3, 0.1f);
     for (size_t px = 0; px < shade.size(); ++px) {
       if (shade[px] < 0) continue;
@@ -161,7 +167,10 @@ int main(int argc, char** argv) {
       dst[0] = c.x, dst[1] = c.y, dst[2] = c.z;
     }
     Require(WriteImage(output, image, {.srgbEncode = false}));
-    if (scalar && !tool.quiet())
+    if (!visible)
+      std::fprintf(stderr, "bkmview: %s: no voxel of the map is in view; the image shows only the background\n",
+                   output.c_str());
+    else if (scalar && !tool.quiet())
       std::printf("%s: level %d of %s, channel %s, colormap range %g .. %g\n", output.c_str(), level, file.c_str(),
                   channel.c_str(), lo, hi);
     return 0;
