@@ -90,6 +90,10 @@ Status WriteBrickMap(const std::string& path, const BrickMapData& map) {
   const BrickMapInfo& info = map.info;
   const size_t nodeCount = map.nodes.size();
   if (nodeCount == 0 || map.bricks.size() != nodeCount) return MakeError(path + ": brick map has no bricks");
+  // Never write what Parse() would reject.
+  if (info.channels.size() > kMaxChannels || info.stride > int(kMaxStride))
+    return MakeError(path + ": too many channels for a brick map (" + std::to_string(info.channels.size()) +
+                     " channels, " + std::to_string(info.stride) + " floats per voxel)");
 
   // Channel table.
   std::vector<uint8_t> meta;
@@ -278,6 +282,7 @@ Expected<Parsed> Parse(const ByteReader& r, const std::string& name) {
   if (headerSize != kHeaderSize) return at(12, "unexpected header size " + std::to_string(headerSize));
   if (flags & ~kFlagNormals) return at(16, "unknown flags " + std::to_string(flags));
   if (res != kBrickRes) return at(20, "unsupported brick resolution " + std::to_string(res));
+  if (Get<uint32_t>(h + 44) != 0) return at(44, "reserved field is not zero");
   if (fileSize != actual)
     return MakeError(name + ": file is " + (actual < fileSize ? "truncated" : "longer than its header says") +
                      ": header says " + std::to_string(fileSize) + " bytes, file has " + std::to_string(actual));
@@ -299,6 +304,8 @@ Expected<Parsed> Parse(const ByteReader& r, const std::string& name) {
   info.fileSize = actual;
   if (!IsFinite(info.origin) || !std::isfinite(info.size) || !(info.size > 0))
     return at(56, "bad bounds of the root cube");
+  if (!(info.maxError >= 0.f) || !std::isfinite(info.maxError)) return at(36, "bad maxerror");
+  if (!(info.radiusScale > 0.f) || !std::isfinite(info.radiusScale)) return at(40, "bad radiusscale");
 
   // Channel table and TOC are checked as one block.
   std::vector<uint8_t> meta(dataOffset - channelOffset);
@@ -318,6 +325,12 @@ Expected<Parsed> Parse(const ByteReader& r, const std::string& name) {
     sum += ChannelTypeSize(ChannelType(type));
     p += 4 + len;
   }
+  // Entries, then zero padding to a multiple of 8: nothing else.
+  if ((p + 7) / 8 * 8 != channelBytes)
+    return at(channelOffset + p, "the channel table ends here but the table of contents starts at byte " +
+                                     std::to_string(tocOffset));
+  for (size_t i = p; i < channelBytes; ++i)
+    if (meta[i] != 0) return at(channelOffset + i, "padding after the channel table is not zero");
   if (sum != int(stride))
     return at(32, "channels need " + std::to_string(sum) + " floats per voxel, header says " + std::to_string(stride));
 
