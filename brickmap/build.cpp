@@ -70,10 +70,6 @@ struct Level {
     }
     brickBegin.push_back(uint32_t(keys.size()));
   }
-  int64_t Find(uint64_t key) const {
-    auto it = std::lower_bound(keys.begin(), keys.end(), key);
-    return (it != keys.end() && *it == key) ? int64_t(it - keys.begin()) : -1;
-  }
   void Free() { *this = Level{}; }
 };
 
@@ -93,6 +89,49 @@ std::string ComponentName(const std::vector<Channel>& channels, int j) {
   }
   return "channel value " + std::to_string(j);
 }
+
+// Finds voxels of one level near each other: the voxel runs of the (at most
+// 8) bricks asked about are looked up once, then a voxel is a search within
+// its brick's run. Same answers as a binary search over the whole level.
+constexpr int64_t kNotSearched = -2;
+
+class ParentRuns {
+ public:
+  explicit ParentRuns(const Level& level) : level_(level) {}
+  int64_t Find(uint32_t x, uint32_t y, uint32_t z) {
+    const uint64_t brick = morton::Encode(x >> 3, y >> 3, z >> 3);
+    const Run& r = RunOf(brick);
+    const uint64_t key = brick << 9 | uint64_t(morton::Local(int(x & 7), int(y & 7), int(z & 7)));
+    const auto first = level_.keys.begin() + r.begin, last = level_.keys.begin() + r.end;
+    const auto it = std::lower_bound(first, last, key);
+    return it != last && *it == key ? int64_t(it - level_.keys.begin()) : -1;
+  }
+
+ private:
+  struct Run {
+    uint64_t brick;
+    uint32_t begin, end;  // empty if the level has no such brick
+  };
+  const Run& RunOf(uint64_t brick) {
+    for (int i = 0; i < count_; ++i)
+      if (runs_[i].brick == brick) return runs_[i];
+    Run r{brick, 0, 0};
+    const auto& keys = level_.brickKeys;
+    const auto it = std::lower_bound(keys.begin(), keys.end(), brick);
+    if (it != keys.end() && *it == brick) {
+      const size_t k = size_t(it - keys.begin());
+      r.begin = level_.brickBegin[k];
+      r.end = level_.brickBegin[k + 1];
+    }
+    if (count_ == kMaxRuns) count_ = 0;  // never for a brick's window; stays correct anyway
+    runs_[count_] = r;
+    return runs_[count_++];
+  }
+  static constexpr int kMaxRuns = 8;
+  const Level& level_;
+  Run runs_[kMaxRuns];
+  int count_ = 0;
+};
 
 struct Input {
   const PointSet* cloud;
@@ -294,17 +333,24 @@ Expected<BrickMapData> BuildBrickMap(std::span<const PointSet> clouds, const Bui
           uint32_t bx, by, bz;
           morton::Decode(L.brickKeys[b], bx, by, bz);
           // Parent voxels [4*brick - 1, 4*brick + 4] per axis cover every
-          // trilinear footprint of this brick's voxel centres.
+          // trilinear footprint of this brick's voxel centres. That window
+          // spans at most 2 parent bricks per axis: their voxel runs are
+          // found once, and a window voxel is searched, when a corner first
+          // needs it, within its brick's run (at most 512 keys). Surface
+          // bricks fill few voxels, so most of the 216 are never searched.
           const int64_t ox = int64_t(bx) * 4 - 1, oy = int64_t(by) * 4 - 1, oz = int64_t(bz) * 4 - 1;
-          for (int z = 0; z < 6; ++z)
-            for (int y = 0; y < 6; ++y)
-              for (int x = 0; x < 6; ++x) {
-                const int64_t px = ox + x, py = oy + y, pz = oz + z;
-                int64_t idx = -1;
-                if (px >= 0 && py >= 0 && pz >= 0 && px < parentRes && py < parentRes && pz < parentRes)
-                  idx = P.Find(morton::Encode(uint32_t(px), uint32_t(py), uint32_t(pz)));
-                window[(z * 6 + y) * 6 + x] = idx;
-              }
+          ParentRuns runs(P);
+          std::fill(window.begin(), window.end(), kNotSearched);
+          auto parentVoxel = [&](int x, int y, int z) {
+            int64_t& idx = window[(z * 6 + y) * 6 + x];
+            if (idx == kNotSearched) {
+              const int64_t px = ox + x, py = oy + y, pz = oz + z;
+              idx = px >= 0 && py >= 0 && pz >= 0 && px < parentRes && py < parentRes && pz < parentRes
+                        ? runs.Find(uint32_t(px), uint32_t(py), uint32_t(pz))
+                        : -1;
+            }
+            return idx;
+          };
           float worst = 0.f;
           for (uint32_t v = L.brickBegin[b]; v < L.brickBegin[b + 1]; ++v) {
             uint32_t cx, cy, cz;
@@ -324,7 +370,7 @@ Expected<BrickMapData> BuildBrickMap(std::span<const PointSet> clouds, const Bui
             }
             for (int corner = 0; corner < 8; ++corner) {
               const int dx = corner & 1, dy = (corner >> 1) & 1, dz = corner >> 2;
-              const int64_t idx = window[((base[2] + dz + 1) * 6 + base[1] + dy + 1) * 6 + base[0] + dx + 1];
+              const int64_t idx = parentVoxel(base[0] + dx + 1, base[1] + dy + 1, base[2] + dz + 1);
               if (idx < 0) continue;
               const double w = (dx ? f[0] : 1 - f[0]) * (dy ? f[1] : 1 - f[1]) * (dz ? f[2] : 1 - f[2]);
               const double inv = w / P.weight[idx];
