@@ -170,7 +170,9 @@ Status Validate(std::span<const PointSet> clouds, uint64_t& total) {
     total += n;
   }
   if (total == 0) return MakeError((clouds[0].name.empty() ? "point cloud" : clouds[0].name) + ": no points");
-  if (total > 0xffffffffULL) return MakeError("brick map: more than 2^32 points");
+  // Points are counted and indexed with int below.
+  if (total > uint64_t(std::numeric_limits<int32_t>::max()))
+    return MakeError("brick map: " + std::to_string(total) + " points, more than one build takes (2^31 - 1)");
   return {};
 }
 

@@ -100,8 +100,10 @@ int main(int argc, char** argv) {
 
     // Hierarchical march: an empty voxel at a coarse level is empty at every
     // finer one, so the ray skips it whole.
-    const int stride = info.stride;
-    std::vector<float> hitValue(size_t(width) * height * stride, 0.f);
+    // Only the shown channel is kept per pixel (a 16k x 16k image of a
+    // 29-float map would otherwise need 31 GB).
+    const int stride = info.stride, shown = ChannelTypeSize(type);
+    std::vector<float> hitValue(size_t(width) * height * shown, 0.f);
     std::vector<float> shade(size_t(width) * height, -1.f);  // < 0: background
     const DVec3 boxLo = info.origin, boxHi = info.origin + info.size;
     ParallelFor(0, height, 4, [&](int64_t y0, int64_t y1) {
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
             Slabs(eye, invD, vlo, vhi, e0, e1, faceAxis);
             if (hit.occupied) {
               const size_t px = size_t(y) * width + x;
-              std::copy(values.begin(), values.end(), &hitValue[px * stride]);
+              std::copy_n(values.begin() + offset, shown, &hitValue[px * shown]);
               shade[px] = float(0.35 + 0.65 * std::abs(d[faceAxis]));
               break;
             }
@@ -136,13 +138,12 @@ int main(int argc, char** argv) {
         }
     });
 
-    const int size = ChannelTypeSize(type);
-    const bool scalar = size == 1 || type == ChannelType::Matrix;
+    const bool scalar = shown == 1 || type == ChannelType::Matrix;
     if (scalar && !fixedRange) {
       lo = std::numeric_limits<double>::infinity();
       hi = -lo;
       for (size_t px = 0; px < shade.size(); ++px)
-        if (shade[px] >= 0) lo = std::min(lo, double(hitValue[px * stride + offset])), hi = std::max(hi, double(hitValue[px * stride + offset]));
+        if (shade[px] >= 0) lo = std::min(lo, double(hitValue[px * shown])), hi = std::max(hi, double(hitValue[px * shown]));
       if (!(hi > lo)) hi = lo + 1;
     }
     // A damaged brick met on the way was reported (one line naming the file,
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
     Image image(width, height, 3, 0.1f);
     for (size_t px = 0; px < shade.size(); ++px) {
       if (shade[px] < 0) continue;
-      const float* v = &hitValue[px * stride + offset];
+      const float* v = &hitValue[px * shown];
       Vec3 c;
       if (scalar)
         c = Colormap(float(std::clamp((v[0] - lo) / (hi - lo), 0.0, 1.0)));
