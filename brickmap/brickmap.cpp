@@ -7,7 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
-#include <optional>
+#include <type_traits>
 
 #include "brickmap/morton.h"
 #include "brickmap/store.h"
@@ -130,19 +130,38 @@ template <bool kHwPopcnt>
   return n;
 }
 
-// The brick holding the last lookup point of this thread, per level parity
-// (lerp alternates two levels): coherent lookups (a renderer's grids) mostly
-// stay in one brick and skip the descent. The octree of a map never changes
-// and map ids are never reused, so an entry can only be stale by not matching.
-struct BrickMemo {
+// Where the bricks of this thread's recent lookups live: (map, level, brick
+// coordinates) -> node and the deepest stored level on its path, plus the
+// decoded brick for maps whose bricks stay resident. Direct-mapped by the low
+// two bits of each brick coordinate and the level's parity, so the (up to 8)
+// bricks of one trilinear lookup never evict each other and lerp's two levels
+// keep their own slots. Coherent lookups (a renderer's grids) skip almost
+// every descent. The octree of a map never changes and map ids are never
+// reused, so a slot can only be stale by not matching.
+struct BrickSlot {
   uint64_t map = 0;
-  int level = -1;
   glm::ivec3 brick{0};
-  uint32_t node = 0;
+  int level = -1;
   int reached = 0;
+  uint32_t node = 0;
   const Brick* resident = nullptr;  // set only for maps whose bricks stay resident
 };
-thread_local BrickMemo tMemo[2];
+constexpr int kBrickSlots = 128;
+thread_local BrickSlot tBrickSlots[kBrickSlots];
+
+template <bool kHwPopcnt>
+[[gnu::always_inline]] inline BrickSlot& FindBrick(BrickSlot* slots, uint64_t map, const Node* nodes, int level,
+                                                   const glm::ivec3& b) {
+  BrickSlot& s = slots[(b.x & 3) | (b.y & 3) << 2 | (b.z & 3) << 4 | (level & 1) << 6];
+  if (s.map != map || s.level != level || s.brick != b) {
+    s.map = map;
+    s.level = level;
+    s.brick = b;
+    s.node = DescendTo<kHwPopcnt>(nodes, level, b, s.reached);
+    s.resident = nullptr;
+  }
+  return s;
+}
 
 // The level of the last filter radius of this thread (a renderer's lookups
 // mostly share one): saves a log2 per lookup.
@@ -152,6 +171,21 @@ struct LevelMemo {
   double level = 0.0;
 };
 thread_local LevelMemo tLevel;
+
+// Stand-in values (see BrickMap::StandIn) of this thread's recent corners in
+// pruned bricks: coherent lookups share most of their corners, and a
+// stand-in is a whole trilinear lookup one level up. Direct-mapped like the
+// brick slots, by the low two bits of the voxel coordinates and the level's
+// parity, so the corners of one lookup never evict each other.
+constexpr int kStandInFloats = 16;  // wider maps compute every stand-in
+struct StandInSlot {
+  uint64_t map = 0;
+  int level = -1;
+  glm::ivec3 voxel{0};
+  bool found = false;
+  float values[kStandInFloats];
+};
+thread_local StandInSlot tStandIns[128];
 
 bool CpuHasPopcnt() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -169,31 +203,56 @@ uint32_t BrickMap::Descend(int level, const glm::ivec3& b, int& reached) const {
   return DescendTo<false>(nodes_.data(), level, b, reached);
 }
 
-// A trilinear lookup that finds the (1, 2, 4 or 8) bricks holding the
-// corners once, then ranks each corner directly. The rare cases (P outside
-// every brick, stand-ins for maps wider than 32 floats) go to the reference
-// path.
+// Trilinear interpolation between the eight voxels of one brick whose lowest
+// corner is base (local coordinates 0..6 in the brick), f the fractions.
 template <bool kHwPopcnt>
+[[gnu::always_inline]] inline bool SampleInsideBrick(const Brick& brick, const glm::ivec3& base, const DVec3& f,
+                                                     bool useNormals, const Vec3& N, int stride, float* out) {
+  static constexpr uint8_t kSpread[9] = {0, 1, 8, 9, 64, 65, 72, 73, 0};
+  const int lx = base.x & 7, ly = base.y & 7, lz = base.z & 7;
+  const int sx[2] = {kSpread[lx], kSpread[lx + 1]};
+  const int sy[2] = {kSpread[ly] << 1, kSpread[ly + 1] << 1};
+  const int sz[2] = {kSpread[lz] << 2, kSpread[lz + 1] << 2};
+  const double wx[2] = {1 - f.x, f.x}, wy[2] = {1 - f.y, f.y}, wz[2] = {1 - f.z, f.z};
+  const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
+  const float* values[8];
+  float weights[8];
+  float normalWeights[8];
+  int present = 0;
+#pragma GCC unroll 8
+  for (int corner = 0; corner < 8; ++corner) {
+    const int ox = corner & 1, oy = (corner >> 1) & 1, oz = corner >> 2;
+    const int rank = RankOf<kHwPopcnt>(brick, sx[ox] | sy[oy] | sz[oz]);
+    if (rank < 0) continue;
+    const float w = float(wx[ox] * wy[oy] * wz[oz]);
+    values[present] = brick.Values(rank);
+    weights[present] = w;
+    if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick.Normal(rank));
+    ++present;
+  }
+  return Blend(present, values, weights, normalWeights, useNormals, stride, out);
+}
+
+// A trilinear lookup that finds the (1, 2, 4 or 8) bricks holding the
+// corners through the per-thread brick slots, then ranks each corner
+// directly. The rare cases (P outside every brick, stand-ins for maps wider
+// than 32 floats) go to the reference path.
+template <bool kHwPopcnt, bool kResident>
 [[gnu::always_inline]] inline int BrickMap::SampleLevelFast(const DVec3& local, const Vec3& N, int d, float* out,
                                                             int& used) const {
+  BrickSlot* const slots = tBrickSlots;
+  const Node* const nodes = nodes_.data();
   int64_t res = int64_t(kBrickRes) << d;
   // Snap to the deepest stored level at P, as the reference path does; P's
-  // brick there is one of the corner bricks, so its node is kept.
+  // brick there is one of the corner bricks.
   glm::ivec3 bp = FloorClamp(local * double(res), res) >> 3;
-  BrickMemo& memo = tMemo[d & 1];
-  if (memo.map != id_ || memo.level != d || memo.brick != bp) {
-    memo.map = id_;
-    memo.level = d;
-    memo.brick = bp;
-    memo.node = DescendTo<kHwPopcnt>(nodes_.data(), d, bp, memo.reached);
-    memo.resident = nullptr;
-  }
-  const int reached = memo.reached;
-  const uint32_t nodeP = memo.node;
-  if (reached < d) {
+  BrickSlot* slotP = &FindBrick<kHwPopcnt>(slots, id_, nodes, d, bp);
+  if (slotP->reached < d) {
+    const int reached = slotP->reached;
     bp >>= (d - reached);
     d = reached;
     res = int64_t(kBrickRes) << d;
+    slotP = &FindBrick<kHwPopcnt>(slots, id_, nodes, d, bp);
   }
   used = d;
   const DVec3 u = local * double(res) - 0.5;
@@ -202,92 +261,105 @@ template <bool kHwPopcnt>
   const DVec3 f = u - fl;
   const glm::ivec3 b0 = base >> 3;
   const int bricksPerAxis = int(res >> 3);
-  // Axes along which the two corners lie in different bricks.
+  // Axes along which the two corners lie in different bricks; the bricks
+  // needed are the subsets of these axes.
   const int cross = int((base.x & 7) == 7) | int((base.y & 7) == 7) << 1 | int((base.z & 7) == 7) << 2;
+  const bool useNormals = info_.hasNormals && (N.x != 0.f || N.y != 0.f || N.z != 0.f);
+  if (cross == 0 && base.x >= 0 && base.y >= 0 && base.z >= 0 && base.x + 1 < res && base.y + 1 < res &&
+      base.z + 1 < res) {
+    // The common case: all eight corners inside P's brick.
+    const Brick* brick;
+    [[maybe_unused]] std::shared_ptr<const Brick> pin;
+    if constexpr (kResident) {
+      if (!slotP->resident) slotP->resident = store_->Get(slotP->node, pin);
+      brick = slotP->resident;
+    } else {
+      brick = store_->Get(slotP->node, pin);
+    }
+    if (!brick) return 0;
+    return SampleInsideBrick<kHwPopcnt>(*brick, base, f, useNormals, N, info_.stride, out) ? 1 : 0;
+  }
   const Brick* bricks[8];
   int reachedK[8];
-  // Bricks of a resident store need no pin; LRU bricks do, one per brick.
-  std::shared_ptr<const Brick> noPin;
-  std::optional<std::array<std::shared_ptr<const Brick>, 8>> pins;
-  if (!store_->Resident()) pins.emplace();
+  // LRU bricks are pinned while used, one pin per brick; resident ones need none.
+  struct NoPins {};
+  [[maybe_unused]] std::conditional_t<kResident, NoPins, std::array<std::shared_ptr<const Brick>, 8>> pins;
   bool any = false, standIns = false;
-  for (int k = 0; k < 8; ++k) {
-    if (k & ~cross) continue;
+  int k = 0;
+  do {
     const glm::ivec3 bc = b0 + glm::ivec3(k & 1, (k >> 1) & 1, k >> 2);
     if (bc.x < 0 || bc.y < 0 || bc.z < 0 || bc.x >= bricksPerAxis || bc.y >= bricksPerAxis || bc.z >= bricksPerAxis) {
       bricks[k] = nullptr;
-      continue;
-    }
-    uint32_t node = nodeP;
-    reachedK[k] = d;
-    if (bc != bp) {
-      node = DescendTo<kHwPopcnt>(nodes_.data(), d, bc, reachedK[k]);
-      standIns |= reachedK[k] < d;
-    }
-    if (node == nodeP && memo.resident) {
-      bricks[k] = memo.resident;
     } else {
-      bricks[k] = store_->Get(node, pins ? (*pins)[k] : noPin);
-      if (node == nodeP && !pins) memo.resident = bricks[k];
+      BrickSlot& slot = bc == bp ? *slotP : FindBrick<kHwPopcnt>(slots, id_, nodes, d, bc);
+      reachedK[k] = slot.reached;
+      standIns |= slot.reached < d;
+      if constexpr (kResident) {
+        if (!slot.resident) {
+          std::shared_ptr<const Brick> unused;
+          slot.resident = store_->Get(slot.node, unused);
+        }
+        bricks[k] = slot.resident;
+      } else {
+        bricks[k] = store_->Get(slot.node, pins[k]);
+      }
+      any = true;
     }
-    any = true;
-  }
+    k = (k - cross) & cross;  // next subset of cross
+  } while (k != 0);
   // Stand-ins go to a scratch buffer on the stack; very wide maps take the
   // reference path there.
   constexpr int kStackFloats = 8 * 32;
   if (!any || (standIns && 8 * info_.stride > kStackFloats)) return -1;
   float scratch[kStackFloats];
 
-  const bool useNormals = info_.hasNormals && (N.x != 0.f || N.y != 0.f || N.z != 0.f);
   const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
   // Per axis a and corner offset o: inside the level, which brick (0/1
   // along a), the axis' bits of the local Morton index, the linear weight.
+  static constexpr uint8_t kSpread[8] = {0, 1, 8, 9, 64, 65, 72, 73};
   bool inside[3][2];
   int brickBit[3][2], spread[3][2];
   double axisWeight[3][2];
-  for (int a = 0; a < 3; ++a)
-    for (int o = 0; o < 2; ++o) {
-      const int c = base[a] + o;
-      inside[a][o] = c >= 0 && c < res;
-      brickBit[a][o] = ((c >> 3) - b0[a]) << a;
-      spread[a][o] = morton::Local(c & 7, 0, 0) << a;
-      axisWeight[a][o] = o ? f[a] : 1 - f[a];
-    }
+  for (int a = 0; a < 3; ++a) {
+    const int c = base[a], low = c & 7;
+    inside[a][0] = c >= 0 && c < res;
+    inside[a][1] = c + 1 >= 0 && c + 1 < res;
+    brickBit[a][0] = 0;
+    brickBit[a][1] = int(low == 7) << a;
+    spread[a][0] = kSpread[low] << a;
+    spread[a][1] = kSpread[(low + 1) & 7] << a;
+    axisWeight[a][0] = 1 - f[a];
+    axisWeight[a][1] = f[a];
+  }
   const float* values[8];
   float weights[8];
   float normalWeights[8];
   int present = 0;
   // Corners in the reference path's order (x fastest), so sums round alike.
-  for (int oz = 0; oz < 2; ++oz) {
-    if (!inside[2][oz]) continue;
-    for (int oy = 0; oy < 2; ++oy) {
-      if (!inside[1][oy]) continue;
-      for (int ox = 0; ox < 2; ++ox) {
-        if (!inside[0][ox]) continue;
-        const int k = brickBit[0][ox] | brickBit[1][oy] | brickBit[2][oz];
-        const Brick* brick = bricks[k];
-        if (!brick) continue;
-        const float w = float(axisWeight[0][ox] * axisWeight[1][oy] * axisWeight[2][oz]);
-        if (reachedK[k] < d) {
-          // The brick holding this corner was pruned because the level above
-          // reproduces it: stand in that level's value at the corner.
-          float* sub = scratch + size_t(present) * info_.stride;
-          const DVec3 c = DVec3(base + glm::ivec3(ox, oy, oz)) + 0.5;
-          int usedSub;
-          if (!SampleLevel(c / double(res), N, reachedK[k], sub, usedSub)) continue;
-          values[present] = sub;
-          weights[present] = normalWeights[present] = w;
-          ++present;
-          continue;
-        }
-        const int rank = RankOf<kHwPopcnt>(*brick, spread[0][ox] | spread[1][oy] | spread[2][oz]);
-        if (rank < 0) continue;
-        values[present] = brick->Values(rank);
-        weights[present] = w;
-        if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick->Normal(rank));
-        ++present;
-      }
+#pragma GCC unroll 8
+  for (int corner = 0; corner < 8; ++corner) {
+    const int ox = corner & 1, oy = (corner >> 1) & 1, oz = corner >> 2;
+    if (!(inside[0][ox] && inside[1][oy] && inside[2][oz])) continue;
+    const int kb = brickBit[0][ox] | brickBit[1][oy] | brickBit[2][oz];
+    const Brick* brick = bricks[kb];
+    if (!brick) continue;
+    const float w = float(axisWeight[0][ox] * axisWeight[1][oy] * axisWeight[2][oz]);
+    if (reachedK[kb] < d) [[unlikely]] {
+      // The brick holding this corner was pruned because the level above
+      // reproduces it: stand in that level's value at the corner.
+      float* sub = scratch + size_t(present) * info_.stride;
+      if (!StandIn(base + glm::ivec3(ox, oy, oz), d, reachedK[kb], sub)) continue;
+      values[present] = sub;
+      weights[present] = normalWeights[present] = w;
+      ++present;
+      continue;
     }
+    const int rank = RankOf<kHwPopcnt>(*brick, spread[0][ox] | spread[1][oy] | spread[2][oz]);
+    if (rank < 0) continue;
+    values[present] = brick->Values(rank);
+    weights[present] = w;
+    if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick->Normal(rank));
+    ++present;
   }
   return Blend(present, values, weights, normalWeights, useNormals, info_.stride, out) ? 1 : 0;
 }
@@ -296,11 +368,38 @@ template <bool kHwPopcnt>
 __attribute__((target("popcnt,sse4.1")))
 #endif
 int BrickMap::SampleLevelFastHw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
-  return SampleLevelFast<true>(local, N, level, out, used);
+  return store_->Resident() ? SampleLevelFast<true, true>(local, N, level, out, used)
+                            : SampleLevelFast<true, false>(local, N, level, out, used);
 }
 
 int BrickMap::SampleLevelFastSw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
-  return SampleLevelFast<false>(local, N, level, out, used);
+  return store_->Resident() ? SampleLevelFast<false, true>(local, N, level, out, used)
+                            : SampleLevelFast<false, false>(local, N, level, out, used);
+}
+
+bool BrickMap::StandIn(const glm::ivec3& voxel, int level, int reached, float* out) const {
+  const int stride = info_.stride;
+  auto compute = [&] {
+    const DVec3 centre = (DVec3(voxel) + 0.5) / double(int64_t(kBrickRes) << level);
+    int used;
+    return SampleLevel(centre, Vec3(0.f), reached, out, used);
+  };
+  // The reference path computes every stand-in, so the cache is checked
+  // against it by the path-equality tests.
+  if (stride > kStandInFloats || path_ == LookupPath::Reference) return compute();
+  StandInSlot& slot = tStandIns[(voxel.x & 3) | (voxel.y & 3) << 2 | (voxel.z & 3) << 4 | (level & 1) << 6];
+  if (slot.map != id_ || slot.level != level || slot.voxel != voxel) {
+    // Computing may fill other slots (stand-ins one level further up), not this one.
+    const bool found = compute();
+    slot.map = id_;
+    slot.level = level;
+    slot.voxel = voxel;
+    slot.found = found;
+    std::memcpy(slot.values, out, sizeof(float) * stride);
+    return found;
+  }
+  std::memcpy(out, slot.values, sizeof(float) * stride);
+  return slot.found;
 }
 
 bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const {
@@ -380,8 +479,7 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
       // The brick holding this corner was pruned because the level above
       // reproduces it (trilinearly, within maxerror): stand in that value.
       float* sub = scratch + size_t(present) * stride;
-      int usedSub;
-      if (!SampleLevel((DVec3(c) + 0.5) / double(res), N, slot->reached, sub, usedSub)) continue;
+      if (!StandIn(c, d, slot->reached, sub)) continue;
       values[present] = sub;
       weights[present] = w;
       normalWeights[present] = w;

@@ -241,10 +241,15 @@ class BrickMap {
   bool SampleLevel(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
   // The fast path of SampleLevel: 1/0 = found/nothing there, -1 = not
   // handled (then the reference path answers); used = the level sampled.
-  template <bool kHwPopcnt>
+  template <bool kHwPopcnt, bool kResident>
   int SampleLevelFast(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
   int SampleLevelFastHw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
   int SampleLevelFastSw(const DVec3& local, const Vec3& N, int level, float* out, int& used) const;
+  // The value a corner (voxel of a level) whose brick was pruned stands in
+  // with: the plain trilinear value (no normal weighting) of the level
+  // `reached` above at the voxel's centre, which is what the pruning test
+  // bounded by maxerror. Independent of N, so threads cache recent ones.
+  bool StandIn(const glm::ivec3& voxel, int level, int reached, float* out) const;
   bool SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const;
   bool Finest(const DVec3& local, float* out) const;
   DVec3 Local(const Vec3& P) const { return (DVec3(P) - info_.origin) / info_.size; }

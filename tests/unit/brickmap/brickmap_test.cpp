@@ -427,13 +427,28 @@ TEST(BrickMapLookup, FastPathEqualsReferenceBitForBit) {
       for (double cacheMB : {1024.0, 0.01}) {
         auto map = BrickMap::Open(path, {.cacheMB = cacheMB});
         ASSERT_TRUE(map) << map.message();
+        Vec3 walk = s.positions[0];
+        float walkRadius = 0.01f;
         for (int i = 0; i < 10000; ++i) {
           const size_t k = pick(rng);
           Vec3 p = s.positions[k];
           if (i % 3 == 0) p += Vec3(jitter(rng), jitter(rng), jitter(rng));
           if (i % 97 == 0) p = Vec3(unit(rng), unit(rng), unit(rng)) * 1.2f + 0.5f;  // partly outside the cube
-          const Vec3 n = i % 4 == 0 ? Vec3(0.f) : (i % 4 == 1 ? Vec3(unit(rng), unit(rng), unit(rng)) : s.normals[k]);
-          const float r = i % 7 == 0 ? 0.f : radius(rng);
+          Vec3 n = i % 4 == 0 ? Vec3(0.f) : (i % 4 == 1 ? Vec3(unit(rng), unit(rng), unit(rng)) : s.normals[k]);
+          float r = i % 7 == 0 ? 0.f : radius(rng);
+          // Every other block of 100 queries walks in small steps at one
+          // filter radius, as a renderer's grids do, so the per-thread
+          // brick slots and stand-in caches are hit, not only filled.
+          if ((i / 100) % 2 == 1) {
+            if (i % 100 == 0) {
+              walk = s.positions[k];
+              walkRadius = radius(rng);
+            }
+            walk += 0.002f * Vec3(unit(rng), unit(rng), unit(rng));
+            p = walk;
+            n = glm::normalize(walk - Vec3(0.5f)) + 0.3f * Vec3(unit(rng), unit(rng), unit(rng));
+            r = walkRadius;
+          }
           const bool lerp = i % 2 == 0;
           float fast[4], ref[4];
           // Alternate the two fast variants (with and without the popcount instruction).
@@ -457,6 +472,36 @@ TEST(BrickMapLookup, FastPathEqualsReferenceBitForBit) {
       std::filesystem::remove(path);
     }
   EXPECT_EQ(compared, 8 * 10000);
+}
+
+// The per-thread caches are keyed by map: two maps over the same points
+// (same octree, other values) looked up alternately at the same places must
+// each give their own reference answers.
+TEST(BrickMapLookup, AlternatingMapsKeepTheirOwnAnswers) {
+  const PointSet a = Sphere(20000, 0.004f, {{"value", ChannelType::Float}},
+                            [](const Vec3& p, float* v) { v[0] = std::sin(20 * p.x) * std::cos(9 * p.z); });
+  PointSet b = a;
+  for (float& v : b.data) v = 1.f - 2.f * v;
+  std::unique_ptr<BrickMap> maps[2] = {BrickMap::FromData(Build(a, {})), BrickMap::FromData(Build(b, {}))};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(-1.f, 1.f);
+  Vec3 p = a.positions[0];
+  int differ = 0;
+  for (int i = 0; i < 4000; ++i) {
+    p += 0.002f * Vec3(unit(rng), unit(rng), unit(rng));
+    const Vec3 n = glm::normalize(p - Vec3(0.5f));
+    float fast[2], ref[2];
+    for (int m = 0; m < 2; ++m) {
+      maps[m]->SetLookupPath(BrickMap::LookupPath::Fast);
+      const bool x = maps[m]->Lookup(p, n, 0.004f, i % 2 == 0, &fast[m]);
+      maps[m]->SetLookupPath(BrickMap::LookupPath::Reference);
+      const bool y = maps[m]->Lookup(p, n, 0.004f, i % 2 == 0, &ref[m]);
+      ASSERT_EQ(x, y) << i;
+      ASSERT_EQ(std::memcmp(&fast[m], &ref[m], sizeof(float)), 0) << "map " << m << " query " << i;
+    }
+    differ += fast[0] != fast[1];
+  }
+  EXPECT_GT(differ, 3900);  // the two maps really answer differently
 }
 
 // ---- bad input ----
