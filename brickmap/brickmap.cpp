@@ -496,11 +496,14 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
   return Blend(present, values, weights, normalWeights, useNormals, stride, out);
 }
 
-bool BrickMap::SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const {
+bool BrickMap::SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out, int* levelUsed) const {
   int d = std::clamp(level, 0, info_.levels - 1);
   while (d >= 0) {
     int used;
-    if (SampleLevel(local, N, d, out, used)) return true;
+    if (SampleLevel(local, N, d, out, used)) {
+      if (levelUsed) *levelUsed = used;
+      return true;
+    }
     d = used - 1;
   }
   std::fill(out, out + info_.stride, 0.f);
@@ -565,7 +568,12 @@ bool BrickMap::Lookup(const Vec3& P, const Vec3& N, float filterRadius, bool ler
   }
   const int d0 = int(std::floor(level));
   const float t = float(level - d0);
-  if (!SampleWithFallback(local, N, d0 + 1, out)) return false;
+  int used;
+  if (!SampleWithFallback(local, N, d0 + 1, out, &used)) return false;
+  // Where the finer level had to fall back to d0 or above, the coarser
+  // lookup would retrace the same steps to the same value (and blending a
+  // value with itself only adds rounding): common in pruned regions.
+  if (used <= d0) return true;
   constexpr int kStack = 64;
   float coarseStack[kStack];
   std::vector<float> coarseHeap;

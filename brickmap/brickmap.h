@@ -250,7 +250,9 @@ class BrickMap {
   // `reached` above at the voxel's centre, which is what the pruning test
   // bounded by maxerror. Independent of N, so threads cache recent ones.
   bool StandIn(const glm::ivec3& voxel, int level, int reached, float* out) const;
-  bool SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out) const;
+  // Trilinear at level, else at the next coarser level with data; levelUsed
+  // (if given) receives the level that answered.
+  bool SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out, int* levelUsed = nullptr) const;
   bool Finest(const DVec3& local, float* out) const;
   DVec3 Local(const Vec3& P) const { return (DVec3(P) - info_.origin) / info_.size; }
 

@@ -237,6 +237,42 @@ TEST(BrickMapLookup, LerpBlendsTwoLevels) {
   }
 }
 
+// On a pruned map (levels snapped and fallen back to, stand-ins) with
+// normals, lerp is still the blend of the two levels' own lookups.
+TEST(BrickMapLookup, LerpOnPrunedMapBlendsTheTwoLevelLookups) {
+  const PointSet s = Sphere(40000, 0.004f, {{"value", ChannelType::Float}},
+                            [](const Vec3& p, float* v) { v[0] = 2.f + std::sin(20 * p.x) * std::cos(9 * p.z); });
+  BuildOptions o;
+  o.maxError = 0.02f;
+  auto map = BrickMap::FromData(Build(s, o));
+  const BrickMapInfo& info = map->Info();
+  ASSERT_GE(info.levels, 4);
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<size_t> pick(0, s.Size() - 1);
+  std::uniform_real_distribution<float> unit(-1.f, 1.f);
+  std::uniform_real_distribution<double> level(0.05, info.levels - 1.05);
+  int blended = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const size_t k = pick(rng);
+    const Vec3 p = s.positions[k] + 0.003f * Vec3(unit(rng), unit(rng), unit(rng));
+    const Vec3 n = i % 2 ? s.normals[k] : Vec3(0.f);
+    const double l = level(rng);
+    const float r = float(info.VoxelSize(0) / 2 / std::exp2(l));
+    const double exact = std::log2(info.VoxelSize(0) / (2.0 * double(r)));
+    const int d0 = int(std::floor(exact));
+    const float t = float(exact - d0);
+    float coarse = 0, fine = 0, got = 0;
+    const bool hasFine = map->LookupLevel(p, n, d0 + 1, &fine);
+    const bool hasCoarse = map->LookupLevel(p, n, d0, &coarse);
+    ASSERT_EQ(map->Lookup(p, n, r, true, &got), hasFine) << i;
+    if (!hasFine) continue;
+    const float expected = hasCoarse ? (1.f - t) * coarse + t * fine : fine;
+    ASSERT_NEAR(got, expected, 1e-6f * std::abs(expected)) << "query " << i << " level " << exact;
+    blended += hasCoarse && coarse != fine;
+  }
+  EXPECT_GT(blended, 1000);
+}
+
 TEST(BrickMapLookup, FallsBackToCoarserLevels) {
   // Fine points only in one octant; coarse points everywhere.
   PointSet s;
