@@ -389,7 +389,8 @@ bool BrickMap::StandIn(const glm::ivec3& voxel, int level, int reached, float* o
   if (stride > kStandInFloats || path_ == LookupPath::Reference) return compute();
   StandInSlot& slot = tStandIns[(voxel.x & 3) | (voxel.y & 3) << 2 | (voxel.z & 3) << 4 | (level & 1) << 6];
   if (slot.map != id_ || slot.level != level || slot.voxel != voxel) {
-    // Computing may fill other slots (stand-ins one level further up), not this one.
+    // Computing may itself use slots (stand-ins further up, even this one),
+    // so the slot is written only afterwards.
     const bool found = compute();
     slot.map = id_;
     slot.level = level;
