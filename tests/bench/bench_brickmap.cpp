@@ -191,21 +191,23 @@ BENCHMARK(BM_LookupVsDense)
     ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond);
 
-// Scaling of trilinear coherent lookups on the resident map: the same work
-// (every query 4 times) on one thread, then split over two threads (each
-// takes every other block of 256 queries), wall time, same iteration.
+// Scaling of coherent lookups (trilinear, and with lerp as the thesis' light
+// pass uses them) on the resident map: the same work (every query 4 times)
+// on one thread, then split over two threads (each takes every other block
+// of 256 queries), wall time, same iteration.
 void BM_LookupTwoThreads(benchmark::State& state) {
   Fixture& f = Cached();
   const std::vector<Vec3>& P = f.pc;
   const std::vector<Vec3>& N = f.nc;
   constexpr int kRepeat = 4;
+  const bool lerp = state.range(0) != 0;
   auto work = [&](int part, int parts, float* sink) {
     float s = 0;
     for (int r = 0; r < kRepeat; ++r)
       for (size_t b = size_t(part) * 256; b < P.size(); b += size_t(parts) * 256)
         for (size_t i = b; i < std::min(P.size(), b + 256); ++i) {
           float v;
-          f.map->Lookup(P[i], N[i], f.radius, false, &v);
+          f.map->Lookup(P[i], N[i], f.radius, lerp, &v);
           s += v;
         }
     *sink = s;
@@ -229,7 +231,7 @@ void BM_LookupTwoThreads(benchmark::State& state) {
   state.counters["two_threads_Mlookups_per_s"] = lookups / two * 1e-6;
   state.counters["speedup"] = one / two;
 }
-BENCHMARK(BM_LookupTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LookupTwoThreads)->ArgName("lerp")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
