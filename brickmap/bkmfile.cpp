@@ -135,8 +135,8 @@ Status WriteBrickMap(const std::string& path, const BrickMapData& map) {
   }
   const uint64_t fileSize = offset;
 
-  std::vector<uint8_t> header;
-  header.insert(header.end(), kMagic, kMagic + 8);
+  std::vector<uint8_t> header(kMagic, kMagic + 8);  // (insert into an empty vector trips a GCC 12 false warning)
+  header.reserve(kHeaderSize);
   Put(header, kVersion);
   Put(header, kHeaderSize);
   Put(header, info.hasNormals ? kFlagNormals : 0u);

@@ -138,9 +138,11 @@ template <bool kHwPopcnt>
 // keep their own slots. Coherent lookups (a renderer's grids) skip almost
 // every descent. The octree of a map never changes and map ids are never
 // reused, so a slot can only be stale by not matching.
+// Plain members only: constant-initialised thread_locals need no guard on
+// each access (glm vectors would make them dynamically initialised).
 struct BrickSlot {
   uint64_t map = 0;
-  glm::ivec3 brick{0};
+  int brick[3] = {0, 0, 0};
   int level = -1;
   int reached = 0;
   uint32_t node = 0;
@@ -153,10 +155,10 @@ template <bool kHwPopcnt>
 [[gnu::always_inline]] inline BrickSlot& FindBrick(BrickSlot* slots, uint64_t map, const Node* nodes, int level,
                                                    const glm::ivec3& b) {
   BrickSlot& s = slots[(b.x & 3) | (b.y & 3) << 2 | (b.z & 3) << 4 | (level & 1) << 6];
-  if (s.map != map || s.level != level || s.brick != b) {
+  if (s.map != map || s.level != level || s.brick[0] != b.x || s.brick[1] != b.y || s.brick[2] != b.z) {
     s.map = map;
     s.level = level;
-    s.brick = b;
+    s.brick[0] = b.x, s.brick[1] = b.y, s.brick[2] = b.z;
     s.node = DescendTo<kHwPopcnt>(nodes, level, b, s.reached);
     s.resident = nullptr;
   }
@@ -178,12 +180,12 @@ thread_local LevelMemo tLevel;
 // brick slots, by the low two bits of the voxel coordinates and the level's
 // parity, so the corners of one lookup never evict each other.
 constexpr int kStandInFloats = 16;  // wider maps compute every stand-in
-struct StandInSlot {
+struct StandInSlot {  // plain members, as BrickSlot
   uint64_t map = 0;
   int level = -1;
-  glm::ivec3 voxel{0};
+  int voxel[3] = {0, 0, 0};
   bool found = false;
-  float values[kStandInFloats];
+  float values[kStandInFloats] = {};
 };
 thread_local StandInSlot tStandIns[128];
 
@@ -388,13 +390,14 @@ bool BrickMap::StandIn(const glm::ivec3& voxel, int level, int reached, float* o
   // against it by the path-equality tests.
   if (stride > kStandInFloats || path_ == LookupPath::Reference) return compute();
   StandInSlot& slot = tStandIns[(voxel.x & 3) | (voxel.y & 3) << 2 | (voxel.z & 3) << 4 | (level & 1) << 6];
-  if (slot.map != id_ || slot.level != level || slot.voxel != voxel) {
+  if (slot.map != id_ || slot.level != level || slot.voxel[0] != voxel.x || slot.voxel[1] != voxel.y ||
+      slot.voxel[2] != voxel.z) {
     // Computing may itself use slots (stand-ins further up, even this one),
     // so the slot is written only afterwards.
     const bool found = compute();
     slot.map = id_;
     slot.level = level;
-    slot.voxel = voxel;
+    slot.voxel[0] = voxel.x, slot.voxel[1] = voxel.y, slot.voxel[2] = voxel.z;
     slot.found = found;
     std::memcpy(slot.values, out, sizeof(float) * stride);
     return found;
