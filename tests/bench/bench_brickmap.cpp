@@ -6,6 +6,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
+#include <barrier>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -194,14 +196,16 @@ BENCHMARK(BM_LookupVsDense)
 // Scaling of coherent lookups (trilinear, and with lerp as the thesis' light
 // pass uses them) on the resident map: the same work (every query 4 times)
 // on one thread, then split over two threads (each takes every other block
-// of 256 queries), wall time, same iteration.
+// of 256 queries), wall time, same iteration. Both runs use the same two
+// worker threads, started and warmed (caches, per-thread brick slots) once,
+// so neither side pays for thread start-up or cold caches.
 void BM_LookupTwoThreads(benchmark::State& state) {
   Fixture& f = Cached();
   const std::vector<Vec3>& P = f.pc;
   const std::vector<Vec3>& N = f.nc;
   constexpr int kRepeat = 4;
   const bool lerp = state.range(0) != 0;
-  auto work = [&](int part, int parts, float* sink) {
+  auto work = [&](int part, int parts) {
     float s = 0;
     for (int r = 0; r < kRepeat; ++r)
       for (size_t b = size_t(part) * 256; b < P.size(); b += size_t(parts) * 256)
@@ -210,22 +214,40 @@ void BM_LookupTwoThreads(benchmark::State& state) {
           f.map->Lookup(P[i], N[i], f.radius, lerp, &v);
           s += v;
         }
-    *sink = s;
+    benchmark::DoNotOptimize(s);
   };
-  double one = 0, two = 0;
-  float sinks[3];
-  for (auto _ : state) {
+  enum Phase { kOne, kTwo, kQuit };
+  std::atomic<int> phase{kTwo};
+  std::barrier sync(3);  // two workers and this thread
+  auto worker = [&](int id) {
+    for (;;) {
+      sync.arrive_and_wait();  // start of a phase
+      const int ph = phase.load();
+      if (ph == kQuit) return;
+      if (ph == kTwo) work(id, 2);
+      if (ph == kOne && id == 0) work(0, 1);
+      sync.arrive_and_wait();  // end of the phase
+    }
+  };
+  std::thread a(worker, 0), b(worker, 1);
+  auto runPhase = [&](Phase ph) {
+    phase.store(ph);
+    sync.arrive_and_wait();
     const auto t0 = std::chrono::steady_clock::now();
-    work(0, 1, &sinks[0]);
-    const auto t1 = std::chrono::steady_clock::now();
-    std::thread a(work, 0, 2, &sinks[1]), b(work, 1, 2, &sinks[2]);
-    a.join();
-    b.join();
-    const auto t2 = std::chrono::steady_clock::now();
-    one += std::chrono::duration<double>(t1 - t0).count();
-    two += std::chrono::duration<double>(t2 - t1).count();
+    sync.arrive_and_wait();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  runPhase(kOne);  // warm-up
+  runPhase(kTwo);
+  double one = 0, two = 0;
+  for (auto _ : state) {
+    one += runPhase(kOne);
+    two += runPhase(kTwo);
   }
-  benchmark::DoNotOptimize(sinks);
+  phase.store(kQuit);
+  sync.arrive_and_wait();
+  a.join();
+  b.join();
   const double lookups = double(state.iterations()) * kRepeat * double(P.size());
   state.counters["one_thread_Mlookups_per_s"] = lookups / one * 1e-6;
   state.counters["two_threads_Mlookups_per_s"] = lookups / two * 1e-6;
