@@ -27,8 +27,6 @@ struct Query {
   float radius;
 };
 
-// Parses "x,y,z,nx,ny,nz,radius" (commas and/or white space); returns what
-// is wrong with it, empty if it is a good query.
 // Parses "x,y,z,nx,ny,nz,radius" (numbers separated by one comma and/or
 // white space); returns what is wrong with it, empty for a good query.
 std::string ParseQuery(const std::string& text, Query& q) {
