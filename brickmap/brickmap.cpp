@@ -69,29 +69,49 @@ inline glm::ivec3 FloorClamp(const DVec3& u, int64_t res) {
   return std::max((nUnit.x * n[0] + nUnit.y * n[1] + nUnit.z * n[2]) * (1.f / 127.f), 0.f);
 }
 
-// Weighted mean of the present corners. Normal agreement only reweights; if
-// no voxel faces N, it is ignored.
-[[gnu::always_inline]] inline bool Blend(int present, const float* const* values, const float* weights,
-                                         const float* normalWeights, bool useNormals, int stride, float* out) {
-  float total = 0.f;
-  for (int i = 0; i < present; ++i) total += weights[i];
-  if (!(total > 0.f)) return false;
-  if (useNormals) {
-    float nTotal = 0.f;
-    for (int i = 0; i < present; ++i) nTotal += normalWeights[i];
-    if (nTotal > 1e-3f * total) {
-      weights = normalWeights;
-      total = nTotal;
+// The corners of one trilinear lookup that hold data, in the order found,
+// with their trilinear weights and those times the normal agreement.
+struct Corners {
+  const float* values[8];
+  float weights[8];
+  float normalWeights[8];
+  int count = 0;
+
+  [[gnu::always_inline]] void Add(const float* v, float weight, float normalWeight) {
+    values[count] = v;
+    weights[count] = weight;
+    normalWeights[count] = normalWeight;
+    ++count;
+  }
+  // A voxel record's corner: its normal agreement with nUnit reweights it.
+  [[gnu::always_inline]] void AddVoxel(const Brick& brick, int rank, float weight, bool useNormals,
+                                       const Vec3& nUnit) {
+    Add(brick.Values(rank), weight, useNormals ? weight * Agreement(nUnit, brick.Normal(rank)) : 0.f);
+  }
+  // Weighted mean of the corners. Normal agreement only reweights; if no
+  // voxel faces N, it is ignored.
+  [[gnu::always_inline]] bool Blend(bool useNormals, int stride, float* out) const {
+    const float* w = weights;
+    float total = 0.f;
+    for (int i = 0; i < count; ++i) total += weights[i];
+    if (!(total > 0.f)) return false;
+    if (useNormals) {
+      float nTotal = 0.f;
+      for (int i = 0; i < count; ++i) nTotal += normalWeights[i];
+      if (nTotal > 1e-3f * total) {
+        w = normalWeights;
+        total = nTotal;
+      }
     }
+    const float inv = 1.f / total;
+    for (int c = 0; c < stride; ++c) {
+      float sum = 0.f;
+      for (int i = 0; i < count; ++i) sum += w[i] * values[i][c];
+      out[c] = sum * inv;
+    }
+    return true;
   }
-  const float inv = 1.f / total;
-  for (int c = 0; c < stride; ++c) {
-    float s = 0.f;
-    for (int i = 0; i < present; ++i) s += weights[i] * values[i][c];
-    out[c] = s * inv;
-  }
-  return true;
-}
+};
 
 // Brick::Rank with the bit count chosen at compile time: the hardware
 // instruction inside functions built for it, the portable one elsewhere.
@@ -217,22 +237,14 @@ template <bool kHwPopcnt>
   const int sz[2] = {kSpread[lz] << 2, kSpread[lz + 1] << 2};
   const double wx[2] = {1 - f.x, f.x}, wy[2] = {1 - f.y, f.y}, wz[2] = {1 - f.z, f.z};
   const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
-  const float* values[8];
-  float weights[8];
-  float normalWeights[8];
-  int present = 0;
+  Corners corners;
 #pragma GCC unroll 8
   for (int corner = 0; corner < 8; ++corner) {
     const int ox = corner & 1, oy = (corner >> 1) & 1, oz = corner >> 2;
     const int rank = RankOf<kHwPopcnt>(brick, sx[ox] | sy[oy] | sz[oz]);
-    if (rank < 0) continue;
-    const float w = float(wx[ox] * wy[oy] * wz[oz]);
-    values[present] = brick.Values(rank);
-    weights[present] = w;
-    if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick.Normal(rank));
-    ++present;
+    if (rank >= 0) corners.AddVoxel(brick, rank, float(wx[ox] * wy[oy] * wz[oz]), useNormals, nUnit);
   }
-  return Blend(present, values, weights, normalWeights, useNormals, stride, out);
+  return corners.Blend(useNormals, stride, out);
 }
 
 // A trilinear lookup that finds the (1, 2, 4 or 8) bricks holding the
@@ -333,10 +345,7 @@ template <bool kHwPopcnt, bool kResident>
     axisWeight[a][0] = 1 - f[a];
     axisWeight[a][1] = f[a];
   }
-  const float* values[8];
-  float weights[8];
-  float normalWeights[8];
-  int present = 0;
+  Corners corners;
   // Corners in the reference path's order (x fastest), so sums round alike.
 #pragma GCC unroll 8
   for (int corner = 0; corner < 8; ++corner) {
@@ -349,21 +358,14 @@ template <bool kHwPopcnt, bool kResident>
     if (reachedK[kb] < d) [[unlikely]] {
       // The brick holding this corner was pruned because the level above
       // reproduces it: stand in that level's value at the corner.
-      float* sub = scratch + size_t(present) * info_.stride;
-      if (!StandIn(base + glm::ivec3(ox, oy, oz), d, reachedK[kb], sub)) continue;
-      values[present] = sub;
-      weights[present] = normalWeights[present] = w;
-      ++present;
+      float* sub = scratch + size_t(corners.count) * info_.stride;
+      if (StandIn(base + glm::ivec3(ox, oy, oz), d, reachedK[kb], sub)) corners.Add(sub, w, w);
       continue;
     }
     const int rank = RankOf<kHwPopcnt>(*brick, spread[0][ox] | spread[1][oy] | spread[2][oz]);
-    if (rank < 0) continue;
-    values[present] = brick->Values(rank);
-    weights[present] = w;
-    if (useNormals) normalWeights[present] = w * Agreement(nUnit, brick->Normal(rank));
-    ++present;
+    if (rank >= 0) corners.AddVoxel(*brick, rank, w, useNormals, nUnit);
   }
-  return Blend(present, values, weights, normalWeights, useNormals, info_.stride, out) ? 1 : 0;
+  return corners.Blend(useNormals, info_.stride, out) ? 1 : 0;
 }
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -452,10 +454,7 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
     scratchHeap.resize(size_t(8) * stride);
     scratch = scratchHeap.data();
   }
-  const float* values[8];
-  float weights[8];
-  float normalWeights[8];
-  int present = 0;
+  Corners corners;
   const bool useNormals = info_.hasNormals && (N.x != 0.f || N.y != 0.f || N.z != 0.f);
   const Vec3 nUnit = useNormals ? glm::normalize(N) : Vec3(0.f);
   for (int corner = 0; corner < 8; ++corner) {
@@ -482,22 +481,14 @@ bool BrickMap::SampleLevel(const DVec3& local, const Vec3& N, int level, float* 
     if (slot->reached < d) {
       // The brick holding this corner was pruned because the level above
       // reproduces it (trilinearly, within maxerror): stand in that value.
-      float* sub = scratch + size_t(present) * stride;
-      if (!StandIn(c, d, slot->reached, sub)) continue;
-      values[present] = sub;
-      weights[present] = w;
-      normalWeights[present] = w;
-      ++present;
+      float* sub = scratch + size_t(corners.count) * stride;
+      if (StandIn(c, d, slot->reached, sub)) corners.Add(sub, w, w);
       continue;
     }
     const int rank = slot->brick->Rank(morton::Local(c.x & 7, c.y & 7, c.z & 7));
-    if (rank < 0) continue;
-    values[present] = slot->brick->Values(rank);
-    weights[present] = w;
-    if (useNormals) normalWeights[present] = w * Agreement(nUnit, slot->brick->Normal(rank));
-    ++present;
+    if (rank >= 0) corners.AddVoxel(*slot->brick, rank, w, useNormals, nUnit);
   }
-  return Blend(present, values, weights, normalWeights, useNormals, stride, out);
+  return corners.Blend(useNormals, stride, out);
 }
 
 bool BrickMap::SampleWithFallback(const DVec3& local, const Vec3& N, int level, float* out, int* levelUsed) const {
