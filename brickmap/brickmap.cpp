@@ -157,9 +157,9 @@ template <bool kHwPopcnt>
 // bricks of one trilinear lookup never evict each other and lerp's two levels
 // keep their own slots. Coherent lookups (a renderer's grids) skip almost
 // every descent. The octree of a map never changes and map ids are never
-// reused, so a slot can only be stale by not matching.
-// Plain members only: constant-initialised thread_locals need no guard on
-// each access (glm vectors would make them dynamically initialised).
+// reused, so a slot can only be stale by not matching. Plain members only:
+// constant-initialised thread_locals need no guard on each access (glm
+// vectors would make them dynamically initialised).
 struct BrickSlot {
   uint64_t map = 0;
   int brick[3] = {0, 0, 0};
@@ -171,10 +171,16 @@ struct BrickSlot {
 constexpr int kBrickSlots = 128;
 thread_local BrickSlot tBrickSlots[kBrickSlots];
 
+// The slot of brick or voxel (x, y, z) of a level, in tables of kBrickSlots:
+// the 2x2x2 neighbours one lookup needs always differ.
+inline int SlotIndex(int x, int y, int z, int level) {
+  return (x & 3) | (y & 3) << 2 | (z & 3) << 4 | (level & 1) << 6;
+}
+
 template <bool kHwPopcnt>
 [[gnu::always_inline]] inline BrickSlot& FindBrick(BrickSlot* slots, uint64_t map, const Node* nodes, int level,
                                                    const glm::ivec3& b) {
-  BrickSlot& s = slots[(b.x & 3) | (b.y & 3) << 2 | (b.z & 3) << 4 | (level & 1) << 6];
+  BrickSlot& s = slots[SlotIndex(b.x, b.y, b.z, level)];
   if (s.map != map || s.level != level || s.brick[0] != b.x || s.brick[1] != b.y || s.brick[2] != b.z) {
     s.map = map;
     s.level = level;
@@ -207,7 +213,7 @@ struct StandInSlot {  // plain members, as BrickSlot
   bool found = false;
   float values[kStandInFloats] = {};
 };
-thread_local StandInSlot tStandIns[128];
+thread_local StandInSlot tStandIns[kBrickSlots];
 
 bool CpuHasPopcnt() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -391,7 +397,7 @@ bool BrickMap::StandIn(const glm::ivec3& voxel, int level, int reached, float* o
   // The reference path computes every stand-in, so the cache is checked
   // against it by the path-equality tests.
   if (stride > kStandInFloats || path_ == LookupPath::Reference) return compute();
-  StandInSlot& slot = tStandIns[(voxel.x & 3) | (voxel.y & 3) << 2 | (voxel.z & 3) << 4 | (level & 1) << 6];
+  StandInSlot& slot = tStandIns[SlotIndex(voxel.x, voxel.y, voxel.z, level)];
   if (slot.map != id_ || slot.level != level || slot.voxel[0] != voxel.x || slot.voxel[1] != voxel.y ||
       slot.voxel[2] != voxel.z) {
     // Computing may itself use slots (stand-ins further up, even this one),
