@@ -191,6 +191,20 @@ template <bool kHwPopcnt>
   return s;
 }
 
+// The decoded brick of a slot (nullptr if it cannot be read): kept in the
+// slot once read for resident maps; fetched from the LRU cache, and pinned by
+// pin, on every use otherwise.
+template <bool kResident>
+[[gnu::always_inline]] inline const Brick* SlotBrick(BrickSlot& slot, const BrickStore& store,
+                                                     std::shared_ptr<const Brick>& pin) {
+  if constexpr (kResident) {
+    if (!slot.resident) slot.resident = store.Get(slot.node, pin);
+    return slot.resident;
+  } else {
+    return store.Get(slot.node, pin);
+  }
+}
+
 // The level of the last filter radius of this thread (a renderer's lookups
 // mostly share one): saves a log2 per lookup.
 struct LevelMemo {
@@ -288,22 +302,16 @@ template <bool kHwPopcnt, bool kResident>
   if (cross == 0 && base.x >= 0 && base.y >= 0 && base.z >= 0 && base.x + 1 < res && base.y + 1 < res &&
       base.z + 1 < res) {
     // The common case: all eight corners inside P's brick.
-    const Brick* brick;
-    [[maybe_unused]] std::shared_ptr<const Brick> pin;
-    if constexpr (kResident) {
-      if (!slotP->resident) slotP->resident = store_->Get(slotP->node, pin);
-      brick = slotP->resident;
-    } else {
-      brick = store_->Get(slotP->node, pin);
-    }
+    std::shared_ptr<const Brick> pin;
+    const Brick* brick = SlotBrick<kResident>(*slotP, *store_, pin);
     if (!brick) return 0;
     return SampleInsideBrick<kHwPopcnt>(*brick, base, f, useNormals, N, info_.stride, out) ? 1 : 0;
   }
   const Brick* bricks[8];
   int reachedK[8];
-  // LRU bricks are pinned while used, one pin per brick; resident ones need none.
-  struct NoPins {};
-  [[maybe_unused]] std::conditional_t<kResident, NoPins, std::array<std::shared_ptr<const Brick>, 8>> pins;
+  // LRU bricks are pinned while used, one pin per brick; resident ones need
+  // none (one unused pin serves them all).
+  std::shared_ptr<const Brick> pins[kResident ? 1 : 8];
   bool any = false, standIns = false;
   int k = 0;
   do {
@@ -314,15 +322,7 @@ template <bool kHwPopcnt, bool kResident>
       BrickSlot& slot = bc == bp ? *slotP : FindBrick<kHwPopcnt>(slots, id_, nodes, d, bc);
       reachedK[k] = slot.reached;
       standIns |= slot.reached < d;
-      if constexpr (kResident) {
-        if (!slot.resident) {
-          std::shared_ptr<const Brick> unused;
-          slot.resident = store_->Get(slot.node, unused);
-        }
-        bricks[k] = slot.resident;
-      } else {
-        bricks[k] = store_->Get(slot.node, pins[k]);
-      }
+      bricks[k] = SlotBrick<kResident>(slot, *store_, pins[kResident ? 0 : k]);
       any = true;
     }
     k = (k - cross) & cross;  // next subset of cross
