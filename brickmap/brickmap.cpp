@@ -219,7 +219,7 @@ thread_local LevelMemo tLevel;
 // stand-in is a whole trilinear lookup one level up. Direct-mapped like the
 // brick slots, by the low two bits of the voxel coordinates and the level's
 // parity, so the corners of one lookup never evict each other.
-constexpr int kStandInFloats = 16;  // wider maps compute every stand-in
+constexpr int kStandInFloats = 48;  // 16 RGB SH coefficients; wider maps compute every stand-in
 struct StandInSlot {  // plain members, as BrickSlot
   uint64_t map = 0;
   int level = -1;

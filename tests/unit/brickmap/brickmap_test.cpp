@@ -510,6 +510,40 @@ TEST(BrickMapLookup, FastPathEqualsReferenceBitForBit) {
   EXPECT_EQ(compared, 8 * 10000);
 }
 
+// Wide maps: 27 floats (9 RGB SH coefficients, stand-ins cached) and 52
+// (stand-ins computed every time, and handed to the reference path) give
+// the reference path's answers too.
+TEST(BrickMapLookup, WideMapsFastPathEqualsReference) {
+  for (int colors : {9, 17}) {
+    std::vector<Channel> channels;
+    for (int c = 0; c < colors; ++c) channels.push_back({"c" + std::to_string(c), ChannelType::Color});
+    if (colors == 17) channels.push_back({"extra", ChannelType::Float});
+    const PointSet s = Sphere(20000, 0.004f, channels, [&](const Vec3& p, float* v) {
+      for (int j = 0; j < int(channels.size()) * 3; ++j) v[j] = std::sin((j + 3) * p.x) * std::cos(7 * p.y + j);
+    });
+    BuildOptions o;
+    o.maxError = 0.02f;
+    auto map = BrickMap::FromData(Build(s, o));
+    const int stride = map->Info().stride;
+    ASSERT_EQ(stride, colors == 9 ? 27 : 52);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> unit(-1.f, 1.f);
+    Vec3 p = s.positions[0];
+    std::vector<float> fast(stride), ref(stride);
+    for (int i = 0; i < 3000; ++i) {
+      p = i % 300 == 0 ? s.positions[size_t(i) * 5] : p + 0.002f * Vec3(unit(rng), unit(rng), unit(rng));
+      const Vec3 n = glm::normalize(p - Vec3(0.5f));
+      const float r = 0.002f + 0.001f * float(i / 300);
+      map->SetLookupPath(BrickMap::LookupPath::Fast);
+      const bool a = map->Lookup(p, n, r, i % 2 == 0, fast.data());
+      map->SetLookupPath(BrickMap::LookupPath::Reference);
+      const bool b = map->Lookup(p, n, r, i % 2 == 0, ref.data());
+      ASSERT_EQ(a, b) << i;
+      ASSERT_EQ(std::memcmp(fast.data(), ref.data(), sizeof(float) * stride), 0) << "stride " << stride << " query " << i;
+    }
+  }
+}
+
 // The per-thread caches are keyed by map: two maps over the same points
 // (same octree, other values) looked up alternately at the same places must
 // each give their own reference answers.
