@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
-#include <type_traits>
 
 #include "brickmap/morton.h"
 #include "brickmap/store.h"
