@@ -1,5 +1,5 @@
 shl_add_library(util
-  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp
+  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp filecheck.cpp
   PUBLIC_DEPS TBB::tbb glm::glm)
 
 # The one image I/O boundary: OpenImageIO / OpenEXR appear only here.
