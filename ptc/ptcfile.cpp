@@ -7,6 +7,7 @@
 
 #include "ptc/ptcio.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace shl {
 
@@ -52,20 +53,6 @@ Layout LayoutOf(int version) {
     case 1: return {0x38, 0x78, 0xB8, 0xC4, 0xC8, 0xCC};
     default: return {0xBC, 0xFC, 0x13C, 0x148, 0x14C, 0x150};
   }
-}
-
-std::string Printable(const uint8_t* p, size_t n) {
-  std::string s;
-  for (size_t i = 0; i < n; ++i) {
-    if (p[i] >= 32 && p[i] < 127) {
-      s += char(p[i]);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", p[i]);
-      s += buf;
-    }
-  }
-  return s;
 }
 
 std::string Num(double v) {
@@ -208,7 +195,7 @@ Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
   size_t got = Want(8);
   if (auto e = SourceError()) return *e;
   if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0)
-    return Fail(0, "not a point cloud: magic is '" + Printable(buffer.data() + bufPos, std::min<size_t>(got, 4)) +
+    return Fail(0, "not a point cloud: magic is '" + PrintableText({reinterpret_cast<const char*>(buffer.data() + bufPos), std::min<size_t>(got, 4)}) +
                        "', expected 'pptc'");
   if (got < 8) return Fail(got, "file ends inside the header (" + std::to_string(got) + " bytes)");
   const int version = GetI32(buffer.data() + bufPos + 4);
@@ -317,8 +304,9 @@ PtcReader& PtcReader::operator=(PtcReader&&) noexcept = default;
 
 
 Expected<PtcReader> PtcReader::Open(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return MakeError(path + ": is a directory");
+  // Only regular files: the header is checked against the file's size, and
+  // /dev/zero would read as an endless stream of empty records.
+  if (Status s = CheckRegularFile(path); !s) return s;
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return MakeError(path + ": cannot open: " + std::strerror(errno));
   uint8_t magic[2] = {0, 0};
@@ -450,7 +438,9 @@ struct PtcWriter::Impl {
   PtcHeader header;
   PtcWriteOptions options;
   AtomicFile out;
-  FILE* spool = nullptr;  // gzip only: uncompressed records in an unlinked temporary
+  // gzip, or an output that cannot seek back to its header (a FIFO,
+  // /dev/null): the records wait in an unlinked temporary.
+  FILE* spool = nullptr;
   ~Impl() {
     if (spool) std::fclose(spool);
   }
@@ -463,7 +453,7 @@ struct PtcWriter::Impl {
 
   Status Append(const float* position, PackedNormal pn, float radius, const void* data);
   Status Flush() {
-    if (!options.gzip) {
+    if (!spool) {
       Status s = out.Write(buffer.data(), buffer.size());
       buffer.clear();
       return s;
@@ -503,13 +493,18 @@ Expected<PtcWriter> PtcWriter::Create(const std::string& path, const PtcHeader& 
   im.header = h;
   im.options = options;
   if (Status s = im.out.Open(path); !s) return Error{s.message()};
-  if (options.gzip) {
+  if (options.gzip || !im.out.Seekable()) {
     // Beside the output (same file system, same space budget), unlinked at
-    // once so that nothing is left behind whatever happens.
-    const std::string spoolPath = im.out.TempPath() + ".spool";
-    im.spool = std::fopen(spoolPath.c_str(), "w+b");
+    // once so that nothing is left behind whatever happens; for an output
+    // written through (nothing beside /dev/null) in the temporary folder.
+    if (im.out.TempPath().empty()) {
+      im.spool = std::tmpfile();
+    } else {
+      const std::string spoolPath = im.out.TempPath() + ".spool";
+      im.spool = std::fopen(spoolPath.c_str(), "w+b");
+      std::remove(spoolPath.c_str());
+    }
     if (!im.spool) return MakeError(path + ": cannot create a spool file: " + std::strerror(errno));
-    std::remove(spoolPath.c_str());
   } else {
     // A placeholder header of the final size; Finish rewrites it.
     std::vector<uint8_t> bytes = ptcdetail::SerializeHeader(h, h.version);
@@ -584,15 +579,21 @@ Status PtcWriter::Finish() {
   h.bbox = {im.lo.x, im.lo.y, im.lo.z, im.hi.x, im.hi.y, im.hi.z};
   h.maxRadius = im.maxRadius;
   const std::vector<uint8_t> head = ptcdetail::SerializeHeader(h, h.version);
-  if (!im.options.gzip) {
+  if (!im.spool) {
     if (std::fseek(im.out.Stream(), 0, SEEK_SET) != 0)
       return MakeError(im.path + ": cannot seek to rewrite the header");
     if (Status s = im.out.Write(head.data(), head.size()); !s) return s;
     return im.out.Commit();
   }
+  // The header, then the spooled records: deflated, or as they are.
   ptcdetail::GzipSink sink;
-  if (Status s = sink.Begin(&im.out, im.options.gzipLevel); !s) return s;
-  if (Status s = sink.Write(head.data(), head.size(), false); !s) return s;
+  const bool gzip = im.options.gzip;
+  if (gzip)
+    if (Status s = sink.Begin(&im.out, im.options.gzipLevel); !s) return s;
+  auto put = [&](const void* data, size_t n, bool last) {
+    return gzip ? sink.Write(data, n, last) : im.out.Write(data, n);
+  };
+  if (Status s = put(head.data(), head.size(), false); !s) return s;
   FILE* spool = im.spool;
   if (std::fflush(spool) != 0 || std::fseek(spool, 0, SEEK_SET) != 0)
     return MakeError(im.path + ": cannot rewind the spool file");
@@ -603,9 +604,10 @@ Status PtcWriter::Finish() {
       if (std::ferror(spool)) return MakeError(im.path + ": cannot read the spool file");
       break;
     }
-    if (Status s = sink.Write(chunk.data(), got, false); !s) return s;
+    if (Status s = put(chunk.data(), got, false); !s) return s;
   }
-  if (Status s = sink.Write(nullptr, 0, true); !s) return s;
+  if (gzip)
+    if (Status s = sink.Write(nullptr, 0, true); !s) return s;
   std::fclose(im.spool);
   im.spool = nullptr;
   return im.out.Commit();

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace shl {
 
@@ -26,6 +27,8 @@ float SrgbEncode(float v) {
 }  // namespace
 
 Expected<Image> ReadImage(const std::string& path) {
+  // Images are read whole: /dev/zero or a FIFO would never end.
+  if (Status s = CheckRegularFile(path); !s) return s;
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
     std::string why = OIIO::geterror();
@@ -59,10 +62,11 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
     return Error{path + ": unknown image format '" + ext + "' (use .exr, .png, .jpg, .hdr, .tif)"};
   }
 
-  // Write to a temporary with the same extension so OIIO picks the format.
+  // OpenImageIO writes a file of the same extension (so that it picks the
+  // format); AtomicFile puts it in place.
   AtomicFile target;
-  if (Status s = target.Open(path); !s) return s;
-  const std::string temp = target.TempPath() + ext;
+  if (Status s = target.OpenStaged(path, ext); !s) return s;
+  const std::string& temp = target.StagingPath();
   std::vector<float> pixels = image.pixels;
   if (eightBit) {
     for (size_t i = 0; i < pixels.size(); ++i) {
@@ -74,17 +78,9 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
   if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
   OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
   if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
-      !out->close()) {
-    std::string why = out->geterror();
-    std::remove(temp.c_str());
-    return Error{path + ": cannot write image: " + why};
-  }
-  target.Abandon();  // the OIIO-written temporary replaces AtomicFile's own
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return Error{path + ": cannot rename temporary image into place"};
-  }
-  return {};
+      !out->close())
+    return Error{path + ": cannot write image: " + out->geterror()};
+  return target.Commit();
 }
 
 Vec3 Colormap(float t) {

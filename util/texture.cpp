@@ -4,7 +4,6 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
-#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -13,6 +12,7 @@
 #include <sstream>
 
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace shl {
 namespace {
@@ -58,24 +58,16 @@ std::string Extension(const std::string& path) {
   return ext;
 }
 
-// Writes through a temporary with the target's extension (so OpenImageIO
-// picks the format), then renames it into place.
+// Writes through a staged file with the target's extension (so that
+// OpenImageIO picks the format), which AtomicFile puts in place.
 template <typename WriteFn>
 Status WriteAtomically(const std::string& path, WriteFn&& write) {
-  AtomicFile target;
-  if (Status s = target.Open(path); !s) return s;
   std::string ext = Extension(path);
   if (ext == ".tx" || ext == ".tex") ext = ".tif";  // TIFF under a texture name
-  const std::string temp = target.TempPath() + ext;
-  target.Abandon();
-  if (Status s = write(temp); !s) {
-    std::remove(temp.c_str());
-    return s;
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return Error{path + ": cannot rename temporary file into place"};
-  }
+  AtomicFile target;
+  if (Status s = target.OpenStaged(path, ext); !s) return s;
+  if (Status s = write(target.StagingPath()); !s) return s;
+  if (Status s = target.Commit(); !s) return s;
   InvalidateTexture(path);
   return {};
 }
@@ -85,9 +77,7 @@ Status WriteAtomically(const std::string& path, WriteFn&& write) {
 Expected<TextureFile> TextureFile::Open(const std::string& path) {
   // Only regular files: a FIFO or device named as a texture would block or
   // stream forever.
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) return Error{path + ": no such file"};
-  if (!S_ISREG(st.st_mode)) return Error{path + ": not a regular file"};
+  if (Status s = CheckRegularFile(path); !s) return s;
   OIIO::TextureSystem* ts = System();
   OIIO::ustring name(path);
   OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(name);
@@ -197,6 +187,7 @@ Status WriteDepthMap(const std::string& path, const DepthMap& map) {
 }
 
 Expected<DepthMap> ReadDepthMap(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return s;
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
     std::string why = OIIO::geterror();

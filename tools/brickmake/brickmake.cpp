@@ -87,10 +87,11 @@ int main(int argc, char** argv) {
       bricks += info.bricksPerLevel[d];
       voxels += info.voxelsPerLevel[d];
     }
-    const auto size = std::filesystem::file_size(out);
-    std::printf("total %llu bricks, %llu voxels; file size %llu bytes (%.2f MB); %.2f s\n",
-                (unsigned long long)bricks, (unsigned long long)voxels, (unsigned long long)size,
-                double(size) / 1048576.0, seconds);
+    std::error_code noSize;  // a FIFO or device written through has none
+    const auto size = std::filesystem::file_size(out, noSize);
+    std::printf("total %llu bricks, %llu voxels; ", (unsigned long long)bricks, (unsigned long long)voxels);
+    if (!noSize) std::printf("file size %llu bytes (%.2f MB); ", (unsigned long long)size, double(size) / 1048576.0);
+    std::printf("%.2f s\n", seconds);
     return 0;
   });
 }
