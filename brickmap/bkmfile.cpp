@@ -13,6 +13,7 @@
 #include "brickmap/format.h"
 #include "brickmap/store.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 #include "util/parallel.h"
 
 namespace shl {
@@ -402,6 +403,7 @@ Expected<std::unique_ptr<BrickMap>> OpenReader(std::unique_ptr<ByteReader> reade
 }  // namespace
 
 Expected<std::unique_ptr<BrickMap>> BrickMap::Open(const std::string& path, const OpenOptions& options) {
+  if (Status s = CheckRegularFile(path); !s) return Error{s.message()};
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return MakeError(path + ": cannot open: " + std::strerror(errno));
   struct stat st;

@@ -16,6 +16,7 @@
 
 #include "raytrace/plycheck.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace shl {
 
@@ -135,6 +136,7 @@ Expected<TriangleMesh> ParsePly(std::string_view bytes, const std::string& path)
 }  // namespace
 
 Expected<TriangleMesh> LoadMesh(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return Error{s.message()};  // read whole
   std::ifstream in(path, std::ios::binary);
   if (!in) return MakeError(path + ": cannot open: " + std::strerror(errno));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

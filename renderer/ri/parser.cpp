@@ -450,6 +450,7 @@ Expected<std::string> Gunzip(std::string_view bytes, const std::string& name, si
 
 Expected<std::string> ReadRibBytes(const std::string& path, size_t maxBytes) {
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return MakeError(path + ": is a directory");
   if (!std::filesystem::is_regular_file(path, ec)) return MakeError(path + ": no such file");
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return MakeError(path + ": cannot open");

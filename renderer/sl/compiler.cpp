@@ -14,6 +14,7 @@
 #include "renderer/sl/parser.h"
 #include "renderer/sl/plugintypes.h"
 #include "shadeops/host/shadeophost.h"
+#include "util/filecheck.h"
 
 namespace shl::sl {
 
@@ -1629,10 +1630,13 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
 }
 
 CompileOutput CompileFile(const std::string& path, const CompileOptions& options) {
+  // Read whole: a directory, /dev/zero or a FIFO is refused up front.
+  std::string why = WhyNotRegularFile(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  if (why.empty() && !in) why = "cannot open file";
+  if (!why.empty()) {
     CompileOutput out;
-    out.diagnostics.push_back({Severity::Error, {path, 0, 0}, "cannot open file"});
+    out.diagnostics.push_back({Severity::Error, {path, 0, 0}, why});
     return out;
   }
   std::stringstream ss;

@@ -10,13 +10,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "brickmap/brickmap.h"
 #include "tools/common/toolmain.h"
+#include "util/filecheck.h"
 
 namespace {
 
@@ -44,8 +44,10 @@ std::string ParseQuery(const std::string& text, Query& q) {
     char* end = nullptr;
     errno = 0;
     v[i] = std::strtof(p, &end);
-    if (end != p + word.size()) return std::string(kNames[i]) + " '" + word + "' is not a number";
-    if (!std::isfinite(v[i]) || errno == ERANGE) return std::string(kNames[i]) + " '" + word + "' is not a finite float";
+    // The word may come from a binary file named by mistake: quoted printable.
+    if (end != p + word.size()) return std::string(kNames[i]) + " '" + PrintableText(word) + "' is not a number";
+    if (!std::isfinite(v[i]) || errno == ERANGE)
+      return std::string(kNames[i]) + " '" + PrintableText(word) + "' is not a finite float";
     p = end;
   }
   while (blank(*p)) ++p;
@@ -94,8 +96,7 @@ int main(int argc, char** argv) {
       queries.push_back(q);
     }
     if (!lookupFile.empty()) {
-      std::error_code ec;
-      if (std::filesystem::is_directory(lookupFile, ec)) throw ToolError(lookupFile + ": is a directory");
+      Require(CheckRegularFile(lookupFile));  // read whole: not /dev/zero
       std::ifstream in(lookupFile);
       if (!in) throw ToolError(lookupFile + ": cannot open: " + std::strerror(errno));
       std::string line;

@@ -11,6 +11,7 @@
 #include "shadeops/sh/projection.h"
 #include "shadeops/sh/rotation.h"
 #include "tools/shpipeline/camera.h"
+#include "util/filecheck.h"
 #include "util/parallel.h"
 
 namespace shl {
@@ -121,6 +122,7 @@ class JsonCursor {
 }  // namespace
 
 Expected<ShRgb> ReadShJson(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return Error{s.message()};  // read whole
   std::ifstream in(path, std::ios::binary);
   if (!in) return MakeError(path + ": cannot open: " + std::strerror(errno));
   std::stringstream ss;
