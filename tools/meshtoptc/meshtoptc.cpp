@@ -10,6 +10,7 @@
 #include "raytrace/mesh.h"
 #include "raytrace/surfacesample.h"
 #include "tools/common/toolmain.h"
+#include "util/filecheck.h"
 #include "tools/shpipeline/camera.h"
 
 using namespace shl;
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
       Require(cam.Validate());
       view = cam.Camera();
     }
+    for (const std::string& m : meshes) Require(CheckNotSameFile(m, output));
     TriangleMesh mesh;
     for (const std::string& m : meshes) mesh.Append(Require(LoadMesh(m)));
     if (subdivide) mesh = Subdivide(mesh, subdivide);

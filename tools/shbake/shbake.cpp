@@ -10,6 +10,7 @@
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
 #include "tools/common/toolmain.h"
+#include "util/filecheck.h"
 #include "tools/shpipeline/bake.h"
 #include "tools/shpipeline/camera.h"
 #include "tools/shpipeline/cloudio.h"
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
       throw ToolError("--occluder-radius-scale applies to the cloud's disks, not to --occluders meshes");
     int shardIndex = 0, shards = 1;
     if (!shard.empty()) Require(ParseShard(shard, shardIndex, shards));
-    if (input == output) throw ToolError("input and output are the same file");
+    Require(CheckNotSameFile(input, output));
+    for (const std::string& f : occluders) Require(CheckNotSameFile(f, output));
 
     const auto t0 = std::chrono::steady_clock::now();
     PtcCloud cloud = Require(LoadPtc(input));

@@ -12,6 +12,7 @@
 #include "shadeops/sh/irradiance.h"
 #include "tools/common/toolmain.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace {
 
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
       "decreasing with x. Coefficients use the thesis' real SH basis, z up.");
   return tool.Run(argc, argv, [&] {
     const ShWindow window = Require(ParseShWindow(windowName));
+    for (const std::string* out : {&jsonPath, &irradiancePath, &reconstructionPath})
+      if (!out->empty()) Require(CheckNotSameFile(input, *out));
     const Image map = Require(ReadImage(input));
     const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
     const ShRgb sh = Require(ProjectLatLong(map, bands, window, input, layout));

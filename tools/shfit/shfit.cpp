@@ -10,6 +10,7 @@
 #include "shadeops/sh/fit.h"
 #include "tools/common/toolmain.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 #include "util/imageio.h"
 
 namespace {
@@ -147,6 +148,9 @@ int main(int argc, char** argv) {
     if (!std::isfinite(frame.rotateDegrees))
       throw shl::ToolError("--rotate: not a finite number of degrees");
     const shl::LatLongLayout layout = shl::Require(shl::ParseLatLongLayout(layoutName));
+    for (const std::string* in : {&ball, &beauty, &normals})
+      for (const std::string* out : {&output, &render})
+        if (!in->empty() && !out->empty() && *out != "-") shl::Require(shl::CheckNotSameFile(*in, *out));
     std::vector<shl::ShFitObservation> obs;
     std::string source;
     if (!ball.empty()) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tools/common/toolmain.h"
+#include "util/filecheck.h"
 #include "tools/shpipeline/camera.h"
 #include "tools/shpipeline/cloudio.h"
 #include "tools/shpipeline/relight.h"
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
     const BakeFrame f = Require(ParseBakeFrame(frame));
     if (up != "z" && up != "y") throw ToolError("--map-up: '" + up + "' is not one of z, y");
     const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
-    if (input == output) throw ToolError("input and output are the same file");
+    Require(CheckNotSameFile(input, output));
     const auto t0 = std::chrono::steady_clock::now();
     PtcCloud cloud = Require(LoadPtc(input));
     const auto t1 = std::chrono::steady_clock::now();

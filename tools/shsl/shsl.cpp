@@ -4,6 +4,7 @@
 
 #include "renderer/sl/compiler.h"
 #include "tools/common/toolmain.h"
+#include "util/filecheck.h"
 
 int main(int argc, char** argv) {
   shl::Tool tool("shsl", "Compile RenderMan Shading Language shaders (.sl) to .slx");
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
                            " shaders; -o needs exactly one");
     for (const shl::sl::Program& p : out.shaders) {
       std::string path = output.empty() ? p.name + ".slx" : output;
+      shl::Require(shl::CheckNotSameFile(input, path));
       shl::Require(shl::sl::SaveSlx(p, path));
       if (!tool.quiet())
         std::printf("%s: %s shader '%s' -> %s (%zu instructions)\n", input.c_str(), p.shaderType.c_str(),
