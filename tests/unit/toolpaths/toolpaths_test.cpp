@@ -309,6 +309,20 @@ TEST_F(ToolPaths, DirectoryAsAnInputSaysSo) {
   }
 }
 
+TEST_F(ToolPaths, DirectoryAsAnOutputIsRefused) {
+  for (const Writer& w : Writers()) {
+    if (w.name != "ptcmerge" && w.name != "bkmview" && w.name != "catrib") continue;  // stream, staged, RIB
+    SCOPED_TRACE(w.name);
+    const std::string sub = Dir() + "outdir-" + w.name + w.ext;
+    fs::create_directories(sub);
+    const RunResult r = Shell(w.For(sub));
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(r.err, w.name + ": " + sub + ": is a directory\n");
+    EXPECT_TRUE(fs::is_directory(sub));
+    EXPECT_TRUE(fs::is_empty(sub));
+  }
+}
+
 TEST_F(ToolPaths, LookupFileErrorsQuoteBinaryBytes) {
   const std::string file = Dir() + "binary.txt";
   Put(file, std::string("\x1b[2J\x01\xff,0,0,0,0,1,0.1\n", 20));
