@@ -194,9 +194,10 @@ Status PtcReader::Impl::ReadHeader(std::optional<uint64_t> totalSize) {
   buffer.resize(4096);
   size_t got = Want(8);
   if (auto e = SourceError()) return *e;
-  if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0)
-    return Fail(0, "not a point cloud: magic is '" + PrintableText({reinterpret_cast<const char*>(buffer.data() + bufPos), std::min<size_t>(got, 4)}) +
-                       "', expected 'pptc'");
+  if (got < 4 || std::memcmp(buffer.data() + bufPos, "pptc", 4) != 0) {
+    const std::string_view magic(reinterpret_cast<const char*>(buffer.data() + bufPos), std::min<size_t>(got, 4));
+    return Fail(0, "not a point cloud: magic is '" + PrintableText(magic) + "', expected 'pptc'");
+  }
   if (got < 8) return Fail(got, "file ends inside the header (" + std::to_string(got) + " bytes)");
   const int version = GetI32(buffer.data() + bufPos + 4);
   if (version < 0 || version > 2)
