@@ -120,15 +120,32 @@ fs::path FolderOf(const std::string& path) {
   return dir.empty() ? fs::path(".") : dir;
 }
 
-std::string TemporaryName(const std::string& target) {
-  return "." + fs::path(target).filename().string() + ".tmp" + std::to_string(getpid()) + "-" +
-         std::to_string(tempCounter++);
+// The host name is part of a temporary's name because a folder may be shared
+// between machines (NFS, a render farm): a process id says whether a writer is
+// alive only on the host that wrote it, so only those temporaries are judged.
+const std::string& HostName() {
+  static const std::string host = [] {
+    char buf[HOST_NAME_MAX + 1] = {};
+    if (::gethostname(buf, sizeof buf - 1) != 0 || !buf[0]) return std::string("localhost");
+    std::string h(buf);
+    for (char& c : h)  // keep the name a plain file-name component
+      if (c == '/' || c == '@') c = '_';
+    return h;
+  }();
+  return host;
 }
 
-// Removes ".<name>.tmp<pid>-<n>..." beside the target whose process no longer
-// exists (a process of another user answers EPERM and is left alone).
+std::string TemporaryName(const std::string& target) {
+  return "." + fs::path(target).filename().string() + ".tmp" + std::to_string(getpid()) + "@" + HostName() +
+         "-" + std::to_string(tempCounter++);
+}
+
+// Removes ".<name>.tmp<pid>@<host>-<n>..." beside the target written on this
+// host whose process no longer exists (a process of another user answers
+// EPERM and is left alone; another host's temporaries are never touched).
 void RemoveStaleTemporaries(const std::string& target) {
   const std::string prefix = "." + fs::path(target).filename().string() + ".tmp";
+  const std::string hostPart = "@" + HostName() + "-";
   DIR* dir = ::opendir(FolderOf(target).c_str());
   if (!dir) return;
   while (const dirent* e = ::readdir(dir)) {
@@ -138,7 +155,9 @@ void RemoveStaleTemporaries(const std::string& target) {
     if (!std::isdigit(static_cast<unsigned char>(*digits))) continue;
     char* end = nullptr;
     const long pid = std::strtol(digits, &end, 10);
-    if (*end != '-' || !std::isdigit(static_cast<unsigned char>(end[1])) || pid <= 0 || pid == getpid()) continue;
+    if (std::strncmp(end, hostPart.c_str(), hostPart.size()) != 0) continue;
+    end += hostPart.size();
+    if (!std::isdigit(static_cast<unsigned char>(*end)) || pid <= 0 || pid == getpid()) continue;
     if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
     struct stat st;
     if (::fstatat(::dirfd(dir), name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode))

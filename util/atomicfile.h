@@ -1,6 +1,6 @@
 // Writers never leave a half-written file under the final name. AtomicFile
 // writes a new or replaced regular file through a temporary
-// ".<name>.tmp<pid>-<n>" in the target's folder and renames it onto the
+// ".<name>.tmp<pid>@<host>-<n>" in the target's folder and renames it onto the
 // target in Commit(). Destroyed without Commit (an error, an exception, an
 // early return), it removes the temporary and the previous file is intact.
 //

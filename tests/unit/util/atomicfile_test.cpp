@@ -193,13 +193,19 @@ TEST_F(AtomicFileTest, StaleTemporariesOfDeadProcessesAreRemoved) {
   ASSERT_GE(dead, 0);
   if (dead == 0) _exit(0);
   ASSERT_EQ(waitpid(dead, nullptr, 0), dead);
+  char hostBuf[256] = {};
+  ASSERT_EQ(gethostname(hostBuf, sizeof hostBuf - 1), 0);
+  const std::string here = "@" + std::string(hostBuf) + "-";
   const std::string d = std::to_string(dead);
-  const std::string staleStream = ".out.ptc.tmp" + d + "-0";
-  const std::string staleImage = ".out.ptc.tmp" + d + "-3.exr";
-  const std::string live = ".out.ptc.tmp" + std::to_string(getppid()) + "-1";  // a process that exists
-  const std::string other = ".other.ptc.tmp" + d + "-0";                         // another target's
-  const std::string notOurs = ".out.ptc.tmpx" + d + "-0";                        // not our pattern
-  for (const std::string& n : {staleStream, staleImage, live, other, notOurs}) Put(Path(n), "junk");
+  const std::string staleStream = ".out.ptc.tmp" + d + here + "0";
+  const std::string staleImage = ".out.ptc.tmp" + d + here + "3.exr";
+  const std::string live = ".out.ptc.tmp" + std::to_string(getppid()) + here + "1";  // a process that exists
+  const std::string other = ".other.ptc.tmp" + d + here + "0";                         // another target's
+  const std::string notOurs = ".out.ptc.tmpx" + d + here + "0";                        // not our pattern
+  // Another machine of a farm writing into the same shared folder: its pid
+  // means nothing here, so its temporary is left alone.
+  const std::string otherHost = ".out.ptc.tmp" + d + "@farm-" + std::string(hostBuf) + "-0";
+  for (const std::string& n : {staleStream, staleImage, live, other, notOurs, otherHost}) Put(Path(n), "junk");
   ASSERT_TRUE(WriteAll(Path("out.ptc"), "fresh").ok());
   EXPECT_EQ(Slurp(Path("out.ptc")), "fresh");
   EXPECT_FALSE(fs::exists(Path(staleStream)));
@@ -207,6 +213,7 @@ TEST_F(AtomicFileTest, StaleTemporariesOfDeadProcessesAreRemoved) {
   EXPECT_TRUE(fs::exists(Path(live)));
   EXPECT_TRUE(fs::exists(Path(other)));
   EXPECT_TRUE(fs::exists(Path(notOurs)));
+  EXPECT_TRUE(fs::exists(Path(otherHost)));
 }
 
 }  // namespace
