@@ -1,8 +1,10 @@
 #include "raytrace/surfacesample.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
+#include "raytrace/sampleelimination.h"
 #include "util/morton.h"
 #include "util/parallel.h"
 #include "util/random.h"
@@ -25,15 +27,15 @@ double SurfaceArea(const TriangleMesh& mesh) {
   return a;
 }
 
-Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uint64_t count, uint64_t seed,
-                                                   float overlap) {
-  if (Status s = mesh.Validate("mesh"); !s) return s;
-  if (count == 0) return MakeError("no samples requested");
+namespace {
+
+// `count` points placed independently, uniform over the area (the
+// candidates of the blue-noise placement).
+std::vector<SurfaceSample> AreaUniformSamples(const TriangleMesh& mesh, uint64_t count, uint64_t seed, float radius) {
   const size_t nt = mesh.TriangleCount();
   std::vector<double> area(nt);
   for (size_t t = 0; t < nt; ++t) area[t] = TriangleArea(mesh, t);
   const double total = std::accumulate(area.begin(), area.end(), 0.0);
-  if (!(total > 0) || !std::isfinite(total)) return MakeError("mesh has no surface area");
   // Samples per triangle: floor of the running expected count, so the total
   // is exactly `count` and every triangle gets its share within one sample.
   std::vector<uint64_t> first(nt + 1, 0);
@@ -43,7 +45,6 @@ Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uin
     first[t + 1] = std::min<uint64_t>(count, uint64_t(running + 0.5));
   }
   first[nt] = count;
-  const float radius = float(std::sqrt(total / (kPi * double(count)))) * overlap;
   const bool normals = mesh.normals.size() == mesh.positions.size();
   std::vector<SurfaceSample> out(count);
   ParallelFor(0, int64_t(nt), 1024, [&](int64_t tb, int64_t te) {
@@ -75,6 +76,35 @@ Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uin
     }
   });
   return out;
+}
+
+}  // namespace
+
+uint64_t SampleSurfaceBytes(uint64_t count, SurfacePlacement placement) {
+  // Blue noise holds its candidates; the Morton sort afterwards holds the
+  // samples, their keys and the sorted copy (32 + 16 + 32 bytes a point).
+  const uint64_t sortBytes = 2 * sizeof(SurfaceSample) + 16;
+  const uint64_t placeBytes =
+      placement == SurfacePlacement::kBlueNoise ? kCandidatesPerPoint * kEliminationBytesPerCandidate : sortBytes;
+  return count * std::max(placeBytes, sortBytes);
+}
+
+Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uint64_t count, uint64_t seed,
+                                                   float overlap, SurfacePlacement placement) {
+  if (Status s = mesh.Validate("mesh"); !s) return s;
+  if (count == 0) return MakeError("no samples requested");
+  const double total = SurfaceArea(mesh);
+  if (!(total > 0) || !std::isfinite(total)) return MakeError("mesh has no surface area");
+  const bool blueNoise = placement == SurfacePlacement::kBlueNoise;
+  const uint64_t candidates = blueNoise ? count * kCandidatesPerPoint : count;
+  if (blueNoise && candidates >= std::numeric_limits<uint32_t>::max())
+    return MakeError(std::to_string(count) + " points are more than blue-noise placement handles (" +
+                     std::to_string(std::numeric_limits<uint32_t>::max() / kCandidatesPerPoint) + ")");
+  const float radius = float(std::sqrt(total / (kPi * double(count)))) * overlap;
+  std::vector<SurfaceSample> samples = AreaUniformSamples(mesh, candidates, seed, radius);
+  if (blueNoise)
+    if (Status s = EliminateSamples(samples, count, total); !s) return s;
+  return samples;
 }
 
 uint64_t MortonCode(const Vec3& p, const Vec3& lo, const Vec3& hi) {

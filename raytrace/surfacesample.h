@@ -1,5 +1,5 @@
-// Area-uniform point samples on a triangle mesh, for point clouds made from
-// meshes (meshtoptc) and for benchmarks.
+// Point samples spread evenly over a triangle mesh, for point clouds made
+// from meshes (meshtoptc) and for benchmarks.
 #pragma once
 
 #include <cstdint>
@@ -18,14 +18,31 @@ struct SurfaceSample {
   uint32_t triangle;
 };
 
-// `count` samples, each triangle receiving a number proportional to its area
-// (stratified: the expected count rounded by a running remainder, so the
-// total is exact). Positions are uniform inside each triangle. The radius is
-// sqrt(A / (pi n)) * overlap, where A is the total area and n the count, so
-// the disks cover the surface about `overlap^2` times (1.5 -> no gaps).
-// Deterministic for a given seed.
-Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uint64_t count,
-                                                   uint64_t seed, float overlap = 1.5f);
+// How SampleSurface places its points.
+enum class SurfacePlacement {
+  // Blue noise: spread like Poisson-disk samples, by weighted sample
+  // elimination from kCandidatesPerPoint x `count` area-uniform candidates
+  // (raytrace/sampleelimination.h). Disks of the default radius leave no
+  // measurable gap.
+  kBlueNoise,
+  // Independently at random, uniform over the area: disks of radius r cover
+  // all but exp(-n pi r^2 / A) of the surface (10.5% for overlap 1.5).
+  kIndependent,
+};
+
+// `count` samples with unit normals. Each triangle's share is proportional
+// to its area. The radius is sqrt(A / (pi n)) * overlap, where A is the
+// total area and n the count: the radius of a disk with the area per point,
+// times the overlap, so with blue-noise placement the disks of overlap 1.5
+// cover the surface without gaps. Deterministic for a given seed and
+// independent of the number of threads.
+Expected<std::vector<SurfaceSample>> SampleSurface(const TriangleMesh& mesh, uint64_t count, uint64_t seed,
+                                                   float overlap = 1.5f,
+                                                   SurfacePlacement placement = SurfacePlacement::kBlueNoise);
+
+// Peak bytes SampleSurface and MortonSort need for `count` samples, besides
+// the mesh: what a caller checks against the memory it has before asking.
+uint64_t SampleSurfaceBytes(uint64_t count, SurfacePlacement placement = SurfacePlacement::kBlueNoise);
 
 // Total surface area.
 double SurfaceArea(const TriangleMesh& mesh);

@@ -1,5 +1,5 @@
 // meshtoptc MESH... -o OUT.ptc: a point cloud from meshes for users without
-// a bake pass: area-uniform samples with interpolated normals, a radius from
+// a bake pass: blue-noise samples with interpolated normals, a radius from
 // the spacing, Morton-sorted, with an optional bake camera (thesis fig. 4.2).
 #include <cstdint>
 #include <cstdio>

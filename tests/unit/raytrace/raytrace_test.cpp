@@ -11,7 +11,9 @@
 
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
+#include "raytrace/sampleelimination.h"
 #include "raytrace/surfacesample.h"
+#include "util/parallel.h"
 
 namespace shl {
 namespace {
@@ -468,37 +470,130 @@ TEST(Mesh, SubdivisionQuadruplesTrianglesAndKeepsArea) {
   ASSERT_EQ(s.normals.size(), s.positions.size());
 }
 
-TEST(SurfaceSample, AreaUniformOnSurfaceAndMortonSorted) {
-  // Two triangles of areas 1 and 3: counts 1:3 exactly, points on their plane.
+TEST(SurfaceSample, OnSurfaceInProportionToAreaAndMortonSorted) {
+  // Two triangles of areas 1 and 3 on parallel planes: counts about 1:3
+  // (exactly 1:3 when placed independently), points on their plane.
   TriangleMesh m;
   m.positions = {{0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 1}, {0, 3, 1}};
   m.indices = {0, 1, 2, 3, 4, 5};
   ComputeVertexNormals(m);
-  auto samples = SampleSurface(m, 4000, 1);
-  ASSERT_TRUE(samples) << samples.message();
-  ASSERT_EQ(samples->size(), 4000u);
-  int onFirst = 0;
-  for (const SurfaceSample& s : *samples) {
-    if (s.triangle == 0) {
-      ++onFirst;
-      EXPECT_NEAR(s.position.z, 0.0f, 1e-6f);
-      EXPECT_LE(s.position.x / 2 + s.position.y, 1.0f + 1e-5f);
-    } else {
-      EXPECT_NEAR(s.position.z, 1.0f, 1e-6f);
+  for (SurfacePlacement placement : {SurfacePlacement::kBlueNoise, SurfacePlacement::kIndependent}) {
+    auto samples = SampleSurface(m, 4000, 1, 1.5f, placement);
+    ASSERT_TRUE(samples) << samples.message();
+    ASSERT_EQ(samples->size(), 4000u);
+    int onFirst = 0;
+    for (const SurfaceSample& s : *samples) {
+      if (s.triangle == 0) {
+        ++onFirst;
+        EXPECT_NEAR(s.position.z, 0.0f, 1e-6f);
+        EXPECT_LE(s.position.x / 2 + s.position.y, 1.0f + 1e-5f);
+      } else {
+        EXPECT_NEAR(s.position.z, 1.0f, 1e-6f);
+      }
+      EXPECT_NEAR(glm::length(s.normal), 1.0f, 1e-5f);
+      EXPECT_NEAR(s.normal.z, 1.0f, 1e-5f);
     }
-    EXPECT_NEAR(glm::length(s.normal), 1.0f, 1e-5f);
-    EXPECT_NEAR(s.normal.z, 1.0f, 1e-5f);
+    if (placement == SurfacePlacement::kIndependent) EXPECT_EQ(onFirst, 1000);
+    else EXPECT_NEAR(onFirst, 1000, 20);
+    EXPECT_NEAR((*samples)[0].radius, 1.5 * std::sqrt(4.0 / (kPi * 4000)), 1e-6);
+    MortonSort(*samples);
+    Vec3 lo(1e30f), hi(-1e30f);
+    for (const auto& s : *samples) lo = glm::min(lo, s.position), hi = glm::max(hi, s.position);
+    for (size_t i = 1; i < samples->size(); ++i)
+      ASSERT_LE(MortonCode((*samples)[i - 1].position, lo, hi), MortonCode((*samples)[i].position, lo, hi));
   }
-  EXPECT_EQ(onFirst, 1000);
-  EXPECT_NEAR((*samples)[0].radius, 1.5 * std::sqrt(4.0 / (kPi * 4000)), 1e-6);
-  MortonSort(*samples);
-  Vec3 lo(1e30f), hi(-1e30f);
-  for (const auto& s : *samples) lo = glm::min(lo, s.position), hi = glm::max(hi, s.position);
-  for (size_t i = 1; i < samples->size(); ++i)
-    ASSERT_LE(MortonCode((*samples)[i - 1].position, lo, hi), MortonCode((*samples)[i].position, lo, hi));
-  // Deterministic.
-  auto again = SampleSurface(m, 4000, 1);
-  EXPECT_EQ((*again)[17].position, (*SampleSurface(m, 4000, 1))[17].position);
+}
+
+// The scene of the tool tests: a 4 x 4 ground and a 4 x 2 wall standing
+// across it, split into triangles of unequal sizes.
+TriangleMesh GroundAndWall() {
+  TriangleMesh m;
+  m.positions = {{-2, 0, -2}, {2, 0, -2}, {2, 0, 2}, {-2, 0, 2}, {-2, 0, 0}, {2, 0, 0}, {2, 2, 0}, {-2, 2, 0}};
+  m.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7};
+  ComputeVertexNormals(m);
+  return Subdivide(m, 2);
+}
+
+// The fraction of the surface outside every sample's disk: independent
+// area-uniform probes, each covered when a short ray through it along the
+// surface normal meets a disk (what a renderer of the disks sees).
+double UncoveredFraction(const TriangleMesh& mesh, const std::vector<SurfaceSample>& samples) {
+  std::vector<Vec3> p, n;
+  std::vector<float> r;
+  for (const SurfaceSample& s : samples) p.push_back(s.position), n.push_back(s.normal), r.push_back(s.radius);
+  Scene scene;
+  EXPECT_TRUE(scene.AddDisks(p, n, r));
+  EXPECT_TRUE(scene.Commit().ok());
+  auto probes = SampleSurface(mesh, 100000, 99, 1.0f, SurfacePlacement::kIndependent);
+  EXPECT_TRUE(probes);
+  const float eps = 0.05f * samples[0].radius;
+  size_t uncovered = 0;
+  for (const SurfaceSample& q : *probes) {
+    Ray ray(q.position + eps * q.normal, -q.normal, 0.0f, 2 * eps);
+    uncovered += !scene.Occluded(ray);
+  }
+  return double(uncovered) / double(probes->size());
+}
+
+TEST(SurfaceSample, BlueNoiseDisksCoverTheSurface) {
+  // Disks of the default radius (1.5x the spacing radius) leave exp(-2.25) =
+  // 10.5% of the surface uncovered when points are placed independently;
+  // blue-noise points leave about 0.3% (holes between eliminated samples a
+  // little wider than the disks).
+  const TriangleMesh mesh = GroundAndWall();
+  auto blue = SampleSurface(mesh, 20000, 1);
+  auto independent = SampleSurface(mesh, 20000, 1, 1.5f, SurfacePlacement::kIndependent);
+  ASSERT_TRUE(blue && independent);
+  EXPECT_NEAR(UncoveredFraction(mesh, *independent), std::exp(-2.25), 0.01);
+  EXPECT_LT(UncoveredFraction(mesh, *blue), 0.005);
+}
+
+TEST(SurfaceSample, BlueNoiseKeepsPointsApart) {
+  // Nearest-neighbour distances: independent points come arbitrarily close;
+  // eliminated ones keep a floor (Poisson-disk property) relative to the
+  // hexagonal packing distance 2 rMax of the same count on the same area.
+  // Only points facing alike count: ground and wall do not thin each other.
+  const TriangleMesh mesh = GroundAndWall();
+  const uint64_t n = 5000;
+  const double twoRMax = 2 * std::sqrt(SurfaceArea(mesh) / (2 * std::sqrt(3.0) * double(n)));
+  for (SurfacePlacement placement : {SurfacePlacement::kBlueNoise, SurfacePlacement::kIndependent}) {
+    auto samples = SampleSurface(mesh, n, 3, 1.5f, placement);
+    ASSERT_TRUE(samples);
+    double nearest = 1e30;
+    for (size_t i = 0; i < samples->size(); ++i)
+      for (size_t j = i + 1; j < samples->size(); ++j)
+        if (glm::dot((*samples)[i].normal, (*samples)[j].normal) > 0.5f)
+          nearest = std::min(nearest, double(glm::distance((*samples)[i].position, (*samples)[j].position)));
+    if (placement == SurfacePlacement::kBlueNoise) EXPECT_GT(nearest, 0.5 * twoRMax);
+    else EXPECT_LT(nearest, 0.1 * twoRMax);
+  }
+}
+
+TEST(SurfaceSample, DeterministicAndIndependentOfThreads) {
+  const TriangleMesh mesh = GroundAndWall();
+  std::vector<SurfaceSample> one, two;
+  {
+    ThreadLimit limit(1);
+    one = *SampleSurface(mesh, 3000, 7);
+  }
+  {
+    ThreadLimit limit(2);
+    two = *SampleSurface(mesh, 3000, 7);
+  }
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(one[i].position, two[i].position) << i;
+    ASSERT_EQ(one[i].normal, two[i].normal) << i;
+    ASSERT_EQ(one[i].triangle, two[i].triangle) << i;
+  }
+  EXPECT_NE((*SampleSurface(mesh, 3000, 8))[0].position, one[0].position);
+}
+
+TEST(SurfaceSample, MemoryEstimateCoversCandidatesAndSort) {
+  // 5 candidates of 64 bytes per point, more than the sort's 80.
+  EXPECT_EQ(SampleSurfaceBytes(1000), 1000u * kCandidatesPerPoint * kEliminationBytesPerCandidate);
+  EXPECT_EQ(SampleSurfaceBytes(1000, SurfacePlacement::kIndependent), 1000u * 80);
+  EXPECT_FALSE(SampleSurface(GroundAndWall(), 2000000000, 1));  // more candidates than 32-bit indices
 }
 
 }  // namespace

@@ -93,6 +93,37 @@ TEST(Tools, MeshToPtcWritesCameraMortonSortedPointsAndCulls) {
   EXPECT_NE(r.err.find("--cull needs a bake camera"), std::string::npos) << r.err;
 }
 
+double MeanOcclusion(const std::string& path) {
+  auto c = LoadPtc(path);
+  EXPECT_TRUE(c) << c.message();
+  const int k = c->ChannelIndex("occlusion");
+  EXPECT_GE(k, 0);
+  double sum = 0;
+  for (float v : c->channels[size_t(k)]) sum += v;
+  return sum / double(c->size());
+}
+
+TEST(Tools, MeshToPtcDisksOccludeLikeTheMesh) {
+  // Two 4 x 4 planes facing each other 1 apart: the bake's default disk
+  // occluders (the cloud's own points) must block about as many rays as the
+  // mesh. Independently placed points left 10.5% of each plane uncovered
+  // and gave 0.200 against the mesh's 0.222; blue-noise points give 0.229
+  // (a little high: disks reach past the planes' edges).
+  const std::string obj = Dir() + "sandwich.obj";
+  std::ofstream(obj) << "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nv -2 1 -2\nv 2 1 -2\nv 2 1 2\nv -2 1 2\n"
+                        "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\n";
+  const std::string cloud = Dir() + "sandwich.ptc", disks = Dir() + "disks.ptc", mesh = Dir() + "mesh.ptc";
+  RunResult r = Exec(kBin + "meshtoptc/meshtoptc -q " + obj + " -o " + cloud + " --points 3000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Exec(kBin + "shbake/shbake -q " + cloud + " " + disks + " --samples 128 --threads 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Exec(kBin + "shbake/shbake -q " + cloud + " " + mesh + " --samples 128 --threads 2 --occluders " + obj);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double fromMesh = MeanOcclusion(mesh);
+  EXPECT_NEAR(fromMesh, 0.222, 0.01);
+  EXPECT_NEAR(MeanOcclusion(disks), fromMesh, 0.012);
+}
+
 TEST(Tools, ShardsMergeIntoTheOneMachineFileByteForByte) {
   const std::string cloud = MakeCloud();
   const std::string whole = Dir() + "whole.ptc";
