@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "ptc/ptcfile.h"
 #include "raytrace/mesh.h"
 #include "raytrace/surfacesample.h"
@@ -72,6 +74,17 @@ int main(int argc, char** argv) {
       const double n = area / (spacing * spacing);
       if (!(n >= 1) || n > 4e9) throw ToolError("--spacing gives " + std::to_string(n) + " points");
       points = int64_t(n + 0.5);
+    }
+    // Refuse before allocating what the machine cannot hold (the placement
+    // would otherwise grow until the kernel kills it).
+    const uint64_t need = SampleSurfaceBytes(uint64_t(points));
+    const uint64_t have = uint64_t(sysconf(_SC_PHYS_PAGES)) * uint64_t(sysconf(_SC_PAGE_SIZE));
+    if (need > have) {
+      char why[200];
+      std::snprintf(why, sizeof why, "%lld points need about %.1f GB of memory (%llu bytes a point); this machine has %.1f GB",
+                    (long long)points, double(need) / 1e9, (unsigned long long)(need / uint64_t(points)),
+                    double(have) / 1e9);
+      throw ToolError(why);
     }
     std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, uint64_t(points), seed, overlap));
     if (cull) {

@@ -124,6 +124,18 @@ TEST(Tools, MeshToPtcDisksOccludeLikeTheMesh) {
   EXPECT_NEAR(MeanOcclusion(disks), fromMesh, 0.012);
 }
 
+TEST(Tools, MeshToPtcRefusesMorePointsThanMemoryHolds) {
+  // 4e9 points (the top of --points' range) need 1.28 TB: refused with the
+  // figure before anything is allocated, and no output is written.
+  const std::string out = Dir() + "huge.ptc";
+  const RunResult r = Exec(kBin + "meshtoptc/meshtoptc " + SceneObj() + " -o " + out + " --points 4000000000");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("4000000000 points need about 1280.0 GB of memory (320 bytes a point); this machine has"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(Tools, ShardsMergeIntoTheOneMachineFileByteForByte) {
   const std::string cloud = MakeCloud();
   const std::string whole = Dir() + "whole.ptc";
