@@ -50,8 +50,11 @@ int main(int argc, char** argv) {
   app.add_option("--level", level, "octree level to show (finer levels fall back to the deepest stored)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, ...)")->required();
-  app.add_option("--width", width, "image width")->capture_default_str()->check(CLI::Range(1, 16384));
-  app.add_option("--height", height, "image height")->capture_default_str()->check(CLI::Range(1, 16384));
+  // At most 8192 a side: a pixel costs about 30 bytes (value and shade of the
+  // hit, the RGB image and the writer's copy), so 8192 x 8192 needs about
+  // 2 GB; 16384 x 16384 needed 8.5 GB and minutes.
+  app.add_option("--width", width, "image width (at most 8192)")->capture_default_str()->check(CLI::Range(1, 8192));
+  app.add_option("--height", height, "image height (at most 8192)")->capture_default_str()->check(CLI::Range(1, 8192));
   app.add_option("--eye", eyeText, "camera position x,y,z (default: a three-quarter view of the map)");
   app.add_option("--target", targetText, "point looked at x,y,z (default: the map's centre)");
   app.add_option("--up", upText, "up direction x,y,z")->capture_default_str();

@@ -5,6 +5,7 @@
 // cloud). Scalars go through a colormap, colours are shown as colours,
 // vectors/normals as 0.5 + 0.5 v, and "-c coeffs" shows every coeff_NN
 // channel as a grid (thesis appendix D.1).
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,11 +17,20 @@
 #include "ptc/ptcfile.h"
 #include "tools/common/toolmain.h"
 #include "util/imageio.h"
+#include "util/parallel.h"
 #include "util/progress.h"
 
 namespace {
 
 using namespace shl;
+
+// The largest image: 8192 pixels a side and 64 Mpixels in all, for the
+// rendered view and for the composed image (a coefficient grid). A pixel
+// costs about 64 bytes (ray, depth and value of the view; the RGBA image and
+// the writer's copy), so the largest image takes 4.3 GB (measured) and 23 s
+// of CPU; 16384 x 16384 needed 17 GB and minutes.
+constexpr int kMaxSide = 8192;
+constexpr int64_t kMaxPixels = int64_t(kMaxSide) * kMaxSide;
 
 // What one rendered pixel holds: the nearest disk's depth and channel values.
 struct Frame {
@@ -35,14 +45,23 @@ struct Frame {
     values.assign(n * size_t(nf), 0.f);
     origins.resize(n);
     directions.resize(n);
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) {
-        DVec3 o, d;
-        if (!cam.Ray(x + 0.5, y + 0.5, o, d)) throw ToolError("the camera cannot map pixel " + std::to_string(x) +
-                                                              "," + std::to_string(y) + " to a ray");
-        origins[size_t(y) * width + x] = Vec3(o);
-        directions[size_t(y) * width + x] = Vec3(d);
-      }
+    std::atomic<int64_t> unmapped{-1};  // a pixel the camera cannot map, if any
+    ParallelFor(0, height, 8, [&](int64_t y0, int64_t y1) {
+      for (int64_t y = y0; y < y1; ++y)
+        for (int x = 0; x < width; ++x) {
+          DVec3 o, d;
+          if (!cam.Ray(x + 0.5, y + 0.5, o, d)) {
+            const int64_t i = y * width + x;  // keep the first, whatever the threads
+            for (int64_t seen = unmapped.load(); (seen < 0 || i < seen) && !unmapped.compare_exchange_weak(seen, i);) {
+            }
+          }
+          origins[size_t(y) * width + x] = Vec3(o);
+          directions[size_t(y) * width + x] = Vec3(d);
+        }
+    });
+    if (const int64_t i = unmapped.load(); i >= 0)
+      throw ToolError("the camera cannot map pixel " + std::to_string(i % width) + "," + std::to_string(i / width) +
+                      " to a ray");
   }
 
   void Splat(const PtcCamera& cam, const Vec3& c, Vec3 n, float r, const float* vals) {
@@ -112,7 +131,7 @@ int main(int argc, char** argv) {
   app.add_option("-c,--channel", channel,
                  "channel to show; 'coeffs' shows every coeff_NN channel as a grid")->required();
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, .hdr, .jpg)")->required();
-  app.add_option("--size", size, "image size WxH (default: the cloud's format, or 512x512)");
+  app.add_option("--size", size, "image size WxH, each at most 8192 and 64 Mpixels in all, a coefficient grid included (default: the cloud's format, or 512x512)");
   app.add_option("--look-from", from, "camera position x,y,z (default: the cloud's own camera)")
       ->expected(3)->delimiter(',');
   app.add_option("--look-at", at, "point looked at x,y,z (default: the cloud's bbox centre)")
@@ -170,14 +189,14 @@ int main(int argc, char** argv) {
     if (!size.empty()) {
       char x;
       if (std::sscanf(size.c_str(), "%d%c%d", &w, &x, &hgt) != 3 || (x != 'x' && x != 'X') || w <= 0 || hgt <= 0 ||
-          w > 16384 || hgt > 16384)
-        throw ToolError("--size: expected WxH (1..16384), got '" + size + "'");
+          w > kMaxSide || hgt > kMaxSide)
+        throw CLI::ValidationError("--size", "expected WxH (1.." + std::to_string(kMaxSide) + " each), got '" + size + "'");
     }
     const bool headerCamera = h.format[0] > 0 && h.format[1] > 0 && h.world2ndc != PtcHeader::Identity();
     PtcCamera cam;
     if (from.empty() && headerCamera) {
       cam = Require(PtcCamera::FromHeader(h, w, hgt));
-      if (cam.width > 16384 || cam.height > 16384) throw ToolError(file + ": format is too large; use --size");
+      if (cam.width > kMaxSide || cam.height > kMaxSide) throw ToolError(file + ": format is too large; use --size");
     } else {
       const DVec3 lo(h.bbox[0], h.bbox[1], h.bbox[2]), hi(h.bbox[3], h.bbox[4], h.bbox[5]);
       const DVec3 centre = 0.5 * (lo + hi);
@@ -189,6 +208,15 @@ int main(int argc, char** argv) {
       cam = PtcCamera::LookAt(eye, target, DVec3(up[0], up[1], up[2]), fov, w ? w : 512, hgt ? hgt : 512);
     }
 
+    // Compose: one tile per shown channel (a grid for coefficients).
+    const int count = int(tiles.size());
+    const int cols = show == Show::Scalar ? int(std::ceil(std::sqrt(double(count)))) : 1;
+    const int rows = (count + cols - 1) / cols;
+    if (int64_t(cam.width) * cam.height * cols * rows > kMaxPixels)
+      throw CLI::ValidationError("--size", std::to_string(cam.width) + "x" + std::to_string(cam.height) + " in a " +
+                                               std::to_string(cols) + " x " + std::to_string(rows) +
+                                               " grid is more than " + std::to_string(kMaxPixels >> 20) +
+                                               " Mpixels; give a smaller --size");
     Frame frame(cam, int(offsets.size()));
     std::vector<float> data(size_t(h.datasize)), picked(offsets.size());
     ProgressBar bar("ptcview", h.numPoints, tool.quiet() ? ProgressBar::Mode::Never : ProgressBar::Mode::Auto);
@@ -202,10 +230,6 @@ int main(int argc, char** argv) {
     }
     bar.Done();
 
-    // Compose: one tile per shown channel (a grid for coefficients).
-    const int count = int(tiles.size());
-    const int cols = show == Show::Scalar ? int(std::ceil(std::sqrt(double(count)))) : 1;
-    const int rows = (count + cols - 1) / cols;
     Image img(cam.width * cols, cam.height * rows, 4, 0.f);
     for (int t = 0; t < count; ++t) {
       const int tx = (t % cols) * cam.width, ty = (t / cols) * cam.height;

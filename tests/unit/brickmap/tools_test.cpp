@@ -90,6 +90,14 @@ TEST_F(Tools, BrickmakeThenInfoLookupAndView) {
                           " --width 64 --height 48");
   ASSERT_EQ(view.code, 0) << view.out;
   EXPECT_GT(fs::file_size(Path("v.png")), 100u);
+
+  // At most 8192 a side (16384 x 16384 took 11 GB and minutes): a usage error.
+  const Result huge = Shell(Tool("bkmview") + " " + Path("plane.bkm") + " -o " + Path("huge.png") +
+                            " --width 16384 --height 16384");
+  EXPECT_EQ(huge.code, 2) << huge.out;
+  EXPECT_NE(huge.out.find("--width"), std::string::npos) << huge.out;
+  EXPECT_NE(huge.out.find("8192"), std::string::npos) << huge.out;
+  EXPECT_FALSE(fs::exists(Path("huge.png")));
 }
 
 TEST_F(Tools, BadInputFailsWithOneLineAndNoOutput) {

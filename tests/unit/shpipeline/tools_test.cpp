@@ -2,6 +2,7 @@
 // output, shards that merge into the one-machine file byte for byte.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -134,6 +135,33 @@ TEST(Tools, MeshToPtcRefusesMorePointsThanMemoryHolds) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Peak resident memory (KB) of a shell command and everything it ran.
+long PeakKb(const std::string& cmd) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", (cmd + " >/dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage usage {};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return usage.ru_maxrss;
+}
+
+TEST(Tools, PtcViewLargeImagesStayWithinTheirMemoryFigure) {
+  // ptcview documents about 64 bytes a pixel (4.3 GB at its 8192 x 8192
+  // limit; 16384 x 16384 used to take 25 GB). A 2048 x 1024 image of a tiny
+  // cloud needs at most 72 bytes a pixel more than a 16 x 8 one.
+  const std::string cloud = MakeCloud();
+  const std::string baked = Dir() + "baked.ptc";
+  ASSERT_EQ(Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --samples 8").code, 0);
+  const std::string viewBaked = kBin + "ptcview/ptcview -q " + baked + " -c coeff_00 -o " + Dir() + "big.png --size ";
+  const long small = PeakKb(viewBaked + "16x8"), large = PeakKb(viewBaked + "2048x1024");
+  ASSERT_GT(small, 0);
+  ASSERT_GT(large, small);
+  EXPECT_LT(double(large - small) * 1024, 72.0 * 2048 * 1024) << small << " KB, then " << large << " KB";
 }
 
 TEST(Tools, ShardsMergeIntoTheOneMachineFileByteForByte) {
