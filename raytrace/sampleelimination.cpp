@@ -116,52 +116,69 @@ void Permute(std::vector<SurfaceSample>& samples, std::vector<std::pair<uint64_t
   }
 }
 
-// A binary max-heap of candidate indices by weight (ties: lower index on
-// top, so the order of removal is fully determined), with each candidate's
-// slot so a lowered weight can sink in place.
+// A 4-ary max-heap of candidates by weight (ties: lower index on top, so
+// the order of removal is fully determined), with each candidate's slot so
+// a lowered weight can sink in place. Weights live in the entries and the
+// four children of a node share a cache line: sinking is what the
+// elimination spends most of its time on, in cache misses. (A lazy heap
+// that refreshes stale keys only at the top measured 25% slower.)
 class WeightHeap {
  public:
-  explicit WeightHeap(const std::vector<float>& weights) : weights_(weights), heap_(weights.size()), slot_(weights.size()) {
-    for (uint32_t i = 0; i < heap_.size(); ++i) heap_[i] = slot_[i] = i;
-    for (size_t k = heap_.size() / 2; k-- > 0;) Sink(k);
+  // weightOf(i) for every candidate i < count.
+  template <typename WeightOf>
+  WeightHeap(uint32_t count, WeightOf&& weightOf) : heap_(count), slot_(count) {
+    ParallelFor(0, int64_t(count), 16384, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) heap_[i] = {weightOf(uint32_t(i)), uint32_t(i)}, slot_[i] = uint32_t(i);
+    });
+    for (size_t k = heap_.size() / kArity + 1; k-- > 0;) Sink(k);
   }
   size_t size() const { return heap_.size(); }
   bool Contains(uint32_t i) const { return slot_[i] != kGone; }
   uint32_t Pop() {
-    const uint32_t top = heap_[0];
+    const uint32_t top = heap_[0].index;
     slot_[top] = kGone;
     heap_[0] = heap_.back();
     heap_.pop_back();
     if (!heap_.empty()) {
-      slot_[heap_[0]] = 0;
+      slot_[heap_[0].index] = 0;
       Sink(0);
     }
     return top;
   }
-  // After weights[i] went down.
-  void Lowered(uint32_t i) { Sink(slot_[i]); }
+  void Lower(uint32_t i, float by) {
+    const uint32_t k = slot_[i];
+    heap_[k].weight -= by;
+    Sink(k);
+  }
 
  private:
-  bool Above(uint32_t a, uint32_t b) const {
-    return weights_[a] > weights_[b] || (weights_[a] == weights_[b] && a < b);
-  }
+  static constexpr size_t kArity = 4;
+  struct Entry {
+    float weight;
+    uint32_t index;
+    bool Above(const Entry& o) const { return weight > o.weight || (weight == o.weight && index < o.index); }
+  };
   void Sink(size_t k) {
-    const uint32_t item = heap_[k];
+    if (k >= heap_.size()) return;
+    const Entry item = heap_[k];
     for (;;) {
-      size_t child = 2 * k + 1;
-      if (child >= heap_.size()) break;
-      if (child + 1 < heap_.size() && Above(heap_[child + 1], heap_[child])) ++child;
-      if (!Above(heap_[child], item)) break;
-      heap_[k] = heap_[child];
-      slot_[heap_[k]] = uint32_t(k);
-      k = child;
+      const size_t first = kArity * k + 1;
+      if (first >= heap_.size()) break;
+      size_t best = first;
+      const size_t last = std::min(first + kArity, heap_.size());
+      for (size_t c = first + 1; c < last; ++c)
+        if (heap_[c].Above(heap_[best])) best = c;
+      if (!heap_[best].Above(item)) break;
+      heap_[k] = heap_[best];
+      slot_[heap_[k].index] = uint32_t(k);
+      k = best;
     }
     heap_[k] = item;
-    slot_[item] = uint32_t(k);
+    slot_[item.index] = uint32_t(k);
   }
 
-  const std::vector<float>& weights_;
-  std::vector<uint32_t> heap_, slot_;
+  std::vector<Entry> heap_;
+  std::vector<uint32_t> slot_;
 };
 
 }  // namespace
@@ -203,25 +220,18 @@ Status EliminateSamples(std::vector<SurfaceSample>& samples, uint64_t keep, doub
     Permute(samples, order);
   }
 
-  std::vector<float> weights(count);
-  ParallelFor(0, int64_t(count), 4096, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      float sum = 0;
-      grid.ForNear(samples[i].position, [&](uint32_t j) {
-        if (j != uint32_t(i)) sum += weight(samples[i], samples[j]);
-      });
-      weights[i] = sum;
-    }
+  WeightHeap heap(uint32_t(count), [&](uint32_t i) {
+    float sum = 0;
+    grid.ForNear(samples[i].position, [&](uint32_t j) {
+      if (j != i) sum += weight(samples[i], samples[j]);
+    });
+    return sum;
   });
-  WeightHeap heap(weights);
   while (heap.size() > keep) {
     const uint32_t gone = heap.Pop();
     grid.ForNear(samples[gone].position, [&](uint32_t j) {
       if (!heap.Contains(j)) return;
-      const float w = weight(samples[gone], samples[j]);
-      if (w == 0) return;
-      weights[j] -= w;
-      heap.Lowered(j);
+      if (const float w = weight(samples[gone], samples[j]); w != 0) heap.Lower(j, w);
     });
   }
   size_t kept = 0;

@@ -64,7 +64,9 @@ World* TheWorld() {
     mesh.Append(Subdivide(GroundPlane({0, 0, 0}, 20), 8));
     ComputeVertexNormals(mesh);
     w->triangles = mesh.TriangleCount();
-    auto samples = SampleSurface(mesh, kPoints, 1);
+    // Independent placement: the cloud the figures in docs/bake.md were
+    // measured on, and seconds less setup than blue noise at this size.
+    auto samples = SampleSurface(mesh, kPoints, 1, 1.5f, SurfacePlacement::kIndependent);
     CHECK(samples.has_value());
     MortonSort(*samples);
     for (const SurfaceSample& s : *samples) w->p.push_back(s.position), w->n.push_back(s.normal), w->r.push_back(s.radius);
