@@ -29,6 +29,7 @@ class CellGrid {
     return glm::uvec3(c);
   }
   static uint64_t Key(const glm::uvec3& c) { return morton::Encode(c.x, c.y, c.z); }
+  bool SameCell(const Vec3& a, const Vec3& b) const { return Cell(a) == Cell(b); }
 
   // keyOf(i) is the key of candidate i, in increasing order of i.
   template <typename KeyOf>
@@ -116,24 +117,24 @@ void Permute(std::vector<SurfaceSample>& samples, std::vector<std::pair<uint64_t
   }
 }
 
-// A 4-ary max-heap of candidates by weight (ties: lower index on top, so
-// the order of removal is fully determined), with each candidate's slot so
-// a lowered weight can sink in place. Weights live in the entries and the
-// four children of a node share a cache line: sinking is what the
-// elimination spends most of its time on, in cache misses. (A lazy heap
-// that refreshes stale keys only at the top measured 25% slower.)
-class WeightHeap {
+// The candidates of one tile by weight: a 4-ary max-heap (ties: lower
+// index on top, so the order of removal is fully determined). Weights live
+// in the entries and four children share a cache line; a tile's heap fits
+// in cache, which one heap over every candidate did not (sinking lowered
+// weights was most of the time, in cache misses).
+class TileHeap {
  public:
-  // weightOf(i) for every candidate i < count.
-  template <typename WeightOf>
-  WeightHeap(uint32_t count, WeightOf&& weightOf) : heap_(count), slot_(count) {
-    ParallelFor(0, int64_t(count), 16384, [&](int64_t b, int64_t e) {
-      for (int64_t i = b; i < e; ++i) heap_[i] = {weightOf(uint32_t(i)), uint32_t(i)}, slot_[i] = uint32_t(i);
-    });
+  // slot[i] is where candidate i sits in this heap, for i in the tile.
+  explicit TileHeap(std::vector<uint32_t>& slot) : slot_(slot) {}
+
+  // The candidates in [begin, end) that are still in, with their weights.
+  void Fill(uint32_t begin, uint32_t end, const std::vector<float>& weights) {
+    heap_.clear();
+    for (uint32_t i = begin; i < end; ++i)
+      if (slot_[i] != kGone) slot_[i] = uint32_t(heap_.size()), heap_.push_back({weights[i], i});
     for (size_t k = heap_.size() / kArity + 1; k-- > 0;) Sink(k);
   }
   size_t size() const { return heap_.size(); }
-  bool Contains(uint32_t i) const { return slot_[i] != kGone; }
   uint32_t Pop() {
     const uint32_t top = heap_[0].index;
     slot_[top] = kGone;
@@ -145,6 +146,7 @@ class WeightHeap {
     }
     return top;
   }
+  // Candidate i (in the tile, still in) lost `by` of its weight.
   void Lower(uint32_t i, float by) {
     const uint32_t k = slot_[i];
     heap_[k].weight -= by;
@@ -178,7 +180,7 @@ class WeightHeap {
   }
 
   std::vector<Entry> heap_;
-  std::vector<uint32_t> slot_;
+  std::vector<uint32_t>& slot_;
 };
 
 }  // namespace
@@ -220,23 +222,47 @@ Status EliminateSamples(std::vector<SurfaceSample>& samples, uint64_t keep, doub
     Permute(samples, order);
   }
 
-  WeightHeap heap(uint32_t(count), [&](uint32_t i) {
-    float sum = 0;
-    grid.ForNear(samples[i].position, [&](uint32_t j) {
-      if (j != i) sum += weight(samples[i], samples[j]);
-    });
-    return sum;
+  std::vector<float> weights(count);
+  ParallelFor(0, int64_t(count), 4096, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      float sum = 0;
+      grid.ForNear(samples[i].position, [&](uint32_t j) {
+        if (j != uint32_t(i)) sum += weight(samples[i], samples[j]);
+      });
+      weights[i] = sum;
+    }
   });
-  while (heap.size() > keep) {
-    const uint32_t gone = heap.Pop();
-    grid.ForNear(samples[gone].position, [&](uint32_t j) {
-      if (!heap.Contains(j)) return;
-      if (const float w = weight(samples[gone], samples[j]); w != 0) heap.Lower(j, w);
-    });
+
+  // Eliminate tile by tile: runs of whole cells along the Morton curve, each
+  // keeping its share of `keep` (a running rounding, so the total is exact).
+  // A removal lowers its neighbours' weights in later tiles too, so a tile
+  // starts from what its finished neighbours left. Sequential, so the result
+  // does not depend on the threads.
+  constexpr uint32_t kTileCandidates = 1u << 14;
+  std::vector<uint32_t> slot(count, 0);  // kGone once removed
+  TileHeap heap(slot);
+  uint64_t keptBefore = 0;
+  for (uint32_t begin = 0; begin < count;) {
+    uint32_t end = std::min<uint64_t>(count, uint64_t(begin) + kTileCandidates);
+    while (end < count && grid.SameCell(samples[end - 1].position, samples[end].position)) ++end;
+    const uint64_t keptAfter = (uint64_t(end) * keep + count / 2) / count;
+    heap.Fill(begin, end, weights);
+    while (heap.size() > keptAfter - keptBefore) {
+      const uint32_t gone = heap.Pop();
+      grid.ForNear(samples[gone].position, [&](uint32_t j) {
+        if (slot[j] == kGone) return;
+        const float w = weight(samples[gone], samples[j]);
+        if (w == 0) return;
+        if (j >= begin && j < end) heap.Lower(j, w);
+        else weights[j] -= w;
+      });
+    }
+    keptBefore = keptAfter;
+    begin = end;
   }
   size_t kept = 0;
   for (uint32_t i = 0; i < count; ++i)
-    if (heap.Contains(i)) samples[kept++] = samples[i];
+    if (slot[i] != kGone) samples[kept++] = samples[i];
   samples.resize(kept);
   samples.shrink_to_fit();
   return {};
