@@ -104,7 +104,7 @@ struct CompilePlugins {
 
 class Lowerer {
  public:
-  Lowerer(const SourceFile& file, const FunctionDef& shader, std::vector<Diagnostic>& diags,
+  Lowerer(const SourceFile& file, const FunctionDef& shader, Diagnostics& diags,
           std::set<int>& varyingVars, std::set<int>& varyingLoops)
       : file_(file), shader_(shader), diags_(diags), varyingVars_(varyingVars),
         varyingLoops_(varyingLoops) {}
@@ -162,16 +162,12 @@ class Lowerer {
 
  private:
   // ---- diagnostics ----------------------------------------------------------
-  void Err(const SourceLocation& loc, std::string msg) {
-    diags_.push_back({Severity::Error, loc, std::move(msg)});
-  }
+  void Err(const SourceLocation& loc, std::string msg) { diags_.Error(loc, std::move(msg)); }
   [[noreturn]] void Fail(const SourceLocation& loc, std::string msg) {
     Err(loc, std::move(msg));
     throw Failure{};
   }
-  void Warn(const SourceLocation& loc, std::string msg) {
-    diags_.push_back({Severity::Warning, loc, std::move(msg)});
-  }
+  void Warn(const SourceLocation& loc, std::string msg) { diags_.Warning(loc, std::move(msg)); }
   // A constant index into an array of known length must lie inside it; the
   // test is written so that NaN fails too, and the index is printed as a
   // float because a huge or infinite constant has no int value.
@@ -1253,12 +1249,13 @@ class Lowerer {
   }
 
   // ---- statements -----------------------------------------------------------------
+  // An error ends its statement only: the next one is compiled, so every
+  // error of the shader is reported (diags_ keeps the first few).
   void Statement(const Stmt& s) {
     size_t mark = liveTemps_.size();
     try {
       StatementInner(s);
     } catch (const Failure&) {
-      if (diags_.size() > 100) throw;
     }
     FreeTemps(mark);
   }
@@ -1380,7 +1377,8 @@ class Lowerer {
           Emit(Op::Return, s.loc);
           return;
         }
-        FnCtx& f = fnStack_.back();
+        // A copy: the expression may inline calls, which push onto fnStack_.
+        const FnCtx f = fnStack_.back();
         if (s.expr) {
           if (f.result < 0) Fail(s.loc, "'" + f.name + "' returns void");
           Value v = Convert(Expression(*s.expr, f.type), f.type, s.loc);
@@ -1481,7 +1479,7 @@ class Lowerer {
     for (size_t k = 5; k + 1 < s.args.size(); k += 2) {
       Value name = Expression(*s.args[k]);
       if (name.type != BaseType::String || !name.isConst) Fail(s.args[k]->loc, "gather option names must be string constants");
-      const std::string& n = CString(name);
+      const std::string n = CString(name);  // a copy: prog_.regs grows below
       regs.push_back(name.reg);
       if (n.find(':') != std::string::npos && s.args[k + 1]->kind != Expr::Ident) {
         // An output into an element or component: the host writes a varying
@@ -1530,7 +1528,7 @@ class Lowerer {
 
   const SourceFile& file_;
   const FunctionDef& shader_;
-  std::vector<Diagnostic>& diags_;
+  Diagnostics& diags_;
   std::set<int>& varyingVars_;
   std::set<int>& varyingLoops_;
   Program prog_;
@@ -1558,7 +1556,7 @@ namespace {
 // Opens the file's plugin directives for their prototypes. Any plugin that
 // cannot be opened turns compile-time typing off (with a warning each).
 CompilePlugins OpenPlugins(const std::string& fileName, const SourceFile& file, const CompileOptions& options,
-                           std::vector<Diagnostic>& diags) {
+                           Diagnostics& diags) {
   CompilePlugins cp;
   if (file.plugins.empty() || !options.readPlugins) return cp;
   std::vector<std::string> path;
@@ -1576,9 +1574,8 @@ CompilePlugins OpenPlugins(const std::string& fileName, const SourceFile& file, 
     }
     cp.found = false;
     SourceLocation at = i < file.pluginLocs.size() ? file.pluginLocs[i] : SourceLocation{fileName, 0, 0};
-    diags.push_back({Severity::Warning, at,
-                     "cannot read plugin prototypes at compile time: " + p.message() +
-                         "; result types of plugin calls come from the context"});
+    diags.Warning(at, "cannot read plugin prototypes at compile time: " + p.message() +
+                          "; result types of plugin calls come from the context");
   }
   return cp;
 }
@@ -1595,32 +1592,28 @@ CompileOutput CompileString(const std::string& fileName, const std::string& text
   SourceFile file = Parse(toks, out.diagnostics);
   if (!out.ok()) return out;
   if (file.shaders.empty()) {
-    out.diagnostics.push_back({Severity::Error, {fileName, 0, 0}, "no shader definition in the file"});
+    out.diagnostics.Error({fileName, 0, 0}, "no shader definition in the file");
     return out;
   }
   CompilePlugins plugins = OpenPlugins(fileName, file, options, out.diagnostics);
   for (const auto& sh : file.shaders) {
     std::set<int> varyingVars, varyingLoops;
-    std::vector<Diagnostic> diags;
+    Diagnostics diags;
     Program prog;
     // Uniform/varying inference: rerun until nothing new must become varying
     // (monotone, so it ends after at most one pass per variable and loop).
     for (int pass = 0; pass < 10000; ++pass) {
-      diags.clear();
+      diags.Clear();
       Lowerer l(file, *sh, diags, varyingVars, varyingLoops);
       l.plugins = &plugins;
       prog = l.Run();
       if (!l.restart) break;
     }
-    bool failed = false;
-    for (auto& d : diags) {
-      failed = failed || d.severity >= Severity::Error;
-      out.diagnostics.push_back(std::move(d));
-    }
-    if (failed) continue;
+    out.diagnostics.Append(diags);
+    if (!diags.ok()) continue;
     Status v = ValidateProgram(prog, fileName);
     if (!v.ok()) {
-      out.diagnostics.push_back({Severity::Error, sh->loc, "internal compiler error: " + v.message()});
+      out.diagnostics.Error(sh->loc, "internal compiler error: " + v.message());
       continue;
     }
     out.shaders.push_back(std::move(prog));
@@ -1632,7 +1625,7 @@ CompileOutput CompileFile(const std::string& path, const CompileOptions& options
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     CompileOutput out;
-    out.diagnostics.push_back({Severity::Error, {path, 0, 0}, "cannot open file"});
+    out.diagnostics.Error({path, 0, 0}, "cannot open file");
     return out;
   }
   std::stringstream ss;

@@ -32,13 +32,9 @@ struct CompileOptions {
 
 struct CompileOutput {
   std::vector<Program> shaders;          // one per shader definition in the file
-  std::vector<Diagnostic> diagnostics;   // errors and warnings, in source order
-  SourceFiles files;                     // for formatting diagnostics with a caret
-  bool ok() const {
-    for (const Diagnostic& d : diagnostics)
-      if (d.severity >= Severity::Error) return false;
-    return true;
-  }
+  Diagnostics diagnostics;  // errors and warnings, in source order (the first few; the rest counted)
+  SourceFiles files;        // for formatting diagnostics with a caret
+  bool ok() const { return diagnostics.ok(); }
   // The first error as a one-line message ("file:line:col: message").
   std::string FirstError() const;
 };

@@ -42,10 +42,6 @@ std::string SourceFiles::Format(const Diagnostic& d) const {
 
 namespace {
 
-void AddError(std::vector<Diagnostic>& diags, SourceLocation loc, std::string msg) {
-  diags.push_back({Severity::Error, std::move(loc), std::move(msg)});
-}
-
 // Punctuators, longest first so the scanner can match greedily.
 const char* const kPuncts[] = {"+=", "-=", "*=", "/=", "==", "!=", "<=", ">=", "&&", "||",
                                "##", "+", "-", "*", "/", "=", "<", ">", "!", "(", ")",
@@ -54,7 +50,7 @@ const char* const kPuncts[] = {"+=", "-=", "*=", "/=", "==", "!=", "<=", ">=", "
 }  // namespace
 
 std::vector<Token> Lex(const std::string& file, const std::string& text,
-                       std::vector<Diagnostic>& diags) {
+                       Diagnostics& diags) {
   std::vector<Token> out;
   size_t i = 0, n = text.size();
   int line = 1, col = 1;
@@ -93,7 +89,7 @@ std::vector<Token> Lex(const std::string& file, const std::string& text,
       advance(2);
       while (i < n && !(text[i] == '*' && i + 1 < n && text[i + 1] == '/')) advance(1);
       if (i >= n) {
-        AddError(diags, start, "unterminated comment");
+        diags.Error(start, "unterminated comment");
         break;
       }
       advance(2);
@@ -158,7 +154,7 @@ std::vector<Token> Lex(const std::string& file, const std::string& text,
         t.text += d;
         advance(1);
       }
-      if (!closed) AddError(diags, t.loc, "unterminated string literal");
+      if (!closed) diags.Error(t.loc, "unterminated string literal");
     } else {
       bool found = false;
       for (const char* p : kPuncts) {
@@ -175,7 +171,7 @@ std::vector<Token> Lex(const std::string& file, const std::string& text,
         std::string shown = std::isprint(static_cast<unsigned char>(c))
                                 ? std::string("'") + c + "'"
                                 : "byte " + std::to_string(static_cast<unsigned char>(c));
-        AddError(diags, t.loc, "unexpected character " + shown);
+        diags.Error(t.loc, "unexpected character " + shown);
         advance(1);
         continue;
       }
@@ -195,10 +191,10 @@ struct Macro {
 
 class Preprocessor {
  public:
-  Preprocessor(const PreprocessOptions& o, SourceFiles& f, std::vector<Diagnostic>& d)
+  Preprocessor(const PreprocessOptions& o, SourceFiles& f, Diagnostics& d)
       : opt_(o), files_(f), diags_(d) {
     for (auto& [name, value] : o.defines) {
-      std::vector<Diagnostic> ignore;
+      Diagnostics ignore;
       Macro m;
       m.body = Lex("<command line>", value.empty() ? "1" : value, ignore);
       macros_[name] = std::move(m);
@@ -285,7 +281,7 @@ class Preprocessor {
   }
 
  private:
-  void Error(SourceLocation loc, std::string msg) { AddError(diags_, std::move(loc), std::move(msg)); }
+  void Error(SourceLocation loc, std::string msg) { diags_.Error(std::move(loc), std::move(msg)); }
 
   void Emit(std::vector<Token>& out, Token t) {
     if (out.size() + out_.size() >= opt_.maxTokens) {
@@ -495,7 +491,7 @@ class Preprocessor {
 
   const PreprocessOptions& opt_;
   SourceFiles& files_;
-  std::vector<Diagnostic>& diags_;
+  Diagnostics& diags_;
   std::map<std::string, Macro> macros_;
   std::vector<Token> out_;
   bool tooMany_ = false;
@@ -505,7 +501,7 @@ class Preprocessor {
 
 std::vector<Token> Preprocess(const std::string& name, const std::string& text,
                               const PreprocessOptions& options, SourceFiles& files,
-                              std::vector<Diagnostic>& diags) {
+                              Diagnostics& diags) {
   Preprocessor pp(options, files, diags);
   pp.File(name, text, 0);
   return pp.Take();

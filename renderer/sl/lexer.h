@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/sl/diagnostics.h"
 #include "util/error.h"
 
 namespace shl::sl {
@@ -51,13 +52,13 @@ struct PreprocessOptions {
 
 // Lexes one buffer into tokens (no preprocessing). Errors go to diags.
 std::vector<Token> Lex(const std::string& file, const std::string& text,
-                       std::vector<Diagnostic>& diags);
+                       Diagnostics& diags);
 
 // Preprocesses the file `name` whose text is `text`; #include'd files are
 // read from disk relative to the including file, then from includeDirs.
 // Returns the token stream ending with Tok::End. Errors go to diags.
 std::vector<Token> Preprocess(const std::string& name, const std::string& text,
                               const PreprocessOptions& options, SourceFiles& files,
-                              std::vector<Diagnostic>& diags);
+                              Diagnostics& diags);
 
 }  // namespace shl::sl

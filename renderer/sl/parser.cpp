@@ -27,7 +27,6 @@ struct ParseError {
 };
 
 constexpr int kMaxDepth = 200;
-constexpr size_t kMaxErrors = 20;
 
 bool TypeKeyword(const std::string& s, BaseType& t) {
   static const std::pair<const char*, BaseType> kTypes[] = {
@@ -49,16 +48,16 @@ bool ShaderKeyword(const std::string& s) {
 
 class Parser {
  public:
-  Parser(const std::vector<Token>& t, std::vector<Diagnostic>& d) : toks_(t), diags_(d) {}
+  Parser(const std::vector<Token>& t, Diagnostics& d) : toks_(t), diags_(d) {}
 
   SourceFile File() {
     SourceFile file;
-    while (!AtEnd() && diags_.size() < kMaxErrors) {
+    while (!AtEnd()) {
       size_t before = pos_;
       try {
         TopLevel(file);
       } catch (const ParseError& e) {
-        diags_.push_back({Severity::Error, e.loc, e.message});
+        diags_.Error(e.loc, e.message);
         SkipTopLevel();
       }
       if (pos_ == before) ++pos_;
@@ -245,13 +244,12 @@ class Parser {
     Expect("{");
     while (!Is("}")) {
       if (AtEnd()) Fail(s->loc, "unterminated block (missing '}')");
-      if (diags_.size() >= kMaxErrors) Fail(Peek().loc, "too many errors");
       size_t before = pos_;
       try {
         s->body.push_back(Statement());
       } catch (const ParseError& e) {
-        if (e.message == "nesting too deep" || e.message == "too many errors") throw;
-        diags_.push_back({Severity::Error, e.loc, e.message});
+        if (e.message == "nesting too deep") throw;
+        diags_.Error(e.loc, e.message);
         SkipStatement();
       }
       if (pos_ == before) Next();
@@ -566,14 +564,14 @@ class Parser {
   }
 
   const std::vector<Token>& toks_;
-  std::vector<Diagnostic>& diags_;
+  Diagnostics& diags_;
   size_t pos_ = 0;
   int depth_ = 0;
 };
 
 }  // namespace
 
-SourceFile Parse(const std::vector<Token>& tokens, std::vector<Diagnostic>& diags) {
+SourceFile Parse(const std::vector<Token>& tokens, Diagnostics& diags) {
   if (tokens.empty()) return {};
   Parser p(tokens, diags);
   return p.File();

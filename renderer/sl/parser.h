@@ -12,9 +12,10 @@
 namespace shl::sl {
 
 // Parses a preprocessed token stream (ending with Tok::End). Errors are
-// appended to diags; after the first error the parser resynchronises at the
-// next ';' or '}' so several errors can be reported. Nesting is bounded so
-// hostile input cannot exhaust the stack.
-SourceFile Parse(const std::vector<Token>& tokens, std::vector<Diagnostic>& diags);
+// added to diags; after an error the parser resynchronises at the next ';'
+// or '}' so several errors can be reported (diags keeps the first few and
+// counts the rest). Nesting is bounded so hostile input cannot exhaust the
+// stack.
+SourceFile Parse(const std::vector<Token>& tokens, Diagnostics& diags);
 
 }  // namespace shl::sl

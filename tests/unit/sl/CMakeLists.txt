@@ -3,7 +3,7 @@ set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_t
 if(TARGET shadeop_sh)
   list(APPEND shl_sl_test_sources plugin_test.cpp)
 endif()
-list(APPEND shl_sl_test_sources texturing_test.cpp bake3d_test.cpp shaderlibrary_test.cpp)
+list(APPEND shl_sl_test_sources texturing_test.cpp bake3d_test.cpp shaderlibrary_test.cpp hardening_test.cpp)
 shl_add_unit_test(sl SOURCES ${shl_sl_test_sources} DEPS shl_sl shl_shadeophost shl_imageio shl_ptc shl_brickmap)
 if(TARGET shadeop_sh)
   add_dependencies(sl_test shadeop_sh)

@@ -8,7 +8,7 @@ namespace {
 
 struct Parsed {
   SourceFiles files;
-  std::vector<Diagnostic> diags;
+  Diagnostics diags;
   SourceFile file;
 };
 
@@ -20,7 +20,7 @@ std::unique_ptr<Parsed> ParseText(const std::string& text, PreprocessOptions opt
 }
 
 TEST(Lexer, NumbersStringsPunctuation) {
-  std::vector<Diagnostic> d;
+  Diagnostics d;
   auto t = Lex("a.sl", "x += 1.5e2 .5 \"a\\\"b\" ; // c\n/* d */ y", d);
   ASSERT_TRUE(d.empty());
   ASSERT_EQ(t.size(), 7u);
@@ -35,7 +35,7 @@ TEST(Lexer, NumbersStringsPunctuation) {
 }
 
 TEST(Lexer, ErrorsHavePositions) {
-  std::vector<Diagnostic> d;
+  Diagnostics d;
   Lex("a.sl", "x\n  @ \"open", d);
   ASSERT_EQ(d.size(), 2u);
   EXPECT_EQ(d[0].where.ToString(), "a.sl:2:3");
@@ -46,7 +46,7 @@ TEST(Preprocessor, DefinesConditionalsAndFunctionMacros) {
   PreprocessOptions opt;
   opt.defines = {{"FROMCMD", "7"}};
   SourceFiles files;
-  std::vector<Diagnostic> d;
+  Diagnostics d;
   auto t = Preprocess("t.sl",
                       "#define N 3\n#define SQ(a) ((a)*(a))\n#ifdef N\nN SQ(2)\n#else\nbad\n"
                       "#endif\n#if defined(FROMCMD) && FROMCMD == 7\nok\n#endif\n#ifndef N\nno\n#endif\n",
@@ -60,7 +60,7 @@ TEST(Preprocessor, DefinesConditionalsAndFunctionMacros) {
 
 TEST(Preprocessor, RecursiveMacroTerminates) {
   SourceFiles files;
-  std::vector<Diagnostic> d;
+  Diagnostics d;
   auto t = Preprocess("t.sl", "#define A B\n#define B A\nA\n", {}, files, d);
   ASSERT_EQ(t.size(), 2u);
   EXPECT_EQ(t[0].text, "A");
