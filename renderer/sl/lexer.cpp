@@ -32,6 +32,9 @@ std::string SourceFiles::Format(const Diagnostic& d) const {
   std::string line = Line(d.where.file, d.where.line);
   if (!line.empty() && d.where.column > 0) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // Control bytes (escape sequences in a binary file) are not sent to the terminal.
+    for (char& c : line)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f) c = '?';
     out += "\n    " + line + "\n    ";
     for (int i = 1; i < d.where.column && i <= int(line.size()); ++i)
       out += line[i - 1] == '\t' ? '\t' : ' ';

@@ -81,6 +81,15 @@ TEST(Hardening, RandomBytesGiveAShortReport) {
             "... and " + std::to_string(out.diagnostics.droppedErrors()) + " more errors");
 }
 
+TEST(Hardening, SourceLinesShownWithAnErrorHaveNoControlBytes) {
+  CompileOutput out = CompileString("b.sl", "surface s() { Ci = \x1b[2J; }\n");
+  ASSERT_FALSE(out.diagnostics.empty());
+  EXPECT_EQ(out.files.Format(out.diagnostics[0]),
+            "b.sl:1:20: error: unexpected character byte 27\n"
+            "    surface s() { Ci = ?[2J; }\n"
+            "                       ^");
+}
+
 TEST(Hardening, ParserErrorsAreCountedPastTheLimit) {
   // Before: the parser stopped at 20 errors and the rest went uncounted.
   CompileOutput out = CompileString("p.sl", RepeatedBody("", "x = ;", 100));
