@@ -1091,16 +1091,18 @@ class Lowerer {
         StoreVar(v, args[k], p.decl.loc, false);
         if (p.type.output) copyOut.emplace_back(call.kids[k].get(), v);
       }
-      fnStack_.push_back(ctx);
+      // Nothing between the push and the pop may throw (Emit fails on a
+      // too-large shader), so fnStack_ stays balanced.
       Emit(Op::FuncBegin, def.loc);
+      fnStack_.push_back(ctx);
       try {
         Statement(*def.body);
       } catch (const Failure&) {
         failed = true;
       }
-      Emit(Op::FuncEnd, def.loc);
       if (fnStack_.back().extraDepth) --varyingDepth_;
       fnStack_.pop_back();
+      Emit(Op::FuncEnd, def.loc);
     } catch (const Failure&) {
       failed = true;
     }
