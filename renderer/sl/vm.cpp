@@ -689,10 +689,12 @@ class Exec {
       o.isOutput = o.name.find(':') != std::string::npos;
       q.options.push_back(o);
     }
-    RegData& hit = R(in.b);
     std::vector<uint8_t> h(size_t(n_), 0);
     Status s = s_.host->Gather(q, h.data());
     if (!s.ok()) return Error(s.message());
+    // Looked up after the host ran: shading the hits may run shaders, and
+    // nothing held across that call may point into containers they can change.
+    RegData& hit = R(in.b);
     for (int i = 0; i < n_; ++i) hit.f[size_t(i)] = h[size_t(i)] ? 1.f : 0.f;
     return true;
   }
