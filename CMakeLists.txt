@@ -90,6 +90,12 @@ if(NOT SHL_FUZZ)
   endif()
 else()
   add_subdirectory(tests/fuzz)
+  # The shading-language unit tests also build and run here, under ASan and
+  # UBSan (undefined behaviour is fatal), so `make test` catches memory
+  # errors in the compiler and VM that pass in the normal build. (The RIB
+  # tests are not here: some run catrib, which this build does not make.)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests/unit/sl)
 endif()
 
 # Package config so another renderer can find_package(shlight).

@@ -50,7 +50,8 @@ fuzz: deps $(FUZZ_BUILD)/CMakeCache.txt
 	done
 
 # The whole suite: unit tests, regressions and fuzz-harness replays in the
-# normal build, then every libFuzzer target for a bounded time.
+# normal build, then every libFuzzer target for a bounded time and the
+# shading-language unit tests under ASan/UBSan in the fuzz build.
 test: unit-test fuzz-test
 
 bench: build

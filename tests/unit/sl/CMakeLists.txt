@@ -1,6 +1,7 @@
 set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp shortcircuit_test.cpp message_test.cpp typedplugin_test.cpp gather_test.cpp)
-# Plugin calls through the shadeop host with shadeop_sh.so, when it is built.
-if(TARGET shadeop_sh)
+# Plugin calls through the shadeop host with shadeop_sh.so, when it is built
+# (not in the sanitized fuzz build, which would have to build the DSO too).
+if(TARGET shadeop_sh AND NOT SHL_FUZZ)
   list(APPEND shl_sl_test_sources plugin_test.cpp)
 endif()
 list(APPEND shl_sl_test_sources texturing_test.cpp bake3d_test.cpp shaderlibrary_test.cpp hardening_test.cpp)
@@ -12,7 +13,7 @@ shl_add_unit_test(sl SOURCES ${shl_sl_test_sources} DEPS shl_sl shl_shadeophost 
 if(TARGET shsl)
   add_dependencies(sl_test shsl)
 endif()
-if(TARGET shadeop_sh)
+if(TARGET shadeop_sh AND NOT SHL_FUZZ)
   add_dependencies(sl_test shadeop_sh)
   target_compile_definitions(sl_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
 endif()
