@@ -101,9 +101,14 @@ Vec3 ShFitPredict(int bands, std::span<const Vec3> lighting, double albedo, cons
 
 Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observations,
                                     const ShFitOptions& options) {
-  if (Status s = ShCheckBands(options.bands); !s) return Error{"shfit: " + s.message()};
+  // No "shfit: " in these messages: the tool puts its own name in front.
+  if (Status s = ShCheckBands(options.bands); !s) return s;
   if (!(options.albedo > 0) || !std::isfinite(options.albedo))
-    return Error{"shfit: albedo must be positive, got " + std::to_string(options.albedo)};
+    return Error{"albedo must be positive, got " + std::to_string(options.albedo)};
+  for (const double weight : {options.robustScale, options.priorWeight, options.nonNegativeWeight})
+    if (!(weight >= 0) || !std::isfinite(weight))
+      return Error{"robust scale, prior and non-negativity weights must be finite and >= 0"};
+  if (options.maxObservations < 0) return Error{"maxObservations must not be negative"};
   const int bands = options.bands;
   const int count = ShCoefficientCount(bands);
 
@@ -120,7 +125,7 @@ Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observatio
     used.push_back(&o);
   }
   if (int(used.size()) < count)
-    return Error{"shfit: " + std::to_string(used.size()) + " usable observations, need at least " +
+    return Error{std::to_string(used.size()) + " usable observations, need at least " +
                  std::to_string(count) + " for " + std::to_string(bands) + " bands"};
 
   // Scale of the robust loss from the data, so it is independent of exposure.
@@ -156,7 +161,7 @@ Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observatio
     so.distribution = SampleDistribution::Hammersley;
     const int side = std::max(1, int(std::sqrt(double(options.nonNegativeDirections))));
     auto dirs = GenerateSamples(side, side, so);
-    if (!dirs) return Error{"shfit: " + dirs.message()};
+    if (!dirs) return Error{dirs.message()};
     // Weighted so the penalty is comparable to the data term per observation.
     const double weight = options.nonNegativeWeight * std::sqrt(double(used.size()) / dirs->size());
     for (const Vec3& d : *dirs) {
@@ -185,7 +190,7 @@ Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observatio
   ceres::Solver::Summary summary;
   ceres::Solve(solverOptions, &problem, &summary);
   if (!summary.IsSolutionUsable())
-    return Error{"shfit: the solver found no usable solution: " + summary.message};
+    return Error{"the solver found no usable solution: " + summary.message};
 
   ShFitResult result;
   result.bands = bands;

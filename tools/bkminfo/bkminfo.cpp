@@ -85,12 +85,12 @@ int main(int argc, char** argv) {
   app.add_option("--lookup", lookups, "x,y,z,nx,ny,nz,radius: print the looked-up channel values");
   app.add_option("--lookup-file", lookupFile, "file with one x,y,z,nx,ny,nz,radius query per line");
   app.add_flag("--no-lerp", noLerp, "lookups use the nearest level only (texture3d lerp 0)");
-  app.add_option("--cache-mb", cacheMB, "memory for decoded bricks")->capture_default_str();
+  app.add_option("--cache-mb", cacheMB, "memory for decoded bricks")->capture_default_str()->check(Positive());
   return tool.Run(argc, argv, [&] {
     std::vector<Query> queries;
     for (const std::string& l : lookups) {
       Query q;
-      if (const std::string why = ParseQuery(l, q); !why.empty()) throw ToolError("--lookup " + l + ": " + why);
+      if (const std::string why = ParseQuery(l, q); !why.empty()) throw UsageError("--lookup " + l + ": " + why);
       queries.push_back(q);
     }
     if (!lookupFile.empty()) {
@@ -147,6 +147,7 @@ int main(int argc, char** argv) {
         std::printf("%s{\"level\": %d, \"bricks\": %" PRIu64 ", \"voxels\": %" PRIu64 ", \"voxelSize\": %.9g}",
                     d ? ", " : "", d, info.bricksPerLevel[d], info.voxelsPerLevel[d], info.VoxelSize(d));
       std::printf("],\n  \"bricks\": %" PRIu64 ",\n  \"voxels\": %" PRIu64, bricks, voxels);
+      if (verify) std::printf(",\n  \"verified\": true");
       if (lookupMode) {
         std::printf(",\n  \"lookups\": [");
         for (size_t i = 0; i < queries.size(); ++i) {
@@ -175,6 +176,8 @@ int main(int argc, char** argv) {
       std::printf("%7d %10" PRIu64 " %12" PRIu64 " %12.5g\n", d, info.bricksPerLevel[d], info.voxelsPerLevel[d],
                   info.VoxelSize(d));
     std::printf("%7s %10" PRIu64 " %12" PRIu64 "\n", "total", bricks, voxels);
+    // Verify() failed above with the damaged brick's byte otherwise.
+    if (verify) std::printf("verify      ok (every brick read, every checksum matches)\n");
     return 0;
   });
 }

@@ -48,14 +48,14 @@ int main(int argc, char** argv) {
   app.add_option("file", file, "brick map (.bkm)")->required();
   app.add_option("-c,--channel", channel, "channel to show (default: the first)");
   app.add_option("--level", level, "octree level to show (finer levels fall back to the deepest stored)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()->check(NonNegative());
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, ...)")->required();
   app.add_option("--width", width, "image width")->capture_default_str()->check(CLI::Range(1, 16384));
   app.add_option("--height", height, "image height")->capture_default_str()->check(CLI::Range(1, 16384));
   app.add_option("--eye", eyeText, "camera position x,y,z (default: a three-quarter view of the map)");
   app.add_option("--target", targetText, "point looked at x,y,z (default: the map's centre)");
   app.add_option("--up", upText, "up direction x,y,z")->capture_default_str();
-  app.add_option("--fov", fov, "vertical field of view in degrees")->capture_default_str()->check(CLI::Range(1.0, 170.0));
+  app.add_option("--fov", fov, "vertical field of view in degrees")->capture_default_str()->check(InRange(1, 170));
   app.add_option("--range", rangeText, "lo,hi of a scalar channel for the colormap (default: what is visible)");
   app.footer("Options also take one dash (-level 3), as in RenderMan's tools.");
   SingleDashArgs args(argc, argv, {"level", "output", "channel", "width", "height", "eye", "target", "up", "fov", "range"});
@@ -65,7 +65,11 @@ int main(int argc, char** argv) {
     if (info.channels.empty()) throw ToolError(file + ": the brick map has no channels");
     if (channel.empty()) channel = info.channels[0].name;
     const int offset = info.ChannelOffset(channel);
-    if (offset < 0) throw ToolError(file + ": no channel '" + channel + "'");
+    if (offset < 0) {
+      std::string names;
+      for (const Channel& c : info.channels) names += (names.empty() ? "" : ", ") + c.name;
+      throw UsageError(file + ": no channel '" + channel + "' (channels: " + names + ")");
+    }
     ChannelType type = ChannelType::Float;
     for (const Channel& c : info.channels)
       if (c.name == channel) type = c.type;
@@ -75,23 +79,24 @@ int main(int argc, char** argv) {
     level = std::min(level, info.levels - 1);
     double lo = 0, hi = 1;
     const bool fixedRange = !rangeText.empty();
-    if (fixedRange && (std::sscanf(rangeText.c_str(), "%lf,%lf", &lo, &hi) != 2 || !(hi > lo)))
-      throw ToolError("--range " + rangeText + ": expected lo,hi with lo < hi");
+    if (fixedRange && (std::sscanf(rangeText.c_str(), "%lf,%lf", &lo, &hi) != 2 || !std::isfinite(lo) ||
+                       !std::isfinite(hi) || !(hi > lo)))
+      throw UsageError("--range " + rangeText + ": expected lo,hi with lo < hi");
 
     // Camera.
     const DVec3 centre = info.origin + 0.5 * info.size;
     DVec3 target = centre, up, eye;
-    if (!targetText.empty() && !ParseVec3(targetText, target)) throw ToolError("--target: expected x,y,z");
-    if (!ParseVec3(upText, up) || glm::length(up) == 0) throw ToolError("--up: expected a non-zero x,y,z");
+    if (!targetText.empty() && !ParseVec3(targetText, target)) throw UsageError("--target: expected x,y,z");
+    if (!ParseVec3(upText, up) || glm::length(up) == 0) throw UsageError("--up: expected a non-zero x,y,z");
     const double halfFov = fov * kPi / 360.0;
     if (eyeText.empty()) {
       const double radius = info.size * std::sqrt(3.0) / 2;
       eye = target + glm::normalize(DVec3(1.0, 0.8, 1.4)) * (radius / std::sin(halfFov));
     } else if (!ParseVec3(eyeText, eye)) {
-      throw ToolError("--eye: expected x,y,z");
+      throw UsageError("--eye: expected x,y,z");
     }
     const DVec3 forward = glm::normalize(target - eye);
-    if (!IsFinite(forward)) throw ToolError("--eye and --target must differ");
+    if (!IsFinite(forward)) throw UsageError("--eye and --target must differ");
     DVec3 right = glm::cross(forward, glm::normalize(up));
     if (glm::length(right) < 1e-6) right = glm::cross(forward, std::abs(forward.z) < 0.9 ? DVec3(0, 0, 1) : DVec3(1, 0, 0));
     right = glm::normalize(right);
@@ -171,9 +176,9 @@ int main(int argc, char** argv) {
     if (!visible)
       std::fprintf(stderr, "bkmview: %s: no voxel of the map is in view; the image shows only the background\n",
                    output.c_str());
-    else if (scalar && !tool.quiet())
-      std::printf("%s: level %d of %s, channel %s, colormap range %g .. %g\n", output.c_str(), level, file.c_str(),
-                  channel.c_str(), lo, hi);
+    else if (scalar)
+      tool.Summary("%s: level %d of %s, channel %s, colormap range %g .. %g\n", output.c_str(), level,
+                   file.c_str(), channel.c_str(), lo, hi);
     return 0;
   });
 }

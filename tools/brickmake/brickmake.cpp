@@ -2,8 +2,6 @@
 // with the options of the thesis' MakeSH pass (appendix E.1):
 //   brickmake -maxerror 0.004 -progress 2 -omitgeometry 1 in.ptc out.bkm
 #include <chrono>
-#include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -27,23 +25,15 @@ int main(int argc, char** argv) {
   app.add_option("files", files, "IN.ptc... OUT.bkm")->required()->expected(2, -1);
   app.add_option("--maxerror", options.maxError, "largest error a pruned brick may leave, relative to each channel's largest magnitude")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            // CLI::NonNegativeNumber would print its range, 0 to 1.8e308 in full.
-            char* end = nullptr;
-            const double v = std::strtod(text.c_str(), &end);
-            return !text.empty() && *end == '\0' && v >= 0 && std::isfinite(v)
-                       ? std::string()
-                       : "expected a non-negative number, got '" + text + "'";
-          },
-          "NONNEGATIVE"));
+      ->check(NonNegative());
   app.add_option("--maxdepth", options.maxDepth, "deepest octree level (root = 0)")
-      ->capture_default_str()->check(CLI::Range(0, kMaxDepth));
+      ->capture_default_str()->check(InRange(0, kMaxDepth));
   app.add_option("--radiusscale", options.radiusScale, "scale point radii before choosing their level")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(Positive());
   app.add_option("--omitgeometry", omitGeometry, "1: store no per-voxel normals (3D texture use only)")
-      ->capture_default_str()->check(CLI::Range(0, 1));
-  app.add_option("--progress", progress, "0: quiet, 1 or 2: progress bar")->capture_default_str();
+      ->capture_default_str()->check(InRange(0, 1));
+  app.add_option("--progress", progress, "0: no progress bar; 1 or 2: a progress bar (on a terminal)")
+      ->capture_default_str()->check(InRange(0, 2));
   app.footer("Options also take one dash (-maxerror 0.004), as RenderMan's brickmake does.");
   SingleDashArgs args(argc, argv, {"maxerror", "maxdepth", "radiusscale"}, {"omitgeometry", "progress"});
   return tool.Run(args.argc(), args.argv(), [&] {
@@ -51,7 +41,7 @@ int main(int argc, char** argv) {
     const std::string out = files.back();
     files.pop_back();
     if (std::filesystem::path(out).extension() != ".bkm")
-      throw ToolError(out + ": the output should be a .bkm file (last argument)");
+      throw UsageError(out + ": the output should be a .bkm file (last argument)");
     options.omitGeometry = omitGeometry != 0;
     std::vector<PointSet> clouds;
     uint64_t points = 0;
@@ -59,7 +49,8 @@ int main(int argc, char** argv) {
       clouds.push_back(Require(LoadPointSet(f)));
       points += clouds.back().Size();
     }
-    const auto mode = progress > 0 && !tool.quiet() ? ProgressBar::Mode::Always : ProgressBar::Mode::Never;
+    // Auto: drawn only when stderr is a terminal, never into a log.
+    const auto mode = progress > 0 ? ProgressBar::Mode::Auto : ProgressBar::Mode::Never;
     auto bar = std::make_unique<ProgressBar>("brickmake", 1000, mode);
     uint64_t shown = 0;
     options.progress = [&](const char* stage, double f) {
@@ -77,20 +68,20 @@ int main(int argc, char** argv) {
     bar->Done();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const BrickMapInfo& info = map.info;
-    std::printf("%s: %llu points in %zu file(s), %d channel(s), %d level(s)\n", out.c_str(),
-                (unsigned long long)points, files.size(), int(info.channels.size()), info.levels);
-    std::printf("%5s %10s %12s %10s\n", "level", "bricks", "voxels", "voxel size");
+    tool.Summary("%s: %llu points in %zu file(s), %d channel(s), %d level(s)\n", out.c_str(),
+                 (unsigned long long)points, files.size(), int(info.channels.size()), info.levels);
+    tool.Summary("%5s %10s %12s %10s\n", "level", "bricks", "voxels", "voxel size");
     uint64_t bricks = 0, voxels = 0;
     for (int d = 0; d < info.levels; ++d) {
-      std::printf("%5d %10llu %12llu %10.4g\n", d, (unsigned long long)info.bricksPerLevel[d],
-                  (unsigned long long)info.voxelsPerLevel[d], info.VoxelSize(d));
+      tool.Summary("%5d %10llu %12llu %10.4g\n", d, (unsigned long long)info.bricksPerLevel[d],
+                   (unsigned long long)info.voxelsPerLevel[d], info.VoxelSize(d));
       bricks += info.bricksPerLevel[d];
       voxels += info.voxelsPerLevel[d];
     }
     const auto size = std::filesystem::file_size(out);
-    std::printf("total %llu bricks, %llu voxels; file size %llu bytes (%.2f MB); %.2f s\n",
-                (unsigned long long)bricks, (unsigned long long)voxels, (unsigned long long)size,
-                double(size) / 1048576.0, seconds);
+    tool.Summary("total %llu bricks, %llu voxels; file size %llu bytes (%.2f MB); %.2f s\n",
+                 (unsigned long long)bricks, (unsigned long long)voxels, (unsigned long long)size,
+                 double(size) / 1048576.0, seconds);
     return 0;
   });
 }

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   int subdivide = 0;
   bool cull = false;
   auto& app = tool.app();
-  app.add_option("meshes", meshes, "OBJ meshes (merged)")->required();
+  app.add_option("meshes", meshes, "OBJ or PLY meshes (merged)")->required();
   app.add_option("-o,--output", output, "output point cloud")->required();
   auto* pointsOpt = app.add_option("--points,-n", points, "number of points");
   auto* spacingOpt = app.add_option("--spacing", spacing, "mean distance between points (points = area / spacing^2)");
@@ -43,25 +43,25 @@ int main(int argc, char** argv) {
   app.add_option("--resolution", resolution, "bake camera image size WxH")->capture_default_str();
   app.add_flag("--cull", cull, "keep only points inside the bake camera's frustum");
   app.add_option("--cull-margin", margin, "widen the culling frustum by this much NDC on each side")
-      ->capture_default_str();
+      ->capture_default_str()->check(Finite());
   return tool.Run(argc, argv, [&] {
     if (points < 0 || points > 4000000000ll)
-      throw ToolError("--points " + std::to_string(points) + " is outside 1..4000000000");
-    if (!points && !(spacing > 0)) throw ToolError("give --points N or --spacing S (> 0)");
-    if (subdivide < 0 || subdivide > 8) throw ToolError("--subdivide must be in 0..8");
-    if (!(overlap > 0)) throw ToolError("--overlap must be positive");
+      throw UsageError("--points " + std::to_string(points) + " is outside 1..4000000000");
+    if (!points && !(spacing > 0)) throw UsageError("give --points N or --spacing S (> 0)");
+    if (subdivide < 0 || subdivide > 8) throw UsageError("--subdivide must be in 0..8");
+    if (!(overlap > 0)) throw UsageError("--overlap must be positive");
     const bool camera = !from.empty();
-    if (cull && !camera) throw ToolError("--cull needs a bake camera (--lookfrom and --lookat)");
+    if (cull && !camera) throw UsageError("--cull needs a bake camera (--lookfrom and --lookat)");
     BakeCamera cam;
     PtcCamera view;
     if (camera) {
-      cam.from = Require(ParseVec3(from, "--lookfrom"));
-      cam.at = Require(ParseVec3(at, "--lookat"));
-      cam.up = Require(ParseVec3(up, "--up"));
+      cam.from = RequireOption(ParseVec3(from, "--lookfrom"));
+      cam.at = RequireOption(ParseVec3(at, "--lookat"));
+      cam.up = RequireOption(ParseVec3(up, "--up"));
       cam.fovDegrees = fov;
-      const auto res = Require(ParseResolution(resolution, "--resolution"));
+      const auto res = RequireOption(ParseResolution(resolution, "--resolution"));
       cam.width = res[0], cam.height = res[1];
-      Require(cam.Validate());
+      RequireOption(cam.Validate());
       view = cam.Camera();
     }
     TriangleMesh mesh;
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     const double area = SurfaceArea(mesh);
     if (!points) {
       const double n = area / (spacing * spacing);
-      if (!(n >= 1) || n > 4e9) throw ToolError("--spacing gives " + std::to_string(n) + " points");
+      if (!(n >= 1) || n > 4e9) throw UsageError("--spacing gives " + FormatNumber(n) + " points (1..4e9)");
       points = int64_t(n + 0.5);
     }
     std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, uint64_t(points), seed, overlap));
@@ -85,10 +85,9 @@ int main(int argc, char** argv) {
     if (!writer) throw ToolError(writer.message());
     for (const SurfaceSample& s : samples) Require(writer->WritePoint(&s.position.x, &s.normal.x, s.radius, nullptr));
     Require(writer->Finish());
-    if (!tool.quiet())
-      std::printf("meshtoptc: %zu triangles, area %.6g, %zu points (radius %.4g)%s -> %s\n", mesh.TriangleCount(),
-                  area, samples.size(), samples.empty() ? 0.0 : double(samples[0].radius),
-                  cull ? " after frustum culling" : "", output.c_str());
+    tool.Summary("meshtoptc: %zu triangles, area %.6g, %zu points (radius %.4g)%s -> %s\n", mesh.TriangleCount(),
+                 area, samples.size(), samples.empty() ? 0.0 : double(samples[0].radius),
+                 cull ? " after frustum culling" : "", output.c_str());
     return 0;
   });
 }

@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
   int dumpCount = 0;
   bool json = false;
   tool.app().add_option("files", files, "point cloud files (plain or gzip)")->required();
-  tool.app().add_option("--points", dumpCount, "also print the first N points")->check(CLI::NonNegativeNumber);
+  tool.app().add_option("--points", dumpCount, "also print the first N points")->check(shl::NonNegative());
   tool.app().add_flag("--json", json, "one JSON object per file (a JSON array for several files)");
   return tool.Run(argc, argv, [&] {
     int failures = 0;

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   bool gzip = false, anyCamera = false;
   tool.app().add_option("inputs", inputs, "input point clouds")->required();
   tool.app().add_option("-o,--output", output, "merged point cloud to write")->required();
-  tool.app().add_option("--ptc-version", version, "file version to write (0, 1 or 2)")->check(CLI::Range(0, 2));
+  tool.app().add_option("--ptc-version", version, "file version to write (0, 1 or 2)")->check(InRange(0, 2));
   tool.app().add_flag("--gzip", gzip, "gzip-compress the output");
   tool.app().add_flag("--any-camera", anyCamera,
                       "accept inputs whose world2eye/world2ndc/format differ (the first input's are kept)");
@@ -76,9 +76,8 @@ int main(int argc, char** argv) {
     }
     Require(w.Finish());
     bar.Done();
-    if (!tool.quiet())
-      std::fprintf(stderr, "ptcmerge: wrote %llu points from %zu files to %s\n",
-                   static_cast<unsigned long long>(w.pointsWritten()), inputs.size(), output.c_str());
+    tool.Summary("ptcmerge: wrote %llu points from %zu files to %s\n",
+                 static_cast<unsigned long long>(w.pointsWritten()), inputs.size(), output.c_str());
     return 0;
   });
 }

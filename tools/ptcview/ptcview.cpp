@@ -5,6 +5,7 @@
 // cloud). Scalars go through a colormap, colours are shown as colours,
 // vectors/normals as 0.5 + 0.5 v, and "-c coeffs" shows every coeff_NN
 // channel as a grid (thesis appendix D.1).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -100,6 +101,24 @@ void Range(const Frame& f, int component, float& lo, float& hi) {
   if (!(lo <= hi)) lo = 0, hi = 1;
 }
 
+// The default exposure of a colour channel: values up to 1 are shown as they
+// are; HDR values (a relit irradiance) are scaled so that the 99th percentile
+// of the visible pixels' largest component lands at white.
+double AutoExposure(const Frame& f) {
+  std::vector<float> peaks;
+  for (size_t i = 0; i < f.depth.size(); ++i)
+    if (std::isfinite(f.depth[i])) {
+      const float* v = &f.values[i * f.floats];
+      const float peak = std::max({v[0], v[1], v[2]});
+      if (std::isfinite(peak)) peaks.push_back(peak);
+    }
+  if (peaks.empty()) return 0;
+  const size_t k = std::min(peaks.size() - 1, size_t(0.99 * double(peaks.size())));
+  std::nth_element(peaks.begin(), peaks.begin() + std::ptrdiff_t(k), peaks.end());
+  const double p99 = peaks[k];
+  return p99 > 1 ? -std::log2(p99) : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -110,7 +129,7 @@ int main(int argc, char** argv) {
   auto& app = tool.app();
   app.add_option("file", file, "point cloud")->required();
   app.add_option("-c,--channel", channel,
-                 "channel to show; 'coeffs' shows every coeff_NN channel as a grid")->required();
+                 "channel to show (default: the first); 'coeffs' shows every coeff_NN channel as a grid");
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, .hdr, .jpg)")->required();
   app.add_option("--size", size, "image size WxH (default: the cloud's format, or 512x512)");
   app.add_option("--look-from", from, "camera position x,y,z (default: the cloud's own camera)")
@@ -118,22 +137,28 @@ int main(int argc, char** argv) {
   app.add_option("--look-at", at, "point looked at x,y,z (default: the cloud's bbox centre)")
       ->expected(3)->delimiter(',');
   std::vector<double> view;
-  app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")->expected(6, 7)->delimiter(',');
+  app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")
+      ->expected(6, 7)->delimiter(',')->check(Finite());
   app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',');
-  app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(CLI::Range(0.1, 179.0));
+  app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(InRange(0.1, 179));
   double exposure = 0;
-  app.add_option("--exposure", exposure, "for colour channels: scale by 2^EXPOSURE before display (stops)")
-      ->capture_default_str();
+  CLI::Option* exposureOption =
+      app.add_option("--exposure", exposure,
+                     "for colour channels: scale by 2^EXPOSURE before display (stops; default: 0, or "
+                     "for HDR values what puts their 99th percentile at white)")
+          ->check(Finite());
   app.add_option("--range", range, "value range lo,hi for scalars (default: per image min..max)")
-      ->expected(2)->delimiter(',');
+      ->expected(2)->delimiter(',')->check(Finite());
   return tool.Run(argc, argv, [&] {
     if (!view.empty()) {
-      if (view.size() < 6) throw ToolError("--view: expected fx,fy,fz,ax,ay,az[,fov]");
+      if (view.size() < 6) throw UsageError("--view: expected fx,fy,fz,ax,ay,az[,fov]");
       from.assign(view.begin(), view.begin() + 3);
       at.assign(view.begin() + 3, view.begin() + 6);
       if (view.size() == 7) fov = view[6];
-      if (!(fov > 0.1 && fov < 179)) throw ToolError("--view: fov must be between 0.1 and 179 degrees");
+      if (!(fov >= 0.1 && fov <= 179)) throw UsageError("--view: fov must be between 0.1 and 179 degrees");
     }
+    if (range.size() == 2 && !(range[0] < range[1]))
+      throw UsageError("--range " + FormatNumber(range[0]) + "," + FormatNumber(range[1]) + ": expected lo,hi with lo < hi");
     PtcReader reader = Require(PtcReader::Open(file));
     const PtcHeader& h = reader.header();
 
@@ -141,6 +166,14 @@ int main(int argc, char** argv) {
     std::vector<int> offsets;  // float offsets into the point's data
     std::vector<std::string> tiles;
     Show show = Show::Scalar;
+    if (channel.empty()) {
+      for (const PtcVariable& v : h.variables)
+        if (v.type != PtcType::Matrix) {
+          channel = v.name;
+          break;
+        }
+      if (channel.empty()) throw ToolError(file + ": the cloud has no channel to show");
+    }
     if (channel == "coeffs" || channel == "coeff_*") {
       const std::regex coeff("coeff_[0-9][0-9]");
       for (const PtcVariable& v : h.variables)
@@ -154,9 +187,9 @@ int main(int argc, char** argv) {
       if (!v) {
         std::string names;
         for (const PtcVariable& u : h.variables) names += (names.empty() ? "" : ", ") + u.name;
-        throw ToolError(file + ": no channel '" + channel + "' (channels: " + (names.empty() ? "none" : names) + ")");
+        throw UsageError(file + ": no channel '" + channel + "' (channels: " + (names.empty() ? "none" : names) + ")");
       }
-      if (v->type == PtcType::Matrix) throw ToolError(file + ": channel '" + channel + "' is a matrix; cannot show it");
+      if (v->type == PtcType::Matrix) throw UsageError(file + ": channel '" + channel + "' is a matrix; cannot show it");
       for (int k = 0; k < v->size(); ++k) offsets.push_back(v->offset + k);
       tiles.push_back(v->name);
       show = v->type == PtcType::Float    ? Show::Scalar
@@ -171,7 +204,7 @@ int main(int argc, char** argv) {
       char x;
       if (std::sscanf(size.c_str(), "%d%c%d", &w, &x, &hgt) != 3 || (x != 'x' && x != 'X') || w <= 0 || hgt <= 0 ||
           w > 16384 || hgt > 16384)
-        throw ToolError("--size: expected WxH (1..16384), got '" + size + "'");
+        throw UsageError("--size: expected WxH (1..16384), got '" + size + "'");
     }
     const bool headerCamera = h.format[0] > 0 && h.format[1] > 0 && h.world2ndc != PtcHeader::Identity();
     PtcCamera cam;
@@ -185,7 +218,7 @@ int main(int argc, char** argv) {
       const DVec3 target = at.empty() ? centre : DVec3(at[0], at[1], at[2]);
       const DVec3 eye = from.empty() ? centre - DVec3(0, 0, 1.5 * extent / std::tan(glm::radians(fov) / 2))
                                      : DVec3(from[0], from[1], from[2]);
-      if (glm::length(target - eye) <= 0) throw ToolError("--look-from and --look-at are the same point");
+      if (glm::length(target - eye) <= 0) throw UsageError("--look-from and --look-at are the same point");
       cam = PtcCamera::LookAt(eye, target, DVec3(up[0], up[1], up[2]), fov, w ? w : 512, hgt ? hgt : 512);
     }
 
@@ -207,6 +240,8 @@ int main(int argc, char** argv) {
     const int cols = show == Show::Scalar ? int(std::ceil(std::sqrt(double(count)))) : 1;
     const int rows = (count + cols - 1) / cols;
     Image img(cam.width * cols, cam.height * rows, 4, 0.f);
+    if (show == Show::Colour && !exposureOption->count()) exposure = AutoExposure(frame);
+    float shownLo = std::numeric_limits<float>::infinity(), shownHi = -shownLo;  // over every tile
     for (int t = 0; t < count; ++t) {
       const int tx = (t % cols) * cam.width, ty = (t / cols) * cam.height;
       float lo[3], hi[3];
@@ -214,6 +249,7 @@ int main(int argc, char** argv) {
         const int comp = show == Show::Scalar ? t : k;
         if (range.size() == 2) lo[k] = float(range[0]), hi[k] = float(range[1]);
         else Range(frame, comp, lo[k], hi[k]);
+        shownLo = std::min(shownLo, lo[k]), shownHi = std::max(shownHi, hi[k]);
       }
       for (int y = 0; y < cam.height; ++y)
         for (int x = 0; x < cam.width; ++x) {
@@ -240,9 +276,20 @@ int main(int argc, char** argv) {
     WriteOptions wo;
     wo.srgbEncode = show == Show::Colour;  // colormaps and directions are display values already
     Require(WriteImage(output, img, wo));
-    if (!tool.quiet())
-      std::fprintf(stderr, "ptcview: %s: %d x %d%s\n", output.c_str(), img.width, img.height,
-                   count > 1 ? (" (" + std::to_string(cols) + " x " + std::to_string(rows) + " grid)").c_str() : "");
+    // What the picture means: the colour map's range, or the exposure used.
+    char how[160] = "";
+    if (show == Show::Scalar)
+      std::snprintf(how, sizeof how, ", colormap range %g .. %g%s", shownLo, shownHi,
+                    count > 1 && range.empty() ? " (each tile its own min..max)" : "");
+    else if (show == Show::Point)
+      std::snprintf(how, sizeof how, ", each axis mapped over its range (%g .. %g)", shownLo, shownHi);
+    else if (show == Show::Colour)
+      std::snprintf(how, sizeof how, ", exposure %.3g%s", exposure,
+                    exposureOption->count() ? "" : " (default: 99th percentile at white for HDR values)");
+    const std::string grid =
+        count > 1 ? " (" + std::to_string(cols) + " x " + std::to_string(rows) + " grid)" : std::string();
+    tool.Summary("ptcview: %s: %d x %d%s, channel %s%s\n", output.c_str(), img.width, img.height, grid.c_str(),
+                 channel.c_str(), how);
     return 0;
   });
 }

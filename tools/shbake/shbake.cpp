@@ -28,9 +28,13 @@ int main(int argc, char** argv) {
   auto& app = tool.app();
   app.add_option("input", input, "point cloud with normals (.ptc)")->required();
   app.add_option("output", output, "output point cloud (.ptc)")->required();
-  app.add_option("--samples,-n", o.samples, "rays per point")->capture_default_str();
-  app.add_option("--bands,-b", o.bands, "SH bands (bands^2 coefficients coeff_00..)")->capture_default_str();
-  app.add_option("--distribution", distribution, "hammersley | halton | jittered")->capture_default_str();
+  app.add_option("--samples,-n", o.samples, "rays per point")->capture_default_str()->check(InRange(1, kBakeMaxSamples));
+  app.add_option("--bands,-b", o.bands,
+                 "SH bands, 1.." + std::to_string(kBakeMaxBands) + " (bands^2 coefficients coeff_00..coeff_99)")
+      ->capture_default_str()
+      ->check(InRange(1, kBakeMaxBands));
+  app.add_option("--distribution", distribution, "hammersley | halton | stratified (or its alias jittered)")
+      ->capture_default_str();
   app.add_flag("--hemisphere", o.hemisphere, "sample only the hemisphere the normal faces (default: full sphere)");
   app.add_option("--transfer", transfer, "visibility (shOcclusion) | diffuse (V max(n.w,0), Sloan PRT)")
       ->capture_default_str();
@@ -39,9 +43,11 @@ int main(int argc, char** argv) {
   app.add_option("--occluder-radius-scale", disks.radiusScale,
                  "disk occluders' radius as a multiple of each point's radius (default 1; clouds are usually "
                  "written with overlapping radii)")
-      ->capture_default_str();
-  app.add_option("--bias", o.bias, "ray start offset in world units (default: each point's radius)");
-  app.add_option("--maxdist", o.maxDistance, "ignore occluders further than this");
+      ->capture_default_str()
+      ->check(Positive());
+  app.add_option("--bias", o.bias, "ray start offset in world units (default: each point's radius)")
+      ->check(NonNegative());
+  app.add_option("--maxdist", o.maxDistance, "ignore occluders further than this")->check(Positive());
   app.add_option("--seed", o.seed, "sample pattern seed")->capture_default_str();
   app.add_option("--frame", frame, "coefficient frame: eye (the cloud's world2eye, as shRelight.sl) | world")
       ->capture_default_str();
@@ -50,17 +56,15 @@ int main(int argc, char** argv) {
                "brute-force Monte Carlo (independent random rays, single queries, double precision) for checks");
   return tool.Run(argc, argv, [&] {
     auto dist = ParseSampleDistribution(distribution);
-    if (!dist) throw ToolError("--distribution: " + dist.message());
+    if (!dist) throw UsageError("--distribution: " + dist.message());
     o.distribution = *dist;
-    o.transfer = Require(ParseTransfer(transfer));
-    o.frame = Require(ParseBakeFrame(frame));
-    Require(o.Validate());
-    if (!(disks.radiusScale > 0) || !std::isfinite(disks.radiusScale))
-      throw ToolError("--occluder-radius-scale must be positive and finite");
+    o.transfer = RequireOption(ParseTransfer(transfer));
+    o.frame = RequireOption(ParseBakeFrame(frame));
+    RequireOption(o.Validate());
     if (!occluders.empty() && disks.radiusScale != 1.0f)
-      throw ToolError("--occluder-radius-scale applies to the cloud's disks, not to --occluders meshes");
+      throw UsageError("--occluder-radius-scale applies to the cloud's disks, not to --occluders meshes");
     int shardIndex = 0, shards = 1;
-    if (!shard.empty()) Require(ParseShard(shard, shardIndex, shards));
+    if (!shard.empty()) RequireOption(ParseShard(shard, shardIndex, shards));
     if (input == output) throw ToolError("input and output are the same file");
 
     const auto t0 = std::chrono::steady_clock::now();
@@ -127,18 +131,21 @@ int main(int argc, char** argv) {
     const auto t2 = std::chrono::steady_clock::now();
     Require(writer.Finish());
     const auto t3 = std::chrono::steady_clock::now();
-    if (!tool.quiet()) {
-      auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-      const double write = writeSeconds + s(t2, t3);
-      const double bake = s(t1, t2) - writeSeconds;
-      std::printf("shbake: %zu points (shard %d/%d of %zu), %d rays each, %d coefficients, %s occluders "
-                  "(%zu triangles, %zu disks, BVH %.1f MiB)\n",
-                  count, shardIndex, shards, cloud.size(), o.samples, nc, occluders.empty() ? "disk" : "mesh",
-                  scene.TriangleCount(), scene.DiskCount(), double(scene.MemoryBytes()) / (1 << 20));
-      std::printf("shbake: load+BVH %.2f s, bake %.2f s (%s points/s, %s rays/s, %d threads), write %.2f s\n",
-                  s(t0, t1), bake, HumanCount(double(count) / bake).c_str(),
-                  HumanCount(double(count) * o.samples / bake).c_str(), MaxThreads(), write);
-    }
+    auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    const double write = writeSeconds + s(t2, t3);
+    const double bake = s(t1, t2) - writeSeconds;
+    // "points 0..5152 of 15461 (shard 0/3)" for a shard, "15461 points" for the whole cloud.
+    const std::string which = shards > 1 ? "points " + std::to_string(range.begin) + ".." +
+                                               std::to_string(range.end) + " of " + std::to_string(cloud.size()) +
+                                               " (shard " + std::to_string(shardIndex) + "/" +
+                                               std::to_string(shards) + ")"
+                                         : std::to_string(count) + " points";
+    tool.Summary("shbake: %s, %d rays each, %d coefficients, %s occluders (%zu triangles, %zu disks, BVH %.1f MiB)\n",
+                 which.c_str(), o.samples, nc, occluders.empty() ? "disk" : "mesh", scene.TriangleCount(),
+                 scene.DiskCount(), double(scene.MemoryBytes()) / (1 << 20));
+    tool.Summary("shbake: load+BVH %.2f s, bake %.2f s (%s points/s, %s rays/s, %d threads), write %.2f s\n",
+                 s(t0, t1), bake, HumanCount(double(count) / bake).c_str(),
+                 HumanCount(double(count) * o.samples / bake).c_str(), MaxThreads(), write);
     return 0;
   });
 }

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   auto& app = tool.app();
   app.add_option("map", input, "lat-long (equirectangular, 2:1) HDR map: .exr, .hdr, ...")->required();
   app.add_option("-b,--bands", bands, "number of SH bands (coefficients = bands^2)")
-      ->check(CLI::Range(1, kShMaxBands));
+      ->check(InRange(1, kShMaxBands));
   app.add_option("-w,--window", windowName, "ringing window: none, hanning, lanczos");
   app.add_option("--layout", layoutName,
                  "map layout: thesis (phi = 2pi u) or blender (phi = pi - 2pi u)");
@@ -46,18 +46,20 @@ int main(int argc, char** argv) {
   app.add_option("--irradiance", irradiancePath, "write the irradiance environment map image");
   app.add_option("--reconstruction", reconstructionPath, "write the SH reconstruction image");
   app.add_option("--width", width, "width of written images (default: the input's width)")
-      ->check(CLI::Range(2, 16384));
+      ->check(InRange(2, 16384));
   app.footer(
       "Map layout: z up, row 0 at +z; thesis: column 0 at phi = 0 (+x), phi growing with x\n"
       "(the thesis' spherical coordinates); blender: the centre column faces +x, phi\n"
       "decreasing with x. Coefficients use the thesis' real SH basis, z up.");
   return tool.Run(argc, argv, [&] {
-    const ShWindow window = Require(ParseShWindow(windowName));
+    const ShWindow window = RequireOption(ParseShWindow(windowName));
+    const LatLongLayout layout = RequireOption(ParseLatLongLayout(layoutName));
+    if (width % 2) throw UsageError("--width must be even");
     const Image map = Require(ReadImage(input));
-    const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
     const ShRgb sh = Require(ProjectLatLong(map, bands, window, input, layout));
     if (width == 0) width = map.width;
-    if (width % 2) throw ToolError("--width must be even");
+    if (width % 2)
+      throw ToolError(input + ": the map is " + std::to_string(width) + " pixels wide; give an even --width");
     const std::string json = CoefficientsJson(sh);
     // The JSON is committed last: a failing image write leaves no JSON behind.
     AtomicFile out;
@@ -75,10 +77,9 @@ int main(int argc, char** argv) {
       Require(out.Write(json.data(), json.size()));
       Require(out.Commit());
     }
-    if (!tool.quiet() && !jsonPath.empty())
-      std::fprintf(stderr, "shenv: %s: %dx%d -> %d bands (%d coefficients), window %s\n",
-                   input.c_str(), map.width, map.height, bands, ShCoefficientCount(bands),
-                   windowName.c_str());
+    tool.SetResultOnStdout(jsonPath.empty());
+    tool.Summary("shenv: %s: %dx%d -> %d bands (%d coefficients), window %s\n", input.c_str(), map.width,
+                 map.height, bands, ShCoefficientCount(bands), windowName.c_str());
     return 0;
   });
 }

@@ -24,11 +24,11 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
       v.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw shl::ToolError(std::string(what) + ": '" + item + "' is not a number");
+      throw shl::UsageError(std::string(what) + ": '" + item + "' is not a number");
     }
   }
   if (v.size() != count)
-    throw shl::ToolError(std::string(what) + ": expected " + std::to_string(count) +
+    throw shl::UsageError(std::string(what) + ": expected " + std::to_string(count) +
                          " comma-separated numbers, got '" + text + "'");
   return v;
 }
@@ -98,22 +98,30 @@ int main(int argc, char** argv) {
   CLI::App& app = tool.app();
   app.add_option("--ball", ball, "image of a diffuse grey ball (orthographic view)");
   app.add_option("--center", ballCenter, "ball centre in pixels: cx,cy");
-  app.add_option("--radius", ballRadius, "ball radius in pixels");
+  app.add_option("--radius", ballRadius, "ball radius in pixels")->check(shl::Positive());
   app.add_option("--image", beauty, "beauty image of a diffuse object");
   app.add_option("--normals", normals, "normal image matching --image (signed floats)");
   app.add_flag("--unsigned-normals", unsignedNormals, "normals are stored as (n+1)/2 (8-bit maps)");
   app.add_option("--bands", options.bands, "SH bands to fit (3 = 9 coefficients per colour)")
-      ->capture_default_str();
-  app.add_option("--albedo", options.albedo, "diffuse albedo of the object")->capture_default_str();
+      ->capture_default_str()
+      ->check(shl::InRange(1, shl::kShMaxBands));
+  app.add_option("--albedo", options.albedo, "diffuse albedo of the object")
+      ->capture_default_str()
+      ->check(shl::Positive());
   app.add_option("--robust", options.robustScale,
                  "Cauchy loss scale relative to the median radiance (0 = least squares)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(shl::NonNegative());
   app.add_option("--prior", options.priorWeight, "Tikhonov prior weight on bands above 2")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(shl::NonNegative());
   app.add_option("--nonneg", options.nonNegativeWeight, "penalty weight on negative radiance")
-      ->capture_default_str();
-  app.add_option("--max-observations", options.maxObservations, "subsample above this many pixels")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(shl::NonNegative());
+  app.add_option("--max-observations", options.maxObservations,
+                 "subsample above this many pixels (0 = use every pixel)")
+      ->capture_default_str()
+      ->check(shl::NonNegative());
   app.add_option("-o,--output", output, "JSON file of lighting coefficients ('-' = stdout)")
       ->capture_default_str();
   app.add_option("--render", render, "also write the fitted lighting as a lat-long image (EXR)");
@@ -133,26 +141,25 @@ int main(int argc, char** argv) {
       app.add_option("--rotate", frame.rotateDegrees,
                      "with --frame map: then turn the lighting by this many degrees about map +z "
                      "(same sense as shrelight env:MAP:DEGREES)")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(shl::Finite());
   app.add_option("--layout", layoutName, "lat-long layout of --render: thesis or blender (as shenv)")
       ->capture_default_str();
   return tool.Run(argc, argv, [&] {
     if (frameName != "camera" && frameName != "map")
-      throw shl::ToolError("--frame: '" + frameName + "' is not one of camera, map");
+      throw shl::UsageError("--frame: '" + frameName + "' is not one of camera, map");
     frame.map = frameName == "map";
     if (!frame.map && (upOption->count() || rotateOption->count()))
-      throw shl::ToolError("--map-up and --rotate need --frame map");
+      throw shl::UsageError("--map-up and --rotate need --frame map");
     if (frame.up != "y" && frame.up != "z")
-      throw shl::ToolError("--map-up: '" + frame.up + "' is not one of y, z");
-    if (!std::isfinite(frame.rotateDegrees))
-      throw shl::ToolError("--rotate: not a finite number of degrees");
-    const shl::LatLongLayout layout = shl::Require(shl::ParseLatLongLayout(layoutName));
+      throw shl::UsageError("--map-up: '" + frame.up + "' is not one of y, z");
+    const shl::LatLongLayout layout = shl::RequireOption(shl::ParseLatLongLayout(layoutName));
     std::vector<shl::ShFitObservation> obs;
     std::string source;
     if (!ball.empty()) {
-      if (!beauty.empty()) throw shl::ToolError("give either --ball or --image/--normals, not both");
+      if (!beauty.empty()) throw shl::UsageError("give either --ball or --image/--normals, not both");
       if (ballCenter.empty() || ballRadius <= 0)
-        throw shl::ToolError("--ball needs --center cx,cy and --radius r");
+        throw shl::UsageError("--ball needs --center cx,cy and --radius r");
       auto c = ParseNumbers(ballCenter, 2, "--center");
       shl::Image img = shl::Require(shl::ReadImage(ball));
       auto o = shl::ObservationsFromBall(img, c[0], c[1], ballRadius);
@@ -160,7 +167,7 @@ int main(int argc, char** argv) {
       obs = std::move(*o);
       source = "--ball " + ball;
     } else if (!beauty.empty()) {
-      if (normals.empty()) throw shl::ToolError("--image needs --normals");
+      if (normals.empty()) throw shl::UsageError("--image needs --normals");
       shl::Image b = shl::Require(shl::ReadImage(beauty));
       shl::Image n = shl::Require(shl::ReadImage(normals));
       auto o = shl::ObservationsFromNormalMap(b, n, unsignedNormals);
@@ -168,11 +175,12 @@ int main(int argc, char** argv) {
       obs = std::move(*o);
       source = "--image " + beauty;
     } else {
-      throw shl::ToolError("nothing to fit: give --ball IMAGE or --image IMAGE --normals IMAGE");
+      throw shl::UsageError("nothing to fit: give --ball IMAGE or --image IMAGE --normals IMAGE");
     }
     shl::ShFitResult r = shl::Require(shl::ShFitLighting(obs, options));
-    std::fprintf(stderr, "shfit: %d observations, %d iterations, rms residual %.4g\n", r.observations,
-                 r.iterations, r.rmsResidual);
+    tool.SetResultOnStdout(output == "-");
+    tool.Summary("shfit: %d observations, %d iterations, rms residual %.4g\n", r.observations, r.iterations,
+                 r.rmsResidual);
     if (frame.map)
       shl::Require(shl::ShFitRotateLighting(
           r, shl::ShFitFrameToMap(frame.up == "y" ? shl::ShUpAxis::Y : shl::ShUpAxis::Z,

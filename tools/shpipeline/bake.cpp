@@ -24,12 +24,11 @@ Expected<BakeFrame> ParseBakeFrame(const std::string& name) {
 }
 
 Status BakeOptions::Validate() const {
-  if (bands < 1 || bands > kShMaxBands)
-    return MakeError("--bands " + std::to_string(bands) + " is outside 1.." + std::to_string(kShMaxBands));
-  if (bands * bands > 100)
-    return MakeError("--bands " + std::to_string(bands) + ": channel names coeff_NN hold at most 100 coefficients");
-  if (samples < 1 || samples > (1 << 20))
-    return MakeError("--samples " + std::to_string(samples) + " is outside 1..1048576");
+  if (bands < 1 || bands > kBakeMaxBands)
+    return MakeError("--bands " + std::to_string(bands) + " is outside 1.." + std::to_string(kBakeMaxBands) +
+                     " (channel names coeff_NN hold at most 100 coefficients)");
+  if (samples < 1 || samples > kBakeMaxSamples)
+    return MakeError("--samples " + std::to_string(samples) + " is outside 1.." + std::to_string(kBakeMaxSamples));
   if (!std::isfinite(bias)) return MakeError("--bias must be a finite number");
   if (!(maxDistance > 0)) return MakeError("--maxdist must be positive");
   return {};

@@ -43,6 +43,10 @@ enum class BakeFrame { Eye, World };
 Expected<Transfer> ParseTransfer(const std::string& name);   // visibility | diffuse
 Expected<BakeFrame> ParseBakeFrame(const std::string& name); // eye | world
 
+// Channel names coeff_00..coeff_99 hold at most 100 coefficients: 10 bands.
+inline constexpr int kBakeMaxBands = 10;
+inline constexpr int kBakeMaxSamples = 1 << 20;
+
 struct BakeOptions {
   int bands = 4;
   int samples = 256;   // rays per point

@@ -63,8 +63,11 @@ Expected<std::array<int, 2>> ParseResolution(const std::string& text, const std:
     auto a = std::from_chars(text.data(), text.data() + x, r[0]);
     auto b = std::from_chars(text.data() + x + 1, text.data() + text.size(), r[1]);
     if (a.ec == std::errc() && a.ptr == text.data() + x && b.ec == std::errc() &&
-        b.ptr == text.data() + text.size() && r[0] > 0 && r[1] > 0 && r[0] <= 65536 && r[1] <= 65536)
-      return r;
+        b.ptr == text.data() + text.size()) {
+      // The format is right; say so when only the size is not.
+      if (r[0] > 0 && r[1] > 0 && r[0] <= 65536 && r[1] <= 65536) return r;
+      return MakeError(what + " " + text + ": width and height must be in 1..65536");
+    }
   }
   return MakeError(what + ": expected WIDTHxHEIGHT (e.g. 640x480), got '" + text + "'");
 }

@@ -28,14 +28,14 @@ int main(int argc, char** argv) {
   app.add_option("--map-up", up, "up axis of the world for environment maps: z (thesis) | y")->capture_default_str();
   app.add_option("--layout", layoutName, "lat-long layout of env: maps, as shenv: thesis (phi = 2pi u) | blender")
       ->capture_default_str();
-  app.add_option("--bands", bands, "use only the first bands of the bake (default: all)");
+  app.add_option("--bands", bands, "use only the first bands of the bake (default: all)")->check(NonNegative());
   app.add_flag("--keep", keep, "keep the input's channels (default: write only the relit ones)");
   return tool.Run(argc, argv, [&] {
     std::vector<LightSpec> lights;
-    for (const std::string& a : lightArgs) lights.push_back(Require(ParseLight(a)));
-    const BakeFrame f = Require(ParseBakeFrame(frame));
-    if (up != "z" && up != "y") throw ToolError("--map-up: '" + up + "' is not one of z, y");
-    const LatLongLayout layout = Require(ParseLatLongLayout(layoutName));
+    for (const std::string& a : lightArgs) lights.push_back(RequireOption(ParseLight(a)));
+    const BakeFrame f = RequireOption(ParseBakeFrame(frame));
+    if (up != "z" && up != "y") throw UsageError("--map-up: '" + up + "' is not one of z, y");
+    const LatLongLayout layout = RequireOption(ParseLatLongLayout(layoutName));
     if (input == output) throw ToolError("input and output are the same file");
     const auto t0 = std::chrono::steady_clock::now();
     PtcCloud cloud = Require(LoadPtc(input));
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
                       " coefficient channels is not a square number of bands");
     if (bands == 0) bands = baked;
     if (bands < 1 || bands > baked)
-      throw ToolError("--bands " + std::to_string(bands) + ": the cloud has " + std::to_string(baked) + " bands");
+      throw UsageError("--bands " + std::to_string(bands) + ": the cloud has " + std::to_string(baked) + " bands");
     const int nc = bands * bands;
     const Mat3 toFrame = f == BakeFrame::Eye ? Mat3(FromPtcMatrix(cloud.header.world2eye)) : Mat3(1.0f);
     if (std::abs(glm::determinant(toFrame)) < 1e-12f) throw ToolError(input + ": world2eye is singular");
@@ -93,11 +93,9 @@ int main(int argc, char** argv) {
     PtcHeader header = Require(MakeOutputHeader(cloud.header, outs, keep, kept));
     Require(WriteCloud(output, cloud, header, kept, 0, n, results, rf));
     const auto t4 = std::chrono::steady_clock::now();
-    if (!tool.quiet()) {
-      auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-      std::printf("shrelight: %zu points, %d bands, %zu light(s): read %.3f s, relight %.4f s, write %.3f s\n", n,
-                  bands, lights.size(), s(t0, t1), s(t2, t3), s(t3, t4));
-    }
+    auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    tool.Summary("shrelight: %zu points, %d bands, %zu light(s): read %.3f s, relight %.4f s, write %.3f s\n", n,
+                 bands, lights.size(), s(t0, t1), s(t2, t3), s(t3, t4));
     return 0;
   });
 }
