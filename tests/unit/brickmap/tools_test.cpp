@@ -107,7 +107,7 @@ TEST_F(Tools, BadInputFailsWithOneLineAndNoOutput) {
   EXPECT_EQ(usage.code, 2) << usage.out;
   const Result word = Shell(Tool("brickmake") + " -maxerror abc " + Path("plane.ptc") + " " + Path("out.bkm"));
   EXPECT_EQ(word.code, 2) << word.out;
-  EXPECT_NE(word.out.find("expected a non-negative number, got 'abc'"), std::string::npos) << word.out;
+  EXPECT_NE(word.out.find("expected a number >= 0, got 'abc'"), std::string::npos) << word.out;
   EXPECT_LT(word.out.size(), 200u) << word.out;
 
   {
@@ -149,9 +149,13 @@ TEST_F(Tools, BkminfoLookupFile) {
             "bkminfo: " + Path("short.txt") + ":1: expected 7 numbers x,y,z,nx,ny,nz,radius, got 6\n");
   EXPECT_EQ(Shell(info + " --lookup-file " + write("neg.txt", "\n1,2,3,0,0,1,-1\n")).out,
             "bkminfo: " + Path("neg.txt") + ":2: radius must not be negative\n");
-  EXPECT_EQ(Shell(info + " --lookup 1,2,3,0,0,1,1e50").out,
-            "bkminfo: --lookup 1,2,3,0,0,1,1e50: radius '1e50' is not a finite float\n");
-  EXPECT_EQ(Shell(info + " --lookup 1,,3,0,0,1,1").out, "bkminfo: --lookup 1,,3,0,0,1,1: y is missing\n");
+  // A bad --lookup is a usage error (exit 2).
+  const Result huge = Shell(info + " --lookup 1,2,3,0,0,1,1e50");
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_EQ(huge.out,
+            "bkminfo: --lookup 1,2,3,0,0,1,1e50: radius '1e50' is not a finite float (see bkminfo --help)\n");
+  EXPECT_EQ(Shell(info + " --lookup 1,,3,0,0,1,1").out,
+            "bkminfo: --lookup 1,,3,0,0,1,1: y is missing (see bkminfo --help)\n");
   const Result dir = Shell(info + " --lookup-file " + dir_.string());
   EXPECT_EQ(dir.code, 1);
   EXPECT_EQ(dir.out, "bkminfo: " + dir_.string() + ": is a directory\n");

@@ -56,5 +56,5 @@ shl_ptc_tool_test(view_shorthand 0 "32 x 32"
   ${view} ${work}/sample_v2.ptc -c Cs --view 0,4,0,0,0,0,50 --up 0,0,1 --size 32x32 -o ${work}/top.png)
 shl_ptc_tool_test(view_damaged 1 "ptcview: .*truncated.ptc: byte [0-9]+: truncated point data"
   ${view} ${work}/truncated.ptc -c occ -o ${work}/never.png)
-shl_ptc_tool_test(view_no_channel 1 "no channel 'nope' \\(channels: occ, Cs, dir, coeff_00"
+shl_ptc_tool_test(view_no_channel 2 "no channel 'nope' \\(channels: occ, Cs, dir, coeff_00"
   ${view} ${work}/sample.ptc -c nope -o ${work}/nope.png)

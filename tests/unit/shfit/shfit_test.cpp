@@ -320,12 +320,12 @@ TEST(ShFitTool, MapFrameJsonHasTheMapFrameCoefficients) {
     for (int k = 0; k < 3; ++k)
       EXPECT_NEAR(c[i * 3 + k], truth[i][k], Tolerance(truth, i, k)) << "coefficient " << i << " channel " << k;
 
-  // Bad frame options: exit 1, nothing written. (Each run costs a process
+  // Bad frame options: usage errors (exit 2), nothing written. (Each run costs a process
   // start with Ceres and OpenImageIO: keep few.)
   const std::string none = (dir / "none.json").string();
   for (const char* bad : {"--frame world", "--rotate 10"}) {
     cmd = exe + " -q --ball " + ball + " --center 64,64 --radius 62 -o " + none + " " + bad + " 2>/dev/null";
-    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1) << bad;
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2) << bad;
     EXPECT_FALSE(fs::exists(none)) << bad;
   }
   fs::remove_all(dir);

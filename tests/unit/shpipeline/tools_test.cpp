@@ -89,7 +89,7 @@ TEST(Tools, MeshToPtcWritesCameraMortonSortedPointsAndCulls) {
   EXPECT_LT(k->size(), 350u);
   for (const Vec3& p : k->positions) EXPECT_GT(p.x, 0.0f);
   r = Exec(kBin + "meshtoptc/meshtoptc " + SceneObj() + " -o " + culled + " --points 10 --cull");
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--cull needs a bake camera"), std::string::npos) << r.err;
 }
 
@@ -253,9 +253,9 @@ TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
   expectFailure(shbake + cloud + " " + out + " --shard x", "expected i/N");
   expectFailure(shbake + cloud + " " + out + " --occluders /nonexistent.obj", "/nonexistent.obj: cannot open");
   expectFailure(shbake + cloud + " " + out + " --distribution sobol", "sobol");
-  expectFailure(shbake + cloud + " " + out + " --bands 11", "--bands 11");
+  expectFailure(shbake + cloud + " " + out + " --bands 11", "--bands: expected a number in 1..10, got '11'");
   expectFailure(shbake + "/nonexistent.ptc " + out, "/nonexistent.ptc");
-  expectFailure(shbake + cloud + " " + out + " --occluder-radius-scale 0", "--occluder-radius-scale must be positive");
+  expectFailure(shbake + cloud + " " + out + " --occluder-radius-scale 0", "--occluder-radius-scale: expected a positive number");
   expectFailure(shbake + cloud + " " + out + " --occluder-radius-scale 0.5 --occluders " + Dir() + "scene.obj",
                 "applies to the cloud's disks");
   // A cloud without normals.
