@@ -133,13 +133,13 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, .hdr, .jpg)")->required();
   app.add_option("--size", size, "image size WxH (default: the cloud's format, or 512x512)");
   app.add_option("--look-from", from, "camera position x,y,z (default: the cloud's own camera)")
-      ->expected(3)->delimiter(',');
+      ->expected(3)->delimiter(',')->check(Finite());
   app.add_option("--look-at", at, "point looked at x,y,z (default: the cloud's bbox centre)")
-      ->expected(3)->delimiter(',');
+      ->expected(3)->delimiter(',')->check(Finite());
   std::vector<double> view;
   app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")
       ->expected(6, 7)->delimiter(',')->check(Finite());
-  app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',');
+  app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',')->check(Finite());
   app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(InRange(0.1, 179));
   double exposure = 0;
   CLI::Option* exposureOption =

@@ -22,9 +22,9 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
     try {
       size_t used = 0;
       v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
+      if (used != item.size() || !std::isfinite(v.back())) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw shl::UsageError(std::string(what) + ": '" + item + "' is not a number");
+      throw shl::UsageError(std::string(what) + ": '" + item + "' is not a finite number");
     }
   }
   if (v.size() != count)
