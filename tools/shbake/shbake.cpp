@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--transfer", transfer, "visibility (shOcclusion) | diffuse (V max(n.w,0), Sloan PRT)")
       ->capture_default_str();
   app.add_option("--occluders", occluders,
-                 "OBJ meshes that occlude (several allowed; default: the cloud's own points as disks)");
+                 "OBJ or PLY meshes that occlude (several allowed; default: the cloud's own points as disks)");
   app.add_option("--occluder-radius-scale", disks.radiusScale,
                  "disk occluders' radius as a multiple of each point's radius (default 1; clouds are usually "
                  "written with overlapping radii)")

@@ -276,6 +276,7 @@ TEST_F(Tools, HelpAgreesWithTheCode) {
   const Outcome bake = Exec("shbake", "--help");
   EXPECT_TRUE(Has(bake.out, "hammersley | halton | stratified")) << bake.out;
   EXPECT_TRUE(Has(bake.out, "SH bands, 1..10")) << bake.out;
+  EXPECT_TRUE(Has(bake.out, "OBJ or PLY meshes that occlude")) << bake.out;
   // What the help lists is accepted.
   EXPECT_EQ(Exec("shbake", "-q cloud.ptc h1.ptc --samples 4 --distribution stratified --bands 10").code, 0);
 }
