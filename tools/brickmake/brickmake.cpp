@@ -78,10 +78,11 @@ int main(int argc, char** argv) {
       bricks += info.bricksPerLevel[d];
       voxels += info.voxelsPerLevel[d];
     }
-    const auto size = std::filesystem::file_size(out);
-    tool.Summary("total %llu bricks, %llu voxels; file size %llu bytes (%.2f MB); %.2f s\n",
-                 (unsigned long long)bricks, (unsigned long long)voxels, (unsigned long long)size,
-                 double(size) / 1048576.0, seconds);
+    std::error_code noSize;  // a FIFO or device written through has none
+    const auto size = std::filesystem::file_size(out, noSize);
+    tool.Summary("total %llu bricks, %llu voxels; ", (unsigned long long)bricks, (unsigned long long)voxels);
+    if (!noSize) tool.Summary("file size %llu bytes (%.2f MB); ", (unsigned long long)size, double(size) / 1048576.0);
+    tool.Summary("%.2f s\n", seconds);
     return 0;
   });
 }

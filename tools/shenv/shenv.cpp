@@ -12,6 +12,7 @@
 #include "shadeops/sh/irradiance.h"
 #include "tools/common/toolmain.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 
 namespace {
 
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
     const ShWindow window = RequireOption(ParseShWindow(windowName));
     const LatLongLayout layout = RequireOption(ParseLatLongLayout(layoutName));
     if (width % 2) throw UsageError("--width must be even");
+    for (const std::string* out : {&jsonPath, &irradiancePath, &reconstructionPath})
+      if (!out->empty()) Require(CheckNotSameFile(input, *out));
     const Image map = Require(ReadImage(input));
     const ShRgb sh = Require(ProjectLatLong(map, bands, window, input, layout));
     if (width == 0) width = map.width;

@@ -10,6 +10,7 @@
 #include "shadeops/sh/fit.h"
 #include "tools/common/toolmain.h"
 #include "util/atomicfile.h"
+#include "util/filecheck.h"
 #include "util/imageio.h"
 
 namespace {
@@ -154,6 +155,9 @@ int main(int argc, char** argv) {
     if (frame.up != "y" && frame.up != "z")
       throw shl::UsageError("--map-up: '" + frame.up + "' is not one of y, z");
     const shl::LatLongLayout layout = shl::RequireOption(shl::ParseLatLongLayout(layoutName));
+    for (const std::string* in : {&ball, &beauty, &normals})
+      for (const std::string* out : {&output, &render})
+        if (!in->empty() && !out->empty() && *out != "-") shl::Require(shl::CheckNotSameFile(*in, *out));
     std::vector<shl::ShFitObservation> obs;
     std::string source;
     if (!ball.empty()) {

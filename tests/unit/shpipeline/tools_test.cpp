@@ -2,6 +2,7 @@
 // output, shards that merge into the one-machine file byte for byte.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -91,6 +92,76 @@ TEST(Tools, MeshToPtcWritesCameraMortonSortedPointsAndCulls) {
   r = Exec(kBin + "meshtoptc/meshtoptc " + SceneObj() + " -o " + culled + " --points 10 --cull");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--cull needs a bake camera"), std::string::npos) << r.err;
+}
+
+double MeanOcclusion(const std::string& path) {
+  auto c = LoadPtc(path);
+  EXPECT_TRUE(c) << c.message();
+  const int k = c->ChannelIndex("occlusion");
+  EXPECT_GE(k, 0);
+  double sum = 0;
+  for (float v : c->channels[size_t(k)]) sum += v;
+  return sum / double(c->size());
+}
+
+TEST(Tools, MeshToPtcDisksOccludeLikeTheMesh) {
+  // Two 4 x 4 planes facing each other 1 apart: the bake's default disk
+  // occluders (the cloud's own points) must block about as many rays as the
+  // mesh. Independently placed points left 10.5% of each plane uncovered
+  // and gave 0.200 against the mesh's 0.222; blue-noise points give 0.229
+  // (a little high: disks reach past the planes' edges).
+  const std::string obj = Dir() + "sandwich.obj";
+  std::ofstream(obj) << "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nv -2 1 -2\nv 2 1 -2\nv 2 1 2\nv -2 1 2\n"
+                        "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\n";
+  const std::string cloud = Dir() + "sandwich.ptc", disks = Dir() + "disks.ptc", mesh = Dir() + "mesh.ptc";
+  RunResult r = Exec(kBin + "meshtoptc/meshtoptc -q " + obj + " -o " + cloud + " --points 3000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Exec(kBin + "shbake/shbake -q " + cloud + " " + disks + " --samples 128 --threads 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Exec(kBin + "shbake/shbake -q " + cloud + " " + mesh + " --samples 128 --threads 2 --occluders " + obj);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double fromMesh = MeanOcclusion(mesh);
+  EXPECT_NEAR(fromMesh, 0.222, 0.01);
+  EXPECT_NEAR(MeanOcclusion(disks), fromMesh, 0.012);
+}
+
+TEST(Tools, MeshToPtcRefusesMorePointsThanMemoryHolds) {
+  // 4e9 points (the top of --points' range) need 1.28 TB: refused with the
+  // figure before anything is allocated, and no output is written.
+  const std::string out = Dir() + "huge.ptc";
+  const RunResult r = Exec(kBin + "meshtoptc/meshtoptc " + SceneObj() + " -o " + out + " --points 4000000000");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("4000000000 points need about 1280.0 GB of memory (320 bytes a point); this machine has"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Peak resident memory (KB) of a shell command and everything it ran.
+long PeakKb(const std::string& cmd) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", (cmd + " >/dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage usage {};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return usage.ru_maxrss;
+}
+
+TEST(Tools, PtcViewLargeImagesStayWithinTheirMemoryFigure) {
+  // ptcview documents about 64 bytes a pixel (4.3 GB at its 8192 x 8192
+  // limit; 16384 x 16384 used to take 25 GB). A 2048 x 1024 image of a tiny
+  // cloud needs at most 72 bytes a pixel more than a 16 x 8 one.
+  const std::string cloud = MakeCloud();
+  const std::string baked = Dir() + "baked.ptc";
+  ASSERT_EQ(Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --samples 8").code, 0);
+  const std::string viewBaked = kBin + "ptcview/ptcview -q " + baked + " -c coeff_00 -o " + Dir() + "big.png --size ";
+  const long small = PeakKb(viewBaked + "16x8"), large = PeakKb(viewBaked + "2048x1024");
+  ASSERT_GT(small, 0);
+  ASSERT_GT(large, small);
+  EXPECT_LT(double(large - small) * 1024, 72.0 * 2048 * 1024) << small << " KB, then " << large << " KB";
 }
 
 TEST(Tools, ShardsMergeIntoTheOneMachineFileByteForByte) {
