@@ -1,5 +1,6 @@
 #include "renderer/ri/lexer.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -27,21 +28,59 @@ struct CharTable {
 };
 constexpr CharTable kChars;
 
-// After a number: whitespace, a delimiter, binary data or the end.
-inline bool IsDelimiter(const unsigned char* p, const unsigned char* end) {
-  if (p == end) return true;
-  unsigned char c = *p;
+// After a number: whitespace, a delimiter or binary data.
+inline bool IsDelimiterByte(unsigned char c) {
   return (kChars.c[c] & kSpace) || c == '[' || c == ']' || c == '"' || c == '#' || c >= 0x80;
 }
 
-inline const unsigned char* ScanNumber(const unsigned char* p, const unsigned char* end) {
-  while (p < end && (kChars.c[*p] & kNumChar)) ++p;
-  return p;
+enum class NumberText { Ok, Malformed, OutOfRange };
+
+// The decimal exponent of the leading significant digit of a number's text
+// ("123" 2, "0.05" -2, "1e400" 400): tells overflow from underflow when
+// from_chars says a number is out of range.
+long LeadingExponent(const char* s, const char* t) {
+  if (s < t && (*s == '+' || *s == '-')) ++s;
+  long intDigits = 0, fractionZeros = 0;
+  bool point = false, significant = false;
+  for (; s < t && ((*s >= '0' && *s <= '9') || *s == '.'); ++s) {
+    if (*s == '.') {
+      point = true;
+    } else if (!significant && *s == '0') {
+      if (point) ++fractionZeros;
+    } else {
+      significant = true;
+      if (!point) ++intDigits;
+    }
+  }
+  long exponent = 0;
+  if (s < t && (*s == 'e' || *s == 'E')) {
+    ++s;
+    bool negative = s < t && *s == '-';
+    if (s < t && (*s == '+' || *s == '-')) ++s;
+    if (std::from_chars(s, t, exponent).ec != std::errc()) exponent = 1L << 40;  // absurdly many digits
+    if (negative) exponent = -exponent;
+  }
+  return (intDigits > 0 ? intDigits - 1 : -(fractionZeros + 1)) + exponent;
+}
+
+// Parses [s, t) as a float; too small for a float is 0 (or a denormal),
+// too large is OutOfRange.
+inline NumberText ParseFloatText(const char* s, const char* t, float* value) {
+  if (s < t && *s == '+') ++s;
+  auto [end, ec] = std::from_chars(s, t, *value);
+  if (end != t) return NumberText::Malformed;
+  if (ec == std::errc()) return std::isinf(*value) ? NumberText::OutOfRange : NumberText::Ok;
+  if (ec != std::errc::result_out_of_range) return NumberText::Malformed;
+  if (LeadingExponent(s, t) >= 0) return NumberText::OutOfRange;
+  double d = 0;
+  std::from_chars(s, t, d);  // a denormal float may still be a normal double
+  *value = *s == '-' ? -std::abs(float(d)) : std::abs(float(d));
+  return NumberText::Ok;
 }
 
 // Parses [b, e) as a RIB number. isInt tells whether it was written as an
-// integer. Returns false if the text is not a number.
-inline bool ParseNumber(const unsigned char* b, const unsigned char* e, double* value, bool* isInt) {
+// integer (one that fits an RtInt); other numbers must fit a float.
+inline NumberText ParseNumber(const unsigned char* b, const unsigned char* e, double* value, bool* isInt) {
   const char* s = reinterpret_cast<const char*>(b);
   const char* t = reinterpret_cast<const char*>(e);
   bool neg = false;
@@ -53,20 +92,13 @@ inline bool ParseNumber(const unsigned char* b, const unsigned char* e, double* 
   if (q == t && q > d) {
     *value = double(neg ? -iv : iv);
     *isInt = std::abs(*value) <= 2147483647.0;
-    return true;
+    return NumberText::Ok;
   }
   *isInt = false;
-  if (*s == '+') ++s;
-  auto [end, ec] = std::from_chars(s, t, *value);
-  return end == t && (ec == std::errc() || ec == std::errc::result_out_of_range);
-}
-
-inline bool ParseFloat(const unsigned char* b, const unsigned char* e, float* value) {
-  const char* s = reinterpret_cast<const char*>(b);
-  const char* t = reinterpret_cast<const char*>(e);
-  if (s < t && *s == '+') ++s;
-  auto [end, ec] = std::from_chars(s, t, *value);
-  return end == t && (ec == std::errc() || ec == std::errc::result_out_of_range);
+  float f;
+  NumberText r = ParseFloatText(s, t, &f);
+  *value = f;
+  return r;
 }
 
 }  // namespace
@@ -90,9 +122,47 @@ Lexer::Lexer(std::string_view data, std::string file)
     : p_(reinterpret_cast<const unsigned char*>(data.data())),
       begin_(p_),
       end_(p_ + data.size()),
+      mark_(p_),
       file_(std::move(file)),
-      lineStart_(p_),
       requestTable_(256) {}
+
+Lexer::Lexer(std::unique_ptr<ByteSource> source, std::string file, size_t maxBytes, size_t chunkBytes)
+    : p_(nullptr),
+      begin_(nullptr),
+      end_(nullptr),
+      mark_(nullptr),
+      source_(std::move(source)),
+      maxBytes_(maxBytes),
+      chunkBytes_(std::max<size_t>(chunkBytes, 1)),
+      file_(std::move(file)),
+      requestTable_(256) {}
+
+bool Lexer::Fill(size_t atLeast) {
+  if (!source_ || sourceEnded_) return false;
+  size_t keep = size_t(end_ - mark_), pAt = size_t(p_ - mark_);
+  base_ += size_t(mark_ - begin_);
+  if (keep && mark_ != reinterpret_cast<const unsigned char*>(window_.data()))
+    std::memmove(window_.data(), mark_, keep);
+  // Read a chunk, or as much again as is kept (a long token) so that
+  // growing a window for one token costs amortised linear time.
+  size_t want = std::max({chunkBytes_, keep, atLeast});
+  if (window_.size() < keep + want) window_.resize(keep + want);
+  size_t got = source_->Read(window_.data() + keep, want);
+  if (base_ + keep + got > maxBytes_) {
+    got = maxBytes_ > base_ + keep ? maxBytes_ - base_ - keep : 0;
+    failure_ = "input exceeds " + std::to_string(maxBytes_) + " bytes";
+    sourceEnded_ = true;
+  } else if (got < want) {
+    failure_ = source_->Failure();
+    sourceEnded_ = true;
+  }
+  begin_ = mark_ = reinterpret_cast<const unsigned char*>(window_.data());
+  p_ = begin_ + pAt;
+  end_ = begin_ + keep + got;
+  return got > 0;
+}
+
+bool Lexer::AtDelimiter() { return !More() || IsDelimiterByte(*p_); }
 
 SourceLocation Lexer::Where(const Token& t) const {
   SourceLocation w;
@@ -111,7 +181,7 @@ Token Lexer::Start(TokenKind k, size_t at) {
   t.kind = k;
   t.offset = at;
   t.line = line_;
-  t.column = int(begin_ + at - lineStart_) + 1;
+  t.column = int(at - lineStart_) + 1;
   return t;
 }
 
@@ -124,25 +194,34 @@ Token Lexer::MakeError(const Token& start, std::string message) {
 }
 
 void Lexer::SkipSpace() {
-  while (p_ < end_) {
+  for (;;) {
+    if (p_ == end_) {
+      mark_ = p_;  // nothing to keep
+      if (!Fill(1)) return;
+    }
     unsigned char c = *p_;
     if (c == '\n') {
       ++line_;
-      lineStart_ = ++p_;
+      lineStart_ = Offset(++p_);
     } else if (kChars.c[c] & kSpace) {
       ++p_;
     } else if (c == '#') {
-      const unsigned char* b = ++p_;
-      bool structural = p_ < end_ && *p_ == '#';
-      if (structural) b = ++p_;
-      while (p_ < end_ && *p_ != '\n') ++p_;
-      const unsigned char* e = p_;
-      if (e > b && e[-1] == '\r') --e;
-      comments_.push_back({structural, std::string(reinterpret_cast<const char*>(b), e - b), line_});
+      LexComment();
     } else {
       return;
     }
   }
+}
+
+void Lexer::LexComment() {
+  mark_ = ++p_;
+  while (More() && *p_ != '\n') ++p_;
+  const unsigned char* b = mark_;
+  const unsigned char* e = p_;
+  bool structural = b < e && *b == '#';
+  if (structural) ++b;
+  if (e > b && e[-1] == '\r') --e;
+  comments_.push_back({structural, std::string(reinterpret_cast<const char*>(b), e - b), line_});
 }
 
 Token Lexer::Next() {
@@ -152,21 +231,21 @@ Token Lexer::Next() {
   }
   for (;;) {
     SkipSpace();
-    if (p_ >= end_) return Start(TokenKind::End, size_t(p_ - begin_));
+    if (p_ >= end_) return Start(TokenKind::End, Offset(p_));
     unsigned char c = *p_;
-    size_t at = size_t(p_ - begin_);
+    size_t at = Offset(p_);
+    mark_ = p_;
     if (c >= 0x80) {
       // Binary definitions (0314, 0315, 0316) produce no token: lex on.
       Token t = LexBinary();
-      if (t.kind == TokenKind::End && p_ < end_) continue;
+      if (t.kind == TokenKind::End) continue;
       return t;
     }
     if (kChars.c[c] & kNumStart) return LexNumber();
     if (kChars.c[c] & kIdStart) {
-      const unsigned char* b = p_;
-      while (p_ < end_ && (kChars.c[*p_] & kIdChar)) ++p_;
+      while (More() && (kChars.c[*p_] & kIdChar)) ++p_;
       Token t = Start(TokenKind::Request, at);
-      t.text = std::string_view(reinterpret_cast<const char*>(b), p_ - b);
+      t.text = std::string_view(reinterpret_cast<const char*>(mark_), p_ - mark_);
       return t;
     }
     if (c == '"') return LexString();
@@ -189,36 +268,44 @@ Token Lexer::Next() {
 }
 
 Token Lexer::LexNumber() {
-  size_t at = size_t(p_ - begin_);
-  const unsigned char* b = p_;
-  p_ = ScanNumber(p_, end_);
-  Token t = Start(TokenKind::Float, at);
+  Token t = Start(TokenKind::Float, Offset(p_));
+  mark_ = p_;
+  while (More() && (kChars.c[*p_] & kNumChar)) ++p_;
   bool isInt = false;
-  if (!ParseNumber(b, p_, &t.number, &isInt) || !IsDelimiter(p_, end_)) {
-    while (p_ < end_ && !IsDelimiter(p_, end_)) ++p_;
- return MakeError(t, "malformed number '" + std::string(reinterpret_cast<const char*>(b), p_ - b) + "'");
+  bool delimited = AtDelimiter();
+  NumberText r = ParseNumber(mark_, p_, &t.number, &isInt);
+  if (r == NumberText::Malformed || !delimited) {
+    while (!AtDelimiter()) ++p_;
+    return MakeError(t, "malformed number '" + std::string(reinterpret_cast<const char*>(mark_), p_ - mark_) + "'");
   }
+  if (r == NumberText::OutOfRange)
+    return MakeError(t, "number " + std::string(reinterpret_cast<const char*>(mark_), p_ - mark_) +
+                            " is outside the range of a float");
   if (isInt) t.kind = TokenKind::Int;
   return t;
 }
 
 Token Lexer::LexString() {
-  size_t at = size_t(p_ - begin_);
-  Token t = Start(TokenKind::String, at);
-  const unsigned char* b = ++p_;
+  Token t = Start(TokenKind::String, Offset(p_));
+  mark_ = ++p_;
   // Fast path: no escapes, no newlines.
-  while (p_ < end_ && *p_ != '"' && *p_ != '\\' && *p_ != '\n') ++p_;
+  while (More() && *p_ != '"' && *p_ != '\\' && *p_ != '\n') ++p_;
   if (p_ < end_ && *p_ == '"') {
-    t.text = std::string_view(reinterpret_cast<const char*>(b), p_ - b);
+    t.text = std::string_view(reinterpret_cast<const char*>(mark_), p_ - mark_);
     ++p_;
     return t;
   }
-  scratch_.assign(reinterpret_cast<const char*>(b), p_ - b);
-  while (p_ < end_ && *p_ != '"') {
+  scratch_.assign(reinterpret_cast<const char*>(mark_), p_ - mark_);
+  // From here on every byte is copied to scratch_: the window keeps none.
+  auto more = [&] {
+    mark_ = p_;
+    return More();
+  };
+  while (more() && *p_ != '"') {
     unsigned char c = *p_++;
     if (c == '\n') {
       ++line_;
-      lineStart_ = p_;
+      lineStart_ = Offset(p_);
       scratch_ += '\n';
       continue;
     }
@@ -226,7 +313,7 @@ Token Lexer::LexString() {
       scratch_ += char(c);
       continue;
     }
-    if (p_ >= end_) break;
+    if (!more()) break;
     c = *p_++;
     switch (c) {
       case 'n': scratch_ += '\n'; break;
@@ -235,47 +322,71 @@ Token Lexer::LexString() {
       case 'b': scratch_ += '\b'; break;
       case 'f': scratch_ += '\f'; break;
       case '\r':  // backslash-newline: line continuation inside a string
-        if (p_ < end_ && *p_ == '\n') ++p_;
+        if (more() && *p_ == '\n') ++p_;
         ++line_;
-        lineStart_ = p_;
+        lineStart_ = Offset(p_);
         break;
       case '\n':
         ++line_;
-        lineStart_ = p_;
+        lineStart_ = Offset(p_);
         break;
       default:
         if (c >= '0' && c <= '7') {
           int v = c - '0';
-          for (int k = 0; k < 2 && p_ < end_ && *p_ >= '0' && *p_ <= '7'; ++k) v = v * 8 + (*p_++ - '0');
+          for (int k = 0; k < 2 && more() && *p_ >= '0' && *p_ <= '7'; ++k) v = v * 8 + (*p_++ - '0');
           scratch_ += char(v & 0xff);
         } else {
           scratch_ += char(c);  // \\ \" \' and unknown escapes: the character itself
         }
     }
   }
-  if (p_ >= end_) return MakeError(t, "unterminated string");
+  if (!more()) return MakeError(t, "unterminated string");
   ++p_;
   t.text = scratch_;
   return t;
 }
 
 bool Lexer::ReadUnsigned(int bytes, uint64_t* v) {
-  if (end_ - p_ < bytes) return false;
+  if (!Ensure(size_t(bytes))) return false;
   uint64_t x = 0;
   for (int i = 0; i < bytes; ++i) x = (x << 8) | *p_++;
   *v = x;
   return true;
 }
 
+// 0310 + w: n big-endian IEEE floats, decoded as they are read so that a
+// hostile n costs no more memory than the bytes that are there.
+Token Lexer::LexFloatArray(Token t, uint64_t n) {
+  floatArray_.clear();
+  for (uint64_t i = 0; i < n;) {
+    mark_ = p_;  // decoded bytes need not be kept
+    if (!Ensure(4)) return MakeError(t, "truncated binary token");
+    uint64_t ready = std::min<uint64_t>(n - i, uint64_t(end_ - p_) / 4);
+    for (uint64_t k = 0; k < ready; ++k, ++i) {
+      uint32_t u = (uint32_t(p_[0]) << 24) | (uint32_t(p_[1]) << 16) | (uint32_t(p_[2]) << 8) | p_[3];
+      float f;
+      std::memcpy(&f, &u, 4);
+      if (!std::isfinite(f)) {
+        t.offset = Offset(p_);
+        return MakeError(t, "binary float array: value " + std::to_string(i) + " is " + (std::isnan(f) ? "nan" : "infinite"));
+      }
+      floatArray_.push_back(f);
+      p_ += 4;
+    }
+  }
+  t.kind = TokenKind::FloatArray;
+  return t;
+}
+
 Token Lexer::LexBinary() {
-  size_t at = size_t(p_ - begin_);
-  Token t = Start(TokenKind::Int, at);
+  Token t = Start(TokenKind::Int, Offset(p_));
   t.binary = true;
   unsigned char code = *p_++;
   auto binaryError = [&](std::string m) { return MakeError(t, std::move(m)); };
   auto truncated = [&] { return binaryError("truncated binary token"); };
   auto readString = [&](uint64_t len) -> bool {
-    if (uint64_t(end_ - p_) < len) return false;
+    mark_ = p_;
+    if (!Ensure(len)) return false;
     t.kind = TokenKind::String;
     t.text = std::string_view(reinterpret_cast<const char*>(p_), len);
     p_ += len;
@@ -317,6 +428,9 @@ Token Lexer::LexBinary() {
       std::memcpy(&d, &u, 8);
       t.number = d;
     }
+    if (std::isnan(t.number)) return binaryError("binary float is nan");
+    if (std::isinf(float(t.number)))
+      return binaryError(std::isinf(t.number) ? "binary float is infinite" : "binary double is outside the range of a float");
     t.kind = TokenKind::Float;
     return t;
   }
@@ -331,26 +445,19 @@ Token Lexer::LexBinary() {
   if (code >= 0xc8 && code <= 0xcb) {  // 0310 + w: float array with (w+1)-byte length
     uint64_t n;
     if (!ReadUnsigned(code - 0xc8 + 1, &n)) return truncated();
-    if (uint64_t(end_ - p_) / 4 < n) return truncated();
-    floatArray_.resize(n);
-    for (uint64_t i = 0; i < n; ++i) {
-      uint32_t u = (uint32_t(p_[0]) << 24) | (uint32_t(p_[1]) << 16) | (uint32_t(p_[2]) << 8) | p_[3];
-      std::memcpy(&floatArray_[i], &u, 4);
-      p_ += 4;
-    }
-    t.kind = TokenKind::FloatArray;
-    return t;
+    return LexFloatArray(t, n);
   }
   if (code == 0xcc || code == 0xcd || code == 0xce) {
     // 0314: define request code; 0315 + w: define string token with (w+1)-byte index.
     uint64_t index;
     if (!ReadUnsigned(code == 0xcc ? 1 : code - 0xcd + 1, &index)) return truncated();
     SkipSpace();
-    if (p_ >= end_) return truncated();
+    if (!More()) return truncated();
     Token s;
     if (*p_ == '"') {
       s = LexString();
     } else if (*p_ >= 0x90 && *p_ <= 0xa3) {
+      mark_ = p_;
       s = LexBinary();
     } else {
       return binaryError("binary definition without a string");
@@ -362,8 +469,7 @@ Token Lexer::LexBinary() {
       if (index >= stringTable_.size()) stringTable_.resize(index + 1);
       stringTable_[index].assign(s.text);
     }
-    Token none = Start(TokenKind::End, at);
-    return none;  // Next() lexes on
+    return Start(TokenKind::End, t.offset);  // Next() lexes on
   }
   if (code == 0xcf || code == 0xd0) {  // 0317 + w: interpolate defined string
     uint64_t index;
@@ -378,14 +484,19 @@ Token Lexer::LexBinary() {
   return binaryError(buf);
 }
 
-// The fast loop shared by ReadFloats and ReadInts: convert(b, e, out) parses
-// one number token [b, e) and returns false to stop before it.
+// The fast loop shared by ReadFloats and ReadInts: convert(b, e) parses one
+// number token [b, e) and returns false to stop before it (Next() then
+// lexes it again and reports what is wrong).
 template <typename Convert>
 bool Lexer::ReadNumbers(Convert&& convert) {
   for (;;) {
     // Inline whitespace skip for the common case; comments and newlines via SkipSpace.
     while (p_ < end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
-    if (p_ >= end_) return false;
+    if (p_ == end_) {
+      mark_ = p_;
+      if (!Fill(1)) return false;
+      continue;
+    }
     unsigned char c = *p_;
     if (c == ']') {
       ++p_;
@@ -398,16 +509,20 @@ bool Lexer::ReadNumbers(Convert&& convert) {
       }
       return false;
     }
-    const unsigned char* e = ScanNumber(p_, end_);
-    if (!IsDelimiter(e, end_) || !convert(p_, e)) return false;  // Next() reports it
-    p_ = e;
+    mark_ = p_;
+    while (More() && (kChars.c[*p_] & kNumChar)) ++p_;
+    if (!AtDelimiter() || !convert(mark_, p_)) {
+      p_ = mark_;
+      return false;
+    }
   }
 }
 
 bool Lexer::ReadFloats(std::vector<float>& out) {
   return ReadNumbers([&](const unsigned char* b, const unsigned char* e) {
     float v;
-    if (!ParseFloat(b, e, &v)) return false;
+    if (ParseFloatText(reinterpret_cast<const char*>(b), reinterpret_cast<const char*>(e), &v) != NumberText::Ok)
+      return false;
     out.push_back(v);
     return true;
   });
@@ -418,7 +533,7 @@ bool Lexer::ReadInts(std::vector<int>& out, bool* badNumber) {
   return ReadNumbers([&](const unsigned char* b, const unsigned char* e) {
     double v;
     bool isInt;
-    if (!ParseNumber(b, e, &v, &isInt)) return false;
+    if (ParseNumber(b, e, &v, &isInt) != NumberText::Ok) return false;
     if (!isInt) return *badNumber = true, false;
     out.push_back(int(v));
     return true;

@@ -1,10 +1,7 @@
 #include "renderer/ri/parser.h"
 
-#include <zlib.h>
-
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 namespace shl::ri {
 
@@ -43,7 +40,11 @@ class RequestParser {
       // Comments lexed so far came before t (those inside the previous
       // request's arguments follow that request).
       FlushComments();
-      if (t.kind == TokenKind::End) break;
+      if (t.kind == TokenKind::End) {
+        // The input may have stopped early: say why, where it stopped.
+        if (std::string why = lex_.TakeFailure(); !why.empty()) fe_.Error(lex_.Where(t), {}, why);
+        break;
+      }
       if (t.kind == TokenKind::Error) {
         fe_.Error(lex_.Where(t), {}, t.text);
         continue;
@@ -407,65 +408,10 @@ class RequestParser {
 
 }  // namespace
 
-Expected<std::string> Gunzip(std::string_view bytes, const std::string& name, size_t maxBytes) {
-  z_stream z{};
-  if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) return MakeError(name + ": cannot initialise zlib");
-  std::string out;
-  out.resize(std::min(maxBytes, std::max<size_t>(bytes.size() * 4, 1 << 16)));
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
-  size_t inLeft = bytes.size();
-  size_t produced = 0;
-  int rc = Z_OK;
-  while (rc != Z_STREAM_END) {
-    if (produced == out.size()) {
-      if (out.size() >= maxBytes) {
-        inflateEnd(&z);
-        return MakeError(name + ": inflated RIB exceeds " + std::to_string(maxBytes) + " bytes");
-      }
-      out.resize(std::min(maxBytes, out.size() * 2));
-    }
-    uInt inChunk = uInt(std::min<size_t>(inLeft, 1u << 30));
-    z.avail_in = inChunk;
-    uInt outChunk = uInt(std::min<size_t>(out.size() - produced, 1u << 30));
-    z.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
-    z.avail_out = outChunk;
-    rc = inflate(&z, Z_NO_FLUSH);
-    inLeft -= inChunk - z.avail_in;
-    produced += outChunk - z.avail_out;
-    if (rc == Z_STREAM_END && inLeft > 0 && IsGzip(std::string_view(reinterpret_cast<const char*>(z.next_in), inLeft))) {
-      inflateReset(&z);  // concatenated gzip members
-      rc = Z_OK;
-    }
-    if (rc != Z_OK && rc != Z_STREAM_END && !(rc == Z_BUF_ERROR && z.avail_out == 0)) {
-      inflateEnd(&z);
-      return MakeError(name + ": corrupt gzip data (" + std::string(z.msg ? z.msg : "truncated") + ")");
-    }
-    if (rc == Z_BUF_ERROR && inLeft == 0 && z.avail_out != 0) break;
-  }
-  inflateEnd(&z);
-  if (rc != Z_STREAM_END) return MakeError(name + ": truncated gzip data");
-  out.resize(produced);
-  return out;
-}
-
 Expected<std::string> ReadRibBytes(const std::string& path, size_t maxBytes) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return MakeError(path + ": no such file");
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return MakeError(path + ": cannot open");
-  std::string data;
-  auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > maxBytes) {
-    std::fclose(f);
-    return MakeError(path + ": file larger than " + std::to_string(maxBytes) + " bytes");
-  }
-  data.resize(ec ? 0 : size_t(size));
-  size_t got = data.empty() ? 0 : std::fread(data.data(), 1, data.size(), f);
-  bool bad = std::ferror(f);
-  std::fclose(f);
-  if (bad || got != data.size()) return MakeError(path + ": read error");
-  if (IsGzip(data)) return Gunzip(data, path, maxBytes);
-  return data;
+  auto source = OpenRibSource(path);
+  if (!source) return source.status();
+  return ReadAll(**source, path, maxBytes);
 }
 
 void ParseRib(Lexer& lexer, Frontend& frontend) { RequestParser(lexer, frontend).Run(); }

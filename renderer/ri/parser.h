@@ -15,12 +15,11 @@
 
 namespace shl::ri {
 
-// Reads a file, gunzipping it if it starts with the gzip magic. Fails on I/O
-// errors, corrupt gzip data or more than maxBytes of (inflated) data.
+// Reads a whole file ("-" = standard input), gunzipping it if it starts
+// with the gzip magic. Fails on I/O errors, corrupt gzip data or more than
+// maxBytes of (inflated) data. The parser itself streams instead (see
+// source.h); this is for tools and benchmarks that want the bytes.
 Expected<std::string> ReadRibBytes(const std::string& path, size_t maxBytes = size_t(1) << 34);
-// Inflates a gzip stream held in memory (bounded by maxBytes).
-Expected<std::string> Gunzip(std::string_view bytes, const std::string& name, size_t maxBytes);
-inline bool IsGzip(std::string_view b) { return b.size() >= 2 && (unsigned char)b[0] == 0x1f && (unsigned char)b[1] == 0x8b; }
 
 // Parses a whole file / buffer into target. Returns the first error (all
 // errors are reported through the error handler according to
