@@ -144,8 +144,24 @@ void Frontend::Error(const SourceLocation& where, std::string_view request, std:
   ++errors_;
   std::string what = request.empty() ? std::string(message) : std::string(request) + ": " + std::string(message);
   if (first_.ok()) first_ = MakeError(where, what);
-  if (options_.policy != ErrorPolicy::Ignore) shl::Report(Severity::Error, where, what);
+  if (options_.policy != ErrorPolicy::Ignore) {
+    // A flood of errors (garbage input, 200000 unclosed blocks) would bury
+    // the first ones, which are what a user needs: count the rest.
+    if (options_.maxReportedErrors > 0 && reported_ >= options_.maxReportedErrors && !aborted_) {
+      ++unreported_;
+    } else {
+      ++reported_;
+      shl::Report(Severity::Error, where, what);
+    }
+  }
   if (options_.policy == ErrorPolicy::Abort) aborted_ = true;
+}
+
+// An error after which nothing more is parsed: always printed, past the
+// error limit too, since it says why the input was not read to the end.
+void Frontend::Stop(const SourceLocation& where, std::string_view request, std::string_view message) {
+  aborted_ = true;
+  Error(where, request, message);
 }
 
 void Frontend::Comment(bool structural, std::string_view text, const SourceLocation& where) {
@@ -432,8 +448,24 @@ void Frontend::DeliverNow(const RiRequest& r, const SourceLocation& where) {
   target_.SetWhere(nullptr);
 }
 
+bool Frontend::CountExpanded(const RiRequest& r) {
+  size_t values = r.params.size();
+  // A scalar argument (or an empty array) counts as one value.
+  for (const RiArg& a : r.args) values += std::max<size_t>(1, a.floats.size() + a.ints.size() + a.strings.size());
+  for (const Param& p : r.params) values += p.Size();
+  expanded_ += 1 + values;
+  if (expanded_ <= options_.maxExpandedValues) return true;
+  std::string what = "archive expansion exceeds " + std::to_string(options_.maxExpandedValues) +
+                     " requests plus values (--max-expanded raises the limit)";
+  if (archiveCalls_.size() > 1) what += "; expanding the ReadArchive at " + archiveCalls_.front().ToString();
+  Stop(archiveCalls_.back(), "ReadArchive", what);
+  return false;
+}
+
 void Frontend::Submit(const RiRequest& r, const SourceLocation& where) {
   if (aborted_) return;
+  // Inside ReadArchive: what the expansion delivers is budgeted.
+  if (!archiveCalls_.empty() && !CountExpanded(r)) return;
   std::string_view name = RequestName(r.id);
   if (recording_) {
     // Inside an inline archive definition that we expand later: keep the
@@ -450,10 +482,6 @@ void Frontend::Submit(const RiRequest& r, const SourceLocation& where) {
       ApplyState(r);
     }
     recording_->requests.push_back({r, where});
-    size_t values = r.params.size();
-    for (const RiArg& a : r.args) values += a.floats.size() + a.ints.size() + a.strings.size();
-    for (const Param& p : r.params) values += p.Size();
-    recording_->cost += 1 + values;
     return;
   }
   std::string why;
@@ -480,6 +508,8 @@ void Frontend::Finish() {
     recording_ = nullptr;
     Error(SourceLocation{}, "ArchiveBegin", "inline archive not closed by ArchiveEnd");
   }
+  // After a stop the input was not read to its end: its open blocks say nothing.
+  if (aborted_) blocks_.clear();
   // The innermost few are what a user needs to see.
   int shown = 0;
   for (auto it = blocks_.rbegin(); it != blocks_.rend() && shown < 8; ++it, ++shown)
@@ -488,6 +518,11 @@ void Frontend::Finish() {
     Error(blocks_.front().where, RequestName(blocks_.front().opener),
           "and " + std::to_string(blocks_.size() - size_t(shown)) + " more blocks not closed");
   blocks_.clear();
+  if (unreported_ > 0)
+    shl::Report(Severity::Error, SourceLocation{},
+                "and " + std::to_string(unreported_) + " more error(s), not shown (only the first " +
+                    std::to_string(options_.maxReportedErrors) + " are)");
+  unreported_ = 0;
 }
 
 std::string Frontend::ResolveArchive(std::string_view name, const std::string& includingFile) const {
@@ -513,56 +548,58 @@ std::string Frontend::ResolveArchive(std::string_view name, const std::string& i
 }
 
 void Frontend::ReadArchive(const std::string& name, const SourceLocation& where) {
+  // Deeper nesting is a broken (or hostile) file: reading on would repeat
+  // the error for every call at that depth.
   if (int(archiveStack_.size()) >= options_.maxArchiveDepth)
-    return Error(where, "ReadArchive", "archives nested deeper than " + std::to_string(options_.maxArchiveDepth));
+    return Stop(where, "ReadArchive", "archives nested deeper than " + std::to_string(options_.maxArchiveDepth));
   if (auto it = inlineArchives_.find(name); it != inlineArchives_.end()) {
     std::string key = "inline:" + name;
     if (std::find(archiveStack_.begin(), archiveStack_.end(), key) != archiveStack_.end())
       return Error(where, "ReadArchive", "archive \"" + name + "\" reads itself");
     std::shared_ptr<const ArchiveBody> body = it->second;  // survives a redefinition during the replay
-    if (replayed_ + body->cost > options_.maxReplayedValues)
-      return Error(where, "ReadArchive", "inline archive replays exceed " +
-                                             std::to_string(options_.maxReplayedValues) + " requests plus values");
-    replayed_ += body->cost;
     archiveStack_.push_back(key);
+    archiveCalls_.push_back(where);
     for (const Recorded& rec : body->requests) {
       if (aborted_) break;
       Submit(rec.request, rec.where);
     }
+    archiveCalls_.pop_back();
     archiveStack_.pop_back();
     return;
   }
   if (!options_.allowFiles) return Error(where, "ReadArchive", "archive \"" + name + "\" not found (file access disabled)");
   std::string path = ResolveArchive(name, where.file);
   if (path.empty()) return Error(where, "ReadArchive", "archive \"" + name + "\" not found");
+  if (path == "-") path = "./-";  // a file of that name, not standard input
+  archiveCalls_.push_back(where);
   ParseFile(path, where);
+  archiveCalls_.pop_back();
 }
 
 void Frontend::ParseFile(const std::string& path, const SourceLocation& from) {
+  bool standardInput = path == "-";
+  std::string name = standardInput ? "<stdin>" : path;
   std::error_code ec;
-  std::string key = fs::weakly_canonical(path, ec).string();
+  std::string key = standardInput ? name : fs::weakly_canonical(path, ec).string();
   if (ec) key = path;
   if (std::find(archiveStack_.begin(), archiveStack_.end(), key) != archiveStack_.end())
     return Error(from, "ReadArchive", "recursion: \"" + path + "\" is already being read");
-  auto bytes = ReadRibBytes(path, options_.maxFileBytes);
-  if (!bytes) {
-    SourceLocation w = from;
-    if (!w.Known()) return Error(SourceLocation{}, {}, bytes.message());
-    return Error(w, "ReadArchive", bytes.message());
+  auto source = OpenRibSource(path);
+  if (!source) {
+    if (!from.Known()) return Error(SourceLocation{}, {}, source.message());
+    return Error(from, "ReadArchive", source.message());
   }
   archiveStack_.push_back(key);
-  Lexer lexer(*bytes, path);
+  Lexer lexer(std::move(*source), name, options_.maxFileBytes);
   ParseRib(lexer, *this);
   archiveStack_.pop_back();
 }
 
 void Frontend::ParseBuffer(std::string_view bytes, const std::string& name) {
-  std::string inflated;
   if (IsGzip(bytes)) {
-    auto e = Gunzip(bytes, name, options_.maxFileBytes);
-    if (!e) return Error(SourceLocation{}, {}, e.message());
-    inflated = std::move(*e);
-    bytes = inflated;
+    Lexer lexer(BufferSource(bytes), name, options_.maxFileBytes);
+    ParseRib(lexer, *this);
+    return;
   }
   Lexer lexer(bytes, name);
   ParseRib(lexer, *this);

@@ -16,6 +16,8 @@
 
 namespace shl::ri {
 
+class Lexer;
+
 // RISpec's RiErrorHandler choices: RiErrorIgnore, RiErrorPrint, RiErrorAbort.
 enum class ErrorPolicy { Ignore, Print, Abort };
 
@@ -31,12 +33,20 @@ struct FrontendOptions {
   // Comments reach the target as ArchiveRecord "comment" / "structure".
   bool keepComments = true;
   ErrorPolicy policy = ErrorPolicy::Print;
+  // Errors printed (through util/error.h); the rest are counted and
+  // Finish() reports how many there were in one more line. 0: no limit.
+  int maxReportedErrors = 20;
   // Limits that keep hostile input bounded.
   int maxArchiveDepth = 32;
   int maxBlockDepth = 10000;
-  size_t maxFileBytes = size_t(1) << 34;            // per file, after gunzip
-  // Inline archive replays in total, counted as requests plus values.
-  size_t maxReplayedValues = size_t(1) << 32;
+  size_t maxFileBytes = size_t(1) << 34;  // per file, after gunzip
+  // What expanding ReadArchive (file or inline archives, at any depth) may
+  // deliver in total, counted as requests plus their values: archives that
+  // each read the next one twice multiply without bound. 5e8 is about 2 GB
+  // of floats, more than a production frame reads through archives; past
+  // it parsing stops with an error at the ReadArchive being expanded. Tools
+  // let users raise it with --max-expanded.
+  size_t maxExpandedValues = 500'000'000;
 };
 
 class Frontend {
@@ -53,9 +63,12 @@ class Frontend {
   void Comment(bool structural, std::string_view text, const SourceLocation& where);
 
   // Parses a RIB file / buffer into this frontend (what ReadArchive does).
+  // Files are read in chunks (gzip inflated as read) whatever their size;
+  // path "-" is standard input, named "<stdin>" in messages.
   void ParseFile(const std::string& path, const SourceLocation& from);
   void ParseBuffer(std::string_view bytes, const std::string& name);
-  // At the end of input: reports blocks left open.
+  // At the end of input: reports blocks left open, and how many errors
+  // were not printed (beyond maxReportedErrors).
   void Finish();
 
   // The parser's view of the state.
@@ -93,6 +106,8 @@ class Frontend {
   void ApplyState(const RiRequest& r);
   void ReadArchive(const std::string& name, const SourceLocation& where);
   void DeliverNow(const RiRequest& r, const SourceLocation& where);
+  bool CountExpanded(const RiRequest& r);
+  void Stop(const SourceLocation& where, std::string_view request, std::string_view message);
 
   RiTarget& target_;
   FrontendOptions options_;
@@ -107,18 +122,20 @@ class Frontend {
   std::vector<std::string> archiveStack_;  // files and inline archives being read
   struct ArchiveBody {
     std::vector<Recorded> requests;
-    size_t cost = 0;  // requests plus values: what one replay delivers
   };
   // Shared so a replay keeps its body alive while the archive is redefined.
   std::map<std::string, std::shared_ptr<const ArchiveBody>> inlineArchives_;
   std::shared_ptr<ArchiveBody> recording_;  // inside ArchiveBegin while expanding
   std::string recordingName_;
   int recordDepth_ = 0;
-  size_t replayed_ = 0;
+  // The ReadArchive requests being expanded, outermost first, and what
+  // they delivered so far (requests plus values).
+  std::vector<SourceLocation> archiveCalls_;
+  size_t expanded_ = 0;
   // Inside MotionBegin: the times given, the request being moved, how many.
   size_t motionTimes_ = 0, motionCount_ = 0;
   RequestId motionRequest_ = RequestId::Count;
-  int errors_ = 0;
+  int errors_ = 0, reported_ = 0, unreported_ = 0;
   bool aborted_ = false;
   Status first_;
 };

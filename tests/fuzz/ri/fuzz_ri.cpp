@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   shl::ri::FrontendOptions o;
   o.allowFiles = false;
   o.maxFileBytes = 64 << 20;
-  o.maxReplayedValues = 1000000;
+  o.maxExpandedValues = 1000000;
   o.maxArchiveDepth = 16;
   o.maxBlockDepth = 1000;
   std::string_view bytes(reinterpret_cast<const char*>(data), size);
