@@ -17,7 +17,11 @@ namespace {
 namespace fs = std::filesystem;
 
 using test::Diagnostics;
+using test::ReadFile;
 using test::Recorder;
+using test::RunCatrib;
+using test::TempDir;
+using test::WriteText;
 
 FrontendOptions NoComments() {
   FrontendOptions o;
@@ -35,22 +39,6 @@ std::string Write(const std::vector<RiRequest>& requests, WriterOptions wo = {})
   for (auto& r : requests) w.Request(r);
   EXPECT_TRUE(w.Close().ok());
   return out;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-fs::path TempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("shl_ri_test_" + name + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-void WriteText(const fs::path& p, std::string_view text) {
-  std::ofstream(p, std::ios::binary) << text;
 }
 
 TEST(RiLexer, NumberNotations) {
@@ -656,17 +644,17 @@ TEST(RiArchives, RelativeSearchPathInlineAndRecursion) {
   Recorder self;
   EXPECT_FALSE(Parse("ArchiveBegin \"a\"\nReadArchive \"a\"\nArchiveEnd\nReadArchive \"a\"\n", self).ok());
 
-  // Replays are budgeted: an archive costing 11 (1 request + 1 parameter + 9
-  // values) fits 9 times in 100; the 10th ReadArchive (line 13) is refused.
+  // Expansion is budgeted: an archive costing 11 (1 request + 1 parameter +
+  // 9 values) fits 9 times in 100; the 10th ReadArchive (line 13) stops.
   Recorder budget;
   FrontendOptions small = NoComments();
-  small.maxReplayedValues = 100;
+  small.maxExpandedValues = 100;
   std::string many = "ArchiveBegin \"m\"\nPolygon \"P\" [0 0 0 1 0 0 1 1 0]\nArchiveEnd\n";
   for (int k = 0; k < 10; ++k) many += "ReadArchive \"m\"\n";
   Status b = Parse(many, budget, small);
   EXPECT_FALSE(b.ok());
   EXPECT_EQ(budget.requests.size(), 9u);
-  EXPECT_NE(b.message().find("test.rib:13:1: ReadArchive: inline archive replays exceed 100"), std::string::npos)
+  EXPECT_NE(b.message().find("test.rib:13:1: ReadArchive: archive expansion exceeds 100"), std::string::npos)
       << b.message();
 
   // DelayedReadArchive expands on request.
@@ -698,16 +686,6 @@ TEST(RiWriter, FileOutputIsAtomic) {
   }
   EXPECT_EQ(ReadFile(path), "WorldBegin\nWorldEnd\n");
   fs::remove_all(dir);
-}
-
-// Runs catrib, returning its exit status and stderr.
-int RunCatrib(const std::string& args, std::string* err) {
-  fs::path log = TempDir("catrib") / "stderr.txt";
-  std::string cmd = std::string(SHL_BINARY_DIR) + "/tools/catrib/catrib " + args + " 2> " + log.string();
-  int rc = std::system(cmd.c_str());
-  *err = ReadFile(log.string());
-  fs::remove_all(log.parent_path());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
 TEST(RiCatrib, RewritesAndFailsWithFirstErrorPosition) {
