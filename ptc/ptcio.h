@@ -1,5 +1,5 @@
-// Internal to ptc/: byte sources for the reader (plain file, memory, and a
-// gzip inflater over either) and the header serialiser shared by the writer.
+// Internal to ptc/: the gzip sink of the writer and the header serialiser
+// shared by the writer.
 #pragma once
 
 #include <cstdint>
@@ -10,26 +10,15 @@
 
 #include "ptc/ptcfile.h"
 #include "util/atomicfile.h"
+#include "util/bytesource.h"
 
 namespace shl::ptcdetail {
 
-// A sequential source of bytes. Read returns the number of bytes delivered
-// (short only at the end or on an error; error() then tells which).
-class ByteSource {
- public:
-  virtual ~ByteSource() = default;
-  virtual size_t Read(uint8_t* dst, size_t n) = 0;
-  // Empty when fine; otherwise a message without file name ("corrupt gzip data ...").
-  const std::string& error() const { return error_; }
-
- protected:
-  std::string error_;
-};
-
-std::unique_ptr<ByteSource> FileSource(FILE* file);  // takes ownership of file
-std::unique_ptr<ByteSource> MemorySource(const void* data, size_t size);
-// Decompresses gzip (one or more concatenated members) read from raw.
-std::unique_ptr<ByteSource> GzipSource(std::unique_ptr<ByteSource> raw);
+// The byte sources of the reader live in util/ (the RIB lexer uses them too).
+using ::shl::ByteSource;
+using ::shl::FileSource;
+using ::shl::GzipSource;
+using ::shl::MemorySource;
 
 // Deflates a byte stream (gzip wrapper) into an AtomicFile.
 class GzipSink {

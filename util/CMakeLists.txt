@@ -1,6 +1,7 @@
 shl_add_library(util
-  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp
-  PUBLIC_DEPS TBB::tbb glm::glm)
+  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp bytesource.cpp
+  PUBLIC_DEPS TBB::tbb glm::glm
+  PRIVATE_DEPS ZLIB::ZLIB)
 
 # The one image I/O boundary: OpenImageIO / OpenEXR appear only here.
 shl_add_library(imageio

@@ -153,7 +153,7 @@ bool Lexer::Fill(size_t atLeast) {
     failure_ = "input exceeds " + std::to_string(maxBytes_) + " bytes";
     sourceEnded_ = true;
   } else if (got < want) {
-    failure_ = source_->Failure();
+    failure_ = source_->error();
     sourceEnded_ = true;
   }
   begin_ = mark_ = reinterpret_cast<const unsigned char*>(window_.data());

@@ -1,7 +1,7 @@
 // Where the RIB lexer gets its bytes: a file, standard input or a buffer,
-// read in chunks and inflated on the fly if it is gzip (detected by
-// content), so input of any size is lexed in a window of constant size
-// rather than read (and inflated) whole.
+// read in chunks through util/bytesource.h and inflated on the fly if it is
+// gzip (detected by content), so input of any size is lexed in a window of
+// constant size rather than read (and inflated) whole.
 #pragma once
 
 #include <cstddef>
@@ -9,21 +9,10 @@
 #include <string>
 #include <string_view>
 
+#include "util/bytesource.h"
 #include "util/error.h"
 
 namespace shl::ri {
-
-class ByteSource {
- public:
-  virtual ~ByteSource() = default;
-  // Reads up to n bytes into buf. Fewer than n only at the end of the input
-  // or on a failure, which Failure() then describes (empty at a clean end).
-  virtual size_t Read(char* buf, size_t n) = 0;
-  const std::string& Failure() const { return failure_; }
-
- protected:
-  std::string failure_;
-};
 
 inline bool IsGzip(std::string_view b) {
   return b.size() >= 2 && (unsigned char)b[0] == 0x1f && (unsigned char)b[1] == 0x8b;

@@ -122,7 +122,7 @@ TEST(RiStream, GzipIsInflatedAsRead) {
   // Truncated gzip: what came before is read, then one error where it stops.
   Outcome cut = Chunked(gz.substr(0, gz.size() - 12), 7);
   EXPECT_EQ(std::count_if(cut.errors.begin(), cut.errors.end(),
-                          [](const std::string& e) { return e.find(": error: truncated gzip data") != std::string::npos; }),
+                          [](const std::string& e) { return e.find(": error: truncated gzip stream") != std::string::npos; }),
             1);
 }
 
