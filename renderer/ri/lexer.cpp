@@ -137,15 +137,17 @@ Lexer::Lexer(std::unique_ptr<ByteSource> source, std::string file, size_t maxByt
       file_(std::move(file)),
       requestTable_(256) {}
 
-bool Lexer::Fill(size_t atLeast) {
+bool Lexer::Fill() {
   if (!source_ || sourceEnded_) return false;
   size_t keep = size_t(end_ - mark_), pAt = size_t(p_ - mark_);
   base_ += size_t(mark_ - begin_);
   if (keep && mark_ != reinterpret_cast<const unsigned char*>(window_.data()))
     std::memmove(window_.data(), mark_, keep);
   // Read a chunk, or as much again as is kept (a long token) so that
-  // growing a window for one token costs amortised linear time.
-  size_t want = std::max({chunkBytes_, keep, atLeast});
+  // growing a window for one token costs amortised linear time. Never all
+  // the bytes a binary length asks for in one go: the window grows with
+  // the bytes that are there, not with what a hostile length claims.
+  size_t want = std::max(chunkBytes_, keep);
   if (window_.size() < keep + want) window_.resize(keep + want);
   size_t got = source_->Read(window_.data() + keep, want);
   if (base_ + keep + got > maxBytes_) {
@@ -197,7 +199,7 @@ void Lexer::SkipSpace() {
   for (;;) {
     if (p_ == end_) {
       mark_ = p_;  // nothing to keep
-      if (!Fill(1)) return;
+      if (!Fill()) return;
     }
     unsigned char c = *p_;
     if (c == '\n') {
@@ -494,7 +496,7 @@ bool Lexer::ReadNumbers(Convert&& convert) {
     while (p_ < end_ && (*p_ == ' ' || *p_ == '\t')) ++p_;
     if (p_ == end_) {
       mark_ = p_;
-      if (!Fill(1)) return false;
+      if (!Fill()) return false;
       continue;
     }
     unsigned char c = *p_;

@@ -95,17 +95,17 @@ class Lexer {
   // Stream offset of a position in the window.
   size_t Offset(const unsigned char* p) const { return base_ + size_t(p - begin_); }
   // True if a byte is at p_, reading more input if needed.
-  bool More() { return p_ < end_ || Fill(1); }
+  bool More() { return p_ < end_ || Fill(); }
   // At least n bytes from p_ on (false if the input ends first).
   bool Ensure(size_t n) {
     while (size_t(end_ - p_) < n)
-      if (!Fill(n - size_t(end_ - p_))) return false;
+      if (!Fill()) return false;
     return true;
   }
   bool AtDelimiter();
   // Reads more input into the window, keeping [mark_, end_): the token
   // being lexed. Moves p_, mark_ and end_ with the bytes. False at the end.
-  bool Fill(size_t atLeast);
+  bool Fill();
 
   // The window [begin_, end_) of the input; p_ is the next byte, mark_ the
   // first byte a refill must keep. In memory mode the window is the input.

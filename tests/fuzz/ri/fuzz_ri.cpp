@@ -1,7 +1,8 @@
 // Fuzz target for the RIB lexer, parser and frontend: any bytes (ASCII,
-// binary, gzip) must parse or fail cleanly, and what parses must write and
-// re-parse. File access is disabled and the limits are small so no input
-// can make the parser allocate or loop without bound.
+// binary, gzip) must parse or fail cleanly, read in small chunks exactly as
+// read whole, and what parses must write and re-parse. File access is
+// disabled and the limits are small so no input can make the parser
+// allocate or loop without bound.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -25,6 +26,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   shl::ri::RibWriter writer(&out);
   shl::Status s = shl::ri::ParseRibString(bytes, writer, o, "fuzz.rib");
   (void)writer.Close();
+  {
+    // Read in chunks of 1..8 bytes (chosen by the input), the same bytes
+    // must give the same output and the same first error.
+    std::string chunked;
+    shl::ri::RibWriter w(&chunked);
+    shl::ri::Frontend fe(w, o);
+    shl::ri::Lexer lexer(shl::ri::BufferSource(bytes), "fuzz.rib", o.maxFileBytes, 1 + (size ? data[size - 1] % 8 : 0));
+    shl::ri::ParseRib(lexer, fe);
+    fe.Finish();
+    (void)w.Close();
+    if (chunked != out || fe.Result().ok() != s.ok() || (!s.ok() && fe.Result().message() != s.message()))
+      __builtin_trap();
+  }
   if (s.ok()) {
     // Canonical output must parse again without errors.
     std::string again;

@@ -126,6 +126,15 @@ TEST(RiStream, GzipIsInflatedAsRead) {
             1);
 }
 
+TEST(RiStream, HostileBinaryLengthCostsOnlyTheBytesThere) {
+  // A string claiming 3 GB (0243: 4-byte length) in a 20-byte input: the
+  // window grows with the input, not with the claim (the fuzzer found the
+  // window resized to 3 GB).
+  Outcome out = Chunked("Option \"a\" \xa3\xbd\x9b\x6c\x57 abc", 7);
+  ASSERT_FALSE(out.errors.empty());
+  EXPECT_EQ(out.errors[0], "test.rib: byte 11: error: Option: truncated binary token");
+}
+
 TEST(RiStream, InputBeyondMaxBytesStopsWithPosition) {
   Outcome out = Chunked("Translate 1 2 3\nTranslate 4 5 6\n", 4, 20);
   ASSERT_EQ(out.requests.size(), 1u);
