@@ -1,5 +1,5 @@
 shl_add_library(util
-  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp bytesource.cpp
+  SOURCES error.cpp progress.cpp parallel.cpp atomicfile.cpp filecheck.cpp bytesource.cpp
   PUBLIC_DEPS TBB::tbb glm::glm
   PRIVATE_DEPS ZLIB::ZLIB)
 
