@@ -19,13 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using test::Diagnostics;
-using test::ReadFile;
-using test::Recorder;
-using test::RunCatrib;
-using test::RunShell;
-using test::TempDir;
-using test::WriteText;
+using namespace test;  // Recorder, Diagnostics, files and running catrib
 
 // What a parse delivered and reported, for comparing two ways of reading.
 struct Outcome {
