@@ -1,6 +1,7 @@
 #include "renderer/ri/frontend.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "renderer/ri/parser.h"
@@ -297,7 +298,33 @@ bool Frontend::Counts(const RiRequest& r, ClassCounts* c, std::string* why) cons
   }
 }
 
+namespace {
+
+// The RIB lexer refuses non-finite numbers where it reads them; this
+// catches those of other sources (the C API) before a target sees them.
+bool AllFinite(const RiRequest& r, std::string* why) {
+  auto bad = [&](std::string what, float v) {
+    *why = what + " is " + (std::isnan(v) ? "nan" : "infinite");
+    return false;
+  };
+  for (size_t k = 0; k < r.args.size(); ++k) {
+    const RiArg& a = r.args[k];
+    if (a.kind == ArgKind::Float && !std::isfinite(a.f)) return bad("argument " + std::to_string(k + 1), a.f);
+    for (size_t i = 0; i < a.floats.size(); ++i)
+      if (!std::isfinite(a.floats[i]))
+        return bad("value " + std::to_string(i) + " of argument " + std::to_string(k + 1), a.floats[i]);
+  }
+  for (const Param& p : r.params)
+    for (size_t i = 0; i < p.floats.size(); ++i)
+      if (!std::isfinite(p.floats[i]))
+        return bad("value " + std::to_string(i) + " of parameter \"" + p.name + "\"", p.floats[i]);
+  return true;
+}
+
+}  // namespace
+
 bool Frontend::Validate(const RiRequest& r, std::string* why) {
+  if (!AllFinite(r, why)) return false;
   switch (r.id) {
     case RequestId::Color:
     case RequestId::Opacity:

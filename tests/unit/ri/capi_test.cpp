@@ -132,5 +132,22 @@ TEST(RiCApi, Filters) {
   EXPECT_NEAR(RiSincFilter(0.5f, 0, 4, 4), 2 / 3.14159265f, 1e-6);
 }
 
+// Non-finite numbers from C never reach the target (the writer could not
+// write them back as RIB, a renderer cannot use them).
+TEST(RiCApi, NonFiniteValuesAreRefused) {
+  Diagnostics diag;
+  Recorder rec;
+  RiBeginTarget(&rec);
+  RiTranslate(INFINITY, 0, 0);
+  RtFloat p[9] = {0, 0, 0, 1, 0, 0, 1, NAN, 0};
+  RiPolygon(3, "P", p, RI_NULL);
+  RiSphere(1, -1, 1, 360, RI_NULL);
+  RiEnd();
+  EXPECT_EQ(rec.Ids(), std::vector<RequestId>{RequestId::Sphere});
+  ASSERT_EQ(diag.messages.size(), 2u);
+  EXPECT_NE(diag.messages[0].find("Translate: argument 1 is infinite"), std::string::npos) << diag.messages[0];
+  EXPECT_NE(diag.messages[1].find("Polygon: value 7 of parameter \"P\" is nan"), std::string::npos) << diag.messages[1];
+}
+
 }  // namespace
 }  // namespace shl::ri
