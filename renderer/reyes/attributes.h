@@ -1,0 +1,49 @@
+// The graphics state a primitive carries: shaders bound with their
+// parameters (already in camera space), colour, opacity, shading rate, sides.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/reyes/xform.h"
+#include "renderer/sl/program.h"
+
+namespace shl::reyes {
+
+// One shader parameter from the RIB: floats (point/vector/normal values
+// already transformed to camera space) or a string.
+struct BoundParam {
+  std::string name;
+  std::vector<float> floats;
+  std::vector<std::string> strings;
+  int count = 1;  // elements (array length)
+};
+
+// A shader with its parameters and its "shader" space, as Surface or
+// LightSource bound it.
+struct ShaderBinding {
+  std::shared_ptr<const sl::Program> program;
+  std::vector<BoundParam> params;
+  Xform cameraFromShader;
+};
+
+struct Light {
+  ShaderBinding shader;
+  std::string handle;
+};
+
+struct Attributes {
+  float color[3] = {1, 1, 1};
+  float opacity[3] = {1, 1, 1};
+  std::shared_ptr<const ShaderBinding> surface;  // null: the default surface
+  std::vector<int> lights;  // indices into the frame's lights, switched on
+  float shadingRate = 1;
+  bool smoothShading = false;  // ShadingInterpolation "smooth"
+  int sides = 2;
+  bool reverseOrientation = false;  // Orientation "inside" / ReverseOrientation
+  bool matte = false;
+  float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};  // s,t at the four (u,v) corners
+};
+
+}  // namespace shl::reyes

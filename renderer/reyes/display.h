@@ -1,0 +1,32 @@
+// Displays: exposure, quantization with dither, and the files written
+// through util/imageio at the end of a frame.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "renderer/reyes/hider.h"
+#include "renderer/reyes/options.h"
+#include "util/error.h"
+
+namespace shl::reyes {
+
+struct DisplayTarget {
+  std::string path;  // where the file goes
+  DisplaySpec spec;
+};
+
+// The file a display writes: its name, with the extension of its type added
+// when the name has none of that type; "framebuffer" writes <stem>.png into
+// framebufferDir (there is no window system).
+std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir);
+
+// Writes image to every display. written receives the paths.
+Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& options, const FrameImage& image,
+                     std::vector<std::string>* written);
+
+// Exposure and quantization of one value (c already filtered); x, y, channel
+// seed the dither.
+float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel);
+
+}  // namespace shl::reyes

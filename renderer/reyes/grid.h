@@ -1,0 +1,38 @@
+// A diced grid: nu x nv vertices in camera space, structure of arrays, the
+// unit the shaders run on (one sl::Shader::Run per grid) and the hider
+// samples (one micropolygon per cell).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace shl::reyes {
+
+struct Attributes;
+
+// A primitive variable on the grid that is not one of the standard globals;
+// bound to the shader parameter of the same name.
+struct GridVar {
+  std::string name;
+  int comps = 1;
+  bool varying = false;  // n*comps values, else comps
+  std::vector<float> values;
+};
+
+struct Grid {
+  int nu = 0, nv = 0;  // vertices along u and v; index = j * nu + i
+  std::vector<float> P, N, Ng, I, dPdu, dPdv;  // 3n each, camera space
+  std::vector<float> s, t, u, v;               // n each
+  float du = 0, dv = 0;                        // parameter steps (uniform)
+  std::vector<float> Cs, Os;                   // 3n each
+  std::vector<GridVar> vars;
+  std::vector<float> Ci, Oi;  // 3n each, after shading
+  const Attributes* attributes = nullptr;
+
+  int Size() const { return nu * nv; }
+  void Resize(int nu, int nv);
+  // The grid variable called name, or nullptr.
+  const GridVar* Var(const std::string& name) const;
+};
+
+}  // namespace shl::reyes

@@ -1,0 +1,371 @@
+#include "renderer/reyes/hider.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <mutex>
+#include <set>
+
+#include "util/parallel.h"
+#include "util/random.h"
+
+namespace shl::reyes {
+namespace {
+
+// One surface sample behind a sample position: depth, colour and opacity.
+struct Fragment {
+  float z;
+  float c[3], o[3];
+  int next;  // the sample's next fragment (-1 ends), in insertion order reversed
+};
+
+struct Rect {
+  int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
+  bool Overlaps(double bx0, double by0, double bx1, double by1) const {
+    return bx1 >= x0 && bx0 < x1 && by1 >= y0 && by0 < y1;
+  }
+};
+
+// Seed of the sample pattern of pixel (x, y): the same in every bucket and thread.
+uint64_t PixelSeed(int x, int y) {
+  return (uint64_t(uint32_t(x)) * 0x9e3779b97f4a7c15ull) ^ (uint64_t(uint32_t(y)) * 0xc2b2ae3d27d4eb4full) ^
+         0x5bd1e995ull;
+}
+
+// Raster bound of a camera-space box; false when it reaches the eye plane.
+bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
+  if (cam.perspective && b.lo.z <= 1e-6) return false;
+  r[0] = r[1] = 1e300, r[2] = r[3] = -1e300;
+  for (int k = 0; k < 8; ++k) {
+    const DVec3 p((k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z);
+    const DVec3 q = cam.ToRaster(p);
+    r[0] = std::min(r[0], q.x), r[1] = std::min(r[1], q.y);
+    r[2] = std::max(r[2], q.x), r[3] = std::max(r[3], q.y);
+  }
+  return true;
+}
+
+void ReportShadingError(const Grid& g, const std::string& message) {
+  static std::mutex mutex;
+  static std::set<std::string> seen;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (seen.insert(message).second) Report(Severity::Error, {}, message + " (grids of this shader are skipped)");
+}
+
+class BucketRenderer {
+ public:
+  BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, RenderStats& stats)
+      : o_(o), cam_(cam), shading_(shading), stats_(stats), spp_(o.xSamples * o.ySamples) {}
+
+  void Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims, FrameImage& img);
+
+ private:
+  void SetupSamples();
+  void Process(const Primitive& prim);
+  void SampleGrid(const Grid& g);
+  void Insert(int sample, float z, const float* c, const float* op);
+  void Resolve();
+  void Filter(FrameImage& img);
+
+  const Options& o_;
+  const Camera& cam_;
+  const FrameShading& shading_;
+  RenderStats& stats_;
+  int spp_;
+  Rect own_{}, rect_{};
+  int w_ = 0, h_ = 0;  // of the sample rectangle, in pixels
+  std::vector<float> sx_, sy_;            // sample positions (raster)
+  std::vector<float> opaqueZ_;            // nearest opaque fragment per sample
+  std::vector<int> head_;                 // fragment list per sample
+  std::vector<Fragment> frags_;
+  std::vector<float> color_, alpha_, depth_;  // resolved samples (3, 1, 1 per sample)
+  Grid grid_;
+  std::vector<float> rx_, ry_;
+  std::vector<int> scratch_;
+};
+
+void BucketRenderer::SetupSamples() {
+  const size_t n = size_t(w_) * h_ * spp_;
+  sx_.resize(n), sy_.resize(n);
+  for (int y = rect_.y0; y < rect_.y1; ++y)
+    for (int x = rect_.x0; x < rect_.x1; ++x) {
+      SplitMix64 rng{PixelSeed(x, y)};
+      const size_t base = (size_t(y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
+      for (int k = 0; k < spp_; ++k) {
+        const int a = k % o_.xSamples, b = k / o_.xSamples;
+        const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
+        sx_[base + k] = float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples;
+        sy_[base + k] = float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples;
+      }
+    }
+  opaqueZ_.assign(n, FLT_MAX);
+  head_.assign(n, -1);
+  frags_.clear();
+}
+
+void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims,
+                            FrameImage& img) {
+  own_ = own, rect_ = samples;
+  w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
+  SetupSamples();
+  for (const Primitive* p : prims) Process(*p);
+  Resolve();
+  Filter(img);
+}
+
+void BucketRenderer::Process(const Primitive& root) {
+  // Depth-first over the split tree; pieces outside this bucket are dropped.
+  std::vector<std::unique_ptr<Primitive>> stack;
+  std::vector<std::unique_ptr<Primitive>> children;
+  const Primitive* current = &root;
+  std::unique_ptr<Primitive> owned;
+  for (;;) {
+    if (current) {
+      const Primitive& p = *current;
+      const Box b = p.CameraBound();
+      double r[4];
+      bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
+      if (keep && !RasterBound(cam_, b, r)) {
+        // Crosses the eye plane: split until the pieces are in front or behind.
+        if (p.eyeSplits >= o_.eyeSplits) {
+          ++stats_.eyeSplitDrops;
+          keep = false;
+        } else {
+          double lu, lv;
+          p.Extents(cam_, false, &lu, &lv);
+          children.clear();
+          p.Split(lu >= lv, children);
+          for (auto& c : children) {
+            c->eyeSplits = p.eyeSplits + 1;
+            stack.push_back(std::move(c));
+          }
+          ++stats_.splits;
+          keep = false;
+        }
+      } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
+        ++stats_.culled;
+        keep = false;
+      }
+      if (keep) {
+        double lu, lv;
+        p.Extents(cam_, true, &lu, &lv);
+        const double side = std::sqrt(std::max(p.attributes->shadingRate, 1e-4f));
+        double nu = std::max(1.0, std::ceil(lu / side)), nv = std::max(1.0, std::ceil(lv / side));
+        const auto* ps = dynamic_cast<const ParametricSurface*>(&p);
+        const bool tiny = ps && (ps->u1 - ps->u0 < 1e-6 || ps->v1 - ps->v0 < 1e-6);
+        if (nu * nv > o_.gridSize && !tiny) {
+          children.clear();
+          p.Split(lu >= lv, children);
+          for (auto& c : children) {
+            c->eyeSplits = p.eyeSplits;
+            stack.push_back(std::move(c));
+          }
+          ++stats_.splits;
+        } else {
+          const double cap = std::max(1.0, std::floor(std::sqrt(double(o_.gridSize))));
+          if (nu * nv > o_.gridSize) nu = std::min(nu, cap), nv = std::min(nv, cap);
+          p.Dice(int(nu) + 1, int(nv) + 1, cam_, grid_);
+          ++stats_.grids;
+          stats_.micropolygons += int64_t(nu * nv);
+          Status s = ShadeGrid(grid_, shading_);
+          if (!s.ok()) {
+            ++stats_.shadingErrors;
+            ReportShadingError(grid_, s.message());
+          } else {
+            SampleGrid(grid_);
+          }
+        }
+      }
+    }
+    if (stack.empty()) break;
+    owned = std::move(stack.back());
+    stack.pop_back();
+    current = owned.get();
+  }
+}
+
+void BucketRenderer::Insert(int sample, float z, const float* c, const float* op) {
+  if (z < cam_.hither || z > cam_.yon || z >= opaqueZ_[size_t(sample)]) return;
+  Fragment f;
+  f.z = z;
+  for (int k = 0; k < 3; ++k) f.c[k] = c[k], f.o[k] = op[k];
+  f.next = head_[size_t(sample)];
+  head_[size_t(sample)] = int(frags_.size());
+  frags_.push_back(f);
+  if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
+}
+
+void BucketRenderer::SampleGrid(const Grid& g) {
+  const int n = g.Size();
+  rx_.resize(size_t(n)), ry_.resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
+    rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
+  }
+  const bool oneSided = g.attributes->sides == 1;
+  const bool smooth = g.attributes->smoothShading;
+  auto facingAway = [&](int i) {
+    const float* ng = &g.Ng[size_t(i) * 3];
+    const float* in = &g.I[size_t(i) * 3];
+    return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
+  };
+  for (int j = 0; j + 1 < g.nv; ++j)
+    for (int i = 0; i + 1 < g.nu; ++i) {
+      // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
+      const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
+      if (oneSided && facingAway(v[0]) && facingAway(v[1]) && facingAway(v[2]) && facingAway(v[3])) continue;
+      float minX = rx_[size_t(v[0])], maxX = minX, minY = ry_[size_t(v[0])], maxY = minY;
+      for (int k = 1; k < 4; ++k) {
+        minX = std::min(minX, rx_[size_t(v[k])]), maxX = std::max(maxX, rx_[size_t(v[k])]);
+        minY = std::min(minY, ry_[size_t(v[k])]), maxY = std::max(maxY, ry_[size_t(v[k])]);
+      }
+      if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
+      const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
+      const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
+      // Constant shading: one colour per micropolygon, the mean of its corners.
+      float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
+      if (!smooth)
+        for (int k = 0; k < 4; ++k)
+          for (int c = 0; c < 3; ++c) {
+            flatC[c] += 0.25f * g.Ci[size_t(v[k]) * 3 + c];
+            flatO[c] += 0.25f * g.Oi[size_t(v[k]) * 3 + c];
+          }
+      for (int py = py0; py <= py1; ++py)
+        for (int px = px0; px <= px1; ++px) {
+          const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+          for (int s = base; s < base + spp_; ++s) {
+            const float x = sx_[size_t(s)], y = sy_[size_t(s)];
+            // The quad as triangles (a,b,c) and (a,c,d).
+            for (int tri = 0; tri < 2; ++tri) {
+              const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
+              const float ax = rx_[size_t(ia)], ay = ry_[size_t(ia)];
+              const float bx = rx_[size_t(ib)] - ax, by = ry_[size_t(ib)] - ay;
+              const float cx = rx_[size_t(ic)] - ax, cy = ry_[size_t(ic)] - ay;
+              const float d = bx * cy - cx * by;
+              if (d == 0) continue;
+              const float qx = x - ax, qy = y - ay;
+              const float l1 = (qx * cy - cx * qy) / d, l2 = (bx * qy - qx * by) / d, l0 = 1 - l1 - l2;
+              if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+              const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
+              if (smooth) {
+                float c[3], op[3];
+                for (int k = 0; k < 3; ++k) {
+                  c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
+                  op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
+                }
+                Insert(s, z, c, op);
+              } else {
+                Insert(s, z, flatC, flatO);
+              }
+              break;
+            }
+          }
+        }
+    }
+}
+
+void BucketRenderer::Resolve() {
+  const size_t n = sx_.size();
+  color_.assign(n * 3, 0.f), alpha_.assign(n, 0.f), depth_.assign(n, FLT_MAX);
+  for (size_t s = 0; s < n; ++s) {
+    scratch_.clear();
+    for (int f = head_[s]; f >= 0; f = frags_[size_t(f)].next)
+      if (frags_[size_t(f)].z <= opaqueZ_[s]) scratch_.push_back(f);
+    if (scratch_.empty()) continue;
+    // Nearest first; equal depths in the order they were drawn (indices grow).
+    std::sort(scratch_.begin(), scratch_.end(), [&](int a, int b) {
+      const float za = frags_[size_t(a)].z, zb = frags_[size_t(b)].z;
+      return za < zb || (za == zb && a < b);
+    });
+    float c[3] = {0, 0, 0}, a[3] = {0, 0, 0};
+    for (int f : scratch_) {
+      const Fragment& fr = frags_[size_t(f)];
+      for (int k = 0; k < 3; ++k) {
+        c[k] += (1 - a[k]) * fr.c[k];
+        a[k] += (1 - a[k]) * fr.o[k];
+      }
+      if (a[0] >= 1 && a[1] >= 1 && a[2] >= 1) break;
+    }
+    for (int k = 0; k < 3; ++k) color_[s * 3 + k] = c[k];
+    alpha_[s] = (a[0] + a[1] + a[2]) / 3;
+    depth_[s] = frags_[size_t(scratch_[0])].z;
+  }
+}
+
+void BucketRenderer::Filter(FrameImage& img) {
+  const PixelFilter& f = o_.filter;
+  const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
+  for (int y = own_.y0; y < own_.y1; ++y)
+    for (int x = own_.x0; x < own_.x1; ++x) {
+      double sum[4] = {0, 0, 0, 0}, wsum = 0;
+      const float cx = x + 0.5f, cy = y + 0.5f;
+      for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
+        for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
+          const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+          for (int s = base; s < base + spp_; ++s) {
+            const float w = f(sx_[size_t(s)] - cx, sy_[size_t(s)] - cy);
+            if (w == 0) continue;
+            for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
+            sum[3] += double(w) * alpha_[size_t(s)];
+            wsum += w;
+          }
+        }
+      float* out = &img.rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
+      for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
+      // Depth: the nearest of the pixel's own samples (depthfilter "min").
+      float z = FLT_MAX;
+      const int base = ((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
+      for (int s = base; s < base + spp_; ++s) z = std::min(z, depth_[size_t(s)]);
+      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] = z;
+    }
+}
+
+}  // namespace
+
+void RenderFrame(const Options& o, const FrameShading& shading, const std::vector<std::unique_ptr<Primitive>>& prims,
+                 FrameImage& img, RenderStats& stats) {
+  const Camera cam(o);
+  img.width = cam.Width(), img.height = cam.Height();
+  img.xOrigin = cam.x0, img.yOrigin = cam.y0;
+  img.rgba.assign(size_t(img.width) * img.height * 4, 0.f);
+  img.z.assign(size_t(img.width) * img.height, FLT_MAX);
+  if (img.width == 0 || img.height == 0) return;
+  const int bw = std::max(1, o.bucketSize[0]), bh = std::max(1, o.bucketSize[1]);
+  const int nbx = (img.width + bw - 1) / bw, nby = (img.height + bh - 1) / bh;
+  const int mx = int(std::ceil(o.filter.xWidth * 0.5f)), my = int(std::ceil(o.filter.yWidth * 0.5f));
+  std::vector<Rect> own(size_t(nbx) * nby), samples(own.size());
+  for (int by = 0; by < nby; ++by)
+    for (int bx = 0; bx < nbx; ++bx) {
+      Rect r{cam.x0 + bx * bw, cam.y0 + by * bh, 0, 0};
+      r.x1 = std::min(r.x0 + bw, cam.x1), r.y1 = std::min(r.y0 + bh, cam.y1);
+      own[size_t(by) * nbx + bx] = r;
+      samples[size_t(by) * nbx + bx] = Rect{r.x0 - mx, r.y0 - my, r.x1 + mx, r.y1 + my};
+    }
+  // Each primitive goes to every bucket its raster bound (or, crossing the
+  // eye plane, the whole screen) reaches, in the order the RIB gave them.
+  std::vector<std::vector<const Primitive*>> perBucket(own.size());
+  for (const auto& p : prims) {
+    const Box b = p->CameraBound();
+    if (b.Empty() || b.hi.z < cam.hither || b.lo.z > cam.yon) continue;
+    double r[4] = {-1e300, -1e300, 1e300, 1e300};
+    RasterBound(cam, b, r);
+    auto range = [](double lo, double hi, int origin, int size, int margin, int count, int* a, int* b) {
+      *a = int(std::clamp(std::floor((lo - origin - margin) / size) - 1, 0.0, double(count - 1)));
+      *b = int(std::clamp(std::floor((hi - origin + margin) / size) + 1, 0.0, double(count - 1)));
+    };
+    int bx0, bx1, by0, by1;
+    range(r[0], r[2], cam.x0, bw, mx, nbx, &bx0, &bx1);
+    range(r[1], r[3], cam.y0, bh, my, nby, &by0, &by1);
+    for (int by = by0; by <= by1; ++by)
+      for (int bx = bx0; bx <= bx1; ++bx) {
+        const size_t i = size_t(by) * nbx + bx;
+        if (samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
+      }
+  }
+  ParallelFor(0, int64_t(own.size()), 1, [&](int64_t begin, int64_t end) {
+    BucketRenderer br(o, cam, shading, stats);
+    for (int64_t i = begin; i < end; ++i) br.Render(own[size_t(i)], samples[size_t(i)], perBucket[size_t(i)], img);
+  });
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,44 @@
+// The hider: buckets of pixels rendered independently (in parallel), each
+// taking the primitives whose bound reaches it, splitting or dicing them,
+// shading the grids and sampling the micropolygons at jittered sample
+// positions; per-sample fragment lists sorted by depth and composited by
+// opacity; then the pixel filter over the samples, including those of the
+// filter's margin beyond the bucket, so bucket edges do not show.
+//
+// Determinism: sample positions and dither are seeded by the pixel and the
+// sample index, and every bucket does the same work whatever thread runs
+// it, so images do not depend on the number of threads.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/reyes/options.h"
+#include "renderer/reyes/primitive.h"
+#include "renderer/reyes/shading.h"
+#include "util/error.h"
+
+namespace shl::reyes {
+
+// The rendered pixels of the crop region: linear RGBA (premultiplied) and
+// depth (the nearest sample's camera z, FLT_MAX where nothing was hit).
+struct FrameImage {
+  int width = 0, height = 0;
+  int xOrigin = 0, yOrigin = 0;  // of the crop region in the full raster
+  std::vector<float> rgba;       // 4 per pixel
+  std::vector<float> z;          // 1 per pixel
+};
+
+struct RenderStats {
+  std::atomic<int64_t> grids{0}, micropolygons{0}, splits{0}, culled{0}, eyeSplitDrops{0}, shadingErrors{0};
+};
+
+// Renders prims (camera-space primitives of one frame) into image.
+// Shading errors are reported (once per shader) and the grid is skipped.
+void RenderFrame(const Options& options, const FrameShading& shading,
+                 const std::vector<std::unique_ptr<Primitive>>& prims, FrameImage& image, RenderStats& stats);
+
+}  // namespace shl::reyes

@@ -1,0 +1,21 @@
+// Patch "bilinear": P(u, v) = bilinear blend of four points (u-major:
+// (0,0), (1,0), (0,1), (1,1)). Polygons become these too (polygon.h).
+#pragma once
+
+#include <memory>
+
+#include "renderer/reyes/primitive.h"
+
+namespace shl::reyes {
+
+class BilinearPatch : public ParametricSurface {
+ public:
+  DVec3 corner[4];
+
+  DVec3 Eval(double u, double v) const override {
+    return (1 - u) * (1 - v) * corner[0] + u * (1 - v) * corner[1] + (1 - u) * v * corner[2] + u * v * corner[3];
+  }
+  std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<BilinearPatch>(*this); }
+};
+
+}  // namespace shl::reyes

@@ -1,0 +1,229 @@
+#include "renderer/reyes/primitive.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shl::reyes {
+namespace {
+
+constexpr int kLattice = 8;  // cells per side of the bound / size estimate
+
+// Bilinear interpolation of the four corner values at (u, v).
+void Bilerp(const PrimVar& pv, double u, double v, float* out) {
+  const int c = pv.comps;
+  const float* a = pv.values.data();
+  for (int k = 0; k < c; ++k)
+    out[k] = float((1 - u) * (1 - v) * a[k] + u * (1 - v) * a[c + k] + (1 - u) * v * a[2 * c + k] +
+                   u * v * a[3 * c + k]);
+}
+
+void Put(std::vector<float>& a, int i, const DVec3& p) {
+  a[size_t(i) * 3] = float(p.x), a[size_t(i) * 3 + 1] = float(p.y), a[size_t(i) * 3 + 2] = float(p.z);
+}
+
+}  // namespace
+
+void ParametricSurface::Lattice(int k, std::vector<DVec3>& pts) const {
+  pts.resize(size_t(k + 1) * (k + 1));
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
+      const double u = u0 + (u1 - u0) * i / k, v = v0 + (v1 - v0) * j / k;
+      pts[size_t(j) * (k + 1) + i] = cameraFromObject.Point(Eval(u, v));
+    }
+}
+
+Box ParametricSurface::CameraBound() const {
+  std::vector<DVec3> pts;
+  Lattice(kLattice, pts);
+  Box b;
+  double pad = 0;
+  const int k = kLattice;
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
+      const DVec3& p = pts[size_t(j) * (k + 1) + i];
+      b.Add(p);
+      if (i < k && j < k) pad = std::max(pad, glm::length(pts[size_t(j + 1) * (k + 1) + i + 1] - p));
+    }
+  // The surface bulges between lattice points by far less than a quarter of
+  // a cell's diagonal for anything smooth enough to sample this way.
+  b.lo -= DVec3(pad * 0.25), b.hi += DVec3(pad * 0.25);
+  return b;
+}
+
+void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const {
+  std::vector<DVec3> pts;
+  Lattice(kLattice, pts);
+  if (raster)
+    for (DVec3& p : pts) {
+      const DVec3 r = camera.ToRaster(p);
+      p = DVec3(r.x, r.y, 0);
+    }
+  const int k = kLattice;
+  double lu = 0, lv = 0;
+  for (int j = 0; j <= k; ++j) {
+    double row = 0, col = 0;
+    for (int i = 0; i < k; ++i) {
+      row += glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]);
+      col += glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]);
+    }
+    lu = std::max(lu, row), lv = std::max(lv, col);
+  }
+  *lenU = lu, *lenV = lv;
+}
+
+void ParametricSurface::Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const {
+  for (int half = 0; half < 2; ++half) {
+    std::unique_ptr<ParametricSurface> p = Clone();
+    if (alongU) {
+      const double mid = 0.5 * (u0 + u1);
+      (half ? p->u0 : p->u1) = mid;
+    } else {
+      const double mid = 0.5 * (v0 + v1);
+      (half ? p->v0 : p->v1) = mid;
+    }
+    out.push_back(std::move(p));
+  }
+}
+
+void ParametricSurface::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const {
+  constexpr double h = 1e-5;
+  const double ua = std::max(0.0, u - h), ub = std::min(1.0, u + h);
+  const double va = std::max(0.0, v - h), vb = std::min(1.0, v + h);
+  dPdu = (Eval(ub, v) - Eval(ua, v)) / (ub - ua);
+  dPdv = (Eval(u, vb) - Eval(u, va)) / (vb - va);
+}
+
+void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
+  g.Resize(nu, nv);
+  g.attributes = attributes.get();
+  g.du = float((u1 - u0) / (nu - 1));
+  g.dv = float((v1 - v0) / (nv - 1));
+  const Xform objectFromCamera = cameraFromObject.Inverse();
+  const bool flip = (cameraFromObject.Det3() < 0) != attributes->reverseOrientation;
+  const Attributes& at = *attributes;
+  const PrimVar* userN = nullptr;
+  const PrimVar *userS = nullptr, *userT = nullptr, *userST = nullptr;
+  if (vars)
+    for (const PrimVar& pv : *vars) {
+      if (pv.name == "N" && pv.comps == 3) userN = &pv;
+      if (pv.name == "s" && pv.comps == 1) userS = &pv;
+      if (pv.name == "t" && pv.comps == 1) userT = &pv;
+      if (pv.name == "st" && pv.comps == 2) userST = &pv;
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const int idx = j * nu + i;
+      const double u = u0 + (u1 - u0) * i / (nu - 1), v = v0 + (v1 - v0) * j / (nv - 1);
+      const DVec3 P = cameraFromObject.Point(Eval(u, v));
+      DVec3 du, dv;
+      Derivatives(u, v, du, dv);
+      du = cameraFromObject.Vector(du), dv = cameraFromObject.Vector(dv);
+      DVec3 ng = glm::cross(du, dv);
+      if (glm::length(ng) <= 1e-12 * (glm::dot(du, du) + glm::dot(dv, dv)) || glm::length(ng) == 0) {
+        // A pole or a collapsed edge: take the normal just inside.
+        DVec3 du2, dv2;
+        Derivatives(u < 0.5 ? u + 1e-3 : u - 1e-3, v < 0.5 ? v + 1e-3 : v - 1e-3, du2, dv2);
+        ng = glm::cross(cameraFromObject.Vector(du2), cameraFromObject.Vector(dv2));
+      }
+      const double len = glm::length(ng);
+      if (len > 0) ng /= len;
+      if (flip) ng = -ng;
+      Put(g.P, idx, P);
+      Put(g.dPdu, idx, du);
+      Put(g.dPdv, idx, dv);
+      Put(g.Ng, idx, ng);
+      DVec3 n = ng;
+      if (userN) {
+        float nn[3];
+        if (userN->perCorner) Bilerp(*userN, u, v, nn);
+        else std::copy(userN->values.begin(), userN->values.begin() + 3, nn);
+        n = Xform::Normal(objectFromCamera, DVec3(nn[0], nn[1], nn[2]));
+        if (glm::length(n) > 0) n = glm::normalize(n);
+      }
+      Put(g.N, idx, n);
+      Put(g.I, idx, camera.perspective ? P : DVec3(0, 0, P.z));
+      g.u[size_t(idx)] = float(u), g.v[size_t(idx)] = float(v);
+      // s, t: TextureCoordinates over (u, v) unless the primitive gives them.
+      const float* tc = at.textureCoords;
+      float s = float((1 - u) * (1 - v) * tc[0] + u * (1 - v) * tc[2] + (1 - u) * v * tc[4] + u * v * tc[6]);
+      float t = float((1 - u) * (1 - v) * tc[1] + u * (1 - v) * tc[3] + (1 - u) * v * tc[5] + u * v * tc[7]);
+      float st[2];
+      if (userST) {
+        if (userST->perCorner) Bilerp(*userST, u, v, st);
+        else st[0] = userST->values[0], st[1] = userST->values[1];
+        s = st[0], t = st[1];
+      }
+      if (userS) {
+        if (userS->perCorner) Bilerp(*userS, u, v, &s);
+        else s = userS->values[0];
+      }
+      if (userT) {
+        if (userT->perCorner) Bilerp(*userT, u, v, &t);
+        else t = userT->values[0];
+      }
+      g.s[size_t(idx)] = s, g.t[size_t(idx)] = t;
+      for (int k = 0; k < 3; ++k) {
+        g.Cs[size_t(idx) * 3 + k] = at.color[k];
+        g.Os[size_t(idx) * 3 + k] = at.opacity[k];
+      }
+    }
+  if (!vars) return;
+  // Cs, Os and every other variable.
+  for (const PrimVar& pv : *vars) {
+    if (pv.name == "N" || pv.name == "s" || pv.name == "t" || pv.name == "st") continue;
+    std::vector<float>* dst = nullptr;
+    if ((pv.name == "Cs" || pv.name == "Os") && pv.comps == 3) dst = pv.name == "Cs" ? &g.Cs : &g.Os;
+    if (!dst && !pv.perCorner) {
+      g.vars.push_back(GridVar{pv.name, pv.comps, false, pv.values});
+      continue;
+    }
+    GridVar gv{pv.name, pv.comps, true, {}};
+    if (!dst) gv.values.assign(size_t(g.Size()) * pv.comps, 0.f);
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const size_t idx = size_t(j) * nu + i;
+        float* out = dst ? dst->data() + idx * 3 : gv.values.data() + idx * pv.comps;
+        if (pv.perCorner) Bilerp(pv, u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), out);
+        else std::copy(pv.values.begin(), pv.values.begin() + pv.comps, out);
+      }
+    if (!dst) g.vars.push_back(std::move(gv));
+  }
+}
+
+std::vector<PrimVar> PrimVarsFromParams(const ri::ParamList& params, const int corners[4], int uniformIndex,
+                                        const int faceVaryingCorners[4]) {
+  std::vector<PrimVar> out;
+  for (const ri::Param& p : params) {
+    if (p.name == "P" || p.name == "Pw" || p.name == "Pz" || p.floats.empty()) continue;
+    if (ri::IsStringType(p.decl.type) || ri::IsIntType(p.decl.type)) continue;
+    PrimVar pv;
+    pv.name = p.name;
+    pv.type = p.decl.type;
+    pv.comps = p.decl.ValuesPerElement();
+    const size_t c = size_t(pv.comps);
+    switch (p.decl.storage) {
+      case ri::StorageClass::Constant:
+        pv.values.assign(p.floats.begin(), p.floats.begin() + long(c));
+        break;
+      case ri::StorageClass::Uniform:
+        if ((size_t(uniformIndex) + 1) * c > p.floats.size()) continue;
+        pv.values.assign(p.floats.begin() + long(uniformIndex * c), p.floats.begin() + long((uniformIndex + 1) * c));
+        break;
+      default: {
+        const bool fv = p.decl.storage == ri::StorageClass::FaceVarying || p.decl.storage == ri::StorageClass::FaceVertex;
+        const int* idx = fv ? faceVaryingCorners : corners;
+        pv.perCorner = true;
+        bool ok = true;
+        for (int k = 0; k < 4; ++k) {
+          if ((size_t(idx[k]) + 1) * c > p.floats.size()) ok = false;
+          else pv.values.insert(pv.values.end(), p.floats.begin() + long(idx[k] * c), p.floats.begin() + long((idx[k] + 1) * c));
+        }
+        if (!ok) continue;
+      }
+    }
+    out.push_back(std::move(pv));
+  }
+  return out;
+}
+
+}  // namespace shl::reyes

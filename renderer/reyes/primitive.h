@@ -1,0 +1,84 @@
+// The one interface every geometric primitive implements: a camera-space
+// bound, splitting into smaller primitives, and dicing into a Grid.
+// ParametricSurface implements it for everything defined by a map
+// (u, v) -> P over [0,1]^2 with bilinearly interpolated primitive variables:
+// the quadrics (quadric.h) and bilinear patches (patch.h), which polygons
+// become (polygon.h).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/reyes/attributes.h"
+#include "renderer/reyes/grid.h"
+#include "renderer/reyes/options.h"
+#include "renderer/reyes/xform.h"
+#include "renderer/ri/params.h"
+
+namespace shl::reyes {
+
+struct Box {
+  DVec3 lo{1e300}, hi{-1e300};
+  void Add(const DVec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  bool Empty() const { return lo.x > hi.x; }
+};
+
+// A primitive variable over a parametric surface: constant/uniform ones hold
+// one element, varying/vertex/facevarying ones the four corners' values
+// (u-major: (0,0), (1,0), (0,1), (1,1)), interpolated bilinearly.
+struct PrimVar {
+  std::string name;
+  ri::ParamType type = ri::ParamType::Float;
+  bool perCorner = false;
+  int comps = 1;
+  std::vector<float> values;  // comps or 4 * comps
+};
+
+class Primitive {
+ public:
+  virtual ~Primitive() = default;
+  std::shared_ptr<const Attributes> attributes;
+  Xform cameraFromObject;
+  int eyeSplits = 0;  // how often this primitive's ancestors were split at the eye plane
+
+  virtual Box CameraBound() const = 0;
+  // Lengths along u and v: in raster pixels when raster is true (all points
+  // in front of the eye), else in camera space.
+  virtual void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const = 0;
+  virtual void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const = 0;
+  // Fills grid with nu x nv vertices (nu, nv >= 2).
+  virtual void Dice(int nu, int nv, const Camera& camera, Grid& grid) const = 0;
+};
+
+class ParametricSurface : public Primitive {
+ public:
+  // Object-space point at parameters (u, v) of the whole surface.
+  virtual DVec3 Eval(double u, double v) const = 0;
+  virtual std::unique_ptr<ParametricSurface> Clone() const = 0;
+
+  std::shared_ptr<const std::vector<PrimVar>> vars;  // shared by the pieces of a split
+  double u0 = 0, u1 = 1, v0 = 0, v1 = 1;  // the part of [0,1]^2 this piece covers
+
+  Box CameraBound() const override;
+  void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
+  void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
+  void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
+
+ private:
+  // Camera-space points of a (k+1)^2 lattice over this piece.
+  void Lattice(int k, std::vector<DVec3>& pts) const;
+  void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
+};
+
+// Turns a RIB parameter list into PrimVars for a parametric surface whose
+// per-corner values are the varying/vertex elements `corners` (4 indices
+// into the list's arrays; uniform elements index `uniformIndex`). P, Pw and
+// Pz are left to the caller. Unsupported types are skipped.
+std::vector<PrimVar> PrimVarsFromParams(const ri::ParamList& params, const int corners[4], int uniformIndex,
+                                        const int faceVaryingCorners[4]);
+
+}  // namespace shl::reyes

@@ -1,0 +1,521 @@
+#include "renderer/reyes/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "renderer/reyes/hider.h"
+#include "renderer/reyes/patch.h"
+#include "renderer/reyes/polygon.h"
+#include "renderer/reyes/quadric.h"
+#include "renderer/sl/compiler.h"
+
+namespace shl::reyes {
+namespace {
+
+// The surface of primitives without a Surface (or whose shader is missing):
+// RISpec's defaultsurface, lit by the eye.
+constexpr const char* kDefaultSurface = R"(
+surface defaultsurface(float Kd = .8, Ka = .2)
+{
+    float d = normalize(I) . normalize(N);
+    Oi = Os;
+    Ci = Os * Cs * (Ka + Kd * d * d);
+}
+)";
+
+int ValuesPerElement(sl::BaseType t) {
+  if (sl::IsTriple(t)) return 3;
+  if (t == sl::BaseType::Matrix) return 16;
+  return 1;
+}
+
+}  // namespace
+
+struct Renderer::State {
+  Options options;
+  Options frameOptions;  // saved at FrameBegin, restored at FrameEnd
+  std::vector<Attributes> attributes{Attributes{}};
+  std::shared_ptr<const Attributes> shared;  // snapshot of attributes.back(), null when stale
+  std::vector<Xform> transforms{Xform{}};    // cameraFromObject (before WorldBegin: cameraFromWorld so far)
+  std::vector<size_t> attributeDepth;        // transforms.size() at each AttributeBegin
+  bool inWorld = false;
+  int frame = 0;
+  FrameShading shading;
+  std::vector<std::unique_ptr<Primitive>> prims;
+  std::map<std::string, int> lightHandles;
+  std::set<std::string> warned;
+  sl::ShaderLibrary library;
+  explicit State(const std::string& standard) : library(standard) {}
+};
+
+Renderer::Renderer(RendererConfig config) : config_(std::move(config)), st_(std::make_unique<State>(config_.standardShaderPath)) {
+  st_->library.SetWriteSlx(false);  // never write into the shader directories
+  st_->library.SetSearchPath((config_.ribDir.empty() ? std::string(".") : config_.ribDir) + ":@");
+  auto prog = sl::CompileShader("defaultsurface.sl", kDefaultSurface);
+  CHECK_MSG(prog.has_value(), prog.has_value() ? "" : prog.message());
+  st_->shading.defaultSurface = std::make_shared<const sl::Program>(std::move(*prog));
+}
+
+Renderer::~Renderer() = default;
+
+void Renderer::Warn(const std::string& message) {
+  if (st_->warned.insert(message).second) Report(Severity::Warning, Where(), message);
+}
+
+void Renderer::Fail(const std::string& message) {
+  Report(Severity::Error, Where(), message);
+  if (result_.ok()) result_ = MakeError(Where(), message);
+}
+
+void Renderer::Unsupported(const char* request) { Warn(std::string(request) + ": not supported yet, ignored"); }
+
+Attributes& Renderer::MutableAttributes() {
+  st_->shared.reset();
+  return st_->attributes.back();
+}
+
+std::shared_ptr<const Attributes> Renderer::SharedAttributes() {
+  if (!st_->shared) st_->shared = std::make_shared<const Attributes>(st_->attributes.back());
+  return st_->shared;
+}
+
+// Structure ---------------------------------------------------------------
+
+void Renderer::FrameBegin(int frame) {
+  st_->frame = frame;
+  st_->frameOptions = st_->options;
+  st_->attributes.push_back(st_->attributes.back());
+  st_->transforms.push_back(st_->transforms.back());
+  st_->shared.reset();
+}
+
+void Renderer::FrameEnd() {
+  st_->options = st_->frameOptions;
+  if (st_->attributes.size() > 1) st_->attributes.pop_back();
+  if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  st_->shared.reset();
+}
+
+void Renderer::WorldBegin() {
+  st_->inWorld = true;
+  st_->options.cameraFromWorld = st_->transforms.back();
+  st_->shading = FrameShading{st_->options.cameraFromWorld, {}, {}, st_->shading.defaultSurface};
+  st_->shading.spaces["world"] = st_->options.cameraFromWorld;
+  st_->shading.spaces["camera"] = Xform{};
+  st_->prims.clear();
+  st_->lightHandles.clear();
+  st_->attributes.push_back(st_->attributes.back());
+  st_->attributes.back().lights.clear();
+  st_->transforms.push_back(st_->options.cameraFromWorld);
+  st_->shared.reset();
+}
+
+void Renderer::WorldEnd() {
+  RenderWorld();
+  st_->prims.clear();
+  st_->inWorld = false;
+  if (st_->attributes.size() > 1) st_->attributes.pop_back();
+  if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  st_->shared.reset();
+}
+
+void Renderer::RenderWorld() {
+  if (config_.frameAllowed && !config_.frameAllowed()) {
+    if (result_.ok()) result_ = MakeError(Where(), "frame " + std::to_string(st_->frame) + " not rendered: the RIB has errors");
+    return;
+  }
+  Options o = st_->options;
+  if (config_.xRes > 0) o.xRes = config_.xRes, o.yRes = config_.yRes;
+  if (config_.cropSet) std::copy(config_.crop, config_.crop + 4, o.crop);
+  std::vector<DisplayTarget> displays;
+  for (const DisplaySpec& d : o.displays) displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
+  if (displays.empty()) {
+    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false};
+    displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
+  }
+  if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
+  FrameImage image;
+  RenderStats stats;
+  RenderFrame(o, st_->shading, st_->prims, image, stats);
+  if (stats.eyeSplitDrops > 0)
+    Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
+         std::to_string(o.eyeSplits) + " eye splits");
+  FrameReport report;
+  report.frame = st_->frame;
+  report.grids = stats.grids;
+  report.micropolygons = stats.micropolygons;
+  if (image.width == 0 || image.height == 0) {
+    Fail("the crop window leaves no pixels to render");
+  } else if (Status s = WriteDisplays(displays, o, image, &report.written); !s.ok()) {
+    Fail(s.message());
+  }
+  frames_.push_back(std::move(report));
+}
+
+void Renderer::AttributeBegin() {
+  st_->attributes.push_back(st_->attributes.back());
+  st_->transforms.push_back(st_->transforms.back());
+}
+
+void Renderer::AttributeEnd() {
+  if (st_->attributes.size() > 1) st_->attributes.pop_back();
+  if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  st_->shared.reset();
+}
+
+void Renderer::TransformBegin() { st_->transforms.push_back(st_->transforms.back()); }
+void Renderer::TransformEnd() {
+  if (st_->transforms.size() > 1) st_->transforms.pop_back();
+}
+
+// Options -------------------------------------------------------------------
+
+void Renderer::Format(int x, int y, float aspect) {
+  if (x <= 0 || y <= 0 || int64_t(x) * y > (int64_t(1) << 28)) {
+    Fail("Format " + std::to_string(x) + " " + std::to_string(y) + ": resolution must be positive and at most 2^28 pixels");
+    return;
+  }
+  st_->options.xRes = x, st_->options.yRes = y;
+  st_->options.pixelAspect = aspect > 0 ? aspect : 1;
+}
+void Renderer::FrameAspectRatio(float aspect) {
+  if (aspect > 0) st_->options.frameAspect = aspect;
+}
+void Renderer::ScreenWindow(float l, float r, float b, float t) {
+  if (l == r || b == t) return Warn("ScreenWindow: empty window ignored");
+  auto& o = st_->options;
+  o.screenWindowSet = true;
+  o.screen[0] = l, o.screen[1] = r, o.screen[2] = b, o.screen[3] = t;
+}
+void Renderer::CropWindow(float x0, float x1, float y0, float y1) {
+  auto& c = st_->options.crop;
+  c[0] = std::clamp(x0, 0.f, 1.f), c[1] = std::clamp(x1, 0.f, 1.f);
+  c[2] = std::clamp(y0, 0.f, 1.f), c[3] = std::clamp(y1, 0.f, 1.f);
+}
+void Renderer::Projection(std::string_view name, const ri::ParamList& params) {
+  auto& o = st_->options;
+  if (name == "perspective") {
+    o.perspective = true;
+    o.fov = params.GetFloat("fov", 90);
+  } else if (name == "orthographic") {
+    o.perspective = false;
+  } else {
+    Warn("Projection \"" + std::string(name) + "\": unknown projection, using orthographic");
+    o.perspective = false;
+  }
+  // RISpec: the current transformation is reset; what follows is the camera transform.
+  st_->transforms.back() = Xform{};
+}
+void Renderer::Clipping(float hither, float yon) {
+  if (!(hither > 0) || !(yon > hither)) return Warn("Clipping: need 0 < hither < yon, ignored");
+  st_->options.hither = hither, st_->options.yon = yon;
+}
+void Renderer::PixelSamples(float xs, float ys) {
+  const int x = std::clamp(int(std::lround(xs)), 1, 64), y = std::clamp(int(std::lround(ys)), 1, 64);
+  if (x != int(std::lround(xs)) || y != int(std::lround(ys))) Warn("PixelSamples: clamped to 1..64 per axis");
+  st_->options.xSamples = x, st_->options.ySamples = y;
+}
+void Renderer::PixelFilter(std::string_view filter, float xw, float yw) {
+  FilterFunc f = FindFilter(filter);
+  if (!f) return Warn("PixelFilter \"" + std::string(filter) + "\": unknown filter, keeping " + st_->options.filter.name);
+  if (!(xw > 0) || !(yw > 0) || xw > 64 || yw > 64) return Warn("PixelFilter: widths must be in (0, 64], ignored");
+  st_->options.filter = reyes::PixelFilter{std::string(filter), f, xw, yw};
+}
+void Renderer::Exposure(float gain, float gamma) {
+  if (!(gamma > 0)) return Warn("Exposure: gamma must be positive, ignored");
+  st_->options.gain = gain, st_->options.gamma = gamma;
+}
+void Renderer::Quantize(std::string_view type, int one, int min, int max, float dither) {
+  reyes::Quantize q{float(one), float(min), float(max), dither};
+  if (type == "rgba") st_->options.colorQuantize = q;
+  else if (type == "z") st_->options.depthQuantize = q;
+  else Warn("Quantize \"" + std::string(type) + "\": unknown type (rgba, z), ignored");
+}
+void Renderer::Display(std::string_view name, std::string_view type, std::string_view mode,
+                       const ri::ParamList& params) {
+  DisplaySpec d;
+  const bool add = !name.empty() && name[0] == '+';
+  d.name = std::string(add ? name.substr(1) : name);
+  d.type = std::string(type);
+  d.mode = std::string(mode);
+  if (const ri::Param* q = params.Find("quantize"); q && (q->ints.size() == 4 || q->floats.size() == 4)) {
+    auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
+    d.quantize = reyes::Quantize{at(1), at(2), at(3), params.GetFloat("dither", 0.5f)};
+    d.quantizeSet = true;
+  }
+  static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer"};
+  if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
+  if (!add) st_->options.displays.clear();
+  st_->options.displays.push_back(std::move(d));
+}
+void Renderer::Hider(std::string_view type, const ri::ParamList& params) {
+  if (type != "hidden") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" is supported");
+  st_->options.jitter = std::clamp(params.GetFloat("jitter", 1), 0.f, 1.f);
+}
+void Renderer::Option(std::string_view name, const ri::ParamList& params) {
+  auto& o = st_->options;
+  if (name == "limits") {
+    if (const ri::Param* b = params.Find("bucketsize"); b && b->ints.size() >= 2) {
+      o.bucketSize[0] = std::clamp(b->ints[0], 1, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 1, 1024);
+      if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 1..1024");
+    }
+    if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) o.gridSize = std::clamp(g->ints[0], 1, 1 << 16);
+    if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
+  } else if (name == "searchpath") {
+    if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
+  }
+}
+
+// Attributes ----------------------------------------------------------------
+
+void Renderer::Color(ri::Floats c) {
+  auto& a = MutableAttributes();
+  for (int k = 0; k < 3 && k < int(c.size()); ++k) a.color[k] = c[size_t(k)];
+}
+void Renderer::Opacity(ri::Floats c) {
+  auto& a = MutableAttributes();
+  for (int k = 0; k < 3 && k < int(c.size()); ++k) a.opacity[k] = std::clamp(c[size_t(k)], 0.f, 1.f);
+}
+void Renderer::TextureCoordinates(float s1, float t1, float s2, float t2, float s3, float t3, float s4, float t4) {
+  const float tc[8] = {s1, t1, s2, t2, s3, t3, s4, t4};
+  std::copy(tc, tc + 8, MutableAttributes().textureCoords);
+}
+
+std::shared_ptr<const sl::Program> Renderer::LoadShader(std::string_view name, std::string_view request) {
+  auto prog = st_->library.Load(std::string(name));
+  if (!prog) {
+    Warn(std::string(request) + " \"" + std::string(name) + "\": " + prog.message());
+    return nullptr;
+  }
+  return *prog;
+}
+
+bool Renderer::BindShader(std::string_view name, std::string_view request, const ri::ParamList& params,
+                          ShaderBinding& out) {
+  out.program = LoadShader(name, request);
+  if (!out.program) return false;
+  out.cameraFromShader = st_->transforms.back();
+  const Xform shaderFromCamera = out.cameraFromShader.Inverse();
+  const sl::Program& p = *out.program;
+  for (const ri::Param& rp : params) {
+    const int r = p.FindReg(rp.name, sl::RegKind::Param);
+    if (r < 0) {
+      Warn(std::string(request) + " \"" + std::string(name) + "\": the shader has no parameter \"" + rp.name + "\"");
+      continue;
+    }
+    const sl::Reg& reg = p.regs[size_t(r)];
+    BoundParam bp;
+    bp.name = rp.name;
+    if (reg.type == sl::BaseType::String) {
+      if (rp.strings.empty()) {
+        Warn(std::string(request) + ": parameter \"" + rp.name + "\" of \"" + std::string(name) + "\" needs a string");
+        continue;
+      }
+      bp.strings = {rp.strings[0]};
+    } else {
+      bp.floats = rp.floats;
+      if (bp.floats.empty())
+        for (int i : rp.ints) bp.floats.push_back(float(i));
+      const int comps = ValuesPerElement(reg.type);
+      if (bp.floats.empty() || bp.floats.size() % size_t(comps) != 0) {
+        Warn(std::string(request) + ": parameter \"" + rp.name + "\" of \"" + std::string(name) + "\" has the wrong number of values");
+        continue;
+      }
+      bp.count = int(bp.floats.size() / size_t(comps));
+      // RIB points, vectors and normals are in the current space: the shader wants camera space.
+      for (size_t i = 0; comps == 3 && i + 2 < bp.floats.size(); i += 3) {
+        const DVec3 v(bp.floats[i], bp.floats[i + 1], bp.floats[i + 2]);
+        DVec3 c = v;
+        if (reg.type == sl::BaseType::Point) c = out.cameraFromShader.Point(v);
+        if (reg.type == sl::BaseType::Vector) c = out.cameraFromShader.Vector(v);
+        if (reg.type == sl::BaseType::Normal) c = Xform::Normal(shaderFromCamera, v);
+        bp.floats[i] = float(c.x), bp.floats[i + 1] = float(c.y), bp.floats[i + 2] = float(c.z);
+      }
+    }
+    out.params.push_back(std::move(bp));
+  }
+  return true;
+}
+
+void Renderer::LightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) {
+  Light light;
+  light.handle = handle.name;
+  if (!BindShader(name, "LightSource", params, light.shader)) return;
+  if (light.shader.program->shaderType != "light") {
+    Warn("LightSource \"" + std::string(name) + "\": is a " + light.shader.program->shaderType + " shader, not a light");
+    return;
+  }
+  const int index = int(st_->shading.lights.size());
+  st_->shading.lights.push_back(std::move(light));
+  st_->lightHandles[handle.name] = index;
+  MutableAttributes().lights.push_back(index);
+}
+
+void Renderer::Illuminate(const ri::Handle& handle, int onOff) {
+  auto it = st_->lightHandles.find(handle.name);
+  if (it == st_->lightHandles.end()) return Warn("Illuminate: no light \"" + handle.name + "\"");
+  auto& lights = MutableAttributes().lights;
+  lights.erase(std::remove(lights.begin(), lights.end(), it->second), lights.end());
+  if (onOff) lights.push_back(it->second);
+}
+
+void Renderer::Surface(std::string_view name, const ri::ParamList& params) {
+  auto binding = std::make_shared<ShaderBinding>();
+  if (!BindShader(name, "Surface", params, *binding)) {
+    MutableAttributes().surface.reset();  // RISpec: the default surface
+    return;
+  }
+  if (binding->program->shaderType != "surface") {
+    Warn("Surface \"" + std::string(name) + "\": is a " + binding->program->shaderType + " shader, not a surface");
+    MutableAttributes().surface.reset();
+    return;
+  }
+  MutableAttributes().surface = std::move(binding);
+}
+
+void Renderer::ShadingRate(float size) {
+  float rate = size;
+  if (!(rate >= 0.01f)) {
+    Warn("ShadingRate " + std::to_string(size) + ": below 0.01, clamped to 0.01");
+    rate = 0.01f;
+  }
+  MutableAttributes().shadingRate = rate;
+}
+void Renderer::ShadingInterpolation(std::string_view type) { MutableAttributes().smoothShading = type == "smooth"; }
+void Renderer::Matte(int onOff) {
+  if (onOff) Unsupported("Matte 1");
+  MutableAttributes().matte = onOff != 0;
+}
+void Renderer::Orientation(std::string_view o) {
+  // "outside"/"lh" keep the primitives' own orientation, "inside"/"rh" reverse it.
+  MutableAttributes().reverseOrientation = o == "inside" || o == "rh";
+}
+void Renderer::ReverseOrientation() {
+  auto& a = MutableAttributes();
+  a.reverseOrientation = !a.reverseOrientation;
+}
+void Renderer::Sides(int sides) { MutableAttributes().sides = sides == 1 ? 1 : 2; }
+
+// Transformations -------------------------------------------------------------
+
+void Renderer::Identity() { st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{}; }
+void Renderer::Transform(const ri::Matrix& m) {
+  st_->transforms.back() = Xform::FromRi(m).Then(st_->inWorld ? st_->options.cameraFromWorld : Xform{});
+}
+void Renderer::ConcatTransform(const ri::Matrix& m) {
+  st_->transforms.back() = Xform::FromRi(m).Then(st_->transforms.back());
+}
+void Renderer::Perspective(float fov) {
+  Warn("Perspective: concatenated perspective transforms are not supported, ignored");
+}
+void Renderer::Translate(float x, float y, float z) {
+  st_->transforms.back() = Xform::Translate(x, y, z).Then(st_->transforms.back());
+}
+void Renderer::Rotate(float angle, float x, float y, float z) {
+  st_->transforms.back() = Xform::Rotate(angle, DVec3(x, y, z)).Then(st_->transforms.back());
+}
+void Renderer::Scale(float x, float y, float z) {
+  st_->transforms.back() = Xform::Scale(x, y, z).Then(st_->transforms.back());
+}
+void Renderer::CoordinateSystem(std::string_view space) { st_->shading.spaces[std::string(space)] = st_->transforms.back(); }
+void Renderer::CoordSysTransform(std::string_view space) {
+  auto it = st_->shading.spaces.find(std::string(space));
+  if (it == st_->shading.spaces.end()) return Warn("CoordSysTransform: no coordinate system \"" + std::string(space) + "\"");
+  st_->transforms.back() = it->second;
+}
+
+// Primitives ----------------------------------------------------------------
+
+void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
+  if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
+  p->attributes = SharedAttributes();
+  p->cameraFromObject = st_->transforms.back();
+  st_->prims.push_back(std::move(p));
+}
+
+void Renderer::AddQuadric(Quadric& q, float thetaMaxDegrees, const ri::ParamList& params) {
+  q.thetaMax = double(thetaMaxDegrees) * kPi / 180;
+  const int corners[4] = {0, 1, 2, 3};
+  q.vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
+  AddPrimitive(std::make_unique<Quadric>(q));
+}
+
+void Renderer::Sphere(float radius, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
+  if (radius == 0 || thetaMax == 0) return;
+  Quadric q;
+  q.kind = QuadricKind::Sphere;
+  const float r = std::abs(radius);
+  q.a = radius, q.b = std::clamp(std::min(zMin, zMax), -r, r), q.c = std::clamp(std::max(zMin, zMax), -r, r);
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Cone(float height, float radius, float thetaMax, const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Cone;
+  q.a = height, q.b = radius;
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Cylinder(float radius, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Cylinder;
+  q.a = radius, q.b = zMin, q.c = zMax;
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Hyperboloid(float x1, float y1, float z1, float x2, float y2, float z2, float thetaMax,
+                           const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Hyperboloid;
+  q.p1 = DVec3(x1, y1, z1), q.p2 = DVec3(x2, y2, z2);
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Paraboloid(float rMax, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Paraboloid;
+  q.a = rMax, q.b = zMin, q.c = zMax;
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Disk(float height, float radius, float thetaMax, const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Disk;
+  q.a = height, q.b = radius;
+  AddQuadric(q, thetaMax, params);
+}
+void Renderer::Torus(float majorRadius, float minorRadius, float phiMin, float phiMax, float thetaMax,
+                     const ri::ParamList& params) {
+  Quadric q;
+  q.kind = QuadricKind::Torus;
+  q.a = majorRadius, q.b = minorRadius, q.c = double(phiMin) * kPi / 180, q.d = double(phiMax) * kPi / 180;
+  AddQuadric(q, thetaMax, params);
+}
+
+void Renderer::Polygon(const ri::ParamList& params) {
+  const ri::Param* P = params.Find("P");
+  if (!P) return Warn("Polygon: no \"P\", skipped");
+  const int n = int(P->floats.size() / 3);
+  std::vector<int> verts(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) verts[size_t(i)] = i;
+  const int counts[1] = {n};
+  PointsPolygons(ri::Ints(counts, 1), verts, params);
+}
+
+void Renderer::PointsPolygons(ri::Ints nVertices, ri::Ints vertices, const ri::ParamList& params) {
+  if (!params.Find("P")) return Warn("PointsPolygons: no \"P\", skipped");
+  std::vector<std::unique_ptr<ParametricSurface>> patches;
+  const int skipped = PolygonPatches(params, nVertices, vertices, patches);
+  if (skipped) Warn(std::to_string(skipped) + " polygon(s) with fewer than 3 vertices or bad indices skipped");
+  for (auto& p : patches) AddPrimitive(std::move(p));
+}
+
+void Renderer::Patch(std::string_view type, const ri::ParamList& params) {
+  if (type != "bilinear") return Unsupported("Patch \"bicubic\"");
+  const ri::Param* P = params.Find("P");
+  if (!P || P->floats.size() != 12) return Warn("Patch \"bilinear\": needs \"P\" with 4 points, skipped");
+  auto patch = std::make_unique<BilinearPatch>();
+  for (int c = 0; c < 4; ++c)
+    patch->corner[c] = DVec3(P->floats[size_t(c) * 3], P->floats[size_t(c) * 3 + 1], P->floats[size_t(c) * 3 + 2]);
+  const int corners[4] = {0, 1, 2, 3};
+  patch->vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
+  AddPrimitive(std::move(patch));
+}
+
+}  // namespace shl::reyes
