@@ -45,6 +45,8 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
   return true;
 }
 
+double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
+
 void ReportShadingError(const Grid& g, const std::string& message) {
   static std::mutex mutex;
   static std::set<std::string> seen;
@@ -146,27 +148,26 @@ void BucketRenderer::Process(const Primitive& root) {
         ++stats_.culled;
         keep = false;
       }
+      if (keep && !p.HasDiceRate()) {
+        // A piece of an eye split (the roots got theirs in RenderFrame): it is ours.
+        CHECK(current == owned.get());
+        owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize);
+      }
       if (keep) {
-        double lu, lv;
-        p.Extents(cam_, true, &lu, &lv);
-        const double side = std::sqrt(std::max(p.attributes->shadingRate, 1e-4f));
-        double nu = std::max(1.0, std::ceil(lu / side)), nv = std::max(1.0, std::ceil(lv / side));
-        const auto* ps = dynamic_cast<const ParametricSurface*>(&p);
-        const bool tiny = ps && (ps->u1 - ps->u0 < 1e-6 || ps->v1 - ps->v0 < 1e-6);
-        if (nu * nv > o_.gridSize && !tiny) {
+        int nu = 0, nv = 0;
+        bool splitU = false;
+        if (!p.DiceSize(o_.gridSize, &nu, &nv, &splitU)) {
           children.clear();
-          p.Split(lu >= lv, children);
+          p.Split(splitU, children);
           for (auto& c : children) {
             c->eyeSplits = p.eyeSplits;
             stack.push_back(std::move(c));
           }
           ++stats_.splits;
         } else {
-          const double cap = std::max(1.0, std::floor(std::sqrt(double(o_.gridSize))));
-          if (nu * nv > o_.gridSize) nu = std::min(nu, cap), nv = std::min(nv, cap);
-          p.Dice(int(nu) + 1, int(nv) + 1, cam_, grid_);
+          p.Dice(nu + 1, nv + 1, cam_, grid_);
           ++stats_.grids;
-          stats_.micropolygons += int64_t(nu * nv);
+          stats_.micropolygons += int64_t(nu) * nv;
           Status s = ShadeGrid(grid_, shading_);
           if (!s.ok()) {
             ++stats_.shadingErrors;
@@ -322,7 +323,7 @@ void BucketRenderer::Filter(FrameImage& img) {
 
 }  // namespace
 
-void RenderFrame(const Options& o, const FrameShading& shading, const std::vector<std::unique_ptr<Primitive>>& prims,
+void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
                  FrameImage& img, RenderStats& stats) {
   const Camera cam(o);
   img.width = cam.Width(), img.height = cam.Height();
@@ -343,6 +344,16 @@ void RenderFrame(const Options& o, const FrameShading& shading, const std::vecto
     }
   // Each primitive goes to every bucket its raster bound (or, crossing the
   // eye plane, the whole screen) reaches, in the order the RIB gave them.
+  // Dicing rates of the primitives in front of the eye (the others get
+  // theirs piece by piece as eye splits bring them in front).
+  ParallelFor(0, int64_t(prims.size()), 64, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      Primitive& p = *prims[size_t(i)];
+      const Box b = p.CameraBound();
+      double r[4];
+      if (!b.Empty() && RasterBound(cam, b, r)) p.SetDiceRate(cam, MicroSide(p), o.gridSize);
+    }
+  });
   std::vector<std::vector<const Primitive*>> perBucket(own.size());
   for (const auto& p : prims) {
     const Box b = p->CameraBound();

@@ -36,9 +36,10 @@ struct RenderStats {
   std::atomic<int64_t> grids{0}, micropolygons{0}, splits{0}, culled{0}, eyeSplitDrops{0}, shadingErrors{0};
 };
 
-// Renders prims (camera-space primitives of one frame) into image.
-// Shading errors are reported (once per shader) and the grid is skipped.
-void RenderFrame(const Options& options, const FrameShading& shading,
-                 const std::vector<std::unique_ptr<Primitive>>& prims, FrameImage& image, RenderStats& stats);
+// Renders prims (camera-space primitives of one frame) into image; fixes
+// their dicing rates on the way. Shading errors are reported (once per
+// shader) and the grid is skipped.
+void RenderFrame(const Options& options, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
+                 FrameImage& image, RenderStats& stats);
 
 }  // namespace shl::reyes

@@ -60,15 +60,43 @@ void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU,
     }
   const int k = kLattice;
   double lu = 0, lv = 0;
-  for (int j = 0; j <= k; ++j) {
-    double row = 0, col = 0;
+  for (int j = 0; j <= k; ++j)
     for (int i = 0; i < k; ++i) {
-      row += glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]);
-      col += glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]);
+      lu = std::max(lu, glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
+      lv = std::max(lv, glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
     }
-    lu = std::max(lu, row), lv = std::max(lv, col);
+  *lenU = lu * k, *lenV = lv * k;
+}
+
+void ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
+  double lu, lv;
+  Extents(camera, true, &lu, &lv);
+  const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
+  // Micropolygons across this piece, rounded up to a multiple of 2^m where
+  // m halvings bring it to at most maxSide: then each piece down to that
+  // depth has a whole number.
+  auto count = [&](double len) {
+    const double raw = std::clamp(std::ceil(len / microSide), 1.0, 1e7);
+    double pow2 = 1;
+    while (raw / pow2 > maxSide) pow2 *= 2;
+    return std::ceil(raw / pow2) * pow2;
+  };
+  rateU = count(lu) / (u1 - u0);
+  rateV = count(lv) / (v1 - v0);
+}
+
+bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const {
+  const double cu = std::max(1.0, std::round(rateU * (u1 - u0))), cv = std::max(1.0, std::round(rateV * (v1 - v0)));
+  // Pieces below 2^-30 of the parameter range dice anyway (a guard; the
+  // rates above never ask for it).
+  const bool tiny = u1 - u0 < 1e-9 || v1 - v0 < 1e-9;
+  if (cu * cv <= gridSize || tiny) {
+    const double cap = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
+    *nu = int(tiny ? std::min(cu, cap) : cu), *nv = int(tiny ? std::min(cv, cap) : cv);
+    return true;
   }
-  *lenU = lu, *lenV = lv;
+  *splitU = cu >= cv;
+  return false;
 }
 
 void ParametricSurface::Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const {

@@ -47,9 +47,19 @@ class Primitive {
 
   virtual Box CameraBound() const = 0;
   // Lengths along u and v: in raster pixels when raster is true (all points
-  // in front of the eye), else in camera space.
+  // in front of the eye), else in camera space. Each is the longest lattice
+  // step times the steps per side, i.e. the length at the densest place.
   virtual void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const = 0;
   virtual void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const = 0;
+  // The dicing rate, fixed once per primitive (at its first piece wholly in
+  // front of the eye) and inherited by the pieces of its splits, so that
+  // neighbouring pieces put their edge vertices at the same parameters and
+  // grids meet without cracks. microSide: the micropolygon side in pixels.
+  virtual bool HasDiceRate() const = 0;
+  virtual void SetDiceRate(const Camera& camera, double microSide, int gridSize) = 0;
+  // True with the micropolygons per side to dice into; false when the
+  // piece must be split first (along u if *splitU).
+  virtual bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const = 0;
   // Fills grid with nu x nv vertices (nu, nv >= 2).
   virtual void Dice(int nu, int nv, const Camera& camera, Grid& grid) const = 0;
 };
@@ -62,10 +72,17 @@ class ParametricSurface : public Primitive {
 
   std::shared_ptr<const std::vector<PrimVar>> vars;  // shared by the pieces of a split
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;  // the part of [0,1]^2 this piece covers
+  // Micropolygons per unit of u and v (0: not fixed yet). Chosen so that
+  // every piece of a split (whose widths are the first piece's / 2^k) gets
+  // a whole number of them.
+  double rateU = 0, rateV = 0;
 
   Box CameraBound() const override;
   void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
+  bool HasDiceRate() const override { return rateU > 0; }
+  void SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
+  bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const override;
   void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
 
  private:

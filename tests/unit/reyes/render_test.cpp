@@ -1,0 +1,172 @@
+// The renderer against closed forms: coverage of analytic shapes, Lambertian
+// shading under a distant light, compositing order, determinism.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/reyes/reyestest.h"
+
+namespace shl::reyes {
+namespace {
+
+// Orthographic 64x64 view of [-2,2]^2: one pixel is 1/16 x 1/16 units.
+std::string Ortho(const std::string& filter = "PixelFilter \"box\" 1 1") {
+  return "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+         "PixelSamples 4 4\n" + filter + "\n";
+}
+
+double Sum(const Image& img, int channel) {
+  double s = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[channel];
+  return s;
+}
+
+TEST(Render, UnitDiskCoversPiR2PixelsWithEveryFilter) {
+  const char* filters[] = {"\"box\" 1 1",         "\"gaussian\" 2 2", "\"triangle\" 2 2", "\"catmull-rom\" 4 4",
+                           "\"sinc\" 4 4",       "\"mitchell\" 4 4", "\"separable-catmull-rom\" 4 4",
+                           "\"blackman-harris\" 3 3", "\"disk\" 2 2"};
+  for (const char* f : filters) {
+    Rendered r = RenderRib(Ortho(std::string("PixelFilter ") + f) +
+                           "WorldBegin\nSurface \"constant\"\nTranslate 0 0 1\nDisk 0 1 360\nWorldEnd\n");
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    ASSERT_EQ(r.image.width, 64);
+    // pi r^2 / (1/16)^2 pixels; the filters redistribute but keep the total.
+    EXPECT_NEAR(Sum(r.image, 3), kPi * 256, kPi * 256 * 0.005) << f;
+    EXPECT_NEAR(Sum(r.image, 0), kPi * 256, kPi * 256 * 0.005) << f;
+    EXPECT_NEAR(r.image.At(32, 32)[0], 1.0, 1e-5) << f;  // inside: exactly the colour
+    EXPECT_EQ(r.image.At(0, 0)[3], 0.f) << f;
+  }
+}
+
+TEST(Render, PolygonsPatchesAndPartialSpheresCoverTheirProjectedArea) {
+  struct Case {
+    const char* geometry;
+    double area;  // in scene units^2
+  } cases[] = {
+      {"Polygon \"P\" [-0.5 -0.5 1  0.5 -0.5 1  0.5 0.5 1  -0.5 0.5 1]", 1.0},
+      {"Polygon \"P\" [0 0 1  1 0 1  0 1 1]", 0.5},
+      {"Polygon \"P\" [1 0 1  0.309 0.951 1  -0.809 0.588 1  -0.809 -0.588 1  0.309 -0.951 1]",
+       2.5 * std::sin(2 * kPi / 5)},  // regular pentagon of circumradius 1
+      {"PointsPolygons [3 3] [0 1 2 0 2 3] \"P\" [0 0 1  1 0 1  1 1 1  0 1 1]", 1.0},
+      {"Patch \"bilinear\" \"P\" [0 0 1  1.5 0 1  0 1 1  1.5 1 1]", 1.5},
+      // z from 0 to 1, theta 0..180: projects onto the half disk y >= 0.
+      {"Translate 0 0 3\nSphere 1 0 1 180", kPi / 2},
+      {"Translate 0 0 3\nSphere 1 -1 1 360", kPi},
+      {"Translate 0 0 3\nRotate 90 1 0 0\nCylinder 0.5 -1 1 360", 2.0},  // a 1x2 rectangle seen side-on
+      {"Translate 0 0 3\nDisk 0 1 90", kPi / 4},
+      {"Translate 0 0 3\nCone 1 1 360", kPi},
+      {"Translate 0 0 3\nParaboloid 1 0 1 360", kPi},
+      {"Translate 0 0 3\nTorus 1 0.25 0 360 360", kPi * (1.25 * 1.25 - 0.75 * 0.75)},
+      {"Translate 0 0 3\nHyperboloid 0.5 0 0  1 0 0.5 360", 0.75 * kPi},  // an annulus 0.5..1
+  };
+  for (const Case& c : cases) {
+    Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"constant\"\n" + c.geometry + "\nWorldEnd\n");
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_NEAR(Sum(r.image, 3) / 256, c.area, 0.01 * c.area + 0.01) << c.geometry;
+  }
+}
+
+// Matte (Kd 0.9, no ambient) under one distant light: Ci = Kd * N.L at the
+// pixel centres, with the sphere's normals from its closed form.
+TEST(Render, MatteSphereUnderDistantLightIsKdNDotL) {
+  const std::string rib =
+      "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1.25 1.25 -1.25 1.25\n"
+      "PixelSamples 4 4\nPixelFilter \"box\" 1 1\nWorldBegin\nShadingInterpolation \"smooth\"\n"
+      "LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [1 -1 2]\n"
+      "Surface \"matte\" \"Ka\" 0 \"Kd\" 0.9\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n";
+  Rendered r = RenderRib(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const DVec3 toLight = glm::normalize(DVec3(-1, 1, -2));
+  int checked = 0;
+  double worst = 0;
+  for (int py = 0; py < 64; ++py)
+    for (int px = 0; px < 64; ++px) {
+      const double x = -1.25 + 2.5 * (px + 0.5) / 64, y = 1.25 - 2.5 * (py + 0.5) / 64;
+      const double rr = x * x + y * y;
+      if (rr > 1.2 * 1.2) {
+        EXPECT_EQ(r.image.At(px, py)[3], 0.f);
+        continue;
+      }
+      if (rr > 0.85 * 0.85) continue;  // the silhouette mixes in the background
+      const DVec3 n(x, y, -std::sqrt(1 - rr));
+      const double expected = 0.9 * std::max(0.0, glm::dot(n, toLight));
+      worst = std::max(worst, std::abs(r.image.At(px, py)[0] - expected));
+      ++checked;
+    }
+  EXPECT_GT(checked, 1400);
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST(Render, TransparentSurfacesCompositeInDepthOrderWhateverTheRibOrder) {
+  const std::string red = "AttributeBegin\nColor [1 0 0]\nOpacity [0.5 0.5 0.5]\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nAttributeEnd\n";
+  const std::string green = "AttributeBegin\nColor [0 1 0]\nOpacity [0.5 0.5 0.5]\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nAttributeEnd\n";
+  for (const std::string& body : {red + green, green + red}) {
+    Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"constant\"\n" + body + "WorldEnd\n");
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    const float* p = r.image.At(32, 32);
+    // Front red: 0.5 * red over 0.5 * 0.5 * green; alpha 1 - 0.5 * 0.5.
+    EXPECT_NEAR(p[0], 0.5, 1e-5);
+    EXPECT_NEAR(p[1], 0.25, 1e-5);
+    EXPECT_NEAR(p[2], 0.0, 1e-5);
+    EXPECT_NEAR(p[3], 0.75, 1e-5);
+  }
+}
+
+const char* kLitScene =
+    "Format 96 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\nPixelSamples 3 3\n"
+    "Option \"limits\" \"bucketsize\" [8 8]\nTranslate 0 0 4\nWorldBegin\n"
+    "LightSource \"pointlight\" 1 \"from\" [2 2 -3] \"intensity\" 12\nLightSource \"ambientlight\" 2 \"intensity\" 0.1\n"
+    "Surface \"plastic\"\nColor [1 0.5 0.2]\nSphere 1 -1 1 360\n"
+    "Translate 1.2 0.3 -1\nOpacity [0.5 0.5 0.5]\nSphere 0.5 -0.5 0.5 300\n"
+    "Surface \"matte\"\nPolygon \"P\" [-3 -1 -2  3 -1 -2  3 -1 3  -3 -1 3]\nWorldEnd\n";
+
+TEST(Render, ImagesAreBitIdenticalForAnyNumberOfThreads) {
+  Rendered one = RenderRib(kLitScene, 1);
+  Rendered two = RenderRib(kLitScene, 2);
+  ASSERT_TRUE(one.error.empty()) << one.error;
+  ASSERT_TRUE(two.error.empty()) << two.error;
+  EXPECT_GT(Sum(one.image, 3), 1000);
+  EXPECT_EQ(one.image.pixels, two.image.pixels);
+}
+
+TEST(Render, ACropWindowRendersExactlyThosePixelsOfTheFullImage) {
+  Rendered full = RenderRib(kLitScene);
+  RendererConfig crop;
+  crop.cropSet = true;
+  const float window[4] = {0.25f, 0.75f, 0.5f, 1.0f};
+  std::copy(window, window + 4, crop.crop);
+  Rendered part = RenderRib(kLitScene, 0, &crop);
+  ASSERT_TRUE(full.error.empty()) << full.error;
+  ASSERT_TRUE(part.error.empty()) << part.error;
+  ASSERT_EQ(part.image.width, 48);
+  ASSERT_EQ(part.image.height, 32);
+  int different = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 48; ++x)
+      for (int c = 0; c < 4; ++c) different += part.image.At(x, y)[c] != full.image.At(x + 24, y + 32)[c];
+  EXPECT_EQ(different, 0);
+}
+
+TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
+  Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"noSuchShader\"\nTranslate 0 0 1\nDisk 0 1 360\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_NEAR(Sum(r.image, 3), kPi * 256, kPi * 256 * 0.005);
+  // defaultsurface facing the eye: Ka + Kd = 1.
+  EXPECT_NEAR(r.image.At(32, 32)[0], 1.0, 1e-4);
+}
+
+TEST(Render, ExposureAndQuantizeShapeTheStoredValues) {
+  Rendered r = RenderRib(
+      "Format 16 16 1\nQuantize \"rgba\" 255 0 255 0\nExposure 2 1\nProjection \"orthographic\"\nWorldBegin\n"
+      "Surface \"constant\"\nColor [0.2 0.3 0.7]\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const float* p = r.image.At(8, 8);
+  EXPECT_FLOAT_EQ(p[0], 102.f / 255);  // round(0.4 * 255)
+  EXPECT_FLOAT_EQ(p[1], 153.f / 255);
+  EXPECT_FLOAT_EQ(p[2], 1.f);          // clamped at max
+}
+
+}  // namespace
+}  // namespace shl::reyes

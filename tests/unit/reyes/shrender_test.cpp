@@ -1,0 +1,146 @@
+// shrender as a user runs it: the thesis' listing 2.1, exit codes, one-line
+// errors, no output for bad input, standard input, framebuffer displays.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/reyes/reyestest.h"
+#include "util/imageio.h"
+
+namespace shl::reyes {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kShrender = SHL_BINARY_DIR "/tools/shrender/shrender";
+
+struct RunResult {
+  int code;
+  std::string err;
+};
+
+// Runs shell command `args` in dir.
+RunResult Exec(const std::string& dir, const std::string& args) {
+  const std::string errFile = dir + "stderr.txt";
+  const int status = std::system(("cd '" + dir + "' && " + args + " >/dev/null 2>" + errFile).c_str());
+  std::ifstream in(errFile);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+std::string SceneDir(const std::string& name) {
+  const std::string d = TestDir() + name + "/";
+  fs::create_directories(d);
+  return d;
+}
+
+// Thesis listings 2.1 (sphere.rib), 2.2 (basicLight1.sl), 2.3 (basicSurface.sl).
+std::string ThesisScene() {
+  const std::string d = SceneDir("listing21");
+  std::ofstream(d + "basicLight1.sl") << "/* -- basicLight1.sl -- */\nlight basicLight1( float intensity = 1.0 )\n{\n"
+                                         "    solar()\n        Cl = intensity * color (1, 1, 1); /* Cl: final lightcolor */\n}\n";
+  std::ofstream(d + "basicSurface.sl") << "/* -- basicSurface.sl -- */\nsurface basicSurface()\n{\n"
+                                          "    normal Nn = normalize ( N);\n    Oi = Os;\n    Ci = Oi * Cs * diffuse (Nn);\n}\n";
+  std::ofstream(d + "sphere.rib") << "# sphere.rib\n"
+                                     "Display \"sphere.tif\" \"file\" \"rgba\" # render to RGBA tiff file\n"
+                                     "Format 512 512 1 # image format\n"
+                                     "Projection \"perspective\" \"fov\" 30 # perspective camera\n"
+                                     "WorldBegin # start scene describtion\n"
+                                     "LightSource \"basicLight1\" 1 \"intensity\" 0.8 # light source\n"
+                                     "TransformBegin # temporary transformations\n"
+                                     "Translate 0 0 5 # move 5 units along Z\n"
+                                     "AttributeBegin # nested attributes\n"
+                                     "Surface \"basicSurface\" # surface material\n"
+                                     "Sphere 1 -1 1 360 # draw unit sphere\n"
+                                     "AttributeEnd # discard inner attributes\n"
+                                     "TransformEnd # undo inner transforms\n"
+                                     "WorldEnd # end scene\n";
+  return d;
+}
+
+TEST(Shrender, RendersThesisListing21) {
+  const std::string d = ThesisScene();
+  fs::remove(d + "sphere.tif");
+  const RunResult r = Exec(d, kShrender + " -q --res 128x128 sphere.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // -q: nothing to say
+  auto img = ReadImage(d + "sphere.tif");
+  ASSERT_TRUE(img) << img.message();
+  ASSERT_EQ(img->width, 128);
+  ASSERT_EQ(img->height, 128);
+  ASSERT_EQ(img->channels, 4);
+  // solar() without an axis lights every point fully: 0.8 * diffuse = 0.8,
+  // quantized to 8 bits (204 / 255) with dither.
+  EXPECT_NEAR(img->At(64, 64)[0], 0.8, 1.5 / 255);
+  EXPECT_NEAR(img->At(64, 64)[3], 1.0, 1e-6);
+  EXPECT_EQ(img->At(0, 0)[3], 0.f);
+  // The silhouette: a sphere of radius 1 at distance 5 under a 30 degree
+  // field of view subtends tan(asin(1/5)) / tan(15 deg) of the half width.
+  const double radius = 64 * std::tan(std::asin(0.2)) / std::tan(kPi / 12);
+  double covered = 0;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) covered += img->At(x, y)[3];
+  EXPECT_NEAR(covered, kPi * radius * radius, 0.01 * kPi * radius * radius);
+}
+
+TEST(Shrender, OneAndTwoThreadsWriteTheSamePixels) {
+  const std::string d = ThesisScene();
+  const RunResult a = Exec(d, kShrender + " -q --threads 1 --res 96x64 --display-override t1.tif sphere.rib");
+  const RunResult b = Exec(d, kShrender + " -q --threads 2 --res 96x64 --display-override t2.tif sphere.rib");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  auto i1 = ReadImage(d + "t1.tif"), i2 = ReadImage(d + "t2.tif");
+  ASSERT_TRUE(i1 && i2);
+  EXPECT_EQ(i1->pixels, i2->pixels);
+}
+
+TEST(Shrender, BadRibNamesFileLineColumnExitsOneAndWritesNothing) {
+  const std::string d = SceneDir("bad");
+  std::ofstream(d + "bad.rib") << "Display \"bad.png\" \"png\" \"rgb\"\nWorldBegin\nSphere 1 -1 1 \"foo\" 3\n"
+                                  "Sphere 1 -1 1 360\nWorldEnd\n";
+  const RunResult r = Exec(d, kShrender + " bad.rib");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad.rib:3:15: "), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(d + "bad.png"));
+  const RunResult missing = Exec(d, kShrender + " nothere.rib");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("nothere.rib"), std::string::npos);
+}
+
+TEST(Shrender, UsageErrorsExitTwo) {
+  const std::string d = SceneDir("usage");
+  EXPECT_EQ(Exec(d, kShrender + " --res 10 x.rib").code, 2);
+  EXPECT_EQ(Exec(d, kShrender + " --res 0x10 x.rib").code, 2);
+  EXPECT_EQ(Exec(d, kShrender + " --crop 0.5 0.2 0 1 x.rib").code, 2);
+  EXPECT_EQ(Exec(d, kShrender).code, 2);
+  EXPECT_EQ(Exec(d, kShrender + " --help").code, 0);
+}
+
+TEST(Shrender, ReadsStandardInputAndWritesFramebufferBesideTheRib) {
+  const std::string d = ThesisScene();
+  const RunResult r = Exec(d, "cat sphere.rib | " + kShrender + " -q --res 32x32 --display-override stdin.png -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto img = ReadImage(d + "stdin.png");
+  ASSERT_TRUE(img) << img.message();
+  EXPECT_EQ(img->width, 32);
+
+  const std::string sub = SceneDir("listing21/scenes");
+  std::ofstream(sub + "fb.rib") << "Display \"fb\" \"framebuffer\" \"rgb\"\nFormat 16 16 1\nWorldBegin\n"
+                                   "Surface \"constant\"\nTranslate 0 0 2\nSphere 1 -1 1 360\nWorldEnd\n";
+  fs::remove(sub + "fb.png");
+  const RunResult fb = Exec(d, kShrender + " scenes/fb.rib");
+  ASSERT_EQ(fb.code, 0) << fb.err;
+  EXPECT_TRUE(fs::exists(sub + "fb.png"));
+  EXPECT_NE(fb.err.find("scenes/fb.png"), std::string::npos) << fb.err;  // says where
+}
+
+}  // namespace
+}  // namespace shl::reyes
