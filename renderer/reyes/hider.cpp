@@ -6,6 +6,7 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/gridcache.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -47,17 +48,42 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
 
 double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
 
-void ReportShadingError(const Grid& g, const std::string& message) {
+void ReportShadingError(const std::string& message) {
   static std::mutex mutex;
   static std::set<std::string> seen;
   std::lock_guard<std::mutex> lock(mutex);
   if (seen.insert(message).second) Report(Severity::Error, {}, message + " (grids of this shader are skipped)");
 }
 
+// The frame's buckets: their pixels, and the pixels whose samples they
+// compute (the filter's margin beyond their edges).
+struct BucketLayout {
+  int bw = 16, bh = 16, nbx = 0, nby = 0, mx = 0, my = 0, x0 = 0, y0 = 0;
+  std::vector<Rect> own, samples;
+  // Buckets [*bx0, *bx1] x [*by0, *by1] may overlap raster bound r.
+  void Range(const double r[4], int* bx0, int* bx1, int* by0, int* by1) const {
+    auto range = [](double lo, double hi, int origin, int size, int margin, int count, int* a, int* b) {
+      *a = int(std::clamp(std::floor((lo - origin - margin) / size) - 1, 0.0, double(count - 1)));
+      *b = int(std::clamp(std::floor((hi - origin + margin) / size) + 1, 0.0, double(count - 1)));
+    };
+    range(r[0], r[2], x0, bw, mx, nbx, bx0, bx1);
+    range(r[1], r[3], y0, bh, my, nby, by0, by1);
+  }
+  int Overlapping(const double r[4]) const {
+    int bx0, bx1, by0, by1, n = 0;
+    Range(r, &bx0, &bx1, &by0, &by1);
+    for (int by = by0; by <= by1; ++by)
+      for (int bx = bx0; bx <= bx1; ++bx) n += samples[size_t(by) * nbx + bx].Overlaps(r[0], r[1], r[2], r[3]);
+    return n;
+  }
+};
+
 class BucketRenderer {
  public:
-  BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, RenderStats& stats)
-      : o_(o), cam_(cam), shading_(shading), stats_(stats), spp_(o.xSamples * o.ySamples) {}
+  BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, const BucketLayout& layout,
+                 GridCache& cache, RenderStats& stats)
+      : o_(o), cam_(cam), shading_(shading), layout_(layout), cache_(cache), stats_(stats),
+        spp_(o.xSamples * o.ySamples) {}
 
   void Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims, FrameImage& img);
 
@@ -72,6 +98,8 @@ class BucketRenderer {
   const Options& o_;
   const Camera& cam_;
   const FrameShading& shading_;
+  const BucketLayout& layout_;
+  GridCache& cache_;
   RenderStats& stats_;
   int spp_;
   Rect own_{}, rect_{};
@@ -81,7 +109,6 @@ class BucketRenderer {
   std::vector<int> head_;                 // fragment list per sample
   std::vector<Fragment> frags_;
   std::vector<float> color_, alpha_, depth_;  // resolved samples (3, 1, 1 per sample)
-  Grid grid_;
   std::vector<float> rx_, ry_;
   std::vector<int> scratch_;
 };
@@ -117,69 +144,75 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
 
 void BucketRenderer::Process(const Primitive& root) {
   // Depth-first over the split tree; pieces outside this bucket are dropped.
-  std::vector<std::unique_ptr<Primitive>> stack;
+  // Each piece carries its path from the root (a leading 1, then one bit
+  // per split) to name its grid in the cache.
+  struct Piece {
+    std::unique_ptr<Primitive> prim;
+    uint64_t path;
+  };
+  std::vector<Piece> stack;
   std::vector<std::unique_ptr<Primitive>> children;
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
+  uint64_t path = 1;
+  auto pushChildren = [&](int eyeSplits) {
+    for (size_t c = 0; c < children.size(); ++c) {
+      children[c]->eyeSplits = eyeSplits;
+      // Past 63 levels paths stop being unique: such grids are not shared.
+      stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c});
+    }
+    ++stats_.splits;
+  };
   for (;;) {
-    if (current) {
-      const Primitive& p = *current;
-      const Box b = p.CameraBound();
-      double r[4];
-      bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
-      if (keep && !RasterBound(cam_, b, r)) {
-        // Crosses the eye plane: split until the pieces are in front or behind.
-        if (p.eyeSplits >= o_.eyeSplits) {
-          ++stats_.eyeSplitDrops;
-          keep = false;
-        } else {
-          double lu, lv;
-          p.Extents(cam_, false, &lu, &lv);
-          children.clear();
-          p.Split(lu >= lv, children);
-          for (auto& c : children) {
-            c->eyeSplits = p.eyeSplits + 1;
-            stack.push_back(std::move(c));
-          }
-          ++stats_.splits;
-          keep = false;
-        }
-      } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
-        ++stats_.culled;
-        keep = false;
+    const Primitive& p = *current;
+    const Box b = p.CameraBound();
+    double r[4];
+    bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
+    if (keep && !RasterBound(cam_, b, r)) {
+      // Crosses the eye plane: split until the pieces are in front or behind.
+      keep = false;
+      if (p.eyeSplits >= o_.eyeSplits) {
+        ++stats_.eyeSplitDrops;
+      } else {
+        double lu, lv;
+        p.Extents(cam_, false, &lu, &lv);
+        children.clear();
+        p.Split(lu >= lv, children);
+        pushChildren(p.eyeSplits + 1);
       }
-      if (keep && !p.HasDiceRate()) {
-        // A piece of an eye split (the roots got theirs in RenderFrame): it is ours.
-        CHECK(current == owned.get());
-        owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize);
-      }
-      if (keep) {
-        int nu = 0, nv = 0;
-        bool splitU = false;
-        if (!p.DiceSize(o_.gridSize, &nu, &nv, &splitU)) {
-          children.clear();
-          p.Split(splitU, children);
-          for (auto& c : children) {
-            c->eyeSplits = p.eyeSplits;
-            stack.push_back(std::move(c));
-          }
-          ++stats_.splits;
-        } else {
-          p.Dice(nu + 1, nv + 1, cam_, grid_);
-          ++stats_.grids;
-          stats_.micropolygons += int64_t(nu) * nv;
-          Status s = ShadeGrid(grid_, shading_);
-          if (!s.ok()) {
-            ++stats_.shadingErrors;
-            ReportShadingError(grid_, s.message());
-          } else {
-            SampleGrid(grid_);
-          }
-        }
-      }
+    } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
+      ++stats_.culled;
+      keep = false;
+    }
+    if (keep && !p.HasDiceRate()) {
+      // A piece of an eye split (the roots got theirs in RenderFrame): it is ours.
+      CHECK(current == owned.get());
+      owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize);
+    }
+    int nu = 0, nv = 0;
+    bool splitU = false;
+    if (keep && !p.DiceSize(o_.gridSize, &nu, &nv, &splitU)) {
+      children.clear();
+      p.Split(splitU, children);
+      pushChildren(p.eyeSplits);
+    } else if (keep) {
+      auto make = [&]() -> std::shared_ptr<const Grid> {
+        auto grid = std::make_shared<Grid>();
+        p.Dice(nu + 1, nv + 1, cam_, *grid);
+        ++stats_.grids;
+        stats_.micropolygons += int64_t(nu) * nv;
+        Status s = ShadeGrid(*grid, shading_);
+        if (s.ok()) return grid;
+        ++stats_.shadingErrors;
+        ReportShadingError(s.message());
+        return nullptr;
+      };
+      const int users = path ? layout_.Overlapping(r) : 1;
+      if (auto grid = cache_.Get({&root, path}, users, make)) SampleGrid(*grid);
     }
     if (stack.empty()) break;
-    owned = std::move(stack.back());
+    owned = std::move(stack.back().prim);
+    path = stack.back().path;
     stack.pop_back();
     current = owned.get();
   }
@@ -331,19 +364,20 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   img.rgba.assign(size_t(img.width) * img.height * 4, 0.f);
   img.z.assign(size_t(img.width) * img.height, FLT_MAX);
   if (img.width == 0 || img.height == 0) return;
-  const int bw = std::max(1, o.bucketSize[0]), bh = std::max(1, o.bucketSize[1]);
-  const int nbx = (img.width + bw - 1) / bw, nby = (img.height + bh - 1) / bh;
-  const int mx = int(std::ceil(o.filter.xWidth * 0.5f)), my = int(std::ceil(o.filter.yWidth * 0.5f));
-  std::vector<Rect> own(size_t(nbx) * nby), samples(own.size());
-  for (int by = 0; by < nby; ++by)
-    for (int bx = 0; bx < nbx; ++bx) {
-      Rect r{cam.x0 + bx * bw, cam.y0 + by * bh, 0, 0};
-      r.x1 = std::min(r.x0 + bw, cam.x1), r.y1 = std::min(r.y0 + bh, cam.y1);
-      own[size_t(by) * nbx + bx] = r;
-      samples[size_t(by) * nbx + bx] = Rect{r.x0 - mx, r.y0 - my, r.x1 + mx, r.y1 + my};
+  BucketLayout layout;
+  layout.bw = std::max(1, o.bucketSize[0]), layout.bh = std::max(1, o.bucketSize[1]);
+  layout.nbx = (img.width + layout.bw - 1) / layout.bw, layout.nby = (img.height + layout.bh - 1) / layout.bh;
+  layout.mx = int(std::ceil(o.filter.xWidth * 0.5f)), layout.my = int(std::ceil(o.filter.yWidth * 0.5f));
+  layout.x0 = cam.x0, layout.y0 = cam.y0;
+  layout.own.resize(size_t(layout.nbx) * layout.nby);
+  layout.samples.resize(layout.own.size());
+  for (int by = 0; by < layout.nby; ++by)
+    for (int bx = 0; bx < layout.nbx; ++bx) {
+      Rect r{cam.x0 + bx * layout.bw, cam.y0 + by * layout.bh, 0, 0};
+      r.x1 = std::min(r.x0 + layout.bw, cam.x1), r.y1 = std::min(r.y0 + layout.bh, cam.y1);
+      layout.own[size_t(by) * layout.nbx + bx] = r;
+      layout.samples[size_t(by) * layout.nbx + bx] = Rect{r.x0 - layout.mx, r.y0 - layout.my, r.x1 + layout.mx, r.y1 + layout.my};
     }
-  // Each primitive goes to every bucket its raster bound (or, crossing the
-  // eye plane, the whole screen) reaches, in the order the RIB gave them.
   // Dicing rates of the primitives in front of the eye (the others get
   // theirs piece by piece as eye splits bring them in front).
   ParallelFor(0, int64_t(prims.size()), 64, [&](int64_t begin, int64_t end) {
@@ -354,28 +388,25 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       if (!b.Empty() && RasterBound(cam, b, r)) p.SetDiceRate(cam, MicroSide(p), o.gridSize);
     }
   });
-  std::vector<std::vector<const Primitive*>> perBucket(own.size());
+  std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   for (const auto& p : prims) {
     const Box b = p->CameraBound();
     if (b.Empty() || b.hi.z < cam.hither || b.lo.z > cam.yon) continue;
     double r[4] = {-1e300, -1e300, 1e300, 1e300};
     RasterBound(cam, b, r);
-    auto range = [](double lo, double hi, int origin, int size, int margin, int count, int* a, int* b) {
-      *a = int(std::clamp(std::floor((lo - origin - margin) / size) - 1, 0.0, double(count - 1)));
-      *b = int(std::clamp(std::floor((hi - origin + margin) / size) + 1, 0.0, double(count - 1)));
-    };
     int bx0, bx1, by0, by1;
-    range(r[0], r[2], cam.x0, bw, mx, nbx, &bx0, &bx1);
-    range(r[1], r[3], cam.y0, bh, my, nby, &by0, &by1);
+    layout.Range(r, &bx0, &bx1, &by0, &by1);
     for (int by = by0; by <= by1; ++by)
       for (int bx = bx0; bx <= bx1; ++bx) {
-        const size_t i = size_t(by) * nbx + bx;
-        if (samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
+        const size_t i = size_t(by) * layout.nbx + bx;
+        if (layout.samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
       }
   }
-  ParallelFor(0, int64_t(own.size()), 1, [&](int64_t begin, int64_t end) {
-    BucketRenderer br(o, cam, shading, stats);
-    for (int64_t i = begin; i < end; ++i) br.Render(own[size_t(i)], samples[size_t(i)], perBucket[size_t(i)], img);
+  GridCache cache;
+  ParallelFor(0, int64_t(layout.own.size()), 1, [&](int64_t begin, int64_t end) {
+    BucketRenderer br(o, cam, shading, layout, cache, stats);
+    for (int64_t i = begin; i < end; ++i)
+      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], perBucket[size_t(i)], img);
   });
 }
 

@@ -1,0 +1,29 @@
+#include "renderer/reyes/gridcache.h"
+
+namespace shl::reyes {
+
+std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
+                                           const std::function<std::shared_ptr<const Grid>()>& make) {
+  if (users <= 1) return make();
+  std::promise<std::shared_ptr<const Grid>> promise;
+  std::shared_future<std::shared_ptr<const Grid>> future;
+  bool maker = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(key);
+    if (it == entries_.end()) {
+      maker = true;
+      future = promise.get_future().share();
+      entries_[key] = Entry{future, users - 1};
+    } else {
+      future = it->second.grid;
+      if (--it->second.remaining <= 0) entries_.erase(it);
+    }
+  }
+  if (!maker) return future.get();  // waits while another bucket shades it
+  std::shared_ptr<const Grid> grid = make();
+  promise.set_value(grid);
+  return grid;
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,38 @@
+// Shaded grids shared between buckets: a grid that reaches several buckets
+// is diced and shaded once, by the first bucket that needs it, and handed to
+// the others; it is dropped when the last of them has taken it. Pieces are
+// named by their root primitive and their path through the split tree,
+// which is the same in every bucket.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <utility>
+
+#include "renderer/reyes/grid.h"
+
+namespace shl::reyes {
+
+class Primitive;
+
+class GridCache {
+ public:
+  using Key = std::pair<const Primitive*, uint64_t>;
+  // The grid called key: made by make() for the first of `users` callers
+  // (null if it could not be shaded), shared with the others.
+  std::shared_ptr<const Grid> Get(const Key& key, int users, const std::function<std::shared_ptr<const Grid>()>& make);
+
+ private:
+  struct Entry {
+    std::shared_future<std::shared_ptr<const Grid>> grid;
+    int remaining = 0;  // callers still to come
+  };
+  std::mutex mutex_;
+  std::map<Key, Entry> entries_;
+};
+
+}  // namespace shl::reyes
