@@ -8,6 +8,7 @@
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
+#include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
 
 namespace shl::reyes {
@@ -23,6 +24,9 @@ surface defaultsurface(float Kd = .8, Ka = .2)
     Ci = Os * Cs * (Ka + Kd * d * d);
 }
 )";
+
+// Pixels a frame may have (its images are held in memory as 5 floats each).
+constexpr int64_t kMaxPixels = int64_t(1) << 26;
 
 int ValuesPerElement(sl::BaseType t) {
   if (sl::IsTriple(t)) return 3;
@@ -121,8 +125,9 @@ void Renderer::WorldEnd() {
 }
 
 void Renderer::RenderWorld() {
-  if (config_.frameAllowed && !config_.frameAllowed()) {
+  if (!result_.ok() || (config_.frameAllowed && !config_.frameAllowed())) {
     if (result_.ok()) result_ = MakeError(Where(), "frame " + std::to_string(st_->frame) + " not rendered: the RIB has errors");
+    sl::BakeRegistry::Global().Discard();
     return;
   }
   Options o = st_->options;
@@ -135,6 +140,12 @@ void Renderer::RenderWorld() {
     displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   }
   if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
+  const reyes::Camera camera(o);
+  if (int64_t(camera.Width()) * camera.Height() > kMaxPixels) {
+    sl::BakeRegistry::Global().Discard();
+    return Fail("the frame has " + std::to_string(int64_t(camera.Width()) * camera.Height()) +
+                " pixels to render, more than the limit of " + std::to_string(kMaxPixels));
+  }
   FrameImage image;
   RenderStats stats;
   RenderFrame(o, st_->shading, st_->prims, image, stats);
@@ -146,9 +157,14 @@ void Renderer::RenderWorld() {
   report.grids = stats.grids;
   report.micropolygons = stats.micropolygons;
   if (image.width == 0 || image.height == 0) {
+    sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
   } else if (Status s = WriteDisplays(displays, o, image, &report.written); !s.ok()) {
+    sl::BakeRegistry::Global().Discard();
     Fail(s.message());
+  } else if (Status b = sl::BakeRegistry::Global().Flush(); !b.ok()) {
+    // bake3d() files of the frame are written once, at its end.
+    Fail(b.message());
   }
   frames_.push_back(std::move(report));
 }
@@ -172,8 +188,9 @@ void Renderer::TransformEnd() {
 // Options -------------------------------------------------------------------
 
 void Renderer::Format(int x, int y, float aspect) {
-  if (x <= 0 || y <= 0 || int64_t(x) * y > (int64_t(1) << 28)) {
-    Fail("Format " + std::to_string(x) + " " + std::to_string(y) + ": resolution must be positive and at most 2^28 pixels");
+  if (x <= 0 || y <= 0 || int64_t(x) * y > kMaxPixels) {
+    Fail("Format " + std::to_string(x) + " " + std::to_string(y) + ": resolution must be positive and at most " +
+         std::to_string(kMaxPixels) + " pixels");
     return;
   }
   st_->options.xRes = x, st_->options.yRes = y;

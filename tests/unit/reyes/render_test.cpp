@@ -1,10 +1,13 @@
 // The renderer against closed forms: coverage of analytic shapes, Lambertian
 // shading under a distant light, compositing order, determinism.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "ptc/ptcfile.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -166,6 +169,30 @@ TEST(Render, ExposureAndQuantizeShapeTheStoredValues) {
   EXPECT_FLOAT_EQ(p[0], 102.f / 255);  // round(0.4 * 255)
   EXPECT_FLOAT_EQ(p[1], 153.f / 255);
   EXPECT_FLOAT_EQ(p[2], 1.f);          // clamped at max
+}
+
+TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
+  const std::string cloud = TestDir() + "baked.ptc";
+  std::filesystem::remove(cloud);
+  std::ofstream(TestDir() + "baker.sl") << "surface baker(string file = \"\") {\n"
+                                           "  float ok = bake3d(file, \"\", P, N, \"Cs\", Cs);\n"
+                                           "  Oi = Os; Ci = Cs * ok;\n}\n";
+  Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"baker\" \"string file\" \"" + cloud +
+                         "\"\nColor [0.25 0.5 1]\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_NEAR(r.image.At(32, 32)[2], 1.0, 1e-5);  // bake3d returned 1
+  auto c = LoadPtc(cloud);
+  ASSERT_TRUE(c) << c.message();
+  // A 2x2 square at 16 pixels per unit, shading rate 1: 32x32 micropolygons
+  // in four grids of 17x17 points (the shared edges twice), each grid shaded
+  // and baked once however many of the 16x16 buckets it reaches.
+  EXPECT_EQ(c->size(), 4u * 17u * 17u);
+  for (size_t i = 0; i < c->size(); ++i) ASSERT_NEAR(c->positions[i].z, 1.0f, 1e-5f);
+}
+
+TEST(Render, AbsurdFormatsFailTheFrame) {
+  Rendered r = RenderRib("Format 1000000 1000000 1\nWorldBegin\nWorldEnd\n");
+  EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
 }
 
 }  // namespace
