@@ -451,7 +451,17 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   st_->prims.push_back(std::move(p));
 }
 
-void Renderer::AddQuadric(Quadric& q, float thetaMaxDegrees, const ri::ParamList& params) {
+void Renderer::AddQuadric(QuadricKind kind, std::initializer_list<double> args, float thetaMaxDegrees,
+                          const ri::ParamList& params) {
+  Quadric q;
+  q.kind = kind;
+  const std::vector<double> a(args);
+  if (kind == QuadricKind::Hyperboloid) {
+    q.p1 = DVec3(a[0], a[1], a[2]), q.p2 = DVec3(a[3], a[4], a[5]);
+  } else {
+    double* fields[] = {&q.a, &q.b, &q.c, &q.d};
+    for (size_t i = 0; i < a.size() && i < 4; ++i) *fields[i] = a[i];
+  }
   q.thetaMax = double(thetaMaxDegrees) * kPi / 180;
   const int corners[4] = {0, 1, 2, 3};
   q.vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
@@ -460,49 +470,30 @@ void Renderer::AddQuadric(Quadric& q, float thetaMaxDegrees, const ri::ParamList
 
 void Renderer::Sphere(float radius, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
   if (radius == 0 || thetaMax == 0) return;
-  Quadric q;
-  q.kind = QuadricKind::Sphere;
   const float r = std::abs(radius);
-  q.a = radius, q.b = std::clamp(std::min(zMin, zMax), -r, r), q.c = std::clamp(std::max(zMin, zMax), -r, r);
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Sphere, {radius, std::clamp(std::min(zMin, zMax), -r, r), std::clamp(std::max(zMin, zMax), -r, r)},
+             thetaMax, params);
 }
 void Renderer::Cone(float height, float radius, float thetaMax, const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Cone;
-  q.a = height, q.b = radius;
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Cone, {height, radius}, thetaMax, params);
 }
 void Renderer::Cylinder(float radius, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Cylinder;
-  q.a = radius, q.b = zMin, q.c = zMax;
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Cylinder, {radius, zMin, zMax}, thetaMax, params);
 }
 void Renderer::Hyperboloid(float x1, float y1, float z1, float x2, float y2, float z2, float thetaMax,
                            const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Hyperboloid;
-  q.p1 = DVec3(x1, y1, z1), q.p2 = DVec3(x2, y2, z2);
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Hyperboloid, {x1, y1, z1, x2, y2, z2}, thetaMax, params);
 }
 void Renderer::Paraboloid(float rMax, float zMin, float zMax, float thetaMax, const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Paraboloid;
-  q.a = rMax, q.b = zMin, q.c = zMax;
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Paraboloid, {rMax, zMin, zMax}, thetaMax, params);
 }
 void Renderer::Disk(float height, float radius, float thetaMax, const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Disk;
-  q.a = height, q.b = radius;
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Disk, {height, radius}, thetaMax, params);
 }
 void Renderer::Torus(float majorRadius, float minorRadius, float phiMin, float phiMax, float thetaMax,
                      const ri::ParamList& params) {
-  Quadric q;
-  q.kind = QuadricKind::Torus;
-  q.a = majorRadius, q.b = minorRadius, q.c = double(phiMin) * kPi / 180, q.d = double(phiMax) * kPi / 180;
-  AddQuadric(q, thetaMax, params);
+  AddQuadric(QuadricKind::Torus, {majorRadius, minorRadius, double(phiMin) * kPi / 180, double(phiMax) * kPi / 180},
+             thetaMax, params);
 }
 
 void Renderer::Polygon(const ri::ParamList& params) {

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
@@ -20,6 +21,7 @@
 #include "renderer/reyes/display.h"
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/primitive.h"
+#include "renderer/reyes/quadric.h"
 #include "renderer/reyes/shading.h"
 #include "renderer/ri/target.h"
 #include "renderer/sl/shaderlibrary.h"
@@ -157,7 +159,8 @@ class Renderer : public ri::RiTarget {
   Attributes& MutableAttributes();
   std::shared_ptr<const Attributes> SharedAttributes();
   void AddPrimitive(std::unique_ptr<Primitive> p);
-  void AddQuadric(struct Quadric& q, float thetaMaxDegrees, const ri::ParamList& params);
+  void AddQuadric(QuadricKind kind, std::initializer_list<double> args, float thetaMaxDegrees,
+                  const ri::ParamList& params);
   std::shared_ptr<const sl::Program> LoadShader(std::string_view name, std::string_view request);
   bool BindShader(std::string_view name, std::string_view request, const ri::ParamList& params,
                   ShaderBinding& out);
