@@ -46,6 +46,29 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
   return true;
 }
 
+// True when the camera-space box lies wholly outside one side of the view
+// pyramid through raster rectangle r (perspective). Works for boxes that
+// reach behind the eye, which have no raster bound.
+bool OutsidePyramid(const Camera& cam, const Rect& r, const Box& b) {
+  const double* s = cam.screen;
+  const double left = s[0] + (s[1] - s[0]) * r.x0 / cam.xRes, right = s[0] + (s[1] - s[0]) * r.x1 / cam.xRes;
+  const double top = s[3] - (s[3] - s[2]) * r.y0 / cam.yRes, bottom = s[3] - (s[3] - s[2]) * r.y1 / cam.yRes;
+  // Each plane as (a, c) of a * coordinate + c * z >= 0 inside, on x or y.
+  struct Plane {
+    int axis;
+    double a, c;
+  } planes[4] = {{0, cam.focal, -left}, {0, -cam.focal, right}, {1, cam.focal, -bottom}, {1, -cam.focal, top}};
+  for (const Plane& pl : planes) {
+    bool allOutside = true;
+    for (int k = 0; k < 8 && allOutside; ++k) {
+      const double x = (k & 1) ? b.hi.x : b.lo.x, y = (k & 2) ? b.hi.y : b.lo.y, z = (k & 4) ? b.hi.z : b.lo.z;
+      if (pl.a * (pl.axis == 0 ? x : y) + pl.c * z >= 0) allOutside = false;
+    }
+    if (allOutside) return true;
+  }
+  return false;
+}
+
 double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
 
 void ReportShadingError(const std::string& message) {
@@ -168,7 +191,10 @@ void BucketRenderer::Process(const Primitive& root) {
     const Box b = p.CameraBound();
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
-    if (keep && !RasterBound(cam_, b, r)) {
+    if (keep && cam_.perspective && b.lo.z <= 1e-6 && OutsidePyramid(cam_, rect_, b)) {
+      ++stats_.culled;
+      keep = false;
+    } else if (keep && !RasterBound(cam_, b, r)) {
       // Crosses the eye plane: split until the pieces are in front or behind.
       keep = false;
       if (p.eyeSplits >= o_.eyeSplits) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -188,6 +189,29 @@ TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
   // and baked once however many of the 16x16 buckets it reaches.
   EXPECT_EQ(c->size(), 4u * 17u * 17u);
   for (size_t i = 0; i < c->size(); ++i) ASSERT_NEAR(c->positions[i].z, 1.0f, 1e-5f);
+}
+
+struct Recorder : ErrorHandler {
+  std::vector<std::string> messages;
+  void Report(const Diagnostic& d) override { messages.push_back(d.ToString()); }
+};
+
+// A floor from behind the camera to z = 10: pieces crossing the eye plane
+// outside the view are culled, the rest eye-split until they are in front.
+TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(
+      "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nPixelFilter \"box\" 1 1\n"
+      "PixelSamples 4 4\nWorldBegin\nSurface \"constant\"\n"
+      "Polygon \"P\" [-10 -1 -10  10 -1 -10  10 -1 10  -10 -1 10]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  // The far edge is at screen y = -1/10: raster row 35.2; the sides leave
+  // the view before z = 10 (|x| = 10 > z), so every row below it is full.
+  EXPECT_NEAR(Sum(r.image, 3), 64 * (64 - 35.2), 64 * 0.5);
+  EXPECT_EQ(r.image.At(32, 33)[3], 0.f);
+  EXPECT_EQ(r.image.At(0, 63)[3], 1.f);
 }
 
 TEST(Render, AbsurdFormatsFailTheFrame) {
