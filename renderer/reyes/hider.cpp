@@ -210,10 +210,14 @@ void BucketRenderer::Process(const Primitive& root) {
       ++stats_.culled;
       keep = false;
     }
-    if (keep && !p.HasDiceRate()) {
-      // A piece of an eye split (the roots got theirs in RenderFrame): it is ours.
-      CHECK(current == owned.get());
-      owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize);
+    // Roots had their chance in RenderFrame; pieces of splits are ours to fix.
+    if (keep && !p.HasDiceRate() && !(current == owned.get() && owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize))) {
+      double lu, lv;
+      p.Extents(cam_, true, &lu, &lv);
+      children.clear();
+      p.Split(lu >= lv, children);
+      pushChildren(p.eyeSplits);
+      keep = false;
     }
     int nu = 0, nv = 0;
     bool splitU = false;
@@ -411,12 +415,17 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       Primitive& p = *prims[size_t(i)];
       const Box b = p.CameraBound();
       double r[4];
-      if (!b.Empty() && RasterBound(cam, b, r)) p.SetDiceRate(cam, MicroSide(p), o.gridSize);
+      if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))
+        (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
     }
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   for (const auto& p : prims) {
     const Box b = p->CameraBound();
+    if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
+      ++stats.degenerate;  // NaN or infinite points
+      continue;
+    }
     if (b.Empty() || b.hi.z < cam.hither || b.lo.z > cam.yon) continue;
     double r[4] = {-1e300, -1e300, 1e300, 1e300};
     RasterBound(cam, b, r);

@@ -16,6 +16,8 @@ class BilinearPatch : public ParametricSurface {
     return (1 - u) * (1 - v) * corner[0] + u * (1 - v) * corner[1] + (1 - u) * v * corner[2] + u * v * corner[3];
   }
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<BilinearPatch>(*this); }
+  // Inside the convex hull of its corners, which are lattice points.
+  double BoundPad() const override { return 0; }
 };
 
 }  // namespace shl::reyes

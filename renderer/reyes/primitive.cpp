@@ -44,9 +44,7 @@ Box ParametricSurface::CameraBound() const {
       b.Add(p);
       if (i < k && j < k) pad = std::max(pad, glm::length(pts[size_t(j + 1) * (k + 1) + i + 1] - p));
     }
-  // The surface bulges between lattice points by far less than a quarter of
-  // a cell's diagonal for anything smooth enough to sample this way.
-  b.lo -= DVec3(pad * 0.25), b.hi += DVec3(pad * 0.25);
+  b.lo -= DVec3(pad * BoundPad()), b.hi += DVec3(pad * BoundPad());
   return b;
 }
 
@@ -68,9 +66,26 @@ void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU,
   *lenU = lu * k, *lenV = lv * k;
 }
 
-void ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
-  double lu, lv;
-  Extents(camera, true, &lu, &lv);
+bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
+  std::vector<DVec3> pts;
+  Lattice(kLattice, pts);
+  const int k = kLattice;
+  double lu = 0, lv = 0, area = 0;
+  for (DVec3& p : pts) {
+    const DVec3 r = camera.ToRaster(p);
+    p = DVec3(r.x, r.y, 0);
+  }
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i < k; ++i) {
+      lu = std::max(lu, glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
+      lv = std::max(lv, glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
+      if (j < k) {  // the cell's projected area from its diagonals
+        const DVec3 d1 = pts[size_t(j + 1) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i];
+        const DVec3 d2 = pts[size_t(j + 1) * (k + 1) + i] - pts[size_t(j) * (k + 1) + i + 1];
+        area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+      }
+    }
+  lu *= k, lv *= k;
   const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
   // Micropolygons across this piece, rounded up to a multiple of 2^m where
   // m halvings bring it to at most maxSide: then each piece down to that
@@ -81,8 +96,13 @@ void ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
     while (raw / pow2 > maxSide) pow2 *= 2;
     return std::ceil(raw / pow2) * pow2;
   };
-  rateU = count(lu) / (u1 - u0);
-  rateV = count(lv) / (v1 - v0);
+  const double cu = count(lu), cv = count(lv);
+  // A sphere needs about pi times its projected area at one rate; refuse
+  // what would shade far more than that.
+  if (cu * cv > 8 * area / (microSide * microSide) + 4.0 * gridSize) return false;
+  rateU = cu / (u1 - u0);
+  rateV = cv / (v1 - v0);
+  return true;
 }
 
 bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const {

@@ -55,8 +55,11 @@ class Primitive {
   // front of the eye) and inherited by the pieces of its splits, so that
   // neighbouring pieces put their edge vertices at the same parameters and
   // grids meet without cracks. microSide: the micropolygon side in pixels.
+  // Returns false (and fixes nothing) when one rate would waste too much
+  // where the primitive is small on screen (a floor from the eye to the
+  // horizon): its pieces are then split and try again.
   virtual bool HasDiceRate() const = 0;
-  virtual void SetDiceRate(const Camera& camera, double microSide, int gridSize) = 0;
+  virtual bool SetDiceRate(const Camera& camera, double microSide, int gridSize) = 0;
   // True with the micropolygons per side to dice into; false when the
   // piece must be split first (along u if *splitU).
   virtual bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const = 0;
@@ -69,6 +72,10 @@ class ParametricSurface : public Primitive {
   // Object-space point at parameters (u, v) of the whole surface.
   virtual DVec3 Eval(double u, double v) const = 0;
   virtual std::unique_ptr<ParametricSurface> Clone() const = 0;
+  // How far the surface may bulge beyond the box of its lattice points, as
+  // a fraction of the largest lattice cell diagonal (0 for surfaces inside
+  // the hull of their corners, such as bilinear patches).
+  virtual double BoundPad() const { return 0.25; }
 
   std::shared_ptr<const std::vector<PrimVar>> vars;  // shared by the pieces of a split
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;  // the part of [0,1]^2 this piece covers
@@ -81,7 +88,7 @@ class ParametricSurface : public Primitive {
   void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
   bool HasDiceRate() const override { return rateU > 0; }
-  void SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
+  bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
   bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const override;
   void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
 

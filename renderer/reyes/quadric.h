@@ -20,6 +20,9 @@ class Quadric : public ParametricSurface {
 
   DVec3 Eval(double u, double v) const override;
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<Quadric>(*this); }
+  // The surface bulges between lattice points by far less than a quarter of
+  // a cell's diagonal for anything as smooth as a quadric sampled 8x8.
+  double BoundPad() const override { return 0.25; }
 };
 
 }  // namespace shl::reyes

@@ -152,6 +152,8 @@ void Renderer::RenderWorld() {
   if (stats.eyeSplitDrops > 0)
     Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
          std::to_string(o.eyeSplits) + " eye splits");
+  if (stats.degenerate > 0)
+    Warn(std::to_string(stats.degenerate.load()) + " primitive(s) with NaN or infinite points skipped");
   FrameReport report;
   report.frame = st_->frame;
   report.grids = stats.grids;

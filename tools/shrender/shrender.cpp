@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
       if (!frontend.Result().ok()) {
         // Each error was reported as it was found; more than one gets a count.
         if (frontend.ErrorCount() > 1)
-          std::cerr << "shrender: " << input << ": " << frontend.ErrorCount() << " errors, nothing rendered after the first\n";
+          std::cerr << "shrender: " << input << ": " << frontend.ErrorCount() << " errors, nothing rendered\n";
         ++failures;
         continue;
       }

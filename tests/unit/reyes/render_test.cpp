@@ -214,6 +214,23 @@ TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
   EXPECT_EQ(r.image.At(0, 63)[3], 1.f);
 }
 
+// A floor from just in front of the eye to the horizon: one dicing rate for
+// all of it would be set by its nearest part (millions of micropolygons far
+// away), and a padded bound would reach behind the eye.
+TEST(Render, AFloorFromTheEyeToTheHorizonIsSplitIntoRatesOfItsOwn) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(
+      "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nWorldBegin\n"
+      "Surface \"constant\"\nPolygon \"P\" [-100 -0.1 0.05  100 -0.1 0.05  100 -0.1 100  -100 -0.1 100]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  // Horizon at screen y = -0.1 / 100: raster row 64.06.
+  EXPECT_EQ(r.image.At(10, 62)[3], 0.f);
+  EXPECT_NEAR(r.image.At(10, 66)[3], 1.f, 1e-6);
+  EXPECT_NEAR(r.image.At(120, 127)[3], 1.f, 1e-6);
+}
+
 TEST(Render, AbsurdFormatsFailTheFrame) {
   Rendered r = RenderRib("Format 1000000 1000000 1\nWorldBegin\nWorldEnd\n");
   EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
