@@ -1,6 +1,7 @@
 #include "renderer/reyes/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 
@@ -148,7 +149,10 @@ void Renderer::RenderWorld() {
   }
   FrameImage image;
   RenderStats stats;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   RenderFrame(o, st_->shading, st_->prims, image, stats);
+  const auto rendered = Clock::now();
   if (stats.eyeSplitDrops > 0)
     Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
          std::to_string(o.eyeSplits) + " eye splits");
@@ -156,8 +160,12 @@ void Renderer::RenderWorld() {
     Warn(std::to_string(stats.degenerate.load()) + " primitive(s) with NaN or infinite points skipped");
   FrameReport report;
   report.frame = st_->frame;
+  report.primitives = int64_t(st_->prims.size());
   report.grids = stats.grids;
   report.micropolygons = stats.micropolygons;
+  report.splits = stats.splits;
+  report.culled = stats.culled;
+  report.renderSeconds = std::chrono::duration<double>(rendered - start).count();
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
@@ -168,6 +176,7 @@ void Renderer::RenderWorld() {
     // bake3d() files of the frame are written once, at its end.
     Fail(b.message());
   }
+  report.writeSeconds = std::chrono::duration<double>(Clock::now() - rendered).count();
   frames_.push_back(std::move(report));
 }
 

@@ -47,7 +47,8 @@ struct RendererConfig {
 struct FrameReport {
   int frame = 0;
   std::vector<std::string> written;
-  int64_t grids = 0, micropolygons = 0;
+  int64_t primitives = 0, grids = 0, micropolygons = 0, splits = 0, culled = 0;
+  double renderSeconds = 0, writeSeconds = 0;  // wall time of the hider and of the display writes
 };
 
 class Renderer : public ri::RiTarget {

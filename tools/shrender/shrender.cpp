@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   app.add_option("--res", res, "override Format: WxH pixels");
   app.add_option("--crop", crop, "override CropWindow: x0 x1 y0 y1 (fractions of the image)")->expected(4);
   app.add_option("--display-override", displayOverride, "write the primary display to this file instead");
+  bool stats = false;
+  app.add_flag("--stats", stats, "print per-frame statistics (primitives, splits, grids, micropolygons, times)");
   return tool.Run(argc, argv, [&] {
     shl::reyes::RendererConfig config;
     config.standardShaderPath = StandardShaderPath();
@@ -90,11 +92,15 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
-      if (!tool.quiet())
-        for (const auto& f : renderer.Frames())
-          for (const std::string& w : f.written)
-            std::cerr << "shrender: wrote " << w << " (" << f.grids << " grids, " << f.micropolygons
-                      << " micropolygons)\n";
+      for (const auto& f : renderer.Frames()) {
+        if (!tool.quiet())
+          for (const std::string& w : f.written) std::cerr << "shrender: wrote " << w << "\n";
+        if (stats)
+          std::cerr << "shrender: frame " << f.frame << ": " << f.primitives << " primitives, " << f.splits
+                    << " splits, " << f.culled << " pieces culled, " << f.grids << " grids shaded, "
+                    << f.micropolygons << " micropolygons; render " << f.renderSeconds << " s, write "
+                    << f.writeSeconds << " s\n";
+      }
     }
     return failures ? 1 : 0;
   });

@@ -88,6 +88,11 @@ TEST(Shrender, RendersThesisListing21) {
   for (int y = 0; y < 128; ++y)
     for (int x = 0; x < 128; ++x) covered += img->At(x, y)[3];
   EXPECT_NEAR(covered, kPi * radius * radius, 0.01 * kPi * radius * radius);
+
+  const RunResult stats = Exec(d, kShrender + " -q --stats --res 32x32 --display-override s.tif sphere.rib");
+  ASSERT_EQ(stats.code, 0) << stats.err;
+  EXPECT_EQ(stats.err.rfind("shrender: frame 0: 1 primitives, ", 0), 0u) << stats.err;
+  EXPECT_NE(stats.err.find(" micropolygons; render "), std::string::npos) << stats.err;
 }
 
 TEST(Shrender, OneAndTwoThreadsWriteTheSamePixels) {
