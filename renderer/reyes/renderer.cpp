@@ -28,6 +28,8 @@ surface defaultsurface(float Kd = .8, Ka = .2)
 
 // Pixels a frame may have (its images are held in memory as 5 floats each).
 constexpr int64_t kMaxPixels = int64_t(1) << 26;
+// Samples a bucket may hold (about 40 bytes each, per worker thread).
+constexpr int64_t kMaxBucketSamples = int64_t(1) << 22;
 
 int ValuesPerElement(sl::BaseType t) {
   if (sl::IsTriple(t)) return 3;
@@ -146,6 +148,15 @@ void Renderer::RenderWorld() {
     sl::BakeRegistry::Global().Discard();
     return Fail("the frame has " + std::to_string(int64_t(camera.Width()) * camera.Height()) +
                 " pixels to render, more than the limit of " + std::to_string(kMaxPixels));
+  }
+  // Each bucket holds the samples of its pixels and of the filter's margin.
+  const int64_t bucketSamples =
+      int64_t(o.bucketSize[0] + 2 * int(std::ceil(o.filter.xWidth * 0.5f))) *
+      (o.bucketSize[1] + 2 * int(std::ceil(o.filter.yWidth * 0.5f))) * o.xSamples * o.ySamples;
+  if (bucketSamples > kMaxBucketSamples) {
+    sl::BakeRegistry::Global().Discard();
+    return Fail("PixelSamples, PixelFilter widths and bucket size ask for " + std::to_string(bucketSamples) +
+                " samples per bucket, more than the limit of " + std::to_string(kMaxBucketSamples));
   }
   FrameImage image;
   RenderStats stats;

@@ -236,5 +236,10 @@ TEST(Render, AbsurdFormatsFailTheFrame) {
   EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
 }
 
+TEST(Render, AbsurdSampleCountsFailTheFrameBeforeAllocating) {
+  Rendered r = RenderRib("Format 64 64 1\nPixelSamples 64 64\nPixelFilter \"gaussian\" 64 64\nWorldBegin\nWorldEnd\n");
+  EXPECT_NE(r.error.find("samples per bucket"), std::string::npos) << r.error;
+}
+
 }  // namespace
 }  // namespace shl::reyes
