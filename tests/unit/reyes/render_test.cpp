@@ -10,6 +10,7 @@
 
 #include "ptc/ptcfile.h"
 #include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/sl/services_testutil.h"
 
 namespace shl::reyes {
 namespace {
@@ -191,10 +192,7 @@ TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
   for (size_t i = 0; i < c->size(); ++i) ASSERT_NEAR(c->positions[i].z, 1.0f, 1e-5f);
 }
 
-struct Recorder : ErrorHandler {
-  std::vector<std::string> messages;
-  void Report(const Diagnostic& d) override { messages.push_back(d.ToString()); }
-};
+using sl::testing::Recorder;
 
 // A floor from behind the camera to z = 10: pieces crossing the eye plane
 // outside the view are culled, the rest eye-split until they are in front.
