@@ -229,6 +229,27 @@ TEST(Render, AFloorFromTheEyeToTheHorizonIsSplitIntoRatesOfItsOwn) {
   EXPECT_NEAR(r.image.At(120, 127)[3], 1.f, 1e-6);
 }
 
+// Sides 1 hides micropolygons facing away; ReverseOrientation turns the
+// sphere's normals inwards, so only its far half remains (seen from inside).
+TEST(Render, SidesAndOrientationChooseTheVisibleHalfOfASphere) {
+  auto centreDepth = [](const std::string& attributes) {
+    Rendered r = RenderRib("Display \"d.tif\" \"file\" \"rgbaz\"\n" + Ortho() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" +
+                           attributes + "\nSphere 1 -1 1 360\nWorldEnd\n");
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    EXPECT_EQ(r.image.channels, 5);
+    EXPECT_NEAR(Sum(r.image, 3) / 256, kPi, 0.01 * kPi) << attributes;
+    return r.image.channels == 5 ? r.image.At(32, 32)[4] : 0.f;
+  };
+  EXPECT_NEAR(centreDepth(""), 4.0, 0.01);
+  EXPECT_NEAR(centreDepth("Sides 1"), 4.0, 0.01);
+  EXPECT_NEAR(centreDepth("Sides 1\nReverseOrientation"), 6.0, 0.01);
+  EXPECT_NEAR(centreDepth("Sides 1\nOrientation \"inside\""), 6.0, 0.01);
+  // A mirror flips the handedness, and "outside" follows it: the normals
+  // still point out of the sphere (RISpec's Orientation).
+  EXPECT_NEAR(centreDepth("Sides 1\nScale 1 1 -1"), 4.0, 0.01);
+  EXPECT_NEAR(centreDepth("Sides 1\nScale 1 1 -1\nReverseOrientation"), 6.0, 0.01);
+}
+
 TEST(Render, AbsurdFormatsFailTheFrame) {
   Rendered r = RenderRib("Format 1000000 1000000 1\nWorldBegin\nWorldEnd\n");
   EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
