@@ -1,5 +1,7 @@
 #include "renderer/reyes/gridcache.h"
 
+#include <tbb/task_arena.h>
+
 namespace shl::reyes {
 
 std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
@@ -21,7 +23,11 @@ std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
     }
   }
   if (!maker) return future.get();  // waits while another bucket shades it
-  std::shared_ptr<const Grid> grid = make();
+  // Isolated: should shading run parallel work of its own (a brick map
+  // read), this thread must not pick up another bucket meanwhile, which
+  // could wait for this very grid.
+  std::shared_ptr<const Grid> grid;
+  tbb::this_task_arena::isolate([&] { grid = make(); });
   promise.set_value(grid);
   return grid;
 }
