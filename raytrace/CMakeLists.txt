@@ -2,6 +2,6 @@
 # and oriented disks (surfels), batched occlusion and intersection queries,
 # mesh files (OBJ through tinyobjloader, PLY through Assimp) and area-uniform surface sampling.
 shl_add_library(raytrace
-  SOURCES scene.cpp mesh.cpp plycheck.cpp surfacesample.cpp
+  SOURCES scene.cpp mesh.cpp objcheck.cpp plycheck.cpp surfacesample.cpp
   PUBLIC_DEPS shl_util
   PRIVATE_DEPS embree tinyobjloader::tinyobjloader assimp::assimp)

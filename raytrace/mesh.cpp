@@ -14,20 +14,13 @@
 #include <string>
 #include <unordered_map>
 
+#include "raytrace/objcheck.h"
 #include "raytrace/plycheck.h"
 #include "util/atomicfile.h"
 
 namespace shl {
 
 namespace {
-
-// tinyobjloader's messages span lines ("... line 12\n"); a Status is one line.
-std::string OneLine(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
 
 bool EndsWith(const std::string& s, const char* suffix) {
   const size_t n = std::strlen(suffix);
@@ -64,6 +57,8 @@ Status TriangleMesh::Validate(const std::string& name) const {
   if (!normals.empty() && normals.size() != positions.size())
     return MakeError(name + ": " + std::to_string(normals.size()) + " normals for " +
                      std::to_string(positions.size()) + " vertices");
+  for (size_t i = 0; i < normals.size(); ++i)
+    if (!IsFinite(normals[i])) return MakeError(name + ": vertex " + std::to_string(i + 1) + ": normal is not finite");
   return {};
 }
 
@@ -144,6 +139,7 @@ Expected<TriangleMesh> LoadMesh(const std::string& path) {
 
 Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, const std::string& path) {
   if (format == MeshFormat::Ply) return ParsePly(bytes, path);
+  if (Status s = CheckObjNumbers(bytes, path); !s) return s;
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;

@@ -21,7 +21,8 @@ struct TriangleMesh {
   // Appends another mesh (its indices shifted). Normals are kept only if both
   // meshes have them.
   void Append(const TriangleMesh& other);
-  // Finite positions, indices in range, normals (if any) one per position.
+  // Finite positions, indices in range, normals (if any) finite and one per
+  // position.
   // Errors name `name` and the offending vertex or triangle.
   Status Validate(const std::string& name) const;
 };
@@ -32,7 +33,8 @@ struct TriangleMesh {
 // Files ending in .ply (ASCII or binary PLY) are read through Assimp, with
 // the normals of the file when every vertex has one.
 // Errors are one line naming the file: unreadable, unparsable, no
-// triangles, non-finite vertices, out-of-range indices.
+// triangles, non-finite vertices or normals (OBJ: file:line, numbers that
+// are not numbers too; see objcheck.h), out-of-range indices.
 Expected<TriangleMesh> LoadMesh(const std::string& path);
 
 enum class MeshFormat { Obj, Ply };

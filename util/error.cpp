@@ -78,6 +78,13 @@ const std::string& Status::message() const {
   return error_ ? error_->message : empty;
 }
 
+std::string OneLine(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
 Error MakeError(const SourceLocation& where, std::string what) {
   if (!where.Known()) return Error{std::move(what)};
   return Error{where.ToString() + ": " + what};

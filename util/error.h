@@ -118,6 +118,10 @@ class [[nodiscard]] Expected {
   std::variant<T, Error> v_;
 };
 
+// A library's message (tinyobjloader, OpenImageIO, Ceres) as one line:
+// line breaks become spaces, trailing whitespace goes.
+std::string OneLine(std::string message);
+
 // Builds an Error whose message is "<where>: <what>".
 Error MakeError(const SourceLocation& where, std::string what);
 inline Error MakeError(std::string what) { return Error{std::move(what)}; }

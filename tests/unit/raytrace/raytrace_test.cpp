@@ -365,12 +365,47 @@ TEST(Mesh, BadFilesGiveOneLineErrors) {
   const std::string nan = WriteTemp("nan.obj", "v 0 0 0\nv 1e400 0 0\nv 0 1 0\nf 1 2 3\n");
   auto n = LoadMesh(nan);
   ASSERT_FALSE(n);
-  EXPECT_EQ(n.message(), nan + ": vertex 2 is not finite");
+  EXPECT_EQ(n.message(), nan + ":2: vertex coordinate 1e400 is beyond the float range");
   const std::string badPly = WriteTemp("a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2\n");
   auto ply = LoadMesh(badPly);
   ASSERT_FALSE(ply);
   EXPECT_EQ(ply.message().find('\n'), std::string::npos);
   EXPECT_EQ(ply.message().rfind(badPly, 0), 0u) << ply.message();
+}
+
+// tinyobjloader reads "nan", "inf" and "abc" as 0 and 1e39 as inf: a bad
+// vertex would move to the origin or its triangle drop out.
+TEST(Mesh, ObjNumbersAreCheckedWithTheLine) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  auto error = [](const std::string& text) {
+    auto m = ParseMesh(text, MeshFormat::Obj, "m.obj");
+    return m ? std::string("parsed") : m.message();
+  };
+  EXPECT_EQ(error("v nan 0 0\n" + tri), "m.obj:1: vertex is not finite");
+  EXPECT_EQ(error("# a comment\nv 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n"), "m.obj:3: vertex is not finite");
+  EXPECT_EQ(error("v 0 -infinity 0\n" + tri), "m.obj:1: vertex is not finite");
+  EXPECT_EQ(error("v 0 0 1e39\n" + tri), "m.obj:1: vertex coordinate 1e39 is beyond the float range");
+  EXPECT_EQ(error("v 0 abc 0\n" + tri), "m.obj:1: 'abc' is not a number");
+  EXPECT_EQ(error("v 0 1\n" + tri), "m.obj:1: vertex needs 3 coordinates");
+  EXPECT_EQ(error(tri + "vn nan 0 1\n"), "m.obj:5: normal is not finite");
+  EXPECT_EQ(error(tri + "vt 0.5 -inf\n"), "m.obj:5: texture coordinate is not finite");
+  EXPECT_EQ(error(tri + "vt\n"), "m.obj:5: texture coordinate needs 1 coordinate");
+  // Line numbers count \r\n and a lone \r as one line end each.
+  EXPECT_EQ(error("v 0 0 0\r\nv 1 0 0\rv 0 nan 0\r\nf 1 2 3\r\n"), "m.obj:3: vertex is not finite");
+  // What OBJ writers put on vertex lines still parses: '+', exponents, a w
+  // or vertex colours, trailing comments, tabs.
+  auto ok = ParseMesh("v\t+0 0 0 1\nv 1.5e0 -0 .0 # right\nv 0 1 0 0.2 0.3 0.4\nvt 1\nf 1 2 3\n", MeshFormat::Obj,
+                      "ok.obj");
+  ASSERT_TRUE(ok) << ok.message();
+  EXPECT_EQ(ok->positions[1], Vec3(1.5f, 0, 0));
+  // PLY normals that are not finite are an error too, not silently replaced.
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  auto ply = ParseMesh(header + "0 0 0 0 0 1\n1 0 0 0 nan 1\n0 1 0 0 0 1\n3 0 1 2\n", MeshFormat::Ply, "n.ply");
+  ASSERT_FALSE(ply);
+  EXPECT_EQ(ply.message(), "n.ply: vertex 2: normal is not finite");
 }
 
 TEST(Mesh, ParsesFromMemoryAndRejectsBadContentWithTheName) {
