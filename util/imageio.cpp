@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <new>
 
 #include "util/atomicfile.h"
 
@@ -23,6 +26,64 @@ float SrgbEncode(float v) {
   return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;
 }
 
+// The largest image ReadImage accepts: 2^31 pixels are 24 GB as RGB floats,
+// already more than a workstation holds, and beyond it int pixel indices
+// overflow. Smaller images that still do not fit fail with the file's name.
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 31;
+
+std::string GigaBytes(double bytes) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3g GB", bytes / 1e9);
+  return buf;
+}
+
+// OpenImageIO reports a short PFM body with an empty message. A PFM header
+// is "PF" or "Pf", width, height and scale separated by whitespace, and one
+// whitespace byte before the raw floats, so the body's length is known.
+Status CheckPfmLength(const std::string& path, uint64_t expected) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(256, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  if (head.rfind("PF", 0) != 0 && head.rfind("Pf", 0) != 0) return {};  // another PNM
+  size_t pos = 2;
+  for (int token = 0; token < 3; ++token) {
+    while (pos < head.size() && std::isspace(static_cast<unsigned char>(head[pos]))) ++pos;
+    while (pos < head.size() && !std::isspace(static_cast<unsigned char>(head[pos]))) ++pos;
+  }
+  ++pos;  // the single whitespace byte that ends the header
+  std::error_code ec;
+  const uintmax_t fileSize = std::filesystem::file_size(path, ec);
+  if (ec || pos > head.size() || pos > fileSize) return {};  // let the reader say what is wrong
+  const uint64_t got = uint64_t(fileSize) - pos;
+  if (got < expected)
+    return Error{path + ": truncated: expected " + std::to_string(expected) + " bytes of pixels, got " +
+                 std::to_string(got)};
+  return {};
+}
+
+constexpr float kHalfMax = 65504.f;
+// RGBE (.hdr) keeps a value's exponent in a byte: from 2^127 on it wraps
+// round (OpenImageIO writes 3e38 as 0).
+constexpr float kRgbeLimit = 0x1p127f;
+
+// Refuses, naming the first such pixel, values a file cannot hold: NaN and
+// inf in any format, and values an RGBE file would wrap round.
+Status CheckStorable(const std::string& path, const Image& image, bool rgbe) {
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    const float v = image.pixels[i];
+    const bool bad = !std::isfinite(v) || (rgbe && std::abs(v) >= kRgbeLimit);
+    if (!bad) continue;
+    const size_t pixel = i / size_t(image.channels);
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", double(v));
+    return Error{path + ": pixel (" + std::to_string(pixel % size_t(image.width)) + ", " +
+                 std::to_string(pixel / size_t(image.width)) + ") is " + value +
+                 (rgbe ? ", which an .hdr file cannot hold" : ", which is not finite") + "; nothing written"};
+  }
+  return {};
+}
+
 }  // namespace
 
 Expected<Image> ReadImage(const std::string& path) {
@@ -35,9 +96,26 @@ Expected<Image> ReadImage(const std::string& path) {
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
     return Error{path + ": unsupported image dimensions"};
-  Image img(spec.width, spec.height, spec.nchannels);
+  // Headers are checked before anything is allocated: a few bytes can
+  // declare an image of exabytes.
+  // In double: 2^31 x 2^31 pixels of 4-byte channels overflow 64 bits.
+  const double bytes = double(spec.width) * double(spec.height) * double(spec.nchannels) * sizeof(float);
+  const std::string size = std::to_string(spec.width) + " x " + std::to_string(spec.height) + " x " +
+                           std::to_string(spec.nchannels) + " channels";
+  if (uint64_t(spec.width) * uint64_t(spec.height) > kMaxImagePixels)
+    return Error{path + ": " + size + " is too large (it would need " + GigaBytes(bytes) +
+                 "; the limit is 2^31 pixels)"};
+  if (Lower(in->format_name()) == "pnm")  // OpenImageIO reads PFM as a kind of PNM
+    if (Status s = CheckPfmLength(path, uint64_t(bytes)); !s) return s;
+  Image img;
+  try {
+    img = Image(spec.width, spec.height, spec.nchannels);
+  } catch (const std::bad_alloc&) {
+    return Error{path + ": out of memory for " + size + " (" + GigaBytes(bytes) + ")"};
+  }
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-    std::string why = in->geterror();
+    std::string why = OneLine(in->geterror());
+    if (why.empty()) why = "truncated or corrupt pixel data";
     return Error{path + ": cannot read pixels: " + why};
   }
   return img;
@@ -58,6 +136,12 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
   } else if (ext != ".exr") {
     return Error{path + ": unknown image format '" + ext + "' (use .exr, .png, .jpg, .hdr, .tif)"};
   }
+  if (Status s = CheckStorable(path, image, ext == ".hdr"); !s) return s;
+  // Half overflows to inf above 65504 (a sun in an HDR map): such images
+  // are written as float instead.
+  if (type == OIIO::TypeDesc::HALF &&
+      std::any_of(image.pixels.begin(), image.pixels.end(), [](float v) { return std::abs(v) > kHalfMax; }))
+    type = OIIO::TypeDesc::FLOAT;
 
   // Write to a temporary with the same extension so OIIO picks the format.
   AtomicFile target;

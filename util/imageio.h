@@ -23,7 +23,9 @@ struct Image {
   const float* At(int x, int y) const { return &pixels[(size_t(y) * width + x) * channels]; }
 };
 
-// Reads any format OpenImageIO knows (EXR, HDR, PNG, TIFF, ...) as float.
+// Reads any format OpenImageIO knows (EXR, HDR, PFM, PNG, TIFF, ...) as
+// float. Images of more than 2^31 pixels are refused from the header, before
+// anything is allocated; a short PFM body says how many bytes are missing.
 // 8/16-bit files are returned as stored (sRGB-encoded values are not
 // linearised here; callers that need radiance should use float formats).
 Expected<Image> ReadImage(const std::string& path);
@@ -33,7 +35,9 @@ struct WriteOptions {
   // values. Data images (normals, colormapped scalars) turn it off.
   bool srgbEncode = true;
 };
-// Writes by extension: .exr (half float), .hdr/.tif (float), .png/.jpg (8 bit).
+// Writes by extension: .exr (half float, or float when a value is beyond
+// half's range), .hdr/.tif (float), .png/.jpg (8 bit). Non-finite pixels
+// (and, for .hdr, values from 2^127 on) are refused, naming the first.
 // Atomic: written to a temporary beside path, then renamed.
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options = {});
 

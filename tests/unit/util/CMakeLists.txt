@@ -1,1 +1,1 @@
-shl_add_unit_test(util SOURCES util_test.cpp DEPS shl_util shl_imageio)
+shl_add_unit_test(util SOURCES util_test.cpp imageio_test.cpp DEPS shl_util shl_imageio)
