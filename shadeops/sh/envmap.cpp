@@ -2,11 +2,40 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
+#include "shadeops/sh/irradiance.h"
 #include "util/parallel.h"
 
 namespace shl {
+
+namespace {
+
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// Rounds interleaved RGB coefficients to float; one beyond the float range
+// is an error (prefix + which coefficient) rather than an inf in a file.
+Expected<ShRgb> ToFloatCoefficients(int bands, const double* rgb, const std::string& prefix) {
+  ShRgb out;
+  out.bands = bands;
+  out.coefficients.resize(size_t(ShCoefficientCount(bands)));
+  for (size_t i = 0; i < out.coefficients.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double v = rgb[i * 3 + k];
+      out.coefficients[i][k] = float(v);
+      if (!std::isfinite(out.coefficients[i][k]))
+        return MakeError(prefix + "SH coefficient " + std::to_string(i) + " (" + "rgb"[k] + ") is " +
+                         ShortNumber(v) + ", beyond the float range");
+    }
+  return out;
+}
+
+}  // namespace
 
 Expected<LatLongLayout> ParseLatLongLayout(const std::string& name) {
   if (name == "thesis") return LatLongLayout::Thesis;
@@ -83,12 +112,15 @@ Expected<ShRgb> ProjectLatLong(const Image& map, int bands, ShWindow window,
   for (int blk = 0; blk < blocks; ++blk)
     for (int i = 0; i < n * 3; ++i) sum[i] += partial[size_t(blk) * n * 3 + i];
   ShApplyWindow(window, bands, sum.data(), 3);
-  ShRgb out;
-  out.bands = bands;
-  out.coefficients.resize(size_t(n));
-  for (int i = 0; i < n; ++i)
-    out.coefficients[i] = Vec3(float(sum[i * 3]), float(sum[i * 3 + 1]), float(sum[i * 3 + 2]));
-  return out;
+  return ToFloatCoefficients(bands, sum.data(), name + ": the map's values are too large: ");
+}
+
+Expected<ShRgb> ShIrradianceRgb(const ShRgb& lighting, const std::string& name) {
+  std::vector<double> c(lighting.coefficients.size() * 3);
+  for (size_t i = 0; i < lighting.coefficients.size(); ++i)
+    for (int k = 0; k < 3; ++k) c[i * 3 + k] = lighting.coefficients[i][k];
+  ShConvolveIrradiance(lighting.bands, c.data(), c.data(), 3);
+  return ToFloatCoefficients(lighting.bands, c.data(), name + ": the irradiance is too large: ");
 }
 
 Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands, ShWindow window,
@@ -98,20 +130,23 @@ Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands, ShWindow 
   return ProjectLatLong(*image, bands, window, path, layout);
 }
 
-Expected<Image> RenderLatLong(const ShRgb& sh, int width, LatLongLayout layout) {
+Expected<Image> RenderLatLong(const ShRgb& sh, int width, LatLongLayout layout,
+                              const std::string& name) {
   if (Status s = ShCheckBands(sh.bands); !s) return s;
   if (sh.coefficients.size() != size_t(ShCoefficientCount(sh.bands)))
-    return MakeError("SH lat-long render: " + std::to_string(sh.coefficients.size()) +
-                     " coefficients for " + std::to_string(sh.bands) + " bands");
+    return MakeError(name + ": " + std::to_string(sh.coefficients.size()) + " coefficients for " +
+                     std::to_string(sh.bands) + " bands");
   if (width < 2 || width % 2 != 0 || width > 65536)
-    return MakeError("SH lat-long render: width " + std::to_string(width) +
-                     " must be even and in 2..65536");
+    return MakeError(name + ": width " + std::to_string(width) + " must be even and in 2..65536");
   const int h = width / 2, n = ShCoefficientCount(sh.bands);
   Image img(width, h, 3);
+  // Per row, the first texel whose value does not fit a float (-1: none).
+  std::vector<int> badColumn(size_t(h), -1);
+  std::vector<double> badValue(size_t(h), 0.0);
   ParallelFor(0, h, 4, [&](int64_t begin, int64_t end) {
     std::vector<double> y(static_cast<size_t>(n));
     for (int64_t r = begin; r < end; ++r)
-      for (int x = 0; x < width; ++x) {
+      for (int x = 0; x < width && badColumn[r] < 0; ++x) {
         const DVec3 d = LatLongDirection(x + 0.5, r + 0.5, width, h, layout);
         if (sh.bands <= kShMaxFastBands)
           ShEvalFast(sh.bands, d, y.data());
@@ -123,8 +158,16 @@ Expected<Image> RenderLatLong(const ShRgb& sh, int width, LatLongLayout layout) 
         p[0] = float(c.x);
         p[1] = float(c.y);
         p[2] = float(c.z);
+        if (!IsFinite(Vec3(p[0], p[1], p[2]))) {
+          badColumn[r] = x;
+          badValue[r] = std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z)});
+        }
       }
   });
+  for (int r = 0; r < h; ++r)
+    if (badColumn[r] >= 0)
+      return MakeError(name + ": texel (" + std::to_string(badColumn[r]) + ", " + std::to_string(r) +
+                       ") is " + ShortNumber(badValue[r]) + ", beyond the float range");
   return img;
 }
 

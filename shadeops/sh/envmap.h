@@ -8,10 +8,12 @@
 // LatLongLayout::Blender reads maps made for Blender's world (z up too, but
 // the centre column faces +x and phi decreases to the right: phi = pi - 2pi u),
 // such as the studio lights of Debian's blender-data package.
-// ProjectLatLong reads RGB (1-channel maps are grey; extra channels ignored)
-// and rejects maps that are not 2:1 or hold NaN/Inf; ProjectLatLongFile also
-// reports unreadable files. RenderLatLong is the inverse: it evaluates an RGB
-// SH function (e.g. irradiance from ShConvolveIrradiance) at every texel.
+// ProjectLatLong reads RGB (1-channel maps are grey; extra channels ignored),
+// accumulates in double, and rejects maps that are not 2:1, hold NaN/Inf, or
+// whose coefficients do not fit a float (values near the float maximum);
+// ProjectLatLongFile also reports unreadable files. RenderLatLong is the
+// inverse: it evaluates an RGB SH function (e.g. irradiance from
+// ShIrradianceRgb) at every texel.
 #pragma once
 
 #include <string>
@@ -46,9 +48,15 @@ Expected<ShRgb> ProjectLatLongFile(const std::string& path, int bands,
                                    ShWindow window = ShWindow::None,
                                    LatLongLayout layout = LatLongLayout::Thesis);
 
+// The irradiance environment of RGB lighting (ShConvolveIrradiance, done in
+// double); fails, naming `name`, if a coefficient is beyond the float range.
+Expected<ShRgb> ShIrradianceRgb(const ShRgb& lighting, const std::string& name);
+
 // Renders sh into a width x (width/2) RGB lat-long image; width must be even
-// and >= 2. Values are evaluated at texel centres.
+// and >= 2. Values are evaluated at texel centres; a texel beyond the float
+// range is an error. `name` begins error messages.
 Expected<Image> RenderLatLong(const ShRgb& sh, int width,
-                              LatLongLayout layout = LatLongLayout::Thesis);
+                              LatLongLayout layout = LatLongLayout::Thesis,
+                              const std::string& name = "SH lat-long render");
 
 }  // namespace shl

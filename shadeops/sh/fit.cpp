@@ -126,7 +126,7 @@ Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observatio
   // Scale of the robust loss from the data, so it is independent of exposure.
   std::vector<double> levels;
   levels.reserve(used.size());
-  for (const auto* o : used) levels.push_back((o->radiance.r + o->radiance.g + o->radiance.b) / 3.0);
+  for (const auto* o : used) levels.push_back((double(o->radiance.r) + o->radiance.g + o->radiance.b) / 3.0);
   const double median = std::max(Median(levels), 1e-12);
 
   std::vector<std::vector<double>> params(3, std::vector<double>(count, 0.0));
@@ -185,13 +185,17 @@ Expected<ShFitResult> ShFitLighting(std::span<const ShFitObservation> observatio
   ceres::Solver::Summary summary;
   ceres::Solve(solverOptions, &problem, &summary);
   if (!summary.IsSolutionUsable())
-    return Error{"shfit: the solver found no usable solution: " + summary.message};
+    return Error{"shfit: the solver found no usable solution: " + OneLine(summary.message)};
 
   ShFitResult result;
   result.bands = bands;
   result.lighting.resize(count);
-  for (int i = 0; i < count; ++i)
+  for (int i = 0; i < count; ++i) {
     result.lighting[i] = Vec3(float(params[0][i]), float(params[1][i]), float(params[2][i]));
+    if (!IsFinite(result.lighting[i]))
+      return Error{"shfit: the fitted SH coefficient " + std::to_string(i) +
+                   " is beyond the float range (are the image's values near the float maximum?)"};
+  }
   result.observations = int(used.size());
   result.iterations = int(summary.iterations.size());
   result.summary = summary.BriefReport();
@@ -270,6 +274,9 @@ Status ShFitRotateLighting(ShFitResult& result, const DMat3& frameToTarget) {
     return MakeError("SH fit: lighting has " + std::to_string(result.lighting.size()) +
                      " coefficients for " + std::to_string(result.bands) + " bands");
   rot->Apply(&result.lighting[0].x, &result.lighting[0].x, 3);  // Vec3 is 3 packed floats
+  for (size_t i = 0; i < result.lighting.size(); ++i)
+    if (!IsFinite(result.lighting[i]))
+      return MakeError("SH fit: coefficient " + std::to_string(i) + " is beyond the float range once turned into the map frame");
   return Status::Ok();
 }
 

@@ -9,7 +9,6 @@
 #include <string>
 
 #include "shadeops/sh/envmap.h"
-#include "shadeops/sh/irradiance.h"
 #include "tools/common/toolmain.h"
 #include "util/atomicfile.h"
 
@@ -63,11 +62,11 @@ int main(int argc, char** argv) {
     AtomicFile out;
     if (!jsonPath.empty()) Require(out.Open(jsonPath));
     if (!reconstructionPath.empty())
-      Require(WriteImage(reconstructionPath, Require(RenderLatLong(sh, width, layout))));
+      Require(WriteImage(reconstructionPath,
+                         Require(RenderLatLong(sh, width, layout, input + ": reconstruction"))));
     if (!irradiancePath.empty()) {
-      ShRgb irr = sh;
-      ShConvolveIrradiance(irr.bands, &irr.coefficients[0].x, &irr.coefficients[0].x, 3);
-      Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width, layout))));
+      const ShRgb irr = Require(ShIrradianceRgb(sh, input));
+      Require(WriteImage(irradiancePath, Require(RenderLatLong(irr, width, layout, input + ": irradiance"))));
     }
     if (jsonPath.empty()) {
       std::fwrite(json.data(), 1, json.size(), stdout);

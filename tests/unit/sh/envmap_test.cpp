@@ -129,5 +129,34 @@ TEST(ShEnvmap, RejectsBadMaps) {
   EXPECT_EQ(grey->coefficients[0].x, grey->coefficients[0].z);
 }
 
+// Values near the float maximum: the double sums are fine, their float
+// coefficients are not. An error naming the map, never inf in a file.
+TEST(ShEnvmap, ResultsBeyondFloatRangeAreErrors) {
+  auto big = ProjectLatLong(Image(16, 8, 3, 3e38f), 3, ShWindow::None, "big.exr");
+  ASSERT_FALSE(big.has_value());
+  EXPECT_EQ(big.message().rfind("big.exr: the map's values are too large: SH coefficient 0 (r) is 1.06", 0), 0u)
+      << big.message();
+
+  // 5e37 projects (L00 = 2 sqrt(pi) 5e37), but its irradiance (pi L00) does not fit.
+  auto bright = ProjectLatLong(Image(16, 8, 3, 5e37f), 3, ShWindow::None, "bright.exr");
+  ASSERT_TRUE(bright.has_value()) << bright.message();
+  EXPECT_NEAR(bright->coefficients[0].x / 5e37, 2 * std::sqrt(kPi), 1e-5);
+  auto irr = ShIrradianceRgb(*bright, "bright.exr");
+  ASSERT_FALSE(irr.has_value());
+  EXPECT_EQ(irr.message().rfind("bright.exr: the irradiance is too large: SH coefficient 0 (r) is 5.5", 0), 0u)
+      << irr.message();
+  auto dim = ShIrradianceRgb(*ProjectLatLong(Image(16, 8, 3, 1.f), 3), "dim.exr");
+  ASSERT_TRUE(dim.has_value());
+  EXPECT_NEAR(dim->coefficients[0].y, kPi * 2 * std::sqrt(kPi), 1e-4);
+
+  // Coefficients that each fit but whose sum at the top row does not.
+  ShRgb ring{3, std::vector<Vec3>(9, Vec3(0.f))};
+  ring.coefficients[0] = ring.coefficients[2] = ring.coefficients[6] = Vec3(3e38f);
+  auto image = RenderLatLong(ring, 16, LatLongLayout::Thesis, "ring");
+  ASSERT_FALSE(image.has_value());
+  EXPECT_EQ(image.message().rfind("ring: texel (0, 0) is 4.", 0), 0u) << image.message();
+  EXPECT_NE(image.message().find(", beyond the float range"), std::string::npos) << image.message();
+}
+
 }  // namespace
 }  // namespace shl

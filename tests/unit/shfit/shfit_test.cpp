@@ -226,6 +226,17 @@ TEST(ShFit, RejectsBadInput) {
   EXPECT_FALSE(ShFitLighting(few, bad));
 }
 
+// A ball of radiance 3e38 needs lighting beyond the float range: an error,
+// not inf in the JSON.
+TEST(ShFit, LightingBeyondFloatRangeIsAnError) {
+  Image img(32, 32, 3, 3e38f);
+  auto obs = ObservationsFromBall(img, 16, 16, 14);
+  ASSERT_TRUE(obs) << obs.message();
+  auto fit = ShFitLighting(*obs);
+  ASSERT_FALSE(fit);
+  EXPECT_NE(fit.message().find("beyond the float range"), std::string::npos) << fit.message();
+}
+
 TEST(ShFitTool, BallToJson) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("shfit_tool_" + std::to_string(getpid()));
