@@ -194,7 +194,7 @@ void Relight1M(benchmark::State& state) {
   std::vector<float> un(n);
   std::vector<Vec3> irr(n);
   for (auto _ : state) {
-    Relight(basis, c.data(), n, un.data(), irr.data());
+    if (!Relight(basis, c.data(), n, un.data(), irr.data()).ok()) state.SkipWithError("relight failed");
     benchmark::DoNotOptimize(un.data());
     benchmark::DoNotOptimize(irr.data());
   }

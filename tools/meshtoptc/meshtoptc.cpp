@@ -65,7 +65,11 @@ int main(int argc, char** argv) {
       view = cam.Camera();
     }
     TriangleMesh mesh;
-    for (const std::string& m : meshes) mesh.Append(Require(LoadMesh(m)));
+    for (const std::string& m : meshes) {
+      const TriangleMesh part = Require(LoadMesh(m));
+      if (!(SurfaceArea(part) > 0)) throw ToolError(m + ": mesh has no surface area (every triangle is degenerate)");
+      mesh.Append(part);
+    }
     if (subdivide) mesh = Subdivide(mesh, subdivide);
     const double area = SurfaceArea(mesh);
     if (!points) {

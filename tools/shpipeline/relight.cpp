@@ -1,5 +1,6 @@
 #include "tools/shpipeline/relight.h"
 
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -104,6 +105,18 @@ class JsonCursor {
     pos_ = size_t(ptr - s_.data());
     return v;
   }
+  // Coefficients are kept as floats: 1e39 is an error where it starts.
+  Expected<float> Float() {
+    Skip();
+    const size_t start = pos_;
+    auto v = Number();
+    if (!v) return v.status();
+    if (!std::isfinite(float(*v))) {
+      pos_ = start;
+      return Fail("number beyond the float range");
+    }
+    return float(*v);
+  }
   Error Fail(const std::string& what) const {
     return MakeError(name_ + ": byte " + std::to_string(pos_) + ": " + what);
   }
@@ -146,9 +159,9 @@ Expected<ShRgb> ReadShJson(const std::string& path) {
         Vec3 c;
         for (int k = 0; k < 3; ++k) {
           if (k && !j.Expect(',').ok()) return j.Fail("expected ',' between r, g, b");
-          auto v = j.Number();
+          auto v = j.Float();
           if (!v) return v.status();
-          c[k] = float(*v);
+          c[k] = *v;
         }
         if (Status st = j.Expect(']'); !st) return st;
         sh.coefficients.push_back(c);
@@ -238,27 +251,48 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       for (int i = 0; i < nc; ++i) b.environment[i] += (*framed)[i];
       b.hasEnvironment = true;
     }
+    // Turning or summing lights near the float maximum can overflow.
+    for (int i = 0; i < nc; ++i)
+      if (!std::isfinite(b.directional[i]) || !IsFinite(b.environment[i]))
+        return MakeError((l.path.empty() ? "--light " + std::to_string(&l - lights.data() + 1) + " (dir:)" : l.path) +
+                         ": SH coefficient " + std::to_string(i) +
+                         " of the summed lights in the bake frame is beyond the float range");
   }
   return b;
 }
 
-void Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded, Vec3* irradiance) {
+Status Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded,
+               Vec3* irradiance) {
   const size_t nc = size_t(basis.bands) * size_t(basis.bands);
+  // The first point whose result does not fit a float, over all workers.
+  std::atomic<size_t> firstBad{n};
   ParallelFor(0, int64_t(n), 16384, [&](int64_t b, int64_t e) {
     for (int64_t p = b; p < e; ++p) {
       const float* c = coefficients + size_t(p) * nc;
+      bool finite = true;
       if (basis.hasDirectional && unoccluded) {
-        float s = 0;
-        for (size_t i = 0; i < nc; ++i) s += c[i] * basis.directional[i];
-        unoccluded[p] = s;
+        double s = 0;
+        for (size_t i = 0; i < nc; ++i) s += double(c[i]) * basis.directional[i];
+        unoccluded[p] = float(s);
+        finite = std::isfinite(unoccluded[p]);
       }
       if (basis.hasEnvironment && irradiance) {
-        Vec3 s(0.0f);
-        for (size_t i = 0; i < nc; ++i) s += c[i] * basis.environment[i];
-        irradiance[p] = s;
+        DVec3 s(0.0);
+        for (size_t i = 0; i < nc; ++i) s += double(c[i]) * DVec3(basis.environment[i]);
+        irradiance[p] = Vec3(s);
+        finite = finite && IsFinite(irradiance[p]);
+      }
+      if (!finite) {
+        size_t seen = firstBad.load();
+        while (size_t(p) < seen && !firstBad.compare_exchange_weak(seen, size_t(p))) {
+        }
+        return;
       }
     }
   });
+  if (firstBad.load() < n)
+    return MakeError("point " + std::to_string(firstBad.load()) + ": the relit value is beyond the float range");
+  return {};
 }
 
 }  // namespace shl

@@ -70,7 +70,9 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
 
 // Relights n points: coefficients point-major (bands^2 per point);
 // unoccluded[n] and irradiance[n] are written when the basis has that kind.
-void Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded,
-             Vec3* irradiance);
+// Sums are taken in double; a result beyond the float range fails, naming
+// the first such point.
+Status Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded,
+               Vec3* irradiance);
 
 }  // namespace shl

@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
     std::vector<float> unoccluded(basis.hasDirectional ? n : 0);
     std::vector<Vec3> irradiance(basis.hasEnvironment ? n : 0);
     const auto t2 = std::chrono::steady_clock::now();
-    Relight(basis, coeffs.data(), n, unoccluded.data(), irradiance.data());
+    if (Status s = Relight(basis, coeffs.data(), n, unoccluded.data(), irradiance.data()); !s)
+      throw ToolError(input + ": " + s.message());
     const auto t3 = std::chrono::steady_clock::now();
 
     std::vector<OutputChannel> outs;

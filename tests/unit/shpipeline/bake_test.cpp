@@ -225,7 +225,7 @@ TEST(Relight, ConvergesToReferenceVisibilityAsBandsGrow) {
       std::vector<float> cb(size_t(bands * bands));
       for (int i = 0; i < bands * bands; ++i) cb[i] = c[i];
       float relit = 0;
-      Relight(*basis, cb.data(), 1, &relit, nullptr);
+      ASSERT_TRUE(Relight(*basis, cb.data(), 1, &relit, nullptr).ok());
       err += (relit - truth) * (relit - truth);
     }
     err = std::sqrt(err / n);
@@ -265,8 +265,8 @@ TEST(Relight, EyeFrameBakeAndRelightAgreeWithWorldFrame) {
     auto be = MakeRelightBasis({light}, 4, Mat3(w2e), MapUp::Z);
     auto bw = MakeRelightBasis({light}, 4, Mat3(1.0f), MapUp::Z);
     float ue = 0, uw = 0;
-    Relight(*be, ce.data(), 1, &ue, nullptr);
-    Relight(*bw, cw.data(), 1, &uw, nullptr);
+    ASSERT_TRUE(Relight(*be, ce.data(), 1, &ue, nullptr).ok());
+    ASSERT_TRUE(Relight(*bw, cw.data(), 1, &uw, nullptr).ok());
     EXPECT_NEAR(ue, uw, 2e-3) << l.x << " " << l.y << " " << l.z;
   }
 }
@@ -327,11 +327,48 @@ TEST(Relight, ReadsShJsonWithEscapedStrings) {
   }
   std::ofstream(path) << "{\"bands\": 1, \"frame\": \"map\", \"coefficients\": [[1, 1, 1]]}";
   EXPECT_TRUE(ReadShJson(path));
+  std::ofstream(path) << "{\"bands\": 1, \"coefficients\": [[1, 1e39, 1]]}";
+  auto huge = ReadShJson(path);
+  ASSERT_FALSE(huge);
+  EXPECT_EQ(huge.message(), path + ": byte 34: number beyond the float range");
   std::ofstream(path) << "{\"bands\": 1, \"source\": \"never closed\\\"}";
   auto bad = ReadShJson(path);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find("unterminated string"), std::string::npos) << bad.message();
   std::remove(path.c_str());
+}
+
+// Lights and coefficients near the float maximum: sums are taken in double
+// and a result beyond float is an error naming the point, not inf.
+TEST(Relight, ResultsBeyondFloatRangeAreErrors) {
+  RelightBasis basis;
+  basis.bands = 1;
+  basis.hasDirectional = basis.hasEnvironment = true;
+  basis.directional = {2e38f};
+  basis.environment = {Vec3(1.f, 3e38f, 1.f)};
+  const std::vector<float> c = {0.5f, 1.5f, 0.25f};
+  std::vector<float> un(3);
+  std::vector<Vec3> irr(3);
+  const Status s = Relight(basis, c.data(), 3, un.data(), irr.data());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message(), "point 1: the relit value is beyond the float range");
+  // 3e38 + 3e38 - 3e38 is inf in float, 3e38 in double.
+  basis.bands = 2;
+  basis.directional = {3e38f, 3e38f, -3e38f, 0.f};
+  basis.hasEnvironment = false;
+  const std::vector<float> d = {1.f, 1.f, 1.f, 0.f};
+  float u = 0;
+  ASSERT_TRUE(Relight(basis, d.data(), 1, &u, nullptr).ok());
+  EXPECT_EQ(u, 3e38f);
+  // Four directional lights whose sum overflows (4 Y00 3.4e38 = 3.8e38).
+  LightSpec bright;
+  bright.direction = Vec3(0, 0, 1);
+  bright.intensity = 3.4e38f;
+  ASSERT_TRUE(MakeRelightBasis({bright, bright, bright}, 1, Mat3(1.0f), MapUp::Z));
+  auto sum = MakeRelightBasis({bright, bright, bright, bright}, 1, Mat3(1.0f), MapUp::Z);
+  ASSERT_FALSE(sum);
+  EXPECT_EQ(sum.message(),
+            "--light 4 (dir:): SH coefficient 0 of the summed lights in the bake frame is beyond the float range");
 }
 
 TEST(Camera, ProjectsLikeRenderMan) {

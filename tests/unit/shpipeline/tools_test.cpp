@@ -237,6 +237,73 @@ TEST(Tools, RelightEnvMatchesShenvJsonForEveryLayoutAndUp) {
   EXPECT_GT(diff, 0.1);
 }
 
+// Numbers that are not finite, or whose results leave the float range: one
+// line naming the file, exit 1, nothing written (issue 11).
+TEST(Tools, NonFiniteNumbersFailNamingTheFile) {
+  const std::string out = Dir() + "never.out";
+  auto expectFailure = [&](const std::string& cmd, const std::string& message) {
+    fs::remove(out);
+    const RunResult r = Exec(cmd);
+    EXPECT_EQ(r.code, 1) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << cmd << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << cmd;
+  };
+  // A map of 3e38 (finite) used to give inf in shenv's JSON and 200 of 200
+  // non-finite irradiance values in shrelight.
+  const std::string map = Dir() + "huge.pfm";
+  {
+    std::ofstream pfm(map, std::ios::binary);
+    pfm << "PF\n16 8\n-1.0\n";
+    const std::vector<float> pixels(16 * 8 * 3, 3e38f);
+    pfm.write(reinterpret_cast<const char*>(pixels.data()), std::streamsize(pixels.size() * sizeof(float)));
+  }
+  const std::string tooLarge = map + ": the map's values are too large: SH coefficient 0 (r) is 1.06";
+  expectFailure(kBin + "shenv/shenv -q " + map + " -o " + out, tooLarge);
+  const RunResult toStdout = Exec(kBin + "shenv/shenv -q " + map + " > " + out);
+  EXPECT_EQ(toStdout.code, 1);
+  EXPECT_EQ(Slurp(out), "") << "no JSON on stdout";
+  // 5e37 projects, but its irradiance (pi L00) is beyond float.
+  const std::string bright = Dir() + "bright.pfm";
+  {
+    std::ofstream pfm(bright, std::ios::binary);
+    pfm << "PF\n16 8\n-1.0\n";
+    const std::vector<float> pixels(16 * 8 * 3, 5e37f);
+    pfm.write(reinterpret_cast<const char*>(pixels.data()), std::streamsize(pixels.size() * sizeof(float)));
+  }
+  ASSERT_EQ(Exec(kBin + "shenv/shenv -q " + bright + " -o " + Dir() + "bright.json").code, 0);
+  expectFailure(kBin + "shenv/shenv -q " + bright + " -o " + out + " --irradiance " + Dir() + "irr.exr",
+                bright + ": the irradiance is too large: SH coefficient 0 (r) is 5.5");
+  EXPECT_FALSE(fs::exists(Dir() + "irr.exr"));
+
+  const std::string cloud = MakeCloud(100);
+  const std::string baked = Dir() + "nonfinite_baked.ptc";
+  ASSERT_EQ(Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --samples 16 --bands 2").code, 0);
+  const std::string shrelight = kBin + "shrelight/shrelight -q " + baked + " " + out;
+  expectFailure(shrelight + " --light env:" + map, tooLarge);
+  const std::string json = Dir() + "huge.json";
+  std::ofstream(json) << "{\"bands\":1,\"coefficients\":[[1,2,3e39]]}";
+  expectFailure(shrelight + " --light sh:" + json, json + ": byte 32: number beyond the float range");
+  // Coefficients that fit, but a relit value that does not (sums of 3e38).
+  std::ofstream(json) << "{\"bands\":1,\"coefficients\":[[1,3.4e38,1]]}";
+  expectFailure(shrelight + " --light sh:" + json + " --light sh:" + json + " --light sh:" + json + " --light sh:" + json,
+                "SH coefficient 0 of the summed lights in the bake frame is beyond the float range");
+
+  // OBJ vertices that are not finite were read as 0 and their triangle dropped.
+  for (const std::string bad : {"nan", "inf"}) {
+    const std::string obj = Dir() + bad + ".obj";
+    std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv " << bad << " 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n";
+    expectFailure(kBin + "meshtoptc/meshtoptc -q " + obj + " -o " + out + " --points 10", obj + ":3: vertex is not finite");
+    expectFailure(kBin + "shbake/shbake -q " + cloud + " " + out + " --occluders " + obj,
+                  obj + ":3: vertex is not finite");
+  }
+  // A mesh of degenerate triangles names its file.
+  const std::string flat = Dir() + "flat.obj";
+  std::ofstream(flat) << "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n";
+  expectFailure(kBin + "meshtoptc/meshtoptc -q " + SceneObj() + " " + flat + " -o " + out + " --points 10",
+                flat + ": mesh has no surface area");
+}
+
 TEST(Tools, BadInputFailsWithOneLineAndNoOutput) {
   const std::string cloud = MakeCloud(100);
   const std::string out = Dir() + "never.ptc";
