@@ -44,12 +44,16 @@ TEST(ImageRead, HugePfmHeaderIsRefusedBeforeAllocating) {
   fs::remove(path);
 }
 
+// What ReadImage says of an RGB file declaring 200000 x 100000 pixels.
+std::string TooLarge200000x100000(const std::string& path) {
+  return path + ": 200000 x 100000 x 3 channels is too large (it would need 240 GB; the limit is 2^31 pixels)";
+}
+
 TEST(ImageRead, HugeHdrHeaderIsRefusedWithTheBytesItWouldNeed) {
   const std::string path = WriteBytes("huge.hdr", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 200000\n");
   auto img = ReadImage(path);
   ASSERT_FALSE(img);
-  EXPECT_EQ(img.message(),
-            path + ": 200000 x 100000 x 3 channels is too large (it would need 240 GB; the limit is 2^31 pixels)");
+  EXPECT_EQ(img.message(), TooLarge200000x100000(path));
   fs::remove(path);
 }
 
@@ -76,8 +80,7 @@ TEST(ImageRead, HugeExrDataWindowIsRefused) {
   std::ofstream(path, std::ios::binary) << bytes;
   auto img = ReadImage(path);
   ASSERT_FALSE(img);
-  EXPECT_EQ(img.message(),
-            path + ": 200000 x 100000 x 3 channels is too large (it would need 240 GB; the limit is 2^31 pixels)");
+  EXPECT_EQ(img.message(), TooLarge200000x100000(path));
   fs::remove(path);
 }
 
