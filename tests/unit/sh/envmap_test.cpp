@@ -129,6 +129,21 @@ TEST(ShEnvmap, RejectsBadMaps) {
   EXPECT_EQ(grey->coefficients[0].x, grey->coefficients[0].z);
 }
 
+// Of several bad pixels, the first in reading order (row 0 at the top) is
+// named, whatever the thread count.
+TEST(ShEnvmap, NamesTheFirstNonFinitePixel) {
+  Image map(64, 32, 3, 1.f);
+  map.At(2, 20)[0] = INFINITY;
+  map.At(9, 3)[2] = -INFINITY;
+  map.At(5, 3)[1] = std::nanf("");
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    auto r = ProjectLatLong(map, 2, ShWindow::None, "bad.exr");
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.message(), "bad.exr: pixel (5, 3) is not finite");
+  }
+}
+
 // Values near the float maximum: the double sums are fine, their float
 // coefficients are not. An error naming the map, never inf in a file.
 TEST(ShEnvmap, ResultsBeyondFloatRangeAreErrors) {
