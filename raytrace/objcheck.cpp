@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <vector>
 
 namespace shl {
 
@@ -10,17 +9,14 @@ namespace {
 
 bool IsBlank(char c) { return c == ' ' || c == '\t'; }
 
-// The whitespace-separated tokens of one line, up to a '#' comment.
-std::vector<std::string_view> Tokens(std::string_view line) {
-  std::vector<std::string_view> out;
-  size_t i = 0;
-  for (;;) {
-    while (i < line.size() && IsBlank(line[i])) ++i;
-    if (i == line.size() || line[i] == '#') return out;
-    const size_t b = i;
-    while (i < line.size() && !IsBlank(line[i])) ++i;
-    out.push_back(line.substr(b, i - b));
-  }
+// The next whitespace-separated token of a line from pos, up to a '#'
+// comment; empty at the end.
+std::string_view NextToken(std::string_view line, size_t& pos) {
+  while (pos < line.size() && IsBlank(line[pos])) ++pos;
+  if (pos == line.size() || line[pos] == '#') return {};
+  const size_t b = pos;
+  while (pos < line.size() && !IsBlank(line[pos])) ++pos;
+  return line.substr(b, pos - b);
 }
 
 struct Kind {
@@ -31,31 +27,33 @@ struct Kind {
 constexpr Kind kKinds[] = {{"v", "vertex", 3}, {"vn", "normal", 3}, {"vt", "texture coordinate", 1}};
 
 Status CheckLine(std::string_view line, const std::string& path, int lineNo) {
-  const std::vector<std::string_view> t = Tokens(line);
-  if (t.empty()) return {};
+  size_t pos = 0;
+  const std::string_view keyword = NextToken(line, pos);
+  if (keyword.empty() || keyword[0] != 'v') return {};  // the common case: faces, groups
   const Kind* kind = nullptr;
   for (const Kind& k : kKinds)
-    if (t[0] == k.keyword) kind = &k;
+    if (keyword == k.keyword) kind = &k;
   if (!kind) return {};
   const SourceLocation where{path, lineNo, 0};
-  if (t.size() - 1 < kind->minimum)
-    return MakeError(where, std::string(kind->what) + " needs " + std::to_string(kind->minimum) +
-                                (kind->minimum == 1 ? " coordinate" : " coordinates"));
-  for (size_t k = 1; k < t.size(); ++k) {
-    std::string_view tok = t[k];
-    if (tok.size() > 1 && tok[0] == '+') tok.remove_prefix(1);  // from_chars takes no '+'
+  size_t count = 0;
+  for (std::string_view token = NextToken(line, pos); !token.empty(); token = NextToken(line, pos), ++count) {
+    std::string_view digits = token;
+    if (digits.size() > 1 && digits[0] == '+') digits.remove_prefix(1);  // from_chars takes no '+'
     double v = 0;
-    auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
     if (ec == std::errc::result_out_of_range)  // beyond even double: 1e400
-      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(t[k]) +
+      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +
                                   " is beyond the float range");
-    if (ec != std::errc() || ptr != tok.data() + tok.size())
-      return MakeError(where, "'" + std::string(t[k]) + "' is not a number");
+    if (ec != std::errc() || ptr != digits.data() + digits.size())
+      return MakeError(where, "'" + std::string(token) + "' is not a number");
     if (!std::isfinite(v)) return MakeError(where, std::string(kind->what) + " is not finite");
     if (!std::isfinite(float(v)))
-      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(t[k]) +
+      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +
                                   " is beyond the float range");
   }
+  if (count < kind->minimum)
+    return MakeError(where, std::string(kind->what) + " needs " + std::to_string(kind->minimum) +
+                                (kind->minimum == 1 ? " coordinate" : " coordinates"));
   return {};
 }
 
