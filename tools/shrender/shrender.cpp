@@ -1,8 +1,8 @@
 // shrender: renders RIB files with the Reyes renderer of renderer/reyes/,
 // like prman or aqsis: `shrender scene.rib`, or `-` for standard input.
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -69,12 +69,7 @@ int main(int argc, char** argv) {
       shl::reyes::Renderer renderer(config);
       shl::ri::Frontend frontend(renderer);
       parsing = &frontend;
-      if (input == "-") {
-        std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-        frontend.ParseBuffer(bytes, "<stdin>");
-      } else {
-        frontend.ParseFile(input, shl::SourceLocation{});
-      }
+      frontend.ParseFile(input, shl::SourceLocation{});  // "-" streams standard input
       frontend.Finish();
       if (!frontend.Result().ok()) {
         // Each error was reported as it was found; more than one gets a count.
@@ -93,13 +88,12 @@ int main(int argc, char** argv) {
         continue;
       }
       for (const auto& f : renderer.Frames()) {
-        if (!tool.quiet())
-          for (const std::string& w : f.written) std::cerr << "shrender: wrote " << w << "\n";
-        if (stats)
-          std::cerr << "shrender: frame " << f.frame << ": " << f.primitives << " primitives, " << f.splits
-                    << " splits, " << f.culled << " pieces culled, " << f.grids << " grids shaded, "
-                    << f.micropolygons << " micropolygons; render " << f.renderSeconds << " s, write "
-                    << f.writeSeconds << " s\n";
+        for (const std::string& w : f.written) tool.Summary("shrender: wrote %s\n", w.c_str());
+        if (stats)  // asked for, so printed even with -q
+          std::printf("shrender: frame %d: %lld primitives, %lld splits, %lld pieces culled, %lld grids shaded, "
+                      "%lld micropolygons; render %.3f s, write %.3f s\n",
+                      f.frame, (long long)f.primitives, (long long)f.splits, (long long)f.culled,
+                      (long long)f.grids, (long long)f.micropolygons, f.renderSeconds, f.writeSeconds);
       }
     }
     return failures ? 1 : 0;

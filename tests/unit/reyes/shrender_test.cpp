@@ -22,17 +22,21 @@ const std::string kShrender = SHL_BINARY_DIR "/tools/shrender/shrender";
 
 struct RunResult {
   int code;
-  std::string err;
+  std::string out, err;
 };
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 // Runs shell command `args` in dir.
 RunResult Exec(const std::string& dir, const std::string& args) {
-  const std::string errFile = dir + "stderr.txt";
-  const int status = std::system(("cd '" + dir + "' && " + args + " >/dev/null 2>" + errFile).c_str());
-  std::ifstream in(errFile);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  const std::string outFile = dir + "stdout.txt", errFile = dir + "stderr.txt";
+  const int status = std::system(("cd '" + dir + "' && " + args + " >" + outFile + " 2>" + errFile).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(outFile), Slurp(errFile)};
 }
 
 std::string SceneDir(const std::string& name) {
@@ -71,6 +75,7 @@ TEST(Shrender, RendersThesisListing21) {
   const RunResult r = Exec(d, kShrender + " -q --res 128x128 sphere.rib");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // -q: nothing to say
+  EXPECT_EQ(r.out, "");
   auto img = ReadImage(d + "sphere.tif");
   ASSERT_TRUE(img) << img.message();
   ASSERT_EQ(img->width, 128);
@@ -91,8 +96,9 @@ TEST(Shrender, RendersThesisListing21) {
 
   const RunResult stats = Exec(d, kShrender + " -q --stats --res 32x32 --display-override s.tif sphere.rib");
   ASSERT_EQ(stats.code, 0) << stats.err;
-  EXPECT_EQ(stats.err.rfind("shrender: frame 0: 1 primitives, ", 0), 0u) << stats.err;
-  EXPECT_NE(stats.err.find(" micropolygons; render "), std::string::npos) << stats.err;
+  // Statistics are a result asked for: on stdout, even with -q.
+  EXPECT_EQ(stats.out.rfind("shrender: frame 0: 1 primitives, ", 0), 0u) << stats.out;
+  EXPECT_NE(stats.out.find(" micropolygons; render "), std::string::npos) << stats.out;
 }
 
 TEST(Shrender, OneAndTwoThreadsWriteTheSamePixels) {
@@ -144,7 +150,7 @@ TEST(Shrender, ReadsStandardInputAndWritesFramebufferBesideTheRib) {
   const RunResult fb = Exec(d, kShrender + " scenes/fb.rib");
   ASSERT_EQ(fb.code, 0) << fb.err;
   EXPECT_TRUE(fs::exists(sub + "fb.png"));
-  EXPECT_NE(fb.err.find("scenes/fb.png"), std::string::npos) << fb.err;  // says where
+  EXPECT_NE(fb.out.find("scenes/fb.png"), std::string::npos) << fb.out;  // says where, as a summary
 }
 
 }  // namespace
