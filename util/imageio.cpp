@@ -139,6 +139,13 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
   } else if (ext != ".exr") {
     return Error{path + ": unknown image format '" + ext + "' (use .exr, .png, .jpg, .hdr, .tif)"};
   }
+  if (options.integerBits != 0) {
+    if (options.integerBits != 8 && options.integerBits != 16)
+      return Error{path + ": " + std::to_string(options.integerBits) + "-bit integer samples are not supported (8 or 16)"};
+    if (ext != ".tif" && ext != ".tiff" && ext != ".png")
+      return Error{path + ": integer samples are written only to .tif and .png"};
+    type = options.integerBits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+  }
   if (Status s = CheckStorable(path, image, ext == ".hdr"); !s) return s;
   // Half overflows to inf above 65504 (a sun in an HDR map): such images
   // are written as float instead.
@@ -165,6 +172,23 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
       !out->close())
     return Error{path + ": cannot write image: " + out->geterror()};
   return target.Commit();
+}
+
+Expected<ImageInfo> ReadImageInfo(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return s;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    std::string why = OneLine(OIIO::geterror());
+    return Error{path + ": " + (why.empty() ? std::string("cannot open image") : why)};
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  ImageInfo info;
+  info.width = spec.width;
+  info.height = spec.height;
+  info.channels = spec.nchannels;
+  info.bitsPerSample = int(spec.format.size() * 8);
+  info.floatingPoint = spec.format.is_floating_point();
+  return info;
 }
 
 Vec3 Colormap(float t) {

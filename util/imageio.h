@@ -34,12 +34,25 @@ struct WriteOptions {
   // For 8-bit formats (PNG, JPEG): apply the sRGB transfer curve to linear
   // values. Data images (normals, colormapped scalars) turn it off.
   bool srgbEncode = true;
+  // 0: the format's own sample type (below). 8 or 16: unsigned integers of
+  // that many bits in a TIFF or PNG, values in [0, 1] scaled to the full
+  // range (a renderer's quantized display; Quantize has already rounded).
+  int integerBits = 0;
 };
 // Writes by extension: .exr (half float, or float when a value is beyond
-// half's range), .hdr/.tif (float), .png/.jpg (8 bit). Non-finite pixels
+// half's range), .hdr/.tif (float), .png/.jpg (8 bit), unless
+// options.integerBits asks for 8- or 16-bit integers (.tif, .png). Non-finite pixels
 // (and, for .hdr, values from 2^127 on) are refused, naming the first.
 // Atomic: written to a temporary beside path, then renamed.
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options = {});
+
+// What a file's header says, without reading its pixels.
+struct ImageInfo {
+  int width = 0, height = 0, channels = 0;
+  int bitsPerSample = 0;  // as stored: 8, 16, 32 ...
+  bool floatingPoint = false;
+};
+Expected<ImageInfo> ReadImageInfo(const std::string& path);
 
 // A perceptually uniform colormap (viridis-like) for scalars in [0, 1].
 Vec3 Colormap(float t);

@@ -45,6 +45,19 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
   return v / q.one;
 }
 
+// As PRMan's and Aqsis' file displays do: colour quantized to 0..255 is
+// stored as 8-bit samples, to 0..65535 as 16-bit; unquantized colour, a
+// depth channel (one sample type per file) and EXR stay float.
+int IntegerBits(const DisplayTarget& d, const std::vector<int>& channels, const Quantize& q) {
+  const std::string ext = Lower(std::filesystem::path(d.path).extension().string());
+  if (ext != ".tif" && ext != ".tiff" && ext != ".png") return 0;
+  if (std::find(channels.begin(), channels.end(), 4) != channels.end()) return 0;
+  if (q.min < 0 || q.max > q.one) return 0;  // values outside [0, 1] need float
+  if (q.one == 255) return 8;
+  if (q.one == 65535) return 16;
+  return 0;
+}
+
 Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& o, const FrameImage& img,
                      std::vector<std::string>* written) {
   for (const DisplayTarget& d : displays) {
@@ -73,6 +86,7 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
       }
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
+    wo.integerBits = IntegerBits(d, channels, cq);
     if (Status s = WriteImage(d.path, out, wo); !s.ok()) return s;
     if (written) written->push_back(d.path);
   }

@@ -153,5 +153,38 @@ TEST(Shrender, ReadsStandardInputAndWritesFramebufferBesideTheRib) {
   EXPECT_NE(fb.out.find("scenes/fb.png"), std::string::npos) << fb.out;  // says where, as a summary
 }
 
+// A TIFF display stores what Quantize made: 8-bit samples for the default
+// 0..255, 16-bit for 0..65535, floats for "one 0" and whenever depth shares
+// the file.
+TEST(Shrender, TiffDisplaysStoreTheQuantizedSampleType) {
+  const std::string d = SceneDir("quantize");
+  struct Case {
+    const char* quantize;
+    const char* mode;
+    int bits;
+    bool floatingPoint;
+  };
+  for (const Case& c : {Case{"", "rgba", 8, false}, Case{"Quantize \"rgba\" 65535 0 65535 0.5\n", "rgba", 16, false},
+                        Case{"Quantize \"rgba\" 0 0 0 0\n", "rgba", 32, true}, Case{"", "rgbaz", 32, true}}) {
+    std::ofstream(d + "q.rib") << c.quantize << "Display \"q.tif\" \"file\" \"" << c.mode
+                               << "\"\nFormat 16 16 1\nWorldBegin\nSurface \"constant\"\nColor 0.3 0.6 0.9\n"
+                                  "Translate 0 0 2\nSphere 1 -1 1 360\nWorldEnd\n";
+    fs::remove(d + "q.tif");
+    const RunResult r = Exec(d, kShrender + " -q q.rib");
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto info = ReadImageInfo(d + "q.tif");
+    ASSERT_TRUE(info) << info.message();
+    EXPECT_EQ(info->bitsPerSample, c.bits) << c.quantize << c.mode;
+    EXPECT_EQ(info->floatingPoint, c.floatingPoint) << c.quantize << c.mode;
+    auto img = ReadImage(d + "q.tif");
+    ASSERT_TRUE(img) << img.message();
+    // The centre pixel is the constant colour, rounded as Quantize says.
+    const float* px = img->At(8, 8);
+    const float step = c.bits == 16 ? 1 / 65535.f : 1 / 255.f;
+    EXPECT_NEAR(px[0], 0.3f, c.floatingPoint && c.bits == 32 && c.quantize[0] ? 1e-6f : step) << c.mode;
+    EXPECT_NEAR(px[2], 0.9f, c.floatingPoint && c.bits == 32 && c.quantize[0] ? 1e-6f : step) << c.mode;
+  }
+}
+
 }  // namespace
 }  // namespace shl::reyes
