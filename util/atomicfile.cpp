@@ -115,6 +115,26 @@ Expected<std::string> FollowSymlinks(const std::string& path) {
   return IoError(path, "cannot follow", ELOOP);
 }
 
+// The descriptor a path such as /dev/stdout or /dev/fd/3 names in this
+// process, or -1. Such an output is whatever the shell connected (a pipe, a
+// terminal, a file opened for appending): it is written through a duplicate
+// of that descriptor, with its offset and flags, never renamed over.
+int InheritedDescriptor(const std::string& path) {
+  if (path == "/dev/stdout") return STDOUT_FILENO;
+  if (path == "/dev/stderr") return STDERR_FILENO;
+  for (const char* prefix : {"/dev/fd/", "/proc/self/fd/"}) {
+    const size_t n = std::strlen(prefix);
+    if (path.compare(0, n, prefix) != 0 || path.size() == n || path.size() > n + 9) continue;
+    int fd = 0;
+    for (size_t i = n; i < path.size(); ++i) {
+      if (!std::isdigit(static_cast<unsigned char>(path[i]))) return -1;
+      fd = fd * 10 + (path[i] - '0');
+    }
+    return fd;
+  }
+  return -1;
+}
+
 fs::path FolderOf(const std::string& path) {
   const fs::path dir = fs::path(path).parent_path();
   return dir.empty() ? fs::path(".") : dir;
@@ -157,7 +177,11 @@ void RemoveStaleTemporaries(const std::string& target) {
     const long pid = std::strtol(digits, &end, 10);
     if (std::strncmp(end, hostPart.c_str(), hostPart.size()) != 0) continue;
     end += hostPart.size();
+    // The counter, then the end of the name or a suffix: host "node" must not
+    // take "node-1"'s temporaries for its own.
     if (!std::isdigit(static_cast<unsigned char>(*end)) || pid <= 0 || pid == getpid()) continue;
+    while (std::isdigit(static_cast<unsigned char>(*end))) ++end;
+    if (*end != '\0' && *end != '.') continue;
     if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
     struct stat st;
     if (::fstatat(::dirfd(dir), name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode))
@@ -173,6 +197,14 @@ AtomicFile::~AtomicFile() { Abandon(); }
 Status AtomicFile::Prepare(const std::string& finalPath) {
   Abandon();
   finalPath_ = finalPath;
+  inheritedFd_ = InheritedDescriptor(finalPath);
+  if (inheritedFd_ >= 0) {
+    if (::fcntl(inheritedFd_, F_GETFD) < 0) return IoError(finalPath, "cannot write", EBADF);
+    targetPath_ = finalPath;
+    direct_ = true;
+    replacing_ = false;
+    return {};
+  }
   Expected<std::string> target = FollowSymlinks(finalPath);
   if (!target) return target.status();
   targetPath_ = *target;
@@ -191,7 +223,8 @@ Status AtomicFile::Prepare(const std::string& finalPath) {
 }
 
 Status AtomicFile::OpenOutputDirectly() {
-  const int fd = ::open(targetPath_.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
+  const int fd = inheritedFd_ >= 0 ? ::fcntl(inheritedFd_, F_DUPFD_CLOEXEC, 0)
+                                   : ::open(targetPath_.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
   if (fd < 0) return IoError(finalPath_, "cannot open for writing", errno);
   file_ = ::fdopen(fd, "wb");
   if (!file_) {
@@ -209,10 +242,19 @@ Status AtomicFile::Open(const std::string& finalPath) {
     open_ = true;
     return {};
   }
-  tempPath_ = (FolderOf(targetPath_) / TemporaryName(targetPath_)).string();
-  tempSlot_ = RegisterTemporary(tempPath_);
-  // O_EXCL: never write through something planted under the temporary's name.
-  const int fd = ::open(tempPath_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  // O_EXCL: never write through something planted under the temporary's
+  // name; a name taken (a leftover of an earlier process with our pid, in
+  // another pid namespace) is skipped for the next. A replaced file's
+  // contents are never more readable while written than the file was.
+  const mode_t createMode = replacing_ ? (mode_ & 0777) | S_IWUSR : 0666;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    tempPath_ = (FolderOf(targetPath_) / TemporaryName(targetPath_)).string();
+    tempSlot_ = RegisterTemporary(tempPath_);  // before it exists: a signal may come at once
+    fd = ::open(tempPath_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, createMode);
+    if (fd < 0) ReleaseTemporary(tempSlot_);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   file_ = fd < 0 ? nullptr : ::fdopen(fd, "wb");
   if (!file_) {
     const int err = errno;

@@ -76,6 +76,7 @@ class AtomicFile {
   int stagingSlot_ = -1;
   bool open_ = false;
   bool direct_ = false;      // written through: not a regular file
+  int inheritedFd_ = -1;     // /dev/stdout, /dev/fd/N ...: written through that descriptor
   bool replacing_ = false;   // a regular file stands at the target
   mode_t mode_ = 0;          // ... with this mode and owner
   uid_t uid_ = 0;

@@ -92,7 +92,7 @@ Expected<Image> ReadImage(const std::string& path) {
   if (Status s = CheckRegularFile(path); !s) return s;
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
-    std::string why = OIIO::geterror();
+    std::string why = OneLine(OIIO::geterror());
     if (why.empty()) why = "cannot open image";
     return Error{path + ": " + why};
   }
@@ -166,11 +166,11 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
     }
   }
   auto out = OIIO::ImageOutput::create(temp);
-  if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
+  if (!out) return Error{path + ": cannot create image writer: " + OneLine(OIIO::geterror())};
   OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
   if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
       !out->close())
-    return Error{path + ": cannot write image: " + out->geterror()};
+    return Error{path + ": cannot write image: " + OneLine(out->geterror())};
   return target.Commit();
 }
 

@@ -58,6 +58,9 @@ long LeadingExponent(const char* s, const char* t) {
     bool negative = s < t && *s == '-';
     if (s < t && (*s == '+' || *s == '-')) ++s;
     if (std::from_chars(s, t, exponent).ec != std::errc()) exponent = 1L << 40;  // absurdly many digits
+    // Far beyond any float, and small enough that adding the digit count
+    // below cannot overflow.
+    exponent = std::min(exponent, 1L << 40);
     if (negative) exponent = -exponent;
   }
   return (intDigits > 0 ? intDigits - 1 : -(fractionZeros + 1)) + exponent;

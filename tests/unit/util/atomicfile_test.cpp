@@ -205,7 +205,10 @@ TEST_F(AtomicFileTest, StaleTemporariesOfDeadProcessesAreRemoved) {
   // Another machine of a farm writing into the same shared folder: its pid
   // means nothing here, so its temporary is left alone.
   const std::string otherHost = ".out.ptc.tmp" + d + "@farm-" + std::string(hostBuf) + "-0";
-  for (const std::string& n : {staleStream, staleImage, live, other, notOurs, otherHost}) Put(Path(n), "junk");
+  // ... and one whose name only starts with ours ("node" and "node-1").
+  const std::string longerHost = ".out.ptc.tmp" + d + here + "1-0";
+  for (const std::string& n : {staleStream, staleImage, live, other, notOurs, otherHost, longerHost})
+    Put(Path(n), "junk");
   ASSERT_TRUE(WriteAll(Path("out.ptc"), "fresh").ok());
   EXPECT_EQ(Slurp(Path("out.ptc")), "fresh");
   EXPECT_FALSE(fs::exists(Path(staleStream)));
@@ -214,6 +217,75 @@ TEST_F(AtomicFileTest, StaleTemporariesOfDeadProcessesAreRemoved) {
   EXPECT_TRUE(fs::exists(Path(other)));
   EXPECT_TRUE(fs::exists(Path(notOurs)));
   EXPECT_TRUE(fs::exists(Path(otherHost)));
+  EXPECT_TRUE(fs::exists(Path(longerHost)));
+}
+
+TEST_F(AtomicFileTest, TakenTemporaryNamesAreSkipped) {
+  // Names this process would use next, already standing (left by an earlier
+  // process with the same pid, say in another pid namespace).
+  AtomicFile probe;
+  ASSERT_TRUE(probe.Open(Path("probe")).ok());
+  const std::string first = fs::path(probe.TempPath()).filename().string();
+  probe.Abandon();
+  const int counter = std::stoi(first.substr(first.rfind('-') + 1));
+  const std::string stem = first.substr(0, first.rfind('-') + 1);
+  const std::string takenStem = ".taken.bin" + stem.substr(std::string(".probe").size());
+  std::vector<std::string> planted;
+  for (int k = counter + 1; k <= counter + 20; ++k) planted.push_back(takenStem + std::to_string(k));
+  for (const std::string& n : planted) Put(Path(n), "not yours");
+  ASSERT_TRUE(WriteAll(Path("taken.bin"), "written").ok());
+  EXPECT_EQ(Slurp(Path("taken.bin")), "written");
+  for (const std::string& n : planted) EXPECT_EQ(Slurp(Path(n)), "not yours") << n;
+}
+
+TEST_F(AtomicFileTest, PrivateFileIsPrivateWhileBeingReplaced) {
+  Put(Path("secret.txt"), "old");
+  ASSERT_EQ(::chmod(Path("secret.txt").c_str(), 0600), 0);
+  AtomicFile f;
+  ASSERT_TRUE(f.Open(Path("secret.txt")).ok());
+  struct stat st;
+  ASSERT_EQ(::stat(f.TempPath().c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 077, 0u) << std::oct << (st.st_mode & 07777);
+  ASSERT_TRUE(f.Commit().ok());
+}
+
+// /dev/stdout and /dev/fd/N are what the shell connected: a file opened for
+// appending keeps what it had, a pipe gets the bytes.
+TEST_F(AtomicFileTest, InheritedDescriptorsAreWrittenThrough) {
+  Put(Path("log.txt"), "head\n");
+  for (const char* name : {"/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"}) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      const int fd = ::open(Path("log.txt").c_str(), O_WRONLY | O_APPEND);
+      if (fd < 0 || ::dup2(fd, STDOUT_FILENO) < 0) _exit(3);
+      _exit(WriteAll(name, std::string(name) + "\n").ok() ? 0 : 4);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << name << " status " << status;
+  }
+  EXPECT_EQ(Slurp(Path("log.txt")), "head\n/dev/stdout\n/dev/fd/1\n/proc/self/fd/1\n");
+  EXPECT_EQ(Leftovers({"log.txt"}), std::vector<std::string>{});
+
+  int pipeFds[2];
+  ASSERT_EQ(::pipe(pipeFds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(pipeFds[0]);
+    if (::dup2(pipeFds[1], STDOUT_FILENO) < 0) _exit(3);
+    _exit(WriteAll("/dev/stdout", "through the pipe").ok() ? 0 : 4);
+  }
+  ::close(pipeFds[1]);
+  std::string got;
+  char buf[256];
+  for (ssize_t n; (n = ::read(pipeFds[0], buf, sizeof buf)) > 0;) got.append(buf, size_t(n));
+  ::close(pipeFds[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  EXPECT_EQ(got, "through the pipe");
 }
 
 }  // namespace
