@@ -173,7 +173,7 @@ Expected<TriangleMesh> ParseMesh(std::string_view bytes, MeshFormat format, cons
       for (size_t k = 0; k < 3; ++k) {
         const tinyobj::index_t& idx = shape.mesh.indices[offset + k];
         if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv)
-          return MakeError(path + ": shape '" + shape.name + "' face " + std::to_string(f + 1) +
+          return MakeError(path + ": shape '" + PrintableText(shape.name) + "' face " + std::to_string(f + 1) +
                            " refers to vertex " + std::to_string(idx.vertex_index + 1) + " of " +
                            std::to_string(nv));
         mesh.indices.push_back(uint32_t(idx.vertex_index));

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "util/filecheck.h"
+
 namespace shl {
 
 namespace {
@@ -45,7 +47,7 @@ Status CheckLine(std::string_view line, const std::string& path, int lineNo) {
       return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +
                                   " is beyond the float range");
     if (ec != std::errc() || ptr != digits.data() + digits.size())
-      return MakeError(where, "'" + std::string(token) + "' is not a number");
+      return MakeError(where, "'" + PrintableText(token) + "' is not a number");
     if (!std::isfinite(v)) return MakeError(where, std::string(kind->what) + " is not finite");
     if (!std::isfinite(float(v)))
       return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include "util/filecheck.h"
+
 namespace shl {
 
 namespace {
@@ -90,7 +92,7 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
   std::vector<std::string_view> t = Split(line);
   if (t.size() != 3 || t[0] != "format" || t[2] != "1.0") return err("expected 'format <ascii|binary_*> 1.0'");
   const bool ascii = t[1] == "ascii", big = t[1] == "binary_big_endian";
-  if (!ascii && !big && t[1] != "binary_little_endian") return err("unknown format '" + std::string(t[1]) + "'");
+  if (!ascii && !big && t[1] != "binary_little_endian") return err("unknown format '" + PrintableText(t[1]) + "'");
   std::vector<Element> elements;
   for (;;) {
     if (!nextLine(line)) return err("missing end_header");
@@ -107,7 +109,7 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
       Element e;
       e.name = std::string(t[1]);
       auto [p, ec] = std::from_chars(t[2].data(), t[2].data() + t[2].size(), e.count);
-      if (ec != std::errc() || p != t[2].data() + t[2].size()) return err("bad element count '" + std::string(t[2]) + "'");
+      if (ec != std::errc() || p != t[2].data() + t[2].size()) return err("bad element count '" + PrintableText(t[2]) + "'");
       // Every item takes at least one byte (or one token): a count beyond
       // the file size is a lie that would make importers allocate for it.
       if (e.count > bytes.size()) return err("element '" + e.name + "' claims more items than the file has bytes");
@@ -135,13 +137,13 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
       } else {
         return err("expected 'property <type> <name>' or 'property list <type> <type> <name>'");
       }
-      if (!p.valueSize) return err("unknown property type '" + p.valueType + "'");
+      if (!p.valueSize) return err("unknown property type '" + PrintableText(p.valueType) + "'");
       for (const Property& o : elements.back().properties)
         if (o.name == p.name) return err("property '" + p.name + "' defined twice");
       elements.back().properties.push_back(std::move(p));
       continue;
     }
-    return err("unknown header keyword '" + std::string(t[0]) + "'");
+    return err("unknown header keyword '" + PrintableText(t[0]) + "'");
   }
 
   // What a triangle mesh needs: vertex x, y, z scalars and a face index list.
@@ -199,7 +201,7 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
             int64_t c = 0;
             auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), c);
             if (ec != std::errc() || ptr != tok.data() + tok.size() || c < 0 || uint64_t(c) > kMaxPolygon)
-              return itemErr("bad list count '" + std::string(tok) + "'");
+              return itemErr("bad list count '" + PrintableText(tok) + "'");
             n = uint64_t(c);
             if (&e == face && int(k) == indexList && n < 3) return itemErr("a face needs at least 3 vertices");
           }
@@ -209,7 +211,7 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
             auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
             // nan/inf parse; they are rejected later as non-finite vertices.
             if (ec != std::errc() || ptr != tok.data() + tok.size())
-              return itemErr("'" + std::string(tok) + "' is not a number");
+              return itemErr("'" + PrintableText(tok) + "' is not a number");
             if (&e == face && int(k) == indexList && !(v >= 0 && v < double(nv) && v == std::floor(v)))
               return itemErr("vertex index '" + std::string(tok) + "' is out of range (" + std::to_string(nv) +
                              " vertices)");

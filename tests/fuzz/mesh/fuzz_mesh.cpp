@@ -6,6 +6,7 @@
 // triangle, normals one per vertex and unit or zero) is a bug.
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 #include "raytrace/mesh.h"
@@ -16,7 +17,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data + 1), size - 1);
   auto mesh = shl::ParseMesh(bytes, format, "fuzz");
   if (!mesh) {
-    if (mesh.message().rfind("fuzz: ", 0) != 0 || mesh.message().find('\n') != std::string::npos) __builtin_trap();
+    // One printable line naming the file ("fuzz: ..." or "fuzz:LINE: ...").
+    const std::string& m = mesh.message();
+    if (m.rfind("fuzz:", 0) != 0) __builtin_trap();
+    for (const char c : m)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) __builtin_trap();
     return 0;
   }
   if (mesh->TriangleCount() == 0 || !mesh->Validate("fuzz").ok()) __builtin_trap();
