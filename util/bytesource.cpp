@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -19,7 +20,7 @@ class FileByteSource final : public ByteSource {
   }
   size_t Read(void* dst, size_t n) override {
     size_t got = std::fread(dst, 1, n, file_);
-    if (got < n && std::ferror(file_)) error_ = "read error";
+    if (got < n && std::ferror(file_)) error_ = std::string("read error: ") + std::strerror(errno);
     return got;
   }
 

@@ -149,7 +149,7 @@ void Frontend::Error(const SourceLocation& where, std::string_view request, std:
     // A flood of errors (garbage input, 200000 unclosed blocks) would bury
     // the first ones, which are what a user needs: count the rest.
     if (options_.maxReportedErrors > 0 && reported_ >= options_.maxReportedErrors && !aborted_) {
-      ++unreported_;
+      if (unreported_++ == 0) firstUnreported_ = where;
     } else {
       ++reported_;
       shl::Report(Severity::Error, where, what);
@@ -546,8 +546,8 @@ void Frontend::Finish() {
           "and " + std::to_string(blocks_.size() - size_t(shown)) + " more blocks not closed");
   blocks_.clear();
   if (unreported_ > 0)
-    shl::Report(Severity::Error, SourceLocation{},
-                "and " + std::to_string(unreported_) + " more error(s), not shown (only the first " +
+    shl::Report(Severity::Error, firstUnreported_,
+                "and " + std::to_string(unreported_) + " more error(s) from here on, not shown (only the first " +
                     std::to_string(options_.maxReportedErrors) + " are)");
   unreported_ = 0;
 }

@@ -136,6 +136,7 @@ class Frontend {
   size_t motionTimes_ = 0, motionCount_ = 0;
   RequestId motionRequest_ = RequestId::Count;
   int errors_ = 0, reported_ = 0, unreported_ = 0;
+  SourceLocation firstUnreported_;  // where the errors not shown begin
   bool aborted_ = false;
   Status first_;
 };

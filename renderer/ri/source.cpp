@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -36,7 +37,11 @@ std::unique_ptr<ByteSource> BufferSource(std::string_view bytes) {
 Expected<std::string> ReadAll(ByteSource& source, const std::string& name, size_t maxBytes) {
   std::string all;
   for (;;) {
-    size_t at = all.size(), want = std::max<size_t>(at, 1 << 20);
+    // Grows by doubling, but never past one byte beyond the cap (enough to
+    // tell that the input exceeds it).
+    const size_t at = all.size();
+    const size_t room = maxBytes - std::min(at, maxBytes);
+    const size_t want = std::min(std::max<size_t>(at, 1 << 20), room == SIZE_MAX ? room : room + 1);
     all.resize(at + want);
     size_t got = source.Read(all.data() + at, want);
     all.resize(at + got);

@@ -184,7 +184,8 @@ TEST(RiErrors, FloodStopsAtTheLimitWithACount) {
   // 20000 blocks too deep and 9 lines of unclosed blocks: 20 shown, one count.
   ASSERT_EQ(diag.messages.size(), 21u);
   EXPECT_EQ(diag.messages[0], "test.rib:10001:1: error: AttributeBegin: blocks nested deeper than 10000");
-  EXPECT_EQ(diag.messages[20], "error: and 19989 more error(s), not shown (only the first 20 are)");
+  EXPECT_EQ(diag.messages[20],
+            "test.rib:10021:1: error: and 19989 more error(s) from here on, not shown (only the first 20 are)");
   // The limit can be raised or lifted.
   Diagnostics all;
   o.maxReportedErrors = 0;
