@@ -12,6 +12,7 @@
 #include "renderer/sl/services.h"
 #include "renderer/sl/texturing.h"
 #include "renderer/sl/vmstate.h"
+#include "util/random.h"
 
 namespace shl::sl {
 namespace {
@@ -477,14 +478,25 @@ void ArrayLength(CallContext& c, ArgRef* a, int) {
   ForPoints(c, a[0], [&](int i) { SetF(a[0], i, float(std::max(a[1].len, 0))); });
 }
 
+// random(): each value comes from the grid's seed (Shader::SetRandomSeed),
+// the shading point and how many random() calls that point has made in this
+// Run, so a grid shades the same however threads are scheduled and a point's
+// values do not depend on its neighbours. A uniform result is one value per
+// grid (its own counter, "point" -1).
 void Random(CallContext& c, ArgRef* a, int) {
-  static thread_local uint32_t seed = 0x1234567u;
   int comps = Components(a[0].type);
+  if (!c.state) {
+    for (int k = 0; k < comps; ++k) a[0].f[k] = 0.5f;  // not foldable; kept defined
+    return;
+  }
+  Shader::State& st = *c.state;
+  if (st.randomCalls.size() != size_t(st.n)) st.randomCalls.assign(size_t(st.n), 0);
   ForPoints(c, a[0], [&](int i) {
-    for (int k = 0; k < comps; ++k) {
-      seed = HashInts(int32_t(seed), 0x632be5ab, k, 0x165667b1);
-      a[0].f[size_t(i) * a[0].stride + k] = float(seed >> 8) / float(1 << 24);
-    }
+    const bool uniform = !a[0].varying;
+    uint32_t& calls = uniform ? st.uniformRandomCalls : st.randomCalls[size_t(i)];
+    const uint64_t point = uniform ? 0xffffffffull : uint64_t(uint32_t(i));
+    SplitMix64 rng{st.randomSeed ^ SplitMix64{(point << 32) | calls++}.Next()};
+    for (int k = 0; k < comps; ++k) a[0].f[size_t(i) * a[0].stride + k] = rng.UniformFloat();
   });
 }
 
@@ -577,9 +589,9 @@ Table MakeTable() {
     float w = GetF(a[3], i); SetT(a[0], i, GetT(a[1], i) * (1 - w) + GetT(a[2], i) * w); }>);
   t.Add("T", "mix", "TTT", P, PerPoint<[](ArgRef* a, int i) {
     Vec3 w = GetT(a[3], i); SetT(a[0], i, GetT(a[1], i) * (Vec3(1) - w) + GetT(a[2], i) * w); }>);
-  t.Add("f", "random", "", kVarying, Random);
-  t.Add("c", "random", "", kVarying, Random);
-  t.Add("p", "random", "", kVarying, Random);
+  t.Add("f", "random", "", kVarying | kNeedsState, Random);
+  t.Add("c", "random", "", kVarying | kNeedsState, Random);
+  t.Add("p", "random", "", kVarying | kNeedsState, Random);
   // noise family
   F1("noise", Noise1(x));
   F2("noise", Noise4(Vec3(x, y, 0.37f), 0.29f));

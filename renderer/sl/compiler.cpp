@@ -771,7 +771,7 @@ class Lowerer {
   // Emits (or folds) a built-in call. outputs[k] = lvalue for output param k.
   Value EmitBuiltin(const Builtin& b, std::vector<Value> args, const std::vector<const Expr*>& outLvalues,
                     const SourceLocation& loc) {
-    bool varying = (b.flags & kVarying) != 0;
+    bool varying = (b.flags & kVarying) != 0 && !(uniformTarget_ && b.name == "random");
     bool allConst = true;
     for (const Value& a : args) {
       varying = varying || a.varying;
@@ -1122,8 +1122,9 @@ class Lowerer {
   Value Assign(const Expr& e) {
     const Expr& lhs = *e.kids[0];
     BaseType hint = BaseType::Void;
+    bool uniformTarget = false;
     if (lhs.kind == Expr::Ident)
-      if (const Var* v = Lookup(lhs.text)) hint = v->type;
+      if (const Var* v = Lookup(lhs.text)) hint = v->type, uniformTarget = v->declared == Detail::Uniform;
     if (lhs.kind == Expr::Index && lhs.kids[0]->kind == Expr::Ident)
       if (const Var* v = Lookup(lhs.kids[0]->text)) hint = v->arrayLen >= 0 ? v->type : BaseType::Float;
     if (e.kids[1]->kind == Expr::ArrayInit) {
@@ -1134,7 +1135,7 @@ class Lowerer {
       ArrayInitialise(copy, *e.kids[1]);
       return VarValue(copy);
     }
-    Value rhs = Expression(*e.kids[1], hint);
+    Value rhs = UniformTargetExpression(*e.kids[1], hint, uniformTarget);
     if (e.text != "=") {
       Value cur = Expression(lhs);
       rhs = Binary(e.text.substr(0, 1), cur, rhs, e.loc);
@@ -1247,8 +1248,20 @@ class Lowerer {
 
   void Initialise(Var& v, const Expr& init, const SourceLocation& loc) {
     if (init.kind == Expr::ArrayInit) return ArrayInitialise(v, init);
-    Value x = Expression(init, v.type);
+    Value x = UniformTargetExpression(init, v.type, v.declared == Detail::Uniform);
     StoreVar(v, x, loc);
+  }
+
+  // An expression stored to an explicitly uniform variable: random() in it
+  // is uniform (one value per grid) rather than varying.
+  Value UniformTargetExpression(const Expr& e, BaseType hint, bool uniformTarget) {
+    struct Restore {
+      bool& flag;
+      bool outer;
+      ~Restore() { flag = outer; }
+    } restore{uniformTarget_, uniformTarget_};
+    uniformTarget_ = uniformTarget;
+    return Expression(e, hint);
   }
 
   // ---- statements -----------------------------------------------------------------
@@ -1541,6 +1554,7 @@ class Lowerer {
   std::map<std::string, int> strings_;
   std::map<std::pair<int, bool>, std::vector<int>> freeTemps_;
   std::vector<int> liveTemps_;
+  bool uniformTarget_ = false;  // compiling the value of an explicitly uniform variable
   std::vector<LoopCtx> loops_;
   std::vector<FnCtx> fnStack_;
   std::vector<Var> resultVars_;

@@ -119,6 +119,7 @@ Status Shader::SetPluginHost(shadeop::PluginHost* plugins) {
   return {};
 }
 
+void Shader::SetRandomSeed(uint64_t seed) { st_->randomSeed = seed; }
 void Shader::SetHost(ShadingHost* host) { st_->host = host ? host : &st_->defaultHost; }
 const std::vector<uint8_t>& Shader::LitMask() const { return st_->lit; }
 
@@ -1081,6 +1082,8 @@ Status Shader::Run(const uint8_t* runMask) {
   st_->lightCache.valid = false;
   st_->self = this;
   st_->currentLight = nullptr;
+  st_->randomCalls.assign(size_t(st_->n), 0);  // every Run draws the same values
+  st_->uniformRandomCalls = 0;
   Exec e(*st_);
   return e.Run(runMask);
 }

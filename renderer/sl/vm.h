@@ -139,6 +139,12 @@ class Shader {
   // Grid size and topology (uSize*vSize == n, or 0,0 when the points are not
   // a grid: then Du/Dv/area/calculatenormal return 0).
   void SetGrid(int n, int uSize = 0, int vSize = 0);
+  // Seeds random(): its values are a hash of this seed, the point's index
+  // and the point's count of earlier random() calls in the same Run, so a
+  // grid shades identically on every run and thread. Renderers give each
+  // grid its own seed (shrender: primitive index and split path). Default 0;
+  // kept across SetGrid.
+  void SetRandomSeed(uint64_t seed);
   void SetHost(ShadingHost* host);
   // Loads the shader's `plugin` directives and resolves every plugin call
   // against the host's plugins (the host must outlive the Shader). Fails

@@ -55,6 +55,11 @@ struct Shader::State {
   // (lightsource()), and the shaders surface()/displacement()/atmosphere() read.
   const LightSample* currentLight = nullptr;
   std::map<std::string, const Shader*> messageShaders;
+  // random(): the grid's seed and, for this Run, the calls made at each
+  // point (and for uniform results), which pick a point's next value.
+  uint64_t randomSeed = 0;
+  std::vector<uint32_t> randomCalls;
+  uint32_t uniformRandomCalls = 0;
 
   // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
   bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {

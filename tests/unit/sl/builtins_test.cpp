@@ -1,5 +1,7 @@
 // Every implemented built-in against a reference value computed in C++.
 #include <cmath>
+#include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -168,6 +170,90 @@ TEST(Builtins, Noise) {
   float r = F("random()");
   EXPECT_GE(r, 0.f);
   EXPECT_LT(r, 1.f);
+}
+
+// Runs `body` on a grid of n points with random() seeded by seed; returns
+// the varying colour output c (3 floats per point).
+std::vector<float> RandomGrid(const std::string& body, int n, uint64_t seed, const uint8_t* mask = nullptr) {
+  auto p = CompileShader("r.sl", "surface t(output varying color c = 0) { " + body + " }");
+  if (!p) {
+    ADD_FAILURE() << p.message();
+    return {};
+  }
+  Shader sh(std::make_shared<Program>(*p));
+  sh.SetGrid(n);
+  sh.SetRandomSeed(seed);
+  Status st = sh.Run(mask);
+  if (!st.ok()) {
+    ADD_FAILURE() << st.message();
+    return {};
+  }
+  const float* v = sh.Value("c");
+  return std::vector<float>(v, v + size_t(n) * 3);
+}
+
+TEST(Builtins, RandomIsSeededByGridPointAndCall) {
+  const int n = 10000;
+  const std::string body = "c = color random();";
+  std::vector<float> a = RandomGrid(body, n, 7);
+  ASSERT_EQ(a.size(), size_t(n) * 3);
+  // The same grid and seed give the same values (no generator state carried
+  // over from earlier runs or other threads); another seed others.
+  EXPECT_EQ(RandomGrid(body, n, 7), a);
+  std::vector<float> b = RandomGrid(body, n, 8);
+  int same = 0;
+  for (size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];
+  EXPECT_LT(same, 20);
+  // Uniform in [0,1): mean 1/2, variance 1/12 (standard errors 0.0017 and
+  // 0.0005 over 30000 values), and no two points alike.
+  double sum = 0, sq = 0;
+  for (float v : a) {
+    ASSERT_GE(v, 0.f);
+    ASSERT_LT(v, 1.f);
+    sum += v, sq += double(v) * v;
+  }
+  const double mean = sum / double(a.size()), var = sq / double(a.size()) - mean * mean;
+  EXPECT_NEAR(mean, 0.5, 0.01);
+  EXPECT_NEAR(var, 1.0 / 12, 0.003);
+  std::set<std::tuple<float, float, float>> distinct;
+  for (int i = 0; i < n; ++i) distinct.insert({a[size_t(i) * 3], a[size_t(i) * 3 + 1], a[size_t(i) * 3 + 2]});
+  EXPECT_EQ(distinct.size(), size_t(n));
+  // Neighbouring points are not correlated (lag-1 correlation near 0).
+  double cov = 0;
+  for (int i = 0; i + 1 < n; ++i) cov += (a[size_t(i) * 3] - 0.5) * (a[size_t(i + 1) * 3] - 0.5);
+  EXPECT_NEAR(cov / (n - 1) * 12, 0, 0.05);
+}
+
+TEST(Builtins, RandomValuesOfAPointDependOnlyOnItsOwnCalls) {
+  // Successive calls at one point differ; a point's values are the same
+  // whether or not its neighbours run (a crop or a mask changes nothing).
+  const std::string body = "float x = random(); float y = random(); c = color(x, y, x == y);";
+  std::vector<float> all = RandomGrid(body, 8, 3);
+  const uint8_t mask[8] = {0, 1, 0, 1, 1, 0, 0, 1};
+  std::vector<float> some = RandomGrid(body, 8, 3, mask);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(all[size_t(i) * 3 + 2], 0.f) << i;
+    if (mask[i]) {
+      EXPECT_EQ(some[size_t(i) * 3], all[size_t(i) * 3]) << i;
+    }
+  }
+  // In a loop each iteration draws anew.
+  std::vector<float> loop = RandomGrid("float k; float last = -1, repeats = 0; for (k = 0; k < 50; k += 1) {"
+                                       " float r = random(); repeats += r == last; last = r; } c = repeats;",
+                                       4, 5);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(loop[size_t(i) * 3], 0.f) << i;
+  // Stored to a uniform variable random() is one value for the grid, drawn
+  // from a stream of its own (the varying values stay as they were).
+  std::vector<float> uni = RandomGrid("uniform float u = random(); uniform float w; w = random();"
+                                      " float x = random(); float y = random(); c = color(u, w, x);",
+                                      8, 3);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(uni[size_t(i) * 3], uni[0]) << i;
+    EXPECT_EQ(uni[size_t(i) * 3 + 1], uni[1]) << i;
+    EXPECT_EQ(uni[size_t(i) * 3 + 2], all[size_t(i) * 3]) << i;
+  }
+  EXPECT_NE(uni[0], uni[1]);
+  EXPECT_NE(uni[0], uni[2]);
 }
 
 TEST(Builtins, Strings) {
