@@ -3,6 +3,7 @@
 // samples (one micropolygon per cell).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ struct Grid {
   std::vector<GridVar> vars;
   std::vector<float> Ci, Oi;  // 3n each, after shading
   const Attributes* attributes = nullptr;
+  uint64_t randomSeed = 0;  // for the shaders' random(): the same in every bucket and thread
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

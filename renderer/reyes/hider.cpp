@@ -229,6 +229,7 @@ void BucketRenderer::Process(const Primitive& root) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
         p.Dice(nu + 1, nv + 1, cam_, *grid);
+        grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
         Status s = ShadeGrid(*grid, shading_);
@@ -413,6 +414,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   ParallelFor(0, int64_t(prims.size()), 64, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       Primitive& p = *prims[size_t(i)];
+      p.frameIndex = int(i);
       const Box b = p.CameraBound();
       double r[4];
       if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))

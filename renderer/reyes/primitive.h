@@ -44,6 +44,7 @@ class Primitive {
   std::shared_ptr<const Attributes> attributes;
   Xform cameraFromObject;
   int eyeSplits = 0;  // how often this primitive's ancestors were split at the eye plane
+  int frameIndex = 0;  // of the root primitive in its frame (seeds random() with the split path)
 
   virtual Box CameraBound() const = 0;
   // Lengths along u and v: in raster pixels when raster is true (all points

@@ -1,5 +1,7 @@
 #include "renderer/reyes/shading.h"
 
+#include "util/random.h"
+
 namespace shl::reyes {
 
 bool Host::SpaceToCurrent(const std::string& space, sl::Matrix16& m) {
@@ -84,6 +86,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   static const ShaderBinding kNone;
   sl::Shader sh(surface ? surface->program : frame.defaultSurface);
   sh.SetGrid(n, g.nu, g.nv);
+  sh.SetRandomSeed(g.randomSeed);
 
   // Lights: one shader instance per grid, each with its own shader space.
   std::vector<std::unique_ptr<sl::Shader>> lightShaders;
@@ -94,6 +97,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     if (!light.shader.program) continue;
     auto ls = std::make_unique<sl::Shader>(light.shader.program);
     ls->SetGrid(n, g.nu, g.nv);
+    ls->SetRandomSeed(SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next());  // not the surface's values
     lightHosts.push_back(std::make_unique<Host>(frame, light.shader.cameraFromShader, nullptr));
     ls->SetHost(lightHosts.back().get());
     if (Status s = BindParams(*ls, light.shader.params); !s.ok()) return s;

@@ -1,5 +1,6 @@
 // The renderer against closed forms: coverage of analytic shapes, Lambertian
 // shading under a distant light, compositing order, determinism.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -136,6 +137,15 @@ TEST(Render, ImagesAreBitIdenticalForAnyNumberOfThreads) {
   EXPECT_EQ(one.image.pixels, two.image.pixels);
 }
 
+// RGBA values of a crop that differ from the full image's at offset (x0, y0).
+int DifferentSamples(const Image& part, const Image& full, int x0, int y0) {
+  int different = 0;
+  for (int y = 0; y < part.height; ++y)
+    for (int x = 0; x < part.width; ++x)
+      for (int c = 0; c < 4; ++c) different += part.At(x, y)[c] != full.At(x + x0, y + y0)[c];
+  return different;
+}
+
 TEST(Render, ACropWindowRendersExactlyThosePixelsOfTheFullImage) {
   Rendered full = RenderRib(kLitScene);
   RendererConfig crop;
@@ -147,11 +157,38 @@ TEST(Render, ACropWindowRendersExactlyThosePixelsOfTheFullImage) {
   ASSERT_TRUE(part.error.empty()) << part.error;
   ASSERT_EQ(part.image.width, 48);
   ASSERT_EQ(part.image.height, 32);
-  int different = 0;
-  for (int y = 0; y < 32; ++y)
-    for (int x = 0; x < 48; ++x)
-      for (int c = 0; c < 4; ++c) different += part.image.At(x, y)[c] != full.image.At(x + 24, y + 32)[c];
-  EXPECT_EQ(different, 0);
+  EXPECT_EQ(DifferentSamples(part.image, full.image, 24, 32), 0);
+}
+
+// random() is seeded by the grid (primitive index and split path), the point
+// and its call count, not by a per-thread generator: grids shaded by any
+// thread in any order, and crops that dice the same grids, give the same
+// values (with a per-thread seed 31.6% of the pixels differed).
+TEST(Render, RandomShadersAreBitIdenticalForAnyThreadsAndCrop) {
+  std::ofstream(TestDir() + "rnd.sl") << "surface rnd() { Ci = color random(); Oi = 1; }\n";
+  const std::string rib = Ortho() + "WorldBegin\nSurface \"rnd\"\nTranslate 0 0 3\nSphere 1.5 -1.5 1.5 360\n"
+                          "Polygon \"P\" [-2 -2 1  0 -2 1  0 0 1  -2 0 1]\nWorldEnd\n";
+  Rendered one = RenderRib(rib, 1);
+  Rendered two = RenderRib(rib, 2);
+  Rendered again = RenderRib(rib, 2);
+  RendererConfig crop;
+  crop.cropSet = true;
+  const float window[4] = {0.25f, 0.75f, 0.5f, 1.0f};
+  std::copy(window, window + 4, crop.crop);
+  Rendered part = RenderRib(rib, 2, &crop);
+  for (const Rendered* r : {&one, &two, &again, &part}) ASSERT_TRUE(r->error.empty()) << r->error;
+  EXPECT_EQ(one.image.pixels, two.image.pixels);
+  EXPECT_EQ(one.image.pixels, again.image.pixels);
+  // Really random: the red channel of covered pixels spreads over [0,1).
+  double lo = 1, hi = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x)
+      if (one.image.At(x, y)[3] > 0.99f) lo = std::min<double>(lo, one.image.At(x, y)[0]), hi = std::max<double>(hi, one.image.At(x, y)[0]);
+  EXPECT_LT(lo, 0.3);
+  EXPECT_GT(hi, 0.7);
+  ASSERT_EQ(part.image.width, 32);
+  ASSERT_EQ(part.image.height, 32);
+  EXPECT_EQ(DifferentSamples(part.image, one.image, 16, 32), 0);
 }
 
 TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
