@@ -22,6 +22,7 @@ Camera::Camera(const Options& o) : perspective(o.perspective), xRes(o.xRes), yRe
   x1 = std::clamp(int(std::ceil(o.xRes * double(o.crop[1]))), x0, o.xRes);
   y0 = std::clamp(int(std::ceil(o.yRes * double(o.crop[2]))), 0, o.yRes);
   y1 = std::clamp(int(std::ceil(o.yRes * double(o.crop[3]))), y0, o.yRes);
+  margin = int(std::ceil(std::max(o.filter.xWidth, o.filter.yWidth) * 0.5f));
   hither = o.hither;
   yon = o.yon;
 }

@@ -56,6 +56,9 @@ struct Camera {
   // Pixels rendered: [x0, x1) x [y0, y1) of the full raster.
   int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
   double hither = 1e-10, yon = 1e30;
+  // Pixels beyond [x0, x1) x [y0, y1) whose samples reach the image through
+  // the pixel filter.
+  int margin = 0;
 
   explicit Camera(const Options& o);
   // Camera-space point to raster (x right, y down) and camera depth z.

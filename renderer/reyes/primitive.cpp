@@ -71,9 +71,16 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
   Lattice(kLattice, pts);
   const int k = kLattice;
   double lu = 0, lv = 0, area = 0;
+  // Measured on the full raster (plus the filter's margin and a pixel; not
+  // the crop window, so that a crop dices as the full image does):
+  // points off screen, however far (a floor reaching to just in front of the
+  // eye projects to 1e10 pixels), count as on its border. Then only what is
+  // seen sets the rate, a piece mostly off screen has a small area and is
+  // refused (split) below, and its off-screen pieces are culled.
+  const double m = camera.margin + 1.0;
   for (DVec3& p : pts) {
     const DVec3 r = camera.ToRaster(p);
-    p = DVec3(r.x, r.y, 0);
+    p = DVec3(std::clamp(r.x, -m, camera.xRes + m), std::clamp(r.y, -m, camera.yRes + m), 0);
   }
   for (int j = 0; j <= k; ++j)
     for (int i = 0; i < k; ++i) {

@@ -153,6 +153,28 @@ TEST(Shrender, ReadsStandardInputAndWritesFramebufferBesideTheRib) {
   EXPECT_NE(fb.out.find("scenes/fb.png"), std::string::npos) << fb.out;  // says where, as a summary
 }
 
+// A floor reaching to 1e-4 in front of the eye: its near lattice points
+// project to 1e10 pixels, which once set a dicing rate of 1e7 per side (the
+// render grew to gigabytes). Measured on screen, the pieces off it are split
+// off and culled. Run under a time and memory limit so that a regression
+// fails instead of hanging.
+TEST(Shrender, AFloorStartingAtTheEyeFinishesInBoundedMemory) {
+  const std::string d = SceneDir("floor");
+  std::ofstream(d + "floor.rib") << "Display \"floor.tif\" \"file\" \"rgba\"\nQuantize \"rgba\" 0 0 0 0\n"
+                                    "Format 16 16 1\nProjection \"perspective\" \"fov\" 40\nTranslate 0 0 5\n"
+                                    "WorldBegin\nSurface \"constant\"\n"
+                                    "Polygon \"P\" [-1e6 -1 -4.9999  1e6 -1 -4.9999  1e6 -1 1e6  -1e6 -1 1e6]\nWorldEnd\n";
+  const RunResult r = Exec(d, "ulimit -v 1000000; timeout 20 " + kShrender + " -q floor.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto img = ReadImage(d + "floor.tif");
+  ASSERT_TRUE(img) << img.message();
+  // The horizon is at the middle row; below it the floor fills every pixel.
+  for (int x = 0; x < 16; ++x) {
+    EXPECT_EQ(img->At(x, 6)[3], 0.f) << x;
+    for (int y = 9; y < 16; ++y) EXPECT_NEAR(img->At(x, y)[3], 1.f, 1e-6) << x << "," << y;
+  }
+}
+
 // A TIFF display stores what Quantize made: 8-bit samples for the default
 // 0..255, 16-bit for 0..65535, floats for "one 0" and whenever depth shares
 // the file.
