@@ -33,9 +33,18 @@ uint64_t PixelSeed(int x, int y) {
          0x5bd1e995ull;
 }
 
+// Perspective points nearer than this are not projected: pieces reaching
+// it are eye-split.
+constexpr double kEyePlane = 1e-6;
+
+// Where eye splits cut: a little beyond kEyePlane, so that the part in
+// front has a raster bound despite rounding (and the part behind holds only
+// what hither clips or what lies within 1e-5 of the eye).
+double EyeSplitDepth(const Camera& cam) { return std::max(cam.hither, 10 * kEyePlane); }
+
 // Raster bound of a camera-space box; false when it reaches the eye plane.
 bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
-  if (cam.perspective && b.lo.z <= 1e-6) return false;
+  if (cam.perspective && b.lo.z <= kEyePlane) return false;
   r[0] = r[1] = 1e300, r[2] = r[3] = -1e300;
   for (int k = 0; k < 8; ++k) {
     const DVec3 p((k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z);
@@ -48,8 +57,12 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
 
 // True when the camera-space box lies wholly outside one side of the view
 // pyramid through raster rectangle r (perspective). Works for boxes that
-// reach behind the eye, which have no raster bound.
-bool OutsidePyramid(const Camera& cam, const Rect& r, const Box& b) {
+// reach behind the eye, which have no raster bound: only their part in
+// front (z >= 0) is tested, as the side planes extended behind the eye
+// bound the mirrored pyramid there.
+bool OutsidePyramid(const Camera& cam, const Rect& r, Box b) {
+  if (b.hi.z < 0) return true;
+  b.lo.z = std::max(b.lo.z, 0.0);
   const double* s = cam.screen;
   const double left = s[0] + (s[1] - s[0]) * r.x0 / cam.xRes, right = s[0] + (s[1] - s[0]) * r.x1 / cam.xRes;
   const double top = s[3] - (s[3] - s[2]) * r.y0 / cam.yRes, bottom = s[3] - (s[3] - s[2]) * r.y1 / cam.yRes;
@@ -191,7 +204,7 @@ void BucketRenderer::Process(const Primitive& root) {
     const Box b = p.CameraBound();
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
-    if (keep && cam_.perspective && b.lo.z <= 1e-6 && OutsidePyramid(cam_, rect_, b)) {
+    if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
       ++stats_.culled;
       keep = false;
     } else if (keep && !RasterBound(cam_, b, r)) {
@@ -200,10 +213,8 @@ void BucketRenderer::Process(const Primitive& root) {
       if (p.eyeSplits >= o_.eyeSplits) {
         ++stats_.eyeSplitDrops;
       } else {
-        double lu, lv;
-        p.Extents(cam_, false, &lu, &lv);
         children.clear();
-        p.Split(lu >= lv, children);
+        p.SplitAtDepth(cam_, EyeSplitDepth(cam_), children);
         pushChildren(p.eyeSplits + 1);
       }
     } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {

@@ -126,18 +126,53 @@ bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) c
   return false;
 }
 
-void ParametricSurface::Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const {
+void ParametricSurface::SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const {
   for (int half = 0; half < 2; ++half) {
     std::unique_ptr<ParametricSurface> p = Clone();
     if (alongU) {
-      const double mid = 0.5 * (u0 + u1);
-      (half ? p->u0 : p->u1) = mid;
+      const double cut = u0 + (u1 - u0) * t;
+      (half ? p->u0 : p->u1) = cut;
     } else {
-      const double mid = 0.5 * (v0 + v1);
-      (half ? p->v0 : p->v1) = mid;
+      const double cut = v0 + (v1 - v0) * t;
+      (half ? p->v0 : p->v1) = cut;
     }
     out.push_back(std::move(p));
   }
+}
+
+void ParametricSurface::Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const {
+  SplitAt(alongU, 0.5, out);
+}
+
+void ParametricSurface::SplitAtDepth(const Camera& camera, double z, std::vector<std::unique_ptr<Primitive>>& out) const {
+  std::vector<DVec3> pts;
+  Lattice(kLattice, pts);
+  const int k = kLattice;
+  // Mean depth of each lattice line across u (index i) and across v (j).
+  std::vector<double> alongU(size_t(k) + 1, 0.0), alongV(size_t(k) + 1, 0.0);
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
+      const double pz = pts[size_t(j) * (k + 1) + i].z;
+      alongU[size_t(i)] += pz / (k + 1), alongV[size_t(j)] += pz / (k + 1);
+    }
+  auto range = [](const std::vector<double>& d) {
+    const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
+    return *hi - *lo;
+  };
+  const bool splitU = range(alongU) >= range(alongV);
+  const std::vector<double>& d = splitU ? alongU : alongV;
+  for (int i = 0; i < k; ++i) {
+    const double a = d[size_t(i)] - z, b = d[size_t(i) + 1] - z;
+    if ((a < 0) == (b < 0)) continue;
+    // Cut where the line's mean depth crosses z; slivers below 1e-6 of the
+    // range would only waste splits.
+    const double t = std::clamp((i + a / (a - b)) / k, 1e-6, 1 - 1e-6);
+    SplitAt(splitU, t, out);
+    return;
+  }
+  double lu, lv;
+  Extents(camera, false, &lu, &lv);
+  Split(lu >= lv, out);
 }
 
 void ParametricSurface::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const {

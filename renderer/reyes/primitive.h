@@ -51,6 +51,12 @@ class Primitive {
   // step times the steps per side, i.e. the length at the densest place.
   virtual void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const = 0;
   virtual void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const = 0;
+  // Splits a piece that crosses the eye plane where its camera depth
+  // crosses z (a small depth in front of the eye), along the parameter
+  // in which depth changes most: the part in front is then wholly in front
+  // (planar pieces) or nearly so, however close to the eye the piece
+  // starts. Splits at the midpoint when depth does not cross z inside.
+  virtual void SplitAtDepth(const Camera& camera, double z, std::vector<std::unique_ptr<Primitive>>& out) const = 0;
   // The dicing rate, fixed once per primitive (at its first piece wholly in
   // front of the eye) and inherited by the pieces of its splits, so that
   // neighbouring pieces put their edge vertices at the same parameters and
@@ -87,6 +93,7 @@ class ParametricSurface : public Primitive {
   Box CameraBound() const override;
   void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
+  void SplitAtDepth(const Camera& camera, double z, std::vector<std::unique_ptr<Primitive>>& out) const override;
   bool HasDiceRate() const override { return rateU > 0; }
   bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
   bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const override;
@@ -96,6 +103,8 @@ class ParametricSurface : public Primitive {
   // Camera-space points of a (k+1)^2 lattice over this piece.
   void Lattice(int k, std::vector<DVec3>& pts) const;
   void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
+  // Two pieces cut at fraction t of the u (alongU) or v range.
+  void SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const;
 };
 
 // Turns a RIB parameter list into PrimVars for a parametric surface whose

@@ -212,6 +212,26 @@ TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
   EXPECT_EQ(r.image.At(0, 63)[3], 1.f);
 }
 
+// A floor through the eye's own depth (the camera at its middle): cut at
+// parameter midpoints, the piece in front kept starting at depth 0 and was
+// dropped after ten splits with all the foreground. Cut where the depth
+// crosses a little in front of the eye, the front piece is wholly in front.
+TEST(Render, AFloorAroundTheEyeCoversTheLowerHalfOfTheImage) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(
+      "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\nPixelFilter \"box\" 1 1\nWorldBegin\n"
+      "Surface \"constant\"\nPolygon \"P\" [-1000 -1 -1000  1000 -1 -1000  1000 -1 1000  -1000 -1 1000]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  // Horizon at screen y = -1/1000: raster row 32.09; the floor leaves the
+  // bottom of the view at z = 1 / tan(20 deg), well inside it.
+  for (int x = 0; x < 64; ++x) {
+    EXPECT_EQ(r.image.At(x, 31)[3], 0.f) << x;
+    for (int y = 33; y < 64; ++y) ASSERT_NEAR(r.image.At(x, y)[3], 1.f, 1e-6) << x << "," << y;
+  }
+}
+
 // A floor from just in front of the eye to the horizon: one dicing rate for
 // all of it would be set by its nearest part (millions of micropolygons far
 // away), and a padded bound would reach behind the eye.
