@@ -82,6 +82,46 @@ bool OutsidePyramid(const Camera& cam, const Rect& r, Box b) {
   return false;
 }
 
+struct RasterPoint {
+  float x, y;
+  bool operator<(const RasterPoint& o) const { return x < o.x || (x == o.x && y < o.y); }
+};
+
+// Edge function of (x, y) against the line p -> q, computed from the
+// lesser endpoint so that the two triangles sharing an edge get the same
+// value (negated by *flip when p, q come in the other order).
+float EdgeValue(RasterPoint p, RasterPoint q, float x, float y, bool* flip) {
+  *flip = q < p;
+  if (*flip) std::swap(p, q);
+  return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+}
+
+// Whether sample (x, y) is in triangle (a, b, c), with its barycentric
+// weights. Samples on an edge belong to the triangle whose inside lies to
+// the edge's +x side (or +y for horizontal edges): a top-left rule, so a
+// sample on an edge shared by two micropolygons is counted once.
+bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
+  const RasterPoint tri[3] = {a, b, c};
+  float w[3];
+  for (int k = 0; k < 3; ++k) {
+    const RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3], r = tri[k];
+    bool flip, flipR;
+    const float e = EdgeValue(p, q, x, y, &flip), er = EdgeValue(p, q, r.x, r.y, &flipR);
+    if (er == 0) return false;  // degenerate
+    if (e == 0) {
+      // The edge's normal towards r: (-(dy), dx) of the lesser-first edge, times er's sign.
+      const RasterPoint lo = q < p ? q : p, hi = q < p ? p : q;
+      const float nx = -(hi.y - lo.y) * (er > 0 ? 1 : -1), ny = (hi.x - lo.x) * (er > 0 ? 1 : -1);
+      if (!(nx > 0 || (nx == 0 && ny > 0))) return false;
+    } else if ((e > 0) != (er > 0)) {
+      return false;
+    }
+    w[k] = e / er;
+  }
+  *la = w[0], *lb = w[1], *lc = w[2];
+  return true;
+}
+
 double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
 
 void ReportShadingError(const std::string& message) {
@@ -284,6 +324,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     const float* in = &g.I[size_t(i) * 3];
     return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
   };
+  auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
@@ -310,17 +351,12 @@ void BucketRenderer::SampleGrid(const Grid& g) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
           for (int s = base; s < base + spp_; ++s) {
             const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-            // The quad as triangles (a,b,c) and (a,c,d).
+            // The quad as triangles (a,b,c) and (a,c,d), each sample in at
+            // most one of them and of the grid's micropolygons (FillWeights).
             for (int tri = 0; tri < 2; ++tri) {
               const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
-              const float ax = rx_[size_t(ia)], ay = ry_[size_t(ia)];
-              const float bx = rx_[size_t(ib)] - ax, by = ry_[size_t(ib)] - ay;
-              const float cx = rx_[size_t(ic)] - ax, cy = ry_[size_t(ic)] - ay;
-              const float d = bx * cy - cx * by;
-              if (d == 0) continue;
-              const float qx = x - ax, qy = y - ay;
-              const float l1 = (qx * cy - cx * qy) / d, l2 = (bx * qy - qx * by) / d, l0 = 1 - l1 - l2;
-              if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+              float l0, l1, l2;
+              if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
               if (smooth) {
                 float c[3], op[3];

@@ -162,6 +162,22 @@ TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
   EXPECT_NEAR(r.image.At(32, 32)[0], 1.0, 1e-4);
 }
 
+// Micropolygons of half a pixel put their edges through the unjittered
+// sample at each pixel centre: with inclusive edge tests the two to four
+// micropolygons meeting there all counted it (alpha 0.9375 for opacity 0.5).
+TEST(Render, ASampleOnSharedMicropolygonEdgesIsCountedOnce) {
+  Rendered r = RenderRib(
+      "Format 16 16 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" 0\n"
+      "Quantize \"rgba\" 0 0 0 0\nScreenWindow 0 16 0 16\nProjection \"orthographic\"\nWorldBegin\n"
+      "ShadingRate 0.25\nSurface \"constant\"\nOpacity 0.5 0.5 0.5\nPolygon \"P\" [0 0 1  16 0 1  16 16 1  0 16 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      ASSERT_FLOAT_EQ(r.image.At(x, y)[3], 0.5f) << x << "," << y;
+      ASSERT_FLOAT_EQ(r.image.At(x, y)[0], 0.5f) << x << "," << y;
+    }
+}
+
 TEST(Render, ExposureAndQuantizeShapeTheStoredValues) {
   Rendered r = RenderRib(
       "Format 16 16 1\nQuantize \"rgba\" 255 0 255 0\nExposure 2 1\nProjection \"orthographic\"\nWorldBegin\n"
