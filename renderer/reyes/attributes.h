@@ -41,7 +41,11 @@ struct Attributes {
   float shadingRate = 1;
   bool smoothShading = false;  // ShadingInterpolation "smooth"
   int sides = 2;
-  bool reverseOrientation = false;  // Orientation "inside" / ReverseOrientation
+  // Orientation: "outside" / "inside" are relative to the handedness of
+  // the primitive's transformation (reverse: inside), "lh" / "rh" absolute
+  // (reverse: rh); ReverseOrientation toggles either.
+  bool absoluteOrientation = false;
+  bool reverseOrientation = false;
   bool matte = false;
   float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};  // s,t at the four (u,v) corners
 };

@@ -189,7 +189,11 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
   g.du = float((u1 - u0) / (nu - 1));
   g.dv = float((v1 - v0) / (nv - 1));
   const Xform objectFromCamera = cameraFromObject.Inverse();
-  const bool flip = (cameraFromObject.Det3() < 0) != attributes->reverseOrientation;
+  // dPdu x dPdv in camera space (left-handed) is the "lh" normal; a mirroring
+  // transformation makes the current space right-handed, which "outside"
+  // follows.
+  const bool mirrored = !attributes->absoluteOrientation && cameraFromObject.Det3() < 0;
+  const bool flip = mirrored != attributes->reverseOrientation;
   const Attributes& at = *attributes;
   const PrimVar* userN = nullptr;
   const PrimVar *userS = nullptr, *userT = nullptr, *userST = nullptr;

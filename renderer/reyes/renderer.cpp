@@ -427,8 +427,11 @@ void Renderer::Matte(int onOff) {
   MutableAttributes().matte = onOff != 0;
 }
 void Renderer::Orientation(std::string_view o) {
-  // "outside"/"lh" keep the primitives' own orientation, "inside"/"rh" reverse it.
-  MutableAttributes().reverseOrientation = o == "inside" || o == "rh";
+  // RISpec: "lh" and "rh" name the handedness itself; "outside" and "inside"
+  // the same as, or the opposite of, the current transformation's.
+  auto& a = MutableAttributes();
+  a.absoluteOrientation = o == "lh" || o == "rh";
+  a.reverseOrientation = o == "inside" || o == "rh";
 }
 void Renderer::ReverseOrientation() {
   auto& a = MutableAttributes();

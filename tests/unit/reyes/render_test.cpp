@@ -286,6 +286,28 @@ TEST(Render, SidesAndOrientationChooseTheVisibleHalfOfASphere) {
   EXPECT_NEAR(centreDepth("Sides 1\nScale 1 1 -1\nReverseOrientation"), 6.0, 0.01);
 }
 
+// The same square at the same camera-space place, seen through a plain and
+// through a mirroring camera (a right-handed world): "lh" and "rh" name a
+// handedness whatever the transformation, so they see the same in both;
+// "outside" and "inside" follow the transformation's handedness.
+TEST(Render, OrientationLhAndRhAreAbsoluteOutsideAndInsideRelative) {
+  auto covered = [](const std::string& camera, const std::string& orientation) {
+    Rendered r = RenderRib("Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n" + camera +
+                           "\nWorldBegin\nSides 1\n" + orientation +
+                           "\nSurface \"constant\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    return r.image.width == 16 && r.image.At(8, 8)[3] == 1.f;
+  };
+  const std::string plain = "Translate 0 0 5", mirror = "Scale 1 1 -1\nTranslate 0 0 -5";
+  for (const char* o : {"Orientation \"lh\"", "Orientation \"rh\"", "Orientation \"lh\"\nReverseOrientation"})
+    EXPECT_EQ(covered(plain, o), covered(mirror, o)) << o;
+  EXPECT_NE(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"rh\""));
+  EXPECT_NE(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"lh\"\nReverseOrientation"));
+  EXPECT_EQ(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"outside\""));
+  for (const char* o : {"Orientation \"outside\"", "Orientation \"inside\""})
+    EXPECT_NE(covered(plain, o), covered(mirror, o)) << o;
+}
+
 TEST(Render, AbsurdFormatsFailTheFrame) {
   Rendered r = RenderRib("Format 1000000 1000000 1\nWorldBegin\nWorldEnd\n");
   EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
