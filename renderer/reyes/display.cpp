@@ -34,7 +34,8 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
 }
 
 float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
-  if (o.gain != 1 || o.gamma != 1) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
+  // Exposure is for colour (channels 0-2): alpha and depth are only quantized.
+  if (channel < 3 && (o.gain != 1 || o.gamma != 1)) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
   if (q.one <= 0) return c;
   float d = 0;
   if (q.dither > 0) {

@@ -189,6 +189,18 @@ TEST(Render, ExposureAndQuantizeShapeTheStoredValues) {
   EXPECT_FLOAT_EQ(p[2], 1.f);          // clamped at max
 }
 
+// Exposure brightens colour; alpha is coverage and stays as it was.
+TEST(Render, ExposureLeavesAlphaAlone) {
+  Rendered r = RenderRib(
+      "Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nExposure 2 1\nProjection \"orthographic\"\nWorldBegin\n"
+      "Surface \"constant\"\nColor [0.2 0.3 0.1]\nOpacity 0.5 0.5 0.5\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const float* p = r.image.At(8, 8);
+  EXPECT_NEAR(p[0], 2 * 0.2 * 0.5, 1e-6);  // gain times the premultiplied colour
+  EXPECT_NEAR(p[1], 2 * 0.3 * 0.5, 1e-6);
+  EXPECT_FLOAT_EQ(p[3], 0.5f);
+}
+
 TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
   const std::string cloud = TestDir() + "baked.ptc";
   std::filesystem::remove(cloud);
