@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "renderer/reyes/hider.h"
@@ -30,6 +31,13 @@ surface defaultsurface(float Kd = .8, Ka = .2)
 constexpr int64_t kMaxPixels = int64_t(1) << 26;
 // Samples a bucket may hold (about 40 bytes each, per worker thread).
 constexpr int64_t kMaxBucketSamples = int64_t(1) << 22;
+
+// A RIB number in a message, as short as it reads (%g).
+std::string NumberText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 int ValuesPerElement(sl::BaseType t) {
   if (sl::IsTriple(t)) return 3;
@@ -237,6 +245,11 @@ void Renderer::Projection(std::string_view name, const ri::ParamList& params) {
   if (name == "perspective") {
     o.perspective = true;
     o.fov = params.GetFloat("fov", 90);
+    if (!(o.fov > 0 && o.fov < 180)) {
+      // 0 sees nothing, 180 and beyond would mirror the image: as other renderers, the default.
+      Warn("Projection \"perspective\": \"fov\" " + NumberText(o.fov) + " is not between 0 and 180, using 90");
+      o.fov = 90;
+    }
   } else if (name == "orthographic") {
     o.perspective = false;
   } else {

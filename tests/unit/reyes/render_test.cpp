@@ -320,6 +320,29 @@ TEST(Render, OrientationLhAndRhAreAbsoluteOutsideAndInsideRelative) {
     EXPECT_NE(covered(plain, o), covered(mirror, o)) << o;
 }
 
+// A field of view of 0 sees nothing and 180 or more mirrors the image:
+// each is ignored with a warning, the default 90 used.
+TEST(Render, AFieldOfViewOutside0To180IsIgnoredWithAWarning) {
+  auto render = [](const std::string& fov, std::vector<std::string>* messages) {
+    Recorder rec;
+    ScopedErrorHandler scope(&rec);
+    Rendered r = RenderRib("Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" " + fov +
+                           "\nWorldBegin\nSurface \"constant\"\nTranslate 0.5 0.25 3\nSphere 1 -1 1 360\nWorldEnd\n");
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    *messages = rec.messages;
+    return r.image.pixels;
+  };
+  std::vector<std::string> messages;
+  const std::vector<float> reference = render("90", &messages);
+  EXPECT_TRUE(messages.empty());
+  for (const char* fov : {"0", "180", "-40", "200"}) {
+    EXPECT_EQ(render(fov, &messages), reference) << fov;
+    ASSERT_EQ(messages.size(), 1u) << fov;
+    EXPECT_NE(messages[0].find(std::string("\"fov\" ") + fov + " is not between 0 and 180, using 90"), std::string::npos)
+        << messages[0];
+  }
+}
+
 TEST(Render, AbsurdFormatsFailTheFrame) {
   Rendered r = RenderRib("Format 1000000 1000000 1\nWorldBegin\nWorldEnd\n");
   EXPECT_NE(r.error.find("Format 1000000 1000000"), std::string::npos) << r.error;
