@@ -280,6 +280,9 @@ void Renderer::Exposure(float gain, float gamma) {
 }
 void Renderer::Quantize(std::string_view type, int one, int min, int max, float dither) {
   reyes::Quantize q{float(one), float(min), float(max), dither};
+  if (min > max)
+    return Warn("Quantize \"" + std::string(type) + "\": min " + std::to_string(min) + " is above max " +
+                std::to_string(max) + ", ignored");
   if (type == "rgba") st_->options.colorQuantize = q;
   else if (type == "z") st_->options.depthQuantize = q;
   else Warn("Quantize \"" + std::string(type) + "\": unknown type (rgba, z), ignored");
@@ -294,7 +297,8 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
   if (const ri::Param* q = params.Find("quantize"); q && (q->ints.size() == 4 || q->floats.size() == 4)) {
     auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
     d.quantize = reyes::Quantize{at(1), at(2), at(3), params.GetFloat("dither", 0.5f)};
-    d.quantizeSet = true;
+    d.quantizeSet = !(at(2) > at(3));
+    if (!d.quantizeSet) Warn("Display \"quantize\": min " + NumberText(at(2)) + " is above max " + NumberText(at(3)) + ", ignored");
   }
   static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");

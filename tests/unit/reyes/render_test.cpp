@@ -201,6 +201,19 @@ TEST(Render, ExposureLeavesAlphaAlone) {
   EXPECT_FLOAT_EQ(p[3], 0.5f);
 }
 
+// min above max would clamp into an empty range: refused, the default kept.
+TEST(Render, AQuantizeMinAboveMaxIsIgnoredWithAWarning) {
+  sl::testing::Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(
+      "Format 16 16 1\nQuantize \"rgba\" 255 255 0 0\nProjection \"orthographic\"\nWorldBegin\n"
+      "Surface \"constant\"\nColor [0.2 0.3 0.7]\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(rec.messages.size(), 1u);
+  EXPECT_NE(rec.messages[0].find("Quantize \"rgba\": min 255 is above max 0, ignored"), std::string::npos) << rec.messages[0];
+  EXPECT_NEAR(r.image.At(8, 8)[0], 0.2f, 0.5f / 255 + 1e-6f);  // the default 255 0 255 0.5
+}
+
 TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
   const std::string cloud = TestDir() + "baked.ptc";
   std::filesystem::remove(cloud);
