@@ -18,10 +18,13 @@ Camera::Camera(const Options& o) : perspective(o.perspective), xRes(o.xRes), yRe
   }
   focal = 1 / std::tan(double(o.fov) * kPi / 360);
   // RISpec: the crop window covers pixels ceil(xres*xmin) .. ceil(xres*xmax)-1.
-  x0 = std::clamp(int(std::ceil(o.xRes * double(o.crop[0]))), 0, o.xRes);
-  x1 = std::clamp(int(std::ceil(o.xRes * double(o.crop[1]))), x0, o.xRes);
-  y0 = std::clamp(int(std::ceil(o.yRes * double(o.crop[2]))), 0, o.yRes);
-  y1 = std::clamp(int(std::ceil(o.yRes * double(o.crop[3]))), y0, o.yRes);
+  // The fractions come as floats (0.2f is 0.2000000030), so a product a
+  // rounding above a whole number counts as that number.
+  auto edge = [](int res, float f) { return int(std::ceil(res * double(f) - 1e-6 * res)); };
+  x0 = std::clamp(edge(o.xRes, o.crop[0]), 0, o.xRes);
+  x1 = std::clamp(edge(o.xRes, o.crop[1]), x0, o.xRes);
+  y0 = std::clamp(edge(o.yRes, o.crop[2]), 0, o.yRes);
+  y1 = std::clamp(edge(o.yRes, o.crop[3]), y0, o.yRes);
   margin = int(std::ceil(std::max(o.filter.xWidth, o.filter.yWidth) * 0.5f));
   hither = o.hither;
   yon = o.yon;

@@ -154,6 +154,14 @@ TEST(Render, ACropWindowRendersExactlyThosePixelsOfTheFullImage) {
   EXPECT_EQ(different, 0);
 }
 
+// 40 x 0.2f is 8.0000001 in floating point: the crop starts at pixel 8, not 9.
+TEST(Render, CropWindowEdgesAreTheWholePixelsTheFractionsName) {
+  Rendered r = RenderRib("Format 40 40 1\nCropWindow 0.2 0.6 0 0.2\nWorldBegin\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.image.width, 16);  // pixels 8 .. 23
+  EXPECT_EQ(r.image.height, 8);  // rows 0 .. 7
+}
+
 TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
   Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"noSuchShader\"\nTranslate 0 0 1\nDisk 0 1 360\nWorldEnd\n");
   ASSERT_TRUE(r.error.empty()) << r.error;
