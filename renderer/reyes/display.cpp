@@ -78,8 +78,9 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
         const float* in = &img.rgba[(size_t(y) * img.width + x) * 4];
         for (size_t k = 0; k < channels.size(); ++k) {
           if (channels[k] == 4) {
+            // Dithered by the pixel of the full image, as colour: a crop matches it.
             const float z = img.z[size_t(y) * img.width + x];
-            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, x, y, 4) : z;
+            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, x + img.xOrigin, y + img.yOrigin, 4) : z;
           } else {
             px[k] = ExposeAndQuantize(in[channels[k]], o, cq, x + img.xOrigin, y + img.yOrigin, channels[k]);
           }

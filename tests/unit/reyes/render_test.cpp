@@ -154,6 +154,34 @@ TEST(Render, ACropWindowRendersExactlyThosePixelsOfTheFullImage) {
   EXPECT_EQ(different, 0);
 }
 
+// Depth quantized with dither: the dither follows the pixel of the full
+// image, so a crop's depth is the full image's.
+TEST(Render, ACropWindowDithersDepthAsTheFullImage) {
+  const std::string scene =
+      "Display \"d.tif\" \"file\" \"rgbaz\"\nQuantize \"z\" 255 0 255 0.5\n" + Ortho() +
+      "WorldBegin\nSurface \"constant\"\nPolygon \"P\" [-2 -2 0.5  2 -2 0.5  2 2 0.5  -2 2 0.5]\nWorldEnd\n";
+  Rendered full = RenderRib(scene);
+  RendererConfig crop;
+  crop.cropSet = true;
+  const float window[4] = {0.25f, 0.75f, 0.5f, 1.0f};
+  std::copy(window, window + 4, crop.crop);
+  Rendered part = RenderRib(scene, 0, &crop);
+  ASSERT_TRUE(full.error.empty()) << full.error;
+  ASSERT_TRUE(part.error.empty()) << part.error;
+  ASSERT_EQ(part.image.channels, 5);
+  ASSERT_EQ(part.image.width, 32);
+  int different = 0, levels[2] = {0, 0};
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const float z = part.image.At(x, y)[4];
+      different += z != full.image.At(x + 16, y + 32)[4];
+      levels[z > 0.5f] += 1;
+    }
+  EXPECT_EQ(different, 0);
+  EXPECT_GT(levels[0], 0);  // 127.5 dithers to both 127 and 128
+  EXPECT_GT(levels[1], 0);
+}
+
 // 40 x 0.2f is 8.0000001 in floating point: the crop starts at pixel 8, not 9.
 TEST(Render, CropWindowEdgesAreTheWholePixelsTheFractionsName) {
   Rendered r = RenderRib("Format 40 40 1\nCropWindow 0.2 0.6 0 0.2\nWorldBegin\nWorldEnd\n");
