@@ -253,8 +253,17 @@ void BucketRenderer::Process(const Primitive& root) {
       if (p.eyeSplits >= o_.eyeSplits) {
         ++stats_.eyeSplitDrops;
       } else {
+        // Cut at the depth, then in half, in turn: the depth cut keeps whole
+        // what is in front (a floor around the eye), halving shrinks what
+        // still straddles (a curved piece's bulge, a sliver at the cut).
         children.clear();
-        p.SplitAtDepth(cam_, EyeSplitDepth(cam_), children);
+        if (p.eyeSplits % 2 == 0) {
+          p.SplitAtDepth(cam_, EyeSplitDepth(cam_), children);
+        } else {
+          double lu, lv;
+          p.Extents(cam_, false, &lu, &lv);
+          p.Split(lu >= lv, children);
+        }
         pushChildren(p.eyeSplits + 1);
       }
     } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {

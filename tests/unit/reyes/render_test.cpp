@@ -305,6 +305,16 @@ TEST(Render, AFloorAroundTheEyeCoversTheLowerHalfOfTheImage) {
   }
 }
 
+// The eye at the centre of a sphere: the pieces around its equator straddle
+// the eye plane outside the view; cutting them only at the depth left
+// slivers (the bound's bulge pad) that were dropped with a warning.
+TEST(Render, TheEyeInsideASphereSeesItAllWithoutWarnings) {
+  Rendered r = RenderWithoutWarnings("Format 32 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n"
+                                     "WorldBegin\nSurface \"constant\"\nSphere 3 -3 3 360\nWorldEnd\n");
+  ASSERT_FALSE(r.image.pixels.empty());
+  EXPECT_NEAR(Sum(r.image, 3), 32 * 32, 1e-3);
+}
+
 // A floor from just in front of the eye to the horizon: one dicing rate for
 // all of it would be set by its nearest part (millions of micropolygons far
 // away), and a padded bound would reach behind the eye.
