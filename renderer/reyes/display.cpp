@@ -34,7 +34,8 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
 }
 
 float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
-  if (o.gain != 1 || o.gamma != 1) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
+  // Exposure is for colour (channels 0-2): alpha and depth are only quantized.
+  if (channel < 3 && (o.gain != 1 || o.gamma != 1)) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
   if (q.one <= 0) return c;
   float d = 0;
   if (q.dither > 0) {
@@ -77,8 +78,9 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
         const float* in = &img.rgba[(size_t(y) * img.width + x) * 4];
         for (size_t k = 0; k < channels.size(); ++k) {
           if (channels[k] == 4) {
+            // Dithered by the pixel of the full image, as colour: a crop matches it.
             const float z = img.z[size_t(y) * img.width + x];
-            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, x, y, 4) : z;
+            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, x + img.xOrigin, y + img.yOrigin, 4) : z;
           } else {
             px[k] = ExposeAndQuantize(in[channels[k]], o, cq, x + img.xOrigin, y + img.yOrigin, channels[k]);
           }

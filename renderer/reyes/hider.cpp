@@ -33,9 +33,18 @@ uint64_t PixelSeed(int x, int y) {
          0x5bd1e995ull;
 }
 
+// Perspective points nearer than this are not projected: pieces reaching
+// it are eye-split.
+constexpr double kEyePlane = 1e-6;
+
+// Where eye splits cut: a little beyond kEyePlane, so that the part in
+// front has a raster bound despite rounding (and the part behind holds only
+// what hither clips or what lies within 1e-5 of the eye).
+double EyeSplitDepth(const Camera& cam) { return std::max(cam.hither, 10 * kEyePlane); }
+
 // Raster bound of a camera-space box; false when it reaches the eye plane.
 bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
-  if (cam.perspective && b.lo.z <= 1e-6) return false;
+  if (cam.perspective && b.lo.z <= kEyePlane) return false;
   r[0] = r[1] = 1e300, r[2] = r[3] = -1e300;
   for (int k = 0; k < 8; ++k) {
     const DVec3 p((k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z);
@@ -48,8 +57,12 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
 
 // True when the camera-space box lies wholly outside one side of the view
 // pyramid through raster rectangle r (perspective). Works for boxes that
-// reach behind the eye, which have no raster bound.
-bool OutsidePyramid(const Camera& cam, const Rect& r, const Box& b) {
+// reach behind the eye, which have no raster bound: only their part in
+// front (z >= 0) is tested, as the side planes extended behind the eye
+// bound the mirrored pyramid there.
+bool OutsidePyramid(const Camera& cam, const Rect& r, Box b) {
+  if (b.hi.z < 0) return true;
+  b.lo.z = std::max(b.lo.z, 0.0);
   const double* s = cam.screen;
   const double left = s[0] + (s[1] - s[0]) * r.x0 / cam.xRes, right = s[0] + (s[1] - s[0]) * r.x1 / cam.xRes;
   const double top = s[3] - (s[3] - s[2]) * r.y0 / cam.yRes, bottom = s[3] - (s[3] - s[2]) * r.y1 / cam.yRes;
@@ -67,6 +80,46 @@ bool OutsidePyramid(const Camera& cam, const Rect& r, const Box& b) {
     if (allOutside) return true;
   }
   return false;
+}
+
+struct RasterPoint {
+  float x, y;
+  bool operator<(const RasterPoint& o) const { return x < o.x || (x == o.x && y < o.y); }
+};
+
+// Edge function of (x, y) against the line p -> q, computed from the
+// lesser endpoint so that the two triangles sharing an edge get the same
+// value (negated by *flip when p, q come in the other order).
+float EdgeValue(RasterPoint p, RasterPoint q, float x, float y, bool* flip) {
+  *flip = q < p;
+  if (*flip) std::swap(p, q);
+  return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+}
+
+// Whether sample (x, y) is in triangle (a, b, c), with its barycentric
+// weights. Samples on an edge belong to the triangle whose inside lies to
+// the edge's +x side (or +y for horizontal edges): a top-left rule, so a
+// sample on an edge shared by two micropolygons is counted once.
+bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
+  const RasterPoint tri[3] = {a, b, c};
+  float w[3];
+  for (int k = 0; k < 3; ++k) {
+    const RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3], r = tri[k];
+    bool flip, flipR;
+    const float e = EdgeValue(p, q, x, y, &flip), er = EdgeValue(p, q, r.x, r.y, &flipR);
+    if (er == 0) return false;  // degenerate
+    if (e == 0) {
+      // The edge's normal towards r: (-(dy), dx) of the lesser-first edge, times er's sign.
+      const RasterPoint lo = q < p ? q : p, hi = q < p ? p : q;
+      const float nx = -(hi.y - lo.y) * (er > 0 ? 1 : -1), ny = (hi.x - lo.x) * (er > 0 ? 1 : -1);
+      if (!(nx > 0 || (nx == 0 && ny > 0))) return false;
+    } else if ((e > 0) != (er > 0)) {
+      return false;
+    }
+    w[k] = e / er;
+  }
+  *la = w[0], *lb = w[1], *lc = w[2];
+  return true;
 }
 
 double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
@@ -191,7 +244,7 @@ void BucketRenderer::Process(const Primitive& root) {
     const Box b = p.CameraBound();
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
-    if (keep && cam_.perspective && b.lo.z <= 1e-6 && OutsidePyramid(cam_, rect_, b)) {
+    if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
       ++stats_.culled;
       keep = false;
     } else if (keep && !RasterBound(cam_, b, r)) {
@@ -200,10 +253,17 @@ void BucketRenderer::Process(const Primitive& root) {
       if (p.eyeSplits >= o_.eyeSplits) {
         ++stats_.eyeSplitDrops;
       } else {
-        double lu, lv;
-        p.Extents(cam_, false, &lu, &lv);
+        // Cut at the depth, then in half, in turn: the depth cut keeps whole
+        // what is in front (a floor around the eye), halving shrinks what
+        // still straddles (a curved piece's bulge, a sliver at the cut).
         children.clear();
-        p.Split(lu >= lv, children);
+        if (p.eyeSplits % 2 == 0) {
+          p.SplitAtDepth(cam_, EyeSplitDepth(cam_), children);
+        } else {
+          double lu, lv;
+          p.Extents(cam_, false, &lu, &lv);
+          p.Split(lu >= lv, children);
+        }
         pushChildren(p.eyeSplits + 1);
       }
     } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
@@ -274,6 +334,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     const float* in = &g.I[size_t(i) * 3];
     return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
   };
+  auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
@@ -300,17 +361,12 @@ void BucketRenderer::SampleGrid(const Grid& g) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
           for (int s = base; s < base + spp_; ++s) {
             const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-            // The quad as triangles (a,b,c) and (a,c,d).
+            // The quad as triangles (a,b,c) and (a,c,d), each sample in at
+            // most one of them and of the grid's micropolygons (FillWeights).
             for (int tri = 0; tri < 2; ++tri) {
               const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
-              const float ax = rx_[size_t(ia)], ay = ry_[size_t(ia)];
-              const float bx = rx_[size_t(ib)] - ax, by = ry_[size_t(ib)] - ay;
-              const float cx = rx_[size_t(ic)] - ax, cy = ry_[size_t(ic)] - ay;
-              const float d = bx * cy - cx * by;
-              if (d == 0) continue;
-              const float qx = x - ax, qy = y - ay;
-              const float l1 = (qx * cy - cx * qy) / d, l2 = (bx * qy - qx * by) / d, l0 = 1 - l1 - l2;
-              if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+              float l0, l1, l2;
+              if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
               if (smooth) {
                 float c[3], op[3];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "renderer/reyes/hider.h"
@@ -30,6 +31,13 @@ surface defaultsurface(float Kd = .8, Ka = .2)
 constexpr int64_t kMaxPixels = int64_t(1) << 26;
 // Samples a bucket may hold (about 40 bytes each, per worker thread).
 constexpr int64_t kMaxBucketSamples = int64_t(1) << 22;
+
+// A RIB number in a message, as short as it reads (%g).
+std::string NumberText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 int ValuesPerElement(sl::BaseType t) {
   if (sl::IsTriple(t)) return 3;
@@ -237,6 +245,11 @@ void Renderer::Projection(std::string_view name, const ri::ParamList& params) {
   if (name == "perspective") {
     o.perspective = true;
     o.fov = params.GetFloat("fov", 90);
+    if (!(o.fov > 0 && o.fov < 180)) {
+      // 0 sees nothing, 180 and beyond would mirror the image: as other renderers, the default.
+      Warn("Projection \"perspective\": \"fov\" " + NumberText(o.fov) + " is not between 0 and 180, using 90");
+      o.fov = 90;
+    }
   } else if (name == "orthographic") {
     o.perspective = false;
   } else {
@@ -267,6 +280,9 @@ void Renderer::Exposure(float gain, float gamma) {
 }
 void Renderer::Quantize(std::string_view type, int one, int min, int max, float dither) {
   reyes::Quantize q{float(one), float(min), float(max), dither};
+  if (min > max)
+    return Warn("Quantize \"" + std::string(type) + "\": min " + std::to_string(min) + " is above max " +
+                std::to_string(max) + ", ignored");
   if (type == "rgba") st_->options.colorQuantize = q;
   else if (type == "z") st_->options.depthQuantize = q;
   else Warn("Quantize \"" + std::string(type) + "\": unknown type (rgba, z), ignored");
@@ -281,7 +297,8 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
   if (const ri::Param* q = params.Find("quantize"); q && (q->ints.size() == 4 || q->floats.size() == 4)) {
     auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
     d.quantize = reyes::Quantize{at(1), at(2), at(3), params.GetFloat("dither", 0.5f)};
-    d.quantizeSet = true;
+    d.quantizeSet = !(at(2) > at(3));
+    if (!d.quantizeSet) Warn("Display \"quantize\": min " + NumberText(at(2)) + " is above max " + NumberText(at(3)) + ", ignored");
   }
   static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
@@ -427,8 +444,11 @@ void Renderer::Matte(int onOff) {
   MutableAttributes().matte = onOff != 0;
 }
 void Renderer::Orientation(std::string_view o) {
-  // "outside"/"lh" keep the primitives' own orientation, "inside"/"rh" reverse it.
-  MutableAttributes().reverseOrientation = o == "inside" || o == "rh";
+  // RISpec: "lh" and "rh" name the handedness itself; "outside" and "inside"
+  // the same as, or the opposite of, the current transformation's.
+  auto& a = MutableAttributes();
+  a.absoluteOrientation = o == "lh" || o == "rh";
+  a.reverseOrientation = o == "inside" || o == "rh";
 }
 void Renderer::ReverseOrientation() {
   auto& a = MutableAttributes();

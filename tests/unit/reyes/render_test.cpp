@@ -191,6 +191,42 @@ TEST(Render, RandomShadersAreBitIdenticalForAnyThreadsAndCrop) {
   EXPECT_EQ(DifferentSamples(part.image, one.image, 16, 32), 0);
 }
 
+// Depth quantized with dither: the dither follows the pixel of the full
+// image, so a crop's depth is the full image's.
+TEST(Render, ACropWindowDithersDepthAsTheFullImage) {
+  const std::string scene =
+      "Display \"d.tif\" \"file\" \"rgbaz\"\nQuantize \"z\" 255 0 255 0.5\n" + Ortho() +
+      "WorldBegin\nSurface \"constant\"\nPolygon \"P\" [-2 -2 0.5  2 -2 0.5  2 2 0.5  -2 2 0.5]\nWorldEnd\n";
+  Rendered full = RenderRib(scene);
+  RendererConfig crop;
+  crop.cropSet = true;
+  const float window[4] = {0.25f, 0.75f, 0.5f, 1.0f};
+  std::copy(window, window + 4, crop.crop);
+  Rendered part = RenderRib(scene, 0, &crop);
+  ASSERT_TRUE(full.error.empty()) << full.error;
+  ASSERT_TRUE(part.error.empty()) << part.error;
+  ASSERT_EQ(part.image.channels, 5);
+  ASSERT_EQ(part.image.width, 32);
+  int different = 0, levels[2] = {0, 0};
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const float z = part.image.At(x, y)[4];
+      different += z != full.image.At(x + 16, y + 32)[4];
+      levels[z > 0.5f] += 1;
+    }
+  EXPECT_EQ(different, 0);
+  EXPECT_GT(levels[0], 0);  // 127.5 dithers to both 127 and 128
+  EXPECT_GT(levels[1], 0);
+}
+
+// 40 x 0.2f is 8.0000001 in floating point: the crop starts at pixel 8, not 9.
+TEST(Render, CropWindowEdgesAreTheWholePixelsTheFractionsName) {
+  Rendered r = RenderRib("Format 40 40 1\nCropWindow 0.2 0.6 0 0.2\nWorldBegin\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.image.width, 16);  // pixels 8 .. 23
+  EXPECT_EQ(r.image.height, 8);  // rows 0 .. 7
+}
+
 TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
   Rendered r = RenderRib(Ortho() + "WorldBegin\nSurface \"noSuchShader\"\nTranslate 0 0 1\nDisk 0 1 360\nWorldEnd\n");
   ASSERT_TRUE(r.error.empty()) << r.error;
@@ -199,15 +235,46 @@ TEST(Render, AMissingSurfaceShaderFallsBackToTheDefaultSurface) {
   EXPECT_NEAR(r.image.At(32, 32)[0], 1.0, 1e-4);
 }
 
+// Micropolygons of half a pixel put their edges through the unjittered
+// sample at each pixel centre: with inclusive edge tests the two to four
+// micropolygons meeting there all counted it (alpha 0.9375 for opacity 0.5).
+TEST(Render, ASampleOnSharedMicropolygonEdgesIsCountedOnce) {
+  Rendered r = RenderRib(
+      "Format 16 16 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" 0\n"
+      "Quantize \"rgba\" 0 0 0 0\nScreenWindow 0 16 0 16\nProjection \"orthographic\"\nWorldBegin\n"
+      "ShadingRate 0.25\nSurface \"constant\"\nOpacity 0.5 0.5 0.5\nPolygon \"P\" [0 0 1  16 0 1  16 16 1  0 16 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      ASSERT_FLOAT_EQ(r.image.At(x, y)[3], 0.5f) << x << "," << y;
+      ASSERT_FLOAT_EQ(r.image.At(x, y)[0], 0.5f) << x << "," << y;
+    }
+}
+
+// Exposure brightens colour; alpha is coverage and is only quantized.
 TEST(Render, ExposureAndQuantizeShapeTheStoredValues) {
   Rendered r = RenderRib(
       "Format 16 16 1\nQuantize \"rgba\" 255 0 255 0\nExposure 2 1\nProjection \"orthographic\"\nWorldBegin\n"
-      "Surface \"constant\"\nColor [0.2 0.3 0.7]\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
+      "Surface \"constant\"\nColor [0.4 0.6 1.4]\nOpacity 0.5 0.5 0.5\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
   ASSERT_TRUE(r.error.empty()) << r.error;
   const float* p = r.image.At(8, 8);
-  EXPECT_FLOAT_EQ(p[0], 102.f / 255);  // round(0.4 * 255)
+  EXPECT_FLOAT_EQ(p[0], 102.f / 255);  // round(2 * 0.4 * 0.5 * 255): gain times the premultiplied colour
   EXPECT_FLOAT_EQ(p[1], 153.f / 255);
   EXPECT_FLOAT_EQ(p[2], 1.f);          // clamped at max
+  EXPECT_FLOAT_EQ(p[3], 128.f / 255);  // round(0.5 * 255), not brightened
+}
+
+// min above max would clamp into an empty range: refused, the default kept.
+TEST(Render, AQuantizeMinAboveMaxIsIgnoredWithAWarning) {
+  sl::testing::Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(
+      "Format 16 16 1\nQuantize \"rgba\" 255 255 0 0\nProjection \"orthographic\"\nWorldBegin\n"
+      "Surface \"constant\"\nColor [0.2 0.3 0.7]\nPolygon \"P\" [-2 -2 1  2 -2 1  2 2 1  -2 2 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(rec.messages.size(), 1u);
+  EXPECT_NE(rec.messages[0].find("Quantize \"rgba\": min 255 is above max 0, ignored"), std::string::npos) << rec.messages[0];
+  EXPECT_NEAR(r.image.At(8, 8)[0], 0.2f, 0.5f / 255 + 1e-6f);  // the default 255 0 255 0.5
 }
 
 TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
@@ -231,6 +298,16 @@ TEST(Render, Bake3dWritesEachGridPointOnceAtTheEndOfTheFrame) {
 
 using sl::testing::Recorder;
 
+// Renders rib, expecting it to succeed without a warning.
+Rendered RenderWithoutWarnings(const std::string& rib) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(rib);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  return r;
+}
+
 // A floor from behind the camera to z = 10: pieces crossing the eye plane
 // outside the view are culled, the rest eye-split until they are in front.
 TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
@@ -240,8 +317,7 @@ TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
       "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nPixelFilter \"box\" 1 1\n"
       "PixelSamples 4 4\nWorldBegin\nSurface \"constant\"\n"
       "Polygon \"P\" [-10 -1 -10  10 -1 -10  10 -1 10  -10 -1 10]\nWorldEnd\n");
-  ASSERT_TRUE(r.error.empty()) << r.error;
-  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  ASSERT_FALSE(r.image.pixels.empty());
   // The far edge is at screen y = -1/10: raster row 35.2; the sides leave
   // the view before z = 10 (|x| = 10 > z), so every row below it is full.
   EXPECT_NEAR(Sum(r.image, 3), 64 * (64 - 35.2), 64 * 0.5);
@@ -249,17 +325,41 @@ TEST(Render, GeometryThroughTheEyePlaneIsEyeSplitNotDropped) {
   EXPECT_EQ(r.image.At(0, 63)[3], 1.f);
 }
 
+// A floor through the eye's own depth (the camera at its middle): cut at
+// parameter midpoints, the piece in front kept starting at depth 0 and was
+// dropped after ten splits with all the foreground. Cut where the depth
+// crosses a little in front of the eye, the front piece is wholly in front.
+TEST(Render, AFloorAroundTheEyeCoversTheLowerHalfOfTheImage) {
+  Rendered r = RenderWithoutWarnings(
+      "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\nPixelFilter \"box\" 1 1\nWorldBegin\n"
+      "Surface \"constant\"\nPolygon \"P\" [-1000 -1 -1000  1000 -1 -1000  1000 -1 1000  -1000 -1 1000]\nWorldEnd\n");
+  ASSERT_FALSE(r.image.pixels.empty());
+  // Horizon at screen y = -1/1000: raster row 32.09; the floor leaves the
+  // bottom of the view at z = 1 / tan(20 deg), well inside it.
+  for (int x = 0; x < 64; ++x) {
+    EXPECT_EQ(r.image.At(x, 31)[3], 0.f) << x;
+    for (int y = 33; y < 64; ++y) ASSERT_NEAR(r.image.At(x, y)[3], 1.f, 1e-6) << x << "," << y;
+  }
+}
+
+// The eye at the centre of a sphere: the pieces around its equator straddle
+// the eye plane outside the view; cutting them only at the depth left
+// slivers (the bound's bulge pad) that were dropped with a warning.
+TEST(Render, TheEyeInsideASphereSeesItAllWithoutWarnings) {
+  Rendered r = RenderWithoutWarnings("Format 32 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n"
+                                     "WorldBegin\nSurface \"constant\"\nSphere 3 -3 3 360\nWorldEnd\n");
+  ASSERT_FALSE(r.image.pixels.empty());
+  EXPECT_NEAR(Sum(r.image, 3), 32 * 32, 1e-3);
+}
+
 // A floor from just in front of the eye to the horizon: one dicing rate for
 // all of it would be set by its nearest part (millions of micropolygons far
 // away), and a padded bound would reach behind the eye.
 TEST(Render, AFloorFromTheEyeToTheHorizonIsSplitIntoRatesOfItsOwn) {
-  Recorder rec;
-  ScopedErrorHandler scope(&rec);
-  Rendered r = RenderRib(
+  Rendered r = RenderWithoutWarnings(
       "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nWorldBegin\n"
       "Surface \"constant\"\nPolygon \"P\" [-100 -0.1 0.05  100 -0.1 0.05  100 -0.1 100  -100 -0.1 100]\nWorldEnd\n");
-  ASSERT_TRUE(r.error.empty()) << r.error;
-  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  ASSERT_FALSE(r.image.pixels.empty());
   // Horizon at screen y = -0.1 / 100: raster row 64.06.
   EXPECT_EQ(r.image.At(10, 62)[3], 0.f);
   EXPECT_NEAR(r.image.At(10, 66)[3], 1.f, 1e-6);
@@ -285,6 +385,51 @@ TEST(Render, SidesAndOrientationChooseTheVisibleHalfOfASphere) {
   // still point out of the sphere (RISpec's Orientation).
   EXPECT_NEAR(centreDepth("Sides 1\nScale 1 1 -1"), 4.0, 0.01);
   EXPECT_NEAR(centreDepth("Sides 1\nScale 1 1 -1\nReverseOrientation"), 6.0, 0.01);
+}
+
+// The same square at the same camera-space place, seen through a plain and
+// through a mirroring camera (a right-handed world): "lh" and "rh" name a
+// handedness whatever the transformation, so they see the same in both;
+// "outside" and "inside" follow the transformation's handedness.
+TEST(Render, OrientationLhAndRhAreAbsoluteOutsideAndInsideRelative) {
+  auto covered = [](const std::string& camera, const std::string& orientation) {
+    Rendered r = RenderRib("Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n" + camera +
+                           "\nWorldBegin\nSides 1\n" + orientation +
+                           "\nSurface \"constant\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n");
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    return r.image.width == 16 && r.image.At(8, 8)[3] == 1.f;
+  };
+  const std::string plain = "Translate 0 0 5", mirror = "Scale 1 1 -1\nTranslate 0 0 -5";
+  for (const char* o : {"Orientation \"lh\"", "Orientation \"rh\"", "Orientation \"lh\"\nReverseOrientation"})
+    EXPECT_EQ(covered(plain, o), covered(mirror, o)) << o;
+  EXPECT_NE(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"rh\""));
+  EXPECT_NE(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"lh\"\nReverseOrientation"));
+  EXPECT_EQ(covered(plain, "Orientation \"lh\""), covered(plain, "Orientation \"outside\""));
+  for (const char* o : {"Orientation \"outside\"", "Orientation \"inside\""})
+    EXPECT_NE(covered(plain, o), covered(mirror, o)) << o;
+}
+
+// A field of view of 0 sees nothing and 180 or more mirrors the image:
+// each is ignored with a warning, the default 90 used.
+TEST(Render, AFieldOfViewOutside0To180IsIgnoredWithAWarning) {
+  auto render = [](const std::string& fov, std::vector<std::string>* messages) {
+    Recorder rec;
+    ScopedErrorHandler scope(&rec);
+    Rendered r = RenderRib("Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" " + fov +
+                           "\nWorldBegin\nSurface \"constant\"\nTranslate 0.5 0.25 3\nSphere 1 -1 1 360\nWorldEnd\n");
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    *messages = rec.messages;
+    return r.image.pixels;
+  };
+  std::vector<std::string> messages;
+  const std::vector<float> reference = render("90", &messages);
+  EXPECT_TRUE(messages.empty());
+  for (const char* fov : {"0", "180", "-40", "200"}) {
+    EXPECT_EQ(render(fov, &messages), reference) << fov;
+    ASSERT_EQ(messages.size(), 1u) << fov;
+    EXPECT_NE(messages[0].find(std::string("\"fov\" ") + fov + " is not between 0 and 180, using 90"), std::string::npos)
+        << messages[0];
+  }
 }
 
 TEST(Render, AbsurdFormatsFailTheFrame) {
