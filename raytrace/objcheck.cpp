@@ -44,13 +44,13 @@ Status CheckLine(std::string_view line, const std::string& path, int lineNo) {
     double v = 0;
     auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
     if (ec == std::errc::result_out_of_range)  // beyond even double: 1e400
-      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +
+      return MakeError(where, std::string(kind->what) + " coordinate " + PrintableText(token) +
                                   " is beyond the float range");
     if (ec != std::errc() || ptr != digits.data() + digits.size())
       return MakeError(where, "'" + PrintableText(token) + "' is not a number");
     if (!std::isfinite(v)) return MakeError(where, std::string(kind->what) + " is not finite");
     if (!std::isfinite(float(v)))
-      return MakeError(where, std::string(kind->what) + " coordinate " + std::string(token) +
+      return MakeError(where, std::string(kind->what) + " coordinate " + PrintableText(token) +
                                   " is beyond the float range");
   }
   if (count < kind->minimum)

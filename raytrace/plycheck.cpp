@@ -85,10 +85,22 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
     ++lineNo;
     return true;
   };
+  // The header is text: a NUL or other control byte ends a line early for
+  // Assimp's parser while ours reads on, and the two would disagree about
+  // the layout of the body.
+  auto controlByte = [](std::string_view l) -> int {
+    for (const char c : l) {
+      const auto u = static_cast<unsigned char>(c);
+      if ((u < 0x20 && u != '\t') || u == 0x7f) return u;
+    }
+    return -1;
+  };
   auto err = [&](const std::string& what) { return MakeError(path + ": line " + std::to_string(lineNo) + ": " + what); };
   std::string_view line;
   if (!nextLine(line) || line != "ply") return MakeError(path + ": not a PLY file (no 'ply' magic line)");
   if (!nextLine(line)) return err("missing format line");
+  if (const int c = controlByte(line); c >= 0)
+    return err("control byte " + PrintableText(std::string(1, char(c))) + " in the header");
   std::vector<std::string_view> t = Split(line);
   if (t.size() != 3 || t[0] != "format" || t[2] != "1.0") return err("expected 'format <ascii|binary_*> 1.0'");
   const bool ascii = t[1] == "ascii", big = t[1] == "binary_big_endian";
@@ -97,6 +109,8 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
   for (;;) {
     if (!nextLine(line)) return err("missing end_header");
     if (lineNo > 10000) return err("header too long");
+    if (const int c = controlByte(line); c >= 0)
+      return err("control byte " + PrintableText(std::string(1, char(c))) + " in the header");
     t = Split(line);
     if (t.empty()) return err("empty header line");
     if (t[0] == "comment" || t[0] == "obj_info") continue;
@@ -107,7 +121,7 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
     if (t[0] == "element") {
       if (t.size() != 3) return err("expected 'element <name> <count>'");
       Element e;
-      e.name = std::string(t[1]);
+      e.name = PrintableText(t[1]);
       auto [p, ec] = std::from_chars(t[2].data(), t[2].data() + t[2].size(), e.count);
       if (ec != std::errc() || p != t[2].data() + t[2].size()) return err("bad element count '" + PrintableText(t[2]) + "'");
       // Every item takes at least one byte (or one token): a count beyond
@@ -124,20 +138,20 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
       bool integer = false;
       if (t.size() == 5 && t[1] == "list") {
         p.list = true;
-        p.countType = std::string(t[2]);
-        p.valueType = std::string(t[3]);
+        p.countType = PrintableText(t[2]);
+        p.valueType = PrintableText(t[3]);
         p.countSize = TypeSize(t[2], integer);
         if (!p.countSize || !integer) return err("list count type '" + p.countType + "' is not an integer type");
         p.valueSize = TypeSize(t[3], integer);
-        p.name = std::string(t[4]);
+        p.name = PrintableText(t[4]);
       } else if (t.size() == 3) {
-        p.valueType = std::string(t[1]);
+        p.valueType = PrintableText(t[1]);
         p.valueSize = TypeSize(t[1], integer);
-        p.name = std::string(t[2]);
+        p.name = PrintableText(t[2]);
       } else {
         return err("expected 'property <type> <name>' or 'property list <type> <type> <name>'");
       }
-      if (!p.valueSize) return err("unknown property type '" + PrintableText(p.valueType) + "'");
+      if (!p.valueSize) return err("unknown property type '" + p.valueType + "'");
       for (const Property& o : elements.back().properties)
         if (o.name == p.name) return err("property '" + p.name + "' defined twice");
       elements.back().properties.push_back(std::move(p));
@@ -161,6 +175,8 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
     if (!found) return MakeError(path + ": vertex element has no scalar property '" + axis + "'");
   }
   if (!face) return MakeError(path + ": no face element");
+  // Assimp leaks the mesh it builds for a file without faces: refuse first.
+  if (face->count == 0) return MakeError(path + ": no triangles (the face element is empty)");
   int indexList = -1;
   for (size_t k = 0; k < face->properties.size(); ++k) {
     const Property& p = face->properties[k];
@@ -179,10 +195,24 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
   if (ascii) {
     size_t q = 0;
     uint64_t tokenNo = 0;
+    // Assimp reads the body line by line, one item a line, and goes wrong
+    // (up to a crash) on an empty line between items or an item split over
+    // lines: such bodies are refused. A NUL is a byte of a token, not a
+    // separator. newLine says whether a line ended before the token.
+    bool newLine = false, blankLine = false;
     auto token = [&](std::string_view& tok) {
-      while (q < body.size() && std::strchr(" \t\r\n", body[q]) && body[q]) ++q;
+      bool lineEmpty = q == 0;  // the body starts a line
+      newLine = q == 0;
+      blankLine = false;
+      while (q < body.size() && body[q] && std::strchr(" \t\r\n", body[q])) {
+        if (body[q] == '\n') {
+          if (lineEmpty) blankLine = true;
+          lineEmpty = newLine = true;
+        }
+        ++q;
+      }
       const size_t b = q;
-      while (q < body.size() && !std::strchr(" \t\r\n", body[q])) ++q;
+      while (q < body.size() && (!body[q] || !std::strchr(" \t\r\n", body[q]))) ++q;
       tok = body.substr(b, q - b);
       ++tokenNo;
       return !tok.empty();
@@ -192,12 +222,22 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
         auto itemErr = [&](const std::string& what) {
           return MakeError(path + ": element '" + e.name + "' item " + std::to_string(i) + ": " + what);
         };
+        bool firstToken = true;
+        // The next token of this item, on the item's own line.
+        auto next = [&](std::string_view& tok) -> Status {
+          if (!token(tok)) return itemErr("file ends early");
+          if (blankLine) return itemErr("an empty line comes before it");
+          if (firstToken && !newLine) return itemErr("does not start a line (one item a line)");
+          if (!firstToken && newLine) return itemErr("is split over lines (one item a line)");
+          firstToken = false;
+          return {};
+        };
         for (size_t k = 0; k < e.properties.size(); ++k) {
           const Property& p = e.properties[k];
           std::string_view tok;
           uint64_t n = 1;
           if (p.list) {
-            if (!token(tok)) return itemErr("file ends early");
+            if (Status st = next(tok); !st) return st;
             int64_t c = 0;
             auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), c);
             if (ec != std::errc() || ptr != tok.data() + tok.size() || c < 0 || uint64_t(c) > kMaxPolygon)
@@ -206,18 +246,22 @@ Status CheckPly(std::string_view bytes, const std::string& path) {
             if (&e == face && int(k) == indexList && n < 3) return itemErr("a face needs at least 3 vertices");
           }
           for (uint64_t j = 0; j < n; ++j) {
-            if (!token(tok)) return itemErr("file ends early");
+            if (Status st = next(tok); !st) return st;
             double v = 0;
             auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), v);
             // nan/inf parse; they are rejected later as non-finite vertices.
             if (ec != std::errc() || ptr != tok.data() + tok.size())
               return itemErr("'" + PrintableText(tok) + "' is not a number");
             if (&e == face && int(k) == indexList && !(v >= 0 && v < double(nv) && v == std::floor(v)))
-              return itemErr("vertex index '" + std::string(tok) + "' is out of range (" + std::to_string(nv) +
+              return itemErr("vertex index '" + PrintableText(tok) + "' is out of range (" + std::to_string(nv) +
                              " vertices)");
           }
         }
       }
+    // Whitespace may follow the last item, nothing else (Assimp reads on).
+    if (std::string_view extra; token(extra))
+      return MakeError(path + ": token " + std::to_string(tokenNo) + " ('" + PrintableText(extra.substr(0, 32)) +
+                       "') follows the last element");
     return {};
   }
   const auto* data = reinterpret_cast<const unsigned char*>(body.data());

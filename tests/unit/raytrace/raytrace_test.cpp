@@ -456,6 +456,38 @@ TEST(Mesh, ParsesFromMemoryAndRejectsBadContentWithTheName) {
   EXPECT_EQ(empty.message(), "e.obj: no triangles");
 }
 
+// Assimp reads an ASCII PLY body one item a line and crashes or misreads
+// other layouts, and stops a header line at a NUL: such files are refused
+// before it sees them, with the item or line (found by fuzz_mesh).
+TEST(Mesh, PlyLayoutsAssimpMisreadsAreRefused) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string quad = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+  ASSERT_TRUE(ParseMesh(header + quad + "\n\n", MeshFormat::Ply, "q.ply"));  // trailing blank lines are fine
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {header + "\n" + quad, "q.ply: element 'vertex' item 0: an empty line comes before it"},
+      {header + "0 0 0\n1 0 0\n\n1 1 0\n0 1 0\n4 0 1 2 3\n", "q.ply: element 'vertex' item 2: an empty line comes before it"},
+      {header + "0 0 0\n1 0\n0\n1 1 0\n0 1 0\n4 0 1 2 3\n", "q.ply: element 'vertex' item 1: is split over lines (one item a line)"},
+      {header + "0 0 0 1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n", "q.ply: element 'vertex' item 1: does not start a line (one item a line)"},
+      {header + quad + "junk\n", "q.ply: token 18 ('junk') follows the last element"},
+      {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 0\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+       "q.ply: no triangles (the face element is empty)"},
+      {std::string("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float \0z\n", 90) +
+           "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + quad,
+       "q.ply: line 6: control byte \\x00 in the header"},
+  };
+  for (const Case& c : cases) {
+    auto m = ParseMesh(c.text, MeshFormat::Ply, "q.ply");
+    ASSERT_FALSE(m) << c.message;
+    EXPECT_EQ(m.message(), c.message);
+  }
+}
+
 TEST(Mesh, LoadsAsciiPlyQuad) {
   const std::string path = WriteTemp("quad.ply",
                                      "ply\nformat ascii 1.0\nelement vertex 4\n"
