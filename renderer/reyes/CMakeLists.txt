@@ -3,3 +3,6 @@ shl_add_library(reyes
           display.cpp renderer.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util
   PRIVATE_DEPS shl_imageio)
+# shade: displacement, imager, attribute()/option() and the screen spaces, DSO shadeops
+target_sources(shl_reyes PRIVATE displacement.cpp imager.cpp query.cpp)
+target_link_libraries(shl_reyes PRIVATE shl_shadeophost)

@@ -2,6 +2,7 @@
 // parameters (already in camera space), colour, opacity, shading rate, sides.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,8 @@
 #include "renderer/sl/program.h"
 
 namespace shl::reyes {
+
+class Primitive;
 
 // One shader parameter from the RIB: floats (point/vector/normal values
 // already transformed to camera space) or a string.
@@ -31,6 +34,17 @@ struct ShaderBinding {
 struct Light {
   ShaderBinding shader;
   std::string handle;
+  // --- shade: AreaLightSource lights keep the geometry declared after them
+  // (until its AttributeEnd); sampling it for illumination is issue 13.
+  bool area = false;
+  std::vector<const Primitive*> geometry;
+};
+
+// A user attribute or option (Attribute "user" "float foo" [1]) as
+// attribute()/option() return it: floats or strings.
+struct QueryValue {
+  std::vector<float> f;
+  std::vector<std::string> s;
 };
 
 struct Attributes {
@@ -48,6 +62,20 @@ struct Attributes {
   bool reverseOrientation = false;
   bool matte = false;
   float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};  // s,t at the four (u,v) corners
+
+  // --- shade: displacement, volume shaders, displacement bound, user attributes
+  std::shared_ptr<const ShaderBinding> displacement, atmosphere, interior, exterior;
+  // Attribute "displacementbound" "sphere" r "coordinatesystem" s: how far
+  // displacement may move points, as a sphere of radius r in space s
+  // ("object" = the primitive's own space, else cameraFromBoundSpace).
+  float displacementBound = 0;
+  std::string boundSpace = "object";
+  bool boundInObject = true;
+  Xform cameraFromBoundSpace;
+  // Attribute values attribute() reads by "name:param" ("user:foo",
+  // "identifier:name", ...), as the RIB gave them.
+  std::map<std::string, QueryValue> userAttributes;
+  int areaLight = -1;  // the AreaLightSource this geometry belongs to (index into the frame's lights)
 };
 
 }  // namespace shl::reyes

@@ -30,6 +30,8 @@ struct Grid {
   std::vector<float> Ci, Oi;  // 3n each, after shading
   const Attributes* attributes = nullptr;
   uint64_t randomSeed = 0;  // for the shaders' random(): the same in every bucket and thread
+  // --- shade: half-extents (camera axes) of the primitive's displacement bound
+  float displacementPad[3] = {0, 0, 0};
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/displacement.h"
 #include "renderer/reyes/gridcache.h"
 #include "util/parallel.h"
 #include "util/random.h"
@@ -241,7 +242,7 @@ void BucketRenderer::Process(const Primitive& root) {
   };
   for (;;) {
     const Primitive& p = *current;
-    const Box b = p.CameraBound();
+    const Box b = DisplacedBound(p);
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
     if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
@@ -289,6 +290,8 @@ void BucketRenderer::Process(const Primitive& root) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
         p.Dice(nu + 1, nv + 1, cam_, *grid);
+        const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+        for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
@@ -471,7 +474,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     for (int64_t i = begin; i < end; ++i) {
       Primitive& p = *prims[size_t(i)];
       p.frameIndex = int(i);
-      const Box b = p.CameraBound();
+      const Box b = DisplacedBound(p);
       double r[4];
       if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))
         (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
@@ -479,7 +482,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   for (const auto& p : prims) {
-    const Box b = p->CameraBound();
+    const Box b = DisplacedBound(*p);
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points
       continue;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/reyes/attributes.h"
 #include "renderer/reyes/filter.h"
 #include "renderer/reyes/xform.h"
 
@@ -43,6 +44,11 @@ struct Options {
   int eyeSplits = 10;
   std::string shaderPath;  // Option "searchpath" "shader" as given ("" = default)
   Xform cameraFromWorld;
+
+  // --- shade: the imager and the values option() reads
+  std::shared_ptr<const ShaderBinding> imager;  // null: none
+  std::map<std::string, QueryValue> userOptions;  // "name:param" as the RIB gave them
+  float shutter[2] = {0, 0};  // option("Shutter"): the hider's Shutter request sets it
 
   Options();
 };

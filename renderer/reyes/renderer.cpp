@@ -7,6 +7,9 @@
 #include <set>
 
 #include "renderer/reyes/hider.h"
+#include "renderer/reyes/imager.h"
+#include "renderer/reyes/query.h"
+#include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
@@ -62,6 +65,8 @@ struct Renderer::State {
   std::set<std::string> warned;
   sl::ShaderLibrary library;
   explicit State(const std::string& standard) : library(standard) {}
+  // --- shade: DSO and RslPlugin shadeops, found on the shader search path
+  std::unique_ptr<shadeop::PluginHost> plugins;
 };
 
 Renderer::Renderer(RendererConfig config) : config_(std::move(config)), st_(std::make_unique<State>(config_.standardShaderPath)) {
@@ -115,7 +120,10 @@ void Renderer::FrameEnd() {
 void Renderer::WorldBegin() {
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
-  st_->shading = FrameShading{st_->options.cameraFromWorld, {}, {}, st_->shading.defaultSurface};
+  auto defaultSurface = st_->shading.defaultSurface;
+  st_->shading = FrameShading{};
+  st_->shading.cameraFromWorld = st_->options.cameraFromWorld;
+  st_->shading.defaultSurface = std::move(defaultSurface);
   st_->shading.spaces["world"] = st_->options.cameraFromWorld;
   st_->shading.spaces["camera"] = Xform{};
   st_->prims.clear();
@@ -170,7 +178,15 @@ void Renderer::RenderWorld() {
   RenderStats stats;
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  // --- shade: what option() reads, screen/raster/NDC, plugins for DSO shadeops
+  st_->shading.options = o;
+  AddCameraSpaces(camera, st_->shading.spaces);
+  if (!st_->plugins) st_->plugins = std::make_unique<shadeop::PluginHost>();
+  st_->plugins->SetSearchPath(st_->library.SearchPath());
+  st_->shading.plugins = st_->plugins.get();
   RenderFrame(o, st_->shading, st_->prims, image, stats);
+  if (o.imager && image.width > 0 && image.height > 0)
+    if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());
   const auto rendered = Clock::now();
   if (stats.eyeSplitDrops > 0)
     Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
@@ -311,6 +327,7 @@ void Renderer::Hider(std::string_view type, const ri::ParamList& params) {
 }
 void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   auto& o = st_->options;
+  StoreQueryValues(name, params, o.userOptions);  // for option() in shaders
   if (name == "limits") {
     if (const ri::Param* b = params.Find("bucketsize"); b && b->ints.size() >= 2) {
       o.bucketSize[0] = std::clamp(b->ints[0], 1, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 1, 1024);
@@ -395,17 +412,26 @@ bool Renderer::BindShader(std::string_view name, std::string_view request, const
 }
 
 void Renderer::LightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) {
+  AddLight(name, handle, params, false);
+}
+
+void Renderer::AddLight(std::string_view name, const ri::Handle& handle, const ri::ParamList& params, bool area) {
+  const char* request = area ? "AreaLightSource" : "LightSource";
   Light light;
   light.handle = handle.name;
-  if (!BindShader(name, "LightSource", params, light.shader)) return;
+  light.area = area;
+  if (!BindShader(name, request, params, light.shader)) return;
   if (light.shader.program->shaderType != "light") {
-    Warn("LightSource \"" + std::string(name) + "\": is a " + light.shader.program->shaderType + " shader, not a light");
+    Warn(std::string(request) + " \"" + std::string(name) + "\": is a " + light.shader.program->shaderType +
+         " shader, not a light");
     return;
   }
   const int index = int(st_->shading.lights.size());
   st_->shading.lights.push_back(std::move(light));
   st_->lightHandles[handle.name] = index;
-  MutableAttributes().lights.push_back(index);
+  auto& a = MutableAttributes();
+  a.lights.push_back(index);
+  if (area) a.areaLight = index;  // the geometry that follows is the light's
 }
 
 void Renderer::Illuminate(const ri::Handle& handle, int onOff) {
@@ -439,10 +465,7 @@ void Renderer::ShadingRate(float size) {
   MutableAttributes().shadingRate = rate;
 }
 void Renderer::ShadingInterpolation(std::string_view type) { MutableAttributes().smoothShading = type == "smooth"; }
-void Renderer::Matte(int onOff) {
-  if (onOff) Unsupported("Matte 1");
-  MutableAttributes().matte = onOff != 0;
-}
+void Renderer::Matte(int onOff) { MutableAttributes().matte = onOff != 0; }
 void Renderer::Orientation(std::string_view o) {
   // RISpec: "lh" and "rh" name the handedness itself; "outside" and "inside"
   // the same as, or the opposite of, the current transformation's.
@@ -455,6 +478,68 @@ void Renderer::ReverseOrientation() {
   a.reverseOrientation = !a.reverseOrientation;
 }
 void Renderer::Sides(int sides) { MutableAttributes().sides = sides == 1 ? 1 : 2; }
+
+// --- shade: Displacement, Atmosphere, Interior/Exterior, AreaLightSource, Imager, Attribute
+
+std::shared_ptr<const ShaderBinding> Renderer::BindOfType(std::string_view name, std::string_view request,
+                                                          const ri::ParamList& params, const char* type) {
+  auto binding = std::make_shared<ShaderBinding>();
+  if (!BindShader(name, request, params, *binding)) return nullptr;
+  if (binding->program->shaderType != type) {
+    Warn(std::string(request) + " \"" + std::string(name) + "\": is a " + binding->program->shaderType +
+         " shader, not a " + type + " shader");
+    return nullptr;
+  }
+  return binding;
+}
+
+void Renderer::Displacement(std::string_view name, const ri::ParamList& params) {
+  MutableAttributes().displacement = BindOfType(name, "Displacement", params, "displacement");
+}
+void Renderer::Atmosphere(std::string_view name, const ri::ParamList& params) {
+  MutableAttributes().atmosphere = BindOfType(name, "Atmosphere", params, "volume");
+}
+void Renderer::Interior(std::string_view name, const ri::ParamList& params) {
+  MutableAttributes().interior = BindOfType(name, "Interior", params, "volume");
+  Warn("Interior: volume shaders inside objects are stored but not applied (no ray tracing of volumes)");
+}
+void Renderer::Exterior(std::string_view name, const ri::ParamList& params) {
+  MutableAttributes().exterior = BindOfType(name, "Exterior", params, "volume");
+  Warn("Exterior: volume shaders along reflected rays are stored but not applied (no ray tracing of volumes)");
+}
+void Renderer::AreaLightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) {
+  AddLight(name, handle, params, true);
+}
+void Renderer::Imager(std::string_view name, const ri::ParamList& params) {
+  if (name.empty() || name == "null") {
+    st_->options.imager.reset();
+    return;
+  }
+  st_->options.imager = BindOfType(name, "Imager", params, "imager");
+}
+
+void Renderer::Attribute(std::string_view name, const ri::ParamList& params) {
+  auto& a = MutableAttributes();
+  StoreQueryValues(name, params, a.userAttributes);  // attribute("user:foo") and the like
+  if (name != "displacementbound") return;
+  if (const ri::Param* r = params.Find("sphere"); r && !r->floats.empty()) a.displacementBound = std::max(0.f, r->floats[0]);
+  const std::string space = params.GetString("coordinatesystem", "object");
+  a.boundSpace = space;
+  a.boundInObject = space == "object";
+  if (space == "object" || space == "shader" || space == "current") {
+    // "shader" and "current": the space in effect now, kept as it is now.
+    a.boundInObject = space == "object";
+    a.cameraFromBoundSpace = st_->transforms.back();
+  } else if (space == "camera") {
+    a.cameraFromBoundSpace = Xform{};
+  } else if (auto it = st_->shading.spaces.find(space); it != st_->shading.spaces.end()) {
+    a.cameraFromBoundSpace = it->second;
+  } else {
+    Warn("Attribute \"displacementbound\": no coordinate system \"" + space + "\", using object space");
+    a.boundInObject = true;
+    a.boundSpace = "object";
+  }
+}
 
 // Transformations -------------------------------------------------------------
 
@@ -490,6 +575,7 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
+  if (p->attributes->areaLight >= 0) st_->shading.lights[size_t(p->attributes->areaLight)].geometry.push_back(p.get());
   st_->prims.push_back(std::move(p));
 }
 

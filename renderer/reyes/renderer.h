@@ -139,16 +139,18 @@ class Renderer : public ri::RiTarget {
   void Curves(std::string_view, ri::Ints, std::string_view, const ri::ParamList&) override { Unsupported("Curves"); }
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
   void Procedural(std::string_view, ri::Strings, const ri::Bound&) override { Unsupported("Procedural"); }
-  void Displacement(std::string_view, const ri::ParamList&) override { Unsupported("Displacement"); }
-  void Atmosphere(std::string_view, const ri::ParamList&) override { Unsupported("Atmosphere"); }
-  void AreaLightSource(std::string_view, const ri::Handle&, const ri::ParamList&) override {
-    Unsupported("AreaLightSource");
-  }
+  // --- shade: displacement, volumes, area lights, imager, Attribute (renderer.cpp)
+  void Displacement(std::string_view name, const ri::ParamList& params) override;
+  void Atmosphere(std::string_view name, const ri::ParamList& params) override;
+  void Interior(std::string_view name, const ri::ParamList& params) override;
+  void Exterior(std::string_view name, const ri::ParamList& params) override;
+  void AreaLightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) override;
+  void Imager(std::string_view name, const ri::ParamList& params) override;
+  void Attribute(std::string_view name, const ri::ParamList& params) override;
   void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
   void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
   void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
   void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
-  void Imager(std::string_view, const ri::ParamList&) override { Unsupported("Imager"); }
   void MakeTexture(std::string_view, std::string_view, std::string_view, std::string_view, std::string_view, float,
                    float, const ri::ParamList&) override {
     Unsupported("MakeTexture");
@@ -169,6 +171,11 @@ class Renderer : public ri::RiTarget {
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();
+  // --- shade: a shader of the given type bound for Displacement, Atmosphere,
+  // Interior, Exterior or Imager (null, with a warning, when it cannot be).
+  std::shared_ptr<const ShaderBinding> BindOfType(std::string_view name, std::string_view request,
+                                                  const ri::ParamList& params, const char* type);
+  void AddLight(std::string_view name, const ri::Handle& handle, const ri::ParamList& params, bool area);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

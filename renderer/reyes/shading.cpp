@@ -1,5 +1,6 @@
 #include "renderer/reyes/shading.h"
 
+#include "renderer/reyes/displacement.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -79,38 +80,35 @@ void Fetch(const sl::Shader& sh, const char* name, const std::vector<float>& fal
 
 }  // namespace
 
-Status ShadeGrid(Grid& g, const FrameShading& frame) {
-  const Attributes& at = *g.attributes;
-  const int n = g.Size();
-  const ShaderBinding* surface = at.surface.get();
-  static const ShaderBinding kNone;
-  sl::Shader sh(surface ? surface->program : frame.defaultSurface);
-  sh.SetGrid(n, g.nu, g.nv);
-  sh.SetRandomSeed(g.randomSeed);
+namespace {
 
-  // Lights: one shader instance per grid, each with its own shader space.
-  std::vector<std::unique_ptr<sl::Shader>> lightShaders;
-  std::vector<std::unique_ptr<Host>> lightHosts;
-  sl::LightList lightList;
-  for (int index : at.lights) {
-    const Light& light = frame.lights[size_t(index)];
-    if (!light.shader.program) continue;
-    auto ls = std::make_unique<sl::Shader>(light.shader.program);
-    ls->SetGrid(n, g.nu, g.nv);
-    ls->SetRandomSeed(SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next());  // not the surface's values
-    lightHosts.push_back(std::make_unique<Host>(frame, light.shader.cameraFromShader, nullptr));
-    ls->SetHost(lightHosts.back().get());
-    if (Status s = BindParams(*ls, light.shader.params); !s.ok()) return s;
-    if (Status s = SetGlobals(*ls, g); !s.ok()) return s;
-    lightList.Add(ls.get());
-    lightShaders.push_back(std::move(ls));
-  }
-  Host host(frame, (surface ? *surface : kNone).cameraFromShader, &lightList);
-  sh.SetHost(&host);
-  if (surface)
-    if (Status s = BindParams(sh, surface->params); !s.ok()) return s;
+// A shader of the grid with the host that answers it: its own shader space,
+// the grid's attributes, the lights (surface and atmosphere) and plugins.
+struct GridShader {
+  sl::Shader sh;
+  Host host;
+  GridShader(std::shared_ptr<const sl::Program> program, const FrameShading& frame, const Xform& cameraFromShader,
+             sl::LightList* lights)
+      : sh(std::move(program)), host(frame, cameraFromShader, lights) {}
+};
+
+// Binds everything a shader of grid g sees: grid size, seed, host, plugins,
+// the binding's parameters, the globals and the primitive variables named
+// like its parameters.
+Status Prepare(GridShader& gs, const ShaderBinding* binding, const Grid& g, const FrameShading& frame, uint64_t seed,
+               bool flipNormals) {
+  sl::Shader& sh = gs.sh;
+  const int n = g.Size();
+  sh.SetGrid(n, g.nu, g.nv);
+  sh.SetRandomSeed(seed);
+  sh.SetFlipCalculatedNormals(flipNormals);
+  gs.host.SetAttributes(g.attributes);
+  sh.SetHost(&gs.host);
+  if (frame.plugins)
+    if (Status s = sh.SetPluginHost(frame.plugins); !s.ok()) return s;
+  if (binding)
+    if (Status s = BindParams(sh, binding->params); !s.ok()) return s;
   if (Status s = SetGlobals(sh, g); !s.ok()) return s;
-  // Primitive variables named like a shader parameter override it.
   for (const GridVar& v : g.vars) {
     const int r = sh.program().FindReg(v.name, sl::RegKind::Param);
     if (r < 0) continue;
@@ -118,9 +116,74 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     if (paramVarying || !v.varying)
       if (Status s = sh.SetParameter(v.name, v.values.data(), v.varying ? n : 1); !s.ok()) return s;
   }
-  if (Status s = sh.Run(); !s.ok()) return s;
-  Fetch(sh, "Ci", g.Cs, g.Ci, n);
-  Fetch(sh, "Oi", g.Os, g.Oi, n);
+  return {};
+}
+
+// The name a shader is reported by.
+std::string ShaderName(const ShaderBinding& b) { return b.program ? b.program->name : std::string("?"); }
+
+}  // namespace
+
+Status ShadeGrid(Grid& g, const FrameShading& frame) {
+  const Attributes& at = *g.attributes;
+  const int n = g.Size();
+  static const ShaderBinding kNone;
+  const bool flip = NormalSign(g) < 0;
+
+  // Displacement first: it moves P, and everything after sees the moved grid.
+  std::unique_ptr<GridShader> displacement;
+  if (at.displacement && at.displacement->program) {
+    displacement = std::make_unique<GridShader>(at.displacement->program, frame, at.displacement->cameraFromShader, nullptr);
+    if (Status s = Prepare(*displacement, at.displacement.get(), g, frame, SplitMix64{g.randomSeed ^ 0xd15}.Next(), flip);
+        !s.ok())
+      return s;
+    if (Status s = displacement->sh.Run(); !s.ok()) return s;
+    std::vector<float> P, N;
+    Fetch(displacement->sh, "P", g.P, P, n);
+    Fetch(displacement->sh, "N", g.N, N, n);
+    const DVec3 moved = ApplyDisplacement(g, P, N, frame.options.perspective);
+    WarnBeyondBound(*frame.warnings, ShaderName(*at.displacement), moved,
+                    DVec3(g.displacementPad[0], g.displacementPad[1], g.displacementPad[2]));
+  }
+
+  // Lights: one shader instance per grid, each with its own shader space.
+  std::vector<std::unique_ptr<GridShader>> lightShaders;
+  sl::LightList lightList;
+  for (int index : at.lights) {
+    const Light& light = frame.lights[size_t(index)];
+    if (!light.shader.program) continue;
+    auto ls = std::make_unique<GridShader>(light.shader.program, frame, light.shader.cameraFromShader, nullptr);
+    // Not the surface's random values.
+    if (Status s = Prepare(*ls, &light.shader, g, frame, SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next(), flip);
+        !s.ok())
+      return s;
+    lightList.Add(&ls->sh);
+    lightShaders.push_back(std::move(ls));
+  }
+
+  const ShaderBinding* surface = at.surface.get();
+  GridShader sf(surface ? surface->program : frame.defaultSurface, frame, (surface ? *surface : kNone).cameraFromShader,
+                &lightList);
+  if (Status s = Prepare(sf, surface, g, frame, g.randomSeed, flip); !s.ok()) return s;
+  if (displacement) sf.sh.SetMessageShader("displacement", &displacement->sh);
+  if (Status s = sf.sh.Run(); !s.ok()) return s;
+  Fetch(sf.sh, "Ci", g.Cs, g.Ci, n);
+  Fetch(sf.sh, "Oi", g.Os, g.Oi, n);
+
+  // Atmosphere: the volume between the eye and the surface changes Ci and Oi.
+  if (at.atmosphere && at.atmosphere->program) {
+    GridShader atm(at.atmosphere->program, frame, at.atmosphere->cameraFromShader, &lightList);
+    if (Status s = Prepare(atm, at.atmosphere.get(), g, frame, SplitMix64{g.randomSeed ^ 0xa7}.Next(), flip); !s.ok())
+      return s;
+    if (Status s = atm.sh.SetGlobal("Ci", g.Ci.data(), true); !s.ok()) return s;
+    if (Status s = atm.sh.SetGlobal("Oi", g.Oi.data(), true); !s.ok()) return s;
+    atm.sh.SetMessageShader("surface", &sf.sh);
+    if (displacement) atm.sh.SetMessageShader("displacement", &displacement->sh);
+    if (Status s = atm.sh.Run(); !s.ok()) return s;
+    const std::vector<float> ci = g.Ci, oi = g.Oi;
+    Fetch(atm.sh, "Ci", ci, g.Ci, n);
+    Fetch(atm.sh, "Oi", oi, g.Oi, n);
+  }
   return {};
 }
 

@@ -5,15 +5,33 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/grid.h"
+#include "renderer/reyes/options.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
 
 namespace shl::reyes {
+
+// --- shade: warnings given once per frame from any thread (a displacement
+// beyond its bound, a missing plugin).
+class OnceWarnings {
+ public:
+  // True the first time key is seen.
+  bool First(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_.insert(key).second;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<std::string> seen_;
+};
 
 // What every grid of a frame shares (read-only while buckets render).
 struct FrameShading {
@@ -21,6 +39,11 @@ struct FrameShading {
   std::map<std::string, Xform> spaces;  // CoordinateSystem: camera from that space
   std::vector<Light> lights;
   std::shared_ptr<const sl::Program> defaultSurface;
+
+  // --- shade: what option() reads, the plugin host for DSO shadeops
+  Options options;  // the frame's options as rendered (overrides applied)
+  shadeop::PluginHost* plugins = nullptr;  // null: plugin calls fail
+  std::shared_ptr<OnceWarnings> warnings = std::make_shared<OnceWarnings>();
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
@@ -30,14 +53,20 @@ class Host : public sl::ShadingHost {
       : frame_(frame), cameraFromShader_(cameraFromShader), lights_(lights) {}
   bool SpaceToCurrent(const std::string& space, sl::Matrix16& m) override;
   Status Illuminance(const sl::IlluminanceQuery& q, std::vector<sl::LightSample>& lights) override;
+  // attribute() of the grid's attributes, option() of the frame, rendererinfo() (query.cpp).
+  bool Query(const std::string& function, const std::string& name, std::vector<float>& f,
+             std::vector<std::string>& s) override;
+  void SetAttributes(const Attributes* a) { attributes_ = a; }
 
  private:
+  const Attributes* attributes_ = nullptr;
   const FrameShading& frame_;
   Xform cameraFromShader_;
   sl::LightList* lights_;
 };
 
-// Runs the grid's surface shader with its lights; fills grid.Ci and grid.Oi.
+// Runs the grid's displacement shader (moving P, recomputing N and Ng), its
+// surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
 Status ShadeGrid(Grid& grid, const FrameShading& frame);
 
 // Binds RIB parameters (already in camera space) to a shader.

@@ -297,9 +297,17 @@ void CalculateNormal(CallContext& c, ArgRef* a, int) {
   ForPoints(c, a[0], [&](int i) {
     float du = GlobalF(c, "du", i), dv = GlobalF(c, "dv", i);
     Vec3 pu = DiffUT(c, a[1], i), pv = DiffVT(c, a[1], i);
+    // A difference that collapses (a sphere's pole, where a row is one
+    // point; below 1% of the other) is taken from the neighbouring row or column.
+    const float lu = glm::length(pu), lv = glm::length(pv);
+    if (c.uSize > 1 && c.vSize > 1 && lu < 1e-2f * lv)
+      pu = DiffUT(c, a[1], i / c.uSize + 1 < c.vSize ? i + c.uSize : i - c.uSize);
+    else if (c.uSize > 1 && c.vSize > 1 && lv < 1e-2f * lu)
+      pv = DiffVT(c, a[1], i % c.uSize + 1 < c.uSize ? i + 1 : i - 1);
     if (du != 0) pu /= du;
     if (dv != 0) pv /= dv;
-    SetT(a[0], i, glm::cross(pu, pv));
+    const bool flip = c.state && c.state->flipCalculatedNormals;
+    SetT(a[0], i, flip ? glm::cross(pv, pu) : glm::cross(pu, pv));
   });
 }
 void Area(CallContext& c, ArgRef* a, int) {
@@ -339,8 +347,20 @@ const std::vector<LightSample>* LightsAt(CallContext& c) {
 
 // Light loops of diffuse/specular/phong/ambient: sums per point in C++ over
 // the lights the host returns for P.
+// A light's float output parameter `name` (__nondiffuse, __nonspecular) at
+// point i, or 0 when the light has none.
+float LightFlag(const LightSample& l, const char* name, int i) {
+  for (const ParamValue& v : l.params)
+    if (v.name == name && v.type == BaseType::Float && !v.f.empty())
+      return v.f[v.varying && size_t(i) < v.f.size() ? size_t(i) : 0];
+  return 0;
+}
+
+// skip names the light flag that takes a light out of this sum
+// (diffuse(): __nondiffuse, specular()/phong(): __nonspecular): its
+// contribution is scaled by 1 - flag, so 1 leaves it out.
 template <typename F>
-void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f) {
+void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f, const char* skip = nullptr) {
   ForPoints(c, a[0], [&](int i) { SetT(a[0], i, Vec3(0)); });
   if (!c.state) return;
   const std::vector<LightSample>* lights = LightsAt(c);
@@ -355,8 +375,10 @@ void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f) {
         SetT(a[0], i, GetT(a[0], i) + cl);
         return;
       }
+      const float keep = skip ? 1 - LightFlag(l, skip, i) : 1.f;
+      if (keep == 0) return;
       Vec3 L(l.L[size_t(i) * 3], l.L[size_t(i) * 3 + 1], l.L[size_t(i) * 3 + 2]);
-      SetT(a[0], i, GetT(a[0], i) + f(i, Normalize(L), cl));
+      SetT(a[0], i, GetT(a[0], i) + keep * f(i, Normalize(L), cl));
     });
   }
 }
@@ -377,7 +399,7 @@ void Diffuse(CallContext& c, ArgRef* a, int) {
   ForLights(c, a, false, [&](int i, const Vec3& L, const Vec3& cl) {
     float d = glm::dot(N[size_t(i)], L);
     return d > 0 ? cl * d : Vec3(0);
-  });
+  }, "__nondiffuse");
 }
 void Specular(CallContext& c, ArgRef* a, int) {
   std::vector<Vec3> nb, vb;
@@ -389,7 +411,7 @@ void Specular(CallContext& c, ArgRef* a, int) {
     Vec3 H = Normalize(L + V[size_t(i)]);
     float r = std::max(GetF(a[3], i), 1e-6f);
     return cl * std::pow(std::max(0.f, glm::dot(n, H)), 1.f / r);
-  });
+  }, "__nonspecular");
 }
 void Phong(CallContext& c, ArgRef* a, int) {
   std::vector<Vec3> nb, vb;
@@ -400,7 +422,7 @@ void Phong(CallContext& c, ArgRef* a, int) {
     if (glm::dot(n, L) <= 0) return Vec3(0);
     Vec3 R = Reflect(-V[size_t(i)], n);
     return cl * std::pow(std::max(0.f, glm::dot(R, L)), GetF(a[3], i));
-  });
+  }, "__nonspecular");
 }
 
 // Strings: format/printf with %f %d %s %c %p %m %%.

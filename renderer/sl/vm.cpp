@@ -82,6 +82,7 @@ Shader::Shader(Shader&&) noexcept = default;
 Shader& Shader::operator=(Shader&&) noexcept = default;
 
 const Program& Shader::program() const { return *st_->prog; }
+void Shader::SetFlipCalculatedNormals(bool flip) { st_->flipCalculatedNormals = flip; }
 Status Shader::SetPluginHost(shadeop::PluginHost* plugins) {
   State& s = *st_;
   s.plugins = plugins;

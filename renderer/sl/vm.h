@@ -146,6 +146,10 @@ class Shader {
   // kept across SetGrid.
   void SetRandomSeed(uint64_t seed);
   void SetHost(ShadingHost* host);
+  // calculatenormal() gives dPdu x dPdv, or its opposite when flip is set:
+  // renderers set it where the primitive's Orientation makes Ng point the
+  // other way, so calculatenormal(P) agrees with Ng. Kept across SetGrid.
+  void SetFlipCalculatedNormals(bool flip);
   // Loads the shader's `plugin` directives and resolves every plugin call
   // against the host's plugins (the host must outlive the Shader). Fails
   // with the first plugin or prototype that cannot be found; without a

@@ -58,6 +58,7 @@ struct Shader::State {
   // random(): the grid's seed and, for this Run, the calls made at each
   // point (and for uniform results), which pick a point's next value.
   uint64_t randomSeed = 0;
+  bool flipCalculatedNormals = false;  // SetFlipCalculatedNormals
   std::vector<uint32_t> randomCalls;
   uint32_t uniformRandomCalls = 0;
 

@@ -2,3 +2,7 @@
 # a user runs it.
 shl_add_unit_test(reyes SOURCES render_test.cpp shrender_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_test shrender)
+# shade: displacement, atmosphere, imager, matte, attribute()/option(), spaces, lights, DSO shadeops
+shl_add_unit_test(reyes_shade SOURCES shade_test.cpp DEPS shl_reyes shl_imageio)
+target_compile_definitions(reyes_shade_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
+add_dependencies(reyes_shade_test shadeop_sh)

@@ -1,0 +1,110 @@
+#include "renderer/reyes/displacement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace shl::reyes {
+namespace {
+
+DVec3 At(const std::vector<float>& a, int i) { return {a[size_t(i) * 3], a[size_t(i) * 3 + 1], a[size_t(i) * 3 + 2]}; }
+void Put(std::vector<float>& a, int i, const DVec3& v) {
+  a[size_t(i) * 3] = float(v.x), a[size_t(i) * 3 + 1] = float(v.y), a[size_t(i) * 3 + 2] = float(v.z);
+}
+
+// The forward difference along u (backward on the last column) at point i.
+DVec3 DiffU(const Grid& g, int i) {
+  const bool last = i % g.nu + 1 >= g.nu;
+  return last ? At(g.P, i) - At(g.P, i - 1) : At(g.P, i + 1) - At(g.P, i);
+}
+DVec3 DiffV(const Grid& g, int i) {
+  const bool last = i / g.nu + 1 >= g.nv;
+  return last ? At(g.P, i) - At(g.P, i - g.nu) : At(g.P, i + g.nu) - At(g.P, i);
+}
+
+// dPdu x dPdv by grid differences, as the shading VM's calculatenormal()
+// computes it: a difference that collapses (below 1% of the other, as
+// along a sphere's pole) is taken from the neighbouring row or column.
+DVec3 DifferenceNormal(const Grid& g, int i) {
+  DVec3 pu = DiffU(g, i), pv = DiffV(g, i);
+  const double lu = glm::length(pu), lv = glm::length(pv);
+  if (lu < 1e-2 * lv) pu = DiffU(g, i / g.nu + 1 < g.nv ? i + g.nu : i - g.nu);
+  else if (lv < 1e-2 * lu) pv = DiffV(g, i % g.nu + 1 < g.nu ? i + 1 : i - 1);
+  return glm::cross(pu, pv);
+}
+
+}  // namespace
+
+DVec3 DisplacementPad(const Attributes& a, const Xform& cameraFromObject) {
+  if (!(a.displacementBound > 0)) return DVec3(0);
+  const Xform& m = a.boundInObject ? cameraFromObject : a.cameraFromBoundSpace;
+  // Row-vector convention: camera axis k of a vector is sum_j v_j m(j, k).
+  DVec3 pad;
+  for (int k = 0; k < 3; ++k)
+    pad[k] = a.displacementBound * std::sqrt(m(0, k) * m(0, k) + m(1, k) * m(1, k) + m(2, k) * m(2, k));
+  return pad;
+}
+
+Box DisplacedBound(const Primitive& p) {
+  Box b = p.CameraBound();
+  if (b.Empty() || !p.attributes || !p.attributes->displacement) return b;
+  const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+  b.lo -= pad, b.hi += pad;
+  return b;
+}
+
+float NormalSign(const Grid& g) {
+  double sum = 0;
+  for (int i = 0; i < g.Size(); ++i) sum += glm::dot(DifferenceNormal(g, i), At(g.Ng, i));
+  return sum < 0 ? -1.f : 1.f;
+}
+
+void RecomputeNg(Grid& g, float sign) {
+  if (g.nu < 2 || g.nv < 2) return;
+  for (int i = 0; i < g.Size(); ++i) {
+    const DVec3 n = DifferenceNormal(g, i);
+    const double len = glm::length(n);
+    if (len > 0 && std::isfinite(len)) Put(g.Ng, i, n * (double(sign) / len));
+  }
+}
+
+DVec3 ApplyDisplacement(Grid& g, const std::vector<float>& newP, const std::vector<float>& newN, bool perspective) {
+  const int n = g.Size();
+  DVec3 moved(0);
+  bool any = false;
+  for (int i = 0; i < n; ++i) {
+    const DVec3 d = glm::abs(At(newP, i) - At(g.P, i));
+    moved = glm::max(moved, d);
+    any = any || d != DVec3(0);
+  }
+  // The orientation is that of the undisplaced grid, whose Ng the primitive made.
+  const float sign = NormalSign(g);
+  const std::vector<float> oldN = g.N;
+  g.P = newP;
+  if (any) RecomputeNg(g, sign);
+  for (int i = 0; i < n; ++i) {
+    const DVec3 p = At(g.P, i);
+    Put(g.I, i, perspective ? p : DVec3(0, 0, p.z));
+    // RISpec: a shader that moves P and does not set N gets the normal of
+    // the moved surface.
+    const bool setByShader = newN[size_t(i) * 3] != oldN[size_t(i) * 3] ||
+                             newN[size_t(i) * 3 + 1] != oldN[size_t(i) * 3 + 1] ||
+                             newN[size_t(i) * 3 + 2] != oldN[size_t(i) * 3 + 2];
+    if (setByShader) Put(g.N, i, At(newN, i));
+    else if (any) Put(g.N, i, At(g.Ng, i));
+  }
+  return moved;
+}
+
+void WarnBeyondBound(OnceWarnings& once, const std::string& shader, const DVec3& moved, const DVec3& pad) {
+  // A little slack for rounding: a displacement exactly at the bound is fine.
+  const double slack = 1e-4 * std::max({pad.x, pad.y, pad.z, 1e-6});
+  if (moved.x <= pad.x + slack && moved.y <= pad.y + slack && moved.z <= pad.z + slack) return;
+  if (!once.First("displacementbound " + shader)) return;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "moves points by up to %.3g along a camera axis, beyond its displacementbound (%.3g)",
+                std::max({moved.x, moved.y, moved.z}), std::max({pad.x, pad.y, pad.z}));
+  Report(Severity::Warning, {}, "Displacement \"" + shader + "\": " + buf + "; parts of it may be missing");
+}
+
+}  // namespace shl::reyes

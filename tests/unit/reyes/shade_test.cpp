@@ -1,0 +1,160 @@
+// Shading stages around the surface: displacement (P moved, normals
+// recomputed, the displacement bound), atmosphere, imager, matte, the
+// renderer state shaders query (attribute, option, rendererinfo, screen /
+// raster / NDC), light categories and __nondiffuse / __nonspecular, area
+// lights and DSO shadeops, against closed forms.
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "renderer/reyes/displacement.h"
+#include "renderer/reyes/query.h"
+#include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/sl/services_testutil.h"
+
+namespace shl::reyes {
+namespace {
+
+using sl::testing::Recorder;
+
+// Orthographic 64x64 view of [-2,2]^2: 16 pixels per unit.
+std::string Ortho() {
+  return "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+         "PixelSamples 4 4\nPixelFilter \"box\" 1 1\n";
+}
+
+double Coverage(const Image& img) {
+  double s = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[3];
+  return s;
+}
+
+// Writes a shader source into the directory the test renders search first.
+void WriteShader(const std::string& name, const std::string& source) {
+  std::ofstream(TestDir() + name + ".sl") << source;
+}
+
+struct Rendering {
+  Rendered r;
+  std::vector<std::string> messages;
+};
+Rendering RenderRecorded(const std::string& rib) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendering out{RenderRib(rib), {}};
+  out.messages = rec.messages;
+  return out;
+}
+
+// Pixel centre (px, py) of the 64x64 orthographic view in scene units.
+double SceneX(int px) { return -2 + 4 * (px + 0.5) / 64; }
+double SceneY(int py) { return 2 - 4 * (py + 0.5) / 64; }
+
+// ---- displacement ----------------------------------------------------------
+
+TEST(Displacement, ASphereDisplacedAlongNCoversTheDiskOfTheLargerRadius) {
+  WriteShader("grow", "displacement grow(float amount = 0.1) { P += normalize(N) * amount; N = calculatenormal(P); }\n");
+  for (const char* amount : {"0.1", "0.25"}) {
+    Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [" + amount +
+                                   "]\nDisplacement \"grow\" \"float amount\" " + amount +
+                                   "\nSurface \"constant\"\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n");
+    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    const double r = 1 + std::stod(amount);
+    EXPECT_NEAR(Coverage(out.r.image), kPi * r * r * 256, kPi * r * r * 256 * 0.01) << amount;
+  }
+}
+
+// The displaced normal seen through a surface that shows -N.z: on a sphere
+// of radius R (1.1 outward, 0.9 when ReverseOrientation turns N inward) the
+// unit normal at (x, y) has |z| = sqrt(R^2 - r^2) / R; calculatenormal(P)
+// in the shader and the renderer's own recomputation (N left alone, and Ng)
+// agree with each other and with the Orientation.
+TEST(Displacement, NormalsAreRecomputedFromTheMovedPointsWithTheOrientation) {
+  WriteShader("push", "displacement push() { P += normalize(N) * 0.1; }\n");
+  WriteShader("pushcalc", "displacement pushcalc() { P += normalize(N) * 0.1; N = calculatenormal(P); }\n");
+  WriteShader("showz", "surface showz() { Oi = 1; Ci = 0.5 - 0.5 * zcomp(normalize(N)); }\n");
+  WriteShader("showng", "surface showng() { Oi = 1; Ci = 0.5 - 0.5 * zcomp(normalize(Ng)); }\n");
+  for (const char* disp : {"push", "pushcalc"})
+    for (const char* surf : {"showz", "showng"})
+      for (bool reverse : {false, true}) {
+        Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.1]\n" +
+                                       "ShadingInterpolation \"smooth\"\n" + (reverse ? "ReverseOrientation\n" : "") +
+                                       "Displacement \"" + disp + "\"\nSurface \"" + surf +
+                                       "\"\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n");
+        ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+        EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+        const double R = reverse ? 0.9 : 1.1;
+        double worst = 0;
+        int checked = 0;
+        for (int py = 0; py < 64; ++py)
+          for (int px = 0; px < 64; ++px) {
+            const double x = SceneX(px), y = SceneY(py), rr = x * x + y * y;
+            if (rr > 0.8 * R * R) continue;  // the silhouette mixes in the background
+            const double nz = std::sqrt(R * R - rr) / R * (reverse ? 1 : -1);
+            worst = std::max(worst, std::abs(out.r.image.At(px, py)[0] - (0.5 - 0.5 * nz)));
+            ++checked;
+          }
+        EXPECT_GT(checked, 0.95 * kPi * 0.8 * R * R * 256);
+        // Forward differences give each point the normal half a micropolygon
+        // (1/32 unit) away: at most about 0.02 where the sphere turns fastest.
+        EXPECT_LT(worst, 0.025) << disp << " " << surf << (reverse ? " reversed" : "");
+      }
+}
+
+// Centre 3.1, just right of the view (x <= 2 plus a pixel of filter margin):
+// only the displacement brings its left side (radius 1.3) into view.
+TEST(Displacement, TheBoundKeepsGeometryThatDisplacementBringsIntoView) {
+  WriteShader("grow", "displacement grow(float amount = 0.1) { P += normalize(N) * amount; N = calculatenormal(P); }\n");
+  const std::string scene = "Displacement \"grow\" \"float amount\" 0.3\nSurface \"constant\"\nTranslate 3.1 0 5\n"
+                            "Sphere 1 -1 1 360\nWorldEnd\n";
+  Rendering bound = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.3]\n" + scene);
+  ASSERT_TRUE(bound.r.error.empty()) << bound.r.error;
+  EXPECT_TRUE(bound.messages.empty()) << bound.messages[0];
+  // The circular segment of radius 1.3 beyond the chord at distance 1.1.
+  const double R = 1.3, d = 1.1, segment = R * R * std::acos(d / R) - d * std::sqrt(R * R - d * d);
+  EXPECT_NEAR(Coverage(bound.r.image), segment * 256, segment * 256 * 0.05);
+  // Without the bound the sphere is culled before it is displaced.
+  Rendering none = RenderRecorded(Ortho() + "WorldBegin\n" + scene);
+  ASSERT_TRUE(none.r.error.empty()) << none.r.error;
+  EXPECT_EQ(Coverage(none.r.image), 0.0);
+}
+
+TEST(Displacement, BeyondTheBoundIsOneWarningNamingTheShader) {
+  WriteShader("grow", "displacement grow(float amount = 0.1) { P += normalize(N) * amount; N = calculatenormal(P); }\n");
+  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.05]\n"
+                                 "Displacement \"grow\" \"float amount\" 0.2\nSurface \"constant\"\nTranslate 0 0 5\n"
+                                 "Sphere 1 -1 1 360\nTranslate 0 0 1\nSphere 1.5 -1.5 1.5 360\nWorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  ASSERT_EQ(out.messages.size(), 1u);
+  EXPECT_NE(out.messages[0].find("Displacement \"grow\": moves points by up to "), std::string::npos)
+      << out.messages[0];
+  EXPECT_NE(out.messages[0].find("beyond its displacementbound (0.05)"), std::string::npos) << out.messages[0];
+}
+
+TEST(Displacement, TheBoundSphereBecomesTheBoxOfItsEllipsoidInCameraSpace) {
+  Attributes a;
+  a.displacement = std::make_shared<ShaderBinding>();
+  a.displacementBound = 0.5;
+  const Xform m = Xform::Scale(2, 3, 4);
+  DVec3 pad = DisplacementPad(a, m);
+  EXPECT_NEAR(pad.x, 1.0, 1e-12);
+  EXPECT_NEAR(pad.y, 1.5, 1e-12);
+  EXPECT_NEAR(pad.z, 2.0, 1e-12);
+  // Scaled along x by 2, then turned 90 degrees about z: the long axis is y.
+  pad = DisplacementPad(a, Xform::Scale(2, 1, 1).Then(Xform::Rotate(90, DVec3(0, 0, 1))));
+  EXPECT_NEAR(pad.x, 0.5, 1e-12);
+  EXPECT_NEAR(pad.y, 1.0, 1e-12);
+  // A bound given in another space uses that space, not the object's.
+  a.boundInObject = false;
+  a.cameraFromBoundSpace = Xform::Scale(3, 3, 3);
+  pad = DisplacementPad(a, m);
+  EXPECT_NEAR(pad.x, 1.5, 1e-12);
+  EXPECT_NEAR(pad.z, 1.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace shl::reyes
