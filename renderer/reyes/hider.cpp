@@ -19,6 +19,7 @@ struct Fragment {
   float z;
   float c[3], o[3];
   int next;  // the sample's next fragment (-1 ends), in insertion order reversed
+  bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
 };
 
 struct Rect {
@@ -168,7 +169,7 @@ class BucketRenderer {
   void SetupSamples();
   void Process(const Primitive& prim);
   void SampleGrid(const Grid& g);
-  void Insert(int sample, float z, const float* c, const float* op);
+  void Insert(int sample, float z, const float* c, const float* op, bool matte);
   void Resolve();
   void Filter(FrameImage& img);
 
@@ -312,12 +313,13 @@ void BucketRenderer::Process(const Primitive& root) {
   }
 }
 
-void BucketRenderer::Insert(int sample, float z, const float* c, const float* op) {
+void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, bool matte) {
   if (z < cam_.hither || z > cam_.yon || z >= opaqueZ_[size_t(sample)]) return;
   Fragment f;
   f.z = z;
   for (int k = 0; k < 3; ++k) f.c[k] = c[k], f.o[k] = op[k];
   f.next = head_[size_t(sample)];
+  f.matte = matte;
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
   if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
@@ -332,6 +334,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   }
   const bool oneSided = g.attributes->sides == 1;
   const bool smooth = g.attributes->smoothShading;
+  const bool matte = g.attributes->matte;
   auto facingAway = [&](int i) {
     const float* ng = &g.Ng[size_t(i) * 3];
     const float* in = &g.I[size_t(i) * 3];
@@ -377,9 +380,9 @@ void BucketRenderer::SampleGrid(const Grid& g) {
                   c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
                   op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
                 }
-                Insert(s, z, c, op);
+                Insert(s, z, c, op, matte);
               } else {
-                Insert(s, z, flatC, flatO);
+                Insert(s, z, flatC, flatO, matte);
               }
               break;
             }
@@ -401,17 +404,22 @@ void BucketRenderer::Resolve() {
       const float za = frags_[size_t(a)].z, zb = frags_[size_t(b)].z;
       return za < zb || (za == zb && a < b);
     });
-    float c[3] = {0, 0, 0}, a[3] = {0, 0, 0};
+    // a: how much of what lies behind is hidden; alpha: how much of that
+    // the image holds (matte fragments hide without adding to it).
+    float c[3] = {0, 0, 0}, a[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
     for (int f : scratch_) {
       const Fragment& fr = frags_[size_t(f)];
       for (int k = 0; k < 3; ++k) {
-        c[k] += (1 - a[k]) * fr.c[k];
+        if (!fr.matte) {
+          c[k] += (1 - a[k]) * fr.c[k];
+          alpha[k] += (1 - a[k]) * fr.o[k];
+        }
         a[k] += (1 - a[k]) * fr.o[k];
       }
       if (a[0] >= 1 && a[1] >= 1 && a[2] >= 1) break;
     }
     for (int k = 0; k < 3; ++k) color_[s * 3 + k] = c[k];
-    alpha_[s] = (a[0] + a[1] + a[2]) / 3;
+    alpha_[s] = (alpha[0] + alpha[1] + alpha[2]) / 3;
     depth_[s] = frags_[size_t(scratch_[0])].z;
   }
 }

@@ -156,5 +156,80 @@ TEST(Displacement, TheBoundSphereBecomesTheBoxOfItsEllipsoidInCameraSpace) {
   EXPECT_NEAR(pad.z, 1.5, 1e-12);
 }
 
+// ---- atmosphere, imager, matte ---------------------------------------------
+
+const char* kRedPlaneAt2 = "Surface \"constant\"\nColor [1 0 0]\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\n";
+
+TEST(Atmosphere, FogAndDepthcueBlendTowardsTheirBackgroundByTheirFormulas) {
+  // fog: d = 1 - exp(-length(I) / distance); orthographic I = (0, 0, z).
+  Rendering fog = RenderRecorded(Ortho() + "WorldBegin\nAtmosphere \"fog\" \"distance\" 1.5 \"background\" [0 0 1]\n" +
+                                 kRedPlaneAt2 + "WorldEnd\n");
+  ASSERT_TRUE(fog.r.error.empty()) << fog.r.error;
+  EXPECT_TRUE(fog.messages.empty()) << fog.messages[0];
+  const double d = 1 - std::exp(-2 / 1.5);
+  const float* p = fog.r.image.At(32, 32);
+  EXPECT_NEAR(p[0], 1 - d, 1e-5);
+  EXPECT_NEAR(p[1], 0, 1e-6);
+  EXPECT_NEAR(p[2], d, 1e-5);
+  EXPECT_NEAR(p[3], 1, 1e-6);
+  EXPECT_EQ(fog.r.image.At(2, 2)[3], 0.f);  // no surface: no atmosphere
+  // depthcue: linear in depth between mindistance and maxdistance.
+  Rendering cue = RenderRecorded(Ortho() + "WorldBegin\nAtmosphere \"depthcue\" \"mindistance\" 1 \"maxdistance\" 5 "
+                                 "\"background\" [0 1 0]\n" + kRedPlaneAt2 + "WorldEnd\n");
+  ASSERT_TRUE(cue.r.error.empty()) << cue.r.error;
+  p = cue.r.image.At(32, 32);
+  EXPECT_NEAR(p[0], 0.75, 1e-5);
+  EXPECT_NEAR(p[1], 0.25, 1e-5);
+}
+
+TEST(Atmosphere, InteriorAndExteriorAreStoredWithOneWarningEach) {
+  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nInterior \"fog\"\nExterior \"fog\"\nInterior \"fog\"\n" +
+                                 kRedPlaneAt2 + "WorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  ASSERT_EQ(out.messages.size(), 2u);
+  EXPECT_NE(out.messages[0].find("Interior: volume shaders"), std::string::npos) << out.messages[0];
+  EXPECT_NE(out.messages[1].find("Exterior: volume shaders"), std::string::npos) << out.messages[1];
+  EXPECT_NEAR(out.r.image.At(32, 32)[0], 1, 1e-6);  // not applied
+}
+
+TEST(Imager, BackgroundFillsWhereThereIsNoGeometry) {
+  Rendering out = RenderRecorded(Ortho() + "Imager \"background\" \"background\" [0.2 0.4 0.6]\nWorldBegin\n"
+                                 "Surface \"constant\"\nColor [1 0 0]\nOpacity [0.5 0.5 0.5]\n"
+                                 "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+  const float* bg = out.r.image.At(3, 60);
+  EXPECT_NEAR(bg[0], 0.2, 1e-6);
+  EXPECT_NEAR(bg[1], 0.4, 1e-6);
+  EXPECT_NEAR(bg[2], 0.6, 1e-6);
+  EXPECT_NEAR(bg[3], 1, 1e-6);
+  // Half-transparent red over the background: 0.5 red + 0.5 background.
+  const float* mid = out.r.image.At(32, 32);
+  EXPECT_NEAR(mid[0], 0.5 + 0.5 * 0.2, 1e-5);
+  EXPECT_NEAR(mid[1], 0.5 * 0.4, 1e-5);
+  EXPECT_NEAR(mid[2], 0.5 * 0.6, 1e-5);
+  EXPECT_NEAR(mid[3], 1, 1e-6);
+}
+
+TEST(Matte, MatteObjectsHideWhatIsBehindWithoutColourOrAlpha) {
+  // A matte square in front of the left half of a red plane, and one behind
+  // its right half (hidden by it).
+  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nSurface \"constant\"\nColor [1 0 0]\n"
+                                 "Polygon \"P\" [-1.5 -1.5 2  1.5 -1.5 2  1.5 1.5 2  -1.5 1.5 2]\n"
+                                 "AttributeBegin\nMatte 1\nColor [0 1 0]\n"
+                                 "Polygon \"P\" [-1.5 -1 1  0 -1 1  0 1 1  -1.5 1 1]\n"
+                                 "Polygon \"P\" [0 -1 3  1.5 -1 3  1.5 1 3  0 1 3]\nAttributeEnd\nWorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(out.r.image.At(16, 32)[k], 0.f) << k;  // the hole
+  const float* right = out.r.image.At(48, 32);
+  EXPECT_NEAR(right[0], 1, 1e-6);
+  EXPECT_NEAR(right[1], 0, 1e-6);
+  EXPECT_NEAR(right[3], 1, 1e-6);
+  EXPECT_NEAR(out.r.image.At(16, 10)[0], 1, 1e-6);  // red above the matte square
+  // Coverage: the plane's 3x3 units minus the 1.5x2 hole.
+  EXPECT_NEAR(Coverage(out.r.image), (9 - 3) * 256, 1e-2);
+}
+
 }  // namespace
 }  // namespace shl::reyes
