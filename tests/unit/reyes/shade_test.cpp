@@ -231,5 +231,111 @@ TEST(Matte, MatteObjectsHideWhatIsBehindWithoutColourOrAlpha) {
   EXPECT_NEAR(Coverage(out.r.image), (9 - 3) * 256, 1e-2);
 }
 
+// ---- attribute(), option(), rendererinfo(), spaces -------------------------
+
+// A surface that shows one query as its colour (unknown names leave -1).
+const char* kQuerySurface = R"(surface query(string what = "") {
+  color c = -1;
+  float f = -1;
+  string str = "";
+  if (what == "foo") attribute("user:foo", f);
+  if (what == "rate") attribute("ShadingRate", f);
+  if (what == "sides") attribute("Sides", f);
+  if (what == "bound") attribute("displacementbound:sphere", f);
+  if (what == "aspect") option("FrameAspectRatio", f);
+  if (what == "bar") option("user:bar", f);
+  if (what == "missing") attribute("user:missing", f);
+  if (what == "format") option("Format", c);
+  if (what == "name") { attribute("identifier:name", str); f = str == "ball" ? 1 : 0; }
+  if (what == "renderer") { rendererinfo("renderer", str); f = str == "shlight" ? 1 : 0; }
+  Oi = 1;
+  Ci = what == "format" ? c : color(f, f, f);
+})";
+
+TEST(Query, ShadersReadAttributesOptionsAndRendererInfo) {
+  WriteShader("query", kQuerySurface);
+  struct Case {
+    const char* what;
+    float expected[3];
+  } cases[] = {{"foo", {2.5f, 2.5f, 2.5f}},      {"rate", {0.5f, 0.5f, 0.5f}}, {"sides", {1, 1, 1}},
+               {"bound", {0.25f, 0.25f, 0.25f}}, {"aspect", {1.5f, 1.5f, 1.5f}}, {"bar", {7, 7, 7}},
+               {"missing", {-1, -1, -1}},        {"format", {24, 16, 1}},      {"name", {1, 1, 1}},
+               {"renderer", {1, 1, 1}}};
+  for (const Case& c : cases) {
+    Rendering out = RenderRecorded(
+        std::string("Format 24 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\n"
+                    "Option \"user\" \"float bar\" [7]\nWorldBegin\nAttribute \"user\" \"float foo\" [2.5]\n"
+                    "Attribute \"identifier\" \"name\" [\"ball\"]\nAttribute \"displacementbound\" \"sphere\" [0.25]\n"
+                    "ShadingRate 0.5\nSides 1\nSurface \"query\" \"string what\" \"") + c.what +
+        "\"\nPolygon \"P\" [-2 -2 1  -2 2 1  2 2 1  2 -2 1]\nWorldEnd\n");
+    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.r.image.At(12, 8)[k], c.expected[k], 1e-6) << c.what << " " << k;
+  }
+}
+
+TEST(Query, TheHostAnswersArraysAndUnknownNames) {
+  FrameShading frame;
+  frame.options.crop[0] = 0.25f, frame.options.crop[3] = 0.5f;
+  frame.options.xRes = 640, frame.options.yRes = 480;
+  ri::ParamList params;
+  ri::Param& p = params.Add("bar", ri::Declaration{ri::StorageClass::Uniform, ri::ParamType::String, 1});
+  p.strings = {"x"};
+  StoreQueryValues("user", params, frame.options.userOptions);
+  Attributes a;
+  Host host(frame, Xform{}, nullptr);
+  host.SetAttributes(&a);
+  std::vector<float> f;
+  std::vector<std::string> s;
+  ASSERT_TRUE(host.Query("option", "CropWindow", f, s));
+  EXPECT_EQ(f, (std::vector<float>{0.25f, 1, 0, 0.5f}));
+  ASSERT_TRUE(host.Query("option", "FrameAspectRatio", f, s));
+  EXPECT_FLOAT_EQ(f[0], 640.f / 480);
+  ASSERT_TRUE(host.Query("option", "Shutter", f, s));
+  EXPECT_EQ(f, (std::vector<float>{0, 0}));
+  ASSERT_TRUE(host.Query("option", "user:bar", f, s));
+  EXPECT_EQ(s, (std::vector<std::string>{"x"}));
+  ASSERT_TRUE(host.Query("attribute", "displacementbound:coordinatesystem", f, s));
+  EXPECT_EQ(s, (std::vector<std::string>{"object"}));
+  EXPECT_FALSE(host.Query("attribute", "user:nothing", f, s));
+  EXPECT_FALSE(host.Query("option", "nothing", f, s));
+  ASSERT_TRUE(host.Query("rendererinfo", "version", f, s));
+  EXPECT_EQ(f.size(), 4u);
+}
+
+// Perspective, fov 90, a plane at z = 2 across the view, Clipping 1 3:
+// raster x, y are the pixel position, NDC the same over the resolution,
+// screen z = far (z - near) / (z (far - near)) = 0.75.
+TEST(Spaces, RasterNdcAndScreenAreTheCamerasProjection) {
+  WriteShader("spaces", R"(surface spaces(float which = 0) {
+    point r = transform("raster", P), n = transform("NDC", P), s = transform("screen", P);
+    point back = transform("raster", "current", r);
+    Oi = 1;
+    if (which == 0) Ci = color(xcomp(r) / 48, ycomp(r) / 32, zcomp(s));
+    else if (which == 1) Ci = color(xcomp(n), ycomp(n), zcomp(n));
+    else Ci = color(xcomp(s), ycomp(s), length(back - P));
+  })");
+  for (int which = 0; which < 3; ++which) {
+    Rendering out = RenderRecorded("Format 48 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\n"
+                                   "PixelSamples 4 4\nHider \"hidden\" \"jitter\" 0\nPixelFilter \"box\" 1 1\nClipping 1 3\nWorldBegin\n"
+                                   "ShadingInterpolation \"smooth\"\nSurface \"spaces\" \"float which\" " +
+                                   std::to_string(which) + "\nPolygon \"P\" [-5 -5 2  5 -5 2  5 5 2  -5 5 2]\nWorldEnd\n");
+    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    double worst = 0;
+    for (int py = 0; py < 32; ++py)
+      for (int px = 0; px < 48; ++px) {
+        const float* v = out.r.image.At(px, py);
+        // The screen window of a 3:2 frame is [-1.5, 1.5] x [-1, 1].
+        const double sx = -1.5 + 3 * (px + 0.5) / 48, sy = 1 - 2 * (py + 0.5) / 32;
+        const double e[3][3] = {{(px + 0.5) / 48, (py + 0.5) / 32, 0.75},
+                                {(px + 0.5) / 48, (py + 0.5) / 32, 0.75},
+                                {sx, sy, 0}};
+        for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(v[k] - e[which][k]));
+      }
+    EXPECT_LT(worst, 2e-3) << which;
+  }
+}
+
 }  // namespace
 }  // namespace shl::reyes
