@@ -337,5 +337,91 @@ TEST(Spaces, RasterNdcAndScreenAreTheCamerasProjection) {
   }
 }
 
+// ---- light categories, __nondiffuse / __nonspecular, area lights ------------
+
+// A distant light straight along +z (onto a plane facing the camera) with
+// the message parameters the surfaces filter by.
+const char* kTaggedLight = R"(light tagged(float intensity = 1; color lightcolor = 1;
+    string __category = ""; float __nondiffuse = 0; float __nonspecular = 0) {
+  solar(vector(0, 0, 1), 0) { Cl = intensity * lightcolor; }
+})";
+
+// Sums Cl over an illuminance loop of a category, leaving out lights whose
+// __nondiffuse is set (which = 1), or gives diffuse() (2) or specular() (3).
+const char* kCategorySurface = R"(surface bycategory(string cat = ""; float which = 0) {
+  color c = 0;
+  normal Nf = faceforward(normalize(N), I);
+  if (which == 0) {
+    illuminance(cat, P, Nf, PI / 2) { c += Cl; }
+  } else if (which == 1) {
+    illuminance(P, Nf, PI / 2) {
+      float nd = 0;
+      lightsource("__nondiffuse", nd);
+      if (nd == 0) c += Cl;
+    }
+  } else if (which == 2) {
+    c = diffuse(Nf);
+  } else {
+    c = specular(Nf, -normalize(I), 0.1);
+  }
+  Oi = 1;
+  Ci = c;
+})";
+
+TEST(Lights, CategoriesAndNondiffuseNonspecularSelectTheLights) {
+  WriteShader("tagged", kTaggedLight);
+  WriteShader("bycategory", kCategorySurface);
+  const std::string lights =
+      "LightSource \"tagged\" 1 \"intensity\" 0.25 \"lightcolor\" [1 0 0] \"string __category\" \"key\"\n"
+      "LightSource \"tagged\" 2 \"intensity\" 0.5 \"lightcolor\" [0 1 0] \"string __category\" \"fill,rim\" "
+      "\"float __nondiffuse\" 1\n"
+      "LightSource \"tagged\" 3 \"intensity\" 0.125 \"lightcolor\" [0 0 1] \"float __nonspecular\" 1\n";
+  struct Case {
+    const char* cat;
+    int which;
+    float expected[3];
+  } cases[] = {{"", 0, {0.25f, 0.5f, 0.125f}},  {"key", 0, {0.25f, 0, 0}},   {"rim", 0, {0, 0.5f, 0}},
+               {"-key", 0, {0, 0.5f, 0.125f}}, {"nothing", 0, {0, 0, 0}},    {"", 1, {0.25f, 0, 0.125f}},
+               {"", 2, {0.25f, 0, 0.125f}},    {"", 3, {0.25f, 0.5f, 0}}};
+  for (const Case& c : cases) {
+    Rendering out = RenderRecorded(Ortho() + "WorldBegin\n" + lights + "Surface \"bycategory\" \"string cat\" \"" +
+                                   c.cat + "\" \"float which\" " + std::to_string(c.which) +
+                                   "\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
+    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    // The plane faces the light head on: N.L = 1, and the half vector is N.
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(out.r.image.At(32, 32)[k], c.expected[k], 1e-5) << c.cat << " " << c.which << " " << k;
+  }
+}
+
+TEST(Lights, AnAreaLightSourceLightsLikeALightAndItsGeometryRenders) {
+  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttributeBegin\n"
+                                 "AreaLightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1] \"intensity\" 0.5\n"
+                                 "Surface \"constant\"\nPolygon \"P\" [-1.5 1.5 3  1.5 1.5 3  1.5 1.8 3  -1.5 1.8 3]\n"
+                                 "AttributeEnd\nIlluminate 1 1\nSurface \"matte\" \"Ka\" 0 \"Kd\" 1\n"
+                                 "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+  EXPECT_NEAR(out.r.image.At(32, 32)[0], 0.5, 1e-5);  // Kd * intensity * N.L
+  EXPECT_NEAR(out.r.image.At(32, 6)[0], 1, 1e-6);     // the light's own geometry
+}
+
+// ---- DSO shadeops -------------------------------------------------------------
+
+TEST(Plugins, ShadersCallShadeopsFromTheShaderSearchPath) {
+  WriteShader("shcall", "plugin \"shadeop_sh\";\nsurface shcall() { Oi = 1; Ci = shadeop_SH(0, 0, s, 0); }\n");
+  Rendering out = RenderRecorded(Ortho() + "Option \"searchpath\" \"shader\" [\"" SHL_DSO_DIR ":&\"]\nWorldBegin\n"
+                                 "Surface \"shcall\"\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+  EXPECT_NEAR(out.r.image.At(32, 32)[0], 0.28209479, 1e-5);  // Y_0^0 = 1 / (2 sqrt(pi))
+  // Without the plugin's directory the shader cannot run: one error, no grids.
+  Rendering missing = RenderRecorded(Ortho() + "WorldBegin\nSurface \"shcall\"\n"
+                                     "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
+  ASSERT_FALSE(missing.messages.empty());
+  EXPECT_NE(missing.messages[0].find("shadeop_sh"), std::string::npos) << missing.messages[0];
+}
+
 }  // namespace
 }  // namespace shl::reyes
