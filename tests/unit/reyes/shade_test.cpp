@@ -49,6 +49,14 @@ Rendering RenderRecorded(const std::string& rib) {
   return out;
 }
 
+// Renders rib, expecting no error and no warning.
+Rendered RenderClean(const std::string& rib) {
+  Rendering out = RenderRecorded(rib);
+  EXPECT_TRUE(out.r.error.empty()) << out.r.error;
+  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+  return std::move(out.r);
+}
+
 // Pixel centre (px, py) of the 64x64 orthographic view in scene units.
 double SceneX(int px) { return -2 + 4 * (px + 0.5) / 64; }
 double SceneY(int py) { return 2 - 4 * (py + 0.5) / 64; }
@@ -58,13 +66,12 @@ double SceneY(int py) { return 2 - 4 * (py + 0.5) / 64; }
 TEST(Displacement, ASphereDisplacedAlongNCoversTheDiskOfTheLargerRadius) {
   WriteShader("grow", "displacement grow(float amount = 0.1) { P += normalize(N) * amount; N = calculatenormal(P); }\n");
   for (const char* amount : {"0.1", "0.25"}) {
-    Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [" + amount +
+    Rendered out = RenderClean(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [" + amount +
                                    "]\nDisplacement \"grow\" \"float amount\" " + amount +
                                    "\nSurface \"constant\"\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n");
-    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    ASSERT_TRUE(out.error.empty());
     const double r = 1 + std::stod(amount);
-    EXPECT_NEAR(Coverage(out.r.image), kPi * r * r * 256, kPi * r * r * 256 * 0.01) << amount;
+    EXPECT_NEAR(Coverage(out.image), kPi * r * r * 256, kPi * r * r * 256 * 0.01) << amount;
   }
 }
 
@@ -81,12 +88,11 @@ TEST(Displacement, NormalsAreRecomputedFromTheMovedPointsWithTheOrientation) {
   for (const char* disp : {"push", "pushcalc"})
     for (const char* surf : {"showz", "showng"})
       for (bool reverse : {false, true}) {
-        Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.1]\n" +
+        Rendered out = RenderClean(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.1]\n" +
                                        "ShadingInterpolation \"smooth\"\n" + (reverse ? "ReverseOrientation\n" : "") +
                                        "Displacement \"" + disp + "\"\nSurface \"" + surf +
                                        "\"\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n");
-        ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-        EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+        ASSERT_TRUE(out.error.empty());
         const double R = reverse ? 0.9 : 1.1;
         double worst = 0;
         int checked = 0;
@@ -95,7 +101,7 @@ TEST(Displacement, NormalsAreRecomputedFromTheMovedPointsWithTheOrientation) {
             const double x = SceneX(px), y = SceneY(py), rr = x * x + y * y;
             if (rr > 0.8 * R * R) continue;  // the silhouette mixes in the background
             const double nz = std::sqrt(R * R - rr) / R * (reverse ? 1 : -1);
-            worst = std::max(worst, std::abs(out.r.image.At(px, py)[0] - (0.5 - 0.5 * nz)));
+            worst = std::max(worst, std::abs(out.image.At(px, py)[0] - (0.5 - 0.5 * nz)));
             ++checked;
           }
         EXPECT_GT(checked, 0.95 * kPi * 0.8 * R * R * 256);
@@ -111,12 +117,11 @@ TEST(Displacement, TheBoundKeepsGeometryThatDisplacementBringsIntoView) {
   WriteShader("grow", "displacement grow(float amount = 0.1) { P += normalize(N) * amount; N = calculatenormal(P); }\n");
   const std::string scene = "Displacement \"grow\" \"float amount\" 0.3\nSurface \"constant\"\nTranslate 3.1 0 5\n"
                             "Sphere 1 -1 1 360\nWorldEnd\n";
-  Rendering bound = RenderRecorded(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.3]\n" + scene);
-  ASSERT_TRUE(bound.r.error.empty()) << bound.r.error;
-  EXPECT_TRUE(bound.messages.empty()) << bound.messages[0];
+  Rendered bound = RenderClean(Ortho() + "WorldBegin\nAttribute \"displacementbound\" \"sphere\" [0.3]\n" + scene);
+  ASSERT_TRUE(bound.error.empty());
   // The circular segment of radius 1.3 beyond the chord at distance 1.1.
   const double R = 1.3, d = 1.1, segment = R * R * std::acos(d / R) - d * std::sqrt(R * R - d * d);
-  EXPECT_NEAR(Coverage(bound.r.image), segment * 256, segment * 256 * 0.05);
+  EXPECT_NEAR(Coverage(bound.image), segment * 256, segment * 256 * 0.05);
   // Without the bound the sphere is culled before it is displaced.
   Rendering none = RenderRecorded(Ortho() + "WorldBegin\n" + scene);
   ASSERT_TRUE(none.r.error.empty()) << none.r.error;
@@ -162,17 +167,16 @@ const char* kRedPlaneAt2 = "Surface \"constant\"\nColor [1 0 0]\nPolygon \"P\" [
 
 TEST(Atmosphere, FogAndDepthcueBlendTowardsTheirBackgroundByTheirFormulas) {
   // fog: d = 1 - exp(-length(I) / distance); orthographic I = (0, 0, z).
-  Rendering fog = RenderRecorded(Ortho() + "WorldBegin\nAtmosphere \"fog\" \"distance\" 1.5 \"background\" [0 0 1]\n" +
+  Rendered fog = RenderClean(Ortho() + "WorldBegin\nAtmosphere \"fog\" \"distance\" 1.5 \"background\" [0 0 1]\n" +
                                  kRedPlaneAt2 + "WorldEnd\n");
-  ASSERT_TRUE(fog.r.error.empty()) << fog.r.error;
-  EXPECT_TRUE(fog.messages.empty()) << fog.messages[0];
+  ASSERT_TRUE(fog.error.empty());
   const double d = 1 - std::exp(-2 / 1.5);
-  const float* p = fog.r.image.At(32, 32);
+  const float* p = fog.image.At(32, 32);
   EXPECT_NEAR(p[0], 1 - d, 1e-5);
   EXPECT_NEAR(p[1], 0, 1e-6);
   EXPECT_NEAR(p[2], d, 1e-5);
   EXPECT_NEAR(p[3], 1, 1e-6);
-  EXPECT_EQ(fog.r.image.At(2, 2)[3], 0.f);  // no surface: no atmosphere
+  EXPECT_EQ(fog.image.At(2, 2)[3], 0.f);  // no surface: no atmosphere
   // depthcue: linear in depth between mindistance and maxdistance.
   Rendering cue = RenderRecorded(Ortho() + "WorldBegin\nAtmosphere \"depthcue\" \"mindistance\" 1 \"maxdistance\" 5 "
                                  "\"background\" [0 1 0]\n" + kRedPlaneAt2 + "WorldEnd\n");
@@ -193,18 +197,17 @@ TEST(Atmosphere, InteriorAndExteriorAreStoredWithOneWarningEach) {
 }
 
 TEST(Imager, BackgroundFillsWhereThereIsNoGeometry) {
-  Rendering out = RenderRecorded(Ortho() + "Imager \"background\" \"background\" [0.2 0.4 0.6]\nWorldBegin\n"
+  Rendered out = RenderClean(Ortho() + "Imager \"background\" \"background\" [0.2 0.4 0.6]\nWorldBegin\n"
                                  "Surface \"constant\"\nColor [1 0 0]\nOpacity [0.5 0.5 0.5]\n"
                                  "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
-  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
-  const float* bg = out.r.image.At(3, 60);
+  ASSERT_TRUE(out.error.empty());
+  const float* bg = out.image.At(3, 60);
   EXPECT_NEAR(bg[0], 0.2, 1e-6);
   EXPECT_NEAR(bg[1], 0.4, 1e-6);
   EXPECT_NEAR(bg[2], 0.6, 1e-6);
   EXPECT_NEAR(bg[3], 1, 1e-6);
   // Half-transparent red over the background: 0.5 red + 0.5 background.
-  const float* mid = out.r.image.At(32, 32);
+  const float* mid = out.image.At(32, 32);
   EXPECT_NEAR(mid[0], 0.5 + 0.5 * 0.2, 1e-5);
   EXPECT_NEAR(mid[1], 0.5 * 0.4, 1e-5);
   EXPECT_NEAR(mid[2], 0.5 * 0.6, 1e-5);
@@ -214,21 +217,20 @@ TEST(Imager, BackgroundFillsWhereThereIsNoGeometry) {
 TEST(Matte, MatteObjectsHideWhatIsBehindWithoutColourOrAlpha) {
   // A matte square in front of the left half of a red plane, and one behind
   // its right half (hidden by it).
-  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nSurface \"constant\"\nColor [1 0 0]\n"
+  Rendered out = RenderClean(Ortho() + "WorldBegin\nSurface \"constant\"\nColor [1 0 0]\n"
                                  "Polygon \"P\" [-1.5 -1.5 2  1.5 -1.5 2  1.5 1.5 2  -1.5 1.5 2]\n"
                                  "AttributeBegin\nMatte 1\nColor [0 1 0]\n"
                                  "Polygon \"P\" [-1.5 -1 1  0 -1 1  0 1 1  -1.5 1 1]\n"
                                  "Polygon \"P\" [0 -1 3  1.5 -1 3  1.5 1 3  0 1 3]\nAttributeEnd\nWorldEnd\n");
-  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
-  for (int k = 0; k < 4; ++k) EXPECT_EQ(out.r.image.At(16, 32)[k], 0.f) << k;  // the hole
-  const float* right = out.r.image.At(48, 32);
+  ASSERT_TRUE(out.error.empty());
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(out.image.At(16, 32)[k], 0.f) << k;  // the hole
+  const float* right = out.image.At(48, 32);
   EXPECT_NEAR(right[0], 1, 1e-6);
   EXPECT_NEAR(right[1], 0, 1e-6);
   EXPECT_NEAR(right[3], 1, 1e-6);
-  EXPECT_NEAR(out.r.image.At(16, 10)[0], 1, 1e-6);  // red above the matte square
+  EXPECT_NEAR(out.image.At(16, 10)[0], 1, 1e-6);  // red above the matte square
   // Coverage: the plane's 3x3 units minus the 1.5x2 hole.
-  EXPECT_NEAR(Coverage(out.r.image), (9 - 3) * 256, 1e-2);
+  EXPECT_NEAR(Coverage(out.image), (9 - 3) * 256, 1e-2);
 }
 
 // ---- attribute(), option(), rendererinfo(), spaces -------------------------
@@ -262,15 +264,14 @@ TEST(Query, ShadersReadAttributesOptionsAndRendererInfo) {
                {"missing", {-1, -1, -1}},        {"format", {24, 16, 1}},      {"name", {1, 1, 1}},
                {"renderer", {1, 1, 1}}};
   for (const Case& c : cases) {
-    Rendering out = RenderRecorded(
+    Rendered out = RenderClean(
         std::string("Format 24 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\n"
                     "Option \"user\" \"float bar\" [7]\nWorldBegin\nAttribute \"user\" \"float foo\" [2.5]\n"
                     "Attribute \"identifier\" \"name\" [\"ball\"]\nAttribute \"displacementbound\" \"sphere\" [0.25]\n"
                     "ShadingRate 0.5\nSides 1\nSurface \"query\" \"string what\" \"") + c.what +
         "\"\nPolygon \"P\" [-2 -2 1  -2 2 1  2 2 1  2 -2 1]\nWorldEnd\n");
-    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.r.image.At(12, 8)[k], c.expected[k], 1e-6) << c.what << " " << k;
+    ASSERT_TRUE(out.error.empty());
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.image.At(12, 8)[k], c.expected[k], 1e-6) << c.what << " " << k;
   }
 }
 
@@ -316,16 +317,15 @@ TEST(Spaces, RasterNdcAndScreenAreTheCamerasProjection) {
     else Ci = color(xcomp(s), ycomp(s), length(back - P));
   })");
   for (int which = 0; which < 3; ++which) {
-    Rendering out = RenderRecorded("Format 48 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\n"
+    Rendered out = RenderClean("Format 48 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\n"
                                    "PixelSamples 4 4\nHider \"hidden\" \"jitter\" 0\nPixelFilter \"box\" 1 1\nClipping 1 3\nWorldBegin\n"
                                    "ShadingInterpolation \"smooth\"\nSurface \"spaces\" \"float which\" " +
                                    std::to_string(which) + "\nPolygon \"P\" [-5 -5 2  5 -5 2  5 5 2  -5 5 2]\nWorldEnd\n");
-    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    ASSERT_TRUE(out.error.empty());
     double worst = 0;
     for (int py = 0; py < 32; ++py)
       for (int px = 0; px < 48; ++px) {
-        const float* v = out.r.image.At(px, py);
+        const float* v = out.image.At(px, py);
         // The screen window of a 3:2 frame is [-1.5, 1.5] x [-1, 1].
         const double sx = -1.5 + 3 * (px + 0.5) / 48, sy = 1 - 2 * (py + 0.5) / 32;
         const double e[3][3] = {{(px + 0.5) / 48, (py + 0.5) / 32, 0.75},
@@ -384,38 +384,43 @@ TEST(Lights, CategoriesAndNondiffuseNonspecularSelectTheLights) {
                {"-key", 0, {0, 0.5f, 0.125f}}, {"nothing", 0, {0, 0, 0}},    {"", 1, {0.25f, 0, 0.125f}},
                {"", 2, {0.25f, 0, 0.125f}},    {"", 3, {0.25f, 0.5f, 0}}};
   for (const Case& c : cases) {
-    Rendering out = RenderRecorded(Ortho() + "WorldBegin\n" + lights + "Surface \"bycategory\" \"string cat\" \"" +
+    Rendered out = RenderClean(Ortho() + "WorldBegin\n" + lights + "Surface \"bycategory\" \"string cat\" \"" +
                                    c.cat + "\" \"float which\" " + std::to_string(c.which) +
                                    "\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
-    ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-    EXPECT_TRUE(out.messages.empty()) << out.messages[0];
+    ASSERT_TRUE(out.error.empty());
     // The plane faces the light head on: N.L = 1, and the half vector is N.
     for (int k = 0; k < 3; ++k)
-      EXPECT_NEAR(out.r.image.At(32, 32)[k], c.expected[k], 1e-5) << c.cat << " " << c.which << " " << k;
+      EXPECT_NEAR(out.image.At(32, 32)[k], c.expected[k], 1e-5) << c.cat << " " << c.which << " " << k;
   }
 }
 
 TEST(Lights, AnAreaLightSourceLightsLikeALightAndItsGeometryRenders) {
-  Rendering out = RenderRecorded(Ortho() + "WorldBegin\nAttributeBegin\n"
-                                 "AreaLightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0 0 1] \"intensity\" 0.5\n"
-                                 "Surface \"constant\"\nPolygon \"P\" [-1.5 1.5 3  1.5 1.5 3  1.5 1.8 3  -1.5 1.8 3]\n"
-                                 "AttributeEnd\nIlluminate 1 1\nSurface \"matte\" \"Ka\" 0 \"Kd\" 1\n"
-                                 "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
-  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
-  EXPECT_NEAR(out.r.image.At(32, 32)[0], 0.5, 1e-5);  // Kd * intensity * N.L
-  EXPECT_NEAR(out.r.image.At(32, 6)[0], 1, 1e-6);     // the light's own geometry
+  // The light's list is an attribute: Illuminate turns it on again after its block.
+  const char* world = R"(WorldBegin
+AttributeBegin
+  AreaLightSource "distantlight" 1 "from" [0 0 0] "to" [0 0 1] "intensity" 0.5
+  Surface "constant"
+  Polygon "P" [-1.5 1.5 3  1.5 1.5 3  1.5 1.8 3  -1.5 1.8 3]
+AttributeEnd
+Illuminate 1 1
+Surface "matte" "Ka" 0 "Kd" 1
+Polygon "P" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]
+WorldEnd
+)";
+  Rendered out = RenderClean(Ortho() + world);
+  ASSERT_TRUE(out.error.empty());
+  EXPECT_NEAR(out.image.At(32, 32)[0], 0.5, 1e-5);  // Kd * intensity * N.L
+  EXPECT_NEAR(out.image.At(32, 6)[0], 1, 1e-6);     // the light's own geometry
 }
 
 // ---- DSO shadeops -------------------------------------------------------------
 
 TEST(Plugins, ShadersCallShadeopsFromTheShaderSearchPath) {
   WriteShader("shcall", "plugin \"shadeop_sh\";\nsurface shcall() { Oi = 1; Ci = shadeop_SH(0, 0, s, 0); }\n");
-  Rendering out = RenderRecorded(Ortho() + "Option \"searchpath\" \"shader\" [\"" SHL_DSO_DIR ":&\"]\nWorldBegin\n"
+  Rendered out = RenderClean(Ortho() + "Option \"searchpath\" \"shader\" [\"" SHL_DSO_DIR ":&\"]\nWorldBegin\n"
                                  "Surface \"shcall\"\nPolygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
-  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
-  EXPECT_TRUE(out.messages.empty()) << out.messages[0];
-  EXPECT_NEAR(out.r.image.At(32, 32)[0], 0.28209479, 1e-5);  // Y_0^0 = 1 / (2 sqrt(pi))
+  ASSERT_TRUE(out.error.empty());
+  EXPECT_NEAR(out.image.At(32, 32)[0], 0.28209479, 1e-5);  // Y_0^0 = 1 / (2 sqrt(pi))
   // Without the plugin's directory the shader cannot run: one error, no grids.
   Rendering missing = RenderRecorded(Ortho() + "WorldBegin\nSurface \"shcall\"\n"
                                      "Polygon \"P\" [-1 -1 2  1 -1 2  1 1 2  -1 1 2]\nWorldEnd\n");
