@@ -54,6 +54,7 @@ Box DisplacedBound(const Primitive& p) {
 }
 
 float NormalSign(const Grid& g) {
+  if (g.nu < 2 || g.nv < 2) return 1;  // a row of points has no differences across it
   double sum = 0;
   for (int i = 0; i < g.Size(); ++i) sum += glm::dot(DifferenceNormal(g, i), At(g.Ng, i));
   return sum < 0 ? -1.f : 1.f;
