@@ -62,8 +62,9 @@ function(shl_add_unit_test module)
   target_compile_definitions(${tname}_test PRIVATE
     SHL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  # One CTest test per executable, not per case: every test process loads
-  # OpenImageIO's ~270 shared libraries, which costs more than most cases.
+  # One CTest test per executable, not per case: a test process that touches
+  # an image loads OpenImageIO's ~270 shared libraries (the image module),
+  # which costs more than most cases.
   # Run a single case with `<module>_test --gtest_filter=Suite.Case`.
   add_test(NAME ${tname} COMMAND ${tname}_test --gtest_brief=1
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

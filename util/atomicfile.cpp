@@ -75,13 +75,14 @@ void InstallCleanupHandlers() {
   });
 }
 
-int RegisterTemporary(const std::string& path) {
+int AddToLocalList(const char* path) {
   InstallCleanupHandlers();
-  if (path.size() >= PATH_MAX) return -1;
+  const size_t length = std::strlen(path);
+  if (length >= PATH_MAX) return -1;
   for (int i = 0; i < kMaxTemporaries; ++i) {
     int expected = kFree;
     if (gTemporaries[i].state.compare_exchange_strong(expected, kFilling, std::memory_order_acquire)) {
-      std::memcpy(gTemporaries[i].path, path.c_str(), path.size() + 1);
+      std::memcpy(gTemporaries[i].path, path, length + 1);
       gTemporaries[i].state.store(kLive, std::memory_order_release);
       return i;
     }
@@ -89,12 +90,27 @@ int RegisterTemporary(const std::string& path) {
   return -1;
 }
 
+void ReleaseFromLocalList(int slot) { gTemporaries[slot].state.store(kFree, std::memory_order_release); }
+
+// This copy's list, or the host's (UseTemporaryList, called before any
+// temporary exists, so a plain variable).
+TemporaryList gList{AddToLocalList, ReleaseFromLocalList};
+
+int RegisterTemporary(const std::string& path) { return gList.add(path.c_str()); }
+
 // After the temporary was renamed or removed (not before: a signal in
 // between would leave it behind).
 void ReleaseTemporary(int& slot) {
-  if (slot >= 0) gTemporaries[slot].state.store(kFree, std::memory_order_release);
+  if (slot >= 0) gList.release(slot);
   slot = -1;
 }
+
+}  // namespace
+
+TemporaryList ProcessTemporaryList() { return gList; }
+void UseTemporaryList(const TemporaryList& list) { gList = list; }
+
+namespace {
 
 // ------------------------------------------------------------ the target
 

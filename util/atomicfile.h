@@ -83,4 +83,16 @@ class AtomicFile {
   gid_t gid_ = 0;
 };
 
+// The list of temporaries that a fatal signal removes belongs to the process.
+// A module loaded at run time with its own copy of this code (the image
+// module of util/imagemodule.h) keeps its temporaries in its host's list:
+// the host hands ProcessTemporaryList() over, the module calls
+// UseTemporaryList() with it before writing anything.
+struct TemporaryList {
+  int (*add)(const char* path);  // a slot, or -1 when the list is full
+  void (*release)(int slot);
+};
+TemporaryList ProcessTemporaryList();
+void UseTemporaryList(const TemporaryList& list);
+
 }  // namespace shl

@@ -1,0 +1,196 @@
+// shl_imageio's side of the image module (util/imagemodule.h): finds and
+// loads libshl_oiio_module.so on first use and forwards the public image
+// and texture functions to it.
+#include "util/imagemodule.h"
+
+#include <dlfcn.h>
+#include <link.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <vector>
+
+#ifndef SHL_IMAGE_MODULE_NAME
+#error "SHL_IMAGE_MODULE_NAME, SHL_BUILD_DIR, SHL_BUILD_MODULE_DIR, SHL_INSTALL_MODULE_DIR, SHL_MODULE_DIR_FROM_BINDIR must be defined (util/CMakeLists.txt)"
+#endif
+
+namespace shl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The file of the binary this code is linked into (tool, test, the shadeop
+// DSO, a program of a user of the library): the main program's link map has
+// no name, so it is /proc/self/exe.
+std::string ThisBinary() {
+  Dl_info info{};
+  link_map* map = nullptr;
+  if (dladdr1(reinterpret_cast<void*>(&ThisBinary), &info, reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) &&
+      map && map->l_name && map->l_name[0])
+    return map->l_name;
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, size_t(n)) : std::string();
+}
+
+bool Inside(const fs::path& file, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path f = fs::weakly_canonical(file, ec), d = fs::weakly_canonical(dir, ec);
+  auto fi = f.begin();
+  for (auto di = d.begin(); di != d.end(); ++di, ++fi)
+    if (fi == f.end() || *fi != *di) return false;
+  return true;
+}
+
+std::vector<std::string> Candidates() {
+  if (const char* env = std::getenv("SHL_IMAGE_MODULE"); env && *env) return {env};
+  const fs::path binary = ThisBinary();
+  const std::string name = SHL_IMAGE_MODULE_NAME;
+  // A build-tree binary must never load an installed module of another build.
+  if (!binary.empty() && Inside(binary, SHL_BUILD_DIR)) return {(fs::path(SHL_BUILD_MODULE_DIR) / name).string()};
+  std::vector<std::string> paths;
+  if (!binary.empty()) {
+    const fs::path dir = binary.parent_path();
+    paths.push_back((dir / name).string());
+    paths.push_back((dir / SHL_MODULE_DIR_FROM_BINDIR / name).lexically_normal().string());
+  }
+  paths.push_back((fs::path(SHL_INSTALL_MODULE_DIR) / name).string());
+  return paths;
+}
+
+struct Loaded {
+  const ImageModule* module = nullptr;
+  std::string error;
+};
+
+Loaded Load() {
+  Loaded l;
+  std::string tried;
+  for (const std::string& path : Candidates()) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      tried += (tried.empty() ? "" : ", ") + path;
+      continue;
+    }
+    // RTLD_LOCAL: OpenImageIO's symbols stay out of the global scope.
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* why = ::dlerror();
+      l.error = "cannot load the image module: " + std::string(why ? why : path);
+      return l;
+    }
+    auto entry = reinterpret_cast<ImageModuleEntry>(::dlsym(handle, SHL_IMAGE_MODULE_ENTRY));
+    ImageModuleHost host;
+    host.temporaries = ProcessTemporaryList();
+    const ImageModule* m = entry ? entry(&host) : nullptr;
+    if (!m || m->size != sizeof(ImageModule)) {
+      l.error = "cannot load the image module: " + path + " is of another version of shlight";
+      return l;
+    }
+    l.module = m;
+    return l;
+  }
+  l.error = "cannot load the image module (OpenImageIO): " + std::string(SHL_IMAGE_MODULE_NAME) +
+            " not found (tried " + tried + "; SHL_IMAGE_MODULE names it)";
+  return l;
+}
+
+std::once_flag gOnce;
+Loaded gLoaded;
+std::atomic<bool> gLoadedOk{false};
+
+const Loaded& Module() {
+  std::call_once(gOnce, [] {
+    gLoaded = Load();
+    gLoadedOk.store(gLoaded.module != nullptr, std::memory_order_release);
+  });
+  return gLoaded;
+}
+
+// The cache size asked for before the module was loaded, applied when it is.
+std::mutex gCacheMutex;
+float gPendingCacheMB = -1;
+
+const ImageModule* ForTextures() {
+  const ImageModule* m = Module().module;
+  static std::once_flag applied;
+  if (m)
+    std::call_once(applied, [m] {
+      std::lock_guard<std::mutex> lock(gCacheMutex);
+      if (gPendingCacheMB >= 0) m->setTextureCacheMB(gPendingCacheMB);
+    });
+  return m;
+}
+
+Error Unavailable(const std::string& path) { return Error{path + ": " + Module().error}; }
+
+}  // namespace
+
+const ImageModule* LoadedImageModule() { return Module().module; }
+const std::string& ImageModuleLoadError() { return Module().error; }
+bool ImageModuleLoaded() { return gLoadedOk.load(std::memory_order_acquire); }
+
+Expected<Image> ReadImage(const std::string& path) {
+  const ImageModule* m = Module().module;
+  return m ? m->readImage(path) : Expected<Image>(Unavailable(path));
+}
+
+Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
+  const ImageModule* m = Module().module;
+  return m ? m->writeImage(path, image, options) : Status(Unavailable(path));
+}
+
+Expected<ImageInfo> ReadImageInfo(const std::string& path) {
+  const ImageModule* m = Module().module;
+  return m ? m->readImageInfo(path) : Expected<ImageInfo>(Unavailable(path));
+}
+
+Expected<TextureFile> TextureFile::Open(const std::string& path) {
+  const ImageModule* m = ForTextures();
+  return m ? m->openTexture(path) : Expected<TextureFile>(Unavailable(path));
+}
+
+// Only reached through a TextureFile that Open returned: the module is loaded.
+bool TextureFile::Lookup(const TextureLookupOptions& opt, float s, float t, float dsdx, float dtdx, float dsdy,
+                         float dtdy, int nchannels, float* result) const {
+  return (this->*(Module().module->lookupTexture))(opt, s, t, dsdx, dtdx, dsdy, dtdy, nchannels, result);
+}
+
+// Until a texture is opened there is no cache to size or forget: these do
+// not load the module.
+void SetTextureCacheMB(float megabytes) {
+  {
+    std::lock_guard<std::mutex> lock(gCacheMutex);
+    gPendingCacheMB = megabytes;
+  }
+  if (ImageModuleLoaded()) Module().module->setTextureCacheMB(megabytes);
+}
+
+void InvalidateTexture(const std::string& path) {
+  if (ImageModuleLoaded()) Module().module->invalidateTexture(path);
+}
+
+void InvalidateAllTextures() {
+  if (ImageModuleLoaded()) Module().module->invalidateAllTextures();
+}
+
+Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeTexture(image, path, wrap) : Status(Unavailable(path));
+}
+
+Status WriteDepthMap(const std::string& path, const DepthMap& map) {
+  const ImageModule* m = ForTextures();
+  return m ? m->writeDepthMap(path, map) : Status(Unavailable(path));
+}
+
+Expected<DepthMap> ReadDepthMap(const std::string& path) {
+  const ImageModule* m = ForTextures();
+  return m ? m->readDepthMap(path) : Expected<DepthMap>(Unavailable(path));
+}
+
+}  // namespace shl

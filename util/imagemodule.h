@@ -1,0 +1,68 @@
+// The image module: OpenImageIO, with the ~260 shared libraries Debian's
+// build of it pulls in, lives in a module of its own
+// (libshl_oiio_module.so) that shl_imageio loads with dlopen the first time
+// an image or texture is touched. Tools that never touch one (`--help`,
+// compiling a shader, a point-cloud query) start in milliseconds instead of
+// paying ~0.4 s in the dynamic linker before main.
+//
+// util/imageio.cpp and util/texture.cpp are compiled into the module only;
+// util/imagemodule.cpp (in shl_imageio) defines the same public functions
+// of imageio.h and texture.h by calling through the table below. A function
+// added to those headers gets one line here, one in imagemodule_entry.cpp
+// and a forwarding definition in imagemodule.cpp.
+//
+// Where the module is looked for, in order:
+//   $SHL_IMAGE_MODULE (a path to the file), if set;
+//   for a binary inside the build tree: the build's lib/ directory;
+//   otherwise beside the binary that links shl_imageio (a tool, a test,
+//   the shadeop DSO, found with dladdr), then the installed
+//   <libdir>/shlight/ relative to the binary's directory, then the absolute
+//   install path.
+// When it cannot be loaded, every image read or write and texture open fails
+// with one message naming what was tried and why (dlerror).
+#pragma once
+
+#include <string>
+
+#include "util/atomicfile.h"
+#include "util/imageio.h"
+#include "util/texture.h"
+
+namespace shl {
+
+// Bumped whenever the table or a type crossing it changes; the entry point's
+// name carries it, so a stale module is refused rather than misread.
+#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v1"
+
+struct ImageModule {
+  size_t size = sizeof(ImageModule);  // checked by the loader
+  decltype(&ReadImage) readImage = nullptr;
+  decltype(&WriteImage) writeImage = nullptr;
+  decltype(&ReadImageInfo) readImageInfo = nullptr;
+  decltype(&TextureFile::Open) openTexture = nullptr;
+  decltype(&TextureFile::Lookup) lookupTexture = nullptr;  // member of the module's TextureFile
+  decltype(&SetTextureCacheMB) setTextureCacheMB = nullptr;
+  decltype(&InvalidateTexture) invalidateTexture = nullptr;
+  decltype(&InvalidateAllTextures) invalidateAllTextures = nullptr;
+  decltype(&MakeTexture) makeTexture = nullptr;
+  decltype(&WriteDepthMap) writeDepthMap = nullptr;
+  decltype(&ReadDepthMap) readDepthMap = nullptr;
+};
+
+// What the host hands the module when loading it.
+struct ImageModuleHost {
+  size_t size = sizeof(ImageModuleHost);
+  TemporaryList temporaries;  // the process's list of temporaries removed on signals
+};
+
+// The entry point's type: extern "C" const ImageModule* shl_image_module_v1(const ImageModuleHost*).
+using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
+
+// The loaded module, loading it on first call; nullptr when it cannot be
+// loaded (LoadError() then says why). Thread safe.
+const ImageModule* LoadedImageModule();
+const std::string& ImageModuleLoadError();
+// Whether the module has been loaded (without loading it).
+bool ImageModuleLoaded();
+
+}  // namespace shl
