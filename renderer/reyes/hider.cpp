@@ -7,6 +7,7 @@
 #include <set>
 
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/stats.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -213,7 +214,13 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   own_ = own, rect_ = samples;
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
   SetupSamples();
-  for (const Primitive* p : prims) Process(*p);
+  stats_.samples += int64_t(sx_.size());
+  {
+    PhaseTimer timer(stats_.processNs);
+    for (const Primitive* p : prims) Process(*p);
+  }
+  stats_.fragments += int64_t(frags_.size());
+  PhaseTimer timer(stats_.filterNs);
   Resolve();
   Filter(img);
 }
@@ -288,10 +295,14 @@ void BucketRenderer::Process(const Primitive& root) {
     } else if (keep) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
-        p.Dice(nu + 1, nv + 1, cam_, *grid);
+        {
+          PhaseTimer timer(stats_.diceNs);
+          p.Dice(nu + 1, nv + 1, cam_, *grid);
+        }
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
+        PhaseTimer timer(stats_.shadeNs);
         Status s = ShadeGrid(*grid, shading_);
         if (s.ok()) return grid;
         ++stats_.shadingErrors;
@@ -299,7 +310,10 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make)) SampleGrid(*grid);
+      if (auto grid = cache_.Get({&root, path}, users, make)) {
+        PhaseTimer timer(stats_.sampleNs);
+        SampleGrid(*grid);
+      }
     }
     if (stack.empty()) break;
     owned = std::move(stack.back().prim);
@@ -496,10 +510,14 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       }
   }
   GridCache cache;
-  ParallelFor(0, int64_t(layout.own.size()), 1, [&](int64_t begin, int64_t end) {
+  const int64_t buckets = int64_t(layout.own.size());
+  if (stats.progress) stats.progress(0, buckets);
+  ParallelFor(0, buckets, 1, [&](int64_t begin, int64_t end) {
     BucketRenderer br(o, cam, shading, layout, cache, stats);
-    for (int64_t i = begin; i < end; ++i)
+    for (int64_t i = begin; i < end; ++i) {
       br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], perBucket[size_t(i)], img);
+      if (stats.progress) stats.progress(1, buckets);
+    }
   });
 }
 

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,14 @@ struct FrameImage {
 struct RenderStats {
   std::atomic<int64_t> grids{0}, micropolygons{0}, splits{0}, culled{0}, eyeSplitDrops{0}, shadingErrors{0};
   std::atomic<int64_t> degenerate{0};  // primitives with NaN or infinite points, skipped
+  // --- cli: time per phase (nanoseconds summed over the worker threads;
+  // process covers bound, cull, split, dice, shade and sample of the
+  // primitives, so bound/split is what is left of it), sample counts, and
+  // progress: called with (0, buckets) before the first bucket and
+  // (1, buckets) after each (from the worker threads).
+  std::atomic<int64_t> processNs{0}, diceNs{0}, shadeNs{0}, sampleNs{0}, filterNs{0};
+  std::atomic<int64_t> samples{0}, fragments{0};
+  std::function<void(int64_t done, int64_t total)> progress;
 };
 
 // Renders prims (camera-space primitives of one frame) into image; fixes

@@ -9,6 +9,7 @@
 #include "renderer/reyes/hider.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
+#include "renderer/reyes/stats.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
@@ -99,6 +100,7 @@ std::shared_ptr<const Attributes> Renderer::SharedAttributes() {
 
 void Renderer::FrameBegin(int frame) {
   st_->frame = frame;
+  inFrameBlock_ = true;
   st_->frameOptions = st_->options;
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
@@ -106,6 +108,7 @@ void Renderer::FrameBegin(int frame) {
 }
 
 void Renderer::FrameEnd() {
+  inFrameBlock_ = false;
   st_->options = st_->frameOptions;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
@@ -113,6 +116,7 @@ void Renderer::FrameEnd() {
 }
 
 void Renderer::WorldBegin() {
+  ApplyOptionOverrides();
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
   st_->shading = FrameShading{st_->options.cameraFromWorld, {}, {}, st_->shading.defaultSurface};
@@ -136,6 +140,12 @@ void Renderer::WorldEnd() {
 }
 
 void Renderer::RenderWorld() {
+  if (FrameSkipped()) {
+    ++skippedFrames_;
+    sl::BakeRegistry::Global().Discard();
+    parseStart_ = std::chrono::steady_clock::now();
+    return;
+  }
   if (!result_.ok() || (config_.frameAllowed && !config_.frameAllowed())) {
     if (result_.ok()) result_ = MakeError(Where(), "frame " + std::to_string(st_->frame) + " not rendered: the RIB has errors");
     sl::BakeRegistry::Global().Discard();
@@ -170,6 +180,8 @@ void Renderer::RenderWorld() {
   RenderStats stats;
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  if (config_.progress)
+    stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   const auto rendered = Clock::now();
   if (stats.eyeSplitDrops > 0)
@@ -196,7 +208,13 @@ void Renderer::RenderWorld() {
     Fail(b.message());
   }
   report.writeSeconds = std::chrono::duration<double>(Clock::now() - rendered).count();
+  CollectPhaseTimes(stats, report.stats);
+  report.stats.parseSeconds = std::chrono::duration<double>(start - parseStart_).count();
+  report.stats.renderSeconds = report.renderSeconds, report.stats.writeSeconds = report.writeSeconds;
+  report.stats.peakBytes = PeakResidentBytes();
+  report.stats.endOfFrame = endOfFrame_;
   frames_.push_back(std::move(report));
+  parseStart_ = Clock::now();
 }
 
 void Renderer::AttributeBegin() {
@@ -320,7 +338,17 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
     if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
   } else if (name == "searchpath") {
     if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
+  } else if (name == "statistics") {
+    if (const ri::Param* e = params.Find("endofframe"); e && !e->ints.empty()) endOfFrame_ = std::max(0, e->ints[0]);
   }
+}
+
+// --- cli: frames and option overrides of the command line ------------------
+
+bool Renderer::FrameSkipped() const { return !config_.frames.Selects(st_->frame, inFrameBlock_); }
+
+void Renderer::ApplyOptionOverrides() {
+  for (const OptionOverride& o : config_.optionOverrides) Option(o.name, o.params);
 }
 
 // Attributes ----------------------------------------------------------------
@@ -488,6 +516,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
 
 void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
+  if (FrameSkipped()) return;  // --frames leaves this frame out: nothing to keep
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   st_->prims.push_back(std::move(p));

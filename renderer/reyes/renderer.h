@@ -10,6 +10,7 @@
 //   if (!r.Result()) ... r.Result().message()
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <initializer_list>
 #include <map>
@@ -19,6 +20,7 @@
 
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/display.h"
+#include "renderer/reyes/frames.h"
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/primitive.h"
 #include "renderer/reyes/quadric.h"
@@ -42,6 +44,11 @@ struct RendererConfig {
   // Asked at WorldEnd: false skips the frame (the RIB had errors, and an
   // image of a misread scene must not be written).
   std::function<bool()> frameAllowed;
+  // --- cli: frames to render, option overrides, progress of a frame's
+  // buckets ((0, total) first, then (1, total) per bucket, from workers).
+  FrameSelection frames;
+  std::vector<OptionOverride> optionOverrides;
+  std::function<void(int frame, int64_t done, int64_t total)> progress;
 };
 
 struct FrameReport {
@@ -49,6 +56,7 @@ struct FrameReport {
   std::vector<std::string> written;
   int64_t primitives = 0, grids = 0, micropolygons = 0, splits = 0, culled = 0;
   double renderSeconds = 0, writeSeconds = 0;  // wall time of the hider and of the display writes
+  FrameStats stats;  // --- cli: the rest of the end-of-frame statistics
 };
 
 class Renderer : public ri::RiTarget {
@@ -174,6 +182,19 @@ class Renderer : public ri::RiTarget {
   std::unique_ptr<State> st_;
   Status result_;
   std::vector<FrameReport> frames_;
+
+  // --- cli: frame selection, option overrides, statistics
+ public:
+  // Frames that --frames left out.
+  int SkippedFrames() const { return skippedFrames_; }
+
+ private:
+  bool FrameSkipped() const;
+  void ApplyOptionOverrides();
+  bool inFrameBlock_ = false;
+  int skippedFrames_ = 0;
+  int endOfFrame_ = 0;  // Option "statistics" "endofframe"
+  std::chrono::steady_clock::time_point parseStart_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace shl::reyes

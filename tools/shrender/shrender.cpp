@@ -1,8 +1,15 @@
 // shrender: renders RIB files with the Reyes renderer of renderer/reyes/,
 // like prman or aqsis: `shrender scene.rib`, or `-` for standard input.
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -10,6 +17,7 @@
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/frontend.h"
 #include "tools/common/toolmain.h"
+#include "util/progress.h"
 
 namespace {
 
@@ -27,6 +35,115 @@ std::string StandardShaderPath() {
   return path.empty() ? "." : path;
 }
 
+// --frames A-B or N: the frames (FrameBegin numbers) to render.
+shl::reyes::FrameSelection ParseFrames(const std::string& text) {
+  shl::reyes::FrameSelection f;
+  const size_t dash = text.find('-', 1);
+  auto number = [&](const std::string& part, int* out) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(part.c_str(), &end, 10);
+    if (part.empty() || *end != '\0' || errno || v < INT_MIN || v > INT_MAX) return false;
+    *out = int(v);
+    return true;
+  };
+  const bool ok = dash == std::string::npos
+                      ? number(text, &f.first) && number(text, &f.last)
+                      : number(text.substr(0, dash), &f.first) && number(text.substr(dash + 1), &f.last);
+  if (!ok || f.first > f.last)
+    throw shl::UsageError("--frames: expected A-B (A <= B) or N, got '" + text + "'");
+  return f;
+}
+
+// Takes the Option requests of a RIB snippet, typed by the front end's
+// dictionary like the file's own.
+class OptionRecorder final : public shl::ri::GenericTarget {
+ public:
+  std::vector<shl::reyes::OptionOverride> options;
+  void Request(const shl::ri::RiRequest& r) override {
+    if (r.id == shl::ri::RequestId::Option && !r.args.empty()) options.push_back({r.args[0].s, r.params});
+  }
+};
+
+std::string Quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + '"';
+}
+
+// -D category:name=value[,value...]: Option "category" "name" [values].
+// Values that read as numbers are numbers, others strings; the name may
+// carry a type ("user:float gain=2") as an inline declaration would.
+shl::reyes::OptionOverride ParseDefine(const std::string& text) {
+  const size_t colon = text.find(':'), equals = text.find('=');
+  if (colon == std::string::npos || equals == std::string::npos || colon == 0 || colon + 1 >= equals)
+    throw shl::UsageError("-D: expected category:name=value (for example limits:bucketsize=32,32), got '" + text + "'");
+  std::string rib = "Option " + Quoted(text.substr(0, colon)) + " " + Quoted(text.substr(colon + 1, equals - colon - 1)) + " [";
+  std::string values = text.substr(equals + 1);
+  for (char& c : values)
+    if (c == ',') c = ' ';
+  std::istringstream in(values);
+  std::string v;
+  int count = 0;
+  while (in >> v) {
+    char* end = nullptr;
+    (void)std::strtod(v.c_str(), &end);
+    rib += " " + (*end == '\0' ? v : Quoted(v));
+    ++count;
+  }
+  if (count == 0) throw shl::UsageError("-D " + text + ": no value");
+  rib += " ]\n";
+  OptionRecorder recorder;
+  shl::ri::Frontend frontend(recorder);
+  frontend.ParseBuffer(rib, "-D " + text);  // problems are reported with this name
+  frontend.Finish();
+  if (frontend.ErrorCount() > 0 || recorder.options.size() != 1)
+    throw shl::UsageError("-D " + text + ": not a valid RIB option");
+  return recorder.options[0];
+}
+
+std::string Megabytes(int64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MB", double(bytes) / (1 << 20));
+  return buf;
+}
+
+// The end-of-frame statistics: counts, wall time per stage, thread time per
+// phase of the hider, peak memory.
+void PrintStats(const shl::reyes::FrameReport& f) {
+  const shl::reyes::FrameStats& s = f.stats;
+  std::printf("shrender: frame %d: %lld primitives, %lld splits, %lld pieces culled, %lld grids shaded, "
+              "%lld micropolygons, %lld samples, %lld fragments\n",
+              f.frame, (long long)f.primitives, (long long)f.splits, (long long)f.culled, (long long)f.grids,
+              (long long)f.micropolygons, (long long)s.samples, (long long)s.fragments);
+  std::printf("shrender: frame %d: wall: parse %.3f s, render %.3f s, write %.3f s; peak memory %s\n", f.frame,
+              s.parseSeconds, s.renderSeconds, s.writeSeconds, Megabytes(s.peakBytes).c_str());
+  std::printf("shrender: frame %d: threads: bound/split %.3f s, dice %.3f s, shade %.3f s, sample %.3f s, "
+              "filter %.3f s\n",
+              f.frame, s.splitSeconds, s.diceSeconds, s.shadeSeconds, s.sampleSeconds, s.filterSeconds);
+  std::fflush(stdout);
+}
+
+// Percent of a frame's buckets on stderr, on a terminal only (ProgressBar
+// draws nothing into pipes and files, nor with -q).
+class FrameProgress {
+ public:
+  void operator()(int frame, int64_t done, int64_t total) {
+    if (done == 0) {  // before the first bucket, on the parsing thread
+      bar_ = std::make_unique<shl::ProgressBar>("frame " + std::to_string(frame), uint64_t(total));
+      return;
+    }
+    if (bar_) bar_->Update(uint64_t(done));
+  }
+  void End() { bar_.reset(); }
+
+ private:
+  std::unique_ptr<shl::ProgressBar> bar_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,9 +157,20 @@ int main(int argc, char** argv) {
   app.add_option("--crop", crop, "override CropWindow: x0 x1 y0 y1 (fractions of the image)")->expected(4);
   app.add_option("--display-override", displayOverride, "write the primary display to this file instead");
   bool stats = false;
-  app.add_flag("--stats", stats, "print per-frame statistics (primitives, splits, grids, micropolygons, times)");
+  app.add_flag("--stats", stats,
+               "print per-frame statistics (counts, time per phase, peak memory); also Option \"statistics\" "
+               "\"endofframe\" [1]");
+  std::string frames;
+  app.add_option("--frames", frames, "render only frames A-B (or N) of FrameBegin's numbers");
+  std::vector<std::string> defines;
+  app.add_option("-D", defines, "override a RIB option: category:name=value[,value] (-D limits:bucketsize=32,32)")
+      ->allow_extra_args(false);
   return tool.Run(argc, argv, [&] {
     shl::reyes::RendererConfig config;
+    if (!frames.empty()) config.frames = ParseFrames(frames);
+    for (const std::string& d : defines) config.optionOverrides.push_back(ParseDefine(d));
+    FrameProgress progress;
+    config.progress = [&progress](int frame, int64_t done, int64_t total) { progress(frame, done, total); };
     config.standardShaderPath = StandardShaderPath();
     config.displayOverride = displayOverride;
     if (!res.empty()) {
@@ -71,6 +199,7 @@ int main(int argc, char** argv) {
       parsing = &frontend;
       frontend.ParseFile(input, shl::SourceLocation{});  // "-" streams standard input
       frontend.Finish();
+      progress.End();
       if (!frontend.Result().ok()) {
         // Each error was reported as it was found; more than one gets a count.
         if (frontend.ErrorCount() > 1)
@@ -82,6 +211,11 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
+      if (renderer.Frames().empty() && renderer.SkippedFrames() > 0) {
+        std::cerr << "shrender: " << input << ": no frame in --frames " << frames << ", nothing rendered\n";
+        ++failures;
+        continue;
+      }
       if (renderer.Frames().empty()) {
         std::cerr << "shrender: " << input << ": no WorldBegin/WorldEnd, nothing rendered\n";
         ++failures;
@@ -89,11 +223,7 @@ int main(int argc, char** argv) {
       }
       for (const auto& f : renderer.Frames()) {
         for (const std::string& w : f.written) tool.Summary("shrender: wrote %s\n", w.c_str());
-        if (stats)  // asked for, so printed even with -q
-          std::printf("shrender: frame %d: %lld primitives, %lld splits, %lld pieces culled, %lld grids shaded, "
-                      "%lld micropolygons; render %.3f s, write %.3f s\n",
-                      f.frame, (long long)f.primitives, (long long)f.splits, (long long)f.culled,
-                      (long long)f.grids, (long long)f.micropolygons, f.renderSeconds, f.writeSeconds);
+        if (stats || f.stats.endOfFrame > 0) PrintStats(f);  // asked for, so printed even with -q
       }
     }
     return failures ? 1 : 0;

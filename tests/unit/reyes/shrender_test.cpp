@@ -11,39 +11,13 @@
 #include <gtest/gtest.h>
 
 #include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/reyes/shrendertest.h"
 #include "util/imageio.h"
 
 namespace shl::reyes {
 namespace {
 
 namespace fs = std::filesystem;
-
-const std::string kShrender = SHL_BINARY_DIR "/tools/shrender/shrender";
-
-struct RunResult {
-  int code;
-  std::string out, err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs shell command `args` in dir.
-RunResult Exec(const std::string& dir, const std::string& args) {
-  const std::string outFile = dir + "stdout.txt", errFile = dir + "stderr.txt";
-  const int status = std::system(("cd '" + dir + "' && " + args + " >" + outFile + " 2>" + errFile).c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(outFile), Slurp(errFile)};
-}
-
-std::string SceneDir(const std::string& name) {
-  const std::string d = TestDir() + name + "/";
-  fs::create_directories(d);
-  return d;
-}
 
 // Thesis listings 2.1 (sphere.rib), 2.2 (basicLight1.sl), 2.3 (basicSurface.sl).
 std::string ThesisScene() {
@@ -98,7 +72,7 @@ TEST(Shrender, RendersThesisListing21) {
   ASSERT_EQ(stats.code, 0) << stats.err;
   // Statistics are a result asked for: on stdout, even with -q.
   EXPECT_EQ(stats.out.rfind("shrender: frame 0: 1 primitives, ", 0), 0u) << stats.out;
-  EXPECT_NE(stats.out.find(" micropolygons; render "), std::string::npos) << stats.out;
+  EXPECT_NE(stats.out.find(" micropolygons, "), std::string::npos) << stats.out;
 }
 
 TEST(Shrender, OneAndTwoThreadsWriteTheSamePixels) {
