@@ -455,6 +455,37 @@ void BucketRenderer::Filter(FrameImage& img) {
     }
 }
 
+// --- cli: buckets in a fixed order, primitives released after their last
+// bucket. Workers take buckets row by row from one counter, so the
+// primitives alive at any time are those of a band of rows; each primitive
+// counts the buckets still to take it and is destroyed (with what its
+// splits share) by the last of them. Grids are keyed by their root's
+// address, which stays unique: no root is allocated during the frame.
+template <typename MakeRenderer>
+void RenderBucketsInOrder(const BucketLayout& layout, const std::vector<std::vector<const Primitive*>>& perBucket,
+                          std::vector<std::unique_ptr<Primitive>>& prims, RenderStats& stats,
+                          const MakeRenderer& makeRenderer, FrameImage& img) {
+  std::vector<std::atomic<int>> pending(prims.size());
+  for (const auto& list : perBucket)
+    for (const Primitive* p : list) pending[size_t(p->frameIndex)].fetch_add(1, std::memory_order_relaxed);
+  const int64_t buckets = int64_t(layout.own.size());
+  if (stats.progress) stats.progress(0, buckets);
+  std::atomic<int64_t> next{0};
+  const int64_t workers = std::clamp<int64_t>(MaxThreads(), 1, std::max<int64_t>(buckets, 1));
+  ParallelFor(0, workers, 1, [&](int64_t, int64_t) {
+    auto br = makeRenderer();
+    for (int64_t i; (i = next.fetch_add(1)) < buckets;) {
+      const auto& list = perBucket[size_t(i)];
+      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], list, img);
+      for (const Primitive* p : list) {
+        const size_t k = size_t(p->frameIndex);
+        if (pending[k].fetch_sub(1, std::memory_order_acq_rel) == 1) prims[k].reset();
+      }
+      if (stats.progress) stats.progress(1, buckets);
+    }
+  });
+}
+
 }  // namespace
 
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
@@ -510,15 +541,8 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       }
   }
   GridCache cache;
-  const int64_t buckets = int64_t(layout.own.size());
-  if (stats.progress) stats.progress(0, buckets);
-  ParallelFor(0, buckets, 1, [&](int64_t begin, int64_t end) {
-    BucketRenderer br(o, cam, shading, layout, cache, stats);
-    for (int64_t i = begin; i < end; ++i) {
-      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], perBucket[size_t(i)], img);
-      if (stats.progress) stats.progress(1, buckets);
-    }
-  });
+  RenderBucketsInOrder(layout, perBucket, prims, stats, [&] { return BucketRenderer(o, cam, shading, layout, cache, stats); },
+                       img);
 }
 
 }  // namespace shl::reyes
