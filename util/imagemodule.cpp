@@ -130,8 +130,6 @@ Error Unavailable(const std::string& path) { return Error{path + ": " + Module()
 
 }  // namespace
 
-const ImageModule* LoadedImageModule() { return Module().module; }
-const std::string& ImageModuleLoadError() { return Module().error; }
 bool ImageModuleLoaded() { return gLoadedOk.load(std::memory_order_acquire); }
 
 Expected<Image> ReadImage(const std::string& path) {

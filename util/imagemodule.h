@@ -58,11 +58,8 @@ struct ImageModuleHost {
 // The entry point's type: extern "C" const ImageModule* shl_image_module_v1(const ImageModuleHost*).
 using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
 
-// The loaded module, loading it on first call; nullptr when it cannot be
-// loaded (LoadError() then says why). Thread safe.
-const ImageModule* LoadedImageModule();
-const std::string& ImageModuleLoadError();
-// Whether the module has been loaded (without loading it).
+// Whether the module has been loaded (without loading it): the texture
+// cache calls that need no file skip an unloaded module.
 bool ImageModuleLoaded();
 
 }  // namespace shl
