@@ -101,6 +101,7 @@ std::shared_ptr<const Attributes> Renderer::SharedAttributes() {
 void Renderer::FrameBegin(int frame) {
   st_->frame = frame;
   inFrameBlock_ = true;
+  frameEndOfFrame_ = endOfFrame_;
   st_->frameOptions = st_->options;
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
@@ -109,6 +110,7 @@ void Renderer::FrameBegin(int frame) {
 
 void Renderer::FrameEnd() {
   inFrameBlock_ = false;
+  endOfFrame_ = frameEndOfFrame_;  // an option set in a frame ends with it
   st_->options = st_->frameOptions;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();

@@ -194,6 +194,7 @@ class Renderer : public ri::RiTarget {
   bool inFrameBlock_ = false;
   int skippedFrames_ = 0;
   int endOfFrame_ = 0;  // Option "statistics" "endofframe"
+  int frameEndOfFrame_ = 0;  // saved at FrameBegin
   std::chrono::steady_clock::time_point parseStart_ = std::chrono::steady_clock::now();
 };
 

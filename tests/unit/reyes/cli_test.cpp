@@ -112,6 +112,16 @@ TEST(ShrenderCli, StatsCountSamplesPerBucketAndPhases) {
   EXPECT_EQ(Count(eof.out, "samples"), 4 * 18 * 18 * 4) << eof.out;
   const RunResult quiet = Exec(d, kShrender + " -q scene.rib");
   EXPECT_EQ(quiet.out, "");
+  // Set inside frame 1, the option ends with it: frame 2 prints nothing.
+  const std::string f = SceneDir("cli_endofframe_framed");
+  std::ofstream(f + "scene.rib") << "Format 8 8 1\nFrameBegin 1\nOption \"statistics\" \"endofframe\" [1]\n"
+                                    "Display \"f1.tif\" \"file\" \"rgba\"\nWorldBegin\nWorldEnd\nFrameEnd\n"
+                                    "FrameBegin 2\nDisplay \"f2.tif\" \"file\" \"rgba\"\nWorldBegin\nWorldEnd\n"
+                                    "FrameEnd\n";
+  const RunResult framed = Exec(f, kShrender + " -q scene.rib");
+  ASSERT_EQ(framed.code, 0) << framed.err;
+  EXPECT_NE(framed.out.find("shrender: frame 1: "), std::string::npos) << framed.out;
+  EXPECT_EQ(framed.out.find("shrender: frame 2: "), std::string::npos) << framed.out;
 }
 
 TEST(ShrenderCli, DefineOverridesTheFilesOption) {
