@@ -36,6 +36,8 @@ struct Light {
   std::string handle;
   // --- shade: AreaLightSource lights keep the geometry declared after them
   // (until its AttributeEnd); sampling it for illumination is issue 13.
+  // The pointers are valid until the hider starts: it frees each primitive
+  // after its last bucket, so whatever samples them must copy them first.
   bool area = false;
   std::vector<const Primitive*> geometry;
 };

@@ -8,6 +8,7 @@
 
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/stats.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -215,7 +216,13 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   own_ = own, rect_ = samples;
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
   SetupSamples();
-  for (const Primitive* p : prims) Process(*p);
+  stats_.samples += int64_t(sx_.size());
+  {
+    PhaseTimer timer(stats_.processNs);
+    for (const Primitive* p : prims) Process(*p);
+  }
+  stats_.fragments += int64_t(frags_.size());
+  PhaseTimer timer(stats_.filterNs);
   Resolve();
   Filter(img);
 }
@@ -290,12 +297,16 @@ void BucketRenderer::Process(const Primitive& root) {
     } else if (keep) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
-        p.Dice(nu + 1, nv + 1, cam_, *grid);
+        {
+          PhaseTimer timer(stats_.diceNs);
+          p.Dice(nu + 1, nv + 1, cam_, *grid);
+        }
         const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
         for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
+        PhaseTimer timer(stats_.shadeNs);
         Status s = ShadeGrid(*grid, shading_);
         if (s.ok()) return grid;
         ++stats_.shadingErrors;
@@ -303,7 +314,10 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make)) SampleGrid(*grid);
+      if (auto grid = cache_.Get({&root, path}, users, make)) {
+        PhaseTimer timer(stats_.sampleNs);
+        SampleGrid(*grid);
+      }
     }
     if (stack.empty()) break;
     owned = std::move(stack.back().prim);
@@ -452,6 +466,37 @@ void BucketRenderer::Filter(FrameImage& img) {
     }
 }
 
+// --- cli: buckets in a fixed order, primitives released after their last
+// bucket. Workers take buckets row by row from one counter, so the
+// primitives alive at any time are those of a band of rows; each primitive
+// counts the buckets still to take it and is destroyed (with what its
+// splits share) by the last of them. Grids are keyed by their root's
+// address, which stays unique: no root is allocated during the frame.
+template <typename MakeRenderer>
+void RenderBucketsInOrder(const BucketLayout& layout, const std::vector<std::vector<const Primitive*>>& perBucket,
+                          std::vector<std::unique_ptr<Primitive>>& prims, RenderStats& stats,
+                          const MakeRenderer& makeRenderer, FrameImage& img) {
+  std::vector<std::atomic<int>> pending(prims.size());
+  for (const auto& list : perBucket)
+    for (const Primitive* p : list) pending[size_t(p->frameIndex)].fetch_add(1, std::memory_order_relaxed);
+  const int64_t buckets = int64_t(layout.own.size());
+  if (stats.progress) stats.progress(0, buckets);
+  std::atomic<int64_t> next{0};
+  const int64_t workers = std::clamp<int64_t>(MaxThreads(), 1, std::max<int64_t>(buckets, 1));
+  ParallelFor(0, workers, 1, [&](int64_t, int64_t) {
+    auto br = makeRenderer();
+    for (int64_t i; (i = next.fetch_add(1)) < buckets;) {
+      const auto& list = perBucket[size_t(i)];
+      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], list, img);
+      for (const Primitive* p : list) {
+        const size_t k = size_t(p->frameIndex);
+        if (pending[k].fetch_sub(1, std::memory_order_acq_rel) == 1) prims[k].reset();
+      }
+      if (stats.progress) stats.progress(1, buckets);
+    }
+  });
+}
+
 }  // namespace
 
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
@@ -507,11 +552,8 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       }
   }
   GridCache cache;
-  ParallelFor(0, int64_t(layout.own.size()), 1, [&](int64_t begin, int64_t end) {
-    BucketRenderer br(o, cam, shading, layout, cache, stats);
-    for (int64_t i = begin; i < end; ++i)
-      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], perBucket[size_t(i)], img);
-  });
+  RenderBucketsInOrder(layout, perBucket, prims, stats, [&] { return BucketRenderer(o, cam, shading, layout, cache, stats); },
+                       img);
 }
 
 }  // namespace shl::reyes

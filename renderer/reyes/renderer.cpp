@@ -12,6 +12,7 @@
 #include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
+#include "renderer/reyes/stats.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
@@ -104,6 +105,8 @@ std::shared_ptr<const Attributes> Renderer::SharedAttributes() {
 
 void Renderer::FrameBegin(int frame) {
   st_->frame = frame;
+  inFrameBlock_ = true;
+  frameEndOfFrame_ = endOfFrame_;
   st_->frameOptions = st_->options;
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
@@ -111,6 +114,8 @@ void Renderer::FrameBegin(int frame) {
 }
 
 void Renderer::FrameEnd() {
+  inFrameBlock_ = false;
+  endOfFrame_ = frameEndOfFrame_;  // an option set in a frame ends with it
   st_->options = st_->frameOptions;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
@@ -118,6 +123,7 @@ void Renderer::FrameEnd() {
 }
 
 void Renderer::WorldBegin() {
+  ApplyOptionOverrides();
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
   auto defaultSurface = st_->shading.defaultSurface;
@@ -144,6 +150,12 @@ void Renderer::WorldEnd() {
 }
 
 void Renderer::RenderWorld() {
+  if (FrameSkipped()) {
+    ++skippedFrames_;
+    sl::BakeRegistry::Global().Discard();
+    parseStart_ = std::chrono::steady_clock::now();
+    return;
+  }
   if (!result_.ok() || (config_.frameAllowed && !config_.frameAllowed())) {
     if (result_.ok()) result_ = MakeError(Where(), "frame " + std::to_string(st_->frame) + " not rendered: the RIB has errors");
     sl::BakeRegistry::Global().Discard();
@@ -184,6 +196,8 @@ void Renderer::RenderWorld() {
   if (!st_->plugins) st_->plugins = std::make_unique<shadeop::PluginHost>();
   st_->plugins->SetSearchPath(st_->library.SearchPath());
   st_->shading.plugins = st_->plugins.get();
+  if (config_.progress)
+    stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)
     if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());
@@ -212,7 +226,13 @@ void Renderer::RenderWorld() {
     Fail(b.message());
   }
   report.writeSeconds = std::chrono::duration<double>(Clock::now() - rendered).count();
+  CollectPhaseTimes(stats, report.stats);
+  report.stats.parseSeconds = std::chrono::duration<double>(start - parseStart_).count();
+  report.stats.renderSeconds = report.renderSeconds, report.stats.writeSeconds = report.writeSeconds;
+  report.stats.peakBytes = PeakResidentBytes();
+  report.stats.endOfFrame = endOfFrame_;
   frames_.push_back(std::move(report));
+  parseStart_ = Clock::now();
 }
 
 void Renderer::AttributeBegin() {
@@ -337,7 +357,17 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
     if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
   } else if (name == "searchpath") {
     if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
+  } else if (name == "statistics") {
+    if (const ri::Param* e = params.Find("endofframe"); e && !e->ints.empty()) endOfFrame_ = std::max(0, e->ints[0]);
   }
+}
+
+// --- cli: frames and option overrides of the command line ------------------
+
+bool Renderer::FrameSkipped() const { return !config_.frames.Selects(st_->frame, inFrameBlock_); }
+
+void Renderer::ApplyOptionOverrides() {
+  for (const OptionOverride& o : config_.optionOverrides) Option(o.name, o.params);
 }
 
 // Attributes ----------------------------------------------------------------
@@ -573,6 +603,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
 
 void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
+  if (FrameSkipped()) return;  // --frames leaves this frame out: nothing to keep
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   if (p->attributes->areaLight >= 0) st_->shading.lights[size_t(p->attributes->areaLight)].geometry.push_back(p.get());
