@@ -5,6 +5,6 @@ shl_add_library(util
 
 # The one image I/O boundary: OpenImageIO / OpenEXR appear only here.
 shl_add_library(imageio
-  SOURCES imageio.cpp texture.cpp
+  SOURCES imageio.cpp texture.cpp maketexture.cpp
   PUBLIC_DEPS shl_util
   PRIVATE_DEPS OpenImageIO::OpenImageIO)

@@ -11,8 +11,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include "util/atomicfile.h"
 #include "util/filecheck.h"
+#include "util/maketexture.h"
+#include "util/stagedwrite.h"
 
 namespace shl {
 namespace {
@@ -52,26 +53,6 @@ OIIO::TextureOpt::InterpMode ToOiio(TextureInterp i) {
   return OIIO::TextureOpt::InterpSmartBicubic;
 }
 
-std::string Extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-// Writes through a staged file with the target's extension (so that
-// OpenImageIO picks the format), which AtomicFile puts in place.
-template <typename WriteFn>
-Status WriteAtomically(const std::string& path, WriteFn&& write) {
-  std::string ext = Extension(path);
-  if (ext == ".tx" || ext == ".tex") ext = ".tif";  // TIFF under a texture name
-  AtomicFile target;
-  if (Status s = target.OpenStaged(path, ext); !s) return s;
-  if (Status s = write(target.StagingPath()); !s) return s;
-  if (Status s = target.Commit(); !s) return s;
-  InvalidateTexture(path);
-  return {};
-}
-
 }  // namespace
 
 Expected<TextureFile> TextureFile::Open(const std::string& path) {
@@ -100,6 +81,11 @@ Expected<TextureFile> TextureFile::Open(const std::string& path) {
   }
   f.width_ = res[0];
   f.height_ = res[1];
+  const char* description = nullptr;
+  if (ts->get_texture_info(h, nullptr, 0, OIIO::ustring("ImageDescription"), OIIO::TypeString, &description) &&
+      description)
+    f.cubeFov_ = CubeFovFromDescription(description);
+  (void)ts->geterror();  // most files have no description
   return f;
 }
 
@@ -115,7 +101,9 @@ bool TextureFile::Lookup(const TextureLookupOptions& o, float s, float t, float 
   opt.swrap = ToOiio(o.swrap);
   opt.twrap = ToOiio(o.twrap);
   opt.interpmode = ToOiio(o.interp);
-  opt.mipmode = o.mip ? OIIO::TextureOpt::MipModeDefault : OIIO::TextureOpt::MipModeNoMIP;
+  opt.mipmode = !o.mip   ? OIIO::TextureOpt::MipModeNoMIP
+                : o.lerp ? OIIO::TextureOpt::MipModeDefault
+                         : OIIO::TextureOpt::MipModeOneLevel;
   OIIO::TextureSystem* ts = System();
   auto* h = static_cast<OIIO::TextureSystem::TextureHandle*>(handle_);
   // Channels past the file's last get the fill value (OpenImageIO does not
@@ -141,39 +129,14 @@ void InvalidateTexture(const std::string& path) { System()->invalidate(OIIO::ust
 
 void InvalidateAllTextures() { System()->invalidate_all(true); }
 
-Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap) {
-  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
-      image.pixels.size() != size_t(image.width) * image.height * image.channels)
-    return Error{path + ": refusing to make a texture from an empty or inconsistent image"};
-  if (wrap != "black" && wrap != "clamp" && wrap != "periodic" && wrap != "mirror")
-    return Error{path + ": unknown wrap mode '" + wrap + "' (black, clamp, periodic, mirror)"};
-  return WriteAtomically(path, [&](const std::string& temp) -> Status {
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
-    OIIO::ImageBuf buf(spec, const_cast<float*>(image.pixels.data()));
-    OIIO::ImageSpec config;
-    config.format = OIIO::TypeDesc::FLOAT;
-    config.tile_width = config.tile_height = 64;
-    config.attribute("wrapmodes", wrap + "," + wrap);
-    std::ostringstream log;
-    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, temp, config, &log)) {
-      std::string why = OIIO::geterror();
-      if (why.empty()) why = log.str();
-      for (char& c : why)
-        if (c == '\n') c = ' ';
-      return Error{path + ": cannot make texture: " + why};
-    }
-    return {};
-  });
-}
-
 Status WriteDepthMap(const std::string& path, const DepthMap& map) {
   const Image& d = map.depth;
   if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
     return Error{path + ": a depth map needs a non-empty one-channel image"};
-  std::string ext = Extension(path);
+  std::string ext = detail::LowerExtension(path);
   if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".tx" && ext != ".tex")
     return Error{path + ": depth maps are written as .exr or .tif/.tx/.tex"};
-  return WriteAtomically(path, [&](const std::string& temp) -> Status {
+  return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
     OIIO::ImageSpec spec(d.width, d.height, 1, OIIO::TypeDesc::FLOAT);

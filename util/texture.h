@@ -32,7 +32,8 @@ struct TextureLookupOptions {
   float fill = 0;                // value of channels the file does not have
   TextureWrap swrap = TextureWrap::Default, twrap = TextureWrap::Default;
   TextureInterp interp = TextureInterp::Smart;
-  bool mip = true;  // false: finest level only
+  bool mip = true;   // false: finest level only
+  bool lerp = true;  // false: the one nearest MIP level, no blend of two
 };
 
 // A handle into the shared texture system. Cheap to copy; valid for the life
@@ -46,6 +47,9 @@ class TextureFile {
   int channels() const { return channels_; }
   int width() const { return width_; }
   int height() const { return height_; }
+  // The field of view in degrees of a cube-face environment made by
+  // MakeCubeFaceEnvironment (util/maketexture.h); 0 for any other file.
+  float cubeFov() const { return cubeFov_; }
 
   // Filtered lookup of nchannels channels from opt.firstChannel over the
   // parallelogram spanned by (dsdx, dtdx) and (dsdy, dtdy) around (s, t).
@@ -59,6 +63,7 @@ class TextureFile {
   std::string path_;
   void* handle_ = nullptr;  // OIIO::TextureSystem::TextureHandle
   int channels_ = 0, width_ = 0, height_ = 0;
+  float cubeFov_ = 0;
 };
 
 // Bounds the memory of the shared tile cache (default 256 MB).
@@ -69,8 +74,9 @@ void InvalidateTexture(const std::string& path);
 void InvalidateAllTextures();
 
 // Writes a tiled, MIP-mapped texture (OpenImageIO's make_texture) from an
-// image. wrap is stored as the file's default wrap mode ("black", "clamp",
-// "periodic", "mirror"). Atomic.
+// image, levels box-filtered. wrap is stored as the file's default wrap mode
+// ("black", "clamp", "periodic", "mirror"). Atomic. util/maketexture.h has
+// the other filters and the environment and shadow maps.
 Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap = "black");
 
 // A depth map for shadow(): camera-space z of the nearest surface per pixel

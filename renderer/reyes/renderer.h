@@ -149,11 +149,16 @@ class Renderer : public ri::RiTarget {
   void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
   void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
   void Imager(std::string_view, const ri::ParamList&) override { Unsupported("Imager"); }
-  void MakeTexture(std::string_view, std::string_view, std::string_view, std::string_view, std::string_view, float,
-                   float, const ri::ParamList&) override {
-    Unsupported("MakeTexture");
-  }
-  void MakeShadow(std::string_view, std::string_view, const ri::ParamList&) override { Unsupported("MakeShadow"); }
+  // texture: maketextures.cpp
+  void MakeTexture(std::string_view picture, std::string_view texture, std::string_view sWrap, std::string_view tWrap,
+                   std::string_view filter, float sWidth, float tWidth, const ri::ParamList& params) override;
+  void MakeLatLongEnvironment(std::string_view picture, std::string_view texture, std::string_view filter,
+                              float sWidth, float tWidth, const ri::ParamList& params) override;
+  void MakeCubeFaceEnvironment(std::string_view px, std::string_view nx, std::string_view py, std::string_view ny,
+                               std::string_view pz, std::string_view nz, std::string_view texture, float fov,
+                               std::string_view filter, float sWidth, float tWidth,
+                               const ri::ParamList& params) override;
+  void MakeShadow(std::string_view picture, std::string_view texture, const ri::ParamList& params) override;
 
  private:
   struct State;
@@ -169,6 +174,9 @@ class Renderer : public ri::RiTarget {
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();
+
+  // --- texture: the Make* requests (maketextures.cpp)
+  void ReportMade(const char* request, const Status& made, const ri::ParamList& params);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -19,7 +19,7 @@ namespace {
 struct FilterOptions {
   const ArgRef *blur = nullptr, *sblur = nullptr, *tblur = nullptr;
   const ArgRef *width = nullptr, *swidth = nullptr, *twidth = nullptr;
-  const ArgRef *fill = nullptr, *samples = nullptr, *bias = nullptr;
+  const ArgRef *fill = nullptr, *samples = nullptr, *bias = nullptr, *lerp = nullptr;
   std::string filter;
   TextureWrap swrap = TextureWrap::Default, twrap = TextureWrap::Default;
 
@@ -34,7 +34,7 @@ struct FilterOptions {
     };
     if (!fl("blur", blur) || !fl("sblur", sblur) || !fl("tblur", tblur) || !fl("width", width) ||
         !fl("swidth", swidth) || !fl("twidth", twidth) || !fl("fill", fill) || !fl("samples", samples) ||
-        !fl("bias", bias))
+        !fl("bias", bias) || !fl("lerp", lerp))
       return false;
     filter = o.String(c, fn, "filter", "gaussian");
     if (!c.error.empty()) return false;
@@ -72,6 +72,7 @@ struct FilterOptions {
     t.fill = At(fill, i, 0);
     t.swrap = swrap;
     t.twrap = twrap;
+    t.lerp = At(lerp, i, 1) != 0;
     if (filter == "closest") t.interp = TextureInterp::Closest;
     else if (filter == "bilinear") t.interp = TextureInterp::Bilinear;
     else if (filter == "bicubic") t.interp = TextureInterp::Bicubic;
@@ -79,9 +80,9 @@ struct FilterOptions {
   }
 };
 
-// Options accepted for compatibility and ignored (OpenImageIO always blends
-// MIP levels and picks its own sample count for texture lookups).
-const std::vector<std::string> kIgnoredTextureOptions = {"lerp", "samples", "interpolate"};
+// Options accepted for compatibility and ignored: OpenImageIO picks its own
+// sample count for texture lookups ("samples" only matters to shadow()).
+const std::vector<std::string> kIgnoredTextureOptions = {"samples", "interpolate"};
 
 // Opens the file named by a[1] (with an optional "[channel]" suffix). A
 // missing or unreadable file is warned about once and gives fill values.
@@ -203,6 +204,47 @@ void LatLongFromDirection(const Vec3& d, float& s, float& t) {
   t = std::acos(std::clamp(n.z, -1.f, 1.f)) / float(kPi);
 }
 
+namespace {
+
+// The camera of each cube face (RenderMan's MakeCubeFaceEnvironment: a
+// left-handed camera at the centre; image right and up).
+struct CubeFaceFrame {
+  Vec3 forward, right, up;
+};
+const CubeFaceFrame kCubeFrames[6] = {
+    {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},  {{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}},  // px nx
+    {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}},  {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}},  // py ny
+    {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},   {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}, // pz nz
+};
+
+}  // namespace
+
+int CubeFaceOf(const Vec3& d) {
+  Vec3 m = glm::abs(d);
+  if (m.x >= m.y && m.x >= m.z) return d.x >= 0 ? 0 : 1;
+  if (m.y >= m.z) return d.y >= 0 ? 2 : 3;
+  return d.z >= 0 ? 4 : 5;
+}
+
+void CubeFaceCoords(int face, const Vec3& d, float cot, float& s, float& t) {
+  const CubeFaceFrame& f = kCubeFrames[face];
+  float z = glm::dot(d, f.forward);
+  float u = glm::dot(d, f.right) / z * cot, v = glm::dot(d, f.up) / z * cot;
+  s = (float(face / 2) + 0.5f * (u + 1)) / 3;
+  t = (float(face % 2) + 0.5f * (1 - v)) / 2;
+}
+
+void CubeFaceFromDirection(const Vec3& d, float cot, int faceTexels, int& face, float& s, float& t) {
+  face = CubeFaceOf(d);
+  if (!(glm::length(d) > 0)) face = 4;
+  CubeFaceCoords(face, glm::length(d) > 0 ? d : Vec3(0, 0, 1), cot, s, t);
+  // Half a texel inside the face, so a lookup does not reach its neighbour.
+  const float margin = 0.5f / float(std::max(faceTexels, 1));
+  const float col = float(face / 2), row = float(face % 2);
+  s = (col + std::clamp(3 * s - col, margin, 1 - margin)) / 3;
+  t = (row + std::clamp(2 * t - row, margin, 1 - margin)) / 2;
+}
+
 template <int Dirs>
 void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
   static_assert(Dirs == 1 || Dirs == 4);
@@ -211,7 +253,11 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
   int channel = 0;
   if (!BeginLookup(c, a, count, 1 + Dirs, "environment", fo, file, channel)) return;
   const int comps = Components(a[0].type);
-  // s wraps around (longitude), t clamps at the poles, unless told otherwise.
+  // Lat-long: s wraps around (longitude), t clamps at the poles, unless
+  // told otherwise. Cube faces: clamped inside the atlas.
+  const bool cube = file.cubeFov() > 0;
+  const float cot = cube ? 1 / std::tan(float(kPi) / 180 * file.cubeFov() / 2) : 1;
+  if (cube) fo.swrap = fo.twrap = TextureWrap::Clamp;
   if (fo.swrap == TextureWrap::Default) fo.swrap = TextureWrap::Periodic;
   if (fo.twrap == TextureWrap::Default) fo.twrap = TextureWrap::Clamp;
   auto delta = [](float a0, float a1) {  // periodic difference in s
@@ -239,13 +285,31 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
       Dv = DiffVT(c, a[2], i) / std::max(len, 1e-20f);
     }
     float s, t, su, tu, sv, tv;
-    LatLongFromDirection(D, s, t);
     Vec3 Dn = glm::length(D) > 0 ? glm::normalize(D) : D;
-    LatLongFromDirection(Dn + Du, su, tu);
-    LatLongFromDirection(Dn + Dv, sv, tv);
     TextureLookupOptions o = fo.At(i);
     o.firstChannel = channel;
-    file.Lookup(o, s, t, delta(s, su), tu - t, delta(s, sv), tv - t, comps, a[0].f + size_t(i) * a[0].stride);
+    float* out = a[0].f + size_t(i) * a[0].stride;
+    if (cube) {
+      // The footprint on the centre's face (a neighbour seen from it is
+      // still a plane), or none when a corner points behind the face.
+      int face;
+      CubeFaceFromDirection(Dn, cot, file.width() / 3, face, s, t);
+      float ds[2] = {0, 0}, dt[2] = {0, 0};
+      const Vec3 corners[2] = {Dn + Du, Dn + Dv};
+      for (int k = 0; k < 2; ++k) {
+        if (glm::dot(corners[k], kCubeFrames[face].forward) <= 0) continue;
+        float cs, ct, ms, mt;
+        CubeFaceCoords(face, corners[k], cot, cs, ct);
+        CubeFaceCoords(face, Dn, cot, ms, mt);
+        ds[k] = cs - ms, dt[k] = ct - mt;
+      }
+      file.Lookup(o, s, t, ds[0], dt[0], ds[1], dt[1], comps, out);
+      return;
+    }
+    LatLongFromDirection(D, s, t);
+    LatLongFromDirection(Dn + Du, su, tu);
+    LatLongFromDirection(Dn + Dv, sv, tv);
+    file.Lookup(o, s, t, delta(s, su), tu - t, delta(s, sv), tv - t, comps, out);
   });
 }
 
@@ -348,7 +412,7 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
   const std::string fn = "shadow";
   CallOptions opts(a, count, 1 + Points);
   FilterOptions fo;
-  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, {"lerp", "interpolate"})) return;
+  if (!fo.Parse(c, fn, opts) || !opts.CheckAllUsed(c, fn, {"interpolate"})) return;
   FillResult(c, a, 0);
   if (!a[1].s) return;
   std::string path;

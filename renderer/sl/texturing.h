@@ -37,6 +37,16 @@ void SplitTextureChannel(const std::string& name, std::string& file, int& channe
 // the thesis layout of shadeops/sh/envmap.h.
 void LatLongFromDirection(const Vec3& d, float& s, float& t);
 
+// Direction -> coordinates of a cube-face environment (util/maketexture.h:
+// faces px nx py ny pz nz in a 3x2 atlas, top row px py pz). face is the
+// face of d's major axis (ties go to x, then y); (s, t) the atlas position,
+// kept half a texel inside the face (faceTexels texels a side at level 0);
+// cot = 1 / tan(fov / 2). CubeFaceCoords gives the position of d as seen on
+// a given face (d must point into its half-space).
+int CubeFaceOf(const Vec3& d);
+void CubeFaceCoords(int face, const Vec3& d, float cot, float& s, float& t);
+void CubeFaceFromDirection(const Vec3& d, float cot, int faceTexels, int& face, float& s, float& t);
+
 // Forgets the depth maps shadow() has loaded (call after rewriting one).
 void ForgetShadowMaps();
 

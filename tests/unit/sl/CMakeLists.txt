@@ -5,6 +5,7 @@ if(TARGET shadeop_sh AND NOT SHL_FUZZ)
   list(APPEND shl_sl_test_sources plugin_test.cpp)
 endif()
 list(APPEND shl_sl_test_sources texturing_test.cpp bake3d_test.cpp shaderlibrary_test.cpp hardening_test.cpp)
+list(APPEND shl_sl_test_sources texturemake_test.cpp)
 # The compiler as a user runs it, when the tool is built (not in the fuzz build).
 if(TARGET shsl)
   list(APPEND shl_sl_test_sources shsl_test.cpp)
