@@ -10,7 +10,7 @@ namespace shl::reyes {
 
 namespace {
 
-TextureMakeOptions Options(std::string_view sWrap, std::string_view tWrap, std::string_view filter, float sWidth,
+TextureMakeOptions MakeOptions(std::string_view sWrap, std::string_view tWrap, std::string_view filter, float sWidth,
                            float tWidth) {
   TextureMakeOptions o;
   o.swrap = std::string(sWrap);
@@ -34,7 +34,7 @@ void Renderer::MakeTexture(std::string_view picture, std::string_view texture, s
                            std::string_view tWrap, std::string_view filter, float sWidth, float tWidth,
                            const ri::ParamList& params) {
   ReportMade("MakeTexture",
-             MakeTextureFile(std::string(picture), std::string(texture), Options(sWrap, tWrap, filter, sWidth, tWidth)),
+             MakeTextureFile(std::string(picture), std::string(texture), MakeOptions(sWrap, tWrap, filter, sWidth, tWidth)),
              params);
 }
 
@@ -42,7 +42,7 @@ void Renderer::MakeLatLongEnvironment(std::string_view picture, std::string_view
                                       float sWidth, float tWidth, const ri::ParamList& params) {
   ReportMade("MakeLatLongEnvironment",
              MakeLatLongEnvironmentFile(std::string(picture), std::string(texture),
-                                        Options("periodic", "clamp", filter, sWidth, tWidth)),
+                                        MakeOptions("periodic", "clamp", filter, sWidth, tWidth)),
              params);
 }
 
@@ -53,7 +53,7 @@ void Renderer::MakeCubeFaceEnvironment(std::string_view px, std::string_view nx,
   const std::array<std::string, 6> faces = {std::string(px), std::string(nx), std::string(py),
                                             std::string(ny), std::string(pz), std::string(nz)};
   ReportMade("MakeCubeFaceEnvironment",
-             MakeCubeFaceEnvironmentFile(faces, std::string(texture), fov, Options("clamp", "clamp", filter, sWidth, tWidth)),
+             MakeCubeFaceEnvironmentFile(faces, std::string(texture), fov, MakeOptions("clamp", "clamp", filter, sWidth, tWidth)),
              params);
 }
 
