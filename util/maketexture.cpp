@@ -292,4 +292,20 @@ Expected<Image> ReadTextureLevel(const std::string& path, int level) {
   return img;
 }
 
+Expected<std::vector<ImageInfo>> ReadTextureLevelInfo(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return s;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return Error{path + ": " + OneLine(OIIO::geterror())};
+  std::vector<ImageInfo> levels;
+  for (int level = 0; in->seek_subimage(0, level); ++level) {
+    const OIIO::ImageSpec& spec = in->spec();
+    ImageInfo info;
+    info.width = spec.width, info.height = spec.height, info.channels = spec.nchannels;
+    info.bitsPerSample = int(spec.format.size() * 8);
+    info.floatingPoint = spec.format.is_floating_point();
+    levels.push_back(info);
+  }
+  return levels;
+}
+
 }  // namespace shl

@@ -17,6 +17,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "util/error.h"
 #include "util/imageio.h"
@@ -71,5 +72,7 @@ Status MakeShadowFile(const std::string& picture, const std::string& path);
 // One MIP level of a texture file (0 the finest), for checking what was
 // made; fails when the file has no such level.
 Expected<Image> ReadTextureLevel(const std::string& path, int level);
+// The size of every MIP level of a texture file, finest first (headers only).
+Expected<std::vector<ImageInfo>> ReadTextureLevelInfo(const std::string& path);
 
 }  // namespace shl

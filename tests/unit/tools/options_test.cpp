@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kTools = {"bkminfo", "bkmview",  "brickmake", "catrib", "meshtoptc",
                                          "ptcinfo", "ptcmerge", "ptcview",   "shbake", "shenv",
-                                         "shfacts", "shfit",    "shrelight", "shsl"};
+                                         "shfacts", "shfit",    "shrelight", "shsl",   "shtxmake"};
 
 std::string Bin(const std::string& tool) { return std::string(SHL_BINARY_DIR) + "/tools/" + tool + "/" + tool; }
 

@@ -1,0 +1,1 @@
+shl_add_tool(shtxmake SOURCES shtxmake.cpp DEPS shl_imageio)
