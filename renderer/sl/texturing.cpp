@@ -80,9 +80,52 @@ struct FilterOptions {
   }
 };
 
-// Options accepted for compatibility and ignored: OpenImageIO picks its own
-// sample count for texture lookups ("samples" only matters to shadow()).
-const std::vector<std::string> kIgnoredTextureOptions = {"samples", "interpolate"};
+// Accepted for compatibility and ignored. ("samples" is parsed with the
+// filter options: texture() and shadow() read it, environment() does not.)
+const std::vector<std::string> kIgnoredTextureOptions = {"interpolate"};
+
+// The weight of a named filter at (a, b) in [-0.5, 0.5]^2 of the footprint
+// (the interpolation names weigh as a box).
+float FilterWeight(const std::string& filter, float a, float b) {
+  const float r2 = 4 * (a * a + b * b);  // squared radius, 1 at the footprint's edge
+  if (filter == "gaussian") return std::exp(-2 * r2);  // e^-2 at the edge (sigma = a quarter of the width)
+  if (filter == "triangle") return std::max(0.f, 1 - 2 * std::abs(a)) * std::max(0.f, 1 - 2 * std::abs(b));
+  if (filter == "disk") return r2 <= 1 ? 1.f : 0.f;
+  if (filter == "radial-bspline") {
+    const float r = 2 * std::sqrt(r2);  // the cubic B-spline reaches 0 at r = 2
+    return r < 1 ? (4 - 6 * r * r + 3 * r * r * r) / 6 : r < 2 ? (2 - r) * (2 - r) * (2 - r) / 6 : 0.f;
+  }
+  return 1;
+}
+
+// "samples" n > 1: the footprint (width and blur included) split into
+// about n stratified cells, jittered by a hash of the point (repeatable),
+// each looked up with its own small footprint and weighted by the named
+// filter. Without it OpenImageIO's own anisotropic filter does the work.
+void SupersampledLookup(const TextureFile& file, TextureLookupOptions o, const std::string& filter, int samples,
+                        int point, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, int comps,
+                        float* out) {
+  const int side = std::clamp(int(std::lround(std::sqrt(float(samples)))), 1, 32);
+  const float ax = o.swidth * dsdx, ay = o.twidth * dtdx, bx = o.swidth * dsdy, by = o.twidth * dtdy;
+  const float sblur = o.sblur, tblur = o.tblur;
+  o.sblur = o.tblur = 0;
+  o.swidth = o.twidth = 1;
+  float acc[4] = {0, 0, 0, 0}, total = 0, v[4];
+  const int n = std::min(comps, 4);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const uint32_t h = HashInts(point, x, y, 0x7e47);
+      const float a = (x + float(h & 0xffff) / 65536.f) / side - 0.5f;
+      const float b = (y + float(h >> 16) / 65536.f) / side - 0.5f;
+      const float w = FilterWeight(filter, a, b);
+      if (w <= 0) continue;
+      file.Lookup(o, s + a * (ax + sblur) + b * bx, t + a * ay + b * (by + tblur), ax / side, ay / side, bx / side,
+                  by / side, n, v);
+      for (int k = 0; k < n; ++k) acc[k] += w * v[k];
+      total += w;
+    }
+  for (int k = 0; k < n; ++k) out[k] = total > 0 ? acc[k] / total : o.fill;
+}
 
 // Opens the file named by a[1] (with an optional "[channel]" suffix). A
 // missing or unreadable file is warned about once and gives fill values.
@@ -187,7 +230,12 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
     }
     TextureLookupOptions o = fo.At(i);
     o.firstChannel = channel;
-    file.Lookup(o, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
+    const int samples = fo.samples ? int(std::clamp(GetF(*fo.samples, i), 0.f, 1024.f)) : 1;
+    if (samples > 1)
+      SupersampledLookup(file, o, fo.filter, samples, i, s, t, dsdx, dtdx, dsdy, dtdy, comps,
+                         a[0].f + size_t(i) * a[0].stride);
+    else
+      file.Lookup(o, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
   });
 }
 

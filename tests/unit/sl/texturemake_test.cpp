@@ -106,6 +106,57 @@ TEST(TextureMake, LargeFootprintsReadTheAverageLevel) {
   for (int i = 0; i < whole.n(); ++i) EXPECT_NEAR(big->Value("a")[i], 0.5f, 0.02f) << i;
 }
 
+// "samples" with a named filter: a footprint three checks wide centred on
+// a white check, against the filter-weighted integral of the checker
+// computed here by brute force (a box sees 5 white checks of 9).
+TEST(TextureMake, SamplesWeighTheFootprintByTheNamedFilter) {
+  ScratchDir dir;
+  Image img(64, 64, 1);
+  auto checker = [](float s, float t) { return float((int(std::floor(8 * s)) + int(std::floor(8 * t))) % 2 == 0); };
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) img.At(x, y)[0] = checker((x + 0.5f) / 64, (y + 0.5f) / 64);
+  const std::string file = dir / "checker.tx";
+  ASSERT_TRUE(MakeTexture(img, file, "periodic").ok());
+  const float s0 = 4.5f / 8, t0 = 2.5f / 8, d = 1.5f / 8;  // check (4, 2) is white
+  Grid g;
+  g.u = 1, g.v = 1;
+  g.topology = false;
+  g.s = {s0}, g.t = {t0};
+  const char* filters[] = {"box", "gaussian", "triangle", "disk", "radial-bspline"};
+  std::vector<float> got;
+  for (const char* f : filters) {
+    auto sh = RunOnGrid(std::string("surface t(string name = \"\"; output varying float val = 0) {"
+                                    " float d = ") + std::to_string(d) + ";"
+                            " val = float texture(name, s - d, t - d, s + d, t - d, s - d, t + d, s + d, t + d,"
+                            " \"samples\", 256, \"filter\", \"" + f + "\"); }",
+                        g, {{"name", file}});
+    ASSERT_TRUE(sh) << f;
+    // The weights of FilterWeight, written out again over a 600x600 grid.
+    double num = 0, den = 0;
+    for (int y = 0; y < 600; ++y)
+      for (int x = 0; x < 600; ++x) {
+        const double a = (x + 0.5) / 600 - 0.5, b = (y + 0.5) / 600 - 0.5, r = 2 * std::sqrt(a * a + b * b);
+        double w = 1;
+        if (std::string(f) == "gaussian") w = std::exp(-2 * r * r);
+        if (std::string(f) == "triangle") w = (1 - 2 * std::abs(a)) * (1 - 2 * std::abs(b));
+        if (std::string(f) == "disk") w = r <= 1;
+        if (std::string(f) == "radial-bspline") {
+          const double q = 2 * r;
+          w = q < 1 ? (4 - 6 * q * q + 3 * q * q * q) / 6 : q < 2 ? std::pow(2 - q, 3) / 6 : 0;
+        }
+        num += w * checker(float(s0 + 2 * d * a), float(t0 + 2 * d * b));
+        den += w;
+      }
+    got.push_back(sh->Value("val")[0]);
+    EXPECT_NEAR(got.back(), num / den, 0.03) << f;
+  }
+  EXPECT_NEAR(got[0], 5.f / 9, 0.03f);  // box
+  // A gaussian weighs the four black edge neighbours well above the white
+  // corners: 0.50 against the box's 0.56 (measured 0.513 and 0.541: each
+  // cell's own lookup blurs the checks a little).
+  EXPECT_LT(got[1], got[0] - 0.015f);
+}
+
 // RISpec's cube faces: a left-handed camera at the centre looking along each
 // axis, image right and up as below (typed from the specification, not
 // taken from the code under test).
