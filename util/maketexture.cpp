@@ -87,6 +87,23 @@ class ScratchFolder {
   std::string path_;
 };
 
+// make_texture of base into a staged file that replaces path: tiled 64x64
+// float, with the mode's own settings in config.
+Status StagedMakeTexture(OIIO::ImageBufAlgo::MakeTextureMode mode, const OIIO::ImageBuf& base,
+                         const std::string& path, OIIO::ImageSpec config, const char* what) {
+  config.format = OIIO::TypeDesc::FLOAT;
+  config.tile_width = config.tile_height = 64;
+  return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
+    std::ostringstream log;
+    if (!OIIO::ImageBufAlgo::make_texture(mode, base, temp, config, &log)) {
+      std::string why = OIIO::geterror();
+      if (why.empty()) why = log.str();
+      return Error{path + ": cannot make " + what + ": " + OneLine(why)};
+    }
+    return {};
+  });
+}
+
 // Writes base and levels (already filtered) as a tiled MIP-mapped file.
 Status WriteTexture(const std::string& path, OIIO::ImageBuf& base, const std::vector<OIIO::ImageBuf>& levels,
                     const TextureMakeOptions& o) {
@@ -99,21 +116,11 @@ Status WriteTexture(const std::string& path, OIIO::ImageBuf& base, const std::ve
       return Error{path + ": cannot write a MIP level: " + OneLine(levels[k].geterror())};
     list += (k ? ";" : "") + f;
   }
-  return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
-    OIIO::ImageSpec config;
-    config.format = OIIO::TypeDesc::FLOAT;
-    config.tile_width = config.tile_height = 64;
-    config.attribute("wrapmodes", o.swrap + "," + o.twrap);
-    config.attribute("maketx:filtername", TextureFilterName(o.filter));
-    if (!list.empty()) config.attribute("maketx:mipimages", list);
-    std::ostringstream log;
-    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, base, temp, config, &log)) {
-      std::string why = OIIO::geterror();
-      if (why.empty()) why = log.str();
-      return Error{path + ": cannot make texture: " + OneLine(why)};
-    }
-    return {};
-  });
+  OIIO::ImageSpec config;
+  config.attribute("wrapmodes", o.swrap + "," + o.twrap);
+  config.attribute("maketx:filtername", TextureFilterName(o.filter));
+  if (!list.empty()) config.attribute("maketx:mipimages", list);
+  return StagedMakeTexture(OIIO::ImageBufAlgo::MakeTxTexture, base, path, config, "texture");
 }
 
 FilterPtr MakeFilter(const TextureMakeOptions& o) {
@@ -265,18 +272,7 @@ Status MakeShadowFile(const std::string& picture, const std::string& path) {
   base.specmod().channelnames = {"z"};
   base.specmod().attribute("worldtocamera", OIIO::TypeMatrix, map->worldToCamera.data());
   base.specmod().attribute("worldtoscreen", OIIO::TypeMatrix, map->worldToScreen.data());
-  return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
-    OIIO::ImageSpec config;
-    config.format = OIIO::TypeDesc::FLOAT;
-    config.tile_width = config.tile_height = 64;
-    std::ostringstream log;
-    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxShadow, base, temp, config, &log)) {
-      std::string why = OIIO::geterror();
-      if (why.empty()) why = log.str();
-      return Error{path + ": cannot make shadow map: " + OneLine(why)};
-    }
-    return {};
-  });
+  return StagedMakeTexture(OIIO::ImageBufAlgo::MakeTxShadow, base, path, OIIO::ImageSpec(), "shadow map");
 }
 
 Expected<Image> ReadTextureLevel(const std::string& path, int level) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/unit/tools/toolrun.h"
 #include "util/imageio.h"
 
 namespace shl {
@@ -29,37 +30,14 @@ const std::vector<std::string> kTools = {"bkminfo", "bkmview",  "brickmake", "ca
 
 std::string Bin(const std::string& tool) { return std::string(SHL_BINARY_DIR) + "/tools/" + tool + "/" + tool; }
 
-// One folder per process: several builds may run these tests at once.
 const std::string& Dir() {
-  static const std::string d = [] {
-    const std::string p = testing::TempDir() + "shl-options-" + std::to_string(getpid()) + "/";
-    fs::create_directories(p);
-    return p;
-  }();
+  static const std::string d = tooltest::ProcessScratchDir("shl-options");
   return d;
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using tooltest::Outcome;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-  int errLines() const { return int(std::count(err.begin(), err.end(), '\n')); }
-};
-
-// Runs TOOL ARGS in Dir() with stdout and stderr captured apart (neither is
-// a terminal, as in a log or a pipeline).
-Outcome Exec(const std::string& tool, const std::string& args) {
-  const std::string out = Dir() + "stdout.txt", err = Dir() + "stderr.txt";
-  const std::string cmd = "cd " + Dir() + " && " + Bin(tool) + " " + args + " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-}
+Outcome Exec(const std::string& tool, const std::string& args) { return tooltest::RunIn(Dir(), Bin(tool), args); }
 
 bool Has(const std::string& text, const std::string& needle) { return text.find(needle) != std::string::npos; }
 

@@ -1,17 +1,13 @@
 // shtxmake as a user runs it: wrap modes stored in the file, MIP levels, the
 // environment and shadow forms, exit codes and one-line errors, no output
 // file after a failure.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/tools/toolrun.h"
 #include "util/imageio.h"
 #include "util/maketexture.h"
 #include "util/texture.h"
@@ -22,32 +18,12 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string& Dir() {
-  static const std::string d = [] {
-    const std::string p = testing::TempDir() + "shl-shtxmake-" + std::to_string(getpid()) + "/";
-    fs::create_directories(p);
-    return p;
-  }();
+  static const std::string d = tooltest::ProcessScratchDir("shl-shtxmake");
   return d;
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-Outcome RunShtxmake(const std::string& args) {
-  const std::string out = Dir() + "stdout.txt", err = Dir() + "stderr.txt";
-  const std::string cmd = "cd " + Dir() + " && " SHL_BINARY_DIR "/tools/shtxmake/shtxmake " + args + " >" + out +
-                          " 2>" + err + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+tooltest::Outcome RunShtxmake(const std::string& args) {
+  return tooltest::RunIn(Dir(), SHL_BINARY_DIR "/tools/shtxmake/shtxmake", args);
 }
 
 // One texel value looked up with the file's own wrap modes.
@@ -75,7 +51,7 @@ class Shtxmake : public testing::Test {
 };
 
 TEST_F(Shtxmake, WrapModesAreStoredInTheFile) {
-  Outcome r = RunShtxmake("-smode clamp -tmode black grey.tif st.tx");
+  tooltest::Outcome r = RunShtxmake("-smode clamp -tmode black grey.tif st.tx");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "st.tx: texture, 16x16, 1 channel(s), 5 MIP level(s)\n");
   EXPECT_EQ(r.err, "");
@@ -92,12 +68,12 @@ TEST_F(Shtxmake, WrapModesAreStoredInTheFile) {
 }
 
 TEST_F(Shtxmake, EnvironmentAndShadowForms) {
-  Outcome ll = RunShtxmake("-envlatl ramp.tif sky.env");
+  tooltest::Outcome ll = RunShtxmake("-envlatl ramp.tif sky.env");
   ASSERT_EQ(ll.code, 0) << ll.err;
   EXPECT_EQ(ll.out, "sky.env: lat-long environment, 16x8, 1 channel(s), 5 MIP level(s)\n");
   EXPECT_FLOAT_EQ(At("sky.env", 1 + 3.5f / 16, 0.5f), 3.f);  // s periodic
   EXPECT_FLOAT_EQ(At("sky.env", 3.5f / 16, 1.5f), 3.f);      // t clamped
-  Outcome cube = RunShtxmake("-envcube grey.tif grey.tif grey.tif grey.tif grey.tif grey.tif -fov 100 room.env");
+  tooltest::Outcome cube = RunShtxmake("-envcube grey.tif grey.tif grey.tif grey.tif grey.tif grey.tif -fov 100 room.env");
   ASSERT_EQ(cube.code, 0) << cube.err;
   EXPECT_EQ(cube.out, "room.env: cube-face environment, 48x32, 1 channel(s), 6 MIP level(s)\n");
   auto env = TextureFile::Open(Dir() + "room.env");
@@ -107,7 +83,7 @@ TEST_F(Shtxmake, EnvironmentAndShadowForms) {
   m.depth = Image(8, 8, 1, 3.f);
   for (int k = 0; k < 16; ++k) m.worldToCamera[k] = m.worldToScreen[k] = float(k == 0 || k == 5 || k == 10 || k == 15);
   ASSERT_TRUE(WriteDepthMap(Dir() + "z.exr", m).ok());
-  Outcome sh = RunShtxmake("-shadow z.exr light.shd");
+  tooltest::Outcome sh = RunShtxmake("-shadow z.exr light.shd");
   ASSERT_EQ(sh.code, 0) << sh.err;
   EXPECT_EQ(sh.out, "light.shd: shadow map, 8x8, 1 channel(s), 1 MIP level(s)\n");
   auto back = ReadDepthMap(Dir() + "light.shd");
@@ -133,7 +109,7 @@ TEST_F(Shtxmake, BadInputIsOneLineAndNoOutput) {
       {"-envcube grey.tif grey.tif grey.tif ramp.tif grey.tif grey.tif never.tx", "cube face ny", 1},
   };
   for (const Case& c : cases) {
-    Outcome r = RunShtxmake(c.args);
+    tooltest::Outcome r = RunShtxmake(c.args);
     EXPECT_EQ(r.code, c.code) << c.args << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.args << ": " << r.err;
