@@ -133,9 +133,7 @@ Status WriteDepthMap(const std::string& path, const DepthMap& map) {
   const Image& d = map.depth;
   if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
     return Error{path + ": a depth map needs a non-empty one-channel image"};
-  std::string ext = detail::LowerExtension(path);
-  if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".tx" && ext != ".tex")
-    return Error{path + ": depth maps are written as .exr or .tif/.tx/.tex"};
+  // Any name but .exr is a TIFF: RIB names zfiles "shadow.z" and MakeShadow reads them by that name.
   return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};

@@ -160,7 +160,7 @@ std::string ShadowPass() {
   // The plane is at camera depth 10 everywhere, the square at 5.
   EXPECT_NEAR(m.depth.At(512, 512)[0], 5, 1e-3f);
   EXPECT_NEAR(m.depth.At(200, 512)[0], 10, 1e-3f);
-  const std::string file = TestDir() + "light.z.exr";
+  const std::string file = TestDir() + "light.z";  // a zfile's RIB name: TIFF inside
   EXPECT_TRUE(WriteDepthMap(file, m).ok());
   return file;
 }
