@@ -80,8 +80,7 @@ struct FilterOptions {
   }
 };
 
-// Accepted for compatibility and ignored. ("samples" is parsed with the
-// filter options: texture() and shadow() read it, environment() does not.)
+// Accepted for compatibility and ignored.
 const std::vector<std::string> kIgnoredTextureOptions = {"interpolate"};
 
 // The weight of a named filter at (a, b) in [-0.5, 0.5]^2 of the footprint
@@ -125,6 +124,14 @@ void SupersampledLookup(const TextureFile& file, TextureLookupOptions o, const s
       total += w;
     }
   for (int k = 0; k < n; ++k) out[k] = total > 0 ? acc[k] / total : o.fill;
+}
+
+// One lookup of point i: supersampled when "samples" asks for more than one.
+void FilteredLookup(const TextureFile& file, const TextureLookupOptions& o, const FilterOptions& fo, int i, float s,
+                    float t, float dsdx, float dtdx, float dsdy, float dtdy, int comps, float* out) {
+  const int samples = fo.samples ? int(std::clamp(GetF(*fo.samples, i), 0.f, 1024.f)) : 1;
+  if (samples > 1) SupersampledLookup(file, o, fo.filter, samples, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, out);
+  else file.Lookup(o, s, t, dsdx, dtdx, dsdy, dtdy, comps, out);
 }
 
 // Opens the file named by a[1] (with an optional "[channel]" suffix). A
@@ -230,12 +237,7 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
     }
     TextureLookupOptions o = fo.At(i);
     o.firstChannel = channel;
-    const int samples = fo.samples ? int(std::clamp(GetF(*fo.samples, i), 0.f, 1024.f)) : 1;
-    if (samples > 1)
-      SupersampledLookup(file, o, fo.filter, samples, i, s, t, dsdx, dtdx, dsdy, dtdy, comps,
-                         a[0].f + size_t(i) * a[0].stride);
-    else
-      file.Lookup(o, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
+    FilteredLookup(file, o, fo, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
   });
 }
 
@@ -351,13 +353,13 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
         CubeFaceCoords(face, Dn, cot, ms, mt);
         ds[k] = cs - ms, dt[k] = ct - mt;
       }
-      file.Lookup(o, s, t, ds[0], dt[0], ds[1], dt[1], comps, out);
+      FilteredLookup(file, o, fo, i, s, t, ds[0], dt[0], ds[1], dt[1], comps, out);
       return;
     }
     LatLongFromDirection(D, s, t);
     LatLongFromDirection(Dn + Du, su, tu);
     LatLongFromDirection(Dn + Dv, sv, tv);
-    file.Lookup(o, s, t, delta(s, su), tu - t, delta(s, sv), tv - t, comps, out);
+    FilteredLookup(file, o, fo, i, s, t, delta(s, su), tu - t, delta(s, sv), tv - t, comps, out);
   });
 }
 

@@ -157,6 +157,33 @@ TEST(TextureMake, SamplesWeighTheFootprintByTheNamedFilter) {
   EXPECT_LT(got[1], got[0] - 0.015f);
 }
 
+// environment() with "samples": a footprint straddling the lat-long seam
+// (longitude 0, +x) of a map that is 1 left of s = 0.5 and 0 right of it
+// reads both sides, wrapping around in s.
+TEST(TextureMake, EnvironmentSamplesWrapAcrossTheSeam) {
+  ScratchDir dir;
+  Image img(64, 32, 1);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) img.At(x, y)[0] = x < 32 ? 1.f : 0.f;
+  const std::string file = dir / "half.env";
+  ASSERT_TRUE(MakeLatLongEnvironment(img, file, {}).ok());
+  Grid g;
+  g.u = 1, g.v = 1;
+  g.topology = false;
+  g.s = {0}, g.t = {0};
+  auto sh = RunOnGrid(
+      "surface t(string name = \"\"; output varying float box = 0; output varying float plain = 0) {"
+      " float a = radians(20), b = radians(10);"
+      " vector D1 = vector(cos(-a) * cos(b), sin(-a) * cos(b), sin(b)), D2 = vector(cos(a) * cos(b), sin(a) * cos(b), sin(b));"
+      " vector D3 = vector(D1[0], D1[1], -D1[2]), D4 = vector(D2[0], D2[1], -D2[2]);"
+      " box = float environment(name, D1, D2, D3, D4, \"samples\", 64, \"filter\", \"box\");"
+      " plain = float environment(name, vector(1, 0, 0)); }",
+      g, {{"name", file}});
+  ASSERT_TRUE(sh);
+  EXPECT_NEAR(sh->Value("box")[0], 0.5f, 0.05f);
+  EXPECT_NEAR(sh->Value("plain")[0], 0.5f, 0.05f);  // +x: on the seam, texels 63 and 0 blended
+}
+
 // RISpec's cube faces: a left-handed camera at the centre looking along each
 // axis, image right and up as below (typed from the specification, not
 // taken from the code under test).
