@@ -87,10 +87,12 @@ TEST(TextureMake, LargeFootprintsReadTheAverageLevel) {
   Grid fine = StGrid(8, 8, 0.5f / 8, 7.5f / 8, 0.5f / 8, 7.5f / 8);
   auto sh = RunOnGrid(
       "surface t(string name = \"\"; output varying float a = 0; output varying float w = 0;"
-      "          output varying float one = 0) {"
+      "          output varying float one = 0; output varying float blend = 0; output varying float nearest = 0) {"
       " a = float texture(name, s, t, \"width\", 0.25);"
       " w = float texture(name, s, t, \"width\", 16);"
-      " one = float texture(name, s, t, \"width\", 0.25, \"lerp\", 0); }",
+      " one = float texture(name, s, t, \"width\", 0.25, \"lerp\", 0);"
+      " blend = float texture(name, s, t, \"width\", 1.3);"
+      " nearest = float texture(name, s, t, \"width\", 1.3, \"lerp\", 0); }",
       fine, {{"name", file}});
   ASSERT_TRUE(sh);
   for (int i = 0; i < fine.n(); ++i) {
@@ -98,6 +100,11 @@ TEST(TextureMake, LargeFootprintsReadTheAverageLevel) {
     EXPECT_NEAR(sh->Value("a")[i], float((cx + cy) % 2), 0.02f) << i;
     EXPECT_NEAR(sh->Value("one")[i], float((cx + cy) % 2), 0.02f) << i;
     EXPECT_NEAR(sh->Value("w")[i], 0.5f, 0.02f) << i;  // 16 squares wide: the 1x1 level
+    // A footprint of 1.3 texels of the 8x8 level (one texel a check) falls
+    // between it and the 4x4 level (0.5 everywhere): "lerp" 0 reads one
+    // level (measured: the 4x4 one), the default blends the two (0.15/0.85).
+    EXPECT_NEAR(sh->Value("nearest")[i], 0.5f, 0.02f) << i;
+    EXPECT_GT(std::abs(sh->Value("blend")[i] - 0.5f), 0.2f) << i;
   }
   Grid whole = StGrid(2, 2, 0.25f, 1.25f, 0.25f, 1.25f);
   auto big = RunOnGrid("surface t(string name = \"\"; output varying float a = 0) { a = float texture(name, s, t); }",
