@@ -9,7 +9,7 @@ shl_add_library(util
 # OpenImageIO's ~260 shared libraries at start-up.
 set(SHL_IMAGE_MODULE_DIR ${PROJECT_BINARY_DIR}/lib)
 set(SHL_INSTALL_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/shlight)
-add_library(shl_oiio_module MODULE imageio.cpp texture.cpp imagemodule_entry.cpp)
+add_library(shl_oiio_module MODULE imageio.cpp texture.cpp maketexture.cpp cubedescription.cpp imagemodule_entry.cpp)
 target_include_directories(shl_oiio_module PRIVATE ${PROJECT_SOURCE_DIR})
 # Its copy of shl_util stays hidden (--exclude-libs), as does everything of
 # its own but the entry point, and its references bind to its own
@@ -23,7 +23,7 @@ set_target_properties(shl_oiio_module PROPERTIES
 install(TARGETS shl_oiio_module LIBRARY DESTINATION ${SHL_INSTALL_MODULE_DIR})
 
 shl_add_library(imageio
-  SOURCES imagemodule.cpp colormap.cpp
+  SOURCES imagemodule.cpp colormap.cpp cubedescription.cpp
   PUBLIC_DEPS shl_util
   PRIVATE_DEPS ${CMAKE_DL_LIBS})
 add_dependencies(shl_imageio shl_oiio_module)

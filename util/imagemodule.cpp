@@ -191,4 +191,62 @@ Expected<DepthMap> ReadDepthMap(const std::string& path) {
   return m ? m->readDepthMap(path) : Expected<DepthMap>(Unavailable(path));
 }
 
+// util/maketexture.h
+std::string TextureFilterName(std::string_view name) {
+  const ImageModule* m = Module().module;
+  return m ? m->textureFilterName(name) : std::string();
+}
+
+Status CheckTextureMakeOptions(const TextureMakeOptions& options) {
+  const ImageModule* m = Module().module;
+  return m ? m->checkTextureMakeOptions(options) : Status(Unavailable("texture options"));
+}
+
+Status MakeTexture(const Image& image, const std::string& path, const TextureMakeOptions& options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeTextureWith(image, path, options) : Status(Unavailable(path));
+}
+
+Status MakeTextureFile(const std::string& picture, const std::string& path, const TextureMakeOptions& options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeTextureFile(picture, path, options) : Status(Unavailable(path));
+}
+
+Status MakeLatLongEnvironment(const Image& image, const std::string& path, TextureMakeOptions options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeLatLongEnvironment(image, path, std::move(options)) : Status(Unavailable(path));
+}
+
+Status MakeLatLongEnvironmentFile(const std::string& picture, const std::string& path, TextureMakeOptions options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeLatLongEnvironmentFile(picture, path, std::move(options)) : Status(Unavailable(path));
+}
+
+Status MakeCubeFaceEnvironment(const std::array<Image, 6>& faces, const std::string& path, float fovDegrees,
+                               TextureMakeOptions options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeCubeFaceEnvironment(faces, path, fovDegrees, std::move(options)) : Status(Unavailable(path));
+}
+
+Status MakeCubeFaceEnvironmentFile(const std::array<std::string, 6>& faces, const std::string& path,
+                                   float fovDegrees, TextureMakeOptions options) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeCubeFaceEnvironmentFile(faces, path, fovDegrees, std::move(options)) : Status(Unavailable(path));
+}
+
+Status MakeShadowFile(const std::string& picture, const std::string& path) {
+  const ImageModule* m = ForTextures();
+  return m ? m->makeShadowFile(picture, path) : Status(Unavailable(path));
+}
+
+Expected<Image> ReadTextureLevel(const std::string& path, int level) {
+  const ImageModule* m = ForTextures();
+  return m ? m->readTextureLevel(path, level) : Expected<Image>(Unavailable(path));
+}
+
+Expected<std::vector<ImageInfo>> ReadTextureLevelInfo(const std::string& path) {
+  const ImageModule* m = ForTextures();
+  return m ? m->readTextureLevelInfo(path) : Expected<std::vector<ImageInfo>>(Unavailable(path));
+}
+
 }  // namespace shl

@@ -5,9 +5,9 @@
 // compiling a shader, a point-cloud query) start in milliseconds instead of
 // paying ~0.4 s in the dynamic linker before main.
 //
-// util/imageio.cpp and util/texture.cpp are compiled into the module only;
-// util/imagemodule.cpp (in shl_imageio) defines the same public functions
-// of imageio.h and texture.h by calling through the table below. A function
+// util/imageio.cpp, util/texture.cpp and util/maketexture.cpp are compiled
+// into the module only; util/imagemodule.cpp (in shl_imageio) defines the
+// same public functions of imageio.h, texture.h and maketexture.h by calling through the table below. A function
 // added to those headers gets one line here, one in imagemodule_entry.cpp
 // and a forwarding definition in imagemodule.cpp.
 //
@@ -26,13 +26,14 @@
 
 #include "util/atomicfile.h"
 #include "util/imageio.h"
+#include "util/maketexture.h"
 #include "util/texture.h"
 
 namespace shl {
 
 // Bumped whenever the table or a type crossing it changes; the entry point's
 // name carries it, so a stale module is refused rather than misread.
-#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v1"
+#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v2"
 
 struct ImageModule {
   size_t size = sizeof(ImageModule);  // checked by the loader
@@ -44,7 +45,19 @@ struct ImageModule {
   decltype(&SetTextureCacheMB) setTextureCacheMB = nullptr;
   decltype(&InvalidateTexture) invalidateTexture = nullptr;
   decltype(&InvalidateAllTextures) invalidateAllTextures = nullptr;
-  decltype(&MakeTexture) makeTexture = nullptr;
+  Status (*makeTexture)(const Image&, const std::string&, const std::string&) = nullptr;
+  // util/maketexture.h
+  decltype(&TextureFilterName) textureFilterName = nullptr;
+  decltype(&CheckTextureMakeOptions) checkTextureMakeOptions = nullptr;
+  Status (*makeTextureWith)(const Image&, const std::string&, const TextureMakeOptions&) = nullptr;
+  decltype(&MakeTextureFile) makeTextureFile = nullptr;
+  decltype(&MakeLatLongEnvironment) makeLatLongEnvironment = nullptr;
+  decltype(&MakeLatLongEnvironmentFile) makeLatLongEnvironmentFile = nullptr;
+  decltype(&MakeCubeFaceEnvironment) makeCubeFaceEnvironment = nullptr;
+  decltype(&MakeCubeFaceEnvironmentFile) makeCubeFaceEnvironmentFile = nullptr;
+  decltype(&MakeShadowFile) makeShadowFile = nullptr;
+  decltype(&ReadTextureLevel) readTextureLevel = nullptr;
+  decltype(&ReadTextureLevelInfo) readTextureLevelInfo = nullptr;
   decltype(&WriteDepthMap) writeDepthMap = nullptr;
   decltype(&ReadDepthMap) readDepthMap = nullptr;
 };
@@ -55,7 +68,7 @@ struct ImageModuleHost {
   TemporaryList temporaries;  // the process's list of temporaries removed on signals
 };
 
-// The entry point's type: extern "C" const ImageModule* shl_image_module_v1(const ImageModuleHost*).
+// The entry point's type: extern "C" const ImageModule* shl_image_module_v2(const ImageModuleHost*).
 using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
 
 // Whether the module has been loaded (without loading it): the texture

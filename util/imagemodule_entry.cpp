@@ -2,7 +2,7 @@
 // hidden, so its copies of shl functions never meet the host's).
 #include "util/imagemodule.h"
 
-extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v1(
+extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v2(
     const shl::ImageModuleHost* host) {
   using namespace shl;
   if (!host || host->size != sizeof(ImageModuleHost)) return nullptr;
@@ -19,6 +19,17 @@ extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_im
     t.invalidateTexture = &InvalidateTexture;
     t.invalidateAllTextures = &InvalidateAllTextures;
     t.makeTexture = &MakeTexture;
+    t.textureFilterName = &TextureFilterName;
+    t.checkTextureMakeOptions = &CheckTextureMakeOptions;
+    t.makeTextureWith = &MakeTexture;
+    t.makeTextureFile = &MakeTextureFile;
+    t.makeLatLongEnvironment = &MakeLatLongEnvironment;
+    t.makeLatLongEnvironmentFile = &MakeLatLongEnvironmentFile;
+    t.makeCubeFaceEnvironment = &MakeCubeFaceEnvironment;
+    t.makeCubeFaceEnvironmentFile = &MakeCubeFaceEnvironmentFile;
+    t.makeShadowFile = &MakeShadowFile;
+    t.readTextureLevel = &ReadTextureLevel;
+    t.readTextureLevelInfo = &ReadTextureLevelInfo;
     t.writeDepthMap = &WriteDepthMap;
     t.readDepthMap = &ReadDepthMap;
     return t;

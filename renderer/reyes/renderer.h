@@ -159,11 +159,16 @@ class Renderer : public ri::RiTarget {
   void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
   void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
   void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
-  void MakeTexture(std::string_view, std::string_view, std::string_view, std::string_view, std::string_view, float,
-                   float, const ri::ParamList&) override {
-    Unsupported("MakeTexture");
-  }
-  void MakeShadow(std::string_view, std::string_view, const ri::ParamList&) override { Unsupported("MakeShadow"); }
+  // texture: maketextures.cpp
+  void MakeTexture(std::string_view picture, std::string_view texture, std::string_view sWrap, std::string_view tWrap,
+                   std::string_view filter, float sWidth, float tWidth, const ri::ParamList& params) override;
+  void MakeLatLongEnvironment(std::string_view picture, std::string_view texture, std::string_view filter,
+                              float sWidth, float tWidth, const ri::ParamList& params) override;
+  void MakeCubeFaceEnvironment(std::string_view px, std::string_view nx, std::string_view py, std::string_view ny,
+                               std::string_view pz, std::string_view nz, std::string_view texture, float fov,
+                               std::string_view filter, float sWidth, float tWidth,
+                               const ri::ParamList& params) override;
+  void MakeShadow(std::string_view picture, std::string_view texture, const ri::ParamList& params) override;
 
  private:
   struct State;
@@ -184,6 +189,9 @@ class Renderer : public ri::RiTarget {
   std::shared_ptr<const ShaderBinding> BindOfType(std::string_view name, std::string_view request,
                                                   const ri::ParamList& params, const char* type);
   void AddLight(std::string_view name, const ri::Handle& handle, const ri::ParamList& params, bool area);
+
+  // --- texture: the Make* requests (maketextures.cpp)
+  void ReportMade(const char* request, const Status& made, const ri::ParamList& params);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -8,3 +8,4 @@ target_compile_definitions(reyes_shade_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_D
 add_dependencies(reyes_shade_test shadeop_sh)
 shl_add_unit_test(reyes_cli SOURCES cli_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_cli_test shrender)
+shl_add_unit_test(reyes_texture SOURCES texture_test.cpp DEPS shl_reyes shl_imageio)
