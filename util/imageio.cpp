@@ -168,6 +168,14 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
   auto out = OIIO::ImageOutput::create(temp);
   if (!out) return Error{path + ": cannot create image writer: " + OneLine(OIIO::geterror())};
   OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+  if (options.channelNames.size() == size_t(image.channels)) {
+    spec.channelnames = options.channelNames;
+    spec.alpha_channel = spec.z_channel = -1;
+    for (int c = 0; c < image.channels; ++c) {
+      if (options.channelNames[size_t(c)] == "A") spec.alpha_channel = c;
+      if (options.channelNames[size_t(c)] == "Z") spec.z_channel = c;
+    }
+  }
   if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
       !out->close())
     return Error{path + ": cannot write image: " + OneLine(out->geterror())};
@@ -188,6 +196,7 @@ Expected<ImageInfo> ReadImageInfo(const std::string& path) {
   info.channels = spec.nchannels;
   info.bitsPerSample = int(spec.format.size() * 8);
   info.floatingPoint = spec.format.is_floating_point();
+  info.channelNames = spec.channelnames;
   return info;
 }
 

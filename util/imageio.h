@@ -38,6 +38,10 @@ struct WriteOptions {
   // that many bits in a TIFF or PNG, values in [0, 1] scaled to the full
   // range (a renderer's quantized display; Quantize has already rounded).
   int integerBits = 0;
+  // Names of the channels as stored (EXR and TIFF keep them: "R", "G", "B",
+  // "A", "Z", "_occlusion.R"); empty: OpenImageIO's defaults. A "Z" and an
+  // "A" channel are marked as the file's depth and alpha.
+  std::vector<std::string> channelNames;
 };
 // Writes by extension: .exr (half float, or float when a value is beyond
 // half's range), .hdr/.tif (float), .png/.jpg (8 bit), unless
@@ -51,6 +55,7 @@ struct ImageInfo {
   int width = 0, height = 0, channels = 0;
   int bitsPerSample = 0;  // as stored: 8, 16, 32 ...
   bool floatingPoint = false;
+  std::vector<std::string> channelNames;  // as the file names them
 };
 Expected<ImageInfo> ReadImageInfo(const std::string& path);
 

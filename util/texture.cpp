@@ -61,9 +61,10 @@ std::string Extension(const std::string& path) {
 // Writes through a staged file with the target's extension (so that
 // OpenImageIO picks the format), which AtomicFile puts in place.
 template <typename WriteFn>
-Status WriteAtomically(const std::string& path, WriteFn&& write) {
+Status WriteAtomically(const std::string& path, WriteFn&& write, bool tiffUnlessExr = false) {
   std::string ext = Extension(path);
   if (ext == ".tx" || ext == ".tex") ext = ".tif";  // TIFF under a texture name
+  if (tiffUnlessExr && ext != ".exr") ext = ".tif";  // depth maps: "shadow.z" is a TIFF
   AtomicFile target;
   if (Status s = target.OpenStaged(path, ext); !s) return s;
   if (Status s = write(target.StagingPath()); !s) return s;
@@ -170,9 +171,7 @@ Status WriteDepthMap(const std::string& path, const DepthMap& map) {
   const Image& d = map.depth;
   if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
     return Error{path + ": a depth map needs a non-empty one-channel image"};
-  std::string ext = Extension(path);
-  if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".tx" && ext != ".tex")
-    return Error{path + ": depth maps are written as .exr or .tif/.tx/.tex"};
+  // Any name but .exr is a TIFF: RIB names zfiles "shadow.z" and MakeShadow reads them by that name.
   return WriteAtomically(path, [&](const std::string& temp) -> Status {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
@@ -183,7 +182,7 @@ Status WriteDepthMap(const std::string& path, const DepthMap& map) {
     if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, d.pixels.data()) || !out->close())
       return Error{path + ": cannot write depth map: " + out->geterror()};
     return {};
-  });
+  }, true);
 }
 
 Expected<DepthMap> ReadDepthMap(const std::string& path) {

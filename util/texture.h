@@ -80,8 +80,9 @@ struct DepthMap {
   std::array<float, 16> worldToCamera{};
   std::array<float, 16> worldToScreen{};  // to [-1,1]^2 screen before the divide
 };
-// Stored as a float EXR (or TIFF) with OpenImageIO's standard "worldtocamera"
-// and "worldtoscreen" matrices. Atomic.
+// Stored as a float EXR (.exr) or TIFF (any other name: "shadow.z", .tif,
+// .tx) with OpenImageIO's standard "worldtocamera" and "worldtoscreen"
+// matrices. Atomic.
 Status WriteDepthMap(const std::string& path, const DepthMap& map);
 // Fails when the file has no matrices or more than one channel.
 Expected<DepthMap> ReadDepthMap(const std::string& path);

@@ -7,6 +7,7 @@
 
 #include "util/imageio.h"
 #include "util/random.h"
+#include "util/texture.h"
 
 namespace shl::reyes {
 namespace {
@@ -29,6 +30,8 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
   }
   if (type == "openexr" || type == "exr") return ext == ".exr" ? d.name : d.name + ".exr";
   if (type == "png") return ext == ".png" ? d.name : d.name + ".png";
+  // Depth maps keep the name the RIB gives ("shadow.z"), which MakeShadow reads.
+  if (type == "zfile" || type == "shadow" || type == "null") return d.name;
   // "file", "tiff" and anything else: TIFF.
   return ext == ".tif" || ext == ".tiff" ? d.name : d.name + ".tif";
 }
@@ -49,46 +52,108 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
 // As PRMan's and Aqsis' file displays do: colour quantized to 0..255 is
 // stored as 8-bit samples, to 0..65535 as 16-bit; unquantized colour, a
 // depth channel (one sample type per file) and EXR stay float.
-int IntegerBits(const DisplayTarget& d, const std::vector<int>& channels, const Quantize& q) {
+int IntegerBits(const DisplayTarget& d, const std::vector<OutputChannel>& channels, const Quantize& q) {
   const std::string ext = Lower(std::filesystem::path(d.path).extension().string());
   if (ext != ".tif" && ext != ".tiff" && ext != ".png") return 0;
-  if (std::find(channels.begin(), channels.end(), 4) != channels.end()) return 0;
+  for (const OutputChannel& c : channels)
+    if (c.kind == OutputChannel::Depth) return 0;
   if (q.min < 0 || q.max > q.one) return 0;  // values outside [0, 1] need float
   if (q.one == 255) return 8;
   if (q.one == 65535) return 16;
   return 0;
 }
 
+namespace {
+
+bool IsDepthMapType(const std::string& type) { return type == "zfile" || type == "shadow"; }
+
+// The matrices shadow() projects with: world to the light's camera, and
+// world to its screen, x/w and y/w in [-1, 1] across the image written
+// (the crop region when there is one), as OpenImageIO's shadow lookups and
+// util/texture.h's DepthMap expect.
+void DepthMapMatrices(const Options& o, const FrameImage& img, DepthMap& map) {
+  const Camera cam(o);
+  const double l = cam.screen[0], r = cam.screen[1], b = cam.screen[2], t = cam.screen[3];
+  // Camera to full-image screen, homogeneous (row vectors): X = ax x + cx z, Y = ay y + cy z, W = z.
+  Xform proj;
+  proj(0, 0) = 2 / (r - l), proj(1, 1) = 2 / (t - b);
+  if (cam.perspective) {
+    proj(0, 0) *= cam.focal, proj(1, 1) *= cam.focal;
+    proj(2, 0) = -(r + l) / (r - l), proj(2, 1) = -(t + b) / (t - b);
+    proj(2, 3) = 1, proj(3, 3) = 0;
+  } else {
+    proj(3, 0) = -(r + l) / (r - l), proj(3, 1) = -(t + b) / (t - b);
+  }
+  // Full-image screen to the crop region's: X' = a X + c W.
+  Xform crop;
+  const double ax = double(o.xRes) / img.width, ay = double(o.yRes) / img.height;
+  crop(0, 0) = ax, crop(3, 0) = (o.xRes - 2.0 * img.xOrigin) / img.width - 1;
+  crop(1, 1) = ay, crop(3, 1) = 1 - ay + 2.0 * img.yOrigin / img.height;
+  const Xform screenFromWorld = o.cameraFromWorld.Then(proj).Then(crop);
+  for (int i = 0; i < 16; ++i) {
+    map.worldToCamera[size_t(i)] = float(o.cameraFromWorld.m[size_t(i)]);
+    map.worldToScreen[size_t(i)] = float(screenFromWorld.m[size_t(i)]);
+  }
+}
+
+// zfile and shadow displays: the depth (by the depth filter, unquantized)
+// with the camera's matrices, in the form shadow() reads.
+Status WriteDepthDisplay(const DisplayTarget& d, const Options& o, const FrameImage& img) {
+  DepthMap map;
+  map.depth = Image(img.width, img.height, 1);
+  map.depth.pixels = img.z;
+  DepthMapMatrices(o, img, map);
+  return WriteDepthMap(d.path, map);
+}
+
+}  // namespace
+
 Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& o, const FrameImage& img,
-                     std::vector<std::string>* written) {
+                     const AovLayout& aovs, std::vector<std::string>* written) {
   for (const DisplayTarget& d : displays) {
-    const std::string mode = Lower(d.spec.mode);
-    // Channels in the order the mode names them (rgb, rgba, rgbz, rgbaz, a, z, az).
-    std::vector<int> channels;  // 0-3 rgba, 4 z
-    for (char c : mode) {
-      const size_t at = std::string("rgbaz").find(c);
-      if (at != std::string::npos) channels.push_back(int(at));
+    if (Lower(d.spec.type) == "null") continue;
+    if (IsDepthMapType(Lower(d.spec.type))) {
+      if (Status s = WriteDepthDisplay(d, o, img); !s.ok()) return s;
+      if (written) written->push_back(d.path);
+      continue;
     }
-    if (channels.empty()) return MakeError(d.path + ": display mode '" + d.spec.mode + "' has no channels (rgb, rgba, z ...)");
+    std::vector<OutputChannel> channels = d.spec.channels;
+    if (channels.empty()) {
+      auto parsed = ParseDisplayMode(d.spec.mode, o.displayChannels);
+      if (!parsed) return MakeError(d.path + ": " + parsed.message());
+      channels = *parsed;
+    }
     Image out(img.width, img.height, int(channels.size()));
     const Quantize& cq = d.spec.quantizeSet ? d.spec.quantize : o.colorQuantize;
+    std::vector<int> aovOffset(channels.size(), -1);
+    for (size_t k = 0; k < channels.size(); ++k)
+      if (channels[k].kind == OutputChannel::Aov) aovOffset[k] = aovs.Offset(channels[k].var.name, channels[k].comp);
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {
         float* px = out.At(x, y);
-        const float* in = &img.rgba[(size_t(y) * img.width + x) * 4];
+        const size_t pixel = size_t(y) * img.width + x;
+        const float* in = &img.rgba[pixel * 4];
+        const int fx = x + img.xOrigin, fy = y + img.yOrigin;
         for (size_t k = 0; k < channels.size(); ++k) {
-          if (channels[k] == 4) {
+          const OutputChannel& c = channels[k];
+          if (c.kind == OutputChannel::Depth) {
             // Dithered by the pixel of the full image, as colour: a crop matches it.
-            const float z = img.z[size_t(y) * img.width + x];
-            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, x + img.xOrigin, y + img.yOrigin, 4) : z;
+            const float z = img.z[pixel];
+            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, fx, fy, 4) : z;
+          } else if (c.kind == OutputChannel::Aov) {
+            // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
+            const float v = aovOffset[k] >= 0 ? img.aov[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
+            px[k] = ExposeAndQuantize(v, o, cq, fx, fy, 5 + int(k));
           } else {
-            px[k] = ExposeAndQuantize(in[channels[k]], o, cq, x + img.xOrigin, y + img.yOrigin, channels[k]);
+            const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
+            px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
           }
         }
       }
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
     wo.integerBits = IntegerBits(d, channels, cq);
+    for (const OutputChannel& c : channels) wo.channelNames.push_back(c.fileName);
     if (Status s = WriteImage(d.path, out, wo); !s.ok()) return s;
     if (written) written->push_back(d.path);
   }

@@ -21,9 +21,10 @@ struct DisplayTarget {
 // framebufferDir (there is no window system).
 std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir);
 
-// Writes image to every display. written receives the paths.
+// Writes image to every display (its output variables laid out as aovs);
+// "null" displays write nothing. written receives the paths.
 Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& options, const FrameImage& image,
-                     std::vector<std::string>* written);
+                     const AovLayout& aovs, std::vector<std::string>* written);
 
 // Exposure and quantization of one value (c already filtered); x, y, channel
 // seed the dither.

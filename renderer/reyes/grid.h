@@ -29,7 +29,9 @@ struct Grid {
   std::vector<GridVar> vars;
   std::vector<float> Ci, Oi;  // 3n each, after shading
   const Attributes* attributes = nullptr;
-  uint64_t randomSeed = 0;  // for the shaders' random(): the same in every bucket and thread
+  uint64_t randomSeed = 0;
+  // --- hider: the displays' output variables after shading (AovLayout order, comps per point)
+  std::vector<float> aov;  // for the shaders' random(): the same in every bucket and thread
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

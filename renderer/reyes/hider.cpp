@@ -17,7 +17,8 @@ namespace {
 struct Fragment {
   float z;
   float c[3], o[3];
-  int next;  // the sample's next fragment (-1 ends), in insertion order reversed
+  int next;
+  int aov;  // offset of its output variables in the bucket's pool (-1: none)  // the sample's next fragment (-1 ends), in insertion order reversed
 };
 
 struct Rect {
@@ -167,9 +168,14 @@ class BucketRenderer {
   void SetupSamples();
   void Process(const Primitive& prim);
   void SampleGrid(const Grid& g);
-  void Insert(int sample, float z, const float* c, const float* op);
+  void Insert(int sample, float z, const float* c, const float* op, const float* aov);
   void Resolve();
   void Filter(FrameImage& img);
+  // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
+  bool Clipped(float x, float y, float z) const;
+  void TrackSurfaces(int sample, float z);
+  void ResolveAov(int sample);
+  float PixelDepth(int base) const;
 
   const Options& o_;
   const Camera& cam_;
@@ -187,6 +193,13 @@ class BucketRenderer {
   std::vector<float> color_, alpha_, depth_;  // resolved samples (3, 1, 1 per sample)
   std::vector<float> rx_, ry_;
   std::vector<int> scratch_;
+  // --- hider
+  int aovComps_ = 0;
+  std::vector<float> aovPool_;       // aovComps_ per fragment
+  std::vector<float> aovResolved_;   // aovComps_ per sample
+  std::vector<float> aovTmp_, aovFlat_;
+  std::vector<float> z1_, z2_;       // the two nearest surfaces per sample (midpoint)
+  std::vector<double> aovSum_;
 };
 
 void BucketRenderer::SetupSamples() {
@@ -206,6 +219,10 @@ void BucketRenderer::SetupSamples() {
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
+  aovComps_ = shading_.aovs.comps;
+  aovPool_.clear();
+  aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
+  if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
 }
 
 void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims,
@@ -214,6 +231,7 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
   SetupSamples();
   for (const Primitive* p : prims) Process(*p);
+  if (o_.hiderNull) return;  // shaded for the shaders' side effects only
   Resolve();
   Filter(img);
 }
@@ -299,7 +317,7 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make)) SampleGrid(*grid);
+      if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) SampleGrid(*grid);
     }
     if (stack.empty()) break;
     owned = std::move(stack.back().prim);
@@ -309,11 +327,18 @@ void BucketRenderer::Process(const Primitive& root) {
   }
 }
 
-void BucketRenderer::Insert(int sample, float z, const float* c, const float* op) {
-  if (z < cam_.hither || z > cam_.yon || z >= opaqueZ_[size_t(sample)]) return;
+void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, const float* aov) {
+  if (z < cam_.hither || z > cam_.yon) return;
+  if (!z1_.empty()) TrackSurfaces(sample, z);
+  if (z >= opaqueZ_[size_t(sample)]) return;
   Fragment f;
   f.z = z;
   for (int k = 0; k < 3; ++k) f.c[k] = c[k], f.o[k] = op[k];
+  f.aov = -1;
+  if (aovComps_ > 0) {
+    f.aov = int(aovPool_.size());
+    aovPool_.insert(aovPool_.end(), aov, aov + aovComps_);
+  }
   f.next = head_[size_t(sample)];
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
@@ -350,12 +375,17 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
       // Constant shading: one colour per micropolygon, the mean of its corners.
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
-      if (!smooth)
+      if (!smooth) {
         for (int k = 0; k < 4; ++k)
           for (int c = 0; c < 3; ++c) {
             flatC[c] += 0.25f * g.Ci[size_t(v[k]) * 3 + c];
             flatO[c] += 0.25f * g.Oi[size_t(v[k]) * 3 + c];
           }
+        for (int c = 0; c < aovComps_; ++c) {
+          aovFlat_[size_t(c)] = 0;
+          for (int k = 0; k < 4; ++k) aovFlat_[size_t(c)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + c];
+        }
+      }
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -368,15 +398,19 @@ void BucketRenderer::SampleGrid(const Grid& g) {
               float l0, l1, l2;
               if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
+              if (!o_.clipPlanes.empty() && Clipped(x, y, z)) break;
               if (smooth) {
                 float c[3], op[3];
                 for (int k = 0; k < 3; ++k) {
                   c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
                   op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
                 }
-                Insert(s, z, c, op);
+                const size_t K = size_t(aovComps_);
+                for (size_t k = 0; k < K; ++k)
+                  aovTmp_[k] = l0 * g.aov[size_t(ia) * K + k] + l1 * g.aov[size_t(ib) * K + k] + l2 * g.aov[size_t(ic) * K + k];
+                Insert(s, z, c, op, aovTmp_.data());
               } else {
-                Insert(s, z, flatC, flatO);
+                Insert(s, z, flatC, flatO, aovFlat_.data());
               }
               break;
             }
@@ -388,6 +422,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
 void BucketRenderer::Resolve() {
   const size_t n = sx_.size();
   color_.assign(n * 3, 0.f), alpha_.assign(n, 0.f), depth_.assign(n, FLT_MAX);
+  aovResolved_.assign(n * size_t(aovComps_), 0.f);
   for (size_t s = 0; s < n; ++s) {
     scratch_.clear();
     for (int f = head_[s]; f >= 0; f = frags_[size_t(f)].next)
@@ -410,7 +445,10 @@ void BucketRenderer::Resolve() {
     for (int k = 0; k < 3; ++k) color_[s * 3 + k] = c[k];
     alpha_[s] = (a[0] + a[1] + a[2]) / 3;
     depth_[s] = frags_[size_t(scratch_[0])].z;
+    if (aovComps_ > 0) ResolveAov(int(s));
   }
+  if (!z1_.empty())
+    for (size_t s = 0; s < n; ++s) depth_[s] = z2_[s] == FLT_MAX ? FLT_MAX : 0.5f * (z1_[s] + z2_[s]);
 }
 
 void BucketRenderer::Filter(FrameImage& img) {
@@ -419,6 +457,7 @@ void BucketRenderer::Filter(FrameImage& img) {
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
       double sum[4] = {0, 0, 0, 0}, wsum = 0;
+      aovSum_.assign(size_t(aovComps_), 0.0);
       const float cx = x + 0.5f, cy = y + 0.5f;
       for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
         for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
@@ -428,17 +467,70 @@ void BucketRenderer::Filter(FrameImage& img) {
             if (w == 0) continue;
             for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
             sum[3] += double(w) * alpha_[size_t(s)];
+            for (int k = 0; k < aovComps_; ++k) aovSum_[size_t(k)] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
             wsum += w;
           }
         }
       float* out = &img.rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
       for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
-      // Depth: the nearest of the pixel's own samples (depthfilter "min").
-      float z = FLT_MAX;
-      const int base = ((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
-      for (int s = base; s < base + spp_; ++s) z = std::min(z, depth_[size_t(s)]);
-      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] = z;
+      for (int k = 0; k < aovComps_; ++k)
+        img.aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
+            wsum != 0 ? float(aovSum_[size_t(k)] / wsum) : 0.f;
+      // Depth: from the pixel's own samples, by the depth filter.
+      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] =
+          PixelDepth(((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_);
     }
+}
+
+// ClippingPlane: true when the sample's camera-space point is on the
+// negative side of a plane.
+bool BucketRenderer::Clipped(float x, float y, float z) const {
+  const DVec3 p = cam_.RasterToCamera(x, y, z);
+  for (const ClipPlane& c : o_.clipPlanes)
+    if (glm::dot(p - c.point, c.normal) < 0) return true;
+  return false;
+}
+
+// The two nearest surfaces' depths of a sample, whether opaque or not (a
+// surface at the depth of the nearest counts once).
+void BucketRenderer::TrackSurfaces(int sample, float z) {
+  float& z1 = z1_[size_t(sample)];
+  float& z2 = z2_[size_t(sample)];
+  if (z < z1) z2 = z1, z1 = z;
+  else if (z > z1 && z < z2) z2 = z;
+}
+
+// The output variables of sample s composited as colour is: front to back,
+// each fragment's value weighted by the transparency in front of it
+// (shaders premultiply outputs by opacity as they do Ci).
+void BucketRenderer::ResolveAov(int s) {
+  float* out = &aovResolved_[size_t(s) * size_t(aovComps_)];
+  float a = 0;
+  for (int f : scratch_) {
+    const Fragment& fr = frags_[size_t(f)];
+    const float* v = &aovPool_[size_t(fr.aov)];
+    for (int k = 0; k < aovComps_; ++k) out[k] += (1 - a) * v[k];
+    a += (1 - a) * (fr.o[0] + fr.o[1] + fr.o[2]) / 3;
+    if (fr.o[0] >= 1 && fr.o[1] >= 1 && fr.o[2] >= 1) break;
+  }
+}
+
+// The depth of the pixel whose samples start at base: min (the nearest
+// sample), max (the farthest, FLT_MAX where a sample sees nothing),
+// average (of the samples that see a surface), midpoint (the nearest of
+// the samples' midpoints).
+float BucketRenderer::PixelDepth(int base) const {
+  float z = o_.depthFilter == DepthFilter::Max ? -FLT_MAX : FLT_MAX;
+  double sum = 0;
+  int hits = 0;
+  for (int s = base; s < base + spp_; ++s) {
+    const float d = depth_[size_t(s)];
+    if (o_.depthFilter == DepthFilter::Max) z = std::max(z, d);
+    else if (o_.depthFilter == DepthFilter::Average && d < FLT_MAX) sum += d, ++hits;
+    else z = std::min(z, d);
+  }
+  if (o_.depthFilter == DepthFilter::Average) return hits ? float(sum / hits) : FLT_MAX;
+  return z;
 }
 
 }  // namespace
@@ -450,6 +542,8 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   img.xOrigin = cam.x0, img.yOrigin = cam.y0;
   img.rgba.assign(size_t(img.width) * img.height * 4, 0.f);
   img.z.assign(size_t(img.width) * img.height, FLT_MAX);
+  img.aovComps = shading.aovs.comps;
+  img.aov.assign(size_t(img.width) * img.height * size_t(img.aovComps), 0.f);
   if (img.width == 0 || img.height == 0) return;
   BucketLayout layout;
   layout.bw = std::max(1, o.bucketSize[0]), layout.bh = std::max(1, o.bucketSize[1]);

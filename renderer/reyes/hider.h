@@ -30,6 +30,9 @@ struct FrameImage {
   int xOrigin = 0, yOrigin = 0;  // of the crop region in the full raster
   std::vector<float> rgba;       // 4 per pixel
   std::vector<float> z;          // 1 per pixel
+  // --- hider: the displays' output variables (FrameShading::aovs), filtered as colour
+  int aovComps = 0;
+  std::vector<float> aov;  // aovComps per pixel
 };
 
 struct RenderStats {

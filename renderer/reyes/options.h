@@ -2,9 +2,11 @@
 // define: camera space -> screen -> raster.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
+#include "renderer/reyes/channels.h"
 #include "renderer/reyes/filter.h"
 #include "renderer/reyes/xform.h"
 
@@ -20,6 +22,18 @@ struct DisplaySpec {
   std::string mode;  // "rgb", "rgba", "rgbz", "rgbaz", "a", "z", "az"
   Quantize quantize;
   bool quantizeSet = false;  // "quantize" given on the Display line
+  // --- hider: the channels the mode names (empty: parsed from mode when written)
+  std::vector<OutputChannel> channels;
+};
+
+// Hider "hidden" "depthfilter": how a pixel's depth comes from its samples'.
+// midpoint: per sample the mean of the two nearest surfaces (FLT_MAX with
+// one), then the nearest of those; the classic fix for shadow-map bias.
+enum class DepthFilter { Min, Max, Average, Midpoint };
+
+// ClippingPlane in camera space: points with dot(p - point, normal) < 0 go.
+struct ClipPlane {
+  DVec3 point, normal;
 };
 
 struct Options {
@@ -43,6 +57,11 @@ struct Options {
   int eyeSplits = 10;
   std::string shaderPath;  // Option "searchpath" "shader" as given ("" = default)
   Xform cameraFromWorld;
+  // --- hider: depth filters, Hider "null", ClippingPlane, DisplayChannel
+  DepthFilter depthFilter = DepthFilter::Min;
+  bool hiderNull = false;  // Hider "null": shade, sample nothing, write no image
+  std::vector<ClipPlane> clipPlanes;
+  std::map<std::string, ChannelDecl> displayChannels;
 
   Options();
 };
@@ -71,6 +90,12 @@ struct Camera {
     }
     return {(sx - screen[0]) / (screen[1] - screen[0]) * xRes, (screen[3] - sy) / (screen[3] - screen[2]) * yRes,
             p.z};
+  }
+  // The camera-space point at raster (x, y) and depth z (ToRaster undone).
+  DVec3 RasterToCamera(double x, double y, double z) const {
+    double sx = screen[0] + x / xRes * (screen[1] - screen[0]), sy = screen[3] - y / yRes * (screen[3] - screen[2]);
+    if (perspective) sx *= z / focal, sy *= z / focal;
+    return {sx, sy, z};
   }
   int Width() const { return x1 - x0; }
   int Height() const { return y1 - y0; }

@@ -147,7 +147,7 @@ void Renderer::RenderWorld() {
   std::vector<DisplayTarget> displays;
   for (const DisplaySpec& d : o.displays) displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   if (displays.empty()) {
-    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false};
+    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false, {}};
     displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   }
   if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
@@ -166,6 +166,7 @@ void Renderer::RenderWorld() {
     return Fail("PixelSamples, PixelFilter widths and bucket size ask for " + std::to_string(bucketSamples) +
                 " samples per bucket, more than the limit of " + std::to_string(kMaxBucketSamples));
   }
+  st_->shading.aovs = FrameAovs(displays);
   FrameImage image;
   RenderStats stats;
   using Clock = std::chrono::steady_clock;
@@ -188,7 +189,8 @@ void Renderer::RenderWorld() {
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
-  } else if (Status s = WriteDisplays(displays, o, image, &report.written); !s.ok()) {
+  } else if (Status s = o.hiderNull ? Status{} : WriteDisplays(displays, o, image, st_->shading.aovs, &report.written);
+             !s.ok()) {
     sl::BakeRegistry::Global().Discard();
     Fail(s.message());
   } else if (Status b = sl::BakeRegistry::Global().Flush(); !b.ok()) {
@@ -300,14 +302,66 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
     d.quantizeSet = !(at(2) > at(3));
     if (!d.quantizeSet) Warn("Display \"quantize\": min " + NumberText(at(2)) + " is above max " + NumberText(at(3)) + ", ignored");
   }
-  static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer"};
+  static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer",
+                                               "zfile", "shadow", "null"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
+  if (!ParseDisplayChannels(d)) return;
   if (!add) st_->options.displays.clear();
   st_->options.displays.push_back(std::move(d));
 }
 void Renderer::Hider(std::string_view type, const ri::ParamList& params) {
-  if (type != "hidden") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" is supported");
+  st_->options.hiderNull = type == "null";
+  if (type != "hidden" && type != "null") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" and \"null\" are supported");
   st_->options.jitter = std::clamp(params.GetFloat("jitter", 1), 0.f, 1.f);
+  if (const ri::Param* f = params.Find("depthfilter"); f && !f->strings.empty()) {
+    static const std::map<std::string, DepthFilter> kFilters = {{"min", DepthFilter::Min},
+                                                                {"max", DepthFilter::Max},
+                                                                {"average", DepthFilter::Average},
+                                                                {"midpoint", DepthFilter::Midpoint}};
+    auto it = kFilters.find(f->strings[0]);
+    if (it == kFilters.end()) Warn("Hider \"depthfilter\" \"" + f->strings[0] + "\": unknown (min, max, average, midpoint), ignored");
+    else st_->options.depthFilter = it->second;
+  }
+}
+
+// --- hider: display channels, clipping planes
+
+bool Renderer::ParseDisplayChannels(DisplaySpec& d) {
+  if (d.type == "zfile" || d.type == "shadow") {
+    if (d.mode != "z") Warn("Display \"" + d.type + "\": writes depth only, mode \"" + d.mode + "\" taken as \"z\"");
+    return true;
+  }
+  auto channels = ParseDisplayMode(d.mode, st_->options.displayChannels);
+  if (!channels) {
+    Warn("Display \"" + d.name + "\": " + channels.message() + "; display ignored");
+    return false;
+  }
+  d.channels = std::move(*channels);
+  return true;
+}
+
+void Renderer::DisplayChannel(std::string_view channel, const ri::ParamList&) {
+  auto decl = ParseChannelDecl(std::string(channel));
+  if (!decl) return Warn("DisplayChannel: " + decl.message() + ", ignored");
+  st_->options.displayChannels[decl->name] = *decl;
+}
+
+void Renderer::ClippingPlane(float x, float y, float z, float nx, float ny, float nz) {
+  // Given in the current space; kept in camera space (before WorldBegin the
+  // current transform is camera from that space too).
+  const Xform& cameraFromCurrent = st_->transforms.back();
+  const DVec3 n = Xform::Normal(cameraFromCurrent.Inverse(), DVec3(nx, ny, nz));
+  if (glm::length(n) == 0) return Warn("ClippingPlane: zero normal, ignored");
+  st_->options.clipPlanes.push_back({cameraFromCurrent.Point(DVec3(x, y, z)), n});
+}
+
+AovLayout Renderer::FrameAovs(const std::vector<DisplayTarget>& displays) {
+  AovLayout layout;
+  for (const DisplayTarget& d : displays)
+    for (const OutputChannel& c : d.spec.channels)
+      if (c.kind == OutputChannel::Aov && !layout.Add(c.var))
+        Warn("Display \"" + d.spec.name + "\": \"" + c.var.name + "\" declared with another type by an earlier display");
+  return layout;
 }
 void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   auto& o = st_->options;

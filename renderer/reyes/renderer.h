@@ -82,6 +82,8 @@ class Renderer : public ri::RiTarget {
   void Display(std::string_view name, std::string_view type, std::string_view mode,
                const ri::ParamList& params) override;
   void Hider(std::string_view type, const ri::ParamList& params) override;
+  void DisplayChannel(std::string_view channel, const ri::ParamList& params) override;
+  void ClippingPlane(float x, float y, float z, float nx, float ny, float nz) override;
   void Option(std::string_view name, const ri::ParamList& params) override;
 
   void Color(ri::Floats color) override;
@@ -169,6 +171,9 @@ class Renderer : public ri::RiTarget {
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();
+  // --- hider: display channels (false: the display is ignored), the frame's output variables
+  bool ParseDisplayChannels(DisplaySpec& d);
+  AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

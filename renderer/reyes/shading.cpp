@@ -1,5 +1,6 @@
 #include "renderer/reyes/shading.h"
 
+#include "renderer/reyes/outputvars.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -121,6 +122,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   if (Status s = sh.Run(); !s.ok()) return s;
   Fetch(sh, "Ci", g.Cs, g.Ci, n);
   Fetch(sh, "Oi", g.Os, g.Oi, n);
+  StoreOutputVariables(sh, frame.aovs, g);
   return {};
 }
 

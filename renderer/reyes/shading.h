@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "renderer/reyes/attributes.h"
+#include "renderer/reyes/channels.h"
 #include "renderer/reyes/grid.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
@@ -21,6 +22,8 @@ struct FrameShading {
   std::map<std::string, Xform> spaces;  // CoordinateSystem: camera from that space
   std::vector<Light> lights;
   std::shared_ptr<const sl::Program> defaultSurface;
+  // --- hider: the output variables the displays ask for (grid.aov)
+  AovLayout aovs;
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
