@@ -31,7 +31,10 @@ struct Grid {
   const Attributes* attributes = nullptr;
   uint64_t randomSeed = 0;
   // --- hider: the displays' output variables after shading (AovLayout order, comps per point)
-  std::vector<float> aov;  // for the shaders' random(): the same in every bucket and thread
+  std::vector<float> aov;
+  // --- hider: motion blur: the times (empty: still) and P at each time after the first (3n each)
+  std::vector<float> motionTimes;
+  std::vector<std::vector<float>> motionP;  // for the shaders' random(): the same in every bucket and thread
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

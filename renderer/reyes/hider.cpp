@@ -7,6 +7,7 @@
 #include <set>
 
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/motion.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -52,6 +53,26 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
     const DVec3 q = cam.ToRaster(p);
     r[0] = std::min(r[0], q.x), r[1] = std::min(r[1], q.y);
     r[2] = std::max(r[2], q.x), r[3] = std::max(r[3], q.y);
+  }
+  return true;
+}
+
+// Depth of field: the circle of confusion of a point at depth z, in screen
+// units, is dofScale * |1/focaldistance - 1/z| (thin lens: the lens radius
+// focallength / (2 fstop) seen through the projection's focal factor).
+double DofScale(const Options& o, const Camera& cam) {
+  return o.DepthOfFieldOn() ? cam.focal * o.focalLength / (2 * o.fStop) : 0;
+}
+
+// RasterBound grown by the largest circle of confusion over the box's depths.
+bool BlurredRasterBound(const Options& o, const Camera& cam, const Box& b, double r[4]) {
+  if (!RasterBound(cam, b, r)) return false;
+  const double scale = DofScale(o, cam);
+  if (scale > 0) {
+    const double inv = 1 / double(o.focalDistance);
+    const double coc = scale * std::max(std::abs(inv - 1 / b.lo.z), std::abs(inv - 1 / b.hi.z));
+    const double cx = coc * cam.xRes / (cam.screen[1] - cam.screen[0]), cy = coc * cam.yRes / (cam.screen[3] - cam.screen[2]);
+    r[0] -= cx, r[2] += cx, r[1] -= cy, r[3] += cy;
   }
   return true;
 }
@@ -160,7 +181,7 @@ class BucketRenderer {
   BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, const BucketLayout& layout,
                  GridCache& cache, RenderStats& stats)
       : o_(o), cam_(cam), shading_(shading), layout_(layout), cache_(cache), stats_(stats),
-        spp_(o.xSamples * o.ySamples) {}
+        spp_(o.xSamples * o.ySamples), dofScale_(DofScale(o, cam)) {}
 
   void Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims, FrameImage& img);
 
@@ -173,6 +194,11 @@ class BucketRenderer {
   void Filter(FrameImage& img);
   // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
   bool Clipped(float x, float y, float z) const;
+  void SetupTimeAndLens(SplitMix64& rng, size_t base);
+  void SampleBlurredGrid(const Grid& g);
+  void FlatShade(const Grid& g, const int v[4], float* c, float* o);
+  void InsertSample(const Grid& g, int s, float z, const int idx[3], const float l[3], const float* flatC,
+                    const float* flatO);
   void TrackSurfaces(int sample, float z);
   void ResolveAov(int sample);
   float PixelDepth(int base) const;
@@ -200,11 +226,48 @@ class BucketRenderer {
   std::vector<float> aovTmp_, aovFlat_;
   std::vector<float> z1_, z2_;       // the two nearest surfaces per sample (midpoint)
   std::vector<double> aovSum_;
+  bool blurred_ = false;               // samples have times and lens positions
+  double dofScale_ = 0;                // DofScale()
+  std::vector<float> time_, lensX_, lensY_;
+  std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
 };
+
+// Motion blur and depth of field: each sample of a pixel gets a time in the
+// shutter interval and a point on the lens, both stratified over the
+// pixel's samples in an order shuffled by the pixel's generator (so that
+// time and lens do not follow the sample's position).
+void BucketRenderer::SetupTimeAndLens(SplitMix64& rng, size_t base) {
+  std::vector<int>& order = scratch_;
+  auto shuffle = [&]() {
+    order.resize(size_t(spp_));
+    for (int k = 0; k < spp_; ++k) order[size_t(k)] = k;
+    for (int k = spp_ - 1; k > 0; --k) std::swap(order[size_t(k)], order[size_t(rng.Next() % uint64_t(k + 1))]);
+  };
+  shuffle();
+  for (int k = 0; k < spp_; ++k) {
+    const float u = (order[size_t(k)] + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / spp_;
+    time_[base + size_t(k)] = o_.shutter[0] + (o_.shutter[1] - o_.shutter[0]) * u;
+  }
+  shuffle();
+  for (int k = 0; k < spp_; ++k) {
+    const int a = order[size_t(k)] % o_.xSamples, b = order[size_t(k)] / o_.xSamples;
+    const float u = (a + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.xSamples;
+    const float v = (b + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.ySamples;
+    // Shirley's concentric map of the square onto the unit disk.
+    const float px = 2 * u - 1, py = 2 * v - 1;
+    float r = 0, phi = 0;
+    if (px == 0 && py == 0) r = 0;
+    else if (std::abs(px) > std::abs(py)) r = px, phi = float(kPi / 4) * (py / px);
+    else r = py, phi = float(kPi / 2) - float(kPi / 4) * (px / py);
+    lensX_[base + size_t(k)] = r * std::cos(phi), lensY_[base + size_t(k)] = r * std::sin(phi);
+  }
+}
 
 void BucketRenderer::SetupSamples() {
   const size_t n = size_t(w_) * h_ * spp_;
   sx_.resize(n), sy_.resize(n);
+  blurred_ = o_.shutter[1] > o_.shutter[0] || dofScale_ > 0;
+  if (blurred_) time_.assign(n, o_.shutter[0]), lensX_.assign(n, 0.f), lensY_.assign(n, 0.f);
   for (int y = rect_.y0; y < rect_.y1; ++y)
     for (int x = rect_.x0; x < rect_.x1; ++x) {
       SplitMix64 rng{PixelSeed(x, y)};
@@ -215,6 +278,7 @@ void BucketRenderer::SetupSamples() {
         sx_[base + k] = float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples;
         sy_[base + k] = float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples;
       }
+      if (blurred_) SetupTimeAndLens(rng, base);
     }
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
@@ -259,13 +323,13 @@ void BucketRenderer::Process(const Primitive& root) {
   };
   for (;;) {
     const Primitive& p = *current;
-    const Box b = p.CameraBound();
+    const Box b = MotionBound(p);
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
     if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
       ++stats_.culled;
       keep = false;
-    } else if (keep && !RasterBound(cam_, b, r)) {
+    } else if (keep && !BlurredRasterBound(o_, cam_, b, r)) {
       // Crosses the eye plane: split until the pieces are in front or behind.
       keep = false;
       if (p.eyeSplits >= o_.eyeSplits) {
@@ -307,10 +371,13 @@ void BucketRenderer::Process(const Primitive& root) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
         p.Dice(nu + 1, nv + 1, cam_, *grid);
+        DiceMotion(p, nu + 1, nv + 1, *grid);
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
+        const std::vector<float> dicedP = p.motion ? grid->P : std::vector<float>();
         Status s = ShadeGrid(*grid, shading_);
+        MoveMotionWithShading(dicedP, *grid);
         if (s.ok()) return grid;
         ++stats_.shadingErrors;
         ReportShadingError(s.message());
@@ -346,6 +413,7 @@ void BucketRenderer::Insert(int sample, float z, const float* c, const float* op
 }
 
 void BucketRenderer::SampleGrid(const Grid& g) {
+  if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
   rx_.resize(size_t(n)), ry_.resize(size_t(n));
   for (int i = 0; i < n; ++i) {
@@ -373,19 +441,8 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
       const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
       const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
-      // Constant shading: one colour per micropolygon, the mean of its corners.
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
-      if (!smooth) {
-        for (int k = 0; k < 4; ++k)
-          for (int c = 0; c < 3; ++c) {
-            flatC[c] += 0.25f * g.Ci[size_t(v[k]) * 3 + c];
-            flatO[c] += 0.25f * g.Oi[size_t(v[k]) * 3 + c];
-          }
-        for (int c = 0; c < aovComps_; ++c) {
-          aovFlat_[size_t(c)] = 0;
-          for (int k = 0; k < 4; ++k) aovFlat_[size_t(c)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + c];
-        }
-      }
+      if (!smooth) FlatShade(g, v, flatC, flatO);
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -398,24 +455,136 @@ void BucketRenderer::SampleGrid(const Grid& g) {
               float l0, l1, l2;
               if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
-              if (!o_.clipPlanes.empty() && Clipped(x, y, z)) break;
-              if (smooth) {
-                float c[3], op[3];
-                for (int k = 0; k < 3; ++k) {
-                  c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
-                  op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
-                }
-                const size_t K = size_t(aovComps_);
-                for (size_t k = 0; k < K; ++k)
-                  aovTmp_[k] = l0 * g.aov[size_t(ia) * K + k] + l1 * g.aov[size_t(ib) * K + k] + l2 * g.aov[size_t(ic) * K + k];
-                Insert(s, z, c, op, aovTmp_.data());
-              } else {
-                Insert(s, z, flatC, flatO, aovFlat_.data());
-              }
+              const int idx[3] = {ia, ib, ic};
+              const float l[3] = {l0, l1, l2};
+              InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
               break;
             }
           }
         }
+    }
+}
+
+// Constant shading: one colour per micropolygon (corners v), the mean of its corners.
+void BucketRenderer::FlatShade(const Grid& g, const int v[4], float* c, float* o) {
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 3; ++i) {
+      c[i] += 0.25f * g.Ci[size_t(v[k]) * 3 + i];
+      o[i] += 0.25f * g.Oi[size_t(v[k]) * 3 + i];
+    }
+  for (int i = 0; i < aovComps_; ++i) {
+    aovFlat_[size_t(i)] = 0;
+    for (int k = 0; k < 4; ++k) aovFlat_[size_t(i)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + i];
+  }
+}
+
+// A sample inside the triangle of grid points idx with weights l at depth
+// z: colour, opacity and output variables interpolated (flatC null) or the
+// micropolygon's flat ones.
+void BucketRenderer::InsertSample(const Grid& g, int s, float z, const int idx[3], const float l[3], const float* flatC,
+                                  const float* flatO) {
+  if (!o_.clipPlanes.empty() && Clipped(sx_[size_t(s)], sy_[size_t(s)], z)) return;
+  if (flatC) return Insert(s, z, flatC, flatO, aovFlat_.data());
+  float c[3], op[3];
+  for (int k = 0; k < 3; ++k) {
+    c[k] = l[0] * g.Ci[size_t(idx[0]) * 3 + k] + l[1] * g.Ci[size_t(idx[1]) * 3 + k] + l[2] * g.Ci[size_t(idx[2]) * 3 + k];
+    op[k] = l[0] * g.Oi[size_t(idx[0]) * 3 + k] + l[1] * g.Oi[size_t(idx[1]) * 3 + k] + l[2] * g.Oi[size_t(idx[2]) * 3 + k];
+  }
+  const size_t K = size_t(aovComps_);
+  for (size_t k = 0; k < K; ++k)
+    aovTmp_[k] = l[0] * g.aov[size_t(idx[0]) * K + k] + l[1] * g.aov[size_t(idx[1]) * K + k] + l[2] * g.aov[size_t(idx[2]) * K + k];
+  Insert(s, z, c, op, aovTmp_.data());
+}
+
+// Micropolygons that move (motion blur) or blur (depth of field): each
+// sample sees the corners where they are at its time, through its point on
+// the lens (shading stays that of the first time, as Reyes does). The
+// shutter is cut into intervals, each visited over the micropolygon's
+// raster bound during it (exact: a point moving along a line in camera
+// space moves along a line on screen) grown by the largest circle of
+// confusion of its corners then, and only by the samples of its times.
+void BucketRenderer::SampleBlurredGrid(const Grid& g) {
+  const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
+  const bool oneSided = g.attributes->sides == 1;
+  const bool smooth = g.attributes->smoothShading;
+  const double xScale = cam_.xRes / (cam_.screen[1] - cam_.screen[0]);
+  const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
+  const double invFocus = dofScale_ > 0 ? 1.0 / o_.focalDistance : 0;
+  const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
+  const int intervals = keys > 1 && close > open ? 8 : 1;
+  auto facingAway = [&](int i) {
+    const float* ng = &g.Ng[size_t(i) * 3];
+    const float* in = &g.I[size_t(i) * 3];
+    return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
+  };
+  keyP_.resize(size_t(keys) * 4);
+  // Corner c of the current micropolygon at time t (linear between keys).
+  auto cornerAt = [&](float t, int c) {
+    if (keys == 1 || t <= g.motionTimes[0]) return keyP_[size_t(c)];
+    if (t >= g.motionTimes.back()) return keyP_[size_t(keys - 1) * 4 + c];
+    int k = 0;
+    while (k + 2 < keys && t >= g.motionTimes[size_t(k) + 1]) ++k;
+    const double f = (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)]);
+    return keyP_[size_t(k) * 4 + c] * (1 - f) + keyP_[size_t(k + 1) * 4 + c] * f;
+  };
+  for (int j = 0; j + 1 < g.nv; ++j)
+    for (int i = 0; i + 1 < g.nu; ++i) {
+      const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
+      if (oneSided && facingAway(v[0]) && facingAway(v[1]) && facingAway(v[2]) && facingAway(v[3])) continue;
+      for (int k = 0; k < keys; ++k)
+        for (int c = 0; c < 4; ++c) {
+          const std::vector<float>& a = k == 0 ? g.P : g.motionP[size_t(k - 1)];
+          keyP_[size_t(k) * 4 + c] = DVec3(a[size_t(v[c]) * 3], a[size_t(v[c]) * 3 + 1], a[size_t(v[c]) * 3 + 2]);
+        }
+      float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
+      bool flatDone = false;
+      for (int iv = 0; iv < intervals; ++iv) {
+        const float ta = open + (close - open) * iv / intervals, tb = open + (close - open) * (iv + 1) / intervals;
+        double minX = 1e300, maxX = -1e300, minY = 1e300, maxY = -1e300, coc = 0;
+        bool behindEye = false;
+        for (float t : {ta, tb})
+          for (int c = 0; c < 4; ++c) {
+            const DVec3 P = cornerAt(t, c);
+            if (cam_.perspective && P.z <= kEyePlane) behindEye = true;
+            const DVec3 q = cam_.ToRaster(P);
+            minX = std::min(minX, q.x), maxX = std::max(maxX, q.x), minY = std::min(minY, q.y), maxY = std::max(maxY, q.y);
+            if (dofScale_ > 0) coc = std::max(coc, dofScale_ * std::abs(invFocus - 1 / P.z));
+          }
+        if (behindEye) continue;
+        minX -= coc * xScale, maxX += coc * xScale, minY -= coc * yScale, maxY += coc * yScale;
+        if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
+        const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
+        const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
+        if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
+        for (int py = py0; py <= py1; ++py)
+          for (int px = px0; px <= px1; ++px) {
+            const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+            for (int s = base; s < base + spp_; ++s) {
+              const float t = blurred_ ? time_[size_t(s)] : open;
+              if (t < ta || (t >= tb && iv + 1 < intervals)) continue;  // another interval's
+              RasterPoint pts[4];
+              float zs[4];
+              for (int c = 0; c < 4; ++c) {
+                const DVec3 P = cornerAt(t, c);
+                DVec3 q = cam_.ToRaster(P);
+                if (dofScale_ > 0 && blurred_) {
+                  const double d = dofScale_ * (invFocus - 1 / P.z);
+                  q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+                }
+                pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
+              }
+              const float x = sx_[size_t(s)], y = sy_[size_t(s)];
+              for (int tri = 0; tri < 2; ++tri) {
+                const int b = tri ? 2 : 1, c = tri ? 3 : 2;
+                float l[3];
+                if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
+                const int idx[3] = {v[0], v[b], v[c]};
+                InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
+                break;
+              }
+            }
+          }
+      }
     }
 }
 
@@ -573,14 +742,14 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   for (const auto& p : prims) {
-    const Box b = p->CameraBound();
+    const Box b = MotionBound(*p);
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points
       continue;
     }
     if (b.Empty() || b.hi.z < cam.hither || b.lo.z > cam.yon) continue;
     double r[4] = {-1e300, -1e300, 1e300, 1e300};
-    RasterBound(cam, b, r);
+    if (!BlurredRasterBound(o, cam, b, r)) r[0] = r[1] = -1e300, r[2] = r[3] = 1e300;
     int bx0, bx1, by0, by1;
     layout.Range(r, &bx0, &bx1, &by0, &by1);
     for (int by = by0; by <= by1; ++by)

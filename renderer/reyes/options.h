@@ -62,6 +62,10 @@ struct Options {
   bool hiderNull = false;  // Hider "null": shade, sample nothing, write no image
   std::vector<ClipPlane> clipPlanes;
   std::map<std::string, ChannelDecl> displayChannels;
+  // --- hider: motion blur and depth of field
+  float shutter[2] = {0, 0};  // Shutter open close
+  float fStop = 0, focalLength = 0, focalDistance = 0;  // DepthOfField (fStop 0: a pinhole)
+  bool DepthOfFieldOn() const { return perspective && fStop > 0 && focalLength > 0 && focalDistance > 0; }
 
   Options();
 };

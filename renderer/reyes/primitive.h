@@ -45,6 +45,8 @@ class Primitive {
   Xform cameraFromObject;
   int eyeSplits = 0;  // how often this primitive's ancestors were split at the eye plane
   int frameIndex = 0;  // of the root primitive in its frame (seeds random() with the split path)
+  // --- hider: motion keys (motion.h); null for a primitive that does not move. Shared by split pieces.
+  std::shared_ptr<const struct MotionKeys> motion;
 
   virtual Box CameraBound() const = 0;
   // Lengths along u and v: in raster pixels when raster is true (all points

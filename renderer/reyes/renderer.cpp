@@ -7,6 +7,7 @@
 #include <set>
 
 #include "renderer/reyes/hider.h"
+#include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
@@ -61,6 +62,16 @@ struct Renderer::State {
   std::map<std::string, int> lightHandles;
   std::set<std::string> warned;
   sl::ShaderLibrary library;
+  // --- hider: motion blocks; the current transform's motion, a stack beside transforms
+  struct MotionBlock {
+    bool open = false;
+    std::vector<float> times;
+    Xform base;                  // the current transform at MotionBegin
+    bool replace = false;        // the block's requests replace it (Transform, Identity)
+    std::vector<Xform> keys;     // the current transform at each time
+    std::vector<std::unique_ptr<Primitive>> prims;  // deformation: the primitive at each time
+  } motionBlock;
+  std::vector<std::shared_ptr<const MotionKeys>> motionStack{nullptr};
   explicit State(const std::string& standard) : library(standard) {}
 };
 
@@ -102,6 +113,7 @@ void Renderer::FrameBegin(int frame) {
   st_->frameOptions = st_->options;
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
   st_->shared.reset();
 }
 
@@ -109,13 +121,14 @@ void Renderer::FrameEnd() {
   st_->options = st_->frameOptions;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
 void Renderer::WorldBegin() {
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
-  st_->shading = FrameShading{st_->options.cameraFromWorld, {}, {}, st_->shading.defaultSurface};
+  st_->shading = FrameShading{st_->options.cameraFromWorld, {}, {}, st_->shading.defaultSurface, {}};
   st_->shading.spaces["world"] = st_->options.cameraFromWorld;
   st_->shading.spaces["camera"] = Xform{};
   st_->prims.clear();
@@ -123,6 +136,7 @@ void Renderer::WorldBegin() {
   st_->attributes.push_back(st_->attributes.back());
   st_->attributes.back().lights.clear();
   st_->transforms.push_back(st_->options.cameraFromWorld);
+  st_->motionStack.push_back(nullptr);
   st_->shared.reset();
 }
 
@@ -132,6 +146,7 @@ void Renderer::WorldEnd() {
   st_->inWorld = false;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
@@ -204,17 +219,23 @@ void Renderer::RenderWorld() {
 void Renderer::AttributeBegin() {
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
 }
 
 void Renderer::AttributeEnd() {
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
-void Renderer::TransformBegin() { st_->transforms.push_back(st_->transforms.back()); }
+void Renderer::TransformBegin() {
+  st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
+}
 void Renderer::TransformEnd() {
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
 }
 
 // Options -------------------------------------------------------------------
@@ -260,6 +281,7 @@ void Renderer::Projection(std::string_view name, const ri::ParamList& params) {
   }
   // RISpec: the current transformation is reset; what follows is the camera transform.
   st_->transforms.back() = Xform{};
+  st_->motionStack.back() = nullptr;
 }
 void Renderer::Clipping(float hither, float yon) {
   if (!(hither > 0) || !(yon > hither)) return Warn("Clipping: need 0 < hither < yon, ignored");
@@ -374,6 +396,90 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
     if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
   } else if (name == "searchpath") {
     if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
+  }
+}
+
+void Renderer::Shutter(float open, float close) {
+  if (!(close >= open)) return Warn("Shutter: close before open, ignored");
+  st_->options.shutter[0] = open, st_->options.shutter[1] = close;
+}
+
+void Renderer::DepthOfField(float fStop, float focalLength, float focalDistance) {
+  // RISpec: an infinite fstop is a pinhole camera.
+  if (std::isinf(fStop) || fStop <= 0) {
+    st_->options.fStop = 0;
+    return;
+  }
+  if (!(focalLength > 0) || !(focalDistance > focalLength))
+    return Warn("DepthOfField: need focallength > 0 and focaldistance beyond it, ignored");
+  st_->options.fStop = fStop, st_->options.focalLength = focalLength, st_->options.focalDistance = focalDistance;
+}
+
+void Renderer::MotionBegin(ri::Floats times) {
+  auto& m = st_->motionBlock;
+  m = State::MotionBlock{};
+  m.open = true;
+  m.times.assign(times.begin(), times.end());
+  if (!std::is_sorted(m.times.begin(), m.times.end())) Warn("MotionBegin: times must increase; motion ignored");
+  m.base = st_->transforms.back();
+}
+
+bool Renderer::MotionTransform(const Xform& local, bool replace) {
+  auto& m = st_->motionBlock;
+  if (!m.open) return false;
+  const Xform from = replace ? (st_->inWorld ? st_->options.cameraFromWorld : Xform{}) : m.base;
+  m.replace = replace;
+  m.keys.push_back(local.Then(from));
+  return true;
+}
+
+void Renderer::MotionEnd() {
+  auto& m = st_->motionBlock;
+  m.open = false;
+  const size_t n = m.times.size();
+  const bool usable = n >= 1 && std::is_sorted(m.times.begin(), m.times.end());
+  if (!m.keys.empty()) {
+    if (m.keys.size() != n) return;  // the front end reported the count
+    st_->transforms.back() = m.keys[0];
+    auto keys = std::make_shared<MotionKeys>();
+    keys->times = m.times;
+    const Xform toFirst = m.keys[0].Inverse();
+    const std::shared_ptr<const MotionKeys> before = m.replace ? nullptr : st_->motionStack.back();
+    for (size_t k = 0; k < n; ++k) {
+      Xform moved = toFirst.Then(m.keys[k]);
+      // Motion from an earlier block carries on after this one's.
+      if (before && before->moved.size() == n) moved = moved.Then(before->moved[k]);
+      keys->moved.push_back(moved);
+    }
+    if (before && before->moved.size() != n)
+      Warn("MotionBegin: motion blocks with different numbers of times; the earlier one is dropped");
+    st_->motionStack.back() = usable && n > 1 ? keys : nullptr;
+    return;
+  }
+  if (m.prims.empty()) return;
+  // Deformation: the block's primitives are the same ones at each time.
+  const size_t per = m.prims.size() / n;
+  if (!usable || m.prims.size() % n != 0) {
+    Warn("MotionBegin: the primitives of a deformation block differ; only the first time is rendered");
+    for (size_t j = 0; j < std::max<size_t>(per, 1) && j < m.prims.size(); ++j) st_->prims.push_back(std::move(m.prims[j]));
+    return;
+  }
+  for (size_t j = 0; j < per; ++j) {
+    std::unique_ptr<Primitive>& first = m.prims[j];
+    auto keys = std::make_shared<MotionKeys>();
+    keys->times = m.times;
+    bool parametric = true;
+    for (size_t k = 0; k < n; ++k) parametric &= dynamic_cast<ParametricSurface*>(m.prims[k * per + j].get()) != nullptr;
+    for (size_t k = 0; k < n && parametric; ++k) {
+      keys->moved.push_back(first->motion && first->motion->moved.size() == n ? first->motion->moved[k] : Xform{});
+      // Key 0 is the primitive itself.
+      keys->shapes.push_back(k == 0 ? nullptr
+                                    : std::shared_ptr<const ParametricSurface>(
+                                          static_cast<ParametricSurface*>(m.prims[k * per + j].release())));
+    }
+    if (!parametric) Warn("MotionBegin: deformation blur of this primitive type is not supported; the first time is rendered");
+    else if (n > 1) first->motion = keys;
+    st_->prims.push_back(std::move(first));
   }
 }
 
@@ -512,23 +618,33 @@ void Renderer::Sides(int sides) { MutableAttributes().sides = sides == 1 ? 1 : 2
 
 // Transformations -------------------------------------------------------------
 
-void Renderer::Identity() { st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{}; }
+void Renderer::Identity() {
+  if (MotionTransform(Xform{}, true)) return;
+  st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{};
+  st_->motionStack.back() = nullptr;
+}
 void Renderer::Transform(const ri::Matrix& m) {
+  if (MotionTransform(Xform::FromRi(m), true)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->inWorld ? st_->options.cameraFromWorld : Xform{});
+  st_->motionStack.back() = nullptr;
 }
 void Renderer::ConcatTransform(const ri::Matrix& m) {
+  if (MotionTransform(Xform::FromRi(m), false)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->transforms.back());
 }
 void Renderer::Perspective(float fov) {
   Warn("Perspective: concatenated perspective transforms are not supported, ignored");
 }
 void Renderer::Translate(float x, float y, float z) {
+  if (MotionTransform(Xform::Translate(x, y, z), false)) return;
   st_->transforms.back() = Xform::Translate(x, y, z).Then(st_->transforms.back());
 }
 void Renderer::Rotate(float angle, float x, float y, float z) {
+  if (MotionTransform(Xform::Rotate(angle, DVec3(x, y, z)), false)) return;
   st_->transforms.back() = Xform::Rotate(angle, DVec3(x, y, z)).Then(st_->transforms.back());
 }
 void Renderer::Scale(float x, float y, float z) {
+  if (MotionTransform(Xform::Scale(x, y, z), false)) return;
   st_->transforms.back() = Xform::Scale(x, y, z).Then(st_->transforms.back());
 }
 void Renderer::CoordinateSystem(std::string_view space) { st_->shading.spaces[std::string(space)] = st_->transforms.back(); }
@@ -536,6 +652,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
   auto it = st_->shading.spaces.find(std::string(space));
   if (it == st_->shading.spaces.end()) return Warn("CoordSysTransform: no coordinate system \"" + std::string(space) + "\"");
   st_->transforms.back() = it->second;
+  st_->motionStack.back() = nullptr;
 }
 
 // Primitives ----------------------------------------------------------------
@@ -544,6 +661,8 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
+  p->motion = st_->motionStack.back();
+  if (st_->motionBlock.open) return st_->motionBlock.prims.push_back(std::move(p));  // keys of a deformation
   st_->prims.push_back(std::move(p));
 }
 

@@ -148,8 +148,10 @@ class Renderer : public ri::RiTarget {
   }
   void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
   void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
-  void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
-  void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
+  void MotionBegin(ri::Floats times) override;
+  void MotionEnd() override;
+  void DepthOfField(float fStop, float focalLength, float focalDistance) override;
+  void Shutter(float open, float close) override;
   void Imager(std::string_view, const ri::ParamList&) override { Unsupported("Imager"); }
   void MakeTexture(std::string_view, std::string_view, std::string_view, std::string_view, std::string_view, float,
                    float, const ri::ParamList&) override {
@@ -174,6 +176,8 @@ class Renderer : public ri::RiTarget {
   // --- hider: display channels (false: the display is ignored), the frame's output variables
   bool ParseDisplayChannels(DisplaySpec& d);
   AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
+  // --- hider: a transform request inside a motion block (true: taken as one of its times)
+  bool MotionTransform(const Xform& local, bool replace);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

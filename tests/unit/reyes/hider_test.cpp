@@ -25,6 +25,14 @@ std::string Ortho() {
 // Samples at the strata centres: a pixel's mean of a linear value is its value at the centre.
 const char* kNoJitter = "Hider \"hidden\" \"jitter\" 0\n";
 
+// Renders to the RIB's own displays (no override).
+RendererConfig DirectConfig() {
+  RendererConfig c;
+  c.ribDir = TestDir();
+  c.standardShaderPath = SHL_SOURCE_DIR "/shaders";
+  return c;
+}
+
 // A square covering the view at depth z.
 std::string Square(double z) {
   const std::string zs = std::to_string(z);
@@ -142,7 +150,7 @@ TEST(Hider, ZfileIsADepthMapShadowReadsWithTheCameraMatrices) {
   const std::string rib = "Format 32 16 1\nProjection \"perspective\" \"fov\" 60\nPixelSamples 2 2\n"
                           "Display \"" + zfile + "\" \"zfile\" \"z\"\nTranslate 0 0 1\nWorldBegin\n" + Square(2) +
                           "WorldEnd\n";
-  Renderer renderer(RendererConfig{TestDir(), SHL_SOURCE_DIR "/shaders"});
+  Renderer renderer(DirectConfig());
   ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
   ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
   auto map = ReadDepthMap(zfile);
@@ -168,7 +176,7 @@ TEST(Hider, ZfileOfACropMapsTheCropRegion) {
   const std::string zfile = TestDir() + "crop.z";
   const std::string rib = "Format 32 32 1\nProjection \"orthographic\"\nCropWindow 0.5 1 0 0.25\n"
                           "Display \"" + zfile + "\" \"shadow\" \"z\"\nWorldBegin\n" + Square(2) + "WorldEnd\n";
-  Renderer renderer(RendererConfig{TestDir(), SHL_SOURCE_DIR "/shaders"});
+  Renderer renderer(DirectConfig());
   ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
   ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
   auto map = ReadDepthMap(zfile);
@@ -189,7 +197,7 @@ TEST(Hider, NullHiderWritesNoImageButShades) {
   std::filesystem::remove(baked);
   const std::string rib = Ortho() + "Hider \"null\"\nDisplay \"" + out + "\" \"file\" \"rgba\"\nWorldBegin\n" +
                           "Surface \"bakes\" \"string f\" \"" + baked + "\"\n" + Square(2) + "WorldEnd\n";
-  Renderer renderer(RendererConfig{TestDir(), SHL_SOURCE_DIR "/shaders"});
+  Renderer renderer(DirectConfig());
   ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
   ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
   EXPECT_FALSE(std::filesystem::exists(out));
@@ -210,6 +218,113 @@ TEST(Hider, ClippingPlaneDropsTheNegativeSide) {
   EXPECT_NEAR(sum, 0.75 * 32 * 32, 1e-6);
   EXPECT_EQ(r.image.At(28, 5)[3], 0.f);
   EXPECT_EQ(r.image.At(20, 5)[3], 1.f);
+}
+
+// The mean over pixel column px (of 1/16 unit, the view from x = -2) of f(x).
+template <typename F>
+double PixelMean(int px, F f) {
+  double sum = 0;
+  const int n = 200;
+  for (int k = 0; k < n; ++k) sum += f(-2 + (px + (k + 0.5) / n) / 16);
+  return sum / n;
+}
+
+double ColumnAlpha(const Image& img, int px) {
+  double sum = 0;
+  for (int y = 0; y < img.height; ++y) sum += img.At(px, y)[3];
+  return sum / img.height;
+}
+
+// A square x in [-1.5, -1] moving 2 to the right over the shutter: the
+// coverage at x is the time the square spends over it.
+double SweptCoverage(double x) {
+  const double t0 = std::clamp((x + 1) / 2, 0.0, 1.0), t1 = std::clamp((x + 1.5) / 2, 0.0, 1.0);
+  return t1 - t0;
+}
+
+std::string MotionView() {
+  return "Format 64 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -0.5 0.5\n"
+         "PixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n";
+}
+
+void ExpectSweptRamp(const Image& img, const std::string& what) {
+  double worst = 0;
+  for (int px = 0; px < 64; ++px) worst = std::max(worst, std::abs(ColumnAlpha(img, px) - PixelMean(px, SweptCoverage)));
+  EXPECT_LT(worst, 0.02) << what;
+  // The ramp's plateau: from x = -1 to -0.5 the square covers it a quarter of the time.
+  EXPECT_NEAR(ColumnAlpha(img, 22), 0.25, 0.02) << what;
+}
+
+TEST(Hider, TransformMotionBlurGivesTheSweptCoverageRamp) {
+  const std::string rib = MotionView() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 2\n" +
+                          "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 2 0 0\nMotionEnd\n" +
+                          "Polygon \"P\" [-1.5 -1 0  -1 -1 0  -1 1 0  -1.5 1 0]\nWorldEnd\n";
+  Rendered one = RenderRib(rib, 1), two = RenderRib(rib, 2);
+  ASSERT_TRUE(one.error.empty()) << one.error;
+  ASSERT_TRUE(two.error.empty()) << two.error;
+  ExpectSweptRamp(one.image, "transform");
+  EXPECT_EQ(one.image.pixels, two.image.pixels);  // the same for any thread count
+  // A crop renders the full image's pixels (times are seeded by the pixel).
+  Rendered crop = RenderRib("CropWindow 0.25 0.75 0.5 1\n" + rib);
+  ASSERT_TRUE(crop.error.empty()) << crop.error;
+  ASSERT_EQ(crop.image.width, 32);
+  ASSERT_EQ(crop.image.height, 8);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 32; ++x) ASSERT_EQ(crop.image.At(x, y)[3], one.image.At(x + 16, y + 8)[3]) << x << " " << y;
+  // Shutter 0 0 (the default): the square at its first position, sharp.
+  Rendered still = RenderRib(std::string(rib).replace(rib.find("Shutter 0 1"), 11, "Shutter 0 0"));
+  ASSERT_TRUE(still.error.empty()) << still.error;
+  EXPECT_NEAR(ColumnAlpha(still.image, 9), 1, 1e-6);   // x in [-1.44, -1.375]
+  EXPECT_NEAR(ColumnAlpha(still.image, 20), 0, 1e-6);
+}
+
+TEST(Hider, DeformationMotionBlurGivesTheSweptCoverageRamp) {
+  const std::string rib = MotionView() + "WorldBegin\nSurface \"constant\"\nMotionBegin [0 1]\n" +
+                          "Polygon \"P\" [-1.5 -1 2  -1 -1 2  -1 1 2  -1.5 1 2]\n"
+                          "Polygon \"P\" [0.5 -1 2  1 -1 2  1 1 2  0.5 1 2]\nMotionEnd\nWorldEnd\n";
+  Rendered r = RenderRib(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ExpectSweptRamp(r.image, "deformation");
+}
+
+// The fraction of the unit disk with x below a.
+double DiskBelow(double a) {
+  a = std::clamp(a, -1.0, 1.0);
+  return (a * std::sqrt(1 - a * a) + std::asin(a) + kPi / 2) / kPi;
+}
+
+TEST(Hider, DepthOfFieldSpreadsAnEdgeOverTheCircleOfConfusion) {
+  // fov 90: screen x = camera x / z over [-1, 1], 32 pixels a unit. A
+  // half-plane x >= 0 at depth z, focused at 2: the lens radius is
+  // focallength / (2 fstop) = 0.5, the circle of confusion 0.5 |1/2 - 1/z|.
+  auto render = [](double z) {
+    const std::string zs = std::to_string(z);
+    return RenderRib("Format 64 16 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\n"
+                     "ScreenWindow -1 1 -0.25 0.25\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\n"
+                     "DepthOfField 1 1 2\nWorldBegin\nSurface \"constant\"\nPolygon \"P\" [0 -20 " + zs + "  20 -20 " +
+                     zs + "  20 20 " + zs + "  0 20 " + zs + "]\nWorldEnd\n");
+  };
+  Rendered sharp = render(2);
+  ASSERT_TRUE(sharp.error.empty()) << sharp.error;
+  EXPECT_NEAR(ColumnAlpha(sharp.image, 31), 0, 1e-6);
+  EXPECT_NEAR(ColumnAlpha(sharp.image, 32), 1, 1e-6);
+  for (double z : {4.0, 1.5}) {
+    Rendered r = render(z);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    const double coc = 0.5 * std::abs(0.5 - 1 / z);  // screen units
+    // Screen x is covered when the edge's image, at coc * (lens x) (its sign
+    // flips in front of the focus, which the symmetric disk does not see), lies left of it.
+    double worst = 0;
+    for (int px = 16; px < 48; ++px) {
+      double sum = 0;
+      for (int k = 0; k < 100; ++k) sum += DiskBelow((-1 + (px + (k + 0.5) / 100) / 32) / coc);
+      worst = std::max(worst, std::abs(ColumnAlpha(r.image, px) - sum / 100));
+    }
+    EXPECT_LT(worst, 0.02) << z;
+    // Blurred over 2 coc: the pixel left of the edge is half covered-ish, beyond the circle nothing.
+    EXPECT_GT(ColumnAlpha(r.image, 31), 0.2) << z;
+    EXPECT_EQ(ColumnAlpha(r.image, 32 - int(std::ceil(coc * 32)) - 1), 0) << z;
+  }
 }
 
 }  // namespace
