@@ -16,7 +16,14 @@ std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
     if (it == entries_.end()) {
       maker = true;
       future = promise.get_future().share();
-      entries_[key] = Entry{future, users - 1};
+      entries_[key] = Entry{future, users - 1, true};
+    } else if (!it->second.made) {
+      // Earlier callers culled it: this one makes it.
+      maker = true;
+      future = promise.get_future().share();
+      it->second.grid = future;
+      it->second.made = true;
+      if (--it->second.remaining <= 0) entries_.erase(it);
     } else {
       future = it->second.grid;
       if (--it->second.remaining <= 0) entries_.erase(it);
@@ -30,6 +37,20 @@ std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
   tbb::this_task_arena::isolate([&] { grid = make(); });
   promise.set_value(grid);
   return grid;
+}
+
+void GridCache::Release(const Key& key, int users) {
+  if (users <= 1) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = entries_.find(key);
+  if (it == entries_.end()) {
+    Entry e;
+    e.remaining = users - 1;
+    e.made = false;
+    entries_[key] = std::move(e);
+  } else if (--it->second.remaining <= 0) {
+    entries_.erase(it);
+  }
 }
 
 }  // namespace shl::reyes

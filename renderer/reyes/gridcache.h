@@ -25,11 +25,15 @@ class GridCache {
   // The grid called key: made by make() for the first of `users` callers
   // (null if it could not be shaded), shared with the others.
   std::shared_ptr<const Grid> Get(const Key& key, int users, const std::function<std::shared_ptr<const Grid>()>& make);
+  // One of the `users` callers does not need the grid (occlusion culling):
+  // counted as taken; the next caller that does makes it.
+  void Release(const Key& key, int users);
 
  private:
   struct Entry {
     std::shared_future<std::shared_ptr<const Grid>> grid;
     int remaining = 0;  // callers still to come
+    bool made = true;   // false: only released so far, the next Get makes it
   };
   std::mutex mutex_;
   std::map<Key, Entry> entries_;

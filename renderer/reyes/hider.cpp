@@ -194,6 +194,7 @@ class BucketRenderer {
   void Filter(FrameImage& img);
   // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
   bool Clipped(float x, float y, float z) const;
+  bool Occluded(const Box& b, const double r[4]) const;
   void SetupTimeAndLens(SplitMix64& rng, size_t base);
   void SampleBlurredGrid(const Grid& g);
   void FlatShade(const Grid& g, const int v[4], float* c, float* o);
@@ -313,8 +314,14 @@ void BucketRenderer::Process(const Primitive& root) {
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
   uint64_t path = 1;
+  std::vector<std::pair<double, size_t>> order;
   auto pushChildren = [&](int eyeSplits) {
-    for (size_t c = 0; c < children.size(); ++c) {
+    // The nearest child on top, so the pieces in front are sampled before
+    // those they may hide (occlusion culling); paths keep the child's index.
+    order.clear();
+    for (size_t c = 0; c < children.size(); ++c) order.push_back({-MotionBound(*children[c]).lo.z, c});
+    std::stable_sort(order.begin(), order.end());
+    for (const auto& [negZ, c] : order) {
       children[c]->eyeSplits = eyeSplits;
       // Past 63 levels paths stop being unique: such grids are not shared.
       stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c});
@@ -384,7 +391,12 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) SampleGrid(*grid);
+      if (Occluded(b, r)) {
+        ++stats_.occluded;
+        cache_.Release({&root, path}, users);
+      } else if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) {
+        SampleGrid(*grid);
+      }
     }
     if (stack.empty()) break;
     owned = std::move(stack.back().prim);
@@ -660,6 +672,26 @@ bool BucketRenderer::Clipped(float x, float y, float z) const {
   return false;
 }
 
+// Occlusion culling: true when every sample the raster bound r reaches in
+// this bucket has an opaque surface nearer than the piece's nearest point
+// (its fragments would all be dropped by Insert). Not with the midpoint
+// depth filter, which wants the surfaces behind the nearest too.
+bool BucketRenderer::Occluded(const Box& b, const double r[4]) const {
+  if (!o_.occlusionCulling || !z1_.empty()) return false;
+  const int px0 = std::max(rect_.x0, int(std::floor(r[0]))), px1 = std::min(rect_.x1 - 1, int(std::floor(r[2])));
+  const int py0 = std::max(rect_.y0, int(std::floor(r[1]))), py1 = std::min(rect_.y1 - 1, int(std::floor(r[3])));
+  if (px0 > px1 || py0 > py1) return false;
+  // A margin for the rounding of interpolated fragment depths.
+  const float z = float(b.lo.z - 1e-5 * std::abs(b.lo.z));
+  for (int py = py0; py <= py1; ++py)
+    for (int px = px0; px <= px1; ++px) {
+      const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+      for (int s = base; s < base + spp_; ++s)
+        if (!(opaqueZ_[size_t(s)] < z)) return false;
+    }
+  return true;
+}
+
 // The two nearest surfaces' depths of a sample, whether opaque or not (a
 // surface at the depth of the nearest counts once).
 void BucketRenderer::TrackSurfaces(int sample, float z) {
@@ -702,6 +734,15 @@ float BucketRenderer::PixelDepth(int base) const {
   return z;
 }
 
+// Each bucket's primitives nearest first (by the near side of their bound,
+// ties in RIB order), so that occlusion culling finds the opaque surfaces
+// in front before what they hide.
+void SortFrontToBack(const std::vector<double>& nearZ, std::vector<std::vector<const Primitive*>>& perBucket) {
+  auto key = [&](const Primitive* p) { return std::make_pair(nearZ[size_t(p->frameIndex)], p->frameIndex); };
+  for (auto& list : perBucket)
+    std::sort(list.begin(), list.end(), [&](const Primitive* a, const Primitive* b) { return key(a) < key(b); });
+}
+
 }  // namespace
 
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
@@ -741,8 +782,10 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     }
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
+  std::vector<double> nearZ(prims.size());
   for (const auto& p : prims) {
     const Box b = MotionBound(*p);
+    nearZ[size_t(p->frameIndex)] = b.lo.z;
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points
       continue;
@@ -758,6 +801,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
         if (layout.samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
       }
   }
+  SortFrontToBack(nearZ, perBucket);
   GridCache cache;
   ParallelFor(0, int64_t(layout.own.size()), 1, [&](int64_t begin, int64_t end) {
     BucketRenderer br(o, cam, shading, layout, cache, stats);

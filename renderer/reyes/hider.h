@@ -38,6 +38,8 @@ struct FrameImage {
 struct RenderStats {
   std::atomic<int64_t> grids{0}, micropolygons{0}, splits{0}, culled{0}, eyeSplitDrops{0}, shadingErrors{0};
   std::atomic<int64_t> degenerate{0};  // primitives with NaN or infinite points, skipped
+  // --- hider: grids culled before dicing, hidden behind opaque samples
+  std::atomic<int64_t> occluded{0};
 };
 
 // Renders prims (camera-space primitives of one frame) into image; fixes

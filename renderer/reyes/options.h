@@ -65,6 +65,8 @@ struct Options {
   // --- hider: motion blur and depth of field
   float shutter[2] = {0, 0};  // Shutter open close
   float fStop = 0, focalLength = 0, focalDistance = 0;  // DepthOfField (fStop 0: a pinhole)
+  // Hider "hidden" "occlusionculling": grids behind the opaque samples of their bucket area are not diced or shaded
+  bool occlusionCulling = true;
   bool DepthOfFieldOn() const { return perspective && fStop > 0 && focalLength > 0 && focalDistance > 0; }
 
   Options();

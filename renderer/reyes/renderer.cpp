@@ -200,6 +200,7 @@ void Renderer::RenderWorld() {
   report.micropolygons = stats.micropolygons;
   report.splits = stats.splits;
   report.culled = stats.culled;
+  report.occluded = stats.occluded;
   report.renderSeconds = std::chrono::duration<double>(rendered - start).count();
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
@@ -335,6 +336,7 @@ void Renderer::Hider(std::string_view type, const ri::ParamList& params) {
   st_->options.hiderNull = type == "null";
   if (type != "hidden" && type != "null") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" and \"null\" are supported");
   st_->options.jitter = std::clamp(params.GetFloat("jitter", 1), 0.f, 1.f);
+  st_->options.occlusionCulling = params.GetFloat("occlusionculling", 1) != 0;
   if (const ri::Param* f = params.Find("depthfilter"); f && !f->strings.empty()) {
     static const std::map<std::string, DepthFilter> kFilters = {{"min", DepthFilter::Min},
                                                                 {"max", DepthFilter::Max},

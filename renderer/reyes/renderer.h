@@ -49,6 +49,7 @@ struct FrameReport {
   std::vector<std::string> written;
   int64_t primitives = 0, grids = 0, micropolygons = 0, splits = 0, culled = 0;
   double renderSeconds = 0, writeSeconds = 0;  // wall time of the hider and of the display writes
+  int64_t occluded = 0;  // --- hider: grids not diced or shaded, hidden behind opaque samples
 };
 
 class Renderer : public ri::RiTarget {

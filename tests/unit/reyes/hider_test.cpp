@@ -327,5 +327,49 @@ TEST(Hider, DepthOfFieldSpreadsAnEdgeOverTheCircleOfConfusion) {
   }
 }
 
+struct Frame {
+  Image image;
+  int64_t grids = 0, occluded = 0;
+};
+
+Frame RenderDirect(const std::string& rib, const std::string& out) {
+  Renderer renderer(DirectConfig());
+  Frame f;
+  EXPECT_TRUE(ri::ParseRibString(rib, renderer).ok());
+  EXPECT_TRUE(renderer.Result().ok()) << renderer.Result().message();
+  if (renderer.Frames().size() != 1) return f;
+  f.grids = renderer.Frames()[0].grids, f.occluded = renderer.Frames()[0].occluded;
+  auto img = ReadImage(out);
+  EXPECT_TRUE(img) << img.message();
+  if (img) f.image = std::move(*img);
+  return f;
+}
+
+TEST(Hider, OcclusionCullingSkipsHiddenGridsAndKeepsTheImage) {
+  // The thesis sphere behind a wall with a window: the sphere's grids seen
+  // through the window are shaded, the others (and its far half) culled.
+  const std::string out = TestDir() + "occl.tif";
+  auto rib = [&](int cull, bool sphere = true) {
+    return "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\nPixelSamples 2 2\n"
+           "Display \"" + out + "\" \"file\" \"rgbaz\"\nHider \"hidden\" \"int occlusionculling\" [" + std::to_string(cull) +
+           "]\nWorldBegin\nLightSource \"distantlight\" 1\nSurface \"plastic\"\n"
+           "Polygon \"P\" [-5 -5 3  -0.1 -5 3  -0.1 5 3  -5 5 3]\nPolygon \"P\" [0.1 -5 3  5 -5 3  5 5 3  0.1 5 3]\n"
+           + std::string(sphere ? "Translate 0 0 6\nSphere 1.5 -1.5 1.5 360\n" : "") + "WorldEnd\n";
+  };
+  Frame walls = RenderDirect(rib(1, false), out);
+  Frame on = RenderDirect(rib(1), out), off = RenderDirect(rib(0), out);
+  ASSERT_EQ(on.image.pixels.size(), size_t(128 * 128 * 5));
+  EXPECT_EQ(on.image.pixels, off.image.pixels);
+  EXPECT_EQ(off.occluded, 0);
+  EXPECT_GT(on.occluded, 0);
+  // The window (a strip a fifteenth of the sphere wide) shows none of its far half.
+  const int64_t sphereOn = on.grids - walls.grids, sphereOff = off.grids - walls.grids;
+  EXPECT_LT(sphereOn, sphereOff / 3) << sphereOn << " of " << sphereOff;
+  EXPECT_GT(sphereOn, 0);
+  EXPECT_GE(on.grids + on.occluded, off.grids);  // every bucket's culled grid counted
+  // Some of the sphere shows through the window.
+  EXPECT_LT(on.image.At(64, 64)[4], 6);
+}
+
 }  // namespace
 }  // namespace shl::reyes
