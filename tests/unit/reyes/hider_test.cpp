@@ -143,6 +143,23 @@ TEST(Hider, DepthFiltersMinMaxAverageMidpoint) {
   EXPECT_NEAR(edge("average"), 2.5, 1e-5);
 }
 
+// Renders rib to its own displays and reads the depth map at path.
+Expected<DepthMap> RenderDepthMap(const std::string& rib, const std::string& path) {
+  Renderer renderer(DirectConfig());
+  if (Status s = ri::ParseRibString(rib, renderer); !s.ok()) return s;
+  if (!renderer.Result().ok()) return renderer.Result();
+  return ReadDepthMap(path);
+}
+
+// Where world point Pw lands in the map: (s, t) in [0, 1]^2, as shadow() projects.
+void MapPoint(const DepthMap& map, const float Pw[3], double* s, double* t) {
+  const auto& m = map.worldToScreen;
+  const double X = Pw[0] * m[0] + Pw[1] * m[4] + Pw[2] * m[8] + m[12];
+  const double Y = Pw[0] * m[1] + Pw[1] * m[5] + Pw[2] * m[9] + m[13];
+  const double W = Pw[0] * m[3] + Pw[1] * m[7] + Pw[2] * m[11] + m[15];
+  *s = 0.5 * (X / W + 1), *t = 0.5 * (1 - Y / W);
+}
+
 TEST(Hider, ZfileIsADepthMapShadowReadsWithTheCameraMatrices) {
   // A perspective light camera looking down +z from (0, 0, -1) in world
   // space, a square at world z = 2 (depth 3).
@@ -150,45 +167,69 @@ TEST(Hider, ZfileIsADepthMapShadowReadsWithTheCameraMatrices) {
   const std::string rib = "Format 32 16 1\nProjection \"perspective\" \"fov\" 60\nPixelSamples 2 2\n"
                           "Display \"" + zfile + "\" \"zfile\" \"z\"\nTranslate 0 0 1\nWorldBegin\n" + Square(2) +
                           "WorldEnd\n";
-  Renderer renderer(DirectConfig());
-  ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
-  ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
-  auto map = ReadDepthMap(zfile);
+  auto map = RenderDepthMap(rib, zfile);
   ASSERT_TRUE(map) << map.message();
   ASSERT_EQ(map->depth.width, 32);
   ASSERT_EQ(map->depth.height, 16);
   // World point (0.2, -0.1, 2): camera (0.2, -0.1, 3); its pixel from the
   // projection (screen window x in [-2, 2], y in [-1, 1] for aspect 2).
   const float Pw[3] = {0.2f, -0.1f, 2.f};
-  const auto& m = map->worldToScreen;
-  const float X = Pw[0] * m[0] + Pw[1] * m[4] + Pw[2] * m[8] + m[12];
-  const float Y = Pw[0] * m[1] + Pw[1] * m[5] + Pw[2] * m[9] + m[13];
-  const float W = Pw[0] * m[3] + Pw[1] * m[7] + Pw[2] * m[11] + m[15];
+  double s, t;
+  MapPoint(*map, Pw, &s, &t);
   const double focal = 1 / std::tan(30 * kPi / 180);
-  EXPECT_NEAR(0.5 * (X / W + 1), (focal * 0.2 / 3 + 2) / 4, 1e-5);
-  EXPECT_NEAR(0.5 * (1 - Y / W), (1 - focal * -0.1 / 3) / 2, 1e-5);
+  EXPECT_NEAR(s, (focal * 0.2 / 3 + 2) / 4, 1e-5);
+  EXPECT_NEAR(t, (1 - focal * -0.1 / 3) / 2, 1e-5);
   const auto& c = map->worldToCamera;
   EXPECT_NEAR(Pw[2] * c[10] + c[14], 3, 1e-6);
   EXPECT_NEAR(map->depth.At(16, 8)[0], 3, 1e-5);
+}
+
+TEST(Hider, ShadowReadsTheZfileOfAShadowPass) {
+  // The light at the world origin looking down +z at a square [-1, 1]^2 at
+  // z = 5 over a floor at z = 10; midpoint depth, so the floor does not
+  // shadow itself. The beauty pass looks straight at the floor
+  // (orthographic, [-4, 4]^2): the shadow is the square's [-2, 2]^2.
+  const std::string zfile = TestDir() + "spot.z";
+  const std::string floor = "Polygon \"P\" [-8 -8 10  8 -8 10  8 8 10  -8 8 10]\n";
+  auto map = RenderDepthMap("Format 64 64 1\nProjection \"perspective\" \"fov\" 90\nPixelSamples 2 2\n"
+                            "Hider \"hidden\" \"depthfilter\" \"midpoint\"\nDisplay \"" + zfile +
+                                "\" \"zfile\" \"z\"\nWorldBegin\n" + Square(5) + floor + "WorldEnd\n",
+                            zfile);
+  ASSERT_TRUE(map) << map.message();
+  EXPECT_NEAR(map->depth.At(32, 32)[0], 7.5, 1e-4);
+  std::ofstream(TestDir() + "shadowed.sl") << "surface shadowed(string map = \"\") { Ci = 1 - shadow(map, P); Oi = 1; }\n";
+  Rendered r = RenderRib("Format 32 32 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\n"
+                         "ScreenWindow -4 4 -4 4\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nWorldBegin\n"
+                         "Surface \"shadowed\" \"string map\" \"" + zfile + "\"\n" + floor + "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  double dark = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) dark += 1 - r.image.At(x, y)[0];
+  // [-2, 2]^2 is 16 x 16 pixels; a texel of the map is 20/64 units (1.25
+  // pixels) on the floor, and the depth's min filter and shadow()'s
+  // filter widen the shadow by about one on each side.
+  EXPECT_GT(dark, 16 * 16);
+  EXPECT_LT(dark, (16 + 2 * 1.25) * (16 + 2 * 1.25));
+  EXPECT_NEAR(r.image.At(16, 16)[0], 0, 1e-5);
+  EXPECT_NEAR(r.image.At(21, 16)[0], 0, 1e-5);  // x in [1.25, 1.5]: inside
+  EXPECT_NEAR(r.image.At(26, 16)[0], 1, 1e-5);  // x in [2.5, 2.75]: two texels outside
+  EXPECT_NEAR(r.image.At(3, 3)[0], 1, 1e-5);
 }
 
 TEST(Hider, ZfileOfACropMapsTheCropRegion) {
   const std::string zfile = TestDir() + "crop.z";
   const std::string rib = "Format 32 32 1\nProjection \"orthographic\"\nCropWindow 0.5 1 0 0.25\n"
                           "Display \"" + zfile + "\" \"shadow\" \"z\"\nWorldBegin\n" + Square(2) + "WorldEnd\n";
-  Renderer renderer(DirectConfig());
-  ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
-  ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
-  auto map = ReadDepthMap(zfile);
+  auto map = RenderDepthMap(rib, zfile);
   ASSERT_TRUE(map) << map.message();
   ASSERT_EQ(map->depth.width, 16);
   ASSERT_EQ(map->depth.height, 8);
   // World (0.5, 0.75): full-image pixel (24, 4), crop pixel (8, 4) of 16 x 8.
-  const auto& m = map->worldToScreen;
-  const float X = 0.5f * m[0] + 0.75f * m[4] + 2 * m[8] + m[12], Y = 0.5f * m[1] + 0.75f * m[5] + 2 * m[9] + m[13];
-  const float W = 0.5f * m[3] + 0.75f * m[7] + 2 * m[11] + m[15];
-  EXPECT_NEAR(0.5 * (X / W + 1) * 16, 8, 1e-4);
-  EXPECT_NEAR(0.5 * (1 - Y / W) * 8, 4, 1e-4);
+  const float Pw[3] = {0.5f, 0.75f, 2.f};
+  double s, t;
+  MapPoint(*map, Pw, &s, &t);
+  EXPECT_NEAR(s * 16, 8, 1e-4);
+  EXPECT_NEAR(t * 8, 4, 1e-4);
 }
 
 TEST(Hider, NullHiderWritesNoImageButShades) {
