@@ -65,6 +65,7 @@ struct Renderer::State {
   // --- hider: motion blocks; the current transform's motion, a stack beside transforms
   struct MotionBlock {
     bool open = false;
+    bool valid = true;  // finite, increasing times
     std::vector<float> times;
     Xform base;                  // the current transform at MotionBegin
     bool replace = false;        // the block's requests replace it (Transform, Identity)
@@ -402,18 +403,19 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
 }
 
 void Renderer::Shutter(float open, float close) {
-  if (!(close >= open)) return Warn("Shutter: close before open, ignored");
+  if (!(close >= open) || !std::isfinite(open) || !std::isfinite(close)) return Warn("Shutter: close before open, ignored");
   st_->options.shutter[0] = open, st_->options.shutter[1] = close;
 }
 
 void Renderer::DepthOfField(float fStop, float focalLength, float focalDistance) {
   // RISpec: an infinite fstop is a pinhole camera.
-  if (std::isinf(fStop) || fStop <= 0) {
+  if (std::isinf(fStop) && fStop > 0) {
     st_->options.fStop = 0;
     return;
   }
-  if (!(focalLength > 0) || !(focalDistance > focalLength))
-    return Warn("DepthOfField: need focallength > 0 and focaldistance beyond it, ignored");
+  if (!(fStop > 0) || !(focalLength > 0) || !std::isfinite(focalLength) || !(focalDistance > focalLength) ||
+      !std::isfinite(focalDistance))
+    return Warn("DepthOfField: need fstop > 0, focallength > 0 and a finite focaldistance beyond it, ignored");
   st_->options.fStop = fStop, st_->options.focalLength = focalLength, st_->options.focalDistance = focalDistance;
 }
 
@@ -422,7 +424,9 @@ void Renderer::MotionBegin(ri::Floats times) {
   m = State::MotionBlock{};
   m.open = true;
   m.times.assign(times.begin(), times.end());
-  if (!std::is_sorted(m.times.begin(), m.times.end())) Warn("MotionBegin: times must increase; motion ignored");
+  const bool finite = std::all_of(m.times.begin(), m.times.end(), [](float t) { return std::isfinite(t); });
+  m.valid = finite && std::is_sorted(m.times.begin(), m.times.end());
+  if (!m.valid) Warn("MotionBegin: times must be finite and increase; only the first time is rendered");
   m.base = st_->transforms.back();
 }
 
@@ -439,7 +443,7 @@ void Renderer::MotionEnd() {
   auto& m = st_->motionBlock;
   m.open = false;
   const size_t n = m.times.size();
-  const bool usable = n >= 1 && std::is_sorted(m.times.begin(), m.times.end());
+  const bool usable = m.valid && n >= 1;
   if (!m.keys.empty()) {
     if (m.keys.size() != n) return;  // the front end reported the count
     st_->transforms.back() = m.keys[0];
