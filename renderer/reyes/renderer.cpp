@@ -73,6 +73,7 @@ struct Renderer::State {
     std::vector<std::unique_ptr<Primitive>> prims;  // deformation: the primitive at each time
   } motionBlock;
   std::vector<std::shared_ptr<const MotionKeys>> motionStack{nullptr};
+  std::shared_ptr<const MotionKeys> cameraMotion;  // of the camera transform, at WorldBegin
   explicit State(const std::string& standard) : library(standard) {}
 };
 
@@ -137,7 +138,8 @@ void Renderer::WorldBegin() {
   st_->attributes.push_back(st_->attributes.back());
   st_->attributes.back().lights.clear();
   st_->transforms.push_back(st_->options.cameraFromWorld);
-  st_->motionStack.push_back(nullptr);
+  st_->cameraMotion = st_->motionStack.back();  // a moving camera moves everything
+  st_->motionStack.push_back(st_->cameraMotion);
   st_->shared.reset();
 }
 
@@ -430,6 +432,10 @@ void Renderer::MotionBegin(ri::Floats times) {
   m.base = st_->transforms.back();
 }
 
+// The motion of the transform Identity and Transform start from: the
+// camera's inside the world.
+std::shared_ptr<const MotionKeys> Renderer::BaseMotion() const { return st_->inWorld ? st_->cameraMotion : nullptr; }
+
 bool Renderer::MotionTransform(const Xform& local, bool replace) {
   auto& m = st_->motionBlock;
   if (!m.open) return false;
@@ -450,7 +456,7 @@ void Renderer::MotionEnd() {
     auto keys = std::make_shared<MotionKeys>();
     keys->times = m.times;
     const Xform toFirst = m.keys[0].Inverse();
-    const std::shared_ptr<const MotionKeys> before = m.replace ? nullptr : st_->motionStack.back();
+    const std::shared_ptr<const MotionKeys> before = m.replace ? BaseMotion() : st_->motionStack.back();
     for (size_t k = 0; k < n; ++k) {
       Xform moved = toFirst.Then(m.keys[k]);
       // Motion from an earlier block carries on after this one's.
@@ -627,12 +633,12 @@ void Renderer::Sides(int sides) { MutableAttributes().sides = sides == 1 ? 1 : 2
 void Renderer::Identity() {
   if (MotionTransform(Xform{}, true)) return;
   st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{};
-  st_->motionStack.back() = nullptr;
+  st_->motionStack.back() = BaseMotion();
 }
 void Renderer::Transform(const ri::Matrix& m) {
   if (MotionTransform(Xform::FromRi(m), true)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->inWorld ? st_->options.cameraFromWorld : Xform{});
-  st_->motionStack.back() = nullptr;
+  st_->motionStack.back() = BaseMotion();
 }
 void Renderer::ConcatTransform(const ri::Matrix& m) {
   if (MotionTransform(Xform::FromRi(m), false)) return;
@@ -658,7 +664,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
   auto it = st_->shading.spaces.find(std::string(space));
   if (it == st_->shading.spaces.end()) return Warn("CoordSysTransform: no coordinate system \"" + std::string(space) + "\"");
   st_->transforms.back() = it->second;
-  st_->motionStack.back() = nullptr;
+  st_->motionStack.back() = BaseMotion();
 }
 
 // Primitives ----------------------------------------------------------------

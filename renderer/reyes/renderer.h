@@ -179,6 +179,7 @@ class Renderer : public ri::RiTarget {
   AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
   // --- hider: a transform request inside a motion block (true: taken as one of its times)
   bool MotionTransform(const Xform& local, bool replace);
+  std::shared_ptr<const MotionKeys> BaseMotion() const;
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -288,9 +288,9 @@ std::string MotionView() {
          "PixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n";
 }
 
-void ExpectSweptRamp(const Image& img, const std::string& what) {
+void ExpectSweptRamp(const Image& img, const std::string& what, double (*coverage)(double) = SweptCoverage) {
   double worst = 0;
-  for (int px = 0; px < 64; ++px) worst = std::max(worst, std::abs(ColumnAlpha(img, px) - PixelMean(px, SweptCoverage)));
+  for (int px = 0; px < 64; ++px) worst = std::max(worst, std::abs(ColumnAlpha(img, px) - PixelMean(px, coverage)));
   EXPECT_LT(worst, 0.02) << what;
   // The ramp's plateau: from x = -1 to -0.5 the square covers it a quarter of the time.
   EXPECT_NEAR(ColumnAlpha(img, 22), 0.25, 0.02) << what;
@@ -317,6 +317,18 @@ TEST(Hider, TransformMotionBlurGivesTheSweptCoverageRamp) {
   ASSERT_TRUE(still.error.empty()) << still.error;
   EXPECT_NEAR(ColumnAlpha(still.image, 9), 1, 1e-6);   // x in [-1.44, -1.375]
   EXPECT_NEAR(ColumnAlpha(still.image, 20), 0, 1e-6);
+}
+
+TEST(Hider, CameraMotionBlurMovesEverything) {
+  // The camera moves 2 to the right: the square x in [0.5, 1] sweeps to [-1.5, -1].
+  const std::string rib = MotionView() + "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate -2 0 0\nMotionEnd\n" +
+                          "WorldBegin\nSurface \"constant\"\nTransformBegin\nIdentity\nTransformEnd\n" +
+                          "Polygon \"P\" [0.5 -1 2  1 -1 2  1 1 2  0.5 1 2]\nWorldEnd\n";
+  Rendered r = RenderRib(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ExpectSweptRamp(r.image, "camera", [](double x) {
+    return std::clamp((1 - x) / 2, 0.0, 1.0) - std::clamp((0.5 - x) / 2, 0.0, 1.0);
+  });
 }
 
 TEST(Hider, DeformationMotionBlurGivesTheSweptCoverageRamp) {
