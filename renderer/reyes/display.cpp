@@ -128,11 +128,15 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
     std::vector<int> aovOffset(channels.size(), -1);
     for (size_t k = 0; k < channels.size(); ++k)
       if (channels[k].kind == OutputChannel::Aov) aovOffset[k] = aovs.Offset(channels[k].var.name, channels[k].comp);
+    // A display with a pixel filter of its own reads the layer filtered with it.
+    const FrameImage::Layer* layer = d.spec.filterSet ? img.LayerOf(d.spec.filter) : nullptr;
+    const std::vector<float>& rgba = layer ? layer->rgba : img.rgba;
+    const std::vector<float>& aov = layer ? layer->aov : img.aov;
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {
         float* px = out.At(x, y);
         const size_t pixel = size_t(y) * img.width + x;
-        const float* in = &img.rgba[pixel * 4];
+        const float* in = &rgba[pixel * 4];
         const int fx = x + img.xOrigin, fy = y + img.yOrigin;
         for (size_t k = 0; k < channels.size(); ++k) {
           const OutputChannel& c = channels[k];
@@ -142,7 +146,7 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
             px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, fx, fy, 4) : z;
           } else if (c.kind == OutputChannel::Aov) {
             // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
-            const float v = aovOffset[k] >= 0 ? img.aov[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
+            const float v = aovOffset[k] >= 0 ? aov[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
             px[k] = ExposeAndQuantize(v, o, cq, fx, fy, 5 + int(k));
           } else {
             const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;

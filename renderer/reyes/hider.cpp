@@ -192,6 +192,7 @@ class BucketRenderer {
   void Insert(int sample, float z, const float* c, const float* op, const float* aov);
   void Resolve();
   void Filter(FrameImage& img);
+  void FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov, const FrameImage& img);
   // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
   bool Clipped(float x, float y, float z) const;
   bool Occluded(const Box& b, const double r[4]) const;
@@ -633,7 +634,18 @@ void BucketRenderer::Resolve() {
 }
 
 void BucketRenderer::Filter(FrameImage& img) {
-  const PixelFilter& f = o_.filter;
+  FilterWith(o_.filter, img.rgba, img.aov, img);
+  for (FrameImage::Layer& layer : img.layers) FilterWith(layer.filter, layer.rgba, layer.aov, img);
+  // Depth: from the pixel's own samples, by the depth filter.
+  for (int y = own_.y0; y < own_.y1; ++y)
+    for (int x = own_.x0; x < own_.x1; ++x)
+      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] =
+          PixelDepth(((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_);
+}
+
+// Colour and output variables of the bucket's own pixels through filter f.
+void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov,
+                                const FrameImage& img) {
   const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
@@ -652,14 +664,11 @@ void BucketRenderer::Filter(FrameImage& img) {
             wsum += w;
           }
         }
-      float* out = &img.rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
+      float* out = &rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
       for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
       for (int k = 0; k < aovComps_; ++k)
-        img.aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
+        aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
             wsum != 0 ? float(aovSum_[size_t(k)] / wsum) : 0.f;
-      // Depth: from the pixel's own samples, by the depth filter.
-      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] =
-          PixelDepth(((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_);
     }
 }
 
@@ -745,6 +754,16 @@ void SortFrontToBack(const std::vector<double>& nearZ, std::vector<std::vector<c
 
 }  // namespace
 
+bool SameFilter(const PixelFilter& a, const PixelFilter& b) {
+  return a.func == b.func && a.xWidth == b.xWidth && a.yWidth == b.yWidth;
+}
+
+const FrameImage::Layer* FrameImage::LayerOf(const PixelFilter& f) const {
+  for (const Layer& l : layers)
+    if (SameFilter(l.filter, f)) return &l;
+  return nullptr;
+}
+
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
                  FrameImage& img, RenderStats& stats) {
   const Camera cam(o);
@@ -754,11 +773,17 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   img.z.assign(size_t(img.width) * img.height, FLT_MAX);
   img.aovComps = shading.aovs.comps;
   img.aov.assign(size_t(img.width) * img.height * size_t(img.aovComps), 0.f);
+  float marginX = o.filter.xWidth, marginY = o.filter.yWidth;
+  for (const DisplaySpec& d : o.displays)
+    if (d.filterSet && !img.LayerOf(d.filter) && !SameFilter(d.filter, o.filter)) {
+      img.layers.push_back({d.filter, std::vector<float>(img.rgba.size(), 0.f), std::vector<float>(img.aov.size(), 0.f)});
+      marginX = std::max(marginX, d.filter.xWidth), marginY = std::max(marginY, d.filter.yWidth);
+    }
   if (img.width == 0 || img.height == 0) return;
   BucketLayout layout;
   layout.bw = std::max(1, o.bucketSize[0]), layout.bh = std::max(1, o.bucketSize[1]);
   layout.nbx = (img.width + layout.bw - 1) / layout.bw, layout.nby = (img.height + layout.bh - 1) / layout.bh;
-  layout.mx = int(std::ceil(o.filter.xWidth * 0.5f)), layout.my = int(std::ceil(o.filter.yWidth * 0.5f));
+  layout.mx = int(std::ceil(marginX * 0.5f)), layout.my = int(std::ceil(marginY * 0.5f));
   layout.x0 = cam.x0, layout.y0 = cam.y0;
   layout.own.resize(size_t(layout.nbx) * layout.nby);
   layout.samples.resize(layout.own.size());

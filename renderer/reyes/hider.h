@@ -33,6 +33,15 @@ struct FrameImage {
   // --- hider: the displays' output variables (FrameShading::aovs), filtered as colour
   int aovComps = 0;
   std::vector<float> aov;  // aovComps per pixel
+  // Colour and output variables again through the pixel filter of displays
+  // that name their own ("filter", "filterwidth").
+  struct Layer {
+    PixelFilter filter;
+    std::vector<float> rgba, aov;
+  };
+  std::vector<Layer> layers;
+  // The layer of filter f, or nullptr (the frame's PixelFilter).
+  const Layer* LayerOf(const PixelFilter& f) const;
 };
 
 struct RenderStats {
@@ -41,6 +50,9 @@ struct RenderStats {
   // --- hider: grids culled before dicing, hidden behind opaque samples
   std::atomic<int64_t> occluded{0};
 };
+
+// Whether two pixel filters are the same function and widths.
+bool SameFilter(const PixelFilter& a, const PixelFilter& b);
 
 // Renders prims (camera-space primitives of one frame) into image; fixes
 // their dicing rates on the way. Shading errors are reported (once per

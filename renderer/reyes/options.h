@@ -24,6 +24,8 @@ struct DisplaySpec {
   bool quantizeSet = false;  // "quantize" given on the Display line
   // --- hider: the channels the mode names (empty: parsed from mode when written)
   std::vector<OutputChannel> channels;
+  bool filterSet = false;  // "filter" / "filterwidth" given: the display's own pixel filter
+  PixelFilter filter;
 };
 
 // Hider "hidden" "depthfilter": how a pixel's depth comes from its samples'.

@@ -165,7 +165,7 @@ void Renderer::RenderWorld() {
   std::vector<DisplayTarget> displays;
   for (const DisplaySpec& d : o.displays) displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   if (displays.empty()) {
-    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false, {}};
+    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false, {}, false, {}};
     displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   }
   if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
@@ -176,9 +176,12 @@ void Renderer::RenderWorld() {
                 " pixels to render, more than the limit of " + std::to_string(kMaxPixels));
   }
   // Each bucket holds the samples of its pixels and of the filter's margin.
+  float filterX = o.filter.xWidth, filterY = o.filter.yWidth;  // the widest, displays' own filters too
+  for (const DisplaySpec& d : o.displays)
+    if (d.filterSet) filterX = std::max(filterX, d.filter.xWidth), filterY = std::max(filterY, d.filter.yWidth);
   const int64_t bucketSamples =
-      int64_t(o.bucketSize[0] + 2 * int(std::ceil(o.filter.xWidth * 0.5f))) *
-      (o.bucketSize[1] + 2 * int(std::ceil(o.filter.yWidth * 0.5f))) * o.xSamples * o.ySamples;
+      int64_t(o.bucketSize[0] + 2 * int(std::ceil(filterX * 0.5f))) *
+      (o.bucketSize[1] + 2 * int(std::ceil(filterY * 0.5f))) * o.xSamples * o.ySamples;
   if (bucketSamples > kMaxBucketSamples) {
     sl::BakeRegistry::Global().Discard();
     return Fail("PixelSamples, PixelFilter widths and bucket size ask for " + std::to_string(bucketSamples) +
@@ -331,7 +334,7 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
   static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer",
                                                "zfile", "shadow", "null"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
-  if (!ParseDisplayChannels(d)) return;
+  if (!ParseDisplayChannels(d) || !ParseDisplayFilter(params, d)) return;
   if (!add) st_->options.displays.clear();
   st_->options.displays.push_back(std::move(d));
 }
@@ -380,6 +383,33 @@ void Renderer::ClippingPlane(float x, float y, float z, float nx, float ny, floa
   const DVec3 n = Xform::Normal(cameraFromCurrent.Inverse(), DVec3(nx, ny, nz));
   if (glm::length(n) == 0) return Warn("ClippingPlane: zero normal, ignored");
   st_->options.clipPlanes.push_back({cameraFromCurrent.Point(DVec3(x, y, z)), n});
+}
+
+// A display's "string filter" and "float[2] filterwidth" (the frame's
+// PixelFilter fills in what is not given); false for an unknown filter.
+bool Renderer::ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d) {
+  const ri::Param* name = params.Find("filter");
+  const ri::Param* width = params.Find("filterwidth");
+  if (!(name && !name->strings.empty()) && !(width && width->floats.size() == 2)) return true;
+  d.filterSet = true;
+  d.filter = st_->options.filter;
+  if (name && !name->strings.empty()) {
+    d.filter.name = name->strings[0];
+    d.filter.func = FindFilter(d.filter.name);
+    if (!d.filter.func) {
+      Warn("Display \"" + d.name + "\": unknown filter \"" + d.filter.name + "\"; display ignored");
+      return false;
+    }
+  }
+  if (width && width->floats.size() == 2) {
+    const float xw = width->floats[0], yw = width->floats[1];
+    if (!(xw > 0) || !(yw > 0) || xw > 64 || yw > 64) {
+      Warn("Display \"" + d.name + "\": \"filterwidth\" must be in (0, 64]; display ignored");
+      return false;
+    }
+    d.filter.xWidth = xw, d.filter.yWidth = yw;
+  }
+  return true;
 }
 
 AovLayout Renderer::FrameAovs(const std::vector<DisplayTarget>& displays) {

@@ -176,6 +176,7 @@ class Renderer : public ri::RiTarget {
   void RenderWorld();
   // --- hider: display channels (false: the display is ignored), the frame's output variables
   bool ParseDisplayChannels(DisplaySpec& d);
+  bool ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d);
   AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
   // --- hider: a transform request inside a motion block (true: taken as one of its times)
   bool MotionTransform(const Xform& local, bool replace);

@@ -89,6 +89,27 @@ TEST(Hider, ShaderOutputVariablesReachTheirDisplaysWithTheirNames) {
   EXPECT_NEAR(s->At(4, 3)[1], 2, 1e-5);         // z
 }
 
+TEST(Hider, ADisplayWithItsOwnFilterIsFilteredWithIt) {
+  // A disk of radius 0.5 (8 pixels): the box-filtered primary has nothing
+  // beyond the edge, the second display's 4-wide gaussian spreads it; both keep the area.
+  const std::string soft = TestDir() + "soft.tif";
+  Rendered r = RenderRib(Ortho() + "Display \"p.tif\" \"file\" \"rgba\"\nDisplay \"+" + soft +
+                         "\" \"file\" \"a\" \"string filter\" \"gaussian\" \"float[2] filterwidth\" [4 4]\n"
+                         "WorldBegin\nSurface \"constant\"\nTranslate 0 0 1\nDisk 0 0.5 360\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  auto g = ReadImage(soft);
+  ASSERT_TRUE(g) << g.message();
+  ASSERT_EQ(g->channels, 1);
+  double box = 0, gauss = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) box += r.image.At(x, y)[3], gauss += g->At(x, y)[0];
+  EXPECT_NEAR(box, kPi * 64, kPi * 64 * 0.01);
+  EXPECT_NEAR(gauss, kPi * 64, kPi * 64 * 0.01);
+  EXPECT_EQ(r.image.At(16, 6)[3], 0.f);  // 1.5 pixels beyond the edge
+  EXPECT_GT(g->At(16, 6)[0], 0.02f);
+  EXPECT_NEAR(g->At(16, 16)[0], 1, 1e-5);
+}
+
 TEST(Hider, UndeclaredChannelIsOneWarningAndTheOtherDisplaysStillWrite) {
   const std::string ok = TestDir() + "ok.tif";
   sl::testing::Recorder cap;
