@@ -1,7 +1,7 @@
 shl_add_library(reyes
   SOURCES options.cpp filter.cpp grid.cpp primitive.cpp quadric.cpp polygon.cpp shading.cpp gridcache.cpp hider.cpp
           display.cpp renderer.cpp
-          frames.cpp maketextures.cpp
+          frames.cpp maketextures.cpp channels.cpp outputvars.cpp motion.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util
   PRIVATE_DEPS shl_imageio)
 # shade: displacement, imager, attribute()/option() and the screen spaces, DSO shadeops

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "renderer/reyes/motion.h"
+
 namespace shl::reyes {
 namespace {
 
@@ -46,7 +48,7 @@ DVec3 DisplacementPad(const Attributes& a, const Xform& cameraFromObject) {
 }
 
 Box DisplacedBound(const Primitive& p) {
-  Box b = p.CameraBound();
+  Box b = MotionBound(p);
   if (b.Empty() || !p.attributes || !p.attributes->displacement) return b;
   const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
   b.lo -= pad, b.hi += pad;

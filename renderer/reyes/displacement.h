@@ -18,8 +18,8 @@ namespace shl::reyes {
 // ellipsoid whose box has half-extent r * |column k of M's linear part|.
 DVec3 DisplacementPad(const Attributes& a, const Xform& cameraFromObject);
 
-// The primitive's camera bound grown by its displacement bound: what the
-// hider culls and sorts into buckets with.
+// The primitive's camera bound over its motion (motion.h) grown by its
+// displacement bound: what the hider culls and sorts into buckets with.
 Box DisplacedBound(const Primitive& p);
 
 // +1 when the grid's geometric normals follow dPdu x dPdv of its points

@@ -32,6 +32,11 @@ struct Grid {
   uint64_t randomSeed = 0;  // for the shaders' random(): the same in every bucket and thread
   // --- shade: half-extents (camera axes) of the primitive's displacement bound
   float displacementPad[3] = {0, 0, 0};
+  // --- hider: the displays' output variables after shading (AovLayout order, comps per point)
+  std::vector<float> aov;
+  // --- hider: motion blur: the times (empty: still) and P at each time after the first (3n each)
+  std::vector<float> motionTimes;
+  std::vector<std::vector<float>> motionP;
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

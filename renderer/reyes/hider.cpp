@@ -9,6 +9,7 @@
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/gridcache.h"
 #include "renderer/reyes/stats.h"
+#include "renderer/reyes/motion.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -20,6 +21,7 @@ struct Fragment {
   float z;
   float c[3], o[3];
   int next;  // the sample's next fragment (-1 ends), in insertion order reversed
+  int aov;   // offset of its output variables in the bucket's pool (-1: none)
   bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
 };
 
@@ -54,6 +56,26 @@ bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
     const DVec3 q = cam.ToRaster(p);
     r[0] = std::min(r[0], q.x), r[1] = std::min(r[1], q.y);
     r[2] = std::max(r[2], q.x), r[3] = std::max(r[3], q.y);
+  }
+  return true;
+}
+
+// Depth of field: the circle of confusion of a point at depth z, in screen
+// units, is dofScale * |1/focaldistance - 1/z| (thin lens: the lens radius
+// focallength / (2 fstop) seen through the projection's focal factor).
+double DofScale(const Options& o, const Camera& cam) {
+  return o.DepthOfFieldOn() ? cam.focal * o.focalLength / (2 * o.fStop) : 0;
+}
+
+// RasterBound grown by the largest circle of confusion over the box's depths.
+bool BlurredRasterBound(const Options& o, const Camera& cam, const Box& b, double r[4]) {
+  if (!RasterBound(cam, b, r)) return false;
+  const double scale = DofScale(o, cam);
+  if (scale > 0) {
+    const double inv = 1 / double(o.focalDistance);
+    const double coc = scale * std::max(std::abs(inv - 1 / b.lo.z), std::abs(inv - 1 / b.hi.z));
+    const double cx = coc * cam.xRes / (cam.screen[1] - cam.screen[0]), cy = coc * cam.yRes / (cam.screen[3] - cam.screen[2]);
+    r[0] -= cx, r[2] += cx, r[1] -= cy, r[3] += cy;
   }
   return true;
 }
@@ -162,7 +184,7 @@ class BucketRenderer {
   BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, const BucketLayout& layout,
                  GridCache& cache, RenderStats& stats)
       : o_(o), cam_(cam), shading_(shading), layout_(layout), cache_(cache), stats_(stats),
-        spp_(o.xSamples * o.ySamples) {}
+        spp_(o.xSamples * o.ySamples), dofScale_(DofScale(o, cam)) {}
 
   void Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims, FrameImage& img);
 
@@ -170,9 +192,21 @@ class BucketRenderer {
   void SetupSamples();
   void Process(const Primitive& prim);
   void SampleGrid(const Grid& g);
-  void Insert(int sample, float z, const float* c, const float* op, bool matte);
+  void Insert(int sample, float z, const float* c, const float* op, const float* aov);
   void Resolve();
   void Filter(FrameImage& img);
+  void FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov, const FrameImage& img);
+  // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
+  bool Clipped(float x, float y, float z) const;
+  bool Occluded(const Box& b, const double r[4]) const;
+  void SetupTimeAndLens(SplitMix64& rng, size_t base);
+  void SampleBlurredGrid(const Grid& g);
+  void FlatShade(const Grid& g, const int v[4], float* c, float* o);
+  void InsertSample(const Grid& g, int s, float z, const int idx[3], const float l[3], const float* flatC,
+                    const float* flatO);
+  void TrackSurfaces(int sample, float z);
+  void ResolveAov(int sample);
+  float PixelDepth(int base) const;
 
   const Options& o_;
   const Camera& cam_;
@@ -190,11 +224,56 @@ class BucketRenderer {
   std::vector<float> color_, alpha_, depth_;  // resolved samples (3, 1, 1 per sample)
   std::vector<float> rx_, ry_;
   std::vector<int> scratch_;
+  // --- hider
+  int aovComps_ = 0;
+  std::vector<float> aovPool_;       // aovComps_ per fragment
+  std::vector<float> aovResolved_;   // aovComps_ per sample
+  std::vector<float> aovTmp_, aovFlat_;
+  std::vector<float> z1_, z2_;       // the two nearest surfaces per sample (midpoint)
+  std::vector<double> aovSum_;
+  bool matte_ = false;                 // the grid being sampled is a Matte object
+  bool blurred_ = false;               // samples have times and lens positions
+  double dofScale_ = 0;                // DofScale()
+  std::vector<float> time_, lensX_, lensY_;
+  std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
 };
+
+// Motion blur and depth of field: each sample of a pixel gets a time in the
+// shutter interval and a point on the lens, both stratified over the
+// pixel's samples in an order shuffled by the pixel's generator (so that
+// time and lens do not follow the sample's position).
+void BucketRenderer::SetupTimeAndLens(SplitMix64& rng, size_t base) {
+  std::vector<int>& order = scratch_;
+  auto shuffle = [&]() {
+    order.resize(size_t(spp_));
+    for (int k = 0; k < spp_; ++k) order[size_t(k)] = k;
+    for (int k = spp_ - 1; k > 0; --k) std::swap(order[size_t(k)], order[size_t(rng.Next() % uint64_t(k + 1))]);
+  };
+  shuffle();
+  for (int k = 0; k < spp_; ++k) {
+    const float u = (order[size_t(k)] + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / spp_;
+    time_[base + size_t(k)] = o_.shutter[0] + (o_.shutter[1] - o_.shutter[0]) * u;
+  }
+  shuffle();
+  for (int k = 0; k < spp_; ++k) {
+    const int a = order[size_t(k)] % o_.xSamples, b = order[size_t(k)] / o_.xSamples;
+    const float u = (a + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.xSamples;
+    const float v = (b + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.ySamples;
+    // Shirley's concentric map of the square onto the unit disk.
+    const float px = 2 * u - 1, py = 2 * v - 1;
+    float r = 0, phi = 0;
+    if (px == 0 && py == 0) r = 0;
+    else if (std::abs(px) > std::abs(py)) r = px, phi = float(kPi / 4) * (py / px);
+    else r = py, phi = float(kPi / 2) - float(kPi / 4) * (px / py);
+    lensX_[base + size_t(k)] = r * std::cos(phi), lensY_[base + size_t(k)] = r * std::sin(phi);
+  }
+}
 
 void BucketRenderer::SetupSamples() {
   const size_t n = size_t(w_) * h_ * spp_;
   sx_.resize(n), sy_.resize(n);
+  blurred_ = o_.shutter[1] > o_.shutter[0] || dofScale_ > 0;
+  if (blurred_) time_.assign(n, o_.shutter[0]), lensX_.assign(n, 0.f), lensY_.assign(n, 0.f);
   for (int y = rect_.y0; y < rect_.y1; ++y)
     for (int x = rect_.x0; x < rect_.x1; ++x) {
       SplitMix64 rng{PixelSeed(x, y)};
@@ -205,10 +284,15 @@ void BucketRenderer::SetupSamples() {
         sx_[base + k] = float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples;
         sy_[base + k] = float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples;
       }
+      if (blurred_) SetupTimeAndLens(rng, base);
     }
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
+  aovComps_ = shading_.aovs.comps;
+  aovPool_.clear();
+  aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
+  if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
 }
 
 void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims,
@@ -221,6 +305,7 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
     PhaseTimer timer(stats_.processNs);
     for (const Primitive* p : prims) Process(*p);
   }
+  if (o_.hiderNull) return;  // shaded for the shaders' side effects only
   stats_.fragments += int64_t(frags_.size());
   PhaseTimer timer(stats_.filterNs);
   Resolve();
@@ -240,8 +325,14 @@ void BucketRenderer::Process(const Primitive& root) {
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
   uint64_t path = 1;
+  std::vector<std::pair<double, size_t>> order;
   auto pushChildren = [&](int eyeSplits) {
-    for (size_t c = 0; c < children.size(); ++c) {
+    // The nearest child on top, so the pieces in front are sampled before
+    // those they may hide (occlusion culling); paths keep the child's index.
+    order.clear();
+    for (size_t c = 0; c < children.size(); ++c) order.push_back({-MotionBound(*children[c]).lo.z, c});
+    std::stable_sort(order.begin(), order.end());
+    for (const auto& [negZ, c] : order) {
       children[c]->eyeSplits = eyeSplits;
       // Past 63 levels paths stop being unique: such grids are not shared.
       stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c});
@@ -256,7 +347,7 @@ void BucketRenderer::Process(const Primitive& root) {
     if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
       ++stats_.culled;
       keep = false;
-    } else if (keep && !RasterBound(cam_, b, r)) {
+    } else if (keep && !BlurredRasterBound(o_, cam_, b, r)) {
       // Crosses the eye plane: split until the pieces are in front or behind.
       keep = false;
       if (p.eyeSplits >= o_.eyeSplits) {
@@ -300,21 +391,27 @@ void BucketRenderer::Process(const Primitive& root) {
         {
           PhaseTimer timer(stats_.diceNs);
           p.Dice(nu + 1, nv + 1, cam_, *grid);
+          DiceMotion(p, nu + 1, nv + 1, *grid);
         }
         const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
         for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
+        const std::vector<float> dicedP = p.motion ? grid->P : std::vector<float>();
         PhaseTimer timer(stats_.shadeNs);
         Status s = ShadeGrid(*grid, shading_);
+        MoveMotionWithShading(dicedP, *grid);
         if (s.ok()) return grid;
         ++stats_.shadingErrors;
         ReportShadingError(s.message());
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make)) {
+      if (Occluded(b, r)) {
+        ++stats_.occluded;
+        cache_.Release({&root, path}, users);
+      } else if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) {
         PhaseTimer timer(stats_.sampleNs);
         SampleGrid(*grid);
       }
@@ -327,19 +424,28 @@ void BucketRenderer::Process(const Primitive& root) {
   }
 }
 
-void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, bool matte) {
-  if (z < cam_.hither || z > cam_.yon || z >= opaqueZ_[size_t(sample)]) return;
+void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, const float* aov) {
+  if (z < cam_.hither || z > cam_.yon) return;
+  if (!z1_.empty()) TrackSurfaces(sample, z);
+  if (z >= opaqueZ_[size_t(sample)]) return;
   Fragment f;
   f.z = z;
   for (int k = 0; k < 3; ++k) f.c[k] = c[k], f.o[k] = op[k];
+  f.aov = -1;
+  if (aovComps_ > 0) {
+    f.aov = int(aovPool_.size());
+    aovPool_.insert(aovPool_.end(), aov, aov + aovComps_);
+  }
   f.next = head_[size_t(sample)];
-  f.matte = matte;
+  f.matte = matte_;
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
   if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
 }
 
 void BucketRenderer::SampleGrid(const Grid& g) {
+  matte_ = g.attributes->matte;
+  if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
   rx_.resize(size_t(n)), ry_.resize(size_t(n));
   for (int i = 0; i < n; ++i) {
@@ -348,7 +454,6 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   }
   const bool oneSided = g.attributes->sides == 1;
   const bool smooth = g.attributes->smoothShading;
-  const bool matte = g.attributes->matte;
   auto facingAway = [&](int i) {
     const float* ng = &g.Ng[size_t(i) * 3];
     const float* in = &g.I[size_t(i) * 3];
@@ -368,14 +473,8 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
       const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
       const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
-      // Constant shading: one colour per micropolygon, the mean of its corners.
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
-      if (!smooth)
-        for (int k = 0; k < 4; ++k)
-          for (int c = 0; c < 3; ++c) {
-            flatC[c] += 0.25f * g.Ci[size_t(v[k]) * 3 + c];
-            flatO[c] += 0.25f * g.Oi[size_t(v[k]) * 3 + c];
-          }
+      if (!smooth) FlatShade(g, v, flatC, flatO);
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -388,16 +487,9 @@ void BucketRenderer::SampleGrid(const Grid& g) {
               float l0, l1, l2;
               if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
-              if (smooth) {
-                float c[3], op[3];
-                for (int k = 0; k < 3; ++k) {
-                  c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
-                  op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
-                }
-                Insert(s, z, c, op, matte);
-              } else {
-                Insert(s, z, flatC, flatO, matte);
-              }
+              const int idx[3] = {ia, ib, ic};
+              const float l[3] = {l0, l1, l2};
+              InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
               break;
             }
           }
@@ -405,9 +497,133 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     }
 }
 
+// Constant shading: one colour per micropolygon (corners v), the mean of its corners.
+void BucketRenderer::FlatShade(const Grid& g, const int v[4], float* c, float* o) {
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 3; ++i) {
+      c[i] += 0.25f * g.Ci[size_t(v[k]) * 3 + i];
+      o[i] += 0.25f * g.Oi[size_t(v[k]) * 3 + i];
+    }
+  for (int i = 0; i < aovComps_; ++i) {
+    aovFlat_[size_t(i)] = 0;
+    for (int k = 0; k < 4; ++k) aovFlat_[size_t(i)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + i];
+  }
+}
+
+// A sample inside the triangle of grid points idx with weights l at depth
+// z: colour, opacity and output variables interpolated (flatC null) or the
+// micropolygon's flat ones.
+void BucketRenderer::InsertSample(const Grid& g, int s, float z, const int idx[3], const float l[3], const float* flatC,
+                                  const float* flatO) {
+  if (!o_.clipPlanes.empty() && Clipped(sx_[size_t(s)], sy_[size_t(s)], z)) return;
+  if (flatC) return Insert(s, z, flatC, flatO, aovFlat_.data());
+  float c[3], op[3];
+  for (int k = 0; k < 3; ++k) {
+    c[k] = l[0] * g.Ci[size_t(idx[0]) * 3 + k] + l[1] * g.Ci[size_t(idx[1]) * 3 + k] + l[2] * g.Ci[size_t(idx[2]) * 3 + k];
+    op[k] = l[0] * g.Oi[size_t(idx[0]) * 3 + k] + l[1] * g.Oi[size_t(idx[1]) * 3 + k] + l[2] * g.Oi[size_t(idx[2]) * 3 + k];
+  }
+  const size_t K = size_t(aovComps_);
+  for (size_t k = 0; k < K; ++k)
+    aovTmp_[k] = l[0] * g.aov[size_t(idx[0]) * K + k] + l[1] * g.aov[size_t(idx[1]) * K + k] + l[2] * g.aov[size_t(idx[2]) * K + k];
+  Insert(s, z, c, op, aovTmp_.data());
+}
+
+// Micropolygons that move (motion blur) or blur (depth of field): each
+// sample sees the corners where they are at its time, through its point on
+// the lens (shading stays that of the first time, as Reyes does). The
+// shutter is cut into intervals, each visited over the micropolygon's
+// raster bound during it (exact: a point moving along a line in camera
+// space moves along a line on screen) grown by the largest circle of
+// confusion of its corners then, and only by the samples of its times.
+void BucketRenderer::SampleBlurredGrid(const Grid& g) {
+  const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
+  const bool oneSided = g.attributes->sides == 1;
+  const bool smooth = g.attributes->smoothShading;
+  const double xScale = cam_.xRes / (cam_.screen[1] - cam_.screen[0]);
+  const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
+  const double invFocus = dofScale_ > 0 ? 1.0 / o_.focalDistance : 0;
+  const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
+  const int intervals = keys > 1 && close > open ? 8 : 1;
+  auto facingAway = [&](int i) {
+    const float* ng = &g.Ng[size_t(i) * 3];
+    const float* in = &g.I[size_t(i) * 3];
+    return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
+  };
+  keyP_.resize(size_t(keys) * 4);
+  // Corner c of the current micropolygon at time t (linear between keys).
+  auto cornerAt = [&](float t, int c) {
+    if (keys == 1 || t <= g.motionTimes[0]) return keyP_[size_t(c)];
+    if (t >= g.motionTimes.back()) return keyP_[size_t(keys - 1) * 4 + c];
+    int k = 0;
+    while (k + 2 < keys && t >= g.motionTimes[size_t(k) + 1]) ++k;
+    const double f = (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)]);
+    return keyP_[size_t(k) * 4 + c] * (1 - f) + keyP_[size_t(k + 1) * 4 + c] * f;
+  };
+  for (int j = 0; j + 1 < g.nv; ++j)
+    for (int i = 0; i + 1 < g.nu; ++i) {
+      const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
+      if (oneSided && facingAway(v[0]) && facingAway(v[1]) && facingAway(v[2]) && facingAway(v[3])) continue;
+      for (int k = 0; k < keys; ++k)
+        for (int c = 0; c < 4; ++c) {
+          const std::vector<float>& a = k == 0 ? g.P : g.motionP[size_t(k - 1)];
+          keyP_[size_t(k) * 4 + c] = DVec3(a[size_t(v[c]) * 3], a[size_t(v[c]) * 3 + 1], a[size_t(v[c]) * 3 + 2]);
+        }
+      float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
+      bool flatDone = false;
+      for (int iv = 0; iv < intervals; ++iv) {
+        const float ta = open + (close - open) * iv / intervals, tb = open + (close - open) * (iv + 1) / intervals;
+        double minX = 1e300, maxX = -1e300, minY = 1e300, maxY = -1e300, coc = 0;
+        bool behindEye = false;
+        for (float t : {ta, tb})
+          for (int c = 0; c < 4; ++c) {
+            const DVec3 P = cornerAt(t, c);
+            if (cam_.perspective && P.z <= kEyePlane) behindEye = true;
+            const DVec3 q = cam_.ToRaster(P);
+            minX = std::min(minX, q.x), maxX = std::max(maxX, q.x), minY = std::min(minY, q.y), maxY = std::max(maxY, q.y);
+            if (dofScale_ > 0) coc = std::max(coc, dofScale_ * std::abs(invFocus - 1 / P.z));
+          }
+        if (behindEye) continue;
+        minX -= coc * xScale, maxX += coc * xScale, minY -= coc * yScale, maxY += coc * yScale;
+        if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
+        const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
+        const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
+        if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
+        for (int py = py0; py <= py1; ++py)
+          for (int px = px0; px <= px1; ++px) {
+            const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+            for (int s = base; s < base + spp_; ++s) {
+              const float t = blurred_ ? time_[size_t(s)] : open;
+              if (t < ta || (t >= tb && iv + 1 < intervals)) continue;  // another interval's
+              RasterPoint pts[4];
+              float zs[4];
+              for (int c = 0; c < 4; ++c) {
+                const DVec3 P = cornerAt(t, c);
+                DVec3 q = cam_.ToRaster(P);
+                if (dofScale_ > 0 && blurred_) {
+                  const double d = dofScale_ * (invFocus - 1 / P.z);
+                  q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+                }
+                pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
+              }
+              const float x = sx_[size_t(s)], y = sy_[size_t(s)];
+              for (int tri = 0; tri < 2; ++tri) {
+                const int b = tri ? 2 : 1, c = tri ? 3 : 2;
+                float l[3];
+                if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
+                const int idx[3] = {v[0], v[b], v[c]};
+                InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
+                break;
+              }
+            }
+          }
+      }
+    }
+}
+
 void BucketRenderer::Resolve() {
   const size_t n = sx_.size();
   color_.assign(n * 3, 0.f), alpha_.assign(n, 0.f), depth_.assign(n, FLT_MAX);
+  aovResolved_.assign(n * size_t(aovComps_), 0.f);
   for (size_t s = 0; s < n; ++s) {
     scratch_.clear();
     for (int f = head_[s]; f >= 0; f = frags_[size_t(f)].next)
@@ -435,15 +651,30 @@ void BucketRenderer::Resolve() {
     for (int k = 0; k < 3; ++k) color_[s * 3 + k] = c[k];
     alpha_[s] = (alpha[0] + alpha[1] + alpha[2]) / 3;
     depth_[s] = frags_[size_t(scratch_[0])].z;
+    if (aovComps_ > 0) ResolveAov(int(s));
   }
+  if (!z1_.empty())
+    for (size_t s = 0; s < n; ++s) depth_[s] = z2_[s] == FLT_MAX ? FLT_MAX : 0.5f * (z1_[s] + z2_[s]);
 }
 
 void BucketRenderer::Filter(FrameImage& img) {
-  const PixelFilter& f = o_.filter;
+  FilterWith(o_.filter, img.rgba, img.aov, img);
+  for (FrameImage::Layer& layer : img.layers) FilterWith(layer.filter, layer.rgba, layer.aov, img);
+  // Depth: from the pixel's own samples, by the depth filter.
+  for (int y = own_.y0; y < own_.y1; ++y)
+    for (int x = own_.x0; x < own_.x1; ++x)
+      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] =
+          PixelDepth(((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_);
+}
+
+// Colour and output variables of the bucket's own pixels through filter f.
+void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov,
+                                const FrameImage& img) {
   const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
       double sum[4] = {0, 0, 0, 0}, wsum = 0;
+      aovSum_.assign(size_t(aovComps_), 0.0);
       const float cx = x + 0.5f, cy = y + 0.5f;
       for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
         for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
@@ -453,16 +684,15 @@ void BucketRenderer::Filter(FrameImage& img) {
             if (w == 0) continue;
             for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
             sum[3] += double(w) * alpha_[size_t(s)];
+            for (int k = 0; k < aovComps_; ++k) aovSum_[size_t(k)] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
             wsum += w;
           }
         }
-      float* out = &img.rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
+      float* out = &rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
       for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
-      // Depth: the nearest of the pixel's own samples (depthfilter "min").
-      float z = FLT_MAX;
-      const int base = ((y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
-      for (int s = base; s < base + spp_; ++s) z = std::min(z, depth_[size_t(s)]);
-      img.z[size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)] = z;
+      for (int k = 0; k < aovComps_; ++k)
+        aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
+            wsum != 0 ? float(aovSum_[size_t(k)] / wsum) : 0.f;
     }
 }
 
@@ -497,7 +727,98 @@ void RenderBucketsInOrder(const BucketLayout& layout, const std::vector<std::vec
   });
 }
 
+// ClippingPlane: true when the sample's camera-space point is on the
+// negative side of a plane.
+bool BucketRenderer::Clipped(float x, float y, float z) const {
+  const DVec3 p = cam_.RasterToCamera(x, y, z);
+  for (const ClipPlane& c : o_.clipPlanes)
+    if (glm::dot(p - c.point, c.normal) < 0) return true;
+  return false;
+}
+
+// Occlusion culling: true when every sample the raster bound r reaches in
+// this bucket has an opaque surface nearer than the piece's nearest point
+// (its fragments would all be dropped by Insert). Not with the midpoint
+// depth filter, which wants the surfaces behind the nearest too.
+bool BucketRenderer::Occluded(const Box& b, const double r[4]) const {
+  if (!o_.occlusionCulling || !z1_.empty()) return false;
+  const int px0 = std::max(rect_.x0, int(std::floor(r[0]))), px1 = std::min(rect_.x1 - 1, int(std::floor(r[2])));
+  const int py0 = std::max(rect_.y0, int(std::floor(r[1]))), py1 = std::min(rect_.y1 - 1, int(std::floor(r[3])));
+  if (px0 > px1 || py0 > py1) return false;
+  // A margin for the rounding of interpolated fragment depths.
+  const float z = float(b.lo.z - 1e-5 * std::abs(b.lo.z));
+  for (int py = py0; py <= py1; ++py)
+    for (int px = px0; px <= px1; ++px) {
+      const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+      for (int s = base; s < base + spp_; ++s)
+        if (!(opaqueZ_[size_t(s)] < z)) return false;
+    }
+  return true;
+}
+
+// The two nearest surfaces' depths of a sample, whether opaque or not (a
+// surface at the depth of the nearest counts once).
+void BucketRenderer::TrackSurfaces(int sample, float z) {
+  float& z1 = z1_[size_t(sample)];
+  float& z2 = z2_[size_t(sample)];
+  if (z < z1) z2 = z1, z1 = z;
+  else if (z > z1 && z < z2) z2 = z;
+}
+
+// The output variables of sample s composited as colour is: front to back,
+// each fragment's value weighted by the transparency in front of it
+// (shaders premultiply outputs by opacity as they do Ci).
+void BucketRenderer::ResolveAov(int s) {
+  float* out = &aovResolved_[size_t(s) * size_t(aovComps_)];
+  float a = 0;
+  for (int f : scratch_) {
+    const Fragment& fr = frags_[size_t(f)];
+    const float* v = &aovPool_[size_t(fr.aov)];
+    if (!fr.matte)
+      for (int k = 0; k < aovComps_; ++k) out[k] += (1 - a) * v[k];
+    a += (1 - a) * (fr.o[0] + fr.o[1] + fr.o[2]) / 3;
+    if (fr.o[0] >= 1 && fr.o[1] >= 1 && fr.o[2] >= 1) break;
+  }
+}
+
+// The depth of the pixel whose samples start at base: min (the nearest
+// sample), max (the farthest, FLT_MAX where a sample sees nothing),
+// average (of the samples that see a surface), midpoint (the nearest of
+// the samples' midpoints).
+float BucketRenderer::PixelDepth(int base) const {
+  float z = o_.depthFilter == DepthFilter::Max ? -FLT_MAX : FLT_MAX;
+  double sum = 0;
+  int hits = 0;
+  for (int s = base; s < base + spp_; ++s) {
+    const float d = depth_[size_t(s)];
+    if (o_.depthFilter == DepthFilter::Max) z = std::max(z, d);
+    else if (o_.depthFilter == DepthFilter::Average && d < FLT_MAX) sum += d, ++hits;
+    else z = std::min(z, d);
+  }
+  if (o_.depthFilter == DepthFilter::Average) return hits ? float(sum / hits) : FLT_MAX;
+  return z;
+}
+
+// Each bucket's primitives nearest first (by the near side of their bound,
+// ties in RIB order), so that occlusion culling finds the opaque surfaces
+// in front before what they hide.
+void SortFrontToBack(const std::vector<double>& nearZ, std::vector<std::vector<const Primitive*>>& perBucket) {
+  auto key = [&](const Primitive* p) { return std::make_pair(nearZ[size_t(p->frameIndex)], p->frameIndex); };
+  for (auto& list : perBucket)
+    std::sort(list.begin(), list.end(), [&](const Primitive* a, const Primitive* b) { return key(a) < key(b); });
+}
+
 }  // namespace
+
+bool SameFilter(const PixelFilter& a, const PixelFilter& b) {
+  return a.func == b.func && a.xWidth == b.xWidth && a.yWidth == b.yWidth;
+}
+
+const FrameImage::Layer* FrameImage::LayerOf(const PixelFilter& f) const {
+  for (const Layer& l : layers)
+    if (SameFilter(l.filter, f)) return &l;
+  return nullptr;
+}
 
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
                  FrameImage& img, RenderStats& stats) {
@@ -506,11 +827,19 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   img.xOrigin = cam.x0, img.yOrigin = cam.y0;
   img.rgba.assign(size_t(img.width) * img.height * 4, 0.f);
   img.z.assign(size_t(img.width) * img.height, FLT_MAX);
+  img.aovComps = shading.aovs.comps;
+  img.aov.assign(size_t(img.width) * img.height * size_t(img.aovComps), 0.f);
+  float marginX = o.filter.xWidth, marginY = o.filter.yWidth;
+  for (const DisplaySpec& d : o.displays)
+    if (d.filterSet && !img.LayerOf(d.filter) && !SameFilter(d.filter, o.filter)) {
+      img.layers.push_back({d.filter, std::vector<float>(img.rgba.size(), 0.f), std::vector<float>(img.aov.size(), 0.f)});
+      marginX = std::max(marginX, d.filter.xWidth), marginY = std::max(marginY, d.filter.yWidth);
+    }
   if (img.width == 0 || img.height == 0) return;
   BucketLayout layout;
   layout.bw = std::max(1, o.bucketSize[0]), layout.bh = std::max(1, o.bucketSize[1]);
   layout.nbx = (img.width + layout.bw - 1) / layout.bw, layout.nby = (img.height + layout.bh - 1) / layout.bh;
-  layout.mx = int(std::ceil(o.filter.xWidth * 0.5f)), layout.my = int(std::ceil(o.filter.yWidth * 0.5f));
+  layout.mx = int(std::ceil(marginX * 0.5f)), layout.my = int(std::ceil(marginY * 0.5f));
   layout.x0 = cam.x0, layout.y0 = cam.y0;
   layout.own.resize(size_t(layout.nbx) * layout.nby);
   layout.samples.resize(layout.own.size());
@@ -534,15 +863,17 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     }
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
+  std::vector<double> nearZ(prims.size());
   for (const auto& p : prims) {
     const Box b = DisplacedBound(*p);
+    nearZ[size_t(p->frameIndex)] = b.lo.z;
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points
       continue;
     }
     if (b.Empty() || b.hi.z < cam.hither || b.lo.z > cam.yon) continue;
     double r[4] = {-1e300, -1e300, 1e300, 1e300};
-    RasterBound(cam, b, r);
+    if (!BlurredRasterBound(o, cam, b, r)) r[0] = r[1] = -1e300, r[2] = r[3] = 1e300;
     int bx0, bx1, by0, by1;
     layout.Range(r, &bx0, &bx1, &by0, &by1);
     for (int by = by0; by <= by1; ++by)
@@ -551,6 +882,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
         if (layout.samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
       }
   }
+  SortFrontToBack(nearZ, perBucket);
   GridCache cache;
   RenderBucketsInOrder(layout, perBucket, prims, stats, [&] { return BucketRenderer(o, cam, shading, layout, cache, stats); },
                        img);

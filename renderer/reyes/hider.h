@@ -31,6 +31,18 @@ struct FrameImage {
   int xOrigin = 0, yOrigin = 0;  // of the crop region in the full raster
   std::vector<float> rgba;       // 4 per pixel
   std::vector<float> z;          // 1 per pixel
+  // --- hider: the displays' output variables (FrameShading::aovs), filtered as colour
+  int aovComps = 0;
+  std::vector<float> aov;  // aovComps per pixel
+  // Colour and output variables again through the pixel filter of displays
+  // that name their own ("filter", "filterwidth").
+  struct Layer {
+    PixelFilter filter;
+    std::vector<float> rgba, aov;
+  };
+  std::vector<Layer> layers;
+  // The layer of filter f, or nullptr (the frame's PixelFilter).
+  const Layer* LayerOf(const PixelFilter& f) const;
 };
 
 struct RenderStats {
@@ -44,7 +56,12 @@ struct RenderStats {
   std::atomic<int64_t> processNs{0}, diceNs{0}, shadeNs{0}, sampleNs{0}, filterNs{0};
   std::atomic<int64_t> samples{0}, fragments{0};
   std::function<void(int64_t done, int64_t total)> progress;
+  // --- hider: grids culled before dicing, hidden behind opaque samples
+  std::atomic<int64_t> occluded{0};
 };
+
+// Whether two pixel filters are the same function and widths.
+bool SameFilter(const PixelFilter& a, const PixelFilter& b);
 
 // Renders prims (camera-space primitives of one frame) into image; fixes
 // their dicing rates on the way. Shading errors are reported (once per

@@ -10,6 +10,7 @@
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
 #include "shadeops/host/shadeophost.h"
+#include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/stats.h"
@@ -65,6 +66,18 @@ struct Renderer::State {
   std::map<std::string, int> lightHandles;
   std::set<std::string> warned;
   sl::ShaderLibrary library;
+  // --- hider: motion blocks; the current transform's motion, a stack beside transforms
+  struct MotionBlock {
+    bool open = false;
+    bool valid = true;  // finite, increasing times
+    std::vector<float> times;
+    Xform base;                  // the current transform at MotionBegin
+    bool replace = false;        // the block's requests replace it (Transform, Identity)
+    std::vector<Xform> keys;     // the current transform at each time
+    std::vector<std::unique_ptr<Primitive>> prims;  // deformation: the primitive at each time
+  } motionBlock;
+  std::vector<std::shared_ptr<const MotionKeys>> motionStack{nullptr};
+  std::shared_ptr<const MotionKeys> cameraMotion;  // of the camera transform, at WorldBegin
   explicit State(const std::string& standard) : library(standard) {}
   // --- shade: DSO and RslPlugin shadeops, found on the shader search path
   std::unique_ptr<shadeop::PluginHost> plugins;
@@ -110,6 +123,7 @@ void Renderer::FrameBegin(int frame) {
   st_->frameOptions = st_->options;
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
   st_->shared.reset();
 }
 
@@ -119,6 +133,7 @@ void Renderer::FrameEnd() {
   st_->options = st_->frameOptions;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
@@ -137,6 +152,8 @@ void Renderer::WorldBegin() {
   st_->attributes.push_back(st_->attributes.back());
   st_->attributes.back().lights.clear();
   st_->transforms.push_back(st_->options.cameraFromWorld);
+  st_->cameraMotion = st_->motionStack.back();  // a moving camera moves everything
+  st_->motionStack.push_back(st_->cameraMotion);
   st_->shared.reset();
 }
 
@@ -146,6 +163,7 @@ void Renderer::WorldEnd() {
   st_->inWorld = false;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
@@ -167,7 +185,7 @@ void Renderer::RenderWorld() {
   std::vector<DisplayTarget> displays;
   for (const DisplaySpec& d : o.displays) displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   if (displays.empty()) {
-    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false};
+    DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false, {}, false, {}};
     displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   }
   if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
@@ -178,14 +196,18 @@ void Renderer::RenderWorld() {
                 " pixels to render, more than the limit of " + std::to_string(kMaxPixels));
   }
   // Each bucket holds the samples of its pixels and of the filter's margin.
+  float filterX = o.filter.xWidth, filterY = o.filter.yWidth;  // the widest, displays' own filters too
+  for (const DisplaySpec& d : o.displays)
+    if (d.filterSet) filterX = std::max(filterX, d.filter.xWidth), filterY = std::max(filterY, d.filter.yWidth);
   const int64_t bucketSamples =
-      int64_t(o.bucketSize[0] + 2 * int(std::ceil(o.filter.xWidth * 0.5f))) *
-      (o.bucketSize[1] + 2 * int(std::ceil(o.filter.yWidth * 0.5f))) * o.xSamples * o.ySamples;
+      int64_t(o.bucketSize[0] + 2 * int(std::ceil(filterX * 0.5f))) *
+      (o.bucketSize[1] + 2 * int(std::ceil(filterY * 0.5f))) * o.xSamples * o.ySamples;
   if (bucketSamples > kMaxBucketSamples) {
     sl::BakeRegistry::Global().Discard();
     return Fail("PixelSamples, PixelFilter widths and bucket size ask for " + std::to_string(bucketSamples) +
                 " samples per bucket, more than the limit of " + std::to_string(kMaxBucketSamples));
   }
+  st_->shading.aovs = FrameAovs(displays);
   FrameImage image;
   RenderStats stats;
   using Clock = std::chrono::steady_clock;
@@ -214,11 +236,13 @@ void Renderer::RenderWorld() {
   report.micropolygons = stats.micropolygons;
   report.splits = stats.splits;
   report.culled = stats.culled;
+  report.occluded = stats.occluded;
   report.renderSeconds = std::chrono::duration<double>(rendered - start).count();
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
-  } else if (Status s = WriteDisplays(displays, o, image, &report.written); !s.ok()) {
+  } else if (Status s = o.hiderNull ? Status{} : WriteDisplays(displays, o, image, st_->shading.aovs, &report.written);
+             !s.ok()) {
     sl::BakeRegistry::Global().Discard();
     Fail(s.message());
   } else if (Status b = sl::BakeRegistry::Global().Flush(); !b.ok()) {
@@ -238,17 +262,23 @@ void Renderer::RenderWorld() {
 void Renderer::AttributeBegin() {
   st_->attributes.push_back(st_->attributes.back());
   st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
 }
 
 void Renderer::AttributeEnd() {
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
   st_->shared.reset();
 }
 
-void Renderer::TransformBegin() { st_->transforms.push_back(st_->transforms.back()); }
+void Renderer::TransformBegin() {
+  st_->transforms.push_back(st_->transforms.back());
+  st_->motionStack.push_back(st_->motionStack.back());
+}
 void Renderer::TransformEnd() {
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
+  if (st_->motionStack.size() > 1) st_->motionStack.pop_back();
 }
 
 // Options -------------------------------------------------------------------
@@ -294,6 +324,7 @@ void Renderer::Projection(std::string_view name, const ri::ParamList& params) {
   }
   // RISpec: the current transformation is reset; what follows is the camera transform.
   st_->transforms.back() = Xform{};
+  st_->motionStack.back() = nullptr;
 }
 void Renderer::Clipping(float hither, float yon) {
   if (!(hither > 0) || !(yon > hither)) return Warn("Clipping: need 0 < hither < yon, ignored");
@@ -336,14 +367,94 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
     d.quantizeSet = !(at(2) > at(3));
     if (!d.quantizeSet) Warn("Display \"quantize\": min " + NumberText(at(2)) + " is above max " + NumberText(at(3)) + ", ignored");
   }
-  static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer"};
+  static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer",
+                                               "zfile", "shadow", "null"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
+  if (!ParseDisplayChannels(d) || !ParseDisplayFilter(params, d)) return;
   if (!add) st_->options.displays.clear();
   st_->options.displays.push_back(std::move(d));
 }
 void Renderer::Hider(std::string_view type, const ri::ParamList& params) {
-  if (type != "hidden") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" is supported");
+  st_->options.hiderNull = type == "null";
+  if (type != "hidden" && type != "null") Warn("Hider \"" + std::string(type) + "\": only \"hidden\" and \"null\" are supported");
   st_->options.jitter = std::clamp(params.GetFloat("jitter", 1), 0.f, 1.f);
+  st_->options.occlusionCulling = params.GetFloat("occlusionculling", 1) != 0;
+  if (const ri::Param* f = params.Find("depthfilter"); f && !f->strings.empty()) {
+    static const std::map<std::string, DepthFilter> kFilters = {{"min", DepthFilter::Min},
+                                                                {"max", DepthFilter::Max},
+                                                                {"average", DepthFilter::Average},
+                                                                {"midpoint", DepthFilter::Midpoint}};
+    auto it = kFilters.find(f->strings[0]);
+    if (it == kFilters.end()) Warn("Hider \"depthfilter\" \"" + f->strings[0] + "\": unknown (min, max, average, midpoint), ignored");
+    else st_->options.depthFilter = it->second;
+  }
+}
+
+// --- hider: display channels, clipping planes
+
+bool Renderer::ParseDisplayChannels(DisplaySpec& d) {
+  if (d.type == "zfile" || d.type == "shadow") {
+    if (d.mode != "z") Warn("Display \"" + d.type + "\": writes depth only, mode \"" + d.mode + "\" taken as \"z\"");
+    return true;
+  }
+  auto channels = ParseDisplayMode(d.mode, st_->options.displayChannels);
+  if (!channels) {
+    Warn("Display \"" + d.name + "\": " + channels.message() + "; display ignored");
+    return false;
+  }
+  d.channels = std::move(*channels);
+  return true;
+}
+
+void Renderer::DisplayChannel(std::string_view channel, const ri::ParamList&) {
+  auto decl = ParseChannelDecl(std::string(channel));
+  if (!decl) return Warn("DisplayChannel: " + decl.message() + ", ignored");
+  st_->options.displayChannels[decl->name] = *decl;
+}
+
+void Renderer::ClippingPlane(float x, float y, float z, float nx, float ny, float nz) {
+  // Given in the current space; kept in camera space (before WorldBegin the
+  // current transform is camera from that space too).
+  const Xform& cameraFromCurrent = st_->transforms.back();
+  const DVec3 n = Xform::Normal(cameraFromCurrent.Inverse(), DVec3(nx, ny, nz));
+  if (glm::length(n) == 0) return Warn("ClippingPlane: zero normal, ignored");
+  st_->options.clipPlanes.push_back({cameraFromCurrent.Point(DVec3(x, y, z)), n});
+}
+
+// A display's "string filter" and "float[2] filterwidth" (the frame's
+// PixelFilter fills in what is not given); false for an unknown filter.
+bool Renderer::ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d) {
+  const ri::Param* name = params.Find("filter");
+  const ri::Param* width = params.Find("filterwidth");
+  if (!(name && !name->strings.empty()) && !(width && width->floats.size() == 2)) return true;
+  d.filterSet = true;
+  d.filter = st_->options.filter;
+  if (name && !name->strings.empty()) {
+    d.filter.name = name->strings[0];
+    d.filter.func = FindFilter(d.filter.name);
+    if (!d.filter.func) {
+      Warn("Display \"" + d.name + "\": unknown filter \"" + d.filter.name + "\"; display ignored");
+      return false;
+    }
+  }
+  if (width && width->floats.size() == 2) {
+    const float xw = width->floats[0], yw = width->floats[1];
+    if (!(xw > 0) || !(yw > 0) || xw > 64 || yw > 64) {
+      Warn("Display \"" + d.name + "\": \"filterwidth\" must be in (0, 64]; display ignored");
+      return false;
+    }
+    d.filter.xWidth = xw, d.filter.yWidth = yw;
+  }
+  return true;
+}
+
+AovLayout Renderer::FrameAovs(const std::vector<DisplayTarget>& displays) {
+  AovLayout layout;
+  for (const DisplayTarget& d : displays)
+    for (const OutputChannel& c : d.spec.channels)
+      if (c.kind == OutputChannel::Aov && !layout.Add(c.var))
+        Warn("Display \"" + d.spec.name + "\": \"" + c.var.name + "\" declared with another type by an earlier display");
+  return layout;
 }
 void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   auto& o = st_->options;
@@ -368,6 +479,97 @@ bool Renderer::FrameSkipped() const { return !config_.frames.Selects(st_->frame,
 
 void Renderer::ApplyOptionOverrides() {
   for (const OptionOverride& o : config_.optionOverrides) Option(o.name, o.params);
+}
+
+void Renderer::Shutter(float open, float close) {
+  if (!(close >= open) || !std::isfinite(open) || !std::isfinite(close)) return Warn("Shutter: close before open, ignored");
+  st_->options.shutter[0] = open, st_->options.shutter[1] = close;
+}
+
+void Renderer::DepthOfField(float fStop, float focalLength, float focalDistance) {
+  // RISpec: an infinite fstop is a pinhole camera.
+  if (std::isinf(fStop) && fStop > 0) {
+    st_->options.fStop = 0;
+    return;
+  }
+  if (!(fStop > 0) || !(focalLength > 0) || !std::isfinite(focalLength) || !(focalDistance > focalLength) ||
+      !std::isfinite(focalDistance))
+    return Warn("DepthOfField: need fstop > 0, focallength > 0 and a finite focaldistance beyond it, ignored");
+  st_->options.fStop = fStop, st_->options.focalLength = focalLength, st_->options.focalDistance = focalDistance;
+}
+
+void Renderer::MotionBegin(ri::Floats times) {
+  auto& m = st_->motionBlock;
+  m = State::MotionBlock{};
+  m.open = true;
+  m.times.assign(times.begin(), times.end());
+  const bool finite = std::all_of(m.times.begin(), m.times.end(), [](float t) { return std::isfinite(t); });
+  m.valid = finite && std::is_sorted(m.times.begin(), m.times.end());
+  if (!m.valid) Warn("MotionBegin: times must be finite and increase; only the first time is rendered");
+  m.base = st_->transforms.back();
+}
+
+// The motion of the transform Identity and Transform start from: the
+// camera's inside the world.
+std::shared_ptr<const MotionKeys> Renderer::BaseMotion() const { return st_->inWorld ? st_->cameraMotion : nullptr; }
+
+bool Renderer::MotionTransform(const Xform& local, bool replace) {
+  auto& m = st_->motionBlock;
+  if (!m.open) return false;
+  const Xform from = replace ? (st_->inWorld ? st_->options.cameraFromWorld : Xform{}) : m.base;
+  m.replace = replace;
+  m.keys.push_back(local.Then(from));
+  return true;
+}
+
+void Renderer::MotionEnd() {
+  auto& m = st_->motionBlock;
+  m.open = false;
+  const size_t n = m.times.size();
+  const bool usable = m.valid && n >= 1;
+  if (!m.keys.empty()) {
+    if (m.keys.size() != n) return;  // the front end reported the count
+    st_->transforms.back() = m.keys[0];
+    auto keys = std::make_shared<MotionKeys>();
+    keys->times = m.times;
+    const Xform toFirst = m.keys[0].Inverse();
+    const std::shared_ptr<const MotionKeys> before = m.replace ? BaseMotion() : st_->motionStack.back();
+    for (size_t k = 0; k < n; ++k) {
+      Xform moved = toFirst.Then(m.keys[k]);
+      // Motion from an earlier block carries on after this one's.
+      if (before && before->moved.size() == n) moved = moved.Then(before->moved[k]);
+      keys->moved.push_back(moved);
+    }
+    if (before && before->moved.size() != n)
+      Warn("MotionBegin: motion blocks with different numbers of times; the earlier one is dropped");
+    st_->motionStack.back() = usable && n > 1 ? keys : nullptr;
+    return;
+  }
+  if (m.prims.empty()) return;
+  // Deformation: the block's primitives are the same ones at each time.
+  const size_t per = m.prims.size() / n;
+  if (!usable || m.prims.size() % n != 0) {
+    Warn("MotionBegin: the primitives of a deformation block differ; only the first time is rendered");
+    for (size_t j = 0; j < std::max<size_t>(per, 1) && j < m.prims.size(); ++j) st_->prims.push_back(std::move(m.prims[j]));
+    return;
+  }
+  for (size_t j = 0; j < per; ++j) {
+    std::unique_ptr<Primitive>& first = m.prims[j];
+    auto keys = std::make_shared<MotionKeys>();
+    keys->times = m.times;
+    bool parametric = true;
+    for (size_t k = 0; k < n; ++k) parametric &= dynamic_cast<ParametricSurface*>(m.prims[k * per + j].get()) != nullptr;
+    for (size_t k = 0; k < n && parametric; ++k) {
+      keys->moved.push_back(first->motion && first->motion->moved.size() == n ? first->motion->moved[k] : Xform{});
+      // Key 0 is the primitive itself.
+      keys->shapes.push_back(k == 0 ? nullptr
+                                    : std::shared_ptr<const ParametricSurface>(
+                                          static_cast<ParametricSurface*>(m.prims[k * per + j].release())));
+    }
+    if (!parametric) Warn("MotionBegin: deformation blur of this primitive type is not supported; the first time is rendered");
+    else if (n > 1) first->motion = keys;
+    st_->prims.push_back(std::move(first));
+  }
 }
 
 // Attributes ----------------------------------------------------------------
@@ -573,23 +775,33 @@ void Renderer::Attribute(std::string_view name, const ri::ParamList& params) {
 
 // Transformations -------------------------------------------------------------
 
-void Renderer::Identity() { st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{}; }
+void Renderer::Identity() {
+  if (MotionTransform(Xform{}, true)) return;
+  st_->transforms.back() = st_->inWorld ? st_->options.cameraFromWorld : Xform{};
+  st_->motionStack.back() = BaseMotion();
+}
 void Renderer::Transform(const ri::Matrix& m) {
+  if (MotionTransform(Xform::FromRi(m), true)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->inWorld ? st_->options.cameraFromWorld : Xform{});
+  st_->motionStack.back() = BaseMotion();
 }
 void Renderer::ConcatTransform(const ri::Matrix& m) {
+  if (MotionTransform(Xform::FromRi(m), false)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->transforms.back());
 }
 void Renderer::Perspective(float fov) {
   Warn("Perspective: concatenated perspective transforms are not supported, ignored");
 }
 void Renderer::Translate(float x, float y, float z) {
+  if (MotionTransform(Xform::Translate(x, y, z), false)) return;
   st_->transforms.back() = Xform::Translate(x, y, z).Then(st_->transforms.back());
 }
 void Renderer::Rotate(float angle, float x, float y, float z) {
+  if (MotionTransform(Xform::Rotate(angle, DVec3(x, y, z)), false)) return;
   st_->transforms.back() = Xform::Rotate(angle, DVec3(x, y, z)).Then(st_->transforms.back());
 }
 void Renderer::Scale(float x, float y, float z) {
+  if (MotionTransform(Xform::Scale(x, y, z), false)) return;
   st_->transforms.back() = Xform::Scale(x, y, z).Then(st_->transforms.back());
 }
 void Renderer::CoordinateSystem(std::string_view space) { st_->shading.spaces[std::string(space)] = st_->transforms.back(); }
@@ -597,6 +809,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
   auto it = st_->shading.spaces.find(std::string(space));
   if (it == st_->shading.spaces.end()) return Warn("CoordSysTransform: no coordinate system \"" + std::string(space) + "\"");
   st_->transforms.back() = it->second;
+  st_->motionStack.back() = BaseMotion();
 }
 
 // Primitives ----------------------------------------------------------------
@@ -607,6 +820,8 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   if (p->attributes->areaLight >= 0) st_->shading.lights[size_t(p->attributes->areaLight)].geometry.push_back(p.get());
+  p->motion = st_->motionStack.back();
+  if (st_->motionBlock.open) return st_->motionBlock.prims.push_back(std::move(p));  // keys of a deformation
   st_->prims.push_back(std::move(p));
 }
 

@@ -57,6 +57,7 @@ struct FrameReport {
   int64_t primitives = 0, grids = 0, micropolygons = 0, splits = 0, culled = 0;
   double renderSeconds = 0, writeSeconds = 0;  // wall time of the hider and of the display writes
   FrameStats stats;  // --- cli: the rest of the end-of-frame statistics
+  int64_t occluded = 0;  // --- hider: grids not diced or shaded, hidden behind opaque samples
 };
 
 class Renderer : public ri::RiTarget {
@@ -90,6 +91,8 @@ class Renderer : public ri::RiTarget {
   void Display(std::string_view name, std::string_view type, std::string_view mode,
                const ri::ParamList& params) override;
   void Hider(std::string_view type, const ri::ParamList& params) override;
+  void DisplayChannel(std::string_view channel, const ri::ParamList& params) override;
+  void ClippingPlane(float x, float y, float z, float nx, float ny, float nz) override;
   void Option(std::string_view name, const ri::ParamList& params) override;
 
   void Color(ri::Floats color) override;
@@ -157,8 +160,10 @@ class Renderer : public ri::RiTarget {
   void Attribute(std::string_view name, const ri::ParamList& params) override;
   void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
   void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
-  void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
-  void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
+  void MotionBegin(ri::Floats times) override;
+  void MotionEnd() override;
+  void DepthOfField(float fStop, float focalLength, float focalDistance) override;
+  void Shutter(float open, float close) override;
   // texture: maketextures.cpp
   void MakeTexture(std::string_view picture, std::string_view texture, std::string_view sWrap, std::string_view tWrap,
                    std::string_view filter, float sWidth, float tWidth, const ri::ParamList& params) override;
@@ -192,6 +197,13 @@ class Renderer : public ri::RiTarget {
 
   // --- texture: the Make* requests (maketextures.cpp)
   void ReportMade(const char* request, const Status& made, const ri::ParamList& params);
+  // --- hider: display channels (false: the display is ignored), the frame's output variables
+  bool ParseDisplayChannels(DisplaySpec& d);
+  bool ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d);
+  AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
+  // --- hider: a transform request inside a motion block (true: taken as one of its times)
+  bool MotionTransform(const Xform& local, bool replace);
+  std::shared_ptr<const MotionKeys> BaseMotion() const;
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -1,6 +1,7 @@
 #include "renderer/reyes/shading.h"
 
 #include "renderer/reyes/displacement.h"
+#include "renderer/reyes/outputvars.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -169,6 +170,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   if (Status s = sf.sh.Run(); !s.ok()) return s;
   Fetch(sf.sh, "Ci", g.Cs, g.Ci, n);
   Fetch(sf.sh, "Oi", g.Os, g.Oi, n);
+  StoreOutputVariables(sf.sh, frame.aovs, g);
 
   // Atmosphere: the volume between the eye and the surface changes Ci and Oi.
   if (at.atmosphere && at.atmosphere->program) {

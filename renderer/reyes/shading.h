@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "renderer/reyes/attributes.h"
+#include "renderer/reyes/channels.h"
 #include "renderer/reyes/grid.h"
 #include "renderer/reyes/options.h"
 #include "renderer/sl/vm.h"
@@ -44,6 +45,8 @@ struct FrameShading {
   Options options;  // the frame's options as rendered (overrides applied)
   shadeop::PluginHost* plugins = nullptr;  // null: plugin calls fail
   std::shared_ptr<OnceWarnings> warnings = std::make_shared<OnceWarnings>();
+  // --- hider: the output variables the displays ask for (grid.aov)
+  AovLayout aovs;
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
