@@ -48,6 +48,14 @@ struct Attributes {
   bool reverseOrientation = false;
   bool matte = false;
   float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};  // s,t at the four (u,v) corners
+  // --- geom: Basis (RISpec 4.2): the spline bases of bicubic patches and
+  // cubic curves, row-major as RiBasis gives them (a segment is
+  // [t^3 t^2 t 1] * basis * [4 control values]), and the control points
+  // between one segment and the next.
+  ri::Matrix uBasis{-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};  // bezier
+  ri::Matrix vBasis{-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
+  int uStep = 3, vStep = 3;
+  // --- end geom
 };
 
 }  // namespace shl::reyes

@@ -15,6 +15,10 @@ class BilinearPatch : public ParametricSurface {
   DVec3 Eval(double u, double v) const override {
     return (1 - u) * (1 - v) * corner[0] + u * (1 - v) * corner[1] + (1 - u) * v * corner[2] + u * v * corner[3];
   }
+  void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const override {
+    dPdu = (1 - v) * (corner[1] - corner[0]) + v * (corner[3] - corner[2]);
+    dPdv = (1 - u) * (corner[2] - corner[0]) + u * (corner[3] - corner[1]);
+  }
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<BilinearPatch>(*this); }
   // Inside the convex hull of its corners, which are lattice points.
   double BoundPad() const override { return 0; }

@@ -1,51 +1,84 @@
 #include "renderer/reyes/polygon.h"
 
+#include <cmath>
+
 #include "renderer/reyes/patch.h"
+#include "renderer/reyes/triangulate.h"
 
 namespace shl::reyes {
 
 int PolygonPatches(const ri::ParamList& params, ri::Ints nVertices, ri::Ints vertices,
                    std::vector<std::unique_ptr<ParametricSurface>>& out) {
+  const std::vector<int> ones(nVertices.size(), 1);
+  return GeneralPolygonPatches(params, ones, nVertices, vertices, out);
+}
+
+int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                          std::vector<std::unique_ptr<ParametricSurface>>& out) {
   const ri::Param* P = params.Find("P");
-  if (!P) return int(nVertices.size());
+  if (!P) return int(nLoops.size());
   const size_t nPoints = P->floats.size() / 3;
+  auto point = [&](int v) {
+    const float* p = &P->floats[size_t(v) * 3];
+    return DVec3(p[0], p[1], p[2]);
+  };
   int skipped = 0;
+  size_t loop = 0;  // first loop of the face
   size_t base = 0;  // first face-vertex of the face
-  for (size_t face = 0; face < nVertices.size(); ++face) {
-    const int n = nVertices[face];
-    bool ok = n >= 3 && base + size_t(n) <= vertices.size();
-    for (int k = 0; ok && k < n; ++k)
-      if (vertices[base + size_t(k)] < 0 || size_t(vertices[base + size_t(k)]) >= nPoints) ok = false;
-    if (!ok) {
-      ++skipped;
-      base += size_t(std::max(n, 0));
-      continue;
+  std::vector<DVec3> pts;
+  std::vector<int> sizes;
+  std::vector<std::array<int, 3>> tris;
+  for (size_t face = 0; face < nLoops.size(); ++face) {
+    const int loops = nLoops[face];
+    bool counts = loops >= 1 && loop + size_t(loops) <= nVertices.size();
+    size_t n = 0;  // face-vertices of the face
+    sizes.clear();
+    for (int l = 0; counts && l < loops; ++l) {
+      const int s = nVertices[loop + size_t(l)];
+      if (s < 0) counts = false;
+      else n += size_t(s), sizes.push_back(s);
     }
+    if (!counts) {
+      // Bad counts end the mesh: nothing after them can be placed.
+      skipped += int(nLoops.size() - face);
+      break;
+    }
+    bool ok = sizes[0] >= 3 && base + n <= vertices.size();
+    for (size_t k = 0; ok && k < n; ++k)
+      if (vertices[base + k] < 0 || size_t(vertices[base + k]) >= nPoints) ok = false;
     // Corners of each patch as positions within the face: a quad maps
-    // (0,0),(1,0),(0,1),(1,1) to vertices 0,1,3,2; a fan triangle to 0,k,k+1,k+1.
+    // (0,0),(1,0),(0,1),(1,1) to vertices 0,1,3,2; a triangle a,b,c to a,b,c,c.
     auto emit = [&](const int local[4]) {
       auto patch = std::make_unique<BilinearPatch>();
       int vert[4], faceVert[4];
       for (int c = 0; c < 4; ++c) {
         vert[c] = vertices[base + size_t(local[c])];
         faceVert[c] = int(base) + local[c];
-        const float* p = &P->floats[size_t(vert[c]) * 3];
-        patch->corner[c] = DVec3(p[0], p[1], p[2]);
+        patch->corner[c] = point(vert[c]);
       }
       patch->vars = std::make_shared<const std::vector<PrimVar>>(
           PrimVarsFromParams(params, vert, int(face), faceVert));
       out.push_back(std::move(patch));
     };
-    if (n == 4) {
-      const int local[4] = {0, 1, 3, 2};
-      emit(local);
-    } else {
-      for (int k = 1; k + 1 < n; ++k) {
-        const int local[4] = {0, k, k + 1, k + 1};
+    if (ok) {
+      pts.clear();
+      for (size_t k = 0; k < n; ++k) pts.push_back(point(vertices[base + k]));
+      tris.clear();
+      if (loops == 1 && n == 4 && IsConvexQuad(pts.data())) {
+        const int local[4] = {0, 1, 3, 2};
         emit(local);
+      } else if (TriangulateLoops(pts, sizes, tris)) {
+        for (const auto& t : tris) {
+          const int local[4] = {t[0], t[1], t[2], t[2]};
+          emit(local);
+        }
+      } else {
+        ok = false;
       }
     }
-    base += size_t(n);
+    if (!ok) ++skipped;
+    loop += size_t(loops);
+    base += n;
   }
   return skipped;
 }

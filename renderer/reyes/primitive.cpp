@@ -1,5 +1,7 @@
 #include "renderer/reyes/primitive.h"
 
+#include "renderer/reyes/bicubic.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,20 +10,43 @@ namespace {
 
 constexpr int kLattice = 8;  // cells per side of the bound / size estimate
 
-// Bilinear interpolation of the four corner values at (u, v).
-void Bilerp(const PrimVar& pv, double u, double v, float* out) {
-  const int c = pv.comps;
-  const float* a = pv.values.data();
-  for (int k = 0; k < c; ++k)
-    out[k] = float((1 - u) * (1 - v) * a[k] + u * (1 - v) * a[c + k] + (1 - u) * v * a[2 * c + k] +
-                   u * v * a[3 * c + k]);
-}
-
 void Put(std::vector<float>& a, int i, const DVec3& p) {
   a[size_t(i) * 3] = float(p.x), a[size_t(i) * 3 + 1] = float(p.y), a[size_t(i) * 3 + 2] = float(p.z);
 }
 
+// RIB points, vectors and normals are in object space; the shaders want
+// camera space (normals keep their length: a shader normalizes).
+void ToCamera(ri::ParamType type, const Xform& cameraFromObject, const Xform& objectFromCamera, float* v) {
+  const DVec3 a(v[0], v[1], v[2]);
+  DVec3 c;
+  if (type == ri::ParamType::Point) c = cameraFromObject.Point(a);
+  else if (type == ri::ParamType::Vector) c = cameraFromObject.Vector(a);
+  else if (type == ri::ParamType::Normal) c = Xform::Normal(objectFromCamera, a);
+  else return;
+  v[0] = float(c.x), v[1] = float(c.y), v[2] = float(c.z);
+}
+
 }  // namespace
+
+void InterpolatePrimVar(const PrimVar& pv, double u, double v, float* out) {
+  const int c = pv.comps;
+  const float* a = pv.values.data();
+  if (pv.bezier) {
+    double bu[4], bv[4];
+    Bernstein3(u, bu);
+    Bernstein3(v, bv);
+    for (int k = 0; k < c; ++k) {
+      double sum = 0;
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i) sum += bu[i] * bv[j] * a[(j * 4 + i) * c + k];
+      out[k] = float(sum);
+    }
+    return;
+  }
+  for (int k = 0; k < c; ++k)
+    out[k] = float((1 - u) * (1 - v) * a[k] + u * (1 - v) * a[c + k] + (1 - u) * v * a[2 * c + k] +
+                   u * v * a[3 * c + k]);
+}
 
 void ParametricSurface::Lattice(int k, std::vector<DVec3>& pts) const {
   pts.resize(size_t(k + 1) * (k + 1));
@@ -229,7 +254,7 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       DVec3 n = ng;
       if (userN) {
         float nn[3];
-        if (userN->perCorner) Bilerp(*userN, u, v, nn);
+        if (userN->perCorner) InterpolatePrimVar(*userN, u, v, nn);
         else std::copy(userN->values.begin(), userN->values.begin() + 3, nn);
         n = Xform::Normal(objectFromCamera, DVec3(nn[0], nn[1], nn[2]));
         if (glm::length(n) > 0) n = glm::normalize(n);
@@ -243,16 +268,16 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       float t = float((1 - u) * (1 - v) * tc[1] + u * (1 - v) * tc[3] + (1 - u) * v * tc[5] + u * v * tc[7]);
       float st[2];
       if (userST) {
-        if (userST->perCorner) Bilerp(*userST, u, v, st);
+        if (userST->perCorner) InterpolatePrimVar(*userST, u, v, st);
         else st[0] = userST->values[0], st[1] = userST->values[1];
         s = st[0], t = st[1];
       }
       if (userS) {
-        if (userS->perCorner) Bilerp(*userS, u, v, &s);
+        if (userS->perCorner) InterpolatePrimVar(*userS, u, v, &s);
         else s = userS->values[0];
       }
       if (userT) {
-        if (userT->perCorner) Bilerp(*userT, u, v, &t);
+        if (userT->perCorner) InterpolatePrimVar(*userT, u, v, &t);
         else t = userT->values[0];
       }
       g.s[size_t(idx)] = s, g.t[size_t(idx)] = t;
@@ -267,8 +292,11 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
     if (pv.name == "N" || pv.name == "s" || pv.name == "t" || pv.name == "st") continue;
     std::vector<float>* dst = nullptr;
     if ((pv.name == "Cs" || pv.name == "Os") && pv.comps == 3) dst = pv.name == "Cs" ? &g.Cs : &g.Os;
+    const bool spatial = pv.comps == 3 && (pv.type == ri::ParamType::Point || pv.type == ri::ParamType::Vector ||
+                                          pv.type == ri::ParamType::Normal);
     if (!dst && !pv.perCorner) {
       g.vars.push_back(GridVar{pv.name, pv.comps, false, pv.values});
+      if (spatial) ToCamera(pv.type, cameraFromObject, objectFromCamera, g.vars.back().values.data());
       continue;
     }
     GridVar gv{pv.name, pv.comps, true, {}};
@@ -277,8 +305,9 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       for (int i = 0; i < nu; ++i) {
         const size_t idx = size_t(j) * nu + i;
         float* out = dst ? dst->data() + idx * 3 : gv.values.data() + idx * pv.comps;
-        if (pv.perCorner) Bilerp(pv, u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), out);
+        if (pv.perCorner) InterpolatePrimVar(pv, u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), out);
         else std::copy(pv.values.begin(), pv.values.begin() + pv.comps, out);
+        if (spatial && !dst) ToCamera(pv.type, cameraFromObject, objectFromCamera, out);
       }
     if (!dst) g.vars.push_back(std::move(gv));
   }

@@ -35,8 +35,15 @@ struct PrimVar {
   ri::ParamType type = ri::ParamType::Float;
   bool perCorner = false;
   int comps = 1;
-  std::vector<float> values;  // comps or 4 * comps
+  std::vector<float> values;  // comps or 4 * comps (16 * comps when bezier)
+  // Vertex variables of bicubic patches: the 16 Bezier control values
+  // (u-major) of the patch, interpolated bicubically.
+  bool bezier = false;
 };
+
+// The value of a per-corner variable at (u, v): bilinear, or bicubic for
+// bezier ones.
+void InterpolatePrimVar(const PrimVar& pv, double u, double v, float* out);
 
 class Primitive {
  public:
@@ -79,6 +86,9 @@ class ParametricSurface : public Primitive {
   // Object-space point at parameters (u, v) of the whole surface.
   virtual DVec3 Eval(double u, double v) const = 0;
   virtual std::unique_ptr<ParametricSurface> Clone() const = 0;
+  // Object-space dPdu and dPdv at (u, v): central differences unless the
+  // surface knows them exactly.
+  virtual void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
   // How far the surface may bulge beyond the box of its lattice points, as
   // a fraction of the largest lattice cell diagonal (0 for surfaces inside
   // the hull of their corners, such as bilinear patches).
@@ -103,7 +113,6 @@ class ParametricSurface : public Primitive {
  private:
   // Camera-space points of a (k+1)^2 lattice over this piece.
   void Lattice(int k, std::vector<DVec3>& pts) const;
-  void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
   // Two pieces cut at fraction t of the u (alongU) or v range.
   void SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const;
 };

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <set>
 
+#include "renderer/reyes/bicubic.h"
 #include "renderer/reyes/hider.h"
+#include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
@@ -544,28 +546,70 @@ void Renderer::Polygon(const ri::ParamList& params) {
   const int n = int(P->floats.size() / 3);
   std::vector<int> verts(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) verts[size_t(i)] = i;
-  const int counts[1] = {n};
-  PointsPolygons(ri::Ints(counts, 1), verts, params);
+  const int counts[1] = {n}, loops[1] = {1};
+  AddPolygonPatches("Polygon", ri::Ints(loops, 1), ri::Ints(counts, 1), verts, params);
 }
 
 void Renderer::PointsPolygons(ri::Ints nVertices, ri::Ints vertices, const ri::ParamList& params) {
-  if (!params.Find("P")) return Warn("PointsPolygons: no \"P\", skipped");
+  const std::vector<int> ones(nVertices.size(), 1);
+  AddPolygonPatches("PointsPolygons", ones, nVertices, vertices, params);
+}
+
+// --- geom: general polygons, Basis, bicubic patches, NuPatch
+
+void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                                 const ri::ParamList& params) {
+  if (!params.Find("P")) return Warn(std::string(request) + ": no \"P\", skipped");
   std::vector<std::unique_ptr<ParametricSurface>> patches;
-  const int skipped = PolygonPatches(params, nVertices, vertices, patches);
-  if (skipped) Warn(std::to_string(skipped) + " polygon(s) with fewer than 3 vertices or bad indices skipped");
+  const int skipped = GeneralPolygonPatches(params, nLoops, nVertices, vertices, patches);
+  if (skipped)
+    Warn(std::string(request) + ": " + std::to_string(skipped) +
+         " face(s) skipped (fewer than 3 vertices, bad counts or indices, no area, or points not finite)");
   for (auto& p : patches) AddPrimitive(std::move(p));
 }
 
-void Renderer::Patch(std::string_view type, const ri::ParamList& params) {
-  if (type != "bilinear") return Unsupported("Patch \"bicubic\"");
+void Renderer::GeneralPolygon(ri::Ints nVertices, const ri::ParamList& params) {
   const ri::Param* P = params.Find("P");
-  if (!P || P->floats.size() != 12) return Warn("Patch \"bilinear\": needs \"P\" with 4 points, skipped");
-  auto patch = std::make_unique<BilinearPatch>();
-  for (int c = 0; c < 4; ++c)
-    patch->corner[c] = DVec3(P->floats[size_t(c) * 3], P->floats[size_t(c) * 3 + 1], P->floats[size_t(c) * 3 + 2]);
-  const int corners[4] = {0, 1, 2, 3};
-  patch->vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
-  AddPrimitive(std::move(patch));
+  if (!P) return Warn("GeneralPolygon: no \"P\", skipped");
+  std::vector<int> verts(P->floats.size() / 3);
+  for (size_t i = 0; i < verts.size(); ++i) verts[i] = int(i);
+  const int loops[1] = {int(nVertices.size())};
+  AddPolygonPatches("GeneralPolygon", ri::Ints(loops, 1), nVertices, verts, params);
 }
+
+void Renderer::PointsGeneralPolygons(ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                                     const ri::ParamList& params) {
+  AddPolygonPatches("PointsGeneralPolygons", nLoops, nVertices, vertices, params);
+}
+
+void Renderer::Basis(const ri::Basis& uBasis, int uStep, const ri::Basis& vBasis, int vStep) {
+  auto& a = MutableAttributes();
+  a.uBasis = uBasis.matrix, a.vBasis = vBasis.matrix;
+  a.uStep = uStep, a.vStep = vStep;
+  if (uStep < 1 || vStep < 1) Warn("Basis: steps must be at least 1; patches with this basis will be skipped");
+}
+
+void Renderer::Patch(std::string_view type, const ri::ParamList& params) {
+  const int n = type == "bicubic" ? 4 : 2;
+  PatchMeshResult r = MakePatchMesh(type, n, "nonperiodic", n, "nonperiodic", params, *SharedAttributes());
+  if (!r.error.empty()) return Warn("Patch \"" + std::string(type) + "\": " + r.error + ", skipped");
+  for (auto& p : r.patches) AddPrimitive(std::move(p));
+}
+
+void Renderer::PatchMesh(std::string_view type, int nu, std::string_view uWrap, int nv, std::string_view vWrap,
+                         const ri::ParamList& params) {
+  PatchMeshResult r = MakePatchMesh(type, nu, uWrap, nv, vWrap, params, *SharedAttributes());
+  if (!r.error.empty()) return Warn("PatchMesh \"" + std::string(type) + "\": " + r.error + ", skipped");
+  for (auto& p : r.patches) AddPrimitive(std::move(p));
+}
+
+void Renderer::NuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, float uMax, int nv, int vOrder,
+                       ri::Floats vKnot, float vMin, float vMax, const ri::ParamList& params) {
+  PatchMeshResult r = MakeNuPatch(nu, uOrder, uKnot, uMin, uMax, nv, vOrder, vKnot, vMin, vMax, params);
+  if (!r.error.empty()) return Warn("NuPatch: " + r.error + ", skipped");
+  for (auto& p : r.patches) AddPrimitive(std::move(p));
+}
+
+// --- end geom
 
 }  // namespace shl::reyes

@@ -121,16 +121,16 @@ class Renderer : public ri::RiTarget {
   void Patch(std::string_view type, const ri::ParamList& params) override;
 
   // Requests this renderer does not implement yet: one warning each.
-  void GeneralPolygon(ri::Ints, const ri::ParamList&) override { Unsupported("GeneralPolygon"); }
-  void PointsGeneralPolygons(ri::Ints, ri::Ints, ri::Ints, const ri::ParamList&) override {
-    Unsupported("PointsGeneralPolygons");
-  }
-  void PatchMesh(std::string_view, int, std::string_view, int, std::string_view, const ri::ParamList&) override {
-    Unsupported("PatchMesh");
-  }
-  void NuPatch(int, int, ri::Floats, float, float, int, int, ri::Floats, float, float, const ri::ParamList&) override {
-    Unsupported("NuPatch");
-  }
+  // --- geom: general polygons, Basis, bicubic patches, NuPatch
+  void GeneralPolygon(ri::Ints nVertices, const ri::ParamList& params) override;
+  void PointsGeneralPolygons(ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                             const ri::ParamList& params) override;
+  void Basis(const ri::Basis& uBasis, int uStep, const ri::Basis& vBasis, int vStep) override;
+  void PatchMesh(std::string_view type, int nu, std::string_view uWrap, int nv, std::string_view vWrap,
+                 const ri::ParamList& params) override;
+  void NuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, float uMax, int nv, int vOrder, ri::Floats vKnot,
+               float vMin, float vMax, const ri::ParamList& params) override;
+  // --- end geom
   void SubdivisionMesh(std::string_view, ri::Ints, ri::Ints, ri::Strings, ri::Ints, ri::Ints, ri::Floats,
                        const ri::ParamList&) override {
     Unsupported("SubdivisionMesh");
@@ -169,6 +169,10 @@ class Renderer : public ri::RiTarget {
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();
+  // --- geom: helpers
+  void AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                         const ri::ParamList& params);
+  // --- end geom
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

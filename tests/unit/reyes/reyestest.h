@@ -56,4 +56,12 @@ inline Rendered RenderRib(const std::string& rib, int threads = 0, const Rendere
   return r;
 }
 
+// The sum of one channel over the image (coverage in pixels for alpha).
+inline double ChannelSum(const Image& img, int channel) {
+  double s = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[channel];
+  return s;
+}
+
 }  // namespace shl::reyes
