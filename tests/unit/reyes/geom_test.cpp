@@ -2,11 +2,15 @@
 // bicubic patches in every basis, patch meshes, NuPatch, and primitive
 // variables carried onto the grids.
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "renderer/reyes/bicubic.h"
+#include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/triangulate.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "tests/unit/sl/services_testutil.h"
@@ -200,6 +204,213 @@ TEST(Polygons, TheTriangulatorSurvivesBadLoops) {
   EXPECT_FALSE(TriangulateLoops(pts({0, 0, 1, 1}), {2}, tris));
   EXPECT_FALSE(TriangulateLoops(pts({0, 0, NAN, 1, 2, 2}), {3}, tris));
   EXPECT_TRUE(tris.empty());
+}
+
+// Sixteen points "x y z" of a patch whose coordinates are separable:
+// x(u) = sum gx[k] * basis, y(v) likewise, z constant 1, where one[k] is the
+// basis' geometry of the constant 1.
+std::string SeparablePatch(const double gx[4], const double gy[4], const double one[4]) {
+  std::string p;
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 4; ++k)
+      p += std::to_string(gx[k] * one[l]) + " " + std::to_string(one[k] * gy[l]) + " " + std::to_string(one[k] * one[l]) +
+           "  ";
+  return p;
+}
+
+// A flat square from -1 to 1 in every standard basis and an explicit
+// matrix: each covers its 4 units^2 (b-spline and catmull-rom control points
+// run one step beyond, as those curves span only the middle segment).
+TEST(Patches, BicubicPatchesInEveryBasisCoverTheirSquare) {
+  struct Case {
+    std::string basis;
+    double g[4], one[4];
+  } cases[] = {
+      {"\"bezier\" 3 \"bezier\" 3", {-1, -1. / 3, 1. / 3, 1}, {1, 1, 1, 1}},
+      {"\"b-spline\" 1 \"b-spline\" 1", {-3, -1, 1, 3}, {1, 1, 1, 1}},
+      {"\"catmull-rom\" 1 \"catmull-rom\" 1", {-3, -1, 1, 3}, {1, 1, 1, 1}},
+      {"\"hermite\" 2 \"hermite\" 2", {-1, 2, 1, 2}, {1, 0, 1, 0}},  // P0 R0 P1 R1
+      {"\"power\" 4 \"power\" 4", {0, 0, 2, -1}, {0, 0, 0, 1}},     // t^3 t^2 t 1
+      // The Bezier matrix spelled out.
+      {"[-1 3 -3 1  3 -6 3 0  -3 3 0 0  1 0 0 0] 3 [-1 3 -3 1  3 -6 3 0  -3 3 0 0  1 0 0 0] 3",
+       {-1, -1. / 3, 1. / 3, 1}, {1, 1, 1, 1}},
+  };
+  for (const Case& c : cases) {
+    const std::string rib = View() + "Basis " + c.basis + "\nTranslate 0 0 2\nPatch \"bicubic\" \"P\" [" +
+                            SeparablePatch(c.g, c.g, c.one) + "]\nWorldEnd\n";
+    Rendered r = RenderQuietly(rib);
+    EXPECT_NEAR(Area(r), 4.0, 0.01) << c.basis;
+    EXPECT_EQ(r.image.At(16, 16)[3], 1.f) << c.basis;
+    EXPECT_EQ(r.image.At(15, 15)[3], 0.f) << c.basis;
+  }
+  // The default basis is bezier.
+  Rendered r = RenderQuietly(View() + "Translate 0 0 2\nPatch \"bicubic\" \"P\" [" +
+                             SeparablePatch(cases[0].g, cases[0].g, cases[0].one) + "]\nWorldEnd\n");
+  EXPECT_NEAR(Area(r), 4.0, 0.01);
+}
+
+// The uniform cubic B-spline basis functions, written out (not through a
+// basis matrix as the renderer does).
+void BSplineWeights(double t, double w[4]) {
+  w[0] = (1 - t) * (1 - t) * (1 - t) / 6;
+  w[1] = (3 * t * t * t - 6 * t * t + 4) / 6;
+  w[2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6;
+  w[3] = t * t * t / 6;
+}
+
+// A b-spline patch mesh of a bump (with a vertex colour) seen at a grazing
+// angle against a fine PointsPolygons tessellation of the same surface
+// evaluated here: the same silhouette and colours.
+TEST(Patches, ABSplinePatchMeshMatchesAFineTessellationOfItself) {
+  const int n = 7;  // 7x7 control points, step 1: 4x4 patches
+  std::vector<DVec3> ctrl;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = -1.8 + 0.6 * i, y = -1.8 + 0.6 * j;
+      ctrl.emplace_back(x, y, 1.6 * std::exp(-2 * ((x - 0.3) * (x - 0.3) + y * y)));
+    }
+  std::string P, Cs;
+  for (const DVec3& c : ctrl) {
+    P += std::to_string(c.x) + " " + std::to_string(c.y) + " " + std::to_string(c.z) + "  ";
+    Cs += std::to_string(c.z / 1.6) + " 0.5 " + std::to_string(1 - c.z / 1.6) + "  ";
+  }
+  auto eval = [&](double s, double t, double* colour) {
+    const int pu = std::min(3, int(s)), pv = std::min(3, int(t));
+    double wu[4], wv[4];
+    BSplineWeights(s - pu, wu);
+    BSplineWeights(t - pv, wv);
+    DVec3 p(0);
+    for (int l = 0; l < 4; ++l)
+      for (int k = 0; k < 4; ++k) p += wu[k] * wv[l] * ctrl[size_t((pv + l) * n + pu + k)];
+    *colour = p.z / 1.6;  // the colour is affine in z, as its control values are
+    return p;
+  };
+  const int m = 64;
+  std::string tp, tc, counts, idx;
+  for (int j = 0; j <= m; ++j)
+    for (int i = 0; i <= m; ++i) {
+      double c;
+      const DVec3 p = eval(4.0 * i / m, 4.0 * j / m, &c);
+      tp += std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "  ";
+      tc += std::to_string(c) + " 0.5 " + std::to_string(1 - c) + "  ";
+    }
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      const int a = j * (m + 1) + i;
+      counts += "4 ";
+      idx += std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + m + 2) + " " +
+             std::to_string(a + m + 1) + " ";
+    }
+  const std::string view = View(96) + "ShadingInterpolation \"smooth\"\nTranslate 0 -0.5 5\nRotate -65 1 0 0\n";
+  Rendered mesh = RenderQuietly(view + "Basis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 7 \"nonperiodic\" 7 "
+                                       "\"nonperiodic\" \"P\" [" + P + "] \"vertex color Cs\" [" + Cs + "]\nWorldEnd\n");
+  if (const char* dump = std::getenv("GEOM_DUMP")) {
+    std::ofstream(std::string(dump) + "/bump_mesh.rib") << view + "Basis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 7 \"nonperiodic\" 7 \"nonperiodic\" \"P\" [" + P + "] \"vertex color Cs\" [" + Cs + "]\nWorldEnd\n";
+  }
+  Rendered fine = RenderQuietly(view + "PointsPolygons [" + counts + "] [" + idx + "] \"P\" [" + tp +
+                                "] \"vertex color Cs\" [" + tc + "]\nWorldEnd\n");
+  ASSERT_EQ(mesh.image.pixels.size(), fine.image.pixels.size());
+  const double covered = ChannelSum(fine.image, 3);
+  double alphaDiff = 0, colourDiff = 0;
+  int both = 0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 96; ++x) {
+      const float *a = mesh.image.At(x, y), *b = fine.image.At(x, y);
+      alphaDiff += std::abs(a[3] - b[3]);
+      if (a[3] == 1 && b[3] == 1) ++both, colourDiff += std::abs(a[0] - b[0]);
+    }
+  EXPECT_GT(covered, 1500);
+  EXPECT_LT(alphaDiff, 0.004 * covered);
+  EXPECT_GT(both, 1200);
+  EXPECT_LT(colourDiff / both, 0.002);  // mean; pixels where the bump hides a slope differ most
+}
+
+// A periodic b-spline ring of eight points closes: seen side-on with only
+// its front faces, the seam (facing the camera) leaves no gap, and the
+// width is the curve's own; nonperiodic, the same points leave one open.
+TEST(Patches, PeriodicWrapClosesACylinder) {
+  std::string P;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 8; ++i) {
+      // The seam, between the last point and the first, faces the camera (-z).
+      const double a = -kPi / 2 + (i + 0.5 - 4) * kPi / 4;
+      P += std::to_string(1.5 * std::cos(a)) + " " + std::to_string(-1.5 + j) + " " + std::to_string(1.5 * std::sin(a)) + "  ";
+    }
+  // The periodic curve's extent in x: its control polygon's b-spline,
+  // evaluated densely here.
+  double xMax = 0;
+  for (int seg = 0; seg < 8; ++seg)
+    for (int k = 0; k <= 100; ++k) {
+      double w[4];
+      BSplineWeights(k / 100.0, w);
+      double x = 0;
+      for (int c = 0; c < 4; ++c) x += w[c] * 1.5 * std::cos(-kPi / 2 + (((seg + c) % 8) + 0.5 - 4) * kPi / 4);
+      xMax = std::max(xMax, x);
+    }
+  auto render = [&](const char* wrap) {
+    return RenderQuietly(View() + "Sides 1\nTranslate 0 0 4\nBasis \"b-spline\" 1 \"b-spline\" 1\nPatchMesh \"bicubic\" 8 \"" +
+                         std::string(wrap) + "\" 4 \"nonperiodic\" \"P\" [" + P + "]\nWorldEnd\n");
+  };
+  Rendered closed = render("periodic");
+  EXPECT_NEAR(Area(closed), 2 * xMax * 1.0, 0.01 * 2 * xMax);
+  for (int y = 26; y < 38; ++y) EXPECT_EQ(closed.image.At(32, y)[3], 1.f) << y;  // the seam's column
+  Rendered open = render("nonperiodic");
+  EXPECT_EQ(open.image.At(32, 32)[3], 0.f);
+}
+
+TEST(Patches, BilinearPatchMeshesWrapAndCarryVaryingColours) {
+  // A 3x2 mesh of 2x1 patches over [-1.5,1.5]x[-1,1] with colours per point.
+  Rendered r = RenderQuietly(View() + "ShadingInterpolation \"smooth\"\nPatchMesh \"bilinear\" 3 \"nonperiodic\" 2 \"nonperiodic\" "
+                             "\"P\" [-1.5 -1 1  0 -1 1  1.5 -1 1  -1.5 1 1  0 1 1  1.5 1 1] "
+                             "\"varying color Cs\" [0 0 0  0.5 0 0  1 0 0  0 1 0  0.5 1 0  1 1 0]\nWorldEnd\n");
+  EXPECT_NEAR(Area(r), 6.0, 0.02);
+  for (int px : {12, 24, 40, 52}) {
+    const double x = PixelX(px), y = PixelY(30);
+    EXPECT_NEAR(r.image.At(px, 30)[0], (x + 1.5) / 3, 2e-3);
+    EXPECT_NEAR(r.image.At(px, 30)[1], (y + 1) / 2, 2e-3);
+  }
+  // Periodic in u: four points around a square tube make four patches.
+  Rendered tube = RenderQuietly(View() + "Translate 0 0 4\nRotate 90 1 0 0\nPatchMesh \"bilinear\" 4 \"periodic\" 2 \"nonperiodic\" "
+                                "\"P\" [-1 -1 -1  1 -1 -1  1 1 -1  -1 1 -1   -1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  EXPECT_NEAR(Area(tube), 4.0, 0.02);  // seen side-on: a 2x2 square
+}
+
+// The front end refuses counts that do not fit the basis; the patch
+// builders still check everything themselves (one error, no patches).
+TEST(Patches, CountsThatDoNotFitAreRefusedByTheBuilders) {
+  auto points = [](int n) {
+    ri::ParamList params;
+    ri::Param& p = params.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point});
+    for (int i = 0; i < n * 3; ++i) p.floats.push_back(float(i % 7));
+    return params;
+  };
+  Attributes at;
+  struct Case {
+    const char* type;
+    int nu;
+    const char* uWrap;
+    int nv, points;
+  } cases[] = {
+      {"bicubic", 5, "nonperiodic", 4, 20},  // (5 - 4) % 3 != 0
+      {"bicubic", 7, "periodic", 4, 28},     // 7 % 3 != 0
+      {"bicubic", 4, "nonperiodic", 4, 15},  // too few points
+      {"trilinear", 2, "nonperiodic", 2, 4},
+      {"bilinear", 2, "sometimes", 2, 4},
+      {"bilinear", 1, "nonperiodic", 2, 2},
+  };
+  for (const Case& c : cases) {
+    PatchMeshResult r = MakePatchMesh(c.type, c.nu, c.uWrap, c.nv, "nonperiodic", points(c.points), at);
+    EXPECT_FALSE(r.error.empty()) << c.type << " " << c.nu;
+    EXPECT_TRUE(r.patches.empty());
+  }
+  ri::ParamList ok = points(16);
+  ri::Param& cs = ok.Add("Cs", ri::Declaration{ri::StorageClass::Varying, ri::ParamType::Color});
+  cs.floats.assign(3 * 3, 0.5f);  // varying needs 4 corners
+  EXPECT_NE(MakePatchMesh("bicubic", 4, "nonperiodic", 4, "nonperiodic", ok, at).error.find("\"Cs\""), std::string::npos);
+  cs.floats.assign(4 * 3, 0.5f);
+  EXPECT_EQ(MakePatchMesh("bicubic", 4, "nonperiodic", 4, "nonperiodic", ok, at).patches.size(), 1u);
+  at.uStep = 0;
+  EXPECT_FALSE(MakePatchMesh("bicubic", 4, "nonperiodic", 4, "nonperiodic", ok, at).error.empty());
 }
 
 }  // namespace
