@@ -413,5 +413,124 @@ TEST(Patches, CountsThatDoNotFitAreRefusedByTheBuilders) {
   EXPECT_FALSE(MakePatchMesh("bicubic", 4, "nonperiodic", 4, "nonperiodic", ok, at).error.empty());
 }
 
+// Homogeneous control points "x*w y*w z*w w" of a rational quadratic
+// quarter circle of radius r at height z (a standard NURBS arc), in the
+// plane of axes a (from) and b (to).
+std::string QuarterArc(double r, double z, bool xz) {
+  const double w = std::sqrt(0.5);
+  const double pts[3][3] = {{r, 0, z}, {r, r, z}, {0, r, z}};
+  const double ws[3] = {1, w, 1};
+  std::string out;
+  for (int i = 0; i < 3; ++i) {
+    double x = pts[i][0], y = pts[i][1], h = pts[i][2];
+    if (xz) std::swap(y, h);  // the arc in x and z, extruded along y
+    out += std::to_string(x * ws[i]) + " " + std::to_string(y * ws[i]) + " " + std::to_string(h * ws[i]) + " " +
+           std::to_string(ws[i]) + "  ";
+  }
+  return out;
+}
+
+// A rational quarter disk (its centre a row of coincident points) covers
+// pi r^2 / 4 exactly; weights of 1 (a parabola, not a circle) do not.
+TEST(NuPatch, ARationalQuarterDiskCoversItsArea) {
+  const double R = 1.5;
+  const std::string centre = QuarterArc(0, 1, false);
+  Rendered disk = RenderQuietly(View() + "NuPatch 3 3 [0 0 0 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"Pw\" [" + centre +
+                                QuarterArc(R, 1, false) + "]\nWorldEnd\n");
+  EXPECT_NEAR(Area(disk), kPi * R * R / 4, 0.004 * kPi * R * R / 4);
+  Rendered parabola = RenderQuietly(View() + "NuPatch 3 3 [0 0 0 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [0 0 1  0 0 1  0 0 1  " +
+                                    std::to_string(R) + " 0 1  " + std::to_string(R) + " " + std::to_string(R) + " 1  0 " +
+                                    std::to_string(R) + " 1]\nWorldEnd\n");
+  // The triangle to the chord and 2/3 of the triangle the chord makes with the middle point.
+  EXPECT_NEAR(Area(parabola), R * R * 5 / 6, 0.01);
+  // A sub-range: half the arc (umax 0.5 is 45 degrees by symmetry).
+  Rendered half = RenderQuietly(View() + "NuPatch 3 3 [0 0 0 1 1 1] 0 0.5 2 2 [0 0 1 1] 0 1 \"Pw\" [" + centre +
+                                QuarterArc(R, 1, false) + "]\nWorldEnd\n");
+  EXPECT_NEAR(Area(half), kPi * R * R / 8, 0.004 * kPi * R * R / 8);
+}
+
+// The arc extruded along y is an exact quarter cylinder: seen along z under
+// the default surface, 0.2 + 0.8 (N.I)^2 = 0.2 + 0.8 (1 - x^2 / r^2).
+TEST(NuPatch, ARationalExtrusionIsAnExactCylinder) {
+  const double R = 1.5;
+  const std::string view = "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+                           "PixelSamples 4 4\nPixelFilter \"box\" 1 1\nWorldBegin\nShadingInterpolation \"smooth\"\n"
+                           "Translate -0.75 0 3\n";
+  // Two knot spans in v (a middle knot) exercise the span pieces.
+  Rendered r = RenderQuietly(view + "NuPatch 3 3 [0 0 0 1 1 1] 0 1 3 2 [0 0 0.5 1 1] 0 1 \"Pw\" [" + QuarterArc(R, -1, true) +
+                             QuarterArc(R, 0, true) + QuarterArc(R, 1, true) + "]\nWorldEnd\n");
+  EXPECT_NEAR(Area(r), 2 * R, 0.01 * 2 * R);
+  int checked = 0;
+  for (int py = 20; py < 44; ++py)
+    for (int px = 20; px < 52; ++px) {
+      const double x = PixelX(px) + 0.75;
+      if (x > R - 0.15) continue;
+      ++checked;
+      ASSERT_NEAR(r.image.At(px, py)[0], 0.2 + 0.8 * (1 - x * x / (R * R)), 4e-3) << px << "," << py;
+    }
+  EXPECT_GT(checked, 400);
+}
+
+TEST(NuPatch, BadKnotsAndCountsAreOneError) {
+  ri::ParamList params;
+  ri::Param& P = params.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point});
+  P.floats.assign(4 * 3, 0.f);
+  const float good[] = {0, 0, 1, 1}, shortKnots[] = {0, 0, 1}, decreasing[] = {0, 1, 0, 1};
+  EXPECT_TRUE(MakeNuPatch(2, 2, good, 0, 1, 2, 2, good, 0, 1, params).error.empty());
+  EXPECT_FALSE(MakeNuPatch(2, 2, shortKnots, 0, 1, 2, 2, good, 0, 1, params).error.empty());
+  EXPECT_FALSE(MakeNuPatch(2, 2, decreasing, 0, 1, 2, 2, good, 0, 1, params).error.empty());
+  EXPECT_FALSE(MakeNuPatch(2, 3, good, 0, 1, 2, 2, good, 0, 1, params).error.empty());   // order above n
+  EXPECT_FALSE(MakeNuPatch(2, 2, good, 2, 3, 2, 2, good, 0, 1, params).error.empty());   // umin..umax outside
+  EXPECT_FALSE(MakeNuPatch(3, 2, good, 0, 1, 2, 2, good, 0, 1, params).error.empty());   // P count
+  ri::Param& cs = params.Add("Cs", ri::Declaration{ri::StorageClass::Varying, ri::ParamType::Color});
+  cs.floats.assign(3 * 3, 1.f);
+  EXPECT_NE(MakeNuPatch(2, 2, good, 0, 1, 2, 2, good, 0, 1, params).error.find("\"Cs\""), std::string::npos);
+}
+
+// User point, vector and normal variables reach the shader in camera
+// space: a point given as P itself equals the camera-space position of the
+// pixel (its screen x, y at depth 3); constant ones transform once.
+TEST(PrimVars, PointsVectorsAndNormalsAreTransformedToCameraSpace) {
+  std::ofstream(TestDir() + "showref.sl")
+      << "surface showref(uniform float which = 0; varying point Pref = 0; varying vector Vref = 0;\n"
+         "                varying normal Nref = 0; point Pc = 0) {\n"
+         "  Oi = 1;\n"
+         "  if (which == 0) Ci = color(xcomp(Pref), ycomp(Pref), zcomp(Pref));\n"
+         "  else if (which == 1) Ci = color(xcomp(Vref), ycomp(Vref), zcomp(Vref));\n"
+         "  else if (which == 2) Ci = color(xcomp(Nref), ycomp(Nref), zcomp(Nref));\n"
+         "  else Ci = color(xcomp(Pc), ycomp(Pc), zcomp(Pc));\n}\n";
+  const char* square = "-1 -1 0  1 -1 0  1 1 0  -1 1 0";
+  auto render = [&](int which) {
+    return RenderQuietly(
+        "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+        "PixelSamples 4 4\nPixelFilter \"box\" 1 1\nWorldBegin\nShadingInterpolation \"smooth\"\nSurface \"showref\" \"uniform float which\" " +
+        std::to_string(which) + "\nTranslate 0.25 0.5 3\nRotate 30 0 0 1\nScale 0.8 0.6 1\nPolygon \"P\" [" + square +
+        "] \"vertex point Pref\" [" + square + "] \"constant vector Vref\" [1 0 0] \"constant normal Nref\" [0 1 0]"
+        " \"constant point Pc\" [0 0 0]\nWorldEnd\n");
+  };
+  Rendered p = render(0);
+  int checked = 0;
+  // The square's centre (0.25, 0.5) is pixel (36, 24); 6 pixels around it
+  // are inside the rotated 1.6 x 1.2 rectangle.
+  for (int py = 18; py < 30; ++py)
+    for (int px = 30; px < 42; ++px) {
+      ++checked;
+      ASSERT_NEAR(p.image.At(px, py)[3], 1.f, 1e-6);
+      // (jittered samples average a linear ramp to within 1/16 pixel of its centre)
+      ASSERT_NEAR(p.image.At(px, py)[0], PixelX(px), 3e-3);
+      ASSERT_NEAR(p.image.At(px, py)[1], PixelY(py), 3e-3);
+      ASSERT_NEAR(p.image.At(px, py)[2], 3.0, 1e-4);
+    }
+  EXPECT_EQ(checked, 144);
+  const double c = std::cos(kPi / 6), s = std::sin(kPi / 6);
+  // (1,0,0) scaled by 0.8, rotated 30 degrees; the normal (0,1,0) through
+  // the inverse transpose: scaled by 1/0.6, rotated.
+  const double expected[3][3] = {{0.8 * c, 0.8 * s, 0}, {-s / 0.6, c / 0.6, 0}, {0.25, 0.5, 3}};
+  for (int which = 1; which <= 3; ++which) {
+    Rendered r = render(which);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.image.At(36, 24)[k], expected[which - 1][k], 1e-4) << which << " " << k;
+  }
+}
+
 }  // namespace
 }  // namespace shl::reyes
