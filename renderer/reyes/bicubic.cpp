@@ -208,6 +208,9 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
         patch = std::move(bc);
       }
       patch->vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
+      // u and v run over the whole mesh, each patch its share.
+      patch->shownU0 = double(pu) / nuPatches, patch->shownU1 = double(pu + 1) / nuPatches;
+      patch->shownV0 = double(pv) / nvPatches, patch->shownV1 = double(pv + 1) / nvPatches;
       res.patches.push_back(std::move(patch));
     }
   return res;

@@ -138,6 +138,7 @@ PatchMeshResult MakeNuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, fl
       span->net = shared;
       span->uSpan = us, span->vSpan = vs;
       span->ua = ua, span->ub = ub, span->va = va, span->vb = vb;
+      span->shownU0 = ua, span->shownU1 = ub, span->shownV0 = va, span->shownV1 = vb;  // u, v: the knot parameters
       const int su = us - (uOrder - 1), sv = vs - (vOrder - 1);
       const int varying[4] = {su + sv * (uSegments + 1), su + 1 + sv * (uSegments + 1), su + (sv + 1) * (uSegments + 1),
                               su + 1 + (sv + 1) * (uSegments + 1)};

@@ -211,8 +211,11 @@ void ParametricSurface::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv
 void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
   g.Resize(nu, nv);
   g.attributes = attributes.get();
-  g.du = float((u1 - u0) / (nu - 1));
-  g.dv = float((v1 - v0) / (nv - 1));
+  // The shaders' u and v: this surface's parameters mapped onto its part of
+  // a larger surface (shownU0..shownU1); derivatives follow.
+  const double su = shownU1 - shownU0, sv = shownV1 - shownV0;
+  g.du = float((u1 - u0) / (nu - 1) * su);
+  g.dv = float((v1 - v0) / (nv - 1) * sv);
   const Xform objectFromCamera = cameraFromObject.Inverse();
   // dPdu x dPdv in camera space (left-handed) is the "lh" normal; a mirroring
   // transformation makes the current space right-handed, which "outside"
@@ -248,8 +251,8 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       if (len > 0) ng /= len;
       if (flip) ng = -ng;
       Put(g.P, idx, P);
-      Put(g.dPdu, idx, du);
-      Put(g.dPdv, idx, dv);
+      Put(g.dPdu, idx, du / su);
+      Put(g.dPdv, idx, dv / sv);
       Put(g.Ng, idx, ng);
       DVec3 n = ng;
       if (userN) {
@@ -261,11 +264,12 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       }
       Put(g.N, idx, n);
       Put(g.I, idx, camera.perspective ? P : DVec3(0, 0, P.z));
-      g.u[size_t(idx)] = float(u), g.v[size_t(idx)] = float(v);
+      const double us = shownU0 + su * u, vs = shownV0 + sv * v;
+      g.u[size_t(idx)] = float(us), g.v[size_t(idx)] = float(vs);
       // s, t: TextureCoordinates over (u, v) unless the primitive gives them.
       const float* tc = at.textureCoords;
-      float s = float((1 - u) * (1 - v) * tc[0] + u * (1 - v) * tc[2] + (1 - u) * v * tc[4] + u * v * tc[6]);
-      float t = float((1 - u) * (1 - v) * tc[1] + u * (1 - v) * tc[3] + (1 - u) * v * tc[5] + u * v * tc[7]);
+      float s = float((1 - us) * (1 - vs) * tc[0] + us * (1 - vs) * tc[2] + (1 - us) * vs * tc[4] + us * vs * tc[6]);
+      float t = float((1 - us) * (1 - vs) * tc[1] + us * (1 - vs) * tc[3] + (1 - us) * vs * tc[5] + us * vs * tc[7]);
       float st[2];
       if (userST) {
         if (userST->perCorner) InterpolatePrimVar(*userST, u, v, st);

@@ -96,6 +96,10 @@ class ParametricSurface : public Primitive {
 
   std::shared_ptr<const std::vector<PrimVar>> vars;  // shared by the pieces of a split
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;  // the part of [0,1]^2 this piece covers
+  // The u and v the shaders see at this surface's parameters 0 and 1: a
+  // patch of a mesh shows its part of the mesh's [0,1], a NuPatch span its
+  // knot interval.
+  double shownU0 = 0, shownU1 = 1, shownV0 = 0, shownV1 = 1;
   // Micropolygons per unit of u and v (0: not fixed yet). Chosen so that
   // every piece of a split (whose widths are the first piece's / 2^k) gets
   // a whole number of them.
