@@ -1,5 +1,6 @@
 #include "renderer/reyes/polygon.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "renderer/reyes/patch.h"
@@ -64,7 +65,13 @@ int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints
       pts.clear();
       for (size_t k = 0; k < n; ++k) pts.push_back(point(vertices[base + k]));
       tris.clear();
-      if (loops == 1 && n == 4 && IsConvexQuad(pts.data())) {
+      if (loops == 1 && n == 3) {  // the common case of big meshes, without the triangulator's set-up
+        const DVec3 c = glm::cross(pts[1] - pts[0], pts[2] - pts[0]);
+        const double e = std::max(glm::dot(pts[1] - pts[0], pts[1] - pts[0]), glm::dot(pts[2] - pts[0], pts[2] - pts[0]));
+        ok = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && glm::length(c) > 1e-12 * e;
+        const int local[4] = {0, 1, 2, 2};
+        if (ok) emit(local);
+      } else if (loops == 1 && n == 4 && IsConvexQuad(pts.data())) {
         const int local[4] = {0, 1, 3, 2};
         emit(local);
       } else if (TriangulateLoops(pts, sizes, tris)) {

@@ -144,6 +144,31 @@ TEST(Polygons, PerVertexColoursInterpolateOnTheTriangles) {
   EXPECT_EQ(u.image.At(48, 16)[3], 0.f);  // in the hole
 }
 
+// A mesh of triangles smaller than a pixel covers its area without cracks
+// or double counting, flat on to the camera and at a grazing angle.
+TEST(Polygons, AFineTriangleMeshCoversItsAreaWithoutCracks) {
+  const int n = 90;  // 90x90 cells of 1/30 unit: 0.53 pixel a side
+  std::string P, counts, idx;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) P += std::to_string(-1.5 + 3.0 * i / n) + " " + std::to_string(-1.5 + 3.0 * j / n) + " 0 ";
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i;
+      counts += "3 3 ";
+      idx += std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + n + 2) + " " + std::to_string(a) +
+             " " + std::to_string(a + n + 2) + " " + std::to_string(a + n + 1) + " ";
+    }
+  const std::string mesh = "PointsPolygons [" + counts + "] [" + idx + "] \"P\" [" + P + "]\nWorldEnd\n";
+  Rendered flat = RenderQuietly(View() + "Translate 0 0 2\n" + mesh);
+  EXPECT_NEAR(Area(flat), 9.0, 0.005);
+  int holes = 0;
+  for (int y = 10; y < 54; ++y)
+    for (int x = 10; x < 54; ++x) holes += flat.image.At(x, y)[3] < 1 - 1e-5f;
+  EXPECT_EQ(holes, 0);
+  Rendered tilted = RenderQuietly(View() + "Translate 0 0 2\nRotate 60 1 0 0\n" + mesh);
+  EXPECT_NEAR(Area(tilted), 9.0 * 0.5, 0.01);
+}
+
 // Degenerate faces are skipped with one warning for the request; the other
 // faces of the mesh still render, and nothing crashes.
 TEST(Polygons, DegenerateFacesAreSkippedWithOneWarning) {
