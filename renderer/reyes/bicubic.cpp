@@ -101,10 +101,17 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
     return res;
   }
   const size_t nPoints = size_t(nu) * size_t(nv);
-  std::vector<DVec3> pts(nPoints);
-  if (const ri::Param* P = params.Find("P"); P && P->floats.size() == nPoints * 3) {
+  std::vector<DVec3> pts;
+  // Allocated only once the points are known to be there.
+  auto given = [&](const char* name, size_t per) {
+    const ri::Param* p = params.Find(name);
+    if (!p || p->floats.size() != nPoints * per) return (const ri::Param*)nullptr;
+    pts.resize(nPoints);
+    return p;
+  };
+  if (const ri::Param* P = given("P", 3)) {
     for (size_t i = 0; i < nPoints; ++i) pts[i] = DVec3(P->floats[i * 3], P->floats[i * 3 + 1], P->floats[i * 3 + 2]);
-  } else if (const ri::Param* Pw = params.Find("Pw"); Pw && Pw->floats.size() == nPoints * 4) {
+  } else if (const ri::Param* Pw = given("Pw", 4)) {
     // Homogeneous points projected (rational bicubic patches are not exact here).
     for (size_t i = 0; i < nPoints; ++i) {
       const float* p = &Pw->floats[i * 4];
@@ -114,7 +121,7 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
       }
       pts[i] = DVec3(p[0], p[1], p[2]) / double(p[3]);
     }
-  } else if (const ri::Param* Pz = params.Find("Pz"); Pz && Pz->floats.size() == nPoints) {
+  } else if (const ri::Param* Pz = given("Pz", 1)) {
     // Height fields: x and y are the mesh's parameters.
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nu; ++i)

@@ -90,13 +90,14 @@ PatchMeshResult MakeNuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, fl
         return res;
       }
   const size_t nPoints = size_t(nu) * size_t(nv);
-  net->points.resize(nPoints);
   if (const ri::Param* Pw = params.Find("Pw")) {
     if (Pw->floats.size() != nPoints * 4) return Failed(Count("\"Pw\"", Pw->floats.size(), nPoints * 4));
+    net->points.resize(nPoints);
     for (size_t i = 0; i < nPoints; ++i)
       net->points[i] = glm::dvec4(Pw->floats[i * 4], Pw->floats[i * 4 + 1], Pw->floats[i * 4 + 2], Pw->floats[i * 4 + 3]);
   } else if (const ri::Param* P = params.Find("P")) {
     if (P->floats.size() != nPoints * 3) return Failed(Count("\"P\"", P->floats.size(), nPoints * 3));
+    net->points.resize(nPoints);
     for (size_t i = 0; i < nPoints; ++i) net->points[i] = glm::dvec4(P->floats[i * 3], P->floats[i * 3 + 1], P->floats[i * 3 + 2], 1);
   } else {
     res.error = "needs \"P\" or \"Pw\"";

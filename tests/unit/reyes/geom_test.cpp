@@ -422,6 +422,7 @@ TEST(Patches, CountsThatDoNotFitAreRefusedByTheBuilders) {
       {"trilinear", 2, "nonperiodic", 2, 4},
       {"bilinear", 2, "sometimes", 2, 4},
       {"bilinear", 1, "nonperiodic", 2, 2},
+      {"bilinear", 1 << 30, "nonperiodic", 1 << 30, 4},  // absurd counts: refused before allocating
   };
   for (const Case& c : cases) {
     PatchMeshResult r = MakePatchMesh(c.type, c.nu, c.uWrap, c.nv, "nonperiodic", points(c.points), at);
