@@ -11,6 +11,8 @@
 
 namespace shl::reyes {
 
+struct TrimLoops;  // nupatch.h
+
 // One shader parameter from the RIB: floats (point/vector/normal values
 // already transformed to camera space) or a string.
 struct BoundParam {
@@ -55,6 +57,7 @@ struct Attributes {
   ri::Matrix uBasis{-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};  // bezier
   ri::Matrix vBasis{-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
   int uStep = 3, vStep = 3;
+  std::shared_ptr<const TrimLoops> trimLoops;  // TrimCurve (nupatch.h); null: none
   // --- end geom
 };
 

@@ -54,7 +54,92 @@ DVec3 NuPatchSpan::Eval(double u, double v) const {
   return h.w != 0 ? DVec3(h) / h.w : DVec3(h);
 }
 
+bool TrimLoops::Kept(double u, double v) const {
+  bool inside = false;
+  for (const auto& loop : loops)
+    for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+      const glm::dvec2 &a = loop[i], &b = loop[j];
+      if ((a.y > v) != (b.y > v) && u < a.x + (v - a.y) * (b.x - a.x) / (b.y - a.y)) inside = !inside;
+    }
+  return inside;
+}
+
+bool TrimLoops::Crosses(double u0, double u1, double v0, double v1) const {
+  auto in = [&](const glm::dvec2& p) { return p.x >= u0 && p.x <= u1 && p.y >= v0 && p.y <= v1; };
+  // Segment a-b against segment c-d (proper or touching intersection).
+  auto meet = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
+    auto side = [](glm::dvec2 p, glm::dvec2 q, glm::dvec2 r) { return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x); };
+    const double d1 = side(c, d, a), d2 = side(c, d, b), d3 = side(a, b, c), d4 = side(a, b, d);
+    return ((d1 <= 0 && d2 >= 0) || (d1 >= 0 && d2 <= 0)) && ((d3 <= 0 && d4 >= 0) || (d3 >= 0 && d4 <= 0));
+  };
+  const glm::dvec2 c[4] = {{u0, v0}, {u1, v0}, {u1, v1}, {u0, v1}};
+  for (const auto& loop : loops)
+    for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+      const glm::dvec2 &a = loop[j], &b = loop[i];
+      if (std::max(a.x, b.x) < u0 || std::min(a.x, b.x) > u1 || std::max(a.y, b.y) < v0 || std::min(a.y, b.y) > v1) continue;
+      if (in(a) || in(b)) return true;
+      for (int e = 0; e < 4; ++e)
+        if (meet(a, b, c[e], c[(e + 1) % 4])) return true;
+    }
+  return false;
+}
+
+std::shared_ptr<const TrimLoops> MakeTrimLoops(ri::Ints nCurves, ri::Ints order, ri::Floats knot, ri::Floats min,
+                                               ri::Floats max, ri::Ints n, ri::Floats u, ri::Floats v, ri::Floats w,
+                                               std::string* error) {
+  constexpr int kSamplesPerSpan = 16;
+  auto trim = std::make_shared<TrimLoops>();
+  size_t curve = 0, k = 0, cp = 0;  // next curve, knot, control point
+  for (int count : nCurves) {
+    std::vector<glm::dvec2> loop;
+    for (int c = 0; c < count; ++c, ++curve) {
+      if (curve >= order.size() || curve >= n.size() || curve >= min.size() || curve >= max.size()) {
+        *error = "fewer orders, counts or ranges than curves";
+        return nullptr;
+      }
+      const int o = order[curve], m = n[curve];
+      if (o < 2 || o > kMaxOrder || m < o) {
+        *error = "curve " + std::to_string(curve) + ": order " + std::to_string(o) + " and " + std::to_string(m) +
+                 " points do not make a curve";
+        return nullptr;
+      }
+      if (k + size_t(m + o) > knot.size() || cp + size_t(m) > u.size() || cp + size_t(m) > v.size() ||
+          cp + size_t(m) > w.size()) {
+        *error = "fewer knots or control points than the curves need";
+        return nullptr;
+      }
+      const std::vector<double> kn(knot.begin() + long(k), knot.begin() + long(k + size_t(m + o)));
+      for (size_t i = 1; i < kn.size(); ++i)
+        if (!(kn[i] >= kn[i - 1])) {
+          *error = "curve " + std::to_string(curve) + ": the knots must be non-decreasing";
+          return nullptr;
+        }
+      const double lo = std::max(double(min[curve]), kn[size_t(o - 1)]), hi = std::min(double(max[curve]), kn[size_t(m)]);
+      for (int span = o - 1; span < m; ++span) {
+        const double a = std::max(lo, kn[size_t(span)]), b = std::min(hi, kn[size_t(span) + 1]);
+        if (!(a < b)) continue;
+        for (int s = 0; s < kSamplesPerSpan; ++s) {
+          const double t = a + (b - a) * s / kSamplesPerSpan;
+          const glm::dvec4 h = DeBoor(kn, o, span, t, [&](int i) {
+            return glm::dvec4(u[cp + size_t(i)], v[cp + size_t(i)], w[cp + size_t(i)], 0);
+          });
+          if (h.z != 0) loop.emplace_back(h.x / h.z, h.y / h.z);
+        }
+      }
+      k += size_t(m + o);
+      cp += size_t(m);
+    }
+    if (loop.size() >= 3) trim->loops.push_back(std::move(loop));
+  }
+  return trim;
+}
+
 Box NuPatchSpan::CameraBound() const {
+  if (trim) {
+    double a, b, c, d;
+    KnotRect(a, b, c, d);
+    if ((OneMicropolygon() || !trim->Crosses(a, b, c, d)) && !trim->Kept(0.5 * (a + b), 0.5 * (c + d))) return Box{};
+  }
   Box b;
   for (int j = vSpan - net->vOrder + 1; j <= vSpan; ++j)
     for (int i = uSpan - net->uOrder + 1; i <= uSpan; ++i) {
@@ -65,8 +150,21 @@ Box NuPatchSpan::CameraBound() const {
   return b;
 }
 
+bool NuPatchSpan::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const {
+  if (trim && !OneMicropolygon()) {
+    double a, b, c, d;
+    KnotRect(a, b, c, d);
+    if (trim->Crosses(a, b, c, d)) {
+      *splitU = rateU * (u1 - u0) >= rateV * (v1 - v0);
+      return false;
+    }
+  }
+  return ParametricSurface::DiceSize(gridSize, nu, nv, splitU);
+}
+
 PatchMeshResult MakeNuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, float uMax, int nv, int vOrder,
-                            ri::Floats vKnot, float vMin, float vMax, const ri::ParamList& params) {
+                            ri::Floats vKnot, float vMin, float vMax, const ri::ParamList& params,
+                            std::shared_ptr<const TrimLoops> trim) {
   PatchMeshResult res;
   if (uOrder < 2 || vOrder < 2 || uOrder > kMaxOrder || vOrder > kMaxOrder) {
     res.error = "orders " + std::to_string(uOrder) + " and " + std::to_string(vOrder) + " must be in 2.." +
@@ -137,6 +235,7 @@ PatchMeshResult MakeNuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, fl
       if (!(ua < ub) || !(va < vb)) continue;
       auto span = std::make_unique<NuPatchSpan>();
       span->net = shared;
+      if (trim && !trim->loops.empty()) span->trim = trim;
       span->uSpan = us, span->vSpan = vs;
       span->ua = ua, span->ub = ub, span->va = va, span->vb = vb;
       span->shownU0 = ua, span->shownU1 = ub, span->shownV0 = va, span->shownV1 = vb;  // u, v: the knot parameters

@@ -605,9 +605,18 @@ void Renderer::PatchMesh(std::string_view type, int nu, std::string_view uWrap, 
 
 void Renderer::NuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, float uMax, int nv, int vOrder,
                        ri::Floats vKnot, float vMin, float vMax, const ri::ParamList& params) {
-  PatchMeshResult r = MakeNuPatch(nu, uOrder, uKnot, uMin, uMax, nv, vOrder, vKnot, vMin, vMax, params);
+  PatchMeshResult r =
+      MakeNuPatch(nu, uOrder, uKnot, uMin, uMax, nv, vOrder, vKnot, vMin, vMax, params, SharedAttributes()->trimLoops);
   if (!r.error.empty()) return Warn("NuPatch: " + r.error + ", skipped");
   for (auto& p : r.patches) AddPrimitive(std::move(p));
+}
+
+void Renderer::TrimCurve(ri::Ints nCurves, ri::Ints order, ri::Floats knot, ri::Floats min, ri::Floats max, ri::Ints n,
+                         ri::Floats u, ri::Floats v, ri::Floats w) {
+  std::string error;
+  auto loops = MakeTrimLoops(nCurves, order, knot, min, max, n, u, v, w, &error);
+  if (!loops) return Warn("TrimCurve: " + error + ", ignored");
+  MutableAttributes().trimLoops = std::move(loops);
 }
 
 // --- end geom

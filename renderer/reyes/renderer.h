@@ -130,10 +130,8 @@ class Renderer : public ri::RiTarget {
                  const ri::ParamList& params) override;
   void NuPatch(int nu, int uOrder, ri::Floats uKnot, float uMin, float uMax, int nv, int vOrder, ri::Floats vKnot,
                float vMin, float vMax, const ri::ParamList& params) override;
-  void TrimCurve(ri::Ints, ri::Ints, ri::Floats, ri::Floats, ri::Floats, ri::Ints, ri::Floats, ri::Floats,
-                 ri::Floats) override {
-    Unsupported("TrimCurve");
-  }
+  void TrimCurve(ri::Ints nCurves, ri::Ints order, ri::Floats knot, ri::Floats min, ri::Floats max, ri::Ints n,
+                 ri::Floats u, ri::Floats v, ri::Floats w) override;
   // --- end geom
   void SubdivisionMesh(std::string_view, ri::Ints, ri::Ints, ri::Strings, ri::Ints, ri::Ints, ri::Floats,
                        const ri::ParamList&) override {

@@ -497,6 +497,38 @@ TEST(NuPatch, ARationalExtrusionIsAnExactCylinder) {
   EXPECT_GT(checked, 400);
 }
 
+// TrimCurve keeps the part of a NuPatch inside its loops (odd winding):
+// a diamond, and a square boundary with a rational circle as a hole.
+TEST(NuPatch, TrimCurvesKeepTheInsideOfTheirLoops) {
+  const std::string square = "NuPatch 2 2 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [-1.5 -1.5 1  1.5 -1.5 1  -1.5 1.5 1  1.5 1.5 1]\n";
+  Rendered plain = RenderQuietly(View() + square + "WorldEnd\n");
+  EXPECT_NEAR(Area(plain), 9.0, 0.01);
+  // Trimming is as fine as the micropolygons (pieces on a loop are kept or
+  // dropped whole by their centre): a fine shading rate, and a diamond off
+  // the grid of pieces (whose centres would otherwise lie on its edges).
+  Rendered diamond = RenderQuietly(View() + "ShadingRate 0.25\nTrimCurve [1] [2] [0 0 1 2 3 4 4] [0] [4] [5] "
+                                   "[0.813 0.513 0.213 0.513 0.813] [0.471 0.771 0.471 0.171 0.471] [1 1 1 1 1]\n" +
+                                   square + "WorldEnd\n");
+  EXPECT_NEAR(Area(diamond), 9 * 2 * 0.3 * 0.3, 0.015 * 9 * 0.18);
+  std::string cu, cv, cw;
+  const double dirs[9][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}, {1, 0}};
+  for (int i = 0; i < 9; ++i) {
+    const double w = i % 2 ? std::sqrt(0.5) : 1.0;
+    cu += std::to_string((0.5 + 0.3 * dirs[i][0]) * w) + " ";
+    cv += std::to_string((0.5 + 0.3 * dirs[i][1]) * w) + " ";
+    cw += std::to_string(w) + " ";
+  }
+  Rendered holed = RenderQuietly(View() + "TrimCurve [1 1] [2 3] [0 0 1 2 3 4 4  0 0 0 1 1 2 2 3 3 4 4 4] [0 0] [4 4] [5 9] "
+                                 "[0 1 1 0 0 " + cu + "] [0 0 1 1 0 " + cv + "] [1 1 1 1 1 " + cw + "]\n" + square + "WorldEnd\n");
+  EXPECT_NEAR(Area(holed), 9 * (1 - kPi * 0.09), 0.01 * 9 * (1 - kPi * 0.09));
+  EXPECT_EQ(holed.image.At(32, 32)[3], 0.f);  // the hole's centre
+  // The trim is an attribute: it ends with its AttributeEnd.
+  Rendered scoped = RenderQuietly(View() + "AttributeBegin\nTrimCurve [1] [2] [0 0 1 2 3 4 4] [0] [4] [5] "
+                                  "[0.813 0.513 0.213 0.513 0.813] [0.471 0.771 0.471 0.171 0.471] [1 1 1 1 1]\n"
+                                  "AttributeEnd\n" + square + "WorldEnd\n");
+  EXPECT_NEAR(Area(scoped), 9.0, 0.01);
+}
+
 TEST(NuPatch, BadKnotsAndCountsAreOneError) {
   ri::ParamList params;
   ri::Param& P = params.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point});
