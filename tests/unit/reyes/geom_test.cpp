@@ -194,6 +194,51 @@ TEST(Polygons, DegenerateFacesAreSkippedWithOneWarning) {
   EXPECT_NEAR(Area(r), 0.5, 0.01);
 }
 
+// Random star-shaped polygons (simple, often very non-convex), some with a
+// small square hole at the centre and some tilted out of the xy plane: the
+// triangles tile exactly the polygon's area, each wound as the polygon.
+TEST(Polygons, TheTriangulatorTilesRandomStarShapedPolygonsExactly) {
+  uint64_t state = 12345;
+  auto rnd = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(1ull << 53);
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 5 + int(rnd() * 40);
+    const bool hole = trial % 3 == 0;
+    std::vector<DVec3> p;
+    double area = 0;
+    std::vector<double> angles(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) angles[size_t(k)] = (k + 0.1 + 0.8 * rnd()) * 2 * kPi / n;
+    for (int k = 0; k < n; ++k) {
+      const double r = (hole ? 0.5 : 0.05) + rnd();
+      p.emplace_back(r * std::cos(angles[size_t(k)]), r * std::sin(angles[size_t(k)]), 0);
+    }
+    for (int k = 0; k < n; ++k) area += 0.5 * (p[size_t(k)].x * p[size_t((k + 1) % n)].y - p[size_t((k + 1) % n)].x * p[size_t(k)].y);
+    std::vector<int> sizes = {n};
+    if (hole) {
+      const double h = 0.1;  // inside every star of radius 0.5 or more
+      for (const auto& q : {DVec3(-h, -h, 0), DVec3(h, -h, 0), DVec3(h, h, 0), DVec3(-h, h, 0)}) p.push_back(q);
+      sizes.push_back(4);
+      area -= 4 * h * h;
+    }
+    // Tilt the plane: the triangulation works in the best-fit plane.
+    const DVec3 ax = glm::normalize(DVec3(1, 0.3, 0.5)), ay = glm::normalize(glm::cross(DVec3(-0.2, 0.4, 1), ax));
+    if (trial % 2)
+      for (DVec3& q : p) q = q.x * ax + q.y * ay + DVec3(3, -1, 2);
+    const DVec3 normal = trial % 2 ? glm::cross(ax, ay) : DVec3(0, 0, 1);
+    std::vector<std::array<int, 3>> tris;
+    ASSERT_TRUE(TriangulateLoops(p, sizes, tris)) << trial;
+    double sum = 0;
+    for (const auto& t : tris) {
+      const double a = 0.5 * glm::dot(glm::cross(p[size_t(t[1])] - p[size_t(t[0])], p[size_t(t[2])] - p[size_t(t[0])]), normal);
+      ASSERT_GT(a, -1e-12) << trial;
+      sum += a;
+    }
+    ASSERT_NEAR(sum, area, 1e-9) << trial << " n " << n << (hole ? " with a hole" : "");
+  }
+}
+
 // Self-touching and self-crossing loops, repeated points, a hole outside
 // the boundary: triangles or nothing, never a crash or a hang.
 TEST(Polygons, TheTriangulatorSurvivesBadLoops) {
