@@ -10,9 +10,9 @@ namespace {
 
 // Control points of the cubic Bezier c restricted to [a, b]: its blossom
 // at (a,a,a), (a,a,b), (a,b,b), (b,b,b).
-void Restrict(const DVec3 c[4], double a, double b, DVec3 out[4]) {
+void Restrict(const glm::dvec4 c[4], double a, double b, glm::dvec4 out[4]) {
   auto blossom = [&](double t1, double t2, double t3) {
-    DVec3 p[3], q[2];
+    glm::dvec4 p[3], q[2];
     for (int i = 0; i < 3; ++i) p[i] = (1 - t1) * c[i] + t1 * c[i + 1];
     for (int i = 0; i < 2; ++i) q[i] = (1 - t2) * p[i] + t2 * p[i + 1];
     return (1 - t3) * q[0] + t3 * q[1];
@@ -38,35 +38,42 @@ DVec3 BicubicPatch::Eval(double u, double v) const {
   double bu[4], bv[4];
   Bernstein3(u, bu);
   Bernstein3(v, bv);
-  DVec3 p(0);
+  glm::dvec4 h(0);
   for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) p += bu[i] * bv[j] * bezier[j * 4 + i];
-  return p;
+    for (int i = 0; i < 4; ++i) h += bu[i] * bv[j] * bezier[j * 4 + i];
+  return DVec3(h) / h.w;
 }
 
 void BicubicPatch::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const {
   double bu[4], bv[4], du[4], dv[4];
   Bernstein3(u, bu, du);
   Bernstein3(v, bv, dv);
-  dPdu = dPdv = DVec3(0);
+  glm::dvec4 h(0), hu(0), hv(0);
   for (int j = 0; j < 4; ++j)
     for (int i = 0; i < 4; ++i) {
-      dPdu += du[i] * bv[j] * bezier[j * 4 + i];
-      dPdv += bu[i] * dv[j] * bezier[j * 4 + i];
+      h += bu[i] * bv[j] * bezier[j * 4 + i];
+      hu += du[i] * bv[j] * bezier[j * 4 + i];
+      hv += bu[i] * dv[j] * bezier[j * 4 + i];
     }
+  // The quotient rule on (x, y, z) / w.
+  dPdu = (DVec3(hu) * h.w - DVec3(h) * hu.w) / (h.w * h.w);
+  dPdv = (DVec3(hv) * h.w - DVec3(h) * hv.w) / (h.w * h.w);
 }
 
 Box BicubicPatch::CameraBound() const {
-  DVec3 rows[16], net[16];
+  glm::dvec4 rows[16], net[16];
   for (int j = 0; j < 4; ++j) Restrict(&bezier[j * 4], u0, u1, &rows[j * 4]);
   for (int i = 0; i < 4; ++i) {
-    const DVec3 col[4] = {rows[i], rows[4 + i], rows[8 + i], rows[12 + i]};
-    DVec3 r[4];
+    const glm::dvec4 col[4] = {rows[i], rows[4 + i], rows[8 + i], rows[12 + i]};
+    glm::dvec4 r[4];
     Restrict(col, v0, v1, r);
     for (int j = 0; j < 4; ++j) net[j * 4 + i] = r[j];
   }
   Box b;
-  for (const DVec3& p : net) b.Add(cameraFromObject.Point(p));
+  for (const glm::dvec4& p : net) {
+    if (!(p.w > 0)) return ParametricSurface::CameraBound();  // no hull property: sample instead
+    b.Add(cameraFromObject.Point(DVec3(p) / p.w));
+  }
   return b;
 }
 
@@ -102,6 +109,7 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
   }
   const size_t nPoints = size_t(nu) * size_t(nv);
   std::vector<DVec3> pts;
+  std::vector<double> weights;  // of "Pw" points; empty: all 1
   // Allocated only once the points are known to be there.
   auto given = [&](const char* name, size_t per) {
     const ri::Param* p = params.Find(name);
@@ -112,13 +120,16 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
   if (const ri::Param* P = given("P", 3)) {
     for (size_t i = 0; i < nPoints; ++i) pts[i] = DVec3(P->floats[i * 3], P->floats[i * 3 + 1], P->floats[i * 3 + 2]);
   } else if (const ri::Param* Pw = given("Pw", 4)) {
-    // Homogeneous points projected (rational bicubic patches are not exact here).
+    // Homogeneous points: bicubic patches stay rational, bilinear ones
+    // take the projected points.
+    weights.resize(nPoints);
     for (size_t i = 0; i < nPoints; ++i) {
       const float* p = &Pw->floats[i * 4];
-      if (p[3] == 0) {
-        res.error = "\"Pw\" has a point with w = 0";
+      if (!(p[3] > 0)) {
+        res.error = "\"Pw\" has a point with w <= 0";
         return res;
       }
+      weights[i] = p[3];
       pts[i] = DVec3(p[0], p[1], p[2]) / double(p[3]);
     }
   } else if (const ri::Param* Pz = given("Pz", 1)) {
@@ -199,9 +210,18 @@ PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uW
       } else {
         auto bc = std::make_unique<BicubicPatch>();
         const int i0 = pu * uStep, j0 = pv * vStep;
-        double net[48];
-        toBezier([&](int k, int l, int c) { return pts[size_t(point(i0 + k, j0 + l))][c]; }, 3, net);
-        for (int k = 0; k < 16; ++k) bc->bezier[k] = DVec3(net[k * 3], net[k * 3 + 1], net[k * 3 + 2]);
+        double net[64];
+        toBezier(
+            [&](int k, int l, int c) {
+              const size_t i = size_t(point(i0 + k, j0 + l));
+              const double w = weights.empty() ? 1.0 : weights[i];
+              return c < 3 ? pts[i][c] * w : w;
+            },
+            4, net);
+        // Without "Pw" w is 1 everywhere, not the basis applied to ones
+        // (which is not 1 for bases whose geometry holds tangents).
+        for (int k = 0; k < 16; ++k)
+          bc->bezier[k] = glm::dvec4(net[k * 4], net[k * 4 + 1], net[k * 4 + 2], weights.empty() ? 1.0 : net[k * 4 + 3]);
         // Vertex variables follow the basis as P does.
         for (PrimVar& var : vars) {
           const ri::Param* p = params.Find(var.name);

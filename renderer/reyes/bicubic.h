@@ -29,13 +29,15 @@ void BezierFromBasis(const ri::Matrix& basis, double c[16]);
 
 class BicubicPatch : public ParametricSurface {
  public:
-  DVec3 bezier[16];  // u-major: bezier[j * 4 + i], i along u
+  // Homogeneous (x w, y w, z w, w) Bezier control points, u-major:
+  // bezier[j * 4 + i], i along u; w is 1 unless the patch came with "Pw".
+  glm::dvec4 bezier[16];
 
   DVec3 Eval(double u, double v) const override;
   void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const override;
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<BicubicPatch>(*this); }
   // The control net of this piece (the patch restricted to [u0,u1]x[v0,v1])
-  // bounds it exactly.
+  // bounds it exactly (projected, when the weights are positive).
   Box CameraBound() const override;
   double BoundPad() const override { return 0; }
 };

@@ -319,6 +319,28 @@ TEST(Patches, BicubicPatchesInEveryBasisCoverTheirSquare) {
   EXPECT_NEAR(Area(r), 4.0, 0.01);
 }
 
+// A rational bicubic Bezier patch ("Pw"): the quadratic quarter-circle arc
+// raised to degree 3 in u, the radius from 0 to R in v, covers a quarter
+// disk exactly; the same points without weights do not.
+TEST(Patches, RationalBicubicPatchesAreExact) {
+  const double R = 1.5, w1 = std::sqrt(0.5);
+  // Degree elevation of (1,0) w 1, (1,1) w w1, (0,1) w 1, in homogeneous form.
+  const glm::dvec3 arc[4] = {{1, 0, 1}, {(1 + 2 * w1) / 3, 2 * w1 / 3, (1 + 2 * w1) / 3},
+                             {2 * w1 / 3, (1 + 2 * w1) / 3, (1 + 2 * w1) / 3}, {0, 1, 1}};
+  std::string Pw, P;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      const double r = R * j / 3, w = arc[i].z;
+      Pw += std::to_string(r * arc[i].x) + " " + std::to_string(r * arc[i].y) + " " + std::to_string(w) + " " +
+            std::to_string(w) + "  ";
+      P += std::to_string(r * arc[i].x / w) + " " + std::to_string(r * arc[i].y / w) + " 1  ";
+    }
+  Rendered exact = RenderQuietly(View() + "Patch \"bicubic\" \"Pw\" [" + Pw + "]\nWorldEnd\n");
+  EXPECT_NEAR(Area(exact), kPi * R * R / 4, 0.004 * kPi * R * R / 4);
+  Rendered polynomial = RenderQuietly(View() + "Patch \"bicubic\" \"P\" [" + P + "]\nWorldEnd\n");
+  EXPECT_GT(std::abs(Area(polynomial) - kPi * R * R / 4), 0.01);
+}
+
 // The uniform cubic B-spline basis functions, written out (not through a
 // basis matrix as the renderer does).
 void BSplineWeights(double t, double w[4]) {
