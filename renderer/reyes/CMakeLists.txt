@@ -2,5 +2,9 @@ shl_add_library(reyes
   SOURCES options.cpp filter.cpp grid.cpp primitive.cpp quadric.cpp polygon.cpp shading.cpp gridcache.cpp hider.cpp
           display.cpp renderer.cpp
           triangulate.cpp bicubic.cpp nupatch.cpp
+          frames.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util
   PRIVATE_DEPS shl_imageio)
+# shade: displacement, imager, attribute()/option() and the screen spaces, DSO shadeops
+target_sources(shl_reyes PRIVATE displacement.cpp imager.cpp query.cpp)
+target_link_libraries(shl_reyes PRIVATE shl_shadeophost)

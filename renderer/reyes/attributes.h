@@ -2,6 +2,7 @@
 // parameters (already in camera space), colour, opacity, shading rate, sides.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 namespace shl::reyes {
 
 struct TrimLoops;  // nupatch.h
+class Primitive;
 
 // One shader parameter from the RIB: floats (point/vector/normal values
 // already transformed to camera space) or a string.
@@ -33,6 +35,19 @@ struct ShaderBinding {
 struct Light {
   ShaderBinding shader;
   std::string handle;
+  // --- shade: AreaLightSource lights keep the geometry declared after them
+  // (until its AttributeEnd); sampling it for illumination is issue 13.
+  // The pointers are valid until the hider starts: it frees each primitive
+  // after its last bucket, so whatever samples them must copy them first.
+  bool area = false;
+  std::vector<const Primitive*> geometry;
+};
+
+// A user attribute or option (Attribute "user" "float foo" [1]) as
+// attribute()/option() return it: floats or strings.
+struct QueryValue {
+  std::vector<float> f;
+  std::vector<std::string> s;
 };
 
 struct Attributes {
@@ -59,6 +74,20 @@ struct Attributes {
   int uStep = 3, vStep = 3;
   std::shared_ptr<const TrimLoops> trimLoops;  // TrimCurve (nupatch.h); null: none
   // --- end geom
+
+  // --- shade: displacement, volume shaders, displacement bound, user attributes
+  std::shared_ptr<const ShaderBinding> displacement, atmosphere, interior, exterior;
+  // Attribute "displacementbound" "sphere" r "coordinatesystem" s: how far
+  // displacement may move points, as a sphere of radius r in space s
+  // ("object" = the primitive's own space, else cameraFromBoundSpace).
+  float displacementBound = 0;
+  std::string boundSpace = "object";
+  bool boundInObject = true;
+  Xform cameraFromBoundSpace;
+  // Attribute values attribute() reads by "name:param" ("user:foo",
+  // "identifier:name", ...), as the RIB gave them.
+  std::map<std::string, QueryValue> userAttributes;
+  int areaLight = -1;  // the AreaLightSource this geometry belongs to (index into the frame's lights)
 };
 
 }  // namespace shl::reyes

@@ -10,6 +10,7 @@
 //   if (!r.Result()) ... r.Result().message()
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <initializer_list>
 #include <map>
@@ -19,6 +20,7 @@
 
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/display.h"
+#include "renderer/reyes/frames.h"
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/primitive.h"
 #include "renderer/reyes/quadric.h"
@@ -42,6 +44,11 @@ struct RendererConfig {
   // Asked at WorldEnd: false skips the frame (the RIB had errors, and an
   // image of a misread scene must not be written).
   std::function<bool()> frameAllowed;
+  // --- cli: frames to render, option overrides, progress of a frame's
+  // buckets ((0, total) first, then (1, total) per bucket, from workers).
+  FrameSelection frames;
+  std::vector<OptionOverride> optionOverrides;
+  std::function<void(int frame, int64_t done, int64_t total)> progress;
 };
 
 struct FrameReport {
@@ -49,6 +56,7 @@ struct FrameReport {
   std::vector<std::string> written;
   int64_t primitives = 0, grids = 0, micropolygons = 0, splits = 0, culled = 0;
   double renderSeconds = 0, writeSeconds = 0;  // wall time of the hider and of the display writes
+  FrameStats stats;  // --- cli: the rest of the end-of-frame statistics
 };
 
 class Renderer : public ri::RiTarget {
@@ -141,16 +149,18 @@ class Renderer : public ri::RiTarget {
   void Curves(std::string_view, ri::Ints, std::string_view, const ri::ParamList&) override { Unsupported("Curves"); }
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
   void Procedural(std::string_view, ri::Strings, const ri::Bound&) override { Unsupported("Procedural"); }
-  void Displacement(std::string_view, const ri::ParamList&) override { Unsupported("Displacement"); }
-  void Atmosphere(std::string_view, const ri::ParamList&) override { Unsupported("Atmosphere"); }
-  void AreaLightSource(std::string_view, const ri::Handle&, const ri::ParamList&) override {
-    Unsupported("AreaLightSource");
-  }
+  // --- shade: displacement, volumes, area lights, imager, Attribute (renderer.cpp)
+  void Displacement(std::string_view name, const ri::ParamList& params) override;
+  void Atmosphere(std::string_view name, const ri::ParamList& params) override;
+  void Interior(std::string_view name, const ri::ParamList& params) override;
+  void Exterior(std::string_view name, const ri::ParamList& params) override;
+  void AreaLightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) override;
+  void Imager(std::string_view name, const ri::ParamList& params) override;
+  void Attribute(std::string_view name, const ri::ParamList& params) override;
   void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
   void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
   void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
   void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
-  void Imager(std::string_view, const ri::ParamList&) override { Unsupported("Imager"); }
   void MakeTexture(std::string_view, std::string_view, std::string_view, std::string_view, std::string_view, float,
                    float, const ri::ParamList&) override {
     Unsupported("MakeTexture");
@@ -175,11 +185,30 @@ class Renderer : public ri::RiTarget {
   void AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
                          const ri::ParamList& params);
   // --- end geom
+  // --- shade: a shader of the given type bound for Displacement, Atmosphere,
+  // Interior, Exterior or Imager (null, with a warning, when it cannot be).
+  std::shared_ptr<const ShaderBinding> BindOfType(std::string_view name, std::string_view request,
+                                                  const ri::ParamList& params, const char* type);
+  void AddLight(std::string_view name, const ri::Handle& handle, const ri::ParamList& params, bool area);
 
   RendererConfig config_;
   std::unique_ptr<State> st_;
   Status result_;
   std::vector<FrameReport> frames_;
+
+  // --- cli: frame selection, option overrides, statistics
+ public:
+  // Frames that --frames left out.
+  int SkippedFrames() const { return skippedFrames_; }
+
+ private:
+  bool FrameSkipped() const;
+  void ApplyOptionOverrides();
+  bool inFrameBlock_ = false;
+  int skippedFrames_ = 0;
+  int endOfFrame_ = 0;  // Option "statistics" "endofframe"
+  int frameEndOfFrame_ = 0;  // saved at FrameBegin
+  std::chrono::steady_clock::time_point parseStart_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace shl::reyes

@@ -3,3 +3,9 @@
 shl_add_unit_test(reyes SOURCES render_test.cpp shrender_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_test shrender)
 shl_add_unit_test(reyes_geom SOURCES geom_test.cpp DEPS shl_reyes shl_imageio)
+# shade: displacement, atmosphere, imager, matte, attribute()/option(), spaces, lights, DSO shadeops
+shl_add_unit_test(reyes_shade SOURCES shade_test.cpp DEPS shl_reyes shl_imageio)
+target_compile_definitions(reyes_shade_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
+add_dependencies(reyes_shade_test shadeop_sh)
+shl_add_unit_test(reyes_cli SOURCES cli_test.cpp DEPS shl_reyes shl_imageio)
+add_dependencies(reyes_cli_test shrender)
