@@ -35,8 +35,15 @@ struct PrimVar {
   ri::ParamType type = ri::ParamType::Float;
   bool perCorner = false;
   int comps = 1;
-  std::vector<float> values;  // comps or 4 * comps
+  std::vector<float> values;  // comps or 4 * comps (16 * comps when bezier)
+  // Vertex variables of bicubic patches: the 16 Bezier control values
+  // (u-major) of the patch, interpolated bicubically.
+  bool bezier = false;
 };
+
+// The value of a per-corner variable at (u, v): bilinear, or bicubic for
+// bezier ones.
+void InterpolatePrimVar(const PrimVar& pv, double u, double v, float* out);
 
 class Primitive {
  public:
@@ -81,6 +88,9 @@ class ParametricSurface : public Primitive {
   // Object-space point at parameters (u, v) of the whole surface.
   virtual DVec3 Eval(double u, double v) const = 0;
   virtual std::unique_ptr<ParametricSurface> Clone() const = 0;
+  // Object-space dPdu and dPdv at (u, v): central differences unless the
+  // surface knows them exactly.
+  virtual void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
   // How far the surface may bulge beyond the box of its lattice points, as
   // a fraction of the largest lattice cell diagonal (0 for surfaces inside
   // the hull of their corners, such as bilinear patches).
@@ -88,6 +98,10 @@ class ParametricSurface : public Primitive {
 
   std::shared_ptr<const std::vector<PrimVar>> vars;  // shared by the pieces of a split
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;  // the part of [0,1]^2 this piece covers
+  // The u and v the shaders see at this surface's parameters 0 and 1: a
+  // patch of a mesh shows its part of the mesh's [0,1], a NuPatch span its
+  // knot interval.
+  double shownU0 = 0, shownU1 = 1, shownV0 = 0, shownV1 = 1;
   // Micropolygons per unit of u and v (0: not fixed yet). Chosen so that
   // every piece of a split (whose widths are the first piece's / 2^k) gets
   // a whole number of them.
@@ -105,7 +119,6 @@ class ParametricSurface : public Primitive {
  private:
   // Camera-space points of a (k+1)^2 lattice over this piece.
   void Lattice(int k, std::vector<DVec3>& pts) const;
-  void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
   // Two pieces cut at fraction t of the u (alongU) or v range.
   void SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const;
 };
