@@ -32,6 +32,11 @@ find_package(nanoflann REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
+# OpenSubdiv (libosd-dev): Debian's OpenSubdivConfig.cmake names static
+# libraries the package does not ship, so find the shared one directly
+# (its headers are in /usr/include/opensubdiv).
+find_library(SHL_OPENSUBDIV_LIBRARY osdCPU REQUIRED)
+find_path(SHL_OPENSUBDIV_INCLUDE_DIR opensubdiv/version.h REQUIRED)
 if(SHL_BUILD_TESTS AND NOT SHL_FUZZ)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)

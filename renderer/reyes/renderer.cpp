@@ -10,6 +10,7 @@
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
+#include "renderer/reyes/subdiv.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
 
@@ -566,6 +567,17 @@ void Renderer::Patch(std::string_view type, const ri::ParamList& params) {
   const int corners[4] = {0, 1, 2, 3};
   patch->vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
   AddPrimitive(std::move(patch));
+}
+
+// --- subdiv: SubdivisionMesh, Points, Curves ---------------------------------
+
+void Renderer::SubdivisionMesh(std::string_view scheme, ri::Ints nVertices, ri::Ints vertices, ri::Strings tags,
+                               ri::Ints nArgs, ri::Ints intArgs, ri::Floats floatArgs, const ri::ParamList& params) {
+  std::vector<std::unique_ptr<ParametricSurface>> faces;
+  std::vector<std::string> warnings;
+  SubdivisionFaces(scheme, nVertices, vertices, tags, nArgs, intArgs, floatArgs, params, faces, warnings);
+  for (const std::string& w : warnings) Warn(w);
+  for (auto& f : faces) AddPrimitive(std::move(f));
 }
 
 }  // namespace shl::reyes

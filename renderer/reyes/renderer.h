@@ -131,10 +131,8 @@ class Renderer : public ri::RiTarget {
   void NuPatch(int, int, ri::Floats, float, float, int, int, ri::Floats, float, float, const ri::ParamList&) override {
     Unsupported("NuPatch");
   }
-  void SubdivisionMesh(std::string_view, ri::Ints, ri::Ints, ri::Strings, ri::Ints, ri::Ints, ri::Floats,
-                       const ri::ParamList&) override {
-    Unsupported("SubdivisionMesh");
-  }
+  void SubdivisionMesh(std::string_view scheme, ri::Ints nVertices, ri::Ints vertices, ri::Strings tags,
+                       ri::Ints nArgs, ri::Ints intArgs, ri::Floats floatArgs, const ri::ParamList& params) override;
   void Points(const ri::ParamList&) override { Unsupported("Points"); }
   void Curves(std::string_view, ri::Ints, std::string_view, const ri::ParamList&) override { Unsupported("Curves"); }
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }

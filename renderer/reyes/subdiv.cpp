@@ -1,0 +1,386 @@
+#include "renderer/reyes/subdiv.h"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+
+#include <opensubdiv/bfr/refinerSurfaceFactory.h>
+#include <opensubdiv/bfr/surface.h>
+#include <opensubdiv/far/error.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+#include <opensubdiv/far/topologyRefinerFactory.h>
+
+namespace shl::reyes {
+
+namespace Bfr = OpenSubdiv::Bfr;
+namespace Far = OpenSubdiv::Far;
+namespace Sdc = OpenSubdiv::Sdc;
+using PointDesc = Bfr::Surface<double>::PointDescriptor;
+
+// Where a primitive variable of the mesh lives: the vertex channel (the
+// limit surface's own interpolation; P is its first three values), the
+// varying channel (bilinear over each face) or the face-varying one.
+enum class SubdivChannel { Vertex = 0, Varying = 1, FaceVarying = 2 };
+
+struct SubdivVar {
+  std::string name;
+  int comps = 1;
+  SubdivChannel channel = SubdivChannel::Vertex;
+  int offset = 0;  // within a point of its channel
+};
+
+struct SubdivMesh {
+  struct Face {
+    int index = 0;     // in the RIB's face list
+    int subFaces = 1;  // quadrilateral sub-faces (n for an n-sided face, 1 for a quad)
+    Bfr::Surface<double> surface[3];  // per SubdivChannel
+    std::vector<double> points[3];    // patch points per channel
+  };
+  std::vector<Face> faces;
+  std::vector<SubdivVar> vars;
+  int stride[3] = {3, 0, 0};  // values per point of each channel
+};
+
+struct SubdivDiceRate {
+  std::once_flag once;
+  double count = 0;  // micropolygons per side of every (sub-)face
+};
+
+namespace {
+
+constexpr int kRateLattice = 4;  // cells per side when measuring a face for the mesh's rate
+
+void Evaluate(const SubdivMesh::Face& f, const SubdivMesh& m, SubdivChannel c, int offset, int comps,
+              const double uv[2], double* out) {
+  const int k = int(c);
+  f.surface[k].Evaluate(uv, f.points[k].data() + offset, PointDesc(comps, m.stride[k]), out);
+}
+
+// OpenSubdiv reports through global callbacks; while a mesh is being built
+// they write into that thread's message (libraries never print).
+thread_local std::string* tlsMessages = nullptr;
+
+void Collect(const char* message) {
+  if (!tlsMessages) return;
+  if (!tlsMessages->empty()) *tlsMessages += "; ";
+  *tlsMessages += message;
+}
+
+void InstallCallbacks() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Far::SetErrorCallback([](Far::ErrorType, const char* message) { Collect(message); });
+    Far::SetWarningCallback([](const char* message) { Collect(message); });
+  });
+}
+
+// The largest raster length of any face side (lattice steps times steps,
+// as ParametricSurface::Extents measures), points clamped to the screen
+// and its filter margin; faces not wholly in front of the eye do not count.
+double LongestFaceSide(const SubdivFace& proto, const Camera& camera) {
+  SubdivFace f = proto;
+  const double m = camera.margin + 1.0;
+  const int k = kRateLattice;
+  std::vector<DVec3> pts(size_t(k + 1) * (k + 1));
+  double longest = 0;
+  for (size_t fi = 0; fi < f.mesh->faces.size(); ++fi)
+    for (int sub = 0; sub < f.mesh->faces[fi].subFaces; ++sub) {
+      f.face = int(fi), f.subFace = sub;
+      bool inFront = true;
+      for (int j = 0; j <= k && inFront; ++j)
+        for (int i = 0; i <= k; ++i) {
+          const DVec3 c = f.cameraFromObject.Point(f.Eval(double(i) / k, double(j) / k));
+          if (camera.perspective && c.z <= camera.hither) {
+            inFront = false;
+            break;
+          }
+          const DVec3 r = camera.ToRaster(c);
+          pts[size_t(j) * (k + 1) + i] = DVec3(std::clamp(r.x, -m, camera.xRes + m), std::clamp(r.y, -m, camera.yRes + m), 0);
+        }
+      if (!inFront) continue;
+      for (int j = 0; j <= k; ++j)
+        for (int i = 0; i < k; ++i) {
+          longest = std::max(longest, k * glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
+          longest = std::max(longest, k * glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
+        }
+    }
+  return longest;
+}
+
+}  // namespace
+
+void SubdivFace::FaceCoord(double u, double v, double uv[2]) const {
+  const Bfr::Parameterization p = mesh->faces[size_t(face)].surface[0].GetParameterization();
+  const double sub[2] = {u, v};
+  if (p.HasSubFaces()) {
+    p.ConvertNormalizedSubFaceToCoord(subFace, sub, uv);
+  } else {
+    uv[0] = u, uv[1] = v;
+  }
+}
+
+DVec3 SubdivFace::Eval(double u, double v) const {
+  double uv[2], P[3];
+  FaceCoord(u, v, uv);
+  Evaluate(mesh->faces[size_t(face)], *mesh, SubdivChannel::Vertex, 0, 3, uv, P);
+  return {P[0], P[1], P[2]};
+}
+
+bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
+  std::call_once(rate->once, [&] {
+    const double len = LongestFaceSide(*this, camera);
+    // A power of two: the halvings of DiceSize's splits stay whole, and
+    // every face has the same vertices along its sides.
+    const double raw = std::clamp(std::ceil(len / microSide), 1.0, double(1 << 20));
+    double count = 1;
+    while (count < raw) count *= 2;
+    rate->count = count;
+  });
+  rateU = rateV = rate->count;  // per unit of u and v: each face spans [0,1]
+  return true;
+}
+
+void SubdivFace::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
+  ParametricSurface::Dice(nu, nv, camera, g);
+  const SubdivMesh::Face& f = mesh->faces[size_t(face)];
+  std::vector<double> value;
+  for (const SubdivVar& var : mesh->vars) {
+    value.resize(size_t(var.comps));
+    GridVar gv{var.name, var.comps, true, {}};
+    std::vector<float>* dst = nullptr;
+    if ((var.name == "Cs" || var.name == "Os") && var.comps == 3) dst = var.name == "Cs" ? &g.Cs : &g.Os;
+    const bool st = (var.name == "s" || var.name == "t") && var.comps == 1;
+    const bool stPair = var.name == "st" && var.comps == 2;
+    if (!dst && !st && !stPair) {
+      gv.values.assign(size_t(g.Size()) * size_t(var.comps), 0.f);
+      dst = &gv.values;
+    }
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const size_t idx = size_t(j) * size_t(nu) + size_t(i);
+        double uv[2];
+        FaceCoord(u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), uv);
+        Evaluate(f, *mesh, var.channel, var.offset, var.comps, uv, value.data());
+        if (st) {
+          (var.name == "s" ? g.s : g.t)[idx] = float(value[0]);
+        } else if (stPair) {
+          g.s[idx] = float(value[0]), g.t[idx] = float(value[1]);
+        } else {
+          for (int c = 0; c < var.comps; ++c) (*dst)[idx * size_t(var.comps) + size_t(c)] = float(value[size_t(c)]);
+        }
+      }
+    if (dst == &gv.values) g.vars.push_back(std::move(gv));
+  }
+}
+
+void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints vertices, ri::Strings tags,
+                      ri::Ints nArgs, ri::Ints intArgs, ri::Floats floatArgs, const ri::ParamList& params,
+                      std::vector<std::unique_ptr<ParametricSurface>>& out, std::vector<std::string>& warnings) {
+  auto warn = [&](const std::string& m) { warnings.push_back("SubdivisionMesh \"" + std::string(schemeName) + "\": " + m); };
+  Sdc::SchemeType scheme;
+  if (schemeName == "catmull-clark") scheme = Sdc::SCHEME_CATMARK;
+  else if (schemeName == "bilinear") scheme = Sdc::SCHEME_BILINEAR;
+  else return warn("only \"catmull-clark\" and \"bilinear\" are supported, skipped");
+
+  const ri::Param* P = params.Find("P");
+  if (!P || P->floats.empty() || P->floats.size() % 3 != 0) return warn("needs \"P\" points, skipped");
+  const int nPoints = int(P->floats.size() / 3);
+  size_t faceVertices = 0;
+  for (size_t f = 0; f < nVertices.size(); ++f) {
+    if (nVertices[f] < 3)
+      return warn("face " + std::to_string(f) + " has " + std::to_string(nVertices[f]) + " vertices, skipped");
+    faceVertices += size_t(nVertices[f]);
+  }
+  if (faceVertices != vertices.size())
+    return warn("the faces have " + std::to_string(faceVertices) + " vertices but " + std::to_string(vertices.size()) +
+                " indices are given, skipped");
+  for (size_t k = 0; k < vertices.size(); ++k)
+    if (vertices[k] < 0 || vertices[k] >= nPoints)
+      return warn("vertex index " + std::to_string(vertices[k]) + " is outside the " + std::to_string(nPoints) +
+                  " points, skipped");
+
+  // Tags.
+  std::vector<int> creasePairs, corners, holes;
+  std::vector<float> creaseWeights, cornerWeights;
+  Sdc::Options options;
+  options.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_NONE);  // RISpec: boundary faces are not drawn
+  options.SetFVarLinearInterpolation(Sdc::Options::FVAR_LINEAR_CORNERS_PLUS1);
+  if (nArgs.size() < 2 * tags.size()) return warn("tags without argument counts, skipped");
+  size_t ia = 0, fa = 0;
+  for (size_t t = 0; t < tags.size(); ++t) {
+    const size_t ni = size_t(std::max(0, nArgs[2 * t])), nf = size_t(std::max(0, nArgs[2 * t + 1]));
+    if (ia + ni > intArgs.size() || fa + nf > floatArgs.size()) return warn("tag arguments missing, skipped");
+    const ri::Ints ints = intArgs.subspan(ia, ni);
+    const ri::Floats floats = floatArgs.subspan(fa, nf);
+    ia += ni, fa += nf;
+    const std::string& tag = tags[t];
+    auto pointsInRange = [&]() {
+      for (int v : ints)
+        if (v < 0 || v >= nPoints) return false;
+      return true;
+    };
+    if (tag == "crease") {
+      if (ni < 2 || nf < 1 || !pointsInRange()) {
+        warn("a \"crease\" needs two or more vertex indices in range and a sharpness, ignored");
+        continue;
+      }
+      // A chain of vertices: each consecutive pair is a creased edge.
+      for (size_t k = 0; k + 1 < ni; ++k) {
+        creasePairs.push_back(ints[k]), creasePairs.push_back(ints[k + 1]);
+        creaseWeights.push_back(floats[0]);
+      }
+    } else if (tag == "corner") {
+      if (nf < 1 || (nf != 1 && nf != ni) || !pointsInRange()) {
+        warn("a \"corner\" needs vertex indices in range and one sharpness or one for each, ignored");
+        continue;
+      }
+      for (size_t k = 0; k < ni; ++k) corners.push_back(ints[k]), cornerWeights.push_back(floats[nf == 1 ? 0 : k]);
+    } else if (tag == "hole") {
+      for (int f : ints) {
+        if (f < 0 || size_t(f) >= nVertices.size()) warn("a \"hole\" names face " + std::to_string(f) + ", which is not in the mesh, ignored");
+        else holes.push_back(f);
+      }
+    } else if (tag == "interpolateboundary") {
+      // RISpec/PRMan: 1 (the default when no value is given) interpolates
+      // boundary edges and corners, 2 only the edges, 0 neither.
+      const int mode = ni ? ints[0] : 1;
+      options.SetVtxBoundaryInterpolation(mode == 0   ? Sdc::Options::VTX_BOUNDARY_NONE
+                                          : mode == 2 ? Sdc::Options::VTX_BOUNDARY_EDGE_ONLY
+                                                      : Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+    } else if (tag == "facevaryinginterpolateboundary") {
+      // PRMan's modes: 0 smooth everywhere, 1 sharp corners (default),
+      // 2 sharp boundaries, 3 sharp corners only.
+      const int mode = ni ? ints[0] : 1;
+      options.SetFVarLinearInterpolation(mode == 0   ? Sdc::Options::FVAR_LINEAR_NONE
+                                         : mode == 2 ? Sdc::Options::FVAR_LINEAR_BOUNDARIES
+                                         : mode == 3 ? Sdc::Options::FVAR_LINEAR_CORNERS_ONLY
+                                                     : Sdc::Options::FVAR_LINEAR_CORNERS_PLUS1);
+    } else {
+      warn("tag \"" + tag + "\" is not supported, ignored");
+    }
+  }
+
+  // Primitive variables per channel, interleaved (P first in the vertex channel).
+  auto mesh = std::make_shared<SubdivMesh>();
+  std::vector<const ri::Param*> channelParams[3];
+  bool anyUniform = false;
+  for (const ri::Param& p : params) {
+    if (p.name == "P" || p.floats.empty() || ri::IsStringType(p.decl.type) || ri::IsIntType(p.decl.type)) continue;
+    const ri::StorageClass sc = p.decl.storage;
+    if (sc == ri::StorageClass::Constant) continue;
+    if (sc == ri::StorageClass::Uniform) {
+      anyUniform = true;
+      continue;
+    }
+    if (p.name == "N" || p.name == "Pw" || p.name == "Pz") {
+      warn("\"" + p.name + "\" is not supported on subdivision meshes (normals come from the limit surface), ignored");
+      continue;
+    }
+    const SubdivChannel c = sc == ri::StorageClass::Vertex    ? SubdivChannel::Vertex
+                            : sc == ri::StorageClass::Varying ? SubdivChannel::Varying
+                                                              : SubdivChannel::FaceVarying;
+    const int comps = p.decl.ValuesPerElement();
+    const size_t count = c == SubdivChannel::FaceVarying ? faceVertices : size_t(nPoints);
+    if (p.floats.size() != count * size_t(comps)) {
+      warn("\"" + p.name + "\" has " + std::to_string(p.floats.size()) + " values, not " +
+           std::to_string(count * size_t(comps)) + ", ignored");
+      continue;
+    }
+    mesh->vars.push_back({p.name, comps, c, mesh->stride[int(c)]});
+    mesh->stride[int(c)] += comps;
+    channelParams[int(c)].push_back(&p);
+  }
+  std::vector<double> data[3];
+  for (int c = 0; c < 3; ++c) {
+    const size_t count = c == int(SubdivChannel::FaceVarying) ? faceVertices : size_t(nPoints);
+    data[c].assign(count * size_t(mesh->stride[c]), 0.0);
+  }
+  for (int i = 0; i < nPoints; ++i)
+    for (int k = 0; k < 3; ++k) data[0][size_t(i) * size_t(mesh->stride[0]) + size_t(k)] = P->floats[size_t(i) * 3 + size_t(k)];
+  for (const SubdivVar& var : mesh->vars) {
+    const int c = int(var.channel);
+    const ri::Param* p = *std::find_if(channelParams[c].begin(), channelParams[c].end(),
+                                       [&](const ri::Param* q) { return q->name == var.name; });
+    const size_t count = data[c].size() / size_t(mesh->stride[c]);
+    for (size_t i = 0; i < count; ++i)
+      for (int k = 0; k < var.comps; ++k)
+        data[c][i * size_t(mesh->stride[c]) + size_t(var.offset + k)] = p->floats[i * size_t(var.comps) + size_t(k)];
+  }
+
+  // The topology; OpenSubdiv's complaints become one warning.
+  Far::TopologyDescriptor desc;
+  desc.numVertices = nPoints;
+  desc.numFaces = int(nVertices.size());
+  desc.numVertsPerFace = nVertices.data();
+  desc.vertIndicesPerFace = vertices.data();
+  desc.numCreases = int(creaseWeights.size());
+  desc.creaseVertexIndexPairs = creasePairs.data();
+  desc.creaseWeights = creaseWeights.data();
+  desc.numCorners = int(corners.size());
+  desc.cornerVertexIndices = corners.data();
+  desc.cornerWeights = cornerWeights.data();
+  desc.numHoles = int(holes.size());
+  desc.holeIndices = holes.data();
+  std::vector<int> fvarIndices(faceVertices);
+  std::iota(fvarIndices.begin(), fvarIndices.end(), 0);
+  Far::TopologyDescriptor::FVarChannel fvar;
+  fvar.numValues = int(faceVertices);
+  fvar.valueIndices = fvarIndices.data();
+  const bool hasFVar = mesh->stride[2] > 0;
+  if (hasFVar) desc.numFVarChannels = 1, desc.fvarChannels = &fvar;
+  using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+  InstallCallbacks();
+  std::string messages;
+  tlsMessages = &messages;
+  std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(scheme, options)));
+  tlsMessages = nullptr;
+  if (!refiner) return warn("OpenSubdiv refused the mesh (" + (messages.empty() ? std::string("bad topology") : messages) + "), skipped");
+  if (!messages.empty()) warn("OpenSubdiv: " + messages);
+
+  Bfr::RefinerSurfaceFactory<> factory(*refiner);
+  for (int f = 0; f < int(nVertices.size()); ++f) {
+    if (!factory.FaceHasLimitSurface(f)) continue;
+    SubdivMesh::Face face;
+    face.index = f;
+    if (!factory.InitVertexSurface<double>(f, &face.surface[0])) continue;
+    if (mesh->stride[1] && !factory.InitVaryingSurface<double>(f, &face.surface[1])) continue;
+    if (hasFVar && !factory.InitFaceVaryingSurface<double>(f, &face.surface[2], 0)) continue;
+    for (int c = 0; c < 3; ++c) {
+      if (!mesh->stride[c]) continue;
+      const PointDesc desc(mesh->stride[c]);
+      face.points[c].resize(size_t(face.surface[c].GetNumPatchPoints()) * size_t(mesh->stride[c]));
+      face.surface[c].PreparePatchPoints(data[c].data(), desc, face.points[c].data(), desc);
+    }
+    const Bfr::Parameterization param = face.surface[0].GetParameterization();
+    face.subFaces = param.HasSubFaces() ? param.GetFaceSize() : 1;
+    mesh->faces.push_back(std::move(face));
+  }
+  if (mesh->faces.empty())
+    return warn("no face has a limit surface (boundary faces need the \"interpolateboundary\" tag), nothing drawn");
+
+  // Constant and uniform variables as the parametric surface carries them;
+  // the others the faces evaluate themselves.
+  const int zero[4] = {0, 0, 0, 0};
+  auto plainVars = [&](int face) {
+    std::vector<PrimVar> vars = PrimVarsFromParams(params, zero, face, zero);
+    std::erase_if(vars, [](const PrimVar& pv) { return pv.perCorner; });
+    return std::make_shared<const std::vector<PrimVar>>(std::move(vars));
+  };
+  std::shared_ptr<const std::vector<PrimVar>> shared = anyUniform ? nullptr : plainVars(0);
+  auto rate = std::make_shared<SubdivDiceRate>();
+  for (size_t fi = 0; fi < mesh->faces.size(); ++fi) {
+    const auto vars = anyUniform ? plainVars(mesh->faces[fi].index) : shared;
+    for (int sub = 0; sub < mesh->faces[fi].subFaces; ++sub) {
+      auto p = std::make_unique<SubdivFace>();
+      p->mesh = mesh;
+      p->rate = rate;
+      p->face = int(fi);
+      p->subFace = sub;
+      p->vars = vars;
+      out.push_back(std::move(p));
+    }
+  }
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,287 @@
+// SubdivisionMesh against closed forms and against an independent
+// OpenSubdiv uniform refinement: silhouettes of a cube cage (smooth, and
+// with every edge infinitely sharp), holes, n-sided faces, vertex colours,
+// face-varying s, and bad topology.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+#include <opensubdiv/far/topologyRefinerFactory.h>
+
+#include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/sl/services_testutil.h"
+
+namespace shl::reyes {
+namespace {
+
+namespace Far = OpenSubdiv::Far;
+namespace Sdc = OpenSubdiv::Sdc;
+
+// Orthographic 128x128 view of [-2,2]^2: one pixel is 1/32 x 1/32 units.
+std::string Ortho() {
+  return "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+         "PixelSamples 4 4\nPixelFilter \"box\" 1 1\n";
+}
+constexpr double kPixelsPerUnit2 = 32.0 * 32.0;
+
+double Coverage(const Image& img) {
+  double s = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[3];
+  return s;
+}
+
+// The cube [-1,1]^3 as a cage of six outward quads.
+const std::vector<int> kCubeCounts = {4, 4, 4, 4, 4, 4};
+const std::vector<int> kCubeIndices = {0, 1, 3, 2, 2, 3, 5, 4, 4, 5, 7, 6, 6, 7, 1, 0, 1, 7, 5, 3, 6, 0, 2, 4};
+const std::vector<float> kCubePoints = {-1, -1, 1, 1, -1, 1, -1, 1, 1, 1, 1, 1, -1, 1, -1, 1, 1, -1, -1, -1, -1, 1, -1, -1};
+const char* kCubeRib =
+    "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]\n"
+    "  [\"interpolateboundary\"] [0 0] [] []\n"
+    "  \"P\" [-1 -1 1  1 -1 1  -1 1 1  1 1 1  -1 1 -1  1 1 -1  -1 -1 -1  1 -1 -1]\n";
+// A view from a generic direction, so no silhouette edge is axis-aligned.
+const char* kView = "Translate 0 0 5\nRotate 25 1 0 0\nRotate 30 0 1 0\n";
+
+// Seen through kView (Rx(25) Ry(30) applied to the object) the view
+// direction in object space is d = (sin b cos a, sin a, cos a cos b), and
+// the cube [-1,1]^3 projects to 4 (|dx| + |dy| + |dz|).
+double CubeArea() {
+  const double a = 25 * kPi / 180, b = 30 * kPi / 180;
+  return 4 * (std::sin(b) * std::cos(a) + std::sin(a) + std::cos(a) * std::cos(b));
+}
+
+// The mesh refined uniformly `level` times by OpenSubdiv, its vertices
+// moved to their limit positions, as a PointsPolygons of quads: an
+// independent approximation of the limit surface.
+std::string RefinedCubeRib(int level, double* rMin, double* rMax) {
+  Far::TopologyDescriptor desc;
+  desc.numVertices = 8;
+  desc.numFaces = 6;
+  desc.numVertsPerFace = kCubeCounts.data();
+  desc.vertIndicesPerFace = kCubeIndices.data();
+  using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+  std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(Sdc::SCHEME_CATMARK)));
+  Far::TopologyRefiner::UniformOptions uniform(level);
+  uniform.fullTopologyInLastLevel = true;  // Limit() needs it
+  refiner->RefineUniform(uniform);
+  struct V {
+    float p[3] = {0, 0, 0};
+    void Clear() { p[0] = p[1] = p[2] = 0; }
+    void AddWithWeight(const V& o, float w) {
+      for (int k = 0; k < 3; ++k) p[k] += w * o.p[k];
+    }
+  };
+  std::vector<V> verts(size_t(refiner->GetNumVerticesTotal()));
+  for (int i = 0; i < 8; ++i) std::copy(&kCubePoints[size_t(i) * 3], &kCubePoints[size_t(i) * 3] + 3, verts[size_t(i)].p);
+  Far::PrimvarRefiner primvar(*refiner);
+  V* src = verts.data();
+  for (int l = 1; l <= level; ++l) {
+    V* dst = src + refiner->GetLevel(l - 1).GetNumVertices();
+    primvar.Interpolate(l, src, dst);
+    src = dst;
+  }
+  const Far::TopologyLevel& last = refiner->GetLevel(level);
+  std::vector<V> limit(size_t(last.GetNumVertices()));
+  V* out = limit.data();
+  primvar.Limit(src, out);
+  std::string counts = "[", indices = "[", points = "[";
+  for (int f = 0; f < last.GetNumFaces(); ++f) {
+    counts += "4 ";
+    for (int v : last.GetFaceVertices(f)) indices += std::to_string(v) + " ";
+  }
+  *rMin = 1e30, *rMax = 0;
+  for (const V& v : limit) {
+    for (float x : v.p) points += std::to_string(x) + " ";
+    const double r = std::sqrt(double(v.p[0]) * v.p[0] + double(v.p[1]) * v.p[1] + double(v.p[2]) * v.p[2]);
+    *rMin = std::min(*rMin, r), *rMax = std::max(*rMax, r);
+  }
+  return "PointsPolygons " + counts + "] " + indices + "] \"P\" " + points + "]\n";
+}
+
+Rendered RenderScene(const std::string& geometry, const std::string& view = kView) {
+  return RenderRib(Ortho() + "WorldBegin\nSurface \"constant\"\n" + view + geometry + "WorldEnd\n");
+}
+
+TEST(Subdiv, ACubeCageIsAConvexBlobInsideTheCubeMatchingAUniformRefinement) {
+  sl::testing::Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered limit = RenderScene(kCubeRib);
+  ASSERT_TRUE(limit.error.empty()) << limit.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  double rMin, rMax;
+  Rendered refined = RenderScene(RefinedCubeRib(5, &rMin, &rMax));
+  ASSERT_TRUE(refined.error.empty()) << refined.error;
+  const double area = Coverage(limit.image) / kPixelsPerUnit2;
+  const double cubeArea = CubeArea();
+  EXPECT_LT(area, cubeArea * 0.9);
+  // The limit surface of a cube cage lies well inside the cube (and inside
+  // its inscribed sphere: the face centres' limit points are nearer than
+  // 1): convex, it holds the ball through its nearest limit points and is
+  // held by the ball through its farthest ones, strictly between them.
+  EXPECT_LT(rMax, 1.0);
+  EXPECT_GT(area, kPi * rMin * rMin);
+  EXPECT_LT(area, kPi * rMax * rMax);
+  // Level 5: 6144 quads whose chords cut inside the limit by at most
+  // about (1/32)^2 of the cage's size, below a pixel here.
+  EXPECT_NEAR(area, Coverage(refined.image) / kPixelsPerUnit2, 0.004 * area);
+  double differing = 0;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) differing += std::abs(limit.image.At(x, y)[3] - refined.image.At(x, y)[3]);
+  EXPECT_LT(differing, 40.0);  // pixels' worth, along a silhouette of about 500 pixels
+  // Convex: every row of the coverage is one run.
+  for (int y = 0; y < 128; ++y) {
+    int runs = 0;
+    for (int x = 0; x < 128; ++x)
+      if (limit.image.At(x, y)[3] > 0.5f && (x == 0 || limit.image.At(x - 1, y)[3] <= 0.5f)) ++runs;
+    EXPECT_LE(runs, 1) << "row " << y;
+  }
+}
+
+TEST(Subdiv, InfinitelySharpCreasesOnEveryEdgeGiveTheCubeItself) {
+  // Every edge creased with sharpness 10 (infinite): the limit is the cube.
+  const std::string rib =
+      "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]\n"
+      "  [\"crease\" \"crease\" \"crease\" \"crease\" \"crease\" \"crease\"] [5 1 5 1 2 1 2 1 2 1 2 1]\n"
+      "  [0 1 3 2 0  4 5 7 6 4  0 6  1 7  2 4  3 5] [10 10 10 10 10 10]\n"
+      "  \"P\" [-1 -1 1  1 -1 1  -1 1 1  1 1 1  -1 1 -1  1 1 -1  -1 -1 -1  1 -1 -1]\n";
+  Rendered r = RenderScene(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const double cubeArea = CubeArea();
+  EXPECT_NEAR(Coverage(r.image) / kPixelsPerUnit2, cubeArea, 0.004 * cubeArea);
+}
+
+// A flat 4x4 grid of unit quads over [-2,2]^2 (5x5 points): with
+// interpolateboundary its limit is the square itself.
+std::string GridRib(const std::string& tags, const std::string& extra = "") {
+  std::string counts, indices, points;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      counts += "4 ";
+      const int v = j * 5 + i;
+      indices += std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + 6) + " " +
+                 std::to_string(v + 5) + " ";
+    }
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 5; ++i) points += std::to_string(i - 2) + " " + std::to_string(j - 2) + " 0 ";
+  return "SubdivisionMesh \"catmull-clark\" [" + counts + "] [" + indices + "] " + tags + " \"P\" [" + points + "] " +
+         extra + "\n";
+}
+
+TEST(Subdiv, AHoleTagRemovesItsFace) {
+  const std::string view = "Translate 0 0 5\nScale 0.9 0.9 0.9\n";
+  Rendered whole = RenderScene(GridRib("[\"interpolateboundary\"] [0 0] [] []"), view);
+  ASSERT_TRUE(whole.error.empty()) << whole.error;
+  EXPECT_NEAR(Coverage(whole.image) / kPixelsPerUnit2, 16 * 0.81, 0.01);
+  // Face 5 is (-1..0) x (-1..0), wholly inside.
+  Rendered holed = RenderScene(GridRib("[\"interpolateboundary\" \"hole\"] [0 0 1 0] [5] []"), view);
+  ASSERT_TRUE(holed.error.empty()) << holed.error;
+  EXPECT_NEAR(Coverage(holed.image) / kPixelsPerUnit2, 15 * 0.81, 0.01);
+  EXPECT_EQ(holed.image.At(64 - 14, 64 + 14)[3], 0.f);  // the hole's centre, (-0.5, -0.5) * 0.9
+  EXPECT_EQ(holed.image.At(64 + 14, 64 + 14)[3], 1.f);
+  // Without interpolateboundary (RISpec's default) the boundary faces have
+  // no limit surface: what remains is the limit of the inner 2x2 faces'
+  // B-spline patches, (-1..1)^2.
+  Rendered inner = RenderScene(GridRib("[] [] [] []"), view);
+  ASSERT_TRUE(inner.error.empty()) << inner.error;
+  EXPECT_NEAR(Coverage(inner.image) / kPixelsPerUnit2, 4 * 0.81, 0.01);
+}
+
+TEST(Subdiv, TrianglesAndPentagonsTileTheirPolygonWithoutCracks) {
+  // A square fanned into four triangles around its centre, and a regular
+  // pentagon as one face: planar, boundaries interpolated, corners sharp
+  // (the square's are in two faces, so they need the corner tag), so the
+  // limit covers the polygon exactly.
+  Rendered tris = RenderScene(
+      "SubdivisionMesh \"catmull-clark\" [3 3 3 3] [0 1 4  1 2 4  2 3 4  3 0 4]\n"
+      "  [\"interpolateboundary\" \"corner\"] [0 0 4 1] [0 1 2 3] [10]\n"
+      "  \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0  0.2 0.1 0]\n",
+      "Translate 0 0 5\n");
+  ASSERT_TRUE(tris.error.empty()) << tris.error;
+  EXPECT_NEAR(Coverage(tris.image) / kPixelsPerUnit2, 4, 0.01);
+  Rendered pentagon = RenderScene(
+      "SubdivisionMesh \"catmull-clark\" [5] [0 1 2 3 4] [\"interpolateboundary\"] [0 0] [] []\n"
+      "  \"P\" [1 0 0  0.309 0.951 0  -0.809 0.588 0  -0.809 -0.588 0  0.309 -0.951 0]\n",
+      "Translate 0 0 5\n");
+  ASSERT_TRUE(pentagon.error.empty()) << pentagon.error;
+  EXPECT_NEAR(Coverage(pentagon.image) / kPixelsPerUnit2, 2.5 * std::sin(2 * kPi / 5), 0.01);
+  // No sample inside falls through a crack between the sub-faces.
+  for (int y = 40; y < 88; ++y)
+    for (int x = 40; x < 88; ++x) ASSERT_EQ(tris.image.At(x, y)[3], 1.f) << x << " " << y;
+}
+
+TEST(Subdiv, VertexColoursAndFaceVaryingSAreInterpolatedOnTheLimitSurface) {
+  const std::string view = "Translate 0 0 5\nScale 0.9 0.9 0.9\n";
+  // Cs = x + 2 (a linear function of the points): the limit reproduces it
+  // exactly on the flat grid; the constant shader shows Cs.
+  std::string cs = "\"vertex color Cs\" [";
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 5; ++i) cs += std::to_string(0.25 * i) + " 0 0 ";
+  Rendered r = RenderScene(GridRib("[\"interpolateboundary\"] [0 0] [] []", cs + "]"), view);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  for (int x : {20, 40, 64, 90, 110}) {
+    const double objX = ((x + 0.5) / 32.0 - 2) / 0.9;
+    EXPECT_NEAR(r.image.At(x, 64)[0], 0.25 * (objX + 2), 0.02) << x;
+  }
+  // Face-varying s: 0 on each face's left corners and 1 on its right ones,
+  // values not shared between faces: each face is its own piece in
+  // face-varying space, whose corners stay sharp, so s ramps 0..1 across
+  // each face and jumps at the face edges.
+  std::string s = "\"facevarying float s\" [";
+  for (int f = 0; f < 16; ++f) s += "0 1 1 0 ";
+  {
+    std::ofstream(TestDir() + "shows.sl") << "surface shows() { Oi = Os; Ci = Os * color(s, 0, 0); }\n";
+  }
+  Rendered fv = RenderRib(Ortho() + "WorldBegin\nSurface \"shows\"\n" + view +
+                          GridRib("[\"interpolateboundary\"] [0 0] [] []", s + "]") + "WorldEnd\n");
+  ASSERT_TRUE(fv.error.empty()) << fv.error;
+  for (int x = 8; x < 120; x += 7) {
+    const double objX = ((x + 0.5) / 32.0 - 2) / 0.9;
+    const double within = objX + 2 - std::floor(objX + 2);
+    if (within < 0.05 || within > 0.95) continue;  // pixels on a face edge mix both sides
+    EXPECT_NEAR(fv.image.At(x, 64)[0], within, 0.02) << x;
+  }
+}
+
+TEST(Subdiv, BadTopologyIsOneWarningAndTheMeshIsSkipped) {
+  struct Case {
+    const char* rib;
+    const char* message;
+  } cases[] = {
+      {"SubdivisionMesh \"catmull-clark\" [2 4] [0 1  0 1 2 3] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
+       "face 0 has 2 vertices"},
+      {"SubdivisionMesh \"catmull-clark\" [4] [0 1 2 3] [\"hole\"] [1 0] [3] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
+       "a \"hole\" names face 3"},
+      {"SubdivisionMesh \"loop\" [3] [0 1 2] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0]", "only \"catmull-clark\""},
+      {"SubdivisionMesh \"catmull-clark\" [4] [0 1 2 3] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
+       "no face has a limit surface"},
+      {"SubdivisionMesh \"catmull-clark\" [4] [0 1 2 3] [\"crease\"] [2 1] [0 7] [2] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
+       "a \"crease\" needs"},
+  };
+  for (const Case& c : cases) {
+    sl::testing::Recorder rec;
+    ScopedErrorHandler scope(&rec);
+    Rendered r = RenderScene(std::string(c.rib) + "\nTranslate 0 0 1\nPolygon \"P\" [-1 -1 0 1 -1 0 1 1 0 -1 1 0]\n",
+                             "Translate 0 0 5\n");
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    ASSERT_GE(rec.messages.size(), 1u) << c.rib;
+    EXPECT_NE(rec.messages[0].find(c.message), std::string::npos) << rec.messages[0];
+    EXPECT_NEAR(Coverage(r.image) / kPixelsPerUnit2, 4, 0.01) << c.rib;  // the polygon after it still renders
+  }
+  // OpenSubdiv takes non-manifold meshes (three faces on an edge, a vertex
+  // repeated in a face, a face twice): they render without a crash.
+  Rendered r = RenderScene(
+      "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4] [0 1 2 3  1 0 4 5  0 1 6 7  0 1 2 3  0 4 4 5]\n"
+      "  [\"interpolateboundary\"] [0 0] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0 1 -1 0 0 -1 0 0 0 1 1 0 1]\n",
+      "Translate 0 0 5\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_GT(Coverage(r.image), 0);
+}
+
+}  // namespace
+}  // namespace shl::reyes
