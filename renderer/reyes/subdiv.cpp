@@ -130,12 +130,15 @@ DVec3 SubdivFace::Eval(double u, double v) const {
 bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
   std::call_once(rate->once, [&] {
     const double len = LongestFaceSide(*this, camera);
-    // A power of two: the halvings of DiceSize's splits stay whole, and
-    // every face has the same vertices along its sides.
-    const double raw = std::clamp(std::ceil(len / microSide), 1.0, double(1 << 20));
-    double count = 1;
-    while (count < raw) count *= 2;
-    rate->count = count;
+    // As ParametricSurface rounds: a multiple of 2^m where m halvings bring
+    // it to at most the grid's side, so the pieces of DiceSize's splits get
+    // whole numbers; one count for all faces puts the same vertices along
+    // every shared side.
+    const double raw = std::clamp(std::ceil(len / microSide), 1.0, 1e7);
+    const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
+    double pow2 = 1;
+    while (raw / pow2 > maxSide) pow2 *= 2;
+    rate->count = std::ceil(raw / pow2) * pow2;
   });
   rateU = rateV = rate->count;  // per unit of u and v: each face spans [0,1]
   return true;
