@@ -48,6 +48,10 @@ struct Attributes {
   bool reverseOrientation = false;
   bool matte = false;
   float textureCoords[8] = {0, 0, 1, 0, 0, 1, 1, 1};  // s,t at the four (u,v) corners
+  // --- subdiv: the v basis and step of Basis, which Curves "cubic" use
+  // (RISpec's default: bezier, step 3).
+  ri::Matrix vBasis = {-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
+  int vStep = 3;
 };
 
 }  // namespace shl::reyes

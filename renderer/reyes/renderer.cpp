@@ -10,6 +10,8 @@
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/quadric.h"
+#include "renderer/reyes/curves.h"
+#include "renderer/reyes/points.h"
 #include "renderer/reyes/subdiv.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
@@ -576,8 +578,35 @@ void Renderer::SubdivisionMesh(std::string_view scheme, ri::Ints nVertices, ri::
   std::vector<std::unique_ptr<ParametricSurface>> faces;
   std::vector<std::string> warnings;
   SubdivisionFaces(scheme, nVertices, vertices, tags, nArgs, intArgs, floatArgs, params, faces, warnings);
+  AddSurfaces(faces, warnings);
+}
+
+void Renderer::AddSurfaces(std::vector<std::unique_ptr<ParametricSurface>>& surfaces,
+                           const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) Warn(w);
-  for (auto& f : faces) AddPrimitive(std::move(f));
+  for (auto& s : surfaces) AddPrimitive(std::move(s));
+}
+
+void Renderer::Points(const ri::ParamList& params) {
+  std::vector<std::unique_ptr<ParametricSurface>> discs;
+  std::vector<std::string> warnings;
+  PointDiscs(params, st_->transforms.back(), st_->options.perspective, discs, warnings);
+  AddSurfaces(discs, warnings);
+}
+
+void Renderer::Curves(std::string_view type, ri::Ints nVertices, std::string_view wrap, const ri::ParamList& params) {
+  std::vector<std::unique_ptr<ParametricSurface>> ribbons;
+  std::vector<std::string> warnings;
+  const Attributes& a = st_->attributes.back();
+  CurveRibbons(type, nVertices, wrap, params, a.vBasis.data(), a.vStep, st_->transforms.back(), st_->options.perspective,
+               ribbons, warnings);
+  AddSurfaces(ribbons, warnings);
+}
+
+void Renderer::Basis(const ri::Basis&, int, const ri::Basis& vBasis, int vStep) {
+  auto& a = MutableAttributes();
+  a.vBasis = vBasis.matrix;
+  a.vStep = vStep;
 }
 
 }  // namespace shl::reyes

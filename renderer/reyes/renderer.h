@@ -133,8 +133,9 @@ class Renderer : public ri::RiTarget {
   }
   void SubdivisionMesh(std::string_view scheme, ri::Ints nVertices, ri::Ints vertices, ri::Strings tags,
                        ri::Ints nArgs, ri::Ints intArgs, ri::Floats floatArgs, const ri::ParamList& params) override;
-  void Points(const ri::ParamList&) override { Unsupported("Points"); }
-  void Curves(std::string_view, ri::Ints, std::string_view, const ri::ParamList&) override { Unsupported("Curves"); }
+  void Points(const ri::ParamList& params) override;
+  void Curves(std::string_view type, ri::Ints nVertices, std::string_view wrap, const ri::ParamList& params) override;
+  void Basis(const ri::Basis& uBasis, int uStep, const ri::Basis& vBasis, int vStep) override;
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
   void Procedural(std::string_view, ri::Strings, const ri::Bound&) override { Unsupported("Procedural"); }
   void Displacement(std::string_view, const ri::ParamList&) override { Unsupported("Displacement"); }
@@ -164,6 +165,8 @@ class Renderer : public ri::RiTarget {
   bool BindShader(std::string_view name, std::string_view request, const ri::ParamList& params,
                   ShaderBinding& out);
   void Unsupported(const char* request);
+  // --- subdiv: primitives built in camera space (discs, ribbons)
+  void AddSurfaces(std::vector<std::unique_ptr<ParametricSurface>>& surfaces, const std::vector<std::string>& warnings);
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();

@@ -1,0 +1,63 @@
+#include "renderer/reyes/points.h"
+
+#include <cmath>
+
+namespace shl::reyes {
+
+double WidthScale(const Xform& cameraFromObject) { return std::cbrt(std::abs(cameraFromObject.Det3())); }
+
+void AxesFacingTheEye(const DVec3& p, bool perspective, DVec3* a, DVec3* b) {
+  DVec3 d = perspective && glm::length(p) > 0 ? glm::normalize(p) : DVec3(0, 0, 1);
+  // Any vector across d, then the one completing a x b = -d (toward the eye).
+  const DVec3 helper = std::abs(d.y) < 0.9 ? DVec3(0, 1, 0) : DVec3(1, 0, 0);
+  *a = glm::normalize(glm::cross(helper, d));
+  *b = glm::cross(*a, d);
+}
+
+DVec3 PointDisc::Eval(double u, double v) const {
+  const double theta = 2 * kPi * u, r = radius * (1 - v);
+  return objectFromCamera.Point(centre + r * (std::cos(theta) * axisU + std::sin(theta) * axisV));
+}
+
+void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool perspective,
+                std::vector<std::unique_ptr<ParametricSurface>>& out, std::vector<std::string>& warnings) {
+  const ri::Param* P = params.Find("P");
+  if (!P || P->floats.size() < 3 || P->floats.size() % 3 != 0) {
+    warnings.push_back("Points: needs \"P\" points, skipped");
+    return;
+  }
+  const size_t n = P->floats.size() / 3;
+  const ri::Param* width = params.Find("width");
+  if (width && width->decl.storage != ri::StorageClass::Constant && width->floats.size() != n) {
+    warnings.push_back("Points: \"width\" has " + std::to_string(width->floats.size()) + " values for " +
+                       std::to_string(n) + " points, ignored");
+    width = nullptr;
+  }
+  const ri::Param* constantWidth = params.Find("constantwidth");
+  const double constant = constantWidth && !constantWidth->floats.empty() ? constantWidth->floats[0]
+                          : width && !width->floats.empty() && width->decl.storage == ri::StorageClass::Constant
+                              ? width->floats[0]
+                              : 1.0;
+  const bool perPoint = width && width->decl.storage != ri::StorageClass::Constant;
+  const double scale = WidthScale(cameraFromObject);
+  const Xform objectFromCamera = cameraFromObject.Inverse();
+  size_t skipped = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double w = perPoint ? width->floats[i] : constant;
+    if (!(w > 0)) {
+      ++skipped;
+      continue;
+    }
+    auto disc = std::make_unique<PointDisc>();
+    disc->centre = cameraFromObject.Point(DVec3(P->floats[i * 3], P->floats[i * 3 + 1], P->floats[i * 3 + 2]));
+    disc->radius = 0.5 * w * scale;
+    AxesFacingTheEye(disc->centre, perspective, &disc->axisU, &disc->axisV);
+    disc->objectFromCamera = objectFromCamera;
+    const int corners[4] = {int(i), int(i), int(i), int(i)};
+    disc->vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
+    out.push_back(std::move(disc));
+  }
+  if (skipped) warnings.push_back("Points: " + std::to_string(skipped) + " point(s) of width <= 0 skipped");
+}
+
+}  // namespace shl::reyes
