@@ -1,6 +1,8 @@
 #include "renderer/reyes/subdiv.h"
 
 #include <algorithm>
+#include <array>
+#include <unordered_map>
 #include <cmath>
 #include <mutex>
 #include <numeric>
@@ -36,15 +38,30 @@ struct SubdivMesh {
     int subFaces = 1;  // quadrilateral sub-faces (n for an n-sided face, 1 for a quad)
     Bfr::Surface<double> surface[3];  // per SubdivChannel
     std::vector<double> points[3];    // patch points per channel
+    // Per sub-face, its four sides (v=0, u=1, v=1, u=0): the mesh edge or
+    // inner edge each lies on (an index into the mesh's edges), and the
+    // parts of that edge one side is (2 for the halves an n-sided face's
+    // sub-faces have, else 1).
+    std::vector<std::array<int, 4>> sideEdge, sideParts;
+    int firstSub = 0;  // index of its first sub-face among the mesh's
   };
   std::vector<Face> faces;
+  int edges = 0, subFaces = 0;
   std::vector<SubdivVar> vars;
   int stride[3] = {3, 0, 0};  // values per point of each channel
 };
 
+// Dicing rates of one mesh, fixed at once for all its faces: each edge
+// gets a power of two of micropolygons from its own length on screen, each
+// sub-face a power of two at least as large as its sides' and its own
+// need. A sub-face then dices finer than a neighbour only by whole powers
+// of two, and moves its extra vertices on a shared side onto the side's
+// coarser polyline (SubdivFace::Dice): both faces draw the same line along
+// the edge, without cracks, whatever their rates.
 struct SubdivDiceRate {
   std::once_flag once;
-  double count = 0;  // micropolygons per side of every (sub-)face
+  std::vector<double> edgeCount;  // per mesh edge: micropolygons along the whole edge
+  std::vector<double> subCount;   // per sub-face: micropolygons per side
 };
 
 namespace {
@@ -75,37 +92,148 @@ void InstallCallbacks() {
   });
 }
 
-// The largest raster length of any face side (lattice steps times steps,
-// as ParametricSurface::Extents measures), points clamped to the screen
-// and its filter margin; faces not wholly in front of the eye do not count.
-double LongestFaceSide(const SubdivFace& proto, const Camera& camera) {
-  SubdivFace f = proto;
+// Raster point of a camera-space point clamped to the screen and its
+// filter margin (points far off screen count as on its border), or false
+// behind the eye.
+bool ClampedRaster(const Camera& camera, const DVec3& c, DVec3* r) {
+  if (camera.perspective && c.z <= camera.hither) return false;
   const double m = camera.margin + 1.0;
+  const DVec3 p = camera.ToRaster(c);
+  *r = DVec3(std::clamp(p.x, -m, camera.xRes + m), std::clamp(p.y, -m, camera.yRes + m), 0);
+  return true;
+}
+
+// The smallest power of two at least len / microSide (at least 1).
+double PowerOfTwoCount(double len, double microSide) {
+  const double raw = std::clamp(std::ceil(len / microSide), 1.0, double(1 << 20));
+  double count = 1;
+  while (count < raw) count *= 2;
+  return count;
+}
+
+// (u, v) on side `side` (v=0, u=1, v=1, u=0) of a sub-face at parameter t.
+void SidePoint(int side, double t, double* u, double* v) {
+  *u = side == 1 ? 1 : side == 3 ? 0 : t;
+  *v = side == 0 ? 0 : side == 2 ? 1 : t;
+}
+
+void ComputeRates(const SubdivFace& proto, const Camera& camera, double microSide, SubdivDiceRate& rate) {
+  const SubdivMesh& mesh = *proto.mesh;
+  SubdivFace f = proto;
   const int k = kRateLattice;
   std::vector<DVec3> pts(size_t(k + 1) * (k + 1));
-  double longest = 0;
-  for (size_t fi = 0; fi < f.mesh->faces.size(); ++fi)
-    for (int sub = 0; sub < f.mesh->faces[fi].subFaces; ++sub) {
+  std::vector<double> edgeLen(size_t(mesh.edges), 0.0), subLen(size_t(mesh.subFaces), 0.0);
+  for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
+    const SubdivMesh::Face& face = mesh.faces[fi];
+    for (int sub = 0; sub < face.subFaces; ++sub) {
       f.face = int(fi), f.subFace = sub;
       bool inFront = true;
       for (int j = 0; j <= k && inFront; ++j)
-        for (int i = 0; i <= k; ++i) {
-          const DVec3 c = f.cameraFromObject.Point(f.Eval(double(i) / k, double(j) / k));
-          if (camera.perspective && c.z <= camera.hither) {
-            inFront = false;
-            break;
-          }
-          const DVec3 r = camera.ToRaster(c);
-          pts[size_t(j) * (k + 1) + i] = DVec3(std::clamp(r.x, -m, camera.xRes + m), std::clamp(r.y, -m, camera.yRes + m), 0);
-        }
-      if (!inFront) continue;
+        for (int i = 0; i <= k && inFront; ++i)
+          inFront = ClampedRaster(camera, f.cameraFromObject.Point(f.Eval(double(i) / k, double(j) / k)),
+                                  &pts[size_t(j) * (k + 1) + i]);
+      if (!inFront) continue;  // pieces behind the eye: the minimum
+      // The sub-face's own need: its longest lattice step times the steps.
+      double longest = 0;
       for (int j = 0; j <= k; ++j)
         for (int i = 0; i < k; ++i) {
           longest = std::max(longest, k * glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
           longest = std::max(longest, k * glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
         }
+      subLen[size_t(face.firstSub + sub)] = longest;
+      // Each side's length along its lattice row, for the whole edge.
+      for (int side = 0; side < 4; ++side) {
+        double len = 0;
+        for (int i = 0; i < k; ++i) {
+          const int a = side == 0 ? i : side == 1 ? i * (k + 1) + k : side == 2 ? k * (k + 1) + i : i * (k + 1);
+          const int b = side == 0 || side == 2 ? a + 1 : a + k + 1;
+          len += glm::length(pts[size_t(b)] - pts[size_t(a)]);
+        }
+        const size_t e = size_t(face.sideEdge[size_t(sub)][size_t(side)]);
+        edgeLen[e] = std::max(edgeLen[e], len * face.sideParts[size_t(sub)][size_t(side)]);
+      }
     }
-  return longest;
+  }
+  // An edge split into halves by an n-sided face needs at least 2.
+  std::vector<int> parts(edgeLen.size(), 1);
+  for (const SubdivMesh::Face& face : mesh.faces)
+    for (size_t sub = 0; sub < face.sideEdge.size(); ++sub)
+      for (size_t side = 0; side < 4; ++side)
+        parts[size_t(face.sideEdge[sub][side])] = std::max(parts[size_t(face.sideEdge[sub][side])], face.sideParts[sub][side]);
+  rate.edgeCount.resize(edgeLen.size());
+  for (size_t e = 0; e < edgeLen.size(); ++e) rate.edgeCount[e] = std::max(PowerOfTwoCount(edgeLen[e], microSide), double(parts[e]));
+  rate.subCount.resize(subLen.size());
+  for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
+    const SubdivMesh::Face& face = mesh.faces[fi];
+    for (int sub = 0; sub < face.subFaces; ++sub) {
+      double c = PowerOfTwoCount(subLen[size_t(face.firstSub + sub)], microSide);
+      for (int side = 0; side < 4; ++side)
+        c = std::max(c, rate.edgeCount[size_t(face.sideEdge[size_t(sub)][size_t(side)])] /
+                            face.sideParts[size_t(sub)][size_t(side)]);
+      rate.subCount[size_t(face.firstSub + sub)] = c;
+    }
+  }
+}
+
+// Finds, for each side of each sub-face, the edge it lies on: for a quad
+// the mesh edge between two of its corners; for an n-sided face's sub-face
+// half a mesh edge (corner to edge midpoint, 2 parts) or an inner edge
+// (edge midpoint to centre, shared with the neighbouring sub-face). Sides
+// are told apart by their ends in OpenSubdiv's face coordinates.
+void ClassifySides(SubdivMesh::Face& face, const Bfr::Parameterization& param, const int* faceVerts,
+                   std::unordered_map<int64_t, int>& ids, SubdivMesh& mesh) {
+  const int n = param.GetFaceSize();
+  auto near = [](const double a[2], const double b[2]) { return std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) < 1e-6; };
+  auto id = [&](int64_t key) {
+    auto [it, added] = ids.emplace(key, mesh.edges);
+    if (added) ++mesh.edges;
+    return it->second;
+  };
+  // What a point in face coordinates is: corner c (0..n-1), midpoint of
+  // edge e (n + e), the centre (2n), or none (-1).
+  auto what = [&](const double p[2]) {
+    for (int c = 0; c < n; ++c) {
+      double q[2];
+      param.GetVertexCoord(c, q);
+      if (near(p, q)) return c;
+      param.GetEdgeCoord(c, 0.5, q);
+      if (near(p, q)) return n + c;
+    }
+    double q[2];
+    param.GetCenterCoord(q);
+    return near(p, q) ? 2 * n : -1;
+  };
+  face.sideEdge.assign(size_t(face.subFaces), {0, 0, 0, 0});
+  face.sideParts.assign(size_t(face.subFaces), {1, 1, 1, 1});
+  // Keys: a vertex pair (both below 2^31) for a mesh edge, a negative
+  // number per face and midpoint for an inner edge (faces have fewer than
+  // 4096 sides, SubdivisionFaces checks).
+  auto meshEdge = [&](int64_t a, int64_t b) { return id(std::min(a, b) * (int64_t(1) << 31) + std::max(a, b)); };
+  const int64_t inner = -1 - int64_t(mesh.faces.size()) * 8192;
+  for (int sub = 0; sub < face.subFaces; ++sub)
+    for (int side = 0; side < 4; ++side) {
+      double ends[2][2];
+      for (int e = 0; e < 2; ++e) {
+        double u, v;
+        SidePoint(side, e, &u, &v);
+        const double uv[2] = {u, v};
+        if (param.HasSubFaces()) param.ConvertNormalizedSubFaceToCoord(sub, uv, ends[e]);
+        else ends[e][0] = u, ends[e][1] = v;
+      }
+      int a = what(ends[0]), b = what(ends[1]);
+      if (a > b) std::swap(a, b);
+      int edge;
+      if (b < n) {  // two corners: a mesh edge
+        edge = meshEdge(faceVerts[a], faceVerts[b]);
+      } else if (a < n && b < 2 * n) {  // a corner and a midpoint: half of that edge
+        const int e = b - n;
+        edge = meshEdge(faceVerts[e], faceVerts[(e + 1) % n]);
+        face.sideParts[size_t(sub)][size_t(side)] = 2;
+      } else {  // a midpoint and the centre (or unknown): this face's own
+        edge = id(inner - a);
+      }
+      face.sideEdge[size_t(sub)][size_t(side)] = edge;
+    }
 }
 
 }  // namespace
@@ -127,26 +255,41 @@ DVec3 SubdivFace::Eval(double u, double v) const {
   return {P[0], P[1], P[2]};
 }
 
-bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
-  std::call_once(rate->once, [&] {
-    const double len = LongestFaceSide(*this, camera);
-    // As ParametricSurface rounds: a multiple of 2^m where m halvings bring
-    // it to at most the grid's side, so the pieces of DiceSize's splits get
-    // whole numbers; one count for all faces puts the same vertices along
-    // every shared side.
-    const double raw = std::clamp(std::ceil(len / microSide), 1.0, 1e7);
-    const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
-    double pow2 = 1;
-    while (raw / pow2 > maxSide) pow2 *= 2;
-    rate->count = std::ceil(raw / pow2) * pow2;
-  });
-  rateU = rateV = rate->count;  // per unit of u and v: each face spans [0,1]
+bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int) {
+  std::call_once(rate->once, [&] { ComputeRates(*this, camera, microSide, *rate); });
+  const SubdivMesh::Face& f = mesh->faces[size_t(face)];
+  rateU = rateV = rate->subCount[size_t(f.firstSub + subFace)];  // per unit of u and v: each sub-face spans [0,1]
   return true;
 }
 
 void SubdivFace::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
   ParametricSurface::Dice(nu, nv, camera, g);
   const SubdivMesh::Face& f = mesh->faces[size_t(face)];
+  // Sides the neighbour dices coarser: vertices between the coarse ones
+  // move onto the straight line between them (see SubdivDiceRate).
+  const double own = rate->subCount[size_t(f.firstSub + subFace)];
+  for (int side = 0; side < 4; ++side) {
+    const double coarse = rate->edgeCount[size_t(f.sideEdge[size_t(subFace)][size_t(side)])] /
+                          f.sideParts[size_t(subFace)][size_t(side)];
+    const bool alongU = side == 0 || side == 2;
+    const bool touches = side == 0 ? v0 == 0 : side == 1 ? u1 == 1 : side == 2 ? v1 == 1 : u0 == 0;
+    if (coarse >= own || !touches) continue;
+    const int n = alongU ? nu : nv;
+    for (int k = 0; k < n; ++k) {
+      const int i = alongU ? k : (side == 1 ? nu - 1 : 0), j = alongU ? (side == 2 ? nv - 1 : 0) : k;
+      const double t = alongU ? u0 + (u1 - u0) * i / (nu - 1) : v0 + (v1 - v0) * j / (nv - 1);
+      const double x = t * coarse, seg = std::min(std::floor(x), coarse - 1), frac = x - seg;
+      if (frac < 1e-9 || frac > 1 - 1e-9) continue;  // a coarse vertex itself
+      double ua, va, ub, vb;
+      SidePoint(side, seg / coarse, &ua, &va);
+      SidePoint(side, (seg + 1) / coarse, &ub, &vb);
+      const DVec3 p = cameraFromObject.Point((1 - frac) * Eval(ua, va) + frac * Eval(ub, vb));
+      const size_t idx = size_t(j) * size_t(nu) + size_t(i);
+      g.P[idx * 3] = float(p.x), g.P[idx * 3 + 1] = float(p.y), g.P[idx * 3 + 2] = float(p.z);
+      const DVec3 I = camera.perspective ? p : DVec3(0, 0, p.z);
+      g.I[idx * 3] = float(I.x), g.I[idx * 3 + 1] = float(I.y), g.I[idx * 3 + 2] = float(I.z);
+    }
+  }
   std::vector<double> value;
   for (const SubdivVar& var : mesh->vars) {
     value.resize(size_t(var.comps));
@@ -191,8 +334,9 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
   const int nPoints = int(P->floats.size() / 3);
   size_t faceVertices = 0;
   for (size_t f = 0; f < nVertices.size(); ++f) {
-    if (nVertices[f] < 3)
-      return warn("face " + std::to_string(f) + " has " + std::to_string(nVertices[f]) + " vertices, skipped");
+    if (nVertices[f] < 3 || nVertices[f] >= 4096)
+      return warn("face " + std::to_string(f) + " has " + std::to_string(nVertices[f]) +
+                  " vertices (3 to 4095 can be subdivided), skipped");
     faceVertices += size_t(nVertices[f]);
   }
   if (faceVertices != vertices.size())
@@ -342,6 +486,9 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
   if (!messages.empty()) warn("OpenSubdiv: " + messages);
 
   Bfr::RefinerSurfaceFactory<> factory(*refiner);
+  std::vector<size_t> faceStart(nVertices.size());
+  for (size_t f = 1; f < nVertices.size(); ++f) faceStart[f] = faceStart[f - 1] + size_t(nVertices[f - 1]);
+  std::unordered_map<int64_t, int> edgeIds;
   for (int f = 0; f < int(nVertices.size()); ++f) {
     if (!factory.FaceHasLimitSurface(f)) continue;
     SubdivMesh::Face face;
@@ -357,6 +504,9 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
     }
     const Bfr::Parameterization param = face.surface[0].GetParameterization();
     face.subFaces = param.HasSubFaces() ? param.GetFaceSize() : 1;
+    face.firstSub = mesh->subFaces;
+    mesh->subFaces += face.subFaces;
+    ClassifySides(face, param, &vertices[faceStart[size_t(f)]], edgeIds, *mesh);
     mesh->faces.push_back(std::move(face));
   }
   if (mesh->faces.empty())

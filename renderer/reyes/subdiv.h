@@ -3,9 +3,11 @@
 // facevaryinginterpolateboundary) and its face-varying values become a
 // Far::TopologyRefiner, from which Bfr builds the exact limit surface of
 // each base face. Every face (every quadrilateral sub-face of an n-sided
-// face) is one parametric surface over [0,1]^2; all faces of a mesh share
-// one dicing rate, a power of two per side, so neighbouring faces put the
-// same vertices on their common edge and the grids meet without cracks.
+// face) is one parametric surface over [0,1]^2. Dicing rates are powers of
+// two fixed once per mesh, per edge and per face (subdiv.cpp,
+// SubdivDiceRate); a face diced finer than its neighbour moves its extra
+// vertices on the shared edge onto the neighbour's polyline, so the grids
+// meet without cracks.
 #pragma once
 
 #include <memory>
@@ -32,10 +34,11 @@ class SubdivFace : public ParametricSurface {
   // Limit patches stay close to their control hull; a quarter of a lattice
   // cell (8x8 over the face) covers what they bulge between lattice points.
   double BoundPad() const override { return 0.25; }
-  // The mesh's one rate (computed once, by the first face that asks).
+  // The mesh's rates (computed once, by the first face that asks).
   bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
-  // The surface's dice, then vertex, varying and face-varying variables
-  // evaluated by OpenSubdiv instead of interpolated bilinearly.
+  // The surface's dice, edge vertices moved onto coarser neighbours'
+  // polylines, then vertex, varying and face-varying variables evaluated
+  // by OpenSubdiv instead of interpolated bilinearly.
   void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
 
   // Face coordinates (OpenSubdiv's parameterization of the base face) of

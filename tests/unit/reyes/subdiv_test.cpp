@@ -215,6 +215,45 @@ TEST(Subdiv, TrianglesAndPentagonsTileTheirPolygonWithoutCracks) {
     for (int x = 40; x < 88; ++x) ASSERT_EQ(tris.image.At(x, y)[3], 1.f) << x << " " << y;
 }
 
+// Faces of very different sizes on a curved mesh dice at different rates;
+// the finer face moves its extra edge vertices onto the coarser one's line,
+// so no sample falls between them.
+TEST(Subdiv, FacesDicedAtDifferentRatesMeetWithoutCracks) {
+  // 9x9 points, x and y spaced geometrically (cells from 0.03 to 1.7
+  // units), heights alternating +-0.6; seen obliquely, so the bumps bend
+  // the edges on screen.
+  std::vector<double> at = {0};
+  for (int i = 0; i < 8; ++i) at.push_back(at.back() + 0.02 * std::pow(1.8, i));
+  std::string counts, indices, points;
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 8; ++i) {
+      counts += "4 ";
+      const int v = j * 9 + i;
+      indices += std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + 10) + " " +
+                 std::to_string(v + 9) + " ";
+    }
+  for (int j = 0; j < 9; ++j)
+    for (int i = 0; i < 9; ++i) {
+      const double x = at[size_t(i)] / at.back() * 3.6 - 1.8, y = at[size_t(j)] / at.back() * 3.6 - 1.8;
+      points += std::to_string(x) + " " + std::to_string(y) + " " + std::to_string((i + j) % 2 ? -0.6 : 0.6) + " ";
+    }
+  sl::testing::Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib("Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\n"
+                         "ScreenWindow -2 2 -2 2\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShadingRate 16\n"
+                         "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nRotate 50 1 0 0\nScale 0.8 0.8 0.8\n"
+                         "SubdivisionMesh \"catmull-clark\" [" + counts + "] [" + indices +
+                         "] [\"interpolateboundary\"] [0 0] [] [] \"P\" [" + points + "]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  // Well inside the outline (its left end folds in tiny cells).
+  int holes = 0;
+  for (int y = 46; y < 82; ++y)
+    for (int x = 30; x < 100; ++x) holes += r.image.At(x, y)[3] < 1.f;
+  EXPECT_GT(r.image.At(64, 64)[3], 0.f);
+  EXPECT_EQ(holes, 0);
+}
+
 TEST(Subdiv, VertexColoursAndFaceVaryingSAreInterpolatedOnTheLimitSurface) {
   const std::string view = "Translate 0 0 5\nScale 0.9 0.9 0.9\n";
   // Cs = x + 2 (a linear function of the points): the limit reproduces it
@@ -254,7 +293,7 @@ TEST(Subdiv, BadTopologyIsOneWarningAndTheMeshIsSkipped) {
     const char* message;
   } cases[] = {
       {"SubdivisionMesh \"catmull-clark\" [2 4] [0 1  0 1 2 3] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
-       "face 0 has 2 vertices"},
+       "face 0 has 2 vertices (3 to 4095"},
       {"SubdivisionMesh \"catmull-clark\" [4] [0 1 2 3] [\"hole\"] [1 0] [3] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]",
        "a \"hole\" names face 3"},
       {"SubdivisionMesh \"loop\" [3] [0 1 2] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0]", "only \"catmull-clark\""},
