@@ -7,32 +7,13 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/unit/reyes/reyestest.h"
-#include "tests/unit/sl/services_testutil.h"
+#include "tests/unit/reyes/coverage.h"
 
 namespace shl::reyes {
 namespace {
 
-// Orthographic 128x128 view of [-2,2]^2: one pixel is 1/32 x 1/32 units.
-std::string Ortho() {
-  return "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
-         "PixelSamples 4 4\nPixelFilter \"box\" 1 1\n";
-}
-constexpr double kPixelsPerUnit2 = 32.0 * 32.0;
-
-double CoveredArea(const Image& img) {
-  double s = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[3];
-  return s / kPixelsPerUnit2;
-}
-
 Rendered RenderGeometry(const std::string& geometry, const std::string& pre = "") {
-  sl::testing::Recorder rec;
-  ScopedErrorHandler scope(&rec);
-  Rendered r = RenderRib(Ortho() + pre + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" + geometry + "\nWorldEnd\n");
-  if (r.error.empty() && !rec.messages.empty()) r.error = "warned: " + rec.messages[0];
-  return r;
+  return RenderQuietly(Ortho128() + pre + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" + geometry + "\nWorldEnd\n");
 }
 
 TEST(Points, DiscsCoverPiR2EachFacingTheCamera) {
@@ -59,9 +40,7 @@ TEST(Points, PerspectiveDiscsShrinkWithDistance) {
   // fov 90 at 128 pixels: 64 pixels per unit of x/z. A disc of radius
   // 0.25 at depth 4 covers pi (0.25 * 64 / 4)^2 pixels, whichever way it is
   // off the axis (it faces the eye, a sphere's silhouette nearly).
-  sl::testing::Recorder rec;
-  ScopedErrorHandler scope(&rec);
-  Rendered r = RenderRib(
+  Rendered r = RenderQuietly(
       "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nPixelSamples 4 4\n"
       "PixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\nPoints \"P\" [0 0 4] \"constantwidth\" [0.5]\nWorldEnd\n");
   ASSERT_TRUE(r.error.empty()) << r.error;

@@ -14,8 +14,7 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
-#include "tests/unit/reyes/reyestest.h"
-#include "tests/unit/sl/services_testutil.h"
+#include "tests/unit/reyes/coverage.h"
 
 namespace shl::reyes {
 namespace {
@@ -23,28 +22,15 @@ namespace {
 namespace Far = OpenSubdiv::Far;
 namespace Sdc = OpenSubdiv::Sdc;
 
-// Orthographic 128x128 view of [-2,2]^2: one pixel is 1/32 x 1/32 units.
-std::string Ortho() {
-  return "Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
-         "PixelSamples 4 4\nPixelFilter \"box\" 1 1\n";
-}
-constexpr double kPixelsPerUnit2 = 32.0 * 32.0;
-
-double Coverage(const Image& img) {
-  double s = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[3];
-  return s;
-}
-
 // The cube [-1,1]^3 as a cage of six outward quads.
 const std::vector<int> kCubeCounts = {4, 4, 4, 4, 4, 4};
 const std::vector<int> kCubeIndices = {0, 1, 3, 2, 2, 3, 5, 4, 4, 5, 7, 6, 6, 7, 1, 0, 1, 7, 5, 3, 6, 0, 2, 4};
 const std::vector<float> kCubePoints = {-1, -1, 1, 1, -1, 1, -1, 1, 1, 1, 1, 1, -1, 1, -1, 1, 1, -1, -1, -1, -1, 1, -1, -1};
-const char* kCubeRib =
-    "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]\n"
-    "  [\"interpolateboundary\"] [0 0] [] []\n"
-    "  \"P\" [-1 -1 1  1 -1 1  -1 1 1  1 1 1  -1 1 -1  1 1 -1  -1 -1 -1  1 -1 -1]\n";
+// The cube cage as a SubdivisionMesh with the given tags.
+std::string CubeCage(const std::string& tags) {
+  return "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]\n  " +
+         tags + "\n  \"P\" [-1 -1 1  1 -1 1  -1 1 1  1 1 1  -1 1 -1  1 1 -1  -1 -1 -1  1 -1 -1]\n";
+}
 // A view from a generic direction, so no silhouette edge is axis-aligned.
 const char* kView = "Translate 0 0 5\nRotate 25 1 0 0\nRotate 30 0 1 0\n";
 
@@ -104,20 +90,19 @@ std::string RefinedCubeRib(int level, double* rMin, double* rMax) {
   return "PointsPolygons " + counts + "] " + indices + "] \"P\" " + points + "]\n";
 }
 
+// Renders geometry seen through view with the constant shader; a warning
+// fails the render.
 Rendered RenderScene(const std::string& geometry, const std::string& view = kView) {
-  return RenderRib(Ortho() + "WorldBegin\nSurface \"constant\"\n" + view + geometry + "WorldEnd\n");
+  return RenderQuietly(Ortho128() + "WorldBegin\nSurface \"constant\"\n" + view + geometry + "WorldEnd\n");
 }
 
 TEST(Subdiv, ACubeCageIsAConvexBlobInsideTheCubeMatchingAUniformRefinement) {
-  sl::testing::Recorder rec;
-  ScopedErrorHandler scope(&rec);
-  Rendered limit = RenderScene(kCubeRib);
+  Rendered limit = RenderScene(CubeCage("[\"interpolateboundary\"] [0 0] [] []"));
   ASSERT_TRUE(limit.error.empty()) << limit.error;
-  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
   double rMin, rMax;
   Rendered refined = RenderScene(RefinedCubeRib(5, &rMin, &rMax));
   ASSERT_TRUE(refined.error.empty()) << refined.error;
-  const double area = Coverage(limit.image) / kPixelsPerUnit2;
+  const double area = CoveredArea(limit.image);
   const double cubeArea = CubeArea();
   EXPECT_LT(area, cubeArea * 0.9);
   // The limit surface of a cube cage lies well inside the cube (and inside
@@ -129,7 +114,7 @@ TEST(Subdiv, ACubeCageIsAConvexBlobInsideTheCubeMatchingAUniformRefinement) {
   EXPECT_LT(area, kPi * rMax * rMax);
   // Level 5: 6144 quads whose chords cut inside the limit by at most
   // about (1/32)^2 of the cage's size, below a pixel here.
-  EXPECT_NEAR(area, Coverage(refined.image) / kPixelsPerUnit2, 0.004 * area);
+  EXPECT_NEAR(area, CoveredArea(refined.image), 0.004 * area);
   double differing = 0;
   for (int y = 0; y < 128; ++y)
     for (int x = 0; x < 128; ++x) differing += std::abs(limit.image.At(x, y)[3] - refined.image.At(x, y)[3]);
@@ -145,43 +130,49 @@ TEST(Subdiv, ACubeCageIsAConvexBlobInsideTheCubeMatchingAUniformRefinement) {
 
 TEST(Subdiv, InfinitelySharpCreasesOnEveryEdgeGiveTheCubeItself) {
   // Every edge creased with sharpness 10 (infinite): the limit is the cube.
-  const std::string rib =
-      "SubdivisionMesh \"catmull-clark\" [4 4 4 4 4 4] [0 1 3 2  2 3 5 4  4 5 7 6  6 7 1 0  1 7 5 3  6 0 2 4]\n"
-      "  [\"crease\" \"crease\" \"crease\" \"crease\" \"crease\" \"crease\"] [5 1 5 1 2 1 2 1 2 1 2 1]\n"
-      "  [0 1 3 2 0  4 5 7 6 4  0 6  1 7  2 4  3 5] [10 10 10 10 10 10]\n"
-      "  \"P\" [-1 -1 1  1 -1 1  -1 1 1  1 1 1  -1 1 -1  1 1 -1  -1 -1 -1  1 -1 -1]\n";
-  Rendered r = RenderScene(rib);
+  Rendered r = RenderScene(CubeCage(
+      "[\"crease\" \"crease\" \"crease\" \"crease\" \"crease\" \"crease\"] [5 1 5 1 2 1 2 1 2 1 2 1]\n"
+      "  [0 1 3 2 0  4 5 7 6 4  0 6  1 7  2 4  3 5] [10 10 10 10 10 10]"));
   ASSERT_TRUE(r.error.empty()) << r.error;
   const double cubeArea = CubeArea();
-  EXPECT_NEAR(Coverage(r.image) / kPixelsPerUnit2, cubeArea, 0.004 * cubeArea);
+  EXPECT_NEAR(CoveredArea(r.image), cubeArea, 0.004 * cubeArea);
+}
+
+// A SubdivisionMesh of n x n quads over (n+1)^2 points point(i, j).
+template <class PointAt>
+std::string GridMesh(int n, PointAt point, const std::string& tags, const std::string& extra = "") {
+  std::string counts, indices, points;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      counts += "4 ";
+      const int v = j * (n + 1) + i;
+      indices += std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + n + 2) + " " +
+                 std::to_string(v + n + 1) + " ";
+    }
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const DVec3 p = point(i, j);
+      points += std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + " ";
+    }
+  return "SubdivisionMesh \"catmull-clark\" [" + counts + "] [" + indices + "] " + tags + " \"P\" [" + points + "] " +
+         extra + "\n";
 }
 
 // A flat 4x4 grid of unit quads over [-2,2]^2 (5x5 points): with
 // interpolateboundary its limit is the square itself.
 std::string GridRib(const std::string& tags, const std::string& extra = "") {
-  std::string counts, indices, points;
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) {
-      counts += "4 ";
-      const int v = j * 5 + i;
-      indices += std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + 6) + " " +
-                 std::to_string(v + 5) + " ";
-    }
-  for (int j = 0; j < 5; ++j)
-    for (int i = 0; i < 5; ++i) points += std::to_string(i - 2) + " " + std::to_string(j - 2) + " 0 ";
-  return "SubdivisionMesh \"catmull-clark\" [" + counts + "] [" + indices + "] " + tags + " \"P\" [" + points + "] " +
-         extra + "\n";
+  return GridMesh(4, [](int i, int j) { return DVec3(i - 2, j - 2, 0); }, tags, extra);
 }
 
 TEST(Subdiv, AHoleTagRemovesItsFace) {
   const std::string view = "Translate 0 0 5\nScale 0.9 0.9 0.9\n";
   Rendered whole = RenderScene(GridRib("[\"interpolateboundary\"] [0 0] [] []"), view);
   ASSERT_TRUE(whole.error.empty()) << whole.error;
-  EXPECT_NEAR(Coverage(whole.image) / kPixelsPerUnit2, 16 * 0.81, 0.01);
+  EXPECT_NEAR(CoveredArea(whole.image), 16 * 0.81, 0.01);
   // Face 5 is (-1..0) x (-1..0), wholly inside.
   Rendered holed = RenderScene(GridRib("[\"interpolateboundary\" \"hole\"] [0 0 1 0] [5] []"), view);
   ASSERT_TRUE(holed.error.empty()) << holed.error;
-  EXPECT_NEAR(Coverage(holed.image) / kPixelsPerUnit2, 15 * 0.81, 0.01);
+  EXPECT_NEAR(CoveredArea(holed.image), 15 * 0.81, 0.01);
   EXPECT_EQ(holed.image.At(64 - 14, 64 + 14)[3], 0.f);  // the hole's centre, (-0.5, -0.5) * 0.9
   EXPECT_EQ(holed.image.At(64 + 14, 64 + 14)[3], 1.f);
   // Without interpolateboundary (RISpec's default) the boundary faces have
@@ -189,7 +180,7 @@ TEST(Subdiv, AHoleTagRemovesItsFace) {
   // B-spline patches, (-1..1)^2.
   Rendered inner = RenderScene(GridRib("[] [] [] []"), view);
   ASSERT_TRUE(inner.error.empty()) << inner.error;
-  EXPECT_NEAR(Coverage(inner.image) / kPixelsPerUnit2, 4 * 0.81, 0.01);
+  EXPECT_NEAR(CoveredArea(inner.image), 4 * 0.81, 0.01);
 }
 
 TEST(Subdiv, TrianglesAndPentagonsTileTheirPolygonWithoutCracks) {
@@ -203,13 +194,13 @@ TEST(Subdiv, TrianglesAndPentagonsTileTheirPolygonWithoutCracks) {
       "  \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0  0.2 0.1 0]\n",
       "Translate 0 0 5\n");
   ASSERT_TRUE(tris.error.empty()) << tris.error;
-  EXPECT_NEAR(Coverage(tris.image) / kPixelsPerUnit2, 4, 0.01);
+  EXPECT_NEAR(CoveredArea(tris.image), 4, 0.01);
   Rendered pentagon = RenderScene(
       "SubdivisionMesh \"catmull-clark\" [5] [0 1 2 3 4] [\"interpolateboundary\"] [0 0] [] []\n"
       "  \"P\" [1 0 0  0.309 0.951 0  -0.809 0.588 0  -0.809 -0.588 0  0.309 -0.951 0]\n",
       "Translate 0 0 5\n");
   ASSERT_TRUE(pentagon.error.empty()) << pentagon.error;
-  EXPECT_NEAR(Coverage(pentagon.image) / kPixelsPerUnit2, 2.5 * std::sin(2 * kPi / 5), 0.01);
+  EXPECT_NEAR(CoveredArea(pentagon.image), 2.5 * std::sin(2 * kPi / 5), 0.01);
   // No sample inside falls through a crack between the sub-faces.
   for (int y = 40; y < 88; ++y)
     for (int x = 40; x < 88; ++x) ASSERT_EQ(tris.image.At(x, y)[3], 1.f) << x << " " << y;
@@ -224,28 +215,15 @@ TEST(Subdiv, FacesDicedAtDifferentRatesMeetWithoutCracks) {
   // the edges on screen.
   std::vector<double> at = {0};
   for (int i = 0; i < 8; ++i) at.push_back(at.back() + 0.02 * std::pow(1.8, i));
-  std::string counts, indices, points;
-  for (int j = 0; j < 8; ++j)
-    for (int i = 0; i < 8; ++i) {
-      counts += "4 ";
-      const int v = j * 9 + i;
-      indices += std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + 10) + " " +
-                 std::to_string(v + 9) + " ";
-    }
-  for (int j = 0; j < 9; ++j)
-    for (int i = 0; i < 9; ++i) {
-      const double x = at[size_t(i)] / at.back() * 3.6 - 1.8, y = at[size_t(j)] / at.back() * 3.6 - 1.8;
-      points += std::to_string(x) + " " + std::to_string(y) + " " + std::to_string((i + j) % 2 ? -0.6 : 0.6) + " ";
-    }
-  sl::testing::Recorder rec;
-  ScopedErrorHandler scope(&rec);
-  Rendered r = RenderRib("Format 128 128 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\n"
-                         "ScreenWindow -2 2 -2 2\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShadingRate 16\n"
-                         "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nRotate 50 1 0 0\nScale 0.8 0.8 0.8\n"
-                         "SubdivisionMesh \"catmull-clark\" [" + counts + "] [" + indices +
-                         "] [\"interpolateboundary\"] [0 0] [] [] \"P\" [" + points + "]\nWorldEnd\n");
+  const std::string mesh = GridMesh(
+      8,
+      [&](int i, int j) {
+        return DVec3(at[size_t(i)] / at.back() * 3.6 - 1.8, at[size_t(j)] / at.back() * 3.6 - 1.8, (i + j) % 2 ? -0.6 : 0.6);
+      },
+      "[\"interpolateboundary\"] [0 0] [] []");
+  Rendered r = RenderQuietly(Ortho128() + "PixelSamples 8 8\nShadingRate 16\nWorldBegin\nSurface \"constant\"\n"
+                             "Translate 0 0 5\nRotate 50 1 0 0\nScale 0.8 0.8 0.8\n" + mesh + "WorldEnd\n");
   ASSERT_TRUE(r.error.empty()) << r.error;
-  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
   // Well inside the outline (its left end folds in tiny cells).
   int holes = 0;
   for (int y = 46; y < 82; ++y)
@@ -276,7 +254,7 @@ TEST(Subdiv, VertexColoursAndFaceVaryingSAreInterpolatedOnTheLimitSurface) {
   {
     std::ofstream(TestDir() + "shows.sl") << "surface shows() { Oi = Os; Ci = Os * color(s, 0, 0); }\n";
   }
-  Rendered fv = RenderRib(Ortho() + "WorldBegin\nSurface \"shows\"\n" + view +
+  Rendered fv = RenderRib(Ortho128() + "WorldBegin\nSurface \"shows\"\n" + view +
                           GridRib("[\"interpolateboundary\"] [0 0] [] []", s + "]") + "WorldEnd\n");
   ASSERT_TRUE(fv.error.empty()) << fv.error;
   for (int x = 8; x < 120; x += 7) {
@@ -305,12 +283,12 @@ TEST(Subdiv, BadTopologyIsOneWarningAndTheMeshIsSkipped) {
   for (const Case& c : cases) {
     sl::testing::Recorder rec;
     ScopedErrorHandler scope(&rec);
-    Rendered r = RenderScene(std::string(c.rib) + "\nTranslate 0 0 1\nPolygon \"P\" [-1 -1 0 1 -1 0 1 1 0 -1 1 0]\n",
-                             "Translate 0 0 5\n");
+    Rendered r = RenderRib(Ortho128() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" + c.rib +
+                           "\nTranslate 0 0 1\nPolygon \"P\" [-1 -1 0 1 -1 0 1 1 0 -1 1 0]\nWorldEnd\n");
     ASSERT_TRUE(r.error.empty()) << r.error;
     ASSERT_GE(rec.messages.size(), 1u) << c.rib;
     EXPECT_NE(rec.messages[0].find(c.message), std::string::npos) << rec.messages[0];
-    EXPECT_NEAR(Coverage(r.image) / kPixelsPerUnit2, 4, 0.01) << c.rib;  // the polygon after it still renders
+    EXPECT_NEAR(CoveredArea(r.image), 4, 0.01) << c.rib;  // the polygon after it still renders
   }
   // OpenSubdiv takes non-manifold meshes (three faces on an edge, a vertex
   // repeated in a face, a face twice): they render without a crash.
@@ -319,7 +297,7 @@ TEST(Subdiv, BadTopologyIsOneWarningAndTheMeshIsSkipped) {
       "  [\"interpolateboundary\"] [0 0] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0 1 -1 0 0 -1 0 0 0 1 1 0 1]\n",
       "Translate 0 0 5\n");
   ASSERT_TRUE(r.error.empty()) << r.error;
-  EXPECT_GT(Coverage(r.image), 0);
+  EXPECT_GT(CoveredArea(r.image), 0);
 }
 
 }  // namespace
