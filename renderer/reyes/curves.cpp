@@ -55,9 +55,11 @@ void CurvePoint(const CurveShape& c, int seg, double t, DVec3* p, DVec3* tangent
 
 DVec3 CurveRibbon::Eval(double u, double v) const {
   const CurveShape& c = *shape;
-  const double x = std::clamp(v, 0.0, 1.0) * c.segments;
-  const int seg = std::min(int(x), c.segments - 1);
-  const double t = x - seg;
+  // This ribbon's own segment, also at its ends (where v names the
+  // neighbour's end too, whose tangent differs at a corner), extended a
+  // little beyond them for the derivatives' differences.
+  const int seg = segment;
+  const double t = v * c.segments - seg;
   DVec3 p, tangent;
   CurvePoint(c, seg, t, &p, &tangent);
   if (glm::length(tangent) < 1e-12) {  // a cusp (repeated control points): the direction just beside it
@@ -149,6 +151,7 @@ void CurveRibbons(std::string_view type, ri::Ints nVertices, std::string_view wr
       auto ribbon = std::make_unique<CurveRibbon>();
       ribbon->shape = shape;
       ribbon->objectFromCamera = objectFromCamera;
+      ribbon->segment = s;
       ribbon->v0 = double(s) / segments[c], ribbon->v1 = double(s + 1) / segments[c];
       // Variables: varying ones at the segment's two ends (u-major corners:
       // both u at v0, then both at v1); vertex ones of linear curves the

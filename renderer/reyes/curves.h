@@ -32,6 +32,7 @@ class CurveRibbon : public ParametricSurface {
  public:
   std::shared_ptr<const CurveShape> shape;
   Xform objectFromCamera;
+  int segment = 0;  // of the curve: v covers [segment, segment + 1] / segments
 
   DVec3 Eval(double u, double v) const override;
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<CurveRibbon>(*this); }

@@ -41,6 +41,13 @@ void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool
   const bool perPoint = width && width->decl.storage != ri::StorageClass::Constant;
   const double scale = WidthScale(cameraFromObject);
   const Xform objectFromCamera = cameraFromObject.Inverse();
+  // Variables of one value per point need a list per disc; without them
+  // all discs share one.
+  bool perPointVars = false;
+  for (const ri::Param& p : params)
+    perPointVars |= p.name != "P" && p.decl.storage != ri::StorageClass::Constant && p.decl.storage != ri::StorageClass::Uniform;
+  const int first[4] = {0, 0, 0, 0};
+  const auto shared = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, first, 0, first));
   size_t skipped = 0;
   for (size_t i = 0; i < n; ++i) {
     const double w = perPoint ? width->floats[i] : constant;
@@ -54,7 +61,8 @@ void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool
     AxesFacingTheEye(disc->centre, perspective, &disc->axisU, &disc->axisV);
     disc->objectFromCamera = objectFromCamera;
     const int corners[4] = {int(i), int(i), int(i), int(i)};
-    disc->vars = std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners));
+    disc->vars = perPointVars ? std::make_shared<const std::vector<PrimVar>>(PrimVarsFromParams(params, corners, 0, corners))
+                              : shared;
     out.push_back(std::move(disc));
   }
   if (skipped) warnings.push_back("Points: " + std::to_string(skipped) + " point(s) of width <= 0 skipped");

@@ -67,6 +67,19 @@ TEST(Curves, AStraightLinearCurveCoversWidthTimesLength) {
   EXPECT_NEAR(CoveredArea(n.image), 0.5 * 3 * 0.5, 0.01);
 }
 
+TEST(Curves, APeriodicLinearSquareLoopCoversItsFourRibbons) {
+  // Four ribbons of width w along a square of side 2: their union is 4 * 2w
+  // less the four w/2 x w/2 squares where neighbours overlap at the corners.
+  Rendered r = RenderGeometry("Curves \"linear\" [4] \"periodic\" \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] \"constantwidth\" [0.2]");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_NEAR(CoveredArea(r.image), 4 * 2 * 0.2 - 0.2 * 0.2, 0.01);
+  EXPECT_EQ(r.image.At(64, 64)[3], 0.f);  // the middle stays open
+  // Nonperiodic: three sides only, two corners.
+  Rendered open = RenderGeometry("Curves \"linear\" [4] \"nonperiodic\" \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] \"constantwidth\" [0.2]");
+  ASSERT_TRUE(open.error.empty()) << open.error;
+  EXPECT_NEAR(CoveredArea(open.image), 3 * 2 * 0.2 - 0.5 * 0.2 * 0.2, 0.01);
+}
+
 // The area of a planar cubic ribbon: the integral of width times speed
 // (the curvature terms of its two halves cancel), summed finely.
 double RibbonArea(const float m[16], const std::vector<double>& xy, int step, const std::vector<double>& widths) {
