@@ -6,7 +6,9 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/displacement.h"
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/stats.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -18,6 +20,7 @@ struct Fragment {
   float z;
   float c[3], o[3];
   int next;  // the sample's next fragment (-1 ends), in insertion order reversed
+  bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
 };
 
 struct Rect {
@@ -167,7 +170,7 @@ class BucketRenderer {
   void SetupSamples();
   void Process(const Primitive& prim);
   void SampleGrid(const Grid& g);
-  void Insert(int sample, float z, const float* c, const float* op);
+  void Insert(int sample, float z, const float* c, const float* op, bool matte);
   void Resolve();
   void Filter(FrameImage& img);
 
@@ -213,7 +216,13 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   own_ = own, rect_ = samples;
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
   SetupSamples();
-  for (const Primitive* p : prims) Process(*p);
+  stats_.samples += int64_t(sx_.size());
+  {
+    PhaseTimer timer(stats_.processNs);
+    for (const Primitive* p : prims) Process(*p);
+  }
+  stats_.fragments += int64_t(frags_.size());
+  PhaseTimer timer(stats_.filterNs);
   Resolve();
   Filter(img);
 }
@@ -241,7 +250,7 @@ void BucketRenderer::Process(const Primitive& root) {
   };
   for (;;) {
     const Primitive& p = *current;
-    const Box b = p.CameraBound();
+    const Box b = DisplacedBound(p);
     double r[4];
     bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
     if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
@@ -288,10 +297,16 @@ void BucketRenderer::Process(const Primitive& root) {
     } else if (keep) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
-        p.Dice(nu + 1, nv + 1, cam_, *grid);
+        {
+          PhaseTimer timer(stats_.diceNs);
+          p.Dice(nu + 1, nv + 1, cam_, *grid);
+        }
+        const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+        for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
         grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
         ++stats_.grids;
         stats_.micropolygons += int64_t(nu) * nv;
+        PhaseTimer timer(stats_.shadeNs);
         Status s = ShadeGrid(*grid, shading_);
         if (s.ok()) return grid;
         ++stats_.shadingErrors;
@@ -299,7 +314,10 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (auto grid = cache_.Get({&root, path}, users, make)) SampleGrid(*grid);
+      if (auto grid = cache_.Get({&root, path}, users, make)) {
+        PhaseTimer timer(stats_.sampleNs);
+        SampleGrid(*grid);
+      }
     }
     if (stack.empty()) break;
     owned = std::move(stack.back().prim);
@@ -309,12 +327,13 @@ void BucketRenderer::Process(const Primitive& root) {
   }
 }
 
-void BucketRenderer::Insert(int sample, float z, const float* c, const float* op) {
+void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, bool matte) {
   if (z < cam_.hither || z > cam_.yon || z >= opaqueZ_[size_t(sample)]) return;
   Fragment f;
   f.z = z;
   for (int k = 0; k < 3; ++k) f.c[k] = c[k], f.o[k] = op[k];
   f.next = head_[size_t(sample)];
+  f.matte = matte;
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
   if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
@@ -329,6 +348,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   }
   const bool oneSided = g.attributes->sides == 1;
   const bool smooth = g.attributes->smoothShading;
+  const bool matte = g.attributes->matte;
   auto facingAway = [&](int i) {
     const float* ng = &g.Ng[size_t(i) * 3];
     const float* in = &g.I[size_t(i) * 3];
@@ -374,9 +394,9 @@ void BucketRenderer::SampleGrid(const Grid& g) {
                   c[k] = l0 * g.Ci[size_t(ia) * 3 + k] + l1 * g.Ci[size_t(ib) * 3 + k] + l2 * g.Ci[size_t(ic) * 3 + k];
                   op[k] = l0 * g.Oi[size_t(ia) * 3 + k] + l1 * g.Oi[size_t(ib) * 3 + k] + l2 * g.Oi[size_t(ic) * 3 + k];
                 }
-                Insert(s, z, c, op);
+                Insert(s, z, c, op, matte);
               } else {
-                Insert(s, z, flatC, flatO);
+                Insert(s, z, flatC, flatO, matte);
               }
               break;
             }
@@ -398,17 +418,22 @@ void BucketRenderer::Resolve() {
       const float za = frags_[size_t(a)].z, zb = frags_[size_t(b)].z;
       return za < zb || (za == zb && a < b);
     });
-    float c[3] = {0, 0, 0}, a[3] = {0, 0, 0};
+    // a: how much of what lies behind is hidden; alpha: how much of that
+    // the image holds (matte fragments hide without adding to it).
+    float c[3] = {0, 0, 0}, a[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
     for (int f : scratch_) {
       const Fragment& fr = frags_[size_t(f)];
       for (int k = 0; k < 3; ++k) {
-        c[k] += (1 - a[k]) * fr.c[k];
+        if (!fr.matte) {
+          c[k] += (1 - a[k]) * fr.c[k];
+          alpha[k] += (1 - a[k]) * fr.o[k];
+        }
         a[k] += (1 - a[k]) * fr.o[k];
       }
       if (a[0] >= 1 && a[1] >= 1 && a[2] >= 1) break;
     }
     for (int k = 0; k < 3; ++k) color_[s * 3 + k] = c[k];
-    alpha_[s] = (a[0] + a[1] + a[2]) / 3;
+    alpha_[s] = (alpha[0] + alpha[1] + alpha[2]) / 3;
     depth_[s] = frags_[size_t(scratch_[0])].z;
   }
 }
@@ -441,6 +466,37 @@ void BucketRenderer::Filter(FrameImage& img) {
     }
 }
 
+// --- cli: buckets in a fixed order, primitives released after their last
+// bucket. Workers take buckets row by row from one counter, so the
+// primitives alive at any time are those of a band of rows; each primitive
+// counts the buckets still to take it and is destroyed (with what its
+// splits share) by the last of them. Grids are keyed by their root's
+// address, which stays unique: no root is allocated during the frame.
+template <typename MakeRenderer>
+void RenderBucketsInOrder(const BucketLayout& layout, const std::vector<std::vector<const Primitive*>>& perBucket,
+                          std::vector<std::unique_ptr<Primitive>>& prims, RenderStats& stats,
+                          const MakeRenderer& makeRenderer, FrameImage& img) {
+  std::vector<std::atomic<int>> pending(prims.size());
+  for (const auto& list : perBucket)
+    for (const Primitive* p : list) pending[size_t(p->frameIndex)].fetch_add(1, std::memory_order_relaxed);
+  const int64_t buckets = int64_t(layout.own.size());
+  if (stats.progress) stats.progress(0, buckets);
+  std::atomic<int64_t> next{0};
+  const int64_t workers = std::clamp<int64_t>(MaxThreads(), 1, std::max<int64_t>(buckets, 1));
+  ParallelFor(0, workers, 1, [&](int64_t, int64_t) {
+    auto br = makeRenderer();
+    for (int64_t i; (i = next.fetch_add(1)) < buckets;) {
+      const auto& list = perBucket[size_t(i)];
+      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], list, img);
+      for (const Primitive* p : list) {
+        const size_t k = size_t(p->frameIndex);
+        if (pending[k].fetch_sub(1, std::memory_order_acq_rel) == 1) prims[k].reset();
+      }
+      if (stats.progress) stats.progress(1, buckets);
+    }
+  });
+}
+
 }  // namespace
 
 void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std::unique_ptr<Primitive>>& prims,
@@ -471,7 +527,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     for (int64_t i = begin; i < end; ++i) {
       Primitive& p = *prims[size_t(i)];
       p.frameIndex = int(i);
-      const Box b = p.CameraBound();
+      const Box b = DisplacedBound(p);
       double r[4];
       if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))
         (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
@@ -479,7 +535,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   for (const auto& p : prims) {
-    const Box b = p->CameraBound();
+    const Box b = DisplacedBound(*p);
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points
       continue;
@@ -496,11 +552,8 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       }
   }
   GridCache cache;
-  ParallelFor(0, int64_t(layout.own.size()), 1, [&](int64_t begin, int64_t end) {
-    BucketRenderer br(o, cam, shading, layout, cache, stats);
-    for (int64_t i = begin; i < end; ++i)
-      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], perBucket[size_t(i)], img);
-  });
+  RenderBucketsInOrder(layout, perBucket, prims, stats, [&] { return BucketRenderer(o, cam, shading, layout, cache, stats); },
+                       img);
 }
 
 }  // namespace shl::reyes
