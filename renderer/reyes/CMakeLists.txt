@@ -3,8 +3,10 @@ shl_add_library(reyes
           display.cpp renderer.cpp
           frames.cpp maketextures.cpp channels.cpp outputvars.cpp motion.cpp
           triangulate.cpp bicubic.cpp nupatch.cpp
+          subdiv.cpp points.cpp curves.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util
-  PRIVATE_DEPS shl_imageio)
+  PRIVATE_DEPS shl_imageio
+               ${SHL_OPENSUBDIV_LIBRARY})
 # shade: displacement, imager, attribute()/option() and the screen spaces, DSO shadeops
 target_sources(shl_reyes PRIVATE displacement.cpp imager.cpp query.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
