@@ -158,6 +158,12 @@ void Frontend::Error(const SourceLocation& where, std::string_view request, std:
   if (options_.policy == ErrorPolicy::Abort) aborted_ = true;
 }
 
+void Frontend::Warn(const SourceLocation& where, std::string_view request, std::string_view message) {
+  if (options_.policy == ErrorPolicy::Ignore) return;
+  std::string what = request.empty() ? std::string(message) : std::string(request) + ": " + std::string(message);
+  if (warned_.insert(what).second) shl::Report(Severity::Warning, where, what);
+}
+
 // An error after which nothing more is parsed: always printed, past the
 // error limit too, since it says why the input was not read to the end.
 void Frontend::Stop(const SourceLocation& where, std::string_view request, std::string_view message) {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ class Frontend {
   void Submit(const RiRequest& r, const SourceLocation& where);
   // Reports a problem with request name (may be empty) at where.
   void Error(const SourceLocation& where, std::string_view request, std::string_view message);
+  // A problem that does not stop the request (an unknown Attribute or
+  // Option parameter, skipped): printed once per distinct message unless
+  // the policy is "ignore"; not an error.
+  void Warn(const SourceLocation& where, std::string_view request, std::string_view message);
   // Comments gathered by a lexer: delivered as ArchiveRecord if kept.
   void Comment(bool structural, std::string_view text, const SourceLocation& where);
 
@@ -139,6 +144,7 @@ class Frontend {
   SourceLocation firstUnreported_;  // where the errors not shown begin
   bool aborted_ = false;
   Status first_;
+  std::set<std::string> warned_;  // warnings already printed
 };
 
 }  // namespace shl::ri

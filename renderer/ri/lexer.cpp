@@ -539,7 +539,9 @@ bool Lexer::ReadInts(std::vector<int>& out, bool* badNumber) {
     double v;
     bool isInt;
     if (ParseNumber(b, e, &v, &isInt) != NumberText::Ok) return false;
-    if (!isInt) return *badNumber = true, false;
+    // Integral floats ("[4.0 4.0]", as other renderers' exporters write
+    // integer arrays) are integers; "4.5" is not.
+    if (!isInt && (v != std::floor(v) || std::abs(v) >= 2147483648.0)) return *badNumber = true, false;
     out.push_back(int(v));
     return true;
   });

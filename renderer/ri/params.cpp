@@ -239,6 +239,7 @@ const Declaration* Dictionary::Find(std::string_view scope, std::string_view nam
 
 std::string CheckParamSizes(const ParamList& params, const ClassCounts& counts, int nColor) {
   for (const Param& p : params) {
+    if (p.untyped) continue;  // the receiving shader sizes it
     size_t want = counts.For(p.decl.storage) * size_t(p.decl.ValuesPerElement(nColor));
     if (p.Size() != want)
       return "parameter \"" + p.name + "\" (" + p.decl.ToString() + ") has " + std::to_string(p.Size()) +

@@ -54,6 +54,11 @@ struct Param {
   std::string name;        // "Kd", without an inline declaration
   Declaration decl;
   bool inlineDecl = false; // spelled "uniform float Kd" in the input
+  // Not declared anywhere, given to a shader request (Surface, LightSource,
+  // Imager, ...): the shader that receives it has the real type. decl is
+  // "uniform float" or "uniform string" after what the RIB wrote, and the
+  // value count is not checked here; the target types it from the shader.
+  bool untyped = false;
   // Exactly one of these holds the values, chosen by decl.type.
   std::vector<float> floats;
   std::vector<int> ints;

@@ -14,6 +14,12 @@ struct BadRequest {
   std::string message;
 };
 
+// An integer token, or a float token holding an integer ("4.0").
+bool IsIntegral(const Token& t) {
+  return t.kind == TokenKind::Int ||
+         (t.kind == TokenKind::Float && t.number == std::floor(t.number) && std::abs(t.number) < 2147483648.0);
+}
+
 std::string Describe(const Token& t) {
   switch (t.kind) {
     case TokenKind::Request: return "request name '" + std::string(t.text) + "'";
@@ -80,6 +86,12 @@ class RequestParser {
     if (t.kind == TokenKind::Error) message.assign(t.text);  // the lexer's reason
     if (t.kind == TokenKind::Request || t.kind == TokenKind::End) lex_.Unget(t);
     throw BadRequest{t, std::move(message)};
+  }
+
+  // The fast integer loop stopped at a number that is not an integer: report it where it is.
+  [[noreturn]] void FailNotInteger(const std::string& what) {
+    Token n = lex_.Next();
+    Fail(n, "expected " + what + ", found " + Describe(n));
   }
 
   void SkipToRequest() {
@@ -154,9 +166,8 @@ class RequestParser {
     for (;;) {
       Token t = lex_.Next();
       if (t.kind == TokenKind::ArrayEnd) return;
-      if (t.kind == TokenKind::Int) out.push_back(int(t.number));
-      else if (t.kind == TokenKind::Float && t.number == std::floor(t.number) && std::abs(t.number) < 2147483648.0)
-        out.push_back(int(t.number));  // binary fixed point / float holding an integer
+      if (IsIntegral(t))
+        out.push_back(int(t.number));  // "4.0", binary fixed point / float holding an integer
       else if (t.kind == TokenKind::FloatArray) {
         for (float f : lex_.FloatArrayValues()) {
           if (f != std::floor(f) || std::abs(f) >= 2147483648.0f) Fail(t, "expected integers in array");
@@ -166,7 +177,7 @@ class RequestParser {
       else Fail(t, "expected an integer or ']' in array, found " + Describe(t));
       bool bad;
       if (lex_.ReadInts(out, &bad)) return;
-      if (bad) Fail(lex_.Next(), "expected an integer in array");
+      if (bad) FailNotInteger("an integer in array");
     }
   }
 
@@ -199,10 +210,10 @@ class RequestParser {
     if (t.kind == TokenKind::ArrayBegin) {
       bool bad;
       if (!lex_.ReadInts(out, &bad)) {
-        if (bad) Fail(lex_.Next(), "expected an integer in array");
+        if (bad) FailNotInteger("an integer in array");
         ReadIntArrayRest(out);
       }
-    } else if (t.kind == TokenKind::Int) {
+    } else if (IsIntegral(t)) {
       out.push_back(int(t.number));
     } else {
       Fail(t, "expected an array of integers, found " + Describe(t));
@@ -319,7 +330,7 @@ class RequestParser {
       // Option and Attribute names scope their parameters ("searchpath:archive").
       std::string_view scope;
       if (info.id == RequestId::Option || info.id == RequestId::Attribute) scope = req.args[0].s;
-      ParseParams(req.params, scope);
+      ParseParams(req.params, scope, info);
     }
     Token t = lex_.Next();
     if (t.kind != TokenKind::Request && t.kind != TokenKind::End) {
@@ -329,7 +340,7 @@ class RequestParser {
     lex_.Unget(t);
   }
 
-  void ParseParams(ParamList& list, std::string_view scope) {
+  void ParseParams(ParamList& list, std::string_view scope, const RequestInfo& info) {
     for (;;) {
       Token t = lex_.Next();
       if (t.kind != TokenKind::String) {
@@ -346,11 +357,57 @@ class RequestParser {
         p.inlineDecl = true;
       } else {
         const Declaration* d = fe_.Dict().Find(scope, token);
-        if (!d) Fail(t, "undeclared parameter \"" + std::string(token) + "\"");
         p.name.assign(token);
+        if (!d) {
+          const SourceLocation at = lex_.Where(t);
+          ReadUntypedValues(p, t);
+          // RISpec: a shader's own declaration types its parameters.
+          if (NamesShader(info.id)) {
+            p.untyped = true;
+            continue;
+          }
+          // Another renderer's attribute or option: skipped, the rest applies.
+          std::string what = "unknown parameter \"" + p.name + "\"";
+          if (!scope.empty()) what += " of \"" + std::string(scope) + "\"";
+          fe_.Warn(at, info.name, what + ", skipped");
+          list.params.pop_back();
+          continue;
+        }
         p.decl = *d;
       }
       ReadValues(p, t);
+    }
+  }
+
+  // Values of an undeclared parameter, typed by how they are written:
+  // strings ("a", ["a" "b"]) or numbers (1, [1 2 3], a binary float array).
+  void ReadUntypedValues(Param& p, const Token& nameToken) {
+    p.decl = Declaration{};
+    Token t = lex_.Next();
+    if (t.kind == TokenKind::ArrayBegin) {
+      Token first = lex_.Next();
+      if (first.kind == TokenKind::String) {
+        p.decl.type = ParamType::String;
+        p.strings.emplace_back(first.text);
+        ReadStringsToArrayEnd(p);
+        return;
+      }
+      lex_.Unget(first);
+      ReadArrayRest(p.floats);
+      return;
+    }
+    if (t.kind == TokenKind::String) p.decl.type = ParamType::String;
+    lex_.Unget(t);
+    ReadValues(p, nameToken);
+  }
+
+  // The strings of a parameter after '[' up to ']'.
+  void ReadStringsToArrayEnd(Param& p) {
+    for (;;) {
+      Token s = lex_.Next();
+      if (s.kind == TokenKind::ArrayEnd) return;
+      if (s.kind != TokenKind::String) Fail(s, "parameter \"" + p.name + "\" is a string; found " + Describe(s));
+      p.strings.emplace_back(s.text);
     }
   }
 
@@ -361,25 +418,19 @@ class RequestParser {
       if (t.kind == TokenKind::String) {
         p.strings.emplace_back(t.text);
       } else if (t.kind == TokenKind::ArrayBegin) {
-        for (;;) {
-          Token s = lex_.Next();
-          if (s.kind == TokenKind::ArrayEnd) break;
-          if (s.kind != TokenKind::String)
-            Fail(s, "parameter \"" + p.name + "\" is a string; found " + Describe(s));
-          p.strings.emplace_back(s.text);
-        }
+        ReadStringsToArrayEnd(p);
       } else {
         Fail(t, "parameter \"" + p.name + "\" expects strings, found " + Describe(t));
       }
       return;
     }
     if (IsIntType(type)) {
-      if (t.kind == TokenKind::Int) {
+      if (IsIntegral(t)) {
         p.ints.push_back(int(t.number));
       } else if (t.kind == TokenKind::ArrayBegin) {
         bool bad;
         if (!lex_.ReadInts(p.ints, &bad)) {
-          if (bad) Fail(lex_.Next(), "parameter \"" + p.name + "\" is an integer; found a non-integer");
+          if (bad) FailNotInteger("integers for parameter \"" + p.name + "\"");
           ReadIntArrayRest(p.ints);
         }
       } else {

@@ -125,6 +125,21 @@ const RequestInfo* FindRequest(std::string_view name) {
   return it == byName->end() ? nullptr : it->second;
 }
 
+bool NamesShader(RequestId id) {
+  switch (id) {
+    case RequestId::Surface:
+    case RequestId::Displacement:
+    case RequestId::LightSource:
+    case RequestId::AreaLightSource:
+    case RequestId::Atmosphere:
+    case RequestId::Interior:
+    case RequestId::Exterior:
+    case RequestId::Imager:
+    case RequestId::Deformation: return true;
+    default: return false;
+  }
+}
+
 void Deliver(RiTarget& target, const RiRequest& r) {
   if (auto* g = dynamic_cast<GenericTarget*>(&target)) {
     g->Request(r);

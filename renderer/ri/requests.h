@@ -24,6 +24,11 @@ const RequestInfo& GetRequestInfo(RequestId id);
 const RequestInfo* FindRequest(std::string_view name);
 inline std::string_view RequestName(RequestId id) { return GetRequestInfo(id).name; }
 
+// Requests naming a shader (Surface, Displacement, LightSource,
+// AreaLightSource, Atmosphere, Interior, Exterior, Imager, Deformation):
+// their parameters may be undeclared, the shader types them (RISpec).
+bool NamesShader(RequestId id);
+
 // Delivers r to target: GenericTargets get it as is, others through the typed virtual.
 void Deliver(RiTarget& target, const RiRequest& r);
 

@@ -2,3 +2,4 @@
 # a user runs it.
 shl_add_unit_test(reyes SOURCES render_test.cpp shrender_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_test shrender)
+shl_add_unit_test(reyes_compat SOURCES compat_test.cpp DEPS shl_reyes shl_imageio)

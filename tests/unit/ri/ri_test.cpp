@@ -359,7 +359,6 @@ TEST(RiParser, ErrorsCarryFileLineColumnAndRequest) {
       {"Sphere 1 -1 1\nWorldBegin\nWorldEnd\n", "test.rib:1:1: Sphere: expected a number, found request name 'WorldBegin'"},
       {"Sphere 1 \"a\" 1 360\n", "test.rib:1:10: Sphere: expected a number, found string \"a\""},
       {"Format 1.5 2 1\n", "test.rib:1:1: Format: expected an integer, found 1.500000"},
-      {"Surface \"s\" \"bogus\" [1]\n", "test.rib:1:13: Surface: undeclared parameter \"bogus\""},
       // A bracketed name whose closing bracket is missing or broken (the
       // lexer's error text must outlive the next token: fuzz_ri found a
       // use-after-free here).
