@@ -1,5 +1,7 @@
 #include "renderer/ri/requests.h"
 
+#include "util/basis.h"
+
 #include <algorithm>
 #include <cstring>
 #include <type_traits>
@@ -149,23 +151,9 @@ void Deliver(RiTarget& target, const RiRequest& r) {
 }
 
 bool StandardBasis(std::string_view name, Matrix* m) {
-  // RISpec 3.2 section 4.2 (Basis): the standard basis matrices.
-  static constexpr float kBezier[16] = {-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
-  static constexpr float kBSpline[16] = {-1.f / 6, 3.f / 6,  -3.f / 6, 1.f / 6, 3.f / 6,  -6.f / 6,
-                                         3.f / 6,  0,        -3.f / 6, 0,       3.f / 6,  0,
-                                         1.f / 6,  4.f / 6,  1.f / 6,  0};
-  static constexpr float kCatmullRom[16] = {-0.5f, 1.5f, -1.5f, 0.5f, 1, -2.5f, 2, -0.5f,
-                                            -0.5f, 0,    0.5f,  0,    0, 1,     0, 0};
-  static constexpr float kHermite[16] = {2, 1, -2, 1, -3, -2, 3, -1, 0, 1, 0, 0, 1, 0, 0, 0};
-  static constexpr float kPower[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  const float* src = name == "bezier"        ? kBezier
-                     : name == "b-spline"    ? kBSpline
-                     : name == "catmull-rom" ? kCatmullRom
-                     : name == "hermite"     ? kHermite
-                     : name == "power"       ? kPower
-                                             : nullptr;
-  if (!src) return false;
-  if (m) std::memcpy(m->data(), src, sizeof(float) * 16);
+  const CubicBasis* b = FindStandardBasis(name);
+  if (!b) return false;
+  if (m) std::memcpy(m->data(), b->m, sizeof(float) * 16);
   return true;
 }
 

@@ -126,6 +126,50 @@ float CellNoise3(const Vec3& p, uint32_t salt) {
   uint32_t h = HashInts(FloorToInt(p.x), FloorToInt(p.y), FloorToInt(p.z), int32_t(salt));
   return float(h >> 8) / float(1 << 24);
 }
+// The 1-4 argument domains of noise() and cellnoise(): (float), (float,
+// float), (point), (point, float), as a point and a fourth coordinate. The
+// constants are the fixed coordinates the float forms have always used
+// (they floor to 0, so cellnoise cells are those of the given arguments).
+enum class NoiseArgs { F, FF, P, PF };
+template <NoiseArgs A>
+void NoiseDomain(const ArgRef* a, int i, Vec3& p, float& w) {
+  if constexpr (A == NoiseArgs::F) p = Vec3(GetF(a[1], i), 0.31f, 0.17f), w = 0.73f;
+  else if constexpr (A == NoiseArgs::FF) p = Vec3(GetF(a[1], i), GetF(a[2], i), 0.37f), w = 0.29f;
+  else if constexpr (A == NoiseArgs::P) p = GetT(a[1], i), w = 0.29f;
+  else p = GetT(a[1], i), w = GetF(a[2], i);
+}
+// Offsets that decorrelate the components of a triple-valued noise.
+const Vec3 kNoiseOffset1(31.4f, 17.3f, 9.1f), kNoiseOffset2(11.7f, 23.9f, 5.3f);
+
+template <NoiseArgs A, bool kTriple>
+void NoiseOf(CallContext& c, ArgRef* a, int) {
+  ForPoints(c, a[0], [&](int i) {
+    Vec3 p;
+    float w;
+    NoiseDomain<A>(a, i, p, w);
+    if constexpr (kTriple) SetT(a[0], i, Vec3(Noise4(p, w), Noise4(p + kNoiseOffset1, w), Noise4(p - kNoiseOffset2, w)));
+    else SetF(a[0], i, Noise4(p, w));
+  });
+}
+
+// Cell noise over four integer coordinates: constant inside each cell.
+float CellNoise4(const Vec3& p, float w, uint32_t salt) {
+  const uint32_t cell = HashInts(FloorToInt(w), int32_t(salt), 0x2545, 0x7f4a);
+  const uint32_t h = HashInts(FloorToInt(p.x), FloorToInt(p.y), FloorToInt(p.z), int32_t(cell >> 1));
+  return float(h >> 8) / float(1 << 24);
+}
+
+template <NoiseArgs A, bool kTriple>
+void CellNoiseOf(CallContext& c, ArgRef* a, int) {
+  ForPoints(c, a[0], [&](int i) {
+    Vec3 p;
+    float w;
+    NoiseDomain<A>(a, i, p, w);
+    if constexpr (kTriple) SetT(a[0], i, Vec3(CellNoise4(p, w, 13), CellNoise4(p, w, 14), CellNoise4(p, w, 15)));
+    else SetF(a[0], i, CellNoise4(p, w, 12));
+  });
+}
+
 float PeriodicNoise(const Vec3& p, const Vec3& period) {
   // Tiles the noise by blending the period-shifted copies (exact periodicity
   // at the blend's ends; continuous everywhere).
@@ -322,6 +366,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c) {
   q.n = c.n;
   q.P = P ? P->f.data() : nullptr;
   q.pointStride = P && P->varying ? 3 : 0;
+  if (const RegData* N = c.state->Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
   q.mask = c.mask;
   q.shader = c.state->self;
   Status s = c.host->Illuminance(q, cache.lights);
@@ -538,6 +583,21 @@ SHL_SERVICE(transmission, 2)
 SHL_SERVICE(indirectdiffuse, 3)
 #undef SHL_SERVICE
 
+// occlusion("map", P, N, samples, ...), the form of shaders written for
+// occlusion maps (PRMan 11, Aqsis): the map's name goes to the host as the
+// "filename" option of occlusion(P, N, samples, ...).
+void OcclusionWithMap(CallContext& c, ArgRef* a, int count) {
+  std::string option = "filename";
+  std::vector<ArgRef> b = {a[0], a[2], a[3], a[4]};
+  for (int k = 5; k < count; ++k) b.push_back(a[k]);
+  ArgRef name;
+  name.type = BaseType::String;
+  name.s = &option;
+  b.push_back(name);
+  b.push_back(a[1]);
+  Service(c, b.data(), int(b.size()), "occlusion", 3);
+}
+
 Table MakeTable() {
   Table t;
   constexpr unsigned P = kPure;
@@ -610,6 +670,52 @@ Table MakeTable() {
   T1("f", "cellnoise", "p", SetF(a[0], i, CellNoise3(x, 2)));
   T1("c", "cellnoise", "p", SetT(a[0], i, Vec3(CellNoise3(x, 3), CellNoise3(x, 4), CellNoise3(x, 5))));
   T1("p", "cellnoise", "p", SetT(a[0], i, Vec3(CellNoise3(x, 3), CellNoise3(x, 4), CellNoise3(x, 5))));
+  // The noise forms added for shaders written for other renderers (1-4
+  // arguments, every result type); the older forms above keep their values.
+  for (const char* r : {"c", "p", "v"}) {
+    t.Add(r, "noise", "ff", P, NoiseOf<NoiseArgs::FF, true>);
+    t.Add(r, "noise", "pf", P, NoiseOf<NoiseArgs::PF, true>);
+    t.Add(r, "cellnoise", "f", P, CellNoiseOf<NoiseArgs::F, true>);
+    t.Add(r, "cellnoise", "ff", P, CellNoiseOf<NoiseArgs::FF, true>);
+    t.Add(r, "cellnoise", "pf", P, CellNoiseOf<NoiseArgs::PF, true>);
+  }
+  for (const char* r : {"p", "v"}) t.Add(r, "noise", "f", P, NoiseOf<NoiseArgs::F, true>);
+  t.Add("v", "cellnoise", "p", P, CellNoiseOf<NoiseArgs::P, true>);
+  t.Add("f", "cellnoise", "ff", P, CellNoiseOf<NoiseArgs::FF, false>);
+  t.Add("f", "cellnoise", "pf", P, CellNoiseOf<NoiseArgs::PF, false>);
+  // spline(["basis",] t, values[]); the form with the values as arguments
+  // is packed into an array by the compiler.
+  t.Add("f", "spline", "sf[f", P, SplineBuiltin);
+  t.Add("T", "spline", "sf[T", P, SplineBuiltin);
+  t.Add("f", "spline", "f[f", P, SplineCatmullRomBuiltin);
+  t.Add("T", "spline", "f[T", P, SplineCatmullRomBuiltin);
+  // Component-wise colour math, as other shading compilers accept it.
+#define C1(name, expr)                                                           \
+  t.Add("c", name, "c", P, PerPoint<[](ArgRef* a, int i) {                       \
+    Vec3 v = GetT(a[1], i), r; for (int k = 0; k < 3; ++k) { float x = v[k]; r[k] = (expr); } SetT(a[0], i, r); }>)
+#define C2(name, par, expr)                                                      \
+  t.Add("c", name, par, P, PerPoint<[](ArgRef* a, int i) {                       \
+    Vec3 v = GetT(a[1], i), r; for (int k = 0; k < 3; ++k) {                     \
+      float x = v[k], y = a[2].type == BaseType::Float ? GetF(a[2], i) : GetT(a[2], i)[k]; r[k] = (expr); } \
+    SetT(a[0], i, r); }>)
+  C2("pow", "cf", std::pow(x, y));
+  C2("pow", "cc", std::pow(x, y));
+  C2("mod", "cf", Mod(x, y));
+  C2("mod", "cc", Mod(x, y));
+  C2("min", "cf", std::min(x, y));
+  C2("max", "cf", std::max(x, y));
+  C1("exp", std::exp(x));
+  C1("log", std::log(x));
+  C1("sqrt", std::sqrt(std::max(x, 0.f)));
+  C1("abs", std::abs(x));
+  C1("floor", std::floor(x));
+  C1("ceil", std::ceil(x));
+  C1("round", std::round(x));
+  t.Add("c", "clamp", "cff", P, PerPoint<[](ArgRef* a, int i) {
+    Vec3 v = GetT(a[1], i); float lo = GetF(a[2], i), hi = GetF(a[3], i);
+    SetT(a[0], i, Vec3(Clamp(v.x, lo, hi), Clamp(v.y, lo, hi), Clamp(v.z, lo, hi))); }>);
+#undef C1
+#undef C2
   // geometric
   T1("f", "xcomp", "T", SetF(a[0], i, x.x));
   T1("f", "ycomp", "T", SetF(a[0], i, x.y));
@@ -723,9 +829,16 @@ Table MakeTable() {
     t.Add("f", "option", out, S, OptionFn);
     t.Add("f", "rendererinfo", out, S, RendererInfoFn);
   }
+  // ... into arrays: option("Format", uniform float fmt[3]).
+  for (const char* out : {"s&[f", "s&[T"}) {
+    t.Add("f", "attribute", out, S, AttributeArrayFn);
+    t.Add("f", "option", out, S, OptionArrayFn);
+    t.Add("f", "rendererinfo", out, S, RendererInfoArrayFn);
+  }
   // renderer services (variadic options)
   constexpr unsigned V = kVarying | kVariadic | S;
   t.Add("f", "occlusion", "pnf", V, Service_occlusion);
+  t.Add("f", "occlusion", "spnf", V, OcclusionWithMap);
   t.Add("c", "indirectdiffuse", "pnf", V, Service_indirectdiffuse);
   t.Add("c", "trace", "pv", V, Service_trace);
   t.Add("c", "transmission", "pp", V, Service_transmission);

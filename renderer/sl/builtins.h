@@ -111,6 +111,10 @@ bool ColorToRgb(const std::string& space, const Vec3& c, Vec3& rgb);
 bool ColorFromRgb(const std::string& space, const Vec3& rgb, Vec3& c);
 // Integer lattice hash shared by the noise functions and random().
 uint32_t HashInts(int32_t x, int32_t y, int32_t z, int32_t w);
+// spline(basis, t, values[]) and spline(t, values[]) (catmull-rom), for
+// float and triple values (builtins_spline.cpp).
+void SplineBuiltin(CallContext& c, ArgRef* a, int count);
+void SplineCatmullRomBuiltin(CallContext& c, ArgRef* a, int count);
 // Perlin-style gradient noise in [0,1] and its periodic form.
 float Noise1(float x);
 float Noise3(const Vec3& p);

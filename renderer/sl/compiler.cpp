@@ -49,7 +49,8 @@ const GlobalDef kGlobals[] = {
     {"Cs", BaseType::Color, true},     {"Os", BaseType::Color, true},
     {"E", BaseType::Point, false},     {"I", BaseType::Vector, true},
     {"Ci", BaseType::Color, true},     {"Oi", BaseType::Color, true},
-    {"Ps", BaseType::Point, true},     {"alpha", BaseType::Float, true},
+    {"Ps", BaseType::Point, true},     {"Ns", BaseType::Normal, true},
+    {"alpha", BaseType::Float, true},
     {"ncomps", BaseType::Float, false}, {"time", BaseType::Float, false},
     {"dtime", BaseType::Float, false}, {"dPdtime", BaseType::Vector, true},
 };
@@ -790,6 +791,8 @@ class Lowerer {
     for (size_t k = 0; k < args.size(); ++k) {
       bool isOut = k < b.outputs.size() ? bool(b.outputs[k]) : (outLvalues.size() > k && outLvalues[k]);
       if (!isOut) continue;
+      // An array variable (option("Format", fmt)) is written in place.
+      if (args[k].arrayLen >= 0 && k < outLvalues.size() && outLvalues[k] && outLvalues[k]->kind == Expr::Ident) continue;
       bool outVarying = (varying || args[k].varying) && args[k].type != BaseType::String;  // strings are uniform
       Value t{Temp(args[k].type, outVarying), args[k].type, outVarying};
       if (k < b.outputs.size()) Emit(Op::Move, loc, t.reg, args[k].reg);  // setcomp reads it too
@@ -870,6 +873,8 @@ class Lowerer {
       args.push_back(Expression(*k));
       lvalues.push_back(IsLvalue(*k) ? k.get() : nullptr);
     }
+    if (e.text == "spline")
+      if (auto v = SplineOfValues(e, args, hint)) return *v;
     const Builtin* best = nullptr;
     double bestCost = 1e9;
     bool named = false;
@@ -925,6 +930,43 @@ class Lowerer {
         }
     }
     return EmitBuiltin(*best, args, outLv, e.loc);
+  }
+
+  // spline(["basis",] t, v1, v2, ...): the values (floats, or one triple
+  // type) are packed into an array for spline(basis, t, values[]). Array
+  // forms are left to the ordinary overloads (nullopt).
+  std::optional<Value> SplineOfValues(const Expr& e, const std::vector<Value>& args, BaseType hint) {
+    const size_t first = !args.empty() && args[0].type == BaseType::String && args[0].arrayLen < 0 ? 1 : 0;
+    if (args.size() < first + 3) return std::nullopt;
+    BaseType type = BaseType::Float;
+    for (size_t k = first; k < args.size(); ++k) {
+      if (args[k].arrayLen >= 0) return std::nullopt;
+      if (k > first && type == BaseType::Float && args[k].type != BaseType::Float)
+        type = args[k].tuple ? (IsTriple(hint) ? hint : BaseType::Color) : args[k].type;
+    }
+    if (type != BaseType::Float && !IsTriple(type)) return std::nullopt;
+    std::vector<Value> values;
+    bool allConst = true, varying = false;
+    for (size_t k = first + 1; k < args.size(); ++k) {
+      values.push_back(Convert(args[k], type, e.kids[k]->loc));
+      allConst = allConst && values.back().isConst;
+      varying = varying || values.back().varying;
+    }
+    const int n = int(values.size());
+    Value array;
+    if (allConst) {
+      std::vector<float> data;
+      for (const Value& v : values) data.insert(data.end(), CData(v).begin(), CData(v).end());
+      array = ConstData(type, data, n);
+    } else {
+      array = Value{NewReg(type, varying || varyingDepth_ > 0, n, RegKind::Temp, ""), type, varying || varyingDepth_ > 0, n};
+      for (int k = 0; k < n; ++k) Emit(Op::ArraySet, e.loc, array.reg, ConstF(float(k)).reg, values[size_t(k)].reg);
+    }
+    const Value basis = first ? args[0] : ConstS("catmull-rom");
+    const Value t = Convert(args[first], BaseType::Float, e.kids[first]->loc);
+    const char code = type == BaseType::Float ? 'f' : type == BaseType::Color ? 'c' : type == BaseType::Point ? 'p'
+                      : type == BaseType::Vector ? 'v' : 'n';
+    return CallBuiltin(std::string("spline(sf[") + code + ")" + code, {basis, t, array}, e.loc);
   }
 
   // A plugin call typed by the prototype the plugin declares (read at compile

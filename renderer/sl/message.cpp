@@ -65,6 +65,23 @@ void FromHost(CallContext& c, ArgRef* a, const char* function) {
   Deliver(c, a, found, c.n);
 }
 
+// FromHost into an array output (element-major, as the VM stores arrays).
+void FromHostArray(CallContext& c, ArgRef* a, const char* function) {
+  std::vector<float> f;
+  std::vector<std::string> s;
+  const ArgRef& out = a[2];
+  const size_t comps = size_t(Components(out.type));
+  bool ok = c.host && a[1].s && out.f && out.len > 0 && c.host->Query(function, a[1].s[0], f, s) &&
+            f.size() == comps * size_t(out.len);
+  ForPoints(c, a[0], [&](int i) {
+    SetF(a[0], i, ok ? 1.f : 0.f);
+    if (!ok || (out.stride == 0 && i > 0)) return;
+    for (int e = 0; e < out.len; ++e)
+      std::copy(f.begin() + std::ptrdiff_t(size_t(e) * comps), f.begin() + std::ptrdiff_t(size_t(e + 1) * comps),
+                out.f + size_t(e) * out.elemStride + size_t(i) * out.stride);
+  });
+}
+
 }  // namespace
 
 void LightsourceFn(CallContext& c, ArgRef* a, int) {
@@ -82,5 +99,8 @@ void AtmosphereMessageFn(CallContext& c, ArgRef* a, int) { FromShader(c, a, "atm
 void AttributeFn(CallContext& c, ArgRef* a, int) { FromHost(c, a, "attribute"); }
 void OptionFn(CallContext& c, ArgRef* a, int) { FromHost(c, a, "option"); }
 void RendererInfoFn(CallContext& c, ArgRef* a, int) { FromHost(c, a, "rendererinfo"); }
+void AttributeArrayFn(CallContext& c, ArgRef* a, int) { FromHostArray(c, a, "attribute"); }
+void OptionArrayFn(CallContext& c, ArgRef* a, int) { FromHostArray(c, a, "option"); }
+void RendererInfoArrayFn(CallContext& c, ArgRef* a, int) { FromHostArray(c, a, "rendererinfo"); }
 
 }  // namespace shl::sl

@@ -21,5 +21,10 @@ void AtmosphereMessageFn(CallContext& c, ArgRef* a, int count);
 void AttributeFn(CallContext& c, ArgRef* a, int count);
 void OptionFn(CallContext& c, ArgRef* a, int count);
 void RendererInfoFn(CallContext& c, ArgRef* a, int count);
+// The same into an array of floats or triples: found when the host's value
+// has exactly the array's length ("Format": 3 floats).
+void AttributeArrayFn(CallContext& c, ArgRef* a, int count);
+void OptionArrayFn(CallContext& c, ArgRef* a, int count);
+void RendererInfoArrayFn(CallContext& c, ArgRef* a, int count);
 
 }  // namespace shl::sl

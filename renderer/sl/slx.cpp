@@ -102,7 +102,7 @@ bool TypeFromName(const std::string& s, BaseType& t) {
 // Types the VM assumes for the globals it reads itself.
 bool GlobalTypeOk(const Reg& r) {
   static const std::map<std::string, BaseType> kTypes = {
-      {"P", BaseType::Point}, {"Ps", BaseType::Point}, {"N", BaseType::Normal},
+      {"P", BaseType::Point}, {"Ps", BaseType::Point}, {"N", BaseType::Normal}, {"Ns", BaseType::Normal},
       {"L", BaseType::Vector}, {"Cl", BaseType::Color}, {"Ol", BaseType::Color},
       {"du", BaseType::Float}, {"dv", BaseType::Float}};
   auto it = kTypes.find(r.name);

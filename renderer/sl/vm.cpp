@@ -1022,6 +1022,7 @@ class Exec {
         q.n = n_;
         q.P = P.f.data();
         q.pointStride = P.varying ? 3 : 0;
+        if (const RegData* N = s_.Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
         q.mask = rec.entry.data();
         q.shader = s_.self;
         rec.outerLight = s_.currentLight;
@@ -1103,6 +1104,12 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
     for (int i = 0; i < q.n; ++i)
       for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
     Status s = light->SetGlobal("Ps", ps.data(), true);
+    if (!s.ok()) return s;
+    // Ns is the surface's normal there (RISpec's light-shader global).
+    std::vector<float> ns(size_t(q.n) * 3, 0.f);
+    for (int i = 0; q.N && i < q.n; ++i)
+      for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
+    s = light->SetGlobal("Ns", ns.data(), true);
     if (!s.ok()) return s;
     s = light->SetGlobal("P", ps.data(), true);
     if (!s.ok()) return s;

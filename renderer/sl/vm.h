@@ -61,6 +61,9 @@ struct IlluminanceQuery {
   int n = 0;
   const float* P = nullptr;     // n*3 (stride 0 if uniform: then pointStride == 0)
   int pointStride = 3;
+  // The surface's normal N at P (the light's Ns), null if it has none.
+  const float* N = nullptr;
+  int normalStride = 3;
   const uint8_t* mask = nullptr;  // active points
   // The shader asking (the surface); lights read its parameters with
   // surface("name", var). May be null.

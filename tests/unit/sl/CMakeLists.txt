@@ -28,3 +28,4 @@ set_target_properties(sltyped PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
 target_compile_options(sltyped PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 add_dependencies(sl_test sltyped)
 target_compile_definitions(sl_test PRIVATE SHL_SL_PLUGIN_DIR="${shl_sl_plugin_dir}")
+shl_add_unit_test(sl_compat SOURCES compat_test.cpp DEPS shl_sl shl_shadeophost shl_imageio shl_ptc shl_brickmap)
