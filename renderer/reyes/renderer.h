@@ -120,6 +120,13 @@ class Renderer : public ri::RiTarget {
   void PointsPolygons(ri::Ints nVertices, ri::Ints vertices, const ri::ParamList& params) override;
   void Patch(std::string_view type, const ri::ParamList& params) override;
 
+  // --- compat: object instancing (object.cpp) and procedurals (procedural.cpp)
+  void ObjectBegin(const ri::Handle& handle) override;
+  void ObjectEnd() override;
+  void ObjectInstance(const ri::Handle& handle) override;
+  bool Intercept(const ri::RiRequest& request) override;
+  void Procedural(std::string_view subdivFunc, ri::Strings args, const ri::Bound& bound) override;
+
   // Requests this renderer does not implement yet: one warning each.
   void GeneralPolygon(ri::Ints, const ri::ParamList&) override { Unsupported("GeneralPolygon"); }
   void PointsGeneralPolygons(ri::Ints, ri::Ints, ri::Ints, const ri::ParamList&) override {
@@ -138,14 +145,11 @@ class Renderer : public ri::RiTarget {
   void Points(const ri::ParamList&) override { Unsupported("Points"); }
   void Curves(std::string_view, ri::Ints, std::string_view, const ri::ParamList&) override { Unsupported("Curves"); }
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
-  void Procedural(std::string_view, ri::Strings, const ri::Bound&) override { Unsupported("Procedural"); }
   void Displacement(std::string_view, const ri::ParamList&) override { Unsupported("Displacement"); }
   void Atmosphere(std::string_view, const ri::ParamList&) override { Unsupported("Atmosphere"); }
   void AreaLightSource(std::string_view, const ri::Handle&, const ri::ParamList&) override {
     Unsupported("AreaLightSource");
   }
-  void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
-  void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
   void MotionBegin(ri::Floats) override { Unsupported("MotionBegin"); }
   void DepthOfField(float, float, float) override { Unsupported("DepthOfField"); }
   void Imager(std::string_view, const ri::ParamList&) override { Unsupported("Imager"); }
@@ -169,6 +173,19 @@ class Renderer : public ri::RiTarget {
   void Warn(const std::string& message);
   void Fail(const std::string& message);
   void RenderWorld();
+
+  // --- compat: object instancing and procedurals
+  struct ObjectDefinition {
+    std::vector<std::pair<ri::RiRequest, SourceLocation>> requests;
+  };
+  void Instance(const ObjectDefinition& object);
+  void RunProgram(std::string_view program, std::string_view data, const ri::Bound& bound);
+  double RasterArea(const ri::Bound& bound);
+  std::map<std::string, std::shared_ptr<const ObjectDefinition>> objects_;
+  std::shared_ptr<ObjectDefinition> recording_;  // inside ObjectBegin/ObjectEnd
+  std::string recordingHandle_;
+  int recordingDepth_ = 0;  // ObjectBegin blocks open inside the one recorded
+  int expansionDepth_ = 0;  // instances and procedurals being expanded
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -476,9 +476,15 @@ void Frontend::ApplyState(const RiRequest& r) {
 }
 
 void Frontend::DeliverNow(const RiRequest& r, const SourceLocation& where) {
+  // Restored afterwards: a target may parse more RIB into this frontend
+  // from inside a request (a procedural), which delivers requests of its own.
+  const SourceLocation* outerWhere = target_.WhereSet();
+  Frontend* outerSource = target_.Source();
   target_.SetWhere(&where);
+  target_.SetSource(this);
   Deliver(target_, r);
-  target_.SetWhere(nullptr);
+  target_.SetWhere(outerWhere);
+  target_.SetSource(outerSource);
 }
 
 bool Frontend::CountExpanded(const RiRequest& r) {

@@ -1,12 +1,12 @@
 #include "renderer/ri/requests.h"
 
-#include "util/basis.h"
-
 #include <algorithm>
 #include <cstring>
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
+
+#include "util/basis.h"
 
 namespace shl::ri {
 
@@ -147,6 +147,7 @@ void Deliver(RiTarget& target, const RiRequest& r) {
     g->Request(r);
     return;
   }
+  if (target.Intercept(r)) return;
   GetRequestInfo(r.id).dispatch(target, r);
 }
 

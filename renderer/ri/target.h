@@ -60,6 +60,9 @@ struct Basis {
 // The matrix of a standard basis name, or false if the name is unknown.
 bool StandardBasis(std::string_view name, Matrix* m);
 
+class Frontend;
+struct RiRequest;
+
 class RiTarget {
  public:
   virtual ~RiTarget() = default;
@@ -77,9 +80,22 @@ class RiTarget {
   // Location of the request being delivered; set by the driver.
   const SourceLocation& Where() const { return where_ ? *where_ : noWhere_; }
   void SetWhere(const SourceLocation* where) { where_ = where; }
+  const SourceLocation* WhereSet() const { return where_; }  // null between requests
+
+  // Called by Deliver() before the typed call: a target that returns true
+  // has taken the request itself (the renderer records the requests of an
+  // ObjectBegin block this way). The request is valid only during the call.
+  virtual bool Intercept(const RiRequest& request) { return false; }
+
+  // The front end delivering the current request (null from other drivers):
+  // a target may parse more RIB into it (Procedural "DelayedReadArchive"),
+  // with the same declarations, archive search path and error policy.
+  Frontend* Source() const { return source_; }
+  void SetSource(Frontend* source) { source_ = source; }
 
  private:
   const SourceLocation* where_ = nullptr;
+  Frontend* source_ = nullptr;
   SourceLocation noWhere_;
 };
 
