@@ -252,6 +252,15 @@ class RequestParser {
     Fail(t, "expected " + std::string(what) + ", found " + Describe(t));
   }
 
+  // A bare string where SubdivisionMesh's tags would be is the first
+  // parameter name: the tag arrays were left out.
+  bool TagsOmitted() {
+    Token t = lex_.Next();
+    const bool bare = t.kind == TokenKind::String;
+    lex_.Unget(t);
+    return bare;
+  }
+
   void ParseArguments(const RequestInfo& info, RiRequest& req) {
     req.id = info.id;
     size_t n = info.ArgCount();
@@ -263,6 +272,15 @@ class RequestParser {
     for (size_t k = 0; k < n; ++k) {
       RiArg& a = req.args[k];
       a.kind = info.kinds[k];
+      if (info.id == RequestId::SubdivisionMesh && k == 3 && TagsOmitted()) {
+        // RISpec: "SubdivisionMesh scheme nverts verts [tags nargs intargs floatargs] params";
+        // without tags the parameter list follows the vertices.
+        for (size_t j = k; j < n; ++j) {
+          req.args[j].kind = info.kinds[j];
+          req.args[j].strings.clear(), req.args[j].ints.clear(), req.args[j].floats.clear();
+        }
+        break;
+      }
       bool number = a.kind == ArgKind::Float || a.kind == ArgKind::Int || a.kind == ArgKind::Bound;
       if (!number) EndNumberGroup();
       switch (a.kind) {

@@ -141,17 +141,6 @@ void NoiseDomain(const ArgRef* a, int i, Vec3& p, float& w) {
 // Offsets that decorrelate the components of a triple-valued noise.
 const Vec3 kNoiseOffset1(31.4f, 17.3f, 9.1f), kNoiseOffset2(11.7f, 23.9f, 5.3f);
 
-template <NoiseArgs A, bool kTriple>
-void NoiseOf(CallContext& c, ArgRef* a, int) {
-  ForPoints(c, a[0], [&](int i) {
-    Vec3 p;
-    float w;
-    NoiseDomain<A>(a, i, p, w);
-    if constexpr (kTriple) SetT(a[0], i, Vec3(Noise4(p, w), Noise4(p + kNoiseOffset1, w), Noise4(p - kNoiseOffset2, w)));
-    else SetF(a[0], i, Noise4(p, w));
-  });
-}
-
 // Cell noise over four integer coordinates: constant inside each cell.
 float CellNoise4(const Vec3& p, float w, uint32_t salt) {
   const uint32_t cell = HashInts(FloorToInt(w), int32_t(salt), 0x2545, 0x7f4a);
@@ -159,14 +148,17 @@ float CellNoise4(const Vec3& p, float w, uint32_t salt) {
   return float(h >> 8) / float(1 << 24);
 }
 
-template <NoiseArgs A, bool kTriple>
-void CellNoiseOf(CallContext& c, ArgRef* a, int) {
+// noise() (kCell false) or cellnoise() over one of the domains, float or triple.
+template <NoiseArgs A, bool kTriple, bool kCell>
+void NoiseOf(CallContext& c, ArgRef* a, int) {
   ForPoints(c, a[0], [&](int i) {
     Vec3 p;
     float w;
     NoiseDomain<A>(a, i, p, w);
-    if constexpr (kTriple) SetT(a[0], i, Vec3(CellNoise4(p, w, 13), CellNoise4(p, w, 14), CellNoise4(p, w, 15)));
-    else SetF(a[0], i, CellNoise4(p, w, 12));
+    if constexpr (kCell && kTriple) SetT(a[0], i, Vec3(CellNoise4(p, w, 13), CellNoise4(p, w, 14), CellNoise4(p, w, 15)));
+    else if constexpr (kCell) SetF(a[0], i, CellNoise4(p, w, 12));
+    else if constexpr (kTriple) SetT(a[0], i, Vec3(Noise4(p, w), Noise4(p + kNoiseOffset1, w), Noise4(p - kNoiseOffset2, w)));
+    else SetF(a[0], i, Noise4(p, w));
   });
 }
 
@@ -673,16 +665,16 @@ Table MakeTable() {
   // The noise forms added for shaders written for other renderers (1-4
   // arguments, every result type); the older forms above keep their values.
   for (const char* r : {"c", "p", "v"}) {
-    t.Add(r, "noise", "ff", P, NoiseOf<NoiseArgs::FF, true>);
-    t.Add(r, "noise", "pf", P, NoiseOf<NoiseArgs::PF, true>);
-    t.Add(r, "cellnoise", "f", P, CellNoiseOf<NoiseArgs::F, true>);
-    t.Add(r, "cellnoise", "ff", P, CellNoiseOf<NoiseArgs::FF, true>);
-    t.Add(r, "cellnoise", "pf", P, CellNoiseOf<NoiseArgs::PF, true>);
+    t.Add(r, "noise", "ff", P, NoiseOf<NoiseArgs::FF, true, false>);
+    t.Add(r, "noise", "pf", P, NoiseOf<NoiseArgs::PF, true, false>);
+    t.Add(r, "cellnoise", "f", P, NoiseOf<NoiseArgs::F, true, true>);
+    t.Add(r, "cellnoise", "ff", P, NoiseOf<NoiseArgs::FF, true, true>);
+    t.Add(r, "cellnoise", "pf", P, NoiseOf<NoiseArgs::PF, true, true>);
   }
-  for (const char* r : {"p", "v"}) t.Add(r, "noise", "f", P, NoiseOf<NoiseArgs::F, true>);
-  t.Add("v", "cellnoise", "p", P, CellNoiseOf<NoiseArgs::P, true>);
-  t.Add("f", "cellnoise", "ff", P, CellNoiseOf<NoiseArgs::FF, false>);
-  t.Add("f", "cellnoise", "pf", P, CellNoiseOf<NoiseArgs::PF, false>);
+  for (const char* r : {"p", "v"}) t.Add(r, "noise", "f", P, NoiseOf<NoiseArgs::F, true, false>);
+  t.Add("v", "cellnoise", "p", P, NoiseOf<NoiseArgs::P, true, true>);
+  t.Add("f", "cellnoise", "ff", P, NoiseOf<NoiseArgs::FF, false, true>);
+  t.Add("f", "cellnoise", "pf", P, NoiseOf<NoiseArgs::PF, false, true>);
   // spline(["basis",] t, values[]); the form with the values as arguments
   // is packed into an array by the compiler.
   t.Add("f", "spline", "sf[f", P, SplineBuiltin);

@@ -60,13 +60,6 @@ std::string Ortho64() {
          "PixelSamples 2 2\nPixelFilter \"box\" 1 1\n";
 }
 
-double Sum(const Image& img, int channel) {
-  double s = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[channel];
-  return s;
-}
-
 TEST(RenderCompat, ObjectInstancesTakeTheTransformAndAttributesOfTheInstanceCall) {
   Recorder rec;
   ScopedErrorHandler scope(&rec);

@@ -22,13 +22,6 @@ std::string Ortho(const std::string& filter = "PixelFilter \"box\" 1 1") {
          "PixelSamples 4 4\n" + filter + "\n";
 }
 
-double Sum(const Image& img, int channel) {
-  double s = 0;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[channel];
-  return s;
-}
-
 TEST(Render, UnitDiskCoversPiR2PixelsWithEveryFilter) {
   const char* filters[] = {"\"box\" 1 1",         "\"gaussian\" 2 2", "\"triangle\" 2 2", "\"catmull-rom\" 4 4",
                            "\"sinc\" 4 4",       "\"mitchell\" 4 4", "\"separable-catmull-rom\" 4 4",

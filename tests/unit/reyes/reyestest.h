@@ -28,6 +28,14 @@ struct Rendered {
   Image image;
 };
 
+// The sum of one channel over the image (coverage in pixels for alpha).
+inline double Sum(const Image& img, int channel) {
+  double s = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) s += img.At(x, y)[channel];
+  return s;
+}
+
 // Renders rib with the standard shaders of the source tree; the primary
 // display goes to a float TIFF that is read back.
 inline Rendered RenderRib(const std::string& rib, int threads = 0, const RendererConfig* base = nullptr) {

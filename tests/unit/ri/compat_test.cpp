@@ -103,29 +103,20 @@ TEST(RiCompat, IntegerArraysAcceptIntegralFloats) {
   EXPECT_EQ(rec.requests[2].args[0].i, 64);
 }
 
-TEST(RiCompat, NonIntegralNumbersInIntegerArraysAreErrorsWhereTheyAre) {
-  struct Case {
-    const char* rib;
-    const char* message;
-  };
-  const Case cases[] = {
-      {"PointsPolygons [3] [0 1.5 2] \"P\" [0 0 0 1 0 0 1 1 0]\n",
-       "test.rib:1:23: PointsPolygons: expected an integer in array, found number 1.5"},
-      {"\nPointsPolygons [2.5] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0]\n",
-       "test.rib:2:17: PointsPolygons: expected an integer in array, found number 2.5"},
-      {"Option \"limits\" \"bucketsize\" [16 8.25]\n",
-       "test.rib:1:34: Option: expected integers for parameter \"bucketsize\", found number 8.25"},
-      {"Option \"limits\" \"gridsize\" 4.5\n",
-       "test.rib:1:28: Option: parameter \"gridsize\" expects integers, found number 4.5"},
-  };
-  for (const Case& c : cases) {
-    Diagnostics diag;
-    Recorder rec;
-    Status s = Parse(c.rib, rec);
-    EXPECT_FALSE(s.ok()) << c.rib;
-    EXPECT_EQ(s.message(), c.message) << c.rib;
-    EXPECT_TRUE(rec.requests.empty());
-  }
+TEST(RiCompat, SubdivisionMeshTagsMayBeLeftOut) {
+  Recorder rec;
+  ASSERT_TRUE(Parse("SubdivisionMesh \"catmull-clark\" [3 3 3 3] [0 1 3  1 2 3  2 0 3  2 1 0]\n"
+                    "  \"P\" [1 0 0  -0.5 1 0  -0.5 -1 0  0 0 1]\n",
+                    rec)
+                  .ok());
+  ASSERT_EQ(rec.requests.size(), 1u);
+  const RiRequest& r = rec.requests[0];
+  EXPECT_TRUE(r.args[3].strings.empty());
+  EXPECT_TRUE(r.args[4].ints.empty());
+  EXPECT_EQ(r.params.Find("P")->floats.size(), 12u);
+  // The tags given as one bare string are still a parse error, not a parameter.
+  Recorder bad;
+  EXPECT_FALSE(Parse("SubdivisionMesh \"catmull-clark\" [3] [0 1 2] \"P\" \"crease\"\n", bad).ok());
 }
 
 }  // namespace

@@ -389,6 +389,15 @@ TEST(RiParser, ErrorsCarryFileLineColumnAndRequest) {
       {"Translate 1 2 3 { Scale 1 1 1\n", "test.rib:1:17: Translate: unexpected character '{'"},
       {"PatchMesh \"bicubic\" 5 \"nonperiodic\" 4 \"nonperiodic\" \"P\" [0 0 0]\n",
        "test.rib:1:1: PatchMesh: cubic: 5 vertices does not fit the basis step 3 (needs 4 + k*step)"},
+      // Integral floats are integers ("[4.0]"); others are errors where they are.
+      {"PointsPolygons [3] [0 1.5 2] \"P\" [0 0 0 1 0 0 1 1 0]\n",
+       "test.rib:1:23: PointsPolygons: expected an integer in array, found number 1.5"},
+      {"\nPointsPolygons [2.5] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0]\n",
+       "test.rib:2:17: PointsPolygons: expected an integer in array, found number 2.5"},
+      {"Option \"limits\" \"bucketsize\" [16 8.25]\n",
+       "test.rib:1:34: Option: expected integers for parameter \"bucketsize\", found number 8.25"},
+      {"Option \"limits\" \"gridsize\" 4.5\n",
+       "test.rib:1:28: Option: parameter \"gridsize\" expects integers, found number 4.5"},
   };
   for (const BadCase& c : cases) {
     Diagnostics diag;
