@@ -4,6 +4,7 @@ shl_add_library(reyes
           frames.cpp maketextures.cpp channels.cpp outputvars.cpp motion.cpp
           triangulate.cpp bicubic.cpp nupatch.cpp
           subdiv.cpp points.cpp curves.cpp
+          object.cpp procedural.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util
   PRIVATE_DEPS shl_imageio
                ${SHL_OPENSUBDIV_LIBRARY})

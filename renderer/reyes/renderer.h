@@ -131,6 +131,13 @@ class Renderer : public ri::RiTarget {
   void PointsPolygons(ri::Ints nVertices, ri::Ints vertices, const ri::ParamList& params) override;
   void Patch(std::string_view type, const ri::ParamList& params) override;
 
+  // --- compat: object instancing (object.cpp) and procedurals (procedural.cpp)
+  void ObjectBegin(const ri::Handle& handle) override;
+  void ObjectEnd() override;
+  void ObjectInstance(const ri::Handle& handle) override;
+  bool Intercept(const ri::RiRequest& request) override;
+  void Procedural(std::string_view subdivFunc, ri::Strings args, const ri::Bound& bound) override;
+
   // Requests this renderer does not implement yet: one warning each.
   // --- geom: general polygons, Basis, bicubic patches, NuPatch
   void GeneralPolygon(ri::Ints nVertices, const ri::ParamList& params) override;
@@ -149,7 +156,6 @@ class Renderer : public ri::RiTarget {
   void Points(const ri::ParamList& params) override;
   void Curves(std::string_view type, ri::Ints nVertices, std::string_view wrap, const ri::ParamList& params) override;
   void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
-  void Procedural(std::string_view, ri::Strings, const ri::Bound&) override { Unsupported("Procedural"); }
   // --- shade: displacement, volumes, area lights, imager, Attribute (renderer.cpp)
   void Displacement(std::string_view name, const ri::ParamList& params) override;
   void Atmosphere(std::string_view name, const ri::ParamList& params) override;
@@ -158,8 +164,6 @@ class Renderer : public ri::RiTarget {
   void AreaLightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) override;
   void Imager(std::string_view name, const ri::ParamList& params) override;
   void Attribute(std::string_view name, const ri::ParamList& params) override;
-  void ObjectBegin(const ri::Handle&) override { Unsupported("ObjectBegin"); }
-  void ObjectInstance(const ri::Handle&) override { Unsupported("ObjectInstance"); }
   void MotionBegin(ri::Floats times) override;
   void MotionEnd() override;
   void DepthOfField(float fStop, float focalLength, float focalDistance) override;
@@ -210,6 +214,19 @@ class Renderer : public ri::RiTarget {
   // --- hider: a transform request inside a motion block (true: taken as one of its times)
   bool MotionTransform(const Xform& local, bool replace);
   std::shared_ptr<const MotionKeys> BaseMotion() const;
+
+  // --- compat: object instancing and procedurals
+  struct ObjectDefinition {
+    std::vector<std::pair<ri::RiRequest, SourceLocation>> requests;
+  };
+  void Instance(const ObjectDefinition& object);
+  void RunProgram(std::string_view program, std::string_view data, const ri::Bound& bound);
+  double RasterArea(const ri::Bound& bound);
+  std::map<std::string, std::shared_ptr<const ObjectDefinition>> objects_;
+  std::shared_ptr<ObjectDefinition> recording_;  // inside ObjectBegin/ObjectEnd
+  std::string recordingHandle_;
+  int recordingDepth_ = 0;  // ObjectBegin blocks open inside the one recorded
+  int expansionDepth_ = 0;  // instances and procedurals being expanded
 
   RendererConfig config_;
   std::unique_ptr<State> st_;

@@ -158,6 +158,12 @@ void Frontend::Error(const SourceLocation& where, std::string_view request, std:
   if (options_.policy == ErrorPolicy::Abort) aborted_ = true;
 }
 
+void Frontend::Warn(const SourceLocation& where, std::string_view request, std::string_view message) {
+  if (options_.policy == ErrorPolicy::Ignore) return;
+  std::string what = request.empty() ? std::string(message) : std::string(request) + ": " + std::string(message);
+  if (warned_.insert(what).second) shl::Report(Severity::Warning, where, what);
+}
+
 // An error after which nothing more is parsed: always printed, past the
 // error limit too, since it says why the input was not read to the end.
 void Frontend::Stop(const SourceLocation& where, std::string_view request, std::string_view message) {
@@ -470,9 +476,15 @@ void Frontend::ApplyState(const RiRequest& r) {
 }
 
 void Frontend::DeliverNow(const RiRequest& r, const SourceLocation& where) {
+  // Restored afterwards: a target may parse more RIB into this frontend
+  // from inside a request (a procedural), which delivers requests of its own.
+  const SourceLocation* outerWhere = target_.WhereSet();
+  Frontend* outerSource = target_.Source();
   target_.SetWhere(&where);
+  target_.SetSource(this);
   Deliver(target_, r);
-  target_.SetWhere(nullptr);
+  target_.SetWhere(outerWhere);
+  target_.SetSource(outerSource);
 }
 
 bool Frontend::CountExpanded(const RiRequest& r) {

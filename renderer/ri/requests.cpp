@@ -6,6 +6,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "util/basis.h"
+
 namespace shl::ri {
 
 namespace {
@@ -125,32 +127,34 @@ const RequestInfo* FindRequest(std::string_view name) {
   return it == byName->end() ? nullptr : it->second;
 }
 
+bool NamesShader(RequestId id) {
+  switch (id) {
+    case RequestId::Surface:
+    case RequestId::Displacement:
+    case RequestId::LightSource:
+    case RequestId::AreaLightSource:
+    case RequestId::Atmosphere:
+    case RequestId::Interior:
+    case RequestId::Exterior:
+    case RequestId::Imager:
+    case RequestId::Deformation: return true;
+    default: return false;
+  }
+}
+
 void Deliver(RiTarget& target, const RiRequest& r) {
   if (auto* g = dynamic_cast<GenericTarget*>(&target)) {
     g->Request(r);
     return;
   }
+  if (target.Intercept(r)) return;
   GetRequestInfo(r.id).dispatch(target, r);
 }
 
 bool StandardBasis(std::string_view name, Matrix* m) {
-  // RISpec 3.2 section 4.2 (Basis): the standard basis matrices.
-  static constexpr float kBezier[16] = {-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
-  static constexpr float kBSpline[16] = {-1.f / 6, 3.f / 6,  -3.f / 6, 1.f / 6, 3.f / 6,  -6.f / 6,
-                                         3.f / 6,  0,        -3.f / 6, 0,       3.f / 6,  0,
-                                         1.f / 6,  4.f / 6,  1.f / 6,  0};
-  static constexpr float kCatmullRom[16] = {-0.5f, 1.5f, -1.5f, 0.5f, 1, -2.5f, 2, -0.5f,
-                                            -0.5f, 0,    0.5f,  0,    0, 1,     0, 0};
-  static constexpr float kHermite[16] = {2, 1, -2, 1, -3, -2, 3, -1, 0, 1, 0, 0, 1, 0, 0, 0};
-  static constexpr float kPower[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  const float* src = name == "bezier"        ? kBezier
-                     : name == "b-spline"    ? kBSpline
-                     : name == "catmull-rom" ? kCatmullRom
-                     : name == "hermite"     ? kHermite
-                     : name == "power"       ? kPower
-                                             : nullptr;
-  if (!src) return false;
-  if (m) std::memcpy(m->data(), src, sizeof(float) * 16);
+  const CubicBasis* b = FindStandardBasis(name);
+  if (!b) return false;
+  if (m) std::memcpy(m->data(), b->m, sizeof(float) * 16);
   return true;
 }
 

@@ -13,3 +13,4 @@ shl_add_unit_test(reyes_texture SOURCES texture_test.cpp DEPS shl_reyes shl_imag
 shl_add_unit_test(reyes_hider SOURCES hider_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_subdiv SOURCES subdiv_test.cpp DEPS shl_reyes shl_imageio ${SHL_OPENSUBDIV_LIBRARY})
 shl_add_unit_test(reyes_points_curves SOURCES points_curves_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_compat SOURCES compat_test.cpp DEPS shl_reyes shl_imageio)
