@@ -193,7 +193,10 @@ void Renderer::RenderWorld() {
     DisplaySpec d{"ri.png", "framebuffer", "rgba", {}, false, {}, false, {}};
     displays.push_back({DisplayPath(d, config_.ribDir.empty() ? "." : config_.ribDir), d});
   }
-  if (!config_.displayOverride.empty()) displays[0].path = config_.displayOverride;
+  // The override is for looking at a frame: the depth maps of shadow
+  // passes keep their names, which the frames after them read.
+  if (!config_.displayOverride.empty() && displays[0].spec.type != "zfile" && displays[0].spec.type != "shadow")
+    displays[0].path = config_.displayOverride;
   const reyes::Camera camera(o);
   if (int64_t(camera.Width()) * camera.Height() > kMaxPixels) {
     sl::BakeRegistry::Global().Discard();

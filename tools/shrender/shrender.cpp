@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
   app.add_option("inputs", inputs, "RIB files, or - for standard input")->required();
   app.add_option("--res", res, "override Format: WxH pixels");
   app.add_option("--crop", crop, "override CropWindow: x0 x1 y0 y1 (fractions of the image)")->expected(4);
-  app.add_option("--display-override", displayOverride, "write the primary display to this file instead");
+  app.add_option("--display-override", displayOverride, "write the primary display to this file instead (not depth maps of shadow passes)");
   bool stats = false;
   app.add_flag("--stats", stats,
                "print per-frame statistics (counts, time per phase, peak memory); also Option \"statistics\" "

@@ -127,6 +127,28 @@ TEST(Shrender, ReadsStandardInputAndWritesFramebufferBesideTheRib) {
   EXPECT_NE(fb.out.find("scenes/fb.png"), std::string::npos) << fb.out;  // says where, as a summary
 }
 
+// A shadow pass and the beauty pass that reads it, in one RIB: the
+// override takes the beauty frame's image, and the depth map keeps its name
+// (written over by the override, the beauty frame's MakeShadow would fail).
+TEST(Shrender, DisplayOverrideLeavesShadowPassDepthMapsInPlace) {
+  const std::string d = SceneDir("overrideshadow");
+  const std::string world =
+      "WorldBegin\nSurface \"constant\"\nTranslate 0 0 3\nSphere 1 -1 1 360\nWorldEnd\n";
+  std::ofstream(d + "two.rib") << "FrameBegin 1\nDisplay \"light.z\" \"zfile\" \"z\"\nFormat 16 16 1\n" << world
+                               << "FrameEnd\nMakeShadow \"light.z\" \"light.shd\"\n"
+                               << "FrameBegin 2\nDisplay \"beauty.tif\" \"file\" \"rgba\"\nFormat 16 16 1\n" << world
+                               << "FrameEnd\n";
+  fs::remove(d + "light.z");
+  const RunResult r = Exec(d, kShrender + " -q --display-override preview.tif two.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d + "light.z"));
+  EXPECT_TRUE(fs::exists(d + "light.shd"));
+  EXPECT_FALSE(fs::exists(d + "beauty.tif"));
+  auto img = ReadImage(d + "preview.tif");
+  ASSERT_TRUE(img) << img.message();
+  EXPECT_EQ(img->channels, 4);  // the beauty frame's rgba, not the depth
+}
+
 // A floor reaching to 1e-4 in front of the eye: its near lattice points
 // project to 1e10 pixels, which once set a dicing rate of 1e7 per side (the
 // render grew to gigabytes). Measured on screen, the pieces off it are split
