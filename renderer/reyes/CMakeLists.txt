@@ -11,3 +11,6 @@ shl_add_library(reyes
 # shade: displacement, imager, attribute()/option() and the screen spaces, DSO shadeops
 target_sources(shl_reyes PRIVATE displacement.cpp imager.cpp query.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
+# ray: the frame's ray-tracing scene, occlusion() and gather()
+target_sources(shl_reyes PRIVATE raytracing.cpp)
+target_link_libraries(shl_reyes PUBLIC shl_raytrace)

@@ -43,6 +43,9 @@ struct FrameStats {
   int64_t fragments = 0;  // surface samples kept in the buckets' depth lists
   int64_t peakBytes = 0;  // the process's peak resident memory at the frame's end
   int endOfFrame = 0;     // Option "statistics" "endofframe" level of the frame
+  // --- ray: the ray-tracing scene (0 when the frame traced nothing)
+  double rayBuildSeconds = 0;
+  int64_t rayTriangles = 0, rayBytes = 0;
 };
 
 // The phase times of stats (and its sample counts) into out.

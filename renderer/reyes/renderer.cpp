@@ -11,6 +11,7 @@
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
+#include "renderer/reyes/raytracing.h"
 #include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
@@ -225,6 +226,16 @@ void Renderer::RenderWorld() {
   st_->shading.plugins = st_->plugins.get();
   if (config_.progress)
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
+  // --- ray: the ray-tracing scene, before the hider frees the primitives
+  st_->shading.rays.reset();
+  if (FrameTraces(st_->prims, st_->shading.lights)) {
+    auto rays = RayScene::Build(st_->prims);
+    if (!rays) {
+      sl::BakeRegistry::Global().Discard();
+      return Fail("ray tracing: " + rays.message());
+    }
+    st_->shading.rays = *rays;
+  }
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)
     if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());
@@ -257,6 +268,12 @@ void Renderer::RenderWorld() {
   report.writeSeconds = std::chrono::duration<double>(Clock::now() - rendered).count();
   CollectPhaseTimes(stats, report.stats);
   report.stats.parseSeconds = std::chrono::duration<double>(start - parseStart_).count();
+  if (st_->shading.rays) {  // --- ray
+    report.stats.rayBuildSeconds = st_->shading.rays->buildSeconds;
+    report.stats.rayTriangles = int64_t(st_->shading.rays->scene().TriangleCount());
+    report.stats.rayBytes = st_->shading.rays->scene().MemoryBytes();
+  }
+  st_->shading.rays.reset();
   report.stats.renderSeconds = report.renderSeconds, report.stats.writeSeconds = report.writeSeconds;
   report.stats.peakBytes = PeakResidentBytes();
   report.stats.endOfFrame = endOfFrame_;

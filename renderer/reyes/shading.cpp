@@ -2,6 +2,7 @@
 
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
+#include "renderer/reyes/raytracing.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -31,6 +32,22 @@ Status Host::Illuminance(const sl::IlluminanceQuery& q, std::vector<sl::LightSam
     return {};
   }
   return lights_->Illuminate(q, lights);
+}
+
+Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
+  if (!frame_.rays) return sl::ShadingHost::Gather(q, hit);
+  return TraceGather(*frame_.rays, grid_, q, hit);
+}
+
+Status Host::Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
+                     std::vector<sl::NamedArg>& options, float* out) {
+  if (function == "occlusion" && frame_.rays) {
+    for (const sl::NamedArg& o : options)
+      if (o.name == "pointbased" && o.f && o.f[0] != 0)
+        return MakeError("occlusion: \"pointbased\" occlusion is not supported yet");
+    return TraceOcclusion(*frame_.rays, grid_, n, mask, args, options, out);
+  }
+  return sl::ShadingHost::Service(function, n, mask, args, options, out);
 }
 
 Status BindParams(sl::Shader& shader, const std::vector<BoundParam>& params) {
@@ -104,6 +121,7 @@ Status Prepare(GridShader& gs, const ShaderBinding* binding, const Grid& g, cons
   sh.SetRandomSeed(seed);
   sh.SetFlipCalculatedNormals(flipNormals);
   gs.host.SetAttributes(g.attributes);
+  gs.host.SetGrid(&g);
   sh.SetHost(&gs.host);
   if (frame.plugins)
     if (Status s = sh.SetPluginHost(frame.plugins); !s.ok()) return s;

@@ -19,6 +19,8 @@
 
 namespace shl::reyes {
 
+class RayScene;
+
 // --- shade: warnings given once per frame from any thread (a displacement
 // beyond its bound, a missing plugin).
 class OnceWarnings {
@@ -47,6 +49,8 @@ struct FrameShading {
   std::shared_ptr<OnceWarnings> warnings = std::make_shared<OnceWarnings>();
   // --- hider: the output variables the displays ask for (grid.aov)
   AovLayout aovs;
+  // --- ray: the frame's ray-tracing scene (raytracing.h); null when no shader traces
+  std::shared_ptr<const RayScene> rays;
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
@@ -60,8 +64,14 @@ class Host : public sl::ShadingHost {
   bool Query(const std::string& function, const std::string& name, std::vector<float>& f,
              std::vector<std::string>& s) override;
   void SetAttributes(const Attributes* a) { attributes_ = a; }
+  // --- ray: gather(), occlusion() through frame.rays; the grid gives the rays' default bias
+  Status Gather(const sl::GatherQuery& q, uint8_t* hit) override;
+  Status Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
+                 std::vector<sl::NamedArg>& options, float* out) override;
+  void SetGrid(const Grid* g) { grid_ = g; }
 
  private:
+  const Grid* grid_ = nullptr;
   const Attributes* attributes_ = nullptr;
   const FrameShading& frame_;
   Xform cameraFromShader_;

@@ -124,6 +124,9 @@ void PrintStats(const shl::reyes::FrameReport& f) {
   std::printf("shrender: frame %d: threads: bound/split %.3f s, dice %.3f s, shade %.3f s, sample %.3f s, "
               "filter %.3f s\n",
               f.frame, s.splitSeconds, s.diceSeconds, s.shadeSeconds, s.sampleSeconds, s.filterSeconds);
+  if (s.rayTriangles > 0)
+    std::printf("shrender: frame %d: ray tracing: %lld triangles, built in %.3f s, %s\n", f.frame,
+                (long long)s.rayTriangles, s.rayBuildSeconds, Megabytes(s.rayBytes).c_str());
   std::fflush(stdout);
 }
 

@@ -1,0 +1,313 @@
+#include "renderer/reyes/raytracing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "renderer/reyes/grid.h"
+#include "util/random.h"
+
+namespace shl::reyes {
+
+bool RayVisible(const Attributes& a) {
+  bool given = false, visible = false;
+  for (const char* kind : {"visibility:trace", "visibility:transmission", "visibility:diffuse", "visibility:specular"}) {
+    auto it = a.userAttributes.find(kind);
+    if (it == a.userAttributes.end() || it->second.f.empty()) continue;
+    given = true;
+    visible |= it->second.f[0] != 0;
+  }
+  return !given || visible;
+}
+
+namespace {
+
+bool ProgramTraces(const sl::Program* p) {
+  if (!p) return false;
+  for (const sl::Instr& in : p->code)
+    if (in.op == sl::Op::GatherBegin) return true;
+  for (const std::string& call : p->calls)
+    for (const char* name : {"occlusion(", "indirectdiffuse(", "trace(", "transmission("})
+      if (call.rfind(name, 0) == 0) return true;
+  return false;
+}
+
+bool BindingTraces(const std::shared_ptr<const ShaderBinding>& b) { return b && ProgramTraces(b->program.get()); }
+
+}  // namespace
+
+bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
+  for (const Light& l : lights)
+    if (ProgramTraces(l.shader.program.get())) return true;
+  const Attributes* last = nullptr;  // neighbours mostly share their attributes
+  for (const auto& p : prims) {
+    const Attributes* a = p->attributes.get();
+    if (!a || a == last) continue;
+    last = a;
+    if (BindingTraces(a->surface) || BindingTraces(a->displacement) || BindingTraces(a->atmosphere)) return true;
+  }
+  return false;
+}
+
+void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
+  const auto* s = dynamic_cast<const ParametricSurface*>(&root);
+  if (!s) {
+    // Not a parametric surface (none today): split until the pieces are.
+    std::vector<std::unique_ptr<Primitive>> pieces;
+    root.Split(true, pieces);
+    for (const auto& piece : pieces)
+      if (dynamic_cast<const ParametricSurface*>(piece.get())) TessellateForRays(*piece, mesh);
+    return;
+  }
+  // Flat bilinear patches (polygons) need one cell.
+  int cells = kTraceCells;
+  if (s->BoundPad() == 0) {
+    const DVec3 a = s->Eval(s->u0, s->v0), b = s->Eval(s->u1, s->v0), c = s->Eval(s->u0, s->v1), d = s->Eval(s->u1, s->v1);
+    const DVec3 n = glm::cross(b - a, c - a);
+    const double size = glm::length(b - a) + glm::length(c - a) + glm::length(d - a);
+    const double nl = glm::length(n);
+    if (nl == 0 || std::abs(glm::dot(d - a, n / nl)) <= 1e-6 * size) cells = 1;
+  }
+  const uint32_t base = uint32_t(mesh.positions.size());
+  const int k = cells + 1;
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      const double u = s->u0 + (s->u1 - s->u0) * i / cells, v = s->v0 + (s->v1 - s->v0) * j / cells;
+      const DVec3 p = root.cameraFromObject.Point(s->Eval(u, v));
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        mesh.positions.resize(base);  // NaN or infinite points: the primitive is left out
+        return;
+      }
+      mesh.positions.push_back(Vec3(p));
+    }
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
+      mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
+    }
+}
+
+Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims) {
+  const auto start = std::chrono::steady_clock::now();
+  auto out = std::make_shared<RayScene>();
+  std::map<const Attributes*, TriangleMesh> meshes;
+  std::vector<std::shared_ptr<const Attributes>> order;
+  for (const auto& p : prims) {
+    if (!p->attributes || !RayVisible(*p->attributes)) continue;
+    auto [it, fresh] = meshes.try_emplace(p->attributes.get());
+    if (fresh) order.push_back(p->attributes);
+    TessellateForRays(*p, it->second);
+  }
+  for (const auto& a : order) {
+    const TriangleMesh& m = meshes[a.get()];
+    if (m.indices.empty()) continue;
+    auto id = out->scene_.AddMesh(m, "ray-traced geometry");
+    if (!id) return id.status();
+    if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
+    out->attributes_[*id] = a;
+  }
+  if (Status s = out->scene_.Commit(); !s.ok()) return s;
+  out->buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::shared_ptr<const RayScene>(std::move(out));
+}
+
+float MicropolygonBias(const Grid* g, int i) {
+  if (!g || g->nu < 2 || size_t(i) * 3 + 2 >= g->dPdu.size()) return 1e-4f;
+  const float* pu = &g->dPdu[size_t(i) * 3];
+  const float* pv = &g->dPdv[size_t(i) * 3];
+  const Vec3 d = g->du * Vec3(pu[0], pu[1], pu[2]) + g->dv * Vec3(pv[0], pv[1], pv[2]);
+  const float b = 0.5f * glm::length(d);
+  return std::isfinite(b) && b > 1e-6f ? b : 1e-4f;
+}
+
+namespace {
+
+// Base-2 radical inverse (bit reversal) of k.
+float RadicalInverse2(uint32_t k) {
+  k = (k << 16) | (k >> 16);
+  k = ((k & 0x00ff00ffu) << 8) | ((k & 0xff00ff00u) >> 8);
+  k = ((k & 0x0f0f0f0fu) << 4) | ((k & 0xf0f0f0f0u) >> 4);
+  k = ((k & 0x33333333u) << 2) | ((k & 0xccccccccu) >> 2);
+  k = ((k & 0x55555555u) << 1) | ((k & 0xaaaaaaaau) >> 1);
+  return float(k) * 0x1.0p-32f;
+}
+
+// Sample k of n in the cone of half-angle `angle` around the unit axis:
+// a Hammersley point ((k + 1/2)/n, Phi_2(k)) shifted by the point's own
+// random offset (Cranley-Patterson rotation, so neighbouring points do not
+// share directions), mapped uniformly in solid angle or cosine-weighted.
+Vec3 ConeSample(const Vec3& axis, float angle, bool cosine, int k, int n, uint64_t pointSeed) {
+  SplitMix64 rng{pointSeed};
+  float u1 = (float(k) + 0.5f) / float(n) + rng.UniformFloat();
+  float u2 = RadicalInverse2(uint32_t(k)) + rng.UniformFloat();
+  u1 -= std::floor(u1), u2 -= std::floor(u2);
+  float cosT, sinT;
+  if (cosine) {
+    const float s = std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)));
+    sinT = std::sqrt(u1) * s;
+    cosT = std::sqrt(std::max(0.0f, 1 - sinT * sinT));
+  } else {
+    cosT = 1 - u1 * (1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi))));
+    sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
+  }
+  const float phi = 2 * float(std::numbers::pi) * u2;
+  Vec3 t, b;
+  OrthonormalTangents(axis, t, b);
+  return sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
+}
+
+const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const char* name) {
+  for (const sl::NamedArg& o : options)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
+float FloatOption(const std::vector<sl::NamedArg>& options, const char* name, int i, float fallback) {
+  const sl::NamedArg* o = FindOption(options, name);
+  if (!o || !o->f || o->type == sl::BaseType::String) return fallback;
+  return o->f[o->varying ? size_t(i) * size_t(o->comps) : 0];
+}
+
+std::string StringOption(const std::vector<sl::NamedArg>& options, const char* name, const std::string& fallback) {
+  const sl::NamedArg* o = FindOption(options, name);
+  return o && o->s ? o->s[0] : fallback;
+}
+
+Vec3 ReadVec(const float* base, int stride, int i) {
+  const float* p = base + size_t(i) * size_t(stride);
+  return {p[0], p[1], p[2]};
+}
+
+Vec3 UnitOr(const Vec3& v, const Vec3& fallback) {
+  const float l = glm::length(v);
+  return std::isfinite(l) && l > 0 ? v / l : fallback;
+}
+
+// The per-point seed of ray directions: the grid's random seed and the index.
+uint64_t PointSeed(const Grid* g, int i, uint64_t salt) {
+  return SplitMix64{(g ? g->randomSeed : 0) ^ (uint64_t(uint32_t(i)) << 20) ^ salt}.Next();
+}
+
+constexpr int kRaysPerStream = 4096;
+
+}  // namespace
+
+Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8_t* mask,
+                      const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out) {
+  if (args.size() < 3 || !args[0].f || !args[1].f || !args[2].f) return MakeError("occlusion: expects P, N, samples");
+  if (const std::string sides = StringOption(options, "hitsides", "both"); sides != "both")
+    return MakeError("occlusion: \"hitsides\" \"" + sides + "\" is not supported (only \"both\")");
+  const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
+  const int pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;
+  std::vector<Ray> batch;
+  std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
+  auto flush = [&] {
+    rays.scene().Occluded(std::span<Ray>(batch));
+    size_t r = 0;
+    for (auto [i, count] : owners) {
+      int blocked = 0;
+      for (int k = 0; k < count; ++k) blocked += batch[r++].Blocked();
+      out[i] = count > 0 ? float(blocked) / float(count) : 0.0f;
+    }
+    batch.clear(), owners.clear();
+  };
+  for (int i = 0; i < n; ++i) {
+    if (mask && !mask[i]) continue;
+    const float samplesF = S.f[S.varying ? size_t(i) : 0];
+    const int samples = std::isfinite(samplesF) ? int(std::clamp(samplesF, 0.0f, float(1 << 20))) : 0;
+    const Vec3 p = ReadVec(P.f, pStride, i);
+    const Vec3 axis = UnitOr(ReadVec(N.f, nStride, i), Vec3(0, 0, 1));
+    const float maxdist = FloatOption(options, "maxdist", i, std::numeric_limits<float>::infinity());
+    const float cone = FloatOption(options, "coneangle", i, float(std::numbers::pi / 2));
+    const float bias = FloatOption(options, "bias", i, MicropolygonBias(grid, i));
+    const uint64_t seed = PointSeed(grid, i, 0x0cc1);
+    if (samples > kRaysPerStream) {
+      // A huge sample count: this point alone, in streams of kRaysPerStream.
+      int blocked = 0;
+      for (int k0 = 0; k0 < samples; k0 += kRaysPerStream) {
+        std::vector<Ray> chunk;
+        for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
+          chunk.emplace_back(p, ConeSample(axis, cone, true, k, samples, seed), bias, std::max(maxdist, bias));
+        rays.scene().Occluded(std::span<Ray>(chunk));
+        for (const Ray& r : chunk) blocked += r.Blocked();
+      }
+      out[i] = float(blocked) / float(samples);
+      continue;
+    }
+    owners.push_back({i, samples});
+    for (int k = 0; k < samples; ++k)
+      batch.emplace_back(p, ConeSample(axis, cone, true, k, samples, seed), bias, std::max(maxdist, bias));
+    if (batch.size() >= kRaysPerStream) flush();
+  }
+  if (!owners.empty()) flush();
+  return {};
+}
+
+Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit) {
+  const std::string distribution = StringOption(q.options, "distribution", "cosine");
+  if (distribution != "cosine" && distribution != "uniform")
+    return MakeError("gather: unknown \"distribution\" \"" + distribution + "\" (cosine or uniform)");
+  const bool cosine = distribution == "cosine";
+  // Outputs: only ray:direction needs no closest hit (shBake.sl's case): then
+  // an occlusion stream does.
+  bool needHit = false;
+  for (const sl::NamedArg& o : q.options)
+    if (o.isOutput && o.out && o.name != "ray:direction") needHit = true;
+  std::vector<Ray> batch;
+  std::vector<int> owner;
+  for (int i = 0; i < q.n; ++i) {
+    if (q.mask && !q.mask[i]) continue;
+    const Vec3 p = ReadVec(q.P, q.pStride, i);
+    const Vec3 axis = UnitOr(ReadVec(q.dir, q.dirStride, i), Vec3(0, 0, 1));
+    const float maxdist = FloatOption(q.options, "maxdist", i, std::numeric_limits<float>::infinity());
+    const float bias = FloatOption(q.options, "bias", i, MicropolygonBias(grid, i));
+    const int samples = std::max(1, q.samples);
+    const Vec3 d = ConeSample(axis, q.angle, cosine, q.sample, samples, PointSeed(grid, i, 0x6a7));
+    batch.emplace_back(p, d, bias, std::max(maxdist, bias));
+    owner.push_back(i);
+  }
+  auto write = [](const sl::NamedArg& o, int i, const float* v) {
+    float* dst = o.out + (o.varying ? size_t(i) * size_t(o.comps) : 0);
+    for (int c = 0; c < o.comps; ++c) dst[c] = v[std::min(c, 2)];
+  };
+  if (!needHit) rays.scene().Occluded(std::span<Ray>(batch));
+  for (size_t r = 0; r < batch.size(); ++r) {
+    const int i = owner[r];
+    const Ray& ray = batch[r];
+    const Vec3 d = ray.Direction();
+    Hit h;
+    const bool blocked = needHit ? (h = rays.scene().Intersect(ray)).Valid() : ray.Blocked();
+    hit[i] = blocked;
+    for (const sl::NamedArg& o : q.options) {
+      if (!o.isOutput || !o.out || o.type == sl::BaseType::String) continue;
+      if (o.name == "ray:direction") {
+        const float v[3] = {d.x, d.y, d.z};
+        write(o, i, v);
+        continue;
+      }
+      if (!blocked) continue;
+      const Attributes* a = rays.AttributesOf(h.geometry);
+      if (o.name == "ray:length") {
+        write(o, i, &h.t);
+      } else if (o.name == "primitive:P") {
+        const Vec3 p = ray.Origin() + h.t * d;
+        const float v[3] = {p.x, p.y, p.z};
+        write(o, i, v);
+      } else if (o.name == "primitive:N" || o.name == "primitive:Ng") {
+        Vec3 nn = UnitOr(h.ng, -d);
+        if (glm::dot(nn, d) > 0) nn = -nn;  // facing the ray's origin
+        const float v[3] = {nn.x, nn.y, nn.z};
+        write(o, i, v);
+      } else if ((o.name == "surface:Ci" || o.name == "primitive:Cs") && a) {
+        write(o, i, a->color);
+      } else if ((o.name == "surface:Oi" || o.name == "primitive:Os") && a) {
+        write(o, i, a->opacity);
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,177 @@
+// Ray tracing inside shrender (renderer/reyes/raytracing.h): occlusion() and
+// gather() against closed forms, the scene built only when a shader traces.
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/renderer.h"
+#include "renderer/ri/parser.h"
+#include "tests/unit/reyes/reyestest.h"
+#include "util/imageio.h"
+
+namespace shl::reyes {
+namespace {
+
+void WriteShader(const std::string& name, const std::string& source) {
+  std::ofstream(TestDir() + name + ".sl") << source;
+}
+
+struct Frame {
+  std::string error;
+  Image image;
+  FrameStats stats;
+};
+
+// Renders rib (one frame) and keeps the frame's statistics.
+Frame Render(const std::string& rib) {
+  static int counter = 0;
+  const std::string out = TestDir() + "ray" + std::to_string(counter++) + ".tif";
+  RendererConfig config;
+  config.ribDir = TestDir();
+  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
+  config.displayOverride = out;
+  Frame f;
+  Renderer renderer(config);
+  Status s = ri::ParseRibString(rib, renderer);
+  if (!s.ok() || !renderer.Result().ok()) {
+    f.error = s.ok() ? renderer.Result().message() : s.message();
+    return f;
+  }
+  if (!renderer.Frames().empty()) f.stats = renderer.Frames().back().stats;
+  auto img = ReadImage(out);
+  if (!img) f.error = img.message();
+  else f.image = std::move(*img);
+  return f;
+}
+
+// An orthographic view up the +z axis of a 2 x 2 ground square at world
+// z = 0 (camera z = 1), 9 x 9 pixels, one unjittered sample each: pixel
+// (4 + k, 4) sees x = 2k/9.
+std::string GroundView(const std::string& surface, const std::string& above) {
+  return "Format 9 9 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\n"
+         "AttributeBegin\n" + surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above +
+         "\nWorldEnd\n";
+}
+
+// Cosine-weighted occlusion of a point by a parallel disk of radius r at
+// height h whose axis passes at distance a from the point (the
+// differential-area-to-disk form factor).
+double DiskFormFactor(double r, double h, double a) {
+  if (a < 1e-9) return r * r / (r * r + h * h);
+  const double H = h / a, R = r / a;
+  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
+}
+
+TEST(Occlusion, ADiskAboveTheGroundOccludesItsFormFactor) {
+  WriteShader("occl", "surface occl(float samples = 1024) { Ci = occlusion(P, normal(0, 0, 1), samples); Oi = 1; }\n");
+  // The disk above the ground, seen from below: the ground hides it.
+  const Frame f = Render(GroundView("Surface \"occl\"", "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  EXPECT_GT(f.stats.rayTriangles, 0);
+  for (int k = 0; k <= 4; ++k) {
+    const double a = 2.0 * k / 9.0;
+    // A polygonal disk of kTraceCells sides has a slightly smaller radius
+    // on average (area ratio 0.989, -0.003 here); the image is 8-bit.
+    EXPECT_NEAR(f.image.At(4 + k, 4)[0], DiskFormFactor(1, 0.8, a), 0.01) << "a = " << a;
+  }
+}
+
+TEST(Occlusion, MaxdistConeangleAndTheUnoccludedHemisphere) {
+  WriteShader("occlopts", R"(surface occlopts(float maxdist = 1e30; float cone = 1.5707963) {
+    Ci = occlusion(P, normal(0, 0, 1), 256, "maxdist", maxdist, "coneangle", cone); Oi = 1; })");
+  const std::string disk = "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd";
+  // Nothing above: no occlusion.
+  Frame f = Render(GroundView("Surface \"occlopts\"", ""));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 0.0f);
+  // The disk beyond maxdist: no occlusion.
+  f = Render(GroundView("Surface \"occlopts\" \"maxdist\" 0.5", disk));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 0.0f);
+  // A cone narrower than the disk's angular radius (atan(1/0.8) = 0.896): fully occluded.
+  f = Render(GroundView("Surface \"occlopts\" \"cone\" 0.8", disk));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 1.0f);
+}
+
+TEST(Occlusion, ThePointAtTheCentreOfAClosedSphereIsFullyOccluded) {
+  WriteShader("occlfull", "surface occlfull() { Ci = occlusion(P, N, 64); Oi = 1; }\n");
+  const Frame f = Render(
+      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nSphere 4 -4 4 360\n"
+      "Surface \"occlfull\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  ASSERT_EQ(f.error, "");
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) ASSERT_EQ(f.image.At(x, y)[0], 1.0f) << x << "," << y;
+}
+
+TEST(RayScene, AFrameWithoutATracingShaderBuildsNothingAndInvisibleObjectsDoNotOcclude) {
+  Frame f = Render(GroundView("", "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.stats.rayTriangles, 0);
+  WriteShader("occl", "surface occl(float samples = 1024) { Ci = occlusion(P, normal(0, 0, 1), samples); Oi = 1; }\n");
+  f = Render(GroundView("Surface \"occl\"", "AttributeBegin\nAttribute \"visibility\" \"int trace\" [0]\n"
+                                           "Translate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 0.0f);
+  // The ground itself: one quad, two triangles.
+  EXPECT_EQ(f.stats.rayTriangles, 2);
+}
+
+// From inside a sphere of radius 4 around the eye: every gather ray hits,
+// at the distance the ray's direction gives analytically, at a point on the
+// sphere, and returns the hit object's colour.
+TEST(Gather, RaysFromInsideASphereAllHitAtTheSphere) {
+  WriteShader("gatherin", R"(surface gatherin() {
+    float hits = 0, err = 0, radius = 0, l = 0;
+    vector d = 0; point hp = 0; color c = 0;
+    gather("", P, N, PI / 2, 32, "ray:length", l, "ray:direction", d, "primitive:P", hp, "surface:Ci", c) {
+      hits += 1;
+      vector u = normalize(d);
+      float b = P . u;
+      float exact = -b + sqrt(b * b - (P . P) + 16);
+      err = max(err, abs(l - exact));
+      radius = max(radius, abs(length(hp) - 4));
+      radius = max(radius, abs(comp(c, 1) - 0.25));
+    } else {
+      hits -= 100;
+    }
+    Ci = color(hits / 32, err, radius); Oi = 1; })");
+  const Frame f = Render(
+      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\n"
+      "AttributeBegin\nColor [1 0.25 0]\nSphere 4 -4 4 360\nAttributeEnd\n"
+      "Surface \"gatherin\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  ASSERT_EQ(f.error, "");
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const float* p = f.image.At(x, y);
+      ASSERT_EQ(p[0], 1.0f) << x << "," << y;
+      // The sphere is kTraceCells x kTraceCells cells: chords within 1% of r.
+      EXPECT_LT(p[1], 0.04f);
+      EXPECT_LT(p[2], 0.04f);
+    }
+}
+
+TEST(Gather, MissesTakeTheElseBranchWithTheirDirection) {
+  WriteShader("gathermiss", R"(surface gathermiss() {
+    float misses = 0, dots = 1;
+    vector d = 0;
+    gather("", P, normal(0, 0, 1), PI / 4, 16, "ray:direction", d, "maxdist", 0.5) {
+      misses -= 100;
+    } else {
+      misses += 1;
+      dots = min(dots, normalize(d) . vector(0, 0, 1));
+    }
+    Ci = color(misses / 16, dots, 0); Oi = 1; })");
+  const Frame f = Render(GroundView("Surface \"gathermiss\"", "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 1.0f);
+  // Every direction inside the cone of half-angle pi/4.
+  EXPECT_GE(f.image.At(4, 4)[1], std::cos(std::numbers::pi / 4) - 1e-4);
+}
+
+}  // namespace
+}  // namespace shl::reyes
