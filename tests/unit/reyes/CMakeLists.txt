@@ -15,4 +15,6 @@ shl_add_unit_test(reyes_subdiv SOURCES subdiv_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_points_curves SOURCES points_curves_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_compat SOURCES compat_test.cpp DEPS shl_reyes shl_imageio)
 # ray: ray tracing in shrender (occlusion, gather)
-shl_add_unit_test(reyes_ray SOURCES ray_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_ray SOURCES ray_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+target_compile_definitions(reyes_ray_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
+add_dependencies(reyes_ray_test shadeop_sh)

@@ -8,6 +8,7 @@
 
 #include "renderer/reyes/raytracing.h"
 #include "renderer/reyes/renderer.h"
+#include "ptc/ptcfile.h"
 #include "renderer/ri/parser.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "util/imageio.h"
@@ -171,6 +172,58 @@ TEST(Gather, MissesTakeTheElseBranchWithTheirDirection) {
   EXPECT_EQ(f.image.At(4, 4)[0], 1.0f);
   // Every direction inside the cone of half-angle pi/4.
   EXPECT_GE(f.image.At(4, 4)[1], std::cos(std::numbers::pi / 4) - 1e-4);
+}
+
+// The solid angle of a disk of radius r at height h whose axis passes at
+// distance a from the point, by quadrature over the disk (h / d^3 dA).
+double DiskSolidAngle(double r, double h, double a) {
+  const int n = 400;
+  double sum = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double rho = r * (i + 0.5) / n, phi = 2 * std::numbers::pi * (j + 0.5) / n;
+      const double x = rho * std::cos(phi) - a, y = rho * std::sin(phi);
+      const double d2 = x * x + y * y + h * h;
+      sum += h / (d2 * std::sqrt(d2)) * rho * (r / n) * (2 * std::numbers::pi / n);
+    }
+  return sum;
+}
+
+// The thesis' bake pass, unchanged, in shrender: gather() over the whole
+// sphere, shProject through the shadeop DSO, bake3d of 16 coefficients. The
+// DC coefficient of every point is 4 pi Y_0^0 times its unoccluded fraction
+// of the sphere, and Ci shows that fraction.
+TEST(ShBake, TheBakePassGivesEachPointItsUnoccludedFractionTimesTheConstantBasis) {
+  const std::string cloud = TestDir() + "shbake.ptc";
+  std::filesystem::remove(cloud);
+  const Frame f = Render("Option \"searchpath\" \"shader\" [\"" SHL_DSO_DIR ":&\"]\n" +
+                         GroundView("Surface \"shBake\" \"string Filename\" [\"" + cloud + "\"]",
+                                    "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  const double centre = 1 - DiskSolidAngle(1, 0.8, 0) / (4 * std::numbers::pi);
+  EXPECT_NEAR(centre, 1 - 0.5 * (1 - 0.8 / std::sqrt(1.64)), 1e-4);  // the on-axis closed form
+  EXPECT_NEAR(f.image.At(4, 4)[0], centre, 0.01);
+  auto ptc = LoadPtc(cloud);
+  ASSERT_TRUE(ptc.has_value()) << ptc.message();
+  ASSERT_GT(ptc->size(), 50u);
+  const int dc = ptc->ChannelIndex("coeff_00");
+  ASSERT_GE(dc, 0);
+  const double y00 = 0.28209479177387814;
+  double worst = 0;
+  int checked = 0;
+  for (size_t i = 0; i < ptc->size(); i += 7) {
+    const Vec3 p = ptc->positions[i];  // world space: the ground is z = 0
+    ASSERT_NEAR(p.z, 0, 1e-4);
+    const double a = std::hypot(p.x, p.y);
+    const double visible = 1 - DiskSolidAngle(1, 0.8, a) / (4 * std::numbers::pi);
+    const float got = ptc->channels[size_t(dc)][i];
+    worst = std::max(worst, std::abs(got - 4 * std::numbers::pi * y00 * visible));
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
+  // 256 stratified rays per point and a 24-sided disk: within 1% of 4 pi Y00
+  // (0.65% measured).
+  EXPECT_LT(worst, 0.01 * 4 * std::numbers::pi * y00);
 }
 
 }  // namespace
