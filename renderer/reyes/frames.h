@@ -45,7 +45,7 @@ struct FrameStats {
   int endOfFrame = 0;     // Option "statistics" "endofframe" level of the frame
   // --- ray: the ray-tracing scene (0 when the frame traced nothing)
   double rayBuildSeconds = 0;
-  int64_t rayTriangles = 0, rayBytes = 0;
+  int64_t rayTriangles = 0, rayBytes = 0, rays = 0;
 };
 
 // The phase times of stats (and its sample counts) into out.

@@ -134,29 +134,40 @@ float RadicalInverse2(uint32_t k) {
   return float(k) * 0x1.0p-32f;
 }
 
-// Sample k of n in the cone of half-angle `angle` around the unit axis:
-// a Hammersley point ((k + 1/2)/n, Phi_2(k)) shifted by the point's own
-// random offset (Cranley-Patterson rotation, so neighbouring points do not
-// share directions), mapped uniformly in solid angle or cosine-weighted.
-Vec3 ConeSample(const Vec3& axis, float angle, bool cosine, int k, int n, uint64_t pointSeed) {
-  SplitMix64 rng{pointSeed};
-  float u1 = (float(k) + 0.5f) / float(n) + rng.UniformFloat();
-  float u2 = RadicalInverse2(uint32_t(k)) + rng.UniformFloat();
-  u1 -= std::floor(u1), u2 -= std::floor(u2);
-  float cosT, sinT;
-  if (cosine) {
-    const float s = std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)));
-    sinT = std::sqrt(u1) * s;
-    cosT = std::sqrt(std::max(0.0f, 1 - sinT * sinT));
-  } else {
-    cosT = 1 - u1 * (1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi))));
-    sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
+// The directions of one point: samples in the cone of half-angle `angle`
+// around the unit axis, sample k of n a Hammersley point
+// ((k + 1/2)/n, Phi_2(k)) shifted by the point's own random offset
+// (Cranley-Patterson rotation, so neighbouring points do not share
+// directions), mapped uniformly in solid angle or cosine-weighted.
+class ConeSampler {
+ public:
+  ConeSampler(const Vec3& axis, float angle, bool cosine, uint64_t pointSeed) : n_(axis), cosine_(cosine) {
+    OrthonormalTangents(axis, t_, b_);
+    SplitMix64 rng{pointSeed};
+    shift1_ = rng.UniformFloat(), shift2_ = rng.UniformFloat();
+    sinMax_ = std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)));
+    oneMinusCosMax_ = 1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi)));
   }
-  const float phi = 2 * float(std::numbers::pi) * u2;
-  Vec3 t, b;
-  OrthonormalTangents(axis, t, b);
-  return sinT * std::cos(phi) * t + sinT * std::sin(phi) * b + cosT * axis;
-}
+  Vec3 operator()(int k, int n) const {
+    float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = RadicalInverse2(uint32_t(k)) + shift2_;
+    u1 -= std::floor(u1), u2 -= std::floor(u2);
+    float cosT, sinT;
+    if (cosine_) {
+      sinT = std::sqrt(u1) * sinMax_;
+      cosT = std::sqrt(std::max(0.0f, 1 - sinT * sinT));
+    } else {
+      cosT = 1 - u1 * oneMinusCosMax_;
+      sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
+    }
+    const float phi = 2 * float(std::numbers::pi) * u2;
+    return sinT * std::cos(phi) * t_ + sinT * std::sin(phi) * b_ + cosT * n_;
+  }
+
+ private:
+  Vec3 n_, t_, b_;
+  bool cosine_;
+  float shift1_ = 0, shift2_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;
+};
 
 const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const char* name) {
   for (const sl::NamedArg& o : options)
@@ -204,7 +215,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
   auto flush = [&] {
-    rays.scene().Occluded(std::span<Ray>(batch));
+    rays.Occluded(batch);
     size_t r = 0;
     for (auto [i, count] : owners) {
       int blocked = 0;
@@ -222,15 +233,15 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     const float maxdist = FloatOption(options, "maxdist", i, std::numeric_limits<float>::infinity());
     const float cone = FloatOption(options, "coneangle", i, float(std::numbers::pi / 2));
     const float bias = FloatOption(options, "bias", i, MicropolygonBias(grid, i));
-    const uint64_t seed = PointSeed(grid, i, 0x0cc1);
+    const ConeSampler sample(axis, cone, true, PointSeed(grid, i, 0x0cc1));
     if (samples > kRaysPerStream) {
       // A huge sample count: this point alone, in streams of kRaysPerStream.
       int blocked = 0;
       for (int k0 = 0; k0 < samples; k0 += kRaysPerStream) {
         std::vector<Ray> chunk;
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
-          chunk.emplace_back(p, ConeSample(axis, cone, true, k, samples, seed), bias, std::max(maxdist, bias));
-        rays.scene().Occluded(std::span<Ray>(chunk));
+          chunk.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
+        rays.Occluded(chunk);
         for (const Ray& r : chunk) blocked += r.Blocked();
       }
       out[i] = float(blocked) / float(samples);
@@ -238,7 +249,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     }
     owners.push_back({i, samples});
     for (int k = 0; k < samples; ++k)
-      batch.emplace_back(p, ConeSample(axis, cone, true, k, samples, seed), bias, std::max(maxdist, bias));
+      batch.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
     if (batch.size() >= kRaysPerStream) flush();
   }
   if (!owners.empty()) flush();
@@ -264,7 +275,7 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
     const float maxdist = FloatOption(q.options, "maxdist", i, std::numeric_limits<float>::infinity());
     const float bias = FloatOption(q.options, "bias", i, MicropolygonBias(grid, i));
     const int samples = std::max(1, q.samples);
-    const Vec3 d = ConeSample(axis, q.angle, cosine, q.sample, samples, PointSeed(grid, i, 0x6a7));
+    const Vec3 d = ConeSampler(axis, q.angle, cosine, PointSeed(grid, i, 0x6a7))(q.sample, samples);
     batch.emplace_back(p, d, bias, std::max(maxdist, bias));
     owner.push_back(i);
   }
@@ -272,7 +283,8 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
     float* dst = o.out + (o.varying ? size_t(i) * size_t(o.comps) : 0);
     for (int c = 0; c < o.comps; ++c) dst[c] = v[std::min(c, 2)];
   };
-  if (!needHit) rays.scene().Occluded(std::span<Ray>(batch));
+  if (!needHit) rays.Occluded(batch);
+  else rays.raysTraced.fetch_add(int64_t(batch.size()), std::memory_order_relaxed);
   for (size_t r = 0; r < batch.size(); ++r) {
     const int i = owner[r];
     const Ray& ray = batch[r];

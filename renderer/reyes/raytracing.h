@@ -18,6 +18,7 @@
 // Embree mesh, so a hit's attributes (its colour) are known.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -58,7 +59,13 @@ class RayScene {
   const Attributes* AttributesOf(uint32_t g) const {
     return g < attributes_.size() ? attributes_[g].get() : nullptr;
   }
+  // A stream of occlusion rays (counted in raysTraced).
+  void Occluded(std::vector<Ray>& rays) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Occluded(std::span<Ray>(rays));
+  }
   double buildSeconds = 0;
+  mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
 
  private:
   Scene scene_;

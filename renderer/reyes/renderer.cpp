@@ -272,6 +272,7 @@ void Renderer::RenderWorld() {
     report.stats.rayBuildSeconds = st_->shading.rays->buildSeconds;
     report.stats.rayTriangles = int64_t(st_->shading.rays->scene().TriangleCount());
     report.stats.rayBytes = st_->shading.rays->scene().MemoryBytes();
+    report.stats.rays = st_->shading.rays->raysTraced.load();
   }
   st_->shading.rays.reset();
   report.stats.renderSeconds = report.renderSeconds, report.stats.writeSeconds = report.writeSeconds;

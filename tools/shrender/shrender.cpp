@@ -125,8 +125,8 @@ void PrintStats(const shl::reyes::FrameReport& f) {
               "filter %.3f s\n",
               f.frame, s.splitSeconds, s.diceSeconds, s.shadeSeconds, s.sampleSeconds, s.filterSeconds);
   if (s.rayTriangles > 0)
-    std::printf("shrender: frame %d: ray tracing: %lld triangles, built in %.3f s, %s\n", f.frame,
-                (long long)s.rayTriangles, s.rayBuildSeconds, Megabytes(s.rayBytes).c_str());
+    std::printf("shrender: frame %d: ray tracing: %lld triangles, built in %.3f s, %s; %lld rays traced\n", f.frame,
+                (long long)s.rayTriangles, s.rayBuildSeconds, Megabytes(s.rayBytes).c_str(), (long long)s.rays);
   std::fflush(stdout);
 }
 
