@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "renderer/reyes/grid.h"
+#include "renderer/reyes/shading.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -256,7 +257,19 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   return {};
 }
 
-Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit) {
+namespace {
+thread_local int shadingHits = 0;  // > 0 while ShadeGatherHits runs shaders on this thread
+}  // namespace
+
+bool GatherShadesHits(const sl::GatherQuery& q) {
+  if (shadingHits > 0) return false;
+  for (const sl::NamedArg& o : q.options)
+    if (o.isOutput && o.out && (o.name == "surface:Ci" || o.name == "surface:Oi")) return true;
+  return false;
+}
+
+Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
+                   std::vector<GatherHit>* hits) {
   const std::string distribution = StringOption(q.options, "distribution", "cosine");
   if (distribution != "cosine" && distribution != "uniform")
     return MakeError("gather: unknown \"distribution\" \"" + distribution + "\" (cosine or uniform)");
@@ -292,6 +305,7 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
     Hit h;
     const bool blocked = needHit ? (h = rays.scene().Intersect(ray)).Valid() : ray.Blocked();
     hit[i] = blocked;
+    if (blocked && hits) hits->push_back({i, ray, h});
     for (const sl::NamedArg& o : q.options) {
       if (!o.isOutput || !o.out || o.type == sl::BaseType::String) continue;
       if (o.name == "ray:direction") {
@@ -316,6 +330,46 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
         write(o, i, a->color);
       } else if ((o.name == "surface:Oi" || o.name == "primitive:Os") && a) {
         write(o, i, a->opacity);
+      }
+    }
+  }
+  return {};
+}
+
+Status ShadeGatherHits(const RayScene& rays, const FrameShading& frame, const sl::GatherQuery& q,
+                       const std::vector<GatherHit>& hits) {
+  std::map<uint32_t, std::vector<const GatherHit*>> byGeometry;
+  for (const GatherHit& h : hits) byGeometry[h.hit.geometry].push_back(&h);
+  ++shadingHits;
+  struct Leave {
+    ~Leave() { --shadingHits; }
+  } leave;
+  for (const auto& [geometry, list] : byGeometry) {
+    const Attributes* a = rays.AttributesOf(geometry);
+    if (!a) continue;
+    // One row of points: P the hit, N and Ng the normal facing the ray, I
+    // the ray's direction; no parametric derivatives.
+    Grid g;
+    g.Resize(int(list.size()), 1);
+    g.attributes = a;
+    g.randomSeed = SplitMix64{geometry ^ uint64_t(q.sample) << 32}.Next();
+    for (size_t k = 0; k < list.size(); ++k) {
+      const Ray& r = list[k]->ray;
+      const Vec3 d = r.Direction(), p = r.Origin() + list[k]->hit.t * d;
+      Vec3 n = UnitOr(list[k]->hit.ng, -d);
+      if (glm::dot(n, d) > 0) n = -n;
+      for (int c = 0; c < 3; ++c) {
+        g.P[k * 3 + c] = p[c], g.N[k * 3 + c] = g.Ng[k * 3 + c] = n[c], g.I[k * 3 + c] = d[c];
+        g.Cs[k * 3 + c] = a->color[c], g.Os[k * 3 + c] = a->opacity[c];
+      }
+    }
+    if (Status s = ShadeGrid(g, frame); !s.ok()) return s;
+    for (const sl::NamedArg& o : q.options) {
+      if (!o.isOutput || !o.out || (o.name != "surface:Ci" && o.name != "surface:Oi")) continue;
+      const std::vector<float>& v = o.name == "surface:Ci" ? g.Ci : g.Oi;
+      for (size_t k = 0; k < list.size(); ++k) {
+        float* dst = o.out + (o.varying ? size_t(list[k]->point) * size_t(o.comps) : 0);
+        for (int c = 0; c < o.comps; ++c) dst[c] = v[k * 3 + size_t(std::min(c, 2))];
       }
     }
   }

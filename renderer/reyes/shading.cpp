@@ -36,7 +36,10 @@ Status Host::Illuminance(const sl::IlluminanceQuery& q, std::vector<sl::LightSam
 
 Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
   if (!frame_.rays) return sl::ShadingHost::Gather(q, hit);
-  return TraceGather(*frame_.rays, grid_, q, hit);
+  if (!GatherShadesHits(q)) return TraceGather(*frame_.rays, grid_, q, hit);
+  std::vector<GatherHit> hits;
+  if (Status s = TraceGather(*frame_.rays, grid_, q, hit, &hits); !s.ok()) return s;
+  return ShadeGatherHits(*frame_.rays, frame_, q, hits);
 }
 
 Status Host::Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,

@@ -174,6 +174,34 @@ TEST(Gather, MissesTakeTheElseBranchWithTheirDirection) {
   EXPECT_GE(f.image.At(4, 4)[1], std::cos(std::numbers::pi / 4) - 1e-4);
 }
 
+// "surface:Ci" runs the hit object's own surface shader at the hit (with
+// its lights); a gather inside that shader keeps the hit's Color.
+TEST(Gather, SurfaceCiIsTheHitObjectsShaderAtTheHit) {
+  WriteShader("glow", R"(surface glow() {
+    float inner = 0; color c = 0;
+    gather("", P, N, PI / 2, 1, "surface:Ci", c) { inner = 1; }
+    Ci = color(0.5, 0.75, comp(c, 2)) * (0.5 + 0.5 * inner) * (zcomp(P) < 0 ? 1 : 0.5); Oi = 1; })");
+  WriteShader("gathersurf", R"(surface gathersurf() {
+    float worst = 0, hits = 0; color c = 0; point hp = 0;
+    gather("", P, N, PI / 2, 16, "surface:Ci", c, "primitive:P", hp) {
+      hits += 1;
+      color expected = color(0.5, 0.75, 0.125) * (zcomp(hp) < 0 ? 1 : 0.5);
+      worst = max(worst, max(abs(comp(c, 0) - comp(expected, 0)), abs(comp(c, 1) - comp(expected, 1))));
+      worst = max(worst, abs(comp(c, 2) - comp(expected, 2)));
+    }
+    Ci = color(hits / 16, worst, 0); Oi = 1; })");
+  const Frame f = Render(
+      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\n"
+      "AttributeBegin\nColor [1 0.25 0.125]\nSurface \"glow\"\nSphere 4 -4 4 360\nAttributeEnd\n"
+      "Surface \"gathersurf\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  ASSERT_EQ(f.error, "");
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      ASSERT_EQ(f.image.At(x, y)[0], 1.0f) << x << "," << y;
+      EXPECT_LT(f.image.At(x, y)[1], 0.01f) << x << "," << y;
+    }
+}
+
 // The solid angle of a disk of radius r at height h whose axis passes at
 // distance a from the point, by quadrature over the disk (h / d^3 dA).
 double DiskSolidAngle(double r, double h, double a) {
