@@ -175,7 +175,8 @@ TEST(Gather, MissesTakeTheElseBranchWithTheirDirection) {
 }
 
 // "surface:Ci" runs the hit object's own surface shader at the hit (with
-// its lights); a gather inside that shader keeps the hit's Color.
+// its lights); a gather inside that shader keeps the hit's Color. The
+// polygon that gathers is invisible to rays, so every ray hits the sphere.
 TEST(Gather, SurfaceCiIsTheHitObjectsShaderAtTheHit) {
   WriteShader("glow", R"(surface glow() {
     float inner = 0; color c = 0;
@@ -193,7 +194,7 @@ TEST(Gather, SurfaceCiIsTheHitObjectsShaderAtTheHit) {
   const Frame f = Render(
       "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\n"
       "AttributeBegin\nColor [1 0.25 0.125]\nSurface \"glow\"\nSphere 4 -4 4 360\nAttributeEnd\n"
-      "Surface \"gathersurf\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+      "Attribute \"visibility\" \"int trace\" [0]\nSurface \"gathersurf\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
   ASSERT_EQ(f.error, "");
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
