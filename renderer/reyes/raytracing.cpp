@@ -83,10 +83,15 @@ void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
       }
       mesh.positions.push_back(Vec3(p));
     }
+  // Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
+  // to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
+  const Attributes& at = *root.attributes;
+  const bool flip = (!at.absoluteOrientation && root.cameraFromObject.Det3() < 0) != at.reverseOrientation;
   for (int j = 0; j < cells; ++j)
     for (int i = 0; i < cells; ++i) {
       const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
-      mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
+      if (flip) mesh.indices.insert(mesh.indices.end(), {a, d, b, a, c, d});
+      else mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
     }
 }
 
@@ -204,19 +209,48 @@ uint64_t PointSeed(const Grid* g, int i, uint64_t salt) {
 
 constexpr int kRaysPerStream = 4096;
 
+// Embree's geometric normal of a triangle (v0, v1, v2) points the way of
+// the winding normal (v1 - v0) x (v2 - v0) (checked by the hitsides test:
+// a Disk's Ng is +z, ReverseOrientation turns it).
+constexpr float kEmbreeNormalSign = 1;
+
+// "hitsides": which sides of a surface block a ray.
+enum class Sides { Both, Front, Back };
+
+// Occlusion counting only hits on the given side: closest hits, stepping
+// past those on the other side (at most 64 of them).
+bool OccludedFromSide(const Scene& scene, Ray ray, Sides sides) {
+  for (int step = 0; step < 64 && ray.tnear < ray.tfar; ++step) {
+    const Hit h = scene.Intersect(ray);
+    if (!h.Valid()) return false;
+    const bool front = kEmbreeNormalSign * glm::dot(h.ng, ray.Direction()) < 0;
+    if (front == (sides == Sides::Front)) return true;
+    ray.tnear = h.t + std::max(1e-5f * h.t, 1e-6f);
+  }
+  return false;
+}
+
 }  // namespace
 
 Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8_t* mask,
                       const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out) {
   if (args.size() < 3 || !args[0].f || !args[1].f || !args[2].f) return MakeError("occlusion: expects P, N, samples");
-  if (const std::string sides = StringOption(options, "hitsides", "both"); sides != "both")
-    return MakeError("occlusion: \"hitsides\" \"" + sides + "\" is not supported (only \"both\")");
+  const std::string sideName = StringOption(options, "hitsides", "both");
+  if (sideName != "both" && sideName != "front" && sideName != "back")
+    return MakeError("occlusion: \"hitsides\" \"" + sideName + "\" is not one of front, back, both");
+  const Sides sides = sideName == "front" ? Sides::Front : sideName == "back" ? Sides::Back : Sides::Both;
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
   const int pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
   auto flush = [&] {
-    rays.Occluded(batch);
+    if (sides == Sides::Both) {
+      rays.Occluded(batch);
+    } else {
+      rays.raysTraced.fetch_add(int64_t(batch.size()), std::memory_order_relaxed);
+      for (Ray& r : batch)
+        if (OccludedFromSide(rays.scene(), r, sides)) r.tfar = -std::numeric_limits<float>::infinity();
+    }
     size_t r = 0;
     for (auto [i, count] : owners) {
       int blocked = 0;
@@ -242,8 +276,8 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
         std::vector<Ray> chunk;
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
           chunk.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
-        rays.Occluded(chunk);
-        for (const Ray& r : chunk) blocked += r.Blocked();
+        if (sides == Sides::Both) rays.Occluded(chunk);
+        for (const Ray& r : chunk) blocked += sides == Sides::Both ? r.Blocked() : OccludedFromSide(rays.scene(), r, sides);
       }
       out[i] = float(blocked) / float(samples);
       continue;

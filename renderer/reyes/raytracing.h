@@ -78,7 +78,7 @@ float MicropolygonBias(const Grid* grid, int i);
 
 // occlusion(P, N, samples, ...): the occluded fraction of the cosine-weighted
 // cone around N for each active point. Options "maxdist", "coneangle",
-// "bias", "samplebase" (jitter of the first sample), "hitsides" ("both" only).
+// "bias", "hitsides" ("both", "front", "back").
 Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8_t* mask,
                       const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out);
 

@@ -99,6 +99,28 @@ TEST(Occlusion, MaxdistConeangleAndTheUnoccludedHemisphere) {
   EXPECT_EQ(f.image.At(4, 4)[0], 1.0f);
 }
 
+// The disk's front faces +z (away from the ground) unless ReverseOrientation.
+TEST(Occlusion, HitsidesCountsOnlyTheNamedSideOfTheOccluders) {
+  WriteShader("occlside", R"(surface occlside(string sides = "both") {
+    Ci = occlusion(P, normal(0, 0, 1), 256, "hitsides", sides); Oi = 1; })");
+  const std::string disk = "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd";
+  const std::string reversed = "AttributeBegin\nReverseOrientation\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd";
+  // A mirroring transformation turns "outside" too (as Dice does).
+  const std::string mirrored = "AttributeBegin\nTranslate 0 0 0.8\nScale 1 1 -1\nDisk 0 1 360\nAttributeEnd";
+  const double full = DiskFormFactor(1, 0.8, 0);
+  struct Case {
+    const char* sides;
+    const std::string& geometry;
+    double expected;
+  } cases[] = {{"both", disk, full}, {"front", disk, 0}, {"back", disk, full}, {"front", reversed, full}, {"back", reversed, 0},
+               {"front", mirrored, full}};
+  for (const Case& c : cases) {
+    const Frame f = Render(GroundView(std::string("Surface \"occlside\" \"sides\" \"") + c.sides + "\"", c.geometry));
+    ASSERT_EQ(f.error, "");
+    EXPECT_NEAR(f.image.At(4, 4)[0], c.expected, 0.01) << c.sides << " " << c.geometry;
+  }
+}
+
 TEST(Occlusion, ThePointAtTheCentreOfAClosedSphereIsFullyOccluded) {
   WriteShader("occlfull", "surface occlfull() { Ci = occlusion(P, N, 64); Oi = 1; }\n");
   const Frame f = Render(
