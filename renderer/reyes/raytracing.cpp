@@ -234,10 +234,10 @@ bool OccludedFromSide(const Scene& scene, Ray ray, Sides sides) {
 
 Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8_t* mask,
                       const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out) {
-  if (args.size() < 3 || !args[0].f || !args[1].f || !args[2].f) return MakeError("occlusion: expects P, N, samples");
+  if (args.size() < 3 || !args[0].f || !args[1].f || !args[2].f) return MakeError("expects P, N, samples");
   const std::string sideName = StringOption(options, "hitsides", "both");
   if (sideName != "both" && sideName != "front" && sideName != "back")
-    return MakeError("occlusion: \"hitsides\" \"" + sideName + "\" is not one of front, back, both");
+    return MakeError("\"hitsides\" \"" + sideName + "\" is not one of front, back, both");
   const Sides sides = sideName == "front" ? Sides::Front : sideName == "back" ? Sides::Back : Sides::Both;
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
   const int pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;

@@ -47,7 +47,7 @@ Status Host::Service(const std::string& function, int n, const uint8_t* mask, co
   if (function == "occlusion" && frame_.rays) {
     for (const sl::NamedArg& o : options)
       if (o.name == "pointbased" && o.f && o.f[0] != 0)
-        return MakeError("occlusion: \"pointbased\" occlusion is not supported yet");
+        return MakeError("\"pointbased\" occlusion is not supported yet");
     return TraceOcclusion(*frame_.rays, grid_, n, mask, args, options, out);
   }
   return sl::ShadingHost::Service(function, n, mask, args, options, out);

@@ -121,6 +121,26 @@ TEST(Occlusion, HitsidesCountsOnlyTheNamedSideOfTheOccluders) {
   }
 }
 
+// Bad input: defined results, no crash.
+TEST(Occlusion, ZeroSamplesNanNormalsAndHugeCountsGiveDefinedResults) {
+  WriteShader("occlbad", R"(surface occlbad() {
+    float zero = occlusion(P, normal(0, 0, 1), 0);
+    float nan = occlusion(P, normal(0, 0, 0) / 0, 16);
+    float many = occlusion(P, normal(0, 0, 1), 5000);
+    Ci = color(zero, (nan >= 0 && nan <= 1) ? 1 : 0, many); Oi = 1; })");
+  const Frame f = Render(GroundView("Surface \"occlbad\"", "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd"));
+  ASSERT_EQ(f.error, "");
+  EXPECT_EQ(f.image.At(4, 4)[0], 0.0f);
+  EXPECT_EQ(f.image.At(4, 4)[1], 1.0f);
+  // More rays than one stream holds: traced in several, the same answer.
+  EXPECT_NEAR(f.image.At(4, 4)[2], DiskFormFactor(1, 0.8, 0), 0.01);
+  WriteShader("occlsides", R"(surface occlsides() { Ci = occlusion(P, N, 4, "hitsides", "sideways"); Oi = 1; })");
+  // An unknown "hitsides": one error naming it, the shader's grids skipped.
+  const Frame g = Render(GroundView("Surface \"occlsides\"", ""));
+  ASSERT_EQ(g.error, "");
+  EXPECT_EQ(g.image.At(4, 4)[3], 0.0f);
+}
+
 TEST(Occlusion, ThePointAtTheCentreOfAClosedSphereIsFullyOccluded) {
   WriteShader("occlfull", "surface occlfull() { Ci = occlusion(P, N, 64); Oi = 1; }\n");
   const Frame f = Render(
