@@ -58,6 +58,13 @@ std::string GroundView(const std::string& surface, const std::string& above) {
          "\nWorldEnd\n";
 }
 
+// An 8 x 8 view from the centre of a sphere of radius 4 (attributes
+// `sphere`) of a polygon at z = 1 filling the view (attributes `polygon`).
+std::string InsideSphere(const std::string& sphere, const std::string& polygon) {
+  return "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttributeBegin\n" + sphere +
+         "\nSphere 4 -4 4 360\nAttributeEnd\n" + polygon + "\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n";
+}
+
 // Cosine-weighted occlusion of a point by a parallel disk of radius r at
 // height h whose axis passes at distance a from the point (the
 // differential-area-to-disk form factor).
@@ -143,9 +150,7 @@ TEST(Occlusion, ZeroSamplesNanNormalsAndHugeCountsGiveDefinedResults) {
 
 TEST(Occlusion, ThePointAtTheCentreOfAClosedSphereIsFullyOccluded) {
   WriteShader("occlfull", "surface occlfull() { Ci = occlusion(P, N, 64); Oi = 1; }\n");
-  const Frame f = Render(
-      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nSphere 4 -4 4 360\n"
-      "Surface \"occlfull\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  const Frame f = Render(InsideSphere("", "Surface \"occlfull\""));
   ASSERT_EQ(f.error, "");
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) ASSERT_EQ(f.image.At(x, y)[0], 1.0f) << x << "," << y;
@@ -183,10 +188,7 @@ TEST(Gather, RaysFromInsideASphereAllHitAtTheSphere) {
       hits -= 100;
     }
     Ci = color(hits / 32, err, radius); Oi = 1; })");
-  const Frame f = Render(
-      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\n"
-      "AttributeBegin\nColor [1 0.25 0]\nSphere 4 -4 4 360\nAttributeEnd\n"
-      "Surface \"gatherin\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  const Frame f = Render(InsideSphere("Color [1 0.25 0]", "Surface \"gatherin\""));
   ASSERT_EQ(f.error, "");
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
@@ -233,10 +235,8 @@ TEST(Gather, SurfaceCiIsTheHitObjectsShaderAtTheHit) {
       worst = max(worst, abs(comp(c, 2) - comp(expected, 2)));
     }
     Ci = color(hits / 16, worst, 0); Oi = 1; })");
-  const Frame f = Render(
-      "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\n"
-      "AttributeBegin\nColor [1 0.25 0.125]\nSurface \"glow\"\nSphere 4 -4 4 360\nAttributeEnd\n"
-      "Attribute \"visibility\" \"int trace\" [0]\nSurface \"gathersurf\"\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n");
+  const Frame f = Render(InsideSphere("Color [1 0.25 0.125]\nSurface \"glow\"",
+                                      "Attribute \"visibility\" \"int trace\" [0]\nSurface \"gathersurf\""));
   ASSERT_EQ(f.error, "");
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
