@@ -147,12 +147,18 @@ float RadicalInverse2(uint32_t k) {
 // directions), mapped uniformly in solid angle or cosine-weighted.
 class ConeSampler {
  public:
-  ConeSampler(const Vec3& axis, float angle, bool cosine, uint64_t pointSeed) : n_(axis), cosine_(cosine) {
+  // The cone's extent, computed once per call when the angle is uniform.
+  struct Cone {
+    explicit Cone(float angle)
+        : sinMax(std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)))),
+          oneMinusCosMax(1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi)))), angle(angle) {}
+    float sinMax, oneMinusCosMax, angle;
+  };
+  ConeSampler(const Vec3& axis, const Cone& cone, bool cosine, uint64_t pointSeed)
+      : n_(axis), cosine_(cosine), sinMax_(cone.sinMax), oneMinusCosMax_(cone.oneMinusCosMax) {
     OrthonormalTangents(axis, t_, b_);
     SplitMix64 rng{pointSeed};
     shift1_ = rng.UniformFloat(), shift2_ = rng.UniformFloat();
-    sinMax_ = std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)));
-    oneMinusCosMax_ = 1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi)));
   }
   Vec3 operator()(int k, int n) const {
     float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = RadicalInverse2(uint32_t(k)) + shift2_;
@@ -181,11 +187,20 @@ const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const c
   return nullptr;
 }
 
-float FloatOption(const std::vector<sl::NamedArg>& options, const char* name, int i, float fallback) {
-  const sl::NamedArg* o = FindOption(options, name);
-  if (!o || !o->f || o->type == sl::BaseType::String) return fallback;
-  return o->f[o->varying ? size_t(i) * size_t(o->comps) : 0];
-}
+// A float option looked up once per call, read per point.
+class FloatOption {
+ public:
+  FloatOption(const std::vector<sl::NamedArg>& options, const char* name) {
+    const sl::NamedArg* o = FindOption(options, name);
+    if (o && o->f && o->type != sl::BaseType::String) values_ = o->f, stride_ = o->varying ? size_t(o->comps) : 0;
+  }
+  bool Given() const { return values_ != nullptr; }
+  float At(int i, float fallback) const { return values_ ? values_[size_t(i) * stride_] : fallback; }
+
+ private:
+  const float* values_ = nullptr;
+  size_t stride_ = 0;
+};
 
 std::string StringOption(const std::vector<sl::NamedArg>& options, const char* name, const std::string& fallback) {
   const sl::NamedArg* o = FindOption(options, name);
@@ -240,6 +255,8 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     return MakeError("\"hitsides\" \"" + sideName + "\" is not one of front, back, both");
   const Sides sides = sideName == "front" ? Sides::Front : sideName == "back" ? Sides::Back : Sides::Both;
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
+  const FloatOption maxdistOption(options, "maxdist"), coneOption(options, "coneangle"), biasOption(options, "bias");
+  const ConeSampler::Cone cone(coneOption.At(0, float(std::numbers::pi / 2)));
   const int pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
@@ -265,10 +282,11 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     const int samples = std::isfinite(samplesF) ? int(std::clamp(samplesF, 0.0f, float(1 << 20))) : 0;
     const Vec3 p = ReadVec(P.f, pStride, i);
     const Vec3 axis = UnitOr(ReadVec(N.f, nStride, i), Vec3(0, 0, 1));
-    const float maxdist = FloatOption(options, "maxdist", i, std::numeric_limits<float>::infinity());
-    const float cone = FloatOption(options, "coneangle", i, float(std::numbers::pi / 2));
-    const float bias = FloatOption(options, "bias", i, MicropolygonBias(grid, i));
-    const ConeSampler sample(axis, cone, true, PointSeed(grid, i, 0x0cc1));
+    const float maxdist = maxdistOption.At(i, std::numeric_limits<float>::infinity());
+    const float angle = coneOption.At(i, float(std::numbers::pi / 2));
+    const float bias = biasOption.Given() ? biasOption.At(i, 0) : MicropolygonBias(grid, i);
+    const ConeSampler sample(axis, angle == cone.angle ? cone : ConeSampler::Cone(angle), true,
+                             PointSeed(grid, i, 0x0cc1));
     if (samples > kRaysPerStream) {
       // A huge sample count: this point alone, in streams of kRaysPerStream.
       int blocked = 0;
@@ -313,16 +331,18 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
   bool needHit = false;
   for (const sl::NamedArg& o : q.options)
     if (o.isOutput && o.out && o.name != "ray:direction") needHit = true;
+  const FloatOption maxdistOption(q.options, "maxdist"), biasOption(q.options, "bias");
+  const ConeSampler::Cone cone(q.angle);
+  const int samples = std::max(1, q.samples);
   std::vector<Ray> batch;
   std::vector<int> owner;
   for (int i = 0; i < q.n; ++i) {
     if (q.mask && !q.mask[i]) continue;
     const Vec3 p = ReadVec(q.P, q.pStride, i);
     const Vec3 axis = UnitOr(ReadVec(q.dir, q.dirStride, i), Vec3(0, 0, 1));
-    const float maxdist = FloatOption(q.options, "maxdist", i, std::numeric_limits<float>::infinity());
-    const float bias = FloatOption(q.options, "bias", i, MicropolygonBias(grid, i));
-    const int samples = std::max(1, q.samples);
-    const Vec3 d = ConeSampler(axis, q.angle, cosine, PointSeed(grid, i, 0x6a7))(q.sample, samples);
+    const float maxdist = maxdistOption.At(i, std::numeric_limits<float>::infinity());
+    const float bias = biasOption.Given() ? biasOption.At(i, 0) : MicropolygonBias(grid, i);
+    const Vec3 d = ConeSampler(axis, cone, cosine, PointSeed(grid, i, 0x6a7))(q.sample, samples);
     batch.emplace_back(p, d, bias, std::max(maxdist, bias));
     owner.push_back(i);
   }
