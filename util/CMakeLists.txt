@@ -15,7 +15,12 @@ target_include_directories(shl_oiio_module PRIVATE ${PROJECT_SOURCE_DIR})
 # its own but the entry point, and its references bind to its own
 # definitions: it never interposes on the host's shl code, nor the host on it.
 target_link_libraries(shl_oiio_module PRIVATE shl_util OpenImageIO::OpenImageIO)
-target_link_options(shl_oiio_module PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic -Wl,--no-undefined)
+target_link_options(shl_oiio_module PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
+# In the sanitizer (fuzz) build the sanitizers' runtime lives in the
+# executable that loads the module, so the module has undefined symbols.
+if(NOT SHL_FUZZ)
+  target_link_options(shl_oiio_module PRIVATE -Wl,--no-undefined)
+endif()
 target_compile_options(shl_oiio_module PRIVATE ${SHL_WARNINGS})
 set_target_properties(shl_oiio_module PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON

@@ -23,6 +23,12 @@ TextureMakeOptions MakeOptions(std::string_view sWrap, std::string_view tWrap, s
 
 }  // namespace
 
+bool Renderer::SandboxRefuses(const char* request) {
+  if (!config_.sandboxed) return false;
+  Warn(std::string(request) + ": a sandboxed renderer writes no files, skipped");
+  return true;
+}
+
 void Renderer::ReportMade(const char* request, const Status& made, const ri::ParamList& params) {
   // RISpec defines no parameters for these requests; renderers' own ones
   // (PRMan's "compression", "resize") do not change a lookup here.
@@ -33,6 +39,7 @@ void Renderer::ReportMade(const char* request, const Status& made, const ri::Par
 void Renderer::MakeTexture(std::string_view picture, std::string_view texture, std::string_view sWrap,
                            std::string_view tWrap, std::string_view filter, float sWidth, float tWidth,
                            const ri::ParamList& params) {
+  if (SandboxRefuses("MakeTexture")) return;
   ReportMade("MakeTexture",
              MakeTextureFile(std::string(picture), std::string(texture), MakeOptions(sWrap, tWrap, filter, sWidth, tWidth)),
              params);
@@ -40,6 +47,7 @@ void Renderer::MakeTexture(std::string_view picture, std::string_view texture, s
 
 void Renderer::MakeLatLongEnvironment(std::string_view picture, std::string_view texture, std::string_view filter,
                                       float sWidth, float tWidth, const ri::ParamList& params) {
+  if (SandboxRefuses("MakeLatLongEnvironment")) return;
   ReportMade("MakeLatLongEnvironment",
              MakeLatLongEnvironmentFile(std::string(picture), std::string(texture),
                                         MakeOptions("periodic", "clamp", filter, sWidth, tWidth)),
@@ -50,6 +58,7 @@ void Renderer::MakeCubeFaceEnvironment(std::string_view px, std::string_view nx,
                                        std::string_view ny, std::string_view pz, std::string_view nz,
                                        std::string_view texture, float fov, std::string_view filter, float sWidth,
                                        float tWidth, const ri::ParamList& params) {
+  if (SandboxRefuses("MakeCubeFaceEnvironment")) return;
   const std::array<std::string, 6> faces = {std::string(px), std::string(nx), std::string(py),
                                             std::string(ny), std::string(pz), std::string(nz)};
   ReportMade("MakeCubeFaceEnvironment",
@@ -58,6 +67,7 @@ void Renderer::MakeCubeFaceEnvironment(std::string_view px, std::string_view nx,
 }
 
 void Renderer::MakeShadow(std::string_view picture, std::string_view texture, const ri::ParamList& params) {
+  if (SandboxRefuses("MakeShadow")) return;
   ReportMade("MakeShadow", MakeShadowFile(std::string(picture), std::string(texture)), params);
 }
 

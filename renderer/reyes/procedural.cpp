@@ -111,6 +111,7 @@ std::string NumberText(double v) {
 void Renderer::Procedural(std::string_view subdivFunc, ri::Strings args, const ri::Bound& bound) {
   const std::string func(subdivFunc);
   const std::string what = "Procedural \"" + func + "\"";
+  if (config_.sandboxed) return Warn(what + ": not expanded in a sandboxed renderer, skipped");
   if (func == "DynamicLoad")
     return Warn(what + ": DSO procedurals are not supported, \"" + (args.empty() ? "" : std::string(args[0])) +
                 "\" skipped");

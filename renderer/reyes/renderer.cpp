@@ -246,6 +246,8 @@ void Renderer::RenderWorld() {
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
+  } else if (config_.sandboxed) {
+    sl::BakeRegistry::Global().Discard();
   } else if (Status s = o.hiderNull ? Status{} : WriteDisplays(displays, o, image, st_->shading.aovs, &report.written);
              !s.ok()) {
     sl::BakeRegistry::Global().Discard();
@@ -336,8 +338,10 @@ void Renderer::Clipping(float hither, float yon) {
   st_->options.hither = hither, st_->options.yon = yon;
 }
 void Renderer::PixelSamples(float xs, float ys) {
-  const int x = std::clamp(int(std::lround(xs)), 1, 64), y = std::clamp(int(std::lround(ys)), 1, 64);
-  if (x != int(std::lround(xs)) || y != int(std::lround(ys))) Warn("PixelSamples: clamped to 1..64 per axis");
+  const int most = config_.maxPixelSamples > 0 ? std::min(config_.maxPixelSamples, 64) : 64;
+  const int x = std::clamp(int(std::lround(xs)), 1, most), y = std::clamp(int(std::lround(ys)), 1, most);
+  if (x != int(std::lround(xs)) || y != int(std::lround(ys)))
+    Warn("PixelSamples: clamped to 1.." + std::to_string(most) + " per axis");
   st_->options.xSamples = x, st_->options.ySamples = y;
 }
 void Renderer::PixelFilter(std::string_view filter, float xw, float yw) {
@@ -469,7 +473,13 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
       o.bucketSize[0] = std::clamp(b->ints[0], 1, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 1, 1024);
       if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 1..1024");
     }
-    if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) o.gridSize = std::clamp(g->ints[0], 1, 1 << 16);
+    if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) {
+      // Below 16 micropolygons a grid costs far more to set up and shade
+      // than its micropolygons (gridsize 1 renders a sphere 7 times slower
+      // than 16, and a frame of it for minutes).
+      o.gridSize = std::clamp(g->ints[0], 16, 1 << 16);
+      if (o.gridSize != g->ints[0]) Warn("Option limits gridsize: clamped to 16..65536");
+    }
     if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
   } else if (name == "searchpath") {
     if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
@@ -695,9 +705,10 @@ void Renderer::Surface(std::string_view name, const ri::ParamList& params) {
 
 void Renderer::ShadingRate(float size) {
   float rate = size;
-  if (!(rate >= 0.01f)) {
-    Warn("ShadingRate " + std::to_string(size) + ": below 0.01, clamped to 0.01");
-    rate = 0.01f;
+  const float floor = std::max(0.01f, config_.minShadingRate);
+  if (!(rate >= floor)) {
+    Warn("ShadingRate " + std::to_string(size) + ": below " + std::to_string(floor) + ", clamped to it");
+    rate = floor;
   }
   MutableAttributes().shadingRate = rate;
 }

@@ -49,6 +49,13 @@ struct RendererConfig {
   FrameSelection frames;
   std::vector<OptionOverride> optionOverrides;
   std::function<void(int frame, int64_t done, int64_t total)> progress;
+  // --- perf: a sandboxed renderer (the fuzz harness renders untrusted RIB):
+  // it writes no file and runs no program (displays, Make*, bake3d files and
+  // Procedural are skipped), and bounds the work of a frame: PixelSamples at
+  // most maxPixelSamples per axis, ShadingRate at least minShadingRate.
+  bool sandboxed = false;
+  int maxPixelSamples = 0;   // 0: the renderer's own limit (64)
+  float minShadingRate = 0;  // 0: the renderer's own floor (0.01)
 };
 
 struct FrameReport {
@@ -246,6 +253,9 @@ class Renderer : public ri::RiTarget {
   int endOfFrame_ = 0;  // Option "statistics" "endofframe"
   int frameEndOfFrame_ = 0;  // saved at FrameBegin
   std::chrono::steady_clock::time_point parseStart_ = std::chrono::steady_clock::now();
+
+  // --- perf: requests a sandboxed renderer skips (true, with a warning)
+  bool SandboxRefuses(const char* request);
 };
 
 }  // namespace shl::reyes
