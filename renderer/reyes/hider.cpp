@@ -281,8 +281,15 @@ void BucketRenderer::SetupSamples() {
       for (int k = 0; k < spp_; ++k) {
         const int a = k % o_.xSamples, b = k / o_.xSamples;
         const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
-        sx_[base + k] = float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples;
-        sy_[base + k] = float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples;
+        // Rounded up, a jitter just below 1 puts a sample on its pixel's
+        // far edge, where only the micropolygons of the next pixel look
+        // for it (they test the samples of the pixels their bound
+        // overlaps): a sample lost (a pinhole in thesis listing 2.1's
+        // sphere). Samples stay inside their pixel.
+        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples,
+                                 std::nextafter(float(x + 1), float(x)));
+        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples,
+                                 std::nextafter(float(y + 1), float(y)));
       }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
