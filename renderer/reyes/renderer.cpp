@@ -470,8 +470,11 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   StoreQueryValues(name, params, o.userOptions);  // for option() in shaders
   if (name == "limits") {
     if (const ri::Param* b = params.Find("bucketsize"); b && b->ints.size() >= 2) {
-      o.bucketSize[0] = std::clamp(b->ints[0], 1, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 1, 1024);
-      if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 1..1024");
+      // Below 4 pixels a side a bucket computes its filter margin's samples
+      // many times over (9 times for 1x1 and a 2-pixel filter) and every
+      // primitive is split again in each (a 16x12 frame took seconds).
+      o.bucketSize[0] = std::clamp(b->ints[0], 4, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 4, 1024);
+      if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 4..1024");
     }
     if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) {
       // Below 16 micropolygons a grid costs far more to set up and shade
