@@ -57,8 +57,11 @@ int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints
         faceVert[c] = int(base) + local[c];
         patch->corner[c] = point(vert[c]);
       }
-      patch->vars = std::make_shared<const std::vector<PrimVar>>(
-          PrimVarsFromParams(params, vert, int(face), faceVert));
+      // Faces without variables (only "P", as in most big meshes) share
+      // none: a shared empty vector per face would cost 48 bytes of a
+      // million-face mesh's ~500 per face.
+      std::vector<PrimVar> vars = PrimVarsFromParams(params, vert, int(face), faceVert);
+      if (!vars.empty()) patch->vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
       out.push_back(std::move(patch));
     };
     if (ok) {
