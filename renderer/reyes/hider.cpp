@@ -319,6 +319,10 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   Filter(img);
 }
 
+// Pieces one primitive may split into in one bucket (a sphere at 512x512
+// takes about 50 per bucket; a bucket holds at most a few thousand grids).
+constexpr int64_t kMaxPiecesPerBucket = int64_t(1) << 16;
+
 void BucketRenderer::Process(const Primitive& root) {
   // Depth-first over the split tree; pieces outside this bucket are dropped.
   // Each piece carries its path from the root (a leading 1, then one bit
@@ -328,6 +332,7 @@ void BucketRenderer::Process(const Primitive& root) {
     uint64_t path;
   };
   std::vector<Piece> stack;
+  int64_t pieces = 0;  // taken off the stack so far
   std::vector<std::unique_ptr<Primitive>> children;
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
@@ -424,6 +429,14 @@ void BucketRenderer::Process(const Primitive& root) {
       }
     }
     if (stack.empty()) break;
+    if (pieces > kMaxPiecesPerBucket) {
+      // Pieces that cannot fix a dicing rate can split without end (a
+      // triangle spanning 1e38 units split down to slivers one ulp wide,
+      // both halves still in the bucket): stop, and say so once per frame.
+      ++stats_.splitDrops;
+      break;
+    }
+    ++pieces;
     owned = std::move(stack.back().prim);
     path = stack.back().path;
     stack.pop_back();

@@ -48,6 +48,9 @@ struct FrameImage {
 struct RenderStats {
   std::atomic<int64_t> grids{0}, micropolygons{0}, splits{0}, culled{0}, eyeSplitDrops{0}, shadingErrors{0};
   std::atomic<int64_t> degenerate{0};  // primitives with NaN or infinite points, skipped
+  // --- perf: primitives that split into more than kMaxPiecesPerBucket
+  // pieces in one bucket; the rest of their pieces there were dropped.
+  std::atomic<int64_t> splitDrops{0};
   // --- cli: time per phase (nanoseconds summed over the worker threads;
   // process covers bound, cull, split, dice, shade and sample of the
   // primitives, so bound/split is what is left of it), sample counts, and

@@ -232,6 +232,9 @@ void Renderer::RenderWorld() {
   if (stats.eyeSplitDrops > 0)
     Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
          std::to_string(o.eyeSplits) + " eye splits");
+  if (stats.splitDrops > 0)
+    Warn(std::to_string(stats.splitDrops.load()) + " time(s) a primitive split into more than " +
+         std::to_string(1 << 16) + " pieces in one bucket; the rest of it there dropped");
   if (stats.degenerate > 0)
     Warn(std::to_string(stats.degenerate.load()) + " primitive(s) with NaN or infinite points skipped");
   FrameReport report;
