@@ -281,8 +281,15 @@ void BucketRenderer::SetupSamples() {
       for (int k = 0; k < spp_; ++k) {
         const int a = k % o_.xSamples, b = k / o_.xSamples;
         const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
-        sx_[base + k] = float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples;
-        sy_[base + k] = float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples;
+        // Rounded up, a jitter just below 1 puts a sample on its pixel's
+        // far edge, where only the micropolygons of the next pixel look
+        // for it (they test the samples of the pixels their bound
+        // overlaps): a sample lost (a pinhole in thesis listing 2.1's
+        // sphere). Samples stay inside their pixel.
+        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples,
+                                 std::nextafter(float(x + 1), float(x)));
+        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples,
+                                 std::nextafter(float(y + 1), float(y)));
       }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
@@ -312,6 +319,10 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
   Filter(img);
 }
 
+// Pieces one primitive may split into in one bucket (a sphere at 512x512
+// takes about 50 per bucket; a bucket holds at most a few thousand grids).
+constexpr int64_t kMaxPiecesPerBucket = int64_t(1) << 16;
+
 void BucketRenderer::Process(const Primitive& root) {
   // Depth-first over the split tree; pieces outside this bucket are dropped.
   // Each piece carries its path from the root (a leading 1, then one bit
@@ -321,6 +332,7 @@ void BucketRenderer::Process(const Primitive& root) {
     uint64_t path;
   };
   std::vector<Piece> stack;
+  int64_t pieces = 0;  // taken off the stack so far
   std::vector<std::unique_ptr<Primitive>> children;
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
@@ -417,6 +429,14 @@ void BucketRenderer::Process(const Primitive& root) {
       }
     }
     if (stack.empty()) break;
+    if (pieces > kMaxPiecesPerBucket) {
+      // Pieces that cannot fix a dicing rate can split without end (a
+      // triangle spanning 1e38 units split down to slivers one ulp wide,
+      // both halves still in the bucket): stop, and say so once per frame.
+      ++stats_.splitDrops;
+      break;
+    }
+    ++pieces;
     owned = std::move(stack.back().prim);
     path = stack.back().path;
     stack.pop_back();

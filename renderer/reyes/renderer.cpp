@@ -246,6 +246,9 @@ void Renderer::RenderWorld() {
   if (stats.eyeSplitDrops > 0)
     Warn(std::to_string(stats.eyeSplitDrops.load()) + " piece(s) of geometry crossing the eye plane dropped after " +
          std::to_string(o.eyeSplits) + " eye splits");
+  if (stats.splitDrops > 0)
+    Warn(std::to_string(stats.splitDrops.load()) + " time(s) a primitive split into more than " +
+         std::to_string(1 << 16) + " pieces in one bucket; the rest of it there dropped");
   if (stats.degenerate > 0)
     Warn(std::to_string(stats.degenerate.load()) + " primitive(s) with NaN or infinite points skipped");
   FrameReport report;
@@ -260,6 +263,8 @@ void Renderer::RenderWorld() {
   if (image.width == 0 || image.height == 0) {
     sl::BakeRegistry::Global().Discard();
     Fail("the crop window leaves no pixels to render");
+  } else if (config_.sandboxed) {
+    sl::BakeRegistry::Global().Discard();
   } else if (Status s = o.hiderNull ? Status{} : WriteDisplays(displays, o, image, st_->shading.aovs, &report.written);
              !s.ok()) {
     sl::BakeRegistry::Global().Discard();
@@ -357,8 +362,10 @@ void Renderer::Clipping(float hither, float yon) {
   st_->options.hither = hither, st_->options.yon = yon;
 }
 void Renderer::PixelSamples(float xs, float ys) {
-  const int x = std::clamp(int(std::lround(xs)), 1, 64), y = std::clamp(int(std::lround(ys)), 1, 64);
-  if (x != int(std::lround(xs)) || y != int(std::lround(ys))) Warn("PixelSamples: clamped to 1..64 per axis");
+  const int most = config_.maxPixelSamples > 0 ? std::min(config_.maxPixelSamples, 64) : 64;
+  const int x = std::clamp(int(std::lround(xs)), 1, most), y = std::clamp(int(std::lround(ys)), 1, most);
+  if (x != int(std::lround(xs)) || y != int(std::lround(ys)))
+    Warn("PixelSamples: clamped to 1.." + std::to_string(most) + " per axis");
   st_->options.xSamples = x, st_->options.ySamples = y;
 }
 void Renderer::PixelFilter(std::string_view filter, float xw, float yw) {
@@ -487,10 +494,19 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   StoreQueryValues(name, params, o.userOptions);  // for option() in shaders
   if (name == "limits") {
     if (const ri::Param* b = params.Find("bucketsize"); b && b->ints.size() >= 2) {
-      o.bucketSize[0] = std::clamp(b->ints[0], 1, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 1, 1024);
-      if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 1..1024");
+      // Below 4 pixels a side a bucket computes its filter margin's samples
+      // many times over (9 times for 1x1 and a 2-pixel filter) and every
+      // primitive is split again in each (a 16x12 frame took seconds).
+      o.bucketSize[0] = std::clamp(b->ints[0], 4, 1024), o.bucketSize[1] = std::clamp(b->ints[1], 4, 1024);
+      if (o.bucketSize[0] != b->ints[0] || o.bucketSize[1] != b->ints[1]) Warn("Option limits bucketsize: clamped to 4..1024");
     }
-    if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) o.gridSize = std::clamp(g->ints[0], 1, 1 << 16);
+    if (const ri::Param* g = params.Find("gridsize"); g && !g->ints.empty()) {
+      // Below 16 micropolygons a grid costs far more to set up and shade
+      // than its micropolygons (gridsize 1 renders a sphere 7 times slower
+      // than 16, and a frame of it for minutes).
+      o.gridSize = std::clamp(g->ints[0], 16, 1 << 16);
+      if (o.gridSize != g->ints[0]) Warn("Option limits gridsize: clamped to 16..65536");
+    }
     if (const ri::Param* e = params.Find("eyesplits"); e && !e->ints.empty()) o.eyeSplits = std::clamp(e->ints[0], 0, 32);
   } else if (name == "searchpath") {
     if (const ri::Param* s = params.Find("shader"); s && !s->strings.empty()) st_->library.SetSearchPath(s->strings[0]);
@@ -716,9 +732,10 @@ void Renderer::Surface(std::string_view name, const ri::ParamList& params) {
 
 void Renderer::ShadingRate(float size) {
   float rate = size;
-  if (!(rate >= 0.01f)) {
-    Warn("ShadingRate " + std::to_string(size) + ": below 0.01, clamped to 0.01");
-    rate = 0.01f;
+  const float floor = std::max(0.01f, config_.minShadingRate);
+  if (!(rate >= floor)) {
+    Warn("ShadingRate " + std::to_string(size) + ": below " + std::to_string(floor) + ", clamped to it");
+    rate = floor;
   }
   MutableAttributes().shadingRate = rate;
 }

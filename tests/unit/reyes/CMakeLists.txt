@@ -18,3 +18,6 @@ shl_add_unit_test(reyes_compat SOURCES compat_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_ray SOURCES ray_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
 target_compile_definitions(reyes_ray_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
 add_dependencies(reyes_ray_test shadeop_sh)
+# perf: the thesis' listing 2.1 rendered by shrender (tests/data/thesis)
+shl_add_unit_test(reyes_thesis SOURCES thesis_test.cpp DEPS shl_reyes shl_imageio)
+add_dependencies(reyes_thesis_test shrender)
