@@ -872,11 +872,14 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     }
   // Dicing rates of the primitives in front of the eye (the others get
   // theirs piece by piece as eye splits bring them in front).
+  // Bounds over the motion and displacement, once per primitive (motion
+  // bounds clone a shape per key): the buckets below use them too.
+  std::vector<Box> bounds(prims.size());
   ParallelFor(0, int64_t(prims.size()), 64, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       Primitive& p = *prims[size_t(i)];
       p.frameIndex = int(i);
-      const Box b = DisplacedBound(p);
+      const Box b = bounds[size_t(i)] = DisplacedBound(p);
       double r[4];
       if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))
         (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
@@ -885,7 +888,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   std::vector<double> nearZ(prims.size());
   for (const auto& p : prims) {
-    const Box b = DisplacedBound(*p);
+    const Box& b = bounds[size_t(p->frameIndex)];
     nearZ[size_t(p->frameIndex)] = b.lo.z;
     if (!IsFinite(b.lo) || !IsFinite(b.hi)) {
       ++stats.degenerate;  // NaN or infinite points

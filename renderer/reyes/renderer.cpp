@@ -803,7 +803,6 @@ void Renderer::Attribute(std::string_view name, const ri::ParamList& params) {
   a.boundInObject = space == "object";
   if (space == "object" || space == "shader" || space == "current") {
     // "shader" and "current": the space in effect now, kept as it is now.
-    a.boundInObject = space == "object";
     a.cameraFromBoundSpace = st_->transforms.back();
   } else if (space == "camera") {
     a.cameraFromBoundSpace = Xform{};

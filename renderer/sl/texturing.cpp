@@ -346,11 +346,12 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
       CubeFaceFromDirection(Dn, cot, file.width() / 3, face, s, t);
       float ds[2] = {0, 0}, dt[2] = {0, 0};
       const Vec3 corners[2] = {Dn + Du, Dn + Dv};
+      float ms, mt;
+      CubeFaceCoords(face, Dn, cot, ms, mt);
       for (int k = 0; k < 2; ++k) {
         if (glm::dot(corners[k], kCubeFrames[face].forward) <= 0) continue;
-        float cs, ct, ms, mt;
+        float cs, ct;
         CubeFaceCoords(face, corners[k], cot, cs, ct);
-        CubeFaceCoords(face, Dn, cot, ms, mt);
         ds[k] = cs - ms, dt[k] = ct - mt;
       }
       FilteredLookup(file, o, fo, i, s, t, ds[0], dt[0], ds[1], dt[1], comps, out);

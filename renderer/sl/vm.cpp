@@ -1092,6 +1092,14 @@ Status Shader::Run(const uint8_t* runMask) {
 
 Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out) {
   out.clear();
+  // Ps is the surface point being lit, Ns the surface's normal there
+  // (RISpec's light-shader globals): the same for every light.
+  std::vector<float> ps(size_t(q.n) * 3);
+  for (int i = 0; i < q.n; ++i)
+    for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
+  std::vector<float> ns(size_t(q.n) * 3, 0.f);
+  for (int i = 0; q.N && i < q.n; ++i)
+    for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
   for (Shader* light : lights_) {
     const Program& p = light->program();
     bool ambient = true;
@@ -1100,16 +1108,8 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
     if (light->program().regs.empty()) continue;
     light->SetGrid(q.n);
     light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
-    // Ps is the surface point being lit.
-    std::vector<float> ps(size_t(q.n) * 3);
-    for (int i = 0; i < q.n; ++i)
-      for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
     Status s = light->SetGlobal("Ps", ps.data(), true);
     if (!s.ok()) return s;
-    // Ns is the surface's normal there (RISpec's light-shader global).
-    std::vector<float> ns(size_t(q.n) * 3, 0.f);
-    for (int i = 0; q.N && i < q.n; ++i)
-      for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
     s = light->SetGlobal("Ns", ns.data(), true);
     if (!s.ok()) return s;
     s = light->SetGlobal("P", ps.data(), true);
