@@ -12,15 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/unit/scratch.h"
+
 namespace shl::test {
 
 inline std::string ScratchDir() {
-  static const std::string dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("shl_ptc_test_" + std::to_string(getpid()));
-    std::filesystem::create_directories(d);
-    return d.string();
-  }();
-  return dir;
+  const std::string& d = ProcessScratchDir("shl_ptc_test");
+  return d.substr(0, d.size() - 1);  // callers append "/name"
 }
 inline std::string Scratch(const std::string& name) { return ScratchDir() + "/" + name; }
 

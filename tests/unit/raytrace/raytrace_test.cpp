@@ -31,8 +31,22 @@ std::vector<Vec3> SphereDirections(int n) {
   return d;
 }
 
+// Every temporary path this program makes, removed when it exits so that
+// repeated runs do not litter TMPDIR.
+std::string TempPath(const std::string& name) {
+  struct Registry {
+    std::vector<std::string> paths;
+    ~Registry() {
+      for (const auto& p : paths) std::remove(p.c_str());
+    }
+  };
+  static Registry registry;
+  registry.paths.push_back(testing::TempDir() + std::to_string(getpid()) + "-" + name);
+  return registry.paths.back();
+}
+
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + std::to_string(getpid()) + "-" + name;
+  const std::string path = TempPath(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -342,7 +356,7 @@ TEST(Mesh, LoadsObjWithAndWithoutNormals) {
   for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
   EXPECT_NEAR(SurfaceArea(*mesh), 1.0, 1e-6);
   // Round trip through WriteObj, with normals.
-  const std::string out = testing::TempDir() + std::to_string(getpid()) + "-quad_out.obj";
+  const std::string out = TempPath("quad_out.obj");
   ASSERT_TRUE(WriteObj(*mesh, out).ok());
   auto again = LoadMesh(out);
   ASSERT_TRUE(again) << again.message();

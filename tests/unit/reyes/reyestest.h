@@ -11,17 +11,14 @@
 
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/parser.h"
+#include "tests/unit/scratch.h"
 #include "util/imageio.h"
 #include "util/parallel.h"
 
 namespace shl::reyes {
 
 // One folder per process: several builds may run these tests at once.
-inline std::string TestDir() {
-  const std::string d = testing::TempDir() + "reyes-" + std::to_string(getpid()) + "/";
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::string TestDir() { return test::ProcessScratchDir("reyes"); }
 
 struct Rendered {
   std::string error;  // parse or render failure

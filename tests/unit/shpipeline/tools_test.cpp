@@ -16,6 +16,7 @@
 #include <string>
 
 #include "ptc/ptcfile.h"
+#include "tests/unit/scratch.h"
 #include "util/imageio.h"
 
 namespace shl {
@@ -26,11 +27,7 @@ namespace fs = std::filesystem;
 const std::string kBin = SHL_BINARY_DIR "/tools/";
 
 // One folder per process: several builds may run these tests at once.
-std::string Dir() {
-  const std::string d = testing::TempDir() + "shpipeline-" + std::to_string(getpid()) + "/";
-  fs::create_directories(d);
-  return d;
-}
+std::string Dir() { return shl::test::ProcessScratchDir("shpipeline"); }
 
 struct RunResult {
   int code;

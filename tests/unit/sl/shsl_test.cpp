@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/scratch.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -23,7 +25,7 @@ const std::string kShsl = SHL_BINARY_DIR "/tools/shsl/shsl";
 // current directory.
 std::string Dir() {
   const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-  const std::string d = testing::TempDir() + "shsl-" + std::to_string(getpid()) + "-" + info->name() + "/";
+  const std::string d = shl::test::ProcessScratchDir("shsl") + info->name() + "/";
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/unit/scratch.h"
 #include "util/imageio.h"
 
 namespace shl {
@@ -29,15 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Dir() {
-  static const std::string d = [] {
-    const std::string p = testing::TempDir() + "shl_toolpaths_" + std::to_string(getpid()) + "/";
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+std::string Dir() { return shl::test::ProcessScratchDir("shl_toolpaths"); }
 
 std::string Tool(const std::string& name) { return std::string(SHL_BINARY_DIR) + "/tools/" + name + "/" + name; }
 

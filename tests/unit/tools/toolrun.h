@@ -15,14 +15,11 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/scratch.h"
+
 namespace shl::tooltest {
 
-// "<tmp>/<prefix>-<pid>/": several builds may run these tests at once.
-inline std::string ProcessScratchDir(const std::string& prefix) {
-  const std::string p = ::testing::TempDir() + prefix + "-" + std::to_string(getpid()) + "/";
-  std::filesystem::create_directories(p);
-  return p;
-}
+using test::ProcessScratchDir;
 
 inline std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
