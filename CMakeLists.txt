@@ -63,6 +63,7 @@ set(SHL_LIBRARY_MODULES
   renderer/ri
   renderer/sl
   renderer/reyes
+  pipeline
   shadeops/dso)
 foreach(dir IN LISTS SHL_LIBRARY_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

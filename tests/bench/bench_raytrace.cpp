@@ -30,8 +30,8 @@
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
 #include "raytrace/surfacesample.h"
-#include "tools/shpipeline/bake.h"
-#include "tools/shpipeline/relight.h"
+#include "pipeline/bake.h"
+#include "pipeline/relight.h"
 #include "util/parallel.h"
 
 namespace shl {

@@ -1,1 +1,1 @@
-shl_add_tool(meshtoptc SOURCES meshtoptc.cpp DEPS shl_shpipeline)
+shl_add_tool(meshtoptc SOURCES meshtoptc.cpp DEPS shl_pipeline)

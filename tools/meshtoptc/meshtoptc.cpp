@@ -13,7 +13,7 @@
 #include "raytrace/surfacesample.h"
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
-#include "tools/shpipeline/camera.h"
+#include "pipeline/camera.h"
 
 using namespace shl;
 

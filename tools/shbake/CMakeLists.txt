@@ -1,1 +1,1 @@
-shl_add_tool(shbake SOURCES shbake.cpp DEPS shl_shpipeline)
+shl_add_tool(shbake SOURCES shbake.cpp DEPS shl_pipeline)

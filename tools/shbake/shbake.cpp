@@ -1,6 +1,6 @@
 // shbake IN.ptc OUT.ptc: bakes SH visibility (or shadowed diffuse transfer)
 // coefficients coeff_00.. and occlusion into a point cloud (see
-// tools/shpipeline/bake.h for the method and the frame of the coefficients).
+// pipeline/bake.h for the method and the frame of the coefficients).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,9 +11,9 @@
 #include "raytrace/scene.h"
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
-#include "tools/shpipeline/bake.h"
-#include "tools/shpipeline/camera.h"
-#include "tools/shpipeline/cloudio.h"
+#include "pipeline/bake.h"
+#include "pipeline/camera.h"
+#include "pipeline/cloudio.h"
 #include "util/parallel.h"
 #include "util/progress.h"
 

@@ -1,1 +1,1 @@
-shl_add_tool(shrelight SOURCES shrelight.cpp DEPS shl_shpipeline)
+shl_add_tool(shrelight SOURCES shrelight.cpp DEPS shl_pipeline)

@@ -1,5 +1,5 @@
 // shrelight IN.ptc OUT.ptc --light ...: relights baked SH coefficients
-// (thesis shRelight.sl; see tools/shpipeline/relight.h for the lights).
+// (thesis shRelight.sl; see pipeline/relight.h for the lights).
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -7,9 +7,9 @@
 
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
-#include "tools/shpipeline/camera.h"
-#include "tools/shpipeline/cloudio.h"
-#include "tools/shpipeline/relight.h"
+#include "pipeline/camera.h"
+#include "pipeline/cloudio.h"
+#include "pipeline/relight.h"
 
 using namespace shl;
 

@@ -10,9 +10,9 @@
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
 #include "shadeops/sh/basis.h"
-#include "tools/shpipeline/bake.h"
-#include "tools/shpipeline/camera.h"
-#include "tools/shpipeline/relight.h"
+#include "pipeline/bake.h"
+#include "pipeline/camera.h"
+#include "pipeline/relight.h"
 
 namespace shl {
 namespace {

@@ -1,4 +1,4 @@
-#include "tools/shpipeline/relight.h"
+#include "pipeline/relight.h"
 
 #include <atomic>
 #include <cctype>
@@ -11,7 +11,7 @@
 #include "shadeops/sh/basis.h"
 #include "shadeops/sh/projection.h"
 #include "shadeops/sh/rotation.h"
-#include "tools/shpipeline/camera.h"
+#include "pipeline/camera.h"
 #include "util/filecheck.h"
 #include "util/parallel.h"
 

@@ -1,4 +1,4 @@
-#include "tools/shpipeline/camera.h"
+#include "pipeline/camera.h"
 
 #include <charconv>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "tools/shpipeline/bake.h"
+#include "pipeline/bake.h"
 
 #include <algorithm>
 #include <charconv>

@@ -1,4 +1,4 @@
-#include "tools/shpipeline/cloudio.h"
+#include "pipeline/cloudio.h"
 
 #include <cstdio>
 

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "shadeops/sh/envmap.h"
-#include "tools/shpipeline/bake.h"
+#include "pipeline/bake.h"
 #include "util/error.h"
 #include "util/math.h"
 
