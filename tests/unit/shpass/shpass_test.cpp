@@ -1,0 +1,346 @@
+// shpass end to end on a tiny scene: a 4 x 4 ground square (y = 0) under a
+// 1 x 1 square at height 1, lit from straight above.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "ptc/ptccamera.h"
+#include "ptc/ptcfile.h"
+#include "tests/unit/tools/toolrun.h"
+#include "util/imageio.h"
+
+namespace shl {
+namespace {
+
+namespace fs = std::filesystem;
+using tooltest::Outcome;
+
+const std::string kBin = SHL_BINARY_DIR "/tools/";
+
+void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+// The squares as RIB (normals up, so every point faces the light) and as
+// OBJ (the occluders shbake traces).
+const char* kGeometry = R"(AttributeBegin
+Polygon "P" [-2 0 -2  2 0 -2  2 0 2  -2 0 2] "N" [0 1 0  0 1 0  0 1 0  0 1 0]
+AttributeEnd
+AttributeBegin
+Polygon "P" [-0.5 1 -0.5  0.5 1 -0.5  0.5 1 0.5  -0.5 1 0.5] "N" [0 1 0  0 1 0  0 1 0  0 1 0]
+AttributeEnd
+)";
+const char* kObj = R"(v -2 0 -2
+v 2 0 -2
+v 2 0 2
+v -2 0 2
+v -0.5 1 -0.5
+v 0.5 1 -0.5
+v 0.5 1 0.5
+v -0.5 1 0.5
+f 1 2 3
+f 1 3 4
+f 5 6 7
+f 5 7 8
+)";
+
+// Camera and light of the pass file (the test projects world points with them).
+const DVec3 kFrom(0, 5, -6), kAt(0, 0, 0), kUp(0, 1, 0);
+const int kWidth = 64, kHeight = 48;
+const double kFov = 50;
+
+std::string PassFileText(const std::string& extra = "", const std::string& lightExtra = "") {
+  return R"([scene]
+name = "tiny"
+geometry = "tiny.rib"
+output = "out"
+resolution = [64, 48]
+[scene.camera]
+lookfrom = [0, 5, -6]
+lookat = [0, 0, 0]
+fov = 50
+
+[[light]]
+name = "key"
+type = "distant"
+from = [0, 10, 0]
+to = [0, 0, 0]
+coneangle = 30
+)" + lightExtra + R"(
+[pass.RenderSH]
+samples = 16
+bias = 0.01
+[pass.BakeSHLighting]
+[pass.MakeSH]
+[pass.final]
+)" + extra;
+}
+
+class ShPass : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = tooltest::ProcessScratchDir("shpass") + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    WriteText(dir_ + "tiny.rib", kGeometry);
+    WriteText(dir_ + "tiny.obj", kObj);
+  }
+  Outcome Shpass(const std::string& args) { return tooltest::RunIn(dir_, kBin + "shpass/shpass", args); }
+  Outcome Tool(const std::string& name, const std::string& args) {
+    return tooltest::RunIn(dir_, kBin + name + "/" + name, args);
+  }
+  std::string Out(const std::string& name) const { return dir_ + "out/" + name; }
+  // Files in out/ whose names say they are temporaries.
+  int Temporaries() const {
+    int n = 0;
+    if (fs::is_directory(dir_ + "out"))
+      for (const auto& e : fs::directory_iterator(dir_ + "out")) n += e.path().filename().string().find(".tmp") != std::string::npos;
+    return n;
+  }
+  std::string dir_;
+};
+
+// Pixel value (red) of the image at a world point.
+float At(const Image& image, const DVec3& world) {
+  const PtcCamera cam = PtcCamera::LookAt(kFrom, kAt, kUp, kFov, kWidth, kHeight);
+  DVec3 raster;
+  EXPECT_TRUE(cam.Project(world, raster));
+  const int x = int(raster.x), y = int(raster.y);
+  EXPECT_TRUE(x >= 0 && y >= 0 && x < image.width && y < image.height) << x << " " << y;
+  return image.At(std::clamp(x, 0, image.width - 1), std::clamp(y, 0, image.height - 1))[0];
+}
+
+// N.L of the ground at p for the light at (0, 10, 0) (shLight and aospot do
+// not fall off with distance; matte is Kd diffuse()).
+double Lambert(const DVec3& p) { return 10 / glm::length(DVec3(0, 10, 0) - p); }
+
+// Cosine-weighted fraction of the hemisphere the 1 x 1 square at height 1
+// covers seen from the point below its centre: four corner form factors.
+double SquareFormFactorAtCentre() {
+  const double a = 0.5, s = a / std::sqrt(1 + a * a);
+  return 4 * (2 * s * std::atan(s)) / (2 * std::numbers::pi);
+}
+
+TEST_F(ShPass, TheSHPassesAgreeWithShbakeAndShrelightOnTheSamePoints) {
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  Outcome r = Shpass("--threads 1 run tiny.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"tiny.RenderSH.0001.ptc", "tiny.BakeSHLighting.key.0001.ptc", "tiny.MakeSH.key.0001.bkm",
+                        "tiny.final.0001.tif", "tiny.RenderSH.0001.rib"})
+    EXPECT_TRUE(fs::is_regular_file(Out(f))) << f;
+  EXPECT_EQ(Temporaries(), 0);
+
+  // shbake on RenderSH's own points with the same triangles: the same
+  // coefficients up to the two bakes' sampling noise (256 rays each).
+  const std::string sh = Out("tiny.RenderSH.0001.ptc");
+  r = Tool("shbake", "-q " + sh + " ref.ptc --samples 256 --bands 4 --bias 0.01 --occluders tiny.obj");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto ours = LoadPtc(sh), ref = LoadPtc(dir_ + "ref.ptc");
+  ASSERT_TRUE(ours.has_value() && ref.has_value());
+  ASSERT_EQ(ours->size(), ref->size());
+  ASSERT_GT(ours->size(), 50u);
+  double worst = 0, sum = 0;
+  int n = 0;
+  for (int c = 0; c < 16; ++c) {
+    char name[16];
+    std::snprintf(name, sizeof name, "coeff_%02d", c);
+    const int a = ours->ChannelIndex(name), b = ref->ChannelIndex(name);
+    ASSERT_GE(a, 0);
+    ASSERT_GE(b, 0);
+    for (size_t i = 0; i < ours->size(); ++i) {
+      const double d = std::abs(ours->channels[a][i] - ref->channels[b][i]);
+      worst = std::max(worst, d);
+      sum += d;
+      ++n;
+    }
+  }
+  // Against coeff_00 = 4 pi Y00 = 3.54 for a point that sees everything
+  // (measured: mean 0.012, max 0.087).
+  EXPECT_LT(sum / n, 0.02) << "mean";
+  EXPECT_LT(worst, 0.15) << "max";
+
+  // shrelight of that reference for the same distant light against
+  // BakeSHLighting's "unoccluded", point by point (matched by position).
+  r = Tool("shrelight", "-q ref.ptc relit.ptc --light dir:0,1,0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto pass = LoadPtc(Out("tiny.BakeSHLighting.key.0001.ptc")), relit = LoadPtc(dir_ + "relit.ptc");
+  ASSERT_TRUE(pass.has_value() && relit.has_value());
+  std::map<std::tuple<float, float, float>, float> byPosition;
+  const int u = relit->ChannelIndex("unoccluded");
+  ASSERT_GE(u, 0);
+  for (size_t i = 0; i < relit->size(); ++i)
+    byPosition[{relit->positions[i].x, relit->positions[i].y, relit->positions[i].z}] = relit->channels[u][i];
+  const int v = pass->ChannelIndex("unoccluded");
+  ASSERT_GE(v, 0);
+  double worstRelit = 0, sumRelit = 0, shadowed = 1;
+  int matched = 0;
+  for (size_t i = 0; i < pass->size(); ++i) {
+    const Vec3 p = pass->positions[i];
+    auto it = byPosition.find({p.x, p.y, p.z});
+    if (it == byPosition.end()) continue;
+    ++matched;
+    const double d = std::abs(pass->channels[v][i] - it->second);
+    worstRelit = std::max(worstRelit, d);
+    sumRelit += d;
+    if (std::abs(p.x) < 0.2 && std::abs(p.z) < 0.2 && p.y < 0.5) shadowed = std::min(shadowed, double(pass->channels[v][i]));
+  }
+  EXPECT_EQ(matched, int(pass->size()));
+  // shRelight.sl reads the coefficients with texture3d, the disc-weighted
+  // average of the neighbouring points (docs/sl-services.md), where
+  // shrelight takes each point's own: they differ most at the shadow's edge
+  // (measured: mean 0.039, max 0.17; on the very same coefficients 0.027
+  // and 0.14, so most of it is the filter, not the bakes' noise).
+  EXPECT_LT(sumRelit / std::max(matched, 1), 0.06);
+  EXPECT_LT(worstRelit, 0.25);
+  EXPECT_LT(shadowed, 0.5);  // under the square, straight towards the light (0.39)
+
+  // The final image: lit ground at N.L, the shadow under the square dark.
+  auto image = ReadImage(Out("tiny.final.0001.tif"));
+  ASSERT_TRUE(image.has_value()) << image.message();
+  const DVec3 lit(1.6, 0, 1.6), centre(0, 0, 0);
+  EXPECT_NEAR(At(*image, lit), Lambert(lit), 0.06);
+  EXPECT_LT(At(*image, centre), 0.4);
+}
+
+TEST_F(ShPass, PassesAreRemadeOnlyWhenTheirInputsOrParametersChange) {
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  ASSERT_EQ(Shpass("run tiny.toml").code, 0);
+  Outcome r = Shpass("plan tiny.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("run "), std::string::npos) << r.out;
+  r = Shpass("run tiny.toml");
+  EXPECT_NE(r.out.find("0 jobs run"), std::string::npos) << r.out;
+
+  // Brighter light: only the final pass reads the intensity.
+  WriteText(dir_ + "tiny.toml", PassFileText("", "intensity = 2\n"));
+  r = Shpass("plan tiny.toml");
+  EXPECT_NE(r.out.find("skip   RenderSH frame 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skip   BakeSHLighting key frame 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run    final frame 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("parameters changed"), std::string::npos) << r.out;
+  r = Shpass("run tiny.toml");
+  EXPECT_NE(r.out.find("1 job run"), std::string::npos) << r.out;
+
+  // New geometry: everything downstream of it.
+  fs::last_write_time(dir_ + "tiny.rib", fs::file_time_type::clock::now() + std::chrono::seconds(5));
+  r = Shpass("plan tiny.toml");
+  EXPECT_NE(r.out.find("run    RenderSH frame 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tiny.rib is newer than"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run    MakeSH key frame 1"), std::string::npos) << r.out;
+  // --reuse keeps the bake; the relight and what follows still see new geometry.
+  r = Shpass("plan tiny.toml --reuse RenderSH");
+  EXPECT_NE(r.out.find("skip   RenderSH frame 1                         reused"), std::string::npos) << r.out;
+  // --pass: only that pass and what it reads.
+  r = Shpass("plan tiny.toml --pass RenderSH");
+  EXPECT_NE(r.out.find("skip   final frame 1                            not asked for"), std::string::npos) << r.out;
+  fs::last_write_time(dir_ + "tiny.rib", fs::file_time_type::clock::now() - std::chrono::seconds(60));
+  r = Shpass("plan tiny.toml --force MakeSH");
+  EXPECT_NE(r.out.find("run    MakeSH key frame 1                       forced"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("run    final frame 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skip   BakeSHLighting"), std::string::npos) << r.out;
+  // rib: the pass' RIB names the final files, never temporaries.
+  r = Shpass("rib tiny.toml --pass final");
+  EXPECT_NE(r.out.find("LightSource \"shLight\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tiny.final.0001.tif"), std::string::npos);
+  EXPECT_EQ(r.out.find(".tmp"), std::string::npos);
+}
+
+TEST_F(ShPass, AnInterruptedRunKeepsFinishedPassesAndLeavesNoTemporaries) {
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  ASSERT_EQ(Shpass("run tiny.toml --pass RenderSH").code, 0);
+  // A renderer that hangs: shpass and it are interrupted (Ctrl-C reaches
+  // the process group) while the relight runs.
+  WriteText(dir_ + "hang.sh", "#!/bin/sh\ntouch \"$PWD/started\"\nexec sleep 30\n");
+  fs::permissions(dir_ + "hang.sh", fs::perms::owner_all);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (chdir(dir_.c_str()) != 0) _exit(126);
+    setenv("SHPASS_SHRENDER", (dir_ + "hang.sh").c_str(), 1);
+    execl((kBin + "shpass/shpass").c_str(), "shpass", "-q", "run", "tiny.toml", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 300 && !fs::exists(dir_ + "started"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(fs::exists(dir_ + "started"));
+  kill(-pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0));
+  EXPECT_TRUE(fs::is_regular_file(Out("tiny.RenderSH.0001.ptc")));
+  EXPECT_FALSE(fs::exists(Out("tiny.BakeSHLighting.key.0001.ptc")));
+  EXPECT_EQ(Temporaries(), 0);
+  // The rerun continues after the bake.
+  Outcome r = Shpass("run tiny.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("RenderSH frame 1:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 jobs run"), std::string::npos) << r.out;
+}
+
+TEST_F(ShPass, TheBaselinePassesShadowLikeTheirClosedForms) {
+  WriteText(dir_ + "tiny.toml", PassFileText("[pass.AO]\nsamples = 256\n[pass.ShadowMap]\nmapsize = 256\n"));
+  Outcome r = Shpass("run tiny.toml --pass AO --pass ShadowMap");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const DVec3 lit(1.6, 0, 1.6), centre(0, 0, 0);
+  auto ao = ReadImage(Out("tiny.AO.0001.tif"));
+  ASSERT_TRUE(ao.has_value()) << ao.message();
+  EXPECT_NEAR(At(*ao, centre), 1 - SquareFormFactorAtCentre(), 0.05);  // 0.761
+  EXPECT_NEAR(At(*ao, lit), Lambert(lit), 0.06);
+  auto shadow = ReadImage(Out("tiny.ShadowMap.0001.tif"));
+  ASSERT_TRUE(shadow.has_value()) << shadow.message();
+  EXPECT_LT(At(*shadow, centre), 0.02);
+  EXPECT_NEAR(At(*shadow, lit), Lambert(lit), 0.06);
+  EXPECT_TRUE(fs::is_regular_file(Out("tiny.ShadowMap.key.0001.shd")));
+  // The other baselines' RIB (their renderer side lands with issue 13).
+  r = Shpass("rib tiny.toml --pass ShadowMap");
+  EXPECT_NE(r.out.find("MakeShadow"), std::string::npos);
+}
+
+TEST_F(ShPass, BadPassFilesAreOneLineNamingTheFileAndNothingIsWritten) {
+  struct Case {
+    std::string text, expect;
+  };
+  const Case cases[] = {
+      {PassFileText("[pass.extra]\nkind = \"final\"\nshadingrat = 1\n"), "unknown key 'pass.extra.shadingrat'"},
+      {PassFileText("[pass.odd]\nkind = \"Wavelet\"\n"), "unknown kind 'Wavelet'"},
+      {PassFileText("[pass.a]\nkind = \"AO\"\nafter = [\"b\"]\n[pass.b]\nkind = \"AO\"\nafter = [\"a\"]\n"), "cycle"},
+      {PassFileText("[pass.x]\nkind = \"MakeSH\"\ninput = \"RenderSH\"\n"), "needs a BakeSHLighting pass"},
+      {"[scene]\ngeometry = \"missing.rib\"\n[pass.RenderSH]\n", "missing.rib: no such file"},
+      {"[scene\n", "tiny.toml:1:"},
+  };
+  for (const Case& c : cases) {
+    WriteText(dir_ + "tiny.toml", c.text);
+    const Outcome r = Shpass("run tiny.toml");
+    EXPECT_EQ(r.code, 1) << c.expect;
+    EXPECT_EQ(r.errLines(), 1) << r.err;
+    EXPECT_NE(r.err.find("tiny.toml"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ + "out"));
+  }
+  // The output folder cannot be made: a file stands where it would be.
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  WriteText(dir_ + "out", "");
+  Outcome r = Shpass("run tiny.toml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("cannot be written"), std::string::npos) << r.err;
+  fs::remove(dir_ + "out");
+  // The renderer fails on the first pass: nothing kept, later passes not started.
+  WriteText(dir_ + "tiny.rib", "Polygon \"P\" [0 0 0 1 0 0 1 1\n");
+  r = Shpass("run tiny.toml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("shpass: " ), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("RenderSH frame 1: shrender failed"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Out("tiny.RenderSH.0001.ptc")));
+  EXPECT_FALSE(fs::exists(Out("tiny.BakeSHLighting.key.0001.ptc")));
+  EXPECT_EQ(Temporaries(), 0);
+}
+
+}  // namespace
+}  // namespace shl

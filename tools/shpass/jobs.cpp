@@ -1,0 +1,320 @@
+#include "tools/shpass/jobs.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "ptc/ptccamera.h"
+
+namespace shl::shpass {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + '"';
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string Triple(const Vec3& v) { return "[" + Num(v.x) + " " + Num(v.y) + " " + Num(v.z) + "]"; }
+
+// A column-vector matrix as RIB's 16 numbers (row vectors: the transpose,
+// which is glm's column-major storage read in order).
+std::string RibMatrix(const DMat4& m) {
+  std::string s = "[";
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) s += (c + r ? " " : "") + Num(std::abs(m[c][r]) < 1e-12 ? 0 : m[c][r]);
+  return s + "]";
+}
+
+DVec3 D(const Vec3& v) { return DVec3(v.x, v.y, v.z); }
+
+// An up vector not parallel to the view from a to b.
+DVec3 UpFor(const Vec3& from, const Vec3& to) {
+  const DVec3 view = glm::normalize(D(to - from));
+  return std::abs(view.y) > 0.99 ? DVec3(1, 0, 0) : DVec3(0, 1, 0);
+}
+
+// The light's own space: origin at from, +z towards to (the frame shLight's
+// "shader" space is in), as a light-to-world matrix.
+DMat4 LightToWorld(const Light& l) {
+  return glm::inverse(PtcCamera::LookAt(D(l.from), D(l.to), UpFor(l.from, l.to), 90, 1, 1).worldToEye);
+}
+
+// What every job's RIB starts with, up to WorldBegin: the scene camera, or
+// the light's when a depth map is made from it.
+struct View {
+  int width, height;
+  double fov;
+  DMat4 worldToCamera;
+};
+
+View SceneView(const PassFile& f) {
+  return {f.width, f.height, f.fov,
+          PtcCamera::LookAt(D(f.lookFrom), D(f.lookAt), D(f.up), f.fov, f.width, f.height).worldToEye};
+}
+
+View LightView(const Light& l, int size) {
+  // The cone fits the map with a little room (the depth map covers the lit area).
+  const double fov = std::min(170.0, 2.0 * l.coneAngle + 2.0);
+  return {size, size, fov, PtcCamera::LookAt(D(l.from), D(l.to), UpFor(l.from, l.to), fov, size, size).worldToEye};
+}
+
+std::string Header(const PassFile& f, const Job& job, const View& v, float shadingRate) {
+  std::ostringstream o;
+  o << "##RenderMan RIB\n# shpass: scene " << f.scene << ", " << job.Label() << " (from " << f.path << ")\n";
+  o << "FrameBegin " << job.frame << "\n";
+  o << "Format " << v.width << " " << v.height << " 1\n";
+  o << "Projection \"perspective\" \"fov\" [" << Num(v.fov) << "]\n";
+  o << "Transform " << RibMatrix(v.worldToCamera) << "\n";
+  o << "ShadingRate " << Num(shadingRate) << "\n";
+  return o.str();
+}
+
+std::string Geometry(const PassFile& f, int frame) {
+  std::string s;
+  for (size_t i = 0; i < f.geometry.size(); ++i) s += "ReadArchive " + Quoted(f.Geometry(i, frame)) + "\n";
+  return s;
+}
+
+const char* kEnd = "WorldEnd\nFrameEnd\n";
+
+// A bake pass: every grid in view is shaded (no hidden-surface culling), no image.
+const char* kBakeHider = "Hider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n";
+
+std::string BeautyDisplay(const std::string& image) {
+  return "Display " + Quoted(image) + " \"file\" \"rgba\"\nHider \"hidden\"\nPixelSamples 4 4\n";
+}
+
+// shLight's window for a cone of the light's half-angle (shLight lights the
+// cone of atan(sqrt 2 max(width + wedge, height + hedge))).
+float ShLightWidth(const Light& l) { return float(std::tan(l.coneAngle * M_PI / 180) / std::sqrt(2.0)); }
+
+std::string Radians(float degrees) { return Num(degrees * M_PI / 180); }
+
+class Builder {
+ public:
+  Builder(const PassFile& f, int first, int last) : f_(f), first_(first), last_(last) {}
+
+  std::vector<Job> Build() {
+    for (const Pass& p : f_.passes)
+      for (int frame = first_; frame <= last_; ++frame) Add(p, frame);
+    return std::move(jobs_);
+  }
+
+ private:
+  Job& NewJob(const Pass& p, const std::string& light, int frame, const std::string& step, const std::string& ext) {
+    Job j;
+    j.pass = p.name;
+    j.light = light;
+    j.frame = frame;
+    j.step = step;
+    const std::string stem = step.empty() ? p.name : p.name + "-" + step;
+    j.recipePath = f_.Output(stem, light, frame, ext);
+    for (size_t i = 0; i < f_.geometry.size(); ++i) j.inputs.push_back(f_.Geometry(i, frame));
+    jobs_.push_back(std::move(j));
+    return jobs_.back();
+  }
+
+  // The output of pass `name` (per light) for a frame.
+  std::string Out(const std::string& pass, const std::string& light, int frame, const std::string& ext) const {
+    return f_.Output(pass, light, frame, ext);
+  }
+
+  void Add(const Pass& p, int frame) {
+    const PassFile& f = f_;
+    const std::string input = p.inputs.empty() ? "" : p.inputs[0];
+    switch (p.kind) {
+      case PassKind::RenderSH: {
+        Job& j = NewJob(p, "", frame, "", ".rib");
+        const std::string cloud = Out(p.name, "", frame, ".ptc");
+        j.outputs = {cloud};
+        j.recipe = [&f, p, j, cloud](const OutputNames& names) {
+          return Header(f, j, SceneView(f), p.shadingRate) + kBakeHider + "WorldBegin\n" +
+                 "Surface \"shBake\" \"string Filename\" [" + Quoted(names(cloud)) + "] \"float Samples\" [" +
+                 Num(p.samples) + "] \"float Bias\" [" + Num(p.bias) + "]\n" + Geometry(f, j.frame) + kEnd;
+        };
+        break;
+      }
+      case PassKind::BakeSHLighting:
+        for (const Light& l : f.lights) {
+          Job& j = NewJob(p, l.name, frame, "", ".rib");
+          const std::string sh = Out(input, "", frame, ".ptc"), cloud = Out(p.name, l.name, frame, ".ptc");
+          const float rate = f.Find(input)->shadingRate;  // the same points as the SH bake
+          j.inputs.push_back(sh);
+          j.outputs = {cloud};
+          j.recipe = [&f, l, j, sh, cloud, rate](const OutputNames& names) {
+            const std::string light =
+                l.distant ? "LightSource \"distantlight\" 1 \"point from\" " + Triple(l.from) + " \"point to\" " + Triple(l.to)
+                          : "LightSource \"pointlight\" 1 \"point from\" " + Triple(l.from);
+            return Header(f, j, SceneView(f), rate) + kBakeHider + "WorldBegin\n" + light + "\n" +
+                   "Surface \"shRelight\" \"string InPointCloud\" [" + Quoted(sh) + "] \"string OutPointCloud\" [" +
+                   Quoted(names(cloud)) + "]\n" + Geometry(f, j.frame) + kEnd;
+          };
+        }
+        break;
+      case PassKind::MakeSH:
+        for (const Light& l : f.lights) {
+          Job& j = NewJob(p, l.name, frame, "", ".cmd");
+          j.runner = Job::Runner::BrickMake;
+          j.inputs = {Out(input, l.name, frame, ".ptc")};
+          const std::string cloud = j.inputs[0], map = Out(p.name, l.name, frame, ".bkm");
+          j.outputs = {map};
+          const float maxError = p.maxError;
+          j.recipe = [cloud, map, maxError](const OutputNames& names) {
+            return "--maxerror\n" + Num(maxError) + "\n" + cloud + "\n" + names(map) + "\n";
+          };
+        }
+        break;
+      case PassKind::Final: {
+        Job& j = NewJob(p, "", frame, "", ".rib");
+        const std::string image = Out(p.name, "", frame, ".tif");
+        for (const Light& l : f.lights) j.inputs.push_back(Out(input, l.name, frame, ".bkm"));
+        j.outputs = {image};
+        j.recipe = [&f, p, j, image, input, surface = Surface(p)](const OutputNames& names) {
+          std::string lights;
+          int handle = 1;
+          for (const Light& l : f.lights) {
+            const std::string w = Num(ShLightWidth(l));
+            lights += "TransformBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nLightSource \"shLight\" " +
+                      std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
+                      "] \"color lightcolor\" " + Triple(l.color) + " \"float width\" [" + w + "] \"float height\" [" +
+                      w + "] \"float wedge\" [0] \"float hedge\" [0] \"string shPointCloud\" [" +
+                      Quoted(f.Output(input, l.name, j.frame, ".bkm")) + "] \"float shFilterRadius\" [" +
+                      Num(p.filterRadius) + "]\nTransformEnd\n";
+          }
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+                 surface + Geometry(f, j.frame) + kEnd;
+        };
+        break;
+      }
+      case PassKind::AO:
+      case PassKind::PointAO: {
+        const bool pointBased = p.kind == PassKind::PointAO;
+        std::string area;
+        if (pointBased) {
+          // The disks point-based occlusion rasterises: every shading point's
+          // area, baked from the same camera at the bake's shading rate.
+          Job& a = NewJob(p, "", frame, "area", ".rib");
+          area = Out(p.name + "-area", "", frame, ".ptc");
+          a.outputs = {area};
+          a.recipe = [&f, a, area](const OutputNames& names) {
+            return Header(f, a, SceneView(f), 1) + kBakeHider + "WorldBegin\nSurface \"areabake\" \"string filename\" [" +
+                   Quoted(names(area)) + "]\n" + Geometry(f, a.frame) + kEnd;
+          };
+        }
+        Job& j = NewJob(p, "", frame, "", ".rib");
+        const std::string image = Out(p.name, "", frame, ".tif");
+        if (pointBased) j.inputs.push_back(area);
+        j.outputs = {image};
+        j.recipe = [&f, p, j, image, area, pointBased, surface = Surface(p)](const OutputNames& names) {
+          std::string lights;
+          int handle = 1;
+          for (const Light& l : f.lights) {
+            lights += "TransformBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nLightSource \"aospot\" " +
+                      std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
+                      "] \"color lightcolor\" " + Triple(l.color) + " \"float coneangle\" [" + Radians(l.coneAngle) +
+                      "] \"float samples\" [" + Num(p.samples) + "] \"float maxdist\" [" + Num(p.maxDist) +
+                      "] \"float bias\" [" + Num(p.bias) + "]";
+            if (pointBased) lights += " \"float pointbased\" [1] \"string filename\" [" + Quoted(area) + "]";
+            lights += "\nTransformEnd\n";
+          }
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+                 surface + Geometry(f, j.frame) + kEnd;
+        };
+        break;
+      }
+      case PassKind::ShadowMap: {
+        std::vector<std::string> maps;
+        for (const Light& l : f.lights) {
+          // The depth pass from the light, then MakeShadow of its picture,
+          // in one RIB (as a RenderMan shadow pass does).
+          Job& d = NewJob(p, l.name, frame, "depth", ".rib");
+          const std::string depth = Out(p.name + "-depth", l.name, frame, ".z.tif");
+          const std::string map = Out(p.name, l.name, frame, ".shd");
+          d.outputs = {depth, map};
+          d.recipe = [&f, l, d, depth, map, p](const OutputNames& names) {
+            return Header(f, d, LightView(l, p.mapSize), 1) + "PixelSamples 1 1\nPixelFilter \"box\" 1 1\n" +
+                   "Hider \"hidden\" \"jitter\" [0] \"depthfilter\" \"midpoint\"\n" + "Display " +
+                   Quoted(names(depth)) + " \"zfile\" \"z\"\nWorldBegin\n" + Geometry(f, d.frame) + kEnd +
+                   "MakeShadow " + Quoted(names(depth)) + " " + Quoted(names(map)) + "\n";
+          };
+          maps.push_back(map);
+        }
+        Job& j = NewJob(p, "", frame, "", ".rib");
+        const std::string image = Out(p.name, "", frame, ".tif");
+        j.inputs.insert(j.inputs.end(), maps.begin(), maps.end());
+        j.outputs = {image};
+        j.recipe = [&f, p, j, image, maps, surface = Surface(p)](const OutputNames& names) {
+          std::string lights;
+          for (size_t i = 0; i < f.lights.size(); ++i) {
+            const Light& l = f.lights[i];
+            // shadowspot falls off as 1/d^2 and with the beam: scaled to
+            // shLight's intensity at the light's target, no beam falloff.
+            const double d2 = glm::dot(l.to - l.from, l.to - l.from);
+            lights += "LightSource \"shadowspot\" " + std::to_string(i + 1) + " \"float intensity\" [" +
+                      Num(l.intensity * d2) + "] \"color lightcolor\" " + Triple(l.color) + " \"point from\" " +
+                      Triple(l.from) + " \"point to\" " + Triple(l.to) + " \"float coneangle\" [" +
+                      Radians(l.coneAngle) + "] \"float conedeltaangle\" [" + Radians(0.5f) +
+                      "] \"float beamdistribution\" [0] \"string shadowname\" [" + Quoted(maps[i]) +
+                      "] \"float samples\" [" + Num(p.samples) + "] \"float bias\" [" + Num(p.bias) + "]\n";
+          }
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+                 surface + Geometry(f, j.frame) + kEnd;
+        };
+        break;
+      }
+      case PassKind::AreaLight: {
+        Job& j = NewJob(p, "", frame, "", ".rib");
+        const std::string image = Out(p.name, "", frame, ".tif");
+        j.outputs = {image};
+        j.recipe = [&f, p, j, image, surface = Surface(p)](const OutputNames& names) {
+          // Each light as a disk of its radius facing its target, emitting
+          // (an AreaLightSource's geometry follows it in its attribute block).
+          std::string lights;
+          for (size_t i = 0; i < f.lights.size(); ++i) {
+            const Light& l = f.lights[i];
+            lights += "AttributeBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nAreaLightSource \"arealight\" " +
+                      std::to_string(i + 1) + " \"float intensity\" [" + Num(l.intensity) + "] \"color lightcolor\" " +
+                      Triple(l.color) + "\nAttribute \"light\" \"integer nsamples\" [" + Num(p.samples) +
+                      "]\nAttribute \"visibility\" \"integer camera\" [0]\nDisk 0 " + Num(l.radius) +
+                      " 360\nAttributeEnd\nIlluminate " + std::to_string(i + 1) + " 1\n";
+          }
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+                 surface + Geometry(f, j.frame) + kEnd;
+        };
+        break;
+      }
+    }
+  }
+
+  std::string Surface(const Pass& p) const { return "Surface " + Quoted(p.surface.empty() ? f_.surface : p.surface) + "\n"; }
+
+  const PassFile& f_;
+  int first_, last_;
+  std::vector<Job> jobs_;
+};
+
+}  // namespace
+
+std::string Job::Label() const {
+  std::string s = pass;
+  if (!light.empty()) s += " " + light;
+  if (!step.empty()) s += " " + step;
+  return s + " frame " + std::to_string(frame);
+}
+
+std::vector<Job> MakeJobs(const PassFile& file, int first, int last) { return Builder(file, first, last).Build(); }
+
+}  // namespace shl::shpass
