@@ -197,25 +197,29 @@ void RibWriter::String(std::string_view s) {
     return;
   }
   Sep();
-  buf_ += '"';
+  buf_ += QuotedRibString(s);
+}
+
+std::string QuotedRibString(std::string_view s) {
+  std::string q = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': buf_ += "\\\""; break;
-      case '\\': buf_ += "\\\\"; break;
-      case '\n': buf_ += "\\n"; break;
-      case '\t': buf_ += "\\t"; break;
-      case '\r': buf_ += "\\r"; break;
+      case '"': q += "\\\""; break;
+      case '\\': q += "\\\\"; break;
+      case '\n': q += "\\n"; break;
+      case '\t': q += "\\t"; break;
+      case '\r': q += "\\r"; break;
       default:
         if (c < 0x20 || c == 0x7f) {
           char oct[8];
           std::snprintf(oct, sizeof oct, "\\%03o", c);
-          buf_ += oct;
+          q += oct;
         } else {
-          buf_ += char(c);
+          q += char(c);
         }
     }
   }
-  buf_ += '"';
+  return q + '"';
 }
 
 void RibWriter::Floats(const std::vector<float>& v) {

@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "renderer/ri/target.h"
 #include "util/error.h"
@@ -55,5 +56,9 @@ class RibWriter : public GenericTarget {
   int requestCodes_ = 0;
   std::string requestCode_[256];  // binary: names of defined request codes
 };
+
+// s as an ASCII RIB string: in double quotes, with \" \\ \n \t \r and
+// octal escapes, as RibWriter writes strings.
+std::string QuotedRibString(std::string_view s);
 
 }  // namespace shl::ri

@@ -6,20 +6,14 @@
 #include <sstream>
 
 #include "ptc/ptccamera.h"
+#include "renderer/ri/writer.h"
 
 namespace shl::shpass {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string Quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + '"';
-}
+std::string Quoted(const std::string& s) { return ri::QuotedRibString(s); }
 
 std::string Num(double v) {
   char buf[32];
@@ -73,7 +67,9 @@ View LightView(const Light& l, int size) {
 
 std::string Header(const PassFile& f, const Job& job, const View& v, float shadingRate) {
   std::ostringstream o;
-  o << "##RenderMan RIB\n# shpass: scene " << f.scene << ", " << job.Label() << " (from " << f.path << ")\n";
+  // No pass file name here: the RIB is the job's recipe, and renaming or
+  // copying the pass file must not remake anything.
+  o << "##RenderMan RIB\n# shpass: scene " << f.scene << ", " << job.Label() << "\n";
   o << "FrameBegin " << job.frame << "\n";
   o << "Format " << v.width << " " << v.height << " 1\n";
   o << "Projection \"perspective\" \"fov\" [" << Num(v.fov) << "]\n";

@@ -16,6 +16,7 @@
 
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/frontend.h"
+#include "renderer/ri/writer.h"
 #include "tools/common/toolmain.h"
 #include "util/progress.h"
 
@@ -65,15 +66,6 @@ class OptionRecorder final : public shl::ri::GenericTarget {
   }
 };
 
-std::string Quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + '"';
-}
-
 // -D category:name=value[,value...]: Option "category" "name" [values].
 // Values that read as numbers are numbers, others strings; the name may
 // carry a type ("user:float gain=2") as an inline declaration would.
@@ -81,7 +73,7 @@ shl::reyes::OptionOverride ParseDefine(const std::string& text) {
   const size_t colon = text.find(':'), equals = text.find('=');
   if (colon == std::string::npos || equals == std::string::npos || colon == 0 || colon + 1 >= equals)
     throw shl::UsageError("-D: expected category:name=value (for example limits:bucketsize=32,32), got '" + text + "'");
-  std::string rib = "Option " + Quoted(text.substr(0, colon)) + " " + Quoted(text.substr(colon + 1, equals - colon - 1)) + " [";
+  std::string rib = "Option " + shl::ri::QuotedRibString(text.substr(0, colon)) + " " + shl::ri::QuotedRibString(text.substr(colon + 1, equals - colon - 1)) + " [";
   std::string values = text.substr(equals + 1);
   for (char& c : values)
     if (c == ',') c = ' ';
@@ -91,7 +83,7 @@ shl::reyes::OptionOverride ParseDefine(const std::string& text) {
   while (in >> v) {
     char* end = nullptr;
     (void)std::strtod(v.c_str(), &end);
-    rib += " " + (*end == '\0' ? v : Quoted(v));
+    rib += " " + (*end == '\0' ? v : shl::ri::QuotedRibString(v));
     ++count;
   }
   if (count == 0) throw shl::UsageError("-D " + text + ": no value");

@@ -98,6 +98,12 @@ class ShPass : public ::testing::Test {
     return tooltest::RunIn(dir_, kBin + name + "/" + name, args);
   }
   std::string Out(const std::string& name) const { return dir_ + "out/" + name; }
+  // Expects every one of lines in what `shpass plan ARGS` prints.
+  void ExpectPlan(const std::string& args, std::initializer_list<std::string> lines) {
+    const Outcome r = Shpass("plan " + args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    for (const std::string& l : lines) EXPECT_NE(r.out.find(l), std::string::npos) << l << " in\n" << r.out;
+  }
   // Files in out/ whose names say they are temporaries.
   int Temporaries() const {
     int n = 0;
@@ -221,36 +227,47 @@ TEST_F(ShPass, PassesAreRemadeOnlyWhenTheirInputsOrParametersChange) {
 
   // Brighter light: only the final pass reads the intensity.
   WriteText(dir_ + "tiny.toml", PassFileText("", "intensity = 2\n"));
-  r = Shpass("plan tiny.toml");
-  EXPECT_NE(r.out.find("skip   RenderSH frame 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("skip   BakeSHLighting key frame 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("run    final frame 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("parameters changed"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml", {"skip   RenderSH frame 1", "skip   BakeSHLighting key frame 1", "run    final frame 1",
+                           "parameters changed"});
   r = Shpass("run tiny.toml");
   EXPECT_NE(r.out.find("1 job run"), std::string::npos) << r.out;
 
   // New geometry: everything downstream of it.
   fs::last_write_time(dir_ + "tiny.rib", fs::file_time_type::clock::now() + std::chrono::seconds(5));
-  r = Shpass("plan tiny.toml");
-  EXPECT_NE(r.out.find("run    RenderSH frame 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("tiny.rib is newer than"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("run    MakeSH key frame 1"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml", {"run    RenderSH frame 1", "tiny.rib is newer than", "run    MakeSH key frame 1"});
   // --reuse keeps the bake; the relight and what follows still see new geometry.
-  r = Shpass("plan tiny.toml --reuse RenderSH");
-  EXPECT_NE(r.out.find("skip   RenderSH frame 1                         reused"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml --reuse RenderSH", {"skip   RenderSH frame 1                         reused"});
   // --pass: only that pass and what it reads.
-  r = Shpass("plan tiny.toml --pass RenderSH");
-  EXPECT_NE(r.out.find("skip   final frame 1                            not asked for"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml --pass RenderSH", {"skip   final frame 1                            not asked for"});
   fs::last_write_time(dir_ + "tiny.rib", fs::file_time_type::clock::now() - std::chrono::seconds(60));
-  r = Shpass("plan tiny.toml --force MakeSH");
-  EXPECT_NE(r.out.find("run    MakeSH key frame 1                       forced"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("run    final frame 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("skip   BakeSHLighting"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml --force MakeSH",
+             {"run    MakeSH key frame 1                       forced", "run    final frame 1", "skip   BakeSHLighting"});
   // rib: the pass' RIB names the final files, never temporaries.
   r = Shpass("rib tiny.toml --pass final");
   EXPECT_NE(r.out.find("LightSource \"shLight\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("tiny.final.0001.tif"), std::string::npos);
   EXPECT_EQ(r.out.find(".tmp"), std::string::npos);
+}
+
+TEST_F(ShPass, FramesNameTheirGeometryAndFiles) {
+  std::string text = PassFileText();
+  text.replace(text.find("geometry = \"tiny.rib\""), 21, "geometry = \"tiny.$FRAME.rib\"\nframes = [1, 2]");
+  WriteText(dir_ + "tiny.toml", text);
+  Outcome r = Shpass("plan tiny.toml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("tiny.0001.rib: no such file"), std::string::npos) << r.err;
+  WriteText(dir_ + "tiny.0001.rib", kGeometry);
+  WriteText(dir_ + "tiny.0002.rib", kGeometry);
+  ExpectPlan("tiny.toml", {"run    RenderSH frame 1", "run    final frame 2", "tiny.final.0002.tif is missing"});
+  r = Shpass("plan tiny.toml --frames 2");
+  EXPECT_EQ(r.out.find("frame 1"), std::string::npos) << r.out;
+  r = Shpass("rib tiny.toml --pass RenderSH --frames 2");
+  EXPECT_NE(r.out.find("FrameBegin 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tiny.0002.rib"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tiny.RenderSH.0002.ptc"), std::string::npos) << r.out;
+  r = Shpass("plan tiny.toml --frames 2-3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("outside the scene's frames 1-2"), std::string::npos) << r.err;
 }
 
 TEST_F(ShPass, AnInterruptedRunKeepsFinishedPassesAndLeavesNoTemporaries) {
