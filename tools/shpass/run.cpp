@@ -1,9 +1,11 @@
 #include "tools/shpass/run.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -50,8 +52,15 @@ std::string Relative(const std::string& path) {
   return ec || rel.empty() || rel.string().rfind("../../", 0) == 0 ? path : rel.string();
 }
 
-// Runs argv, waits; the exit code, or 128 + signal.
-int Spawn(const std::vector<std::string>& argv) {
+// What a job's program cost (thesis tables 6.1 and 6.3 report these).
+struct Cost {
+  double seconds = 0, cpuSeconds = 0;
+  long peakKb = 0;
+};
+
+// Runs argv, waits; the exit code, or 128 + signal, and what it cost.
+int Spawn(const std::vector<std::string>& argv, Cost* cost) {
+  const auto start = std::chrono::steady_clock::now();
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -63,8 +72,13 @@ int Spawn(const std::vector<std::string>& argv) {
     _exit(127);
   }
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
+  struct rusage usage {};
+  while (wait4(pid, &status, 0, &usage) < 0)
     if (errno != EINTR) return -1;
+  cost->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  cost->cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                     1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  cost->peakKb = usage.ru_maxrss;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
@@ -117,7 +131,8 @@ Status RunJob(const PassFile& f, const Job& job, const RunOptions& o) {
     std::istringstream lines(text);
     for (std::string line; std::getline(lines, line);) argv.push_back(line);
   }
-  const int code = Spawn(argv);
+  Cost cost;
+  const int code = Spawn(argv, &cost);
   if (code != 0)
     return MakeError(what + ": " + fs::path(program).filename().string() +
                      (code == 127 || code < 0 ? " could not be run" : " failed (exit " + std::to_string(code) + ")") +
@@ -127,6 +142,9 @@ Status RunJob(const PassFile& f, const Job& job, const RunOptions& o) {
       return MakeError(what + ": " + fs::path(program).filename().string() + " wrote no " + Relative(job.outputs[i]));
     if (Status s = outputs[i]->Commit(); !s) return MakeError(what + ": " + s.message());
   }
+  if (!o.quiet)
+    std::printf("shpass: %s: done in %.2f s (%.2f s CPU), peak memory %.1f MB\n", job.Label().c_str(), cost.seconds,
+                cost.cpuSeconds, double(cost.peakKb) / 1024);
   return {};
 }
 
