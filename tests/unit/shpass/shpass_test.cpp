@@ -315,9 +315,28 @@ TEST_F(ShPass, TheBaselinePassesShadowLikeTheirClosedForms) {
   EXPECT_LT(At(*shadow, centre), 0.02);
   EXPECT_NEAR(At(*shadow, lit), Lambert(lit), 0.06);
   EXPECT_TRUE(fs::is_regular_file(Out("tiny.ShadowMap.key.0001.shd")));
-  // The other baselines' RIB (their renderer side lands with issue 13).
   r = Shpass("rib tiny.toml --pass ShadowMap");
   EXPECT_NE(r.out.find("MakeShadow"), std::string::npos);
+}
+
+// PointAO and AreaLight: their RIB (the renderer side lands with issue 13).
+TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
+  WriteText(dir_ + "tiny.toml", PassFileText("[pass.PointAO]\n[pass.AreaLight]\nsamples = 9\n"));
+  Outcome r = Shpass("rib tiny.toml --pass PointAO");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The _area bake, then the beauty pass reading that cloud point-based.
+  const size_t bake = r.out.find("Surface \"areabake\" \"string filename\"");
+  const size_t beauty = r.out.find("\"float pointbased\" [1] \"string filename\"");
+  ASSERT_NE(bake, std::string::npos) << r.out;
+  ASSERT_NE(beauty, std::string::npos) << r.out;
+  EXPECT_LT(bake, beauty);
+  EXPECT_NE(r.out.find("tiny.PointAO-area.0001.ptc", beauty), std::string::npos);
+  r = Shpass("rib tiny.toml --pass AreaLight");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("AreaLightSource \"arealight\" 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"integer nsamples\" [9]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Disk 0 0.5 360"), std::string::npos) << r.out;
+  ExpectPlan("tiny.toml --pass PointAO", {"run    PointAO area frame 1", "run    PointAO frame 1"});
 }
 
 TEST_F(ShPass, BadPassFilesAreOneLineNamingTheFileAndNothingIsWritten) {
