@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   shl::Tool tool("shpass", "Run the SH pipeline's passes (and the baselines') of a pass file on a RIB scene");
   auto& app = tool.app();
   app.require_subcommand(1);
+  app.fallthrough();  // -q and --threads also after the subcommand
   std::string file, frames, ribOut;
   std::vector<std::string> passes, reuse, force;
   CLI::App* run = app.add_subcommand("run", "make every pass (or those asked for) whose files are out of date");
