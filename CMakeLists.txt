@@ -57,6 +57,7 @@ set(SHL_LIBRARY_MODULES
   shadeops/sh
   ptc
   brickmap
+  pointbased
   raytrace
   shadeops/api
   shadeops/host

@@ -1,0 +1,139 @@
+#include "pointbased/raster.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shl::pointbased {
+
+namespace {
+
+// Area of the intersection of two circles of radii r1, r2 whose centres are
+// d apart (on the sphere's tangent plane: the circles are small next to it).
+float CircleOverlap(float r1, float r2, float d) {
+  if (d >= r1 + r2) return 0;
+  const float small = std::min(r1, r2);
+  if (d <= std::abs(r1 - r2)) return kPiF * small * small;
+  const float c1 = std::clamp((d * d + r1 * r1 - r2 * r2) / (2 * d * r1), -1.0f, 1.0f);
+  const float c2 = std::clamp((d * d + r2 * r2 - r1 * r1) / (2 * d * r2), -1.0f, 1.0f);
+  const float k = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2);
+  return r1 * r1 * std::acos(c1) + r2 * r2 * std::acos(c2) - 0.5f * std::sqrt(std::max(0.0f, k));
+}
+
+// Face f looks along +axis (f even) or -axis (f odd); its pixel (i, j) is at
+// sign * e_axis + u e_U + v e_V with U = axis + 1, V = axis + 2 (mod 3).
+constexpr int Axis(int f) { return f / 2; }
+constexpr float Sign(int f) { return f % 2 ? -1.0f : 1.0f; }
+
+// Half the angle between a cube face's axis and its corners (54.7 degrees):
+// a circle further than this plus its radius from the axis misses the face.
+// The blur circle's radius as a fraction of the disk's (at least a pixel's).
+constexpr float kBlur = 0.75f;
+const float kFaceCornerAngle = std::acos(1 / std::sqrt(3.0f));
+
+}  // namespace
+
+CubeRaster::CubeRaster(int resolution) : res_(std::clamp(resolution, 2, 256)) {
+  const size_t pixels = size_t(6) * size_t(res_) * size_t(res_);
+  dir_.resize(pixels), solidAngle_.resize(pixels), sigma_.resize(pixels);
+  coverage_.assign(pixels, 0), colour_.assign(pixels, Vec3(0));
+  behind_.assign(pixels, 0), layerEnd_.assign(pixels, 0);
+  const float step = 2.0f / float(res_);
+  size_t p = 0;
+  for (int f = 0; f < 6; ++f)
+    for (int j = 0; j < res_; ++j)
+      for (int i = 0; i < res_; ++i, ++p) {
+        const float u = -1 + (float(i) + 0.5f) * step, v = -1 + (float(j) + 0.5f) * step;
+        Vec3 d(0);
+        d[Axis(f)] = Sign(f), d[(Axis(f) + 1) % 3] = u, d[(Axis(f) + 2) % 3] = v;
+        const float r2 = 1 + u * u + v * v;
+        dir_[p] = d / std::sqrt(r2);
+        solidAngle_[p] = step * step / (r2 * std::sqrt(r2));
+        sigma_[p] = std::sqrt(solidAngle_[p] / kPiF);
+      }
+  sigmaMax_ = std::sqrt(step * step / kPiF);
+}
+
+void CubeRaster::Clear() {
+  std::fill(coverage_.begin(), coverage_.end(), 0.0f);
+  std::fill(behind_.begin(), behind_.end(), 0.0f);
+  std::fill(layerEnd_.begin(), layerEnd_.end(), 0.0f);
+  std::fill(colour_.begin(), colour_.end(), Vec3(0));
+}
+
+void CubeRaster::AddToPixel(size_t p, float overlap, const Vec3& colour, float depth, float thickness) {
+  if (depth > layerEnd_[p]) {  // a new layer starts behind what is there
+    behind_[p] = coverage_[p];
+    layerEnd_[p] = depth + thickness;
+  }
+  // The layer's own coverage adds up to at most 1; it shows through the
+  // part the layers in front leave open.
+  const float open = 1 - behind_[p];
+  const float layer = open > 0 ? (coverage_[p] - behind_[p]) / open : 1;
+  const float add = std::min(overlap, 1 - layer) * open;
+  if (add <= 0) return;
+  coverage_[p] = std::min(1.0f, coverage_[p] + add);
+  colour_[p] += add * colour;
+}
+
+void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float depth, float thickness) {
+  if (!(rho > 0)) return;
+  rho = std::min(rho, kPiF / 2);
+  // Each pixel takes the part of the circle inside a blur circle around its
+  // centre (the pixel's own size, or a fraction of the disk's when that is
+  // larger): the covered solid angle is kept, and circles that tile a
+  // surface sum to a smooth, nearly even coverage instead of overlapping
+  // in some places and leaving gaps in others.
+  const float blur = kBlur * rho;
+  const float reach = rho + std::max(sigmaMax_, blur);
+  const float cosReach = reach < kPiF ? std::cos(reach) : -1.0f;
+  const float step = 2.0f / float(res_);
+  // Cosines of the angles from a face's axis beyond which the circle misses
+  // the face, and within which its bound on the face is small.
+  const float cosMiss = kFaceCornerAngle + reach < kPiF ? std::cos(kFaceCornerAngle + reach) : -1.0f;
+  const float cosNear = reach < 1.2f ? std::cos(1.2f - reach) : 2.0f;
+  const float cosReachAngle = std::cos(std::min(reach, kPiF)), sinReachAngle = std::sin(std::min(reach, kPiF));
+  for (int f = 0; f < 6; ++f) {
+    const float a = d[Axis(f)] * Sign(f);  // cosine to the face's axis
+    if (a < cosMiss) continue;
+    // The pixels the circle can touch: around the gnomonic projection of d
+    // onto the face, where a unit of angle is at most 1/cos^2 units of the
+    // face; the whole face when the circle reaches too near its horizon.
+    int i0 = 0, i1 = res_ - 1, j0 = 0, j1 = res_ - 1;
+    if (a > cosNear) {
+      const float u = d[(Axis(f) + 1) % 3] / a, v = d[(Axis(f) + 2) % 3] / a;
+      // cos(theta + reach) with cos(theta) = a.
+      const float c = a * cosReachAngle - std::sqrt(std::max(0.0f, 1 - a * a)) * sinReachAngle, half = reach / (c * c);
+      auto cell = [&](float x) { return int(std::floor((x + 1) / step)); };
+      i0 = std::max(0, cell(u - half)), i1 = std::min(res_ - 1, cell(u + half));
+      j0 = std::max(0, cell(v - half)), j1 = std::min(res_ - 1, cell(v + half));
+    }
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const size_t p = (size_t(f) * size_t(res_) + size_t(j)) * size_t(res_) + size_t(i);
+        const float cosAlpha = glm::dot(dir_[p], d);
+        if (cosAlpha < cosReach || coverage_[p] >= 1) continue;
+        const float alpha = std::acos(std::min(cosAlpha, 1.0f));
+        const float s = std::max(sigma_[p], blur);
+        AddToPixel(p, CircleOverlap(rho, s, alpha) / (kPiF * s * s), colour, depth, thickness);
+      }
+  }
+}
+
+CubeRaster::Coverage CubeRaster::Integrate(const Vec3& n, float coneAngle, const Vec3& background) const {
+  const float cosCone = std::cos(std::clamp(coneAngle, 0.0f, kPiF / 2));
+  double weight = 0, covered = 0;
+  DVec3 colour(0);
+  for (size_t p = 0; p < dir_.size(); ++p) {
+    const float c = glm::dot(n, dir_[p]);
+    if (c <= 0 || c < cosCone) continue;
+    const double w = double(c) * solidAngle_[p];
+    weight += w;
+    covered += w * coverage_[p];
+    colour += w * (DVec3(colour_[p]) + double(1 - coverage_[p]) * DVec3(background));
+  }
+  Coverage out;
+  if (weight > 0) out.occlusion = float(covered / weight), out.colour = Vec3(colour / weight);
+  return out;
+}
+
+}  // namespace shl::pointbased
