@@ -14,3 +14,6 @@ target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
 # ray: the frame's ray-tracing scene, occlusion() and gather()
 target_sources(shl_reyes PRIVATE raytracing.cpp)
 target_link_libraries(shl_reyes PUBLIC shl_raytrace)
+# pointbased: occlusion()/indirectdiffuse() with "pointbased" 1 through pointbased/
+target_sources(shl_reyes PRIVATE pointocclusion.cpp)
+target_link_libraries(shl_reyes PRIVATE shl_pointbased)

@@ -2,6 +2,7 @@
 
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
+#include "renderer/reyes/pointocclusion.h"
 #include "renderer/reyes/raytracing.h"
 #include "util/random.h"
 
@@ -44,10 +45,9 @@ Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
 
 Status Host::Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                      std::vector<sl::NamedArg>& options, float* out) {
+  if ((function == "occlusion" || function == "indirectdiffuse") && AsksPointBased(options))
+    return PointBasedService(frame_, function, n, mask, args, options, out);  // pointocclusion.h
   if (function == "occlusion" && frame_.rays) {
-    for (const sl::NamedArg& o : options)
-      if (o.name == "pointbased" && o.f && o.f[0] != 0)
-        return MakeError("\"pointbased\" occlusion is not supported yet");
     return TraceOcclusion(*frame_.rays, grid_, n, mask, args, options, out);
   }
   return sl::ShadingHost::Service(function, n, mask, args, options, out);

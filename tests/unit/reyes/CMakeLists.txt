@@ -21,3 +21,6 @@ add_dependencies(reyes_ray_test shadeop_sh)
 # perf: the thesis' listing 2.1 rendered by shrender (tests/data/thesis)
 shl_add_unit_test(reyes_thesis SOURCES thesis_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_thesis_test shrender)
+# pointbased: the bake/occlusion RIB pair of tests/data/pointbased through shrender
+shl_add_unit_test(reyes_pointbased SOURCES pointbased_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+add_dependencies(reyes_pointbased_test shrender)

@@ -1,0 +1,104 @@
+// Point-based occlusion in shrender as a user runs it: the RIB pair of
+// tests/data/pointbased (bake _area/_radiosity, then occlusion and colour
+// bleeding from the cloud) against the ray-traced occlusion() of the same
+// scene, and a missing cloud.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "ptc/ptcfile.h"
+#include "tests/unit/reyes/shrendertest.h"
+
+namespace shl::reyes {
+namespace {
+
+// The example's files copied to a fresh scene directory.
+std::string ExampleDir(const std::string& name) {
+  const std::string dir = SceneDir(name);
+  for (const auto& f : std::filesystem::directory_iterator(SHL_SOURCE_DIR "/tests/data/pointbased"))
+    std::filesystem::copy_file(f.path(), dir + f.path().filename().string(),
+                               std::filesystem::copy_options::overwrite_existing);
+  return dir;
+}
+
+void Replace(std::string& s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  s.replace(at, from.size(), to);
+}
+
+// The occlusion pass at 32 x 32 pixels, one unjittered sample each, with
+// extra parameters for its surface shader; written as name.rib.
+void WritePass(const std::string& dir, const std::string& name, const std::string& params) {
+  std::string rib = Slurp(dir + "occlusion.rib");
+  Replace(rib, "Format 64 64 1", "Format 32 32 1\nPixelSamples 1 1\nHider \"hidden\" \"jitter\" [0]\nQuantize \"rgba\" 0 0 0 0");
+  Replace(rib, "\"filename\" \"area.ptc\"", "\"filename\" \"area.ptc\" " + params);
+  Replace(rib, "occlusion.tif", name + ".tif");
+  std::ofstream(dir + name + ".rib") << rib;
+}
+
+TEST(PointBasedPass, BakedDisksOccludeLikeTracedRays) {
+  const std::string dir = ExampleDir("pointbased");
+  RunResult r = Exec(dir, kShrender + " -q bake.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The disks cover the ground and the sphere once: their areas sum to
+  // the surfaces' (4 + 4 pi 0.3^2).
+  auto cloud = LoadPtc(dir + "area.ptc");
+  ASSERT_TRUE(cloud) << cloud.message();
+  const int area = cloud->ChannelIndex("_area");
+  ASSERT_GE(area, 0);
+  ASSERT_GE(cloud->ChannelIndex("_radiosity"), 0);
+  double total = 0;
+  for (float a : cloud->channels[size_t(area)]) total += a;
+  EXPECT_NEAR(total, 4 + 4 * kPi * 0.09, 0.03 * (4 + 4 * kPi * 0.09));
+
+  WritePass(dir, "pb", "");
+  WritePass(dir, "rt", "\"pointbased\" 0 \"samples\" 1024");
+  r = Exec(dir, kShrender + " -q pb.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  r = Exec(dir, kShrender + " -q rt.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto pb = ReadImage(dir + "pb.tif"), rt = ReadImage(dir + "rt.tif");
+  ASSERT_TRUE(pb) << pb.message();
+  ASSERT_TRUE(rt) << rt.message();
+  double sum = 0, worst = 0, green = 0;
+  int n = 0;
+  for (int y = 0; y < pb->height; ++y)
+    for (int x = 0; x < pb->width; ++x) {
+      const double e = std::abs(double(pb->At(x, y)[0]) - rt->At(x, y)[0]);
+      sum += e, worst = std::max(worst, e), ++n;
+      green = std::max(green, double(pb->At(x, y)[1]));
+    }
+  std::printf("point-based vs ray-traced occlusion (1024 rays) on %d pixels: mean error %.4f, max error %.4f\n", n,
+              sum / n, worst);
+  EXPECT_LT(sum / n, 0.02);
+  EXPECT_LT(worst, 0.06);  // the rays' own noise: 0.016 standard deviation at 1024
+  // The ground next to the sphere sees it: occluded, and lit by its
+  // radiosity (green at most 0.2 of what it covers: Cs 0.2 times N.L); the
+  // top of the sphere sees nothing.
+  const float* beside = pb->At(16 + 6, 16);  // 0.375 from the centre, 0.075 from the sphere's foot circle
+  EXPECT_GT(beside[0], 0.1f);
+  EXPECT_GT(beside[1], 0.0f);
+  EXPECT_LT(beside[1], 0.2f * beside[0]);
+  EXPECT_LT(green, 0.2);
+  EXPECT_LT(pb->At(16, 16)[0], 0.02f);
+}
+
+TEST(PointBasedPass, AMissingCloudIsOneWarningAndNoOcclusion) {
+  const std::string dir = ExampleDir("pointbased-missing");
+  WritePass(dir, "missing", "");
+  const RunResult r = Exec(dir, kShrender + " -q missing.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("area.ptc: no such file (occlusion 0, no indirect light)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;  // one line
+  auto img = ReadImage(dir + "missing.tif");
+  ASSERT_TRUE(img) << img.message();
+  EXPECT_EQ(ChannelSum(*img, 0), 0.0);
+  EXPECT_EQ(ChannelSum(*img, 1), 0.0);
+}
+
+}  // namespace
+}  // namespace shl::reyes
