@@ -7,6 +7,14 @@ namespace shl::pointbased {
 
 namespace {
 
+// acos within 7e-5 radians (Abramowitz and Stegun 4.4.45): coverage needs
+// far less, and libm's acos was a third of the raster's time.
+float FastAcos(float x) {
+  const float ax = std::min(std::abs(x), 1.0f);
+  const float r = std::sqrt(1 - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
+  return x >= 0 ? r : kPiF - r;
+}
+
 // Area of the intersection of two circles of radii r1, r2 whose centres are
 // d apart (on the sphere's tangent plane: the circles are small next to it).
 float CircleOverlap(float r1, float r2, float d) {
@@ -16,7 +24,7 @@ float CircleOverlap(float r1, float r2, float d) {
   const float c1 = std::clamp((d * d + r1 * r1 - r2 * r2) / (2 * d * r1), -1.0f, 1.0f);
   const float c2 = std::clamp((d * d + r2 * r2 - r1 * r1) / (2 * d * r2), -1.0f, 1.0f);
   const float k = (-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2);
-  return r1 * r1 * std::acos(c1) + r2 * r2 * std::acos(c2) - 0.5f * std::sqrt(std::max(0.0f, k));
+  return r1 * r1 * FastAcos(c1) + r2 * r2 * FastAcos(c2) - 0.5f * std::sqrt(std::max(0.0f, k));
 }
 
 // Face f looks along +axis (f even) or -axis (f odd); its pixel (i, j) is at
@@ -24,11 +32,17 @@ float CircleOverlap(float r1, float r2, float d) {
 constexpr int Axis(int f) { return f / 2; }
 constexpr float Sign(int f) { return f % 2 ? -1.0f : 1.0f; }
 
-// Half the angle between a cube face's axis and its corners (54.7 degrees):
-// a circle further than this plus its radius from the axis misses the face.
 // The blur circle's radius as a fraction of the disk's (at least a pixel's).
 constexpr float kBlur = 0.75f;
+
+// The angle between a cube face's axis and its corners (54.7 degrees): a
+// circle further than this plus its radius from the axis misses the face.
 const float kFaceCornerAngle = std::acos(1 / std::sqrt(3.0f));
+const float kCosCorner = std::cos(kFaceCornerAngle), kSinCorner = std::sin(kFaceCornerAngle);
+// Up to this angle from a face's axis (plus the circle's reach) the pixels
+// a circle touches are bounded by its projection onto the face.
+constexpr float kNearAxis = 1.2f;
+const float kCosNearAxis = std::cos(kNearAxis), kSinNearAxis = std::sin(kNearAxis);
 
 }  // namespace
 
@@ -85,13 +99,14 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
   // in some places and leaving gaps in others.
   const float blur = kBlur * rho;
   const float reach = rho + std::max(sigmaMax_, blur);
-  const float cosReach = reach < kPiF ? std::cos(reach) : -1.0f;
+  const float cosReachAngle = std::cos(std::min(reach, kPiF)), sinReachAngle = std::sin(std::min(reach, kPiF));
+  const float cosReach = reach < kPiF ? cosReachAngle : -1.0f;
   const float step = 2.0f / float(res_);
   // Cosines of the angles from a face's axis beyond which the circle misses
   // the face, and within which its bound on the face is small.
-  const float cosMiss = kFaceCornerAngle + reach < kPiF ? std::cos(kFaceCornerAngle + reach) : -1.0f;
-  const float cosNear = reach < 1.2f ? std::cos(1.2f - reach) : 2.0f;
-  const float cosReachAngle = std::cos(std::min(reach, kPiF)), sinReachAngle = std::sin(std::min(reach, kPiF));
+  const float cosMiss =
+      kFaceCornerAngle + reach < kPiF ? kCosCorner * cosReachAngle - kSinCorner * sinReachAngle : -1.0f;
+  const float cosNear = reach < kNearAxis ? kCosNearAxis * cosReachAngle + kSinNearAxis * sinReachAngle : 2.0f;
   for (int f = 0; f < 6; ++f) {
     const float a = d[Axis(f)] * Sign(f);  // cosine to the face's axis
     if (a < cosMiss) continue;
@@ -112,7 +127,7 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
         const size_t p = (size_t(f) * size_t(res_) + size_t(j)) * size_t(res_) + size_t(i);
         const float cosAlpha = glm::dot(dir_[p], d);
         if (cosAlpha < cosReach || coverage_[p] >= 1) continue;
-        const float alpha = std::acos(std::min(cosAlpha, 1.0f));
+        const float alpha = FastAcos(cosAlpha);
         const float s = std::max(sigma_[p], blur);
         AddToPixel(p, CircleOverlap(rho, s, alpha) / (kPiF * s * s), colour, depth, thickness);
       }

@@ -64,27 +64,30 @@ TEST(PointBasedPass, BakedDisksOccludeLikeTracedRays) {
   auto pb = ReadImage(dir + "pb.tif"), rt = ReadImage(dir + "rt.tif");
   ASSERT_TRUE(pb) << pb.message();
   ASSERT_TRUE(rt) << rt.message();
-  double sum = 0, worst = 0, green = 0;
+  double sum = 0, worst = 0, groundGreen = 0;
   int n = 0;
   for (int y = 0; y < pb->height; ++y)
     for (int x = 0; x < pb->width; ++x) {
       const double e = std::abs(double(pb->At(x, y)[0]) - rt->At(x, y)[0]);
       sum += e, worst = std::max(worst, e), ++n;
-      green = std::max(green, double(pb->At(x, y)[1]));
+      // The ground (beyond the sphere's 4.8 pixel radius) sees only the
+      // sphere: green at most 0.2 (Cs 0.2 times N.L) of what it covers.
+      if (std::hypot(x + 0.5 - 16, y + 0.5 - 16) > 6)
+        groundGreen = std::max(groundGreen, pb->At(x, y)[1] - 0.2 * pb->At(x, y)[0]);
     }
   std::printf("point-based vs ray-traced occlusion (1024 rays) on %d pixels: mean error %.4f, max error %.4f\n", n,
               sum / n, worst);
   EXPECT_LT(sum / n, 0.02);
   EXPECT_LT(worst, 0.06);  // the rays' own noise: 0.016 standard deviation at 1024
-  // The ground next to the sphere sees it: occluded, and lit by its
-  // radiosity (green at most 0.2 of what it covers: Cs 0.2 times N.L); the
-  // top of the sphere sees nothing.
-  const float* beside = pb->At(16 + 6, 16);  // 0.375 from the centre, 0.075 from the sphere's foot circle
+  EXPECT_LE(groundGreen, 0.005);
+  // The ground next to the sphere sees it: occluded and lit by it; the top
+  // of the sphere sees nothing; its side sees the white ground.
+  const float* beside = pb->At(16 + 6, 16);  // 0.40 from the centre
   EXPECT_GT(beside[0], 0.1f);
   EXPECT_GT(beside[1], 0.0f);
-  EXPECT_LT(beside[1], 0.2f * beside[0]);
-  EXPECT_LT(green, 0.2);
   EXPECT_LT(pb->At(16, 16)[0], 0.02f);
+  EXPECT_LT(pb->At(16, 16)[1], 0.02f);
+  EXPECT_GT(pb->At(16 + 4, 16)[1], 0.02f);
 }
 
 TEST(PointBasedPass, AMissingCloudIsOneWarningAndNoOcclusion) {
