@@ -34,6 +34,8 @@ constexpr float Sign(int f) { return f % 2 ? -1.0f : 1.0f; }
 
 // The blur circle's radius as a fraction of the disk's (at least a pixel's).
 constexpr float kBlur = 0.75f;
+// Circles of less than this fraction of their pixel's radius go to that pixel alone.
+constexpr float kSplat = 0.3f;
 
 // The angle between a cube face's axis and its corners (54.7 degrees): a
 // circle further than this plus its radius from the axis misses the face.
@@ -97,6 +99,34 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
   // larger): the covered solid angle is kept, and circles that tile a
   // surface sum to a smooth, nearly even coverage instead of overlapping
   // in some places and leaving gaps in others.
+  // A circle much smaller than the pixels it falls between is shared by
+  // the four nearest pixels of its face (bilinear weights), each taking its
+  // share of the circle's solid angle: the cosine weight hardly changes
+  // within a pixel.
+  {
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(d[k]) > std::abs(d[axis])) axis = k;
+    const float a = std::abs(d[axis]);
+    const size_t face = size_t(2 * axis + (d[axis] < 0)) * size_t(res_) * size_t(res_);
+    const float x = (d[(axis + 1) % 3] / a + 1) * 0.5f * float(res_) - 0.5f;
+    const float y = (d[(axis + 2) % 3] / a + 1) * 0.5f * float(res_) - 0.5f;
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    const size_t centre = face + size_t(std::clamp(int(y + 0.5f), 0, res_ - 1)) * size_t(res_) +
+                          size_t(std::clamp(int(x + 0.5f), 0, res_ - 1));
+    if (a > 0 && rho < kSplat * sigma_[centre]) {
+      const float tx = x - float(i), ty = y - float(j);
+      const float omega = kPiF * rho * rho;
+      for (int dj = 0; dj < 2; ++dj)
+        for (int di = 0; di < 2; ++di) {
+          const float w = (di ? tx : 1 - tx) * (dj ? ty : 1 - ty);
+          const size_t p = face + size_t(std::clamp(j + dj, 0, res_ - 1)) * size_t(res_) +
+                           size_t(std::clamp(i + di, 0, res_ - 1));
+          if (w > 0) AddToPixel(p, w * omega / solidAngle_[p], colour, depth, thickness);
+        }
+      return;
+    }
+  }
   const float blur = kBlur * rho;
   const float reach = rho + std::max(sigmaMax_, blur);
   const float cosReachAngle = std::cos(std::min(reach, kPiF)), sinReachAngle = std::sin(std::min(reach, kPiF));
