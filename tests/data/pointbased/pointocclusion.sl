@@ -2,14 +2,15 @@
  * the green part of the indirect light) from the baked cloud, or the same
  * occlusion ray traced ("pointbased" 0) for comparison. */
 surface pointocclusion(string filename = "area.ptc"; float pointbased = 1; float maxsolidangle = 0.05;
-                       float samples = 256;) {
+                       float samples = 256; string hitsides = "both";) {
   normal Nn = normalize(N);
   float occ = 0;
   color indirect = 0;
   if (pointbased != 0) {
-    occ = occlusion(P, Nn, samples, "pointbased", 1, "filename", filename, "maxsolidangle", maxsolidangle);
+    occ = occlusion(P, Nn, samples, "pointbased", 1, "filename", filename, "maxsolidangle", maxsolidangle,
+                    "hitsides", hitsides);
     indirect = indirectdiffuse(P, Nn, samples, "pointbased", 1, "filename", filename,
-                               "maxsolidangle", maxsolidangle);
+                               "maxsolidangle", maxsolidangle, "hitsides", hitsides);
   } else {
     occ = occlusion(P, Nn, samples);
   }

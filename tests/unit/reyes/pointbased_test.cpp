@@ -90,6 +90,17 @@ TEST(PointBasedPass, BakedDisksOccludeLikeTracedRays) {
   EXPECT_GT(pb->At(16 + 4, 16)[1], 0.02f);
 }
 
+TEST(PointBasedPass, AnUnknownHitsidesIsAnErrorNamingIt) {
+  const std::string dir = ExampleDir("pointbased-hitsides");  // the options are read before the (missing) cloud
+  WritePass(dir, "sideways", "\"hitsides\" \"sideways\"");
+  const RunResult r = Exec(dir, kShrender + " -q sideways.rib");
+  // One error (the shader's grids are skipped), naming the value and the call.
+  EXPECT_NE(r.err.find("pointocclusion.sl:10:11: occlusion: \"hitsides\" \"sideways\" is not one of front, back, both"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+}
+
 TEST(PointBasedPass, AMissingCloudIsOneWarningAndNoOcclusion) {
   const std::string dir = ExampleDir("pointbased-missing");
   WritePass(dir, "missing", "");
