@@ -99,7 +99,9 @@ PointBasedResult PointBasedShader::Shade(const SurfelTree& tree, const Vec3& P, 
   if (!(len > 0) || !std::isfinite(len) || !IsFinite(P)) return out;
   const Vec3 N = Nin / len;
   drawn_.clear();
-  if (!tree.empty()) Collect(tree, P + options_.bias * N, N);
+  const Vec3 from = P + options_.bias * N;
+  if (!IsFinite(from)) return out;  // a NaN bias
+  if (!tree.empty()) Collect(tree, from, N);
   // Nearest first, so nearer disks hide what is behind them.
   std::sort(drawn_.begin(), drawn_.end(), [](const Drawn& a, const Drawn& b) { return a.distance < b.distance; });
   raster_.Clear();

@@ -182,6 +182,13 @@ TEST(PointBased, UnoccludedMaxdistConeangleAndBadNormals) {
   EXPECT_NEAR(ShadeOne(tree, Vec3(0), Vec3(0, 0, 1), o).indirect.y, 1 - 0.2, 0.02);
   EXPECT_EQ(ShadeOne(tree, Vec3(0), Vec3(0)).occlusion, 0.0f);
   EXPECT_EQ(ShadeOne(tree, Vec3(0), Vec3(NAN)).occlusion, 0.0f);
+  o = {};
+  o.bias = NAN;
+  EXPECT_EQ(ShadeOne(tree, Vec3(0), Vec3(0, 0, 1), o).occlusion, 0.0f);
+  o = {};
+  o.coneAngle = NAN, o.maxDist = NAN;  // defined, whatever it is
+  const float odd = ShadeOne(tree, Vec3(0), Vec3(0, 0, 1), o).occlusion;
+  EXPECT_TRUE(odd >= 0 && odd <= 1) << odd;
   EXPECT_EQ(ShadeOne(SurfelTree::Build({}), Vec3(0), Vec3(0, 0, 1)).occlusion, 0.0f);
   // Degenerate disks are left out of the tree.
   const SurfelTree bad = SurfelTree::Build({{Vec3(NAN), Vec3(0, 0, 1), 1, Vec3(0)}, {Vec3(0), Vec3(0), 1, Vec3(0)},
