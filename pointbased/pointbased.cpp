@@ -102,10 +102,16 @@ PointBasedResult PointBasedShader::Shade(const SurfelTree& tree, const Vec3& P, 
   const Vec3 from = P + options_.bias * N;
   if (!IsFinite(from)) return out;  // a NaN bias
   if (!tree.empty()) Collect(tree, from, N);
-  // Nearest first, so nearer disks hide what is behind them.
-  std::sort(drawn_.begin(), drawn_.end(), [](const Drawn& a, const Drawn& b) { return a.distance < b.distance; });
+  // Nearest first, so nearer disks hide what is behind them (sorting small
+  // keys, not the records).
+  order_.resize(drawn_.size());
+  for (size_t k = 0; k < drawn_.size(); ++k) order_[k] = {drawn_[k].distance, uint32_t(k)};
+  std::sort(order_.begin(), order_.end());
   raster_.Clear();
-  for (const Drawn& d : drawn_) raster_.AddDisk(d.direction, d.radius, d.colour, d.distance, 2 * d.size + kLayerDepth * d.distance);
+  for (const auto& [distance, k] : order_) {
+    const Drawn& d = drawn_[k];
+    raster_.AddDisk(d.direction, d.radius, d.colour, d.distance, 2 * d.size + kLayerDepth * d.distance);
+  }
   const CubeRaster::Coverage c = raster_.Integrate(N, options_.coneAngle, options_.environment);
   out.occlusion = c.occlusion;
   out.indirect = c.colour;

@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pointbased/raster.h"
@@ -64,6 +65,7 @@ class PointBasedShader {
   PointBasedOptions options_;
   CubeRaster raster_;
   std::vector<Drawn> drawn_;
+  std::vector<std::pair<float, uint32_t>> order_;  // (distance, index in drawn_), sorted
   std::vector<uint32_t> stack_;
   PointBasedCounts counts_;
 };

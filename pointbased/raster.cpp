@@ -34,6 +34,8 @@ constexpr float Sign(int f) { return f % 2 ? -1.0f : 1.0f; }
 
 // The blur circle's radius as a fraction of the disk's (at least a pixel's).
 constexpr float kBlur = 0.75f;
+// A pixel this covered counts as full: nothing behind it shows.
+constexpr float kFull = 0.9999f;
 // Circles of less than this fraction of their pixel's radius go to that pixel alone.
 constexpr float kSplat = 0.3f;
 
@@ -73,6 +75,7 @@ void CubeRaster::Clear() {
   std::fill(coverage_.begin(), coverage_.end(), 0.0f);
   std::fill(behind_.begin(), behind_.end(), 0.0f);
   std::fill(layerEnd_.begin(), layerEnd_.end(), 0.0f);
+  std::fill(std::begin(fullPixels_), std::end(fullPixels_), 0);
   std::fill(colour_.begin(), colour_.end(), Vec3(0));
 }
 
@@ -89,6 +92,10 @@ void CubeRaster::AddToPixel(size_t p, float overlap, const Vec3& colour, float d
   if (add <= 0) return;
   coverage_[p] = std::min(1.0f, coverage_[p] + add);
   colour_[p] += add * colour;
+  if (coverage_[p] >= kFull) {
+    coverage_[p] = 1;
+    ++fullPixels_[p / (size_t(res_) * size_t(res_))];
+  }
 }
 
 void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float depth, float thickness) {
@@ -139,7 +146,7 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
   const float cosNear = reach < kNearAxis ? kCosNearAxis * cosReachAngle + kSinNearAxis * sinReachAngle : 2.0f;
   for (int f = 0; f < 6; ++f) {
     const float a = d[Axis(f)] * Sign(f);  // cosine to the face's axis
-    if (a < cosMiss) continue;
+    if (a < cosMiss || fullPixels_[f] == res_ * res_) continue;
     // The pixels the circle can touch: around the gnomonic projection of d
     // onto the face, where a unit of angle is at most 1/cos^2 units of the
     // face; the whole face when the circle reaches too near its horizon.
@@ -156,7 +163,7 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
       for (int i = i0; i <= i1; ++i) {
         const size_t p = (size_t(f) * size_t(res_) + size_t(j)) * size_t(res_) + size_t(i);
         const float cosAlpha = glm::dot(dir_[p], d);
-        if (cosAlpha < cosReach || coverage_[p] >= 1) continue;
+        if (cosAlpha < cosReach || coverage_[p] >= kFull) continue;
         const float alpha = FastAcos(cosAlpha);
         const float s = std::max(sigma_[p], blur);
         AddToPixel(p, CircleOverlap(rho, s, alpha) / (kPiF * s * s), colour, depth, thickness);

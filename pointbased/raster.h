@@ -45,6 +45,7 @@ class CubeRaster {
   std::vector<float> coverage_;   // total, in [0, 1]
   std::vector<float> behind_;     // coverage of the layers before the current one
   std::vector<float> layerEnd_;   // depth where the current layer ends (0: no layer)
+  int fullPixels_[6] = {};        // per face: pixels covered (nothing more shows there)
   std::vector<Vec3> colour_;      // premultiplied by coverage
 };
 
