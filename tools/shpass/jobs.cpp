@@ -206,7 +206,7 @@ class Builder {
           area = Out(p.name + "-area", "", frame, ".ptc");
           a.outputs = {area};
           a.recipe = [&f, a, area](const OutputNames& names) {
-            return Header(f, a, SceneView(f), 1) + kBakeHider + "WorldBegin\nSurface \"areabake\" \"string filename\" [" +
+            return Header(f, a, SceneView(f), 1) + kBakeHider + "WorldBegin\nSurface \"bake_area\" \"string filename\" [" +
                    Quoted(names(area)) + "]\n" + Geometry(f, a.frame) + kEnd;
           };
         }

@@ -325,7 +325,7 @@ TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
   Outcome r = Shpass("rib tiny.toml --pass PointAO");
   ASSERT_EQ(r.code, 0) << r.err;
   // The _area bake, then the beauty pass reading that cloud point-based.
-  const size_t bake = r.out.find("Surface \"areabake\" \"string filename\"");
+  const size_t bake = r.out.find("Surface \"bake_area\" \"string filename\"");
   const size_t beauty = r.out.find("\"float pointbased\" [1] \"string filename\"");
   ASSERT_NE(bake, std::string::npos) << r.out;
   ASSERT_NE(beauty, std::string::npos) << r.out;
