@@ -148,6 +148,7 @@ Status WriteImage(const std::string& path, const Image& image, const WriteOption
   if (Status s = CheckStorable(path, image, ext == ".hdr"); !s) return s;
   // Half overflows to inf above 65504 (a sun in an HDR map): such images
   // are written as float instead.
+  if (type == OIIO::TypeDesc::HALF && options.fullFloat) type = OIIO::TypeDesc::FLOAT;
   if (type == OIIO::TypeDesc::HALF &&
       std::any_of(image.pixels.begin(), image.pixels.end(), [](float v) { return std::abs(v) > kHalfMax; }))
     type = OIIO::TypeDesc::FLOAT;

@@ -42,6 +42,9 @@ struct WriteOptions {
   // "A", "Z", "_occlusion.R"); empty: OpenImageIO's defaults. A "Z" and an
   // "A" channel are marked as the file's depth and alpha.
   std::vector<std::string> channelNames;
+  // .exr: always 32-bit float, never half (a farm tile, whose merge decides
+  // half or float from the whole frame's values as a one-piece write does).
+  bool fullFloat = false;
 };
 // Writes by extension: .exr (half float, or float when a value is beyond
 // half's range), .hdr/.tif (float), .png/.jpg (8 bit), unless

@@ -157,6 +157,7 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
     wo.integerBits = IntegerBits(d, channels, cq);
+    wo.fullFloat = d.fullFloat;
     for (const OutputChannel& c : channels) wo.channelNames.push_back(c.fileName);
     if (Status s = WriteImage(d.path, out, wo); !s.ok()) return s;
     if (written) written->push_back(d.path);

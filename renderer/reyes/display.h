@@ -14,6 +14,7 @@ namespace shl::reyes {
 struct DisplayTarget {
   std::string path;  // where the file goes
   DisplaySpec spec;
+  bool fullFloat = false;  // --- farm: EXR as float (WriteOptions::fullFloat)
 };
 
 // The file a display writes: its name, with the extension of its type added

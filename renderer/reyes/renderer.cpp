@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "renderer/reyes/bicubic.h"
@@ -198,6 +199,15 @@ void Renderer::RenderWorld() {
   // passes keep their names, which the frames after them read.
   if (!config_.displayOverride.empty() && displays[0].spec.type != "zfile" && displays[0].spec.type != "shadow")
     displays[0].path = config_.displayOverride;
+  for (DisplayTarget& d : displays) d.fullFloat = config_.exrFullFloat;
+  if (!config_.outputDir.empty())
+    for (DisplayTarget& d : displays)
+      if (std::filesystem::path(d.path).is_relative()) {
+        const std::filesystem::path p = std::filesystem::path(config_.outputDir) / d.path;
+        std::error_code ec;  // a folder that cannot be made fails at the write, naming the file
+        std::filesystem::create_directories(p.parent_path(), ec);
+        d.path = p.string();
+      }
   const reyes::Camera camera(o);
   if (int64_t(camera.Width()) * camera.Height() > kMaxPixels) {
     sl::BakeRegistry::Global().Discard();

@@ -56,6 +56,10 @@ struct RendererConfig {
   bool sandboxed = false;
   int maxPixelSamples = 0;   // 0: the renderer's own limit (64)
   float minShadingRate = 0;  // 0: the renderer's own floor (0.01)
+  // --- farm: relative display file names are written under this folder
+  // (a tile of a farm render writes its files apart from the others').
+  std::string outputDir;
+  bool exrFullFloat = false;  // EXR displays as float, never half (farm tiles)
 };
 
 struct FrameReport {

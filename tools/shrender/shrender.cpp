@@ -159,6 +159,13 @@ int main(int argc, char** argv) {
   app.add_option("--res", res, "override Format: WxH pixels");
   app.add_option("--crop", crop, "override CropWindow: x0 x1 y0 y1 (fractions of the image)")->expected(4);
   app.add_option("--display-override", displayOverride, "write the primary display to this file instead (not depth maps of shadow passes)");
+  std::string outputDir;
+  app.add_option("--output-dir", outputDir,
+                 "write displays with relative names under this folder (a farm tile's files; see docs/farm.md)");
+  bool exrFloat = false;
+  app.add_flag("--exr-float", exrFloat,
+               "write EXR displays as 32-bit float, never half (farm tiles: the merge picks half or float for the "
+               "whole frame)");
   bool stats = false;
   app.add_flag("--stats", stats,
                "print per-frame statistics (counts, time per phase, peak memory); also Option \"statistics\" "
@@ -176,6 +183,8 @@ int main(int argc, char** argv) {
     config.progress = [&progress](int frame, int64_t done, int64_t total) { progress(frame, done, total); };
     config.standardShaderPath = StandardShaderPath();
     config.displayOverride = displayOverride;
+    config.outputDir = outputDir;
+    config.exrFullFloat = exrFloat;
     if (!res.empty()) {
       int w = 0, h = 0;
       char x = 0, extra = 0;
