@@ -100,8 +100,10 @@ int main(int argc, char** argv) {
     CloudWriter writer = Require(CloudWriter::Create(output, cloud, header, kept));
 
     // Bake and write block by block: only one block of results is held
-    // (blocks are multiples of the bake batch, so results do not change).
-    constexpr size_t kBlock = 4096 * kBakeBatch;
+    // (17 MB at 16 coefficients). The bake orders each block's points along
+    // a Morton curve, so a block of points in random order still bakes
+    // coherently; results do not depend on the block size.
+    constexpr size_t kBlock = size_t(1) << 18;
     std::vector<float> results(std::min(count, kBlock) * size_t(stride));
     double writeSeconds = 0;
     {

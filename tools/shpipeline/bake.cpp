@@ -6,6 +6,7 @@
 #include <random>
 
 #include "shadeops/sh/basis.h"
+#include "raytrace/surfacesample.h"
 #include "shadeops/sh/rotation.h"
 #include "util/parallel.h"
 
@@ -130,6 +131,26 @@ void RowsCols(int n, int& rows, int& cols) {
   cols = n / rows;
 }
 
+// The points of range in Morton (Z-order) order of their positions: points
+// from other tools come in any order, and rays of neighbouring points
+// traverse the same BVH nodes, so baking in this order keeps them in cache
+// (issue 13: 15.5-17.4 M rays/s in random order, 19.6 sorted). Ties keep
+// input order, so the order is a function of the range's points only.
+std::vector<uint32_t> MortonOrder(std::span<const Vec3> positions, PointRange range) {
+  std::vector<uint32_t> order(range.end - range.begin);
+  if (order.empty()) return order;
+  Vec3 lo = positions[range.begin], hi = lo;
+  for (size_t p = range.begin; p < range.end; ++p) lo = glm::min(lo, positions[p]), hi = glm::max(hi, positions[p]);
+  std::vector<std::pair<uint64_t, uint32_t>> keys(order.size());
+  ParallelFor(0, int64_t(order.size()), 4096, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i)
+      keys[size_t(i)] = {MortonCode(positions[range.begin + size_t(i)], lo, hi), uint32_t(range.begin + size_t(i))};
+  });
+  std::sort(keys.begin(), keys.end());
+  for (size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
+  return order;
+}
+
 }  // namespace
 
 std::vector<Vec3> BakeLocalSamples(const BakeOptions& options) {
@@ -189,11 +210,13 @@ Status BakeStrided(const Scene& scene, const BakePoints& points, PointRange rang
     }
   }
 
-  // Batches aligned to global point indices (multiples of kBakeBatch), so a
-  // point's ray stream is the same whatever the shard or thread split.
-  const size_t firstBatch = range.begin / kBakeBatch;
-  const size_t lastBatch = (range.end + kBakeBatch - 1) / kBakeBatch;
-  ParallelFor(int64_t(firstBatch), int64_t(lastBatch), 1, [&](int64_t bb, int64_t be) {
+  // Batches of kBakeBatch points taken along a Morton curve. A point's rays
+  // and their projection depend only on its index (the frame's angle is
+  // hashed from it) and an occlusion ray's answer only on the ray, so the
+  // results do not depend on the order, the shard or the thread split.
+  const std::vector<uint32_t> order = MortonOrder(points.positions, range);
+  const size_t batches = (order.size() + kBakeBatch - 1) / kBakeBatch;
+  ParallelFor(0, int64_t(batches), 1, [&](int64_t bb, int64_t be) {
     // Per-thread scratch kept across tasks and calls: a fresh 200 KB ray
     // buffer per task costs an mmap plus page faults (measured 10-30% of the
     // bake on these VMs).
@@ -209,12 +232,13 @@ Status BakeStrided(const Scene& scene, const BakePoints& points, PointRange rang
     std::vector<float>& generic = scratch.generic;
     std::vector<double>& acc = scratch.acc;
     for (int64_t batch = bb; batch < be; ++batch) {
-      const size_t p0 = std::max(range.begin, size_t(batch) * kBakeBatch);
-      const size_t p1 = std::min(range.end, size_t(batch + 1) * kBakeBatch);
-      for (size_t p = p0; p < p1; ++p) BakeRays(points, p, options, local, &rays[(p - p0) * ns]);
-      scene.Occluded(std::span<Ray>(rays.data(), (p1 - p0) * ns));
-      for (size_t p = p0; p < p1; ++p) {
-        const Ray* r = &rays[(p - p0) * ns];
+      const size_t j0 = size_t(batch) * kBakeBatch;
+      const size_t j1 = std::min(order.size(), j0 + kBakeBatch);
+      for (size_t j = j0; j < j1; ++j) BakeRays(points, order[j], options, local, &rays[(j - j0) * ns]);
+      scene.Occluded(std::span<Ray>(rays.data(), (j1 - j0) * ns));
+      for (size_t j = j0; j < j1; ++j) {
+        const size_t p = order[j];
+        const Ray* r = &rays[(j - j0) * ns];
         size_t blocked = 0;
         for (size_t k = 0; k < ns; ++k) {
           const bool visible = !r[k].Blocked();
@@ -248,7 +272,7 @@ Status BakeStrided(const Scene& scene, const BakePoints& points, PointRange rang
           for (int i = 0; i < nc; ++i) out[i] = float(acc[i] * weight);
         }
       }
-      if (progress) progress->Update(p1 - p0);
+      if (progress) progress->Update(j1 - j0);
     }
   });
   return {};

@@ -8,7 +8,9 @@
 // (seed, point index) (so neighbouring points do not share one pattern, and
 // a point's result depends only on its index: runs with any thread count or
 // shard split are bit-identical). Rays go to Embree in streams of 16 points'
-// rays (the fastest path measured on these machines). The visible samples
+// rays (the fastest path measured on these machines), the points taken along
+// a Morton curve of their positions whatever their order in the input
+// (results are written back in input order). The visible samples
 // are projected with eq. 2.13: c_i = w sum_k f(w_k) Y_i(w_k), w = 4pi/N
 // (sphere) or 2pi/N (hemisphere), f = V (visibility transfer) or
 // V max(n.w, 0) (shadowed diffuse transfer, eq. 2.12). Directions outside

@@ -5,8 +5,8 @@
 # temporary folder (scripts/slurm-local), and stops it at the end, also when
 # a check fails. Checks, byte for byte with cmp:
 #   - shbake sharded 1, 3 and 7 ways and merged by ptcmerge = one shbake run;
-#   - shrender in 2 and 5 row strips (and 3 strips balanced by the costs the
-#     5-strip run measured) merged = the whole-frame render, for every display
+#   - shrender in 2 and 4 row strips (and 3 strips balanced by the costs the
+#     4-strip run measured) merged = the whole-frame render, for every display
 #     (8-bit dithered TIFF, float EXR with depth, float TIFF of variables):
 #     every pixel bit for bit (idiff with zero thresholds) and the same header
 #     but for its DateTime;
@@ -83,8 +83,16 @@ EOF
 bakeargs=(--samples 64 --bands 3 --occluders "$work/scene.obj")
 "$tools/shbake" -q "${bakeargs[@]}" cloud.ptc whole.ptc
 
+# Everything that does not depend on another result is submitted first, so
+# the two slots stay busy (each shrender process spends most of its ~1 s
+# loading OpenImageIO).
 for n in 1 3 7; do
   "$shfarm" bake cloud.ptc "bake$n.ptc" --shards "$n" --tool-dir "$tools" -- "${bakeargs[@]}" >/dev/null
+done
+rib=$src/tests/unit/farm/scene.rib
+for n in 2 4; do
+  mkdir -p "strips$n"
+  (cd "strips$n" && "$shfarm" render "$rib" --res 96x72 --tiles "$n" --tool-dir "$tools" >/dev/null)
 done
 for n in 1 3 7; do
   check "bake in $n shards finishes" "$shfarm" wait "bake$n.ptc.farm" --timeout 120
@@ -116,24 +124,19 @@ check "status says merged" "$shfarm" status faulty.ptc.farm
 "$shfarm" status faulty.ptc.farm | grep -q "4 of 4 tasks done, merged" || { echo "FAIL: status text" >&2; exit 1; }
 
 # ---- render ---------------------------------------------------------------
-rib=$src/tests/unit/farm/scene.rib
 mkdir -p whole
 (cd whole && "$tools/shrender" -q --res 96x72 "$rib")
 files=$(cd whole && ls)
 [ "$(echo "$files" | wc -l)" -eq 3 ] || { echo "FAIL: the whole frame wrote: $files" >&2; exit 1; }
-for n in 2 5; do
-  mkdir -p "strips$n"
-  (cd "strips$n" && "$shfarm" render "$rib" --res 96x72 --tiles "$n" --tool-dir "$tools" >/dev/null)
-done
-for n in 2 5; do
+for n in 2 4; do
   check "render in $n strips finishes" "$shfarm" wait "strips$n/scene.farm" --timeout 120
   for f in $files; do check "$n strips: $f = whole frame" same_image "whole/$f" "strips$n/$f"; done
 done
 mkdir -p balanced
 (cd balanced && check "render balanced by measured costs" "$shfarm" render "$rib" --res 96x72 --tiles 3 \
-  --costs-from "$work/strips5/scene.farm" --tool-dir "$tools" --wait --timeout 120)
+  --costs-from "$work/strips4/scene.farm" --tool-dir "$tools" --wait --timeout 120)
 for f in $files; do check "balanced strips: $f = whole frame" same_image "whole/$f" "balanced/$f"; done
-check "simulate replays the measured strips" "$shfarm" simulate strips5/scene.farm --nodes 1,2,4
+check "simulate replays the measured strips" "$shfarm" simulate strips4/scene.farm --nodes 1,2,4
 
 # ---- dry run and pass-through ----------------------------------------------
 out=$("$shfarm" bake cloud.ptc dry.ptc --shards 2 --dry-run --partition gpu --account lab --time 0:10:00 \
