@@ -29,6 +29,7 @@ cleanup() {
 }
 trap 'failed=1' ERR
 trap cleanup EXIT
+trap 'failed=1; exit 1' TERM INT
 
 # Same pixels bit for bit, same header (channels, types, compression) but
 # the time it was written.
@@ -48,7 +49,8 @@ check() {  # check WHAT COMMAND...: runs it, fails the test with WHAT if it fail
   echo "ok: $what"
 }
 
-"$src/scripts/slurm-local" start "$cluster"
+# --owner: if this script is killed (a CTest timeout), the cluster stops too.
+"$src/scripts/slurm-local" start "$cluster" --owner $$
 eval "$("$src/scripts/slurm-local" env "$cluster")"
 
 # The tools, as an installation has them: side by side.

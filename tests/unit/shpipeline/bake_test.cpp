@@ -196,6 +196,48 @@ TEST(Bake, OwnDiskDoesNotOccludeAndResultsAreThreadAndShardIndependent) {
   EXPECT_EQ(b, 3);
 }
 
+TEST(Bake, PointsInAnyOrderBakeAsEachPointAlone) {
+  // A floor of points listed in a scrambled order (the bake takes them along
+  // a Morton curve) under a roof of disks over half of it: each point's
+  // values are those of baking it alone, bit for bit, so neither the order
+  // nor the company of a point in a ray stream changes its result.
+  std::vector<Vec3> p, n, rp, rn;
+  std::vector<float> r, rr;
+  for (int k = 0; k < 900; ++k) {
+    const int cell = (k * 397) % 900;  // 397 is prime to 900: a permutation
+    p.emplace_back(0.1f * float(cell % 30), 0.1f * float(cell / 30), 0.0f);
+    n.emplace_back(0, 0, 1);
+    r.push_back(0.08f);
+  }
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 30; ++j) {
+      rp.emplace_back(0.1f * i, 0.1f * j, 0.4f);
+      rn.emplace_back(0, 0, -1);
+      rr.push_back(0.08f);
+    }
+  Scene scene;
+  ASSERT_TRUE(scene.AddDisks(p, n, r));
+  ASSERT_TRUE(scene.AddDisks(rp, rn, rr));
+  ASSERT_TRUE(scene.Commit().ok());
+  BakePoints pts{p, n, r, Mat4(1.0f)};
+  BakeOptions o;
+  o.samples = 64;
+  o.bands = 3;
+  const size_t nc = 9;
+  std::vector<float> c(nc * p.size()), occ(p.size());
+  ASSERT_TRUE(Bake(scene, pts, {0, p.size()}, o, c, occ).ok());
+  int covered = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    std::vector<float> one(nc), oneOcc(1);
+    ASSERT_TRUE(Bake(scene, pts, {i, i + 1}, o, one, oneOcc).ok());
+    ASSERT_EQ(oneOcc[0], occ[i]) << i;
+    for (size_t k = 0; k < nc; ++k) ASSERT_EQ(one[k], c[nc * i + k]) << i;
+    covered += occ[i] > 0.2f;
+  }
+  EXPECT_GT(covered, 200);  // the roof occludes a good part of the floor
+  EXPECT_LT(covered, 700);
+}
+
 TEST(Relight, ConvergesToReferenceVisibilityAsBandsGrow) {
   // L2 error of the relit visibility against directly traced visibility over
   // many light directions shrinks as bands grow (Parseval).
