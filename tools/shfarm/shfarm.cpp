@@ -300,7 +300,7 @@ std::string ThreadsArg(const SbatchOptions& s) { return " --threads " + std::to_
 
 // ---- status / resume / wait ---------------------------------------------
 
-int Status(const std::string& dir, bool print) {
+int ShowStatus(const std::string& dir, bool print) {
   const int n = TaskCount(dir);
   if (n == 0) throw ToolError(dir + ": not a shfarm folder (no tasks/0.cmd)");
   const auto states = SlurmStates(dir);
@@ -369,14 +369,14 @@ int Wait(const std::string& dir, double timeoutSeconds) {
     }
     if (!Active(dir)) {
       if (resubmits-- <= 0) {
-        Status(dir, true);
+        ShowStatus(dir, true);
         throw ToolError(dir + ": failed (see " + dir + "/logs)");
       }
       Resume(dir);
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (timeoutSeconds > 0 && elapsed > timeoutSeconds) {
-      Status(dir, true);
+      ShowStatus(dir, true);
       throw ToolError(dir + ": not done after " + std::to_string(int(timeoutSeconds)) + " s");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
@@ -544,7 +544,7 @@ int main(int argc, char** argv) {
   return tool.Run(argc, argv, [&]() -> int {
     if (toolDir.empty()) toolDir = OwnDir();
     toolDir = Absolute(toolDir);
-    if (*status) return Status(Absolute(dir), true);
+    if (*status) return ShowStatus(Absolute(dir), true);
     if (*resume) return Resume(Absolute(dir));
     if (*waitCmd) return Wait(Absolute(dir), timeout);
     if (*merge) return MergeTiles(Absolute(dir), Absolute(workDir));
