@@ -233,9 +233,19 @@ std::map<std::string, std::string> SlurmStates(const std::string& dir) {
   if (order.empty()) return states;
   std::string ids;
   for (const std::string& j : order) ids += (ids.empty() ? "" : ",") + j;
-  int code = 0;
-  // -r: one line per array task; -t all: finished jobs too (while Slurm keeps them).
-  const std::string out = Capture("squeue -h -r -t all -j " + ids + " -o '%A %K %T' 2>/dev/null", &code);
+  // -r: one line per array task; -t all: finished jobs too (while Slurm keeps
+  // them). A controller that does not answer is asked again: treating it as
+  // "nothing running" would submit tasks that are still running a second time.
+  // Jobs Slurm has forgotten (MinJobAge) are "Invalid job id": none active.
+  std::string out;
+  for (int attempt = 0;; ++attempt) {
+    int code = 0;
+    out = Capture("squeue -h -r -t all -j " + ids + " -o '%A %K %T' 2>&1", &code);
+    if (code == 0) break;
+    if (out.find("Invalid job id") != std::string::npos) return states;
+    if (attempt == 20) throw ToolError("squeue: " + Trim(out));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
   std::map<std::string, std::pair<long, std::string>> latest;
   std::istringstream lines(out);
   std::string line;
@@ -418,7 +428,12 @@ std::vector<double> MeasuredRowCost(const std::string& dir, int rows) {
   if (bounds.back() != rows)
     throw ToolError(dir + ": measured on " + std::to_string(bounds.back()) + " rows, this frame has " +
                     std::to_string(rows));
-  return Require(shl::farm::RowCostFromStrips(bounds, TaskSeconds(dir, int(bounds.size()) - 1)));
+  // Task f * strips + k is strip k of frame f: a strip's cost is its frames' sum.
+  const size_t strips = bounds.size() - 1;
+  const std::vector<double> tasks = TaskSeconds(dir, TaskCount(dir));
+  std::vector<double> seconds(strips, 0.0);
+  for (size_t i = 0; i < tasks.size(); ++i) seconds[i % strips] += tasks[i];
+  return Require(shl::farm::RowCostFromStrips(bounds, seconds));
 }
 
 int MergeTiles(const std::string& dir, const std::string& workDir) {
@@ -517,6 +532,8 @@ int main(int argc, char** argv) {
   render->add_option("--tiles,-n", tiles, "array tasks (row strips)")->capture_default_str()->check(CLI::Range(1, 65536));
   render->add_option("--costs-from", costsFrom,
                      "farm folder of an earlier render of this frame: strips cut to balance its measured costs");
+  std::string frames;
+  render->add_option("--frames", frames, "frames A-B of FrameBegin's numbers, one array task per frame and strip");
   render->add_option("args", toolArgs, "shrender options, after --");
   common(render);
 
@@ -589,18 +606,35 @@ int main(int argc, char** argv) {
       job.plan = "bounds";
       for (int y : bounds) job.plan += " " + std::to_string(y);
       job.plan += "\n";
-      for (int k = 0; k < tiles; ++k) {
-        char crop[96];
-        // Row y0 starts at fraction y0/h: shrender's ceil(h * f) gives back y0.
-        std::snprintf(crop, sizeof crop, " --crop 0 1 %.9g %.9g", double(bounds[k]) / h, double(bounds[k + 1]) / h);
-        const std::string tileDir = job.dir + "/tiles/" + std::to_string(k);
-        job.taskCommands.push_back("rm -rf " + Quote(tileDir) + " && mkdir -p " + Quote(tileDir) + " && exec " +
-                                   Quote(toolDir + "/shrender") + " -q" + ThreadsArg(job.sbatch) + " --res " + res +
-                                   crop + " --exr-float --output-dir " + Quote(tileDir) + extra + " " + Quote(rib));
+      // Frames of a sequence: one task per frame and strip (task f * tiles + k);
+      // without --frames every task renders all frames of its strip.
+      std::vector<std::string> frameArgs{""};
+      if (!frames.empty()) {
+        int a = 0, b = 0;
+        char dash = 0, extraChar = 0;
+        std::istringstream f(frames);
+        if (!(f >> a >> dash >> b) || dash != '-' || (f >> extraChar) || a > b || b - a >= 100000)
+          throw UsageError("--frames: expected A-B (A <= B), got '" + frames + "'");
+        frameArgs.clear();
+        for (int n = a; n <= b; ++n) frameArgs.push_back(" --frames " + std::to_string(n));
       }
+      for (const std::string& frameArg : frameArgs)
+        for (int k = 0; k < tiles; ++k) {
+          char crop[96];
+          // Row y0 starts at fraction y0/h: shrender's ceil(h * f) gives back y0.
+          std::snprintf(crop, sizeof crop, " --crop 0 1 %.9g %.9g", double(bounds[k]) / h,
+                        double(bounds[k + 1]) / h);
+          // Strip k of every frame writes into tiles/k (each frame its own
+          // files, each file written whole or not at all, so a retry just
+          // writes it again).
+          const std::string tileDir = job.dir + "/tiles/" + std::to_string(k);
+          job.taskCommands.push_back("mkdir -p " + Quote(tileDir) + " && exec " + Quote(toolDir + "/shrender") +
+                                     " -q" + ThreadsArg(job.sbatch) + " --res " + res + crop + frameArg +
+                                     " --exr-float --output-dir " + Quote(tileDir) + extra + " " + Quote(rib));
+        }
       job.mergeCommand =
           Quote(toolDir + "/shfarm") + " -q merge-tiles " + Quote(job.dir) + " --into " + Quote(job.workDir);
-      std::printf("shfarm: %dx%d pixels in %d strips (rows", w, h, tiles);
+      std::printf("shfarm: %zu frame task(s) of %dx%d pixels in %d strips (rows", frameArgs.size(), w, h, tiles);
       for (int y : bounds) std::printf(" %d", y);
       std::printf(")\n");
     }

@@ -10,6 +10,8 @@
 #     (8-bit dithered TIFF, float EXR with depth, float TIFF of variables):
 #     every pixel bit for bit (idiff with zero thresholds) and the same header
 #     but for its DateTime;
+#   - a sequence of 2 frames as 2 x 2 tasks (frame x strip) merged = the
+#     frames rendered whole;
 #   - a task that dies (SIGKILL) is retried inside its array task, a task
 #     Slurm cancels (scancel) is resubmitted alone by `wait`, and the merge
 #     result is still identical;
@@ -96,6 +98,9 @@ for n in 2 4; do
   mkdir -p "strips$n"
   (cd "strips$n" && "$shfarm" render "$rib" --res 96x72 --tiles "$n" --tool-dir "$tools" >/dev/null)
 done
+seq=$src/tests/unit/farm/frames.rib
+mkdir -p frames
+(cd frames && "$shfarm" render "$seq" --res 48x36 --tiles 2 --frames 1-2 --tool-dir "$tools" >/dev/null)
 for n in 1 3 7; do
   check "bake in $n shards finishes" "$shfarm" wait "bake$n.ptc.farm" --timeout 120
   check "bake in $n shards = one shbake run" cmp whole.ptc "bake$n.ptc"
@@ -138,6 +143,11 @@ mkdir -p balanced
 (cd balanced && check "render balanced by measured costs" "$shfarm" render "$rib" --res 96x72 --tiles 3 \
   --costs-from "$work/strips4/scene.farm" --tool-dir "$tools" --wait --timeout 120)
 for f in $files; do check "balanced strips: $f = whole frame" same_image "whole/$f" "balanced/$f"; done
+mkdir -p seqwhole
+(cd seqwhole && "$tools/shrender" -q --res 48x36 "$seq")
+check "a sequence in frames x strips finishes" "$shfarm" wait frames/frames.farm --timeout 120
+check "one task per frame and strip" grep -q -- "--frames 2" frames/frames.farm/tasks/3.cmd
+for f in seq.0001.exr seq.0002.exr; do check "sequence: $f = whole frame" same_image "seqwhole/$f" "frames/$f"; done
 check "simulate replays the measured strips" "$shfarm" simulate strips4/scene.farm --nodes 1,2,4
 
 # ---- dry run and pass-through ----------------------------------------------
