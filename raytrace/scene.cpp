@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstring>
@@ -314,6 +315,33 @@ Hit Scene::Intersect(const Ray& ray) const {
   h.primitive = rh.hit.primID;
   h.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   return h;
+}
+
+void Scene::Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+  DCHECK(impl_->committed);
+  DCHECK(rays.size() == hits.size());
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  constexpr size_t kChunk = 1024;  // RTCRayHit is 80 bytes: 80 KB on the stack
+  RTCRayHit chunk[kChunk];
+  for (size_t base = 0; base < rays.size(); base += kChunk) {
+    const size_t n = std::min(kChunk, rays.size() - base);
+    for (size_t k = 0; k < n; ++k) {
+      std::memcpy(&chunk[k].ray, &rays[base + k], sizeof(RTCRay));
+      chunk[k].hit.geomID = chunk[k].hit.primID = chunk[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(impl_->scene, &ctx, chunk, unsigned(n), sizeof(RTCRayHit));
+    for (size_t k = 0; k < n; ++k) {
+      Hit& h = hits[base + k];
+      h = Hit{};
+      if (chunk[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      h.t = chunk[k].ray.tfar;
+      h.geometry = chunk[k].hit.geomID;
+      h.primitive = chunk[k].hit.primID;
+      h.ng = {chunk[k].hit.Ng_x, chunk[k].hit.Ng_y, chunk[k].hit.Ng_z};
+    }
+  }
 }
 
 int64_t Scene::MemoryBytes() const { return impl_->memory.load(std::memory_order_relaxed); }

@@ -122,6 +122,9 @@ class Scene {
 
   // Closest hit (rtcIntersect1).
   Hit Intersect(const Ray& ray) const;
+  // Closest hits of a stream of incoherent rays (rtcIntersect1M, in chunks
+  // of at most 1024 rays): hits[k] is the hit of rays[k]; the sizes must agree.
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
 
   // Bytes Embree currently holds for this scene (BVH plus geometry buffers).
   int64_t MemoryBytes() const;

@@ -21,6 +21,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,8 @@
 #include "util/error.h"
 
 namespace shl::reyes {
+
+class OnceWarnings;
 
 inline constexpr int kTraceCells = 24;
 
@@ -64,6 +67,11 @@ class RayScene {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
     scene_.Occluded(std::span<Ray>(rays));
   }
+  // --- trace: closest hits of a stream of rays (counted in raysTraced)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Intersect(rays, hits);
+  }
   double buildSeconds = 0;
   mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
 
@@ -90,17 +98,21 @@ struct GatherHit {
 };
 
 // One sample of gather(): see docs/render.md for the outputs. The hits go
-// to *hits when "surface:Ci"/"surface:Oi" are asked for (null: not kept).
+// to *hits when "surface:..." outputs are asked for (null: not kept). Bad
+// directions are reported once through warnings (null: not reported).
 Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
-                   std::vector<GatherHit>* hits = nullptr);
+                   std::vector<GatherHit>* hits = nullptr, OnceWarnings* warnings = nullptr);
 
-// True when q asks for an output of the hit's surface shader.
+// True when q asks for an output of the hit's surface shader ("surface:...")
+// and this thread is not already shading hits.
 bool GatherShadesHits(const sl::GatherQuery& q);
 
 // Runs the hit objects' surface shaders (with their lights) on grids of the
-// hit points, one grid per attribute set, and writes their Ci and Oi to
-// q's "surface:Ci" and "surface:Oi" outputs. Hits found while shading a hit
-// are not shaded again (they keep the hit object's Color and Opacity).
+// hit points, one grid per attribute set (hitshading.h), and writes q's
+// "surface:Ci", "surface:Oi" and "surface:name" outputs (the shader's
+// output variable or global of that name; 0 where it has none). Hits found
+// while shading a hit are not shaded again (they keep the hit object's
+// Color and Opacity).
 Status ShadeGatherHits(const RayScene& rays, const struct FrameShading& frame, const sl::GatherQuery& q,
                        const std::vector<GatherHit>& hits);
 

@@ -12,6 +12,7 @@
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
 #include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
@@ -231,7 +232,7 @@ void Renderer::RenderWorld() {
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
-  if (FrameTraces(st_->prims, st_->shading.lights)) {
+  if (FrameTraces(st_->prims, st_->shading.lights) || FrameTracesShadows(st_->prims, st_->shading.lights)) {
     auto rays = RayScene::Build(st_->prims);
     if (!rays) {
       sl::BakeRegistry::Global().Discard();

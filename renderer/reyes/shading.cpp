@@ -3,6 +3,7 @@
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
 #include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -36,9 +37,9 @@ Status Host::Illuminance(const sl::IlluminanceQuery& q, std::vector<sl::LightSam
 
 Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
   if (!frame_.rays) return sl::ShadingHost::Gather(q, hit);
-  if (!GatherShadesHits(q)) return TraceGather(*frame_.rays, grid_, q, hit);
+  if (!GatherShadesHits(q)) return TraceGather(*frame_.rays, grid_, q, hit, nullptr, frame_.warnings.get());
   std::vector<GatherHit> hits;
-  if (Status s = TraceGather(*frame_.rays, grid_, q, hit, &hits); !s.ok()) return s;
+  if (Status s = TraceGather(*frame_.rays, grid_, q, hit, &hits, frame_.warnings.get()); !s.ok()) return s;
   return ShadeGatherHits(*frame_.rays, frame_, q, hits);
 }
 
@@ -49,6 +50,22 @@ Status Host::Service(const std::string& function, int n, const uint8_t* mask, co
       if (o.name == "pointbased" && o.f && o.f[0] != 0)
         return MakeError("\"pointbased\" occlusion is not supported yet");
     return TraceOcclusion(*frame_.rays, grid_, n, mask, args, options, out);
+  }
+  // --- trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse() (traceshadeops.h)
+  if (frame_.rays) {
+    const TraceCall call{*frame_.rays, frame_, grid_, n, mask};
+    if (function == "trace") return TraceColor(call, args, options, out);
+    if (function == "transmission") return TraceTransmission(call, args, options, out);
+    if (function == "shadow") return TraceShadow(call, args, options, out);
+    if (function == "indirectdiffuse") return TraceIndirectDiffuse(call, args, options, out);
+  }
+  if (function == "shadow") {
+    // "raytrace" named by a string computed at run time: no scene was built.
+    if (frame_.warnings->First("shadow raytrace without scene"))
+      Report(Severity::Warning, {}, "shadow(\"raytrace\"): the frame has no ray-tracing scene; unshadowed");
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) out[size_t(i) * 3 + k] = 0;
+    return {};
   }
   return sl::ShadingHost::Service(function, n, mask, args, options, out);
 }
@@ -146,7 +163,7 @@ std::string ShaderName(const ShaderBinding& b) { return b.program ? b.program->n
 
 }  // namespace
 
-Status ShadeGrid(Grid& g, const FrameShading& frame) {
+Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
   static const ShaderBinding kNone;
@@ -191,7 +208,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   if (Status s = sf.sh.Run(); !s.ok()) return s;
   Fetch(sf.sh, "Ci", g.Cs, g.Ci, n);
   Fetch(sf.sh, "Oi", g.Os, g.Oi, n);
-  StoreOutputVariables(sf.sh, frame.aovs, g);
+  StoreOutputVariables(sf.sh, outputs ? *outputs : frame.aovs, g);
 
   // Atmosphere: the volume between the eye and the surface changes Ci and Oi.
   if (at.atmosphere && at.atmosphere->program) {

@@ -80,7 +80,8 @@ class Host : public sl::ShadingHost {
 
 // Runs the grid's displacement shader (moving P, recomputing N and Ng), its
 // surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
-Status ShadeGrid(Grid& grid, const FrameShading& frame);
+// grid.aov gets the output variables of `outputs` (null: the displays', frame.aovs).
+Status ShadeGrid(Grid& grid, const FrameShading& frame, const AovLayout* outputs = nullptr);
 
 // Binds RIB parameters (already in camera space) to a shader.
 Status BindParams(sl::Shader& shader, const std::vector<BoundParam>& params);

@@ -597,6 +597,50 @@ SHL_SERVICE(transmission, 2)
 SHL_SERVICE(indirectdiffuse, 3)
 #undef SHL_SERVICE
 
+// shadow("raytrace", P, ...): PRMan's ray-traced shadows go to the host as
+// the service "shadow" (P positional, the light shader's L as the option
+// "__L", 3 floats per point back: the occluded fraction per channel; a
+// float result is their mean). Any other name is a depth map.
+template <int Points>
+void ShadowOrRaytrace(CallContext& c, ArgRef* a, int count) {
+  if (Points != 1 || !a[1].s || a[1].s[0] != "raytrace") return ShadowBuiltin<Points>(c, a, count);
+  if (!c.state) {
+    c.error = "shadow: not available";
+    return;
+  }
+  std::vector<NamedArg> args, options;
+  NamedArg p;
+  p.type = a[2].type, p.varying = a[2].varying, p.f = a[2].f, p.comps = 3;
+  args.push_back(p);
+  for (int k = 3; k + 1 < count; k += 2) {
+    NamedArg x;
+    x.name = a[k].s ? a[k].s[0] : "";
+    x.type = a[k + 1].type, x.varying = a[k + 1].varying, x.f = a[k + 1].f, x.s = a[k + 1].s;
+    x.comps = Components(a[k + 1].type);
+    options.push_back(x);
+  }
+  const RegData* L = c.state->Global("L");
+  NamedArg l;
+  l.name = "__L", l.type = BaseType::Vector, l.comps = 3;
+  const float zero[3] = {0, 0, 0};
+  l.f = L && !L->f.empty() ? L->f.data() : zero;
+  l.varying = L && !L->f.empty() && L->varying;
+  options.push_back(l);
+  std::vector<float> occluded(size_t(c.n) * 3, 0.f);
+  Status s = c.host->Service("shadow", c.n, c.mask, args, options, occluded.data());
+  if (!s.ok()) {
+    c.error = "shadow(\"raytrace\"): " + s.message();
+    return;
+  }
+  const int comps = Components(a[0].type);
+  ForPoints(c, a[0], [&](int i) {
+    const float* o = &occluded[size_t(i) * 3];
+    float* dst = a[0].f + size_t(i) * a[0].stride;
+    if (comps == 1) dst[0] = (o[0] + o[1] + o[2]) / 3;
+    else for (int k = 0; k < 3; ++k) dst[k] = o[k];
+  });
+}
+
 // occlusion("map", P, N, samples, ...), the form of shaders written for
 // occlusion maps (PRMan 11, Aqsis): the map's name goes to the host as the
 // "filename" option of occlusion(P, N, samples, ...).
@@ -865,7 +909,7 @@ Table MakeTable() {
     t.Add(r, "texture", "sffffffff", V, TextureBuiltin<8>);
     t.Add(r, "environment", "sv", V, EnvironmentBuiltin<1>);
     t.Add(r, "environment", "svvvv", V, EnvironmentBuiltin<4>);
-    t.Add(r, "shadow", "sp", V, ShadowBuiltin<1>);
+    t.Add(r, "shadow", "sp", V, ShadowOrRaytrace<1>);
     t.Add(r, "shadow", "spppp", V, ShadowBuiltin<4>);
   }
   t.Add("s", "texturechannel", "sf", kPure, TextureChannelBuiltin);  // "name"[k]

@@ -1,0 +1,145 @@
+// What the tracing shadeops (occlusion, gather, trace, transmission,
+// ray-traced shadow, indirectdiffuse) share: the stratified ray directions
+// of a shading point and the reading of their options.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "raytrace/scene.h"
+#include "renderer/reyes/grid.h"
+#include "renderer/reyes/shading.h"
+#include "renderer/sl/vm.h"
+#include "util/error.h"
+#include "util/random.h"
+
+namespace shl::reyes {
+
+// Base-2 radical inverse (bit reversal) of k.
+inline float RadicalInverse2(uint32_t k) {
+  k = (k << 16) | (k >> 16);
+  k = ((k & 0x00ff00ffu) << 8) | ((k & 0xff00ff00u) >> 8);
+  k = ((k & 0x0f0f0f0fu) << 4) | ((k & 0xf0f0f0f0u) >> 4);
+  k = ((k & 0x33333333u) << 2) | ((k & 0xccccccccu) >> 2);
+  k = ((k & 0x55555555u) << 1) | ((k & 0xaaaaaaaau) >> 1);
+  return float(k) * 0x1.0p-32f;
+}
+
+// The directions of one point: samples in the cone of half-angle `angle`
+// around the unit axis, sample k of n a Hammersley point
+// ((k + 1/2)/n, Phi_2(k)) shifted by the point's own random offset
+// (Cranley-Patterson rotation, so neighbouring points do not share
+// directions), mapped uniformly in solid angle or cosine-weighted.
+class ConeSampler {
+ public:
+  // The cone's extent, computed once per call when the angle is uniform.
+  struct Cone {
+    explicit Cone(float angle)
+        : sinMax(std::sin(std::clamp(angle, 0.0f, float(std::numbers::pi / 2)))),
+          oneMinusCosMax(1 - std::cos(std::clamp(angle, 0.0f, float(std::numbers::pi)))), angle(angle) {}
+    float sinMax, oneMinusCosMax, angle;
+  };
+  ConeSampler(const Vec3& axis, const Cone& cone, bool cosine, uint64_t pointSeed)
+      : n_(axis), cosine_(cosine), sinMax_(cone.sinMax), oneMinusCosMax_(cone.oneMinusCosMax) {
+    OrthonormalTangents(axis, t_, b_);
+    SplitMix64 rng{pointSeed};
+    shift1_ = rng.UniformFloat(), shift2_ = rng.UniformFloat();
+  }
+  Vec3 operator()(int k, int n) const {
+    float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = RadicalInverse2(uint32_t(k)) + shift2_;
+    u1 -= std::floor(u1), u2 -= std::floor(u2);
+    float cosT, sinT;
+    if (cosine_) {
+      sinT = std::sqrt(u1) * sinMax_;
+      cosT = std::sqrt(std::max(0.0f, 1 - sinT * sinT));
+    } else {
+      cosT = 1 - u1 * oneMinusCosMax_;
+      sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
+    }
+    const float phi = 2 * float(std::numbers::pi) * u2;
+    return sinT * std::cos(phi) * t_ + sinT * std::sin(phi) * b_ + cosT * n_;
+  }
+
+ private:
+  Vec3 n_, t_, b_;
+  bool cosine_;
+  float shift1_ = 0, shift2_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;
+};
+
+inline const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const char* name) {
+  for (const sl::NamedArg& o : options)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
+// A float option looked up once per call, read per point.
+class FloatOption {
+ public:
+  FloatOption(const std::vector<sl::NamedArg>& options, const char* name) {
+    const sl::NamedArg* o = FindOption(options, name);
+    if (o && o->f && o->type != sl::BaseType::String) values_ = o->f, stride_ = o->varying ? size_t(o->comps) : 0;
+  }
+  bool Given() const { return values_ != nullptr; }
+  float At(int i, float fallback) const { return values_ ? values_[size_t(i) * stride_] : fallback; }
+
+ private:
+  const float* values_ = nullptr;
+  size_t stride_ = 0;
+};
+
+inline std::string StringOption(const std::vector<sl::NamedArg>& options, const char* name, const std::string& fallback) {
+  const sl::NamedArg* o = FindOption(options, name);
+  return o && o->s ? o->s[0] : fallback;
+}
+
+inline Vec3 ReadVec(const float* base, int stride, int i) {
+  const float* p = base + size_t(i) * size_t(stride);
+  return {p[0], p[1], p[2]};
+}
+
+inline Vec3 UnitOr(const Vec3& v, const Vec3& fallback) {
+  const float l = glm::length(v);
+  return std::isfinite(l) && l > 0 ? v / l : fallback;
+}
+
+// The per-point seed of ray directions: the grid's random seed and the index.
+inline uint64_t PointSeed(const Grid* g, int i, uint64_t salt) {
+  return SplitMix64{(g ? g->randomSeed : 0) ^ (uint64_t(uint32_t(i)) << 20) ^ salt}.Next();
+}
+
+constexpr int kRaysPerStream = 4096;
+
+// A sample count as the shader gave it: NaN and negative counts are 0, huge
+// ones are capped at 2^20 (then traced in several streams).
+inline int SampleCount(float samples) {
+  return std::isfinite(samples) ? int(std::clamp(samples, 0.0f, float(1 << 20))) : 0;
+}
+
+// True when d can be an axis or direction: finite and not zero.
+inline bool ValidAxis(const Vec3& d) {
+  const float l = glm::length(d);
+  return std::isfinite(l) && l > 0;
+}
+
+// gather's "samplebase": the ray origin moved within the point's
+// micropolygon, base times a random offset in (-1/2, 1/2) along du*dPdu and
+// dv*dPdv (0 without a grid topology).
+inline Vec3 SampleBaseOffset(const Grid* g, int i, float base, uint64_t pointSeed, int sample) {
+  if (!g || g->nu < 2 || size_t(i) * 3 + 2 >= g->dPdu.size() || !std::isfinite(base)) return Vec3(0);
+  SplitMix64 rng{pointSeed ^ (uint64_t(uint32_t(sample)) << 40) ^ 0x5ba5e};
+  const float a = rng.UniformFloat() - 0.5f, b = rng.UniformFloat() - 0.5f;
+  const float* pu = &g->dPdu[size_t(i) * 3];
+  const float* pv = &g->dPdv[size_t(i) * 3];
+  return base * (a * g->du * Vec3(pu[0], pu[1], pu[2]) + b * g->dv * Vec3(pv[0], pv[1], pv[2]));
+}
+
+// Reports message as a warning the first time it is seen in the frame.
+inline void WarnOnce(OnceWarnings* warnings, const std::string& message) {
+  if (warnings && warnings->First(message)) Report(Severity::Warning, {}, message);
+}
+
+}  // namespace shl::reyes
