@@ -194,6 +194,38 @@ void TransmitBatch(const TraceCall& c, RayBatch& batch, Accumulator& acc) {
 
 int SamplesOption(const FloatOption& o, int i) { return SampleCount(o.At(i, 1)); }
 
+// The driver of trace() and indirectdiffuse(): add(i, emit) emits point i's
+// rays and returns their count (-1: bad input, the point is black); the
+// rays are traced and their hits shaded in streams, misses take env, and
+// each point gets the mean. One warning per frame for bad input ("a NaN
+// ... <what>") and for 0 samples.
+template <class AddRays>
+Status TraceShadedRays(const TraceCall& c, const MissEnvironment& env, const std::string& function,
+                       const std::string& what, float* out, AddRays&& add) {
+  Accumulator acc(c.n);
+  RayBatch batch;
+  bool bad = false, none = false;
+  uint64_t stream = 0;
+  Status status;
+  for (int i = 0; i < c.n && status.ok(); ++i) {
+    if (!c.Active(i)) continue;
+    const int count = add(i, [&](const Ray& r) {
+      batch.Add(i, r);
+      if (batch.Full() && status.ok()) status = ShadeBatch(c, batch, env, ++stream, acc);
+    });
+    bad |= count < 0;
+    none |= count == 0;
+  }
+  if (status.ok() && !batch.rays.empty()) status = ShadeBatch(c, batch, env, ++stream, acc);
+  if (!status.ok()) return status;
+  if (bad)
+    WarnOnce(c.frame.warnings.get(),
+             function + ": a NaN, infinite or zero " + what + " or position; the result is black");
+  if (none) WarnOnce(c.frame.warnings.get(), function + ": 0 samples; the result is black");
+  WriteMeans(c, acc, Vec3(0), out);
+  return {};
+}
+
 // shadow() called by p with "raytrace" among its strings or binding's.
 bool BindingTracesShadows(const ShaderBinding* b) {
   if (!b || !b->program) return false;
@@ -231,33 +263,16 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
   const sl::NamedArg &P = args[0], &R = args[1];
   const FloatOption bias(options, "bias"), maxdist(options, "maxdist"), samplesOption(options, "samples"),
       cone(options, "samplecone");
-  Accumulator acc(c.n);
-  RayBatch batch;
-  bool bad = false, none = false;
-  uint64_t stream = 0;
-  for (int i = 0; i < c.n; ++i) {
-    if (!c.Active(i)) continue;
+  return TraceShadedRays(c, {}, "trace", "direction", out, [&](int i, auto&& emit) {
     const Vec3 p = ReadVec(P.f, P.varying ? 3 : 0, i), r = ReadVec(R.f, R.varying ? 3 : 0, i);
+    if (!ValidAxis(r) || !IsFinite(p)) return -1;
     const int samples = SamplesOption(samplesOption, i);
-    if (!ValidAxis(r) || !IsFinite(p)) {
-      bad = true;
-      continue;
-    }
-    none |= samples == 0;
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf)), angle = ConeOption(cone, i);
     const ConeSampler sample(glm::normalize(r), ConeSampler::Cone(angle), false, PointSeed(c.grid, i, 0x7ace));
-    for (int k = 0; k < samples; ++k) {
-      batch.Add(i, Ray(p, samples == 1 || angle <= 0 ? glm::normalize(r) : sample(k, samples), b, far));
-      if (batch.Full())
-        if (Status s = ShadeBatch(c, batch, {}, ++stream, acc); !s.ok()) return s;
-    }
-  }
-  if (!batch.rays.empty())
-    if (Status s = ShadeBatch(c, batch, {}, ++stream, acc); !s.ok()) return s;
-  if (bad) WarnOnce(c.frame.warnings.get(), "trace: a NaN, infinite or zero direction or position; the result is black");
-  if (none) WarnOnce(c.frame.warnings.get(), "trace: 0 samples; the result is black");
-  WriteMeans(c, acc, Vec3(0), out);
-  return {};
+    for (int k = 0; k < samples; ++k)
+      emit(Ray(p, samples == 1 || angle <= 0 ? glm::normalize(r) : sample(k, samples), b, far));
+    return samples;
+  });
 }
 
 Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& args,
@@ -332,6 +347,8 @@ Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, co
 Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>& args,
                             const std::vector<sl::NamedArg>& options, float* out) {
   if (!HasPositional(args, 3)) return MakeError("expects P, N, samples");
+  if (const FloatOption pointbased(options, "pointbased"); pointbased.At(0, 0) != 0)
+    return MakeError("\"pointbased\" indirectdiffuse is not supported yet");
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
   const FloatOption bias(options, "bias"), maxdist(options, "maxdist"), coneOption(options, "coneangle");
   MissEnvironment env;
@@ -339,34 +356,16 @@ Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>&
   env.space = StringOption(options, "environmentspace", "world");
   if (const sl::NamedArg* o = FindOption(options, "environmentcolor"); o && o->f && o->comps == 3)
     env.color = o->f, env.colorStride = o->varying ? 3 : 0;
-  Accumulator acc(c.n);
-  RayBatch batch;
-  bool bad = false, none = false;
-  uint64_t stream = 0;
-  for (int i = 0; i < c.n; ++i) {
-    if (!c.Active(i)) continue;
+  return TraceShadedRays(c, env, "indirectdiffuse", "normal", out, [&](int i, auto&& emit) {
     const Vec3 p = ReadVec(P.f, P.varying ? 3 : 0, i), n = ReadVec(N.f, N.varying ? 3 : 0, i);
+    if (!ValidAxis(n) || !IsFinite(p)) return -1;
     const int samples = SampleCount(S.f[S.varying ? size_t(i) : 0]);
-    none |= samples == 0;
-    if (!ValidAxis(n) || !IsFinite(p)) {
-      bad = true;
-      continue;
-    }
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf));
     const ConeSampler sample(glm::normalize(n), ConeSampler::Cone(coneOption.At(i, float(std::numbers::pi / 2))), true,
                              PointSeed(c.grid, i, 0x1d1f));
-    for (int k = 0; k < samples; ++k) {
-      batch.Add(i, Ray(p, sample(k, samples), b, far));
-      if (batch.Full())
-        if (Status s = ShadeBatch(c, batch, env, ++stream, acc); !s.ok()) return s;
-    }
-  }
-  if (!batch.rays.empty())
-    if (Status s = ShadeBatch(c, batch, env, ++stream, acc); !s.ok()) return s;
-  if (bad) WarnOnce(c.frame.warnings.get(), "indirectdiffuse: a NaN, infinite or zero normal or position; the result is black");
-  if (none) WarnOnce(c.frame.warnings.get(), "indirectdiffuse: 0 samples; the result is black");
-  WriteMeans(c, acc, Vec3(0), out);
-  return {};
+    for (int k = 0; k < samples; ++k) emit(Ray(p, sample(k, samples), b, far));
+    return samples;
+  });
 }
 
 }  // namespace shl::reyes

@@ -7,10 +7,11 @@
 // renderer's ray scene is exactly their 12 triangles (two per polygon) and
 // the raw scene below has the same ones. The frame is 64 x 64 pixels,
 // orthographic, ShadingRate 1, PixelSamples 1, one thread; each shading point
-// of the ground shoots SHL_BENCH_SAMPLES (default 64) cosine-weighted rays
-// over its hemisphere. A frame's ray time is its wall time minus that of the
-// same frame with 0 samples (which shades the same points); rays/s is the
-// frame's traced rays over that time.
+// of the ground shoots SHL_BENCH_SAMPLES (default 256) cosine-weighted rays
+// over its hemisphere. A frame's ray time is its process CPU time minus that
+// of the same frame with 0 samples (which shades the same points; the
+// machine is shared, so CPU rather than wall time); rays/s is the frame's
+// traced rays over that time. The raw rates are CPU time too.
 //
 // Raw Embree: the same number of rays from a 64 x 64 lattice of ground
 // points, directions from the renderer's own ConeSampler (raysampling.h),
@@ -24,7 +25,7 @@
 
 #include <unistd.h>
 
-#include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -43,7 +44,7 @@ namespace {
 
 int Samples() {
   const char* s = std::getenv("SHL_BENCH_SAMPLES");
-  return s && std::atoi(s) > 0 ? std::atoi(s) : 64;
+  return s && std::atoi(s) > 0 ? std::atoi(s) : 256;
 }
 
 std::string Dir() {
@@ -92,10 +93,10 @@ Timed RenderOnce(const std::string& shader, int samples) {
   config.displayOverride = Dir() + "out.tif";
   ThreadLimit limit(1);
   Renderer renderer(config);
-  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t start = std::clock();
   Status s = ri::ParseRibString(Rib(shader, samples), renderer);
   Timed t;
-  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  t.seconds = double(std::clock() - start) / CLOCKS_PER_SEC;
   if (s.ok() && renderer.Result().ok() && !renderer.Frames().empty()) t.rays = renderer.Frames().back().stats.rays;
   return t;
 }
@@ -104,6 +105,7 @@ void InsideShrender(benchmark::State& state, const char* shader) {
   const int samples = Samples();
   int64_t rays = 0;
   double seconds = 0;
+  RenderOnce(shader, 1);  // compiles the shaders
   for (auto _ : state) {
     const Timed base = RenderOnce(shader, 0), traced = RenderOnce(shader, samples);
     rays += traced.rays;
@@ -166,7 +168,7 @@ void BM_RawEmbreeOccluded(benchmark::State& state) {
       scene.Occluded(std::span<Ray>(b));
       return int64_t(b.size());
     });
-  state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);  // per CPU second
 }
 
 void BM_RawEmbreeIntersect(benchmark::State& state) {
@@ -179,14 +181,14 @@ void BM_RawEmbreeIntersect(benchmark::State& state) {
       scene.Intersect(b, hits);
       return int64_t(b.size());
     });
-  state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+  state.counters["rays/s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);  // per CPU second
 }
 
-BENCHMARK(BM_OcclusionInShrender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_GatherInShrender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_TraceInShrender)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_RawEmbreeOccluded)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RawEmbreeIntersect)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OcclusionInShrender)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_GatherInShrender)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TraceInShrender)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RawEmbreeOccluded)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RawEmbreeIntersect)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace shl::reyes

@@ -180,12 +180,18 @@ TEST(Scene, StreamPacketAndSingleQueriesAgree) {
   std::vector<Ray> stream = rays, packets = rays;
   scene.Occluded(std::span<Ray>(stream));
   scene.OccludedPackets(std::span<Ray>(packets));
+  // Closest hits as a stream (more rays than one of its chunks).
+  std::vector<Hit> streamHits(rays.size());
+  scene.Intersect(rays, streamHits);
   int blocked = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
     Ray single = rays[i];
     const bool s = scene.Occluded(single);
     // Brute force through the closest hit: blocked iff a hit lies in range.
     const Hit h = scene.Intersect(rays[i]);
+    ASSERT_EQ(streamHits[i].geometry, h.geometry) << i;
+    ASSERT_EQ(streamHits[i].primitive, h.primitive) << i;
+    ASSERT_EQ(streamHits[i].t, h.t) << i;
     const bool brute = h.Valid() && h.t <= rays[i].tfar;
     ASSERT_EQ(stream[i].Blocked(), s) << i;
     ASSERT_EQ(packets[i].Blocked(), s) << i;
