@@ -171,8 +171,9 @@ void AddSegmentRays(RayBatch& batch, int i, const Vec3& from, const Vec3& to, in
   const Vec3 d = to - from;
   const float len = glm::length(d);
   const Vec3 axis = d / len;
+  if (samples == 0) return;
   if (samples == 1 || cone <= 0) {
-    for (int k = 0; k < samples; ++k) batch.Add(i, Ray(from, axis, bias, std::max(bias, len - bias)));
+    batch.Add(i, Ray(from, axis, bias, std::max(bias, len - bias)));  // n equal rays: one does
     return;
   }
   const ConeSampler sample(axis, ConeSampler::Cone(cone), false, seed);
@@ -269,8 +270,9 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
     const int samples = SamplesOption(samplesOption, i);
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf)), angle = ConeOption(cone, i);
     const ConeSampler sample(glm::normalize(r), ConeSampler::Cone(angle), false, PointSeed(c.grid, i, 0x7ace));
-    for (int k = 0; k < samples; ++k)
-      emit(Ray(p, samples == 1 || angle <= 0 ? glm::normalize(r) : sample(k, samples), b, far));
+    if (samples > 0 && angle <= 0) emit(Ray(p, glm::normalize(r), b, far));  // n equal rays: one does
+    else
+      for (int k = 0; k < samples; ++k) emit(Ray(p, sample(k, samples), b, far));
     return samples;
   });
 }

@@ -129,6 +129,21 @@ TEST(RaytracedShadow, APointLightsEdgeIsWhereTheClosedFormPutsIt) {
   for (int k = 60; k < 100; ++k) EXPECT_GE(r.image.At(k, 1)[0], r.image.At(k + 1, 1)[0] - 0.03f) << k;
 }
 
+// The standard shadowspot with PRMan's "raytrace" as its shadowname: the
+// frame builds its ray scene for it, and the same edge appears.
+TEST(RaytracedShadow, ShadowspotTracesWhenItsShadownameIsRaytrace) {
+  WriteShader("lit", R"(surface lit() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; })");
+  std::string rib = ShadowScene("");
+  rib.replace(rib.find("\"rtpoint\" 1 \"from\" [0 0 2]"), std::string("\"rtpoint\" 1 \"from\" [0 0 2]").size(),
+              "\"shadowspot\" 1 \"from\" [0 0 2] \"to\" [0 0 0] \"string shadowname\" [\"raytrace\"]");
+  const Rendered r = RenderRib(rib);
+  ASSERT_EQ(r.error, "");
+  EXPECT_GT(r.image.At(60, 1)[0], 0.1f);   // x = 0.2: lit
+  EXPECT_GT(r.image.At(78, 1)[0], 0.1f);   // x = 0.56: lit
+  EXPECT_EQ(r.image.At(82, 1)[0], 0.0f);   // x = 0.64: in the shadow
+  EXPECT_EQ(r.image.At(90, 1)[0], 0.0f);   // x = 0.8: in the shadow, inside the cone
+}
+
 TEST(RaytracedShadow, AHalfOpaqueOccluderHalvesTheLight) {
   WriteShader("rtpoint", R"(light rtpoint(point from = point(0, 0, 0); float samples = 1; float blur = 0) {
     illuminate(from) { Cl = 1 - shadow("raytrace", Ps, "samples", samples, "blur", blur); } })");
