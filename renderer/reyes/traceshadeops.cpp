@@ -352,6 +352,14 @@ Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>&
   if (const FloatOption pointbased(options, "pointbased"); pointbased.At(0, 0) != 0)
     return MakeError("\"pointbased\" indirectdiffuse is not supported yet");
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
+  if (ShadingHits()) {
+    // A shader run at a ray's hit: one diffuse bounce is all (PRMan's
+    // maxdiffusedepth 1), black without tracing, or every hit would trace
+    // `samples` more rays.
+    for (int i = 0; i < c.n; ++i)
+      if (c.Active(i)) out[size_t(i) * 3] = out[size_t(i) * 3 + 1] = out[size_t(i) * 3 + 2] = 0;
+    return {};
+  }
   const FloatOption bias(options, "bias"), maxdist(options, "maxdist"), coneOption(options, "coneangle");
   MissEnvironment env;
   env.map = StringOption(options, "environmentmap", "");
