@@ -192,6 +192,19 @@ TEST(IndirectDiffuse, AWhiteRoomGivesWhiteAndMaxdistTurnsItIntoEnvironment) {
   EXPECT_NEAR(r.image.At(3, 3)[2], 1.0f, 1e-4);
 }
 
+// One bounce: the room's own indirectdiffuse(), run at the hits, is black
+// (else it would add the room's colour again: 1 instead of 0.5).
+TEST(IndirectDiffuse, ShadersRunAtHitsDoNotBounceAgain) {
+  WriteShader("bouncing", R"(surface bouncing() {
+    Ci = Cs + indirectdiffuse(P, normalize(-P), 16, "environmentcolor", color(1, 1, 1)); Oi = 1; })");
+  WriteShader("indirectroom", R"(surface indirectroom(float maxdist = 1e30) {
+    Ci = indirectdiffuse(P, N, 64, "maxdist", maxdist, "environmentcolor", color(0, 0, 1)); Oi = 1; })");
+  const Rendered r = RenderRib(InsideSphere("Color [0.5 0.5 0.5]\nSurface \"bouncing\"",
+                                            "Attribute \"visibility\" \"int trace\" [0]\nSurface \"indirectroom\""));
+  ASSERT_EQ(r.error, "");
+  EXPECT_NEAR(r.image.At(3, 3)[0], 0.5, 1e-4);
+}
+
 // A lat-long map red above the equator (t < 1/2: +z) and blue below: the
 // hemisphere around world +z sees red only (the last texel row next to the
 // horizon carries a negligible cosine weight).
