@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -121,6 +122,29 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
   return std::shared_ptr<const RayScene>(std::move(out));
 }
 
+void WalkHits(const RayScene& rays, std::span<const Ray> batch, const std::function<bool(size_t, const Hit&)>& visit) {
+  rays.raysTraced.fetch_add(int64_t(batch.size()), std::memory_order_relaxed);
+  std::vector<Ray> walk(batch.begin(), batch.end());
+  std::vector<size_t> live(batch.size()), next;
+  for (size_t k = 0; k < live.size(); ++k) live[k] = k;
+  std::vector<Ray> step;
+  std::vector<Hit> hits;
+  for (int pass = 0; pass < 64 && !live.empty(); ++pass) {
+    step.clear();
+    for (size_t k : live) step.push_back(walk[k]);
+    hits.resize(step.size());
+    rays.scene().Intersect(step, hits);
+    next.clear();
+    for (size_t j = 0; j < live.size(); ++j) {
+      const size_t k = live[j];
+      if (!hits[j].Valid() || !visit(k, hits[j])) continue;
+      walk[k].tnear = hits[j].t + std::max(1e-5f * hits[j].t, 1e-6f);
+      if (walk[k].tnear < walk[k].tfar) next.push_back(k);
+    }
+    live.swap(next);
+  }
+}
+
 float MicropolygonBias(const Grid* g, int i) {
   if (!g || g->nu < 2 || size_t(i) * 3 + 2 >= g->dPdu.size()) return 1e-4f;
   const float* pu = &g->dPdu[size_t(i) * 3];
@@ -141,17 +165,16 @@ constexpr float kEmbreeNormalSign = 1;
 // "hitsides": which sides of a surface block a ray.
 enum class Sides { Both, Front, Back };
 
-// Occlusion counting only hits on the given side: closest hits, stepping
-// past those on the other side (at most 64 of them).
-bool OccludedFromSide(const Scene& scene, Ray ray, Sides sides) {
-  for (int step = 0; step < 64 && ray.tnear < ray.tfar; ++step) {
-    const Hit h = scene.Intersect(ray);
-    if (!h.Valid()) return false;
-    const bool front = kEmbreeNormalSign * glm::dot(h.ng, ray.Direction()) < 0;
-    if (front == (sides == Sides::Front)) return true;
-    ray.tnear = h.t + std::max(1e-5f * h.t, 1e-6f);
-  }
-  return false;
+// Occlusion counting only hits on the given side, for a stream of rays,
+// stepping past those on the other side. Blocked rays get a negative tfar,
+// as Occluded sets it.
+void OccludedFromSide(const RayScene& rays, std::span<Ray> batch, Sides sides) {
+  WalkHits(rays, batch, [&](size_t k, const Hit& h) {
+    const bool front = kEmbreeNormalSign * glm::dot(h.ng, batch[k].Direction()) < 0;
+    if (front != (sides == Sides::Front)) return true;
+    batch[k].tfar = -std::numeric_limits<float>::infinity();
+    return false;
+  });
 }
 
 }  // namespace
@@ -170,13 +193,8 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
   auto flush = [&] {
-    if (sides == Sides::Both) {
-      rays.Occluded(batch);
-    } else {
-      rays.raysTraced.fetch_add(int64_t(batch.size()), std::memory_order_relaxed);
-      for (Ray& r : batch)
-        if (OccludedFromSide(rays.scene(), r, sides)) r.tfar = -std::numeric_limits<float>::infinity();
-    }
+    if (sides == Sides::Both) rays.Occluded(batch);
+    else OccludedFromSide(rays, batch, sides);
     size_t r = 0;
     for (auto [i, count] : owners) {
       int blocked = 0;
@@ -204,7 +222,8 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
           chunk.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
         if (sides == Sides::Both) rays.Occluded(chunk);
-        for (const Ray& r : chunk) blocked += sides == Sides::Both ? r.Blocked() : OccludedFromSide(rays.scene(), r, sides);
+        else OccludedFromSide(rays, chunk, sides);
+        for (const Ray& r : chunk) blocked += r.Blocked();
       }
       out[i] = float(blocked) / float(samples);
       continue;

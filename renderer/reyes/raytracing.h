@@ -20,6 +20,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -79,6 +80,12 @@ class RayScene {
   Scene scene_;
   std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
 };
+
+// --- trace: walks each ray of batch through the surfaces it crosses,
+// closest hits first, traced as streams over all rays still walking:
+// visit(k, hit) sees ray k's next hit and returns true to step past it (at
+// most 64 hits per ray). Counts batch's rays in raysTraced.
+void WalkHits(const RayScene& rays, std::span<const Ray> batch, const std::function<bool(size_t, const Hit&)>& visit);
 
 // Per-point default ray bias from the micropolygon size (half the diagonal
 // of the grid's micropolygons); 0 when the points are not a grid.

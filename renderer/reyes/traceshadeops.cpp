@@ -35,36 +35,19 @@ struct Accumulator {
   }
 };
 
-// A ray's hit-side step past a surface it went through.
-float StepPast(float t) { return t + std::max(1e-5f * t, 1e-6f); }
-
 // Per-channel transmittance of each ray from tnear to tfar: the product of
-// (1 - Opacity) of the surfaces it crosses, found by closest hits stepping
-// past each (at most 64 surfaces; an opaque one ends the ray).
-void Transmittance(const RayScene& rays, std::vector<Ray>& batch, std::vector<Vec3>& T) {
+// (1 - Opacity) of the surfaces it crosses (at most 64; an opaque one ends
+// the ray).
+void Transmittance(const RayScene& rays, const std::vector<Ray>& batch, std::vector<Vec3>& T) {
   T.assign(batch.size(), Vec3(1));
-  std::vector<size_t> live(batch.size());
-  for (size_t k = 0; k < live.size(); ++k) live[k] = k;
-  std::vector<Ray> step;
-  std::vector<Hit> hits;
-  for (int pass = 0; pass < 64 && !live.empty(); ++pass) {
-    step.clear();
-    for (size_t k : live) step.push_back(batch[k]);
-    hits.resize(step.size());
-    rays.Intersect(step, hits);
-    std::vector<size_t> next;
-    for (size_t j = 0; j < live.size(); ++j) {
-      if (!hits[j].Valid()) continue;
-      const size_t k = live[j];
-      const Attributes* a = rays.AttributesOf(hits[j].geometry);
-      const Vec3 opacity = a ? Vec3(a->opacity[0], a->opacity[1], a->opacity[2]) : Vec3(1);
-      T[k] *= glm::clamp(Vec3(1) - opacity, Vec3(0), Vec3(1));
-      batch[k].tnear = StepPast(hits[j].t);
-      if (std::max({T[k].x, T[k].y, T[k].z}) > 1e-6f && batch[k].tnear < batch[k].tfar) next.push_back(k);
-      else if (std::max({T[k].x, T[k].y, T[k].z}) <= 1e-6f) T[k] = Vec3(0);
-    }
-    live.swap(next);
-  }
+  WalkHits(rays, batch, [&](size_t k, const Hit& h) {
+    const Attributes* a = rays.AttributesOf(h.geometry);
+    const Vec3 opacity = a ? Vec3(a->opacity[0], a->opacity[1], a->opacity[2]) : Vec3(1);
+    T[k] *= glm::clamp(Vec3(1) - opacity, Vec3(0), Vec3(1));
+    if (std::max({T[k].x, T[k].y, T[k].z}) > 1e-6f) return true;
+    T[k] = Vec3(0);
+    return false;
+  });
 }
 
 // The cone half-angle option of trace/transmission ("samplecone", radians).
