@@ -306,7 +306,8 @@ TEST(TraceBadInput, NanDirectionsAndZeroSamplesGiveDefinedResultsAndOneWarning) 
     float s = shadow("raytrace", P);
     float hits = 0;
     gather("", P, nan, PI / 2, 4) { hits += 1; }
-    Ci = color(comp(t, 0) + comp(id, 0) + s + hits, comp(tr, 1), 0); Oi = 1; })");
+    color env = indirectdiffuse(P, normal(0, 0, -1), 4, "environmentmap", "no-such-map.tif");
+    Ci = color(comp(t, 0) + comp(id, 0) + s + hits, comp(tr, 1), comp(env, 0)); Oi = 1; })");
   Warnings w;
   ScopedErrorHandler scope(&w);
   const Rendered r = RenderRib(GroundView("Surface \"tracebad\"", Sheet(0.5f, "")));
@@ -318,6 +319,9 @@ TEST(TraceBadInput, NanDirectionsAndZeroSamplesGiveDefinedResultsAndOneWarning) 
   EXPECT_EQ(w.Count("indirectdiffuse: a NaN"), 1);
   EXPECT_EQ(w.Count("shadow(\"raytrace\"): no light direction"), 1);
   EXPECT_EQ(w.Count("gather: a NaN"), 1);
+  // A missing environment map: the fill value (0), one warning.
+  EXPECT_EQ(r.image.At(4, 4)[2], 0.0f);
+  EXPECT_EQ(w.Count("no-such-map.tif"), 1);
 }
 
 }  // namespace
