@@ -25,7 +25,7 @@ struct RayBatch {
   void Clear() { rays.clear(), owner.clear(); }
 };
 
-// Per-point sums of colours and ray counts; Finish writes the means.
+// Per-point sums of colours and ray counts (WriteMeans writes the means).
 struct Accumulator {
   std::vector<float> sum;
   std::vector<int> count;
@@ -87,19 +87,20 @@ Status EnvironmentColors(const TraceCall& c, const std::string& map, const std::
   return {};
 }
 
-// Traces batch for closest hits, shades the hits (their surface shaders'
-// Ci) and adds them to acc; misses add the environment.
+// What a ray that hits nothing sees: the map in that direction (in
+// `space`), else the colour.
 struct MissEnvironment {
   std::string map, space = "world";
   const float* color = nullptr;  // "environmentcolor" (null: black)
   int colorStride = 0;
 };
 
+// Traces batch for closest hits, shades the hits (their surface shaders'
+// Ci) and adds them to acc; misses add the environment. Empties batch.
 Status ShadeBatch(const TraceCall& c, RayBatch& batch, const MissEnvironment& env, uint64_t seed, Accumulator& acc) {
   std::vector<Hit> found(batch.rays.size());
   c.rays.Intersect(batch.rays, found);
   std::vector<GatherHit> hits;
-  std::vector<int> hitOwner;
   std::vector<Vec3> missDirs;
   std::vector<int> missOwner;
   for (size_t r = 0; r < batch.rays.size(); ++r) {
