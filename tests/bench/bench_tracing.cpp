@@ -47,7 +47,17 @@ int Samples() {
   return s && std::atoi(s) > 0 ? std::atoi(s) : 256;
 }
 
+// The shaders and the image, in a folder removed at exit.
+struct ScratchDir {
+  std::string path;
+  ~ScratchDir() {
+    std::error_code ignored;
+    if (!path.empty()) std::filesystem::remove_all(path, ignored);
+  }
+};
+
 std::string Dir() {
+  static ScratchDir scratch;
   static const std::string d = [] {
     const std::string p = std::filesystem::temp_directory_path().string() + "/bench-tracing-" + std::to_string(getpid()) + "/";
     std::filesystem::create_directories(p);
@@ -60,6 +70,7 @@ std::string Dir() {
         << "surface benchtrace(float n = 0) { color c = 0;\n"
            "  if (n > 0) c = trace(P, vector(0, 0, 1), \"samples\", n, \"samplecone\", PI / 2);\n"
            "  Ci = c; Oi = 1; }\n";
+    scratch.path = p;
     return p;
   }();
   return d;
