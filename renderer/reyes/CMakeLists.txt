@@ -17,3 +17,5 @@ target_link_libraries(shl_reyes PUBLIC shl_raytrace)
 # pointbased: occlusion()/indirectdiffuse() with "pointbased" 1 through pointbased/
 target_sources(shl_reyes PRIVATE pointocclusion.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_pointbased)
+# trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse(), hit shading
+target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)

@@ -24,3 +24,5 @@ add_dependencies(reyes_thesis_test shrender)
 # pointbased: the bake/occlusion RIB pair of tests/data/pointbased through shrender
 shl_add_unit_test(reyes_pointbased SOURCES pointbased_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
 add_dependencies(reyes_pointbased_test shrender)
+# trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse(), gather options
+shl_add_unit_test(reyes_trace SOURCES trace_test.cpp DEPS shl_reyes shl_imageio)
