@@ -1,0 +1,1 @@
+shl_add_tool(meshrefine SOURCES meshrefine.cpp DEPS shl_raytrace)
