@@ -41,7 +41,7 @@ bool Slabs(const DVec3& o, const DVec3& invD, const DVec3& lo, const DVec3& hi, 
 
 int main(int argc, char** argv) {
   Tool tool("bkmview", "Render one level of a brick map from a camera (voxels coloured by a channel)");
-  std::string file, channel, output, eyeText, targetText, upText = "0,1,0", rangeText;
+  std::string file, channel, output, eyeText, targetText, upText = "0,1,0", rangeText, resolution;
   int level = 0, width = 512, height = 512;
   double fov = 40;
   CLI::App& app = tool.app();
@@ -55,14 +55,24 @@ int main(int argc, char** argv) {
   // 2 GB; 16384 x 16384 needed 8.5 GB and minutes.
   app.add_option("--width", width, "image width (at most 8192)")->capture_default_str()->check(CLI::Range(1, 8192));
   app.add_option("--height", height, "image height (at most 8192)")->capture_default_str()->check(CLI::Range(1, 8192));
-  app.add_option("--eye", eyeText, "camera position x,y,z (default: a three-quarter view of the map)");
-  app.add_option("--target", targetText, "point looked at x,y,z (default: the map's centre)");
+  app.add_option("--resolution", resolution, "image size WxH (sets --width and --height)");
+  // The camera vocabulary of meshtoptc and ptcview; --eye/--target are the old names.
+  app.add_option("--look-from,--lookfrom,--eye", eyeText, "camera position x,y,z (default: a three-quarter view of the map)");
+  app.add_option("--look-at,--lookat,--target", targetText, "point looked at x,y,z (default: the map's centre)");
   app.add_option("--up", upText, "up direction x,y,z")->capture_default_str();
-  app.add_option("--fov", fov, "vertical field of view in degrees")->capture_default_str()->check(InRange(1, 170));
+  app.add_option("--fov", fov, "field of view in degrees (of the shorter side, as RenderMan and ptcview)")->capture_default_str()->check(InRange(1, 170));
   app.add_option("--range", rangeText, "lo,hi of a scalar channel for the colormap (default: what is visible)");
   app.footer("Options also take one dash (-level 3), as in RenderMan's tools.");
-  SingleDashArgs args(argc, argv, {"level", "output", "channel", "width", "height", "eye", "target", "up", "fov", "range"});
+  SingleDashArgs args(argc, argv, {"level", "output", "channel", "width", "height", "resolution", "eye", "target", "look-from", "look-at",
+                                          "lookfrom", "lookat", "up", "fov", "range"});
   return tool.Run(args.argc(), args.argv(), [&] {
+    if (!resolution.empty()) {
+      if (app.count("--width") || app.count("--height")) throw UsageError("--resolution excludes --width and --height");
+      char x = 0, extra = 0;
+      if (std::sscanf(resolution.c_str(), "%d%c%d%c", &width, &x, &height, &extra) != 3 || (x != 'x' && x != 'X') ||
+          width < 1 || height < 1 || width > 8192 || height > 8192)
+        throw UsageError("--resolution: expected WxH (1..8192 each), got '" + resolution + "'");
+    }
     auto map = Require(BrickMap::Open(file));
     const BrickMapInfo& info = map->Info();
     if (info.channels.empty()) throw ToolError(file + ": the brick map has no channels");
@@ -89,22 +99,24 @@ int main(int argc, char** argv) {
     // Camera.
     const DVec3 centre = info.origin + 0.5 * info.size;
     DVec3 target = centre, up, eye;
-    if (!targetText.empty() && !ParseVec3(targetText, target)) throw UsageError("--target: expected x,y,z");
+    if (!targetText.empty() && !ParseVec3(targetText, target)) throw UsageError("--look-at: expected x,y,z");
     if (!ParseVec3(upText, up) || glm::length(up) == 0) throw UsageError("--up: expected a non-zero x,y,z");
     const double halfFov = fov * kPi / 360.0;
     if (eyeText.empty()) {
       const double radius = info.size * std::sqrt(3.0) / 2;
       eye = target + glm::normalize(DVec3(1.0, 0.8, 1.4)) * (radius / std::sin(halfFov));
     } else if (!ParseVec3(eyeText, eye)) {
-      throw UsageError("--eye: expected x,y,z");
+      throw UsageError("--look-from: expected x,y,z");
     }
     const DVec3 forward = glm::normalize(target - eye);
-    if (!IsFinite(forward)) throw UsageError("--eye and --target must differ");
+    if (!IsFinite(forward)) throw UsageError("--look-from and --look-at must differ");
     DVec3 right = glm::cross(forward, glm::normalize(up));
     if (glm::length(right) < 1e-6) right = glm::cross(forward, std::abs(forward.z) < 0.9 ? DVec3(0, 0, 1) : DVec3(1, 0, 0));
     right = glm::normalize(right);
     const DVec3 camUp = glm::cross(right, forward);
-    const double tanHalf = std::tan(halfFov), aspect = double(width) / height;
+    // fov spans the shorter side (RenderMan's Projection "perspective").
+    const double aspect = double(width) / height;
+    const double tanHalf = std::tan(halfFov) / std::min(aspect, 1.0);
 
     // Hierarchical march: an empty voxel at a coarse level is empty at every
     // finer one, so the ray skips it whole.

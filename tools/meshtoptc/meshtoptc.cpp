@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--overlap", overlap, "disk radius as a multiple of the spacing radius sqrt(A/(pi n))")
       ->capture_default_str();
   app.add_option("--subdivide", subdivide, "split every triangle into 4, this many times, before sampling");
-  auto* fromOpt = app.add_option("--lookfrom", from, "bake camera position x,y,z");
-  auto* atOpt = app.add_option("--lookat", at, "bake camera target x,y,z");
+  auto* fromOpt = app.add_option("--look-from,--lookfrom", from, "bake camera position x,y,z");
+  auto* atOpt = app.add_option("--look-at,--lookat", at, "bake camera target x,y,z");
   fromOpt->needs(atOpt);
   atOpt->needs(fromOpt);
   app.add_option("--up", up, "bake camera up vector")->capture_default_str();
@@ -54,12 +54,12 @@ int main(int argc, char** argv) {
     if (subdivide < 0 || subdivide > 8) throw UsageError("--subdivide must be in 0..8");
     if (!(overlap > 0)) throw UsageError("--overlap must be positive");
     const bool camera = !from.empty();
-    if (cull && !camera) throw UsageError("--cull needs a bake camera (--lookfrom and --lookat)");
+    if (cull && !camera) throw UsageError("--cull needs a bake camera (--look-from and --look-at)");
     BakeCamera cam;
     PtcCamera view;
     if (camera) {
-      cam.from = RequireOption(ParseVec3(from, "--lookfrom"));
-      cam.at = RequireOption(ParseVec3(at, "--lookat"));
+      cam.from = RequireOption(ParseVec3(from, "--look-from"));
+      cam.at = RequireOption(ParseVec3(at, "--look-at"));
       cam.up = RequireOption(ParseVec3(up, "--up"));
       cam.fovDegrees = fov;
       const auto res = RequireOption(ParseResolution(resolution, "--resolution"));

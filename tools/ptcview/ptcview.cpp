@@ -150,10 +150,10 @@ int main(int argc, char** argv) {
   app.add_option("-c,--channel", channel,
                  "channel to show (default: the first); 'coeffs' shows every coeff_NN channel as a grid");
   app.add_option("-o,--output", output, "image to write (.png, .exr, .tif, .hdr, .jpg)")->required();
-  app.add_option("--size", size, "image size WxH, each at most 8192 and 64 Mpixels in all, a coefficient grid included (default: the cloud's format, or 512x512)");
-  app.add_option("--look-from", from, "camera position x,y,z (default: the cloud's own camera)")
+  app.add_option("--resolution,--size", size, "image size WxH, each at most 8192 and 64 Mpixels in all, a coefficient grid included (default: the cloud's format, or 512x512)");
+  app.add_option("--look-from,--lookfrom,--eye", from, "camera position x,y,z (default: the cloud's own camera)")
       ->expected(3)->delimiter(',')->check(Finite());
-  app.add_option("--look-at", at, "point looked at x,y,z (default: the cloud's bbox centre)")
+  app.add_option("--look-at,--lookat,--target", at, "point looked at x,y,z (default: the cloud's bbox centre)")
       ->expected(3)->delimiter(',')->check(Finite());
   std::vector<double> view;
   app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")
@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
       char x;
       if (std::sscanf(size.c_str(), "%d%c%d", &w, &x, &hgt) != 3 || (x != 'x' && x != 'X') || w <= 0 || hgt <= 0 ||
           w > kMaxSide || hgt > kMaxSide)
-        throw CLI::ValidationError("--size", "expected WxH (1.." + std::to_string(kMaxSide) + " each), got '" + size + "'");
+        throw CLI::ValidationError("--resolution", "expected WxH (1.." + std::to_string(kMaxSide) + " each), got '" + size + "'");
     }
     const bool headerCamera = h.format[0] > 0 && h.format[1] > 0 && h.world2ndc != PtcHeader::Identity();
     PtcCamera cam;
@@ -246,7 +246,7 @@ int main(int argc, char** argv) {
     const int cols = show == Show::Scalar ? int(std::ceil(std::sqrt(double(count)))) : 1;
     const int rows = (count + cols - 1) / cols;
     if (int64_t(cam.width) * cam.height * cols * rows > kMaxPixels)
-      throw CLI::ValidationError("--size", std::to_string(cam.width) + "x" + std::to_string(cam.height) + " in a " +
+      throw CLI::ValidationError("--resolution", std::to_string(cam.width) + "x" + std::to_string(cam.height) + " in a " +
                                                std::to_string(cols) + " x " + std::to_string(rows) +
                                                " grid is more than " + std::to_string(kMaxPixels >> 20) +
                                                " Mpixels; give a smaller --size");

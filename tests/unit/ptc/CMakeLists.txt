@@ -59,7 +59,7 @@ shl_ptc_tool_test(view_damaged 1 "ptcview: .*truncated.ptc: byte [0-9]+: truncat
 shl_ptc_tool_test(view_no_channel 2 "no channel 'nope' \\(channels: occ, Cs, dir, coeff_00"
   ${view} ${work}/sample.ptc -c nope -o ${work}/nope.png)
 # Image size limits (8192 a side, 64 Mpixels with a coefficient grid): usage errors.
-shl_ptc_tool_test(view_size_limit 2 "ptcview: --size: expected WxH \\(1..8192 each\\), got '16384x16384'"
+shl_ptc_tool_test(view_size_limit 2 "ptcview: --resolution: expected WxH \\(1..8192 each\\), got '16384x16384'"
   ${view} ${work}/sample.ptc -c occ --size 16384x16384 -o ${work}/huge.png)
-shl_ptc_tool_test(view_grid_limit 2 "ptcview: --size: 4096x4096 in a 4 x 4 grid is more than 64 Mpixels"
+shl_ptc_tool_test(view_grid_limit 2 "ptcview: --resolution: 4096x4096 in a 4 x 4 grid is more than 64 Mpixels"
   ${view} ${work}/sample.ptc -c coeffs --size 4096x4096 -o ${work}/huge.png)

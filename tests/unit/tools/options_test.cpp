@@ -248,6 +248,58 @@ TEST_F(Tools, BkminfoVerifySaysOk) {
   EXPECT_TRUE(Has(j.out, "\"verified\": true")) << j.out;
 }
 
+// One camera vocabulary (--look-from, --look-at, --up, --fov, --resolution)
+// in meshtoptc, ptcview and bkmview; the old spellings stay aliases and give
+// identical files (pixels, for images).
+TEST_F(Tools, CameraVocabularyIsSharedAndOldSpellingsAreAliases) {
+  auto bytes = [](const std::string& name) {
+    std::ifstream in(Dir() + name, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  auto same = [&](const std::string& tool, const std::string& a, const std::string& b) {
+    const Outcome ra = Exec(tool, "-q " + a + " -o vocab_a.exr"), rb = Exec(tool, "-q " + b + " -o vocab_b.exr");
+    ASSERT_EQ(ra.code, 0) << tool << " " << a << "\n" << ra.err;
+    ASSERT_EQ(rb.code, 0) << tool << " " << b << "\n" << rb.err;
+    // EXR headers carry the time of writing: compare the pixels.
+    const auto ia = ReadImage(Dir() + "vocab_a.exr"), ib = ReadImage(Dir() + "vocab_b.exr");
+    ASSERT_TRUE(ia && ib);
+    EXPECT_GT(ia->pixels.size(), 100u) << a;
+    EXPECT_TRUE(ia->pixels == ib->pixels) << tool << ": '" << a << "' and '" << b << "' differ";
+  };
+  const std::string view = " --up 0,1,0 --fov 35";
+  same("ptcview", "lit.ptc --look-from 0,3,6 --look-at 0,0.5,0 --resolution 40x30" + view,
+       "lit.ptc --eye 0,3,6 --target 0,0.5,0 --size 40x30" + view);
+  same("ptcview", "lit.ptc --look-from 0,3,6 --look-at 0,0.5,0 --resolution 40x30" + view,
+       "lit.ptc --lookfrom 0,3,6 --lookat 0,0.5,0 --size 40x30" + view);
+  same("bkmview", "lit.bkm --look-from 3,4,6 --look-at 0,0.5,0 --resolution 40x30" + view,
+       "lit.bkm -eye 3,4,6 -target 0,0.5,0 -width 40 -height 30" + view);
+  same("bkmview", "lit.bkm -look-from 3,4,6 -look-at 0,0.5,0 -resolution 40x30" + view,
+       "lit.bkm --lookfrom 3,4,6 --lookat 0,0.5,0 --width 40 --height 30" + view);
+  // meshtoptc writes the bake camera into the cloud: same bytes either way.
+  for (const char* spelling : {"--look-from 0,3,6 --look-at 0,0.5,0", "--lookfrom 0,3,6 --lookat 0,0.5,0"}) {
+    const Outcome r = Exec("meshtoptc", std::string("-q scene.obj --points 200 --resolution 64x48 -o vocab_") +
+                                            (spelling[6] == '-' ? "new" : "old") + ".ptc " + spelling);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  EXPECT_EQ(bytes("vocab_new.ptc"), bytes("vocab_old.ptc"));
+  EXPECT_GT(bytes("vocab_new.ptc").size(), 1000u);
+  // bkmview's fov spans the shorter side too (as ptcview and RenderMan): a
+  // 20x40 portrait view at fov F holds the 20x20 view at fov F in its middle
+  // rows (with a vertical fov, its pixels would be twice as dense).
+  ASSERT_EQ(Exec("bkmview", "-q lit.bkm --look-from 3,4,6 --look-at 0,0.5,0 --fov 35 --resolution 20x20 -o sq.exr").code, 0);
+  ASSERT_EQ(Exec("bkmview", "-q lit.bkm --look-from 3,4,6 --look-at 0,0.5,0 --fov 35 --resolution 20x40 -o tall.exr").code, 0);
+  const auto sq = ReadImage(Dir() + "sq.exr"), tall = ReadImage(Dir() + "tall.exr");
+  ASSERT_TRUE(sq && tall);
+  int differ = 0, lit = 0;
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) {
+      lit += sq->At(x, y)[0] > 0;
+      differ += std::abs(sq->At(x, y)[0] - tall->At(x, y + 10)[0]) > 1e-6f;
+    }
+  EXPECT_GT(lit, 20);
+  EXPECT_LE(differ, lit / 50) << "rounding of the ray directions may flip an edge pixel, no more";
+}
+
 TEST_F(Tools, HelpAgreesWithTheCode) {
   const Outcome mesh = Exec("meshtoptc", "--help");
   EXPECT_TRUE(Has(mesh.out, "OBJ or PLY meshes")) << mesh.out;
