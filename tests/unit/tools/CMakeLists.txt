@@ -7,3 +7,6 @@ add_dependencies(tools_test ptcinfo ptcmerge ptcview shbake shrelight meshtoptc 
 target_compile_definitions(tools_test PRIVATE SHL_TEST_VERSION="${PROJECT_VERSION}")
 shl_add_unit_test(shtxmake SOURCES shtxmake_test.cpp DEPS shl_imageio)
 add_dependencies(shtxmake_test shtxmake)
+# The examples' quality tools: shref (path-traced reference) and shdiff.
+shl_add_unit_test(reference SOURCES reference_test.cpp DEPS shl_imageio)
+add_dependencies(reference_test shref shdiff)

@@ -1,0 +1,1 @@
+shl_add_tool(shdiff SOURCES shdiff.cpp DEPS shl_imageio)

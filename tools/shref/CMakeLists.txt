@@ -1,0 +1,1 @@
+shl_add_tool(shref SOURCES shref.cpp envsampler.cpp DEPS shl_raytrace shl_ptc shl_shpipeline shl_imageio)
