@@ -11,20 +11,21 @@
 #include "ptc/ptcfile.h"
 #include "raytrace/mesh.h"
 #include "raytrace/surfacesample.h"
+#include "tools/common/cameraoptions.h"
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
-#include "tools/shpipeline/camera.h"
 
 using namespace shl;
 
 int main(int argc, char** argv) {
   Tool tool("meshtoptc", "Sample meshes into a point cloud (.ptc) with normals and radii");
   std::vector<std::string> meshes;
-  std::string output, from, at, up = "0,1,0", resolution = "640x480";
+  std::string output;
+  CameraOptions view;
   int64_t points = 0;  // signed: CLI11 would wrap "-5" into a huge unsigned count
   double spacing = 0;
   uint64_t seed = 1;
-  float overlap = 1.5f, fov = 45, margin = 0;
+  float overlap = 1.5f, margin = 0;
   int subdivide = 0;
   bool cull = false;
   auto& app = tool.app();
@@ -37,13 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--overlap", overlap, "disk radius as a multiple of the spacing radius sqrt(A/(pi n))")
       ->capture_default_str();
   app.add_option("--subdivide", subdivide, "split every triangle into 4, this many times, before sampling");
-  auto* fromOpt = app.add_option("--look-from,--lookfrom", from, "bake camera position x,y,z");
-  auto* atOpt = app.add_option("--look-at,--lookat", at, "bake camera target x,y,z");
-  fromOpt->needs(atOpt);
-  atOpt->needs(fromOpt);
-  app.add_option("--up", up, "bake camera up vector")->capture_default_str();
-  app.add_option("--fov", fov, "bake camera field of view in degrees (shorter image side)")->capture_default_str();
-  app.add_option("--resolution", resolution, "bake camera image size WxH")->capture_default_str();
+  view.AddTo(app, "bake camera");
   app.add_flag("--cull", cull, "keep only points inside the bake camera's frustum");
   app.add_option("--cull-margin", margin, "widen the culling frustum by this much NDC on each side")
       ->capture_default_str()->check(Finite());
@@ -53,20 +48,10 @@ int main(int argc, char** argv) {
     if (!points && !(spacing > 0)) throw UsageError("give --points N or --spacing S (> 0)");
     if (subdivide < 0 || subdivide > 8) throw UsageError("--subdivide must be in 0..8");
     if (!(overlap > 0)) throw UsageError("--overlap must be positive");
-    const bool camera = !from.empty();
+    const bool camera = view.Given();
     if (cull && !camera) throw UsageError("--cull needs a bake camera (--look-from and --look-at)");
-    BakeCamera cam;
-    PtcCamera view;
-    if (camera) {
-      cam.from = RequireOption(ParseVec3(from, "--look-from"));
-      cam.at = RequireOption(ParseVec3(at, "--look-at"));
-      cam.up = RequireOption(ParseVec3(up, "--up"));
-      cam.fovDegrees = fov;
-      const auto res = RequireOption(ParseResolution(resolution, "--resolution"));
-      cam.width = res[0], cam.height = res[1];
-      RequireOption(cam.Validate());
-      view = cam.Camera();
-    }
+    PtcCamera bakeCamera;
+    if (camera) bakeCamera = view.Parse().Camera();
     for (const std::string& m : meshes) Require(CheckNotSameFile(m, output));
     TriangleMesh mesh;
     for (const std::string& m : meshes) {
@@ -94,12 +79,12 @@ int main(int argc, char** argv) {
     }
     std::vector<SurfaceSample> samples = Require(SampleSurface(mesh, uint64_t(points), seed, overlap));
     if (cull) {
-      std::erase_if(samples, [&](const SurfaceSample& s) { return !view.Sees(DVec3(s.position), margin); });
+      std::erase_if(samples, [&](const SurfaceSample& s) { return !bakeCamera.Sees(DVec3(s.position), margin); });
       if (samples.empty()) throw ToolError("no point is inside the bake camera's frustum");
     }
     MortonSort(samples);
     PtcHeader header;
-    if (camera) view.ToHeader(header);
+    if (camera) bakeCamera.ToHeader(header);
     auto writer = PtcWriter::Create(output, header);
     if (!writer) throw ToolError(writer.message());
     for (const SurfaceSample& s : samples) Require(writer->WritePoint(&s.position.x, &s.normal.x, s.radius, nullptr));

@@ -24,8 +24,8 @@
 #include "ptc/ptcfile.h"
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
+#include "tools/common/cameraoptions.h"
 #include "tools/common/toolmain.h"
-#include "tools/shpipeline/camera.h"
 #include "tools/shpipeline/relight.h"
 #include "tools/shref/envsampler.h"
 #include "util/imageio.h"
@@ -113,20 +113,15 @@ Vec3 Irradiance(const Shading& s, const DVec3& p, const DVec3& n, const DVec3& n
 int main(int argc, char** argv) {
   Tool tool("shref", "Path-traced reference: direct light from an environment map and distant lights, no SH");
   std::vector<std::string> meshes, lightArgs;
-  std::string output, from, at, up = "0,1,0", resolution = "640x480", cameraCloud, envPath, layoutName = "thesis",
-                      mapUp = "z", modeName = "direct";
-  float fov = 45;
+  std::string output, cameraCloud, envPath, layoutName = "thesis", mapUp = "z", modeName = "direct";
+  CameraOptions view;
   Shading shading;
   uint64_t seed = 1;
   auto& app = tool.app();
   app.add_option("meshes", meshes, "OBJ or PLY meshes (shaded and occluding)")->required();
   app.add_option("-o,--output", output, "image to write (.exr for values; RGB irradiance, alpha coverage)")->required();
   app.add_option("--camera-from", cameraCloud, "use the bake camera of this point cloud (as ptcview does)");
-  app.add_option("--look-from,--lookfrom", from, "camera position x,y,z");
-  app.add_option("--look-at,--lookat", at, "point looked at x,y,z");
-  app.add_option("--up", up, "camera up vector x,y,z")->capture_default_str();
-  app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->capture_default_str();
-  app.add_option("--resolution", resolution, "image size WxH")->capture_default_str();
+  view.AddTo(app, "camera");
   app.add_option("--env", envPath, "lat-long HDR environment map");
   app.add_option("--layout", layoutName, "lat-long layout of the map, as shrelight: thesis | blender")->capture_default_str();
   app.add_option("--map-up", mapUp, "the world's up axis for the map, as shrelight: z | y")->capture_default_str();
@@ -155,22 +150,14 @@ int main(int argc, char** argv) {
 
     PtcCamera cam;
     if (!cameraCloud.empty()) {
-      if (!from.empty()) throw UsageError("--camera-from excludes --look-from");
+      if (view.Given()) throw UsageError("--camera-from excludes --look-from");
       PtcReader reader = Require(PtcReader::Open(cameraCloud));
       const PtcHeader& h = reader.header();
       if (!(h.format[0] > 0 && h.format[1] > 0)) throw ToolError(cameraCloud + ": the cloud has no camera");
       cam = Require(PtcCamera::FromHeader(h));
     } else {
-      if (from.empty() || at.empty()) throw UsageError("give --look-from and --look-at, or --camera-from CLOUD");
-      BakeCamera b;
-      b.from = RequireOption(ParseVec3(from, "--look-from"));
-      b.at = RequireOption(ParseVec3(at, "--look-at"));
-      b.up = RequireOption(ParseVec3(up, "--up"));
-      b.fovDegrees = fov;
-      const auto res = RequireOption(ParseResolution(resolution, "--resolution"));
-      b.width = res[0], b.height = res[1];
-      RequireOption(b.Validate());
-      cam = b.Camera();
+      if (!view.Given()) throw UsageError("give --look-from and --look-at, or --camera-from CLOUD");
+      cam = view.Parse().Camera();
     }
     if (int64_t(cam.width) * cam.height > (int64_t(1) << 26)) throw UsageError("the image is more than 64 Mpixels");
 
