@@ -9,4 +9,4 @@ shl_add_unit_test(shtxmake SOURCES shtxmake_test.cpp DEPS shl_imageio)
 add_dependencies(shtxmake_test shtxmake)
 # The examples' quality tools: shref (path-traced reference) and shdiff.
 shl_add_unit_test(reference SOURCES reference_test.cpp DEPS shl_imageio)
-add_dependencies(reference_test shref shdiff)
+add_dependencies(reference_test shref shdiff shrender meshrefine)

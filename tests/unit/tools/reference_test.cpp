@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -24,6 +25,11 @@ tooltest::Outcome Exec(const std::string& tool, const std::string& args) {
   return tooltest::RunIn(Dir(), std::string(SHL_BINARY_DIR) + "/tools/" + tool + "/" + tool, args);
 }
 
+class Reference : public testing::Test {
+ protected:
+  static void TearDownTestSuite() { std::filesystem::remove_all(Dir()); }
+};
+
 // A 20 x 20 plane at y = 0 facing +y, and a 2 x 2 square at y = 1 above
 // the origin (its shadow under a light straight above: |x|, |z| < 1).
 void WriteScene() {
@@ -37,7 +43,7 @@ void WriteScene() {
 // spans +-10 tan(30) = +-5.77 units, 0.289 units a pixel.
 const std::string kTopView = " --look-from 0,10,0 --look-at 0,0,0 --up 0,0,-1 --fov 60 --resolution 40x40";
 
-TEST(Reference, UniformSkyGivesPiOnAnOpenPlane) {
+TEST_F(Reference, UniformSkyGivesPiOnAnOpenPlane) {
   WriteScene();
   Image sky(64, 32, 3, 1.f);
   ASSERT_TRUE(bool(WriteImage(Dir() + "white.exr", sky)));
@@ -62,7 +68,7 @@ TEST(Reference, UniformSkyGivesPiOnAnOpenPlane) {
   }
 }
 
-TEST(Reference, DistantLightCastsTheSquaresShadow) {
+TEST_F(Reference, DistantLightCastsTheSquaresShadow) {
   WriteScene();
   const auto r = Exec("shref", "-q plane.obj square.obj -o sun.exr --light dir:0,1,0:2 -n 1" + kTopView);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -106,7 +112,7 @@ TEST(Reference, DistantLightCastsTheSquaresShadow) {
   EXPECT_LE(wrong, 2) << shadowed << " shadowed, " << expected << " expected";
 }
 
-TEST(Reference, BrightPatchMatchesTheBruteForceSum) {
+TEST_F(Reference, BrightPatchMatchesTheBruteForceSum) {
   WriteScene();
   // A dim sky with a sun: 4 x 2 texels of 500 at 45 degrees elevation.
   const int w = 64, h = 32;
@@ -148,7 +154,47 @@ TEST(Reference, BrightPatchMatchesTheBruteForceSum) {
   EXPECT_GT(want[0], 3 * 0.35 * kPi);
 }
 
-TEST(Reference, ShdiffFigures) {
+// examples/bunny's camera.rib and the tools' camera options are one camera:
+// shrender's render of the scene (its archives as committed, the geometry
+// swapped for an octahedron "bunny" on a plane) and shref's view of the same
+// meshes with --look-from 0,8,30 --look-at 0,4,0 --fov 40 cover the same
+// pixels, up to the pixels an edge crosses.
+TEST_F(Reference, ExampleCameraRibAndToolOptionsSeeTheSamePixels) {
+  namespace fs = std::filesystem;
+  WriteScene();
+  const std::string scene = Dir() + "bunny/";
+  fs::create_directories(scene + "lights");
+  fs::create_directories(scene + "geometry");
+  const std::string src = std::string(SHL_SOURCE_DIR) + "/examples/bunny/";
+  for (const char* f : {"scene.rib", "camera.rib", "world.rib", "lights/sun.rib", "lights/sky.rib"})
+    fs::copy_file(src + f, scene + f, fs::copy_options::overwrite_existing);
+  std::ofstream(Dir() + "octa.obj") << "v 4 4 0\nv -4 4 0\nv 0 8 0\nv 0 0 0\nv 0 4 4\nv 0 4 -4\n"
+                                       "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
+  ASSERT_EQ(Exec("meshrefine", "-q octa.obj --triangles 8 -o bunny/geometry/bunny.rib").code, 0);
+  ASSERT_EQ(Exec("meshrefine", "-q plane.obj --triangles 2 -o bunny/geometry/ground.rib").code, 0);
+  const auto rib = Exec("shrender", "-q --res 64x48 --display-override rib.exr bunny/scene.rib");
+  ASSERT_EQ(rib.code, 0) << rib.err;
+  EXPECT_EQ(rib.err, "");
+  const auto tool = Exec("shref", "-q octa.obj plane.obj -o tool.exr --light dir:0,1,0 -n 1 --look-from 0,8,30 "
+                                  "--look-at 0,4,0 --up 0,1,0 --fov 40 --resolution 64x48");
+  ASSERT_EQ(tool.code, 0) << tool.err;
+  const auto a = ReadImage(Dir() + "rib.exr"), b = ReadImage(Dir() + "tool.exr");
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->width, 64);
+  ASSERT_EQ(a->height, 48);
+  ASSERT_EQ(a->channels, 4);
+  int covered = 0, differ = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const bool inRib = a->At(x, y)[3] > 0.5f, inTool = b->At(x, y)[3] > 0.5f;
+      covered += inTool, differ += inRib != inTool;
+    }
+  EXPECT_GT(covered, 600);  // the plane's near half and the octahedron
+  EXPECT_LT(covered, 64 * 48 - 200);  // and sky above the plane's far edge
+  EXPECT_LE(differ, 64 * 48 / 100) << differ << " pixels differ in coverage";
+}
+
+TEST_F(Reference, ShdiffFigures) {
   // b: 10 x 10 of 1.0 (alpha 1) except a background corner (alpha 0);
   // a: b + 0.125 on one pixel, + 5 on the background corner (not compared).
   Image a(10, 10, 4, 1.f), b(10, 10, 4, 1.f);
