@@ -57,12 +57,14 @@ set(SHL_LIBRARY_MODULES
   shadeops/sh
   ptc
   brickmap
+  pointbased
   raytrace
   shadeops/api
   shadeops/host
   renderer/ri
   renderer/sl
   renderer/reyes
+  pipeline
   shadeops/dso)
 foreach(dir IN LISTS SHL_LIBRARY_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -11,7 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/common/toolmain.h"
-#include "tools/shpipeline/camera.h"
+#include "pipeline/camera.h"
 
 namespace shl {
 

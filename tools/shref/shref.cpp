@@ -20,13 +20,13 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/relight.h"
 #include "ptc/ptccamera.h"
 #include "ptc/ptcfile.h"
 #include "raytrace/mesh.h"
 #include "raytrace/scene.h"
 #include "tools/common/cameraoptions.h"
 #include "tools/common/toolmain.h"
-#include "tools/shpipeline/relight.h"
 #include "tools/shref/envsampler.h"
 #include "util/imageio.h"
 #include "util/parallel.h"
