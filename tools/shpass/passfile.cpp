@@ -277,14 +277,16 @@ PassFile Read(const std::string& path, const toml::table& root) {
   f.surface = s.String("surface", f.surface);
   if (const toml::node* cam = s.Get("camera")) {
     TableReader c(TableAt(cam, "scene.camera"), "scene.camera.");
-    f.lookFrom = c.Vector("lookfrom", f.lookFrom);
-    f.lookAt = c.Vector("lookat", f.lookAt);
+    // "look-from"/"look-at" as on the tools' command lines; "lookfrom" and
+    // "lookat" stay accepted.
+    f.lookFrom = c.Vector(c.Get("look-from") ? "look-from" : "lookfrom", f.lookFrom);
+    f.lookAt = c.Vector(c.Get("look-at") ? "look-at" : "lookat", f.lookAt);
     f.up = c.Vector("up", f.up);
     f.fov = float(c.Number("fov", f.fov, 0.1, 179));
     c.Finish();
     const Vec3 view = f.lookAt - f.lookFrom;
     if (glm::length(view) <= 0 || glm::length(glm::cross(view, f.up)) <= 1e-6f * glm::length(view) * glm::length(f.up))
-      throw Problem{cam->source(), "scene.camera: lookfrom equals lookat, or up is parallel to the view"};
+      throw Problem{cam->source(), "scene.camera: look-from equals look-at, or up is parallel to the view"};
   }
   s.Finish();
 
