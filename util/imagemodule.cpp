@@ -176,6 +176,11 @@ void InvalidateAllTextures() {
   if (ImageModuleLoaded()) Module().module->invalidateAllTextures();
 }
 
+// Nothing to count before the module (and with it the cache) exists.
+TextureCacheStats TextureCacheStatistics() {
+  return ImageModuleLoaded() ? Module().module->textureCacheStatistics() : TextureCacheStats{};
+}
+
 Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap) {
   const ImageModule* m = ForTextures();
   return m ? m->makeTexture(image, path, wrap) : Status(Unavailable(path));

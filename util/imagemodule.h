@@ -28,12 +28,13 @@
 #include "util/imageio.h"
 #include "util/maketexture.h"
 #include "util/texture.h"
+#include "util/texturestats.h"
 
 namespace shl {
 
 // Bumped whenever the table or a type crossing it changes; the entry point's
 // name carries it, so a stale module is refused rather than misread.
-#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v2"
+#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v3"
 
 struct ImageModule {
   size_t size = sizeof(ImageModule);  // checked by the loader
@@ -60,6 +61,7 @@ struct ImageModule {
   decltype(&ReadTextureLevelInfo) readTextureLevelInfo = nullptr;
   decltype(&WriteDepthMap) writeDepthMap = nullptr;
   decltype(&ReadDepthMap) readDepthMap = nullptr;
+  decltype(&TextureCacheStatistics) textureCacheStatistics = nullptr;  // util/texturestats.h
 };
 
 // What the host hands the module when loading it.
@@ -68,7 +70,7 @@ struct ImageModuleHost {
   TemporaryList temporaries;  // the process's list of temporaries removed on signals
 };
 
-// The entry point's type: extern "C" const ImageModule* shl_image_module_v2(const ImageModuleHost*).
+// The entry point's type: extern "C" const ImageModule* shl_image_module_v3(const ImageModuleHost*).
 using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
 
 // Whether the module has been loaded (without loading it): the texture

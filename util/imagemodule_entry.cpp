@@ -2,7 +2,7 @@
 // hidden, so its copies of shl functions never meet the host's).
 #include "util/imagemodule.h"
 
-extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v2(
+extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v3(
     const shl::ImageModuleHost* host) {
   using namespace shl;
   if (!host || host->size != sizeof(ImageModuleHost)) return nullptr;
@@ -32,6 +32,7 @@ extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_im
     t.readTextureLevelInfo = &ReadTextureLevelInfo;
     t.writeDepthMap = &WriteDepthMap;
     t.readDepthMap = &ReadDepthMap;
+    t.textureCacheStatistics = &TextureCacheStatistics;
     return t;
   }();
   return &table;

@@ -14,6 +14,7 @@
 #include "util/filecheck.h"
 #include "util/maketexture.h"
 #include "util/stagedwrite.h"
+#include "util/texturestats.h"
 
 namespace shl {
 namespace {
@@ -128,6 +129,21 @@ void SetTextureCacheMB(float megabytes) { System()->attribute("max_memory_MB", m
 void InvalidateTexture(const std::string& path) { System()->invalidate(OIIO::ustring(path), true); }
 
 void InvalidateAllTextures() { System()->invalidate_all(true); }
+
+TextureCacheStats TextureCacheStatistics() {
+  OIIO::TextureSystem* ts = System();
+  TextureCacheStats s;
+  int files = 0, tiles = 0;
+  long long bytes = 0, memory = 0;
+  float io = 0;
+  ts->getattribute("stat:unique_files", files);
+  ts->getattribute("stat:tiles_created", tiles);
+  ts->getattribute("stat:bytes_read", OIIO::TypeDesc::INT64, &bytes);
+  ts->getattribute("stat:cache_memory_used", OIIO::TypeDesc::INT64, &memory);
+  ts->getattribute("stat:fileio_time", io);
+  s.filesOpened = files, s.tilesRead = tiles, s.bytesRead = bytes, s.memoryBytes = memory, s.ioSeconds = io;
+  return s;
+}
 
 Status WriteDepthMap(const std::string& path, const DepthMap& map) {
   const Image& d = map.depth;

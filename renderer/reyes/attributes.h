@@ -88,6 +88,13 @@ struct Attributes {
   // "identifier:name", ...), as the RIB gave them.
   std::map<std::string, QueryValue> userAttributes;
   int areaLight = -1;  // the AreaLightSource this geometry belongs to (index into the frame's lights)
+
+  // --- features: Attribute "cull" "hidden" / "backfacing" (PRMan's names).
+  // hidden 0: grids behind opaque samples are still diced and shaded (for
+  // bake3d and other side effects of this object). backfacing 0: one-sided
+  // grids wholly facing away are still shaded (they are never visible).
+  bool cullHidden = true;
+  bool cullBackfacing = true;
 };
 
 }  // namespace shl::reyes

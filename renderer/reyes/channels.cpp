@@ -88,6 +88,7 @@ Expected<std::vector<OutputChannel>> ParseDisplayMode(const std::string& mode,
       auto parsed = ParseChannelDecl(entry);
       if (!parsed) return parsed.status();
       d = *parsed;
+      if (auto it = declared.find(d.name); it != declared.end() && it->second.comps == d.comps) d = it->second;
     } else if (auto it = declared.find(entry); it != declared.end()) {
       d = it->second;
     } else if (!GlobalDecl(entry, &d)) {

@@ -11,9 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "renderer/reyes/filter.h"
 #include "util/error.h"
 
 namespace shl::reyes {
+
+// Quantize "rgba" (and a display's or channel's "quantize"/"dither").
+struct Quantize {
+  float one = 255, min = 0, max = 255, dither = 0.5f;  // one == 0: floats
+};
 
 // A declared output variable: its name and components (1 float, 3 for
 // colours, points, vectors and normals).
@@ -21,6 +27,12 @@ struct ChannelDecl {
   std::string name;
   std::string type;  // "float", "color", "point", "vector", "normal"
   int comps = 1;
+  // --- features: DisplayChannel's own "quantize" [zero one min max],
+  // "dither" and "filter"/"filterwidth", over the display's (or frame's).
+  bool quantizeSet = false, ditherSet = false, filterSet = false;
+  Quantize quantize;
+  float dither = 0;
+  PixelFilter filter;
 };
 
 // One channel of a display file.
@@ -32,7 +44,9 @@ struct OutputChannel {
 };
 
 // The channels of a display mode; fails with the reason for a mode naming
-// an undeclared variable or an unknown type. declared: DisplayChannel's.
+// an undeclared variable or an unknown type. declared: DisplayChannel's
+// (an inline declaration of a name DisplayChannel declared with as many
+// components takes its quantize, dither and filter too).
 Expected<std::vector<OutputChannel>> ParseDisplayMode(const std::string& mode,
                                                       const std::map<std::string, ChannelDecl>& declared);
 

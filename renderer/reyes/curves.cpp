@@ -111,18 +111,13 @@ void CurveRibbons(std::string_view type, ri::Ints nVertices, std::string_view wr
   if (vertexTotal != nPoints) return warn("the curves have " + std::to_string(vertexTotal) + " vertices but \"P\" has " + std::to_string(nPoints) + ", skipped");
 
   const double scale = WidthScale(cameraFromObject);
-  const ri::Param* width = params.Find("width");
-  if (width && width->decl.storage != ri::StorageClass::Constant && width->floats.size() != varyingTotal) {
-    warn("\"width\" has " + std::to_string(width->floats.size()) + " values, not one per varying value (" +
+  const Widths widths = ReadWidths(params, varyingTotal);
+  if (widths.badCount)
+    warn("\"width\" has " + std::to_string(widths.given) + " values, not one per varying value (" +
          std::to_string(varyingTotal) + "), ignored");
-    width = nullptr;
-  }
-  const ri::Param* constantWidth = params.Find("constantwidth");
-  const double constant = constantWidth && !constantWidth->floats.empty() ? constantWidth->floats[0]
-                          : width && width->decl.storage == ri::StorageClass::Constant && !width->floats.empty()
-                              ? width->floats[0]
-                              : 1.0;
-  const bool varyingWidth = width && width->decl.storage != ri::StorageClass::Constant;
+  const ri::Param* width = widths.perElement;
+  const double constant = widths.constant;
+  const bool varyingWidth = width != nullptr;
   const ri::Param* N = params.Find("N");
   if (N && N->floats.size() != 3 && N->floats.size() != 3 * varyingTotal) {
     warn("\"N\" needs one normal, or one per varying value, ignored");

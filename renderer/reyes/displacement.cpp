@@ -71,7 +71,8 @@ void RecomputeNg(Grid& g, float sign) {
   }
 }
 
-DVec3 ApplyDisplacement(Grid& g, const std::vector<float>& newP, const std::vector<float>& newN, bool perspective) {
+DVec3 ApplyDisplacement(Grid& g, float sign, const std::vector<float>& newP, const std::vector<float>& newN,
+                        bool perspective) {
   const int n = g.Size();
   DVec3 moved(0);
   bool any = false;
@@ -80,19 +81,16 @@ DVec3 ApplyDisplacement(Grid& g, const std::vector<float>& newP, const std::vect
     moved = glm::max(moved, d);
     any = any || d != DVec3(0);
   }
-  // The orientation is that of the undisplaced grid, whose Ng the primitive made.
-  const float sign = NormalSign(g);
-  const std::vector<float> oldN = g.N;
   g.P = newP;
   if (any) RecomputeNg(g, sign);
   for (int i = 0; i < n; ++i) {
     const DVec3 p = At(g.P, i);
     Put(g.I, i, perspective ? p : DVec3(0, 0, p.z));
     // RISpec: a shader that moves P and does not set N gets the normal of
-    // the moved surface.
-    const bool setByShader = newN[size_t(i) * 3] != oldN[size_t(i) * 3] ||
-                             newN[size_t(i) * 3 + 1] != oldN[size_t(i) * 3 + 1] ||
-                             newN[size_t(i) * 3 + 2] != oldN[size_t(i) * 3 + 2];
+    // the moved surface. (g.N still holds point i's normal before the shader.)
+    const bool setByShader = newN[size_t(i) * 3] != g.N[size_t(i) * 3] ||
+                             newN[size_t(i) * 3 + 1] != g.N[size_t(i) * 3 + 1] ||
+                             newN[size_t(i) * 3 + 2] != g.N[size_t(i) * 3 + 2];
     if (setByShader) Put(g.N, i, At(newN, i));
     else if (any) Put(g.N, i, At(g.Ng, i));
   }

@@ -33,9 +33,11 @@ float NormalSign(const Grid& g);
 void RecomputeNg(Grid& g, float sign);
 
 // After a displacement shader: moves the grid to P, recomputes Ng and I
-// and, where the shader left N as it was, sets N = Ng. Returns the largest distance, per camera
-// axis, any point moved.
-DVec3 ApplyDisplacement(Grid& g, const std::vector<float>& newP, const std::vector<float>& newN, bool perspective);
+// and, where the shader left N as it was, sets N = Ng. sign is the
+// undisplaced grid's NormalSign (its orientation, which the new Ng keeps).
+// Returns the largest distance, per camera axis, any point moved.
+DVec3 ApplyDisplacement(Grid& g, float sign, const std::vector<float>& newP, const std::vector<float>& newN,
+                        bool perspective);
 
 // One warning per shader name when a displacement went beyond the bound:
 // parts of the primitive may have been culled.

@@ -128,10 +128,20 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
     std::vector<int> aovOffset(channels.size(), -1);
     for (size_t k = 0; k < channels.size(); ++k)
       if (channels[k].kind == OutputChannel::Aov) aovOffset[k] = aovs.Offset(channels[k].var.name, channels[k].comp);
-    // A display with a pixel filter of its own reads the layer filtered with it.
+    // A display with a pixel filter of its own reads the layer filtered with
+    // it; an output variable with its own filter reads that filter's layer.
     const FrameImage::Layer* layer = d.spec.filterSet ? img.LayerOf(d.spec.filter) : nullptr;
     const std::vector<float>& rgba = layer ? layer->rgba : img.rgba;
-    const std::vector<float>& aov = layer ? layer->aov : img.aov;
+    std::vector<const std::vector<float>*> aovOf(channels.size(), layer ? &layer->aov : &img.aov);
+    std::vector<Quantize> quantizeOf(channels.size(), cq);
+    for (size_t k = 0; k < channels.size(); ++k) {
+      if (channels[k].kind != OutputChannel::Aov) continue;
+      quantizeOf[k] = ChannelQuantize(channels[k], cq);
+      if (channels[k].var.filterSet) {
+        const FrameImage::Layer* own = img.LayerOf(channels[k].var.filter);
+        aovOf[k] = own ? &own->aov : &img.aov;
+      }
+    }
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {
         float* px = out.At(x, y);
@@ -146,8 +156,8 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
             px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, fx, fy, 4) : z;
           } else if (c.kind == OutputChannel::Aov) {
             // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
-            const float v = aovOffset[k] >= 0 ? aov[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
-            px[k] = ExposeAndQuantize(v, o, cq, fx, fy, 5 + int(k));
+            const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
+            px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
           } else {
             const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
             px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
@@ -156,12 +166,39 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
       }
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
-    wo.integerBits = IntegerBits(d, channels, cq);
+    // One sample type per file: integer only when every channel quantizes alike.
+    bool alike = true;
+    for (const Quantize& q : quantizeOf) alike &= q.one == cq.one && q.min == cq.min && q.max == cq.max;
+    wo.integerBits = alike ? IntegerBits(d, channels, cq) : 0;
     for (const OutputChannel& c : channels) wo.channelNames.push_back(c.fileName);
     if (Status s = WriteImage(d.path, out, wo); !s.ok()) return s;
     if (written) written->push_back(d.path);
   }
   return {};
+}
+
+// --- features: display channel parameters
+
+std::vector<PixelFilter> OwnDisplayFilters(const Options& o) {
+  std::vector<PixelFilter> filters;
+  auto add = [&](const PixelFilter& f) {
+    if (SameFilter(f, o.filter)) return;
+    for (const PixelFilter& g : filters)
+      if (SameFilter(f, g)) return;
+    filters.push_back(f);
+  };
+  for (const DisplaySpec& d : o.displays) {
+    if (d.filterSet) add(d.filter);
+    for (const OutputChannel& c : d.channels)
+      if (c.kind == OutputChannel::Aov && c.var.filterSet) add(c.var.filter);
+  }
+  return filters;
+}
+
+Quantize ChannelQuantize(const OutputChannel& c, const Quantize& displayQ) {
+  Quantize q = c.var.quantizeSet ? c.var.quantize : displayQ;
+  if (c.var.ditherSet) q.dither = c.var.dither;
+  return q;
 }
 
 }  // namespace shl::reyes

@@ -26,6 +26,15 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
 Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& options, const FrameImage& image,
                      const AovLayout& aovs, std::vector<std::string>* written);
 
+// --- features: the pixel filters the frame's displays and their channels
+// ask for besides the frame's PixelFilter (each once), for the layers the
+// hider filters and the bucket margin.
+std::vector<PixelFilter> OwnDisplayFilters(const Options& o);
+
+// The quantization of output-variable channel c of a display whose own
+// (or the frame's) colour quantization is displayQ.
+Quantize ChannelQuantize(const OutputChannel& c, const Quantize& displayQ);
+
 // Exposure and quantization of one value (c already filtered); x, y, channel
 // seed the dither.
 float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel);

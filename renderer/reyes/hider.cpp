@@ -6,7 +6,9 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
+#include "renderer/reyes/display.h"
 #include "renderer/reyes/gridcache.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
@@ -420,7 +422,7 @@ void BucketRenderer::Process(const Primitive& root) {
         return nullptr;
       };
       const int users = path ? layout_.Overlapping(r) : 1;
-      if (Occluded(b, r)) {
+      if (p.attributes->cullHidden && Occluded(b, r)) {
         ++stats_.occluded;
         cache_.Release({&root, path}, users);
       } else if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) {
@@ -474,17 +476,12 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   }
   const bool oneSided = g.attributes->sides == 1;
   const bool smooth = g.attributes->smoothShading;
-  auto facingAway = [&](int i) {
-    const float* ng = &g.Ng[size_t(i) * 3];
-    const float* in = &g.I[size_t(i) * 3];
-    return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
-  };
   auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
       const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
-      if (oneSided && facingAway(v[0]) && facingAway(v[1]) && facingAway(v[2]) && facingAway(v[3])) continue;
+      if (oneSided && FacesAway(g, v[0]) && FacesAway(g, v[1]) && FacesAway(g, v[2]) && FacesAway(g, v[3])) continue;
       float minX = rx_[size_t(v[0])], maxX = minX, minY = ry_[size_t(v[0])], maxY = minY;
       for (int k = 1; k < 4; ++k) {
         minX = std::min(minX, rx_[size_t(v[k])]), maxX = std::max(maxX, rx_[size_t(v[k])]);
@@ -564,11 +561,6 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const double invFocus = dofScale_ > 0 ? 1.0 / o_.focalDistance : 0;
   const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
   const int intervals = keys > 1 && close > open ? 8 : 1;
-  auto facingAway = [&](int i) {
-    const float* ng = &g.Ng[size_t(i) * 3];
-    const float* in = &g.I[size_t(i) * 3];
-    return ng[0] * in[0] + ng[1] * in[1] + ng[2] * in[2] > 0;
-  };
   keyP_.resize(size_t(keys) * 4);
   // Corner c of the current micropolygon at time t (linear between keys).
   auto cornerAt = [&](float t, int c) {
@@ -582,7 +574,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
-      if (oneSided && facingAway(v[0]) && facingAway(v[1]) && facingAway(v[2]) && facingAway(v[3])) continue;
+      if (oneSided && FacesAway(g, v[0]) && FacesAway(g, v[1]) && FacesAway(g, v[2]) && FacesAway(g, v[3])) continue;
       for (int k = 0; k < keys; ++k)
         for (int c = 0; c < 4; ++c) {
           const std::vector<float>& a = k == 0 ? g.P : g.motionP[size_t(k - 1)];
@@ -850,11 +842,10 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   img.aovComps = shading.aovs.comps;
   img.aov.assign(size_t(img.width) * img.height * size_t(img.aovComps), 0.f);
   float marginX = o.filter.xWidth, marginY = o.filter.yWidth;
-  for (const DisplaySpec& d : o.displays)
-    if (d.filterSet && !img.LayerOf(d.filter) && !SameFilter(d.filter, o.filter)) {
-      img.layers.push_back({d.filter, std::vector<float>(img.rgba.size(), 0.f), std::vector<float>(img.aov.size(), 0.f)});
-      marginX = std::max(marginX, d.filter.xWidth), marginY = std::max(marginY, d.filter.yWidth);
-    }
+  for (const PixelFilter& f : OwnDisplayFilters(o)) {  // displays' and channels' own filters
+    img.layers.push_back({f, std::vector<float>(img.rgba.size(), 0.f), std::vector<float>(img.aov.size(), 0.f)});
+    marginX = std::max(marginX, f.xWidth), marginY = std::max(marginY, f.yWidth);
+  }
   if (img.width == 0 || img.height == 0) return;
   BucketLayout layout;
   layout.bw = std::max(1, o.bucketSize[0]), layout.bh = std::max(1, o.bucketSize[1]);

@@ -2,6 +2,7 @@
 // define: camera space -> screen -> raster.
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -12,10 +13,6 @@
 #include "renderer/reyes/xform.h"
 
 namespace shl::reyes {
-
-struct Quantize {
-  float one = 255, min = 0, max = 255, dither = 0.5f;  // one == 0: floats
-};
 
 struct DisplaySpec {
   std::string name;  // file name as given
@@ -103,6 +100,14 @@ struct Camera {
     }
     return {(sx - screen[0]) / (screen[1] - screen[0]) * xRes, (screen[3] - sy) / (screen[3] - screen[2]) * yRes,
             p.z};
+  }
+  // ToRaster with x and y clamped to the raster and its filter margin (plus
+  // a pixel), z 0: points far off screen, however far, count as on its
+  // border when dicing rates are measured.
+  DVec3 ToClampedRaster(const DVec3& p) const {
+    const double m = margin + 1.0;
+    const DVec3 r = ToRaster(p);
+    return {std::clamp(r.x, -m, xRes + m), std::clamp(r.y, -m, yRes + m), 0};
   }
   // The camera-space point at raster (x, y) and depth z (ToRaster undone).
   DVec3 RasterToCamera(double x, double y, double z) const {

@@ -1,21 +1,25 @@
 #include "renderer/reyes/outputvars.h"
 
-#include <map>
-
 namespace shl::reyes {
 namespace {
 
 // The grid's own value of a global or primitive variable: per point
 // (varying) or one for all; nullptr when it has none of that size.
 const float* GridValue(const Grid& g, const std::string& name, int comps, bool* varying) {
-  const std::map<std::string, const std::vector<float>*> arrays = {
-      {"P", &g.P},   {"N", &g.N},   {"Ng", &g.Ng}, {"I", &g.I}, {"dPdu", &g.dPdu}, {"dPdv", &g.dPdv},
-      {"Cs", &g.Cs}, {"Os", &g.Os}, {"Ci", &g.Ci}, {"Oi", &g.Oi}, {"s", &g.s},     {"t", &g.t},
-      {"u", &g.u},   {"v", &g.v}};
+  // A fixed table, searched in place (this runs per grid and variable).
+  static constexpr struct {
+    const char* name;
+    std::vector<float> Grid::*array;
+  } kArrays[] = {{"P", &Grid::P},   {"N", &Grid::N},   {"Ng", &Grid::Ng}, {"I", &Grid::I}, {"dPdu", &Grid::dPdu},
+                 {"dPdv", &Grid::dPdv}, {"Cs", &Grid::Cs}, {"Os", &Grid::Os}, {"Ci", &Grid::Ci}, {"Oi", &Grid::Oi},
+                 {"s", &Grid::s},   {"t", &Grid::t},   {"u", &Grid::u},   {"v", &Grid::v}};
   const size_t n = size_t(g.Size());
-  if (auto it = arrays.find(name); it != arrays.end() && it->second->size() == n * size_t(comps)) {
+  for (const auto& a : kArrays) {
+    if (name != a.name) continue;
+    const std::vector<float>& values = g.*a.array;
+    if (values.size() != n * size_t(comps)) break;
     *varying = true;
-    return it->second->data();
+    return values.data();
   }
   if (comps == 1 && (name == "du" || name == "dv")) {
     *varying = false;

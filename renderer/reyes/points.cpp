@@ -19,6 +19,20 @@ DVec3 PointDisc::Eval(double u, double v) const {
   return objectFromCamera.Point(centre + r * (std::cos(theta) * axisU + std::sin(theta) * axisV));
 }
 
+Widths ReadWidths(const ri::ParamList& params, size_t count) {
+  Widths w;
+  const ri::Param* width = params.Find("width");
+  const bool constantClass = width && width->decl.storage == ri::StorageClass::Constant;
+  if (width && !constantClass) {
+    if (width->floats.size() == count) w.perElement = width;
+    else w.badCount = true, w.given = width->floats.size();
+  }
+  const ri::Param* constantWidth = params.Find("constantwidth");
+  if (constantWidth && !constantWidth->floats.empty()) w.constant = constantWidth->floats[0];
+  else if (constantClass && !width->floats.empty()) w.constant = width->floats[0];
+  return w;
+}
+
 void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool perspective,
                 std::vector<std::unique_ptr<ParametricSurface>>& out, std::vector<std::string>& warnings) {
   const ri::Param* P = params.Find("P");
@@ -27,18 +41,13 @@ void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool
     return;
   }
   const size_t n = P->floats.size() / 3;
-  const ri::Param* width = params.Find("width");
-  if (width && width->decl.storage != ri::StorageClass::Constant && width->floats.size() != n) {
-    warnings.push_back("Points: \"width\" has " + std::to_string(width->floats.size()) + " values for " +
-                       std::to_string(n) + " points, ignored");
-    width = nullptr;
-  }
-  const ri::Param* constantWidth = params.Find("constantwidth");
-  const double constant = constantWidth && !constantWidth->floats.empty() ? constantWidth->floats[0]
-                          : width && !width->floats.empty() && width->decl.storage == ri::StorageClass::Constant
-                              ? width->floats[0]
-                              : 1.0;
-  const bool perPoint = width && width->decl.storage != ri::StorageClass::Constant;
+  const Widths widths = ReadWidths(params, n);
+  if (widths.badCount)
+    warnings.push_back("Points: \"width\" has " + std::to_string(widths.given) + " values for " + std::to_string(n) +
+                       " points, ignored");
+  const ri::Param* width = widths.perElement;
+  const double constant = widths.constant;
+  const bool perPoint = width != nullptr;
   const double scale = WidthScale(cameraFromObject);
   const Xform objectFromCamera = cameraFromObject.Inverse();
   // Variables of one value per point need a list per disc; without them

@@ -34,6 +34,18 @@ class PointDisc : public ParametricSurface {
 void PointDiscs(const ri::ParamList& params, const Xform& cameraFromObject, bool perspective,
                 std::vector<std::unique_ptr<ParametricSurface>>& out, std::vector<std::string>& warnings);
 
+// "width" and "constantwidth" of Points and Curves: a per-element "width"
+// (not constant class) needs `count` values, else it is dropped (badCount,
+// its count in given); the constant is "constantwidth", else a constant
+// "width", else 1.
+struct Widths {
+  const ri::Param* perElement = nullptr;
+  double constant = 1;
+  bool badCount = false;
+  size_t given = 0;
+};
+Widths ReadWidths(const ri::ParamList& params, size_t count);
+
 // The scale of lengths from object to camera space (the cube root of the
 // transformation's volume change), for widths given in object space.
 double WidthScale(const Xform& cameraFromObject);

@@ -102,11 +102,7 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
   // eye projects to 1e10 pixels), count as on its border. Then only what is
   // seen sets the rate, a piece mostly off screen has a small area and is
   // refused (split) below, and its off-screen pieces are culled.
-  const double m = camera.margin + 1.0;
-  for (DVec3& p : pts) {
-    const DVec3 r = camera.ToRaster(p);
-    p = DVec3(std::clamp(r.x, -m, camera.xRes + m), std::clamp(r.y, -m, camera.yRes + m), 0);
-  }
+  for (DVec3& p : pts) p = camera.ToClampedRaster(p);
   for (int j = 0; j <= k; ++j)
     for (int i = 0; i < k; ++i) {
       lu = std::max(lu, glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));

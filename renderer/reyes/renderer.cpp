@@ -7,12 +7,14 @@
 #include <set>
 
 #include "renderer/reyes/bicubic.h"
+#include "renderer/reyes/blobby.h"
 #include "renderer/reyes/hider.h"
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
 #include "renderer/reyes/raytracing.h"
 #include "shadeops/host/shadeophost.h"
+#include "util/texturestats.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
@@ -206,8 +208,7 @@ void Renderer::RenderWorld() {
   }
   // Each bucket holds the samples of its pixels and of the filter's margin.
   float filterX = o.filter.xWidth, filterY = o.filter.yWidth;  // the widest, displays' own filters too
-  for (const DisplaySpec& d : o.displays)
-    if (d.filterSet) filterX = std::max(filterX, d.filter.xWidth), filterY = std::max(filterY, d.filter.yWidth);
+  for (const reyes::PixelFilter& f : OwnDisplayFilters(o)) filterX = std::max(filterX, f.xWidth), filterY = std::max(filterY, f.yWidth);
   const int64_t bucketSamples =
       int64_t(o.bucketSize[0] + 2 * int(std::ceil(filterX * 0.5f))) *
       (o.bucketSize[1] + 2 * int(std::ceil(filterY * 0.5f))) * o.xSamples * o.ySamples;
@@ -239,6 +240,7 @@ void Renderer::RenderWorld() {
     }
     st_->shading.rays = *rays;
   }
+  const TextureCacheStats texturesBefore = TextureCacheStatistics();  // --- features
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)
     if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());
@@ -283,6 +285,13 @@ void Renderer::RenderWorld() {
     report.stats.rays = st_->shading.rays->raysTraced.load();
   }
   st_->shading.rays.reset();
+  if (const TextureCacheStats t = TextureCacheStatistics(); t.filesOpened > 0) {  // --- features
+    report.stats.textureFiles = t.filesOpened - texturesBefore.filesOpened;
+    report.stats.textureTiles = t.tilesRead - texturesBefore.tilesRead;
+    report.stats.textureBytesRead = t.bytesRead - texturesBefore.bytesRead;
+    report.stats.textureSeconds = t.ioSeconds - texturesBefore.ioSeconds;
+    report.stats.textureMemory = t.memoryBytes;
+  }
   report.stats.renderSeconds = report.renderSeconds, report.stats.writeSeconds = report.writeSeconds;
   report.stats.peakBytes = PeakResidentBytes();
   report.stats.endOfFrame = endOfFrame_;
@@ -439,9 +448,10 @@ bool Renderer::ParseDisplayChannels(DisplaySpec& d) {
   return true;
 }
 
-void Renderer::DisplayChannel(std::string_view channel, const ri::ParamList&) {
+void Renderer::DisplayChannel(std::string_view channel, const ri::ParamList& params) {
   auto decl = ParseChannelDecl(std::string(channel));
   if (!decl) return Warn("DisplayChannel: " + decl.message() + ", ignored");
+  if (!ParseChannelParams(params, *decl)) return;
   st_->options.displayChannels[decl->name] = *decl;
 }
 
@@ -456,7 +466,9 @@ void Renderer::ClippingPlane(float x, float y, float z, float nx, float ny, floa
 
 // A display's "string filter" and "float[2] filterwidth" (the frame's
 // PixelFilter fills in what is not given); false for an unknown filter.
-bool Renderer::ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d) {
+bool Renderer::ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d, const char* request) {
+  const std::string what = std::string(request) + " \"" + d.name + "\": ";
+  const std::string ignored = request == std::string("Display") ? "; display ignored" : "; channel ignored";
   const ri::Param* name = params.Find("filter");
   const ri::Param* width = params.Find("filterwidth");
   if (!(name && !name->strings.empty()) && !(width && width->floats.size() == 2)) return true;
@@ -466,14 +478,14 @@ bool Renderer::ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d) {
     d.filter.name = name->strings[0];
     d.filter.func = FindFilter(d.filter.name);
     if (!d.filter.func) {
-      Warn("Display \"" + d.name + "\": unknown filter \"" + d.filter.name + "\"; display ignored");
+      Warn(what + "unknown filter \"" + d.filter.name + "\"" + ignored);
       return false;
     }
   }
   if (width && width->floats.size() == 2) {
     const float xw = width->floats[0], yw = width->floats[1];
     if (!(xw > 0) || !(yw > 0) || xw > 64 || yw > 64) {
-      Warn("Display \"" + d.name + "\": \"filterwidth\" must be in (0, 64]; display ignored");
+      Warn(what + "\"filterwidth\" must be in (0, 64]" + ignored);
       return false;
     }
     d.filter.xWidth = xw, d.filter.yWidth = yw;
@@ -796,6 +808,7 @@ void Renderer::Imager(std::string_view name, const ri::ParamList& params) {
 void Renderer::Attribute(std::string_view name, const ri::ParamList& params) {
   auto& a = MutableAttributes();
   StoreQueryValues(name, params, a.userAttributes);  // attribute("user:foo") and the like
+  if (name == "cull") return CullAttribute(params);
   if (name != "displacementbound") return;
   if (const ri::Param* r = params.Find("sphere"); r && !r->floats.empty()) a.displacementBound = std::max(0.f, r->floats[0]);
   const std::string space = params.GetString("coordinatesystem", "object");
@@ -831,9 +844,7 @@ void Renderer::ConcatTransform(const ri::Matrix& m) {
   if (MotionTransform(Xform::FromRi(m), false)) return;
   st_->transforms.back() = Xform::FromRi(m).Then(st_->transforms.back());
 }
-void Renderer::Perspective(float fov) {
-  Warn("Perspective: concatenated perspective transforms are not supported, ignored");
-}
+void Renderer::Perspective(float fov) { CameraPerspective(fov); }
 void Renderer::Translate(float x, float y, float z) {
   if (MotionTransform(Xform::Translate(x, y, z), false)) return;
   st_->transforms.back() = Xform::Translate(x, y, z).Then(st_->transforms.back());
@@ -1041,6 +1052,107 @@ double Renderer::RasterArea(const ri::Bound& b) {
   x0 = std::clamp(x0, 0.0, double(camera.xRes)), x1 = std::clamp(x1, 0.0, double(camera.xRes));
   y0 = std::clamp(y0, 0.0, double(camera.yRes)), y1 = std::clamp(y1, 0.0, double(camera.yRes));
   return (x1 - x0) * (y1 - y0);
+}
+
+// --- features: Perspective as the camera's projection, Attribute "cull" --------
+
+// RISpec's Perspective concatenates a projective transform. Before
+// WorldBegin, as the first camera transform under an orthographic
+// projection (the default, or Projection "orthographic"), it is the same
+// camera as Projection "perspective" "fov" with that fov (its x/z, y/z
+// then go through the screen window), which is how it is taken: camera
+// space stays the eye's space the shaders light in. Anywhere else (after
+// other camera transforms, under a perspective projection, in the world,
+// where it would make the object space projective) one warning, ignored.
+void Renderer::CameraPerspective(float fov) {
+  auto& o = st_->options;
+  const char* why = nullptr;
+  if (st_->inWorld) why = "inside the world (a projective object transform)";
+  else if (st_->motionBlock.open) why = "inside a motion block";
+  else if (o.perspective) why = "after Projection \"perspective\"";
+  else if (st_->transforms.back().m != Xform{}.m) why = "after other camera transforms (only as the first one)";
+  if (why) return Warn(std::string("Perspective: not supported ") + why + ", ignored");
+  if (!(fov > 0 && fov < 180)) return Warn("Perspective: fov " + NumberText(fov) + " is not between 0 and 180, ignored");
+  o.perspective = true;
+  o.fov = fov;
+}
+
+// Attribute "cull" "int hidden" [0|1] and "int backfacing" [0|1] (PRMan):
+// 0 shades what would be culled (hidden or wholly backfacing one-sided
+// grids) without making it visible.
+void Renderer::CullAttribute(const ri::ParamList& params) {
+  auto& a = MutableAttributes();
+  for (const ri::Param& p : params) {
+    const bool number = !p.ints.empty() || !p.floats.empty();
+    const bool on = !p.ints.empty() ? p.ints[0] != 0 : (!p.floats.empty() && p.floats[0] != 0);
+    if (!number) Warn("Attribute \"cull\" \"" + p.name + "\": needs a number, ignored");
+    else if (p.name == "hidden") a.cullHidden = on;
+    else if (p.name == "backfacing") a.cullBackfacing = on;
+    else Warn("Attribute \"cull\" \"" + p.name + "\": unknown (hidden, backfacing), ignored");
+  }
+}
+
+// Blobby: the field's triangles (blobby.h) as PointsPolygons. The lattice
+// has one cell per 8 micropolygon sides of the field's bound on screen,
+// 32..128 cells along its longest side (64 when the bound reaches behind
+// the eye): at least 16 cells across a lone blob, whose triangles then
+// stay within 0.3% of its radius, and on screen well below a pixel, while
+// the dicing makes the micropolygons.
+void Renderer::Blobby(int nLeaf, ri::Ints code, ri::Floats floats, ri::Strings strings, const ri::ParamList& params) {
+  if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
+  if (FrameSkipped()) return;
+  BlobbyField field;
+  std::string error;
+  std::vector<std::string> warnings;
+  if (!field.Parse(nLeaf, code, floats, strings, &error, warnings)) return Warn("Blobby: " + error + ", skipped");
+  int cells = 64;
+  if (const Box& b = field.Bound(); !b.Empty()) {
+    const reyes::Camera camera(st_->options);
+    const Xform& m = st_->transforms.back();
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    bool behind = false;
+    for (int k = 0; k < 8 && !behind; ++k) {
+      const DVec3 c = m.Point(DVec3((k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z));
+      if (camera.perspective && c.z <= 0) behind = true;
+      const DVec3 r = camera.ToRaster(c);
+      x0 = std::min(x0, r.x), x1 = std::max(x1, r.x), y0 = std::min(y0, r.y), y1 = std::max(y1, r.y);
+    }
+    const double side = std::min(std::max(x1 - x0, y1 - y0), 4.0 * std::max(camera.xRes, camera.yRes));
+    const double micro = 8 * std::sqrt(std::max(st_->attributes.back().shadingRate, 0.01f));
+    if (!behind && std::isfinite(side)) cells = int(std::clamp(std::ceil(side / micro), 32.0, 128.0));
+  }
+  // Every lattice point evaluates every leaf: at most about 2^27 leaf
+  // evaluations (a Blobby of a million leaves gets a coarse lattice, not an hour).
+  cells = std::max(8, std::min(cells, int(std::cbrt(double(1 << 27) / std::max(1, field.Leaves())))));
+  BlobbyMesh mesh = PolygoniseBlobby(field, cells, params, warnings);
+  for (const std::string& w : warnings) Warn("Blobby: " + w);
+  if (mesh.nVertices.empty()) return;
+  PointsPolygons(mesh.nVertices, mesh.vertices, mesh.params);
+}
+
+// DisplayChannel "quantize" [zero one min max], "dither" d, "string filter"
+// and "float[2] filterwidth": the channel's own, over its display's. False
+// (with a warning, the channel ignored) for values that cannot be used.
+bool Renderer::ParseChannelParams(const ri::ParamList& params, ChannelDecl& d) {
+  const std::string what = "DisplayChannel \"" + d.name + "\": ";
+  if (const ri::Param* q = params.Find("quantize")) {
+    if (q->ints.size() != 4 && q->floats.size() != 4) return Warn(what + "\"quantize\" takes 4 values; ignored"), false;
+    auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
+    if (at(2) > at(3)) return Warn(what + "\"quantize\" min is above max; ignored"), false;
+    d.quantizeSet = true;
+    d.quantize = reyes::Quantize{at(1), at(2), at(3), 0.5f};
+  }
+  if (const ri::Param* q = params.Find("dither"); q && (!q->floats.empty() || !q->ints.empty())) {
+    d.ditherSet = true;
+    d.dither = !q->floats.empty() ? q->floats[0] : float(q->ints[0]);
+    d.quantize.dither = d.dither;
+  }
+  DisplaySpec spec;  // the display filter's parser, on the channel's parameters
+  spec.name = d.name;
+  if (!ParseDisplayFilter(params, spec, "DisplayChannel")) return false;
+  d.filterSet = spec.filterSet;
+  d.filter = spec.filter;
+  return true;
 }
 
 }  // namespace shl::reyes

@@ -162,7 +162,7 @@ class Renderer : public ri::RiTarget {
                        ri::Ints nArgs, ri::Ints intArgs, ri::Floats floatArgs, const ri::ParamList& params) override;
   void Points(const ri::ParamList& params) override;
   void Curves(std::string_view type, ri::Ints nVertices, std::string_view wrap, const ri::ParamList& params) override;
-  void Blobby(int, ri::Ints, ri::Floats, ri::Strings, const ri::ParamList&) override { Unsupported("Blobby"); }
+  void Blobby(int nLeaf, ri::Ints code, ri::Floats floats, ri::Strings strings, const ri::ParamList& params) override;
   // --- shade: displacement, volumes, area lights, imager, Attribute (renderer.cpp)
   void Displacement(std::string_view name, const ri::ParamList& params) override;
   void Atmosphere(std::string_view name, const ri::ParamList& params) override;
@@ -216,7 +216,7 @@ class Renderer : public ri::RiTarget {
   void ReportMade(const char* request, const Status& made, const ri::ParamList& params);
   // --- hider: display channels (false: the display is ignored), the frame's output variables
   bool ParseDisplayChannels(DisplaySpec& d);
-  bool ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d);
+  bool ParseDisplayFilter(const ri::ParamList& params, DisplaySpec& d, const char* request = "Display");
   AovLayout FrameAovs(const std::vector<DisplayTarget>& displays);
   // --- hider: a transform request inside a motion block (true: taken as one of its times)
   bool MotionTransform(const Xform& local, bool replace);
@@ -256,6 +256,12 @@ class Renderer : public ri::RiTarget {
 
   // --- perf: requests a sandboxed renderer skips (true, with a warning)
   bool SandboxRefuses(const char* request);
+
+  // --- features: Perspective as the camera's projection, Attribute "cull",
+  // Blobby (blobby.cpp), DisplayChannel parameters (display.cpp)
+  void CameraPerspective(float fov);
+  void CullAttribute(const ri::ParamList& params);
+  bool ParseChannelParams(const ri::ParamList& params, ChannelDecl& d);
 };
 
 }  // namespace shl::reyes

@@ -1,5 +1,6 @@
 #include "renderer/reyes/shading.h"
 
+#include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
 #include "renderer/reyes/raytracing.h"
@@ -91,7 +92,7 @@ void Fetch(const sl::Shader& sh, const char* name, const std::vector<float>& fal
   bool varying = false;
   const float* v = sh.Value(name, &comps, &varying);
   if (!v || comps != 3) {
-    out = fallback;
+    if (&out != &fallback) out = fallback;
     return;
   }
   out.resize(size_t(n) * 3);
@@ -150,7 +151,14 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
   static const ShaderBinding kNone;
-  const bool flip = NormalSign(g) < 0;
+  // --- features: a one-sided grid wholly facing away is never sampled: not shaded either.
+  if (CullBackfacingGrid(g)) {
+    g.Ci.assign(size_t(n) * 3, 0.f), g.Oi.assign(size_t(n) * 3, 0.f);
+    g.aov.assign(size_t(n) * size_t(frame.aovs.comps), 0.f);
+    return {};
+  }
+  const float sign = NormalSign(g);
+  const bool flip = sign < 0;
 
   // Displacement first: it moves P, and everything after sees the moved grid.
   std::unique_ptr<GridShader> displacement;
@@ -163,7 +171,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     std::vector<float> P, N;
     Fetch(displacement->sh, "P", g.P, P, n);
     Fetch(displacement->sh, "N", g.N, N, n);
-    const DVec3 moved = ApplyDisplacement(g, P, N, frame.options.perspective);
+    const DVec3 moved = ApplyDisplacement(g, sign, P, N, frame.options.perspective);
     WarnBeyondBound(*frame.warnings, ShaderName(*at.displacement), moved,
                     DVec3(g.displacementPad[0], g.displacementPad[1], g.displacementPad[2]));
   }
@@ -203,9 +211,9 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     atm.sh.SetMessageShader("surface", &sf.sh);
     if (displacement) atm.sh.SetMessageShader("displacement", &displacement->sh);
     if (Status s = atm.sh.Run(); !s.ok()) return s;
-    const std::vector<float> ci = g.Ci, oi = g.Oi;
-    Fetch(atm.sh, "Ci", ci, g.Ci, n);
-    Fetch(atm.sh, "Oi", oi, g.Oi, n);
+    // Where the shader has no Ci/Oi of its own the grid keeps the surface's.
+    Fetch(atm.sh, "Ci", g.Ci, g.Ci, n);
+    Fetch(atm.sh, "Oi", g.Oi, g.Oi, n);
   }
   return {};
 }

@@ -97,9 +97,7 @@ void InstallCallbacks() {
 // behind the eye.
 bool ClampedRaster(const Camera& camera, const DVec3& c, DVec3* r) {
   if (camera.perspective && c.z <= camera.hither) return false;
-  const double m = camera.margin + 1.0;
-  const DVec3 p = camera.ToRaster(c);
-  *r = DVec3(std::clamp(p.x, -m, camera.xRes + m), std::clamp(p.y, -m, camera.yRes + m), 0);
+  *r = camera.ToClampedRaster(c);
   return true;
 }
 
@@ -291,6 +289,11 @@ void SubdivFace::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
     }
   }
   std::vector<double> value;
+  // The face coordinates of the grid's points, once for all variables.
+  std::vector<double> faceUv(mesh->vars.empty() ? 0 : size_t(nu) * size_t(nv) * 2);
+  for (int j = 0; j < nv && !faceUv.empty(); ++j)
+    for (int i = 0; i < nu; ++i)
+      FaceCoord(u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), &faceUv[(size_t(j) * size_t(nu) + size_t(i)) * 2]);
   for (const SubdivVar& var : mesh->vars) {
     value.resize(size_t(var.comps));
     GridVar gv{var.name, var.comps, true, {}};
@@ -305,9 +308,7 @@ void SubdivFace::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nu; ++i) {
         const size_t idx = size_t(j) * size_t(nu) + size_t(i);
-        double uv[2];
-        FaceCoord(u0 + (u1 - u0) * i / (nu - 1), v0 + (v1 - v0) * j / (nv - 1), uv);
-        Evaluate(f, *mesh, var.channel, var.offset, var.comps, uv, value.data());
+        Evaluate(f, *mesh, var.channel, var.offset, var.comps, &faceUv[idx * 2], value.data());
         if (st) {
           (var.name == "s" ? g.s : g.t)[idx] = float(value[0]);
         } else if (stPair) {

@@ -1,0 +1,20 @@
+// The shared texture cache's counters (OpenImageIO's ImageCache statistics),
+// for end-of-frame statistics. All zero while the image module is not
+// loaded (no texture has been touched).
+#pragma once
+
+#include <cstdint>
+
+namespace shl {
+
+struct TextureCacheStats {
+  int64_t filesOpened = 0;   // distinct texture files opened so far
+  int64_t tilesRead = 0;     // tiles created (read from files) so far
+  int64_t bytesRead = 0;     // uncompressed pixel bytes read from files so far
+  int64_t memoryBytes = 0;   // what the cache holds now
+  double ioSeconds = 0;      // spent reading files so far
+};
+
+TextureCacheStats TextureCacheStatistics();
+
+}  // namespace shl
