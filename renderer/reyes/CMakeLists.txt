@@ -19,3 +19,5 @@ target_sources(shl_reyes PRIVATE pointocclusion.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_pointbased)
 # trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse(), hit shading
 target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
+# features: culling, Blobby, display channel parameters
+target_sources(shl_reyes PRIVATE cull.cpp blobby.cpp)

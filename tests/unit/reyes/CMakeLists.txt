@@ -26,3 +26,5 @@ shl_add_unit_test(reyes_pointbased SOURCES pointbased_test.cpp DEPS shl_reyes sh
 add_dependencies(reyes_pointbased_test shrender)
 # trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse(), gather options
 shl_add_unit_test(reyes_trace SOURCES trace_test.cpp DEPS shl_reyes shl_imageio)
+# features: Perspective, Attribute "cull", Blobby, DisplayChannel parameters, texture statistics
+shl_add_unit_test(reyes_features SOURCES features_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
