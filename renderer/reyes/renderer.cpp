@@ -286,6 +286,10 @@ void Renderer::RenderWorld() {
     // bake3d() files of the frame are written once, at its end.
     Fail(b.message());
   }
+  // A shader that failed while running was reported where it failed; the
+  // image, written without its grids, is not the frame asked for (exit 1).
+  if (stats.shadingErrors > 0 && result_.ok())
+    result_ = MakeError(Where(), std::to_string(stats.shadingErrors.load()) + " grid(s) left unshaded by shader errors");
   report.writeSeconds = std::chrono::duration<double>(Clock::now() - rendered).count();
   CollectPhaseTimes(stats, report.stats);
   report.stats.parseSeconds = std::chrono::duration<double>(start - parseStart_).count();
