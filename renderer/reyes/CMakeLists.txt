@@ -14,3 +14,5 @@ target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
 # ray: the frame's ray-tracing scene, occlusion() and gather()
 target_sources(shl_reyes PRIVATE raytracing.cpp)
 target_link_libraries(shl_reyes PUBLIC shl_raytrace)
+# mesh: polygon meshes as one primitive of face ranges
+target_sources(shl_reyes PRIVATE polygonmesh.cpp)

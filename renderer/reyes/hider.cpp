@@ -327,18 +327,22 @@ void BucketRenderer::Process(const Primitive& root) {
   // Depth-first over the split tree; pieces outside this bucket are dropped.
   // Each piece carries its path from the root (a leading 1, then one bit
   // per split) to name its grid in the cache.
+  // An aggregate's (a mesh's) pieces that are not aggregates themselves
+  // start a split tree of their own: the piece limit counts per such tree.
   struct Piece {
     std::unique_ptr<Primitive> prim;
     uint64_t path;
+    bool subRoot = false;
   };
   std::vector<Piece> stack;
-  int64_t pieces = 0;  // taken off the stack so far
+  int64_t pieces = 0;  // taken off the stack so far (since the current tree's root)
+  size_t treeBase = 0;  // the stack below the current tree's pieces
   std::vector<std::unique_ptr<Primitive>> children;
   const Primitive* current = &root;
   std::unique_ptr<Primitive> owned;
   uint64_t path = 1;
   std::vector<std::pair<double, size_t>> order;
-  auto pushChildren = [&](int eyeSplits) {
+  auto pushChildren = [&](int eyeSplits, bool fromAggregate) {
     // The nearest child on top, so the pieces in front are sampled before
     // those they may hide (occlusion culling); paths keep the child's index.
     order.clear();
@@ -347,7 +351,8 @@ void BucketRenderer::Process(const Primitive& root) {
     for (const auto& [negZ, c] : order) {
       children[c]->eyeSplits = eyeSplits;
       // Past 63 levels paths stop being unique: such grids are not shared.
-      stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c});
+      const bool subRoot = fromAggregate && !children[c]->Aggregate();
+      stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c, subRoot});
     }
     ++stats_.splits;
   };
@@ -362,7 +367,11 @@ void BucketRenderer::Process(const Primitive& root) {
     } else if (keep && !BlurredRasterBound(o_, cam_, b, r)) {
       // Crosses the eye plane: split until the pieces are in front or behind.
       keep = false;
-      if (p.eyeSplits >= o_.eyeSplits) {
+      if (p.Aggregate()) {
+        children.clear();
+        p.Split(true, children);
+        pushChildren(p.eyeSplits, true);
+      } else if (p.eyeSplits >= o_.eyeSplits) {
         ++stats_.eyeSplitDrops;
       } else {
         // Cut at the depth, then in half, in turn: the depth cut keeps whole
@@ -376,7 +385,7 @@ void BucketRenderer::Process(const Primitive& root) {
           p.Extents(cam_, false, &lu, &lv);
           p.Split(lu >= lv, children);
         }
-        pushChildren(p.eyeSplits + 1);
+        pushChildren(p.eyeSplits + 1, false);
       }
     } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
       ++stats_.culled;
@@ -388,7 +397,7 @@ void BucketRenderer::Process(const Primitive& root) {
       p.Extents(cam_, true, &lu, &lv);
       children.clear();
       p.Split(lu >= lv, children);
-      pushChildren(p.eyeSplits);
+      pushChildren(p.eyeSplits, p.Aggregate());
       keep = false;
     }
     int nu = 0, nv = 0;
@@ -396,7 +405,7 @@ void BucketRenderer::Process(const Primitive& root) {
     if (keep && !p.DiceSize(o_.gridSize, &nu, &nv, &splitU)) {
       children.clear();
       p.Split(splitU, children);
-      pushChildren(p.eyeSplits);
+      pushChildren(p.eyeSplits, p.Aggregate());
     } else if (keep) {
       auto make = [&]() -> std::shared_ptr<const Grid> {
         auto grid = std::make_shared<Grid>();
@@ -432,13 +441,18 @@ void BucketRenderer::Process(const Primitive& root) {
     if (pieces > kMaxPiecesPerBucket) {
       // Pieces that cannot fix a dicing rate can split without end (a
       // triangle spanning 1e38 units split down to slivers one ulp wide,
-      // both halves still in the bucket): stop, and say so once per frame.
+      // both halves still in the bucket): stop this tree, and say so once
+      // per frame.
       ++stats_.splitDrops;
-      break;
+      stack.resize(treeBase);
+      pieces = 0;
     }
-    ++pieces;
-    owned = std::move(stack.back().prim);
-    path = stack.back().path;
+    if (stack.empty()) break;
+    Piece& top = stack.back();
+    if (top.subRoot) pieces = 0, treeBase = stack.size() - 1;
+    else if (!top.prim->Aggregate()) ++pieces;
+    owned = std::move(top.prim);
+    path = top.path;
     stack.pop_back();
     current = owned.get();
   }

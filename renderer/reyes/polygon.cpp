@@ -3,26 +3,23 @@
 #include <algorithm>
 #include <cmath>
 
-#include "renderer/reyes/patch.h"
 #include "renderer/reyes/triangulate.h"
 
 namespace shl::reyes {
+namespace {
 
-int PolygonPatches(const ri::ParamList& params, ri::Ints nVertices, ri::Ints vertices,
-                   std::vector<std::unique_ptr<ParametricSurface>>& out) {
-  const std::vector<int> ones(nVertices.size(), 1);
-  return GeneralPolygonPatches(params, ones, nVertices, vertices, out);
+DVec3 PointOf(const ri::Param& P, int v) {
+  const float* p = &P.floats[size_t(v) * 3];
+  return DVec3(p[0], p[1], p[2]);
 }
 
-int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
-                          std::vector<std::unique_ptr<ParametricSurface>>& out) {
+}  // namespace
+
+int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                       std::vector<FacePatch>& out) {
   const ri::Param* P = params.Find("P");
   if (!P) return int(nLoops.size());
   const size_t nPoints = P->floats.size() / 3;
-  auto point = [&](int v) {
-    const float* p = &P->floats[size_t(v) * 3];
-    return DVec3(p[0], p[1], p[2]);
-  };
   int skipped = 0;
   size_t loop = 0;  // first loop of the face
   size_t base = 0;  // first face-vertex of the face
@@ -47,41 +44,20 @@ int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints
     bool ok = sizes[0] >= 3 && base + n <= vertices.size();
     for (size_t k = 0; ok && k < n; ++k)
       if (vertices[base + k] < 0 || size_t(vertices[base + k]) >= nPoints) ok = false;
-    // Corners of each patch as positions within the face: a quad maps
-    // (0,0),(1,0),(0,1),(1,1) to vertices 0,1,3,2; a triangle a,b,c to a,b,c,c.
-    auto emit = [&](const int local[4]) {
-      auto patch = std::make_unique<BilinearPatch>();
-      int vert[4], faceVert[4];
-      for (int c = 0; c < 4; ++c) {
-        vert[c] = vertices[base + size_t(local[c])];
-        faceVert[c] = int(base) + local[c];
-        patch->corner[c] = point(vert[c]);
-      }
-      // Faces without variables (only "P", as in most big meshes) share
-      // none: a shared empty vector per face would cost 48 bytes of a
-      // million-face mesh's ~500 per face.
-      std::vector<PrimVar> vars = PrimVarsFromParams(params, vert, int(face), faceVert);
-      if (!vars.empty()) patch->vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
-      out.push_back(std::move(patch));
-    };
+    auto emit = [&](int a, int b, int c, int d) { out.push_back(FacePatch{int(face), int(base), {a, b, c, d}}); };
     if (ok) {
       pts.clear();
-      for (size_t k = 0; k < n; ++k) pts.push_back(point(vertices[base + k]));
+      for (size_t k = 0; k < n; ++k) pts.push_back(PointOf(*P, vertices[base + k]));
       tris.clear();
       if (loops == 1 && n == 3) {  // the common case of big meshes, without the triangulator's set-up
         const DVec3 c = glm::cross(pts[1] - pts[0], pts[2] - pts[0]);
         const double e = std::max(glm::dot(pts[1] - pts[0], pts[1] - pts[0]), glm::dot(pts[2] - pts[0], pts[2] - pts[0]));
         ok = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && glm::length(c) > 1e-12 * e;
-        const int local[4] = {0, 1, 2, 2};
-        if (ok) emit(local);
+        if (ok) emit(0, 1, 2, 2);
       } else if (loops == 1 && n == 4 && IsConvexQuad(pts.data())) {
-        const int local[4] = {0, 1, 3, 2};
-        emit(local);
+        emit(0, 1, 3, 2);
       } else if (TriangulateLoops(pts, sizes, tris)) {
-        for (const auto& t : tris) {
-          const int local[4] = {t[0], t[1], t[2], t[2]};
-          emit(local);
-        }
+        for (const auto& t : tris) emit(t[0], t[1], t[2], t[2]);
       } else {
         ok = false;
       }
@@ -90,6 +66,31 @@ int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints
     loop += size_t(loops);
     base += n;
   }
+  return skipped;
+}
+
+std::unique_ptr<BilinearPatch> MakeFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp) {
+  const ri::Param& P = *params.Find("P");
+  auto patch = std::make_unique<BilinearPatch>();
+  int vert[4], faceVert[4];
+  for (int c = 0; c < 4; ++c) {
+    faceVert[c] = fp.base + fp.local[c];
+    vert[c] = vertices[size_t(faceVert[c])];
+    patch->corner[c] = PointOf(P, vert[c]);
+  }
+  // Faces without variables (only "P", as in most big meshes) share none:
+  // a shared empty vector per face would cost 48 bytes of a million-face
+  // mesh's ~500 per face.
+  std::vector<PrimVar> vars = PrimVarsFromParams(params, vert, fp.face, faceVert);
+  if (!vars.empty()) patch->vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
+  return patch;
+}
+
+int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                          std::vector<std::unique_ptr<ParametricSurface>>& out) {
+  std::vector<FacePatch> faces;
+  const int skipped = PolygonFacePatches(params, nLoops, nVertices, vertices, faces);
+  for (const FacePatch& fp : faces) out.push_back(MakeFacePatch(params, vertices, fp));
   return skipped;
 }
 

@@ -7,20 +7,34 @@
 #include <memory>
 #include <vector>
 
+#include "renderer/reyes/patch.h"
 #include "renderer/reyes/primitive.h"
 #include "renderer/ri/target.h"
 
 namespace shl::reyes {
 
-// Appends the patches of the faces nVertices / vertices (indices into the
-// "P" array of params) to out; the caller sets attributes and transform.
-// Returns the number of faces skipped: bad indices, fewer than 3 vertices,
-// no area or points that are not finite.
-int PolygonPatches(const ri::ParamList& params, ri::Ints nVertices, ri::Ints vertices,
-                   std::vector<std::unique_ptr<ParametricSurface>>& out);
+// One bilinear patch of a polygon face, before it is made: the face (its
+// uniform index), the face's first face-vertex, and the patch's corners as
+// positions within the face (u-major; a quad's 0,1,3,2, a triangle's a,b,c,c).
+struct FacePatch {
+  int face = 0;
+  int base = 0;
+  int local[4] = {0, 0, 0, 0};
+};
 
-// The same for faces of nLoops[f] loops each (the first the boundary, the
-// others holes): nVertices has one count per loop.
+// The patches of the faces of nLoops[f] loops each (the first the boundary,
+// the others holes; nVertices has one count per loop, vertices indexes the
+// "P" array of params), appended to out in face order. Returns the number of
+// faces skipped: bad counts or indices, fewer than 3 vertices, no area or
+// points that are not finite.
+int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
+                       std::vector<FacePatch>& out);
+
+// The patch fp describes, with its corners' primitive variables; the caller
+// sets attributes and transform.
+std::unique_ptr<BilinearPatch> MakeFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp);
+
+// Both steps at once: every patch of the faces appended to out.
 int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
                           std::vector<std::unique_ptr<ParametricSurface>>& out);
 

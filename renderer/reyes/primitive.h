@@ -56,6 +56,10 @@ class Primitive {
   std::shared_ptr<const struct MotionKeys> motion;
 
   virtual Box CameraBound() const = 0;
+  // --- mesh: true for a collection of primitives (a mesh's range of faces,
+  // polygonmesh.h) whose splits only partition it: the hider counts them
+  // neither as eye splits nor against its per-bucket limit on pieces.
+  virtual bool Aggregate() const { return false; }
   // Lengths along u and v: in raster pixels when raster is true (all points
   // in front of the eye), else in camera space. Each is the longest lattice
   // step times the steps per side, i.e. the length at the densest place.

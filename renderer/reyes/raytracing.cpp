@@ -55,11 +55,11 @@ bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std
 void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
   const auto* s = dynamic_cast<const ParametricSurface*>(&root);
   if (!s) {
-    // Not a parametric surface (none today): split until the pieces are.
+    // Not a parametric surface (a polygon mesh's range of faces): split
+    // until the pieces are.
     std::vector<std::unique_ptr<Primitive>> pieces;
     root.Split(true, pieces);
-    for (const auto& piece : pieces)
-      if (dynamic_cast<const ParametricSurface*>(piece.get())) TessellateForRays(*piece, mesh);
+    for (const auto& piece : pieces) TessellateForRays(*piece, mesh);
     return;
   }
   // Flat bilinear patches (polygons) need one cell.

@@ -16,6 +16,7 @@
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/polygon.h"
+#include "renderer/reyes/polygonmesh.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/reyes/curves.h"
@@ -932,12 +933,24 @@ void Renderer::PointsPolygons(ri::Ints nVertices, ri::Ints vertices, const ri::P
 void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
                                  const ri::ParamList& params) {
   if (!params.Find("P")) return Warn(std::string(request) + ": no \"P\", skipped");
-  std::vector<std::unique_ptr<ParametricSurface>> patches;
-  const int skipped = GeneralPolygonPatches(params, nLoops, nVertices, vertices, patches);
+  auto mesh = std::make_shared<PolygonMeshData>();
+  const int skipped = PolygonFacePatches(params, nLoops, nVertices, vertices, mesh->patches);
   if (skipped)
     Warn(std::string(request) + ": " + std::to_string(skipped) +
          " face(s) skipped (fewer than 3 vertices, bad counts or indices, no area, or points not finite)");
-  for (auto& p : patches) AddPrimitive(std::move(p));
+  // --- mesh: a mesh of several patches is one primitive (polygonmesh.h),
+  // except where each face must be a primitive of its own: the keys of a
+  // deformation block (matched primitive by primitive) and the geometry of
+  // an area light.
+  if (mesh->patches.size() >= 2 && !st_->motionBlock.open && SharedAttributes()->areaLight < 0) {
+    mesh->params = params;
+    mesh->vertices.assign(vertices.begin(), vertices.end());
+    auto prim = std::make_unique<PolygonMesh>();
+    prim->hi = int(mesh->patches.size());
+    prim->mesh = std::move(mesh);
+    return AddPrimitive(std::move(prim));
+  }
+  for (const FacePatch& fp : mesh->patches) AddPrimitive(MakeFacePatch(params, vertices, fp));
 }
 
 void Renderer::GeneralPolygon(ri::Ints nVertices, const ri::ParamList& params) {

@@ -1,0 +1,63 @@
+// PointsPolygons and PointsGeneralPolygons as one primitive: a range of the
+// mesh's face patches (polygon.h) that splits into two halves of its range
+// until one patch is left, which becomes that face's BilinearPatch. So a
+// million-triangle mesh is one object in the frame's primitive list, not a
+// million, and its patches exist only while a bucket dices them.
+//
+// The camera-space bound of every range the splits can make is computed
+// once per frame (at the first bound asked for) and kept in the shared mesh
+// data, so the buckets that walk the split tree down to their faces look
+// bounds up instead of recomputing them from the points.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "renderer/reyes/polygon.h"
+#include "renderer/reyes/primitive.h"
+
+namespace shl::reyes {
+
+// What every range of one mesh shares.
+struct PolygonMeshData {
+  ri::ParamList params;      // of the request: "P" and the primitive variables
+  std::vector<int> vertices;  // face-vertex indices into "P"
+  std::vector<FacePatch> patches;
+
+  // Camera-space bounds of the ranges [lo, hi) of two patches or more,
+  // stored at index (lo + hi) / 2 (each range's split point, which no other
+  // range shares), as floats rounded outwards. Built by the first bound.
+  struct FloatBox {
+    float lo[3], hi[3];
+  };
+  std::once_flag boundsOnce;
+  std::vector<FloatBox> bounds;
+};
+
+class PolygonMesh : public Primitive {
+ public:
+  std::shared_ptr<PolygonMeshData> mesh;
+  int lo = 0, hi = 0;  // the patches [lo, hi) of mesh->patches
+
+  bool Aggregate() const override { return true; }
+  Box CameraBound() const override;
+  // Both the camera-space diagonal of the bound: a range splits in the
+  // middle of its patches whichever way it is asked to.
+  void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
+  void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
+  void SplitAtDepth(const Camera&, double, std::vector<std::unique_ptr<Primitive>>& out) const override {
+    Split(true, out);
+  }
+  // Ranges never dice: they split down to their patches, which do.
+  bool HasDiceRate() const override { return false; }
+  bool SetDiceRate(const Camera&, double, int) override { return false; }
+  bool DiceSize(int, int*, int*, bool* splitU) const override { return *splitU = true, false; }
+  void Dice(int, int, const Camera&, Grid&) const override {}
+
+ private:
+  Box PatchBound(int i) const;
+  Box BuildBounds(int lo, int hi) const;
+};
+
+}  // namespace shl::reyes
