@@ -21,3 +21,5 @@ add_dependencies(reyes_ray_test shadeop_sh)
 # perf: the thesis' listing 2.1 rendered by shrender (tests/data/thesis)
 shl_add_unit_test(reyes_thesis SOURCES thesis_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_thesis_test shrender)
+# mesh: polygon meshes as one primitive of face ranges
+shl_add_unit_test(reyes_mesh SOURCES mesh_test.cpp DEPS shl_reyes shl_imageio)
