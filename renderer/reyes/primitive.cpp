@@ -48,8 +48,9 @@ void InterpolatePrimVar(const PrimVar& pv, double u, double v, float* out) {
                    u * v * a[3 * c + k]);
 }
 
-void ParametricSurface::Lattice(int k, std::vector<DVec3>& pts) const {
-  pts.resize(size_t(k + 1) * (k + 1));
+void ParametricSurface::Lattice(LatticePoints& pts) const {
+  constexpr int k = kLattice;
+  static_assert(LatticePoints().size() == size_t(k + 1) * (k + 1));
   for (int j = 0; j <= k; ++j)
     for (int i = 0; i <= k; ++i) {
       const double u = u0 + (u1 - u0) * i / k, v = v0 + (v1 - v0) * j / k;
@@ -58,8 +59,8 @@ void ParametricSurface::Lattice(int k, std::vector<DVec3>& pts) const {
 }
 
 Box ParametricSurface::CameraBound() const {
-  std::vector<DVec3> pts;
-  Lattice(kLattice, pts);
+  LatticePoints pts;
+  Lattice(pts);
   Box b;
   double pad = 0;
   const int k = kLattice;
@@ -74,8 +75,8 @@ Box ParametricSurface::CameraBound() const {
 }
 
 void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const {
-  std::vector<DVec3> pts;
-  Lattice(kLattice, pts);
+  LatticePoints pts;
+  Lattice(pts);
   if (raster)
     for (DVec3& p : pts) {
       const DVec3 r = camera.ToRaster(p);
@@ -92,8 +93,8 @@ void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU,
 }
 
 bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
-  std::vector<DVec3> pts;
-  Lattice(kLattice, pts);
+  LatticePoints pts;
+  Lattice(pts);
   const int k = kLattice;
   double lu = 0, lv = 0, area = 0;
   // Measured on the full raster (plus the filter's margin and a pixel; not
@@ -170,8 +171,8 @@ void ParametricSurface::Split(bool alongU, std::vector<std::unique_ptr<Primitive
 }
 
 void ParametricSurface::SplitAtDepth(const Camera& camera, double z, std::vector<std::unique_ptr<Primitive>>& out) const {
-  std::vector<DVec3> pts;
-  Lattice(kLattice, pts);
+  LatticePoints pts;
+  Lattice(pts);
   const int k = kLattice;
   // Mean depth of each lattice line across u (index i) and across v (j).
   std::vector<double> alongU(size_t(k) + 1, 0.0), alongV(size_t(k) + 1, 0.0);

@@ -6,6 +6,7 @@
 // become (polygon.h).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -121,8 +122,11 @@ class ParametricSurface : public Primitive {
   void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
 
  private:
-  // Camera-space points of a (k+1)^2 lattice over this piece.
-  void Lattice(int k, std::vector<DVec3>& pts) const;
+  // Camera-space points of a 9 x 9 lattice (8 cells a side) over this
+  // piece, in a fixed array: bounds and sizes are asked for in every bucket
+  // a piece reaches, and a heap block per call cost more than the points.
+  using LatticePoints = std::array<DVec3, 81>;
+  void Lattice(LatticePoints& pts) const;
   // Two pieces cut at fraction t of the u (alongU) or v range.
   void SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const;
 };

@@ -114,15 +114,21 @@ float MaxDifference(const Image& a, const Image& b) {
   return d;
 }
 
+// The field as one PointsPolygons and as one Polygon per face, both
+// rendered without errors or messages.
+std::pair<Frame, Frame> MeshAndFaces(const HeightField& field, const std::string& camera) {
+  Recorded quiet;
+  std::pair<Frame, Frame> out{Render(Scene(camera, field.Mesh())), Render(Scene(camera, field.Polygons()))};
+  EXPECT_TRUE(out.first.r.error.empty()) << out.first.r.error;
+  EXPECT_TRUE(out.second.r.error.empty()) << out.second.r.error;
+  EXPECT_TRUE(quiet.rec.messages.empty()) << quiet.rec.messages[0];
+  return out;
+}
+
 TEST(PolygonMesh, RendersTheSamePixelsAsItsFacesOneRequestEach) {
   const HeightField field{24, 16, -1.5, 1.5, -1, 1};
   const std::string camera = "Translate 0 -0.2 2.6\nRotate -30 1 0 0\n";
-  Recorded quiet;
-  Frame mesh = Render(Scene(camera, field.Mesh()));
-  Frame faces = Render(Scene(camera, field.Polygons()));
-  ASSERT_TRUE(mesh.r.error.empty()) << mesh.r.error;
-  ASSERT_TRUE(faces.r.error.empty()) << faces.r.error;
-  EXPECT_TRUE(quiet.rec.messages.empty()) << quiet.rec.messages[0];  // no piece dropped
+  auto [mesh, faces] = MeshAndFaces(field, camera);
   // One primitive against one per triangle, the same micropolygons.
   EXPECT_EQ(mesh.report.primitives, 1);
   EXPECT_EQ(faces.report.primitives, 2 * 24 * 16);
@@ -137,11 +143,7 @@ TEST(PolygonMesh, RendersTheSamePixelsAsItsFacesOneRequestEach) {
 TEST(PolygonMesh, AFloorThroughTheEyePlaneRendersAsItsFaces) {
   const HeightField field{8, 40, -3, 3, -4, 30};
   const std::string camera = "Translate 0 -0.4 0\n";
-  Recorded quiet;
-  Frame mesh = Render(Scene(camera, field.Mesh()));
-  Frame faces = Render(Scene(camera, field.Polygons()));
-  ASSERT_TRUE(mesh.r.error.empty()) << mesh.r.error;
-  ASSERT_TRUE(faces.r.error.empty()) << faces.r.error;
+  auto [mesh, faces] = MeshAndFaces(field, camera);
   // The lower half of the view is floor (up to the horizon, at the centre
   // row, less what the far edge leaves out).
   EXPECT_GT(ChannelSum(mesh.r.image, 3), 0.4 * 96 * 72);
