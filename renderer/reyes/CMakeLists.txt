@@ -21,3 +21,5 @@ target_link_libraries(shl_reyes PRIVATE shl_pointbased)
 target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
 # features: culling, Blobby, display channel parameters
 target_sources(shl_reyes PRIVATE cull.cpp blobby.cpp)
+# mesh: polygon meshes as one primitive of face ranges
+target_sources(shl_reyes PRIVATE polygonmesh.cpp)

@@ -28,3 +28,5 @@ add_dependencies(reyes_pointbased_test shrender)
 shl_add_unit_test(reyes_trace SOURCES trace_test.cpp DEPS shl_reyes shl_imageio)
 # features: Perspective, Attribute "cull", Blobby, DisplayChannel parameters, texture statistics
 shl_add_unit_test(reyes_features SOURCES features_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+# mesh: polygon meshes as one primitive of face ranges
+shl_add_unit_test(reyes_mesh SOURCES mesh_test.cpp DEPS shl_reyes shl_imageio)
