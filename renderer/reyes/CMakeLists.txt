@@ -14,3 +14,5 @@ target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
 # ray: the frame's ray-tracing scene, occlusion() and gather()
 target_sources(shl_reyes PRIVATE raytracing.cpp)
 target_link_libraries(shl_reyes PUBLIC shl_raytrace)
+# area: the frame's ray scene (rayscene.cpp), area lights
+target_sources(shl_reyes PRIVATE rayscene.cpp)

@@ -1,21 +1,5 @@
-// Ray tracing inside shrender: the frame's ray-visible geometry as a
-// raytrace::Scene (Embree stays inside raytrace/), and the shading functions
-// that trace through it (occlusion(), gather()).
-//
-// The scene is built once per frame, before the buckets start, and only
-// when a shader bound in the frame calls a tracing function (a frame without
-// one builds nothing); it is read-only afterwards and shared by every bucket
-// thread. It is built before the hider runs because the hider frees each
-// primitive after its last bucket.
-//
-// Geometry: every primitive of the frame whose attributes make it visible to
-// rays (RayVisible), in camera space ("current", the space shaders trace
-// in), undisplaced and untrimmed. A piece of a parametric surface is
-// evaluated on a fixed lattice of its parameter range: 1 x 1 cells for flat
-// bilinear patches (polygons), kTraceCells x kTraceCells cells for everything
-// else (quadrics, bicubic and NURBS patches, subdivision faces, curves, point
-// discs); two triangles per cell. Primitives of the same attributes share one
-// Embree mesh, so a hit's attributes (its colour) are known.
+// Ray tracing inside shrender: the shading functions that trace through the
+// frame's ray scene (rayscene.h): occlusion(), gather().
 #pragma once
 
 #include <atomic>
@@ -24,53 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "raytrace/scene.h"
-#include "renderer/reyes/attributes.h"
-#include "renderer/reyes/primitive.h"
+#include "renderer/reyes/rayscene.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
 
 namespace shl::reyes {
-
-inline constexpr int kTraceCells = 24;
-
-// Visibility to rays: Attribute "visibility" "int trace" / "transmission" /
-// "diffuse" / "specular". When any of them is given, the object is ray-visible
-// iff one of them is nonzero; when none is given it is visible (unlike
-// PRMan, whose default is invisible: a bake pass expects the scene it
-// renders to occlude itself).
-bool RayVisible(const Attributes& a);
-
-// True when a shader of the frame (surface, displacement, atmosphere of a
-// primitive, or a light) calls gather, occlusion, indirectdiffuse, trace or
-// transmission.
-bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights);
-
-// Appends the camera-space triangles of p (see above) to mesh.
-void TessellateForRays(const Primitive& p, TriangleMesh& mesh);
-
-class RayScene {
- public:
-  // The scene of prims' ray-visible geometry (committed).
-  static Expected<std::shared_ptr<const RayScene>> Build(const std::vector<std::unique_ptr<Primitive>>& prims);
-
-  const Scene& scene() const { return scene_; }
-  // The attributes of the primitives that make up geometry id g.
-  const Attributes* AttributesOf(uint32_t g) const {
-    return g < attributes_.size() ? attributes_[g].get() : nullptr;
-  }
-  // A stream of occlusion rays (counted in raysTraced).
-  void Occluded(std::vector<Ray>& rays) const {
-    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    scene_.Occluded(std::span<Ray>(rays));
-  }
-  double buildSeconds = 0;
-  mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
-
- private:
-  Scene scene_;
-  std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
-};
 
 // Per-point default ray bias from the micropolygon size (half the diagonal
 // of the grid's micropolygons); 0 when the points are not a grid.
