@@ -15,4 +15,5 @@ target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
 target_sources(shl_reyes PRIVATE raytracing.cpp)
 target_link_libraries(shl_reyes PUBLIC shl_raytrace)
 # area: the frame's ray scene (rayscene.cpp), area lights
-target_sources(shl_reyes PRIVATE rayscene.cpp)
+target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
+target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples

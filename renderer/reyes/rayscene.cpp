@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
+
+#include "renderer/reyes/arealight.h"
 
 namespace shl::reyes {
 
@@ -34,8 +37,12 @@ bool BindingTraces(const std::shared_ptr<const ShaderBinding>& b) { return b && 
 }  // namespace
 
 bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
-  for (const Light& l : lights)
+  for (const Light& l : lights) {
     if (ProgramTraces(l.shader.program.get())) return true;
+    // Area lights with shadows trace toward their samples.
+    if (l.area && !l.geometry.empty() && l.geometry[0]->attributes && AreaLightSettingsOf(*l.geometry[0]->attributes).shadows)
+      return true;
+  }
   const Attributes* last = nullptr;  // neighbours mostly share their attributes
   for (const auto& p : prims) {
     const Attributes* a = p->attributes.get();
@@ -46,47 +53,55 @@ bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std
   return false;
 }
 
-void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
+void ForEachRayLattice(const Primitive& root, const std::function<void(const RayLattice&)>& visit) {
   const auto* s = dynamic_cast<const ParametricSurface*>(&root);
   if (!s) {
     // Not a parametric surface (none today): split until the pieces are.
     std::vector<std::unique_ptr<Primitive>> pieces;
     root.Split(true, pieces);
     for (const auto& piece : pieces)
-      if (dynamic_cast<const ParametricSurface*>(piece.get())) TessellateForRays(*piece, mesh);
+      if (dynamic_cast<const ParametricSurface*>(piece.get())) ForEachRayLattice(*piece, visit);
     return;
   }
+  RayLattice lattice;
   // Flat bilinear patches (polygons) need one cell.
-  int cells = kTraceCells;
+  lattice.cells = kTraceCells;
   if (s->BoundPad() == 0) {
     const DVec3 a = s->Eval(s->u0, s->v0), b = s->Eval(s->u1, s->v0), c = s->Eval(s->u0, s->v1), d = s->Eval(s->u1, s->v1);
     const DVec3 n = glm::cross(b - a, c - a);
     const double size = glm::length(b - a) + glm::length(c - a) + glm::length(d - a);
     const double nl = glm::length(n);
-    if (nl == 0 || std::abs(glm::dot(d - a, n / nl)) <= 1e-6 * size) cells = 1;
+    if (nl == 0 || std::abs(glm::dot(d - a, n / nl)) <= 1e-6 * size) lattice.cells = 1;
   }
-  const uint32_t base = uint32_t(mesh.positions.size());
-  const int k = cells + 1;
+  const int cells = lattice.cells, k = cells + 1;
+  lattice.points.reserve(size_t(k) * size_t(k));
   for (int j = 0; j < k; ++j)
     for (int i = 0; i < k; ++i) {
       const double u = s->u0 + (s->u1 - s->u0) * i / cells, v = s->v0 + (s->v1 - s->v0) * j / cells;
       const DVec3 p = root.cameraFromObject.Point(s->Eval(u, v));
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-        mesh.positions.resize(base);  // NaN or infinite points: the primitive is left out
-        return;
-      }
-      mesh.positions.push_back(Vec3(p));
+      // NaN or infinite points: the primitive is left out.
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
+      lattice.points.push_back(Vec3(p));
     }
-  // Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
-  // to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
   const Attributes& at = *root.attributes;
-  const bool flip = (!at.absoluteOrientation && root.cameraFromObject.Det3() < 0) != at.reverseOrientation;
-  for (int j = 0; j < cells; ++j)
-    for (int i = 0; i < cells; ++i) {
-      const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
-      if (flip) mesh.indices.insert(mesh.indices.end(), {a, d, b, a, c, d});
-      else mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
-    }
+  lattice.flip = (!at.absoluteOrientation && root.cameraFromObject.Det3() < 0) != at.reverseOrientation;
+  visit(lattice);
+}
+
+void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
+  ForEachRayLattice(root, [&](const RayLattice& lattice) {
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
+    // Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
+    // to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
+    const int cells = lattice.cells, k = cells + 1;
+    for (int j = 0; j < cells; ++j)
+      for (int i = 0; i < cells; ++i) {
+        const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
+        if (lattice.flip) mesh.indices.insert(mesh.indices.end(), {a, d, b, a, c, d});
+        else mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
+      }
+  });
 }
 
 Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims) {

@@ -20,6 +20,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -44,6 +45,19 @@ bool RayVisible(const Attributes& a);
 // primitive, or a light) calls gather, occlusion, indirectdiffuse, trace or
 // transmission.
 bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights);
+
+// The camera-space lattice of one parametric piece (see above): (cells + 1)^2
+// points, row by row along u, then v; flip is true when the surface's Ng is
+// -(dPdu x dPdv) (orientation and handedness, as Dice flips it).
+struct RayLattice {
+  int cells = 1;
+  std::vector<Vec3> points;
+  bool flip = false;
+};
+
+// Calls visit with the lattice of every parametric piece of p (pieces with
+// NaN or infinite points are left out).
+void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLattice&)>& visit);
 
 // Appends the camera-space triangles of p (see above) to mesh.
 void TessellateForRays(const Primitive& p, TriangleMesh& mesh);

@@ -11,6 +11,7 @@
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
+#include "renderer/reyes/arealight.h"
 #include "renderer/reyes/raytracing.h"
 #include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/motion.h"
@@ -229,6 +230,10 @@ void Renderer::RenderWorld() {
   st_->shading.plugins = st_->plugins.get();
   if (config_.progress)
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
+  // --- area: the area lights' surfaces, before the hider frees their geometry
+  st_->shading.areaLights.assign(st_->shading.lights.size(), nullptr);
+  for (size_t l = 0; l < st_->shading.lights.size(); ++l)
+    if (st_->shading.lights[l].area) st_->shading.areaLights[l] = AreaLightSurface::Build(st_->shading.lights[l]);
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights)) {

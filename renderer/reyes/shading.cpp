@@ -1,5 +1,6 @@
 #include "renderer/reyes/shading.h"
 
+#include "renderer/reyes/arealight.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
 #include "renderer/reyes/raytracing.h"
@@ -170,6 +171,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
 
   // Lights: one shader instance per grid, each with its own shader space.
   std::vector<std::unique_ptr<GridShader>> lightShaders;
+  std::vector<std::unique_ptr<GridAreaLight>> areaLights;  // --- area: where area lights' samples are
   sl::LightList lightList;
   for (int index : at.lights) {
     const Light& light = frame.lights[size_t(index)];
@@ -179,7 +181,11 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     if (Status s = Prepare(*ls, &light.shader, g, frame, SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next(), flip);
         !s.ok())
       return s;
-    lightList.Add(&ls->sh);
+    const AreaLightSurface* surface =
+        size_t(index) < frame.areaLights.size() ? frame.areaLights[size_t(index)].get() : nullptr;
+    if (surface)
+      areaLights.push_back(std::make_unique<GridAreaLight>(*surface, &g, frame.rays.get(), uint64_t(index) * 0x9e37 + 0xa4ea));
+    lightList.Add(&ls->sh, surface ? areaLights.back().get() : nullptr);
     lightShaders.push_back(std::move(ls));
   }
 

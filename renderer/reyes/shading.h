@@ -20,6 +20,7 @@
 namespace shl::reyes {
 
 class RayScene;
+class AreaLightSurface;
 
 // --- shade: warnings given once per frame from any thread (a displacement
 // beyond its bound, a missing plugin).
@@ -51,6 +52,8 @@ struct FrameShading {
   AovLayout aovs;
   // --- ray: the frame's ray-tracing scene (raytracing.h); null when no shader traces
   std::shared_ptr<const RayScene> rays;
+  // --- area: each area light's surface (arealight.h), by light index; null for other lights
+  std::vector<std::shared_ptr<const AreaLightSurface>> areaLights;
 };
 
 // The renderer's side of the shading VM for one shader of one grid.

@@ -210,6 +210,7 @@ Dictionary::Dictionary() {
       {"dice:binary", "uniform integer"}, {"dice:rasterorient", "uniform integer"},
       {"dice:hair", "uniform integer"}, {"trace:maxdepth", "uniform integer"},
       {"trace:bias", "uniform float"}, {"trace:displacements", "uniform integer"},
+      {"light:nsamples", "uniform integer"}, {"light:shadows", "uniform string"},
       {"identifier:name", "uniform string"}, {"identifier:id", "uniform integer"},
       {"displacementbound:sphere", "uniform float"},
       {"displacementbound:coordinatesystem", "uniform string"},

@@ -1100,43 +1100,58 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
   std::vector<float> ns(size_t(q.n) * 3, 0.f);
   for (int i = 0; q.N && i < q.n; ++i)
     for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
-  for (Shader* light : lights_) {
+  std::vector<float> lp, ln;  // an area light's sample points and normals
+  for (const Entry& entry : lights_) {
+    Shader* light = entry.shader;
     const Program& p = light->program();
     bool ambient = true;
     for (const Instr& in : p.code)
       if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
     if (light->program().regs.empty()) continue;
-    light->SetGrid(q.n);
-    light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
-    Status s = light->SetGlobal("Ps", ps.data(), true);
-    if (!s.ok()) return s;
-    s = light->SetGlobal("Ns", ns.data(), true);
-    if (!s.ok()) return s;
-    s = light->SetGlobal("P", ps.data(), true);
-    if (!s.ok()) return s;
-    s = light->Run(q.mask);
-    if (!s.ok()) return s;
-    LightSample ls;
-    auto fetch = [&](const char* name, std::vector<float>& dst) {
-      int comps = 0;
-      bool varying = false;
-      const float* v = light->Value(name, &comps, &varying);
-      dst.assign(size_t(q.n) * 3, 0.f);
-      if (!v) return;
-      for (int i = 0; i < q.n; ++i)
-        for (int k = 0; k < 3; ++k) dst[size_t(i) * 3 + k] = v[(varying ? size_t(i) * 3 : 0) + k];
-    };
-    fetch("Cl", ls.Cl);
-    fetch("Ol", ls.Ol);
-    ls.params = light->Parameters();  // for lightsource() in the surface
-    for (const ParamValue& v : ls.params)
-      if (v.name == "__category" && v.type == BaseType::String && !v.s.empty()) ls.category = v.s[0];
-    if (!ambient) {
-      fetch("L", ls.L);
-      for (float& x : ls.L) x = -x;  // the light's L points at the surface
-      ls.valid = light->LitMask();
+    const int samples = entry.geometry ? entry.geometry->Samples() : 1;
+    for (int k = 0; k < samples; ++k) {
+      const float* P = ps.data();
+      if (entry.geometry) {
+        lp.assign(size_t(q.n) * 3, 0.f), ln.assign(size_t(q.n) * 3, 0.f);
+        entry.geometry->Place(q, k, lp.data(), ln.data());
+        P = lp.data();
+      }
+      light->SetGrid(q.n);
+      light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
+      Status s = light->SetGlobal("Ps", ps.data(), true);
+      if (!s.ok()) return s;
+      s = light->SetGlobal("Ns", ns.data(), true);
+      if (!s.ok()) return s;
+      s = light->SetGlobal("P", P, true);
+      if (!s.ok()) return s;
+      if (entry.geometry)
+        if (s = light->SetGlobal("N", ln.data(), true); !s.ok()) return s;
+      s = light->Run(q.mask);
+      if (!s.ok()) return s;
+      LightSample ls;
+      auto fetch = [&](const char* name, std::vector<float>& dst) {
+        int comps = 0;
+        bool varying = false;
+        const float* v = light->Value(name, &comps, &varying);
+        dst.assign(size_t(q.n) * 3, 0.f);
+        if (!v) return;
+        for (int i = 0; i < q.n; ++i)
+          for (int c = 0; c < 3; ++c) dst[size_t(i) * 3 + c] = v[(varying ? size_t(i) * 3 : 0) + c];
+      };
+      fetch("Cl", ls.Cl);
+      fetch("Ol", ls.Ol);
+      ls.params = light->Parameters();  // for lightsource() in the surface
+      for (const ParamValue& v : ls.params)
+        if (v.name == "__category" && v.type == BaseType::String && !v.s.empty()) ls.category = v.s[0];
+      if (!ambient) {
+        fetch("L", ls.L);
+        for (float& x : ls.L) x = -x;  // the light's L points at the surface
+        ls.valid = light->LitMask();
+      }
+      if (entry.geometry)
+        if (s = entry.geometry->Weigh(q, k, P, ls.Cl.data()); !s.ok()) return s;
+      out.push_back(std::move(ls));
     }
-    out.push_back(std::move(ls));
   }
   return {};
 }

@@ -204,13 +204,34 @@ class Shader {
 
 // A ShadingHost helper for tests and simple renderers: runs the given light
 // shaders (with Ps = the surface points) to answer illuminance queries.
+//
+// A light with geometry (an area light) runs once per sample: its P and N
+// are points on its own surface, chosen by the LightGeometry for each
+// surface point, and each run is one sample of the illuminance loop, its
+// Cl weighted (and shadowed) by the geometry.
+class LightGeometry {
+ public:
+  virtual ~LightGeometry() = default;
+  virtual int Samples() const = 0;
+  // Sample k's points P and normals N on the light (q.n * 3 each) for the
+  // surface points of q.
+  virtual void Place(const IlluminanceQuery& q, int k, float* P, float* N) const = 0;
+  // After the light ran at sample k's points: scales Cl (q.n * 3) by the
+  // sample's weight and its visibility from the surface points.
+  virtual Status Weigh(const IlluminanceQuery& q, int k, const float* P, float* Cl) const = 0;
+};
+
 class LightList {
  public:
-  void Add(Shader* light) { lights_.push_back(light); }
+  void Add(Shader* light, const LightGeometry* geometry = nullptr) { lights_.push_back({light, geometry}); }
   Status Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out);
 
  private:
-  std::vector<Shader*> lights_;
+  struct Entry {
+    Shader* shader;
+    const LightGeometry* geometry;  // null: P = Ps
+  };
+  std::vector<Entry> lights_;
 };
 
 }  // namespace shl::sl

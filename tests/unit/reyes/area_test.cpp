@@ -1,0 +1,143 @@
+// Area lights (renderer/reyes/arealight.h): a disk light's irradiance
+// against its form factor, a rectangle light's penumbra behind a straight
+// edge against the visible fraction of the light, converging with samples.
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "renderer/reyes/arealight.h"
+#include "tests/unit/reyes/reyestest.h"
+
+namespace shl::reyes {
+namespace {
+
+void WriteShader(const std::string& name, const std::string& source) {
+  std::ofstream(TestDir() + name + ".sl") << source;
+}
+
+// An orthographic view up the +z axis of a 2 x 2 ground square at world
+// z = 0, 9 x 9 pixels, one unjittered sample each: pixel (4 + k, y) sees
+// x = 2k/9. `above` is the rest of the world (lights, occluders); its
+// light "1" is switched on for the ground.
+std::string GroundView(const std::string& surface, const std::string& above) {
+  return "Format 9 9 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nQuantize \"rgba\" 0 0 0 0\n"
+         "ShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\n" +
+         above + "\nIlluminate 1 1\nAttributeBegin\n" + surface +
+         "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nWorldEnd\n";
+}
+
+// Cosine-weighted form factor from a point to a parallel disk of radius r
+// at height h whose axis passes at distance a from the point.
+double DiskFormFactor(double r, double h, double a) {
+  if (a < 1e-9) return r * r / (r * r + h * h);
+  const double H = h / a, R = r / a;
+  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
+}
+
+// The ground's irradiance from the lights (cosine at the receiver).
+void WriteIrradianceSurface() {
+  WriteShader("irradiance",
+              "surface irradiance() { color c = 0; normal n = normal(0, 0, 1);\n"
+              "  illuminance(P, n, PI / 2) { c += Cl * (normalize(L) . n); }\n  Ci = c; Oi = 1; }\n");
+}
+
+TEST(AreaLight, ADiskLightGivesTheIrradianceOfItsFormFactor) {
+  WriteIrradianceSurface();
+  // Radiance 1/pi per unit area, times the cosine at the light: the mean of
+  // Cl over the disk times the surface's cosine sums to the form factor.
+  WriteShader("diskemit",
+              "light diskemit(float area = 1) {\n"
+              "  illuminate(P, N, PI / 2) { Cl = area * (normalize(L) . normalize(N)) / (L . L) / PI; } }\n");
+  // Facing the ground (turned over), radius 1 at height 0.8.
+  const std::string light =
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [256]\nAreaLightSource \"diskemit\" 1 \"area\" [" +
+      std::to_string(std::numbers::pi) + "]\nTranslate 0 0 0.8\nRotate 180 1 0 0\nDisk 0 1 360\nAttributeEnd";
+  const Rendered r = RenderRib(GroundView("Surface \"irradiance\"", light));
+  ASSERT_EQ(r.error, "");
+  double worst = 0;
+  for (int k = -4; k <= 4; ++k)
+    for (int y = 2; y <= 6; ++y) {
+      // Pixel centres are at (2k/9, 2(y - 4)/9).
+      const double x = 2.0 * k / 9, yy = 2.0 * (y - 4) / 9;
+      const double expected = DiskFormFactor(1, 0.8, std::hypot(x, yy));
+      const double got = r.image.At(4 + k, y)[0];
+      worst = std::max(worst, std::abs(got - expected));
+      EXPECT_NEAR(got, expected, 0.015) << "at x " << x << " y " << yy;
+    }
+  std::printf("disk light: worst irradiance error %.4f at 256 samples\n", worst);
+}
+
+// A rectangle light of width w = 1 along x (long along y) at height 1 over
+// the ground, and a half-plane occluder at height 1/2 over x < 0: the
+// visible fraction of the light at ground point x is clamp(1/2 + x, 0, 1),
+// a penumbra of width w h / (H - h) = 1.
+std::string PenumbraScene(int samples) {
+  WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
+  WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
+  const std::string above =
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [" + std::to_string(samples) +
+      "] \"string shadows\" [\"on\"]\nAreaLightSource \"constlight\" 1\n"
+      "Polygon \"P\" [-0.5 -4 1  0.5 -4 1  0.5 4 1  -0.5 4 1]\nAttributeEnd\n"
+      "AttributeBegin\nPolygon \"P\" [-4 -4 0.5  0 -4 0.5  0 4 0.5  -4 4 0.5]\nAttributeEnd";
+  return GroundView("Surface \"sumlight\"", above);
+}
+
+// RMS over the image of the difference to the visible fraction.
+double PenumbraError(const Image& img) {
+  double sum = 0;
+  for (int y = 0; y < 9; ++y)
+    for (int k = -4; k <= 4; ++k) {
+      const double x = 2.0 * k / 9, expected = std::clamp(0.5 + x, 0.0, 1.0);
+      sum += std::pow(img.At(4 + k, y)[0] - expected, 2);
+    }
+  return std::sqrt(sum / 81);
+}
+
+TEST(AreaLight, ARectangleLightsPenumbraIsTheVisibleFractionAndConverges) {
+  const Rendered many = RenderRib(PenumbraScene(256));
+  ASSERT_EQ(many.error, "");
+  for (int y = 0; y < 9; ++y)
+    for (int k = -4; k <= 4; ++k) {
+      const double x = 2.0 * k / 9;
+      EXPECT_NEAR(many.image.At(4 + k, y)[0], std::clamp(0.5 + x, 0.0, 1.0), 0.02) << "at x " << x << " row " << y;
+    }
+  // Outside the penumbra: fully lit or fully shadowed, whatever the samples.
+  const Rendered few = RenderRib(PenumbraScene(4));
+  ASSERT_EQ(few.error, "");
+  EXPECT_EQ(few.image.At(0, 4)[0], 0.0f);
+  EXPECT_NEAR(few.image.At(8, 4)[0], 1.0f, 1e-5);
+  const double e4 = PenumbraError(few.image), e256 = PenumbraError(many.image);
+  std::printf("penumbra RMS error: %.4f at 4 samples, %.4f at 256\n", e4, e256);
+  EXPECT_LT(e256, e4 / 4);
+}
+
+TEST(AreaLight, WithoutShadowsTheOccluderIsIgnored) {
+  WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
+  WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
+  const std::string above =
+      "AttributeBegin\nAreaLightSource \"constlight\" 1\n"
+      "Polygon \"P\" [-0.5 -4 1  0.5 -4 1  0.5 4 1  -0.5 4 1]\nAttributeEnd\n"
+      "AttributeBegin\nPolygon \"P\" [-4 -4 0.5  0 -4 0.5  0 4 0.5  -4 4 0.5]\nAttributeEnd";
+  const Rendered r = RenderRib(GroundView("Surface \"sumlight\"", above));
+  ASSERT_EQ(r.error, "");
+  // The default 16 samples of Cl = 1, each weighted 1/16.
+  for (int k = 0; k < 9; ++k) EXPECT_NEAR(r.image.At(k, 4)[0], 1.0f, 1e-5);
+}
+
+TEST(AreaLight, SettingsComeFromTheLightAttributes) {
+  Attributes a;
+  EXPECT_EQ(AreaLightSettingsOf(a).samples, kDefaultAreaLightSamples);
+  EXPECT_FALSE(AreaLightSettingsOf(a).shadows);
+  a.userAttributes["light:nsamples"].f = {1e9f};
+  a.userAttributes["light:shadows"].s = {"on"};
+  EXPECT_EQ(AreaLightSettingsOf(a).samples, kMaxAreaLightSamples);
+  EXPECT_TRUE(AreaLightSettingsOf(a).shadows);
+  a.userAttributes["light:nsamples"].f = {std::nanf("")};
+  EXPECT_EQ(AreaLightSettingsOf(a).samples, 1);
+}
+
+}  // namespace
+}  // namespace shl::reyes
