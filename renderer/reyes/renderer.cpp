@@ -233,7 +233,12 @@ void Renderer::RenderWorld() {
   // --- area: the area lights' surfaces, before the hider frees their geometry
   st_->shading.areaLights.assign(st_->shading.lights.size(), nullptr);
   for (size_t l = 0; l < st_->shading.lights.size(); ++l)
-    if (st_->shading.lights[l].area) st_->shading.areaLights[l] = AreaLightSurface::Build(st_->shading.lights[l]);
+    if (const Light& light = st_->shading.lights[l]; light.area) {
+      st_->shading.areaLights[l] = AreaLightSurface::Build(light);
+      if (!st_->shading.areaLights[l])
+        Warn("AreaLightSource \"" + (light.shader.program ? light.shader.program->name : std::string("?")) +
+             "\" (handle \"" + light.handle + "\"): no geometry with area follows it, so it gives no light");
+    }
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights)) {

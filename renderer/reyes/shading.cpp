@@ -176,13 +176,14 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
   for (int index : at.lights) {
     const Light& light = frame.lights[size_t(index)];
     if (!light.shader.program) continue;
+    const AreaLightSurface* surface =
+        size_t(index) < frame.areaLights.size() ? frame.areaLights[size_t(index)].get() : nullptr;
+    if (light.area && !surface) continue;  // --- area: no surface, no light
     auto ls = std::make_unique<GridShader>(light.shader.program, frame, light.shader.cameraFromShader, nullptr);
     // Not the surface's random values.
     if (Status s = Prepare(*ls, &light.shader, g, frame, SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next(), flip);
         !s.ok())
       return s;
-    const AreaLightSurface* surface =
-        size_t(index) < frame.areaLights.size() ? frame.areaLights[size_t(index)].get() : nullptr;
     if (surface)
       areaLights.push_back(std::make_unique<GridAreaLight>(*surface, &g, frame.rays.get(), uint64_t(index) * 0x9e37 + 0xa4ea));
     lightList.Add(&ls->sh, surface ? areaLights.back().get() : nullptr);

@@ -127,6 +127,14 @@ TEST(AreaLight, WithoutShadowsTheOccluderIsIgnored) {
   for (int k = 0; k < 9; ++k) EXPECT_NEAR(r.image.At(k, 4)[0], 1.0f, 1e-5);
 }
 
+TEST(AreaLight, WithoutGeometryItGivesNoLight) {
+  WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
+  WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
+  const Rendered r = RenderRib(GroundView("Surface \"sumlight\"", "AttributeBegin\nAreaLightSource \"constlight\" 1\nAttributeEnd"));
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(ChannelSum(r.image, 0), 0.0);
+}
+
 TEST(AreaLight, SettingsComeFromTheLightAttributes) {
   Attributes a;
   EXPECT_EQ(AreaLightSettingsOf(a).samples, kDefaultAreaLightSamples);
