@@ -146,6 +146,45 @@ Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& n
   return id;
 }
 
+Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name) {
+  if (steps.size() < 2) return steps.empty() ? MakeError(name + ": no time steps") : AddMesh(steps[0], name);
+  if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
+  if (impl_->committed) return MakeError(name + ": scene already committed");
+  const TriangleMesh& first = steps[0];
+  if (Status s = first.Validate(name); !s) return s;
+  if (first.TriangleCount() == 0) return MakeError(name + ": mesh has no triangles");
+  for (const TriangleMesh& m : steps) {
+    if (m.positions.size() != first.positions.size())
+      return MakeError(name + ": time steps differ in their number of points");
+    for (const Vec3& p : m.positions)
+      if (!IsFinite(p)) return MakeError(name + ": a point of a time step is not finite");
+  }
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
+  for (size_t k = 0; k < steps.size(); ++k) {
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, unsigned(k), RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), first.positions.size()));
+    if (!v) {
+      rtcReleaseGeometry(geom);
+      return MakeError(name + ": out of memory");
+    }
+    std::memcpy(v, steps[k].positions.data(), first.positions.size() * sizeof(Vec3));
+  }
+  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(uint32_t), first.TriangleCount()));
+  if (!idx) {
+    rtcReleaseGeometry(geom);
+    return MakeError(name + ": out of memory");
+  }
+  std::memcpy(idx, first.indices.data(), first.indices.size() * sizeof(uint32_t));
+  rtcCommitGeometry(geom);
+  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  if (Status s = impl_->TakeError(name); !s) return s;
+  impl_->triangles += first.TriangleCount();
+  return id;
+}
+
 Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
                                    std::span<const float> radii, const std::string& name,
                                    const DiskOptions& options) {

@@ -80,15 +80,19 @@ void AreaLightSurface::Sample(float u1, float u2, Vec3& p, Vec3& n, float& weigh
 void GridAreaLight::Place(const sl::IlluminanceQuery& q, int k, float* P, float* N) const {
   const int samples = Samples();
   weights_.assign(size_t(q.n), 0.0f);
+  times_.assign(size_t(q.n), 0.0f);
   // Sample k's Hammersley point, the same for every surface point before
   // each point's own shift.
   const float h1 = (float(k) + 0.5f) / float(samples), h2 = float(RadicalInverse(uint64_t(k), 2));
+  const float h3 = float(RadicalInverse(uint64_t(k), 3));  // the shadow ray's time
   const uint64_t gridSeed = grid_ ? grid_->randomSeed : 0;
   for (int i = 0; i < q.n; ++i) {
     if (q.mask && !q.mask[i]) continue;
     SplitMix64 rng{SplitMix64{gridSeed ^ (uint64_t(uint32_t(i)) << 20) ^ salt_}.Next()};
     float u1 = h1 + rng.UniformFloat(), u2 = h2 + rng.UniformFloat();
     u1 -= std::floor(u1), u2 -= std::floor(u2);
+    const float time = h3 + rng.UniformFloat();
+    times_[size_t(i)] = time - std::floor(time);
     Vec3 p, n;
     surface_.Sample(u1, u2, p, n, weights_[size_t(i)]);
     for (int c = 0; c < 3; ++c) P[size_t(i) * 3 + c] = p[c], N[size_t(i) * 3 + c] = n[c];
@@ -116,6 +120,7 @@ Status GridAreaLight::Weigh(const sl::IlluminanceQuery& q, int k, const float* P
     const float far = dist - std::max(bias, 1e-4f * dist);
     if (far <= bias) continue;
     batch.emplace_back(from, d / dist, bias, far);
+    batch.back().time = times_[size_t(i)];
     owner.push_back(i);
   }
   rays_->Occluded(batch);

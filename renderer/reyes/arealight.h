@@ -20,7 +20,10 @@
 // each sample is tested with an occlusion ray from the surface point to the
 // sample point through the frame's ray scene, and Cl is 0 where it is
 // blocked. A light shader may instead call transmission()/shadow() itself
-// toward its P, which is the sample point.
+// toward its P, which is the sample point. Each shadow ray has its own time
+// in the shutter (radical inverse of k in base 3, shifted per point), so
+// moving occluders blur their shadows (the shaded points stay where Reyes
+// shades them, at shutter open).
 #pragma once
 
 #include <memory>
@@ -88,7 +91,7 @@ class GridAreaLight : public sl::LightGeometry {
   const Grid* grid_;
   const RayScene* rays_;
   uint64_t salt_;
-  mutable std::vector<float> weights_;  // of the last Place, per point
+  mutable std::vector<float> weights_, times_;  // of the last Place, per point
 };
 
 }  // namespace shl::reyes

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "renderer/reyes/arealight.h"
+#include "renderer/reyes/motion.h"
 
 namespace shl::reyes {
 
@@ -85,32 +86,115 @@ void ForEachRayLattice(const Primitive& root, const std::function<void(const Ray
     }
   const Attributes& at = *root.attributes;
   lattice.flip = (!at.absoluteOrientation && root.cameraFromObject.Det3() < 0) != at.reverseOrientation;
+  lattice.surface = s;
   visit(lattice);
 }
+
+namespace {
+
+// The two triangles of each cell of a lattice whose first point is base.
+// Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
+// to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
+void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vector<uint32_t>& indices) {
+  const int cells = lattice.cells, k = cells + 1;
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
+      if (lattice.flip) indices.insert(indices.end(), {a, d, b, a, c, d});
+      else indices.insert(indices.end(), {a, b, d, a, d, c});
+    }
+}
+
+}  // namespace
 
 void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
   ForEachRayLattice(root, [&](const RayLattice& lattice) {
     const uint32_t base = uint32_t(mesh.positions.size());
     mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
-    // Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
-    // to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
-    const int cells = lattice.cells, k = cells + 1;
-    for (int j = 0; j < cells; ++j)
-      for (int i = 0; i < cells; ++i) {
-        const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
-        if (lattice.flip) mesh.indices.insert(mesh.indices.end(), {a, d, b, a, c, d});
-        else mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
-      }
+    AppendLatticeTriangles(lattice, base, mesh.indices);
   });
 }
 
-Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims) {
+namespace {
+
+// The motion keys' camera-space lattice points of one piece: key k's points
+// (the moved transform of the piece's own points, or of the deformed shape's
+// points at the same parameters).
+std::vector<std::vector<Vec3>> KeyPoints(const MotionKeys& m, const RayLattice& l) {
+  std::vector<std::vector<Vec3>> keys(m.times.size());
+  const int k1 = l.cells + 1;
+  for (size_t k = 0; k < m.times.size(); ++k) {
+    const ParametricSurface* shape = k < m.shapes.size() ? m.shapes[k].get() : nullptr;
+    keys[k].resize(l.points.size());
+    for (int j = 0; j < k1; ++j)
+      for (int i = 0; i < k1; ++i) {
+        const size_t idx = size_t(j) * size_t(k1) + size_t(i);
+        DVec3 p(l.points[idx]);
+        if (shape && k > 0) {
+          const ParametricSurface& s = *l.surface;
+          const double u = s.u0 + (s.u1 - s.u0) * i / l.cells, v = s.v0 + (s.v1 - s.v0) * j / l.cells;
+          p = shape->cameraFromObject.Point(shape->Eval(u, v));
+        }
+        keys[k][idx] = Vec3(k < m.moved.size() ? m.moved[k].Point(p) : p);
+      }
+  }
+  return keys;
+}
+
+// Points at shutter time t, linear between the keys (held outside them).
+Vec3 AtTime(const MotionKeys& m, const std::vector<std::vector<Vec3>>& keys, size_t idx, float t) {
+  if (t <= m.times.front()) return keys.front()[idx];
+  for (size_t k = 1; k < m.times.size(); ++k)
+    if (t <= m.times[k]) {
+      const float span = m.times[k] - m.times[k - 1], f = span > 0 ? (t - m.times[k - 1]) / span : 1.0f;
+      return keys[k - 1][idx] + f * (keys[k][idx] - keys[k - 1][idx]);
+    }
+  return keys.back()[idx];
+}
+
+// The triangles of a moving primitive at kRayTimeSteps times equally spaced
+// over the shutter.
+constexpr int kRayTimeSteps = 9;
+std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close) {
+  std::vector<TriangleMesh> steps(kRayTimeSteps);
+  bool finite = true;
+  ForEachRayLattice(p, [&](const RayLattice& l) {
+    const std::vector<std::vector<Vec3>> keys = KeyPoints(*p.motion, l);
+    const uint32_t base = uint32_t(steps[0].positions.size());
+    for (int s = 0; s < kRayTimeSteps; ++s) {
+      const float t = open + (close - open) * float(s) / float(kRayTimeSteps - 1);
+      for (size_t idx = 0; idx < l.points.size(); ++idx) {
+        const Vec3 q = AtTime(*p.motion, keys, idx, t);
+        finite = finite && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+        steps[size_t(s)].positions.push_back(q);
+      }
+    }
+    AppendLatticeTriangles(l, base, steps[0].indices);
+  });
+  if (!finite || steps[0].indices.empty()) return {};  // left out, as a static piece with NaN points is
+  return steps;
+}
+
+}  // namespace
+
+Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims,
+                                                          float shutterOpen, float shutterClose) {
   const auto start = std::chrono::steady_clock::now();
   auto out = std::make_shared<RayScene>();
   std::map<const Attributes*, TriangleMesh> meshes;
   std::vector<std::shared_ptr<const Attributes>> order;
   for (const auto& p : prims) {
     if (!p->attributes || !RayVisible(*p->attributes)) continue;
+    if (p->motion && p->motion->times.size() >= 2 && shutterClose > shutterOpen) {
+      // A moving primitive: its own motion-blurred mesh.
+      const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
+      if (steps.empty()) continue;
+      auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry");
+      if (!id) return id.status();
+      if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
+      out->attributes_[*id] = p->attributes;
+      continue;
+    }
     auto [it, fresh] = meshes.try_emplace(p->attributes.get());
     if (fresh) order.push_back(p->attributes);
     TessellateForRays(*p, it->second);

@@ -53,6 +53,7 @@ struct RayLattice {
   int cells = 1;
   std::vector<Vec3> points;
   bool flip = false;
+  const ParametricSurface* surface = nullptr;  // the piece (during the visit)
 };
 
 // Calls visit with the lattice of every parametric piece of p (pieces with
@@ -65,7 +66,12 @@ void TessellateForRays(const Primitive& p, TriangleMesh& mesh);
 class RayScene {
  public:
   // The scene of prims' ray-visible geometry (committed).
-  static Expected<std::shared_ptr<const RayScene>> Build(const std::vector<std::unique_ptr<Primitive>>& prims);
+  // Moving primitives (motion.h) over a shutter [open, close] with
+  // close > open are Embree motion-blurred meshes of their own: a ray's
+  // time in [0, 1] is the fraction of the shutter (rays at time 0, the
+  // default, see the geometry where Reyes shades it).
+  static Expected<std::shared_ptr<const RayScene>> Build(const std::vector<std::unique_ptr<Primitive>>& prims,
+                                                         float shutterOpen = 0, float shutterClose = 0);
 
   const Scene& scene() const { return scene_; }
   // The attributes of the primitives that make up geometry id g.

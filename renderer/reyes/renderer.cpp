@@ -242,7 +242,7 @@ void Renderer::RenderWorld() {
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights)) {
-    auto rays = RayScene::Build(st_->prims);
+    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1]);
     if (!rays) {
       sl::BakeRegistry::Global().Discard();
       return Fail("ray tracing: " + rays.message());

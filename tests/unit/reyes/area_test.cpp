@@ -1,6 +1,8 @@
 // Area lights (renderer/reyes/arealight.h): a disk light's irradiance
 // against its form factor, a rectangle light's penumbra behind a straight
-// edge against the visible fraction of the light, converging with samples.
+// edge against the visible fraction of the light, converging with samples,
+// and a moving occluder's shadow blurred over the shutter (the ray scene's
+// motion blur).
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -125,6 +127,28 @@ TEST(AreaLight, WithoutShadowsTheOccluderIsIgnored) {
   ASSERT_EQ(r.error, "");
   // The default 16 samples of Cl = 1, each weighted 1/16.
   for (int k = 0; k < 9; ++k) EXPECT_NEAR(r.image.At(k, 4)[0], 1.0f, 1e-5);
+}
+
+// A narrow light at height 1 over x = 0 and a half-plane occluder at height
+// 1/2 whose edge moves from x = -1/2 to 1/2 over the shutter: ground point
+// x sees the light while the edge is left of x/2, for the fraction
+// clamp(x/2 + 1/2, 0, 1) of the shutter.
+TEST(AreaLight, AMovingOccluderBlursTheShadowOverTheShutter) {
+  WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
+  WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
+  const std::string above =
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [256] \"string shadows\" [\"on\"]\n"
+      "AreaLightSource \"constlight\" 1\nPolygon \"P\" [-0.01 -4 1  0.01 -4 1  0.01 4 1  -0.01 4 1]\nAttributeEnd\n"
+      "AttributeBegin\nMotionBegin [0 1]\nTranslate -0.5 0 0\nTranslate 0.5 0 0\nMotionEnd\n"
+      "Polygon \"P\" [-4 -4 0.5  0 -4 0.5  0 4 0.5  -4 4 0.5]\nAttributeEnd";
+  std::string rib = GroundView("Surface \"sumlight\"", above);
+  rib.insert(0, "Shutter 0 1\n");
+  const Rendered r = RenderRib(rib);
+  ASSERT_EQ(r.error, "");
+  for (int k = -4; k <= 4; ++k) {
+    const double x = 2.0 * k / 9;
+    EXPECT_NEAR(r.image.At(4 + k, 4)[0], std::clamp(0.5 + x / 2, 0.0, 1.0), 0.03) << "at x " << x;
+  }
 }
 
 TEST(AreaLight, WithoutGeometryItGivesNoLight) {
