@@ -6,7 +6,9 @@
 #include <map>
 
 #include "renderer/reyes/arealight.h"
+#include "renderer/reyes/displacement.h"
 #include "renderer/reyes/motion.h"
+#include "renderer/reyes/shading.h"
 
 namespace shl::reyes {
 
@@ -175,10 +177,45 @@ std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close
   return steps;
 }
 
+bool TracesDisplaced(const Attributes& a) {
+  if (!a.displacement || !a.displacement->program) return false;
+  auto it = a.userAttributes.find("trace:displacements");
+  return it != a.userAttributes.end() && !it->second.f.empty() && it->second.f[0] != 0;
+}
+
+// p's pieces diced and displaced (see RayDisplacement), appended to mesh;
+// a piece whose displacement fails is appended undisplaced.
+void TessellateDisplaced(const Primitive& p, const RayDisplacement& displace, TriangleMesh& mesh, int& errors,
+                         std::string& firstError) {
+  ForEachRayLattice(p, [&](const RayLattice& l) {
+    RayLattice diced;
+    diced.cells = kTraceCells, diced.flip = l.flip;
+    Grid g;
+    l.surface->Dice(kTraceCells + 1, kTraceCells + 1, *displace.camera, g);
+    const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+    for (int c = 0; c < 3; ++c) g.displacementPad[c] = float(pad[c]);
+    const Status s = DisplaceGrid(g, *displace.frame);
+    bool finite = s.ok();
+    for (size_t i = 0; finite && i + 2 < g.P.size(); i += 3) {
+      const Vec3 q(g.P[i], g.P[i + 1], g.P[i + 2]);
+      finite = std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+      diced.points.push_back(q);
+    }
+    if (!finite) {
+      if (errors++ == 0) firstError = s.ok() ? "a displaced point is not finite" : s.message();
+      diced = l;  // undisplaced
+    }
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), diced.points.begin(), diced.points.end());
+    AppendLatticeTriangles(diced, base, mesh.indices);
+  });
+}
+
 }  // namespace
 
 Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims,
-                                                          float shutterOpen, float shutterClose) {
+                                                          float shutterOpen, float shutterClose,
+                                                          const RayDisplacement& displace) {
   const auto start = std::chrono::steady_clock::now();
   auto out = std::make_shared<RayScene>();
   std::map<const Attributes*, TriangleMesh> meshes;
@@ -197,7 +234,10 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     }
     auto [it, fresh] = meshes.try_emplace(p->attributes.get());
     if (fresh) order.push_back(p->attributes);
-    TessellateForRays(*p, it->second);
+    if (displace.camera && displace.frame && TracesDisplaced(*p->attributes))
+      TessellateDisplaced(*p, displace, it->second, out->displacementErrors, out->firstDisplacementError);
+    else
+      TessellateForRays(*p, it->second);
   }
   for (const auto& a : order) {
     const TriangleMesh& m = meshes[a.get()];

@@ -23,6 +23,7 @@
 #include <functional>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "raytrace/scene.h"
@@ -63,6 +64,18 @@ void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLat
 // Appends the camera-space triangles of p (see above) to mesh.
 void TessellateForRays(const Primitive& p, TriangleMesh& mesh);
 
+struct FrameShading;
+
+// What tracing displaced geometry needs: the camera primitives dice with and
+// the frame's shaders. A primitive with `Attribute "trace" "int
+// displacements" [1]` and a displacement shader is diced on the lattice
+// (kTraceCells x kTraceCells micropolygons, polygons too) and its
+// displacement shader run on that grid before it is triangulated.
+struct RayDisplacement {
+  const Camera* camera = nullptr;  // null: everything is traced undisplaced
+  const FrameShading* frame = nullptr;
+};
+
 class RayScene {
  public:
   // The scene of prims' ray-visible geometry (committed).
@@ -71,7 +84,8 @@ class RayScene {
   // time in [0, 1] is the fraction of the shutter (rays at time 0, the
   // default, see the geometry where Reyes shades it).
   static Expected<std::shared_ptr<const RayScene>> Build(const std::vector<std::unique_ptr<Primitive>>& prims,
-                                                         float shutterOpen = 0, float shutterClose = 0);
+                                                         float shutterOpen = 0, float shutterClose = 0,
+                                                         const RayDisplacement& displace = {});
 
   const Scene& scene() const { return scene_; }
   // The attributes of the primitives that make up geometry id g.
@@ -84,6 +98,9 @@ class RayScene {
     scene_.Occluded(std::span<Ray>(rays));
   }
   double buildSeconds = 0;
+  // Pieces whose displacement failed (traced undisplaced) and the first message.
+  int displacementErrors = 0;
+  std::string firstDisplacementError;
   mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
 
  private:

@@ -242,12 +242,14 @@ void Renderer::RenderWorld() {
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights)) {
-    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1]);
+    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1], RayDisplacement{&camera, &st_->shading});
     if (!rays) {
       sl::BakeRegistry::Global().Discard();
       return Fail("ray tracing: " + rays.message());
     }
     st_->shading.rays = *rays;
+    if (const RayScene& r = **rays; r.displacementErrors > 0)  // --- area
+      Warn(std::to_string(r.displacementErrors) + " piece(s) traced undisplaced: " + r.firstDisplacementError);
   }
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)

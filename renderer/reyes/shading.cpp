@@ -147,14 +147,13 @@ std::string ShaderName(const ShaderBinding& b) { return b.program ? b.program->n
 
 }  // namespace
 
-Status ShadeGrid(Grid& g, const FrameShading& frame) {
+namespace {
+
+// The grid's displacement shader, if it has one: moves P, recomputes N and
+// Ng; the shader is kept for the surface's displacement() messages.
+Status RunDisplacement(Grid& g, const FrameShading& frame, bool flip, std::unique_ptr<GridShader>& displacement) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
-  static const ShaderBinding kNone;
-  const bool flip = NormalSign(g) < 0;
-
-  // Displacement first: it moves P, and everything after sees the moved grid.
-  std::unique_ptr<GridShader> displacement;
   if (at.displacement && at.displacement->program) {
     displacement = std::make_unique<GridShader>(at.displacement->program, frame, at.displacement->cameraFromShader, nullptr);
     if (Status s = Prepare(*displacement, at.displacement.get(), g, frame, SplitMix64{g.randomSeed ^ 0xd15}.Next(), flip);
@@ -168,6 +167,25 @@ Status ShadeGrid(Grid& g, const FrameShading& frame) {
     WarnBeyondBound(*frame.warnings, ShaderName(*at.displacement), moved,
                     DVec3(g.displacementPad[0], g.displacementPad[1], g.displacementPad[2]));
   }
+  return {};
+}
+
+}  // namespace
+
+Status DisplaceGrid(Grid& g, const FrameShading& frame) {
+  std::unique_ptr<GridShader> displacement;
+  return RunDisplacement(g, frame, NormalSign(g) < 0, displacement);
+}
+
+Status ShadeGrid(Grid& g, const FrameShading& frame) {
+  const Attributes& at = *g.attributes;
+  const int n = g.Size();
+  static const ShaderBinding kNone;
+  const bool flip = NormalSign(g) < 0;
+
+  // Displacement first: it moves P, and everything after sees the moved grid.
+  std::unique_ptr<GridShader> displacement;
+  if (Status s = RunDisplacement(g, frame, flip, displacement); !s.ok()) return s;
 
   // Lights: one shader instance per grid, each with its own shader space.
   std::vector<std::unique_ptr<GridShader>> lightShaders;

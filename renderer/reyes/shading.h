@@ -85,6 +85,10 @@ class Host : public sl::ShadingHost {
 // surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
 Status ShadeGrid(Grid& grid, const FrameShading& frame);
 
+// --- area: only the displacement shader of the grid (if any): P, N and Ng
+// moved as ShadeGrid moves them (for tracing displaced geometry).
+Status DisplaceGrid(Grid& grid, const FrameShading& frame);
+
 // Binds RIB parameters (already in camera space) to a shader.
 Status BindParams(sl::Shader& shader, const std::vector<BoundParam>& params);
 

@@ -151,6 +151,35 @@ TEST(AreaLight, AMovingOccluderBlursTheShadowOverTheShutter) {
   }
 }
 
+// The penumbra scene with its occluder at height 0.2, displaced up by 0.3
+// (with "trace" "displacements" [1]: traced at 0.5, the same penumbra of
+// width 1; without: traced at 0.2, a penumbra of width 0.25).
+std::string DisplacedOccluderScene(bool traceDisplacements) {
+  WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
+  WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
+  WriteShader("lift", "displacement lift() { P += vector \"world\" (0, 0, 0.3); N = calculatenormal(P); }\n");
+  const std::string above =
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [256] \"string shadows\" [\"on\"]\n"
+      "AreaLightSource \"constlight\" 1\nPolygon \"P\" [-0.5 -4 1  0.5 -4 1  0.5 4 1  -0.5 4 1]\nAttributeEnd\n"
+      "AttributeBegin\nAttribute \"displacementbound\" \"sphere\" [0.3]\nAttribute \"trace\" \"displacements\" [" +
+      std::string(traceDisplacements ? "1" : "0") +
+      "]\nDisplacement \"lift\"\nPolygon \"P\" [-4 -4 0.2  0 -4 0.2  0 4 0.2  -4 4 0.2]\nAttributeEnd";
+  return GroundView("Surface \"sumlight\"", above);
+}
+
+TEST(AreaLight, TracedDisplacementsMoveTheOccluder) {
+  const Rendered displaced = RenderRib(DisplacedOccluderScene(true));
+  const Rendered flat = RenderRib(DisplacedOccluderScene(false));
+  ASSERT_EQ(displaced.error, "");
+  ASSERT_EQ(flat.error, "");
+  for (int k = -4; k <= 4; ++k) {
+    const double x = 2.0 * k / 9;
+    // Height h: the light's visible fraction is clamp(1/2 + x (1 - h) / h).
+    EXPECT_NEAR(displaced.image.At(4 + k, 4)[0], std::clamp(0.5 + x, 0.0, 1.0), 0.02) << "at x " << x;
+    EXPECT_NEAR(flat.image.At(4 + k, 4)[0], std::clamp(0.5 + 4 * x, 0.0, 1.0), 0.02) << "at x " << x;
+  }
+}
+
 TEST(AreaLight, WithoutGeometryItGivesNoLight) {
   WriteShader("constlight", "light constlight() { illuminate(P) { Cl = 1; } }\n");
   WriteShader("sumlight", "surface sumlight() { color c = 0; illuminance(P) { c += Cl; } Ci = c; Oi = 1; }\n");
