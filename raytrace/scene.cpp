@@ -123,44 +123,24 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& name) {
-  if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
-  if (impl_->committed) return MakeError(name + ": scene already committed");
-  if (Status s = mesh.Validate(name); !s) return s;
-  if (mesh.TriangleCount() == 0) return MakeError(name + ": mesh has no triangles");
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), mesh.positions.size()));
-  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(uint32_t), mesh.TriangleCount()));
-  if (!v || !idx) {
-    rtcReleaseGeometry(geom);
-    return MakeError(name + ": out of memory");
-  }
-  std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
-  std::memcpy(idx, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t));
-  rtcCommitGeometry(geom);
-  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
-  rtcReleaseGeometry(geom);
-  if (Status s = impl_->TakeError(name); !s) return s;
-  impl_->triangles += mesh.TriangleCount();
-  return id;
+  return AddMovingMesh(std::span<const TriangleMesh>(&mesh, 1), name);
 }
 
 Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name) {
-  if (steps.size() < 2) return steps.empty() ? MakeError(name + ": no time steps") : AddMesh(steps[0], name);
+  if (steps.empty()) return MakeError(name + ": no time steps");
   if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
   if (impl_->committed) return MakeError(name + ": scene already committed");
   const TriangleMesh& first = steps[0];
   if (Status s = first.Validate(name); !s) return s;
   if (first.TriangleCount() == 0) return MakeError(name + ": mesh has no triangles");
-  for (const TriangleMesh& m : steps) {
+  for (const TriangleMesh& m : steps.subspan(1)) {
     if (m.positions.size() != first.positions.size())
       return MakeError(name + ": time steps differ in their number of points");
     for (const Vec3& p : m.positions)
       if (!IsFinite(p)) return MakeError(name + ": a point of a time step is not finite");
   }
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
+  if (steps.size() > 1) rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
   for (size_t k = 0; k < steps.size(); ++k) {
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, unsigned(k), RTC_FORMAT_FLOAT3,
                                                           3 * sizeof(float), first.positions.size()));

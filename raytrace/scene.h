@@ -102,9 +102,9 @@ class Scene {
   // Each call returns the geometry id hits report. name is used in errors.
   Expected<uint32_t> AddMesh(const TriangleMesh& mesh, const std::string& name = "mesh");
   // --- area: a moving mesh (Embree motion blur): the same triangles
-  // (steps[0].indices) at steps.size() >= 2 positions equally spaced over
-  // ray times [0, 1], linearly interpolated between them; a ray's time
-  // picks its position.
+  // (steps[0].indices) at steps.size() positions equally spaced over ray
+  // times [0, 1], linearly interpolated between them; a ray's time picks
+  // its position (one step: AddMesh).
   Expected<uint32_t> AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name = "mesh");
   // One disk per point. Normals need not be unit length but must not be zero;
   // radii must be positive and finite.
