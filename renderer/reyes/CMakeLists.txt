@@ -14,6 +14,11 @@ target_link_libraries(shl_reyes PRIVATE shl_shadeophost)
 # ray: the frame's ray-tracing scene, occlusion() and gather()
 target_sources(shl_reyes PRIVATE raytracing.cpp)
 target_link_libraries(shl_reyes PUBLIC shl_raytrace)
+# pointbased: occlusion()/indirectdiffuse() with "pointbased" 1 through pointbased/
+target_sources(shl_reyes PRIVATE pointocclusion.cpp)
+target_link_libraries(shl_reyes PRIVATE shl_pointbased)
+# trace: trace(), transmission(), shadow("raytrace"), indirectdiffuse(), hit shading
+target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
 # area: the frame's ray scene (rayscene.cpp), area lights
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples

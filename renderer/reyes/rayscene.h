@@ -97,6 +97,11 @@ class RayScene {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
     scene_.Occluded(std::span<Ray>(rays));
   }
+  // --- trace: closest hits of a stream of rays (counted in raysTraced)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Intersect(rays, hits);
+  }
   double buildSeconds = 0;
   // Pieces whose displacement failed (traced undisplaced) and the first message.
   int displacementErrors = 0;

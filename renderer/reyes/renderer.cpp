@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "renderer/reyes/bicubic.h"
@@ -13,6 +14,7 @@
 #include "renderer/reyes/query.h"
 #include "renderer/reyes/arealight.h"
 #include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "shadeops/host/shadeophost.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/patch.h"
@@ -199,6 +201,15 @@ void Renderer::RenderWorld() {
   // passes keep their names, which the frames after them read.
   if (!config_.displayOverride.empty() && displays[0].spec.type != "zfile" && displays[0].spec.type != "shadow")
     displays[0].path = config_.displayOverride;
+  for (DisplayTarget& d : displays) d.fullFloat = config_.exrFullFloat;
+  if (!config_.outputDir.empty())
+    for (DisplayTarget& d : displays)
+      if (std::filesystem::path(d.path).is_relative()) {
+        const std::filesystem::path p = std::filesystem::path(config_.outputDir) / d.path;
+        std::error_code ec;  // a folder that cannot be made fails at the write, naming the file
+        std::filesystem::create_directories(p.parent_path(), ec);
+        d.path = p.string();
+      }
   const reyes::Camera camera(o);
   if (int64_t(camera.Width()) * camera.Height() > kMaxPixels) {
     sl::BakeRegistry::Global().Discard();
@@ -241,7 +252,7 @@ void Renderer::RenderWorld() {
     }
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
-  if (FrameTraces(st_->prims, st_->shading.lights)) {
+  if (FrameTraces(st_->prims, st_->shading.lights) || FrameTracesShadows(st_->prims, st_->shading.lights)) {
     auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1], RayDisplacement{&camera, &st_->shading});
     if (!rays) {
       sl::BakeRegistry::Global().Discard();

@@ -83,7 +83,8 @@ class Host : public sl::ShadingHost {
 
 // Runs the grid's displacement shader (moving P, recomputing N and Ng), its
 // surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
-Status ShadeGrid(Grid& grid, const FrameShading& frame);
+// grid.aov gets the output variables of `outputs` (null: the displays', frame.aovs).
+Status ShadeGrid(Grid& grid, const FrameShading& frame, const AovLayout* outputs = nullptr);
 
 // --- area: only the displacement shader of the grid (if any): P, N and Ng
 // moved as ShadeGrid moves them (for tracing displaced geometry).

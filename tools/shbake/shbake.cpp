@@ -1,6 +1,6 @@
 // shbake IN.ptc OUT.ptc: bakes SH visibility (or shadowed diffuse transfer)
 // coefficients coeff_00.. and occlusion into a point cloud (see
-// tools/shpipeline/bake.h for the method and the frame of the coefficients).
+// pipeline/bake.h for the method and the frame of the coefficients).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,9 +11,9 @@
 #include "raytrace/scene.h"
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
-#include "tools/shpipeline/bake.h"
-#include "tools/shpipeline/camera.h"
-#include "tools/shpipeline/cloudio.h"
+#include "pipeline/bake.h"
+#include "pipeline/camera.h"
+#include "pipeline/cloudio.h"
 #include "util/parallel.h"
 #include "util/progress.h"
 
@@ -100,8 +100,10 @@ int main(int argc, char** argv) {
     CloudWriter writer = Require(CloudWriter::Create(output, cloud, header, kept));
 
     // Bake and write block by block: only one block of results is held
-    // (blocks are multiples of the bake batch, so results do not change).
-    constexpr size_t kBlock = 4096 * kBakeBatch;
+    // (17 MB at 16 coefficients). The bake orders each block's points along
+    // a Morton curve, so a block of points in random order still bakes
+    // coherently; results do not depend on the block size.
+    constexpr size_t kBlock = size_t(1) << 18;
     std::vector<float> results(std::min(count, kBlock) * size_t(stride));
     double writeSeconds = 0;
     {

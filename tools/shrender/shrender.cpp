@@ -16,6 +16,7 @@
 
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/frontend.h"
+#include "renderer/ri/writer.h"
 #include "tools/common/toolmain.h"
 #include "util/progress.h"
 
@@ -65,15 +66,6 @@ class OptionRecorder final : public shl::ri::GenericTarget {
   }
 };
 
-std::string Quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + '"';
-}
-
 // -D category:name=value[,value...]: Option "category" "name" [values].
 // Values that read as numbers are numbers, others strings; the name may
 // carry a type ("user:float gain=2") as an inline declaration would.
@@ -81,7 +73,7 @@ shl::reyes::OptionOverride ParseDefine(const std::string& text) {
   const size_t colon = text.find(':'), equals = text.find('=');
   if (colon == std::string::npos || equals == std::string::npos || colon == 0 || colon + 1 >= equals)
     throw shl::UsageError("-D: expected category:name=value (for example limits:bucketsize=32,32), got '" + text + "'");
-  std::string rib = "Option " + Quoted(text.substr(0, colon)) + " " + Quoted(text.substr(colon + 1, equals - colon - 1)) + " [";
+  std::string rib = "Option " + shl::ri::QuotedRibString(text.substr(0, colon)) + " " + shl::ri::QuotedRibString(text.substr(colon + 1, equals - colon - 1)) + " [";
   std::string values = text.substr(equals + 1);
   for (char& c : values)
     if (c == ',') c = ' ';
@@ -91,7 +83,7 @@ shl::reyes::OptionOverride ParseDefine(const std::string& text) {
   while (in >> v) {
     char* end = nullptr;
     (void)std::strtod(v.c_str(), &end);
-    rib += " " + (*end == '\0' ? v : Quoted(v));
+    rib += " " + (*end == '\0' ? v : shl::ri::QuotedRibString(v));
     ++count;
   }
   if (count == 0) throw shl::UsageError("-D " + text + ": no value");
@@ -159,6 +151,13 @@ int main(int argc, char** argv) {
   app.add_option("--res", res, "override Format: WxH pixels");
   app.add_option("--crop", crop, "override CropWindow: x0 x1 y0 y1 (fractions of the image)")->expected(4);
   app.add_option("--display-override", displayOverride, "write the primary display to this file instead (not depth maps of shadow passes)");
+  std::string outputDir;
+  app.add_option("--output-dir", outputDir,
+                 "write displays with relative names under this folder (a farm tile's files; see docs/farm.md)");
+  bool exrFloat = false;
+  app.add_flag("--exr-float", exrFloat,
+               "write EXR displays as 32-bit float, never half (farm tiles: the merge picks half or float for the "
+               "whole frame)");
   bool stats = false;
   app.add_flag("--stats", stats,
                "print per-frame statistics (counts, time per phase, peak memory); also Option \"statistics\" "
@@ -176,6 +175,8 @@ int main(int argc, char** argv) {
     config.progress = [&progress](int frame, int64_t done, int64_t total) { progress(frame, done, total); };
     config.standardShaderPath = StandardShaderPath();
     config.displayOverride = displayOverride;
+    config.outputDir = outputDir;
+    config.exrFullFloat = exrFloat;
     if (!res.empty()) {
       int w = 0, h = 0;
       char x = 0, extra = 0;

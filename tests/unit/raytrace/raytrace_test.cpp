@@ -31,8 +31,22 @@ std::vector<Vec3> SphereDirections(int n) {
   return d;
 }
 
+// Every temporary path this program makes, removed when it exits so that
+// repeated runs do not litter TMPDIR.
+std::string TempPath(const std::string& name) {
+  struct Registry {
+    std::vector<std::string> paths;
+    ~Registry() {
+      for (const auto& p : paths) std::remove(p.c_str());
+    }
+  };
+  static Registry registry;
+  registry.paths.push_back(testing::TempDir() + std::to_string(getpid()) + "-" + name);
+  return registry.paths.back();
+}
+
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + std::to_string(getpid()) + "-" + name;
+  const std::string path = TempPath(name);
   std::ofstream(path) << text;
   return path;
 }
@@ -180,12 +194,18 @@ TEST(Scene, StreamPacketAndSingleQueriesAgree) {
   std::vector<Ray> stream = rays, packets = rays;
   scene.Occluded(std::span<Ray>(stream));
   scene.OccludedPackets(std::span<Ray>(packets));
+  // Closest hits as a stream (more rays than one of its chunks).
+  std::vector<Hit> streamHits(rays.size());
+  scene.Intersect(rays, streamHits);
   int blocked = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
     Ray single = rays[i];
     const bool s = scene.Occluded(single);
     // Brute force through the closest hit: blocked iff a hit lies in range.
     const Hit h = scene.Intersect(rays[i]);
+    ASSERT_EQ(streamHits[i].geometry, h.geometry) << i;
+    ASSERT_EQ(streamHits[i].primitive, h.primitive) << i;
+    ASSERT_EQ(streamHits[i].t, h.t) << i;
     const bool brute = h.Valid() && h.t <= rays[i].tfar;
     ASSERT_EQ(stream[i].Blocked(), s) << i;
     ASSERT_EQ(packets[i].Blocked(), s) << i;
@@ -342,7 +362,7 @@ TEST(Mesh, LoadsObjWithAndWithoutNormals) {
   for (const Vec3& n : mesh->normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
   EXPECT_NEAR(SurfaceArea(*mesh), 1.0, 1e-6);
   // Round trip through WriteObj, with normals.
-  const std::string out = testing::TempDir() + std::to_string(getpid()) + "-quad_out.obj";
+  const std::string out = TempPath("quad_out.obj");
   ASSERT_TRUE(WriteObj(*mesh, out).ok());
   auto again = LoadMesh(out);
   ASSERT_TRUE(again) << again.message();
