@@ -13,6 +13,7 @@
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/imager.h"
 #include "renderer/reyes/query.h"
+#include "renderer/reyes/arealight.h"
 #include "renderer/reyes/raytracing.h"
 #include "renderer/reyes/traceshadeops.h"
 #include "shadeops/host/shadeophost.h"
@@ -242,15 +243,26 @@ void Renderer::RenderWorld() {
   st_->shading.plugins = st_->plugins.get();
   if (config_.progress)
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
+  // --- area: the area lights' surfaces, before the hider frees their geometry
+  st_->shading.areaLights.assign(st_->shading.lights.size(), nullptr);
+  for (size_t l = 0; l < st_->shading.lights.size(); ++l)
+    if (const Light& light = st_->shading.lights[l]; light.area) {
+      st_->shading.areaLights[l] = AreaLightSurface::Build(light);
+      if (!st_->shading.areaLights[l])
+        Warn("AreaLightSource \"" + (light.shader.program ? light.shader.program->name : std::string("?")) +
+             "\" (handle \"" + light.handle + "\"): no geometry with area follows it, so it gives no light");
+    }
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights) || FrameTracesShadows(st_->prims, st_->shading.lights)) {
-    auto rays = RayScene::Build(st_->prims);
+    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1], RayDisplacement{&camera, &st_->shading});
     if (!rays) {
       sl::BakeRegistry::Global().Discard();
       return Fail("ray tracing: " + rays.message());
     }
     st_->shading.rays = *rays;
+    if (const RayScene& r = **rays; r.displacementErrors > 0)  // --- area
+      Warn(std::to_string(r.displacementErrors) + " piece(s) traced undisplaced: " + r.firstDisplacementError);
   }
   const TextureCacheStats texturesBefore = TextureCacheStatistics();  // --- features
   RenderFrame(o, st_->shading, st_->prims, image, stats);

@@ -1,5 +1,6 @@
 #include "renderer/reyes/shading.h"
 
+#include "renderer/reyes/arealight.h"
 #include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/outputvars.h"
@@ -164,6 +165,38 @@ std::string ShaderName(const ShaderBinding& b) { return b.program ? b.program->n
 
 }  // namespace
 
+namespace {
+
+// The grid's displacement shader, if it has one: moves P, recomputes N and
+// Ng; the shader is kept for the surface's displacement() messages. sign
+// is the grid's NormalSign.
+Status RunDisplacement(Grid& g, const FrameShading& frame, float sign, std::unique_ptr<GridShader>& displacement) {
+  const Attributes& at = *g.attributes;
+  const int n = g.Size();
+  const bool flip = sign < 0;
+  if (at.displacement && at.displacement->program) {
+    displacement = std::make_unique<GridShader>(at.displacement->program, frame, at.displacement->cameraFromShader, nullptr);
+    if (Status s = Prepare(*displacement, at.displacement.get(), g, frame, SplitMix64{g.randomSeed ^ 0xd15}.Next(), flip);
+        !s.ok())
+      return s;
+    if (Status s = displacement->sh.Run(); !s.ok()) return s;
+    std::vector<float> P, N;
+    Fetch(displacement->sh, "P", g.P, P, n);
+    Fetch(displacement->sh, "N", g.N, N, n);
+    const DVec3 moved = ApplyDisplacement(g, sign, P, N, frame.options.perspective);
+    WarnBeyondBound(*frame.warnings, ShaderName(*at.displacement), moved,
+                    DVec3(g.displacementPad[0], g.displacementPad[1], g.displacementPad[2]));
+  }
+  return {};
+}
+
+}  // namespace
+
+Status DisplaceGrid(Grid& g, const FrameShading& frame) {
+  std::unique_ptr<GridShader> displacement;
+  return RunDisplacement(g, frame, NormalSign(g), displacement);
+}
+
 Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
@@ -179,32 +212,26 @@ Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
 
   // Displacement first: it moves P, and everything after sees the moved grid.
   std::unique_ptr<GridShader> displacement;
-  if (at.displacement && at.displacement->program) {
-    displacement = std::make_unique<GridShader>(at.displacement->program, frame, at.displacement->cameraFromShader, nullptr);
-    if (Status s = Prepare(*displacement, at.displacement.get(), g, frame, SplitMix64{g.randomSeed ^ 0xd15}.Next(), flip);
-        !s.ok())
-      return s;
-    if (Status s = displacement->sh.Run(); !s.ok()) return s;
-    std::vector<float> P, N;
-    Fetch(displacement->sh, "P", g.P, P, n);
-    Fetch(displacement->sh, "N", g.N, N, n);
-    const DVec3 moved = ApplyDisplacement(g, sign, P, N, frame.options.perspective);
-    WarnBeyondBound(*frame.warnings, ShaderName(*at.displacement), moved,
-                    DVec3(g.displacementPad[0], g.displacementPad[1], g.displacementPad[2]));
-  }
+  if (Status s = RunDisplacement(g, frame, sign, displacement); !s.ok()) return s;
 
   // Lights: one shader instance per grid, each with its own shader space.
   std::vector<std::unique_ptr<GridShader>> lightShaders;
+  std::vector<std::unique_ptr<GridAreaLight>> areaLights;  // --- area: where area lights' samples are
   sl::LightList lightList;
   for (int index : at.lights) {
     const Light& light = frame.lights[size_t(index)];
     if (!light.shader.program) continue;
+    const AreaLightSurface* surface =
+        size_t(index) < frame.areaLights.size() ? frame.areaLights[size_t(index)].get() : nullptr;
+    if (light.area && !surface) continue;  // --- area: no surface, no light
     auto ls = std::make_unique<GridShader>(light.shader.program, frame, light.shader.cameraFromShader, nullptr);
     // Not the surface's random values.
     if (Status s = Prepare(*ls, &light.shader, g, frame, SplitMix64{g.randomSeed + uint64_t(index) + 1}.Next(), flip);
         !s.ok())
       return s;
-    lightList.Add(&ls->sh);
+    if (surface)
+      areaLights.push_back(std::make_unique<GridAreaLight>(*surface, &g, frame.rays.get(), uint64_t(index) * 0x9e37 + 0xa4ea));
+    lightList.Add(&ls->sh, surface ? areaLights.back().get() : nullptr);
     lightShaders.push_back(std::move(ls));
   }
 

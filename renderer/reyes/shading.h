@@ -20,6 +20,7 @@
 namespace shl::reyes {
 
 class RayScene;
+class AreaLightSurface;
 
 // --- shade: warnings given once per frame from any thread (a displacement
 // beyond its bound, a missing plugin).
@@ -51,6 +52,8 @@ struct FrameShading {
   AovLayout aovs;
   // --- ray: the frame's ray-tracing scene (raytracing.h); null when no shader traces
   std::shared_ptr<const RayScene> rays;
+  // --- area: each area light's surface (arealight.h), by light index; null for other lights
+  std::vector<std::shared_ptr<const AreaLightSurface>> areaLights;
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
@@ -82,6 +85,10 @@ class Host : public sl::ShadingHost {
 // surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
 // grid.aov gets the output variables of `outputs` (null: the displays', frame.aovs).
 Status ShadeGrid(Grid& grid, const FrameShading& frame, const AovLayout* outputs = nullptr);
+
+// --- area: only the displacement shader of the grid (if any): P, N and Ng
+// moved as ShadeGrid moves them (for tracing displaced geometry).
+Status DisplaceGrid(Grid& grid, const FrameShading& frame);
 
 // Binds RIB parameters (already in camera space) to a shader.
 Status BindParams(sl::Shader& shader, const std::vector<BoundParam>& params);

@@ -1,0 +1,255 @@
+#include "renderer/reyes/rayscene.h"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "renderer/reyes/arealight.h"
+#include "renderer/reyes/displacement.h"
+#include "renderer/reyes/motion.h"
+#include "renderer/reyes/shading.h"
+
+namespace shl::reyes {
+
+bool RayVisible(const Attributes& a) {
+  bool given = false, visible = false;
+  for (const char* kind : {"visibility:trace", "visibility:transmission", "visibility:diffuse", "visibility:specular"}) {
+    auto it = a.userAttributes.find(kind);
+    if (it == a.userAttributes.end() || it->second.f.empty()) continue;
+    given = true;
+    visible |= it->second.f[0] != 0;
+  }
+  return !given || visible;
+}
+
+namespace {
+
+bool ProgramTraces(const sl::Program* p) {
+  if (!p) return false;
+  for (const sl::Instr& in : p->code)
+    if (in.op == sl::Op::GatherBegin) return true;
+  for (const std::string& call : p->calls)
+    for (const char* name : {"occlusion(", "indirectdiffuse(", "trace(", "transmission("})
+      if (call.rfind(name, 0) == 0) return true;
+  return false;
+}
+
+bool BindingTraces(const std::shared_ptr<const ShaderBinding>& b) { return b && ProgramTraces(b->program.get()); }
+
+}  // namespace
+
+bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
+  for (const Light& l : lights) {
+    if (ProgramTraces(l.shader.program.get())) return true;
+    // Area lights with shadows trace toward their samples.
+    if (l.area && !l.geometry.empty() && l.geometry[0]->attributes && AreaLightSettingsOf(*l.geometry[0]->attributes).shadows)
+      return true;
+  }
+  const Attributes* last = nullptr;  // neighbours mostly share their attributes
+  for (const auto& p : prims) {
+    const Attributes* a = p->attributes.get();
+    if (!a || a == last) continue;
+    last = a;
+    if (BindingTraces(a->surface) || BindingTraces(a->displacement) || BindingTraces(a->atmosphere)) return true;
+  }
+  return false;
+}
+
+void ForEachRayLattice(const Primitive& root, const std::function<void(const RayLattice&)>& visit) {
+  const auto* s = dynamic_cast<const ParametricSurface*>(&root);
+  if (!s) {
+    // Not a parametric surface (a polygon mesh's range of faces): split
+    // until the pieces are.
+    std::vector<std::unique_ptr<Primitive>> pieces;
+    root.Split(true, pieces);
+    for (const auto& piece : pieces) ForEachRayLattice(*piece, visit);
+    return;
+  }
+  RayLattice lattice;
+  // Flat bilinear patches (polygons) need one cell.
+  lattice.cells = kTraceCells;
+  if (s->BoundPad() == 0) {
+    const DVec3 a = s->Eval(s->u0, s->v0), b = s->Eval(s->u1, s->v0), c = s->Eval(s->u0, s->v1), d = s->Eval(s->u1, s->v1);
+    const DVec3 n = glm::cross(b - a, c - a);
+    const double size = glm::length(b - a) + glm::length(c - a) + glm::length(d - a);
+    const double nl = glm::length(n);
+    if (nl == 0 || std::abs(glm::dot(d - a, n / nl)) <= 1e-6 * size) lattice.cells = 1;
+  }
+  const int cells = lattice.cells, k = cells + 1;
+  lattice.points.reserve(size_t(k) * size_t(k));
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      const double u = s->u0 + (s->u1 - s->u0) * i / cells, v = s->v0 + (s->v1 - s->v0) * j / cells;
+      const DVec3 p = root.cameraFromObject.Point(s->Eval(u, v));
+      // NaN or infinite points: the primitive is left out.
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
+      lattice.points.push_back(Vec3(p));
+    }
+  const Attributes& at = *root.attributes;
+  lattice.flip = (!at.absoluteOrientation && root.cameraFromObject.Det3() < 0) != at.reverseOrientation;
+  lattice.surface = s;
+  visit(lattice);
+}
+
+namespace {
+
+// The two triangles of each cell of a lattice whose first point is base.
+// Wound so that (v1 - v0) x (v2 - v0) is the side the surface's Ng points
+// to (dPdu x dPdv, flipped as Dice flips it), for "hitsides".
+void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vector<uint32_t>& indices) {
+  const int cells = lattice.cells, k = cells + 1;
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i) {
+      const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
+      if (lattice.flip) indices.insert(indices.end(), {a, d, b, a, c, d});
+      else indices.insert(indices.end(), {a, b, d, a, d, c});
+    }
+}
+
+}  // namespace
+
+void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
+  ForEachRayLattice(root, [&](const RayLattice& lattice) {
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
+    AppendLatticeTriangles(lattice, base, mesh.indices);
+  });
+}
+
+namespace {
+
+// The motion keys' camera-space lattice points of one piece: key k's points
+// (the moved transform of the piece's own points, or of the deformed shape's
+// points at the same parameters).
+std::vector<std::vector<Vec3>> KeyPoints(const MotionKeys& m, const RayLattice& l) {
+  std::vector<std::vector<Vec3>> keys(m.times.size());
+  const int k1 = l.cells + 1;
+  for (size_t k = 0; k < m.times.size(); ++k) {
+    const ParametricSurface* shape = k < m.shapes.size() ? m.shapes[k].get() : nullptr;
+    keys[k].resize(l.points.size());
+    for (int j = 0; j < k1; ++j)
+      for (int i = 0; i < k1; ++i) {
+        const size_t idx = size_t(j) * size_t(k1) + size_t(i);
+        DVec3 p(l.points[idx]);
+        if (shape && k > 0) {
+          const ParametricSurface& s = *l.surface;
+          const double u = s.u0 + (s.u1 - s.u0) * i / l.cells, v = s.v0 + (s.v1 - s.v0) * j / l.cells;
+          p = shape->cameraFromObject.Point(shape->Eval(u, v));
+        }
+        keys[k][idx] = Vec3(k < m.moved.size() ? m.moved[k].Point(p) : p);
+      }
+  }
+  return keys;
+}
+
+// Points at shutter time t, linear between the keys (held outside them).
+Vec3 AtTime(const MotionKeys& m, const std::vector<std::vector<Vec3>>& keys, size_t idx, float t) {
+  if (t <= m.times.front()) return keys.front()[idx];
+  for (size_t k = 1; k < m.times.size(); ++k)
+    if (t <= m.times[k]) {
+      const float span = m.times[k] - m.times[k - 1], f = span > 0 ? (t - m.times[k - 1]) / span : 1.0f;
+      return keys[k - 1][idx] + f * (keys[k][idx] - keys[k - 1][idx]);
+    }
+  return keys.back()[idx];
+}
+
+// The triangles of a moving primitive at kRayTimeSteps times equally spaced
+// over the shutter.
+constexpr int kRayTimeSteps = 9;
+std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close) {
+  std::vector<TriangleMesh> steps(kRayTimeSteps);
+  bool finite = true;
+  ForEachRayLattice(p, [&](const RayLattice& l) {
+    const std::vector<std::vector<Vec3>> keys = KeyPoints(*p.motion, l);
+    const uint32_t base = uint32_t(steps[0].positions.size());
+    for (int s = 0; s < kRayTimeSteps; ++s) {
+      const float t = open + (close - open) * float(s) / float(kRayTimeSteps - 1);
+      for (size_t idx = 0; idx < l.points.size(); ++idx) {
+        const Vec3 q = AtTime(*p.motion, keys, idx, t);
+        finite = finite && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+        steps[size_t(s)].positions.push_back(q);
+      }
+    }
+    AppendLatticeTriangles(l, base, steps[0].indices);
+  });
+  if (!finite || steps[0].indices.empty()) return {};  // left out, as a static piece with NaN points is
+  return steps;
+}
+
+bool TracesDisplaced(const Attributes& a) {
+  if (!a.displacement || !a.displacement->program) return false;
+  auto it = a.userAttributes.find("trace:displacements");
+  return it != a.userAttributes.end() && !it->second.f.empty() && it->second.f[0] != 0;
+}
+
+// p's pieces diced and displaced (see RayDisplacement), appended to mesh;
+// a piece whose displacement fails is appended undisplaced.
+void TessellateDisplaced(const Primitive& p, const RayDisplacement& displace, TriangleMesh& mesh, int& errors,
+                         std::string& firstError) {
+  ForEachRayLattice(p, [&](const RayLattice& l) {
+    RayLattice diced;
+    diced.cells = kTraceCells, diced.flip = l.flip;
+    Grid g;
+    l.surface->Dice(kTraceCells + 1, kTraceCells + 1, *displace.camera, g);
+    const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+    for (int c = 0; c < 3; ++c) g.displacementPad[c] = float(pad[c]);
+    const Status s = DisplaceGrid(g, *displace.frame);
+    bool finite = s.ok();
+    for (size_t i = 0; finite && i + 2 < g.P.size(); i += 3) {
+      const Vec3 q(g.P[i], g.P[i + 1], g.P[i + 2]);
+      finite = std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
+      diced.points.push_back(q);
+    }
+    if (!finite) {
+      if (errors++ == 0) firstError = s.ok() ? "a displaced point is not finite" : s.message();
+      diced = l;  // undisplaced
+    }
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.insert(mesh.positions.end(), diced.points.begin(), diced.points.end());
+    AppendLatticeTriangles(diced, base, mesh.indices);
+  });
+}
+
+}  // namespace
+
+Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std::unique_ptr<Primitive>>& prims,
+                                                          float shutterOpen, float shutterClose,
+                                                          const RayDisplacement& displace) {
+  const auto start = std::chrono::steady_clock::now();
+  auto out = std::make_shared<RayScene>();
+  std::map<const Attributes*, TriangleMesh> meshes;
+  std::vector<std::shared_ptr<const Attributes>> order;
+  for (const auto& p : prims) {
+    if (!p->attributes || !RayVisible(*p->attributes)) continue;
+    if (p->motion && p->motion->times.size() >= 2 && shutterClose > shutterOpen) {
+      // A moving primitive: its own motion-blurred mesh.
+      const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
+      if (steps.empty()) continue;
+      auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry");
+      if (!id) return id.status();
+      if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
+      out->attributes_[*id] = p->attributes;
+      continue;
+    }
+    auto [it, fresh] = meshes.try_emplace(p->attributes.get());
+    if (fresh) order.push_back(p->attributes);
+    if (displace.camera && displace.frame && TracesDisplaced(*p->attributes))
+      TessellateDisplaced(*p, displace, it->second, out->displacementErrors, out->firstDisplacementError);
+    else
+      TessellateForRays(*p, it->second);
+  }
+  for (const auto& a : order) {
+    const TriangleMesh& m = meshes[a.get()];
+    if (m.indices.empty()) continue;
+    auto id = out->scene_.AddMesh(m, "ray-traced geometry");
+    if (!id) return id.status();
+    if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
+    out->attributes_[*id] = a;
+  }
+  if (Status s = out->scene_.Commit(); !s.ok()) return s;
+  out->buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return std::shared_ptr<const RayScene>(std::move(out));
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,116 @@
+// The frame's ray scene in shrender: its ray-visible geometry as a
+// raytrace::Scene (Embree stays inside raytrace/), which the shading
+// functions of raytracing.h trace through.
+//
+// The scene is built once per frame, before the buckets start, and only
+// when a shader bound in the frame calls a tracing function (a frame without
+// one builds nothing); it is read-only afterwards and shared by every bucket
+// thread. It is built before the hider runs because the hider frees each
+// primitive after its last bucket.
+//
+// Geometry: every primitive of the frame whose attributes make it visible to
+// rays (RayVisible), in camera space ("current", the space shaders trace
+// in), undisplaced and untrimmed. A piece of a parametric surface is
+// evaluated on a fixed lattice of its parameter range: 1 x 1 cells for flat
+// bilinear patches (polygons), kTraceCells x kTraceCells cells for everything
+// else (quadrics, bicubic and NURBS patches, subdivision faces, curves, point
+// discs); two triangles per cell. Primitives of the same attributes share one
+// Embree mesh, so a hit's attributes (its colour) are known.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "raytrace/scene.h"
+#include "renderer/reyes/attributes.h"
+#include "renderer/reyes/primitive.h"
+#include "util/error.h"
+
+namespace shl::reyes {
+
+inline constexpr int kTraceCells = 24;
+
+// Visibility to rays: Attribute "visibility" "int trace" / "transmission" /
+// "diffuse" / "specular". When any of them is given, the object is ray-visible
+// iff one of them is nonzero; when none is given it is visible (unlike
+// PRMan, whose default is invisible: a bake pass expects the scene it
+// renders to occlude itself).
+bool RayVisible(const Attributes& a);
+
+// True when a shader of the frame (surface, displacement, atmosphere of a
+// primitive, or a light) calls gather, occlusion, indirectdiffuse, trace or
+// transmission.
+bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights);
+
+// The camera-space lattice of one parametric piece (see above): (cells + 1)^2
+// points, row by row along u, then v; flip is true when the surface's Ng is
+// -(dPdu x dPdv) (orientation and handedness, as Dice flips it).
+struct RayLattice {
+  int cells = 1;
+  std::vector<Vec3> points;
+  bool flip = false;
+  const ParametricSurface* surface = nullptr;  // the piece (during the visit)
+};
+
+// Calls visit with the lattice of every parametric piece of p (pieces with
+// NaN or infinite points are left out).
+void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLattice&)>& visit);
+
+// Appends the camera-space triangles of p (see above) to mesh.
+void TessellateForRays(const Primitive& p, TriangleMesh& mesh);
+
+struct FrameShading;
+
+// What tracing displaced geometry needs: the camera primitives dice with and
+// the frame's shaders. A primitive with `Attribute "trace" "int
+// displacements" [1]` and a displacement shader is diced on the lattice
+// (kTraceCells x kTraceCells micropolygons, polygons too) and its
+// displacement shader run on that grid before it is triangulated.
+struct RayDisplacement {
+  const Camera* camera = nullptr;  // null: everything is traced undisplaced
+  const FrameShading* frame = nullptr;
+};
+
+class RayScene {
+ public:
+  // The scene of prims' ray-visible geometry (committed).
+  // Moving primitives (motion.h) over a shutter [open, close] with
+  // close > open are Embree motion-blurred meshes of their own: a ray's
+  // time in [0, 1] is the fraction of the shutter (rays at time 0, the
+  // default, see the geometry where Reyes shades it).
+  static Expected<std::shared_ptr<const RayScene>> Build(const std::vector<std::unique_ptr<Primitive>>& prims,
+                                                         float shutterOpen = 0, float shutterClose = 0,
+                                                         const RayDisplacement& displace = {});
+
+  const Scene& scene() const { return scene_; }
+  // The attributes of the primitives that make up geometry id g.
+  const Attributes* AttributesOf(uint32_t g) const {
+    return g < attributes_.size() ? attributes_[g].get() : nullptr;
+  }
+  // A stream of occlusion rays (counted in raysTraced).
+  void Occluded(std::vector<Ray>& rays) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Occluded(std::span<Ray>(rays));
+  }
+  // --- trace: closest hits of a stream of rays (counted in raysTraced)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Intersect(rays, hits);
+  }
+  double buildSeconds = 0;
+  // Pieces whose displacement failed (traced undisplaced) and the first message.
+  int displacementErrors = 0;
+  std::string firstDisplacementError;
+  mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
+
+ private:
+  Scene scene_;
+  std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
+};
+
+}  // namespace shl::reyes
