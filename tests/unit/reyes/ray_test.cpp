@@ -142,10 +142,10 @@ TEST(Occlusion, ZeroSamplesNanNormalsAndHugeCountsGiveDefinedResults) {
   // More rays than one stream holds: traced in several, the same answer.
   EXPECT_NEAR(f.image.At(4, 4)[2], DiskFormFactor(1, 0.8, 0), 0.01);
   WriteShader("occlsides", R"(surface occlsides() { Ci = occlusion(P, N, 4, "hitsides", "sideways"); Oi = 1; })");
-  // An unknown "hitsides": one error naming it, the shader's grids skipped.
+  // An unknown "hitsides": one error naming it, the shader's grids skipped,
+  // and the frame fails (shrender exits 1).
   const Frame g = Render(GroundView("Surface \"occlsides\"", ""));
-  ASSERT_EQ(g.error, "");
-  EXPECT_EQ(g.image.At(4, 4)[3], 0.0f);
+  EXPECT_NE(g.error.find("grid(s) left unshaded by shader errors"), std::string::npos) << g.error;
 }
 
 TEST(Occlusion, ThePointAtTheCentreOfAClosedSphereIsFullyOccluded) {

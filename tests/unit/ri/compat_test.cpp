@@ -69,9 +69,9 @@ TEST(RiCompat, UnknownAttributeAndOptionParametersWarnOnceAndTheRestApplies) {
   Diagnostics diag;
   Recorder rec;
   const char* rib =
-      "Attribute \"light\" \"shadows\" [\"on\"]\n"
+      "Attribute \"light\" \"nothere\" [\"on\"]\n"
       "Attribute \"identifier\" \"bogus\" [1 2] \"name\" \"thing\"\n"
-      "Attribute \"light\" \"shadows\" [\"off\"]\n"
+      "Attribute \"light\" \"nothere\" [\"off\"]\n"
       "Option \"limits\" \"zthreshold\" [0.5 0.5 0.5] \"gridsize\" 16\n"
       "Sphere 1 -1 1 360 \"nosuch\" 3\n";
   ASSERT_TRUE(Parse(rib, rec).ok());
@@ -81,8 +81,8 @@ TEST(RiCompat, UnknownAttributeAndOptionParametersWarnOnceAndTheRestApplies) {
   EXPECT_EQ(rec.requests[1].params.GetString("name", ""), "thing");
   EXPECT_EQ(rec.requests[3].params.GetInt("gridsize", 0), 16);
   EXPECT_TRUE(rec.requests[4].params.empty());
-  ASSERT_EQ(diag.messages.size(), 4u);  // the repeated "shadows" is not warned twice
-  EXPECT_EQ(diag.messages[0], "test.rib:1:19: warning: Attribute: unknown parameter \"shadows\" of \"light\", skipped");
+  ASSERT_EQ(diag.messages.size(), 4u);  // the repeated "nothere" is not warned twice
+  EXPECT_EQ(diag.messages[0], "test.rib:1:19: warning: Attribute: unknown parameter \"nothere\" of \"light\", skipped");
   EXPECT_EQ(diag.messages[1], "test.rib:2:24: warning: Attribute: unknown parameter \"bogus\" of \"identifier\", skipped");
   EXPECT_EQ(diag.messages[2], "test.rib:4:17: warning: Option: unknown parameter \"zthreshold\" of \"limits\", skipped");
   EXPECT_EQ(diag.messages[3], "test.rib:5:19: warning: Sphere: unknown parameter \"nosuch\", skipped");
