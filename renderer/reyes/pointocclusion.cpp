@@ -8,9 +8,14 @@
 namespace shl::reyes {
 
 bool AsksPointBased(const std::vector<sl::NamedArg>& options) {
-  for (const sl::NamedArg& o : options)
-    if (o.name == "pointbased" && o.f && o.type != sl::BaseType::String && o.f[0] != 0) return true;
-  return false;
+  bool named = false;
+  for (const sl::NamedArg& o : options) {
+    if (o.name == "pointbased" && o.f && o.type != sl::BaseType::String) return o.f[0] != 0;
+    // Aqsis' spelling: a "filename" alone asks for the point cloud (its
+    // point-based GI examples never say "pointbased").
+    if (o.name == "filename" && o.type == sl::BaseType::String && o.s && !o.s->empty()) named = true;
+  }
+  return named;
 }
 
 namespace {

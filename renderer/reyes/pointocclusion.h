@@ -16,7 +16,8 @@ namespace shl::reyes {
 
 struct FrameShading;
 
-// True when the call's options hold "pointbased" with a nonzero value.
+// True when the call's options hold "pointbased" with a nonzero value, or,
+// without "pointbased", a non-empty "filename" (Aqsis' convention).
 bool AsksPointBased(const std::vector<sl::NamedArg>& options);
 
 // Options: "filename" (the cloud), "maxsolidangle" (default 0.05),

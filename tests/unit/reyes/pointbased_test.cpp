@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -88,6 +89,35 @@ TEST(PointBasedPass, BakedDisksOccludeLikeTracedRays) {
   EXPECT_LT(pb->At(16, 16)[0], 0.02f);
   EXPECT_LT(pb->At(16, 16)[1], 0.02f);
   EXPECT_GT(pb->At(16 + 4, 16)[1], 0.02f);
+}
+
+// Aqsis' point-based GI shaders name only the cloud: occlusion() with a
+// "filename" and no "pointbased" reads the cloud too, and gives exactly the
+// image of "pointbased" 1.
+TEST(PointBasedPass, AFilenameAloneAsksForTheCloudAsInAqsis) {
+  const std::string dir = ExampleDir("pointbased-aqsis");
+  ASSERT_EQ(Exec(dir, kShrender + " -q bake.rib").code, 0);
+  std::ofstream(dir + "aqsisao.sl") << "surface aqsisao(string pointCloudName = \"\") {\n"
+                                       "  float occl = occlusion(P, normalize(N), 0, \"filename\", pointCloudName);\n"
+                                       "  Ci = color(occl, 0, 0); Oi = 1; }\n";
+  std::ofstream(dir + "explicit.sl") << "surface explicit(string pointCloudName = \"\") {\n"
+                                        "  float occl = occlusion(P, normalize(N), 0, \"pointbased\", 1, \"filename\", pointCloudName);\n"
+                                        "  Ci = color(occl, 0, 0); Oi = 1; }\n";
+  for (const std::string shader : {"aqsisao", "explicit"}) {
+    std::string rib = Slurp(dir + "occlusion.rib");
+    Replace(rib, "Surface \"pointocclusion\" \"filename\" \"area.ptc\"",
+            "Surface \"" + shader + "\" \"string pointCloudName\" \"area.ptc\"");
+    Replace(rib, "Format 64 64 1", "Format 16 16 1\nPixelSamples 1 1\nHider \"hidden\" \"jitter\" [0]");
+    Replace(rib, "occlusion.tif", shader + ".tif");
+    std::ofstream(dir + shader + ".rib") << rib;
+    const RunResult r = Exec(dir, kShrender + " -q " + shader + ".rib");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  auto a = ReadImage(dir + "aqsisao.tif"), b = ReadImage(dir + "explicit.tif");
+  ASSERT_TRUE(a) << a.message();
+  ASSERT_TRUE(b) << b.message();
+  EXPECT_GT(ChannelSum(*a, 0), 1.0);  // the sphere occludes the ground around it
+  EXPECT_EQ(ChannelSum(*a, 0), ChannelSum(*b, 0));
 }
 
 TEST(PointBasedPass, AnUnknownHitsidesIsAnErrorNamingIt) {
