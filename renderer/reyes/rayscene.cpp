@@ -102,8 +102,15 @@ void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vecto
   for (int j = 0; j < cells; ++j)
     for (int i = 0; i < cells; ++i) {
       const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
-      if (lattice.flip) indices.insert(indices.end(), {a, d, b, a, c, d});
-      else indices.insert(indices.end(), {a, b, d, a, d, c});
+      // Zero-area triangles (a triangle's patch has a collapsed edge) are
+      // left out: Embree, not in robust mode, reports hits on them along
+      // the edge they lie on (a seam of false occlusion).
+      const auto P = [&](uint32_t q) { return lattice.points[q - base]; };
+      const auto add = [&](uint32_t x, uint32_t y, uint32_t z) {
+        if (glm::length(glm::cross(P(y) - P(x), P(z) - P(x))) > 0) indices.insert(indices.end(), {x, y, z});
+      };
+      if (lattice.flip) add(a, d, b), add(a, c, d);
+      else add(a, b, d), add(a, d, c);
     }
 }
 

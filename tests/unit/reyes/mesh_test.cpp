@@ -196,7 +196,9 @@ TEST(PolygonMesh, TessellatesForRaysIntoItsFaces) {
   mesh.cameraFromObject = Xform::Translate(0, 0, 5);
   TriangleMesh tris;
   TessellateForRays(mesh, tris);
-  EXPECT_EQ(tris.indices.size(), 3u * 2 * 3);
+  // Each patch is a triangle (one edge collapsed): one triangle, not its
+  // zero-area twin.
+  EXPECT_EQ(tris.indices.size(), 3u * 1 * 3);
   ASSERT_EQ(tris.positions.size(), 3u * 4);
   for (const Vec3& p : tris.positions) EXPECT_EQ(p.z, 5.f);
   EXPECT_EQ(tris.positions.back(), Vec3(4, 1, 5));  // the last patch's last corner

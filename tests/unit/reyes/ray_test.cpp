@@ -88,6 +88,24 @@ TEST(Occlusion, ADiskAboveTheGroundOccludesItsFormFactor) {
   }
 }
 
+// A flat two-triangle ground seen at a low angle (the demo's camera): each
+// triangle's patch has a collapsed edge, and its zero-area triangles in the
+// ray scene once made Embree report hits along the shared diagonal, a dark
+// seam in every AO image. Nothing above the ground: no occlusion anywhere.
+TEST(Occlusion, AFlatTriangleMeshDoesNotOccludeItself) {
+  WriteShader("occlflat", "surface occlflat() { Ci = occlusion(P, normalize(N), 64); Oi = 1; }\n");
+  const Frame f = Render(
+      "Format 80 60 1\nProjection \"perspective\" \"fov\" [40]\n"
+      "Transform [1 0 0 0 0 0.991227901 -0.13216372 0 0 -0.13216372 -0.991227901 0 0 -3.9649116 30.7941468 1]\n"
+      "WorldBegin\nSurface \"occlflat\"\nPointsPolygons [3 3] [0 2 1 0 3 2]\n"
+      "\"P\" [-20 0 -20 20 0 -20 20 0 20 -20 0 20] \"N\" [0 1 0 0 1 0 0 1 0 0 1 0]\nWorldEnd\n");
+  ASSERT_EQ(f.error, "");
+  float worst = 0;
+  for (int y = 0; y < f.image.height; ++y)
+    for (int x = 0; x < f.image.width; ++x) worst = std::max(worst, f.image.At(x, y)[0]);
+  EXPECT_EQ(worst, 0.0f);
+}
+
 TEST(Occlusion, MaxdistConeangleAndTheUnoccludedHemisphere) {
   WriteShader("occlopts", R"(surface occlopts(float maxdist = 1e30; float cone = 1.5707963) {
     Ci = occlusion(P, normal(0, 0, 1), 256, "maxdist", maxdist, "coneangle", cone); Oi = 1; })");
