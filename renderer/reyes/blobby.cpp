@@ -272,14 +272,29 @@ BlobbyMesh PolygoniseBlobby(const BlobbyField& field, int cells, const ri::Param
   const size_t nv = points.size();
   std::vector<float> P(nv * 3), N(nv * 3);
   const int leaves = field.Leaves();
-  std::vector<double> weights(nv * size_t(std::max(leaves, 0)));
+  // Per-leaf weights at each vertex, only when a vertex/varying variable
+  // needs them, and within a bound (nv x leaves grows with the input).
+  const auto blends = [&](const ri::Param& p) {
+    const ri::StorageClass sc = p.decl.storage;
+    return p.name != "P" && p.name != "N" && (sc == ri::StorageClass::Vertex || sc == ri::StorageClass::Varying) &&
+           !p.floats.empty() && leaves > 0 && p.floats.size() % size_t(leaves) == 0;
+  };
+  bool blending = std::any_of(params.begin(), params.end(), blends);
+  constexpr size_t kMaxWeights = size_t(1) << 26;  // 512 MB of doubles
+  if (blending && nv * size_t(leaves) > kMaxWeights) {
+    warnings.push_back(std::to_string(leaves) + " leaves x " + std::to_string(nv) +
+                       " vertices is too many to blend per-leaf primitive variables; they are ignored");
+    blending = false;
+  }
+  std::vector<double> weights(blending ? nv * size_t(leaves) : 0);
   const double e = 1e-3 * L.h;
   ParallelFor(0, int64_t(nv), 256, [&](int64_t begin, int64_t end) {
     std::vector<double> w(size_t(std::max(leaves, 1)));
     for (int64_t i = begin; i < end; ++i) {
       const DVec3 p = points[size_t(i)];
       (void)field.Eval(p, w.data());
-      for (int k = 0; k < leaves; ++k) weights[size_t(i) * size_t(leaves) + size_t(k)] = std::max(w[size_t(k)], 0.0);
+      if (blending)
+        for (int k = 0; k < leaves; ++k) weights[size_t(i) * size_t(leaves) + size_t(k)] = std::max(w[size_t(k)], 0.0);
       DVec3 g(field.Eval(p - DVec3(e, 0, 0)) - field.Eval(p + DVec3(e, 0, 0)),
               field.Eval(p - DVec3(0, e, 0)) - field.Eval(p + DVec3(0, e, 0)),
               field.Eval(p - DVec3(0, 0, e)) - field.Eval(p + DVec3(0, 0, e)));
@@ -298,8 +313,8 @@ BlobbyMesh PolygoniseBlobby(const BlobbyField& field, int cells, const ri::Param
     if (sc == ri::StorageClass::Constant || sc == ri::StorageClass::Uniform) {
       ri::Param& q = mesh.params.params.emplace_back(p);
       q.decl.storage = ri::StorageClass::Constant;
-    } else if ((sc == ri::StorageClass::Vertex || sc == ri::StorageClass::Varying) && !p.floats.empty() && leaves > 0 &&
-               p.floats.size() % size_t(leaves) == 0) {
+    } else if (blends(p)) {
+      if (!blending) continue;  // too many to blend: warned above
       // Each mesh vertex: the leaves' values weighted by their fields there.
       const size_t per = p.floats.size() / size_t(leaves);
       ri::Param& q = mesh.params.Add(p.name, p.decl);

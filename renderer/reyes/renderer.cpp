@@ -7,28 +7,29 @@
 #include <filesystem>
 #include <set>
 
+#include "pointbased/pointbased.h"
+#include "renderer/reyes/arealight.h"
 #include "renderer/reyes/bicubic.h"
 #include "renderer/reyes/blobby.h"
+#include "renderer/reyes/curves.h"
 #include "renderer/reyes/hider.h"
-#include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/imager.h"
-#include "renderer/reyes/query.h"
-#include "renderer/reyes/arealight.h"
-#include "renderer/reyes/raytracing.h"
-#include "renderer/reyes/traceshadeops.h"
-#include "shadeops/host/shadeophost.h"
-#include "util/texturestats.h"
 #include "renderer/reyes/motion.h"
+#include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/patch.h"
+#include "renderer/reyes/points.h"
 #include "renderer/reyes/polygon.h"
 #include "renderer/reyes/polygonmesh.h"
-#include "renderer/reyes/stats.h"
 #include "renderer/reyes/quadric.h"
-#include "renderer/reyes/curves.h"
-#include "renderer/reyes/points.h"
+#include "renderer/reyes/query.h"
+#include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/stats.h"
 #include "renderer/reyes/subdiv.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
+#include "shadeops/host/shadeophost.h"
+#include "util/texturestats.h"
 
 namespace shl::reyes {
 namespace {
@@ -243,7 +244,13 @@ void Renderer::RenderWorld() {
   st_->shading.plugins = st_->plugins.get();
   if (config_.progress)
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
-  // --- area: the area lights' surfaces, before the hider frees their geometry
+  // --- area: the area lights' surfaces, before the hider frees their geometry.
+  // Their primitives are found among the frame's own, not recorded as they
+  // arrive: the keys of a motion block are merged or dropped later.
+  for (Light& light : st_->shading.lights) light.geometry.clear();
+  for (const auto& p : st_->prims)
+    if (p->attributes && p->attributes->areaLight >= 0)
+      st_->shading.lights[size_t(p->attributes->areaLight)].geometry.push_back(p.get());
   st_->shading.areaLights.assign(st_->shading.lights.size(), nullptr);
   for (size_t l = 0; l < st_->shading.lights.size(); ++l)
     if (const Light& light = st_->shading.lights[l]; light.area) {
@@ -313,6 +320,9 @@ void Renderer::RenderWorld() {
     report.stats.rays = st_->shading.rays->raysTraced.load();
   }
   st_->shading.rays.reset();
+  // Point clouds read by point-based occlusion this frame: the next frame
+  // of a sequence reads its own (or this one again, at little cost).
+  pointbased::ForgetSurfelClouds();
   if (const TextureCacheStats t = TextureCacheStatistics(); t.filesOpened > 0) {  // --- features
     report.stats.textureFiles = t.filesOpened - texturesBefore.filesOpened;
     report.stats.textureTiles = t.tilesRead - texturesBefore.tilesRead;
@@ -900,7 +910,6 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (FrameSkipped()) return;  // --frames leaves this frame out: nothing to keep
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
-  if (p->attributes->areaLight >= 0) st_->shading.lights[size_t(p->attributes->areaLight)].geometry.push_back(p.get());
   p->motion = st_->motionStack.back();
   if (st_->motionBlock.open) return st_->motionBlock.prims.push_back(std::move(p));  // keys of a deformation
   st_->prims.push_back(std::move(p));

@@ -204,7 +204,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
   // --- features: a one-sided grid wholly facing away is never sampled: not shaded either.
   if (CullBackfacingGrid(g)) {
     g.Ci.assign(size_t(n) * 3, 0.f), g.Oi.assign(size_t(n) * 3, 0.f);
-    g.aov.assign(size_t(n) * size_t(frame.aovs.comps), 0.f);
+    g.aov.assign(size_t(n) * size_t((outputs ? *outputs : frame.aovs).comps), 0.f);
     return {};
   }
   const float sign = NormalSign(g);
