@@ -16,13 +16,7 @@ namespace shl::reyes {
 namespace {
 
 // The example's files copied to a fresh scene directory.
-std::string ExampleDir(const std::string& name) {
-  const std::string dir = SceneDir(name);
-  for (const auto& f : std::filesystem::directory_iterator(SHL_SOURCE_DIR "/tests/data/pointbased"))
-    std::filesystem::copy_file(f.path(), dir + f.path().filename().string(),
-                               std::filesystem::copy_options::overwrite_existing);
-  return dir;
-}
+std::string ExampleDir(const std::string& name) { return SceneFromData(name, "pointbased"); }
 
 void Replace(std::string& s, const std::string& from, const std::string& to) {
   const size_t at = s.find(from);

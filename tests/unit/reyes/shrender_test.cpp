@@ -19,29 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Thesis listings 2.1 (sphere.rib), 2.2 (basicLight1.sl), 2.3 (basicSurface.sl).
-std::string ThesisScene() {
-  const std::string d = SceneDir("listing21");
-  std::ofstream(d + "basicLight1.sl") << "/* -- basicLight1.sl -- */\nlight basicLight1( float intensity = 1.0 )\n{\n"
-                                         "    solar()\n        Cl = intensity * color (1, 1, 1); /* Cl: final lightcolor */\n}\n";
-  std::ofstream(d + "basicSurface.sl") << "/* -- basicSurface.sl -- */\nsurface basicSurface()\n{\n"
-                                          "    normal Nn = normalize ( N);\n    Oi = Os;\n    Ci = Oi * Cs * diffuse (Nn);\n}\n";
-  std::ofstream(d + "sphere.rib") << "# sphere.rib\n"
-                                     "Display \"sphere.tif\" \"file\" \"rgba\" # render to RGBA tiff file\n"
-                                     "Format 512 512 1 # image format\n"
-                                     "Projection \"perspective\" \"fov\" 30 # perspective camera\n"
-                                     "WorldBegin # start scene describtion\n"
-                                     "LightSource \"basicLight1\" 1 \"intensity\" 0.8 # light source\n"
-                                     "TransformBegin # temporary transformations\n"
-                                     "Translate 0 0 5 # move 5 units along Z\n"
-                                     "AttributeBegin # nested attributes\n"
-                                     "Surface \"basicSurface\" # surface material\n"
-                                     "Sphere 1 -1 1 360 # draw unit sphere\n"
-                                     "AttributeEnd # discard inner attributes\n"
-                                     "TransformEnd # undo inner transforms\n"
-                                     "WorldEnd # end scene\n";
-  return d;
-}
+// Thesis listings 2.1 (sphere.rib), 2.2 (basicLight1.sl), 2.3 (basicSurface.sl)
+// from tests/data/thesis.
+std::string ThesisScene() { return SceneFromData("listing21", "thesis"); }
 
 TEST(Shrender, RendersThesisListing21) {
   const std::string d = ThesisScene();

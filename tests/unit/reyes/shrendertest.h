@@ -41,4 +41,14 @@ inline std::string SceneDir(const std::string& name) {
   return d;
 }
 
+// Scene directory `name` holding a copy of the files of tests/data/`data`
+// (a test writes its images beside them, never into the source tree).
+inline std::string SceneFromData(const std::string& name, const std::string& data) {
+  const std::string dir = SceneDir(name);
+  for (const auto& f : std::filesystem::directory_iterator(SHL_SOURCE_DIR "/tests/data/" + data))
+    std::filesystem::copy_file(f.path(), dir + f.path().filename().string(),
+                               std::filesystem::copy_options::overwrite_existing);
+  return dir;
+}
+
 }  // namespace shl::reyes
