@@ -14,20 +14,11 @@
 #include "renderer/reyes/grid.h"
 #include "renderer/reyes/shading.h"
 #include "renderer/sl/vm.h"
+#include "shadeops/sh/sampling.h"
 #include "util/error.h"
 #include "util/random.h"
 
 namespace shl::reyes {
-
-// Base-2 radical inverse (bit reversal) of k.
-inline float RadicalInverse2(uint32_t k) {
-  k = (k << 16) | (k >> 16);
-  k = ((k & 0x00ff00ffu) << 8) | ((k & 0xff00ff00u) >> 8);
-  k = ((k & 0x0f0f0f0fu) << 4) | ((k & 0xf0f0f0f0u) >> 4);
-  k = ((k & 0x33333333u) << 2) | ((k & 0xccccccccu) >> 2);
-  k = ((k & 0x55555555u) << 1) | ((k & 0xaaaaaaaau) >> 1);
-  return float(k) * 0x1.0p-32f;
-}
 
 // The directions of one point: samples in the cone of half-angle `angle`
 // around the unit axis, sample k of n a Hammersley point
@@ -50,7 +41,7 @@ class ConeSampler {
     shift1_ = rng.UniformFloat(), shift2_ = rng.UniformFloat();
   }
   Vec3 operator()(int k, int n) const {
-    float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = RadicalInverse2(uint32_t(k)) + shift2_;
+    float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = float(RadicalInverse(uint64_t(k), 2)) + shift2_;
     u1 -= std::floor(u1), u2 -= std::floor(u2);
     float cosT, sinT;
     if (cosine_) {
