@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -166,6 +167,19 @@ void Bake3dBuiltin(CallContext& c, ArgRef* a, int count) {
     values.push_back({o.name, o.value, Components(o.value->type)});
   }
   std::vector<std::string> order = SplitChannels(a[2].s[0]);
+  const auto inCall = [&](const std::string& name) {
+    return std::any_of(values.begin(), values.end(), [&](const Value& v) { return v.name == name; });
+  };
+  if (!order.empty() && !values.empty() && std::none_of(order.begin(), order.end(), inCall)) {
+    // Aqsis' examples pass a display mode ("rgba") where PRMan wants channel
+    // names; Aqsis bakes what the call passes, and so do we, saying so once.
+    std::string passed;
+    for (const Value& v : values) passed += (passed.empty() ? "" : ",") + v.name;
+    WarnOnce("bake3d-channels:" + file + ":" + a[2].s[0],
+             "bake3d: " + file + ": no value in the call is named by the channel list \"" + a[2].s[0] +
+                 "\"; baking the call's values \"" + passed + "\"");
+    order.clear();
+  }
   if (order.empty())
     for (const Value& v : values) order.push_back(v.name);
   PtcHeader header;

@@ -74,6 +74,21 @@ TEST(Bake3d, DisplayChannelsChooseAndOrder) {
   EXPECT_NE(error.find(": bake3d: display channel \"nothere\" has no value in the call"), std::string::npos) << error;
 }
 
+TEST(Bake3d, AChannelListNamingNothingInTheCallBakesTheCallsValues) {
+  // Aqsis' example shaders write bake3d(file, "rgba", P, N, "Cl", Cl): the
+  // list names a display mode, not a value; the values passed are baked.
+  ScratchDir dir;
+  const std::string file = dir / "mode.ptc";
+  Grid g = StGrid(2, 2, 0.f, 1.f, 0.f, 1.f);
+  ASSERT_TRUE(RunOnGrid(kBake, g, {{"file", file}, {"channels", "rgba"}}));
+  ASSERT_TRUE(BakeRegistry::Global().Flush().ok());
+  auto cloud = LoadPtc(file);
+  ASSERT_TRUE(cloud) << cloud.message();
+  ASSERT_EQ(cloud->header.variables.size(), 2u);
+  EXPECT_EQ(cloud->header.variables[0].name, "val");
+  EXPECT_EQ(cloud->header.variables[1].name, "col");
+}
+
 TEST(Bake3d, SixteenChannelsInterpolatedAndRadius) {
   ScratchDir dir;
   const std::string file = dir / "sh.ptc";
