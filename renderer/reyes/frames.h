@@ -25,8 +25,9 @@ struct FrameSelection {
   bool Selects(int frame, bool inFrameBlock) const { return !inFrameBlock || (frame >= first && frame <= last); }
 };
 
-// One RIB option set from outside the file, applied at every WorldBegin
-// after the file's own options (so it wins): Option name params.
+// One RIB option set from outside the file, applied after the file's own
+// options (so it wins; see Renderer::ApplyOptionOverrides for when): Option
+// name params.
 struct OptionOverride {
   std::string name;
   ri::ParamList params;

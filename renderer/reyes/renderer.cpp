@@ -99,6 +99,7 @@ struct Renderer::State {
 Renderer::Renderer(RendererConfig config) : config_(std::move(config)), st_(std::make_unique<State>(config_.standardShaderPath)) {
   st_->library.SetWriteSlx(false);  // never write into the shader directories
   st_->library.SetSearchPath((config_.ribDir.empty() ? std::string(".") : config_.ribDir) + ":@");
+  ApplyOptionOverrides(Overrides::SearchPaths);
   auto prog = sl::CompileShader("defaultsurface.sl", kDefaultSurface);
   CHECK_MSG(prog.has_value(), prog.has_value() ? "" : prog.message());
   st_->shading.defaultSurface = std::make_shared<const sl::Program>(std::move(*prog));
@@ -151,7 +152,7 @@ void Renderer::FrameEnd() {
 }
 
 void Renderer::WorldBegin() {
-  ApplyOptionOverrides();
+  ApplyOptionOverrides(Overrides::AllButSearchPaths);
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
   auto defaultSurface = st_->shading.defaultSurface;
@@ -563,14 +564,18 @@ void Renderer::Option(std::string_view name, const ri::ParamList& params) {
   } else if (name == "statistics") {
     if (const ri::Param* e = params.Find("endofframe"); e && !e->ints.empty()) endOfFrame_ = std::max(0, e->ints[0]);
   }
+  if (name == "searchpath" && !applyingOverrides_) ApplyOptionOverrides(Overrides::SearchPaths);
 }
 
 // --- cli: frames and option overrides of the command line ------------------
 
 bool Renderer::FrameSkipped() const { return !config_.frames.Selects(st_->frame, inFrameBlock_); }
 
-void Renderer::ApplyOptionOverrides() {
-  for (const OptionOverride& o : config_.optionOverrides) Option(o.name, o.params);
+void Renderer::ApplyOptionOverrides(Overrides which) {
+  applyingOverrides_ = true;
+  for (const OptionOverride& o : config_.optionOverrides)
+    if ((o.name == "searchpath") == (which == Overrides::SearchPaths)) Option(o.name, o.params);
+  applyingOverrides_ = false;
 }
 
 void Renderer::Shutter(float open, float close) {

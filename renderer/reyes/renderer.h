@@ -251,7 +251,13 @@ class Renderer : public ri::RiTarget {
 
  private:
   bool FrameSkipped() const;
-  void ApplyOptionOverrides();
+  // Overrides of the search paths are applied when the renderer starts and
+  // again after each `Option "searchpath"` of the file (shaders named before
+  // WorldBegin, an Imager's, are found with them); the others at every
+  // WorldBegin. Re-applying a path at WorldBegin would repeat its "&".
+  enum class Overrides { SearchPaths, AllButSearchPaths };
+  void ApplyOptionOverrides(Overrides which);
+  bool applyingOverrides_ = false;
   bool inFrameBlock_ = false;
   int skippedFrames_ = 0;
   int endOfFrame_ = 0;  // Option "statistics" "endofframe"

@@ -140,5 +140,19 @@ TEST(ShrenderCli, DefineOverridesTheFilesOption) {
   EXPECT_NE(badType.err.find("-D limits:bucketsize=a,b"), std::string::npos) << badType.err;
 }
 
+TEST(ShrenderCli, DefinedShaderPathFindsAnImagerNamedBeforeWorldBegin) {
+  // The Imager request comes before WorldBegin, after the file's own search
+  // path; the path of -D (with "&" for the file's) must already hold there.
+  const std::string d = Scene("cli_define_path", false,
+                              "Option \"searchpath\" \"shader\" [\".:&\"]\nImager \"greybackground\"\n");
+  fs::create_directories(d + "extra");
+  std::ofstream(d + "extra/greybackground.sl") << "imager greybackground() { Ci += (1 - alpha) * 0.25; alpha = 1; }\n";
+  const RunResult r = Exec(d, kShrender + " -q --res 8x8 -D searchpath:shader=extra:\\& scene.rib");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("greybackground"), std::string::npos) << r.err;
+  const RunResult without = Exec(d, kShrender + " -q --res 8x8 scene.rib");
+  EXPECT_NE(without.err.find("shader 'greybackground' not found"), std::string::npos) << without.err;
+}
+
 }  // namespace
 }  // namespace shl::reyes
