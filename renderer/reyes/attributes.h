@@ -32,6 +32,25 @@ struct ShaderBinding {
   Xform cameraFromShader;
 };
 
+// A shader group (ShaderLayer, ConnectShaderLayers): its surface layers run
+// in order on one grid, each from the Ci and Oi the one before it left;
+// a connection binds an output parameter of an earlier layer to an input
+// parameter of a later one before that layer runs.
+struct ShaderConnection {
+  int from = 0, to = 0;  // layer indices, from < to
+  std::string output, input;
+};
+struct ShaderGroup {
+  std::vector<std::string> names;  // the layers' handles
+  std::vector<std::shared_ptr<const ShaderBinding>> layers;
+  std::vector<ShaderConnection> connections;
+  int Find(std::string_view name) const {
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) return int(i);
+    return -1;
+  }
+};
+
 struct Light {
   ShaderBinding shader;
   std::string handle;
@@ -54,6 +73,9 @@ struct Attributes {
   float color[3] = {1, 1, 1};
   float opacity[3] = {1, 1, 1};
   std::shared_ptr<const ShaderBinding> surface;  // null: the default surface
+  // Set with surface when it is the last layer of a shader group (then
+  // surface is what hit shading and messages see; ShadeGrid runs them all).
+  std::shared_ptr<const ShaderGroup> surfaceGroup;
   std::vector<int> lights;  // indices into the frame's lights, switched on
   float shadingRate = 1;
   bool smoothShading = false;  // ShadingInterpolation "smooth"

@@ -772,6 +772,7 @@ void Renderer::Illuminate(const ri::Handle& handle, int onOff) {
 }
 
 void Renderer::Surface(std::string_view name, const ri::ParamList& params) {
+  MutableAttributes().surfaceGroup.reset();
   auto binding = std::make_shared<ShaderBinding>();
   if (!BindShader(name, "Surface", params, *binding)) {
     MutableAttributes().surface.reset();  // RISpec: the default surface

@@ -174,6 +174,13 @@ class Renderer : public ri::RiTarget {
   void Exterior(std::string_view name, const ri::ParamList& params) override;
   void AreaLightSource(std::string_view name, const ri::Handle& handle, const ri::ParamList& params) override;
   void Imager(std::string_view name, const ri::ParamList& params) override;
+  // --- layers: shader groups (shaderlayers.cpp)
+  void ShaderGroupBegin() override;
+  void ShaderLayer(std::string_view type, std::string_view name, std::string_view layerName,
+                   const ri::ParamList& params) override;
+  void ConnectShaderLayers(std::string_view type, std::string_view layer1, std::string_view variable1,
+                           std::string_view layer2, std::string_view variable2) override;
+  void ShaderGroupEnd() override;
   void Attribute(std::string_view name, const ri::ParamList& params) override;
   void MotionBegin(ri::Floats times) override;
   void MotionEnd() override;
@@ -258,6 +265,7 @@ class Renderer : public ri::RiTarget {
   enum class Overrides { SearchPaths, AllButSearchPaths };
   void ApplyOptionOverrides(Overrides which);
   bool applyingOverrides_ = false;
+  bool startShaderGroup_ = false;  // --- layers: the next ShaderLayer begins a group
   bool inFrameBlock_ = false;
   int skippedFrames_ = 0;
   int endOfFrame_ = 0;  // Option "statistics" "endofframe"

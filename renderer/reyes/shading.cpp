@@ -197,10 +197,65 @@ Status DisplaceGrid(Grid& g, const FrameShading& frame) {
   return RunDisplacement(g, frame, NormalSign(g), displacement);
 }
 
+// --- layers: the grid's surface shader, or each layer of its shader group
+// in turn: a layer starts from the Ci and Oi the one before it left, and
+// its connected inputs take the outputs of earlier layers. `run` ends with
+// the surface (the last layer), the one the caller reads Ci/Oi/AOVs from.
+Status RunSurface(const Grid& g, const FrameShading& frame, bool flip, sl::LightList& lights,
+                  const GridShader* displacement, std::vector<std::unique_ptr<GridShader>>& run) {
+  static const ShaderBinding kNone;
+  const Attributes& at = *g.attributes;
+  const ShaderGroup* group =
+      at.surfaceGroup && at.surface == at.surfaceGroup->layers.back() ? at.surfaceGroup.get() : nullptr;
+  const size_t count = group ? group->layers.size() : 1;
+  const int n = g.Size();
+  for (size_t k = 0; k < count; ++k) {
+    const ShaderBinding* b = group ? group->layers[k].get() : at.surface.get();
+    run.push_back(std::make_unique<GridShader>(b ? b->program : frame.defaultSurface, frame,
+                                               (b ? *b : kNone).cameraFromShader, &lights));
+    GridShader& layer = *run.back();
+    // The last layer keeps the seed a lone surface has, so a one-layer group
+    // renders as its Surface does.
+    const uint64_t seed = k + 1 == count ? g.randomSeed : SplitMix64{g.randomSeed ^ (0x5ade7 + k)}.Next();
+    if (Status s = Prepare(layer, b, g, frame, seed, flip); !s.ok()) return s;
+    if (displacement) layer.sh.SetMessageShader("displacement", &displacement->sh);
+    if (k > 0) {
+      std::vector<float> ci, oi;
+      Fetch(run[k - 1]->sh, "Ci", g.Cs, ci, n);
+      Fetch(run[k - 1]->sh, "Oi", g.Os, oi, n);
+      if (Status s = layer.sh.SetGlobal("Ci", ci.data(), true); !s.ok()) return s;
+      if (Status s = layer.sh.SetGlobal("Oi", oi.data(), true); !s.ok()) return s;
+      for (const ShaderConnection& c : group->connections) {
+        if (size_t(c.to) != k) continue;
+        int comps = 0;
+        bool varying = false;
+        const float* v = run[size_t(c.from)]->sh.Value(c.output, &comps, &varying);
+        if (!v) continue;
+        const int r = layer.sh.program().FindReg(c.input, sl::RegKind::Param);
+        if (r < 0) {  // a global (Cs, N, ...), if the layer reads it
+          if (layer.sh.program().FindReg(c.input, sl::RegKind::Global) >= 0)
+            if (Status s = layer.sh.SetGlobal(c.input, v, varying); !s.ok()) return s;
+          continue;
+        }
+        // A uniform input takes the first point's value of a varying output;
+        // a varying input, a uniform output's value at every point.
+        std::vector<float> spread;
+        const bool intoVarying = layer.sh.program().regs[size_t(r)].varying;
+        if (intoVarying && !varying) {
+          for (int i = 0; i < n; ++i) spread.insert(spread.end(), v, v + comps);
+          v = spread.data();
+        }
+        if (Status s = layer.sh.SetParameter(c.input, v, intoVarying ? n : 1); !s.ok()) return s;
+      }
+    }
+    if (Status s = layer.sh.Run(); !s.ok()) return s;
+  }
+  return {};
+}
+
 Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
-  static const ShaderBinding kNone;
   // --- features: a one-sided grid wholly facing away is never sampled: not shaded either.
   if (CullBackfacingGrid(g)) {
     g.Ci.assign(size_t(n) * 3, 0.f), g.Oi.assign(size_t(n) * 3, 0.f);
@@ -235,12 +290,9 @@ Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
     lightShaders.push_back(std::move(ls));
   }
 
-  const ShaderBinding* surface = at.surface.get();
-  GridShader sf(surface ? surface->program : frame.defaultSurface, frame, (surface ? *surface : kNone).cameraFromShader,
-                &lightList);
-  if (Status s = Prepare(sf, surface, g, frame, g.randomSeed, flip); !s.ok()) return s;
-  if (displacement) sf.sh.SetMessageShader("displacement", &displacement->sh);
-  if (Status s = sf.sh.Run(); !s.ok()) return s;
+  std::vector<std::unique_ptr<GridShader>> surfaceLayers;
+  if (Status s = RunSurface(g, frame, flip, lightList, displacement.get(), surfaceLayers); !s.ok()) return s;
+  GridShader& sf = *surfaceLayers.back();
   Fetch(sf.sh, "Ci", g.Cs, g.Ci, n);
   Fetch(sf.sh, "Oi", g.Os, g.Oi, n);
   StoreOutputVariables(sf.sh, outputs ? *outputs : frame.aovs, g);

@@ -137,7 +137,8 @@ bool NamesShader(RequestId id) {
     case RequestId::Interior:
     case RequestId::Exterior:
     case RequestId::Imager:
-    case RequestId::Deformation: return true;
+    case RequestId::Deformation:
+    case RequestId::ShaderLayer: return true;
     default: return false;
   }
 }

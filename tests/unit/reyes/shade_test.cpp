@@ -196,6 +196,68 @@ TEST(Atmosphere, InteriorAndExteriorAreStoredWithOneWarningEach) {
   EXPECT_NEAR(out.r.image.At(32, 32)[0], 1, 1e-6);  // not applied
 }
 
+// ---- shader groups -----------------------------------------------------------
+
+// Layer 1 writes a ramp in s to an output and leaves Ci = 0.25; layer 2 adds
+// the connected ramp times a connected uniform gain to the Ci it inherits.
+void WriteLayerShaders() {
+  WriteShader("rampout",
+              "surface rampout(output varying color Cout = 0; output uniform float k = 0) {\n"
+              "  Cout = color(s, 0, 1 - s); k = 0.5; Ci = 0.25; Oi = 1; }\n");
+  WriteShader("addin", "surface addin(varying color Cin = 1; uniform float gain = 1) { Ci += Cin * gain; Oi = 1; }\n");
+}
+
+const char* kSquare = "Patch \"bilinear\" \"P\" [-2 2 2  2 2 2  -2 -2 2  2 -2 2]\nWorldEnd\n";
+
+void ExpectLayeredRamp(const Image& img) {
+  for (int px : {2, 20, 40, 61}) {
+    const double s = (px + 0.5) / 64;
+    const float* c = img.At(px, 32);
+    EXPECT_NEAR(c[0], 0.25 + 0.5 * s, 0.02) << px;
+    EXPECT_NEAR(c[1], 0.25, 1e-5) << px;
+    EXPECT_NEAR(c[2], 0.25 + 0.5 * (1 - s), 0.02) << px;
+  }
+}
+
+TEST(ShaderLayers, LaterLayersSeeCiAndConnectedOutputs) {
+  WriteLayerShaders();
+  const std::string layers =
+      "ShaderLayer \"surface\" \"rampout\" \"one\"\nShaderLayer \"surface\" \"addin\" \"two\"\n"
+      "ConnectShaderLayers \"surface\" \"one\" \"Cout\" \"two\" \"Cin\"\n"
+      "ConnectShaderLayers \"surface\" \"one\" \"k\" \"two\" \"gain\"\n";
+  // Aqsis' spelling (no group brackets) and PRMan's.
+  ExpectLayeredRamp(RenderClean(Ortho() + "WorldBegin\n" + layers + kSquare).image);
+  ExpectLayeredRamp(
+      RenderClean(Ortho() + "WorldBegin\nShaderGroupBegin\n" + layers + "ShaderGroupEnd\n" + kSquare).image);
+  // Into a global, as Aqsis' example feeds a texture layer into matte's Cs.
+  WriteShader("showcs", "surface showcs() { Ci = Cs; Oi = 1; }\n");
+  const Image cs = RenderClean(Ortho() + "WorldBegin\nShaderLayer \"surface\" \"rampout\" \"one\"\n"
+                                         "ShaderLayer \"surface\" \"showcs\" \"two\"\n"
+                                         "ConnectShaderLayers \"surface\" \"one\" \"Cout\" \"two\" \"Cs\"\n" + kSquare)
+                       .image;
+  EXPECT_NEAR(cs.At(40, 32)[0], (40 + 0.5) / 64, 0.02);
+  EXPECT_NEAR(cs.At(40, 32)[2], 1 - (40 + 0.5) / 64, 0.02);
+  // A Surface afterwards replaces the whole group.
+  const Rendered plain = RenderClean(Ortho() + "WorldBegin\n" + layers + "Surface \"addin\" \"gain\" 0\n" + kSquare);
+  EXPECT_NEAR(plain.image.At(20, 32)[1], 0, 1e-6);  // Ci starts at 0, nothing added
+}
+
+TEST(ShaderLayers, BadConnectionsAreOneWarningEach) {
+  WriteLayerShaders();
+  Rendering out = RenderRecorded(
+      Ortho() + "WorldBegin\nShaderLayer \"surface\" \"rampout\" \"one\"\nShaderLayer \"surface\" \"addin\" \"two\"\n"
+                "ConnectShaderLayers \"surface\" \"one\" \"Cout\" \"three\" \"Cin\"\n"
+                "ConnectShaderLayers \"surface\" \"two\" \"Cin\" \"one\" \"Cout\"\n"
+                "ConnectShaderLayers \"surface\" \"one\" \"k\" \"two\" \"Cin\"\n" + kSquare);
+  ASSERT_TRUE(out.r.error.empty()) << out.r.error;
+  ASSERT_EQ(out.messages.size(), 3u);
+  EXPECT_NE(out.messages[0].find("no layer \"three\""), std::string::npos) << out.messages[0];
+  EXPECT_NE(out.messages[1].find("can only feed the layers after it"), std::string::npos) << out.messages[1];
+  EXPECT_NE(out.messages[2].find("differ in type"), std::string::npos) << out.messages[2];
+  // Unconnected: layer two adds its default Cin = 1 times gain 1 to 0.25.
+  EXPECT_NEAR(out.r.image.At(20, 32)[1], 1.25, 1e-5);
+}
+
 TEST(Imager, BackgroundFillsWhereThereIsNoGeometry) {
   Rendered out = RenderClean(Ortho() + "Imager \"background\" \"background\" [0.2 0.4 0.6]\nWorldBegin\n"
                                  "Surface \"constant\"\nColor [1 0 0]\nOpacity [0.5 0.5 0.5]\n"

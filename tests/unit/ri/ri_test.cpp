@@ -167,6 +167,11 @@ Atmosphere "fog"
 Interior "water"
 Exterior "air"
 Deformation "twist"
+ShaderGroupBegin
+ShaderLayer "surface" "texmap" "layer1" "string texturename" ["grid.tex"]
+ShaderLayer "surface" "matte" "layer2" "Kd" [0.5]
+ConnectShaderLayers "surface" "layer1" "Cout" "layer2" "Cs"
+ShaderGroupEnd
 ShadingRate 0.5
 ShadingInterpolation "smooth"
 Matte 0
