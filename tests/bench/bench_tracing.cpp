@@ -86,7 +86,7 @@ const char* kBox =
 
 std::string Rib(const std::string& shader, int samples) {
   return "Format 64 64 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\nShadingRate 1\n"
-         "Translate 0 0 1\nWorldBegin\nAttributeBegin\nSurface \"" +
+         "Translate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\nSurface \"" +
          shader + "\" \"n\" " + std::to_string(samples) +
          "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nAttributeBegin\nSurface \"constant\"\n" + kBox +
          "AttributeEnd\nWorldEnd\n";

@@ -89,6 +89,11 @@ const char* kEnd = "WorldEnd\nFrameEnd\n";
 // A bake pass: every grid in view is shaded (no hidden-surface culling), no image.
 const char* kBakeHider = "Hider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n";
 
+// The scene's geometry made visible to rays in passes that trace (gather,
+// occlusion, area-light shadows): shrender, like PRMan, makes objects
+// visible to the camera only unless told (docs/render.md).
+const char* kRayVisible = "Attribute \"visibility\" \"int diffuse\" [1] \"int specular\" [1] \"int transmission\" [1]\n";
+
 std::string BeautyDisplay(const std::string& image) {
   return "Display " + Quoted(image) + " \"file\" \"rgba\"\nHider \"hidden\"\nPixelSamples 4 4\n";
 }
@@ -137,7 +142,7 @@ class Builder {
         const std::string cloud = Out(p.name, "", frame, ".ptc");
         j.outputs = {cloud};
         j.recipe = [&f, p, j, cloud](const OutputNames& names) {
-          return Header(f, j, SceneView(f), p.shadingRate) + kBakeHider + "WorldBegin\n" +
+          return Header(f, j, SceneView(f), p.shadingRate) + kBakeHider + "WorldBegin\n" + kRayVisible +
                  "Surface \"shBake\" \"string Filename\" [" + Quoted(names(cloud)) + "] \"float Samples\" [" +
                  Num(p.samples) + "] \"float Bias\" [" + Num(p.bias) + "]\n" + Geometry(f, j.frame) + kEnd;
         };
@@ -226,8 +231,8 @@ class Builder {
             if (pointBased) lights += " \"float pointbased\" [1] \"string filename\" [" + Quoted(area) + "]";
             lights += "\nTransformEnd\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
-                 surface + Geometry(f, j.frame) + kEnd;
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" +
+                 (pointBased ? "" : kRayVisible) + lights + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }
@@ -288,7 +293,7 @@ class Builder {
                       " 360\nAttributeEnd\nIlluminate " + std::to_string(i + 1) + " 1\n";
           }
           return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
-                 surface + Geometry(f, j.frame) + kEnd;
+                 kRayVisible + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }

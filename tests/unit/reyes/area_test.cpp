@@ -26,7 +26,7 @@ void WriteShader(const std::string& name, const std::string& source) {
 std::string GroundView(const std::string& surface, const std::string& above) {
   return "Format 9 9 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
          "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nQuantize \"rgba\" 0 0 0 0\n"
-         "ShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\n" +
+         "ShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n" +
          above + "\nIlluminate 1 1\nAttributeBegin\n" + surface +
          "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nWorldEnd\n";
 }

@@ -53,7 +53,7 @@ Frame Render(const std::string& rib) {
 // (4 + k, 4) sees x = 2k/9.
 std::string GroundView(const std::string& surface, const std::string& above) {
   return "Format 9 9 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n"
          "AttributeBegin\n" + surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above +
          "\nWorldEnd\n";
 }
@@ -61,7 +61,7 @@ std::string GroundView(const std::string& surface, const std::string& above) {
 // An 8 x 8 view from the centre of a sphere of radius 4 (attributes
 // `sphere`) of a polygon at z = 1 filling the view (attributes `polygon`).
 std::string InsideSphere(const std::string& sphere, const std::string& polygon) {
-  return "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttributeBegin\n" + sphere +
+  return "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" + sphere +
          "\nSphere 4 -4 4 360\nAttributeEnd\n" + polygon + "\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n";
 }
 
@@ -97,7 +97,7 @@ TEST(Occlusion, AFlatTriangleMeshDoesNotOccludeItself) {
   const Frame f = Render(
       "Format 80 60 1\nProjection \"perspective\" \"fov\" [40]\n"
       "Transform [1 0 0 0 0 0.991227901 -0.13216372 0 0 -0.13216372 -0.991227901 0 0 -3.9649116 30.7941468 1]\n"
-      "WorldBegin\nSurface \"occlflat\"\nPointsPolygons [3 3] [0 2 1 0 3 2]\n"
+      "WorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nSurface \"occlflat\"\nPointsPolygons [3 3] [0 2 1 0 3 2]\n"
       "\"P\" [-20 0 -20 20 0 -20 20 0 20 -20 0 20] \"N\" [0 1 0 0 1 0 0 1 0 0 1 0]\nWorldEnd\n");
   ASSERT_EQ(f.error, "");
   float worst = 0;

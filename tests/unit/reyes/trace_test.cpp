@@ -43,7 +43,7 @@ struct Warnings : ErrorHandler {
 std::string GroundView(const std::string& surface, const std::string& above) {
   return "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
          "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\n"
-         "Translate 0 0 1\nWorldBegin\nAttributeBegin\n" +
+         "Translate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" +
          surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above + "\nWorldEnd\n";
 }
 
@@ -57,7 +57,7 @@ std::string Sheet(float z, const std::string& attributes) {
 // An 8 x 8 view from the centre of a sphere of radius 4 (attributes
 // `sphere`) of a polygon at z = 1 filling the view (attributes `polygon`).
 std::string InsideSphere(const std::string& sphere, const std::string& polygon) {
-  return "Format 8 8 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttributeBegin\n" + sphere +
+  return "Format 8 8 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" + sphere +
          "\nSphere 4 -4 4 360\nAttributeEnd\nAttributeBegin\n" + polygon +
          "\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nAttributeEnd\nWorldEnd\n";
 }
@@ -95,7 +95,7 @@ TEST(Transmission, AHalfOpaqueSheetPassesHalfAndSheetsMultiply) {
 // pixels of 0.02, centres at x = -1 + 0.02 k.
 std::string ShadowScene(const std::string& lightParams) {
   return "Format 101 3 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1.01 1.01 -0.03 0.03\nPixelSamples 1 1\n"
-         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nTranslate 0 0 1\nWorldBegin\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n"
          "LightSource \"rtpoint\" 1 \"from\" [0 0 2] " +
          lightParams +
          "\nAttributeBegin\nSurface \"lit\"\nPolygon \"P\" [-2 -2 0  2 -2 0  2 2 0  -2 2 0]\nAttributeEnd\n"
