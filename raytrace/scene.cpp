@@ -8,6 +8,7 @@
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "util/parallel.h"
@@ -87,6 +88,19 @@ struct Scene::Impl {
   // Filter data of each quad-disk geometry; Embree holds raw pointers.
   std::vector<std::unique_ptr<std::vector<DiskRecord>>> diskRecords;
   Vec3 lo{0.0f}, hi{0.0f};
+  // Geometry ids are chosen here (rtcAttachGeometryByID), not by Embree:
+  // an instance reserves one id per mesh of its prototype.
+  uint32_t nextId = 0;
+  // --- visinst: prototypes (scenes of their own on this device) and, by
+  // each instance's first id, the matrix taking a prototype's normals to
+  // this scene's space (the cofactor matrix of its linear part).
+  struct Prototype {
+    RTCScene scene = nullptr;
+    uint32_t meshes = 0;
+    bool placed = false;
+  };
+  std::vector<Prototype> prototypes;
+  std::unordered_map<uint32_t, Mat3> normalFromPrototype;
 
   Impl() {
     // Incoherent rays dominate (hemisphere gathers); the default BVH quality
@@ -101,6 +115,8 @@ struct Scene::Impl {
     }
   }
   ~Impl() {
+    for (Prototype& p : prototypes)
+      if (p.scene) rtcReleaseScene(p.scene);
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
@@ -109,6 +125,27 @@ struct Scene::Impl {
                              std::span<const float> radii, const DiskOptions& options);
   RTCGeometry NewQuadDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
                            std::span<const float> radii, const DiskOptions& options);
+  // A committed triangle geometry of the steps (nullptr and a message on failure).
+  RTCGeometry NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, std::string& error);
+  // Attaches geom to the scene under the next free id.
+  uint32_t Attach(RTCGeometry geom) {
+    const uint32_t id = nextId++;
+    rtcAttachGeometryByID(scene, geom, id);
+    return id;
+  }
+  // The Hit of an Embree ray hit (an instance's mesh k as geometry id + k).
+  void ToHit(const RTCRayHit& rh, Hit& h) const {
+    h = Hit{};
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+    h.t = rh.ray.tfar;
+    h.primitive = rh.hit.primID;
+    h.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    h.geometry = rh.hit.geomID;
+    if (const uint32_t inst = rh.hit.instID[0]; inst != RTC_INVALID_GEOMETRY_ID) {
+      h.geometry = inst + rh.hit.geomID;
+      if (auto it = normalFromPrototype.find(inst); it != normalFromPrototype.end()) h.ng = it->second * h.ng;
+    }
+  }
   Status TakeError(const std::string& what) {
     std::lock_guard<std::mutex> lock(errors.mutex);
     if (errors.first.empty()) return {};
@@ -140,14 +177,27 @@ Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, con
     for (const Vec3& p : m.positions)
       if (!IsFinite(p)) return MakeError(name + ": a point of a time step is not finite");
   }
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  std::string error;
+  RTCGeometry geom = impl_->NewTriangles(steps, name, error);
+  if (!geom) return MakeError(error);
+  const uint32_t id = impl_->Attach(geom);
+  rtcReleaseGeometry(geom);
+  if (Status s = impl_->TakeError(name); !s) return s;
+  impl_->triangles += first.TriangleCount();
+  return id;
+}
+
+RTCGeometry Scene::Impl::NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, std::string& error) {
+  const TriangleMesh& first = steps[0];
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   if (steps.size() > 1) rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
   for (size_t k = 0; k < steps.size(); ++k) {
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, unsigned(k), RTC_FORMAT_FLOAT3,
                                                           3 * sizeof(float), first.positions.size()));
     if (!v) {
       rtcReleaseGeometry(geom);
-      return MakeError(name + ": out of memory");
+      error = name + ": out of memory";
+      return nullptr;
     }
     std::memcpy(v, steps[k].positions.data(), first.positions.size() * sizeof(Vec3));
   }
@@ -155,16 +205,78 @@ Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, con
                                                              3 * sizeof(uint32_t), first.TriangleCount()));
   if (!idx) {
     rtcReleaseGeometry(geom);
-    return MakeError(name + ": out of memory");
+    error = name + ": out of memory";
+    return nullptr;
   }
   std::memcpy(idx, first.indices.data(), first.indices.size() * sizeof(uint32_t));
   rtcCommitGeometry(geom);
-  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
+  return geom;
+}
+
+uint32_t Scene::AddPrototype() {
+  impl_->prototypes.push_back({});
+  return uint32_t(impl_->prototypes.size() - 1);
+}
+
+Expected<uint32_t> Scene::AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name) {
+  if (!impl_->device) return MakeError(name + ": cannot create an Embree device");
+  if (prototype >= impl_->prototypes.size()) return MakeError(name + ": no prototype " + std::to_string(prototype));
+  Impl::Prototype& p = impl_->prototypes[prototype];
+  if (p.placed) return MakeError(name + ": prototype already placed");
+  if (Status s = mesh.Validate(name); !s) return s;
+  if (mesh.TriangleCount() == 0) return MakeError(name + ": mesh has no triangles");
+  if (!p.scene) {
+    p.scene = rtcNewScene(impl_->device);
+    rtcSetSceneBuildQuality(p.scene, RTC_BUILD_QUALITY_MEDIUM);
+  }
+  std::string error;
+  RTCGeometry geom = impl_->NewTriangles(std::span<const TriangleMesh>(&mesh, 1), name, error);
+  if (!geom) return MakeError(error);
+  const uint32_t k = p.meshes++;
+  rtcAttachGeometryByID(p.scene, geom, k);
   rtcReleaseGeometry(geom);
   if (Status s = impl_->TakeError(name); !s) return s;
-  impl_->triangles += first.TriangleCount();
+  impl_->triangles += mesh.TriangleCount();
+  return k;
+}
+
+Expected<uint32_t> Scene::AddInstance(uint32_t prototype, const Mat4& sceneFromPrototype, const std::string& name) {
+  if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
+  if (impl_->committed) return MakeError(name + ": scene already committed");
+  if (prototype >= impl_->prototypes.size()) return MakeError(name + ": no prototype " + std::to_string(prototype));
+  Impl::Prototype& p = impl_->prototypes[prototype];
+  if (p.meshes == 0) return MakeError(name + ": the prototype has no meshes");
+  const Mat3 linear(sceneFromPrototype);
+  const float det = glm::determinant(linear);
+  if (!std::isfinite(det) || det == 0) return MakeError(name + ": the instance transform is singular or not finite");
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (!std::isfinite(sceneFromPrototype[c][r])) return MakeError(name + ": the instance transform is not finite");
+  if (!p.placed) {
+    rtcCommitScene(p.scene);  // its BVH, built once for every instance
+    if (Status s = impl_->TakeError(name + ": building the prototype's BVH"); !s) return s;
+    p.placed = true;
+  }
+  // Embree's 3x4 column-major layout: the images of x, y, z, then the origin.
+  float xfm[12];
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r) xfm[c * 3 + r] = sceneFromPrototype[c][r];
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(geom, p.scene);
+  rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+  rtcCommitGeometry(geom);
+  const uint32_t id = impl_->nextId;
+  rtcAttachGeometryByID(impl_->scene, geom, id);
+  rtcReleaseGeometry(geom);
+  impl_->nextId += p.meshes;  // hits on mesh k report id + k
+  if (Status s = impl_->TakeError(name); !s) return s;
+  // The cofactor matrix: a transformed triangle's winding normal, as the
+  // copy's (mirroring transforms turn it, as they turn a copy's).
+  impl_->normalFromPrototype[id] = det * glm::transpose(glm::inverse(linear));
   return id;
 }
+
+size_t Scene::InstanceCount() const { return impl_->normalFromPrototype.size(); }
 
 Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
                                    std::span<const float> radii, const std::string& name,
@@ -191,7 +303,7 @@ Expected<uint32_t> Scene::AddDisks(std::span<const Vec3> positions, std::span<co
                                                                     : impl_->NewEmbreeDisks(positions, normals, radii, options);
   if (!geom) return MakeError(name + ": out of memory");
   rtcCommitGeometry(geom);
-  const uint32_t id = rtcAttachGeometry(impl_->scene, geom);
+  const uint32_t id = impl_->Attach(geom);
   rtcReleaseGeometry(geom);
   if (Status s = impl_->TakeError(name); !s) return s;
   impl_->disks += positions.size();
@@ -328,11 +440,7 @@ Hit Scene::Intersect(const Ray& ray) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &ctx, &rh);
   Hit h;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-  h.t = rh.ray.tfar;
-  h.geometry = rh.hit.geomID;
-  h.primitive = rh.hit.primID;
-  h.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+  impl_->ToHit(rh, h);
   return h;
 }
 
@@ -352,13 +460,7 @@ void Scene::Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     }
     rtcIntersect1M(impl_->scene, &ctx, chunk, unsigned(n), sizeof(RTCRayHit));
     for (size_t k = 0; k < n; ++k) {
-      Hit& h = hits[base + k];
-      h = Hit{};
-      if (chunk[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-      h.t = chunk[k].ray.tfar;
-      h.geometry = chunk[k].hit.geomID;
-      h.primitive = chunk[k].hit.primID;
-      h.ng = {chunk[k].hit.Ng_x, chunk[k].hit.Ng_y, chunk[k].hit.Ng_z};
+      impl_->ToHit(chunk[k], hits[base + k]);
     }
   }
 }

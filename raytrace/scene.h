@@ -111,6 +111,23 @@ class Scene {
   Expected<uint32_t> AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
                               std::span<const float> radii, const std::string& name = "disks",
                               const DiskOptions& options = {});
+  // --- visinst: instancing. A prototype is geometry built into a BVH of
+  // its own once and placed any number of times by AddInstance (Embree
+  // instances: each costs a transform and a bound, not a copy of the
+  // triangles). AddPrototype returns the prototype's index.
+  uint32_t AddPrototype();
+  // A mesh of a prototype not yet placed; returns its index k inside the
+  // prototype (0, 1, ... in the order added).
+  Expected<uint32_t> AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name = "mesh");
+  // The prototype placed by an affine sceneFromPrototype (its last row
+  // 0 0 0 1; the prototype is then complete). The instance takes the
+  // geometry ids [id, id + n) of the prototype's n meshes: a hit on mesh k
+  // reports geometry id + k, its triangle's index, and ng in this scene's
+  // space, as a copy of the mesh added by AddMesh would.
+  Expected<uint32_t> AddInstance(uint32_t prototype, const Mat4& sceneFromPrototype,
+                                 const std::string& name = "instance");
+  size_t InstanceCount() const;
+
   // Builds the BVH. After this the scene is read-only and thread safe.
   Status Commit();
   bool Committed() const;
@@ -133,6 +150,7 @@ class Scene {
 
   // Bytes Embree currently holds for this scene (BVH plus geometry buffers).
   int64_t MemoryBytes() const;
+  // Triangles stored: a prototype's count once, however often it is placed.
   size_t TriangleCount() const;
   size_t DiskCount() const;
   // World-space bounds of all geometry (valid after Commit).

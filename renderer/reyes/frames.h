@@ -46,6 +46,7 @@ struct FrameStats {
   // --- ray: the ray-tracing scene (0 when the frame traced nothing)
   double rayBuildSeconds = 0;
   int64_t rayTriangles = 0, rayBytes = 0, rays = 0;
+  int64_t rayInstances = 0, rayPrototypes = 0;  // --- visinst: ObjectInstance as Embree instances
   // --- features: the texture cache during the frame (files first opened,
   // tiles and bytes read, read time) and what it holds at its end
   int64_t textureFiles = 0, textureTiles = 0, textureBytesRead = 0, textureMemory = 0;

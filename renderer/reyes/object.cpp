@@ -4,6 +4,7 @@
 // and attributes current at the ObjectInstance (PRMan's and Aqsis'
 // behaviour), and the transformations and attributes inside the block
 // apply on top of them.
+#include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/requests.h"
 
@@ -47,7 +48,13 @@ void Renderer::ObjectInstance(const ri::Handle& handle) {
     return Warn("ObjectInstance \"" + handle.name + "\": instances nested deeper than " +
                 std::to_string(kMaxExpansionDepth) + " (an object instancing itself?), skipped");
   const std::shared_ptr<const ObjectDefinition> object = it->second;  // kept alive if redefined inside
+  // The primitives of the outermost instance are tagged with their object
+  // and the instance's transform: the ray scene traces them as an Embree
+  // instance of one prototype per object.
+  const bool outermost = !rayInstance_;
+  if (outermost) rayInstance_ = NewRayInstance(object);
   Instance(*object);
+  if (outermost) rayInstance_.reset();
 }
 
 void Renderer::Instance(const ObjectDefinition& object) {

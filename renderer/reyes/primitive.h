@@ -55,6 +55,9 @@ class Primitive {
   int frameIndex = 0;  // of the root primitive in its frame (seeds random() with the split path)
   // --- hider: motion keys (motion.h); null for a primitive that does not move. Shared by split pieces.
   std::shared_ptr<const struct MotionKeys> motion;
+  // --- visinst: the ObjectInstance that made this primitive (rayinstances.h),
+  // the outermost one when instances nest; null outside instances.
+  std::shared_ptr<const struct RayInstance> rayInstance;
 
   virtual Box CameraBound() const = 0;
   // --- mesh: true for a collection of primitives (a mesh's range of faces,

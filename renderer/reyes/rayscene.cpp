@@ -1,5 +1,6 @@
 #include "renderer/reyes/rayscene.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -8,19 +9,22 @@
 #include "renderer/reyes/arealight.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/motion.h"
+#include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/shading.h"
 
 namespace shl::reyes {
 
 bool RayVisible(const Attributes& a) {
-  bool given = false, visible = false;
   for (const char* kind : {"visibility:trace", "visibility:transmission", "visibility:diffuse", "visibility:specular"}) {
     auto it = a.userAttributes.find(kind);
-    if (it == a.userAttributes.end() || it->second.f.empty()) continue;
-    given = true;
-    visible |= it->second.f[0] != 0;
+    if (it == a.userAttributes.end()) continue;
+    const QueryValue& v = it->second;
+    if (!v.f.empty() && v.f[0] != 0) return true;
+    // PRMan 11/12's "string transmission": "transparent" (the default) casts
+    // no shadows; "opaque", "Os" and "shader" do.
+    if (!v.s.empty() && !v.s[0].empty() && v.s[0] != "transparent") return true;
   }
-  return !given || visible;
+  return false;
 }
 
 namespace {
@@ -56,14 +60,15 @@ bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std
   return false;
 }
 
-void ForEachRayLattice(const Primitive& root, const std::function<void(const RayLattice&)>& visit) {
+void ForEachRayLattice(const Primitive& root, const std::function<void(const RayLattice&)>& visit,
+                       const Xform* spaceFromObject) {
   const auto* s = dynamic_cast<const ParametricSurface*>(&root);
   if (!s) {
     // Not a parametric surface (a polygon mesh's range of faces): split
     // until the pieces are.
     std::vector<std::unique_ptr<Primitive>> pieces;
     root.Split(true, pieces);
-    for (const auto& piece : pieces) ForEachRayLattice(*piece, visit);
+    for (const auto& piece : pieces) ForEachRayLattice(*piece, visit, spaceFromObject);
     return;
   }
   RayLattice lattice;
@@ -81,7 +86,7 @@ void ForEachRayLattice(const Primitive& root, const std::function<void(const Ray
   for (int j = 0; j < k; ++j)
     for (int i = 0; i < k; ++i) {
       const double u = s->u0 + (s->u1 - s->u0) * i / cells, v = s->v0 + (s->v1 - s->v0) * j / cells;
-      const DVec3 p = root.cameraFromObject.Point(s->Eval(u, v));
+      const DVec3 p = (spaceFromObject ? *spaceFromObject : root.cameraFromObject).Point(s->Eval(u, v));
       // NaN or infinite points: the primitive is left out.
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
       lattice.points.push_back(Vec3(p));
@@ -102,12 +107,16 @@ void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vecto
   for (int j = 0; j < cells; ++j)
     for (int i = 0; i < cells; ++i) {
       const uint32_t a = base + uint32_t(j * k + i), b = a + 1, c = a + uint32_t(k), d = c + 1;
-      // Zero-area triangles (a triangle's patch has a collapsed edge) are
-      // left out: Embree, not in robust mode, reports hits on them along
-      // the edge they lie on (a seam of false occlusion).
+      // Zero-area triangles (a triangle's patch has a collapsed edge, a
+      // sphere's pole) are left out: Embree, not in robust mode, reports
+      // hits on them along the edge they lie on (a seam of false
+      // occlusion). Zero to rounding: the collapsed edge of a lattice
+      // taken to another space (an instance's) is a rounding error long.
       const auto P = [&](uint32_t q) { return lattice.points[q - base]; };
       const auto add = [&](uint32_t x, uint32_t y, uint32_t z) {
-        if (glm::length(glm::cross(P(y) - P(x), P(z) - P(x))) > 0) indices.insert(indices.end(), {x, y, z});
+        const Vec3 e1 = P(y) - P(x), e2 = P(z) - P(x);
+        const float scale = std::max(glm::dot(e1, e1), glm::dot(e2, e2));
+        if (glm::length(glm::cross(e1, e2)) > 1e-9f * scale) indices.insert(indices.end(), {x, y, z});
       };
       if (lattice.flip) add(a, d, b), add(a, c, d);
       else add(a, b, d), add(a, d, c);
@@ -116,12 +125,15 @@ void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vecto
 
 }  // namespace
 
-void TessellateForRays(const Primitive& root, TriangleMesh& mesh) {
-  ForEachRayLattice(root, [&](const RayLattice& lattice) {
-    const uint32_t base = uint32_t(mesh.positions.size());
-    mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
-    AppendLatticeTriangles(lattice, base, mesh.indices);
-  });
+void TessellateForRays(const Primitive& root, TriangleMesh& mesh, const Xform* spaceFromObject) {
+  ForEachRayLattice(
+      root,
+      [&](const RayLattice& lattice) {
+        const uint32_t base = uint32_t(mesh.positions.size());
+        mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
+        AppendLatticeTriangles(lattice, base, mesh.indices);
+      },
+      spaceFromObject);
 }
 
 namespace {
@@ -227,9 +239,16 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
   auto out = std::make_shared<RayScene>();
   std::map<const Attributes*, TriangleMesh> meshes;
   std::vector<std::shared_ptr<const Attributes>> order;
+  std::vector<const Primitive*> instanced;  // made by ObjectInstance: Embree instances
   for (const auto& p : prims) {
     if (!p->attributes || !RayVisible(*p->attributes)) continue;
-    if (p->motion && p->motion->times.size() >= 2 && shutterClose > shutterOpen) {
+    const bool moving = p->motion && p->motion->times.size() >= 2 && shutterClose > shutterOpen;
+    const bool displaced = displace.camera && displace.frame && TracesDisplaced(*p->attributes);
+    if (p->rayInstance && !moving && !displaced) {
+      instanced.push_back(p.get());
+      continue;
+    }
+    if (moving) {
       // A moving primitive: its own motion-blurred mesh.
       const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
       if (steps.empty()) continue;
@@ -241,11 +260,12 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     }
     auto [it, fresh] = meshes.try_emplace(p->attributes.get());
     if (fresh) order.push_back(p->attributes);
-    if (displace.camera && displace.frame && TracesDisplaced(*p->attributes))
+    if (displaced)
       TessellateDisplaced(*p, displace, it->second, out->displacementErrors, out->firstDisplacementError);
     else
       TessellateForRays(*p, it->second);
   }
+  if (Status s = AddRayInstances(instanced, out->scene_, out->attributes_, out->instancing); !s.ok()) return s;
   for (const auto& a : order) {
     const TriangleMesh& m = meshes[a.get()];
     if (m.indices.empty()) continue;

@@ -15,7 +15,9 @@
 // bilinear patches (polygons), kTraceCells x kTraceCells cells for everything
 // else (quadrics, bicubic and NURBS patches, subdivision faces, curves, point
 // discs); two triangles per cell. Primitives of the same attributes share one
-// Embree mesh, so a hit's attributes (its colour) are known.
+// Embree mesh, so a hit's attributes (its colour) are known. Primitives made
+// by ObjectInstance are Embree instances of one prototype per object
+// (rayinstances.h).
 #pragma once
 
 #include <atomic>
@@ -28,6 +30,7 @@
 
 #include "raytrace/scene.h"
 #include "renderer/reyes/attributes.h"
+#include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/primitive.h"
 #include "util/error.h"
 
@@ -35,11 +38,12 @@ namespace shl::reyes {
 
 inline constexpr int kTraceCells = 24;
 
-// Visibility to rays: Attribute "visibility" "int trace" / "transmission" /
-// "diffuse" / "specular". When any of them is given, the object is ray-visible
-// iff one of them is nonzero; when none is given it is visible (unlike
-// PRMan, whose default is invisible: a bake pass expects the scene it
-// renders to occlude itself).
+// Visibility to rays, PRMan's convention: an object is visible to the
+// camera but to no ray unless an attribute says so: `Attribute "visibility"
+// "int trace" [1]` (PRMan 11's name), "int diffuse" [1], "int specular" [1]
+// or "int transmission" [1] (PRMan 13's defaults are all 0), or PRMan 12's
+// "string transmission" other than "transparent". One scene serves every
+// tracing function, so any of them makes the object visible to all rays.
 bool RayVisible(const Attributes& a);
 
 // True when a shader of the frame (surface, displacement, atmosphere of a
@@ -58,11 +62,16 @@ struct RayLattice {
 };
 
 // Calls visit with the lattice of every parametric piece of p (pieces with
-// NaN or infinite points are left out).
-void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLattice&)>& visit);
+// NaN or infinite points are left out). With spaceFromObject the points are
+// in that space instead of camera space (an instance's own space), wound as
+// in camera space (flip is the camera-space lattice's), so that the mesh
+// placed by spaceFromCamera's inverse has the camera-space winding.
+void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLattice&)>& visit,
+                       const Xform* spaceFromObject = nullptr);
 
-// Appends the camera-space triangles of p (see above) to mesh.
-void TessellateForRays(const Primitive& p, TriangleMesh& mesh);
+// Appends the camera-space triangles of p (see above) to mesh, or those in
+// the space of spaceFromObject.
+void TessellateForRays(const Primitive& p, TriangleMesh& mesh, const Xform* spaceFromObject = nullptr);
 
 struct FrameShading;
 
@@ -107,6 +116,7 @@ class RayScene {
   int displacementErrors = 0;
   std::string firstDisplacementError;
   mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
+  RayInstancing instancing;  // --- visinst: ObjectInstance as Embree instances
 
  private:
   Scene scene_;

@@ -22,6 +22,7 @@
 #include "renderer/reyes/polygonmesh.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/reyes/query.h"
+#include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/raytracing.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/subdiv.h"
@@ -318,6 +319,8 @@ void Renderer::RenderWorld() {
     report.stats.rayTriangles = int64_t(st_->shading.rays->scene().TriangleCount());
     report.stats.rayBytes = st_->shading.rays->scene().MemoryBytes();
     report.stats.rays = st_->shading.rays->raysTraced.load();
+    report.stats.rayInstances = st_->shading.rays->instancing.instances;  // --- visinst
+    report.stats.rayPrototypes = st_->shading.rays->instancing.prototypes;
   }
   st_->shading.rays.reset();
   // Point clouds read by point-based occlusion this frame: the next frame
@@ -911,8 +914,14 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   p->motion = st_->motionStack.back();
+  p->rayInstance = rayInstance_;  // --- visinst
   if (st_->motionBlock.open) return st_->motionBlock.prims.push_back(std::move(p));  // keys of a deformation
   st_->prims.push_back(std::move(p));
+}
+
+// --- visinst
+std::shared_ptr<const RayInstance> Renderer::NewRayInstance(std::shared_ptr<const void> object) const {
+  return std::make_shared<const RayInstance>(RayInstance{std::move(object), st_->transforms.back()});
 }
 
 void Renderer::AddQuadric(QuadricKind kind, std::initializer_list<double> args, float thetaMaxDegrees,

@@ -266,6 +266,12 @@ class Renderer : public ri::RiTarget {
   void CameraPerspective(float fov);
   void CullAttribute(const ri::ParamList& params);
   bool ParseChannelParams(const ri::ParamList& params, ChannelDecl& d);
+
+  // --- visinst: the outermost ObjectInstance being expanded; its primitives
+  // are traced as one Embree instance of their object (rayinstances.h)
+  std::shared_ptr<const RayInstance> rayInstance_;
+  // A RayInstance of object at the current transformation.
+  std::shared_ptr<const RayInstance> NewRayInstance(std::shared_ptr<const void> object) const;
 };
 
 }  // namespace shl::reyes

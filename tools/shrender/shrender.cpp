@@ -119,6 +119,9 @@ void PrintStats(const shl::reyes::FrameReport& f) {
   if (s.rayTriangles > 0)
     std::printf("shrender: frame %d: ray tracing: %lld triangles, built in %.3f s, %s; %lld rays traced\n", f.frame,
                 (long long)s.rayTriangles, s.rayBuildSeconds, Megabytes(s.rayBytes).c_str(), (long long)s.rays);
+  if (s.rayInstances > 0)
+    std::printf("shrender: frame %d: ray tracing: %lld object instances of %lld prototypes (their triangles once)\n",
+                f.frame, (long long)s.rayInstances, (long long)s.rayPrototypes);
   if (s.textureMemory > 0)
     std::printf("shrender: frame %d: textures: %lld files opened, %lld tiles read (%s) in %.3f s; cache holds %s\n",
                 f.frame, (long long)s.textureFiles, (long long)s.textureTiles, Megabytes(s.textureBytesRead).c_str(),

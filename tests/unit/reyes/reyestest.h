@@ -35,7 +35,9 @@ inline double Sum(const Image& img, int channel) {
 
 // Renders rib with the standard shaders of the source tree; the primary
 // display goes to a float TIFF that is read back.
-inline Rendered RenderRib(const std::string& rib, int threads = 0, const RendererConfig* base = nullptr) {
+// stats, when given, receives the last frame's statistics.
+inline Rendered RenderRib(const std::string& rib, int threads = 0, const RendererConfig* base = nullptr,
+                          FrameStats* stats = nullptr) {
   static int counter = 0;
   const std::string out = TestDir() + "render" + std::to_string(counter++) + ".tif";
   RendererConfig config = base ? *base : RendererConfig{};
@@ -54,6 +56,7 @@ inline Rendered RenderRib(const std::string& rib, int threads = 0, const Rendere
     r.error = renderer.Result().message();
     return r;
   }
+  if (stats && !renderer.Frames().empty()) *stats = renderer.Frames().back().stats;
   auto img = ReadImage(out);
   if (!img) r.error = img.message();
   else r.image = std::move(*img);

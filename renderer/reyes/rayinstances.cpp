@@ -1,0 +1,121 @@
+#include "renderer/reyes/rayinstances.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "renderer/reyes/rayscene.h"
+
+namespace shl::reyes {
+namespace {
+
+// The primitives of one instance, in the order they were made, and the
+// distinct attributes among them ("slots", in order of first use): one
+// prototype mesh per slot, so a hit knows its attributes.
+struct Group {
+  const RayInstance* instance = nullptr;
+  std::vector<const Primitive*> prims;
+};
+
+struct Shape {
+  std::vector<std::shared_ptr<const Attributes>> slots;
+  std::vector<TriangleMesh> meshes;  // by slot, in the instance's space
+};
+
+Shape Tessellate(const Group& g) {
+  Shape s;
+  const Xform instanceFromCamera = g.instance->cameraFromInstance.Inverse();
+  for (const Primitive* p : g.prims) {
+    size_t slot = 0;
+    while (slot < s.slots.size() && s.slots[slot].get() != p->attributes.get()) ++slot;
+    if (slot == s.slots.size()) {
+      s.slots.push_back(p->attributes);
+      s.meshes.emplace_back();
+    }
+    const Xform instanceFromObject = p->cameraFromObject.Then(instanceFromCamera);
+    TessellateForRays(*p, s.meshes[slot], &instanceFromObject);
+  }
+  return s;
+}
+
+bool SameShape(const std::vector<TriangleMesh>& a, const std::vector<TriangleMesh>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (a[k].indices != b[k].indices || a[k].positions.size() != b[k].positions.size()) return false;
+    float scale = 0;
+    for (const Vec3& p : a[k].positions) scale = std::max({scale, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    const float tolerance = 1e-5f * std::max(scale, 1e-30f);
+    for (size_t i = 0; i < a[k].positions.size(); ++i) {
+      const Vec3 d = glm::abs(a[k].positions[i] - b[k].positions[i]);
+      if (!(std::max({d.x, d.y, d.z}) <= tolerance)) return false;
+    }
+  }
+  return true;
+}
+
+// A prototype built in the scene: its slots' meshes (kept to compare later
+// instances with) and which slot each of its Embree meshes is.
+struct Prototype {
+  bool mirrored = false;
+  std::vector<TriangleMesh> meshes;
+  std::vector<size_t> slotOfMesh;
+  uint32_t id = 0;
+};
+
+// The instance transform as the column-major matrix raytrace/ takes
+// (Xform maps row vectors: p' = p M, translation in m[12..14]).
+Mat4 ToMat4(const Xform& x) {
+  Mat4 m(1.0f);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r) m[c][r] = float(x(c, r));
+  return m;
+}
+
+}  // namespace
+
+Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
+                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out) {
+  std::vector<Group> groups;
+  std::unordered_map<const RayInstance*, size_t> groupOf;
+  for (const Primitive* p : prims) {
+    auto [it, fresh] = groupOf.try_emplace(p->rayInstance.get(), groups.size());
+    if (fresh) groups.push_back({p->rayInstance.get(), {}});
+    groups[it->second].prims.push_back(p);
+  }
+  std::map<const void*, std::vector<Prototype>> prototypes;  // by object
+  for (const Group& g : groups) {
+    Shape shape = Tessellate(g);
+    // Slots without triangles (a degenerate piece) have no mesh.
+    std::vector<size_t> slotOfMesh;
+    for (size_t k = 0; k < shape.meshes.size(); ++k)
+      if (!shape.meshes[k].indices.empty()) slotOfMesh.push_back(k);
+    if (slotOfMesh.empty()) continue;
+    const bool mirrored = g.instance->cameraFromInstance.Det3() < 0;
+    std::vector<Prototype>& candidates = prototypes[g.instance->object.get()];
+    const Prototype* proto = nullptr;
+    for (const Prototype& c : candidates)
+      if (c.mirrored == mirrored && c.slotOfMesh == slotOfMesh && SameShape(c.meshes, shape.meshes)) proto = &c;
+    if (!proto) {
+      Prototype fresh;
+      fresh.mirrored = mirrored;
+      fresh.slotOfMesh = slotOfMesh;
+      fresh.id = scene.AddPrototype();
+      for (size_t slot : slotOfMesh)
+        if (auto k = scene.AddPrototypeMesh(fresh.id, shape.meshes[slot], "instanced ray-traced geometry"); !k)
+          return k.status();
+      fresh.meshes = std::move(shape.meshes);
+      candidates.push_back(std::move(fresh));
+      proto = &candidates.back();
+      ++out.prototypes;
+    }
+    auto id = scene.AddInstance(proto->id, ToMat4(g.instance->cameraFromInstance), "ray-traced instance");
+    if (!id) return id.status();
+    ++out.instances;
+    if (attributesById.size() < *id + slotOfMesh.size()) attributesById.resize(*id + slotOfMesh.size());
+    for (size_t k = 0; k < slotOfMesh.size(); ++k) attributesById[*id + k] = shape.slots[slotOfMesh[k]];
+  }
+  return {};
+}
+
+}  // namespace shl::reyes
