@@ -27,3 +27,5 @@ target_sources(shl_reyes PRIVATE polygonmesh.cpp)
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples
 target_sources(shl_reyes PRIVATE shaderlayers.cpp)  # --- layers
+# visinst: ObjectInstance as Embree instances in the ray scene
+target_sources(shl_reyes PRIVATE rayinstances.cpp)
