@@ -6,12 +6,14 @@
 #include <charconv>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "shadeops/sh/basis.h"
 #include "shadeops/sh/projection.h"
 #include "shadeops/sh/rotation.h"
 #include "pipeline/camera.h"
+#include "pipeline/dominantlight.h"
 #include "util/filecheck.h"
 #include "util/parallel.h"
 
@@ -213,8 +215,37 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
   return out;
 }
 
+namespace {
+
+struct SplitSun {
+  RelightBasis::TracedLight light;
+  ShRgb sky;
+};
+
+// The env: light's map with its sun split off: the sky's SH in map space
+// (turned later with the rest) and the sun as a world-space traced light.
+Expected<SplitSun> SplitSunLight(const LightSpec& l, int bands, LatLongLayout layout, const Mat3& worldFromMap) {
+  auto map = ReadImage(l.path);
+  if (!map) return MakeError(map.message());
+  auto sun = SplitDominantLight(*map, layout, l.sunConeDegrees, l.path);
+  if (!sun) return sun.status();
+  auto sky = ProjectLatLong(*map, bands, ShWindow::None, l.path, layout);
+  if (!sky) return sky.status();
+  // ShRotateZ turns a feature at d to Rz(angle) d; the sun turns with it.
+  const double a = glm::radians(double(l.rotationDegrees)), c = std::cos(a), s = std::sin(a);
+  const DVec3 d = sun->direction;
+  const DVec3 turned(c * d.x - s * d.y, s * d.x + c * d.y, d.z);
+  SplitSun out;
+  out.light.direction = glm::normalize(worldFromMap * Vec3(turned));
+  out.light.intensity = sun->intensity;
+  out.sky = std::move(*sky);
+  return out;
+}
+
+}  // namespace
+
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
-                                        MapUp mapUp, LatLongLayout layout) {
+                                        MapUp mapUp, LatLongLayout layout, ShWindow window) {
   if (lights.empty()) return MakeError("no --light given");
   const int nc = bands * bands;
   RelightBasis b;
@@ -234,7 +265,16 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       for (int i = 0; i < nc; ++i) b.directional[i] += l.intensity * y[i];
       b.hasDirectional = true;
     } else {
-      auto sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands, ShWindow::None, layout) : ReadShJson(l.path);
+      Expected<ShRgb> sh = Error{};
+      if (l.kind == LightSpec::Kind::Environment && l.traceSun) {
+        auto sun = SplitSunLight(l, bands, layout, worldFromMap);
+        if (!sun) return sun.status();
+        b.traced.push_back(sun->light);
+        sh = std::move(sun->sky);
+      } else {
+        sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands, ShWindow::None, layout)
+                                                    : ReadShJson(l.path);
+      }
       if (!sh) return sh.status();
       // Fewer bands than the bake: the missing ones are zero; more: truncated.
       std::vector<Vec3> c(static_cast<size_t>(nc), Vec3(0.0f));
@@ -260,6 +300,10 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
                          ": SH coefficient " + std::to_string(i) +
                          " of the summed lights in the bake frame is beyond the float range");
   }
+  // The window damps the ringing of the truncated environment (the product
+  // with the transfer is then the windowed product).
+  ShApplyWindow(window, bands, &b.environment[0].x, 3);
+  if (!b.traced.empty()) b.hasEnvironment = true;
   return b;
 }
 
@@ -294,6 +338,27 @@ Status Relight(const RelightBasis& basis, const float* coefficients, size_t n, f
   });
   if (firstBad.load() < n)
     return MakeError("point " + std::to_string(firstBad.load()) + ": the relit value is beyond the float range");
+  return {};
+}
+
+Status TraceLights(const RelightBasis& basis, const Scene& occluders, std::span<const Vec3> positions,
+                   std::span<const Vec3> normals, std::span<const float> radii, bool diffuse, Vec3* irradiance) {
+  const size_t n = positions.size();
+  if (normals.size() != n || radii.size() != n) return MakeError("trace lights: positions, normals and radii differ in count");
+  if (basis.traced.empty()) return {};
+  if (!irradiance) return MakeError("trace lights: no irradiance output");
+  ParallelFor(0, int64_t(n), 4096, [&](int64_t b, int64_t e) {
+    std::vector<Ray> rays(size_t(e - b));
+    for (const RelightBasis::TracedLight& l : basis.traced) {
+      for (int64_t p = b; p < e; ++p) rays[size_t(p - b)].Set(positions[p], l.direction, radii[p], std::numeric_limits<float>::infinity());
+      occluders.Occluded(std::span<Ray>(rays));
+      for (int64_t p = b; p < e; ++p) {
+        if (rays[size_t(p - b)].Blocked()) continue;
+        const float cosine = diffuse ? std::max(0.0f, glm::dot(glm::normalize(normals[p]), l.direction)) : 1.0f;
+        irradiance[p] += l.intensity * cosine;
+      }
+    }
+  });
   return {};
 }
 

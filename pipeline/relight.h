@@ -16,17 +16,24 @@
 //                           colour channel `irradiance` = sum_i c_i L_i (with
 //                           diffuse transfer: the shadowed irradiance E; with
 //                           visibility transfer: the unweighted visible light).
+// Hybrid (issue 14): an env: light with traceSun has its dominant light
+// split off (pipeline/dominantlight.h): the rest of the map goes through SH,
+// the sun becomes a traced light, which TraceLights adds to `irradiance` with
+// a shadow ray per point against the scene's occluders. A window (Hanning,
+// Lanczos) damps the ringing of the environment's truncated expansion.
 // The light is first taken from world space into the frame of the baked
 // coefficients (bake.h): the cloud's world2eye (as shRelight.sl's
 // vtransform(bakeCam, L)) or world. Maps are z-up; `mapUp` = y rotates them
 // for y-up scenes (map +z -> world +y).
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
 #include "shadeops/sh/envmap.h"
 #include "pipeline/bake.h"
+#include "raytrace/scene.h"
 #include "util/error.h"
 #include "util/math.h"
 
@@ -38,6 +45,8 @@ struct LightSpec {
   float intensity = 1;
   std::string path;         // Environment, Coefficients
   float rotationDegrees = 0;
+  bool traceSun = false;  // Environment: split the sun off and ray trace it
+  double sunConeDegrees = 3.0;  // kDefaultSunConeDegrees
 };
 
 // Parses one --light argument; errors are one line naming the argument.
@@ -52,12 +61,19 @@ struct RelightBasis {
   bool hasEnvironment = false;
   std::vector<float> directional;  // sum_j I_j Y_i(l_j) in the bake frame
   std::vector<Vec3> environment;   // sum of maps' RGB coefficients in the bake frame
+  // --- quality: lights ray traced per point instead of projected to SH.
+  struct TracedLight {
+    Vec3 direction{0, 0, 1};  // world space, towards the light, unit
+    Vec3 intensity{0.0f};     // RGB irradiance at normal incidence
+  };
+  std::vector<TracedLight> traced;
 };
 
 // worldToFrame: the 3x3 part of world2eye (Eye frame) or identity. layout
 // says how env: maps' texels map to directions (as shenv --layout).
 Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, int bands, const Mat3& worldToFrame,
-                                        MapUp mapUp, LatLongLayout layout = LatLongLayout::Thesis);
+                                        MapUp mapUp, LatLongLayout layout = LatLongLayout::Thesis,
+                                        ShWindow window = ShWindow::None);
 
 // Reads shenv's JSON ({"bands":B,"coefficients":[[r,g,b],...]}); errors name
 // the file and byte offset.
@@ -74,5 +90,13 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
 // the first such point.
 Status Relight(const RelightBasis& basis, const float* coefficients, size_t n, float* unoccluded,
                Vec3* irradiance);
+
+// Adds the basis' traced lights to irradiance[n]: intensity * V(l), times
+// max(n.l, 0) for diffuse transfer (as a diffuse-transfer bake's SH part is
+// the shadowed irradiance). V is one occlusion ray from the point along l,
+// starting at the point's radius (the bake's default bias). Thread and order
+// independent; the scene must be committed.
+Status TraceLights(const RelightBasis& basis, const Scene& occluders, std::span<const Vec3> positions,
+                   std::span<const Vec3> normals, std::span<const float> radii, bool diffuse, Vec3* irradiance);
 
 }  // namespace shl

@@ -8,6 +8,9 @@
 #include "tools/common/toolmain.h"
 #include "util/filecheck.h"
 #include "pipeline/camera.h"
+#include "pipeline/dominantlight.h"
+#include "raytrace/mesh.h"
+#include "raytrace/scene.h"
 #include "pipeline/cloudio.h"
 #include "pipeline/relight.h"
 
@@ -15,9 +18,11 @@ using namespace shl;
 
 int main(int argc, char** argv) {
   Tool tool("shrelight", "Relight a baked SH point cloud with distant lights and environment maps");
-  std::string input, output, frame = "eye", up = "z", layoutName = "thesis";
-  std::vector<std::string> lightArgs;
-  bool keep = false;
+  std::string input, output, frame = "eye", up = "z", layoutName = "thesis", windowName = "none",
+      transferName = "diffuse";
+  std::vector<std::string> lightArgs, occluders;
+  bool keep = false, traceSun = false;
+  double sunCone = kDefaultSunConeDegrees;
   int bands = 0;
   auto& app = tool.app();
   app.add_option("input", input, "point cloud baked by shbake (coeff_00..)")->required();
@@ -30,10 +35,31 @@ int main(int argc, char** argv) {
   app.add_option("--layout", layoutName, "lat-long layout of env: maps, as shenv: thesis (phi = 2pi u) | blender")
       ->capture_default_str();
   app.add_option("--bands", bands, "use only the first bands of the bake (default: all)")->check(NonNegative());
+  app.add_option("--window", windowName, "SH window of the environment against ringing: none | hanning | lanczos")
+      ->capture_default_str();
+  app.add_flag("--trace-sun", traceSun,
+               "hybrid: take each env: map's sun (its brightest cone) out of the SH and ray trace it against "
+               "--occluders, adding it to irradiance");
+  app.add_option("--sun-cone", sunCone, "half-angle in degrees of the sun region --trace-sun takes out")
+      ->capture_default_str()
+      ->check(InRange(1e-3, 45.0));
+  app.add_option("--occluders", occluders, "OBJ or PLY meshes that shadow the traced sun (several allowed)");
+  app.add_option("--transfer", transferName,
+                 "what the cloud was baked with, for the traced sun: diffuse (times n.l) | visibility")
+      ->capture_default_str();
   app.add_flag("--keep", keep, "keep the input's channels (default: write only the relit ones)");
   return tool.Run(argc, argv, [&] {
     std::vector<LightSpec> lights;
     for (const std::string& a : lightArgs) lights.push_back(RequireOption(ParseLight(a)));
+    const ShWindow window = RequireOption(ParseShWindow(windowName));
+    const Transfer transfer = RequireOption(ParseTransfer(transferName));
+    if (traceSun != !occluders.empty()) throw UsageError("--trace-sun and --occluders go together");
+    if (traceSun) {
+      bool anyMap = false;
+      for (LightSpec& l : lights)
+        if (l.kind == LightSpec::Kind::Environment) l.traceSun = true, l.sunConeDegrees = sunCone, anyMap = true;
+      if (!anyMap) throw UsageError("--trace-sun needs an env: light");
+    }
     const BakeFrame f = RequireOption(ParseBakeFrame(frame));
     if (up != "z" && up != "y") throw UsageError("--map-up: '" + up + "' is not one of z, y");
     const LatLongLayout layout = RequireOption(ParseLatLongLayout(layoutName));
@@ -62,7 +88,7 @@ int main(int argc, char** argv) {
     const int nc = bands * bands;
     const Mat3 toFrame = f == BakeFrame::Eye ? Mat3(FromPtcMatrix(cloud.header.world2eye)) : Mat3(1.0f);
     if (std::abs(glm::determinant(toFrame)) < 1e-12f) throw ToolError(input + ": world2eye is singular");
-    RelightBasis basis = Require(MakeRelightBasis(lights, bands, toFrame, up == "y" ? MapUp::Y : MapUp::Z, layout));
+    RelightBasis basis = Require(MakeRelightBasis(lights, bands, toFrame, up == "y" ? MapUp::Y : MapUp::Z, layout, window));
 
     const size_t n = cloud.size();
     std::vector<float> coeffs(n * size_t(nc));
@@ -79,6 +105,13 @@ int main(int argc, char** argv) {
     const auto t2 = std::chrono::steady_clock::now();
     if (Status s = Relight(basis, coeffs.data(), n, unoccluded.data(), irradiance.data()); !s)
       throw ToolError(input + ": " + s.message());
+    if (!basis.traced.empty()) {
+      Scene scene;
+      for (const std::string& f : occluders) Require(scene.AddMesh(Require(LoadMesh(f)), f).status());
+      Require(scene.Commit());
+      Require(TraceLights(basis, scene, cloud.positions, cloud.normals, cloud.radii, transfer == Transfer::Diffuse,
+                          irradiance.data()));
+    }
     const auto t3 = std::chrono::steady_clock::now();
 
     std::vector<OutputChannel> outs;
@@ -98,6 +131,9 @@ int main(int argc, char** argv) {
     auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     tool.Summary("shrelight: %zu points, %d bands, %zu light(s): read %.3f s, relight %.4f s, write %.3f s\n", n,
                  bands, lights.size(), s(t0, t1), s(t2, t3), s(t3, t4));
+    for (const RelightBasis::TracedLight& l : basis.traced)
+      tool.Summary("shrelight: traced sun towards (%.4f, %.4f, %.4f), irradiance (%.4g, %.4g, %.4g)\n",
+                   l.direction.x, l.direction.y, l.direction.z, l.intensity.x, l.intensity.y, l.intensity.z);
     return 0;
   });
 }
