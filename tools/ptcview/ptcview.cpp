@@ -39,6 +39,10 @@ struct Frame {
   std::vector<float> depth;   // +inf where nothing was hit
   std::vector<float> values;  // floats per pixel
   std::vector<Vec3> origins, directions;
+  // Skip disks whose normal faces away from the pixel's ray: on closed
+  // surfaces they belong to the far side, and at thin parts and silhouettes
+  // they can win the depth test against the near side's disks.
+  bool cullBackfacing = false;
 
   Frame(const PtcCamera& cam, int nf) : width(cam.width), height(cam.height), floats(nf) {
     const size_t n = size_t(width) * height;
@@ -97,6 +101,7 @@ struct Frame {
           const Vec3 nn = noNormal ? -d : n;  // no normal: a disk facing the camera
           const float denom = glm::dot(d, nn);
           if (std::abs(denom) < 1e-8f) continue;
+          if (cullBackfacing && !noNormal && denom > 0) continue;
           t = glm::dot(c - o, nn) / denom;
           const Vec3 h = o + t * d - c;
           if (glm::dot(h, h) > r * r) continue;
@@ -144,6 +149,7 @@ int main(int argc, char** argv) {
   shl::Tool tool("ptcview", "Render a channel of a point cloud to an image (PNG, EXR, ...)");
   std::string file, channel, output, size;
   std::vector<double> from, at, up{0, 1, 0}, range;
+  bool cullBackfacing = false;
   double fov = 40;
   auto& app = tool.app();
   app.add_option("file", file, "point cloud")->required();
@@ -166,6 +172,8 @@ int main(int argc, char** argv) {
                      "for colour channels: scale by 2^EXPOSURE before display (stops; default: 0, or "
                      "for HDR values what puts their 99th percentile at white)")
           ->check(Finite());
+  app.add_flag("--cull-backfacing", cullBackfacing,
+               "skip disks facing away from the camera (closed surfaces: their far side never shows through)");
   app.add_option("--range", range, "value range lo,hi for scalars (default: per image min..max)")
       ->expected(2)->delimiter(',')->check(Finite());
   return tool.Run(argc, argv, [&] {
@@ -251,6 +259,7 @@ int main(int argc, char** argv) {
                                                " grid is more than " + std::to_string(kMaxPixels >> 20) +
                                                " Mpixels; give a smaller --size");
     Frame frame(cam, int(offsets.size()));
+    frame.cullBackfacing = cullBackfacing;
     std::vector<float> data(size_t(h.datasize)), picked(offsets.size());
     ProgressBar bar("ptcview", h.numPoints, tool.quiet() ? ProgressBar::Mode::Never : ProgressBar::Mode::Auto);
     for (;;) {

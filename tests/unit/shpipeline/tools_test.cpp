@@ -16,6 +16,7 @@
 #include <string>
 
 #include "ptc/ptcfile.h"
+#include "shadeops/sh/envmap.h"
 #include "tests/unit/scratch.h"
 #include "util/imageio.h"
 
@@ -246,6 +247,93 @@ TEST(Tools, RelightWritesUnoccludedAndIrradiance) {
     // 4 bands of the clamped cosine ring a little.
     const float expect = c->normals[i].y > 0.5f ? 2.0f : 0.0f;
     ASSERT_NEAR(c->channels[un][i], expect, 0.25) << i;
+  }
+}
+
+// The hybrid (--trace-sun): the map's sun is taken out of the SH and ray
+// traced. On the scene's ground (y = 0) and wall (z = 0, facing +z) under a
+// constant sky plus a sun from (0, 1, -1), the traced run minus the sky-only
+// run is the sun's irradiance I cos 45 on the ground in front of the wall
+// (z < 0), zero in its shadow (z > 0) and zero on the wall (facing away).
+TEST(Tools, RelightTracedSunCastsTheWallsShadow) {
+  const std::string cloud = MakeCloud(600), baked = Dir() + "sunbake.ptc";
+  RunResult r = Exec(kBin + "shbake/shbake -q " + cloud + " " + baked + " --occluders " + SceneObj() +
+                     " --samples 256 --transfer diffuse --bands 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Thesis layout, map up = world y: world (0, 1, -1) is map (0, 0.71, 0.71),
+  // theta 45 and phi 90 degrees: texel (64, 32) of 256 x 128, whose centre is
+  // half a texel further (so the sun leans 0.7 degrees: the margins below).
+  Image map(256, 128, 3, 0.2f), sky = map;
+  double sun = 0;
+  for (int y = 31; y <= 33; ++y)
+    for (int x = 63; x <= 65; ++x) {
+      float* p = map.At(x, y);
+      p[0] = p[1] = p[2] = 1000;
+      sun += (1000 - 0.2) * LatLongTexelSolidAngle(y, 256, 128);
+    }
+  // The sun's height: world y is map z = cos(theta) at the texel's centre.
+  const double cosine = LatLongDirection(64.5, 32.5, 256, 128).z;
+  const std::string sunMap = Dir() + "sun.exr", skyMap = Dir() + "sky.exr";
+  ASSERT_TRUE(WriteImage(sunMap, map).ok());
+  ASSERT_TRUE(WriteImage(skyMap, sky).ok());
+  const std::string traced = Dir() + "traced.ptc", skyOnly = Dir() + "skyonly.ptc";
+  const std::string common = " --map-up y --frame eye";
+  r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + traced + " --light env:" + sunMap + common +
+           " --trace-sun --occluders " + SceneObj());
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + skyOnly + " --light env:" + skyMap + common);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto a = LoadPtc(traced), b = LoadPtc(skyOnly);
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->size(), b->size());
+  int front = 0, shadowed = 0;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const double d = a->channels[0][3 * i + 1] - b->channels[0][3 * i + 1];
+    const Vec3 p = a->positions[i];
+    if (a->normals[i].y > 0.5f && p.z < -0.1f) {
+      ASSERT_NEAR(d, sun * cosine, 0.002 * sun) << "lit ground point " << i;
+      ++front;
+    } else if (a->normals[i].y > 0.5f && p.z > 0.3f && p.z < 1.9f && std::abs(p.x) < 1.9f) {
+      ASSERT_NEAR(d, 0, 1e-4) << "shadowed ground point " << i;
+      ++shadowed;
+    } else if (a->normals[i].z > 0.5f) {
+      ASSERT_NEAR(d, 0, 1e-4) << "wall point " << i;
+    }
+  }
+  EXPECT_GT(front, 20);
+  EXPECT_GT(shadowed, 20);
+  // The two options go together.
+  r = Exec(kBin + "shrelight/shrelight -q " + baked + " " + traced + " --light env:" + sunMap + " --trace-sun");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--trace-sun and --occluders"), std::string::npos) << r.err;
+}
+
+// ptcview --cull-backfacing: of two disks on the axis of the camera, the
+// nearer one faces away (value 1), the farther one faces the camera (0.25).
+TEST(Tools, PtcViewCullsBackfacingDisks) {
+  const std::string path = Dir() + "twodisks.ptc";
+  {
+    PtcHeader h;
+    ASSERT_TRUE(h.AddVariable(PtcType::Float, "value").ok());
+    auto w = PtcWriter::Create(path, h);
+    ASSERT_TRUE(w);
+    const float near[3] = {0, 0, 1}, away[3] = {0, 0, 1}, far[3] = {0, 0, 2}, facing[3] = {0, 0, -1};
+    const float one = 1, quarter = 0.25f;
+    ASSERT_TRUE(w->WritePoint(near, away, 0.5f, &one).ok());
+    ASSERT_TRUE(w->WritePoint(far, facing, 0.5f, &quarter).ok());
+    ASSERT_TRUE(w->Finish().ok());
+  }
+  for (const bool cull : {false, true}) {
+    const std::string out = Dir() + (cull ? "culled.exr" : "all.exr");
+    const RunResult r = Exec(kBin + "ptcview/ptcview -q " + path + " -c value --range 0,1 -o " + out +
+                             " --look-from 0,0,-5 --look-at 0,0,0 --fov 10 --size 16x16" +
+                             (cull ? " --cull-backfacing" : ""));
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto img = ReadImage(out);
+    ASSERT_TRUE(img) << img.message();
+    // Scalars are shown through the colormap over --range.
+    const Vec3 expect = Colormap(cull ? 0.25f : 1.0f);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(img->At(8, 8)[k], expect[k], 0.01f) << (cull ? "culled" : "all");
   }
 }
 
