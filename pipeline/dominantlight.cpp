@@ -96,17 +96,26 @@ Expected<DominantLight> SplitDominantLight(Image& map, LatLongLayout layout, dou
   light.fill = MeasureCone(map, layout, centre, coneDegrees).fill;
   const double cosCone = std::cos(glm::radians(coneDegrees));
   DVec3 excess(0.0), weighted(0.0);
+  std::vector<std::pair<double, DVec3>> cdf;  // running positive excess luminance, texel direction
   ForEachTexelNear(map, layout, centre, coneDegrees, [&](int x, int y, const DVec3& d, double c, double omega) {
     if (c < cosCone) return;
     const DVec3 e = (DVec3(Texel(map, x, y)) - DVec3(light.fill)) * omega;
     excess += e;
-    weighted += d * std::max(0.0, Luminance(Vec3(e)));
+    const double positive = std::max(0.0, 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z);
+    weighted += d * positive;
+    if (positive > 0) cdf.push_back({(cdf.empty() ? 0.0 : cdf.back().first) + positive, d});
     float* p = map.At(x, y);
     for (int k = 0; k < std::min(map.channels, 3); ++k) p[k] = light.fill[map.channels >= 3 ? k : 0];
     ++light.texels;
   });
   light.direction = glm::length(weighted) > 0 ? glm::normalize(weighted) : centre;
   light.intensity = Vec3(excess);
+  for (int k = 0; k < kSunSamples && !cdf.empty(); ++k) {
+    const double u = (k + 0.5) / kSunSamples * cdf.back().first;
+    auto it = std::lower_bound(cdf.begin(), cdf.end(), u, [](const auto& a, double v) { return a.first < v; });
+    light.samples.push_back(it == cdf.end() ? cdf.back().second : it->second);
+  }
+  if (light.samples.empty()) light.samples.push_back(light.direction);
   return light;
 }
 

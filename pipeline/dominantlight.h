@@ -17,6 +17,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "shadeops/sh/envmap.h"
 #include "util/error.h"
@@ -30,7 +31,14 @@ struct DominantLight {
   Vec3 intensity{0.0f};      // RGB irradiance at normal incidence
   Vec3 fill{0.0f};           // the sky radiance left in the cone
   int texels = 0;            // texels of the cone
+  // Directions (map space) over the sun's extent, each carrying an equal
+  // share of the intensity: texel centres drawn by stratified inversion of
+  // the cone's positive excess luminance, so the traced sun's penumbra has
+  // the map's sun size instead of a point light's hard edge.
+  std::vector<DVec3> samples;
 };
+
+inline constexpr int kSunSamples = 16;
 
 inline constexpr double kDefaultSunConeDegrees = 3.0;
 

@@ -233,10 +233,12 @@ Expected<SplitSun> SplitSunLight(const LightSpec& l, int bands, LatLongLayout la
   if (!sky) return sky.status();
   // ShRotateZ turns a feature at d to Rz(angle) d; the sun turns with it.
   const double a = glm::radians(double(l.rotationDegrees)), c = std::cos(a), s = std::sin(a);
-  const DVec3 d = sun->direction;
-  const DVec3 turned(c * d.x - s * d.y, s * d.x + c * d.y, d.z);
+  auto toWorld = [&](const DVec3& d) {
+    return glm::normalize(worldFromMap * Vec3(DVec3(c * d.x - s * d.y, s * d.x + c * d.y, d.z)));
+  };
   SplitSun out;
-  out.light.direction = glm::normalize(worldFromMap * Vec3(turned));
+  out.light.direction = toWorld(sun->direction);
+  for (const DVec3& d : sun->samples) out.light.samples.push_back(toWorld(d));
   out.light.intensity = sun->intensity;
   out.sky = std::move(*sky);
   return out;
@@ -350,12 +352,18 @@ Status TraceLights(const RelightBasis& basis, const Scene& occluders, std::span<
   ParallelFor(0, int64_t(n), 4096, [&](int64_t b, int64_t e) {
     std::vector<Ray> rays(size_t(e - b));
     for (const RelightBasis::TracedLight& l : basis.traced) {
-      for (int64_t p = b; p < e; ++p) rays[size_t(p - b)].Set(positions[p], l.direction, radii[p], std::numeric_limits<float>::infinity());
-      occluders.Occluded(std::span<Ray>(rays));
-      for (int64_t p = b; p < e; ++p) {
-        if (rays[size_t(p - b)].Blocked()) continue;
-        const float cosine = diffuse ? std::max(0.0f, glm::dot(glm::normalize(normals[p]), l.direction)) : 1.0f;
-        irradiance[p] += l.intensity * cosine;
+      const std::span<const Vec3> directions = l.samples.empty() ? std::span<const Vec3>(&l.direction, 1)
+                                                                 : std::span<const Vec3>(l.samples);
+      const Vec3 share = l.intensity / float(directions.size());
+      for (const Vec3& dir : directions) {
+        for (int64_t p = b; p < e; ++p)
+          rays[size_t(p - b)].Set(positions[p], dir, radii[p], std::numeric_limits<float>::infinity());
+        occluders.Occluded(std::span<Ray>(rays));
+        for (int64_t p = b; p < e; ++p) {
+          if (rays[size_t(p - b)].Blocked()) continue;
+          const float cosine = diffuse ? std::max(0.0f, glm::dot(glm::normalize(normals[p]), dir)) : 1.0f;
+          irradiance[p] += share * cosine;
+        }
       }
     }
   });

@@ -65,6 +65,9 @@ struct RelightBasis {
   struct TracedLight {
     Vec3 direction{0, 0, 1};  // world space, towards the light, unit
     Vec3 intensity{0.0f};     // RGB irradiance at normal incidence
+    // World directions over the light's extent sharing the intensity
+    // equally (one shadow ray each); empty: `direction` alone.
+    std::vector<Vec3> samples;
   };
   std::vector<TracedLight> traced;
 };
@@ -92,7 +95,7 @@ Status Relight(const RelightBasis& basis, const float* coefficients, size_t n, f
                Vec3* irradiance);
 
 // Adds the basis' traced lights to irradiance[n]: intensity * V(l), times
-// max(n.l, 0) for diffuse transfer (as a diffuse-transfer bake's SH part is
+// max(n.l, 0) for diffuse transfer, averaged over the light's samples (as a diffuse-transfer bake's SH part is
 // the shadowed irradiance). V is one occlusion ray from the point along l,
 // starting at the point's radius (the bake's default bias). Thread and order
 // independent; the scene must be committed.

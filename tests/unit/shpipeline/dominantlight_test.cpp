@@ -45,6 +45,16 @@ TEST(DominantLight, SplitsTheSunWithItsEnergyAndLeavesTheSky) {
   const DVec3 centre = LatLongDirection(40.5, 30.5, 256, 128);
   EXPECT_GT(glm::dot(sun->direction, centre), std::cos(glm::radians(0.5)));
   EXPECT_GE(sun->texels, 9);
+  // The samples spread over the sun's texels (all equally bright: their
+  // centres, in proportion), and average to its direction.
+  ASSERT_EQ(int(sun->samples.size()), kSunSamples);
+  DVec3 mean(0.0);
+  for (const DVec3& d : sun->samples) {
+    EXPECT_GT(glm::dot(d, centre), std::cos(glm::radians(2.5)));
+    mean += d;
+  }
+  EXPECT_GT(glm::dot(glm::normalize(mean), sun->direction), std::cos(glm::radians(0.2)));
+  EXPECT_LT(glm::dot(sun->samples.front(), sun->samples.back()), std::cos(glm::radians(1.0)));
   // What is left is the plain sky everywhere.
   for (int y = 0; y < map.height; ++y)
     for (int x = 0; x < map.width; ++x) ASSERT_NEAR(map.At(x, y)[0], 0.2f, 1e-6f) << x << "," << y;
@@ -137,6 +147,14 @@ TEST(DominantLight, TracedSunCastsTheShadowOfAnOccluder) {
   ASSERT_TRUE(TraceLights(basis, scene, p, n, r, false, visible.data()).ok());
   EXPECT_NEAR(visible[2].x, 2, 1e-6f);
   EXPECT_EQ(visible[0], Vec3(0.0f));
+  // A light of two samples shares its intensity: from (-0.5, 0.5, 0) the
+  // ray along +x,+z is blocked, the one straight up (beside the roof) not.
+  RelightBasis soft = basis;
+  soft.traced[0].samples = {l, Vec3(0, 0, 1)};
+  std::vector<Vec3> half(1, Vec3(0.0f));
+  ASSERT_TRUE(TraceLights(soft, scene, std::span(p).first(1), std::span(n).first(1), std::span(r).first(1), true,
+                          half.data()).ok());
+  EXPECT_NEAR(half[0].y, 3 * 0.5f * 1.0f, 1e-6f);
 }
 
 }  // namespace
