@@ -136,91 +136,198 @@ bool GatherShadesHits(const sl::GatherQuery& q) {
   return false;
 }
 
-Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
-                   std::vector<GatherHit>* hits, OnceWarnings* warnings) {
+namespace {
+
+// What one gather option asks for, decided once per call rather than per ray.
+enum class GatherOut { None, Direction, Origin, Length, HitP, HitN, HitColor, HitOpacity };
+
+GatherOut GatherOutputOf(const sl::NamedArg& o) {
+  if (!o.isOutput || o.type == sl::BaseType::String) return GatherOut::None;
+  if (o.name == "ray:direction") return GatherOut::Direction;
+  if (o.name == "ray:origin") return GatherOut::Origin;
+  if (o.name == "ray:length") return GatherOut::Length;
+  if (o.name == "primitive:P") return GatherOut::HitP;
+  if (o.name == "primitive:N" || o.name == "primitive:Ng") return GatherOut::HitN;
+  if (o.name == "surface:Ci" || o.name == "primitive:Cs") return GatherOut::HitColor;
+  if (o.name == "surface:Oi" || o.name == "primitive:Os") return GatherOut::HitOpacity;
+  return GatherOut::None;
+}
+
+// The options of one gather call, read once: how its rays are made and
+// which outputs each ray writes.
+struct GatherSetup {
+  explicit GatherSetup(const sl::GatherQuery& q)
+      : maxdist(q.options, "maxdist"), bias(q.options, "bias"), samplebase(q.options, "samplebase"),
+        cone(q.angle), samples(std::max(1, q.samples)) {
+    for (const sl::NamedArg& o : q.options) {
+      outs.push_back(GatherOutputOf(o));
+      // Only ray:direction and ray:origin need no closest hit (shBake.sl's
+      // case): then an occlusion stream does.
+      if (o.isOutput && outs.back() != GatherOut::Direction && outs.back() != GatherOut::Origin) needHit = true;
+    }
+  }
+  FloatOption maxdist, bias, samplebase;
+  ConeSampler::Cone cone;
+  int samples;
+  bool cosine = true, needHit = false;
+  std::vector<GatherOut> outs;  // per q.options entry
+};
+
+Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
   const std::string distribution = StringOption(q.options, "distribution", "cosine");
   if (distribution != "cosine" && distribution != "uniform")
     return MakeError("gather: unknown \"distribution\" \"" + distribution + "\" (cosine or uniform)");
-  const bool cosine = distribution == "cosine";
-  // Outputs: only ray:direction and ray:origin need no closest hit
-  // (shBake.sl's case): then an occlusion stream does.
-  bool needHit = false;
-  for (const sl::NamedArg& o : q.options)
-    if (o.isOutput && o.out && o.name != "ray:direction" && o.name != "ray:origin") needHit = true;
-  const FloatOption maxdistOption(q.options, "maxdist"), biasOption(q.options, "bias"),
-      samplebaseOption(q.options, "samplebase");
-  const ConeSampler::Cone cone(q.angle);
-  const int samples = std::max(1, q.samples);
-  std::vector<Ray> batch;
-  std::vector<int> owner;
+  GatherSetup setup(q);
+  setup.cosine = distribution == "cosine";
+  return setup;
+}
+
+// Whether output kind k is written on a miss too (else only where a ray hit).
+bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
+
+// Writes the outputs of one traced ray: dst(j) is where option j's value goes.
+template <class Dst>
+void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const GatherSetup& setup, const Ray& ray,
+                        const Hit& h, bool blocked, Dst dst) {
+  const Vec3 d = ray.Direction();
+  const Attributes* a = nullptr;
+  for (size_t j = 0; j < setup.outs.size(); ++j) {
+    const GatherOut kind = setup.outs[j];
+    if (kind == GatherOut::None || (!blocked && !WrittenOnMiss(kind))) continue;
+    float v[3] = {0, 0, 0};
+    const float* from = v;
+    switch (kind) {
+      case GatherOut::Direction: v[0] = d.x, v[1] = d.y, v[2] = d.z; break;
+      case GatherOut::Origin: v[0] = ray.orgX, v[1] = ray.orgY, v[2] = ray.orgZ; break;
+      case GatherOut::Length: v[0] = h.t; break;
+      case GatherOut::HitP: {
+        const Vec3 p = ray.Origin() + h.t * d;
+        v[0] = p.x, v[1] = p.y, v[2] = p.z;
+        break;
+      }
+      case GatherOut::HitN: {
+        Vec3 nn = UnitOr(h.ng, -d);
+        if (glm::dot(nn, d) > 0) nn = -nn;  // facing the ray's origin
+        v[0] = nn.x, v[1] = nn.y, v[2] = nn.z;
+        break;
+      }
+      case GatherOut::HitColor:
+      case GatherOut::HitOpacity:
+        if (!a) a = rays.AttributesOf(h.geometry);
+        if (!a) continue;
+        from = kind == GatherOut::HitColor ? a->color : a->opacity;
+        break;
+      case GatherOut::None: break;
+    }
+    float* out = dst(j);
+    for (int c = 0; c < q.options[j].comps; ++c) out[c] = from[std::min(c, 2)];
+  }
+}
+
+// The rays of samples first .. first + count - 1 of every active point of
+// q, point by point (a point's rays together, as shbake traces them), in
+// streams of at most kRaysPerStream: done(i, sample, ray, hit, blocked) sees
+// each traced ray. Buffers are the caller's, reused across calls.
+struct GatherStream {
+  std::vector<Ray> rays;
+  std::vector<std::pair<int, int>> owners;  // (point, sample)
+  std::vector<Hit> hits;
+};
+
+template <class Done>
+bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
+                     int first, int count, GatherStream& stream, Done done) {
   bool badAxis = false;
+  stream.rays.clear(), stream.owners.clear();
+  auto flush = [&] {
+    if (stream.rays.empty()) return;
+    if (setup.needHit) {
+      stream.hits.resize(stream.rays.size());
+      rays.Intersect(stream.rays, stream.hits);
+    } else {
+      rays.Occluded(stream.rays);
+    }
+    for (size_t r = 0; r < stream.rays.size(); ++r) {
+      const Hit h = setup.needHit ? stream.hits[r] : Hit{};
+      const Ray& ray = stream.rays[r];
+      done(stream.owners[r].first, stream.owners[r].second, ray, h, setup.needHit ? h.Valid() : ray.Blocked());
+    }
+    stream.rays.clear(), stream.owners.clear();
+  };
   for (int i = 0; i < q.n; ++i) {
     if (q.mask && !q.mask[i]) continue;
     Vec3 p = ReadVec(q.P, q.pStride, i);
     const Vec3 dir = ReadVec(q.dir, q.dirStride, i);
-    const float maxdist = maxdistOption.At(i, std::numeric_limits<float>::infinity());
-    const float bias = biasOption.Given() ? biasOption.At(i, 0) : MicropolygonBias(grid, i);
+    const bool valid = ValidAxis(dir) && IsFinite(p);
+    // A NaN, infinite or zero direction (or origin): the point's rays miss.
+    badAxis |= !valid;
+    const float maxdist = setup.maxdist.At(i, std::numeric_limits<float>::infinity());
+    const float bias = setup.bias.Given() ? setup.bias.At(i, 0) : MicropolygonBias(grid, i);
+    const float base = setup.samplebase.At(i, 0);
     const uint64_t seed = PointSeed(grid, i, 0x6a7);
-    if (!ValidAxis(dir) || !IsFinite(p)) {
-      // A NaN, infinite or zero direction (or origin): the ray misses.
-      badAxis = true;
-      batch.emplace_back(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
-      owner.push_back(i);
-      continue;
-    }
-    const Vec3 d = ConeSampler(glm::normalize(dir), cone, cosine, seed)(q.sample, samples);
-    if (const float base = samplebaseOption.At(i, 0); base != 0) p += SampleBaseOffset(grid, i, base, seed, q.sample);
-    batch.emplace_back(p, d, bias, std::max(maxdist, bias));
-    owner.push_back(i);
-  }
-  if (badAxis) WarnOnce(warnings, "gather: a NaN, infinite or zero direction or position; its rays miss");
-  auto write = [](const sl::NamedArg& o, int i, const float* v) {
-    float* dst = o.out + (o.varying ? size_t(i) * size_t(o.comps) : 0);
-    for (int c = 0; c < o.comps; ++c) dst[c] = v[std::min(c, 2)];
-  };
-  std::vector<Hit> found;
-  if (!needHit) {
-    rays.Occluded(batch);
-  } else {
-    found.resize(batch.size());
-    rays.Intersect(batch, found);
-  }
-  for (size_t r = 0; r < batch.size(); ++r) {
-    const int i = owner[r];
-    const Ray& ray = batch[r];
-    const Vec3 d = ray.Direction();
-    const Hit h = needHit ? found[r] : Hit{};
-    const bool blocked = needHit ? h.Valid() : ray.Blocked();
-    hit[i] = blocked;
-    if (blocked && hits) hits->push_back({i, ray, h});
-    for (const sl::NamedArg& o : q.options) {
-      if (!o.isOutput || !o.out || o.type == sl::BaseType::String) continue;
-      if (o.name == "ray:direction" || o.name == "ray:origin") {
-        const Vec3 v3 = o.name == "ray:direction" ? d : ray.Origin();
-        const float v[3] = {v3.x, v3.y, v3.z};
-        write(o, i, v);
-        continue;
+    const ConeSampler sample(valid ? glm::normalize(dir) : Vec3(0, 0, 1), setup.cone, setup.cosine, seed);
+    for (int k = first; k < first + count; ++k) {
+      if (!valid) {
+        stream.rays.emplace_back(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
+      } else {
+        const Vec3 o = base != 0 ? p + SampleBaseOffset(grid, i, base, seed, k) : p;
+        stream.rays.emplace_back(o, sample(k, setup.samples), bias, std::max(maxdist, bias));
       }
-      if (!blocked) continue;
-      const Attributes* a = rays.AttributesOf(h.geometry);
-      if (o.name == "ray:length") {
-        write(o, i, &h.t);
-      } else if (o.name == "primitive:P") {
-        const Vec3 p = ray.Origin() + h.t * d;
-        const float v[3] = {p.x, p.y, p.z};
-        write(o, i, v);
-      } else if (o.name == "primitive:N" || o.name == "primitive:Ng") {
-        Vec3 nn = UnitOr(h.ng, -d);
-        if (glm::dot(nn, d) > 0) nn = -nn;  // facing the ray's origin
-        const float v[3] = {nn.x, nn.y, nn.z};
-        write(o, i, v);
-      } else if ((o.name == "surface:Ci" || o.name == "primitive:Cs") && a) {
-        write(o, i, a->color);
-      } else if ((o.name == "surface:Oi" || o.name == "primitive:Os") && a) {
-        write(o, i, a->opacity);
-      }
+      stream.owners.push_back({i, k});
+      if (stream.rays.size() >= size_t(kRaysPerStream)) flush();
     }
   }
+  flush();
+  return badAxis;
+}
+
+const char* const kBadGatherAxis = "gather: a NaN, infinite or zero direction or position; its rays miss";
+
+}  // namespace
+
+Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
+                   std::vector<GatherHit>* hits, OnceWarnings* warnings) {
+  auto setup = MakeGatherSetup(q);
+  if (!setup) return Status(Error{setup.message()});
+  GatherStream stream;
+  const bool badAxis = TraceGatherRays(
+      rays, grid, q, *setup, q.sample, 1, stream, [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
+        hit[i] = blocked;
+        if (blocked && hits) hits->push_back({i, ray, h});
+        WriteGatherOutputs(rays, q, *setup, ray, h, blocked, [&](size_t j) {
+          const sl::NamedArg& o = q.options[j];
+          return o.out + (o.varying ? size_t(i) * size_t(o.comps) : 0);
+        });
+      });
+  if (badAxis) WarnOnce(warnings, kBadGatherAxis);
+  return {};
+}
+
+bool GatherBatches(const sl::GatherQuery& q) { return !GatherShadesHits(q); }
+
+Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, int first, int count,
+                        sl::GatherSamples& out, OnceWarnings* warnings) {
+  auto setup = MakeGatherSetup(q);
+  if (!setup) return Status(Error{setup.message()});
+  const size_t n = size_t(std::max(q.n, 0));
+  out.first = first, out.count = count;
+  out.hit.assign(size_t(count) * n, 0);
+  out.outputs.resize(q.options.size());
+  out.onMiss.resize(q.options.size());
+  for (size_t j = 0; j < q.options.size(); ++j) {
+    const bool asked = setup->outs[j] != GatherOut::None;
+    out.outputs[j].assign(asked ? size_t(count) * n * size_t(q.options[j].comps) : 0, 0.f);
+    out.onMiss[j] = WrittenOnMiss(setup->outs[j]);
+  }
+  thread_local GatherStream stream;
+  const bool badAxis = TraceGatherRays(
+      rays, grid, q, *setup, first, count, stream, [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) {
+        const size_t slot = size_t(k - first) * n + size_t(i);
+        out.hit[slot] = blocked;
+        WriteGatherOutputs(rays, q, *setup, ray, h, blocked,
+                           [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); });
+      });
+  if (badAxis) WarnOnce(warnings, kBadGatherAxis);
   return {};
 }
 

@@ -47,6 +47,16 @@ struct GatherHit {
 Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
                    std::vector<GatherHit>* hits = nullptr, OnceWarnings* warnings = nullptr);
 
+// gather() loops traced in batches (ShadingHost::GatherBatch): all but
+// those whose hits are shaded (their shaders run per sample).
+bool GatherBatches(const sl::GatherQuery& q);
+
+// Samples first .. first + count - 1 of the gather loop q for every active
+// point, each point's rays traced together; hit flags and outputs into out
+// (sl::GatherSamples). The same rays and values as TraceGather per sample.
+Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, int first, int count,
+                        sl::GatherSamples& out, OnceWarnings* warnings = nullptr);
+
 // True when q asks for an output of the hit's surface shader ("surface:...")
 // and this thread is not already shading hits.
 bool GatherShadesHits(const sl::GatherQuery& q);

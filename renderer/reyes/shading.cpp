@@ -46,6 +46,13 @@ Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
   return ShadeGatherHits(*frame_.rays, frame_, q, hits);
 }
 
+bool Host::CanGatherBatch(const sl::GatherQuery& q) { return frame_.rays && GatherBatches(q); }
+
+Status Host::GatherBatch(const sl::GatherQuery& q, int first, int count, sl::GatherSamples& out) {
+  if (!frame_.rays) return sl::ShadingHost::GatherBatch(q, first, count, out);
+  return TraceGatherBatch(*frame_.rays, grid_, q, first, count, out, frame_.warnings.get());
+}
+
 Status Host::Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                      std::vector<sl::NamedArg>& options, float* out) {
   if ((function == "occlusion" || function == "indirectdiffuse") && AsksPointBased(options))

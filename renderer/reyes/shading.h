@@ -69,6 +69,9 @@ class Host : public sl::ShadingHost {
   void SetAttributes(const Attributes* a) { attributes_ = a; }
   // --- ray: gather(), occlusion() through frame.rays; the grid gives the rays' default bias
   Status Gather(const sl::GatherQuery& q, uint8_t* hit) override;
+  // --- gatherspeed: whole gather loops traced in chunks of samples (raytracing.h)
+  bool CanGatherBatch(const sl::GatherQuery& q) override;
+  Status GatherBatch(const sl::GatherQuery& q, int first, int count, sl::GatherSamples& out) override;
   Status Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                  std::vector<sl::NamedArg>& options, float* out) override;
   void SetGrid(const Grid* g) { grid_ = g; }

@@ -57,7 +57,21 @@ struct LoopRec {
   int index = -1, count = 0;
   int32_t args = 0, argc = 0;
   const LightSample* outerLight = nullptr;  // Illum: lightsource() target outside this loop
+  // Gather traced in batches (ShadingHost::GatherBatch): the query, whose
+  // inputs point into `inputs`/`strings` (copied when the loop started, so
+  // a body assigning P, the direction or an option changes no later chunk,
+  // as it changes no ray of the chunk already traced), and the chunk of
+  // samples the host traced last.
+  bool batched = false;
+  GatherQuery query;
+  std::vector<std::vector<float>> inputs;
+  std::vector<std::vector<std::string>> strings;
+  GatherSamples batch;
 };
+
+// Rays per chunk of a batched gather loop (its hit flags and outputs are held
+// until the loop body has run over them).
+constexpr int64_t kGatherBatchRays = int64_t(1) << 17;
 
 bool Any(const Mask& m) {
   for (uint8_t b : m)
@@ -654,6 +668,84 @@ class Exec {
     return true;
   }
 
+  // The query of a gather loop from its registers. With `keep` its inputs
+  // are copies held by rec (for batches, which outlive the registers' values).
+  GatherQuery GatherQueryOf(LoopRec& rec, bool keep) {
+    GatherQuery q;
+    const auto& A = prog_.args;
+    auto floats = [&](const RegData& v) -> const float* {
+      if (!keep) return v.f.data();
+      rec.inputs.push_back(v.f);
+      return rec.inputs.back().data();
+    };
+    rec.inputs.reserve(size_t(rec.argc));
+    rec.strings.reserve(size_t(rec.argc));
+    q.category = R(A[size_t(rec.args)]).s[0];
+    q.n = n_;
+    const RegData& P = R(A[size_t(rec.args + 1)]);
+    const RegData& D = R(A[size_t(rec.args + 2)]);
+    q.P = floats(P), q.pStride = P.varying ? 3 : 0;
+    q.dir = floats(D), q.dirStride = D.varying ? 3 : 0;
+    q.angle = R(A[size_t(rec.args + 3)]).f[0];
+    q.samples = rec.count;
+    q.sample = rec.index;
+    q.mask = keep ? rec.entry.data() : Top().m.data();
+    for (int k = 5; k + 1 < rec.argc; k += 2) {
+      RegData& v = R(A[size_t(rec.args + k + 1)]);
+      NamedArg o;
+      o.name = R(A[size_t(rec.args + k)]).s[0];
+      o.type = v.type;
+      o.varying = v.varying;
+      o.comps = v.comps;
+      o.isOutput = o.name.find(':') != std::string::npos;
+      if (v.type == BaseType::String) {
+        if (keep) rec.strings.push_back(v.s);
+        o.s = keep ? rec.strings.back().data() : v.s.data();
+      } else {
+        // A batch's outputs come back in GatherSamples: no pointer into the
+        // register is kept.
+        if (o.isOutput) o.f = o.out = keep ? nullptr : v.f.data();
+        else o.f = floats(v), o.out = keep ? nullptr : v.f.data();
+      }
+      q.options.push_back(o);
+    }
+    return q;
+  }
+
+  // Sample rec.index of a batched loop: the hit flags and outputs the host
+  // traced, tracing the next chunk of samples first when it is used up.
+  bool GatherFromBatch(LoopRec& rec, const Instr& in) {
+    GatherSamples& b = rec.batch;
+    if (rec.index >= b.first + b.count) {
+      int64_t active = 0;
+      for (uint8_t e : rec.entry) active += e != 0;
+      const int chunk = int(std::clamp<int64_t>(kGatherBatchRays / std::max<int64_t>(active, 1), 1, rec.count));
+      rec.query.mask = rec.entry.data();  // the points still in the loop (break leaves it)
+      Status s = s_.host->GatherBatch(rec.query, rec.index, std::min(chunk, rec.count - rec.index), b);
+      if (!s.ok()) return Error(s.message());
+      if (b.first != rec.index || b.count < 1 || b.hit.size() < size_t(b.count) * size_t(n_))
+        return Error("gather: the host traced no samples");
+    }
+    const size_t k = size_t(rec.index - b.first), n = size_t(n_);
+    const Mask& m = Top().m;
+    RegData& hit = R(in.b);
+    for (size_t i = 0; i < n; ++i) hit.f[i] = b.hit[k * n + i] ? 1.f : 0.f;
+    const auto& A = prog_.args;
+    for (size_t j = 0; j < b.outputs.size() && j < rec.query.options.size(); ++j) {
+      const std::vector<float>& slab = b.outputs[j];
+      if (slab.empty()) continue;
+      RegData& v = R(A[size_t(rec.args + 5 + 2 * int(j) + 1)]);
+      const size_t comps = size_t(v.comps);
+      if (slab.size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
+      const float* src = slab.data() + k * n * comps;
+      const bool onMiss = j < b.onMiss.size() && b.onMiss[j];
+      for (size_t i = 0; i < n; ++i)
+        if (m[i] && (onMiss || b.hit[k * n + i]))
+          std::copy_n(src + i * comps, comps, v.f.data() + (v.varying ? i * comps : 0));
+    }
+    return true;
+  }
+
   bool GatherNext(const Instr& in, size_t& next) {
     LoopRec& rec = loops_.back();
     if (++rec.index >= rec.count) {
@@ -667,30 +759,15 @@ class Exec {
       next = size_t(in.a);
       return true;
     }
-    GatherQuery q;
-    const auto& A = prog_.args;
-    q.category = R(A[size_t(rec.args)]).s[0];
-    q.n = n_;
-    const RegData& P = R(A[size_t(rec.args + 1)]);
-    const RegData& D = R(A[size_t(rec.args + 2)]);
-    q.P = P.f.data(), q.pStride = P.varying ? 3 : 0;
-    q.dir = D.f.data(), q.dirStride = D.varying ? 3 : 0;
-    q.angle = R(A[size_t(rec.args + 3)]).f[0];
-    q.samples = rec.count;
-    q.sample = rec.index;
-    q.mask = lv.m.data();
-    for (int k = 5; k + 1 < rec.argc; k += 2) {
-      RegData& v = R(A[size_t(rec.args + k + 1)]);
-      NamedArg o;
-      o.name = R(A[size_t(rec.args + k)]).s[0];
-      o.type = v.type;
-      o.varying = v.varying;
-      o.comps = v.comps;
-      if (v.type == BaseType::String) o.s = v.s.data();
-      else o.f = v.f.data(), o.out = v.f.data();
-      o.isOutput = o.name.find(':') != std::string::npos;
-      q.options.push_back(o);
+    if (rec.index == 0) {
+      GatherQuery q = GatherQueryOf(rec, false);
+      if (s_.host->CanGatherBatch(q)) {
+        rec.batched = true;
+        rec.query = GatherQueryOf(rec, true);
+      }
     }
+    if (rec.batched) return GatherFromBatch(rec, in);
+    GatherQuery q = GatherQueryOf(rec, false);
     std::vector<uint8_t> h(size_t(n_), 0);
     Status s = s_.host->Gather(q, h.data());
     if (!s.ok()) return Error(s.message());

@@ -94,6 +94,20 @@ struct GatherQuery {
   std::vector<NamedArg> options;  // inputs ("bias", "maxdist", ...) and outputs
 };
 
+// Samples first .. first + count - 1 of a gather loop, traced for every
+// active point in one call (ShadingHost::GatherBatch): hit flags and the
+// values of the loop's outputs, sample-major. For sample first + k, point i:
+// hit[k * n + i], and output option j (q.options[j]) at
+// outputs[j][(k * n + i) * comps]; outputs[j] is empty for inputs and
+// outputs the host does not know. onMiss[j] says whether output j has a
+// value on misses too (else the variable keeps its value where no ray hit).
+struct GatherSamples {
+  int first = 0, count = 0;
+  std::vector<uint8_t> hit;
+  std::vector<std::vector<float>> outputs;
+  std::vector<uint8_t> onMiss;
+};
+
 // What the renderer implements for the VM. Every default says "not available".
 class ShadingHost {
  public:
@@ -113,6 +127,15 @@ class ShadingHost {
   // Traces sample q.sample of q.samples for every active point; sets hit[i].
   virtual Status Gather(const GatherQuery& q, uint8_t* hit) {
     return MakeError("gather: ray tracing not available in this renderer");
+  }
+  // Whether GatherBatch can answer q's loop; when it can, the VM traces the
+  // loop's samples in chunks through it instead of one Gather per sample
+  // (the rays of one point together, the host's per-call work once per chunk).
+  virtual bool CanGatherBatch(const GatherQuery& q) { return false; }
+  // Samples first .. first + count - 1 of q for every active point (q.sample
+  // unused); sizes and fills `out` (inactive points: no hit, outputs 0).
+  virtual Status GatherBatch(const GatherQuery& q, int first, int count, GatherSamples& out) {
+    return MakeError("gather: batches not available in this renderer");
   }
   // Generic entry for occlusion, trace, transmission, bake3d, texture3d,
   // texture, environment, shadow: `args` are the call's positional values,
