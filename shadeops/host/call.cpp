@@ -3,6 +3,7 @@
 #include <array>
 #include <cstring>
 #include <deque>
+#include <span>
 
 #include "shadeops/host/hostimpl.h"
 
@@ -64,6 +65,30 @@ View MakeView(const GridArg& a) {
 void CopyValue(const View& from, int p, const View& to, int q) {
   for (int e = 0; e < from.elems; ++e)
     for (int c = 0; c < from.comps; ++c) std::memcpy(to.At(q, e, c), from.At(p, e, c), from.scalar);
+}
+
+// CopyValue for each point q of `points` (from point q, or point 0 when
+// from is uniform, to point q), one scalar slot (element and component) at a
+// time over all points with the slot size a constant: this runs for every
+// element of every active point of every call (an SH array of 16 per point
+// per gather sample in shBake.sl), where a copy per value cost more than the
+// shadeop.
+template <size_t kScalar>
+void CopySlots(const View& from, const View& to, std::span<const int> points) {
+  const long fromStride = from.varying ? long(from.ps) * long(kScalar) : 0;
+  const long toStride = long(to.ps) * long(kScalar);
+  for (int e = 0; e < from.elems; ++e)
+    for (int c = 0; c < from.comps; ++c) {
+      const char* src = from.At(0, e, c);
+      char* dst = to.At(0, e, c);
+      for (int q : points) std::memcpy(dst + q * toStride, src + q * fromStride, kScalar);
+    }
+}
+
+void CopyPoints(const View& from, const View& to, std::span<const int> points) {
+  if (from.scalar == sizeof(float)) return CopySlots<sizeof(float)>(from, to, points);
+  if (from.scalar == sizeof(const char*)) return CopySlots<sizeof(const char*)>(from, to, points);
+  for (int q : points) CopyValue(from, from.varying ? q : 0, to, q);
 }
 
 // Per-thread scratch reused across calls, and the arena that holds strings
@@ -195,7 +220,7 @@ Status PluginHost::Call(const Resolved& r, const GridContext& grid, std::span<co
       c.storage.assign((plugVarying ? n : 1) * c.plug.ps * vm.scalar, 0);
       c.plug.base = c.storage.data();
       if (plugVarying)
-        for (int q : active) CopyValue(vm, vm.varying ? q : 0, c.plug, q);
+        CopyPoints(vm, c.plug, active);
       else
         CopyValue(vm, vm.varying ? first : 0, c.plug, 0);
       ra.m_data = c.storage.data();
@@ -214,7 +239,7 @@ Status PluginHost::Call(const Resolved& r, const GridContext& grid, std::span<co
     for (Copy& c : copies) {
       if (!rslArgs[c.index].m_writeable) continue;
       if (c.vm.varying)
-        for (int p : active) CopyValue(c.plug, c.plug.varying ? p : 0, c.vm, p);
+        CopyPoints(c.plug, c.vm, active);
       else
         CopyValue(c.plug, c.plug.varying ? first : 0, c.vm, 0);
     }
