@@ -20,11 +20,34 @@
 
 namespace shl::reyes {
 
+// cos and sin of 2 pi Phi_2(k) (the radical inverse of the Hammersley
+// set's second coordinate), from a table for the first 4096 samples: shared by
+// every point, so a ray costs no sine or cosine of its own.
+struct UnitAngle {
+  float c, s;
+};
+inline UnitAngle HammersleyAngle(int k) {
+  constexpr int kTable = 4096;
+  static const std::vector<UnitAngle> table = [] {
+    std::vector<UnitAngle> t(kTable);
+    for (int j = 0; j < kTable; ++j) {
+      const double a = 2 * std::numbers::pi * RadicalInverse(uint64_t(j), 2);
+      t[size_t(j)] = {float(std::cos(a)), float(std::sin(a))};
+    }
+    return t;
+  }();
+  if (k >= 0 && k < kTable) return table[size_t(k)];
+  const double a = 2 * std::numbers::pi * RadicalInverse(uint64_t(k), 2);
+  return {float(std::cos(a)), float(std::sin(a))};
+}
+
 // The directions of one point: samples in the cone of half-angle `angle`
 // around the unit axis, sample k of n a Hammersley point
 // ((k + 1/2)/n, Phi_2(k)) shifted by the point's own random offset
 // (Cranley-Patterson rotation, so neighbouring points do not share
-// directions), mapped uniformly in solid angle or cosine-weighted.
+// directions), mapped uniformly in solid angle or cosine-weighted. The shift
+// of the second coordinate is an angle about the axis: the sample's angle
+// (HammersleyAngle) turned by the point's.
 class ConeSampler {
  public:
   // The cone's extent, computed once per call when the angle is uniform.
@@ -38,11 +61,13 @@ class ConeSampler {
       : n_(axis), cosine_(cosine), sinMax_(cone.sinMax), oneMinusCosMax_(cone.oneMinusCosMax) {
     OrthonormalTangents(axis, t_, b_);
     SplitMix64 rng{pointSeed};
-    shift1_ = rng.UniformFloat(), shift2_ = rng.UniformFloat();
+    shift1_ = rng.UniformFloat();
+    const float turn = 2 * float(std::numbers::pi) * rng.UniformFloat();
+    turnC_ = std::cos(turn), turnS_ = std::sin(turn);
   }
   Vec3 operator()(int k, int n) const {
-    float u1 = (float(k) + 0.5f) / float(n) + shift1_, u2 = float(RadicalInverse(uint64_t(k), 2)) + shift2_;
-    u1 -= std::floor(u1), u2 -= std::floor(u2);
+    float u1 = (float(k) + 0.5f) / float(n) + shift1_;
+    u1 -= std::floor(u1);
     float cosT, sinT;
     if (cosine_) {
       sinT = std::sqrt(u1) * sinMax_;
@@ -51,14 +76,15 @@ class ConeSampler {
       cosT = 1 - u1 * oneMinusCosMax_;
       sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
     }
-    const float phi = 2 * float(std::numbers::pi) * u2;
-    return sinT * std::cos(phi) * t_ + sinT * std::sin(phi) * b_ + cosT * n_;
+    const UnitAngle a = HammersleyAngle(k);
+    const float c = a.c * turnC_ - a.s * turnS_, s = a.s * turnC_ + a.c * turnS_;
+    return sinT * c * t_ + sinT * s * b_ + cosT * n_;
   }
 
  private:
   Vec3 n_, t_, b_;
   bool cosine_;
-  float shift1_ = 0, shift2_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;
+  float shift1_ = 0, turnC_ = 1, turnS_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;
 };
 
 inline const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const char* name) {
