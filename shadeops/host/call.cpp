@@ -4,6 +4,8 @@
 #include <cstring>
 #include <deque>
 #include <span>
+#include <utility>
+#include <vector>
 
 #include "shadeops/host/hostimpl.h"
 
@@ -68,21 +70,38 @@ void CopyValue(const View& from, int p, const View& to, int q) {
 }
 
 // CopyValue for each point q of `points` (from point q, or point 0 when
-// from is uniform, to point q), one scalar slot (element and component) at a
-// time over all points with the slot size a constant: this runs for every
+// from is uniform, to point q), with the slot size (a float or a string
+// pointer) a constant so each copy compiles to a move: this runs for every
 // element of every active point of every call (an SH array of 16 per point
-// per gather sample in shBake.sl), where a copy per value cost more than the
-// shadeop.
+// per gather sample in shBake.sl), where a libc memcpy per value cost more
+// than the shadeop.
 template <size_t kScalar>
 void CopySlots(const View& from, const View& to, std::span<const int> points) {
   const long fromStride = from.varying ? long(from.ps) * long(kScalar) : 0;
   const long toStride = long(to.ps) * long(kScalar);
+  // The loop whose writes are contiguous goes innermost: points when the
+  // destination keeps a slot of every point together (the VM's
+  // element-major registers), slots when it keeps a point's slots together
+  // (the plugin's layout).
+  if (to.ps <= to.es || from.elems * from.comps == 1) {
+    for (int e = 0; e < from.elems; ++e)
+      for (int c = 0; c < from.comps; ++c) {
+        const char* src = from.At(0, e, c);
+        char* dst = to.At(0, e, c);
+        for (int q : points) std::memcpy(dst + q * toStride, src + q * fromStride, kScalar);
+      }
+    return;
+  }
+  thread_local std::vector<std::pair<long, long>> slots;  // (from, to) byte offsets within a point
+  slots.clear();
   for (int e = 0; e < from.elems; ++e)
-    for (int c = 0; c < from.comps; ++c) {
-      const char* src = from.At(0, e, c);
-      char* dst = to.At(0, e, c);
-      for (int q : points) std::memcpy(dst + q * toStride, src + q * fromStride, kScalar);
-    }
+    for (int c = 0; c < from.comps; ++c)
+      slots.emplace_back(from.At(0, e, c) - from.base, to.At(0, e, c) - to.base);
+  for (int q : points) {
+    const char* src = from.base + q * fromStride;
+    char* dst = to.base + q * toStride;
+    for (auto [f, t] : slots) std::memcpy(dst + t, src + f, kScalar);
+  }
 }
 
 void CopyPoints(const View& from, const View& to, std::span<const int> points) {
