@@ -71,7 +71,7 @@ struct LoopRec {
 
 // Rays per chunk of a batched gather loop (its hit flags and outputs are held
 // until the loop body has run over them).
-constexpr int64_t kGatherBatchRays = int64_t(1) << 17;
+constexpr int64_t kGatherBatchRays = int64_t(1) << 14;
 
 bool Any(const Mask& m) {
   for (uint8_t b : m)
