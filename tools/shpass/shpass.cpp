@@ -6,6 +6,7 @@
 //   shpass run FILE [--pass NAME]... [--frames A-B] [--reuse NAME]... [--force NAME]...
 //   shpass plan FILE [same options]      what would run and why
 //   shpass rib FILE --pass NAME [-o F]   the RIB of a pass, for inspection or another renderer
+//   shpass passes FILE                   the passes and what they read, for shfarm pass
 #include <unistd.h>
 
 #include <climits>
@@ -58,6 +59,18 @@ void ParseFrames(const std::string& text, const PassFile& f, int* first, int* la
   *last = b;
 }
 
+// For `shfarm pass` (docs/farm.md), which runs each pass of each frame as a
+// task of its own: the scene's frames, then one line per pass in dependency
+// order, "pass NAME KIND [PASSES IT READS]".
+void PrintPasses(const PassFile& f) {
+  std::printf("frames %d %d\n", f.firstFrame, f.lastFrame);
+  for (const Pass& p : f.passes) {
+    std::printf("pass %s %s", p.name.c_str(), PassKindName(p.kind));
+    for (const std::string& input : p.inputs) std::printf(" %s", input.c_str());
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,9 +94,15 @@ int main(int argc, char** argv) {
   }
   rib->add_option("--pass", passes, "the pass")->required()->expected(1);
   rib->add_option("-o,--output", ribOut, "write the RIB here instead of standard output");
+  CLI::App* passList = app.add_subcommand("passes", "list the passes in order with the passes each reads (for shfarm)");
+  passList->add_option("file", file, "pass description (.toml)")->required();
 
   return tool.Run(argc, argv, [&] {
     const PassFile f = shl::Require(LoadPassFile(file));
+    if (passList->parsed()) {
+      PrintPasses(f);
+      return 0;
+    }
     int first = 0, last = 0;
     ParseFrames(frames, f, &first, &last);
     const std::vector<Job> jobs = MakeJobs(f, first, last);
