@@ -18,73 +18,12 @@
 #   - status, --dry-run and the sbatch pass-through options.
 # If slurmd cannot start here the test says why and fails (no silent skip).
 set -euo pipefail
-
-src=$1
-bin=$2
-work=$(mktemp -d /tmp/shl-farm-test.XXXXXX)
-cluster=$work/cluster
-failed=0
-
-cleanup() {
-  "$src/scripts/slurm-local" stop "$cluster" || true
-  if [ "$failed" -eq 0 ]; then rm -rf "$work"; else echo "farm test: files kept in $work" >&2; fi
-}
-trap 'failed=1' ERR
-trap cleanup EXIT
-trap 'failed=1; exit 1' TERM INT
-
-# Same pixels bit for bit, same header (channels, types, compression) but
-# the time it was written.
-same_image() {
-  diff <(iinfo -v "$1" | sed '1s/^[^:]*://' | grep -v DateTime) <(iinfo -v "$2" | sed '1s/^[^:]*://' | grep -v DateTime) &&
-    idiff -fail 0 -warn 0 "$1" "$2" >/dev/null
-}
-
-check() {  # check WHAT COMMAND...: runs it, fails the test with WHAT if it fails
-  local what=$1
-  shift
-  if ! "$@"; then
-    echo "FAIL: $what" >&2
-    failed=1
-    exit 1
-  fi
-  echo "ok: $what"
-}
-
-# --owner: if this script is killed (a CTest timeout), the cluster stops too.
-"$src/scripts/slurm-local" start "$cluster" --owner $$
-eval "$("$src/scripts/slurm-local" env "$cluster")"
-
-# The tools, as an installation has them: side by side.
-tools=$work/bin
-mkdir -p "$tools"
-for t in shbake shrender ptcmerge shfarm meshtoptc; do ln -s "$bin/tools/$t/$t" "$tools/$t"; done
-shfarm=$tools/shfarm
+# shellcheck source=farmtest.sh
+source "$(dirname "$0")/farmtest.sh"
+farm_test_start "$1" "$2"
 
 # ---- bake -----------------------------------------------------------------
-cd "$work"
-cat >scene.obj <<'EOF'
-v -2 0 -2
-v 2 0 -2
-v 2 0 2
-v -2 0 2
-v -0.5 0 -0.5
-v 0.5 0 -0.5
-v 0.5 0 0.5
-v -0.5 0 0.5
-v -0.5 1 -0.5
-v 0.5 1 -0.5
-v 0.5 1 0.5
-v -0.5 1 0.5
-f 1 4 3 2
-f 9 12 11 10
-f 5 6 10 9
-f 6 7 11 10
-f 7 8 12 11
-f 8 5 9 12
-EOF
-"$tools/meshtoptc" -q scene.obj -o cloud.ptc --points 3000
-bakeargs=(--samples 64 --bands 3 --occluders "$work/scene.obj")
+write_bake_scene
 "$tools/shbake" -q "${bakeargs[@]}" cloud.ptc whole.ptc
 
 # Everything that does not depend on another result is submitted first, so
