@@ -297,7 +297,11 @@ void Prepare(const FarmJob& job, bool dryRun, int resubmits) {
     const std::string sd = StageDir(job.dir, s.name);
     fs::create_directories(sd + "/tasks");
     fs::create_directories(sd + "/logs");
-    for (size_t i = 0; i < s.tasks.size(); ++i) WriteText(sd + "/tasks/" + std::to_string(i) + ".cmd", s.tasks[i] + "\n");
+    for (size_t i = 0; i < s.tasks.size(); ++i) {
+      const std::string base = sd + "/tasks/" + std::to_string(i);
+      WriteText(base + ".cmd", s.tasks[i] + "\n");
+      if (i < s.upToDate.size() && s.upToDate[i]) WriteText(base + ".done", "seconds 0\nattempts 0\nuptodate 1\n");
+    }
     WriteText(sd + "/array.sh", ArrayScript(job.sbatch, sd, job.workDir, job.retries), true);
     std::string labels;
     for (const std::string& l : s.labels) labels += l + "\n";
@@ -326,7 +330,8 @@ int ShowStatus(const std::string& dir, bool print) {
       std::string state;
       if (fs::exists(base + ".done")) {
         auto f = DoneFields(base + ".done");
-        state = "done " + f["seconds"] + " s, " + f["attempts"] + " attempt(s)";
+        state = f.count("uptodate") ? "up to date, not run"
+                                    : "done " + f["seconds"] + " s, " + f["attempts"] + " attempt(s)";
         ++done;
       } else {
         auto it = states.find("array:" + std::to_string(i));

@@ -42,6 +42,7 @@ struct Stage {
   std::vector<std::string> after;   // stages whose arrays must succeed first
   std::vector<std::string> tasks;   // each task's shell command
   std::vector<std::string> labels;  // each task's name in status ("" or missing: "task I")
+  std::vector<bool> upToDate;       // tasks with nothing to do: marked done, never submitted
 };
 
 struct FarmJob {

@@ -62,6 +62,30 @@ std::set<std::string> Upstream(const std::map<std::string, const PassInfo*>& byN
   return seen;
 }
 
+// The (pass, frame) pairs `shpass plan` would run: its lines are
+// "run|skip LABEL WHY" with LABEL "PASS [LIGHT] [STEP] frame N".
+std::set<std::pair<std::string, int>> ToRun(const std::string& shpass, const std::string& file, int first, int last,
+                                            const std::vector<std::string>& force) {
+  std::string cmd = Quote(shpass) + " plan " + Quote(file) + " --frames " + std::to_string(first) + "-" +
+                    std::to_string(last);
+  for (const std::string& f : force) cmd += " --force " + Quote(f);
+  int code = 0;
+  const std::string out = Capture(cmd, &code);
+  if (code != 0) throw ToolError(file + ": shpass plan failed (" + cmd + ")");
+  std::set<std::pair<std::string, int>> run;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream f(line);
+    std::string verdict, pass, word;
+    if (!(f >> verdict >> pass) || verdict != "run") continue;
+    while (f >> word && word != "frame") {
+    }
+    int frame = 0;
+    if (f >> frame) run.insert({pass, frame});
+  }
+  return run;
+}
+
 void ParseFrames(const std::string& text, const PassList& list, int* first, int* last) {
   *first = list.first, *last = list.last;
   if (text.empty()) return;
@@ -93,6 +117,10 @@ void PlanPasses(FarmJob& job, const PassRequest& r, const std::string& toolDir, 
   int first = 0, last = 0;
   ParseFrames(r.frames, list, &first, &last);
 
+  // What is up to date now (shpass' own make rule over the whole chain)
+  // is marked done and never submitted: a relit pipeline runs only the
+  // passes the light reaches.
+  const std::set<std::pair<std::string, int>> toRun = ToRun(shpass, file, first, last, r.force);
   job.stages.clear();
   for (const PassInfo& p : list.passes) {
     Stage stage;
@@ -110,14 +138,15 @@ void PlanPasses(FarmJob& job, const PassRequest& r, const std::string& toolDir, 
                             " --pass " + Quote(p.name) + " --frames " + std::to_string(frame) + reuse + force +
                             extraArgs);
       stage.labels.push_back(p.name + " frame " + std::to_string(frame));
+      stage.upToDate.push_back(!toRun.count({p.name, frame}));
     }
     job.stages.push_back(stage);
   }
   // Nothing to merge: every task kept its files itself. The merge job only
   // confirms, after every array succeeded, that each task is done.
   job.mergeCommand = "true";
-  std::printf("shfarm: %zu pass(es) x %d frame(s) of %s: one array per pass\n", list.passes.size(), last - first + 1,
-              file.c_str());
+  std::printf("shfarm: %zu pass(es) x %d frame(s) of %s: one array per pass, %zu task(s) to run\n",
+              list.passes.size(), last - first + 1, file.c_str(), toRun.size());
 }
 
 }  // namespace shl::farm

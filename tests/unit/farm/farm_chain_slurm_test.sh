@@ -6,7 +6,8 @@
 #     AO beside them) of 2 frames as one array per pass, a frame per element,
 #     chained by afterok: every file the same as one `shpass run` makes on
 #     one machine (clouds and brick maps byte for byte, images pixel for
-#     pixel), and shpass finds the farm's files up to date;
+#     pixel), and shpass finds the farm's files up to date; relit (a
+#     brighter light), only the passes the light reaches are submitted;
 #   - node loss: while a bake task runs, the node's slurmd and the task's
 #     slurmstepd with all its processes are killed (slurm-local kill-node);
 #     Slurm takes the node for lost, the task runs again once the node is
@@ -81,6 +82,17 @@ done
 plan=$(cd farm && "$tools/shpass" plan tiny.toml)
 check "shpass finds the farm's files up to date" test "$(echo "$plan" | grep -c '^skip .*up to date')" -eq 10
 "$shfarm" status tiny.farm | grep -q "^final frame 2: done" || { echo "FAIL: status per pass and frame" >&2; exit 1; }
+# Relighting on the farm: a brighter light reaches final and AO only, so only
+# their arrays are submitted; the rest is marked up to date, never run.
+for d in local farm; do sed -i 's/^coneangle = 40$/coneangle = 40\nintensity = 2/' "$d/tiny.toml"; done
+"$shfarm" pass farm/tiny.toml --dir relight.farm --tool-dir "$tools" --wait --timeout 120 >/dev/null
+(cd local && "$tools/shpass" -q --threads 1 run tiny.toml)
+submitted=$(cd relight.farm && ls pass-*/jobs | tr '\n' ' ')
+check "relit: only final and AO submitted ($submitted)" test "$submitted" = "pass-AO/jobs pass-final/jobs "
+"$shfarm" status relight.farm | grep -q "^RenderSH frame 1: up to date, not run" || { echo "FAIL: status of an up-to-date task" >&2; exit 1; }
+for f in tiny.final.0001.tif tiny.final.0002.tif tiny.AO.0002.tif; do
+  check "relit: $f = one machine's" same_image "local/out/$f" "farm/out/$f"
+done
 
 # ---- node loss --------------------------------------------------------------
 write_bake_scene
