@@ -91,6 +91,7 @@ std::string MergeScript(const FarmJob& job) {
 
 struct StageInfo {
   std::string name, dir;
+  std::string mode = "afterok";  // or "aftercorr"
   std::vector<std::string> after;
 };
 
@@ -100,12 +101,12 @@ std::vector<StageInfo> Stages(const std::string& dir) {
   for (std::string line; std::getline(in, line);) {
     std::istringstream f(line);
     StageInfo s;
-    if (!(f >> s.name)) continue;
+    if (!(f >> s.name >> s.mode)) continue;
     for (std::string a; f >> a;) s.after.push_back(a);
     s.dir = StageDir(dir, s.name);
     stages.push_back(s);
   }
-  if (stages.empty()) stages.push_back({".", dir, {}});  // a folder of one array
+  if (stages.empty()) stages.push_back({".", dir, "afterok", {}});  // a folder of one array
   return stages;
 }
 
@@ -136,17 +137,19 @@ std::string SubmittedId(const std::string& cmd) {
   return id.substr(0, id.find(';'));
 }
 
-std::string Dependency(const std::vector<std::string>& ids) {
+std::string Dependency(const std::vector<std::string>& ids, const std::string& mode = "afterok") {
   if (ids.empty()) return "";
-  std::string d = " --dependency=afterok";
+  std::string d = " --dependency=" + mode;
   for (const std::string& id : ids) d += ":" + id;
   return d + " --kill-on-invalid-dep=yes";
 }
 
 // One round: the missing tasks of every stage, each stage's array after the
 // arrays submitted in this round for the stages it names (a stage with
-// nothing missing is complete: nothing to wait for), then the merge after
-// all of them. Returns the merge job's id.
+// nothing missing is complete: nothing to wait for; with aftercorr, Slurm
+// lets a task whose counterpart was not submitted start at once, which is
+// right: that counterpart is done), then the merge after all of them.
+// Returns the merge job's id.
 std::string Submit(const std::string& dir) {
   std::map<std::string, std::string> submitted;  // stage -> array job id
   std::vector<std::string> all;
@@ -157,7 +160,8 @@ std::string Submit(const std::string& dir) {
     for (const std::string& a : s.after)
       if (submitted.count(a)) deps.push_back(submitted[a]);
     const std::string id =
-        SubmittedId("sbatch --parsable --array=" + IndexList(tasks) + Dependency(deps) + " " + Quote(s.dir + "/array.sh"));
+        SubmittedId("sbatch --parsable --array=" + IndexList(tasks) + Dependency(deps, s.mode) + " " +
+                                         Quote(s.dir + "/array.sh"));
     std::ofstream(s.dir + "/jobs", std::ios::app) << "array " << id << " " << IndexList(tasks) << "\n";
     submitted[s.name] = id;
     all.push_back(id);
@@ -275,7 +279,8 @@ void Prepare(const FarmJob& job, bool dryRun, int resubmits) {
     for (const Stage& s : job.stages) {
       const std::string sd = StageDir(job.dir, s.name);
       std::string deps;
-      for (const std::string& a : s.after) deps += (deps.empty() ? " --dependency=afterok:" : ":") + a;
+      for (const std::string& a : s.after)
+        deps += (deps.empty() ? std::string(" --dependency=") + (s.perTask ? "aftercorr" : "afterok") + ":" : ":") + a;
       std::printf("# %s/array.sh, submitted as: sbatch --array=0-%zu%s %s/array.sh\n%s\n", sd.c_str(),
                   s.tasks.size() - 1, deps.c_str(), sd.c_str(),
                   ArrayScript(job.sbatch, sd, job.workDir, job.retries).c_str());
@@ -306,7 +311,7 @@ void Prepare(const FarmJob& job, bool dryRun, int resubmits) {
     std::string labels;
     for (const std::string& l : s.labels) labels += l + "\n";
     if (!labels.empty()) WriteText(sd + "/labels", labels);
-    stages += s.name;
+    stages += s.name + (s.perTask ? " aftercorr" : " afterok");
     for (const std::string& a : s.after) stages += " " + a;
     stages += "\n";
     tasks += s.tasks.size();

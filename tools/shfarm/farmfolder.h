@@ -1,7 +1,7 @@
 // A farm folder: the job arrays shfarm submits to Slurm, their tasks, and the
 // merge job after them, kept in one folder every node sees (docs/farm.md).
 //
-//   DIR/stages        the arrays ("stages"), in order: NAME [AFTER...]
+//   DIR/stages        the arrays ("stages"), in order: NAME afterok|aftercorr [AFTER...]
 //   DIR/S/array.sh    stage S's array script (S is "." for a lone array:
 //                     the folder itself, else a subfolder of DIR)
 //   DIR/S/tasks/I.cmd what task I runs; I.done once it succeeded (seconds,
@@ -10,8 +10,8 @@
 //   DIR/merge.sh      the merge job: refuses unless every task of every
 //                     stage is done, then merges and touches DIR/merge.done
 //
-// A stage's array runs after the arrays of the stages it names (afterok),
-// the merge after all of them. A failing task is retried inside its array
+// A stage's array runs after the arrays of the stages it names (afterok, or
+// task by task: aftercorr), the merge after all of them (afterok). A failing task is retried inside its array
 // task; a task Slurm ends (scancel, a lost node) fails its array, Slurm
 // cancels what depends on it, and Resume submits only the missing tasks.
 #pragma once
@@ -40,6 +40,10 @@ std::string ThreadsArg(const SbatchOptions& s);
 struct Stage {
   std::string name = ".";           // "." or a subfolder name of the farm folder
   std::vector<std::string> after;   // stages whose arrays must succeed first
+  // Task i waits only for task i of the stages it names (aftercorr: a
+  // pipeline's frame f runs once frame f of the passes it reads is done),
+  // rather than for their whole arrays (afterok).
+  bool perTask = false;
   std::vector<std::string> tasks;   // each task's shell command
   std::vector<std::string> labels;  // each task's name in status ("" or missing: "task I")
   std::vector<bool> upToDate;       // tasks with nothing to do: marked done, never submitted

@@ -125,6 +125,7 @@ void PlanPasses(FarmJob& job, const PassRequest& r, const std::string& toolDir, 
   for (const PassInfo& p : list.passes) {
     Stage stage;
     stage.name = "pass-" + p.name;
+    stage.perTask = true;  // frame f of P needs frame f of what P reads, no more
     for (const std::string& in : p.inputs) stage.after.push_back("pass-" + in);
     // The task remakes only its own pass: what it reads was made by the
     // arrays it runs after, so it is reused (shpass checks it exists).

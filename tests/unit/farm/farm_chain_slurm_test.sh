@@ -4,7 +4,7 @@
 # shfarm against a real single-node Slurm (scripts/slurm-local), part two:
 #   - a shpass pipeline (RenderSH -> BakeSHLighting -> MakeSH -> final, and
 #     AO beside them) of 2 frames as one array per pass, a frame per element,
-#     chained by afterok: every file the same as one `shpass run` makes on
+#     chained frame by frame (aftercorr): every file the same as one `shpass run` makes on
 #     one machine (clouds and brick maps byte for byte, images pixel for
 #     pixel), and shpass finds the farm's files up to date; relit (a
 #     brighter light), only the passes the light reaches are submitted;
@@ -62,8 +62,8 @@ samples = 16
 TOML
 cp local/tiny.*.rib local/tiny.toml farm/
 dry=$("$shfarm" pass farm/tiny.toml --dry-run --tool-dir "$tools")
-for want in "--dependency=afterok:pass-RenderSH" "--dependency=afterok:pass-BakeSHLighting" \
-  "--dependency=afterok:pass-MakeSH" "--pass 'final' --frames 2 --reuse 'BakeSHLighting' --reuse 'MakeSH' --reuse 'RenderSH'"; do
+for want in "--dependency=aftercorr:pass-RenderSH" "--dependency=aftercorr:pass-BakeSHLighting" \
+  "--dependency=aftercorr:pass-MakeSH" "--pass 'final' --frames 2 --reuse 'BakeSHLighting' --reuse 'MakeSH' --reuse 'RenderSH'"; do
   case "$dry" in *"$want"*) ;; *) echo "FAIL: shfarm pass --dry-run lacks '$want'" >&2; exit 1 ;; esac
 done
 "$shfarm" pass farm/tiny.toml --tool-dir "$tools" >/dev/null
