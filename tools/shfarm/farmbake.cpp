@@ -24,13 +24,13 @@ void PlanBake(FarmJob& job, const std::string& in, const std::string& out, int s
   std::string parts;
   for (int i = 0; i < shards; ++i) {
     const std::string shard = job.dir + "/shards/" + std::to_string(i) + ".ptc";
-    stage.tasks.push_back("mkdir -p " + Quote(job.dir + "/shards") + " && exec " + Quote(toolDir + "/shbake") +
+    stage.tasks.push_back("mkdir -p " + Quote(job.dir + "/shards") + " && exec " + Quote(ToolPath(toolDir, "shbake")) +
                           " -q" + ThreadsArg(job.sbatch) + " --shard " + std::to_string(i) + "/" +
                           std::to_string(shards) + extraArgs + " " + Quote(input) + " " + Quote(shard));
     parts += " " + Quote(shard);
   }
   job.stages = {stage};
-  job.mergeCommand = Quote(toolDir + "/ptcmerge") + " -q" + parts + " -o " + Quote(output);
+  job.mergeCommand = Quote(ToolPath(toolDir, "ptcmerge")) + " -q" + parts + " -o " + Quote(output);
   std::printf("shfarm: %llu points in %d shards\n", (unsigned long long)points, shards);
 }
 

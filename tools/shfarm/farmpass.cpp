@@ -106,7 +106,7 @@ void ParseFrames(const std::string& text, const PassList& list, int* first, int*
 
 void PlanPasses(FarmJob& job, const PassRequest& r, const std::string& toolDir, const std::string& extraArgs) {
   const std::string file = Absolute(r.passFile);
-  const std::string shpass = toolDir + "/shpass";
+  const std::string shpass = ToolPath(toolDir, "shpass");
   if (job.dir.empty()) job.dir = (fs::path(job.workDir) / fs::path(file).stem()).string() + ".farm";
   job.dir = Absolute(job.dir);
   const PassList list = AskShpass(shpass, file);

@@ -96,12 +96,12 @@ void PlanRender(FarmJob& job, const RenderRequest& r, const std::string& toolDir
       // files, each file written whole or not at all, so a retry just
       // writes it again).
       const std::string tileDir = job.dir + "/tiles/" + std::to_string(k);
-      stage.tasks.push_back("mkdir -p " + Quote(tileDir) + " && exec " + Quote(toolDir + "/shrender") + " -q" +
+      stage.tasks.push_back("mkdir -p " + Quote(tileDir) + " && exec " + Quote(ToolPath(toolDir, "shrender")) + " -q" +
                             ThreadsArg(job.sbatch) + " --res " + r.res + crop + frameArg +
                             " --exr-float --output-dir " + Quote(tileDir) + extraArgs + " " + Quote(rib));
     }
   job.stages = {stage};
-  job.mergeCommand = Quote(toolDir + "/shfarm") + " -q merge-tiles " + Quote(job.dir) + " --into " + Quote(job.workDir);
+  job.mergeCommand = Quote(ToolPath(toolDir, "shfarm")) + " -q merge-tiles " + Quote(job.dir) + " --into " + Quote(job.workDir);
   std::printf("shfarm: %zu frame task(s) of %dx%d pixels in %d strips (rows", frameArgs.size(), w, h, tiles);
   for (int y : bounds) std::printf(" %d", y);
   std::printf(")\n");

@@ -56,4 +56,11 @@ std::string OwnDir() {
   return ec ? std::string(".") : self.parent_path().string();
 }
 
+std::string ToolPath(const std::string& dir, const std::string& name) {
+  std::error_code ec;
+  const fs::path installed = fs::path(dir) / name, built = fs::path(dir).parent_path() / name / name;
+  if (!fs::exists(installed, ec) && fs::exists(built, ec)) return built.string();
+  return installed.string();
+}
+
 }  // namespace shl::farm

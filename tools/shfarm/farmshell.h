@@ -26,4 +26,8 @@ std::string Trim(std::string s);
 // The folder of this executable (shbake, shrender, ptcmerge, shpass beside it).
 std::string OwnDir();
 
+// Tool `name` of the tool folder: dir/name (an installation), else the build
+// tree's dir/../name/name when dir is tools/shfarm of a build and that exists.
+std::string ToolPath(const std::string& dir, const std::string& name);
+
 }  // namespace shl::farm
