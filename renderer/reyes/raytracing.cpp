@@ -8,6 +8,7 @@
 
 #include "renderer/reyes/grid.h"
 #include "renderer/reyes/hitshading.h"
+#include "renderer/reyes/hitsides.h"
 #include "renderer/reyes/raysampling.h"
 #include "renderer/reyes/shading.h"
 #include "util/random.h"
@@ -54,8 +55,7 @@ namespace {
 // a Disk's Ng is +z, ReverseOrientation turns it).
 constexpr float kEmbreeNormalSign = 1;
 
-// "hitsides": which sides of a surface block a ray.
-enum class Sides { Both, Front, Back };
+using Sides = HitSides;  // which sides of a surface block a ray (hitsides.h)
 
 // Occlusion counting only hits on the given side, for a stream of rays,
 // stepping past those on the other side. Blocked rays get a negative tfar,
@@ -74,10 +74,9 @@ void OccludedFromSide(const RayScene& rays, std::span<Ray> batch, Sides sides) {
 Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8_t* mask,
                       const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out) {
   if (args.size() < 3 || !args[0].f || !args[1].f || !args[2].f) return MakeError("expects P, N, samples");
-  const std::string sideName = StringOption(options, "hitsides", "both");
-  if (sideName != "both" && sideName != "front" && sideName != "back")
-    return MakeError("\"hitsides\" \"" + sideName + "\" is not one of front, back, both");
-  const Sides sides = sideName == "front" ? Sides::Front : sideName == "back" ? Sides::Back : Sides::Both;
+  const Expected<Sides> hitsides = ReadHitsides(options);
+  if (!hitsides) return MakeError(hitsides.message());
+  const Sides sides = *hitsides;
   const sl::NamedArg &P = args[0], &N = args[1], &S = args[2];
   const FloatOption maxdistOption(options, "maxdist"), coneOption(options, "coneangle"), biasOption(options, "bias");
   const ConeSampler::Cone cone(coneOption.At(0, float(std::numbers::pi / 2)));
