@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -25,6 +26,27 @@ float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) {
   return glm::length(glm::max(glm::max(lo - p, p - hi), Vec3(0)));
 }
 
+// The largest sine of the angle between a node's disk normals and the line
+// of n: how far a disk of radius r can rise above the plane its centre is
+// in, as a fraction of r (0 for disks parallel to the tangent plane).
+float LargestTilt(const SurfelTree::Node& node, const Vec3& n) {
+  const float l = glm::length(node.areaNormal);
+  if (node.coneCos <= 0 || !(l > 0)) return 1;
+  const float cosBeta = std::abs(glm::dot(node.areaNormal, n)) / l;  // the axis against the line of n
+  const float sinGamma = std::sqrt(std::max(0.0f, 1 - node.coneCos * node.coneCos));
+  if (cosBeta <= sinGamma) return 1;  // some normal is perpendicular to n
+  const float sinBeta = std::sqrt(std::max(0.0f, 1 - cosBeta * cosBeta));
+  return std::min(1.0f, sinBeta * node.coneCos + cosBeta * sinGamma);  // sin(beta + gamma)
+}
+
+// Disks that rise no higher above the tangent plane than this fraction of
+// their distance (or, for a node around the point, of its size) are seen
+// within a milliradian of the horizon, where the cosine weight is nothing:
+// they are left out. Chiefly the surface the point lies on: its own disks
+// are in the tangent plane, and drawing them (as slivers on the horizon)
+// was most of the work.
+constexpr float kGrazing = 1e-3f;
+
 // Angular radius of a disk of (projected) area a seen from distance d: that
 // of a sphere-like disk of the same area face-on, exact on its axis and
 // never more than a hemisphere however near it is.
@@ -36,27 +58,94 @@ constexpr float kLayerDepth = 0.25f;
 
 float AngularRadius(float projectedArea, float d) { return std::atan(std::sqrt(projectedArea / kPiF) / d); }
 
+// Whether a node is hidden from a point: under its tangent plane, or no
+// higher above it than the grazing slab.
+bool Hidden(const SurfelTree::Node& node, float extent, const Vec3& P, const Vec3& N) {
+  const float highest = HighestAbove(node.lo, node.hi, P, N);
+  if (highest <= 0) return true;
+  return highest + node.maxRadius * LargestTilt(node, N) <=
+         kGrazing * std::max(DistanceToBox(node.lo, node.hi, P), extent);
+}
+
+float Extent(const SurfelTree::Node& node) { return 0.5f * glm::length(node.hi - node.lo) + node.maxRadius; }
+
+// A group's far cluster is seen from each of its points within
+// spread / distance radians of the direction from the centre, where its
+// projected area and colour are evaluated: at most this.
+constexpr float kParallax = 0.1f;
+
+// 10 bits of each coordinate interleaved: points close in the key are
+// close in space.
+uint64_t MortonKey(const Vec3& p, const Vec3& lo, const Vec3& scale) {
+  uint64_t key = 0;
+  uint32_t q[3];
+  for (int a = 0; a < 3; ++a) q[a] = uint32_t(std::clamp((p[a] - lo[a]) * scale[a], 0.0f, 1023.0f));
+  for (int bit = 9; bit >= 0; --bit)
+    for (int a = 0; a < 3; ++a) key = key << 1 | ((q[a] >> bit) & 1u);
+  return key;
+}
+
 }  // namespace
 
-void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3& N) {
+PointBasedShader::Fit PointBasedShader::AddCluster(const SurfelTree::Node& node, float extent, const Vec3& from,
+                                                   float spread) {
+  const Vec3 v = node.centroid - from;
+  const float d = glm::length(v), nearest = d - spread, furthest = d + spread;
+  const float most = options_.maxSolidAngle;
+  // A cluster must be small in both senses: its projected area (what it
+  // covers) and its bounding sphere (how far apart its disks are: a wall
+  // seen edge-on covers little but spans a long line, and one circle at
+  // its centroid would misplace it and underestimate its near part).
+  if (!(furthest > extent) || kPiF * extent * extent >= most * furthest * furthest) return Fit::None;
+  const Fit partly = spread > 0 ? Fit::Some : Fit::None;
+  if (!(nearest > extent) || kPiF * extent * extent >= most * nearest * nearest) return partly;
+  if (spread > kParallax * nearest) return partly;
+  const Vec3 w = -v / d;
+  const bool exact = SurfelTree::OneSided(node, w);
+  float y[kClusterCoeffs];
+  if (!exact) ClusterBasis(w, y);
+  const float area = SurfelTree::ProjectedArea(node, w, exact ? nullptr : y, options_.sides);
+  if (area >= most * nearest * nearest) return area < most * furthest * furthest ? partly : Fit::None;
+  // Beyond maxdist: left out (a group leaves it to each point).
+  if (furthest > options_.maxDist) return spread > 0 ? Fit::Some : Fit::Drawn;
+  if (area > 0) {
+    const Vec3 colour = glm::min(SurfelTree::ProjectedPower(node, w, exact ? nullptr : y) / area, Vec3(1e30f));
+    if (spread > 0) {
+      far_.push_back({node.centroid, std::sqrt(area / kPiF), colour, extent});
+    } else {
+      drawn_.push_back({d, v / d, AngularRadius(area, d), colour, extent});
+      ++counts_.clusters;
+    }
+  }
+  return Fit::Drawn;
+}
+
+void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3& N,
+                               const std::vector<uint32_t>& start) {
   const auto& nodes = tree.nodes();
   const auto& surfels = tree.surfels();
   const Sides sides = options_.sides;
-  stack_.clear();
-  stack_.push_back(0);
-  float y[kClusterCoeffs];
+  stack_.assign(start.begin(), start.end());
+  if (start.empty()) stack_.push_back(0);
   while (!stack_.empty()) {
     const SurfelTree::Node& node = nodes[stack_.back()];
     stack_.pop_back();
-    // Nothing of a node under the tangent plane is seen (disk centres below it are skipped).
-    if (HighestAbove(node.lo, node.hi, P, N) <= 0) continue;
+    ++counts_.nodes;
     if (DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
+    // Nothing of a node under the tangent plane is seen (disk centres below it are skipped).
+    const float extent = Extent(node);
+    if (Hidden(node, extent, P, N) || (!node.leaf && AddCluster(node, extent, P, 0) == Fit::Drawn)) continue;
+    // A leaf: its disks one by one (near enough to open its parent, a few
+    // disks as one circle tile the raster worse: the wall test loses 0.05).
     if (node.leaf) {
       for (uint32_t k = node.first; k < node.first + node.count; ++k) {
         const Surfel& s = surfels[k];
         const Vec3 v = s.position - P;
-        const float d = glm::length(v);
-        if (!(d > 0) || glm::dot(N, v) <= 0 || d > options_.maxDist) continue;
+        const float d = glm::length(v), height = glm::dot(N, v);
+        if (!(d > 0) || height <= 0 || d > options_.maxDist) continue;
+        const float cosTilt = glm::dot(s.normal, N);
+        const float rim = height + std::sqrt(std::max(0.0f, 1 - cosTilt * cosTilt) * s.area / kPiF);
+        if (rim <= kGrazing * d) continue;
         const Vec3 w = -v / d;  // from the disk towards the point
         const float c = glm::dot(s.normal, w);
         const float seen = sides == Sides::Front ? std::max(c, 0.0f) : sides == Sides::Back ? std::max(-c, 0.0f) : std::abs(c);
@@ -67,55 +156,119 @@ void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3
       }
       continue;
     }
-    const Vec3 v = node.centroid - P;
-    const float d = glm::length(v);
-    const float extent = 0.5f * glm::length(node.hi - node.lo) + node.maxRadius;
-    // A cluster must be small in both senses: its projected area (what it
-    // covers) and its bounding sphere (how far apart its disks are: a wall
-    // seen edge-on covers little but spans a long line, and one circle at
-    // its centroid would misplace it and underestimate its near part).
-    if (d > extent && kPiF * extent * extent < options_.maxSolidAngle * d * d) {
-      const Vec3 w = -v / d;
-      const bool exact = SurfelTree::OneSided(node, w);
-      if (!exact) ClusterBasis(w, y);
-      const float area = SurfelTree::ProjectedArea(node, w, exact ? nullptr : y, sides);
-      if (area / (d * d) < options_.maxSolidAngle) {
-        if (area > 0 && d <= options_.maxDist) {
-          const Vec3 power = SurfelTree::ProjectedPower(node, w, exact ? nullptr : y);
-          drawn_.push_back({d, v / d, AngularRadius(area, d), glm::min(power / area, Vec3(1e30f)), extent});
-          ++counts_.clusters;
-        }
-        continue;
-      }
+    for (uint32_t c = node.first; c < node.first + node.count; ++c) stack_.push_back(c);
+  }
+}
+
+void PointBasedShader::CollectFar(const SurfelTree& tree, const Vec3* P, const Vec3* N, size_t n, const Vec3& centre,
+                                  float spread) {
+  const auto& nodes = tree.nodes();
+  frontier_.clear();
+  stack_.assign(1, 0);
+  while (!stack_.empty()) {
+    const uint32_t index = stack_.back();
+    const SurfelTree::Node& node = nodes[index];
+    stack_.pop_back();
+    ++counts_.nodes;
+    if (DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
+    const float extent = Extent(node);
+    bool hidden = true;
+    for (size_t i = 0; i < n && hidden; ++i) hidden = Hidden(node, extent, P[i], N[i]);
+    if (hidden) continue;
+    const Fit fit = node.leaf ? Fit::Some : AddCluster(node, extent, centre, spread);
+    if (fit == Fit::Drawn) continue;
+    // A node that some point of the group may draw as one cluster is left
+    // to each point, as are leaves; nodes too big for every point open.
+    if (node.leaf || fit == Fit::Some) {
+      frontier_.push_back(index);
+      continue;
     }
     for (uint32_t c = node.first; c < node.first + node.count; ++c) stack_.push_back(c);
   }
 }
 
-PointBasedResult PointBasedShader::Shade(const SurfelTree& tree, const Vec3& P, const Vec3& Nin) {
-  ++counts_.points;
-  PointBasedResult out;
-  const float len = glm::length(Nin);
-  if (!(len > 0) || !std::isfinite(len) || !IsFinite(P)) return out;
-  const Vec3 N = Nin / len;
-  drawn_.clear();
-  const Vec3 from = P + options_.bias * N;
-  if (!IsFinite(from)) return out;  // a NaN bias
-  if (!tree.empty()) Collect(tree, from, N);
+void PointBasedShader::Draw(CubeRaster& raster) {
   // Nearest first, so nearer disks hide what is behind them (sorting small
   // keys, not the records).
   order_.resize(drawn_.size());
   for (size_t k = 0; k < drawn_.size(); ++k) order_[k] = {drawn_[k].distance, uint32_t(k)};
   std::sort(order_.begin(), order_.end());
-  raster_.Clear();
+  raster.Clear();
   for (const auto& [distance, k] : order_) {
     const Drawn& d = drawn_[k];
-    raster_.AddDisk(d.direction, d.radius, d.colour, d.distance, 2 * d.size + kLayerDepth * d.distance);
+    raster.AddDisk(d.direction, d.radius, d.colour, d.distance, 2 * d.size + kLayerDepth * d.distance);
   }
+  drawn_.clear();
+}
+
+PointBasedResult PointBasedShader::ShadeOne(const SurfelTree& tree, const Vec3& from, const Vec3& N, bool shared) {
+  drawn_.clear();
+  if (!tree.empty()) Collect(tree, from, N, shared ? frontier_ : root_);
+  if (shared)
+    for (const FarCluster& f : far_) {
+      const Vec3 v = f.centroid - from;
+      if (glm::dot(N, v) <= 0) continue;  // under the tangent plane
+      const float d = glm::length(v);
+      drawn_.push_back({d, v / d, std::atan(f.reach / d), f.colour, f.size});
+      ++counts_.clusters;
+    }
+  Draw(raster_);
   const CubeRaster::Coverage c = raster_.Integrate(N, options_.coneAngle, options_.environment);
-  out.occlusion = c.occlusion;
-  out.indirect = c.colour;
-  return out;
+  return {c.occlusion, c.colour};
+}
+
+PointBasedResult PointBasedShader::Shade(const SurfelTree& tree, const Vec3& P, const Vec3& Nin) {
+  ++counts_.points;
+  const float len = glm::length(Nin);
+  if (!(len > 0) || !std::isfinite(len) || !IsFinite(P)) return {};
+  const Vec3 N = Nin / len;
+  const Vec3 from = P + options_.bias * N;
+  if (!IsFinite(from)) return {};  // a NaN bias
+  return ShadeOne(tree, from, N, false);
+}
+
+void PointBasedShader::ShadeMany(const SurfelTree& tree, const Vec3* P, const Vec3* N, size_t n,
+                                 PointBasedResult* out) {
+  // The points that can be shaded, moved by the bias, in Morton order.
+  groupOrder_.clear(), groupP_.clear(), groupN_.clear();
+  Vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (size_t i = 0; i < n; ++i) {
+    out[i] = {};
+    const float len = glm::length(N[i]);
+    if (!(len > 0) || !std::isfinite(len) || !IsFinite(P[i])) continue;
+    const Vec3 from = P[i] + options_.bias * (N[i] / len);
+    if (!IsFinite(from)) continue;
+    groupOrder_.push_back(uint32_t(i));
+    groupP_.push_back(from), groupN_.push_back(N[i] / len);
+    lo = glm::min(lo, from), hi = glm::max(hi, from);
+  }
+  counts_.points += n;
+  const size_t m = groupOrder_.size();
+  if (m == 0) return;
+  const Vec3 scale = 1023.0f / glm::max(hi - lo, Vec3(1e-30f));
+  keys_.resize(m);
+  for (size_t k = 0; k < m; ++k) keys_[k] = {MortonKey(groupP_[k], lo, scale), uint32_t(k)};
+  std::sort(keys_.begin(), keys_.end());
+  std::vector<Vec3> ps, ns;
+  for (size_t g = 0; g < m; g += kGroupSize) {
+    const size_t count = std::min(kGroupSize, m - g);
+    ps.clear(), ns.clear();
+    Vec3 centre(0);
+    for (size_t k = g; k < g + count; ++k) {
+      const size_t j = keys_[k].second;
+      ps.push_back(groupP_[j]), ns.push_back(groupN_[j]), centre += groupP_[j];
+    }
+    centre /= float(count);
+    float spread = 0;
+    for (const Vec3& p : ps) spread = std::max(spread, glm::length(p - centre));
+    const bool share = count > 1 && !tree.empty();
+    far_.clear();
+    if (share) CollectFar(tree, ps.data(), ns.data(), count, centre, spread);
+    for (size_t k = 0; k < count; ++k) {
+      const size_t j = keys_[g + k].second;
+      out[groupOrder_[j]] = ShadeOne(tree, ps[k], ns[k], share);
+    }
+  }
 }
 
 namespace {

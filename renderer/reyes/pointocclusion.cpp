@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "pointbased/pointbased.h"
+#include "renderer/reyes/hitsides.h"
 #include "renderer/reyes/shading.h"
 
 namespace shl::reyes {
@@ -31,14 +32,12 @@ Status ReadOptions(const std::vector<sl::NamedArg>& options, pointbased::PointBa
     else if (a.name == "maxdist" && number) o.maxDist = v;
     else if (a.name == "bias" && number) o.bias = v;
     else if (a.name == "environmentcolor" && number && a.comps == 3) o.environment = Vec3(a.f[0], a.f[1], a.f[2]);
-    else if (a.name == "hitsides" && a.s) {
-      const std::string& side = a.s[0];
-      if (side == "front") o.sides = pointbased::Sides::Front;
-      else if (side == "back") o.sides = pointbased::Sides::Back;
-      else if (side == "both") o.sides = pointbased::Sides::Both;
-      else return MakeError("\"hitsides\" \"" + side + "\" is not one of front, back, both");
-    }
   }
+  const Expected<HitSides> sides = ReadHitsides(options);
+  if (!sides) return MakeError(sides.message());
+  o.sides = *sides == HitSides::Front ? pointbased::Sides::Front
+            : *sides == HitSides::Back ? pointbased::Sides::Back
+                                       : pointbased::Sides::Both;
   return {};
 }
 
@@ -67,14 +66,23 @@ Status PointBasedService(const FrameShading& frame, const std::string& function,
   const Xform worldFromCamera = frame.cameraFromWorld.Inverse();
   const sl::NamedArg &P = args[0], &N = args[1];
   const size_t pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;
-  pointbased::PointBasedShader shader(o);
+  // The grid's active points together: neighbours share their far field.
+  std::vector<Vec3> wp, wn;
+  std::vector<int> index;
   for (int i = 0; i < n; ++i) {
     if (mask && !mask[i]) continue;
     const float* p = P.f + size_t(i) * pStride;
     const float* nn = N.f + size_t(i) * nStride;
-    const Vec3 wp(worldFromCamera.Point(DVec3(p[0], p[1], p[2])));
-    const Vec3 wn(Xform::Normal(frame.cameraFromWorld, DVec3(nn[0], nn[1], nn[2])));
-    const pointbased::PointBasedResult r = shader.Shade(*tree, wp, wn);
+    wp.push_back(Vec3(worldFromCamera.Point(DVec3(p[0], p[1], p[2]))));
+    wn.push_back(Vec3(Xform::Normal(frame.cameraFromWorld, DVec3(nn[0], nn[1], nn[2]))));
+    index.push_back(i);
+  }
+  std::vector<pointbased::PointBasedResult> results(wp.size());
+  pointbased::PointBasedShader shader(o);
+  shader.ShadeMany(*tree, wp.data(), wn.data(), wp.size(), results.data());
+  for (size_t k = 0; k < index.size(); ++k) {
+    const int i = index[k];
+    const pointbased::PointBasedResult& r = results[k];
     if (colour)
       for (int c = 0; c < 3; ++c) out[size_t(i) * 3 + size_t(c)] = r.indirect[c];
     else

@@ -165,6 +165,49 @@ TEST(PointBased, ClustersAgreeWithDrawingEveryDisk) {
   }
 }
 
+TEST(PointBased, AGridOfPointsSharesItsFarFieldAndAgreesWithShadingOneByOne) {
+  // A floor and a wall meeting at a corner, with a far back wall: a 16 x 16
+  // grid of floor points near the corner (and two bad ones) shaded
+  // together and one at a time.
+  std::vector<Surfel> s = DiskCloud(3, 0, Vec3(0, 0, 1), 0.02f, Vec3(0.5f));
+  for (float z = 0.01f; z < 1; z += 0.02f)
+    for (float y = -2; y < 2; y += 0.02f) {
+      s.push_back({Vec3(0.3f, y, z), Vec3(-1, 0, 0), 0.0004f, Vec3(1, 0, 0)});
+      s.push_back({Vec3(-2.5f, y, z), Vec3(1, 0, 0), 0.0004f, Vec3(0, 1, 0)});
+    }
+  const SurfelTree tree = SurfelTree::Build(std::move(s));
+  std::vector<Vec3> P, N;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 16; ++i) P.push_back(Vec3(0.1f + 0.005f * float(i), 0.005f * float(j), 0)), N.push_back(Vec3(0, 0, 2));
+  P.push_back(Vec3(0)), N.push_back(Vec3(0));
+  P.push_back(Vec3(NAN)), N.push_back(Vec3(0, 0, 1));
+  PointBasedShader together({}), alone({});
+  std::vector<PointBasedResult> many(P.size());
+  together.ShadeMany(tree, P.data(), N.data(), P.size(), many.data());
+  double worst = 0, mean = 0;
+  for (size_t i = 0; i < 256; ++i) {
+    const PointBasedResult one = alone.Shade(tree, P[i], N[i]);
+    worst = std::max(worst, double(std::abs(one.occlusion - many[i].occlusion)));
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(std::abs(one.indirect[c] - many[i].indirect[c])));
+    mean += std::abs(one.occlusion - many[i].occlusion) / 256;
+    EXPECT_GT(many[i].occlusion, 0.1f) << i;  // the wall beside them
+    EXPECT_GT(many[i].indirect.x, many[i].indirect.y) << i;  // the near wall is red
+  }
+  std::printf("grid of points shaded together vs one by one: mean difference %.4f, max %.4f\n", mean, worst);
+  EXPECT_LT(mean, 0.003);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_EQ(many[256].occlusion, 0.0f);
+  EXPECT_EQ(many[257].occlusion, 0.0f);
+  EXPECT_EQ(together.counts().points, P.size());
+  // The same disks and clusters drawn; the far field's nodes looked at
+  // once per group instead of once per point.
+  EXPECT_EQ(together.counts().clusters, alone.counts().clusters);
+  EXPECT_EQ(together.counts().disks, alone.counts().disks);
+  std::printf("nodes looked at: %llu together, %llu one by one\n", (unsigned long long)together.counts().nodes,
+              (unsigned long long)alone.counts().nodes);
+  EXPECT_LT(together.counts().nodes, alone.counts().nodes / 2);
+}
+
 TEST(PointBased, UnoccludedMaxdistConeangleAndBadNormals) {
   const SurfelTree tree = SurfelTree::Build(DiskCloud(1, 2, Vec3(0, 0, -1), 0.02f));
   // Below the tangent plane: nothing is seen.
