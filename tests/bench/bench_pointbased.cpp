@@ -60,4 +60,31 @@ BENCHMARK(BM_Occlusion)->Arg(200)->Arg(50)->Arg(10)->MeasureProcessCPUTime()->Un
 
 }  // namespace
 
+// The same lookups a grid at a time, as shrender makes them: 16 x 16 points
+// 1/200 apart (a micropolygon of a 400-pixel view of the ground) around a
+// random place, shaded together (ShadeMany).
+void BM_OcclusionGrid(benchmark::State& state) {
+  const SurfelTree& tree = Scene();
+  PointBasedOptions o;
+  o.maxSolidAngle = float(state.range(0)) / 1000;
+  PointBasedShader shader(o);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> uni(-0.85f, 0.85f);
+  std::vector<Vec3> P(256), N(256, Vec3(0, 0, 1));
+  std::vector<PointBasedResult> out(256);
+  double occlusion = 0;
+  for (auto _ : state) {
+    const Vec3 corner(uni(rng), uni(rng), 0);
+    for (int k = 0; k < 256; ++k) P[size_t(k)] = corner + Vec3(float(k % 16), float(k / 16), 0) / 200.0f;
+    shader.ShadeMany(tree, P.data(), N.data(), P.size(), out.data());
+    for (const PointBasedResult& r : out) occlusion += r.occlusion;
+  }
+  const double n = double(shader.counts().points);
+  state.counters["points/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+  state.counters["disks"] = double(shader.counts().disks) / n;
+  state.counters["clusters"] = double(shader.counts().clusters) / n;
+  state.counters["mean occlusion"] = occlusion / n;
+}
+BENCHMARK(BM_OcclusionGrid)->Arg(200)->Arg(50)->Arg(10)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+
 BENCHMARK_MAIN();
