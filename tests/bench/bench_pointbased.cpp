@@ -37,11 +37,25 @@ const SurfelTree& Scene() {
   return tree;
 }
 
-void BM_Occlusion(benchmark::State& state) {
-  const SurfelTree& tree = Scene();
+// Points per CPU second, disks and clusters drawn per point.
+void Report(benchmark::State& state, const PointBasedCounts& counts, double occlusion) {
+  const double n = double(counts.points);
+  state.counters["points/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+  state.counters["disks"] = double(counts.disks) / n;
+  state.counters["clusters"] = double(counts.clusters) / n;
+  state.counters["mean occlusion"] = occlusion / n;
+}
+
+// The benchmark's argument is maxsolidangle in thousandths.
+PointBasedOptions OptionsOf(const benchmark::State& state) {
   PointBasedOptions o;
   o.maxSolidAngle = float(state.range(0)) / 1000;
-  PointBasedShader shader(o);
+  return o;
+}
+
+void BM_Occlusion(benchmark::State& state) {
+  const SurfelTree& tree = Scene();
+  PointBasedShader shader(OptionsOf(state));
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> uni(-0.9f, 0.9f);
   double occlusion = 0;
@@ -50,24 +64,16 @@ void BM_Occlusion(benchmark::State& state) {
     occlusion += r.occlusion;
     benchmark::DoNotOptimize(r);
   }
-  const double n = double(shader.counts().points);
-  state.counters["points/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
-  state.counters["disks"] = double(shader.counts().disks) / n;
-  state.counters["clusters"] = double(shader.counts().clusters) / n;
-  state.counters["mean occlusion"] = occlusion / n;
+  Report(state, shader.counts(), occlusion);
 }
 BENCHMARK(BM_Occlusion)->Arg(200)->Arg(50)->Arg(10)->MeasureProcessCPUTime()->Unit(benchmark::kMicrosecond);
-
-}  // namespace
 
 // The same lookups a grid at a time, as shrender makes them: 16 x 16 points
 // 1/200 apart (a micropolygon of a 400-pixel view of the ground) around a
 // random place, shaded together (ShadeMany).
 void BM_OcclusionGrid(benchmark::State& state) {
   const SurfelTree& tree = Scene();
-  PointBasedOptions o;
-  o.maxSolidAngle = float(state.range(0)) / 1000;
-  PointBasedShader shader(o);
+  PointBasedShader shader(OptionsOf(state));
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> uni(-0.85f, 0.85f);
   std::vector<Vec3> P(256), N(256, Vec3(0, 0, 1));
@@ -79,12 +85,10 @@ void BM_OcclusionGrid(benchmark::State& state) {
     shader.ShadeMany(tree, P.data(), N.data(), P.size(), out.data());
     for (const PointBasedResult& r : out) occlusion += r.occlusion;
   }
-  const double n = double(shader.counts().points);
-  state.counters["points/s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
-  state.counters["disks"] = double(shader.counts().disks) / n;
-  state.counters["clusters"] = double(shader.counts().clusters) / n;
-  state.counters["mean occlusion"] = occlusion / n;
+  Report(state, shader.counts(), occlusion);
 }
 BENCHMARK(BM_OcclusionGrid)->Arg(200)->Arg(50)->Arg(10)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
 
 BENCHMARK_MAIN();
