@@ -27,6 +27,44 @@ float CircleOverlap(float r1, float r2, float d) {
   return r1 * r1 * FastAcos(c1) + r2 * r2 * FastAcos(c2) - 0.5f * std::sqrt(std::max(0.0f, k));
 }
 
+// The part of a blur circle of radius s covered by a circle of radius rho
+// whose centre is alpha from the blur circle's (rho <= s / kBlur here):
+// CircleOverlap / (pi s^2) as a function of u = rho / s and of where alpha
+// lies between the circles' first touch and full containment, tabulated
+// once and interpolated (the exact form, two arc cosines and a square root
+// per pixel, was most of the raster's time).
+class OverlapTable {
+ public:
+  static constexpr int kU = 64, kE = 64;
+  static constexpr float kMaxU = 1.0f / 0.75f + 0.01f;  // s >= kBlur rho
+  OverlapTable() {
+    for (int i = 0; i <= kU; ++i)
+      for (int j = 0; j <= kE; ++j) {
+        const float u = kMaxU * float(i) / kU, e = float(j) / kE;
+        const float lo = std::abs(u - 1), t = lo + e * 2 * std::min(u, 1.0f);
+        table_[i][j] = i == 0 ? 0 : CircleOverlap(u, 1, t) / kPiF;
+      }
+  }
+  float operator()(float rho, float s, float alpha) const {
+    const float u = std::min(rho / s, kMaxU), t = alpha / s, lo = std::abs(u - 1);
+    if (t >= u + 1) return 0;
+    if (t <= lo) return u >= 1 ? 1 : u * u;
+    const float x = u / kMaxU * kU, y = (t - lo) / (2 * std::min(u, 1.0f)) * kE;
+    const int i = std::min(int(x), kU - 1), j = std::min(int(y), kE - 1);
+    const float fx = x - float(i), fy = y - float(j);
+    return (1 - fx) * ((1 - fy) * table_[i][j] + fy * table_[i][j + 1]) +
+           fx * ((1 - fy) * table_[i + 1][j] + fy * table_[i + 1][j + 1]);
+  }
+
+ private:
+  float table_[kU + 1][kE + 1];
+};
+
+const OverlapTable& Overlap() {
+  static const OverlapTable table;
+  return table;
+}
+
 // Face f looks along +axis (f even) or -axis (f odd); its pixel (i, j) is at
 // sign * e_axis + u e_U + v e_V with U = axis + 1, V = axis + 2 (mod 3).
 constexpr int Axis(int f) { return f / 2; }
@@ -135,6 +173,7 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
     }
   }
   const float blur = kBlur * rho;
+  const OverlapTable& overlap = Overlap();
   const float reach = rho + std::max(sigmaMax_, blur);
   const float cosReachAngle = std::cos(std::min(reach, kPiF)), sinReachAngle = std::sin(std::min(reach, kPiF));
   const float cosReach = reach < kPiF ? cosReachAngle : -1.0f;
@@ -165,8 +204,7 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
         const float cosAlpha = glm::dot(dir_[p], d);
         if (cosAlpha < cosReach || coverage_[p] >= kFull) continue;
         const float alpha = FastAcos(cosAlpha);
-        const float s = std::max(sigma_[p], blur);
-        AddToPixel(p, CircleOverlap(rho, s, alpha) / (kPiF * s * s), colour, depth, thickness);
+        AddToPixel(p, overlap(rho, std::max(sigma_[p], blur), alpha), colour, depth, thickness);
       }
   }
 }
