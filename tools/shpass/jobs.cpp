@@ -277,14 +277,19 @@ class Builder {
         j.outputs = {image};
         j.recipe = [&f, p, j, image, surface = Surface(p)](const OutputNames& names) {
           // Each light as a disk of its radius facing its target, emitting
-          // (an AreaLightSource's geometry follows it in its attribute block).
+          // (an AreaLightSource's geometry follows it in its attribute block),
+          // its samples shadowed by rays. arealight falls off as 1/d^2 like
+          // a point light: scaled, as shadowspot is, to shLight's intensity
+          // at the light's target (unscaled, the thesis scenes' ground came
+          // out about 1/900 as bright as the other techniques').
           std::string lights;
           for (size_t i = 0; i < f.lights.size(); ++i) {
             const Light& l = f.lights[i];
+            const double d2 = glm::dot(l.to - l.from, l.to - l.from);
             lights += "AttributeBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nAreaLightSource \"arealight\" " +
-                      std::to_string(i + 1) + " \"float intensity\" [" + Num(l.intensity) + "] \"color lightcolor\" " +
+                      std::to_string(i + 1) + " \"float intensity\" [" + Num(l.intensity * d2) + "] \"color lightcolor\" " +
                       Triple(l.color) + "\nAttribute \"light\" \"integer nsamples\" [" + Num(p.samples) +
-                      "]\nAttribute \"visibility\" \"integer camera\" [0]\nDisk 0 " + Num(l.radius) +
+                      "] \"string shadows\" [\"on\"]\nAttribute \"visibility\" \"integer camera\" [0]\nDisk 0 " + Num(l.radius) +
                       " 360\nAttributeEnd\nIlluminate " + std::to_string(i + 1) + " 1\n";
           }
           return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +

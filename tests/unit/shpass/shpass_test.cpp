@@ -339,6 +339,25 @@ TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
   ExpectPlan("tiny.toml --pass PointAO", {"run    PointAO area frame 1", "run    PointAO frame 1"});
 }
 
+// The area light, rendered: a 0.5-radius disk 10 units above the target, so
+// nearly a point light; its intensity is scaled by the distance to the
+// target squared (as the depth-map pass' shadowspot), so the lit ground is
+// at N.L times (10 / distance)^2, and its samples are shadowed: the 1 x 1
+// square at height 1 hides the whole disk from the point under its centre.
+// (Unscaled and unshadowed, the thesis-sized scenes came out about 1/900 as
+// bright as the other techniques and without a shadow.)
+TEST_F(ShPass, TheAreaLightPassLightsLikeTheOthersAndShadows) {
+  WriteText(dir_ + "tiny.toml", PassFileText("[pass.AreaLight]\nsamples = 16\n"));
+  Outcome r = Shpass("run tiny.toml --pass AreaLight");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto image = ReadImage(Out("tiny.AreaLight.0001.tif"));
+  ASSERT_TRUE(image.has_value()) << image.message();
+  const DVec3 lit(1.6, 0, 1.6), centre(0, 0, 0);
+  const double falloff = 100 / glm::dot(DVec3(0, 10, 0) - lit, DVec3(0, 10, 0) - lit);
+  EXPECT_NEAR(At(*image, lit), Lambert(lit) * falloff, 0.05);  // 0.93
+  EXPECT_LT(At(*image, centre), 0.02);
+}
+
 TEST_F(ShPass, BadPassFilesAreOneLineNamingTheFileAndNothingIsWritten) {
   struct Case {
     std::string text, expect;
