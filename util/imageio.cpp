@@ -11,6 +11,8 @@
 
 #include "util/atomicfile.h"
 #include "util/filecheck.h"
+#include "util/imagewriteplan.h"
+#include "util/stagedwrite.h"
 
 namespace shl {
 
@@ -19,11 +21,6 @@ namespace {
 std::string Lower(std::string s) {
   for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-float SrgbEncode(float v) {
-  v = std::clamp(v, 0.f, 1.f);
-  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.f / 2.4f) - 0.055f;
 }
 
 // The largest image ReadImage accepts: 2^31 pixels are 24 GB as RGB floats,
@@ -59,28 +56,6 @@ Status CheckPfmLength(const std::string& path, uint64_t expected) {
   if (got < expected)
     return Error{path + ": truncated: expected " + std::to_string(expected) + " bytes of pixels, got " +
                  std::to_string(got)};
-  return {};
-}
-
-constexpr float kHalfMax = 65504.f;
-// RGBE (.hdr) keeps a value's exponent in a byte: from 2^127 on it wraps
-// round (OpenImageIO writes 3e38 as 0).
-constexpr float kRgbeLimit = 0x1p127f;
-
-// Refuses, naming the first such pixel, values a file cannot hold: NaN and
-// inf in any format, and values an RGBE file would wrap round.
-Status CheckStorable(const std::string& path, const Image& image, bool rgbe) {
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
-    const float v = image.pixels[i];
-    const bool bad = !std::isfinite(v) || (rgbe && std::abs(v) >= kRgbeLimit);
-    if (!bad) continue;
-    const size_t pixel = i / size_t(image.channels);
-    char value[32];
-    std::snprintf(value, sizeof value, "%g", double(v));
-    return Error{path + ": pixel (" + std::to_string(pixel % size_t(image.width)) + ", " +
-                 std::to_string(pixel / size_t(image.width)) + ") is " + value +
-                 (rgbe ? ", which an .hdr file cannot hold" : ", which is not finite") + "; nothing written"};
-  }
   return {};
 }
 
@@ -124,57 +99,25 @@ Expected<Image> ReadImage(const std::string& path) {
 }
 
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
-  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
-      image.pixels.size() != size_t(image.width) * image.height * image.channels)
-    return Error{path + ": refusing to write an empty or inconsistent image"};
-  const std::string ext = Lower(std::filesystem::path(path).extension().string());
-  OIIO::TypeDesc type = OIIO::TypeDesc::HALF;
-  bool eightBit = false;
-  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    type = OIIO::TypeDesc::UINT8;
-    eightBit = true;
-  } else if (ext == ".hdr" || ext == ".tif" || ext == ".tiff") {
-    type = OIIO::TypeDesc::FLOAT;
-  } else if (ext != ".exr") {
-    return Error{path + ": unknown image format '" + ext + "' (use .exr, .png, .jpg, .hdr, .tif)"};
-  }
-  if (options.integerBits != 0) {
-    if (options.integerBits != 8 && options.integerBits != 16)
-      return Error{path + ": " + std::to_string(options.integerBits) + "-bit integer samples are not supported (8 or 16)"};
-    if (ext != ".tif" && ext != ".tiff" && ext != ".png")
-      return Error{path + ": integer samples are written only to .tif and .png"};
-    type = options.integerBits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
-  }
-  if (Status s = CheckStorable(path, image, ext == ".hdr"); !s) return s;
-  // Half overflows to inf above 65504 (a sun in an HDR map): such images
-  // are written as float instead.
-  if (type == OIIO::TypeDesc::HALF && options.fullFloat) type = OIIO::TypeDesc::FLOAT;
-  if (type == OIIO::TypeDesc::HALF &&
-      std::any_of(image.pixels.begin(), image.pixels.end(), [](float v) { return std::abs(v) > kHalfMax; }))
-    type = OIIO::TypeDesc::FLOAT;
+  auto plan = PlanImageWrite(path, image, options);
+  if (!plan) return plan.status();
+  static constexpr OIIO::TypeDesc::BASETYPE kType[] = {OIIO::TypeDesc::UINT8, OIIO::TypeDesc::UINT16,
+                                                       OIIO::TypeDesc::HALF, OIIO::TypeDesc::FLOAT};
+  const OIIO::TypeDesc type = kType[int(plan->type)];
 
   // OpenImageIO writes a file of the same extension (so that it picks the
   // format); AtomicFile puts it in place.
   AtomicFile target;
-  if (Status s = target.OpenStaged(path, ext); !s) return s;
+  if (Status s = target.OpenStaged(path, detail::LowerExtension(path)); !s) return s;
   const std::string& temp = target.StagingPath();
-  std::vector<float> pixels = image.pixels;
-  if (eightBit) {
-    for (size_t i = 0; i < pixels.size(); ++i) {
-      const bool alpha = image.channels == 4 && i % 4 == 3;
-      pixels[i] = options.srgbEncode && !alpha ? SrgbEncode(pixels[i]) : std::clamp(pixels[i], 0.f, 1.f);
-    }
-  }
+  const std::vector<float> pixels = PreparedSamples(*plan, image, options);
   auto out = OIIO::ImageOutput::create(temp);
   if (!out) return Error{path + ": cannot create image writer: " + OneLine(OIIO::geterror())};
   OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
   if (options.channelNames.size() == size_t(image.channels)) {
-    spec.channelnames = options.channelNames;
-    spec.alpha_channel = spec.z_channel = -1;
-    for (int c = 0; c < image.channels; ++c) {
-      if (options.channelNames[size_t(c)] == "A") spec.alpha_channel = c;
-      if (options.channelNames[size_t(c)] == "Z") spec.z_channel = c;
-    }
+    spec.channelnames = plan->channelNames;
+    spec.alpha_channel = plan->alphaChannel;
+    spec.z_channel = plan->zChannel;
   }
   if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) ||
       !out->close())

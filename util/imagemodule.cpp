@@ -3,6 +3,9 @@
 // and texture functions to it.
 #include "util/imagemodule.h"
 
+#include "util/moduleload.h"
+#include "util/nativeimagewrite.h"
+
 #include <dlfcn.h>
 #include <link.h>
 #include <limits.h>
@@ -12,6 +15,7 @@
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #ifndef SHL_IMAGE_MODULE_NAME
@@ -23,45 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The file of the binary this code is linked into (tool, test, the shadeop
-// DSO, a program of a user of the library): the main program's link map has
-// no name, so it is /proc/self/exe.
-std::string ThisBinary() {
-  Dl_info info{};
-  link_map* map = nullptr;
-  if (dladdr1(reinterpret_cast<void*>(&ThisBinary), &info, reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) &&
-      map && map->l_name && map->l_name[0])
-    return map->l_name;
-  char buf[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  return n > 0 ? std::string(buf, size_t(n)) : std::string();
-}
-
-bool Inside(const fs::path& file, const fs::path& dir) {
-  std::error_code ec;
-  const fs::path f = fs::weakly_canonical(file, ec), d = fs::weakly_canonical(dir, ec);
-  auto fi = f.begin();
-  for (auto di = d.begin(); di != d.end(); ++di, ++fi)
-    if (fi == f.end() || *fi != *di) return false;
-  return true;
-}
-
-std::vector<std::string> Candidates() {
-  if (const char* env = std::getenv("SHL_IMAGE_MODULE"); env && *env) return {env};
-  const fs::path binary = ThisBinary();
-  const std::string name = SHL_IMAGE_MODULE_NAME;
-  // A build-tree binary must never load an installed module of another build.
-  if (!binary.empty() && Inside(binary, SHL_BUILD_DIR)) return {(fs::path(SHL_BUILD_MODULE_DIR) / name).string()};
-  std::vector<std::string> paths;
-  if (!binary.empty()) {
-    const fs::path dir = binary.parent_path();
-    paths.push_back((dir / name).string());
-    paths.push_back((dir / SHL_MODULE_DIR_FROM_BINDIR / name).lexically_normal().string());
-  }
-  paths.push_back((fs::path(SHL_INSTALL_MODULE_DIR) / name).string());
-  return paths;
-}
-
 struct Loaded {
   const ImageModule* module = nullptr;
   std::string error;
@@ -70,7 +35,7 @@ struct Loaded {
 Loaded Load() {
   Loaded l;
   std::string tried;
-  for (const std::string& path : Candidates()) {
+  for (const std::string& path : ModuleCandidates(SHL_IMAGE_MODULE_NAME, "SHL_IMAGE_MODULE")) {
     std::error_code ec;
     if (!fs::exists(path, ec)) {
       tried += (tried.empty() ? "" : ", ") + path;
@@ -138,6 +103,11 @@ Expected<Image> ReadImage(const std::string& path) {
 }
 
 Status WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
+  if (std::optional<Status> s = WriteImageNatively(path, image, options)) return *s;
+  return WriteImageWithOpenImageIO(path, image, options);
+}
+
+Status WriteImageWithOpenImageIO(const std::string& path, const Image& image, const WriteOptions& options) {
   const ImageModule* m = Module().module;
   return m ? m->writeImage(path, image, options) : Status(Unavailable(path));
 }
@@ -187,6 +157,11 @@ Status MakeTexture(const Image& image, const std::string& path, const std::strin
 }
 
 Status WriteDepthMap(const std::string& path, const DepthMap& map) {
+  if (std::optional<Status> s = WriteDepthMapNatively(path, map)) return *s;
+  return WriteDepthMapWithOpenImageIO(path, map);
+}
+
+Status WriteDepthMapWithOpenImageIO(const std::string& path, const DepthMap& map) {
   const ImageModule* m = ForTextures();
   return m ? m->writeDepthMap(path, map) : Status(Unavailable(path));
 }

@@ -11,15 +11,11 @@
 // added to those headers gets one line here, one in imagemodule_entry.cpp
 // and a forwarding definition in imagemodule.cpp.
 //
-// Where the module is looked for, in order:
-//   $SHL_IMAGE_MODULE (a path to the file), if set;
-//   for a binary inside the build tree: the build's lib/ directory;
-//   otherwise beside the binary that links shl_imageio (a tool, a test,
-//   the shadeop DSO, found with dladdr), then the installed
-//   <libdir>/shlight/ relative to the binary's directory, then the absolute
-//   install path.
-// When it cannot be loaded, every image read or write and texture open fails
-// with one message naming what was tried and why (dlerror).
+// Where the module is looked for: util/moduleload.h ($SHL_IMAGE_MODULE
+// first).
+// When it cannot be loaded, every image read, texture open and write that
+// our own writers do not take (util/nativeimagewrite.h) fails with one
+// message naming what was tried and why (dlerror).
 #pragma once
 
 #include <string>
@@ -72,6 +68,12 @@ struct ImageModuleHost {
 
 // The entry point's type: extern "C" const ImageModule* shl_image_module_v3(const ImageModuleHost*).
 using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
+
+// WriteImage and WriteDepthMap write TIFF and PNG with writers of our own
+// (util/nativeimagewrite.h); these always write through OpenImageIO, for
+// the tests that compare the two files.
+Status WriteImageWithOpenImageIO(const std::string& path, const Image& image, const WriteOptions& options = {});
+Status WriteDepthMapWithOpenImageIO(const std::string& path, const DepthMap& map);
 
 // Whether the module has been loaded (without loading it): the texture
 // cache calls that need no file skip an unloaded module.

@@ -44,28 +44,48 @@ long long Count(const std::string& out, const std::string& what) {
   return std::stoll(m[1]);
 }
 
-TEST(ShrenderCli, HelpDoesNotLoadOpenImageIO) {
+// A RIB that makes a texture of frame0.tif (a request that needs
+// OpenImageIO) and renders an empty world into a null display.
+void WriteTextureRib(const std::string& d) {
+  std::ofstream(d + "tex.rib") << "MakeTexture \"frame0.tif\" \"frame0.tx\" \"periodic\" \"periodic\" \"box\" 1 1\n"
+                                  "Display \"none\" \"null\" \"rgba\"\nFormat 8 8 1\nWorldBegin\nWorldEnd\n";
+}
+
+TEST(ShrenderCli, HelpAndTiffDisplaysDoNotLoadOpenImageIO) {
   const std::string d = Scene("cli_help", false);
   // The dynamic linker lists every library it loads (LD_DEBUG=libs).
   const RunResult help = Exec(d, "LD_DEBUG=libs " + kShrender + " --help");
   ASSERT_EQ(help.code, 0);
   EXPECT_EQ(help.err.find("libOpenImageIO"), std::string::npos);
   EXPECT_EQ(help.err.find("libshl_oiio_module"), std::string::npos);
-  // Writing an image loads it (so the check above can fail).
+  // A TIFF display is written by the writer of our own (util/tiffwrite.h).
   const RunResult render = Exec(d, "LD_DEBUG=libs " + kShrender + " -q scene.rib");
   ASSERT_EQ(render.code, 0);
-  EXPECT_NE(render.err.find("libshl_oiio_module"), std::string::npos);
-  EXPECT_NE(render.err.find("libOpenImageIO"), std::string::npos);
+  EXPECT_TRUE(fs::exists(d + "frame0.tif"));
+  EXPECT_EQ(render.err.find("libshl_oiio_module"), std::string::npos);
+  EXPECT_EQ(render.err.find("libOpenImageIO"), std::string::npos);
+  // Making a texture loads it (so the checks above can fail).
+  WriteTextureRib(d);
+  const RunResult texture = Exec(d, "LD_DEBUG=libs " + kShrender + " -q tex.rib");
+  ASSERT_EQ(texture.code, 0) << texture.err.substr(texture.err.size() > 2000 ? texture.err.size() - 2000 : 0);
+  EXPECT_TRUE(fs::exists(d + "frame0.tx"));
+  EXPECT_NE(texture.err.find("libshl_oiio_module"), std::string::npos);
+  EXPECT_NE(texture.err.find("libOpenImageIO"), std::string::npos);
 }
 
 TEST(ShrenderCli, MissingImageModuleIsOneErrorNamingIt) {
   const std::string d = Scene("cli_nomodule", false);
+  // The display needs no module; the texture does.
   const RunResult r = Exec(d, "SHL_IMAGE_MODULE=/nonexistent/mod.so " + kShrender + " -q scene.rib");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.err, "shrender: scene.rib:7:1: error: frame0.tif: cannot load the image module "
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d + "frame0.tif"));
+  WriteTextureRib(d);
+  const RunResult t = Exec(d, "SHL_IMAGE_MODULE=/nonexistent/mod.so " + kShrender + " -q tex.rib");
+  EXPECT_EQ(t.code, 1);
+  EXPECT_EQ(t.err, "shrender: tex.rib:1:1: error: MakeTexture: frame0.tx: cannot load the image module "
                    "(OpenImageIO): libshl_oiio_module.so not found (tried /nonexistent/mod.so; SHL_IMAGE_MODULE "
                    "names it)\n");
-  EXPECT_FALSE(fs::exists(d + "frame0.tif"));
+  EXPECT_FALSE(fs::exists(d + "frame0.tx"));
 }
 
 TEST(ShrenderCli, FramesSelectsFrameBeginNumbers) {
