@@ -26,3 +26,5 @@ target_sources(shl_reyes PRIVATE polygonmesh.cpp)
 # area: the frame's ray scene (rayscene.cpp), area lights
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples
+# writers: shader instances reused across the grids of a frame
+target_sources(shl_reyes PRIVATE shaderpool.cpp)

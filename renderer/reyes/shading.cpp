@@ -124,12 +124,16 @@ namespace {
 
 // A shader of the grid with the host that answers it: its own shader space,
 // the grid's attributes, the lights (surface and atmosphere) and plugins.
+// The instance is the frame's pool's (reused, Reset by Prepare).
 struct GridShader {
-  sl::Shader sh;
+  ShaderPool::Lease lease;
+  sl::Shader& sh;
   Host host;
   GridShader(std::shared_ptr<const sl::Program> program, const FrameShading& frame, const Xform& cameraFromShader,
              sl::LightList* lights)
-      : sh(std::move(program)), host(frame, cameraFromShader, lights) {}
+      : lease(ShaderPool::Acquire(frame.shaderPool.get(), std::move(program))),
+        sh(lease.shader()),
+        host(frame, cameraFromShader, lights) {}
 };
 
 // Binds everything a shader of grid g sees: grid size, seed, host, plugins,
@@ -139,14 +143,16 @@ Status Prepare(GridShader& gs, const ShaderBinding* binding, const Grid& g, cons
                bool flipNormals) {
   sl::Shader& sh = gs.sh;
   const int n = g.Size();
-  sh.SetGrid(n, g.nu, g.nv);
+  sh.Reset(n, g.nu, g.nv);  // as a new instance: no parameter of an earlier grid stays bound
   sh.SetRandomSeed(seed);
   sh.SetFlipCalculatedNormals(flipNormals);
   gs.host.SetAttributes(g.attributes);
   gs.host.SetGrid(&g);
   sh.SetHost(&gs.host);
-  if (frame.plugins)
+  if (frame.plugins && !gs.lease.pluginsBound()) {
     if (Status s = sh.SetPluginHost(frame.plugins); !s.ok()) return s;
+    gs.lease.pluginsBound() = true;
+  }
   if (binding)
     if (Status s = BindParams(sh, binding->params); !s.ok()) return s;
   if (Status s = SetGlobals(sh, g); !s.ok()) return s;

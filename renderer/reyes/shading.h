@@ -14,6 +14,7 @@
 #include "renderer/reyes/channels.h"
 #include "renderer/reyes/grid.h"
 #include "renderer/reyes/options.h"
+#include "renderer/reyes/shaderpool.h"
 #include "renderer/sl/vm.h"
 #include "util/error.h"
 
@@ -54,6 +55,8 @@ struct FrameShading {
   std::shared_ptr<const RayScene> rays;
   // --- area: each area light's surface (arealight.h), by light index; null for other lights
   std::vector<std::shared_ptr<const AreaLightSurface>> areaLights;
+  // --- writers: shader instances reused across the frame's grids (shaderpool.h)
+  std::shared_ptr<ShaderPool> shaderPool = std::make_shared<ShaderPool>();
 };
 
 // The renderer's side of the shading VM for one shader of one grid.

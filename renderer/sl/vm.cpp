@@ -124,6 +124,14 @@ void Shader::SetRandomSeed(uint64_t seed) { st_->randomSeed = seed; }
 void Shader::SetHost(ShadingHost* host) { st_->host = host ? host : &st_->defaultHost; }
 const std::vector<uint8_t>& Shader::LitMask() const { return st_->lit; }
 
+void Shader::Reset(int n, int uSize, int vSize) {
+  State& s = *st_;
+  std::fill(s.bound.begin(), s.bound.end(), uint8_t(0));
+  s.messageShaders.clear();
+  s.n = 0;  // not a size SetGrid keeps: every register is initialised again
+  SetGrid(n, uSize, vSize);
+}
+
 void Shader::SetGrid(int n, int uSize, int vSize) {
   State& s = *st_;
   n = std::max(n, 1);
@@ -142,21 +150,19 @@ void Shader::SetGrid(int n, int uSize, int vSize) {
                   " MiB of registers for a grid of " + std::to_string(n) + " points";
     n = 1;
   }
-  std::vector<RegData> old = std::move(s.regs);
+  // Registers are reinitialised in place: their storage is reused (a
+  // renderer's Reset per grid allocates nothing once it has seen the size).
   s.n = n;
-  s.regs.assign(s.prog->regs.size(), RegData{});
+  s.regs.resize(s.prog->regs.size());
   if (s.bound.size() != s.regs.size()) s.bound.assign(s.regs.size(), 0);
   for (size_t r = 0; r < s.regs.size(); ++r) {
     const Reg& info = s.prog->regs[r];
     RegData& d = s.regs[r];
+    // Uniform parameters bound by the host survive a change of grid size.
+    if (s.bound[r] && !info.varying) continue;
     d.type = info.type;
     d.comps = std::max(Components(info.type), 1);
     d.varying = info.varying;
-    // Uniform parameters bound by the host survive a change of grid size.
-    if (s.bound[r] && !info.varying && r < old.size()) {
-      d = std::move(old[r]);
-      continue;
-    }
     s.bound[r] = 0;
     d.Resize(n, info.arrayLen < 0 ? -1 : info.arrayLen);
     if (!info.init.empty() && d.type != BaseType::String) {

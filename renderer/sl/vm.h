@@ -142,6 +142,12 @@ class Shader {
   // Grid size and topology (uSize*vSize == n, or 0,0 when the points are not
   // a grid: then Du/Dv/area/calculatenormal return 0).
   void SetGrid(int n, int uSize = 0, int vSize = 0);
+  // As a new Shader of the same program after SetGrid(n, uSize, vSize):
+  // every parameter unbound and at its default, registers initialised,
+  // message shaders cleared; the host, plugin host, seed, normal flip and
+  // step limit stay as set. Storage is reused, so a renderer that keeps one
+  // instance per program across grids allocates nothing per grid.
+  void Reset(int n, int uSize = 0, int vSize = 0);
   // Seeds random(): its values are a hash of this seed, the point's index
   // and the point's count of earlier random() calls in the same Run, so a
   // grid shades identically on every run and thread. Renderers give each
