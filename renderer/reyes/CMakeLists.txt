@@ -29,3 +29,5 @@ target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the sa
 target_sources(shl_reyes PRIVATE shaderlayers.cpp)  # --- layers
 # visinst: ObjectInstance as Embree instances in the ray scene
 target_sources(shl_reyes PRIVATE rayinstances.cpp)
+# writers: shader instances reused across the grids of a frame
+target_sources(shl_reyes PRIVATE shaderpool.cpp)

@@ -32,3 +32,4 @@ shl_add_unit_test(reyes_features SOURCES features_test.cpp DEPS shl_reyes shl_im
 shl_add_unit_test(reyes_mesh SOURCES mesh_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_area SOURCES area_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_visinst SOURCES visinst_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_writers SOURCES writers_test.cpp DEPS shl_reyes shl_imageio)
