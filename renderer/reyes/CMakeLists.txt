@@ -26,3 +26,5 @@ target_sources(shl_reyes PRIVATE polygonmesh.cpp)
 # area: the frame's ray scene (rayscene.cpp), area lights
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples
+# reyesspeed: the frame's bucket layout and raster bounds, its split tree
+target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)

@@ -6,12 +6,14 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/display.h"
 #include "renderer/reyes/gridcache.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
+#include "renderer/reyes/splittree.h"
 #include "util/parallel.h"
 #include "util/random.h"
 
@@ -27,86 +29,10 @@ struct Fragment {
   bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
 };
 
-struct Rect {
-  int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
-  bool Overlaps(double bx0, double by0, double bx1, double by1) const {
-    return bx1 >= x0 && bx0 < x1 && by1 >= y0 && by0 < y1;
-  }
-};
-
 // Seed of the sample pattern of pixel (x, y): the same in every bucket and thread.
 uint64_t PixelSeed(int x, int y) {
   return (uint64_t(uint32_t(x)) * 0x9e3779b97f4a7c15ull) ^ (uint64_t(uint32_t(y)) * 0xc2b2ae3d27d4eb4full) ^
          0x5bd1e995ull;
-}
-
-// Perspective points nearer than this are not projected: pieces reaching
-// it are eye-split.
-constexpr double kEyePlane = 1e-6;
-
-// Where eye splits cut: a little beyond kEyePlane, so that the part in
-// front has a raster bound despite rounding (and the part behind holds only
-// what hither clips or what lies within 1e-5 of the eye).
-double EyeSplitDepth(const Camera& cam) { return std::max(cam.hither, 10 * kEyePlane); }
-
-// Raster bound of a camera-space box; false when it reaches the eye plane.
-bool RasterBound(const Camera& cam, const Box& b, double r[4]) {
-  if (cam.perspective && b.lo.z <= kEyePlane) return false;
-  r[0] = r[1] = 1e300, r[2] = r[3] = -1e300;
-  for (int k = 0; k < 8; ++k) {
-    const DVec3 p((k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z);
-    const DVec3 q = cam.ToRaster(p);
-    r[0] = std::min(r[0], q.x), r[1] = std::min(r[1], q.y);
-    r[2] = std::max(r[2], q.x), r[3] = std::max(r[3], q.y);
-  }
-  return true;
-}
-
-// Depth of field: the circle of confusion of a point at depth z, in screen
-// units, is dofScale * |1/focaldistance - 1/z| (thin lens: the lens radius
-// focallength / (2 fstop) seen through the projection's focal factor).
-double DofScale(const Options& o, const Camera& cam) {
-  return o.DepthOfFieldOn() ? cam.focal * o.focalLength / (2 * o.fStop) : 0;
-}
-
-// RasterBound grown by the largest circle of confusion over the box's depths.
-bool BlurredRasterBound(const Options& o, const Camera& cam, const Box& b, double r[4]) {
-  if (!RasterBound(cam, b, r)) return false;
-  const double scale = DofScale(o, cam);
-  if (scale > 0) {
-    const double inv = 1 / double(o.focalDistance);
-    const double coc = scale * std::max(std::abs(inv - 1 / b.lo.z), std::abs(inv - 1 / b.hi.z));
-    const double cx = coc * cam.xRes / (cam.screen[1] - cam.screen[0]), cy = coc * cam.yRes / (cam.screen[3] - cam.screen[2]);
-    r[0] -= cx, r[2] += cx, r[1] -= cy, r[3] += cy;
-  }
-  return true;
-}
-
-// True when the camera-space box lies wholly outside one side of the view
-// pyramid through raster rectangle r (perspective). Works for boxes that
-// reach behind the eye, which have no raster bound: only their part in
-// front (z >= 0) is tested, as the side planes extended behind the eye
-// bound the mirrored pyramid there.
-bool OutsidePyramid(const Camera& cam, const Rect& r, Box b) {
-  if (b.hi.z < 0) return true;
-  b.lo.z = std::max(b.lo.z, 0.0);
-  const double* s = cam.screen;
-  const double left = s[0] + (s[1] - s[0]) * r.x0 / cam.xRes, right = s[0] + (s[1] - s[0]) * r.x1 / cam.xRes;
-  const double top = s[3] - (s[3] - s[2]) * r.y0 / cam.yRes, bottom = s[3] - (s[3] - s[2]) * r.y1 / cam.yRes;
-  // Each plane as (a, c) of a * coordinate + c * z >= 0 inside, on x or y.
-  struct Plane {
-    int axis;
-    double a, c;
-  } planes[4] = {{0, cam.focal, -left}, {0, -cam.focal, right}, {1, cam.focal, -bottom}, {1, -cam.focal, top}};
-  for (const Plane& pl : planes) {
-    bool allOutside = true;
-    for (int k = 0; k < 8 && allOutside; ++k) {
-      const double x = (k & 1) ? b.hi.x : b.lo.x, y = (k & 2) ? b.hi.y : b.lo.y, z = (k & 4) ? b.hi.z : b.lo.z;
-      if (pl.a * (pl.axis == 0 ? x : y) + pl.c * z >= 0) allOutside = false;
-    }
-    if (allOutside) return true;
-  }
-  return false;
 }
 
 struct RasterPoint {
@@ -149,8 +75,6 @@ bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, 
   return true;
 }
 
-double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
-
 void ReportShadingError(const std::string& message) {
   static std::mutex mutex;
   static std::set<std::string> seen;
@@ -158,41 +82,21 @@ void ReportShadingError(const std::string& message) {
   if (seen.insert(message).second) Report(Severity::Error, {}, message + " (grids of this shader are skipped)");
 }
 
-// The frame's buckets: their pixels, and the pixels whose samples they
-// compute (the filter's margin beyond their edges).
-struct BucketLayout {
-  int bw = 16, bh = 16, nbx = 0, nby = 0, mx = 0, my = 0, x0 = 0, y0 = 0;
-  std::vector<Rect> own, samples;
-  // Buckets [*bx0, *bx1] x [*by0, *by1] may overlap raster bound r.
-  void Range(const double r[4], int* bx0, int* bx1, int* by0, int* by1) const {
-    auto range = [](double lo, double hi, int origin, int size, int margin, int count, int* a, int* b) {
-      *a = int(std::clamp(std::floor((lo - origin - margin) / size) - 1, 0.0, double(count - 1)));
-      *b = int(std::clamp(std::floor((hi - origin + margin) / size) + 1, 0.0, double(count - 1)));
-    };
-    range(r[0], r[2], x0, bw, mx, nbx, bx0, bx1);
-    range(r[1], r[3], y0, bh, my, nby, by0, by1);
-  }
-  int Overlapping(const double r[4]) const {
-    int bx0, bx1, by0, by1, n = 0;
-    Range(r, &bx0, &bx1, &by0, &by1);
-    for (int by = by0; by <= by1; ++by)
-      for (int bx = bx0; bx <= bx1; ++bx) n += samples[size_t(by) * nbx + bx].Overlaps(r[0], r[1], r[2], r[3]);
-    return n;
-  }
-};
-
 class BucketRenderer {
  public:
   BucketRenderer(const Options& o, const Camera& cam, const FrameShading& shading, const BucketLayout& layout,
-                 GridCache& cache, RenderStats& stats)
-      : o_(o), cam_(cam), shading_(shading), layout_(layout), cache_(cache), stats_(stats),
-        spp_(o.xSamples * o.ySamples), dofScale_(DofScale(o, cam)) {}
+                 const SplitTree& tree, const std::vector<std::shared_ptr<SplitNode>>& roots, GridCache& cache,
+                 RenderStats& stats)
+      : o_(o), cam_(cam), shading_(shading), layout_(layout), tree_(tree), roots_(roots), cache_(cache),
+        stats_(stats), spp_(o.xSamples * o.ySamples), dofScale_(DofScale(o, cam)) {}
 
-  void Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims, FrameImage& img);
+  // Bucket number `bucket` of the layout, from the frame primitives that reach it.
+  void Render(int bucket, const std::vector<const Primitive*>& prims, FrameImage& img);
 
  private:
   void SetupSamples();
-  void Process(const Primitive& prim);
+  void Process(const std::shared_ptr<SplitNode>& root);
+  void DiceAndSample(const SplitNode& node);
   void SampleGrid(const Grid& g);
   void Insert(int sample, float z, const float* c, const float* op, const float* aov);
   void Resolve();
@@ -214,6 +118,9 @@ class BucketRenderer {
   const Camera& cam_;
   const FrameShading& shading_;
   const BucketLayout& layout_;
+  const SplitTree& tree_;
+  const std::vector<std::shared_ptr<SplitNode>>& roots_;  // by frameIndex
+  int bucket_ = 0;
   GridCache& cache_;
   RenderStats& stats_;
   int spp_;
@@ -304,15 +211,15 @@ void BucketRenderer::SetupSamples() {
   if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
 }
 
-void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vector<const Primitive*>& prims,
-                            FrameImage& img) {
-  own_ = own, rect_ = samples;
+void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& prims, FrameImage& img) {
+  bucket_ = bucket;
+  own_ = layout_.own[size_t(bucket)], rect_ = layout_.samples[size_t(bucket)];
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
   SetupSamples();
   stats_.samples += int64_t(sx_.size());
   {
     PhaseTimer timer(stats_.processNs);
-    for (const Primitive* p : prims) Process(*p);
+    for (const Primitive* p : prims) Process(roots_[size_t(p->frameIndex)]);
   }
   if (o_.hiderNull) return;  // shaded for the shaders' side effects only
   stats_.fragments += int64_t(frags_.size());
@@ -325,120 +232,23 @@ void BucketRenderer::Render(const Rect& own, const Rect& samples, const std::vec
 // takes about 50 per bucket; a bucket holds at most a few thousand grids).
 constexpr int64_t kMaxPiecesPerBucket = int64_t(1) << 16;
 
-void BucketRenderer::Process(const Primitive& root) {
-  // Depth-first over the split tree; pieces outside this bucket are dropped.
-  // Each piece carries its path from the root (a leading 1, then one bit
-  // per split) to name its grid in the cache.
+void BucketRenderer::Process(const std::shared_ptr<SplitNode>& rootNode) {
+  // Depth-first over the frame's split tree (splittree.h), through the
+  // nodes this bucket keeps; the first bucket to reach a node decides it.
   // An aggregate's (a mesh's) pieces that are not aggregates themselves
   // start a split tree of their own: the piece limit counts per such tree.
-  struct Piece {
-    std::unique_ptr<Primitive> prim;
-    uint64_t path;
-    bool subRoot = false;
-  };
-  std::vector<Piece> stack;
-  int64_t pieces = 0;  // taken off the stack so far (since the current tree's root)
+  std::vector<std::shared_ptr<SplitNode>> stack;
+  int64_t pieces = 0;   // taken off the stack so far (since the current tree's root)
   size_t treeBase = 0;  // the stack below the current tree's pieces
-  std::vector<std::unique_ptr<Primitive>> children;
-  const Primitive* current = &root;
-  std::unique_ptr<Primitive> owned;
-  uint64_t path = 1;
-  std::vector<std::pair<double, size_t>> order;
-  auto pushChildren = [&](int eyeSplits, bool fromAggregate) {
-    // The nearest child on top, so the pieces in front are sampled before
-    // those they may hide (occlusion culling); paths keep the child's index.
-    order.clear();
-    for (size_t c = 0; c < children.size(); ++c) order.push_back({-MotionBound(*children[c]).lo.z, c});
-    std::stable_sort(order.begin(), order.end());
-    for (const auto& [negZ, c] : order) {
-      children[c]->eyeSplits = eyeSplits;
-      // Past 63 levels paths stop being unique: such grids are not shared.
-      const bool subRoot = fromAggregate && !children[c]->Aggregate();
-      stack.push_back({std::move(children[c]), path >> 62 ? 0 : (path << 1) | c, subRoot});
-    }
-    ++stats_.splits;
-  };
+  std::shared_ptr<SplitNode> node = rootNode;
   for (;;) {
-    const Primitive& p = *current;
-    const Box b = DisplacedBound(p);
-    double r[4];
-    bool keep = !(b.hi.z < cam_.hither || b.lo.z > cam_.yon);
-    if (keep && cam_.perspective && b.lo.z <= kEyePlane && OutsidePyramid(cam_, rect_, b)) {
-      ++stats_.culled;
-      keep = false;
-    } else if (keep && !BlurredRasterBound(o_, cam_, b, r)) {
-      // Crosses the eye plane: split until the pieces are in front or behind.
-      keep = false;
-      if (p.Aggregate()) {
-        children.clear();
-        p.Split(true, children);
-        pushChildren(p.eyeSplits, true);
-      } else if (p.eyeSplits >= o_.eyeSplits) {
-        ++stats_.eyeSplitDrops;
-      } else {
-        // Cut at the depth, then in half, in turn: the depth cut keeps whole
-        // what is in front (a floor around the eye), halving shrinks what
-        // still straddles (a curved piece's bulge, a sliver at the cut).
-        children.clear();
-        if (p.eyeSplits % 2 == 0) {
-          p.SplitAtDepth(cam_, EyeSplitDepth(cam_), children);
-        } else {
-          double lu, lv;
-          p.Extents(cam_, false, &lu, &lv);
-          p.Split(lu >= lv, children);
-        }
-        pushChildren(p.eyeSplits + 1, false);
-      }
-    } else if (keep && !rect_.Overlaps(r[0], r[1], r[2], r[3])) {
-      ++stats_.culled;
-      keep = false;
+    SplitNode& n = *node;
+    tree_.Expand(n);
+    if (n.KeptIn(bucket_)) {
+      if (n.kind == SplitNode::Kind::Split) stack.insert(stack.end(), n.children.begin(), n.children.end());
+      else if (n.kind == SplitNode::Kind::Dice) DiceAndSample(n);
     }
-    // Roots had their chance in RenderFrame; pieces of splits are ours to fix.
-    if (keep && !p.HasDiceRate() && !(current == owned.get() && owned->SetDiceRate(cam_, MicroSide(p), o_.gridSize))) {
-      double lu, lv;
-      p.Extents(cam_, true, &lu, &lv);
-      children.clear();
-      p.Split(lu >= lv, children);
-      pushChildren(p.eyeSplits, p.Aggregate());
-      keep = false;
-    }
-    int nu = 0, nv = 0;
-    bool splitU = false;
-    if (keep && !p.DiceSize(o_.gridSize, &nu, &nv, &splitU)) {
-      children.clear();
-      p.Split(splitU, children);
-      pushChildren(p.eyeSplits, p.Aggregate());
-    } else if (keep) {
-      auto make = [&]() -> std::shared_ptr<const Grid> {
-        auto grid = std::make_shared<Grid>();
-        {
-          PhaseTimer timer(stats_.diceNs);
-          p.Dice(nu + 1, nv + 1, cam_, *grid);
-          DiceMotion(p, nu + 1, nv + 1, *grid);
-        }
-        const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
-        for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
-        grid->randomSeed = SplitMix64{SplitMix64{uint64_t(root.frameIndex)}.Next() ^ path}.Next();
-        ++stats_.grids;
-        stats_.micropolygons += int64_t(nu) * nv;
-        const std::vector<float> dicedP = p.motion ? grid->P : std::vector<float>();
-        PhaseTimer timer(stats_.shadeNs);
-        Status s = ShadeGrid(*grid, shading_);
-        MoveMotionWithShading(dicedP, *grid);
-        if (s.ok()) return grid;
-        ++stats_.shadingErrors;
-        ReportShadingError(s.message());
-        return nullptr;
-      };
-      const int users = path ? layout_.Overlapping(r) : 1;
-      if (p.attributes->cullHidden && Occluded(b, r)) {
-        ++stats_.occluded;
-        cache_.Release({&root, path}, users);
-      } else if (auto grid = cache_.Get({&root, path}, users, make); grid && !o_.hiderNull) {
-        PhaseTimer timer(stats_.sampleNs);
-        SampleGrid(*grid);
-      }
-    }
+    SplitTree::Visited(n);
     if (stack.empty()) break;
     if (pieces > kMaxPiecesPerBucket) {
       // Pieces that cannot fix a dicing rate can split without end (a
@@ -450,13 +260,49 @@ void BucketRenderer::Process(const Primitive& root) {
       pieces = 0;
     }
     if (stack.empty()) break;
-    Piece& top = stack.back();
+    const SplitNode& top = *stack.back();
     if (top.subRoot) pieces = 0, treeBase = stack.size() - 1;
     else if (!top.prim->Aggregate()) ++pieces;
-    owned = std::move(top.prim);
-    path = top.path;
+    node = std::move(stack.back());
     stack.pop_back();
-    current = owned.get();
+  }
+}
+
+// A node to dice in this bucket: its grid made (diced and shaded) by the
+// first bucket that needs it and shared with the others that keep it,
+// unless opaque samples here hide it already.
+void BucketRenderer::DiceAndSample(const SplitNode& n) {
+  const Primitive& p = *n.prim;
+  const int nu = n.nu, nv = n.nv;
+  auto make = [&]() -> std::shared_ptr<const Grid> {
+    auto grid = std::make_shared<Grid>();
+    {
+      PhaseTimer timer(stats_.diceNs);
+      p.Dice(nu + 1, nv + 1, cam_, *grid);
+      DiceMotion(p, nu + 1, nv + 1, *grid);
+    }
+    const DVec3 pad = DisplacementPad(*p.attributes, p.cameraFromObject);
+    for (int k = 0; k < 3; ++k) grid->displacementPad[k] = float(pad[k]);
+    grid->randomSeed = SplitMix64{SplitMix64{uint64_t(n.root->frameIndex)}.Next() ^ n.path}.Next();
+    ++stats_.grids;
+    stats_.micropolygons += int64_t(nu) * nv;
+    const std::vector<float> dicedP = p.motion ? grid->P : std::vector<float>();
+    PhaseTimer timer(stats_.shadeNs);
+    Status s = ShadeGrid(*grid, shading_);
+    MoveMotionWithShading(dicedP, *grid);
+    if (s.ok()) return grid;
+    ++stats_.shadingErrors;
+    ReportShadingError(s.message());
+    return nullptr;
+  };
+  const int users = n.path ? n.Users() : 1;
+  const GridCache::Key key{n.root, n.path};
+  if (p.attributes->cullHidden && Occluded(n.bound, n.raster)) {
+    ++stats_.occluded;
+    cache_.Release(key, users);
+  } else if (auto grid = cache_.Get(key, users, make); grid && !o_.hiderNull) {
+    PhaseTimer timer(stats_.sampleNs);
+    SampleGrid(*grid);
   }
 }
 
@@ -743,7 +589,7 @@ void RenderBucketsInOrder(const BucketLayout& layout, const std::vector<std::vec
     auto br = makeRenderer();
     for (int64_t i; (i = next.fetch_add(1)) < buckets;) {
       const auto& list = perBucket[size_t(i)];
-      br.Render(layout.own[size_t(i)], layout.samples[size_t(i)], list, img);
+      br.Render(int(i), list, img);
       for (const Primitive* p : list) {
         const size_t k = size_t(p->frameIndex);
         if (pending[k].fetch_sub(1, std::memory_order_acq_rel) == 1) prims[k].reset();
@@ -892,6 +738,7 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());
   std::vector<double> nearZ(prims.size());
+  std::vector<std::shared_ptr<SplitNode>> roots(prims.size());
   for (const auto& p : prims) {
     const Box& b = bounds[size_t(p->frameIndex)];
     nearZ[size_t(p->frameIndex)] = b.lo.z;
@@ -904,16 +751,20 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
     if (!BlurredRasterBound(o, cam, b, r)) r[0] = r[1] = -1e300, r[2] = r[3] = 1e300;
     int bx0, bx1, by0, by1;
     layout.Range(r, &bx0, &bx1, &by0, &by1);
+    std::vector<int> buckets;
     for (int by = by0; by <= by1; ++by)
       for (int bx = bx0; bx <= bx1; ++bx) {
         const size_t i = size_t(by) * layout.nbx + bx;
-        if (layout.samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get());
+        if (layout.samples[i].Overlaps(r[0], r[1], r[2], r[3])) perBucket[i].push_back(p.get()), buckets.push_back(int(i));
       }
+    roots[size_t(p->frameIndex)] = SplitTree::Root(*p, b, std::move(buckets));
   }
   SortFrontToBack(nearZ, perBucket);
   GridCache cache;
-  RenderBucketsInOrder(layout, perBucket, prims, stats, [&] { return BucketRenderer(o, cam, shading, layout, cache, stats); },
-                       img);
+  const SplitTree tree(o, cam, layout, stats);
+  RenderBucketsInOrder(
+      layout, perBucket, prims, stats,
+      [&] { return BucketRenderer(o, cam, shading, layout, tree, roots, cache, stats); }, img);
 }
 
 }  // namespace shl::reyes

@@ -31,3 +31,5 @@ shl_add_unit_test(reyes_features SOURCES features_test.cpp DEPS shl_reyes shl_im
 # mesh: polygon meshes as one primitive of face ranges
 shl_add_unit_test(reyes_mesh SOURCES mesh_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_area SOURCES area_test.cpp DEPS shl_reyes shl_imageio)
+# reyesspeed: the hider's primitive flow (split once per frame, dice rates per piece)
+shl_add_unit_test(reyes_reyesspeed SOURCES reyesspeed_test.cpp DEPS shl_reyes shl_imageio)
