@@ -18,30 +18,15 @@ struct Frame {
   Image image;
 };
 
-// Renders rib (one frame, its primary display a float TIFF) with `threads`
-// workers and the given bucket size, keeping the frame's statistics.
+// Renders rib (one frame) with `threads` workers and the given bucket
+// size, keeping the frame's statistics.
 Frame RenderWithStats(const std::string& rib, int threads, int bucket) {
-  static int counter = 0;
-  const std::string out = TestDir() + "speed" + std::to_string(counter++) + ".tif";
-  RendererConfig config;
-  config.ribDir = TestDir();
-  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
-  config.displayOverride = out;
-  ThreadLimit limit(threads);
-  Renderer renderer(config);
   const std::string b = std::to_string(bucket);
-  const Status s = ri::ParseRibString("Option \"limits\" \"bucketsize\" [" + b + " " + b + "]\n" + rib, renderer);
-  EXPECT_TRUE(s.ok()) << s.message();
-  EXPECT_TRUE(renderer.Result().ok()) << renderer.Result().message();
   Frame f;
-  if (renderer.Frames().size() != 1) {
-    ADD_FAILURE() << "frames: " << renderer.Frames().size();
-    return f;
-  }
-  f.report = renderer.Frames()[0];
-  auto img = ReadImage(out);
-  EXPECT_TRUE(img) << img.message();
-  if (img) f.image = std::move(*img);
+  const Rendered r =
+      RenderRib("Option \"limits\" \"bucketsize\" [" + b + " " + b + "]\n" + rib, threads, nullptr, &f.report);
+  EXPECT_EQ(r.error, "");
+  f.image = r.image;
   return f;
 }
 

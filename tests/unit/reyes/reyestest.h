@@ -34,8 +34,10 @@ inline double Sum(const Image& img, int channel) {
 }
 
 // Renders rib with the standard shaders of the source tree; the primary
-// display goes to a float TIFF that is read back.
-inline Rendered RenderRib(const std::string& rib, int threads = 0, const RendererConfig* base = nullptr) {
+// display goes to a float TIFF that is read back; report, if given, gets
+// the last frame's report (its statistics).
+inline Rendered RenderRib(const std::string& rib, int threads = 0, const RendererConfig* base = nullptr,
+                          FrameReport* report = nullptr) {
   static int counter = 0;
   const std::string out = TestDir() + "render" + std::to_string(counter++) + ".tif";
   RendererConfig config = base ? *base : RendererConfig{};
@@ -54,6 +56,7 @@ inline Rendered RenderRib(const std::string& rib, int threads = 0, const Rendere
     r.error = renderer.Result().message();
     return r;
   }
+  if (report && !renderer.Frames().empty()) *report = renderer.Frames().back();
   auto img = ReadImage(out);
   if (!img) r.error = img.message();
   else r.image = std::move(*img);
