@@ -31,3 +31,5 @@ target_sources(shl_reyes PRIVATE shaderlayers.cpp)  # --- layers
 target_sources(shl_reyes PRIVATE rayinstances.cpp)
 # writers: shader instances reused across the grids of a frame
 target_sources(shl_reyes PRIVATE shaderpool.cpp)
+# reyesspeed: the frame's bucket layout and raster bounds, its split tree
+target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)

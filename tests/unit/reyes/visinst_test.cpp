@@ -143,13 +143,13 @@ std::string Lattice(bool instanced, int side, float radius) {
 
 struct Compared {
   Rendered instanced, copies;
-  FrameStats instancedStats, copiesStats;
+  FrameReport instancedReport, copiesReport;  // their statistics
 };
 
 Compared RenderBoth(const std::string& surface, int side, float radius, int size) {
   Compared c;
-  c.instanced = RenderRib(GroundWith(surface, Lattice(true, side, radius), size), 0, nullptr, &c.instancedStats);
-  c.copies = RenderRib(GroundWith(surface, Lattice(false, side, radius), size), 0, nullptr, &c.copiesStats);
+  c.instanced = RenderRib(GroundWith(surface, Lattice(true, side, radius), size), 0, nullptr, &c.instancedReport);
+  c.copies = RenderRib(GroundWith(surface, Lattice(false, side, radius), size), 0, nullptr, &c.copiesReport);
   return c;
 }
 
@@ -175,9 +175,9 @@ TEST(Instances, InstancesOccludeAsTheirCopiesDoFromEitherSide) {
     const Compared c = RenderBoth(std::string("Surface \"visfront\" \"sides\" \"") + sides + "\"", 4, 0.2f, 24);
     ASSERT_EQ(c.instanced.error, "");
     ASSERT_EQ(c.copies.error, "");
-    EXPECT_EQ(c.instancedStats.rayInstances, 16);
-    EXPECT_EQ(c.instancedStats.rayPrototypes, 2);  // upright and mirrored
-    EXPECT_EQ(c.copiesStats.rayInstances, 0);
+    EXPECT_EQ(c.instancedReport.stats.rayInstances, 16);
+    EXPECT_EQ(c.instancedReport.stats.rayPrototypes, 2);  // upright and mirrored
+    EXPECT_EQ(c.copiesReport.stats.rayInstances, 0);
     double largest = 0, mean = 0;
     Difference(c.instanced.image, c.copies.image, largest, mean);
     EXPECT_LE(largest, 0.02) << sides;
@@ -193,7 +193,7 @@ TEST(Instances, ManyInstancesOfAMeshCostOneMeshAndOccludeAsCopies) {
   const Compared c = RenderBoth("Surface \"visoccl\"", 12, 0.05f, 16);
   ASSERT_EQ(c.instanced.error, "");
   ASSERT_EQ(c.copies.error, "");
-  const FrameStats &i = c.instancedStats, &k = c.copiesStats;
+  const FrameStats &i = c.instancedReport.stats, &k = c.copiesReport.stats;
   EXPECT_EQ(i.rayInstances, 144);
   const int64_t ground = 2;
   // Each prototype's triangles once, against 144 copies of them (to 0.2%:
