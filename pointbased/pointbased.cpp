@@ -125,8 +125,7 @@ void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3
   const auto& nodes = tree.nodes();
   const auto& surfels = tree.surfels();
   const Sides sides = options_.sides;
-  stack_.assign(start.begin(), start.end());
-  if (start.empty()) stack_.push_back(0);
+  stack_.assign(start.begin(), start.end());  // empty: nothing (a group's far field took all)
   while (!stack_.empty()) {
     const SurfelTree::Node& node = nodes[stack_.back()];
     stack_.pop_back();
@@ -203,7 +202,8 @@ void PointBasedShader::Draw(CubeRaster& raster) {
 
 PointBasedResult PointBasedShader::ShadeOne(const SurfelTree& tree, const Vec3& from, const Vec3& N, bool shared) {
   drawn_.clear();
-  if (!tree.empty()) Collect(tree, from, N, shared ? frontier_ : root_);
+  static const std::vector<uint32_t> kRoot{0};
+  if (!tree.empty()) Collect(tree, from, N, shared ? frontier_ : kRoot);
   if (shared)
     for (const FarCluster& f : far_) {
       const Vec3 v = f.centroid - from;

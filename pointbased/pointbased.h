@@ -96,7 +96,7 @@ class PointBasedShader {
   PointBasedOptions options_;
   CubeRaster raster_;
   std::vector<FarCluster> far_;
-  std::vector<uint32_t> frontier_, root_;
+  std::vector<uint32_t> frontier_;
   std::vector<uint32_t> groupOrder_;
   std::vector<std::pair<uint64_t, uint32_t>> keys_;  // (Morton key, index)
   std::vector<Vec3> groupP_, groupN_;

@@ -208,6 +208,30 @@ TEST(PointBased, AGridOfPointsSharesItsFarFieldAndAgreesWithShadingOneByOne) {
   EXPECT_LT(together.counts().nodes, alone.counts().nodes / 2);
 }
 
+TEST(PointBased, AGroupWhoseWholeFieldIsFarDrawsItOnce) {
+  // Floor points facing up under a small far disk: every node is hidden
+  // (the floor) or far for the whole group, so no node is left for each
+  // point to open. The group must then draw its far clusters alone, not
+  // walk the whole tree again as well (which drew the far disk twice).
+  std::vector<Surfel> s = DiskCloud(2, 0, Vec3(0, 0, 1), 0.05f, Vec3(0.5f));
+  for (const Surfel& d : DiskCloud(0.5f, 20, Vec3(0, 0, -1), 0.05f, Vec3(1, 0, 0))) s.push_back(d);
+  const SurfelTree tree = SurfelTree::Build(std::move(s));
+  std::vector<Vec3> P, N;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) P.push_back(Vec3(0.01f * float(i), 0.01f * float(j), 0)), N.push_back(Vec3(0, 0, 1));
+  PointBasedShader together({}), alone({});
+  std::vector<PointBasedResult> many(P.size());
+  together.ShadeMany(tree, P.data(), N.data(), P.size(), many.data());
+  // The disk of radius 0.5 at height 20 straight above: form factor
+  // r^2 / (r^2 + h^2).
+  const double formFactor = 0.25 / (0.25 + 400.0);
+  for (size_t i = 0; i < P.size(); ++i) {
+    const PointBasedResult one = alone.Shade(tree, P[i], N[i]);
+    EXPECT_NEAR(many[i].occlusion, one.occlusion, 1e-4) << i;
+    EXPECT_NEAR(many[i].occlusion, formFactor, 0.3 * formFactor) << i;
+  }
+}
+
 TEST(PointBased, UnoccludedMaxdistConeangleAndBadNormals) {
   const SurfelTree tree = SurfelTree::Build(DiskCloud(1, 2, Vec3(0, 0, -1), 0.02f));
   // Below the tangent plane: nothing is seen.
