@@ -28,7 +28,7 @@ const ExrModule* ExrWriter() {
       std::error_code ec;
       if (!std::filesystem::exists(path, ec)) continue;
       void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (!handle) return nullptr;
+      if (!handle) continue;  // a broken copy: the next candidate may load
       auto entry = reinterpret_cast<ExrModuleEntry>(::dlsym(handle, SHL_EXR_MODULE_ENTRY));
       const ExrModule* m = entry ? entry() : nullptr;
       return m && m->size == sizeof(ExrModule) ? m : nullptr;
@@ -48,8 +48,13 @@ std::optional<Status> WriteExrNatively(const std::string& path, const Image& ima
   if (!exr) return std::nullopt;
   AtomicFile target;
   if (Status s = target.OpenStaged(path, ".exr"); !s) return s;
-  if (Status s = exr->writeExr(target.StagingPath(), image, plan->channelNames, plan->type == SampleType::Half); !s)
-    return s;
+  if (Status s = exr->writeExr(target.StagingPath(), image, plan->channelNames, plan->type == SampleType::Half); !s) {
+    // The module names the staging file; the user asked for `path`.
+    std::string why = s.message();
+    const std::string staged = target.StagingPath() + ": ";
+    if (why.rfind(staged, 0) == 0) why.erase(0, staged.size());
+    return Error{path + ": " + why};
+  }
   return target.Commit();
 }
 
@@ -72,7 +77,8 @@ std::optional<Status> WriteImageNatively(const std::string& path, const Image& i
   if (plan->format == ImageFileFormat::Png) {
     PngWriteOptions png;
     png.type = plan->type;
-    // PNG's colour types decide alpha, whatever the channels are named.
+    // PNG's colour types decide alpha, whatever the channels are named
+    // (OpenImageIO's PNG writer divides "R G B Z" by Z too: imagewrite_test).
     png.alphaChannel = image.channels == 2 ? 1 : image.channels == 4 ? 3 : -1;
     return WritePng(path, *samples, png);
   }
