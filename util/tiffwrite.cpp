@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 
 #include "util/parallel.h"
@@ -83,7 +84,7 @@ Expected<std::vector<uint8_t>> EncodeTiff(const Image& img, const TiffWriteOptio
   const int strips = (img.height + rowsPerStrip - 1) / rowsPerStrip;
 
   std::vector<std::vector<uint8_t>> data(static_cast<size_t>(strips));
-  bool deflateFailed = false;
+  std::atomic<bool> deflateFailed = false;  // set by the strip threads
   ParallelFor(0, strips, 1, [&](int64_t b, int64_t e) {
     for (int64_t s = b; s < e; ++s) {
       const int y0 = int(s) * rowsPerStrip, y1 = std::min(img.height, y0 + rowsPerStrip);
