@@ -723,9 +723,9 @@ class Exec {
   bool GatherFromBatch(LoopRec& rec, const Instr& in) {
     GatherSamples& b = rec.batch;
     if (rec.index >= b.first + b.count) {
-      int64_t active = 0;
-      for (uint8_t e : rec.entry) active += e != 0;
-      const int chunk = int(std::clamp<int64_t>(kGatherBatchRays / std::max<int64_t>(active, 1), 1, rec.count));
+      // The host's buffers hold a value per grid point and sample (active or
+      // not), so the chunk is sized by the grid, not by the active points.
+      const int chunk = int(std::clamp<int64_t>(kGatherBatchRays / std::max<int64_t>(n_, 1), 1, rec.count));
       rec.query.mask = rec.entry.data();  // the points still in the loop (break leaves it)
       Status s = s_.host->GatherBatch(rec.query, rec.index, std::min(chunk, rec.count - rec.index), b);
       if (!s.ok()) return Error(s.message());
