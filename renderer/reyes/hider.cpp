@@ -440,6 +440,17 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           const std::vector<float>& a = k == 0 ? g.P : g.motionP[size_t(k - 1)];
           keyP_[size_t(k) * 4 + c] = DVec3(a[size_t(v[c]) * 3], a[size_t(v[c]) * 3 + 1], a[size_t(v[c]) * 3 + 2]);
         }
+      // Without motion the corners are the same at every time: their raster
+      // positions and lens shifts are computed once per micropolygon, not
+      // once per sample (the same arithmetic, so the same bits).
+      DVec3 still[4];
+      double stillShift[4] = {0, 0, 0, 0};
+      if (keys == 1)
+        for (int c = 0; c < 4; ++c) {
+          const DVec3& P = keyP_[size_t(c)];
+          still[c] = cam_.ToRaster(P);
+          if (dofScale_ > 0 && blurred_) stillShift[c] = dofScale_ * (invFocus - 1 / P.z);
+        }
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
       bool flatDone = false;
       for (int iv = 0; iv < intervals; ++iv) {
@@ -468,7 +479,15 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               if (t < ta || (t >= tb && iv + 1 < intervals)) continue;  // another interval's
               RasterPoint pts[4];
               float zs[4];
-              for (int c = 0; c < 4; ++c) {
+              for (int c = 0; c < 4 && keys == 1; ++c) {
+                DVec3 q = still[c];
+                if (dofScale_ > 0 && blurred_) {
+                  const double d = stillShift[c];
+                  q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+                }
+                pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
+              }
+              for (int c = 0; c < 4 && keys > 1; ++c) {
                 const DVec3 P = cornerAt(t, c);
                 DVec3 q = cam_.ToRaster(P);
                 if (dofScale_ > 0 && blurred_) {
