@@ -144,6 +144,12 @@ class BucketRenderer {
   bool blurred_ = false;               // samples have times and lens positions
   double dofScale_ = 0;                // DofScale()
   std::vector<float> time_, lensX_, lensY_;
+  // Depth of field: each pixel's samples ordered by the lens region their
+  // lens position falls in (kLensRegions^2 regions over the lens square),
+  // lensStart_[pixel * regions + r] the first of region r.
+  static constexpr int kLensRegions = 8;
+  std::vector<int> lensOrder_, lensStart_;
+  void OrderSamplesByLensRegion();
   std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
 };
 
@@ -202,6 +208,7 @@ void BucketRenderer::SetupSamples() {
       }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
+  if (blurred_ && dofScale_ > 0) OrderSamplesByLensRegion();
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
@@ -209,6 +216,33 @@ void BucketRenderer::SetupSamples() {
   aovPool_.clear();
   aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
   if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
+}
+
+// A lens coordinate's region (-1..1 onto 0..kLensRegions-1).
+int LensRegion(float l, int regions) { return std::clamp(int((l + 1) * 0.5f * float(regions)), 0, regions - 1); }
+
+void BucketRenderer::OrderSamplesByLensRegion() {
+  const int regions = kLensRegions * kLensRegions, pixels = w_ * h_;
+  lensOrder_.resize(size_t(pixels) * spp_);
+  lensStart_.assign(size_t(pixels) * regions + 1, 0);
+  for (int p = 0; p < pixels; ++p) {
+    int* start = &lensStart_[size_t(p) * regions];
+    int count[kLensRegions * kLensRegions] = {};
+    for (int k = 0; k < spp_; ++k) {
+      const size_t s = size_t(p) * spp_ + k;
+      ++count[LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions)];
+    }
+    int at = p * spp_;
+    for (int r = 0; r < regions; ++r) start[r] = at, at += count[r];
+    int fill[kLensRegions * kLensRegions];
+    std::copy(start, start + regions, fill);
+    for (int k = 0; k < spp_; ++k) {  // in sample order within a region
+      const size_t s = size_t(p) * spp_ + k;
+      lensOrder_[size_t(fill[LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions)]++)] =
+          int(s);
+    }
+  }
+  lensStart_.back() = pixels * spp_;
 }
 
 void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& prims, FrameImage& img) {
@@ -471,41 +505,82 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
         const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
+        auto testSample = [&](int s) {
+          const float t = blurred_ ? time_[size_t(s)] : open;
+          if (t < ta || (t >= tb && iv + 1 < intervals)) return;  // another interval's
+          RasterPoint pts[4];
+          float zs[4];
+          for (int c = 0; c < 4 && keys == 1; ++c) {
+            DVec3 q = still[c];
+            if (dofScale_ > 0 && blurred_) {
+              const double d = stillShift[c];
+              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+            }
+            pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
+          }
+          for (int c = 0; c < 4 && keys > 1; ++c) {
+            const DVec3 P = cornerAt(t, c);
+            DVec3 q = cam_.ToRaster(P);
+            if (dofScale_ > 0 && blurred_) {
+              const double d = dofScale_ * (invFocus - 1 / P.z);
+              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+            }
+            pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
+          }
+          const float x = sx_[size_t(s)], y = sy_[size_t(s)];
+          // Most samples of a wide blur miss the shifted micropolygon:
+          // outside its box they cannot be in either triangle.
+          if (x < std::min(std::min(pts[0].x, pts[1].x), std::min(pts[2].x, pts[3].x)) ||
+              x > std::max(std::max(pts[0].x, pts[1].x), std::max(pts[2].x, pts[3].x)) ||
+              y < std::min(std::min(pts[0].y, pts[1].y), std::min(pts[2].y, pts[3].y)) ||
+              y > std::max(std::max(pts[0].y, pts[1].y), std::max(pts[2].y, pts[3].y)))
+            return;
+          for (int tri = 0; tri < 2; ++tri) {
+            const int b = tri ? 2 : 1, c = tri ? 3 : 2;
+            float l[3];
+            if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
+            const int idx[3] = {v[0], v[b], v[c]};
+            InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
+            break;
+          }
+        };
+        if (keys == 1 && dofScale_ > 0 && blurred_) {
+          // Depth of field without motion: for each lens region only the
+          // pixels the micropolygon reaches through that part of the lens,
+          // and of those only the samples whose lens position lies there
+          // (the whole circle of confusion for every sample would make the
+          // work grow with its area). A sample meets the same test as
+          // below, and each sample is still tested once per micropolygon,
+          // so the image is the same.
+          const double step = 2.0 / kLensRegions, pad = 1e-3;
+          for (int ry = 0; ry < kLensRegions; ++ry)
+            for (int rx = 0; rx < kLensRegions; ++rx) {
+              const double lx0 = -1 + step * rx, lx1 = lx0 + step, ly0 = -1 + step * ry, ly1 = ly0 + step;
+              double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
+              for (int c = 0; c < 4; ++c) {
+                const double dx = stillShift[c] * xScale, dy = -stillShift[c] * yScale;
+                bx0 = std::min(bx0, still[c].x + std::min(dx * lx0, dx * lx1));
+                bx1 = std::max(bx1, still[c].x + std::max(dx * lx0, dx * lx1));
+                by0 = std::min(by0, still[c].y + std::min(dy * ly0, dy * ly1));
+                by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
+              }
+              bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
+              if (!(bx1 >= rect_.x0 && bx0 < rect_.x1 && by1 >= rect_.y0 && by0 < rect_.y1)) continue;
+              const int qx0 = std::max(px0, int(std::floor(bx0))), qx1 = std::min(px1, int(std::floor(bx1)));
+              const int qy0 = std::max(py0, int(std::floor(by0))), qy1 = std::min(py1, int(std::floor(by1)));
+              const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
+              for (int py = qy0; py <= qy1; ++py)
+                for (int px = qx0; px <= qx1; ++px) {
+                  const size_t at = (size_t(py - rect_.y0) * w_ + (px - rect_.x0)) * regions + region;
+                  for (int k = lensStart_[at]; k < lensStart_[at + 1]; ++k) testSample(lensOrder_[size_t(k)]);
+                }
+            }
+          continue;
+        }
         for (int py = py0; py <= py1; ++py)
           for (int px = px0; px <= px1; ++px) {
             const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
-            for (int s = base; s < base + spp_; ++s) {
-              const float t = blurred_ ? time_[size_t(s)] : open;
-              if (t < ta || (t >= tb && iv + 1 < intervals)) continue;  // another interval's
-              RasterPoint pts[4];
-              float zs[4];
-              for (int c = 0; c < 4 && keys == 1; ++c) {
-                DVec3 q = still[c];
-                if (dofScale_ > 0 && blurred_) {
-                  const double d = stillShift[c];
-                  q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
-                }
-                pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
-              }
-              for (int c = 0; c < 4 && keys > 1; ++c) {
-                const DVec3 P = cornerAt(t, c);
-                DVec3 q = cam_.ToRaster(P);
-                if (dofScale_ > 0 && blurred_) {
-                  const double d = dofScale_ * (invFocus - 1 / P.z);
-                  q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
-                }
-                pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
-              }
-              const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-              for (int tri = 0; tri < 2; ++tri) {
-                const int b = tri ? 2 : 1, c = tri ? 3 : 2;
-                float l[3];
-                if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
-                const int idx[3] = {v[0], v[b], v[c]};
-                InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
-                break;
-              }
-            }
+            for (int s = base; s < base + spp_; ++s) testSample(s);
           }
       }
     }
