@@ -566,8 +566,10 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               }
               bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
               if (!(bx1 >= rect_.x0 && bx0 < rect_.x1 && by1 >= rect_.y0 && by0 < rect_.y1)) continue;
-              const int qx0 = std::max(px0, int(std::floor(bx0))), qx1 = std::min(px1, int(std::floor(bx1)));
-              const int qy0 = std::max(py0, int(std::floor(by0))), qy1 = std::min(py1, int(std::floor(by1)));
+              // Clamped before the conversion: a huge blur must not overflow an int.
+              const auto within = [](double v, int lo, int hi) { return int(std::clamp(std::floor(v), double(lo), double(hi))); };
+              const int qx0 = within(bx0, px0, px1 + 1), qx1 = within(bx1, px0 - 1, px1);
+              const int qy0 = within(by0, py0, py1 + 1), qy1 = within(by1, py0 - 1, py1);
               const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
               for (int py = qy0; py <= qy1; ++py)
                 for (int px = qx0; px <= qx1; ++px) {
