@@ -225,21 +225,20 @@ void BucketRenderer::OrderSamplesByLensRegion() {
   const int regions = kLensRegions * kLensRegions, pixels = w_ * h_;
   lensOrder_.resize(size_t(pixels) * spp_);
   lensStart_.assign(size_t(pixels) * regions + 1, 0);
+  const auto regionOf = [&](size_t s) {
+    return LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions);
+  };
   for (int p = 0; p < pixels; ++p) {
     int* start = &lensStart_[size_t(p) * regions];
     int count[kLensRegions * kLensRegions] = {};
-    for (int k = 0; k < spp_; ++k) {
-      const size_t s = size_t(p) * spp_ + k;
-      ++count[LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions)];
-    }
+    for (int k = 0; k < spp_; ++k) ++count[regionOf(size_t(p) * spp_ + k)];
     int at = p * spp_;
     for (int r = 0; r < regions; ++r) start[r] = at, at += count[r];
     int fill[kLensRegions * kLensRegions];
     std::copy(start, start + regions, fill);
     for (int k = 0; k < spp_; ++k) {  // in sample order within a region
       const size_t s = size_t(p) * spp_ + k;
-      lensOrder_[size_t(fill[LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions)]++)] =
-          int(s);
+      lensOrder_[size_t(fill[regionOf(s)]++)] = int(s);
     }
   }
   lensStart_.back() = pixels * spp_;
@@ -501,7 +500,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           }
         if (behindEye) continue;
         minX -= coc * xScale, maxX += coc * xScale, minY -= coc * yScale, maxY += coc * yScale;
-        if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
+        if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
         const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
         const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
@@ -553,6 +552,8 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           // below, and each sample is still tested once per micropolygon,
           // so the image is the same.
           const double step = 2.0 / kLensRegions, pad = 1e-3;
+          // Clamped before the conversion: a huge blur must not overflow an int.
+          const auto within = [](double v, int lo, int hi) { return int(std::clamp(std::floor(v), double(lo), double(hi))); };
           for (int ry = 0; ry < kLensRegions; ++ry)
             for (int rx = 0; rx < kLensRegions; ++rx) {
               const double lx0 = -1 + step * rx, lx1 = lx0 + step, ly0 = -1 + step * ry, ly1 = ly0 + step;
@@ -565,9 +566,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
                 by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
               }
               bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
-              if (!(bx1 >= rect_.x0 && bx0 < rect_.x1 && by1 >= rect_.y0 && by0 < rect_.y1)) continue;
-              // Clamped before the conversion: a huge blur must not overflow an int.
-              const auto within = [](double v, int lo, int hi) { return int(std::clamp(std::floor(v), double(lo), double(hi))); };
+              if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
               const int qx0 = within(bx0, px0, px1 + 1), qx1 = within(bx1, px0 - 1, px1);
               const int qy0 = within(by0, py0, py1 + 1), qy1 = within(by1, py0 - 1, py1);
               const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
