@@ -73,8 +73,9 @@ struct Attributes {
   float color[3] = {1, 1, 1};
   float opacity[3] = {1, 1, 1};
   std::shared_ptr<const ShaderBinding> surface;  // null: the default surface
-  // Set with surface when it is the last layer of a shader group (then
-  // surface is what hit shading and messages see; ShadeGrid runs them all).
+  // Non-null only while surface is the last layer of this shader group
+  // (Surface clears it, ShaderLayer sets both): hit shading and messages
+  // see surface, ShadeGrid runs every layer.
   std::shared_ptr<const ShaderGroup> surfaceGroup;
   std::vector<int> lights;  // indices into the frame's lights, switched on
   float shadingRate = 1;

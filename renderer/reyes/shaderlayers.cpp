@@ -63,7 +63,7 @@ void Renderer::ShaderLayer(std::string_view type, std::string_view name, std::st
   if (binding->program->shaderType != "surface")
     return Warn(what + ": is a " + binding->program->shaderType + " shader, not a surface, ignored");
   Attributes& at = MutableAttributes();
-  const bool continues = !startShaderGroup_ && at.surfaceGroup && at.surface == at.surfaceGroup->layers.back();
+  const bool continues = !startShaderGroup_ && at.surfaceGroup;
   startShaderGroup_ = false;
   auto group = continues ? std::make_shared<ShaderGroup>(*at.surfaceGroup) : std::make_shared<ShaderGroup>();
   if (group->Find(layerName) >= 0) return Warn(what + ": a layer \"" + std::string(layerName) + "\" exists, ignored");
@@ -79,8 +79,7 @@ void Renderer::ConnectShaderLayers(std::string_view type, std::string_view layer
                            "\" -> \"" + std::string(layer2) + "\" \"" + std::string(variable2) + "\"";
   if (type != "surface") return Warn(what + ": only surface layers are run, ignored");
   Attributes& at = MutableAttributes();
-  if (!at.surfaceGroup || at.surface != at.surfaceGroup->layers.back())
-    return Warn(what + ": no shader group is open, ignored");
+  if (!at.surfaceGroup) return Warn(what + ": no shader group is open, ignored");
   const ShaderGroup& g = *at.surfaceGroup;
   const int from = g.Find(layer1), to = g.Find(layer2);
   if (from < 0 || to < 0) return Warn(what + ": no layer \"" + std::string(from < 0 ? layer1 : layer2) + "\", ignored");

@@ -218,8 +218,7 @@ Status RunSurface(const Grid& g, const FrameShading& frame, bool flip, sl::Light
                   const GridShader* displacement, std::vector<std::unique_ptr<GridShader>>& run) {
   static const ShaderBinding kNone;
   const Attributes& at = *g.attributes;
-  const ShaderGroup* group =
-      at.surfaceGroup && at.surface == at.surfaceGroup->layers.back() ? at.surfaceGroup.get() : nullptr;
+  const ShaderGroup* group = at.surfaceGroup.get();
   const size_t count = group ? group->layers.size() : 1;
   const int n = g.Size();
   for (size_t k = 0; k < count; ++k) {
