@@ -18,7 +18,7 @@ struct BakeCamera {
   Vec3 from{0, 0, 0};
   Vec3 at{0, 0, 1};
   Vec3 up{0, 1, 0};
-  float fovDegrees = 45;
+  float fovDegrees = float(kDefaultFovDegrees);
   int width = 640;
   int height = 480;
   float nearClip = 0.01f;

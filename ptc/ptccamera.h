@@ -11,6 +11,13 @@
 
 namespace shl {
 
+// The field of view (degrees, on the shorter side) every tool with a look-at
+// camera defaults to: meshtoptc, shref, ptcview, bkmview and shpass. 40, the
+// examples' camera (examples/bunny/camera.rib) and what the scripts and docs
+// pass explicitly, so a command that leaves --fov out sees what they show;
+// meshtoptc and shref defaulted to 45 before.
+inline constexpr double kDefaultFovDegrees = 40;
+
 struct PtcCamera {
   DMat4 worldToEye{1.0};
   DMat4 worldToNdc{1.0};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "brickmap/brickmap.h"
+#include "ptc/ptccamera.h"
 #include "tools/common/singledash.h"
 #include "tools/common/toolmain.h"
 #include "util/imageio.h"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   Tool tool("bkmview", "Render one level of a brick map from a camera (voxels coloured by a channel)");
   std::string file, channel, output, eyeText, targetText, upText = "0,1,0", rangeText, resolution;
   int level = 0, width = 512, height = 512;
-  double fov = 40;
+  double fov = kDefaultFovDegrees;
   CLI::App& app = tool.app();
   app.add_option("file", file, "brick map (.bkm)")->required();
   app.add_option("-c,--channel", channel, "channel to show (default: the first)");

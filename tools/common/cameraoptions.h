@@ -17,7 +17,7 @@ namespace shl {
 
 struct CameraOptions {
   std::string from, at, up = "0,1,0", resolution = "640x480";
-  float fov = 45;
+  float fov = float(kDefaultFovDegrees);
 
   // what: "bake camera" or "camera", for the help text.
   void AddTo(CLI::App& app, const std::string& what) {

@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   std::string file, channel, output, size;
   std::vector<double> from, at, up{0, 1, 0}, range;
   bool cullBackfacing = false;
-  double fov = 40;
+  double fov = kDefaultFovDegrees;
   auto& app = tool.app();
   app.add_option("file", file, "point cloud")->required();
   app.add_option("-c,--channel", channel,
@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
   app.add_option("--view", view, "shorthand: from x,y,z, at x,y,z[, fov]")
       ->expected(6, 7)->delimiter(',')->check(Finite());
   app.add_option("--up", up, "up vector x,y,z")->expected(3)->delimiter(',')->check(Finite());
-  app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->check(InRange(0.1, 179));
+  app.add_option("--fov", fov, "field of view in degrees (of the shorter side)")->capture_default_str()->check(InRange(0.1, 179));
   double exposure = 0;
   CLI::Option* exposureOption =
       app.add_option("--exposure", exposure,
