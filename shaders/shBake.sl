@@ -9,10 +9,15 @@
  *   Filename   output point cloud ("" bakes nothing)
  *   Samples    Samples x Samples rays per point (the thesis uses 16)
  *   Bias       ray offset (gather "bias")
+ *   Diffuse    1: bake the shadowed diffuse transfer V max(N.w, 0) over the
+ *              hemisphere (solid angle 2 pi / N per sample) instead of the
+ *              visibility V over the sphere; its dot with an environment's
+ *              SH is the shadowed irradiance (shRelightEnv, shbake
+ *              --transfer diffuse)
  */
 plugin "shadeop_sh";
 
-surface shBake(string Filename = ""; float Samples = 16; float Bias = 0.1;)
+surface shBake(string Filename = ""; float Samples = 16; float Bias = 0.1; uniform float Diffuse = 0;)
 {
     normal Nn = normalize(N);
     uniform float nrays = Samples * Samples;
@@ -21,13 +26,25 @@ surface shBake(string Filename = ""; float Samples = 16; float Bias = 0.1;)
     float hits = 0;
     vector dir = 0;
 
-    gather("illuminance", P, Nn, PI, nrays, "distribution", "uniform", "bias", Bias,
-           "ray:direction", dir) {
-        /* occluded: contributes nothing to the visibility function */
-        hits += 1;
+    if (Diffuse == 0) {
+        gather("illuminance", P, Nn, PI, nrays, "distribution", "uniform", "bias", Bias,
+               "ray:direction", dir) {
+            /* occluded: contributes nothing to the visibility function */
+            hits += 1;
+        } else {
+            /* unoccluded: coeffs[i] += factor * Y_i(dir) */
+            shProject(coeffs, normalize(dir), factor);
+        }
     } else {
-        /* unoccluded: coeffs[i] += factor * Y_i(dir) */
-        shProject(coeffs, normalize(dir), factor);
+        /* the hemisphere around N, each unoccluded direction weighted by its cosine */
+        uniform float hemisphereFactor = 2 * PI / nrays;
+        gather("illuminance", P, Nn, PI / 2, nrays, "distribution", "uniform", "bias", Bias,
+               "ray:direction", dir) {
+            hits += 1;
+        } else {
+            vector w = normalize(dir);
+            shProject(coeffs, w, hemisphereFactor * max(0, Nn . w));
+        }
     }
 
     Ci = 1 - hits / nrays;

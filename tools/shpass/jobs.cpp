@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "ptc/ptccamera.h"
 #include "renderer/ri/writer.h"
+#include "tools/shpass/envlight.h"
 
 namespace shl::shpass {
 namespace {
@@ -104,6 +106,22 @@ float ShLightWidth(const Light& l) { return float(std::tan(l.coneAngle * M_PI / 
 
 std::string Radians(float degrees) { return Num(degrees * M_PI / 180); }
 
+// --- shpass3: the final pass' lights of an SH light source: shEnvLight over
+// its brick map, and with trace_sun one shSunLight per sample of the sun
+// (world directions; the lights are declared in world space), each with its
+// share of the sun's irradiance and a shadow ray.
+std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lighting, const std::string& map, const Pass& p,
+                              int& handle) {
+  std::string s = "LightSource \"shEnvLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
+                  "] \"color lightcolor\" " + Triple(l.color) + " \"string shPointCloud\" [" + Quoted(map) +
+                  "] \"float shFilterRadius\" [" + Num(p.filterRadius) + "]\n";
+  for (const EnvironmentLighting::SunSample& sun : lighting.sun)
+    s += "LightSource \"shSunLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
+         "] \"color lightcolor\" " + Triple(l.color * sun.irradiance) + " \"vector direction\" " + Triple(sun.towards) +
+         " \"float bias\" [" + Num(p.bias) + "]\n";
+  return s;
+}
+
 class Builder {
  public:
   Builder(const PassFile& f, int first, int last) : f_(f), first_(first), last_(last) {}
@@ -144,7 +162,8 @@ class Builder {
         j.recipe = [&f, p, j, cloud](const OutputNames& names) {
           return Header(f, j, SceneView(f), p.shadingRate) + kBakeHider + "WorldBegin\n" + kRayVisible +
                  "Surface \"shBake\" \"string Filename\" [" + Quoted(names(cloud)) + "] \"float Samples\" [" +
-                 Num(p.samples) + "] \"float Bias\" [" + Num(p.bias) + "]\n" + Geometry(f, j.frame) + kEnd;
+                 Num(p.samples) + "] \"float Bias\" [" + Num(p.bias) + "]" + (p.diffuseTransfer ? " \"float Diffuse\" [1]" : "") +
+                 "\n" + Geometry(f, j.frame) + kEnd;
         };
         break;
       }
@@ -155,6 +174,18 @@ class Builder {
           const float rate = f.Find(input)->shadingRate;  // the same points as the SH bake
           j.inputs.push_back(sh);
           j.outputs = {cloud};
+          if (l.Environment()) {
+            j.inputs.push_back(l.map);
+            j.recipe = [&f, j, sh, cloud, rate, lighting = Lighting(l)](const OutputNames& names) {
+              std::string coefficients;
+              for (const Vec3& c : lighting.coefficients) coefficients += (coefficients.empty() ? "" : "  ") + Num(c.x) + " " + Num(c.y) + " " + Num(c.z);
+              return Header(f, j, SceneView(f), rate) + kBakeHider + "WorldBegin\n" +
+                     "Surface \"shRelightEnv\" \"string InPointCloud\" [" + Quoted(sh) + "] \"string OutPointCloud\" [" +
+                     Quoted(names(cloud)) + "]\n    \"uniform color[16] LightSH\" [" + coefficients + "]\n" +
+                     Geometry(f, j.frame) + kEnd;
+            };
+            continue;
+          }
           j.recipe = [&f, l, j, sh, cloud, rate](const OutputNames& names) {
             const std::string light =
                 l.distant ? "LightSource \"distantlight\" 1 \"point from\" " + Triple(l.from) + " \"point to\" " + Triple(l.to)
@@ -183,10 +214,21 @@ class Builder {
         const std::string image = Out(p.name, "", frame, ".tif");
         for (const Light& l : f.lights) j.inputs.push_back(Out(input, l.name, frame, ".bkm"));
         j.outputs = {image};
-        j.recipe = [&f, p, j, image, input, surface = Surface(p)](const OutputNames& names) {
+        bool traced = false;
+        std::vector<EnvironmentLighting> lighting;  // per light (empty for spot and distant lights)
+        for (const Light& l : f.lights) {
+          lighting.push_back(l.Environment() ? Lighting(l) : EnvironmentLighting{});
+          traced = traced || !lighting.back().sun.empty();
+        }
+        j.recipe = [&f, p, j, image, input, lighting, traced, surface = Surface(p)](const OutputNames& names) {
           std::string lights;
           int handle = 1;
-          for (const Light& l : f.lights) {
+          for (size_t i = 0; i < f.lights.size(); ++i) {
+            const Light& l = f.lights[i];
+            if (l.Environment()) {
+              lights += EnvironmentLights(l, lighting[i], f.Output(input, l.name, j.frame, ".bkm"), p, handle);
+              continue;
+            }
             const std::string w = Num(ShLightWidth(l));
             lights += "TransformBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nLightSource \"shLight\" " +
                       std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
@@ -195,8 +237,8 @@ class Builder {
                       Quoted(f.Output(input, l.name, j.frame, ".bkm")) + "] \"float shFilterRadius\" [" +
                       Num(p.filterRadius) + "]\nTransformEnd\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
-                 surface + Geometry(f, j.frame) + kEnd;
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" +
+                 (traced ? kRayVisible : "") + lights + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }
@@ -223,6 +265,7 @@ class Builder {
           std::string lights;
           int handle = 1;
           for (const Light& l : f.lights) {
+            if (l.Environment()) continue;  // the baselines draw lights at a position
             lights += "TransformBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nLightSource \"aospot\" " +
                       std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
                       "] \"color lightcolor\" " + Triple(l.color) + " \"float coneangle\" [" + Radians(l.coneAngle) +
@@ -239,6 +282,7 @@ class Builder {
       case PassKind::ShadowMap: {
         std::vector<std::string> maps;
         for (const Light& l : f.lights) {
+          if (l.Environment()) continue;  // the baselines draw lights at a position
           // The depth pass from the light, then MakeShadow of its picture,
           // in one RIB (as a RenderMan shadow pass does).
           Job& d = NewJob(p, l.name, frame, "depth", ".rib");
@@ -259,8 +303,10 @@ class Builder {
         j.outputs = {image};
         j.recipe = [&f, p, j, image, maps, surface = Surface(p)](const OutputNames& names) {
           std::string lights;
-          for (size_t i = 0; i < f.lights.size(); ++i) {
+          for (size_t i = 0, m = 0; i < f.lights.size(); ++i) {
             const Light& l = f.lights[i];
+            if (l.Environment()) continue;
+            const std::string& shadowMap = maps[m++];
             // shadowspot falls off as 1/d^2 and with the beam: scaled to
             // shLight's intensity at the light's target, no beam falloff.
             const double d2 = glm::dot(l.to - l.from, l.to - l.from);
@@ -268,7 +314,7 @@ class Builder {
                       Num(l.intensity * d2) + "] \"color lightcolor\" " + Triple(l.color) + " \"point from\" " +
                       Triple(l.from) + " \"point to\" " + Triple(l.to) + " \"float coneangle\" [" +
                       Radians(l.coneAngle) + "] \"float conedeltaangle\" [" + Radians(0.5f) +
-                      "] \"float beamdistribution\" [0] \"string shadowname\" [" + Quoted(maps[i]) +
+                      "] \"float beamdistribution\" [0] \"string shadowname\" [" + Quoted(shadowMap) +
                       "] \"float samples\" [" + Num(p.samples) + "] \"float bias\" [" + Num(p.bias) + "]\n";
           }
           return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
@@ -290,6 +336,7 @@ class Builder {
           std::string lights;
           for (size_t i = 0; i < f.lights.size(); ++i) {
             const Light& l = f.lights[i];
+            if (l.Environment()) continue;
             const double d2 = glm::dot(l.to - l.from, l.to - l.from);
             lights += "AttributeBegin\nConcatTransform " + RibMatrix(LightToWorld(l)) + "\nAreaLightSource \"arealight\" " +
                       std::to_string(i + 1) + " \"float intensity\" [" + Num(l.intensity * d2) + "] \"color lightcolor\" " +
@@ -304,6 +351,21 @@ class Builder {
       }
     }
   }
+
+  // --- shpass3: SH light sources.
+  // The light's SH (and sun) as its jobs need them, computed once per
+  // light. The pass file was checked when read, so a failure here means the
+  // map changed since: the job's RIB then has no coefficients, and shrender
+  // fails on it naming the count.
+  const EnvironmentLighting& Lighting(const Light& l) {
+    auto it = lighting_.find(l.name);
+    if (it == lighting_.end()) {
+      auto computed = LightFromEnvironment(f_, l);
+      it = lighting_.emplace(l.name, computed ? *computed : EnvironmentLighting{}).first;
+    }
+    return it->second;
+  }
+  std::map<std::string, EnvironmentLighting> lighting_;
 
   std::string Surface(const Pass& p) const { return "Surface " + Quoted(p.surface.empty() ? f_.surface : p.surface) + "\n"; }
 

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "tools/shpass/envlight.h"
+
 namespace shl::shpass {
 namespace {
 
@@ -94,6 +96,22 @@ class TableReader {
       throw Problem{n->source(), context_ + key + ": expected an array of " + std::to_string(count) + " numbers"};
     return out;
   }
+  bool Bool(const std::string& key, bool fallback) {
+    const toml::node* n = Get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) throw Problem{n->source(), context_ + key + ": expected true or false"};
+    return *n->value<bool>();
+  }
+  // A string that must be one of `choices` (listed in the message).
+  std::string Choice(const std::string& key, const std::string& fallback, std::initializer_list<const char*> choices) {
+    const std::string v = String(key, fallback);
+    std::string list;
+    for (const char* c : choices) {
+      if (v == c) return v;
+      list += std::string(list.empty() ? "" : ", ") + c;
+    }
+    throw Problem{t_.get(key)->source(), context_ + key + ": '" + v + "' is not one of " + list};
+  }
   Vec3 Vector(const std::string& key, Vec3 fallback) {
     const std::vector<double> v = Numbers(key, 3);
     return v.empty() ? fallback : Vec3(float(v[0]), float(v[1]), float(v[2]));
@@ -133,27 +151,52 @@ const toml::table& TableAt(const toml::node* n, const std::string& what) {
   return *n->as_table();
 }
 
-Light ReadLight(const toml::table& t, int index) {
+std::string Resolve(const std::string& baseDir, const std::string& path);
+
+// The keys of an SH light source (type latlong or sh).
+void ReadEnvironmentLight(const toml::table& t, TableReader& r, const std::string& baseDir, Light& l) {
+  const toml::node* mapNode = r.Get("map");
+  if (!mapNode) throw Problem{t.source(), "light '" + l.name + "': a " + std::string(l.source == Light::Source::LatLong ? "latlong" : "sh") +
+                                          " light needs map = \"FILE\""};
+  l.map = Resolve(baseDir, r.String("map", ""));
+  std::error_code ec;
+  if (!fs::is_regular_file(l.map, ec)) throw Problem{mapNode->source(), "light '" + l.name + "': map " + l.map + ": no such file"};
+  l.rotation = float(r.Number("rotation", 0, -1e6, 1e6));
+  l.mapUp = r.Choice("up", l.mapUp, {"z", "y"});
+  l.window = r.Choice("window", l.window, {"none", "hanning", "lanczos"});
+  if (l.source == Light::Source::LatLong) {
+    l.layout = r.Choice("layout", l.layout, {"thesis", "blender"});
+    l.traceSun = r.Bool("trace_sun", false);
+    l.sunCone = float(r.Number("sun_cone", l.sunCone, 1e-3, 45));
+  }
+}
+
+Light ReadLight(const toml::table& t, int index, const std::string& baseDir) {
   TableReader r(t, "light.");
   Light l;
   l.name = r.String("name", "light" + std::to_string(index + 1));
-  const std::string type = r.String("type", "spot");
-  if (type != "spot" && type != "distant")
-    throw Problem{t.get("type")->source(), "light.type: '" + type + "' is not spot or distant"};
+  const std::string type = r.Choice("type", "spot", {"spot", "distant", "latlong", "sh"});
   l.distant = type == "distant";
+  l.intensity = float(r.Number("intensity", 1, 0, 1e30));
+  l.color = r.Vector("color", l.color);
+  if (type == "latlong" || type == "sh") {
+    l.source = type == "latlong" ? Light::Source::LatLong : Light::Source::ShFile;
+    ReadEnvironmentLight(t, r, baseDir, l);
+    r.Finish();  // from, to, coneangle, radius are unknown keys here
+    return l;
+  }
   l.from = r.Vector("from", l.from);
   l.to = r.Vector("to", l.to);
   if (glm::length(l.to - l.from) <= 0)
     throw Problem{t.source(), "light '" + l.name + "': from and to coincide"};
-  l.intensity = float(r.Number("intensity", 1, 0, 1e30));
-  l.color = r.Vector("color", l.color);
   l.coneAngle = float(r.Number("coneangle", 30, 0.01, 89));
   l.radius = float(r.Number("radius", 0.5, 1e-6, 1e30));
   r.Finish();
   return l;
 }
 
-Pass ReadPass(const std::string& name, const toml::table& t) {
+// shLightsOnly: every light is an SH source (RenderSH's transfer then defaults to diffuse).
+Pass ReadPass(const std::string& name, const toml::table& t, bool shLightsOnly) {
   TableReader r(t, "pass." + name + ".");
   Pass p;
   p.name = name;
@@ -179,6 +222,7 @@ Pass ReadPass(const std::string& name, const toml::table& t) {
   p.maxDist = float(r.Number("maxdist", p.maxDist, 0, 1e30));
   p.mapSize = r.Integer("mapsize", p.mapSize, 16, 16384);
   p.surface = r.String("surface", "");
+  if (p.kind == PassKind::RenderSH) p.diffuseTransfer = r.Choice("transfer", shLightsOnly ? "diffuse" : "visibility", {"visibility", "diffuse"}) == "diffuse";
   r.Finish();
   return p;
 }
@@ -221,6 +265,31 @@ std::vector<Pass> InDependencyOrder(std::vector<Pass> passes, const std::map<std
     visit(p, path);
   }
   return ordered;
+}
+
+// SH light sources: the baselines draw lights at a position, so they need
+// at least one spot or distant light; a diffuse-transfer bake would count
+// N.L twice for a spot or distant light (shLight applies it); a map or
+// coefficient file must give SH lighting (read here, so that nothing runs).
+void CheckLightsSuitPasses(const PassFile& f, const std::map<std::string, toml::source_region>& where,
+                           const std::vector<toml::source_region>& lightAt) {
+  const bool anyPlaced = std::any_of(f.lights.begin(), f.lights.end(), [](const Light& l) { return !l.Environment(); });
+  for (const Pass& p : f.passes) {
+    const bool baseline = p.kind == PassKind::AO || p.kind == PassKind::ShadowMap || p.kind == PassKind::PointAO ||
+                          p.kind == PassKind::AreaLight;
+    if (baseline && !anyPlaced && !f.lights.empty())
+      throw Problem{where.at(p.name), "pass '" + p.name + "' (" + PassKindName(p.kind) +
+                                          ") draws spot and distant lights only, and every light is latlong or sh"};
+    if (p.kind == PassKind::RenderSH && p.diffuseTransfer)
+      for (size_t i = 0; i < f.lights.size(); ++i)
+        if (!f.lights[i].Environment())
+          throw Problem{lightAt[i], "light '" + f.lights[i].name + "' (spot or distant) needs pass '" + p.name +
+                                        "' to bake transfer = \"visibility\" (shLight applies N.L itself)"};
+  }
+  for (size_t i = 0; i < f.lights.size(); ++i)
+    if (f.lights[i].Environment())
+      if (auto lighting = LightFromEnvironment(f, f.lights[i]); !lighting)
+        throw Problem{lightAt[i], "light '" + f.lights[i].name + "': " + lighting.message()};
 }
 
 std::string Resolve(const std::string& baseDir, const std::string& path) {
@@ -290,16 +359,19 @@ PassFile Read(const std::string& path, const toml::table& root) {
   }
   s.Finish();
 
+  std::vector<toml::source_region> lightAt;
   if (const toml::node* lights = top.Get("light")) {
     const toml::array* a = lights->as_array();
     if (!a) throw Problem{lights->source(), "light: expected [[light]] tables"};
     std::set<std::string> names;
     for (const toml::node& n : *a) {
-      f.lights.push_back(ReadLight(TableAt(&n, "light"), int(f.lights.size())));
+      f.lights.push_back(ReadLight(TableAt(&n, "light"), int(f.lights.size()), f.baseDir));
+      lightAt.push_back(n.source());
       if (!names.insert(f.lights.back().name).second)
         throw Problem{n.source(), "light '" + f.lights.back().name + "' is named twice"};
     }
   }
+  const bool shLightsOnly = !f.lights.empty() && std::all_of(f.lights.begin(), f.lights.end(), [](const Light& l) { return l.Environment(); });
   std::map<std::string, toml::source_region> where;
   if (const toml::node* passes = top.Get("pass")) {
     // In the order of the file (toml++ keeps a table's keys sorted), so
@@ -315,7 +387,7 @@ PassFile Read(const std::string& path, const toml::table& root) {
       const std::string name(key.str());
       if (name.empty() || name.find_first_of("/.$ ") != std::string::npos)
         throw Problem{key.source(), "pass '" + name + "': a pass name is part of file names (no '/', '.', '$', ' ')"};
-      f.passes.push_back(ReadPass(name, TableAt(&node, "pass." + name)));
+      f.passes.push_back(ReadPass(name, TableAt(&node, "pass." + name), shLightsOnly));
       where[name] = key.source();
     }
   }
@@ -325,6 +397,7 @@ PassFile Read(const std::string& path, const toml::table& root) {
   for (const Pass& p : f.passes)
     if (p.kind != PassKind::RenderSH && p.kind != PassKind::PointAO && f.lights.empty())
       throw Problem{where.at(p.name), "pass '" + p.name + "' (" + PassKindName(p.kind) + ") needs a [[light]]"};
+  CheckLightsSuitPasses(f, where, lightAt);
   return f;
 }
 

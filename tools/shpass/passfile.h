@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "ptc/ptccamera.h"
 #include "util/error.h"
 #include "util/math.h"
 
@@ -37,6 +38,21 @@ struct Light {
   Vec3 color{1, 1, 1};
   float coneAngle = 30;  // degrees, half-angle of the spot cone
   float radius = 0.5f;   // of the disk an AreaLight pass makes of it
+
+  // --- shpass3: SH light sources (type "latlong": a lat-long HDR map;
+  // "sh": shenv/shfit coefficients). They light from every direction, so
+  // BakeSHLighting dots each point's coefficients with the light's (the
+  // colour channel "irradiance") instead of evaluating them at a direction,
+  // and the final pass reads that channel with shEnvLight (envlight.h).
+  enum class Source { Direction, LatLong, ShFile } source = Source::Direction;
+  std::string map;             // the .exr/.hdr map or the .json coefficients (absolute)
+  float rotation = 0;          // degrees about the map's up axis
+  std::string layout = "thesis";  // lat-long layout, as shenv --layout: thesis | blender
+  std::string mapUp = "z";     // the world's up axis the map's +z goes to: z | y
+  std::string window = "none"; // against ringing: none | hanning | lanczos
+  bool traceSun = false;       // latlong: the sun split off and ray traced in the final pass
+  float sunCone = 3;           // degrees, half-angle of the sun region trace_sun takes out
+  bool Environment() const { return source != Source::Direction; }
 };
 
 struct Pass {
@@ -51,6 +67,10 @@ struct Pass {
   float maxDist = 1e30f;
   int mapSize = 1024;          // ShadowMap: depth map resolution
   std::string surface;         // beauty surface shader (default: the scene's)
+  // --- shpass3: RenderSH's transfer: visibility V (the thesis; shLight
+  // applies N.L) or V max(N.w, 0), whose dot with an environment's SH is the
+  // shadowed irradiance (the default when every light is an SH source).
+  bool diffuseTransfer = false;
 };
 
 struct PassFile {
@@ -63,7 +83,7 @@ struct PassFile {
   int firstFrame = 1, lastFrame = 1;
   int width = 640, height = 480;
   Vec3 lookFrom{0, 0, -10}, lookAt{0, 0, 0}, up{0, 1, 0};
-  float fov = 40;
+  float fov = float(kDefaultFovDegrees);
   std::string surface = "matte";
   std::vector<Light> lights;
   std::vector<Pass> passes;  // in dependency order after Load

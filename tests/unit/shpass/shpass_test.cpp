@@ -216,6 +216,227 @@ TEST_F(ShPass, TheSHPassesAgreeWithShbakeAndShrelightOnTheSamePoints) {
   EXPECT_LT(At(*image, centre), 0.4);
 }
 
+// --- shpass3: SH light sources (a lat-long map with its sun traced, SH
+// coefficients) on the tiny scene, against closed forms and shrelight.
+
+// The test's sky: radiance kSky everywhere but a sun disc of kSunDegrees
+// (radius) towards kSunTowards whose texels add kSunIrradiance in all
+// (irradiance at normal incidence); thesis layout, map +z = world +y.
+constexpr double kSky = 0.06, kSunIrradiance = 0.5, kSunDegrees = 2;
+const DVec3 kSunTowards = glm::normalize(DVec3(0, std::sin(glm::radians(70.0)), -std::cos(glm::radians(70.0))));
+
+// The thesis layout's texel direction in map space (z up), and the map's
+// directions in a y-up world (map x -> x, y -> -z, z -> y).
+DVec3 MapTexelDirection(double x, double y, int w, int h) {
+  const double phi = 2 * std::numbers::pi * x / w, theta = std::numbers::pi * y / h;
+  return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+DVec3 WorldFromMap(const DVec3& m) { return {m.x, m.z, -m.y}; }
+
+Image SkyMap(bool withSun) {
+  const int w = 256, h = 128;
+  Image map;
+  map.width = w, map.height = h, map.channels = 3;
+  map.pixels.assign(size_t(w) * h * 3, float(kSky));
+  if (!withSun) return map;
+  std::vector<std::pair<int, int>> disc;
+  double discSolidAngle = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (glm::dot(WorldFromMap(MapTexelDirection(x + 0.5, y + 0.5, w, h)), kSunTowards) >=
+          std::cos(glm::radians(kSunDegrees))) {
+        disc.push_back({x, y});
+        const double t0 = std::numbers::pi * y / h, t1 = std::numbers::pi * (y + 1) / h;
+        discSolidAngle += 2 * std::numbers::pi / w * (std::cos(t0) - std::cos(t1));
+      }
+  EXPECT_GT(disc.size(), 4u);
+  for (auto [x, y] : disc)
+    for (int c = 0; c < 3; ++c) map.pixels[(size_t(y) * w + x) * 3 + c] = float(kSky + kSunIrradiance / discSolidAngle);
+  return map;
+}
+
+// Form factor from the ground point p (normal up) to the 1 x 1 square at
+// height 1 (facing down): (1/pi) integral of cos cos / d^2 over the square,
+// by the midpoint rule on 200 x 200 cells.
+double SquareFormFactor(const DVec3& p) {
+  const int n = 200;
+  double sum = 0;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) {
+      const DVec3 q(-0.5 + (i + 0.5) / n, 1, -0.5 + (k + 0.5) / n);
+      const double d2 = glm::dot(q - p, q - p), h = q.y - p.y;
+      sum += h * h / (d2 * d2) / (double(n) * n);
+    }
+  return sum / std::numbers::pi;
+}
+
+// Matches points by position; returns the mean and max |a - b| of channel
+// (component 0) over the points of a, and how many matched.
+struct CloudDifference {
+  double mean = 0, max = 0;
+  size_t matched = 0;
+};
+CloudDifference CompareClouds(const PtcCloud& a, const PtcCloud& b, const std::string& channel) {
+  std::map<std::tuple<float, float, float>, float> byPosition;
+  const int cb = b.ChannelIndex(channel), ca = a.ChannelIndex(channel);
+  EXPECT_GE(ca, 0);
+  EXPECT_GE(cb, 0);
+  if (ca < 0 || cb < 0) return {};
+  const size_t strideA = a.channels[ca].size() / std::max<size_t>(a.size(), 1);
+  const size_t strideB = b.channels[cb].size() / std::max<size_t>(b.size(), 1);
+  for (size_t i = 0; i < b.size(); ++i)
+    byPosition[{b.positions[i].x, b.positions[i].y, b.positions[i].z}] = b.channels[cb][i * strideB];
+  CloudDifference d;
+  for (size_t i = 0; i < a.size(); ++i) {
+    auto it = byPosition.find({a.positions[i].x, a.positions[i].y, a.positions[i].z});
+    if (it == byPosition.end()) continue;
+    const double e = std::abs(a.channels[ca][i * strideA] - it->second);
+    d.mean += e, d.max = std::max(d.max, e), ++d.matched;
+  }
+  d.mean /= std::max<size_t>(d.matched, 1);
+  return d;
+}
+
+// The value of a cloud's channel (component 0) at the point nearest to p.
+float NearestValue(const PtcCloud& c, const std::string& channel, const DVec3& p) {
+  const int ch = c.ChannelIndex(channel);
+  EXPECT_GE(ch, 0);
+  if (ch < 0 || c.size() == 0) return 0;
+  const size_t stride = c.channels[ch].size() / c.size();
+  size_t best = 0;
+  double bestD = 1e30;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const double d = glm::length(DVec3(c.positions[i]) - p);
+    if (d < bestD) bestD = d, best = i;
+  }
+  return c.channels[ch][best * stride];
+}
+
+const char* kEnvironmentPassFile = R"([scene]
+name = "tiny"
+geometry = "tiny.rib"
+output = "out"
+resolution = [64, 48]
+[scene.camera]
+lookfrom = [0, 5, -6]
+lookat = [0, 0, 0]
+fov = 50
+
+[[light]]
+name = "sky"
+type = "latlong"
+map = "sky.exr"
+up = "y"
+trace_sun = true
+[[light]]
+name = "fill"
+type = "sh"
+map = "fill.json"
+
+[pass.RenderSH]
+samples = 16
+bias = 0.01
+[pass.BakeSHLighting]
+[pass.MakeSH]
+[pass.final]
+)";
+
+TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
+  ASSERT_TRUE(WriteImage(dir_ + "sky.exr", SkyMap(true)).ok());
+  ASSERT_TRUE(WriteImage(dir_ + "uniform.exr", SkyMap(false)).ok());
+  // The uniform sky as shenv writes it: L_00 = 4 pi Y_00 kSky = 2 sqrt(pi) kSky.
+  const double l00 = 2 * std::sqrt(std::numbers::pi) * kSky;
+  WriteText(dir_ + "fill.json", "{\"bands\":1,\"coefficients\":[[" + std::to_string(l00) + "," + std::to_string(l00) +
+                                    "," + std::to_string(l00) + "]]}");
+  WriteText(dir_ + "tiny.toml", kEnvironmentPassFile);
+  Outcome r = Shpass("--threads 1 run tiny.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rib = Shpass("rib tiny.toml --pass final").out;
+  EXPECT_NE(rib.find("LightSource \"shEnvLight\""), std::string::npos) << rib;
+  EXPECT_NE(rib.find("LightSource \"shSunLight\""), std::string::npos) << rib;
+  EXPECT_NE(Shpass("rib tiny.toml --pass RenderSH").out.find("\"float Diffuse\" [1]"), std::string::npos);
+
+  // The point-cloud path on RenderSH's own points: shbake's diffuse
+  // transfer with the same triangles, relit by shrelight with the residual
+  // sky (the map without its sun: uniform) for the clouds, and with the
+  // whole map and its sun traced for the final image.
+  const std::string sh = Out("tiny.RenderSH.0001.ptc");
+  r = Tool("shbake", "-q " + sh + " ref.ptc --samples 256 --bands 4 --bias 0.01 --transfer diffuse --occluders tiny.obj");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Tool("shrelight", "-q ref.ptc residual.ptc --light env:uniform.exr --map-up y");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Tool("shrelight", "-q ref.ptc hybrid.ptc --light env:sky.exr --map-up y --trace-sun --occluders tiny.obj "
+                        "--transfer diffuse");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto residual = LoadPtc(dir_ + "residual.ptc"), hybrid = LoadPtc(dir_ + "hybrid.ptc");
+  ASSERT_TRUE(residual.has_value() && hybrid.has_value());
+  for (const char* light : {"sky", "fill"}) {
+    auto pass = LoadPtc(Out(std::string("tiny.BakeSHLighting.") + light + ".0001.ptc"));
+    ASSERT_TRUE(pass.has_value()) << light;
+    const CloudDifference d = CompareClouds(*pass, *residual, "irradiance");
+    EXPECT_EQ(d.matched, pass->size()) << light;
+    // Against pi kSky = 0.188 for a point that sees the whole sky (measured:
+    // mean 0.0024, max 0.0081: the two bakes' noise and texture3d's filter).
+    EXPECT_LT(d.mean, 0.006) << light;
+    EXPECT_LT(d.max, 0.025) << light;
+  }
+
+  // The final image: both lights' sky, pi kSky (1 - form factor of the
+  // square) each, plus the sun at N.L where the square does not shadow it.
+  auto image = ReadImage(Out("tiny.final.0001.tif"));
+  ASSERT_TRUE(image.has_value()) << image.message();
+  const double sunCosine = kSunTowards.y;
+  const DVec3 lit(1.4, 0, 1.4), shadowed(0, 0, std::cos(glm::radians(70.0)) / std::sin(glm::radians(70.0)));
+  const double skyLit = std::numbers::pi * kSky * (1 - SquareFormFactor(lit));
+  const double skyShadowed = std::numbers::pi * kSky * (1 - SquareFormFactor(shadowed));
+  // Measured: lit 0.843 (closed form 0.841, shrelight 0.840), in the
+  // shadow 0.318 (0.299 and 0.299: the brick map's filter averages the sky
+  // under the square with its less occluded surroundings).
+  EXPECT_NEAR(At(*image, lit), 2 * skyLit + kSunIrradiance * sunCosine, 0.03);
+  EXPECT_NEAR(At(*image, shadowed), 2 * skyShadowed, 0.03);
+  // And shrelight's hybrid there, with the fill's sky added.
+  EXPECT_NEAR(At(*image, lit), NearestValue(*hybrid, "irradiance", lit) + skyLit, 0.03);
+  EXPECT_NEAR(At(*image, shadowed), NearestValue(*hybrid, "irradiance", shadowed) + skyShadowed, 0.03);
+
+  // A changed map remakes the relight, its brick map and the image, not the bake.
+  ASSERT_TRUE(WriteImage(dir_ + "sky.exr", SkyMap(false)).ok());
+  ExpectPlan("tiny.toml", {"skip   RenderSH frame 1", "run    BakeSHLighting sky frame 1", "skip   BakeSHLighting fill frame 1",
+                           "run    final frame 1"});
+}
+
+TEST_F(ShPass, BadSHLightSourcesAreOneLineNamingTheFile) {
+  Image square;
+  square.width = square.height = 8, square.channels = 3;
+  square.pixels.assign(8 * 8 * 3, 1.0f);
+  ASSERT_TRUE(WriteImage(dir_ + "square.exr", square).ok());
+  const std::string sky = "[[light]]\nname = \"sky\"\ntype = \"latlong\"\n";
+  struct Case {
+    std::string text, expect;
+  };
+  const Case cases[] = {
+      {PassFileText("", sky + "map = \"missing.exr\"\n"), "missing.exr: no such file"},
+      {PassFileText("", sky + "map = \"square.exr\"\n"), "square.exr: 8x8 is not a lat-long map"},
+      {PassFileText("", sky + "map = \"square.exr\"\nlayout = \"mercator\"\n"),
+       "light.layout: 'mercator' is not one of thesis, blender"},
+      {PassFileText("", "[[light]]\nname = \"c\"\ntype = \"sh\"\nmap = \"square.exr\"\ntrace_sun = true\n"),
+       "unknown key 'light.trace_sun'"},
+      {PassFileText("", sky), "a latlong light needs map"},
+      {[] {
+         std::string t = PassFileText();
+         return t.insert(t.find("[pass.RenderSH]\n") + 16, "transfer = \"diffuse\"\n");
+       }(),
+       "needs pass 'RenderSH' to bake transfer = \"visibility\""},
+  };
+  for (const Case& c : cases) {
+    WriteText(dir_ + "tiny.toml", c.text);
+    const Outcome r = Shpass("plan tiny.toml");
+    EXPECT_EQ(r.code, 1) << c.expect;
+    EXPECT_EQ(r.errLines(), 1) << r.err;
+    EXPECT_NE(r.err.find("tiny.toml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  }
+}
+
 TEST_F(ShPass, PassesAreRemadeOnlyWhenTheirInputsOrParametersChange) {
   WriteText(dir_ + "tiny.toml", PassFileText());
   ASSERT_EQ(Shpass("run tiny.toml").code, 0);
