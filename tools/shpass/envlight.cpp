@@ -1,5 +1,12 @@
 #include "tools/shpass/envlight.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+
 #include "pipeline/relight.h"
 #include "ptc/ptccamera.h"
 #include "shadeops/sh/envmap.h"
@@ -7,7 +14,9 @@
 
 namespace shl::shpass {
 
-Expected<EnvironmentLighting> LightFromEnvironment(const PassFile& f, const Light& l) {
+namespace {
+
+Expected<EnvironmentLighting> Compute(const PassFile& f, const Light& l) {
   LightSpec spec;
   spec.kind = l.source == Light::Source::LatLong ? LightSpec::Kind::Environment : LightSpec::Kind::Coefficients;
   spec.path = l.map;
@@ -30,6 +39,93 @@ Expected<EnvironmentLighting> LightFromEnvironment(const PassFile& f, const Ligh
     const std::vector<Vec3> towards = t.samples.empty() ? std::vector<Vec3>{t.direction} : t.samples;
     for (const Vec3& d : towards) out.sun.push_back({d, t.intensity / float(towards.size())});
   }
+  return out;
+}
+
+// The lighting is computed in a child process: reading a map loads the
+// image module (OpenImageIO) and the map, tens of MB that would stay in
+// shpass' resident set, and Linux counts a spawned job's peak memory from
+// the fork, so every job after it would report at least that (thesis tables
+// 6.1 and 6.3 report the jobs' peak memory). The child sends the floats, or
+// the error message, through a pipe.
+bool WriteAll(int fd, const void* data, size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w, n -= size_t(w);
+  }
+  return true;
+}
+bool ReadAll(int fd, void* data, size_t n) {
+  char* p = static_cast<char*>(data);
+  while (n > 0) {
+    const ssize_t r = read(fd, p, n);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    p += r, n -= size_t(r);
+  }
+  return true;
+}
+
+}  // namespace
+
+Expected<EnvironmentLighting> LightFromEnvironment(const PassFile& f, const Light& l) {
+  int fds[2];
+  if (pipe(fds) != 0) return Compute(f, l);
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]), close(fds[1]);
+    return Compute(f, l);
+  }
+  if (pid == 0) {
+    close(fds[0]);
+    // Layout: ok flag; then counts and floats, or the message's length and bytes.
+    const Expected<EnvironmentLighting> lighting = Compute(f, l);
+    const uint32_t ok = lighting.has_value();
+    bool sent = WriteAll(fds[1], &ok, sizeof ok);
+    if (ok) {
+      const uint32_t counts[2] = {uint32_t(lighting->coefficients.size()), uint32_t(lighting->sun.size())};
+      sent = sent && WriteAll(fds[1], counts, sizeof counts) &&
+             WriteAll(fds[1], lighting->coefficients.data(), counts[0] * sizeof(Vec3)) &&
+             WriteAll(fds[1], lighting->sun.data(), counts[1] * sizeof(EnvironmentLighting::SunSample));
+    } else {
+      const std::string m = lighting.message();
+      const uint32_t n = uint32_t(m.size());
+      sent = sent && WriteAll(fds[1], &n, sizeof n) && WriteAll(fds[1], m.data(), n);
+    }
+    _exit(sent ? 0 : 1);
+  }
+  close(fds[1]);
+  EnvironmentLighting out;
+  uint32_t ok = 0, counts[2] = {0, 0};
+  std::string message;
+  bool received = ReadAll(fds[0], &ok, sizeof ok);
+  if (received && ok) {
+    received = ReadAll(fds[0], counts, sizeof counts) && counts[0] <= 4096 && counts[1] <= 4096;
+    if (received) {
+      out.coefficients.resize(counts[0]);
+      out.sun.resize(counts[1]);
+      received = ReadAll(fds[0], out.coefficients.data(), counts[0] * sizeof(Vec3)) &&
+                 ReadAll(fds[0], out.sun.data(), counts[1] * sizeof(EnvironmentLighting::SunSample));
+    }
+  } else if (received) {
+    uint32_t n = 0;
+    received = ReadAll(fds[0], &n, sizeof n) && n < (1u << 20);
+    if (received) {
+      message.resize(n);
+      received = ReadAll(fds[0], message.data(), n);
+    }
+  }
+  close(fds[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!received || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return MakeError(l.map + ": reading the light failed (its process ended abnormally)");
+  if (!ok) return MakeError(message);
   return out;
 }
 
