@@ -48,26 +48,19 @@ Expected<EnvironmentLighting> Compute(const PassFile& f, const Light& l) {
 // the fork, so every job after it would report at least that (thesis tables
 // 6.1 and 6.3 report the jobs' peak memory). The child sends the floats, or
 // the error message, through a pipe.
-bool WriteAll(int fd, const void* data, size_t n) {
-  const char* p = static_cast<const char*>(data);
+// n bytes through read or write, resumed after partial transfers and signals.
+template <typename Transfer, typename Bytes>
+bool Whole(Transfer transfer, int fd, Bytes* p, size_t n) {
   while (n > 0) {
-    const ssize_t w = write(fd, p, n);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) return false;
-    p += w, n -= size_t(w);
+    const ssize_t k = transfer(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k, n -= size_t(k);
   }
   return true;
 }
-bool ReadAll(int fd, void* data, size_t n) {
-  char* p = static_cast<char*>(data);
-  while (n > 0) {
-    const ssize_t r = read(fd, p, n);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) return false;
-    p += r, n -= size_t(r);
-  }
-  return true;
-}
+bool WriteAll(int fd, const void* data, size_t n) { return Whole(::write, fd, static_cast<const char*>(data), n); }
+bool ReadAll(int fd, void* data, size_t n) { return Whole(::read, fd, static_cast<char*>(data), n); }
 
 }  // namespace
 

@@ -57,8 +57,8 @@ const DVec3 kFrom(0, 5, -6), kAt(0, 0, 0), kUp(0, 1, 0);
 const int kWidth = 64, kHeight = 48;
 const double kFov = 50;
 
-std::string PassFileText(const std::string& extra = "", const std::string& lightExtra = "") {
-  return R"([scene]
+// The pass files' [scene]: the squares, that camera, files in out/.
+const char* kTinyScene = R"([scene]
 name = "tiny"
 geometry = "tiny.rib"
 output = "out"
@@ -67,21 +67,27 @@ resolution = [64, 48]
 lookfrom = [0, 5, -6]
 lookat = [0, 0, 0]
 fov = 50
+)";
 
-[[light]]
-name = "key"
-type = "distant"
-from = [0, 10, 0]
-to = [0, 0, 0]
-coneangle = 30
-)" + lightExtra + R"(
+// The SH chain, 256 rays a point.
+const char* kShPasses = R"(
 [pass.RenderSH]
 samples = 16
 bias = 0.01
 [pass.BakeSHLighting]
 [pass.MakeSH]
 [pass.final]
-)" + extra;
+)";
+
+std::string PassFileText(const std::string& extra = "", const std::string& lightExtra = "") {
+  return std::string(kTinyScene) + R"(
+[[light]]
+name = "key"
+type = "distant"
+from = [0, 10, 0]
+to = [0, 0, 0]
+coneangle = 30
+)" + lightExtra + kShPasses + extra;
 }
 
 class ShPass : public ::testing::Test {
@@ -103,6 +109,16 @@ class ShPass : public ::testing::Test {
     const Outcome r = Shpass("plan " + args);
     EXPECT_EQ(r.code, 0) << r.err;
     for (const std::string& l : lines) EXPECT_NE(r.out.find(l), std::string::npos) << l << " in\n" << r.out;
+  }
+  // Writes text as tiny.toml and expects `shpass COMMAND tiny.toml` to fail
+  // with one line naming the file and holding expect.
+  void ExpectOneLineError(const std::string& command, const std::string& text, const std::string& expect) {
+    WriteText(dir_ + "tiny.toml", text);
+    const Outcome r = Shpass(command + " tiny.toml");
+    EXPECT_EQ(r.code, 1) << expect;
+    EXPECT_EQ(r.errLines(), 1) << r.err;
+    EXPECT_NE(r.err.find("tiny.toml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
   }
   // Files in out/ whose names say they are temporaries.
   int Temporaries() const {
@@ -312,16 +328,7 @@ float NearestValue(const PtcCloud& c, const std::string& channel, const DVec3& p
   return c.channels[ch][best * stride];
 }
 
-const char* kEnvironmentPassFile = R"([scene]
-name = "tiny"
-geometry = "tiny.rib"
-output = "out"
-resolution = [64, 48]
-[scene.camera]
-lookfrom = [0, 5, -6]
-lookat = [0, 0, 0]
-fov = 50
-
+const std::string kEnvironmentPassFile = std::string(kTinyScene) + R"(
 [[light]]
 name = "sky"
 type = "latlong"
@@ -332,14 +339,7 @@ trace_sun = true
 name = "fill"
 type = "sh"
 map = "fill.json"
-
-[pass.RenderSH]
-samples = 16
-bias = 0.01
-[pass.BakeSHLighting]
-[pass.MakeSH]
-[pass.final]
-)";
+)" + kShPasses;
 
 TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
   ASSERT_TRUE(WriteImage(dir_ + "sky.exr", SkyMap(true)).ok());
@@ -427,14 +427,7 @@ TEST_F(ShPass, BadSHLightSourcesAreOneLineNamingTheFile) {
        }(),
        "needs pass 'RenderSH' to bake transfer = \"visibility\""},
   };
-  for (const Case& c : cases) {
-    WriteText(dir_ + "tiny.toml", c.text);
-    const Outcome r = Shpass("plan tiny.toml");
-    EXPECT_EQ(r.code, 1) << c.expect;
-    EXPECT_EQ(r.errLines(), 1) << r.err;
-    EXPECT_NE(r.err.find("tiny.toml:"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
-  }
+  for (const Case& c : cases) ExpectOneLineError("plan", c.text, c.expect);
 }
 
 TEST_F(ShPass, PassesAreRemadeOnlyWhenTheirInputsOrParametersChange) {
@@ -592,12 +585,7 @@ TEST_F(ShPass, BadPassFilesAreOneLineNamingTheFileAndNothingIsWritten) {
       {"[scene\n", "tiny.toml:1:"},
   };
   for (const Case& c : cases) {
-    WriteText(dir_ + "tiny.toml", c.text);
-    const Outcome r = Shpass("run tiny.toml");
-    EXPECT_EQ(r.code, 1) << c.expect;
-    EXPECT_EQ(r.errLines(), 1) << r.err;
-    EXPECT_NE(r.err.find("tiny.toml"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    ExpectOneLineError("run", c.text, c.expect);
     EXPECT_FALSE(fs::exists(dir_ + "out"));
   }
   // The output folder cannot be made: a file stands where it would be.
