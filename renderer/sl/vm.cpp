@@ -186,7 +186,7 @@ void Shader::SetGrid(int n, int uSize, int vSize) {
         for (int p = 0; p < d.Points(n); ++p)
           for (size_t k = 0; k < per; ++k) {
             size_t src = e * per + k;
-            if (src < info.init.size()) d.f[e * d.ElemStride(n) + size_t(p) * per + k] = info.init[src];
+            if (src < info.init.size()) d.At(p, int(e))[k] = info.init[src];
           }
     }
     if (!info.sinit.empty() && d.type == BaseType::String)
@@ -438,25 +438,22 @@ class Exec {
                      " values to an array of " + std::to_string(std::max(d.len, 0)));
       d.Resize(n_, x.len);  // a run-time sized array takes the source's length
     }
-    const int comps = d.comps;
-    const int elems = d.len < 0 ? 1 : d.len;
-    const uint8_t* m = MaskPtr();
-    for (int e = 0; e < elems; ++e) {
-      float* D = d.f.data() + size_t(e) * d.ElemStride(n_);
-      const float* X = x.f.data() + size_t(e) * x.ElemStride(n_);
-      if (!d.varying) {
-        std::copy(X, X + comps, D);
-        continue;
-      }
-      const size_t xs = x.varying ? size_t(comps) : 0;
-      if (!m && x.varying) {
-        std::copy(X, X + size_t(n_) * comps, D);
-        continue;
-      }
-      for (int i = 0; i < n_; ++i)
-        if (!m || m[i])
-          for (int k = 0; k < comps; ++k) D[size_t(i) * comps + k] = X[i * xs + k];
+    // A point's value (all its elements) is contiguous in both registers.
+    const size_t per = d.PointStride();
+    const float* X = x.f.data();
+    float* D = d.f.data();
+    if (!d.varying) {
+      std::copy(X, X + per, D);
+      return true;
     }
+    const uint8_t* m = MaskPtr();
+    if (!m && x.varying) {
+      std::copy(X, X + size_t(n_) * per, D);
+      return true;
+    }
+    const size_t xs = x.varying ? per : 0;
+    for (int i = 0; i < n_; ++i)
+      if (!m || m[i]) std::copy(X + size_t(i) * xs, X + size_t(i) * xs + per, D + size_t(i) * per);
     return true;
   }
 
@@ -483,8 +480,7 @@ class Exec {
         d.s[0] = arr.s[size_t(e)];
         continue;
       }
-      const float* src = arr.f.data() + size_t(e) * arr.ElemStride(n_) +
-                         (arr.varying ? size_t(i) * comps : 0);
+      const float* src = arr.At(i, e);
       std::copy(src, src + comps, d.f.data() + size_t(i) * comps);
     }
     return true;
@@ -508,8 +504,7 @@ class Exec {
         continue;
       }
       const float* src = v.f.data() + (v.varying ? size_t(i) * comps : 0);
-      std::copy(src, src + comps,
-                arr.f.data() + size_t(e) * arr.ElemStride(n_) + (arr.varying ? size_t(i) * comps : 0));
+      std::copy(src, src + comps, arr.At(i, e));
     }
     return true;
   }
@@ -546,9 +541,9 @@ class Exec {
         a.type = d.type;
         a.varying = d.varying;
         a.len = d.len;
-        a.elemStride = d.ElemStride(n_);
+        a.elemStride = d.ElemStride();
         if (d.type == BaseType::String) a.s = d.s.data();
-        else a.f = d.f.data(), a.stride = d.varying ? d.comps : 0;
+        else a.f = d.f.data(), a.stride = d.varying ? int(d.PointStride()) : 0;
         if (k > 0) anyVarying = anyVarying || d.varying;
       }
       args_.push_back(a);
@@ -846,8 +841,9 @@ class Exec {
       }
       int comps = want;
       g.componentStride = 1;
-      g.pointStride = comps;
-      g.elementStride = int(size_t(g.isArray ? (g.varying ? n_ : 1) : 1) * comps);
+      // The register's own layout (point-major): a plugin takes it as it is.
+      g.pointStride = comps * (g.isArray ? std::max(g.arrayLength, 1) : 1);
+      g.elementStride = comps;
       args.push_back(g);
     }
     shadeop::GridContext grid;
@@ -997,7 +993,7 @@ class Exec {
         float len = R(in.b).f[0];
         if (!(len >= 0) || len > float(1 << 22))
           return Error("array length " + std::to_string(len) + " is negative or too large");
-        size_t bytes = size_t(len) * R(in.a).ElemStride(n_) * sizeof(float);
+        size_t bytes = size_t(len) * size_t(R(in.a).Points(n_) * R(in.a).comps) * sizeof(float);
         if (bytes > (size_t(1) << 30)) return Error("array of " + std::to_string(int(len)) +
                                                     " elements is too large for this grid");
         R(in.a).Resize(n_, int(len));

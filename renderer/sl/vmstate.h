@@ -17,10 +17,19 @@ struct RegData {
   int comps = 1;
   bool varying = false;
   int len = -1;                    // current array length (-1: not an array)
-  std::vector<float> f;            // element-major: (elem * points + point) * comps
+  // Point-major: point p's element e starts at p * PointStride() + e * comps,
+  // so a point's array is contiguous, as shadeop plugins take arrays (an SH
+  // array handed to shProject per gather sample needs no copy in or out).
+  std::vector<float> f;
   std::vector<std::string> s;      // strings: one per element (uniform)
   int Points(int n) const { return varying ? n : 1; }
-  size_t ElemStride(int n) const { return size_t(Points(n)) * comps; }
+  size_t ElemStride() const { return size_t(comps); }
+  size_t PointStride() const { return size_t(comps) * size_t(len < 0 ? 1 : len); }
+  // Floats of point p's element e (p is ignored for a uniform register).
+  float* At(int p, int e) { return f.data() + (varying ? size_t(p) * PointStride() : 0) + size_t(e) * comps; }
+  const float* At(int p, int e) const {
+    return f.data() + (varying ? size_t(p) * PointStride() : 0) + size_t(e) * comps;
+  }
   void Resize(int n, int newLen) {
     len = newLen;
     int elems = newLen < 0 ? 1 : newLen;
