@@ -117,15 +117,35 @@ int ShEvalBasis(RslContext* ctx, int argc, const RslArg** argv) {
 
 int ShProject(RslContext* ctx, int argc, const RslArg** argv) {
   return Guarded(ctx, "shProject", [&] {
-    RslFloatArrayIter c(argv[1]);
-    RslVectorIter dir(argv[2]);
+    // Raw access (GetData and the run flags) rather than five iterators:
+    // shBake.sl calls this once per gather sample over the whole grid.
+    float *c, *dir, *value, *weight;
+    int cs, ds, vs = 0, ws;
     const bool hasValue = argc == 5;
-    const float one = 1.0f;
-    RslFloatIter value = hasValue ? RslFloatIter(argv[3]) : RslFloatIter(&one, ctx);
-    RslFloatIter weight(argv[hasValue ? 4 : 3]);
-    const int len = c.GetLength();
-    for (int g = 0, n = argv[0]->NumValues(); g < n; ++g, ++c, ++dir, ++value, ++weight)
-      Project(*c, len, *dir, *value, *weight);
+    float one = 1.0f;
+    argv[1]->GetData(&c, &cs);
+    argv[2]->GetData(&dir, &ds);
+    if (hasValue) argv[3]->GetData(&value, &vs);
+    else value = &one;
+    argv[hasValue ? 4 : 3]->GetData(&weight, &ws);
+    const int len = argv[1]->GetArrayLength();
+    unsigned int n = 0;
+    const unsigned int* active = ctx->GetRunFlags(&n);
+    // The active points in batches of kBatch for ProjectBatch. A uniform
+    // array (stride 0) takes every point's sample, as the iterators did.
+    constexpr int kBatch = 64;
+    float* to[kBatch];
+    float x[kBatch], y[kBatch], z[kBatch], w[kBatch];
+    int m = 0;
+    const bool anyVarying = argv[0]->IsVarying();
+    for (unsigned int p = 0; p < (anyVarying ? n : 1u); ++p) {
+      if (anyVarying && !active[p]) continue;
+      const float* d = dir + size_t(p) * size_t(ds);
+      to[m] = c + size_t(p) * size_t(cs), x[m] = d[0], y[m] = d[1], z[m] = d[2];
+      w[m] = value[size_t(p) * size_t(vs)] * weight[size_t(p) * size_t(ws)];
+      if (++m == kBatch) ProjectBatch(len, m, to, x, y, z, w), m = 0;
+    }
+    if (m > 0) ProjectBatch(len, m, to, x, y, z, w);
     return 0;
   });
 }

@@ -28,6 +28,13 @@ void EvalBasis(const float dir[3], float* out, int length);
 // c_i += weight * value * Y_i(dir): accumulates one sample of a projection
 // (thesis eq. 2.13 with weight = solid angle per sample).
 void Project(float* c, int length, const float dir[3], float value, float weight);
+// Project for a batch of points sharing one array length (a grid in one
+// shadeop call): point k adds weight[k] * Y_i(dir k) to coeffs[k], with the
+// directions as SoA arrays x, y, z (normalised here; zero or non-finite
+// ones add nothing). The basis is evaluated for the whole batch at once
+// (ShEvalFastBatch), which costs a fraction of one evaluation per point.
+void ProjectBatch(int length, int count, float* const* coeffs, const float* x, const float* y, const float* z,
+                  const float* weight);
 // Irradiance for the normal n from lighting coefficients L (Ramamoorthi
 // eq. 24: E = sum Ahat_l L_lm Y_lm(n)).
 float Irradiance(const float* lighting, int length, const float n[3]);
