@@ -193,8 +193,19 @@ Status PluginHost::Call(const Resolved& r, const GridContext& grid, std::span<co
     ctx.m_runFlags = scratch.flags.data();
     ctx.m_gridSize = n;
     ctx.m_numActive = static_cast<int>(active.size());
-    std::vector<RslArg> rslArgs(args.size());
-    std::vector<const RslArg*> argv(args.size());
+    // On the stack for the usual argument counts: a call per gather sample
+    // (shBake.sl's shProject) made these two allocations a visible cost.
+    constexpr size_t kStackArgs = 16;
+    std::array<RslArg, kStackArgs> stackArgs;
+    std::array<const RslArg*, kStackArgs> stackArgv;
+    std::vector<RslArg> heapArgs;
+    std::vector<const RslArg*> heapArgv;
+    if (args.size() > kStackArgs) heapArgs.resize(args.size()), heapArgv.resize(args.size());
+    const std::span<RslArg> rslArgs =
+        args.size() > kStackArgs ? std::span<RslArg>(heapArgs) : std::span<RslArg>(stackArgs.data(), args.size());
+    const std::span<const RslArg*> argv = args.size() > kStackArgs
+                                              ? std::span<const RslArg*>(heapArgv)
+                                              : std::span<const RslArg*>(stackArgv.data(), args.size());
     // Arguments whose layout or detail differ from what the plugin sees get
     // a contiguous copy: (index, VM view, plugin view, storage).
     struct Copy {
