@@ -26,17 +26,20 @@ namespace shl::reyes {
 struct UnitAngle {
   float c, s;
 };
+constexpr int kHammersleyAngleTable = 4096;
+inline std::vector<UnitAngle> MakeHammersleyAngles() {
+  std::vector<UnitAngle> t(kHammersleyAngleTable);
+  for (int j = 0; j < kHammersleyAngleTable; ++j) {
+    const double a = 2 * std::numbers::pi * RadicalInverse(uint64_t(j), 2);
+    t[size_t(j)] = {float(std::cos(a)), float(std::sin(a))};
+  }
+  return t;
+}
+// Made when the program starts (a namespace-scope variable, so a lookup per
+// ray checks no function-local guard).
+inline const std::vector<UnitAngle> gHammersleyAngles = MakeHammersleyAngles();
 inline UnitAngle HammersleyAngle(int k) {
-  constexpr int kTable = 4096;
-  static const std::vector<UnitAngle> table = [] {
-    std::vector<UnitAngle> t(kTable);
-    for (int j = 0; j < kTable; ++j) {
-      const double a = 2 * std::numbers::pi * RadicalInverse(uint64_t(j), 2);
-      t[size_t(j)] = {float(std::cos(a)), float(std::sin(a))};
-    }
-    return t;
-  }();
-  if (k >= 0 && k < kTable) return table[size_t(k)];
+  if (k >= 0 && k < kHammersleyAngleTable) return gHammersleyAngles[size_t(k)];
   const double a = 2 * std::numbers::pi * RadicalInverse(uint64_t(k), 2);
   return {float(std::cos(a)), float(std::sin(a))};
 }
@@ -65,7 +68,8 @@ class ConeSampler {
     const float turn = 2 * float(std::numbers::pi) * rng.UniformFloat();
     turnC_ = std::cos(turn), turnS_ = std::sin(turn);
   }
-  Vec3 operator()(int k, int n) const {
+  // Inlined into the ray loops: it runs once per ray.
+  [[gnu::always_inline]] Vec3 operator()(int k, int n) const {
     float u1 = (float(k) + 0.5f) / float(n) + shift1_;
     u1 -= std::floor(u1);
     float cosT, sinT;

@@ -102,9 +102,9 @@ class RayScene {
     return g < attributes_.size() ? attributes_[g].get() : nullptr;
   }
   // A stream of occlusion rays (counted in raysTraced).
-  void Occluded(std::vector<Ray>& rays) const {
+  void Occluded(std::span<Ray> rays) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    scene_.Occluded(std::span<Ray>(rays));
+    scene_.Occluded(rays);
   }
   // --- trace: closest hits of a stream of rays (counted in raysTraced)
   void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {

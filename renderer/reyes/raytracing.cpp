@@ -160,6 +160,7 @@ struct GatherSetup {
         cone(q.angle), samples(std::max(1, q.samples)) {
     for (const sl::NamedArg& o : q.options) {
       outs.push_back(GatherOutputOf(o));
+      if (outs.back() != GatherOut::None) asked.push_back(outs.size() - 1);
       // Only ray:direction and ray:origin need no closest hit (shBake.sl's
       // case): then an occlusion stream does.
       if (o.isOutput && outs.back() != GatherOut::Direction && outs.back() != GatherOut::Origin) needHit = true;
@@ -170,6 +171,7 @@ struct GatherSetup {
   int samples;
   bool cosine = true, needHit = false;
   std::vector<GatherOut> outs;  // per q.options entry
+  std::vector<size_t> asked;    // the entries whose kind is not None
 };
 
 Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
@@ -184,15 +186,16 @@ Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
 // Whether output kind k is written on a miss too (else only where a ray hit).
 bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
 
-// Writes the outputs of one traced ray: dst(j) is where option j's value goes.
+// Writes the outputs of one traced ray: dst(j) is where option j's value
+// goes. Inlined into the per-ray loops, which run it for every ray.
 template <class Dst>
-void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const GatherSetup& setup, const Ray& ray,
+[[gnu::always_inline]] inline void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const GatherSetup& setup, const Ray& ray,
                         const Hit& h, bool blocked, Dst dst) {
   const Vec3 d = ray.Direction();
   const Attributes* a = nullptr;
-  for (size_t j = 0; j < setup.outs.size(); ++j) {
+  for (const size_t j : setup.asked) {
     const GatherOut kind = setup.outs[j];
-    if (kind == GatherOut::None || (!blocked && !WrittenOnMiss(kind))) continue;
+    if (!blocked && !WrittenOnMiss(kind)) continue;
     float v[3] = {0, 0, 0};
     const float* from = v;
     switch (kind) {
@@ -219,39 +222,54 @@ void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const Ga
       case GatherOut::None: break;
     }
     float* out = dst(j);
-    for (int c = 0; c < q.options[j].comps; ++c) out[c] = from[std::min(c, 2)];
+    const int comps = q.options[j].comps;
+    if (comps == 3) {
+      out[0] = from[0], out[1] = from[1], out[2] = from[2];
+      continue;
+    }
+    for (int c = 0; c < comps; ++c) out[c] = from[std::min(c, 2)];
   }
 }
 
 // The rays of samples first .. first + count - 1 of every active point of
 // q, point by point (a point's rays together, as shbake traces them), in
 // streams of at most kRaysPerStream: done(i, sample, ray, hit, blocked) sees
-// each traced ray. Buffers are the caller's, reused across calls.
+// each traced ray. Buffers are the caller's, reused across calls: the rays
+// are written in place (no per-ray push) and remembered as runs of one
+// point's consecutive samples.
 struct GatherStream {
-  std::vector<Ray> rays;
-  std::vector<std::pair<int, int>> owners;  // (point, sample)
+  struct Run {
+    int point, firstSample, count;
+  };
+  std::vector<Ray> rays;  // kRaysPerStream slots, the first `used` filled
+  std::vector<Run> runs;
   std::vector<Hit> hits;
+  size_t used = 0;
 };
 
 template <class Done>
 bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
                      int first, int count, GatherStream& stream, Done done) {
   bool badAxis = false;
-  stream.rays.clear(), stream.owners.clear();
+  stream.rays.resize(size_t(kRaysPerStream));
+  stream.runs.clear(), stream.used = 0;
   auto flush = [&] {
-    if (stream.rays.empty()) return;
+    if (stream.used == 0) return;
+    const std::span<Ray> traced(stream.rays.data(), stream.used);
     if (setup.needHit) {
-      stream.hits.resize(stream.rays.size());
-      rays.Intersect(stream.rays, stream.hits);
+      stream.hits.resize(stream.used);
+      rays.Intersect(traced, stream.hits);
     } else {
-      rays.Occluded(stream.rays);
+      rays.Occluded(traced);
     }
-    for (size_t r = 0; r < stream.rays.size(); ++r) {
-      const Hit h = setup.needHit ? stream.hits[r] : Hit{};
-      const Ray& ray = stream.rays[r];
-      done(stream.owners[r].first, stream.owners[r].second, ray, h, setup.needHit ? h.Valid() : ray.Blocked());
-    }
-    stream.rays.clear(), stream.owners.clear();
+    size_t r = 0;
+    for (const GatherStream::Run& run : stream.runs)
+      for (int k = run.firstSample; k < run.firstSample + run.count; ++k, ++r) {
+        const Ray& ray = stream.rays[r];
+        if (setup.needHit) done(run.point, k, ray, stream.hits[r], stream.hits[r].Valid());
+        else done(run.point, k, ray, Hit{}, ray.Blocked());
+      }
+    stream.runs.clear(), stream.used = 0;
   };
   for (int i = 0; i < q.n; ++i) {
     if (q.mask && !q.mask[i]) continue;
@@ -262,18 +280,25 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     badAxis |= !valid;
     const float maxdist = setup.maxdist.At(i, std::numeric_limits<float>::infinity());
     const float bias = setup.bias.Given() ? setup.bias.At(i, 0) : MicropolygonBias(grid, i);
+    const float far = std::max(maxdist, bias);
     const float base = setup.samplebase.At(i, 0);
     const uint64_t seed = PointSeed(grid, i, 0x6a7);
     const ConeSampler sample(valid ? glm::normalize(dir) : Vec3(0, 0, 1), setup.cone, setup.cosine, seed);
-    for (int k = first; k < first + count; ++k) {
+    for (int k0 = first; k0 < first + count;) {
+      const int take = std::min(first + count - k0, kRaysPerStream - int(stream.used));
+      Ray* r = stream.rays.data() + stream.used;
       if (!valid) {
-        stream.rays.emplace_back(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
+        for (int k = 0; k < take; ++k) r[k].Set(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
+      } else if (base != 0) {
+        for (int k = k0; k < k0 + take; ++k, ++r)
+          r->Set(p + SampleBaseOffset(grid, i, base, seed, k), sample(k, setup.samples), bias, far);
       } else {
-        const Vec3 o = base != 0 ? p + SampleBaseOffset(grid, i, base, seed, k) : p;
-        stream.rays.emplace_back(o, sample(k, setup.samples), bias, std::max(maxdist, bias));
+        for (int k = k0; k < k0 + take; ++k, ++r) r->Set(p, sample(k, setup.samples), bias, far);
       }
-      stream.owners.push_back({i, k});
-      if (stream.rays.size() >= size_t(kRaysPerStream)) flush();
+      stream.runs.push_back({i, k0, take});
+      stream.used += size_t(take);
+      k0 += take;
+      if (stream.used == size_t(kRaysPerStream)) flush();
     }
   }
   flush();
@@ -315,7 +340,9 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
   out.onMiss.resize(q.options.size());
   for (size_t j = 0; j < q.options.size(); ++j) {
     const bool asked = setup->outs[j] != GatherOut::None;
-    out.outputs[j].assign(asked ? size_t(count) * n * size_t(q.options[j].comps) : 0, 0.f);
+    // Only the slots of traced points are read back (the VM reads a
+    // point's outputs where it is active), so stale values elsewhere are fine.
+    out.outputs[j].resize(asked ? size_t(count) * n * size_t(q.options[j].comps) : 0);
     out.onMiss[j] = WrittenOnMiss(setup->outs[j]);
   }
   thread_local GatherStream stream;
