@@ -358,7 +358,21 @@ class Exec {
     levels_.push_back(std::move(l));
   }
   void PopLevel() {
-    if (levels_.size() > 1) levels_.pop_back();
+    if (levels_.size() <= 1) return;
+    // Its masks go back to the pool: an if inside a gather loop runs once
+    // per sample, and two fresh masks each time were a visible cost.
+    Level& l = levels_.back();
+    if (l.m.capacity()) spare_.push_back(std::move(l.m));
+    if (l.elseM.capacity()) spare_.push_back(std::move(l.elseM));
+    levels_.pop_back();
+  }
+  // A mask of n_ points from the pool (contents unspecified).
+  Mask TakeMask() {
+    if (spare_.empty()) return Mask(size_t(n_));
+    Mask m = std::move(spare_.back());
+    spare_.pop_back();
+    m.resize(size_t(n_));
+    return m;
   }
   // Clears the currently active points from levels [from, top].
   void ClearActive(size_t from, Mask* extra, bool leave = true) {
@@ -740,9 +754,16 @@ class Exec {
       if (slab.size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
       const float* src = slab.data() + k * n * comps;
       const bool onMiss = j < b.onMiss.size() && b.onMiss[j];
-      for (size_t i = 0; i < n; ++i)
-        if (m[i] && (onMiss || b.hit[k * n + i]))
-          std::copy_n(src + i * comps, comps, v.f.data() + (v.varying ? i * comps : 0));
+      float* dst = v.f.data();
+      const size_t dstStride = v.varying ? comps : 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (!m[i] || (!onMiss && !b.hit[k * n + i])) continue;
+        if (comps == 3) {  // ray:direction and the other triples: no memmove call per point
+          dst[i * dstStride] = src[i * 3], dst[i * dstStride + 1] = src[i * 3 + 1], dst[i * dstStride + 2] = src[i * 3 + 2];
+        } else {
+          std::copy_n(src + i * comps, comps, dst + i * dstStride);
+        }
+      }
     }
     return true;
   }
@@ -785,11 +806,16 @@ class Exec {
       return Error("no plugin host: cannot call shadeop '" + PluginName(prog_.calls[size_t(in.b)]) + "'");
     const shadeop::Resolved& f = it->second;
     const shadeop::Prototype& proto = *f.prototype;
-    std::vector<shadeop::GridArg> args;
-    std::vector<std::vector<float>> scratch(size_t(in.d));
-    std::vector<std::vector<const char*>> strs(size_t(in.d));
-    std::vector<std::pair<int, int>> broadcast;  // (arg, reg): float result widened to a triple
-    std::vector<int> stringOuts;                 // writeable string arguments (and a string result)
+    // Buffers kept across calls (members): a plugin call per gather sample
+    // (shBake.sl's shProject) made their allocations a visible cost.
+    std::vector<shadeop::GridArg>& args = plugin_.args;
+    std::vector<std::vector<float>>& scratch = plugin_.scratch;
+    std::vector<std::vector<const char*>>& strs = plugin_.strs;
+    std::vector<std::pair<int, int>>& broadcast = plugin_.broadcast;  // (arg, reg): float result widened to a triple
+    std::vector<int>& stringOuts = plugin_.stringOuts;  // writeable string arguments (and a string result)
+    args.clear(), broadcast.clear(), stringOuts.clear();
+    if (scratch.size() < size_t(in.d)) scratch.resize(size_t(in.d)), strs.resize(size_t(in.d));
+    for (int k = 0; k < in.d; ++k) strs[size_t(k)].clear();
     for (int k = 0; k < in.d; ++k) {
       int32_t r = prog_.args[size_t(in.c + k)];
       const shadeop::ParamType& pt = k == 0 ? proto.result : proto.params[size_t(k - 1)];
@@ -1002,7 +1028,7 @@ class Exec {
       case Op::Jmp: next = size_t(in.a); return true;
       case Op::IfBegin: {
         const RegData& c = R(in.b);
-        Mask t(static_cast<size_t>(n_)), e(static_cast<size_t>(n_));
+        Mask t = TakeMask(), e = TakeMask();
         const Mask& cur = Top().m;
         for (int i = 0; i < n_; ++i) {
           bool v = c.f[c.varying ? size_t(i) : 0] != 0;
@@ -1018,8 +1044,8 @@ class Exec {
       case Op::Else: {
         Level& l = Top();
         if (l.elseM.size() != size_t(n_)) return Error("bad if/else nesting");
-        l.m = std::move(l.elseM);
-        l.elseM.clear();
+        std::swap(l.m, l.elseM);
+        l.elseM.clear();  // keeps the then-mask's storage for the pool
         l.full = All(l.m);
         if (!Any(l.m)) next = size_t(in.a);
         return true;
@@ -1149,6 +1175,14 @@ class Exec {
   std::vector<Level> levels_;
   std::vector<LoopRec> loops_;
   std::vector<size_t> funcs_;
+  std::vector<Mask> spare_;  // masks of popped levels, reused
+  struct PluginBuffers {
+    std::vector<shadeop::GridArg> args;
+    std::vector<std::vector<float>> scratch;
+    std::vector<std::vector<const char*>> strs;
+    std::vector<std::pair<int, int>> broadcast;
+    std::vector<int> stringOuts;
+  } plugin_;  // PluginCall's, reused across calls
   std::vector<ArgRef> args_;
   std::string error_;
   size_t pc_ = 0;
