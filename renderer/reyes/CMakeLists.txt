@@ -33,3 +33,6 @@ target_sources(shl_reyes PRIVATE rayinstances.cpp)
 target_sources(shl_reyes PRIVATE shaderpool.cpp)
 # reyesspeed: the frame's bucket layout and raster bounds, its split tree
 target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)
+# --- gather3: the gather batches' ray directions, vectorised (see raysampling.cpp)
+target_sources(shl_reyes PRIVATE raysampling.cpp)
+set_source_files_properties(raysampling.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")

@@ -85,7 +85,16 @@ class ConeSampler {
     return sinT * c * t_ + sinT * s * b_ + cosT * n_;
   }
 
+  // Samples k0 .. k0 + count - 1 of n (each k < n) into dx, dy, dz: the
+  // values operator() gives, bit for bit, computed in blocks of fixed length
+  // that the compiler turns into SIMD code (raysampling.cpp, built with -O3:
+  // a gather batch makes hundreds of rays per point).
+  void Directions(int k0, int count, int n, float* dx, float* dy, float* dz) const;
+
  private:
+  template <bool kCosine>
+  void Block(const float* u, const float* ca, const float* sa, int n, float* ox, float* oy, float* oz) const;
+
   Vec3 n_, t_, b_;
   bool cosine_;
   float shift1_ = 0, turnC_ = 1, turnS_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;

@@ -244,6 +244,7 @@ struct GatherStream {
   std::vector<Ray> rays;  // kRaysPerStream slots, the first `used` filled
   std::vector<Run> runs;
   std::vector<Hit> hits;
+  std::vector<float> dx;  // one point's directions, x then y then z
   size_t used = 0;
 };
 
@@ -252,6 +253,7 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
                      int first, int count, GatherStream& stream, Done done) {
   bool badAxis = false;
   stream.rays.resize(size_t(kRaysPerStream));
+  stream.dx.resize(3 * size_t(kRaysPerStream));
   stream.runs.clear(), stream.used = 0;
   auto flush = [&] {
     if (stream.used == 0) return;
@@ -293,7 +295,11 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
         for (int k = k0; k < k0 + take; ++k, ++r)
           r->Set(p + SampleBaseOffset(grid, i, base, seed, k), sample(k, setup.samples), bias, far);
       } else {
-        for (int k = k0; k < k0 + take; ++k, ++r) r->Set(p, sample(k, setup.samples), bias, far);
+        float* dx = stream.dx.data();
+        float* dy = dx + kRaysPerStream;
+        float* dz = dy + kRaysPerStream;
+        sample.Directions(k0, take, setup.samples, dx, dy, dz);
+        for (int k = 0; k < take; ++k) r[k].Set(p, Vec3(dx[k], dy[k], dz[k]), bias, far);
       }
       stream.runs.push_back({i, k0, take});
       stream.used += size_t(take);
@@ -347,7 +353,8 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
   }
   thread_local GatherStream stream;
   const bool badAxis = TraceGatherRays(
-      rays, grid, q, *setup, first, count, stream, [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) {
+      rays, grid, q, *setup, first, count, stream,
+      [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) __attribute__((always_inline)) {
         const size_t slot = size_t(k - first) * n + size_t(i);
         out.hit[slot] = blocked;
         WriteGatherOutputs(rays, q, *setup, ray, h, blocked,
