@@ -152,6 +152,9 @@ GatherOut GatherOutputOf(const sl::NamedArg& o) {
   return GatherOut::None;
 }
 
+// Whether output kind k is written on a miss too (else only where a ray hit).
+bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
+
 // The options of one gather call, read once: how its rays are made and
 // which outputs each ray writes.
 struct GatherSetup {
@@ -161,6 +164,7 @@ struct GatherSetup {
     for (const sl::NamedArg& o : q.options) {
       outs.push_back(GatherOutputOf(o));
       if (outs.back() != GatherOut::None) asked.push_back(outs.size() - 1);
+      if (outs.back() != GatherOut::None && !WrittenOnMiss(outs.back())) hitOutputs = true;
       // Only ray:direction and ray:origin need no closest hit (shBake.sl's
       // case): then an occlusion stream does.
       if (o.isOutput && outs.back() != GatherOut::Direction && outs.back() != GatherOut::Origin) needHit = true;
@@ -170,6 +174,7 @@ struct GatherSetup {
   ConeSampler::Cone cone;
   int samples;
   bool cosine = true, needHit = false;
+  bool hitOutputs = false;  // an output that depends on the hit (not only on the ray)
   std::vector<GatherOut> outs;  // per q.options entry
   std::vector<size_t> asked;    // the entries whose kind is not None
 };
@@ -183,19 +188,22 @@ Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
   return setup;
 }
 
-// Whether output kind k is written on a miss too (else only where a ray hit).
-bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
-
 // Writes the outputs of one traced ray: dst(j) is where option j's value
 // goes. Inlined into the per-ray loops, which run it for every ray.
+// Which outputs a call writes: all, only those of the ray itself
+// (WrittenOnMiss: known before tracing) or only those of the hit.
+enum class GatherPart { All, Ray, Hit };
+
 template <class Dst>
-[[gnu::always_inline]] inline void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const GatherSetup& setup, const Ray& ray,
-                        const Hit& h, bool blocked, Dst dst) {
+[[gnu::always_inline]] inline void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q,
+                                                      const GatherSetup& setup, const Ray& ray, const Hit& h,
+                                                      bool blocked, Dst dst, GatherPart part = GatherPart::All) {
   const Vec3 d = ray.Direction();
   const Attributes* a = nullptr;
   for (const size_t j : setup.asked) {
     const GatherOut kind = setup.outs[j];
     if (!blocked && !WrittenOnMiss(kind)) continue;
+    if ((part == GatherPart::Ray && !WrittenOnMiss(kind)) || (part == GatherPart::Hit && WrittenOnMiss(kind))) continue;
     float v[3] = {0, 0, 0};
     const float* from = v;
     switch (kind) {
@@ -233,8 +241,9 @@ template <class Dst>
 
 // The rays of samples first .. first + count - 1 of every active point of
 // q, point by point (a point's rays together, as shbake traces them), in
-// streams of at most kRaysPerStream: done(i, sample, ray, hit, blocked) sees
-// each traced ray. Buffers are the caller's, reused across calls: the rays
+// streams of at most kRaysPerStream: made(i, firstSample, count, rays) sees
+// each run of a point's rays before they are traced, done(i, sample, ray,
+// hit, blocked) each traced ray. Buffers are the caller's, reused across calls: the rays
 // are written in place (no per-ray push) and remembered as runs of one
 // point's consecutive samples.
 struct GatherStream {
@@ -248,9 +257,9 @@ struct GatherStream {
   size_t used = 0;
 };
 
-template <class Done>
+template <class Made, class Done>
 bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
-                     int first, int count, GatherStream& stream, Done done) {
+                     int first, int count, GatherStream& stream, Made made, Done done) {
   bool badAxis = false;
   stream.rays.resize(size_t(kRaysPerStream));
   stream.dx.resize(3 * size_t(kRaysPerStream));
@@ -301,6 +310,7 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
         sample.Directions(k0, take, setup.samples, dx, dy, dz);
         for (int k = 0; k < take; ++k) r[k].Set(p, Vec3(dx[k], dy[k], dz[k]), bias, far);
       }
+      made(i, k0, take, stream.rays.data() + stream.used);
       stream.runs.push_back({i, k0, take});
       stream.used += size_t(take);
       k0 += take;
@@ -321,7 +331,8 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
   if (!setup) return Status(Error{setup.message()});
   GatherStream stream;
   const bool badAxis = TraceGatherRays(
-      rays, grid, q, *setup, q.sample, 1, stream, [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
+      rays, grid, q, *setup, q.sample, 1, stream, [](int, int, int, const Ray*) {},
+      [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
         hit[i] = blocked;
         if (blocked && hits) hits->push_back({i, ray, h});
         WriteGatherOutputs(rays, q, *setup, ray, h, blocked, [&](size_t j) {
@@ -352,13 +363,27 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
     out.onMiss[j] = WrittenOnMiss(setup->outs[j]);
   }
   thread_local GatherStream stream;
+  // The outputs of the ray itself (ray:direction, shBake.sl's case) are
+  // written as the rays are made; after tracing, the hit flag and, only when
+  // asked for, the outputs of the hit.
+  const bool hitOutputs = setup->hitOutputs;
   const bool badAxis = TraceGatherRays(
       rays, grid, q, *setup, first, count, stream,
+      [&](int i, int k0, int take, const Ray* made) __attribute__((always_inline)) {
+        for (int k = k0; k < k0 + take; ++k) {
+          const size_t slot = size_t(k - first) * n + size_t(i);
+          WriteGatherOutputs(
+              rays, q, *setup, made[k - k0], Hit{}, true,
+              [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); }, GatherPart::Ray);
+        }
+      },
       [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) __attribute__((always_inline)) {
         const size_t slot = size_t(k - first) * n + size_t(i);
         out.hit[slot] = blocked;
-        WriteGatherOutputs(rays, q, *setup, ray, h, blocked,
-                           [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); });
+        if (!hitOutputs) return;
+        WriteGatherOutputs(
+            rays, q, *setup, ray, h, blocked,
+            [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); }, GatherPart::Hit);
       });
   if (badAxis) WarnOnce(warnings, kBadGatherAxis);
   return {};
