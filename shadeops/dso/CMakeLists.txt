@@ -4,6 +4,9 @@
 # so the plugin carries no undefined shlight symbols and cannot clash with
 # the copies inside the renderer that loads it.
 add_library(shadeop_sh MODULE shadeop_sh.cpp shadeop_sh_classic.cpp shcore.cpp)
+# --- gather3: shProject's batch, vectorised (see shproject.cpp)
+target_sources(shadeop_sh PRIVATE shproject.cpp)
+set_source_files_properties(shproject.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
 target_link_libraries(shadeop_sh PRIVATE shl_shadeopapi shl_sh shl_ptc shl_util)
 target_include_directories(shadeop_sh PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(shadeop_sh PRIVATE ${SHL_WARNINGS})

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <algorithm>
 #include <mutex>
 
 #include "pointcloud.h"
@@ -91,64 +90,6 @@ void Project(float* c, int length, const float dir[3], float value, float weight
   const int bands = EvalForLength(length, dir, y);
   const float w = value * weight;
   for (int i = 0; i < bands * bands; ++i) c[i] += w * y[i];
-}
-
-namespace {
-
-// ProjectBatch for `bands` known at compile time, so the per-point sums
-// unroll into straight-line code.
-template <int B>
-void ProjectPieces(int count, float* const* coeffs, const float* x, const float* y, const float* z,
-                   const float* weight) {
-  // The valid directions, normalised, as SoA; then Y_i of all of them, in
-  // pieces of kPiece (stack buffers: a DSO's thread_local costs a call each).
-  constexpr int kPiece = 16, kCoeffs = B * B;
-  alignas(64) float ux[kPiece], uy[kPiece], uz[kPiece], w[kPiece];
-  float* to[kPiece];
-  alignas(64) float basis[kCoeffs * kPiece];
-  for (int k0 = 0; k0 < count; k0 += kPiece) {
-    int m = 0;
-    for (int k = k0; k < std::min(count, k0 + kPiece); ++k) {
-      const float len = std::sqrt(x[k] * x[k] + y[k] * y[k] + z[k] * z[k]);
-      if (!(len > 0.0f) || !std::isfinite(len)) continue;
-      ux[m] = x[k] / len, uy[m] = y[k] / len, uz[m] = z[k] / len, w[m] = weight[k], to[m] = coeffs[k];
-      ++m;
-    }
-    if (m == 0) continue;
-    // Coefficient-major: basis[i * m + k] = Y_i(direction k).
-    ShEvalFastBatch(B, size_t(m), ux, uy, uz, basis);
-    for (int k = 0; k < m; ++k) {
-      float* c = to[k];
-      const float wk = w[k];
-#pragma GCC unroll 64
-      for (int i = 0; i < kCoeffs; ++i) c[i] += wk * basis[i * m + k];
-    }
-  }
-}
-
-template <int B>
-void ProjectPiecesFor(int bands, int count, float* const* coeffs, const float* x, const float* y, const float* z,
-                      const float* weight) {
-  if constexpr (B >= 1) {
-    if (bands == B) return ProjectPieces<B>(count, coeffs, x, y, z, weight);
-    ProjectPiecesFor<B - 1>(bands, count, coeffs, x, y, z, weight);
-  }
-}
-
-}  // namespace
-
-void ProjectBatch(int length, int count, float* const* coeffs, const float* x, const float* y, const float* z,
-                  const float* weight) {
-  const int bands = BandsForLength(length);
-  if (bands == 0 || count <= 0) return;
-  if (bands > kShMaxFastBands) {
-    for (int k = 0; k < count; ++k) {
-      const float d[3] = {x[k], y[k], z[k]};
-      Project(coeffs[k], length, d, 1.0f, weight[k]);
-    }
-    return;
-  }
-  ProjectPiecesFor<kShMaxFastBands>(bands, count, coeffs, x, y, z, weight);
 }
 
 float Irradiance(const float* lighting, int length, const float n[3]) {
