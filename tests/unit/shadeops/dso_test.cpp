@@ -164,6 +164,46 @@ TEST_F(Dso, ShEvalFillsTheBasisAndProjectAccumulates) {
   }
 }
 
+// shProject over a grid in one call, as shBake.sl's gather makes it (one
+// call per sample, a varying direction per point): 37 points, so the DSO's
+// batches of 16 end in a short one; every third point inactive, directions
+// of any length (normalised), a zero and a NaN direction adding nothing.
+// Each active point's coefficients are its start plus weight * Y_i(dir).
+TEST_F(Dso, ShProjectOverAGridAddsEachActivePointsSampleToItsOwnCoefficients) {
+  Resolved p = Get("shProject", {Type(ValueType::Float, true, 16, true), Type(ValueType::Vector),
+                                 Type(ValueType::Float, false)});
+  ASSERT_TRUE(p.function);
+  const int n = 37;
+  const std::vector<Vec3> unit = Directions(n);
+  std::vector<uint8_t> mask(n);
+  std::vector<float> c(size_t(n) * 16), dir(size_t(n) * 3);
+  for (int q = 0; q < n; ++q) {
+    mask[size_t(q)] = q % 3 != 2;
+    for (int i = 0; i < 16; ++i) c[size_t(q) * 16 + size_t(i)] = 0.01f * float(q) - 0.002f * float(i);
+    const float length = 0.5f + 0.25f * float(q % 5);
+    for (int a = 0; a < 3; ++a) dir[size_t(q) * 3 + size_t(a)] = length * unit[size_t(q)][a];
+  }
+  for (int a = 0; a < 3; ++a) dir[3 * 4 + size_t(a)] = 0.0f;  // point 4: a zero direction
+  dir[3 * 7] = std::nanf("");                                   // point 7: a NaN one
+  const std::vector<float> start = c;
+  float weight = 0.3f;
+  ASSERT_TRUE(host.Call(p, {n, mask.data()},
+                        std::vector<GridArg>{Arg(ValueType::Void, nullptr, true),
+                                             Arg(ValueType::Float, c.data(), true, true, 16),
+                                             Arg(ValueType::Vector, dir.data(), true),
+                                             Arg(ValueType::Float, &weight, false)}));
+  for (int q = 0; q < n; ++q) {
+    float y[16];
+    ShEvalGeneric(4, unit[size_t(q)], y);
+    const bool adds = mask[size_t(q)] && q != 4 && q != 7;
+    for (int i = 0; i < 16; ++i) {
+      const size_t k = size_t(q) * 16 + size_t(i);
+      if (!adds) EXPECT_EQ(c[k], start[k]) << q << " " << i;
+      else EXPECT_NEAR(c[k], start[k] + weight * y[i], 1e-6) << q << " " << i;
+    }
+  }
+}
+
 TEST_F(Dso, ShRotateMatchesShRotation) {
   Resolved r = Get("shRotate", {Type(ValueType::Float, true, 16, true), Type(ValueType::Matrix, false)});
   ASSERT_TRUE(r.function);
