@@ -152,6 +152,9 @@ GatherOut GatherOutputOf(const sl::NamedArg& o) {
   return GatherOut::None;
 }
 
+// Whether output kind k is written on a miss too (else only where a ray hit).
+bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
+
 // The options of one gather call, read once: how its rays are made and
 // which outputs each ray writes.
 struct GatherSetup {
@@ -160,6 +163,8 @@ struct GatherSetup {
         cone(q.angle), samples(std::max(1, q.samples)) {
     for (const sl::NamedArg& o : q.options) {
       outs.push_back(GatherOutputOf(o));
+      if (outs.back() != GatherOut::None) asked.push_back(outs.size() - 1);
+      if (outs.back() != GatherOut::None && !WrittenOnMiss(outs.back())) hitOutputs = true;
       // Only ray:direction and ray:origin need no closest hit (shBake.sl's
       // case): then an occlusion stream does.
       if (o.isOutput && outs.back() != GatherOut::Direction && outs.back() != GatherOut::Origin) needHit = true;
@@ -169,7 +174,9 @@ struct GatherSetup {
   ConeSampler::Cone cone;
   int samples;
   bool cosine = true, needHit = false;
+  bool hitOutputs = false;  // an output that depends on the hit (not only on the ray)
   std::vector<GatherOut> outs;  // per q.options entry
+  std::vector<size_t> asked;    // the entries whose kind is not None
 };
 
 Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
@@ -181,18 +188,22 @@ Expected<GatherSetup> MakeGatherSetup(const sl::GatherQuery& q) {
   return setup;
 }
 
-// Whether output kind k is written on a miss too (else only where a ray hit).
-bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == GatherOut::Origin; }
+// Writes the outputs of one traced ray: dst(j) is where option j's value
+// goes. Inlined into the per-ray loops, which run it for every ray.
+// Which outputs a call writes: all, only those of the ray itself
+// (WrittenOnMiss: known before tracing) or only those of the hit.
+enum class GatherPart { All, Ray, Hit };
 
-// Writes the outputs of one traced ray: dst(j) is where option j's value goes.
 template <class Dst>
-void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const GatherSetup& setup, const Ray& ray,
-                        const Hit& h, bool blocked, Dst dst) {
+[[gnu::always_inline]] inline void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q,
+                                                      const GatherSetup& setup, const Ray& ray, const Hit& h,
+                                                      bool blocked, Dst dst, GatherPart part = GatherPart::All) {
   const Vec3 d = ray.Direction();
   const Attributes* a = nullptr;
-  for (size_t j = 0; j < setup.outs.size(); ++j) {
+  for (const size_t j : setup.asked) {
     const GatherOut kind = setup.outs[j];
-    if (kind == GatherOut::None || (!blocked && !WrittenOnMiss(kind))) continue;
+    if (!blocked && !WrittenOnMiss(kind)) continue;
+    if ((part == GatherPart::Ray && !WrittenOnMiss(kind)) || (part == GatherPart::Hit && WrittenOnMiss(kind))) continue;
     float v[3] = {0, 0, 0};
     const float* from = v;
     switch (kind) {
@@ -219,39 +230,57 @@ void WriteGatherOutputs(const RayScene& rays, const sl::GatherQuery& q, const Ga
       case GatherOut::None: break;
     }
     float* out = dst(j);
-    for (int c = 0; c < q.options[j].comps; ++c) out[c] = from[std::min(c, 2)];
+    const int comps = q.options[j].comps;
+    if (comps == 3) {
+      out[0] = from[0], out[1] = from[1], out[2] = from[2];
+      continue;
+    }
+    for (int c = 0; c < comps; ++c) out[c] = from[std::min(c, 2)];
   }
 }
 
 // The rays of samples first .. first + count - 1 of every active point of
 // q, point by point (a point's rays together, as shbake traces them), in
-// streams of at most kRaysPerStream: done(i, sample, ray, hit, blocked) sees
-// each traced ray. Buffers are the caller's, reused across calls.
+// streams of at most kRaysPerStream: made(i, firstSample, count, rays) sees
+// each run of a point's rays before they are traced, done(i, sample, ray,
+// hit, blocked) each traced ray. Buffers are the caller's, reused across calls: the rays
+// are written in place (no per-ray push) and remembered as runs of one
+// point's consecutive samples.
 struct GatherStream {
-  std::vector<Ray> rays;
-  std::vector<std::pair<int, int>> owners;  // (point, sample)
+  struct Run {
+    int point, firstSample, count;
+  };
+  std::vector<Ray> rays;  // kRaysPerStream slots, the first `used` filled
+  std::vector<Run> runs;
   std::vector<Hit> hits;
+  std::vector<float> dx;  // one point's directions, x then y then z
+  size_t used = 0;
 };
 
-template <class Done>
+template <class Made, class Done>
 bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
-                     int first, int count, GatherStream& stream, Done done) {
+                     int first, int count, GatherStream& stream, Made made, Done done) {
   bool badAxis = false;
-  stream.rays.clear(), stream.owners.clear();
+  stream.rays.resize(size_t(kRaysPerStream));
+  stream.dx.resize(3 * size_t(kRaysPerStream));
+  stream.runs.clear(), stream.used = 0;
   auto flush = [&] {
-    if (stream.rays.empty()) return;
+    if (stream.used == 0) return;
+    const std::span<Ray> traced(stream.rays.data(), stream.used);
     if (setup.needHit) {
-      stream.hits.resize(stream.rays.size());
-      rays.Intersect(stream.rays, stream.hits);
+      stream.hits.resize(stream.used);
+      rays.Intersect(traced, stream.hits);
     } else {
-      rays.Occluded(stream.rays);
+      rays.Occluded(traced);
     }
-    for (size_t r = 0; r < stream.rays.size(); ++r) {
-      const Hit h = setup.needHit ? stream.hits[r] : Hit{};
-      const Ray& ray = stream.rays[r];
-      done(stream.owners[r].first, stream.owners[r].second, ray, h, setup.needHit ? h.Valid() : ray.Blocked());
-    }
-    stream.rays.clear(), stream.owners.clear();
+    size_t r = 0;
+    for (const GatherStream::Run& run : stream.runs)
+      for (int k = run.firstSample; k < run.firstSample + run.count; ++k, ++r) {
+        const Ray& ray = stream.rays[r];
+        if (setup.needHit) done(run.point, k, ray, stream.hits[r], stream.hits[r].Valid());
+        else done(run.point, k, ray, Hit{}, ray.Blocked());
+      }
+    stream.runs.clear(), stream.used = 0;
   };
   for (int i = 0; i < q.n; ++i) {
     if (q.mask && !q.mask[i]) continue;
@@ -262,18 +291,30 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     badAxis |= !valid;
     const float maxdist = setup.maxdist.At(i, std::numeric_limits<float>::infinity());
     const float bias = setup.bias.Given() ? setup.bias.At(i, 0) : MicropolygonBias(grid, i);
+    const float far = std::max(maxdist, bias);
     const float base = setup.samplebase.At(i, 0);
     const uint64_t seed = PointSeed(grid, i, 0x6a7);
     const ConeSampler sample(valid ? glm::normalize(dir) : Vec3(0, 0, 1), setup.cone, setup.cosine, seed);
-    for (int k = first; k < first + count; ++k) {
+    for (int k0 = first; k0 < first + count;) {
+      const int take = std::min(first + count - k0, kRaysPerStream - int(stream.used));
+      Ray* r = stream.rays.data() + stream.used;
       if (!valid) {
-        stream.rays.emplace_back(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
+        for (int k = 0; k < take; ++k) r[k].Set(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
+      } else if (base != 0) {
+        for (int k = k0; k < k0 + take; ++k, ++r)
+          r->Set(p + SampleBaseOffset(grid, i, base, seed, k), sample(k, setup.samples), bias, far);
       } else {
-        const Vec3 o = base != 0 ? p + SampleBaseOffset(grid, i, base, seed, k) : p;
-        stream.rays.emplace_back(o, sample(k, setup.samples), bias, std::max(maxdist, bias));
+        float* dx = stream.dx.data();
+        float* dy = dx + kRaysPerStream;
+        float* dz = dy + kRaysPerStream;
+        sample.Directions(k0, take, setup.samples, dx, dy, dz);
+        for (int k = 0; k < take; ++k) r[k].Set(p, Vec3(dx[k], dy[k], dz[k]), bias, far);
       }
-      stream.owners.push_back({i, k});
-      if (stream.rays.size() >= size_t(kRaysPerStream)) flush();
+      made(i, k0, take, stream.rays.data() + stream.used);
+      stream.runs.push_back({i, k0, take});
+      stream.used += size_t(take);
+      k0 += take;
+      if (stream.used == size_t(kRaysPerStream)) flush();
     }
   }
   flush();
@@ -290,7 +331,8 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
   if (!setup) return Status(Error{setup.message()});
   GatherStream stream;
   const bool badAxis = TraceGatherRays(
-      rays, grid, q, *setup, q.sample, 1, stream, [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
+      rays, grid, q, *setup, q.sample, 1, stream, [](int, int, int, const Ray*) {},
+      [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
         hit[i] = blocked;
         if (blocked && hits) hits->push_back({i, ray, h});
         WriteGatherOutputs(rays, q, *setup, ray, h, blocked, [&](size_t j) {
@@ -315,16 +357,33 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
   out.onMiss.resize(q.options.size());
   for (size_t j = 0; j < q.options.size(); ++j) {
     const bool asked = setup->outs[j] != GatherOut::None;
-    out.outputs[j].assign(asked ? size_t(count) * n * size_t(q.options[j].comps) : 0, 0.f);
+    // Only the slots of traced points are read back (the VM reads a
+    // point's outputs where it is active), so stale values elsewhere are fine.
+    out.outputs[j].resize(asked ? size_t(count) * n * size_t(q.options[j].comps) : 0);
     out.onMiss[j] = WrittenOnMiss(setup->outs[j]);
   }
   thread_local GatherStream stream;
+  // The outputs of the ray itself (ray:direction, shBake.sl's case) are
+  // written as the rays are made; after tracing, the hit flag and, only when
+  // asked for, the outputs of the hit.
+  const bool hitOutputs = setup->hitOutputs;
   const bool badAxis = TraceGatherRays(
-      rays, grid, q, *setup, first, count, stream, [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) {
+      rays, grid, q, *setup, first, count, stream,
+      [&](int i, int k0, int take, const Ray* made) __attribute__((always_inline)) {
+        for (int k = k0; k < k0 + take; ++k) {
+          const size_t slot = size_t(k - first) * n + size_t(i);
+          WriteGatherOutputs(
+              rays, q, *setup, made[k - k0], Hit{}, true,
+              [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); }, GatherPart::Ray);
+        }
+      },
+      [&](int i, int k, const Ray& ray, const Hit& h, bool blocked) __attribute__((always_inline)) {
         const size_t slot = size_t(k - first) * n + size_t(i);
         out.hit[slot] = blocked;
-        WriteGatherOutputs(rays, q, *setup, ray, h, blocked,
-                           [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); });
+        if (!hitOutputs) return;
+        WriteGatherOutputs(
+            rays, q, *setup, ray, h, blocked,
+            [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); }, GatherPart::Hit);
       });
   if (badAxis) WarnOnce(warnings, kBadGatherAxis);
   return {};

@@ -186,7 +186,7 @@ void Shader::SetGrid(int n, int uSize, int vSize) {
         for (int p = 0; p < d.Points(n); ++p)
           for (size_t k = 0; k < per; ++k) {
             size_t src = e * per + k;
-            if (src < info.init.size()) d.f[e * d.ElemStride(n) + size_t(p) * per + k] = info.init[src];
+            if (src < info.init.size()) d.At(p, int(e))[k] = info.init[src];
           }
     }
     if (!info.sinit.empty() && d.type == BaseType::String)
@@ -358,7 +358,21 @@ class Exec {
     levels_.push_back(std::move(l));
   }
   void PopLevel() {
-    if (levels_.size() > 1) levels_.pop_back();
+    if (levels_.size() <= 1) return;
+    // Its masks go back to the pool: an if inside a gather loop runs once
+    // per sample, and two fresh masks each time were a visible cost.
+    Level& l = levels_.back();
+    if (l.m.capacity()) spare_.push_back(std::move(l.m));
+    if (l.elseM.capacity()) spare_.push_back(std::move(l.elseM));
+    levels_.pop_back();
+  }
+  // A mask of n_ points from the pool (contents unspecified).
+  Mask TakeMask() {
+    if (spare_.empty()) return Mask(size_t(n_));
+    Mask m = std::move(spare_.back());
+    spare_.pop_back();
+    m.resize(size_t(n_));
+    return m;
   }
   // Clears the currently active points from levels [from, top].
   void ClearActive(size_t from, Mask* extra, bool leave = true) {
@@ -438,25 +452,22 @@ class Exec {
                      " values to an array of " + std::to_string(std::max(d.len, 0)));
       d.Resize(n_, x.len);  // a run-time sized array takes the source's length
     }
-    const int comps = d.comps;
-    const int elems = d.len < 0 ? 1 : d.len;
-    const uint8_t* m = MaskPtr();
-    for (int e = 0; e < elems; ++e) {
-      float* D = d.f.data() + size_t(e) * d.ElemStride(n_);
-      const float* X = x.f.data() + size_t(e) * x.ElemStride(n_);
-      if (!d.varying) {
-        std::copy(X, X + comps, D);
-        continue;
-      }
-      const size_t xs = x.varying ? size_t(comps) : 0;
-      if (!m && x.varying) {
-        std::copy(X, X + size_t(n_) * comps, D);
-        continue;
-      }
-      for (int i = 0; i < n_; ++i)
-        if (!m || m[i])
-          for (int k = 0; k < comps; ++k) D[size_t(i) * comps + k] = X[i * xs + k];
+    // A point's value (all its elements) is contiguous in both registers.
+    const size_t per = d.PointStride();
+    const float* X = x.f.data();
+    float* D = d.f.data();
+    if (!d.varying) {
+      std::copy(X, X + per, D);
+      return true;
     }
+    const uint8_t* m = MaskPtr();
+    if (!m && x.varying) {
+      std::copy(X, X + size_t(n_) * per, D);
+      return true;
+    }
+    const size_t xs = x.varying ? per : 0;
+    for (int i = 0; i < n_; ++i)
+      if (!m || m[i]) std::copy(X + size_t(i) * xs, X + size_t(i) * xs + per, D + size_t(i) * per);
     return true;
   }
 
@@ -483,8 +494,7 @@ class Exec {
         d.s[0] = arr.s[size_t(e)];
         continue;
       }
-      const float* src = arr.f.data() + size_t(e) * arr.ElemStride(n_) +
-                         (arr.varying ? size_t(i) * comps : 0);
+      const float* src = arr.At(i, e);
       std::copy(src, src + comps, d.f.data() + size_t(i) * comps);
     }
     return true;
@@ -508,8 +518,7 @@ class Exec {
         continue;
       }
       const float* src = v.f.data() + (v.varying ? size_t(i) * comps : 0);
-      std::copy(src, src + comps,
-                arr.f.data() + size_t(e) * arr.ElemStride(n_) + (arr.varying ? size_t(i) * comps : 0));
+      std::copy(src, src + comps, arr.At(i, e));
     }
     return true;
   }
@@ -546,9 +555,9 @@ class Exec {
         a.type = d.type;
         a.varying = d.varying;
         a.len = d.len;
-        a.elemStride = d.ElemStride(n_);
+        a.elemStride = d.ElemStride();
         if (d.type == BaseType::String) a.s = d.s.data();
-        else a.f = d.f.data(), a.stride = d.varying ? d.comps : 0;
+        else a.f = d.f.data(), a.stride = d.varying ? int(d.PointStride()) : 0;
         if (k > 0) anyVarying = anyVarying || d.varying;
       }
       args_.push_back(a);
@@ -745,9 +754,16 @@ class Exec {
       if (slab.size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
       const float* src = slab.data() + k * n * comps;
       const bool onMiss = j < b.onMiss.size() && b.onMiss[j];
-      for (size_t i = 0; i < n; ++i)
-        if (m[i] && (onMiss || b.hit[k * n + i]))
-          std::copy_n(src + i * comps, comps, v.f.data() + (v.varying ? i * comps : 0));
+      float* dst = v.f.data();
+      const size_t dstStride = v.varying ? comps : 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (!m[i] || (!onMiss && !b.hit[k * n + i])) continue;
+        if (comps == 3) {  // ray:direction and the other triples: no memmove call per point
+          dst[i * dstStride] = src[i * 3], dst[i * dstStride + 1] = src[i * 3 + 1], dst[i * dstStride + 2] = src[i * 3 + 2];
+        } else {
+          std::copy_n(src + i * comps, comps, dst + i * dstStride);
+        }
+      }
     }
     return true;
   }
@@ -790,11 +806,16 @@ class Exec {
       return Error("no plugin host: cannot call shadeop '" + PluginName(prog_.calls[size_t(in.b)]) + "'");
     const shadeop::Resolved& f = it->second;
     const shadeop::Prototype& proto = *f.prototype;
-    std::vector<shadeop::GridArg> args;
-    std::vector<std::vector<float>> scratch(size_t(in.d));
-    std::vector<std::vector<const char*>> strs(size_t(in.d));
-    std::vector<std::pair<int, int>> broadcast;  // (arg, reg): float result widened to a triple
-    std::vector<int> stringOuts;                 // writeable string arguments (and a string result)
+    // Buffers kept across calls (members): a plugin call per gather sample
+    // (shBake.sl's shProject) made their allocations a visible cost.
+    std::vector<shadeop::GridArg>& args = plugin_.args;
+    std::vector<std::vector<float>>& scratch = plugin_.scratch;
+    std::vector<std::vector<const char*>>& strs = plugin_.strs;
+    std::vector<std::pair<int, int>>& broadcast = plugin_.broadcast;  // (arg, reg): float result widened to a triple
+    std::vector<int>& stringOuts = plugin_.stringOuts;  // writeable string arguments (and a string result)
+    args.clear(), broadcast.clear(), stringOuts.clear();
+    if (scratch.size() < size_t(in.d)) scratch.resize(size_t(in.d)), strs.resize(size_t(in.d));
+    for (int k = 0; k < in.d; ++k) strs[size_t(k)].clear();
     for (int k = 0; k < in.d; ++k) {
       int32_t r = prog_.args[size_t(in.c + k)];
       const shadeop::ParamType& pt = k == 0 ? proto.result : proto.params[size_t(k - 1)];
@@ -846,8 +867,9 @@ class Exec {
       }
       int comps = want;
       g.componentStride = 1;
-      g.pointStride = comps;
-      g.elementStride = int(size_t(g.isArray ? (g.varying ? n_ : 1) : 1) * comps);
+      // The register's own layout (point-major): a plugin takes it as it is.
+      g.pointStride = comps * (g.isArray ? std::max(g.arrayLength, 1) : 1);
+      g.elementStride = comps;
       args.push_back(g);
     }
     shadeop::GridContext grid;
@@ -997,7 +1019,7 @@ class Exec {
         float len = R(in.b).f[0];
         if (!(len >= 0) || len > float(1 << 22))
           return Error("array length " + std::to_string(len) + " is negative or too large");
-        size_t bytes = size_t(len) * R(in.a).ElemStride(n_) * sizeof(float);
+        size_t bytes = size_t(len) * size_t(R(in.a).Points(n_) * R(in.a).comps) * sizeof(float);
         if (bytes > (size_t(1) << 30)) return Error("array of " + std::to_string(int(len)) +
                                                     " elements is too large for this grid");
         R(in.a).Resize(n_, int(len));
@@ -1006,7 +1028,7 @@ class Exec {
       case Op::Jmp: next = size_t(in.a); return true;
       case Op::IfBegin: {
         const RegData& c = R(in.b);
-        Mask t(static_cast<size_t>(n_)), e(static_cast<size_t>(n_));
+        Mask t = TakeMask(), e = TakeMask();
         const Mask& cur = Top().m;
         for (int i = 0; i < n_; ++i) {
           bool v = c.f[c.varying ? size_t(i) : 0] != 0;
@@ -1022,8 +1044,8 @@ class Exec {
       case Op::Else: {
         Level& l = Top();
         if (l.elseM.size() != size_t(n_)) return Error("bad if/else nesting");
-        l.m = std::move(l.elseM);
-        l.elseM.clear();
+        std::swap(l.m, l.elseM);
+        l.elseM.clear();  // keeps the then-mask's storage for the pool
         l.full = All(l.m);
         if (!Any(l.m)) next = size_t(in.a);
         return true;
@@ -1153,6 +1175,14 @@ class Exec {
   std::vector<Level> levels_;
   std::vector<LoopRec> loops_;
   std::vector<size_t> funcs_;
+  std::vector<Mask> spare_;  // masks of popped levels, reused
+  struct PluginBuffers {
+    std::vector<shadeop::GridArg> args;
+    std::vector<std::vector<float>> scratch;
+    std::vector<std::vector<const char*>> strs;
+    std::vector<std::pair<int, int>> broadcast;
+    std::vector<int> stringOuts;
+  } plugin_;  // PluginCall's, reused across calls
   std::vector<ArgRef> args_;
   std::string error_;
   size_t pc_ = 0;
