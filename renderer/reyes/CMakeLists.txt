@@ -33,3 +33,6 @@ target_sources(shl_reyes PRIVATE rayinstances.cpp)
 target_sources(shl_reyes PRIVATE shaderpool.cpp)
 # reyesspeed: the frame's bucket layout and raster bounds, its split tree
 target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)
+# lazyproc: DSO procedurals (Procedural "DynamicLoad")
+target_sources(shl_reyes PRIVATE dynamicload.cpp)
+target_link_libraries(shl_reyes PRIVATE ${CMAKE_DL_LIBS})

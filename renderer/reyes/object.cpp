@@ -28,6 +28,7 @@ void Renderer::ObjectBegin(const ri::Handle& handle) {
 void Renderer::ObjectEnd() {}
 
 bool Renderer::Intercept(const ri::RiRequest& request) {
+  if (expandingWhileRendering_ && RefusedWhileRendering(request)) return true;  // --- lazyproc
   if (!recording_) return false;
   if (request.id == ri::RequestId::ObjectBegin) {
     Warn("ObjectBegin: nested inside the definition of object \"" + recordingHandle_ + "\"");

@@ -246,6 +246,7 @@ void Renderer::RenderWorld() {
   st_->shading.plugins = st_->plugins.get();
   if (config_.progress)
     stats.progress = [this, frame = st_->frame](int64_t done, int64_t total) { config_.progress(frame, done, total); };
+  PrepareProcedurals();  // --- lazyproc: expanded now in frames that trace rays
   // --- area: the area lights' surfaces, before the hider frees their geometry.
   // Their primitives are found among the frame's own, not recorded as they
   // arrive: the keys of a motion block are merged or dropped later.
@@ -650,7 +651,7 @@ void Renderer::MotionEnd() {
   const size_t per = m.prims.size() / n;
   if (!usable || m.prims.size() % n != 0) {
     Warn("MotionBegin: the primitives of a deformation block differ; only the first time is rendered");
-    for (size_t j = 0; j < std::max<size_t>(per, 1) && j < m.prims.size(); ++j) st_->prims.push_back(std::move(m.prims[j]));
+    for (size_t j = 0; j < std::max<size_t>(per, 1) && j < m.prims.size(); ++j) NewPrimitives().push_back(std::move(m.prims[j]));
     return;
   }
   for (size_t j = 0; j < per; ++j) {
@@ -668,7 +669,7 @@ void Renderer::MotionEnd() {
     }
     if (!parametric) Warn("MotionBegin: deformation blur of this primitive type is not supported; the first time is rendered");
     else if (n > 1) first->motion = keys;
-    st_->prims.push_back(std::move(first));
+    NewPrimitives().push_back(std::move(first));
   }
 }
 
@@ -922,7 +923,7 @@ void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   p->motion = st_->motionStack.back();
   p->rayInstance = rayInstance_;  // --- visinst
   if (st_->motionBlock.open) return st_->motionBlock.prims.push_back(std::move(p));  // keys of a deformation
-  st_->prims.push_back(std::move(p));
+  NewPrimitives().push_back(std::move(p));
 }
 
 // --- visinst
@@ -1218,5 +1219,19 @@ bool Renderer::ParseChannelParams(const ri::ParamList& params, ChannelDecl& d) {
   d.filter = spec.filter;
   return true;
 }
+
+// --- lazyproc: the state procedural.cpp swaps and reads --------------------
+
+void Renderer::SwapExpansionState(ExpansionState& s) {
+  std::swap(st_->attributes, s.attributes);
+  std::swap(st_->transforms, s.transforms);
+  std::swap(st_->motionStack, s.motion);
+  std::swap(st_->shared, s.shared);
+}
+std::vector<std::unique_ptr<Primitive>>& Renderer::FramePrimitives() { return st_->prims; }
+std::vector<std::unique_ptr<Primitive>>& Renderer::NewPrimitives() { return expansionSink_ ? *expansionSink_ : st_->prims; }
+const FrameShading& Renderer::CurrentShading() const { return st_->shading; }
+const Options& Renderer::CurrentOptions() const { return st_->options; }
+bool Renderer::InMotionBlock() const { return st_->motionBlock.open; }
 
 }  // namespace shl::reyes

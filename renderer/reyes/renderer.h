@@ -15,6 +15,7 @@
 #include <initializer_list>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -25,10 +26,14 @@
 #include "renderer/reyes/primitive.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/reyes/shading.h"
+#include "renderer/ri/ri.h"
 #include "renderer/ri/target.h"
 #include "renderer/sl/shaderlibrary.h"
 
 namespace shl::reyes {
+
+struct ProceduralCall;  // --- lazyproc (procedural.h)
+class ProceduralPrimitive;
 
 struct RendererConfig {
   // Directory of the RIB (framebuffer displays and the first shader search
@@ -286,6 +291,37 @@ class Renderer : public ri::RiTarget {
   std::shared_ptr<const RayInstance> rayInstance_;
   // A RayInstance of object at the current transformation.
   std::shared_ptr<const RayInstance> NewRayInstance(std::shared_ptr<const void> object) const;
+
+  // --- lazyproc: procedurals run when their bound first reaches a bucket
+  // (procedural.cpp): a placeholder primitive per request, run in the
+  // state it recorded, one at a time, by the first bucket that needs it.
+  void AddProcedural(ProceduralCall call);
+  void ExpandHere(const ProceduralCall& call);
+  std::vector<std::unique_ptr<Primitive>> ExpandLazily(const ProceduralPrimitive& placeholder);
+  void SubdivideThroughCApi(ri::Frontend& fe, const std::shared_ptr<void>& library, RtProcSubdivFunc subdivide,
+                            RtPointer data, double detail);
+  void PrepareProcedurals();
+  bool RefusedWhileRendering(const ri::RiRequest& request);
+  std::vector<std::string> ProceduralSearchPath() const;
+  // The renderer's state a lazy expansion swaps with the request's (renderer.cpp).
+  struct ExpansionState {
+    std::vector<Attributes> attributes;
+    std::vector<Xform> transforms;
+    std::vector<std::shared_ptr<const MotionKeys>> motion;
+    std::shared_ptr<const Attributes> shared;
+  };
+  void SwapExpansionState(ExpansionState& s);
+  std::vector<std::unique_ptr<Primitive>>& FramePrimitives();
+  // Where new primitives go: the frame's list, or what a lazy expansion
+  // makes (the hider walks the frame's list meanwhile).
+  std::vector<std::unique_ptr<Primitive>>& NewPrimitives();
+  std::vector<std::unique_ptr<Primitive>>* expansionSink_ = nullptr;
+  const FrameShading& CurrentShading() const;
+  const Options& CurrentOptions() const;
+  bool InMotionBlock() const;
+  std::mutex expansionMutex_;
+  bool expandingWhileRendering_ = false;
+  ri::Frontend* frameSource_ = nullptr;  // delivers the frame being rendered
 };
 
 }  // namespace shl::reyes

@@ -3,6 +3,7 @@
 // current context's Frontend, which checks it and drives the target.
 #include "renderer/ri/ri.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdint>
@@ -69,7 +70,11 @@ namespace {
 struct Context {
   std::unique_ptr<RibWriter> writer;  // when RiBegin writes RIB
   RiTarget* target = nullptr;
-  std::unique_ptr<Frontend> frontend;
+  std::shared_ptr<Frontend> frontend;  // not owned in a borrowed context
+  // --- lazyproc: a context lent to a DSO procedural (RiBeginBorrowed)
+  bool borrowed = false;
+  Context* previous = nullptr;  // current when it began, current again at its end
+  ProceduralHook onProcedural;
   int nextLight = 1, nextObject = 1;
   std::list<std::string> names;  // string handles handed out (stable addresses)
   std::vector<RtPoint> transformed;
@@ -291,8 +296,28 @@ void StartContext(std::unique_ptr<Context> c) {
 void RiBeginTarget(RiTarget* target, const FrontendOptions& options) {
   auto c = std::make_unique<Context>();
   c->target = target;
-  c->frontend = std::make_unique<Frontend>(*target, options);
+  c->frontend = std::make_shared<Frontend>(*target, options);
   StartContext(std::move(c));
+}
+
+RtContextHandle RiBeginBorrowed(RiTarget& target, Frontend& frontend, ProceduralHook onProcedural) {
+  auto c = std::make_unique<Context>();
+  c->target = &target;
+  c->frontend = std::shared_ptr<Frontend>(std::shared_ptr<Frontend>(), &frontend);
+  c->borrowed = true;
+  c->previous = gCurrent;
+  c->onProcedural = std::move(onProcedural);
+  StartContext(std::move(c));
+  return gCurrent;
+}
+
+void RiEndBorrowed(RtContextHandle context) {
+  auto it = std::find_if(gContexts.begin(), gContexts.end(),
+                         [&](const std::unique_ptr<Context>& c) { return c.get() == context; });
+  if (it == gContexts.end()) return;
+  Context* previous = (*it)->previous;
+  gContexts.erase(it);
+  gCurrent = previous;
 }
 
 }  // namespace shl::ri
@@ -341,13 +366,18 @@ RtVoid RiBegin(RtToken name) {
   c->target = c->writer.get();
   FrontendOptions o;
   o.expandArchives = false;  // a RIB writer keeps ReadArchive as written
-  c->frontend = std::make_unique<Frontend>(*c->target, o);
+  c->frontend = std::make_shared<Frontend>(*c->target, o);
   StartContext(std::move(c));
 }
 
 RtVoid RiEnd(void) {
   if (!Active("End")) return;
   Context* c = gCurrent;
+  if (c->borrowed) {
+    // A DSO procedural's context ends when the renderer is done with it.
+    shl::Report(shl::Severity::Error, ApiWhere("End"), "called inside a procedural: ignored");
+    return;
+  }
   c->frontend->Finish();
   if (c->writer) {
     shl::Status s = c->writer->Close();
@@ -784,6 +814,13 @@ RtVoid RiProcedural(RtPointer data, RtBound bound, RtProcSubdivFunc subdiv, RtPr
                      : subdiv == RiProcRunProgram       ? "RunProgram"
                      : subdiv == RiProcDynamicLoad      ? "DynamicLoad"
                                                         : nullptr;
+  if (!name && gCurrent && gCurrent->onProcedural) {
+    // A DSO procedural's own functions: the renderer keeps them (and frees
+    // the data) until it subdivides them.
+    ProceduralHook hook = gCurrent->onProcedural;  // may start contexts of its own
+    hook(data, bound, subdiv, freefunc);
+    return;
+  }
   Call c(RequestId::Procedural);
   if (!name) {
     c.Fail("only RiProcDelayedReadArchive, RiProcRunProgram and RiProcDynamicLoad are supported");

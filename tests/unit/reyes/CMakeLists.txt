@@ -35,3 +35,12 @@ shl_add_unit_test(reyes_visinst SOURCES visinst_test.cpp DEPS shl_reyes shl_imag
 shl_add_unit_test(reyes_writers SOURCES writers_test.cpp DEPS shl_reyes shl_imageio)
 # reyesspeed: the hider's primitive flow (split once per frame, dice rates per piece)
 shl_add_unit_test(reyes_reyesspeed SOURCES reyesspeed_test.cpp DEPS shl_reyes shl_imageio)
+# lazyproc: procedurals run when their bound reaches a bucket, DSO procedurals
+# (a test DSO whose Ri* calls the test program exports to it)
+add_library(lazyproc_dso MODULE lazyproc_dso.cpp)
+target_include_directories(lazyproc_dso PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(lazyproc_dso PROPERTIES PREFIX "")
+shl_add_unit_test(reyes_lazyproc SOURCES lazyproc_test.cpp DEPS shl_reyes shl_imageio ${CMAKE_DL_LIBS})
+target_link_options(reyes_lazyproc_test PRIVATE "LINKER:--export-dynamic-symbol=Ri*" "LINKER:--export-dynamic-symbol=RI_*")
+target_compile_definitions(reyes_lazyproc_test PRIVATE SHL_LAZYPROC_DSO="$<TARGET_FILE:lazyproc_dso>")
+add_dependencies(reyes_lazyproc_test lazyproc_dso)

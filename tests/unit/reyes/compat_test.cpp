@@ -135,10 +135,11 @@ TEST(RenderCompat, RunProgramReadsTheRibTheProgramWritesForItsDetailAndData) {
   double area = 0;
   detail >> area;
   EXPECT_EQ(area, 256);  // the bound covers 16x16 pixels
+  // The DSO is looked for at the request, the program runs when the frame renders.
   ASSERT_EQ(rec.messages.size(), 2u);
-  EXPECT_NE(rec.messages[0].find("Procedural \"RunProgram\": \"no-such-program-here\" could not be run"),
+  EXPECT_NE(rec.messages[0].find("Procedural \"DynamicLoad\": DSO \"menger\" not found on the procedural search path"),
             std::string::npos) << rec.messages[0];
-  EXPECT_NE(rec.messages[1].find("Procedural \"DynamicLoad\": DSO procedurals are not supported, \"menger\" skipped"),
+  EXPECT_NE(rec.messages[1].find("Procedural \"RunProgram\": \"no-such-program-here\" could not be run"),
             std::string::npos) << rec.messages[1];
 }
 

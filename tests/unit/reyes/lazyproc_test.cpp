@@ -1,0 +1,195 @@
+// Procedurals run lazily, when their bound first reaches a bucket
+// (renderer/reyes/procedural.h), and DSO procedurals (Procedural
+// "DynamicLoad") calling Ri* functions into the renderer.
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/sl/services_testutil.h"
+
+namespace shl::reyes {
+namespace {
+
+using sl::testing::Recorder;
+
+// Keeps each diagnostic whole: "file:line:col: warning: message".
+struct LocatedRecorder : ErrorHandler {
+  std::vector<std::string> messages;
+  void Report(const Diagnostic& d) override { messages.push_back(d.ToString()); }
+};
+
+// Orthographic 64x64 view of [-2,2]^2 (a pixel is 1/16 unit, 256 pixels a
+// square unit), eye at z = 0, 16x16 buckets.
+std::string Ortho64() {
+  return "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+         "PixelSamples 2 2\nPixelFilter \"box\" 1 1\n";
+}
+
+// A RunProgram procedural that appends a line to NAME.ran each time it
+// runs (its data is "NAME RADIUS") and answers with a disk of RADIUS.
+void WriteMarkingProgram() {
+  std::ofstream(TestDir() + "mark.sh") << "read detail name radius\necho ran >> \"$name.ran\"\n"
+                                          "echo \"Disk 0 $radius 360\"\nprintf '\\377'\n";
+}
+
+int Runs(const std::string& name) {
+  std::ifstream in(TestDir() + name + ".ran");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
+void ForgetRuns(std::initializer_list<const char*> names) {
+  for (const char* n : names) std::filesystem::remove(TestDir() + n + ".ran");
+}
+
+TEST(LazyProcedural, OnlyAProceduralWhoseBoundReachesABucketRunsAndItRunsOnce) {
+  WriteMarkingProgram();
+  ForgetRuns({"wide", "off"});
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  // "wide" reaches all 16 buckets, "off" none (it lies beyond the right edge).
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n"
+                         "Procedural \"RunProgram\" [\"sh mark.sh\" \"wide 1.5\"] [-1.9 1.9 -1.9 1.9 0 0]\n"
+                         "Translate 10 0 0\n"
+                         "Procedural \"RunProgram\" [\"sh mark.sh\" \"off 1\"] [-1 1 -1 1 0 0]\n"
+                         "WorldEnd\n",
+                         2);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_EQ(Runs("wide"), 1);
+  EXPECT_EQ(Runs("off"), 0);
+  EXPECT_NEAR(Sum(r.image, 3), kPi * 1.5 * 1.5 * 256, kPi * 1.5 * 1.5 * 256 * 0.01);
+}
+
+TEST(LazyProcedural, NestedProceduralsRunInTheStateOfTheirOwnRequest) {
+  WriteMarkingProgram();
+  ForgetRuns({"nested-off"});
+  const std::string dir = TestDir();
+  // The outer archive moves right and turns green, then asks for the inner
+  // one (a disk) there, and for a program far off screen.
+  std::ofstream(dir + "outer.rib") << "Color [0 1 0]\nTranslate 1 0 0\n"
+                                      "Procedural \"DelayedReadArchive\" [\"inner.rib\"] [-0.5 0.5 -0.5 0.5 0 0]\n"
+                                      "Procedural \"RunProgram\" [\"sh mark.sh\" \"nested-off 1\"] [9 10 9 10 0 0]\n";
+  std::ofstream(dir + "inner.rib") << "Disk 0 0.5 360\n";
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nColor [1 0 0]\nTranslate 0 0 5\n"
+                         "Procedural \"DelayedReadArchive\" [\"" + dir + "outer.rib\"] [-2 2 -2 2 0 0]\n"
+                         "Color [0 0 1]\nTranslate -1 0 0\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_NEAR(Sum(r.image, 1), kPi * 0.25 * 256, kPi * 0.25 * 256 * 0.02);  // green, radius 0.5
+  EXPECT_EQ(Sum(r.image, 0), 0);  // neither the colour before the request
+  EXPECT_EQ(Sum(r.image, 2), 0);  // nor the one after it
+  EXPECT_NEAR(r.image.At(48, 32)[1], 1, 1e-6);  // centred at x = 1
+  EXPECT_EQ(Runs("nested-off"), 0);
+}
+
+TEST(LazyProcedural, ImagesAreTheSameForAnyNumberOfThreads) {
+  WriteMarkingProgram();
+  std::string rib = Ortho64() + "WorldBegin\nSurface \"matte\"\nLightSource \"distantlight\" 1\nTranslate 0 0 5\n";
+  for (int k = 0; k < 16; ++k) {
+    const double x = -1.5 + (k % 4), y = -1.5 + (k / 4), radius = 0.3 + 0.04 * k;
+    rib += "AttributeBegin\nTranslate " + std::to_string(x) + " " + std::to_string(y) +
+           " 0\nProcedural \"RunProgram\" [\"sh mark.sh\" \"threads " + std::to_string(radius) +
+           "\"] [-0.5 0.5 -0.5 0.5 -0.5 0.5]\nAttributeEnd\n";
+  }
+  rib += "WorldEnd\n";
+  Rendered one = RenderRib(rib, 1), two = RenderRib(rib, 2);
+  ASSERT_TRUE(one.error.empty()) << one.error;
+  ASSERT_TRUE(two.error.empty()) << two.error;
+  ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
+  EXPECT_EQ(one.image.pixels, two.image.pixels);
+  EXPECT_GT(Sum(one.image, 3), 16 * kPi * 0.09 * 256 * 0.99);
+}
+
+TEST(LazyProcedural, RequestsThatChangeTheFrameAreRefusedWhileItRenders) {
+  std::ofstream(TestDir() + "lights.rib") << "LightSource \"pointlight\" 7\nFormat 8 8 1\nDisk 0 1 360\n";
+  LocatedRecorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n"
+                         "Procedural \"DelayedReadArchive\" [\"" + TestDir() + "lights.rib\"] [-1 1 -1 1 0 0]\n"
+                         "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(rec.messages.size(), 2u) << (rec.messages.empty() ? "" : rec.messages[0]);
+  EXPECT_NE(rec.messages[0].find("lights.rib:1:1: warning: "), std::string::npos) << rec.messages[0];
+  EXPECT_NE(rec.messages[0].find("LightSource: inside a procedural run while the frame renders, ignored"),
+            std::string::npos) << rec.messages[0];
+  EXPECT_NE(rec.messages[1].find("lights.rib:2:1: warning: Format: inside a procedural"), std::string::npos) << rec.messages[1];
+  EXPECT_EQ(r.image.width, 64);
+  EXPECT_NEAR(Sum(r.image, 3), kPi * 256, kPi * 256 * 0.01);
+}
+
+// The test DSO (lazyproc_dso.cpp), loaded here too so that its counters
+// survive the renderer's dlclose.
+struct TestDso {
+  void* handle = ::dlopen(SHL_LAZYPROC_DSO, RTLD_NOW);
+  int Live() const { return reinterpret_cast<int (*)()>(::dlsym(handle, "LazyprocLiveData"))(); }
+  int Subdivisions() const { return reinterpret_cast<int (*)()>(::dlsym(handle, "LazyprocSubdivisions"))(); }
+  ~TestDso() {
+    if (handle) ::dlclose(handle);
+  }
+};
+
+std::string DsoSearchPath() {
+  return "Option \"searchpath\" \"procedural\" [\"" + std::filesystem::path(SHL_LAZYPROC_DSO).parent_path().string() +
+         "\"]\n";
+}
+
+TEST(DsoProcedural, ItsRiCallsAndItsOwnProceduralsRenderInTheAttributesOfTheRequest) {
+  TestDso dso;
+  ASSERT_TRUE(dso.handle) << ::dlerror();
+  const int before = dso.Subdivisions();
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  // Two levels of quarters: 1 + 4 + 16 subdivisions, 16 squares tiling [-1,1]^2.
+  Rendered r = RenderRib(Ortho64() + DsoSearchPath() + "WorldBegin\nSurface \"constant\"\nColor [0 1 0]\n"
+                         "Translate 0 0 5\nProcedural \"DynamicLoad\" [\"lazyproc_dso\" \"2 1\"] [-1 1 -1 1 0 0]\n"
+                         "Color [1 0 0]\nWorldEnd\n",
+                         2);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_NEAR(Sum(r.image, 3), 4 * 256, 1e-3);
+  EXPECT_NEAR(Sum(r.image, 1), 4 * 256, 1e-3);
+  EXPECT_EQ(Sum(r.image, 0), 0);
+  EXPECT_EQ(dso.Subdivisions() - before, 21);
+  EXPECT_EQ(dso.Live(), 0);  // every data block freed
+}
+
+TEST(DsoProcedural, PartsOffScreenAreNeverSubdividedAndTheirDataIsFreed) {
+  TestDso dso;
+  ASSERT_TRUE(dso.handle) << ::dlerror();
+  const int before = dso.Subdivisions();
+  // The square [1.5, 5.5]^2: of its quarters only [1.5, 3.5]^2 reaches the
+  // screen ([-2, 2]^2), and of that one's only [1.5, 2.5]^2; the second
+  // procedural lies wholly off screen.
+  Rendered r = RenderRib(Ortho64() + DsoSearchPath() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n"
+                         "AttributeBegin\nTranslate 3.5 3.5 0\n"
+                         "Procedural \"DynamicLoad\" [\"lazyproc_dso\" \"2 2\"] [-2 2 -2 2 0 0]\nAttributeEnd\n"
+                         "Translate -10 0 0\nProcedural \"DynamicLoad\" [\"lazyproc_dso\" \"3 1\"] [-1 1 -1 1 0 0]\n"
+                         "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(dso.Subdivisions() - before, 3);
+  EXPECT_EQ(dso.Live(), 0);
+  EXPECT_NEAR(Sum(r.image, 3), 0.25 * 256, 1e-3);  // [1.5, 2]^2 of the screen
+}
+
+TEST(DsoProcedural, AMissingDsoIsOneWarningNamingIt) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nProcedural \"DynamicLoad\" [\"no-such-dso\" \"\"] [-1 1 -1 1 0 0]\n"
+                         "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(rec.messages.size(), 1u);
+  EXPECT_NE(rec.messages[0].find("DSO \"no-such-dso\" not found on the procedural search path"), std::string::npos)
+      << rec.messages[0];
+}
+
+}  // namespace
+}  // namespace shl::reyes
