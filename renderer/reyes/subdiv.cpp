@@ -115,6 +115,31 @@ void SidePoint(int side, double t, double* u, double* v) {
   *v = side == 0 ? 0 : side == 2 ? 1 : t;
 }
 
+// Loop meshes' faces are triangles, which Bfr parameterizes over the
+// triangle u, v >= 0, u + v <= 1 with no sub-faces of its own: they are
+// cut like an n-sided face into 3 quadrilaterals, sub-face k from corner k
+// (its (0, 0)) by the midpoints of its two edges at (1, 0) (edge k) and
+// (0, 1) (edge k - 1) to the centre at (1, 1), bilinear in between.
+bool TriangleSubFaces(const Bfr::Parameterization& p) { return p.GetType() == Bfr::Parameterization::TRI; }
+
+// Face coordinates of (u, v) on sub-face `sub` of a face with parameterization p.
+void SubFaceToCoord(const Bfr::Parameterization& p, int sub, const double uv[2], double out[2]) {
+  if (TriangleSubFaces(p)) {
+    double c[4][2];
+    p.GetVertexCoord(sub, c[0]);
+    p.GetEdgeCoord(sub, 0.5, c[1]);
+    p.GetCenterCoord(c[2]);
+    p.GetEdgeCoord((sub + 2) % 3, 0.5, c[3]);
+    const double u = uv[0], v = uv[1];
+    for (int k = 0; k < 2; ++k)
+      out[k] = (1 - u) * (1 - v) * c[0][k] + u * (1 - v) * c[1][k] + u * v * c[2][k] + (1 - u) * v * c[3][k];
+  } else if (p.HasSubFaces()) {
+    p.ConvertNormalizedSubFaceToCoord(sub, uv, out);
+  } else {
+    out[0] = uv[0], out[1] = uv[1];
+  }
+}
+
 void ComputeRates(const SubdivFace& proto, const Camera& camera, double microSide, SubdivDiceRate& rate) {
   const SubdivMesh& mesh = *proto.mesh;
   SubdivFace f = proto;
@@ -215,8 +240,7 @@ void ClassifySides(SubdivMesh::Face& face, const Bfr::Parameterization& param, c
         double u, v;
         SidePoint(side, e, &u, &v);
         const double uv[2] = {u, v};
-        if (param.HasSubFaces()) param.ConvertNormalizedSubFaceToCoord(sub, uv, ends[e]);
-        else ends[e][0] = u, ends[e][1] = v;
+        SubFaceToCoord(param, sub, uv, ends[e]);
       }
       int a = what(ends[0]), b = what(ends[1]);
       if (a > b) std::swap(a, b);
@@ -239,11 +263,7 @@ void ClassifySides(SubdivMesh::Face& face, const Bfr::Parameterization& param, c
 void SubdivFace::FaceCoord(double u, double v, double uv[2]) const {
   const Bfr::Parameterization p = mesh->faces[size_t(face)].surface[0].GetParameterization();
   const double sub[2] = {u, v};
-  if (p.HasSubFaces()) {
-    p.ConvertNormalizedSubFaceToCoord(subFace, sub, uv);
-  } else {
-    uv[0] = u, uv[1] = v;
-  }
+  SubFaceToCoord(p, subFace, sub, uv);
 }
 
 DVec3 SubdivFace::Eval(double u, double v) const {
@@ -328,7 +348,8 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
   Sdc::SchemeType scheme;
   if (schemeName == "catmull-clark") scheme = Sdc::SCHEME_CATMARK;
   else if (schemeName == "bilinear") scheme = Sdc::SCHEME_BILINEAR;
-  else return warn("only \"catmull-clark\" and \"bilinear\" are supported, skipped");
+  else if (schemeName == "loop") scheme = Sdc::SCHEME_LOOP;  // --- lazyproc
+  else return warn("only \"catmull-clark\", \"loop\" and \"bilinear\" are supported, skipped");
 
   const ri::Param* P = params.Find("P");
   if (!P || P->floats.empty() || P->floats.size() % 3 != 0) return warn("needs \"P\" points, skipped");
@@ -338,6 +359,9 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
     if (nVertices[f] < 3 || nVertices[f] >= 4096)
       return warn("face " + std::to_string(f) + " has " + std::to_string(nVertices[f]) +
                   " vertices (3 to 4095 can be subdivided), skipped");
+    if (scheme == Sdc::SCHEME_LOOP && nVertices[f] != 3)
+      return warn("face " + std::to_string(f) + " has " + std::to_string(nVertices[f]) +
+                  " vertices (the Loop scheme subdivides triangles only), skipped");
     faceVertices += size_t(nVertices[f]);
   }
   if (faceVertices != vertices.size())
@@ -504,7 +528,7 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
       face.surface[c].PreparePatchPoints(data[c].data(), desc, face.points[c].data(), desc);
     }
     const Bfr::Parameterization param = face.surface[0].GetParameterization();
-    face.subFaces = param.HasSubFaces() ? param.GetFaceSize() : 1;
+    face.subFaces = param.HasSubFaces() || TriangleSubFaces(param) ? param.GetFaceSize() : 1;
     face.firstSub = mesh->subFaces;
     mesh->subFaces += face.subFaces;
     ClassifySides(face, param, &vertices[faceStart[size_t(f)]], edgeIds, *mesh);

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "renderer/reyes/subdiv.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "tests/unit/sl/services_testutil.h"
 
@@ -189,6 +190,100 @@ TEST(DsoProcedural, AMissingDsoIsOneWarningNamingIt) {
   ASSERT_EQ(rec.messages.size(), 1u);
   EXPECT_NE(rec.messages[0].find("DSO \"no-such-dso\" not found on the procedural search path"), std::string::npos)
       << rec.messages[0];
+}
+
+// SubdivisionMesh "loop" -------------------------------------------------------
+
+// The regular tetrahedron with corners v (|v|^2 = 3, v.w = -1 for two
+// corners), faces wound outwards.
+const char* kTetrahedron =
+    "SubdivisionMesh \"loop\" [3 3 3 3] [0 1 2  0 3 1  0 2 3  1 3 2] [] [] [] []\n"
+    "  \"P\" [1 1 1  1 -1 -1  -1 1 -1  -1 -1 1]\n";
+const DVec3 kTetraCorners[4] = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+
+// The faces (sub-faces) SubdivisionFaces makes of a mesh given as in RIB.
+std::vector<std::unique_ptr<ParametricSurface>> LoopFaces(std::vector<int> counts, std::vector<int> indices,
+                                                          std::vector<std::string> tags, std::vector<int> nArgs,
+                                                          std::vector<int> ints, std::vector<float> floats,
+                                                          std::vector<float> points) {
+  ri::ParamList params;
+  params.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point}).floats = std::move(points);
+  std::vector<std::unique_ptr<ParametricSurface>> faces;
+  std::vector<std::string> warnings;
+  SubdivisionFaces("loop", counts, indices, tags, nArgs, ints, floats, params, faces, warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings[0];
+  return faces;
+}
+
+TEST(LoopSubdiv, ATetrahedronsLimitLiesInsideItsHullWithItsCornersAtAFifth) {
+  auto faces = LoopFaces({3, 3, 3, 3}, {0, 1, 2, 0, 3, 1, 0, 2, 3, 1, 3, 2}, {}, {}, {}, {},
+                         {1, 1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1});
+  ASSERT_EQ(faces.size(), 12u);  // three quadrilaterals per triangle
+  double nearest = 1e9, farthest = 0;
+  for (const auto& f : faces)
+    for (int j = 0; j <= 8; ++j)
+      for (int i = 0; i <= 8; ++i) {
+        const DVec3 p = f->Eval(i / 8.0, j / 8.0);
+        // Inside the hull: every barycentric weight (1 + p.v) / 4 is positive.
+        for (const DVec3& v : kTetraCorners) ASSERT_GT(1 + glm::dot(p, v), 0.05) << i << " " << j;
+        nearest = std::min(nearest, glm::length(p)), farthest = std::max(farthest, glm::length(p));
+      }
+  // Loop's limit rule for a vertex of valence 3 (beta = 3/16): 2/5 of it
+  // and 1/5 of each neighbour, i.e. v / 5 here, as the corners sum to 0.
+  for (const auto& f : faces) {
+    const DVec3 corner = f->Eval(0, 0);
+    double best = 1e9;
+    for (const DVec3& v : kTetraCorners) best = std::min(best, glm::length(corner - v / 5.0));
+    EXPECT_LT(best, 1e-9) << corner.x << " " << corner.y << " " << corner.z;
+  }
+  EXPECT_NEAR(farthest, std::sqrt(3.0) / 5, 1e-9);  // the corners are the farthest points
+  EXPECT_GT(nearest, 0.2);
+}
+
+// A square [-1,1]^2 of 3x3 points cut into 8 triangles, corners sharp and
+// boundaries interpolated.
+const char* kFlatSquare =
+    "SubdivisionMesh \"loop\" [3 3 3 3 3 3 3 3] [0 1 4  0 4 3  1 2 5  1 5 4  3 4 7  3 7 6  4 5 8  4 8 7]\n"
+    "  [\"interpolateboundary\" \"corner\"] [0 0 4 1] [0 2 6 8] [10]\n"
+    "  \"P\" [-1 -1 0  0 -1 0  1 -1 0  -1 0 0  0 0 0  1 0 0  -1 1 0  0 1 0  1 1 0]\n";
+
+TEST(LoopSubdiv, AFlatTriangleMeshStaysFlatAndCoversItsPolygonWithoutCracks) {
+  auto faces = LoopFaces({3, 3, 3, 3, 3, 3, 3, 3}, {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4, 3, 4, 7, 3, 7, 6, 4, 5, 8, 4, 8, 7},
+                         {"interpolateboundary", "corner"}, {0, 0, 4, 1}, {0, 2, 6, 8}, {10},
+                         {-1, -1, 0, 0, -1, 0, 1, -1, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 1, 0, 0, 1, 0, 1, 1, 0});
+  ASSERT_EQ(faces.size(), 24u);
+  for (const auto& f : faces)
+    for (int j = 0; j <= 4; ++j)
+      for (int i = 0; i <= 4; ++i) {
+        const DVec3 p = f->Eval(i / 4.0, j / 4.0);
+        ASSERT_NEAR(p.z, 0, 1e-12);
+        ASSERT_LE(std::max(std::abs(p.x), std::abs(p.y)), 1 + 1e-9);
+      }
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" + kFlatSquare +
+                         "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_NEAR(Sum(r.image, 3), 4 * 256, 1e-3);  // exactly the square's 32x32 pixels
+  for (int y = 16; y < 48; ++y)
+    for (int x = 16; x < 48; ++x) ASSERT_EQ(r.image.At(x, y)[3], 1.f) << x << " " << y;
+}
+
+TEST(LoopSubdiv, ATetrahedronRendersAsASmoothBlobInsideItsOutline) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  // Seen along z, the hull's outline is the square [-1,1]^2 (the corners
+  // project onto its corners); the limit's corners are at a fifth.
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n" +
+                         std::string(kTetrahedron) + "WorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  const double area = Sum(r.image, 3) / 256;
+  EXPECT_GT(area, 4 * 0.2 * 0.2);  // more than the square through the limit's corners
+  EXPECT_LT(area, 4 * 0.5 * 0.5);
+  for (int y = 30; y < 34; ++y)
+    for (int x = 30; x < 34; ++x) ASSERT_EQ(r.image.At(x, y)[3], 1.f) << x << " " << y;
 }
 
 }  // namespace
