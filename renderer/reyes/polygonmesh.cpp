@@ -63,11 +63,6 @@ Box PolygonMesh::CameraBound() const {
   return FromFloat(mesh->bounds[size_t(lo + (hi - lo) / 2)]);
 }
 
-void PolygonMesh::Extents(const Camera&, bool, double* lenU, double* lenV) const {
-  const Box b = CameraBound();
-  *lenU = *lenV = b.Empty() ? 0 : glm::length(b.hi - b.lo);
-}
-
 void PolygonMesh::Split(bool, std::vector<std::unique_ptr<Primitive>>& out) const {
   auto inherit = [&](Primitive& child) {
     child.attributes = attributes;

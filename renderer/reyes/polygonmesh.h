@@ -14,8 +14,8 @@
 #include <mutex>
 #include <vector>
 
+#include "renderer/reyes/aggregate.h"
 #include "renderer/reyes/polygon.h"
-#include "renderer/reyes/primitive.h"
 
 namespace shl::reyes {
 
@@ -35,25 +35,14 @@ struct PolygonMeshData {
   std::vector<FloatBox> bounds;
 };
 
-class PolygonMesh : public Primitive {
+// Ranges split in the middle of their patches and never dice (aggregate.h).
+class PolygonMesh : public AggregatePrimitive {
  public:
   std::shared_ptr<PolygonMeshData> mesh;
   int lo = 0, hi = 0;  // the patches [lo, hi) of mesh->patches
 
-  bool Aggregate() const override { return true; }
   Box CameraBound() const override;
-  // Both the camera-space diagonal of the bound: a range splits in the
-  // middle of its patches whichever way it is asked to.
-  void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
-  void SplitAtDepth(const Camera&, double, std::vector<std::unique_ptr<Primitive>>& out) const override {
-    Split(true, out);
-  }
-  // Ranges never dice: they split down to their patches, which do.
-  bool HasDiceRate() const override { return false; }
-  bool SetDiceRate(const Camera&, double, int) override { return false; }
-  bool DiceSize(int, int*, int*, bool* splitU) const override { return *splitU = true, false; }
-  void Dice(int, int, const Camera&, Grid&) const override {}
 
  private:
   Box PatchBound(int i) const;

@@ -157,11 +157,6 @@ Box ProceduralPrimitive::CameraBound() const {
   return box;
 }
 
-void ProceduralPrimitive::Extents(const Camera&, bool, double* lenU, double* lenV) const {
-  const Box b = CameraBound();
-  *lenU = *lenV = b.Empty() ? 0 : glm::length(b.hi - b.lo);
-}
-
 void ProceduralPrimitive::Expand() const {
   ProceduralExpansion& e = *expansion;
   std::call_once(e.once, [&] {

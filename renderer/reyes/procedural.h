@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "renderer/reyes/primitive.h"
+#include "renderer/reyes/aggregate.h"
 #include "renderer/ri/ri.h"
 #include "renderer/ri/target.h"
 #include "util/error.h"
@@ -67,24 +67,15 @@ struct ProceduralExpansion {
   std::vector<Box> rangeBounds, pieceBounds;
 };
 
-class ProceduralPrimitive : public Primitive {
+class ProceduralPrimitive : public AggregatePrimitive {
  public:
   std::shared_ptr<ProceduralExpansion> expansion;
   int lo = -1, hi = -1;  // a range of expansion->made; -1: the unexpanded procedural
 
   const ProceduralCall& Call() const { return expansion->call; }
-  bool Aggregate() const override { return true; }
   Box CameraBound() const override;
-  void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   // The first split runs the procedural.
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
-  void SplitAtDepth(const Camera&, double, std::vector<std::unique_ptr<Primitive>>& out) const override {
-    Split(true, out);
-  }
-  bool HasDiceRate() const override { return false; }
-  bool SetDiceRate(const Camera&, double, int) override { return false; }
-  bool DiceSize(int, int*, int*, bool* splitU) const override { return *splitU = true, false; }
-  void Dice(int, int, const Camera&, Grid&) const override {}
 
  private:
   void Expand() const;

@@ -127,6 +127,30 @@ TEST(LazyProcedural, RequestsThatChangeTheFrameAreRefusedWhileItRenders) {
   EXPECT_NEAR(Sum(r.image, 3), kPi * 256, kPi * 256 * 0.01);
 }
 
+TEST(LazyProcedural, AFrameThatTracesRaysRunsEveryProceduralFirstAndItsGeometryOccludes) {
+  WriteMarkingProgram();
+  ForgetRuns({"traced-off"});
+  std::ofstream(TestDir() + "occl.sl") << "surface occl() { Ci = occlusion(P, normal(0, 0, -1), 256); Oi = 1; }\n";
+  std::ofstream(TestDir() + "occluder.rib") << "Surface \"constant\"\nDisk 0 0.7 360\n";
+  // The ground faces the camera; a disk hangs between them, written
+  // directly or read by a procedural: rays see the same scene.
+  const std::string head = Ortho64() + "WorldBegin\nTranslate 0 0 5\nSurface \"occl\"\n"
+                           "Polygon \"P\" [-2 -2 0  2 -2 0  2 2 0  -2 2 0]\nTranslate 0 0 -0.5\n";
+  Rendered direct = RenderRib(head + "Surface \"constant\"\nDisk 0 0.7 360\nWorldEnd\n");
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  Rendered lazy = RenderRib(head + "Procedural \"DelayedReadArchive\" [\"" + TestDir() +
+                            "occluder.rib\"] [-1 1 -1 1 0 0]\nTranslate 20 0 0\n"
+                            "Procedural \"RunProgram\" [\"sh mark.sh\" \"traced-off 1\"] [-1 1 -1 1 0 0]\n"
+                            "WorldEnd\n");
+  ASSERT_TRUE(direct.error.empty()) << direct.error;
+  ASSERT_TRUE(lazy.error.empty()) << lazy.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_EQ(Runs("traced-off"), 1);  // run although off screen: a ray might have reached it
+  EXPECT_LT(direct.image.At(44, 32)[0], 0.9f);  // the ground beside the disk is occluded
+  EXPECT_EQ(direct.image.pixels, lazy.image.pixels);
+}
+
 // The test DSO (lazyproc_dso.cpp), loaded here too so that its counters
 // survive the renderer's dlclose.
 struct TestDso {
