@@ -310,5 +310,21 @@ TEST(LoopSubdiv, ATetrahedronRendersAsASmoothBlobInsideItsOutline) {
     for (int x = 30; x < 34; ++x) ASSERT_EQ(r.image.At(x, y)[3], 1.f) << x << " " << y;
 }
 
+TEST(LoopSubdiv, InfinitelySharpCreasesOnEveryEdgeGiveTheTetrahedronItself) {
+  Recorder rec;
+  ScopedErrorHandler scope(&rec);
+  // Creased edges stay straight between corner vertices and each face stays
+  // in its plane: seen along z, the outline is the square [-1,1]^2.
+  Rendered r = RenderRib(Ortho64() + "WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\n"
+                         "SubdivisionMesh \"loop\" [3 3 3 3] [0 1 2  0 3 1  0 2 3  1 3 2]\n"
+                         "  [\"crease\" \"crease\" \"crease\" \"crease\"] [4 1 2 1 2 1 2 1] [0 1 2 0  0 3  1 3  2 3]\n"
+                         "  [10 10 10 10] \"P\" [1 1 1  1 -1 -1  -1 1 -1  -1 -1 1]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(rec.messages.empty()) << rec.messages[0];
+  EXPECT_NEAR(Sum(r.image, 3), 4 * 256, 4 * 256 * 0.005);
+  for (int y = 17; y < 47; ++y)
+    for (int x = 17; x < 47; ++x) ASSERT_EQ(r.image.At(x, y)[3], 1.f) << x << " " << y;
+}
+
 }  // namespace
 }  // namespace shl::reyes
