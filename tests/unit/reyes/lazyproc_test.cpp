@@ -151,6 +151,23 @@ TEST(LazyProcedural, AFrameThatTracesRaysRunsEveryProceduralFirstAndItsGeometryO
   EXPECT_EQ(direct.image.pixels, lazy.image.pixels);
 }
 
+TEST(LazyProcedural, WhatItMakesMovesWithTheTransformMotionOfTheRequest) {
+  std::ofstream(TestDir() + "square.rib") << "Polygon \"P\" [-0.5 -0.5 0  0.5 -0.5 0  0.5 0.5 0  -0.5 0.5 0]\n";
+  // The square moves one unit right over the shutter: as a procedural it
+  // blurs exactly as when written directly.
+  const std::string head = Ortho64() + "Shutter 0 1\nWorldBegin\nSurface \"constant\"\nTranslate -0.5 0 5\n"
+                           "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 1 0 0\nMotionEnd\n";
+  Rendered direct = RenderRib(head + "Polygon \"P\" [-0.5 -0.5 0  0.5 -0.5 0  0.5 0.5 0  -0.5 0.5 0]\nWorldEnd\n");
+  Rendered lazy = RenderRib(head + "Procedural \"DelayedReadArchive\" [\"" + TestDir() +
+                            "square.rib\"] [-0.5 0.5 -0.5 0.5 0 0]\nWorldEnd\n");
+  ASSERT_TRUE(direct.error.empty()) << direct.error;
+  ASSERT_TRUE(lazy.error.empty()) << lazy.error;
+  EXPECT_NEAR(Sum(direct.image, 3), 256, 256 * 0.02);  // a unit square's coverage, smeared
+  EXPECT_GT(direct.image.At(44, 32)[3], 0.f);           // reaches x = 0.75, beyond the square at time 0
+  EXPECT_LT(direct.image.At(44, 32)[3], 1.f);
+  EXPECT_EQ(direct.image.pixels, lazy.image.pixels);
+}
+
 // The test DSO (lazyproc_dso.cpp), loaded here too so that its counters
 // survive the renderer's dlclose.
 struct TestDso {
