@@ -309,8 +309,8 @@ void Renderer::ExpandHere(const ProceduralCall& call) {
 // A DSO's Subdivide with a C API context lent to it: its Ri* calls reach
 // this renderer through fe; an RiProcedural with functions of its own
 // becomes a lazy procedural like the others (the DSO stays loaded for it).
-void Renderer::SubdivideThroughCApi(ri::Frontend& fe, const std::shared_ptr<void>& library, RtProcSubdivFunc subdivide,
-                                    RtPointer data, double detail) {
+void Renderer::SubdivideThroughCApi(ri::Frontend& fe, const std::shared_ptr<void>& library,
+                                    void (*subdivide)(void*, float), void* data, double detail) {
   auto onProcedural = [this, library](RtPointer d, const RtFloat b[6], RtProcSubdivFunc s, RtProcFreeFunc f) {
     ProceduralCall call;
     call.functions = std::make_shared<ProceduralFunctions>();

@@ -26,7 +26,6 @@
 #include "renderer/reyes/primitive.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/reyes/shading.h"
-#include "renderer/ri/ri.h"
 #include "renderer/ri/target.h"
 #include "renderer/sl/shaderlibrary.h"
 
@@ -298,8 +297,9 @@ class Renderer : public ri::RiTarget {
   void AddProcedural(ProceduralCall call);
   void ExpandHere(const ProceduralCall& call);
   std::vector<std::unique_ptr<Primitive>> ExpandLazily(const ProceduralPrimitive& placeholder);
-  void SubdivideThroughCApi(ri::Frontend& fe, const std::shared_ptr<void>& library, RtProcSubdivFunc subdivide,
-                            RtPointer data, double detail);
+  // (subdivide and data: RtProcSubdivFunc and RtPointer of renderer/ri/ri.h)
+  void SubdivideThroughCApi(ri::Frontend& fe, const std::shared_ptr<void>& library, void (*subdivide)(void*, float),
+                            void* data, double detail);
   void PrepareProcedurals();
   bool RefusedWhileRendering(const ri::RiRequest& request);
   std::vector<std::string> ProceduralSearchPath() const;
