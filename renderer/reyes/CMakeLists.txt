@@ -23,6 +23,9 @@ target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
 target_sources(shl_reyes PRIVATE cull.cpp blobby.cpp)
 # mesh: polygon meshes as one primitive of face ranges
 target_sources(shl_reyes PRIVATE polygonmesh.cpp)
+# lazyproc: DSO procedurals (Procedural "DynamicLoad")
+target_sources(shl_reyes PRIVATE dynamicload.cpp)
+target_link_libraries(shl_reyes PRIVATE ${CMAKE_DL_LIBS})
 # area: the frame's ray scene (rayscene.cpp), area lights
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples
@@ -33,6 +36,3 @@ target_sources(shl_reyes PRIVATE rayinstances.cpp)
 target_sources(shl_reyes PRIVATE shaderpool.cpp)
 # reyesspeed: the frame's bucket layout and raster bounds, its split tree
 target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)
-# lazyproc: DSO procedurals (Procedural "DynamicLoad")
-target_sources(shl_reyes PRIVATE dynamicload.cpp)
-target_link_libraries(shl_reyes PRIVATE ${CMAKE_DL_LIBS})
