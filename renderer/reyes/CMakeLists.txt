@@ -23,6 +23,9 @@ target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
 target_sources(shl_reyes PRIVATE cull.cpp blobby.cpp)
 # mesh: polygon meshes as one primitive of face ranges
 target_sources(shl_reyes PRIVATE polygonmesh.cpp)
+# lazyproc: DSO procedurals (Procedural "DynamicLoad")
+target_sources(shl_reyes PRIVATE dynamicload.cpp)
+target_link_libraries(shl_reyes PRIVATE ${CMAKE_DL_LIBS})
 # area: the frame's ray scene (rayscene.cpp), area lights
 target_sources(shl_reyes PRIVATE rayscene.cpp arealight.cpp)
 target_link_libraries(shl_reyes PRIVATE shl_sh)  # the radical inverse of the samples
