@@ -65,7 +65,7 @@ void FromHost(CallContext& c, ArgRef* a, const char* function) {
   Deliver(c, a, found, c.n);
 }
 
-// FromHost into an array output (element-major, as the VM stores arrays).
+// FromHost into an array output (through the ArgRef's strides).
 void FromHostArray(CallContext& c, ArgRef* a, const char* function) {
   std::vector<float> f;
   std::vector<std::string> s;

@@ -80,9 +80,9 @@ void CopySlots(const View& from, const View& to, std::span<const int> points) {
   const long fromStride = from.varying ? long(from.ps) * long(kScalar) : 0;
   const long toStride = long(to.ps) * long(kScalar);
   // The loop whose writes are contiguous goes innermost: points when the
-  // destination keeps a slot of every point together (the VM's
-  // element-major registers), slots when it keeps a point's slots together
-  // (the plugin's layout).
+  // destination keeps a slot of every point together (element-major
+  // storage), slots when it keeps a point's slots together (the plugin's
+  // layout).
   if (to.ps <= to.es || from.elems * from.comps == 1) {
     for (int e = 0; e < from.elems; ++e)
       for (int c = 0; c < from.comps; ++c) {
