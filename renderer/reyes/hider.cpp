@@ -151,6 +151,29 @@ class BucketRenderer {
   std::vector<int> lensOrder_, lensStart_;
   void OrderSamplesByLensRegion();
   std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
+  // --- mblur: motion blur, each pixel's samples ordered by time stratum
+  // (kTimeStrata strata over the shutter; stratum k holds the times in
+  // [stratumEdge_[k], stratumEdge_[k + 1]), the last also its end),
+  // timeStart_[k * pixels + pixel] the first of stratum k in timeOrder_
+  // (stratum-major, so that a row of pixels reads adjacent starts; k =
+  // kTimeStrata: the pixel's end).
+  // Empty when the shutter does not open.
+  static constexpr int kTimeStrata = 64;
+  std::vector<int> timeOrder_, timeStart_;
+  std::vector<float> timeX_, timeY_;  // the samples' positions in timeOrder_'s order
+  std::vector<float> stratumEdge_;
+  void OrderSamplesByTimeStratum();
+  // A grid point projected at the end of a shutter interval.
+  struct EdgePoint {
+    double x, y, z;  // raster position and camera depth
+    double shift;    // the lens shift (circle of confusion, signed)
+    bool behindEye;
+  };
+  std::vector<EdgePoint> edgePoints_;  // (intervals + 1) rows of the grid's points
+  // How far (in micropolygon sizes plus a pixel) a grid may move during one
+  // interval: fewer intervals cost more samples tested, more cost more
+  // bounds (8: fastest on Aqsis' features/motionblur/camera.rib).
+  static constexpr double kIntervalTravel = 8;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -209,6 +232,8 @@ void BucketRenderer::SetupSamples() {
       if (blurred_) SetupTimeAndLens(rng, base);
     }
   if (blurred_ && dofScale_ > 0) OrderSamplesByLensRegion();
+  if (blurred_ && o_.shutter[1] > o_.shutter[0]) OrderSamplesByTimeStratum();
+  else timeStart_.clear();
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
@@ -242,6 +267,36 @@ void BucketRenderer::OrderSamplesByLensRegion() {
     }
   }
   lensStart_.back() = pixels * spp_;
+}
+
+// The strata's edges: equal parts of the shutter, the outer two moved out
+// to the bucket's earliest and latest sample times should rounding put a
+// time beyond the shutter.
+void BucketRenderer::OrderSamplesByTimeStratum() {
+  const int pixels = w_ * h_;
+  const float open = o_.shutter[0], close = o_.shutter[1];
+  stratumEdge_.resize(kTimeStrata + 1);
+  for (int k = 0; k <= kTimeStrata; ++k) stratumEdge_[size_t(k)] = open + (close - open) * k / kTimeStrata;
+  for (float t : time_)
+    stratumEdge_[0] = std::min(stratumEdge_[0], t), stratumEdge_.back() = std::max(stratumEdge_.back(), t);
+  // The stratum of a time: how many inner edges lie at or before it.
+  const auto stratumOf = [&](size_t s) {
+    return int(std::upper_bound(stratumEdge_.begin() + 1, stratumEdge_.end() - 1, time_[s]) - (stratumEdge_.begin() + 1));
+  };
+  timeOrder_.resize(size_t(pixels) * spp_);
+  timeStart_.assign(size_t(pixels) * (kTimeStrata + 1), 0);
+  std::vector<int>& stratum = scratch_;
+  stratum.resize(size_t(spp_));
+  for (int p = 0; p < pixels; ++p) {
+    int count[kTimeStrata] = {}, fill[kTimeStrata];
+    for (int k = 0; k < spp_; ++k) ++count[stratum[size_t(k)] = stratumOf(size_t(p) * spp_ + k)];
+    int at = p * spp_;
+    for (int r = 0; r < kTimeStrata; ++r) timeStart_[size_t(r) * pixels + p] = fill[r] = at, at += count[r];
+    timeStart_[size_t(kTimeStrata) * pixels + p] = at;
+    for (int k = 0; k < spp_; ++k) timeOrder_[size_t(fill[stratum[size_t(k)]]++)] = p * spp_ + k;
+  }
+  timeX_.resize(timeOrder_.size()), timeY_.resize(timeOrder_.size());
+  for (size_t k = 0; k < timeOrder_.size(); ++k) timeX_[k] = sx_[size_t(timeOrder_[k])], timeY_[k] = sy_[size_t(timeOrder_[k])];
 }
 
 void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& prims, FrameImage& img) {
@@ -438,13 +493,67 @@ void BucketRenderer::InsertSample(const Grid& g, int s, float z, const int idx[3
   Insert(s, z, c, op, aovTmp_.data());
 }
 
+// A cheap and conservative test of a moving micropolygon against a sample
+// of time t in a shutter interval [ta, tb] during which its corners move
+// along straight lines in camera space (no motion key inside): each corner
+// is placed by interpolating its raster positions at the interval's ends,
+// which is off the true (perspective) position by at most a quarter of
+// |dz| / z of its raster travel, and moved by the lens point through the
+// circle of confusion the corner has at one end or the other (the shift is
+// monotonic in time). A sample outside the box of those places, grown by
+// their errors, misses the micropolygon; the exact test projects the
+// corners at the sample's time, which costs a division per coordinate.
+struct QuickReject {
+  bool usable = false, lens = false;
+  double x0[4], dx[4], y0[4], dy[4], err[4][2], shiftA[4], shiftB[4];
+  double ta = 0, invSpan = 0;
+  template <typename EdgePoint>
+  void Set(const EdgePoint* a, const EdgePoint* b, const int v[4], float tA, float tB) {
+    ta = tA, invSpan = tB > tA ? 1.0 / (double(tB) - double(tA)) : 0;
+    for (int c = 0; c < 4; ++c) {
+      const EdgePoint &p = a[v[c]], &q = b[v[c]];
+      x0[c] = p.x, dx[c] = q.x - p.x, y0[c] = p.y, dy[c] = q.y - p.y;
+      const double bend = 0.25 * std::abs(q.z - p.z) / std::min(std::abs(p.z), std::abs(q.z));
+      const double pad = 1e-3 + 1e-9 * (std::abs(p.x) + std::abs(p.y) + std::abs(q.x) + std::abs(q.y));
+      err[c][0] = bend * std::abs(dx[c]) + pad, err[c][1] = bend * std::abs(dy[c]) + pad;
+      shiftA[c] = p.shift, shiftB[c] = q.shift;
+      lens = lens || p.shift != 0 || q.shift != 0;
+    }
+  }
+  // lx, ly: the sample's lens point times the raster scale of a unit shift.
+  bool Misses(float x, float y, float t, double lx, double ly) const {
+    const double u = std::clamp((double(t) - ta) * invSpan, 0.0, 1.0);
+    double minX = 1e300, maxX = -1e300, minY = 1e300, maxY = -1e300;
+    if (!lens) {
+      for (int c = 0; c < 4; ++c) {
+        const double cx = x0[c] + u * dx[c], cy = y0[c] + u * dy[c];
+        minX = std::min(minX, cx - err[c][0]), maxX = std::max(maxX, cx + err[c][0]);
+        minY = std::min(minY, cy - err[c][1]), maxY = std::max(maxY, cy + err[c][1]);
+      }
+      return x < minX || x > maxX || y < minY || y > maxY;
+    }
+    for (int c = 0; c < 4; ++c) {
+      const double sxa = shiftA[c] * lx, sxb = shiftB[c] * lx, sya = shiftA[c] * ly, syb = shiftB[c] * ly;
+      const double cx = x0[c] + u * dx[c], cy = y0[c] + u * dy[c];
+      minX = std::min(minX, cx - err[c][0] + std::min(sxa, sxb)), maxX = std::max(maxX, cx + err[c][0] + std::max(sxa, sxb));
+      minY = std::min(minY, cy - err[c][1] + std::min(sya, syb)), maxY = std::max(maxY, cy + err[c][1] + std::max(sya, syb));
+    }
+    return x < minX || x > maxX || y < minY || y > maxY;
+  }
+};
+
 // Micropolygons that move (motion blur) or blur (depth of field): each
 // sample sees the corners where they are at its time, through its point on
-// the lens (shading stays that of the first time, as Reyes does). The
-// shutter is cut into intervals, each visited over the micropolygon's
-// raster bound during it (exact: a point moving along a line in camera
-// space moves along a line on screen) grown by the largest circle of
-// confusion of its corners then, and only by the samples of its times.
+// the lens (shading stays that of the first time, as Reyes does). A moving
+// micropolygon's shutter is cut into intervals of whole time strata, as many
+// (a power of two, at most kTimeStrata) as make it move about its own size
+// plus a pixel during each; each interval is visited over the micropolygon's
+// raster bound during it (exact: a point moving along a line in camera space
+// moves along a line on screen; motion keys inside the interval are corners
+// of the path) grown by the largest circle of confusion of its corners then,
+// and only by the samples of its strata (timeOrder_). Every sample is still
+// tested once per micropolygon with the same arithmetic, so how the shutter
+// is cut does not change the image.
 void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
   const bool oneSided = g.attributes->sides == 1;
@@ -453,7 +562,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
   const double invFocus = dofScale_ > 0 ? 1.0 / o_.focalDistance : 0;
   const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
-  const int intervals = keys > 1 && close > open ? 8 : 1;
+  const bool moving = keys > 1 && !timeStart_.empty();  // samples ordered by time stratum
   keyP_.resize(size_t(keys) * 4);
   // Corner c of the current micropolygon at time t (linear between keys).
   auto cornerAt = [&](float t, int c) {
@@ -464,6 +573,56 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
     const double f = (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)]);
     return keyP_[size_t(k) * 4 + c] * (1 - f) + keyP_[size_t(k + 1) * 4 + c] * f;
   };
+  // The corners at time t projected: their box grown into *box (x0, y0, x1,
+  // y1), their largest circle of confusion into *coc; true when one is
+  // behind the eye.
+  auto addCornersAt = [&](float t, double box[4], double* coc) {
+    bool behindEye = false;
+    for (int c = 0; c < 4; ++c) {
+      const DVec3 P = cornerAt(t, c);
+      if (cam_.perspective && P.z <= kEyePlane) behindEye = true;
+      const DVec3 q = cam_.ToRaster(P);
+      box[0] = std::min(box[0], q.x), box[1] = std::min(box[1], q.y);
+      box[2] = std::max(box[2], q.x), box[3] = std::max(box[3], q.y);
+      if (dofScale_ > 0) *coc = std::max(*coc, dofScale_ * std::abs(invFocus - 1 / P.z));
+    }
+    return behindEye;
+  };
+  // Moving: the grid's points projected at the ends of the intervals, once
+  // per grid (each point is a corner of up to four micropolygons). The
+  // grid's intervals: enough that its points move about a micropolygon's
+  // size plus a pixel in each.
+  const size_t nPoints = size_t(g.Size()), pixels = size_t(w_) * h_;
+  int gridIntervals = 1;
+  if (moving) {
+    const auto projectRow = [&](float t, size_t row) {
+      for (size_t p = 0; p < nPoints; ++p) {
+        for (int k = 0; k < keys; ++k) {
+          const std::vector<float>& a = k == 0 ? g.P : g.motionP[size_t(k - 1)];
+          keyP_[size_t(k) * 4] = DVec3(a[p * 3], a[p * 3 + 1], a[p * 3 + 2]);
+        }
+        // Corner 0 of keyP_ holds point p's keys, so cornerAt's corner 0 is p.
+        const DVec3 P = cornerAt(t, 0);
+        const DVec3 q = cam_.ToRaster(P);
+        const double shift = dofScale_ > 0 ? dofScale_ * (invFocus - 1 / P.z) : 0;
+        edgePoints_[row * nPoints + p] = {q.x, q.y, P.z, shift, cam_.perspective && P.z <= kEyePlane};
+      }
+    };
+    edgePoints_.resize(2 * nPoints);
+    projectRow(stratumEdge_[0], 0), projectRow(stratumEdge_[kTimeStrata], 1);
+    double travel = 0, x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (size_t p = 0; p < nPoints; ++p) {
+      const EdgePoint &a = edgePoints_[p], &b = edgePoints_[nPoints + p];
+      travel = std::max({travel, std::abs(b.x - a.x), std::abs(b.y - a.y)});
+      x0 = std::min(x0, a.x), x1 = std::max(x1, a.x), y0 = std::min(y0, a.y), y1 = std::max(y1, a.y);
+    }
+    const double micropolygon = std::max(x1 - x0, y1 - y0) / std::max(1, std::max(g.nu, g.nv) - 1);
+    while (gridIntervals < kTimeStrata && travel > kIntervalTravel * (micropolygon + 1) * gridIntervals) gridIntervals *= 2;
+    edgePoints_.resize(size_t(gridIntervals + 1) * nPoints);
+    std::copy(edgePoints_.begin() + ptrdiff_t(nPoints), edgePoints_.begin() + ptrdiff_t(2 * nPoints),
+              edgePoints_.begin() + ptrdiff_t(size_t(gridIntervals) * nPoints));
+    for (int e = 1; e < gridIntervals; ++e) projectRow(stratumEdge_[size_t(e * kTimeStrata / gridIntervals)], size_t(e));
+  }
   for (int j = 0; j + 1 < g.nv; ++j)
     for (int i = 0; i + 1 < g.nu; ++i) {
       const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
@@ -484,29 +643,50 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           still[c] = cam_.ToRaster(P);
           if (dofScale_ > 0 && blurred_) stillShift[c] = dofScale_ * (invFocus - 1 / P.z);
         }
+      // The intervals: strata [iv * kTimeStrata / intervals, (iv + 1) *
+      // kTimeStrata / intervals) when moving, else the one whole shutter.
+      const int intervals = moving ? gridIntervals : 1, strataPerInterval = kTimeStrata / intervals;
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
       bool flatDone = false;
       for (int iv = 0; iv < intervals; ++iv) {
-        const float ta = open + (close - open) * iv / intervals, tb = open + (close - open) * (iv + 1) / intervals;
-        double minX = 1e300, maxX = -1e300, minY = 1e300, maxY = -1e300, coc = 0;
+        const int sa = iv * strataPerInterval, sb = sa + strataPerInterval;
+        const float ta = moving ? stratumEdge_[size_t(sa)] : open, tb = moving ? stratumEdge_[size_t(sb)] : close;
+        double box[4] = {1e300, 1e300, -1e300, -1e300}, coc = 0;
         bool behindEye = false;
-        for (float t : {ta, tb})
-          for (int c = 0; c < 4; ++c) {
-            const DVec3 P = cornerAt(t, c);
-            if (cam_.perspective && P.z <= kEyePlane) behindEye = true;
-            const DVec3 q = cam_.ToRaster(P);
-            minX = std::min(minX, q.x), maxX = std::max(maxX, q.x), minY = std::min(minY, q.y), maxY = std::max(maxY, q.y);
-            if (dofScale_ > 0) coc = std::max(coc, dofScale_ * std::abs(invFocus - 1 / P.z));
-          }
+        QuickReject quick;
+        if (!moving) {
+          behindEye = addCornersAt(ta, box, &coc);
+          behindEye = addCornersAt(tb, box, &coc) || behindEye;
+        } else {
+          for (size_t row : {size_t(iv) * nPoints, size_t(iv + 1) * nPoints})
+            for (int c = 0; c < 4; ++c) {
+              const EdgePoint& q = edgePoints_[row + size_t(v[c])];
+              box[0] = std::min(box[0], q.x), box[1] = std::min(box[1], q.y);
+              box[2] = std::max(box[2], q.x), box[3] = std::max(box[3], q.y);
+              coc = std::max(coc, std::abs(q.shift)), behindEye = behindEye || q.behindEye;
+            }
+          quick.usable = true;
+          for (int k = 0; k < keys; ++k)  // the path's corners inside the interval
+            if (g.motionTimes[size_t(k)] > ta && g.motionTimes[size_t(k)] < tb) {
+              behindEye = addCornersAt(g.motionTimes[size_t(k)], box, &coc) || behindEye;
+              quick.usable = false;
+            }
+          if (!behindEye && quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
+        }
         if (behindEye) continue;
-        minX -= coc * xScale, maxX += coc * xScale, minY -= coc * yScale, maxY += coc * yScale;
+        const double minX = box[0] - coc * xScale, maxX = box[2] + coc * xScale;
+        const double minY = box[1] - coc * yScale, maxY = box[3] + coc * yScale;
         if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
         const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
         const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
-        auto testSample = [&](int s) {
+        // Samples outside the interval's box (padded for rounding) cannot
+        // see the micropolygon (tested on the positions in time order).
+        const float bx0 = float(minX - 1e-3), bx1 = float(maxX + 1e-3), by0 = float(minY - 1e-3), by1 = float(maxY + 1e-3);
+        auto testSample = [&](int s) __attribute__((always_inline)) {
+          const float x = sx_[size_t(s)], y = sy_[size_t(s)];
           const float t = blurred_ ? time_[size_t(s)] : open;
-          if (t < ta || (t >= tb && iv + 1 < intervals)) return;  // another interval's
+          if (quick.usable && quick.Misses(x, y, t, lensX_[size_t(s)] * xScale, -lensY_[size_t(s)] * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
           for (int c = 0; c < 4 && keys == 1; ++c) {
@@ -526,7 +706,6 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
           }
-          const float x = sx_[size_t(s)], y = sy_[size_t(s)];
           // Most samples of a wide blur miss the shifted micropolygon:
           // outside its box they cannot be in either triangle.
           if (x < std::min(std::min(pts[0].x, pts[1].x), std::min(pts[2].x, pts[3].x)) ||
@@ -578,6 +757,17 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             }
           continue;
         }
+        if (moving) {
+          for (int py = py0; py <= py1; ++py)
+            for (int px = px0; px <= px1; ++px) {
+              const size_t at = size_t(py - rect_.y0) * w_ + (px - rect_.x0);
+              for (int k = timeStart_[size_t(sa) * pixels + at]; k < timeStart_[size_t(sb) * pixels + at]; ++k) {
+                const float x = timeX_[size_t(k)], y = timeY_[size_t(k)];
+                if (x >= bx0 && x <= bx1 && y >= by0 && y <= by1) testSample(timeOrder_[size_t(k)]);
+              }
+            }
+          continue;
+        }
         for (int py = py0; py <= py1; ++py)
           for (int px = px0; px <= px1; ++px) {
             const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -586,6 +776,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
       }
     }
 }
+
 
 void BucketRenderer::Resolve() {
   const size_t n = sx_.size();
