@@ -87,6 +87,41 @@ class ConeSampler {
   float shift1_ = 0, turnC_ = 1, turnS_ = 0, sinMax_ = 1, oneMinusCosMax_ = 1;
 };
 
+// --- mblur: the times of a point's rays over the shutter, as fractions in
+// [0, 1) (what a RayScene's moving meshes take): ray k at the radical
+// inverse of k in base 3 shifted by the point's own offset, so that with
+// its direction's (k + 1/2)/n and Phi_2(k) (ConeSampler) a point's rays
+// form a three-dimensional Hammersley set and time does not follow
+// direction. All 0 (shutter open, where Reyes shades) when nothing in the
+// scene moves.
+class RayTimes {
+ public:
+  RayTimes(bool moving, uint64_t pointSeed)
+      : moving_(moving), shift_(moving ? SplitMix64{pointSeed ^ 0x71e5ull}.UniformFloat() : 0.f) {}
+  bool Moving() const { return moving_; }
+  float operator()(int k) const {
+    if (!moving_) return 0;
+    constexpr int kTable = 4096;
+    static const std::vector<float> table = [] {
+      std::vector<float> t(kTable);
+      for (int j = 0; j < kTable; ++j) t[size_t(j)] = float(RadicalInverse(uint64_t(j), 3));
+      return t;
+    }();
+    const float t = (k >= 0 && k < kTable ? table[size_t(k)] : float(RadicalInverse(uint64_t(k), 3))) + shift_;
+    return t - std::floor(t);
+  }
+
+ private:
+  bool moving_;
+  float shift_;
+};
+
+// Ray r at time t (RayTimes).
+inline Ray AtTime(Ray r, float t) {
+  r.time = t;
+  return r;
+}
+
 inline const sl::NamedArg* FindOption(const std::vector<sl::NamedArg>& options, const char* name) {
   for (const sl::NamedArg& o : options)
     if (o.name == name) return &o;

@@ -254,6 +254,7 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
       if (steps.empty()) continue;
       auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry");
       if (!id) return id.status();
+      out->moving = true;
       if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
       out->attributes_[*id] = p->attributes;
       continue;

@@ -116,6 +116,8 @@ class RayScene {
   int displacementErrors = 0;
   std::string firstDisplacementError;
   mutable std::atomic<int64_t> raysTraced{0};  // by the frame's shaders
+  // --- mblur: some geometry moves over the shutter (rays then carry times, RayTimes)
+  bool moving = false;
   RayInstancing instancing;  // --- visinst: ObjectInstance as Embree instances
 
  private:

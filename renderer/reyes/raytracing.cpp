@@ -105,13 +105,14 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     const float bias = biasOption.Given() ? biasOption.At(i, 0) : MicropolygonBias(grid, i);
     const ConeSampler sample(axis, angle == cone.angle ? cone : ConeSampler::Cone(angle), true,
                              PointSeed(grid, i, 0x0cc1));
+    const RayTimes times(rays.moving, PointSeed(grid, i, 0x0cc1));
     if (samples > kRaysPerStream) {
       // A huge sample count: this point alone, in streams of kRaysPerStream.
       int blocked = 0;
       for (int k0 = 0; k0 < samples; k0 += kRaysPerStream) {
         std::vector<Ray> chunk;
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
-          chunk.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
+          chunk.push_back(AtTime(Ray(p, sample(k, samples), bias, std::max(maxdist, bias)), times(k)));
         if (sides == Sides::Both) rays.Occluded(chunk);
         else OccludedFromSide(rays, chunk, sides);
         for (const Ray& r : chunk) blocked += r.Blocked();
@@ -121,7 +122,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     }
     owners.push_back({i, samples});
     for (int k = 0; k < samples; ++k)
-      batch.emplace_back(p, sample(k, samples), bias, std::max(maxdist, bias));
+      batch.push_back(AtTime(Ray(p, sample(k, samples), bias, std::max(maxdist, bias)), times(k)));
     if (batch.size() >= kRaysPerStream) flush();
   }
   if (!owners.empty()) flush();
@@ -265,12 +266,13 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     const float base = setup.samplebase.At(i, 0);
     const uint64_t seed = PointSeed(grid, i, 0x6a7);
     const ConeSampler sample(valid ? glm::normalize(dir) : Vec3(0, 0, 1), setup.cone, setup.cosine, seed);
+    const RayTimes times(rays.moving, seed);
     for (int k = first; k < first + count; ++k) {
       if (!valid) {
         stream.rays.emplace_back(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
       } else {
         const Vec3 o = base != 0 ? p + SampleBaseOffset(grid, i, base, seed, k) : p;
-        stream.rays.emplace_back(o, sample(k, setup.samples), bias, std::max(maxdist, bias));
+        stream.rays.push_back(AtTime(Ray(o, sample(k, setup.samples), bias, std::max(maxdist, bias)), times(k)));
       }
       stream.owners.push_back({i, k});
       if (stream.rays.size() >= size_t(kRaysPerStream)) flush();

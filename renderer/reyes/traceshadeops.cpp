@@ -149,19 +149,26 @@ float Bias(const FloatOption& bias, const Grid* grid, int i) {
 
 // The segment rays of transmission() and ray-traced shadow(): `samples`
 // directions in the cone of half-angle `cone` around the way from `from` to
-// `to`, each ending `bias` short of the distance between them.
+// `to`, each ending `bias` short of the distance between them, at times
+// over the shutter when something moves (then n rays along the axis differ).
 void AddSegmentRays(RayBatch& batch, int i, const Vec3& from, const Vec3& to, int samples, float cone, float bias,
-                    uint64_t seed) {
+                    uint64_t seed, bool moving) {
   const Vec3 d = to - from;
   const float len = glm::length(d);
   const Vec3 axis = d / len;
   if (samples == 0) return;
+  const RayTimes times(moving, seed);
   if (samples == 1 || cone <= 0) {
-    batch.Add(i, Ray(from, axis, bias, std::max(bias, len - bias)));  // n equal rays: one does
+    if (!moving) {
+      batch.Add(i, Ray(from, axis, bias, std::max(bias, len - bias)));  // n equal rays: one does
+      return;
+    }
+    for (int k = 0; k < samples; ++k) batch.Add(i, AtTime(Ray(from, axis, bias, std::max(bias, len - bias)), times(k)));
     return;
   }
   const ConeSampler sample(axis, ConeSampler::Cone(cone), false, seed);
-  for (int k = 0; k < samples; ++k) batch.Add(i, Ray(from, sample(k, samples), bias, std::max(bias, len - bias)));
+  for (int k = 0; k < samples; ++k)
+    batch.Add(i, AtTime(Ray(from, sample(k, samples), bias, std::max(bias, len - bias)), times(k)));
 }
 
 // Traces a batch of segment rays and adds each ray's transmittance.
@@ -254,9 +261,12 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
     const int samples = SamplesOption(samplesOption, i);
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf)), angle = ConeOption(cone, i);
     const ConeSampler sample(glm::normalize(r), ConeSampler::Cone(angle), false, PointSeed(c.grid, i, 0x7ace));
-    if (samples > 0 && angle <= 0) emit(Ray(p, glm::normalize(r), b, far));  // n equal rays: one does
+    const RayTimes times(c.rays.moving, PointSeed(c.grid, i, 0x7ace));
+    if (samples > 0 && angle <= 0 && !times.Moving()) emit(Ray(p, glm::normalize(r), b, far));  // n equal rays: one does
+    else if (angle <= 0)
+      for (int k = 0; k < samples; ++k) emit(AtTime(Ray(p, glm::normalize(r), b, far), times(k)));
     else
-      for (int k = 0; k < samples; ++k) emit(Ray(p, sample(k, samples), b, far));
+      for (int k = 0; k < samples; ++k) emit(AtTime(Ray(p, sample(k, samples), b, far), times(k)));
     return samples;
   });
 }
@@ -279,7 +289,8 @@ Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& ar
       continue;
     }
     if (!ValidAxis(b - a)) continue;  // the same point: nothing in between
-    AddSegmentRays(batch, i, a, b, samples, ConeOption(cone, i), Bias(bias, c.grid, i), PointSeed(c.grid, i, 0x7a5));
+    AddSegmentRays(batch, i, a, b, samples, ConeOption(cone, i), Bias(bias, c.grid, i), PointSeed(c.grid, i, 0x7a5),
+                   c.rays.moving);
     if (batch.Full()) TransmitBatch(c, batch, acc);
   }
   if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
@@ -315,7 +326,7 @@ Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, co
     const float angle = cone.Given() ? ConeOption(cone, i)
                                      : std::clamp(blur.At(i, 0) * width.At(i, 1), 0.0f, float(std::numbers::pi / 2));
     AddSegmentRays(batch, i, p, light, samples, std::isfinite(angle) ? angle : 0.0f, Bias(bias, c.grid, i),
-                   PointSeed(c.grid, i, 0x5ad0));
+                   PointSeed(c.grid, i, 0x5ad0), c.rays.moving);
     if (batch.Full()) TransmitBatch(c, batch, acc);
   }
   if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
@@ -355,7 +366,8 @@ Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>&
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf));
     const ConeSampler sample(glm::normalize(n), ConeSampler::Cone(coneOption.At(i, float(std::numbers::pi / 2))), true,
                              PointSeed(c.grid, i, 0x1d1f));
-    for (int k = 0; k < samples; ++k) emit(Ray(p, sample(k, samples), b, far));
+    const RayTimes times(c.rays.moving, PointSeed(c.grid, i, 0x1d1f));
+    for (int k = 0; k < samples; ++k) emit(AtTime(Ray(p, sample(k, samples), b, far), times(k)));
     return samples;
   });
 }

@@ -1,7 +1,10 @@
 // Motion blur over time: the hider's shutter intervals (hider.cpp) against
-// closed forms for paths with motion keys inside the shutter.
+// closed forms for paths with motion keys inside the shutter, and the times
+// of the rays shaders trace (raysampling.h RayTimes) against the
+// time-averaged occlusion of a moving occluder.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -79,6 +82,46 @@ TEST(MotionBlur, TheImageDoesNotDependOnThreadsOrHowFarThingsMove) {
   ASSERT_TRUE(one.error.empty()) << one.error;
   EXPECT_EQ(one.image.pixels, two.image.pixels);
   EXPECT_GT(Sum(one.image, 3), 100);
+}
+
+// Cosine-weighted occlusion of a point by a parallel disk of radius r at
+// height h whose axis passes at distance a from the point (the
+// differential-area-to-disk form factor).
+double DiskFormFactor(double r, double h, double a) {
+  if (a < 1e-9) return r * r / (r * r + h * h);
+  const double H = h / a, R = r / a;
+  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
+}
+
+TEST(MotionBlur, OcclusionRaysAreSpreadOverTheShutter) {
+  std::ofstream(TestDir() + "occlmoving.sl")
+      << "surface occlmoving() { Ci = occlusion(P, normal(0, 0, 1), 1024); Oi = 1; }\n";
+  // A 2 x 2 ground at z = 0 seen from below (orthographic, 9 x 9 pixels of
+  // one unjittered sample: pixel (4 + k, 4) sees x = 2k/9) under a disk of
+  // radius 1 at height 0.8 that slides from above the origin to x = 4 over
+  // the first half of the shutter and rests there for the second.
+  const std::string rib =
+      "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\n"
+      "PixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\n"
+      "ShadingInterpolation \"smooth\"\nShutter 0 1\nTranslate 0 0 1\nWorldBegin\n"
+      "Attribute \"visibility\" \"int trace\" [1]\nAttributeBegin\nSurface \"occlmoving\"\n"
+      "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nAttributeBegin\n"
+      "MotionBegin [0 0.5]\nTranslate 0 0 0.8\nTranslate 4 0 0.8\nMotionEnd\nDisk 0 1 360\nAttributeEnd\nWorldEnd\n";
+  Rendered r = RenderRib(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  for (int k = 0; k <= 4; ++k) {
+    const double x = 2.0 * k / 9.0;
+    // The occlusion averaged over the shutter: the disk's axis at 8t until
+    // t = 1/2, then at 4.
+    double expected = 0;
+    const int n = 20000;
+    for (int j = 0; j < n; ++j) {
+      const double t = (j + 0.5) / n;
+      expected += DiskFormFactor(1, 0.8, std::abs(x - std::min(8 * t, 4.0))) / n;
+    }
+    // At shutter open alone it would be DiskFormFactor(1, 0.8, x): 0.61 at x = 0.
+    EXPECT_NEAR(r.image.At(4 + k, 4)[0], expected, 0.01) << "x = " << x;
+  }
 }
 
 }  // namespace
