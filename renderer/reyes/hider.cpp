@@ -671,12 +671,12 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               behindEye = addCornersAt(g.motionTimes[size_t(k)], box, &coc) || behindEye;
               quick.usable = false;
             }
-          if (!behindEye && quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
         }
         if (behindEye) continue;
         const double minX = box[0] - coc * xScale, maxX = box[2] + coc * xScale;
         const double minY = box[1] - coc * yScale, maxY = box[3] + coc * yScale;
         if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
+        if (quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
         const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
         const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
@@ -758,10 +758,12 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           continue;
         }
         if (moving) {
+          const int* first = &timeStart_[size_t(sa) * pixels];
+          const int* last = &timeStart_[size_t(sb) * pixels];
           for (int py = py0; py <= py1; ++py)
             for (int px = px0; px <= px1; ++px) {
               const size_t at = size_t(py - rect_.y0) * w_ + (px - rect_.x0);
-              for (int k = timeStart_[size_t(sa) * pixels + at]; k < timeStart_[size_t(sb) * pixels + at]; ++k) {
+              for (int k = first[at]; k < last[at]; ++k) {
                 const float x = timeX_[size_t(k)], y = timeY_[size_t(k)];
                 if (x >= bx0 && x <= bx1 && y >= by0 && y <= by1) testSample(timeOrder_[size_t(k)]);
               }
