@@ -170,10 +170,10 @@ class BucketRenderer {
     bool behindEye;
   };
   std::vector<EdgePoint> edgePoints_;  // (intervals + 1) rows of the grid's points
-  // How far (in micropolygon sizes plus a pixel) a grid may move during one
-  // interval: fewer intervals cost more samples tested, more cost more
-  // bounds (8: fastest on Aqsis' features/motionblur/camera.rib).
-  static constexpr double kIntervalTravel = 8;
+  // What one shutter interval's bound costs a micropolygon, in pixel visits
+  // (measured on Aqsis' features/motionblur/camera.rib and a sphere rushing
+  // at the camera under depth of field).
+  static constexpr double kIntervalCost = 15;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -610,14 +610,24 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
     };
     edgePoints_.resize(2 * nPoints);
     projectRow(stratumEdge_[0], 0), projectRow(stratumEdge_[kTimeStrata], 1);
-    double travel = 0, x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    double travelX = 0, travelY = 0, blur = 0, x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
     for (size_t p = 0; p < nPoints; ++p) {
       const EdgePoint &a = edgePoints_[p], &b = edgePoints_[nPoints + p];
-      travel = std::max({travel, std::abs(b.x - a.x), std::abs(b.y - a.y)});
+      travelX = std::max(travelX, std::abs(b.x - a.x)), travelY = std::max(travelY, std::abs(b.y - a.y));
+      blur = std::max({blur, std::abs(a.shift), std::abs(b.shift)});
       x0 = std::min(x0, a.x), x1 = std::max(x1, a.x), y0 = std::min(y0, a.y), y1 = std::max(y1, a.y);
     }
+    // A micropolygon's box during one of n intervals, in pixels: its size,
+    // a pixel, its circle of confusion and 1/n of its travel on each axis.
+    // The count costs n bounds (kIntervalCost pixel visits each) plus
+    // the pixels of n boxes plus the samples in them (spp / n a pixel).
     const double micropolygon = std::max(x1 - x0, y1 - y0) / std::max(1, std::max(g.nu, g.nv) - 1);
-    while (gridIntervals < kTimeStrata && travel > kIntervalTravel * (micropolygon + 1) * gridIntervals) gridIntervals *= 2;
+    const double wx = micropolygon + 1 + 2 * blur * std::abs(xScale), wy = micropolygon + 1 + 2 * blur * std::abs(yScale);
+    const auto cost = [&](int n) {
+      const double box = (wx + travelX / n) * (wy + travelY / n);
+      return n * kIntervalCost + n * box + box * spp_;
+    };
+    while (gridIntervals < kTimeStrata && cost(2 * gridIntervals) < cost(gridIntervals)) gridIntervals *= 2;
     edgePoints_.resize(size_t(gridIntervals + 1) * nPoints);
     std::copy(edgePoints_.begin() + ptrdiff_t(nPoints), edgePoints_.begin() + ptrdiff_t(2 * nPoints),
               edgePoints_.begin() + ptrdiff_t(size_t(gridIntervals) * nPoints));
