@@ -545,9 +545,9 @@ struct QuickReject {
 // Micropolygons that move (motion blur) or blur (depth of field): each
 // sample sees the corners where they are at its time, through its point on
 // the lens (shading stays that of the first time, as Reyes does). A moving
-// micropolygon's shutter is cut into intervals of whole time strata, as many
-// (a power of two, at most kTimeStrata) as make it move about its own size
-// plus a pixel during each; each interval is visited over the micropolygon's
+// grid's shutter is cut into intervals of whole time strata (a power of two,
+// at most kTimeStrata, the count its cost model below finds cheapest); each
+// interval is visited over the micropolygon's
 // raster bound during it (exact: a point moving along a line in camera space
 // moves along a line on screen; motion keys inside the interval are corners
 // of the path) grown by the largest circle of confusion of its corners then,
@@ -589,9 +589,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
     return behindEye;
   };
   // Moving: the grid's points projected at the ends of the intervals, once
-  // per grid (each point is a corner of up to four micropolygons). The
-  // grid's intervals: enough that its points move about a micropolygon's
-  // size plus a pixel in each.
+  // per grid (each point is a corner of up to four micropolygons).
   const size_t nPoints = size_t(g.Size()), pixels = size_t(w_) * h_;
   int gridIntervals = 1;
   if (moving) {
