@@ -71,7 +71,7 @@ TEST(MotionBlur, KeysInsideTheShutterHoldTheEndsStill) {
   EXPECT_LT(WorstColumn(r.image, coverage), 0.02);
 }
 
-TEST(MotionBlur, TheImageDoesNotDependOnThreadsOrHowFarThingsMove) {
+TEST(MotionBlur, ThreeKeysUnderDepthOfFieldRenderTheSameOnAnyThreadCount) {
   // A sphere rushing at a perspective camera through three keys, with depth
   // of field: bit-identical for 1 and 2 threads.
   const std::string rib =
