@@ -44,3 +44,4 @@ shl_add_unit_test(reyes_lazyproc SOURCES lazyproc_test.cpp DEPS shl_reyes shl_im
 target_link_options(reyes_lazyproc_test PRIVATE "LINKER:--export-dynamic-symbol=Ri*" "LINKER:--export-dynamic-symbol=RI_*")
 target_compile_definitions(reyes_lazyproc_test PRIVATE SHL_LAZYPROC_DSO="$<TARGET_FILE:lazyproc_dso>")
 add_dependencies(reyes_lazyproc_test lazyproc_dso)
+shl_add_unit_test(reyes_mblur SOURCES mblur_test.cpp DEPS shl_reyes shl_imageio)
