@@ -81,10 +81,17 @@ constexpr float kSplat = 0.3f;
 // circle further than this plus its radius from the axis misses the face.
 const float kFaceCornerAngle = std::acos(1 / std::sqrt(3.0f));
 const float kCosCorner = std::cos(kFaceCornerAngle), kSinCorner = std::sin(kFaceCornerAngle);
-// Up to this angle from a face's axis (plus the circle's reach) the pixels
-// a circle touches are bounded by its projection onto the face.
-constexpr float kNearAxis = 1.2f;
-const float kCosNearAxis = std::cos(kNearAxis), kSinNearAxis = std::sin(kNearAxis);
+// The range of a face coordinate (x_U / x_A, the gnomonic projection) over
+// the cap of directions within angle reach (sine s) of the unit direction
+// d, whose cosine to the face's axis is a > s (the cap stays in front of
+// the face) and whose component along that coordinate's axis is du: the
+// planes x_U = t x_A through the cap's edge are tangent to it where
+// (du - t a)^2 = s^2 (1 + t^2), a quadratic in t.
+void CapRange(float a, float du, float s, float& lo, float& hi) {
+  const float denom = a * a - s * s;
+  const float root = s * std::sqrt(std::max(0.0f, a * a + du * du - s * s));
+  lo = (a * du - root) / denom, hi = (a * du + root) / denom;
+}
 
 }  // namespace
 
@@ -182,21 +189,26 @@ void CubeRaster::AddDisk(const Vec3& d, float rho, const Vec3& colour, float dep
   // the face, and within which its bound on the face is small.
   const float cosMiss =
       kFaceCornerAngle + reach < kPiF ? kCosCorner * cosReachAngle - kSinCorner * sinReachAngle : -1.0f;
-  const float cosNear = reach < kNearAxis ? kCosNearAxis * cosReachAngle + kSinNearAxis * sinReachAngle : 2.0f;
   for (int f = 0; f < 6; ++f) {
     const float a = d[Axis(f)] * Sign(f);  // cosine to the face's axis
     if (a < cosMiss || fullPixels_[f] == res_ * res_) continue;
-    // The pixels the circle can touch: around the gnomonic projection of d
-    // onto the face, where a unit of angle is at most 1/cos^2 units of the
-    // face; the whole face when the circle reaches too near its horizon.
+    // The pixels whose centres the circle's reach can touch: those within
+    // the exact range of its cap on the face in each coordinate (a little
+    // wider against rounding); the whole face when the cap reaches behind
+    // the face's plane.
     int i0 = 0, i1 = res_ - 1, j0 = 0, j1 = res_ - 1;
-    if (a > cosNear) {
-      const float u = d[(Axis(f) + 1) % 3] / a, v = d[(Axis(f) + 2) % 3] / a;
-      // cos(theta + reach) with cos(theta) = a.
-      const float c = a * cosReachAngle - std::sqrt(std::max(0.0f, 1 - a * a)) * sinReachAngle, half = reach / (c * c);
-      auto cell = [&](float x) { return int(std::floor((x + 1) / step)); };
-      i0 = std::max(0, cell(u - half)), i1 = std::min(res_ - 1, cell(u + half));
-      j0 = std::max(0, cell(v - half)), j1 = std::min(res_ - 1, cell(v + half));
+    if (reach < kPiF / 2 && a > sinReachAngle) {
+      float ulo, uhi, vlo, vhi;
+      CapRange(a, d[(Axis(f) + 1) % 3], sinReachAngle, ulo, uhi);
+      CapRange(a, d[(Axis(f) + 2) % 3], sinReachAngle, vlo, vhi);
+      // Pixel i's centre is at -1 + (i + 0.5) step (clamped first: near the
+      // face's plane the range is huge).
+      constexpr float kSlack = 1e-3f;
+      auto cell = [&](float x) { return (std::clamp(x, -2.0f, 2.0f) + 1) / step - 0.5f; };
+      auto first = [&](float x) { return int(std::ceil(cell(x) - kSlack)); };
+      auto last = [&](float x) { return int(std::floor(cell(x) + kSlack)); };
+      i0 = std::max(0, first(ulo)), i1 = std::min(res_ - 1, last(uhi));
+      j0 = std::max(0, first(vlo)), j1 = std::min(res_ - 1, last(vhi));
     }
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
