@@ -102,6 +102,7 @@ class PointBasedShader {
   std::vector<Vec3> groupP_, groupN_;
   std::vector<Drawn> drawn_;
   std::vector<std::pair<float, uint32_t>> order_;  // (distance, index in drawn_), sorted
+  std::vector<std::pair<float, uint32_t>> orderScratch_;
   std::vector<uint32_t> stack_;
   PointBasedCounts counts_;
 };
