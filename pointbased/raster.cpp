@@ -124,16 +124,15 @@ void CubeRaster::Clear() {
   std::fill(colour_.begin(), colour_.end(), Vec3(0));
 }
 
-void CubeRaster::AddToPixel(size_t p, float overlap, const Vec3& colour, float depth, float thickness) {
+inline void CubeRaster::AddToPixel(size_t p, float overlap, const Vec3& colour, float depth, float thickness) {
   if (depth > layerEnd_[p]) {  // a new layer starts behind what is there
     behind_[p] = coverage_[p];
     layerEnd_[p] = depth + thickness;
   }
-  // The layer's own coverage adds up to at most 1; it shows through the
-  // part the layers in front leave open.
-  const float open = 1 - behind_[p];
-  const float layer = open > 0 ? (coverage_[p] - behind_[p]) / open : 1;
-  const float add = std::min(overlap, 1 - layer) * open;
+  // The layer's own coverage (coverage - behind, as a fraction of the part
+  // the layers in front leave open, 1 - behind) adds up to at most 1, so
+  // the pixel's coverage grows by overlap * open up to 1 in all.
+  const float add = std::min(overlap * (1 - behind_[p]), 1 - coverage_[p]);
   if (add <= 0) return;
   coverage_[p] = std::min(1.0f, coverage_[p] + add);
   colour_[p] += add * colour;
