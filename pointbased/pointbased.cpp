@@ -31,10 +31,10 @@ float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) {
 // of n: how far a disk of radius r can rise above the plane its centre is
 // in, as a fraction of r (0 for disks parallel to the tangent plane).
 float LargestTilt(const SurfelTree::Node& node, const Vec3& n) {
-  const float l = glm::length(node.areaNormal);
+  const float l = node.normalLength;
   if (node.coneCos <= 0 || !(l > 0)) return 1;
   const float cosBeta = std::abs(glm::dot(node.areaNormal, n)) / l;  // the axis against the line of n
-  const float sinGamma = std::sqrt(std::max(0.0f, 1 - node.coneCos * node.coneCos));
+  const float sinGamma = node.sinCone;
   if (cosBeta <= sinGamma) return 1;  // some normal is perpendicular to n
   const float sinBeta = std::sqrt(std::max(0.0f, 1 - cosBeta * cosBeta));
   return std::min(1.0f, sinBeta * node.coneCos + cosBeta * sinGamma);  // sin(beta + gamma)
@@ -67,8 +67,6 @@ bool Hidden(const SurfelTree::Node& node, float extent, const Vec3& P, const Vec
   return highest + node.maxRadius * LargestTilt(node, N) <=
          kGrazing * std::max(DistanceToBox(node.lo, node.hi, P), extent);
 }
-
-float Extent(const SurfelTree::Node& node) { return 0.5f * glm::length(node.hi - node.lo) + node.maxRadius; }
 
 // A group's far cluster is seen from each of its points within
 // spread / distance radians of the direction from the centre, where its
@@ -164,7 +162,7 @@ void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3
     ++counts_.nodes;
     if (DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
     // Nothing of a node under the tangent plane is seen (disk centres below it are skipped).
-    const float extent = Extent(node);
+    const float extent = node.extent;
     if (Hidden(node, extent, P, N) || (!node.leaf && AddCluster(node, extent, P, 0) == Fit::Drawn)) continue;
     // A leaf: its disks one by one (near enough to open its parent, a few
     // disks as one circle tile the raster worse: the wall test loses 0.05).
@@ -202,7 +200,7 @@ void PointBasedShader::CollectFar(const SurfelTree& tree, const Vec3* P, const V
     stack_.pop_back();
     ++counts_.nodes;
     if (DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
-    const float extent = Extent(node);
+    const float extent = node.extent;
     bool hidden = true;
     for (size_t i = 0; i < n && hidden; ++i) hidden = Hidden(node, extent, P[i], N[i]);
     if (hidden) continue;

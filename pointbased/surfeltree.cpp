@@ -125,6 +125,9 @@ void SurfelTree::Summarise(Node& n) const {
     n.coneCos = angle >= kPiF ? -1.0f : std::cos(angle);
   }
   n.centroid = n.area > 0 ? n.centroid / n.area : 0.5f * (n.lo + n.hi);
+  n.extent = 0.5f * glm::length(n.hi - n.lo) + n.maxRadius;
+  n.normalLength = glm::length(n.areaNormal);
+  n.sinCone = std::sqrt(std::max(0.0f, 1 - n.coneCos * n.coneCos));
 }
 
 bool SurfelTree::OneSided(const Node& n, const Vec3& w) {
@@ -132,11 +135,9 @@ bool SurfelTree::OneSided(const Node& n, const Vec3& w) {
   // The normals are within gamma of the axis; w is at angle beta from it:
   // no normal is perpendicular to w when |beta - pi/2| > gamma, that is
   // |cos beta| > sin gamma.
-  const float l = glm::length(n.areaNormal);
-  if (!(l > 0)) return false;
-  const float cosBeta = glm::dot(n.areaNormal, w) / l;
-  const float sinGamma = std::sqrt(std::max(0.0f, 1 - n.coneCos * n.coneCos));
-  return std::abs(cosBeta) > sinGamma;
+  if (!(n.normalLength > 0)) return false;
+  const float cosBeta = glm::dot(n.areaNormal, w) / n.normalLength;
+  return std::abs(cosBeta) > n.sinCone;
 }
 
 float SurfelTree::ProjectedArea(const Node& n, const Vec3& w, const float* y, Sides sides) {

@@ -36,21 +36,26 @@ enum class Sides { Both, Front, Back };
 
 class SurfelTree {
  public:
+  // What every lookup reads of a node comes first (one or two cache lines);
+  // the spherical harmonics only when it is drawn as one cluster.
   struct Node {
     Vec3 lo{0}, hi{0};       // bound of the disks' centres
     Vec3 centroid{0};        // area-weighted
     float area = 0;          // sum of the disks' areas
     float maxRadius = 0;     // largest disk radius below this node
-    ClusterSh front{};       // SH of sum a_i max(0, n_i . w), w towards the viewer
-    std::array<ClusterSh, 3> power{};  // the same weighted by each disk's radiosity
+    float extent = 0;        // half the bound's diagonal plus maxRadius: a bounding sphere's radius
     // Where no disk's normal is perpendicular to w the projected areas are
     // exact and linear in w: sum a_i n_i . w. The normals lie within
-    // coneCos (cosine of a half-angle) of normalize(areaNormal).
+    // coneCos (cosine of a half-angle; sinCone its sine) of
+    // areaNormal / normalLength.
     Vec3 areaNormal{0};                // sum a_i n_i
-    std::array<Vec3, 3> powerNormal{};  // sum a_i B_i n_i per channel
-    float coneCos = 1;
+    float normalLength = 0;            // |areaNormal|
+    float coneCos = 1, sinCone = 0;
     uint32_t first = 0, count = 0;     // surfels (leaf) or children (inner node)
     bool leaf = true;
+    std::array<Vec3, 3> powerNormal{};  // sum a_i B_i n_i per channel
+    ClusterSh front{};       // SH of sum a_i max(0, n_i . w), w towards the viewer
+    std::array<ClusterSh, 3> power{};  // the same weighted by each disk's radiosity
   };
 
   // At most this many disks per leaf.
