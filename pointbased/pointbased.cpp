@@ -23,9 +23,9 @@ float HighestAbove(const Vec3& lo, const Vec3& hi, const Vec3& p, const Vec3& n)
   return glm::dot(n, centre - p) + glm::dot(glm::abs(n), half);
 }
 
-float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) {
-  return glm::length(glm::max(glm::max(lo - p, p - hi), Vec3(0)));
-}
+Vec3 OutsideBox(const Vec3& lo, const Vec3& hi, const Vec3& p) { return glm::max(glm::max(lo - p, p - hi), Vec3(0)); }
+
+float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) { return glm::length(OutsideBox(lo, hi, p)); }
 
 // The largest sine of the angle between a node's disk normals and the line
 // of n: how far a disk of radius r can rise above the plane its centre is
@@ -64,6 +64,11 @@ float AngularRadius(float projectedArea, float d) { return std::atan(std::sqrt(p
 bool Hidden(const SurfelTree::Node& node, float extent, const Vec3& P, const Vec3& N) {
   const float highest = HighestAbove(node.lo, node.hi, P, N);
   if (highest <= 0) return true;
+  // Most nodes rise well above the slab: that is clear from squares alone
+  // (with a margin against rounding, so that the exact test below decides
+  // every case near the edge).
+  const Vec3 out = OutsideBox(node.lo, node.hi, P);
+  if (highest * highest > 1.0001f * kGrazing * kGrazing * std::max(glm::dot(out, out), extent * extent)) return false;
   return highest + node.maxRadius * LargestTilt(node, N) <=
          kGrazing * std::max(DistanceToBox(node.lo, node.hi, P), extent);
 }
@@ -155,12 +160,13 @@ void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3
   const auto& nodes = tree.nodes();
   const auto& surfels = tree.surfels();
   const Sides sides = options_.sides;
+  const bool limited = std::isfinite(options_.maxDist);  // else no node is too far
   stack_.assign(start.begin(), start.end());  // empty: nothing (a group's far field took all)
   while (!stack_.empty()) {
     const SurfelTree::Node& node = nodes[stack_.back()];
     stack_.pop_back();
     ++counts_.nodes;
-    if (DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
+    if (limited && DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
     // Nothing of a node under the tangent plane is seen (disk centres below it are skipped).
     const float extent = node.extent;
     if (Hidden(node, extent, P, N) || (!node.leaf && AddCluster(node, extent, P, 0) == Fit::Drawn)) continue;
@@ -193,13 +199,14 @@ void PointBasedShader::CollectFar(const SurfelTree& tree, const Vec3* P, const V
                                   float spread) {
   const auto& nodes = tree.nodes();
   frontier_.clear();
+  const bool limited = std::isfinite(options_.maxDist);  // else no node is too far
   stack_.assign(1, 0);
   while (!stack_.empty()) {
     const uint32_t index = stack_.back();
     const SurfelTree::Node& node = nodes[index];
     stack_.pop_back();
     ++counts_.nodes;
-    if (DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
+    if (limited && DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
     const float extent = node.extent;
     bool hidden = true;
     for (size_t i = 0; i < n && hidden; ++i) hidden = Hidden(node, extent, P[i], N[i]);
