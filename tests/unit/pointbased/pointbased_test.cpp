@@ -36,6 +36,42 @@ PointBasedResult ShadeOne(const SurfelTree& tree, const Vec3& P, const Vec3& N, 
   return shader.Shade(tree, P, N);
 }
 
+TEST(PointBased, ACircleAnywhereOnTheCubeCoversItsProjectedSolidAngle) {
+  // One circle of angular radius rho around the normal: the cosine-weighted
+  // covered fraction of the hemisphere is sin^2 rho. Wherever the circle
+  // falls on the cube's faces (their centres, edges and corners, where
+  // each face's pixel range of the circle is bounded separately) it covers
+  // about what it covers at a face's centre, and that is about sin^2 rho
+  // (the raster treats circles as flat, a few percent off at 0.6 radians).
+  CubeRaster raster(12);
+  auto covered = [&](const Vec3& dir, float rho) {
+    const Vec3 d = glm::normalize(dir);
+    raster.Clear();
+    raster.AddDisk(d, rho, Vec3(1), 1, 0.1f);
+    const CubeRaster::Coverage c = raster.Integrate(d, kPiF / 2, Vec3(0));
+    EXPECT_NEAR(c.colour.x, c.occlusion, 1e-5);
+    return c.occlusion;
+  };
+  std::mt19937 rng(7);
+  std::normal_distribution<float> gauss;
+  std::vector<Vec3> dirs = {Vec3(1, 1, 0), Vec3(1, 1, 1), Vec3(-1, 1, -1), Vec3(1, 0.02f, -0.99f)};
+  for (int k = 0; k < 300; ++k) dirs.push_back(Vec3(gauss(rng), gauss(rng), gauss(rng)));
+  // Tolerances: the spread over the places a circle can fall (a circle of
+  // pixel size shares itself among a varying number of pixels).
+  for (const auto [rho, spread] : {std::pair{0.15f, 0.12f}, std::pair{0.3f, 0.02f}, std::pair{0.6f, 0.02f}}) {
+    const float expected = std::sin(rho) * std::sin(rho), centre = covered(Vec3(0, 0, 1), rho);
+    EXPECT_NEAR(centre, expected, 0.08 * expected) << rho;
+    double worst = 0;
+    for (const Vec3& dir : dirs) {
+      const float c = covered(dir, rho);
+      worst = std::max(worst, double(std::abs(c - centre) / centre));
+      EXPECT_NEAR(c, centre, spread * centre) << rho << " at " << dir.x << " " << dir.y << " " << dir.z;
+    }
+    std::printf("circle of %.2f rad: %.4f at a face's centre (sin^2 rho %.4f), elsewhere within %.4f of it\n", rho,
+                centre, expected, worst);
+  }
+}
+
 TEST(PointBased, AParallelDiskOccludesItsFormFactorAndBleedsItsColour) {
   for (float d : {0.5f, 1.0f, 2.0f}) {
     const Vec3 colour(1, 0.5f, 0.25f);
