@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -22,18 +23,18 @@ float HighestAbove(const Vec3& lo, const Vec3& hi, const Vec3& p, const Vec3& n)
   return glm::dot(n, centre - p) + glm::dot(glm::abs(n), half);
 }
 
-float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) {
-  return glm::length(glm::max(glm::max(lo - p, p - hi), Vec3(0)));
-}
+Vec3 OutsideBox(const Vec3& lo, const Vec3& hi, const Vec3& p) { return glm::max(glm::max(lo - p, p - hi), Vec3(0)); }
+
+float DistanceToBox(const Vec3& lo, const Vec3& hi, const Vec3& p) { return glm::length(OutsideBox(lo, hi, p)); }
 
 // The largest sine of the angle between a node's disk normals and the line
 // of n: how far a disk of radius r can rise above the plane its centre is
 // in, as a fraction of r (0 for disks parallel to the tangent plane).
 float LargestTilt(const SurfelTree::Node& node, const Vec3& n) {
-  const float l = glm::length(node.areaNormal);
+  const float l = node.normalLength;
   if (node.coneCos <= 0 || !(l > 0)) return 1;
   const float cosBeta = std::abs(glm::dot(node.areaNormal, n)) / l;  // the axis against the line of n
-  const float sinGamma = std::sqrt(std::max(0.0f, 1 - node.coneCos * node.coneCos));
+  const float sinGamma = node.sinCone;
   if (cosBeta <= sinGamma) return 1;  // some normal is perpendicular to n
   const float sinBeta = std::sqrt(std::max(0.0f, 1 - cosBeta * cosBeta));
   return std::min(1.0f, sinBeta * node.coneCos + cosBeta * sinGamma);  // sin(beta + gamma)
@@ -63,11 +64,14 @@ float AngularRadius(float projectedArea, float d) { return std::atan(std::sqrt(p
 bool Hidden(const SurfelTree::Node& node, float extent, const Vec3& P, const Vec3& N) {
   const float highest = HighestAbove(node.lo, node.hi, P, N);
   if (highest <= 0) return true;
+  // Most nodes rise well above the slab: that is clear from squares alone
+  // (with a margin against rounding, so that the exact test below decides
+  // every case near the edge).
+  const Vec3 out = OutsideBox(node.lo, node.hi, P);
+  if (highest * highest > 1.0001f * kGrazing * kGrazing * std::max(glm::dot(out, out), extent * extent)) return false;
   return highest + node.maxRadius * LargestTilt(node, N) <=
          kGrazing * std::max(DistanceToBox(node.lo, node.hi, P), extent);
 }
-
-float Extent(const SurfelTree::Node& node) { return 0.5f * glm::length(node.hi - node.lo) + node.maxRadius; }
 
 // A group's far cluster is seen from each of its points within
 // spread / distance radians of the direction from the centre, where its
@@ -83,6 +87,37 @@ uint64_t MortonKey(const Vec3& p, const Vec3& lo, const Vec3& scale) {
   for (int bit = 9; bit >= 0; --bit)
     for (int a = 0; a < 3; ++a) key = key << 1 | ((q[a] >> bit) & 1u);
   return key;
+}
+
+// Sorts (distance, index) pairs as std::sort would (by distance, then by
+// index; the indices come in ascending order) with a stable radix sort of
+// the distances' bits, which order non-negative floats as integers: a
+// point's two thousand circles sort in a fifth of the time.
+void SortByDistance(std::vector<std::pair<float, uint32_t>>& keys, std::vector<std::pair<float, uint32_t>>& scratch) {
+  const size_t n = keys.size();
+  if (n < 64) {
+    std::sort(keys.begin(), keys.end());
+    return;
+  }
+  uint32_t counts[4][256] = {};
+  for (const auto& k : keys) {
+    uint32_t bits;
+    std::memcpy(&bits, &k.first, 4);
+    for (int b = 0; b < 4; ++b) ++counts[b][(bits >> (8 * b)) & 255u];
+  }
+  scratch.resize(n);
+  for (int b = 0; b < 4; ++b) {
+    uint32_t* count = counts[b];
+    if (std::find(count, count + 256, uint32_t(n)) != count + 256) continue;  // one value of this byte
+    uint32_t offset = 0;
+    for (int v = 0; v < 256; ++v) offset += std::exchange(count[v], offset);
+    for (const auto& k : keys) {
+      uint32_t bits;
+      std::memcpy(&bits, &k.first, 4);
+      scratch[count[(bits >> (8 * b)) & 255u]++] = k;
+    }
+    keys.swap(scratch);
+  }
 }
 
 }  // namespace
@@ -125,14 +160,15 @@ void PointBasedShader::Collect(const SurfelTree& tree, const Vec3& P, const Vec3
   const auto& nodes = tree.nodes();
   const auto& surfels = tree.surfels();
   const Sides sides = options_.sides;
+  const bool limited = std::isfinite(options_.maxDist);  // else no node is too far
   stack_.assign(start.begin(), start.end());  // empty: nothing (a group's far field took all)
   while (!stack_.empty()) {
     const SurfelTree::Node& node = nodes[stack_.back()];
     stack_.pop_back();
     ++counts_.nodes;
-    if (DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
+    if (limited && DistanceToBox(node.lo, node.hi, P) > options_.maxDist) continue;
     // Nothing of a node under the tangent plane is seen (disk centres below it are skipped).
-    const float extent = Extent(node);
+    const float extent = node.extent;
     if (Hidden(node, extent, P, N) || (!node.leaf && AddCluster(node, extent, P, 0) == Fit::Drawn)) continue;
     // A leaf: its disks one by one (near enough to open its parent, a few
     // disks as one circle tile the raster worse: the wall test loses 0.05).
@@ -163,14 +199,15 @@ void PointBasedShader::CollectFar(const SurfelTree& tree, const Vec3* P, const V
                                   float spread) {
   const auto& nodes = tree.nodes();
   frontier_.clear();
+  const bool limited = std::isfinite(options_.maxDist);  // else no node is too far
   stack_.assign(1, 0);
   while (!stack_.empty()) {
     const uint32_t index = stack_.back();
     const SurfelTree::Node& node = nodes[index];
     stack_.pop_back();
     ++counts_.nodes;
-    if (DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
-    const float extent = Extent(node);
+    if (limited && DistanceToBox(node.lo, node.hi, centre) > options_.maxDist + spread) continue;
+    const float extent = node.extent;
     bool hidden = true;
     for (size_t i = 0; i < n && hidden; ++i) hidden = Hidden(node, extent, P[i], N[i]);
     if (hidden) continue;
@@ -191,7 +228,7 @@ void PointBasedShader::Draw(CubeRaster& raster) {
   // keys, not the records).
   order_.resize(drawn_.size());
   for (size_t k = 0; k < drawn_.size(); ++k) order_[k] = {drawn_[k].distance, uint32_t(k)};
-  std::sort(order_.begin(), order_.end());
+  SortByDistance(order_, orderScratch_);
   raster.Clear();
   for (const auto& [distance, k] : order_) {
     const Drawn& d = drawn_[k];
