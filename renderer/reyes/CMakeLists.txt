@@ -33,3 +33,5 @@ target_sources(shl_reyes PRIVATE rayinstances.cpp)
 target_sources(shl_reyes PRIVATE shaderpool.cpp)
 # reyesspeed: the frame's bucket layout and raster bounds, its split tree
 target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)
+# dicerate: dice rates per piece, shared edges stitched
+target_sources(shl_reyes PRIVATE stitch.cpp)

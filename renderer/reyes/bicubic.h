@@ -40,6 +40,7 @@ class BicubicPatch : public ParametricSurface {
   // bounds it exactly (projected, when the weights are positive).
   Box CameraBound() const override;
   double BoundPad() const override { return 0; }
+  bool RatePerPiece() const override { return true; }  // --- dicerate
 };
 
 // What a patch request made, or why it made nothing.

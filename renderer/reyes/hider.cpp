@@ -323,6 +323,7 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
     PhaseTimer timer(stats_.shadeNs);
     Status s = ShadeGrid(*grid, shading_);
     MoveMotionWithShading(dicedP, *grid);
+    p.Stitch(*grid);
     if (s.ok()) return grid;
     ++stats_.shadingErrors;
     ReportShadingError(s.message());

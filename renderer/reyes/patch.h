@@ -22,6 +22,7 @@ class BilinearPatch : public ParametricSurface {
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<BilinearPatch>(*this); }
   // Inside the convex hull of its corners, which are lattice points.
   double BoundPad() const override { return 0; }
+  bool RatePerPiece() const override { return true; }  // --- dicerate
 };
 
 }  // namespace shl::reyes

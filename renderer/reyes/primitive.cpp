@@ -1,6 +1,7 @@
 #include "renderer/reyes/primitive.h"
 
 #include "renderer/reyes/bicubic.h"
+#include "renderer/reyes/stitch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -92,17 +93,16 @@ void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU,
   *lenU = lu * k, *lenV = lv * k;
 }
 
-bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
+void ParametricSurface::ClampedRasterExtents(const Camera& camera, double* lenU, double* lenV, double* area) const {
   LatticePoints pts;
   Lattice(pts);
   const int k = kLattice;
-  double lu = 0, lv = 0, area = 0;
+  double lu = 0, lv = 0, a = 0;
   // Measured on the full raster (plus the filter's margin and a pixel; not
   // the crop window, so that a crop dices as the full image does):
   // points off screen, however far (a floor reaching to just in front of the
   // eye projects to 1e10 pixels), count as on its border. Then only what is
-  // seen sets the rate, a piece mostly off screen has a small area and is
-  // refused (split) below, and its off-screen pieces are culled.
+  // seen sets the rate, and a piece mostly off screen has a small area.
   for (DVec3& p : pts) p = camera.ToClampedRaster(p);
   for (int j = 0; j <= k; ++j)
     for (int i = 0; i < k; ++i) {
@@ -111,10 +111,21 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
       if (j < k) {  // the cell's projected area from its diagonals
         const DVec3 d1 = pts[size_t(j + 1) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i];
         const DVec3 d2 = pts[size_t(j + 1) * (k + 1) + i] - pts[size_t(j) * (k + 1) + i + 1];
-        area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+        a += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
       }
     }
-  lu *= k, lv *= k;
+  *lenU = lu * k, *lenV = lv * k, *area = a;
+}
+
+bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
+  if (RatePerPiece()) {
+    // Each piece measures itself in DiceSize; fixed here is what their
+    // shared edges follow (stitch.h).
+    pieceRates = MakePieceRates(*this, camera, microSide, gridSize);
+    return true;
+  }
+  double lu, lv, area;
+  ClampedRasterExtents(camera, &lu, &lv, &area);
   const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
   // Micropolygons across this piece, rounded up to a multiple of 2^m where
   // m halvings bring it to at most maxSide: then each piece down to that
@@ -127,15 +138,35 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
   };
   const double cu = count(lu), cv = count(lv);
   // A sphere needs about pi times its projected area at one rate; refuse
-  // what would shade far more than that.
+  // what would shade far more than that (a piece mostly off screen is
+  // refused and split, and its off-screen pieces are culled).
   if (cu * cv > 8 * area / (microSide * microSide) + 4.0 * gridSize) return false;
   rateU = cu / (u1 - u0);
   rateV = cv / (v1 - v0);
   return true;
 }
 
+void ParametricSurface::PieceCounts(double* cu, double* cv) const {
+  const PieceRates& r = *pieceRates;
+  double lu, lv, area;
+  ClampedRasterExtents(r.camera, &lu, &lv, &area);
+  // Micropolygons of about ShadingRate pixels at the piece's densest
+  // place, raised to a multiple of what its shared sides' polylines need.
+  auto count = [&](double len, bool alongU) {
+    const double own = std::clamp(std::ceil(len / r.microSide), 1.0, 1e7);
+    const double multiple = EdgeMultiple(*this, r, alongU);
+    return std::ceil(own / multiple) * multiple;
+  };
+  *cu = count(lu, true), *cv = count(lv, false);
+}
+
 bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const {
-  const double cu = std::max(1.0, std::round(rateU * (u1 - u0))), cv = std::max(1.0, std::round(rateV * (v1 - v0)));
+  double cu, cv;
+  if (pieceRates) {
+    PieceCounts(&cu, &cv);
+  } else {
+    cu = std::max(1.0, std::round(rateU * (u1 - u0))), cv = std::max(1.0, std::round(rateV * (v1 - v0)));
+  }
   // Pieces below 2^-30 of the parameter range dice anyway (a guard; the
   // rates above never ask for it).
   const bool tiny = u1 - u0 < 1e-9 || v1 - v0 < 1e-9;
@@ -146,6 +177,12 @@ bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) c
   }
   *splitU = cu >= cv;
   return false;
+}
+
+void ParametricSurface::Stitch(Grid& g) const {
+  if (!pieceRates) return;
+  StitchEdges(*this, *pieceRates, g.nu, g.nv, g.P);
+  for (std::vector<float>& key : g.motionP) StitchEdges(*this, *pieceRates, g.nu, g.nv, key);
 }
 
 void ParametricSurface::SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const {

@@ -89,6 +89,11 @@ class Primitive {
   virtual bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const = 0;
   // Fills grid with nu x nv vertices (nu, nv >= 2).
   virtual void Dice(int nu, int nv, const Camera& camera, Grid& grid) const = 0;
+  // --- dicerate: after shading (displacement included), moves the grid's
+  // edge vertices onto the polylines its neighbours share (stitch.h), in P
+  // and in every motion key. Nothing for primitives whose pieces all dice
+  // at one rate.
+  virtual void Stitch(Grid&) const {}
 };
 
 class ParametricSurface : public Primitive {
@@ -114,15 +119,23 @@ class ParametricSurface : public Primitive {
   // every piece of a split (whose widths are the first piece's / 2^k) gets
   // a whole number of them.
   double rateU = 0, rateV = 0;
+  // --- dicerate: surfaces whose pieces each dice at a rate of their own
+  // (from the piece's raster extent) and meet their neighbours on shared
+  // edge polylines (stitch.h); the others (points, curves, subdivision
+  // faces, NURBS spans) keep one rate per primitive. pieceRates is set by
+  // SetDiceRate and shared by the pieces of a split.
+  virtual bool RatePerPiece() const { return false; }
+  std::shared_ptr<const struct PieceRates> pieceRates;
 
   Box CameraBound() const override;
   void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
   void SplitAtDepth(const Camera& camera, double z, std::vector<std::unique_ptr<Primitive>>& out) const override;
-  bool HasDiceRate() const override { return rateU > 0; }
+  bool HasDiceRate() const override { return rateU > 0 || pieceRates; }
   bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
   bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const override;
   void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
+  void Stitch(Grid& grid) const override;
 
  private:
   // Camera-space points of a 9 x 9 lattice (8 cells a side) over this
@@ -130,6 +143,12 @@ class ParametricSurface : public Primitive {
   // a piece reaches, and a heap block per call cost more than the points.
   using LatticePoints = std::array<DVec3, 81>;
   void Lattice(LatticePoints& pts) const;
+  // Raster lengths along u and v (the longest lattice step times the steps
+  // per side) and projected area of the piece, its points clamped to the
+  // raster (Camera::ToClampedRaster).
+  void ClampedRasterExtents(const Camera& camera, double* lenU, double* lenV, double* area) const;
+  // Micropolygons across a piece with rates of its own.
+  void PieceCounts(double* cu, double* cv) const;
   // Two pieces cut at fraction t of the u (alongU) or v range.
   void SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const;
 };

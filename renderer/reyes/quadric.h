@@ -23,6 +23,7 @@ class Quadric : public ParametricSurface {
   // The surface bulges between lattice points by far less than a quarter of
   // a cell's diagonal for anything as smooth as a quadric sampled 8x8.
   double BoundPad() const override { return 0.25; }
+  bool RatePerPiece() const override { return true; }  // --- dicerate
 };
 
 }  // namespace shl::reyes

@@ -1,0 +1,64 @@
+// Dice rates per piece without cracks. Each piece of a split surface dices
+// at a rate of its own (from its own raster extent), so neighbouring grids
+// put different numbers of vertices on the line they share. Every such
+// line gets one polyline that depends on the line alone: its parameter
+// range halved while a half is long or bent on screen (EdgeSegments). Both
+// sides dice so that the polyline's vertices are among their own (the
+// counts are multiples of the polyline's, EdgeMultiple) and, after
+// shading, move the vertices in between onto its straight segments
+// (StitchEdges). The shared edge is then the same points joined the same
+// way on both sides, before and after displacement, as long as the
+// displacement at a point depends on the point's own values (P, N, s, t,
+// u, v: bit-identical on both sides, as the polyline's parameters are exact
+// binary fractions of the range), not on du, dv or derivatives.
+//
+// Lines on the outside of the range are shared only across a seam (a
+// closed sweep: u = 0 and u = 1 of a full sphere are the same curve).
+// Pieces cut off-centre (eye splits) start a range of their own, so the
+// cut itself is not stitched.
+#pragma once
+
+#include <utility>
+#include <vector>
+
+#include "renderer/reyes/options.h"
+#include "renderer/reyes/primitive.h"
+
+namespace shl::reyes {
+
+struct PieceRates {
+  Camera camera;
+  double microSide = 1;  // pixels
+  double longSegment = 4;  // pixels: polyline segments longer than this on screen are halved
+  // The range whose halvings place the edge polylines: the surface part
+  // that fixed the rates (the whole surface, or an eye split's piece).
+  double u0 = 0, u1 = 1, v0 = 0, v1 = 1;
+  bool seamU = false, seamV = false;  // u0 meets u1 (v0 meets v1)
+
+  PieceRates(const Camera& c) : camera(c) {}
+};
+
+// The rates of surface s (its current range, its seams).
+std::shared_ptr<const PieceRates> MakePieceRates(const ParametricSurface& s, const Camera& camera, double microSide,
+                                                int gridSize);
+
+// Whether the line along u at v (alongU) or along v at u is shared with a
+// neighbour: inside the range, or on a seam.
+bool SharedLine(const PieceRates& r, bool alongU, double at);
+
+// The polyline's segments (a, b) along the line that overlap (lo, hi),
+// ascending.
+void EdgeSegments(const ParametricSurface& s, const PieceRates& r, bool alongU, double at, double lo, double hi,
+                  std::vector<std::pair<double, double>>& out);
+
+// The number that the piece's micropolygon count along u (alongU) or v must
+// be a multiple of, so that the polylines of its two shared sides across
+// that direction fall on its vertices (1 without shared sides).
+int EdgeMultiple(const ParametricSurface& s, const PieceRates& r, bool alongU);
+
+// Moves the vertices of grid points P (nu x nv, 3 floats each) on the
+// piece's shared sides onto the polylines' segments between the polyline
+// vertices they hold. Corners never move.
+void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv, std::vector<float>& P);
+
+}  // namespace shl::reyes
