@@ -97,6 +97,10 @@ class BucketRenderer {
   void SetupSamples();
   void Process(const std::shared_ptr<SplitNode>& root);
   void DiceAndSample(const SplitNode& node);
+  // --- dicerate: this bucket stops node's tree (the limit on pieces): what
+  // the tree holds for the bucket is counted as visited, so it is freed
+  // after its last bucket all the same.
+  void Drop(const std::shared_ptr<SplitNode>& node);
   void SampleGrid(const Grid& g);
   void Insert(int sample, float z, const float* c, const float* op, const float* aov);
   void Resolve();
@@ -289,6 +293,7 @@ void BucketRenderer::Process(const std::shared_ptr<SplitNode>& rootNode) {
       // both halves still in the bucket): stop this tree, and say so once
       // per frame.
       ++stats_.splitDrops;
+      for (size_t k = treeBase; k < stack.size(); ++k) Drop(stack[k]);
       stack.resize(treeBase);
       pieces = 0;
     }
@@ -299,6 +304,21 @@ void BucketRenderer::Process(const std::shared_ptr<SplitNode>& rootNode) {
     node = std::move(stack.back());
     stack.pop_back();
   }
+}
+
+void BucketRenderer::Drop(const std::shared_ptr<SplitNode>& node) {
+  SplitNode& n = *node;
+  if (!SplitTree::Drop(n, bucket_)) {
+    tree_.Expand(n);  // decided, or being decided by another bucket: wait for it
+    if (n.KeptIn(bucket_)) {
+      // The pieces below were made with a visit of this bucket to come.
+      if (n.kind == SplitNode::Kind::Split)
+        for (const auto& child : n.children) Drop(child);
+      else if (n.kind == SplitNode::Kind::Dice)
+        cache_.Release(GridCache::Key{n.root, n.path}, n.path ? n.Users() : 1);
+    }
+  }
+  SplitTree::Visited(n);
 }
 
 // A node to dice in this bucket: its grid made (diced and shaded) by the

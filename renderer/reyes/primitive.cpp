@@ -93,7 +93,8 @@ void ParametricSurface::Extents(const Camera& camera, bool raster, double* lenU,
   *lenU = lu * k, *lenV = lv * k;
 }
 
-void ParametricSurface::ClampedRasterExtents(const Camera& camera, double* lenU, double* lenV, double* area) const {
+void ParametricSurface::ClampedRasterExtents(const Camera& camera, double offscreen, double* lenU, double* lenV,
+                                             double* area) const {
   LatticePoints pts;
   Lattice(pts);
   const int k = kLattice;
@@ -103,7 +104,11 @@ void ParametricSurface::ClampedRasterExtents(const Camera& camera, double* lenU,
   // points off screen, however far (a floor reaching to just in front of the
   // eye projects to 1e10 pixels), count as on its border. Then only what is
   // seen sets the rate, and a piece mostly off screen has a small area.
-  for (DVec3& p : pts) p = camera.ToClampedRaster(p);
+  const double m = camera.margin + 1.0 + offscreen;
+  for (DVec3& p : pts) {
+    const DVec3 r = offscreen > 0 ? camera.ToRaster(p) : camera.ToClampedRaster(p);
+    p = offscreen > 0 ? DVec3(std::clamp(r.x, -m, camera.xRes + m), std::clamp(r.y, -m, camera.yRes + m), 0) : r;
+  }
   for (int j = 0; j <= k; ++j)
     for (int i = 0; i < k; ++i) {
       lu = std::max(lu, glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
@@ -125,7 +130,7 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
     return true;
   }
   double lu, lv, area;
-  ClampedRasterExtents(camera, &lu, &lv, &area);
+  ClampedRasterExtents(camera, 0, &lu, &lv, &area);
   const double maxSide = std::max(1.0, std::floor(std::sqrt(double(gridSize))));
   // Micropolygons across this piece, rounded up to a multiple of 2^m where
   // m halvings bring it to at most maxSide: then each piece down to that
@@ -149,7 +154,7 @@ bool ParametricSurface::SetDiceRate(const Camera& camera, double microSide, int 
 void ParametricSurface::PieceCounts(double* cu, double* cv) const {
   const PieceRates& r = *pieceRates;
   double lu, lv, area;
-  ClampedRasterExtents(r.camera, &lu, &lv, &area);
+  ClampedRasterExtents(r.camera, r.offscreen, &lu, &lv, &area);
   // Micropolygons of about ShadingRate pixels at the piece's densest
   // place, raised to a multiple of what its shared sides' polylines need.
   auto count = [&](double len, bool alongU) {

@@ -145,8 +145,8 @@ class ParametricSurface : public Primitive {
   void Lattice(LatticePoints& pts) const;
   // Raster lengths along u and v (the longest lattice step times the steps
   // per side) and projected area of the piece, its points clamped to the
-  // raster (Camera::ToClampedRaster).
-  void ClampedRasterExtents(const Camera& camera, double* lenU, double* lenV, double* area) const;
+  // raster (Camera::ToClampedRaster; `offscreen` more pixels beyond it).
+  void ClampedRasterExtents(const Camera& camera, double offscreen, double* lenU, double* lenV, double* area) const;
   // Micropolygons across a piece with rates of its own.
   void PieceCounts(double* cu, double* cv) const;
   // Two pieces cut at fraction t of the u (alongU) or v range.

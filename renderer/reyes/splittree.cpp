@@ -24,6 +24,20 @@ void SplitTree::Expand(SplitNode& node) const {
   });
 }
 
+bool SplitTree::Drop(SplitNode& node, int bucket) {
+  std::lock_guard<std::mutex> lock(node.dropMutex);
+  if (node.keptFixed) return false;
+  node.dropped.push_back(bucket);
+  return true;
+}
+
+void SplitTree::SetKept(SplitNode& node, std::vector<int> kept) {
+  std::lock_guard<std::mutex> lock(node.dropMutex);
+  for (int bucket : node.dropped) kept.erase(std::remove(kept.begin(), kept.end(), bucket), kept.end());
+  node.kept = std::make_shared<const std::vector<int>>(std::move(kept));
+  node.keptFixed = true;
+}
+
 void SplitTree::Visited(SplitNode& node) {
   if (node.remaining.fetch_sub(1, std::memory_order_acq_rel) != 1) return;
   // Every bucket that keeps a descendant kept this node and is done with it.
@@ -38,16 +52,16 @@ void SplitTree::Visited(SplitNode& node) {
 // every one, as the circle of confusion of points near the eye has no
 // bound either), else those whose samples its raster bound overlaps.
 void SplitTree::Keep(SplitNode& node, bool straddles) const {
-  auto kept = std::make_shared<std::vector<int>>();
+  std::vector<int> kept;
   const bool blurred = DofScale(o_, cam_) > 0;
   for (int bucket : *node.visitors) {
     const Rect& r = layout_.samples[size_t(bucket)];
     const bool keep = straddles ? blurred || !OutsidePyramid(cam_, r, node.bound)
                                 : r.Overlaps(node.raster[0], node.raster[1], node.raster[2], node.raster[3]);
-    if (keep) kept->push_back(bucket);
+    if (keep) kept.push_back(bucket);
   }
-  stats_.culled += int64_t(node.visitors->size() - kept->size());
-  node.kept = std::move(kept);
+  stats_.culled += int64_t(node.visitors->size() - kept.size());
+  SetKept(node, std::move(kept));
 }
 
 void SplitTree::AddChildren(SplitNode& node, std::vector<std::unique_ptr<Primitive>>& pieces, int eyeSplits,
@@ -77,7 +91,7 @@ void SplitTree::AddChildren(SplitNode& node, std::vector<std::unique_ptr<Primiti
 void SplitTree::Decide(SplitNode& node) const {
   const Primitive& p = *node.prim;
   const Box& b = node.bound;
-  node.kept = std::make_shared<const std::vector<int>>();
+  SetKept(node, {});
   if (b.hi.z < cam_.hither || b.lo.z > cam_.yon) return;
   std::vector<std::unique_ptr<Primitive>> pieces;
   if (cam_.perspective && b.lo.z <= kEyePlane) {

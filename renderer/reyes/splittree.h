@@ -53,6 +53,13 @@ struct SplitNode {
 
   bool KeptIn(int bucket) const;
   int Users() const { return kept ? int(kept->size()) : 0; }
+
+  // --- dicerate: buckets that dropped this node before it was decided
+  // (the hider's limit on pieces per bucket, SplitTree::Drop): its kept
+  // list leaves them out, so that its pieces wait for no visit of theirs.
+  std::mutex dropMutex;
+  std::vector<int> dropped;
+  bool keptFixed = false;  // kept is set (under dropMutex): drops come too late to change it
 };
 
 class SplitTree {
@@ -66,10 +73,18 @@ class SplitTree {
   // One bucket has visited node (and taken its children): the last frees
   // the piece and lets go of the children.
   static void Visited(SplitNode& node);
+  // --- dicerate: bucket will not visit node's pieces (it stops the node's
+  // tree at the hider's limit on pieces). True when node is not decided
+  // yet and its decision will leave the bucket out; false when its kept
+  // list is fixed already: then the caller (after Expand) drops what the
+  // node keeps for the bucket. Either way the caller then calls Visited.
+  static bool Drop(SplitNode& node, int bucket);
 
  private:
   void Decide(SplitNode& node) const;
   void Keep(SplitNode& node, bool straddles) const;
+  // Sets node.kept to kept less the buckets that dropped the node.
+  static void SetKept(SplitNode& node, std::vector<int> kept);
   void AddChildren(SplitNode& node, std::vector<std::unique_ptr<Primitive>>& pieces, int eyeSplits,
                    bool fromAggregate) const;
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "renderer/reyes/displacement.h"
+
 namespace shl::reyes {
 namespace {
 
@@ -14,7 +16,7 @@ constexpr double kLongSegment = 4;
 // ...or longer than one side and bent by more than this fraction of one
 // (its midpoint that far off its chord), so that where a line turns on
 // screen (around a silhouette) it keeps the grid's own resolution.
-constexpr double kBentSegment = 0.1;
+constexpr double kBentSegment = 0.01;
 // Halvings of a line at most (binary fractions stay exact far beyond it).
 constexpr int kMaxDepth = 40;
 
@@ -92,6 +94,14 @@ std::shared_ptr<const PieceRates> MakePieceRates(const ParametricSurface& s, con
     return true;
   };
   r->seamU = closed(true), r->seamV = closed(false);
+  // The displacement bound in pixels, at the surface's nearest depth.
+  const DVec3 pad = s.attributes ? DisplacementPad(*s.attributes, s.cameraFromObject) : DVec3(0);
+  if (pad.x > 0 || pad.y > 0) {
+    const Box b = s.CameraBound();
+    const double perUnit = (camera.perspective ? camera.focal / std::max(b.lo.z, 1e-6) : 1) * camera.xRes /
+                           (camera.screen[1] - camera.screen[0]);
+    r->offscreen = std::min(std::max(pad.x, pad.y) * perUnit, 1e4);
+  }
   return r;
 }
 

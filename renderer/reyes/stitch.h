@@ -34,6 +34,10 @@ struct PieceRates {
   // that fixed the rates (the whole surface, or an eye split's piece).
   double u0 = 0, u1 = 1, v0 = 0, v1 = 1;
   bool seamU = false, seamV = false;  // u0 meets u1 (v0 meets v1)
+  // Pixels beyond the raster's border (and its filter margin) that still
+  // count when a piece measures itself: what displacement can bring into
+  // view from off screen.
+  double offscreen = 0;
 
   PieceRates(const Camera& c) : camera(c) {}
 };

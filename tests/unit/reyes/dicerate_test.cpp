@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "renderer/reyes/displacement.h"
+#include "renderer/reyes/quadric.h"
+#include "renderer/reyes/splittree.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -148,6 +151,52 @@ TEST(DiceRate, RatesFollowEachPiecesOwnSize) {
   const double covered = ChannelSum(r.image, 3);
   EXPECT_GT(covered, 110000);
   EXPECT_LT(double(report.micropolygons), 2.5 * covered);
+}
+
+// The hider stops a bucket's walk down a tree at its limit on pieces
+// (kMaxPiecesPerBucket) and drops what is on its stack: a dropped piece
+// that nobody decided yet leaves that bucket out of its kept list, so its
+// own pieces wait for no visit of the bucket and go with their last one.
+TEST(DiceRate, DroppedPiecesWaitForNoVisitOfTheBucketThatDroppedThem) {
+  Options o;
+  o.xRes = o.yRes = 64;
+  o.perspective = true;
+  const Camera cam(o);
+  BucketLayout layout;
+  layout.nbx = layout.nby = 1;
+  layout.own = layout.samples = {Rect{0, 0, 64, 64}};
+  // Two buckets over the same pixels.
+  layout.own.push_back(layout.own[0]), layout.samples.push_back(layout.samples[0]);
+  RenderStats stats;
+  const SplitTree tree(o, cam, layout, stats);
+  Quadric sphere;
+  sphere.attributes = std::make_shared<Attributes>();
+  sphere.cameraFromObject = Xform::Translate(0, 0, 3);
+  ASSERT_TRUE(sphere.SetDiceRate(cam, 0.1, 16));  // tiny micropolygons in small grids: it splits
+  auto root = SplitTree::Root(sphere, DisplacedBound(sphere), {0, 1});
+  tree.Expand(*root);
+  ASSERT_EQ(root->kind, SplitNode::Kind::Split);
+  ASSERT_EQ(root->Users(), 2);
+  std::vector<std::weak_ptr<SplitNode>> pieces;
+  for (const auto& child : root->children) pieces.push_back(child);
+  // Bucket 0 drops the pieces before anyone decided them; bucket 1 walks them.
+  std::vector<std::shared_ptr<SplitNode>> children = root->children;
+  SplitTree::Visited(*root), SplitTree::Visited(*root);
+  for (const auto& child : children) {
+    EXPECT_TRUE(SplitTree::Drop(*child, 0));
+    SplitTree::Visited(*child);
+  }
+  for (const auto& child : children) {
+    tree.Expand(*child);
+    EXPECT_FALSE(child->KeptIn(0));
+    EXPECT_TRUE(child->KeptIn(1));
+    EXPECT_FALSE(SplitTree::Drop(*child, 1));  // decided: too late to leave it out
+    for (const auto& grandchild : child->children) EXPECT_EQ(grandchild->remaining.load(), 1);
+    SplitTree::Visited(*child);
+    EXPECT_EQ(child->prim, nullptr);  // freed after bucket 1, its last visitor
+  }
+  children.clear();
+  for (const auto& piece : pieces) EXPECT_TRUE(piece.expired());
 }
 
 }  // namespace

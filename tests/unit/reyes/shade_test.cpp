@@ -106,8 +106,11 @@ TEST(Displacement, NormalsAreRecomputedFromTheMovedPointsWithTheOrientation) {
           }
         EXPECT_GT(checked, 0.95 * kPi * 0.8 * R * R * 256);
         // Forward differences give each point the normal half a micropolygon
-        // (1/32 unit) away: at most about 0.02 where the sphere turns fastest.
-        EXPECT_LT(worst, 0.025) << disp << " " << surf << (reverse ? " reversed" : "");
+        // (1/32 unit) away: at most about 0.02 where the sphere turns fastest,
+        // where pieces dice at their own rate (micropolygons of up to a
+        // pixel there, 1.1 once displaced; one rate for the whole sphere
+        // made them smaller), up to about 0.027.
+        EXPECT_LT(worst, 0.03) << disp << " " << surf << (reverse ? " reversed" : "");
       }
 }
 
