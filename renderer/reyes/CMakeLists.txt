@@ -39,3 +39,5 @@ target_sources(shl_reyes PRIVATE bucketing.cpp splittree.cpp)
 # --- gather3: the gather batches' ray directions, vectorised (see raysampling.cpp)
 target_sources(shl_reyes PRIVATE raysampling.cpp)
 set_source_files_properties(raysampling.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+# dicerate: dice rates per piece, shared edges stitched
+target_sources(shl_reyes PRIVATE stitch.cpp)
