@@ -171,6 +171,17 @@ Expected<DepthMap> ReadDepthMap(const std::string& path) {
   return m ? m->readDepthMap(path) : Expected<DepthMap>(Unavailable(path));
 }
 
+Status WriteDepthMapViews(const std::string& path, const std::vector<DepthMap>& views) {
+  if (views.size() == 1) return WriteDepthMap(path, views[0]);
+  const ImageModule* m = ForTextures();
+  return m ? m->writeDepthMapViews(path, views) : Status(Unavailable(path));
+}
+
+Expected<std::vector<DepthMap>> ReadDepthMapViews(const std::string& path) {
+  const ImageModule* m = ForTextures();
+  return m ? m->readDepthMapViews(path) : Expected<std::vector<DepthMap>>(Unavailable(path));
+}
+
 // util/maketexture.h
 std::string TextureFilterName(std::string_view name) {
   const ImageModule* m = Module().module;

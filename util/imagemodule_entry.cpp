@@ -2,7 +2,7 @@
 // hidden, so its copies of shl functions never meet the host's).
 #include "util/imagemodule.h"
 
-extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v3(
+extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v4(
     const shl::ImageModuleHost* host) {
   using namespace shl;
   if (!host || host->size != sizeof(ImageModuleHost)) return nullptr;
@@ -32,6 +32,8 @@ extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_im
     t.readTextureLevelInfo = &ReadTextureLevelInfo;
     t.writeDepthMap = &WriteDepthMap;
     t.readDepthMap = &ReadDepthMap;
+    t.writeDepthMapViews = &WriteDepthMapViews;
+    t.readDepthMapViews = &ReadDepthMapViews;
     t.textureCacheStatistics = &TextureCacheStatistics;
     return t;
   }();

@@ -145,35 +145,55 @@ TextureCacheStats TextureCacheStatistics() {
   return s;
 }
 
-Status WriteDepthMap(const std::string& path, const DepthMap& map) {
+namespace {
+
+// Larger depth maps are refused before their pixels are allocated.
+constexpr int kMaxDepthSide = 1 << 16;
+
+// The spec of one view: one float channel named "z", the light's matrices.
+OIIO::ImageSpec DepthViewSpec(const DepthMap& map) {
   const Image& d = map.depth;
-  if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
-    return Error{path + ": a depth map needs a non-empty one-channel image"};
+  OIIO::ImageSpec spec(d.width, d.height, 1, OIIO::TypeDesc::FLOAT);
+  spec.channelnames = {"z"};
+  spec.attribute("worldtocamera", OIIO::TypeMatrix, map.worldToCamera.data());
+  spec.attribute("worldtoscreen", OIIO::TypeMatrix, map.worldToScreen.data());
+  return spec;
+}
+
+// The views as the subimages of one file (multi-image TIFF, multi-part EXR).
+Status WriteDepthViews(const std::string& path, const std::vector<DepthMap>& views) {
+  if (views.empty()) return Error{path + ": a depth map needs at least one view"};
+  for (const DepthMap& map : views) {
+    const Image& d = map.depth;
+    if (d.width <= 0 || d.height <= 0 || d.channels != 1 || d.pixels.size() != size_t(d.width) * d.height)
+      return Error{path + ": a depth map needs a non-empty one-channel image"};
+  }
   // Any name but .exr is a TIFF: RIB names zfiles "shadow.z" and MakeShadow reads them by that name.
   return detail::WriteStaged(path, [&](const std::string& temp) -> Status {
     auto out = OIIO::ImageOutput::create(temp);
     if (!out) return Error{path + ": cannot create image writer: " + OIIO::geterror()};
-    OIIO::ImageSpec spec(d.width, d.height, 1, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"z"};
-    spec.attribute("worldtocamera", OIIO::TypeMatrix, map.worldToCamera.data());
-    spec.attribute("worldtoscreen", OIIO::TypeMatrix, map.worldToScreen.data());
-    if (!out->open(temp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, d.pixels.data()) || !out->close())
-      return Error{path + ": cannot write depth map: " + out->geterror()};
+    if (views.size() > 1 && !out->supports("multiimage"))
+      return Error{path + ": this file type holds one view only (use a TIFF name)"};
+    std::vector<OIIO::ImageSpec> specs;
+    for (const DepthMap& map : views) specs.push_back(DepthViewSpec(map));
+    const bool opened = views.size() == 1 ? out->open(temp, specs[0]) : out->open(temp, int(specs.size()), specs.data());
+    if (!opened) return Error{path + ": cannot write depth map: " + out->geterror()};
+    for (size_t k = 0; k < views.size(); ++k) {
+      if (k > 0 && !out->open(temp, specs[k], OIIO::ImageOutput::AppendSubimage))
+        return Error{path + ": cannot write depth map view: " + out->geterror()};
+      if (!out->write_image(OIIO::TypeDesc::FLOAT, views[k].depth.pixels.data()))
+        return Error{path + ": cannot write depth map: " + out->geterror()};
+    }
+    if (!out->close()) return Error{path + ": cannot write depth map: " + out->geterror()};
     return {};
   });
 }
 
-Expected<DepthMap> ReadDepthMap(const std::string& path) {
-  if (Status s = CheckRegularFile(path); !s) return s;
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    std::string why = OIIO::geterror();
-    for (char& c : why)
-      if (c == '\n') c = ' ';
-    return Error{path + ": " + (why.empty() ? std::string("cannot open depth map") : why)};
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1)
+// The view at the input's current subimage and level.
+Expected<DepthMap> ReadDepthView(OIIO::ImageInput& in, const std::string& path, int subimage, int level) {
+  const OIIO::ImageSpec& spec = in.spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1 || spec.width > kMaxDepthSide ||
+      spec.height > kMaxDepthSide)
     return Error{path + ": unsupported depth map dimensions"};
   if (spec.nchannels != 1)
     return Error{path + ": a depth map has one channel, this file has " + std::to_string(spec.nchannels)};
@@ -184,9 +204,55 @@ Expected<DepthMap> ReadDepthMap(const std::string& path) {
   std::memcpy(map.worldToCamera.data(), w2c->data(), 16 * sizeof(float));
   std::memcpy(map.worldToScreen.data(), w2s->data(), 16 * sizeof(float));
   map.depth = Image(spec.width, spec.height, 1);
-  if (!in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, map.depth.pixels.data()))
-    return Error{path + ": cannot read depth map pixels: " + in->geterror()};
+  if (!in.read_image(subimage, level, 0, 1, OIIO::TypeDesc::FLOAT, map.depth.pixels.data()))
+    return Error{path + ": cannot read depth map pixels: " + in.geterror()};
   return map;
+}
+
+Expected<std::unique_ptr<OIIO::ImageInput>> OpenDepthMap(const std::string& path) {
+  if (Status s = CheckRegularFile(path); !s) return s;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    std::string why = OIIO::geterror();
+    for (char& c : why)
+      if (c == '\n') c = ' ';
+    return Error{path + ": " + (why.empty() ? std::string("cannot open depth map") : why)};
+  }
+  return std::unique_ptr<OIIO::ImageInput>(std::move(in));
+}
+
+}  // namespace
+
+Status WriteDepthMap(const std::string& path, const DepthMap& map) { return WriteDepthViews(path, {map}); }
+
+Status WriteDepthMapViews(const std::string& path, const std::vector<DepthMap>& views) {
+  return WriteDepthViews(path, views);
+}
+
+Expected<DepthMap> ReadDepthMap(const std::string& path) {
+  auto in = OpenDepthMap(path);
+  if (!in) return in.status();
+  return ReadDepthView(**in, path, 0, 0);
+}
+
+Expected<std::vector<DepthMap>> ReadDepthMapViews(const std::string& path) {
+  auto in = OpenDepthMap(path);
+  if (!in) return in.status();
+  OIIO::ImageInput& file = **in;
+  std::vector<DepthMap> views;
+  // Every subimage's first level, and the first subimage's full-size levels.
+  for (int subimage = 0; file.seek_subimage(subimage, 0); ++subimage) {
+    const int width = file.spec().width, height = file.spec().height;
+    for (int level = 0; file.seek_subimage(subimage, level); ++level) {
+      if (level > 0 && (subimage > 0 || file.spec().width != width || file.spec().height != height)) break;
+      auto view = ReadDepthView(file, path, subimage, level);
+      if (!view) return view.status();
+      views.push_back(std::move(*view));
+      if (views.size() > 4096) return Error{path + ": more than 4096 views"};
+    }
+  }
+  if (views.empty()) return Error{path + ": no depth map in the file"};
+  return views;
 }
 
 }  // namespace shl

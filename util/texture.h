@@ -93,4 +93,15 @@ Status WriteDepthMap(const std::string& path, const DepthMap& map);
 // Fails when the file has no matrices or more than one channel.
 Expected<DepthMap> ReadDepthMap(const std::string& path);
 
+// Occlusion maps (Aqsis' and PRMan's multi-view shadow maps): one depth map
+// per view, rendered from directions around the scene. Written as the
+// subimages of one float TIFF (EXR for .exr), each with its own matrices;
+// `Display "shadow" ... "float append" [1]` adds a view per frame. Read:
+// every subimage, and every MIP level of the first subimage that has the
+// first level's size (Aqsis stores its views as a tiled file's directories,
+// which OpenImageIO presents as levels). A plain depth map or shadow map is
+// a one-view map (its smaller MIP levels are not views). Atomic.
+Status WriteDepthMapViews(const std::string& path, const std::vector<DepthMap>& views);
+Expected<std::vector<DepthMap>> ReadDepthMapViews(const std::string& path);
+
 }  // namespace shl

@@ -19,6 +19,9 @@ namespace shl::reyes {
 // Quantize "rgba" (and a display's or channel's "quantize"/"dither").
 struct Quantize {
   float one = 255, min = 0, max = 255, dither = 0.5f;  // one == 0: floats
+  // The integer 0.0 maps to (PRMan's "quantize" [zero one min max]): values
+  // go to round(zero + v (one - zero) + dither), clamped to [min, max].
+  float zero = 0;
 };
 
 // A declared output variable: its name and components (1 float, 3 for

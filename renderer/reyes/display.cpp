@@ -45,7 +45,7 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
     SplitMix64 rng{(uint64_t(uint32_t(x)) << 32 | uint32_t(y)) * 4 + uint64_t(channel) + 0x243f6a8885a308d3ull};
     d = q.dither * (2 * rng.UniformFloat() - 1);
   }
-  const float v = std::clamp(std::round(c * q.one + d), q.min, q.max);
+  const float v = std::clamp(std::round(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
   return v / q.one;
 }
 
@@ -103,7 +103,12 @@ Status WriteDepthDisplay(const DisplayTarget& d, const Options& o, const FrameIm
   map.depth = Image(img.width, img.height, 1);
   map.depth.pixels = img.z;
   DepthMapMatrices(o, img, map);
-  return WriteDepthMap(d.path, map);
+  if (!d.spec.append || !std::filesystem::exists(d.path)) return WriteDepthMap(d.path, map);
+  // An occlusion map grows by a view per frame (Aqsis' "append").
+  auto views = ReadDepthMapViews(d.path);
+  if (!views) return MakeError("cannot append a view to " + d.path + ": " + views.message());
+  views->push_back(std::move(map));
+  return WriteDepthMapViews(d.path, *views);
 }
 
 }  // namespace
@@ -136,7 +141,10 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
     std::vector<Quantize> quantizeOf(channels.size(), cq);
     for (size_t k = 0; k < channels.size(); ++k) {
       if (channels[k].kind != OutputChannel::Aov) continue;
-      quantizeOf[k] = ChannelQuantize(channels[k], cq);
+      // Quantize "name" of the output variable, unless the display quantizes itself.
+      const auto own = o.aovQuantize.find(channels[k].var.name);
+      const bool named = !d.spec.quantizeSet && own != o.aovQuantize.end();
+      quantizeOf[k] = ChannelQuantize(channels[k], named ? own->second : cq);
       if (channels[k].var.filterSet) {
         const FrameImage::Layer* own = img.LayerOf(channels[k].var.filter);
         aovOf[k] = own ? &own->aov : &img.aov;
@@ -168,7 +176,8 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
     // One sample type per file: integer only when every channel quantizes alike.
     bool alike = true;
-    for (const Quantize& q : quantizeOf) alike &= q.one == cq.one && q.min == cq.min && q.max == cq.max;
+    for (const Quantize& q : quantizeOf)
+      alike &= q.one == cq.one && q.min == cq.min && q.max == cq.max && q.zero == cq.zero;
     wo.integerBits = alike ? IntegerBits(d, channels, cq) : 0;
     wo.fullFloat = d.fullFloat;
     for (const OutputChannel& c : channels) wo.channelNames.push_back(c.fileName);

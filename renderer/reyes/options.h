@@ -24,6 +24,9 @@ struct DisplaySpec {
   std::vector<OutputChannel> channels;
   bool filterSet = false;  // "filter" / "filterwidth" given: the display's own pixel filter
   PixelFilter filter;
+  // --- compat: "float append" [1] on a zfile/shadow display: the frame's
+  // depth map is added as one more view of the file (an occlusion map)
+  bool append = false;
 };
 
 // Hider "hidden" "depthfilter": how a pixel's depth comes from its samples'.
@@ -51,6 +54,9 @@ struct Options {
   PixelFilter filter;
   float gain = 1, gamma = 1;
   Quantize colorQuantize, depthQuantize{0, 0, 0, 0};
+  // --- compat: Quantize "name" for an output variable (its channels in
+  // every display that names it and does not quantize itself)
+  std::map<std::string, Quantize> aovQuantize;
   std::vector<DisplaySpec> displays;
   int bucketSize[2] = {16, 16};
   int gridSize = 256;

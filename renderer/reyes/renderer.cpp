@@ -118,6 +118,9 @@ void Renderer::Fail(const std::string& message) {
 }
 
 void Renderer::Unsupported(const char* request) { Warn(std::string(request) + ": not supported yet, ignored"); }
+void Renderer::Geometry(std::string_view type, const ri::ParamList&) {
+  Warn("Geometry \"" + std::string(type) + "\": no built-in geometry of that name (shrender has none), ignored");
+}
 
 Attributes& Renderer::MutableAttributes() {
   st_->shared.reset();
@@ -436,7 +439,8 @@ void Renderer::Quantize(std::string_view type, int one, int min, int max, float 
                 std::to_string(max) + ", ignored");
   if (type == "rgba") st_->options.colorQuantize = q;
   else if (type == "z") st_->options.depthQuantize = q;
-  else Warn("Quantize \"" + std::string(type) + "\": unknown type (rgba, z), ignored");
+  else if (!type.empty()) st_->options.aovQuantize[std::string(type)] = q;  // an output variable ("Cs")
+  else Warn("Quantize: no type (rgba, z or an output variable's name), ignored");
 }
 void Renderer::Display(std::string_view name, std::string_view type, std::string_view mode,
                        const ri::ParamList& params) {
@@ -447,13 +451,16 @@ void Renderer::Display(std::string_view name, std::string_view type, std::string
   d.mode = std::string(mode);
   if (const ri::Param* q = params.Find("quantize"); q && (q->ints.size() == 4 || q->floats.size() == 4)) {
     auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
-    d.quantize = reyes::Quantize{at(1), at(2), at(3), params.GetFloat("dither", 0.5f)};
+    d.quantize = reyes::Quantize{at(1), at(2), at(3), params.GetFloat("dither", 0.5f), at(0)};
     d.quantizeSet = !(at(2) > at(3));
     if (!d.quantizeSet) Warn("Display \"quantize\": min " + NumberText(at(2)) + " is above max " + NumberText(at(3)) + ", ignored");
   }
   static const std::set<std::string> kTypes = {"file", "tiff", "openexr", "exr", "png", "framebuffer",
                                                "zfile", "shadow", "null"};
   if (!kTypes.count(d.type)) Warn("Display \"" + d.type + "\": unknown display type, writing TIFF");
+  d.append = params.GetFloat("append", 0) != 0;
+  if (d.append && d.type != "zfile" && d.type != "shadow")
+    Warn("Display \"append\": only zfile and shadow displays append views, ignored");
   if (!ParseDisplayChannels(d) || !ParseDisplayFilter(params, d)) return;
   if (!add) st_->options.displays.clear();
   st_->options.displays.push_back(std::move(d));
@@ -1204,7 +1211,7 @@ bool Renderer::ParseChannelParams(const ri::ParamList& params, ChannelDecl& d) {
     auto at = [&](int i) { return q->ints.size() == 4 ? float(q->ints[size_t(i)]) : q->floats[size_t(i)]; };
     if (at(2) > at(3)) return Warn(what + "\"quantize\" min is above max; ignored"), false;
     d.quantizeSet = true;
-    d.quantize = reyes::Quantize{at(1), at(2), at(3), 0.5f};
+    d.quantize = reyes::Quantize{at(1), at(2), at(3), 0.5f, at(0)};
   }
   if (const ri::Param* q = params.Find("dither"); q && (!q->floats.empty() || !q->ints.empty())) {
     d.ditherSet = true;

@@ -286,6 +286,11 @@ class Renderer : public ri::RiTarget {
   std::shared_ptr<const RayInstance> rayInstance_;
   // A RayInstance of object at the current transformation.
   std::shared_ptr<const RayInstance> NewRayInstance(std::shared_ptr<const void> object) const;
+
+  // --- compat: Geometry "name" (Aqsis' built-in "teapot"): no named
+  // geometry is built in, so the request is one warning instead of nothing
+ public:
+  void Geometry(std::string_view type, const ri::ParamList& params) override;
 };
 
 }  // namespace shl::reyes

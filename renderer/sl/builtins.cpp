@@ -367,6 +367,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c) {
   q.P = P ? P->f.data() : nullptr;
   q.pointStride = P && P->varying ? 3 : 0;
   if (const RegData* N = c.state->Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
+  if (const RegData* I = c.state->Global("I"); I && !I->f.empty()) q.I = I->f.data(), q.incidentStride = I->varying ? 3 : 0;
   q.mask = c.mask;
   q.shader = c.state->self;
   Status s = c.host->Illuminance(q, cache.lights);
@@ -642,9 +643,11 @@ void ShadowOrRaytrace(CallContext& c, ArgRef* a, int count) {
 }
 
 // occlusion("map", P, N, samples, ...), the form of shaders written for
-// occlusion maps (PRMan 11, Aqsis): the map's name goes to the host as the
+// occlusion maps (PRMan 11, Aqsis): an image file is an occlusion map
+// (texturing.h); any other file (a point cloud) goes to the host as the
 // "filename" option of occlusion(P, N, samples, ...).
 void OcclusionWithMap(CallContext& c, ArgRef* a, int count) {
+  if (a[1].s && IsImageFile(a[1].s[0])) return OcclusionMapBuiltin(c, a, count);
   std::string option = "filename";
   std::vector<ArgRef> b = {a[0], a[2], a[3], a[4]};
   for (int k = 5; k < count; ++k) b.push_back(a[k]);

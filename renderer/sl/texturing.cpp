@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -368,8 +369,9 @@ void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count) {
 
 namespace {
 
+// Every view of the file (one for a shadow map, several for an occlusion map).
 struct CachedDepthMap {
-  DepthMap map;
+  std::vector<DepthMap> views;
   int64_t mtime = 0;
   int64_t size = 0;
 };
@@ -386,7 +388,7 @@ bool FileStamp(const std::string& path, int64_t& mtime, int64_t& size) {
 
 // The depth map at path, reloaded when the file changed; null (and warned
 // about once) when it cannot be read.
-std::shared_ptr<const CachedDepthMap> DepthMapAt(const std::string& path) {
+std::shared_ptr<const CachedDepthMap> DepthMapAt(const std::string& path, const std::string& fn = "shadow") {
   int64_t mtime = 0, size = 0;
   bool exists = FileStamp(path, mtime, size);
   {
@@ -395,16 +397,16 @@ std::shared_ptr<const CachedDepthMap> DepthMapAt(const std::string& path) {
     if (it != gShadowMaps.end() && it->second->mtime == mtime && it->second->size == size) return it->second;
   }
   if (!exists) {
-    WarnOnce("shadow:" + path, "shadow: " + path + ": no such regular file (points are taken to be lit)");
+    WarnOnce("shadow:" + path, fn + ": " + path + ": no such regular file (points are taken to be lit)");
     return nullptr;
   }
-  auto m = ReadDepthMap(path);
+  auto m = ReadDepthMapViews(path);
   if (!m) {
-    WarnOnce("shadow:" + path, "shadow: " + m.message() + " (points are taken to be lit)");
+    WarnOnce("shadow:" + path, fn + ": " + m.message() + " (points are taken to be lit)");
     return nullptr;
   }
   auto entry = std::make_shared<CachedDepthMap>();
-  entry->map = std::move(*m);
+  entry->views = std::move(*m);
   entry->mtime = mtime;
   entry->size = size;
   std::lock_guard<std::mutex> lock(gShadowMutex);
@@ -472,7 +474,7 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
   if (path.empty()) return;
   auto entry = DepthMapAt(path);
   if (!entry) return;
-  const DepthMap& m = entry->map;
+  const DepthMap& m = entry->views[0];
   Matrix16 toWorld;
   if (!CurrentToSpace(c, fn, "world", false, toWorld)) return;
 
@@ -535,6 +537,109 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
     }
     int comps = Components(a[0].type);
     for (int k = 0; k < comps; ++k) a[0].f[size_t(i) * a[0].stride + k] = result;
+  });
+}
+
+// ---- occlusion maps ----------------------------------------------------------
+
+bool IsImageFile(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  unsigned char m[4] = {0, 0, 0, 0};
+  const size_t got = std::fread(m, 1, 4, f);
+  std::fclose(f);
+  if (got != 4) return false;
+  const bool tiff = (m[0] == 'I' && m[1] == 'I' && m[2] == 42 && m[3] == 0) ||
+                    (m[0] == 'M' && m[1] == 'M' && m[2] == 0 && m[3] == 42);
+  const bool exr = m[0] == 0x76 && m[1] == 0x2f && m[2] == 0x31 && m[3] == 0x01;
+  return tiff || exr;
+}
+
+namespace {
+
+// One view of an occlusion map, as the lookups use it: the direction from
+// the scene towards the view's camera (in the shader's current space) and
+// the map itself.
+struct OcclusionView {
+  const DepthMap* map;
+  Vec3 towardCamera;
+};
+
+// The fraction of `samples` stratified, jittered texels of the box of
+// half-extent (hs, ht) around (s, t) that lie nearer the view than
+// depth - bias: how much of the point is hidden from that direction.
+float OccludedFraction(const Image& d, float s, float t, float hs, float ht, float depth, float bias, int samples,
+                       int point, int view) {
+  if (hs * d.width <= 0.5f && ht * d.height <= 0.5f) return Pcf2x2(d, s, t, depth, bias);
+  const int side = std::max(1, int(std::lround(std::sqrt(float(samples)))));
+  float acc = 0;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const uint32_t h = HashInts(point, x, y, 0x0cc1 + view);
+      const float jx = float(h & 0xffff) / 65536.f, jy = float(h >> 16) / 65536.f;
+      const float ss = s + hs * (2 * (x + jx) / side - 1), tt = t + ht * (2 * (y + jy) / side - 1);
+      acc += Occluded(d, int(std::floor(ss * d.width)), int(std::floor(tt * d.height)), depth, bias);
+    }
+  return acc / float(side * side);
+}
+
+}  // namespace
+
+void OcclusionMapBuiltin(CallContext& c, ArgRef* a, int count) {
+  const std::string fn = "occlusion";
+  CallOptions opts(a, count, 4);
+  FilterOptions fo;
+  // Options of the ray-traced and point-based forms mean nothing to a map.
+  if (!fo.Parse(c, fn, opts) ||
+      !opts.CheckAllUsed(c, fn, {"coneangle", "maxdist", "hitsides", "hitmode", "subset", "label", "distribution",
+                                 "adaptive", "maxvariation", "falloff", "falloffmode", "pointbased", "filename",
+                                 "maxsolidangle", "clamp", "environmentcolor", "environmentmap"}))
+    return;
+  FillResult(c, a, 0);
+  std::string path;
+  int channel = 0;
+  SplitTextureChannel(a[1].s ? a[1].s[0] : std::string(), path, channel);
+  if (path.empty()) return;
+  auto entry = DepthMapAt(path, fn);
+  if (!entry) return;
+  Matrix16 toWorld, toCurrent;
+  if (!CurrentToSpace(c, fn, "world", false, toWorld) || !MatInverse(toWorld, toCurrent)) return;
+  // A view's camera looks down its +z: world direction (m[2], m[6], m[10])
+  // of the row-vector matrix; the scene is seen from the opposite one.
+  std::vector<OcclusionView> views;
+  for (const DepthMap& m : entry->views) {
+    const Vec3 look = TransformVector(toCurrent, Vec3(m.worldToCamera[2], m.worldToCamera[6], m.worldToCamera[10]));
+    const float len = glm::length(look);
+    if (len > 0) views.push_back({&m, -look / len});
+  }
+  ForPoints(c, a[0], [&](int i) {
+    Vec3 n = GetT(a[3], i);
+    const float nl = glm::length(n);
+    if (!(nl > 0)) return;
+    n = n / nl;
+    const Vec3 Pw = TransformPoint(toWorld, GetT(a[2], i));
+    const TextureLookupOptions o = fo.At(i);
+    const float bias = FilterOptions::At(fo.bias, i, 0.01f);
+    // "samples" for the whole hemisphere (else the positional count), shared
+    // by the views in proportion to their weight, as Aqsis does: on average
+    // 4 samples / views per unit of weight.
+    const float positional = GetF(a[4], i);
+    const float total = std::clamp(FilterOptions::At(fo.samples, i, positional > 0 ? positional : 16), 1.f, 4096.f);
+    // Each view facing the point is weighted by the cosine between N and the
+    // direction it was rendered from: the map's Monte Carlo estimate of the
+    // cosine-weighted occluded fraction of the hemisphere.
+    float weighted = 0, weights = 0;
+    for (size_t v = 0; v < views.size(); ++v) {
+      const float w = glm::dot(n, views[v].towardCamera);
+      if (!(w > 0)) continue;
+      float s = 0, t = 0, depth = 0;
+      weights += w;
+      if (!Project(*views[v].map, Pw, s, t, depth)) continue;
+      const Image& d = views[v].map->depth;
+      const int samples = std::max(1, int(std::lround(4 * total * w / float(views.size()))));
+      weighted += w * OccludedFraction(d, s, t, 0.5f * o.sblur, 0.5f * o.tblur, depth, bias, samples, i, int(v));
+    }
+    SetF(a[0], i, weights > 0 ? weighted / weights : 0.f);
   });
 }
 

@@ -24,6 +24,16 @@ template <int Dirs>
 void EnvironmentBuiltin(CallContext& c, ArgRef* a, int count);
 template <int Points>
 void ShadowBuiltin(CallContext& c, ArgRef* a, int count);
+// occlusion("map", P, N, samples, ...) over an occlusion map (a depth map of
+// several views, util/texture.h ReadDepthMapViews): the views facing N (by
+// the cosine between N and the direction each was rendered from) weigh the
+// fraction of the point their depth hides, within the "blur" box of
+// "samples" stratified texels in all; "bias" as shadow(). Other renderers'
+// options of occlusion() are accepted and ignored.
+void OcclusionMapBuiltin(CallContext& c, ArgRef* a, int count);
+// Whether the file starts as a TIFF or OpenEXR image does (an occlusion map,
+// not a point cloud).
+bool IsImageFile(const std::string& path);
 // name[k] on a string: channel selection, "name" -> "name[k]".
 void TextureChannelBuiltin(CallContext& c, ArgRef* a, int count);
 

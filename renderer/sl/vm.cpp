@@ -1107,6 +1107,7 @@ class Exec {
         q.P = P.f.data();
         q.pointStride = P.varying ? 3 : 0;
         if (const RegData* N = s_.Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
+        if (const RegData* I = s_.Global("I"); I && !I->f.empty()) q.I = I->f.data(), q.incidentStride = I->varying ? 3 : 0;
         q.mask = rec.entry.data();
         q.shader = s_.self;
         rec.outerLight = s_.currentLight;
@@ -1181,8 +1182,13 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
   for (int i = 0; i < q.n; ++i)
     for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
   std::vector<float> ns(size_t(q.n) * 3, 0.f);
-  for (int i = 0; q.N && i < q.n; ++i)
-    for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
+  for (int i = 0; q.N && i < q.n; ++i) {
+    float* n = &ns[size_t(i) * 3];
+    for (int k = 0; k < 3; ++k) n[k] = q.N[size_t(i) * q.normalStride + k];
+    const float* I = q.I ? q.I + size_t(i) * q.incidentStride : nullptr;
+    if (I && n[0] * I[0] + n[1] * I[1] + n[2] * I[2] > 0)
+      for (int k = 0; k < 3; ++k) n[k] = -n[k];
+  }
   std::vector<float> lp, ln;  // an area light's sample points and normals
   for (const Entry& entry : lights_) {
     Shader* light = entry.shader;

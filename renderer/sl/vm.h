@@ -64,6 +64,11 @@ struct IlluminanceQuery {
   // The surface's normal N at P (the light's Ns), null if it has none.
   const float* N = nullptr;
   int normalStride = 3;
+  // The surface's I: Ns is N turned to face the eye (-I), the side the
+  // standard shaders light (diffuse(faceforward(N, I))), as Aqsis hands
+  // their lights; null leaves N as it is.
+  const float* I = nullptr;
+  int incidentStride = 3;
   const uint8_t* mask = nullptr;  // active points
   // The shader asking (the surface); lights read its parameters with
   // surface("name", var). May be null.

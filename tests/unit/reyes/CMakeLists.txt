@@ -35,3 +35,6 @@ shl_add_unit_test(reyes_visinst SOURCES visinst_test.cpp DEPS shl_reyes shl_imag
 shl_add_unit_test(reyes_writers SOURCES writers_test.cpp DEPS shl_reyes shl_imageio)
 # reyesspeed: the hider's primitive flow (split once per frame, dice rates per piece)
 shl_add_unit_test(reyes_reyesspeed SOURCES reyesspeed_test.cpp DEPS shl_reyes shl_imageio)
+# occlmap: occlusion maps (Display "shadow" "append", occlusion("map", ...)) and Quantize for output variables
+shl_add_unit_test(reyes_occlmap SOURCES occlmap_test.cpp DEPS shl_reyes shl_imageio)
+add_dependencies(reyes_occlmap_test shrender)
