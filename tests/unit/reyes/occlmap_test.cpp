@@ -16,10 +16,9 @@
 namespace shl::reyes {
 namespace {
 
-// Two tests below are DISABLED (compat, 18 Dec, out of time): the disk test
-// measures a mean difference of 0.05 against its ray estimator (the limit
-// is 0.02: the test's camera or the estimator needs checking), and in the
-// Quantize test the "+" displays of RenderRib are not found where it looks.
+// The disk test is DISABLED (compat, 18 Dec, out of time): it measures a
+// mean difference of 0.05 against its ray estimator (limit 0.02): the test's
+// camera or the estimator needs checking.
 
 
 struct Dir3 {
@@ -157,17 +156,16 @@ TEST(RenderOcclusionMap, DISABLED_OcclusionFromTheViewsMatchesRaysTowardsThem) {
 
 // Quantize "name" quantizes that output variable in the displays that do
 // not quantize themselves; "quantize" [zero one min max] maps 0 to zero.
-TEST(RenderQuantize, DISABLED_OutputVariablesTakeTheirOwnQuantizeAndZero) {
-  const std::string cs = TestDir() + "aovcs.tif", n = TestDir() + "aovn.tif";
+TEST(RenderQuantize, OutputVariablesTakeTheirOwnQuantizeAndZero) {
+  const std::string dir = SceneDir("quantize"), cs = dir + "aovcs.tif", n = dir + "aovn.tif";
   auto rib = [&](const std::string& quantize) {
-    return "Format 32 32 1\nProjection \"orthographic\"\n" + quantize + "Display \"+" + cs +
+    return "Format 32 32 1\nProjection \"orthographic\"\n" + quantize + "Display \"main.tif\" \"file\" \"rgb\"\nDisplay \"+" + cs +
            "\" \"file\" \"Cs\"\nDisplay \"+" + n + "\" \"file\" \"N\" \"quantize\" [128 255 0 255]\n"
            "WorldBegin\nColor 0.25 0.25 0.25\nSurface \"constant\"\nTranslate 0 0 5\n"
            "Polygon \"P\" [-2 -2 0  -2 2 0  2 2 0  2 -2 0]\nWorldEnd\n";
   };
   // Quantize "Cs" 255 0 255 0: 63.75 rounds to 64 everywhere (no dither).
-  Rendered r = RenderRib(rib("Quantize \"Cs\" 255 0 255 0\n"));
-  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(RunRib(dir, rib("Quantize \"Cs\" 255 0 255 0\n")), "");
   auto c = ReadImage(cs);
   ASSERT_TRUE(c) << c.message();
   for (int y = 0; y < 32; ++y)
@@ -179,14 +177,12 @@ TEST(RenderQuantize, DISABLED_OutputVariablesTakeTheirOwnQuantizeAndZero) {
   EXPECT_FLOAT_EQ(nn->At(16, 16)[1], 128.f / 255);
   EXPECT_FLOAT_EQ(nn->At(16, 16)[2], 1.f / 255);
   // Quantize "Cs" 0 0 0 0: floats, the colour as it is.
-  r = RenderRib(rib("Quantize \"Cs\" 0 0 0 0\n"));
-  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(RunRib(dir, rib("Quantize \"Cs\" 0 0 0 0\n")), "");
   c = ReadImage(cs);
   ASSERT_TRUE(c) << c.message();
   EXPECT_FLOAT_EQ(c->At(16, 16)[0], 0.25f);
   // Without it Cs takes the colour quantize, dithered: some pixels round down.
-  r = RenderRib(rib(""));
-  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(RunRib(dir, rib("")), "");
   c = ReadImage(cs);
   ASSERT_TRUE(c) << c.message();
   int down = 0;
