@@ -322,6 +322,10 @@ class Renderer : public ri::RiTarget {
   std::mutex expansionMutex_;
   bool expandingWhileRendering_ = false;
   ri::Frontend* frameSource_ = nullptr;  // delivers the frame being rendered
+  // --- compat: Geometry "name" (Aqsis' built-in "teapot"): no named
+  // geometry is built in, so the request is one warning instead of nothing
+ public:
+  void Geometry(std::string_view type, const ri::ParamList& params) override;
 };
 
 }  // namespace shl::reyes

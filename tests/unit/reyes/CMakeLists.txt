@@ -46,3 +46,6 @@ target_compile_definitions(reyes_lazyproc_test PRIVATE SHL_LAZYPROC_DSO="$<TARGE
 add_dependencies(reyes_lazyproc_test lazyproc_dso)
 shl_add_unit_test(reyes_mblur SOURCES mblur_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_dicerate SOURCES dicerate_test.cpp DEPS shl_reyes shl_imageio)
+# occlmap: occlusion maps (Display "shadow" "append", occlusion("map", ...)) and Quantize for output variables
+shl_add_unit_test(reyes_occlmap SOURCES occlmap_test.cpp DEPS shl_reyes shl_imageio)
+add_dependencies(reyes_occlmap_test shrender)
