@@ -35,6 +35,14 @@ uint64_t PixelSeed(int x, int y) {
          0x5bd1e995ull;
 }
 
+// The pixel of raster coordinate v, clamped to [lo, hi] before the int
+// conversion: a piece's bound can be huge (or NaN) near the eye plane, and
+// converting that to int is undefined.
+int ClampedPixel(double v, int lo, int hi) {
+  const double f = std::floor(v);
+  return !(f >= lo) ? lo : !(f <= hi) ? hi : int(f);
+}
+
 struct RasterPoint {
   float x, y;
   bool operator<(const RasterPoint& o) const { return x < o.x || (x == o.x && y < o.y); }
@@ -457,8 +465,8 @@ void BucketRenderer::SampleGrid(const Grid& g) {
         minY = std::min(minY, ry_[size_t(v[k])]), maxY = std::max(maxY, ry_[size_t(v[k])]);
       }
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
-      const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
-      const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
+      const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
+      const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
       if (!smooth) FlatShade(g, v, flatC, flatO);
       for (int py = py0; py <= py1; ++py)
@@ -706,8 +714,8 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         const double minY = box[1] - coc * yScale, maxY = box[3] + coc * yScale;
         if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
         if (quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
-        const int px0 = std::max(rect_.x0, int(std::floor(minX))), px1 = std::min(rect_.x1 - 1, int(std::floor(maxX)));
-        const int py0 = std::max(rect_.y0, int(std::floor(minY))), py1 = std::min(rect_.y1 - 1, int(std::floor(maxY)));
+        const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
+        const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
         // Samples outside the interval's box (padded for rounding) cannot
         // see the micropolygon (tested on the positions in time order).
@@ -760,8 +768,6 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           // below, and each sample is still tested once per micropolygon,
           // so the image is the same.
           const double step = 2.0 / kLensRegions, pad = 1e-3;
-          // Clamped before the conversion: a huge blur must not overflow an int.
-          const auto within = [](double v, int lo, int hi) { return int(std::clamp(std::floor(v), double(lo), double(hi))); };
           for (int ry = 0; ry < kLensRegions; ++ry)
             for (int rx = 0; rx < kLensRegions; ++rx) {
               const double lx0 = -1 + step * rx, lx1 = lx0 + step, ly0 = -1 + step * ry, ly1 = ly0 + step;
@@ -775,8 +781,8 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               }
               bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
               if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
-              const int qx0 = within(bx0, px0, px1 + 1), qx1 = within(bx1, px0 - 1, px1);
-              const int qy0 = within(by0, py0, py1 + 1), qy1 = within(by1, py0 - 1, py1);
+              const int qx0 = ClampedPixel(bx0, px0, px1 + 1), qx1 = ClampedPixel(bx1, px0 - 1, px1);
+              const int qy0 = ClampedPixel(by0, py0, py1 + 1), qy1 = ClampedPixel(by1, py0 - 1, py1);
               const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
               for (int py = qy0; py <= qy1; ++py)
                 for (int px = qx0; px <= qx1; ++px) {
@@ -931,8 +937,8 @@ bool BucketRenderer::Clipped(float x, float y, float z) const {
 // depth filter, which wants the surfaces behind the nearest too.
 bool BucketRenderer::Occluded(const Box& b, const double r[4]) const {
   if (!o_.occlusionCulling || !z1_.empty()) return false;
-  const int px0 = std::max(rect_.x0, int(std::floor(r[0]))), px1 = std::min(rect_.x1 - 1, int(std::floor(r[2])));
-  const int py0 = std::max(rect_.y0, int(std::floor(r[1]))), py1 = std::min(rect_.y1 - 1, int(std::floor(r[3])));
+  const int px0 = ClampedPixel(r[0], rect_.x0, rect_.x1), px1 = ClampedPixel(r[2], rect_.x0 - 1, rect_.x1 - 1);
+  const int py0 = ClampedPixel(r[1], rect_.y0, rect_.y1), py1 = ClampedPixel(r[3], rect_.y0 - 1, rect_.y1 - 1);
   if (px0 > px1 || py0 > py1) return false;
   // A margin for the rounding of interpolated fragment depths.
   const float z = float(b.lo.z - 1e-5 * std::abs(b.lo.z));
