@@ -107,6 +107,15 @@ class ConeSampler {
 // form a three-dimensional Hammersley set and time does not follow
 // direction. All 0 (shutter open, where Reyes shades) when nothing in the
 // scene moves.
+// Whether the rays of a grid's points take times over the shutter: when
+// something in the ray scene moves, unless the grid itself moves. A moving
+// grid is shaded at shutter open, so its rays start where it was then; at a
+// later time its own moved surface would lie across them and it would
+// shadow itself (moving the origins with the point is not done yet).
+inline bool RaysOverShutter(bool sceneMoves, const Grid* grid) {
+  return sceneMoves && !(grid && !grid->motionP.empty());
+}
+
 class RayTimes {
  public:
   RayTimes(bool moving, uint64_t pointSeed)

@@ -105,7 +105,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
     const float bias = biasOption.Given() ? biasOption.At(i, 0) : MicropolygonBias(grid, i);
     const ConeSampler sample(axis, angle == cone.angle ? cone : ConeSampler::Cone(angle), true,
                              PointSeed(grid, i, 0x0cc1));
-    const RayTimes times(rays.moving, PointSeed(grid, i, 0x0cc1));
+    const RayTimes times(RaysOverShutter(rays.moving, grid), PointSeed(grid, i, 0x0cc1));
     if (samples > kRaysPerStream) {
       // A huge sample count: this point alone, in streams of kRaysPerStream.
       int blocked = 0;
@@ -296,7 +296,7 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     const float base = setup.samplebase.At(i, 0);
     const uint64_t seed = PointSeed(grid, i, 0x6a7);
     const ConeSampler sample(valid ? glm::normalize(dir) : Vec3(0, 0, 1), setup.cone, setup.cosine, seed);
-    const RayTimes times(rays.moving, seed);
+    const RayTimes times(RaysOverShutter(rays.moving, grid), seed);
     for (int k0 = first; k0 < first + count;) {
       const int take = std::min(first + count - k0, kRaysPerStream - int(stream.used));
       Ray* const chunk = stream.rays.data() + stream.used;

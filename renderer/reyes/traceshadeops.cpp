@@ -261,7 +261,7 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
     const int samples = SamplesOption(samplesOption, i);
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf)), angle = ConeOption(cone, i);
     const ConeSampler sample(glm::normalize(r), ConeSampler::Cone(angle), false, PointSeed(c.grid, i, 0x7ace));
-    const RayTimes times(c.rays.moving, PointSeed(c.grid, i, 0x7ace));
+    const RayTimes times(RaysOverShutter(c.rays.moving, c.grid), PointSeed(c.grid, i, 0x7ace));
     if (samples > 0 && angle <= 0 && !times.Moving()) emit(Ray(p, glm::normalize(r), b, far));  // n equal rays: one does
     else if (angle <= 0)
       for (int k = 0; k < samples; ++k) emit(AtTime(Ray(p, glm::normalize(r), b, far), times(k)));
@@ -290,7 +290,7 @@ Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& ar
     }
     if (!ValidAxis(b - a)) continue;  // the same point: nothing in between
     AddSegmentRays(batch, i, a, b, samples, ConeOption(cone, i), Bias(bias, c.grid, i), PointSeed(c.grid, i, 0x7a5),
-                   c.rays.moving);
+                   RaysOverShutter(c.rays.moving, c.grid));
     if (batch.Full()) TransmitBatch(c, batch, acc);
   }
   if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
@@ -326,7 +326,8 @@ Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, co
     const float angle = cone.Given() ? ConeOption(cone, i)
                                      : std::clamp(blur.At(i, 0) * width.At(i, 1), 0.0f, float(std::numbers::pi / 2));
     AddSegmentRays(batch, i, p, light, samples, std::isfinite(angle) ? angle : 0.0f, Bias(bias, c.grid, i),
-                   PointSeed(c.grid, i, 0x5ad0), c.rays.moving);
+                   PointSeed(c.grid, i, 0x5ad0),
+                   RaysOverShutter(c.rays.moving, c.grid));
     if (batch.Full()) TransmitBatch(c, batch, acc);
   }
   if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
@@ -366,7 +367,7 @@ Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>&
     const float b = Bias(bias, c.grid, i), far = std::max(b, maxdist.At(i, kInf));
     const ConeSampler sample(glm::normalize(n), ConeSampler::Cone(coneOption.At(i, float(std::numbers::pi / 2))), true,
                              PointSeed(c.grid, i, 0x1d1f));
-    const RayTimes times(c.rays.moving, PointSeed(c.grid, i, 0x1d1f));
+    const RayTimes times(RaysOverShutter(c.rays.moving, c.grid), PointSeed(c.grid, i, 0x1d1f));
     for (int k = 0; k < samples; ++k) emit(AtTime(Ray(p, sample(k, samples), b, far), times(k)));
     return samples;
   });

@@ -124,5 +124,24 @@ TEST(MotionBlur, OcclusionRaysAreSpreadOverTheShutter) {
   }
 }
 
+TEST(MotionBlur, AMovingSurfaceDoesNotOccludeItself) {
+  std::ofstream(TestDir() + "occlself.sl")
+      << "surface occlself() { Ci = occlusion(P, normal(0, 0, 1), 256); Oi = 1; }\n";
+  // The ground alone, rising along its normal by 0.5 over the shutter: it is
+  // shaded at shutter open, so rays that met its own later positions would
+  // make it occlude itself completely; nothing else is there, so 0.
+  const std::string rib =
+      "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\n"
+      "PixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\n"
+      "Shutter 0 1\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n"
+      "Surface \"occlself\"\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 0 0 0.5\nMotionEnd\n"
+      "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n";
+  Rendered r = RenderRib(rib);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_GT(Sum(r.image, 3), 40);  // the ground covers the frame
+  for (int y = 1; y < 8; ++y)
+    for (int x = 1; x < 8; ++x) EXPECT_LT(r.image.At(x, y)[0], 0.01) << x << "," << y;
+}
+
 }  // namespace
 }  // namespace shl::reyes
