@@ -15,11 +15,14 @@ light shEnvLight(
     uniform float shFilterRadius = 0.5;
     output varying float __nonspecular = 1;)
 {
-    normal Ns = normalize(N);
-    illuminate(Ps + Ns) {
+    /* The light comes along the normal the surface lights (Ns: the
+     * faceforward'ed normal of diffuse(Nf)), and the map is read with the
+     * surface's own N, the orientation shRelightEnv baked it with. */
+    normal Nbaked = normalize(N);
+    illuminate(Ps + normalize(Ns)) {
         color irradiance = 0;
         if (shPointCloud != "")
-            texture3d(shPointCloud, Ps, Ns, "filterradius", shFilterRadius, "lerp", 1,
+            texture3d(shPointCloud, Ps, Nbaked, "filterradius", shFilterRadius, "lerp", 1,
                       "irradiance", irradiance);
         Cl = intensity * lightcolor * irradiance;
     }

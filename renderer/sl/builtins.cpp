@@ -113,9 +113,14 @@ void Fresnel(const Vec3& I, const Vec3& N, float eta, float& kr, float& kt, Vec3
   kr = Clamp(kr, 0, 1);
   kt = 1 - kr;
 }
+// The highlight exponent of specular() and specularbrdf(): 8 / roughness.
+// RISpec's formula reads 1 / roughness, but PRMan's highlights are that much
+// tighter, and BMRT ("prmanspecular") and Aqsis use 8 / roughness to match
+// it, so scenes written for those renderers look as their authors saw them.
+float SpecularExponent(float roughness) { return 8.f / std::max(roughness, 1e-6f); }
 float SpecularBrdf(const Vec3& L, const Vec3& N, const Vec3& V, float roughness) {
   Vec3 H = Normalize(Normalize(L) + V);
-  return std::pow(std::max(0.f, glm::dot(N, H)), 1.f / std::max(roughness, 1e-6f));
+  return std::pow(std::max(0.f, glm::dot(N, H)), SpecularExponent(roughness));
 }
 float Mod(float a, float b) {
   if (b == 0) return 0;
@@ -355,19 +360,27 @@ void Area(CallContext& c, ArgRef* a, int) {
 // Light loops of diffuse/specular/phong/ambient: asks the host for the lights
 // at P once, then sums per point in C++.
 // The lights at P for the current mask, from the host or the per-run cache.
-const std::vector<LightSample>* LightsAt(CallContext& c) {
+// normal: the call's normal argument (the lights' Ns), null for ambient().
+const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
   RegData* P = c.state->Global("P");
   auto& cache = c.state->lightCache;
   const size_t n = size_t(c.n);
   bool sameMask = c.mask ? (cache.mask.size() == n && std::equal(cache.mask.begin(), cache.mask.end(), c.mask))
                          : cache.mask.empty();
-  if (cache.valid && sameMask && P && cache.P == P->f) return &cache.lights;
+  // The normal the lights were asked about, as they saw it (n points).
+  std::vector<float> ns;
+  if (normal && normal->f) {
+    ns.resize(n * 3);
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) ns[i * 3 + size_t(k)] = normal->f[i * size_t(normal->stride) + size_t(k)];
+  }
+  if (cache.valid && sameMask && P && cache.P == P->f && cache.N == ns) return &cache.lights;
   IlluminanceQuery q;
   q.n = c.n;
   q.P = P ? P->f.data() : nullptr;
   q.pointStride = P && P->varying ? 3 : 0;
-  if (const RegData* N = c.state->Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
-  if (const RegData* I = c.state->Global("I"); I && !I->f.empty()) q.I = I->f.data(), q.incidentStride = I->varying ? 3 : 0;
+  if (!ns.empty()) q.N = ns.data(), q.normalStride = 3;
+  else if (const RegData* N = c.state->Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
   q.mask = c.mask;
   q.shader = c.state->self;
   Status s = c.host->Illuminance(q, cache.lights);
@@ -378,6 +391,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c) {
   }
   cache.valid = P != nullptr;
   if (P) cache.P = P->f;
+  cache.N = std::move(ns);
   if (c.mask) cache.mask.assign(c.mask, c.mask + n);
   else cache.mask.clear();
   return &cache.lights;
@@ -401,7 +415,7 @@ template <typename F>
 void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f, const char* skip = nullptr) {
   ForPoints(c, a[0], [&](int i) { SetT(a[0], i, Vec3(0)); });
   if (!c.state) return;
-  const std::vector<LightSample>* lights = LightsAt(c);
+  const std::vector<LightSample>* lights = LightsAt(c, ambient ? nullptr : &a[1]);
   if (!lights) return;
   for (const LightSample& l : *lights) {
     bool isAmbient = l.L.empty();
@@ -447,8 +461,7 @@ void Specular(CallContext& c, ArgRef* a, int) {
     const Vec3& n = N[size_t(i)];
     if (glm::dot(n, L) <= 0) return Vec3(0);
     Vec3 H = Normalize(L + V[size_t(i)]);
-    float r = std::max(GetF(a[3], i), 1e-6f);
-    return cl * std::pow(std::max(0.f, glm::dot(n, H)), 1.f / r);
+    return cl * std::pow(std::max(0.f, glm::dot(n, H)), SpecularExponent(GetF(a[3], i)));
   }, "__nonspecular");
 }
 void Phong(CallContext& c, ArgRef* a, int) {

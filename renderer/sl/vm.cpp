@@ -1128,8 +1128,10 @@ class Exec {
         q.n = n_;
         q.P = P.f.data();
         q.pointStride = P.varying ? 3 : 0;
-        if (const RegData* N = s_.Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
-        if (const RegData* I = s_.Global("I"); I && !I->f.empty()) q.I = I->f.data(), q.incidentStride = I->varying ? 3 : 0;
+        if (const RegData* axis = OptReg(prog_.args[size_t(in.a + 2)]))
+          q.N = axis->f.data(), q.normalStride = axis->varying ? 3 : 0;
+        else if (const RegData* N = s_.Global("N"))
+          q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
         q.mask = rec.entry.data();
         q.shader = s_.self;
         rec.outerLight = s_.currentLight;
@@ -1206,19 +1208,15 @@ Status Shader::Run(const uint8_t* runMask) {
 
 Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out) {
   out.clear();
-  // Ps is the surface point being lit, Ns the surface's normal there
-  // (RISpec's light-shader globals): the same for every light.
+  // Ps is the surface point being lit, Ns the normal it is lit about
+  // (RISpec's light-shader globals; see IlluminanceQuery::N): the same for
+  // every light.
   std::vector<float> ps(size_t(q.n) * 3);
   for (int i = 0; i < q.n; ++i)
     for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
   std::vector<float> ns(size_t(q.n) * 3, 0.f);
-  for (int i = 0; q.N && i < q.n; ++i) {
-    float* n = &ns[size_t(i) * 3];
-    for (int k = 0; k < 3; ++k) n[k] = q.N[size_t(i) * q.normalStride + k];
-    const float* I = q.I ? q.I + size_t(i) * q.incidentStride : nullptr;
-    if (I && n[0] * I[0] + n[1] * I[1] + n[2] * I[2] > 0)
-      for (int k = 0; k < 3; ++k) n[k] = -n[k];
-  }
+  for (int i = 0; q.N && i < q.n; ++i)
+    for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
   std::vector<float> lp, ln;  // an area light's sample points and normals
   for (const Entry& entry : lights_) {
     Shader* light = entry.shader;

@@ -61,14 +61,13 @@ struct IlluminanceQuery {
   int n = 0;
   const float* P = nullptr;     // n*3 (stride 0 if uniform: then pointStride == 0)
   int pointStride = 3;
-  // The surface's normal N at P (the light's Ns), null if it has none.
+  // The light's Ns: the normal the surface lights, i.e. the axis of its
+  // illuminance() or the normal it gives diffuse()/specular()/phong()
+  // (faceforward(N, I) in the standard shaders, so a back-facing point's
+  // lights see the side the eye sees, as under Aqsis); the surface's N when
+  // the call names none. Null if there is none.
   const float* N = nullptr;
   int normalStride = 3;
-  // The surface's I: Ns is N turned to face the eye (-I), the side the
-  // standard shaders light (diffuse(faceforward(N, I))), as Aqsis hands
-  // their lights; null leaves N as it is.
-  const float* I = nullptr;
-  int incidentStride = 3;
   const uint8_t* mask = nullptr;  // active points
   // The shader asking (the surface); lights read its parameters with
   // surface("name", var). May be null.

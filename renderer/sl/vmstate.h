@@ -51,10 +51,11 @@ struct Shader::State {
   shadeop::PluginHost* plugins = nullptr;
   std::map<size_t, shadeop::Resolved> pluginCalls;  // by instruction index
   // Lights fetched by ambient()/diffuse()/specular()/phong() during one Run,
-  // reused while P and the run mask are unchanged.
+  // reused while P, the normal asked about and the run mask are unchanged.
   struct LightCache {
     bool valid = false;
     std::vector<float> P;
+    std::vector<float> N;  // the lights' Ns (empty: the surface's N)
     std::vector<uint8_t> mask;
     std::vector<LightSample> lights;
   } lightCache;

@@ -112,6 +112,10 @@ TEST(Builtins, Geometric) {
   EXPECT_NEAR(F("Kr", "float Kr, Kt; fresnel(vector(0, 0, -1), vector(0, 0, 1), 1 / 1.5, Kr, Kt);"), 0.04f, 1e-4);
   EXPECT_NEAR(F("Kt", "float Kr, Kt; fresnel(vector(0, 0, -1), vector(0, 0, 1), 1 / 1.5, Kr, Kt);"), 0.96f, 1e-4);
   EXPECT_FLOAT_EQ(F("specularbrdf(vector(0, 0, 1), normal(0, 0, 1), vector(0, 0, 1), x)"), 1.f);
+  // PRMan's (and Aqsis') highlight exponent, 8 / roughness, which specular()
+  // shares: L 60 degrees off N = V puts H 30 degrees off, so cos(30)^(8 / 0.25).
+  EXPECT_NEAR(F("specularbrdf(vector(sqrt(3) / 2, 0, 0.5), normal(0, 0, 1), vector(0, 0, 1), x)"),
+              std::pow(std::sqrt(3.f) / 2, 32.f), 1e-5);
   Vec3 s = T("v", "vector v = vector(1, 2, 3); setxcomp(v, 7); setcomp(v, 2, x);");
   EXPECT_EQ(s, Vec3(7, 2, 0.25f));
   EXPECT_FLOAT_EQ(F("depth(P)"), 3.f);
