@@ -7,6 +7,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 namespace shl {
 
@@ -18,6 +19,15 @@ void ParallelFor(int64_t begin, int64_t end, int64_t grain, Body&& body) {
   if (grain < 1) grain = 1;
   tbb::parallel_for(tbb::blocked_range<int64_t>(begin, end, grain),
                     [&](const tbb::blocked_range<int64_t>& r) { body(r.begin(), r.end()); });
+}
+
+// Runs f() so that the parallel loops inside it, while they wait, run only
+// their own tasks. Code that holds a lock or is inside a call_once while it
+// runs parallel loops needs it: a waiting thread that took an unrelated
+// outer task could reach the same lock or once-flag again and deadlock.
+template <typename F>
+void Isolated(F&& f) {
+  tbb::this_task_arena::isolate([&] { f(); });
 }
 
 // Number of worker threads parallel loops use right now.

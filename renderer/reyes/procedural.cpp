@@ -26,6 +26,7 @@
 #include "renderer/ri/frontend.h"
 #include "renderer/ri/requests.h"
 #include "util/math.h"
+#include "util/parallel.h"
 
 namespace shl::reyes {
 namespace {
@@ -356,7 +357,9 @@ std::vector<std::unique_ptr<Primitive>> Renderer::ExpandLazily(const ProceduralP
   SetWhere(&p.Call().where);
   SetSource(frameSource_);
   expandingWhileRendering_ = true;
-  ExpandHere(p.Call());
+  // Isolated: this runs under expansionMutex_ and a split-tree node's
+  // call_once, and what it makes may run parallel loops (Blobby's mesher).
+  Isolated([&] { ExpandHere(p.Call()); });
   expandingWhileRendering_ = outerRendering;
   SetWhere(outerWhere);
   SetSource(outerSource);
