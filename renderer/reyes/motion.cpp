@@ -29,6 +29,16 @@ Box MotionBound(const Primitive& p) {
   return out;
 }
 
+DVec3 MotionKeyPoint(const ParametricSurface& s, size_t k, double u, double v) {
+  const auto rounded = [](const DVec3& p) { return DVec3(float(p.x), float(p.y), float(p.z)); };
+  const MotionKeys* m = k > 0 ? s.motion.get() : nullptr;
+  const ParametricSurface* shape = m && k < m->shapes.size() ? m->shapes[k].get() : nullptr;
+  if (shape) return rounded(m->moved[k].Point(shape->cameraFromObject.Point(shape->Eval(u, v))));
+  // Transformation motion moves the key-0 point as DiceMotion moves a grid's.
+  const DVec3 P = rounded(s.cameraFromObject.Point(s.Eval(u, v)));
+  return m ? rounded(m->moved[k].Point(P)) : P;
+}
+
 void DiceMotion(const Primitive& p, int nu, int nv, Grid& g) {
   if (!p.motion) return;
   const MotionKeys& m = *p.motion;
@@ -45,9 +55,10 @@ void DiceMotion(const Primitive& p, int nu, int nv, Grid& g) {
         if (shape) {
           const double u = piece->u0 + (piece->u1 - piece->u0) * i / (nu - 1);
           const double v = piece->v0 + (piece->v1 - piece->v0) * j / (nv - 1);
-          P = shape->cameraFromObject.Point(shape->Eval(u, v));
+          P = MotionKeyPoint(*piece, k, u, v);
+        } else {
+          P = m.moved[k].Point(P);
         }
-        P = m.moved[k].Point(P);
         out[idx * 3] = float(P.x), out[idx * 3 + 1] = float(P.y), out[idx * 3 + 2] = float(P.z);
       }
   }

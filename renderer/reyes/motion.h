@@ -30,6 +30,12 @@ Box MotionBound(const Primitive& p);
 // after the first (p was diced into grid with nu x nv vertices).
 void DiceMotion(const Primitive& p, int nu, int nv, Grid& grid);
 
+// The camera-space point of surface s at whole-surface parameters (u, v)
+// at motion key k (0: s itself), rounded to float as a grid holds it: where
+// DiceMotion puts a grid point diced there, before shading. Stitching
+// (stitch.h) places the polyline ends a piece does not hold with it.
+DVec3 MotionKeyPoint(const ParametricSurface& s, size_t k, double u, double v);
+
 // After shading moved the points (displacement): the same offset at every time.
 void MoveMotionWithShading(const std::vector<float>& dicedP, Grid& grid);
 

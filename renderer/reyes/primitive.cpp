@@ -187,7 +187,7 @@ bool ParametricSurface::DiceSize(int gridSize, int* nu, int* nv, bool* splitU) c
 void ParametricSurface::Stitch(Grid& g) const {
   if (!pieceRates) return;
   StitchEdges(*this, *pieceRates, g.nu, g.nv, g.P);
-  for (std::vector<float>& key : g.motionP) StitchEdges(*this, *pieceRates, g.nu, g.nv, key);
+  for (size_t k = 0; k < g.motionP.size(); ++k) StitchEdges(*this, *pieceRates, g.nu, g.nv, g.motionP[k], k + 1);
 }
 
 void ParametricSurface::SplitAt(bool alongU, double t, std::vector<std::unique_ptr<Primitive>>& out) const {

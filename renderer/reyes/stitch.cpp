@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "renderer/reyes/displacement.h"
+#include "renderer/reyes/motion.h"
 
 namespace shl::reyes {
 namespace {
@@ -133,7 +134,8 @@ int EdgeMultiple(const ParametricSurface& s, const PieceRates& r, bool alongU) {
   return int(std::min(multiple, 1e6));
 }
 
-void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv, std::vector<float>& P) {
+void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv, std::vector<float>& P,
+                 size_t key) {
   std::vector<std::pair<double, double>> segs;
   for (int side = 0; side < 4; ++side) {
     // 0: v = v0, 1: v = v1 (along u); 2: u = u0, 3: u = u1 (along v).
@@ -159,8 +161,7 @@ void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv
         }
         double u, v;
         LinePoint(alongU, at, t, &u, &v);
-        const DVec3 p = s.cameraFromObject.Point(s.Eval(u, v));
-        return DVec3(float(p.x), float(p.y), float(p.z));
+        return MotionKeyPoint(s, key, u, v);
       };
       const DVec3 pa = end(a, ka), pb = end(b, kb);
       // Vertices strictly between the ends; corners stay.

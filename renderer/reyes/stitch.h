@@ -62,7 +62,11 @@ int EdgeMultiple(const ParametricSurface& s, const PieceRates& r, bool alongU);
 
 // Moves the vertices of grid points P (nu x nv, 3 floats each) on the
 // piece's shared sides onto the polylines' segments between the polyline
-// vertices they hold. Corners never move.
-void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv, std::vector<float>& P);
+// vertices they hold. Corners never move. P holds the points of motion key
+// `key` (0: shutter open, the grid's own P): a segment end that the piece
+// does not hold is the surface's point at that key, so that a moving piece
+// meets its neighbours at every time.
+void StitchEdges(const ParametricSurface& s, const PieceRates& r, int nu, int nv, std::vector<float>& P,
+                 size_t key = 0);
 
 }  // namespace shl::reyes
