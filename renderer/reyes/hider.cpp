@@ -172,9 +172,11 @@ class BucketRenderer {
   // Empty when the shutter does not open.
   static constexpr int kTimeStrata = 64;
   std::vector<int> timeOrder_, timeStart_;
-  std::vector<float> timeX_, timeY_;  // the samples' positions in timeOrder_'s order
+  std::vector<float> timeX_, timeY_, timeT_;  // the samples' positions and times in timeOrder_'s order
   std::vector<float> stratumEdge_;
   void OrderSamplesByTimeStratum();
+  // The stratum of time t: how many inner edges lie at or before it.
+  int StratumOf(double t) const;
   // A grid point projected at the end of a shutter interval.
   struct EdgePoint {
     double x, y, z;  // raster position and camera depth
@@ -186,6 +188,10 @@ class BucketRenderer {
   // (measured on Aqsis' features/motionblur/camera.rib and a sphere rushing
   // at the camera under depth of field).
   static constexpr double kIntervalCost = 15;
+  // --- mblur2: what QuickReject's lines in time are grown by (pixels): far
+  // beyond the rounding of the bounds they stand for.
+  static constexpr double kLinePad = 1e-3;
+  std::vector<int> candidates_;  // a pixel's samples that pass the box tests
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -209,6 +215,9 @@ void BucketRenderer::SetupTimeAndLens(SplitMix64& rng, size_t base) {
     const int a = order[size_t(k)] % o_.xSamples, b = order[size_t(k)] / o_.xSamples;
     const float u = (a + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.xSamples;
     const float v = (b + 0.5f + o_.jitter * (rng.UniformFloat() - 0.5f)) / o_.ySamples;
+    // Without depth of field the lens points stay 0 (SetupSamples): the
+    // generator is still drawn from, so that the pattern is the same.
+    if (dofScale_ == 0) continue;
     // Shirley's concentric map of the square onto the unit disk.
     const float px = 2 * u - 1, py = 2 * v - 1;
     float r = 0, phi = 0;
@@ -291,10 +300,7 @@ void BucketRenderer::OrderSamplesByTimeStratum() {
   for (int k = 0; k <= kTimeStrata; ++k) stratumEdge_[size_t(k)] = open + (close - open) * k / kTimeStrata;
   for (float t : time_)
     stratumEdge_[0] = std::min(stratumEdge_[0], t), stratumEdge_.back() = std::max(stratumEdge_.back(), t);
-  // The stratum of a time: how many inner edges lie at or before it.
-  const auto stratumOf = [&](size_t s) {
-    return int(std::upper_bound(stratumEdge_.begin() + 1, stratumEdge_.end() - 1, time_[s]) - (stratumEdge_.begin() + 1));
-  };
+  const auto stratumOf = [&](size_t s) { return StratumOf(time_[s]); };
   timeOrder_.resize(size_t(pixels) * spp_);
   timeStart_.assign(size_t(pixels) * (kTimeStrata + 1), 0);
   std::vector<int>& stratum = scratch_;
@@ -307,8 +313,21 @@ void BucketRenderer::OrderSamplesByTimeStratum() {
     timeStart_[size_t(kTimeStrata) * pixels + p] = at;
     for (int k = 0; k < spp_; ++k) timeOrder_[size_t(fill[stratum[size_t(k)]]++)] = p * spp_ + k;
   }
-  timeX_.resize(timeOrder_.size()), timeY_.resize(timeOrder_.size());
-  for (size_t k = 0; k < timeOrder_.size(); ++k) timeX_[k] = sx_[size_t(timeOrder_[k])], timeY_[k] = sy_[size_t(timeOrder_[k])];
+  timeX_.resize(timeOrder_.size()), timeY_.resize(timeOrder_.size()), timeT_.resize(timeOrder_.size());
+  for (size_t k = 0; k < timeOrder_.size(); ++k) {
+    const size_t s = size_t(timeOrder_[k]);
+    timeX_[k] = sx_[s], timeY_[k] = sy_[s], timeT_[k] = time_[s];
+  }
+}
+
+// The estimate from the time's fraction of the shutter, settled against
+// the edges themselves, which round either way of it.
+int BucketRenderer::StratumOf(double t) const {
+  const double open = o_.shutter[0], close = o_.shutter[1];
+  int k = std::clamp(int((t - open) * (kTimeStrata / (close - open))), 0, kTimeStrata - 1);
+  while (k > 0 && t < stratumEdge_[size_t(k)]) --k;
+  while (k + 1 < kTimeStrata && t >= stratumEdge_[size_t(k) + 1]) ++k;
+  return k;
 }
 
 void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& prims, FrameImage& img) {
@@ -547,6 +566,26 @@ struct QuickReject {
       err[c][0] = bend * std::abs(dx[c]) + pad, err[c][1] = bend * std::abs(dy[c]) + pad;
       shiftA[c] = p.shift, shiftB[c] = q.shift;
       lens = lens || p.shift != 0 || q.shift != 0;
+    }
+  }
+  // The box Misses tests against, bounded on each axis (0: x, 1: y) by
+  // lines in u: its least coordinate at u is at least lo + u * dLo, its
+  // greatest at most hi + u * dHi (each corner's place is a line in u, and
+  // lens shifts move it by at most lensPad, the largest shift times the
+  // axis' raster scale of a unit shift).
+  double lo[2], dLo[2], hi[2], dHi[2];
+  void SetAxisBounds(double xScale, double yScale) {
+    double shift = 0;
+    for (int c = 0; c < 4 && lens; ++c) shift = std::max({shift, std::abs(shiftA[c]), std::abs(shiftB[c])});
+    const double* start[2] = {x0, y0};
+    const double* step[2] = {dx, dy};
+    for (int a = 0; a < 2; ++a) {
+      const double lensPad = shift * std::abs(a ? yScale : xScale);
+      lo[a] = dLo[a] = 1e300, hi[a] = dHi[a] = -1e300;
+      for (int c = 0; c < 4; ++c) {
+        lo[a] = std::min(lo[a], start[a][c] - err[c][a] - lensPad), hi[a] = std::max(hi[a], start[a][c] + err[c][a] + lensPad);
+        dLo[a] = std::min(dLo[a], step[a][c]), dHi[a] = std::max(dHi[a], step[a][c]);
+      }
     }
   }
   // lx, ly: the sample's lens point times the raster scale of a unit shift.
@@ -795,13 +834,35 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         if (moving) {
           const int* first = &timeStart_[size_t(sa) * pixels];
           const int* last = &timeStart_[size_t(sb) * pixels];
+          // The samples of the interval's strata in its box and, where the
+          // cheap rejection holds, in its box at their own time as bounded
+          // by lines in time (QuickReject::SetAxisBounds, grown by kLinePad
+          // for rounding), gathered without a branch (a branch on a test
+          // that passes about half the samples mispredicts); they go through
+          // testSample in order. Both tests are conservative: the same
+          // samples are found, in the same order, so the image is the same.
+          double lo[2] = {-1e300, -1e300}, dLo[2] = {0, 0}, hi[2] = {1e300, 1e300}, dHi[2] = {0, 0};
+          if (quick.usable) {
+            quick.SetAxisBounds(xScale, yScale);
+            for (int axis = 0; axis < 2; ++axis)
+              lo[axis] = quick.lo[axis] - kLinePad, dLo[axis] = quick.dLo[axis], hi[axis] = quick.hi[axis] + kLinePad,
+              dHi[axis] = quick.dHi[axis];
+          }
+          const double tA = ta, invSpan = quick.usable ? quick.invSpan : 0;
+          candidates_.resize(size_t(spp_));
+          int* candidates = candidates_.data();
           for (int py = py0; py <= py1; ++py)
             for (int px = px0; px <= px1; ++px) {
               const size_t at = size_t(py - rect_.y0) * w_ + (px - rect_.x0);
+              int n = 0;
               for (int k = first[at]; k < last[at]; ++k) {
                 const float x = timeX_[size_t(k)], y = timeY_[size_t(k)];
-                if (x >= bx0 && x <= bx1 && y >= by0 && y <= by1) testSample(timeOrder_[size_t(k)]);
+                const double u = std::clamp((double(timeT_[size_t(k)]) - tA) * invSpan, 0.0, 1.0);
+                candidates[n] = k;
+                n += (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) & (x >= lo[0] + u * dLo[0]) &
+                     (x <= hi[0] + u * dHi[0]) & (y >= lo[1] + u * dLo[1]) & (y <= hi[1] + u * dHi[1]);
               }
+              for (int i = 0; i < n; ++i) testSample(timeOrder_[size_t(candidates[i])]);
             }
           continue;
         }
