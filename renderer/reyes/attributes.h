@@ -118,6 +118,11 @@ struct Attributes {
   // grids wholly facing away are still shaded (they are never visible).
   bool cullHidden = true;
   bool cullBackfacing = true;
+
+  // --- mblur2: GeometricApproximation "motionfactor" / "focusfactor" (0:
+  // off): how much coarser primitives dice that blur over many pixels
+  // (blurrate.h).
+  float motionFactor = 0, focusFactor = 0;
 };
 
 }  // namespace shl::reyes

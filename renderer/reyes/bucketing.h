@@ -49,7 +49,9 @@ bool BlurredRasterBound(const Options& o, const Camera& cam, const Box& b, doubl
 bool OutsidePyramid(const Camera& cam, const Rect& r, Box b);
 
 // The micropolygon side in pixels that the primitive's ShadingRate asks for.
-inline double MicroSide(const Primitive& p) { return std::sqrt(std::max(p.attributes->shadingRate, 1e-4f)); }
+inline double MicroSide(const Primitive& p) {
+  return std::sqrt(std::max(p.attributes->shadingRate * p.shadingRateScale, 1e-4f));
+}
 
 // The frame's buckets: their pixels, and the pixels whose samples they
 // compute (the filter's margin beyond their edges).

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
@@ -1116,8 +1117,9 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       p.frameIndex = int(i);
       const Box b = bounds[size_t(i)] = DisplacedBound(p);
       double r[4];
-      if (!b.Empty() && IsFinite(b.lo) && IsFinite(b.hi) && RasterBound(cam, b, r))
-        (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
+      if (b.Empty() || !IsFinite(b.lo) || !IsFinite(b.hi)) continue;
+      p.shadingRateScale = BlurShadingRateScale(o, cam, p, b);  // before any dicing rate is fixed
+      if (RasterBound(cam, b, r)) (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
     }
   });
   std::vector<std::vector<const Primitive*>> perBucket(layout.own.size());

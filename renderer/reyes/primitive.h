@@ -58,6 +58,10 @@ class Primitive {
   // --- visinst: the ObjectInstance that made this primitive (rayinstances.h),
   // the outermost one when instances nest; null outside instances.
   std::shared_ptr<const struct RayInstance> rayInstance;
+  // --- mblur2: what the ShadingRate is multiplied by for this primitive's
+  // blur (blurrate.h: GeometricApproximation "motionfactor"/"focusfactor");
+  // set per frame primitive before its dicing rate, inherited by its splits.
+  float shadingRateScale = 1;
 
   virtual Box CameraBound() const = 0;
   // --- mesh: true for a collection of primitives (a mesh's range of faces,

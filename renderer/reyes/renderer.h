@@ -326,6 +326,9 @@ class Renderer : public ri::RiTarget {
   // geometry is built in, so the request is one warning instead of nothing
  public:
   void Geometry(std::string_view type, const ri::ParamList& params) override;
+  // --- mblur2: GeometricApproximation "motionfactor" / "focusfactor"
+  // (attributes.h); "flatness" is accepted and has no effect.
+  void GeometricApproximation(std::string_view type, float value) override;
 };
 
 }  // namespace shl::reyes
