@@ -121,8 +121,10 @@ struct Attributes {
 
   // --- mblur2: GeometricApproximation "motionfactor" / "focusfactor" (0:
   // off): how much coarser primitives dice that blur over many pixels
-  // (blurrate.h).
-  float motionFactor = 0, focusFactor = 0;
+  // (blurrate.h). 1 by default, as Aqsis: shading detail finer than the
+  // blur is smeared away anyway (camera.rib: 0.0013 RMS from the finer
+  // dicing at a third of the micropolygons).
+  float motionFactor = 1, focusFactor = 1;
 };
 
 }  // namespace shl::reyes

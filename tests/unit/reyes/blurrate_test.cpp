@@ -33,8 +33,9 @@ const std::string kMotion = "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 2 0 0
 
 TEST(BlurRate, AMovingSquareDicesCoarserByItsTravel) {
   FrameReport off, on;
-  const Rendered a = RenderRib(Scene("Shutter 0 1\n", "", kMotion), 0, nullptr, &off);
-  const Rendered b = RenderRib(Scene("Shutter 0 1\n", "GeometricApproximation \"motionfactor\" 1\n", kMotion), 0, nullptr, &on);
+  const Rendered a = RenderRib(Scene("Shutter 0 1\n", "GeometricApproximation \"motionfactor\" 0\n", kMotion), 0, nullptr, &off);
+  // The default is 1, as Aqsis'.
+  const Rendered b = RenderRib(Scene("Shutter 0 1\n", "", kMotion), 0, nullptr, &on);
   ASSERT_EQ(a.error, "");
   ASSERT_EQ(b.error, "");
   // Every corner travels 32 pixels: the shading rate is 0.0833 * 32 = 2.67
@@ -48,15 +49,15 @@ TEST(BlurRate, AMovingSquareDicesCoarserByItsTravel) {
 }
 
 TEST(BlurRate, FactorsOffOrWithoutBlurChangeNothing) {
-  // The default (0) and a factor without a shutter that opens, or without
-  // depth of field, render the same bits as no request.
+  // The default is factor 1, and a factor without a shutter that opens,
+  // or without depth of field, renders the same bits as factor 0.
   const Rendered plain = RenderRib(Scene("Shutter 0 1\n", "", kMotion));
-  const Rendered zero = RenderRib(Scene("Shutter 0 1\n", "GeometricApproximation \"motionfactor\" 0\n", kMotion));
+  const Rendered one = RenderRib(Scene("Shutter 0 1\n", "GeometricApproximation \"motionfactor\" 1\n", kMotion));
   ASSERT_EQ(plain.error, "");
-  EXPECT_EQ(plain.image.pixels, zero.image.pixels);
+  EXPECT_EQ(plain.image.pixels, one.image.pixels);
   const Rendered still = RenderRib(Scene("", "", ""));
   const Rendered stillFactors =
-      RenderRib(Scene("", "GeometricApproximation \"motionfactor\" 1\nGeometricApproximation \"focusfactor\" 1\n", kMotion));
+      RenderRib(Scene("", "GeometricApproximation \"motionfactor\" 0\nGeometricApproximation \"focusfactor\" 0\n", kMotion));
   ASSERT_EQ(still.error, "");
   EXPECT_EQ(still.image.pixels, stillFactors.image.pixels);
 }
@@ -72,8 +73,8 @@ TEST(BlurRate, AnOutOfFocusSquareDicesCoarserByItsCircleOfConfusion) {
            "Translate 0 0 5\nPolygon \"P\" [-2 -2 0  2 -2 0  2 2 0  -2 2 0]\nWorldEnd\n";
   };
   FrameReport off, on;
-  const Rendered a = RenderRib(scene(""), 0, nullptr, &off);
-  const Rendered b = RenderRib(scene("GeometricApproximation \"focusfactor\" 1\n"), 0, nullptr, &on);
+  const Rendered a = RenderRib(scene("GeometricApproximation \"focusfactor\" 0\n"), 0, nullptr, &off);
+  const Rendered b = RenderRib(scene(""), 0, nullptr, &on);  // default 1
   ASSERT_EQ(a.error, "");
   ASSERT_EQ(b.error, "");
   const double coc = 1 * 0.5 / (2 * 0.5) * (1.2 - 1.0 / 5) * 32;
