@@ -41,3 +41,5 @@ target_sources(shl_reyes PRIVATE raysampling.cpp)
 set_source_files_properties(raysampling.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 # dicerate: dice rates per piece, shared edges stitched
 target_sources(shl_reyes PRIVATE stitch.cpp)
+# --- gather4: the ray scene built and traced in camera space turned to the world's axes
+target_sources(shl_reyes PRIVATE tracespace.cpp)

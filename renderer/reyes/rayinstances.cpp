@@ -75,7 +75,7 @@ Mat4 ToMat4(const Xform& x) {
 }  // namespace
 
 Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
-                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out) {
+                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out, const TraceSpace& space) {
   std::vector<Group> groups;
   std::unordered_map<const RayInstance*, size_t> groupOf;
   for (const Primitive* p : prims) {
@@ -109,7 +109,7 @@ Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
       proto = &candidates.back();
       ++out.prototypes;
     }
-    auto id = scene.AddInstance(proto->id, ToMat4(g.instance->cameraFromInstance), "ray-traced instance");
+    auto id = scene.AddInstance(proto->id, space.FromCamera(ToMat4(g.instance->cameraFromInstance)), "ray-traced instance");
     if (!id) return id.status();
     ++out.instances;
     if (attributesById.size() < *id + slotOfMesh.size()) attributesById.resize(*id + slotOfMesh.size());

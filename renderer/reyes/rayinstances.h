@@ -19,6 +19,7 @@
 #include "raytrace/scene.h"
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/primitive.h"
+#include "renderer/reyes/tracespace.h"
 #include "renderer/reyes/xform.h"
 #include "util/error.h"
 
@@ -40,7 +41,9 @@ struct RayInstancing {
 // Places the primitives of prims (each with rayInstance set, ray-visible,
 // static, traced undisplaced), grouped by their instance, in scene; the
 // attributes of the primitives behind geometry id g go to attributesById[g].
+// The instances are placed in space (scene is built in it, tracespace.h).
 Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
-                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out);
+                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out,
+                       const TraceSpace& space = {});
 
 }  // namespace shl::reyes

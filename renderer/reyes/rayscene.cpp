@@ -237,6 +237,7 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
                                                           const RayDisplacement& displace) {
   const auto start = std::chrono::steady_clock::now();
   auto out = std::make_shared<RayScene>();
+  if (displace.frame) out->space_ = TraceSpace::AlignedWith(displace.frame->cameraFromWorld);  // --- gather4
   std::map<const Attributes*, TriangleMesh> meshes;
   std::vector<std::shared_ptr<const Attributes>> order;
   std::vector<const Primitive*> instanced;  // made by ObjectInstance: Embree instances
@@ -250,8 +251,9 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     }
     if (moving) {
       // A moving primitive: its own motion-blurred mesh.
-      const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
+      std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
       if (steps.empty()) continue;
+      for (TriangleMesh& step : steps) out->space_.FromCamera(step);
       auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry");
       if (!id) return id.status();
       out->moving = true;
@@ -266,10 +268,12 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     else
       TessellateForRays(*p, it->second);
   }
-  if (Status s = AddRayInstances(instanced, out->scene_, out->attributes_, out->instancing); !s.ok()) return s;
+  if (Status s = AddRayInstances(instanced, out->scene_, out->attributes_, out->instancing, out->space_); !s.ok())
+    return s;
   for (const auto& a : order) {
-    const TriangleMesh& m = meshes[a.get()];
+    TriangleMesh& m = meshes[a.get()];
     if (m.indices.empty()) continue;
+    out->space_.FromCamera(m);
     auto id = out->scene_.AddMesh(m, "ray-traced geometry");
     if (!id) return id.status();
     if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);

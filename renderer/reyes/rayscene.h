@@ -10,7 +10,8 @@
 //
 // Geometry: every primitive of the frame whose attributes make it visible to
 // rays (RayVisible), in camera space ("current", the space shaders trace
-// in), undisplaced and untrimmed. A piece of a parametric surface is
+// in; Embree holds it turned to the world's axes, tracespace.h),
+// undisplaced and untrimmed. A piece of a parametric surface is
 // evaluated on a fixed lattice of its parameter range: 1 x 1 cells for flat
 // bilinear patches (polygons), kTraceCells x kTraceCells cells for everything
 // else (quadrics, bicubic and NURBS patches, subdivision faces, curves, point
@@ -32,6 +33,7 @@
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/primitive.h"
+#include "renderer/reyes/tracespace.h"
 #include "util/error.h"
 
 namespace shl::reyes {
@@ -104,12 +106,13 @@ class RayScene {
   // A stream of occlusion rays (counted in raysTraced).
   void Occluded(std::span<Ray> rays) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    scene_.Occluded(rays);
+    space_.Occluded(scene_, rays);
   }
-  // --- trace: closest hits of a stream of rays (counted in raysTraced)
-  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    scene_.Intersect(rays, hits);
+  // --- trace: closest hits of a stream of rays (counted in raysTraced
+  // unless count is false: a walk past several surfaces counts its rays once)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits, bool count = true) const {
+    if (count) raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    space_.Intersect(scene_, rays, hits);
   }
   double buildSeconds = 0;
   // Pieces whose displacement failed (traced undisplaced) and the first message.
@@ -123,6 +126,8 @@ class RayScene {
  private:
   Scene scene_;
   std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
+  // --- gather4: scene_ is built in this rotation of camera space (tracespace.h)
+  TraceSpace space_;
 };
 
 }  // namespace shl::reyes

@@ -26,7 +26,7 @@ void WalkHits(const RayScene& rays, std::span<const Ray> batch, const std::funct
     step.clear();
     for (size_t k : live) step.push_back(walk[k]);
     hits.resize(step.size());
-    rays.scene().Intersect(step, hits);
+    rays.Intersect(step, hits, false);  // counted once above
     next.clear();
     for (size_t j = 0; j < live.size(); ++j) {
       const size_t k = live[j];
