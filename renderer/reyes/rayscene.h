@@ -108,6 +108,12 @@ class RayScene {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
     space_.Occluded(scene_, rays);
   }
+  // --- gather4: Occluded for callers that read only Blocked() afterwards
+  // (the rays are left in the trace space, tracespace.h; no copy)
+  void OccludedInPlace(std::span<Ray> rays) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    space_.OccludedInPlace(scene_, rays);
+  }
   // --- trace: closest hits of a stream of rays (counted in raysTraced
   // unless count is false: a walk past several surfaces counts its rays once)
   void Intersect(std::span<const Ray> rays, std::span<Hit> hits, bool count = true) const {

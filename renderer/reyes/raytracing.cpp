@@ -246,7 +246,9 @@ template <class Dst>
 // each run of a point's rays before they are traced, done(i, sample, ray,
 // hit, blocked) each traced ray. Buffers are the caller's, reused across calls: the rays
 // are written in place (no per-ray push) and remembered as runs of one
-// point's consecutive samples.
+// point's consecutive samples. Unless doneReadsRays, done reads no ray of
+// an occlusion stream (only the blocked flag), whose rays are then turned
+// into the trace space in place rather than copied (RayScene::OccludedInPlace).
 struct GatherStream {
   struct Run {
     int point, firstSample, count;
@@ -260,7 +262,7 @@ struct GatherStream {
 
 template <class Made, class Done>
 bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
-                     int first, int count, GatherStream& stream, Made made, Done done) {
+                     int first, int count, GatherStream& stream, Made made, Done done, bool doneReadsRays = true) {
   bool badAxis = false;
   stream.rays.resize(size_t(kRaysPerStream));
   stream.dx.resize(3 * size_t(kRaysPerStream));
@@ -271,8 +273,10 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     if (setup.needHit) {
       stream.hits.resize(stream.used);
       rays.Intersect(traced, stream.hits);
-    } else {
+    } else if (doneReadsRays) {
       rays.Occluded(traced);
+    } else {
+      rays.OccludedInPlace(traced);
     }
     size_t r = 0;
     for (const GatherStream::Run& run : stream.runs)
@@ -389,7 +393,10 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
         WriteGatherOutputs(
             rays, q, *setup, ray, h, blocked,
             [&](size_t j) { return out.outputs[j].data() + slot * size_t(q.options[j].comps); }, GatherPart::Hit);
-      });
+      },
+      // Hit outputs need closest hits (an intersection stream): an occlusion
+      // stream's rays are not read after tracing.
+      hitOutputs);
   if (badAxis) WarnOnce(warnings, kBadGatherAxis);
   return {};
 }

@@ -74,6 +74,16 @@ void TraceSpace::Occluded(const Scene& scene, std::span<Ray> rays) const {
   for (size_t k = 0; k < rays.size(); ++k) rays[k].tfar = rotated[k].tfar;
 }
 
+void TraceSpace::OccludedInPlace(const Scene& scene, std::span<Ray> rays) const {
+  if (rotated_)
+    for (Ray& r : rays) {
+      const Vec3 o = traceFromCamera_ * r.Origin(), d = traceFromCamera_ * r.Direction();
+      r.orgX = o.x, r.orgY = o.y, r.orgZ = o.z;
+      r.dirX = d.x, r.dirY = d.y, r.dirZ = d.z;
+    }
+  scene.Occluded(rays);
+}
+
 void TraceSpace::Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits) const {
   if (!rotated_) return scene.Intersect(rays, hits);
   std::vector<Ray>& rotated = RotatedRays();

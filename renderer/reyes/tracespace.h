@@ -41,6 +41,10 @@ class TraceSpace {
   // built in this space: the answers are as for camera space (tfar, hits
   // with camera-space normals).
   void Occluded(const Scene& scene, std::span<Ray> rays) const;
+  // Occluded for callers that read only each ray's Blocked() afterwards:
+  // the rays are turned in place (no copy), their origins and directions
+  // left in this space.
+  void OccludedInPlace(const Scene& scene, std::span<Ray> rays) const;
   void Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits) const;
 
  private:
