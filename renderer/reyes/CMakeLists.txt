@@ -43,3 +43,5 @@ set_source_files_properties(raysampling.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno
 target_sources(shl_reyes PRIVATE stitch.cpp)
 # mblur2: coarser dicing of blurred primitives (GeometricApproximation "motionfactor"/"focusfactor")
 target_sources(shl_reyes PRIVATE blurrate.cpp)
+# --- gather4: the ray scene built and traced in camera space turned to the world's axes
+target_sources(shl_reyes PRIVATE tracespace.cpp)

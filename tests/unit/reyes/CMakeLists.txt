@@ -50,3 +50,4 @@ shl_add_unit_test(reyes_dicerate SOURCES dicerate_test.cpp DEPS shl_reyes shl_im
 shl_add_unit_test(reyes_occlmap SOURCES occlmap_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_occlmap_test shrender)
 shl_add_unit_test(reyes_mblur2 SOURCES stitchmotion_test.cpp blurrate_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_tracespace SOURCES tracespace_test.cpp DEPS shl_reyes shl_imageio)  # --- gather4
