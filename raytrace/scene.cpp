@@ -126,7 +126,10 @@ struct Scene::Impl {
   RTCGeometry NewQuadDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
                            std::span<const float> radii, const DiskOptions& options);
   // A committed triangle geometry of the steps (nullptr and a message on failure).
-  RTCGeometry NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, std::string& error);
+  RTCGeometry NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, uint32_t mask,
+                           std::string& error);
+  // Closest hits of rays (with mask in place of each ray's own when override).
+  void IntersectStream(std::span<const Ray> rays, std::span<Hit> hits, bool override, uint32_t mask) const;
   // Attaches geom to the scene under the next free id.
   uint32_t Attach(RTCGeometry geom) {
     const uint32_t id = nextId++;
@@ -139,6 +142,7 @@ struct Scene::Impl {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
     h.t = rh.ray.tfar;
     h.primitive = rh.hit.primID;
+    h.u = rh.hit.u, h.v = rh.hit.v;
     h.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
     h.geometry = rh.hit.geomID;
     if (const uint32_t inst = rh.hit.instID[0]; inst != RTC_INVALID_GEOMETRY_ID) {
@@ -160,11 +164,11 @@ Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
-Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& name) {
-  return AddMovingMesh(std::span<const TriangleMesh>(&mesh, 1), name);
+Expected<uint32_t> Scene::AddMesh(const TriangleMesh& mesh, const std::string& name, uint32_t mask) {
+  return AddMovingMesh(std::span<const TriangleMesh>(&mesh, 1), name, mask);
 }
 
-Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name) {
+Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name, uint32_t mask) {
   if (steps.empty()) return MakeError(name + ": no time steps");
   if (!impl_->device || !impl_->scene) return MakeError(name + ": cannot create an Embree device");
   if (impl_->committed) return MakeError(name + ": scene already committed");
@@ -178,7 +182,7 @@ Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, con
       if (!IsFinite(p)) return MakeError(name + ": a point of a time step is not finite");
   }
   std::string error;
-  RTCGeometry geom = impl_->NewTriangles(steps, name, error);
+  RTCGeometry geom = impl_->NewTriangles(steps, name, mask, error);
   if (!geom) return MakeError(error);
   const uint32_t id = impl_->Attach(geom);
   rtcReleaseGeometry(geom);
@@ -187,9 +191,11 @@ Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, con
   return id;
 }
 
-RTCGeometry Scene::Impl::NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, std::string& error) {
+RTCGeometry Scene::Impl::NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, uint32_t mask,
+                                      std::string& error) {
   const TriangleMesh& first = steps[0];
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  rtcSetGeometryMask(geom, mask);
   if (steps.size() > 1) rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
   for (size_t k = 0; k < steps.size(); ++k) {
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, unsigned(k), RTC_FORMAT_FLOAT3,
@@ -218,7 +224,8 @@ uint32_t Scene::AddPrototype() {
   return uint32_t(impl_->prototypes.size() - 1);
 }
 
-Expected<uint32_t> Scene::AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name) {
+Expected<uint32_t> Scene::AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name,
+                                           uint32_t mask) {
   if (!impl_->device) return MakeError(name + ": cannot create an Embree device");
   if (prototype >= impl_->prototypes.size()) return MakeError(name + ": no prototype " + std::to_string(prototype));
   Impl::Prototype& p = impl_->prototypes[prototype];
@@ -230,7 +237,7 @@ Expected<uint32_t> Scene::AddPrototypeMesh(uint32_t prototype, const TriangleMes
     rtcSetSceneBuildQuality(p.scene, RTC_BUILD_QUALITY_MEDIUM);
   }
   std::string error;
-  RTCGeometry geom = impl_->NewTriangles(std::span<const TriangleMesh>(&mesh, 1), name, error);
+  RTCGeometry geom = impl_->NewTriangles(std::span<const TriangleMesh>(&mesh, 1), name, mask, error);
   if (!geom) return MakeError(error);
   const uint32_t k = p.meshes++;
   rtcAttachGeometryByID(p.scene, geom, k);
@@ -445,7 +452,15 @@ Hit Scene::Intersect(const Ray& ray) const {
 }
 
 void Scene::Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
-  DCHECK(impl_->committed);
+  impl_->IntersectStream(rays, hits, false, 0);
+}
+
+void Scene::Intersect(std::span<const Ray> rays, std::span<Hit> hits, uint32_t mask) const {
+  impl_->IntersectStream(rays, hits, true, mask);
+}
+
+void Scene::Impl::IntersectStream(std::span<const Ray> rays, std::span<Hit> hits, bool override, uint32_t mask) const {
+  DCHECK(committed);
   DCHECK(rays.size() == hits.size());
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -456,11 +471,12 @@ void Scene::Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     const size_t n = std::min(kChunk, rays.size() - base);
     for (size_t k = 0; k < n; ++k) {
       std::memcpy(&chunk[k].ray, &rays[base + k], sizeof(RTCRay));
+      if (override) chunk[k].ray.mask = mask;
       chunk[k].hit.geomID = chunk[k].hit.primID = chunk[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect1M(impl_->scene, &ctx, chunk, unsigned(n), sizeof(RTCRayHit));
+    rtcIntersect1M(scene, &ctx, chunk, unsigned(n), sizeof(RTCRayHit));
     for (size_t k = 0; k < n; ++k) {
-      impl_->ToHit(chunk[k], hits[base + k]);
+      ToHit(chunk[k], hits[base + k]);
     }
   }
 }

@@ -65,6 +65,8 @@ inline void OrthonormalTangents(const Vec3& n, Vec3& t, Vec3& b) {
 }
 
 inline constexpr uint32_t kInvalidId = 0xFFFFFFFFu;
+// A geometry or ray mask that every ray or geometry meets.
+inline constexpr uint32_t kAllRays = 0xFFFFFFFFu;
 
 // The closest hit along a ray; geometry == kInvalidId when nothing was hit.
 struct Hit {
@@ -72,6 +74,10 @@ struct Hit {
   uint32_t geometry = kInvalidId;  // as returned by AddMesh / AddDisks
   uint32_t primitive = kInvalidId; // triangle or disk index in that geometry
   Vec3 ng{0.0f};                   // geometric normal, not normalized
+  // --- raykinds: the hit's barycentric coordinates in its triangle
+  // (Embree's: the point is (1 - u - v) v0 + u v1 + v v2 of the triangle's
+  // vertices in index order); 0 for disks.
+  float u = 0, v = 0;
   bool Valid() const { return geometry != kInvalidId; }
 };
 
@@ -100,12 +106,15 @@ class Scene {
 
   // Geometry is copied into Embree's buffers; the inputs may be freed after.
   // Each call returns the geometry id hits report. name is used in errors.
-  Expected<uint32_t> AddMesh(const TriangleMesh& mesh, const std::string& name = "mesh");
+  // mask is the geometry's Embree mask: a ray sees the geometry only when
+  // ray.mask & mask is not 0 (the renderer's ray kinds).
+  Expected<uint32_t> AddMesh(const TriangleMesh& mesh, const std::string& name = "mesh", uint32_t mask = kAllRays);
   // --- area: a moving mesh (Embree motion blur): the same triangles
   // (steps[0].indices) at steps.size() positions equally spaced over ray
   // times [0, 1], linearly interpolated between them; a ray's time picks
   // its position (one step: AddMesh).
-  Expected<uint32_t> AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name = "mesh");
+  Expected<uint32_t> AddMovingMesh(std::span<const TriangleMesh> steps, const std::string& name = "mesh",
+                                   uint32_t mask = kAllRays);
   // One disk per point. Normals need not be unit length but must not be zero;
   // radii must be positive and finite.
   Expected<uint32_t> AddDisks(std::span<const Vec3> positions, std::span<const Vec3> normals,
@@ -118,7 +127,8 @@ class Scene {
   uint32_t AddPrototype();
   // A mesh of a prototype not yet placed; returns its index k inside the
   // prototype (0, 1, ... in the order added).
-  Expected<uint32_t> AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name = "mesh");
+  Expected<uint32_t> AddPrototypeMesh(uint32_t prototype, const TriangleMesh& mesh, const std::string& name = "mesh",
+                                      uint32_t mask = kAllRays);
   // The prototype placed by an affine sceneFromPrototype (its last row
   // 0 0 0 1; the prototype is then complete). The instance takes the
   // geometry ids [id, id + n) of the prototype's n meshes: a hit on mesh k
@@ -147,6 +157,8 @@ class Scene {
   // Closest hits of a stream of incoherent rays (rtcIntersect1M, in chunks
   // of at most 1024 rays): hits[k] is the hit of rays[k]; the sizes must agree.
   void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
+  // --- raykinds: the same with every ray's mask replaced by mask.
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits, uint32_t mask) const;
 
   // Bytes Embree currently holds for this scene (BVH plus geometry buffers).
   int64_t MemoryBytes() const;

@@ -123,7 +123,7 @@ Status GridAreaLight::Weigh(const sl::IlluminanceQuery& q, int k, const float* P
     batch.back().time = times_[size_t(i)];
     owner.push_back(i);
   }
-  rays_->Occluded(batch);
+  rays_->Occluded(batch, RayKind::Transmission);  // shadow rays (--- raykinds)
   for (size_t r = 0; r < batch.size(); ++r)
     if (batch[r].Blocked())
       for (int c = 0; c < 3; ++c) Cl[size_t(owner[r]) * 3 + c] = 0;

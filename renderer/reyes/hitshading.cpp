@@ -49,6 +49,11 @@ Status ShadeHits(const RayScene& rays, const FrameShading& frame, std::span<cons
         g.P[j * 3 + c] = p[c], g.N[j * 3 + c] = g.Ng[j * 3 + c] = nn[c], g.I[j * 3 + c] = d[c];
         g.Cs[j * 3 + c] = a->color[c], g.Os[j * 3 + c] = a->opacity[c];
       }
+      // --- raykinds: the hit's own parameters, from its triangle's vertices
+      if (HitSurface at; rays.HitParameters(h.hit, at)) {
+        g.u[j] = at.u, g.v[j] = at.v, g.s[j] = at.s, g.t[j] = at.t;
+        for (int c = 0; c < 3; ++c) g.dPdu[j * 3 + c] = at.dPdu[c], g.dPdv[j * 3 + c] = at.dPdv[c];
+      }
     }
     if (Status s = ShadeGrid(g, frame, &out.outputs); !s.ok()) return s;
     const size_t stride = size_t(out.outputs.comps);

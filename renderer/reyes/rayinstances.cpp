@@ -21,9 +21,11 @@ struct Group {
 struct Shape {
   std::vector<std::shared_ptr<const Attributes>> slots;
   std::vector<TriangleMesh> meshes;  // by slot, in the instance's space
+  std::vector<uint32_t> kinds;       // by slot: the ray kinds its mesh is visible to
+  std::vector<std::vector<float>> parameters;  // --- raykinds: by slot, when kept
 };
 
-Shape Tessellate(const Group& g) {
+Shape Tessellate(const Group& g, const Camera* camera) {
   Shape s;
   const Xform instanceFromCamera = g.instance->cameraFromInstance.Inverse();
   for (const Primitive* p : g.prims) {
@@ -32,9 +34,11 @@ Shape Tessellate(const Group& g) {
     if (slot == s.slots.size()) {
       s.slots.push_back(p->attributes);
       s.meshes.emplace_back();
+      s.kinds.push_back(RayKindsOf(*p->attributes));
+      s.parameters.emplace_back();
     }
     const Xform instanceFromObject = p->cameraFromObject.Then(instanceFromCamera);
-    TessellateForRays(*p, s.meshes[slot], &instanceFromObject);
+    TessellateForRays(*p, s.meshes[slot], &instanceFromObject, camera ? &s.parameters[slot] : nullptr, camera);
   }
   return s;
 }
@@ -59,8 +63,11 @@ bool SameShape(const std::vector<TriangleMesh>& a, const std::vector<TriangleMes
 struct Prototype {
   bool mirrored = false;
   std::vector<TriangleMesh> meshes;
+  std::vector<uint32_t> kinds;
   std::vector<size_t> slotOfMesh;
   uint32_t id = 0;
+  // --- raykinds: by slot, the parameters of its mesh's vertices (when kept)
+  std::vector<std::shared_ptr<const RayParameters>> parameters;
 };
 
 // The instance transform as the column-major matrix raytrace/ takes
@@ -75,7 +82,9 @@ Mat4 ToMat4(const Xform& x) {
 }  // namespace
 
 Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
-                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out) {
+                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out,
+                       std::vector<RayGeometryParameters>* parametersById, const Camera* camera) {
+  if (!parametersById) camera = nullptr;
   std::vector<Group> groups;
   std::unordered_map<const RayInstance*, size_t> groupOf;
   for (const Primitive* p : prims) {
@@ -85,7 +94,7 @@ Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
   }
   std::map<const void*, std::vector<Prototype>> prototypes;  // by object
   for (const Group& g : groups) {
-    Shape shape = Tessellate(g);
+    Shape shape = Tessellate(g, camera);
     // Slots without triangles (a degenerate piece) have no mesh.
     std::vector<size_t> slotOfMesh;
     for (size_t k = 0; k < shape.meshes.size(); ++k)
@@ -95,15 +104,27 @@ Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
     std::vector<Prototype>& candidates = prototypes[g.instance->object.get()];
     const Prototype* proto = nullptr;
     for (const Prototype& c : candidates)
-      if (c.mirrored == mirrored && c.slotOfMesh == slotOfMesh && SameShape(c.meshes, shape.meshes)) proto = &c;
+      if (c.mirrored == mirrored && c.slotOfMesh == slotOfMesh && c.kinds == shape.kinds &&
+          SameShape(c.meshes, shape.meshes))
+        proto = &c;
     if (!proto) {
       Prototype fresh;
       fresh.mirrored = mirrored;
       fresh.slotOfMesh = slotOfMesh;
       fresh.id = scene.AddPrototype();
       for (size_t slot : slotOfMesh)
-        if (auto k = scene.AddPrototypeMesh(fresh.id, shape.meshes[slot], "instanced ray-traced geometry"); !k)
+        if (auto k = scene.AddPrototypeMesh(fresh.id, shape.meshes[slot], "instanced ray-traced geometry",
+                                            shape.kinds[slot]);
+            !k)
           return k.status();
+      if (camera)
+        for (size_t slot = 0; slot < shape.meshes.size(); ++slot) {
+          auto kept = std::make_shared<RayParameters>();
+          kept->indices = shape.meshes[slot].indices;
+          kept->values = std::move(shape.parameters[slot]);
+          fresh.parameters.push_back(std::move(kept));
+        }
+      fresh.kinds = shape.kinds;
       fresh.meshes = std::move(shape.meshes);
       candidates.push_back(std::move(fresh));
       proto = &candidates.back();
@@ -114,6 +135,12 @@ Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
     ++out.instances;
     if (attributesById.size() < *id + slotOfMesh.size()) attributesById.resize(*id + slotOfMesh.size());
     for (size_t k = 0; k < slotOfMesh.size(); ++k) attributesById[*id + k] = shape.slots[slotOfMesh[k]];
+    if (camera && !proto->parameters.empty()) {
+      if (parametersById->size() < *id + slotOfMesh.size()) parametersById->resize(*id + slotOfMesh.size());
+      const Mat3 linear(ToMat4(g.instance->cameraFromInstance));
+      for (size_t k = 0; k < slotOfMesh.size(); ++k)
+        (*parametersById)[*id + k] = {proto->parameters[slotOfMesh[k]], true, linear};
+    }
   }
   return {};
 }

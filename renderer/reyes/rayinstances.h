@@ -37,10 +37,16 @@ struct RayInstancing {
   int prototypes = 0;  // BVHs built for them
 };
 
+struct RayGeometryParameters;
+
 // Places the primitives of prims (each with rayInstance set, ray-visible,
 // static, traced undisplaced), grouped by their instance, in scene; the
 // attributes of the primitives behind geometry id g go to attributesById[g].
+// With parametersById (and camera), the surface parameters of each
+// prototype's vertices go to parametersById[g] (--- raykinds). Each
+// prototype mesh carries the ray kinds of its attributes (RayKindsOf).
 Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
-                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out);
+                       std::vector<std::shared_ptr<const Attributes>>& attributesById, RayInstancing& out,
+                       std::vector<RayGeometryParameters>* parametersById = nullptr, const Camera* camera = nullptr);
 
 }  // namespace shl::reyes

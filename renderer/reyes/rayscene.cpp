@@ -14,17 +14,48 @@
 
 namespace shl::reyes {
 
-bool RayVisible(const Attributes& a) {
-  for (const char* kind : {"visibility:trace", "visibility:transmission", "visibility:diffuse", "visibility:specular"}) {
-    auto it = a.userAttributes.find(kind);
-    if (it == a.userAttributes.end()) continue;
-    const QueryValue& v = it->second;
-    if (!v.f.empty() && v.f[0] != 0) return true;
-    // PRMan 11/12's "string transmission": "transparent" (the default) casts
-    // no shadows; "opaque", "Os" and "shader" do.
-    if (!v.s.empty() && !v.s[0].empty() && v.s[0] != "transparent") return true;
+namespace {
+
+// The value of `Attribute "visibility"` kind as given: 1 or 0 (or PRMan 12's
+// "string transmission": "transparent" 0, else 1), -1 when not given.
+int VisibilityGiven(const Attributes& a, const char* kind) {
+  auto it = a.userAttributes.find(kind);
+  if (it == a.userAttributes.end()) return -1;
+  const QueryValue& v = it->second;
+  if (!v.f.empty()) return v.f[0] != 0;
+  if (!v.s.empty()) return !v.s[0].empty() && v.s[0] != "transparent";
+  return -1;
+}
+
+const std::string* StringAttribute(const Attributes& a, const char* name) {
+  auto it = a.userAttributes.find(name);
+  return it == a.userAttributes.end() || it->second.s.empty() ? nullptr : &it->second.s[0];
+}
+
+}  // namespace
+
+uint32_t RayKindsOf(const Attributes& a) {
+  const int trace = VisibilityGiven(a, "visibility:trace");
+  uint32_t kinds = 0;
+  const std::pair<const char*, RayKind> named[] = {{"visibility:transmission", RayKind::Transmission},
+                                                   {"visibility:diffuse", RayKind::Diffuse},
+                                                   {"visibility:specular", RayKind::Specular}};
+  for (const auto& [name, kind] : named) {
+    const int given = VisibilityGiven(a, name);
+    if (given == 1 || (given < 0 && trace == 1)) kinds |= MaskOf(kind);
   }
-  return false;
+  return kinds;
+}
+
+TransmissionHit TransmissionHitOf(const Attributes& a) {
+  if (const std::string* t = StringAttribute(a, "visibility:transmission")) {
+    if (*t == "opaque") return TransmissionHit::Opaque;
+    if (*t == "Os") return TransmissionHit::Primitive;
+    if (*t == "shader") return TransmissionHit::Shader;
+  }
+  if (const std::string* m = StringAttribute(a, "shade:transmissionhitmode"); m && *m == "primitive")
+    return TransmissionHit::Primitive;
+  return TransmissionHit::Shader;
 }
 
 namespace {
@@ -41,7 +72,40 @@ bool ProgramTraces(const sl::Program* p) {
 
 bool BindingTraces(const std::shared_ptr<const ShaderBinding>& b) { return b && ProgramTraces(b->program.get()); }
 
+// A program whose tracing calls may shade their hits: trace(),
+// indirectdiffuse(), transmission(), shadow(), or a gather loop with a
+// "surface:" output (its option names are string constants).
+bool ProgramShadesHits(const sl::Program* p) {
+  if (!p) return false;
+  for (const std::string& call : p->calls)
+    for (const char* name : {"indirectdiffuse(", "trace(", "transmission(", "shadow("})
+      if (call.rfind(name, 0) == 0) return true;
+  bool gathers = false;
+  for (const sl::Instr& in : p->code) gathers |= in.op == sl::Op::GatherBegin;
+  if (!gathers) return false;
+  for (const sl::Reg& r : p->regs)
+    for (const std::string& c : r.sinit)
+      if (c.rfind("surface:", 0) == 0) return true;
+  return false;
+}
+
+bool BindingShadesHits(const std::shared_ptr<const ShaderBinding>& b) { return b && ProgramShadesHits(b->program.get()); }
+
 }  // namespace
+
+bool FrameShadesHits(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
+  for (const Light& l : lights)
+    if (ProgramShadesHits(l.shader.program.get())) return true;
+  const Attributes* last = nullptr;
+  for (const auto& p : prims) {
+    const Attributes* a = p->attributes.get();
+    if (!a || a == last) continue;
+    last = a;
+    if (BindingShadesHits(a->surface) || BindingShadesHits(a->displacement) || BindingShadesHits(a->atmosphere))
+      return true;
+  }
+  return false;
+}
 
 bool FrameTraces(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
   for (const Light& l : lights) {
@@ -123,15 +187,45 @@ void AppendLatticeTriangles(const RayLattice& lattice, uint32_t base, std::vecto
     }
 }
 
+// --- raykinds: the kHitValues of each point of grid g (u, v, s, t, dPdu,
+// dPdv), its vectors taken to another space by spaceFromCamera (null: kept
+// in camera space), appended to out.
+void AppendGridParameters(const Grid& g, const Xform* spaceFromCamera, std::vector<float>& out) {
+  for (size_t i = 0; i < g.u.size(); ++i) {
+    DVec3 du(g.dPdu[3 * i], g.dPdu[3 * i + 1], g.dPdu[3 * i + 2]), dv(g.dPdv[3 * i], g.dPdv[3 * i + 1], g.dPdv[3 * i + 2]);
+    if (spaceFromCamera) du = spaceFromCamera->Vector(du), dv = spaceFromCamera->Vector(dv);
+    out.insert(out.end(), {g.u[i], g.v[i], g.s[i], g.t[i], float(du.x), float(du.y), float(du.z), float(dv.x),
+                           float(dv.y), float(dv.z)});
+  }
+}
+
+// The parameters of a lattice's points: its piece diced on the lattice
+// (the same parameters, in the same order), as the camera's grids are.
+void AppendLatticeParameters(const RayLattice& l, const Camera& camera, const Xform* spaceFromCamera,
+                             std::vector<float>& out) {
+  thread_local Grid g;  // reused: polygon faces are many one-cell lattices
+  l.surface->Dice(l.cells + 1, l.cells + 1, camera, g);
+  AppendGridParameters(g, spaceFromCamera, out);
+}
+
 }  // namespace
 
-void TessellateForRays(const Primitive& root, TriangleMesh& mesh, const Xform* spaceFromObject) {
+void TessellateForRays(const Primitive& root, TriangleMesh& mesh, const Xform* spaceFromObject,
+                       std::vector<float>* parameters, const Camera* camera) {
   ForEachRayLattice(
       root,
       [&](const RayLattice& lattice) {
         const uint32_t base = uint32_t(mesh.positions.size());
         mesh.positions.insert(mesh.positions.end(), lattice.points.begin(), lattice.points.end());
         AppendLatticeTriangles(lattice, base, mesh.indices);
+        if (parameters && camera) {
+          if (!spaceFromObject) {
+            AppendLatticeParameters(lattice, *camera, nullptr, *parameters);
+          } else {
+            const Xform spaceFromCamera = lattice.surface->cameraFromObject.Inverse().Then(*spaceFromObject);
+            AppendLatticeParameters(lattice, *camera, &spaceFromCamera, *parameters);
+          }
+        }
       },
       spaceFromObject);
 }
@@ -176,7 +270,8 @@ Vec3 AtTime(const MotionKeys& m, const std::vector<std::vector<Vec3>>& keys, siz
 // The triangles of a moving primitive at kRayTimeSteps times equally spaced
 // over the shutter.
 constexpr int kRayTimeSteps = 9;
-std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close) {
+std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close, const Camera* camera,
+                                     std::vector<float>* parameters) {
   std::vector<TriangleMesh> steps(kRayTimeSteps);
   bool finite = true;
   ForEachRayLattice(p, [&](const RayLattice& l) {
@@ -191,6 +286,7 @@ std::vector<TriangleMesh> MovingMesh(const Primitive& p, float open, float close
       }
     }
     AppendLatticeTriangles(l, base, steps[0].indices);
+    if (parameters && camera) AppendLatticeParameters(l, *camera, nullptr, *parameters);  // at shutter open
   });
   if (!finite || steps[0].indices.empty()) return {};  // left out, as a static piece with NaN points is
   return steps;
@@ -205,7 +301,7 @@ bool TracesDisplaced(const Attributes& a) {
 // p's pieces diced and displaced (see RayDisplacement), appended to mesh;
 // a piece whose displacement fails is appended undisplaced.
 void TessellateDisplaced(const Primitive& p, const RayDisplacement& displace, TriangleMesh& mesh, int& errors,
-                         std::string& firstError) {
+                         std::string& firstError, std::vector<float>* parameters) {
   ForEachRayLattice(p, [&](const RayLattice& l) {
     RayLattice diced;
     diced.cells = kTraceCells, diced.flip = l.flip;
@@ -227,6 +323,7 @@ void TessellateDisplaced(const Primitive& p, const RayDisplacement& displace, Tr
     const uint32_t base = uint32_t(mesh.positions.size());
     mesh.positions.insert(mesh.positions.end(), diced.points.begin(), diced.points.end());
     AppendLatticeTriangles(diced, base, mesh.indices);
+    if (parameters) AppendGridParameters(g, nullptr, *parameters);
   });
 }
 
@@ -238,10 +335,24 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
   const auto start = std::chrono::steady_clock::now();
   auto out = std::make_shared<RayScene>();
   std::map<const Attributes*, TriangleMesh> meshes;
+  std::map<const Attributes*, std::vector<float>> parameters;  // --- raykinds: by mesh, when kept
+  const Camera* camera = displace.hitParameters ? displace.camera : nullptr;
   std::vector<std::shared_ptr<const Attributes>> order;
   std::vector<const Primitive*> instanced;  // made by ObjectInstance: Embree instances
+  // Geometry id g's attributes and parameters.
+  auto record = [&](uint32_t g, const std::shared_ptr<const Attributes>& a, std::vector<float>* values,
+                    std::vector<uint32_t> indices) {
+    if (out->attributes_.size() <= g) out->attributes_.resize(g + 1);
+    out->attributes_[g] = a;
+    if (!values) return;
+    if (out->parameters_.size() <= g) out->parameters_.resize(g + 1);
+    auto kept = std::make_shared<RayParameters>();
+    kept->indices = std::move(indices), kept->values = std::move(*values);
+    out->parameters_[g].parameters = std::move(kept);
+  };
   for (const auto& p : prims) {
-    if (!p->attributes || !RayVisible(*p->attributes)) continue;
+    const uint32_t kinds = p->attributes ? RayKindsOf(*p->attributes) : 0;
+    if (kinds == 0) continue;
     const bool moving = p->motion && p->motion->times.size() >= 2 && shutterClose > shutterOpen;
     const bool displaced = displace.camera && displace.frame && TracesDisplaced(*p->attributes);
     if (p->rayInstance && !moving && !displaced) {
@@ -250,34 +361,58 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     }
     if (moving) {
       // A moving primitive: its own motion-blurred mesh.
-      const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose);
+      std::vector<float> values;
+      const std::vector<TriangleMesh> steps = MovingMesh(*p, shutterOpen, shutterClose, camera, &values);
       if (steps.empty()) continue;
-      auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry");
+      auto id = out->scene_.AddMovingMesh(steps, "moving ray-traced geometry", kinds);
       if (!id) return id.status();
       out->moving = true;
-      if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
-      out->attributes_[*id] = p->attributes;
+      record(*id, p->attributes, camera ? &values : nullptr, steps[0].indices);
       continue;
     }
     auto [it, fresh] = meshes.try_emplace(p->attributes.get());
     if (fresh) order.push_back(p->attributes);
+    std::vector<float>* values = camera ? &parameters[p->attributes.get()] : nullptr;
     if (displaced)
-      TessellateDisplaced(*p, displace, it->second, out->displacementErrors, out->firstDisplacementError);
+      TessellateDisplaced(*p, displace, it->second, out->displacementErrors, out->firstDisplacementError, values);
     else
-      TessellateForRays(*p, it->second);
+      TessellateForRays(*p, it->second, nullptr, values, camera);
   }
-  if (Status s = AddRayInstances(instanced, out->scene_, out->attributes_, out->instancing); !s.ok()) return s;
+  if (Status s = AddRayInstances(instanced, out->scene_, out->attributes_, out->instancing,
+                                 camera ? &out->parameters_ : nullptr, camera);
+      !s.ok())
+    return s;
   for (const auto& a : order) {
-    const TriangleMesh& m = meshes[a.get()];
+    TriangleMesh& m = meshes[a.get()];
     if (m.indices.empty()) continue;
-    auto id = out->scene_.AddMesh(m, "ray-traced geometry");
+    auto id = out->scene_.AddMesh(m, "ray-traced geometry", RayKindsOf(*a));
     if (!id) return id.status();
-    if (out->attributes_.size() <= *id) out->attributes_.resize(*id + 1);
-    out->attributes_[*id] = a;
+    record(*id, a, camera ? &parameters[a.get()] : nullptr, std::move(m.indices));
   }
   if (Status s = out->scene_.Commit(); !s.ok()) return s;
   out->buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return std::shared_ptr<const RayScene>(std::move(out));
+}
+
+bool RayScene::HitParameters(const Hit& h, HitSurface& out) const {
+  if (!h.Valid() || h.geometry >= parameters_.size() || !parameters_[h.geometry].parameters) return false;
+  const RayGeometryParameters& g = parameters_[h.geometry];
+  const RayParameters& p = *g.parameters;
+  const size_t tri = h.primitive;
+  if (3 * tri + 2 >= p.indices.size()) return false;
+  // Embree's barycentrics: (1 - u - v) v0 + u v1 + v v2.
+  const float w[3] = {1 - h.u - h.v, h.u, h.v};
+  float x[kHitValues] = {};
+  for (int c = 0; c < 3; ++c) {
+    const size_t vertex = p.indices[3 * tri + size_t(c)];
+    if ((vertex + 1) * kHitValues > p.values.size()) return false;
+    const float* values = &p.values[vertex * kHitValues];
+    for (int k = 0; k < kHitValues; ++k) x[k] += w[c] * values[k];
+  }
+  out.u = x[0], out.v = x[1], out.s = x[2], out.t = x[3];
+  out.dPdu = Vec3(x[4], x[5], x[6]), out.dPdv = Vec3(x[7], x[8], x[9]);
+  if (g.instanced) out.dPdu = g.cameraFromPrototype * out.dPdu, out.dPdv = g.cameraFromPrototype * out.dPdv;
+  return true;
 }
 
 }  // namespace shl::reyes

@@ -38,13 +38,37 @@ namespace shl::reyes {
 
 inline constexpr int kTraceCells = 24;
 
-// Visibility to rays, PRMan's convention: an object is visible to the
-// camera but to no ray unless an attribute says so: `Attribute "visibility"
-// "int trace" [1]` (PRMan 11's name), "int diffuse" [1], "int specular" [1]
-// or "int transmission" [1] (PRMan 13's defaults are all 0), or PRMan 12's
-// "string transmission" other than "transparent". One scene serves every
-// tracing function, so any of them makes the object visible to all rays.
-bool RayVisible(const Attributes& a);
+// --- raykinds: the kinds of rays, PRMan's: each tracing function casts one
+// kind and sees only the objects visible to it (Embree geometry masks, one
+// bit per kind). transmission() and ray-traced shadows (shadow("raytrace"),
+// area lights) cast transmission rays; occlusion(), gather() and
+// indirectdiffuse() diffuse rays; trace() specular rays.
+enum class RayKind : uint32_t { Transmission = 1, Diffuse = 2, Specular = 4 };
+inline uint32_t MaskOf(RayKind k) { return uint32_t(k); }
+
+// The ray kinds an object is visible to, PRMan's convention: visible to the
+// camera but to no ray unless `Attribute "visibility"` says so: "int
+// diffuse", "int specular", "int transmission" (PRMan 13's names, all 0 by
+// default) and PRMan 12's "string transmission" ("transparent", the
+// default, casts no shadows; "opaque", "Os" and "shader" do) each give
+// their kind; "int trace" [1] (PRMan 11's name for every traced ray) gives
+// every kind the others do not name.
+uint32_t RayKindsOf(const Attributes& a);
+inline bool RayVisible(const Attributes& a) { return RayKindsOf(a) != 0; }
+
+// What a transmission ray takes as a surface's opacity: the Opacity
+// attribute ("primitive"), its surface shader's Oi run at the hit
+// ("shader", the default, PRMan's `Attribute "shade" "transmissionhitmode"`),
+// or fully opaque (PRMan 12's "string transmission" "opaque"; "Os" is
+// "primitive", "shader" "shader").
+enum class TransmissionHit { Primitive, Shader, Opaque };
+TransmissionHit TransmissionHitOf(const Attributes& a);
+
+// True when a shader of the frame may run the surface shaders of ray hits
+// (trace(), indirectdiffuse(), transmission(), shadow(), gather() with a
+// "surface:" output): the ray scene then keeps the surface parameters of
+// its triangles' vertices (RayScene::HitParameters).
+bool FrameShadesHits(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights);
 
 // True when a shader of the frame (surface, displacement, atmosphere of a
 // primitive, or a light) calls gather, occlusion, indirectdiffuse, trace or
@@ -71,7 +95,10 @@ void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLat
 
 // Appends the camera-space triangles of p (see above) to mesh, or those in
 // the space of spaceFromObject.
-void TessellateForRays(const Primitive& p, TriangleMesh& mesh, const Xform* spaceFromObject = nullptr);
+// With parameters (and camera), each vertex's kHitValues go to parameters
+// too (--- raykinds).
+void TessellateForRays(const Primitive& p, TriangleMesh& mesh, const Xform* spaceFromObject = nullptr,
+                       std::vector<float>* parameters = nullptr, const Camera* camera = nullptr);
 
 struct FrameShading;
 
@@ -83,6 +110,33 @@ struct FrameShading;
 struct RayDisplacement {
   const Camera* camera = nullptr;  // null: everything is traced undisplaced
   const FrameShading* frame = nullptr;
+  // --- raykinds: keep each triangle's surface parameters for hit shading
+  // (needs camera; FrameShadesHits).
+  bool hitParameters = false;
+};
+
+// --- raykinds: the surface parameters hit shading reads at a ray hit,
+// interpolated from the hit triangle's vertices (the piece diced at its ray
+// lattice) with the hit's barycentric coordinates.
+struct HitSurface {
+  float u = 0, v = 0, s = 0, t = 0;
+  Vec3 dPdu{0.0f}, dPdv{0.0f};  // camera space
+};
+
+// The values of a geometry's vertices (kHitValues floats each: u, v, s, t,
+// dPdu, dPdv, in the space of its points) and its triangles' vertex indices.
+inline constexpr int kHitValues = 10;
+struct RayParameters {
+  std::vector<uint32_t> indices;
+  std::vector<float> values;
+};
+
+// A geometry's parameters (null: none kept) and, for an instance's meshes,
+// the matrix taking the prototype's vectors to camera space.
+struct RayGeometryParameters {
+  std::shared_ptr<const RayParameters> parameters;
+  bool instanced = false;
+  Mat3 cameraFromPrototype{1.0f};
 };
 
 class RayScene {
@@ -101,16 +155,21 @@ class RayScene {
   const Attributes* AttributesOf(uint32_t g) const {
     return g < attributes_.size() ? attributes_[g].get() : nullptr;
   }
-  // A stream of occlusion rays (counted in raysTraced).
-  void Occluded(std::span<Ray> rays) const {
+  // A stream of occlusion rays of one kind (counted in raysTraced); their
+  // masks are set to the kind's.
+  void Occluded(std::span<Ray> rays, RayKind kind) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    for (Ray& r : rays) r.mask = MaskOf(kind);
     scene_.Occluded(rays);
   }
-  // --- trace: closest hits of a stream of rays (counted in raysTraced)
-  void Intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+  // --- trace: closest hits of a stream of rays of one kind (counted in raysTraced)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits, RayKind kind) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    scene_.Intersect(rays, hits);
+    scene_.Intersect(rays, hits, MaskOf(kind));
   }
+  // --- raykinds: the surface parameters at hit h (false when the scene
+  // keeps none for its geometry: built without hitParameters, or disks).
+  bool HitParameters(const Hit& h, HitSurface& out) const;
   double buildSeconds = 0;
   // Pieces whose displacement failed (traced undisplaced) and the first message.
   int displacementErrors = 0;
@@ -123,6 +182,7 @@ class RayScene {
  private:
   Scene scene_;
   std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
+  std::vector<RayGeometryParameters> parameters_;  // --- raykinds: by geometry id
 };
 
 }  // namespace shl::reyes

@@ -11,34 +11,55 @@
 #include "renderer/reyes/hitsides.h"
 #include "renderer/reyes/raysampling.h"
 #include "renderer/reyes/shading.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "util/random.h"
 
 namespace shl::reyes {
 
-void WalkHits(const RayScene& rays, std::span<const Ray> batch, const std::function<bool(size_t, const Hit&)>& visit) {
+Status WalkHitPasses(const RayScene& rays, std::span<const Ray> batch, RayKind kind, const HitPassVisitor& visit) {
   rays.raysTraced.fetch_add(int64_t(batch.size()), std::memory_order_relaxed);
   std::vector<Ray> walk(batch.begin(), batch.end());
   std::vector<size_t> live(batch.size()), next;
   for (size_t k = 0; k < live.size(); ++k) live[k] = k;
   std::vector<Ray> step;
   std::vector<Hit> hits;
+  std::vector<uint8_t> past;
   for (int pass = 0; pass < 64 && !live.empty(); ++pass) {
     step.clear();
     for (size_t k : live) step.push_back(walk[k]);
     hits.resize(step.size());
-    rays.scene().Intersect(step, hits);
+    rays.scene().Intersect(step, hits, MaskOf(kind));
+    past.assign(live.size(), 0);
+    if (Status s = visit(live, hits, past); !s.ok()) return s;
     next.clear();
     for (size_t j = 0; j < live.size(); ++j) {
       const size_t k = live[j];
-      if (!hits[j].Valid() || !visit(k, hits[j])) continue;
+      if (!hits[j].Valid() || !past[j]) continue;
       walk[k].tnear = hits[j].t + std::max(1e-5f * hits[j].t, 1e-6f);
       if (walk[k].tnear < walk[k].tfar) next.push_back(k);
     }
     live.swap(next);
   }
+  return {};
+}
+
+void WalkHits(const RayScene& rays, std::span<const Ray> batch, RayKind kind,
+              const std::function<bool(size_t, const Hit&)>& visit) {
+  (void)WalkHitPasses(rays, batch, kind, [&](std::span<const size_t> live, std::span<const Hit> hits,
+                                             std::vector<uint8_t>& past) {
+    for (size_t j = 0; j < live.size(); ++j) past[j] = hits[j].Valid() && visit(live[j], hits[j]);
+    return Status{};
+  });
 }
 
 float MicropolygonBias(const Grid* g, int i) {
+  if (g && g->attributes) {
+    // --- raykinds: `Attribute "trace" "float bias" [b]` of the shading object
+    static const std::string kTraceBias = "trace:bias";
+    const auto& user = g->attributes->userAttributes;
+    if (auto it = user.find(kTraceBias); it != user.end() && !it->second.f.empty() && std::isfinite(it->second.f[0]))
+      return std::max(0.0f, it->second.f[0]);
+  }
   if (!g || g->nu < 2 || size_t(i) * 3 + 2 >= g->dPdu.size()) return 1e-4f;
   const float* pu = &g->dPdu[size_t(i) * 3];
   const float* pv = &g->dPdv[size_t(i) * 3];
@@ -61,7 +82,7 @@ using Sides = HitSides;  // which sides of a surface block a ray (hitsides.h)
 // stepping past those on the other side. Blocked rays get a negative tfar,
 // as Occluded sets it.
 void OccludedFromSide(const RayScene& rays, std::span<Ray> batch, Sides sides) {
-  WalkHits(rays, batch, [&](size_t k, const Hit& h) {
+  WalkHits(rays, batch, RayKind::Diffuse, [&](size_t k, const Hit& h) {
     const bool front = kEmbreeNormalSign * glm::dot(h.ng, batch[k].Direction()) < 0;
     if (front != (sides == Sides::Front)) return true;
     batch[k].tfar = -std::numeric_limits<float>::infinity();
@@ -84,7 +105,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
   auto flush = [&] {
-    if (sides == Sides::Both) rays.Occluded(batch);
+    if (sides == Sides::Both) rays.Occluded(batch, RayKind::Diffuse);
     else OccludedFromSide(rays, batch, sides);
     size_t r = 0;
     for (auto [i, count] : owners) {
@@ -113,7 +134,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
         std::vector<Ray> chunk;
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
           chunk.push_back(AtTime(Ray(p, sample(k, samples), bias, std::max(maxdist, bias)), times(k)));
-        if (sides == Sides::Both) rays.Occluded(chunk);
+        if (sides == Sides::Both) rays.Occluded(chunk, RayKind::Diffuse);
         else OccludedFromSide(rays, chunk, sides);
         for (const Ray& r : chunk) blocked += r.Blocked();
       }
@@ -129,7 +150,14 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   return {};
 }
 
+GatherCategory GatherCategoryOf(const sl::GatherQuery& q) {
+  if (q.category == "samplepattern") return GatherCategory::SamplePattern;
+  if (q.category == "environment") return GatherCategory::Environment;
+  return GatherCategory::Illuminance;
+}
+
 bool GatherShadesHits(const sl::GatherQuery& q) {
+  if (GatherCategoryOf(q) == GatherCategory::Environment) return true;  // its "hits" read the map
   if (ShadingHits()) return false;
   for (const sl::NamedArg& o : q.options)
     if (o.isOutput && o.out && o.name.rfind("surface:", 0) == 0) return true;
@@ -161,7 +189,7 @@ bool WrittenOnMiss(GatherOut k) { return k == GatherOut::Direction || k == Gathe
 struct GatherSetup {
   explicit GatherSetup(const sl::GatherQuery& q)
       : maxdist(q.options, "maxdist"), bias(q.options, "bias"), samplebase(q.options, "samplebase"),
-        cone(q.angle), samples(std::max(1, q.samples)) {
+        cone(q.angle), samples(std::max(1, q.samples)), category(GatherCategoryOf(q)) {
     for (const sl::NamedArg& o : q.options) {
       outs.push_back(GatherOutputOf(o));
       if (outs.back() != GatherOut::None) asked.push_back(outs.size() - 1);
@@ -174,6 +202,7 @@ struct GatherSetup {
   FloatOption maxdist, bias, samplebase;
   ConeSampler::Cone cone;
   int samples;
+  GatherCategory category;  // --- raykinds: only "illuminance" traces the scene
   bool cosine = true, needHit = false;
   bool hitOutputs = false;  // an output that depends on the hit (not only on the ray)
   std::vector<GatherOut> outs;  // per q.options entry
@@ -268,11 +297,23 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
   auto flush = [&] {
     if (stream.used == 0) return;
     const std::span<Ray> traced(stream.rays.data(), stream.used);
+    if (setup.category != GatherCategory::Illuminance) {
+      // --- raykinds: nothing traced: "samplepattern" rays all miss,
+      // "environment" rays all reach the map (ShadeGatherHits reads it).
+      const bool reached = setup.category == GatherCategory::Environment;
+      size_t r = 0;
+      for (const GatherStream::Run& run : stream.runs)
+        for (int k = run.firstSample; k < run.firstSample + run.count; ++k, ++r) {
+          done(run.point, k, stream.rays[r], Hit{}, reached);
+        }
+      stream.runs.clear(), stream.used = 0;
+      return;
+    }
     if (setup.needHit) {
       stream.hits.resize(stream.used);
-      rays.Intersect(traced, stream.hits);
+      rays.Intersect(traced, stream.hits, RayKind::Diffuse);
     } else {
-      rays.Occluded(traced);
+      rays.Occluded(traced, RayKind::Diffuse);
     }
     size_t r = 0;
     for (const GatherStream::Run& run : stream.runs)
@@ -328,12 +369,19 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
 
 const char* const kBadGatherAxis = "gather: a NaN, infinite or zero direction or position; its rays miss";
 
+const char* const kUnknownGatherCategory = "gather: unknown category (\"illuminance\", \"environment\", \"samplepattern\"); traced as \"illuminance\"";
+
+bool KnownGatherCategory(const std::string& c) {
+  return c.empty() || c == "illuminance" || c == "environment" || c == "samplepattern";
+}
+
 }  // namespace
 
 Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, uint8_t* hit,
                    std::vector<GatherHit>* hits, OnceWarnings* warnings) {
   auto setup = MakeGatherSetup(q);
   if (!setup) return Status(Error{setup.message()});
+  if (!KnownGatherCategory(q.category)) WarnOnce(warnings, kUnknownGatherCategory);
   GatherStream stream;
   const bool badAxis = TraceGatherRays(
       rays, grid, q, *setup, q.sample, 1, stream, [](int, int, int, const Ray*) {},
@@ -355,6 +403,7 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
                         sl::GatherSamples& out, OnceWarnings* warnings) {
   auto setup = MakeGatherSetup(q);
   if (!setup) return Status(Error{setup.message()});
+  if (!KnownGatherCategory(q.category)) WarnOnce(warnings, kUnknownGatherCategory);
   const size_t n = size_t(std::max(q.n, 0));
   out.first = first, out.count = count;
   out.hit.assign(size_t(count) * n, 0);
@@ -394,8 +443,40 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
   return {};
 }
 
+namespace {
+
+// --- raykinds: gather("environment", ...)'s outputs: "environment:color",
+// the "environmentmap" (any map environment() reads; an option name
+// without a colon, which the shading language takes for an output) in each
+// ray's direction in "environmentspace" (default "world"; black without a
+// map), and "environment:direction".
+Status WriteEnvironmentOutputs(const FrameShading& frame, const sl::GatherQuery& q,
+                               const std::vector<GatherHit>& hits) {
+  std::vector<Vec3> dirs;
+  for (const GatherHit& h : hits) dirs.push_back(h.ray.Direction());
+  std::vector<float> colors(dirs.size() * 3, 0.f);
+  const std::string map = StringOption(q.options, "environmentmap", "");
+  if (!map.empty())
+    if (Status s = EnvironmentColors(frame, map, StringOption(q.options, "environmentspace", "world"), dirs, colors);
+        !s.ok())
+      return MakeError("gather(\"environment\"): " + s.message());
+  for (const sl::NamedArg& o : q.options) {
+    const bool color = o.name == "environment:color", direction = o.name == "environment:direction";
+    if (!o.isOutput || !o.out || o.type == sl::BaseType::String || !(color || direction)) continue;
+    for (size_t k = 0; k < hits.size(); ++k) {
+      float* dst = o.out + (o.varying ? size_t(hits[k].point) * size_t(o.comps) : 0);
+      const float* from = color ? &colors[k * 3] : &dirs[k].x;
+      for (int c = 0; c < o.comps; ++c) dst[c] = from[std::min(c, 2)];
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
 Status ShadeGatherHits(const RayScene& rays, const FrameShading& frame, const sl::GatherQuery& q,
                        const std::vector<GatherHit>& hits) {
+  if (GatherCategoryOf(q) == GatherCategory::Environment) return WriteEnvironmentOutputs(frame, q, hits);
   // "surface:Ci"/"surface:Oi" are the shader's results; any other
   // "surface:name" the shader's output variable (or global) of that name.
   HitShading shaded;

@@ -21,11 +21,20 @@ class OnceWarnings;
 // --- trace: walks each ray of batch through the surfaces it crosses,
 // closest hits first, traced as streams over all rays still walking:
 // visit(k, hit) sees ray k's next hit and returns true to step past it (at
-// most 64 hits per ray). Counts batch's rays in raysTraced.
-void WalkHits(const RayScene& rays, std::span<const Ray> batch, const std::function<bool(size_t, const Hit&)>& visit);
+// most 64 hits per ray). Counts batch's rays in raysTraced. The rays are of
+// one kind (they see only the objects visible to it).
+void WalkHits(const RayScene& rays, std::span<const Ray> batch, RayKind kind,
+              const std::function<bool(size_t, const Hit&)>& visit);
+// --- raykinds: the same a pass at a time: visit(live, hits, stepPast) sees
+// the closest hit hits[j] of every ray batch[live[j]] still walking (some
+// invalid: those rays are done) and sets stepPast[j] to walk on past it.
+using HitPassVisitor =
+    std::function<Status(std::span<const size_t> live, std::span<const Hit> hits, std::vector<uint8_t>& stepPast)>;
+Status WalkHitPasses(const RayScene& rays, std::span<const Ray> batch, RayKind kind, const HitPassVisitor& visit);
 
-// Per-point default ray bias from the micropolygon size (half the diagonal
-// of the grid's micropolygons); 0 when the points are not a grid.
+// Per-point default ray bias: the shading object's `Attribute "trace"
+// "bias"` when given (--- raykinds), else half the diagonal of the grid's
+// micropolygon at the point (1e-4 when the points are not a grid).
 float MicropolygonBias(const Grid* grid, int i);
 
 // occlusion(P, N, samples, ...): the occluded fraction of the cosine-weighted
@@ -57,8 +66,17 @@ bool GatherBatches(const sl::GatherQuery& q);
 Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, int first, int count,
                         sl::GatherSamples& out, OnceWarnings* warnings = nullptr);
 
+// --- raykinds: what a gather loop's category asks for: "illuminance" (or
+// "", or an unknown name, with one warning) traces the objects visible to
+// diffuse rays; "samplepattern" traces nothing, every sample a miss (its
+// "ray:direction"/"ray:origin" only); "environment" traces nothing, every
+// sample reaching the map of its "environmentmap" option.
+enum class GatherCategory { Illuminance, SamplePattern, Environment };
+GatherCategory GatherCategoryOf(const sl::GatherQuery& q);
+
 // True when q asks for an output of the hit's surface shader ("surface:...")
-// and this thread is not already shading hits.
+// and this thread is not already shading hits, or q's category is
+// "environment" (its outputs are written after tracing, ShadeGatherHits).
 bool GatherShadesHits(const sl::GatherQuery& q);
 
 // Runs the hit objects' surface shaders (with their lights) on grids of the

@@ -268,7 +268,9 @@ void Renderer::RenderWorld() {
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights) || FrameTracesShadows(st_->prims, st_->shading.lights)) {
-    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1], RayDisplacement{&camera, &st_->shading});
+    // --- raykinds: hit shading reads s, t, u, v from the triangles' vertices (FrameShadesHits)
+    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1],
+                                RayDisplacement{&camera, &st_->shading, FrameShadesHits(st_->prims, st_->shading.lights)});
     if (!rays) {
       sl::BakeRegistry::Global().Discard();
       return Fail("ray tracing: " + rays.message());

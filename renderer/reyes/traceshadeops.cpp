@@ -35,56 +35,61 @@ struct Accumulator {
   }
 };
 
+// --- raykinds: the opacity a transmission ray takes from each valid hit
+// of one pass (TransmissionHitOf): the hit objects' surface shaders' Oi,
+// run on all of the pass's hits on them at once (ShadeHits), their Opacity
+// attribute, or 1. Inside a shader run at a hit the attribute stands in for
+// the shader.
+Status HitOpacities(const TraceCall& c, std::span<const Ray> batch, std::span<const size_t> live,
+                    std::span<const Hit> hits, uint64_t seed, std::vector<Vec3>& opacity) {
+  opacity.assign(hits.size(), Vec3(1));
+  std::vector<GatherHit> shade;
+  std::vector<size_t> shadeSlot;
+  for (size_t j = 0; j < hits.size(); ++j) {
+    if (!hits[j].Valid()) continue;
+    const Attributes* a = c.rays.AttributesOf(hits[j].geometry);
+    if (!a) continue;
+    const TransmissionHit mode = TransmissionHitOf(*a);
+    if (mode == TransmissionHit::Opaque) continue;
+    if (mode == TransmissionHit::Shader && a->surface && a->surface->program && !ShadingHits()) {
+      shade.push_back({int(j), batch[live[j]], hits[j]});
+      shadeSlot.push_back(j);
+      continue;
+    }
+    opacity[j] = Vec3(a->opacity[0], a->opacity[1], a->opacity[2]);
+  }
+  if (shade.empty()) return {};
+  HitShading shaded;
+  if (Status s = ShadeHits(c.rays, c.frame, shade, seed, shaded); !s.ok()) return s;
+  for (size_t k = 0; k < shade.size(); ++k)
+    opacity[shadeSlot[k]] = Vec3(shaded.Oi[k * 3], shaded.Oi[k * 3 + 1], shaded.Oi[k * 3 + 2]);
+  return {};
+}
+
 // Per-channel transmittance of each ray from tnear to tfar: the product of
-// (1 - Opacity) of the surfaces it crosses (at most 64; an opaque one ends
-// the ray).
-void Transmittance(const RayScene& rays, const std::vector<Ray>& batch, std::vector<Vec3>& T) {
+// (1 - opacity) of the transmission-visible surfaces it crosses (at most 64;
+// an opaque one ends the ray), the opacities as HitOpacities gives them.
+Status Transmittance(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T) {
   T.assign(batch.size(), Vec3(1));
-  WalkHits(rays, batch, [&](size_t k, const Hit& h) {
-    const Attributes* a = rays.AttributesOf(h.geometry);
-    const Vec3 opacity = a ? Vec3(a->opacity[0], a->opacity[1], a->opacity[2]) : Vec3(1);
-    T[k] *= glm::clamp(Vec3(1) - opacity, Vec3(0), Vec3(1));
-    if (std::max({T[k].x, T[k].y, T[k].z}) > 1e-6f) return true;
-    T[k] = Vec3(0);
-    return false;
-  });
+  std::vector<Vec3> opacity;
+  return WalkHitPasses(c.rays, batch, RayKind::Transmission,
+                       [&](std::span<const size_t> live, std::span<const Hit> hits, std::vector<uint8_t>& past) {
+                         if (Status s = HitOpacities(c, batch, live, hits, seed++, opacity); !s.ok()) return s;
+                         for (size_t j = 0; j < live.size(); ++j) {
+                           if (!hits[j].Valid()) continue;
+                           Vec3& t = T[live[j]];
+                           t *= glm::clamp(Vec3(1) - opacity[j], Vec3(0), Vec3(1));
+                           past[j] = std::max({t.x, t.y, t.z}) > 1e-6f;
+                           if (!past[j]) t = Vec3(0);
+                         }
+                         return Status{};
+                       });
 }
 
 // The cone half-angle option of trace/transmission ("samplecone", radians).
 float ConeOption(const FloatOption& o, int i) {
   const float a = o.At(i, 0);
   return std::isfinite(a) ? std::clamp(a, 0.0f, float(std::numbers::pi)) : 0.0f;
-}
-
-// Colours of an environment map (any map environment() reads) in the
-// directions dirs (current space), turned into `space` first.
-Status EnvironmentColors(const TraceCall& c, const std::string& map, const std::string& space,
-                         const std::vector<Vec3>& dirs, std::vector<float>& colors) {
-  colors.assign(dirs.size() * 3, 0.f);
-  if (dirs.empty()) return {};
-  Xform toSpace;  // current -> space
-  if (space == "world") {
-    toSpace = c.frame.cameraFromWorld.Inverse();
-  } else if (space != "current" && space != "camera") {
-    auto it = c.frame.spaces.find(space);
-    if (it == c.frame.spaces.end()) return MakeError("unknown \"environmentspace\" \"" + space + "\"");
-    toSpace = it->second.Inverse();
-  }
-  std::vector<float> d(dirs.size() * 3);
-  for (size_t k = 0; k < dirs.size(); ++k) {
-    const DVec3 v = toSpace.Vector(DVec3(dirs[k]));
-    d[k * 3] = float(v.x), d[k * 3 + 1] = float(v.y), d[k * 3 + 2] = float(v.z);
-  }
-  std::string name = map;
-  sl::ArgRef a[3];
-  a[0].f = colors.data(), a[0].stride = 3, a[0].type = sl::BaseType::Color, a[0].varying = true;
-  a[1].s = &name, a[1].type = sl::BaseType::String;
-  a[2].f = d.data(), a[2].stride = 3, a[2].type = sl::BaseType::Vector, a[2].varying = true;
-  sl::CallContext ctx;
-  ctx.n = int(dirs.size());
-  sl::EnvironmentBuiltin<1>(ctx, a, 3);
-  if (!ctx.error.empty()) return MakeError(ctx.error);
-  return {};
 }
 
 // What a ray that hits nothing sees: the map in that direction (in
@@ -97,9 +102,10 @@ struct MissEnvironment {
 
 // Traces batch for closest hits, shades the hits (their surface shaders'
 // Ci) and adds them to acc; misses add the environment. Empties batch.
-Status ShadeBatch(const TraceCall& c, RayBatch& batch, const MissEnvironment& env, uint64_t seed, Accumulator& acc) {
+Status ShadeBatch(const TraceCall& c, RayKind kind, RayBatch& batch, const MissEnvironment& env, uint64_t seed,
+                  Accumulator& acc) {
   std::vector<Hit> found(batch.rays.size());
-  c.rays.Intersect(batch.rays, found);
+  c.rays.Intersect(batch.rays, found, kind);
   std::vector<GatherHit> hits;
   std::vector<Vec3> missDirs;
   std::vector<int> missOwner;
@@ -120,7 +126,7 @@ Status ShadeBatch(const TraceCall& c, RayBatch& batch, const MissEnvironment& en
   if (Status s = ShadeHits(c.rays, c.frame, hits, seed, shaded); !s.ok()) return s;
   for (size_t k = 0; k < hits.size(); ++k) acc.Add(hits[k].point, &shaded.Ci[k * 3]);
   std::vector<float> envColors;
-  if (Status s = EnvironmentColors(c, env.map, env.space, missDirs, envColors); !s.ok()) return s;
+  if (Status s = EnvironmentColors(c.frame, env.map, env.space, missDirs, envColors); !s.ok()) return s;
   for (size_t k = 0; k < missOwner.size(); ++k) acc.Add(missOwner[k], &envColors[k * 3]);
   batch.Clear();
   return {};
@@ -172,9 +178,9 @@ void AddSegmentRays(RayBatch& batch, int i, const Vec3& from, const Vec3& to, in
 }
 
 // Traces a batch of segment rays and adds each ray's transmittance.
-void TransmitBatch(const TraceCall& c, RayBatch& batch, Accumulator& acc) {
+Status TransmitBatch(const TraceCall& c, RayBatch& batch, uint64_t seed, Accumulator& acc) {
   std::vector<Vec3> T;
-  Transmittance(c.rays, batch.rays, T);
+  if (Status s = Transmittance(c, batch.rays, seed, T); !s.ok()) return s;
   for (size_t r = 0; r < batch.rays.size(); ++r) {
     const int i = batch.owner[r];
     ++acc.count[size_t(i)];
@@ -182,6 +188,7 @@ void TransmitBatch(const TraceCall& c, RayBatch& batch, Accumulator& acc) {
     acc.Add(i, t);
   }
   batch.Clear();
+  return {};
 }
 
 int SamplesOption(const FloatOption& o, int i) { return SampleCount(o.At(i, 1)); }
@@ -192,7 +199,7 @@ int SamplesOption(const FloatOption& o, int i) { return SampleCount(o.At(i, 1));
 // each point gets the mean. One warning per frame for bad input ("a NaN
 // ... <what>") and for 0 samples.
 template <class AddRays>
-Status TraceShadedRays(const TraceCall& c, const MissEnvironment& env, const std::string& function,
+Status TraceShadedRays(const TraceCall& c, RayKind kind, const MissEnvironment& env, const std::string& function,
                        const std::string& what, float* out, AddRays&& add) {
   Accumulator acc(c.n);
   RayBatch batch;
@@ -203,12 +210,12 @@ Status TraceShadedRays(const TraceCall& c, const MissEnvironment& env, const std
     if (!c.Active(i)) continue;
     const int count = add(i, [&](const Ray& r) {
       batch.Add(i, r);
-      if (batch.Full() && status.ok()) status = ShadeBatch(c, batch, env, ++stream, acc);
+      if (batch.Full() && status.ok()) status = ShadeBatch(c, kind, batch, env, ++stream, acc);
     });
     bad |= count < 0;
     none |= count == 0;
   }
-  if (status.ok() && !batch.rays.empty()) status = ShadeBatch(c, batch, env, ++stream, acc);
+  if (status.ok() && !batch.rays.empty()) status = ShadeBatch(c, kind, batch, env, ++stream, acc);
   if (!status.ok()) return status;
   if (bad)
     WarnOnce(c.frame.warnings.get(),
@@ -236,6 +243,35 @@ bool BindingTracesShadows(const ShaderBinding* b) {
 
 }  // namespace
 
+Status EnvironmentColors(const FrameShading& frame, const std::string& map, const std::string& space,
+                         const std::vector<Vec3>& dirs, std::vector<float>& colors) {
+  colors.assign(dirs.size() * 3, 0.f);
+  if (dirs.empty()) return {};
+  Xform toSpace;  // current -> space
+  if (space == "world") {
+    toSpace = frame.cameraFromWorld.Inverse();
+  } else if (space != "current" && space != "camera") {
+    auto it = frame.spaces.find(space);
+    if (it == frame.spaces.end()) return MakeError("unknown \"environmentspace\" \"" + space + "\"");
+    toSpace = it->second.Inverse();
+  }
+  std::vector<float> d(dirs.size() * 3);
+  for (size_t k = 0; k < dirs.size(); ++k) {
+    const DVec3 v = toSpace.Vector(DVec3(dirs[k]));
+    d[k * 3] = float(v.x), d[k * 3 + 1] = float(v.y), d[k * 3 + 2] = float(v.z);
+  }
+  std::string name = map;
+  sl::ArgRef a[3];
+  a[0].f = colors.data(), a[0].stride = 3, a[0].type = sl::BaseType::Color, a[0].varying = true;
+  a[1].s = &name, a[1].type = sl::BaseType::String;
+  a[2].f = d.data(), a[2].stride = 3, a[2].type = sl::BaseType::Vector, a[2].varying = true;
+  sl::CallContext ctx;
+  ctx.n = int(dirs.size());
+  sl::EnvironmentBuiltin<1>(ctx, a, 3);
+  if (!ctx.error.empty()) return MakeError(ctx.error);
+  return {};
+}
+
 bool FrameTracesShadows(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
   for (const Light& l : lights)
     if (BindingTracesShadows(&l.shader)) return true;
@@ -255,7 +291,7 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
   const sl::NamedArg &P = args[0], &R = args[1];
   const FloatOption bias(options, "bias"), maxdist(options, "maxdist"), samplesOption(options, "samples"),
       cone(options, "samplecone");
-  return TraceShadedRays(c, {}, "trace", "direction", out, [&](int i, auto&& emit) {
+  return TraceShadedRays(c, RayKind::Specular, {}, "trace", "direction", out, [&](int i, auto&& emit) {
     const Vec3 p = ReadVec(P.f, P.varying ? 3 : 0, i), r = ReadVec(R.f, R.varying ? 3 : 0, i);
     if (!ValidAxis(r) || !IsFinite(p)) return -1;
     const int samples = SamplesOption(samplesOption, i);
@@ -278,6 +314,7 @@ Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& ar
   const FloatOption bias(options, "bias"), samplesOption(options, "samples"), cone(options, "samplecone");
   Accumulator acc(c.n);
   RayBatch batch;
+  uint64_t stream = 0;  // seeds the hit shaders' random() per batch
   bool bad = false, none = false;
   for (int i = 0; i < c.n; ++i) {
     if (!c.Active(i)) continue;
@@ -291,9 +328,11 @@ Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& ar
     if (!ValidAxis(b - a)) continue;  // the same point: nothing in between
     AddSegmentRays(batch, i, a, b, samples, ConeOption(cone, i), Bias(bias, c.grid, i), PointSeed(c.grid, i, 0x7a5),
                    RaysOverShutter(c.rays.moving, c.grid));
-    if (batch.Full()) TransmitBatch(c, batch, acc);
+    if (batch.Full())
+      if (Status s = TransmitBatch(c, batch, ++stream, acc); !s.ok()) return s;
   }
-  if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
+  if (!batch.rays.empty())
+    if (Status s = TransmitBatch(c, batch, ++stream, acc); !s.ok()) return s;
   if (bad) WarnOnce(c.frame.warnings.get(), "transmission: a NaN or infinite point; the result is 1 (unblocked)");
   if (none) WarnOnce(c.frame.warnings.get(), "transmission: 0 samples; the result is 1 (unblocked)");
   WriteMeans(c, acc, Vec3(1), out);
@@ -310,6 +349,7 @@ Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, co
       width(options, "width"), cone(options, "samplecone"), maxdist(options, "maxdist");
   Accumulator acc(c.n);
   RayBatch batch;
+  uint64_t stream = 0;
   bool noLight = false, none = false;
   for (int i = 0; i < c.n; ++i) {
     if (!c.Active(i)) continue;
@@ -328,9 +368,11 @@ Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, co
     AddSegmentRays(batch, i, p, light, samples, std::isfinite(angle) ? angle : 0.0f, Bias(bias, c.grid, i),
                    PointSeed(c.grid, i, 0x5ad0),
                    RaysOverShutter(c.rays.moving, c.grid));
-    if (batch.Full()) TransmitBatch(c, batch, acc);
+    if (batch.Full())
+      if (Status s = TransmitBatch(c, batch, ++stream, acc); !s.ok()) return s;
   }
-  if (!batch.rays.empty()) TransmitBatch(c, batch, acc);
+  if (!batch.rays.empty())
+    if (Status s = TransmitBatch(c, batch, ++stream, acc); !s.ok()) return s;
   if (noLight)
     WarnOnce(c.frame.warnings.get(),
              "shadow(\"raytrace\"): no light direction (called outside illuminate/solar, or a NaN L); unshadowed");
@@ -360,7 +402,7 @@ Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>&
   env.space = StringOption(options, "environmentspace", "world");
   if (const sl::NamedArg* o = FindOption(options, "environmentcolor"); o && o->f && o->comps == 3)
     env.color = o->f, env.colorStride = o->varying ? 3 : 0;
-  return TraceShadedRays(c, env, "indirectdiffuse", "normal", out, [&](int i, auto&& emit) {
+  return TraceShadedRays(c, RayKind::Diffuse, env, "indirectdiffuse", "normal", out, [&](int i, auto&& emit) {
     const Vec3 p = ReadVec(P.f, P.varying ? 3 : 0, i), n = ReadVec(N.f, N.varying ? 3 : 0, i);
     if (!ValidAxis(n) || !IsFinite(p)) return -1;
     const int samples = SampleCount(S.f[S.varying ? size_t(i) : 0]);

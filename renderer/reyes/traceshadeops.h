@@ -50,6 +50,12 @@ Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& ar
 Status TraceShadow(const TraceCall& c, const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options,
                    float* out);
 
+// --- raykinds: the colours of an environment map (any map environment()
+// reads) in the directions dirs (current space), turned into `space`
+// ("world", "current"/"camera" or a named space) first; 3 floats each.
+Status EnvironmentColors(const FrameShading& frame, const std::string& map, const std::string& space,
+                         const std::vector<Vec3>& dirs, std::vector<float>& colors);
+
 // indirectdiffuse(P, N, samples): the mean over cosine-weighted rays of the
 // hit surfaces' Ci, and of the environment (map or colour) for misses.
 Status TraceIndirectDiffuse(const TraceCall& c, const std::vector<sl::NamedArg>& args,

@@ -48,12 +48,15 @@ TEST(Visibility, CameraVisibleObjectsAreNotRayVisibleUnlessTold) {
   EXPECT_EQ(CentreOcclusion("Attribute \"visibility\" \"int camera\" [1]"), 0.0f);
   EXPECT_EQ(CentreOcclusion("Attribute \"visibility\" \"int diffuse\" [0] \"int transmission\" [0]"), 0.0f);
   EXPECT_EQ(CentreOcclusion("Attribute \"visibility\" \"string transmission\" [\"transparent\"]"), 0.0f);
-  // Any one of them makes the object occlude.
+  // occlusion() casts diffuse rays: "diffuse" (or "trace", every kind)
+  // makes the object occlude; the other kinds do not (raykinds_test.cpp).
   const double expected = CoaxialDisk(1, 0.8);
-  for (const char* kind : {"int trace", "int diffuse", "int specular", "int transmission"})
+  for (const char* kind : {"int trace", "int diffuse"})
     EXPECT_NEAR(CentreOcclusion(std::string("Attribute \"visibility\" \"") + kind + "\" [1]"), expected, 0.02) << kind;
-  // PRMan 12's string form.
-  EXPECT_NEAR(CentreOcclusion("Attribute \"visibility\" \"string transmission\" [\"opaque\"]"), expected, 0.02);
+  for (const char* kind : {"int specular", "int transmission"})
+    EXPECT_EQ(CentreOcclusion(std::string("Attribute \"visibility\" \"") + kind + "\" [1]"), 0.0f) << kind;
+  // PRMan 12's string form is a transmission kind.
+  EXPECT_EQ(CentreOcclusion("Attribute \"visibility\" \"string transmission\" [\"opaque\"]"), 0.0f);
   // Inherited by nested blocks, and turned off again inside one.
   EXPECT_NEAR(CentreOcclusion("Attribute \"visibility\" \"int trace\" [1]\nAttributeBegin\nAttributeEnd"), expected, 0.02);
   EXPECT_EQ(CentreOcclusion("Attribute \"visibility\" \"int trace\" [1]\nAttribute \"visibility\" \"int trace\" [0]"),
