@@ -11,6 +11,7 @@
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/rayinstances.h"
 #include "renderer/reyes/shading.h"
+#include "renderer/reyes/traceshadeops.h"
 
 namespace shl::reyes {
 
@@ -73,12 +74,13 @@ bool ProgramTraces(const sl::Program* p) {
 bool BindingTraces(const std::shared_ptr<const ShaderBinding>& b) { return b && ProgramTraces(b->program.get()); }
 
 // A program whose tracing calls may shade their hits: trace(),
-// indirectdiffuse(), transmission(), shadow(), or a gather loop with a
-// "surface:" output (its option names are string constants).
+// indirectdiffuse(), transmission(), or a gather loop with a "surface:"
+// output (its option names are string constants). Ray-traced shadow() is
+// FrameTracesShadows'.
 bool ProgramShadesHits(const sl::Program* p) {
   if (!p) return false;
   for (const std::string& call : p->calls)
-    for (const char* name : {"indirectdiffuse(", "trace(", "transmission(", "shadow("})
+    for (const char* name : {"indirectdiffuse(", "trace(", "transmission("})
       if (call.rfind(name, 0) == 0) return true;
   bool gathers = false;
   for (const sl::Instr& in : p->code) gathers |= in.op == sl::Op::GatherBegin;
@@ -94,6 +96,7 @@ bool BindingShadesHits(const std::shared_ptr<const ShaderBinding>& b) { return b
 }  // namespace
 
 bool FrameShadesHits(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights) {
+  if (FrameTracesShadows(prims, lights)) return true;  // transmission hits run shaders
   for (const Light& l : lights)
     if (ProgramShadesHits(l.shader.program.get())) return true;
   const Attributes* last = nullptr;

@@ -174,6 +174,28 @@ TEST(HitShading, SeesTheHitPrimitivesParameters) {
   EXPECT_NEAR(r.image.At(4, 4)[2], 0.1, 1e-3);
 }
 
+TEST(HitShading, AnInstanceHitHasItsPrototypesParametersInItsOwnPlace) {
+  // The sheet as an object instanced twice scaled by 2 in x and y (an
+  // Embree instance of one prototype): s = (x / 2 + 5) / 10 under it, and
+  // the derivatives twice as long (20 units across).
+  WriteShader("kindtrace", R"(surface kindtrace() { Ci = trace(P, vector(0, 0, 1)); Oi = 1; })");
+  WriteShader("stdcolor", R"(surface stdcolor() { Ci = color(s, length(dPdu) / 20, length(dPdv) / 20); Oi = 1; })");
+  const std::string object = "ObjectBegin 1\nPolygon \"P\" [-5 -5 0  5 -5 0  5 5 0  -5 5 0] \"st\" [0 0  1 0  1 1  0 1]\n"
+                             "ObjectEnd\n";
+  const std::string instances = "AttributeBegin\n" + std::string(kSpecularOnly) + "\nSurface \"stdcolor\"\n" + object +
+                                "AttributeBegin\nTranslate 0 0 0.5\nScale 2 2 1\nObjectInstance 1\nAttributeEnd\n"
+                                "AttributeBegin\nTranslate 0 0 3\nScale 2 2 1\nObjectInstance 1\nAttributeEnd\nAttributeEnd\n";
+  FrameReport report;
+  const Rendered r = RenderRib(GroundView("Surface \"kindtrace\"", instances), 0, nullptr, &report);
+  ASSERT_EQ(r.error, "");
+  EXPECT_EQ(report.stats.rayInstances, 2);
+  for (int k = 0; k <= 4; ++k) {
+    EXPECT_NEAR(r.image.At(4 + k, 4)[0], (k / 9.0 + 5) / 10, 1e-3) << k;
+    EXPECT_NEAR(r.image.At(4 + k, 4)[1], 1.0, 1e-3) << k;
+    EXPECT_NEAR(r.image.At(4 + k, 4)[2], 1.0, 1e-3) << k;
+  }
+}
+
 TEST(HitShading, ATexturedHitReturnsItsTextureAtTheHitsST) {
   // A ramp texture whose red is its s: trace() from the ground up reads it
   // at the sheet's s = (x + 5) / 10.
