@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "raytrace/scene.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "util/error.h"
 #include "util/imageio.h"
@@ -72,6 +73,31 @@ void WriteKindShaders() {
   WriteShader("kindtrace", R"(surface kindtrace() { Ci = trace(P, vector(0, 0, 1)); Oi = 1; })");
   WriteShader("kindoccl", R"(surface kindoccl() {
     float o = occlusion(P, normal(0, 0, 1), 64); Ci = color(o, o, o); Oi = 1; })");
+}
+
+// raytrace/'s side: a geometry's mask against the ray's, and the hit's
+// barycentric coordinates.
+TEST(RayKinds, GeometryMasksAndBarycentricsInTheRayScene) {
+  TriangleMesh tri;
+  tri.positions = {Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0, 1, 1)};
+  tri.indices = {0, 1, 2};
+  Scene scene;
+  ASSERT_TRUE(scene.AddMesh(tri, "triangle", 0x1u));
+  ASSERT_TRUE(scene.Commit().ok());
+  // Through (0.25, 0.5): (1 - u - v) v0 + u v1 + v v2 with u = 0.25, v = 0.5.
+  const std::vector<Ray> rays(1, Ray(Vec3(0.25f, 0.5f, 0), Vec3(0, 0, 1), 0, 10));
+  std::vector<Hit> hits(1);
+  scene.Intersect(rays, hits, 0x1u);
+  ASSERT_TRUE(hits[0].Valid());
+  EXPECT_NEAR(hits[0].t, 1.0f, 1e-6f);
+  EXPECT_NEAR(hits[0].u, 0.25f, 1e-6f);
+  EXPECT_NEAR(hits[0].v, 0.5f, 1e-6f);
+  scene.Intersect(rays, hits, 0x6u);
+  EXPECT_FALSE(hits[0].Valid());
+  Ray blocked = rays[0], passing = rays[0];
+  passing.mask = 0x2u;
+  EXPECT_TRUE(scene.Occluded(blocked));
+  EXPECT_FALSE(scene.Occluded(passing));
 }
 
 TEST(RayKinds, EachTracingFunctionSeesOnlyObjectsVisibleToItsKind) {
