@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 
 #include "renderer/reyes/arealight.h"
 #include "renderer/reyes/displacement.h"
@@ -393,6 +394,13 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     record(*id, a, camera ? &parameters[a.get()] : nullptr, std::move(m.indices));
   }
   if (Status s = out->scene_.Commit(); !s.ok()) return s;
+  for (const auto& a : out->attributes_)
+    out->transmissionHits_.push_back(a ? TransmissionHitOf(*a) : TransmissionHit::Opaque);
+  std::set<const RayParameters*> counted;  // instances share their prototype's
+  for (const RayGeometryParameters& g : out->parameters_)
+    if (g.parameters && counted.insert(g.parameters.get()).second)
+      out->hitParameterBytes_ += int64_t(g.parameters->indices.size() * sizeof(uint32_t) +
+                                         g.parameters->values.size() * sizeof(float));
   out->buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return std::shared_ptr<const RayScene>(std::move(out));
 }

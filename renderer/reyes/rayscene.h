@@ -167,10 +167,17 @@ class RayScene {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
     scene_.Intersect(rays, hits, MaskOf(kind));
   }
+  // --- raykinds: how transmission rays take geometry g's opacity
+  // (TransmissionHitOf its attributes, found once at the build).
+  TransmissionHit TransmissionHitOfGeometry(uint32_t g) const {
+    return g < transmissionHits_.size() ? transmissionHits_[g] : TransmissionHit::Opaque;
+  }
   // --- raykinds: the surface parameters at hit h (false when the scene
   // keeps none for its geometry: built without hitParameters, or disks).
   bool HitParameters(const Hit& h, HitSurface& out) const;
   double buildSeconds = 0;
+  // --- raykinds: Embree's memory and the hit parameters kept (--stats)
+  int64_t MemoryBytes() const { return scene_.MemoryBytes() + hitParameterBytes_; }
   // Pieces whose displacement failed (traced undisplaced) and the first message.
   int displacementErrors = 0;
   std::string firstDisplacementError;
@@ -183,6 +190,8 @@ class RayScene {
   Scene scene_;
   std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
   std::vector<RayGeometryParameters> parameters_;  // --- raykinds: by geometry id
+  int64_t hitParameterBytes_ = 0;
+  std::vector<TransmissionHit> transmissionHits_;  // by geometry id
 };
 
 }  // namespace shl::reyes

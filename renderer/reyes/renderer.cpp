@@ -324,7 +324,7 @@ void Renderer::RenderWorld() {
   if (st_->shading.rays) {  // --- ray
     report.stats.rayBuildSeconds = st_->shading.rays->buildSeconds;
     report.stats.rayTriangles = int64_t(st_->shading.rays->scene().TriangleCount());
-    report.stats.rayBytes = st_->shading.rays->scene().MemoryBytes();
+    report.stats.rayBytes = st_->shading.rays->MemoryBytes();  // --- raykinds: with the hit parameters
     report.stats.rays = st_->shading.rays->raysTraced.load();
     report.stats.rayInstances = st_->shading.rays->instancing.instances;  // --- visinst
     report.stats.rayPrototypes = st_->shading.rays->instancing.prototypes;

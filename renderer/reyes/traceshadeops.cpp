@@ -49,7 +49,7 @@ Status HitOpacities(const TraceCall& c, std::span<const Ray> batch, std::span<co
     if (!hits[j].Valid()) continue;
     const Attributes* a = c.rays.AttributesOf(hits[j].geometry);
     if (!a) continue;
-    const TransmissionHit mode = TransmissionHitOf(*a);
+    const TransmissionHit mode = c.rays.TransmissionHitOfGeometry(hits[j].geometry);
     if (mode == TransmissionHit::Opaque) continue;
     if (mode == TransmissionHit::Shader && a->surface && a->surface->program && !ShadingHits()) {
       shade.push_back({int(j), batch[live[j]], hits[j]});

@@ -10,6 +10,7 @@
 
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/parser.h"
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "util/error.h"
 #include "util/imageio.h"
@@ -17,34 +18,13 @@
 namespace shl::reyes {
 namespace {
 
-void WriteShader(const std::string& name, const std::string& source) {
-  std::ofstream(TestDir() + name + ".sl") << source;
-}
+using raytest::Warnings;
+using raytest::WriteShader;
 
-// Keeps the warnings of a render.
-struct Warnings : ErrorHandler {
-  std::mutex mutex;
-  std::vector<std::string> messages;
-  void Report(const Diagnostic& d) override {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (d.severity == Severity::Warning) messages.push_back(d.message);
-  }
-  int Count(const std::string& part) {
-    int n = 0;
-    for (const std::string& m : messages) n += m.find(part) != std::string::npos;
-    return n;
-  }
-};
-
-// An orthographic view up the +z axis of a 2 x 2 ground square at world
-// z = 0 (camera z = 1), 9 x 9 pixels, one unjittered sample each: pixel
-// (4 + k, 4) sees x = 2k/9. World and camera space differ by the
-// translation only.
+// The ground square of raytest::GroundView, everything in the world
+// visible to rays.
 std::string GroundView(const std::string& surface, const std::string& above) {
-  return "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\n"
-         "Translate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" +
-         surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above + "\nWorldEnd\n";
+  return raytest::GroundView("Attribute \"visibility\" \"int trace\" [1]\n", surface, above);
 }
 
 // A large square at world height z with the given attributes (behind the

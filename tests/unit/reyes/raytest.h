@@ -1,0 +1,48 @@
+// Test helpers shared by the ray-tracing tests (trace_test.cpp,
+// raykinds_test.cpp): shaders written beside the test RIB, a record of a
+// render's warnings, and a ground square seen straight on.
+#pragma once
+
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "tests/unit/reyes/reyestest.h"
+#include "util/error.h"
+
+namespace shl::reyes::raytest {
+
+inline void WriteShader(const std::string& name, const std::string& source) {
+  std::ofstream(TestDir() + name + ".sl") << source;
+}
+
+// Keeps the warnings of a render.
+struct Warnings : ErrorHandler {
+  std::mutex mutex;
+  std::vector<std::string> messages;
+  void Report(const Diagnostic& d) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (d.severity == Severity::Warning) messages.push_back(d.message);
+  }
+  int Count(const std::string& part) {
+    int n = 0;
+    for (const std::string& m : messages) n += m.find(part) != std::string::npos;
+    return n;
+  }
+};
+
+// An orthographic view up the +z axis of a 2 x 2 ground square at world
+// z = 0 (camera z = 1), 9 x 9 pixels, one unjittered sample each: pixel
+// (4 + k, 4) sees x = 2k/9, y = 0, and pixel (4, 4 - m) y = 2m/9. World
+// and camera space differ by the translation only. `world` opens the world
+// block (attributes for the ground and everything `above` it, which lies
+// behind the ground as the camera sees it).
+inline std::string GroundView(const std::string& world, const std::string& surface, const std::string& above) {
+  return "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\n"
+         "Translate 0 0 1\nWorldBegin\n" + world + "AttributeBegin\n" +
+         surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above + "\nWorldEnd\n";
+}
+
+}  // namespace shl::reyes::raytest
