@@ -122,6 +122,7 @@ Status AddRayInstances(std::span<const Primitive* const> prims, Scene& scene,
           auto kept = std::make_shared<RayParameters>();
           kept->indices = shape.meshes[slot].indices;
           kept->values = std::move(shape.parameters[slot]);
+          kept->values.shrink_to_fit();
           fresh.parameters.push_back(std::move(kept));
         }
       fresh.kinds = shape.kinds;

@@ -352,6 +352,7 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     if (out->parameters_.size() <= g) out->parameters_.resize(g + 1);
     auto kept = std::make_shared<RayParameters>();
     kept->indices = std::move(indices), kept->values = std::move(*values);
+    kept->indices.shrink_to_fit(), kept->values.shrink_to_fit();  // grown by appending
     out->parameters_[g].parameters = std::move(kept);
   };
   for (const auto& p : prims) {
