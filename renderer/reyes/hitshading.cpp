@@ -34,7 +34,7 @@ Status ShadeHits(const RayScene& rays, const FrameShading& frame, std::span<cons
     ~Leave() { --shadingHits; }
   } leave;
   for (const auto& [geometry, list] : byGeometry) {
-    const Attributes* a = rays.AttributesOf(geometry);
+    const Attributes* a = rays.HitAttributesOf(geometry);  // --- raykinds: no displacement at hits
     if (!a) continue;
     Grid g;
     g.Resize(int(list.size()), 1);

@@ -31,7 +31,8 @@ bool ShadingHits();
 // attributes): P the hit, N = Ng the triangle's normal facing the ray, I the
 // ray's direction, Cs/Os the object's Color/Opacity; s, t, u, v, dPdu and
 // dPdv the hit object's own, interpolated from its triangle's vertices
-// (RayScene::HitParameters; 0 when the scene keeps none); du, dv 0. seed
+// (RayScene::HitParameters; 0 when the scene keeps none); du, dv 0; no
+// displacement shader (RayScene::HitAttributesOf). seed
 // varies the shaders' random() between calls. Inside
 // ShadingHits(), Ci/Oi are the objects' Color/Opacity and the values 0.
 Status ShadeHits(const RayScene& rays, const FrameShading& frame, std::span<const GatherHit> hits, uint64_t seed,

@@ -327,7 +327,8 @@ void TessellateDisplaced(const Primitive& p, const RayDisplacement& displace, Tr
     const uint32_t base = uint32_t(mesh.positions.size());
     mesh.positions.insert(mesh.positions.end(), diced.points.begin(), diced.points.end());
     AppendLatticeTriangles(diced, base, mesh.indices);
-    if (parameters) AppendGridParameters(g, nullptr, *parameters);
+    if (parameters && finite) AppendGridParameters(g, nullptr, *parameters);
+    else if (parameters) AppendLatticeParameters(l, *displace.camera, nullptr, *parameters);  // l's points
   });
 }
 
@@ -395,8 +396,21 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
     record(*id, a, camera ? &parameters[a.get()] : nullptr, std::move(m.indices));
   }
   if (Status s = out->scene_.Commit(); !s.ok()) return s;
-  for (const auto& a : out->attributes_)
+  std::map<const Attributes*, std::shared_ptr<const Attributes>> undisplaced;  // one copy per attribute set
+  for (const auto& a : out->attributes_) {
     out->transmissionHits_.push_back(a ? TransmissionHitOf(*a) : TransmissionHit::Opaque);
+    std::shared_ptr<const Attributes> hit = a;
+    if (a && a->displacement) {
+      auto& copy = undisplaced[a.get()];
+      if (!copy) {
+        auto c = std::make_shared<Attributes>(*a);
+        c->displacement.reset();
+        copy = std::move(c);
+      }
+      hit = copy;
+    }
+    out->hitAttributes_.push_back(std::move(hit));
+  }
   std::set<const RayParameters*> counted;  // instances share their prototype's
   for (const RayGeometryParameters& g : out->parameters_)
     if (g.parameters && counted.insert(g.parameters.get()).second)

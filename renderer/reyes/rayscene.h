@@ -167,6 +167,13 @@ class RayScene {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
     scene_.Intersect(rays, hits, MaskOf(kind));
   }
+  // --- raykinds: the attributes a shader run at a hit on geometry g sees:
+  // g's without their displacement shader (the traced surface is where the
+  // ray met it, displaced already or traced undisplaced: shading the hit
+  // must not move it again).
+  const Attributes* HitAttributesOf(uint32_t g) const {
+    return g < hitAttributes_.size() ? hitAttributes_[g].get() : nullptr;
+  }
   // --- raykinds: how transmission rays take geometry g's opacity
   // (TransmissionHitOf its attributes, found once at the build).
   TransmissionHit TransmissionHitOfGeometry(uint32_t g) const {
@@ -192,6 +199,7 @@ class RayScene {
   std::vector<RayGeometryParameters> parameters_;  // --- raykinds: by geometry id
   int64_t hitParameterBytes_ = 0;
   std::vector<TransmissionHit> transmissionHits_;  // by geometry id
+  std::vector<std::shared_ptr<const Attributes>> hitAttributes_;  // by geometry id
 };
 
 }  // namespace shl::reyes

@@ -179,6 +179,24 @@ TEST(HitShading, SeesTheHitPrimitivesParameters) {
   EXPECT_NEAR(r.image.At(4, 4)[2], 0.1, 1e-3);
 }
 
+TEST(HitShading, ADisplacedTracedSurfaceKeepsItsParameters) {
+  // The sheet lifted by its displacement shader and traced displaced
+  // (`Attribute "trace" "displacements"`): its s where the rays meet it,
+  // 0.2 higher (camera z 1.7, not 1.5).
+  WriteShader("kindtrace", R"(surface kindtrace() { Ci = trace(P, vector(0, 0, 1)); Oi = 1; })");
+  WriteShader("szcolor", R"(surface szcolor() { Ci = color(s, zcomp(P), 0); Oi = 1; })");
+  WriteShader("kindlift", R"(displacement kindlift() { P += vector(0, 0, 0.2); N = calculatenormal(P); })");
+  const Rendered r = RenderRib(GroundView(
+      "Surface \"kindtrace\"",
+      Sheet(0.5f, std::string(kSpecularOnly) + "\nAttribute \"trace\" \"int displacements\" [1]\n"
+                  "Attribute \"displacementbound\" \"sphere\" [0.2]\nDisplacement \"kindlift\"\nSurface \"szcolor\"")));
+  ASSERT_EQ(r.error, "");
+  for (int k = 0; k <= 4; ++k) {
+    EXPECT_NEAR(r.image.At(4 + k, 4)[0], (2.0 * k / 9 + 5) / 10, 1e-3) << k;
+    EXPECT_NEAR(r.image.At(4 + k, 4)[1], 1.7, 1e-3) << k;
+  }
+}
+
 TEST(HitShading, AnInstanceHitHasItsPrototypesParametersInItsOwnPlace) {
   // The sheet as an object instanced twice scaled by 2 in x and y (an
   // Embree instance of one prototype): s = (x / 2 + 5) / 10 under it, and
