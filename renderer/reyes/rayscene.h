@@ -40,13 +40,37 @@ namespace shl::reyes {
 
 inline constexpr int kTraceCells = 24;
 
-// Visibility to rays, PRMan's convention: an object is visible to the
-// camera but to no ray unless an attribute says so: `Attribute "visibility"
-// "int trace" [1]` (PRMan 11's name), "int diffuse" [1], "int specular" [1]
-// or "int transmission" [1] (PRMan 13's defaults are all 0), or PRMan 12's
-// "string transmission" other than "transparent". One scene serves every
-// tracing function, so any of them makes the object visible to all rays.
-bool RayVisible(const Attributes& a);
+// --- raykinds: the kinds of rays, PRMan's: each tracing function casts one
+// kind and sees only the objects visible to it (Embree geometry masks, one
+// bit per kind). transmission() and ray-traced shadows (shadow("raytrace"),
+// area lights) cast transmission rays; occlusion(), gather() and
+// indirectdiffuse() diffuse rays; trace() specular rays.
+enum class RayKind : uint32_t { Transmission = 1, Diffuse = 2, Specular = 4 };
+inline uint32_t MaskOf(RayKind k) { return uint32_t(k); }
+
+// The ray kinds an object is visible to, PRMan's convention: visible to the
+// camera but to no ray unless `Attribute "visibility"` says so: "int
+// diffuse", "int specular", "int transmission" (PRMan 13's names, all 0 by
+// default) and PRMan 12's "string transmission" ("transparent", the
+// default, casts no shadows; "opaque", "Os" and "shader" do) each give
+// their kind; "int trace" [1] (PRMan 11's name for every traced ray) gives
+// every kind the others do not name.
+uint32_t RayKindsOf(const Attributes& a);
+inline bool RayVisible(const Attributes& a) { return RayKindsOf(a) != 0; }
+
+// What a transmission ray takes as a surface's opacity: the Opacity
+// attribute ("primitive"), its surface shader's Oi run at the hit
+// ("shader", the default, PRMan's `Attribute "shade" "transmissionhitmode"`),
+// or fully opaque (PRMan 12's "string transmission" "opaque"; "Os" is
+// "primitive", "shader" "shader").
+enum class TransmissionHit { Primitive, Shader, Opaque };
+TransmissionHit TransmissionHitOf(const Attributes& a);
+
+// True when a shader of the frame may run the surface shaders of ray hits
+// (trace(), indirectdiffuse(), transmission(), shadow(), gather() with a
+// "surface:" output): the ray scene then keeps the surface parameters of
+// its triangles' vertices (RayScene::HitParameters).
+bool FrameShadesHits(const std::vector<std::unique_ptr<Primitive>>& prims, const std::vector<Light>& lights);
 
 // True when a shader of the frame (surface, displacement, atmosphere of a
 // primitive, or a light) calls gather, occlusion, indirectdiffuse, trace or
@@ -73,7 +97,10 @@ void ForEachRayLattice(const Primitive& p, const std::function<void(const RayLat
 
 // Appends the camera-space triangles of p (see above) to mesh, or those in
 // the space of spaceFromObject.
-void TessellateForRays(const Primitive& p, TriangleMesh& mesh, const Xform* spaceFromObject = nullptr);
+// With parameters (and camera), each vertex's kHitValues go to parameters
+// too (--- raykinds).
+void TessellateForRays(const Primitive& p, TriangleMesh& mesh, const Xform* spaceFromObject = nullptr,
+                       std::vector<float>* parameters = nullptr, const Camera* camera = nullptr);
 
 struct FrameShading;
 
@@ -85,6 +112,33 @@ struct FrameShading;
 struct RayDisplacement {
   const Camera* camera = nullptr;  // null: everything is traced undisplaced
   const FrameShading* frame = nullptr;
+  // --- raykinds: keep each triangle's surface parameters for hit shading
+  // (needs camera; FrameShadesHits).
+  bool hitParameters = false;
+};
+
+// --- raykinds: the surface parameters hit shading reads at a ray hit,
+// interpolated from the hit triangle's vertices (the piece diced at its ray
+// lattice) with the hit's barycentric coordinates.
+struct HitSurface {
+  float u = 0, v = 0, s = 0, t = 0;
+  Vec3 dPdu{0.0f}, dPdv{0.0f};  // camera space
+};
+
+// The values of a geometry's vertices (kHitValues floats each: u, v, s, t,
+// dPdu, dPdv, in the space of its points) and its triangles' vertex indices.
+inline constexpr int kHitValues = 10;
+struct RayParameters {
+  std::vector<uint32_t> indices;
+  std::vector<float> values;
+};
+
+// A geometry's parameters (null: none kept) and, for an instance's meshes,
+// the matrix taking the prototype's vectors to camera space.
+struct RayGeometryParameters {
+  std::shared_ptr<const RayParameters> parameters;
+  bool instanced = false;
+  Mat3 cameraFromPrototype{1.0f};
 };
 
 class RayScene {
@@ -103,24 +157,45 @@ class RayScene {
   const Attributes* AttributesOf(uint32_t g) const {
     return g < attributes_.size() ? attributes_[g].get() : nullptr;
   }
-  // A stream of occlusion rays (counted in raysTraced).
-  void Occluded(std::span<Ray> rays) const {
+  // A stream of occlusion rays of one kind (counted in raysTraced); their
+  // masks are set to the kind's.
+  void Occluded(std::span<Ray> rays, RayKind kind) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    for (Ray& r : rays) r.mask = MaskOf(kind);
     space_.Occluded(scene_, rays);
   }
   // --- gather4: Occluded for callers that read only Blocked() afterwards
   // (the rays are left in the trace space, tracespace.h; no copy)
-  void OccludedInPlace(std::span<Ray> rays) const {
+  void OccludedInPlace(std::span<Ray> rays, RayKind kind) const {
     raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    for (Ray& r : rays) r.mask = MaskOf(kind);
     space_.OccludedInPlace(scene_, rays);
   }
-  // --- trace: closest hits of a stream of rays (counted in raysTraced
-  // unless count is false: a walk past several surfaces counts its rays once)
-  void Intersect(std::span<const Ray> rays, std::span<Hit> hits, bool count = true) const {
+  // --- trace: closest hits of a stream of rays of one kind (counted in
+  // raysTraced unless count is false: a walk past several surfaces counts
+  // its rays once)
+  void Intersect(std::span<const Ray> rays, std::span<Hit> hits, RayKind kind, bool count = true) const {
     if (count) raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
-    space_.Intersect(scene_, rays, hits);
+    space_.Intersect(scene_, rays, hits, MaskOf(kind));
   }
+  // --- raykinds: the attributes a shader run at a hit on geometry g sees:
+  // g's without their displacement shader (the traced surface is where the
+  // ray met it, displaced already or traced undisplaced: shading the hit
+  // must not move it again).
+  const Attributes* HitAttributesOf(uint32_t g) const {
+    return g < hitAttributes_.size() ? hitAttributes_[g].get() : nullptr;
+  }
+  // --- raykinds: how transmission rays take geometry g's opacity
+  // (TransmissionHitOf its attributes, found once at the build).
+  TransmissionHit TransmissionHitOfGeometry(uint32_t g) const {
+    return g < transmissionHits_.size() ? transmissionHits_[g] : TransmissionHit::Opaque;
+  }
+  // --- raykinds: the surface parameters at hit h (false when the scene
+  // keeps none for its geometry: built without hitParameters, or disks).
+  bool HitParameters(const Hit& h, HitSurface& out) const;
   double buildSeconds = 0;
+  // --- raykinds: Embree's memory and the hit parameters kept (--stats)
+  int64_t MemoryBytes() const { return scene_.MemoryBytes() + hitParameterBytes_; }
   // Pieces whose displacement failed (traced undisplaced) and the first message.
   int displacementErrors = 0;
   std::string firstDisplacementError;
@@ -134,6 +209,10 @@ class RayScene {
   std::vector<std::shared_ptr<const Attributes>> attributes_;  // by geometry id
   // --- gather4: scene_ is built in this rotation of camera space (tracespace.h)
   TraceSpace space_;
+  std::vector<RayGeometryParameters> parameters_;  // --- raykinds: by geometry id
+  int64_t hitParameterBytes_ = 0;
+  std::vector<TransmissionHit> transmissionHits_;  // by geometry id
+  std::vector<std::shared_ptr<const Attributes>> hitAttributes_;  // by geometry id
 };
 
 }  // namespace shl::reyes

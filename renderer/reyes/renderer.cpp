@@ -268,7 +268,9 @@ void Renderer::RenderWorld() {
   // --- ray: the ray-tracing scene, before the hider frees the primitives
   st_->shading.rays.reset();
   if (FrameTraces(st_->prims, st_->shading.lights) || FrameTracesShadows(st_->prims, st_->shading.lights)) {
-    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1], RayDisplacement{&camera, &st_->shading});
+    // --- raykinds: hit shading reads s, t, u, v from the triangles' vertices (FrameShadesHits)
+    auto rays = RayScene::Build(st_->prims, o.shutter[0], o.shutter[1],
+                                RayDisplacement{&camera, &st_->shading, FrameShadesHits(st_->prims, st_->shading.lights)});
     if (!rays) {
       sl::BakeRegistry::Global().Discard();
       return Fail("ray tracing: " + rays.message());
@@ -322,7 +324,7 @@ void Renderer::RenderWorld() {
   if (st_->shading.rays) {  // --- ray
     report.stats.rayBuildSeconds = st_->shading.rays->buildSeconds;
     report.stats.rayTriangles = int64_t(st_->shading.rays->scene().TriangleCount());
-    report.stats.rayBytes = st_->shading.rays->scene().MemoryBytes();
+    report.stats.rayBytes = st_->shading.rays->MemoryBytes();  // --- raykinds: with the hit parameters
     report.stats.rays = st_->shading.rays->raysTraced.load();
     report.stats.rayInstances = st_->shading.rays->instancing.instances;  // --- visinst
     report.stats.rayPrototypes = st_->shading.rays->instancing.prototypes;

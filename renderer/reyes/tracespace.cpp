@@ -84,11 +84,11 @@ void TraceSpace::OccludedInPlace(const Scene& scene, std::span<Ray> rays) const 
   scene.Occluded(rays);
 }
 
-void TraceSpace::Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits) const {
-  if (!rotated_) return scene.Intersect(rays, hits);
+void TraceSpace::Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits, uint32_t mask) const {
+  if (!rotated_) return scene.Intersect(rays, hits, mask);
   std::vector<Ray>& rotated = RotatedRays();
   RotateRays(traceFromCamera_, rays, rotated);
-  scene.Intersect(std::span<const Ray>(rotated.data(), rays.size()), hits);
+  scene.Intersect(std::span<const Ray>(rotated.data(), rays.size()), hits, mask);
   for (Hit& h : hits) h.ng = cameraFromTrace_ * h.ng;
 }
 

@@ -45,7 +45,8 @@ class TraceSpace {
   // the rays are turned in place (no copy), their origins and directions
   // left in this space.
   void OccludedInPlace(const Scene& scene, std::span<Ray> rays) const;
-  void Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits) const;
+  // Every ray's mask is replaced by mask (the ray kind's, raykinds).
+  void Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits, uint32_t mask = kAllRays) const;
 
  private:
   bool rotated_ = false;
