@@ -77,27 +77,60 @@ float BlackmanHarris(float x, float y, float xw, float yw) {
   return BlackmanHarris1(x, xw) * BlackmanHarris1(y, yw);
 }
 
+// --- quadric: the separable filters' factors (the 2-D functions above
+// are their products).
+float Box1(float x, float w) { return std::abs(x) <= w * 0.5f ? 1.f : 0.f; }
+float Triangle1(float x, float w) {
+  const float h = w * 0.5f, ax = std::abs(x);
+  return ax > h ? 0.f : (h - ax) / h;
+}
+float Gaussian1(float x, float w) {
+  x *= 2 / w;
+  return std::abs(x) > 1.f ? 0.f : std::exp(-2.f * x * x);
+}
+float SeparableCatmullRom1(float x, float w) { return std::abs(x) > w * 0.5f ? 0.f : CatmullRom1(x); }
+float WindowedSinc1(float x, float w) {
+  const float h = w * 0.5f;
+  return std::abs(x) > h ? 0.f : Sinc1(x) * (0.5f + 0.5f * std::cos(kPi * x / h));
+}
+float MitchellFactor(float x, float w) { return std::abs(x) > w * 0.5f ? 0.f : Mitchell1(4 * x / w); }
+float BlackmanHarrisFactor(float x, float w) { return std::abs(x) > w * 0.5f ? 0.f : BlackmanHarris1(x, w); }
+
+struct FilterEntry {
+  std::string_view name, riName;
+  FilterFunc f;
+  FilterFactor factor;  // --- quadric: null unless separable
+  bool radial = false;  // the factors' product is cut to the ellipse of the widths
+};
+constexpr FilterEntry kFilters[] = {
+    {"box", "RiBoxFilter", Box, Box1},
+    {"triangle", "RiTriangleFilter", Triangle, Triangle1},
+    {"gaussian", "RiGaussianFilter", Gaussian, Gaussian1, true},
+    {"catmull-rom", "RiCatmullRomFilter", CatmullRom, nullptr},
+    {"separable-catmull-rom", "RiSeparableCatmullRomFilter", SeparableCatmullRom, SeparableCatmullRom1},
+    {"sinc", "RiSincFilter", Sinc, WindowedSinc1},
+    {"mitchell", "RiMitchellFilter", Mitchell, MitchellFactor},
+    {"disk", "RiDiskFilter", Disk, nullptr},
+    {"blackman-harris", "RiBlackmanHarrisFilter", BlackmanHarris, BlackmanHarrisFactor},
+};
+
+const FilterEntry* FindEntry(std::string_view name) {
+  for (const FilterEntry& e : kFilters)
+    if (name == e.name || name == e.riName) return &e;
+  return nullptr;
+}
+
 }  // namespace
 
+FilterFactor FindSeparableFactor(std::string_view name, bool* radial) {
+  const FilterEntry* e = FindEntry(name);
+  *radial = e && e->radial;
+  return e ? e->factor : nullptr;
+}
+
 FilterFunc FindFilter(std::string_view name) {
-  struct Entry {
-    std::string_view name, riName;
-    FilterFunc f;
-  };
-  static const Entry kFilters[] = {
-      {"box", "RiBoxFilter", Box},
-      {"triangle", "RiTriangleFilter", Triangle},
-      {"gaussian", "RiGaussianFilter", Gaussian},
-      {"catmull-rom", "RiCatmullRomFilter", CatmullRom},
-      {"separable-catmull-rom", "RiSeparableCatmullRomFilter", SeparableCatmullRom},
-      {"sinc", "RiSincFilter", Sinc},
-      {"mitchell", "RiMitchellFilter", Mitchell},
-      {"disk", "RiDiskFilter", Disk},
-      {"blackman-harris", "RiBlackmanHarrisFilter", BlackmanHarris},
-  };
-  for (const Entry& e : kFilters)
-    if (name == e.name || name == e.riName) return e.f;
-  return nullptr;
+  const FilterEntry* e = FindEntry(name);
+  return e ? e->f : nullptr;
 }
 
 }  // namespace shl::reyes

@@ -23,4 +23,11 @@ struct PixelFilter {
 // if unknown.
 FilterFunc FindFilter(std::string_view name);
 
+// --- quadric: the 1-D factor of a separable filter, so that
+// f(x, y) = factor(x, xw) * factor(y, yw) up to rounding (within the
+// ellipse of the widths as well for *radial ones: the gaussian), or nullptr
+// (catmull-rom, disk: functions of the radius).
+using FilterFactor = float (*)(float x, float w);
+FilterFactor FindSeparableFactor(std::string_view name, bool* radial);
+
 }  // namespace shl::reyes

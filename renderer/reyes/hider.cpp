@@ -10,6 +10,7 @@
 #include "renderer/reyes/cull.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/display.h"
+#include "renderer/reyes/filtertable.h"
 #include "renderer/reyes/gridcache.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
@@ -57,30 +58,50 @@ float EdgeValue(RasterPoint p, RasterPoint q, float x, float y, bool* flip) {
   return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
 }
 
-// Whether sample (x, y) is in triangle (a, b, c), with its barycentric
+// Whether samples are in triangle (a, b, c), with their barycentric
 // weights. Samples on an edge belong to the triangle whose inside lies to
 // the edge's +x side (or +y for horizontal edges): a top-left rule, so a
 // sample on an edge shared by two micropolygons is counted once.
-bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
-  const RasterPoint tri[3] = {a, b, c};
-  float w[3];
-  for (int k = 0; k < 3; ++k) {
-    const RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3], r = tri[k];
-    bool flip, flipR;
-    const float e = EdgeValue(p, q, x, y, &flip), er = EdgeValue(p, q, r.x, r.y, &flipR);
-    if (er == 0) return false;  // degenerate
-    if (e == 0) {
+// What does not depend on the sample (each edge's lesser endpoint, its
+// value at the opposite corner, the rule's verdict for samples on it) is
+// set up once per triangle, not once per sample; a sample's edge values
+// are then the same arithmetic as EdgeValue's, so the same bits.
+struct MicroTriangle {
+  RasterPoint lo[3];
+  float dx[3], dy[3], er[3];
+  bool onEdgeInside[3];
+  bool degenerate = false;
+
+  MicroTriangle(RasterPoint a, RasterPoint b, RasterPoint c) {
+    const RasterPoint tri[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3];
+      const RasterPoint r = tri[k];
+      bool flip;
+      er[k] = EdgeValue(p, q, r.x, r.y, &flip);
+      if (er[k] == 0) degenerate = true;
+      if (flip) std::swap(p, q);
+      lo[k] = p, dx[k] = q.x - p.x, dy[k] = q.y - p.y;
       // The edge's normal towards r: (-(dy), dx) of the lesser-first edge, times er's sign.
-      const RasterPoint lo = q < p ? q : p, hi = q < p ? p : q;
-      const float nx = -(hi.y - lo.y) * (er > 0 ? 1 : -1), ny = (hi.x - lo.x) * (er > 0 ? 1 : -1);
-      if (!(nx > 0 || (nx == 0 && ny > 0))) return false;
-    } else if ((e > 0) != (er > 0)) {
-      return false;
+      const float nx = -dy[k] * (er[k] > 0 ? 1 : -1), ny = dx[k] * (er[k] > 0 ? 1 : -1);
+      onEdgeInside[k] = nx > 0 || (nx == 0 && ny > 0);
     }
-    w[k] = e / er;
   }
-  *la = w[0], *lb = w[1], *lc = w[2];
-  return true;
+
+  bool Weights(float x, float y, float* la, float* lb, float* lc) const {
+    if (degenerate) return false;
+    float e[3];
+    for (int k = 0; k < 3; ++k) {
+      e[k] = dx[k] * (y - lo[k].y) - dy[k] * (x - lo[k].x);
+      if (e[k] == 0 ? !onEdgeInside[k] : (e[k] > 0) != (er[k] > 0)) return false;
+    }
+    *la = e[0] / er[0], *lb = e[1] / er[1], *lc = e[2] / er[2];
+    return true;
+  }
+};
+
+bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
+  return MicroTriangle(a, b, c).Weights(x, y, la, lb, lc);
 }
 
 void ReportShadingError(const std::string& message) {
@@ -186,6 +207,10 @@ class BucketRenderer {
   // (measured on Aqsis' features/motionblur/camera.rib and a sphere rushing
   // at the camera under depth of field).
   static constexpr double kIntervalCost = 15;
+  // --- quadric: the filters' weight tables (filtertable.h), made on a
+  // filter's first bucket and kept for the frame's others.
+  std::vector<std::pair<const PixelFilter*, FilterTable>> filterTables_;
+  const FilterTable& TableOf(const PixelFilter& f);
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -469,17 +494,20 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
       if (!smooth) FlatShade(g, v, flatC, flatO);
+      // The quad as triangles (a,b,c) and (a,c,d), each sample in at most
+      // one of them and of the grid's micropolygons (MicroTriangle).
+      const MicroTriangle tris[2] = {{Pt(v[0]), Pt(v[1]), Pt(v[2])}, {Pt(v[0]), Pt(v[2]), Pt(v[3])}};
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
           for (int s = base; s < base + spp_; ++s) {
             const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-            // The quad as triangles (a,b,c) and (a,c,d), each sample in at
-            // most one of them and of the grid's micropolygons (FillWeights).
+            // Outside the micropolygon's box a sample is in neither triangle.
+            if (x < minX || x > maxX || y < minY || y > maxY) continue;
             for (int tri = 0; tri < 2; ++tri) {
               const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
               float l0, l1, l2;
-              if (!FillWeights(Pt(ia), Pt(ib), Pt(ic), x, y, &l0, &l1, &l2)) continue;
+              if (!tris[tri].Weights(x, y, &l0, &l1, &l2)) continue;
               const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
               const int idx[3] = {ia, ib, ic};
               const float l[3] = {l0, l1, l2};
@@ -863,19 +891,26 @@ void BucketRenderer::Filter(FrameImage& img) {
 }
 
 // Colour and output variables of the bucket's own pixels through filter f.
+const FilterTable& BucketRenderer::TableOf(const PixelFilter& f) {
+  for (const auto& [filter, table] : filterTables_)
+    if (filter == &f) return table;
+  return filterTables_.emplace_back(&f, FilterTable(f)).second;
+}
+
 void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov,
                                 const FrameImage& img) {
   const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
+  const FilterTable& weight = TableOf(f);
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
       double sum[4] = {0, 0, 0, 0}, wsum = 0;
-      aovSum_.assign(size_t(aovComps_), 0.0);
+      if (aovComps_ > 0) aovSum_.assign(size_t(aovComps_), 0.0);
       const float cx = x + 0.5f, cy = y + 0.5f;
       for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
         for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
           for (int s = base; s < base + spp_; ++s) {
-            const float w = f(sx_[size_t(s)] - cx, sy_[size_t(s)] - cy);
+            const float w = weight(sx_[size_t(s)] - cx, sy_[size_t(s)] - cy);
             if (w == 0) continue;
             for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
             sum[3] += double(w) * alpha_[size_t(s)];

@@ -52,10 +52,23 @@ void InterpolatePrimVar(const PrimVar& pv, double u, double v, float* out) {
 void ParametricSurface::Lattice(LatticePoints& pts) const {
   constexpr int k = kLattice;
   static_assert(LatticePoints().size() == size_t(k + 1) * (k + 1));
-  for (int j = 0; j <= k; ++j)
-    for (int i = 0; i <= k; ++i) {
-      const double u = u0 + (u1 - u0) * i / k, v = v0 + (v1 - v0) * j / k;
-      pts[size_t(j) * (k + 1) + i] = cameraFromObject.Point(Eval(u, v));
+  EvalLattice(u0, u1, k + 1, v0, v1, k + 1, pts.data(), nullptr, nullptr);
+  for (DVec3& p : pts) p = cameraFromObject.Point(p);
+}
+
+void ParametricSurface::EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P,
+                                    DVec3* dPdu, DVec3* dPdv) const {
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double u = ua + (ub - ua) * i / (nu - 1), v = va + (vb - va) * j / (nv - 1);
+      const size_t at = size_t(j) * size_t(nu) + size_t(i);
+      P[at] = Eval(u, v);
+      if (dPdu || dPdv) {
+        DVec3 du, dv;
+        Derivatives(u, v, du, dv);
+        if (dPdu) dPdu[at] = du;
+        if (dPdv) dPdv[at] = dv;
+      }
     }
 }
 
@@ -271,14 +284,17 @@ void ParametricSurface::Dice(int nu, int nv, const Camera& camera, Grid& g) cons
       if (pv.name == "t" && pv.comps == 1) userT = &pv;
       if (pv.name == "st" && pv.comps == 2) userST = &pv;
     }
+  // The object-space points and derivatives, all at once (EvalLattice).
+  thread_local std::vector<DVec3> objP, objDu, objDv;
+  const size_t n = size_t(nu) * size_t(nv);
+  objP.resize(n), objDu.resize(n), objDv.resize(n);
+  EvalLattice(u0, u1, nu, v0, v1, nv, objP.data(), objDu.data(), objDv.data());
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const int idx = j * nu + i;
       const double u = u0 + (u1 - u0) * i / (nu - 1), v = v0 + (v1 - v0) * j / (nv - 1);
-      const DVec3 P = cameraFromObject.Point(Eval(u, v));
-      DVec3 du, dv;
-      Derivatives(u, v, du, dv);
-      du = cameraFromObject.Vector(du), dv = cameraFromObject.Vector(dv);
+      const DVec3 P = cameraFromObject.Point(objP[size_t(idx)]);
+      const DVec3 du = cameraFromObject.Vector(objDu[size_t(idx)]), dv = cameraFromObject.Vector(objDv[size_t(idx)]);
       DVec3 ng = glm::cross(du, dv);
       if (glm::length(ng) <= 1e-12 * (glm::dot(du, du) + glm::dot(dv, dv)) || glm::length(ng) == 0) {
         // A pole or a collapsed edge: take the normal just inside.

@@ -104,6 +104,12 @@ class ParametricSurface : public Primitive {
   // Object-space dPdu and dPdv at (u, v): central differences unless the
   // surface knows them exactly.
   virtual void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const;
+  // --- quadric: object-space points (and dPdu, dPdv unless null) of the nu
+  // x nv lattice u_i = ua + (ub - ua) * i / (nu - 1), v_j likewise, u-major,
+  // as Eval and Derivatives give them (nu, nv >= 2). Surfaces that can
+  // share work between the points of a row or column override it.
+  virtual void EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P, DVec3* dPdu,
+                           DVec3* dPdv) const;
   // How far the surface may bulge beyond the box of its lattice points, as
   // a fraction of the largest lattice cell diagonal (0 for surfaces inside
   // the hull of their corners, such as bilinear patches).

@@ -1,0 +1,47 @@
+// A pixel filter's weights looked up rather than computed: the hider
+// weighs every sample for each of the (about nine) pixels whose filter
+// reaches it, which for the default gaussian was an exp() each. Separable
+// filters (filter.h FindSeparableFactor) become two tables of their 1-D
+// factors over the half widths, linearly interpolated (within 1e-5 of the
+// peak, about 1e-6 for the default gaussian; a pixel is the weighted mean
+// of its samples, so the image moves by less still); their support (and
+// the gaussian's ellipse) is tested exactly, so what is outside the filter
+// stays outside. Other filters are called.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "renderer/reyes/filter.h"
+
+namespace shl::reyes {
+
+class FilterTable {
+ public:
+  explicit FilterTable(const PixelFilter& f);
+
+  // The weight of a sample at offset (x, y) from the pixel centre.
+  float operator()(float x, float y) const {
+    if (tableX_.empty()) return filter_(x, y);
+    const float qx = x * invHalfX_, qy = y * invHalfY_;  // -1..1 inside the widths
+    const float ax = std::abs(qx), ay = std::abs(qy);
+    if (!(ax <= 1.f && ay <= 1.f) || (radial_ && qx * qx + qy * qy > 1.f)) return 0.f;
+    return Lookup(tableX_, ax) * Lookup(tableY_, ay);
+  }
+
+ private:
+  static constexpr int kIntervals = 1024;  // per half width
+  static float Lookup(const std::vector<float>& t, float a) {
+    const float at = a * kIntervals;
+    const int i = std::min(int(at), kIntervals - 1);
+    const float f = at - float(i);
+    return t[size_t(i)] + f * (t[size_t(i) + 1] - t[size_t(i)]);
+  }
+
+  PixelFilter filter_;
+  bool radial_ = false;
+  float invHalfX_ = 1, invHalfY_ = 1;
+  std::vector<float> tableX_, tableY_;  // the factor at |q| = i / kIntervals, i = 0..kIntervals
+};
+
+}  // namespace shl::reyes
