@@ -45,3 +45,5 @@ target_sources(shl_reyes PRIVATE stitch.cpp)
 target_sources(shl_reyes PRIVATE blurrate.cpp)
 # --- gather4: the ray scene built and traced in camera space turned to the world's axes
 target_sources(shl_reyes PRIVATE tracespace.cpp)
+# --- quadric: the pixel filters' weight tables
+target_sources(shl_reyes PRIVATE filtertable.cpp)

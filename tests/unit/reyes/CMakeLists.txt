@@ -53,3 +53,4 @@ shl_add_unit_test(reyes_mblur2 SOURCES stitchmotion_test.cpp blurrate_test.cpp D
 shl_add_unit_test(reyes_tracespace SOURCES tracespace_test.cpp DEPS shl_reyes shl_imageio)  # --- gather4
 # raykinds: ray kinds of Attribute "visibility", transmission through shaders' Oi, gather categories, hit s/t/u/v, "trace" "bias"
 shl_add_unit_test(reyes_raykinds SOURCES raykinds_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- quadric: separable dicing, filter tables
