@@ -70,20 +70,25 @@ int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nV
 }
 
 std::unique_ptr<BilinearPatch> MakeFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp) {
-  const ri::Param& P = *params.Find("P");
   auto patch = std::make_unique<BilinearPatch>();
+  SetFacePatch(params, vertices, fp, *patch);
+  return patch;
+}
+
+void SetFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp, BilinearPatch& patch) {
+  const ri::Param& P = *params.Find("P");
   int vert[4], faceVert[4];
   for (int c = 0; c < 4; ++c) {
     faceVert[c] = fp.base + fp.local[c];
     vert[c] = vertices[size_t(faceVert[c])];
-    patch->corner[c] = PointOf(P, vert[c]);
+    patch.corner[c] = PointOf(P, vert[c]);
   }
   // Faces without variables (only "P", as in most big meshes) share none:
   // a shared empty vector per face would cost 48 bytes of a million-face
   // mesh's ~500 per face.
   std::vector<PrimVar> vars = PrimVarsFromParams(params, vert, fp.face, faceVert);
-  if (!vars.empty()) patch->vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
-  return patch;
+  if (!vars.empty()) patch.vars = std::make_shared<const std::vector<PrimVar>>(std::move(vars));
+  else patch.vars.reset();
 }
 
 int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,

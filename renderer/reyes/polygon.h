@@ -33,6 +33,10 @@ int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nV
 // The patch fp describes, with its corners' primitive variables; the caller
 // sets attributes and transform.
 std::unique_ptr<BilinearPatch> MakeFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp);
+// The same into an existing patch: its corners and variables replaced, the
+// rest (attributes, transform, parameter range) kept, so that dicing many
+// faces one after another reuses one patch.
+void SetFacePatch(const ri::ParamList& params, ri::Ints vertices, const FacePatch& fp, BilinearPatch& patch);
 
 // Both steps at once: every patch of the faces appended to out.
 int GeneralPolygonPatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,

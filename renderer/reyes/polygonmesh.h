@@ -8,6 +8,21 @@
 // once per frame (at the first bound asked for) and kept in the shared mesh
 // data, so the buckets that walk the split tree down to their faces look
 // bounds up instead of recomputing them from the points.
+//
+// --- meshspeed: a range of at most gridsize faces that are all smaller than
+// a micropolygon on screen dices as one grid of its faces, one micropolygon
+// each (its patch corners: the mesh's own points, so neighbouring faces
+// share their edges exactly and meet without cracks), instead of one grid
+// per face: a million-triangle mesh then shades a few thousand grids of
+// about gridsize faces rather than a million grids of two or three
+// micropolygons. Each face is diced with one more row beyond its far edge
+// (its bilinear extension) so that the shaders' forward differences (Du,
+// Dv, calculatenormal, area, texture filter widths) stay within the face;
+// after shading that row becomes a row of copies of the neighbours'
+// points, which makes the cells between faces degenerate (no sample is in
+// them). Not for moving meshes, uniform primitive variables other than
+// Cs, Os, N, s, t and st, nor shaders that bake (bake3d would see the extra
+// rows) or call plugins.
 #pragma once
 
 #include <memory>
@@ -33,6 +48,11 @@ struct PolygonMeshData {
   };
   std::once_flag boundsOnce;
   std::vector<FloatBox> bounds;
+
+  // --- meshspeed: whether small faces of this mesh may dice together (see
+  // above), decided once from the variables and the shaders.
+  std::once_flag groupOnce;
+  bool groupable = false;
 };
 
 // Ranges split in the middle of their patches and never dice (aggregate.h).
@@ -44,9 +64,20 @@ class PolygonMesh : public AggregatePrimitive {
   Box CameraBound() const override;
   void Split(bool alongU, std::vector<std::unique_ptr<Primitive>>& out) const override;
 
+  // --- meshspeed: a range of small faces dices as one grid (see above);
+  // SetDiceRate decides whether this range can.
+  bool HasDiceRate() const override { return diceFaces_; }
+  bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
+  bool DiceSize(int gridSize, int* nu, int* nv, bool* splitU) const override;
+  void Dice(int nu, int nv, const Camera& camera, Grid& grid) const override;
+  void Stitch(Grid& grid) const override;
+
  private:
   Box PatchBound(int i) const;
   Box BuildBounds(int lo, int hi) const;
+  // --- meshspeed
+  bool Groupable() const;
+  bool diceFaces_ = false;
 };
 
 }  // namespace shl::reyes

@@ -150,7 +150,10 @@ TEST(PolygonMesh, AFloorThroughTheEyePlaneRendersAsItsFaces) {
   // Pieces are taken in another order (nearest range first, not nearest
   // face first), so occlusion culling skips a few other grids.
   EXPECT_NEAR(double(mesh.report.micropolygons), double(faces.report.micropolygons), 0.005 * faces.report.micropolygons);
-  EXPECT_EQ(MaxDifference(mesh.r.image, faces.r.image), 0.f);
+  // Far faces smaller than a micropolygon (up to two micropolygon sides
+  // long) dice together, one micropolygon each, where alone they dice into
+  // two or four: their colours may differ by one step of 8 bits.
+  EXPECT_LE(MaxDifference(mesh.r.image, faces.r.image), 1.f / 255);
 }
 
 // 320 x 240 quads (153,600 triangles) in one 16x16 bucket: more pieces
