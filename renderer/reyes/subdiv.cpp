@@ -61,7 +61,10 @@ struct SubdivMesh {
 struct SubdivDiceRate {
   std::once_flag once;
   std::vector<double> edgeCount;  // per mesh edge: micropolygons along the whole edge
-  std::vector<double> subCount;   // per sub-face: micropolygons per side
+  // --- meshspeed: per sub-face: micropolygons along u and along v (each
+  // from its own direction's length: a face foreshortened on screen dices
+  // fewer across than along)
+  std::vector<double> subCountU, subCountV;
 };
 
 namespace {
@@ -145,7 +148,8 @@ void ComputeRates(const SubdivFace& proto, const Camera& camera, double microSid
   SubdivFace f = proto;
   const int k = kRateLattice;
   std::vector<DVec3> pts(size_t(k + 1) * (k + 1));
-  std::vector<double> edgeLen(size_t(mesh.edges), 0.0), subLen(size_t(mesh.subFaces), 0.0);
+  std::vector<double> edgeLen(size_t(mesh.edges), 0.0), subLenU(size_t(mesh.subFaces), 0.0),
+      subLenV(size_t(mesh.subFaces), 0.0);
   for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
     const SubdivMesh::Face& face = mesh.faces[fi];
     for (int sub = 0; sub < face.subFaces; ++sub) {
@@ -156,14 +160,16 @@ void ComputeRates(const SubdivFace& proto, const Camera& camera, double microSid
           inFront = ClampedRaster(camera, f.cameraFromObject.Point(f.Eval(double(i) / k, double(j) / k)),
                                   &pts[size_t(j) * (k + 1) + i]);
       if (!inFront) continue;  // pieces behind the eye: the minimum
-      // The sub-face's own need: its longest lattice step times the steps.
-      double longest = 0;
+      // The sub-face's own need along u and along v: its longest lattice
+      // step that way times the steps.
+      double longestU = 0, longestV = 0;
       for (int j = 0; j <= k; ++j)
         for (int i = 0; i < k; ++i) {
-          longest = std::max(longest, k * glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
-          longest = std::max(longest, k * glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
+          longestU = std::max(longestU, k * glm::length(pts[size_t(j) * (k + 1) + i + 1] - pts[size_t(j) * (k + 1) + i]));
+          longestV = std::max(longestV, k * glm::length(pts[size_t(i + 1) * (k + 1) + j] - pts[size_t(i) * (k + 1) + j]));
         }
-      subLen[size_t(face.firstSub + sub)] = longest;
+      subLenU[size_t(face.firstSub + sub)] = longestU;
+      subLenV[size_t(face.firstSub + sub)] = longestV;
       // Each side's length along its lattice row, for the whole edge.
       for (int side = 0; side < 4; ++side) {
         double len = 0;
@@ -185,15 +191,19 @@ void ComputeRates(const SubdivFace& proto, const Camera& camera, double microSid
         parts[size_t(face.sideEdge[sub][side])] = std::max(parts[size_t(face.sideEdge[sub][side])], face.sideParts[sub][side]);
   rate.edgeCount.resize(edgeLen.size());
   for (size_t e = 0; e < edgeLen.size(); ++e) rate.edgeCount[e] = std::max(PowerOfTwoCount(edgeLen[e], microSide), double(parts[e]));
-  rate.subCount.resize(subLen.size());
+  rate.subCountU.resize(subLenU.size()), rate.subCountV.resize(subLenV.size());
   for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
     const SubdivMesh::Face& face = mesh.faces[fi];
     for (int sub = 0; sub < face.subFaces; ++sub) {
-      double c = PowerOfTwoCount(subLen[size_t(face.firstSub + sub)], microSide);
-      for (int side = 0; side < 4; ++side)
+      const size_t at = size_t(face.firstSub + sub);
+      double cu = PowerOfTwoCount(subLenU[at], microSide), cv = PowerOfTwoCount(subLenV[at], microSide);
+      // At least as fine as the edges of its sides (0 and 2 run along u, 1 and 3 along v).
+      for (int side = 0; side < 4; ++side) {
+        double& c = side == 0 || side == 2 ? cu : cv;
         c = std::max(c, rate.edgeCount[size_t(face.sideEdge[size_t(sub)][size_t(side)])] /
                             face.sideParts[size_t(sub)][size_t(side)]);
-      rate.subCount[size_t(face.firstSub + sub)] = c;
+      }
+      rate.subCountU[at] = cu, rate.subCountV[at] = cv;
     }
   }
 }
@@ -276,7 +286,8 @@ DVec3 SubdivFace::Eval(double u, double v) const {
 bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int) {
   std::call_once(rate->once, [&] { ComputeRates(*this, camera, microSide, *rate); });
   const SubdivMesh::Face& f = mesh->faces[size_t(face)];
-  rateU = rateV = rate->subCount[size_t(f.firstSub + subFace)];  // per unit of u and v: each sub-face spans [0,1]
+  // Per unit of u and v: each sub-face spans [0,1].
+  rateU = rate->subCountU[size_t(f.firstSub + subFace)], rateV = rate->subCountV[size_t(f.firstSub + subFace)];
   return true;
 }
 
@@ -285,11 +296,11 @@ void SubdivFace::Dice(int nu, int nv, const Camera& camera, Grid& g) const {
   const SubdivMesh::Face& f = mesh->faces[size_t(face)];
   // Sides the neighbour dices coarser: vertices between the coarse ones
   // move onto the straight line between them (see SubdivDiceRate).
-  const double own = rate->subCount[size_t(f.firstSub + subFace)];
   for (int side = 0; side < 4; ++side) {
     const double coarse = rate->edgeCount[size_t(f.sideEdge[size_t(subFace)][size_t(side)])] /
                           f.sideParts[size_t(subFace)][size_t(side)];
     const bool alongU = side == 0 || side == 2;
+    const double own = (alongU ? rate->subCountU : rate->subCountV)[size_t(f.firstSub + subFace)];
     const bool touches = side == 0 ? v0 == 0 : side == 1 ? u1 == 1 : side == 2 ? v1 == 1 : u0 == 0;
     if (coarse >= own || !touches) continue;
     const int n = alongU ? nu : nv;
