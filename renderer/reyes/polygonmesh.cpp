@@ -47,6 +47,29 @@ Box FromFloat(const PolygonMeshData::FloatBox& f) {
   return b;
 }
 
+// The face's patch started from another corner (a triangle's three ways,
+// a quadrilateral's two that keep its diagonal) so that its near edge
+// (y0, y1) starts where the face before it ends (far edge x0, x1: mesh
+// points): then Stitch needs no row between them. Unturned when no way fits.
+FacePatch Turned(const FacePatch& fp, const std::vector<int>& vertices, int x0, int x1) {
+  auto id = [&](const FacePatch& p, int c) { return vertices[size_t(p.base + p.local[c])]; };
+  const bool triangle = fp.local[2] == fp.local[3];
+  FacePatch turned = fp;
+  for (int way = 0; way < (triangle ? 3 : 2); ++way) {
+    if (triangle) {
+      const int corner[3] = {fp.local[0], fp.local[1], fp.local[2]};
+      for (int c = 0; c < 3; ++c) turned.local[c] = corner[(c + way) % 3];
+      turned.local[3] = turned.local[2];
+    } else if (way == 1) {  // (v0, v1, v3, v2) -> (v2, v3, v1, v0)
+      turned.local[0] = fp.local[3], turned.local[1] = fp.local[2], turned.local[2] = fp.local[1],
+      turned.local[3] = fp.local[0];
+    }
+    const int y0 = id(turned, 0), y1 = id(turned, 1);
+    if (y1 == x0 || (x0 == x1 && y0 == x0) || (y0 == x0 && y1 == x1)) return turned;
+  }
+  return fp;
+}
+
 }  // namespace
 
 // The box of the patch's camera-space corners, which holds the patch (a
@@ -184,8 +207,11 @@ void PolygonMesh::Dice(int, int, const Camera& camera, Grid& g) const {
     const size_t comps = from.size() / kPoints;
     std::copy(from.begin(), from.end(), to.begin() + long(f * kPoints * comps));
   };
+  int far0 = -1, far1 = -1;  // the mesh points of the face before's far edge
   for (int f = 0; f < faces; ++f) {
-    SetFacePatch(mesh->params, mesh->vertices, mesh->patches[size_t(lo + f)], patch);
+    const FacePatch fp = Turned(mesh->patches[size_t(lo + f)], mesh->vertices, far0, far1);
+    far0 = mesh->vertices[size_t(fp.base + fp.local[2])], far1 = mesh->vertices[size_t(fp.base + fp.local[3])];
+    SetFacePatch(mesh->params, mesh->vertices, fp, patch);
     patch.Dice(2, kRowsPerFace, camera, face);
     for (auto m : {&Grid::P, &Grid::N, &Grid::Ng, &Grid::I, &Grid::dPdu, &Grid::dPdv, &Grid::s, &Grid::t, &Grid::u,
                    &Grid::v, &Grid::Cs, &Grid::Os})
@@ -193,45 +219,59 @@ void PolygonMesh::Dice(int, int, const Camera& camera, Grid& g) const {
     if (f == 0) {
       g.du = face.du, g.dv = face.dv;
       for (const GridVar& fv : face.vars)
-        g.vars.push_back(fv.varying ? GridVar{fv.name, fv.comps, true, std::vector<float>(g.P.size() / 3 * size_t(fv.comps))}
-                                    : fv);
+        g.vars.push_back(
+            fv.varying ? GridVar{fv.name, fv.comps, true, std::vector<float>(g.P.size() / 3 * size_t(fv.comps))} : fv);
     }
     // Every face has the mesh's variables, in the order of its parameters
     // (a face whose values are missing keeps zeros).
     for (size_t k = 0; k < face.vars.size() && k < g.vars.size(); ++k) {
-      const GridVar &from = face.vars[k];
+      const GridVar& from = face.vars[k];
       GridVar& to = g.vars[k];
-      if (from.varying && to.varying && from.name == to.name && from.comps == to.comps) copy(to.values, from.values, size_t(f));
+      if (from.varying && to.varying && from.name == to.name && from.comps == to.comps)
+        copy(to.values, from.values, size_t(f));
     }
   }
 }
 
-// The sampling layout: each face's extra row becomes the row (the next
-// face's corner (1, 0), this face's corner (0, 1)), which makes both cells
-// between the two faces degenerate (each of their triangles has two equal
-// corners, so no sample is inside), and the last one is dropped.
+// The sampling layout: the faces' rows in order, and between two faces
+// nothing when the cell from one face's far edge (x0, x1) to the next
+// one's near edge (y0, y1) has no area already (y1 is x0, or the far edge
+// is a triangle's apex that y0 is, or both edges are one: neighbouring
+// faces often share those points), else the row (y1, x0), which makes both
+// cells between them degenerate (each of their triangles has two equal corners,
+// so no sample is inside). Decided on the shaded points, displacement included.
 void PolygonMesh::Stitch(Grid& g) const {
   const int faces = hi - lo;
   if (!diceFaces_ || g.nu != 2 || g.nv != kRowsPerFace * faces) return;
   const size_t n = size_t(g.Size());
-  auto fix = [&](std::vector<float>& a) {
+  auto same = [&](size_t a, size_t b) {
+    return g.P[a * 3] == g.P[b * 3] && g.P[a * 3 + 1] == g.P[b * 3 + 1] && g.P[a * 3 + 2] == g.P[b * 3 + 2];
+  };
+  std::vector<size_t> from;  // the shading point of each sampling point
+  from.reserve(n);
+  for (int f = 0; f < faces; ++f) {
+    const size_t row = size_t(f) * kRowsPerFace, x0 = (row + 1) * 2, y0 = (row + kRowsPerFace) * 2;
+    for (size_t k = 0; k < 4; ++k) from.push_back(row * 2 + k);
+    if (f + 1 == faces || same(y0 + 1, x0) || (same(x0, x0 + 1) && same(y0, x0)) ||
+        (same(y0, x0) && same(y0 + 1, x0 + 1)))
+      continue;
+    from.push_back(y0 + 1), from.push_back(x0);
+  }
+  auto gather = [&](std::vector<float>& a) {
     if (a.empty() || a.size() % n) return;
     const size_t comps = a.size() / n;
-    auto point = [&](size_t i, size_t j) { return a.begin() + long((j * 2 + i) * comps); };
-    for (int f = 0; f + 1 < faces; ++f) {
-      const size_t row = size_t(f) * kRowsPerFace + 2;
-      std::copy_n(point(1, row + 1), comps, point(0, row));
-      std::copy_n(point(0, row - 1), comps, point(1, row));
-    }
-    a.resize((n - 2) * comps);
+    std::vector<float> out(from.size() * comps);
+    for (size_t i = 0; i < from.size(); ++i)
+      std::copy_n(a.begin() + long(from[i] * comps), comps, out.begin() + long(i * comps));
+    a.swap(out);
   };
   for (auto m : {&Grid::P, &Grid::N, &Grid::Ng, &Grid::I, &Grid::dPdu, &Grid::dPdv, &Grid::s, &Grid::t, &Grid::u,
                  &Grid::v, &Grid::Cs, &Grid::Os, &Grid::Ci, &Grid::Oi, &Grid::aov})
-    fix(g.*m);
+    gather(g.*m);
   for (GridVar& var : g.vars)
-    if (var.varying) fix(var.values);
-  for (std::vector<float>& key : g.motionP) fix(key);
-  g.nv -= 1;
+    if (var.varying) gather(var.values);
+  for (std::vector<float>& key : g.motionP) gather(key);
+  g.nv = int(from.size() / 2);
 }
 
 }  // namespace shl::reyes

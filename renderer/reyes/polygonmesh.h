@@ -18,11 +18,12 @@
 // micropolygons. Each face is diced with one more row beyond its far edge
 // (its bilinear extension) so that the shaders' forward differences (Du,
 // Dv, calculatenormal, area, texture filter widths) stay within the face;
-// after shading that row becomes a row of copies of the neighbours'
-// points, which makes the cells between faces degenerate (no sample is in
-// them). Not for moving meshes, uniform primitive variables other than
-// Cs, Os, N, s, t and st, nor shaders that bake (bake3d would see the extra
-// rows) or call plugins.
+// after shading those rows are dropped and, where the cell between two
+// faces would not be degenerate already (they share no suitable point),
+// replaced by a row of copies of the neighbours' points, which makes the
+// cells between them degenerate (no sample is in them). Not for moving meshes,
+// uniform primitive variables other than Cs, Os, N, s, t and st, nor shaders
+// that bake (bake3d would see the extra rows) or call plugins.
 #pragma once
 
 #include <memory>

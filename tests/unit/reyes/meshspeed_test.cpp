@@ -22,8 +22,10 @@ struct Recorded {
 
 // nx x ny square faces of side h on the plane z = 1, centred on the axis,
 // with a colour per vertex linear in x and y (red = x + 0.5, green =
-// y + 0.5); each square as two triangles when triangles is set.
-std::string FlatMesh(int nx, int ny, double h, bool triangles, const std::string& extra = "") {
+// y + 0.5); each square as two triangles when triangles is set (each
+// starting from its second corner when turned is: then the renderer turns
+// them back to share points with the face before).
+std::string FlatMesh(int nx, int ny, double h, bool triangles, const std::string& extra = "", bool turned = false) {
   std::string counts, idx, P, Cs;
   const double x0 = -0.5 * nx * h, y0 = -0.5 * ny * h;
   char buf[128];
@@ -40,8 +42,8 @@ std::string FlatMesh(int nx, int ny, double h, bool triangles, const std::string
       const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 2, d = a + nx + 1;
       if (triangles) {
         counts += "3 3 ";
-        idx += std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + " " + std::to_string(a) + " " +
-               std::to_string(c) + " " + std::to_string(d) + " ";
+        const int t[6] = {a, b, c, a, c, d};
+        for (int k = 0; k < 6; ++k) idx += std::to_string(t[turned ? (k / 3) * 3 + (k + 1) % 3 : k]) + " ";
       } else {
         counts += "4 ";
         idx += std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + " " + std::to_string(d) + " ";
@@ -52,9 +54,10 @@ std::string FlatMesh(int nx, int ny, double h, bool triangles, const std::string
 
 // An orthographic frame of w x h pixels over the screen [-1,1] x [-h/w, h/w].
 std::string Frame(int w, int h, const std::string& world, const std::string& options = "") {
-  return "Format " + std::to_string(w) + " " + std::to_string(h) + " 1\nScreenWindow -1 1 " + std::to_string(-double(h) / w) +
-         " " + std::to_string(double(h) / w) + "\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n" + options +
-         "Projection \"orthographic\"\nWorldBegin\n" + world + "WorldEnd\n";
+  return "Format " + std::to_string(w) + " " + std::to_string(h) + " 1\nScreenWindow -1 1 " +
+         std::to_string(-double(h) / w) + " " + std::to_string(double(h) / w) +
+         "\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n" + options + "Projection \"orthographic\"\nWorldBegin\n" +
+         world + "WorldEnd\n";
 }
 
 // 128 x 96 squares (24,576 triangles) of a quarter pixel a side fill the
@@ -63,27 +66,31 @@ std::string Frame(int w, int h, const std::string& world, const std::string& opt
 // pixel inside is opaque, the covered area is the mesh's, and each pixel
 // has the colour of its centre (the colours are linear in position).
 TEST(MeshSpeed, SmallFacesDiceTogetherWithoutCracks) {
-  const int nx = 128, ny = 96;
-  const double h = 1.0 / 128;  // screen units: 32 pixels per unit, so h is a quarter pixel
-  Recorded quiet;
-  FrameReport report;
-  Rendered r = RenderRib(Frame(64, 48, "Surface \"constant\"\n" + FlatMesh(nx, ny, h, true)), 2, nullptr, &report);
-  ASSERT_TRUE(r.error.empty()) << r.error;
-  EXPECT_TRUE(quiet.rec.messages.empty()) << quiet.rec.messages[0];
-  EXPECT_EQ(report.micropolygons, 2 * nx * ny);  // one per triangle
-  EXPECT_LT(report.grids, 2 * nx * ny / 64);     // hundreds of faces per grid, not one
-  // The mesh covers 1 x 0.75 screen units: 32 x 24 pixels in the middle.
-  EXPECT_NEAR(ChannelSum(r.image, 3), 32.0 * 24, 1e-3);
-  for (int y = 12; y < 36; ++y)
-    for (int x = 16; x < 48; ++x) {
-      const float* p = r.image.At(x, y);
-      ASSERT_EQ(p[3], 1.f) << x << "," << y;  // no sample falls through between faces
-      // Pixel centre in screen units (y up), and the colour there.
-      const double sx = (x + 0.5 - 32) / 32, sy = (24 - (y + 0.5)) / 32;
-      EXPECT_NEAR(p[0], sx + 0.5, 0.01) << x << "," << y;
-      EXPECT_NEAR(p[1], sy + 0.5, 0.01) << x << "," << y;
-    }
-  for (int x = 0; x < 64; ++x) EXPECT_EQ(r.image.At(x, 5)[3], 0.f);  // nothing drawn above the mesh
+  for (bool turned : {false, true}) {
+    SCOPED_TRACE(turned ? "triangles from their second corner" : "triangles as generated");
+    const int nx = 128, ny = 96;
+    const double h = 1.0 / 128;  // screen units: 32 pixels per unit, so h is a quarter pixel
+    Recorded quiet;
+    FrameReport report;
+    Rendered r =
+        RenderRib(Frame(64, 48, "Surface \"constant\"\n" + FlatMesh(nx, ny, h, true, "", turned)), 2, nullptr, &report);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(quiet.rec.messages.empty()) << quiet.rec.messages[0];
+    EXPECT_EQ(report.micropolygons, 2 * nx * ny);  // one per triangle
+    EXPECT_LT(report.grids, 2 * nx * ny / 64);  // hundreds of faces per grid, not one
+    // The mesh covers 1 x 0.75 screen units: 32 x 24 pixels in the middle.
+    EXPECT_NEAR(ChannelSum(r.image, 3), 32.0 * 24, 1e-3);
+    for (int y = 12; y < 36; ++y)
+      for (int x = 16; x < 48; ++x) {
+        const float* p = r.image.At(x, y);
+        ASSERT_EQ(p[3], 1.f) << x << "," << y;  // no sample falls through between faces
+        // Pixel centre in screen units (y up), and the colour there.
+        const double sx = (x + 0.5 - 32) / 32, sy = (24 - (y + 0.5)) / 32;
+        EXPECT_NEAR(p[0], sx + 0.5, 0.01) << x << "," << y;
+        EXPECT_NEAR(p[1], sy + 0.5, 0.01) << x << "," << y;
+      }
+    for (int x = 0; x < 64; ++x) EXPECT_EQ(r.image.At(x, 5)[3], 0.f);  // nothing drawn above the mesh
+  }
 }
 
 // Faces that would dice into one micropolygon each on their own give the
@@ -100,13 +107,16 @@ TEST(MeshSpeed, FacesTogetherGiveThePixelsOfFacesAlone) {
         const double xa = x0 + i * h, ya = y0 + j * h, xb = xa + h, yb = ya + h;
         std::snprintf(buf, sizeof buf,
                       "Polygon \"P\" [%.7f %.7f 1 %.7f %.7f 1 %.7f %.7f 1 %.7f %.7f 1] "
-                      "\"Cs\" [%.7f %.7f 0.25 %.7f %.7f 0.25 %.7f %.7f 0.25 %.7f %.7f 0.25]\n",
+                      "\"Cs\" [%.7f %.7f 0.25 %.7f %.7f 0.25 %.7f %.7f 0.25 %.7f %.7f "
+                      "0.25]\n",
                       xa, ya, xb, ya, xb, yb, xa, yb, xa + 0.5, ya + 0.5, xb + 0.5, ya + 0.5, xb + 0.5, yb + 0.5,
                       xa + 0.5, yb + 0.5);
         polygons += buf;
       }
   }
-  const std::string light = "LightSource \"distantlight\" 1 \"from\" [0 0 0] \"to\" [0.3 0.2 1]\nSurface \"matte\"\n";
+  const std::string light =
+      "LightSource \"distantlight\" 1 \"from\" [0 0 0] "
+      "\"to\" [0.3 0.2 1]\nSurface \"matte\"\n";
   Recorded quiet;
   FrameReport meshReport, facesReport;
   Rendered mesh = RenderRib(Frame(64, 48, light + FlatMesh(nx, ny, h, false)), 2, nullptr, &meshReport);
@@ -157,16 +167,18 @@ TEST(MeshSpeed, DifferencesStayWithinEachFace) {
 TEST(MeshSpeed, BakingShadersAndMotionKeepOneGridPerFace) {
   const int nx = 16, ny = 12;
   const double h = 1.0 / 64;
-  std::ofstream(TestDir() + "faceBake.sl")
-      << "surface faceBake() {\n  Ci = Cs;\n  Oi = 1;\n"
-         "  bake3d(\"" + TestDir() + "faces.ptc\", \"Ci\", P, N, \"interpolate\", 1, \"Ci\", Ci);\n}\n";
+  std::ofstream(TestDir() + "faceBake.sl") << "surface faceBake() {\n  Ci = Cs;\n  Oi = 1;\n"
+                                              "  bake3d(\"" +
+                                                  TestDir() +
+                                                  "faces.ptc\", \"Ci\", P, N, \"interpolate\", 1, \"Ci\", Ci);\n}\n";
   Recorded quiet;
   FrameReport baked, moving;
   Rendered a = RenderRib(Frame(64, 48, "Surface \"faceBake\"\n" + FlatMesh(nx, ny, h, false)), 2, nullptr, &baked);
   ASSERT_TRUE(a.error.empty()) << a.error;
   EXPECT_EQ(baked.grids, nx * ny);
   Rendered b = RenderRib(Frame(64, 48,
-                               "Surface \"constant\"\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 0.01 0 0\nMotionEnd\n" +
+                               "Surface \"constant\"\nMotionBegin [0 1]\nTranslate 0 0 "
+                               "0\nTranslate 0.01 0 0\nMotionEnd\n" +
                                    FlatMesh(nx, ny, h, false),
                                "Shutter 0 1\n"),
                          2, nullptr, &moving);
