@@ -54,3 +54,5 @@ shl_add_unit_test(reyes_tracespace SOURCES tracespace_test.cpp DEPS shl_reyes sh
 # raykinds: ray kinds of Attribute "visibility", transmission through shaders' Oi, gather categories, hit s/t/u/v, "trace" "bias"
 shl_add_unit_test(reyes_raykinds SOURCES raykinds_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- quadric: separable dicing, filter tables
+# meshspeed: small faces of a polygon mesh dice together, one grid of faces
+shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_imageio)
