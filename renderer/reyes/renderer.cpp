@@ -95,6 +95,12 @@ struct Renderer::State {
   explicit State(const std::string& standard) : library(standard) {}
   // --- shade: DSO and RslPlugin shadeops, found on the shader search path
   std::unique_ptr<shadeop::PluginHost> plugins;
+  // --- sweep: lights declared before WorldBegin (Aqsis' features/archives/
+  // bike.rib puts its lights between FrameBegin and WorldBegin, and Aqsis
+  // lights the world with them): how many of shading.lights they are and
+  // their handles, restored at WorldEnd for the next world.
+  size_t preWorldLights = 0;
+  std::map<std::string, int> preWorldHandles;
 };
 
 Renderer::Renderer(RendererConfig config) : config_(std::move(config)), st_(std::make_unique<State>(config_.standardShaderPath)) {
@@ -159,16 +165,18 @@ void Renderer::WorldBegin() {
   ApplyOptionOverrides(Overrides::AllButSearchPaths);
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
-  auto defaultSurface = st_->shading.defaultSurface;
+  auto defaultSurface = std::move(st_->shading.defaultSurface);
+  auto preWorldLights = std::move(st_->shading.lights);  // outside a world: those declared before it
   st_->shading = FrameShading{};
   st_->shading.cameraFromWorld = st_->options.cameraFromWorld;
   st_->shading.defaultSurface = std::move(defaultSurface);
+  st_->shading.lights = std::move(preWorldLights);
+  st_->preWorldLights = st_->shading.lights.size();
+  st_->preWorldHandles = st_->lightHandles;
   st_->shading.spaces["world"] = st_->options.cameraFromWorld;
   st_->shading.spaces["camera"] = Xform{};
   st_->prims.clear();
-  st_->lightHandles.clear();
-  st_->attributes.push_back(st_->attributes.back());
-  st_->attributes.back().lights.clear();
+  st_->attributes.push_back(st_->attributes.back());  // with the lights turned on before it
   st_->transforms.push_back(st_->options.cameraFromWorld);
   st_->cameraMotion = st_->motionStack.back();  // a moving camera moves everything
   st_->motionStack.push_back(st_->cameraMotion);
@@ -178,6 +186,8 @@ void Renderer::WorldBegin() {
 void Renderer::WorldEnd() {
   RenderWorld();
   st_->prims.clear();
+  st_->shading.lights.erase(st_->shading.lights.begin() + ptrdiff_t(st_->preWorldLights), st_->shading.lights.end());
+  st_->lightHandles = st_->preWorldHandles;
   st_->inWorld = false;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();

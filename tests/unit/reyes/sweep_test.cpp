@@ -1,0 +1,60 @@
+// RIB as Aqsis' examples write it (issue 12: scenes written for other
+// renderers render as there). Each test is one thing scripts/compare-aqsis
+// found different, reduced to a frame whose pixels are known.
+#include <gtest/gtest.h>
+
+#include "tests/unit/reyes/reyestest.h"
+
+namespace shl::reyes {
+namespace {
+
+// A 16x16 unquantized frame, a box filter and samples at the strata centres,
+// looking at a unit sphere 5 units away that fills the centre pixels.
+const char* kCamera = "Format 16 16 1\nQuantize \"rgba\" 0 0 0 0\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n"
+                      "Hider \"hidden\" \"jitter\" 0\nProjection \"perspective\" \"fov\" 30\nTranslate 0 0 5\n";
+const char* kMatteSphere = "Surface \"matte\"\nSphere 1 -1 1 360\n";
+
+float CentreRed(const Rendered& r) { return r.image.At(8, 8)[0]; }
+
+// Aqsis' features/archives/bike.rib and the blobby/prman files declare their
+// lights between FrameBegin (or the camera) and WorldBegin; Aqsis lights the
+// world with them. matte under an ambient light of 0.5 is 0.5 everywhere.
+TEST(Sweep, LightsDeclaredBeforeWorldBeginLightTheWorld) {
+  Rendered r = RenderRib(std::string(kCamera) + "FrameBegin 1\nLightSource \"ambientlight\" 1 \"intensity\" [0.5]\n"
+                         "WorldBegin\n" + kMatteSphere + "WorldEnd\nFrameEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_NEAR(CentreRed(r), 0.5f, 1e-5f);
+  EXPECT_NEAR(r.image.At(0, 0)[3], 0.0f, 1e-6f);  // the sphere does not reach the corner
+
+  // Its handle works in the world: Illuminate turns it off there.
+  Rendered off = RenderRib(std::string(kCamera) + "LightSource \"ambientlight\" 7 \"intensity\" [0.5]\n"
+                           "WorldBegin\nIlluminate 7 0\n" + kMatteSphere + "WorldEnd\n");
+  ASSERT_TRUE(off.error.empty()) << off.error;
+  EXPECT_NEAR(CentreRed(off), 0.0f, 1e-6f);
+  EXPECT_NEAR(off.image.At(8, 8)[3], 1.0f, 1e-6f);
+}
+
+// A light declared before the world lights every world of its frame; a
+// light declared inside a world ends with it, and one declared inside a
+// frame ends with the frame.
+TEST(Sweep, LightsOfAWorldEndWithItAndThoseBeforeItWithTheFrame) {
+  const std::string world = std::string("WorldBegin\n") + kMatteSphere + "WorldEnd\n";
+  // Frame 2 (read back) has only frame 1's light left: none, since frame 1's
+  // pre-world light ended with frame 1, and the world light ended with its world.
+  Rendered r = RenderRib(std::string(kCamera) + "FrameBegin 1\nLightSource \"ambientlight\" 1 \"intensity\" [0.25]\n" +
+                         "WorldBegin\nLightSource \"ambientlight\" 2 \"intensity\" [0.5]\n" + kMatteSphere +
+                         "WorldEnd\nFrameEnd\nFrameBegin 2\n" + world + "FrameEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_NEAR(CentreRed(r), 0.0f, 1e-6f);
+
+  // Two worlds in one frame: the pre-world light lights both, the first
+  // world's own light only the first.
+  Rendered two = RenderRib(std::string(kCamera) + "FrameBegin 1\nLightSource \"ambientlight\" 1 \"intensity\" [0.25]\n" +
+                           "WorldBegin\nLightSource \"ambientlight\" 2 \"intensity\" [0.5]\n" + kMatteSphere +
+                           "WorldEnd\n" + world + "FrameEnd\n");
+  ASSERT_TRUE(two.error.empty()) << two.error;
+  EXPECT_NEAR(CentreRed(two), 0.25f, 1e-5f);
+}
+
+}  // namespace
+}  // namespace shl::reyes
