@@ -77,6 +77,17 @@ bool BlobbyField::Parse(int nLeaf, ri::Ints code, ri::Floats floats, ri::Strings
                            "\") are not supported: their field is 0");
         c += 2;
         it.kind = kZero;
+      } else if (opcode == 9000) {
+        // A dynamic blob op (AIR's, which Aqsis reads too): a count, then
+        // that many operands, the first the string index of the plugin's
+        // name. Plugins are not loaded; like Aqsis without the plugin, the
+        // leaf adds nothing and the rest of the Blobby renders.
+        if (!need(1) || code[c] < 1 || !need(size_t(code[c]) + 1)) return fail("dynamic blob op: bad operand count");
+        const int n = code[c++], name = code[c];
+        const std::string plugin = name >= 0 && size_t(name) < strings.size() ? strings[size_t(name)] : "?";
+        warnings.push_back("dynamic blob ops (9000, plugin \"" + plugin + "\") are not supported: their field is 0");
+        c += size_t(n);
+        it.kind = kZero;
       } else {
         return fail("unknown primitive field " + std::to_string(opcode));
       }
@@ -230,6 +241,11 @@ BlobbyMesh PolygoniseBlobby(const BlobbyField& field, int cells, const ri::Param
     if (a == b || b == c || a == c) return;
     const DVec3 n = glm::cross(points[size_t(b)] - points[size_t(a)], points[size_t(c)] - points[size_t(a)]);
     if (glm::dot(n, n) <= minArea2) return;  // a sliver where the surface passes through a lattice point
+    // The mesh stores float points, and PointsPolygons skips (with a
+    // warning) the triangles that have no area there: drop them here.
+    const DVec3 fa(glm::vec3(points[size_t(a)])), fb(glm::vec3(points[size_t(b)])), fc(glm::vec3(points[size_t(c)]));
+    const DVec3 fn = glm::cross(fb - fa, fc - fa);
+    if (!(glm::length(fn) > 1e-12 * std::max(glm::dot(fb - fa, fb - fa), glm::dot(fc - fa, fc - fa)))) return;
     if (glm::dot(n, outward) < 0) std::swap(b, c);
     mesh.nVertices.push_back(3);
     mesh.vertices.insert(mesh.vertices.end(), {a, b, c});

@@ -56,5 +56,28 @@ TEST(Sweep, LightsOfAWorldEndWithItAndThoseBeforeItWithTheFrame) {
   EXPECT_NEAR(CentreRed(two), 0.25f, 1e-5f);
 }
 
+// Aqsis' features/blobby/air/blobplane.rib adds a dynamic blob op (AIR's
+// opcode 9000, a plugin "dbo_plane") to five ellipsoids; Aqsis, without the
+// plugin, renders the ellipsoids. So does shrender: the 9000 leaf adds a
+// field of 0, and the image is the one without it (a sphere of radius 1 in a
+// 4-unit orthographic window over 32 pixels: pi 8^2 pixels covered).
+TEST(Sweep, DynamicBlobOpsAddNothingAndTheRestRenders) {
+  const std::string frame = std::string(kCamera) + "Format 32 32 1\nProjection \"orthographic\"\nScreenWindow -2 2 -2 2\n"
+                            "WorldBegin\nSurface \"constant\"\n";
+  const std::string ellipsoid = "2 0 0 0  0 2 0 0  0 0 2 0  0 0 0 1 ";
+  Rendered alone = RenderRib(frame + "Blobby 1 [1001 0] [" + ellipsoid + "] [\"\"]\nWorldEnd\n");
+  Rendered withPlugin = RenderRib(frame + "Blobby 2 [1001 0 9000 4 0 16 1 32 0 2 0 1] [" + ellipsoid +
+                                  "10 0 0 0  0 3 0 0  0 0 1 0  0 0 0 1  2] [\"dbo_plane\"]\nWorldEnd\n");
+  ASSERT_TRUE(alone.error.empty()) << alone.error;
+  ASSERT_TRUE(withPlugin.error.empty()) << withPlugin.error;
+  const double covered = ChannelSum(withPlugin.image, 3);
+  EXPECT_NEAR(covered, kPi * 64, 0.02 * kPi * 64);
+  EXPECT_EQ(covered, ChannelSum(alone.image, 3));
+  // Operand counts that run past the code are refused (the Blobby is skipped).
+  Rendered bad = RenderRib(frame + "Blobby 1 [9000 7 0] [" + ellipsoid + "] [\"p\"]\nWorldEnd\n");
+  ASSERT_TRUE(bad.error.empty()) << bad.error;
+  EXPECT_EQ(ChannelSum(bad.image, 3), 0.0);
+}
+
 }  // namespace
 }  // namespace shl::reyes
