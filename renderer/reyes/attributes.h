@@ -118,6 +118,13 @@ struct Attributes {
   // grids wholly facing away are still shaded (they are never visible).
   bool cullHidden = true;
   bool cullBackfacing = true;
+
+  // --- sweep: level of detail. Detail's bound, as its raster area (the box
+  // of its projected corners, times RelativeDetail; < 0 without a Detail),
+  // and DetailRange's minvisible, lowertransition, uppertransition,
+  // maxvisible (RISpec 4.1.5).
+  double detail = -1;
+  float detailRange[4] = {0, 0, 1e38f, 1e38f};
 };
 
 }  // namespace shl::reyes

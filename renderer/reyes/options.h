@@ -79,6 +79,9 @@ struct Options {
   std::shared_ptr<const ShaderBinding> imager;  // null: none
   std::map<std::string, QueryValue> userOptions;  // "name:param" as the RIB gave them
 
+  // --- sweep: RelativeDetail, the factor on every Detail bound's raster area
+  float relativeDetail = 1;
+
   Options();
 };
 

@@ -1,4 +1,5 @@
 #include "renderer/reyes/renderer.h"
+#include "renderer/reyes/levelofdetail.h"  // --- sweep
 
 #include <algorithm>
 #include <chrono>
@@ -935,6 +936,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
 void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
   if (FrameSkipped()) return;  // --frames leaves this frame out: nothing to keep
+  if (!DetailVisible()) return;  // --- sweep: another DetailRange's representation is drawn
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   p->motion = st_->motionStack.back();
@@ -1250,5 +1252,32 @@ std::vector<std::unique_ptr<Primitive>>& Renderer::NewPrimitives() { return expa
 const FrameShading& Renderer::CurrentShading() const { return st_->shading; }
 const Options& Renderer::CurrentOptions() const { return st_->options; }
 bool Renderer::InMotionBlock() const { return st_->motionBlock.open; }
+
+// --- sweep: level of detail (levelofdetail.h). Detail measures its bound
+// in the current space when it is given; the range and the measure are
+// attributes of the primitives that follow.
+void Renderer::Detail(const ri::Bound& bound) {
+  for (float v : bound)
+    if (!std::isfinite(v)) return Warn("Detail: the bound is not finite, ignored");
+  MutableAttributes().detail =
+      DetailArea(st_->options, st_->transforms.back(), bound) * double(st_->options.relativeDetail);
+}
+
+void Renderer::DetailRange(float minVisible, float lowerTransition, float upperTransition, float maxVisible) {
+  if (!(minVisible <= lowerTransition && lowerTransition <= upperTransition && upperTransition <= maxVisible))
+    return Warn("DetailRange: the values must not decrease, ignored");
+  float* r = MutableAttributes().detailRange;
+  r[0] = minVisible, r[1] = lowerTransition, r[2] = upperTransition, r[3] = maxVisible;
+}
+
+void Renderer::RelativeDetail(float relativeDetail) {
+  if (!(relativeDetail >= 0) || !std::isfinite(relativeDetail)) return Warn("RelativeDetail: must be 0 or more, ignored");
+  st_->options.relativeDetail = relativeDetail;
+}
+
+bool Renderer::DetailVisible() const {
+  const Attributes& a = st_->attributes.back();
+  return a.detail < 0 || DetailRangeVisible(a.detail, a.detailRange);
+}
 
 }  // namespace shl::reyes

@@ -326,6 +326,16 @@ class Renderer : public ri::RiTarget {
   // geometry is built in, so the request is one warning instead of nothing
  public:
   void Geometry(std::string_view type, const ri::ParamList& params) override;
+
+  // --- sweep: level of detail (levelofdetail.cpp)
+  void Detail(const ri::Bound& bound) override;
+  void DetailRange(float minVisible, float lowerTransition, float upperTransition, float maxVisible) override;
+  void RelativeDetail(float relativeDetail) override;
+
+ private:
+  // Whether the current Detail and DetailRange let primitives through
+  // (false: another range's representation is drawn instead).
+  bool DetailVisible() const;
 };
 
 }  // namespace shl::reyes

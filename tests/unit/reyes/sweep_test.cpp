@@ -1,7 +1,11 @@
 // RIB as Aqsis' examples write it (issue 12: scenes written for other
 // renderers render as there). Each test is one thing scripts/compare-aqsis
 // found different, reduced to a frame whose pixels are known.
+#include <array>
+
 #include <gtest/gtest.h>
+
+#include "renderer/reyes/levelofdetail.h"
 
 #include "tests/unit/reyes/reyestest.h"
 
@@ -77,6 +81,55 @@ TEST(Sweep, DynamicBlobOpsAddNothingAndTheRestRenders) {
   Rendered bad = RenderRib(frame + "Blobby 1 [9000 7 0] [" + ellipsoid + "] [\"p\"]\nWorldEnd\n");
   ASSERT_TRUE(bad.error.empty()) << bad.error;
   EXPECT_EQ(ChannelSum(bad.image, 3), 0.0);
+}
+
+// Aqsis' features/levelofdetail/detail.rib: three coincident spheres, blue,
+// green and red, for DetailRange [0 0 20 30], [20 30 500 600] and
+// [500 600 1e38 1e38] under one Detail bound; which one shows depends on the
+// bound's raster area (RISpec 4.1.5). Here the unit cube around a unit
+// sphere 5 units away spans 2 * 3.732 / 4 of the 2-unit screen at its near
+// face (fov 30), 14.9 pixels of 16: about 223 square pixels.
+std::string DetailSpheres(const std::string& bound) {
+  std::string rib = "AttributeBegin\nSurface \"constant\"\nDetail [" + bound + "]\n";
+  rib += "DetailRange [0 0 20 30]\nColor [0 0 1]\nSphere 1 -1 1 360\n";
+  rib += "DetailRange [20 30 500 600]\nColor [0 1 0]\nSphere 1 -1 1 360\n";
+  rib += "DetailRange [500 600 1e38 1e38]\nColor [1 0 0]\nSphere 1 -1 1 360\nAttributeEnd\n";
+  return rib;
+}
+
+TEST(Sweep, DetailRangeDrawsTheRepresentationOfTheBoundsRasterArea) {
+  auto centre = [](const std::string& rib) {
+    Rendered r = RenderRib(std::string(kCamera) + rib);
+    EXPECT_TRUE(r.error.empty()) << r.error;
+    const float* c = r.image.At(8, 8);
+    return std::array<float, 3>{c[0], c[1], c[2]};
+  };
+  using C = std::array<float, 3>;
+  EXPECT_EQ(centre("WorldBegin\n" + DetailSpheres("-1 1 -1 1 -1 1") + "WorldEnd\n"), (C{0, 1, 0}));  // 223 px
+  // A bound of 3 units (its near face at depth 2 fills the view): red.
+  EXPECT_EQ(centre("WorldBegin\n" + DetailSpheres("-3 3 -3 3 -3 3") + "WorldEnd\n"), (C{1, 0, 0}));
+  // RelativeDetail scales the area: 223 / 100 is below 20, blue.
+  EXPECT_EQ(centre("RelativeDetail 0.01\nWorldBegin\n" + DetailSpheres("-1 1 -1 1 -1 1") + "WorldEnd\n"), (C{0, 0, 1}));
+  // Without Detail every representation is drawn (the first, coincident, shows).
+  EXPECT_EQ(centre("WorldBegin\nSurface \"constant\"\nColor [0 0 1]\nSphere 1 -1 1 360\nWorldEnd\n"), (C{0, 0, 1}));
+}
+
+// The switch in a transition is at its middle: 25 square pixels for [20 30].
+TEST(Sweep, DetailRangesThatMeetDrawExactlyOneRepresentation) {
+  const float low[4] = {0, 0, 20, 30}, mid[4] = {20, 30, 500, 600}, high[4] = {500, 600, 1e38f, 1e38f};
+  for (double area : {0.0, 10.0, 20.0, 24.9, 25.0, 29.0, 300.0, 549.0, 550.0, 1e6, 1e300}) {
+    const int drawn = DetailRangeVisible(area, low) + DetailRangeVisible(area, mid) + DetailRangeVisible(area, high);
+    EXPECT_EQ(drawn, 1) << area;
+  }
+  EXPECT_TRUE(DetailRangeVisible(24.9, low));
+  EXPECT_TRUE(DetailRangeVisible(25.0, mid));
+  EXPECT_TRUE(DetailRangeVisible(549.0, mid));
+  EXPECT_TRUE(DetailRangeVisible(550.0, high));
+  // Hard limits (no transition): visible from lowertransition, below uppertransition.
+  const float hard[4] = {10, 10, 50, 50};
+  EXPECT_FALSE(DetailRangeVisible(9.9, hard));
+  EXPECT_TRUE(DetailRangeVisible(10, hard));
+  EXPECT_FALSE(DetailRangeVisible(50, hard));
 }
 
 }  // namespace
