@@ -47,3 +47,5 @@ target_sources(shl_reyes PRIVATE blurrate.cpp)
 target_sources(shl_reyes PRIVATE tracespace.cpp)
 # --- quadric: the pixel filters' weight tables
 target_sources(shl_reyes PRIVATE filtertable.cpp)
+# --- sweep: level of detail (Detail, DetailRange, RelativeDetail)
+target_sources(shl_reyes PRIVATE levelofdetail.cpp)

@@ -125,6 +125,12 @@ struct Attributes {
   // blur is smeared away anyway (camera.rib: 0.0013 RMS from the finer
   // dicing at a third of the micropolygons).
   float motionFactor = 1, focusFactor = 1;
+  // --- sweep: level of detail. Detail's bound, as its raster area (the box
+  // of its projected corners, times RelativeDetail; < 0 without a Detail),
+  // and DetailRange's minvisible, lowertransition, uppertransition,
+  // maxvisible (RISpec 4.1.5).
+  double detail = -1;
+  float detailRange[4] = {0, 0, 1e38f, 1e38f};
 };
 
 }  // namespace shl::reyes

@@ -1,4 +1,5 @@
 #include "renderer/reyes/renderer.h"
+#include "renderer/reyes/levelofdetail.h"  // --- sweep
 
 #include <algorithm>
 #include <chrono>
@@ -95,6 +96,12 @@ struct Renderer::State {
   explicit State(const std::string& standard) : library(standard) {}
   // --- shade: DSO and RslPlugin shadeops, found on the shader search path
   std::unique_ptr<shadeop::PluginHost> plugins;
+  // --- sweep: lights declared before WorldBegin (Aqsis' features/archives/
+  // bike.rib puts its lights between FrameBegin and WorldBegin, and Aqsis
+  // lights the world with them): how many of shading.lights they are and
+  // their handles, restored at WorldEnd for the next world.
+  size_t preWorldLights = 0;
+  std::map<std::string, int> preWorldHandles;
 };
 
 Renderer::Renderer(RendererConfig config) : config_(std::move(config)), st_(std::make_unique<State>(config_.standardShaderPath)) {
@@ -159,16 +166,18 @@ void Renderer::WorldBegin() {
   ApplyOptionOverrides(Overrides::AllButSearchPaths);
   st_->inWorld = true;
   st_->options.cameraFromWorld = st_->transforms.back();
-  auto defaultSurface = st_->shading.defaultSurface;
+  auto defaultSurface = std::move(st_->shading.defaultSurface);
+  auto preWorldLights = std::move(st_->shading.lights);  // outside a world: those declared before it
   st_->shading = FrameShading{};
   st_->shading.cameraFromWorld = st_->options.cameraFromWorld;
   st_->shading.defaultSurface = std::move(defaultSurface);
+  st_->shading.lights = std::move(preWorldLights);
+  st_->preWorldLights = st_->shading.lights.size();
+  st_->preWorldHandles = st_->lightHandles;
   st_->shading.spaces["world"] = st_->options.cameraFromWorld;
   st_->shading.spaces["camera"] = Xform{};
   st_->prims.clear();
-  st_->lightHandles.clear();
-  st_->attributes.push_back(st_->attributes.back());
-  st_->attributes.back().lights.clear();
+  st_->attributes.push_back(st_->attributes.back());  // with the lights turned on before it
   st_->transforms.push_back(st_->options.cameraFromWorld);
   st_->cameraMotion = st_->motionStack.back();  // a moving camera moves everything
   st_->motionStack.push_back(st_->cameraMotion);
@@ -178,6 +187,8 @@ void Renderer::WorldBegin() {
 void Renderer::WorldEnd() {
   RenderWorld();
   st_->prims.clear();
+  st_->shading.lights.erase(st_->shading.lights.begin() + ptrdiff_t(st_->preWorldLights), st_->shading.lights.end());
+  st_->lightHandles = st_->preWorldHandles;
   st_->inWorld = false;
   if (st_->attributes.size() > 1) st_->attributes.pop_back();
   if (st_->transforms.size() > 1) st_->transforms.pop_back();
@@ -927,6 +938,7 @@ void Renderer::CoordSysTransform(std::string_view space) {
 void Renderer::AddPrimitive(std::unique_ptr<Primitive> p) {
   if (!st_->inWorld) return Warn("geometry outside WorldBegin/WorldEnd ignored");
   if (FrameSkipped()) return;  // --frames leaves this frame out: nothing to keep
+  if (!DetailVisible()) return;  // --- sweep: another DetailRange's representation is drawn
   p->attributes = SharedAttributes();
   p->cameraFromObject = st_->transforms.back();
   p->motion = st_->motionStack.back();
@@ -1242,5 +1254,32 @@ std::vector<std::unique_ptr<Primitive>>& Renderer::NewPrimitives() { return expa
 const FrameShading& Renderer::CurrentShading() const { return st_->shading; }
 const Options& Renderer::CurrentOptions() const { return st_->options; }
 bool Renderer::InMotionBlock() const { return st_->motionBlock.open; }
+
+// --- sweep: level of detail (levelofdetail.h). Detail measures its bound
+// in the current space when it is given; the range and the measure are
+// attributes of the primitives that follow.
+void Renderer::Detail(const ri::Bound& bound) {
+  for (float v : bound)
+    if (!std::isfinite(v)) return Warn("Detail: the bound is not finite, ignored");
+  MutableAttributes().detail =
+      DetailArea(st_->options, st_->transforms.back(), bound) * double(st_->options.relativeDetail);
+}
+
+void Renderer::DetailRange(float minVisible, float lowerTransition, float upperTransition, float maxVisible) {
+  if (!(minVisible <= lowerTransition && lowerTransition <= upperTransition && upperTransition <= maxVisible))
+    return Warn("DetailRange: the values must not decrease, ignored");
+  float* r = MutableAttributes().detailRange;
+  r[0] = minVisible, r[1] = lowerTransition, r[2] = upperTransition, r[3] = maxVisible;
+}
+
+void Renderer::RelativeDetail(float relativeDetail) {
+  if (!(relativeDetail >= 0) || !std::isfinite(relativeDetail)) return Warn("RelativeDetail: must be 0 or more, ignored");
+  st_->options.relativeDetail = relativeDetail;
+}
+
+bool Renderer::DetailVisible() const {
+  const Attributes& a = st_->attributes.back();
+  return a.detail < 0 || DetailRangeVisible(a.detail, a.detailRange);
+}
 
 }  // namespace shl::reyes

@@ -329,6 +329,16 @@ class Renderer : public ri::RiTarget {
   // --- mblur2: GeometricApproximation "motionfactor" / "focusfactor"
   // (attributes.h); "flatness" is accepted and has no effect.
   void GeometricApproximation(std::string_view type, float value) override;
+
+  // --- sweep: level of detail (levelofdetail.cpp)
+  void Detail(const ri::Bound& bound) override;
+  void DetailRange(float minVisible, float lowerTransition, float upperTransition, float maxVisible) override;
+  void RelativeDetail(float relativeDetail) override;
+
+ private:
+  // Whether the current Detail and DetailRange let primitives through
+  // (false: another range's representation is drawn instead).
+  bool DetailVisible() const;
 };
 
 }  // namespace shl::reyes

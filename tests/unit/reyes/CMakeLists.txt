@@ -56,3 +56,5 @@ shl_add_unit_test(reyes_raykinds SOURCES raykinds_test.cpp DEPS shl_reyes shl_im
 shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- quadric: separable dicing, filter tables
 # meshspeed: small faces of a polygon mesh dice together, one grid of faces
 shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_imageio)
+# sweep: RIB as Aqsis' examples write it (scripts/compare-aqsis findings)
+shl_add_unit_test(reyes_sweep SOURCES sweep_test.cpp DEPS shl_reyes shl_imageio)
