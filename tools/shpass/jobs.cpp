@@ -96,8 +96,10 @@ const char* kBakeHider = "Hider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n";
 // visible to the camera only unless told (docs/render.md).
 const char* kRayVisible = "Attribute \"visibility\" \"int diffuse\" [1] \"int specular\" [1] \"int transmission\" [1]\n";
 
-std::string BeautyDisplay(const std::string& image) {
-  return "Display " + Quoted(image) + " \"file\" \"rgba\"\nHider \"hidden\"\nPixelSamples 4 4\n";
+// A float image keeps the values as rendered (no quantizing, no clipping at 1).
+std::string BeautyDisplay(const std::string& image, const Pass& p) {
+  return "Display " + Quoted(image) + (p.floatImage ? " \"openexr\" \"rgba\"\nQuantize \"rgba\" 0 0 0 0\n" : " \"file\" \"rgba\"\n") +
+         "Hider \"hidden\"\nPixelSamples 4 4\n";
 }
 
 // shLight's window for a cone of the light's half-angle (shLight lights the
@@ -106,15 +108,31 @@ float ShLightWidth(const Light& l) { return float(std::tan(l.coneAngle * M_PI / 
 
 std::string Radians(float degrees) { return Num(degrees * M_PI / 180); }
 
+// --- shpass4: the final pass' texture3d filter radius unless the pass file
+// gives one: half a micropolygon's side at the camera's look-at distance (a
+// pixel's footprint there times the square root of the pass' shading rate),
+// as PRMan sizes texture3d's filter by the micropolygon. That is below the
+// bake's point spacing (RenderSH's shading rate is coarser), so lookups read
+// the finest level the points filled, trilinearly. A fixed 0.5 world units
+// blurred the 10-unit bunny's shadowed irradiance over voxels of one unit:
+// examples/bunny/quality measured 20.4% against the reference where the
+// point-cloud path has 15.7%, 16.3% with this radius.
+float FilterRadius(const PassFile& f, const Pass& p) {
+  if (p.filterRadius >= 0) return p.filterRadius;
+  const double distance = glm::length(D(f.lookAt - f.lookFrom));
+  const double pixel = 2 * distance * std::tan(f.fov * M_PI / 360) / std::min(f.width, f.height);
+  return float(0.5 * pixel * std::sqrt(double(p.shadingRate)));
+}
+
 // --- shpass3: the final pass' lights of an SH light source: shEnvLight over
 // its brick map, and with trace_sun one shSunLight per sample of the sun
 // (world directions; the lights are declared in world space), each with its
 // share of the sun's irradiance and a shadow ray.
 std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lighting, const std::string& map, const Pass& p,
-                              int& handle) {
+                              float filterRadius, int& handle) {
   std::string s = "LightSource \"shEnvLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
                   "] \"color lightcolor\" " + Triple(l.color) + " \"string shPointCloud\" [" + Quoted(map) +
-                  "] \"float shFilterRadius\" [" + Num(p.filterRadius) + "]\n";
+                  "] \"float shFilterRadius\" [" + Num(filterRadius) + "]\n";
   for (const EnvironmentLighting::SunSample& sun : lighting.sun)
     s += "LightSource \"shSunLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
          "] \"color lightcolor\" " + Triple(l.color * sun.irradiance) + " \"vector direction\" " + Triple(sun.towards) +
@@ -211,7 +229,7 @@ class Builder {
         break;
       case PassKind::Final: {
         Job& j = NewJob(p, "", frame, "", ".rib");
-        const std::string image = Out(p.name, "", frame, ".tif");
+        const std::string image = Out(p.name, "", frame, p.ImageExtension());
         for (const Light& l : f.lights) j.inputs.push_back(Out(input, l.name, frame, ".bkm"));
         j.outputs = {image};
         bool traced = false;
@@ -226,7 +244,7 @@ class Builder {
           for (size_t i = 0; i < f.lights.size(); ++i) {
             const Light& l = f.lights[i];
             if (l.Environment()) {
-              lights += EnvironmentLights(l, lighting[i], f.Output(input, l.name, j.frame, ".bkm"), p, handle);
+              lights += EnvironmentLights(l, lighting[i], f.Output(input, l.name, j.frame, ".bkm"), p, FilterRadius(f, p), handle);
               continue;
             }
             const std::string w = Num(ShLightWidth(l));
@@ -235,9 +253,9 @@ class Builder {
                       "] \"color lightcolor\" " + Triple(l.color) + " \"float width\" [" + w + "] \"float height\" [" +
                       w + "] \"float wedge\" [0] \"float hedge\" [0] \"string shPointCloud\" [" +
                       Quoted(f.Output(input, l.name, j.frame, ".bkm")) + "] \"float shFilterRadius\" [" +
-                      Num(p.filterRadius) + "]\nTransformEnd\n";
+                      Num(FilterRadius(f, p)) + "]\nTransformEnd\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" +
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" +
                  (traced ? kRayVisible : "") + lights + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
@@ -258,7 +276,7 @@ class Builder {
           };
         }
         Job& j = NewJob(p, "", frame, "", ".rib");
-        const std::string image = Out(p.name, "", frame, ".tif");
+        const std::string image = Out(p.name, "", frame, p.ImageExtension());
         if (pointBased) j.inputs.push_back(area);
         j.outputs = {image};
         j.recipe = [&f, p, j, image, area, pointBased, surface = Surface(p)](const OutputNames& names) {
@@ -274,7 +292,7 @@ class Builder {
             if (pointBased) lights += " \"float pointbased\" [1] \"string filename\" [" + Quoted(area) + "]";
             lights += "\nTransformEnd\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" +
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" +
                  (pointBased ? "" : kRayVisible) + lights + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
@@ -298,7 +316,7 @@ class Builder {
           maps.push_back(map);
         }
         Job& j = NewJob(p, "", frame, "", ".rib");
-        const std::string image = Out(p.name, "", frame, ".tif");
+        const std::string image = Out(p.name, "", frame, p.ImageExtension());
         j.inputs.insert(j.inputs.end(), maps.begin(), maps.end());
         j.outputs = {image};
         j.recipe = [&f, p, j, image, maps, surface = Surface(p)](const OutputNames& names) {
@@ -317,14 +335,14 @@ class Builder {
                       "] \"float beamdistribution\" [0] \"string shadowname\" [" + Quoted(shadowMap) +
                       "] \"float samples\" [" + Num(p.samples) + "] \"float bias\" [" + Num(p.bias) + "]\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" + lights +
                  surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }
       case PassKind::AreaLight: {
         Job& j = NewJob(p, "", frame, "", ".rib");
-        const std::string image = Out(p.name, "", frame, ".tif");
+        const std::string image = Out(p.name, "", frame, p.ImageExtension());
         j.outputs = {image};
         j.recipe = [&f, p, j, image, surface = Surface(p)](const OutputNames& names) {
           // Each light as a disk of its radius facing its target, emitting
@@ -344,7 +362,7 @@ class Builder {
                       "] \"string shadows\" [\"on\"]\nAttribute \"visibility\" \"integer camera\" [0]\nDisk 0 " + Num(l.radius) +
                       " 360\nAttributeEnd\nIlluminate " + std::to_string(i + 1) + " 1\n";
           }
-          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image)) + "WorldBegin\n" + lights +
+          return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" + lights +
                  kRayVisible + surface + Geometry(f, j.frame) + kEnd;
         };
         break;

@@ -217,11 +217,13 @@ Pass ReadPass(const std::string& name, const toml::table& t, bool shLightsOnly) 
   p.shadingRate = float(r.Number("shadingrate", bake ? 10 : 1, 0.01, 1e4));
   p.samples = r.Integer("samples", kind->defaultSamples, 1, 1 << 20);
   p.maxError = float(r.Number("maxerror", p.maxError, 0, 1));
-  p.filterRadius = float(r.Number("filterradius", p.filterRadius, 0, 1e30));
+  p.filterRadius = float(r.Number("filterradius", p.filterRadius, 0, 1e30));  // not given: -1
   p.bias = float(r.Number("bias", p.bias, 0, 1e30));
   p.maxDist = float(r.Number("maxdist", p.maxDist, 0, 1e30));
   p.mapSize = r.Integer("mapsize", p.mapSize, 16, 16384);
   p.surface = r.String("surface", "");
+  if (p.kind != PassKind::RenderSH && p.kind != PassKind::BakeSHLighting && p.kind != PassKind::MakeSH)
+    p.floatImage = r.Choice("format", "tif", {"tif", "exr"}) == "exr";
   if (p.kind == PassKind::RenderSH) p.diffuseTransfer = r.Choice("transfer", shLightsOnly ? "diffuse" : "visibility", {"visibility", "diffuse"}) == "diffuse";
   r.Finish();
   return p;

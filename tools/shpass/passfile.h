@@ -62,7 +62,7 @@ struct Pass {
   float shadingRate = 1;
   int samples = 0;       // rays per point (0: the kind's default)
   float maxError = 0.004f;     // MakeSH: brickmake --maxerror
-  float filterRadius = 0.5f;   // Final: texture3d "filterradius"
+  float filterRadius = -1;     // Final: texture3d "filterradius" (negative: FinalFilterRadius's default)
   float bias = 0.01f;
   float maxDist = 1e30f;
   int mapSize = 1024;          // ShadowMap: depth map resolution
@@ -71,6 +71,11 @@ struct Pass {
   // applies N.L) or V max(N.w, 0), whose dot with an environment's SH is the
   // shadowed irradiance (the default when every light is an SH source).
   bool diffuseTransfer = false;
+  // --- shpass4: the beauty passes' image: an 8-bit TIFF (the default), or
+  // with format = "exr" a float OpenEXR of the unclipped linear values, the
+  // image a comparison against a reference needs (examples/bunny/quality).
+  bool floatImage = false;
+  std::string ImageExtension() const { return floatImage ? ".exr" : ".tif"; }
 };
 
 struct PassFile {

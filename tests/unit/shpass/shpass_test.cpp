@@ -404,6 +404,76 @@ TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
                            "run    final frame 1"});
 }
 
+// --- shpass4: the final pass' float image and its default filter radius.
+// A uniform sky ten times the test's (irradiance pi 0.6 = 1.88 where nothing
+// occludes: above what an 8-bit image holds), the whole sky through SH.
+TEST_F(ShPass, TheFinalPassWritesFloatImagesAndFiltersAtItsMicropolygonSize) {
+  Image bright = SkyMap(false);
+  for (float& v : bright.pixels) v *= 10;
+  ASSERT_TRUE(WriteImage(dir_ + "bright.exr", bright).ok());
+  WriteText(dir_ + "tiny.toml", std::string(kTinyScene) + R"(
+[[light]]
+name = "sky"
+type = "latlong"
+map = "bright.exr"
+up = "y"
+[pass.RenderSH]
+samples = 16
+shadingrate = 1
+[pass.BakeSHLighting]
+[pass.MakeSH]
+maxerror = 0
+[pass.final]
+format = "exr"
+[pass.finalWide]
+kind = "final"
+format = "exr"
+filterradius = 0.5
+)");
+  const Outcome r = Shpass("--threads 1 run tiny.toml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(Out("tiny.final.0001.tif")));
+  // The default radius: half a pixel's footprint at the look-at distance
+  // (shading rate 1), 0.0759 here.
+  const double distance = glm::length(kAt - kFrom);
+  const double radius = 0.5 * 2 * distance * std::tan(glm::radians(kFov / 2)) / kHeight;
+  const std::string rib = Shpass("rib tiny.toml --pass final").out;
+  const size_t at = rib.find("\"float shFilterRadius\" [");
+  ASSERT_NE(at, std::string::npos) << rib;
+  EXPECT_NEAR(std::stod(rib.substr(at + 24)), radius, 1e-6);
+  EXPECT_NE(rib.find("Quantize \"rgba\" 0 0 0 0"), std::string::npos) << rib;
+
+  auto image = ReadImage(Out("tiny.final.0001.exr")), wide = ReadImage(Out("tiny.finalWide.0001.exr"));
+  ASSERT_TRUE(image.has_value()) << image.message();
+  ASSERT_TRUE(wide.has_value()) << wide.message();
+  // Unclipped: the lit ground at the closed form (1.86, measured 1.861).
+  const double sky = std::numbers::pi * 10 * kSky;
+  const DVec3 lit(1.4, 0, 1.4);
+  EXPECT_NEAR(At(*image, lit), sky * (1 - SquareFormFactor(lit)), 0.03);
+  // Across the square's soft shadow (x from -1.5 to 1.5 under its centre
+  // line) against the closed form: the default radius reads the bake's
+  // finest level (measured RMS 0.017, at most 0.028 at the centre), 0.5
+  // world units a level blurred over half the square (RMS 0.034; the
+  // centre 0.072 too bright).
+  double sumDefault = 0, sumWide = 0, maxDefault = 0;
+  int n = 0;
+  for (double x = -1.5; x <= 1.5; x += 0.25, ++n) {
+    const DVec3 p(x, 0, 0);
+    const double exact = sky * (1 - SquareFormFactor(p));
+    const double d = At(*image, p) - exact, w = At(*wide, p) - exact;
+    sumDefault += d * d, sumWide += w * w, maxDefault = std::max(maxDefault, std::abs(d));
+  }
+  const double rmsDefault = std::sqrt(sumDefault / n), rmsWide = std::sqrt(sumWide / n);
+  EXPECT_LT(maxDefault, 0.045);
+  EXPECT_LT(rmsDefault, 0.025);
+  EXPECT_LT(rmsDefault, 0.75 * rmsWide) << rmsDefault << " " << rmsWide;
+  EXPECT_GT(At(*wide, DVec3(0, 0, 0)) - At(*image, DVec3(0, 0, 0)), 0.025);
+
+  // format is a beauty pass' key only.
+  ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.RenderSH]\nformat = \"exr\"\n", "unknown key 'pass.RenderSH.format'");
+  ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.AO]\nformat = \"png\"\n", "format");
+}
+
 TEST_F(ShPass, BadSHLightSourcesAreOneLineNamingTheFile) {
   Image square;
   square.width = square.height = 8, square.channels = 3;
