@@ -41,3 +41,5 @@ target_sources(shl_reyes PRIVATE raysampling.cpp)
 set_source_files_properties(raysampling.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 # dicerate: dice rates per piece, shared edges stitched
 target_sources(shl_reyes PRIVATE stitch.cpp)
+# --- shpass4: mesh patches in spatial order (the split tree frees compact pieces early)
+target_sources(shl_reyes PRIVATE patchorder.cpp)

@@ -19,6 +19,7 @@
 #include "renderer/reyes/patch.h"
 #include "renderer/reyes/points.h"
 #include "renderer/reyes/polygon.h"
+#include "renderer/reyes/patchorder.h"
 #include "renderer/reyes/polygonmesh.h"
 #include "renderer/reyes/quadric.h"
 #include "renderer/reyes/query.h"
@@ -1013,6 +1014,7 @@ void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints 
   // deformation block (matched primitive by primitive) and the geometry of
   // an area light.
   if (mesh->patches.size() >= 2 && !st_->motionBlock.open && SharedAttributes()->areaLight < 0) {
+    SortPatchesSpatially(params, vertices, mesh->patches);  // --- shpass4: compact halves (patchorder.h)
     mesh->params = params;
     mesh->vertices.assign(vertices.begin(), vertices.end());
     auto prim = std::make_unique<PolygonMesh>();

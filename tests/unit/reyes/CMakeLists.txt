@@ -49,3 +49,4 @@ shl_add_unit_test(reyes_dicerate SOURCES dicerate_test.cpp DEPS shl_reyes shl_im
 # occlmap: occlusion maps (Display "shadow" "append", occlusion("map", ...)) and Quantize for output variables
 shl_add_unit_test(reyes_occlmap SOURCES occlmap_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_occlmap_test shrender)
+shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_imageio)  # --- shpass4: mesh patches in spatial order
