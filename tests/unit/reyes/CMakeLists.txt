@@ -58,3 +58,4 @@ shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- 
 shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_imageio)
 # sweep: RIB as Aqsis' examples write it (scripts/compare-aqsis findings)
 shl_add_unit_test(reyes_sweep SOURCES sweep_test.cpp DEPS shl_reyes shl_imageio)
+shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_imageio)  # --- shpass4: mesh patches in spatial order
