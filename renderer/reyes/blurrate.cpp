@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 
 #include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/motion.h"
@@ -19,7 +20,8 @@ DVec3 BoxCorner(const Box& b, int c) {
 }
 
 // The pixels the slowest corner of p's bound moves over the shutter, at the
-// speed of its slowest motion segment; 0 when a corner is behind the eye.
+// speed of its slowest motion segment over the part of the shutter its
+// keys span; 0 when a corner is behind the eye.
 double LeastTravel(const Options& o, const Camera& cam, const Primitive& p) {
   const MotionKeys& m = *p.motion;
   const Box still = p.CameraBound();
@@ -48,7 +50,11 @@ double LeastTravel(const Options& o, const Camera& cam, const Primitive& p) {
     if (dt > 0) speed = std::min(speed, least / dt);
     std::copy(after, after + 8, before);
   }
-  return speed < 1e300 ? speed * (double(o.shutter[1]) - double(o.shutter[0])) : 0;
+  // It moves only while the shutter overlaps its keys' times (before the
+  // first key and after the last it holds still).
+  const double moving = std::min(double(o.shutter[1]), double(m.times.back())) -
+                        std::max(double(o.shutter[0]), double(m.times.front()));
+  return speed < 1e300 ? speed * std::max(moving, 0.0) : 0;
 }
 
 // The least radius in pixels of the circle of confusion over the bound's depth.
@@ -73,6 +79,18 @@ float BlurShadingRateScale(const Options& o, const Camera& cam, const Primitive&
     scale *= std::max(1.0, kShadingRatePerCoc * a.focusFactor * coc * coc);
   }
   return float(std::min(scale, 1e6));
+}
+
+void UnifyRateGroupScales(std::span<const std::unique_ptr<Primitive>> prims) {
+  std::unordered_map<const void*, float> least;
+  for (const auto& p : prims)
+    if (const void* g = p ? p->RateGroup() : nullptr) {
+      auto [it, fresh] = least.try_emplace(g, p->shadingRateScale);
+      if (!fresh) it->second = std::min(it->second, p->shadingRateScale);
+    }
+  if (least.empty()) return;
+  for (const auto& p : prims)
+    if (const void* g = p ? p->RateGroup() : nullptr) p->shadingRateScale = least[g];
 }
 
 // The request (renderer.h): the factors are attributes, as in PRMan.

@@ -11,8 +11,11 @@
 //     pixels of its circle of confusion over its depth (0 when the bound
 //     holds the focal plane);
 // Aqsis' rule and constants, so that a scene dices as there when the
-// factors are 1 (Aqsis' default; ours is 0, off).
+// factors are 1 (the default, as in Aqsis; 0 turns a factor off).
 #pragma once
+
+#include <memory>
+#include <span>
 
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/primitive.h"
@@ -23,5 +26,11 @@ namespace shl::reyes {
 // over its motion and displacement is `bound`): 1 when neither factor is
 // on, nothing blurs, or the bound reaches behind the eye.
 float BlurShadingRateScale(const Options& o, const Camera& cam, const Primitive& p, const Box& bound);
+
+// Primitives that fix one dicing rate together (the faces of a subdivision
+// mesh, Primitive::RateGroup) all take the least scale among them, before
+// any of them fixes the rate: otherwise the rate would follow whichever
+// face came first, which depends on the threads.
+void UnifyRateGroupScales(std::span<const std::unique_ptr<Primitive>> prims);
 
 }  // namespace shl::reyes

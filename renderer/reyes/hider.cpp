@@ -1151,9 +1151,17 @@ void RenderFrame(const Options& o, const FrameShading& shading, std::vector<std:
       Primitive& p = *prims[size_t(i)];
       p.frameIndex = int(i);
       const Box b = bounds[size_t(i)] = DisplacedBound(p);
-      double r[4];
       if (b.Empty() || !IsFinite(b.lo) || !IsFinite(b.hi)) continue;
       p.shadingRateScale = BlurShadingRateScale(o, cam, p, b);  // before any dicing rate is fixed
+    }
+  });
+  UnifyRateGroupScales(prims);
+  ParallelFor(0, int64_t(prims.size()), 64, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      Primitive& p = *prims[size_t(i)];
+      const Box& b = bounds[size_t(i)];
+      double r[4];
+      if (b.Empty() || !IsFinite(b.lo) || !IsFinite(b.hi)) continue;
       if (RasterBound(cam, b, r)) (void)p.SetDiceRate(cam, MicroSide(p), o.gridSize);
     }
   });

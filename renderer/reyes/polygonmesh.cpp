@@ -114,6 +114,7 @@ void PolygonMesh::Split(bool, std::vector<std::unique_ptr<Primitive>>& out) cons
     child.eyeSplits = eyeSplits;
     child.frameIndex = frameIndex;
     child.motion = motion;
+    child.shadingRateScale = shadingRateScale;
   };
   if (hi - lo == 1) {
     std::unique_ptr<BilinearPatch> patch = MakeFacePatch(mesh->params, mesh->vertices, mesh->patches[size_t(lo)]);

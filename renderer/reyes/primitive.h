@@ -68,6 +68,9 @@ class Primitive {
   // polygonmesh.h) whose splits only partition it: the hider counts them
   // neither as eye splits nor against its per-bucket limit on pieces.
   virtual bool Aggregate() const { return false; }
+  // --- mblur2: what primitives that fix one dicing rate together share
+  // (a subdivision mesh's faces: its rate table); null for the others.
+  virtual const void* RateGroup() const { return nullptr; }
   // Lengths along u and v: in raster pixels when raster is true (all points
   // in front of the eye), else in camera space. Each is the longest lattice
   // step times the steps per side, i.e. the length at the densest place.

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <string>
 
+#include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/dynamicload.h"
 #include "renderer/reyes/procedural.h"
@@ -366,6 +367,9 @@ std::vector<std::unique_ptr<Primitive>> Renderer::ExpandLazily(const ProceduralP
   swapState();
   // What it made is part of the procedural: seeded with its frame index
   // (and split path); pieces with NaN or infinite points are dropped.
+  // Their blur scales its ShadingRate as for the frame's own primitives
+  // (blurrate.h), before any of them fixes a dicing rate.
+  const reyes::Camera camera(CurrentOptions());
   size_t kept = 0, degenerate = 0;
   for (auto& piece : made) {
     const Box b = DisplacedBound(*piece);
@@ -374,9 +378,11 @@ std::vector<std::unique_ptr<Primitive>> Renderer::ExpandLazily(const ProceduralP
       continue;
     }
     piece->frameIndex = p.frameIndex;
+    if (!b.Empty()) piece->shadingRateScale = BlurShadingRateScale(CurrentOptions(), camera, *piece, b);
     made[kept++] = std::move(piece);
   }
   made.resize(kept);
+  UnifyRateGroupScales(made);
   if (degenerate > 0) {
     SetWhere(&p.Call().where);
     Warn(ProceduralName(p.Call()) + ": " + std::to_string(degenerate) + " primitive(s) with NaN or infinite points skipped");

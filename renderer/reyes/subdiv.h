@@ -36,6 +36,7 @@ class SubdivFace : public ParametricSurface {
   double BoundPad() const override { return 0.25; }
   // The mesh's rates (computed once, by the first face that asks).
   bool SetDiceRate(const Camera& camera, double microSide, int gridSize) override;
+  const void* RateGroup() const override { return rate.get(); }
   // The surface's dice, edge vertices moved onto coarser neighbours'
   // polylines, then vertex, varying and face-varying variables evaluated
   // by OpenSubdiv instead of interpolated bilinearly.

@@ -1,7 +1,7 @@
 // GeometricApproximation "motionfactor" / "focusfactor" (blurrate.h): a
 // primitive that blurs dices coarser by the closed-form factor, covers the
-// same pixels, and renders as before when the factors are off (0, the
-// default).
+// same pixels, and renders as without them when nothing blurs (the
+// factors are 1 by default, as in Aqsis; 0 turns them off).
 #include <cmath>
 #include <string>
 
@@ -48,18 +48,44 @@ TEST(BlurRate, AMovingSquareDicesCoarserByItsTravel) {
   EXPECT_NEAR(MeanAlpha(b.image), 256.0 / 4096, 0.002);
 }
 
-TEST(BlurRate, FactorsOffOrWithoutBlurChangeNothing) {
-  // The default is factor 1, and a factor without a shutter that opens,
-  // or without depth of field, renders the same bits as factor 0.
+TEST(BlurRate, FactorsChangeNothingWithoutBlur) {
+  const std::string off = "GeometricApproximation \"motionfactor\" 0\nGeometricApproximation \"focusfactor\" 0\n";
+  const std::string on = "GeometricApproximation \"motionfactor\" 4\nGeometricApproximation \"focusfactor\" 4\n";
+  // Motion keys but a shutter that does not open: factor 4 and factor 0
+  // render the same bits and micropolygons.
+  FrameReport a, b;
+  const Rendered closedOff = RenderRib(Scene("", off, kMotion), 0, nullptr, &a);
+  const Rendered closedOn = RenderRib(Scene("", on, kMotion), 0, nullptr, &b);
+  ASSERT_EQ(closedOff.error, "");
+  ASSERT_EQ(closedOn.error, "");
+  EXPECT_EQ(closedOff.image.pixels, closedOn.image.pixels);
+  EXPECT_EQ(a.micropolygons, b.micropolygons);
+  // An open shutter but nothing moving: the same.
+  FrameReport c, d;
+  const Rendered stillOff = RenderRib(Scene("Shutter 0 1\n", off, ""), 0, nullptr, &c);
+  const Rendered stillOn = RenderRib(Scene("Shutter 0 1\n", on, ""), 0, nullptr, &d);
+  ASSERT_EQ(stillOff.error, "");
+  EXPECT_EQ(stillOff.image.pixels, stillOn.image.pixels);
+  EXPECT_EQ(c.micropolygons, d.micropolygons);
+  // Under blur the default is factor 1: the same bits as an explicit 1.
   const Rendered plain = RenderRib(Scene("Shutter 0 1\n", "", kMotion));
   const Rendered one = RenderRib(Scene("Shutter 0 1\n", "GeometricApproximation \"motionfactor\" 1\n", kMotion));
   ASSERT_EQ(plain.error, "");
   EXPECT_EQ(plain.image.pixels, one.image.pixels);
-  const Rendered still = RenderRib(Scene("", "", ""));
-  const Rendered stillFactors =
-      RenderRib(Scene("", "GeometricApproximation \"motionfactor\" 0\nGeometricApproximation \"focusfactor\" 0\n", kMotion));
-  ASSERT_EQ(still.error, "");
-  EXPECT_EQ(still.image.pixels, stillFactors.image.pixels);
+}
+
+TEST(BlurRate, TravelCountsOnlyTheShutterTheKeysSpan) {
+  // Keys over [0, 0.5] in a shutter [0, 1]: the square travels its 32
+  // pixels in the first half and holds still after, so it dices as a
+  // square moving 32 pixels over the whole shutter, not 64.
+  FrameReport half, whole;
+  const Rendered a = RenderRib(
+      Scene("Shutter 0 1\n", "", "MotionBegin [0 0.5]\nTranslate 0 0 0\nTranslate 2 0 0\nMotionEnd\n"), 0, nullptr, &half);
+  const Rendered b = RenderRib(Scene("Shutter 0 1\n", "", kMotion), 0, nullptr, &whole);
+  ASSERT_EQ(a.error, "");
+  ASSERT_EQ(b.error, "");
+  EXPECT_NEAR(double(half.micropolygons) / double(whole.micropolygons), 1.0, 0.2)
+      << half.micropolygons << " and " << whole.micropolygons << " micropolygons";
 }
 
 TEST(BlurRate, AnOutOfFocusSquareDicesCoarserByItsCircleOfConfusion) {
