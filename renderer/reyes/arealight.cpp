@@ -5,6 +5,7 @@
 
 #include "renderer/reyes/rayscene.h"
 #include "renderer/reyes/raytracing.h"
+#include "renderer/reyes/traceshadeops.h"
 #include "shadeops/sh/sampling.h"
 #include "util/random.h"
 
@@ -122,6 +123,16 @@ Status GridAreaLight::Weigh(const sl::IlluminanceQuery& q, int k, const float* P
     batch.emplace_back(from, d / dist, bias, far);
     batch.back().time = times_[size_t(i)];
     owner.push_back(i);
+  }
+  if (rays_->AnyTransmissive() && frame_) {
+    // Partly transparent occluders: each ray's light is scaled by what
+    // passes through them, as transmission() and shadow("raytrace") take it.
+    std::vector<Vec3> T;
+    const TraceCall call{*rays_, *frame_, grid_, q.n, nullptr};
+    if (Status s = TransmittanceAlong(call, batch, salt_ * 0x9E3779B97F4A7C15ull + uint64_t(k), T); !s.ok()) return s;
+    for (size_t r = 0; r < batch.size(); ++r)
+      for (int c = 0; c < 3; ++c) Cl[size_t(owner[r]) * 3 + c] *= T[r][c];
+    return {};
   }
   rays_->Occluded(batch, RayKind::Transmission);  // shadow rays (--- raykinds)
   for (size_t r = 0; r < batch.size(); ++r)

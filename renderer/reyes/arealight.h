@@ -38,6 +38,7 @@
 namespace shl::reyes {
 
 class RayScene;
+struct FrameShading;
 
 inline constexpr int kDefaultAreaLightSamples = 16;
 inline constexpr int kMaxAreaLightSamples = 4096;
@@ -80,8 +81,11 @@ class AreaLightSurface {
 // points and shadows them through rays (may be null: no shadows).
 class GridAreaLight : public sl::LightGeometry {
  public:
-  GridAreaLight(const AreaLightSurface& surface, const Grid* grid, const RayScene* rays, uint64_t salt)
-      : surface_(surface), grid_(grid), rays_(rays), salt_(salt) {}
+  // frame: what shading the hits of shadow rays through partly transparent
+  // occluders needs (their shaders' Oi).
+  GridAreaLight(const AreaLightSurface& surface, const Grid* grid, const RayScene* rays, const FrameShading* frame,
+                uint64_t salt)
+      : surface_(surface), grid_(grid), rays_(rays), frame_(frame), salt_(salt) {}
   int Samples() const override { return surface_.settings.samples; }
   void Place(const sl::IlluminanceQuery& q, int k, float* P, float* N) const override;
   Status Weigh(const sl::IlluminanceQuery& q, int k, const float* P, float* Cl) const override;
@@ -90,6 +94,7 @@ class GridAreaLight : public sl::LightGeometry {
   const AreaLightSurface& surface_;
   const Grid* grid_;
   const RayScene* rays_;
+  const FrameShading* frame_;
   uint64_t salt_;
   mutable std::vector<float> weights_, times_;  // of the last Place, per point
 };

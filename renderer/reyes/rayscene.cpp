@@ -402,6 +402,7 @@ Expected<std::shared_ptr<const RayScene>> RayScene::Build(const std::vector<std:
   std::map<const Attributes*, std::shared_ptr<const Attributes>> undisplaced;  // one copy per attribute set
   for (const auto& a : out->attributes_) {
     out->transmissionHits_.push_back(a ? TransmissionHitOf(*a) : TransmissionHit::Opaque);
+    if (out->transmissionHits_.back() != TransmissionHit::Opaque) out->anyTransmissive_ = true;
     std::shared_ptr<const Attributes> hit = a;
     if (a && a->displacement) {
       auto& copy = undisplaced[a.get()];

@@ -190,6 +190,9 @@ class RayScene {
   TransmissionHit TransmissionHitOfGeometry(uint32_t g) const {
     return g < transmissionHits_.size() ? transmissionHits_[g] : TransmissionHit::Opaque;
   }
+  // Whether some geometry lets transmission rays through in part (not
+  // TransmissionHit::Opaque): shadow rays must then walk their hits.
+  bool AnyTransmissive() const { return anyTransmissive_; }
   // --- raykinds: the surface parameters at hit h (false when the scene
   // keeps none for its geometry: built without hitParameters, or disks).
   bool HitParameters(const Hit& h, HitSurface& out) const;
@@ -212,6 +215,7 @@ class RayScene {
   std::vector<RayGeometryParameters> parameters_;  // --- raykinds: by geometry id
   int64_t hitParameterBytes_ = 0;
   std::vector<TransmissionHit> transmissionHits_;  // by geometry id
+  bool anyTransmissive_ = false;
   std::vector<std::shared_ptr<const Attributes>> hitAttributes_;  // by geometry id
 };
 

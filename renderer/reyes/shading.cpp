@@ -297,7 +297,7 @@ Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
         !s.ok())
       return s;
     if (surface)
-      areaLights.push_back(std::make_unique<GridAreaLight>(*surface, &g, frame.rays.get(), uint64_t(index) * 0x9e37 + 0xa4ea));
+      areaLights.push_back(std::make_unique<GridAreaLight>(*surface, &g, frame.rays.get(), &frame, uint64_t(index) * 0x9e37 + 0xa4ea));
     lightList.Add(&ls->sh, surface ? areaLights.back().get() : nullptr);
     lightShaders.push_back(std::move(ls));
   }

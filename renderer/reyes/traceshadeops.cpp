@@ -243,6 +243,10 @@ bool BindingTracesShadows(const ShaderBinding* b) {
 
 }  // namespace
 
+Status TransmittanceAlong(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T) {
+  return Transmittance(c, batch, seed, T);
+}
+
 Status EnvironmentColors(const FrameShading& frame, const std::string& map, const std::string& space,
                          const std::vector<Vec3>& dirs, std::vector<float>& colors) {
   colors.assign(dirs.size() * 3, 0.f);

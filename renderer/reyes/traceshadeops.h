@@ -44,6 +44,12 @@ Status TraceColor(const TraceCall& c, const std::vector<sl::NamedArg>& args, con
 Status TraceTransmission(const TraceCall& c, const std::vector<sl::NamedArg>& args,
                          const std::vector<sl::NamedArg>& options, float* out);
 
+// The per-channel transmittance of each ray of batch (transmission rays)
+// over [tnear, tfar]: the product of (1 - opacity) of the surfaces it
+// crosses, their opacities as transmission() takes them (the hit shaders'
+// Oi or the Opacity attribute, Attribute "shade" "transmissionhitmode").
+Status TransmittanceAlong(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T);
+
 // shadow("raytrace", Ps, ...) in a light shader: 1 - transmission from Ps
 // to the light (at Ps - L; option "__L" carries the light shader's L), per
 // channel (3 floats per point).

@@ -72,6 +72,29 @@ TEST(AreaLight, ADiskLightGivesTheIrradianceOfItsFormFactor) {
   std::printf("disk light: worst irradiance error %.4f at 256 samples\n", worst);
 }
 
+TEST(AreaLight, AHalfOpaqueSheetPassesHalfTheLight) {
+  WriteIrradianceSurface();
+  WriteShader("diskemit",
+              "light diskemit(float area = 1) {\n"
+              "  illuminate(P, N, PI / 2) { Cl = area * (normalize(L) . normalize(N)) / (L . L) / PI; } }\n");
+  // The disk light of the test above, with a sheet of Opacity 0.5 between
+  // it and the ground (hidden from the camera behind the ground): its
+  // shader's Oi halves every shadow ray's light, as transmission() would.
+  const std::string above =
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [256] \"string shadows\" [\"on\"]\nAreaLightSource \"diskemit\" 1 \"area\" [" +
+      std::to_string(std::numbers::pi) + "]\nTranslate 0 0 0.8\nRotate 180 1 0 0\nDisk 0 1 360\nAttributeEnd\n"
+      "AttributeBegin\nAttribute \"visibility\" \"int transmission\" [1]\nOpacity [0.5 0.5 0.5]\n"
+      "Surface \"constant\"\nPolygon \"P\" [-3 -3 0.4  3 -3 0.4  3 3 0.4  -3 3 0.4]\nAttributeEnd";
+  const Rendered r = RenderRib(GroundView("Surface \"irradiance\"", above));
+  ASSERT_EQ(r.error, "");
+  for (int k = -4; k <= 4; k += 2)
+    for (int y = 2; y <= 6; y += 2) {
+      const double x = 2.0 * k / 9, yy = 2.0 * (y - 4) / 9;
+      EXPECT_NEAR(r.image.At(4 + k, y)[0], 0.5 * DiskFormFactor(1, 0.8, std::hypot(x, yy)), 0.01)
+          << "at x " << x << " y " << yy;
+    }
+}
+
 // A rectangle light of width w = 1 along x (long along y) at height 1 over
 // the ground, and a half-plane occluder at height 1/2 over x < 0: the
 // visible fraction of the light at ground point x is clamp(1/2 + x, 0, 1),
