@@ -194,6 +194,13 @@ Expected<uint32_t> Scene::AddMovingMesh(std::span<const TriangleMesh> steps, con
 RTCGeometry Scene::Impl::NewTriangles(std::span<const TriangleMesh> steps, const std::string& name, uint32_t mask,
                                       std::string& error) {
   const TriangleMesh& first = steps[0];
+  // Embree built without EMBREE_RAY_MASK (its own default is off; Debian's
+  // has it on) ignores masks, and every ray kind would see every object:
+  // refuse rather than trace wrong.
+  if (mask != kAllRays && !rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_RAY_MASK_SUPPORTED)) {
+    error = name + ": this Embree was built without ray masks (EMBREE_RAY_MASK), which ray kinds need";
+    return nullptr;
+  }
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryMask(geom, mask);
   if (steps.size() > 1) rtcSetGeometryTimeStepCount(geom, unsigned(steps.size()));
