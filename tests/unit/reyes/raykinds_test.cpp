@@ -179,6 +179,35 @@ TEST(HitShading, SeesTheHitPrimitivesParameters) {
   EXPECT_NEAR(r.image.At(4, 4)[2], 0.1, 1e-3);
 }
 
+// The ray scene is built in camera space turned to the world's axes
+// (tracespace.h): under a camera tilted by 20 degrees and turned by 30,
+// transmission rays still see only transmission objects and take their
+// shaders' Oi, and a hit seen by a ray straight up in world space has the
+// sheet's s, t and derivative lengths. The centre pixel sees the origin.
+TEST(RayKinds, ATiltedCameraTracesTheSameKindsAndParameters) {
+  WriteKindShaders();
+  const auto tilted = [](std::string rib) {
+    const std::string camera = "Translate 0 0 1\n";
+    rib.replace(rib.find(camera), camera.size(), camera + "Rotate 20 1 0 0\nRotate 30 0 0 1\n");
+    return rib;
+  };
+  WriteShader("halfoi", R"(surface halfoi() { Oi = 0.5; Ci = Oi * Cs; })");
+  const std::string vis = std::string(kTransmissionOnly) + "\nOpacity [1 1 1]\n";
+  EXPECT_NEAR(Red(tilted(GroundView("Surface \"kindtransmit\"", Sheet(0.5f, vis + "Surface \"halfoi\"")))), 0.5, 1e-3);
+  // A specular-only sheet is not in the transmission rays' way.
+  EXPECT_NEAR(Red(tilted(GroundView("Surface \"kindtransmit\"",
+                                    Sheet(0.5f, std::string(kSpecularOnly) + "\nSurface \"halfoi\"")))),
+              1.0, 1e-3);
+  WriteShader("worldup", R"(surface worldup() { Ci = trace(P, vector "world" (0, 0, 1)); Oi = 1; })");
+  WriteShader("stdcolor", R"(surface stdcolor() { Ci = color(s, t, length(dPdu) / 10); Oi = 1; })");
+  const Rendered r =
+      RenderRib(tilted(GroundView("Surface \"worldup\"", Sheet(0.5f, std::string(kSpecularOnly) + "\nSurface \"stdcolor\""))));
+  ASSERT_EQ(r.error, "");
+  EXPECT_NEAR(r.image.At(4, 4)[0], 0.5, 2e-3);
+  EXPECT_NEAR(r.image.At(4, 4)[1], 0.5, 2e-3);
+  EXPECT_NEAR(r.image.At(4, 4)[2], 1.0, 2e-3);
+}
+
 TEST(HitShading, ADisplacedTracedSurfaceKeepsItsParameters) {
   // The sheet lifted by its displacement shader and traced displaced
   // (`Attribute "trace" "displacements"`): its s where the rays meet it,
