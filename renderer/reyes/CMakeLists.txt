@@ -2,7 +2,7 @@ shl_add_library(reyes
   SOURCES options.cpp filter.cpp grid.cpp primitive.cpp quadric.cpp polygon.cpp shading.cpp gridcache.cpp hider.cpp
           display.cpp renderer.cpp
           frames.cpp maketextures.cpp channels.cpp outputvars.cpp motion.cpp
-          triangulate.cpp bicubic.cpp nupatch.cpp
+          triangulate.cpp bicubic.cpp teapot.cpp nupatch.cpp
           subdiv.cpp points.cpp curves.cpp
           object.cpp procedural.cpp
   PUBLIC_DEPS shl_ri shl_sl shl_util

@@ -28,6 +28,7 @@
 #include "renderer/reyes/raytracing.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/subdiv.h"
+#include "renderer/reyes/teapot.h"
 #include "renderer/reyes/traceshadeops.h"
 #include "renderer/sl/bake3d.h"
 #include "renderer/sl/compiler.h"
@@ -126,8 +127,35 @@ void Renderer::Fail(const std::string& message) {
 }
 
 void Renderer::Unsupported(const char* request) { Warn(std::string(request) + ": not supported yet, ignored"); }
-void Renderer::Geometry(std::string_view type, const ri::ParamList&) {
-  Warn("Geometry \"" + std::string(type) + "\": no built-in geometry of that name (shrender has none), ignored");
+// Geometry "teapot" is Newell's 32 patches (teapot.h), each made as
+// Patch "bicubic" "P" [16 points] with Basis "bezier" 3 "bezier" 3 would
+// make it in the current attributes and transform; the RIB's own Basis is
+// left as it is. Constant parameters ("constant color Cs") go to every
+// patch; other storage classes have no meaning for it and are ignored.
+void Renderer::Geometry(std::string_view type, const ri::ParamList& params) {
+  if (type != "teapot")
+    return Warn("Geometry \"" + std::string(type) +
+                "\": no built-in geometry of that name (shrender has \"teapot\"), ignored");
+  Attributes bezier = *SharedAttributes();
+  bezier.uBasis = bezier.vBasis = ri::Matrix{-1, 3, -3, 1, 3, -6, 3, 0, -3, 3, 0, 0, 1, 0, 0, 0};
+  bezier.uStep = bezier.vStep = 3;
+  ri::ParamList patch;
+  patch.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point});
+  for (const ri::Param& p : params) {
+    if (p.decl.storage == ri::StorageClass::Constant && !p.untyped && p.name != "P" && p.name != "Pw")
+      patch.params.push_back(p);
+    else
+      Warn("Geometry \"teapot\": parameter \"" + p.name + "\" ignored (only constant ones apply)");
+  }
+  for (const auto& indices : kTeapotPatches) {
+    // P is params[0]; the constant parameters were added after it.
+    std::vector<float>& P = patch.params[0].floats;
+    P.clear();
+    for (int i : indices) P.insert(P.end(), kTeapotPoints[i].begin(), kTeapotPoints[i].end());
+    PatchMeshResult r = MakePatchMesh("bicubic", 4, "nonperiodic", 4, "nonperiodic", patch, bezier);
+    if (!r.error.empty()) return Warn("Geometry \"teapot\": " + r.error + ", skipped");
+    for (auto& p : r.patches) AddPrimitive(std::move(p));
+  }
 }
 
 Attributes& Renderer::MutableAttributes() {

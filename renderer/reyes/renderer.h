@@ -322,8 +322,9 @@ class Renderer : public ri::RiTarget {
   std::mutex expansionMutex_;
   bool expandingWhileRendering_ = false;
   ri::Frontend* frameSource_ = nullptr;  // delivers the frame being rendered
-  // --- compat: Geometry "name" (Aqsis' built-in "teapot"): no named
-  // geometry is built in, so the request is one warning instead of nothing
+  // --- compat: Geometry "teapot" (the built-in Utah teapot of PRMan, BMRT
+  // and Aqsis): Newell's 32 Bezier patches (teapot.h); any other name is
+  // one warning and draws nothing
  public:
   void Geometry(std::string_view type, const ri::ParamList& params) override;
   // --- mblur2: GeometricApproximation "motionfactor" / "focusfactor"
