@@ -1,7 +1,10 @@
 // The Utah teapot's control data: Martin Newell's 1975 teapot, 306 points
 // and 32 bicubic Bezier patches, as published in the "teapot" file of the
 // Newell teaset (the data listing of points and 1-based patch indices,
-// here 0-based). Only the numbers are taken; the layout is this file's.
+// here 0-based; the copy read was the plain listing data/teapot of the
+// public GitHub repository luser-dr00g/xpost). Only the numbers are taken;
+// the layout is this file's. The listing's points 205, 206, 216 and 223
+// (1-based; tiny offsets of the knob's top) are in no patch.
 #include "renderer/reyes/teapot.h"
 
 namespace shl::reyes {
