@@ -10,33 +10,21 @@
 #include <gtest/gtest.h>
 
 #include "renderer/reyes/arealight.h"
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
 namespace {
 
-void WriteShader(const std::string& name, const std::string& source) {
-  std::ofstream(TestDir() + name + ".sl") << source;
-}
+using raytest::DiskFormFactor;
+using raytest::WriteShader;
 
 // An orthographic view up the +z axis of a 2 x 2 ground square at world
 // z = 0, 9 x 9 pixels, one unjittered sample each: pixel (4 + k, y) sees
 // x = 2k/9. `above` is the rest of the world (lights, occluders); its
 // light "1" is switched on for the ground.
 std::string GroundView(const std::string& surface, const std::string& above) {
-  return "Format 9 9 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nQuantize \"rgba\" 0 0 0 0\n"
-         "ShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n" +
-         above + "\nIlluminate 1 1\nAttributeBegin\n" + surface +
-         "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nWorldEnd\n";
-}
-
-// Cosine-weighted form factor from a point to a parallel disk of radius r
-// at height h whose axis passes at distance a from the point.
-double DiskFormFactor(double r, double h, double a) {
-  if (a < 1e-9) return r * r / (r * r + h * h);
-  const double H = h / a, R = r / a;
-  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
+  return raytest::GroundView("Attribute \"visibility\" \"int trace\" [1]\n" + above + "\nIlluminate 1 1\n", surface, "");
 }
 
 // The ground's irradiance from the lights (cosine at the receiver).

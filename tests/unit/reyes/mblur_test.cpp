@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -84,21 +85,11 @@ TEST(MotionBlur, ThreeKeysUnderDepthOfFieldRenderTheSameOnAnyThreadCount) {
   EXPECT_GT(Sum(one.image, 3), 100);
 }
 
-// Cosine-weighted occlusion of a point by a parallel disk of radius r at
-// height h whose axis passes at distance a from the point (the
-// differential-area-to-disk form factor).
-double DiskFormFactor(double r, double h, double a) {
-  if (a < 1e-9) return r * r / (r * r + h * h);
-  const double H = h / a, R = r / a;
-  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
-}
-
-// The camera of the occlusion tests: a 2 x 2 ground at z = 0 seen
-// orthographically from below in 9 x 9 pixels of one unjittered sample
-// each, float output.
-const std::string kGroundCamera =
-    "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\n"
-    "PixelSamples 1 1\nPixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\n";
+// The occlusion tests see a 2 x 2 ground at z = 0 orthographically from
+// below in 9 x 9 pixels of one unjittered sample each, float output
+// (raytest::kGroundOptions).
+using raytest::DiskFormFactor;
+using raytest::kGroundOptions;
 
 TEST(MotionBlur, OcclusionRaysAreSpreadOverTheShutter) {
   std::ofstream(TestDir() + "occlmoving.sl")
@@ -107,7 +98,7 @@ TEST(MotionBlur, OcclusionRaysAreSpreadOverTheShutter) {
   // one unjittered sample: pixel (4 + k, 4) sees x = 2k/9) under a disk of
   // radius 1 at height 0.8 that slides from above the origin to x = 4 over
   // the first half of the shutter and rests there for the second.
-  const std::string rib = kGroundCamera +
+  const std::string rib = kGroundOptions +
       "ShadingInterpolation \"smooth\"\nShutter 0 1\nTranslate 0 0 1\nWorldBegin\n"
       "Attribute \"visibility\" \"int trace\" [1]\nAttributeBegin\nSurface \"occlmoving\"\n"
       "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\nAttributeBegin\n"
@@ -135,7 +126,7 @@ TEST(MotionBlur, AMovingSurfaceDoesNotOccludeItself) {
   // The ground alone, rising along its normal by 0.5 over the shutter: it is
   // shaded at shutter open, so rays that met its own later positions would
   // make it occlude itself completely; nothing else is there, so 0.
-  const std::string rib = kGroundCamera +
+  const std::string rib = kGroundOptions +
       "Shutter 0 1\nTranslate 0 0 1\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\n"
       "Surface \"occlself\"\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 0 0 0.5\nMotionEnd\n"
       "Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n";

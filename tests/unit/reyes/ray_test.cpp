@@ -10,15 +10,15 @@
 #include "renderer/reyes/renderer.h"
 #include "ptc/ptcfile.h"
 #include "renderer/ri/parser.h"
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 #include "util/imageio.h"
 
 namespace shl::reyes {
 namespace {
 
-void WriteShader(const std::string& name, const std::string& source) {
-  std::ofstream(TestDir() + name + ".sl") << source;
-}
+using raytest::DiskFormFactor;
+using raytest::WriteShader;
 
 struct Frame {
   std::string error;
@@ -63,15 +63,6 @@ std::string GroundView(const std::string& surface, const std::string& above) {
 std::string InsideSphere(const std::string& sphere, const std::string& polygon) {
   return "Format 8 8 1\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" + sphere +
          "\nSphere 4 -4 4 360\nAttributeEnd\n" + polygon + "\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nWorldEnd\n";
-}
-
-// Cosine-weighted occlusion of a point by a parallel disk of radius r at
-// height h whose axis passes at distance a from the point (the
-// differential-area-to-disk form factor).
-double DiskFormFactor(double r, double h, double a) {
-  if (a < 1e-9) return r * r / (r * r + h * h);
-  const double H = h / a, R = r / a;
-  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
 }
 
 TEST(Occlusion, ADiskAboveTheGroundOccludesItsFormFactor) {

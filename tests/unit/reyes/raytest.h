@@ -1,8 +1,10 @@
 // Test helpers shared by the ray-tracing tests (trace_test.cpp,
-// raykinds_test.cpp): shaders written beside the test RIB, a record of a
-// render's warnings, and a ground square seen straight on.
+// raykinds_test.cpp, ray_test.cpp, area_test.cpp, mblur_test.cpp): shaders
+// written beside the test RIB, a record of a render's warnings, a ground
+// square seen straight on, and the form factor of a disk over it.
 #pragma once
 
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <string>
@@ -38,11 +40,24 @@ struct Warnings : ErrorHandler {
 // and camera space differ by the translation only. `world` opens the world
 // block (attributes for the ground and everything `above` it, which lies
 // behind the ground as the camera sees it).
+// The options of that view, float output (before its camera transform).
+inline const std::string kGroundOptions =
+    "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
+    "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\n";
+
 inline std::string GroundView(const std::string& world, const std::string& surface, const std::string& above) {
-  return "Format 9 9 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 0.25\nShadingInterpolation \"smooth\"\n"
-         "Translate 0 0 1\nWorldBegin\n" + world + "AttributeBegin\n" +
+  return kGroundOptions + "ShadingInterpolation \"smooth\"\nTranslate 0 0 1\nWorldBegin\n" + world + "AttributeBegin\n" +
          surface + "\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n" + above + "\nWorldEnd\n";
+}
+
+// Cosine-weighted form factor from a point to a parallel disk of radius r
+// at height h whose axis passes at distance a from the point (the
+// differential-area-to-disk form factor: the point's cosine-weighted
+// occlusion by the disk, or its irradiance from a disk of radiance 1/pi).
+inline double DiskFormFactor(double r, double h, double a) {
+  if (a < 1e-9) return r * r / (r * r + h * h);
+  const double H = h / a, R = r / a;
+  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
 }
 
 }  // namespace shl::reyes::raytest

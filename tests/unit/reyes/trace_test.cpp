@@ -19,6 +19,7 @@ namespace shl::reyes {
 namespace {
 
 using raytest::Warnings;
+using raytest::DiskFormFactor;
 using raytest::WriteShader;
 
 // The ground square of raytest::GroundView, everything in the world
@@ -40,14 +41,6 @@ std::string InsideSphere(const std::string& sphere, const std::string& polygon) 
   return "Format 8 8 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 30\nWorldBegin\nAttribute \"visibility\" \"int trace\" [1]\nAttributeBegin\n" + sphere +
          "\nSphere 4 -4 4 360\nAttributeEnd\nAttributeBegin\n" + polygon +
          "\nPolygon \"P\" [-1 -1 1  1 -1 1  1 1 1  -1 1 1]\nAttributeEnd\nWorldEnd\n";
-}
-
-// Cosine-weighted form factor of a parallel disk of radius r at height h
-// from a point at distance a from its axis.
-double DiskFormFactor(double r, double h, double a) {
-  if (a < 1e-9) return r * r / (r * r + h * h);
-  const double H = h / a, R = r / a;
-  return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
 }
 
 TEST(Transmission, AHalfOpaqueSheetPassesHalfAndSheetsMultiply) {
