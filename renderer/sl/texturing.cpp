@@ -452,6 +452,26 @@ float Pcf2x2(const Image& d, float s, float t, float depth, float bias) {
          (1 - fx) * fy * Occluded(d, x0, y0 + 1, depth, bias) + fx * fy * Occluded(d, x0 + 1, y0 + 1, depth, bias);
 }
 
+// The fraction of `samples` stratified, jittered texels of the box of
+// half-extent (hs, ht) around (s, t) that lie nearer the view than
+// depth - bias: how much of the point is hidden from that direction. A box
+// under half a texel takes the 2x2 percentage-closer filter; the jitter is
+// a hash of the point and seed, so results are repeatable.
+float OccludedFraction(const Image& d, float s, float t, float hs, float ht, float depth, float bias, int samples,
+                       int point, int32_t seed) {
+  if (hs * d.width <= 0.5f && ht * d.height <= 0.5f) return Pcf2x2(d, s, t, depth, bias);
+  const int side = std::max(1, int(std::lround(std::sqrt(float(samples)))));
+  float acc = 0;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const uint32_t h = HashInts(point, x, y, seed);
+      const float jx = float(h & 0xffff) / 65536.f, jy = float(h >> 16) / 65536.f;
+      const float ss = s + hs * (2 * (x + jx) / side - 1), tt = t + ht * (2 * (y + jy) / side - 1);
+      acc += Occluded(d, int(std::floor(ss * d.width)), int(std::floor(tt * d.height)), depth, bias);
+    }
+  return acc / float(side * side);
+}
+
 }  // namespace
 
 void ForgetShadowMaps() {
@@ -517,24 +537,8 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
     float hs = 0.5f * (o.swidth * std::max(std::abs(dsdx), std::abs(dsdy)) + o.sblur);
     float ht = 0.5f * (o.twidth * std::max(std::abs(dtdx), std::abs(dtdy)) + o.tblur);
     const Image& d = m.depth;
-    float result;
-    if (hs * d.width <= 0.5f && ht * d.height <= 0.5f) {
-      result = Pcf2x2(d, s, t, depth[size_t(i)], bias);
-    } else {
-      // Stratified samples over the box (jitter from a hash of the point, so
-      // results are repeatable).
-      int samples = std::clamp(int(FilterOptions::At(fo.samples, i, 16)), 1, 1024);
-      int side = std::max(1, int(std::lround(std::sqrt(float(samples)))));
-      float acc = 0;
-      for (int y = 0; y < side; ++y)
-        for (int x = 0; x < side; ++x) {
-          uint32_t h = HashInts(i, x, y, 0x5eed);
-          float jx = float(h & 0xffff) / 65536.f, jy = float(h >> 16) / 65536.f;
-          float ss = s + hs * (2 * (x + jx) / side - 1), tt = t + ht * (2 * (y + jy) / side - 1);
-          acc += Occluded(d, int(std::floor(ss * d.width)), int(std::floor(tt * d.height)), depth[size_t(i)], bias);
-        }
-      result = acc / float(side * side);
-    }
+    const int samples = std::clamp(int(FilterOptions::At(fo.samples, i, 16)), 1, 1024);
+    const float result = OccludedFraction(d, s, t, hs, ht, depth[size_t(i)], bias, samples, i, 0x5eed);
     int comps = Components(a[0].type);
     for (int k = 0; k < comps; ++k) a[0].f[size_t(i) * a[0].stride + k] = result;
   });
@@ -564,25 +568,6 @@ struct OcclusionView {
   const DepthMap* map;
   Vec3 towardCamera;
 };
-
-// The fraction of `samples` stratified, jittered texels of the box of
-// half-extent (hs, ht) around (s, t) that lie nearer the view than
-// depth - bias: how much of the point is hidden from that direction.
-float OccludedFraction(const Image& d, float s, float t, float hs, float ht, float depth, float bias, int samples,
-                       int point, int view) {
-  if (hs * d.width <= 0.5f && ht * d.height <= 0.5f) return Pcf2x2(d, s, t, depth, bias);
-  const int side = std::max(1, int(std::lround(std::sqrt(float(samples)))));
-  float acc = 0;
-  for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x) {
-      const uint32_t h = HashInts(point, x, y, 0x0cc1 + view);
-      const float jx = float(h & 0xffff) / 65536.f, jy = float(h >> 16) / 65536.f;
-      const float ss = s + hs * (2 * (x + jx) / side - 1), tt = t + ht * (2 * (y + jy) / side - 1);
-      acc += Occluded(d, int(std::floor(ss * d.width)), int(std::floor(tt * d.height)), depth, bias);
-    }
-  return acc / float(side * side);
-}
-
 }  // namespace
 
 void OcclusionMapBuiltin(CallContext& c, ArgRef* a, int count) {
@@ -637,7 +622,7 @@ void OcclusionMapBuiltin(CallContext& c, ArgRef* a, int count) {
       if (!Project(*views[v].map, Pw, s, t, depth)) continue;
       const Image& d = views[v].map->depth;
       const int samples = std::max(1, int(std::lround(4 * total * w / float(views.size()))));
-      weighted += w * OccludedFraction(d, s, t, 0.5f * o.sblur, 0.5f * o.tblur, depth, bias, samples, i, int(v));
+      weighted += w * OccludedFraction(d, s, t, 0.5f * o.sblur, 0.5f * o.tblur, depth, bias, samples, i, 0x0cc1 + int(v));
     }
     SetF(a[0], i, weights > 0 ? weighted / weights : 0.f);
   });
