@@ -70,7 +70,7 @@ bool Hidden(const SurfelTree::Node& node, float extent, const Vec3& P, const Vec
   const Vec3 out = OutsideBox(node.lo, node.hi, P);
   if (highest * highest > 1.0001f * kGrazing * kGrazing * std::max(glm::dot(out, out), extent * extent)) return false;
   return highest + node.maxRadius * LargestTilt(node, N) <=
-         kGrazing * std::max(DistanceToBox(node.lo, node.hi, P), extent);
+         kGrazing * std::max(std::sqrt(glm::dot(out, out)), extent);
 }
 
 // A group's far cluster is seen from each of its points within
