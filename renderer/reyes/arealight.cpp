@@ -134,7 +134,7 @@ Status GridAreaLight::Weigh(const sl::IlluminanceQuery& q, int k, const float* P
       for (int c = 0; c < 3; ++c) Cl[size_t(owner[r]) * 3 + c] *= T[r][c];
     return {};
   }
-  rays_->Occluded(batch, RayKind::Transmission);  // shadow rays (--- raykinds)
+  rays_->OccludedInPlace(batch, RayKind::Transmission);  // shadow rays (--- raykinds); only Blocked() is read
   for (size_t r = 0; r < batch.size(); ++r)
     if (batch[r].Blocked())
       for (int c = 0; c < 3; ++c) Cl[size_t(owner[r]) * 3 + c] = 0;

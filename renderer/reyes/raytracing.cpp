@@ -105,7 +105,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
   std::vector<Ray> batch;
   std::vector<std::pair<int, int>> owners;  // (point, rays) in batch order
   auto flush = [&] {
-    if (sides == Sides::Both) rays.Occluded(batch, RayKind::Diffuse);
+    if (sides == Sides::Both) rays.OccludedInPlace(batch, RayKind::Diffuse);  // only Blocked() is read
     else OccludedFromSide(rays, batch, sides);
     size_t r = 0;
     for (auto [i, count] : owners) {
@@ -134,7 +134,7 @@ Status TraceOcclusion(const RayScene& rays, const Grid* grid, int n, const uint8
         std::vector<Ray> chunk;
         for (int k = k0; k < std::min(samples, k0 + kRaysPerStream); ++k)
           chunk.push_back(AtTime(Ray(p, sample(k, samples), bias, std::max(maxdist, bias)), times(k)));
-        if (sides == Sides::Both) rays.Occluded(chunk, RayKind::Diffuse);
+        if (sides == Sides::Both) rays.OccludedInPlace(chunk, RayKind::Diffuse);
         else OccludedFromSide(rays, chunk, sides);
         for (const Ray& r : chunk) blocked += r.Blocked();
       }
