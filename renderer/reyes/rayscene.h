@@ -9,7 +9,7 @@
 // primitive after its last bucket.
 //
 // Geometry: every primitive of the frame whose attributes make it visible to
-// rays (RayVisible), in camera space ("current", the space shaders trace
+// rays (RayKindsOf not 0), in camera space ("current", the space shaders trace
 // in; Embree holds it turned to the world's axes, tracespace.h),
 // undisplaced and untrimmed. A piece of a parametric surface is
 // evaluated on a fixed lattice of its parameter range: 1 x 1 cells for flat
@@ -56,7 +56,6 @@ inline uint32_t MaskOf(RayKind k) { return uint32_t(k); }
 // their kind; "int trace" [1] (PRMan 11's name for every traced ray) gives
 // every kind the others do not name.
 uint32_t RayKindsOf(const Attributes& a);
-inline bool RayVisible(const Attributes& a) { return RayKindsOf(a) != 0; }
 
 // What a transmission ray takes as a surface's opacity: the Opacity
 // attribute ("primitive"), its surface shader's Oi run at the hit

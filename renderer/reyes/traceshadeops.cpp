@@ -66,10 +66,11 @@ Status HitOpacities(const TraceCall& c, std::span<const Ray> batch, std::span<co
   return {};
 }
 
-// Per-channel transmittance of each ray from tnear to tfar: the product of
-// (1 - opacity) of the transmission-visible surfaces it crosses (at most 64;
-// an opaque one ends the ray), the opacities as HitOpacities gives them.
-Status Transmittance(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T) {
+}  // namespace
+
+// (traceshadeops.h) At most 64 surfaces a ray; an opaque one ends it; the
+// opacities as HitOpacities gives them.
+Status TransmittanceAlong(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T) {
   T.assign(batch.size(), Vec3(1));
   std::vector<Vec3> opacity;
   return WalkHitPasses(c.rays, batch, RayKind::Transmission,
@@ -85,6 +86,8 @@ Status Transmittance(const TraceCall& c, const std::vector<Ray>& batch, uint64_t
                          return Status{};
                        });
 }
+
+namespace {
 
 // The cone half-angle option of trace/transmission ("samplecone", radians).
 float ConeOption(const FloatOption& o, int i) {
@@ -180,7 +183,7 @@ void AddSegmentRays(RayBatch& batch, int i, const Vec3& from, const Vec3& to, in
 // Traces a batch of segment rays and adds each ray's transmittance.
 Status TransmitBatch(const TraceCall& c, RayBatch& batch, uint64_t seed, Accumulator& acc) {
   std::vector<Vec3> T;
-  if (Status s = Transmittance(c, batch.rays, seed, T); !s.ok()) return s;
+  if (Status s = TransmittanceAlong(c, batch.rays, seed, T); !s.ok()) return s;
   for (size_t r = 0; r < batch.rays.size(); ++r) {
     const int i = batch.owner[r];
     ++acc.count[size_t(i)];
@@ -242,10 +245,6 @@ bool BindingTracesShadows(const ShaderBinding* b) {
 }
 
 }  // namespace
-
-Status TransmittanceAlong(const TraceCall& c, const std::vector<Ray>& batch, uint64_t seed, std::vector<Vec3>& T) {
-  return Transmittance(c, batch, seed, T);
-}
 
 Status EnvironmentColors(const FrameShading& frame, const std::string& map, const std::string& space,
                          const std::vector<Vec3>& dirs, std::vector<float>& colors) {
