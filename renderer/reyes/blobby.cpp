@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "renderer/reyes/polygon.h"
 #include "util/parallel.h"
 
 namespace shl::reyes {
@@ -243,9 +244,9 @@ BlobbyMesh PolygoniseBlobby(const BlobbyField& field, int cells, const ri::Param
     if (glm::dot(n, n) <= minArea2) return;  // a sliver where the surface passes through a lattice point
     // The mesh stores float points, and PointsPolygons skips (with a
     // warning) the triangles that have no area there: drop them here.
-    const DVec3 fa{glm::vec3(points[size_t(a)])}, fb{glm::vec3(points[size_t(b)])}, fc{glm::vec3(points[size_t(c)])};
-    const DVec3 fn = glm::cross(fb - fa, fc - fa);
-    if (!(glm::length(fn) > 1e-12 * std::max(glm::dot(fb - fa, fb - fa), glm::dot(fc - fa, fc - fa)))) return;
+    if (!TriangleHasArea(DVec3(glm::vec3(points[size_t(a)])), DVec3(glm::vec3(points[size_t(b)])),
+                         DVec3(glm::vec3(points[size_t(c)]))))
+      return;
     if (glm::dot(n, outward) < 0) std::swap(b, c);
     mesh.nVertices.push_back(3);
     mesh.vertices.insert(mesh.vertices.end(), {a, b, c});

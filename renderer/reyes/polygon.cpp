@@ -15,6 +15,12 @@ DVec3 PointOf(const ri::Param& P, int v) {
 
 }  // namespace
 
+bool TriangleHasArea(const DVec3& a, const DVec3& b, const DVec3& c) {
+  const DVec3 n = glm::cross(b - a, c - a);
+  const double e = std::max(glm::dot(b - a, b - a), glm::dot(c - a, c - a));
+  return std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z) && glm::length(n) > 1e-12 * e;
+}
+
 int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nVertices, ri::Ints vertices,
                        std::vector<FacePatch>& out) {
   const ri::Param* P = params.Find("P");
@@ -50,9 +56,7 @@ int PolygonFacePatches(const ri::ParamList& params, ri::Ints nLoops, ri::Ints nV
       for (size_t k = 0; k < n; ++k) pts.push_back(PointOf(*P, vertices[base + k]));
       tris.clear();
       if (loops == 1 && n == 3) {  // the common case of big meshes, without the triangulator's set-up
-        const DVec3 c = glm::cross(pts[1] - pts[0], pts[2] - pts[0]);
-        const double e = std::max(glm::dot(pts[1] - pts[0], pts[1] - pts[0]), glm::dot(pts[2] - pts[0], pts[2] - pts[0]));
-        ok = std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && glm::length(c) > 1e-12 * e;
+        ok = TriangleHasArea(pts[0], pts[1], pts[2]);
         if (ok) emit(0, 1, 2, 2);
       } else if (loops == 1 && n == 4 && IsConvexQuad(pts.data())) {
         emit(0, 1, 3, 2);

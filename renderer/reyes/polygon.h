@@ -22,6 +22,11 @@ struct FacePatch {
   int local[4] = {0, 0, 0, 0};
 };
 
+// Whether a triangle is kept as a face: finite corners and an area not
+// lost to rounding (|cross| above 1e-12 of its longer edge from a,
+// squared). Meshes made here (Blobby's) drop what PointsPolygons would skip.
+bool TriangleHasArea(const DVec3& a, const DVec3& b, const DVec3& c);
+
 // The patches of the faces of nLoops[f] loops each (the first the boundary,
 // the others holes; nVertices has one count per loop, vertices indexes the
 // "P" array of params), appended to out in face order. Returns the number of
