@@ -116,6 +116,17 @@ inline bool RaysOverShutter(bool sceneMoves, const Grid* grid) {
   return sceneMoves && !(grid && !grid->motionP.empty());
 }
 
+// Radical inverses in base 3 of the first ray indices, made once at load
+// time (as gHammersleyAngles) so that no ray pays a function-local static's
+// guard.
+constexpr int kRayTimeTable = 4096;
+inline std::vector<float> MakeRayTimes() {
+  std::vector<float> t(kRayTimeTable);
+  for (int j = 0; j < kRayTimeTable; ++j) t[size_t(j)] = float(RadicalInverse(uint64_t(j), 3));
+  return t;
+}
+inline const std::vector<float> gRayTimes = MakeRayTimes();
+
 class RayTimes {
  public:
   RayTimes(bool moving, uint64_t pointSeed)
@@ -123,13 +134,8 @@ class RayTimes {
   bool Moving() const { return moving_; }
   float operator()(int k) const {
     if (!moving_) return 0;
-    constexpr int kTable = 4096;
-    static const std::vector<float> table = [] {
-      std::vector<float> t(kTable);
-      for (int j = 0; j < kTable; ++j) t[size_t(j)] = float(RadicalInverse(uint64_t(j), 3));
-      return t;
-    }();
-    const float t = (k >= 0 && k < kTable ? table[size_t(k)] : float(RadicalInverse(uint64_t(k), 3))) + shift_;
+    const float t =
+        (k >= 0 && k < kRayTimeTable ? gRayTimes[size_t(k)] : float(RadicalInverse(uint64_t(k), 3))) + shift_;
     return t - std::floor(t);
   }
 
