@@ -5,17 +5,24 @@
 
 namespace shl::reyes {
 
-double DetailArea(const Options& options, const Xform& cameraFromCurrent, const ri::Bound& bound) {
+std::optional<RasterRect> BoundRasterRect(const Options& options, const Xform& cameraFromCurrent,
+                                          const ri::Bound& bound) {
   const Camera camera(options);
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  RasterRect r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+               std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (int k = 0; k < 8; ++k) {
     const DVec3 c =
         cameraFromCurrent.Point(DVec3(bound[(k & 1) ? 1 : 0], bound[(k & 2) ? 3 : 2], bound[(k & 4) ? 5 : 4]));
-    if (camera.perspective && c.z <= 0) return std::numeric_limits<double>::infinity();
-    const DVec3 r = camera.ToRaster(c);
-    x0 = std::min(x0, r.x), x1 = std::max(x1, r.x), y0 = std::min(y0, r.y), y1 = std::max(y1, r.y);
+    if (camera.perspective && c.z <= 0) return std::nullopt;
+    const DVec3 p = camera.ToRaster(c);
+    r.x0 = std::min(r.x0, p.x), r.x1 = std::max(r.x1, p.x), r.y0 = std::min(r.y0, p.y), r.y1 = std::max(r.y1, p.y);
   }
-  return (x1 - x0) * (y1 - y0);
+  return r;
+}
+
+double DetailArea(const Options& options, const Xform& cameraFromCurrent, const ri::Bound& bound) {
+  const auto r = BoundRasterRect(options, cameraFromCurrent, bound);
+  return r ? (r->x1 - r->x0) * (r->y1 - r->y0) : std::numeric_limits<double>::infinity();
 }
 
 bool DetailRangeVisible(double area, const float range[4]) {

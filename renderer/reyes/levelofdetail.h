@@ -3,11 +3,22 @@
 // of the bound Detail gave.
 #pragma once
 
+#include <optional>
+
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/xform.h"
 #include "renderer/ri/target.h"
 
 namespace shl::reyes {
+
+// The raster-space box around the eight corners of bound (in the space
+// cameraFromCurrent maps to camera space), not clamped to the image; none
+// when a corner lies at or behind a perspective eye.
+struct RasterRect {
+  double x0, x1, y0, y1;
+};
+std::optional<RasterRect> BoundRasterRect(const Options& options, const Xform& cameraFromCurrent,
+                                          const ri::Bound& bound);
 
 // The raster area of bound (in the space cameraFromCurrent maps to camera
 // space): the box around its eight projected corners, not clamped to the

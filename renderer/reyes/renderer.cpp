@@ -1157,17 +1157,11 @@ void Renderer::Curves(std::string_view type, ri::Ints nVertices, std::string_vie
 // whole image when the box reaches behind the eye.
 double Renderer::RasterArea(const ri::Bound& b) {
   const reyes::Camera camera(st_->options);
-  const Xform& m = st_->transforms.back();
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (int k = 0; k < 8; ++k) {
-    const DVec3 c = m.Point(DVec3(b[(k & 1) ? 1 : 0], b[(k & 2) ? 3 : 2], b[(k & 4) ? 5 : 4]));
-    if (camera.perspective && c.z <= 0) return double(camera.xRes) * camera.yRes;
-    const DVec3 r = camera.ToRaster(c);
-    x0 = std::min(x0, r.x), x1 = std::max(x1, r.x), y0 = std::min(y0, r.y), y1 = std::max(y1, r.y);
-  }
-  x0 = std::clamp(x0, 0.0, double(camera.xRes)), x1 = std::clamp(x1, 0.0, double(camera.xRes));
-  y0 = std::clamp(y0, 0.0, double(camera.yRes)), y1 = std::clamp(y1, 0.0, double(camera.yRes));
-  return (x1 - x0) * (y1 - y0);
+  const auto r = BoundRasterRect(st_->options, st_->transforms.back(), b);
+  if (!r) return double(camera.xRes) * camera.yRes;
+  const double w = std::clamp(r->x1, 0.0, double(camera.xRes)) - std::clamp(r->x0, 0.0, double(camera.xRes));
+  const double h = std::clamp(r->y1, 0.0, double(camera.yRes)) - std::clamp(r->y0, 0.0, double(camera.yRes));
+  return w * h;
 }
 
 // --- features: Perspective as the camera's projection, Attribute "cull" --------
