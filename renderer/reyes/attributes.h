@@ -131,6 +131,9 @@ struct Attributes {
   // maxvisible (RISpec 4.1.5).
   double detail = -1;
   float detailRange[4] = {0, 0, 1e38f, 1e38f};
+  // `Attribute "trace" "float bias" [b]`: this object's ray bias (< 0: none
+  // given, rays start half a micropolygon off the surface; MicropolygonBias).
+  float traceBias = -1;
 };
 
 }  // namespace shl::reyes

@@ -53,13 +53,7 @@ void WalkHits(const RayScene& rays, std::span<const Ray> batch, RayKind kind,
 }
 
 float MicropolygonBias(const Grid* g, int i) {
-  if (g && g->attributes) {
-    // --- raykinds: `Attribute "trace" "float bias" [b]` of the shading object
-    static const std::string kTraceBias = "trace:bias";
-    const auto& user = g->attributes->userAttributes;
-    if (auto it = user.find(kTraceBias); it != user.end() && !it->second.f.empty() && std::isfinite(it->second.f[0]))
-      return std::max(0.0f, it->second.f[0]);
-  }
+  if (g && g->attributes && g->attributes->traceBias >= 0) return g->attributes->traceBias;  // Attribute "trace" "bias"
   if (!g || g->nu < 2 || size_t(i) * 3 + 2 >= g->dPdu.size()) return 1e-4f;
   const float* pu = &g->dPdu[size_t(i) * 3];
   const float* pv = &g->dPdv[size_t(i) * 3];

@@ -906,6 +906,11 @@ void Renderer::Attribute(std::string_view name, const ri::ParamList& params) {
   auto& a = MutableAttributes();
   StoreQueryValues(name, params, a.userAttributes);  // attribute("user:foo") and the like
   if (name == "cull") return CullAttribute(params);
+  if (name == "trace") {
+    if (const ri::Param* b = params.Find("bias"); b && !b->floats.empty() && std::isfinite(b->floats[0]))
+      a.traceBias = std::max(0.f, b->floats[0]);
+    return;
+  }
   if (name != "displacementbound") return;
   if (const ri::Param* r = params.Find("sphere"); r && !r->floats.empty()) a.displacementBound = std::max(0.f, r->floats[0]);
   const std::string space = params.GetString("coordinatesystem", "object");
