@@ -78,13 +78,16 @@ Expected<DominantLight> SplitDominantLight(Image& map, LatLongLayout layout, dou
     return MakeError(name + ": " + std::to_string(w) + "x" + std::to_string(h) +
                      " is not a lat-long map (width must be twice the height)");
   int bx = -1, by = -1;
-  double brightest = 0;
-  for (int y = 0; y < h; ++y)
+  double brightest = 0, total = 0;  // total: luminance times solid angle over the map
+  for (int y = 0; y < h; ++y) {
+    const double omega = LatLongTexelSolidAngle(y, w, h);
     for (int x = 0; x < w; ++x) {
       const Vec3 c = Texel(map, x, y);
       if (!IsFinite(c)) return MakeError(name + ": texel " + std::to_string(x) + "," + std::to_string(y) + " is not finite");
       if (Luminance(c) > brightest) brightest = Luminance(c), bx = x, by = y;
+      total += std::max(0.0, Luminance(c)) * omega;
     }
+  }
   if (bx < 0) return MakeError(name + ": the map has no light (no texel of positive luminance)");
 
   // The cone is centred on the excess-weighted direction of the cone about
@@ -110,6 +113,7 @@ Expected<DominantLight> SplitDominantLight(Image& map, LatLongLayout layout, dou
   });
   light.direction = glm::length(weighted) > 0 ? glm::normalize(weighted) : centre;
   light.intensity = Vec3(excess);
+  light.share = std::clamp(Luminance(Vec3(excess)) / total, 0.0, 1.0);
   for (int k = 0; k < kSunSamples && !cdf.empty(); ++k) {
     const double u = (k + 0.5) / kSunSamples * cdf.back().first;
     auto it = std::lower_bound(cdf.begin(), cdf.end(), u, [](const auto& a, double v) { return a.first < v; });

@@ -218,6 +218,8 @@ Expected<std::vector<Vec3>> ReprojectRgb(int bands, const std::vector<Vec3>& wor
 namespace {
 
 struct SplitSun {
+  bool split = false;  // false: the sun's share was below sunMinShare, `sky` is the whole map
+  double share = 0;    // DominantLight::share
   RelightBasis::TracedLight light;
   ShRgb sky;
 };
@@ -227,20 +229,26 @@ struct SplitSun {
 Expected<SplitSun> SplitSunLight(const LightSpec& l, int bands, LatLongLayout layout, const Mat3& worldFromMap) {
   auto map = ReadImage(l.path);
   if (!map) return MakeError(map.message());
+  // The split changes the map in place; keep the whole one in case the sun
+  // turns out not to be dominant.
+  Image whole = l.sunMinShare > 0 ? *map : Image();
   auto sun = SplitDominantLight(*map, layout, l.sunConeDegrees, l.path);
   if (!sun) return sun.status();
-  auto sky = ProjectLatLong(*map, bands, ShWindow::None, l.path, layout);
+  SplitSun out;
+  out.share = sun->share;
+  out.split = sun->share >= l.sunMinShare;
+  auto sky = ProjectLatLong(out.split ? *map : whole, bands, ShWindow::None, l.path, layout);
   if (!sky) return sky.status();
+  out.sky = std::move(*sky);
+  if (!out.split) return out;
   // ShRotateZ turns a feature at d to Rz(angle) d; the sun turns with it.
   const double a = glm::radians(double(l.rotationDegrees)), c = std::cos(a), s = std::sin(a);
   auto toWorld = [&](const DVec3& d) {
     return glm::normalize(worldFromMap * Vec3(DVec3(c * d.x - s * d.y, s * d.x + c * d.y, d.z)));
   };
-  SplitSun out;
   out.light.direction = toWorld(sun->direction);
   for (const DVec3& d : sun->samples) out.light.samples.push_back(toWorld(d));
   out.light.intensity = sun->intensity;
-  out.sky = std::move(*sky);
   return out;
 }
 
@@ -271,7 +279,8 @@ Expected<RelightBasis> MakeRelightBasis(const std::vector<LightSpec>& lights, in
       if (l.kind == LightSpec::Kind::Environment && l.traceSun) {
         auto sun = SplitSunLight(l, bands, layout, worldFromMap);
         if (!sun) return sun.status();
-        b.traced.push_back(sun->light);
+        if (sun->split) b.traced.push_back(sun->light);
+        b.sunShares.push_back(sun->share);
         sh = std::move(sun->sky);
       } else {
         sh = l.kind == LightSpec::Kind::Environment ? ProjectLatLongFile(l.path, bands, ShWindow::None, layout)

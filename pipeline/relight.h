@@ -47,6 +47,10 @@ struct LightSpec {
   float rotationDegrees = 0;
   bool traceSun = false;  // Environment: split the sun off and ray trace it
   double sunConeDegrees = 3.0;  // kDefaultSunConeDegrees
+  // traceSun: split only a sun holding at least this share of the map's
+  // light (DominantLight::share; kDominantLightShare for shpass' "auto");
+  // below it the whole map goes through SH and nothing is traced.
+  double sunMinShare = 0;
 };
 
 // Parses one --light argument; errors are one line naming the argument.
@@ -70,6 +74,9 @@ struct RelightBasis {
     std::vector<Vec3> samples;
   };
   std::vector<TracedLight> traced;
+  // Per env: light with traceSun, in order: its brightest cone's share of
+  // the map's light, whether it was split off or (below sunMinShare) not.
+  std::vector<double> sunShares;
 };
 
 // worldToFrame: the 3x3 part of world2eye (Eye frame) or identity. layout

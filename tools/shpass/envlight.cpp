@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "pipeline/dominantlight.h"
 #include "pipeline/relight.h"
 #include "ptc/ptccamera.h"
 #include "shadeops/sh/envmap.h"
@@ -21,7 +22,8 @@ Expected<EnvironmentLighting> Compute(const PassFile& f, const Light& l) {
   spec.kind = l.source == Light::Source::LatLong ? LightSpec::Kind::Environment : LightSpec::Kind::Coefficients;
   spec.path = l.map;
   spec.rotationDegrees = l.rotation;
-  spec.traceSun = l.traceSun;
+  spec.traceSun = l.traceSun != Light::SunTrace::Off;
+  spec.sunMinShare = l.traceSun == Light::SunTrace::Auto ? kDominantLightShare : 0;
   spec.sunConeDegrees = l.sunCone;
   auto layout = ParseLatLongLayout(l.layout);
   if (!layout) return layout.status();
@@ -35,6 +37,7 @@ Expected<EnvironmentLighting> Compute(const PassFile& f, const Light& l) {
   if (!basis) return basis.status();
   EnvironmentLighting out;
   out.coefficients = basis->environment;
+  if (!basis->sunShares.empty()) out.sunShare = basis->sunShares.front();
   for (const RelightBasis::TracedLight& t : basis->traced) {
     const std::vector<Vec3> towards = t.samples.empty() ? std::vector<Vec3>{t.direction} : t.samples;
     for (const Vec3& d : towards) out.sun.push_back({d, t.intensity / float(towards.size())});
@@ -75,13 +78,13 @@ Expected<EnvironmentLighting> LightFromEnvironment(const PassFile& f, const Ligh
   }
   if (pid == 0) {
     close(fds[0]);
-    // Layout: ok flag; then counts and floats, or the message's length and bytes.
+    // Layout: ok flag; then counts, the sun's share and floats, or the message's length and bytes.
     const Expected<EnvironmentLighting> lighting = Compute(f, l);
     const uint32_t ok = lighting.has_value();
     bool sent = WriteAll(fds[1], &ok, sizeof ok);
     if (ok) {
       const uint32_t counts[2] = {uint32_t(lighting->coefficients.size()), uint32_t(lighting->sun.size())};
-      sent = sent && WriteAll(fds[1], counts, sizeof counts) &&
+      sent = sent && WriteAll(fds[1], counts, sizeof counts) && WriteAll(fds[1], &lighting->sunShare, sizeof(double)) &&
              WriteAll(fds[1], lighting->coefficients.data(), counts[0] * sizeof(Vec3)) &&
              WriteAll(fds[1], lighting->sun.data(), counts[1] * sizeof(EnvironmentLighting::SunSample));
     } else {
@@ -97,7 +100,8 @@ Expected<EnvironmentLighting> LightFromEnvironment(const PassFile& f, const Ligh
   std::string message;
   bool received = ReadAll(fds[0], &ok, sizeof ok);
   if (received && ok) {
-    received = ReadAll(fds[0], counts, sizeof counts) && counts[0] <= 4096 && counts[1] <= 4096;
+    received = ReadAll(fds[0], counts, sizeof counts) && ReadAll(fds[0], &out.sunShare, sizeof(double)) &&
+               counts[0] <= 4096 && counts[1] <= 4096;
     if (received) {
       out.coefficients.resize(counts[0]);
       out.sun.resize(counts[1]);

@@ -7,7 +7,9 @@
 //   - with trace_sun, the map's sun is first split off (pipeline/
 //     dominantlight.h): the coefficients are the rest of the sky's, and the
 //     final pass draws the sun as distant lights with ray-traced shadows, one
-//     per sample of the sun's extent, each carrying an equal share.
+//     per sample of the sun's extent, each carrying an equal share;
+//     trace_sun = "auto" (the default) does so only when that sun holds
+//     kDominantLightShare of the map's light, else the whole map is SH.
 // The same computation as shrelight's (pipeline/relight.h MakeRelightBasis),
 // so the renderer path and the point-cloud tool agree.
 #pragma once
@@ -29,7 +31,8 @@ struct EnvironmentLighting {
     Vec3 towards{0, 0, 1};  // world space, unit, from the surface towards the sun
     Vec3 irradiance{0.0f};  // RGB irradiance at normal incidence of this share
   };
-  std::vector<SunSample> sun;  // empty unless trace_sun
+  std::vector<SunSample> sun;  // empty unless trace_sun (or "auto" and the map has a dominant sun)
+  double sunShare = -1;        // latlong, trace_sun not false: the brightest cone's share of the map's light
 };
 
 // `light` must be an SH source of `file` (its camera is the bake frame).

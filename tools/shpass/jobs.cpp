@@ -124,6 +124,12 @@ float FilterRadius(const PassFile& f, const Pass& p) {
   return float(0.5 * pixel * std::sqrt(double(p.shadingRate)));
 }
 
+std::string Percent(double share) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100 * share);
+  return buf;
+}
+
 // --- shpass3: the final pass' lights of an SH light source: shEnvLight over
 // its brick map, and with trace_sun one shSunLight per sample of the sun
 // (world directions; the lights are declared in world space), each with its
@@ -133,6 +139,12 @@ std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lightin
   std::string s = "LightSource \"shEnvLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
                   "] \"color lightcolor\" " + Triple(l.color) + " \"string shPointCloud\" [" + Quoted(map) +
                   "] \"float shFilterRadius\" [" + Num(filterRadius) + "]\n";
+  // Why the sun is (not) traced, for whoever reads the RIB.
+  if (lighting.sunShare >= 0)
+    s += "# " + l.name + ": the map's brightest " + Num(l.sunCone) + "-degree cone holds " + Percent(lighting.sunShare) +
+         " of its light: " +
+         (lighting.sun.empty() ? "no dominant sun, the whole map through SH\n"
+                               : "ray traced as " + std::to_string(lighting.sun.size()) + " shSunLight, the rest through SH\n");
   for (const EnvironmentLighting::SunSample& sun : lighting.sun)
     s += "LightSource \"shSunLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
          "] \"color lightcolor\" " + Triple(l.color * sun.irradiance) + " \"vector direction\" " + Triple(sun.towards) +

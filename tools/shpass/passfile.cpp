@@ -153,6 +153,15 @@ const toml::table& TableAt(const toml::node* n, const std::string& what) {
 
 std::string Resolve(const std::string& baseDir, const std::string& path);
 
+// trace_sun = true | false | "auto" (the default: the map decides).
+Light::SunTrace ReadSunTrace(TableReader& r) {
+  const toml::node* n = r.Get("trace_sun");
+  if (!n) return Light::SunTrace::Auto;
+  if (n->is_boolean()) return *n->value<bool>() ? Light::SunTrace::On : Light::SunTrace::Off;
+  if (n->is_string() && *n->value<std::string>() == "auto") return Light::SunTrace::Auto;
+  throw Problem{n->source(), "light.trace_sun: expected true, false or \"auto\""};
+}
+
 // The keys of an SH light source (type latlong or sh).
 void ReadEnvironmentLight(const toml::table& t, TableReader& r, const std::string& baseDir, Light& l) {
   const toml::node* mapNode = r.Get("map");
@@ -166,7 +175,7 @@ void ReadEnvironmentLight(const toml::table& t, TableReader& r, const std::strin
   l.window = r.Choice("window", l.window, {"none", "hanning", "lanczos"});
   if (l.source == Light::Source::LatLong) {
     l.layout = r.Choice("layout", l.layout, {"thesis", "blender"});
-    l.traceSun = r.Bool("trace_sun", false);
+    l.traceSun = ReadSunTrace(r);
     l.sunCone = float(r.Number("sun_cone", l.sunCone, 1e-3, 45));
   }
 }

@@ -50,7 +50,10 @@ struct Light {
   std::string layout = "thesis";  // lat-long layout, as shenv --layout: thesis | blender
   std::string mapUp = "z";     // the world's up axis the map's +z goes to: z | y
   std::string window = "none"; // against ringing: none | hanning | lanczos
-  bool traceSun = false;       // latlong: the sun split off and ray traced in the final pass
+  // latlong: the sun split off and ray traced in the final pass: Auto (the
+  // default) when the map has a dominant light (kDominantLightShare of its
+  // light in the brightest cone, pipeline/dominantlight.h), On always, Off never.
+  enum class SunTrace { Auto, On, Off } traceSun = SunTrace::Auto;
   float sunCone = 3;           // degrees, half-angle of the sun region trace_sun takes out
   bool Environment() const { return source != Source::Direction; }
 };

@@ -78,6 +78,55 @@ TEST(DominantLight, SkyShPlusTheSunAsADeltaIsTheWholeMapsSh) {
   }
 }
 
+// The share says whether a map has a dominant light: the sun's excess
+// luminance over the whole map's (both times solid angle), in closed form
+// for the test sky; none at all for a uniform sky, whose brightest cone is
+// no brighter than its ring.
+TEST(DominantLight, ShareIsTheSunsPartOfTheMapsLight) {
+  const auto luminance = [](double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; };
+  Image map = SkyWithSun(40, 30);
+  double sun = 0;
+  for (int y = 29; y <= 31; ++y) sun += 3 * LatLongTexelSolidAngle(y, 256, 128);
+  const double sky = luminance(0.2, 0.3, 0.5), excess = (luminance(1000, 900, 800) - sky) * sun;
+  const double total = sky * 4 * kPi + excess;  // the sky over the sphere plus the sun's excess
+  auto split = SplitDominantLight(map, LatLongLayout::Thesis, 3.0, "sky");
+  ASSERT_TRUE(split) << split.message();
+  EXPECT_NEAR(split->share, excess / total, 1e-4 * excess / total);
+  EXPECT_GT(split->share, kDominantLightShare);
+  Image uniform(256, 128, 3, 0.4f);
+  auto none = SplitDominantLight(uniform, LatLongLayout::Thesis, 3.0, "uniform");
+  ASSERT_TRUE(none) << none.message();
+  EXPECT_NEAR(none->share, 0, 1e-6);
+}
+
+// With sunMinShare above the map's share nothing is split: the basis is the
+// whole map's, as without traceSun; at or below it the sun is traced.
+TEST(DominantLight, RelightBasisSplitsOnlyADominantSun) {
+  const std::string path = test::ProcessScratchDir("dominantlight") + "minshare.exr";
+  ASSERT_TRUE(WriteImage(path, SkyWithSun(100, 40)).ok());
+  LightSpec whole;
+  whole.kind = LightSpec::Kind::Environment;
+  whole.path = path;
+  LightSpec strict = whole, lenient = whole;
+  strict.traceSun = lenient.traceSun = true;
+  const Mat3 identity(1.0f);
+  auto a = MakeRelightBasis({whole}, 3, identity, MapUp::Z);
+  auto probe = MakeRelightBasis({lenient}, 3, identity, MapUp::Z);
+  ASSERT_TRUE(a && probe) << a.message() << probe.message();
+  ASSERT_EQ(probe->sunShares.size(), 1u);
+  const double share = probe->sunShares[0];
+  strict.sunMinShare = share * 1.01;
+  lenient.sunMinShare = share * 0.99;
+  auto s = MakeRelightBasis({strict}, 3, identity, MapUp::Z), l = MakeRelightBasis({lenient}, 3, identity, MapUp::Z);
+  ASSERT_TRUE(s && l) << s.message() << l.message();
+  EXPECT_TRUE(s->traced.empty());
+  ASSERT_EQ(s->sunShares.size(), 1u);
+  EXPECT_EQ(s->sunShares[0], share);
+  for (size_t i = 0; i < a->environment.size(); ++i) EXPECT_EQ(s->environment[i], a->environment[i]) << i;
+  EXPECT_EQ(l->traced.size(), 1u);
+  EXPECT_LT(l->environment[0].x, 0.99f * a->environment[0].x);  // the sun's light left the SH
+}
+
 TEST(DominantLight, RejectsBadMapsAndCones) {
   Image notLatLong(10, 10, 3, 1.f), dark(16, 8, 3, 0.f), ok = SkyWithSun(10, 4);
   EXPECT_FALSE(SplitDominantLight(notLatLong, LatLongLayout::Thesis, 3, "a.exr"));
