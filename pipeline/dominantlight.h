@@ -48,11 +48,11 @@ inline constexpr int kSunSamples = 16;
 inline constexpr double kDefaultSunConeDegrees = 3.0;
 
 // The share from which a map's brightest cone counts as its dominant light
-// (shpass' trace_sun = "auto", the default): then tracing it pays. Measured
-// on Blender's maps (docs/shpass.md): sunrise's sun holds 0.XX of its
-// light, and split off it takes the bunny from 15.7% to 4.6% against the
-// path-traced reference; courtyard's brightest cone 0.0X, and splitting it
-// changes nothing.
+// (shpass' trace_sun = "auto", the default): then tracing it pays. On
+// Blender's maps (docs/shpass.md): sunrise's sun holds 0.60 of its light,
+// and split off it takes the bunny from 15.7% to 4.6% against the
+// path-traced reference; courtyard's brightest cone holds 0.003, and
+// splitting it changes nothing.
 inline constexpr double kDominantLightShare = 0.1;
 
 // `map` is changed in place (the cone set to the fill). Fails, naming

@@ -474,6 +474,45 @@ filterradius = 0.5
   ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.AO]\nformat = \"png\"\n", "format");
 }
 
+// --- shpass5: trace_sun defaults to "auto": a map whose brightest cone
+// holds kDominantLightShare of its light has that sun traced, a map
+// without one goes whole through SH; true and false force either.
+// The test sky's sun: 0.5 of irradiance against 4 pi 0.06 of sky, a share
+// of 0.5 / (0.5 + 0.754) = 0.40 (the final RIB prints it).
+TEST_F(ShPass, TraceSunAutoTracesOnlyADominantSun) {
+  ASSERT_TRUE(WriteImage(dir_ + "sky.exr", SkyMap(true)).ok());
+  ASSERT_TRUE(WriteImage(dir_ + "uniform.exr", SkyMap(false)).ok());
+  const auto finalRib = [&](const std::string& map, const std::string& extra) {
+    WriteText(dir_ + "tiny.toml", std::string(kTinyScene) + "[[light]]\nname = \"sky\"\ntype = \"latlong\"\nmap = \"" +
+                                      map + "\"\nup = \"y\"\n" + extra + kShPasses);
+    const Outcome r = Shpass("rib tiny.toml --pass final");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.out;
+  };
+  const auto suns = [](const std::string& rib) {
+    size_t n = 0;
+    for (size_t at = rib.find("LightSource \"shSunLight\""); at != std::string::npos;
+         at = rib.find("LightSource \"shSunLight\"", at + 1))
+      ++n;
+    return n;
+  };
+  const std::string automatic = finalRib("sky.exr", "");
+  EXPECT_EQ(suns(automatic), 16u) << automatic;
+  const size_t at = automatic.find("cone holds ");
+  ASSERT_NE(at, std::string::npos) << automatic;
+  EXPECT_NEAR(std::stod(automatic.substr(at + 11)), 100 * kSunIrradiance / (kSunIrradiance + 4 * std::numbers::pi * kSky), 1.5);
+  EXPECT_EQ(suns(finalRib("sky.exr", "trace_sun = \"auto\"\n")), 16u);
+  EXPECT_EQ(suns(finalRib("sky.exr", "trace_sun = false\n")), 0u);
+  const std::string uniform = finalRib("uniform.exr", "");
+  EXPECT_EQ(suns(uniform), 0u) << uniform;
+  EXPECT_NE(uniform.find("no dominant sun"), std::string::npos) << uniform;
+  // Forced: traced even though there is nothing to trace (one light of no intensity).
+  EXPECT_GE(suns(finalRib("uniform.exr", "trace_sun = true\n")), 1u);
+  ExpectOneLineError("plan", std::string(kTinyScene) + "[[light]]\nname = \"sky\"\ntype = \"latlong\"\nmap = \"sky.exr\"\n" +
+                                 "trace_sun = \"maybe\"\n" + kShPasses,
+                     "light.trace_sun: expected true, false or \"auto\"");
+}
+
 TEST_F(ShPass, BadSHLightSourcesAreOneLineNamingTheFile) {
   Image square;
   square.width = square.height = 8, square.channels = 3;
