@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -40,7 +41,15 @@ Expected<EnvironmentLighting> Compute(const PassFile& f, const Light& l) {
   if (!basis->sunShares.empty()) out.sunShare = basis->sunShares.front();
   for (const RelightBasis::TracedLight& t : basis->traced) {
     const std::vector<Vec3> towards = t.samples.empty() ? std::vector<Vec3>{t.direction} : t.samples;
-    for (const Vec3& d : towards) out.sun.push_back({d, t.intensity / float(towards.size())});
+    // Samples are texel centres drawn in proportion to the excess, so a
+    // sun a few texels wide repeats them (sunrise: 16 samples over 6
+    // texels): one light per direction with the shares summed casts the
+    // same shadow with fewer rays.
+    for (const Vec3& d : towards) {
+      auto same = std::find_if(out.sun.begin(), out.sun.end(), [&](const EnvironmentLighting::SunSample& s) { return s.towards == d; });
+      if (same == out.sun.end()) same = out.sun.insert(out.sun.end(), {d, Vec3(0.0f)});
+      same->irradiance += t.intensity / float(towards.size());
+    }
   }
   return out;
 }

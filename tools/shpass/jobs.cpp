@@ -144,7 +144,7 @@ std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lightin
     s += "# " + l.name + ": the map's brightest " + Num(l.sunCone) + "-degree cone holds " + Percent(lighting.sunShare) +
          " of its light: " +
          (lighting.sun.empty() ? "no dominant sun, the whole map through SH\n"
-                               : "ray traced as " + std::to_string(lighting.sun.size()) + " shSunLight, the rest through SH\n");
+                               : "ray traced as " + std::to_string(lighting.sun.size()) + " shSunLight (one a direction of its samples), the rest through SH\n");
   for (const EnvironmentLighting::SunSample& sun : lighting.sun)
     s += "LightSource \"shSunLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
          "] \"color lightcolor\" " + Triple(l.color * sun.irradiance) + " \"vector direction\" " + Triple(sun.towards) +

@@ -489,19 +489,29 @@ TEST_F(ShPass, TraceSunAutoTracesOnlyADominantSun) {
     EXPECT_EQ(r.code, 0) << r.err;
     return r.out;
   };
-  const auto suns = [](const std::string& rib) {
+  // The number of shSunLight, and their summed irradiance (red).
+  double summed = 0;
+  const auto suns = [&summed](const std::string& rib) {
     size_t n = 0;
+    summed = 0;
     for (size_t at = rib.find("LightSource \"shSunLight\""); at != std::string::npos;
-         at = rib.find("LightSource \"shSunLight\"", at + 1))
+         at = rib.find("LightSource \"shSunLight\"", at + 1)) {
+      const size_t c = rib.find("\"color lightcolor\" [", at);
+      if (c != std::string::npos) summed += std::stod(rib.substr(c + 20));
       ++n;
+    }
     return n;
   };
+  // One light a direction of the sun's 16 samples (the 2-degree disc
+  // covers a few texels), carrying the sun's whole irradiance.
   const std::string automatic = finalRib("sky.exr", "");
-  EXPECT_EQ(suns(automatic), 16u) << automatic;
+  EXPECT_GE(suns(automatic), 2u) << automatic;
+  EXPECT_LE(suns(automatic), 16u) << automatic;
+  EXPECT_NEAR(summed, kSunIrradiance, 0.01 * kSunIrradiance) << automatic;
   const size_t at = automatic.find("cone holds ");
   ASSERT_NE(at, std::string::npos) << automatic;
   EXPECT_NEAR(std::stod(automatic.substr(at + 11)), 100 * kSunIrradiance / (kSunIrradiance + 4 * std::numbers::pi * kSky), 1.5);
-  EXPECT_EQ(suns(finalRib("sky.exr", "trace_sun = \"auto\"\n")), 16u);
+  EXPECT_EQ(finalRib("sky.exr", "trace_sun = \"auto\"\n"), automatic);
   EXPECT_EQ(suns(finalRib("sky.exr", "trace_sun = false\n")), 0u);
   const std::string uniform = finalRib("uniform.exr", "");
   EXPECT_EQ(suns(uniform), 0u) << uniform;
