@@ -48,12 +48,15 @@ inline constexpr int kSunSamples = 16;
 inline constexpr double kDefaultSunConeDegrees = 3.0;
 
 // The share from which a map's brightest cone counts as its dominant light
-// (shpass' trace_sun = "auto", the default): then tracing it pays. On
-// Blender's maps (docs/shpass.md): sunrise's sun holds 0.60 of its light,
-// and split off it takes the bunny from 15.7% to 4.6% against the
-// path-traced reference; courtyard's brightest cone holds 0.003, and
-// splitting it changes nothing.
-inline constexpr double kDominantLightShare = 0.1;
+// (shpass' trace_sun = "auto", the default): then tracing it pays for its
+// shadow rays (the final pass' CPU time about six times the SH-only one).
+// On Blender's maps (docs/shpass.md, the bunny against a path-traced
+// reference): sunrise's sun holds 0.60 of its light and split off takes
+// the error from 15.7% to 4.6%; forest's 0.073, from 5.1% to 4.8%, over
+// and under the 5% goal; sunset's 0.024 gains 0.4 points on 4.2% (not
+// worth the rays); courtyard's brightest cone holds 0.003 and splitting it
+// changes nothing.
+inline constexpr double kDominantLightShare = 0.05;
 
 // `map` is changed in place (the cone set to the fill). Fails, naming
 // `name`, for maps that are not 2:1, hold non-finite texels, have no light,
