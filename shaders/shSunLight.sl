@@ -1,9 +1,10 @@
 /* shSunLight: the sun of a lat-long map in shpass' hybrid (a "latlong"
  * light with trace_sun): a distant light towards `direction` whose shadow
  * is one ray a shading point (shadow "raytrace"), as shrelight --trace-sun
- * traces per point. shpass writes one per sample of the sun's extent, each
- * with its share of the sun's irradiance, so the penumbra has the map's sun
- * size; the rest of the map comes through SH (shEnvLight).
+ * traces per point. shpass writes one per distinct direction of the
+ * samples over the sun's extent, each with its samples' share of the sun's
+ * irradiance, so the penumbra has the map's sun size; the rest of the map
+ * comes through SH (shEnvLight).
  *   direction   towards the sun ("shader" space; shpass gives world)
  *   maxdist     the sun's distance for the shadow ray
  */

@@ -7,7 +7,8 @@
 //   - with trace_sun, the map's sun is first split off (pipeline/
 //     dominantlight.h): the coefficients are the rest of the sky's, and the
 //     final pass draws the sun as distant lights with ray-traced shadows, one
-//     per sample of the sun's extent, each carrying an equal share;
+//     per distinct direction of its samples over the sun's extent, each
+//     carrying its samples' equal shares;
 //     trace_sun = "auto" (the default) does so only when that sun holds
 //     kDominantLightShare of the map's light, else the whole map is SH.
 // The same computation as shrelight's (pipeline/relight.h MakeRelightBasis),

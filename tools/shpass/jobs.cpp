@@ -131,9 +131,10 @@ std::string Percent(double share) {
 }
 
 // --- shpass3: the final pass' lights of an SH light source: shEnvLight over
-// its brick map, and with trace_sun one shSunLight per sample of the sun
-// (world directions; the lights are declared in world space), each with its
-// share of the sun's irradiance and a shadow ray.
+// its brick map, and with trace_sun (or "auto" and a dominant sun) one
+// shSunLight per distinct direction of the sun's samples (world directions;
+// the lights are declared in world space), each with its samples' share of
+// the sun's irradiance and a shadow ray.
 std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lighting, const std::string& map, const Pass& p,
                               float filterRadius, int& handle) {
   std::string s = "LightSource \"shEnvLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
