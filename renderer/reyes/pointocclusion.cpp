@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "pointbased/gridshading.h"
 #include "pointbased/pointbased.h"
+#include "renderer/reyes/grid.h"
 #include "renderer/reyes/hitsides.h"
 #include "renderer/reyes/shading.h"
 
@@ -22,7 +24,8 @@ bool AsksPointBased(const std::vector<sl::NamedArg>& options) {
 namespace {
 
 // The call's options as pointbased/ takes them (uniform: the first value).
-Status ReadOptions(const std::vector<sl::NamedArg>& options, pointbased::PointBasedOptions& o, std::string& file) {
+Status ReadOptions(const std::vector<sl::NamedArg>& options, pointbased::PointBasedOptions& o, std::string& file,
+                   float& maxVariation) {
   for (const sl::NamedArg& a : options) {
     const bool number = a.f && a.type != sl::BaseType::String;
     const float v = number ? a.f[0] : 0;
@@ -31,6 +34,7 @@ Status ReadOptions(const std::vector<sl::NamedArg>& options, pointbased::PointBa
     else if (a.name == "coneangle" && number) o.coneAngle = v;
     else if (a.name == "maxdist" && number) o.maxDist = v;
     else if (a.name == "bias" && number) o.bias = v;
+    else if (a.name == "maxvariation" && number) maxVariation = std::isfinite(v) ? v : 0;
     else if (a.name == "environmentcolor" && number && a.comps == 3) o.environment = Vec3(a.f[0], a.f[1], a.f[2]);
   }
   const Expected<HitSides> sides = ReadHitsides(options);
@@ -43,12 +47,14 @@ Status ReadOptions(const std::vector<sl::NamedArg>& options, pointbased::PointBa
 
 }  // namespace
 
-Status PointBasedService(const FrameShading& frame, const std::string& function, int n, const uint8_t* mask,
-                         const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out) {
+Status PointBasedService(const FrameShading& frame, const Grid* grid, const std::string& function, int n,
+                         const uint8_t* mask, const std::vector<sl::NamedArg>& args,
+                         const std::vector<sl::NamedArg>& options, float* out) {
   if (args.size() < 2 || !args[0].f || !args[1].f) return MakeError("expects P, N");
   pointbased::PointBasedOptions o;
   std::string file;
-  if (Status s = ReadOptions(options, o, file); !s.ok()) return s;
+  float maxVariation = kDefaultMaxVariation;
+  if (Status s = ReadOptions(options, o, file, maxVariation); !s.ok()) return s;
   const bool colour = function == "indirectdiffuse";
   const int comps = colour ? 3 : 1;
   for (int i = 0; i < n; ++i)
@@ -66,23 +72,24 @@ Status PointBasedService(const FrameShading& frame, const std::string& function,
   const Xform worldFromCamera = frame.cameraFromWorld.Inverse();
   const sl::NamedArg &P = args[0], &N = args[1];
   const size_t pStride = P.varying ? 3 : 0, nStride = N.varying ? 3 : 0;
-  // The grid's active points together: neighbours share their far field.
-  std::vector<Vec3> wp, wn;
-  std::vector<int> index;
+  std::vector<Vec3> wp(size_t(std::max(n, 0))), wn(wp.size());
   for (int i = 0; i < n; ++i) {
     if (mask && !mask[i]) continue;
     const float* p = P.f + size_t(i) * pStride;
     const float* nn = N.f + size_t(i) * nStride;
-    wp.push_back(Vec3(worldFromCamera.Point(DVec3(p[0], p[1], p[2]))));
-    wn.push_back(Vec3(Xform::Normal(frame.cameraFromWorld, DVec3(nn[0], nn[1], nn[2]))));
-    index.push_back(i);
+    wp[size_t(i)] = Vec3(worldFromCamera.Point(DVec3(p[0], p[1], p[2])));
+    wn[size_t(i)] = Vec3(Xform::Normal(frame.cameraFromWorld, DVec3(nn[0], nn[1], nn[2])));
   }
+  // A grid's points are interpolated between lookups where they agree; any
+  // other set of points (hit shading's) is looked up point by point.
+  const bool onGrid = grid && grid->Size() == n;
   std::vector<pointbased::PointBasedResult> results(wp.size());
   pointbased::PointBasedShader shader(o);
-  shader.ShadeMany(*tree, wp.data(), wn.data(), wp.size(), results.data());
-  for (size_t k = 0; k < index.size(); ++k) {
-    const int i = index[k];
-    const pointbased::PointBasedResult& r = results[k];
+  pointbased::ShadeGrid(shader, *tree, wp.data(), wn.data(), mask, onGrid ? grid->nu : n, onGrid ? grid->nv : 1,
+                        onGrid ? maxVariation : 0, results.data());
+  for (int i = 0; i < n; ++i) {
+    if (mask && !mask[i]) continue;
+    const pointbased::PointBasedResult& r = results[size_t(i)];
     if (colour)
       for (int c = 0; c < 3; ++c) out[size_t(i) * 3 + size_t(c)] = r.indirect[c];
     else

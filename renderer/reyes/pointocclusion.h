@@ -15,6 +15,7 @@
 namespace shl::reyes {
 
 struct FrameShading;
+struct Grid;
 
 // True when the call's options hold "pointbased" with a nonzero value, or,
 // without "pointbased", a non-empty "filename" (Aqsis' convention).
@@ -24,9 +25,16 @@ bool AsksPointBased(const std::vector<sl::NamedArg>& options);
 // "coneangle", "maxdist", "bias", "hitsides" ("both", "front", "back"),
 // "environmentcolor" (indirectdiffuse: the colour where no disk is seen),
 // "clamp" (accepted; overlapping disks are always resolved per pixel
-// layer); "samples" is not used. A missing or unreadable cloud, or no
-// "filename": one warning, occlusion 0 and no indirect light.
-Status PointBasedService(const FrameShading& frame, const std::string& function, int n, const uint8_t* mask,
-                         const std::vector<sl::NamedArg>& args, const std::vector<sl::NamedArg>& options, float* out);
+// layer), "maxvariation" (default kDefaultMaxVariation: on a grid's n =
+// nu x nv points, every other vertex is looked up and the points between
+// take their neighbours' mean where those agree within it; 0 looks up
+// every point; pointbased/gridshading.h); "samples" is not used. A
+// missing or unreadable cloud, or no "filename": one warning, occlusion 0
+// and no indirect light. grid: the shaded grid (null, or of another size
+// than n, as for hit shading: every point is looked up).
+Status PointBasedService(const FrameShading& frame, const Grid* grid, const std::string& function, int n,
+                         const uint8_t* mask, const std::vector<sl::NamedArg>& args,
+                         const std::vector<sl::NamedArg>& options, float* out);
+constexpr float kDefaultMaxVariation = 0.02f;
 
 }  // namespace shl::reyes

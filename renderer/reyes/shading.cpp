@@ -56,7 +56,7 @@ Status Host::GatherBatch(const sl::GatherQuery& q, int first, int count, sl::Gat
 Status Host::Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                      std::vector<sl::NamedArg>& options, float* out) {
   if ((function == "occlusion" || function == "indirectdiffuse") && AsksPointBased(options))
-    return PointBasedService(frame_, function, n, mask, args, options, out);  // pointocclusion.h
+    return PointBasedService(frame_, grid_, function, n, mask, args, options, out);  // pointocclusion.h
   if (function == "occlusion" && frame_.rays) {
     return TraceOcclusion(*frame_.rays, grid_, n, mask, args, options, out);
   }
