@@ -80,9 +80,12 @@ Status PointBasedService(const FrameShading& frame, const Grid* grid, const std:
     wp[size_t(i)] = Vec3(worldFromCamera.Point(DVec3(p[0], p[1], p[2])));
     wn[size_t(i)] = Vec3(Xform::Normal(frame.cameraFromWorld, DVec3(nn[0], nn[1], nn[2])));
   }
-  // A grid's points are interpolated between lookups where they agree; any
-  // other set of points (hit shading's) is looked up point by point.
-  const bool onGrid = grid && grid->Size() == n;
+  // A grid's points are interpolated between lookups where they agree.
+  // Only where index neighbours are surface neighbours: a parametric
+  // surface's nu x nv lattice. A polygon mesh's grid (two columns, its
+  // faces stacked along v) and hit shading's (one row of unrelated hits)
+  // are under 3 points one way, and looked up point by point.
+  const bool onGrid = grid && grid->Size() == n && grid->nu >= 3 && grid->nv >= 3;
   std::vector<pointbased::PointBasedResult> results(wp.size());
   pointbased::PointBasedShader shader(o);
   pointbased::ShadeGrid(shader, *tree, wp.data(), wn.data(), mask, onGrid ? grid->nu : n, onGrid ? grid->nv : 1,

@@ -30,8 +30,9 @@ bool AsksPointBased(const std::vector<sl::NamedArg>& options);
 // take their neighbours' mean where those agree within it; 0 looks up
 // every point; pointbased/gridshading.h); "samples" is not used. A
 // missing or unreadable cloud, or no "filename": one warning, occlusion 0
-// and no indirect light. grid: the shaded grid (null, or of another size
-// than n, as for hit shading: every point is looked up).
+// and no indirect light. grid: the shaded grid (every point is looked up
+// when it is null, of another size than n, or under 3 points along u or v,
+// as polygon meshes' and hit shading's grids are).
 Status PointBasedService(const FrameShading& frame, const Grid* grid, const std::string& function, int n,
                          const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                          const std::vector<sl::NamedArg>& options, float* out);
