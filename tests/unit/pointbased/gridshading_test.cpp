@@ -54,6 +54,20 @@ std::vector<PointBasedResult> LookEveryPointUp(const SurfelTree& tree, const Flo
   return out;
 }
 
+// ShadeGrid at maxVariation 0.02 into out, against looking every point up
+// (d); returns the number of points looked up.
+size_t InterpolateAndCompare(const SurfelTree& tree, const Floor& g, const char* label,
+                             std::vector<PointBasedResult>& out, Difference& d) {
+  const std::vector<PointBasedResult> exact = LookEveryPointUp(tree, g);
+  PointBasedShader shader({});
+  out.assign(g.P.size(), {});
+  const size_t looked = ShadeGrid(shader, tree, g.P.data(), g.N.data(), nullptr, g.nu, g.nv, 0.02f, out.data());
+  d = Compare(out, exact);
+  std::printf("%s: %zu of %zu points looked up; mean difference %.5f, max %.5f\n", label, looked, g.P.size(), d.mean,
+              d.worst);
+  return looked;
+}
+
 TEST(PointBasedGrid, ASmoothFieldIsMostlyInterpolatedAndAgreesWithLookingEveryPointUp) {
   // A grey floor with a red wall beside it and a green one further off:
   // occlusion and colour bleeding fall off smoothly across the grid.
@@ -66,13 +80,9 @@ TEST(PointBasedGrid, ASmoothFieldIsMostlyInterpolatedAndAgreesWithLookingEveryPo
     }
   const SurfelTree tree = SurfelTree::Build(std::move(s));
   const Floor g = FloorGrid(17, 13, 0.1f, -0.1f, 0.01f);
-  const std::vector<PointBasedResult> exact = LookEveryPointUp(tree, g);
-  PointBasedShader shader({});
-  std::vector<PointBasedResult> out(g.P.size());
-  const size_t looked = ShadeGrid(shader, tree, g.P.data(), g.N.data(), nullptr, g.nu, g.nv, 0.02f, out.data());
-  const Difference d = Compare(out, exact);
-  std::printf("smooth field: %zu of %zu points looked up; mean difference %.5f, max %.5f\n", looked, g.P.size(),
-              d.mean, d.worst);
+  std::vector<PointBasedResult> out;
+  Difference d;
+  const size_t looked = InterpolateAndCompare(tree, g, "smooth field", out, d);
   // The lattice: 9 x 7 of 17 x 13 vertices; every other point between.
   EXPECT_GE(looked, size_t(9 * 7));
   EXPECT_LT(looked, g.P.size() / 2);
@@ -91,12 +101,9 @@ TEST(PointBasedGrid, PointsBesideASharpShadowEdgeAreLookedUp) {
   const std::vector<PointBasedResult> exact = LookEveryPointUp(tree, g);
   EXPECT_GT(exact.front().occlusion, 0.8f);
   EXPECT_LT(exact[size_t(g.nu - 1)].occlusion, 0.2f);
-  PointBasedShader shader({});
-  std::vector<PointBasedResult> out(g.P.size());
-  const size_t looked = ShadeGrid(shader, tree, g.P.data(), g.N.data(), nullptr, g.nu, g.nv, 0.02f, out.data());
-  const Difference d = Compare(out, exact);
-  std::printf("shadow edge: %zu of %zu points looked up; mean difference %.5f, max %.5f\n", looked, g.P.size(),
-              d.mean, d.worst);
+  std::vector<PointBasedResult> out;
+  Difference d;
+  const size_t looked = InterpolateAndCompare(tree, g, "shadow edge", out, d);
   EXPECT_GT(looked, size_t(11 * 3));  // more than the lattice
   EXPECT_LT(looked, g.P.size());      // the flat parts interpolated
   // Wherever a point was interpolated its neighbours agreed within 0.02,
