@@ -51,3 +51,5 @@ target_sources(shl_reyes PRIVATE filtertable.cpp)
 target_sources(shl_reyes PRIVATE levelofdetail.cpp)
 # --- shpass4: mesh patches in spatial order (the split tree frees compact pieces early)
 target_sources(shl_reyes PRIVATE patchorder.cpp)
+# --- dof: depth of field, the samples grouped by lens region
+target_sources(shl_reyes PRIVATE lensregions.cpp)

@@ -13,6 +13,7 @@
 #include "renderer/reyes/display.h"
 #include "renderer/reyes/filtertable.h"
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/lensregions.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/splittree.h"
@@ -178,11 +179,9 @@ class BucketRenderer {
   bool blurred_ = false;               // samples have times and lens positions
   double dofScale_ = 0;                // DofScale()
   std::vector<float> time_, lensX_, lensY_;
-  // Depth of field: each pixel's samples ordered by the lens region their
-  // lens position falls in (kLensRegions^2 regions over the lens square),
-  // lensStart_[pixel * regions + r] the first of region r.
-  static constexpr int kLensRegions = 8;
-  std::vector<int> lensOrder_, lensStart_;
+  // Depth of field: the samples grouped by the lens region their lens
+  // position falls in (lensregions.h).
+  LensRegions lens_;
   void OrderSamplesByLensRegion();
   std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
   // --- mblur: motion blur, each pixel's samples ordered by time stratum
@@ -290,31 +289,7 @@ void BucketRenderer::SetupSamples() {
   if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
 }
 
-// A lens coordinate's region (-1..1 onto 0..kLensRegions-1).
-int LensRegion(float l, int regions) { return std::clamp(int((l + 1) * 0.5f * float(regions)), 0, regions - 1); }
-
-void BucketRenderer::OrderSamplesByLensRegion() {
-  const int regions = kLensRegions * kLensRegions, pixels = w_ * h_;
-  lensOrder_.resize(size_t(pixels) * spp_);
-  lensStart_.assign(size_t(pixels) * regions + 1, 0);
-  const auto regionOf = [&](size_t s) {
-    return LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions);
-  };
-  for (int p = 0; p < pixels; ++p) {
-    int* start = &lensStart_[size_t(p) * regions];
-    int count[kLensRegions * kLensRegions] = {};
-    for (int k = 0; k < spp_; ++k) ++count[regionOf(size_t(p) * spp_ + k)];
-    int at = p * spp_;
-    for (int r = 0; r < regions; ++r) start[r] = at, at += count[r];
-    int fill[kLensRegions * kLensRegions];
-    std::copy(start, start + regions, fill);
-    for (int k = 0; k < spp_; ++k) {  // in sample order within a region
-      const size_t s = size_t(p) * spp_ + k;
-      lensOrder_[size_t(fill[regionOf(s)]++)] = int(s);
-    }
-  }
-  lensStart_.back() = pixels * spp_;
-}
+void BucketRenderer::OrderSamplesByLensRegion() { lens_.Build(rect_, spp_, sx_, sy_, lensX_, lensY_); }
 
 // The strata's edges: equal parts of the shutter, the outer two moved out
 // to the bucket's earliest and latest sample times should rounding put a
@@ -788,17 +763,18 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // Samples outside the interval's box (padded for rounding) cannot
         // see the micropolygon (tested on the positions in time order).
         const float bx0 = float(minX - 1e-3), bx1 = float(maxX + 1e-3), by0 = float(minY - 1e-3), by1 = float(maxY + 1e-3);
-        auto testSample = [&](int s) __attribute__((always_inline)) {
-          const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-          const float t = blurred_ ? time_[size_t(s)] : open;
-          if (quick.usable && quick.Misses(x, y, t, lensX_[size_t(s)] * xScale, -lensY_[size_t(s)] * yScale)) return;
+        // Sample s at (x, y), time t and lens point (lensX, lensY): the
+        // callers pass what they hold at hand, so that the sample's own
+        // arrays are read only where it has nothing nearer.
+        auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
+          if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
           for (int c = 0; c < 4 && keys == 1; ++c) {
             DVec3 q = still[c];
             if (dofScale_ > 0 && blurred_) {
               const double d = stillShift[c];
-              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+              q.x += d * lensX * xScale, q.y -= d * lensY * yScale;
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
           }
@@ -807,7 +783,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             DVec3 q = cam_.ToRaster(P);
             if (dofScale_ > 0 && blurred_) {
               const double d = dofScale_ * (invFocus - 1 / P.z);
-              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+              q.x += d * lensX * xScale, q.y -= d * lensY * yScale;
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
           }
@@ -827,37 +803,49 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             break;
           }
         };
+        // (Times and lens points exist only when blurred_.)
+        auto testSample = [&](int s) __attribute__((always_inline)) {
+          testSampleAt(s, sx_[size_t(s)], sy_[size_t(s)], blurred_ ? time_[size_t(s)] : open,
+                       blurred_ ? lensX_[size_t(s)] : 0.f, blurred_ ? lensY_[size_t(s)] : 0.f);
+        };
         if (keys == 1 && dofScale_ > 0 && blurred_) {
           // Depth of field without motion: for each lens region only the
-          // pixels the micropolygon reaches through that part of the lens,
-          // and of those only the samples whose lens position lies there
-          // (the whole circle of confusion for every sample would make the
-          // work grow with its area). A sample meets the same test as
-          // below, and each sample is still tested once per micropolygon,
-          // so the image is the same.
-          const double step = 2.0 / kLensRegions, pad = 1e-3;
-          for (int ry = 0; ry < kLensRegions; ++ry)
-            for (int rx = 0; rx < kLensRegions; ++rx) {
-              const double lx0 = -1 + step * rx, lx1 = lx0 + step, ly0 = -1 + step * ry, ly1 = ly0 + step;
-              double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
-              for (int c = 0; c < 4; ++c) {
-                const double dx = stillShift[c] * xScale, dy = -stillShift[c] * yScale;
-                bx0 = std::min(bx0, still[c].x + std::min(dx * lx0, dx * lx1));
-                bx1 = std::max(bx1, still[c].x + std::max(dx * lx0, dx * lx1));
-                by0 = std::min(by0, still[c].y + std::min(dy * ly0, dy * ly1));
-                by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
-              }
-              bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
-              if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
-              const int qx0 = ClampedPixel(bx0, px0, px1 + 1), qx1 = ClampedPixel(bx1, px0 - 1, px1);
-              const int qy0 = ClampedPixel(by0, py0, py1 + 1), qy1 = ClampedPixel(by1, py0 - 1, py1);
-              const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
-              for (int py = qy0; py <= qy1; ++py)
-                for (int px = qx0; px <= qx1; ++px) {
-                  const size_t at = (size_t(py - rect_.y0) * w_ + (px - rect_.x0)) * regions + region;
-                  for (int k = lensStart_[at]; k < lensStart_[at + 1]; ++k) testSample(lensOrder_[size_t(k)]);
-                }
+          // pixels the micropolygon reaches through the part of the lens
+          // the region's samples use, and of those only the samples whose
+          // lens position lies there and that the cheap footprint test
+          // keeps (the whole circle of confusion for every sample would
+          // make the work grow with its area). A sample meets the same test
+          // as below, and each sample is still tested once per
+          // micropolygon, so the image is the same.
+          double corners[4][2], shifts[4][2];
+          for (int c = 0; c < 4; ++c)
+            corners[c][0] = still[c].x, corners[c][1] = still[c].y,
+            shifts[c][0] = stillShift[c] * xScale, shifts[c][1] = -stillShift[c] * yScale;
+          LensFootprint footprint;
+          footprint.Set(corners, shifts);
+          const double pad = footprint.pad;
+          for (int region = 0; region < LensRegions::kRegions * LensRegions::kRegions; ++region) {
+            float lx0, lx1, ly0, ly1;
+            if (!lens_.Bounds(region, &lx0, &lx1, &ly0, &ly1)) continue;
+            double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
+            for (int c = 0; c < 4; ++c) {
+              const double dx = shifts[c][0], dy = shifts[c][1];
+              bx0 = std::min(bx0, still[c].x + std::min(dx * lx0, dx * lx1));
+              bx1 = std::max(bx1, still[c].x + std::max(dx * lx0, dx * lx1));
+              by0 = std::min(by0, still[c].y + std::min(dy * ly0, dy * ly1));
+              by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
             }
+            bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
+            if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
+            const int qx0 = ClampedPixel(bx0, px0, px1 + 1), qx1 = ClampedPixel(bx1, px0 - 1, px1);
+            const int qy0 = ClampedPixel(by0, py0, py1 + 1), qy1 = ClampedPixel(by1, py0 - 1, py1);
+            if (qx0 > qx1) continue;
+            // Without motion the time is not looked at (quick is not used).
+            lens_.ForCandidates(region, qx0, qx1, qy0, qy1, footprint,
+                                [&](int s, float x, float y, float lensX, float lensY) __attribute__((always_inline)) {
+                                  testSampleAt(s, x, y, open, lensX, lensY);
+                                });
+          }
           continue;
         }
         if (moving) {
@@ -891,7 +879,14 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
                 n += (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) & (x >= lo[0] + u * dLo[0]) &
                      (x <= hi[0] + u * dHi[0]) & (y >= lo[1] + u * dLo[1]) & (y <= hi[1] + u * dHi[1]);
               }
-              for (int i = 0; i < n; ++i) testSample(timeOrder_[size_t(candidates[i])]);
+              // The positions and time at hand in time order; the lens
+              // point only where there is depth of field (0 otherwise).
+              for (int i = 0; i < n; ++i) {
+                const size_t k = size_t(candidates[i]);
+                const int s = timeOrder_[k];
+                testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
+                             dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+              }
             }
           continue;
         }

@@ -1,0 +1,92 @@
+// Depth of field in the hider: a bucket's samples grouped by the region of
+// the lens their lens point lies in (kRegions x kRegions squares over the
+// lens square [-1, 1]^2), region-major, then by pixel row, then by pixel:
+// the samples of one region in a run of pixels of one row are contiguous,
+// so a micropolygon's footprint through one region of the lens is a few
+// contiguous runs, one per pixel row, scanned without a branch per pixel.
+//
+// Each run's samples first meet a cheap conservative test (LensFootprint:
+// the micropolygon's box at the sample's own lens point, bounded by lines
+// in the lens coordinate); only those that pass go on to the hider's exact
+// test, so which samples a micropolygon covers does not change, only how
+// many are looked at.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "renderer/reyes/bucketing.h"
+
+namespace shl::reyes {
+
+// A micropolygon (still, no motion) as the cheap test sees it. Its corner c
+// appears through lens point l at raster p_c + k_c * l on each axis (k_c the
+// corner's circle of confusion times the axis' raster scale), which lies
+// within [lo + mid * l - half * |l|, hi + mid * l + half * |l|] for lo, hi
+// the least and greatest p_c and mid, half the middle and half range of the
+// k_c; pad covers the rounding of this bound and of the exact test's.
+struct LensFootprint {
+  float lo[2], hi[2], mid[2], half[2], pad;
+  // p: the corners' raster positions, k: their shifts per unit of lens
+  // (both axes, signed as the hider applies them).
+  void Set(const double p[4][2], const double k[4][2]);
+};
+
+class LensRegions {
+ public:
+  static constexpr int kRegions = 8;  // per axis
+
+  // Groups the bucket's samples (index pixel * spp + k over the rect's
+  // pixels, row-major) by lens region; lensX/lensY in [-1, 1].
+  void Build(const Rect& rect, int spp, const std::vector<float>& sx, const std::vector<float>& sy,
+             const std::vector<float>& lensX, const std::vector<float>& lensY);
+
+  // The lens square region r of the samples in it (over the whole bucket):
+  // false when it holds none.
+  bool Bounds(int r, float* lx0, float* lx1, float* ly0, float* ly1) const {
+    const Range& b = bounds_[size_t(r)];
+    if (b.lx0 > b.lx1) return false;
+    *lx0 = b.lx0, *lx1 = b.lx1, *ly0 = b.ly0, *ly1 = b.ly1;
+    return true;
+  }
+
+  // Calls test(sample, x, y, lensX, lensY) for every sample of region r in pixels [px0, px1] x
+  // [py0, py1] (raster, inside the rect) that f does not rule out, row by
+  // row and in the order of the samples within a pixel.
+  template <typename Test>
+  void ForCandidates(int r, int px0, int px1, int py0, int py1, const LensFootprint& f, Test&& test) {
+    int* candidates = candidates_.data();
+    for (int py = py0; py <= py1; ++py) {
+      const size_t row = (size_t(r) * h_ + size_t(py - y0_)) * w_;
+      const int first = start_[row + size_t(px0 - x0_)], last = start_[row + size_t(px1 - x0_) + 1];
+      int n = 0;
+      for (int k = first; k < last; ++k) {
+        const float lx = lx_[size_t(k)], ly = ly_[size_t(k)], x = x_[size_t(k)], y = y_[size_t(k)];
+        const float ax = std::abs(lx), ay = std::abs(ly);
+        candidates[n] = k;
+        // A branch on a test that passes a fraction of the samples would
+        // mispredict: the passes are gathered with arithmetic instead.
+        n += (x >= f.lo[0] + f.mid[0] * lx - f.half[0] * ax - f.pad) & (x <= f.hi[0] + f.mid[0] * lx + f.half[0] * ax + f.pad) &
+             (y >= f.lo[1] + f.mid[1] * ly - f.half[1] * ay - f.pad) & (y <= f.hi[1] + f.mid[1] * ly + f.half[1] * ay + f.pad);
+      }
+      for (int i = 0; i < n; ++i) {
+        const size_t k = size_t(candidates[i]);
+        test(order_[k], x_[k], y_[k], lx_[k], ly_[k]);
+      }
+    }
+  }
+
+ private:
+  struct Range {
+    float lx0, lx1, ly0, ly1;
+  };
+  int x0_ = 0, y0_ = 0, w_ = 0, h_ = 0;
+  std::vector<int> start_;                // (region, row, pixel) -> first sample in order_, and the end
+  std::vector<int> order_;                // bucket sample indices, grouped
+  std::vector<float> x_, y_, lx_, ly_;    // their positions and lens points, in order_'s order
+  std::vector<Range> bounds_;             // per region
+  std::vector<int> candidates_;           // one row's passes
+};
+
+}  // namespace shl::reyes
