@@ -102,8 +102,28 @@ struct MicroTriangle {
   }
 };
 
+// MicroTriangle(a, b, c).Weights(x, y, ...) for a triangle that meets one
+// sample only (the blurred hider's, whose corners move with each sample's
+// time and lens point): edge by edge with the same arithmetic, giving up at
+// the first edge that rules the sample out rather than setting up all three
+// (most samples in a micropolygon's box miss one of its triangles).
 bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
-  return MicroTriangle(a, b, c).Weights(x, y, la, lb, lc);
+  const RasterPoint tri[3] = {a, b, c};
+  float e[3], er[3];
+  for (int k = 0; k < 3; ++k) {
+    RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3];
+    bool flip;
+    er[k] = EdgeValue(p, q, tri[k].x, tri[k].y, &flip);
+    if (er[k] == 0) return false;  // degenerate
+    if (flip) std::swap(p, q);
+    const float dx = q.x - p.x, dy = q.y - p.y;
+    e[k] = dx * (y - p.y) - dy * (x - p.x);
+    const float nx = -dy * (er[k] > 0 ? 1 : -1), ny = dx * (er[k] > 0 ? 1 : -1);
+    const bool onEdgeInside = nx > 0 || (nx == 0 && ny > 0);
+    if (e[k] == 0 ? !onEdgeInside : (e[k] > 0) != (er[k] > 0)) return false;
+  }
+  *la = e[0] / er[0], *lb = e[1] / er[1], *lc = e[2] / er[2];
+  return true;
 }
 
 void ReportShadingError(const std::string& message) {
@@ -823,28 +843,38 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             shifts[c][0] = stillShift[c] * xScale, shifts[c][1] = -stillShift[c] * yScale;
           LensFootprint footprint;
           footprint.Set(corners, shifts);
-          const double pad = footprint.pad;
-          for (int region = 0; region < LensRegions::kRegions * LensRegions::kRegions; ++region) {
-            float lx0, lx1, ly0, ly1;
-            if (!lens_.Bounds(region, &lx0, &lx1, &ly0, &ly1)) continue;
-            double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
-            for (int c = 0; c < 4; ++c) {
-              const double dx = shifts[c][0], dy = shifts[c][1];
-              bx0 = std::min(bx0, still[c].x + std::min(dx * lx0, dx * lx1));
-              bx1 = std::max(bx1, still[c].x + std::max(dx * lx0, dx * lx1));
-              by0 = std::min(by0, still[c].y + std::min(dy * ly0, dy * ly1));
-              by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
+          // A region's box is that of its lens column on x and of its lens
+          // row on y (a little wider than its own: the pixel ranges are
+          // found once per column and row, not once per region).
+          constexpr int kRegions = LensRegions::kRegions;
+          int q0[2][kRegions], q1[2][kRegions];  // per axis, per lens column (x) or row (y); empty when q0 > q1
+          const int lo[2] = {px0, py0}, hi[2] = {px1, py1}, rectLo[2] = {rect_.x0, rect_.y0}, rectHi[2] = {rect_.x1, rect_.y1};
+          for (int axis = 0; axis < 2; ++axis)
+            for (int i = 0; i < kRegions; ++i) {
+              float l0, l1;
+              q0[axis][i] = 1, q1[axis][i] = 0;
+              if (!(axis ? lens_.RowBounds(i, &l0, &l1) : lens_.ColumnBounds(i, &l0, &l1))) continue;
+              double b0 = 1e300, b1 = -1e300;
+              for (int c = 0; c < 4; ++c) {
+                const double k = shifts[c][axis];
+                b0 = std::min(b0, corners[c][axis] + std::min(k * l0, k * l1));
+                b1 = std::max(b1, corners[c][axis] + std::max(k * l0, k * l1));
+              }
+              b0 -= footprint.pad, b1 += footprint.pad;
+              if (!(b1 >= rectLo[axis] && b0 < rectHi[axis])) continue;
+              q0[axis][i] = ClampedPixel(b0, lo[axis], hi[axis] + 1), q1[axis][i] = ClampedPixel(b1, lo[axis] - 1, hi[axis]);
             }
-            bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
-            if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
-            const int qx0 = ClampedPixel(bx0, px0, px1 + 1), qx1 = ClampedPixel(bx1, px0 - 1, px1);
-            const int qy0 = ClampedPixel(by0, py0, py1 + 1), qy1 = ClampedPixel(by1, py0 - 1, py1);
-            if (qx0 > qx1) continue;
-            // Without motion the time is not looked at (quick is not used).
-            lens_.ForCandidates(region, qx0, qx1, qy0, qy1, footprint,
-                                [&](int s, float x, float y, float lensX, float lensY) __attribute__((always_inline)) {
-                                  testSampleAt(s, x, y, open, lensX, lensY);
-                                });
+          for (int ry = 0; ry < kRegions; ++ry) {
+            if (q0[1][ry] > q1[1][ry]) continue;
+            for (int rx = 0; rx < kRegions; ++rx) {
+              const int region = rx + kRegions * ry;
+              if (q0[0][rx] > q1[0][rx] || lens_.Empty(region)) continue;
+              // Without motion the time is not looked at (quick is not used).
+              lens_.ForCandidates(region, q0[0][rx], q1[0][rx], q0[1][ry], q1[1][ry], footprint,
+                                  [&](int s, float x, float y, float lensX, float lensY) __attribute__((always_inline)) {
+                                    testSampleAt(s, x, y, open, lensX, lensY);
+                                  });
+            }
           }
           continue;
         }

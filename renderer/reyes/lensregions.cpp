@@ -40,6 +40,14 @@ void LensRegions::Build(const Rect& rect, int spp, const std::vector<float>& sx,
     b.lx0 = std::min(b.lx0, lensX[s]), b.lx1 = std::max(b.lx1, lensX[s]);
     b.ly0 = std::min(b.ly0, lensY[s]), b.ly1 = std::max(b.ly1, lensY[s]);
   }
+  columns_.assign(size_t(kRegions), Interval{}), rows_.assign(size_t(kRegions), Interval{});
+  const auto widen = [](Interval& i, float l0, float l1) {
+    if (i.l0 > i.l1) i = {l0, l1};
+    i.l0 = std::min(i.l0, l0), i.l1 = std::max(i.l1, l1);
+  };
+  for (int r = 0; r < regions; ++r)
+    if (const Range& b = bounds_[size_t(r)]; b.lx0 <= b.lx1)
+      widen(columns_[size_t(r % kRegions)], b.lx0, b.lx1), widen(rows_[size_t(r / kRegions)], b.ly0, b.ly1);
   for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
   order_.resize(n), x_.resize(n), y_.resize(n), lx_.resize(n), ly_.resize(n);
   std::vector<int> fill(start_.begin(), start_.end() - 1);

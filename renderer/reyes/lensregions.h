@@ -51,6 +51,12 @@ class LensRegions {
     return true;
   }
 
+  // The lens x range of the samples of lens column rx (the regions rx +
+  // kRegions * ry for any ry), the y range of lens row ry: false when empty.
+  bool ColumnBounds(int rx, float* l0, float* l1) const { return Span(columns_[size_t(rx)], l0, l1); }
+  bool RowBounds(int ry, float* l0, float* l1) const { return Span(rows_[size_t(ry)], l0, l1); }
+  bool Empty(int r) const { return bounds_[size_t(r)].lx0 > bounds_[size_t(r)].lx1; }
+
   // Calls test(sample, x, y, lensX, lensY) for every sample of region r in pixels [px0, px1] x
   // [py0, py1] (raster, inside the rect) that f does not rule out, row by
   // row and in the order of the samples within a pixel.
@@ -86,6 +92,14 @@ class LensRegions {
   std::vector<int> order_;                // bucket sample indices, grouped
   std::vector<float> x_, y_, lx_, ly_;    // their positions and lens points, in order_'s order
   std::vector<Range> bounds_;             // per region
+  struct Interval {
+    float l0 = 1, l1 = -1;
+  };
+  std::vector<Interval> columns_, rows_;  // per lens column (x) and row (y)
+  static bool Span(const Interval& i, float* l0, float* l1) {
+    *l0 = i.l0, *l1 = i.l1;
+    return i.l0 <= i.l1;
+  }
   std::vector<int> candidates_;           // one row's passes
 };
 
