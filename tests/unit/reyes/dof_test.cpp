@@ -92,7 +92,7 @@ TEST(LensRegions, OfferEverySampleAMicropolygonCanCoverOnceAndFewOthers) {
   EXPECT_LT(double(offered) / double(trials), 0.03 * double(b.sx.size()));
 }
 
-TEST(LensRegions, BoundsAreThoseOfTheRegionsSamples) {
+TEST(LensRegions, BoundsAreThoseOfTheSamplesOfARegionColumnAndRow) {
   const Bucket b = MakeBucket(3);
   LensRegions regions;
   regions.Build(b.rect, b.spp, b.sx, b.sy, b.lx, b.ly);
@@ -107,6 +107,14 @@ TEST(LensRegions, BoundsAreThoseOfTheRegionsSamples) {
     EXPECT_LE(lx1, rx0 + step + 1e-6f);
     EXPECT_GE(ly0, ry0 - 1e-6f);
     EXPECT_LE(ly1, ry0 + step + 1e-6f);
+    // A lens column's x range and a lens row's y range hold each of their regions'.
+    float c0, c1, r0, r1;
+    ASSERT_TRUE(regions.ColumnBounds(r % LensRegions::kRegions, &c0, &c1));
+    ASSERT_TRUE(regions.RowBounds(r / LensRegions::kRegions, &r0, &r1));
+    EXPECT_LE(c0, lx0);
+    EXPECT_GE(c1, lx1);
+    EXPECT_LE(r0, ly0);
+    EXPECT_GE(r1, ly1);
   }
   // The disk's corners of the lens square hold no sample: 4 of the 64 regions at least.
   EXPECT_LE(nonEmpty, LensRegions::kRegions * LensRegions::kRegions - 4);
