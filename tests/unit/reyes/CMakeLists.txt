@@ -61,4 +61,4 @@ shl_add_unit_test(reyes_sweep SOURCES sweep_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_imageio)  # --- shpass4: mesh patches in spatial order
 shl_add_unit_test(reyes_teapot SOURCES teapot_test.cpp DEPS shl_reyes shl_imageio)
 # dof: depth of field's lens regions against a brute-force scan of the samples
-shl_add_unit_test(reyes_dof SOURCES dof_test.cpp DEPS shl_reyes)
+shl_add_unit_test(reyes_dof SOURCES dof_test.cpp DEPS shl_reyes shl_imageio)

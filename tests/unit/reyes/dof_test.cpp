@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "renderer/reyes/lensregions.h"
+#include "tests/unit/reyes/reyestest.h"
 #include "util/random.h"
 
 namespace shl::reyes {
@@ -119,6 +120,33 @@ TEST(LensRegions, BoundsAreThoseOfTheSamplesOfARegionColumnAndRow) {
   // The disk's corners of the lens square hold no sample: 4 of the 64 regions at least.
   EXPECT_LE(nonEmpty, LensRegions::kRegions * LensRegions::kRegions - 4);
   EXPECT_GT(nonEmpty, LensRegions::kRegions * LensRegions::kRegions / 2);
+}
+
+TEST(DepthOfField, ABlurredSquareKeepsItsCoverageWhateverTheBuckets) {
+  // fov 90 on 64x64: 32 pixels a screen unit. A square of side 0.5 facing
+  // the camera at depth 4 covers 4x4 pixels in focus; focused at 2 through
+  // a lens of radius 0.5 its circle of confusion is 0.5 (1/2 - 1/4) = 0.125
+  // screen units, 4 pixels: spread over about 12x12 pixels, the coverage
+  // summed over the image is still its 16 pixels (a sample the lens regions
+  // failed to offer would lose some), and the bucket size, which changes
+  // each bucket's grouping of the samples, does not change a bit.
+  const std::string rib =
+      "Format 64 64 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 90\nPixelSamples 8 8\n"
+      "PixelFilter \"box\" 1 1\nDepthOfField 1 1 2\nWorldBegin\nSurface \"constant\"\n"
+      "Polygon \"P\" [-0.25 -0.25 4  0.25 -0.25 4  0.25 0.25 4  -0.25 0.25 4]\nWorldEnd\n";
+  auto render = [&](int bucket) {
+    const std::string b = std::to_string(bucket);
+    return RenderRib("Option \"limits\" \"bucketsize\" [" + b + " " + b + "]\n" + rib);
+  };
+  const Rendered big = render(64), small = render(4);
+  ASSERT_EQ(big.error, "");
+  ASSERT_EQ(small.error, "");
+  EXPECT_NEAR(ChannelSum(big.image, 3), 16, 0.5);
+  // Blurred: pixel 37, 3 beyond the square's edge (x 30 .. 34), is reached; its centre is far from covered.
+  EXPECT_GT(big.image.At(37, 32)[3], 0.05f);
+  EXPECT_LT(big.image.At(32, 32)[3], 0.5f);
+  ASSERT_EQ(big.image.pixels.size(), small.image.pixels.size());
+  for (size_t i = 0; i < big.image.pixels.size(); ++i) ASSERT_EQ(big.image.pixels[i], small.image.pixels[i]) << "value " << i;
 }
 
 }  // namespace
