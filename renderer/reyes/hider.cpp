@@ -819,7 +819,13 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             float l[3];
             if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
             const int idx[3] = {v[0], v[b], v[c]};
-            InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
+            const float z = l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c];
+            // Behind the sample's nearest opaque fragment Insert keeps
+            // nothing (unless it tracks the two nearest surfaces): the
+            // colour is not interpolated for it (about half the hits of
+            // Aqsis' microbe).
+            if (z1_.empty() && z >= opaqueZ_[size_t(s)]) break;
+            InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
             break;
           }
         };
