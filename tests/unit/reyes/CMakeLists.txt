@@ -62,3 +62,5 @@ shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_i
 shl_add_unit_test(reyes_teapot SOURCES teapot_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_pbgrid SOURCES pbgrid_test.cpp DEPS shl_reyes shl_imageio)
 add_dependencies(reyes_pbgrid_test shrender)
+# dof: depth of field's lens regions against a brute-force scan of the samples
+shl_add_unit_test(reyes_dof SOURCES dof_test.cpp DEPS shl_reyes shl_imageio)
