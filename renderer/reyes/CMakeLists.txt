@@ -51,3 +51,6 @@ target_sources(shl_reyes PRIVATE filtertable.cpp)
 target_sources(shl_reyes PRIVATE levelofdetail.cpp)
 # --- shpass4: mesh patches in spatial order (the split tree frees compact pieces early)
 target_sources(shl_reyes PRIVATE patchorder.cpp)
+# --- cracks: patch borders stitched to their neighbours'
+target_sources(shl_reyes PRIVATE patchedges.cpp)
+target_sources(shl_reyes PRIVATE csg.cpp solids.cpp)  # --- cracks: SolidBegin/SolidEnd (CSG)

@@ -131,6 +131,9 @@ struct Attributes {
   // maxvisible (RISpec 4.1.5).
   double detail = -1;
   float detailRange[4] = {0, 0, 1e38f, 1e38f};
+  // --- cracks: the leaf of the solid (csg.h) this geometry bounds, inside
+  // SolidBegin "primitive"; null outside solids. Keeps its tree alive.
+  std::shared_ptr<const struct CsgNode> solid;
 };
 
 }  // namespace shl::reyes

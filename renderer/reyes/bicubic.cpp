@@ -77,6 +77,15 @@ Box BicubicPatch::CameraBound() const {
   return b;
 }
 
+bool BicubicPatch::BoundaryCurve(bool alongU, double at, EdgeCurve& out) const {
+  // Row j (v = j / 3) along u, column i (u = i / 3) along v.
+  const int line = at == 0 ? 0 : 3;
+  for (int k = 0; k < 4; ++k) out.points[size_t(k)] = alongU ? bezier[line * 4 + k] : bezier[k * 4 + line];
+  out.count = 4;
+  out.Canonicalize();
+  return true;
+}
+
 PatchMeshResult MakePatchMesh(std::string_view type, int nu, std::string_view uWrap, int nv, std::string_view vWrap,
                               const ri::ParamList& params, const Attributes& at) {
   PatchMeshResult res;

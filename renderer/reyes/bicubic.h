@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "renderer/reyes/attributes.h"
+#include "renderer/reyes/patchedges.h"
 #include "renderer/reyes/primitive.h"
 #include "renderer/ri/target.h"
 
@@ -41,6 +42,8 @@ class BicubicPatch : public ParametricSurface {
   Box CameraBound() const override;
   double BoundPad() const override { return 0; }
   bool RatePerPiece() const override { return true; }  // --- dicerate
+  // --- cracks: its rows v = 0, 1 and columns u = 0, 1 of Bezier points.
+  bool BoundaryCurve(bool alongU, double at, EdgeCurve& out) const override;
 };
 
 // What a patch request made, or why it made nothing.

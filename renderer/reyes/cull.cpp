@@ -6,7 +6,9 @@ namespace shl::reyes {
 
 bool CullBackfacingGrid(const Grid& g) {
   const Attributes& a = *g.attributes;
-  if (a.sides != 1 || !a.cullBackfacing || (a.displacement && a.displacement->program) || !g.motionTimes.empty())
+  // --- cracks: a solid's (CSG) back faces are its exits, never culled.
+  if (a.sides != 1 || a.solid || !a.cullBackfacing || (a.displacement && a.displacement->program) ||
+      !g.motionTimes.empty())
     return false;
   if (g.Ng.size() != size_t(g.Size()) * 3 || g.I.size() != g.Ng.size()) return false;
   for (int i = 0; i < g.Size(); ++i)

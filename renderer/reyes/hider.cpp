@@ -18,6 +18,7 @@
 #include "renderer/reyes/splittree.h"
 #include "util/parallel.h"
 #include "util/random.h"
+#include "renderer/reyes/csg.h"  // --- cracks
 
 namespace shl::reyes {
 namespace {
@@ -29,6 +30,7 @@ struct Fragment {
   int next;  // the sample's next fragment (-1 ends), in insertion order reversed
   int aov;   // offset of its output variables in the bucket's pool (-1: none)
   bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
+  const CsgNode* solid;  // --- cracks: the CSG leaf it bounds (csg.h), or null
 };
 
 // Seed of the sample pattern of pixel (x, y): the same in every bucket and thread.
@@ -218,6 +220,11 @@ class BucketRenderer {
   // filter's first bucket and kept for the frame's others.
   std::vector<std::pair<const PixelFilter*, FilterTable>> filterTables_;
   const FilterTable& TableOf(const PixelFilter& f);
+  // --- cracks: CSG (csg.h): the solid leaf of the grid being sampled,
+  // whether the bucket holds solid fragments, scratch for Resolve.
+  const CsgNode* solid_ = nullptr;
+  bool solidFrags_ = false;
+  std::vector<const CsgNode*> csgInside_;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -284,6 +291,7 @@ void BucketRenderer::SetupSamples() {
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
+  solidFrags_ = false;  // --- cracks
   aovComps_ = shading_.aovs.comps;
   aovPool_.clear();
   aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
@@ -482,13 +490,17 @@ void BucketRenderer::Insert(int sample, float z, const float* c, const float* op
   }
   f.next = head_[size_t(sample)];
   f.matte = matte_;
+  // --- cracks: a solid's surface hides nothing before CSG has resolved it.
+  f.solid = solid_;
+  solidFrags_ = solidFrags_ || solid_;
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
-  if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
+  if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1 && !solid_) opaqueZ_[size_t(sample)] = z;
 }
 
 void BucketRenderer::SampleGrid(const Grid& g) {
   matte_ = g.attributes->matte;
+  solid_ = g.attributes->solid.get();  // --- cracks: solids are sampled on both sides
   if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
   rx_.resize(size_t(n)), ry_.resize(size_t(n));
@@ -496,7 +508,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
     rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
   }
-  const bool oneSided = g.attributes->sides == 1;
+  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
   const bool smooth = g.attributes->smoothShading;
   auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j)
@@ -653,7 +665,7 @@ struct QuickReject {
 // is cut does not change the image.
 void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
-  const bool oneSided = g.attributes->sides == 1;
+  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
   const bool smooth = g.attributes->smoothShading;
   const double xScale = cam_.xRes / (cam_.screen[1] - cam_.screen[0]);
   const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
@@ -919,6 +931,11 @@ void BucketRenderer::Resolve() {
       const float za = frags_[size_t(a)].z, zb = frags_[size_t(b)].z;
       return za < zb || (za == zb && a < b);
     });
+    // --- cracks: only the composite solids' boundaries stay (csg.h).
+    if (solidFrags_) {
+      KeepCsgBoundary(scratch_, [&](int f) { return frags_[size_t(f)].solid; }, csgInside_);
+      if (scratch_.empty()) continue;
+    }
     // a: how much of what lies behind is hidden; alpha: how much of that
     // the image holds (matte fragments hide without adding to it).
     float c[3] = {0, 0, 0}, a[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};

@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "renderer/reyes/patchedges.h"
 #include "renderer/reyes/primitive.h"
 
 namespace shl::reyes {
@@ -23,6 +24,17 @@ class BilinearPatch : public ParametricSurface {
   // Inside the convex hull of its corners, which are lattice points.
   double BoundPad() const override { return 0; }
   bool RatePerPiece() const override { return true; }  // --- dicerate
+  // --- cracks: its straight sides, stitched only when displaced (an
+  // undisplaced straight side has its neighbour's vertices on it, whatever
+  // their number).
+  bool BoundaryCurve(bool alongU, double at, EdgeCurve& out) const override {
+    if (!attributes || !attributes->displacement) return false;
+    const int a = alongU ? (at == 0 ? 0 : 2) : (at == 0 ? 0 : 1), b = alongU ? a + 1 : a + 2;
+    out.points[0] = glm::dvec4(corner[a], 1), out.points[1] = glm::dvec4(corner[b], 1);
+    out.count = 2;
+    out.Canonicalize();
+    return true;
+  }
 };
 
 }  // namespace shl::reyes

@@ -139,6 +139,11 @@ class ParametricSurface : public Primitive {
   // SetDiceRate and shared by the pieces of a split.
   virtual bool RatePerPiece() const { return false; }
   std::shared_ptr<const struct PieceRates> pieceRates;
+  // --- cracks: the whole surface's border at v = at (alongU) or u = at
+  // (at 0 or 1) as a Bezier curve (patchedges.h), canonical, when its
+  // borders may be shared with neighbouring surfaces and are to be
+  // stitched to them; false (the default) for surfaces without neighbours.
+  virtual bool BoundaryCurve(bool alongU, double at, struct EdgeCurve& out) const { return false; }
 
   Box CameraBound() const override;
   void Extents(const Camera& camera, bool raster, double* lenU, double* lenV) const override;

@@ -340,6 +340,19 @@ class Renderer : public ri::RiTarget {
   // Whether the current Detail and DetailRange let primitives through
   // (false: another range's representation is drawn instead).
   bool DetailVisible() const;
+
+  // --- cracks: SolidBegin/SolidEnd (csg.h): the open solids, innermost
+  // last, each with the solid leaf of the attributes it replaced.
+ public:
+  void SolidBegin(std::string_view operation) override;
+  void SolidEnd() override;
+
+ private:
+  struct OpenSolid {
+    std::shared_ptr<struct CsgNode> node;
+    std::shared_ptr<const struct CsgNode> savedLeaf;
+  };
+  std::vector<OpenSolid> openSolids_;
 };
 
 }  // namespace shl::reyes

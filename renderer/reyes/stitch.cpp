@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "renderer/reyes/displacement.h"
 #include "renderer/reyes/motion.h"
+#include "renderer/reyes/patchedges.h"
 
 namespace shl::reyes {
 namespace {
@@ -33,11 +35,13 @@ struct LineWalker {
   bool alongU;
   double at, lo, hi;
   std::vector<std::pair<double, double>>& out;
+  // --- cracks: walk this border curve in its own parameter instead.
+  const EdgeCurve* curve = nullptr;
 
   glm::dvec2 Raster(double t) const {
     double u, v;
     LinePoint(alongU, at, t, &u, &v);
-    const DVec3 q = r.camera.ToClampedRaster(s.cameraFromObject.Point(s.Eval(u, v)));
+    const DVec3 q = r.camera.ToClampedRaster(s.cameraFromObject.Point(curve ? curve->Eval(t) : s.Eval(u, v)));
     return {q.x, q.y};
   }
 
@@ -95,6 +99,8 @@ std::shared_ptr<const PieceRates> MakePieceRates(const ParametricSurface& s, con
     return true;
   };
   r->seamU = closed(true), r->seamV = closed(false);
+  EdgeCurve border;
+  r->stitchBorders = s.BoundaryCurve(true, 0, border);
   // The displacement bound in pixels, at the surface's nearest depth.
   const DVec3 pad = s.attributes ? DisplacementPad(*s.attributes, s.cameraFromObject) : DVec3(0);
   if (pad.x > 0 || pad.y > 0) {
@@ -110,12 +116,26 @@ bool SharedLine(const PieceRates& r, bool alongU, double at) {
   // A line along u sits at a v: shared inside (v0, v1), or on a v seam.
   const double lo = alongU ? r.v0 : r.u0, hi = alongU ? r.v1 : r.u1;
   const bool seam = alongU ? r.seamV : r.seamU;
-  return (at > lo && at < hi) || (seam && (at == lo || at == hi));
+  return (at > lo && at < hi) || (seam && (at == lo || at == hi)) || (r.stitchBorders && (at == 0 || at == 1));
 }
 
 void EdgeSegments(const ParametricSurface& s, const PieceRates& r, bool alongU, double at, double lo, double hi,
                   std::vector<std::pair<double, double>>& out) {
   out.clear();
+  EdgeCurve border;
+  if (r.stitchBorders && (at == 0 || at == 1) && s.BoundaryCurve(alongU, at, border)) {
+    // --- cracks: the border's polyline over the whole curve, mapped back
+    // to this surface's parameter (exact: binary fractions of [0, 1]).
+    const double clo = std::min(border.FromSurface(lo), border.FromSurface(hi));
+    const double chi = std::max(border.FromSurface(lo), border.FromSurface(hi));
+    const LineWalker walker{s, r, alongU, at, clo, chi, out, &border};
+    walker.Walk(0, 1, walker.Raster(0), walker.Raster(1), 0);
+    if (border.reversed) {
+      for (auto& [a, b] : out) std::tie(a, b) = std::pair(1 - b, 1 - a);
+      std::reverse(out.begin(), out.end());
+    }
+    return;
+  }
   const LineWalker walker{s, r, alongU, at, lo, hi, out};
   const double a = alongU ? r.u0 : r.v0, b = alongU ? r.u1 : r.v1;
   walker.Walk(a, b, walker.Raster(a), walker.Raster(b), 0);

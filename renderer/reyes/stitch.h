@@ -38,6 +38,10 @@ struct PieceRates {
   // count when a piece measures itself: what displacement can bring into
   // view from off screen.
   double offscreen = 0;
+  // --- cracks: the surface's own borders (u or v at 0 or 1) are shared
+  // with neighbouring surfaces: their polylines are walked on the border
+  // curve (patchedges.h) so that both sides place the same one.
+  bool stitchBorders = false;
 
   PieceRates(const Camera& c) : camera(c) {}
 };
@@ -47,7 +51,8 @@ std::shared_ptr<const PieceRates> MakePieceRates(const ParametricSurface& s, con
                                                 int gridSize);
 
 // Whether the line along u at v (alongU) or along v at u is shared with a
-// neighbour: inside the range, or on a seam.
+// neighbour: inside the range, on a seam, or on a border of a surface that
+// stitches its borders.
 bool SharedLine(const PieceRates& r, bool alongU, double at);
 
 // The polyline's segments (a, b) along the line that overlap (lo, hi),
