@@ -39,11 +39,11 @@ TEST(Cracks, TeapotFromAboveLeaksNothing) {
 // heights, so that its shared edges are curved and its patches dice at
 // rates of their own, under a tilted perspective camera; it covers the
 // whole image, so every sample must see it.
-std::string BumpyMeshView(int size, const std::string& basis) {
+std::string BumpyMeshView(int size, const std::string& basis, double rate) {
   std::string rib = "Format " + std::to_string(size) + " " + std::to_string(size) +
                     " 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n"
                     "PixelSamples 6 6\nPixelFilter \"box\" 1 1\nTranslate 0 0 4\nRotate -35 1 0 0\nWorldBegin\n"
-                    "Surface \"constant\"\nColor 1 1 1\n" + basis + "PatchMesh \"bicubic\" 7 \"nonperiodic\" 7 \"nonperiodic\" \"P\" [";
+                    "Surface \"constant\"\nColor 1 1 1\nShadingRate " + std::to_string(rate) + "\n" + basis + "PatchMesh \"bicubic\" 7 \"nonperiodic\" 7 \"nonperiodic\" \"P\" [";
   for (int j = 0; j < 7; ++j)
     for (int i = 0; i < 7; ++i) {
       const double x = -6 + 2.0 * i, y = -6 + 2.0 * j;
@@ -55,13 +55,14 @@ std::string BumpyMeshView(int size, const std::string& basis) {
 
 TEST(Cracks, PatchMeshCoversTheWholeImage) {
   for (const std::string basis : {"", "Basis \"catmull-rom\" 1 \"catmull-rom\" 1\n"})
-    for (int size : {96, 128, 160}) {
-      Rendered r = RenderRib(BumpyMeshView(size, basis));
+    for (int size : {96, 128, 160})
+    for (double rate : {9.0, 25.0}) {
+      Rendered r = RenderRib(BumpyMeshView(size, basis, rate));
       ASSERT_TRUE(r.error.empty()) << r.error;
       int leaks = 0;
       for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) leaks += r.image.At(x, y)[3] < 1 - 1e-6f;
-      EXPECT_EQ(leaks, 0) << size << " " << basis;
+      EXPECT_EQ(leaks, 0) << size << " rate " << rate << " " << basis;
     }
 }
 

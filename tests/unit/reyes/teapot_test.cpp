@@ -145,14 +145,11 @@ TEST(Teapot, TopViewCoversItsSilhouette) {
       const float a = r.image.At(px, py)[3];
       const double x = ViewX(px), y = ViewY(py), rad = std::hypot(x, y);
       // No holes: the lid and rim (r < 1.45, through the gap between them
-      // the pot's bottom) are covered whole. Over the rest of the body
-      // (r < 2) a sample may slip through where the rim-body and the
-      // body-bottom seams, both at r = 1.5, line up in this view: the
-      // patches are not stitched (docs/render.md, "Cracks").
-      if (rad < 1.45) {
+      // the pot's bottom) and the body are covered whole, also where the
+      // rim-body and the body-bottom seams, both at r = 1.5, line up in
+      // this view (the patches' shared borders are stitched).
+      if (rad < 1.95) {
         EXPECT_NEAR(a, 1.f, 1e-4) << "hole at " << x << ", " << y;
-      } else if (rad < 1.95) {
-        EXPECT_GE(a, 15.f / 16 - 1e-4) << "hole at " << x << ", " << y;
       }
       // Nothing outside the control hull.
       if (x < -3.05 || x > 3.575 || std::abs(y) > 2.05) {
