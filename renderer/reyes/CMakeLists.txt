@@ -53,3 +53,6 @@ target_sources(shl_reyes PRIVATE levelofdetail.cpp)
 target_sources(shl_reyes PRIVATE patchorder.cpp)
 # --- dof: depth of field, the samples grouped by lens region
 target_sources(shl_reyes PRIVATE lensregions.cpp)
+# --- cracks: patch borders stitched to their neighbours'
+target_sources(shl_reyes PRIVATE patchedges.cpp)
+target_sources(shl_reyes PRIVATE csg.cpp solids.cpp)  # --- cracks: SolidBegin/SolidEnd (CSG)

@@ -134,6 +134,9 @@ struct Attributes {
   // `Attribute "trace" "float bias" [b]`: this object's ray bias (< 0: none
   // given, rays start half a micropolygon off the surface; MicropolygonBias).
   float traceBias = -1;
+  // --- cracks: the leaf of the solid (csg.h) this geometry bounds, inside
+  // SolidBegin "primitive"; null outside solids. Keeps its tree alive.
+  std::shared_ptr<const struct CsgNode> solid;
 };
 
 }  // namespace shl::reyes
