@@ -72,6 +72,9 @@ struct LoopRec {
 // Rays per chunk of a batched gather loop (its hit flags and outputs are held
 // until the loop body has run over them).
 constexpr int64_t kGatherBatchRays = int64_t(1) << 14;
+// The most floats a gather body run over its samples may hold in lanes
+// (64 MB); a larger one runs sample by sample.
+constexpr size_t kWideGatherFloats = size_t(1) << 24;
 
 bool Any(const Mask& m) {
   for (uint8_t b : m)
@@ -316,6 +319,9 @@ namespace {
 class Exec {
  public:
   explicit Exec(Shader::State& s) : s_(s), n_(s.n), prog_(*s.prog) {}
+  // --- gather5: an Exec of `lanes` lanes over the same state, for a gather
+  // body run with samples as lanes (GatherWide), starting with mask `top`.
+  Exec(Shader::State& s, int lanes, Mask top) : s_(s), n_(lanes), prog_(*s.prog) { PushLevel(std::move(top)); }
 
   Status Run(const uint8_t* runMask) {
     Level top;
@@ -333,7 +339,10 @@ class Exec {
       if (++steps > s_.stepLimit) return Fail(in, "shader ran too long (endless loop?)");
       size_t next = pc + 1;
       pc_ = pc;
-      if (!Step(in, next)) return in.op == Op::PluginCall ? Status(MakeError(error_)) : Fail(in, error_);
+      if (!Step(in, next)) {
+        const Instr& at = failedAt_ ? *failedAt_ : in;  // an instruction of a wide gather body
+        return at.op == Op::PluginCall ? Status(MakeError(error_)) : Fail(at, error_);
+      }
       pc = next;
     }
     return {};
@@ -730,17 +739,8 @@ class Exec {
   // Sample rec.index of a batched loop: the hit flags and outputs the host
   // traced, tracing the next chunk of samples first when it is used up.
   bool GatherFromBatch(LoopRec& rec, const Instr& in) {
+    if (!FetchChunk(rec)) return false;
     GatherSamples& b = rec.batch;
-    if (rec.index >= b.first + b.count) {
-      // The host's buffers hold a value per grid point and sample (active or
-      // not), so the chunk is sized by the grid, not by the active points.
-      const int chunk = int(std::clamp<int64_t>(kGatherBatchRays / std::max<int64_t>(n_, 1), 1, rec.count));
-      rec.query.mask = rec.entry.data();  // the points still in the loop (break leaves it)
-      Status s = s_.host->GatherBatch(rec.query, rec.index, std::min(chunk, rec.count - rec.index), b);
-      if (!s.ok()) return Error(s.message());
-      if (b.first != rec.index || b.count < 1 || b.hit.size() < size_t(b.count) * size_t(n_))
-        return Error("gather: the host traced no samples");
-    }
     const size_t k = size_t(rec.index - b.first), n = size_t(n_);
     const Mask& m = Top().m;
     RegData& hit = R(in.b);
@@ -768,6 +768,23 @@ class Exec {
     return true;
   }
 
+  // Makes rec.batch hold sample rec.index: the host traces the next chunk
+  // of samples when the last one is used up.
+  bool FetchChunk(LoopRec& rec) {
+    GatherSamples& b = rec.batch;
+    if (rec.index >= b.first + b.count) {
+      // The host's buffers hold a value per grid point and sample (active or
+      // not), so the chunk is sized by the grid, not by the active points.
+      const int chunk = int(std::clamp<int64_t>(kGatherBatchRays / std::max<int64_t>(n_, 1), 1, rec.count));
+      rec.query.mask = rec.entry.data();  // the points still in the loop (break leaves it)
+      Status s = s_.host->GatherBatch(rec.query, rec.index, std::min(chunk, rec.count - rec.index), b);
+      if (!s.ok()) return Error(s.message());
+      if (b.first != rec.index || b.count < 1 || b.hit.size() < size_t(b.count) * size_t(n_))
+        return Error("gather: the host traced no samples");
+    }
+    return true;
+  }
+
   bool GatherNext(const Instr& in, size_t& next) {
     LoopRec& rec = loops_.back();
     if (++rec.index >= rec.count) {
@@ -788,7 +805,10 @@ class Exec {
         rec.query = GatherQueryOf(rec, true);
       }
     }
-    if (rec.batched) return GatherFromBatch(rec, in);
+    if (rec.batched) {
+      if (const WideGatherPlan* plan = WidePlan(rec, in)) return GatherWide(*plan, rec, in, next);
+      return GatherFromBatch(rec, in);
+    }
     GatherQuery q = GatherQueryOf(rec, false);
     std::vector<uint8_t> h(size_t(n_), 0);
     Status s = s_.host->Gather(q, h.data());
@@ -797,6 +817,168 @@ class Exec {
     // nothing held across that call may point into containers they can change.
     RegData& hit = R(in.b);
     for (int i = 0; i < n_; ++i) hit.f[size_t(i)] = h[size_t(i)] ? 1.f : 0.f;
+    return true;
+  }
+
+  // --- gather5: gather bodies with samples as lanes (gatherwide.h).
+  // The plan of this batched loop, or null when its body runs sample by
+  // sample: a uniform, array or string output variable takes one value per
+  // sample, not a lane.
+  const WideGatherPlan* WidePlan(const LoopRec& rec, const Instr& in) {
+    if (!WideGatherEnabled() || !R(in.b).varying) return nullptr;
+    std::vector<int32_t> filled{in.b};
+    for (size_t j = 0; j < rec.query.options.size(); ++j) {
+      if (!rec.query.options[j].isOutput) continue;
+      const int32_t r = prog_.args[size_t(rec.args + 5 + 2 * int(j) + 1)];
+      const RegData& v = R(r);
+      if (!v.varying || v.len >= 0 || v.type == BaseType::String) return nullptr;
+      filled.push_back(r);
+    }
+    auto it = s_.widePlans.find(pc_);
+    if (it == s_.widePlans.end() || it->second.filled != filled)
+      it = s_.widePlans
+               .insert_or_assign(pc_, PlanWideGather(prog_, pc_, filled,
+                                                     [this](size_t pc, int k) {
+                                                       auto f = s_.pluginCalls.find(pc);
+                                                       if (f == s_.pluginCalls.end()) return true;
+                                                       const auto& params = f->second.prototype->params;
+                                                       return size_t(k - 1) >= params.size() ||
+                                                              params[size_t(k - 1)].isOutput;
+                                                     }))
+               .first;
+    return it->second.ok ? &it->second : nullptr;
+  }
+
+  // Lanes of a gather-written register for samples k0 .. k0 + K - 1 of the
+  // chunk: the hit flags, or the output's value where the host gave one
+  // (every traced ray, or only hits) and else the value the one-sample loop
+  // would still hold (the point's last one before).
+  bool FillWide(const LoopRec& rec, const Instr& in, int32_t reg, int k0, int K, const Mask& entry, RegData& lanes) {
+    const GatherSamples& b = rec.batch;
+    const size_t n = size_t(n_);
+    if (reg == in.b) {
+      for (size_t k = 0; k < size_t(K); ++k)
+        for (size_t i = 0; i < n; ++i) lanes.f[k * n + i] = b.hit[(size_t(k0) + k) * n + i] ? 1.f : 0.f;
+      return true;
+    }
+    const RegData& x = R(reg);
+    const size_t comps = size_t(x.comps);
+    std::vector<size_t> from;  // the options writing reg, in the order the one-sample loop writes them
+    for (size_t j = 0; j < b.outputs.size() && j < rec.query.options.size(); ++j) {
+      if (b.outputs[j].empty() || prog_.args[size_t(rec.args + 5 + 2 * int(j) + 1)] != reg) continue;
+      if (b.outputs[j].size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
+      from.push_back(j);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!entry[i]) continue;
+      const float* cur = x.f.data() + i * comps;
+      for (size_t k = 0; k < size_t(K); ++k) {
+        const size_t slot = (size_t(k0) + k) * n + i;
+        for (size_t j : from)
+          if (b.onMiss[j] || b.hit[slot]) cur = b.outputs[j].data() + slot * comps;
+        std::copy_n(cur, comps, lanes.f.data() + (k * n + i) * comps);
+      }
+    }
+    return true;
+  }
+
+  // The rest of the current chunk's samples, from rec.index, through the
+  // body at once: the plan's registers swapped for lanes of every sample,
+  // the body run by an Exec of that many lanes (its sliced instructions
+  // sample by sample here, on the narrow carried registers), the lanes of
+  // the last sample kept where the loop's value outlives it.
+  bool GatherWide(const WideGatherPlan& plan, LoopRec& rec, const Instr& in, size_t& next) {
+    if (!FetchChunk(rec)) return false;
+    const GatherSamples& b = rec.batch;
+    const int k0 = rec.index - b.first, K = b.first + b.count - rec.index;
+    const size_t n = size_t(n_), lanes = size_t(K) * n;
+    size_t floats = 0;
+    for (const WideGatherPlan::Wide& w : plan.wide) floats += lanes * R(w.reg).PointStride();
+    if (K < 2 || floats > kWideGatherFloats) return GatherFromBatch(rec, in);
+    const size_t gatherPc = pc_;
+    const Mask entry = Top().m;
+    wide_.resize(plan.wide.size());
+    for (size_t j = 0; j < plan.wide.size(); ++j) {
+      const RegData& x = R(plan.wide[j].reg);
+      RegData& d = wide_[j];
+      d.type = x.type, d.comps = x.comps, d.varying = true, d.len = x.len;
+      const size_t per = n * x.PointStride();
+      d.f.resize(size_t(K) * per);
+      if (plan.wide[j].kind == WideGatherPlan::Kind::Invariant)
+        for (size_t k = 0; k < size_t(K); ++k) std::copy_n(x.f.data(), per, d.f.data() + k * per);
+      if (plan.wide[j].kind == WideGatherPlan::Kind::Filled && !FillWide(rec, in, plan.wide[j].reg, k0, K, entry, d))
+        return false;
+    }
+    for (size_t j = 0; j < plan.wide.size(); ++j) std::swap(R(plan.wide[j].reg), wide_[j]);
+    Mask top(lanes);
+    for (size_t k = 0; k < size_t(K); ++k) std::copy(entry.begin(), entry.end(), top.begin() + k * n);
+    Exec wide(s_, int(lanes), std::move(top));
+    bool ok = true;
+    for (size_t pc = plan.begin; ok && pc < plan.end;) {
+      const Instr& body = prog_.code[pc];
+      size_t after = pc + 1;
+      if (plan.sliced[pc - plan.begin]) {
+        ok = StepSliced(wide, plan, body, pc, K);
+      } else {
+        wide.pc_ = pc;
+        ok = wide.Step(body, after);
+        if (!ok) error_ = wide.error_;
+      }
+      if (!ok) failedAt_ = &body;
+      pc = after;
+    }
+    for (size_t j = 0; j < plan.wide.size(); ++j) std::swap(R(plan.wide[j].reg), wide_[j]);
+    pc_ = gatherPc;
+    if (!ok) return false;
+    for (size_t j = 0; j < plan.wide.size(); ++j) {
+      const WideGatherPlan::Kind kind = plan.wide[j].kind;
+      if (kind != WideGatherPlan::Kind::Filled && kind != WideGatherPlan::Kind::Live) continue;
+      RegData& x = R(plan.wide[j].reg);
+      const size_t per = x.PointStride();
+      const float* last = wide_[j].f.data() + size_t(K - 1) * n * per;
+      for (size_t i = 0; i < n; ++i)
+        if (entry[i]) std::copy_n(last + i * per, per, x.f.data() + i * per);
+    }
+    rec.index += K - 1;
+    next = gatherPc;  // GatherNext again: the next chunk, or the loop's end
+    return true;
+  }
+
+  // A body instruction that touches a carried register, run once per sample
+  // in order over the grid's points: its wide operands are swapped for the
+  // sample's slice of their lanes (and written back where it writes them).
+  bool StepSliced(Exec& wide, const WideGatherPlan& plan, const Instr& in, size_t pc, int K) {
+    const auto& ops = plan.sliceOperands[pc - plan.begin];
+    const size_t n = size_t(n_);
+    slices_.resize(ops.size());
+    for (size_t k = 0; k < size_t(K); ++k) {
+      const uint8_t* active = wide.Top().m.data() + k * n;
+      if (std::none_of(active, active + n, [](uint8_t a) { return a != 0; })) continue;
+      Mask m = TakeMask();
+      std::copy(active, active + n, m.begin());
+      for (size_t j = 0; j < ops.size(); ++j) {
+        RegData& lanes = R(ops[j].reg);
+        RegData& slice = slices_[j];
+        slice.type = lanes.type, slice.comps = lanes.comps, slice.varying = true, slice.len = lanes.len;
+        const size_t per = n * lanes.PointStride();
+        slice.f.assign(lanes.f.begin() + ptrdiff_t(k * per), lanes.f.begin() + ptrdiff_t((k + 1) * per));
+        std::swap(lanes, slice);
+      }
+      PushLevel(std::move(m));
+      size_t after = pc + 1;
+      pc_ = pc;
+      const bool ok = Step(in, after);
+      PopLevel();
+      for (size_t j = 0; j < ops.size(); ++j) {
+        RegData& slice = R(ops[j].reg);
+        RegData& lanes = slices_[j];
+        const size_t per = n * lanes.PointStride();
+        if (ok && slice.len != lanes.len) return Error("an array changes length in a gather body run over its samples");
+        if (ops[j].write) std::copy_n(slice.f.data(), per, lanes.f.data() + k * per);
+        std::swap(slice, lanes);
+      }
+      if (!ok) return false;
+    }
     return true;
   }
 
@@ -1189,6 +1371,10 @@ class Exec {
   std::vector<ArgRef> args_;
   std::string error_;
   size_t pc_ = 0;
+  // --- gather5: GatherWide's lanes and StepSliced's slices (reused), and
+  // the body instruction that failed in a wide run (for its location).
+  std::vector<RegData> wide_, slices_;
+  const Instr* failedAt_ = nullptr;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/gatherwide.h"
 #include "renderer/sl/vm.h"
 #include "shadeops/host/shadeophost.h"
 
@@ -71,6 +72,9 @@ struct Shader::State {
   bool flipCalculatedNormals = false;  // SetFlipCalculatedNormals
   std::vector<uint32_t> randomCalls;
   uint32_t uniformRandomCalls = 0;
+  // --- gather5: gather bodies with samples as lanes (gatherwide.h), the
+  // plan of each loop by its GatherNext instruction.
+  std::map<size_t, WideGatherPlan> widePlans;
 
   // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
   bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {

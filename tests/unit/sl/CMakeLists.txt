@@ -1,4 +1,4 @@
-set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp shortcircuit_test.cpp message_test.cpp typedplugin_test.cpp gather_test.cpp)
+set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_test.cpp shortcircuit_test.cpp message_test.cpp typedplugin_test.cpp gather_test.cpp gatherwide_test.cpp)
 # Plugin calls through the shadeop host with shadeop_sh.so, when it is built
 # (not in the sanitized fuzz build, which would have to build the DSO too).
 if(TARGET shadeop_sh AND NOT SHL_FUZZ)
