@@ -869,6 +869,13 @@ class Exec {
       if (b.outputs[j].size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
       from.push_back(j);
     }
+    if (!from.empty() && b.onMiss[from.back()]) {
+      // Given on every ray (ray:direction): the chunk's values as they are,
+      // already sample-major (inactive points' lanes are never read).
+      const float* src = b.outputs[from.back()].data() + size_t(k0) * n * comps;
+      std::copy_n(src, size_t(K) * n * comps, lanes.f.data());
+      return true;
+    }
     for (size_t i = 0; i < n; ++i) {
       if (!entry[i]) continue;
       const float* cur = x.f.data() + i * comps;
@@ -948,8 +955,60 @@ class Exec {
   // in order over the grid's points: its wide operands are swapped for the
   // sample's slice of their lanes (and written back where it writes them).
   bool StepSliced(Exec& wide, const WideGatherPlan& plan, const Instr& in, size_t pc, int K) {
-    const auto& ops = plan.sliceOperands[pc - plan.begin];
     const size_t n = size_t(n_);
+    const uint8_t* laneMask = wide.Top().m.data();
+    // A carried sum r += y: the samples' terms added in their order, as the
+    // one-sample loop adds them (the same float operations).
+    if ((in.op == Op::AddF || in.op == Op::AddT) && (in.a == in.b) != (in.a == in.c)) {
+      RegData& r = R(in.a);
+      const RegData& y = R(in.a == in.b ? in.c : in.b);
+      const size_t comps = in.op == Op::AddF ? 1 : 3;
+      if (r.varying && r.len < 0 && y.len < 0 && (!y.varying || y.f.size() >= size_t(K) * n * comps)) {
+        const size_t ys = y.varying ? comps : 0;
+        for (size_t k = 0; k < size_t(K); ++k)
+          for (size_t i = 0; i < n; ++i) {
+            if (!laneMask[k * n + i]) continue;
+            for (size_t c = 0; c < comps; ++c) r.f[i * comps + c] += y.f[(k * n + i) * ys + c];
+          }
+        return true;
+      }
+    }
+    // An accumulating shadeop (shProject): one call over every sample's
+    // lanes into zeroed terms, then each point's terms added in order.
+    if (const int32_t acc = AccumulatedArgument(in, pc, plan); acc >= 0) {
+      RegData& terms = accumulated_;
+      {
+        const RegData& narrow = R(acc);
+        terms.type = narrow.type, terms.comps = narrow.comps, terms.varying = true, terms.len = narrow.len;
+        terms.f.assign(size_t(K) * n * narrow.PointStride(), 0.f);
+      }
+      std::swap(R(acc), terms);  // the register is the zeroed lanes, `terms` its values
+      wide.pc_ = pc;
+      size_t after = pc + 1;
+      const bool ok = wide.Step(in, after);
+      if (!ok) error_ = wide.error_;
+      std::swap(R(acc), terms);
+      if (!ok) return false;
+      RegData& r = R(acc);
+      const size_t per = r.PointStride();
+      if (terms.len != r.len) return Error("an array changes length in a gather body run over its samples");
+      // Point by point, its terms in sample order; 16 coefficients (shBake's
+      // 4 bands) in a fixed-length loop the compiler vectorises.
+      for (size_t i = 0; i < n; ++i) {
+        float* __restrict d = r.f.data() + i * per;
+        for (size_t k = 0; k < size_t(K); ++k) {
+          if (!laneMask[k * n + i]) continue;
+          const float* __restrict t = terms.f.data() + (k * n + i) * per;
+          if (per == 16) {
+            for (size_t e = 0; e < 16; ++e) d[e] += t[e];
+          } else {
+            for (size_t e = 0; e < per; ++e) d[e] += t[e];
+          }
+        }
+      }
+      return true;
+    }
+    const auto& ops = plan.sliceOperands[pc - plan.begin];
     slices_.resize(ops.size());
     for (size_t k = 0; k < size_t(K); ++k) {
       const uint8_t* active = wide.Top().m.data() + k * n;
@@ -980,6 +1039,29 @@ class Exec {
       if (!ok) return false;
     }
     return true;
+  }
+
+  // The register a sliced plugin call accumulates into, or -1: the call's
+  // function is an accumulating shadeop (shadeophost.h) whose one output
+  // argument is a carried float register named once in the call.
+  int32_t AccumulatedArgument(const Instr& in, size_t pc, const WideGatherPlan& plan) {
+    if (in.op != Op::PluginCall) return -1;
+    auto it = s_.pluginCalls.find(pc);
+    if (it == s_.pluginCalls.end() || !it->second.accumulates) return -1;
+    const auto& params = it->second.prototype->params;
+    int32_t out = -1;
+    for (int k = 1; k < in.d; ++k) {
+      if (size_t(k - 1) >= params.size()) return -1;
+      if (!params[size_t(k - 1)].isOutput) continue;
+      if (out >= 0) return -1;
+      out = prog_.args[size_t(in.c + k)];
+    }
+    if (out < 0 || R(out).type != BaseType::Float || !R(out).varying) return -1;
+    for (const WideGatherPlan::Wide& w : plan.wide)
+      if (w.reg == out) return -1;
+    int named = 0;
+    for (int k = 0; k < in.d; ++k) named += prog_.args[size_t(in.c + k)] == out;
+    return named == 1 ? out : -1;
   }
 
   bool PluginCall(const Instr& in, size_t pc) {
@@ -1374,6 +1456,7 @@ class Exec {
   // --- gather5: GatherWide's lanes and StepSliced's slices (reused), and
   // the body instruction that failed in a wide run (for its location).
   std::vector<RegData> wide_, slices_;
+  RegData accumulated_;  // an accumulating shadeop's terms, a lane per sample
   const Instr* failedAt_ = nullptr;
 };
 

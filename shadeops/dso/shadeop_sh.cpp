@@ -195,3 +195,9 @@ RslFunction gFunctions[] = {
 }  // namespace
 
 RSLEXPORT RslFunctionTable RslPublicFunctions(gFunctions);
+
+// shlight's extension (shadeops/host/shadeophost.h, Resolved::accumulates):
+// shProject only adds a term of its direction and weights to each point's
+// coefficients, so the VM may project many gather samples in one call.
+extern "C" RSLEXPORT const char* const shlAccumulatingShadeops[] = {
+    "void shProject(output float[], vector, float, float)", "void shProject(output float[], vector, float)", nullptr};

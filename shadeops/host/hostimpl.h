@@ -29,6 +29,9 @@ struct Function {
   RslEntryFunc entry = nullptr;
   RslVoidFunc init = nullptr;
   RslVoidFunc cleanup = nullptr;
+  // --- gather5: listed in the plugin's shlAccumulatingShadeops (shadeophost.h's
+  // Resolved::accumulates).
+  bool accumulates = false;
   // Classic API.
   ClassicEntry classic = nullptr;
   ClassicInit classicInit = nullptr;

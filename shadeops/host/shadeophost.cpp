@@ -224,6 +224,10 @@ Expected<Plugin*> PluginHost::Impl::Open(const std::string& file) {
         f->entry = fns[i].entry;
         f->init = fns[i].init;
         f->cleanup = fns[i].cleanup;
+        // --- gather5: shlight's optional list of accumulating prototypes.
+        if (auto* acc = static_cast<const char* const*>(dlsym(handle, "shlAccumulatingShadeops")))
+          for (int k = 0; k < kMaxTableEntries && acc[k]; ++k)
+            if (std::string(acc[k]) == fns[i].prototype) f->accumulates = true;
         plugin->iteratorFunctions.push_back(std::move(f));
       }
     }
@@ -418,6 +422,7 @@ Expected<Resolved> PluginHost::Resolve(std::string_view slName, std::span<const 
   }
   Resolved r = *best;
   r.cost = bestCost / 2;
+  r.accumulates = r.function && r.function->accumulates;
   impl_->EnsureInit(*r.function);
   return r;
 }

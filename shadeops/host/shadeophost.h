@@ -89,6 +89,13 @@ struct Resolved {
   const Prototype* prototype = nullptr;
   Interface iface = Interface::Iterator;
   int cost = 0;
+  // --- gather5: the plugin lists this prototype in its optional
+  // `extern "C" const char* const shlAccumulatingShadeops[]` (null-ended):
+  // each point's value of its one output argument becomes that value plus a
+  // term of the other arguments alone (shadeop_sh's shProject), so a VM may
+  // sum the terms of many calls made at once in their order instead of
+  // calling once per gather sample.
+  bool accumulates = false;
 };
 
 class PluginHost {

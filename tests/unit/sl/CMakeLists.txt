@@ -2,7 +2,7 @@ set(shl_sl_test_sources parser_test.cpp vm_test.cpp compiler_test.cpp builtins_t
 # Plugin calls through the shadeop host with shadeop_sh.so, when it is built
 # (not in the sanitized fuzz build, which would have to build the DSO too).
 if(TARGET shadeop_sh AND NOT SHL_FUZZ)
-  list(APPEND shl_sl_test_sources plugin_test.cpp)
+  list(APPEND shl_sl_test_sources plugin_test.cpp gatherwide_plugin_test.cpp)
 endif()
 list(APPEND shl_sl_test_sources texturing_test.cpp bake3d_test.cpp shaderlibrary_test.cpp hardening_test.cpp)
 list(APPEND shl_sl_test_sources texturemake_test.cpp)
