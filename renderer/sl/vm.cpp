@@ -995,15 +995,22 @@ class Exec {
       // Point by point, its terms in sample order; 16 coefficients (shBake's
       // 4 bands) in a fixed-length loop the compiler vectorises.
       for (size_t i = 0; i < n; ++i) {
-        float* __restrict d = r.f.data() + i * per;
+        float* d = r.f.data() + i * per;
+        if (per == 16) {
+          float sum[16];  // a local copy: no aliasing keeps the adds in SIMD registers
+          std::copy_n(d, 16, sum);
+          for (size_t k = 0; k < size_t(K); ++k) {
+            if (!laneMask[k * n + i]) continue;
+            const float* t = terms.f.data() + (k * n + i) * 16;
+            for (int e = 0; e < 16; ++e) sum[e] += t[e];
+          }
+          std::copy_n(sum, 16, d);
+          continue;
+        }
         for (size_t k = 0; k < size_t(K); ++k) {
           if (!laneMask[k * n + i]) continue;
-          const float* __restrict t = terms.f.data() + (k * n + i) * per;
-          if (per == 16) {
-            for (size_t e = 0; e < 16; ++e) d[e] += t[e];
-          } else {
-            for (size_t e = 0; e < per; ++e) d[e] += t[e];
-          }
+          const float* t = terms.f.data() + (k * n + i) * per;
+          for (size_t e = 0; e < per; ++e) d[e] += t[e];
         }
       }
       return true;
