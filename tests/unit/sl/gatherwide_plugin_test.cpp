@@ -10,6 +10,7 @@
 #include "renderer/sl/compiler.h"
 #include "renderer/sl/gatherwide.h"
 #include "renderer/sl/vm.h"
+#include "tests/unit/sl/chunkhost.h"
 #include "shadeops/host/shadeophost.h"
 
 namespace shl::sl {
@@ -17,44 +18,29 @@ namespace {
 
 // Every point's ray k goes along a direction of k and the point (some of
 // them zero: shProject adds nothing for those) and hits when (i + k) % 4 == 0.
-class DirectionHost : public ShadingHost {
- public:
-  bool CanGatherBatch(const GatherQuery&) override { return true; }
-  Status GatherBatch(const GatherQuery& q, int first, int count, GatherSamples& out) override {
-    ++calls;
-    const size_t n = size_t(q.n);
-    out.first = first, out.count = count;
-    out.hit.assign(size_t(count) * n, 0);
-    out.outputs.assign(q.options.size(), {});
-    out.onMiss.assign(q.options.size(), 1);
-    for (int k = 0; k < count; ++k)
-      for (size_t i = 0; i < n; ++i) out.hit[size_t(k) * n + i] = (int(i) + first + k) % 4 == 0;
-    for (size_t j = 0; j < q.options.size(); ++j) {
-      if (q.options[j].name != "ray:direction") continue;
-      out.outputs[j].assign(size_t(count) * n * 3, 0.f);
-      for (int k = 0; k < count; ++k)
-        for (size_t i = 0; i < n; ++i) {
-          const float s = float(first + k);
-          float* v = &out.outputs[j][(size_t(k) * n + i) * 3];
-          if ((first + k) % 9 == 4) continue;  // a zero direction
-          v[0] = std::sin(s * 0.7f + float(i)), v[1] = std::cos(s * 0.3f), v[2] = 0.2f * float(i) - 0.5f;
-        }
-    }
-    return {};
+class DirectionHost : public ChunkHost {
+ protected:
+  bool Hit(int point, int sample) const override { return (point + sample) % 4 == 0; }
+  bool Gives(const std::string& name) const override { return name == "ray:direction"; }
+  bool OnMiss(const std::string&) const override { return true; }
+  void Output(const std::string&, int point, int sample, float* v) const override {
+    if (sample % 9 == 4) return;  // a zero direction
+    const float s = float(sample);
+    v[0] = std::sin(s * 0.7f + float(point)), v[1] = std::cos(s * 0.3f), v[2] = 0.2f * float(point) - 0.5f;
   }
-  int calls = 0;
 };
 
 TEST(WideGatherPlugin, AccumulatingShadeopOverSamplesMatchesOneCallPerSample) {
-  auto p = CompileShader("b.sl",
-                         "plugin \"shadeop_sh\";\n"
-                         "surface b(output varying float hits = 0; output varying float c[16] = {0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0}) {\n"
-                         "  float coeffs[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};\n"
-                         "  vector dir = 0; uniform float factor = 4 * PI / 300;\n"
-                         "  gather(\"illuminance\", P, N, PI, 300, \"ray:direction\", dir) { hits += 1; }\n"
-                         "  else { shProject(coeffs, normalize(dir), factor); }\n"
-                         "  c = coeffs;\n"
-                         "}\n");
+  // shBake.sl's visibility loop, its output array the coefficients.
+  const char* const source = R"(plugin "shadeop_sh";
+surface b(output varying float hits = 0; output varying float c[16] = {0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0}) {
+  float coeffs[16] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  vector dir = 0; uniform float factor = 4 * PI / 300;
+  gather("illuminance", P, N, PI, 300, "ray:direction", dir) { hits += 1; }
+  else { shProject(coeffs, normalize(dir), factor); }
+  c = coeffs;
+})";
+  auto p = CompileShader("b.sl", source);
   ASSERT_TRUE(p) << p.message();
   shadeop::PluginHost plugins({SHL_DSO_DIR});
   std::vector<float> results[2], hits[2];

@@ -11,6 +11,7 @@
 #include "renderer/sl/compiler.h"
 #include "renderer/sl/gatherwide.h"
 #include "renderer/sl/vm.h"
+#include "tests/unit/sl/chunkhost.h"
 
 namespace shl::sl {
 namespace {
@@ -19,35 +20,16 @@ namespace {
 // and misses) is an irrational-looking direction of point and sample,
 // "ray:length" (hits only, so the variable keeps its last hit's value on
 // misses) is 1 + sample / 7 + point.
-class ChunkHost : public ShadingHost {
- public:
-  bool CanGatherBatch(const GatherQuery&) override { return true; }
-  Status GatherBatch(const GatherQuery& q, int first, int count, GatherSamples& out) override {
-    ++calls;
-    const size_t n = size_t(q.n);
-    out.first = first, out.count = count;
-    out.hit.assign(size_t(count) * n, 0);
-    out.outputs.assign(q.options.size(), {});
-    out.onMiss.assign(q.options.size(), 0);
-    for (int k = 0; k < count; ++k)
-      for (size_t i = 0; i < n; ++i) out.hit[size_t(k) * n + i] = q.mask[i] && (int(i) + 2 * (first + k)) % 3 == 0;
-    for (size_t j = 0; j < q.options.size(); ++j) {
-      const NamedArg& o = q.options[j];
-      const bool dir = o.name == "ray:direction", len = o.name == "ray:length";
-      if (!dir && !len) continue;
-      out.onMiss[j] = dir;
-      out.outputs[j].assign(size_t(count) * n * size_t(o.comps), -99.f);
-      for (int k = 0; k < count; ++k)
-        for (size_t i = 0; i < n; ++i) {
-          const float s = float(first + k), p = float(i);
-          float* v = &out.outputs[j][(size_t(k) * n + i) * size_t(o.comps)];
-          if (len) v[0] = 1 + s / 7 + p;
-          else v[0] = std::sin(s * 0.37f + p), v[1] = std::cos(s * 1.3f), v[2] = 0.25f + p;
-        }
-    }
-    return {};
+class LengthHost : public ChunkHost {
+ protected:
+  bool Hit(int point, int sample) const override { return (point + 2 * sample) % 3 == 0; }
+  bool Gives(const std::string& name) const override { return name == "ray:direction" || name == "ray:length"; }
+  bool OnMiss(const std::string& name) const override { return name == "ray:direction"; }
+  void Output(const std::string& name, int point, int sample, float* v) const override {
+    const float s = float(sample), p = float(point);
+    if (name == "ray:length") v[0] = 1 + s / 7 + p;
+    else v[0] = std::sin(s * 0.37f + p), v[1] = std::cos(s * 1.3f), v[2] = 0.25f + p;
   }
-  int calls = 0;
 };
 
 struct Shaded {
@@ -59,7 +41,7 @@ Shaded Shade(const std::string& source, bool wide, int n, const std::vector<std:
   EXPECT_TRUE(p) << p.message();
   Shaded r;
   if (!p) return r;
-  ChunkHost host;
+  LengthHost host;
   Shader sh(std::make_shared<Program>(*p));
   sh.SetGrid(n);
   sh.SetHost(&host);
