@@ -5,6 +5,7 @@
 
 #include "util/moduleload.h"
 #include "util/nativeimagewrite.h"
+#include "util/nativetexture.h"
 
 #include <dlfcn.h>
 #include <link.h>
@@ -117,14 +118,32 @@ Expected<ImageInfo> ReadImageInfo(const std::string& path) {
   return m ? m->readImageInfo(path) : Expected<ImageInfo>(Unavailable(path));
 }
 
+// Files shl_imageio reads itself are opened and looked up without the
+// module (util/nativetexture.h); everything else goes to OpenImageIO.
 Expected<TextureFile> TextureFile::Open(const std::string& path) {
+  auto native = detail::OpenNativeTexture(path);
+  if (!native) return native.status();
+  if (*native) {
+    TextureFile f;
+    f.path_ = path;
+    f.native_ = *native;
+    f.channels_ = f.native_->channels;
+    f.width_ = f.native_->levels[0].width;
+    f.height_ = f.native_->levels[0].height;
+    return f;
+  }
   const ImageModule* m = ForTextures();
   return m ? m->openTexture(path) : Expected<TextureFile>(Unavailable(path));
 }
 
-// Only reached through a TextureFile that Open returned: the module is loaded.
+// Only reached through a TextureFile that Open returned: native, or the
+// module is loaded.
 bool TextureFile::Lookup(const TextureLookupOptions& opt, float s, float t, float dsdx, float dtdx, float dsdy,
                          float dtdy, int nchannels, float* result) const {
+  if (native_) {
+    native_->Lookup(opt, s, t, dsdx, dtdx, dsdy, dtdy, nchannels, result);
+    return true;
+  }
   return (this->*(Module().module->lookupTexture))(opt, s, t, dsdx, dtdx, dsdy, dtdy, nchannels, result);
 }
 
@@ -139,10 +158,12 @@ void SetTextureCacheMB(float megabytes) {
 }
 
 void InvalidateTexture(const std::string& path) {
+  detail::ForgetNativeTexture(path);
   if (ImageModuleLoaded()) Module().module->invalidateTexture(path);
 }
 
 void InvalidateAllTextures() {
+  detail::ForgetAllNativeTextures();
   if (ImageModuleLoaded()) Module().module->invalidateAllTextures();
 }
 

@@ -30,7 +30,7 @@ namespace shl {
 
 // Bumped whenever the table or a type crossing it changes; the entry point's
 // name carries it, so a stale module is refused rather than misread.
-#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v4"
+#define SHL_IMAGE_MODULE_ENTRY "shl_image_module_v5"
 
 struct ImageModule {
   size_t size = sizeof(ImageModule);  // checked by the loader
@@ -68,7 +68,7 @@ struct ImageModuleHost {
   TemporaryList temporaries;  // the process's list of temporaries removed on signals
 };
 
-// The entry point's type: extern "C" const ImageModule* shl_image_module_v4(const ImageModuleHost*).
+// The entry point's type: extern "C" const ImageModule* shl_image_module_v5(const ImageModuleHost*).
 using ImageModuleEntry = const ImageModule* (*)(const ImageModuleHost*);
 
 // WriteImage and WriteDepthMap write TIFF and PNG with writers of our own

@@ -2,7 +2,7 @@
 // hidden, so its copies of shl functions never meet the host's).
 #include "util/imagemodule.h"
 
-extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v4(
+extern "C" __attribute__((visibility("default"))) const shl::ImageModule* shl_image_module_v5(
     const shl::ImageModuleHost* host) {
   using namespace shl;
   if (!host || host->size != sizeof(ImageModuleHost)) return nullptr;

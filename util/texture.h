@@ -22,6 +22,10 @@
 
 namespace shl {
 
+namespace detail {
+class NativeTexture;  // util/nativetexture.h
+}
+
 enum class TextureWrap { Default, Black, Clamp, Periodic, Mirror };
 enum class TextureInterp { Smart, Closest, Bilinear, Bicubic };
 
@@ -62,6 +66,9 @@ class TextureFile {
  private:
   std::string path_;
   void* handle_ = nullptr;  // OIIO::TextureSystem::TextureHandle
+  // Set instead of handle_ for a file shl_imageio reads itself
+  // (util/nativetexture.h); such lookups never load OpenImageIO.
+  const detail::NativeTexture* native_ = nullptr;
   int channels_ = 0, width_ = 0, height_ = 0;
   float cubeFov_ = 0;
 };
