@@ -100,9 +100,47 @@ struct Prober {
     for (int k = 0; k < have; ++k) acc[k] += w * p[k];
   }
 
+  // Taps of C channels inside the level, row by row into locals (the
+  // compiler keeps them in registers; acc may alias nothing it can prove).
+  template <int N, int C>
+  void Inside(const NativeTextureLevel& l, const float* row, const float* wx, const float* wy, float weight) const {
+    const int ch = tex.channels;
+    float sum[C] = {};
+    for (int j = 0; j < N; ++j, row += size_t(l.width) * ch) {
+      float r[C] = {};
+      for (int i = 0; i < N; ++i)
+        for (int k = 0; k < C; ++k) r[k] += wx[i] * row[i * ch + k];
+      for (int k = 0; k < C; ++k) sum[k] += wy[j] * r[k];
+    }
+    for (int k = 0; k < C; ++k) acc[k] += weight * sum[k];
+  }
+
   // Taps x0 .. x0+count-1 wrapped into idx.
   void Wrapped(int x0, int count, int n, TextureWrap w, int* idx) const {
     for (int k = 0; k < count; ++k) idx[k] = WrapIndex(x0 + k, n, w);
+  }
+
+  // The separable N x N taps from (x0, y0) with weights weight * wx[i] *
+  // wy[j]: straight from the level's rows when every tap is inside it (the
+  // usual case), through the wrap modes otherwise.
+  template <int N>
+  void Taps(const NativeTextureLevel& l, int x0, int y0, const float* wx, const float* wy, float weight) const {
+    if (x0 >= 0 && y0 >= 0 && x0 + N <= l.width && y0 + N <= l.height) {
+      const float* row = &l.texels[(size_t(y0) * l.width + x0) * tex.channels + first];
+      if (have == 3) return Inside<N, 3>(l, row, wx, wy, weight);
+      if (have == 1) return Inside<N, 1>(l, row, wx, wy, weight);
+      for (int j = 0; j < N; ++j, row += size_t(l.width) * tex.channels)
+        for (int i = 0; i < N; ++i) {
+          const float w = weight * wy[j] * wx[i];
+          for (int k = 0; k < have; ++k) acc[k] += w * row[i * tex.channels + k];
+        }
+      return;
+    }
+    int xs[N], ys[N];
+    Wrapped(x0, N, l.width, swrap, xs);
+    Wrapped(y0, N, l.height, twrap, ys);
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < N; ++i) Add(l, xs[i], ys[j], weight * wx[i] * wy[j]);
   }
 
   void Probe(const NativeTextureLevel& l, Kernel kernel, float s, float t, float weight) const {
@@ -116,22 +154,14 @@ struct Prober {
     const float fu = std::floor(u), fv = std::floor(v);
     const float a = u - fu, b = v - fv;
     if (kernel == Kernel::Bilinear) {
-      int xs[2], ys[2];
-      Wrapped(int(fu), 2, l.width, swrap, xs);
-      Wrapped(int(fv), 2, l.height, twrap, ys);
       const float wx[2] = {1 - a, a}, wy[2] = {1 - b, b};
-      for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) Add(l, xs[i], ys[j], weight * wx[i] * wy[j]);
+      Taps<2>(l, int(fu), int(fv), wx, wy, weight);
       return;
     }
-    int xs[4], ys[4];
-    Wrapped(int(fu) - 1, 4, l.width, swrap, xs);
-    Wrapped(int(fv) - 1, 4, l.height, twrap, ys);
     float wx[4], wy[4];
     BSplineWeights(a, wx);
     BSplineWeights(b, wy);
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) Add(l, xs[i], ys[j], weight * wx[i] * wy[j]);
+    Taps<4>(l, int(fu) - 1, int(fv) - 1, wx, wy, weight);
   }
 
   // The uniform cubic B-spline's weights of taps -1, 0, 1, 2 at fraction f.
@@ -227,7 +257,7 @@ void NativeTexture::Lookup(const TextureLookupOptions& o, float s, float t, floa
   float bx = o.swidth * dsdy * base.width, by = o.twidth * dtdy * base.height;
   ax += std::copysign(o.sblur * base.width, ax);
   by += std::copysign(o.tblur * base.height, by);
-  float lenA = std::hypot(ax, ay), lenB = std::hypot(bx, by);
+  float lenA = std::sqrt(ax * ax + ay * ay), lenB = std::sqrt(bx * bx + by * by);
   if (!std::isfinite(lenA) || !std::isfinite(lenB)) lenA = lenB = 0;
   if (lenA < lenB) {
     std::swap(ax, bx);

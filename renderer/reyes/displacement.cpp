@@ -29,9 +29,10 @@ DVec3 DiffV(const Grid& g, int i) {
 // along a sphere's pole) is taken from the neighbouring row or column.
 DVec3 DifferenceNormal(const Grid& g, int i) {
   DVec3 pu = DiffU(g, i), pv = DiffV(g, i);
-  const double lu = glm::length(pu), lv = glm::length(pv);
-  if (lu < 1e-2 * lv) pu = DiffU(g, i / g.nu + 1 < g.nv ? i + g.nu : i - g.nu);
-  else if (lv < 1e-2 * lu) pv = DiffV(g, i % g.nu + 1 < g.nu ? i + 1 : i - 1);
+  // Squared lengths: the same test (1% of the length is 1e-4 of its square) without two square roots per point.
+  const double lu2 = glm::dot(pu, pu), lv2 = glm::dot(pv, pv);
+  if (lu2 < 1e-4 * lv2) pu = DiffU(g, i / g.nu + 1 < g.nv ? i + g.nu : i - g.nu);
+  else if (lv2 < 1e-4 * lu2) pv = DiffV(g, i % g.nu + 1 < g.nu ? i + 1 : i - 1);
   return glm::cross(pu, pv);
 }
 

@@ -22,6 +22,7 @@ struct FilterOptions {
   const ArgRef *width = nullptr, *swidth = nullptr, *twidth = nullptr;
   const ArgRef *fill = nullptr, *samples = nullptr, *bias = nullptr, *lerp = nullptr;
   std::string filter;
+  TextureInterp interp = TextureInterp::Smart;  // from filter, decided once per call
   TextureWrap swrap = TextureWrap::Default, twrap = TextureWrap::Default;
 
   bool Parse(CallContext& c, const std::string& fn, CallOptions& o) {
@@ -44,6 +45,9 @@ struct FilterOptions {
       c.error = "unknown filter \"" + filter + "\"";
       return false;
     }
+    if (filter == "closest") interp = TextureInterp::Closest;
+    else if (filter == "bilinear") interp = TextureInterp::Bilinear;
+    else if (filter == "bicubic") interp = TextureInterp::Bicubic;
     auto wrap = [&](const char* name, TextureWrap& w) {
       std::string s = o.String(c, fn, name, "");
       if (!c.error.empty()) return false;
@@ -74,9 +78,7 @@ struct FilterOptions {
     t.swrap = swrap;
     t.twrap = twrap;
     t.lerp = At(lerp, i, 1) != 0;
-    if (filter == "closest") t.interp = TextureInterp::Closest;
-    else if (filter == "bilinear") t.interp = TextureInterp::Bilinear;
-    else if (filter == "bicubic") t.interp = TextureInterp::Bicubic;
+    t.interp = interp;
     return t;
   }
 };
