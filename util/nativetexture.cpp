@@ -108,7 +108,9 @@ struct Prober {
     float sum[C] = {};
     for (int j = 0; j < N; ++j, row += size_t(l.width) * ch) {
       float r[C] = {};
+#pragma GCC unroll 4
       for (int i = 0; i < N; ++i)
+#pragma GCC unroll 4
         for (int k = 0; k < C; ++k) r[k] += wx[i] * row[i * ch + k];
       for (int k = 0; k < C; ++k) sum[k] += wy[j] * r[k];
     }

@@ -67,6 +67,12 @@ struct FilterOptions {
     return true;
   }
   static float At(const ArgRef* r, int i, float def) { return r ? GetF(*r, i) : def; }
+  // True when no option differs between points: At(0) then holds for all.
+  bool Uniform() const {
+    for (const ArgRef* r : {blur, sblur, tblur, width, swidth, twidth, fill, lerp})
+      if (r && r->stride != 0) return false;  // GetF reads point i only with a stride
+    return true;
+  }
   TextureLookupOptions At(int i) const {
     TextureLookupOptions t;
     float b = At(blur, i, 0), w = At(width, i, 1);
@@ -226,6 +232,9 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
     tArg = a[3];
   }
   const int comps = Components(a[0].type);
+  const bool uniformOptions = fo.Uniform();
+  TextureLookupOptions uniform = fo.At(0);
+  uniform.firstChannel = channel;
   ForPoints(c, a[0], [&](int i) {
     float s, t, dsdx, dtdx, dsdy, dtdy;
     if (Coords == 8) {
@@ -238,9 +247,11 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
       dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);
       dsdy = DiffV(c, sArg, i, 0), dtdy = DiffV(c, tArg, i, 0);
     }
+    float* out = a[0].f + size_t(i) * a[0].stride;
+    if (uniformOptions) return FilteredLookup(file, uniform, fo, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, out);
     TextureLookupOptions o = fo.At(i);
     o.firstChannel = channel;
-    FilteredLookup(file, o, fo, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, a[0].f + size_t(i) * a[0].stride);
+    FilteredLookup(file, o, fo, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, out);
   });
 }
 
