@@ -46,7 +46,7 @@ shl_add_runtime_module(shl_exr_module SOURCES exrwrite.cpp LIBS OpenEXR::OpenEXR
 shl_add_library(imageio
   SOURCES imagemodule.cpp colormap.cpp cubedescription.cpp
           imagewriteplan.cpp nativeimagewrite.cpp tiffwrite.cpp pngwrite.cpp moduleload.cpp
-          nativetexture.cpp
+          nativetexture.cpp nativetiff.cpp
   PUBLIC_DEPS shl_util
   PRIVATE_DEPS ${CMAKE_DL_LIBS} ZLIB::ZLIB)
 add_dependencies(shl_imageio shl_oiio_module shl_exr_module)

@@ -169,7 +169,11 @@ void InvalidateAllTextures() {
 
 // Nothing to count before the module (and with it the cache) exists.
 TextureCacheStats TextureCacheStatistics() {
-  return ImageModuleLoaded() ? Module().module->textureCacheStatistics() : TextureCacheStats{};
+  TextureCacheStats s = ImageModuleLoaded() ? Module().module->textureCacheStatistics() : TextureCacheStats{};
+  const TextureCacheStats n = detail::NativeTextureStatistics();
+  s.filesOpened += n.filesOpened, s.tilesRead += n.tilesRead, s.bytesRead += n.bytesRead;
+  s.memoryBytes += n.memoryBytes, s.ioSeconds += n.ioSeconds;
+  return s;
 }
 
 Status MakeTexture(const Image& image, const std::string& path, const std::string& wrap) {

@@ -1,6 +1,7 @@
 #include "util/nativetexture.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <unordered_map>
 
 #include "util/filecheck.h"
+#include "util/nativetiff.h"
 
 namespace shl::detail {
 namespace {
@@ -180,6 +182,7 @@ struct Prober {
 
 struct Registry {
   std::mutex mutex;
+  TextureCacheStats stats;  // under mutex
   // nullptr: the file is not one we read (asked once per path).
   std::unordered_map<std::string, std::unique_ptr<NativeTexture>> byPath;
   // Forgotten textures stay alive: TextureFile handles may still point here.
@@ -192,27 +195,43 @@ Registry& TheRegistry() {
 }
 
 // Reads path when it is a PPM/PGM we hold natively; nullptr otherwise.
-Expected<std::unique_ptr<NativeTexture>> Load(const std::string& path) {
+// blocks gets how many tiles or strips were decoded (1 for a PPM).
+Expected<std::unique_ptr<NativeTexture>> Load(const std::string& path, int64_t& blocks) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::unique_ptr<NativeTexture>();  // OpenImageIO says why
-  char magic[2] = {0, 0};
-  in.read(magic, 2);
-  if (!IsPnm(std::string(magic, 2))) return std::unique_ptr<NativeTexture>();
+  char magic[4] = {0, 0, 0, 0};
+  in.read(magic, 4);
+  const std::string head(magic, size_t(in.gcount()));
+  const bool pnm = IsPnm(head), tiff = IsTiff(head);
+  if (!pnm && !tiff) return std::unique_ptr<NativeTexture>();
+  in.clear();
   in.seekg(0, std::ios::end);
   const long long size = in.tellg();
-  // 16-bit RGB of the largest size held natively, plus a generous header.
-  if (size < 0 || size > kMaxNativeTexels * 6 + 4096) return std::unique_ptr<NativeTexture>();
+  // 16-bit RGB (a PPM) or 4-channel float levels (a TIFF) of the largest
+  // size held natively, plus a generous header.
+  if (size < 0 || size > kMaxNativeTexels * (pnm ? 6 : 22) + 4096) return std::unique_ptr<NativeTexture>();
   in.seekg(0);
   std::string bytes(static_cast<size_t>(size), '\0');
   in.read(bytes.data(), size);
   if (!in) return Error{path + ": cannot read the file"};
   auto tex = std::make_unique<NativeTexture>();
-  auto level = DecodePnm(bytes, path, tex->channels);
-  if (!level) return level.status();
-  if (level->width == 0) return std::unique_ptr<NativeTexture>();  // too large: OpenImageIO's tile cache
-  tex->levels.push_back(std::move(*level));
-  while (tex->levels.back().width > 1 || tex->levels.back().height > 1)
-    tex->levels.push_back(HalfLevel(tex->levels.back(), tex->channels));
+  if (tiff) {
+    NativeTiff t;
+    if (!ReadNativeTiff(bytes, t)) return std::unique_ptr<NativeTexture>();  // OpenImageIO's
+    blocks = t.blocks;
+    tex->channels = t.channels;
+    tex->levels = std::move(t.levels);
+    tex->swrap = t.swrap, tex->twrap = t.twrap;
+  } else {
+    auto level = DecodePnm(bytes, path, tex->channels);
+    if (!level) return level.status();
+    if (level->width == 0) return std::unique_ptr<NativeTexture>();  // too large: OpenImageIO's tile cache
+    tex->levels.push_back(std::move(*level));
+    blocks = 1;
+  }
+  if (tex->levels.size() == 1)  // a plain image: the pyramid is ours
+    while (tex->levels.back().width > 1 || tex->levels.back().height > 1)
+      tex->levels.push_back(HalfLevel(tex->levels.back(), tex->channels));
   return tex;
 }
 
@@ -274,8 +293,8 @@ void NativeTexture::Lookup(const TextureLookupOptions& o, float s, float t, floa
   level = std::min(level, float(levels.size() - 1));
   int lo = int(std::floor(level));
   float frac = level - lo;
-  if (!o.lerp) {
-    lo = int(std::lround(level));
+  if (!o.lerp) {  // the coarser of the two levels, as OpenImageIO's one-level mode
+    lo = std::min(int(std::ceil(level)), int(levels.size()) - 1);
     frac = 0;
   }
   const int hi = std::min(lo + 1, int(levels.size()) - 1);
@@ -283,7 +302,8 @@ void NativeTexture::Lookup(const TextureLookupOptions& o, float s, float t, floa
   if (o.interp == TextureInterp::Closest) kernel = Kernel::Closest;
   else if (o.interp == TextureInterp::Bicubic || (o.interp == TextureInterp::Smart && level <= 0))
     kernel = Kernel::BSpline;
-  const Prober p{*this, o.swrap, o.twrap, o.firstChannel, have, result};
+  const Prober p{*this, o.swrap == TextureWrap::Default ? swrap : o.swrap,
+                 o.twrap == TextureWrap::Default ? twrap : o.twrap, o.firstChannel, have, result};
   const float ds = ax / base.width, dt = ay / base.height, w = 1.f / probes;
   for (int i = 0; i < probes; ++i) {
     const float f = (i + 0.5f) / probes - 0.5f;
@@ -303,11 +323,28 @@ Expected<const NativeTexture*> OpenNativeTexture(const std::string& path) {
     if (it != r.byPath.end()) return static_cast<const NativeTexture*>(it->second.get());
   }
   if (Status s = CheckRegularFile(path); !s) return s;
-  auto loaded = Load(path);
+  const auto start = std::chrono::steady_clock::now();
+  int64_t blocks = 0;
+  auto loaded = Load(path, blocks);
   if (!loaded) return loaded.status();
   std::lock_guard<std::mutex> lock(r.mutex);
   auto [it, inserted] = r.byPath.emplace(path, std::move(*loaded));  // a racing thread may have won: keep its
+  if (inserted && it->second) {
+    int64_t bytes = 0;
+    for (const NativeTextureLevel& l : it->second->levels) bytes += int64_t(l.texels.size() * sizeof(float));
+    r.stats.filesOpened += 1;
+    r.stats.tilesRead += blocks;
+    r.stats.bytesRead += bytes;
+    r.stats.memoryBytes += bytes;
+    r.stats.ioSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   return static_cast<const NativeTexture*>(it->second.get());
+}
+
+TextureCacheStats NativeTextureStatistics() {
+  Registry& r = TheRegistry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  return r.stats;
 }
 
 void ForgetNativeTexture(const std::string& path) {

@@ -1,6 +1,7 @@
-// The shared texture cache's counters (OpenImageIO's ImageCache statistics),
-// for end-of-frame statistics. All zero while the image module is not
-// loaded (no texture has been touched).
+// The shared texture cache's counters (OpenImageIO's ImageCache statistics)
+// plus those of the textures read natively (util/nativetexture.h: each
+// file read whole, its tiles or strips counted as tiles), for end-of-frame
+// statistics. All zero while no texture has been touched.
 #pragma once
 
 #include <cstdint>

@@ -86,8 +86,12 @@ TEST(NativeTexture, DecodesPpmAndSixteenBitPgm) {
 TEST(NativeTexture, MatchesOpenImageIOWhenMagnifying) {
   const Image img = Pattern(16, 8);
   const std::string ppm = WritePnm("pattern.ppm", img);
-  const std::string tif = Dir() + "/pattern.tif";
-  ASSERT_TRUE(WriteImage(tif, img));
+  // An EXR: OpenImageIO's TextureSystem reads it (a TIFF would be native too).
+  const std::string tif = Dir() + "/pattern.exr";
+  WriteOptions full;
+  full.fullFloat = true;
+  ASSERT_TRUE(WriteImage(tif, img, full));
+  ASSERT_EQ(*detail::OpenNativeTexture(tif), nullptr);
   auto native = TextureFile::Open(ppm);
   auto oiio = TextureFile::Open(tif);
   ASSERT_TRUE(native) << native.message();
@@ -150,6 +154,91 @@ TEST(NativeTexture, CheckerValuesMeanAndWrap) {
   o.swrap = o.twrap = TextureWrap::Black;
   tex->Lookup(o, 1.5f, 0.5f, 0, 0, 0, 0, 3, d);
   EXPECT_EQ(d[0], 0.f);
+}
+
+// Magnified lookups of a native file against OpenImageIO's of an EXR of
+// the same pixels (one level each), at and between texel centres.
+void ExpectMagnifiedLookupsMatch(const TextureFile& native, const TextureFile& oiio, TextureWrap wrap, float tol) {
+  for (float s = -0.2f; s < 1.2f; s += 0.057f)
+    for (float t = -0.2f; t < 1.2f; t += 0.083f) {
+      TextureLookupOptions o;
+      o.swrap = o.twrap = wrap;
+      float a[3], b[3];
+      const float d = 0.2f / float(native.width());
+      ASSERT_TRUE(native.Lookup(o, s, t, d, 0, 0, d, 3, a));
+      ASSERT_TRUE(oiio.Lookup(o, s, t, d, 0, 0, d, 3, b));
+      for (int k = 0; k < 3; ++k) ASSERT_NEAR(a[k], b[k], tol) << "s " << s << " t " << t << " channel " << k;
+    }
+}
+
+// TIFFs of 8 bits (horizontal predictor), 16 bits and float, striped as
+// util/tiffwrite.h writes them, are read natively with their values.
+TEST(NativeTexture, PlainTiffsOfEverySampleType) {
+  const Image img = Pattern(24, 12);
+  const std::string exr = Dir() + "/plain.exr";
+  WriteOptions full;
+  full.fullFloat = true;
+  ASSERT_TRUE(WriteImage(exr, img, full));
+  auto oiio = TextureFile::Open(exr);
+  ASSERT_TRUE(oiio) << oiio.message();
+  for (int bits : {8, 16, 0}) {
+    const std::string tif = Dir() + "/plain" + std::to_string(bits) + ".tif";
+    WriteOptions o;
+    o.integerBits = bits;
+    o.srgbEncode = false;
+    ASSERT_TRUE(WriteImage(tif, img, o));
+    auto native = detail::OpenNativeTexture(tif);
+    ASSERT_TRUE(native) << native.message();
+    ASSERT_NE(*native, nullptr) << bits;
+    ASSERT_EQ((*native)->channels, 3);
+    ASSERT_EQ((*native)->levels[0].width, 24);
+    for (size_t k = 0; k < img.pixels.size(); ++k)
+      ASSERT_NEAR((*native)->levels[0].texels[k], img.pixels[k], bits == 8 ? 1e-6f : 1e-4f) << bits << " " << k;
+    auto tex = TextureFile::Open(tif);
+    ASSERT_TRUE(tex);
+    ExpectMagnifiedLookupsMatch(*tex, *oiio, TextureWrap::Clamp, 2e-4f);
+  }
+}
+
+// MakeTexture's tiled, MIP-mapped, deflated float TIFF is read natively
+// with its levels and its wrap modes; magnified it looks up as OpenImageIO
+// looks up the picture, minified close to OpenImageIO on its own MIP-mapped
+// EXR of the same picture.
+TEST(NativeTexture, MakeTextureFilesWithTheirLevelsAndWrap) {
+  const Image img = Pattern(128, 64);
+  const std::string tx = Dir() + "/made.tx", mipExr = Dir() + "/made.exr", exr = Dir() + "/picture.exr";
+  ASSERT_TRUE(MakeTexture(img, tx, "periodic"));
+  ASSERT_TRUE(MakeTexture(img, mipExr, "periodic"));
+  WriteOptions full;
+  full.fullFloat = true;
+  ASSERT_TRUE(WriteImage(exr, img, full));
+  auto native = detail::OpenNativeTexture(tx);
+  ASSERT_TRUE(native) << native.message();
+  ASSERT_NE(*native, nullptr);
+  EXPECT_EQ((*native)->levels.size(), 8u);  // 128x64 .. 1x1
+  EXPECT_EQ((*native)->swrap, TextureWrap::Periodic);
+  EXPECT_EQ((*native)->twrap, TextureWrap::Periodic);
+  auto tex = TextureFile::Open(tx), pic = TextureFile::Open(exr), mip = TextureFile::Open(mipExr);
+  ASSERT_TRUE(tex && pic && mip);
+  ExpectMagnifiedLookupsMatch(*tex, *pic, TextureWrap::Periodic, 2e-4f);
+  // The file's periodic wrap is the default.
+  float a[3], b[3];
+  tex->Lookup({}, 0.3f + 1, 0.4f - 1, 0, 0, 0, 0, 3, a);
+  tex->Lookup({}, 0.3f, 0.4f, 0, 0, 0, 0, 3, b);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-5f);
+  // Minified 4, 16 and 64 times: the MIP levels (the pattern's mean is
+  // about 0.5; the two filters weigh a footprint differently).
+  for (float d : {4.f / 128, 16.f / 128, 64.f / 128}) {
+    double sq = 0;
+    int n = 0;
+    for (float s = 0.05f; s < 1; s += 0.09f)
+      for (float t = 0.05f; t < 1; t += 0.11f) {
+        tex->Lookup({}, s, t, d, 0, 0, d, 3, a);
+        mip->Lookup({}, s, t, d, 0, 0, d, 3, b);
+        for (int k = 0; k < 3; ++k) sq += (a[k] - b[k]) * (a[k] - b[k]), ++n;
+      }
+    EXPECT_LT(std::sqrt(sq / n), 0.06) << "footprint " << d;
+  }
 }
 
 // Channels past the file's get the fill value; a grey map fills every one.
