@@ -28,8 +28,10 @@
 
 namespace shl::detail {
 
-// Larger images go to OpenImageIO's tile cache, whose memory is bounded.
-constexpr long long kMaxNativeTexels = 4096LL * 4096;
+// Larger images go to OpenImageIO's tile cache, whose memory is bounded
+// (a native texture is held whole: at most 4 float channels of 2048x2048
+// and its levels, 85 MB).
+constexpr long long kMaxNativeTexels = 2048LL * 2048;
 
 struct NativeTextureLevel {
   int width = 0, height = 0;

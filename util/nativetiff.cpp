@@ -69,7 +69,7 @@ bool ReadDirectory(Bytes& r, uint32_t offset, Directory& d, uint32_t& next) {
     const uint32_t n = r.U(e + 4, 4);
     const int size = type == 3 ? 2 : type == 4 ? 4 : type == 2 || type == 1 || type == 7 ? 1 : 0;
     if (!r.ok) return false;
-    if (size == 0 || n > (1u << 24)) {
+    if (size == 0 || n > (1u << 20)) {
       d.numbers.push_back({tag, {}});  // present, of a type not read here
       continue;
     }
@@ -159,6 +159,8 @@ bool ReadLevel(Bytes& r, const Directory& d, int channels, NativeTextureLevel& l
   const auto* offsets = d.Numbers(tiled ? kTileOffsets : kStripOffsets);
   const auto* counts = d.Numbers(tiled ? kTileByteCounts : kStripByteCounts);
   if (bw == 0 || bh == 0 || bw > 65536 || bh > 65536 || !offsets || !counts) return false;
+  // A tile or strip is decoded whole: refuse absurd ones before allocating.
+  if (uint64_t(bw) * bh * channels * n > (uint64_t(1) << 26)) return false;
   const uint32_t across = (w + bw - 1) / bw, down = (h + bh - 1) / bh;
   if (offsets->size() < size_t(across) * down || counts->size() < offsets->size()) return false;
   l.width = int(w), l.height = int(h);
@@ -221,7 +223,7 @@ bool ReadNativeTiff(const std::string& bytes, NativeTiff& out) {
       const std::string* description = d.String(kDescription);
       if (description && description->find("shl:cubefov") != std::string::npos) return false;
       out.channels = int(d.Number(kSamplesPerPixel, 1));
-      if (out.channels < 1 || out.channels > 64) return false;
+      if (out.channels < 1 || out.channels > 4) return false;  // wider files: OpenImageIO's tile cache
       if (const std::string* wraps = d.String(kPixarWrapModes)) {
         const size_t comma = wraps->find(',');
         out.swrap = WrapNamed(wraps->substr(0, comma));

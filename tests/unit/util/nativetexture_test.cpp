@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -239,6 +240,30 @@ TEST(NativeTexture, MakeTextureFilesWithTheirLevelsAndWrap) {
       }
     EXPECT_LT(std::sqrt(sq / n), 0.06) << "footprint " << d;
   }
+}
+
+// A TIFF cut short, or with its first directory pointing past the end, is
+// declined (OpenImageIO then says what is wrong), never read out of bounds.
+TEST(NativeTexture, DamagedTiffsAreLeftToOpenImageIO) {
+  const std::string good = Dir() + "/good.tif";
+  ASSERT_TRUE(WriteImage(good, Pattern(40, 30)));
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 100u);
+  for (size_t keep : {size_t(8), size_t(64), bytes.size() / 2, bytes.size() - 1}) {
+    const std::string cut = Dir() + "/cut" + std::to_string(keep) + ".tif";
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, keep);
+    auto t = detail::OpenNativeTexture(cut);
+    ASSERT_TRUE(t) << t.message();
+    EXPECT_EQ(*t, nullptr) << keep;
+  }
+  std::string wild = bytes;
+  wild[4] = wild[5] = wild[6] = char(0x7f);  // the first directory's offset
+  const std::string wildPath = Dir() + "/wild.tif";
+  std::ofstream(wildPath, std::ios::binary) << wild;
+  auto t = detail::OpenNativeTexture(wildPath);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(*t, nullptr);
 }
 
 // Channels past the file's get the fill value; a grey map fills every one.
