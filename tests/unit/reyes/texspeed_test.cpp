@@ -1,7 +1,8 @@
 // The renderer's textured, displaced path: a PPM texture (read natively,
 // util/nativetexture.h) renders the same picture as the same pixels stored
-// as a TIFF (OpenImageIO's TextureSystem), for a surface's colour lookup and
-// for a displacement shader's bump lookup.
+// as an EXR (OpenImageIO's TextureSystem; a TIFF would be read natively
+// too), for a surface's colour lookup and for a displacement shader's bump
+// lookup.
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -15,8 +16,8 @@ namespace shl::reyes {
 namespace {
 
 // A 32x32 checker of 8x8 squares in two colours on the 8-bit grid, written
-// as a PPM and as a float TIFF of the same values.
-void WriteCheckers(const std::string& ppm, const std::string& tif) {
+// as a PPM and as a float EXR of the same values.
+void WriteCheckers(const std::string& ppm, const std::string& exr) {
   const int n = 32;
   const unsigned char a[3] = {230, 200, 40}, b[3] = {30, 60, 160};
   Image img(n, n, 3);
@@ -31,7 +32,9 @@ void WriteCheckers(const std::string& ppm, const std::string& tif) {
       }
     }
   out.close();
-  ASSERT_TRUE(WriteImage(tif, img).ok());
+  WriteOptions full;
+  full.fullFloat = true;
+  ASSERT_TRUE(WriteImage(exr, img, full).ok());
 }
 
 // A sphere filling a 96x96 view, coloured by paintedplastic and bumped by
@@ -46,10 +49,10 @@ std::string Scene(const std::string& tex) {
          "Sphere 1 -1 1 360\nWorldEnd\n";
 }
 
-TEST(RenderTexspeed, PpmTextureRendersAsTheSameTiff) {
-  const std::string ppm = TestDir() + "texspeed.ppm", tif = TestDir() + "texspeed.tif";
-  WriteCheckers(ppm, tif);
-  Rendered native = RenderRib(Scene(ppm), 1), oiio = RenderRib(Scene(tif), 1);
+TEST(RenderTexspeed, PpmTextureRendersAsTheSameExr) {
+  const std::string ppm = TestDir() + "texspeed.ppm", exr = TestDir() + "texspeed.exr";
+  WriteCheckers(ppm, exr);
+  Rendered native = RenderRib(Scene(ppm), 1), oiio = RenderRib(Scene(exr), 1);
   ASSERT_TRUE(native.error.empty()) << native.error;
   ASSERT_TRUE(oiio.error.empty()) << oiio.error;
   ASSERT_EQ(native.image.width, oiio.image.width);
