@@ -65,3 +65,4 @@ add_dependencies(reyes_pbgrid_test shrender)
 # dof: depth of field's lens regions against a brute-force scan of the samples
 shl_add_unit_test(reyes_dof SOURCES dof_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_cracks SOURCES cracks_test.cpp DEPS shl_reyes shl_imageio)  # --- cracks: shared patch edges, CSG
+shl_add_unit_test(reyes_texspeed SOURCES texspeed_test.cpp DEPS shl_reyes shl_imageio)
