@@ -29,6 +29,20 @@ class FilterTable {
     return Lookup(tableX_, ax) * Lookup(tableY_, ay);
   }
 
+  // --- perf21: the weight of a separable table from per-axis factors, so
+  // that a sample's factors for the pixels its filter reaches are looked up
+  // once per axis (3 + 3) instead of once per pixel (9) for the default
+  // gaussian. Combine(FactorX(x), FactorY(y)) is operator()(x, y) but for
+  // the sign of a zero (weights of 0 are skipped either way).
+  struct Factor {
+    float f;  // the axis' factor, 0 outside the width
+    float q;  // the offset in half widths (for the ellipse of radial filters)
+  };
+  bool Separable() const { return !tableX_.empty(); }
+  Factor FactorX(float x) const { return AxisFactor(tableX_, x * invHalfX_); }
+  Factor FactorY(float y) const { return AxisFactor(tableY_, y * invHalfY_); }
+  float Combine(Factor x, Factor y) const { return radial_ && x.q * x.q + y.q * y.q > 1.f ? 0.f : x.f * y.f; }
+
  private:
   static constexpr int kIntervals = 1024;  // per half width
   static float Lookup(const std::vector<float>& t, float a) {
@@ -36,6 +50,11 @@ class FilterTable {
     const int i = std::min(int(at), kIntervals - 1);
     const float f = at - float(i);
     return t[size_t(i)] + f * (t[size_t(i) + 1] - t[size_t(i)]);
+  }
+
+  static Factor AxisFactor(const std::vector<float>& t, float q) {
+    const float a = std::abs(q);
+    return {a <= 1.f ? Lookup(t, a) : 0.f, q};
   }
 
   PixelFilter filter_;

@@ -173,7 +173,6 @@ class BucketRenderer {
   std::vector<float> aovResolved_;   // aovComps_ per sample
   std::vector<float> aovTmp_, aovFlat_;
   std::vector<float> z1_, z2_;       // the two nearest surfaces per sample (midpoint)
-  std::vector<double> aovSum_;
   bool matte_ = false;                 // the grid being sampled is a Matte object
   bool blurred_ = false;               // samples have times and lens positions
   double dofScale_ = 0;                // DofScale()
@@ -218,6 +217,10 @@ class BucketRenderer {
   // filter's first bucket and kept for the frame's others.
   std::vector<std::pair<const PixelFilter*, FilterTable>> filterTables_;
   const FilterTable& TableOf(const PixelFilter& f);
+  // --- perf21: FilterWith's sums per own pixel, and a sample's x factors
+  // towards the columns its filter reaches.
+  std::vector<double> filterSum_;
+  std::vector<FilterTable::Factor> factorX_;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -263,6 +266,7 @@ void BucketRenderer::SetupSamples() {
     for (int x = rect_.x0; x < rect_.x1; ++x) {
       SplitMix64 rng{PixelSeed(x, y)};
       const size_t base = (size_t(y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
+      const float lastX = std::nextafter(float(x + 1), float(x)), lastY = std::nextafter(float(y + 1), float(y));
       for (int k = 0; k < spp_; ++k) {
         const int a = k % o_.xSamples, b = k / o_.xSamples;
         const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
@@ -271,10 +275,8 @@ void BucketRenderer::SetupSamples() {
         // for it (they test the samples of the pixels their bound
         // overlaps): a sample lost (a pinhole in thesis listing 2.1's
         // sphere). Samples stay inside their pixel.
-        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples,
-                                 std::nextafter(float(x + 1), float(x)));
-        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples,
-                                 std::nextafter(float(y + 1), float(y)));
+        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples, lastX);
+        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples, lastY);
       }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
@@ -959,32 +961,61 @@ const FilterTable& BucketRenderer::TableOf(const PixelFilter& f) {
   return filterTables_.emplace_back(&f, FilterTable(f)).second;
 }
 
+// Scattered from the samples: each sample adds itself to the sums of the
+// own pixels whose filter reaches it (with a separable filter, the sample's
+// per-axis factors looked up once per column and row, 3 + 3 for the
+// default gaussian, not once per pixel). The samples go in the order a
+// pixel gathering its samples would visit them (rows, then columns, then
+// the pixel's samples), so every pixel's sums take the same terms in the
+// same order: the same bits as a gather, for a fraction of the visits (a
+// gather visits the samples of (2 mx + 1) (2 my + 1) pixels per pixel, most
+// outside the gaussian's ellipse).
 void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov,
                                 const FrameImage& img) {
   const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
-  const FilterTable& weight = TableOf(f);
+  const FilterTable& table = TableOf(f);
+  const int ow = own_.x1 - own_.x0, oh = own_.y1 - own_.y0;
+  const size_t stride = 5 + size_t(aovComps_);  // colour, alpha, the weights' sum, output variables
+  filterSum_.assign(size_t(ow) * oh * stride, 0.0);
+  factorX_.resize(size_t(2 * mx + 1));
+  for (int py = std::max(rect_.y0, own_.y0 - my); py < std::min(rect_.y1, own_.y1 + my); ++py) {
+    const int y0 = std::max(own_.y0, py - my), y1 = std::min(own_.y1 - 1, py + my);
+    for (int px = std::max(rect_.x0, own_.x0 - mx); px < std::min(rect_.x1, own_.x1 + mx); ++px) {
+      const int x0 = std::max(own_.x0, px - mx), x1 = std::min(own_.x1 - 1, px + mx);
+      const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+      for (int s = base; s < base + spp_; ++s) {
+        const float sx = sx_[size_t(s)], sy = sy_[size_t(s)];
+        const auto add = [&](int x, int y, float w) {
+          double* sum = &filterSum_[(size_t(y - own_.y0) * ow + (x - own_.x0)) * stride];
+          for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
+          sum[3] += double(w) * alpha_[size_t(s)];
+          sum[4] += w;
+          for (int k = 0; k < aovComps_; ++k) sum[5 + k] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
+        };
+        if (!table.Separable()) {
+          for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x)
+              if (const float w = table(sx - (x + 0.5f), sy - (y + 0.5f)); w != 0) add(x, y, w);
+          continue;
+        }
+        for (int x = x0; x <= x1; ++x) factorX_[size_t(x - x0)] = table.FactorX(sx - (x + 0.5f));
+        for (int y = y0; y <= y1; ++y) {
+          const FilterTable::Factor fy = table.FactorY(sy - (y + 0.5f));
+          if (fy.f == 0) continue;  // every weight of the row is 0
+          for (int x = x0; x <= x1; ++x)
+            if (const float w = table.Combine(factorX_[size_t(x - x0)], fy); w != 0) add(x, y, w);
+        }
+      }
+    }
+  }
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
-      double sum[4] = {0, 0, 0, 0}, wsum = 0;
-      if (aovComps_ > 0) aovSum_.assign(size_t(aovComps_), 0.0);
-      const float cx = x + 0.5f, cy = y + 0.5f;
-      for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
-        for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
-          const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
-          for (int s = base; s < base + spp_; ++s) {
-            const float w = weight(sx_[size_t(s)] - cx, sy_[size_t(s)] - cy);
-            if (w == 0) continue;
-            for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
-            sum[3] += double(w) * alpha_[size_t(s)];
-            for (int k = 0; k < aovComps_; ++k) aovSum_[size_t(k)] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
-            wsum += w;
-          }
-        }
-      float* out = &rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
-      for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
+      const double* sum = &filterSum_[(size_t(y - own_.y0) * ow + (x - own_.x0)) * stride];
+      const double wsum = sum[4];
+      const size_t pixel = size_t(y - img.yOrigin) * img.width + (x - img.xOrigin);
+      for (int k = 0; k < 4; ++k) rgba[pixel * 4 + k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
       for (int k = 0; k < aovComps_; ++k)
-        aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
-            wsum != 0 ? float(aovSum_[size_t(k)] / wsum) : 0.f;
+        aov[pixel * size_t(aovComps_) + size_t(k)] = wsum != 0 ? float(sum[5 + k] / wsum) : 0.f;
     }
 }
 

@@ -294,9 +294,13 @@ Status Shader::SetGlobal(const std::string& name, const float* values, bool vary
     std::copy(values, values + comps, d.f.begin());
     return {};
   }
-  for (int i = 0; i < s.n; ++i)
-    std::copy(values + size_t(varying ? i : 0) * comps, values + size_t(varying ? i : 0) * comps + comps,
-              d.f.begin() + size_t(i) * comps);
+  // A varying value is the points' values back to back: one copy (a copy
+  // per point cost the grid's shading setup more than the shader's run).
+  if (varying) {
+    std::copy(values, values + size_t(s.n) * comps, d.f.begin());
+    return {};
+  }
+  for (int i = 0; i < s.n; ++i) std::copy(values, values + comps, d.f.begin() + size_t(i) * comps);
   return {};
 }
 
