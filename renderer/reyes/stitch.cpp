@@ -33,6 +33,7 @@ struct LineWalker {
   bool alongU;
   double at, lo, hi;
   std::vector<std::pair<double, double>>& out;
+  std::vector<PieceRates::WalkNode>& nodes;  // the line's halvings so far (PieceRates::walks)
 
   glm::dvec2 Raster(double t) const {
     double u, v;
@@ -41,8 +42,10 @@ struct LineWalker {
     return {q.x, q.y};
   }
 
-  void Walk(double a, double b, const glm::dvec2& pa, const glm::dvec2& pb, int depth) const {
-    if (b <= lo || a >= hi) return;
+  // Node k's halving decided (its midpoint projected) the first time a walk reaches it.
+  void Decide(size_t k, int depth) const {
+    const double a = nodes[k].a, b = nodes[k].b;
+    const glm::dvec2 pa(nodes[k].pa[0], nodes[k].pa[1]), pb(nodes[k].pb[0], nodes[k].pb[1]);
     // The midpoint as ParametricSurface::Split cuts, so that both agree to
     // the last bit.
     const double m = a + (b - a) * 0.5;
@@ -55,11 +58,24 @@ struct LineWalker {
     const double side = r.microSide;
     const bool halve = depth < kMaxDepth && (len > r.longSegment || (len > side && bend > kBentSegment * side));
     if (!halve) {
-      out.emplace_back(a, b);
+      nodes[k].firstChild = -1;
       return;
     }
-    Walk(a, m, pa, pm, depth + 1);
-    Walk(m, b, pm, pb, depth + 1);
+    nodes[k].firstChild = int(nodes.size());
+    nodes.push_back({a, m, {pa.x, pa.y}, {pm.x, pm.y}});
+    nodes.push_back({m, b, {pm.x, pm.y}, {pb.x, pb.y}});
+  }
+
+  void Walk(size_t k, int depth) const {
+    if (nodes[k].b <= lo || nodes[k].a >= hi) return;
+    if (nodes[k].firstChild == -2) Decide(k, depth);
+    const int child = nodes[k].firstChild;
+    if (child < 0) {
+      out.emplace_back(nodes[k].a, nodes[k].b);
+      return;
+    }
+    Walk(size_t(child), depth + 1);
+    Walk(size_t(child) + 1, depth + 1);
   }
 };
 
@@ -116,9 +132,15 @@ bool SharedLine(const PieceRates& r, bool alongU, double at) {
 void EdgeSegments(const ParametricSurface& s, const PieceRates& r, bool alongU, double at, double lo, double hi,
                   std::vector<std::pair<double, double>>& out) {
   out.clear();
-  const LineWalker walker{s, r, alongU, at, lo, hi, out};
-  const double a = alongU ? r.u0 : r.v0, b = alongU ? r.u1 : r.v1;
-  walker.Walk(a, b, walker.Raster(a), walker.Raster(b), 0);
+  std::lock_guard<std::mutex> lock(r.walkMutex);
+  std::vector<PieceRates::WalkNode>& nodes = r.walks[{alongU, at}];
+  const LineWalker walker{s, r, alongU, at, lo, hi, out, nodes};
+  if (nodes.empty()) {
+    const double a = alongU ? r.u0 : r.v0, b = alongU ? r.u1 : r.v1;
+    const glm::dvec2 pa = walker.Raster(a), pb = walker.Raster(b);
+    nodes.push_back({a, b, {pa.x, pa.y}, {pb.x, pb.y}});
+  }
+  walker.Walk(0, 0);
 }
 
 int EdgeMultiple(const ParametricSurface& s, const PieceRates& r, bool alongU) {

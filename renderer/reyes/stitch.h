@@ -18,6 +18,9 @@
 // cut itself is not stitched.
 #pragma once
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -40,6 +43,19 @@ struct PieceRates {
   double offscreen = 0;
 
   PieceRates(const Camera& c) : camera(c) {}
+
+  // --- perf21: each line's halvings, kept as they are decided: a line is
+  // walked by the two pieces beside it, each when it fixes its dicing rate
+  // and again when it stitches, and every walk evaluated and projected the
+  // same midpoints (the split tree asks from several threads, so behind a
+  // lock; the halvings do not depend on who asks first).
+  struct WalkNode {
+    double a, b;           // the parameter interval
+    double pa[2], pb[2];   // its ends on screen
+    int firstChild = -2;   // -2: not decided yet; -1: a segment of the polyline; else the halves
+  };
+  mutable std::mutex walkMutex;
+  mutable std::map<std::pair<bool, double>, std::vector<WalkNode>> walks;  // by (alongU, at)
 };
 
 // The rates of surface s (its current range, its seams).
