@@ -41,8 +41,13 @@ uint64_t PixelSeed(int x, int y) {
 // conversion: a piece's bound can be huge (or NaN) near the eye plane, and
 // converting that to int is undefined.
 int ClampedPixel(double v, int lo, int hi) {
-  const double f = std::floor(v);
-  return !(f >= lo) ? lo : !(f <= hi) ? hi : int(f);
+  // floor(v) >= lo exactly when v >= lo, and floor(v) <= hi when v < hi + 1
+  // (NaN fails the first); in between the truncation, one less below an
+  // integer for negative v, is the floor without a call to floor().
+  if (!(v >= lo)) return lo;
+  if (!(v < double(hi) + 1)) return hi;
+  const int i = int(v);
+  return double(i) > v ? i - 1 : i;
 }
 
 struct RasterPoint {
@@ -221,6 +226,7 @@ class BucketRenderer {
   // towards the columns its filter reaches.
   std::vector<double> filterSum_;
   std::vector<FilterTable::Factor> factorX_;
+  std::vector<int> columnX_;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -543,11 +549,16 @@ void BucketRenderer::SampleGrid(const Grid& g) {
 
 // Constant shading: one colour per micropolygon (corners v), the mean of its corners.
 void BucketRenderer::FlatShade(const Grid& g, const int v[4], float* c, float* o) {
+  // Summed in locals (the same terms in the same order): through c and o
+  // the compiler must assume they alias the grid's colours.
+  const float *ci = g.Ci.data(), *oi = g.Oi.data();
+  float sc[3] = {c[0], c[1], c[2]}, so[3] = {o[0], o[1], o[2]};
   for (int k = 0; k < 4; ++k)
     for (int i = 0; i < 3; ++i) {
-      c[i] += 0.25f * g.Ci[size_t(v[k]) * 3 + i];
-      o[i] += 0.25f * g.Oi[size_t(v[k]) * 3 + i];
+      sc[i] += 0.25f * ci[size_t(v[k]) * 3 + i];
+      so[i] += 0.25f * oi[size_t(v[k]) * 3 + i];
     }
+  for (int i = 0; i < 3; ++i) c[i] = sc[i], o[i] = so[i];
   for (int i = 0; i < aovComps_; ++i) {
     aovFlat_[size_t(i)] = 0;
     for (int k = 0; k < 4; ++k) aovFlat_[size_t(i)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + i];
@@ -977,7 +988,10 @@ void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, 
   const int ow = own_.x1 - own_.x0, oh = own_.y1 - own_.y0;
   const size_t stride = 5 + size_t(aovComps_);  // colour, alpha, the weights' sum, output variables
   filterSum_.assign(size_t(ow) * oh * stride, 0.0);
-  factorX_.resize(size_t(2 * mx + 1));
+  factorX_.resize(size_t(2 * mx + 1)), columnX_.resize(size_t(2 * mx + 1));
+  double* const sums = filterSum_.data();
+  const float *const color = color_.data(), *const alpha = alpha_.data(), *const aovs = aovResolved_.data();
+  const int comps = aovComps_;
   for (int py = std::max(rect_.y0, own_.y0 - my); py < std::min(rect_.y1, own_.y1 + my); ++py) {
     const int y0 = std::max(own_.y0, py - my), y1 = std::min(own_.y1 - 1, py + my);
     for (int px = std::max(rect_.x0, own_.x0 - mx); px < std::min(rect_.x1, own_.x1 + mx); ++px) {
@@ -985,12 +999,13 @@ void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, 
       const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
       for (int s = base; s < base + spp_; ++s) {
         const float sx = sx_[size_t(s)], sy = sy_[size_t(s)];
+        const double c0 = color[size_t(s) * 3], c1 = color[size_t(s) * 3 + 1], c2 = color[size_t(s) * 3 + 2];
+        const double a = alpha[size_t(s)];
         const auto add = [&](int x, int y, float w) {
-          double* sum = &filterSum_[(size_t(y - own_.y0) * ow + (x - own_.x0)) * stride];
-          for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
-          sum[3] += double(w) * alpha_[size_t(s)];
-          sum[4] += w;
-          for (int k = 0; k < aovComps_; ++k) sum[5 + k] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
+          double* sum = sums + (size_t(y - own_.y0) * ow + (x - own_.x0)) * stride;
+          const double dw = w;
+          sum[0] += dw * c0, sum[1] += dw * c1, sum[2] += dw * c2, sum[3] += dw * a, sum[4] += dw;
+          for (int k = 0; k < comps; ++k) sum[5 + k] += dw * aovs[size_t(s) * comps + k];
         };
         if (!table.Separable()) {
           for (int y = y0; y <= y1; ++y)
@@ -998,12 +1013,18 @@ void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, 
               if (const float w = table(sx - (x + 0.5f), sy - (y + 0.5f)); w != 0) add(x, y, w);
           continue;
         }
-        for (int x = x0; x <= x1; ++x) factorX_[size_t(x - x0)] = table.FactorX(sx - (x + 0.5f));
+        // The columns with a factor (a weight of 0 adds nothing), in order.
+        int columns = 0;
+        for (int x = x0; x <= x1; ++x) {
+          const FilterTable::Factor fx = table.FactorX(sx - (x + 0.5f));
+          if (fx.f != 0) factorX_[size_t(columns)] = fx, columnX_[size_t(columns++)] = x;
+        }
+        if (columns == 0) continue;
         for (int y = y0; y <= y1; ++y) {
           const FilterTable::Factor fy = table.FactorY(sy - (y + 0.5f));
           if (fy.f == 0) continue;  // every weight of the row is 0
-          for (int x = x0; x <= x1; ++x)
-            if (const float w = table.Combine(factorX_[size_t(x - x0)], fy); w != 0) add(x, y, w);
+          for (int c = 0; c < columns; ++c)
+            if (const float w = table.Combine(factorX_[size_t(c)], fy); w != 0) add(columnX_[size_t(c)], y, w);
         }
       }
     }
