@@ -36,6 +36,20 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
   return ext == ".tif" || ext == ".tiff" ? d.name : d.name + ".tif";
 }
 
+namespace {
+
+// --- perf21: std::round (halves away from zero, the sign of a zero kept)
+// without the libm call it is at the baseline instruction set: once per
+// channel of every pixel, on the thread that writes the image.
+float RoundHalfAway(float v) {
+  if (!(std::abs(v) < 8388608.f)) return std::round(v);  // 2^23 and beyond are integers (or inf, NaN)
+  const float t = float(int(v));  // truncated, exactly
+  const float r = v - t;          // the fraction, exactly
+  return r >= 0.5f ? t + 1 : r <= -0.5f ? t - 1 : std::copysign(t, v);
+}
+
+}  // namespace
+
 float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
   // Exposure is for colour (channels 0-2): alpha and depth are only quantized.
   if (channel < 3 && (o.gain != 1 || o.gamma != 1)) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
@@ -45,7 +59,7 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
     SplitMix64 rng{(uint64_t(uint32_t(x)) << 32 | uint32_t(y)) * 4 + uint64_t(channel) + 0x243f6a8885a308d3ull};
     d = q.dither * (2 * rng.UniformFloat() - 1);
   }
-  const float v = std::clamp(std::round(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
+  const float v = std::clamp(RoundHalfAway(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
   return v / q.one;
 }
 
