@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "util/imageio.h"
+#include "util/parallel.h"
 #include "util/random.h"
 #include "util/texture.h"
 
@@ -164,28 +165,33 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
         aovOf[k] = own ? &own->aov : &img.aov;
       }
     }
-    for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) {
-        float* px = out.At(x, y);
-        const size_t pixel = size_t(y) * img.width + x;
-        const float* in = &rgba[pixel * 4];
-        const int fx = x + img.xOrigin, fy = y + img.yOrigin;
-        for (size_t k = 0; k < channels.size(); ++k) {
-          const OutputChannel& c = channels[k];
-          if (c.kind == OutputChannel::Depth) {
-            // Dithered by the pixel of the full image, as colour: a crop matches it.
-            const float z = img.z[pixel];
-            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, fx, fy, 4) : z;
-          } else if (c.kind == OutputChannel::Aov) {
-            // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
-            const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
-            px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
-          } else {
-            const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
-            px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
+    // Rows in parallel: each pixel's values depend on the pixel alone (its
+    // dither is seeded by it), so the image is the same for any threads.
+    const Options noExposure{};  // depth is only quantized
+    ParallelFor(0, img.height, 16, [&](int64_t rowBegin, int64_t rowEnd) {
+      for (int y = int(rowBegin); y < int(rowEnd); ++y)
+        for (int x = 0; x < img.width; ++x) {
+          float* px = out.At(x, y);
+          const size_t pixel = size_t(y) * img.width + x;
+          const float* in = &rgba[pixel * 4];
+          const int fx = x + img.xOrigin, fy = y + img.yOrigin;
+          for (size_t k = 0; k < channels.size(); ++k) {
+            const OutputChannel& c = channels[k];
+            if (c.kind == OutputChannel::Depth) {
+              // Dithered by the pixel of the full image, as colour: a crop matches it.
+              const float z = img.z[pixel];
+              px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, noExposure, o.depthQuantize, fx, fy, 4) : z;
+            } else if (c.kind == OutputChannel::Aov) {
+              // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
+              const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
+              px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
+            } else {
+              const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
+              px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
+            }
           }
         }
-      }
+    });
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
     // One sample type per file: integer only when every channel quantizes alike.

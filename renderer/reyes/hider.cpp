@@ -78,6 +78,7 @@ struct MicroTriangle {
   bool onEdgeInside[3];
   bool degenerate = false;
 
+  MicroTriangle() = default;  // set before use (SampleGrid sets a micropolygon's up at its first sample)
   MicroTriangle(RasterPoint a, RasterPoint b, RasterPoint c) {
     const RasterPoint tri[3] = {a, b, c};
     for (int k = 0; k < 3; ++k) {
@@ -273,17 +274,18 @@ void BucketRenderer::SetupSamples() {
       SplitMix64 rng{PixelSeed(x, y)};
       const size_t base = (size_t(y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
       const float lastX = std::nextafter(float(x + 1), float(x)), lastY = std::nextafter(float(y + 1), float(y));
-      for (int k = 0; k < spp_; ++k) {
-        const int a = k % o_.xSamples, b = k / o_.xSamples;
-        const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
-        // Rounded up, a jitter just below 1 puts a sample on its pixel's
-        // far edge, where only the micropolygons of the next pixel look
-        // for it (they test the samples of the pixels their bound
-        // overlaps): a sample lost (a pinhole in thesis listing 2.1's
-        // sphere). Samples stay inside their pixel.
-        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples, lastX);
-        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples, lastY);
-      }
+      // Sample k = b * xSamples + a is stratum (a, b), in k's order (the generator's).
+      for (int b = 0, k = 0; b < o_.ySamples; ++b)
+        for (int a = 0; a < o_.xSamples; ++a, ++k) {
+          const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
+          // Rounded up, a jitter just below 1 puts a sample on its pixel's
+          // far edge, where only the micropolygons of the next pixel look
+          // for it (they test the samples of the pixels their bound
+          // overlaps): a sample lost (a pinhole in thesis listing 2.1's
+          // sphere). Samples stay inside their pixel.
+          sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples, lastX);
+          sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples, lastY);
+        }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
   if (blurred_ && dofScale_ > 0) OrderSamplesByLensRegion();
@@ -521,10 +523,13 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
       const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
-      if (!smooth) FlatShade(g, v, flatC, flatO);
       // The quad as triangles (a,b,c) and (a,c,d), each sample in at most
-      // one of them and of the grid's micropolygons (MicroTriangle).
-      const MicroTriangle tris[2] = {{Pt(v[0]), Pt(v[1]), Pt(v[2])}, {Pt(v[0]), Pt(v[2]), Pt(v[3])}};
+      // one of them and of the grid's micropolygons (MicroTriangle). They
+      // and the flat colour are made at the first sample inside the
+      // micropolygon's box: small micropolygons (seen edge-on, near the
+      // silhouette) often have none.
+      MicroTriangle tris[2];
+      bool setUp = false;
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -532,6 +537,11 @@ void BucketRenderer::SampleGrid(const Grid& g) {
             const float x = sx_[size_t(s)], y = sy_[size_t(s)];
             // Outside the micropolygon's box a sample is in neither triangle.
             if (x < minX || x > maxX || y < minY || y > maxY) continue;
+            if (!setUp) {
+              tris[0] = MicroTriangle(Pt(v[0]), Pt(v[1]), Pt(v[2])), tris[1] = MicroTriangle(Pt(v[0]), Pt(v[2]), Pt(v[3]));
+              if (!smooth) FlatShade(g, v, flatC, flatO);
+              setUp = true;
+            }
             for (int tri = 0; tri < 2; ++tri) {
               const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
               float l0, l1, l2;
