@@ -42,6 +42,13 @@ struct Grid {
   void Resize(int nu, int nv);
   // The grid variable called name, or nullptr.
   const GridVar* Var(const std::string& name) const;
+  // --- perf21: the points' raster positions as the static hider samples
+  // them, and each row j of micropolygons' raster box (min x, max x, min y,
+  // max y over the points of rows j and j + 1; infinite when one is NaN),
+  // set once when the grid is made: every bucket the grid reaches samples
+  // it, most of them only a few of its rows. Empty for grids that move or
+  // blur (their samples see them elsewhere at other times).
+  std::vector<float> rasterX, rasterY, rowBox;
 };
 
 }  // namespace shl::reyes

@@ -111,6 +111,31 @@ bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, 
   return MicroTriangle(a, b, c).Weights(x, y, la, lb, lc);
 }
 
+// Grid::rasterX/Y and rowBox of a static grid (the hider's projection).
+void SetRasterPositions(const Camera& cam, Grid& g) {
+  const size_t n = size_t(g.Size());
+  g.rasterX.resize(n), g.rasterY.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const DVec3 q = cam.ToRaster(DVec3(g.P[i * 3], g.P[i * 3 + 1], g.P[i * 3 + 2]));
+    g.rasterX[i] = float(q.x), g.rasterY[i] = float(q.y);
+  }
+  g.rowBox.assign(size_t(std::max(g.nv - 1, 0)) * 4, 0.f);
+  for (int j = 0; j + 1 < g.nv; ++j) {
+    float box[4] = {FLT_MAX, -FLT_MAX, FLT_MAX, -FLT_MAX};
+    bool nan = false;
+    for (size_t i = size_t(j) * g.nu; i < size_t(j + 2) * g.nu; ++i) {
+      const float x = g.rasterX[i], y = g.rasterY[i];
+      nan = nan || std::isnan(x) || std::isnan(y);
+      box[0] = std::min(box[0], x), box[1] = std::max(box[1], x);
+      box[2] = std::min(box[2], y), box[3] = std::max(box[3], y);
+    }
+    // A NaN corner makes a micropolygon's own box test what it may: the
+    // row's box then rejects nothing.
+    if (nan) box[0] = box[2] = -INFINITY, box[1] = box[3] = INFINITY;
+    std::copy(box, box + 4, &g.rowBox[size_t(j) * 4]);
+  }
+}
+
 void ReportShadingError(const std::string& message) {
   static std::mutex mutex;
   static std::set<std::string> seen;
@@ -462,6 +487,7 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
     Status s = ShadeGrid(*grid, shading_);
     MoveMotionWithShading(dicedP, *grid);
     p.Stitch(*grid);
+    if (grid->motionTimes.empty() && dofScale_ == 0) SetRasterPositions(cam_, *grid);
     if (s.ok()) return grid;
     ++stats_.shadingErrors;
     ReportShadingError(s.message());
@@ -501,23 +527,32 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   matte_ = g.attributes->matte;
   if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
-  rx_.resize(size_t(n)), ry_.resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
-    rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
+  const float *rx = g.rasterX.data(), *ry = g.rasterY.data();
+  if (g.rasterX.size() != size_t(n) || g.rasterY.size() != size_t(n)) {
+    rx_.resize(size_t(n)), ry_.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+      const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
+      rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
+    }
+    rx = rx_.data(), ry = ry_.data();
   }
+  const bool rowBoxes = g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4;
   const bool oneSided = g.attributes->sides == 1;
   const bool smooth = g.attributes->smoothShading;
-  auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
-  for (int j = 0; j + 1 < g.nv; ++j)
+  auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
+  for (int j = 0; j + 1 < g.nv; ++j) {
+    // A row whose box misses the bucket holds no micropolygon that reaches it.
+    if (const float* b = rowBoxes ? &g.rowBox[size_t(j) * 4] : nullptr;
+        b && !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1))
+      continue;
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
       const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
       if (oneSided && FacesAway(g, v[0]) && FacesAway(g, v[1]) && FacesAway(g, v[2]) && FacesAway(g, v[3])) continue;
-      float minX = rx_[size_t(v[0])], maxX = minX, minY = ry_[size_t(v[0])], maxY = minY;
+      float minX = rx[size_t(v[0])], maxX = minX, minY = ry[size_t(v[0])], maxY = minY;
       for (int k = 1; k < 4; ++k) {
-        minX = std::min(minX, rx_[size_t(v[k])]), maxX = std::max(maxX, rx_[size_t(v[k])]);
-        minY = std::min(minY, ry_[size_t(v[k])]), maxY = std::max(maxY, ry_[size_t(v[k])]);
+        minX = std::min(minX, rx[size_t(v[k])]), maxX = std::max(maxX, rx[size_t(v[k])]);
+        minY = std::min(minY, ry[size_t(v[k])]), maxY = std::max(maxY, ry[size_t(v[k])]);
       }
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
       const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
@@ -555,6 +590,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
           }
         }
     }
+  }
 }
 
 // Constant shading: one colour per micropolygon (corners v), the mean of its corners.
