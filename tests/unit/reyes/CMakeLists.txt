@@ -54,10 +54,10 @@ shl_add_unit_test(reyes_tracespace SOURCES tracespace_test.cpp DEPS shl_reyes sh
 # raykinds: ray kinds of Attribute "visibility", transmission through shaders' Oi, gather categories, hit s/t/u/v, "trace" "bias"
 shl_add_unit_test(reyes_raykinds SOURCES raykinds_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- quadric: separable dicing, filter tables
+shl_add_unit_test(reyes_perf21 SOURCES perf21_test.cpp DEPS shl_reyes shl_imageio)  # --- perf21: filter scatter, kept stitch walks
 # meshspeed: small faces of a polygon mesh dice together, one grid of faces
 shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_imageio)
 # sweep: RIB as Aqsis' examples write it (scripts/compare-aqsis findings)
 shl_add_unit_test(reyes_sweep SOURCES sweep_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_imageio)  # --- shpass4: mesh patches in spatial order
 shl_add_unit_test(reyes_teapot SOURCES teapot_test.cpp DEPS shl_reyes shl_imageio)
-shl_add_unit_test(reyes_perf21 SOURCES perf21_test.cpp DEPS shl_reyes shl_imageio)  # --- perf21: filter scatter, kept stitch walks
