@@ -17,6 +17,9 @@ FilterTable::FilterTable(const PixelFilter& f) : filter_(f) {
     tableX_[size_t(i)] = factor(q * hx, f.xWidth);
     tableY_[size_t(i)] = factor(q * hy, f.yWidth);
   }
+  const auto negative = [](float v) { return !(v >= 0); };
+  nonNegative_ = std::none_of(tableX_.begin(), tableX_.end(), negative) &&
+                 std::none_of(tableY_.begin(), tableY_.end(), negative);
 }
 
 }  // namespace shl::reyes

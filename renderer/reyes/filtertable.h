@@ -39,6 +39,11 @@ class FilterTable {
     float q;  // the offset in half widths (for the ellipse of radial filters)
   };
   bool Separable() const { return !tableX_.empty(); }
+  // No weight is negative (a separable filter whose factors are all >= 0:
+  // box, triangle, gaussian): then pixels whose samples are all 0 are +0,
+  // never -0, which lets the hider leave a bucket where nothing was drawn
+  // as the frame was initialised.
+  bool NonNegative() const { return nonNegative_; }
   Factor FactorX(float x) const { return AxisFactor(tableX_, x * invHalfX_); }
   Factor FactorY(float y) const { return AxisFactor(tableY_, y * invHalfY_); }
   float Combine(Factor x, Factor y) const { return radial_ && x.q * x.q + y.q * y.q > 1.f ? 0.f : x.f * y.f; }
@@ -61,6 +66,7 @@ class FilterTable {
   bool radial_ = false;
   float invHalfX_ = 1, invHalfY_ = 1;
   std::vector<float> tableX_, tableY_;  // the factor at |q| = i / kIntervals, i = 0..kIntervals
+  bool nonNegative_ = false;
 };
 
 }  // namespace shl::reyes

@@ -251,6 +251,13 @@ class BucketRenderer {
   // --- perf21: FilterWith's sums per own pixel, and a sample's x factors
   // towards the columns its filter reaches.
   std::vector<double> filterSum_;
+  // Whether the image's filters (the frame's and its layers') have no negative weight.
+  bool BlankFiltersToZero(const FrameImage& img) {
+    if (!TableOf(o_.filter).NonNegative()) return false;
+    for (const FrameImage::Layer& layer : img.layers)
+      if (!TableOf(layer.filter).NonNegative()) return false;
+    return true;
+  }
   std::vector<FilterTable::Factor> factorX_;
   std::vector<int> columnX_;
 };
@@ -395,6 +402,16 @@ void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& pri
   bucket_ = bucket;
   own_ = layout_.own[size_t(bucket)], rect_ = layout_.samples[size_t(bucket)];
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
+  // --- perf21: a bucket where nothing is drawn, under filters without
+  // negative weights, filters to +0 colour, alpha and output variables and
+  // FLT_MAX depth: what the frame's image starts as. Such a bucket (about
+  // half of listing 2.1's, around the sphere) is left as it is: without
+  // primitives its samples are not even placed.
+  const bool blankIsInitial = o_.hiderNull || BlankFiltersToZero(img);
+  if (prims.empty() && blankIsInitial) {
+    stats_.samples += int64_t(w_) * h_ * spp_;
+    return;
+  }
   SetupSamples();
   stats_.samples += int64_t(sx_.size());
   {
@@ -403,6 +420,7 @@ void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& pri
   }
   if (o_.hiderNull) return;  // shaded for the shaders' side effects only
   stats_.fragments += int64_t(frags_.size());
+  if (frags_.empty() && z1_.empty() && blankIsInitial) return;
   PhaseTimer timer(stats_.filterNs);
   Resolve();
   Filter(img);

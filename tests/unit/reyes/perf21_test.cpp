@@ -152,6 +152,30 @@ TEST(Perf21Filter, PixelsAreTheGatherOfTheirNeighboursSamples) {
   }
 }
 
+// Buckets where nothing is drawn are left as the frame starts (filters
+// without negative weights): +0 colour and alpha, as filtering their empty
+// samples gives, next to buckets that filter the sphere's edge.
+TEST(Perf21Filter, BlankBucketsArePositiveZero) {
+  const std::string rib =
+      "Display \"x.tif\" \"file\" \"rgba\"\nQuantize \"rgba\" 0 0 0 0\nFormat 96 32 1\n"
+      "Projection \"perspective\" \"fov\" 30\nWorldBegin\nTranslate -1.2 0 5\nSurface \"constant\"\n"
+      "Sphere 0.5 -0.5 0.5 360\nWorldEnd\n";
+  for (const char* filter : {"", "PixelFilter \"box\" 1 1\n", "PixelFilter \"triangle\" 3 3\n"}) {
+    const Rendered r = RenderRib(filter + rib);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    int blank = 0;
+    for (int y = 0; y < r.image.height; ++y)
+      for (int x = 48; x < r.image.width; ++x)  // the right half: no primitive reaches its buckets
+        for (int k = 0; k < 4; ++k) {
+          const float v = r.image.At(x, y)[k];
+          EXPECT_TRUE(v == 0 && !std::signbit(v)) << x << "," << y << " channel " << k << ": " << v;
+          blank += v == 0;
+        }
+    EXPECT_EQ(blank, 48 * 32 * 4);
+    EXPECT_GT(Sum(r.image, 3), 50) << filter;  // the sphere on the left (about 110 pixels)
+  }
+}
+
 TEST(Perf21Filter, ImagesAndOutputVariablesAreTheSameForAnyThreads) {
   for (const char* filter : {"PixelFilter \"gaussian\" 2 2", "PixelFilter \"catmull-rom\" 3 3"}) {
     const std::string rib = Scene(std::string(filter) + "\nPixelSamples 3 2\nHider \"hidden\" \"jitter\" [1]", "rgba");
