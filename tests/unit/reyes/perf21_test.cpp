@@ -3,7 +3,8 @@
 // separable filter's per-axis factors (filtertable.h Factor/Combine); the
 // stitch keeps each shared line's halvings as they are decided
 // (stitch.h PieceRates::walks). Each is checked against what it replaced:
-// the filter's weights, a fresh walk, a brute-force gather.
+// a fresh walk, a brute-force gather (the factors against the table's
+// weights: quadric_test.cpp's FilterTables).
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -20,37 +21,6 @@
 
 namespace shl::reyes {
 namespace {
-
-TEST(Perf21FilterFactors, CombinedFactorsAreTheTablesWeightsToTheBit) {
-  const char* names[] = {"box", "triangle", "gaussian", "separable-catmull-rom", "sinc", "mitchell", "blackman-harris"};
-  const float widths[][2] = {{1, 1}, {2, 2}, {3, 1.5f}, {4, 4}, {6, 5}};
-  int separable = 0;
-  for (const char* name : names)
-    for (const auto& w : widths) {
-      PixelFilter f;
-      f.name = name, f.func = FindFilter(name), f.xWidth = w[0], f.yWidth = w[1];
-      ASSERT_NE(f.func, nullptr) << name;
-      const FilterTable table(f);
-      if (!table.Separable()) continue;
-      ++separable;
-      int nonzero = 0;
-      // Offsets over twice the support, on and off the widths' edges.
-      for (int iy = -64; iy <= 64; ++iy)
-        for (int ix = -64; ix <= 64; ++ix) {
-          const float x = ix * w[0] / 64.f + (ix % 3 ? 0.0013f : 0.f), y = iy * w[1] / 64.f - (iy % 5 ? 0.0029f : 0.f);
-          const float expect = table(x, y), got = table.Combine(table.FactorX(x), table.FactorY(y));
-          if (expect == 0) {
-            EXPECT_EQ(got, 0.f) << name << " at " << x << ", " << y;
-          } else {
-            EXPECT_EQ(std::memcmp(&expect, &got, sizeof got), 0) << name << " at " << x << ", " << y << ": " << got
-                                                                   << " for " << expect;
-            ++nonzero;
-          }
-        }
-      EXPECT_GT(nonzero, 100) << name;
-    }
-  EXPECT_GE(separable, 20);  // the table covers these filters (else the test tests nothing)
-}
 
 Camera PerspectiveCamera() {
   Options o;

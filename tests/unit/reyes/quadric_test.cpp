@@ -3,6 +3,7 @@
 // brute-force central differences, and the pixel filters' weight tables
 // against the filter functions.
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -116,9 +117,34 @@ TEST(FilterTables, WeightsAreTheFiltersWithin1e5OfThePeak) {
                                                          << y;
           if (expect == 0) EXPECT_EQ(got, 0.f) << name << " at " << x << ", " << y;
           inside += expect != 0;
+          // --- perf21: the hider's per-axis factors combine to the table's
+          // weight to the bit (a zero's sign aside), on the lattice and on
+          // the widths' edges.
+          if (table.Separable())
+            for (const float ex : {x, ix * w[0] / 60.f})
+              for (const float ey : {y, iy * w[1] / 60.f}) {
+                const float weight = table(ex, ey), combined = table.Combine(table.FactorX(ex), table.FactorY(ey));
+                if (weight == 0) {
+                  EXPECT_EQ(combined, 0.f) << name << " at " << ex << ", " << ey;
+                } else {
+                  EXPECT_EQ(std::memcmp(&weight, &combined, sizeof weight), 0) << name << " at " << ex << ", " << ey;
+                }
+                if (table.NonNegative()) {
+                  EXPECT_GE(weight, 0.f) << name;
+                }
+              }
         }
       EXPECT_GT(inside, 100) << name;
     }
+}
+
+TEST(FilterTables, TheFiltersWithoutNegativeLobesAreNonNegative) {  // --- perf21: blank buckets
+  for (const char* name : {"box", "triangle", "gaussian", "sinc", "mitchell", "separable-catmull-rom", "catmull-rom"}) {
+    PixelFilter f;
+    f.name = name, f.func = FindFilter(name), f.xWidth = f.yWidth = 4;
+    const bool expect = std::string(name) == "box" || std::string(name) == "triangle" || std::string(name) == "gaussian";
+    EXPECT_EQ(FilterTable(f).NonNegative(), expect) << name;
+  }
 }
 
 }  // namespace
