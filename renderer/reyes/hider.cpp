@@ -13,11 +13,13 @@
 #include "renderer/reyes/display.h"
 #include "renderer/reyes/filtertable.h"
 #include "renderer/reyes/gridcache.h"
+#include "renderer/reyes/lensregions.h"
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/splittree.h"
 #include "util/parallel.h"
 #include "util/random.h"
+#include "renderer/reyes/csg.h"  // --- cracks
 
 namespace shl::reyes {
 namespace {
@@ -29,6 +31,7 @@ struct Fragment {
   int next;  // the sample's next fragment (-1 ends), in insertion order reversed
   int aov;   // offset of its output variables in the bucket's pool (-1: none)
   bool matte;  // Matte 1: hides what is behind, adds neither colour nor alpha
+  const CsgNode* solid;  // --- cracks: the CSG leaf it bounds (csg.h), or null
 };
 
 // Seed of the sample pattern of pixel (x, y): the same in every bucket and thread.
@@ -107,8 +110,28 @@ struct MicroTriangle {
   }
 };
 
+// MicroTriangle(a, b, c).Weights(x, y, ...) for a triangle that meets one
+// sample only (the blurred hider's, whose corners move with each sample's
+// time and lens point): edge by edge with the same arithmetic, giving up at
+// the first edge that rules the sample out rather than setting up all three
+// (most samples in a micropolygon's box miss one of its triangles).
 bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, float* la, float* lb, float* lc) {
-  return MicroTriangle(a, b, c).Weights(x, y, la, lb, lc);
+  const RasterPoint tri[3] = {a, b, c};
+  float e[3], er[3];
+  for (int k = 0; k < 3; ++k) {
+    RasterPoint p = tri[(k + 1) % 3], q = tri[(k + 2) % 3];
+    bool flip;
+    er[k] = EdgeValue(p, q, tri[k].x, tri[k].y, &flip);
+    if (er[k] == 0) return false;  // degenerate
+    if (flip) std::swap(p, q);
+    const float dx = q.x - p.x, dy = q.y - p.y;
+    e[k] = dx * (y - p.y) - dy * (x - p.x);
+    const float nx = -dy * (er[k] > 0 ? 1 : -1), ny = dx * (er[k] > 0 ? 1 : -1);
+    const bool onEdgeInside = nx > 0 || (nx == 0 && ny > 0);
+    if (e[k] == 0 ? !onEdgeInside : (e[k] > 0) != (er[k] > 0)) return false;
+  }
+  *la = e[0] / er[0], *lb = e[1] / er[1], *lc = e[2] / er[2];
+  return true;
 }
 
 // Grid::rasterX/Y and rowBox of a static grid (the hider's projection).
@@ -208,11 +231,9 @@ class BucketRenderer {
   bool blurred_ = false;               // samples have times and lens positions
   double dofScale_ = 0;                // DofScale()
   std::vector<float> time_, lensX_, lensY_;
-  // Depth of field: each pixel's samples ordered by the lens region their
-  // lens position falls in (kLensRegions^2 regions over the lens square),
-  // lensStart_[pixel * regions + r] the first of region r.
-  static constexpr int kLensRegions = 8;
-  std::vector<int> lensOrder_, lensStart_;
+  // Depth of field: the samples grouped by the lens region their lens
+  // position falls in (lensregions.h).
+  LensRegions lens_;
   void OrderSamplesByLensRegion();
   std::vector<DVec3> keyP_;            // a micropolygon's corners at each time
   // --- mblur: motion blur, each pixel's samples ordered by time stratum
@@ -260,6 +281,11 @@ class BucketRenderer {
   }
   std::vector<FilterTable::Factor> factorX_;
   std::vector<int> columnX_;
+  // --- cracks: CSG (csg.h): the solid leaf of the grid being sampled,
+  // whether the bucket holds solid fragments, scratch for Resolve.
+  const CsgNode* solid_ = nullptr;
+  bool solidFrags_ = false;
+  std::vector<const CsgNode*> csgInside_;
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -326,37 +352,14 @@ void BucketRenderer::SetupSamples() {
   opaqueZ_.assign(n, FLT_MAX);
   head_.assign(n, -1);
   frags_.clear();
+  solidFrags_ = false;  // --- cracks
   aovComps_ = shading_.aovs.comps;
   aovPool_.clear();
   aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
   if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
 }
 
-// A lens coordinate's region (-1..1 onto 0..kLensRegions-1).
-int LensRegion(float l, int regions) { return std::clamp(int((l + 1) * 0.5f * float(regions)), 0, regions - 1); }
-
-void BucketRenderer::OrderSamplesByLensRegion() {
-  const int regions = kLensRegions * kLensRegions, pixels = w_ * h_;
-  lensOrder_.resize(size_t(pixels) * spp_);
-  lensStart_.assign(size_t(pixels) * regions + 1, 0);
-  const auto regionOf = [&](size_t s) {
-    return LensRegion(lensX_[s], kLensRegions) + kLensRegions * LensRegion(lensY_[s], kLensRegions);
-  };
-  for (int p = 0; p < pixels; ++p) {
-    int* start = &lensStart_[size_t(p) * regions];
-    int count[kLensRegions * kLensRegions] = {};
-    for (int k = 0; k < spp_; ++k) ++count[regionOf(size_t(p) * spp_ + k)];
-    int at = p * spp_;
-    for (int r = 0; r < regions; ++r) start[r] = at, at += count[r];
-    int fill[kLensRegions * kLensRegions];
-    std::copy(start, start + regions, fill);
-    for (int k = 0; k < spp_; ++k) {  // in sample order within a region
-      const size_t s = size_t(p) * spp_ + k;
-      lensOrder_[size_t(fill[regionOf(s)]++)] = int(s);
-    }
-  }
-  lensStart_.back() = pixels * spp_;
-}
+void BucketRenderer::OrderSamplesByLensRegion() { lens_.Build(rect_, spp_, sx_, sy_, lensX_, lensY_); }
 
 // The strata's edges: equal parts of the shutter, the outer two moved out
 // to the bucket's earliest and latest sample times should rounding put a
@@ -536,13 +539,17 @@ void BucketRenderer::Insert(int sample, float z, const float* c, const float* op
   }
   f.next = head_[size_t(sample)];
   f.matte = matte_;
+  // --- cracks: a solid's surface hides nothing before CSG has resolved it.
+  f.solid = solid_;
+  solidFrags_ = solidFrags_ || solid_;
   head_[size_t(sample)] = int(frags_.size());
   frags_.push_back(f);
-  if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1) opaqueZ_[size_t(sample)] = z;
+  if (op[0] >= 1 && op[1] >= 1 && op[2] >= 1 && !solid_) opaqueZ_[size_t(sample)] = z;
 }
 
 void BucketRenderer::SampleGrid(const Grid& g) {
   matte_ = g.attributes->matte;
+  solid_ = g.attributes->solid.get();  // --- cracks: solids are sampled on both sides
   if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
   const float *rx = g.rasterX.data(), *ry = g.rasterY.data();
@@ -555,7 +562,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     rx = rx_.data(), ry = ry_.data();
   }
   const bool rowBoxes = g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4;
-  const bool oneSided = g.attributes->sides == 1;
+  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
   const bool smooth = g.attributes->smoothShading;
   auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j) {
@@ -730,7 +737,7 @@ struct QuickReject {
 // is cut does not change the image.
 void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
-  const bool oneSided = g.attributes->sides == 1;
+  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
   const bool smooth = g.attributes->smoothShading;
   const double xScale = cam_.xRes / (cam_.screen[1] - cam_.screen[0]);
   const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
@@ -865,17 +872,18 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // Samples outside the interval's box (padded for rounding) cannot
         // see the micropolygon (tested on the positions in time order).
         const float bx0 = float(minX - 1e-3), bx1 = float(maxX + 1e-3), by0 = float(minY - 1e-3), by1 = float(maxY + 1e-3);
-        auto testSample = [&](int s) __attribute__((always_inline)) {
-          const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-          const float t = blurred_ ? time_[size_t(s)] : open;
-          if (quick.usable && quick.Misses(x, y, t, lensX_[size_t(s)] * xScale, -lensY_[size_t(s)] * yScale)) return;
+        // Sample s at (x, y), time t and lens point (lensX, lensY): the
+        // callers pass what they hold at hand, so that the sample's own
+        // arrays are read only where it has nothing nearer.
+        auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
+          if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
           for (int c = 0; c < 4 && keys == 1; ++c) {
             DVec3 q = still[c];
             if (dofScale_ > 0 && blurred_) {
               const double d = stillShift[c];
-              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+              q.x += d * lensX * xScale, q.y -= d * lensY * yScale;
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
           }
@@ -884,7 +892,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             DVec3 q = cam_.ToRaster(P);
             if (dofScale_ > 0 && blurred_) {
               const double d = dofScale_ * (invFocus - 1 / P.z);
-              q.x += d * lensX_[size_t(s)] * xScale, q.y -= d * lensY_[size_t(s)] * yScale;
+              q.x += d * lensX * xScale, q.y -= d * lensY * yScale;
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(P.z);
           }
@@ -900,41 +908,69 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             float l[3];
             if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
             const int idx[3] = {v[0], v[b], v[c]};
-            InsertSample(g, s, l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c], idx, l, smooth ? nullptr : flatC, flatO);
+            const float z = l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c];
+            // Behind the sample's nearest opaque fragment Insert keeps
+            // nothing (unless it tracks the two nearest surfaces): the
+            // colour is not interpolated for it (about half the hits of
+            // Aqsis' microbe).
+            if (z1_.empty() && z >= opaqueZ_[size_t(s)]) break;
+            InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
             break;
           }
         };
+        // (Times and lens points exist only when blurred_.)
+        auto testSample = [&](int s) __attribute__((always_inline)) {
+          testSampleAt(s, sx_[size_t(s)], sy_[size_t(s)], blurred_ ? time_[size_t(s)] : open,
+                       blurred_ ? lensX_[size_t(s)] : 0.f, blurred_ ? lensY_[size_t(s)] : 0.f);
+        };
         if (keys == 1 && dofScale_ > 0 && blurred_) {
           // Depth of field without motion: for each lens region only the
-          // pixels the micropolygon reaches through that part of the lens,
-          // and of those only the samples whose lens position lies there
-          // (the whole circle of confusion for every sample would make the
-          // work grow with its area). A sample meets the same test as
-          // below, and each sample is still tested once per micropolygon,
-          // so the image is the same.
-          const double step = 2.0 / kLensRegions, pad = 1e-3;
-          for (int ry = 0; ry < kLensRegions; ++ry)
-            for (int rx = 0; rx < kLensRegions; ++rx) {
-              const double lx0 = -1 + step * rx, lx1 = lx0 + step, ly0 = -1 + step * ry, ly1 = ly0 + step;
-              double bx0 = 1e300, bx1 = -1e300, by0 = 1e300, by1 = -1e300;
+          // pixels the micropolygon reaches through the part of the lens
+          // the region's samples use, and of those only the samples whose
+          // lens position lies there and that the cheap footprint test
+          // keeps (the whole circle of confusion for every sample would
+          // make the work grow with its area). A sample meets the same test
+          // as below, and each sample is still tested once per
+          // micropolygon, so the image is the same.
+          double corners[4][2], shifts[4][2];
+          for (int c = 0; c < 4; ++c)
+            corners[c][0] = still[c].x, corners[c][1] = still[c].y,
+            shifts[c][0] = stillShift[c] * xScale, shifts[c][1] = -stillShift[c] * yScale;
+          LensFootprint footprint;
+          footprint.Set(corners, shifts);
+          // A region's box is that of its lens column on x and of its lens
+          // row on y (a little wider than its own: the pixel ranges are
+          // found once per column and row, not once per region).
+          constexpr int kRegions = LensRegions::kRegions;
+          int q0[2][kRegions], q1[2][kRegions];  // per axis, per lens column (x) or row (y); empty when q0 > q1
+          const int lo[2] = {px0, py0}, hi[2] = {px1, py1}, rectLo[2] = {rect_.x0, rect_.y0}, rectHi[2] = {rect_.x1, rect_.y1};
+          for (int axis = 0; axis < 2; ++axis)
+            for (int i = 0; i < kRegions; ++i) {
+              float l0, l1;
+              q0[axis][i] = 1, q1[axis][i] = 0;
+              if (!(axis ? lens_.RowBounds(i, &l0, &l1) : lens_.ColumnBounds(i, &l0, &l1))) continue;
+              double b0 = 1e300, b1 = -1e300;
               for (int c = 0; c < 4; ++c) {
-                const double dx = stillShift[c] * xScale, dy = -stillShift[c] * yScale;
-                bx0 = std::min(bx0, still[c].x + std::min(dx * lx0, dx * lx1));
-                bx1 = std::max(bx1, still[c].x + std::max(dx * lx0, dx * lx1));
-                by0 = std::min(by0, still[c].y + std::min(dy * ly0, dy * ly1));
-                by1 = std::max(by1, still[c].y + std::max(dy * ly0, dy * ly1));
+                const double k = shifts[c][axis];
+                b0 = std::min(b0, corners[c][axis] + std::min(k * l0, k * l1));
+                b1 = std::max(b1, corners[c][axis] + std::max(k * l0, k * l1));
               }
-              bx0 -= pad, bx1 += pad, by0 -= pad, by1 += pad;
-              if (!rect_.Overlaps(bx0, by0, bx1, by1)) continue;
-              const int qx0 = ClampedPixel(bx0, px0, px1 + 1), qx1 = ClampedPixel(bx1, px0 - 1, px1);
-              const int qy0 = ClampedPixel(by0, py0, py1 + 1), qy1 = ClampedPixel(by1, py0 - 1, py1);
-              const int region = rx + kLensRegions * ry, regions = kLensRegions * kLensRegions;
-              for (int py = qy0; py <= qy1; ++py)
-                for (int px = qx0; px <= qx1; ++px) {
-                  const size_t at = (size_t(py - rect_.y0) * w_ + (px - rect_.x0)) * regions + region;
-                  for (int k = lensStart_[at]; k < lensStart_[at + 1]; ++k) testSample(lensOrder_[size_t(k)]);
-                }
+              b0 -= footprint.pad, b1 += footprint.pad;
+              if (!(b1 >= rectLo[axis] && b0 < rectHi[axis])) continue;
+              q0[axis][i] = ClampedPixel(b0, lo[axis], hi[axis] + 1), q1[axis][i] = ClampedPixel(b1, lo[axis] - 1, hi[axis]);
             }
+          for (int ry = 0; ry < kRegions; ++ry) {
+            if (q0[1][ry] > q1[1][ry]) continue;
+            for (int rx = 0; rx < kRegions; ++rx) {
+              const int region = rx + kRegions * ry;
+              if (q0[0][rx] > q1[0][rx] || lens_.Empty(region)) continue;
+              // Without motion the time is not looked at (quick is not used).
+              lens_.ForCandidates(region, q0[0][rx], q1[0][rx], q0[1][ry], q1[1][ry], footprint,
+                                  [&](int s, float x, float y, float lensX, float lensY) __attribute__((always_inline)) {
+                                    testSampleAt(s, x, y, open, lensX, lensY);
+                                  });
+            }
+          }
           continue;
         }
         if (moving) {
@@ -968,7 +1004,14 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
                 n += (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) & (x >= lo[0] + u * dLo[0]) &
                      (x <= hi[0] + u * dHi[0]) & (y >= lo[1] + u * dLo[1]) & (y <= hi[1] + u * dHi[1]);
               }
-              for (int i = 0; i < n; ++i) testSample(timeOrder_[size_t(candidates[i])]);
+              // The positions and time at hand in time order; the lens
+              // point only where there is depth of field (0 otherwise).
+              for (int i = 0; i < n; ++i) {
+                const size_t k = size_t(candidates[i]);
+                const int s = timeOrder_[k];
+                testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
+                             dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+              }
             }
           continue;
         }
@@ -996,6 +1039,11 @@ void BucketRenderer::Resolve() {
       const float za = frags_[size_t(a)].z, zb = frags_[size_t(b)].z;
       return za < zb || (za == zb && a < b);
     });
+    // --- cracks: only the composite solids' boundaries stay (csg.h).
+    if (solidFrags_) {
+      KeepCsgBoundary(scratch_, [&](int f) { return frags_[size_t(f)].solid; }, csgInside_);
+      if (scratch_.empty()) continue;
+    }
     // a: how much of what lies behind is hidden; alpha: how much of that
     // the image holds (matte fragments hide without adding to it).
     float c[3] = {0, 0, 0}, a[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};

@@ -124,15 +124,28 @@ float FilterRadius(const PassFile& f, const Pass& p) {
   return float(0.5 * pixel * std::sqrt(double(p.shadingRate)));
 }
 
+std::string Percent(double share) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100 * share);
+  return buf;
+}
+
 // --- shpass3: the final pass' lights of an SH light source: shEnvLight over
-// its brick map, and with trace_sun one shSunLight per sample of the sun
-// (world directions; the lights are declared in world space), each with its
-// share of the sun's irradiance and a shadow ray.
+// its brick map, and with trace_sun (or "auto" and a dominant sun) one
+// shSunLight per distinct direction of the sun's samples (world directions;
+// the lights are declared in world space), each with its samples' share of
+// the sun's irradiance and a shadow ray.
 std::string EnvironmentLights(const Light& l, const EnvironmentLighting& lighting, const std::string& map, const Pass& p,
                               float filterRadius, int& handle) {
   std::string s = "LightSource \"shEnvLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
                   "] \"color lightcolor\" " + Triple(l.color) + " \"string shPointCloud\" [" + Quoted(map) +
                   "] \"float shFilterRadius\" [" + Num(filterRadius) + "]\n";
+  // Why the sun is (not) traced, for whoever reads the RIB.
+  if (lighting.sunShare >= 0)
+    s += "# " + l.name + ": the map's brightest " + Num(l.sunCone) + "-degree cone holds " + Percent(lighting.sunShare) +
+         " of its light: " +
+         (lighting.sun.empty() ? "no dominant sun, the whole map through SH\n"
+                               : "ray traced as " + std::to_string(lighting.sun.size()) + " shSunLight (one a direction of its samples), the rest through SH\n");
   for (const EnvironmentLighting::SunSample& sun : lighting.sun)
     s += "LightSource \"shSunLight\" " + std::to_string(handle++) + " \"float intensity\" [" + Num(l.intensity) +
          "] \"color lightcolor\" " + Triple(l.color * sun.irradiance) + " \"vector direction\" " + Triple(sun.towards) +
