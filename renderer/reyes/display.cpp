@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "util/imageio.h"
+#include "util/parallel.h"
 #include "util/random.h"
 #include "util/texture.h"
 
@@ -36,6 +37,20 @@ std::string DisplayPath(const DisplaySpec& d, const std::string& framebufferDir)
   return ext == ".tif" || ext == ".tiff" ? d.name : d.name + ".tif";
 }
 
+namespace {
+
+// --- perf21: std::round (halves away from zero, the sign of a zero kept)
+// without the libm call it is at the baseline instruction set: once per
+// channel of every pixel, on the thread that writes the image.
+float RoundHalfAway(float v) {
+  if (!(std::abs(v) < 8388608.f)) return std::round(v);  // 2^23 and beyond are integers (or inf, NaN)
+  const float t = float(int(v));  // truncated, exactly
+  const float r = v - t;          // the fraction, exactly
+  return r >= 0.5f ? t + 1 : r <= -0.5f ? t - 1 : std::copysign(t, v);
+}
+
+}  // namespace
+
 float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
   // Exposure is for colour (channels 0-2): alpha and depth are only quantized.
   if (channel < 3 && (o.gain != 1 || o.gamma != 1)) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
@@ -45,7 +60,7 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
     SplitMix64 rng{(uint64_t(uint32_t(x)) << 32 | uint32_t(y)) * 4 + uint64_t(channel) + 0x243f6a8885a308d3ull};
     d = q.dither * (2 * rng.UniformFloat() - 1);
   }
-  const float v = std::clamp(std::round(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
+  const float v = std::clamp(RoundHalfAway(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
   return v / q.one;
 }
 
@@ -150,28 +165,33 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
         aovOf[k] = own ? &own->aov : &img.aov;
       }
     }
-    for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) {
-        float* px = out.At(x, y);
-        const size_t pixel = size_t(y) * img.width + x;
-        const float* in = &rgba[pixel * 4];
-        const int fx = x + img.xOrigin, fy = y + img.yOrigin;
-        for (size_t k = 0; k < channels.size(); ++k) {
-          const OutputChannel& c = channels[k];
-          if (c.kind == OutputChannel::Depth) {
-            // Dithered by the pixel of the full image, as colour: a crop matches it.
-            const float z = img.z[pixel];
-            px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, Options{}, o.depthQuantize, fx, fy, 4) : z;
-          } else if (c.kind == OutputChannel::Aov) {
-            // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
-            const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
-            px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
-          } else {
-            const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
-            px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
+    // Rows in parallel: each pixel's values depend on the pixel alone (its
+    // dither is seeded by it), so the image is the same for any threads.
+    const Options noExposure{};  // depth is only quantized
+    ParallelFor(0, img.height, 16, [&](int64_t rowBegin, int64_t rowEnd) {
+      for (int y = int(rowBegin); y < int(rowEnd); ++y)
+        for (int x = 0; x < img.width; ++x) {
+          float* px = out.At(x, y);
+          const size_t pixel = size_t(y) * img.width + x;
+          const float* in = &rgba[pixel * 4];
+          const int fx = x + img.xOrigin, fy = y + img.yOrigin;
+          for (size_t k = 0; k < channels.size(); ++k) {
+            const OutputChannel& c = channels[k];
+            if (c.kind == OutputChannel::Depth) {
+              // Dithered by the pixel of the full image, as colour: a crop matches it.
+              const float z = img.z[pixel];
+              px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, noExposure, o.depthQuantize, fx, fy, 4) : z;
+            } else if (c.kind == OutputChannel::Aov) {
+              // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
+              const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
+              px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
+            } else {
+              const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
+              px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
+            }
           }
         }
-      }
+    });
     WriteOptions wo;
     wo.srgbEncode = false;  // the values are what Exposure and Quantize made them
     // One sample type per file: integer only when every channel quantizes alike.

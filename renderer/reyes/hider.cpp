@@ -44,8 +44,13 @@ uint64_t PixelSeed(int x, int y) {
 // conversion: a piece's bound can be huge (or NaN) near the eye plane, and
 // converting that to int is undefined.
 int ClampedPixel(double v, int lo, int hi) {
-  const double f = std::floor(v);
-  return !(f >= lo) ? lo : !(f <= hi) ? hi : int(f);
+  // floor(v) >= lo exactly when v >= lo, and floor(v) <= hi when v < hi + 1
+  // (NaN fails the first); in between the truncation, one less below an
+  // integer for negative v, is the floor without a call to floor().
+  if (!(v >= lo)) return lo;
+  if (!(v < double(hi) + 1)) return hi;
+  const int i = int(v);
+  return double(i) > v ? i - 1 : i;
 }
 
 struct RasterPoint {
@@ -76,6 +81,7 @@ struct MicroTriangle {
   bool onEdgeInside[3];
   bool degenerate = false;
 
+  MicroTriangle() = default;  // set before use (SampleGrid sets a micropolygon's up at its first sample)
   MicroTriangle(RasterPoint a, RasterPoint b, RasterPoint c) {
     const RasterPoint tri[3] = {a, b, c};
     for (int k = 0; k < 3; ++k) {
@@ -126,6 +132,31 @@ bool FillWeights(RasterPoint a, RasterPoint b, RasterPoint c, float x, float y, 
   }
   *la = e[0] / er[0], *lb = e[1] / er[1], *lc = e[2] / er[2];
   return true;
+}
+
+// Grid::rasterX/Y and rowBox of a static grid (the hider's projection).
+void SetRasterPositions(const Camera& cam, Grid& g) {
+  const size_t n = size_t(g.Size());
+  g.rasterX.resize(n), g.rasterY.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const DVec3 q = cam.ToRaster(DVec3(g.P[i * 3], g.P[i * 3 + 1], g.P[i * 3 + 2]));
+    g.rasterX[i] = float(q.x), g.rasterY[i] = float(q.y);
+  }
+  g.rowBox.assign(size_t(std::max(g.nv - 1, 0)) * 4, 0.f);
+  for (int j = 0; j + 1 < g.nv; ++j) {
+    float box[4] = {FLT_MAX, -FLT_MAX, FLT_MAX, -FLT_MAX};
+    bool nan = false;
+    for (size_t i = size_t(j) * g.nu; i < size_t(j + 2) * g.nu; ++i) {
+      const float x = g.rasterX[i], y = g.rasterY[i];
+      nan = nan || std::isnan(x) || std::isnan(y);
+      box[0] = std::min(box[0], x), box[1] = std::max(box[1], x);
+      box[2] = std::min(box[2], y), box[3] = std::max(box[3], y);
+    }
+    // A NaN corner makes a micropolygon's own box test what it may: the
+    // row's box then rejects nothing.
+    if (nan) box[0] = box[2] = -INFINITY, box[1] = box[3] = INFINITY;
+    std::copy(box, box + 4, &g.rowBox[size_t(j) * 4]);
+  }
 }
 
 void ReportShadingError(const std::string& message) {
@@ -196,7 +227,6 @@ class BucketRenderer {
   std::vector<float> aovResolved_;   // aovComps_ per sample
   std::vector<float> aovTmp_, aovFlat_;
   std::vector<float> z1_, z2_;       // the two nearest surfaces per sample (midpoint)
-  std::vector<double> aovSum_;
   bool matte_ = false;                 // the grid being sampled is a Matte object
   bool blurred_ = false;               // samples have times and lens positions
   double dofScale_ = 0;                // DofScale()
@@ -239,6 +269,18 @@ class BucketRenderer {
   // filter's first bucket and kept for the frame's others.
   std::vector<std::pair<const PixelFilter*, FilterTable>> filterTables_;
   const FilterTable& TableOf(const PixelFilter& f);
+  // --- perf21: FilterWith's sums per own pixel, and a sample's x factors
+  // towards the columns its filter reaches.
+  std::vector<double> filterSum_;
+  // Whether the image's filters (the frame's and its layers') have no negative weight.
+  bool BlankFiltersToZero(const FrameImage& img) {
+    if (!TableOf(o_.filter).NonNegative()) return false;
+    for (const FrameImage::Layer& layer : img.layers)
+      if (!TableOf(layer.filter).NonNegative()) return false;
+    return true;
+  }
+  std::vector<FilterTable::Factor> factorX_;
+  std::vector<int> columnX_;
   // --- cracks: CSG (csg.h): the solid leaf of the grid being sampled,
   // whether the bucket holds solid fragments, scratch for Resolve.
   const CsgNode* solid_ = nullptr;
@@ -289,19 +331,19 @@ void BucketRenderer::SetupSamples() {
     for (int x = rect_.x0; x < rect_.x1; ++x) {
       SplitMix64 rng{PixelSeed(x, y)};
       const size_t base = (size_t(y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
-      for (int k = 0; k < spp_; ++k) {
-        const int a = k % o_.xSamples, b = k / o_.xSamples;
-        const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
-        // Rounded up, a jitter just below 1 puts a sample on its pixel's
-        // far edge, where only the micropolygons of the next pixel look
-        // for it (they test the samples of the pixels their bound
-        // overlaps): a sample lost (a pinhole in thesis listing 2.1's
-        // sphere). Samples stay inside their pixel.
-        sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples,
-                                 std::nextafter(float(x + 1), float(x)));
-        sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples,
-                                 std::nextafter(float(y + 1), float(y)));
-      }
+      const float lastX = std::nextafter(float(x + 1), float(x)), lastY = std::nextafter(float(y + 1), float(y));
+      // Sample k = b * xSamples + a is stratum (a, b), in k's order (the generator's).
+      for (int b = 0, k = 0; b < o_.ySamples; ++b)
+        for (int a = 0; a < o_.xSamples; ++a, ++k) {
+          const float jx = rng.UniformFloat(), jy = rng.UniformFloat();
+          // Rounded up, a jitter just below 1 puts a sample on its pixel's
+          // far edge, where only the micropolygons of the next pixel look
+          // for it (they test the samples of the pixels their bound
+          // overlaps): a sample lost (a pinhole in thesis listing 2.1's
+          // sphere). Samples stay inside their pixel.
+          sx_[base + k] = std::min(float(x) + (a + 0.5f + o_.jitter * (jx - 0.5f)) / o_.xSamples, lastX);
+          sy_[base + k] = std::min(float(y) + (b + 0.5f + o_.jitter * (jy - 0.5f)) / o_.ySamples, lastY);
+        }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
   if (blurred_ && dofScale_ > 0) OrderSamplesByLensRegion();
@@ -363,6 +405,16 @@ void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& pri
   bucket_ = bucket;
   own_ = layout_.own[size_t(bucket)], rect_ = layout_.samples[size_t(bucket)];
   w_ = rect_.x1 - rect_.x0, h_ = rect_.y1 - rect_.y0;
+  // --- perf21: a bucket where nothing is drawn, under filters without
+  // negative weights, filters to +0 colour, alpha and output variables and
+  // FLT_MAX depth: what the frame's image starts as. Such a bucket (about
+  // half of listing 2.1's, around the sphere) is left as it is: without
+  // primitives its samples are not even placed.
+  const bool blankIsInitial = o_.hiderNull || BlankFiltersToZero(img);
+  if (prims.empty() && blankIsInitial) {
+    stats_.samples += int64_t(w_) * h_ * spp_;
+    return;
+  }
   SetupSamples();
   stats_.samples += int64_t(sx_.size());
   {
@@ -371,6 +423,7 @@ void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& pri
   }
   if (o_.hiderNull) return;  // shaded for the shaders' side effects only
   stats_.fragments += int64_t(frags_.size());
+  if (frags_.empty() && z1_.empty() && blankIsInitial) return;
   PhaseTimer timer(stats_.filterNs);
   Resolve();
   Filter(img);
@@ -455,6 +508,7 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
     Status s = ShadeGrid(*grid, shading_);
     MoveMotionWithShading(dicedP, *grid);
     p.Stitch(*grid);
+    if (grid->motionTimes.empty() && dofScale_ == 0) SetRasterPositions(cam_, *grid);
     if (s.ok()) return grid;
     ++stats_.shadingErrors;
     ReportShadingError(s.message());
@@ -498,32 +552,44 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   solid_ = g.attributes->solid.get();  // --- cracks: solids are sampled on both sides
   if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
   const int n = g.Size();
-  rx_.resize(size_t(n)), ry_.resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
-    rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
+  const float *rx = g.rasterX.data(), *ry = g.rasterY.data();
+  if (g.rasterX.size() != size_t(n) || g.rasterY.size() != size_t(n)) {
+    rx_.resize(size_t(n)), ry_.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+      const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
+      rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
+    }
+    rx = rx_.data(), ry = ry_.data();
   }
+  const bool rowBoxes = g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4;
   const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
   const bool smooth = g.attributes->smoothShading;
-  auto Pt = [&](int i) { return RasterPoint{rx_[size_t(i)], ry_[size_t(i)]}; };
-  for (int j = 0; j + 1 < g.nv; ++j)
+  auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
+  for (int j = 0; j + 1 < g.nv; ++j) {
+    // A row whose box misses the bucket holds no micropolygon that reaches it.
+    if (const float* b = rowBoxes ? &g.rowBox[size_t(j) * 4] : nullptr;
+        b && !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1))
+      continue;
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
       const int v[4] = {j * g.nu + i, j * g.nu + i + 1, (j + 1) * g.nu + i + 1, (j + 1) * g.nu + i};
       if (oneSided && FacesAway(g, v[0]) && FacesAway(g, v[1]) && FacesAway(g, v[2]) && FacesAway(g, v[3])) continue;
-      float minX = rx_[size_t(v[0])], maxX = minX, minY = ry_[size_t(v[0])], maxY = minY;
+      float minX = rx[size_t(v[0])], maxX = minX, minY = ry[size_t(v[0])], maxY = minY;
       for (int k = 1; k < 4; ++k) {
-        minX = std::min(minX, rx_[size_t(v[k])]), maxX = std::max(maxX, rx_[size_t(v[k])]);
-        minY = std::min(minY, ry_[size_t(v[k])]), maxY = std::max(maxY, ry_[size_t(v[k])]);
+        minX = std::min(minX, rx[size_t(v[k])]), maxX = std::max(maxX, rx[size_t(v[k])]);
+        minY = std::min(minY, ry[size_t(v[k])]), maxY = std::max(maxY, ry[size_t(v[k])]);
       }
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
       const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
       const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
-      if (!smooth) FlatShade(g, v, flatC, flatO);
       // The quad as triangles (a,b,c) and (a,c,d), each sample in at most
-      // one of them and of the grid's micropolygons (MicroTriangle).
-      const MicroTriangle tris[2] = {{Pt(v[0]), Pt(v[1]), Pt(v[2])}, {Pt(v[0]), Pt(v[2]), Pt(v[3])}};
+      // one of them and of the grid's micropolygons (MicroTriangle). They
+      // and the flat colour are made at the first sample inside the
+      // micropolygon's box: small micropolygons (seen edge-on, near the
+      // silhouette) often have none.
+      MicroTriangle tris[2];
+      bool setUp = false;
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
@@ -531,6 +597,11 @@ void BucketRenderer::SampleGrid(const Grid& g) {
             const float x = sx_[size_t(s)], y = sy_[size_t(s)];
             // Outside the micropolygon's box a sample is in neither triangle.
             if (x < minX || x > maxX || y < minY || y > maxY) continue;
+            if (!setUp) {
+              tris[0] = MicroTriangle(Pt(v[0]), Pt(v[1]), Pt(v[2])), tris[1] = MicroTriangle(Pt(v[0]), Pt(v[2]), Pt(v[3]));
+              if (!smooth) FlatShade(g, v, flatC, flatO);
+              setUp = true;
+            }
             for (int tri = 0; tri < 2; ++tri) {
               const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
               float l0, l1, l2;
@@ -544,15 +615,21 @@ void BucketRenderer::SampleGrid(const Grid& g) {
           }
         }
     }
+  }
 }
 
 // Constant shading: one colour per micropolygon (corners v), the mean of its corners.
 void BucketRenderer::FlatShade(const Grid& g, const int v[4], float* c, float* o) {
+  // Summed in locals (the same terms in the same order): through c and o
+  // the compiler must assume they alias the grid's colours.
+  const float *ci = g.Ci.data(), *oi = g.Oi.data();
+  float sc[3] = {c[0], c[1], c[2]}, so[3] = {o[0], o[1], o[2]};
   for (int k = 0; k < 4; ++k)
     for (int i = 0; i < 3; ++i) {
-      c[i] += 0.25f * g.Ci[size_t(v[k]) * 3 + i];
-      o[i] += 0.25f * g.Oi[size_t(v[k]) * 3 + i];
+      sc[i] += 0.25f * ci[size_t(v[k]) * 3 + i];
+      so[i] += 0.25f * oi[size_t(v[k]) * 3 + i];
     }
+  for (int i = 0; i < 3; ++i) c[i] = sc[i], o[i] = so[i];
   for (int i = 0; i < aovComps_; ++i) {
     aovFlat_[size_t(i)] = 0;
     for (int k = 0; k < 4; ++k) aovFlat_[size_t(i)] += 0.25f * g.aov[size_t(v[k]) * aovComps_ + i];
@@ -1007,32 +1084,71 @@ const FilterTable& BucketRenderer::TableOf(const PixelFilter& f) {
   return filterTables_.emplace_back(&f, FilterTable(f)).second;
 }
 
+// Scattered from the samples: each sample adds itself to the sums of the
+// own pixels whose filter reaches it (with a separable filter, the sample's
+// per-axis factors looked up once per column and row, 3 + 3 for the
+// default gaussian, not once per pixel). The samples go in the order a
+// pixel gathering its samples would visit them (rows, then columns, then
+// the pixel's samples), so every pixel's sums take the same terms in the
+// same order: the same bits as a gather, for a fraction of the visits (a
+// gather visits the samples of (2 mx + 1) (2 my + 1) pixels per pixel, most
+// outside the gaussian's ellipse).
 void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov,
                                 const FrameImage& img) {
   const int mx = int(std::ceil(f.xWidth * 0.5f)), my = int(std::ceil(f.yWidth * 0.5f));
-  const FilterTable& weight = TableOf(f);
+  const FilterTable& table = TableOf(f);
+  const int ow = own_.x1 - own_.x0, oh = own_.y1 - own_.y0;
+  const size_t stride = 5 + size_t(aovComps_);  // colour, alpha, the weights' sum, output variables
+  filterSum_.assign(size_t(ow) * oh * stride, 0.0);
+  factorX_.resize(size_t(2 * mx + 1)), columnX_.resize(size_t(2 * mx + 1));
+  double* const sums = filterSum_.data();
+  const float *const color = color_.data(), *const alpha = alpha_.data(), *const aovs = aovResolved_.data();
+  const int comps = aovComps_;
+  for (int py = std::max(rect_.y0, own_.y0 - my); py < std::min(rect_.y1, own_.y1 + my); ++py) {
+    const int y0 = std::max(own_.y0, py - my), y1 = std::min(own_.y1 - 1, py + my);
+    for (int px = std::max(rect_.x0, own_.x0 - mx); px < std::min(rect_.x1, own_.x1 + mx); ++px) {
+      const int x0 = std::max(own_.x0, px - mx), x1 = std::min(own_.x1 - 1, px + mx);
+      const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+      for (int s = base; s < base + spp_; ++s) {
+        const float sx = sx_[size_t(s)], sy = sy_[size_t(s)];
+        const double c0 = color[size_t(s) * 3], c1 = color[size_t(s) * 3 + 1], c2 = color[size_t(s) * 3 + 2];
+        const double a = alpha[size_t(s)];
+        const auto add = [&](int x, int y, float w) {
+          double* sum = sums + (size_t(y - own_.y0) * ow + (x - own_.x0)) * stride;
+          const double dw = w;
+          sum[0] += dw * c0, sum[1] += dw * c1, sum[2] += dw * c2, sum[3] += dw * a, sum[4] += dw;
+          for (int k = 0; k < comps; ++k) sum[5 + k] += dw * aovs[size_t(s) * comps + k];
+        };
+        if (!table.Separable()) {
+          for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x)
+              if (const float w = table(sx - (x + 0.5f), sy - (y + 0.5f)); w != 0) add(x, y, w);
+          continue;
+        }
+        // The columns with a factor (a weight of 0 adds nothing), in order.
+        int columns = 0;
+        for (int x = x0; x <= x1; ++x) {
+          const FilterTable::Factor fx = table.FactorX(sx - (x + 0.5f));
+          if (fx.f != 0) factorX_[size_t(columns)] = fx, columnX_[size_t(columns++)] = x;
+        }
+        if (columns == 0) continue;
+        for (int y = y0; y <= y1; ++y) {
+          const FilterTable::Factor fy = table.FactorY(sy - (y + 0.5f));
+          if (fy.f == 0) continue;  // every weight of the row is 0
+          for (int c = 0; c < columns; ++c)
+            if (const float w = table.Combine(factorX_[size_t(c)], fy); w != 0) add(columnX_[size_t(c)], y, w);
+        }
+      }
+    }
+  }
   for (int y = own_.y0; y < own_.y1; ++y)
     for (int x = own_.x0; x < own_.x1; ++x) {
-      double sum[4] = {0, 0, 0, 0}, wsum = 0;
-      if (aovComps_ > 0) aovSum_.assign(size_t(aovComps_), 0.0);
-      const float cx = x + 0.5f, cy = y + 0.5f;
-      for (int py = std::max(rect_.y0, y - my); py <= std::min(rect_.y1 - 1, y + my); ++py)
-        for (int px = std::max(rect_.x0, x - mx); px <= std::min(rect_.x1 - 1, x + mx); ++px) {
-          const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
-          for (int s = base; s < base + spp_; ++s) {
-            const float w = weight(sx_[size_t(s)] - cx, sy_[size_t(s)] - cy);
-            if (w == 0) continue;
-            for (int k = 0; k < 3; ++k) sum[k] += double(w) * color_[size_t(s) * 3 + k];
-            sum[3] += double(w) * alpha_[size_t(s)];
-            for (int k = 0; k < aovComps_; ++k) aovSum_[size_t(k)] += double(w) * aovResolved_[size_t(s) * aovComps_ + k];
-            wsum += w;
-          }
-        }
-      float* out = &rgba[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * 4];
-      for (int k = 0; k < 4; ++k) out[k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
+      const double* sum = &filterSum_[(size_t(y - own_.y0) * ow + (x - own_.x0)) * stride];
+      const double wsum = sum[4];
+      const size_t pixel = size_t(y - img.yOrigin) * img.width + (x - img.xOrigin);
+      for (int k = 0; k < 4; ++k) rgba[pixel * 4 + k] = wsum != 0 ? float(sum[k] / wsum) : 0.f;
       for (int k = 0; k < aovComps_; ++k)
-        aov[(size_t(y - img.yOrigin) * img.width + (x - img.xOrigin)) * size_t(aovComps_) + size_t(k)] =
-            wsum != 0 ? float(aovSum_[size_t(k)] / wsum) : 0.f;
+        aov[pixel * size_t(aovComps_) + size_t(k)] = wsum != 0 ? float(sum[5 + k] / wsum) : 0.f;
     }
 }
 

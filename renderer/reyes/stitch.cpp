@@ -35,6 +35,7 @@ struct LineWalker {
   bool alongU;
   double at, lo, hi;
   std::vector<std::pair<double, double>>& out;
+  std::vector<PieceRates::WalkNode>& nodes;  // the line's halvings so far (PieceRates::walks)
   // --- cracks: walk this border curve in its own parameter instead.
   const EdgeCurve* curve = nullptr;
 
@@ -45,8 +46,10 @@ struct LineWalker {
     return {q.x, q.y};
   }
 
-  void Walk(double a, double b, const glm::dvec2& pa, const glm::dvec2& pb, int depth) const {
-    if (b <= lo || a >= hi) return;
+  // Node k's halving decided (its midpoint projected) the first time a walk reaches it.
+  void Decide(size_t k, int depth) const {
+    const double a = nodes[k].a, b = nodes[k].b;
+    const glm::dvec2 pa(nodes[k].pa[0], nodes[k].pa[1]), pb(nodes[k].pb[0], nodes[k].pb[1]);
     // The midpoint as ParametricSurface::Split cuts, so that both agree to
     // the last bit.
     const double m = a + (b - a) * 0.5;
@@ -59,11 +62,24 @@ struct LineWalker {
     const double side = r.microSide;
     const bool halve = depth < kMaxDepth && (len > r.longSegment || (len > side && bend > kBentSegment * side));
     if (!halve) {
-      out.emplace_back(a, b);
+      nodes[k].firstChild = -1;
       return;
     }
-    Walk(a, m, pa, pm, depth + 1);
-    Walk(m, b, pm, pb, depth + 1);
+    nodes[k].firstChild = int(nodes.size());
+    nodes.push_back({a, m, {pa.x, pa.y}, {pm.x, pm.y}});
+    nodes.push_back({m, b, {pm.x, pm.y}, {pb.x, pb.y}});
+  }
+
+  void Walk(size_t k, int depth) const {
+    if (nodes[k].b <= lo || nodes[k].a >= hi) return;
+    if (nodes[k].firstChild == -2) Decide(k, depth);
+    const int child = nodes[k].firstChild;
+    if (child < 0) {
+      out.emplace_back(nodes[k].a, nodes[k].b);
+      return;
+    }
+    Walk(size_t(child), depth + 1);
+    Walk(size_t(child) + 1, depth + 1);
   }
 };
 
@@ -126,19 +142,29 @@ void EdgeSegments(const ParametricSurface& s, const PieceRates& r, bool alongU, 
   if (r.stitchBorders && (at == 0 || at == 1) && s.BoundaryCurve(alongU, at, border)) {
     // --- cracks: the border's polyline over the whole curve, mapped back
     // to this surface's parameter (exact: binary fractions of [0, 1]).
+    // Walked afresh (the halvings kept in r are the surface's own lines').
     const double clo = std::min(border.FromSurface(lo), border.FromSurface(hi));
     const double chi = std::max(border.FromSurface(lo), border.FromSurface(hi));
-    const LineWalker walker{s, r, alongU, at, clo, chi, out, &border};
-    walker.Walk(0, 1, walker.Raster(0), walker.Raster(1), 0);
+    std::vector<PieceRates::WalkNode> fresh;
+    const LineWalker walker{s, r, alongU, at, clo, chi, out, fresh, &border};
+    const glm::dvec2 pa = walker.Raster(0), pb = walker.Raster(1);
+    fresh.push_back({0, 1, {pa.x, pa.y}, {pb.x, pb.y}});
+    walker.Walk(0, 0);
     if (border.reversed) {
       for (auto& [a, b] : out) std::tie(a, b) = std::pair(1 - b, 1 - a);
       std::reverse(out.begin(), out.end());
     }
     return;
   }
-  const LineWalker walker{s, r, alongU, at, lo, hi, out};
-  const double a = alongU ? r.u0 : r.v0, b = alongU ? r.u1 : r.v1;
-  walker.Walk(a, b, walker.Raster(a), walker.Raster(b), 0);
+  std::lock_guard<std::mutex> lock(r.walkMutex);
+  std::vector<PieceRates::WalkNode>& nodes = r.walks[{alongU, at}];
+  const LineWalker walker{s, r, alongU, at, lo, hi, out, nodes};
+  if (nodes.empty()) {
+    const double a = alongU ? r.u0 : r.v0, b = alongU ? r.u1 : r.v1;
+    const glm::dvec2 pa = walker.Raster(a), pb = walker.Raster(b);
+    nodes.push_back({a, b, {pa.x, pa.y}, {pb.x, pb.y}});
+  }
+  walker.Walk(0, 0);
 }
 
 int EdgeMultiple(const ParametricSurface& s, const PieceRates& r, bool alongU) {
