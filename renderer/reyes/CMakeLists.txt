@@ -23,6 +23,8 @@ target_sources(shl_reyes PRIVATE traceshadeops.cpp hitshading.cpp)
 target_sources(shl_reyes PRIVATE cull.cpp blobby.cpp)
 # mesh: polygon meshes as one primitive of face ranges
 target_sources(shl_reyes PRIVATE polygonmesh.cpp)
+# rendersh: a null-hider mesh's vertices shaded once each (meshvertices.h)
+target_sources(shl_reyes PRIVATE meshvertices.cpp)
 # lazyproc: DSO procedurals (Procedural "DynamicLoad")
 target_sources(shl_reyes PRIVATE dynamicload.cpp)
 target_link_libraries(shl_reyes PRIVATE ${CMAKE_DL_LIBS})

@@ -37,6 +37,10 @@ struct Grid {
   // --- hider: motion blur: the times (empty: still) and P at each time after the first (3n each)
   std::vector<float> motionTimes;
   std::vector<std::vector<float>> motionP;
+  // --- rendersh: a grid of a mesh's vertices (meshvertices.h), not a
+  // lattice: four point indices per micropolygon (its patch corners,
+  // u-major), which bake3d's "interpolate" reads; empty for lattices.
+  std::vector<int> micropolygons;
 
   int Size() const { return nu * nv; }
   void Resize(int nu, int nv);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "renderer/reyes/bucketing.h"
+#include "renderer/reyes/meshvertices.h"
 #include "renderer/reyes/patch.h"
 
 namespace shl::reyes {
@@ -158,7 +159,7 @@ bool PolygonMesh::Groupable() const {
 
 bool PolygonMesh::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
   diceFaces_ = false;
-  if (motion || hi - lo < 2 || hi - lo > gridSize || !Groupable()) return false;
+  if (motion || hi - lo < 2 || hi - lo > gridSize || !(SharesVertices() || Groupable())) return false;
   const std::vector<float>& P = mesh->params.Find("P")->floats;
   const double maxSide2 = kFaceSide * kFaceSide * microSide * microSide, maxArea = microSide * microSide;
   for (int i = lo; i < hi; ++i) {
@@ -195,6 +196,7 @@ bool PolygonMesh::DiceSize(int, int* nu, int* nv, bool* splitU) const {
 // The shading layout: two columns, kRowsPerFace rows per face (v = 0 and 1
 // its corners, v = 2 its bilinear extension), faces one above the other.
 void PolygonMesh::Dice(int, int, const Camera& camera, Grid& g) const {
+  if (SharesVertices()) return DiceMeshVertices(*mesh, lo, hi, *this, camera, g);  // --- rendersh
   const int faces = hi - lo;
   constexpr size_t kPoints = 2 * kRowsPerFace;
   g.Resize(2, kRowsPerFace * faces);
@@ -243,7 +245,7 @@ void PolygonMesh::Dice(int, int, const Camera& camera, Grid& g) const {
 // so no sample is inside). Decided on the shaded points, displacement included.
 void PolygonMesh::Stitch(Grid& g) const {
   const int faces = hi - lo;
-  if (!diceFaces_ || g.nu != 2 || g.nv != kRowsPerFace * faces) return;
+  if (!diceFaces_ || g.nu != 2 || g.nv != kRowsPerFace * faces || !g.micropolygons.empty()) return;
   const size_t n = size_t(g.Size());
   auto same = [&](size_t a, size_t b) {
     return g.P[a * 3] == g.P[b * 3] && g.P[a * 3 + 1] == g.P[b * 3 + 1] && g.P[a * 3 + 2] == g.P[b * 3 + 2];
@@ -273,6 +275,13 @@ void PolygonMesh::Stitch(Grid& g) const {
     if (var.varying) gather(var.values);
   for (std::vector<float>& key : g.motionP) gather(key);
   g.nv = int(from.size() / 2);
+}
+
+// --- rendersh: grids of the mesh's vertices ------------------------------
+
+bool PolygonMesh::SharesVertices() const {
+  std::call_once(mesh->sharesOnce, [&] { mesh->sharesVertices = MeshSharesVertices(*mesh, *attributes, mesh->hiderNull); });
+  return mesh->sharesVertices;
 }
 
 }  // namespace shl::reyes

@@ -54,6 +54,12 @@ struct PolygonMeshData {
   // above), decided once from the variables and the shaders.
   std::once_flag groupOnce;
   bool groupable = false;
+
+  // --- rendersh: in a frame of the null hider, such a grid of faces may be
+  // a grid of the mesh's vertices, each shaded once (meshvertices.h).
+  bool hiderNull = false;  // of the frame the mesh is in, set when it is made
+  std::once_flag sharesOnce;
+  bool sharesVertices = false;
 };
 
 // Ranges split in the middle of their patches and never dice (aggregate.h).
@@ -79,6 +85,8 @@ class PolygonMesh : public AggregatePrimitive {
   // --- meshspeed
   bool Groupable() const;
   bool diceFaces_ = false;
+  // --- rendersh
+  bool SharesVertices() const;
 };
 
 }  // namespace shl::reyes

@@ -1059,6 +1059,7 @@ void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints 
     SortPatchesSpatially(params, vertices, mesh->patches);  // --- shpass4: compact halves (patchorder.h)
     mesh->params = params;
     mesh->vertices.assign(vertices.begin(), vertices.end());
+    mesh->hiderNull = st_->options.hiderNull;  // --- rendersh: vertices shaded once (meshvertices.h)
     auto prim = std::make_unique<PolygonMesh>();
     prim->hi = int(mesh->patches.size());
     prim->mesh = std::move(mesh);

@@ -48,6 +48,11 @@ Status Host::Gather(const sl::GatherQuery& q, uint8_t* hit) {
 
 bool Host::CanGatherBatch(const sl::GatherQuery& q) { return frame_.rays && GatherBatches(q); }
 
+// --- rendersh
+const std::vector<int>* Host::Micropolygons() {
+  return grid_ && !grid_->micropolygons.empty() ? &grid_->micropolygons : nullptr;
+}
+
 Status Host::GatherBatch(const sl::GatherQuery& q, int first, int count, sl::GatherSamples& out) {
   if (!frame_.rays) return sl::ShadingHost::GatherBatch(q, first, count, out);
   return TraceGatherBatch(*frame_.rays, grid_, q, first, count, out, frame_.warnings.get());

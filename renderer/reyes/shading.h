@@ -78,6 +78,8 @@ class Host : public sl::ShadingHost {
   Status Service(const std::string& function, int n, const uint8_t* mask, const std::vector<sl::NamedArg>& args,
                  std::vector<sl::NamedArg>& options, float* out) override;
   void SetGrid(const Grid* g) { grid_ = g; }
+  // --- rendersh: a grid of mesh vertices' micropolygons (meshvertices.h)
+  const std::vector<int>* Micropolygons() override;
 
  private:
   const Grid* grid_ = nullptr;

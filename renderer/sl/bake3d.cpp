@@ -226,13 +226,17 @@ void Bake3dBuiltin(CallContext& c, ArgRef* a, int count) {
     data.resize(data.size() + size_t(header.datasize), 0.f);
   };
   const bool grid = c.uSize >= 2 && c.vSize >= 2 && c.uSize * c.vSize == c.n && P.varying;
-  if (interpolate && grid) {
+  // --- rendersh: a grid of mesh vertices names its micropolygons' corners
+  const std::vector<int>* cells = c.host && P.varying ? c.host->Micropolygons() : nullptr;
+  if (interpolate && (grid || cells)) {
     // One point per micropolygon: the average of its four corners.
-    for (int v = 0; v + 1 < c.vSize; ++v)
-      for (int u = 0; u + 1 < c.uSize; ++u) {
+    const int rows = cells ? 2 : c.vSize, cols = cells ? int(cells->size() / 4) + 1 : c.uSize;
+    for (int v = 0; v + 1 < rows; ++v)
+      for (int u = 0; u + 1 < cols; ++u) {
         int q[4] = {v * c.uSize + u, v * c.uSize + u + 1, (v + 1) * c.uSize + u, (v + 1) * c.uSize + u + 1};
+        if (cells) std::copy_n(cells->data() + size_t(u) * 4, 4, q);
         bool all = true;
-        for (int k : q) all = all && c.Active(k);
+        for (int k : q) all = all && k >= 0 && k < c.n && c.Active(k);
         if (!all) continue;
         Vec3 p(0), n(0);
         for (int k : q) p += 0.25f * GetT(P, k), n += 0.25f * GetT(N, k);

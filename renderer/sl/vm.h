@@ -136,6 +136,10 @@ class ShadingHost {
   // loop's samples in chunks through it instead of one Gather per sample
   // (the rays of one point together, the host's per-call work once per chunk).
   virtual bool CanGatherBatch(const GatherQuery& q) { return false; }
+  // --- rendersh: when the points are not a lattice but a mesh's vertices,
+  // four point indices per micropolygon (its corners, u-major) for bake3d's
+  // "interpolate"; null otherwise.
+  virtual const std::vector<int>* Micropolygons() { return nullptr; }
   // Samples first .. first + count - 1 of q for every active point (q.sample
   // unused); sizes and fills `out` (inactive points: no hit, outputs 0).
   virtual Status GatherBatch(const GatherQuery& q, int first, int count, GatherSamples& out) {

@@ -60,3 +60,5 @@ shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_
 shl_add_unit_test(reyes_sweep SOURCES sweep_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_shpass4 SOURCES patchorder_test.cpp DEPS shl_reyes shl_imageio)  # --- shpass4: mesh patches in spatial order
 shl_add_unit_test(reyes_teapot SOURCES teapot_test.cpp DEPS shl_reyes shl_imageio)
+# rendersh: null-hider meshes shade their vertices once, bake3d interpolates per face
+shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_imageio shl_ptc)

@@ -1,0 +1,110 @@
+#include "renderer/reyes/meshvertices.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "renderer/reyes/grid.h"
+#include "renderer/reyes/patch.h"
+#include "renderer/sl/builtins.h"
+
+namespace shl::reyes {
+namespace {
+
+// Whether b's program gives every point a result from that point's values
+// alone: no light loop, and each call a pure built-in (math, which folds
+// at compile time), bake3d or a plugin (RSL plugins see points, not grids).
+// Derivatives, area(), calculatenormal() and texture filters read
+// neighbours, which a grid of vertices does not have.
+bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b) {
+  if (!b || !b->program) return true;
+  const sl::Program& p = *b->program;
+  for (const sl::Instr& in : p.code)
+    if (in.op == sl::Op::IllumBegin || in.op == sl::Op::Illuminate || in.op == sl::Op::Solar) return false;
+  for (const std::string& key : p.calls) {
+    if (key.rfind("plugin:", 0) == 0 || key.rfind("bake3d(", 0) == 0) continue;
+    const sl::Builtin* builtin = sl::FindBuiltin(key);
+    if (!builtin || !(builtin->flags & sl::kPure)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull) {
+  if (!hiderNull || a.displacement) return false;
+  // The values of a mesh point must be the same in every face on it: per
+  // vertex (or constant), and the shading normal too (a face's own normal
+  // differs from its neighbours').
+  bool vertexN = false;
+  for (const ri::Param& p : mesh.params) {
+    if (p.floats.empty() || ri::IsStringType(p.decl.type)) continue;
+    const ri::StorageClass c = p.decl.storage;
+    if (c != ri::StorageClass::Constant && c != ri::StorageClass::Vertex && c != ri::StorageClass::Varying)
+      return false;
+    if (p.name == "N" && c != ri::StorageClass::Constant) vertexN = true;
+  }
+  if (!vertexN) return false;
+  bool ok = ShadesPointwise(a.surface) && ShadesPointwise(a.atmosphere);
+  if (a.surfaceGroup)
+    for (const auto& layer : a.surfaceGroup->layers) ok = ok && ShadesPointwise(layer);
+  return ok;
+}
+
+void DiceMeshVertices(const PolygonMeshData& mesh, int lo, int hi, const Primitive& range, const Camera& camera,
+                      Grid& g) {
+  const int faces = hi - lo;
+  auto pointOf = [&](const FacePatch& fp, int c) { return mesh.vertices[size_t(fp.base + fp.local[c])]; };
+  // First pass: the distinct points, numbered in order of first use.
+  std::unordered_map<int, int> slot;
+  slot.reserve(size_t(faces) * 2);
+  g.micropolygons.clear();
+  g.micropolygons.reserve(size_t(faces) * 4);
+  for (int f = lo; f < hi; ++f) {
+    const FacePatch& fp = mesh.patches[size_t(f)];
+    for (int c = 0; c < 4; ++c)
+      g.micropolygons.push_back(slot.emplace(pointOf(fp, c), int(slot.size())).first->second);
+  }
+  const int n = int(slot.size());
+  g.Resize(n, 1);
+  g.attributes = range.attributes.get();
+  // Second pass: each point's values from the first face corner on it (a
+  // corner diced as a 2 x 2 grid of the face's patch: index c is corner c).
+  std::vector<uint8_t> filled(size_t(n), 0);
+  BilinearPatch patch;
+  patch.attributes = range.attributes;
+  patch.cameraFromObject = range.cameraFromObject;
+  Grid face;
+  bool first = true;
+  for (int f = 0; f < faces; ++f) {
+    const int* corners = &g.micropolygons[size_t(f) * 4];
+    if (std::all_of(corners, corners + 4, [&](int k) { return filled[size_t(k)]; })) continue;
+    SetFacePatch(mesh.params, mesh.vertices, mesh.patches[size_t(lo + f)], patch);
+    patch.Dice(2, 2, camera, face);
+    if (first) {
+      g.du = face.du, g.dv = face.dv;
+      for (const GridVar& fv : face.vars)
+        g.vars.push_back(fv.varying ? GridVar{fv.name, fv.comps, true, std::vector<float>(size_t(n) * size_t(fv.comps))}
+                                    : fv);
+      first = false;
+    }
+    auto copy = [](std::vector<float>& to, const std::vector<float>& from, int comps, int fromIndex, int toIndex) {
+      std::copy_n(from.begin() + long(fromIndex) * comps, comps, to.begin() + long(toIndex) * comps);
+    };
+    for (int c = 0; c < 4; ++c) {
+      const int k = corners[c];
+      if (filled[size_t(k)]) continue;
+      filled[size_t(k)] = 1;
+      for (auto m : {&Grid::P, &Grid::N, &Grid::Ng, &Grid::I, &Grid::dPdu, &Grid::dPdv, &Grid::Cs, &Grid::Os})
+        copy(g.*m, face.*m, 3, c, k);
+      for (auto m : {&Grid::s, &Grid::t, &Grid::u, &Grid::v}) copy(g.*m, face.*m, 1, c, k);
+      for (size_t q = 0; q < face.vars.size() && q < g.vars.size(); ++q) {
+        const GridVar& from = face.vars[q];
+        GridVar& to = g.vars[q];
+        if (from.varying && to.varying && from.name == to.name && from.comps == to.comps)
+          copy(to.values, from.values, from.comps, c, k);
+      }
+    }
+  }
+}
+
+}  // namespace shl::reyes

@@ -1,0 +1,33 @@
+// Grids of a polygon mesh's own vertices, each shaded once, for frames
+// that shade only for the shaders' side effects (Hider "null": a RenderSH
+// bake). A range of faces smaller than a micropolygon (polygonmesh.h's grids
+// of faces) otherwise shades four corners per face, so a vertex of a
+// triangle mesh, shared by about six faces, runs the shader (256 gather rays
+// in shBake) some twenty times; here it runs once and each face keeps the
+// indices of its four patch corners (Grid::micropolygons), which bake3d's
+// "interpolate" reads as that face's micropolygon. The grid is no lattice
+// (nu vertices by one row), so it is used only where nothing needs one:
+// nothing is sampled (the null hider), no displacement, and shaders whose
+// every call works point by point (pure built-ins, bake3d, plugins) and
+// that run no light loop (a light's shader might take derivatives).
+#pragma once
+
+#include "renderer/reyes/polygonmesh.h"
+
+namespace shl::reyes {
+
+struct Camera;
+struct Grid;
+
+// Whether the faces of mesh, drawn with attributes a in a frame whose hider
+// is null when hiderNull, may shade their shared vertices once.
+bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull);
+
+// The distinct mesh points of patches [lo, hi) as a grid of nu points by one
+// row, in the order the faces first use them; each point's values are those
+// of the first face corner on it; g.micropolygons gets four grid indices
+// per face (its patch corners, u-major).
+void DiceMeshVertices(const PolygonMeshData& mesh, int lo, int hi, const Primitive& range, const Camera& camera,
+                      Grid& g);
+
+}  // namespace shl::reyes
