@@ -159,7 +159,11 @@ bool PolygonMesh::Groupable() const {
 
 bool PolygonMesh::SetDiceRate(const Camera& camera, double microSide, int gridSize) {
   diceFaces_ = false;
-  if (motion || hi - lo < 2 || hi - lo > gridSize || !(SharesVertices() || Groupable())) return false;
+  // --- rendersh: a grid of vertices holds about half as many points as
+  // faces (a triangle mesh's), so gridsize points take twice the faces; the
+  // fewer ranges also shade fewer border points twice.
+  const int maxFaces = SharesVertices() ? 2 * gridSize : gridSize;
+  if (motion || hi - lo < 2 || hi - lo > maxFaces || !(SharesVertices() || Groupable())) return false;
   const std::vector<float>& P = mesh->params.Find("P")->floats;
   const double maxSide2 = kFaceSide * kFaceSide * microSide * microSide, maxArea = microSide * microSide;
   for (int i = lo; i < hi; ++i) {
