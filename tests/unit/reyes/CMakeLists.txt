@@ -67,3 +67,5 @@ add_dependencies(reyes_pbgrid_test shrender)
 shl_add_unit_test(reyes_dof SOURCES dof_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_cracks SOURCES cracks_test.cpp DEPS shl_reyes shl_imageio)  # --- cracks: shared patch edges, CSG
 shl_add_unit_test(reyes_texspeed SOURCES texspeed_test.cpp DEPS shl_reyes shl_imageio)
+# rendersh: null-hider meshes shade their vertices once, bake3d interpolates per face
+shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
