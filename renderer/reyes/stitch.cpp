@@ -59,8 +59,9 @@ struct LineWalker {
     const double chordLen = glm::length(chord);
     const double bend = chordLen > 0 ? std::abs(chord.x * (pm.y - pa.y) - chord.y * (pm.x - pa.x)) / chordLen
                                      : glm::length(pm - pa);
-    const double side = r.microSide;
-    const bool halve = depth < kMaxDepth && (len > r.longSegment || (len > side && bend > kBentSegment * side));
+    const double side = curve ? r.borderSide : r.microSide;
+    const double longSegment = curve ? r.borderLongSegment : r.longSegment;
+    const bool halve = depth < kMaxDepth && (len > longSegment || (len > side && bend > kBentSegment * side));
     if (!halve) {
       nodes[k].firstChild = -1;
       return;
@@ -97,7 +98,10 @@ std::shared_ptr<const PieceRates> MakePieceRates(const ParametricSurface& s, con
                                                 int gridSize) {
   auto r = std::make_shared<PieceRates>(camera);
   r->microSide = microSide;
-  r->longSegment = microSide * std::clamp(0.25 * std::sqrt(double(gridSize)), 1.0, kLongSegment);
+  const double segmentSides = std::clamp(0.25 * std::sqrt(double(gridSize)), 1.0, kLongSegment);
+  r->longSegment = microSide * segmentSides;
+  r->borderSide = s.attributes ? std::sqrt(std::max(double(s.attributes->shadingRate), 1e-4)) : microSide;
+  r->borderLongSegment = r->borderSide * segmentSides;
   r->u0 = s.u0, r->u1 = s.u1, r->v0 = s.v0, r->v1 = s.v1;
   // A seam: the two end lines of one parameter are the same curve (checked
   // at three points, against the distance to the middle of the range).

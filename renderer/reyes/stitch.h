@@ -45,6 +45,12 @@ struct PieceRates {
   // with neighbouring surfaces: their polylines are walked on the border
   // curve (patchedges.h) so that both sides place the same one.
   bool stitchBorders = false;
+  // The side and long-segment lengths border curves are halved by: those
+  // of the ShadingRate alone, without the primitive's blur scale
+  // (blurrate.h), which each patch takes from its own depth and travel, so
+  // that neighbouring patches halve their shared border alike under depth
+  // of field and motion blur too.
+  double borderSide = 1, borderLongSegment = 4;
 
   PieceRates(const Camera& c) : camera(c) {}
 

@@ -39,9 +39,9 @@ TEST(Cracks, TeapotFromAboveLeaksNothing) {
 // heights, so that its shared edges are curved and its patches dice at
 // rates of their own, under a tilted perspective camera; it covers the
 // whole image, so every sample must see it.
-std::string BumpyMeshView(int size, const std::string& basis, double rate) {
+std::string BumpyMeshView(int size, const std::string& basis, double rate, const std::string& camera = "") {
   std::string rib = "Format " + std::to_string(size) + " " + std::to_string(size) +
-                    " 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n"
+                    " 1\nQuantize \"rgba\" 0 0 0 0\nProjection \"perspective\" \"fov\" 40\n" + camera +
                     "PixelSamples 6 6\nPixelFilter \"box\" 1 1\nTranslate 0 0 4\nRotate -35 1 0 0\nWorldBegin\n"
                     "Surface \"constant\"\nColor 1 1 1\nShadingRate " + std::to_string(rate) + "\n" + basis + "PatchMesh \"bicubic\" 7 \"nonperiodic\" 7 \"nonperiodic\" \"P\" [";
   for (int j = 0; j < 7; ++j)
@@ -63,6 +63,24 @@ TEST(Cracks, PatchMeshCoversTheWholeImage) {
       for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) leaks += r.image.At(x, y)[3] < 1 - 1e-6f;
       EXPECT_EQ(leaks, 0) << size << " rate " << rate << " " << basis;
+    }
+}
+
+// Under depth of field each patch dices coarser by its own circle of
+// confusion (GeometricApproximation "focusfactor", 1 by default): the
+// borders they share must still halve alike.
+TEST(Cracks, PatchMeshUnderDepthOfFieldCoversTheWholeImage) {
+  // (Both leaked 3 to 24 pixels while borders halved by each patch's own
+  // blur-scaled side.)
+  for (const char* dof : {"DepthOfField 1 1 3\n", "DepthOfField 1 2 6\n"})
+    for (int size : {96, 128}) {
+      const double rate = 9;
+      Rendered r = RenderRib(BumpyMeshView(size, "", rate, dof));
+      ASSERT_TRUE(r.error.empty()) << r.error;
+      int leaks = 0;
+      for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) leaks += r.image.At(x, y)[3] < 1 - 1e-6f;
+      EXPECT_EQ(leaks, 0) << size << " rate " << rate << dof;
     }
 }
 
