@@ -508,7 +508,7 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
     Status s = ShadeGrid(*grid, shading_);
     MoveMotionWithShading(dicedP, *grid);
     p.Stitch(*grid);
-    if (grid->motionTimes.empty() && dofScale_ == 0) SetRasterPositions(cam_, *grid);
+    if (grid->motionTimes.empty() && dofScale_ == 0 && !o_.hiderNull) SetRasterPositions(cam_, *grid);
     if (s.ok()) return grid;
     ++stats_.shadingErrors;
     ReportShadingError(s.message());
@@ -527,7 +527,9 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
 
 void BucketRenderer::Insert(int sample, float z, const float* c, const float* op, const float* aov) {
   if (z < cam_.hither || z > cam_.yon) return;
-  if (!z1_.empty()) TrackSurfaces(sample, z);
+  // (A solid's surfaces count for the midpoint depth filter only where CSG
+  // keeps them: in Resolve.)
+  if (!z1_.empty() && !solid_) TrackSurfaces(sample, z);
   if (z >= opaqueZ_[size_t(sample)]) return;
   Fragment f;
   f.z = z;
@@ -1042,6 +1044,9 @@ void BucketRenderer::Resolve() {
     // --- cracks: only the composite solids' boundaries stay (csg.h).
     if (solidFrags_) {
       KeepCsgBoundary(scratch_, [&](int f) { return frags_[size_t(f)].solid; }, csgInside_);
+      if (!z1_.empty())
+        for (int f : scratch_)
+          if (frags_[size_t(f)].solid) TrackSurfaces(int(s), frags_[size_t(f)].z);
       if (scratch_.empty()) continue;
     }
     // a: how much of what lies behind is hidden; alpha: how much of that
