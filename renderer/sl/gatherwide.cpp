@@ -85,6 +85,12 @@ bool Operands(const Program& p, size_t pc, const PluginWrites& pluginWrites, std
       for (int k = 0; k < in.d; ++k) {
         const int32_t r = p.args[size_t(in.c + k)];
         if (r < 0) continue;
+        if (k == 0 && !p.regs[size_t(r)].varying) {
+          // A uniform result would be made once over all samples, where the
+          // per-sample loop calls the shadeop once a sample.
+          why = "a plugin call with a uniform result in the body";
+          return false;
+        }
         const RegKind kind = p.regs[size_t(r)].kind;
         const bool writeable = kind != RegKind::Temp && kind != RegKind::Const;
         if (k == 0) use(r, false, true);
@@ -107,6 +113,27 @@ bool IsPrefix(const std::vector<int>& a, const std::vector<int>& b) {
 
 void SetWideGatherEnabled(bool on) { gWideGather = on; }
 bool WideGatherEnabled() { return gWideGather; }
+
+bool NamesRegister(const Program& p, const Instr& in, int32_t reg) {
+  auto inArgs = [&](int32_t from, int32_t count) {
+    for (int32_t k = 0; k < count; ++k)
+      if (from + k >= 0 && size_t(from + k) < p.args.size() && p.args[size_t(from + k)] == reg) return true;
+    return false;
+  };
+  switch (in.op) {
+    case Op::Nop: case Op::Jmp: case Op::Else: case Op::IfEnd: case Op::LoopBegin: case Op::LoopNext:
+    case Op::LoopEnd: case Op::Break: case Op::Continue: case Op::FuncBegin: case Op::Return:
+    case Op::FuncEnd: case Op::IllumNext: case Op::IllumEnd: case Op::GatherEnd:
+      return false;  // jump targets and loop depths, no registers
+    case Op::IfBegin: case Op::LoopTest: case Op::GatherNext: return in.b == reg;
+    case Op::ParamInit: return in.a == reg;
+    case Op::Call: case Op::PluginCall: return inArgs(in.c, in.d);
+    case Op::GatherBegin: return inArgs(in.a, in.b);
+    case Op::IllumBegin: return inArgs(in.a, 4);
+    case Op::Illuminate: case Op::Solar: return inArgs(in.a, 3);
+    default: return in.a == reg || in.b == reg || in.c == reg || in.d == reg;
+  }
+}
 
 WideGatherPlan PlanWideGather(const Program& p, size_t gatherNext, const std::vector<int32_t>& filled,
                               const PluginWrites& pluginWrites) {
@@ -149,30 +176,8 @@ WideGatherPlan PlanWideGather(const Program& p, size_t gatherNext, const std::ve
   plan.sliced.assign(plan.end - plan.begin, 0);
   // Whether any instruction outside the body names reg.
   auto outsideBody = [&](int32_t reg) {
-    auto inArgs = [&](int32_t from, int32_t count) {
-      for (int32_t k = 0; k < count; ++k)
-        if (from + k >= 0 && size_t(from + k) < p.args.size() && p.args[size_t(from + k)] == reg) return true;
-      return false;
-    };
-    for (size_t pc = 0; pc < p.code.size(); ++pc) {
-      if (pc >= plan.begin && pc < plan.end) continue;
-      const Instr& in = p.code[pc];
-      bool names = false;
-      switch (in.op) {
-        case Op::Nop: case Op::Jmp: case Op::Else: case Op::IfEnd: case Op::LoopBegin: case Op::LoopNext:
-        case Op::LoopEnd: case Op::Break: case Op::Continue: case Op::FuncBegin: case Op::Return:
-        case Op::FuncEnd: case Op::IllumNext: case Op::IllumEnd: case Op::GatherEnd:
-          break;  // jump targets and loop depths, no registers
-        case Op::IfBegin: case Op::LoopTest: case Op::GatherNext: names = in.b == reg; break;
-        case Op::ParamInit: names = in.a == reg; break;
-        case Op::Call: case Op::PluginCall: names = inArgs(in.c, in.d); break;
-        case Op::GatherBegin: names = inArgs(in.a, in.b); break;
-        case Op::IllumBegin: names = inArgs(in.a, 4); break;
-        case Op::Illuminate: case Op::Solar: names = inArgs(in.a, 3); break;
-        default: names = in.a == reg || in.b == reg || in.c == reg || in.d == reg; break;
-      }
-      if (names) return true;
-    }
+    for (size_t pc = 0; pc < p.code.size(); ++pc)
+      if ((pc < plan.begin || pc >= plan.end) && NamesRegister(p, p.code[pc], reg)) return true;
     return false;
   };
 
@@ -202,8 +207,16 @@ WideGatherPlan PlanWideGather(const Program& p, size_t gatherNext, const std::ve
       if (!dominated) isPrivate = false;
     }
     if (isPrivate) {
+      // Globals (Ci, Oi, N, ...) and parameters are read after the shader by
+      // the host, and by built-ins that use the shading state, without an
+      // instruction naming them: always live.
+      const bool hostReads = info.kind == RegKind::Global || info.kind == RegKind::Param;
+      if (!info.varying && hostReads) {
+        plan.why = "the body assigns a uniform global or parameter";
+        return plan;
+      }
       if (!info.varying) continue;  // the same value every iteration: computed once
-      bool live = info.kind != RegKind::Temp && outsideBody(reg);
+      bool live = info.kind != RegKind::Temp && (hostReads || outsideBody(reg));
       if (live && !topLevelWrite) {
         plan.why = "a variable written in a branch of the body is read after the loop";
         return plan;

@@ -85,6 +85,9 @@ std::string WriteSlx(const Program& p);
 Expected<Program> ReadSlx(const std::string& text, const std::string& fileName);
 Expected<Program> LoadSlx(const std::string& path);
 Status SaveSlx(const Program& p, const std::string& path);
+// Whether instruction in reads or writes register reg (its operands and
+// operand lists; jump targets and loop depths are not registers).
+bool NamesRegister(const Program& p, const Instr& in, int32_t reg);
 // Checks every operand of every instruction (used by ReadSlx and the compiler).
 Status ValidateProgram(const Program& p, const std::string& where);
 

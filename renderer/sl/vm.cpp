@@ -873,7 +873,7 @@ class Exec {
       if (b.outputs[j].size() < size_t(b.count) * n * comps) return Error("gather: the host traced too few outputs");
       from.push_back(j);
     }
-    if (!from.empty() && b.onMiss[from.back()]) {
+    if (!from.empty() && from.back() < b.onMiss.size() && b.onMiss[from.back()]) {
       // Given on every ray (ray:direction): the chunk's values as they are,
       // already sample-major (inactive points' lanes are never read).
       const float* src = b.outputs[from.back()].data() + size_t(k0) * n * comps;
@@ -886,7 +886,7 @@ class Exec {
       for (size_t k = 0; k < size_t(K); ++k) {
         const size_t slot = (size_t(k0) + k) * n + i;
         for (size_t j : from)
-          if (b.onMiss[j] || b.hit[slot]) cur = b.outputs[j].data() + slot * comps;
+          if ((j < b.onMiss.size() && b.onMiss[j]) || b.hit[slot]) cur = b.outputs[j].data() + slot * comps;
         std::copy_n(cur, comps, lanes.f.data() + (k * n + i) * comps);
       }
     }

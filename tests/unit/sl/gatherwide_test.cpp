@@ -154,6 +154,12 @@ TEST(WideGather, PlanKeepsTheLoopWhereValuesFlowBetweenSamples) {
   EXPECT_TRUE(PlanOf(Loop("float i; for (i = 0; i < 2; i += 1) x += 1;")).ok == false);
   EXPECT_TRUE(PlanOf(Loop("if (P[0] > 1) y = 1;", "", "x = y;")).ok == false);  // branch-only write, read after
   EXPECT_TRUE(PlanOf(Loop("if (P[0] > 1) y = 1; x += y;")).ok == false);  // y carried on the else points
+  // Globals and output parameters are read by the host after the shader:
+  // a write in the body is the last sample's, never dropped as a private.
+  EXPECT_FALSE(PlanOf("surface w() { color c = 0; gather(\"illuminance\", P, N, PI / 2, 8, \"surface:Ci\", c) "
+                      "{ Ci = c; } else { Ci = color(1, 0, 0); } }")
+                   .ok);
+  EXPECT_FALSE(PlanOf(Loop("x = P[0];")).ok);  // x is an output parameter
   // What can run over lanes: carried sums, private values, a top-level write read after.
   WideGatherPlan ok = PlanOf(Loop("y = P[0] * 2; x += y; vector d = normalize(N); x += d[2];", "", "x += y;"));
   EXPECT_FALSE(ok.ok) << "x is carried by two instructions";
