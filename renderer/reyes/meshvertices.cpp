@@ -15,9 +15,21 @@ namespace {
 // at compile time), bake3d or a plugin (RSL plugins see points, not grids).
 // Derivatives, area(), calculatenormal() and texture filters read
 // neighbours, which a grid of vertices does not have.
-bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b) {
+bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b, bool vertexST) {
   if (!b || !b->program) return true;
   const sl::Program& p = *b->program;
+  // A shared point takes these from the first face on it, while each face
+  // has its own (its own corner's u, v, its patch's derivatives, its
+  // normal; s, t are u, v unless the mesh gives them per vertex).
+  for (size_t k = 0; k < p.regs.size(); ++k) {
+    const sl::Reg& r = p.regs[k];
+    if (r.kind != sl::RegKind::Global) continue;
+    if (!(r.name == "Ng" || r.name == "dPdu" || r.name == "dPdv" || r.name == "u" || r.name == "v" || r.name == "du" ||
+          r.name == "dv" || (!vertexST && (r.name == "s" || r.name == "t"))))
+      continue;
+    for (const sl::Instr& in : p.code)
+      if (sl::NamesRegister(p, in, int32_t(k))) return false;
+  }
   for (const sl::Instr& in : p.code)
     if (in.op == sl::Op::IllumBegin || in.op == sl::Op::Illuminate || in.op == sl::Op::Solar) return false;
   for (const std::string& key : p.calls) {
@@ -35,18 +47,21 @@ bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool h
   // The values of a mesh point must be the same in every face on it: per
   // vertex (or constant), and the shading normal too (a face's own normal
   // differs from its neighbours').
-  bool vertexN = false;
+  bool vertexN = false, vertexS = false, vertexT = false;
   for (const ri::Param& p : mesh.params) {
     if (p.floats.empty() || ri::IsStringType(p.decl.type)) continue;
     const ri::StorageClass c = p.decl.storage;
     if (c != ri::StorageClass::Constant && c != ri::StorageClass::Vertex && c != ri::StorageClass::Varying)
       return false;
     if (p.name == "N" && c != ri::StorageClass::Constant) vertexN = true;
+    if (p.name == "st" || p.name == "s") vertexS = true;
+    if (p.name == "st" || p.name == "t") vertexT = true;
   }
   if (!vertexN) return false;
-  bool ok = ShadesPointwise(a.surface) && ShadesPointwise(a.atmosphere);
+  const bool vertexST = vertexS && vertexT;
+  bool ok = ShadesPointwise(a.surface, vertexST) && ShadesPointwise(a.atmosphere, vertexST);
   if (a.surfaceGroup)
-    for (const auto& layer : a.surfaceGroup->layers) ok = ok && ShadesPointwise(layer);
+    for (const auto& layer : a.surfaceGroup->layers) ok = ok && ShadesPointwise(layer, vertexST);
   return ok;
 }
 

@@ -153,6 +153,9 @@ TEST(RenderSHMesh, ShadersThatReadNeighboursDiceFacesAlone) {
   FrameReport report = RenderNull("areaBake", BakeXY("areaBake", true, "  float a = area(P);\n"));
   EXPECT_EQ(report.grids, 2 * kNx * kNy);
   ExpectSamePoints(Load("areaBake"), Expected());
+  // u, v (and s, t, which are u, v here) differ per face at a shared point.
+  report = RenderNull("uvBake", BakeXY("uvBake", true, "  c += 0 * (u + s);\n"));
+  EXPECT_EQ(report.grids, 2 * kNx * kNy);
 }
 
 }  // namespace
