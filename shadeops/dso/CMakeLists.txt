@@ -6,7 +6,10 @@
 add_library(shadeop_sh MODULE shadeop_sh.cpp shadeop_sh_classic.cpp shcore.cpp)
 # --- gather3: shProject's batch, vectorised (see shproject.cpp)
 target_sources(shadeop_sh PRIVATE shproject.cpp)
-set_source_files_properties(shproject.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+# -ffp-contract=off: the accumulating call (gather5) sums w*r into zeroed
+# terms and adds them after, which is the per-sample c += w*r to the bit
+# only while no multiply-add is fused (FMA targets would fuse it).
+set_source_files_properties(shproject.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 target_link_libraries(shadeop_sh PRIVATE shl_shadeopapi shl_sh shl_ptc shl_util)
 target_include_directories(shadeop_sh PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(shadeop_sh PRIVATE ${SHL_WARNINGS})
