@@ -249,7 +249,8 @@ Expected<NativeTextureLevel> DecodePnm(const std::string& b, const std::string& 
     return Error{name + ": malformed PPM/PGM header"};
   ++at;  // the one whitespace byte before the pixels
   NativeTextureLevel l;
-  if (w * h > kMaxNativeTexels) return l;  // width 0: not held natively
+  // width 0: not held natively (each side first, so the product cannot overflow)
+  if (w > kMaxNativeTexels || h > kMaxNativeTexels || w * h > kMaxNativeTexels) return l;
   const int bytesPerSample = maxval < 256 ? 1 : 2;
   const size_t samples = size_t(w) * size_t(h) * channels;
   if (b.size() - at < samples * bytesPerSample)
@@ -271,6 +272,10 @@ void NativeTexture::Lookup(const TextureLookupOptions& o, float s, float t, floa
   const int have = grey ? 1 : std::clamp(channels - o.firstChannel, 0, nchannels);
   for (int k = 0; k < nchannels; ++k) result[k] = k < have ? 0.f : o.fill;
   if (have == 0) return;
+  // Coordinates that are not finite (or so far out that texel indices
+  // would leave int) look up nothing.
+  constexpr float kFarthest = 1e5f;
+  if (!(std::abs(s) <= kFarthest && std::abs(t) <= kFarthest)) return;
   const NativeTextureLevel& base = levels[0];
   // The footprint's axes in texels of the finest level, blur added along s
   // and t (as a fraction of the image, OpenImageIO's convention).
@@ -279,7 +284,7 @@ void NativeTexture::Lookup(const TextureLookupOptions& o, float s, float t, floa
   ax += std::copysign(o.sblur * base.width, ax);
   by += std::copysign(o.tblur * base.height, by);
   float lenA = std::sqrt(ax * ax + ay * ay), lenB = std::sqrt(bx * bx + by * by);
-  if (!std::isfinite(lenA) || !std::isfinite(lenB)) lenA = lenB = 0;
+  if (!std::isfinite(lenA) || !std::isfinite(lenB)) ax = ay = bx = by = lenA = lenB = 0;  // a point lookup
   if (lenA < lenB) {
     std::swap(ax, bx);
     std::swap(ay, by);

@@ -63,6 +63,11 @@ struct Directory {
 bool ReadDirectory(Bytes& r, uint32_t offset, Directory& d, uint32_t& next) {
   const uint32_t count = r.U(offset, 2);
   if (!r.ok || count > 4096) return false;
+  // Values read over the whole directory: entries may all point at the
+  // same bytes, so a per-entry limit alone would let a small file claim
+  // gigabytes. Real textures hold a few values a tag and one offset and
+  // count per tile.
+  size_t budget = size_t(1) << 21;
   for (uint32_t k = 0; k < count; ++k) {
     const size_t e = size_t(offset) + 2 + 12 * size_t(k);
     const uint16_t tag = uint16_t(r.U(e, 2)), type = uint16_t(r.U(e + 2, 2));
@@ -73,10 +78,12 @@ bool ReadDirectory(Bytes& r, uint32_t offset, Directory& d, uint32_t& next) {
       d.numbers.push_back({tag, {}});  // present, of a type not read here
       continue;
     }
+    if (n > budget) return false;
+    budget -= n;
     const size_t bytes = size_t(n) * size;
     const size_t at = bytes <= 4 ? e + 8 : r.U(e + 8, 4);
+    if (!r.ok || at > r.b.size() || r.b.size() - at < bytes) return false;
     if (type == 2) {
-      if (at > r.b.size() || r.b.size() - at < bytes) return false;
       std::string s = r.b.substr(at, bytes);
       while (!s.empty() && s.back() == '\0') s.pop_back();
       d.strings.push_back({tag, s});
@@ -161,6 +168,9 @@ bool ReadLevel(Bytes& r, const Directory& d, int channels, NativeTextureLevel& l
   if (bw == 0 || bh == 0 || bw > 65536 || bh > 65536 || !offsets || !counts) return false;
   // A tile or strip is decoded whole: refuse absurd ones before allocating.
   if (uint64_t(bw) * bh * channels * n > (uint64_t(1) << 26)) return false;
+  // Nor tiles far larger than their level (a small file whose many levels
+  // all inflate the same huge tile): real files tile a 1x1 level 64x64.
+  if (uint64_t(bw) * bh > std::max<uint64_t>(uint64_t(4) * w * h, 256 * 256)) return false;
   const uint32_t across = (w + bw - 1) / bw, down = (h + bh - 1) / bh;
   if (offsets->size() < size_t(across) * down || counts->size() < offsets->size()) return false;
   l.width = int(w), l.height = int(h);
