@@ -2,6 +2,9 @@
 
 #include <nanoflann.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 namespace shl {
@@ -24,11 +27,15 @@ float Length2(const Vec3& v) { return glm::dot(v, v); }
 }  // namespace
 
 struct PtcLookup::Tree {
-  Positions data;
-  KdTree index;
-  explicit Tree(const std::vector<Vec3>& p)
-      : data{&p}, index(3, data, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
-    index.buildIndex();
+  std::vector<Vec3> positions;  // of the class's points
+  std::vector<uint32_t> index;  // their indices in the cloud
+  float maxRadius = 0;
+  Positions data{&positions};
+  KdTree kd;
+  Tree(std::vector<Vec3> p, std::vector<uint32_t> i, float r)
+      : positions(std::move(p)), index(std::move(i)), maxRadius(r),
+        kd(3, data, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+    kd.buildIndex();
   }
 };
 
@@ -45,21 +52,41 @@ float PtcLookupWeight(const Vec3& P, const Vec3& N, float filterRadius, const Ve
 }
 
 PtcLookup::PtcLookup(const PtcCloud& cloud) : cloud_(cloud) {
-  for (float r : cloud.radii) maxRadius_ = std::max(maxRadius_, r);
-  if (cloud.size()) tree_ = std::make_unique<Tree>(cloud.positions);
+  float largest = 0;
+  for (float r : cloud.radii) largest = std::max(largest, r);
+  constexpr int kClasses = 12;
+  std::vector<Vec3> positions[kClasses];
+  std::vector<uint32_t> indices[kClasses];
+  float classMax[kClasses] = {};
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const float r = std::max(cloud.radii[i], 0.f);
+    // Class k holds radii in (largest / 2^(k+1), largest / 2^k]; the last, every smaller one.
+    int k = kClasses - 1;
+    if (r > 0 && largest > 0) k = std::clamp(int(std::floor(std::log2(largest / r))), 0, kClasses - 1);
+    positions[k].push_back(cloud.positions[i]);
+    indices[k].push_back(uint32_t(i));
+    classMax[k] = std::max(classMax[k], r);
+  }
+  for (int k = 0; k < kClasses; ++k)
+    if (!indices[k].empty())
+      trees_.push_back(std::make_unique<Tree>(std::move(positions[k]), std::move(indices[k]), classMax[k]));
 }
 
 PtcLookup::~PtcLookup() = default;
 
-void PtcLookup::PointsWithin(const Vec3& P, float r, std::vector<uint32_t>& indices) const {
-  indices.clear();
-  if (!tree_ || !(r > 0)) return;
+void PtcLookup::Within(const Tree& tree, const Vec3& P, float r, std::vector<uint32_t>& indices) const {
   thread_local std::vector<std::pair<uint32_t, float>> matches;
   matches.clear();
   nanoflann::SearchParams params(32, 0, false);
-  tree_->index.radiusSearch(&P.x, r * r, matches, params);
+  tree.kd.radiusSearch(&P.x, r * r, matches, params);
   for (const auto& m : matches)
-    if (m.second < r * r) indices.push_back(m.first);
+    if (m.second < r * r) indices.push_back(tree.index[m.first]);
+}
+
+void PtcLookup::PointsWithin(const Vec3& P, float r, std::vector<uint32_t>& indices) const {
+  indices.clear();
+  if (!(r > 0)) return;
+  for (const auto& tree : trees_) Within(*tree, P, r, indices);
 }
 
 PtcLookupResult PtcLookup::Lookup(const Vec3& P, const Vec3& N, float filterRadius, std::span<const int> channels,
@@ -68,11 +95,15 @@ PtcLookupResult PtcLookup::Lookup(const Vec3& P, const Vec3& N, float filterRadi
   for (int c : channels) total += cloud_.header.variables[size_t(c)].size();
   std::fill(out, out + total, 0.f);
   PtcLookupResult result;
-  if (!tree_) return result;
+  if (trees_.empty()) return result;
 
   thread_local std::vector<uint32_t> near;
   thread_local std::vector<double> sum;
-  PointsWithin(P, maxRadius_ + std::max(filterRadius, 0.f), near);
+  near.clear();
+  for (const auto& tree : trees_) {
+    const float reach = tree->maxRadius + std::max(filterRadius, 0.f);
+    if (reach > 0) Within(*tree, P, reach, near);
+  }
   sum.assign(size_t(total), 0.0);
   double wsum = 0;
   for (uint32_t i : near) {
@@ -93,8 +124,14 @@ PtcLookupResult PtcLookup::Lookup(const Vec3& P, const Vec3& N, float filterRadi
   }
   // Nothing in reach: the nearest point.
   uint32_t idx = 0;
-  float d2 = 0;
-  tree_->index.knnSearch(&P.x, 1, &idx, &d2);
+  float d2 = std::numeric_limits<float>::infinity();
+  for (const auto& tree : trees_) {
+    uint32_t i = 0;
+    float d = 0;
+    tree->kd.knnSearch(&P.x, 1, &i, &d);
+    const uint32_t ci = tree->index[i];
+    if (d < d2 || (d == d2 && ci < idx)) idx = ci, d2 = d;
+  }
   result.fallback = true;
   int k = 0;
   for (int c : channels) {

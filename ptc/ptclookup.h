@@ -45,10 +45,17 @@ class PtcLookup {
   void PointsWithin(const Vec3& P, float r, std::vector<uint32_t>& indices) const;
 
  private:
+  // The points in classes of radius, each within a factor of two (the last
+  // takes every smaller one), a tree each: a point reaches P within its own
+  // radius plus the filter's, so each class is searched as far as its
+  // largest radius. One tree searched by the cloud's largest radius made a
+  // lookup on a finely baked object next to coarse ground disks visit
+  // thousands of points that cannot reach it.
   struct Tree;
   const PtcCloud& cloud_;
-  std::unique_ptr<Tree> tree_;
-  float maxRadius_ = 0;
+  std::vector<std::unique_ptr<Tree>> trees_;
+  // Appends the indices of class tree's points within r of P.
+  void Within(const Tree& tree, const Vec3& P, float r, std::vector<uint32_t>& indices) const;
 };
 
 }  // namespace shl
