@@ -98,11 +98,11 @@ bool ReadDirectory(Bytes& r, uint32_t offset, Directory& d, uint32_t& next) {
   return r.ok;
 }
 
+// A file's wrap mode by name; black for a name RenderMan does not know.
 TextureWrap WrapNamed(const std::string& s) {
-  if (s == "periodic") return TextureWrap::Periodic;
-  if (s == "clamp") return TextureWrap::Clamp;
-  if (s == "mirror") return TextureWrap::Mirror;
-  return TextureWrap::Black;
+  TextureWrap w = TextureWrap::Black;
+  (void)ParseTextureWrap(s, &w);
+  return w;
 }
 
 // Undoes the predictor on one row of w pixels of c samples of n bytes

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "util/error.h"
@@ -27,6 +28,16 @@ class NativeTexture;  // util/nativetexture.h
 }
 
 enum class TextureWrap { Default, Black, Clamp, Periodic, Mirror };
+// RenderMan's wrap-mode names (texture() options, MakeTexture, a texture
+// file's "wrapmodes"): false for any other name, *w unchanged.
+inline bool ParseTextureWrap(std::string_view name, TextureWrap* w) {
+  if (name == "black") *w = TextureWrap::Black;
+  else if (name == "clamp") *w = TextureWrap::Clamp;
+  else if (name == "periodic") *w = TextureWrap::Periodic;
+  else if (name == "mirror") *w = TextureWrap::Mirror;
+  else return false;
+  return true;
+}
 enum class TextureInterp { Smart, Closest, Bilinear, Bicubic };
 
 struct TextureLookupOptions {

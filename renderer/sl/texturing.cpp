@@ -52,11 +52,7 @@ struct FilterOptions {
       std::string s = o.String(c, fn, name, "");
       if (!c.error.empty()) return false;
       if (s.empty()) return true;
-      if (s == "black") w = TextureWrap::Black;
-      else if (s == "clamp") w = TextureWrap::Clamp;
-      else if (s == "periodic") w = TextureWrap::Periodic;
-      else if (s == "mirror") w = TextureWrap::Mirror;
-      else {
+      if (!ParseTextureWrap(s, &w)) {
         c.error = "unknown wrap mode \"" + s + "\" (black, clamp, periodic, mirror)";
         return false;
       }
