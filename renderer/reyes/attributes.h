@@ -137,6 +137,9 @@ struct Attributes {
   // --- cracks: the leaf of the solid (csg.h) this geometry bounds, inside
   // SolidBegin "primitive"; null outside solids. Keeps its tree alive.
   std::shared_ptr<const struct CsgNode> solid;
+  // Whether only the front side is drawn: Sides 1, except for a solid's
+  // surfaces, which CSG needs from both sides.
+  bool OneSided() const { return sides == 1 && !solid; }
 };
 
 }  // namespace shl::reyes

@@ -7,7 +7,7 @@ namespace shl::reyes {
 bool CullBackfacingGrid(const Grid& g) {
   const Attributes& a = *g.attributes;
   // --- cracks: a solid's (CSG) back faces are its exits, never culled.
-  if (a.sides != 1 || a.solid || !a.cullBackfacing || (a.displacement && a.displacement->program) ||
+  if (!a.OneSided() || !a.cullBackfacing || (a.displacement && a.displacement->program) ||
       !g.motionTimes.empty())
     return false;
   if (g.Ng.size() != size_t(g.Size()) * 3 || g.I.size() != g.Ng.size()) return false;

@@ -564,7 +564,7 @@ void BucketRenderer::SampleGrid(const Grid& g) {
     rx = rx_.data(), ry = ry_.data();
   }
   const bool rowBoxes = g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4;
-  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
+  const bool oneSided = g.attributes->OneSided();
   const bool smooth = g.attributes->smoothShading;
   auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
   for (int j = 0; j + 1 < g.nv; ++j) {
@@ -739,7 +739,7 @@ struct QuickReject {
 // is cut does not change the image.
 void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const int keys = g.motionTimes.empty() ? 1 : int(g.motionTimes.size());
-  const bool oneSided = g.attributes->sides == 1 && !g.attributes->solid;
+  const bool oneSided = g.attributes->OneSided();
   const bool smooth = g.attributes->smoothShading;
   const double xScale = cam_.xRes / (cam_.screen[1] - cam_.screen[0]);
   const double yScale = cam_.yRes / (cam_.screen[3] - cam_.screen[2]);
