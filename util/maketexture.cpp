@@ -24,7 +24,10 @@ namespace {
 // far past what the tile cache or a TIFF directory handles).
 constexpr int kMaxTextureSide = 1 << 16;
 
-bool KnownWrap(const std::string& w) { return w == "black" || w == "clamp" || w == "periodic" || w == "mirror"; }
+bool KnownWrap(const std::string& w) {
+  TextureWrap unused;
+  return ParseTextureWrap(w, &unused);
+}
 
 OIIO::ImageBuf ToBuf(const Image& image) {
   OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
