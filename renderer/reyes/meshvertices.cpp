@@ -1,6 +1,7 @@
 #include "renderer/reyes/meshvertices.h"
 
 #include <algorithm>
+#include <string_view>
 #include <unordered_map>
 
 #include "renderer/reyes/grid.h"
@@ -10,12 +11,34 @@
 namespace shl::reyes {
 namespace {
 
+// Built-ins that need the running shader yet give each point a result
+// from that point's values alone: space changes (uniform matrices), depth,
+// and point-cloud / brick-map lookups (P, N and a radius per point; no
+// filter over neighbours).
+bool PointwiseStateCall(std::string_view name) {
+  for (std::string_view ok : {"transform", "vtransform", "ntransform", "matrixfromto", "spacematrix", "depth",
+                              "texture3d"})
+    if (name == ok) return true;
+  return false;
+}
+
+// Built-ins that run the light loop themselves: point by point when every
+// light that reaches the grid shades point by point.
+bool LightLoopCall(std::string_view name) {
+  for (std::string_view ok : {"ambient", "diffuse", "specular", "phong"})
+    if (name == ok) return true;
+  return false;
+}
+
 // Whether b's program gives every point a result from that point's values
-// alone: no light loop, and each call a pure built-in (math, which folds
-// at compile time), bake3d or a plugin (RSL plugins see points, not grids).
+// alone: each call a pure built-in (math, which folds at compile time), a
+// pointwise one of the above, bake3d or a plugin (RSL plugins see points,
+// not grids), and light loops only where lightLoops says the lights that
+// run in them are pointwise too (a light's illuminate or solar runs on the
+// surface's grid; its own statements are always allowed in a light).
 // Derivatives, area(), calculatenormal() and texture filters read
 // neighbours, which a grid of vertices does not have.
-bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b, bool vertexST) {
+bool ShadesPointwise(const ShaderBinding* b, bool vertexST, bool lightLoops) {
   if (!b || !b->program) return true;
   const sl::Program& p = *b->program;
   // A shared point takes these from the first face on it, while each face
@@ -30,10 +53,15 @@ bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b, bool vertexS
     for (const sl::Instr& in : p.code)
       if (sl::NamesRegister(p, in, int32_t(k))) return false;
   }
-  for (const sl::Instr& in : p.code)
-    if (in.op == sl::Op::IllumBegin || in.op == sl::Op::Illuminate || in.op == sl::Op::Solar) return false;
+  const bool light = p.shaderType == "light";
+  for (const sl::Instr& in : p.code) {
+    if (in.op == sl::Op::IllumBegin && !lightLoops) return false;
+    if ((in.op == sl::Op::Illuminate || in.op == sl::Op::Solar) && !light) return false;
+  }
   for (const std::string& key : p.calls) {
     if (key.rfind("plugin:", 0) == 0 || key.rfind("bake3d(", 0) == 0) continue;
+    const std::string_view name = std::string_view(key).substr(0, key.find('('));
+    if (PointwiseStateCall(name) || (lightLoops && LightLoopCall(name))) continue;
     const sl::Builtin* builtin = sl::FindBuiltin(key);
     if (!builtin || !(builtin->flags & sl::kPure)) return false;
   }
@@ -41,6 +69,18 @@ bool ShadesPointwise(const std::shared_ptr<const ShaderBinding>& b, bool vertexS
 }
 
 }  // namespace
+
+bool LightsShadePointwise(const std::vector<Light>& lights, const std::vector<int>& on) {
+  for (int index : on) {
+    if (index < 0 || size_t(index) >= lights.size()) return false;
+    const Light& light = lights[size_t(index)];
+    // An area light samples its own geometry per shaded point (area.h).
+    if (light.area) return false;
+    // s, t of a light are the surface's: only per-vertex ones are shared.
+    if (!ShadesPointwise(&light.shader, false, true)) return false;
+  }
+  return true;
+}
 
 bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull) {
   if (!hiderNull || a.displacement) return false;
@@ -59,9 +99,10 @@ bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool h
   }
   if (!vertexN) return false;
   const bool vertexST = vertexS && vertexT;
-  bool ok = ShadesPointwise(a.surface, vertexST) && ShadesPointwise(a.atmosphere, vertexST);
+  const bool lights = mesh.lightsPointwise;
+  bool ok = ShadesPointwise(a.surface.get(), vertexST, lights) && ShadesPointwise(a.atmosphere.get(), vertexST, lights);
   if (a.surfaceGroup)
-    for (const auto& layer : a.surfaceGroup->layers) ok = ok && ShadesPointwise(layer, vertexST);
+    for (const auto& layer : a.surfaceGroup->layers) ok = ok && ShadesPointwise(layer.get(), vertexST, lights);
   return ok;
 }
 

@@ -9,7 +9,9 @@
 // (nu vertices by one row), so it is used only where nothing needs one:
 // nothing is sampled (the null hider), no displacement, and shaders whose
 // every call works point by point (pure built-ins, bake3d, plugins) and
-// that run no light loop (a light's shader might take derivatives).
+// that run light loops only over lights that are pointwise too (a light
+// shader runs on the surface's grid: one taking derivatives or filtering a
+// shadow map would read neighbours a grid of vertices does not have).
 #pragma once
 
 #include "renderer/reyes/polygonmesh.h"
@@ -19,8 +21,15 @@ namespace shl::reyes {
 struct Camera;
 struct Grid;
 
+// Whether every light of on (indices into the frame's lights) shades point
+// by point: no area light, and each call and statement of its shader
+// pointwise, as for the surface (a BakeSHLighting pass' pointlight is; a
+// spotlight filtering a shadow map is not).
+bool LightsShadePointwise(const std::vector<Light>& lights, const std::vector<int>& on);
+
 // Whether the faces of mesh, drawn with attributes a in a frame whose hider
-// is null when hiderNull, may shade their shared vertices once.
+// is null when hiderNull, may shade their shared vertices once (light loops
+// only when mesh.lightsPointwise).
 bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull);
 
 // The distinct mesh points of patches [lo, hi) as a grid of nu points by one

@@ -58,6 +58,9 @@ struct PolygonMeshData {
   // --- rendersh: in a frame of the null hider, such a grid of faces may be
   // a grid of the mesh's vertices, each shaded once (meshvertices.h).
   bool hiderNull = false;  // of the frame the mesh is in, set when it is made
+  // --- relight: whether the lights on the mesh (set when it is made, from
+  // LightsShadePointwise) let shaders with light loops shade vertices once.
+  bool lightsPointwise = false;
   std::once_flag sharesOnce;
   bool sharesVertices = false;
 };

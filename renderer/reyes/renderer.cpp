@@ -15,6 +15,7 @@
 #include "renderer/reyes/curves.h"
 #include "renderer/reyes/hider.h"
 #include "renderer/reyes/imager.h"
+#include "renderer/reyes/meshvertices.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/patch.h"
@@ -1065,6 +1066,8 @@ void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints 
     mesh->params = params;
     mesh->vertices.assign(vertices.begin(), vertices.end());
     mesh->hiderNull = st_->options.hiderNull;  // --- rendersh: vertices shaded once (meshvertices.h)
+    if (mesh->hiderNull)  // --- relight: light loops too, when the lights are pointwise
+      mesh->lightsPointwise = LightsShadePointwise(st_->shading.lights, SharedAttributes()->lights);
     auto prim = std::make_unique<PolygonMesh>();
     prim->hi = int(mesh->patches.size());
     prim->mesh = std::move(mesh);

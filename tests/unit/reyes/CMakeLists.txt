@@ -69,3 +69,7 @@ shl_add_unit_test(reyes_cracks SOURCES cracks_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_texspeed SOURCES texspeed_test.cpp DEPS shl_reyes shl_imageio)
 # rendersh: null-hider meshes shade their vertices once, bake3d interpolates per face
 shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+# relight: light loops over pointwise lights shade a null-hider mesh's vertices once
+shl_add_unit_test(reyes_relight SOURCES relight_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+target_compile_definitions(reyes_relight_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
+add_dependencies(reyes_relight_test shadeop_sh)
