@@ -321,6 +321,7 @@ void Renderer::RenderWorld() {
       Warn(std::to_string(r.displacementErrors) + " piece(s) traced undisplaced: " + r.firstDisplacementError);
   }
   const TextureCacheStats texturesBefore = TextureCacheStatistics();  // --- features
+  const sl::Texture3dFrame texture3dFrame;  // --- relight: texture3d checks each file once per frame
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)
     if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());

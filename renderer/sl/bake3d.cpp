@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -274,25 +275,25 @@ struct PointFile {
   std::unique_ptr<BrickMap> bkm;
   int64_t mtime = 0, size = 0;
 };
+// A path's file as last opened (null: missing or unreadable) and the frame
+// in which it was last checked against the file system.
+struct CachedFile {
+  std::shared_ptr<const PointFile> file;
+  int64_t mtime = -1, size = -1;
+  uint64_t checkedInFrame = 0;
+};
 std::mutex gFilesMutex;
-std::map<std::string, std::shared_ptr<const PointFile>> gFiles;
+std::map<std::string, CachedFile, std::less<>> gFiles;
+// Loads one file at a time, so that threads asking for the same file at
+// once read it (and build its trees) once, the others waiting for it.
+std::mutex gLoadMutex;
+// The open Texture3dFrame's number; 0 when none is open.
+std::atomic<uint64_t> gFrame{0};
+std::atomic<uint64_t> gFrames{0};
 
-std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) {
-    WarnOnce("texture3d:" + path, "texture3d: " + path + ": no such file (lookups return 0)");
-    return nullptr;
-  }
-  if (!S_ISREG(st.st_mode)) {  // a FIFO or device would block or never end
-    WarnOnce("texture3d:" + path, "texture3d: " + path + ": not a regular file (lookups return 0)");
-    return nullptr;
-  }
-  int64_t mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec, size = int64_t(st.st_size);
-  {
-    std::lock_guard<std::mutex> lock(gFilesMutex);
-    auto it = gFiles.find(path);
-    if (it != gFiles.end() && it->second->mtime == mtime && it->second->size == size) return it->second;
-  }
+// Reads the file at path (a brick map or a point cloud, told by its first
+// bytes); null after one warning when it cannot.
+std::shared_ptr<const PointFile> LoadPointFile(const std::string& path, int64_t mtime, int64_t size) {
   auto f = std::make_shared<PointFile>();
   f->mtime = mtime, f->size = size;
   char magic[8] = {};
@@ -317,15 +318,58 @@ std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
     f->cloud = std::make_unique<PtcCloud>(std::move(*cloud));
     f->lookup = std::make_unique<PtcLookup>(*f->cloud);
   }
-  std::lock_guard<std::mutex> lock(gFilesMutex);
-  gFiles[path] = f;
   return f;
+}
+
+// The file at path, from the cache while it is unchanged. Inside a
+// Texture3dFrame a path is checked (stat) once per frame, not once per
+// grid: a million grids of a bake once spent a tenth of their time in
+// the kernel's path lookups.
+std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
+  const uint64_t frame = gFrame.load(std::memory_order_relaxed);
+  {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    auto it = gFiles.find(path);
+    if (frame != 0 && it != gFiles.end() && it->second.checkedInFrame == frame) return it->second.file;
+  }
+  auto remember = [&](std::shared_ptr<const PointFile> file, int64_t mtime, int64_t size) {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    gFiles[path] = CachedFile{file, mtime, size, frame};
+    return file;
+  };
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    WarnOnce("texture3d:" + path, "texture3d: " + path + ": no such file (lookups return 0)");
+    return remember(nullptr, -1, -1);
+  }
+  if (!S_ISREG(st.st_mode)) {  // a FIFO or device would block or never end
+    WarnOnce("texture3d:" + path, "texture3d: " + path + ": not a regular file (lookups return 0)");
+    return remember(nullptr, -1, -1);
+  }
+  const int64_t mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec, size = int64_t(st.st_size);
+  // Whether the cache holds the file as it is now (then into file).
+  auto cached = [&](std::shared_ptr<const PointFile>& file) {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    auto it = gFiles.find(path);
+    if (it == gFiles.end() || it->second.mtime != mtime || it->second.size != size) return false;
+    it->second.checkedInFrame = frame;
+    file = it->second.file;
+    return true;
+  };
+  std::shared_ptr<const PointFile> file;
+  if (cached(file)) return file;
+  std::lock_guard<std::mutex> loading(gLoadMutex);
+  if (cached(file)) return file;  // another thread loaded it meanwhile
+  return remember(LoadPointFile(path, mtime, size), mtime, size);
 }
 
 const std::vector<std::string> kTexture3dInputs = {"filterradius", "filterscale", "radius", "lerp", "coordsystem",
                                                    "maxdist", "interpolate", "blur", "width", "fill"};
 
 }  // namespace
+
+Texture3dFrame::Texture3dFrame() { gFrame.store(++gFrames); }
+Texture3dFrame::~Texture3dFrame() { gFrame.store(0); }
 
 void ForgetTexture3dFiles() {
   std::lock_guard<std::mutex> lock(gFilesMutex);

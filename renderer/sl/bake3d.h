@@ -51,6 +51,17 @@ class BakeRegistry {
 void Bake3dBuiltin(CallContext& c, ArgRef* a, int count);
 void Texture3dBuiltin(CallContext& c, ArgRef* a, int count);
 
+// While one is alive (the renderer keeps one per frame), texture3d checks
+// each file's modification time and size once, at its first lookup, rather
+// than at every call: a file rewritten during the frame is read in the next.
+class Texture3dFrame {
+ public:
+  Texture3dFrame();
+  ~Texture3dFrame();
+  Texture3dFrame(const Texture3dFrame&) = delete;
+  Texture3dFrame& operator=(const Texture3dFrame&) = delete;
+};
+
 // Forgets the point clouds / brick maps texture3d has opened.
 void ForgetTexture3dFiles();
 

@@ -240,5 +240,43 @@ TEST(Bake3d, MismatchedChannelsInOneFileAreAnError) {
   EXPECT_TRUE(BakeRegistry::Global().PendingFiles().empty());
 }
 
+// --- relight: inside a Texture3dFrame a file is checked at its first lookup
+// only (a bake of a million grids stat'ed it a million times); outside
+// one, at every lookup.
+TEST(Bake3d, Texture3dChecksAFileOncePerFrame) {
+  ScratchDir dir;
+  const std::string file = dir / "frame.ptc";
+  auto write = [&](float value, int points) {
+    PtcCloud c;
+    ASSERT_TRUE(c.header.AddVariable(PtcType::Float, "val").ok());
+    c.channels.resize(1);
+    for (int i = 0; i < points; ++i) {
+      c.positions.push_back(Vec3(float(i), 0, 2));
+      c.normals.push_back(Vec3(0, 0, 1));
+      c.radii.push_back(0.1f);
+      c.channels[0].push_back(value);
+    }
+    ASSERT_TRUE(SavePtc(file, c).ok());
+  };
+  const char* lookup = "surface l(string file = \"\"; output varying float val = -1) { texture3d(file, P, N, \"val\", val); }";
+  Grid g = StGrid(1, 1, 0.f, 0.f, 0.f, 0.f, 2.f);
+  auto value = [&] {
+    auto sh = RunOnGrid(lookup, g, {{"file", file}});
+    return sh ? sh->Value("val")[0] : -1.f;
+  };
+  write(1, 1);
+  {
+    const Texture3dFrame frame;
+    EXPECT_EQ(value(), 1.f);
+    write(2, 2);  // another size: a new file to any check
+    EXPECT_EQ(value(), 1.f);  // the frame's first look stands
+  }
+  EXPECT_EQ(value(), 2.f);
+  write(3, 3);
+  EXPECT_EQ(value(), 3.f);
+  const Texture3dFrame next;
+  EXPECT_EQ(value(), 3.f);
+}
+
 }  // namespace
 }  // namespace shl::sl
