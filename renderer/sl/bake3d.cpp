@@ -25,46 +25,53 @@ BakeRegistry& BakeRegistry::Global() {
 
 Status BakeRegistry::Append(const std::string& file, const PtcHeader& header, const Vec3* positions,
                             const Vec3* normals, const float* radii, const float* data, size_t count) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto [it, fresh] = files_.try_emplace(file);
-  PtcCloud& cloud = it->second;
-  if (fresh) {
-    cloud.header = header;
-    cloud.channels.assign(header.variables.size(), {});
-  } else if (!cloud.header.SameVariables(header)) {
-    std::string a, b;
-    for (const auto& v : cloud.header.variables) a += (a.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
-    for (const auto& v : header.variables) b += (b.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
-    return Error{file + ": channels (" + b + ") differ from the earlier bake's (" + a + ")"};
-  }
   for (size_t i = 0; i < count; ++i) {
     if (!std::isfinite(positions[i].x) || !std::isfinite(positions[i].y) || !std::isfinite(positions[i].z) ||
         !std::isfinite(radii[i]))
       return Error{file + ": non-finite position or radius"};
   }
-  cloud.positions.insert(cloud.positions.end(), positions, positions + count);
-  if (normals) cloud.normals.insert(cloud.normals.end(), normals, normals + count);
-  else cloud.normals.resize(cloud.normals.size() + count, Vec3(0));
-  cloud.radii.insert(cloud.radii.end(), radii, radii + count);
-  const int stride = header.datasize;
-  for (size_t v = 0; v < header.variables.size(); ++v) {
-    const PtcVariable& var = header.variables[v];
-    auto& ch = cloud.channels[v];
-    for (size_t i = 0; i < count; ++i)
-      ch.insert(ch.end(), data + i * stride + var.offset, data + i * stride + var.offset + var.size());
+  Piece piece;
+  piece.positions.assign(positions, positions + count);
+  if (normals) piece.normals.assign(normals, normals + count);
+  else piece.normals.assign(count, Vec3(0));
+  piece.radii.assign(radii, radii + count);
+  piece.data.assign(data, data + count * size_t(header.datasize));
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto [it, fresh] = files_.try_emplace(file);
+  PendingFile& pending = it->second;
+  if (fresh) {
+    pending.header = header;
+  } else if (!pending.header.SameVariables(header)) {
+    std::string a, b;
+    for (const auto& v : pending.header.variables) a += (a.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
+    for (const auto& v : header.variables) b += (b.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
+    return Error{file + ": channels (" + b + ") differ from the earlier bake's (" + a + ")"};
   }
+  pending.points += count;
+  if (count > 0) pending.pieces.push_back(std::move(piece));
   return {};
 }
 
+Status BakeRegistry::Write(const std::string& path, const PendingFile& file, const PtcWriteOptions& options) {
+  Expected<PtcWriter> w = PtcWriter::Create(path, file.header, options);
+  if (!w) return w.status();
+  const size_t stride = size_t(file.header.datasize);
+  for (const Piece& p : file.pieces)
+    for (size_t i = 0; i < p.radii.size(); ++i)
+      if (Status s = w->WritePoint(&p.positions[i].x, &p.normals[i].x, p.radii[i], p.data.data() + i * stride); !s)
+        return s;
+  return w->Finish();
+}
+
 Status BakeRegistry::Flush(const PtcWriteOptions& options) {
-  std::map<std::string, PtcCloud> files;
+  std::map<std::string, PendingFile> files;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     files.swap(files_);
   }
   std::string errors;
-  for (auto& [path, cloud] : files) {
-    if (Status s = SavePtc(path, cloud, options); !s)
+  for (auto& [path, pending] : files) {
+    if (Status s = Write(path, pending, options); !s)
       errors += (errors.empty() ? "" : "; ") + s.message();
   }
   ForgetTexture3dFiles();  // the files just written may have been read before
@@ -87,7 +94,7 @@ std::vector<std::string> BakeRegistry::PendingFiles() const {
 size_t BakeRegistry::PendingPoints(const std::string& file) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = files_.find(file);
-  return it == files_.end() ? 0 : it->second.size();
+  return it == files_.end() ? 0 : it->second.points;
 }
 
 // ---- bake3d ----------------------------------------------------------------

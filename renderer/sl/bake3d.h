@@ -43,8 +43,23 @@ class BakeRegistry {
   size_t PendingPoints(const std::string& file) const;
 
  private:
+  // The points of one Append, as they came (data interleaved per point, as
+  // the file stores it): appending pieces copies each point once, where
+  // one growing array per channel copied and faulted in every point again
+  // at each doubling (a tenth of a million-face bake's time).
+  struct Piece {
+    std::vector<Vec3> positions, normals;
+    std::vector<float> radii, data;
+  };
+  struct PendingFile {
+    PtcHeader header;
+    std::vector<Piece> pieces;
+    size_t points = 0;
+  };
+  // Writes a pending file's pieces in order, atomically (PtcWriter).
+  static Status Write(const std::string& path, const PendingFile& file, const PtcWriteOptions& options);
   mutable std::mutex mutex_;
-  std::map<std::string, PtcCloud> files_;
+  std::map<std::string, PendingFile> files_;
 };
 
 // Built-in entry points (registered in builtins.cpp).
