@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <thread>
 
@@ -135,6 +137,47 @@ TEST(PtcLookup, EmptyCloudAndPointsWithin) {
   for (const Vec3& p : c.positions) want += glm::dot(p - Vec3(0.5f), p - Vec3(0.5f)) < 0.04f;
   EXPECT_EQ(got.size(), want);
   EXPECT_GT(want, 0u);
+}
+
+// --- relight: small searches go through each radius class's grid of cells,
+// larger ones through its k-d tree: both find exactly the points within r,
+// with radii over three decades, points far out (cell coordinates clamp)
+// and a non-finite point (never within reach).
+TEST(PtcLookup, GridAndTreeFindWhatBruteForceFinds) {
+  PtcCloud c;
+  ASSERT_TRUE(c.header.AddVariable(PtcType::Float, "v").ok());
+  c.channels.resize(1);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(0, 1), e(-4, -0.3f);
+  for (int i = 0; i < 4000; ++i) {
+    c.positions.emplace_back(u(rng), 0.2f * u(rng), u(rng));
+    c.normals.emplace_back(0, 1, 0);
+    c.radii.push_back(std::pow(10.f, e(rng)));
+    c.channels[0].push_back(float(i));
+  }
+  for (float far : {3e7f, -3e7f}) {
+    c.positions.emplace_back(far, 0, far), c.positions.emplace_back(far, 0.001f, far);
+    for (int k = 0; k < 2; ++k) c.normals.emplace_back(0, 1, 0), c.radii.push_back(0.01f), c.channels[0].push_back(-1);
+  }
+  c.positions.emplace_back(std::nanf(""), 0, 0), c.normals.emplace_back(0), c.radii.push_back(0.01f);
+  c.channels[0].push_back(-2);
+  const PtcLookup lookup(c);
+  std::vector<uint32_t> got;
+  int found = 0;
+  for (int q = 0; q < 400; ++q) {
+    Vec3 P(u(rng), 0.2f * u(rng), u(rng));
+    if (q == 0) P = Vec3(3e7f, 0, 3e7f);
+    if (q == 1) P = Vec3(-3e7f, 0.0005f, -3e7f);
+    const float r = std::pow(10.f, e(rng)) * (q % 3 == 0 ? 0.5f : q % 3 == 1 ? 1.f : 3.f);
+    lookup.PointsWithin(P, r, got);
+    std::sort(got.begin(), got.end());
+    std::vector<uint32_t> want;
+    for (size_t i = 0; i < c.size(); ++i)
+      if (glm::dot(c.positions[i] - P, c.positions[i] - P) < r * r) want.push_back(uint32_t(i));
+    ASSERT_EQ(got, want) << q << " r " << r;
+    found += int(want.size());
+  }
+  EXPECT_GT(found, 400);  // the searches do find points
 }
 
 }  // namespace
