@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <string_view>
-#include <unordered_map>
+#include <vector>
 
 #include "renderer/reyes/grid.h"
 #include "renderer/reyes/patch.h"
@@ -110,54 +110,73 @@ void DiceMeshVertices(const PolygonMeshData& mesh, int lo, int hi, const Primiti
                       Grid& g) {
   const int faces = hi - lo;
   auto pointOf = [&](const FacePatch& fp, int c) { return mesh.vertices[size_t(fp.base + fp.local[c])]; };
-  // First pass: the distinct points, numbered in order of first use.
-  std::unordered_map<int, int> slot;
-  slot.reserve(size_t(faces) * 2);
+  // First pass: the distinct points, numbered in order of first use
+  // (slotOf: the number of each mesh point, -1 for none yet; kept per
+  // thread and reset after each grid, cheaper than a hash map per grid).
+  thread_local std::vector<int> slotOf;
+  std::vector<int> distinct;
+  distinct.reserve(size_t(faces) * 2);
   g.micropolygons.clear();
   g.micropolygons.reserve(size_t(faces) * 4);
   for (int f = lo; f < hi; ++f) {
     const FacePatch& fp = mesh.patches[size_t(f)];
-    for (int c = 0; c < 4; ++c)
-      g.micropolygons.push_back(slot.emplace(pointOf(fp, c), int(slot.size())).first->second);
+    for (int c = 0; c < 4; ++c) {
+      const int point = pointOf(fp, c);
+      if (size_t(point) >= slotOf.size()) slotOf.resize(size_t(point) + 1, -1);
+      int& k = slotOf[size_t(point)];
+      if (k < 0) k = int(distinct.size()), distinct.push_back(point);
+      g.micropolygons.push_back(k);
+    }
   }
-  const int n = int(slot.size());
+  for (int point : distinct) slotOf[size_t(point)] = -1;
+  const int n = int(distinct.size());
   g.Resize(n, 1);
   g.attributes = range.attributes.get();
-  // Second pass: each point's values from the first face corner on it (a
-  // corner diced as a 2 x 2 grid of the face's patch: index c is corner c).
+  // Then each point's values from one face corner on it (a corner diced
+  // as a 2 x 2 grid of the face's patch: index c is corner c). P, N and the
+  // vertex variables are the mesh's own at every corner on the point, to
+  // the bit (a patch evaluated at its corners); what differs per face (u,
+  // v, Ng, derivatives) no pointwise shader reads. So the faces diced are
+  // a cover: first those whose corners are all new, then those with any
+  // point still missing -- about half the faces of a triangle mesh, where
+  // dicing every face with a new corner diced nearly all.
   std::vector<uint8_t> filled(size_t(n), 0);
   BilinearPatch patch;
   patch.attributes = range.attributes;
   patch.cameraFromObject = range.cameraFromObject;
   Grid face;
   bool first = true;
-  for (int f = 0; f < faces; ++f) {
-    const int* corners = &g.micropolygons[size_t(f) * 4];
-    if (std::all_of(corners, corners + 4, [&](int k) { return filled[size_t(k)]; })) continue;
-    SetFacePatch(mesh.params, mesh.vertices, mesh.patches[size_t(lo + f)], patch);
-    patch.Dice(2, 2, camera, face);
-    if (first) {
-      g.du = face.du, g.dv = face.dv;
-      for (const GridVar& fv : face.vars)
-        g.vars.push_back(fv.varying ? GridVar{fv.name, fv.comps, true, std::vector<float>(size_t(n) * size_t(fv.comps))}
-                                    : fv);
-      first = false;
-    }
-    auto copy = [](std::vector<float>& to, const std::vector<float>& from, int comps, int fromIndex, int toIndex) {
-      std::copy_n(from.begin() + long(fromIndex) * comps, comps, to.begin() + long(toIndex) * comps);
-    };
-    for (int c = 0; c < 4; ++c) {
-      const int k = corners[c];
-      if (filled[size_t(k)]) continue;
-      filled[size_t(k)] = 1;
-      for (auto m : {&Grid::P, &Grid::N, &Grid::Ng, &Grid::I, &Grid::dPdu, &Grid::dPdv, &Grid::Cs, &Grid::Os})
-        copy(g.*m, face.*m, 3, c, k);
-      for (auto m : {&Grid::s, &Grid::t, &Grid::u, &Grid::v}) copy(g.*m, face.*m, 1, c, k);
-      for (size_t q = 0; q < face.vars.size() && q < g.vars.size(); ++q) {
-        const GridVar& from = face.vars[q];
-        GridVar& to = g.vars[q];
-        if (from.varying && to.varying && from.name == to.name && from.comps == to.comps)
-          copy(to.values, from.values, from.comps, c, k);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int f = 0; f < faces; ++f) {
+      const int* corners = &g.micropolygons[size_t(f) * 4];
+      const auto isFilled = [&](int k) { return filled[size_t(k)] != 0; };
+      if (pass == 0 ? std::any_of(corners, corners + 4, isFilled) : std::all_of(corners, corners + 4, isFilled))
+        continue;
+      SetFacePatch(mesh.params, mesh.vertices, mesh.patches[size_t(lo + f)], patch);
+      patch.Dice(2, 2, camera, face);
+      if (first) {
+        g.du = face.du, g.dv = face.dv;
+        for (const GridVar& fv : face.vars)
+          g.vars.push_back(
+              fv.varying ? GridVar{fv.name, fv.comps, true, std::vector<float>(size_t(n) * size_t(fv.comps))} : fv);
+        first = false;
+      }
+      auto copy = [](std::vector<float>& to, const std::vector<float>& from, int comps, int fromIndex, int toIndex) {
+        std::copy_n(from.begin() + long(fromIndex) * comps, comps, to.begin() + long(toIndex) * comps);
+      };
+      for (int c = 0; c < 4; ++c) {
+        const int k = corners[c];
+        if (filled[size_t(k)]) continue;
+        filled[size_t(k)] = 1;
+        for (auto m : {&Grid::P, &Grid::N, &Grid::Ng, &Grid::I, &Grid::dPdu, &Grid::dPdv, &Grid::Cs, &Grid::Os})
+          copy(g.*m, face.*m, 3, c, k);
+        for (auto m : {&Grid::s, &Grid::t, &Grid::u, &Grid::v}) copy(g.*m, face.*m, 1, c, k);
+        for (size_t q = 0; q < face.vars.size() && q < g.vars.size(); ++q) {
+          const GridVar& from = face.vars[q];
+          GridVar& to = g.vars[q];
+          if (from.varying && to.varying && from.name == to.name && from.comps == to.comps)
+            copy(to.values, from.values, from.comps, c, k);
+        }
       }
     }
   }

@@ -34,8 +34,9 @@ bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool h
 
 // The distinct mesh points of patches [lo, hi) as a grid of nu points by one
 // row, in the order the faces first use them; each point's values are those
-// of the first face corner on it; g.micropolygons gets four grid indices
-// per face (its patch corners, u-major).
+// of one face corner on it (the same P, N and vertex variables on any);
+// g.micropolygons gets four grid indices per face (its patch corners,
+// u-major).
 void DiceMeshVertices(const PolygonMeshData& mesh, int lo, int hi, const Primitive& range, const Camera& camera,
                       Grid& g);
 

@@ -223,7 +223,8 @@ TEST(RelightMesh, LightsThatReadNeighboursKeepFacesAlone) {
             kFaces);
   // A shadow() lookup filters over the micropolygon.
   WriteShader("relightShadow",
-              "light relightShadow(string map = \"\") { illuminate(point \"shader\" (0, 0, 0)) Cl = 1 - shadow(map, Ps); }\n");
+              "light relightShadow(string map = \"\") {\n"
+              "  illuminate(point \"shader\" (0, 0, 0)) Cl = 1 - shadow(map, Ps);\n}\n");
   EXPECT_EQ(RenderNull("relightShadowBake", LitBake("relightShadowBake"), "LightSource \"relightShadow\" 1\n").grids,
             kFaces);
   // One such light among pointwise ones is enough.
