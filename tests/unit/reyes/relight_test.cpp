@@ -19,6 +19,7 @@
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/parser.h"
 #include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/reyes/meshbake.h"
 
 namespace shl::reyes {
 namespace {
@@ -44,7 +45,7 @@ std::array<double, 3> MeshNormal(int i, int j) {
 // Two triangles (a, b, c) and (a, c, d) per square, "P" and "N" per
 // vertex; `extra` appends parameters.
 std::string Mesh(const std::string& extra = "") {
-  std::string counts, idx, P, N;
+  std::string P, N;
   char buf[128];
   for (int j = 0; j <= kNy; ++j)
     for (int i = 0; i <= kNx; ++i) {
@@ -54,13 +55,7 @@ std::string Mesh(const std::string& extra = "") {
       std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g ", n[0], n[1], n[2]);
       N += buf;
     }
-  for (int j = 0; j < kNy; ++j)
-    for (int i = 0; i < kNx; ++i) {
-      const int a = j * (kNx + 1) + i, b = a + 1, c = a + kNx + 2, d = a + kNx + 1;
-      counts += "3 3 ";
-      for (int k : {a, b, c, a, c, d}) idx += std::to_string(k) + " ";
-    }
-  return "PointsPolygons [" + counts + "] [" + idx + "] \"P\" [" + P + "] \"N\" [" + N + "]" + extra + "\n";
+  return TriangleGridMesh(kNx, kNy, P, N, extra);
 }
 
 // A per-face uniform variable: faces that cannot share their vertices, so
@@ -91,13 +86,7 @@ FrameReport RenderNullWith(const std::string& surface, const std::string& lights
       "Format 64 48 1\nScreenWindow -1 1 -0.75 0.75\nProjection \"orthographic\"\nShadingRate 10\n"
       "Hider \"null\"\nWorldBegin\n" +
       lights + surface + "\n" + Mesh(extra) + "WorldEnd\n";
-  RendererConfig config;
-  config.ribDir = TestDir();
-  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
-  Renderer renderer(config);
-  EXPECT_TRUE(ri::ParseRibString(rib, renderer).ok());
-  EXPECT_TRUE(renderer.Result().ok()) << renderer.Result().message();
-  return renderer.Frames().empty() ? FrameReport{} : renderer.Frames().back();
+  return RenderForReport(rib);
 }
 
 // The same with surface `file`, written from source.

@@ -15,6 +15,7 @@
 #include "renderer/reyes/renderer.h"
 #include "renderer/ri/parser.h"
 #include "tests/unit/reyes/reyestest.h"
+#include "tests/unit/reyes/meshbake.h"
 
 namespace shl::reyes {
 namespace {
@@ -25,7 +26,7 @@ constexpr double kSide = 1.0 / 64;  // a face is a fifth of a micropolygon's sid
 // kNx x kNy squares of side kSide on z = 1, two triangles each (a, b, c)
 // and (a, c, d), with a per-vertex normal; `extra` appends parameters.
 std::string Mesh(const std::string& extra = "") {
-  std::string counts, idx, P, N;
+  std::string P, N;
   char buf[96];
   for (int j = 0; j <= kNy; ++j)
     for (int i = 0; i <= kNx; ++i) {
@@ -33,13 +34,7 @@ std::string Mesh(const std::string& extra = "") {
       P += buf;
       N += "0 0 -1 ";
     }
-  for (int j = 0; j < kNy; ++j)
-    for (int i = 0; i < kNx; ++i) {
-      const int a = j * (kNx + 1) + i, b = a + 1, c = a + kNx + 2, d = a + kNx + 1;
-      counts += "3 3 ";
-      for (int k : {a, b, c, a, c, d}) idx += std::to_string(k) + " ";
-    }
-  return "PointsPolygons [" + counts + "] [" + idx + "] \"P\" [" + P + "] \"N\" [" + N + "]" + extra + "\n";
+  return TriangleGridMesh(kNx, kNy, P, N, extra);
 }
 
 // Renders a null-hider frame of the mesh with surface `shader` (written to
@@ -50,13 +45,7 @@ FrameReport RenderNull(const std::string& shader, const std::string& source, con
       "Format 64 48 1\nScreenWindow -1 1 -0.75 0.75\nProjection \"orthographic\"\nShadingRate 10\n"
       "Hider \"null\"\nWorldBegin\nSurface \"" +
       shader + "\"\n" + Mesh(extra) + "WorldEnd\n";
-  RendererConfig config;
-  config.ribDir = TestDir();
-  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
-  Renderer renderer(config);
-  EXPECT_TRUE(ri::ParseRibString(rib, renderer).ok());
-  EXPECT_TRUE(renderer.Result().ok()) << renderer.Result().message();
-  return renderer.Frames().empty() ? FrameReport{} : renderer.Frames().back();
+  return RenderForReport(rib);
 }
 
 // A shader that bakes its point's x and y, with or without "interpolate".
