@@ -15,6 +15,7 @@
 #include "renderer/reyes/curves.h"
 #include "renderer/reyes/hider.h"
 #include "renderer/reyes/imager.h"
+#include "renderer/reyes/meshvertices.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/nupatch.h"
 #include "renderer/reyes/patch.h"
@@ -320,6 +321,7 @@ void Renderer::RenderWorld() {
       Warn(std::to_string(r.displacementErrors) + " piece(s) traced undisplaced: " + r.firstDisplacementError);
   }
   const TextureCacheStats texturesBefore = TextureCacheStatistics();  // --- features
+  const sl::Texture3dFrame texture3dFrame;  // --- relight: texture3d checks each file once per frame
   RenderFrame(o, st_->shading, st_->prims, image, stats);
   if (o.imager && image.width > 0 && image.height > 0)
     if (Status s = RunImager(*o.imager, st_->shading, image); !s.ok()) Fail("Imager: " + s.message());
@@ -1065,6 +1067,8 @@ void Renderer::AddPolygonPatches(const char* request, ri::Ints nLoops, ri::Ints 
     mesh->params = params;
     mesh->vertices.assign(vertices.begin(), vertices.end());
     mesh->hiderNull = st_->options.hiderNull;  // --- rendersh: vertices shaded once (meshvertices.h)
+    if (mesh->hiderNull)  // --- relight: light loops too, when the lights are pointwise
+      mesh->lightsPointwise = LightsShadePointwise(st_->shading.lights, SharedAttributes()->lights);
     auto prim = std::make_unique<PolygonMesh>();
     prim->hi = int(mesh->patches.size());
     prim->mesh = std::move(mesh);

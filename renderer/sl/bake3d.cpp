@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -24,46 +25,53 @@ BakeRegistry& BakeRegistry::Global() {
 
 Status BakeRegistry::Append(const std::string& file, const PtcHeader& header, const Vec3* positions,
                             const Vec3* normals, const float* radii, const float* data, size_t count) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto [it, fresh] = files_.try_emplace(file);
-  PtcCloud& cloud = it->second;
-  if (fresh) {
-    cloud.header = header;
-    cloud.channels.assign(header.variables.size(), {});
-  } else if (!cloud.header.SameVariables(header)) {
-    std::string a, b;
-    for (const auto& v : cloud.header.variables) a += (a.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
-    for (const auto& v : header.variables) b += (b.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
-    return Error{file + ": channels (" + b + ") differ from the earlier bake's (" + a + ")"};
-  }
   for (size_t i = 0; i < count; ++i) {
     if (!std::isfinite(positions[i].x) || !std::isfinite(positions[i].y) || !std::isfinite(positions[i].z) ||
         !std::isfinite(radii[i]))
       return Error{file + ": non-finite position or radius"};
   }
-  cloud.positions.insert(cloud.positions.end(), positions, positions + count);
-  if (normals) cloud.normals.insert(cloud.normals.end(), normals, normals + count);
-  else cloud.normals.resize(cloud.normals.size() + count, Vec3(0));
-  cloud.radii.insert(cloud.radii.end(), radii, radii + count);
-  const int stride = header.datasize;
-  for (size_t v = 0; v < header.variables.size(); ++v) {
-    const PtcVariable& var = header.variables[v];
-    auto& ch = cloud.channels[v];
-    for (size_t i = 0; i < count; ++i)
-      ch.insert(ch.end(), data + i * stride + var.offset, data + i * stride + var.offset + var.size());
+  Piece piece;
+  piece.positions.assign(positions, positions + count);
+  if (normals) piece.normals.assign(normals, normals + count);
+  else piece.normals.assign(count, Vec3(0));
+  piece.radii.assign(radii, radii + count);
+  piece.data.assign(data, data + count * size_t(header.datasize));
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto [it, fresh] = files_.try_emplace(file);
+  PendingFile& pending = it->second;
+  if (fresh) {
+    pending.header = header;
+  } else if (!pending.header.SameVariables(header)) {
+    std::string a, b;
+    for (const auto& v : pending.header.variables) a += (a.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
+    for (const auto& v : header.variables) b += (b.empty() ? "" : ", ") + std::string(PtcTypeName(v.type)) + " " + v.name;
+    return Error{file + ": channels (" + b + ") differ from the earlier bake's (" + a + ")"};
   }
+  pending.points += count;
+  if (count > 0) pending.pieces.push_back(std::move(piece));
   return {};
 }
 
+Status BakeRegistry::Write(const std::string& path, const PendingFile& file, const PtcWriteOptions& options) {
+  Expected<PtcWriter> w = PtcWriter::Create(path, file.header, options);
+  if (!w) return w.status();
+  const size_t stride = size_t(file.header.datasize);
+  for (const Piece& p : file.pieces)
+    for (size_t i = 0; i < p.radii.size(); ++i)
+      if (Status s = w->WritePoint(&p.positions[i].x, &p.normals[i].x, p.radii[i], p.data.data() + i * stride); !s)
+        return s;
+  return w->Finish();
+}
+
 Status BakeRegistry::Flush(const PtcWriteOptions& options) {
-  std::map<std::string, PtcCloud> files;
+  std::map<std::string, PendingFile> files;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     files.swap(files_);
   }
   std::string errors;
-  for (auto& [path, cloud] : files) {
-    if (Status s = SavePtc(path, cloud, options); !s)
+  for (auto& [path, pending] : files) {
+    if (Status s = Write(path, pending, options); !s)
       errors += (errors.empty() ? "" : "; ") + s.message();
   }
   ForgetTexture3dFiles();  // the files just written may have been read before
@@ -86,7 +94,7 @@ std::vector<std::string> BakeRegistry::PendingFiles() const {
 size_t BakeRegistry::PendingPoints(const std::string& file) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = files_.find(file);
-  return it == files_.end() ? 0 : it->second.size();
+  return it == files_.end() ? 0 : it->second.points;
 }
 
 // ---- bake3d ----------------------------------------------------------------
@@ -274,25 +282,25 @@ struct PointFile {
   std::unique_ptr<BrickMap> bkm;
   int64_t mtime = 0, size = 0;
 };
+// A path's file as last opened (null: missing or unreadable) and the frame
+// in which it was last checked against the file system.
+struct CachedFile {
+  std::shared_ptr<const PointFile> file;
+  int64_t mtime = -1, size = -1;
+  uint64_t checkedInFrame = 0;
+};
 std::mutex gFilesMutex;
-std::map<std::string, std::shared_ptr<const PointFile>> gFiles;
+std::map<std::string, CachedFile, std::less<>> gFiles;
+// Loads one file at a time, so that threads asking for the same file at
+// once read it (and build its trees) once, the others waiting for it.
+std::mutex gLoadMutex;
+// The open Texture3dFrame's number; 0 when none is open.
+std::atomic<uint64_t> gFrame{0};
+std::atomic<uint64_t> gFrames{0};
 
-std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) {
-    WarnOnce("texture3d:" + path, "texture3d: " + path + ": no such file (lookups return 0)");
-    return nullptr;
-  }
-  if (!S_ISREG(st.st_mode)) {  // a FIFO or device would block or never end
-    WarnOnce("texture3d:" + path, "texture3d: " + path + ": not a regular file (lookups return 0)");
-    return nullptr;
-  }
-  int64_t mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec, size = int64_t(st.st_size);
-  {
-    std::lock_guard<std::mutex> lock(gFilesMutex);
-    auto it = gFiles.find(path);
-    if (it != gFiles.end() && it->second->mtime == mtime && it->second->size == size) return it->second;
-  }
+// Reads the file at path (a brick map or a point cloud, told by its first
+// bytes); null after one warning when it cannot.
+std::shared_ptr<const PointFile> LoadPointFile(const std::string& path, int64_t mtime, int64_t size) {
   auto f = std::make_shared<PointFile>();
   f->mtime = mtime, f->size = size;
   char magic[8] = {};
@@ -317,15 +325,58 @@ std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
     f->cloud = std::make_unique<PtcCloud>(std::move(*cloud));
     f->lookup = std::make_unique<PtcLookup>(*f->cloud);
   }
-  std::lock_guard<std::mutex> lock(gFilesMutex);
-  gFiles[path] = f;
   return f;
+}
+
+// The file at path, from the cache while it is unchanged. Inside a
+// Texture3dFrame a path is checked (stat) once per frame, not once per
+// grid: a million grids of a bake once spent a tenth of their time in
+// the kernel's path lookups.
+std::shared_ptr<const PointFile> OpenPointFile(const std::string& path) {
+  const uint64_t frame = gFrame.load(std::memory_order_relaxed);
+  {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    auto it = gFiles.find(path);
+    if (frame != 0 && it != gFiles.end() && it->second.checkedInFrame == frame) return it->second.file;
+  }
+  auto remember = [&](std::shared_ptr<const PointFile> file, int64_t mtime, int64_t size) {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    gFiles[path] = CachedFile{file, mtime, size, frame};
+    return file;
+  };
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    WarnOnce("texture3d:" + path, "texture3d: " + path + ": no such file (lookups return 0)");
+    return remember(nullptr, -1, -1);
+  }
+  if (!S_ISREG(st.st_mode)) {  // a FIFO or device would block or never end
+    WarnOnce("texture3d:" + path, "texture3d: " + path + ": not a regular file (lookups return 0)");
+    return remember(nullptr, -1, -1);
+  }
+  const int64_t mtime = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec, size = int64_t(st.st_size);
+  // Whether the cache holds the file as it is now (then into file).
+  auto cached = [&](std::shared_ptr<const PointFile>& file) {
+    std::lock_guard<std::mutex> lock(gFilesMutex);
+    auto it = gFiles.find(path);
+    if (it == gFiles.end() || it->second.mtime != mtime || it->second.size != size) return false;
+    it->second.checkedInFrame = frame;
+    file = it->second.file;
+    return true;
+  };
+  std::shared_ptr<const PointFile> file;
+  if (cached(file)) return file;
+  std::lock_guard<std::mutex> loading(gLoadMutex);
+  if (cached(file)) return file;  // another thread loaded it meanwhile
+  return remember(LoadPointFile(path, mtime, size), mtime, size);
 }
 
 const std::vector<std::string> kTexture3dInputs = {"filterradius", "filterscale", "radius", "lerp", "coordsystem",
                                                    "maxdist", "interpolate", "blur", "width", "fill"};
 
 }  // namespace
+
+Texture3dFrame::Texture3dFrame() { gFrame.store(++gFrames); }
+Texture3dFrame::~Texture3dFrame() { gFrame.store(0); }
 
 void ForgetTexture3dFiles() {
   std::lock_guard<std::mutex> lock(gFilesMutex);
