@@ -58,3 +58,5 @@ target_sources(shl_reyes PRIVATE lensregions.cpp)
 # --- cracks: patch borders stitched to their neighbours'
 target_sources(shl_reyes PRIVATE patchedges.cpp)
 target_sources(shl_reyes PRIVATE csg.cpp solids.cpp)  # --- cracks: SolidBegin/SolidEnd (CSG)
+# --- lights: transmission hits shaded without lights when their Oi cannot use them
+target_sources(shl_reyes PRIVATE lightuse.cpp)

@@ -55,7 +55,7 @@ Status ShadeHits(const RayScene& rays, const FrameShading& frame, std::span<cons
         for (int c = 0; c < 3; ++c) g.dPdu[j * 3 + c] = at.dPdu[c], g.dPdv[j * 3 + c] = at.dPdv[c];
       }
     }
-    if (Status s = ShadeGrid(g, frame, &out.outputs); !s.ok()) return s;
+    if (Status s = ShadeGrid(g, frame, &out.outputs, out.opacityOnly); !s.ok()) return s;
     const size_t stride = size_t(out.outputs.comps);
     for (size_t j = 0; j < list.size(); ++j) {
       const size_t k = list[j];

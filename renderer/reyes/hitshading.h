@@ -20,6 +20,8 @@ namespace shl::reyes {
 // variable the shader or hit lacks is 0).
 struct HitShading {
   AovLayout outputs;
+  // --- lights: set by the caller that reads Oi alone (ShadeGrid's opacityOnly)
+  bool opacityOnly = false;
   std::vector<float> Ci, Oi, values;
 };
 

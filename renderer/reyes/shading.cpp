@@ -270,7 +270,20 @@ Status RunSurface(const Grid& g, const FrameShading& frame, bool flip, sl::Light
   return {};
 }
 
-Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
+namespace {
+
+// --- lights: whether grid g shaded for its Oi alone needs its lights: when
+// its surface's Oi may depend on them, or a layered surface or an
+// atmosphere (not looked into) may change it.
+bool OpacityNeedsLights(const Attributes& at, const FrameShading& frame) {
+  if (at.surfaceGroup || (at.atmosphere && at.atmosphere->program)) return true;
+  const sl::Program* surface = at.surface && at.surface->program ? at.surface->program.get() : frame.defaultSurface.get();
+  return surface && frame.opacityLightUse->NeedsLights(*surface);
+}
+
+}  // namespace
+
+Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs, bool opacityOnly) {
   const Attributes& at = *g.attributes;
   const int n = g.Size();
   // --- features: a one-sided grid wholly facing away is never sampled: not shaded either.
@@ -290,7 +303,9 @@ Status ShadeGrid(Grid& g, const FrameShading& frame, const AovLayout* outputs) {
   std::vector<std::unique_ptr<GridShader>> lightShaders;
   std::vector<std::unique_ptr<GridAreaLight>> areaLights;  // --- area: where area lights' samples are
   sl::LightList lightList;
+  const bool lit = !opacityOnly || OpacityNeedsLights(at, frame);
   for (int index : at.lights) {
+    if (!lit) break;
     const Light& light = frame.lights[size_t(index)];
     if (!light.shader.program) continue;
     const AreaLightSurface* surface =

@@ -13,6 +13,7 @@
 #include "renderer/reyes/attributes.h"
 #include "renderer/reyes/channels.h"
 #include "renderer/reyes/grid.h"
+#include "renderer/reyes/lightuse.h"
 #include "renderer/reyes/options.h"
 #include "renderer/reyes/shaderpool.h"
 #include "renderer/sl/vm.h"
@@ -57,6 +58,8 @@ struct FrameShading {
   std::vector<std::shared_ptr<const AreaLightSurface>> areaLights;
   // --- writers: shader instances reused across the frame's grids (shaderpool.h)
   std::shared_ptr<ShaderPool> shaderPool = std::make_shared<ShaderPool>();
+  // --- lights: which surfaces' Oi needs their lights (lightuse.h)
+  std::shared_ptr<OpacityLightUse> opacityLightUse = std::make_shared<OpacityLightUse>();
 };
 
 // The renderer's side of the shading VM for one shader of one grid.
@@ -92,7 +95,10 @@ class Host : public sl::ShadingHost {
 // Runs the grid's displacement shader (moving P, recomputing N and Ng), its
 // surface shader with its lights and its atmosphere; fills grid.Ci and grid.Oi.
 // grid.aov gets the output variables of `outputs` (null: the displays', frame.aovs).
-Status ShadeGrid(Grid& grid, const FrameShading& frame, const AovLayout* outputs = nullptr);
+// --- lights: with opacityOnly the caller reads grid.Oi alone (a transmission
+// hit): the lights are not run when the surface's Oi cannot depend on them
+// (lightuse.h), and Ci is then the unlit surface's.
+Status ShadeGrid(Grid& grid, const FrameShading& frame, const AovLayout* outputs = nullptr, bool opacityOnly = false);
 
 // --- area: only the displacement shader of the grid (if any): P, N and Ng
 // moved as ShadeGrid moves them (for tracing displaced geometry).

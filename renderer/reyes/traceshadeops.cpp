@@ -60,6 +60,7 @@ Status HitOpacities(const TraceCall& c, std::span<const Ray> batch, std::span<co
   }
   if (shade.empty()) return {};
   HitShading shaded;
+  shaded.opacityOnly = true;  // --- lights: Oi is all this reads
   if (Status s = ShadeHits(c.rays, c.frame, shade, seed, shaded); !s.ok()) return s;
   for (size_t k = 0; k < shade.size(); ++k)
     opacity[shadeSlot[k]] = Vec3(shaded.Oi[k * 3], shaded.Oi[k * 3 + 1], shaded.Oi[k * 3 + 2]);

@@ -2,6 +2,7 @@ shl_add_library(sl
   SOURCES diagnostics.cpp lexer.cpp parser.cpp compiler.cpp slx.cpp vm.cpp builtins.cpp builtins_math.cpp builtins_spline.cpp message.cpp rx.cpp
           services.cpp texturing.cpp bake3d.cpp shaderlibrary.cpp
           gatherwide.cpp
+          lightuse.cpp
   PUBLIC_DEPS shl_util shl_ptc
   PRIVATE_DEPS shl_shadeophost shl_imageio shl_brickmap)
 # rx.h's services (rx.cpp) must be visible to dlopened plugins: executables
