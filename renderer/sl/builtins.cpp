@@ -367,14 +367,26 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
   const size_t n = size_t(c.n);
   bool sameMask = c.mask ? (cache.mask.size() == n && std::equal(cache.mask.begin(), cache.mask.end(), c.mask))
                          : cache.mask.empty();
-  // The normal the lights were asked about, as they saw it (n points).
-  std::vector<float> ns;
-  if (normal && normal->f) {
+  // The normal the lights were asked about, as they saw it (n points),
+  // compared where it is (a copy per call cost an allocation per grid).
+  const bool hasNormal = normal && normal->f;
+  auto sameNormal = [&] {
+    if (!hasNormal) return cache.N.empty();
+    if (cache.N.size() != n * 3) return false;
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (cache.N[i * 3 + size_t(k)] != normal->f[i * size_t(normal->stride) + size_t(k)]) return false;
+    return true;
+  };
+  if (cache.valid && sameMask && P && cache.P == P->f && sameNormal()) return &cache.lights;
+  std::vector<float>& ns = cache.N;  // the query's normal, kept as the cache's
+  if (hasNormal) {
     ns.resize(n * 3);
     for (size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) ns[i * 3 + size_t(k)] = normal->f[i * size_t(normal->stride) + size_t(k)];
+  } else {
+    ns.clear();
   }
-  if (cache.valid && sameMask && P && cache.P == P->f && cache.N == ns) return &cache.lights;
   IlluminanceQuery q;
   q.n = c.n;
   q.P = P ? P->f.data() : nullptr;
@@ -391,7 +403,6 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
   }
   cache.valid = P != nullptr;
   if (P) cache.P = P->f;
-  cache.N = std::move(ns);
   if (c.mask) cache.mask.assign(c.mask, c.mask + n);
   else cache.mask.clear();
   return &cache.lights;
@@ -401,11 +412,15 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
 // the lights the host returns for P.
 // A light's float output parameter `name` (__nondiffuse, __nonspecular) at
 // point i, or 0 when the light has none.
-float LightFlag(const LightSample& l, const char* name, int i) {
+// The light's float parameter `name`, or null (found once per light and call,
+// not per point).
+const ParamValue* LightFlagParam(const LightSample& l, const char* name) {
   for (const ParamValue& v : l.params)
-    if (v.name == name && v.type == BaseType::Float && !v.f.empty())
-      return v.f[v.varying && size_t(i) < v.f.size() ? size_t(i) : 0];
-  return 0;
+    if (v.name == name && v.type == BaseType::Float && !v.f.empty()) return &v;
+  return nullptr;
+}
+float LightFlag(const ParamValue* v, int i) {
+  return v ? v->f[v->varying && size_t(i) < v->f.size() ? size_t(i) : 0] : 0.f;
 }
 
 // skip names the light flag that takes a light out of this sum
@@ -420,6 +435,7 @@ void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f, const char* skip 
   for (const LightSample& l : *lights) {
     bool isAmbient = l.L.empty();
     if (isAmbient != ambient) continue;
+    const ParamValue* flag = skip ? LightFlagParam(l, skip) : nullptr;
     ForPoints(c, a[0], [&](int i) {
       if (!l.valid.empty() && !l.valid[size_t(i)]) return;
       Vec3 cl(l.Cl[size_t(i) * 3], l.Cl[size_t(i) * 3 + 1], l.Cl[size_t(i) * 3 + 2]);
@@ -427,7 +443,7 @@ void ForLights(CallContext& c, ArgRef* a, bool ambient, F&& f, const char* skip 
         SetT(a[0], i, GetT(a[0], i) + cl);
         return;
       }
-      const float keep = skip ? 1 - LightFlag(l, skip, i) : 1.f;
+      const float keep = skip ? 1 - LightFlag(flag, i) : 1.f;
       if (keep == 0) return;
       Vec3 L(l.L[size_t(i) * 3], l.L[size_t(i) * 3 + 1], l.L[size_t(i) * 3 + 2]);
       SetT(a[0], i, GetT(a[0], i) + keep * f(i, Normalize(L), cl));

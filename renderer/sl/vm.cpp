@@ -69,6 +69,9 @@ struct LoopRec {
   GatherSamples batch;
 };
 
+// --- lights: masks (and light loops' samples) a shader keeps between runs.
+constexpr size_t kKeptMasks = 64;
+
 // Rays per chunk of a batched gather loop (its hit flags and outputs are held
 // until the loop body has run over them).
 constexpr int64_t kGatherBatchRays = int64_t(1) << 14;
@@ -264,11 +267,24 @@ bool Shader::Parameter(const std::string& name, ParamValue& out) const {
 
 std::vector<ParamValue> Shader::Parameters() const {
   std::vector<ParamValue> all;
-  for (int32_t r : st_->prog->params) {
-    ParamValue v;
-    if (Parameter(st_->prog->regs[size_t(r)].name, v)) all.push_back(std::move(v));
-  }
+  Parameters(all);
   return all;
+}
+
+void Shader::Parameters(std::vector<ParamValue>& out) const {
+  const State& s = *st_;
+  out.resize(s.prog->params.size());
+  for (size_t k = 0; k < s.prog->params.size(); ++k) {
+    const size_t r = size_t(s.prog->params[k]);
+    const RegData& d = s.regs[r];
+    ParamValue& v = out[k];
+    v.name = s.prog->regs[r].name;
+    v.type = d.type;
+    v.varying = d.varying;
+    v.arrayLen = d.len;
+    v.f.assign(d.f.begin(), d.f.end());
+    v.s.assign(d.s.begin(), d.s.end());
+  }
 }
 
 bool ShadingHost::Query(const std::string& function, const std::string& name, std::vector<float>& f,
@@ -322,14 +338,26 @@ namespace {
 // The interpreter proper.
 class Exec {
  public:
-  explicit Exec(Shader::State& s) : s_(s), n_(s.n), prog_(*s.prog) {}
+  explicit Exec(Shader::State& s) : s_(s), n_(s.n), prog_(*s.prog) { spare_.swap(s.spareMasks); }
   // --- gather5: an Exec of `lanes` lanes over the same state, for a gather
   // body run with samples as lanes (GatherWide), starting with mask `top`.
-  Exec(Shader::State& s, int lanes, Mask top) : s_(s), n_(lanes), prog_(*s.prog) { PushLevel(std::move(top)); }
+  Exec(Shader::State& s, int lanes, Mask top) : s_(s), n_(lanes), prog_(*s.prog) {
+    spare_.swap(s.spareMasks);
+    PushLevel(std::move(top));
+  }
+  // --- lights: the masks go back to the state for its next Run (a light
+  // runs once per grid and light; its masks were fresh each time).
+  ~Exec() {
+    for (Level& l : levels_)
+      if (l.m.capacity()) spare_.push_back(std::move(l.m));
+    for (Mask& m : spare_)
+      if (s_.spareMasks.size() < kKeptMasks) s_.spareMasks.push_back(std::move(m));
+  }
 
   Status Run(const uint8_t* runMask) {
     Level top;
-    top.m.assign(size_t(n_), 1);
+    top.m = TakeMask();
+    std::fill(top.m.begin(), top.m.end(), uint8_t(1));
     if (runMask)
       for (int i = 0; i < n_; ++i) top.m[size_t(i)] = runMask[i] ? 1 : 0;
     top.full = All(top.m);
@@ -619,7 +647,8 @@ class Exec {
       const LightSample& ls = rec.lights[size_t(rec.index)];
       if (ls.L.empty()) continue;  // ambient lights do not take part
       if (cat && !cat->empty() && !CategoryMatches(*cat, ls.category)) continue;
-      Mask m(size_t(n_), 0);
+      Mask m = TakeMask();
+      std::fill(m.begin(), m.end(), uint8_t(0));
       bool any = false;
       for (int i = 0; i < n_; ++i) {
         if (!rec.entry[size_t(i)] || (!ls.valid.empty() && !ls.valid[size_t(i)])) continue;
@@ -633,10 +662,14 @@ class Exec {
           if (Ol && !ls.Ol.empty()) Ol->f[(Ol->varying ? size_t(i) * 3 : 0) + k] = ls.Ol[size_t(i) * 3 + k];
         }
       }
-      if (!any) continue;
+      if (!any) {
+        spare_.push_back(std::move(m));
+        continue;
+      }
       s_.currentLight = &ls;
       Level& lv = Top();
-      lv.m = std::move(m);
+      std::swap(lv.m, m);
+      spare_.push_back(std::move(m));
       lv.full = All(lv.m);
       return true;
     }
@@ -666,7 +699,8 @@ class Exec {
     const RegData* from = solar ? nullptr : OptReg(prog_.args[size_t(base)]);
     const RegData* axis = OptReg(prog_.args[size_t(base + 1)]);
     const RegData* angle = OptReg(prog_.args[size_t(base + 2)]);
-    Mask m = Top().m;
+    Mask m = TakeMask();
+    std::copy(Top().m.begin(), Top().m.end(), m.begin());
     for (int i = 0; i < n_; ++i) {
       if (!m[size_t(i)]) continue;
       Vec3 l(0);
@@ -1359,6 +1393,8 @@ class Exec {
       case Op::LoopEnd:
       case Op::IllumEnd:
       case Op::GatherEnd:
+        if (!loops_.empty() && loops_.back().kind == LoopRec::Illum && s_.spareLights.size() < kKeptMasks)
+          s_.spareLights.push_back(std::move(loops_.back().lights));  // --- lights: for the next loop
         if (!loops_.empty()) loops_.pop_back();
         PopLevel();
         return true;
@@ -1410,6 +1446,10 @@ class Exec {
         q.mask = rec.entry.data();
         q.shader = s_.self;
         rec.outerLight = s_.currentLight;
+        if (!s_.spareLights.empty()) {  // --- lights: storage of an earlier loop's lights
+          rec.lights = std::move(s_.spareLights.back());
+          s_.spareLights.pop_back();
+        }
         Status s = s_.host->Illuminance(q, rec.lights);
         if (!s.ok()) return Error(s.message());
         PushLevel(Top().m);
@@ -1486,70 +1526,105 @@ Status Shader::Run(const uint8_t* runMask) {
   return e.Run(runMask);
 }
 
+void LightList::Add(Shader* light, const LightGeometry* geometry) {
+  // A light without illuminate() or solar() is ambient: it gives Cl alone.
+  bool ambient = true;
+  for (const Instr& in : light->program().code)
+    if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
+  lights_.push_back({light, geometry, ambient});
+}
+
+namespace {
+
+// --- lights: LightList's scratch, per thread and kept across grids (a
+// frame calls Illuminate once per grid and light loop).
+struct LightScratch {
+  std::vector<float> ps, ns;  // Ps, Ns as n points when the query's are not
+  std::vector<float> lp, ln;  // an area light's sample points and normals
+};
+thread_local LightScratch tLightScratch;
+
+// n points of 3 floats from values of the given stride (0: one value for all;
+// null values: zeros), or values itself when they already are.
+const float* Points3(const float* values, int stride, int n, std::vector<float>& scratch) {
+  if (values && stride == 3) return values;
+  scratch.resize(size_t(n) * 3);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) scratch[size_t(i) * 3 + k] = values ? values[size_t(i) * size_t(stride) + k] : 0.f;
+  return scratch.data();
+}
+
+// A global or output of a run light as n colours/vectors in dst (storage reused).
+void FetchTriple(const Shader& light, const char* name, int n, std::vector<float>& dst) {
+  int comps = 0;
+  bool varying = false;
+  const float* v = light.Value(name, &comps, &varying);
+  dst.resize(size_t(n) * 3);
+  if (!v) {
+    std::fill(dst.begin(), dst.end(), 0.f);
+  } else if (varying) {
+    std::copy(v, v + size_t(n) * 3, dst.begin());
+  } else {
+    for (int i = 0; i < n; ++i) std::copy(v, v + 3, dst.begin() + std::ptrdiff_t(i) * 3);
+  }
+}
+
+}  // namespace
+
 Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out) {
-  out.clear();
+  // The samples of `out` are refilled in place: their vectors keep their
+  // storage from the last query of this instance (a light loop's, or the
+  // surface's diffuse()/specular() cache), so nothing is allocated per grid.
+  size_t used = 0;
   // Ps is the surface point being lit, Ns the normal it is lit about
   // (RISpec's light-shader globals; see IlluminanceQuery::N): the same for
   // every light.
-  std::vector<float> ps(size_t(q.n) * 3);
-  for (int i = 0; i < q.n; ++i)
-    for (int k = 0; k < 3; ++k) ps[size_t(i) * 3 + k] = q.P ? q.P[size_t(i) * q.pointStride + k] : 0;
-  std::vector<float> ns(size_t(q.n) * 3, 0.f);
-  for (int i = 0; q.N && i < q.n; ++i)
-    for (int k = 0; k < 3; ++k) ns[size_t(i) * 3 + k] = q.N[size_t(i) * q.normalStride + k];
-  std::vector<float> lp, ln;  // an area light's sample points and normals
+  LightScratch& scratch = tLightScratch;
+  const float* ps = Points3(q.P, q.pointStride, q.n, scratch.ps);
+  const float* ns = Points3(q.N, q.normalStride, q.n, scratch.ns);
   for (const Entry& entry : lights_) {
     Shader* light = entry.shader;
-    const Program& p = light->program();
-    bool ambient = true;
-    for (const Instr& in : p.code)
-      if (in.op == Op::Illuminate || in.op == Op::Solar) ambient = false;
     if (light->program().regs.empty()) continue;
     const int samples = entry.geometry ? entry.geometry->Samples() : 1;
     for (int k = 0; k < samples; ++k) {
-      const float* P = ps.data();
+      const float* P = ps;
       if (entry.geometry) {
-        lp.assign(size_t(q.n) * 3, 0.f), ln.assign(size_t(q.n) * 3, 0.f);
-        entry.geometry->Place(q, k, lp.data(), ln.data());
-        P = lp.data();
+        scratch.lp.assign(size_t(q.n) * 3, 0.f), scratch.ln.assign(size_t(q.n) * 3, 0.f);
+        entry.geometry->Place(q, k, scratch.lp.data(), scratch.ln.data());
+        P = scratch.lp.data();
       }
       light->SetGrid(q.n);
       light->SetMessageShader("surface", q.shader);  // surface("name", v) in the light
-      Status s = light->SetGlobal("Ps", ps.data(), true);
+      Status s = light->SetGlobal("Ps", ps, true);
       if (!s.ok()) return s;
-      s = light->SetGlobal("Ns", ns.data(), true);
+      s = light->SetGlobal("Ns", ns, true);
       if (!s.ok()) return s;
       s = light->SetGlobal("P", P, true);
       if (!s.ok()) return s;
       if (entry.geometry)
-        if (s = light->SetGlobal("N", ln.data(), true); !s.ok()) return s;
+        if (s = light->SetGlobal("N", scratch.ln.data(), true); !s.ok()) return s;
       s = light->Run(q.mask);
       if (!s.ok()) return s;
-      LightSample ls;
-      auto fetch = [&](const char* name, std::vector<float>& dst) {
-        int comps = 0;
-        bool varying = false;
-        const float* v = light->Value(name, &comps, &varying);
-        dst.assign(size_t(q.n) * 3, 0.f);
-        if (!v) return;
-        for (int i = 0; i < q.n; ++i)
-          for (int c = 0; c < 3; ++c) dst[size_t(i) * 3 + c] = v[(varying ? size_t(i) * 3 : 0) + c];
-      };
-      fetch("Cl", ls.Cl);
-      fetch("Ol", ls.Ol);
-      ls.params = light->Parameters();  // for lightsource() in the surface
+      if (used == out.size()) out.emplace_back();
+      LightSample& ls = out[used++];
+      FetchTriple(*light, "Cl", q.n, ls.Cl);
+      FetchTriple(*light, "Ol", q.n, ls.Ol);
+      light->Parameters(ls.params);  // for lightsource() in the surface
+      ls.category.clear();
       for (const ParamValue& v : ls.params)
         if (v.name == "__category" && v.type == BaseType::String && !v.s.empty()) ls.category = v.s[0];
-      if (!ambient) {
-        fetch("L", ls.L);
+      if (entry.ambient) {
+        ls.L.clear(), ls.valid.clear();
+      } else {
+        FetchTriple(*light, "L", q.n, ls.L);
         for (float& x : ls.L) x = -x;  // the light's L points at the surface
-        ls.valid = light->LitMask();
+        ls.valid.assign(light->LitMask().begin(), light->LitMask().end());
       }
       if (entry.geometry)
         if (s = entry.geometry->Weigh(q, k, P, ls.Cl.data()); !s.ok()) return s;
-      out.push_back(std::move(ls));
     }
   }
+  out.resize(used);
   return {};
 }
 

@@ -216,6 +216,8 @@ class Shader {
   bool Parameter(const std::string& name, ParamValue& out) const;
   // Every parameter (declaration order), as Parameter() gives them.
   std::vector<ParamValue> Parameters() const;
+  // The same into out, whose storage is reused (LightList, per grid and light).
+  void Parameters(std::vector<ParamValue>& out) const;
   // Grid size set by SetGrid.
   int GridSize() const;
 
@@ -260,13 +262,14 @@ class LightGeometry {
 
 class LightList {
  public:
-  void Add(Shader* light, const LightGeometry* geometry = nullptr) { lights_.push_back({light, geometry}); }
+  void Add(Shader* light, const LightGeometry* geometry = nullptr);
   Status Illuminate(const IlluminanceQuery& q, std::vector<LightSample>& out);
 
  private:
   struct Entry {
     Shader* shader;
     const LightGeometry* geometry;  // null: P = Ps
+    bool ambient;  // no illuminate() or solar(): Cl alone, no L
   };
   std::vector<Entry> lights_;
 };

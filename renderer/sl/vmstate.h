@@ -75,6 +75,11 @@ struct Shader::State {
   // --- gather5: gather bodies with samples as lanes (gatherwide.h), the
   // plan of each loop by its GatherNext instruction.
   std::map<size_t, WideGatherPlan> widePlans;
+  // --- lights: run masks and illuminance loops' light samples of earlier
+  // runs, reused (vm.cpp's Exec), so a light or surface run per grid
+  // allocates none once the shader instance has run.
+  std::vector<std::vector<uint8_t>> spareMasks;
+  std::vector<std::vector<LightSample>> spareLights;
 
   // Matrix from `space` to "current"; "shader"/"object"/named spaces ask the host.
   bool SpaceMatrix(const std::string& space, Matrix16& toCurrent) {
