@@ -73,3 +73,4 @@ shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_im
 shl_add_unit_test(reyes_relight SOURCES relight_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
 target_compile_definitions(reyes_relight_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE_DIR:shadeop_sh>")
 add_dependencies(reyes_relight_test shadeop_sh)
+shl_add_unit_test(reyes_lights SOURCES lights_test.cpp DEPS shl_reyes shl_imageio)  # --- lights: the cost of lights
