@@ -49,9 +49,10 @@ float RoundHalfAway(float v) {
   return r >= 0.5f ? t + 1 : r <= -0.5f ? t - 1 : std::copysign(t, v);
 }
 
-}  // namespace
-
-float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
+// --- perf22: ExposeAndQuantize's body, inlined into WriteDisplays' loop
+// over every channel of every pixel (a call each cost more than its work).
+[[gnu::always_inline]] inline float ExposeAndQuantizeInline(float c, const Options& o, const Quantize& q, int x, int y,
+                                                            int channel) {
   // Exposure is for colour (channels 0-2): alpha and depth are only quantized.
   if (channel < 3 && (o.gain != 1 || o.gamma != 1)) c = std::pow(std::max(0.f, c * o.gain), 1 / o.gamma);
   if (q.one <= 0) return c;
@@ -62,6 +63,12 @@ float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int
   }
   const float v = std::clamp(RoundHalfAway(q.zero + c * (q.one - q.zero) + d), q.min, q.max);
   return v / q.one;
+}
+
+}  // namespace
+
+float ExposeAndQuantize(float c, const Options& o, const Quantize& q, int x, int y, int channel) {
+  return ExposeAndQuantizeInline(c, o, q, x, y, channel);
 }
 
 // As PRMan's and Aqsis' file displays do: colour quantized to 0..255 is
@@ -180,14 +187,14 @@ Status WriteDisplays(const std::vector<DisplayTarget>& displays, const Options& 
             if (c.kind == OutputChannel::Depth) {
               // Dithered by the pixel of the full image, as colour: a crop matches it.
               const float z = img.z[pixel];
-              px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantize(z, noExposure, o.depthQuantize, fx, fy, 4) : z;
+              px[k] = o.depthQuantize.one > 0 ? ExposeAndQuantizeInline(z, noExposure, o.depthQuantize, fx, fy, 4) : z;
             } else if (c.kind == OutputChannel::Aov) {
               // Quantized as colour is, without exposure; dither seeded past rgbaz's channels.
               const float v = aovOffset[k] >= 0 ? (*aovOf[k])[pixel * size_t(img.aovComps) + size_t(aovOffset[k])] : 0.f;
-              px[k] = ExposeAndQuantize(v, o, quantizeOf[k], fx, fy, 5 + int(k));
+              px[k] = ExposeAndQuantizeInline(v, o, quantizeOf[k], fx, fy, 5 + int(k));
             } else {
               const int ch = c.kind == OutputChannel::Alpha ? 3 : c.comp;
-              px[k] = ExposeAndQuantize(in[ch], o, cq, fx, fy, ch);
+              px[k] = ExposeAndQuantizeInline(in[ch], o, cq, fx, fy, ch);
             }
           }
         }

@@ -1,6 +1,7 @@
 #include "renderer/reyes/hider.h"
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <mutex>
@@ -51,6 +52,15 @@ int ClampedPixel(double v, int lo, int hi) {
   if (!(v < double(hi) + 1)) return hi;
   const int i = int(v);
   return double(i) > v ? i - 1 : i;
+}
+
+// --- perf22: std::nextafter(float(i), float(i - 1)), the last float before
+// pixel edge i, without the libm call for positive edges (once per pixel of
+// every bucket): the float one below in bits.
+float FloatBefore(int i) {
+  const float edge = float(i), previous = float(i - 1);
+  if (!(edge > 0 && previous < edge)) return std::nextafter(edge, previous);
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(edge) - 1);
 }
 
 struct RasterPoint {
@@ -192,7 +202,7 @@ class BucketRenderer {
   void FilterWith(const PixelFilter& f, std::vector<float>& rgba, std::vector<float>& aov, const FrameImage& img);
   // --- hider: clipping planes, the two nearest surfaces, output variables, depth filters
   bool Clipped(float x, float y, float z) const;
-  bool Occluded(const Box& b, const double r[4]) const;
+  bool Occluded(const Box& b, const double r[4], bool* unseen) const;
   void SetupTimeAndLens(SplitMix64& rng, size_t base);
   void SampleBlurredGrid(const Grid& g);
   void FlatShade(const Grid& g, const int v[4], float* c, float* o);
@@ -286,6 +296,17 @@ class BucketRenderer {
   const CsgNode* solid_ = nullptr;
   bool solidFrags_ = false;
   std::vector<const CsgNode*> csgInside_;
+  // --- perf22: SampleGrid's samples of a pixel inside a micropolygon's box.
+  std::vector<int> inBox_;
+  // --- perf22: the part of the sample rectangle (raster x0, x1, y0, y1)
+  // holding every sample that some own pixel's filter weighs: a sample of
+  // the margin beyond it (about half of the margin's under the default
+  // gaussian) cannot change the image, and the static hider neither samples
+  // it nor waits for it to be covered when culling. Everything when the
+  // filters' reach is not known exactly or samples blur.
+  float live_[4] = {-INFINITY, INFINITY, -INFINITY, INFINITY};
+  void SetLiveRegion(const FrameImage& img);
+  bool Live(float x, float y) const { return x >= live_[0] && x <= live_[1] && y >= live_[2] && y <= live_[3]; }
 };
 
 // Motion blur and depth of field: each sample of a pixel gets a time in the
@@ -327,11 +348,12 @@ void BucketRenderer::SetupSamples() {
   sx_.resize(n), sy_.resize(n);
   blurred_ = o_.shutter[1] > o_.shutter[0] || dofScale_ > 0;
   if (blurred_) time_.assign(n, o_.shutter[0]), lensX_.assign(n, 0.f), lensY_.assign(n, 0.f);
-  for (int y = rect_.y0; y < rect_.y1; ++y)
+  for (int y = rect_.y0; y < rect_.y1; ++y) {
+    const float lastY = FloatBefore(y + 1);
     for (int x = rect_.x0; x < rect_.x1; ++x) {
       SplitMix64 rng{PixelSeed(x, y)};
       const size_t base = (size_t(y - rect_.y0) * w_ + (x - rect_.x0)) * spp_;
-      const float lastX = std::nextafter(float(x + 1), float(x)), lastY = std::nextafter(float(y + 1), float(y));
+      const float lastX = FloatBefore(x + 1);
       // Sample k = b * xSamples + a is stratum (a, b), in k's order (the generator's).
       for (int b = 0, k = 0; b < o_.ySamples; ++b)
         for (int a = 0; a < o_.xSamples; ++a, ++k) {
@@ -346,6 +368,7 @@ void BucketRenderer::SetupSamples() {
         }
       if (blurred_) SetupTimeAndLens(rng, base);
     }
+  }
   if (blurred_ && dofScale_ > 0) OrderSamplesByLensRegion();
   if (blurred_ && o_.shutter[1] > o_.shutter[0]) OrderSamplesByTimeStratum();
   else timeStart_.clear();
@@ -357,6 +380,27 @@ void BucketRenderer::SetupSamples() {
   aovPool_.clear();
   aovTmp_.assign(size_t(aovComps_), 0.f), aovFlat_.assign(size_t(aovComps_), 0.f);
   if (o_.depthFilter == DepthFilter::Midpoint) z1_.assign(n, FLT_MAX), z2_.assign(n, FLT_MAX);
+}
+
+// A separable filter's weight is 0 beyond its half widths (FilterTable
+// tests its support exactly): a sample farther than them from every own
+// pixel centre (with a pad far beyond the rounding of the offsets) is
+// weighed by none.
+void BucketRenderer::SetLiveRegion(const FrameImage& img) {
+  live_[0] = live_[2] = -INFINITY, live_[1] = live_[3] = INFINITY;
+  if (blurred_) return;
+  float hx = 0, hy = 0;
+  const auto reach = [&](const PixelFilter& f) {
+    if (!TableOf(f).Separable()) return false;
+    hx = std::max(hx, f.xWidth * 0.5f), hy = std::max(hy, f.yWidth * 0.5f);
+    return true;
+  };
+  if (!reach(o_.filter)) return;
+  for (const FrameImage::Layer& layer : img.layers)
+    if (!reach(layer.filter)) return;
+  constexpr float kPad = 0.01f;
+  live_[0] = float(own_.x0) + 0.5f - hx - kPad, live_[1] = float(own_.x1) - 0.5f + hx + kPad;
+  live_[2] = float(own_.y0) + 0.5f - hy - kPad, live_[3] = float(own_.y1) - 0.5f + hy + kPad;
 }
 
 void BucketRenderer::OrderSamplesByLensRegion() { lens_.Build(rect_, spp_, sx_, sy_, lensX_, lensY_); }
@@ -416,6 +460,7 @@ void BucketRenderer::Render(int bucket, const std::vector<const Primitive*>& pri
     return;
   }
   SetupSamples();
+  SetLiveRegion(img);
   stats_.samples += int64_t(sx_.size());
   {
     PhaseTimer timer(stats_.processNs);
@@ -516,8 +561,9 @@ void BucketRenderer::DiceAndSample(const SplitNode& n) {
   };
   const int users = n.path ? n.Users() : 1;
   const GridCache::Key key{n.root, n.path};
-  if (p.attributes->cullHidden && Occluded(n.bound, n.raster)) {
-    ++stats_.occluded;
+  bool unseen = false;
+  if (p.attributes->cullHidden && Occluded(n.bound, n.raster, &unseen)) {
+    if (!unseen) ++stats_.occluded;
     cache_.Release(key, users);
   } else if (auto grid = cache_.Get(key, users, make); grid && !o_.hiderNull) {
     PhaseTimer timer(stats_.sampleNs);
@@ -567,10 +613,16 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   const bool oneSided = g.attributes->OneSided();
   const bool smooth = g.attributes->smoothShading;
   auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
+  // --- perf22: the sample positions through locals (Insert's stores could
+  // alias the members' data pointers for the compiler).
+  const float *const sxs = sx_.data(), *const sys = sy_.data();
+  inBox_.resize(size_t(spp_));
+  int* const inBox = inBox_.data();
   for (int j = 0; j + 1 < g.nv; ++j) {
     // A row whose box misses the bucket holds no micropolygon that reaches it.
     if (const float* b = rowBoxes ? &g.rowBox[size_t(j) * 4] : nullptr;
-        b && !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1))
+        b && !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1 && b[1] >= live_[0] &&
+               b[0] <= live_[1] && b[3] >= live_[2] && b[2] <= live_[3]))
       continue;
     for (int i = 0; i + 1 < g.nu; ++i) {
       // Corners counter-clockwise in (u, v): a (i,j), b (i+1,j), c (i+1,j+1), d (i,j+1).
@@ -582,8 +634,12 @@ void BucketRenderer::SampleGrid(const Grid& g) {
         minY = std::min(minY, ry[size_t(v[k])]), maxY = std::max(maxY, ry[size_t(v[k])]);
       }
       if (!(maxX >= rect_.x0 && minX < rect_.x1 && maxY >= rect_.y0 && minY < rect_.y1)) continue;
-      const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
-      const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
+      // --- perf22: of the samples in the box only the live ones matter (SetLiveRegion).
+      const float boxX0 = std::max(minX, live_[0]), boxX1 = std::min(maxX, live_[1]);
+      const float boxY0 = std::max(minY, live_[2]), boxY1 = std::min(maxY, live_[3]);
+      if (!(boxX0 <= boxX1 && boxY0 <= boxY1)) continue;
+      const int px0 = ClampedPixel(boxX0, rect_.x0, rect_.x1), px1 = ClampedPixel(boxX1, rect_.x0 - 1, rect_.x1 - 1);
+      const int py0 = ClampedPixel(boxY0, rect_.y0, rect_.y1), py1 = ClampedPixel(boxY1, rect_.y0 - 1, rect_.y1 - 1);
       float flatC[3] = {0, 0, 0}, flatO[3] = {0, 0, 0};
       // The quad as triangles (a,b,c) and (a,c,d), each sample in at most
       // one of them and of the grid's micropolygons (MicroTriangle). They
@@ -595,10 +651,19 @@ void BucketRenderer::SampleGrid(const Grid& g) {
       for (int py = py0; py <= py1; ++py)
         for (int px = px0; px <= px1; ++px) {
           const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
+          // --- perf22: outside the micropolygon's box a sample is in
+          // neither triangle: the pixel's samples inside it are gathered
+          // without a branch (the test passes about half of them, a branch
+          // on it mispredicts), then tested in order as before.
+          int inside = 0;
           for (int s = base; s < base + spp_; ++s) {
-            const float x = sx_[size_t(s)], y = sy_[size_t(s)];
-            // Outside the micropolygon's box a sample is in neither triangle.
-            if (x < minX || x > maxX || y < minY || y > maxY) continue;
+            const float x = sxs[s], y = sys[s];
+            inBox[inside] = s;
+            inside += !((x < boxX0) | (x > boxX1) | (y < boxY0) | (y > boxY1));
+          }
+          for (int k = 0; k < inside; ++k) {
+            const int s = inBox[k];
+            const float x = sxs[s], y = sys[s];
             if (!setUp) {
               tris[0] = MicroTriangle(Pt(v[0]), Pt(v[1]), Pt(v[2])), tris[1] = MicroTriangle(Pt(v[0]), Pt(v[2]), Pt(v[3]));
               if (!smooth) FlatShade(g, v, flatC, flatO);
@@ -1201,19 +1266,28 @@ bool BucketRenderer::Clipped(float x, float y, float z) const {
 // this bucket has an opaque surface nearer than the piece's nearest point
 // (its fragments would all be dropped by Insert). Not with the midpoint
 // depth filter, which wants the surfaces behind the nearest too.
-bool BucketRenderer::Occluded(const Box& b, const double r[4]) const {
+// --- perf22: samples that no filter weighs (SetLiveRegion) need no cover;
+// a piece reaching none of the others draws nothing here either (*unseen,
+// not counted as hidden).
+bool BucketRenderer::Occluded(const Box& b, const double r[4], bool* unseen) const {
+  *unseen = false;
   if (!o_.occlusionCulling || !z1_.empty()) return false;
   const int px0 = ClampedPixel(r[0], rect_.x0, rect_.x1), px1 = ClampedPixel(r[2], rect_.x0 - 1, rect_.x1 - 1);
   const int py0 = ClampedPixel(r[1], rect_.y0, rect_.y1), py1 = ClampedPixel(r[3], rect_.y0 - 1, rect_.y1 - 1);
   if (px0 > px1 || py0 > py1) return false;
   // A margin for the rounding of interpolated fragment depths.
   const float z = float(b.lo.z - 1e-5 * std::abs(b.lo.z));
+  bool covered = false;
   for (int py = py0; py <= py1; ++py)
     for (int px = px0; px <= px1; ++px) {
       const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
-      for (int s = base; s < base + spp_; ++s)
+      for (int s = base; s < base + spp_; ++s) {
+        if (!Live(sx_[size_t(s)], sy_[size_t(s)])) continue;
         if (!(opaqueZ_[size_t(s)] < z)) return false;
+        covered = true;
+      }
     }
+  *unseen = !covered;
   return true;
 }
 

@@ -115,9 +115,15 @@ TEST(ShrenderCli, StatsCountSamplesPerBucketAndPhases) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(Count(r.out, "samples"), 4 * 18 * 18 * 4) << r.out;
   EXPECT_EQ(Count(r.out, "micropolygons"), 32 * 32 / 1) << r.out;  // ShadingRate 1 over 32x32 pixels
-  // Every sample inside the image sees the square once: per bucket 17x17
-  // of its 18x18 pixels lie inside (the margin beyond the image's edge does not).
-  EXPECT_EQ(Count(r.out, "fragments"), 4 * 17 * 17 * 4) << r.out;
+  // Every sample inside the image that the filter weighs sees the square
+  // once: per bucket 17x17 of its 18x18 pixels lie inside (the margin
+  // beyond the image's edge does not), and of the inner margin's pixel the
+  // gaussian (radius 1) reaches the near stratum of each axis, 33 x 33
+  // strata; the far stratum only where the jitter puts it within the
+  // 0.01-pixel pad of that reach (about 2% of its 4 x 67).
+  const long long fragments = Count(r.out, "fragments");
+  EXPECT_GE(fragments, 4 * 33 * 33) << r.out;
+  EXPECT_LE(fragments, 4 * 33 * 33 + 4 * 67 / 10) << r.out;
   EXPECT_TRUE(std::regex_search(r.out, std::regex("wall: parse [0-9.]+ s, render [0-9.]+ s, write [0-9.]+ s; peak "
                                                   "memory [1-9][0-9.]* MB")))
       << r.out;
