@@ -42,7 +42,7 @@ namespace {
 // --- perf21: std::round (halves away from zero, the sign of a zero kept)
 // without the libm call it is at the baseline instruction set: once per
 // channel of every pixel, on the thread that writes the image.
-float RoundHalfAway(float v) {
+[[gnu::always_inline]] inline float RoundHalfAway(float v) {
   if (!(std::abs(v) < 8388608.f)) return std::round(v);  // 2^23 and beyond are integers (or inf, NaN)
   const float t = float(int(v));  // truncated, exactly
   const float r = v - t;          // the fraction, exactly

@@ -7,7 +7,7 @@
 
 #include <cstdint>
 #include <functional>
-#include <future>
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -30,8 +30,15 @@ class GridCache {
   void Release(const Key& key, int users);
 
  private:
+  // --- perf22: a grid being made, and whether it is (waited on with
+  // atomic wait, which makes no system call when nobody waits: a promise's
+  // set_value made one per shared grid).
+  struct Slot {
+    std::atomic<int> ready{0};
+    std::shared_ptr<const Grid> grid;
+  };
   struct Entry {
-    std::shared_future<std::shared_ptr<const Grid>> grid;
+    std::shared_ptr<Slot> grid;
     int remaining = 0;  // callers still to come
     bool made = true;   // false: only released so far, the next Get makes it
   };

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <mutex>
 #include <set>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/bucketing.h"
@@ -118,6 +121,27 @@ struct MicroTriangle {
     *la = e[0] / er[0], *lb = e[1] / er[1], *lc = e[2] / er[2];
     return true;
   }
+
+#if defined(__SSE2__)
+  // --- perf22: Weights' verdict for four samples at once (bit k: sample k
+  // is inside), lane by lane the same arithmetic and comparisons, so the
+  // same verdicts; the weights of the samples inside are Weights' own.
+  int Inside4(__m128 x, __m128 y) const {
+    if (degenerate) return 0;
+    const __m128 zero = _mm_setzero_ps();
+    __m128 inside = _mm_castsi128_ps(_mm_set1_epi32(-1));
+    for (int k = 0; k < 3; ++k) {
+      const __m128 e = _mm_sub_ps(_mm_mul_ps(_mm_set1_ps(dx[k]), _mm_sub_ps(y, _mm_set1_ps(lo[k].y))),
+                                  _mm_mul_ps(_mm_set1_ps(dy[k]), _mm_sub_ps(x, _mm_set1_ps(lo[k].x))));
+      // e == 0 ? onEdgeInside : (e > 0) == (er > 0)
+      const __m128 onEdge = _mm_cmpeq_ps(e, zero), positive = _mm_cmpgt_ps(e, zero);
+      const __m128 sameSide = er[k] > 0 ? positive : _mm_andnot_ps(positive, _mm_castsi128_ps(_mm_set1_epi32(-1)));
+      const __m128 edgeRule = onEdgeInside[k] ? onEdge : zero;
+      inside = _mm_and_ps(inside, _mm_or_ps(edgeRule, _mm_andnot_ps(onEdge, sameSide)));
+    }
+    return _mm_movemask_ps(inside);
+  }
+#endif
 };
 
 // MicroTriangle(a, b, c).Weights(x, y, ...) for a triangle that meets one
@@ -655,6 +679,38 @@ void BucketRenderer::SampleGrid(const Grid& g) {
           // neither triangle: the pixel's samples inside it are gathered
           // without a branch (the test passes about half of them, a branch
           // on it mispredicts), then tested in order as before.
+#if defined(__SSE2__)
+          // --- perf22: four samples at a time: which lie in the box, then
+          // which of those each triangle holds (MicroTriangle::Inside4); the
+          // samples found go through InsertSample in order, as below.
+          if (spp_ % 4 == 0) {
+            for (int c = base; c < base + spp_; c += 4) {
+              const __m128 X = _mm_loadu_ps(sxs + c), Y = _mm_loadu_ps(sys + c);
+              const __m128 out = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(X, _mm_set1_ps(boxX0)), _mm_cmpgt_ps(X, _mm_set1_ps(boxX1))),
+                                           _mm_or_ps(_mm_cmplt_ps(Y, _mm_set1_ps(boxY0)), _mm_cmpgt_ps(Y, _mm_set1_ps(boxY1))));
+              const int in = ~_mm_movemask_ps(out) & 0xf;
+              if (!in) continue;
+              if (!setUp) {
+                tris[0] = MicroTriangle(Pt(v[0]), Pt(v[1]), Pt(v[2])), tris[1] = MicroTriangle(Pt(v[0]), Pt(v[2]), Pt(v[3]));
+                if (!smooth) FlatShade(g, v, flatC, flatO);
+                setUp = true;
+              }
+              const int first = tris[0].Inside4(X, Y) & in;
+              const int second = (in & ~first) ? tris[1].Inside4(X, Y) & in & ~first : 0;
+              for (int bits = first | second; bits; bits &= bits - 1) {
+                const int k = __builtin_ctz(unsigned(bits)), s = c + k, tri = (first >> k) & 1 ? 0 : 1;
+                const int ia = v[0], ib = v[tri ? 2 : 1], ic = v[tri ? 3 : 2];
+                float l0 = 0, l1 = 0, l2 = 0;
+                (void)tris[tri].Weights(sxs[s], sys[s], &l0, &l1, &l2);
+                const float z = l0 * g.P[size_t(ia) * 3 + 2] + l1 * g.P[size_t(ib) * 3 + 2] + l2 * g.P[size_t(ic) * 3 + 2];
+                const int idx[3] = {ia, ib, ic};
+                const float l[3] = {l0, l1, l2};
+                InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
+              }
+            }
+            continue;
+          }
+#endif
           int inside = 0;
           for (int s = base; s < base + spp_; ++s) {
             const float x = sxs[s], y = sys[s];
@@ -1181,6 +1237,7 @@ void BucketRenderer::FilterWith(const PixelFilter& f, std::vector<float>& rgba, 
       const int base = ((py - rect_.y0) * w_ + (px - rect_.x0)) * spp_;
       for (int s = base; s < base + spp_; ++s) {
         const float sx = sx_[size_t(s)], sy = sy_[size_t(s)];
+        if (!Live(sx, sy)) continue;  // --- perf22: no filter weighs it (SetLiveRegion)
         const double c0 = color[size_t(s) * 3], c1 = color[size_t(s) * 3 + 1], c2 = color[size_t(s) * 3 + 2];
         const double a = alpha[size_t(s)];
         const auto add = [&](int x, int y, float w) {

@@ -18,10 +18,17 @@ std::shared_ptr<SplitNode> SplitTree::Root(const Primitive& p, const Box& b, std
 }
 
 void SplitTree::Expand(SplitNode& node) const {
-  std::call_once(node.once, [&] {
+  int state = node.decided.load(std::memory_order_acquire);
+  if (state == 2) return;
+  if (state == 0 && node.decided.compare_exchange_strong(state, 1, std::memory_order_acquire)) {
     Decide(node);
     node.visitors.reset();
-  });
+    node.decided.store(2, std::memory_order_release);
+    node.decided.notify_all();
+    return;
+  }
+  // Another bucket decides it: wait for its decision.
+  while ((state = node.decided.load(std::memory_order_acquire)) != 2) node.decided.wait(state, std::memory_order_acquire);
 }
 
 bool SplitTree::Drop(SplitNode& node, int bucket) {

@@ -49,7 +49,10 @@ struct SplitNode {
   // The visitors that do not cull it (ascending).
   std::shared_ptr<const std::vector<int>> kept;
   std::atomic<int> remaining{0};  // visits still to come
-  std::once_flag once;
+  // --- perf22: 0 undecided, 1 being decided, 2 decided (Expand). Not a
+  // std::once_flag: glibc's call_once makes a futex call for every node
+  // decided, waiters or not (about 2% of listing 2.1).
+  std::atomic<int> decided{0};
 
   bool KeptIn(int bucket) const;
   int Users() const { return kept ? int(kept->size()) : 0; }
