@@ -283,6 +283,77 @@ DVec3 SubdivFace::Eval(double u, double v) const {
   return {P[0], P[1], P[2]};
 }
 
+namespace {
+
+// --- texsub: FaceCoord's map from a sub-face's (u, v) to face coordinates
+// is bilinear (for quads the identity, for the sub-faces of an n-sided
+// face a scale and a shift, for a triangle's sub-faces the quad of a
+// corner, two edge midpoints and the centre), so its corners give its
+// derivatives everywhere.
+struct SubFaceMap {
+  double c00[2], c10[2], c01[2], c11[2];
+
+  explicit SubFaceMap(const SubdivFace& f) {
+    f.FaceCoord(0, 0, c00), f.FaceCoord(1, 0, c10), f.FaceCoord(0, 1, c01), f.FaceCoord(1, 1, c11);
+  }
+  // d(face coordinates)/du and /dv at (u, v).
+  void Jacobian(double u, double v, double du[2], double dv[2]) const {
+    for (int k = 0; k < 2; ++k) {
+      du[k] = (1 - v) * (c10[k] - c00[k]) + v * (c11[k] - c01[k]);
+      dv[k] = (1 - u) * (c01[k] - c00[k]) + u * (c11[k] - c10[k]);
+    }
+  }
+};
+
+// Whether OpenSubdiv's derivatives of face f are those of its points: on
+// regular (and bilinear) patches; an irregular face's surface is a tree of
+// patches ending in Gregory patches, whose derivatives OpenSubdiv gives
+// only approximately (half a percent off around a cube cage's corners).
+bool ExactDerivatives(const SubdivFace& f) {
+  const Bfr::Surface<double>& s = f.mesh->faces[size_t(f.face)].surface[0];
+  return s.IsRegular() || s.IsLinear();
+}
+
+// The limit point at (u, v) (as SubdivFace::Eval gives it) and its
+// derivatives along the sub-face's u and v, from one evaluation (the face
+// must have ExactDerivatives).
+void EvalWithDerivatives(const SubdivFace& f, const SubFaceMap& map, double u, double v, DVec3& P, DVec3& dPdu,
+                         DVec3& dPdv) {
+  const SubdivMesh::Face& face = f.mesh->faces[size_t(f.face)];
+  double uv[2], p[3], ds[3], dt[3], ju[2], jv[2];
+  f.FaceCoord(u, v, uv);
+  face.surface[0].Evaluate(uv, face.points[0].data(), PointDesc(3, f.mesh->stride[0]), p, ds, dt);
+  map.Jacobian(u, v, ju, jv);
+  P = DVec3(p[0], p[1], p[2]);
+  const DVec3 dS(ds[0], ds[1], ds[2]), dT(dt[0], dt[1], dt[2]);
+  dPdu = ju[0] * dS + ju[1] * dT;
+  dPdv = jv[0] * dS + jv[1] * dT;
+}
+
+}  // namespace
+
+void SubdivFace::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const {
+  if (!ExactDerivatives(*this)) return ParametricSurface::Derivatives(u, v, dPdu, dPdv);
+  DVec3 P;
+  EvalWithDerivatives(*this, SubFaceMap(*this), u, v, P, dPdu, dPdv);
+}
+
+void SubdivFace::EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P, DVec3* dPdu,
+                             DVec3* dPdv) const {
+  if ((!dPdu && !dPdv) || !ExactDerivatives(*this))
+    return ParametricSurface::EvalLattice(ua, ub, nu, va, vb, nv, P, dPdu, dPdv);
+  const SubFaceMap map(*this);
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double u = ua + (ub - ua) * i / (nu - 1), v = va + (vb - va) * j / (nv - 1);
+      const size_t at = size_t(j) * size_t(nu) + size_t(i);
+      DVec3 du, dv;
+      EvalWithDerivatives(*this, map, u, v, P[at], du, dv);
+      if (dPdu) dPdu[at] = du;
+      if (dPdv) dPdv[at] = dv;
+    }
+}
+
 bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int) {
   std::call_once(rate->once, [&] { ComputeRates(*this, camera, microSide, *rate); });
   const SubdivMesh::Face& f = mesh->faces[size_t(face)];

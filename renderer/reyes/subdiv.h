@@ -30,6 +30,12 @@ class SubdivFace : public ParametricSurface {
   int subFace = 0;  // quadrilateral sub-face of an n-sided face (0 for quads)
 
   DVec3 Eval(double u, double v) const override;
+  // --- texsub: on regular faces the limit surface's own derivatives
+  // (OpenSubdiv gives them with the point, at the cost of one evaluation)
+  // instead of the central differences' four more evaluations per point.
+  void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const override;
+  void EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P, DVec3* dPdu,
+                   DVec3* dPdv) const override;
   std::unique_ptr<ParametricSurface> Clone() const override { return std::make_unique<SubdivFace>(*this); }
   // Limit patches stay close to their control hull; a quarter of a lattice
   // cell (8x8 over the face) covers what they bulge between lattice points.
