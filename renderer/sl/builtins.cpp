@@ -303,18 +303,15 @@ void MatrixFromTo(CallContext& c, ArgRef* a, int) {
   if (SpaceToSpace(c, a[1].s[0], a[2].s[0], m)) SetM(a[0], 0, m);
 }
 
-// Grid differences (DiffU/DiffV) are in services.cpp.
-float GlobalF(CallContext& c, const char* name, int i) {
-  if (!c.state) return 0;
-  RegData* r = c.state->Global(name);
-  if (!r || r->f.empty()) return 0;
-  return r->f[r->varying ? size_t(i) : 0];
-}
+// Grid differences (DiffU/DiffV) are in services.cpp. The globals du and dv
+// are found once per call (by name: a search per point cost more than the
+// differences themselves).
 template <bool U>
 void DerivFn(CallContext& c, ArgRef* a, int) {
   int comps = Components(a[1].type);
+  const ArgRef delta = GlobalArg(c, U ? "du" : "dv");
   ForPoints(c, a[0], [&](int i) {
-    float d = U ? GlobalF(c, "du", i) : GlobalF(c, "dv", i);
+    float d = GetF(delta, i);
     for (int k = 0; k < comps; ++k) {
       float diff = U ? DiffU(c, a[1], i, k) : DiffV(c, a[1], i, k);
       a[0].f[size_t(i) * a[0].stride + k] = d != 0 ? diff / d : 0;
@@ -335,8 +332,10 @@ void DerivGeneral(CallContext& c, ArgRef* a, int) {
   });
 }
 void CalculateNormal(CallContext& c, ArgRef* a, int) {
+  const ArgRef duArg = GlobalArg(c, "du"), dvArg = GlobalArg(c, "dv");
+  const bool flip = c.state && c.state->flipCalculatedNormals;
   ForPoints(c, a[0], [&](int i) {
-    float du = GlobalF(c, "du", i), dv = GlobalF(c, "dv", i);
+    float du = GetF(duArg, i), dv = GetF(dvArg, i);
     Vec3 pu = DiffUT(c, a[1], i), pv = DiffVT(c, a[1], i);
     // A difference that collapses (a sphere's pole, where a row is one
     // point; below 1% of the other) is taken from the neighbouring row or column.
@@ -347,7 +346,6 @@ void CalculateNormal(CallContext& c, ArgRef* a, int) {
       pv = DiffVT(c, a[1], i % c.uSize + 1 < c.uSize ? i + 1 : i - 1);
     if (du != 0) pu /= du;
     if (dv != 0) pv /= dv;
-    const bool flip = c.state && c.state->flipCalculatedNormals;
     SetT(a[0], i, flip ? glm::cross(pv, pu) : glm::cross(pu, pv));
   });
 }
