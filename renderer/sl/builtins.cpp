@@ -312,8 +312,9 @@ void DerivFn(CallContext& c, ArgRef* a, int) {
   const ArgRef delta = GlobalArg(c, U ? "du" : "dv");
   ForPoints(c, a[0], [&](int i) {
     float d = GetF(delta, i);
+    const GridNeighbours grid(c, i);
     for (int k = 0; k < comps; ++k) {
-      float diff = U ? DiffU(c, a[1], i, k) : DiffV(c, a[1], i, k);
+      float diff = U ? grid.U(a[1], i, k) : grid.V(a[1], i, k);
       a[0].f[size_t(i) * a[0].stride + k] = d != 0 ? diff / d : 0;
     }
   });
@@ -336,14 +337,15 @@ void CalculateNormal(CallContext& c, ArgRef* a, int) {
   const bool flip = c.state && c.state->flipCalculatedNormals;
   ForPoints(c, a[0], [&](int i) {
     float du = GetF(duArg, i), dv = GetF(dvArg, i);
-    Vec3 pu = DiffUT(c, a[1], i), pv = DiffVT(c, a[1], i);
+    const GridNeighbours grid(c, i);
+    Vec3 pu = grid.UT(a[1], i), pv = grid.VT(a[1], i);
     // A difference that collapses (a sphere's pole, where a row is one
     // point; below 1% of the other) is taken from the neighbouring row or column.
     const float lu = glm::length(pu), lv = glm::length(pv);
     if (c.uSize > 1 && c.vSize > 1 && lu < 1e-2f * lv)
-      pu = DiffUT(c, a[1], i / c.uSize + 1 < c.vSize ? i + c.uSize : i - c.uSize);
+      pu = DiffUT(c, a[1], i + grid.vStep);
     else if (c.uSize > 1 && c.vSize > 1 && lv < 1e-2f * lu)
-      pv = DiffVT(c, a[1], i % c.uSize + 1 < c.uSize ? i + 1 : i - 1);
+      pv = DiffVT(c, a[1], i + grid.uStep);
     if (du != 0) pu /= du;
     if (dv != 0) pv /= dv;
     SetT(a[0], i, flip ? glm::cross(pv, pu) : glm::cross(pu, pv));

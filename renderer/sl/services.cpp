@@ -58,23 +58,9 @@ bool CallOptions::CheckAllUsed(CallContext& c, const std::string& fn, const std:
   return true;
 }
 
-// Forward differences along u (within a row) and v (between rows), backward
-// on the last column/row.
-float DiffU(const CallContext& c, const ArgRef& x, int i, int comp) {
-  if (c.uSize < 2 || !x.varying) return 0;
-  int col = i % c.uSize;
-  int j = col + 1 < c.uSize ? i + 1 : i - 1;
-  float d = x.f[size_t(j) * x.stride + comp] - x.f[size_t(i) * x.stride + comp];
-  return col + 1 < c.uSize ? d : -d;
-}
+float DiffU(const CallContext& c, const ArgRef& x, int i, int comp) { return GridNeighbours(c, i).U(x, i, comp); }
 
-float DiffV(const CallContext& c, const ArgRef& x, int i, int comp) {
-  if (c.vSize < 2 || !x.varying) return 0;
-  int row = i / c.uSize;
-  int j = row + 1 < c.vSize ? i + c.uSize : i - c.uSize;
-  float d = x.f[size_t(j) * x.stride + comp] - x.f[size_t(i) * x.stride + comp];
-  return row + 1 < c.vSize ? d : -d;
-}
+float DiffV(const CallContext& c, const ArgRef& x, int i, int comp) { return GridNeighbours(c, i).V(x, i, comp); }
 
 ArgRef GlobalArg(const CallContext& c, const char* name) {
   static float zero[16] = {};

@@ -36,16 +36,40 @@ class CallOptions {
   std::vector<CallOption> options_;
 };
 
-// Grid differences of component comp of x at point i along u and v (the
-// du*Du(x) / dv*Dv(x) of RenderMan), 0 without a grid topology.
+// The grid neighbours point i's differences are taken with: forward along u
+// (within a row) and v (between rows), backward on the last column/row.
+// Found once per point (its row and column cost an integer division) and
+// shared by every argument differenced there.
+struct GridNeighbours {
+  int uStep = 0, vStep = 0;  // index offsets of the neighbours (0: no differences that way)
+  bool uForward = true, vForward = true;
+
+  GridNeighbours(const CallContext& c, int i) {
+    if (c.uSize < 1) return;
+    const int row = i / c.uSize, col = i % c.uSize;
+    if (c.uSize >= 2) uForward = col + 1 < c.uSize, uStep = uForward ? 1 : -1;
+    if (c.vSize >= 2) vForward = row + 1 < c.vSize, vStep = vForward ? c.uSize : -c.uSize;
+  }
+  // Grid differences of component comp of x at point i along u and v (the
+  // du*Du(x) / dv*Dv(x) of RenderMan), 0 without a grid topology.
+  float U(const ArgRef& x, int i, int comp) const { return Diff(x, i, uStep, uForward, comp); }
+  float V(const ArgRef& x, int i, int comp) const { return Diff(x, i, vStep, vForward, comp); }
+  Vec3 UT(const ArgRef& x, int i) const { return {U(x, i, 0), U(x, i, 1), U(x, i, 2)}; }
+  Vec3 VT(const ArgRef& x, int i) const { return {V(x, i, 0), V(x, i, 1), V(x, i, 2)}; }
+
+ private:
+  static float Diff(const ArgRef& x, int i, int step, bool forward, int comp) {
+    if (step == 0 || !x.varying) return 0;
+    const float d = x.f[size_t(i + step) * x.stride + comp] - x.f[size_t(i) * x.stride + comp];
+    return forward ? d : -d;
+  }
+};
+
+// GridNeighbours' differences at one point.
 float DiffU(const CallContext& c, const ArgRef& x, int i, int comp);
 float DiffV(const CallContext& c, const ArgRef& x, int i, int comp);
-inline Vec3 DiffUT(const CallContext& c, const ArgRef& x, int i) {
-  return {DiffU(c, x, i, 0), DiffU(c, x, i, 1), DiffU(c, x, i, 2)};
-}
-inline Vec3 DiffVT(const CallContext& c, const ArgRef& x, int i) {
-  return {DiffV(c, x, i, 0), DiffV(c, x, i, 1), DiffV(c, x, i, 2)};
-}
+inline Vec3 DiffUT(const CallContext& c, const ArgRef& x, int i) { return GridNeighbours(c, i).UT(x, i); }
+inline Vec3 DiffVT(const CallContext& c, const ArgRef& x, int i) { return GridNeighbours(c, i).VT(x, i); }
 // An ArgRef over a global of the running shader (s, t, P, ...), or a zero
 // uniform float when the global is missing.
 ArgRef GlobalArg(const CallContext& c, const char* name);

@@ -240,8 +240,9 @@ void TextureBuiltin(CallContext& c, ArgRef* a, int count) {
     } else {
       s = GetF(sArg, i);
       t = GetF(tArg, i);
-      dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);
-      dsdy = DiffV(c, sArg, i, 0), dtdy = DiffV(c, tArg, i, 0);
+      const GridNeighbours grid(c, i);
+      dsdx = grid.U(sArg, i, 0), dtdx = grid.U(tArg, i, 0);
+      dsdy = grid.V(sArg, i, 0), dtdy = grid.V(tArg, i, 0);
     }
     float* out = a[0].f + size_t(i) * a[0].stride;
     if (uniformOptions) return FilteredLookup(file, uniform, fo, i, s, t, dsdx, dtdx, dsdy, dtdy, comps, out);
