@@ -14,26 +14,32 @@ void Put(std::vector<float>& a, int i, const DVec3& v) {
   a[size_t(i) * 3] = float(v.x), a[size_t(i) * 3 + 1] = float(v.y), a[size_t(i) * 3 + 2] = float(v.z);
 }
 
-// The forward difference along u (backward on the last column) at point i.
-DVec3 DiffU(const Grid& g, int i) {
-  const bool last = i % g.nu + 1 >= g.nu;
-  return last ? At(g.P, i) - At(g.P, i - 1) : At(g.P, i + 1) - At(g.P, i);
-}
-DVec3 DiffV(const Grid& g, int i) {
-  const bool last = i / g.nu + 1 >= g.nv;
-  return last ? At(g.P, i) - At(g.P, i - g.nu) : At(g.P, i + g.nu) - At(g.P, i);
+// P's difference at point i towards its neighbour i + step: forward, or
+// backward (P[i] - P[i + step]) for a step back on the last column or row.
+DVec3 Diff(const Grid& g, int i, int step) {
+  return step > 0 ? At(g.P, i + step) - At(g.P, i) : At(g.P, i) - At(g.P, i + step);
 }
 
-// dPdu x dPdv by grid differences, as the shading VM's calculatenormal()
-// computes it: a difference that collapses (below 1% of the other, as
-// along a sphere's pole) is taken from the neighbouring row or column.
-DVec3 DifferenceNormal(const Grid& g, int i) {
-  DVec3 pu = DiffU(g, i), pv = DiffV(g, i);
+// dPdu x dPdv by grid differences at point i (column col, row row), as the
+// shading VM's calculatenormal() computes it: a difference that collapses
+// (below 1% of the other, as along a sphere's pole) is taken from the
+// neighbouring row or column. The caller walks the grid by rows, so no
+// point's row and column cost a division.
+DVec3 DifferenceNormal(const Grid& g, int i, int col, int row) {
+  const int su = col + 1 >= g.nu ? -1 : 1, sv = row + 1 >= g.nv ? -g.nu : g.nu;
+  DVec3 pu = Diff(g, i, su), pv = Diff(g, i, sv);
   // Squared lengths: the same test (1% of the length is 1e-4 of its square) without two square roots per point.
   const double lu2 = glm::dot(pu, pu), lv2 = glm::dot(pv, pv);
-  if (lu2 < 1e-4 * lv2) pu = DiffU(g, i / g.nu + 1 < g.nv ? i + g.nu : i - g.nu);
-  else if (lv2 < 1e-4 * lu2) pv = DiffV(g, i % g.nu + 1 < g.nu ? i + 1 : i - 1);
+  if (lu2 < 1e-4 * lv2) pu = Diff(g, i + sv, su);
+  else if (lv2 < 1e-4 * lu2) pv = Diff(g, i + su, sv);
   return glm::cross(pu, pv);
+}
+
+// Calls f(i, DifferenceNormal at i) for every point, row by row.
+template <typename F>
+void ForDifferenceNormals(const Grid& g, F&& f) {
+  for (int row = 0, i = 0; row < g.nv; ++row)
+    for (int col = 0; col < g.nu; ++col, ++i) f(i, DifferenceNormal(g, i, col, row));
 }
 
 }  // namespace
@@ -59,17 +65,16 @@ Box DisplacedBound(const Primitive& p) {
 float NormalSign(const Grid& g) {
   if (g.nu < 2 || g.nv < 2) return 1;  // a row of points has no differences across it
   double sum = 0;
-  for (int i = 0; i < g.Size(); ++i) sum += glm::dot(DifferenceNormal(g, i), At(g.Ng, i));
+  ForDifferenceNormals(g, [&](int i, const DVec3& n) { sum += glm::dot(n, At(g.Ng, i)); });
   return sum < 0 ? -1.f : 1.f;
 }
 
 void RecomputeNg(Grid& g, float sign) {
   if (g.nu < 2 || g.nv < 2) return;
-  for (int i = 0; i < g.Size(); ++i) {
-    const DVec3 n = DifferenceNormal(g, i);
+  ForDifferenceNormals(g, [&](int i, const DVec3& n) {
     const double len = glm::length(n);
     if (len > 0 && std::isfinite(len)) Put(g.Ng, i, n * (double(sign) / len));
-  }
+  });
 }
 
 DVec3 ApplyDisplacement(Grid& g, float sign, const std::vector<float>& newP, const std::vector<float>& newN,
