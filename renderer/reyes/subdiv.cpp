@@ -36,6 +36,9 @@ struct SubdivMesh {
   struct Face {
     int index = 0;     // in the RIB's face list
     int subFaces = 1;  // quadrilateral sub-faces (n for an n-sided face, 1 for a quad)
+    // --- texsub: OpenSubdiv's derivatives are those of its points
+    // (FaceDerivativesExact).
+    bool exactDerivatives = false;
     Bfr::Surface<double> surface[3];  // per SubdivChannel
     std::vector<double> points[3];    // patch points per channel
     // Per sub-face, its four sides (v=0, u=1, v=1, u=0): the mesh edge or
@@ -75,6 +78,36 @@ void Evaluate(const SubdivMesh::Face& f, const SubdivMesh& m, SubdivChannel c, i
               const double uv[2], double* out) {
   const int k = int(c);
   f.surface[k].Evaluate(uv, f.points[k].data() + offset, PointDesc(comps, m.stride[k]), out);
+}
+
+// --- texsub: whether OpenSubdiv's derivatives of face f (its vertex
+// surface s) are those of its points. They are on regular (and bilinear)
+// patches; an irregular face's surface is a tree of patches, B-spline
+// patches but for Gregory patches at extraordinary vertices, whose
+// derivatives OpenSubdiv gives only approximately (half a percent off
+// around a cube cage's corners). So a Catmull-Clark quad irregular only
+// by creases is exact: each corner interior, of valence 4, not sharp, no
+// hole around it, with no crease or one running straight through it (two
+// opposite edges of one sharpness).
+bool FaceDerivativesExact(const Far::TopologyLevel& level, Sdc::SchemeType scheme, int f,
+                          const Bfr::Surface<double>& s) {
+  if (s.IsRegular() || s.IsLinear()) return true;
+  const auto corners = level.GetFaceVertices(f);
+  if (scheme != Sdc::SCHEME_CATMARK || corners.size() != 4) return false;
+  for (const int v : corners) {
+    const auto edges = level.GetVertexEdges(v);
+    if (level.IsVertexBoundary(v) || level.IsVertexNonManifold(v) || edges.size() != 4 ||
+        level.GetVertexSharpness(v) != 0)
+      return false;
+    for (const int g : level.GetVertexFaces(v))
+      if (level.IsFaceHole(g)) return false;
+    const float a = level.GetEdgeSharpness(edges[0]), b = level.GetEdgeSharpness(edges[1]);
+    const float c = level.GetEdgeSharpness(edges[2]), d = level.GetEdgeSharpness(edges[3]);
+    const bool smooth = a == 0 && b == 0 && c == 0 && d == 0;
+    const bool straight = (a > 0 && a == c && b == 0 && d == 0) || (b > 0 && b == d && a == 0 && c == 0);
+    if (!smooth && !straight) return false;
+  }
+  return true;
 }
 
 // OpenSubdiv reports through global callbacks; while a mesh is being built
@@ -305,14 +338,7 @@ struct SubFaceMap {
   }
 };
 
-// Whether OpenSubdiv's derivatives of face f are those of its points: on
-// regular (and bilinear) patches; an irregular face's surface is a tree of
-// patches ending in Gregory patches, whose derivatives OpenSubdiv gives
-// only approximately (half a percent off around a cube cage's corners).
-bool ExactDerivatives(const SubdivFace& f) {
-  const Bfr::Surface<double>& s = f.mesh->faces[size_t(f.face)].surface[0];
-  return s.IsRegular() || s.IsLinear();
-}
+bool ExactDerivatives(const SubdivFace& f) { return f.mesh->faces[size_t(f.face)].exactDerivatives; }
 
 // The limit point at (u, v) (as SubdivFace::Eval gives it) and its
 // derivatives along the sub-face's u and v, from one evaluation (the face
@@ -609,6 +635,7 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
       face.points[c].resize(size_t(face.surface[c].GetNumPatchPoints()) * size_t(mesh->stride[c]));
       face.surface[c].PreparePatchPoints(data[c].data(), desc, face.points[c].data(), desc);
     }
+    face.exactDerivatives = FaceDerivativesExact(refiner->GetLevel(0), scheme, f, face.surface[0]);
     const Bfr::Parameterization param = face.surface[0].GetParameterization();
     face.subFaces = param.HasSubFaces() || TriangleSubFaces(param) ? param.GetFaceSize() : 1;
     face.firstSub = mesh->subFaces;

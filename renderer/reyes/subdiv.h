@@ -30,9 +30,10 @@ class SubdivFace : public ParametricSurface {
   int subFace = 0;  // quadrilateral sub-face of an n-sided face (0 for quads)
 
   DVec3 Eval(double u, double v) const override;
-  // --- texsub: on regular faces the limit surface's own derivatives
-  // (OpenSubdiv gives them with the point, at the cost of one evaluation)
-  // instead of the central differences' four more evaluations per point.
+  // --- texsub: the limit surface's own derivatives (OpenSubdiv gives them
+  // with the point, at the cost of one evaluation) instead of the central
+  // differences' four more evaluations per point, on faces where they are
+  // exact (regular, or irregular only by creases: subdiv.cpp).
   void Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const override;
   void EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P, DVec3* dPdu,
                    DVec3* dPdv) const override;

@@ -1,10 +1,11 @@
 // texsub: the speed work on the bench scenes keeps what the renderer
 // computes. SubdivFace's derivatives come from OpenSubdiv's evaluation of
 // the limit surface (with the point) instead of central differences of
-// Eval: they must agree with those differences, taken here independently,
-// on regular faces, around extraordinary vertices, on the quadrilateral
-// sub-faces of an n-sided face and on a Loop triangle's sub-faces; and
-// the lattice's points must be Eval's to the bit.
+// Eval wherever OpenSubdiv's are exact: either way they must agree with
+// those differences, taken here independently, on regular faces, on
+// creased ones, around extraordinary vertices, on the quadrilateral
+// sub-faces of an n-sided face and on Loop triangles' sub-faces; and the
+// lattice's points must be Eval's to the bit.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -19,12 +20,14 @@ namespace shl::reyes {
 namespace {
 
 std::vector<std::unique_ptr<ParametricSurface>> Faces(const char* scheme, std::vector<int> counts,
-                                                      std::vector<int> indices, std::vector<float> points) {
+                                                      std::vector<int> indices, std::vector<float> points,
+                                                      std::vector<std::string> tags = {}, std::vector<int> nArgs = {},
+                                                      std::vector<int> ints = {}, std::vector<float> floats = {}) {
   ri::ParamList params;
   params.Add("P", ri::Declaration{ri::StorageClass::Vertex, ri::ParamType::Point}).floats = std::move(points);
   std::vector<std::unique_ptr<ParametricSurface>> faces;
   std::vector<std::string> warnings;
-  SubdivisionFaces(scheme, counts, indices, {}, {}, {}, {}, params, faces, warnings);
+  SubdivisionFaces(scheme, counts, indices, tags, nArgs, ints, floats, params, faces, warnings);
   EXPECT_TRUE(warnings.empty()) << warnings[0];
   return faces;
 }
@@ -109,6 +112,22 @@ TEST(TexsubSubdiv, RegularLoopTorusSubFacesHaveTheLimitSurfacesDerivatives) {
   Torus(8, 6, true, counts, indices, points);
   const auto faces = Faces("loop", counts, indices, points);
   EXPECT_EQ(faces.size(), 3u * 96u);
+  ExpectExactDerivatives(faces);
+}
+
+// Irregular only by creases (one infinitely sharp ring, one of sharpness
+// 2, as in scripts/bench-shrender's subdiv): OpenSubdiv's derivatives are
+// still exact, and the faces take them.
+TEST(TexsubSubdiv, CreasedTorusDerivativesAreTheLimitSurfacesOwn) {
+  std::vector<int> counts, indices;
+  std::vector<float> points;
+  const int nu = 8, nv = 6;
+  Torus(nu, nv, false, counts, indices, points);
+  std::vector<int> creases;
+  for (int i = 0; i <= nu; ++i) creases.push_back(i % nu);
+  for (int i = 0; i <= nu; ++i) creases.push_back((nv / 2) * nu + i % nu);
+  const auto faces = Faces("catmull-clark", counts, indices, points, {"crease", "crease"}, {nu + 1, 1, nu + 1, 1}, creases, {10, 2});
+  EXPECT_EQ(faces.size(), 48u);
   ExpectExactDerivatives(faces);
 }
 
