@@ -36,6 +36,9 @@ struct SubdivMesh {
   struct Face {
     int index = 0;     // in the RIB's face list
     int subFaces = 1;  // quadrilateral sub-faces (n for an n-sided face, 1 for a quad)
+    // --- texsub: OpenSubdiv's derivatives are those of its points
+    // (FaceDerivativesExact).
+    bool exactDerivatives = false;
     Bfr::Surface<double> surface[3];  // per SubdivChannel
     std::vector<double> points[3];    // patch points per channel
     // Per sub-face, its four sides (v=0, u=1, v=1, u=0): the mesh edge or
@@ -75,6 +78,36 @@ void Evaluate(const SubdivMesh::Face& f, const SubdivMesh& m, SubdivChannel c, i
               const double uv[2], double* out) {
   const int k = int(c);
   f.surface[k].Evaluate(uv, f.points[k].data() + offset, PointDesc(comps, m.stride[k]), out);
+}
+
+// --- texsub: whether OpenSubdiv's derivatives of face f (its vertex
+// surface s) are those of its points. They are on regular (and bilinear)
+// patches; an irregular face's surface is a tree of patches, B-spline
+// patches but for Gregory patches at extraordinary vertices, whose
+// derivatives OpenSubdiv gives only approximately (half a percent off
+// around a cube cage's corners). So a Catmull-Clark quad irregular only
+// by creases is exact: each corner interior, of valence 4, not sharp, no
+// hole around it, with no crease or one running straight through it (two
+// opposite edges of one sharpness).
+bool FaceDerivativesExact(const Far::TopologyLevel& level, Sdc::SchemeType scheme, int f,
+                          const Bfr::Surface<double>& s) {
+  if (s.IsRegular() || s.IsLinear()) return true;
+  const auto corners = level.GetFaceVertices(f);
+  if (scheme != Sdc::SCHEME_CATMARK || corners.size() != 4) return false;
+  for (const int v : corners) {
+    const auto edges = level.GetVertexEdges(v);
+    if (level.IsVertexBoundary(v) || level.IsVertexNonManifold(v) || edges.size() != 4 ||
+        level.GetVertexSharpness(v) != 0)
+      return false;
+    for (const int g : level.GetVertexFaces(v))
+      if (level.IsFaceHole(g)) return false;
+    const float a = level.GetEdgeSharpness(edges[0]), b = level.GetEdgeSharpness(edges[1]);
+    const float c = level.GetEdgeSharpness(edges[2]), d = level.GetEdgeSharpness(edges[3]);
+    const bool smooth = a == 0 && b == 0 && c == 0 && d == 0;
+    const bool straight = (a > 0 && a == c && b == 0 && d == 0) || (b > 0 && b == d && a == 0 && c == 0);
+    if (!smooth && !straight) return false;
+  }
+  return true;
 }
 
 // OpenSubdiv reports through global callbacks; while a mesh is being built
@@ -281,6 +314,70 @@ DVec3 SubdivFace::Eval(double u, double v) const {
   FaceCoord(u, v, uv);
   Evaluate(mesh->faces[size_t(face)], *mesh, SubdivChannel::Vertex, 0, 3, uv, P);
   return {P[0], P[1], P[2]};
+}
+
+namespace {
+
+// --- texsub: FaceCoord's map from a sub-face's (u, v) to face coordinates
+// is bilinear (for quads the identity, for the sub-faces of an n-sided
+// face a scale and a shift, for a triangle's sub-faces the quad of a
+// corner, two edge midpoints and the centre), so its corners give its
+// derivatives everywhere.
+struct SubFaceMap {
+  double c00[2], c10[2], c01[2], c11[2];
+
+  explicit SubFaceMap(const SubdivFace& f) {
+    f.FaceCoord(0, 0, c00), f.FaceCoord(1, 0, c10), f.FaceCoord(0, 1, c01), f.FaceCoord(1, 1, c11);
+  }
+  // d(face coordinates)/du and /dv at (u, v).
+  void Jacobian(double u, double v, double du[2], double dv[2]) const {
+    for (int k = 0; k < 2; ++k) {
+      du[k] = (1 - v) * (c10[k] - c00[k]) + v * (c11[k] - c01[k]);
+      dv[k] = (1 - u) * (c01[k] - c00[k]) + u * (c11[k] - c10[k]);
+    }
+  }
+};
+
+bool ExactDerivatives(const SubdivFace& f) { return f.mesh->faces[size_t(f.face)].exactDerivatives; }
+
+// The limit point at (u, v) (as SubdivFace::Eval gives it) and its
+// derivatives along the sub-face's u and v, from one evaluation (the face
+// must have ExactDerivatives).
+void EvalWithDerivatives(const SubdivFace& f, const SubFaceMap& map, double u, double v, DVec3& P, DVec3& dPdu,
+                         DVec3& dPdv) {
+  const SubdivMesh::Face& face = f.mesh->faces[size_t(f.face)];
+  double uv[2], p[3], ds[3], dt[3], ju[2], jv[2];
+  f.FaceCoord(u, v, uv);
+  face.surface[0].Evaluate(uv, face.points[0].data(), PointDesc(3, f.mesh->stride[0]), p, ds, dt);
+  map.Jacobian(u, v, ju, jv);
+  P = DVec3(p[0], p[1], p[2]);
+  const DVec3 dS(ds[0], ds[1], ds[2]), dT(dt[0], dt[1], dt[2]);
+  dPdu = ju[0] * dS + ju[1] * dT;
+  dPdv = jv[0] * dS + jv[1] * dT;
+}
+
+}  // namespace
+
+void SubdivFace::Derivatives(double u, double v, DVec3& dPdu, DVec3& dPdv) const {
+  if (!ExactDerivatives(*this)) return ParametricSurface::Derivatives(u, v, dPdu, dPdv);
+  DVec3 P;
+  EvalWithDerivatives(*this, SubFaceMap(*this), u, v, P, dPdu, dPdv);
+}
+
+void SubdivFace::EvalLattice(double ua, double ub, int nu, double va, double vb, int nv, DVec3* P, DVec3* dPdu,
+                             DVec3* dPdv) const {
+  if ((!dPdu && !dPdv) || !ExactDerivatives(*this))
+    return ParametricSurface::EvalLattice(ua, ub, nu, va, vb, nv, P, dPdu, dPdv);
+  const SubFaceMap map(*this);
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double u = ua + (ub - ua) * i / (nu - 1), v = va + (vb - va) * j / (nv - 1);
+      const size_t at = size_t(j) * size_t(nu) + size_t(i);
+      DVec3 du, dv;
+      EvalWithDerivatives(*this, map, u, v, P[at], du, dv);
+      if (dPdu) dPdu[at] = du;
+      if (dPdv) dPdv[at] = dv;
+    }
 }
 
 bool SubdivFace::SetDiceRate(const Camera& camera, double microSide, int) {
@@ -538,6 +635,7 @@ void SubdivisionFaces(std::string_view schemeName, ri::Ints nVertices, ri::Ints 
       face.points[c].resize(size_t(face.surface[c].GetNumPatchPoints()) * size_t(mesh->stride[c]));
       face.surface[c].PreparePatchPoints(data[c].data(), desc, face.points[c].data(), desc);
     }
+    face.exactDerivatives = FaceDerivativesExact(refiner->GetLevel(0), scheme, f, face.surface[0]);
     const Bfr::Parameterization param = face.surface[0].GetParameterization();
     face.subFaces = param.HasSubFaces() || TriangleSubFaces(param) ? param.GetFaceSize() : 1;
     face.firstSub = mesh->subFaces;
