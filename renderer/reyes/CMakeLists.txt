@@ -55,6 +55,8 @@ target_sources(shl_reyes PRIVATE levelofdetail.cpp)
 target_sources(shl_reyes PRIVATE patchorder.cpp)
 # --- dof: depth of field, the samples grouped by lens region
 target_sources(shl_reyes PRIVATE lensregions.cpp)
+# --- blur: the depth below which a still micropolygon under depth of field hides nothing
+target_sources(shl_reyes PRIVATE blurdepth.cpp)
 # --- cracks: patch borders stitched to their neighbours'
 target_sources(shl_reyes PRIVATE patchedges.cpp)
 target_sources(shl_reyes PRIVATE csg.cpp solids.cpp)  # --- cracks: SolidBegin/SolidEnd (CSG)

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <set>
 
+#include "renderer/reyes/blurdepth.h"
 #include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/cull.h"
@@ -834,6 +835,17 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           still[c] = cam_.ToRaster(P);
           if (dofScale_ > 0 && blurred_) stillShift[c] = dofScale_ * (invFocus - 1 / P.z);
         }
+      // A sample whose nearest opaque depth is at or before depthFloor keeps
+      // nothing of a still micropolygon: it skips the exact test (blurdepth.h).
+      float depthFloor = -FLT_MAX;
+      if (keys == 1 && z1_.empty()) {
+        double p[4][2], k[4][2];
+        float z[4];
+        for (int c = 0; c < 4; ++c)
+          p[c][0] = still[c].x, p[c][1] = still[c].y, k[c][0] = stillShift[c] * xScale, k[c][1] = -stillShift[c] * yScale,
+          z[c] = float(keyP_[size_t(c)].z);
+        depthFloor = StillQuadDepthFloor(p, k, z);
+      }
       // The intervals: strata [iv * kTimeStrata / intervals, (iv + 1) *
       // kTimeStrata / intervals) when moving, else the one whole shutter.
       const int intervals = moving ? gridIntervals : 1, strataPerInterval = kTimeStrata / intervals;
@@ -878,6 +890,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // callers pass what they hold at hand, so that the sample's own
         // arrays are read only where it has nothing nearer.
         auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
+          if (opaqueZ_[size_t(s)] <= depthFloor) return;
           if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
