@@ -49,13 +49,14 @@ void LensRegions::Build(const Rect& rect, int spp, const std::vector<float>& sx,
     if (const Range& b = bounds_[size_t(r)]; b.lx0 <= b.lx1)
       widen(columns_[size_t(r % kRegions)], b.lx0, b.lx1), widen(rows_[size_t(r / kRegions)], b.ly0, b.ly1);
   for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
-  order_.resize(n), x_.resize(n), y_.resize(n), lx_.resize(n), ly_.resize(n);
+  // (Spare entries past the end for ForCandidates' masked lanes.)
+  order_.resize(n), x_.resize(n + kLanes), y_.resize(n + kLanes), lx_.resize(n + kLanes), ly_.resize(n + kLanes);
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (size_t s = 0; s < n; ++s) {  // in sample order within a pixel
     const size_t at = size_t(fill[size_t(key[s])]++);
     order_[at] = int(s), x_[at] = sx[s], y_[at] = sy[s], lx_[at] = lensX[s], ly_[at] = lensY[s];
   }
-  candidates_.resize(size_t(w_) * spp);
+  candidates_.resize(n + kLanes);
 }
 
 }  // namespace shl::reyes

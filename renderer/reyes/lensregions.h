@@ -62,24 +62,31 @@ class LensRegions {
   // row and in the order of the samples within a pixel.
   template <typename Test>
   void ForCandidates(int r, int px0, int px1, int py0, int py1, const LensFootprint& f, Test&& test) {
+    // A row holds a few of the region's samples (about one a pixel): they
+    // are looked at four at a time, the lanes past the row's end masked
+    // off (the arrays end in kLanes spare entries), so that a row costs one
+    // or two passes whose count the branch predictor guesses, and the
+    // passes of all rows are gathered before the first test. A branch on
+    // a test that passes a fraction of the samples would mispredict: the
+    // passes are gathered with arithmetic instead.
     int* candidates = candidates_.data();
+    int n = 0;
+    const float xLo = f.lo[0] - f.pad, xHi = f.hi[0] + f.pad, yLo = f.lo[1] - f.pad, yHi = f.hi[1] + f.pad;
     for (int py = py0; py <= py1; ++py) {
       const size_t row = (size_t(r) * h_ + size_t(py - y0_)) * w_;
       const int first = start_[row + size_t(px0 - x0_)], last = start_[row + size_t(px1 - x0_) + 1];
-      int n = 0;
-      for (int k = first; k < last; ++k) {
-        const float lx = lx_[size_t(k)], ly = ly_[size_t(k)], x = x_[size_t(k)], y = y_[size_t(k)];
-        const float ax = std::abs(lx), ay = std::abs(ly);
-        candidates[n] = k;
-        // A branch on a test that passes a fraction of the samples would
-        // mispredict: the passes are gathered with arithmetic instead.
-        n += (x >= f.lo[0] + f.mid[0] * lx - f.half[0] * ax - f.pad) & (x <= f.hi[0] + f.mid[0] * lx + f.half[0] * ax + f.pad) &
-             (y >= f.lo[1] + f.mid[1] * ly - f.half[1] * ay - f.pad) & (y <= f.hi[1] + f.mid[1] * ly + f.half[1] * ay + f.pad);
-      }
-      for (int i = 0; i < n; ++i) {
-        const size_t k = size_t(candidates[i]);
-        test(order_[k], x_[k], y_[k], lx_[k], ly_[k]);
-      }
+      for (int k = first; k < last; k += kLanes)
+        for (int j = 0; j < kLanes; ++j) {
+          const size_t i = size_t(k + j);
+          const float lx = lx_[i], ly = ly_[i], x = x_[i], y = y_[i];
+          const float mx = f.mid[0] * lx, hx = f.half[0] * std::abs(lx), my = f.mid[1] * ly, hy = f.half[1] * std::abs(ly);
+          candidates[n] = k + j;
+          n += (k + j < last) & (x >= xLo + mx - hx) & (x <= xHi + mx + hx) & (y >= yLo + my - hy) & (y <= yHi + my + hy);
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+      const size_t k = size_t(candidates[i]);
+      test(order_[k], x_[k], y_[k], lx_[k], ly_[k]);
     }
   }
 
@@ -100,7 +107,8 @@ class LensRegions {
     *l0 = i.l0, *l1 = i.l1;
     return i.l0 <= i.l1;
   }
-  std::vector<int> candidates_;           // one row's passes
+  std::vector<int> candidates_;           // one region's passes
+  static constexpr int kLanes = 4;
 };
 
 }  // namespace shl::reyes
