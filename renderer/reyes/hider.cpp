@@ -748,15 +748,26 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
   const bool moving = keys > 1 && !timeStart_.empty();  // samples ordered by time stratum
   keyP_.resize(size_t(keys) * 4);
-  // Corner c of the current micropolygon at time t (linear between keys).
-  auto cornerAt = [&](float t, int c) {
-    if (keys == 1 || t <= g.motionTimes[0]) return keyP_[size_t(c)];
-    if (t >= g.motionTimes.back()) return keyP_[size_t(keys - 1) * 4 + c];
+  // Where time t falls among the keys: between key k and k + 1 at
+  // fraction f, or (f < 0) at key k itself. Found once per sample for the
+  // four corners.
+  struct KeyTime {
+    int k;
+    double f;
+  };
+  auto keyTimeAt = [&](float t) {
+    if (keys == 1 || t <= g.motionTimes[0]) return KeyTime{0, -1};
+    if (t >= g.motionTimes.back()) return KeyTime{keys - 1, -1};
     int k = 0;
     while (k + 2 < keys && t >= g.motionTimes[size_t(k) + 1]) ++k;
-    const double f = (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)]);
-    return keyP_[size_t(k) * 4 + c] * (1 - f) + keyP_[size_t(k + 1) * 4 + c] * f;
+    return KeyTime{k, (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)])};
   };
+  // Corner c of the current micropolygon then (linear between keys).
+  auto cornerWhen = [&](const KeyTime& at, int c) {
+    if (at.f < 0) return keyP_[size_t(at.k) * 4 + c];
+    return keyP_[size_t(at.k) * 4 + c] * (1 - at.f) + keyP_[size_t(at.k + 1) * 4 + c] * at.f;
+  };
+  auto cornerAt = [&](float t, int c) { return cornerWhen(keyTimeAt(t), c); };
   // The corners at time t projected: their box grown into *box (x0, y0, x1,
   // y1), their largest circle of confusion into *coc; true when one is
   // behind the eye.
@@ -902,8 +913,9 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
           }
+          const KeyTime when = keys > 1 ? keyTimeAt(t) : KeyTime{0, -1};
           for (int c = 0; c < 4 && keys > 1; ++c) {
-            const DVec3 P = cornerAt(t, c);
+            const DVec3 P = cornerWhen(when, c);
             DVec3 q = cam_.ToRaster(P);
             if (dofScale_ > 0 && blurred_) {
               const double d = dofScale_ * (invFocus - 1 / P.z);
