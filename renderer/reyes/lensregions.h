@@ -15,6 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <vector>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "renderer/reyes/bucketing.h"
 
@@ -72,10 +75,33 @@ class LensRegions {
     int* candidates = candidates_.data();
     int n = 0;
     const float xLo = f.lo[0] - f.pad, xHi = f.hi[0] + f.pad, yLo = f.lo[1] - f.pad, yHi = f.hi[1] + f.pad;
+#ifdef __SSE2__
+    // With SSE2 (every x86-64) the four lanes are one vector, and their
+    // passes are written at once: lane j's index goes to slot j's rank
+    // among the passes (kCompact), the count is the passes' number.
+    const __m128 vxLo = _mm_set1_ps(xLo), vxHi = _mm_set1_ps(xHi), vyLo = _mm_set1_ps(yLo), vyHi = _mm_set1_ps(yHi);
+    const __m128 midX = _mm_set1_ps(f.mid[0]), halfX = _mm_set1_ps(f.half[0]);
+    const __m128 midY = _mm_set1_ps(f.mid[1]), halfY = _mm_set1_ps(f.half[1]);
+    const __m128 signBit = _mm_set1_ps(-0.0f);
+#endif
     for (int py = py0; py <= py1; ++py) {
       const size_t row = (size_t(r) * h_ + size_t(py - y0_)) * w_;
       const int first = start_[row + size_t(px0 - x0_)], last = start_[row + size_t(px1 - x0_) + 1];
-      for (int k = first; k < last; k += kLanes)
+      for (int k = first; k < last; k += kLanes) {
+#ifdef __SSE2__
+        const size_t i = size_t(k);
+        const __m128 lx = _mm_loadu_ps(&lx_[i]), ly = _mm_loadu_ps(&ly_[i]), x = _mm_loadu_ps(&x_[i]), y = _mm_loadu_ps(&y_[i]);
+        const __m128 mx = _mm_mul_ps(midX, lx), hx = _mm_mul_ps(halfX, _mm_andnot_ps(signBit, lx));
+        const __m128 my = _mm_mul_ps(midY, ly), hy = _mm_mul_ps(halfY, _mm_andnot_ps(signBit, ly));
+        __m128 in = _mm_and_ps(_mm_cmpge_ps(x, _mm_sub_ps(_mm_add_ps(vxLo, mx), hx)),
+                               _mm_cmple_ps(x, _mm_add_ps(_mm_add_ps(vxHi, mx), hx)));
+        in = _mm_and_ps(in, _mm_cmpge_ps(y, _mm_sub_ps(_mm_add_ps(vyLo, my), hy)));
+        in = _mm_and_ps(in, _mm_cmple_ps(y, _mm_add_ps(_mm_add_ps(vyHi, my), hy)));
+        const int mask = _mm_movemask_ps(in) & kLaneMask[std::min(last - k, kLanes)];
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(candidates + n),
+                         _mm_add_epi32(_mm_set1_epi32(k), _mm_load_si128(reinterpret_cast<const __m128i*>(kCompact[mask]))));
+        n += kCount[mask];
+#else
         for (int j = 0; j < kLanes; ++j) {
           const size_t i = size_t(k + j);
           const float lx = lx_[i], ly = ly_[i], x = x_[i], y = y_[i];
@@ -83,6 +109,8 @@ class LensRegions {
           candidates[n] = k + j;
           n += (k + j < last) & (x >= xLo + mx - hx) & (x <= xHi + mx + hx) & (y >= yLo + my - hy) & (y <= yHi + my + hy);
         }
+#endif
+      }
     }
     for (int i = 0; i < n; ++i) {
       const size_t k = size_t(candidates[i]);
@@ -109,6 +137,13 @@ class LensRegions {
   }
   std::vector<int> candidates_;           // one region's passes
   static constexpr int kLanes = 4;
+  // For a mask of passing lanes: the lanes in order (the rest 0), their
+  // number, and the mask of the first m lanes (m = 0..4).
+  alignas(16) static constexpr int kCompact[16][4] = {
+      {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+      {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+  static constexpr int kCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  static constexpr int kLaneMask[kLanes + 1] = {0, 1, 3, 7, 15};
 };
 
 }  // namespace shl::reyes
