@@ -7,6 +7,7 @@
 #include <set>
 
 #include "renderer/reyes/blurdepth.h"
+#include "renderer/reyes/blurlanes.h"
 #include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/cull.h"
@@ -385,7 +386,9 @@ void BucketRenderer::OrderSamplesByTimeStratum() {
     timeStart_[size_t(kTimeStrata) * pixels + p] = at;
     for (int k = 0; k < spp_; ++k) timeOrder_[size_t(fill[stratum[size_t(k)]]++)] = p * spp_ + k;
   }
-  timeX_.resize(timeOrder_.size()), timeY_.resize(timeOrder_.size()), timeT_.resize(timeOrder_.size());
+  // (Spare entries past the end for SampleBlurredGrid's masked lanes.)
+  const size_t spare = timeOrder_.size() + kSampleLanes;
+  timeX_.resize(spare), timeY_.resize(spare), timeT_.resize(spare);
   for (size_t k = 0; k < timeOrder_.size(); ++k) {
     const size_t s = size_t(timeOrder_[k]);
     timeX_[k] = sx_[s], timeY_[k] = sy_[s], timeT_[k] = time_[s];
@@ -1017,29 +1020,66 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               lo[axis] = quick.lo[axis] - kLinePad, dLo[axis] = quick.dLo[axis], hi[axis] = quick.hi[axis] + kLinePad,
               dHi[axis] = quick.dHi[axis];
           }
-          const double tA = ta, invSpan = quick.usable ? quick.invSpan : 0;
-          candidates_.resize(size_t(spp_));
+          // The tests in float, grown by a pad far beyond their rounding
+          // (the lines' u is off by a few float ulps of 1): still
+          // conservative, so the same samples reach testSampleAt.
+          float lineLo[2], lineDLo[2], lineHi[2], lineDHi[2];
+          for (int axis = 0; axis < 2; ++axis) {
+            const double pad = quick.usable ? 1e-6 * (std::abs(lo[axis]) + std::abs(hi[axis]) + std::abs(dLo[axis]) +
+                                                      std::abs(dHi[axis]))
+                                            : 0;
+            lineLo[axis] = float(lo[axis] - pad), lineHi[axis] = float(hi[axis] + pad);
+            lineDLo[axis] = float(dLo[axis]), lineDHi[axis] = float(dHi[axis]);
+          }
+          const float tA = ta, invSpan = quick.usable ? float(quick.invSpan) : 0.f;
+          // Every pixel's passes are gathered first (blurlanes.h: a pixel
+          // holds about one sample of the interval), then tested in order.
+          candidates_.resize(pixels * size_t(spp_) + kSampleLanes);
           int* candidates = candidates_.data();
+          int n = 0;
+#ifdef __SSE2__
+          const __m128 vbx0 = _mm_set1_ps(bx0), vbx1 = _mm_set1_ps(bx1), vby0 = _mm_set1_ps(by0), vby1 = _mm_set1_ps(by1);
+          const __m128 vLoX = _mm_set1_ps(lineLo[0]), vDLoX = _mm_set1_ps(lineDLo[0]), vHiX = _mm_set1_ps(lineHi[0]),
+                       vDHiX = _mm_set1_ps(lineDHi[0]);
+          const __m128 vLoY = _mm_set1_ps(lineLo[1]), vDLoY = _mm_set1_ps(lineDLo[1]), vHiY = _mm_set1_ps(lineHi[1]),
+                       vDHiY = _mm_set1_ps(lineDHi[1]);
+          const __m128 vtA = _mm_set1_ps(tA), vInvSpan = _mm_set1_ps(invSpan), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+#endif
           for (int py = py0; py <= py1; ++py)
             for (int px = px0; px <= px1; ++px) {
               const size_t at = size_t(py - rect_.y0) * w_ + (px - rect_.x0);
-              int n = 0;
-              for (int k = first[at]; k < last[at]; ++k) {
-                const float x = timeX_[size_t(k)], y = timeY_[size_t(k)];
-                const double u = std::clamp((double(timeT_[size_t(k)]) - tA) * invSpan, 0.0, 1.0);
-                candidates[n] = k;
-                n += (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) & (x >= lo[0] + u * dLo[0]) &
-                     (x <= hi[0] + u * dHi[0]) & (y >= lo[1] + u * dLo[1]) & (y <= hi[1] + u * dHi[1]);
-              }
-              // The positions and time at hand in time order; the lens
-              // point only where there is depth of field (0 otherwise).
-              for (int i = 0; i < n; ++i) {
-                const size_t k = size_t(candidates[i]);
-                const int s = timeOrder_[k];
-                testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
-                             dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+              const int end = last[at];
+              for (int k = first[at]; k < end; k += kSampleLanes) {
+#ifdef __SSE2__
+                const __m128 x = _mm_loadu_ps(&timeX_[size_t(k)]), y = _mm_loadu_ps(&timeY_[size_t(k)]);
+                const __m128 u = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(&timeT_[size_t(k)]), vtA), vInvSpan), zero), one);
+                __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(x, vbx0), _mm_cmple_ps(x, vbx1)),
+                                       _mm_and_ps(_mm_cmpge_ps(y, vby0), _mm_cmple_ps(y, vby1)));
+                in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(x, _mm_add_ps(vLoX, _mm_mul_ps(u, vDLoX))),
+                                               _mm_cmple_ps(x, _mm_add_ps(vHiX, _mm_mul_ps(u, vDHiX)))));
+                in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(y, _mm_add_ps(vLoY, _mm_mul_ps(u, vDLoY))),
+                                               _mm_cmple_ps(y, _mm_add_ps(vHiY, _mm_mul_ps(u, vDHiY)))));
+                n = AppendLanes(candidates, n, k, _mm_movemask_ps(in) & FirstLanes(end - k));
+#else
+                for (int j = 0; j < kSampleLanes; ++j) {
+                  const size_t i = size_t(k + j);
+                  const float x = timeX_[i], y = timeY_[i], u = std::clamp((timeT_[i] - tA) * invSpan, 0.f, 1.f);
+                  candidates[n] = k + j;
+                  n += (k + j < end) & (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) &
+                       (x >= lineLo[0] + u * lineDLo[0]) & (x <= lineHi[0] + u * lineDHi[0]) &
+                       (y >= lineLo[1] + u * lineDLo[1]) & (y <= lineHi[1] + u * lineDHi[1]);
+                }
+#endif
               }
             }
+          // The positions and time at hand in time order; the lens point
+          // only where there is depth of field (0 otherwise).
+          for (int i = 0; i < n; ++i) {
+            const size_t k = size_t(candidates[i]);
+            const int s = timeOrder_[k];
+            testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
+                         dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+          }
           continue;
         }
         for (int py = py0; py <= py1; ++py)

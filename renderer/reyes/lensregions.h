@@ -15,10 +15,8 @@
 #include <algorithm>
 #include <cmath>
 #include <vector>
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
 
+#include "renderer/reyes/blurlanes.h"
 #include "renderer/reyes/bucketing.h"
 
 namespace shl::reyes {
@@ -77,8 +75,7 @@ class LensRegions {
     const float xLo = f.lo[0] - f.pad, xHi = f.hi[0] + f.pad, yLo = f.lo[1] - f.pad, yHi = f.hi[1] + f.pad;
 #ifdef __SSE2__
     // With SSE2 (every x86-64) the four lanes are one vector, and their
-    // passes are written at once: lane j's index goes to slot j's rank
-    // among the passes (kCompact), the count is the passes' number.
+    // passes are written at once (blurlanes.h).
     const __m128 vxLo = _mm_set1_ps(xLo), vxHi = _mm_set1_ps(xHi), vyLo = _mm_set1_ps(yLo), vyHi = _mm_set1_ps(yHi);
     const __m128 midX = _mm_set1_ps(f.mid[0]), halfX = _mm_set1_ps(f.half[0]);
     const __m128 midY = _mm_set1_ps(f.mid[1]), halfY = _mm_set1_ps(f.half[1]);
@@ -97,10 +94,7 @@ class LensRegions {
                                _mm_cmple_ps(x, _mm_add_ps(_mm_add_ps(vxHi, mx), hx)));
         in = _mm_and_ps(in, _mm_cmpge_ps(y, _mm_sub_ps(_mm_add_ps(vyLo, my), hy)));
         in = _mm_and_ps(in, _mm_cmple_ps(y, _mm_add_ps(_mm_add_ps(vyHi, my), hy)));
-        const int mask = _mm_movemask_ps(in) & kLaneMask[std::min(last - k, kLanes)];
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(candidates + n),
-                         _mm_add_epi32(_mm_set1_epi32(k), _mm_load_si128(reinterpret_cast<const __m128i*>(kCompact[mask]))));
-        n += kCount[mask];
+        n = AppendLanes(candidates, n, k, _mm_movemask_ps(in) & FirstLanes(last - k));
 #else
         for (int j = 0; j < kLanes; ++j) {
           const size_t i = size_t(k + j);
@@ -136,14 +130,7 @@ class LensRegions {
     return i.l0 <= i.l1;
   }
   std::vector<int> candidates_;           // one region's passes
-  static constexpr int kLanes = 4;
-  // For a mask of passing lanes: the lanes in order (the rest 0), their
-  // number, and the mask of the first m lanes (m = 0..4).
-  alignas(16) static constexpr int kCompact[16][4] = {
-      {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
-      {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
-  static constexpr int kCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-  static constexpr int kLaneMask[kLanes + 1] = {0, 1, 3, 7, 15};
+  static constexpr int kLanes = kSampleLanes;
 };
 
 }  // namespace shl::reyes
