@@ -34,7 +34,7 @@ double WeightSumDeficit(const double p[4][2], int a, int b, int c, double wobble
 
 }  // namespace
 
-float StillQuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4]) {
+float QuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4], double bend) {
   constexpr float kNone = -std::numeric_limits<float>::infinity();
   double wobble = 0, magnitude = 0;
   for (int axis = 0; axis < 2; ++axis) {
@@ -43,8 +43,8 @@ float StillQuadDepthFloor(const double p[4][2], const double k[4][2], const floa
     for (int c = 0; c < 4; ++c) magnitude = std::max(magnitude, std::abs(p[c][axis]) + std::abs(k[c][axis]));
     wobble = std::max(wobble, 0.5 * (hi - lo));
   }
-  // Both axes' spread, and float's rounding of the moved corners.
-  wobble = wobble * std::sqrt(2.0) + 4 * kEpsilon * magnitude + 1e-30;
+  // Both axes' spread, the bend, and float's rounding of the moved corners.
+  wobble = wobble * std::sqrt(2.0) + std::abs(bend) * std::sqrt(2.0) + 4 * kEpsilon * magnitude + 1e-30;
   const double first = WeightSumDeficit(p, 0, 1, 2, wobble), second = WeightSumDeficit(p, 0, 2, 3, wobble);
   const double deficit = std::max(first, second);
   const float zMin = std::min(std::min(z[0], z[1]), std::min(z[2], z[3]));

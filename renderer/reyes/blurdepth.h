@@ -1,6 +1,8 @@
-// Depth of field in the hider: samples behind an opaque surface skip the
-// exact test. A still micropolygon seen through a lens point has its
-// corners at p_c + k_c * l (raster), and the hider gives a sample inside
+// Depth of field and motion blur in the hider: samples behind an opaque
+// surface skip the exact test. A still micropolygon seen through a lens
+// point has its corners at p_c + k_c * l (raster; a moving one during a
+// shutter interval, at p_c + k_c * l give or take its path's bend, l the
+// time's place in the interval from -1 to 1), and the hider gives a sample inside
 // one of its triangles the depth l0 z_a + l1 z_b + l2 z_c from barycentric
 // weights computed in float. Those weights are each at least 0 and sum to
 // 1 within a bound set by the triangle's shape (the rounding of its edge
@@ -12,13 +14,13 @@
 
 namespace shl::reyes {
 
-// The floor for the quad with raster corners p (lens point 0), shifts k
-// per unit of lens point on each axis (|l| <= 1 on each), as the hider
-// applies them, and depths z (the float camera depths it interpolates),
-// split as the hider splits it into triangles (0, 1, 2) and (0, 2, 3).
-// -infinity when no useful floor exists (a triangle so thin, or so
-// deformed by the lens, that its weights may sum to much less than 1, or a
-// corner at or before the eye).
-float StillQuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4]);
+// The floor for the quad with raster corners p (l = 0), shifts k per unit
+// of l on each axis (|l| <= 1 on each), as the hider applies them, each
+// corner off that by at most `bend` more, and depths z (the least float
+// camera depths it interpolates), split as the hider splits it into
+// triangles (0, 1, 2) and (0, 2, 3). -infinity when no useful floor exists
+// (a triangle so thin, or so deformed, that its weights may sum to much
+// less than 1, or a corner at or before the eye).
+float QuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4], double bend = 0);
 
 }  // namespace shl::reyes

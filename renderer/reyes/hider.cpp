@@ -858,7 +858,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         for (int c = 0; c < 4; ++c)
           p[c][0] = still[c].x, p[c][1] = still[c].y, k[c][0] = stillShift[c] * xScale, k[c][1] = -stillShift[c] * yScale,
           z[c] = float(keyP_[size_t(c)].z);
-        depthFloor = StillQuadDepthFloor(p, k, z);
+        depthFloor = QuadDepthFloor(p, k, z);
       }
       // The intervals: strata [iv * kTimeStrata / intervals, (iv + 1) *
       // kTimeStrata / intervals) when moving, else the one whole shutter.
@@ -894,6 +894,22 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         const double minY = box[1] - coc * yScale, maxY = box[3] + coc * yScale;
         if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
         if (quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
+        // A moving micropolygon's floor over the interval (blurdepth.h):
+        // its corners move along the lines QuickReject bounds, give or take
+        // their bend, at depths between those of the interval's ends.
+        float hideDepth = depthFloor;
+        if (quick.usable && dofScale_ == 0 && z1_.empty()) {
+          double p[4][2], k[4][2], bend = 0;
+          float z[4];
+          const EdgePoint *a = &edgePoints_[size_t(iv) * nPoints], *b = &edgePoints_[size_t(iv + 1) * nPoints];
+          for (int c = 0; c < 4; ++c) {
+            p[c][0] = quick.x0[c] + 0.5 * quick.dx[c], k[c][0] = 0.5 * quick.dx[c];
+            p[c][1] = quick.y0[c] + 0.5 * quick.dy[c], k[c][1] = 0.5 * quick.dy[c];
+            bend = std::max({bend, quick.err[c][0], quick.err[c][1]});
+            z[c] = std::nextafter(std::min(float(a[v[c]].z), float(b[v[c]].z)), -FLT_MAX);
+          }
+          hideDepth = QuadDepthFloor(p, k, z, bend);
+        }
         const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
         const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
@@ -904,7 +920,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // callers pass what they hold at hand, so that the sample's own
         // arrays are read only where it has nothing nearer.
         auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
-          if (opaqueZ_[size_t(s)] <= depthFloor) return;
+          if (opaqueZ_[size_t(s)] <= hideDepth) return;
           if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];

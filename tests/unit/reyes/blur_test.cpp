@@ -1,7 +1,7 @@
 // Blur speed-ups that must not change the image: the depth floor of a
-// still micropolygon under depth of field (blurdepth.h) against a
+// micropolygon under depth of field or motion (blurdepth.h) against a
 // brute-force evaluation of the hider's float arithmetic at many lens
-// points and samples.
+// points (or times) and samples.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -67,16 +67,18 @@ TEST(DepthFloor, NoSampleOfTheQuadThroughAnyLensPointLiesBeforeIt) {
       k[c][0] = coc * (1 + uniform(-spread, spread)), k[c][1] = -coc * (1 + uniform(-spread, spread));
       z[c] = float(uniform(5, 5.1));
     }
-    const float floor = StillQuadDepthFloor(p, k, z);
+    // One in three bends (a moving corner off its line) by up to a twentieth of a pixel.
+    const double bend = q % 3 == 2 ? uniform(0, 0.05) : 0;
+    const float floor = QuadDepthFloor(p, k, z, bend);
     const float zMin = std::min(std::min(z[0], z[1]), std::min(z[2], z[3]));
     ASSERT_LE(floor, zMin);
-    if (thin == 1 && spread < 0.01 && size > 1 && floor >= zMin * (1 - 1e-4f)) ++useful;
+    if (thin == 1 && spread < 0.01 && bend == 0 && size > 1 && floor >= zMin * (1 - 1e-4f)) ++useful;
     for (int lens = 0; lens < 40; ++lens) {
       const double lx = uniform(-1, 1), ly = uniform(-1, 1);
       Pt at[4];
       float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
       for (int c = 0; c < 4; ++c) {
-        at[c] = {float(p[c][0] + k[c][0] * lx), float(p[c][1] + k[c][1] * ly)};
+        at[c] = {float(p[c][0] + k[c][0] * lx + uniform(-bend, bend)), float(p[c][1] + k[c][1] * ly + uniform(-bend, bend))};
         x0 = std::min(x0, at[c].x), x1 = std::max(x1, at[c].x), y0 = std::min(y0, at[c].y), y1 = std::max(y1, at[c].y);
       }
       for (int s = 0; s < 40; ++s) {
@@ -93,19 +95,19 @@ TEST(DepthFloor, NoSampleOfTheQuadThroughAnyLensPointLiesBeforeIt) {
   }
   EXPECT_GT(hits, 100000);
   // The floor is useful (within 1e-4 of the nearest corner) for quads a
-  // pixel or more wide, not slivers, whose shifts differ little: about
-  // (3/4 - 1/8) * 3/4 of them.
-  EXPECT_GE(useful, quads * 3 / 8);
+  // pixel or more wide, not slivers, whose shifts differ little, without
+  // bend: about (3/4 - 1/8) * 2/3 * 3/4 of them.
+  EXPECT_GE(useful, quads / 4);
 }
 
 TEST(DepthFloor, NoneForADegenerateQuadOrOneAtTheEye) {
   const double p[4][2] = {{10, 10}, {11, 10}, {12, 10}, {13, 10}}, k[4][2] = {};
   const float z[4] = {5, 5, 5, 5};
-  EXPECT_EQ(StillQuadDepthFloor(p, k, z), -INFINITY);
+  EXPECT_EQ(QuadDepthFloor(p, k, z), -INFINITY);
   const double square[4][2] = {{10, 10}, {11, 10}, {11, 11}, {10, 11}};
   const float atEye[4] = {0, 5, 5, 5};
-  EXPECT_EQ(StillQuadDepthFloor(square, k, atEye), -INFINITY);
-  EXPECT_NEAR(StillQuadDepthFloor(square, k, z), 5, 5e-5);
+  EXPECT_EQ(QuadDepthFloor(square, k, atEye), -INFINITY);
+  EXPECT_NEAR(QuadDepthFloor(square, k, z), 5, 5e-5);
 }
 
 }  // namespace
