@@ -12,6 +12,9 @@
 // drops it), so it need not be tested: the image is the same, bit for bit.
 #pragma once
 
+#include <algorithm>
+#include <limits>
+
 namespace shl::reyes {
 
 // The floor for the quad with raster corners p (l = 0), shifts k per unit
@@ -22,5 +25,30 @@ namespace shl::reyes {
 // (a triangle so thin, or so deformed, that its weights may sum to much
 // less than 1, or a corner at or before the eye).
 float QuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4], double bend = 0);
+
+// QuadDepthFloor made when first needed: only a sample with an opaque
+// surface at or before the quad's nearest corner can be hidden, and most
+// micropolygons meet none.
+class LazyDepthFloor {
+ public:
+  void Off() { near_ = -std::numeric_limits<float>::infinity(); }
+  void Set(const double p[4][2], const double k[4][2], const float z[4], double bend) {
+    std::copy(&p[0][0], &p[0][0] + 8, &p_[0][0]), std::copy(&k[0][0], &k[0][0] + 8, &k_[0][0]);
+    std::copy(z, z + 4, z_);
+    bend_ = bend, known_ = false;
+    near_ = std::min(std::min(z[0], z[1]), std::min(z[2], z[3]));
+  }
+  // Whether a sample whose nearest opaque depth is opaqueZ keeps nothing of the quad.
+  bool Hides(float opaqueZ) {
+    if (!(opaqueZ <= near_)) return false;
+    if (!known_) floor_ = QuadDepthFloor(p_, k_, z_, bend_), known_ = true;
+    return opaqueZ <= floor_;
+  }
+
+ private:
+  double p_[4][2], k_[4][2], bend_ = 0;
+  float z_[4], near_ = -std::numeric_limits<float>::infinity(), floor_ = 0;
+  bool known_ = false;
+};
 
 }  // namespace shl::reyes

@@ -849,16 +849,16 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           still[c] = cam_.ToRaster(P);
           if (dofScale_ > 0 && blurred_) stillShift[c] = dofScale_ * (invFocus - 1 / P.z);
         }
-      // A sample whose nearest opaque depth is at or before depthFloor keeps
+      // A sample whose nearest opaque depth is at or before the floor keeps
       // nothing of a still micropolygon: it skips the exact test (blurdepth.h).
-      float depthFloor = -FLT_MAX;
+      LazyDepthFloor stillFloor;
       if (keys == 1 && z1_.empty()) {
         double p[4][2], k[4][2];
         float z[4];
         for (int c = 0; c < 4; ++c)
           p[c][0] = still[c].x, p[c][1] = still[c].y, k[c][0] = stillShift[c] * xScale, k[c][1] = -stillShift[c] * yScale,
           z[c] = float(keyP_[size_t(c)].z);
-        depthFloor = QuadDepthFloor(p, k, z);
+        stillFloor.Set(p, k, z, 0);
       }
       // The intervals: strata [iv * kTimeStrata / intervals, (iv + 1) *
       // kTimeStrata / intervals) when moving, else the one whole shutter.
@@ -897,7 +897,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // A moving micropolygon's floor over the interval (blurdepth.h):
         // its corners move along the lines QuickReject bounds, give or take
         // their bend, at depths between those of the interval's ends.
-        float hideDepth = depthFloor;
+        LazyDepthFloor movingFloor;
         if (quick.usable && dofScale_ == 0 && z1_.empty()) {
           double p[4][2], k[4][2], bend = 0;
           float z[4];
@@ -908,8 +908,9 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             bend = std::max({bend, quick.err[c][0], quick.err[c][1]});
             z[c] = std::nextafter(std::min(float(a[v[c]].z), float(b[v[c]].z)), -FLT_MAX);
           }
-          hideDepth = QuadDepthFloor(p, k, z, bend);
+          movingFloor.Set(p, k, z, bend);
         }
+        LazyDepthFloor& hideFloor = keys == 1 ? stillFloor : movingFloor;
         const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
         const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
@@ -920,7 +921,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // callers pass what they hold at hand, so that the sample's own
         // arrays are read only where it has nothing nearer.
         auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
-          if (opaqueZ_[size_t(s)] <= hideDepth) return;
+          if (hideFloor.Hides(opaqueZ_[size_t(s)])) return;
           if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
