@@ -260,9 +260,11 @@ class BucketRenderer {
   };
   std::vector<EdgePoint> edgePoints_;  // (intervals + 1) rows of the grid's points
   // What one shutter interval's bound costs a micropolygon, in pixel visits
-  // (measured on Aqsis' features/motionblur/camera.rib and a sphere rushing
-  // at the camera under depth of field).
-  static constexpr double kIntervalCost = 15;
+  // (measured on Aqsis' features/motionblur/camera.rib and deformation.rib
+  // and a sphere rushing at the camera under depth of field: since a
+  // pixel's samples are gathered four a lane, 150 is best on the first two,
+  // 15 to 400 the same on the third).
+  static constexpr double kIntervalCost = 150;
   // --- mblur2: what QuickReject's lines in time are grown by (pixels): far
   // beyond the rounding of the bounds they stand for.
   static constexpr double kLinePad = 1e-3;
