@@ -36,7 +36,11 @@ struct LensFootprint {
 
 class LensRegions {
  public:
-  static constexpr int kRegions = 8;  // per axis
+  // Per axis. Fewer regions look at more samples per micropolygon, more
+  // make more, shorter runs: 4 x 4 is the fastest on Aqsis' microbe (64
+  // samples a pixel) and a 16-sample scene under depth of field, and as
+  // fast as 8 x 8 at 256 samples.
+  static constexpr int kRegions = 4;
 
   // Groups the bucket's samples (index pixel * spp + k over the rect's
   // pixels, row-major) by lens region; lensX/lensY in [-1, 1].

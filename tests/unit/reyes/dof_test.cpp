@@ -4,6 +4,7 @@
 // while most of the others are not.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <vector>
@@ -117,8 +118,17 @@ TEST(LensRegions, BoundsAreThoseOfTheSamplesOfARegionColumnAndRow) {
     EXPECT_LE(r0, ly0);
     EXPECT_GE(r1, ly1);
   }
-  // The disk's corners of the lens square hold no sample: 4 of the 64 regions at least.
-  EXPECT_LE(nonEmpty, LensRegions::kRegions * LensRegions::kRegions - 4);
+  // The regions that hold samples are the squares the lens disk reaches
+  // into (the 11520 samples fill each): with 8x8 all but the four corners,
+  // with 4x4 all.
+  int reached = 0;
+  for (int r = 0; r < LensRegions::kRegions * LensRegions::kRegions; ++r) {
+    const double step = 2.0 / LensRegions::kRegions;
+    const double x0 = -1 + step * (r % LensRegions::kRegions), y0 = -1 + step * (r / LensRegions::kRegions);
+    const double nx = std::clamp(0.0, x0, x0 + step), ny = std::clamp(0.0, y0, y0 + step);
+    reached += nx * nx + ny * ny < 1;
+  }
+  EXPECT_EQ(nonEmpty, reached);
   EXPECT_GT(nonEmpty, LensRegions::kRegions * LensRegions::kRegions / 2);
 }
 
