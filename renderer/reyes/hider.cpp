@@ -10,6 +10,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "renderer/reyes/blurdepth.h"
+#include "renderer/reyes/blurlanes.h"
 #include "renderer/reyes/blurrate.h"
 #include "renderer/reyes/bucketing.h"
 #include "renderer/reyes/cull.h"
@@ -292,9 +294,11 @@ class BucketRenderer {
   };
   std::vector<EdgePoint> edgePoints_;  // (intervals + 1) rows of the grid's points
   // What one shutter interval's bound costs a micropolygon, in pixel visits
-  // (measured on Aqsis' features/motionblur/camera.rib and a sphere rushing
-  // at the camera under depth of field).
-  static constexpr double kIntervalCost = 15;
+  // (measured on Aqsis' features/motionblur/camera.rib and deformation.rib
+  // and a sphere rushing at the camera under depth of field: since a
+  // pixel's samples are gathered four a lane, 150 is best on the first two,
+  // 15 to 400 the same on the third).
+  static constexpr double kIntervalCost = 150;
   // --- mblur2: what QuickReject's lines in time are grown by (pixels): far
   // beyond the rounding of the bounds they stand for.
   static constexpr double kLinePad = 1e-3;
@@ -452,7 +456,9 @@ void BucketRenderer::OrderSamplesByTimeStratum() {
     timeStart_[size_t(kTimeStrata) * pixels + p] = at;
     for (int k = 0; k < spp_; ++k) timeOrder_[size_t(fill[stratum[size_t(k)]]++)] = p * spp_ + k;
   }
-  timeX_.resize(timeOrder_.size()), timeY_.resize(timeOrder_.size()), timeT_.resize(timeOrder_.size());
+  // (Spare entries past the end for SampleBlurredGrid's masked lanes.)
+  const size_t spare = timeOrder_.size() + kSampleLanes;
+  timeX_.resize(spare), timeY_.resize(spare), timeT_.resize(spare);
   for (size_t k = 0; k < timeOrder_.size(); ++k) {
     const size_t s = size_t(timeOrder_[k]);
     timeX_[k] = sx_[s], timeY_[k] = sy_[s], timeT_[k] = time_[s];
@@ -868,15 +874,26 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
   const float open = o_.shutter[0], close = blurred_ ? o_.shutter[1] : o_.shutter[0];
   const bool moving = keys > 1 && !timeStart_.empty();  // samples ordered by time stratum
   keyP_.resize(size_t(keys) * 4);
-  // Corner c of the current micropolygon at time t (linear between keys).
-  auto cornerAt = [&](float t, int c) {
-    if (keys == 1 || t <= g.motionTimes[0]) return keyP_[size_t(c)];
-    if (t >= g.motionTimes.back()) return keyP_[size_t(keys - 1) * 4 + c];
+  // Where time t falls among the keys: between key k and k + 1 at
+  // fraction f, or (f < 0) at key k itself. Found once per sample for the
+  // four corners.
+  struct KeyTime {
+    int k;
+    double f;
+  };
+  auto keyTimeAt = [&](float t) {
+    if (keys == 1 || t <= g.motionTimes[0]) return KeyTime{0, -1};
+    if (t >= g.motionTimes.back()) return KeyTime{keys - 1, -1};
     int k = 0;
     while (k + 2 < keys && t >= g.motionTimes[size_t(k) + 1]) ++k;
-    const double f = (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)]);
-    return keyP_[size_t(k) * 4 + c] * (1 - f) + keyP_[size_t(k + 1) * 4 + c] * f;
+    return KeyTime{k, (t - g.motionTimes[size_t(k)]) / (g.motionTimes[size_t(k) + 1] - g.motionTimes[size_t(k)])};
   };
+  // Corner c of the current micropolygon then (linear between keys).
+  auto cornerWhen = [&](const KeyTime& at, int c) {
+    if (at.f < 0) return keyP_[size_t(at.k) * 4 + c];
+    return keyP_[size_t(at.k) * 4 + c] * (1 - at.f) + keyP_[size_t(at.k + 1) * 4 + c] * at.f;
+  };
+  auto cornerAt = [&](float t, int c) { return cornerWhen(keyTimeAt(t), c); };
   // The corners at time t projected: their box grown into *box (x0, y0, x1,
   // y1), their largest circle of confusion into *coc; true when one is
   // behind the eye.
@@ -955,6 +972,17 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
           still[c] = cam_.ToRaster(P);
           if (dofScale_ > 0 && blurred_) stillShift[c] = dofScale_ * (invFocus - 1 / P.z);
         }
+      // A sample whose nearest opaque depth is at or before the floor keeps
+      // nothing of a still micropolygon: it skips the exact test (blurdepth.h).
+      LazyDepthFloor stillFloor;
+      if (keys == 1 && z1_.empty()) {
+        double p[4][2], k[4][2];
+        float z[4];
+        for (int c = 0; c < 4; ++c)
+          p[c][0] = still[c].x, p[c][1] = still[c].y, k[c][0] = stillShift[c] * xScale, k[c][1] = -stillShift[c] * yScale,
+          z[c] = float(keyP_[size_t(c)].z);
+        stillFloor.Set(p, k, z, 0);
+      }
       // The intervals: strata [iv * kTimeStrata / intervals, (iv + 1) *
       // kTimeStrata / intervals) when moving, else the one whole shutter.
       const int intervals = moving ? gridIntervals : 1, strataPerInterval = kTimeStrata / intervals;
@@ -989,6 +1017,23 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         const double minY = box[1] - coc * yScale, maxY = box[3] + coc * yScale;
         if (!rect_.Overlaps(minX, minY, maxX, maxY)) continue;
         if (quick.usable) quick.Set(&edgePoints_[size_t(iv) * nPoints], &edgePoints_[size_t(iv + 1) * nPoints], v, ta, tb);
+        // A moving micropolygon's floor over the interval (blurdepth.h):
+        // its corners move along the lines QuickReject bounds, give or take
+        // their bend, at depths between those of the interval's ends.
+        LazyDepthFloor movingFloor;
+        if (quick.usable && dofScale_ == 0 && z1_.empty()) {
+          double p[4][2], k[4][2], bend = 0;
+          float z[4];
+          const EdgePoint *a = &edgePoints_[size_t(iv) * nPoints], *b = &edgePoints_[size_t(iv + 1) * nPoints];
+          for (int c = 0; c < 4; ++c) {
+            p[c][0] = quick.x0[c] + 0.5 * quick.dx[c], k[c][0] = 0.5 * quick.dx[c];
+            p[c][1] = quick.y0[c] + 0.5 * quick.dy[c], k[c][1] = 0.5 * quick.dy[c];
+            bend = std::max({bend, quick.err[c][0], quick.err[c][1]});
+            z[c] = std::nextafter(std::min(float(a[v[c]].z), float(b[v[c]].z)), -FLT_MAX);
+          }
+          movingFloor.Set(p, k, z, bend);
+        }
+        LazyDepthFloor& hideFloor = keys == 1 ? stillFloor : movingFloor;
         const int px0 = ClampedPixel(minX, rect_.x0, rect_.x1), px1 = ClampedPixel(maxX, rect_.x0 - 1, rect_.x1 - 1);
         const int py0 = ClampedPixel(minY, rect_.y0, rect_.y1), py1 = ClampedPixel(maxY, rect_.y0 - 1, rect_.y1 - 1);
         if (!smooth && !flatDone) FlatShade(g, v, flatC, flatO), flatDone = true;
@@ -999,6 +1044,7 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
         // callers pass what they hold at hand, so that the sample's own
         // arrays are read only where it has nothing nearer.
         auto testSampleAt = [&](int s, float x, float y, float t, float lensX, float lensY) __attribute__((always_inline)) {
+          if (hideFloor.Hides(opaqueZ_[size_t(s)])) return;
           if (quick.usable && quick.Misses(x, y, t, lensX * xScale, -lensY * yScale)) return;
           RasterPoint pts[4];
           float zs[4];
@@ -1010,8 +1056,9 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             }
             pts[c] = {float(q.x), float(q.y)}, zs[c] = float(keyP_[size_t(c)].z);
           }
+          const KeyTime when = keys > 1 ? keyTimeAt(t) : KeyTime{0, -1};
           for (int c = 0; c < 4 && keys > 1; ++c) {
-            const DVec3 P = cornerAt(t, c);
+            const DVec3 P = cornerWhen(when, c);
             DVec3 q = cam_.ToRaster(P);
             if (dofScale_ > 0 && blurred_) {
               const double d = dofScale_ * (invFocus - 1 / P.z);
@@ -1113,29 +1160,66 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
               lo[axis] = quick.lo[axis] - kLinePad, dLo[axis] = quick.dLo[axis], hi[axis] = quick.hi[axis] + kLinePad,
               dHi[axis] = quick.dHi[axis];
           }
-          const double tA = ta, invSpan = quick.usable ? quick.invSpan : 0;
-          candidates_.resize(size_t(spp_));
+          // The tests in float, grown by a pad far beyond their rounding
+          // (the lines' u is off by a few float ulps of 1): still
+          // conservative, so the same samples reach testSampleAt.
+          float lineLo[2], lineDLo[2], lineHi[2], lineDHi[2];
+          for (int axis = 0; axis < 2; ++axis) {
+            const double pad = quick.usable ? 1e-6 * (std::abs(lo[axis]) + std::abs(hi[axis]) + std::abs(dLo[axis]) +
+                                                      std::abs(dHi[axis]))
+                                            : 0;
+            lineLo[axis] = float(lo[axis] - pad), lineHi[axis] = float(hi[axis] + pad);
+            lineDLo[axis] = float(dLo[axis]), lineDHi[axis] = float(dHi[axis]);
+          }
+          const float tA = ta, invSpan = quick.usable ? float(quick.invSpan) : 0.f;
+          // Every pixel's passes are gathered first (blurlanes.h: a pixel
+          // holds about one sample of the interval), then tested in order.
+          candidates_.resize(pixels * size_t(spp_) + kSampleLanes);
           int* candidates = candidates_.data();
+          int n = 0;
+#ifdef __SSE2__
+          const __m128 vbx0 = _mm_set1_ps(bx0), vbx1 = _mm_set1_ps(bx1), vby0 = _mm_set1_ps(by0), vby1 = _mm_set1_ps(by1);
+          const __m128 vLoX = _mm_set1_ps(lineLo[0]), vDLoX = _mm_set1_ps(lineDLo[0]), vHiX = _mm_set1_ps(lineHi[0]),
+                       vDHiX = _mm_set1_ps(lineDHi[0]);
+          const __m128 vLoY = _mm_set1_ps(lineLo[1]), vDLoY = _mm_set1_ps(lineDLo[1]), vHiY = _mm_set1_ps(lineHi[1]),
+                       vDHiY = _mm_set1_ps(lineDHi[1]);
+          const __m128 vtA = _mm_set1_ps(tA), vInvSpan = _mm_set1_ps(invSpan), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+#endif
           for (int py = py0; py <= py1; ++py)
             for (int px = px0; px <= px1; ++px) {
               const size_t at = size_t(py - rect_.y0) * w_ + (px - rect_.x0);
-              int n = 0;
-              for (int k = first[at]; k < last[at]; ++k) {
-                const float x = timeX_[size_t(k)], y = timeY_[size_t(k)];
-                const double u = std::clamp((double(timeT_[size_t(k)]) - tA) * invSpan, 0.0, 1.0);
-                candidates[n] = k;
-                n += (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) & (x >= lo[0] + u * dLo[0]) &
-                     (x <= hi[0] + u * dHi[0]) & (y >= lo[1] + u * dLo[1]) & (y <= hi[1] + u * dHi[1]);
-              }
-              // The positions and time at hand in time order; the lens
-              // point only where there is depth of field (0 otherwise).
-              for (int i = 0; i < n; ++i) {
-                const size_t k = size_t(candidates[i]);
-                const int s = timeOrder_[k];
-                testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
-                             dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+              const int end = last[at];
+              for (int k = first[at]; k < end; k += kSampleLanes) {
+#ifdef __SSE2__
+                const __m128 x = _mm_loadu_ps(&timeX_[size_t(k)]), y = _mm_loadu_ps(&timeY_[size_t(k)]);
+                const __m128 u = _mm_min_ps(_mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(&timeT_[size_t(k)]), vtA), vInvSpan), zero), one);
+                __m128 in = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(x, vbx0), _mm_cmple_ps(x, vbx1)),
+                                       _mm_and_ps(_mm_cmpge_ps(y, vby0), _mm_cmple_ps(y, vby1)));
+                in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(x, _mm_add_ps(vLoX, _mm_mul_ps(u, vDLoX))),
+                                               _mm_cmple_ps(x, _mm_add_ps(vHiX, _mm_mul_ps(u, vDHiX)))));
+                in = _mm_and_ps(in, _mm_and_ps(_mm_cmpge_ps(y, _mm_add_ps(vLoY, _mm_mul_ps(u, vDLoY))),
+                                               _mm_cmple_ps(y, _mm_add_ps(vHiY, _mm_mul_ps(u, vDHiY)))));
+                n = AppendLanes(candidates, n, k, _mm_movemask_ps(in) & FirstLanes(end - k));
+#else
+                for (int j = 0; j < kSampleLanes; ++j) {
+                  const size_t i = size_t(k + j);
+                  const float x = timeX_[i], y = timeY_[i], u = std::clamp((timeT_[i] - tA) * invSpan, 0.f, 1.f);
+                  candidates[n] = k + j;
+                  n += (k + j < end) & (x >= bx0) & (x <= bx1) & (y >= by0) & (y <= by1) &
+                       (x >= lineLo[0] + u * lineDLo[0]) & (x <= lineHi[0] + u * lineDHi[0]) &
+                       (y >= lineLo[1] + u * lineDLo[1]) & (y <= lineHi[1] + u * lineDHi[1]);
+                }
+#endif
               }
             }
+          // The positions and time at hand in time order; the lens point
+          // only where there is depth of field (0 otherwise).
+          for (int i = 0; i < n; ++i) {
+            const size_t k = size_t(candidates[i]);
+            const int s = timeOrder_[k];
+            testSampleAt(s, timeX_[k], timeY_[k], timeT_[k], dofScale_ > 0 ? lensX_[size_t(s)] : 0.f,
+                         dofScale_ > 0 ? lensY_[size_t(s)] : 0.f);
+          }
           continue;
         }
         for (int py = py0; py <= py1; ++py)

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <vector>
 
+#include "renderer/reyes/blurlanes.h"
 #include "renderer/reyes/bucketing.h"
 
 namespace shl::reyes {
@@ -35,7 +36,11 @@ struct LensFootprint {
 
 class LensRegions {
  public:
-  static constexpr int kRegions = 8;  // per axis
+  // Per axis. Fewer regions look at more samples per micropolygon, more
+  // make more, shorter runs: 4 x 4 is the fastest on Aqsis' microbe (64
+  // samples a pixel) and a 16-sample scene under depth of field, and as
+  // fast as 8 x 8 at 256 samples.
+  static constexpr int kRegions = 4;
 
   // Groups the bucket's samples (index pixel * spp + k over the rect's
   // pixels, row-major) by lens region; lensX/lensY in [-1, 1].
@@ -62,24 +67,52 @@ class LensRegions {
   // row and in the order of the samples within a pixel.
   template <typename Test>
   void ForCandidates(int r, int px0, int px1, int py0, int py1, const LensFootprint& f, Test&& test) {
+    // A row holds a few of the region's samples (about one a pixel): they
+    // are looked at four at a time, the lanes past the row's end masked
+    // off (the arrays end in kLanes spare entries), so that a row costs one
+    // or two passes whose count the branch predictor guesses, and the
+    // passes of all rows are gathered before the first test. A branch on
+    // a test that passes a fraction of the samples would mispredict: the
+    // passes are gathered with arithmetic instead.
     int* candidates = candidates_.data();
+    int n = 0;
+    const float xLo = f.lo[0] - f.pad, xHi = f.hi[0] + f.pad, yLo = f.lo[1] - f.pad, yHi = f.hi[1] + f.pad;
+#ifdef __SSE2__
+    // With SSE2 (every x86-64) the four lanes are one vector, and their
+    // passes are written at once (blurlanes.h).
+    const __m128 vxLo = _mm_set1_ps(xLo), vxHi = _mm_set1_ps(xHi), vyLo = _mm_set1_ps(yLo), vyHi = _mm_set1_ps(yHi);
+    const __m128 midX = _mm_set1_ps(f.mid[0]), halfX = _mm_set1_ps(f.half[0]);
+    const __m128 midY = _mm_set1_ps(f.mid[1]), halfY = _mm_set1_ps(f.half[1]);
+    const __m128 signBit = _mm_set1_ps(-0.0f);
+#endif
     for (int py = py0; py <= py1; ++py) {
       const size_t row = (size_t(r) * h_ + size_t(py - y0_)) * w_;
       const int first = start_[row + size_t(px0 - x0_)], last = start_[row + size_t(px1 - x0_) + 1];
-      int n = 0;
-      for (int k = first; k < last; ++k) {
-        const float lx = lx_[size_t(k)], ly = ly_[size_t(k)], x = x_[size_t(k)], y = y_[size_t(k)];
-        const float ax = std::abs(lx), ay = std::abs(ly);
-        candidates[n] = k;
-        // A branch on a test that passes a fraction of the samples would
-        // mispredict: the passes are gathered with arithmetic instead.
-        n += (x >= f.lo[0] + f.mid[0] * lx - f.half[0] * ax - f.pad) & (x <= f.hi[0] + f.mid[0] * lx + f.half[0] * ax + f.pad) &
-             (y >= f.lo[1] + f.mid[1] * ly - f.half[1] * ay - f.pad) & (y <= f.hi[1] + f.mid[1] * ly + f.half[1] * ay + f.pad);
+      for (int k = first; k < last; k += kLanes) {
+#ifdef __SSE2__
+        const size_t i = size_t(k);
+        const __m128 lx = _mm_loadu_ps(&lx_[i]), ly = _mm_loadu_ps(&ly_[i]), x = _mm_loadu_ps(&x_[i]), y = _mm_loadu_ps(&y_[i]);
+        const __m128 mx = _mm_mul_ps(midX, lx), hx = _mm_mul_ps(halfX, _mm_andnot_ps(signBit, lx));
+        const __m128 my = _mm_mul_ps(midY, ly), hy = _mm_mul_ps(halfY, _mm_andnot_ps(signBit, ly));
+        __m128 in = _mm_and_ps(_mm_cmpge_ps(x, _mm_sub_ps(_mm_add_ps(vxLo, mx), hx)),
+                               _mm_cmple_ps(x, _mm_add_ps(_mm_add_ps(vxHi, mx), hx)));
+        in = _mm_and_ps(in, _mm_cmpge_ps(y, _mm_sub_ps(_mm_add_ps(vyLo, my), hy)));
+        in = _mm_and_ps(in, _mm_cmple_ps(y, _mm_add_ps(_mm_add_ps(vyHi, my), hy)));
+        n = AppendLanes(candidates, n, k, _mm_movemask_ps(in) & FirstLanes(last - k));
+#else
+        for (int j = 0; j < kLanes; ++j) {
+          const size_t i = size_t(k + j);
+          const float lx = lx_[i], ly = ly_[i], x = x_[i], y = y_[i];
+          const float mx = f.mid[0] * lx, hx = f.half[0] * std::abs(lx), my = f.mid[1] * ly, hy = f.half[1] * std::abs(ly);
+          candidates[n] = k + j;
+          n += (k + j < last) & (x >= xLo + mx - hx) & (x <= xHi + mx + hx) & (y >= yLo + my - hy) & (y <= yHi + my + hy);
+        }
+#endif
       }
-      for (int i = 0; i < n; ++i) {
-        const size_t k = size_t(candidates[i]);
-        test(order_[k], x_[k], y_[k], lx_[k], ly_[k]);
-      }
+    }
+    for (int i = 0; i < n; ++i) {
+      const size_t k = size_t(candidates[i]);
+      test(order_[k], x_[k], y_[k], lx_[k], ly_[k]);
     }
   }
 
@@ -100,7 +133,8 @@ class LensRegions {
     *l0 = i.l0, *l1 = i.l1;
     return i.l0 <= i.l1;
   }
-  std::vector<int> candidates_;           // one row's passes
+  std::vector<int> candidates_;           // one region's passes
+  static constexpr int kLanes = kSampleLanes;
 };
 
 }  // namespace shl::reyes

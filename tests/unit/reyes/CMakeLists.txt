@@ -75,3 +75,5 @@ target_compile_definitions(reyes_relight_test PRIVATE SHL_DSO_DIR="$<TARGET_FILE
 add_dependencies(reyes_relight_test shadeop_sh)
 shl_add_unit_test(reyes_lights SOURCES lights_test.cpp DEPS shl_reyes shl_imageio)  # --- lights: the cost of lights
 shl_add_unit_test(reyes_texsub SOURCES texsub_test.cpp DEPS shl_reyes shl_imageio ${SHL_OPENSUBDIV_LIBRARY})  # --- texsub: bench-scene speed
+# --- blur: depth of field and motion blur speed-ups checked against brute force
+shl_add_unit_test(reyes_blur SOURCES blur_test.cpp DEPS shl_reyes shl_imageio)
