@@ -170,6 +170,16 @@ class RayScene {
     for (Ray& r : rays) r.mask = MaskOf(kind);
     space_.OccludedInPlace(scene_, rays);
   }
+  // --- gather6: the space the scene is traced in (tracespace.h), and
+  // Occluded for rays made in that space already (their origins and
+  // directions TraceSpace::FromCamera's, their masks MaskOf their kind's):
+  // gather batches make their rays so directly instead of turning and
+  // masking each camera-space ray on the way in.
+  const TraceSpace& space() const { return space_; }
+  void OccludedInTraceSpace(std::span<Ray> rays) const {
+    raysTraced.fetch_add(int64_t(rays.size()), std::memory_order_relaxed);
+    scene_.Occluded(rays);
+  }
   // --- trace: closest hits of a stream of rays of one kind (counted in
   // raysTraced unless count is false: a walk past several surfaces counts
   // its rays once)

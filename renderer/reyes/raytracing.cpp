@@ -270,8 +270,19 @@ template <class Dst>
 // hit, blocked) each traced ray. Buffers are the caller's, reused across calls: the rays
 // are written in place (no per-ray push) and remembered as runs of one
 // point's consecutive samples. Unless doneReadsRays, done reads no ray of
-// an occlusion stream (only the blocked flag), whose rays are then turned
-// into the trace space in place rather than copied (RayScene::OccludedInPlace).
+// an occlusion stream (only the blocked flag), whose rays are then made in
+// the trace space directly (each point's origin turned once, not each
+// ray's; RayScene::OccludedInTraceSpace): made(i, firstSample, count, rays,
+// camera) then gets the camera-space values in `camera` (else null).
+// --- gather6: the camera-space origin and directions of one run of a
+// point's rays when TraceGatherRays made the rays themselves in the trace
+// space (tracespace.h; its usual path for occlusion streams): the rays must
+// then not be read for camera-space values.
+struct CameraRays {
+  Vec3 origin;
+  const float *dx, *dy, *dz;
+};
+
 struct GatherStream {
   struct Run {
     int point, firstSample, count;
@@ -287,6 +298,10 @@ template <class Made, class Done>
 bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQuery& q, const GatherSetup& setup,
                      int first, int count, GatherStream& stream, Made made, Done done, bool doneReadsRays = true) {
   bool badAxis = false;
+  // --- gather6: an occlusion stream whose rays done() does not read is made in the trace space
+  const bool inTraceSpace = setup.category == GatherCategory::Illuminance && !setup.needHit && !doneReadsRays;
+  const TraceSpace& space = rays.space();
+  const uint32_t diffuseMask = MaskOf(RayKind::Diffuse);
   stream.rays.resize(size_t(kRaysPerStream));
   stream.dx.resize(3 * size_t(kRaysPerStream));
   stream.runs.clear(), stream.used = 0;
@@ -311,7 +326,7 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
     } else if (doneReadsRays) {
       rays.Occluded(traced, RayKind::Diffuse);
     } else {
-      rays.OccludedInPlace(traced, RayKind::Diffuse);
+      rays.OccludedInTraceSpace(traced);  // made there (below)
     }
     size_t r = 0;
     for (const GatherStream::Run& run : stream.runs)
@@ -340,6 +355,8 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
       const int take = std::min(first + count - k0, kRaysPerStream - int(stream.used));
       Ray* const chunk = stream.rays.data() + stream.used;
       Ray* r = chunk;
+      CameraRays camera;
+      const CameraRays* madeInTraceSpace = nullptr;
       if (!valid) {
         for (int k = 0; k < take; ++k) r[k].Set(IsFinite(p) ? p : Vec3(0), Vec3(0, 0, 1), 1.f, 0.f);
       } else if (base != 0) {
@@ -350,11 +367,27 @@ bool TraceGatherRays(const RayScene& rays, const Grid* grid, const sl::GatherQue
         float* dy = dx + kRaysPerStream;
         float* dz = dy + kRaysPerStream;
         sample.Directions(k0, take, setup.samples, dx, dy, dz);
-        for (int k = 0; k < take; ++k) r[k].Set(p, Vec3(dx[k], dy[k], dz[k]), bias, far);
+        if (inTraceSpace) {
+          // The values TraceSpace::RaysFromCamera would give these rays.
+          const Vec3 origin = space.FromCamera(p);
+          for (int k = 0; k < take; ++k) {
+            r[k].Set(origin, space.FromCamera(Vec3(dx[k], dy[k], dz[k])), bias, far);
+            r[k].mask = diffuseMask;
+          }
+          camera = {p, dx, dy, dz};
+          madeInTraceSpace = &camera;
+        } else {
+          for (int k = 0; k < take; ++k) r[k].Set(p, Vec3(dx[k], dy[k], dz[k]), bias, far);
+        }
       }
       if (times.Moving())
         for (int k = 0; k < take; ++k) chunk[k].time = times(k0 + k);
-      made(i, k0, take, chunk);
+      made(i, k0, take, chunk, madeInTraceSpace);
+      if (inTraceSpace && !madeInTraceSpace) {
+        const std::span<Ray> run(chunk, size_t(take));
+        space.RaysFromCamera(run);
+        for (Ray& ray : run) ray.mask = diffuseMask;
+      }
       stream.runs.push_back({i, k0, take});
       stream.used += size_t(take);
       k0 += take;
@@ -382,7 +415,7 @@ Status TraceGather(const RayScene& rays, const Grid* grid, const sl::GatherQuery
   if (!KnownGatherCategory(q.category)) WarnOnce(warnings, kUnknownGatherCategory);
   GatherStream stream;
   const bool badAxis = TraceGatherRays(
-      rays, grid, q, *setup, q.sample, 1, stream, [](int, int, int, const Ray*) {},
+      rays, grid, q, *setup, q.sample, 1, stream, [](int, int, int, const Ray*, const CameraRays*) {},
       [&](int i, int, const Ray& ray, const Hit& h, bool blocked) {
         hit[i] = blocked;
         if (blocked && hits) hits->push_back({i, ray, h});
@@ -421,7 +454,31 @@ Status TraceGatherBatch(const RayScene& rays, const Grid* grid, const sl::Gather
   const bool hitOutputs = setup->hitOutputs;
   const bool badAxis = TraceGatherRays(
       rays, grid, q, *setup, first, count, stream,
-      [&](int i, int k0, int take, const Ray* made) __attribute__((always_inline)) {
+      [&](int i, int k0, int take, const Ray* made, const CameraRays* camera) __attribute__((always_inline)) {
+        if (camera) {
+          // --- gather6: straight from the directions made (ray:direction, a
+          // triple a slot, shBake.sl's case; ray:origin the point's), one
+          // output at a time rather than every output of every ray.
+          for (const size_t j : setup->asked) {
+            const GatherOut kind = setup->outs[j];
+            if (!WrittenOnMiss(kind)) continue;
+            const size_t comps = size_t(q.options[j].comps);
+            float* o = out.outputs[j].data() + (size_t(k0 - first) * n + size_t(i)) * comps;
+            const size_t stride = n * comps;
+            if (kind == GatherOut::Direction && comps == 3) {
+              for (int k = 0; k < take; ++k, o += stride)
+                o[0] = camera->dx[k], o[1] = camera->dy[k], o[2] = camera->dz[k];
+              continue;
+            }
+            for (int k = 0; k < take; ++k, o += stride) {
+              const float v[3] = {kind == GatherOut::Direction ? camera->dx[k] : camera->origin.x,
+                                  kind == GatherOut::Direction ? camera->dy[k] : camera->origin.y,
+                                  kind == GatherOut::Direction ? camera->dz[k] : camera->origin.z};
+              for (size_t c = 0; c < comps; ++c) o[c] = v[std::min<size_t>(c, 2)];
+            }
+          }
+          return;
+        }
         for (int k = k0; k < k0 + take; ++k) {
           const size_t slot = size_t(k - first) * n + size_t(i);
           WriteGatherOutputs(

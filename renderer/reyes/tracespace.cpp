@@ -74,13 +74,17 @@ void TraceSpace::Occluded(const Scene& scene, std::span<Ray> rays) const {
   for (size_t k = 0; k < rays.size(); ++k) rays[k].tfar = rotated[k].tfar;
 }
 
+void TraceSpace::RaysFromCamera(std::span<Ray> rays) const {
+  if (!rotated_) return;
+  for (Ray& r : rays) {
+    const Vec3 o = traceFromCamera_ * r.Origin(), d = traceFromCamera_ * r.Direction();
+    r.orgX = o.x, r.orgY = o.y, r.orgZ = o.z;
+    r.dirX = d.x, r.dirY = d.y, r.dirZ = d.z;
+  }
+}
+
 void TraceSpace::OccludedInPlace(const Scene& scene, std::span<Ray> rays) const {
-  if (rotated_)
-    for (Ray& r : rays) {
-      const Vec3 o = traceFromCamera_ * r.Origin(), d = traceFromCamera_ * r.Direction();
-      r.orgX = o.x, r.orgY = o.y, r.orgZ = o.z;
-      r.dirX = d.x, r.dirY = d.y, r.dirZ = d.z;
-    }
+  RaysFromCamera(rays);
   scene.Occluded(rays);
 }
 

@@ -45,6 +45,10 @@ class TraceSpace {
   // the rays are turned in place (no copy), their origins and directions
   // left in this space.
   void OccludedInPlace(const Scene& scene, std::span<Ray> rays) const;
+  // --- gather6: camera-space rays turned into this space in place (what
+  // OccludedInPlace does before tracing), for callers that make their rays
+  // in this space (RayScene::OccludedInTraceSpace).
+  void RaysFromCamera(std::span<Ray> rays) const;
   // Every ray's mask is replaced by mask (the ray kind's, raykinds).
   void Intersect(const Scene& scene, std::span<const Ray> rays, std::span<Hit> hits, uint32_t mask = kAllRays) const;
 
