@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/gatherlanes.h"
 #include "renderer/sl/plugintypes.h"
 #include "renderer/sl/rxhost.h"
 #include "renderer/sl/vmstate.h"
@@ -861,8 +862,7 @@ class Exec {
     const GatherSamples& b = rec.batch;
     const size_t n = size_t(n_);
     if (reg == in.b) {
-      for (size_t k = 0; k < size_t(K); ++k)
-        for (size_t i = 0; i < n; ++i) lanes.f[k * n + i] = b.hit[(size_t(k0) + k) * n + i] ? 1.f : 0.f;
+      HitLanes(b.hit.data() + size_t(k0) * n, size_t(K) * n, lanes.f.data());
       return true;
     }
     const RegData& x = R(reg);
@@ -967,6 +967,10 @@ class Exec {
       RegData& r = R(in.a);
       const RegData& y = R(in.a == in.b ? in.c : in.b);
       const size_t comps = in.op == Op::AddF ? 1 : 3;
+      if (comps == 1 && r.varying && r.len < 0 && y.len < 0 && (!y.varying || y.f.size() >= size_t(K) * n)) {
+        AddCarried(r.f.data(), y.f.data(), y.varying, laneMask, n, size_t(K));  // --- gather6: in SIMD
+        return true;
+      }
       if (r.varying && r.len < 0 && y.len < 0 && (!y.varying || y.f.size() >= size_t(K) * n * comps)) {
         const size_t ys = y.varying ? comps : 0;
         for (size_t k = 0; k < size_t(K); ++k)
