@@ -10,4 +10,4 @@ shl_add_library(sl
 target_link_options(shl_sl INTERFACE
   "$<BUILD_INTERFACE:-Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/rx.list>")
 # --- gather6: the gather bodies' lane loops, vectorised (see gatherlanes.cpp)
-set_source_files_properties(gatherlanes.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(gatherlanes.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -1,5 +1,6 @@
 // The built-in function table: signatures and grid implementations.
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/gatherlanes.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -88,6 +89,13 @@ inline float SmoothStep(float e0, float e1, float x) {
 inline Vec3 Normalize(const Vec3& v) {
   float l = glm::length(v);
   return l > 0 ? v / l : Vec3(0);
+}
+// --- gather6: varying triples in one SIMD loop (gatherlanes.h: a gather
+// body normalises every sample's direction), others point by point.
+void NormalizeBuiltin(CallContext& c, ArgRef* a, int) {
+  if (a[0].varying && a[1].varying && a[0].stride == 3 && a[1].stride == 3 && a[0].f != a[1].f)
+    return NormalizeLanes(a[1].f, a[0].f, c.mask, size_t(c.n));
+  ForPoints(c, a[0], [&](int i) { SetT(a[0], i, Normalize(GetT(a[1], i))); });
 }
 Vec3 Reflect(const Vec3& I, const Vec3& N) { return I - 2.f * glm::dot(N, I) * N; }
 Vec3 Refract(const Vec3& I, const Vec3& N, float eta) {
@@ -802,8 +810,8 @@ Table MakeTable() {
   t.Add("x", "setcomp", "&Tff", P, PerPoint<[](ArgRef* a, int i) {
     int k = std::clamp(FloorToInt(GetF(a[2], i)), 0, 2); a[1].f[size_t(i) * a[1].stride + k] = GetF(a[3], i); }>);
   T1("f", "length", "T", SetF(a[0], i, glm::length(x)));
-  T1("v", "normalize", "v", SetT(a[0], i, Normalize(x)));
-  T1("n", "normalize", "n", SetT(a[0], i, Normalize(x)));
+  t.Add("v", "normalize", "v", P, NormalizeBuiltin);
+  t.Add("n", "normalize", "n", P, NormalizeBuiltin);
   T2("f", "distance", "pp", SetF(a[0], i, glm::length(x - y)));
   t.Add("f", "ptlined", "ppp", P, PerPoint<[](ArgRef* a, int i) {
     Vec3 p0 = GetT(a[1], i), p1 = GetT(a[2], i), q = GetT(a[3], i), d = p1 - p0;

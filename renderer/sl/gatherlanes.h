@@ -20,4 +20,10 @@ void HitLanes(const uint8_t* hit, size_t count, float* lanes);
 // y is a lane per sample when yVarying, else the one value y[0].
 void AddCarried(float* r, const float* y, bool yVarying, const uint8_t* mask, size_t n, size_t K);
 
+// normalize() of n varying triples (x, out: three floats a point, apart)
+// where mask is set (null: every point): v / length(v), 0 where the
+// length is not > 0, the float operations of builtins.cpp's Normalize in
+// its order. A gather body normalises every sample's direction.
+void NormalizeLanes(const float* x, float* out, const uint8_t* mask, size_t n);
+
 }  // namespace shl::sl
