@@ -64,6 +64,37 @@ void AddCarried(float* __restrict r, const float* __restrict y, bool yVarying, c
   }
 }
 
+void AddTerms(float* __restrict d, const float* __restrict terms, const uint8_t* __restrict mask, size_t n, size_t K,
+              size_t per) {
+#if defined(__SSE2__)
+  if (per == 16) {  // shBake.sl's 16 coefficients: a point's sums in four registers
+    for (size_t i = 0; i < n; ++i) {
+      float* di = d + i * 16;
+      __m128 s0 = _mm_loadu_ps(di), s1 = _mm_loadu_ps(di + 4), s2 = _mm_loadu_ps(di + 8), s3 = _mm_loadu_ps(di + 12);
+      for (size_t k = 0; k < K; ++k) {
+        const size_t lane = k * n + i;
+        const __m128 on = _mm_castsi128_ps(_mm_set1_epi32(mask[lane] ? -1 : 0));
+        const float* t = terms + lane * 16;
+        s0 = Select(on, _mm_add_ps(s0, _mm_loadu_ps(t)), s0);
+        s1 = Select(on, _mm_add_ps(s1, _mm_loadu_ps(t + 4)), s1);
+        s2 = Select(on, _mm_add_ps(s2, _mm_loadu_ps(t + 8)), s2);
+        s3 = Select(on, _mm_add_ps(s3, _mm_loadu_ps(t + 12)), s3);
+      }
+      _mm_storeu_ps(di, s0), _mm_storeu_ps(di + 4, s1), _mm_storeu_ps(di + 8, s2), _mm_storeu_ps(di + 12, s3);
+    }
+    return;
+  }
+#endif
+  for (size_t i = 0; i < n; ++i) {
+    float* di = d + i * per;
+    for (size_t k = 0; k < K; ++k) {
+      const size_t lane = k * n + i;
+      const float* t = terms + lane * per;
+      for (size_t e = 0; e < per; ++e) di[e] = AddWhere(mask[lane], di[e], t[e]);
+    }
+  }
+}
+
 void NormalizeLanes(const float* __restrict x, float* __restrict out, const uint8_t* __restrict mask, size_t n) {
   size_t i0 = 0;
 #if defined(__SSE2__)

@@ -20,6 +20,11 @@ void HitLanes(const uint8_t* hit, size_t count, float* lanes);
 // y is a lane per sample when yVarying, else the one value y[0].
 void AddCarried(float* r, const float* y, bool yVarying, const uint8_t* mask, size_t n, size_t K);
 
+// An accumulating shadeop's terms added into each of n points' `per`
+// floats (d: point-major), the K samples of a point in order, where mask
+// is set: the same additions, in the same order, as one call a sample.
+void AddTerms(float* d, const float* terms, const uint8_t* mask, size_t n, size_t K, size_t per);
+
 // normalize() of n varying triples (x, out: three floats a point, apart)
 // where mask is set (null: every point): v / length(v), 0 where the
 // length is not > 0, the float operations of builtins.cpp's Normalize in

@@ -1000,27 +1000,8 @@ class Exec {
       RegData& r = R(acc);
       const size_t per = r.PointStride();
       if (terms.len != r.len) return Error("an array changes length in a gather body run over its samples");
-      // Point by point, its terms in sample order; 16 coefficients (shBake's
-      // 4 bands) in a fixed-length loop the compiler vectorises.
-      for (size_t i = 0; i < n; ++i) {
-        float* d = r.f.data() + i * per;
-        if (per == 16) {
-          float sum[16];  // a local copy: no aliasing keeps the adds in SIMD registers
-          std::copy_n(d, 16, sum);
-          for (size_t k = 0; k < size_t(K); ++k) {
-            if (!laneMask[k * n + i]) continue;
-            const float* t = terms.f.data() + (k * n + i) * 16;
-            for (int e = 0; e < 16; ++e) sum[e] += t[e];
-          }
-          std::copy_n(sum, 16, d);
-          continue;
-        }
-        for (size_t k = 0; k < size_t(K); ++k) {
-          if (!laneMask[k * n + i]) continue;
-          const float* t = terms.f.data() + (k * n + i) * per;
-          for (size_t e = 0; e < per; ++e) d[e] += t[e];
-        }
-      }
+      // Point by point, its terms in sample order (gatherlanes.h).
+      AddTerms(r.f.data(), terms.f.data(), laneMask, n, size_t(K), per);
       return true;
     }
     const auto& ops = plan.sliceOperands[pc - plan.begin];

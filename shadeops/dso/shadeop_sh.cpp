@@ -138,12 +138,15 @@ int ShProject(RslContext* ctx, int argc, const RslArg** argv) {
     float x[kBatch], y[kBatch], z[kBatch], w[kBatch];
     int m = 0;
     const bool anyVarying = argv[0]->IsVarying();
+    // Every point is written to slot m and counted only when active: no
+    // branch on the run flags, which a gather body's else-branch makes
+    // random (shBake.sl's unoccluded rays).
     for (unsigned int p = 0; p < (anyVarying ? n : 1u); ++p) {
-      if (anyVarying && !active[p]) continue;
       const float* d = dir + size_t(p) * size_t(ds);
       to[m] = c + size_t(p) * size_t(cs), x[m] = d[0], y[m] = d[1], z[m] = d[2];
       w[m] = value[size_t(p) * size_t(vs)] * weight[size_t(p) * size_t(ws)];
-      if (++m == kBatch) ProjectBatch(len, m, to, x, y, z, w), m = 0;
+      m += !anyVarying || active[p] ? 1 : 0;
+      if (m == kBatch) ProjectBatch(len, m, to, x, y, z, w), m = 0;
     }
     if (m > 0) ProjectBatch(len, m, to, x, y, z, w);
     return 0;

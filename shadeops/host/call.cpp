@@ -179,11 +179,16 @@ Status PluginHost::Call(const Resolved& r, const GridContext& grid, std::span<co
   scratch.strings.clear();
   const int n = grid.gridSize;
   scratch.flags.resize(n);
-  scratch.active.clear();
+  scratch.active.resize(n);
+  int actives = 0;
   for (int p = 0; p < n; ++p) {
+    // Written always, counted when active: no branch on run flags that a
+    // gather body run over its samples makes random.
     scratch.flags[p] = grid.runFlags ? (grid.runFlags[p] ? 1u : 0u) : 1u;
-    if (scratch.flags[p]) scratch.active.push_back(p);
+    scratch.active[actives] = p;
+    actives += int(scratch.flags[p]);
   }
+  scratch.active.resize(actives);
   if (scratch.active.empty()) return Status::Ok();
   const std::vector<int>& active = scratch.active;
   const int first = active.front();
