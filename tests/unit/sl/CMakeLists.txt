@@ -30,3 +30,5 @@ target_compile_options(sltyped PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-
 add_dependencies(sl_test sltyped)
 target_compile_definitions(sl_test PRIVATE SHL_SL_PLUGIN_DIR="${shl_sl_plugin_dir}")
 shl_add_unit_test(sl_compat SOURCES compat_test.cpp DEPS shl_sl shl_shadeophost shl_imageio shl_ptc shl_brickmap)
+# --- gather6: the SIMD lane loops of wide gather bodies and normalize() against the scalar loops
+shl_add_unit_test(sl_gatherlanes SOURCES gatherlanes_test.cpp DEPS shl_sl)
