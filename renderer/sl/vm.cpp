@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "renderer/sl/builtins.h"
+#include "renderer/sl/gatherlanes.h"
 #include "renderer/sl/plugintypes.h"
 #include "renderer/sl/rxhost.h"
 #include "renderer/sl/vmstate.h"
@@ -895,8 +896,7 @@ class Exec {
     const GatherSamples& b = rec.batch;
     const size_t n = size_t(n_);
     if (reg == in.b) {
-      for (size_t k = 0; k < size_t(K); ++k)
-        for (size_t i = 0; i < n; ++i) lanes.f[k * n + i] = b.hit[(size_t(k0) + k) * n + i] ? 1.f : 0.f;
+      HitLanes(b.hit.data() + size_t(k0) * n, size_t(K) * n, lanes.f.data());
       return true;
     }
     const RegData& x = R(reg);
@@ -1001,6 +1001,10 @@ class Exec {
       RegData& r = R(in.a);
       const RegData& y = R(in.a == in.b ? in.c : in.b);
       const size_t comps = in.op == Op::AddF ? 1 : 3;
+      if (comps == 1 && r.varying && r.len < 0 && y.len < 0 && (!y.varying || y.f.size() >= size_t(K) * n)) {
+        AddCarried(r.f.data(), y.f.data(), y.varying, laneMask, n, size_t(K));  // --- gather6: in SIMD
+        return true;
+      }
       if (r.varying && r.len < 0 && y.len < 0 && (!y.varying || y.f.size() >= size_t(K) * n * comps)) {
         const size_t ys = y.varying ? comps : 0;
         for (size_t k = 0; k < size_t(K); ++k)
@@ -1030,27 +1034,8 @@ class Exec {
       RegData& r = R(acc);
       const size_t per = r.PointStride();
       if (terms.len != r.len) return Error("an array changes length in a gather body run over its samples");
-      // Point by point, its terms in sample order; 16 coefficients (shBake's
-      // 4 bands) in a fixed-length loop the compiler vectorises.
-      for (size_t i = 0; i < n; ++i) {
-        float* d = r.f.data() + i * per;
-        if (per == 16) {
-          float sum[16];  // a local copy: no aliasing keeps the adds in SIMD registers
-          std::copy_n(d, 16, sum);
-          for (size_t k = 0; k < size_t(K); ++k) {
-            if (!laneMask[k * n + i]) continue;
-            const float* t = terms.f.data() + (k * n + i) * 16;
-            for (int e = 0; e < 16; ++e) sum[e] += t[e];
-          }
-          std::copy_n(sum, 16, d);
-          continue;
-        }
-        for (size_t k = 0; k < size_t(K); ++k) {
-          if (!laneMask[k * n + i]) continue;
-          const float* t = terms.f.data() + (k * n + i) * per;
-          for (size_t e = 0; e < per; ++e) d[e] += t[e];
-        }
-      }
+      // Point by point, its terms in sample order (gatherlanes.h).
+      AddTerms(r.f.data(), terms.f.data(), laneMask, n, size_t(K), per);
       return true;
     }
     const auto& ops = plan.sliceOperands[pc - plan.begin];

@@ -77,3 +77,5 @@ shl_add_unit_test(reyes_lights SOURCES lights_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_texsub SOURCES texsub_test.cpp DEPS shl_reyes shl_imageio ${SHL_OPENSUBDIV_LIBRARY})  # --- texsub: bench-scene speed
 # --- blur: depth of field and motion blur speed-ups checked against brute force
 shl_add_unit_test(reyes_blur SOURCES blur_test.cpp DEPS shl_reyes shl_imageio)
+# --- gather6: gather occlusion streams made in the trace space under a tilted camera
+shl_add_unit_test(reyes_gathertrace SOURCES gathertrace_test.cpp DEPS shl_reyes shl_imageio)
