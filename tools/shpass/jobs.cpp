@@ -279,12 +279,13 @@ class Builder {
         std::string area;
         if (pointBased) {
           // The disks point-based occlusion rasterises: every shading point's
-          // area, baked from the same camera at the bake's shading rate.
+          // area, baked from the same camera at the area bake's shading rate
+          // (areashadingrate, RenderSH's 10 unless given).
           Job& a = NewJob(p, "", frame, "area", ".rib");
           area = Out(p.name + "-area", "", frame, ".ptc");
           a.outputs = {area};
-          a.recipe = [&f, a, area](const OutputNames& names) {
-            return Header(f, a, SceneView(f), 1) + kBakeHider + "WorldBegin\nSurface \"bake_area\" \"string filename\" [" +
+          a.recipe = [&f, a, area, rate = p.areaShadingRate](const OutputNames& names) {
+            return Header(f, a, SceneView(f), rate) + kBakeHider + "WorldBegin\nSurface \"bake_area\" \"string filename\" [" +
                    Quoted(names(area)) + "]\n" + Geometry(f, a.frame) + kEnd;
           };
         }

@@ -233,6 +233,7 @@ Pass ReadPass(const std::string& name, const toml::table& t, bool shLightsOnly) 
   p.surface = r.String("surface", "");
   if (p.kind != PassKind::RenderSH && p.kind != PassKind::BakeSHLighting && p.kind != PassKind::MakeSH)
     p.floatImage = r.Choice("format", "tif", {"tif", "exr"}) == "exr";
+  if (p.kind == PassKind::PointAO) p.areaShadingRate = float(r.Number("areashadingrate", p.areaShadingRate, 0.01, 1e4));
   if (p.kind == PassKind::RenderSH) p.diffuseTransfer = r.Choice("transfer", shLightsOnly ? "diffuse" : "visibility", {"visibility", "diffuse"}) == "diffuse";
   r.Finish();
   return p;

@@ -78,6 +78,10 @@ struct Pass {
   // with format = "exr" a float OpenEXR of the unclipped linear values, the
   // image a comparison against a reference needs (examples/bunny/quality).
   bool floatImage = false;
+  // --- tables: PointAO's _area bake at RenderSH's shading rate (10), so
+  // its cloud is the size of the SH bake's and the thesis' (4.02 MB on the
+  // Hektor scene); at the beauty's rate 1 it held seven times the disks.
+  float areaShadingRate = 10;
   std::string ImageExtension() const { return floatImage ? ".exr" : ".tif"; }
 };
 

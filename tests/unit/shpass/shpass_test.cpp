@@ -667,12 +667,26 @@ TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
   ASSERT_NE(beauty, std::string::npos) << r.out;
   EXPECT_LT(bake, beauty);
   EXPECT_NE(r.out.find("tiny.PointAO-area.0001.ptc", beauty), std::string::npos);
+  // The _area bake runs at RenderSH's shading rate (10) unless
+  // areashadingrate says otherwise; the beauty pass keeps its own (1).
+  const size_t bakeRate = r.out.rfind("ShadingRate ", bake), beautyRate = r.out.rfind("ShadingRate ", beauty);
+  ASSERT_NE(bakeRate, std::string::npos);
+  EXPECT_EQ(r.out.compare(bakeRate, 14, "ShadingRate 10"), 0) << r.out;
+  ASSERT_GT(beautyRate, bake);
+  EXPECT_EQ(r.out.substr(beautyRate, 14), "ShadingRate 1\n") << r.out;
+  WriteText(dir_ + "rate.toml", PassFileText("[pass.PointAO]\nareashadingrate = 4\n"));
+  Outcome rated = Shpass("rib rate.toml --pass PointAO");
+  ASSERT_EQ(rated.code, 0) << rated.err;
+  EXPECT_NE(rated.out.find("ShadingRate 4\nHider \"null\""), std::string::npos) << rated.out;
   r = Shpass("rib tiny.toml --pass AreaLight");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("AreaLightSource \"arealight\" 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"integer nsamples\" [9]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Disk 0 0.5 360"), std::string::npos) << r.out;
   ExpectPlan("tiny.toml --pass PointAO", {"run    PointAO area frame 1", "run    PointAO frame 1"});
+  // A key of PointAO alone (this rewrites tiny.toml: last).
+  ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.AO]\nareashadingrate = 4\n",
+                     "unknown key 'pass.AO.areashadingrate'");
 }
 
 // The area light, rendered: a 0.5-radius disk 10 units above the target, so
