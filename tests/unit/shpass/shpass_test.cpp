@@ -354,7 +354,7 @@ TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
   const std::string rib = Shpass("rib tiny.toml --pass final").out;
   EXPECT_NE(rib.find("LightSource \"shEnvLight\""), std::string::npos) << rib;
   EXPECT_NE(rib.find("LightSource \"shSunLight\""), std::string::npos) << rib;
-  EXPECT_NE(rib.find("\"transmissionhitmode\" [\"primitive\"]"), std::string::npos) << rib;  // the sun's shadow rays
+  EXPECT_NE(rib.find("\"string transmissionhitmode\" [\"primitive\"]"), std::string::npos) << rib;  // the sun's shadow rays
   EXPECT_NE(Shpass("rib tiny.toml --pass RenderSH").out.find("\"float Diffuse\" [1]"), std::string::npos);
 
   // The point-cloud path on RenderSH's own points: shbake's diffuse
