@@ -1,10 +1,12 @@
 #include "tools/shpass/run.h"
 
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -64,9 +66,15 @@ int Spawn(const std::vector<std::string>& argv, Cost* cost) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
+    // The job dies with shpass: a SIGTERM to shpass alone (kill PID, not
+    // the process group as Ctrl-C or timeout) removed the job's temporaries
+    // and left the renderer running, its CPU spent on files nobody keeps.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(128 + SIGTERM);  // shpass died before prctl
     execvp(args[0], args.data());
     std::fprintf(stderr, "shpass: cannot run %s: %s\n", args[0], std::strerror(errno));
     _exit(127);

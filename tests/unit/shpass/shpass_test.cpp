@@ -638,6 +638,40 @@ TEST_F(ShPass, AnInterruptedRunKeepsFinishedPassesAndLeavesNoTemporaries) {
   EXPECT_NE(r.out.find("3 jobs run"), std::string::npos) << r.out;
 }
 
+// A SIGTERM to shpass alone (not its process group) ends its job too.
+TEST_F(ShPass, AJobDiesWithShpass) {
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  WriteText(dir_ + "hang.sh", "#!/bin/sh\necho $$ > \"$PWD/job.pid\"\nexec sleep 30\n");
+  fs::permissions(dir_ + "hang.sh", fs::perms::owner_all);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir_.c_str()) != 0) _exit(126);
+    setenv("SHPASS_SHRENDER", (dir_ + "hang.sh").c_str(), 1);
+    execl((kBin + "shpass/shpass").c_str(), "shpass", "-q", "run", "tiny.toml", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  pid_t job = 0;
+  for (int i = 0; i < 300 && job <= 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream in(dir_ + "job.pid");
+    if (!(in >> job)) job = 0;
+  }
+  ASSERT_GT(job, 0);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  // Gone, or a zombie waiting for a reaper.
+  auto alive = [&] {
+    std::ifstream stat("/proc/" + std::to_string(job) + "/stat");
+    std::string pidField, comm, state;
+    return stat >> pidField >> comm >> state && state != "Z";
+  };
+  for (int i = 0; i < 100 && alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(alive()) << "the job (pid " << job << ") outlived shpass";
+  if (alive()) kill(job, SIGKILL);
+  EXPECT_EQ(Temporaries(), 0);
+}
+
 TEST_F(ShPass, TheBaselinePassesShadowLikeTheirClosedForms) {
   WriteText(dir_ + "tiny.toml", PassFileText("[pass.AO]\nsamples = 256\n[pass.ShadowMap]\nmapsize = 256\n"));
   Outcome r = Shpass("run tiny.toml --pass AO --pass ShadowMap");
