@@ -354,6 +354,7 @@ TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
   const std::string rib = Shpass("rib tiny.toml --pass final").out;
   EXPECT_NE(rib.find("LightSource \"shEnvLight\""), std::string::npos) << rib;
   EXPECT_NE(rib.find("LightSource \"shSunLight\""), std::string::npos) << rib;
+  EXPECT_NE(rib.find("\"string transmissionhitmode\" [\"primitive\"]"), std::string::npos) << rib;  // the sun's shadow rays
   EXPECT_NE(Shpass("rib tiny.toml --pass RenderSH").out.find("\"float Diffuse\" [1]"), std::string::npos);
 
   // The point-cloud path on RenderSH's own points: shbake's diffuse
@@ -637,6 +638,40 @@ TEST_F(ShPass, AnInterruptedRunKeepsFinishedPassesAndLeavesNoTemporaries) {
   EXPECT_NE(r.out.find("3 jobs run"), std::string::npos) << r.out;
 }
 
+// A SIGTERM to shpass alone (not its process group) ends its job too.
+TEST_F(ShPass, AJobDiesWithShpass) {
+  WriteText(dir_ + "tiny.toml", PassFileText());
+  WriteText(dir_ + "hang.sh", "#!/bin/sh\necho $$ > \"$PWD/job.pid\"\nexec sleep 30\n");
+  fs::permissions(dir_ + "hang.sh", fs::perms::owner_all);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(dir_.c_str()) != 0) _exit(126);
+    setenv("SHPASS_SHRENDER", (dir_ + "hang.sh").c_str(), 1);
+    execl((kBin + "shpass/shpass").c_str(), "shpass", "-q", "run", "tiny.toml", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  pid_t job = 0;
+  for (int i = 0; i < 300 && job <= 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream in(dir_ + "job.pid");
+    if (!(in >> job)) job = 0;
+  }
+  ASSERT_GT(job, 0);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  // Gone, or a zombie waiting for a reaper.
+  auto alive = [&] {
+    std::ifstream stat("/proc/" + std::to_string(job) + "/stat");
+    std::string pidField, comm, state;
+    return stat >> pidField >> comm >> state && state != "Z";
+  };
+  for (int i = 0; i < 100 && alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(alive()) << "the job (pid " << job << ") outlived shpass";
+  if (alive()) kill(job, SIGKILL);
+  EXPECT_EQ(Temporaries(), 0);
+}
+
 TEST_F(ShPass, TheBaselinePassesShadowLikeTheirClosedForms) {
   WriteText(dir_ + "tiny.toml", PassFileText("[pass.AO]\nsamples = 256\n[pass.ShadowMap]\nmapsize = 256\n"));
   Outcome r = Shpass("run tiny.toml --pass AO --pass ShadowMap");
@@ -667,12 +702,30 @@ TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
   ASSERT_NE(beauty, std::string::npos) << r.out;
   EXPECT_LT(bake, beauty);
   EXPECT_NE(r.out.find("tiny.PointAO-area.0001.ptc", beauty), std::string::npos);
+  // The _area bake runs at RenderSH's shading rate (10) unless
+  // areashadingrate says otherwise; the beauty pass keeps its own (1).
+  const size_t bakeRate = r.out.rfind("ShadingRate ", bake), beautyRate = r.out.rfind("ShadingRate ", beauty);
+  ASSERT_NE(bakeRate, std::string::npos);
+  EXPECT_EQ(r.out.compare(bakeRate, 14, "ShadingRate 10"), 0) << r.out;
+  ASSERT_GT(beautyRate, bake);
+  EXPECT_EQ(r.out.substr(beautyRate, 14), "ShadingRate 1\n") << r.out;
+  WriteText(dir_ + "rate.toml", PassFileText("[pass.PointAO]\nareashadingrate = 4\n"));
+  Outcome rated = Shpass("rib rate.toml --pass PointAO");
+  ASSERT_EQ(rated.code, 0) << rated.err;
+  EXPECT_NE(rated.out.find("ShadingRate 4\nHider \"null\""), std::string::npos) << rated.out;
   r = Shpass("rib tiny.toml --pass AreaLight");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("AreaLightSource \"arealight\" 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"integer nsamples\" [9]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Disk 0 0.5 360"), std::string::npos) << r.out;
+  // Shadow rays take a hit's opacity from its attributes (matte's Oi is its
+  // Os), not from its shader, whose light loop would trace again.
+  EXPECT_NE(r.out.find("Attribute \"shade\" \"string transmissionhitmode\" [\"primitive\"]"), std::string::npos)
+      << r.out;
   ExpectPlan("tiny.toml --pass PointAO", {"run    PointAO area frame 1", "run    PointAO frame 1"});
+  // A key of PointAO alone (this rewrites tiny.toml: last).
+  ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.AO]\nareashadingrate = 4\n",
+                     "unknown key 'pass.AO.areashadingrate'");
 }
 
 // The area light, rendered: a 0.5-radius disk 10 units above the target, so
