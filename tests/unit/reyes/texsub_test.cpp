@@ -126,9 +126,12 @@ TEST(TexsubSubdiv, CreasedTorusDerivativesAreTheLimitSurfacesOwn) {
   std::vector<int> creases;
   for (int i = 0; i <= nu; ++i) creases.push_back(i % nu);
   for (int i = 0; i <= nu; ++i) creases.push_back((nv / 2) * nu + i % nu);
-  const auto faces = Faces("catmull-clark", counts, indices, points, {"crease", "crease"}, {nu + 1, 1, nu + 1, 1}, creases, {10, 2});
-  EXPECT_EQ(faces.size(), 48u);
-  ExpectExactDerivatives(faces);
+  for (const std::vector<float>& sharpness : {std::vector<float>{10, 2}, std::vector<float>{1.5f, 0.7f}}) {
+    const auto faces = Faces("catmull-clark", counts, indices, points, {"crease", "crease"}, {nu + 1, 1, nu + 1, 1},
+                             creases, sharpness);
+    EXPECT_EQ(faces.size(), 48u);
+    ExpectExactDerivatives(faces);
+  }
 }
 
 // Irregular faces keep the differences (see subdiv.cpp): still the same.
