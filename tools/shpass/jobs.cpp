@@ -100,7 +100,7 @@ const char* kRayVisible = "Attribute \"visibility\" \"int diffuse\" [1] \"int sp
 // instead of running its shader there: shpass binds the beauty surface
 // (matte: Oi = Os), and the shader at a hit ran its own light loop, whose
 // shadow rays hit and shaded again, so n area-light samples or sun lights
-// cost about n^2 rays a point (Hektor's area lights: 4.1 times the CPU).
+// cost about n^2 rays a point (Hektor's area lights: 49.8 s of CPU against 7.0 s).
 const char* kShadowHitsOpacity = "Attribute \"shade\" \"string transmissionhitmode\" [\"primitive\"]\n";
 
 // A float image keeps the values as rendered (no quantizing, no clipping at 1).
