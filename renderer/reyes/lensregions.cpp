@@ -30,7 +30,8 @@ void LensRegions::Build(const Rect& rect, int spp, const std::vector<float>& sx,
   bounds_.assign(size_t(regions), Range{1, -1, 1, -1});
   // Counting sort on (region, pixel): start_ first counts, then the starts.
   start_.assign(size_t(regions) * pixels + 1, 0);
-  std::vector<int> key(n);
+  std::vector<int>& key = key_;
+  key.resize(n);
   for (size_t s = 0; s < n; ++s) {
     const int r = RegionOf(lensX[s], kRegions) + kRegions * RegionOf(lensY[s], kRegions);
     key[s] = int(size_t(r) * pixels + s / size_t(spp));
@@ -51,7 +52,8 @@ void LensRegions::Build(const Rect& rect, int spp, const std::vector<float>& sx,
   for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
   // (Spare entries past the end for ForCandidates' masked lanes.)
   order_.resize(n), x_.resize(n + kLanes), y_.resize(n + kLanes), lx_.resize(n + kLanes), ly_.resize(n + kLanes);
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  std::vector<int>& fill = fill_;
+  fill.assign(start_.begin(), start_.end() - 1);
   for (size_t s = 0; s < n; ++s) {  // in sample order within a pixel
     const size_t at = size_t(fill[size_t(key[s])]++);
     order_[at] = int(s), x_[at] = sx[s], y_[at] = sy[s], lx_[at] = lensX[s], ly_[at] = lensY[s];

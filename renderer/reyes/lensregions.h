@@ -134,6 +134,7 @@ class LensRegions {
     return i.l0 <= i.l1;
   }
   std::vector<int> candidates_;           // one region's passes
+  std::vector<int> key_, fill_;           // Build's counting sort, kept across buckets
   static constexpr int kLanes = kSampleLanes;
 };
 
