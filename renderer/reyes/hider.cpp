@@ -373,8 +373,11 @@ void BucketRenderer::OrderSamplesByTimeStratum() {
   const float open = o_.shutter[0], close = o_.shutter[1];
   stratumEdge_.resize(kTimeStrata + 1);
   for (int k = 0; k <= kTimeStrata; ++k) stratumEdge_[size_t(k)] = open + (close - open) * k / kTimeStrata;
-  for (float t : time_)
-    stratumEdge_[0] = std::min(stratumEdge_[0], t), stratumEdge_.back() = std::max(stratumEdge_.back(), t);
+  // (In locals: through the vector's elements every step would store, as
+  // they might alias time_'s.)
+  float first = stratumEdge_[0], last = stratumEdge_.back();
+  for (float t : time_) first = std::min(first, t), last = std::max(last, t);
+  stratumEdge_[0] = first, stratumEdge_.back() = last;
   const auto stratumOf = [&](size_t s) { return StratumOf(time_[s]); };
   timeOrder_.resize(size_t(pixels) * spp_);
   timeStart_.assign(size_t(pixels) * (kTimeStrata + 1), 0);
