@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 
 #include "renderer/sl/builtins.h"
 #include "renderer/sl/plugintypes.h"
@@ -1537,12 +1538,24 @@ void LightList::Add(Shader* light, const LightGeometry* geometry) {
 namespace {
 
 // --- lights: LightList's scratch, per thread and kept across grids (a
-// frame calls Illuminate once per grid and light loop).
+// frame calls Illuminate once per grid and light loop). A light's run can
+// shade ray hits whose surfaces query their lights on the same thread, so
+// each nesting depth has its own (a deque: deeper ones leave outer ones in place).
 struct LightScratch {
   std::vector<float> ps, ns;  // Ps, Ns as n points when the query's are not
   std::vector<float> lp, ln;  // an area light's sample points and normals
 };
-thread_local LightScratch tLightScratch;
+thread_local std::deque<LightScratch> tLightScratch;
+thread_local size_t tLightDepth = 0;
+struct ScratchLease {
+  LightScratch& scratch;
+  ScratchLease() : scratch(Take()) {}
+  ~ScratchLease() { --tLightDepth; }
+  static LightScratch& Take() {
+    if (tLightScratch.size() <= tLightDepth) tLightScratch.emplace_back();
+    return tLightScratch[tLightDepth++];
+  }
+};
 
 // n points of 3 floats from values of the given stride (0: one value for all;
 // null values: zeros), or values itself when they already are.
@@ -1579,7 +1592,8 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
   // Ps is the surface point being lit, Ns the normal it is lit about
   // (RISpec's light-shader globals; see IlluminanceQuery::N): the same for
   // every light.
-  LightScratch& scratch = tLightScratch;
+  const ScratchLease lease;
+  LightScratch& scratch = lease.scratch;
   const float* ps = Points3(q.P, q.pointStride, q.n, scratch.ps);
   const float* ns = Points3(q.N, q.normalStride, q.n, scratch.ns);
   for (const Entry& entry : lights_) {

@@ -2,6 +2,8 @@
 // (sl/lightuse.h), and transmission hits shaded without the lights when it
 // does not (shadow rays linear in the light count), with the lights when it
 // does (the partial shadow of a sheet whose Oi is its ambient light).
+#include <cmath>
+#include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -102,6 +104,33 @@ TEST(TransmissionHits, AnOpacityFromTheLightsRunsThemAtTheHits) {
   const Rendered r = RenderRib(SheetScene(2, "Surface \"ambientsheet\""));
   ASSERT_EQ(r.error, "");
   EXPECT_NEAR(r.image.At(4, 4)[0], 0.5, 1e-5);
+}
+
+// An area light's shadow rays hit a sheet whose Oi needs its lights: the
+// sheet's shading at the hits runs the area light again (its own samples)
+// inside the ground's evaluation of the same light; the ground still gets
+// half the disk's form factor. (area_test.cpp's disk light and sheet.)
+TEST(TransmissionHits, AnAreaLightsHitsLitByTheAreaLightItself) {
+  WriteShader("irradiance",
+              "surface irradiance() { color c = 0; normal n = normal(0, 0, 1);\n"
+              "  illuminance(P, n, PI / 2) { c += Cl * (normalize(L) . n); }\n  Ci = c; Oi = 1; }\n");
+  WriteShader("diskemit",
+              "light diskemit(float area = 1) {\n"
+              "  illuminate(P, N, PI / 2) { Cl = area * (normalize(L) . normalize(N)) / (L . L) / PI; } }\n");
+  WriteShader("litsheet", R"(surface litsheet() { Oi = comp(ambient(), 0); Ci = diffuse(normalize(N)); })");
+  const std::string above =
+      "LightSource \"ambientlight\" 2 \"intensity\" [0.5]\n"
+      "AttributeBegin\nAttribute \"light\" \"nsamples\" [64] \"string shadows\" [\"on\"]\nAreaLightSource \"diskemit\" 1 \"area\" [" +
+      std::to_string(std::numbers::pi) + "]\nTranslate 0 0 0.8\nRotate 180 1 0 0\nDisk 0 1 360\nAttributeEnd\n"
+      "AttributeBegin\nIlluminate 1 1\nAttribute \"visibility\" \"int transmission\" [1]\n"
+      "Surface \"litsheet\"\nPolygon \"P\" [-3 -3 0.4  3 -3 0.4  3 3 0.4  -3 3 0.4]\nAttributeEnd\n";
+  const Rendered r = RenderRib(raytest::GroundView("Attribute \"visibility\" \"int trace\" [1]\n" + above + "Illuminate 1 1\n",
+                                                   "Surface \"irradiance\"", ""));
+  ASSERT_EQ(r.error, "");
+  for (int k = -4; k <= 4; k += 4) {
+    const double x = 2.0 * k / 9;
+    EXPECT_NEAR(r.image.At(4 + k, 4)[0], 0.5 * raytest::DiskFormFactor(1, 0.8, std::abs(x)), 0.02) << "at x " << x;
+  }
 }
 
 }  // namespace
