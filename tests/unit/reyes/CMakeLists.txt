@@ -69,3 +69,4 @@ shl_add_unit_test(reyes_cracks SOURCES cracks_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_texspeed SOURCES texspeed_test.cpp DEPS shl_reyes shl_imageio)
 # rendersh: null-hider meshes shade their vertices once, bake3d interpolates per face
 shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
+shl_add_unit_test(reyes_perf22 SOURCES perf22_test.cpp DEPS shl_reyes shl_imageio)  # --- perf22: the live region, bucket-size invariance
