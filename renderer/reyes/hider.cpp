@@ -422,9 +422,12 @@ void BucketRenderer::SetLiveRegion(const FrameImage& img) {
   if (!reach(o_.filter)) return;
   for (const FrameImage::Layer& layer : img.layers)
     if (!reach(layer.filter)) return;
-  constexpr float kPad = 0.01f;
-  live_[0] = float(own_.x0) + 0.5f - hx - kPad, live_[1] = float(own_.x1) - 0.5f + hx + kPad;
-  live_[2] = float(own_.y0) + 0.5f - hy - kPad, live_[3] = float(own_.y1) - 0.5f + hy + kPad;
+  // In double, grown with the coordinates (far beyond float's rounding of
+  // raster positions in images of millions of pixels).
+  const auto pad = [](int a, int b) { return 0.01 + 1e-6 * (std::abs(double(a)) + std::abs(double(b))); };
+  const double px = pad(own_.x0, own_.x1), py = pad(own_.y0, own_.y1);
+  live_[0] = float(own_.x0 + 0.5 - hx - px), live_[1] = float(own_.x1 - 0.5 + hx + px);
+  live_[2] = float(own_.y0 + 0.5 - hy - py), live_[3] = float(own_.y1 - 0.5 + hy + py);
 }
 
 void BucketRenderer::OrderSamplesByLensRegion() { lens_.Build(rect_, spp_, sx_, sy_, lensX_, lensY_); }
