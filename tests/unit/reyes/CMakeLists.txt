@@ -55,6 +55,7 @@ shl_add_unit_test(reyes_tracespace SOURCES tracespace_test.cpp DEPS shl_reyes sh
 shl_add_unit_test(reyes_raykinds SOURCES raykinds_test.cpp DEPS shl_reyes shl_imageio)
 shl_add_unit_test(reyes_quadric SOURCES quadric_test.cpp DEPS shl_reyes)  # --- quadric: separable dicing, filter tables
 shl_add_unit_test(reyes_perf21 SOURCES perf21_test.cpp DEPS shl_reyes shl_imageio)  # --- perf21: filter scatter, kept stitch walks
+shl_add_unit_test(reyes_perf22 SOURCES perf22_test.cpp DEPS shl_reyes shl_imageio)  # --- perf22: the live region, bucket-size invariance
 # meshspeed: small faces of a polygon mesh dice together, one grid of faces
 shl_add_unit_test(reyes_meshspeed SOURCES meshspeed_test.cpp DEPS shl_reyes shl_imageio)
 # sweep: RIB as Aqsis' examples write it (scripts/compare-aqsis findings)
@@ -69,4 +70,3 @@ shl_add_unit_test(reyes_cracks SOURCES cracks_test.cpp DEPS shl_reyes shl_imagei
 shl_add_unit_test(reyes_texspeed SOURCES texspeed_test.cpp DEPS shl_reyes shl_imageio)
 # rendersh: null-hider meshes shade their vertices once, bake3d interpolates per face
 shl_add_unit_test(reyes_rendersh SOURCES rendersh_test.cpp DEPS shl_reyes shl_imageio shl_ptc)
-shl_add_unit_test(reyes_perf22 SOURCES perf22_test.cpp DEPS shl_reyes shl_imageio)  # --- perf22: the live region, bucket-size invariance
