@@ -150,10 +150,13 @@ PtcLookup::~PtcLookup() = default;
 
 void PtcLookup::Within(const Tree& tree, const Vec3& P, float r, std::vector<uint32_t>& indices) const {
   const float r2 = r * r;
-  if (tree.GridReaches(r) && std::isfinite(P.x) && std::isfinite(P.y) && std::isfinite(P.z)) {
-    if (P.x + r < tree.lo.x || P.x - r > tree.hi.x || P.y + r < tree.lo.y || P.y - r > tree.hi.y ||
-        P.z + r < tree.lo.z || P.z - r > tree.hi.z)
-      return;  // no point of the class within r
+  const bool finite = std::isfinite(P.x) && std::isfinite(P.y) && std::isfinite(P.z);
+  // The bounds cover the finite points of a class with a grid (the others are never within r).
+  if (finite && !tree.table.empty() &&
+      (P.x + r < tree.lo.x || P.x - r > tree.hi.x || P.y + r < tree.lo.y || P.y - r > tree.hi.y ||
+       P.z + r < tree.lo.z || P.z - r > tree.hi.z))
+    return;  // no point of the class within r
+  if (finite && tree.GridReaches(r)) {
     const int64_t x0 = tree.CellOf(P.x - r), x1 = tree.CellOf(P.x + r), y0 = tree.CellOf(P.y - r),
                   y1 = tree.CellOf(P.y + r), z0 = tree.CellOf(P.z - r), z1 = tree.CellOf(P.z + r);
     for (int64_t z = z0; z <= z1; ++z)
@@ -213,16 +216,34 @@ PtcLookupResult PtcLookup::Lookup(const Vec3& P, const Vec3& N, float filterRadi
     for (int k = 0; k < total; ++k) out[k] = float(sum[size_t(k)] / wsum);
     return result;
   }
-  // Nothing in reach: the nearest point.
+  // Nothing in reach: the nearest point (the smallest index among equally
+  // near ones). Searched within ever larger distances, every class each
+  // time, so that the nearest point within one is the nearest of all: the
+  // grids and bounds answer the near ones, where finding it in each
+  // class's k-d tree built all the trees and searched each (a tenth of the
+  // Buddha's BakeSHLighting, whose mesh vertices between the baked disks
+  // reach none).
   uint32_t idx = 0;
   float d2 = std::numeric_limits<float>::infinity();
-  for (const auto& tree : trees_) {
-    uint32_t i = 0;
-    float d = 0;
-    tree->Kd().knnSearch(&P.x, 1, &i, &d);
-    const uint32_t ci = tree->index[i];
-    if (d < d2 || (d == d2 && ci < idx)) idx = ci, d2 = d;
+  float r = std::numeric_limits<float>::infinity();
+  for (const auto& tree : trees_)
+    if (tree->maxRadius > 0) r = std::min(r, tree->maxRadius);
+  for (int step = 0; step < 8 && std::isfinite(r) && !std::isfinite(d2); ++step, r *= 2) {
+    near.clear();
+    for (const auto& tree : trees_) Within(*tree, P, r, near);
+    for (uint32_t i : near) {
+      const float d = Length2(cloud_.positions[i] - P);
+      if (d < d2 || (d == d2 && i < idx)) idx = i, d2 = d;
+    }
   }
+  if (!std::isfinite(d2))  // far from every point: each class's nearest
+    for (const auto& tree : trees_) {
+      uint32_t i = 0;
+      float d = 0;
+      tree->Kd().knnSearch(&P.x, 1, &i, &d);
+      const uint32_t ci = tree->index[i];
+      if (d < d2 || (d == d2 && ci < idx)) idx = ci, d2 = d;
+    }
   result.fallback = true;
   int k = 0;
   for (int c : channels) {

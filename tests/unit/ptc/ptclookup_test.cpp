@@ -178,6 +178,25 @@ TEST(PtcLookup, GridAndTreeFindWhatBruteForceFinds) {
     found += int(want.size());
   }
   EXPECT_GT(found, 400);  // the searches do find points
+
+  // Lookups that reach no disk take the nearest point (the smallest index
+  // among equally near ones), near the cloud or far from it.
+  const int ch[] = {0};
+  int fallbacks = 0;
+  for (int q = 0; q < 300; ++q) {
+    Vec3 P(u(rng), 0.2f + u(rng), u(rng));
+    if (q % 10 == 0) P *= 1000.f;
+    if (q == 1) P = Vec3(2.9e7f, 5, 3.1e7f);
+    size_t best = 0;
+    for (size_t i = 1; i < c.size(); ++i)
+      if (glm::dot(c.positions[i] - P, c.positions[i] - P) < glm::dot(c.positions[best] - P, c.positions[best] - P))
+        best = i;
+    float v = -5;
+    if (!lookup.Lookup(P, Vec3(0, 1, 0), 0, ch, &v).fallback) continue;
+    ++fallbacks;
+    ASSERT_EQ(v, c.channels[0][best]) << q;
+  }
+  EXPECT_GT(fallbacks, 100);
 }
 
 }  // namespace
