@@ -386,7 +386,9 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
         if (cache.N[i * 3 + size_t(k)] != normal->f[i * size_t(normal->stride) + size_t(k)]) return false;
     return true;
   };
-  if (cache.valid && sameMask && P && cache.P == P->f && sameNormal()) return &cache.lights;
+  const bool ambientOnly = normal == nullptr;
+  if (cache.valid && sameMask && P && cache.P == P->f && cache.ambientOnly == ambientOnly && sameNormal())
+    return &cache.lights;
   std::vector<float>& ns = cache.N;  // the query's normal, kept as the cache's
   if (hasNormal) {
     ns.resize(n * 3);
@@ -403,6 +405,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
   else if (const RegData* N = c.state->Global("N")) q.N = N->f.data(), q.normalStride = N->varying ? 3 : 0;
   q.mask = c.mask;
   q.shader = c.state->self;
+  q.ambientOnly = ambientOnly;
   Status s = c.host->Illuminance(q, cache.lights);
   if (!s.ok()) {
     cache.valid = false;
@@ -410,6 +413,7 @@ const std::vector<LightSample>* LightsAt(CallContext& c, const ArgRef* normal) {
     return nullptr;
   }
   cache.valid = P != nullptr;
+  cache.ambientOnly = ambientOnly;
   if (P) cache.P = P->f;
   if (c.mask) cache.mask.assign(c.mask, c.mask + n);
   else cache.mask.clear();

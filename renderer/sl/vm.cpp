@@ -1583,7 +1583,7 @@ Status LightList::Illuminate(const IlluminanceQuery& q, std::vector<LightSample>
   const float* ns = Points3(q.N, q.normalStride, q.n, scratch.ns);
   for (const Entry& entry : lights_) {
     Shader* light = entry.shader;
-    if (light->program().regs.empty()) continue;
+    if (light->program().regs.empty() || (q.ambientOnly && !entry.ambient)) continue;
     const int samples = entry.geometry ? entry.geometry->Samples() : 1;
     for (int k = 0; k < samples; ++k) {
       const float* P = ps;

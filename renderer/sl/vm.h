@@ -72,6 +72,10 @@ struct IlluminanceQuery {
   // The shader asking (the surface); lights read its parameters with
   // surface("name", var). May be null.
   const Shader* shader = nullptr;
+  // ambient(): run only the ambient lights (no illuminate() or solar()).
+  // The others' Cl would be dropped, and a light's shadow lookups or rays
+  // are its cost: matte's ambient() + diffuse() ran every light twice.
+  bool ambientOnly = false;
 };
 
 // Optional parameter of gather/occlusion/bake3d/texture3d/...: a name and a value.

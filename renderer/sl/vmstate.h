@@ -58,6 +58,7 @@ struct Shader::State {
     std::vector<float> P;
     std::vector<float> N;  // the lights' Ns (empty: the surface's N)
     std::vector<uint8_t> mask;
+    bool ambientOnly = false;  // holds the ambient lights alone (ambient())
     std::vector<LightSample> lights;
   } lightCache;
   std::string sizeError;                 // set by SetGrid when the registers would be too large

@@ -223,6 +223,41 @@ TEST(Vm, LightShaderIlluminatePair) {
   EXPECT_FLOAT_EQ(ci[3], 0.f);
 }
 
+// ambient() runs the ambient lights alone: a light with illuminate() gives
+// ambient() nothing, and its run (a shadow lookup, rays) is its cost.
+TEST(Vm, AmbientRunsOnlyAmbientLights) {
+  auto spot = CompileShader("l.sl", "light spot() { illuminate(point(0, 0, 10)) { Cl = 2; } }");
+  auto amb = CompileShader("a.sl", "light amb() { Cl = 0.25; }");
+  ASSERT_TRUE(spot) << spot.message();
+  ASSERT_TRUE(amb) << amb.message();
+  Shader spotShader(std::make_shared<Program>(*spot)), ambShader(std::make_shared<Program>(*amb));
+  class Host : public ShadingHost {
+   public:
+    LightList lights;
+    int samples = 0, ambientQueries = 0;
+    Status Illuminance(const IlluminanceQuery& q, std::vector<LightSample>& out) override {
+      Status s = lights.Illuminate(q, out);
+      samples += int(out.size());
+      ambientQueries += q.ambientOnly;
+      return s;
+    }
+  } host;
+  host.lights.Add(&spotShader);
+  host.lights.Add(&ambShader);
+  auto prog = CompileShader("s.sl", "surface m() { normal Nn = normalize(N); Ci = ambient() + diffuse(Nn); }");
+  ASSERT_TRUE(prog) << prog.message();
+  Shader sh(std::make_shared<Program>(*prog));
+  sh.SetGrid(1);
+  sh.SetHost(&host);
+  float P[3] = {0, 0, 0}, N[3] = {0, 0, 1};
+  ASSERT_TRUE(sh.SetGlobal("P", P).ok());
+  ASSERT_TRUE(sh.SetGlobal("N", N).ok());
+  ASSERT_TRUE(sh.Run().ok());
+  EXPECT_FLOAT_EQ(sh.Value("Ci")[0], 2.25f);
+  EXPECT_EQ(host.ambientQueries, 1);
+  EXPECT_EQ(host.samples, 3);  // ambient(): the ambient light; diffuse(): both
+}
+
 TEST(Vm, DerivativesOverTheGrid) {
   auto prog = CompileShader("t.sl", "surface t(output varying float x = 0, y = 0) { x = Du(u * u); y = Dv(3 * v); }");
   ASSERT_TRUE(prog) << prog.message();
