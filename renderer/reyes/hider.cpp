@@ -426,6 +426,9 @@ void BucketRenderer::SetLiveRegion(const FrameImage& img) {
   if (!reach(o_.filter)) return;
   for (const FrameImage::Layer& layer : img.layers)
     if (!reach(layer.filter)) return;
+  // A pixel's own samples are live under any filter: its depth (rgbz, the
+  // depth filters) is taken from all of them, unfiltered.
+  hx = std::max(hx, 0.5f), hy = std::max(hy, 0.5f);
   // In double, grown with the coordinates (far beyond float's rounding of
   // raster positions in images of millions of pixels).
   const auto pad = [](int a, int b) { return 0.01 + 1e-6 * (std::abs(double(a)) + std::abs(double(b))); };
@@ -1418,7 +1421,9 @@ bool BucketRenderer::Clipped(float x, float y, float z) const {
 // not counted as hidden).
 bool BucketRenderer::Occluded(const Box& b, const double r[4], bool* unseen) const {
   *unseen = false;
-  if (!o_.occlusionCulling || !z1_.empty()) return false;
+  // Under Hider "null" nothing is sampled and every piece is shaded for its
+  // side effects (bake3d), the margin's too.
+  if (!o_.occlusionCulling || !z1_.empty() || o_.hiderNull) return false;
   const int px0 = ClampedPixel(r[0], rect_.x0, rect_.x1), px1 = ClampedPixel(r[2], rect_.x0 - 1, rect_.x1 - 1);
   const int py0 = ClampedPixel(r[1], rect_.y0, rect_.y1), py1 = ClampedPixel(r[3], rect_.y0 - 1, rect_.y1 - 1);
   if (px0 > px1 || py0 > py1) return false;

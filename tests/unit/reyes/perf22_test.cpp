@@ -49,5 +49,36 @@ TEST(Perf22, SkippedMarginSamplesLeaveTheImageAsOneBucketMakesIt) {
     }
 }
 
+// A filter narrower than a pixel still leaves a pixel's own samples live:
+// its depth is taken from all of them (here the deepest of a plane at 5).
+TEST(Perf22, NarrowFilterKeepsEveryOwnSampleForDepth) {
+  const Rendered r = RenderRib(
+      "Format 2 2 1\nPixelSamples 4 4\nPixelFilter \"box\" 0.5 0.5\n"
+      "Hider \"hidden\" \"string depthfilter\" [\"max\"]\nQuantize \"z\" 0 0 0 0\n"
+      "Display \"z.tif\" \"file\" \"z\"\nProjection \"perspective\" \"fov\" [40]\nWorldBegin\n"
+      "Surface \"constant\"\nPolygon \"P\" [-10 -10 5  10 -10 5  10 10 5  -10 10 5]\nWorldEnd\n");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) EXPECT_FLOAT_EQ(r.image.At(x, y)[0], 5.f) << x << "," << y;
+}
+
+// Under Hider "null" nothing is sampled, so no piece is culled for reaching
+// only samples no filter weighs: a sliver in the margin of a wide filter
+// (raster x -1.9 to -1.6 under a gaussian 2.5) is shaded for its bake.
+TEST(Perf22, NullHiderShadesPiecesInTheMargin) {
+  const std::string rib =
+      "Format 16 16 1\nPixelFilter \"gaussian\" 2.5 2.5\nHider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n"
+      "Projection \"orthographic\"\nScreenWindow -8 8 -8 8\nWorldBegin\nTranslate 0 0 5\nSurface \"matte\"\n"
+      "Polygon \"P\" [-9.9 -7 0  -9.6 -7 0  -9.6 7 0  -9.9 7 0]\nWorldEnd\n";
+  RendererConfig config;
+  config.ribDir = TestDir();
+  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
+  Renderer renderer(config);
+  ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
+  ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
+  ASSERT_FALSE(renderer.Frames().empty());
+  EXPECT_GE(renderer.Frames().back().grids, 1);
+}
+
 }  // namespace
 }  // namespace shl::reyes
