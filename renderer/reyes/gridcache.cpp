@@ -36,7 +36,15 @@ std::shared_ptr<const Grid> GridCache::Get(const Key& key, int users,
   // read), this thread must not pick up another bucket meanwhile, which
   // could wait for this very grid.
   std::shared_ptr<const Grid> grid;
-  tbb::this_task_arena::isolate([&] { grid = make(); });
+  try {
+    tbb::this_task_arena::isolate([&] { grid = make(); });
+  } catch (...) {
+    // Waiters go on without the grid (as for a culled one) while the
+    // failure propagates from here, instead of waiting for ever.
+    slot->ready.store(1, std::memory_order_release);
+    slot->ready.notify_all();
+    throw;
+  }
   slot->grid = grid;
   slot->ready.store(1, std::memory_order_release);
   slot->ready.notify_all();

@@ -21,14 +21,25 @@ void SplitTree::Expand(SplitNode& node) const {
   int state = node.decided.load(std::memory_order_acquire);
   if (state == 2) return;
   if (state == 0 && node.decided.compare_exchange_strong(state, 1, std::memory_order_acquire)) {
-    Decide(node);
+    try {
+      Decide(node);
+    } catch (...) {
+      // Undecided again (as call_once leaves it), and the waiters told:
+      // one of them decides it, instead of all waiting for ever.
+      node.decided.store(0, std::memory_order_release);
+      node.decided.notify_all();
+      throw;
+    }
     node.visitors.reset();
     node.decided.store(2, std::memory_order_release);
     node.decided.notify_all();
     return;
   }
   // Another bucket decides it: wait for its decision.
-  while ((state = node.decided.load(std::memory_order_acquire)) != 2) node.decided.wait(state, std::memory_order_acquire);
+  while ((state = node.decided.load(std::memory_order_acquire)) != 2) {
+    if (state == 0) return Expand(node);  // its decider failed: try again
+    node.decided.wait(state, std::memory_order_acquire);
+  }
 }
 
 bool SplitTree::Drop(SplitNode& node, int bucket) {
