@@ -73,6 +73,13 @@ int Spawn(const std::vector<std::string>& argv, Cost* cost) {
     // The job dies with shpass: a SIGTERM to shpass alone (kill PID, not
     // the process group as Ctrl-C or timeout) removed the job's temporaries
     // and left the renderer running, its CPU spent on files nobody keeps.
+    // An ignored or blocked SIGTERM (nohup, a parent's mask) would survive
+    // the exec and keep the job alive.
+    std::signal(SIGTERM, SIG_DFL);
+    sigset_t term;
+    sigemptyset(&term);
+    sigaddset(&term, SIGTERM);
+    sigprocmask(SIG_UNBLOCK, &term, nullptr);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(128 + SIGTERM);  // shpass died before prctl
     execvp(args[0], args.data());
