@@ -95,13 +95,12 @@ const char* kBakeHider = "Hider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n";
 // occlusion, area-light shadows): shrender, like PRMan, makes objects
 // visible to the camera only unless told (docs/render.md).
 const char* kRayVisible = "Attribute \"visibility\" \"int diffuse\" [1] \"int specular\" [1] \"int transmission\" [1]\n";
-// --- tables: the passes that cast shadow rays (the final pass' traced sun,
-// the area lights) take a hit surface's opacity from its Opacity attribute
-// instead of running its shader there: shpass binds the beauty surface
-// (matte: Oi = Os), and the shader at a hit ran its own light loop, whose
-// shadow rays hit and shaded again, so n area-light samples or sun lights
-// cost about n^2 rays a point (Hektor's area lights: 49.8 s of CPU against 7.0 s).
-const char* kShadowHitsOpacity = "Attribute \"shade\" \"string transmissionhitmode\" [\"primitive\"]\n";
+// The passes that cast shadow rays (the final pass' traced sun, the area
+// lights) leave a hit's opacity to its surface shader: a scene's cut-out
+// surface keeps its transparent shadow. The renderer runs that shader
+// without lights when its Oi cannot depend on them (matte's Oi = Os), so a
+// hit no longer runs a light loop whose own shadow rays hit and shade again
+// (n area-light samples or sun lights cost about n^2 rays a point before).
 
 // A float image keeps the values as rendered (no quantizing, no clipping at 1).
 std::string BeautyDisplay(const std::string& image, const Pass& p) {
@@ -276,7 +275,7 @@ class Builder {
                       Num(FilterRadius(f, p)) + "]\nTransformEnd\n";
           }
           return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" +
-                 (traced ? std::string(kRayVisible) + kShadowHitsOpacity : "") + lights + surface + Geometry(f, j.frame) + kEnd;
+                 (traced ? kRayVisible : "") + lights + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }
@@ -384,7 +383,7 @@ class Builder {
                       " 360\nAttributeEnd\nIlluminate " + std::to_string(i + 1) + " 1\n";
           }
           return Header(f, j, SceneView(f), p.shadingRate) + BeautyDisplay(names(image), p) + "WorldBegin\n" + lights +
-                 kRayVisible + kShadowHitsOpacity + surface + Geometry(f, j.frame) + kEnd;
+                 kRayVisible + surface + Geometry(f, j.frame) + kEnd;
         };
         break;
       }

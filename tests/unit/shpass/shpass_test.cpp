@@ -354,7 +354,9 @@ TEST_F(ShPass, SHLightSourcesAgreeWithShrelightAndTheClosedForms) {
   const std::string rib = Shpass("rib tiny.toml --pass final").out;
   EXPECT_NE(rib.find("LightSource \"shEnvLight\""), std::string::npos) << rib;
   EXPECT_NE(rib.find("LightSource \"shSunLight\""), std::string::npos) << rib;
-  EXPECT_NE(rib.find("\"string transmissionhitmode\" [\"primitive\"]"), std::string::npos) << rib;  // the sun's shadow rays
+  // The sun's shadow rays take a hit's opacity from its shader (a cut-out
+  // keeps its transparent shadow), not from its Opacity attribute.
+  EXPECT_EQ(rib.find("transmissionhitmode"), std::string::npos) << rib;
   EXPECT_NE(Shpass("rib tiny.toml --pass RenderSH").out.find("\"float Diffuse\" [1]"), std::string::npos);
 
   // The point-cloud path on RenderSH's own points: shbake's diffuse
@@ -718,10 +720,9 @@ TEST_F(ShPass, ThePointBasedAndAreaLightPassesWriteTheirRib) {
   EXPECT_NE(r.out.find("AreaLightSource \"arealight\" 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"integer nsamples\" [9]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Disk 0 0.5 360"), std::string::npos) << r.out;
-  // Shadow rays take a hit's opacity from its attributes (matte's Oi is its
-  // Os), not from its shader, whose light loop would trace again.
-  EXPECT_NE(r.out.find("Attribute \"shade\" \"string transmissionhitmode\" [\"primitive\"]"), std::string::npos)
-      << r.out;
+  // Shadow rays take a hit's opacity from its shader (run without lights
+  // where its Oi cannot depend on them), not from its Opacity attribute.
+  EXPECT_EQ(r.out.find("transmissionhitmode"), std::string::npos) << r.out;
   ExpectPlan("tiny.toml --pass PointAO", {"run    PointAO area frame 1", "run    PointAO frame 1"});
   // A key of PointAO alone (this rewrites tiny.toml: last).
   ExpectOneLineError("plan", std::string(kTinyScene) + "[pass.AO]\nareashadingrate = 4\n",
