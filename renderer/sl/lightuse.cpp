@@ -33,8 +33,11 @@ void Operands(const Program& p, const Instr& in, std::vector<int32_t>& reads, st
       for (int32_t k = 0; k < in.d; ++k) {
         if (size_t(in.c + k) >= p.args.size()) break;
         const int32_t r = p.args[size_t(in.c + k)];
-        // Unknown built-ins: every argument may be written.
-        const bool out = k == 0 || !b || (size_t(k - 1) < b->outputs.size() && b->outputs[size_t(k - 1)]);
+        // Unknown built-ins: every argument may be written; so may the
+        // ("name", value) options past a variadic call's fixed parameters
+        // (texture3d channels, occlusion's "environmentcolor").
+        const size_t fixed = b ? b->outputs.size() : 0;
+        const bool out = k == 0 || !b || (size_t(k - 1) < fixed ? bool(b->outputs[size_t(k - 1)]) : (b->flags & kVariadic) != 0);
         if (k > 0) reads.push_back(r);
         if (out) writes.push_back(r);
       }
@@ -56,7 +59,8 @@ bool ReadsLights(const Builtin& b) {
   return b.name == "ambient" || b.name == "diffuse" || b.name == "specular" || b.name == "phong" ||
          b.name == "lightsource";
 }
-// Calls whose inputs matter whatever their results feed.
+// Calls whose inputs matter whatever their results feed (shadeop plugins
+// too: see PluginCall below).
 bool HasEffects(const Builtin& b) { return b.name == "bake3d" || b.name == "printf"; }
 
 }  // namespace
@@ -84,11 +88,16 @@ bool OutputDependsOnLights(const Program& p, const std::string& output) {
   for (size_t pc = 0; pc < p.code.size(); ++pc) {
     const Instr& in = p.code[pc];
     Operands(p, in, reads, writes);
-    // Conditions steer every write under them; a return in a light loop
-    // takes points out of everything after it.
+    // Conditions steer every write under them; a return, break or continue
+    // in a light loop takes the lit points out of what follows it (break 2
+    // leaves an enclosing loop), with no condition register to follow.
     if (in.op == Op::IfBegin || in.op == Op::LoopTest || in.op == Op::GatherNext)
       for (int32_t r : reads) need(r);
-    if (inLightLoop[pc] && in.op == Op::Return) return true;
+    if (inLightLoop[pc] && (in.op == Op::Return || in.op == Op::Break || in.op == Op::Continue)) return true;
+    // A shadeop may have effects (files, its own state) whatever its
+    // results feed: its inputs are taken as needed.
+    if (in.op == Op::PluginCall)
+      for (int32_t r : reads) need(r);
     if (in.op == Op::Call && size_t(in.b) < p.calls.size()) {
       const Builtin* b = FindBuiltin(p.calls[size_t(in.b)]);
       if (b && HasEffects(*b))

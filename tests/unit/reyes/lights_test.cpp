@@ -53,6 +53,14 @@ TEST(LightUse, OpacityFromALightNeedsTheLights) {
   EXPECT_TRUE(OiNeedsLights("color c = 0; illuminance(P) { c += random(); } Ci = c; Oi = random();"));
   // A return inside a light loop leaves the points out of what follows.
   EXPECT_TRUE(OiNeedsLights("illuminance(P) { if (comp(Cl, 0) > 0) return; } Oi = 0.5;"));
+  // So does break 2 out of an enclosing loop (lit points skip Oi = 0).
+  EXPECT_TRUE(OiNeedsLights("float i; Oi = 1; for (i = 0; i < 1; i += 1) { illuminance(P) { break 2; } Oi = 0; }"));
+  // Options of a variadic call are its outputs: texture3d's channels, and
+  // occlusion's "environmentcolor", here from inputs the lights made.
+  EXPECT_TRUE(OiNeedsLights("color c = diffuse(N); float o = 0;\n"
+                            "texture3d(\"x.ptc\", P, N, \"filterradius\", comp(c, 0), \"o\", o); Oi = o;"));
+  EXPECT_TRUE(OiNeedsLights("color e = 0; float o = occlusion(P, N, 4, \"maxdist\", comp(diffuse(N), 0),"
+                            " \"environmentcolor\", e); Oi = e;"));
 }
 
 // A ground at z = 0 lit by `lights` point lights at (0, 0, 2) whose shadows
