@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/reyes/meshbake.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -70,14 +71,7 @@ TEST(Perf22, NullHiderShadesPiecesInTheMargin) {
       "Format 16 16 1\nPixelFilter \"gaussian\" 2.5 2.5\nHider \"null\"\nDisplay \"null\" \"null\" \"rgba\"\n"
       "Projection \"orthographic\"\nScreenWindow -8 8 -8 8\nWorldBegin\nTranslate 0 0 5\nSurface \"matte\"\n"
       "Polygon \"P\" [-9.9 -7 0  -9.6 -7 0  -9.6 7 0  -9.9 7 0]\nWorldEnd\n";
-  RendererConfig config;
-  config.ribDir = TestDir();
-  config.standardShaderPath = SHL_SOURCE_DIR "/shaders";
-  Renderer renderer(config);
-  ASSERT_TRUE(ri::ParseRibString(rib, renderer).ok());
-  ASSERT_TRUE(renderer.Result().ok()) << renderer.Result().message();
-  ASSERT_FALSE(renderer.Frames().empty());
-  EXPECT_GE(renderer.Frames().back().grids, 1);
+  EXPECT_GE(RenderForReport(rib).grids, 1);
 }
 
 }  // namespace
