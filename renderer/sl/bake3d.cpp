@@ -52,7 +52,34 @@ Status BakeRegistry::Append(const std::string& file, const PtcHeader& header, co
   return {};
 }
 
-Status BakeRegistry::Write(const std::string& path, const PendingFile& file, const PtcWriteOptions& options) {
+namespace {
+
+// -1, 0, 1 as the bytes of two float arrays compare (a total order, NaN
+// and -0 included, that does not depend on which thread baked first).
+template <typename T>
+int CompareBytes(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return a.size() < b.size() ? -1 : 1;
+  const int c = a.empty() ? 0 : std::memcmp(a.data(), b.data(), a.size() * sizeof(T));
+  return c < 0 ? -1 : c > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+bool BakeRegistry::PieceBefore(const Piece& a, const Piece& b) {
+  // Mostly the first positions decide; whole pieces break ties.
+  if (!a.positions.empty() && !b.positions.empty())
+    if (const int c = std::memcmp(&a.positions[0], &b.positions[0], sizeof(Vec3)); c != 0) return c < 0;
+  for (int c : {CompareBytes(a.positions, b.positions), CompareBytes(a.normals, b.normals),
+                CompareBytes(a.radii, b.radii), CompareBytes(a.data, b.data)})
+    if (c != 0) return c < 0;
+  return false;
+}
+
+Status BakeRegistry::Write(const std::string& path, PendingFile& file, const PtcWriteOptions& options) {
+  // Grids finish in any order on several threads: the pieces are written
+  // in an order of their own content, so a bake is the same file for any
+  // --threads and run.
+  std::sort(file.pieces.begin(), file.pieces.end(), PieceBefore);
   Expected<PtcWriter> w = PtcWriter::Create(path, file.header, options);
   if (!w) return w.status();
   const size_t stride = size_t(file.header.datasize);

@@ -56,8 +56,10 @@ class BakeRegistry {
     std::vector<Piece> pieces;
     size_t points = 0;
   };
-  // Writes a pending file's pieces in order, atomically (PtcWriter).
-  static Status Write(const std::string& path, const PendingFile& file, const PtcWriteOptions& options);
+  // Writes a pending file's pieces, sorted by PieceBefore, atomically
+  // (PtcWriter).
+  static Status Write(const std::string& path, PendingFile& file, const PtcWriteOptions& options);
+  static bool PieceBefore(const Piece& a, const Piece& b);
   mutable std::mutex mutex_;
   std::map<std::string, PendingFile> files_;
 };

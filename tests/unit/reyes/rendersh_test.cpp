@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,28 @@ void ExpectSamePoints(const std::vector<BakedPoint>& got, const std::vector<Bake
     EXPECT_NEAR(got[i].r, want[i].r, 1e-6) << i;
     for (int k = 0; k < 2; ++k) EXPECT_NEAR(got[i].c[size_t(k)], want[i].c[size_t(k)], 1e-6) << i;
   }
+}
+
+// Grids finish in any order on several threads; the bake's file is the same
+// bytes for any --threads (the registry writes its pieces in an order of
+// their own content). A sphere over many buckets, baked without
+// "interpolate" (grid points, shared edges baked twice).
+TEST(RenderSHMesh, BakedFileIsTheSameForAnyThreadCount) {
+  std::ofstream(TestDir() + "bakeorder.sl") << BakeXY("bakeorder", false);
+  const std::string rib =
+      "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nShadingRate 2\n"
+      "Option \"limits\" \"bucketsize\" [8 8]\nHider \"null\"\nWorldBegin\nTranslate 0 0 4\n"
+      "Surface \"bakeorder\"\nSphere 1 -1 1 360\nWorldEnd\n";
+  std::string files[3];
+  for (int run = 0; run < 3; ++run) {
+    ThreadLimit limit(run == 0 ? 1 : 2);
+    EXPECT_GT(RenderForReport(rib).grids, 8);
+    std::ifstream in(TestDir() + "bakeorder.ptc", std::ios::binary);
+    files[run].assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(files[0].size(), 1000u);
+  EXPECT_TRUE(files[1] == files[0]);
+  EXPECT_TRUE(files[2] == files[0]);
 }
 
 TEST(RenderSHMesh, InterpolatedBakeOfSharedVerticesMatchesFacesAlone) {
