@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -39,14 +40,7 @@ Rendered RenderUnderTheDisk() {
          "  }\n"
          "  Ci = color(hits / 1024, cosines / max(misses, 1), outside); Oi = 1;\n"
          "}\n";
-  const std::string rib =
-      "Format 33 33 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-      "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 1\n"
-      "Translate 0 0 3\nRotate -60 1 0 0\nRotate 25 0 0 1\nWorldBegin\n"
-      "Attribute \"visibility\" \"int diffuse\" [1]\n"
-      "AttributeBegin\nSurface \"gathertilt\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n"
-      "AttributeBegin\nColor [0 0 0]\nSurface \"constant\"\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd\nWorldEnd\n";
-  return RenderRib(rib);
+  return RenderRib(raytest::TiltedGroundUnderDisk("gathertilt", "Color [0 0 0]\nSurface \"constant\"\n"));
 }
 
 TEST(GatherTraceSpace, ATiltedCamerasGatherHitsTheDiskAboveAndReturnsCameraSpaceDirections) {

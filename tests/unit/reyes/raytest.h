@@ -1,7 +1,9 @@
 // Test helpers shared by the ray-tracing tests (trace_test.cpp,
-// raykinds_test.cpp, ray_test.cpp, area_test.cpp, mblur_test.cpp): shaders
+// raykinds_test.cpp, ray_test.cpp, area_test.cpp, mblur_test.cpp,
+// tracespace_test.cpp, gathertrace_test.cpp): shaders
 // written beside the test RIB, a record of a render's warnings, a ground
-// square seen straight on, and the form factor of a disk over it.
+// square seen straight on or under a tilted camera, and the form factor of
+// a disk over it.
 #pragma once
 
 #include <cmath>
@@ -58,6 +60,20 @@ inline double DiskFormFactor(double r, double h, double a) {
   if (a < 1e-9) return r * r / (r * r + h * h);
   const double H = h / a, R = r / a;
   return 0.5 * (1 - (1 + H * H - R * R) / std::sqrt(std::pow(1 + H * H + R * R, 2) - 4 * R * R));
+}
+
+// A 2 x 2 ground square at world z = 0 whose surface is `ground`, under a
+// disk of radius 1 at height 0.8 (`diskLook`: its attribute lines), seen by
+// an orthographic camera tilted by 60 degrees and turned by 25 about the
+// world's z (so camera and world axes differ), 33 x 33 pixels, one
+// unjittered sample each; both are visible to diffuse rays.
+inline std::string TiltedGroundUnderDisk(const std::string& ground, const std::string& diskLook = "") {
+  return "Format 33 33 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
+         "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 1\n"
+         "Translate 0 0 3\nRotate -60 1 0 0\nRotate 25 0 0 1\nWorldBegin\n"
+         "Attribute \"visibility\" \"int diffuse\" [1]\n"
+         "AttributeBegin\nSurface \"" + ground + "\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n"
+         "AttributeBegin\n" + diskLook + "Translate 0 0 0.8\nDisk 0 1 360\nAttributeEnd\nWorldEnd\n";
 }
 
 }  // namespace shl::reyes::raytest

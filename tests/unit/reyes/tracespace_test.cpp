@@ -9,6 +9,7 @@
 
 #include "raytrace/scene.h"
 #include "renderer/reyes/tracespace.h"
+#include "tests/unit/reyes/raytest.h"
 #include "tests/unit/reyes/reyestest.h"
 
 namespace shl::reyes {
@@ -110,14 +111,7 @@ TEST(TraceSpace, TiltedCameraTracesTheWorld) {
          "  gather(\"\", P, up, 0.2, 16, \"primitive:N\", hitN) { down += -(normalize(hitN) . up); }\n"
          "  Ci = color(occlusion(P, up, 1024), down / 16, 0); Oi = 1;\n"
          "}\n";
-  const std::string rib =
-      "Format 33 33 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\n"
-      "PixelFilter \"box\" 1 1\nHider \"hidden\" \"jitter\" [0]\nShadingRate 1\n"
-      "Translate 0 0 3\nRotate -60 1 0 0\nRotate 25 0 0 1\nWorldBegin\n"
-      "Attribute \"visibility\" \"int diffuse\" [1]\n"
-      "AttributeBegin\nSurface \"tiltocc\"\nPolygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nAttributeEnd\n"
-      "AttributeBegin\nTranslate 0 0 0.8\nDisk 0 1 360\nAttributeEnd\nWorldEnd\n";
-  const Rendered r = RenderRib(rib);
+  const Rendered r = RenderRib(raytest::TiltedGroundUnderDisk("tiltocc"));
   ASSERT_EQ(r.error, "");
   const float* centre = r.image.At(16, 16);  // a pixel small enough to be the ground's centre
   const double area = 24 / (2 * kPi) * std::sin(2 * kPi / 24);  // of the 24-gon in the unit circle
