@@ -253,17 +253,23 @@ void Shader::SetMessageShader(const std::string& kind, const Shader* other) {
 
 int Shader::GridSize() const { return st_->n; }
 
+namespace {
+// A parameter register's value as a ParamValue (v's storage reused).
+void CopyParamValue(const std::string& name, const RegData& d, ParamValue& v) {
+  v.name = name;
+  v.type = d.type;
+  v.varying = d.varying;
+  v.arrayLen = d.len;
+  v.f.assign(d.f.begin(), d.f.end());
+  v.s.assign(d.s.begin(), d.s.end());
+}
+}  // namespace
+
 bool Shader::Parameter(const std::string& name, ParamValue& out) const {
   const State& s = *st_;
   int r = s.prog->FindReg(name, RegKind::Param);
   if (r < 0) return false;
-  const RegData& d = s.regs[size_t(r)];
-  out.name = name;
-  out.type = d.type;
-  out.varying = d.varying;
-  out.arrayLen = d.len;
-  out.f = d.f;
-  out.s = d.s;
+  CopyParamValue(name, s.regs[size_t(r)], out);
   return true;
 }
 
@@ -278,14 +284,7 @@ void Shader::Parameters(std::vector<ParamValue>& out) const {
   out.resize(s.prog->params.size());
   for (size_t k = 0; k < s.prog->params.size(); ++k) {
     const size_t r = size_t(s.prog->params[k]);
-    const RegData& d = s.regs[r];
-    ParamValue& v = out[k];
-    v.name = s.prog->regs[r].name;
-    v.type = d.type;
-    v.varying = d.varying;
-    v.arrayLen = d.len;
-    v.f.assign(d.f.begin(), d.f.end());
-    v.s.assign(d.s.begin(), d.s.end());
+    CopyParamValue(s.prog->regs[r].name, s.regs[r], out[k]);
   }
 }
 
