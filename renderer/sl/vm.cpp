@@ -69,6 +69,10 @@ struct LoopRec {
   std::vector<std::vector<float>> inputs;
   std::vector<std::vector<std::string>> strings;
   GatherSamples batch;
+  // Its wide plan (WidePlan), found at its first sample: what decides it
+  // (the registers the loop fills, their kinds) is fixed for the loop.
+  bool widePlanned = false;
+  const WideGatherPlan* widePlan = nullptr;
 };
 
 // --- lights: masks (and light loops' samples) a shader keeps between runs.
@@ -845,7 +849,8 @@ class Exec {
       }
     }
     if (rec.batched) {
-      if (const WideGatherPlan* plan = WidePlan(rec, in)) return GatherWide(*plan, rec, in, next);
+      if (!rec.widePlanned) rec.widePlan = WidePlan(rec, in), rec.widePlanned = true;
+      if (rec.widePlan) return GatherWide(*rec.widePlan, rec, in, next);
       return GatherFromBatch(rec, in);
     }
     GatherQuery q = GatherQueryOf(rec, false);
