@@ -256,7 +256,6 @@ WideGatherPlan PlanWideGather(const Program& p, size_t gatherNext, const std::ve
     }
   }
   plan.why.clear();
-  plan.filled = filled;
   plan.ok = true;
   return plan;
 }
