@@ -537,8 +537,9 @@ void ShadowBuiltin(CallContext& c, ArgRef* a, int count) {
       QuadFootprint(q, s, t, dsdx, dtdx, dsdy, dtdy);
     } else {
       s = q[0], t = q[1];
-      dsdx = DiffU(c, sArg, i, 0), dtdx = DiffU(c, tArg, i, 0);
-      dsdy = DiffV(c, sArg, i, 0), dtdy = DiffV(c, tArg, i, 0);
+      const GridNeighbours grid(c, i);
+      dsdx = grid.U(sArg, i, 0), dtdx = grid.U(tArg, i, 0);
+      dsdy = grid.V(sArg, i, 0), dtdy = grid.V(tArg, i, 0);
     }
     TextureLookupOptions o = fo.At(i);
     float bias = FilterOptions::At(fo.bias, i, 0.01f);
