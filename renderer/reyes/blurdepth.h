@@ -31,7 +31,6 @@ float QuadDepthFloor(const double p[4][2], const double k[4][2], const float z[4
 // micropolygons meet none.
 class LazyDepthFloor {
  public:
-  void Off() { near_ = -std::numeric_limits<float>::infinity(); }
   void Set(const double p[4][2], const double k[4][2], const float z[4], double bend) {
     std::copy(&p[0][0], &p[0][0] + 8, &p_[0][0]), std::copy(&k[0][0], &k[0][0] + 8, &k_[0][0]);
     std::copy(z, z + 4, z_);
