@@ -82,8 +82,8 @@ bool LightsShadePointwise(const std::vector<Light>& lights, const std::vector<in
   return true;
 }
 
-bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull) {
-  if (!hiderNull || a.displacement) return false;
+bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a) {
+  if (!mesh.hiderNull || a.displacement) return false;
   // The values of a mesh point must be the same in every face on it: per
   // vertex (or constant), and the shading normal too (a face's own normal
   // differs from its neighbours').

@@ -27,10 +27,10 @@ struct Grid;
 // spotlight filtering a shadow map is not).
 bool LightsShadePointwise(const std::vector<Light>& lights, const std::vector<int>& on);
 
-// Whether the faces of mesh, drawn with attributes a in a frame whose hider
-// is null when hiderNull, may shade their shared vertices once (light loops
-// only when mesh.lightsPointwise).
-bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a, bool hiderNull);
+// Whether the faces of mesh, drawn with attributes a, may shade their shared
+// vertices once (only under a null hider, mesh.hiderNull; light loops only
+// when mesh.lightsPointwise).
+bool MeshSharesVertices(const PolygonMeshData& mesh, const Attributes& a);
 
 // The distinct mesh points of patches [lo, hi) as a grid of nu points by one
 // row, in the order the faces first use them; each point's values are those

@@ -284,7 +284,7 @@ void PolygonMesh::Stitch(Grid& g) const {
 // --- rendersh: grids of the mesh's vertices ------------------------------
 
 bool PolygonMesh::SharesVertices() const {
-  std::call_once(mesh->sharesOnce, [&] { mesh->sharesVertices = MeshSharesVertices(*mesh, *attributes, mesh->hiderNull); });
+  std::call_once(mesh->sharesOnce, [&] { mesh->sharesVertices = MeshSharesVertices(*mesh, *attributes); });
   return mesh->sharesVertices;
 }
 
