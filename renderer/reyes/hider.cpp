@@ -23,6 +23,7 @@
 #include "renderer/reyes/stats.h"
 #include "renderer/reyes/motion.h"
 #include "renderer/reyes/splittree.h"
+#include "util/error.h"
 #include "util/parallel.h"
 #include "util/random.h"
 #include "renderer/reyes/csg.h"  // --- cracks
@@ -255,7 +256,6 @@ class BucketRenderer {
   std::vector<int> head_;                 // fragment list per sample
   std::vector<Fragment> frags_;
   std::vector<float> color_, alpha_, depth_;  // resolved samples (3, 1, 1 per sample)
-  std::vector<float> rx_, ry_;
   std::vector<int> scratch_;
   // --- hider
   int aovComps_ = 0;
@@ -638,17 +638,10 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   matte_ = g.attributes->matte;
   solid_ = g.attributes->solid.get();  // --- cracks: solids are sampled on both sides
   if (!g.motionTimes.empty() || dofScale_ > 0) return SampleBlurredGrid(g);
-  const int n = g.Size();
+  // A static grid has its raster positions and row boxes from its making
+  // (SetRasterPositions, under the same condition as this path).
+  DCHECK(g.rasterX.size() == size_t(g.Size()) && g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4);
   const float *rx = g.rasterX.data(), *ry = g.rasterY.data();
-  if (g.rasterX.size() != size_t(n) || g.rasterY.size() != size_t(n)) {
-    rx_.resize(size_t(n)), ry_.resize(size_t(n));
-    for (int i = 0; i < n; ++i) {
-      const DVec3 q = cam_.ToRaster(DVec3(g.P[size_t(i) * 3], g.P[size_t(i) * 3 + 1], g.P[size_t(i) * 3 + 2]));
-      rx_[size_t(i)] = float(q.x), ry_[size_t(i)] = float(q.y);
-    }
-    rx = rx_.data(), ry = ry_.data();
-  }
-  const bool rowBoxes = g.rowBox.size() == size_t(std::max(g.nv - 1, 0)) * 4;
   const bool oneSided = g.attributes->OneSided();
   const bool smooth = g.attributes->smoothShading;
   auto Pt = [&](int i) { return RasterPoint{rx[size_t(i)], ry[size_t(i)]}; };
@@ -659,8 +652,8 @@ void BucketRenderer::SampleGrid(const Grid& g) {
   int* const inBox = inBox_.data();
   for (int j = 0; j + 1 < g.nv; ++j) {
     // A row whose box misses the bucket holds no micropolygon that reaches it.
-    if (const float* b = rowBoxes ? &g.rowBox[size_t(j) * 4] : nullptr;
-        b && !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1 && b[1] >= live_[0] &&
+    if (const float* b = &g.rowBox[size_t(j) * 4];
+        !(b[1] >= rect_.x0 && b[0] < rect_.x1 && b[3] >= rect_.y0 && b[2] < rect_.y1 && b[1] >= live_[0] &&
                b[0] <= live_[1] && b[3] >= live_[2] && b[2] <= live_[3]))
       continue;
     for (int i = 0; i + 1 < g.nu; ++i) {
