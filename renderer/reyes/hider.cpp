@@ -772,6 +772,10 @@ void BucketRenderer::FlatShade(const Grid& g, const int v[4], float* c, float* o
 // micropolygon's flat ones.
 void BucketRenderer::InsertSample(const Grid& g, int s, float z, const int idx[3], const float l[3], const float* flatC,
                                   const float* flatO) {
+  // Behind the sample's nearest opaque fragment Insert keeps nothing
+  // (unless it tracks the two nearest surfaces): the colour is not
+  // interpolated for it (about half the hits of Aqsis' microbe).
+  if (z1_.empty() && z >= opaqueZ_[size_t(s)]) return;
   if (!o_.clipPlanes.empty() && Clipped(sx_[size_t(s)], sy_[size_t(s)], z)) return;
   if (flatC) return Insert(s, z, flatC, flatO, aovFlat_.data());
   float c[3], op[3];
@@ -1081,11 +1085,6 @@ void BucketRenderer::SampleBlurredGrid(const Grid& g) {
             if (!FillWeights(pts[0], pts[b], pts[c], x, y, &l[0], &l[1], &l[2])) continue;
             const int idx[3] = {v[0], v[b], v[c]};
             const float z = l[0] * zs[0] + l[1] * zs[b] + l[2] * zs[c];
-            // Behind the sample's nearest opaque fragment Insert keeps
-            // nothing (unless it tracks the two nearest surfaces): the
-            // colour is not interpolated for it (about half the hits of
-            // Aqsis' microbe).
-            if (z1_.empty() && z >= opaqueZ_[size_t(s)]) break;
             InsertSample(g, s, z, idx, l, smooth ? nullptr : flatC, flatO);
             break;
           }
